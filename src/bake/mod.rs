@@ -1,0 +1,238 @@
+//! Baking: density estimation of the photon map into one texture per receiver.
+//!
+//! Last stage of `scene -> trace -> photon_map -> bake`.
+
+mod texture;
+
+pub use texture::{CausticTexture, ToneMap};
+
+use glam::{Vec2, Vec3};
+use image::Rgb32FImage;
+use rayon::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::photon_map::PhotonMap;
+use crate::scene::{Material, ObjectId, Scene};
+
+/// Options of [`bake_texture`], built from [`BakeOptions::default`] by value:
+///
+/// ```
+/// use caustics::bake::BakeOptions;
+/// let options = BakeOptions::default().resolution(512, 512).neighbours(16).attenuation(1.5);
+/// assert_eq!(options.neighbour_count(), 16);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BakeOptions {
+    width: u32,
+    height: u32,
+    neighbours: usize,
+    attenuation: f32,
+    min_photons: Option<usize>,
+    max_radius: Option<f32>,
+}
+
+impl BakeOptions {
+    /// The largest texture accepted, in texels: 2^26 (8192 x 8192; 768 MiB of float RGB).
+    pub const MAX_TEXELS: u64 = 1 << 26;
+
+    /// Factor of the automatic reach (see [`BakeOptions::max_radius`]).
+    pub const AUTO_REACH_FACTOR: f32 = 3.0;
+
+    /// Texture size in texels. Default 256 x 256.
+    #[must_use]
+    pub fn resolution(mut self, width: u32, height: u32) -> Self {
+        self.width = width;
+        self.height = height;
+        self
+    }
+
+    /// `k`, the number of nearest photons of each estimate. Default 16 (the paper found 8-20
+    /// good).
+    #[must_use]
+    pub fn neighbours(mut self, k: usize) -> Self {
+        self.neighbours = k;
+        self
+    }
+
+    /// The paper's attenuation factor `c`, scaling every texel (its Figs 5 and 6). Default 1, the
+    /// physical value.
+    #[must_use]
+    pub fn attenuation(mut self, c: f32) -> Self {
+        self.attenuation = c;
+        self
+    }
+
+    /// The fewest photons that must be within reach of a texel for it to get an estimate; with
+    /// fewer, the texel is zero rather than a blotch spread from far away. Default `ceil(k / 2)`.
+    #[must_use]
+    pub fn min_photons(mut self, n: usize) -> Self {
+        self.min_photons = Some(n);
+        self
+    }
+
+    /// The reach: photons farther than this from a texel are never gathered. Default automatic:
+    /// [`AUTO_REACH_FACTOR`](Self::AUTO_REACH_FACTOR) times the radius that would hold `k`
+    /// photons if the receiver's photons were spread evenly over its area,
+    /// `3 sqrt(k A / (pi n))`.
+    #[must_use]
+    pub fn max_radius(mut self, radius: f32) -> Self {
+        self.max_radius = Some(radius);
+        self
+    }
+
+    /// `k`.
+    #[must_use]
+    pub fn neighbour_count(&self) -> usize {
+        self.neighbours
+    }
+
+    /// `(width, height)`.
+    #[must_use]
+    pub fn dimensions(&self) -> (u32, u32) {
+        (self.width, self.height)
+    }
+
+    fn validate(&self) -> Result<()> {
+        if self.width == 0 || self.height == 0 {
+            return Err(Error::ZeroResolution {
+                width: self.width,
+                height: self.height,
+            });
+        }
+        if u64::from(self.width) * u64::from(self.height) > Self::MAX_TEXELS {
+            return Err(Error::TextureTooLarge {
+                width: self.width,
+                height: self.height,
+                max_texels: Self::MAX_TEXELS,
+            });
+        }
+        if self.neighbours == 0 {
+            return Err(Error::ZeroNeighbours);
+        }
+        if !(self.attenuation.is_finite() && self.attenuation >= 0.0) {
+            return Err(Error::InvalidOption {
+                name: "attenuation",
+                value: f64::from(self.attenuation),
+                reason: "must be finite and >= 0",
+            });
+        }
+        if let Some(r) = self.max_radius
+            && !(r.is_finite() && r > 0.0)
+        {
+            return Err(Error::InvalidOption {
+                name: "max_radius",
+                value: f64::from(r),
+                reason: "must be finite and > 0",
+            });
+        }
+        if self.min_photons == Some(0) {
+            return Err(Error::InvalidOption {
+                name: "min_photons",
+                value: 0.0,
+                reason: "must be at least 1",
+            });
+        }
+        Ok(())
+    }
+}
+
+impl Default for BakeOptions {
+    fn default() -> Self {
+        Self {
+            width: 256,
+            height: 256,
+            neighbours: 16,
+            attenuation: 1.0,
+            min_photons: None,
+            max_radius: None,
+        }
+    }
+}
+
+/// Bakes the caustic texture of receiver `object` from `photon_map` by the paper's density
+/// estimate.
+///
+/// For each texel, the receiver's [`SurfaceMapping`](crate::scene::SurfaceMapping) gives the world
+/// point `x` and normal `n` at the texel's centre. The `k` photons of that receiver nearest to
+/// `x` (within the reach) are gathered, and those travelling into the front of the surface
+/// (`direction · n < 0`) are summed:
+///
+/// `L(x) = c * sum_p f(w_p, n) * power_p / (pi r^2)`
+///
+/// with `r` the distance to the farthest of the `k` (or the reach, when fewer than `k` are within
+/// it), `f` the receiver's [`Brdf`](crate::brdf::Brdf) and `c` the attenuation factor. With the
+/// default Lambertian BRDF (albedo 1) a texel is the reflected radiance `E / pi`, in the light's
+/// units. Texels with fewer than [`BakeOptions::min_photons`] photons within reach, and texels
+/// that cover no surface, are zero. An empty photon map bakes to a black texture.
+///
+/// Deterministic: each texel depends only on the inputs, whatever the thread count.
+///
+/// # Errors
+/// [`Error::UnknownObject`], [`Error::NotAReceiver`], and for bad options
+/// [`Error::ZeroResolution`], [`Error::TextureTooLarge`], [`Error::ZeroNeighbours`] or
+/// [`Error::InvalidOption`].
+pub fn bake_texture(
+    scene: &Scene,
+    object: ObjectId,
+    photon_map: &PhotonMap,
+    options: &BakeOptions,
+) -> Result<CausticTexture> {
+    options.validate()?;
+    let receiver = scene.object(object)?;
+    let Material::Receiver(material) = receiver.material() else {
+        return Err(Error::NotAReceiver {
+            object: object.index(),
+        });
+    };
+    let mapping = receiver
+        .surface_mapping()
+        .ok_or(Error::NotAReceiver {
+            object: object.index(),
+        })?;
+    let (width, height) = (options.width, options.height);
+    let k = options.neighbours;
+    let photons = photon_map.photons_on(object).len();
+    if photons == 0 {
+        return Ok(CausticTexture::black(object, width, height));
+    }
+    let min_photons = options.min_photons.unwrap_or(k.div_ceil(2));
+    let reach = options.max_radius.unwrap_or_else(|| {
+        BakeOptions::AUTO_REACH_FACTOR
+            * (k as f32 * receiver.area() / (std::f32::consts::PI * photons as f32)).sqrt()
+    });
+    let brdf = material.brdf();
+    let scale = options.attenuation / (std::f32::consts::PI);
+    let mut image = Rgb32FImage::new(width, height);
+    let row_len = width as usize * 3;
+    image
+        .par_chunks_mut(row_len)
+        .enumerate()
+        .for_each(|(row, texels)| {
+            let v = 1.0 - (row as f32 + 0.5) / height as f32;
+            for (col, texel) in texels.chunks_exact_mut(3).enumerate() {
+                let u = (col as f32 + 0.5) / width as f32;
+                let Some(sp) = mapping.surface_point(Vec2::new(u, v)) else {
+                    continue;
+                };
+                let (near, r_k) = photon_map.nearest_on(object, sp.position, k, reach);
+                let mut sum = Vec3::ZERO;
+                let mut count = 0usize;
+                for nb in &near {
+                    let p = nb.photon;
+                    if p.direction.dot(sp.normal) < 0.0 {
+                        sum += brdf.eval(p.direction, sp.normal) * p.power;
+                        count += 1;
+                    }
+                }
+                if count < min_photons {
+                    continue;
+                }
+                let r = if near.len() == k { r_k } else { reach };
+                let value = sum * (scale / (r * r));
+                if value.is_finite() {
+                    texel.copy_from_slice(&value.max(Vec3::ZERO).to_array());
+                }
+            }
+        });
+    Ok(CausticTexture::new(image, object))
+}

@@ -1,0 +1,243 @@
+//! `CausticTexture`: a baked texture in linear float RGB, its 8-bit and file outputs.
+
+use std::path::Path;
+
+use image::{ImageFormat, Rgb, Rgb32FImage, RgbImage};
+
+use crate::color::linear_to_srgb;
+use crate::error::{Error, Result};
+use crate::scene::ObjectId;
+
+/// How linear values become displayable 8-bit sRGB.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum ToneMap {
+    /// `value * exposure`, clamped to `[0, 1]`.
+    Linear {
+        /// Scale applied before clamping.
+        exposure: f32,
+    },
+    /// Reinhard's operator on each channel, `x / (1 + x)` with `x = value * exposure`: never
+    /// clips, compresses the bright caustic lines.
+    Reinhard {
+        /// Scale applied before the operator.
+        exposure: f32,
+    },
+}
+
+impl ToneMap {
+    #[inline]
+    fn apply(self, v: f32) -> f32 {
+        match self {
+            Self::Linear { exposure } => v * exposure,
+            Self::Reinhard { exposure } => {
+                let x = (v * exposure).max(0.0);
+                x / (1.0 + x)
+            }
+        }
+    }
+}
+
+/// A baked caustic texture of one receiver: linear float RGB in the units of the receiver's BRDF
+/// times the light's irradiance (radiance, W/(m^2 sr), for [`Lambertian`](crate::brdf::Lambertian)).
+///
+/// Texel `(x, y)` is column `x`, row `y`, row 0 at the top; see
+/// [`SurfaceMapping`](crate::scene::SurfaceMapping) for where it lies on the surface.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CausticTexture {
+    image: Rgb32FImage,
+    object: ObjectId,
+}
+
+impl CausticTexture {
+    pub(crate) fn new(image: Rgb32FImage, object: ObjectId) -> Self {
+        Self { image, object }
+    }
+
+    /// The receiver this texture belongs to.
+    #[must_use]
+    pub fn object(&self) -> ObjectId {
+        self.object
+    }
+
+    /// Width in texels.
+    #[must_use]
+    pub fn width(&self) -> u32 {
+        self.image.width()
+    }
+
+    /// Height in texels.
+    #[must_use]
+    pub fn height(&self) -> u32 {
+        self.image.height()
+    }
+
+    /// The linear float image.
+    #[must_use]
+    pub fn image(&self) -> &Rgb32FImage {
+        &self.image
+    }
+
+    /// The linear float image, by value.
+    #[must_use]
+    pub fn into_image(self) -> Rgb32FImage {
+        self.image
+    }
+
+    /// Texel `(x, y)` as linear RGB.
+    ///
+    /// # Panics
+    /// If `(x, y)` is outside the texture.
+    #[must_use]
+    pub fn texel(&self, x: u32, y: u32) -> crate::Rgb {
+        glam::Vec3::from_array(self.image.get_pixel(x, y).0)
+    }
+
+    /// The mean of all texels, per channel.
+    #[must_use]
+    pub fn mean(&self) -> crate::Rgb {
+        let n = self.image.pixels().len().max(1) as f64;
+        let mut sum = [0f64; 3];
+        for p in self.image.pixels() {
+            for c in 0..3 {
+                sum[c] += f64::from(p.0[c]);
+            }
+        }
+        glam::Vec3::new((sum[0] / n) as f32, (sum[1] / n) as f32, (sum[2] / n) as f32)
+    }
+
+    /// The exposure that maps the `quantile` (in `[0, 1]`) of the texels' brightest channel to 1,
+    /// for [`ToneMap`]; 1 for an all-black texture.
+    #[must_use]
+    pub fn exposure_for_quantile(&self, quantile: f32) -> f32 {
+        let mut v: Vec<f32> = self
+            .image
+            .pixels()
+            .map(|p| p.0[0].max(p.0[1]).max(p.0[2]))
+            .filter(|&x| x > 0.0)
+            .collect();
+        if v.is_empty() {
+            return 1.0;
+        }
+        let q = if quantile.is_nan() { 1.0 } else { quantile.clamp(0.0, 1.0) };
+        let i = ((v.len() - 1) as f32 * q).round() as usize;
+        let (_, x, _) = v.select_nth_unstable_by(i, f32::total_cmp);
+        1.0 / *x
+    }
+
+    /// The texture tone-mapped and sRGB-encoded to 8 bits.
+    #[must_use]
+    pub fn to_rgb8(&self, tone: ToneMap) -> RgbImage {
+        RgbImage::from_fn(self.width(), self.height(), |x, y| {
+            let p = self.image.get_pixel(x, y).0;
+            Rgb(p.map(|v| (linear_to_srgb(tone.apply(v)) * 255.0).round() as u8))
+        })
+    }
+
+    /// The paper's composite: this caustic texture added texel by texel to `base` (linear RGB of
+    /// the same size, for example the receiver's
+    /// [`base_texture`](crate::scene::Receiver::base_texture)). The sum stays linear and
+    /// unclamped (HDR); tone-map or clamp it for display.
+    ///
+    /// ```
+    /// use caustics::{bake::{bake_texture, BakeOptions}, photon_map::PhotonMap, scene::*};
+    /// # fn main() -> caustics::Result<()> {
+    /// let mut scene = Scene::new();
+    /// let floor = scene.add_object(surfaces::rectangle(glam::Vec2::ZERO, glam::Vec2::ONE, 0.0, Material::receiver())?);
+    /// // An empty photon map bakes to black.
+    /// let tex = bake_texture(&scene, floor, &PhotonMap::default(), &BakeOptions::default().resolution(2, 2))?;
+    /// let base = image::Rgb32FImage::from_pixel(2, 2, image::Rgb([0.2, 0.3, 0.4]));
+    /// let sum = tex.add_to_base(&base)?;
+    /// assert_eq!(sum.get_pixel(1, 1).0, [0.2, 0.3, 0.4]); // a black caustic adds nothing
+    /// # Ok(()) }
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::SizeMismatch`] if `base` has another size.
+    pub fn add_to_base(&self, base: &Rgb32FImage) -> Result<Rgb32FImage> {
+        if base.dimensions() != self.image.dimensions() {
+            return Err(Error::SizeMismatch {
+                expected: self.image.dimensions(),
+                got: base.dimensions(),
+            });
+        }
+        let mut out = base.clone();
+        for (o, c) in out.pixels_mut().zip(self.image.pixels()) {
+            for k in 0..3 {
+                o.0[k] += c.0[k];
+            }
+        }
+        Ok(out)
+    }
+
+    /// Writes the texture as an 8-bit sRGB PNG, tone-mapped with `tone`.
+    ///
+    /// # Errors
+    /// [`Error::Image`] if the file cannot be written.
+    pub fn save_png(&self, path: impl AsRef<Path>, tone: ToneMap) -> Result<()> {
+        let path = path.as_ref();
+        self.to_rgb8(tone)
+            .save_with_format(path, ImageFormat::Png)
+            .map_err(|source| Error::Image {
+                path: path.to_path_buf(),
+                source,
+            })
+    }
+
+    /// Writes the linear float texture, unclamped, as a Radiance HDR (`.hdr`) file.
+    ///
+    /// # Errors
+    /// [`Error::Image`] if the file cannot be written.
+    pub fn save_hdr(&self, path: impl AsRef<Path>) -> Result<()> {
+        let path = path.as_ref();
+        self.image
+            .save_with_format(path, ImageFormat::Hdr)
+            .map_err(|source| Error::Image {
+                path: path.to_path_buf(),
+                source,
+            })
+    }
+
+    /// An all-black texture (what an empty photon map bakes to).
+    #[must_use]
+    pub fn black(object: ObjectId, width: u32, height: u32) -> Self {
+        Self::new(Rgb32FImage::new(width, height), object)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tex(values: &[[f32; 3]]) -> CausticTexture {
+        let mut img = Rgb32FImage::new(values.len() as u32, 1);
+        for (i, v) in values.iter().enumerate() {
+            img.put_pixel(i as u32, 0, Rgb(*v));
+        }
+        CausticTexture::new(img, ObjectId(0))
+    }
+
+    #[test]
+    fn composite_adds_in_hdr() {
+        let t = tex(&[[0.5, 1.0, 2.0], [0.0, 0.0, 0.25]]);
+        let base = Rgb32FImage::from_pixel(2, 1, Rgb([0.25, 0.5, 0.75]));
+        let sum = t.add_to_base(&base).unwrap();
+        assert_eq!(sum.get_pixel(0, 0).0, [0.75, 1.5, 2.75]);
+        assert_eq!(sum.get_pixel(1, 0).0, [0.25, 0.5, 1.0]);
+        assert!(matches!(
+            t.add_to_base(&Rgb32FImage::new(3, 1)),
+            Err(Error::SizeMismatch { .. })
+        ));
+    }
+
+    #[test]
+    fn tone_maps() {
+        let t = tex(&[[0.0, 0.5, 4.0]]);
+        let lin = t.to_rgb8(ToneMap::Linear { exposure: 1.0 });
+        assert_eq!(lin.get_pixel(0, 0).0, [0, 188, 255]);
+        let r = t.to_rgb8(ToneMap::Reinhard { exposure: 1.0 });
+        // 4 / 5 = 0.8 linear -> 231 in sRGB.
+        assert_eq!(r.get_pixel(0, 0).0[2], 231);
+        assert!((t.exposure_for_quantile(1.0) - 0.25).abs() < 1e-6);
+    }
+}

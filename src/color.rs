@@ -1,0 +1,61 @@
+//! Colour helpers: the sRGB transfer function between 8-bit textures and linear RGB.
+//!
+//! A leaf module. Everything the crate computes is linear RGB (`Rgb`, in the light's units);
+//! 8-bit images are sRGB-encoded, as image viewers and GPUs expect.
+
+use image::{Rgb32FImage, RgbImage};
+
+/// The sRGB decoding of one channel in `[0, 1]` to linear.
+#[inline]
+#[must_use]
+pub fn srgb_to_linear(c: f32) -> f32 {
+    if c <= 0.040_45 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+/// The sRGB encoding of one linear channel; the input is clamped to `[0, 1]` first.
+#[inline]
+#[must_use]
+pub fn linear_to_srgb(c: f32) -> f32 {
+    let c = if c.is_nan() { 0.0 } else { c.clamp(0.0, 1.0) };
+    if c <= 0.003_130_8 {
+        c * 12.92
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// Decodes an 8-bit sRGB image (a photo or painted texture) into linear float RGB.
+///
+/// ```
+/// let img = image::RgbImage::from_pixel(2, 2, image::Rgb([255, 0, 188]));
+/// let lin = caustics::color::decode_srgb(&img);
+/// assert_eq!(lin.get_pixel(0, 0).0[0], 1.0);
+/// assert!((lin.get_pixel(1, 1).0[2] - 0.5).abs() < 0.01);
+/// ```
+#[must_use]
+pub fn decode_srgb(img: &RgbImage) -> Rgb32FImage {
+    Rgb32FImage::from_fn(img.width(), img.height(), |x, y| {
+        let p = img.get_pixel(x, y).0;
+        image::Rgb(p.map(|c| srgb_to_linear(f32::from(c) / 255.0)))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trip() {
+        for i in 0..=255u8 {
+            let c = f32::from(i) / 255.0;
+            let back = linear_to_srgb(srgb_to_linear(c));
+            assert!((back - c).abs() < 1e-5, "{i}");
+        }
+        assert_eq!(linear_to_srgb(f32::NAN), 0.0);
+        assert_eq!(linear_to_srgb(7.0), 1.0);
+    }
+}

@@ -1,0 +1,217 @@
+//! The crate's one error type.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in `caustics`, each variant naming the parameter that was wrong.
+///
+/// Bad input never panics and never yields NaN or infinity in an output: it is reported here.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A vertex position, normal or colour has a NaN or infinite coordinate.
+    #[error("{what} {index} is not finite: {value:?}")]
+    NonFiniteVertex {
+        /// Which vertex attribute: `"position"`, `"normal"` or `"colour"`.
+        what: &'static str,
+        /// Index of the vertex in the object's vertex list.
+        index: usize,
+        /// The offending value.
+        value: [f32; 3],
+    },
+    /// A vertex normal has zero (or almost zero) length, so it has no direction.
+    #[error("normal {index} has zero length")]
+    ZeroNormal {
+        /// Index of the vertex.
+        index: usize,
+    },
+    /// An attribute list (normals, colours) does not have one entry per vertex.
+    #[error("{what} has {got} entries but the object has {expected} vertices")]
+    AttributeCount {
+        /// Which attribute list.
+        what: &'static str,
+        /// Number of entries given.
+        got: usize,
+        /// Number of vertices.
+        expected: usize,
+    },
+    /// An object was given no vertices or no elements.
+    #[error("object has no {what}")]
+    EmptyObject {
+        /// `"vertices"` or `"elements"`.
+        what: &'static str,
+    },
+    /// An element (polygon) has fewer than three vertices.
+    #[error("element {element} has {count} vertices; a polygon needs at least 3")]
+    TooFewVertices {
+        /// Index of the element in its object.
+        element: usize,
+        /// Number of vertex indices given.
+        count: usize,
+    },
+    /// An element refers to a vertex that does not exist.
+    #[error("element {element} refers to vertex {index}, but the object has {vertex_count} vertices")]
+    VertexIndexOutOfRange {
+        /// Index of the element in its object.
+        element: usize,
+        /// The out-of-range vertex index.
+        index: u32,
+        /// Number of vertices in the object.
+        vertex_count: usize,
+    },
+    /// An element's polygon encloses no area (repeated or collinear vertices).
+    #[error("element {element} has zero area (repeated or collinear vertices)")]
+    DegeneratePolygon {
+        /// Index of the element in its object.
+        element: usize,
+    },
+    /// An element's vertices do not lie on one plane.
+    #[error(
+        "element {element} is not planar: a vertex lies {deviation} from its plane \
+         ({relative:.2e} of its size; at most {limit:.0e} is accepted)"
+    )]
+    NonPlanarPolygon {
+        /// Index of the element in its object.
+        element: usize,
+        /// Largest distance of a vertex from the element's plane, in scene units.
+        deviation: f32,
+        /// That distance divided by the element's size (the diagonal of its bounding box).
+        relative: f32,
+        /// The largest accepted relative deviation.
+        limit: f32,
+    },
+    /// An index of refraction is not finite or not positive.
+    #[error("index of refraction {value} is invalid: it must be finite and > 0")]
+    InvalidIor {
+        /// The offending value.
+        value: f32,
+    },
+    /// A colour (transmittance, albedo, irradiance) has a negative or non-finite channel.
+    #[error("{what} {value:?} is invalid: each channel must be finite and >= 0")]
+    InvalidColour {
+        /// Which colour parameter.
+        what: &'static str,
+        /// The offending value.
+        value: [f32; 3],
+    },
+    /// A light direction is zero or not finite.
+    #[error("light direction {value:?} is invalid: it must be finite and non-zero")]
+    InvalidLightDirection {
+        /// The offending value.
+        value: [f32; 3],
+    },
+    /// An element index passed to a method is out of range.
+    #[error("element {element} does not exist: the object has {count} elements")]
+    UnknownElement {
+        /// The element index given.
+        element: usize,
+        /// Number of elements in the object.
+        count: usize,
+    },
+    /// Zero photons were asked for.
+    #[error("photon count must be at least 1")]
+    ZeroPhotons,
+    /// More photons were asked for than the documented cap.
+    #[error("{requested} photons asked for; at most {max} are allowed (TraceOptions::MAX_PHOTONS)")]
+    TooManyPhotons {
+        /// The count asked for.
+        requested: usize,
+        /// [`crate::trace::TraceOptions::MAX_PHOTONS`].
+        max: usize,
+    },
+    /// The scene has no light to trace photons from.
+    #[error("the scene has no light")]
+    NoLight,
+    /// k (the number of neighbours of the density estimate) is zero.
+    #[error("the number of neighbours k must be at least 1")]
+    ZeroNeighbours,
+    /// A texture width or height is zero.
+    #[error("texture resolution {width}x{height} is invalid: both sides must be at least 1")]
+    ZeroResolution {
+        /// Width asked for.
+        width: u32,
+        /// Height asked for.
+        height: u32,
+    },
+    /// A texture would need more memory than the documented cap.
+    #[error(
+        "texture {width}x{height} has more than {max_texels} texels (BakeOptions::MAX_TEXELS)"
+    )]
+    TextureTooLarge {
+        /// Width asked for.
+        width: u32,
+        /// Height asked for.
+        height: u32,
+        /// [`crate::bake::BakeOptions::MAX_TEXELS`].
+        max_texels: u64,
+    },
+    /// A numeric option is out of its valid range.
+    #[error("option `{name}` = {value} is invalid: {reason}")]
+    InvalidOption {
+        /// Name of the option.
+        name: &'static str,
+        /// The offending value.
+        value: f64,
+        /// What the valid range is.
+        reason: &'static str,
+    },
+    /// An object id does not belong to the scene.
+    #[error("object {object} is not in the scene ({count} objects)")]
+    UnknownObject {
+        /// The id given.
+        object: usize,
+        /// Number of objects in the scene.
+        count: usize,
+    },
+    /// An object that is not a receiver was asked for a caustic texture.
+    #[error("object {object} is not a receiver, so it has no caustic texture")]
+    NotAReceiver {
+        /// The id given.
+        object: usize,
+    },
+    /// Two images that must have the same size do not.
+    #[error("image sizes differ: {expected:?} expected, {got:?} given")]
+    SizeMismatch {
+        /// Size required (width, height).
+        expected: (u32, u32),
+        /// Size given (width, height).
+        got: (u32, u32),
+    },
+    /// Encoding or writing an image failed.
+    #[error("cannot write image {path}: {source}")]
+    Image {
+        /// The file that was being written.
+        path: PathBuf,
+        /// What `image` reported.
+        #[source]
+        source: image::ImageError,
+    },
+}
+
+/// `Result` with the crate's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// `Ok(())` if every coordinate of `v` is finite, else `err`.
+pub(crate) fn check_finite3(v: glam::Vec3, err: impl FnOnce() -> Error) -> Result<()> {
+    if v.is_finite() { Ok(()) } else { Err(err()) }
+}
+
+/// Validates an RGB colour: finite and non-negative in every channel.
+pub(crate) fn check_colour(what: &'static str, c: glam::Vec3) -> Result<()> {
+    if c.is_finite() && c.min_element() >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::InvalidColour {
+            what,
+            value: c.to_array(),
+        })
+    }
+}
+
+/// Validates an index of refraction: finite and > 0.
+pub(crate) fn check_ior(value: f32) -> Result<()> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(Error::InvalidIor { value })
+    }
+}

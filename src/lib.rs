@@ -1,0 +1,79 @@
+//! # caustics
+//!
+//! Caustics baked into textures, by photon mapping: photons from a light are refracted by specular
+//! polygonal objects (water, glass), stored in balanced kd-trees, and turned by density
+//! estimation into one texture per receiving surface. Caustics depend only on the light and the
+//! objects, not on the camera, so a texture is baked once and any z-buffer renderer (a game
+//! engine, a rasterizer, a GPU pipeline) simply applies it, from any viewpoint.
+//!
+//! The method is that of *Fast Rendering of Caustics using Photon Mapping and Texture Maps*
+//! (Brooks, 2002), checked against physics: values come out in the light's units.
+//!
+//! ## The pipeline
+//!
+//! Data flows one way, one module per stage:
+//!
+//! 1. [`scene`]: a [`Scene`](scene::Scene) of objects made of polygonal
+//!    [`Element`](scene::Element)s, each object [refractive](scene::Material::Refractive) or a
+//!    [receiver](scene::Material::Receiver), and lights such as
+//!    [`DirectionalLight`](scene::DirectionalLight) (irradiance in W/m^2).
+//! 2. [`trace`]: [`trace_photons`](trace::trace_photons) shoots a grid of rays, intersects them with
+//!    the paper's ray-plane and crossing-count tests, refracts them by Snell's law with Fresnel
+//!    transmittance, and returns the [`Photon`](trace::Photon)s that land on receivers.
+//! 3. [`photon_map`]: [`PhotonMap::build`](photon_map::PhotonMap::build) puts them in balanced
+//!    kd-trees for nearest-neighbour queries.
+//! 4. [`bake`]: [`bake_texture`](bake::bake_texture) estimates, for each texel, the light reflected
+//!    by the receiver's [`Brdf`](brdf::Brdf), into a [`CausticTexture`](bake::CausticTexture) of
+//!    linear float RGB, saved as PNG or Radiance HDR.
+//!
+//! ## Example
+//!
+//! A flat pool of water (index 1.33) over a floor, lit straight down by 1000 W/m^2. The floor
+//! receives the light the water transmits: the Fresnel transmittance at normal incidence,
+//! `1 - ((1.33 - 1) / (1.33 + 1))^2 = 0.98`, so with a white Lambertian floor each texel is the
+//! radiance `0.98 * 1000 / pi = 311.9 W/(m^2 sr)`.
+//!
+//! ```
+//! use caustics::bake::{bake_texture, BakeOptions};
+//! use caustics::photon_map::PhotonMap;
+//! use caustics::scene::{surfaces, DirectionalLight, Material, Scene};
+//! use caustics::trace::{trace_photons, TraceOptions};
+//! use glam::{Vec2, Vec3};
+//!
+//! # fn main() -> caustics::Result<()> {
+//! let mut scene = Scene::new();
+//! let (lo, hi) = (Vec2::splat(-1.0), Vec2::splat(1.0));
+//! scene.add_object(surfaces::rectangle(lo, hi, 1.0, Material::refractive(1.33)?)?);
+//! let floor = scene.add_object(surfaces::rectangle(lo, hi, 0.0, Material::receiver())?);
+//! scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(1000.0))?);
+//!
+//! let photons = trace_photons(&scene, &TraceOptions::default().photons(200_000))?;
+//! let map = PhotonMap::build(photons);
+//! let options = BakeOptions::default().resolution(32, 32).neighbours(64);
+//! let texture = bake_texture(&scene, floor, &map, &options)?;
+//!
+//! let centre = texture.texel(16, 16).x;
+//! assert!((centre - 311.9).abs() < 0.03 * 311.9, "{centre}");
+//! # Ok(()) }
+//! ```
+//!
+//! `docs/PHYSICS.md` derives this and the oblique case; `docs/ARCHITECTURE.md` says which file owns
+//! what.
+
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+#![warn(rustdoc::broken_intra_doc_links)]
+
+pub mod bake;
+pub mod brdf;
+pub mod color;
+mod error;
+pub mod photon_map;
+pub mod sampling;
+pub mod scene;
+pub mod trace;
+
+pub use error::{Error, Result};
+
+/// A linear RGB triple: power in W, irradiance in W/m^2 or radiance in W/(m^2 sr) per channel.
+pub type Rgb = glam::Vec3;

@@ -1,0 +1,215 @@
+//! The photon map: photons in balanced kd-trees, queried for nearest neighbours.
+//!
+//! Third stage of `scene -> trace -> photon_map -> bake`. It consumes the [`Photon`]s tracing
+//! returned. The kd-tree (kiddo's immutable, balanced tree) stays private: radii are radii in this
+//! API, and squared distances (`r2`) stay inside.
+
+use std::num::NonZeroUsize;
+
+use glam::Vec3;
+use kiddo::{ImmutableKdTree, SquaredEuclidean};
+
+use crate::scene::ObjectId;
+pub use crate::trace::Photon;
+
+/// One photon found by a query, with its distance from the query point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Neighbour<'a> {
+    /// The photon.
+    pub photon: &'a Photon,
+    /// Its Euclidean distance from the query point.
+    pub distance: f32,
+}
+
+/// The photons of one receiver, with their balanced kd-tree.
+#[derive(Debug)]
+struct Group {
+    object: ObjectId,
+    /// Range of `PhotonMap::photons` holding this object's photons.
+    start: usize,
+    tree: ImmutableKdTree<f32, 3>,
+}
+
+/// Photons stored for density estimation: one balanced kd-tree per receiver, built once.
+///
+/// ```
+/// use caustics::photon_map::PhotonMap;
+/// use caustics::trace::Photon;
+/// use glam::Vec3;
+/// # let id = {
+/// #     let mut s = caustics::scene::Scene::new();
+/// #     s.add_object(caustics::scene::surfaces::rectangle(glam::Vec2::ZERO, glam::Vec2::ONE, 0.0, caustics::scene::Material::receiver()).unwrap())
+/// # };
+/// let photons: Vec<Photon> = (0..100)
+///     .map(|i| Photon {
+///         position: Vec3::new(i as f32, 0.0, 0.0),
+///         direction: Vec3::NEG_Z,
+///         power: Vec3::ONE,
+///         object: id,
+///         element: 0,
+///     })
+///     .collect();
+/// let map = PhotonMap::build(photons);
+/// let (near, radius) = map.nearest(Vec3::new(10.2, 0.0, 0.0), 3);
+/// assert_eq!(near.len(), 3);
+/// assert!((radius - 1.2).abs() < 1e-5); // photons at 10, 11, 9
+/// assert_eq!(map.within(Vec3::new(10.2, 0.0, 0.0), 1.5).len(), 3);
+/// ```
+#[derive(Debug, Default)]
+pub struct PhotonMap {
+    /// Photons sorted by object, stably (emission order within an object).
+    photons: Vec<Photon>,
+    groups: Vec<Group>,
+}
+
+impl PhotonMap {
+    /// Builds the map: photons are grouped by the receiver they landed on, and each group gets a
+    /// balanced kd-tree over the positions. Non-finite positions are dropped. Building
+    /// an empty map is fine: every query then finds nothing.
+    #[must_use]
+    pub fn build(mut photons: Vec<Photon>) -> Self {
+        photons.retain(|p| p.position.is_finite() && p.power.is_finite());
+        photons.sort_by_key(|p| p.object);
+        let mut groups = Vec::new();
+        let mut start = 0;
+        while start < photons.len() {
+            let object = photons[start].object;
+            let end = start + photons[start..].partition_point(|p| p.object == object);
+            let points: Vec<[f32; 3]> = photons[start..end]
+                .iter()
+                .map(|p| p.position.to_array())
+                .collect();
+            let tree = ImmutableKdTree::new_from_slice(&points)
+                .expect("a non-empty slice of finite points builds a tree");
+            groups.push(Group {
+                object,
+                start,
+                tree,
+            });
+            start = end;
+        }
+        Self { photons, groups }
+    }
+
+    /// The number of photons stored.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.photons.len()
+    }
+
+    /// `true` if no photon is stored.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.photons.is_empty()
+    }
+
+    /// Every photon stored, grouped by receiver.
+    #[must_use]
+    pub fn photons(&self) -> &[Photon] {
+        &self.photons
+    }
+
+    /// The photons stored on receiver `object` (empty if none).
+    #[must_use]
+    pub fn photons_on(&self, object: ObjectId) -> &[Photon] {
+        match self.group(object) {
+            Some(g) => &self.photons[g.start..g.start + g.tree.size() as usize],
+            None => &[],
+        }
+    }
+
+    fn group(&self, object: ObjectId) -> Option<&Group> {
+        self.groups
+            .binary_search_by_key(&object, |g| g.object)
+            .ok()
+            .map(|i| &self.groups[i])
+    }
+
+    /// The `k` photons nearest to `point` over all receivers, nearest first, and the distance to
+    /// the farthest of them (0 when none is found). Fewer than `k` if the map holds fewer.
+    #[must_use]
+    pub fn nearest(&self, point: Vec3, k: usize) -> (Vec<Neighbour<'_>>, f32) {
+        let mut all = Vec::new();
+        for g in &self.groups {
+            self.query_group(g, point, k, f32::INFINITY, &mut all);
+        }
+        finish(all, k)
+    }
+
+    /// The `k` photons of receiver `object` nearest to `point` within distance `max_radius`
+    /// (inclusive; `f32::INFINITY` for no bound), nearest first, and the distance to the farthest
+    /// of them (0 when none is found).
+    #[must_use]
+    pub fn nearest_on(
+        &self,
+        object: ObjectId,
+        point: Vec3,
+        k: usize,
+        max_radius: f32,
+    ) -> (Vec<Neighbour<'_>>, f32) {
+        let mut all = Vec::new();
+        if let Some(g) = self.group(object) {
+            self.query_group(g, point, k, max_radius, &mut all);
+        }
+        finish(all, k)
+    }
+
+    /// Every photon within distance `radius` of `point` (inclusive), over all receivers, nearest
+    /// first.
+    #[must_use]
+    pub fn within(&self, point: Vec3, radius: f32) -> Vec<Neighbour<'_>> {
+        let mut all = Vec::new();
+        if !(radius >= 0.0) || !point.is_finite() {
+            return all;
+        }
+        let r2 = radius * radius;
+        for g in &self.groups {
+            let found = g
+                .tree
+                .query(&point.to_array())
+                .within::<SquaredEuclidean<f32>>(r2)
+                .execute();
+            all.extend(found.into_iter().map(|f| Neighbour {
+                photon: &self.photons[g.start + f.item as usize],
+                distance: f.distance.sqrt(),
+            }));
+        }
+        all.sort_by(|a, b| a.distance.total_cmp(&b.distance));
+        all
+    }
+
+    fn query_group<'a>(
+        &'a self,
+        g: &Group,
+        point: Vec3,
+        k: usize,
+        max_radius: f32,
+        out: &mut Vec<Neighbour<'a>>,
+    ) {
+        let Some(k) = NonZeroUsize::new(k) else {
+            return;
+        };
+        if !point.is_finite() || !(max_radius >= 0.0) {
+            return;
+        }
+        let query = point.to_array();
+        let q = g.tree.query(&query);
+        let found = if max_radius.is_finite() {
+            let r2 = max_radius * max_radius;
+            q.nearest_n::<SquaredEuclidean<f32>>(k).within(r2).execute()
+        } else {
+            q.nearest_n::<SquaredEuclidean<f32>>(k).execute()
+        };
+        out.extend(found.into_iter().map(|f| Neighbour {
+            photon: &self.photons[g.start + f.item as usize],
+            distance: f.distance.sqrt(),
+        }));
+    }
+}
+
+fn finish(mut all: Vec<Neighbour<'_>>, k: usize) -> (Vec<Neighbour<'_>>, f32) {
+    all.sort_by(|a, b| a.distance.total_cmp(&b.distance));
+    all.truncate(k);
+    let r = all.last().map_or(0.0, |n| n.distance);
+    (all, r)
+}

@@ -1,0 +1,69 @@
+//! Seeded, counter-based random numbers.
+//!
+//! Every random number is a pure function of `(seed, index, dimension)`, never of a thread's
+//! state, so a parallel run gives the same bits whatever the scheduling and thread count
+//! (the approach of pbrt-v4's indexed samplers). This module is a leaf: it depends on nothing else
+//! of the crate.
+
+/// The SplitMix64 finaliser: a bijective 64-bit mix with full avalanche.
+#[inline]
+#[must_use]
+pub fn mix64(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// A uniform number in `[0, 1)` for sample `index`, coordinate `dimension`, under `seed`.
+///
+/// The result has 24 random bits, the precision of an `f32` in `[0, 1)`, and is strictly below 1.
+///
+/// ```
+/// use caustics::sampling::uniform;
+/// let a = uniform(7, 12, 0);
+/// assert!((0.0..1.0).contains(&a));
+/// assert_eq!(a, uniform(7, 12, 0)); // a pure function
+/// assert_ne!(a, uniform(7, 12, 1));
+/// ```
+#[inline]
+#[must_use]
+pub fn uniform(seed: u64, index: u64, dimension: u32) -> f32 {
+    let h = mix64(
+        mix64(seed ^ 0x9e37_79b9_7f4a_7c15)
+            .wrapping_add(index.wrapping_mul(0xd1b5_4a32_d192_ed03))
+            .wrapping_add(u64::from(dimension).wrapping_mul(0x8cb9_2ba7_2f3d_8dd7)),
+    );
+    // Top 24 bits -> [0, 1) exactly representable in f32.
+    (h >> 40) as f32 * (1.0 / 16_777_216.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn uniform_is_in_range_and_roughly_uniform() {
+        let n = 100_000;
+        let mut sum = 0.0f64;
+        let mut buckets = [0u32; 10];
+        for i in 0..n {
+            let u = uniform(3, i, 0);
+            assert!((0.0..1.0).contains(&u));
+            sum += f64::from(u);
+            buckets[(u * 10.0) as usize] += 1;
+        }
+        let mean = sum / n as f64;
+        assert!((mean - 0.5).abs() < 0.01, "mean {mean}");
+        for b in buckets {
+            assert!((9_000..11_000).contains(&b), "bucket {b}");
+        }
+    }
+
+    #[test]
+    fn seeds_and_dimensions_decorrelate() {
+        let same = (0..1000)
+            .filter(|&i| uniform(1, i, 0) == uniform(2, i, 0))
+            .count();
+        assert!(same < 3);
+    }
+}

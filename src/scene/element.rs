@@ -1,0 +1,277 @@
+//! `Element`: one planar polygon of an object, with its plane and its dominant-axis projection.
+
+use glam::{Vec2, Vec3};
+
+use crate::error::{Error, Result};
+
+/// Largest accepted distance of a vertex from its element's plane, relative to the element's size
+/// (the diagonal of its bounding box).
+pub const PLANARITY_TOLERANCE: f32 = 1e-3;
+
+/// One polygon of an [`Object`](super::Object): three or more vertices (indices into the
+/// object's vertex list) on one plane.
+///
+/// The plane is computed once, at construction, with Newell's method, so the normal follows the
+/// winding: counter-clockwise as seen from the side the normal points to. For a refractive object
+/// the normal points out of the material (into the air).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Element {
+    /// First corner in the object's index and projected-corner lists.
+    pub(crate) start: u32,
+    /// Number of corners.
+    pub(crate) len: u32,
+    normal: Vec3,
+    offset: f32,
+    axis: u8,
+    area: f32,
+    ior: Option<f32>,
+}
+
+impl Element {
+    /// Builds the element over `corners` (positions already looked up), validating it.
+    ///
+    /// `index` is the element's index in its object, for error messages.
+    pub(crate) fn new(index: usize, start: u32, corners: &[Vec3]) -> Result<Self> {
+        if corners.len() < 3 {
+            return Err(Error::TooFewVertices {
+                element: index,
+                count: corners.len(),
+            });
+        }
+        // Newell's method: the vector area, robust for any planar polygon, convex or not.
+        let mut n = Vec3::ZERO;
+        let mut lo = Vec3::splat(f32::INFINITY);
+        let mut hi = Vec3::splat(f32::NEG_INFINITY);
+        let mut centroid = Vec3::ZERO;
+        for (i, &a) in corners.iter().enumerate() {
+            let b = corners[(i + 1) % corners.len()];
+            n += Vec3::new(
+                (a.y - b.y) * (a.z + b.z),
+                (a.z - b.z) * (a.x + b.x),
+                (a.x - b.x) * (a.y + b.y),
+            );
+            lo = lo.min(a);
+            hi = hi.max(a);
+            centroid += a;
+        }
+        centroid /= corners.len() as f32;
+        let size = (hi - lo).length();
+        let twice_area = n.length();
+        if !(size > 0.0) || !(twice_area > 1e-10 * size * size) || !n.is_finite() {
+            return Err(Error::DegeneratePolygon { element: index });
+        }
+        let normal = n / twice_area;
+        let offset = -normal.dot(centroid);
+        let deviation = corners
+            .iter()
+            .map(|&c| (normal.dot(c) + offset).abs())
+            .fold(0.0f32, f32::max);
+        let relative = deviation / size;
+        if relative > PLANARITY_TOLERANCE {
+            return Err(Error::NonPlanarPolygon {
+                element: index,
+                deviation,
+                relative,
+                limit: PLANARITY_TOLERANCE,
+            });
+        }
+        Ok(Self {
+            start,
+            len: corners.len() as u32,
+            normal,
+            offset,
+            axis: dominant_axis(normal),
+            area: 0.5 * twice_area,
+            ior: None,
+        })
+    }
+
+    /// The unit normal of the element's plane.
+    #[inline]
+    #[must_use]
+    pub fn normal(&self) -> Vec3 {
+        self.normal
+    }
+
+    /// The plane offset `d` such that points `x` on the plane satisfy `normal · x + d = 0`.
+    #[inline]
+    #[must_use]
+    pub fn offset(&self) -> f32 {
+        self.offset
+    }
+
+    /// The axis (0 = x, 1 = y, 2 = z) along which the normal's component is largest in magnitude:
+    /// the element is projected along it for the crossing-count test, losing the least area.
+    #[inline]
+    #[must_use]
+    pub fn dominant_axis(&self) -> usize {
+        usize::from(self.axis)
+    }
+
+    /// The polygon's area.
+    #[inline]
+    #[must_use]
+    pub fn area(&self) -> f32 {
+        self.area
+    }
+
+    /// The number of vertices.
+    #[inline]
+    #[must_use]
+    #[allow(clippy::len_without_is_empty)] // an element always has at least three corners
+    pub fn len(&self) -> usize {
+        self.len as usize
+    }
+
+    /// The element's own index of refraction, overriding its object's, if one was set.
+    #[inline]
+    #[must_use]
+    pub fn ior_override(&self) -> Option<f32> {
+        self.ior
+    }
+
+    pub(crate) fn set_ior(&mut self, ior: Option<f32>) {
+        self.ior = ior;
+    }
+
+    /// The range of this element's corners in its object's corner lists.
+    #[inline]
+    pub(crate) fn corner_range(&self) -> std::ops::Range<usize> {
+        self.start as usize..(self.start + self.len) as usize
+    }
+}
+
+/// The axis of `n`'s largest-magnitude component (ties go to the later axis, z before y before x).
+#[inline]
+#[must_use]
+pub(crate) fn dominant_axis(n: Vec3) -> u8 {
+    let a = n.abs();
+    if a.z >= a.x && a.z >= a.y {
+        2
+    } else if a.y >= a.x {
+        1
+    } else {
+        0
+    }
+}
+
+/// Projects `p` along `axis`, keeping the two other coordinates in cyclic order
+/// (axis z keeps (x, y), axis x keeps (y, z), axis y keeps (z, x)), so that for a normal pointing
+/// along +axis the projection is seen from the front, unmirrored.
+#[inline]
+#[must_use]
+pub fn project(p: Vec3, axis: usize) -> Vec2 {
+    match axis {
+        0 => Vec2::new(p.y, p.z),
+        1 => Vec2::new(p.z, p.x),
+        _ => Vec2::new(p.x, p.y),
+    }
+}
+
+/// The crossing-count point-in-polygon test (Badouel; Haines, "Point in Polygon Strategies"):
+/// a ray from `p` along +x is tested against every edge of the 2D `polygon`; `p` is inside when
+/// the number of crossings is odd.
+///
+/// Edges follow a half-open rule: an edge counts when one end is strictly above `p.y` and the other
+/// is not, and the crossing when it lies strictly to the right of `p.x`. Each edge's crossing is
+/// computed from its endpoints ordered by `y`, so two polygons sharing an edge compute the same
+/// value: a point on a shared edge or vertex of a tiling is inside exactly one of its polygons.
+///
+/// Works for convex, concave and self-intersecting polygons (even-odd rule).
+///
+/// ```
+/// use caustics::scene::point_in_polygon;
+/// use glam::Vec2;
+/// let square = [Vec2::ZERO, Vec2::X, Vec2::ONE, Vec2::Y];
+/// assert!(point_in_polygon(Vec2::splat(0.5), &square));
+/// assert!(!point_in_polygon(Vec2::new(1.5, 0.5), &square));
+/// ```
+#[must_use]
+pub fn point_in_polygon(p: Vec2, polygon: &[Vec2]) -> bool {
+    let mut inside = false;
+    let mut prev = match polygon.last() {
+        Some(&v) => v,
+        None => return false,
+    };
+    for &cur in polygon {
+        let (lo, hi) = if prev.y <= cur.y { (prev, cur) } else { (cur, prev) };
+        // Half-open in y: lo.y <= p.y < hi.y.
+        if lo.y <= p.y && p.y < hi.y {
+            let x = lo.x + (p.y - lo.y) * (hi.x - lo.x) / (hi.y - lo.y);
+            if p.x < x {
+                inside = !inside;
+            }
+        }
+        prev = cur;
+    }
+    inside
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn tri(a: Vec3, b: Vec3, c: Vec3) -> Result<Element> {
+        Element::new(0, 0, &[a, b, c])
+    }
+
+    #[test]
+    fn plane_follows_winding() {
+        let e = tri(Vec3::ZERO, Vec3::X, Vec3::Y).unwrap();
+        assert!((e.normal() - Vec3::Z).length() < 1e-6);
+        assert_eq!(e.dominant_axis(), 2);
+        assert!((e.area() - 0.5).abs() < 1e-6);
+        let e = tri(Vec3::ZERO, Vec3::Y, Vec3::X).unwrap();
+        assert!((e.normal() + Vec3::Z).length() < 1e-6);
+    }
+
+    #[test]
+    fn rejects_bad_polygons() {
+        assert!(matches!(
+            Element::new(3, 0, &[Vec3::ZERO, Vec3::X]),
+            Err(Error::TooFewVertices { element: 3, count: 2 })
+        ));
+        assert!(matches!(
+            tri(Vec3::ZERO, Vec3::X, Vec3::X * 2.0),
+            Err(Error::DegeneratePolygon { .. })
+        ));
+        assert!(matches!(
+            tri(Vec3::ZERO, Vec3::ZERO, Vec3::ZERO),
+            Err(Error::DegeneratePolygon { .. })
+        ));
+        let warped = [Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.3), Vec3::Y];
+        assert!(matches!(
+            Element::new(0, 0, &warped),
+            Err(Error::NonPlanarPolygon { .. })
+        ));
+    }
+
+    #[test]
+    fn shared_edge_points_belong_to_exactly_one_triangle() {
+        // A unit square split along its diagonal; points on the diagonal and at the corners.
+        let a = [Vec2::ZERO, Vec2::X, Vec2::ONE];
+        let b = [Vec2::ZERO, Vec2::ONE, Vec2::Y];
+        for i in 1..100 {
+            let t = i as f32 / 100.0;
+            let p = Vec2::splat(t);
+            let n = usize::from(point_in_polygon(p, &a)) + usize::from(point_in_polygon(p, &b));
+            assert_eq!(n, 1, "point {p}");
+        }
+    }
+
+    #[test]
+    fn concave_polygon() {
+        // An L shape.
+        let l = [
+            Vec2::ZERO,
+            Vec2::new(2.0, 0.0),
+            Vec2::new(2.0, 1.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(1.0, 2.0),
+            Vec2::new(0.0, 2.0),
+        ];
+        assert!(point_in_polygon(Vec2::new(0.5, 1.5), &l));
+        assert!(point_in_polygon(Vec2::new(1.5, 0.5), &l));
+        assert!(!point_in_polygon(Vec2::new(1.5, 1.5), &l));
+    }
+}

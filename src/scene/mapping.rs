@@ -1,0 +1,242 @@
+//! Texture mappings: from texture coordinates to points on a receiver's surface.
+//!
+//! The mapping belongs to the surface, not to the bake: the bake asks it where each texel lies.
+
+use std::fmt::Debug;
+
+use glam::{Vec2, Vec3};
+
+use super::element::{dominant_axis, point_in_polygon, project};
+use super::object::Object;
+
+/// A point on a surface, as a texel sees it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfacePoint {
+    /// World position.
+    pub position: Vec3,
+    /// Unit normal of the surface's front side there.
+    pub normal: Vec3,
+    /// Index of the element of the object the point lies on.
+    pub element: u32,
+}
+
+/// Maps texture coordinates `uv` in `[0, 1]^2` to points of a surface.
+///
+/// Texture coordinate conventions (shared by every mapping and by
+/// [`bake_texture`](crate::bake::bake_texture)): `u` grows with the texel column, `v` with
+/// the distance from the *bottom* row, so row 0 of an image is `v = 1`; texel `(column i, row j)`
+/// of a `W x H` texture has its centre at `u = (i + 0.5) / W`, `v = 1 - (j + 0.5) / H`.
+pub trait SurfaceMapping: Send + Sync + Debug {
+    /// The surface point at `uv`, or `None` where the texture covers no surface.
+    fn surface_point(&self, uv: Vec2) -> Option<SurfacePoint>;
+}
+
+/// The paper's mapping: one non-repeating texture stretched over the object's extents.
+///
+/// The object is projected along its dominant axis `a` (the largest component of its summed,
+/// area-weighted element normals); `u` runs along the next axis and `v` along the one after, in
+/// cyclic order (axis z: `u` = x, `v` = y; axis x: `u` = y, `v` = z; axis y: `u` = z, `v` = x), over
+/// the object's bounding box. A texel maps to the point of the object's surface under it along `a`;
+/// where several elements lie under one texel, the front-most one (furthest along the object's
+/// facing direction) wins. Seen from the front (from `+a` for a floor facing `+a`), a texture
+/// laid out as an image is unmirrored, `u` to the right and `v` up. For an object facing `-a`, it
+/// is the mirror image.
+#[derive(Clone, Debug)]
+pub struct ExtentsMapping {
+    axis: usize,
+    facing: f32,
+    lo: Vec2,
+    hi: Vec2,
+    /// Per element: normal, plane offset, and range in `corners`.
+    planes: Vec<(Vec3, f32, u32, u32)>,
+    /// Element corners projected along `axis`.
+    corners: Vec<Vec2>,
+    /// A uniform grid of cells over `[lo, hi]`, each listing the elements whose projected
+    /// bounds overlap it: `cell_start[c]..cell_start[c + 1]` indexes `cell_items`.
+    grid: usize,
+    cell_start: Vec<u32>,
+    cell_items: Vec<u32>,
+}
+
+impl ExtentsMapping {
+    /// The extents mapping of `object`.
+    #[must_use]
+    pub fn new(object: &Object) -> Self {
+        let summed: Vec3 = object
+            .elements()
+            .iter()
+            .map(|e| e.normal() * e.area())
+            .sum();
+        let axis = usize::from(dominant_axis(summed));
+        let facing = if summed[axis] < 0.0 { -1.0 } else { 1.0 };
+        let b = object.bounds();
+        let (lo, hi) = (project(b.min, axis), project(b.max, axis));
+        let mut planes = Vec::with_capacity(object.elements().len());
+        let mut corners = Vec::new();
+        let mut boxes = Vec::with_capacity(object.elements().len());
+        for (i, e) in object.elements().iter().enumerate() {
+            let start = corners.len() as u32;
+            let mut bmin = Vec2::INFINITY;
+            let mut bmax = Vec2::NEG_INFINITY;
+            for &v in object.element_vertices(i) {
+                let c = project(object.positions()[v as usize], axis);
+                bmin = bmin.min(c);
+                bmax = bmax.max(c);
+                corners.push(c);
+            }
+            planes.push((e.normal(), e.offset(), start, corners.len() as u32));
+            boxes.push((bmin, bmax));
+        }
+        let grid = ((object.elements().len() as f64).sqrt().ceil() as usize).clamp(1, 1024);
+        let mut mapping = Self {
+            axis,
+            facing,
+            lo,
+            hi,
+            planes,
+            corners,
+            grid,
+            cell_start: Vec::new(),
+            cell_items: Vec::new(),
+        };
+        // Bin the elements: count, prefix-sum, fill.
+        let cells = grid * grid;
+        let mut counts = vec![0u32; cells + 1];
+        let ranges: Vec<_> = boxes
+            .iter()
+            .map(|&(bmin, bmax)| (mapping.cell_of(bmin), mapping.cell_of(bmax)))
+            .collect();
+        for &((x0, y0), (x1, y1)) in &ranges {
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    counts[y * grid + x + 1] += 1;
+                }
+            }
+        }
+        for c in 0..cells {
+            counts[c + 1] += counts[c];
+        }
+        let mut fill = counts.clone();
+        let mut items = vec![0u32; counts[cells] as usize];
+        for (e, &((x0, y0), (x1, y1))) in ranges.iter().enumerate() {
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    let slot = &mut fill[y * grid + x];
+                    items[*slot as usize] = e as u32;
+                    *slot += 1;
+                }
+            }
+        }
+        mapping.cell_start = counts;
+        mapping.cell_items = items;
+        mapping
+    }
+
+    /// The projection axis (0 = x, 1 = y, 2 = z).
+    #[must_use]
+    pub fn axis(&self) -> usize {
+        self.axis
+    }
+
+    /// The projected extents: `uv = (0, 0)` maps to `min`, `(1, 1)` to `max`.
+    #[must_use]
+    pub fn extents(&self) -> (Vec2, Vec2) {
+        (self.lo, self.hi)
+    }
+
+    fn cell_of(&self, p: Vec2) -> (usize, usize) {
+        let size = (self.hi - self.lo).max(Vec2::splat(f32::MIN_POSITIVE));
+        let g = (self.grid - 1) as f32;
+        let c = ((p - self.lo) / size * self.grid as f32).clamp(Vec2::ZERO, Vec2::splat(g));
+        (c.x as usize, c.y as usize)
+    }
+}
+
+impl SurfaceMapping for ExtentsMapping {
+    fn surface_point(&self, uv: Vec2) -> Option<SurfacePoint> {
+        if !uv.is_finite() {
+            return None;
+        }
+        let p = self.lo + uv * (self.hi - self.lo);
+        let (cx, cy) = self.cell_of(p);
+        let cell = cy * self.grid + cx;
+        let items = &self.cell_items[self.cell_start[cell] as usize..self.cell_start[cell + 1] as usize];
+        let mut best: Option<(f32, SurfacePoint)> = None;
+        for &e in items {
+            let (n, d, s, t) = self.planes[e as usize];
+            if n[self.axis].abs() < 1e-6 {
+                continue; // edge-on to the projection: covers no area
+            }
+            if !point_in_polygon(p, &self.corners[s as usize..t as usize]) {
+                continue;
+            }
+            let (a, b) = ((self.axis + 1) % 3, (self.axis + 2) % 3);
+            let mut q = Vec3::ZERO;
+            q[a] = p.x;
+            q[b] = p.y;
+            q[self.axis] = -(n[a] * p.x + n[b] * p.y + d) / n[self.axis];
+            let key = q[self.axis] * self.facing;
+            if best.is_none_or(|(k, _)| key > k) {
+                let normal = if n[self.axis] * self.facing >= 0.0 { n } else { -n };
+                best = Some((
+                    key,
+                    SurfacePoint {
+                        position: q,
+                        normal,
+                        element: e,
+                    },
+                ));
+            }
+        }
+        best.map(|(_, sp)| sp)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Material;
+
+    #[test]
+    fn floor_mapping_axes() {
+        let floor = Object::new(
+            vec![
+                Vec3::new(-1.0, -2.0, 0.5),
+                Vec3::new(3.0, -2.0, 0.5),
+                Vec3::new(3.0, 2.0, 0.5),
+                Vec3::new(-1.0, 2.0, 0.5),
+            ],
+            [[0u32, 1, 2, 3]],
+            Material::receiver(),
+        )
+        .unwrap();
+        let m = floor.surface_mapping().unwrap();
+        let p = m.surface_point(Vec2::new(0.25, 0.75)).unwrap();
+        assert!((p.position - Vec3::new(0.0, 1.0, 0.5)).length() < 1e-6);
+        assert_eq!(p.normal, Vec3::Z);
+        assert_eq!(p.element, 0);
+    }
+
+    #[test]
+    fn front_most_element_wins_and_holes_are_none() {
+        // Two stacked horizontal triangles covering the lower-left half of the unit square.
+        let obj = Object::new(
+            vec![
+                Vec3::new(0.0, 0.0, 0.0),
+                Vec3::new(1.0, 0.0, 0.0),
+                Vec3::new(0.0, 1.0, 0.0),
+                Vec3::new(0.0, 0.0, 1.0),
+                Vec3::new(1.0, 0.0, 1.0),
+                Vec3::new(0.0, 1.0, 1.0),
+            ],
+            [[0u32, 1, 2], [3, 4, 5]],
+            Material::receiver(),
+        )
+        .unwrap();
+        let m = obj.surface_mapping().unwrap();
+        let p = m.surface_point(Vec2::new(0.2, 0.2)).unwrap();
+        assert_eq!(p.element, 1);
+        assert!((p.position.z - 1.0).abs() < 1e-6);
+        assert!(m.surface_point(Vec2::new(0.9, 0.9)).is_none());
+    }
+}

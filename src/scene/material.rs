@@ -1,0 +1,152 @@
+//! What an object is made of: a refractive medium, or a diffuse receiver of caustics.
+
+use std::fmt;
+use std::sync::Arc;
+
+use glam::Vec3;
+use image::Rgb32FImage;
+
+use crate::Rgb;
+use crate::brdf::{Brdf, Lambertian};
+use crate::error::{Result, check_colour, check_ior};
+
+/// The material of an [`Object`](super::Object).
+#[derive(Clone, Debug)]
+#[non_exhaustive]
+pub enum Material {
+    /// A specular dielectric (water, glass) that refracts photons.
+    Refractive(Refractive),
+    /// A diffuse surface that stores the photons landing on it and gets a caustic texture.
+    Receiver(Receiver),
+}
+
+impl Material {
+    /// A refractive material with index of refraction `ior` and white transmittance.
+    ///
+    /// # Errors
+    /// [`Error::InvalidIor`](crate::Error::InvalidIor) if `ior` is not finite or not > 0.
+    pub fn refractive(ior: f32) -> Result<Self> {
+        Refractive::new(ior).map(Self::Refractive)
+    }
+
+    /// A white Lambertian receiver with no base texture.
+    #[must_use]
+    pub fn receiver() -> Self {
+        Self::Receiver(Receiver::default())
+    }
+
+    /// `true` for a receiver.
+    #[must_use]
+    pub fn is_receiver(&self) -> bool {
+        matches!(self, Self::Receiver(_))
+    }
+}
+
+/// A refractive medium.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Refractive {
+    ior: f32,
+    transmittance: Rgb,
+}
+
+impl Refractive {
+    /// A medium with index of refraction `ior` (1.33 for water, 1.5 for glass) relative to the
+    /// surrounding air (1.0), and white transmittance.
+    ///
+    /// # Errors
+    /// [`Error::InvalidIor`](crate::Error::InvalidIor) if `ior` is not finite or not > 0.
+    pub fn new(ior: f32) -> Result<Self> {
+        check_ior(ior)?;
+        Ok(Self {
+            ior,
+            transmittance: Vec3::ONE,
+        })
+    }
+
+    /// Sets the transmittance colour: the fraction of power, per RGB channel, that passes each
+    /// time a photon enters the object (a coloured filter at its surface).
+    ///
+    /// # Errors
+    /// [`Error::InvalidColour`](crate::Error::InvalidColour) if a channel is negative or not finite.
+    pub fn with_transmittance(mut self, transmittance: Rgb) -> Result<Self> {
+        check_colour("transmittance", transmittance)?;
+        self.transmittance = transmittance;
+        Ok(self)
+    }
+
+    /// The index of refraction.
+    #[must_use]
+    pub fn ior(&self) -> f32 {
+        self.ior
+    }
+
+    /// The transmittance colour.
+    #[must_use]
+    pub fn transmittance(&self) -> Rgb {
+        self.transmittance
+    }
+}
+
+/// A diffuse surface that receives caustics.
+#[derive(Clone)]
+pub struct Receiver {
+    brdf: Arc<dyn Brdf>,
+    base_texture: Option<Arc<Rgb32FImage>>,
+}
+
+impl Receiver {
+    /// A white Lambertian receiver (albedo 1), with no base texture.
+    #[must_use]
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Sets the BRDF that weights photons in the density estimate.
+    #[must_use]
+    pub fn with_brdf(mut self, brdf: impl Brdf + 'static) -> Self {
+        self.brdf = Arc::new(brdf);
+        self
+    }
+
+    /// Sets a base texture (linear RGB, for example from [`crate::color::decode_srgb`]) over the
+    /// same texture mapping as the caustic texture; see
+    /// [`CausticTexture::add_to_base`](crate::bake::CausticTexture::add_to_base).
+    #[must_use]
+    pub fn with_base_texture(mut self, base: Rgb32FImage) -> Self {
+        self.base_texture = Some(Arc::new(base));
+        self
+    }
+
+    /// The BRDF.
+    #[must_use]
+    pub fn brdf(&self) -> &dyn Brdf {
+        &*self.brdf
+    }
+
+    /// The base texture, if one was set.
+    #[must_use]
+    pub fn base_texture(&self) -> Option<&Rgb32FImage> {
+        self.base_texture.as_deref()
+    }
+}
+
+impl Default for Receiver {
+    fn default() -> Self {
+        Self {
+            brdf: Arc::new(Lambertian::default()),
+            base_texture: None,
+        }
+    }
+}
+
+impl fmt::Debug for Receiver {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Receiver")
+            .field("brdf", &self.brdf)
+            .field(
+                "base_texture",
+                &self.base_texture.as_ref().map(|t| t.dimensions()),
+            )
+            .finish()
+    }
+}

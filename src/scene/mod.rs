@@ -1,0 +1,120 @@
+//! The scene: objects made of polygonal elements, their materials, and the lights.
+//!
+//! First stage of the pipeline `scene -> trace -> photon_map -> bake`; it knows none of the later
+//! stages.
+
+mod aabb;
+mod element;
+mod light;
+mod mapping;
+mod material;
+mod object;
+pub mod surfaces;
+
+pub use aabb::Aabb;
+pub use element::{Element, PLANARITY_TOLERANCE, point_in_polygon, project};
+pub use light::{DirectionalLight, EmissionGrid, Light};
+pub use mapping::{ExtentsMapping, SurfaceMapping, SurfacePoint};
+pub use material::{Material, Receiver, Refractive};
+pub use object::Object;
+
+use std::fmt;
+
+/// Identifies an object of a [`Scene`]: its index, in the order objects were added.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct ObjectId(pub(crate) u32);
+
+impl ObjectId {
+    /// The object's index in [`Scene::objects`].
+    #[must_use]
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+}
+
+impl fmt::Display for ObjectId {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.0)
+    }
+}
+
+/// Objects and lights.
+///
+/// ```
+/// use caustics::scene::{surfaces, DirectionalLight, Material, Scene};
+/// use glam::{Vec2, Vec3};
+/// # fn main() -> caustics::Result<()> {
+/// let mut scene = Scene::new();
+/// let floor = scene.add_object(surfaces::rectangle(Vec2::splat(-1.0), Vec2::splat(1.0), 0.0, Material::receiver())?);
+/// scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(100.0))?);
+/// assert_eq!(scene.object(floor)?.elements().len(), 1);
+/// # Ok(()) }
+/// ```
+#[derive(Clone, Debug, Default)]
+pub struct Scene {
+    objects: Vec<Object>,
+    lights: Vec<Light>,
+}
+
+impl Scene {
+    /// An empty scene.
+    #[must_use]
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds an object, returning its id.
+    ///
+    /// # Panics
+    /// If the scene already holds `u32::MAX` objects.
+    pub fn add_object(&mut self, object: Object) -> ObjectId {
+        let id = ObjectId(u32::try_from(self.objects.len()).expect("fewer than 2^32 objects"));
+        self.objects.push(object);
+        id
+    }
+
+    /// Adds a light.
+    pub fn add_light(&mut self, light: impl Into<Light>) {
+        self.lights.push(light.into());
+    }
+
+    /// The objects, indexed by [`ObjectId::index`].
+    #[must_use]
+    pub fn objects(&self) -> &[Object] {
+        &self.objects
+    }
+
+    /// The object `id`.
+    ///
+    /// # Errors
+    /// [`Error::UnknownObject`](crate::Error::UnknownObject) if `id` is not from this scene.
+    pub fn object(&self, id: ObjectId) -> crate::Result<&Object> {
+        self.objects.get(id.index()).ok_or(crate::Error::UnknownObject {
+            object: id.index(),
+            count: self.objects.len(),
+        })
+    }
+
+    /// The lights.
+    #[must_use]
+    pub fn lights(&self) -> &[Light] {
+        &self.lights
+    }
+
+    /// The bounds of every object.
+    #[must_use]
+    pub fn bounds(&self) -> Aabb {
+        self.objects
+            .iter()
+            .fold(Aabb::EMPTY, |b, o| b.union(o.bounds()))
+    }
+
+    /// The bounds of the refractive objects: what the lights aim their photons at.
+    #[must_use]
+    pub fn refractive_bounds(&self) -> Aabb {
+        self.objects
+            .iter()
+            .filter(|o| matches!(o.material(), Material::Refractive(_)))
+            .fold(Aabb::EMPTY, |b, o| b.union(o.bounds()))
+    }
+}

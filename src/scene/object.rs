@@ -1,0 +1,330 @@
+//! `Object`: a collection of polygonal elements sharing vertices, and its material.
+
+use std::sync::Arc;
+
+use glam::{Vec2, Vec3};
+
+use super::aabb::Aabb;
+use super::element::{Element, project};
+use super::mapping::{ExtentsMapping, SurfaceMapping};
+use super::material::Material;
+use crate::Rgb;
+use crate::error::{Error, Result, check_colour, check_finite3, check_ior};
+
+/// An object of the scene: polygonal [`Element`]s that share vertices, with per-vertex normal and
+/// colour, and one [`Material`].
+///
+/// Constructed with [`Object::new`], which validates every vertex and element and computes
+/// each element's plane once. Receivers also get a [`SurfaceMapping`] (by default the paper's one
+/// non-repeating texture over the object's extents, [`ExtentsMapping`]).
+///
+/// ```
+/// use caustics::scene::{Material, Object};
+/// use glam::Vec3;
+/// # fn main() -> caustics::Result<()> {
+/// let quad = Object::new(
+///     vec![Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y],
+///     [[0u32, 1, 2, 3]],
+///     Material::receiver(),
+/// )?;
+/// assert_eq!(quad.elements().len(), 1);
+/// assert_eq!(quad.elements()[0].normal(), Vec3::Z);
+/// # Ok(()) }
+/// ```
+#[derive(Clone, Debug)]
+pub struct Object {
+    positions: Vec<Vec3>,
+    normals: Vec<Vec3>,
+    colours: Vec<Rgb>,
+    /// Vertex indices of all elements, one after another.
+    indices: Vec<u32>,
+    /// The corners of every element projected along that element's dominant axis, parallel to
+    /// `indices`.
+    projected: Vec<Vec2>,
+    elements: Vec<Element>,
+    material: Material,
+    bounds: Aabb,
+    mapping: Option<Arc<dyn SurfaceMapping>>,
+}
+
+impl Object {
+    /// Builds an object from vertex `positions`, `polygons` (each a list of 3 or more indices into
+    /// `positions`, counter-clockwise as seen from the side the normal should face) and a
+    /// `material`.
+    ///
+    /// Vertex normals default to the area-weighted mean of the normals of the elements around each
+    /// vertex; vertex colours default to white. Set them with [`Object::with_normals`] and
+    /// [`Object::with_colours`].
+    ///
+    /// # Errors
+    /// [`Error::EmptyObject`], [`Error::NonFiniteVertex`], [`Error::TooFewVertices`],
+    /// [`Error::VertexIndexOutOfRange`], [`Error::DegeneratePolygon`] or
+    /// [`Error::NonPlanarPolygon`], naming the vertex or element.
+    pub fn new<P: AsRef<[u32]>>(
+        positions: Vec<Vec3>,
+        polygons: impl IntoIterator<Item = P>,
+        material: Material,
+    ) -> Result<Self> {
+        if positions.is_empty() {
+            return Err(Error::EmptyObject { what: "vertices" });
+        }
+        for (index, &p) in positions.iter().enumerate() {
+            check_finite3(p, || Error::NonFiniteVertex {
+                what: "position",
+                index,
+                value: p.to_array(),
+            })?;
+        }
+        let mut indices = Vec::new();
+        let mut projected = Vec::new();
+        let mut elements = Vec::new();
+        let mut corners = Vec::new();
+        for (element, polygon) in polygons.into_iter().enumerate() {
+            let polygon = polygon.as_ref();
+            corners.clear();
+            for &index in polygon {
+                let p = positions
+                    .get(index as usize)
+                    .ok_or(Error::VertexIndexOutOfRange {
+                        element,
+                        index,
+                        vertex_count: positions.len(),
+                    })?;
+                corners.push(*p);
+            }
+            let start = u32::try_from(indices.len()).map_err(|_| Error::InvalidOption {
+                name: "polygons",
+                value: indices.len() as f64,
+                reason: "an object holds at most 2^32 element corners",
+            })?;
+            let e = Element::new(element, start, &corners)?;
+            let axis = e.dominant_axis();
+            indices.extend_from_slice(polygon);
+            projected.extend(corners.iter().map(|&c| project(c, axis)));
+            elements.push(e);
+        }
+        if elements.is_empty() {
+            return Err(Error::EmptyObject { what: "elements" });
+        }
+        // Area-weighted vertex normals.
+        let mut normals = vec![Vec3::ZERO; positions.len()];
+        for e in &elements {
+            for &i in &indices[e.corner_range()] {
+                normals[i as usize] += e.normal() * e.area();
+            }
+        }
+        for n in &mut normals {
+            *n = n.normalize_or_zero();
+        }
+        let bounds = Aabb::from_points(positions.iter().copied());
+        let colours = vec![Vec3::ONE; positions.len()];
+        let mut object = Self {
+            positions,
+            normals,
+            colours,
+            indices,
+            projected,
+            elements,
+            material,
+            bounds,
+            mapping: None,
+        };
+        if object.material.is_receiver() {
+            object.mapping = Some(Arc::new(ExtentsMapping::new(&object)));
+        }
+        Ok(object)
+    }
+
+    /// Replaces the vertex normals (one per vertex, any non-zero length: they are normalised).
+    ///
+    /// # Errors
+    /// [`Error::AttributeCount`], [`Error::NonFiniteVertex`] or [`Error::ZeroNormal`].
+    pub fn with_normals(mut self, normals: Vec<Vec3>) -> Result<Self> {
+        self.check_count("normals", normals.len())?;
+        for (index, n) in normals.iter().enumerate() {
+            check_finite3(*n, || Error::NonFiniteVertex {
+                what: "normal",
+                index,
+                value: n.to_array(),
+            })?;
+        }
+        self.normals = normals
+            .iter()
+            .enumerate()
+            .map(|(index, n)| n.try_normalize().ok_or(Error::ZeroNormal { index }))
+            .collect::<Result<_>>()?;
+        Ok(self)
+    }
+
+    /// Replaces the vertex colours (linear RGB, one per vertex). They are carried for renderers
+    /// (the object's base colour), not used by the caustic estimate.
+    ///
+    /// # Errors
+    /// [`Error::AttributeCount`] or [`Error::InvalidColour`].
+    pub fn with_colours(mut self, colours: Vec<Rgb>) -> Result<Self> {
+        self.check_count("colours", colours.len())?;
+        for c in &colours {
+            check_colour("vertex colour", *c)?;
+        }
+        self.colours = colours;
+        Ok(self)
+    }
+
+    /// Gives element `element` its own index of refraction, overriding the object's.
+    ///
+    /// # Errors
+    /// [`Error::UnknownElement`] or [`Error::InvalidIor`].
+    pub fn with_element_ior(mut self, element: usize, ior: f32) -> Result<Self> {
+        check_ior(ior)?;
+        let count = self.elements.len();
+        self.elements
+            .get_mut(element)
+            .ok_or(Error::UnknownElement { element, count })?
+            .set_ior(Some(ior));
+        Ok(self)
+    }
+
+    /// Replaces the texture mapping of a receiver (for example with a UV atlas of its own).
+    #[must_use]
+    pub fn with_mapping(mut self, mapping: Arc<dyn SurfaceMapping>) -> Self {
+        self.mapping = Some(mapping);
+        self
+    }
+
+    fn check_count(&self, what: &'static str, got: usize) -> Result<()> {
+        if got == self.positions.len() {
+            Ok(())
+        } else {
+            Err(Error::AttributeCount {
+                what,
+                got,
+                expected: self.positions.len(),
+            })
+        }
+    }
+
+    /// The vertex positions.
+    #[must_use]
+    pub fn positions(&self) -> &[Vec3] {
+        &self.positions
+    }
+
+    /// The unit vertex normals.
+    #[must_use]
+    pub fn normals(&self) -> &[Vec3] {
+        &self.normals
+    }
+
+    /// The vertex colours (linear RGB).
+    #[must_use]
+    pub fn colours(&self) -> &[Rgb] {
+        &self.colours
+    }
+
+    /// The elements, in the order given to [`Object::new`].
+    #[must_use]
+    pub fn elements(&self) -> &[Element] {
+        &self.elements
+    }
+
+    /// The vertex indices of element `element`.
+    ///
+    /// # Panics
+    /// If `element` is out of range.
+    #[must_use]
+    pub fn element_vertices(&self, element: usize) -> &[u32] {
+        &self.indices[self.elements[element].corner_range()]
+    }
+
+    /// The corners of element `element` projected along its dominant axis
+    /// (see [`project`](super::project)).
+    ///
+    /// # Panics
+    /// If `element` is out of range.
+    #[must_use]
+    pub fn projected_corners(&self, element: usize) -> &[Vec2] {
+        &self.projected[self.elements[element].corner_range()]
+    }
+
+    /// The object's material.
+    #[must_use]
+    pub fn material(&self) -> &Material {
+        &self.material
+    }
+
+    /// The bounding box of the vertices.
+    #[must_use]
+    pub fn bounds(&self) -> Aabb {
+        self.bounds
+    }
+
+    /// The total area of the elements.
+    #[must_use]
+    pub fn area(&self) -> f32 {
+        self.elements.iter().map(Element::area).sum()
+    }
+
+    /// The texture mapping of a receiver (`None` for a refractive object unless one was set).
+    #[must_use]
+    pub fn surface_mapping(&self) -> Option<&dyn SurfaceMapping> {
+        self.mapping.as_deref()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn quad() -> Vec<Vec3> {
+        vec![Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y]
+    }
+
+    #[test]
+    fn validates_input() {
+        let r = Material::receiver;
+        assert!(matches!(
+            Object::new(vec![], [[0u32, 1, 2]], r()),
+            Err(Error::EmptyObject { .. })
+        ));
+        assert!(matches!(
+            Object::new(quad(), Vec::<[u32; 3]>::new(), r()),
+            Err(Error::EmptyObject { .. })
+        ));
+        let mut bad = quad();
+        bad[2].y = f32::NAN;
+        assert!(matches!(
+            Object::new(bad, [[0u32, 1, 2]], r()),
+            Err(Error::NonFiniteVertex { index: 2, .. })
+        ));
+        assert!(matches!(
+            Object::new(quad(), [[0u32, 1, 7]], r()),
+            Err(Error::VertexIndexOutOfRange { element: 0, index: 7, .. })
+        ));
+        let obj = Object::new(quad(), [[0u32, 1, 2, 3]], r()).unwrap();
+        assert!(matches!(
+            obj.clone().with_normals(vec![Vec3::Z; 3]),
+            Err(Error::AttributeCount { .. })
+        ));
+        assert!(matches!(
+            obj.clone().with_normals(vec![Vec3::Z, Vec3::Z, Vec3::ZERO, Vec3::Z]),
+            Err(Error::ZeroNormal { index: 2 })
+        ));
+        assert!(matches!(
+            obj.clone().with_element_ior(0, f32::NAN),
+            Err(Error::InvalidIor { .. })
+        ));
+        assert!(matches!(
+            obj.with_element_ior(3, 1.5),
+            Err(Error::UnknownElement { .. })
+        ));
+    }
+
+    #[test]
+    fn vertex_normals_default_to_element_normals() {
+        let obj = Object::new(quad(), [[0u32, 1, 2], [0, 2, 3]], Material::receiver()).unwrap();
+        for n in obj.normals() {
+            assert!((*n - Vec3::Z).length() < 1e-6);
+        }
+        assert!((obj.area() - 1.0).abs() < 1e-6);
+    }
+}

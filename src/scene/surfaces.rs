@@ -1,0 +1,88 @@
+//! Procedural surfaces: flat rectangles and height fields (water surfaces, terrain).
+
+use glam::{Vec2, Vec3};
+
+use super::{Material, Object};
+use crate::error::{Error, Result};
+
+/// A flat rectangle `[min, max]` in x and y at height `z`, facing +z: one quad element.
+///
+/// # Errors
+/// [`Error::NonFiniteVertex`] or [`Error::DegeneratePolygon`] for non-finite or empty extents.
+pub fn rectangle(min: Vec2, max: Vec2, z: f32, material: Material) -> Result<Object> {
+    Object::new(
+        vec![
+            Vec3::new(min.x, min.y, z),
+            Vec3::new(max.x, min.y, z),
+            Vec3::new(max.x, max.y, z),
+            Vec3::new(min.x, max.y, z),
+        ],
+        [[0u32, 1, 2, 3]],
+        material,
+    )
+}
+
+/// A height field `z = height(x, y)` over `[min, max]`, sampled on `(nx + 1) x (ny + 1)` vertices
+/// and split into `2 nx ny` triangles facing +z (each grid quad cut along the same diagonal).
+///
+/// Vertex normals come from the elements (see [`Object::new`]); replace them with analytic ones
+/// through [`Object::with_normals`].
+///
+/// ```
+/// use caustics::scene::{surfaces, Material};
+/// use glam::Vec2;
+/// # fn main() -> caustics::Result<()> {
+/// let water = surfaces::height_field(16, 16, Vec2::ZERO, Vec2::ONE, |x, y| 1.0 + 0.01 * (6.0 * x).sin() * y, Material::refractive(1.33)?)?;
+/// assert_eq!(water.elements().len(), 2 * 16 * 16);
+/// # Ok(()) }
+/// ```
+///
+/// # Errors
+/// [`Error::InvalidOption`] for `nx` or `ny` zero or a grid over 2^31 vertices, and any error of
+/// [`Object::new`] (a non-finite height, a degenerate extent).
+pub fn height_field(
+    nx: u32,
+    ny: u32,
+    min: Vec2,
+    max: Vec2,
+    height: impl Fn(f32, f32) -> f32,
+    material: Material,
+) -> Result<Object> {
+    for (name, n) in [("nx", nx), ("ny", ny)] {
+        if n == 0 {
+            return Err(Error::InvalidOption {
+                name,
+                value: 0.0,
+                reason: "a height field needs at least one cell per side",
+            });
+        }
+    }
+    let vertices = (u64::from(nx) + 1) * (u64::from(ny) + 1);
+    if vertices > 1 << 31 {
+        return Err(Error::InvalidOption {
+            name: "nx * ny",
+            value: vertices as f64,
+            reason: "a height field has at most 2^31 vertices",
+        });
+    }
+    let step = (max - min) / Vec2::new(nx as f32, ny as f32);
+    let mut positions = Vec::with_capacity(vertices as usize);
+    for j in 0..=ny {
+        for i in 0..=nx {
+            let x = if i == nx { max.x } else { min.x + step.x * i as f32 };
+            let y = if j == ny { max.y } else { min.y + step.y * j as f32 };
+            positions.push(Vec3::new(x, y, height(x, y)));
+        }
+    }
+    let row = nx + 1;
+    let mut triangles = Vec::with_capacity(2 * nx as usize * ny as usize);
+    for j in 0..ny {
+        for i in 0..nx {
+            let a = j * row + i;
+            let (b, c, d) = (a + 1, a + row + 1, a + row);
+            triangles.push([a, b, c]);
+            triangles.push([a, c, d]);
+        }
+    }
+    Object::new(positions, triangles, material)
+}

@@ -1,0 +1,350 @@
+//! Photon tracing: from the lights through the refractive objects onto the receivers.
+//!
+//! Second stage of `scene -> trace -> photon_map -> bake`. It reads the scene and returns plain
+//! [`Photon`]s; it knows nothing of the photon map built from them.
+
+mod bvh;
+mod intersect;
+mod optics;
+
+pub use bvh::Bvh;
+pub use intersect::{BruteForce, Hit, Intersector, Ray, intersect_element};
+pub use optics::{Refraction, fresnel_transmittance, reflect, refract};
+
+use glam::Vec3;
+use rayon::prelude::*;
+
+use crate::Rgb;
+use crate::error::{Error, Result};
+use crate::scene::{Material, ObjectId, Scene};
+
+/// A photon stored on a receiver.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Photon {
+    /// Where it landed.
+    pub position: Vec3,
+    /// Its unit direction of travel when it landed (the incident direction, pointing into the
+    /// surface).
+    pub direction: Vec3,
+    /// Its power, W per RGB channel.
+    pub power: Rgb,
+    /// The receiver it landed on.
+    pub object: ObjectId,
+    /// The element of that receiver.
+    pub element: u32,
+}
+
+/// How the intersections are found.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Acceleration {
+    /// A bounding volume hierarchy over all elements (the default).
+    #[default]
+    Bvh,
+    /// The paper's every-ray-against-every-element loop: the reference, slow on large scenes.
+    BruteForce,
+}
+
+/// Options of [`trace_photons`], built from [`TraceOptions::default`] by value:
+///
+/// ```
+/// use caustics::trace::TraceOptions;
+/// let options = TraceOptions::default().photons(250_000).seed(7).fresnel(false);
+/// assert_eq!(options.photon_count(), 250_000);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TraceOptions {
+    photons: usize,
+    seed: u64,
+    jitter: bool,
+    fresnel: bool,
+    max_depth: u32,
+    acceleration: Acceleration,
+}
+
+impl TraceOptions {
+    /// The largest photon count accepted: 2^28 (268 million; their storage alone is about 12 GiB).
+    pub const MAX_PHOTONS: usize = 1 << 28;
+
+    /// The number of photons (rays) emitted in all, shared between the lights in proportion to
+    /// the power they send onto the refractive objects. Each light's grid has `nu x nv` rays, at
+    /// most its share. Default 100,000.
+    #[must_use]
+    pub fn photons(mut self, photons: usize) -> Self {
+        self.photons = photons;
+        self
+    }
+
+    /// The seed of the jitter. Default 0.
+    #[must_use]
+    pub fn seed(mut self, seed: u64) -> Self {
+        self.seed = seed;
+        self
+    }
+
+    /// Whether each ray starts at a random point of its grid cell (stratified sampling, drawn from
+    /// the seed and the photon index) rather than at the cell's centre (the paper's grid).
+    /// Default `true`: jitter breaks the moire between the grid and regular geometry.
+    #[must_use]
+    pub fn jitter(mut self, jitter: bool) -> Self {
+        self.jitter = jitter;
+        self
+    }
+
+    /// Whether the exact Fresnel transmittance scales the power at each refraction. Default
+    /// `true`; `false` is the paper's behaviour (all power transmitted).
+    #[must_use]
+    pub fn fresnel(mut self, fresnel: bool) -> Self {
+        self.fresnel = fresnel;
+        self
+    }
+
+    /// The most specular events (refractions and total internal reflections) a photon may
+    /// undergo; a photon needing more is dropped. Default 16.
+    #[must_use]
+    pub fn max_depth(mut self, max_depth: u32) -> Self {
+        self.max_depth = max_depth;
+        self
+    }
+
+    /// How intersections are found. Default [`Acceleration::Bvh`]; both give the same hits.
+    #[must_use]
+    pub fn acceleration(mut self, acceleration: Acceleration) -> Self {
+        self.acceleration = acceleration;
+        self
+    }
+
+    /// The photon count asked for.
+    #[must_use]
+    pub fn photon_count(&self) -> usize {
+        self.photons
+    }
+
+    fn validate(&self) -> Result<()> {
+        if self.photons == 0 {
+            return Err(Error::ZeroPhotons);
+        }
+        if self.photons > Self::MAX_PHOTONS {
+            return Err(Error::TooManyPhotons {
+                requested: self.photons,
+                max: Self::MAX_PHOTONS,
+            });
+        }
+        if self.max_depth == 0 {
+            return Err(Error::InvalidOption {
+                name: "max_depth",
+                value: 0.0,
+                reason: "a photon needs at least one specular event to be stored",
+            });
+        }
+        Ok(())
+    }
+}
+
+impl Default for TraceOptions {
+    fn default() -> Self {
+        Self {
+            photons: 100_000,
+            seed: 0,
+            jitter: true,
+            fresnel: true,
+            max_depth: 16,
+            acceleration: Acceleration::Bvh,
+        }
+    }
+}
+
+/// What became of the photons of a [`trace_photons_with_stats`] run.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TraceStats {
+    /// Rays emitted by all lights.
+    pub emitted: usize,
+    /// Photons stored on receivers.
+    pub stored: usize,
+    /// Total power emitted, W per channel.
+    pub emitted_power: Rgb,
+    /// Total power stored on receivers, W per channel.
+    pub stored_power: Rgb,
+    /// Rays that hit a receiver before any specular event (direct light, not a caustic).
+    pub direct: usize,
+    /// Photons that left the scene.
+    pub escaped: usize,
+    /// Photons dropped after [`TraceOptions::max_depth`] specular events.
+    pub too_deep: usize,
+}
+
+/// What one traced ray became.
+enum Fate {
+    Stored(Photon),
+    Direct,
+    Escaped,
+    TooDeep,
+    Absorbed,
+}
+
+/// Traces photons from every light of `scene` and returns those stored on receivers, in emission
+/// order. See [`trace_photons_with_stats`].
+///
+/// # Errors
+/// As [`trace_photons_with_stats`].
+pub fn trace_photons(scene: &Scene, options: &TraceOptions) -> Result<Vec<Photon>> {
+    trace_photons_with_stats(scene, options).map(|(p, _)| p)
+}
+
+/// Traces photons from every light of `scene`, returning the photons stored on receivers (in
+/// emission order) and what became of the others.
+///
+/// Each light sends a grid of rays over the projection of the refractive objects' bounds
+/// ([`Light::emission_grid`](crate::scene::Light::emission_grid)). A ray that hits a refractive
+/// element is refracted by Snell's law (entering when it meets the element's front, the side its
+/// normal points to, from air of index 1, and leaving into air otherwise), its power scaled by
+/// the Fresnel transmittance and, on entering, by the object's transmittance colour; past the
+/// critical angle it is totally reflected instead. It goes on through as many interfaces as it
+/// meets, up to [`TraceOptions::max_depth`]. It is stored where it lands on a receiver after at
+/// least one specular event (the paper's caustic photons) and stops there; direct hits on a
+/// receiver are not stored. The power Fresnel reflects at a transmitting interface is not traced.
+///
+/// A scene with no refractive object (or none the light sees) gives no photons.
+///
+/// Deterministic: photon `i`'s path depends only on the scene, the options and `i`, so the result
+/// is the same bits at any rayon thread count.
+///
+/// # Errors
+/// [`Error::ZeroPhotons`], [`Error::TooManyPhotons`], [`Error::InvalidOption`] for a zero
+/// `max_depth`, [`Error::NoLight`] for a scene without lights.
+pub fn trace_photons_with_stats(
+    scene: &Scene,
+    options: &TraceOptions,
+) -> Result<(Vec<Photon>, TraceStats)> {
+    options.validate()?;
+    if scene.lights().is_empty() {
+        return Err(Error::NoLight);
+    }
+    let target = scene.refractive_bounds();
+    let bounds = scene.bounds();
+    let powers: Vec<f32> = scene.lights().iter().map(|l| l.power_onto(target)).collect();
+    let total: f32 = powers.iter().sum();
+    let mut stats = TraceStats::default();
+    let mut photons = Vec::new();
+    if !(total > 0.0) {
+        return Ok((photons, stats));
+    }
+    let bvh;
+    let intersector: &dyn Intersector = match options.acceleration {
+        Acceleration::Bvh => {
+            bvh = Bvh::build(scene);
+            &bvh
+        }
+        Acceleration::BruteForce => &BruteForce,
+    };
+    // Offsets scale with the scene so that a ray leaving an element does not hit its neighbour
+    // at the shared edge it left through.
+    let t_eps = 1e-6 * bounds.size().length().max(1e-6);
+    let mut first_index = 0u64;
+    for (light, power) in scene.lights().iter().zip(&powers) {
+        let share = ((options.photons as f64 * f64::from(*power / total)).round() as usize).max(1);
+        let Some(grid) = light.emission_grid(target, bounds, share) else {
+            continue;
+        };
+        let seed = options.seed.wrapping_add(first_index);
+        let fates: Vec<Fate> = (0..grid.len())
+            .into_par_iter()
+            .map(|i| {
+                let (origin, direction) = grid.ray(i, options.jitter.then_some(seed));
+                trace_one(
+                    scene,
+                    intersector,
+                    options,
+                    t_eps,
+                    Ray::new(origin, direction),
+                    grid.photon_power(),
+                )
+            })
+            .collect();
+        first_index += grid.len() as u64;
+        stats.emitted += grid.len();
+        stats.emitted_power += grid.photon_power() * grid.len() as f32;
+        photons.reserve(fates.len());
+        for fate in fates {
+            match fate {
+                Fate::Stored(p) => photons.push(p),
+                Fate::Direct => stats.direct += 1,
+                Fate::Escaped => stats.escaped += 1,
+                Fate::TooDeep => stats.too_deep += 1,
+                Fate::Absorbed => {}
+            }
+        }
+    }
+    stats.stored = photons.len();
+    stats.stored_power = photons.iter().map(|p| p.power).sum();
+    Ok((photons, stats))
+}
+
+fn trace_one(
+    scene: &Scene,
+    intersector: &dyn Intersector,
+    options: &TraceOptions,
+    t_eps: f32,
+    mut ray: Ray,
+    mut power: Rgb,
+) -> Fate {
+    let mut depth = 0u32;
+    let mut skip = None;
+    loop {
+        let Some(hit) = intersector.closest_hit(scene, &ray, skip) else {
+            return Fate::Escaped;
+        };
+        let object = &scene.objects()[hit.object.index()];
+        let element = &object.elements()[hit.element as usize];
+        match object.material() {
+            Material::Receiver(_) => {
+                if depth == 0 {
+                    return Fate::Direct;
+                }
+                return Fate::Stored(Photon {
+                    position: hit.position,
+                    direction: ray.direction,
+                    power,
+                    object: hit.object,
+                    element: hit.element,
+                });
+            }
+            Material::Refractive(medium) => {
+                if depth == options.max_depth {
+                    return Fate::TooDeep;
+                }
+                depth += 1;
+                let ior = element.ior_override().unwrap_or(medium.ior());
+                let normal = element.normal();
+                let entering = ray.direction.dot(normal) < 0.0;
+                let (n1, n2) = if entering { (1.0, ior) } else { (ior, 1.0) };
+                let direction = match refract(ray.direction, normal, n1, n2) {
+                    Refraction::Transmitted {
+                        direction,
+                        cos_incident,
+                        cos_transmitted,
+                    } => {
+                        if options.fresnel {
+                            power *= fresnel_transmittance(cos_incident, cos_transmitted, n1, n2);
+                        }
+                        if entering {
+                            power *= medium.transmittance();
+                        }
+                        direction
+                    }
+                    Refraction::TotalInternalReflection { reflected } => reflected,
+                };
+                if power.max_element() <= 0.0 {
+                    return Fate::Absorbed;
+                }
+                ray = Ray {
+                    origin: hit.position,
+                    direction,
+                    t_min: t_eps,
+                    t_max: f32::INFINITY,
+                };
+                skip = Some((hit.object, hit.element));
+            }
+        }
+    }
+}
