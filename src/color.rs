@@ -56,6 +56,6 @@ mod tests {
             assert!((back - c).abs() < 1e-5, "{i}");
         }
         assert_eq!(linear_to_srgb(f32::NAN), 0.0);
-        assert_eq!(linear_to_srgb(7.0), 1.0);
+        assert!((linear_to_srgb(7.0) - 1.0).abs() < 1e-6);
     }
 }

@@ -14,6 +14,21 @@ use crate::error::{Error, Result};
 use crate::photon_map::PhotonMap;
 use crate::scene::{Material, ObjectId, Scene};
 
+/// The density estimator of [`bake_texture`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Estimator {
+    /// The paper's estimate, exactly: the `k` nearest photons' weighted power over `pi r^2`,
+    /// `r` the distance to the farthest. It counts that farthest photon, which lies on the
+    /// disc's boundary, in full, and so overestimates by about `1 / (2k)` (3% at `k = 16`; see
+    /// `docs/PHYSICS.md`). For reproducing the paper.
+    Paper,
+    /// The paper's gather with the boundary photon given half weight, which removes that bias:
+    /// `(sum_{i<k} f P_i + f P_k / 2) / (pi r^2)`. The default.
+    #[default]
+    BoundaryCorrected,
+}
+
 /// Options of [`bake_texture`], built from [`BakeOptions::default`] by value:
 ///
 /// ```
@@ -29,6 +44,7 @@ pub struct BakeOptions {
     attenuation: f32,
     min_photons: Option<usize>,
     max_radius: Option<f32>,
+    estimator: Estimator,
 }
 
 impl BakeOptions {
@@ -77,6 +93,13 @@ impl BakeOptions {
     #[must_use]
     pub fn max_radius(mut self, radius: f32) -> Self {
         self.max_radius = Some(radius);
+        self
+    }
+
+    /// The density estimator. Default [`Estimator::BoundaryCorrected`].
+    #[must_use]
+    pub fn estimator(mut self, estimator: Estimator) -> Self {
+        self.estimator = estimator;
         self
     }
 
@@ -145,6 +168,7 @@ impl Default for BakeOptions {
             attenuation: 1.0,
             min_photons: None,
             max_radius: None,
+            estimator: Estimator::BoundaryCorrected,
         }
     }
 }
@@ -160,7 +184,7 @@ impl Default for BakeOptions {
 /// `L(x) = c * sum_p f(w_p, n) * power_p / (pi r^2)`
 ///
 /// with `r` the distance to the farthest of the `k` (or the reach, when fewer than `k` are within
-/// it), `f` the receiver's [`Brdf`](crate::brdf::Brdf) and `c` the attenuation factor. With the
+/// it; the farthest then gets half weight with [`Estimator::BoundaryCorrected`]), `f` the receiver's [`Brdf`](crate::brdf::Brdf) and `c` the attenuation factor. With the
 /// default Lambertian BRDF (albedo 1) a texel is the reflected radiance `E / pi`, in the light's
 /// units. Texels with fewer than [`BakeOptions::min_photons`] photons within reach, and texels
 /// that cover no surface, are zero. An empty photon map bakes to a black texture.
@@ -215,19 +239,24 @@ pub fn bake_texture(
                     continue;
                 };
                 let (near, r_k) = photon_map.nearest_on(object, sp.position, k, reach);
+                let full = near.len() == k;
                 let mut sum = Vec3::ZERO;
                 let mut count = 0usize;
-                for nb in &near {
+                for (i, nb) in near.iter().enumerate() {
                     let p = nb.photon;
                     if p.direction.dot(sp.normal) < 0.0 {
-                        sum += brdf.eval(p.direction, sp.normal) * p.power;
+                        let mut w = brdf.eval(p.direction, sp.normal) * p.power;
+                        if full && i + 1 == k && options.estimator == Estimator::BoundaryCorrected {
+                            w *= 0.5;
+                        }
+                        sum += w;
                         count += 1;
                     }
                 }
                 if count < min_photons {
                     continue;
                 }
-                let r = if near.len() == k { r_k } else { reach };
+                let r = if full { r_k } else { reach };
                 let value = sum * (scale / (r * r));
                 if value.is_finite() {
                     texel.copy_from_slice(&value.max(Vec3::ZERO).to_array());

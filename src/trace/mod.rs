@@ -241,6 +241,7 @@ pub fn trace_photons_with_stats(
     // at the shared edge it left through.
     let t_eps = 1e-6 * bounds.size().length().max(1e-6);
     let mut first_index = 0u64;
+    let mut emitted_power = glam::DVec3::ZERO;
     for (light, power) in scene.lights().iter().zip(&powers) {
         let share = ((options.photons as f64 * f64::from(*power / total)).round() as usize).max(1);
         let Some(grid) = light.emission_grid(target, bounds, share) else {
@@ -263,7 +264,7 @@ pub fn trace_photons_with_stats(
             .collect();
         first_index += grid.len() as u64;
         stats.emitted += grid.len();
-        stats.emitted_power += grid.photon_power() * grid.len() as f32;
+        emitted_power += grid.photon_power().as_dvec3() * grid.len() as f64;
         photons.reserve(fates.len());
         for fate in fates {
             match fate {
@@ -275,8 +276,14 @@ pub fn trace_photons_with_stats(
             }
         }
     }
+    stats.emitted_power = emitted_power.as_vec3();
     stats.stored = photons.len();
-    stats.stored_power = photons.iter().map(|p| p.power).sum();
+    // Summed in f64: a float sum of millions of equal f32 powers drifts by percents.
+    stats.stored_power = photons
+        .iter()
+        .map(|p| p.power.as_dvec3())
+        .sum::<glam::DVec3>()
+        .as_vec3();
     Ok((photons, stats))
 }
 
