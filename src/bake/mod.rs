@@ -184,7 +184,7 @@ impl Default for BakeOptions {
 /// `L(x) = c * sum_p f(w_p, n) * power_p / (pi r^2)`
 ///
 /// with `r` the distance to the farthest of the `k` (or the reach, when fewer than `k` are within
-/// it; the farthest then gets half weight with [`Estimator::BoundaryCorrected`]), `f` the receiver's [`Brdf`](crate::brdf::Brdf) and `c` the attenuation factor. With the
+/// it; never below a thousandth of the reach; the farthest gets half weight with [`Estimator::BoundaryCorrected`]), `f` the receiver's [`Brdf`](crate::brdf::Brdf) and `c` the attenuation factor. With the
 /// default Lambertian BRDF (albedo 1) a texel is the reflected radiance `E / pi`, in the light's
 /// units. Texels with fewer than [`BakeOptions::min_photons`] photons within reach, and texels
 /// that cover no surface, are zero. An empty photon map bakes to a black texture.
@@ -256,7 +256,9 @@ pub fn bake_texture(
                 if count < min_photons {
                     continue;
                 }
-                let r = if full { r_k } else { reach };
+                // A pile of coincident photons (r_k = 0) would give an infinite estimate: the
+                // radius never falls below a thousandth of the reach.
+                let r = if full { r_k.max(reach * 1e-3) } else { reach };
                 let value = sum * (scale / (r * r));
                 if value.is_finite() {
                     texel.copy_from_slice(&value.max(Vec3::ZERO).to_array());

@@ -1,0 +1,125 @@
+//! `PhotonMap::nearest` and `within` against a brute-force scan (proptest).
+
+use caustics::photon_map::PhotonMap;
+use caustics::scene::{Material, ObjectId, Scene, surfaces};
+use caustics::trace::Photon;
+use glam::{Vec2, Vec3};
+use proptest::prelude::*;
+
+/// Three receivers' ids, from a real scene.
+fn ids() -> Vec<ObjectId> {
+    let mut s = Scene::new();
+    (0..3)
+        .map(|_| s.add_object(surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 0.0, Material::receiver()).unwrap()))
+        .collect()
+}
+
+fn photons(points: &[(f32, f32, f32, usize)]) -> Vec<Photon> {
+    let ids = ids();
+    points
+        .iter()
+        .map(|&(x, y, z, o)| Photon {
+            position: Vec3::new(x, y, z),
+            direction: Vec3::NEG_Z,
+            power: Vec3::ONE,
+            object: ids[o % 3],
+            element: 0,
+        })
+        .collect()
+}
+
+fn brute(ph: &[Photon], q: Vec3, object: Option<ObjectId>) -> Vec<f32> {
+    let mut d: Vec<f32> = ph
+        .iter()
+        .filter(|p| object.is_none_or(|o| p.object == o))
+        .map(|p| (p.position - q).length_squared().sqrt())
+        .collect();
+    d.sort_by(f32::total_cmp);
+    d
+}
+
+fn pt() -> impl Strategy<Value = (f32, f32, f32, usize)> {
+    // Some clustered on a plane, as photons on a floor are.
+    (-5.0f32..5.0, -5.0f32..5.0, prop_oneof![Just(0.0f32), -1.0f32..1.0], 0usize..3)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    #[test]
+    fn nearest_equals_brute_force(
+        pts in proptest::collection::vec(pt(), 0..800),
+        queries in proptest::collection::vec((-6.0f32..6.0, -6.0f32..6.0, -1.0f32..1.0), 8),
+        k in 1usize..40,
+        radius in 0.01f32..3.0,
+    ) {
+        let ph = photons(&pts);
+        let map = PhotonMap::build(ph.clone());
+        prop_assert_eq!(map.len(), ph.len());
+        let obj = ids()[1];
+        for (x, y, z) in queries {
+            let q = Vec3::new(x, y, z);
+            // nearest over all receivers
+            let (near, r) = map.nearest(q, k);
+            let want = brute(&ph, q, None);
+            let got: Vec<f32> = near.iter().map(|n| n.distance).collect();
+            prop_assert_eq!(got.len(), k.min(want.len()));
+            for (g, w) in got.iter().zip(&want) {
+                prop_assert!((g - w).abs() <= 1e-5 * (1.0 + w), "{g} vs {w}");
+            }
+            prop_assert_eq!(r, got.last().copied().unwrap_or(0.0));
+            for n in &near {
+                prop_assert!(((n.photon.position - q).length() - n.distance).abs() < 1e-4);
+            }
+            // nearest on one receiver, bounded by a radius
+            let (near, _) = map.nearest_on(obj, q, k, radius);
+            let want: Vec<f32> = brute(&ph, q, Some(obj)).into_iter().filter(|&d| d <= radius).take(k).collect();
+            prop_assert!(near.iter().all(|n| n.photon.object == obj));
+            // Photons right at the radius may fall either side in f32: compare away from it.
+            let got: Vec<f32> = near.iter().map(|n| n.distance).filter(|&d| d < radius * (1.0 - 1e-4)).collect();
+            let want_in: Vec<f32> = want.iter().copied().filter(|&d| d < radius * (1.0 - 1e-4)).collect();
+            prop_assert_eq!(got.len(), want_in.len());
+            // within
+            let within: Vec<f32> = map.within(q, radius).iter().map(|n| n.distance).collect();
+            let want: Vec<f32> = brute(&ph, q, None).into_iter().filter(|&d| d <= radius).collect();
+            let strict = |v: &[f32]| v.iter().filter(|&&d| (d - radius).abs() > 1e-4 * radius).count();
+            prop_assert_eq!(strict(&within), strict(&want));
+            prop_assert!(within.windows(2).all(|w| w[0] <= w[1]));
+        }
+    }
+}
+
+/// Radii are radii: a photon at distance 1.5 is within radius 2 (r^2 = 4), one at 3 is not;
+/// passing a squared radius by mistake (or the square of a radius to a squared-distance
+/// query) would get one of these wrong.
+#[test]
+fn within_takes_a_radius_not_its_square() {
+    let ph = photons(&[(1.5, 0.0, 0.0, 0), (3.0, 0.0, 0.0, 0), (0.0, 0.5, 0.0, 0)]);
+    let map = PhotonMap::build(ph);
+    let found: Vec<f32> = map.within(Vec3::ZERO, 2.0).iter().map(|n| n.distance).collect();
+    assert_eq!(found, vec![0.5, 1.5]);
+    let (near, r) = map.nearest(Vec3::ZERO, 2);
+    assert_eq!(near.len(), 2);
+    assert_eq!(r, 1.5);
+    let (near, _) = map.nearest_on(ids()[0], Vec3::ZERO, 3, 1.0);
+    assert_eq!(near.len(), 1);
+}
+
+#[test]
+fn empty_map_finds_nothing() {
+    let map = PhotonMap::build(Vec::new());
+    assert!(map.is_empty());
+    assert_eq!(map.nearest(Vec3::ZERO, 5).0.len(), 0);
+    assert!(map.within(Vec3::ZERO, 1.0).is_empty());
+}
+
+#[test]
+fn many_coincident_photons() {
+    // Photons piled on one point (a focused caustic) must not break the tree.
+    let ph = photons(&vec![(1.0, 1.0, 0.0, 0); 5000]);
+    let map = PhotonMap::build(ph);
+    let (near, r) = map.nearest(Vec3::new(1.0, 1.0, 0.0), 16);
+    assert_eq!(near.len(), 16);
+    assert_eq!(r, 0.0);
+    assert_eq!(map.within(Vec3::new(1.0, 1.0, 0.0), 0.1).len(), 5000);
+}
