@@ -68,7 +68,8 @@ impl DirectionalLight {
     /// [`Error::InvalidLightDirection`] for a zero or non-finite direction,
     /// [`Error::InvalidColour`] for a negative or non-finite irradiance.
     pub fn new(direction: Vec3, irradiance: Rgb) -> Result<Self> {
-        let d = direction
+        // Scaled first, so that a huge but finite direction does not overflow its length.
+        let d = (direction / direction.abs().max_element())
             .try_normalize()
             .filter(|_| direction.is_finite())
             .ok_or(Error::InvalidLightDirection {

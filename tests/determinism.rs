@@ -1,0 +1,71 @@
+//! Same inputs and seed give bit-identical photons and textures with 1 and with 2 rayon threads.
+
+use caustics::bake::{BakeOptions, bake_texture};
+use caustics::photon_map::PhotonMap;
+use caustics::scene::{DirectionalLight, Material, ObjectId, Scene, surfaces};
+use caustics::trace::{Photon, TraceOptions, trace_photons};
+use glam::{Vec2, Vec3};
+
+fn wavy_pool() -> (Scene, ObjectId) {
+    let mut scene = Scene::new();
+    let water = surfaces::height_field(
+        48,
+        48,
+        Vec2::splat(-2.0),
+        Vec2::splat(2.0),
+        |x, y| 1.5 + 0.04 * (3.1 * x + 0.4).sin() + 0.03 * (2.3 * y - 1.1 * x).cos(),
+        Material::refractive(1.33).unwrap(),
+    )
+    .unwrap();
+    scene.add_object(water);
+    let floor = scene.add_object(
+        surfaces::rectangle(Vec2::splat(-3.0), Vec2::splat(3.0), 0.0, Material::receiver()).unwrap(),
+    );
+    scene.add_light(DirectionalLight::new(Vec3::new(0.2, 0.1, -1.0), Vec3::new(900.0, 950.0, 1000.0)).unwrap());
+    (scene, floor)
+}
+
+fn run(threads: usize) -> (Vec<Photon>, Vec<u32>) {
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    pool.install(|| {
+        let (scene, floor) = wavy_pool();
+        let photons = trace_photons(&scene, &TraceOptions::default().photons(150_000).seed(42)).unwrap();
+        let map = PhotonMap::build(photons.clone());
+        let tex = bake_texture(&scene, floor, &map, &BakeOptions::default().resolution(96, 80)).unwrap();
+        let bits = tex.image().as_raw().iter().map(|v| v.to_bits()).collect();
+        (photons, bits)
+    })
+}
+
+fn photon_bits(p: &[Photon]) -> Vec<u32> {
+    p.iter()
+        .flat_map(|p| {
+            [p.position, p.direction, p.power]
+                .into_iter()
+                .flat_map(|v| v.to_array())
+                .map(f32::to_bits)
+                .chain([p.object.index() as u32, p.element])
+        })
+        .collect()
+}
+
+#[test]
+fn bit_identical_at_one_and_two_threads() {
+    let (p1, t1) = run(1);
+    let (p2, t2) = run(2);
+    let (p2b, t2b) = run(2);
+    assert!(p1.len() > 100_000, "{} photons", p1.len());
+    assert!(t1.iter().any(|&b| f32::from_bits(b) > 0.0));
+    assert_eq!(photon_bits(&p1), photon_bits(&p2));
+    assert_eq!(t1, t2);
+    assert_eq!(photon_bits(&p2), photon_bits(&p2b));
+    assert_eq!(t2, t2b);
+}
+
+#[test]
+fn seeds_change_the_jitter() {
+    let (scene, _) = wavy_pool();
+    let a = trace_photons(&scene, &TraceOptions::default().photons(10_000).seed(1)).unwrap();
+    let b = trace_photons(&scene, &TraceOptions::default().photons(10_000).seed(2)).unwrap();
+    assert_ne!(photon_bits(&a), photon_bits(&b));
+}
