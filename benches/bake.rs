@@ -10,7 +10,9 @@ use std::hint::black_box;
 
 fn bake(c: &mut Criterion) {
     let (scene, floor) = common::pool(128);
-    let map = PhotonMap::build(trace_photons(&scene, &TraceOptions::default().photons(1_000_000)).unwrap());
+    let map = PhotonMap::build(
+        trace_photons(&scene, &TraceOptions::default().photons(1_000_000)).unwrap(),
+    );
     let mut g = c.benchmark_group("bake");
     g.sample_size(10);
     for size in [128u32, 256, 512] {

@@ -18,7 +18,15 @@ fn pipeline(c: &mut Criterion) {
             b.iter(|| {
                 let p = trace_photons(&scene, &TraceOptions::default().photons(n)).unwrap();
                 let map = PhotonMap::build(p);
-                black_box(bake_texture(&scene, floor, &map, &BakeOptions::default().resolution(512, 512)).unwrap())
+                black_box(
+                    bake_texture(
+                        &scene,
+                        floor,
+                        &map,
+                        &BakeOptions::default().resolution(512, 512),
+                    )
+                    .unwrap(),
+                )
             })
         });
     }

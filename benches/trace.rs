@@ -14,18 +14,24 @@ fn trace(c: &mut Criterion) {
     for quads in [32u32, 64, 128] {
         let (scene, _) = common::pool(quads);
         let options = TraceOptions::default().photons(photons);
-        g.bench_with_input(BenchmarkId::new("bvh", 2 * quads * quads), &scene, |b, s| {
-            b.iter(|| black_box(trace_photons(s, &options).unwrap()))
-        });
+        g.bench_with_input(
+            BenchmarkId::new("bvh", 2 * quads * quads),
+            &scene,
+            |b, s| b.iter(|| black_box(trace_photons(s, &options).unwrap())),
+        );
     }
     // The paper's every-ray-against-every-element loop, on a small grid and fewer photons.
     let (scene, _) = common::pool(16);
     let photons = 10_000;
     g.throughput(Throughput::Elements(photons as u64));
-    let options = TraceOptions::default().photons(photons).acceleration(Acceleration::BruteForce);
-    g.bench_with_input(BenchmarkId::new("brute_force", 2 * 16 * 16), &scene, |b, s| {
-        b.iter(|| black_box(trace_photons(s, &options).unwrap()))
-    });
+    let options = TraceOptions::default()
+        .photons(photons)
+        .acceleration(Acceleration::BruteForce);
+    g.bench_with_input(
+        BenchmarkId::new("brute_force", 2 * 16 * 16),
+        &scene,
+        |b, s| b.iter(|| black_box(trace_photons(s, &options).unwrap())),
+    );
     g.finish();
 }
 

@@ -61,7 +61,9 @@ fn parse_args() -> Result<Args, String> {
             "--grid" => a.grid = value()?.parse().map_err(|e| format!("--grid: {e}"))?,
             "--out" => a.out = PathBuf::from(value()?),
             "-h" | "--help" => {
-                return Err("usage: pool [--photons N] [--size TEXELS] [--grid QUADS] [--out DIR]".into());
+                return Err(
+                    "usage: pool [--photons N] [--size TEXELS] [--grid QUADS] [--out DIR]".into(),
+                );
             }
             other => return Err(format!("unknown argument {other}; try --help")),
         }
@@ -76,11 +78,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let t = Instant::now();
     let mut scene = Scene::new();
     let half = Vec2::splat(5.0);
-    let water = surfaces::height_field(args.grid, args.grid, -half, half, water_height, Material::refractive(1.33)?)?;
+    let water = surfaces::height_field(
+        args.grid,
+        args.grid,
+        -half,
+        half,
+        water_height,
+        Material::refractive(1.33)?,
+    )?;
     let triangles = water.elements().len();
     scene.add_object(water);
     let floor = scene.add_object(surfaces::rectangle(-half, half, 0.0, Material::receiver())?);
-    scene.add_light(DirectionalLight::new(Vec3::new(0.08, 0.04, -1.0), Vec3::splat(1000.0))?);
+    scene.add_light(DirectionalLight::new(
+        Vec3::new(0.08, 0.04, -1.0),
+        Vec3::splat(1000.0),
+    )?);
     let t_scene = t.elapsed();
 
     let t = Instant::now();
@@ -93,7 +105,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let t_build = t.elapsed();
 
     let t = Instant::now();
-    let texture = bake_texture(&scene, floor, &map, &BakeOptions::default().resolution(args.size, args.size))?;
+    let texture = bake_texture(
+        &scene,
+        floor,
+        &map,
+        &BakeOptions::default().resolution(args.size, args.size),
+    )?;
     let t_bake = t.elapsed();
 
     let png = args.out.join("pool_caustics.png");
@@ -105,16 +122,36 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     texture.save_hdr(&hdr)?;
 
     let threads = rayon::current_num_threads();
-    println!("caustics pool: water {} triangles, floor 10 m x 10 m, light 1000 W/m^2", triangles);
+    println!(
+        "caustics pool: water {} triangles, floor 10 m x 10 m, light 1000 W/m^2",
+        triangles
+    );
     println!("photons emitted  {:>10}", stats.emitted);
-    println!("photons stored   {:>10}   ({:.1} W of {:.1} W emitted)", stats.stored, stats.stored_power.x, stats.emitted_power.x);
-    println!("texture          {:>10}   ({} x {}, k = 16)", args.size * args.size, args.size, args.size);
+    println!(
+        "photons stored   {:>10}   ({:.1} W of {:.1} W emitted)",
+        stats.stored, stats.stored_power.x, stats.emitted_power.x
+    );
+    println!(
+        "texture          {:>10}   ({} x {}, k = 16)",
+        args.size * args.size,
+        args.size,
+        args.size
+    );
     println!("mean radiance    {:>10.2}   W/(m^2 sr) on the floor", mean);
     println!("stage            time (ms, {threads} threads)");
-    for (name, d) in [("scene", t_scene), ("trace", t_trace), ("photon map", t_build), ("bake", t_bake)] {
+    for (name, d) in [
+        ("scene", t_scene),
+        ("trace", t_trace),
+        ("photon map", t_build),
+        ("bake", t_bake),
+    ] {
         println!("  {name:<14} {:>9.1}", d.as_secs_f64() * 1e3);
     }
-    println!("  {:<14} {:>9.1}", "trace+map+bake", (t_trace + t_build + t_bake).as_secs_f64() * 1e3);
+    println!(
+        "  {:<14} {:>9.1}",
+        "trace+map+bake",
+        (t_trace + t_build + t_bake).as_secs_f64() * 1e3
+    );
     println!("wrote {}", png.display());
     println!("wrote {}", hdr.display());
     Ok(())

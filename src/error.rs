@@ -49,7 +49,9 @@ pub enum Error {
         count: usize,
     },
     /// An element refers to a vertex that does not exist.
-    #[error("element {element} refers to vertex {index}, but the object has {vertex_count} vertices")]
+    #[error(
+        "element {element} refers to vertex {index}, but the object has {vertex_count} vertices"
+    )]
     VertexIndexOutOfRange {
         /// Index of the element in its object.
         element: usize,
@@ -133,9 +135,7 @@ pub enum Error {
         height: u32,
     },
     /// A texture would need more memory than the documented cap.
-    #[error(
-        "texture {width}x{height} has more than {max_texels} texels (BakeOptions::MAX_TEXELS)"
-    )]
+    #[error("texture {width}x{height} has more than {max_texels} texels (BakeOptions::MAX_TEXELS)")]
     TextureTooLarge {
         /// Width asked for.
         width: u32,

@@ -63,6 +63,8 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 #![warn(rustdoc::broken_intra_doc_links)]
+// `!(x > 0.0)` is how this crate rejects NaN along with the out-of-range values: deliberate.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod bake;
 pub mod brdf;

@@ -41,11 +41,22 @@ struct Pool {
 fn pool(theta: f64, receiver: Receiver) -> Pool {
     let mut scene = Scene::new();
     scene.add_object(
-        surfaces::rectangle(Vec2::splat(-1.0), Vec2::splat(1.0), DEPTH, Material::refractive(IOR as f32).unwrap())
-            .unwrap(),
+        surfaces::rectangle(
+            Vec2::splat(-1.0),
+            Vec2::splat(1.0),
+            DEPTH,
+            Material::refractive(IOR as f32).unwrap(),
+        )
+        .unwrap(),
     );
     let floor = scene.add_object(
-        surfaces::rectangle(Vec2::splat(-FLOOR), Vec2::splat(FLOOR), 0.0, Material::Receiver(receiver)).unwrap(),
+        surfaces::rectangle(
+            Vec2::splat(-FLOOR),
+            Vec2::splat(FLOOR),
+            0.0,
+            Material::Receiver(receiver),
+        )
+        .unwrap(),
     );
     let d = Vec3::new(theta.sin() as f32, 0.0, -theta.cos() as f32);
     scene.add_light(DirectionalLight::new(d, Vec3::splat(E0)).unwrap());
@@ -57,14 +68,25 @@ fn pool(theta: f64, receiver: Receiver) -> Pool {
     }
 }
 
-fn bake(pool: &Pool, photons: usize, fresnel: bool, options: &BakeOptions) -> (CausticTexture, TraceStats) {
+fn bake(
+    pool: &Pool,
+    photons: usize,
+    fresnel: bool,
+    options: &BakeOptions,
+) -> (CausticTexture, TraceStats) {
     let (photons, stats) = trace_photons_with_stats(
         &pool.scene,
-        &TraceOptions::default().photons(photons).seed(11).fresnel(fresnel),
+        &TraceOptions::default()
+            .photons(photons)
+            .seed(11)
+            .fresnel(fresnel),
     )
     .unwrap();
     let map = PhotonMap::build(photons);
-    (bake_texture(&pool.scene, pool.floor, &map, options).unwrap(), stats)
+    (
+        bake_texture(&pool.scene, pool.floor, &map, options).unwrap(),
+        stats,
+    )
 }
 
 /// World (x, y) of texel (i, j)'s centre on the floor.
@@ -75,7 +97,12 @@ fn texel_xy(tex: &CausticTexture, i: u32, j: u32) -> Vec2 {
 }
 
 /// Worst relative error over texels at least `margin` inside the lit square, and how many.
-fn interior_error(tex: &CausticTexture, pool: &Pool, expected: f64, margin: f32) -> (f64, usize, f64) {
+fn interior_error(
+    tex: &CausticTexture,
+    pool: &Pool,
+    expected: f64,
+    margin: f32,
+) -> (f64, usize, f64) {
     let mut worst = 0.0f64;
     let mut n = 0;
     let mut sum = 0.0;
@@ -104,14 +131,32 @@ fn flat_water_floor_is_uniform_and_matches_the_analytic_value() {
         let theta = theta_deg.to_radians();
         let p = pool(theta, Receiver::new());
         let expected = expected_floor_irradiance(theta, fresnel) / std::f64::consts::PI;
-        let (tex, stats) = bake(&p, 1_000_000, fresnel, &BakeOptions::default().resolution(128, 128).neighbours(1024));
+        let (tex, stats) = bake(
+            &p,
+            1_000_000,
+            fresnel,
+            &BakeOptions::default().resolution(128, 128).neighbours(1024),
+        );
         assert!(stats.stored > 990_000, "{stats:?}");
         let (worst, n, mean) = interior_error(&tex, &p, expected, 0.1);
-        println!("theta {theta_deg}, fresnel {fresnel}: expected {expected:.3}, k = 1024: worst texel {:.2}%, mean {:+.3}% over {n} texels", worst * 100.0, mean * 100.0);
+        println!(
+            "theta {theta_deg}, fresnel {fresnel}: expected {expected:.3}, k = 1024: worst texel {:.2}%, mean {:+.3}% over {n} texels",
+            worst * 100.0,
+            mean * 100.0
+        );
         assert!(n > 2500);
-        assert!(worst < 0.02, "worst interior texel off by {:.2}%", worst * 100.0);
+        assert!(
+            worst < 0.02,
+            "worst interior texel off by {:.2}%",
+            worst * 100.0
+        );
 
-        let (tex, _) = bake(&p, 1_000_000, fresnel, &BakeOptions::default().resolution(128, 128));
+        let (tex, _) = bake(
+            &p,
+            1_000_000,
+            fresnel,
+            &BakeOptions::default().resolution(128, 128),
+        );
         let (_, _, mean) = interior_error(&tex, &p, expected, 0.1);
         println!("  k = 16: mean {:+.3}%", mean * 100.0);
         assert!(mean.abs() < 0.01, "mean off by {:.2}%", mean * 100.0);
@@ -137,17 +182,32 @@ fn paper_estimate_is_biased_by_the_boundary_photon() {
 #[test]
 fn baked_irradiance_integrates_to_the_stored_power() {
     for (theta_deg, fresnel) in [(0.0, true), (40.0, true)] {
-        let p = pool(f64::to_radians(theta_deg), Receiver::new().with_brdf(Irradiance));
+        let p = pool(
+            f64::to_radians(theta_deg),
+            Receiver::new().with_brdf(Irradiance),
+        );
         let (res, k) = (512u32, 32usize);
-        let (tex, stats) = bake(&p, 2_000_000, fresnel, &BakeOptions::default().resolution(res, res).neighbours(k));
+        let (tex, stats) = bake(
+            &p,
+            2_000_000,
+            fresnel,
+            &BakeOptions::default().resolution(res, res).neighbours(k),
+        );
         let texel_area = (2.0 * f64::from(FLOOR) / f64::from(res)).powi(2);
-        let integral: f64 = tex.image().pixels().map(|p| f64::from(p.0[0])).sum::<f64>() * texel_area;
+        let integral: f64 =
+            tex.image().pixels().map(|p| f64::from(p.0[0])).sum::<f64>() * texel_area;
         let stored = f64::from(stats.stored_power.x);
         let ratio = integral / stored;
-        println!("theta {theta_deg}: integral {integral:.2} W, stored {stored:.2} W, ratio {ratio:.5}");
+        println!(
+            "theta {theta_deg}: integral {integral:.2} W, stored {stored:.2} W, ratio {ratio:.5}"
+        );
         assert!((ratio - 1.0).abs() < 0.01, "ratio {ratio}");
         // And the stored power is what the water transmits of the emitted power.
-        let t = if fresnel { fresnel_t(f64::to_radians(theta_deg)) } else { 1.0 };
+        let t = if fresnel {
+            fresnel_t(f64::to_radians(theta_deg))
+        } else {
+            1.0
+        };
         let transmitted = f64::from(stats.emitted_power.x) * t;
         assert!((stored / transmitted - 1.0).abs() < 1e-4);
     }

@@ -19,19 +19,37 @@ fn wavy_pool() -> (Scene, ObjectId) {
     .unwrap();
     scene.add_object(water);
     let floor = scene.add_object(
-        surfaces::rectangle(Vec2::splat(-3.0), Vec2::splat(3.0), 0.0, Material::receiver()).unwrap(),
+        surfaces::rectangle(
+            Vec2::splat(-3.0),
+            Vec2::splat(3.0),
+            0.0,
+            Material::receiver(),
+        )
+        .unwrap(),
     );
-    scene.add_light(DirectionalLight::new(Vec3::new(0.2, 0.1, -1.0), Vec3::new(900.0, 950.0, 1000.0)).unwrap());
+    scene.add_light(
+        DirectionalLight::new(Vec3::new(0.2, 0.1, -1.0), Vec3::new(900.0, 950.0, 1000.0)).unwrap(),
+    );
     (scene, floor)
 }
 
 fn run(threads: usize) -> (Vec<Photon>, Vec<u32>) {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
     pool.install(|| {
         let (scene, floor) = wavy_pool();
-        let photons = trace_photons(&scene, &TraceOptions::default().photons(150_000).seed(42)).unwrap();
+        let photons =
+            trace_photons(&scene, &TraceOptions::default().photons(150_000).seed(42)).unwrap();
         let map = PhotonMap::build(photons.clone());
-        let tex = bake_texture(&scene, floor, &map, &BakeOptions::default().resolution(96, 80)).unwrap();
+        let tex = bake_texture(
+            &scene,
+            floor,
+            &map,
+            &BakeOptions::default().resolution(96, 80),
+        )
+        .unwrap();
         let bits = tex.image().as_raw().iter().map(|v| v.to_bits()).collect();
         (photons, bits)
     })

@@ -14,9 +14,16 @@ fn square() -> Vec<Vec3> {
 fn scene() -> (Scene, caustics::scene::ObjectId, caustics::scene::ObjectId) {
     let mut s = Scene::new();
     let water = s.add_object(
-        surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 1.0, Material::refractive(1.33).unwrap()).unwrap(),
+        surfaces::rectangle(
+            Vec2::ZERO,
+            Vec2::ONE,
+            1.0,
+            Material::refractive(1.33).unwrap(),
+        )
+        .unwrap(),
     );
-    let floor = s.add_object(surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 0.0, Material::receiver()).unwrap());
+    let floor = s
+        .add_object(surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 0.0, Material::receiver()).unwrap());
     s.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::ONE).unwrap());
     (s, water, floor)
 }
@@ -28,95 +35,248 @@ fn geometry_errors_name_the_vertex_or_element() {
         let mut v = square();
         v[1].x = bad;
         let e = Object::new(v, [[0u32, 1, 2, 3]], r()).unwrap_err();
-        assert!(matches!(e, Error::NonFiniteVertex { what: "position", index: 1, .. }), "{e}");
+        assert!(
+            matches!(
+                e,
+                Error::NonFiniteVertex {
+                    what: "position",
+                    index: 1,
+                    ..
+                }
+            ),
+            "{e}"
+        );
     }
     let e = Object::new(square(), [vec![0u32, 1]], r()).unwrap_err();
-    assert!(matches!(e, Error::TooFewVertices { element: 0, count: 2 }), "{e}");
+    assert!(
+        matches!(
+            e,
+            Error::TooFewVertices {
+                element: 0,
+                count: 2
+            }
+        ),
+        "{e}"
+    );
     let e = Object::new(square(), [vec![0u32, 1, 2], vec![0, 2, 9]], r()).unwrap_err();
-    assert!(matches!(e, Error::VertexIndexOutOfRange { element: 1, index: 9, vertex_count: 4 }), "{e}");
-    assert!(e.to_string().contains("element 1 refers to vertex 9"), "{e}");
+    assert!(
+        matches!(
+            e,
+            Error::VertexIndexOutOfRange {
+                element: 1,
+                index: 9,
+                vertex_count: 4
+            }
+        ),
+        "{e}"
+    );
+    assert!(
+        e.to_string().contains("element 1 refers to vertex 9"),
+        "{e}"
+    );
     // Zero area: repeated and collinear vertices.
     let e = Object::new(square(), [[0u32, 1, 1]], r()).unwrap_err();
     assert!(matches!(e, Error::DegeneratePolygon { element: 0 }), "{e}");
     let line = vec![Vec3::ZERO, Vec3::X, Vec3::X * 2.0];
-    assert!(matches!(Object::new(line, [[0u32, 1, 2]], r()), Err(Error::DegeneratePolygon { .. })));
+    assert!(matches!(
+        Object::new(line, [[0u32, 1, 2]], r()),
+        Err(Error::DegeneratePolygon { .. })
+    ));
     // Far from planar.
     let mut warped = square();
     warped[2].z = 0.2;
     let e = Object::new(warped, [[0u32, 1, 2, 3]], r()).unwrap_err();
-    assert!(matches!(e, Error::NonPlanarPolygon { element: 0, .. }), "{e}");
+    assert!(
+        matches!(e, Error::NonPlanarPolygon { element: 0, .. }),
+        "{e}"
+    );
     // Normals.
     let obj = Object::new(square(), [[0u32, 1, 2, 3]], r()).unwrap();
-    assert!(matches!(obj.clone().with_normals(vec![Vec3::NAN; 4]), Err(Error::NonFiniteVertex { what: "normal", .. })));
-    assert!(matches!(obj.with_colours(vec![Vec3::splat(-1.0); 4]), Err(Error::InvalidColour { .. })));
+    assert!(matches!(
+        obj.clone().with_normals(vec![Vec3::NAN; 4]),
+        Err(Error::NonFiniteVertex { what: "normal", .. })
+    ));
+    assert!(matches!(
+        obj.with_colours(vec![Vec3::splat(-1.0); 4]),
+        Err(Error::InvalidColour { .. })
+    ));
 }
 
 #[test]
 fn material_and_light_errors() {
     for ior in [f32::NAN, f32::INFINITY, 0.0, -1.33] {
-        assert!(matches!(Material::refractive(ior), Err(Error::InvalidIor { .. })), "{ior}");
+        assert!(
+            matches!(Material::refractive(ior), Err(Error::InvalidIor { .. })),
+            "{ior}"
+        );
     }
     assert!(matches!(
-        Refractive::new(1.5).unwrap().with_transmittance(Vec3::new(1.0, f32::NAN, 1.0)),
-        Err(Error::InvalidColour { what: "transmittance", .. })
+        Refractive::new(1.5)
+            .unwrap()
+            .with_transmittance(Vec3::new(1.0, f32::NAN, 1.0)),
+        Err(Error::InvalidColour {
+            what: "transmittance",
+            ..
+        })
     ));
-    for d in [Vec3::ZERO, Vec3::new(f32::NAN, 0.0, -1.0), Vec3::new(0.0, f32::INFINITY, -1.0)] {
-        assert!(matches!(DirectionalLight::new(d, Vec3::ONE), Err(Error::InvalidLightDirection { .. })), "{d}");
+    for d in [
+        Vec3::ZERO,
+        Vec3::new(f32::NAN, 0.0, -1.0),
+        Vec3::new(0.0, f32::INFINITY, -1.0),
+    ] {
+        assert!(
+            matches!(
+                DirectionalLight::new(d, Vec3::ONE),
+                Err(Error::InvalidLightDirection { .. })
+            ),
+            "{d}"
+        );
     }
     // A huge but finite direction is fine.
-    assert_eq!(DirectionalLight::new(Vec3::new(0.0, 0.0, -1e30), Vec3::ONE).unwrap().direction(), Vec3::NEG_Z);
-    for e in [Vec3::new(-1.0, 1.0, 1.0), Vec3::splat(f32::NAN), Vec3::splat(f32::INFINITY)] {
-        assert!(matches!(DirectionalLight::new(Vec3::NEG_Z, e), Err(Error::InvalidColour { what: "irradiance", .. })), "{e}");
+    assert_eq!(
+        DirectionalLight::new(Vec3::new(0.0, 0.0, -1e30), Vec3::ONE)
+            .unwrap()
+            .direction(),
+        Vec3::NEG_Z
+    );
+    for e in [
+        Vec3::new(-1.0, 1.0, 1.0),
+        Vec3::splat(f32::NAN),
+        Vec3::splat(f32::INFINITY),
+    ] {
+        assert!(
+            matches!(
+                DirectionalLight::new(Vec3::NEG_Z, e),
+                Err(Error::InvalidColour {
+                    what: "irradiance",
+                    ..
+                })
+            ),
+            "{e}"
+        );
     }
 }
 
 #[test]
 fn trace_option_errors() {
     let (s, _, _) = scene();
-    assert!(matches!(trace_photons(&s, &TraceOptions::default().photons(0)), Err(Error::ZeroPhotons)));
+    assert!(matches!(
+        trace_photons(&s, &TraceOptions::default().photons(0)),
+        Err(Error::ZeroPhotons)
+    ));
     let too_many = TraceOptions::MAX_PHOTONS + 1;
     assert!(matches!(
         trace_photons(&s, &TraceOptions::default().photons(too_many)),
         Err(Error::TooManyPhotons { .. })
     ));
-    assert!(matches!(trace_photons(&s, &TraceOptions::default().max_depth(0)), Err(Error::InvalidOption { name: "max_depth", .. })));
-    assert!(matches!(trace_photons(&Scene::new(), &TraceOptions::default()), Err(Error::NoLight)));
+    assert!(matches!(
+        trace_photons(&s, &TraceOptions::default().max_depth(0)),
+        Err(Error::InvalidOption {
+            name: "max_depth",
+            ..
+        })
+    ));
+    assert!(matches!(
+        trace_photons(&Scene::new(), &TraceOptions::default()),
+        Err(Error::NoLight)
+    ));
     // No refractive object: no caustic photons, not an error.
     let mut only_floor = Scene::new();
-    only_floor.add_object(surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 0.0, Material::receiver()).unwrap());
+    only_floor
+        .add_object(surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 0.0, Material::receiver()).unwrap());
     only_floor.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::ONE).unwrap());
-    assert!(trace_photons(&only_floor, &TraceOptions::default()).unwrap().is_empty());
+    assert!(
+        trace_photons(&only_floor, &TraceOptions::default())
+            .unwrap()
+            .is_empty()
+    );
 }
 
 #[test]
 fn bake_errors() {
     let (s, water, floor) = scene();
-    let map = PhotonMap::build(trace_photons(&s, &TraceOptions::default().photons(10_000)).unwrap());
+    let map =
+        PhotonMap::build(trace_photons(&s, &TraceOptions::default().photons(10_000)).unwrap());
     let bake = |o: &BakeOptions| bake_texture(&s, floor, &map, o);
-    assert!(matches!(bake(&BakeOptions::default().neighbours(0)), Err(Error::ZeroNeighbours)));
-    assert!(matches!(bake(&BakeOptions::default().resolution(0, 16)), Err(Error::ZeroResolution { .. })));
-    assert!(matches!(bake(&BakeOptions::default().resolution(16, 0)), Err(Error::ZeroResolution { .. })));
+    assert!(matches!(
+        bake(&BakeOptions::default().neighbours(0)),
+        Err(Error::ZeroNeighbours)
+    ));
+    assert!(matches!(
+        bake(&BakeOptions::default().resolution(0, 16)),
+        Err(Error::ZeroResolution { .. })
+    ));
+    assert!(matches!(
+        bake(&BakeOptions::default().resolution(16, 0)),
+        Err(Error::ZeroResolution { .. })
+    ));
     let e = bake(&BakeOptions::default().resolution(100_000, 100_000)).unwrap_err();
-    assert!(matches!(e, Error::TextureTooLarge { max_texels: BakeOptions::MAX_TEXELS, .. }), "{e}");
+    assert!(
+        matches!(
+            e,
+            Error::TextureTooLarge {
+                max_texels: BakeOptions::MAX_TEXELS,
+                ..
+            }
+        ),
+        "{e}"
+    );
     for c in [f32::NAN, -1.0, f32::INFINITY] {
-        assert!(matches!(bake(&BakeOptions::default().attenuation(c)), Err(Error::InvalidOption { name: "attenuation", .. })));
+        assert!(matches!(
+            bake(&BakeOptions::default().attenuation(c)),
+            Err(Error::InvalidOption {
+                name: "attenuation",
+                ..
+            })
+        ));
     }
     for r in [0.0, -1.0, f32::NAN] {
-        assert!(matches!(bake(&BakeOptions::default().max_radius(r)), Err(Error::InvalidOption { name: "max_radius", .. })));
+        assert!(matches!(
+            bake(&BakeOptions::default().max_radius(r)),
+            Err(Error::InvalidOption {
+                name: "max_radius",
+                ..
+            })
+        ));
     }
-    assert!(matches!(bake(&BakeOptions::default().min_photons(0)), Err(Error::InvalidOption { name: "min_photons", .. })));
+    assert!(matches!(
+        bake(&BakeOptions::default().min_photons(0)),
+        Err(Error::InvalidOption {
+            name: "min_photons",
+            ..
+        })
+    ));
     // Baking an object that is not a receiver, or not in the scene.
-    assert!(matches!(bake_texture(&s, water, &map, &BakeOptions::default()), Err(Error::NotAReceiver { object: 0 })));
+    assert!(matches!(
+        bake_texture(&s, water, &map, &BakeOptions::default()),
+        Err(Error::NotAReceiver { object: 0 })
+    ));
     let mut bigger = s.clone();
-    let extra = bigger.add_object(surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 0.0, Material::receiver()).unwrap());
+    let extra = bigger
+        .add_object(surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 0.0, Material::receiver()).unwrap());
     let e = bake_texture(&s, extra, &map, &BakeOptions::default()).unwrap_err();
-    assert!(matches!(e, Error::UnknownObject { object: 2, count: 2 }), "{e}");
+    assert!(
+        matches!(
+            e,
+            Error::UnknownObject {
+                object: 2,
+                count: 2
+            }
+        ),
+        "{e}"
+    );
 }
 
 #[test]
 fn empty_photon_map_bakes_black() {
     let (s, _, floor) = scene();
-    let tex = bake_texture(&s, floor, &PhotonMap::default(), &BakeOptions::default().resolution(8, 8)).unwrap();
+    let tex = bake_texture(
+        &s,
+        floor,
+        &PhotonMap::default(),
+        &BakeOptions::default().resolution(8, 8),
+    )
+    .unwrap();
     assert_eq!((tex.width(), tex.height()), (8, 8));
     assert!(tex.image().as_raw().iter().all(|&v| v == 0.0));
 }
@@ -126,17 +286,46 @@ fn outputs_are_finite() {
     // A steep, choppy surface with total internal reflection and grazing rays.
     let mut s = Scene::new();
     s.add_object(
-        surfaces::height_field(32, 32, Vec2::splat(-1.0), Vec2::splat(1.0), |x, y| 1.0 + 0.3 * (9.0 * x).sin() * (7.0 * y).cos(), Material::refractive(2.4).unwrap())
-            .unwrap(),
+        surfaces::height_field(
+            32,
+            32,
+            Vec2::splat(-1.0),
+            Vec2::splat(1.0),
+            |x, y| 1.0 + 0.3 * (9.0 * x).sin() * (7.0 * y).cos(),
+            Material::refractive(2.4).unwrap(),
+        )
+        .unwrap(),
     );
-    let floor = s.add_object(surfaces::rectangle(Vec2::splat(-4.0), Vec2::splat(4.0), 0.0, Material::receiver()).unwrap());
+    let floor = s.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-4.0),
+            Vec2::splat(4.0),
+            0.0,
+            Material::receiver(),
+        )
+        .unwrap(),
+    );
     s.add_light(DirectionalLight::new(Vec3::new(1.0, 0.3, -0.4), Vec3::splat(1e4)).unwrap());
     let photons = trace_photons(&s, &TraceOptions::default().photons(50_000)).unwrap();
     assert!(!photons.is_empty());
     for p in &photons {
-        assert!(p.position.is_finite() && p.power.is_finite() && p.direction.is_normalized(), "{p:?}");
+        assert!(
+            p.position.is_finite() && p.power.is_finite() && p.direction.is_normalized(),
+            "{p:?}"
+        );
         assert!(p.power.min_element() >= 0.0);
     }
-    let tex = bake_texture(&s, floor, &PhotonMap::build(photons), &BakeOptions::default().resolution(64, 64)).unwrap();
-    assert!(tex.image().as_raw().iter().all(|v| v.is_finite() && *v >= 0.0));
+    let tex = bake_texture(
+        &s,
+        floor,
+        &PhotonMap::build(photons),
+        &BakeOptions::default().resolution(64, 64),
+    )
+    .unwrap();
+    assert!(
+        tex.image()
+            .as_raw()
+            .iter()
+            .all(|v| v.is_finite() && *v >= 0.0)
+    );
 }

@@ -2,7 +2,7 @@
 //! triangles, a half-plane test for convex polygons; hit points on the plane; the valid range of t.
 
 use caustics::scene::{Material, Object, Scene, surfaces};
-use caustics::trace::{Bvh, BruteForce, Intersector, Ray, intersect_element};
+use caustics::trace::{BruteForce, Bvh, Intersector, Ray, intersect_element};
 use glam::{DVec3, Vec2, Vec3};
 use proptest::prelude::*;
 
@@ -135,7 +135,15 @@ proptest! {
 /// A ray through a shared edge or vertex of a flat tiling hits exactly one element.
 #[test]
 fn shared_edges_and_vertices_are_hit_once() {
-    let grid = surfaces::height_field(8, 8, Vec2::ZERO, Vec2::splat(8.0), |_, _| 0.0, Material::receiver()).unwrap();
+    let grid = surfaces::height_field(
+        8,
+        8,
+        Vec2::ZERO,
+        Vec2::splat(8.0),
+        |_, _| 0.0,
+        Material::receiver(),
+    )
+    .unwrap();
     let mut hits_total = 0;
     for j in 0..=48 {
         for i in 0..=48 {

@@ -1,5 +1,6 @@
 //! Laws of Snell refraction and Fresnel transmittance, checked on random directions (proptest).
 
+use approx::assert_abs_diff_eq;
 use caustics::trace::{Refraction, fresnel_transmittance, refract};
 use glam::{DVec3, Vec3};
 use proptest::prelude::*;
@@ -9,7 +10,9 @@ fn unit(a: f64, b: f64) -> Vec3 {
     let z = 2.0 * a - 1.0;
     let r = (1.0 - z * z).max(0.0).sqrt();
     let phi = std::f64::consts::TAU * b;
-    DVec3::new(r * phi.cos(), r * phi.sin(), z).as_vec3().normalize()
+    DVec3::new(r * phi.cos(), r * phi.sin(), z)
+        .as_vec3()
+        .normalize()
 }
 
 fn sin_between(a: Vec3, n: Vec3) -> f64 {
@@ -92,14 +95,13 @@ proptest! {
 #[test]
 fn fresnel_known_values() {
     // Normal incidence: T = 4 n1 n2 / (n1 + n2)^2.
-    let t = fresnel_transmittance(1.0, 1.0, 1.0, 1.5);
-    assert!((t - 0.96).abs() < 1e-6);
+    assert_abs_diff_eq!(fresnel_transmittance(1.0, 1.0, 1.0, 1.5), 0.96, epsilon = 1e-6);
     // Brewster's angle for glass (56.31 degrees): Rp = 0, so T = 1 - Rs / 2.
     let theta = 1.5f64.atan();
     let ci = theta.cos() as f32;
     let ct = ((1.0 - (theta.sin() / 1.5).powi(2)).sqrt()) as f32;
     let rs = ((ci - 1.5 * ct) / (ci + 1.5 * ct)).powi(2);
-    assert!((fresnel_transmittance(ci, ct, 1.0, 1.5) - (1.0 - rs / 2.0)).abs() < 1e-6);
+    assert_abs_diff_eq!(fresnel_transmittance(ci, ct, 1.0, 1.5), 1.0 - rs / 2.0, epsilon = 1e-6);
     // Grazing incidence transmits nothing.
     assert_eq!(fresnel_transmittance(0.0, 0.6, 1.0, 1.33), 0.0);
 }
@@ -112,6 +114,10 @@ fn critical_angle_of_water() {
         let th = theta_c + delta;
         let d = Vec3::new(th.sin() as f32, 0.0, th.cos() as f32); // going up, out of the water
         let r = refract(d, Vec3::Z, 1.33, 1.0);
-        assert_eq!(matches!(r, Refraction::TotalInternalReflection { .. }), tir, "{delta}");
+        assert_eq!(
+            matches!(r, Refraction::TotalInternalReflection { .. }),
+            tir,
+            "{delta}"
+        );
     }
 }

@@ -10,7 +10,11 @@ use proptest::prelude::*;
 fn ids() -> Vec<ObjectId> {
     let mut s = Scene::new();
     (0..3)
-        .map(|_| s.add_object(surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 0.0, Material::receiver()).unwrap()))
+        .map(|_| {
+            s.add_object(
+                surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 0.0, Material::receiver()).unwrap(),
+            )
+        })
         .collect()
 }
 
@@ -40,7 +44,12 @@ fn brute(ph: &[Photon], q: Vec3, object: Option<ObjectId>) -> Vec<f32> {
 
 fn pt() -> impl Strategy<Value = (f32, f32, f32, usize)> {
     // Some clustered on a plane, as photons on a floor are.
-    (-5.0f32..5.0, -5.0f32..5.0, prop_oneof![Just(0.0f32), -1.0f32..1.0], 0usize..3)
+    (
+        -5.0f32..5.0,
+        -5.0f32..5.0,
+        prop_oneof![Just(0.0f32), -1.0f32..1.0],
+        0usize..3,
+    )
 }
 
 proptest! {
@@ -96,7 +105,11 @@ proptest! {
 fn within_takes_a_radius_not_its_square() {
     let ph = photons(&[(1.5, 0.0, 0.0, 0), (3.0, 0.0, 0.0, 0), (0.0, 0.5, 0.0, 0)]);
     let map = PhotonMap::build(ph);
-    let found: Vec<f32> = map.within(Vec3::ZERO, 2.0).iter().map(|n| n.distance).collect();
+    let found: Vec<f32> = map
+        .within(Vec3::ZERO, 2.0)
+        .iter()
+        .map(|n| n.distance)
+        .collect();
     assert_eq!(found, vec![0.5, 1.5]);
     let (near, r) = map.nearest(Vec3::ZERO, 2);
     assert_eq!(near.len(), 2);

@@ -20,7 +20,10 @@ pub fn pool(quads: u32) -> (Scene, ObjectId) {
     )
     .unwrap();
     scene.add_object(water);
-    let floor = scene.add_object(surfaces::rectangle(-half, half, 0.0, Material::receiver()).unwrap());
-    scene.add_light(DirectionalLight::new(Vec3::new(0.08, 0.04, -1.0), Vec3::splat(1000.0)).unwrap());
+    let floor =
+        scene.add_object(surfaces::rectangle(-half, half, 0.0, Material::receiver()).unwrap());
+    scene.add_light(
+        DirectionalLight::new(Vec3::new(0.08, 0.04, -1.0), Vec3::splat(1000.0)).unwrap(),
+    );
     (scene, floor)
 }

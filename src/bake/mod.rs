@@ -208,11 +208,9 @@ pub fn bake_texture(
             object: object.index(),
         });
     };
-    let mapping = receiver
-        .surface_mapping()
-        .ok_or(Error::NotAReceiver {
-            object: object.index(),
-        })?;
+    let mapping = receiver.surface_mapping().ok_or(Error::NotAReceiver {
+        object: object.index(),
+    })?;
     let (width, height) = (options.width, options.height);
     let k = options.neighbours;
     let photons = photon_map.photons_on(object).len();

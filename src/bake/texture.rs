@@ -99,11 +99,15 @@ impl CausticTexture {
         let n = self.image.pixels().len().max(1) as f64;
         let mut sum = [0f64; 3];
         for p in self.image.pixels() {
-            for c in 0..3 {
-                sum[c] += f64::from(p.0[c]);
+            for (s, &c) in sum.iter_mut().zip(&p.0) {
+                *s += f64::from(c);
             }
         }
-        glam::Vec3::new((sum[0] / n) as f32, (sum[1] / n) as f32, (sum[2] / n) as f32)
+        glam::Vec3::new(
+            (sum[0] / n) as f32,
+            (sum[1] / n) as f32,
+            (sum[2] / n) as f32,
+        )
     }
 
     /// The exposure that maps the `quantile` (in `[0, 1]`) of the texels' brightest channel to 1,
@@ -119,7 +123,11 @@ impl CausticTexture {
         if v.is_empty() {
             return 1.0;
         }
-        let q = if quantile.is_nan() { 1.0 } else { quantile.clamp(0.0, 1.0) };
+        let q = if quantile.is_nan() {
+            1.0
+        } else {
+            quantile.clamp(0.0, 1.0)
+        };
         let i = ((v.len() - 1) as f32 * q).round() as usize;
         let (_, x, _) = v.select_nth_unstable_by(i, f32::total_cmp);
         1.0 / *x

@@ -113,7 +113,7 @@ impl PhotonMap {
     #[must_use]
     pub fn photons_on(&self, object: ObjectId) -> &[Photon] {
         match self.group(object) {
-            Some(g) => &self.photons[g.start..g.start + g.tree.size() as usize],
+            Some(g) => &self.photons[g.start..g.start + g.tree.size()],
             None => &[],
         }
     }

@@ -55,7 +55,11 @@ impl Aabb {
     #[inline]
     #[must_use]
     pub fn size(&self) -> Vec3 {
-        if self.is_empty() { Vec3::ZERO } else { self.max - self.min }
+        if self.is_empty() {
+            Vec3::ZERO
+        } else {
+            self.max - self.min
+        }
     }
 
     /// The centre.
@@ -108,10 +112,23 @@ mod tests {
     #[test]
     fn slab_test() {
         let b = Aabb::from_points([Vec3::ZERO, Vec3::ONE]);
-        let hit = b.ray_interval(Vec3::new(0.5, 0.5, 2.0), Vec3::new(f32::INFINITY, f32::INFINITY, -1.0), 0.0, 10.0);
+        let hit = b.ray_interval(
+            Vec3::new(0.5, 0.5, 2.0),
+            Vec3::new(f32::INFINITY, f32::INFINITY, -1.0),
+            0.0,
+            10.0,
+        );
         let (t0, t1) = hit.unwrap();
         assert!((t0 - 1.0).abs() < 1e-6 && (t1 - 2.0).abs() < 1e-6);
-        assert!(b.ray_interval(Vec3::new(2.0, 0.5, 2.0), Vec3::new(f32::INFINITY, f32::INFINITY, -1.0), 0.0, 10.0).is_none());
+        assert!(
+            b.ray_interval(
+                Vec3::new(2.0, 0.5, 2.0),
+                Vec3::new(f32::INFINITY, f32::INFINITY, -1.0),
+                0.0,
+                10.0
+            )
+            .is_none()
+        );
         assert!(Aabb::EMPTY.is_empty());
         assert_eq!(Aabb::EMPTY.size(), Vec3::ZERO);
     }

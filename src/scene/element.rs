@@ -194,7 +194,11 @@ pub fn point_in_polygon(p: Vec2, polygon: &[Vec2]) -> bool {
         None => return false,
     };
     for &cur in polygon {
-        let (lo, hi) = if prev.y <= cur.y { (prev, cur) } else { (cur, prev) };
+        let (lo, hi) = if prev.y <= cur.y {
+            (prev, cur)
+        } else {
+            (cur, prev)
+        };
         // Half-open in y: lo.y <= p.y < hi.y.
         if lo.y <= p.y && p.y < hi.y {
             let x = lo.x + (p.y - lo.y) * (hi.x - lo.x) / (hi.y - lo.y);
@@ -229,7 +233,10 @@ mod tests {
     fn rejects_bad_polygons() {
         assert!(matches!(
             Element::new(3, 0, &[Vec3::ZERO, Vec3::X]),
-            Err(Error::TooFewVertices { element: 3, count: 2 })
+            Err(Error::TooFewVertices {
+                element: 3,
+                count: 2
+            })
         ));
         assert!(matches!(
             tri(Vec3::ZERO, Vec3::X, Vec3::X * 2.0),

@@ -210,7 +210,10 @@ impl EmissionGrid {
     pub fn ray(&self, index: usize, jitter: Option<u64>) -> (Vec3, Vec3) {
         let (i, j) = (index % self.nu, index / self.nu);
         let (a, b) = match jitter {
-            Some(seed) => (uniform(seed, index as u64, 0), uniform(seed, index as u64, 1)),
+            Some(seed) => (
+                uniform(seed, index as u64, 0),
+                uniform(seed, index as u64, 1),
+            ),
             None => (0.5, 0.5),
         };
         let p = self.origin + self.u_step * (i as f32 + a) + self.v_step * (j as f32 + b);

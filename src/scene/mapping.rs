@@ -160,7 +160,8 @@ impl SurfaceMapping for ExtentsMapping {
         let p = self.lo + uv * (self.hi - self.lo);
         let (cx, cy) = self.cell_of(p);
         let cell = cy * self.grid + cx;
-        let items = &self.cell_items[self.cell_start[cell] as usize..self.cell_start[cell + 1] as usize];
+        let items =
+            &self.cell_items[self.cell_start[cell] as usize..self.cell_start[cell + 1] as usize];
         let mut best: Option<(f32, SurfacePoint)> = None;
         for &e in items {
             let (n, d, s, t) = self.planes[e as usize];
@@ -177,7 +178,11 @@ impl SurfaceMapping for ExtentsMapping {
             q[self.axis] = -(n[a] * p.x + n[b] * p.y + d) / n[self.axis];
             let key = q[self.axis] * self.facing;
             if best.is_none_or(|(k, _)| key > k) {
-                let normal = if n[self.axis] * self.facing >= 0.0 { n } else { -n };
+                let normal = if n[self.axis] * self.facing >= 0.0 {
+                    n
+                } else {
+                    -n
+                };
                 best = Some((
                     key,
                     SurfacePoint {

@@ -89,10 +89,12 @@ impl Scene {
     /// # Errors
     /// [`Error::UnknownObject`](crate::Error::UnknownObject) if `id` is not from this scene.
     pub fn object(&self, id: ObjectId) -> crate::Result<&Object> {
-        self.objects.get(id.index()).ok_or(crate::Error::UnknownObject {
-            object: id.index(),
-            count: self.objects.len(),
-        })
+        self.objects
+            .get(id.index())
+            .ok_or(crate::Error::UnknownObject {
+                object: id.index(),
+                count: self.objects.len(),
+            })
     }
 
     /// The lights.

@@ -298,7 +298,11 @@ mod tests {
         ));
         assert!(matches!(
             Object::new(quad(), [[0u32, 1, 7]], r()),
-            Err(Error::VertexIndexOutOfRange { element: 0, index: 7, .. })
+            Err(Error::VertexIndexOutOfRange {
+                element: 0,
+                index: 7,
+                ..
+            })
         ));
         let obj = Object::new(quad(), [[0u32, 1, 2, 3]], r()).unwrap();
         assert!(matches!(
@@ -306,7 +310,8 @@ mod tests {
             Err(Error::AttributeCount { .. })
         ));
         assert!(matches!(
-            obj.clone().with_normals(vec![Vec3::Z, Vec3::Z, Vec3::ZERO, Vec3::Z]),
+            obj.clone()
+                .with_normals(vec![Vec3::Z, Vec3::Z, Vec3::ZERO, Vec3::Z]),
             Err(Error::ZeroNormal { index: 2 })
         ));
         assert!(matches!(

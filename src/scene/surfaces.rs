@@ -69,8 +69,16 @@ pub fn height_field(
     let mut positions = Vec::with_capacity(vertices as usize);
     for j in 0..=ny {
         for i in 0..=nx {
-            let x = if i == nx { max.x } else { min.x + step.x * i as f32 };
-            let y = if j == ny { max.y } else { min.y + step.y * j as f32 };
+            let x = if i == nx {
+                max.x
+            } else {
+                min.x + step.x * i as f32
+            };
+            let y = if j == ny {
+                max.y
+            } else {
+                min.y + step.y * j as f32
+            };
             positions.push(Vec3::new(x, y, height(x, y)));
         }
     }

@@ -222,7 +222,11 @@ pub fn trace_photons_with_stats(
     }
     let target = scene.refractive_bounds();
     let bounds = scene.bounds();
-    let powers: Vec<f32> = scene.lights().iter().map(|l| l.power_onto(target)).collect();
+    let powers: Vec<f32> = scene
+        .lights()
+        .iter()
+        .map(|l| l.power_onto(target))
+        .collect();
     let total: f32 = powers.iter().sum();
     let mut stats = TraceStats::default();
     let mut photons = Vec::new();

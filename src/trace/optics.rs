@@ -56,7 +56,11 @@ pub fn reflect(direction: Vec3, normal: Vec3) -> Vec3 {
 #[must_use]
 pub fn refract(direction: Vec3, normal: Vec3, n1: f32, n2: f32) -> Refraction {
     // Normal facing the incoming ray: cos_i >= 0.
-    let n = if direction.dot(normal) > 0.0 { -normal } else { normal };
+    let n = if direction.dot(normal) > 0.0 {
+        -normal
+    } else {
+        normal
+    };
     let cos_i = (-direction.dot(n)).clamp(0.0, 1.0);
     let eta = n1 / n2;
     let sin2_t = eta * eta * (1.0 - cos_i * cos_i).max(0.0);
@@ -95,5 +99,9 @@ pub fn fresnel_transmittance(cos_i: f32, cos_t: f32, n1: f32, n2: f32) -> f32 {
     let rs = (n1 * cos_i - n2 * cos_t) / (n1 * cos_i + n2 * cos_t);
     let rp = (n2 * cos_i - n1 * cos_t) / (n2 * cos_i + n1 * cos_t);
     let r = 0.5 * (rs * rs + rp * rp);
-    if r.is_finite() { (1.0 - r).clamp(0.0, 1.0) } else { 0.0 }
+    if r.is_finite() {
+        (1.0 - r).clamp(0.0, 1.0)
+    } else {
+        0.0
+    }
 }
