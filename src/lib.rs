@@ -79,3 +79,8 @@ pub use error::{Error, Result};
 
 /// A linear RGB triple: power in W, irradiance in W/m^2 or radiance in W/(m^2 sr) per channel.
 pub type Rgb = glam::Vec3;
+
+/// The README's example, compiled (not run) with the doc tests so that it stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeExample;

@@ -95,13 +95,21 @@ proptest! {
 #[test]
 fn fresnel_known_values() {
     // Normal incidence: T = 4 n1 n2 / (n1 + n2)^2.
-    assert_abs_diff_eq!(fresnel_transmittance(1.0, 1.0, 1.0, 1.5), 0.96, epsilon = 1e-6);
+    assert_abs_diff_eq!(
+        fresnel_transmittance(1.0, 1.0, 1.0, 1.5),
+        0.96,
+        epsilon = 1e-6
+    );
     // Brewster's angle for glass (56.31 degrees): Rp = 0, so T = 1 - Rs / 2.
     let theta = 1.5f64.atan();
     let ci = theta.cos() as f32;
     let ct = ((1.0 - (theta.sin() / 1.5).powi(2)).sqrt()) as f32;
     let rs = ((ci - 1.5 * ct) / (ci + 1.5 * ct)).powi(2);
-    assert_abs_diff_eq!(fresnel_transmittance(ci, ct, 1.0, 1.5), 1.0 - rs / 2.0, epsilon = 1e-6);
+    assert_abs_diff_eq!(
+        fresnel_transmittance(ci, ct, 1.0, 1.5),
+        1.0 - rs / 2.0,
+        epsilon = 1e-6
+    );
     // Grazing incidence transmits nothing.
     assert_eq!(fresnel_transmittance(0.0, 0.6, 1.0, 1.33), 0.0);
 }

@@ -63,8 +63,10 @@ pub struct TraceOptions {
 }
 
 impl TraceOptions {
-    /// The largest photon count accepted: 2^28 (268 million; their storage alone is about 12 GiB).
-    pub const MAX_PHOTONS: usize = 1 << 28;
+    /// The largest photon count accepted: 2^26 (67 million). Each stored [`Photon`] takes 44
+    /// bytes, and tracing holds them twice at its peak (per-thread lists, then the joined one), so
+    /// the cap bounds tracing's memory to about 6 GiB.
+    pub const MAX_PHOTONS: usize = 1 << 26;
 
     /// The number of photons (rays) emitted in all, shared between the lights in proportion to
     /// the power they send onto the refractive objects. Each light's grid has `nu x nv` rays, at
@@ -173,6 +175,14 @@ pub struct TraceStats {
     pub too_deep: usize,
 }
 
+/// Counts of the photons not stored, per rayon split.
+#[derive(Default)]
+struct Counts {
+    direct: usize,
+    escaped: usize,
+    too_deep: usize,
+}
+
 /// What one traced ray became.
 enum Fate {
     Stored(Photon),
@@ -252,32 +262,35 @@ pub fn trace_photons_with_stats(
             continue;
         };
         let seed = options.seed.wrapping_add(first_index);
-        let fates: Vec<Fate> = (0..grid.len())
+        // Each rayon split keeps its photons in emission order and counts the rest; the splits
+        // are joined in index order, so the result does not depend on the scheduling.
+        let chunks: Vec<(Vec<Photon>, Counts)> = (0..grid.len())
             .into_par_iter()
-            .map(|i| {
-                let (origin, direction) = grid.ray(i, options.jitter.then_some(seed));
-                trace_one(
-                    scene,
-                    intersector,
-                    options,
-                    t_eps,
-                    Ray::new(origin, direction),
-                    grid.photon_power(),
-                )
-            })
+            .fold(
+                || (Vec::new(), Counts::default()),
+                |(mut stored, mut counts), i| {
+                    let (origin, direction) = grid.ray(i, options.jitter.then_some(seed));
+                    let ray = Ray::new(origin, direction);
+                    match trace_one(scene, intersector, options, t_eps, ray, grid.photon_power()) {
+                        Fate::Stored(p) => stored.push(p),
+                        Fate::Direct => counts.direct += 1,
+                        Fate::Escaped => counts.escaped += 1,
+                        Fate::TooDeep => counts.too_deep += 1,
+                        Fate::Absorbed => {}
+                    }
+                    (stored, counts)
+                },
+            )
             .collect();
         first_index += grid.len() as u64;
         stats.emitted += grid.len();
         emitted_power += grid.photon_power().as_dvec3() * grid.len() as f64;
-        photons.reserve(fates.len());
-        for fate in fates {
-            match fate {
-                Fate::Stored(p) => photons.push(p),
-                Fate::Direct => stats.direct += 1,
-                Fate::Escaped => stats.escaped += 1,
-                Fate::TooDeep => stats.too_deep += 1,
-                Fate::Absorbed => {}
-            }
+        photons.reserve(chunks.iter().map(|c| c.0.len()).sum());
+        for (stored, counts) in chunks {
+            photons.extend(stored);
+            stats.direct += counts.direct;
+            stats.escaped += counts.escaped;
+            stats.too_deep += counts.too_deep;
         }
     }
     stats.emitted_power = emitted_power.as_vec3();
