@@ -168,6 +168,22 @@ pub enum Error {
         /// The id given.
         object: usize,
     },
+    /// A [`Brdf`](crate::brdf::Brdf) returned a negative or non-finite value.
+    #[error("the receiver's BRDF returned {value:?}; it must be finite and >= 0 in every channel")]
+    InvalidBrdfValue {
+        /// The value returned.
+        value: [f32; 3],
+    },
+    /// A density estimate overflowed (photon powers too large for `f32`).
+    #[error("a texel's estimate is not finite: the photons' powers are too large")]
+    NonFiniteEstimate,
+    /// A light's photons would carry a non-finite power (an irradiance too large for the scene's
+    /// size).
+    #[error("light {light}'s photons would carry a non-finite power: its irradiance is too large")]
+    NonFinitePower {
+        /// Index of the light in the scene.
+        light: usize,
+    },
     /// Two images that must have the same size do not.
     #[error("image sizes differ: {expected:?} expected, {got:?} given")]
     SizeMismatch {

@@ -212,3 +212,56 @@ fn baked_irradiance_integrates_to_the_stored_power() {
         assert!((stored / transmitted - 1.0).abs() < 1e-4);
     }
 }
+
+/// Tessellated flat water (a 64 x 64 grid of quads split into triangles), light straight down, no
+/// jitter. With 32 x 32 rays every ray passes exactly through a vertex shared by six triangles
+/// (ray and vertex coordinates are multiples of 1/32, exact in binary); with 256 x 256 rays many
+/// pass exactly along the shared diagonals. None may slip through between elements or be counted
+/// twice, with the BVH or the brute-force loop.
+#[test]
+fn no_photon_slips_between_elements() {
+    let mut scene = Scene::new();
+    let water = surfaces::height_field(
+        64,
+        64,
+        Vec2::splat(-1.0),
+        Vec2::splat(1.0),
+        |_, _| DEPTH,
+        Material::refractive(IOR as f32).unwrap(),
+    )
+    .unwrap();
+    scene.add_object(water);
+    let floor = scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-1.0),
+            Vec2::splat(1.0),
+            0.0,
+            Material::receiver(),
+        )
+        .unwrap(),
+    );
+    scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(E0)).unwrap());
+    for side in [32usize, 256] {
+        for acceleration in [
+            caustics::trace::Acceleration::Bvh,
+            caustics::trace::Acceleration::BruteForce,
+        ] {
+            let options = TraceOptions::default()
+                .photons(side * side)
+                .jitter(false)
+                .acceleration(acceleration);
+            let (photons, stats) = trace_photons_with_stats(&scene, &options).unwrap();
+            assert_eq!(stats.emitted, side * side);
+            assert_eq!(stats.direct, 0, "{side} {acceleration:?}: {stats:?}");
+            assert_eq!(
+                stats.stored, stats.emitted,
+                "{side} {acceleration:?}: {stats:?}"
+            );
+            // Each photon counted once: the stored power is the emitted power times T(0).
+            let t = fresnel_t(0.0);
+            let ratio = f64::from(stats.stored_power.x) / (f64::from(stats.emitted_power.x) * t);
+            assert!((ratio - 1.0).abs() < 1e-5, "{ratio}");
+            assert!(photons.iter().all(|p| p.object == floor));
+        }
+    }
+}

@@ -329,3 +329,112 @@ fn outputs_are_finite() {
             .all(|v| v.is_finite() && *v >= 0.0)
     );
 }
+
+#[test]
+fn more_bake_and_light_errors() {
+    let (s, _, floor) = scene();
+    let map =
+        PhotonMap::build(trace_photons(&s, &TraceOptions::default().photons(10_000)).unwrap());
+    // min_photons above k could never be met: an error, not a black texture.
+    let e = bake_texture(
+        &s,
+        floor,
+        &map,
+        &BakeOptions::default().neighbours(16).min_photons(17),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            Error::InvalidOption {
+                name: "min_photons",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    // A BRDF that returns garbage is reported, not clamped.
+    #[derive(Debug)]
+    struct Broken;
+    impl caustics::brdf::Brdf for Broken {
+        fn eval(&self, _: Vec3, _: Vec3) -> Vec3 {
+            Vec3::new(0.1, -0.2, 0.3)
+        }
+    }
+    let mut bad = Scene::new();
+    bad.add_object(
+        surfaces::rectangle(
+            Vec2::ZERO,
+            Vec2::ONE,
+            1.0,
+            Material::refractive(1.33).unwrap(),
+        )
+        .unwrap(),
+    );
+    let f = bad.add_object(
+        surfaces::rectangle(
+            Vec2::ZERO,
+            Vec2::ONE,
+            0.0,
+            Material::Receiver(caustics::scene::Receiver::new().with_brdf(Broken)),
+        )
+        .unwrap(),
+    );
+    bad.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::ONE).unwrap());
+    let m =
+        PhotonMap::build(trace_photons(&bad, &TraceOptions::default().photons(10_000)).unwrap());
+    let e = bake_texture(&bad, f, &m, &BakeOptions::default().resolution(8, 8)).unwrap_err();
+    assert!(matches!(e, Error::InvalidBrdfValue { .. }), "{e}");
+    // Reversed extents would flip a surface's normal: rejected.
+    let e = surfaces::rectangle(Vec2::ONE, Vec2::ZERO, 0.0, Material::receiver()).unwrap_err();
+    assert!(matches!(e, Error::InvalidOption { .. }), "{e}");
+    let e = surfaces::height_field(
+        4,
+        4,
+        Vec2::new(0.0, 1.0),
+        Vec2::new(1.0, 0.0),
+        |_, _| 0.0,
+        Material::receiver(),
+    )
+    .unwrap_err();
+    assert!(matches!(e, Error::InvalidOption { .. }), "{e}");
+}
+
+#[test]
+fn huge_irradiance_is_an_error_not_an_infinity() {
+    let mut s = Scene::new();
+    s.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-1.0),
+            Vec2::splat(1.0),
+            1.0,
+            Material::refractive(1.33).unwrap(),
+        )
+        .unwrap(),
+    );
+    let floor = s.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-1.0),
+            Vec2::splat(1.0),
+            0.0,
+            Material::receiver(),
+        )
+        .unwrap(),
+    );
+    s.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(2e38)).unwrap());
+    match trace_photons(&s, &TraceOptions::default().photons(10_000)) {
+        Err(e) => assert!(matches!(e, Error::NonFinitePower { light: 0 }), "{e}"),
+        Ok(photons) => {
+            assert!(photons.iter().all(|p| p.power.is_finite()));
+            match bake_texture(
+                &s,
+                floor,
+                &PhotonMap::build(photons),
+                &BakeOptions::default().resolution(8, 8),
+            ) {
+                Err(e) => assert!(matches!(e, Error::NonFiniteEstimate), "{e}"),
+                Ok(t) => assert!(t.image().as_raw().iter().all(|v| v.is_finite())),
+            }
+        }
+    }
+}

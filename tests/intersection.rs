@@ -132,6 +132,41 @@ proptest! {
     }
 }
 
+/// Axis-aligned rays starting on vertex coordinates (so exactly on BVH box faces): the BVH must
+/// find the brute-force hit, on a tessellated wavy surface and a flat one.
+#[test]
+fn bvh_matches_brute_force_on_axis_aligned_rays_through_vertices() {
+    for amplitude in [0.0f32, 0.05] {
+        let mut scene = Scene::new();
+        scene.add_object(
+            surfaces::height_field(
+                16,
+                16,
+                Vec2::ZERO,
+                Vec2::splat(4.0),
+                |x, y| 1.0 + amplitude * (3.0 * x).sin() * (2.0 * y).cos(),
+                Material::receiver(),
+            )
+            .unwrap(),
+        );
+        let bvh = Bvh::build(&scene);
+        let mut hits = 0;
+        for j in 0..=64 {
+            for i in 0..=64 {
+                // Every vertex line and the half-way lines between them.
+                let p = Vec3::new(i as f32 / 16.0, j as f32 / 16.0, 3.0);
+                let ray = Ray::new(p, Vec3::NEG_Z);
+                let a = BruteForce.closest_hit(&scene, &ray, None);
+                let b = bvh.closest_hit(&scene, &ray, None);
+                assert_eq!(a, b, "ray from {p}");
+                hits += usize::from(a.is_some());
+            }
+        }
+        // Only the far edges x = 4 or y = 4 lie outside the half-open cells.
+        assert!(hits >= 64 * 64, "{hits} hits");
+    }
+}
+
 /// A ray through a shared edge or vertex of a flat tiling hits exactly one element.
 #[test]
 fn shared_edges_and_vertices_are_hit_once() {

@@ -11,7 +11,7 @@ use image::Rgb32FImage;
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
-use crate::photon_map::PhotonMap;
+use crate::photon_map::{Neighbour, PhotonMap};
 use crate::scene::{Material, ObjectId, Scene};
 
 /// The density estimator of [`bake_texture`].
@@ -23,8 +23,10 @@ pub enum Estimator {
     /// disc's boundary, in full, and so overestimates by about `1 / (2k)` (3% at `k = 16`; see
     /// `docs/PHYSICS.md`). For reproducing the paper.
     Paper,
-    /// The paper's gather with the boundary photon given half weight, which removes that bias:
-    /// `(sum_{i<k} f P_i + f P_k / 2) / (pi r^2)`. The default.
+    /// The paper's gather with the boundary photon given half weight:
+    /// `(sum_{i<k} f P_i + f P_k / 2) / (pi r^2)`. For stratified photons (the default jittered
+    /// grid, and smooth refractions of it) this reduces the bias to +0.6% at `k = 16`; for
+    /// uncorrelated (Poisson) photons it halves it. The default.
     #[default]
     BoundaryCorrected,
 }
@@ -79,7 +81,8 @@ impl BakeOptions {
     }
 
     /// The fewest photons that must be within reach of a texel for it to get an estimate; with
-    /// fewer, the texel is zero rather than a blotch spread from far away. Default `ceil(k / 2)`.
+    /// fewer, the texel is zero rather than a blotch spread from far away. Default `ceil(k / 2)`;
+    /// at least 1 and at most `k`.
     #[must_use]
     pub fn min_photons(mut self, n: usize) -> Self {
         self.min_photons = Some(n);
@@ -148,11 +151,13 @@ impl BakeOptions {
                 reason: "must be finite and > 0",
             });
         }
-        if self.min_photons == Some(0) {
+        if let Some(m) = self.min_photons
+            && (m == 0 || m > self.neighbours)
+        {
             return Err(Error::InvalidOption {
                 name: "min_photons",
-                value: 0.0,
-                reason: "must be at least 1",
+                value: m as f64,
+                reason: "must be at least 1 and at most k (the neighbour count)",
             });
         }
         Ok(())
@@ -178,23 +183,27 @@ impl Default for BakeOptions {
 ///
 /// For each texel, the receiver's [`SurfaceMapping`](crate::scene::SurfaceMapping) gives the world
 /// point `x` and normal `n` at the texel's centre. The `k` photons of that receiver nearest to
-/// `x` (within the reach) are gathered, and those travelling into the front of the surface
-/// (`direction · n < 0`) are summed:
+/// `x` among those travelling into the front of the surface (`direction · n < 0`), within the
+/// reach, are gathered and summed:
 ///
 /// `L(x) = c * sum_p f(w_p, n) * power_p / (pi r^2)`
 ///
-/// with `r` the distance to the farthest of the `k` (or the reach, when fewer than `k` are within
-/// it; never below a thousandth of the reach; the farthest gets half weight with [`Estimator::BoundaryCorrected`]), `f` the receiver's [`Brdf`](crate::brdf::Brdf) and `c` the attenuation factor. With the
-/// default Lambertian BRDF (albedo 1) a texel is the reflected radiance `E / pi`, in the light's
-/// units. Texels with fewer than [`BakeOptions::min_photons`] photons within reach, and texels
-/// that cover no surface, are zero. An empty photon map bakes to a black texture.
+/// with `r` the distance to the farthest of the `k` (never below a thousandth of the reach), or
+/// the reach itself when fewer than `k` are within it; `f` is the receiver's
+/// [`Brdf`](crate::brdf::Brdf) and `c` the attenuation factor. With
+/// [`Estimator::BoundaryCorrected`] (the default) the farthest photon, which lies on the circle,
+/// counts half. With the default Lambertian BRDF (albedo 1) a texel is the reflected radiance
+/// `E / pi`, in the light's units. Texels with fewer than [`BakeOptions::min_photons`] photons
+/// within reach, and texels that cover no surface, are zero. An empty photon map bakes to a black
+/// texture.
 ///
 /// Deterministic: each texel depends only on the inputs, whatever the thread count.
 ///
 /// # Errors
-/// [`Error::UnknownObject`], [`Error::NotAReceiver`], and for bad options
+/// [`Error::UnknownObject`], [`Error::NotAReceiver`]; for bad options
 /// [`Error::ZeroResolution`], [`Error::TextureTooLarge`], [`Error::ZeroNeighbours`] or
-/// [`Error::InvalidOption`].
+/// [`Error::InvalidOption`]; [`Error::InvalidBrdfValue`] if the receiver's BRDF returns a negative
+/// or non-finite value, [`Error::NonFiniteEstimate`] if photon powers overflow the estimate.
 pub fn bake_texture(
     scene: &Scene,
     object: ObjectId,
@@ -229,39 +238,74 @@ pub fn bake_texture(
     image
         .par_chunks_mut(row_len)
         .enumerate()
-        .for_each(|(row, texels)| {
+        .try_for_each(|(row, texels)| {
             let v = 1.0 - (row as f32 + 0.5) / height as f32;
             for (col, texel) in texels.chunks_exact_mut(3).enumerate() {
                 let u = (col as f32 + 0.5) / width as f32;
                 let Some(sp) = mapping.surface_point(Vec2::new(u, v)) else {
                     continue;
                 };
-                let (near, r_k) = photon_map.nearest_on(object, sp.position, k, reach);
-                let full = near.len() == k;
-                let mut sum = Vec3::ZERO;
-                let mut count = 0usize;
-                for (i, nb) in near.iter().enumerate() {
-                    let p = nb.photon;
-                    if p.direction.dot(sp.normal) < 0.0 {
-                        let mut w = brdf.eval(p.direction, sp.normal) * p.power;
-                        if full && i + 1 == k && options.estimator == Estimator::BoundaryCorrected {
-                            w *= 0.5;
-                        }
-                        sum += w;
-                        count += 1;
-                    }
-                }
-                if count < min_photons {
+                let facing = gather_facing(photon_map, object, sp.position, sp.normal, k, reach);
+                if facing.len() < min_photons {
                     continue;
+                }
+                let full = facing.len() == k;
+                let mut sum = Vec3::ZERO;
+                for (i, nb) in facing.iter().enumerate() {
+                    let p = nb.photon;
+                    let f = brdf.eval(p.direction, sp.normal);
+                    if !(f.is_finite() && f.min_element() >= 0.0) {
+                        return Err(Error::InvalidBrdfValue {
+                            value: f.to_array(),
+                        });
+                    }
+                    let mut w = f * p.power;
+                    if full && i + 1 == k && options.estimator == Estimator::BoundaryCorrected {
+                        w *= 0.5;
+                    }
+                    sum += w;
                 }
                 // A pile of coincident photons (r_k = 0) would give an infinite estimate: the
                 // radius never falls below a thousandth of the reach.
-                let r = if full { r_k.max(reach * 1e-3) } else { reach };
+                let r = if full {
+                    facing[k - 1].distance.max(reach * 1e-3)
+                } else {
+                    reach
+                };
                 let value = sum * (scale / (r * r));
-                if value.is_finite() {
-                    texel.copy_from_slice(&value.max(Vec3::ZERO).to_array());
+                if !value.is_finite() {
+                    return Err(Error::NonFiniteEstimate);
                 }
+                texel.copy_from_slice(&value.to_array());
             }
-        });
+            Ok(())
+        })?;
     Ok(CausticTexture::new(image, object))
+}
+
+/// The `k` photons of `object` nearest to `x` within `reach` that arrive at the front of a surface
+/// of normal `n` (`direction · n < 0`), nearest first: an exact filtered k-NN, querying more
+/// neighbours while back-facing ones take places among the nearest.
+fn gather_facing<'a>(
+    map: &'a PhotonMap,
+    object: ObjectId,
+    x: Vec3,
+    n: Vec3,
+    k: usize,
+    reach: f32,
+) -> Vec<Neighbour<'a>> {
+    let mut want = k;
+    loop {
+        let (near, _) = map.nearest_on(object, x, want, reach);
+        let exhausted = near.len() < want;
+        let mut facing: Vec<Neighbour<'a>> = near
+            .into_iter()
+            .filter(|nb| nb.photon.direction.dot(n) < 0.0)
+            .collect();
+        if facing.len() >= k || exhausted {
+            facing.truncate(k);
+            return facing;
+        }
+        want = want.saturating_mul(2);
+    }
 }

@@ -98,9 +98,14 @@ impl Aabb {
     ) -> Option<(f32, f32)> {
         let t_a = (self.min - origin) * inv_dir;
         let t_b = (self.max - origin) * inv_dir;
-        // NaN (0 * inf, a ray in a slab's plane) is dropped by min/max towards the other operand.
-        let t0 = t_a.min(t_b).max_element().max(t_min);
-        let t1 = t_a.max(t_b).min_element().min(t_max);
+        // A ray parallel to a slab and starting in one of its planes gives 0 * inf = NaN: it lies
+        // in the slab (boundaries count as inside), so that axis puts no bound on t. glam's
+        // min/max do not drop NaN, so it is replaced explicitly.
+        let nan = t_a.is_nan_mask() | t_b.is_nan_mask();
+        let near = Vec3::select(nan, Vec3::NEG_INFINITY, t_a.min(t_b));
+        let far = Vec3::select(nan, Vec3::INFINITY, t_a.max(t_b));
+        let t0 = near.max_element().max(t_min);
+        let t1 = far.min_element().min(t_max);
         (t0 <= t1).then_some((t0, t1))
     }
 }
@@ -128,6 +133,24 @@ mod tests {
                 10.0
             )
             .is_none()
+        );
+        // A ray parallel to two slabs, starting on the box's min faces, still enters the box.
+        let down = Vec3::new(f32::INFINITY, f32::INFINITY, -1.0);
+        assert!(
+            b.ray_interval(Vec3::new(0.0, 0.5, 2.0), down, 0.0, 10.0)
+                .is_some()
+        );
+        assert!(
+            b.ray_interval(Vec3::new(0.0, 0.0, 2.0), down, 0.0, 10.0)
+                .is_some()
+        );
+        assert!(
+            b.ray_interval(Vec3::new(1.0, 1.0, 2.0), down, 0.0, 10.0)
+                .is_some()
+        );
+        assert!(
+            b.ray_interval(Vec3::new(1.0, 1.0001, 2.0), down, 0.0, 10.0)
+                .is_none()
         );
         assert!(Aabb::EMPTY.is_empty());
         assert_eq!(Aabb::EMPTY.size(), Vec3::ZERO);

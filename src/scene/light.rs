@@ -31,14 +31,15 @@ impl Light {
         }
     }
 
-    /// The power (mean over RGB, in W) this light sends onto `target`'s projected bounds.
+    /// The power (mean over RGB, in W, computed in f64) this light sends onto `target`'s
+    /// projected bounds.
     #[must_use]
-    pub fn power_onto(&self, target: Aabb) -> f32 {
+    pub fn power_onto(&self, target: Aabb) -> f64 {
         match self {
             Self::Directional(l) => {
                 let (lo, hi, _) = l.footprint(target);
-                let a = (hi - lo).max(Vec2::ZERO);
-                a.x * a.y * l.irradiance.element_sum() / 3.0
+                let a = (hi - lo).max(Vec2::ZERO).as_dvec2();
+                a.x * a.y * l.irradiance.as_dvec3().element_sum() / 3.0
             }
         }
     }

@@ -54,7 +54,7 @@ pub struct ExtentsMapping {
     /// A uniform grid of cells over `[lo, hi]`, each listing the elements whose projected
     /// bounds overlap it: `cell_start[c]..cell_start[c + 1]` indexes `cell_items`.
     grid: usize,
-    cell_start: Vec<u32>,
+    cell_start: Vec<usize>,
     cell_items: Vec<u32>,
 }
 
@@ -101,7 +101,7 @@ impl ExtentsMapping {
         };
         // Bin the elements: count, prefix-sum, fill.
         let cells = grid * grid;
-        let mut counts = vec![0u32; cells + 1];
+        let mut counts = vec![0usize; cells + 1];
         let ranges: Vec<_> = boxes
             .iter()
             .map(|&(bmin, bmax)| (mapping.cell_of(bmin), mapping.cell_of(bmax)))
@@ -117,12 +117,12 @@ impl ExtentsMapping {
             counts[c + 1] += counts[c];
         }
         let mut fill = counts.clone();
-        let mut items = vec![0u32; counts[cells] as usize];
+        let mut items = vec![0u32; counts[cells]];
         for (e, &((x0, y0), (x1, y1))) in ranges.iter().enumerate() {
             for y in y0..=y1 {
                 for x in x0..=x1 {
                     let slot = &mut fill[y * grid + x];
-                    items[*slot as usize] = e as u32;
+                    items[*slot] = e as u32;
                     *slot += 1;
                 }
             }
@@ -160,8 +160,7 @@ impl SurfaceMapping for ExtentsMapping {
         let p = self.lo + uv * (self.hi - self.lo);
         let (cx, cy) = self.cell_of(p);
         let cell = cy * self.grid + cx;
-        let items =
-            &self.cell_items[self.cell_start[cell] as usize..self.cell_start[cell + 1] as usize];
+        let items = &self.cell_items[self.cell_start[cell]..self.cell_start[cell + 1]];
         let mut best: Option<(f32, SurfacePoint)> = None;
         for &e in items {
             let (n, d, s, t) = self.planes[e as usize];

@@ -8,8 +8,10 @@ use crate::error::{Error, Result};
 /// A flat rectangle `[min, max]` in x and y at height `z`, facing +z: one quad element.
 ///
 /// # Errors
-/// [`Error::NonFiniteVertex`] or [`Error::DegeneratePolygon`] for non-finite or empty extents.
+/// [`Error::InvalidOption`] unless `min < max` on both axes (so the rectangle faces +z), and
+/// [`Error::NonFiniteVertex`] for a non-finite `z`.
 pub fn rectangle(min: Vec2, max: Vec2, z: f32, material: Material) -> Result<Object> {
+    check_extents(min, max)?;
     Object::new(
         vec![
             Vec3::new(min.x, min.y, z),
@@ -38,8 +40,9 @@ pub fn rectangle(min: Vec2, max: Vec2, z: f32, material: Material) -> Result<Obj
 /// ```
 ///
 /// # Errors
-/// [`Error::InvalidOption`] for `nx` or `ny` zero or a grid over 2^31 vertices, and any error of
-/// [`Object::new`] (a non-finite height, a degenerate extent).
+/// [`Error::InvalidOption`] for `nx` or `ny` zero, a grid over 2^31 vertices, or unless
+/// `min < max` on both axes (so the surface faces +z); any error of [`Object::new`] (a non-finite
+/// height, a cell too small for `f32`).
 pub fn height_field(
     nx: u32,
     ny: u32,
@@ -57,6 +60,7 @@ pub fn height_field(
             });
         }
     }
+    check_extents(min, max)?;
     let vertices = (u64::from(nx) + 1) * (u64::from(ny) + 1);
     if vertices > 1 << 31 {
         return Err(Error::InvalidOption {
@@ -93,4 +97,21 @@ pub fn height_field(
         }
     }
     Object::new(positions, triangles, material)
+}
+
+/// `min < max` on both axes, both finite: the surface faces +z and has an area.
+fn check_extents(min: Vec2, max: Vec2) -> Result<()> {
+    for (name, lo, hi) in [
+        ("min.x, max.x", min.x, max.x),
+        ("min.y, max.y", min.y, max.y),
+    ] {
+        if !(lo < hi && lo.is_finite() && hi.is_finite()) {
+            return Err(Error::InvalidOption {
+                name,
+                value: f64::from(hi - lo),
+                reason: "extents must be finite with min < max (the surface faces +z)",
+            });
+        }
+    }
+    Ok(())
 }

@@ -110,7 +110,8 @@ impl Intersector for Bvh {
         let objects = scene.objects();
         let mut best: Option<(f32, u32, u32)> = None;
         let mut t_max = ray.t_max;
-        let mut stack = [0u32; 64];
+        // Nodes still to visit, with the ray's entry parameter into their box.
+        let mut stack = [(0u32, 0f32); 64];
         let mut top = 0usize;
         let mut node = 0u32;
         loop {
@@ -136,8 +137,8 @@ impl Intersector for Bvh {
                     .ray_interval(ray.origin, inv, ray.t_min, t_max);
                 match (ta, tb) {
                     (Some((ta, _)), Some((tb, _))) => {
-                        let (near, far) = if ta <= tb { (a, b) } else { (b, a) };
-                        stack[top] = far;
+                        let (near, far, t_far) = if ta <= tb { (a, b, tb) } else { (b, a, ta) };
+                        stack[top] = (far, t_far);
                         top += 1;
                         node = near;
                         continue;
@@ -153,12 +154,20 @@ impl Intersector for Bvh {
                     (None, None) => {}
                 }
             }
-            // Pop the next node still worth visiting.
-            if top == 0 {
-                break;
+            // Pop the next node still worth visiting: one the ray enters before the nearest hit.
+            let mut next = None;
+            while top > 0 {
+                top -= 1;
+                let (n, t_enter) = stack[top];
+                if t_enter <= t_max {
+                    next = Some(n);
+                    break;
+                }
             }
-            top -= 1;
-            node = stack[top];
+            match next {
+                Some(n) => node = n,
+                None => break,
+            }
         }
         best.map(|(t, o, e)| Hit {
             t,

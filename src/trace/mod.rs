@@ -173,6 +173,8 @@ pub struct TraceStats {
     pub escaped: usize,
     /// Photons dropped after [`TraceOptions::max_depth`] specular events.
     pub too_deep: usize,
+    /// Photons whose power fell to zero (a black transmittance, grazing incidence).
+    pub absorbed: usize,
 }
 
 /// Counts of the photons not stored, per rayon split.
@@ -181,6 +183,7 @@ struct Counts {
     direct: usize,
     escaped: usize,
     too_deep: usize,
+    absorbed: usize,
 }
 
 /// What one traced ray became.
@@ -221,7 +224,8 @@ pub fn trace_photons(scene: &Scene, options: &TraceOptions) -> Result<Vec<Photon
 ///
 /// # Errors
 /// [`Error::ZeroPhotons`], [`Error::TooManyPhotons`], [`Error::InvalidOption`] for a zero
-/// `max_depth`, [`Error::NoLight`] for a scene without lights.
+/// `max_depth`, [`Error::NoLight`] for a scene without lights, [`Error::NonFinitePower`] for a
+/// light whose photons' power would overflow.
 pub fn trace_photons_with_stats(
     scene: &Scene,
     options: &TraceOptions,
@@ -232,15 +236,15 @@ pub fn trace_photons_with_stats(
     }
     let target = scene.refractive_bounds();
     let bounds = scene.bounds();
-    let powers: Vec<f32> = scene
+    let powers: Vec<f64> = scene
         .lights()
         .iter()
         .map(|l| l.power_onto(target))
         .collect();
-    let total: f32 = powers.iter().sum();
+    let total: f64 = powers.iter().sum();
     let mut stats = TraceStats::default();
     let mut photons = Vec::new();
-    if !(total > 0.0) {
+    if total.is_nan() || total <= 0.0 {
         return Ok((photons, stats));
     }
     let bvh;
@@ -256,11 +260,14 @@ pub fn trace_photons_with_stats(
     let t_eps = 1e-6 * bounds.size().length().max(1e-6);
     let mut first_index = 0u64;
     let mut emitted_power = glam::DVec3::ZERO;
-    for (light, power) in scene.lights().iter().zip(&powers) {
-        let share = ((options.photons as f64 * f64::from(*power / total)).round() as usize).max(1);
+    for (index, (light, power)) in scene.lights().iter().zip(&powers).enumerate() {
+        let share = ((options.photons as f64 * (power / total)).round() as usize).max(1);
         let Some(grid) = light.emission_grid(target, bounds, share) else {
             continue;
         };
+        if !grid.photon_power().is_finite() || !power.is_finite() {
+            return Err(Error::NonFinitePower { light: index });
+        }
         let seed = options.seed.wrapping_add(first_index);
         // Each rayon split keeps its photons in emission order and counts the rest; the splits
         // are joined in index order, so the result does not depend on the scheduling.
@@ -276,7 +283,7 @@ pub fn trace_photons_with_stats(
                         Fate::Direct => counts.direct += 1,
                         Fate::Escaped => counts.escaped += 1,
                         Fate::TooDeep => counts.too_deep += 1,
-                        Fate::Absorbed => {}
+                        Fate::Absorbed => counts.absorbed += 1,
                     }
                     (stored, counts)
                 },
@@ -291,6 +298,7 @@ pub fn trace_photons_with_stats(
             stats.direct += counts.direct;
             stats.escaped += counts.escaped;
             stats.too_deep += counts.too_deep;
+            stats.absorbed += counts.absorbed;
         }
     }
     stats.emitted_power = emitted_power.as_vec3();
