@@ -184,6 +184,16 @@ pub enum Error {
         /// Index of the light in the scene.
         light: usize,
     },
+    /// Water waves so steep that the surface would fold over itself (a cusp).
+    #[error(
+        "wave trains too steep: total steepness sum k A / tanh(k h) = {steepness}, must stay below {max}"
+    )]
+    TooSteep {
+        /// The trains' total steepness.
+        steepness: f32,
+        /// [`crate::scene::water::Water::MAX_STEEPNESS`].
+        max: f32,
+    },
     /// Two images that must have the same size do not.
     #[error("image sizes differ: {expected:?} expected, {got:?} given")]
     SizeMismatch {

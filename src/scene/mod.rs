@@ -10,6 +10,7 @@ mod mapping;
 mod material;
 mod object;
 pub mod surfaces;
+pub mod water;
 
 pub use aabb::Aabb;
 pub use element::{Element, PLANARITY_TOLERANCE, point_in_polygon, project};

@@ -51,12 +51,37 @@ pub fn height_field(
     height: impl Fn(f32, f32) -> f32,
     material: Material,
 ) -> Result<Object> {
+    grid(
+        nx,
+        ny,
+        min,
+        max,
+        |p| Vec3::new(p.x, p.y, height(p.x, p.y)),
+        material,
+    )
+}
+
+/// A displaced grid: the `(nx + 1) x (ny + 1)` rest points of a regular grid over `[min, max]`
+/// (row by row, x fastest) mapped by `place` to 3D, each cell split into two triangles along the
+/// same diagonal, counter-clockwise as seen from +z for an undisplaced grid. The building block of
+/// [`height_field`] and of [`Water::mesh`](super::water::Water::mesh).
+///
+/// # Errors
+/// As [`height_field`].
+pub fn grid(
+    nx: u32,
+    ny: u32,
+    min: Vec2,
+    max: Vec2,
+    mut place: impl FnMut(Vec2) -> Vec3,
+    material: Material,
+) -> Result<Object> {
     for (name, n) in [("nx", nx), ("ny", ny)] {
         if n == 0 {
             return Err(Error::InvalidOption {
                 name,
                 value: 0.0,
-                reason: "a height field needs at least one cell per side",
+                reason: "a grid needs at least one cell per side",
             });
         }
     }
@@ -66,7 +91,7 @@ pub fn height_field(
         return Err(Error::InvalidOption {
             name: "nx * ny",
             value: vertices as f64,
-            reason: "a height field has at most 2^31 vertices",
+            reason: "a grid has at most 2^31 vertices",
         });
     }
     let step = (max - min) / Vec2::new(nx as f32, ny as f32);
@@ -83,7 +108,7 @@ pub fn height_field(
             } else {
                 min.y + step.y * j as f32
             };
-            positions.push(Vec3::new(x, y, height(x, y)));
+            positions.push(place(Vec2::new(x, y)));
         }
     }
     let row = nx + 1;
