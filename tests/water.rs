@@ -8,7 +8,12 @@ use glam::{Vec2, Vec3};
 use proptest::prelude::*;
 
 fn one_train(depth: Option<f32>) -> Water {
-    Water::new(1.0, depth, vec![WaveTrain::new(Vec2::new(0.6, 0.8), 2.0, 0.1, 0.4)]).unwrap()
+    Water::new(
+        1.0,
+        depth,
+        vec![WaveTrain::new(Vec2::new(0.6, 0.8), 2.0, 0.1, 0.4)],
+    )
+    .unwrap()
 }
 
 fn several() -> Water {
@@ -29,7 +34,9 @@ fn mean_height() {
     // A single train along x, sampled over one wavelength of rest positions.
     let w = Water::new(1.0, None, vec![WaveTrain::new(Vec2::X, 2.0, 0.1, 0.4)]).unwrap();
     let n = 4096;
-    let pts: Vec<Vec3> = (0..n).map(|i| w.position(Vec2::new(2.0 * i as f32 / n as f32, 0.3), 0.7)).collect();
+    let pts: Vec<Vec3> = (0..n)
+        .map(|i| w.position(Vec2::new(2.0 * i as f32 / n as f32, 0.3), 0.7))
+        .collect();
     // Over the rest positions (the particles), the mean height is the still level exactly.
     let lagrangian: f64 = pts.iter().map(|p| f64::from(p.z)).sum::<f64>() / n as f64;
     assert!((lagrangian - 1.0).abs() < 1e-5, "{lagrangian}");
@@ -38,13 +45,20 @@ fn mean_height() {
     let mut area = 0.0f64;
     for i in 0..n {
         let (p, q) = (pts[i], pts[(i + 1) % n]);
-        let dx = if i + 1 == n { q.x + 2.0 - p.x } else { q.x - p.x };
+        let dx = if i + 1 == n {
+            q.x + 2.0 - p.x
+        } else {
+            q.x - p.x
+        };
         area += 0.5 * f64::from(p.z + q.z) * f64::from(dx);
     }
     let eulerian = area / 2.0;
     let k = std::f64::consts::TAU / 2.0;
     let expected = 1.0 - k * 0.1 * 0.1 / 2.0;
-    assert!((eulerian - expected).abs() < 1e-4, "{eulerian} vs {expected}");
+    assert!(
+        (eulerian - expected).abs() < 1e-4,
+        "{eulerian} vs {expected}"
+    );
 }
 
 #[test]
@@ -85,7 +99,10 @@ fn shallow_orbits_are_flattened_ellipses() {
     let vertical = hi.z - lo.z;
     let horizontal = (Vec2::new(hi.x - lo.x, hi.y - lo.y)).length();
     assert!((vertical - 0.2).abs() < 1e-3, "{vertical}");
-    assert!((horizontal - 0.2 / (k * h).tanh()).abs() < 2e-3, "{horizontal}");
+    assert!(
+        (horizontal - 0.2 / (k * h).tanh()).abs() < 2e-3,
+        "{horizontal}"
+    );
 }
 
 proptest! {
@@ -106,7 +123,16 @@ proptest! {
 #[test]
 fn mesh_carries_the_analytic_normals() {
     let w = several();
-    let mesh = w.mesh(8, 8, Vec2::ZERO, Vec2::splat(2.0), 0.5, Material::refractive(1.33).unwrap()).unwrap();
+    let mesh = w
+        .mesh(
+            8,
+            8,
+            Vec2::ZERO,
+            Vec2::splat(2.0),
+            0.5,
+            Material::refractive(1.33).unwrap(),
+        )
+        .unwrap();
     // Vertex (i, j) of the grid is the rest point (i / 4, j / 4).
     for (v, (p, n)) in mesh.positions().iter().zip(mesh.normals()).enumerate() {
         let p0 = Vec2::new((v % 9) as f32 / 4.0, (v / 9) as f32 / 4.0);
@@ -125,11 +151,17 @@ fn steepness_past_the_cusp_is_an_error() {
     assert!(e.to_string().contains("too steep"), "{e}");
     // Summed over trains.
     let half = WaveTrain::new(Vec2::Y, 2.0, 0.51 / k, 0.0);
-    assert!(matches!(Water::new(0.0, None, vec![half, half]), Err(Error::TooSteep { .. })));
+    assert!(matches!(
+        Water::new(0.0, None, vec![half, half]),
+        Err(Error::TooSteep { .. })
+    ));
     // Legal in deep water, past the cusp in shallow water, where orbits widen by 1 / tanh(k h).
     let train = WaveTrain::new(Vec2::X, 2.0, 0.8 / k, 0.0);
     assert!(Water::new(0.0, None, vec![train]).is_ok());
-    assert!(matches!(Water::new(0.0, Some(0.2), vec![train]), Err(Error::TooSteep { .. })));
+    assert!(matches!(
+        Water::new(0.0, Some(0.2), vec![train]),
+        Err(Error::TooSteep { .. })
+    ));
     // Other bad values.
     for bad in [
         WaveTrain::new(Vec2::ZERO, 2.0, 0.1, 0.0),
@@ -137,9 +169,18 @@ fn steepness_past_the_cusp_is_an_error() {
         WaveTrain::new(Vec2::X, 2.0, -0.1, 0.0),
         WaveTrain::new(Vec2::X, f32::NAN, 0.1, 0.0),
     ] {
-        assert!(matches!(Water::new(0.0, None, vec![bad]), Err(Error::InvalidOption { .. })), "{bad:?}");
+        assert!(
+            matches!(
+                Water::new(0.0, None, vec![bad]),
+                Err(Error::InvalidOption { .. })
+            ),
+            "{bad:?}"
+        );
     }
-    assert!(matches!(Water::new(0.0, Some(-1.0), vec![]), Err(Error::InvalidOption { name: "depth", .. })));
+    assert!(matches!(
+        Water::new(0.0, Some(-1.0), vec![]),
+        Err(Error::InvalidOption { name: "depth", .. })
+    ));
 }
 
 #[test]
@@ -148,15 +189,24 @@ fn phillips_sea_is_seeded_irregular_and_has_the_asked_height() {
     assert_eq!(sea.trains().count(), 96);
     assert!(sea.steepness() < Water::MAX_STEEPNESS);
     // Deterministic in the seed.
-    assert_eq!(sea, Water::phillips(2.0, Vec2::new(1.0, 0.3), 4.0, 0.12, 96, 7).unwrap());
-    assert_ne!(sea, Water::phillips(2.0, Vec2::new(1.0, 0.3), 4.0, 0.12, 96, 8).unwrap());
+    assert_eq!(
+        sea,
+        Water::phillips(2.0, Vec2::new(1.0, 0.3), 4.0, 0.12, 96, 7).unwrap()
+    );
+    assert_ne!(
+        sea,
+        Water::phillips(2.0, Vec2::new(1.0, 0.3), 4.0, 0.12, 96, 8).unwrap()
+    );
     // Significant wave height: 4 standard deviations of the height over a wide area.
     let mut sum = 0.0f64;
     let mut sum2 = 0.0f64;
     let n = 200;
     for j in 0..n {
         for i in 0..n {
-            let z = f64::from(sea.position(Vec2::new(i as f32 * 0.37, j as f32 * 0.41), 0.0).z) - 2.0;
+            let z = f64::from(
+                sea.position(Vec2::new(i as f32 * 0.37, j as f32 * 0.41), 0.0)
+                    .z,
+            ) - 2.0;
             sum += z;
             sum2 += z * z;
         }
@@ -166,8 +216,13 @@ fn phillips_sea_is_seeded_irregular_and_has_the_asked_height() {
     assert!((hs - 0.12).abs() < 0.015, "Hs {hs}");
     // Many directions and wavelengths, not one regular train.
     let wavelengths: Vec<f32> = sea.trains().map(|t| t.wavelength).collect();
-    let (lo, hi) = wavelengths.iter().fold((f32::MAX, 0.0f32), |(a, b), &w| (a.min(w), b.max(w)));
+    let (lo, hi) = wavelengths
+        .iter()
+        .fold((f32::MAX, 0.0f32), |(a, b), &w| (a.min(w), b.max(w)));
     assert!(hi / lo > 5.0, "{lo} {hi}");
     // Too rough a sea for its waves is an error, not a folded surface.
-    assert!(matches!(Water::phillips(2.0, Vec2::X, 4.0, 5.0, 96, 7), Err(Error::TooSteep { .. })));
+    assert!(matches!(
+        Water::phillips(2.0, Vec2::X, 4.0, 5.0, 96, 7),
+        Err(Error::TooSteep { .. })
+    ));
 }

@@ -246,6 +246,50 @@ impl Object {
         &self.projected[self.elements[element].corner_range()]
     }
 
+    /// The vertex normals of element `element` interpolated at `point` (a point on the element):
+    /// barycentric weights over the triangle of the element's fan (from its first vertex) that
+    /// holds `point`, computed in the element's dominant-axis projection. The result is unit
+    /// length and on the same side as the element's normal; where the interpolation degenerates
+    /// (opposite vertex normals cancelling) it is the element's normal.
+    ///
+    /// # Panics
+    /// If `element` is out of range.
+    #[must_use]
+    pub fn interpolated_normal(&self, element: usize, point: Vec3) -> Vec3 {
+        let e = &self.elements[element];
+        let corners = &self.projected[e.corner_range()];
+        let vertices = &self.indices[e.corner_range()];
+        let p = project(point, e.dominant_axis());
+        let mut best = (f32::NEG_INFINITY, 1usize, [1.0f32, 0.0, 0.0]);
+        for i in 1..corners.len() - 1 {
+            let (a, b, c) = (corners[0], corners[i], corners[i + 1]);
+            let area = (b - a).perp_dot(c - a);
+            if area == 0.0 {
+                continue;
+            }
+            let wb = (p - a).perp_dot(c - a) / area;
+            let wc = (b - a).perp_dot(p - a) / area;
+            let w = [1.0 - wb - wc, wb, wc];
+            let worst = w[0].min(w[1]).min(w[2]);
+            if worst > best.0 {
+                best = (worst, i, w);
+            }
+            if worst >= 0.0 {
+                break;
+            }
+        }
+        let (_, i, w) = best;
+        let w = w.map(|x| x.clamp(0.0, 1.0));
+        let n = self.normals[vertices[0] as usize] * w[0]
+            + self.normals[vertices[i] as usize] * w[1]
+            + self.normals[vertices[i + 1] as usize] * w[2];
+        match n.try_normalize() {
+            Some(n) if n.dot(e.normal()) >= 0.0 => n,
+            Some(n) => -n,
+            None => e.normal(),
+        }
+    }
+
     /// The object's material.
     #[must_use]
     pub fn material(&self) -> &Material {

@@ -45,6 +45,24 @@ pub enum Acceleration {
     BruteForce,
 }
 
+/// Which normal refracts a photon at a hit.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Normals {
+    /// The element's own plane normal (the paper's polygons): exact for faceted objects (a
+    /// prism, a cut gem). On a tessellated smooth surface every facet sends a parallel beam, so the
+    /// caustic is a mosaic of the facets.
+    #[default]
+    Flat,
+    /// The vertex normals interpolated at the hit
+    /// ([`Object::interpolated_normal`](crate::scene::Object::interpolated_normal)): a tessellated
+    /// smooth surface (water) refracts as the smooth surface would, giving smooth caustic curves
+    /// already at coarse tessellations. Wrong across sharp edges, whose vertex normals are
+    /// averages. Where the interpolated normal would send a photon back through the plane it is
+    /// crossing, the flat normal is used for that event.
+    Interpolated,
+}
+
 /// Options of [`trace_photons`], built from [`TraceOptions::default`] by value:
 ///
 /// ```
@@ -60,6 +78,7 @@ pub struct TraceOptions {
     fresnel: bool,
     max_depth: u32,
     acceleration: Acceleration,
+    normals: Normals,
 }
 
 impl TraceOptions {
@@ -116,6 +135,13 @@ impl TraceOptions {
         self
     }
 
+    /// Which normal refracts photons. Default [`Normals::Flat`], the paper's.
+    #[must_use]
+    pub fn normals(mut self, normals: Normals) -> Self {
+        self.normals = normals;
+        self
+    }
+
     /// The photon count asked for.
     #[must_use]
     pub fn photon_count(&self) -> usize {
@@ -152,6 +178,7 @@ impl Default for TraceOptions {
             fresnel: true,
             max_depth: 16,
             acceleration: Acceleration::Bvh,
+            normals: Normals::Flat,
         }
     }
 }
@@ -347,10 +374,22 @@ fn trace_one(
                 }
                 depth += 1;
                 let ior = element.ior_override().unwrap_or(medium.ior());
-                let normal = element.normal();
-                let entering = ray.direction.dot(normal) < 0.0;
+                let flat = element.normal();
+                let entering = ray.direction.dot(flat) < 0.0;
                 let (n1, n2) = if entering { (1.0, ior) } else { (ior, 1.0) };
-                let direction = match refract(ray.direction, normal, n1, n2) {
+                let event = match options.normals {
+                    Normals::Flat => refract(ray.direction, flat, n1, n2),
+                    Normals::Interpolated => {
+                        let smooth = object.interpolated_normal(hit.element as usize, hit.position);
+                        let event = refract(ray.direction, smooth, n1, n2);
+                        if crosses_as_it_should(&event, ray.direction, flat) {
+                            event
+                        } else {
+                            refract(ray.direction, flat, n1, n2)
+                        }
+                    }
+                };
+                let direction = match event {
                     Refraction::Transmitted {
                         direction,
                         cos_incident,
@@ -378,5 +417,15 @@ fn trace_one(
                 skip = Some((hit.object, hit.element));
             }
         }
+    }
+}
+
+/// `true` if `event` at a plane of normal `flat` sends a transmitted photon on through the plane
+/// and a reflected one back, as a shading normal may fail to.
+fn crosses_as_it_should(event: &Refraction, incident: Vec3, flat: Vec3) -> bool {
+    let side = incident.dot(flat);
+    match event {
+        Refraction::Transmitted { direction, .. } => direction.dot(flat) * side > 0.0,
+        Refraction::TotalInternalReflection { reflected } => reflected.dot(flat) * side < 0.0,
     }
 }
