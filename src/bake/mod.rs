@@ -7,12 +7,11 @@ mod texture;
 pub use texture::{CausticTexture, ToneMap};
 
 use glam::{Vec2, Vec3};
-use image::Rgb32FImage;
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::photon_map::{Neighbour, PhotonMap};
-use crate::scene::{Material, ObjectId, Scene};
+use crate::scene::{Material, ObjectId, Receiver, Scene, SurfacePoint};
 
 /// The density estimator of [`bake_texture`].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -210,77 +209,162 @@ pub fn bake_texture(
     photon_map: &PhotonMap,
     options: &BakeOptions,
 ) -> Result<CausticTexture> {
-    options.validate()?;
-    let receiver = scene.object(object)?;
-    let Material::Receiver(material) = receiver.material() else {
-        return Err(Error::NotAReceiver {
+    Baker::new(scene, object, options)?.bake(photon_map)
+}
+
+/// A reusable bake of one receiver: what does not change between frames of moving water (the
+/// texel-to-surface mapping, evaluated once per texel, and the output buffer) is kept, so
+/// re-baking a new photon map only gathers photons.
+///
+/// ```
+/// use caustics::bake::{BakeOptions, Baker};
+/// use caustics::photon_map::PhotonMap;
+/// use caustics::scene::{surfaces, Material, Scene};
+/// # fn main() -> caustics::Result<()> {
+/// let mut scene = Scene::new();
+/// let floor = scene.add_object(surfaces::rectangle(glam::Vec2::ZERO, glam::Vec2::ONE, 0.0, Material::receiver())?);
+/// let baker = Baker::new(&scene, floor, &BakeOptions::default().resolution(64, 64))?;
+/// let mut texture = baker.bake(&PhotonMap::default())?;
+/// for _frame in 0..3 {
+///     // ... move the water, trace, build the map ...
+///     baker.bake_into(&PhotonMap::default(), &mut texture)?;
+/// }
+/// # Ok(()) }
+/// ```
+#[derive(Clone, Debug)]
+pub struct Baker {
+    object: ObjectId,
+    options: BakeOptions,
+    receiver: Receiver,
+    area: f32,
+    /// The surface point under each texel centre, row by row (`None` off the surface).
+    points: Vec<Option<SurfacePoint>>,
+}
+
+impl Baker {
+    /// Prepares to bake receiver `object` of `scene` with `options`: validates them and maps every
+    /// texel centre to its surface point. The baker keeps no reference to the scene; other objects
+    /// may change between bakes, `object` itself must not.
+    ///
+    /// # Errors
+    /// As [`bake_texture`].
+    pub fn new(scene: &Scene, object: ObjectId, options: &BakeOptions) -> Result<Self> {
+        options.validate()?;
+        let receiver = scene.object(object)?;
+        let Material::Receiver(material) = receiver.material() else {
+            return Err(Error::NotAReceiver {
+                object: object.index(),
+            });
+        };
+        let mapping = receiver.surface_mapping().ok_or(Error::NotAReceiver {
             object: object.index(),
-        });
-    };
-    let mapping = receiver.surface_mapping().ok_or(Error::NotAReceiver {
-        object: object.index(),
-    })?;
-    let (width, height) = (options.width, options.height);
-    let k = options.neighbours;
-    let photons = photon_map.photons_on(object).len();
-    if photons == 0 {
-        return Ok(CausticTexture::black(object, width, height));
-    }
-    let min_photons = options.min_photons.unwrap_or(k.div_ceil(2));
-    let reach = options.max_radius.unwrap_or_else(|| {
-        BakeOptions::AUTO_REACH_FACTOR
-            * (k as f32 * receiver.area() / (std::f32::consts::PI * photons as f32)).sqrt()
-    });
-    let brdf = material.brdf();
-    let scale = options.attenuation / (std::f32::consts::PI);
-    let mut image = Rgb32FImage::new(width, height);
-    let row_len = width as usize * 3;
-    image
-        .par_chunks_mut(row_len)
-        .enumerate()
-        .try_for_each(|(row, texels)| {
-            let v = 1.0 - (row as f32 + 0.5) / height as f32;
-            for (col, texel) in texels.chunks_exact_mut(3).enumerate() {
-                let u = (col as f32 + 0.5) / width as f32;
-                let Some(sp) = mapping.surface_point(Vec2::new(u, v)) else {
-                    continue;
-                };
-                let facing = gather_facing(photon_map, object, sp.position, sp.normal, k, reach);
-                if facing.len() < min_photons {
-                    continue;
-                }
-                let full = facing.len() == k;
-                let mut sum = Vec3::ZERO;
-                for (i, nb) in facing.iter().enumerate() {
-                    let p = nb.photon;
-                    let f = brdf.eval(p.direction, sp.normal);
-                    if !(f.is_finite() && f.min_element() >= 0.0) {
-                        return Err(Error::InvalidBrdfValue {
-                            value: f.to_array(),
-                        });
-                    }
-                    let mut w = f * p.power;
-                    if full && i + 1 == k && options.estimator == Estimator::BoundaryCorrected {
-                        w *= 0.5;
-                    }
-                    sum += w;
-                }
-                // A pile of coincident photons (r_k = 0) would give an infinite estimate: the
-                // radius never falls below a thousandth of the reach.
-                let r = if full {
-                    facing[k - 1].distance.max(reach * 1e-3)
-                } else {
-                    reach
-                };
-                let value = sum * (scale / (r * r));
-                if !value.is_finite() {
-                    return Err(Error::NonFiniteEstimate);
-                }
-                texel.copy_from_slice(&value.to_array());
-            }
-            Ok(())
         })?;
-    Ok(CausticTexture::new(image, object))
+        let (width, height) = (options.width, options.height);
+        let points = (0..u64::from(width) * u64::from(height))
+            .into_par_iter()
+            .map(|i| {
+                let (col, row) = ((i % u64::from(width)) as f32, (i / u64::from(width)) as f32);
+                let uv = Vec2::new(
+                    (col + 0.5) / width as f32,
+                    1.0 - (row + 0.5) / height as f32,
+                );
+                mapping.surface_point(uv)
+            })
+            .collect();
+        Ok(Self {
+            object,
+            options: *options,
+            receiver: material.clone(),
+            area: receiver.area(),
+            points,
+        })
+    }
+
+    /// Bakes `photon_map` into a new texture.
+    ///
+    /// # Errors
+    /// As [`bake_texture`].
+    pub fn bake(&self, photon_map: &PhotonMap) -> Result<CausticTexture> {
+        let mut out = CausticTexture::black(self.object, self.options.width, self.options.height);
+        self.bake_into(photon_map, &mut out)?;
+        Ok(out)
+    }
+
+    /// Bakes `photon_map` into `out`, reusing its buffer.
+    ///
+    /// # Errors
+    /// As [`bake_texture`], and [`Error::SizeMismatch`] if `out` is not of the baker's size.
+    pub fn bake_into(&self, photon_map: &PhotonMap, out: &mut CausticTexture) -> Result<()> {
+        let (width, height) = (self.options.width, self.options.height);
+        if (out.width(), out.height()) != (width, height) {
+            return Err(Error::SizeMismatch {
+                expected: (width, height),
+                got: (out.width(), out.height()),
+            });
+        }
+        out.set_object(self.object);
+        let image = out.image_mut();
+        image.as_mut().fill(0.0);
+        let object = self.object;
+        let k = self.options.neighbours;
+        let photons = photon_map.photons_on(object).len();
+        if photons == 0 {
+            return Ok(());
+        }
+        let min_photons = self.options.min_photons.unwrap_or(k.div_ceil(2));
+        let reach = self.options.max_radius.unwrap_or_else(|| {
+            BakeOptions::AUTO_REACH_FACTOR
+                * (k as f32 * self.area / (std::f32::consts::PI * photons as f32)).sqrt()
+        });
+        let brdf = self.receiver.brdf();
+        let scale = self.options.attenuation / std::f32::consts::PI;
+        let corrected = self.options.estimator == Estimator::BoundaryCorrected;
+        let row_len = width as usize * 3;
+        image
+            .par_chunks_mut(row_len)
+            .zip(self.points.par_chunks(width as usize))
+            .try_for_each(|(texels, points)| {
+                for (texel, sp) in texels.chunks_exact_mut(3).zip(points) {
+                    let Some(sp) = sp else {
+                        continue;
+                    };
+                    let facing =
+                        gather_facing(photon_map, object, sp.position, sp.normal, k, reach);
+                    if facing.len() < min_photons {
+                        continue;
+                    }
+                    let full = facing.len() == k;
+                    let mut sum = Vec3::ZERO;
+                    for (i, nb) in facing.iter().enumerate() {
+                        let p = nb.photon;
+                        let f = brdf.eval(p.direction, sp.normal);
+                        if !(f.is_finite() && f.min_element() >= 0.0) {
+                            return Err(Error::InvalidBrdfValue {
+                                value: f.to_array(),
+                            });
+                        }
+                        let mut w = f * p.power;
+                        if full && i + 1 == k && corrected {
+                            w *= 0.5;
+                        }
+                        sum += w;
+                    }
+                    // A pile of coincident photons (r_k = 0) would give an infinite estimate: the
+                    // radius never falls below a thousandth of the reach.
+                    let r = if full {
+                        facing[k - 1].distance.max(reach * 1e-3)
+                    } else {
+                        reach
+                    };
+                    let value = sum * (scale / (r * r));
+                    if !value.is_finite() {
+                        return Err(Error::NonFiniteEstimate);
+                    }
+                    texel.copy_from_slice(&value.to_array());
+                }
+                Ok(())
+            })
+    }
 }
 
 /// The `k` photons of `object` nearest to `x` within `reach` that arrive at the front of a surface

@@ -54,6 +54,14 @@ impl CausticTexture {
         Self { image, object }
     }
 
+    pub(crate) fn image_mut(&mut self) -> &mut Rgb32FImage {
+        &mut self.image
+    }
+
+    pub(crate) fn set_object(&mut self, object: ObjectId) {
+        self.object = object;
+    }
+
     /// The receiver this texture belongs to.
     #[must_use]
     pub fn object(&self) -> ObjectId {
@@ -178,6 +186,38 @@ impl CausticTexture {
         Ok(out)
     }
 
+    /// The physical composite: a receiver of albedo `base` (linear RGB, the same size) lit by the
+    /// caustic and by an `ambient` light, `base * (caustic + ambient)` per channel.
+    ///
+    /// For this to be the reflected radiance, bake the caustic for a *white* Lambertian receiver
+    /// (albedo 1, the default), whose texel is `E / pi`, and give `ambient` in the same units: the
+    /// radiance a white surface would reflect under the other light of the scene (sky, scattered
+    /// light), `E_ambient / pi`. The result is linear and unclamped (HDR).
+    ///
+    /// # Errors
+    /// [`Error::SizeMismatch`] if `base` has another size; [`Error::InvalidColour`] for a negative
+    /// or non-finite `ambient`.
+    pub fn light_base(&self, base: &Rgb32FImage, ambient: crate::Rgb) -> Result<Rgb32FImage> {
+        crate::error::check_colour("ambient", ambient)?;
+        let mut out = self.add_to_base(&Rgb32FImage::from_pixel(
+            self.width(),
+            self.height(),
+            Rgb(ambient.to_array()),
+        ))?;
+        if base.dimensions() != out.dimensions() {
+            return Err(Error::SizeMismatch {
+                expected: out.dimensions(),
+                got: base.dimensions(),
+            });
+        }
+        for (o, b) in out.pixels_mut().zip(base.pixels()) {
+            for (oc, bc) in o.0.iter_mut().zip(b.0) {
+                *oc *= bc;
+            }
+        }
+        Ok(out)
+    }
+
     /// Writes the texture as an 8-bit sRGB PNG, tone-mapped with `tone`.
     ///
     /// # Errors
@@ -236,6 +276,20 @@ mod tests {
             t.add_to_base(&Rgb32FImage::new(3, 1)),
             Err(Error::SizeMismatch { .. })
         ));
+    }
+
+    #[test]
+    fn physical_composite_multiplies_albedo() {
+        let t = tex(&[[0.5, 1.0, 2.0], [0.0, 0.0, 0.0]]);
+        let albedo = Rgb32FImage::from_pixel(2, 1, Rgb([0.5, 0.25, 1.0]));
+        let lit = t.light_base(&albedo, glam::Vec3::splat(0.5)).unwrap();
+        assert_eq!(lit.get_pixel(0, 0).0, [0.5, 0.375, 2.5]);
+        assert_eq!(lit.get_pixel(1, 0).0, [0.25, 0.125, 0.5]);
+        assert!(
+            t.light_base(&Rgb32FImage::new(1, 1), glam::Vec3::ZERO)
+                .is_err()
+        );
+        assert!(t.light_base(&albedo, glam::Vec3::splat(-1.0)).is_err());
     }
 
     #[test]

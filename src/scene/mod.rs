@@ -10,6 +10,7 @@ mod mapping;
 mod material;
 mod object;
 pub mod surfaces;
+pub mod textures;
 pub mod water;
 
 pub use aabb::Aabb;
@@ -72,6 +73,22 @@ impl Scene {
         let id = ObjectId(u32::try_from(self.objects.len()).expect("fewer than 2^32 objects"));
         self.objects.push(object);
         id
+    }
+
+    /// Replaces object `id` (for example the water surface at a new time), returning the old one.
+    ///
+    /// # Errors
+    /// [`Error::UnknownObject`](crate::Error::UnknownObject) if `id` is not from this scene.
+    pub fn replace_object(&mut self, id: ObjectId, object: Object) -> crate::Result<Object> {
+        let count = self.objects.len();
+        let slot = self
+            .objects
+            .get_mut(id.index())
+            .ok_or(crate::Error::UnknownObject {
+                object: id.index(),
+                count,
+            })?;
+        Ok(std::mem::replace(slot, object))
     }
 
     /// Adds a light.
