@@ -1,130 +1,95 @@
-//! The main job: caustics on the floor of a pool of wavy water.
+//! The main job: caustics on the floor of a pool under Fournier-Reeves waves.
 //!
-//! A water surface (a sum of sine waves, 256 x 256 quads split into 131,072 triangles, index
-//! 1.33) lies 2 m above a flat 10 m x 10 m floor, lit by a directional light of 1000 W/m^2
-//! (about the sun's). One million photons are traced through the water onto the floor, stored in
-//! the photon map, and baked into a 512 x 512 caustic texture, written as an 8-bit PNG and as a
-//! linear Radiance HDR file.
+//! A Fournier-Reeves water surface (three Gerstner wave trains in 2 m of water, 256 x 256 quads
+//! split into 131,072 triangles, index 1.33, smooth interpolated normals) lies over a sandy
+//! 10 m x 10 m floor, lit by a directional light of 1000 W/m^2 (about the sun's). One million
+//! photons are traced through the water onto the floor, stored in the photon map, and baked into a
+//! 512 x 512 caustic texture, written as an 8-bit PNG, as a linear Radiance HDR file, and lit onto
+//! the sand (the paper's textured sea floor).
 //!
 //! ```text
 //! cargo run --release --example pool                  # the full job
-//! cargo run --release --example pool -- --photons 50000 --size 64 --grid 64 --out /tmp/pool
+//! cargo run --release --example pool -- --photons 50000 --size 64 --grid 32 --out /tmp/pool
 //! ```
+
+#[path = "common/mod.rs"]
+mod common;
 
 use std::path::PathBuf;
 use std::time::Instant;
 
 use caustics::bake::{BakeOptions, ToneMap, bake_texture};
 use caustics::photon_map::PhotonMap;
-use caustics::scene::{DirectionalLight, Material, Scene, surfaces};
-use caustics::trace::{TraceOptions, trace_photons_with_stats};
-use glam::{Vec2, Vec3};
+use caustics::scene::Material;
+use caustics::trace::{Normals, TraceOptions, trace_photons_with_stats};
+use glam::Vec3;
 
-/// Water height above the floor (m) at (x, y): a still level of 2 m and four sine waves.
-fn water_height(x: f32, y: f32) -> f32 {
-    // (amplitude m, wavelength m, direction angle rad, phase rad)
-    const WAVES: [(f32, f32, f32, f32); 4] = [
-        (0.030, 1.6, 0.3, 0.0),
-        (0.022, 1.1, 1.9, 1.3),
-        (0.015, 0.8, 4.0, 2.1),
-        (0.010, 0.55, 2.6, 0.7),
-    ];
-    2.0 + WAVES
-        .iter()
-        .map(|&(a, l, dir, phase)| {
-            let k = std::f32::consts::TAU / l;
-            a * (k * (x * dir.cos() + y * dir.sin()) + phase).sin()
-        })
-        .sum::<f32>()
-}
-
-struct Args {
-    photons: usize,
-    size: u32,
-    grid: u32,
-    out: PathBuf,
-}
-
-fn parse_args() -> Result<Args, String> {
-    let mut a = Args {
-        photons: 1_000_000,
-        size: 512,
-        grid: 256,
-        out: PathBuf::from("out/pool"),
-    };
-    let mut it = std::env::args().skip(1);
-    while let Some(flag) = it.next() {
-        let mut value = || it.next().ok_or(format!("{flag} needs a value"));
-        match flag.as_str() {
-            "--photons" => a.photons = value()?.parse().map_err(|e| format!("--photons: {e}"))?,
-            "--size" => a.size = value()?.parse().map_err(|e| format!("--size: {e}"))?,
-            "--grid" => a.grid = value()?.parse().map_err(|e| format!("--grid: {e}"))?,
-            "--out" => a.out = PathBuf::from(value()?),
-            "-h" | "--help" => {
-                return Err(
-                    "usage: pool [--photons N] [--size TEXELS] [--grid QUADS] [--out DIR]".into(),
-                );
-            }
-            other => return Err(format!("unknown argument {other}; try --help")),
-        }
-    }
-    Ok(a)
-}
+const USAGE: &str = "usage: pool [--photons N] [--size TEXELS] [--grid QUADS] [--out DIR]";
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let args = parse_args()?;
-    std::fs::create_dir_all(&args.out)?;
+    let (mut photons, mut size, mut grid, mut out) =
+        (1_000_000usize, 512u32, 256u32, PathBuf::from("out/pool"));
+    for (name, value) in common::flags(USAGE)? {
+        match name.as_str() {
+            "photons" => photons = common::parse(&name, &value)?,
+            "size" => size = common::parse(&name, &value)?,
+            "grid" => grid = common::parse(&name, &value)?,
+            "out" => out = PathBuf::from(value),
+            _ => return Err(format!("unknown flag --{name}\n{USAGE}").into()),
+        }
+    }
+    std::fs::create_dir_all(&out)?;
 
     let t = Instant::now();
-    let mut scene = Scene::new();
-    let half = Vec2::splat(5.0);
-    let water = surfaces::height_field(
-        args.grid,
-        args.grid,
-        -half,
-        half,
-        water_height,
-        Material::refractive(1.33)?,
-    )?;
-    let triangles = water.elements().len();
-    scene.add_object(water);
-    let floor = scene.add_object(surfaces::rectangle(-half, half, 0.0, Material::receiver())?);
-    scene.add_light(DirectionalLight::new(
-        Vec3::new(0.08, 0.04, -1.0),
-        Vec3::splat(1000.0),
-    )?);
+    let pool = common::pool(&common::regular_water(), grid, 0.0, size)?;
     let t_scene = t.elapsed();
 
     let t = Instant::now();
-    let options = TraceOptions::default().photons(args.photons).seed(1);
-    let (photons, stats) = trace_photons_with_stats(&scene, &options)?;
+    let options = TraceOptions::default()
+        .photons(photons)
+        .seed(1)
+        .normals(Normals::Interpolated);
+    let (stored, stats) = trace_photons_with_stats(&pool.scene, &options)?;
     let t_trace = t.elapsed();
 
     let t = Instant::now();
-    let map = PhotonMap::build(photons);
+    let map = PhotonMap::build(stored);
     let t_build = t.elapsed();
 
     let t = Instant::now();
     let texture = bake_texture(
-        &scene,
-        floor,
+        &pool.scene,
+        pool.floor,
         &map,
-        &BakeOptions::default().resolution(args.size, args.size),
+        &BakeOptions::default().resolution(size, size),
     )?;
     let t_bake = t.elapsed();
 
-    let png = args.out.join("pool_caustics.png");
-    let hdr = args.out.join("pool_caustics.hdr");
     // Expose so that the still-water level (mean) sits at mid grey, caustic lines above it.
     let mean = texture.mean().max_element();
     let exposure = if mean > 0.0 { 1.0 / mean } else { 1.0 };
+    let png = out.join("pool_caustics.png");
+    let hdr = out.join("pool_caustics.hdr");
+    let lit = out.join("pool_floor.png");
     texture.save_png(&png, ToneMap::Reinhard { exposure })?;
     texture.save_hdr(&hdr)?;
+    // The sand lit by the caustic and a sky ambient of a tenth of the mean caustic light.
+    if let Material::Receiver(floor) = pool.scene.object(pool.floor)?.material()
+        && let Some(sand) = floor.base_texture()
+    {
+        let floor_lit = texture.light_base(sand, Vec3::splat(0.1 * mean))?;
+        caustics::bake::CausticTexture::from_image(floor_lit, pool.floor).save_png(
+            &lit,
+            ToneMap::Reinhard {
+                exposure: 1.5 * exposure,
+            },
+        )?;
+    }
 
     let threads = rayon::current_num_threads();
     println!(
-        "caustics pool: water {} triangles, floor 10 m x 10 m, light 1000 W/m^2",
-        triangles
+        "caustics pool: Fournier-Reeves water, {} triangles, over a 10 m x 10 m floor, light 1000 W/m^2",
+        pool.triangles
     );
     println!("photons emitted  {:>10}", stats.emitted);
     println!(
@@ -132,10 +97,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         stats.stored, stats.stored_power.x, stats.emitted_power.x
     );
     println!(
-        "texture          {:>10}   ({} x {}, k = 16)",
-        args.size * args.size,
-        args.size,
-        args.size
+        "texture          {:>10}   ({size} x {size}, k = 16)",
+        size * size
     );
     println!("mean radiance    {:>10.2}   W/(m^2 sr) on the floor", mean);
     println!("stage            time (ms, {threads} threads)");
@@ -152,7 +115,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "trace+map+bake",
         (t_trace + t_build + t_bake).as_secs_f64() * 1e3
     );
-    println!("wrote {}", png.display());
-    println!("wrote {}", hdr.display());
+    for p in [&png, &hdr, &lit] {
+        println!("wrote {}", p.display());
+    }
     Ok(())
 }

@@ -54,6 +54,13 @@ impl CausticTexture {
         Self { image, object }
     }
 
+    /// Wraps a linear float image (a composite, a texture from elsewhere) as a texture of
+    /// receiver `object`, to tone-map and save it like a baked one.
+    #[must_use]
+    pub fn from_image(image: Rgb32FImage, object: ObjectId) -> Self {
+        Self { image, object }
+    }
+
     pub(crate) fn image_mut(&mut self) -> &mut Rgb32FImage {
         &mut self.image
     }

@@ -31,7 +31,7 @@ fn value_noise(x: f32, y: f32, period: u32, seed: u64) -> f32 {
     a + (b - a) * sy
 }
 
-/// Sand: a pale albedo (about 0.45 to 0.6, warm) with four octaves of seeded value noise, tiling
+/// Sand: a warm albedo (about 0.55 to 0.72 in red) with four octaves of seeded value noise, tiling
 /// seamlessly. `grain` is the number of coarsest noise cells across the texture.
 ///
 /// ```
@@ -42,7 +42,7 @@ fn value_noise(x: f32, y: f32, period: u32, seed: u64) -> f32 {
 #[must_use]
 pub fn sand(width: u32, height: u32, grain: u32, seed: u64) -> Rgb32FImage {
     let grain = grain.max(1);
-    let base = Vec3::new(0.60, 0.52, 0.38);
+    let base = Vec3::new(0.72, 0.56, 0.32);
     Rgb32FImage::from_fn(width, height, |x, y| {
         let (u, v) = (x as f32 / width as f32, y as f32 / height as f32);
         let mut n = 0.0;

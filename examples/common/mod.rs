@@ -1,0 +1,93 @@
+//! The scene the examples share: the paper's Fournier-Reeves water over a sea floor.
+#![allow(dead_code)] // each example uses its own part
+
+use caustics::scene::water::{Water, WaveTrain};
+use caustics::scene::{DirectionalLight, Material, ObjectId, Receiver, Scene, surfaces, textures};
+use glam::{Vec2, Vec3};
+
+/// Half the side of the square pool, m.
+pub const HALF: f32 = 5.0;
+/// Still water level above the floor, m (also the water's depth).
+pub const LEVEL: f32 = 2.0;
+/// The sun: 1000 W/m^2, slightly off vertical.
+pub const LIGHT_DIRECTION: Vec3 = Vec3::new(0.08, 0.04, -1.0);
+pub const IRRADIANCE: f32 = 1000.0;
+
+/// The regular Fournier-Reeves sea of the paper's figures: three Gerstner trains in 2 m of water.
+pub fn regular_water() -> Water {
+    Water::new(
+        LEVEL,
+        Some(LEVEL),
+        vec![
+            WaveTrain::new(Vec2::new(1.0, 0.15), 1.6, 0.050, 0.0),
+            WaveTrain::new(Vec2::new(0.45, 1.0), 1.1, 0.035, 1.3),
+            WaveTrain::new(Vec2::new(-0.7, 1.0), 0.8, 0.020, 2.1),
+        ],
+    )
+    .expect("the example's trains are below the cusp")
+}
+
+/// Irregular water: a Phillips sea for a 4 m/s breeze, significant wave height 9 cm.
+pub fn irregular_water() -> Water {
+    Water::phillips(LEVEL, Vec2::new(1.0, 0.35), 4.0, 0.09, 96, 3).expect("a valid sea")
+}
+
+pub struct PoolScene {
+    pub scene: Scene,
+    pub water: ObjectId,
+    pub floor: ObjectId,
+    pub triangles: usize,
+}
+
+/// `water` at time `t` tessellated with `grid x grid` quads, over a 10 m x 10 m sandy floor.
+pub fn pool(water: &Water, grid: u32, t: f32, floor_texture: u32) -> caustics::Result<PoolScene> {
+    let mut scene = Scene::new();
+    let half = Vec2::splat(HALF);
+    let surface = water.mesh(grid, grid, -half, half, t, Material::refractive(1.33)?)?;
+    let triangles = surface.elements().len();
+    let water = scene.add_object(surface);
+    let sand = textures::sand(floor_texture, floor_texture, 12, 5);
+    let floor = scene.add_object(surfaces::rectangle(
+        -half,
+        half,
+        0.0,
+        Material::Receiver(Receiver::new().with_base_texture(sand)),
+    )?);
+    scene.add_light(DirectionalLight::new(
+        LIGHT_DIRECTION,
+        Vec3::splat(IRRADIANCE),
+    )?);
+    Ok(PoolScene {
+        scene,
+        water,
+        floor,
+        triangles,
+    })
+}
+
+/// Parses `--name value` flags into `(name, value)` pairs, or explains the usage.
+pub fn flags(usage: &str) -> Result<Vec<(String, String)>, String> {
+    let mut out = Vec::new();
+    let mut it = std::env::args().skip(1);
+    while let Some(flag) = it.next() {
+        if flag == "-h" || flag == "--help" {
+            return Err(usage.to_string());
+        }
+        let Some(name) = flag.strip_prefix("--") else {
+            return Err(format!("unexpected argument {flag}\n{usage}"));
+        };
+        let value = it
+            .next()
+            .ok_or(format!("--{name} needs a value\n{usage}"))?;
+        out.push((name.to_string(), value));
+    }
+    Ok(out)
+}
+
+/// Parses one flag's value.
+pub fn parse<T: std::str::FromStr>(name: &str, value: &str) -> Result<T, String>
+where
+    T::Err: std::fmt::Display,
+{
+    value.parse().map_err(|e| format!("--{name} {value}: {e}"))
+}
