@@ -47,7 +47,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             _ => return Err(format!("unknown flag --{name}\n{USAGE}").into()),
         }
     }
-    if frames == 0 || !(fps > 0.0) {
+    if frames == 0 || fps.is_nan() || fps <= 0.0 {
         return Err(format!("--frames and --fps must be positive\n{USAGE}").into());
     }
     std::fs::create_dir_all(&out)?;
