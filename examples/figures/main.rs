@@ -20,8 +20,10 @@ use std::time::Instant;
 
 use caustics::bake::{BakeOptions, CausticTexture, ToneMap, bake_texture};
 use caustics::photon_map::PhotonMap;
-use caustics::scene::{Material, Object, ObjectId, Scene, SurfaceMapping};
-use caustics::trace::{Bvh, Intersector, Normals, Ray, Refraction, TraceOptions, refract, trace_photons};
+use caustics::scene::{Material, Object, ObjectId, Scene};
+use caustics::trace::{
+    Bvh, Intersector, Normals, Ray, Refraction, TraceOptions, refract, trace_photons,
+};
 use glam::{Vec2, Vec3};
 use raster::{Camera, Target, Vertex};
 
@@ -43,7 +45,11 @@ struct Figure {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let (mut preset, mut out, mut doc) = ("full".to_string(), PathBuf::from("docs/images"), PathBuf::from("docs/FIGURES.md"));
+    let (mut preset, mut out, mut doc) = (
+        "full".to_string(),
+        PathBuf::from("docs/images"),
+        PathBuf::from("docs/FIGURES.md"),
+    );
     for (name, value) in common::flags(USAGE)? {
         match name.as_str() {
             "preset" => preset = value,
@@ -53,8 +59,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
     }
     let p = match preset.as_str() {
-        "full" => Preset { photons: 1_000_000, size: 512, grid: 256, render: (800, 500) },
-        "small" => Preset { photons: 30_000, size: 64, grid: 32, render: (160, 100) },
+        "full" => Preset {
+            photons: 1_000_000,
+            size: 512,
+            grid: 256,
+            render: (800, 500),
+        },
+        "small" => Preset {
+            photons: 30_000,
+            size: 64,
+            grid: 32,
+            render: (160, 100),
+        },
         other => return Err(format!("unknown preset {other}\n{USAGE}").into()),
     };
     std::fs::create_dir_all(&out)?;
@@ -62,7 +78,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         std::fs::create_dir_all(dir)?;
     }
     let mut figs = Vec::new();
-    let trace_opts = TraceOptions::default().photons(p.photons).seed(1).normals(Normals::Interpolated);
+    let trace_opts = TraceOptions::default()
+        .photons(p.photons)
+        .seed(1)
+        .normals(Normals::Interpolated);
 
     // The paper's scene: regular Fournier-Reeves water over a sand floor.
     let water = common::regular_water();
@@ -71,7 +90,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let map = PhotonMap::build(trace_photons(&pool.scene, &trace_opts)?);
     let t_map = ms(t);
     let t = Instant::now();
-    let caustic = bake_texture(&pool.scene, pool.floor, &map, &BakeOptions::default().resolution(p.size, p.size))?;
+    let caustic = bake_texture(
+        &pool.scene,
+        pool.floor,
+        &map,
+        &BakeOptions::default().resolution(p.size, p.size),
+    )?;
     let t_fig1 = t_map + ms(t);
     let mean = caustic.mean().max_element();
     let exposure = 1.0 / mean;
@@ -100,10 +124,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     // Fig 4: a 20 x 20 grid of rays, their refracted paths, and the illumination map they make.
     let t = Instant::now();
-    let few = trace_photons(&pool.scene, &TraceOptions::default().photons(400).jitter(false).normals(Normals::Interpolated))?;
-    let sparse = bake_texture(&pool.scene, pool.floor, &PhotonMap::build(few), &BakeOptions::default().resolution(128, 128).neighbours(8))?;
+    let few = trace_photons(
+        &pool.scene,
+        &TraceOptions::default()
+            .photons(400)
+            .jitter(false)
+            .normals(Normals::Interpolated),
+    )?;
+    let sparse = bake_texture(
+        &pool.scene,
+        pool.floor,
+        &PhotonMap::build(few),
+        &BakeOptions::default().resolution(128, 128).neighbours(8),
+    )?;
     let paths = ray_paths(&pool.scene, 400);
-    let lit = sand_lit_by(&sand_resized(&sand, 128), &sparse, 0.2 * mean)?;
+    let lit = sparse.light_base(&sand_resized(&sand, 128), Vec3::splat(0.2 * mean))?;
     let img = render(&pool.scene, pool.water, pool.floor, &lit, p.render, &paths)?;
     save_image(&img, &out, "fig4_illumination_map_with_rays.png", exposure)?;
     figs.push(Figure {
@@ -116,34 +151,87 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     // Fig 5 and 6: low and high attenuation factor, same exposure.
     for (title, file, c, paper) in [
-        ("Fig 5", "fig5_low_attenuation.png", 0.4f32, "A low attenuation factor"),
-        ("Fig 6", "fig6_high_attenuation.png", 2.5, "A high attenuation factor"),
+        (
+            "Fig 5",
+            "fig5_low_attenuation.png",
+            0.4f32,
+            "A low attenuation factor",
+        ),
+        (
+            "Fig 6",
+            "fig6_high_attenuation.png",
+            2.5,
+            "A high attenuation factor",
+        ),
     ] {
         let t = Instant::now();
-        let tex = bake_texture(&pool.scene, pool.floor, &map, &BakeOptions::default().resolution(p.size / 2, p.size / 2).attenuation(c))?;
+        let tex = bake_texture(
+            &pool.scene,
+            pool.floor,
+            &map,
+            &BakeOptions::default()
+                .resolution(p.size / 2, p.size / 2)
+                .attenuation(c),
+        )?;
         save(&tex, &out, file, exposure)?;
-        figs.push(Figure { file: file.into(), title, paper, params: format!("attenuation c = {c}, {} x {} texels, the exposure of Fig 1", p.size / 2, p.size / 2), ms: ms(t) });
+        figs.push(Figure {
+            file: file.into(),
+            title,
+            paper,
+            params: format!(
+                "attenuation c = {c}, {} x {} texels, the exposure of Fig 1",
+                p.size / 2,
+                p.size / 2
+            ),
+            ms: ms(t),
+        });
     }
 
     // Fig 7-9: texture resolution.
     for (title, file, div, paper) in [
-        ("Fig 7", "fig7_resolution_128.png", 4u32, "Texture at 128x128 resolution"),
+        (
+            "Fig 7",
+            "fig7_resolution_128.png",
+            4u32,
+            "Texture at 128x128 resolution",
+        ),
         ("Fig 8", "fig8_resolution_256.png", 2, "256x256 resolution"),
         ("Fig 9", "fig9_resolution_512.png", 1, "512x512 resolution"),
     ] {
         let s = p.size / div;
         let t = Instant::now();
-        let tex = bake_texture(&pool.scene, pool.floor, &map, &BakeOptions::default().resolution(s, s))?;
+        let tex = bake_texture(
+            &pool.scene,
+            pool.floor,
+            &map,
+            &BakeOptions::default().resolution(s, s),
+        )?;
         save(&tex, &out, file, exposure)?;
-        figs.push(Figure { file: file.into(), title, paper, params: format!("{s} x {s} texels from the photons of Fig 1, k = 16"), ms: ms(t) });
+        figs.push(Figure {
+            file: file.into(),
+            title,
+            paper,
+            params: format!("{s} x {s} texels from the photons of Fig 1, k = 16"),
+            ms: ms(t),
+        });
     }
 
     // Beyond the paper: irregular water.
     let sea = common::pool(&common::irregular_water(), p.grid, 0.0, p.size)?;
     let t = Instant::now();
     let sea_map = PhotonMap::build(trace_photons(&sea.scene, &trace_opts)?);
-    let sea_tex = bake_texture(&sea.scene, sea.floor, &sea_map, &BakeOptions::default().resolution(p.size, p.size))?;
-    save(&sea_tex, &out, "irregular_water.png", 1.0 / sea_tex.mean().max_element())?;
+    let sea_tex = bake_texture(
+        &sea.scene,
+        sea.floor,
+        &sea_map,
+        &BakeOptions::default().resolution(p.size, p.size),
+    )?;
+    save(
+        &sea_tex,
+        &out,
+        "irregular_water.png",
+        1.0 / sea_tex.mean().max_element(),
+    )?;
     figs.push(Figure {
         file: "irregular_water.png".into(),
         title: "Irregular water",
@@ -155,10 +243,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // Beyond the paper: flat versus interpolated normals on a coarse tessellation.
     let coarse = (p.grid / 4).max(8);
     let cpool = common::pool(&water, coarse, 0.0, 4)?;
-    for (normals, file, name) in [(Normals::Flat, "normals_flat.png", "flat element normals"), (Normals::Interpolated, "normals_interpolated.png", "interpolated vertex normals")] {
+    for (normals, file, name) in [
+        (Normals::Flat, "normals_flat.png", "flat element normals"),
+        (
+            Normals::Interpolated,
+            "normals_interpolated.png",
+            "interpolated vertex normals",
+        ),
+    ] {
         let t = Instant::now();
         let m = PhotonMap::build(trace_photons(&cpool.scene, &trace_opts.normals(normals))?);
-        let tex = bake_texture(&cpool.scene, cpool.floor, &m, &BakeOptions::default().resolution(p.size / 2, p.size / 2))?;
+        let tex = bake_texture(
+            &cpool.scene,
+            cpool.floor,
+            &m,
+            &BakeOptions::default().resolution(p.size / 2, p.size / 2),
+        )?;
         save(&tex, &out, file, exposure)?;
         figs.push(Figure {
             file: file.into(),
@@ -172,7 +272,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // The final rendering: the sand lit by the caustic texture, seen through the water.
     let t = Instant::now();
     let floor_lit = caustic.light_base(&sand, Vec3::splat(0.1 * mean))?;
-    let img = render(&pool.scene, pool.water, pool.floor, &floor_lit, p.render, &[])?;
+    let img = render(
+        &pool.scene,
+        pool.water,
+        pool.floor,
+        &floor_lit,
+        p.render,
+        &[],
+    )?;
     save_image(&img, &out, "final_rendering.png", exposure)?;
     figs.push(Figure {
         file: "final_rendering.png".into(),
@@ -184,7 +291,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     write_doc(&doc, &out, &figs, &preset)?;
     for f in &figs {
-        println!("{:<22} {:>9.1} ms  {}", f.title, f.ms, out.join(&f.file).display());
+        println!(
+            "{:<22} {:>9.1} ms  {}",
+            f.title,
+            f.ms,
+            out.join(&f.file).display()
+        );
     }
     println!("wrote {}", doc.display());
     Ok(())
@@ -198,19 +310,24 @@ fn save(tex: &CausticTexture, dir: &Path, file: &str, exposure: f32) -> caustics
     tex.save_png(dir.join(file), ToneMap::Reinhard { exposure })
 }
 
-fn save_image(img: &image::Rgb32FImage, dir: &Path, file: &str, exposure: f32) -> caustics::Result<()> {
-    save(&CausticTexture::from_image(img.clone(), ObjectId::clone(&first_id())), dir, file, exposure)
-}
-
-/// An object id to wrap rendered images in a texture for saving.
-fn first_id() -> ObjectId {
-    let mut s = Scene::new();
-    s.add_object(caustics::scene::surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 0.0, Material::receiver()).expect("a unit square"))
+fn save_image(
+    img: &image::Rgb32FImage,
+    dir: &Path,
+    file: &str,
+    exposure: f32,
+) -> caustics::Result<()> {
+    let rgb = caustics::bake::tone_map(img, ToneMap::Reinhard { exposure });
+    let path = dir.join(file);
+    rgb.save(&path)
+        .map_err(|source| caustics::Error::Image { path, source })
 }
 
 fn base_texture(scene: &Scene, floor: ObjectId) -> image::Rgb32FImage {
     match scene.object(floor).map(Object::material) {
-        Ok(Material::Receiver(r)) => r.base_texture().cloned().expect("the pool's floor has sand"),
+        Ok(Material::Receiver(r)) => r
+            .base_texture()
+            .cloned()
+            .expect("the pool's floor has sand"),
         _ => unreachable!("the floor is a receiver"),
     }
 }
@@ -224,30 +341,39 @@ fn sand_lit(sand: &image::Rgb32FImage, radiance: Vec3) -> image::Rgb32FImage {
 
 fn sand_resized(sand: &image::Rgb32FImage, size: u32) -> image::Rgb32FImage {
     image::Rgb32FImage::from_fn(size, size, |x, y| {
-        let uv = Vec2::new((x as f32 + 0.5) / size as f32, 1.0 - (y as f32 + 0.5) / size as f32);
+        let uv = Vec2::new(
+            (x as f32 + 0.5) / size as f32,
+            1.0 - (y as f32 + 0.5) / size as f32,
+        );
         image::Rgb(raster::sample(sand, uv).to_array())
     })
-}
-
-fn sand_lit_by(sand: &image::Rgb32FImage, caustic: &CausticTexture, ambient: f32) -> caustics::Result<image::Rgb32FImage> {
-    caustic.light_base(sand, Vec3::splat(ambient))
 }
 
 /// The first two segments of `n` rays of the light's grid: to the water, then refracted to the
 /// floor (the paper's Fig 4), traced with the crate's public parts.
 fn ray_paths(scene: &Scene, n: usize) -> Vec<(Vec3, Vec3, Vec3)> {
     let bvh = Bvh::build(scene);
-    let Some(grid) = scene.lights()[0].emission_grid(scene.refractive_bounds(), scene.bounds(), n) else {
+    let Some(grid) = scene.lights()[0].emission_grid(scene.refractive_bounds(), scene.bounds(), n)
+    else {
         return Vec::new();
     };
     let mut out = Vec::new();
     for i in 0..grid.len() {
         let (o, d) = grid.ray(i, None);
-        let Some(hit) = bvh.closest_hit(scene, &Ray::new(o, d), None) else { continue };
+        let Some(hit) = bvh.closest_hit(scene, &Ray::new(o, d), None) else {
+            continue;
+        };
         let object = &scene.objects()[hit.object.index()];
         let normal = object.interpolated_normal(hit.element as usize, hit.position);
-        let Refraction::Transmitted { direction, .. } = refract(d, normal, 1.0, 1.33) else { continue };
-        let ray = Ray { origin: hit.position, direction, t_min: 1e-4, t_max: f32::INFINITY };
+        let Refraction::Transmitted { direction, .. } = refract(d, normal, 1.0, 1.33) else {
+            continue;
+        };
+        let ray = Ray {
+            origin: hit.position,
+            direction,
+            t_min: 1e-4,
+            t_max: f32::INFINITY,
+        };
         if let Some(floor) = bvh.closest_hit(scene, &ray, Some((hit.object, hit.element))) {
             out.push((hit.position - d * 2.5, hit.position, floor.position));
         }
@@ -257,20 +383,48 @@ fn ray_paths(scene: &Scene, n: usize) -> Vec<(Vec3, Vec3, Vec3)> {
 
 /// Renders the pool: the floor with `floor_texture` (linear radiance), the water semi-transparent
 /// over it, and optional ray paths.
-fn render(scene: &Scene, water: ObjectId, floor: ObjectId, floor_texture: &image::Rgb32FImage, size: (u32, u32), paths: &[(Vec3, Vec3, Vec3)]) -> caustics::Result<image::Rgb32FImage> {
+fn render(
+    scene: &Scene,
+    water: ObjectId,
+    floor: ObjectId,
+    floor_texture: &image::Rgb32FImage,
+    size: (u32, u32),
+    paths: &[(Vec3, Vec3, Vec3)],
+) -> caustics::Result<image::Rgb32FImage> {
     let sky = Vec3::new(0.55, 0.7, 0.9) * 300.0;
     let mut target = Target::new(size.0, size.1, sky);
-    let cam = Camera::look_at(Vec3::new(-8.5, -11.0, 7.5), Vec3::new(0.0, 0.5, 0.3), 42.0, size.0 as f32 / size.1 as f32);
+    let cam = Camera::look_at(
+        Vec3::new(-8.5, -11.0, 7.5),
+        Vec3::new(0.0, 0.5, 0.3),
+        42.0,
+        size.0 as f32 / size.1 as f32,
+    );
     // The floor: textured through its extents mapping (uv = x, y over its bounds).
     let floor_obj = scene.object(floor)?;
     let b = floor_obj.bounds();
-    let _ = floor_obj.surface_mapping().map(|m: &dyn SurfaceMapping| m.surface_point(Vec2::splat(0.5)));
-    let corners = [Vec2::new(b.min.x, b.min.y), Vec2::new(b.max.x, b.min.y), Vec2::new(b.max.x, b.max.y), Vec2::new(b.min.x, b.max.y)];
+    let corners = [
+        Vec2::new(b.min.x, b.min.y),
+        Vec2::new(b.max.x, b.min.y),
+        Vec2::new(b.max.x, b.max.y),
+        Vec2::new(b.min.x, b.max.y),
+    ];
     let verts: Vec<Vertex> = corners
         .iter()
-        .map(|c| Vertex { position: c.extend(b.min.z), uv: (*c - b.min.truncate()) / (b.max - b.min).truncate(), colour: Vec3::ONE })
+        .map(|c| Vertex {
+            position: c.extend(b.min.z),
+            uv: (*c - b.min.truncate()) / (b.max - b.min).truncate(),
+            colour: Vec3::ONE,
+        })
         .collect();
-    target.draw(&cam, &verts, &[[0, 1, 2], [0, 2, 3]], &raster::Material { texture: Some(floor_texture), alpha: 1.0 });
+    target.draw(
+        &cam,
+        &verts,
+        &[[0, 1, 2], [0, 2, 3]],
+        &raster::Material {
+            texture: Some(floor_texture),
+            alpha: 1.0,
+        },
+    );
     // Rays under the water surface first, then the water, then the rays above it.
     for &(_, at, end) in paths {
         target.line(&cam, at, end, Vec3::new(0.2, 0.9, 1.0) * 400.0, 0.9);
@@ -283,7 +437,11 @@ fn render(scene: &Scene, water: ObjectId, floor: ObjectId, floor_texture: &image
         .zip(w.normals())
         .map(|(p, n)| {
             let shade = 0.55 + 0.45 * n.dot(light).max(0.0).powf(8.0);
-            Vertex { position: *p, uv: Vec2::ZERO, colour: Vec3::new(0.15, 0.4, 0.55) * 300.0 * shade }
+            Vertex {
+                position: *p,
+                uv: Vec2::ZERO,
+                colour: Vec3::new(0.15, 0.4, 0.55) * 300.0 * shade,
+            }
         })
         .collect();
     let tris: Vec<[u32; 3]> = (0..w.elements().len())
@@ -292,7 +450,15 @@ fn render(scene: &Scene, water: ObjectId, floor: ObjectId, floor_texture: &image
             [v[0], v[1], v[2]]
         })
         .collect();
-    target.draw(&cam, &verts, &tris, &raster::Material { texture: None, alpha: 0.35 });
+    target.draw(
+        &cam,
+        &verts,
+        &tris,
+        &raster::Material {
+            texture: None,
+            alpha: 0.35,
+        },
+    );
     for &(start, at, _) in paths {
         target.line(&cam, start, at, Vec3::new(1.0, 0.9, 0.3) * 400.0, 0.9);
     }
@@ -309,7 +475,11 @@ fn write_doc(doc: &Path, images: &Path, figs: &[Figure], preset: &str) -> std::i
         rayon::current_num_threads()
     );
     for f in figs {
-        let _ = writeln!(s, "## {}\n\n*Paper:* {}\n\n![{}]({}/{})\n\n*Parameters:* {}.\n\n*Time:* {:.1} ms.\n", f.title, f.paper, f.title, rel, f.file, f.params, f.ms);
+        let _ = writeln!(
+            s,
+            "## {}\n\n*Paper:* {}\n\n![{}]({}/{})\n\n*Parameters:* {}.\n\n*Time:* {:.1} ms.\n",
+            f.title, f.paper, f.title, rel, f.file, f.params, f.ms
+        );
     }
     std::fs::write(doc, s)
 }

@@ -22,7 +22,14 @@ impl Camera {
         let right = forward.cross(Vec3::Z).normalize();
         let up = right.cross(forward);
         let focal = 1.0 / (0.5 * fov_y_degrees.to_radians()).tan();
-        Self { eye, right, up, forward, focal, aspect }
+        Self {
+            eye,
+            right,
+            up,
+            forward,
+            focal,
+            aspect,
+        }
     }
 
     /// Normalised device coordinates (x, y in [-1, 1] on screen), the depth key `-1 / z_view`
@@ -67,7 +74,12 @@ pub struct Target {
 impl Target {
     pub fn new(width: u32, height: u32, background: Vec3) -> Self {
         let n = (width * height) as usize;
-        Self { width, height, colour: vec![background; n], depth: vec![f32::INFINITY; n] }
+        Self {
+            width,
+            height,
+            colour: vec![background; n],
+            depth: vec![f32::INFINITY; n],
+        }
     }
 
     fn to_screen(&self, cam: &Camera, p: Vec3) -> Option<(Vec3, f32)> {
@@ -80,20 +92,36 @@ impl Target {
 
     /// Draws triangles with a depth test, interpolating texture coordinates and colours
     /// perspective-correctly (attributes over w, then divided by the interpolated 1/w).
-    pub fn draw(&mut self, cam: &Camera, vertices: &[Vertex], triangles: &[[u32; 3]], material: &Material<'_>) {
-        let projected: Vec<Option<(Vec3, f32)>> = vertices.iter().map(|v| self.to_screen(cam, v.position)).collect();
+    pub fn draw(
+        &mut self,
+        cam: &Camera,
+        vertices: &[Vertex],
+        triangles: &[[u32; 3]],
+        material: &Material<'_>,
+    ) {
+        let projected: Vec<Option<(Vec3, f32)>> = vertices
+            .iter()
+            .map(|v| self.to_screen(cam, v.position))
+            .collect();
         for tri in triangles {
             let idx = tri.map(|i| i as usize);
-            let (Some(a), Some(b), Some(c)) = (projected[idx[0]], projected[idx[1]], projected[idx[2]]) else {
+            let (Some(a), Some(b), Some(c)) =
+                (projected[idx[0]], projected[idx[1]], projected[idx[2]])
+            else {
                 continue;
             };
             let s = [a.0, b.0, c.0];
-            let area = (s[1].x - s[0].x) * (s[2].y - s[0].y) - (s[1].y - s[0].y) * (s[2].x - s[0].x);
+            let area =
+                (s[1].x - s[0].x) * (s[2].y - s[0].y) - (s[1].y - s[0].y) * (s[2].x - s[0].x);
             if area.abs() < 1e-12 {
                 continue;
             }
             let lo = s[0].min(s[1]).min(s[2]).max(Vec3::ZERO);
-            let hi = s[0].max(s[1]).max(s[2]).min(Vec3::new(self.width as f32 - 1.0, self.height as f32 - 1.0, 0.0));
+            let hi = s[0].max(s[1]).max(s[2]).min(Vec3::new(
+                self.width as f32 - 1.0,
+                self.height as f32 - 1.0,
+                0.0,
+            ));
             let inv_w = [a.1, b.1, c.1];
             let v = idx.map(|i| vertices[i]);
             for py in lo.y.floor() as u32..=hi.y.ceil().max(0.0) as u32 {
@@ -102,7 +130,9 @@ impl Target {
                         continue;
                     }
                     let p = Vec2::new(px as f32 + 0.5, py as f32 + 0.5);
-                    let edge = |i: usize, j: usize| (s[j].x - s[i].x) * (p.y - s[i].y) - (s[j].y - s[i].y) * (p.x - s[i].x);
+                    let edge = |i: usize, j: usize| {
+                        (s[j].x - s[i].x) * (p.y - s[i].y) - (s[j].y - s[i].y) * (p.x - s[i].x)
+                    };
                     let w = [edge(1, 2) / area, edge(2, 0) / area, edge(0, 1) / area];
                     if w.iter().any(|&x| x < 0.0) {
                         continue;
@@ -117,7 +147,8 @@ impl Target {
                     let sum = pw[0] + pw[1] + pw[2];
                     let pc = pw.map(|x| x / sum);
                     let uv = v[0].uv * pc[0] + v[1].uv * pc[1] + v[2].uv * pc[2];
-                    let mut colour = v[0].colour * pc[0] + v[1].colour * pc[1] + v[2].colour * pc[2];
+                    let mut colour =
+                        v[0].colour * pc[0] + v[1].colour * pc[1] + v[2].colour * pc[2];
                     if let Some(tex) = material.texture {
                         colour *= sample(tex, uv);
                     }
@@ -125,7 +156,8 @@ impl Target {
                         self.colour[slot] = colour;
                         self.depth[slot] = z;
                     } else {
-                        self.colour[slot] = colour * material.alpha + self.colour[slot] * (1.0 - material.alpha);
+                        self.colour[slot] =
+                            colour * material.alpha + self.colour[slot] * (1.0 - material.alpha);
                     }
                 }
             }
@@ -134,7 +166,8 @@ impl Target {
 
     /// Draws a 3D line segment, depth-tested against what is drawn, blended with `alpha`.
     pub fn line(&mut self, cam: &Camera, a: Vec3, b: Vec3, colour: Vec3, alpha: f32) {
-        let (Some((sa, _)), Some((sb, _))) = (self.to_screen(cam, a), self.to_screen(cam, b)) else {
+        let (Some((sa, _)), Some((sb, _))) = (self.to_screen(cam, a), self.to_screen(cam, b))
+        else {
             return;
         };
         let steps = (sb - sa).truncate().length().ceil().max(1.0) as u32;
@@ -154,7 +187,9 @@ impl Target {
 
     /// The colour buffer as a linear float image.
     pub fn image(&self) -> Rgb32FImage {
-        Rgb32FImage::from_fn(self.width, self.height, |x, y| Rgb(self.colour[(y * self.width + x) as usize].to_array()))
+        Rgb32FImage::from_fn(self.width, self.height, |x, y| {
+            Rgb(self.colour[(y * self.width + x) as usize].to_array())
+        })
     }
 }
 
@@ -164,7 +199,10 @@ pub fn sample(tex: &Rgb32FImage, uv: Vec2) -> Vec3 {
     let x = (uv.x * w - 0.5).clamp(0.0, w - 1.0);
     let y = ((1.0 - uv.y) * h - 0.5).clamp(0.0, h - 1.0);
     let (x0, y0) = (x.floor() as u32, y.floor() as u32);
-    let (x1, y1) = ((x0 + 1).min(tex.width() - 1), (y0 + 1).min(tex.height() - 1));
+    let (x1, y1) = (
+        (x0 + 1).min(tex.width() - 1),
+        (y0 + 1).min(tex.height() - 1),
+    );
     let (fx, fy) = (x - x0 as f32, y - y0 as f32);
     let px = |x, y| Vec3::from_array(tex.get_pixel(x, y).0);
     let top = px(x0, y0) * (1.0 - fx) + px(x1, y0) * fx;

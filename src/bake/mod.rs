@@ -4,7 +4,7 @@
 
 mod texture;
 
-pub use texture::{CausticTexture, ToneMap};
+pub use texture::{CausticTexture, ToneMap, tone_map};
 
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;

@@ -38,6 +38,16 @@ impl ToneMap {
     }
 }
 
+/// Any linear float image (a texture, a composite from
+/// [`CausticTexture::light_base`], a rendering) tone-mapped and sRGB-encoded to 8 bits.
+#[must_use]
+pub fn tone_map(image: &Rgb32FImage, tone: ToneMap) -> RgbImage {
+    RgbImage::from_fn(image.width(), image.height(), |x, y| {
+        let p = image.get_pixel(x, y).0;
+        Rgb(p.map(|v| (linear_to_srgb(tone.apply(v)) * 255.0).round() as u8))
+    })
+}
+
 /// A baked caustic texture of one receiver: linear float RGB in the units of the receiver's BRDF
 /// times the light's irradiance (radiance, W/(m^2 sr), for [`Lambertian`](crate::brdf::Lambertian)).
 ///
@@ -151,10 +161,7 @@ impl CausticTexture {
     /// The texture tone-mapped and sRGB-encoded to 8 bits.
     #[must_use]
     pub fn to_rgb8(&self, tone: ToneMap) -> RgbImage {
-        RgbImage::from_fn(self.width(), self.height(), |x, y| {
-            let p = self.image.get_pixel(x, y).0;
-            Rgb(p.map(|v| (linear_to_srgb(tone.apply(v)) * 255.0).round() as u8))
-        })
+        tone_map(&self.image, tone)
     }
 
     /// The paper's composite: this caustic texture added texel by texel to `base` (linear RGB of
