@@ -27,9 +27,10 @@ pub fn regular_water() -> Water {
     .expect("the example's trains are below the cusp")
 }
 
-/// Irregular water: a Phillips sea for a 4 m/s breeze, significant wave height 9 cm.
+/// Irregular water: a Phillips sea for a light 1.5 m/s breeze (peak wavelength 1.4 m),
+/// significant wave height 3 cm.
 pub fn irregular_water() -> Water {
-    Water::phillips(LEVEL, Vec2::new(1.0, 0.35), 4.0, 0.09, 96, 3).expect("a valid sea")
+    Water::phillips(LEVEL, Vec2::new(1.0, 0.35), 1.5, 0.03, 96, 3).expect("a valid sea")
 }
 
 pub struct PoolScene {

@@ -236,7 +236,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         file: "irregular_water.png".into(),
         title: "Irregular water",
         paper: "(the paper's future work: \"more irregular water surfaces\")",
-        params: format!("a Phillips sea: 96 trains drawn from seed 3 for a 4 m/s wind, significant wave height 9 cm; {} x {} texels, {} photons", p.size, p.size, p.photons),
+        params: format!("a Phillips sea: 96 trains drawn from seed 3 for a 1.5 m/s wind, significant wave height 3 cm; {} x {} texels, {} photons", p.size, p.size, p.photons),
         ms: ms(t),
     });
 
