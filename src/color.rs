@@ -44,9 +44,43 @@ pub fn decode_srgb(img: &RgbImage) -> Rgb32FImage {
     })
 }
 
+/// Loads an 8-bit image file (PNG: the codec this crate compiles in; enable more in `image` in
+/// your own build) and decodes it from sRGB into linear float RGB, for example as a receiver's
+/// base texture.
+///
+/// # Errors
+/// [`Error::Image`](crate::Error::Image) if the file cannot be read or decoded.
+pub fn load_srgb(path: impl AsRef<std::path::Path>) -> crate::Result<Rgb32FImage> {
+    let path = path.as_ref();
+    let img = image::open(path).map_err(|source| crate::Error::Image {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    Ok(decode_srgb(&img.to_rgb8()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn load_a_png() {
+        let dir = std::env::temp_dir().join(format!("caustics-color-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("base.png");
+        RgbImage::from_pixel(3, 2, image::Rgb([255, 188, 0]))
+            .save(&path)
+            .unwrap();
+        let lin = load_srgb(&path).unwrap();
+        assert_eq!(lin.dimensions(), (3, 2));
+        let p = lin.get_pixel(2, 1).0;
+        assert!((p[0] - 1.0).abs() < 1e-6 && (p[1] - 0.5).abs() < 0.01 && p[2] == 0.0);
+        assert!(matches!(
+            load_srgb(dir.join("missing.png")),
+            Err(crate::Error::Image { .. })
+        ));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn round_trip() {

@@ -202,10 +202,10 @@ pub enum Error {
         /// Size given (width, height).
         got: (u32, u32),
     },
-    /// Encoding or writing an image failed.
-    #[error("cannot write image {path}: {source}")]
+    /// Reading, decoding, encoding or writing an image file failed.
+    #[error("image file {path}: {source}")]
     Image {
-        /// The file that was being written.
+        /// The file that was being read or written.
         path: PathBuf,
         /// What `image` reported.
         #[source]

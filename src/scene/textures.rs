@@ -5,7 +5,7 @@
 //! [`Receiver::with_base_texture`](super::Receiver::with_base_texture) and composited with
 //! [`CausticTexture::add_to_base`](crate::bake::CausticTexture::add_to_base) or
 //! [`CausticTexture::light_base`](crate::bake::CausticTexture::light_base). A user's own image
-//! works the same way: `caustics::color::decode_srgb(&image::open(path)?.to_rgb8())`.
+//! works the same way, through [`crate::color::load_srgb`].
 
 use glam::Vec3;
 use image::{Rgb, Rgb32FImage};
