@@ -120,7 +120,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             rgba,
             0,
             0,
-            Delay::from_numer_denom_ms(1000, fps.round().max(1.0) as u32),
+            Delay::from_numer_denom_ms(1_000_000, (fps * 1000.0).round().max(1.0) as u32),
         ));
 
         if f + 1 == frames {

@@ -44,9 +44,9 @@ pub fn decode_srgb(img: &RgbImage) -> Rgb32FImage {
     })
 }
 
-/// Loads an 8-bit image file (PNG: the codec this crate compiles in; enable more in `image` in
-/// your own build) and decodes it from sRGB into linear float RGB, for example as a receiver's
-/// base texture.
+/// Loads an 8-bit sRGB image file (PNG, the codec this crate compiles in for reading textures;
+/// enable more formats of `image` in your own build) and decodes it into linear float RGB, for
+/// example as a receiver's base texture. Not for float files (HDR), which are linear already.
 ///
 /// # Errors
 /// [`Error::Image`](crate::Error::Image) if the file cannot be read or decoded.
@@ -57,6 +57,42 @@ pub fn load_srgb(path: impl AsRef<std::path::Path>) -> crate::Result<Rgb32FImage
         source,
     })?;
     Ok(decode_srgb(&img.to_rgb8()))
+}
+
+/// `img` resampled bilinearly to `width x height` (texel centres aligned, edges clamped), for
+/// example to bring a base texture to the size of a caustic texture before a composite.
+///
+/// ```
+/// let img = image::Rgb32FImage::from_fn(2, 1, |x, _| image::Rgb([x as f32; 3]));
+/// let wide = caustics::color::resample(&img, 4, 1);
+/// assert_eq!(wide.get_pixel(0, 0).0[0], 0.0);
+/// assert_eq!(wide.get_pixel(3, 0).0[0], 1.0);
+/// assert_eq!(wide.get_pixel(1, 0).0[0], 0.25);
+/// ```
+#[must_use]
+pub fn resample(img: &Rgb32FImage, width: u32, height: u32) -> Rgb32FImage {
+    if img.width() == 0 || img.height() == 0 {
+        return Rgb32FImage::new(width, height);
+    }
+    let (sw, sh) = (img.width() as f32, img.height() as f32);
+    Rgb32FImage::from_fn(width, height, |x, y| {
+        let fx = ((x as f32 + 0.5) * sw / width as f32 - 0.5).clamp(0.0, sw - 1.0);
+        let fy = ((y as f32 + 0.5) * sh / height as f32 - 0.5).clamp(0.0, sh - 1.0);
+        let (x0, y0) = (fx.floor() as u32, fy.floor() as u32);
+        let (x1, y1) = (
+            (x0 + 1).min(img.width() - 1),
+            (y0 + 1).min(img.height() - 1),
+        );
+        let (tx, ty) = (fx - x0 as f32, fy - y0 as f32);
+        let p = |x, y| img.get_pixel(x, y).0;
+        let mut out = [0.0; 3];
+        for (c, o) in out.iter_mut().enumerate() {
+            let top = p(x0, y0)[c] * (1.0 - tx) + p(x1, y0)[c] * tx;
+            let bottom = p(x0, y1)[c] * (1.0 - tx) + p(x1, y1)[c] * tx;
+            *o = top * (1.0 - ty) + bottom * ty;
+        }
+        image::Rgb(out)
+    })
 }
 
 #[cfg(test)]

@@ -184,9 +184,10 @@ pub enum Error {
         /// Index of the light in the scene.
         light: usize,
     },
-    /// Water waves so steep that the surface would fold over itself (a cusp).
+    /// Water waves too steep for the surface to be guaranteed not to fold over itself (a cusp).
     #[error(
-        "wave trains too steep: total steepness sum k A / tanh(k h) = {steepness}, must stay below {max}"
+        "wave trains too steep: total steepness sum k A / tanh(k h) = {steepness}, must stay below \
+         {max} (lower the amplitudes or the wave height, or use fewer or longer waves)"
     )]
     TooSteep {
         /// The trains' total steepness.

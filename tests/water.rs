@@ -226,3 +226,44 @@ fn phillips_sea_is_seeded_irregular_and_has_the_asked_height() {
         Err(Error::TooSteep { .. })
     ));
 }
+
+#[test]
+fn hostile_sea_parameters_are_errors_not_panics() {
+    let e = Water::phillips(0.0, Vec2::X, 2.0, 0.05, usize::MAX, 1).unwrap_err();
+    assert!(
+        matches!(e, Error::InvalidOption { name: "count", .. }),
+        "{e}"
+    );
+    for v in [1e-25f32, 1e25, f32::NAN, 0.0, -1.0] {
+        let e = Water::phillips(0.0, Vec2::X, v, 0.05, 8, 1).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                Error::InvalidOption {
+                    name: "wind_speed",
+                    ..
+                }
+            ),
+            "{v}: {e}"
+        );
+    }
+    assert!(matches!(
+        Water::phillips(0.0, Vec2::ZERO, 2.0, 0.05, 8, 1),
+        Err(Error::InvalidOption { name: "wind", .. })
+    ));
+    assert!(matches!(
+        Water::phillips(0.0, Vec2::X, 2.0, f32::INFINITY, 8, 1),
+        Err(Error::InvalidOption { name: "hs", .. })
+    ));
+    // Procedural textures take any sizes.
+    let sand = caustics::scene::textures::sand(4, 4, 1 << 31, 0);
+    assert!(sand.as_raw().iter().all(|v| v.is_finite() && *v > 0.0));
+    assert_eq!(
+        caustics::scene::textures::sand(0, 0, 0, 0).dimensions(),
+        (0, 0)
+    );
+    assert_eq!(
+        caustics::scene::textures::tiles(0, 5, 0, f32::NAN, Vec3::ONE, Vec3::ZERO).dimensions(),
+        (0, 5)
+    );
+}

@@ -27,7 +27,8 @@ pub fn regular_water() -> Water {
     .expect("the example's trains are below the cusp")
 }
 
-/// Irregular water: a Phillips sea for a light 1.5 m/s breeze (peak wavelength 1.4 m),
+/// Irregular water: a Phillips sea for a light 1.5 m/s breeze (`L = V^2 / g` = 0.23 m, waves
+/// of 0.24 m to 4.3 m),
 /// significant wave height 3 cm.
 pub fn irregular_water() -> Water {
     Water::phillips(LEVEL, Vec2::new(1.0, 0.35), 1.5, 0.03, 96, 3).expect("a valid sea")

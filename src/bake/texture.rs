@@ -165,7 +165,7 @@ impl CausticTexture {
     }
 
     /// The paper's composite: this caustic texture added texel by texel to `base` (linear RGB of
-    /// the same size, for example the receiver's
+    /// the same size, see [`crate::color::resample`] for one of another size, for example the receiver's
     /// [`base_texture`](crate::scene::Receiver::base_texture)). The sum stays linear and
     /// unclamped (HDR); tone-map or clamp it for display.
     ///

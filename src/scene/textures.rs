@@ -32,7 +32,7 @@ fn value_noise(x: f32, y: f32, period: u32, seed: u64) -> f32 {
 }
 
 /// Sand: a warm albedo (about 0.55 to 0.72 in red) with four octaves of seeded value noise, tiling
-/// seamlessly. `grain` is the number of coarsest noise cells across the texture.
+/// seamlessly. `grain` is the number of coarsest noise cells across the texture (1 to 2^24).
 ///
 /// ```
 /// let sand = caustics::scene::textures::sand(64, 64, 8, 1);
@@ -41,7 +41,8 @@ fn value_noise(x: f32, y: f32, period: u32, seed: u64) -> f32 {
 /// ```
 #[must_use]
 pub fn sand(width: u32, height: u32, grain: u32, seed: u64) -> Rgb32FImage {
-    let grain = grain.max(1);
+    // Three octaves above the coarsest must still fit in a u32 lattice.
+    let grain = grain.clamp(1, 1 << 24);
     let base = Vec3::new(0.72, 0.56, 0.32);
     Rgb32FImage::from_fn(width, height, |x, y| {
         let (u, v) = (x as f32 / width as f32, y as f32 / height as f32);

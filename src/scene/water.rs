@@ -12,9 +12,11 @@
 //!
 //! summed over the trains. The angular frequency follows the dispersion relation
 //! `w^2 = g k tanh(k h)` for water of depth `h` (`w^2 = g k` in deep water), and in shallow water the
-//! circular orbits of deep water flatten into ellipses, `c` times wider than tall. The surface
-//! folds over itself (a cusp) when the sum of `k A c` reaches 1; [`Water::new`] refuses trains
-//! whose steepness reaches [`Water::MAX_STEEPNESS`]. `docs/PHYSICS.md` gives the derivation.
+//! circular orbits of deep water flatten into ellipses, `c` times wider than tall. A single train
+//! folds over itself (a cusp) when `k A c` reaches 1; for several trains, a sum of `k A c` below 1
+//! guarantees that none folds. [`Water::new`] refuses trains whose total steepness reaches
+//! [`Water::MAX_STEEPNESS`]: a conservative bound, which limits how many trains of a given height
+//! one sea can have. `docs/PHYSICS.md` gives the derivation.
 
 use glam::{Vec2, Vec3};
 
@@ -90,7 +92,11 @@ struct Train {
 }
 
 impl Water {
-    /// Total steepness `sum k A / tanh(k h)` at and above which the surface would fold over.
+    /// The most trains [`Water::phillips`] draws.
+    pub const MAX_TRAINS: usize = 1 << 16;
+
+    /// The bound on the total steepness `sum k A / tanh(k h)`: below it the surface is guaranteed
+    /// not to fold over (for one train it is exactly the cusp).
     pub const MAX_STEEPNESS: f32 = 1.0;
 
     /// Water whose still surface is at height `level`, over a flat bottom `depth` below it (`None`
@@ -174,14 +180,17 @@ impl Water {
     /// m/s blowing along `wind`, scaled to the significant wave height `hs` (m, four times the
     /// standard deviation of the surface height) in deep water.
     ///
-    /// Wavenumbers are drawn log-uniformly between `k_p / 3` and `6 k_p` around the spectrum's peak
-    /// `k_p = 1 / L`, `L = V^2 / g`, directions uniformly around the wind with the spectrum's
-    /// `cos^2` spreading, and each train's amplitude is `sqrt(2 S(k) / (count pdf(k)))`, so the sum
-    /// is a Monte Carlo sample of the spectrum. `docs/PHYSICS.md` gives the details.
+    /// Wavenumbers are drawn log-uniformly between `k_p / 3` and `6 k_p` around the reference
+    /// wavenumber `k_p = 1 / L`, `L = V^2 / g` (the spectrum per unit wave-vector area peaks at
+    /// `k_p / sqrt(2)`), directions uniformly within 90 degrees of the wind, and each train's
+    /// amplitude is `sqrt(2 S(K) / (count pdf(K)))`, with the spectrum's `cos^2` spreading in
+    /// `S`, so the sum is a Monte Carlo sample of the spectrum. `docs/PHYSICS.md` gives the details.
     ///
     /// # Errors
-    /// [`Error::InvalidOption`] for `count` zero or a non-finite or non-positive `wind_speed` or
-    /// `hs`, or a zero `wind`; [`Error::TooSteep`] when `hs` is too large for the spectrum's waves.
+    /// [`Error::InvalidOption`] for `count` zero or above [`Water::MAX_TRAINS`], a `wind_speed` not
+    /// finite and > 0 (or so extreme that `L` is not a finite positive length), an `hs` not finite
+    /// and > 0, or a zero `wind`; [`Error::TooSteep`] when `hs` is too large for the spectrum's waves
+    /// and their number.
     pub fn phillips(
         level: f32,
         wind: Vec2,
@@ -195,8 +204,12 @@ impl Water {
             value,
             reason,
         };
-        if count == 0 {
-            return Err(bad("count", 0.0, "at least one wave train"));
+        if count == 0 || count > Self::MAX_TRAINS {
+            return Err(bad(
+                "count",
+                count as f64,
+                "from 1 to Water::MAX_TRAINS wave trains",
+            ));
         }
         if !(wind_speed.is_finite() && wind_speed > 0.0) {
             return Err(bad(
@@ -216,7 +229,15 @@ impl Water {
                 f64::from(wind.x),
                 "must be finite and non-zero",
             ))?;
-        let l = f64::from(wind_speed * wind_speed / GRAVITY);
+        let l = f64::from(wind_speed).powi(2) / f64::from(GRAVITY);
+        // The shortest and longest waves drawn must be representable lengths.
+        if !(l * 1e-3 > f64::from(f32::MIN_POSITIVE) && l * 1e3 < f64::from(f32::MAX)) {
+            return Err(bad(
+                "wind_speed",
+                f64::from(wind_speed),
+                "too extreme: V^2 / g is not a usable length",
+            ));
+        }
         let kp = 1.0 / l;
         let (k_lo, k_hi) = (kp / 3.0, 6.0 * kp);
         let log_span = (k_hi / k_lo).ln();
@@ -327,7 +348,8 @@ impl Water {
 
     /// The surface at time `t` as an object: the rest positions of a grid of `nx x ny` cells over
     /// `[min, max]` moved by the waves, each cell split into two triangles facing up, with the
-    /// analytic normals as vertex normals.
+    /// analytic normals as vertex normals. Choose cells shorter than half the shortest wavelength,
+    /// or the tessellation cannot follow the waves (triangles may even face down).
     ///
     /// # Errors
     /// As [`surfaces::height_field`](super::surfaces::height_field) for the grid, and
