@@ -2,7 +2,7 @@
 
 use glam::Vec3;
 
-use super::intersect::{Hit, Intersector, Ray, intersect_element};
+use super::intersect::{ElementTest, Hit, Intersector, Ray, RaySpace, test_element};
 use crate::scene::{Aabb, ObjectId, Scene};
 
 /// Elements per leaf, at most.
@@ -18,7 +18,8 @@ struct Node {
 }
 
 /// A binary BVH over the elements of a [`Scene`], built by median splits along the longest axis
-/// of the element centroids. Leaves keep the paper's element test ([`intersect_element`]), so hits
+/// of the element centroids. Leaves keep the element tests
+/// ([`intersect_element`](super::intersect_element) or its watertight variant), so hits
 /// are those of [`BruteForce`](super::BruteForce).
 #[derive(Clone, Debug)]
 pub struct Bvh {
@@ -102,10 +103,17 @@ impl Bvh {
 }
 
 impl Intersector for Bvh {
-    fn closest_hit(&self, scene: &Scene, ray: &Ray, skip: Option<(ObjectId, u32)>) -> Option<Hit> {
+    fn closest_hit_with(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        skip: Option<(ObjectId, u32)>,
+        test: ElementTest,
+    ) -> Option<Hit> {
         if self.items.is_empty() {
             return None;
         }
+        let space = RaySpace::new(ray);
         let inv = ray.direction.recip();
         let objects = scene.objects();
         let mut best: Option<(f32, u32, u32)> = None;
@@ -122,7 +130,9 @@ impl Intersector for Bvh {
                         continue;
                     }
                     let r = Ray { t_max, ..*ray };
-                    if let Some(t) = intersect_element(&r, &objects[o as usize], e as usize) {
+                    if let Some(t) =
+                        test_element(test, &r, &space, &objects[o as usize], e as usize)
+                    {
                         t_max = t;
                         best = Some((t, o, e));
                     }

@@ -76,11 +76,172 @@ pub fn intersect_element(ray: &Ray, object: &Object, element: usize) -> Option<f
     point_in_polygon(p, object.projected_corners(element)).then_some(t)
 }
 
+/// Which point-in-polygon test decides a ray-element hit (the ray-plane step is the same).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum ElementTest {
+    /// The paper's: the hit point and the element projected along the dominant axis of the
+    /// element's normal, then the crossing count ([`intersect_element`]). Consistent across shared
+    /// edges of coplanar elements; across an edge where the surface bends, the two elements decide
+    /// in different projections, so a ray exactly through that edge may hit both or neither.
+    #[default]
+    Paper,
+    /// Watertight: the element projected along the *ray* (Woop, Benthin and Wald, "Watertight
+    /// Ray/Triangle Intersection", JCGT 2013: a permutation and shear that make the ray the `+z`
+    /// axis), then the same crossing count with its half-open edge rule, of the ray's own point
+    /// ([`intersect_element_watertight`]), its edge decisions made with exact signs. Every vertex
+    /// is projected by the same arithmetic in every element that shares it, and the decisions are
+    /// exact, so the elements of a closed mesh tile the projected plane exactly: a ray through a
+    /// shared edge or vertex enters exactly once and leaves exactly once.
+    Watertight,
+}
+
+/// The per-ray projection of [`ElementTest::Watertight`]: axes permuted so the ray's largest
+/// component is `z`, then sheared so the ray is the `z` axis through the origin.
+#[derive(Clone, Copy, Debug)]
+pub struct RaySpace {
+    origin: Vec3,
+    kx: usize,
+    ky: usize,
+    kz: usize,
+    sx: f32,
+    sy: f32,
+}
+
+impl RaySpace {
+    /// The projection for `ray`.
+    #[must_use]
+    pub fn new(ray: &Ray) -> Self {
+        let d = ray.direction;
+        let a = d.abs();
+        let kz = if a.x >= a.y && a.x >= a.z {
+            0
+        } else if a.y >= a.z {
+            1
+        } else {
+            2
+        };
+        let (kx, ky) = ((kz + 1) % 3, (kz + 2) % 3);
+        Self {
+            origin: ray.origin,
+            kx,
+            ky,
+            kz,
+            sx: d[kx] / d[kz],
+            sy: d[ky] / d[kz],
+        }
+    }
+
+    /// `p` in ray space, dropping the coordinate along the ray: the ray itself is the origin.
+    #[inline]
+    #[must_use]
+    pub fn project(&self, p: Vec3) -> glam::Vec2 {
+        let q = p - self.origin;
+        glam::Vec2::new(
+            q[self.kx] - self.sx * q[self.kz],
+            q[self.ky] - self.sy * q[self.kz],
+        )
+    }
+}
+
+/// The watertight test ([`ElementTest::Watertight`]) of `ray` against element `element` of
+/// `object`: the ray parameter of the hit, or `None`. `space` is [`RaySpace::new`] of `ray`.
+///
+/// # Panics
+/// If `element` is out of range.
+#[must_use]
+pub fn intersect_element_watertight(
+    ray: &Ray,
+    space: &RaySpace,
+    object: &Object,
+    element: usize,
+) -> Option<f32> {
+    let e = &object.elements()[element];
+    let n = e.normal();
+    let t = -(n.dot(ray.origin) + e.offset()) / n.dot(ray.direction);
+    if !(t > ray.t_min && t < ray.t_max && t.is_finite()) {
+        return None;
+    }
+    // At most a few corners: projected on the stack for the usual sizes.
+    let vertices = object.element_vertices(element);
+    let positions = object.positions();
+    let mut buf = [glam::Vec2::ZERO; 8];
+    let inside = if vertices.len() <= buf.len() {
+        for (b, &v) in buf.iter_mut().zip(vertices) {
+            *b = space.project(positions[v as usize]);
+        }
+        contains_origin(&buf[..vertices.len()])
+    } else {
+        let poly: Vec<glam::Vec2> = vertices
+            .iter()
+            .map(|&v| space.project(positions[v as usize]))
+            .collect();
+        contains_origin(&poly)
+    };
+    inside.then_some(t)
+}
+
+/// The crossing-count test of [`point_in_polygon`] for the point `(0, 0)`, with its half-open
+/// rule, decided exactly: an edge `(lo, hi)` (ordered by `y`) with `lo.y <= 0 < hi.y` is crossed to
+/// the right of the origin iff `lo.x hi.y - hi.x lo.y > 0`, a determinant of `f32` values whose
+/// products are exact in `f64`, so its sign is exact. The division of the general test would round,
+/// and near a shared vertex rounding can make three elements of a fan claim the point; exact signs
+/// make the elements of a tiling claim every point exactly once.
+#[inline]
+fn contains_origin(polygon: &[glam::Vec2]) -> bool {
+    let mut inside = false;
+    let Some(&last) = polygon.last() else {
+        return false;
+    };
+    let mut prev = last;
+    for &cur in polygon {
+        let (lo, hi) = if prev.y <= cur.y {
+            (prev, cur)
+        } else {
+            (cur, prev)
+        };
+        if lo.y <= 0.0 && 0.0 < hi.y {
+            let det = f64::from(lo.x) * f64::from(hi.y) - f64::from(hi.x) * f64::from(lo.y);
+            if det > 0.0 {
+                inside = !inside;
+            }
+        }
+        prev = cur;
+    }
+    inside
+}
+
+/// One element test of either kind.
+#[inline]
+pub(crate) fn test_element(
+    test: ElementTest,
+    ray: &Ray,
+    space: &RaySpace,
+    object: &Object,
+    element: usize,
+) -> Option<f32> {
+    match test {
+        ElementTest::Paper => intersect_element(ray, object, element),
+        ElementTest::Watertight => intersect_element_watertight(ray, space, object, element),
+    }
+}
+
 /// Finds the nearest hit of a ray in a scene.
 pub trait Intersector: Send + Sync {
-    /// The nearest hit of `ray` among all elements, ignoring element `skip` (the one the ray
-    /// leaves), or `None`.
-    fn closest_hit(&self, scene: &Scene, ray: &Ray, skip: Option<(ObjectId, u32)>) -> Option<Hit>;
+    /// The nearest hit of `ray` among all elements by element test `test`, ignoring element `skip`
+    /// (the one the ray leaves), or `None`.
+    fn closest_hit_with(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        skip: Option<(ObjectId, u32)>,
+        test: ElementTest,
+    ) -> Option<Hit>;
+
+    /// The nearest hit by the paper's element test.
+    fn closest_hit(&self, scene: &Scene, ray: &Ray, skip: Option<(ObjectId, u32)>) -> Option<Hit> {
+        self.closest_hit_with(scene, ray, skip, ElementTest::Paper)
+    }
 }
 
 /// The paper's method: every ray tested against every element (after a cheap test against each
@@ -89,7 +250,14 @@ pub trait Intersector: Send + Sync {
 pub struct BruteForce;
 
 impl Intersector for BruteForce {
-    fn closest_hit(&self, scene: &Scene, ray: &Ray, skip: Option<(ObjectId, u32)>) -> Option<Hit> {
+    fn closest_hit_with(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        skip: Option<(ObjectId, u32)>,
+        test: ElementTest,
+    ) -> Option<Hit> {
+        let space = RaySpace::new(ray);
         let inv = ray.direction.recip();
         let mut best: Option<(f32, ObjectId, u32)> = None;
         for (oi, object) in scene.objects().iter().enumerate() {
@@ -110,7 +278,7 @@ impl Intersector for BruteForce {
                     t_max: best.map_or(ray.t_max, |b| b.0),
                     ..*ray
                 };
-                if let Some(t) = intersect_element(&r, object, ei) {
+                if let Some(t) = test_element(test, &r, &space, object, ei) {
                     best = Some((t, id, ei as u32));
                 }
             }

@@ -8,7 +8,10 @@ mod intersect;
 mod optics;
 
 pub use bvh::Bvh;
-pub use intersect::{BruteForce, Hit, Intersector, Ray, intersect_element};
+pub use intersect::{
+    BruteForce, ElementTest, Hit, Intersector, Ray, RaySpace, intersect_element,
+    intersect_element_watertight,
+};
 pub use optics::{Refraction, fresnel_transmittance, reflect, refract};
 
 use glam::Vec3;
@@ -79,6 +82,7 @@ pub struct TraceOptions {
     max_depth: u32,
     acceleration: Acceleration,
     normals: Normals,
+    element_test: ElementTest,
 }
 
 impl TraceOptions {
@@ -142,6 +146,15 @@ impl TraceOptions {
         self
     }
 
+    /// Which point-in-polygon test decides hits. Default [`ElementTest::Paper`];
+    /// [`ElementTest::Watertight`] guarantees that no photon slips through a closed mesh between
+    /// elements, nor is counted twice, even where the surface bends.
+    #[must_use]
+    pub fn element_test(mut self, test: ElementTest) -> Self {
+        self.element_test = test;
+        self
+    }
+
     /// The photon count asked for.
     #[must_use]
     pub fn photon_count(&self) -> usize {
@@ -179,6 +192,7 @@ impl Default for TraceOptions {
             max_depth: 16,
             acceleration: Acceleration::Bvh,
             normals: Normals::Flat,
+            element_test: ElementTest::Paper,
         }
     }
 }
@@ -350,7 +364,8 @@ fn trace_one(
     let mut depth = 0u32;
     let mut skip = None;
     loop {
-        let Some(hit) = intersector.closest_hit(scene, &ray, skip) else {
+        let Some(hit) = intersector.closest_hit_with(scene, &ray, skip, options.element_test)
+        else {
             return Fate::Escaped;
         };
         let object = &scene.objects()[hit.object.index()];
