@@ -125,9 +125,11 @@ proptest! {
         for (o, d) in rays {
             let Some(d) = d.try_normalize() else { continue };
             let ray = Ray::new(o, d);
-            let a = BruteForce.closest_hit(&scene, &ray, None);
-            let b = bvh.closest_hit(&scene, &ray, None);
-            prop_assert_eq!(a, b);
+            for test in [ElementTest::Paper, ElementTest::Watertight] {
+                let a = BruteForce.closest_hit_with(&scene, &ray, None, test);
+                let b = bvh.closest_hit_with(&scene, &ray, None, test);
+                prop_assert_eq!(a, b);
+            }
         }
     }
 }

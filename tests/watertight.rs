@@ -196,8 +196,11 @@ fn ray<'a>(
     (Ray::new(origin, (target - origin).normalize()), faces)
 }
 
+/// An edge `(a, b)`, `a < b`, with the elements sharing it.
+type Edge = (u32, u32, Vec<u32>);
+
 /// Every edge with the elements sharing it, and the elements around every vertex.
-fn topology(mesh: &Object) -> (Vec<(u32, u32, Vec<u32>)>, Vec<Vec<u32>>) {
+fn topology(mesh: &Object) -> (Vec<Edge>, Vec<Vec<u32>>) {
     let mut edges: HashMap<(u32, u32), Vec<u32>> = HashMap::new();
     let mut around = vec![Vec::new(); mesh.positions().len()];
     for e in 0..mesh.elements().len() {

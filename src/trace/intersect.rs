@@ -84,7 +84,6 @@ pub enum ElementTest {
     /// element's normal, then the crossing count ([`intersect_element`]). Consistent across shared
     /// edges of coplanar elements; across an edge where the surface bends, the two elements decide
     /// in different projections, so a ray exactly through that edge may hit both or neither.
-    #[default]
     Paper,
     /// Watertight: the element projected along the *ray* (Woop, Benthin and Wald, "Watertight
     /// Ray/Triangle Intersection", JCGT 2013: a permutation and shear that make the ray the `+z`
@@ -92,7 +91,9 @@ pub enum ElementTest {
     /// ([`intersect_element_watertight`]), its edge decisions made with exact signs. Every vertex
     /// is projected by the same arithmetic in every element that shares it, and the decisions are
     /// exact, so the elements of a closed mesh tile the projected plane exactly: a ray through a
-    /// shared edge or vertex enters exactly once and leaves exactly once.
+    /// shared edge or vertex enters exactly once and leaves exactly once. The default: it costs
+    /// about as much as the paper's test.
+    #[default]
     Watertight,
 }
 

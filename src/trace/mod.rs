@@ -146,9 +146,9 @@ impl TraceOptions {
         self
     }
 
-    /// Which point-in-polygon test decides hits. Default [`ElementTest::Paper`];
-    /// [`ElementTest::Watertight`] guarantees that no photon slips through a closed mesh between
-    /// elements, nor is counted twice, even where the surface bends.
+    /// Which point-in-polygon test decides hits. Default [`ElementTest::Watertight`], which
+    /// guarantees that no photon slips through a closed mesh between elements, nor is counted
+    /// twice, even where the surface bends; [`ElementTest::Paper`] is the paper's test exactly.
     #[must_use]
     pub fn element_test(mut self, test: ElementTest) -> Self {
         self.element_test = test;
@@ -192,7 +192,7 @@ impl Default for TraceOptions {
             max_depth: 16,
             acceleration: Acceleration::Bvh,
             normals: Normals::Flat,
-            element_test: ElementTest::Paper,
+            element_test: ElementTest::Watertight,
         }
     }
 }
