@@ -2,7 +2,7 @@
 //! triangles, a half-plane test for convex polygons; hit points on the plane; the valid range of t.
 
 use caustics::scene::{Material, Object, Scene, surfaces};
-use caustics::trace::{BruteForce, Bvh, Intersector, Ray, intersect_element};
+use caustics::trace::{BruteForce, Bvh, ElementTest, Intersector, Ray, intersect_element};
 use glam::{DVec3, Vec2, Vec3};
 use proptest::prelude::*;
 
