@@ -18,10 +18,13 @@ mod common;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use caustics::bake::{BakeOptions, ToneMap, bake_texture};
+use std::sync::Arc;
+
+use caustics::bake::{BakeOptions, Baker, CausticTexture, ToneMap};
 use caustics::photon_map::PhotonMap;
+use caustics::progress::Progress;
 use caustics::scene::Material;
-use caustics::trace::{Normals, TraceOptions, trace_photons_with_stats};
+use caustics::trace::{Normals, TraceOptions, trace_photons_with_progress};
 use glam::Vec3;
 
 const USAGE: &str = "usage: pool [--photons N] [--size TEXELS] [--grid QUADS] [--out DIR]";
@@ -49,7 +52,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .photons(photons)
         .seed(1)
         .normals(Normals::Interpolated);
-    let (stored, stats) = trace_photons_with_stats(&pool.scene, &options)?;
+    let progress = Arc::new(Progress::new());
+    let bar = common::progress_bar("tracing", Arc::clone(&progress));
+    let traced = trace_photons_with_progress(&pool.scene, &options, &progress);
+    bar.finish();
+    let (stored, stats) = traced?;
     let t_trace = t.elapsed();
 
     let t = Instant::now();
@@ -57,12 +64,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let t_build = t.elapsed();
 
     let t = Instant::now();
-    let texture = bake_texture(
+    let baker = Baker::new(
         &pool.scene,
         pool.floor,
-        &map,
         &BakeOptions::default().resolution(size, size),
     )?;
+    let mut texture = CausticTexture::black(pool.floor, size, size);
+    let bar = common::progress_bar("baking", Arc::clone(&progress));
+    let baked = baker.bake_with_progress(&map, &mut texture, &progress);
+    bar.finish();
+    baked?;
     let t_bake = t.elapsed();
 
     // Expose so that the still-water level (mean) sits at mid grey, caustic lines above it.

@@ -195,6 +195,10 @@ pub enum Error {
         /// [`crate::scene::water::Water::MAX_STEEPNESS`].
         max: f32,
     },
+    /// The work was cancelled through its [`Progress`](crate::progress::Progress); no partial
+    /// result is returned.
+    #[error("cancelled")]
+    Cancelled,
     /// Two images that must have the same size do not.
     #[error("image sizes differ: {expected:?} expected, {got:?} given")]
     SizeMismatch {

@@ -71,6 +71,7 @@ pub mod brdf;
 pub mod color;
 mod error;
 pub mod photon_map;
+pub mod progress;
 pub mod sampling;
 pub mod scene;
 pub mod trace;

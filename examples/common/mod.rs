@@ -93,3 +93,46 @@ where
 {
     value.parse().map_err(|e| format!("--{name} {value}: {e}"))
 }
+
+/// A progress bar on standard error, drawn by a thread polling `progress` (only when standard
+/// error is a terminal).
+pub struct ProgressBar {
+    done: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+pub fn progress_bar(
+    label: &'static str,
+    progress: std::sync::Arc<caustics::progress::Progress>,
+) -> ProgressBar {
+    use std::io::{IsTerminal, Write};
+    let done = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let stop = std::sync::Arc::clone(&done);
+    let thread = std::io::stderr().is_terminal().then(|| {
+        std::thread::spawn(move || {
+            while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+                let f = progress.fraction();
+                let filled = (f * 30.0) as usize;
+                eprint!(
+                    "\r{label:>8} [{}{}] {:>3.0}%",
+                    "#".repeat(filled),
+                    " ".repeat(30 - filled),
+                    f * 100.0
+                );
+                let _ = std::io::stderr().flush();
+                std::thread::sleep(std::time::Duration::from_millis(100));
+            }
+            eprint!("\r{}\r", " ".repeat(48));
+        })
+    });
+    ProgressBar { done, thread }
+}
+
+impl ProgressBar {
+    pub fn finish(mut self) {
+        self.done.store(true, std::sync::atomic::Ordering::Relaxed);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}

@@ -11,6 +11,7 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::photon_map::{Neighbour, PhotonMap};
+use crate::progress::Progress;
 use crate::scene::{Material, ObjectId, Receiver, Scene, SurfacePoint};
 
 /// The density estimator of [`bake_texture`].
@@ -294,7 +295,45 @@ impl Baker {
     ///
     /// # Errors
     /// As [`bake_texture`], and [`Error::SizeMismatch`] if `out` is not of the baker's size.
+    /// After an error `out` is all zero.
     pub fn bake_into(&self, photon_map: &PhotonMap, out: &mut CausticTexture) -> Result<()> {
+        self.bake_impl(photon_map, out, None)
+    }
+
+    /// [`Baker::bake_into`], reporting to `progress` (texels baked of the total) and stopping
+    /// with [`Error::Cancelled`] soon after [`Progress::cancel`]. After an error, including a
+    /// cancellation, `out` is all zero: never a partly baked texture.
+    ///
+    /// # Errors
+    /// As [`Baker::bake_into`], and [`Error::Cancelled`].
+    pub fn bake_with_progress(
+        &self,
+        photon_map: &PhotonMap,
+        out: &mut CausticTexture,
+        progress: &Progress,
+    ) -> Result<()> {
+        self.bake_impl(photon_map, out, Some(progress))
+    }
+
+    fn bake_impl(
+        &self,
+        photon_map: &PhotonMap,
+        out: &mut CausticTexture,
+        progress: Option<&Progress>,
+    ) -> Result<()> {
+        let result = self.gather_all(photon_map, out, progress);
+        if result.is_err() {
+            out.image_mut().as_mut().fill(0.0);
+        }
+        result
+    }
+
+    fn gather_all(
+        &self,
+        photon_map: &PhotonMap,
+        out: &mut CausticTexture,
+        progress: Option<&Progress>,
+    ) -> Result<()> {
         let (width, height) = (self.options.width, self.options.height);
         if (out.width(), out.height()) != (width, height) {
             return Err(Error::SizeMismatch {
@@ -308,7 +347,15 @@ impl Baker {
         let object = self.object;
         let k = self.options.neighbours;
         let photons = photon_map.photons_on(object).len();
+        let texels = u64::from(width) * u64::from(height);
+        if let Some(p) = progress {
+            p.start(texels);
+            p.check()?;
+        }
         if photons == 0 {
+            if let Some(p) = progress {
+                p.advance(texels);
+            }
             return Ok(());
         }
         let min_photons = self.options.min_photons.unwrap_or(k.div_ceil(2));
@@ -324,6 +371,9 @@ impl Baker {
             .par_chunks_mut(row_len)
             .zip(self.points.par_chunks(width as usize))
             .try_for_each(|(texels, points)| {
+                if let Some(p) = progress {
+                    p.check()?;
+                }
                 for (texel, sp) in texels.chunks_exact_mut(3).zip(points) {
                     let Some(sp) = sp else {
                         continue;
@@ -361,6 +411,9 @@ impl Baker {
                         return Err(Error::NonFiniteEstimate);
                     }
                     texel.copy_from_slice(&value.to_array());
+                }
+                if let Some(p) = progress {
+                    p.advance(u64::from(width));
                 }
                 Ok(())
             })

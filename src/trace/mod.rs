@@ -19,6 +19,7 @@ use rayon::prelude::*;
 
 use crate::Rgb;
 use crate::error::{Error, Result};
+use crate::progress::Progress;
 use crate::scene::{Material, ObjectId, Scene};
 
 /// A photon stored on a receiver.
@@ -218,7 +219,7 @@ pub struct TraceStats {
     pub absorbed: usize,
 }
 
-/// Counts of the photons not stored, per rayon split.
+/// Counts of the photons not stored, per block.
 #[derive(Default)]
 struct Counts {
     direct: usize,
@@ -271,7 +272,54 @@ pub fn trace_photons_with_stats(
     scene: &Scene,
     options: &TraceOptions,
 ) -> Result<(Vec<Photon>, TraceStats)> {
+    trace(scene, options, None)
+}
+
+/// [`trace_photons_with_stats`], reporting to `progress` (photons traced of the total) and
+/// stopping with [`Error::Cancelled`] soon after [`Progress::cancel`]: no partial result is
+/// returned. The photons are the same bits as without a progress.
+///
+/// ```
+/// use caustics::progress::Progress;
+/// use caustics::scene::{surfaces, DirectionalLight, Material, Scene};
+/// use caustics::trace::{trace_photons_with_progress, TraceOptions};
+/// use glam::{Vec2, Vec3};
+/// # fn main() -> caustics::Result<()> {
+/// let mut scene = Scene::new();
+/// scene.add_object(surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 1.0, Material::refractive(1.33)?)?);
+/// scene.add_object(surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 0.0, Material::receiver())?);
+/// scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::ONE)?);
+/// let progress = Progress::new();
+/// let (photons, _) = trace_photons_with_progress(&scene, &TraceOptions::default(), &progress)?;
+/// assert_eq!(progress.fraction(), 1.0);
+/// progress.cancel();
+/// let cancelled = trace_photons_with_progress(&scene, &TraceOptions::default(), &progress);
+/// assert!(matches!(cancelled, Err(caustics::Error::Cancelled)));
+/// # Ok(()) }
+/// ```
+///
+/// # Errors
+/// As [`trace_photons_with_stats`], and [`Error::Cancelled`].
+pub fn trace_photons_with_progress(
+    scene: &Scene,
+    options: &TraceOptions,
+    progress: &Progress,
+) -> Result<(Vec<Photon>, TraceStats)> {
+    trace(scene, options, Some(progress))
+}
+
+/// Photons traced per block: the grain of parallel work, progress and cancellation.
+const BLOCK: usize = 4096;
+
+fn trace(
+    scene: &Scene,
+    options: &TraceOptions,
+    progress: Option<&Progress>,
+) -> Result<(Vec<Photon>, TraceStats)> {
     options.validate()?;
+    if let Some(p) = progress {
+        p.check()?;
+    }
     if scene.lights().is_empty() {
         return Err(Error::NoLight);
     }
@@ -299,8 +347,9 @@ pub fn trace_photons_with_stats(
     // Offsets scale with the scene so that a ray leaving an element does not hit its neighbour
     // at the shared edge it left through.
     let t_eps = 1e-6 * bounds.size().length().max(1e-6);
+    // Every light's grid first, so that the progress knows the whole job.
+    let mut grids = Vec::new();
     let mut first_index = 0u64;
-    let mut emitted_power = glam::DVec3::ZERO;
     for (index, (light, power)) in scene.lights().iter().zip(&powers).enumerate() {
         let share = ((options.photons as f64 * (power / total)).round() as usize).max(1);
         let Some(grid) = light.emission_grid(target, bounds, share) else {
@@ -309,14 +358,29 @@ pub fn trace_photons_with_stats(
         if !grid.photon_power().is_finite() || !power.is_finite() {
             return Err(Error::NonFinitePower { light: index });
         }
-        let seed = options.seed.wrapping_add(first_index);
-        // Each rayon split keeps its photons in emission order and counts the rest; the splits
-        // are joined in index order, so the result does not depend on the scheduling.
-        let chunks: Vec<(Vec<Photon>, Counts)> = (0..grid.len())
+        grids.push((grid, options.seed.wrapping_add(first_index)));
+        first_index += grid.len() as u64;
+    }
+    if let Some(p) = progress {
+        p.start(first_index);
+    }
+    let mut emitted_power = glam::DVec3::ZERO;
+    for (grid, seed) in grids {
+        // Blocks of photons traced in parallel, each keeping its photons in emission order and
+        // counting the rest; the blocks are joined in index order, so the result does not depend
+        // on the scheduling. Cancellation is checked before each block.
+        let blocks = grid.len().div_ceil(BLOCK);
+        let chunks: Vec<(Vec<Photon>, Counts)> = (0..blocks)
             .into_par_iter()
-            .fold(
-                || (Vec::new(), Counts::default()),
-                |(mut stored, mut counts), i| {
+            .map(|b| {
+                if let Some(p) = progress {
+                    p.check()?;
+                }
+                let range = b * BLOCK..((b + 1) * BLOCK).min(grid.len());
+                let n = range.len() as u64;
+                let mut stored = Vec::new();
+                let mut counts = Counts::default();
+                for i in range {
                     let (origin, direction) = grid.ray(i, options.jitter.then_some(seed));
                     let ray = Ray::new(origin, direction);
                     match trace_one(scene, intersector, options, t_eps, ray, grid.photon_power()) {
@@ -326,11 +390,13 @@ pub fn trace_photons_with_stats(
                         Fate::TooDeep => counts.too_deep += 1,
                         Fate::Absorbed => counts.absorbed += 1,
                     }
-                    (stored, counts)
-                },
-            )
-            .collect();
-        first_index += grid.len() as u64;
+                }
+                if let Some(p) = progress {
+                    p.advance(n);
+                }
+                Ok((stored, counts))
+            })
+            .collect::<Result<_>>()?;
         stats.emitted += grid.len();
         emitted_power += grid.photon_power().as_dvec3() * grid.len() as f64;
         photons.reserve(chunks.iter().map(|c| c.0.len()).sum());

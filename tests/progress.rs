@@ -1,0 +1,101 @@
+//! Progress reporting and cancellation of tracing and baking, from another thread.
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use caustics::Error;
+use caustics::bake::{BakeOptions, Baker, CausticTexture};
+use caustics::photon_map::PhotonMap;
+use caustics::progress::Progress;
+use caustics::scene::{DirectionalLight, Material, ObjectId, Scene, surfaces};
+use caustics::trace::{TraceOptions, trace_photons_with_progress, trace_photons_with_stats};
+use glam::{Vec2, Vec3};
+
+fn pool() -> (Scene, ObjectId) {
+    let mut s = Scene::new();
+    let water = surfaces::height_field(
+        64,
+        64,
+        Vec2::splat(-2.0),
+        Vec2::splat(2.0),
+        |x, y| 1.0 + 0.03 * (5.0 * x).sin() * (4.0 * y).cos(),
+        Material::refractive(1.33).unwrap(),
+    )
+    .unwrap();
+    s.add_object(water);
+    let floor = s.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-3.0),
+            Vec2::splat(3.0),
+            0.0,
+            Material::receiver(),
+        )
+        .unwrap(),
+    );
+    s.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(100.0)).unwrap());
+    (s, floor)
+}
+
+#[test]
+fn progress_reaches_the_total_and_changes_nothing() {
+    let (scene, floor) = pool();
+    let options = TraceOptions::default().photons(50_000);
+    let progress = Progress::new();
+    let (with, stats) = trace_photons_with_progress(&scene, &options, &progress).unwrap();
+    assert_eq!(progress.total(), stats.emitted as u64);
+    assert_eq!(progress.done(), progress.total());
+    assert_eq!(progress.fraction(), 1.0);
+    let (without, _) = trace_photons_with_stats(&scene, &options).unwrap();
+    assert_eq!(with, without);
+    let baker = Baker::new(&scene, floor, &BakeOptions::default().resolution(40, 30)).unwrap();
+    let map = PhotonMap::build(with);
+    let mut tex = CausticTexture::black(floor, 40, 30);
+    baker.bake_with_progress(&map, &mut tex, &progress).unwrap();
+    assert_eq!((progress.done(), progress.total()), (1200, 1200));
+    assert_eq!(tex, baker.bake(&map).unwrap());
+}
+
+#[test]
+fn cancelling_from_another_thread_stops_with_an_error_and_no_partial_result() {
+    let (scene, floor) = pool();
+    // Enough photons that tracing lasts well beyond the moment of cancelling.
+    let options = TraceOptions::default().photons(20_000_000);
+    let progress = Arc::new(Progress::new());
+    let watcher = Arc::clone(&progress);
+    let canceller = std::thread::spawn(move || {
+        while watcher.done() == 0 {
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        watcher.cancel();
+    });
+    let result = trace_photons_with_progress(&scene, &options, &progress);
+    canceller.join().unwrap();
+    assert!(
+        matches!(result, Err(Error::Cancelled)),
+        "{:?}",
+        result.map(|r| r.1)
+    );
+    assert!(
+        progress.done() < progress.total(),
+        "stopped early: {} of {}",
+        progress.done(),
+        progress.total()
+    );
+
+    // Baking: cancelled before it starts, the texture is left all zero, not partly baked.
+    let map = PhotonMap::build(
+        trace_photons_with_stats(&scene, &TraceOptions::default().photons(20_000))
+            .unwrap()
+            .0,
+    );
+    let baker = Baker::new(&scene, floor, &BakeOptions::default().resolution(64, 64)).unwrap();
+    let mut tex = baker.bake(&map).unwrap();
+    assert!(tex.mean().x > 0.0);
+    let stop = Progress::new();
+    stop.cancel();
+    assert!(matches!(
+        baker.bake_with_progress(&map, &mut tex, &stop),
+        Err(Error::Cancelled)
+    ));
+    assert_eq!(tex.mean(), Vec3::ZERO);
+}
