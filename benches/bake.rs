@@ -12,7 +12,8 @@ fn bake(c: &mut Criterion) {
     let (scene, floor) = common::pool(128);
     let map = PhotonMap::build(
         trace_photons(&scene, &TraceOptions::default().photons(1_000_000)).unwrap(),
-    );
+    )
+    .unwrap();
     let mut g = c.benchmark_group("bake");
     g.sample_size(10);
     for size in [128u32, 256, 512] {

@@ -16,9 +16,9 @@ fn photon_map(c: &mut Criterion) {
         let photons = trace_photons(&scene, &TraceOptions::default().photons(n)).unwrap();
         g.throughput(Throughput::Elements(photons.len() as u64));
         g.bench_with_input(BenchmarkId::new("build", n), &photons, |b, p| {
-            b.iter(|| black_box(PhotonMap::build(p.clone())))
+            b.iter(|| black_box(PhotonMap::build(p.clone()).unwrap()))
         });
-        let map = PhotonMap::build(photons);
+        let map = PhotonMap::build(photons).unwrap();
         let queries: Vec<Vec3> = (0..10_000)
             .map(|i| {
                 let (u, v) = ((i % 100) as f32 / 100.0, (i / 100) as f32 / 100.0);

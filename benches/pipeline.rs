@@ -17,7 +17,7 @@ fn pipeline(c: &mut Criterion) {
         g.bench_with_input(BenchmarkId::new("pool_512", photons), &photons, |b, &n| {
             b.iter(|| {
                 let p = trace_photons(&scene, &TraceOptions::default().photons(n)).unwrap();
-                let map = PhotonMap::build(p);
+                let map = PhotonMap::build(p).unwrap();
                 black_box(
                     bake_texture(
                         &scene,

@@ -90,7 +90,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let t1 = Instant::now();
         let photons = trace_photons(&pool.scene, &options)?;
         let t2 = Instant::now();
-        let map = PhotonMap::build(photons);
+        let map = PhotonMap::build(photons)?;
         let t3 = Instant::now();
         baker.bake_into(&map, &mut texture)?;
         let t4 = Instant::now();

@@ -60,7 +60,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let t_trace = t.elapsed();
 
     let t = Instant::now();
-    let map = PhotonMap::build(stored);
+    let map = PhotonMap::build(stored)?;
     let t_build = t.elapsed();
 
     let t = Instant::now();

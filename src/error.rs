@@ -113,12 +113,21 @@ pub enum Error {
     #[error("photon count must be at least 1")]
     ZeroPhotons,
     /// More photons were asked for than the documented cap.
-    #[error("{requested} photons asked for; at most {max} are allowed (TraceOptions::MAX_PHOTONS)")]
+    #[error("{requested} photons asked for; at most {max} are allowed")]
     TooManyPhotons {
         /// The count asked for.
         requested: usize,
-        /// [`crate::trace::TraceOptions::MAX_PHOTONS`].
+        /// The cap: [`crate::trace::TraceOptions::MAX_PHOTONS`] or
+        /// [`crate::photon_map::PhotonMap::MAX_PHOTONS`].
         max: usize,
+    },
+    /// A photon given to [`PhotonMap::build`](crate::photon_map::PhotonMap::build) is invalid.
+    #[error("photon {index} is invalid: {reason}")]
+    InvalidPhoton {
+        /// Its index in the list given.
+        index: usize,
+        /// What is wrong with it.
+        reason: &'static str,
     },
     /// The scene has no light to trace photons from.
     #[error("the scene has no light")]

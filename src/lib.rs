@@ -48,7 +48,7 @@
 //! scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(1000.0))?);
 //!
 //! let photons = trace_photons(&scene, &TraceOptions::default().photons(200_000))?;
-//! let map = PhotonMap::build(photons);
+//! let map = PhotonMap::build(photons)?;
 //! let options = BakeOptions::default().resolution(32, 32).neighbours(64);
 //! let texture = bake_texture(&scene, floor, &map, &options)?;
 //!

@@ -82,7 +82,7 @@ fn bake(
             .fresnel(fresnel),
     )
     .unwrap();
-    let map = PhotonMap::build(photons);
+    let map = PhotonMap::build(photons).unwrap();
     (
         bake_texture(&pool.scene, pool.floor, &map, options).unwrap(),
         stats,

@@ -34,7 +34,13 @@ fn back_facing_photons_take_no_place_among_the_k() {
     let options = BakeOptions::default().resolution(8, 8).neighbours(32);
     // All photons arrive from above.
     let (scene, floor, down) = floor_with_lattice(|_| Vec3::NEG_Z);
-    let reference = bake_texture(&scene, floor, &PhotonMap::build(down.clone()), &options).unwrap();
+    let reference = bake_texture(
+        &scene,
+        floor,
+        &PhotonMap::build(down.clone()).unwrap(),
+        &options,
+    )
+    .unwrap();
     // The same, plus as many photons arriving from below (at the back) interleaved at the same
     // places, shifted by a quarter of the spacing.
     let mut both = down;
@@ -43,7 +49,7 @@ fn back_facing_photons_take_no_place_among_the_k() {
         p.position += Vec3::new(0.25 / 200.0, 0.25 / 200.0, 0.0);
     }
     both.extend(up);
-    let mixed = bake_texture(&scene, floor, &PhotonMap::build(both), &options).unwrap();
+    let mixed = bake_texture(&scene, floor, &PhotonMap::build(both).unwrap(), &options).unwrap();
     assert_eq!(reference.image().as_raw(), mixed.image().as_raw());
     // 1 W/m^2 on a white Lambertian floor: 1/pi, within the lattice's k-NN error.
     let centre = reference.texel(4, 4).x;
@@ -58,7 +64,7 @@ fn texels_without_enough_photons_in_reach_are_zero() {
     // Photons only on the left half of the floor.
     let (scene, floor, photons) = floor_with_lattice(|_| Vec3::NEG_Z);
     let left: Vec<Photon> = photons.into_iter().filter(|p| p.position.x < 0.5).collect();
-    let map = PhotonMap::build(left);
+    let map = PhotonMap::build(left).unwrap();
     let tex = bake_texture(
         &scene,
         floor,
@@ -80,7 +86,7 @@ fn texels_without_enough_photons_in_reach_are_zero() {
 #[test]
 fn attenuation_scales_linearly() {
     let (scene, floor, photons) = floor_with_lattice(|_| Vec3::NEG_Z);
-    let map = PhotonMap::build(photons);
+    let map = PhotonMap::build(photons).unwrap();
     let a = bake_texture(
         &scene,
         floor,

@@ -42,7 +42,7 @@ fn run(threads: usize) -> (Vec<Photon>, Vec<u32>) {
         let (scene, floor) = wavy_pool();
         let photons =
             trace_photons(&scene, &TraceOptions::default().photons(150_000).seed(42)).unwrap();
-        let map = PhotonMap::build(photons.clone());
+        let map = PhotonMap::build(photons.clone()).unwrap();
         let tex = bake_texture(
             &scene,
             floor,

@@ -196,7 +196,8 @@ fn trace_option_errors() {
 fn bake_errors() {
     let (s, water, floor) = scene();
     let map =
-        PhotonMap::build(trace_photons(&s, &TraceOptions::default().photons(10_000)).unwrap());
+        PhotonMap::build(trace_photons(&s, &TraceOptions::default().photons(10_000)).unwrap())
+            .unwrap();
     let bake = |o: &BakeOptions| bake_texture(&s, floor, &map, o);
     assert!(matches!(
         bake(&BakeOptions::default().neighbours(0)),
@@ -318,7 +319,7 @@ fn outputs_are_finite() {
     let tex = bake_texture(
         &s,
         floor,
-        &PhotonMap::build(photons),
+        &PhotonMap::build(photons).unwrap(),
         &BakeOptions::default().resolution(64, 64),
     )
     .unwrap();
@@ -334,7 +335,8 @@ fn outputs_are_finite() {
 fn more_bake_and_light_errors() {
     let (s, _, floor) = scene();
     let map =
-        PhotonMap::build(trace_photons(&s, &TraceOptions::default().photons(10_000)).unwrap());
+        PhotonMap::build(trace_photons(&s, &TraceOptions::default().photons(10_000)).unwrap())
+            .unwrap();
     // min_photons above k could never be met: an error, not a black texture.
     let e = bake_texture(
         &s,
@@ -382,7 +384,8 @@ fn more_bake_and_light_errors() {
     );
     bad.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::ONE).unwrap());
     let m =
-        PhotonMap::build(trace_photons(&bad, &TraceOptions::default().photons(10_000)).unwrap());
+        PhotonMap::build(trace_photons(&bad, &TraceOptions::default().photons(10_000)).unwrap())
+            .unwrap();
     let e = bake_texture(&bad, f, &m, &BakeOptions::default().resolution(8, 8)).unwrap_err();
     assert!(matches!(e, Error::InvalidBrdfValue { .. }), "{e}");
     // Reversed extents would flip a surface's normal: rejected.
@@ -429,7 +432,7 @@ fn huge_irradiance_is_an_error_not_an_infinity() {
             match bake_texture(
                 &s,
                 floor,
-                &PhotonMap::build(photons),
+                &PhotonMap::build(photons).unwrap(),
                 &BakeOptions::default().resolution(8, 8),
             ) {
                 Err(e) => assert!(matches!(e, Error::NonFiniteEstimate), "{e}"),

@@ -63,7 +63,7 @@ proptest! {
         radius in 0.01f32..3.0,
     ) {
         let ph = photons(&pts);
-        let map = PhotonMap::build(ph.clone());
+        let map = PhotonMap::build(ph.clone()).unwrap();
         prop_assert_eq!(map.len(), ph.len());
         let obj = ids()[1];
         for (x, y, z) in queries {
@@ -104,7 +104,7 @@ proptest! {
 #[test]
 fn within_takes_a_radius_not_its_square() {
     let ph = photons(&[(1.5, 0.0, 0.0, 0), (3.0, 0.0, 0.0, 0), (0.0, 0.5, 0.0, 0)]);
-    let map = PhotonMap::build(ph);
+    let map = PhotonMap::build(ph).unwrap();
     let found: Vec<f32> = map
         .within(Vec3::ZERO, 2.0)
         .iter()
@@ -120,7 +120,7 @@ fn within_takes_a_radius_not_its_square() {
 
 #[test]
 fn empty_map_finds_nothing() {
-    let map = PhotonMap::build(Vec::new());
+    let map = PhotonMap::build(Vec::new()).unwrap();
     assert!(map.is_empty());
     assert_eq!(map.nearest(Vec3::ZERO, 5).0.len(), 0);
     assert!(map.within(Vec3::ZERO, 1.0).is_empty());
@@ -130,9 +130,32 @@ fn empty_map_finds_nothing() {
 fn many_coincident_photons() {
     // Photons piled on one point (a focused caustic) must not break the tree.
     let ph = photons(&vec![(1.0, 1.0, 0.0, 0); 5000]);
-    let map = PhotonMap::build(ph);
+    let map = PhotonMap::build(ph).unwrap();
     let (near, r) = map.nearest(Vec3::new(1.0, 1.0, 0.0), 16);
     assert_eq!(near.len(), 16);
     assert_eq!(r, 0.0);
     assert_eq!(map.within(Vec3::new(1.0, 1.0, 0.0), 0.1).len(), 5000);
+}
+
+#[test]
+fn invalid_photons_are_errors() {
+    let good = photons(&[(0.0, 0.0, 0.0, 0), (1.0, 0.0, 0.0, 0)]);
+    assert_eq!(PhotonMap::build(good.clone()).unwrap().len(), 2);
+    let cases: [(fn(&mut Photon), &str); 5] = [
+        (|p| p.position.x = f32::NAN, "position"),
+        (|p| p.direction = Vec3::ZERO, "direction"),
+        (|p| p.direction.y = f32::INFINITY, "direction"),
+        (|p| p.power.z = -1.0, "power"),
+        (|p| p.power.x = f32::NAN, "power"),
+    ];
+    for (spoil, what) in cases {
+        let mut bad = good.clone();
+        spoil(&mut bad[1]);
+        let e = PhotonMap::build(bad).unwrap_err();
+        assert!(
+            matches!(e, caustics::Error::InvalidPhoton { index: 1, .. }),
+            "{e}"
+        );
+        assert!(e.to_string().contains(what), "{e}");
+    }
 }

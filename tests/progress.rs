@@ -48,7 +48,7 @@ fn progress_reaches_the_total_and_changes_nothing() {
     let (without, _) = trace_photons_with_stats(&scene, &options).unwrap();
     assert_eq!(with, without);
     let baker = Baker::new(&scene, floor, &BakeOptions::default().resolution(40, 30)).unwrap();
-    let map = PhotonMap::build(with);
+    let map = PhotonMap::build(with).unwrap();
     let mut tex = CausticTexture::black(floor, 40, 30);
     baker.bake_with_progress(&map, &mut tex, &progress).unwrap();
     assert_eq!((progress.done(), progress.total()), (1200, 1200));
@@ -87,7 +87,8 @@ fn cancelling_from_another_thread_stops_with_an_error_and_no_partial_result() {
         trace_photons_with_stats(&scene, &TraceOptions::default().photons(20_000))
             .unwrap()
             .0,
-    );
+    )
+    .unwrap();
     let baker = Baker::new(&scene, floor, &BakeOptions::default().resolution(64, 64)).unwrap();
     let mut tex = baker.bake(&map).unwrap();
     assert!(tex.mean().x > 0.0);

@@ -87,7 +87,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let water = common::regular_water();
     let pool = common::pool(&water, p.grid, 0.0, p.size)?;
     let t = Instant::now();
-    let map = PhotonMap::build(trace_photons(&pool.scene, &trace_opts)?);
+    let map = PhotonMap::build(trace_photons(&pool.scene, &trace_opts)?)?;
     let t_map = ms(t);
     let t = Instant::now();
     let caustic = bake_texture(
@@ -134,7 +134,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let sparse = bake_texture(
         &pool.scene,
         pool.floor,
-        &PhotonMap::build(few),
+        &PhotonMap::build(few)?,
         &BakeOptions::default().resolution(128, 128).neighbours(8),
     )?;
     let paths = ray_paths(&pool.scene, 400);
@@ -222,7 +222,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // Beyond the paper: irregular water.
     let sea = common::pool(&common::irregular_water(), p.grid, 0.0, p.size)?;
     let t = Instant::now();
-    let sea_map = PhotonMap::build(trace_photons(&sea.scene, &trace_opts)?);
+    let sea_map = PhotonMap::build(trace_photons(&sea.scene, &trace_opts)?)?;
     let sea_tex = bake_texture(
         &sea.scene,
         sea.floor,
@@ -255,7 +255,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ),
     ] {
         let t = Instant::now();
-        let m = PhotonMap::build(trace_photons(&cpool.scene, &trace_opts.normals(normals))?);
+        let m = PhotonMap::build(trace_photons(&cpool.scene, &trace_opts.normals(normals))?)?;
         let tex = bake_texture(
             &cpool.scene,
             cpool.floor,

@@ -9,6 +9,7 @@ use std::num::NonZeroUsize;
 use glam::Vec3;
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 
+use crate::error::{Error, Result};
 use crate::scene::ObjectId;
 pub use crate::trace::Photon;
 
@@ -36,6 +37,7 @@ struct Group {
 /// use caustics::photon_map::PhotonMap;
 /// use caustics::trace::Photon;
 /// use glam::Vec3;
+/// # fn main() -> caustics::Result<()> {
 /// # let id = {
 /// #     let mut s = caustics::scene::Scene::new();
 /// #     s.add_object(caustics::scene::surfaces::rectangle(glam::Vec2::ZERO, glam::Vec2::ONE, 0.0, caustics::scene::Material::receiver()).unwrap())
@@ -49,11 +51,12 @@ struct Group {
 ///         element: 0,
 ///     })
 ///     .collect();
-/// let map = PhotonMap::build(photons);
+/// let map = PhotonMap::build(photons)?;
 /// let (near, radius) = map.nearest(Vec3::new(10.2, 0.0, 0.0), 3);
 /// assert_eq!(near.len(), 3);
 /// assert!((radius - 1.2).abs() < 1e-5); // photons at 10, 11, 9
 /// assert_eq!(map.within(Vec3::new(10.2, 0.0, 0.0), 1.5).len(), 3);
+/// # Ok(()) }
 /// ```
 #[derive(Debug, Default)]
 pub struct PhotonMap {
@@ -63,12 +66,41 @@ pub struct PhotonMap {
 }
 
 impl PhotonMap {
+    /// The largest number of photons a map accepts: 2^26, as
+    /// [`TraceOptions::MAX_PHOTONS`](crate::trace::TraceOptions::MAX_PHOTONS). The tree takes about
+    /// 12 bytes per photon beside the photons' own 44.
+    pub const MAX_PHOTONS: usize = 1 << 26;
+
     /// Builds the map: photons are grouped by the receiver they landed on, and each group gets a
-    /// balanced kd-tree over the positions. Non-finite positions are dropped. Building
-    /// an empty map is fine: every query then finds nothing.
-    #[must_use]
-    pub fn build(mut photons: Vec<Photon>) -> Self {
-        photons.retain(|p| p.position.is_finite() && p.power.is_finite());
+    /// balanced kd-tree over the positions. Building an empty map is fine: every query then finds
+    /// nothing.
+    ///
+    /// # Errors
+    /// [`Error::TooManyPhotons`] past [`PhotonMap::MAX_PHOTONS`] (checked before the tree is
+    /// allocated); [`Error::InvalidPhoton`] for a photon with a non-finite position, a direction
+    /// that is not finite and non-zero, or a power that is not finite and non-negative (tracing
+    /// never makes one; a photon built by hand may).
+    pub fn build(mut photons: Vec<Photon>) -> Result<Self> {
+        if photons.len() > Self::MAX_PHOTONS {
+            return Err(Error::TooManyPhotons {
+                requested: photons.len(),
+                max: Self::MAX_PHOTONS,
+            });
+        }
+        for (index, p) in photons.iter().enumerate() {
+            let reason = if !p.position.is_finite() {
+                Some("position not finite")
+            } else if !p.direction.is_finite() || p.direction.length_squared() == 0.0 {
+                Some("direction not finite and non-zero")
+            } else if !p.power.is_finite() || p.power.min_element() < 0.0 {
+                Some("power not finite and non-negative")
+            } else {
+                None
+            };
+            if let Some(reason) = reason {
+                return Err(Error::InvalidPhoton { index, reason });
+            }
+        }
         photons.sort_by_key(|p| p.object);
         let mut groups = Vec::new();
         let mut start = 0;
@@ -88,7 +120,7 @@ impl PhotonMap {
             });
             start = end;
         }
-        Self { photons, groups }
+        Ok(Self { photons, groups })
     }
 
     /// The number of photons stored.

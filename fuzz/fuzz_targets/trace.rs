@@ -1,0 +1,57 @@
+//! Tracing hostile scenes with hostile options: `Ok` with finite photons, or an `Error`.
+#![no_main]
+
+mod common;
+
+use arbitrary::Arbitrary;
+use caustics::scene::{DirectionalLight, Scene};
+use caustics::trace::{Acceleration, ElementTest, Normals, TraceOptions, trace_photons_with_stats};
+use glam::Vec3;
+use libfuzzer_sys::fuzz_target;
+
+#[derive(Arbitrary, Debug)]
+struct Input {
+    objects: Vec<common::RawObject>,
+    direction: [f32; 3],
+    irradiance: [f32; 3],
+    photons: u16,
+    seed: u64,
+    jitter: bool,
+    fresnel: bool,
+    max_depth: u8,
+    interpolated: bool,
+    paper_test: bool,
+    brute_force: bool,
+}
+
+fuzz_target!(|input: Input| {
+    let mut scene = Scene::new();
+    for raw in input.objects.iter().take(4) {
+        if let Some(o) = raw.build() {
+            scene.add_object(o);
+        }
+    }
+    if let Ok(light) = DirectionalLight::new(Vec3::from_array(input.direction), Vec3::from_array(input.irradiance)) {
+        scene.add_light(light);
+    }
+    let options = TraceOptions::default()
+        .photons(usize::from(input.photons % 2048))
+        .seed(input.seed)
+        .jitter(input.jitter)
+        .fresnel(input.fresnel)
+        .max_depth(u32::from(input.max_depth % 32))
+        .normals(if input.interpolated { Normals::Interpolated } else { Normals::Flat })
+        .element_test(if input.paper_test { ElementTest::Paper } else { ElementTest::Watertight })
+        .acceleration(if input.brute_force { Acceleration::BruteForce } else { Acceleration::Bvh });
+    if let Ok((photons, stats)) = trace_photons_with_stats(&scene, &options) {
+        assert_eq!(photons.len(), stats.stored);
+        assert!(stats.stored + stats.direct + stats.escaped + stats.too_deep + stats.absorbed == stats.emitted);
+        for p in &photons {
+            assert!(p.position.is_finite() && p.direction.is_finite() && p.power.is_finite(), "{p:?}");
+            assert!(p.power.min_element() >= 0.0);
+        }
+        // Energy is never created.
+        let stored: f64 = photons.iter().map(|p| f64::from(p.power.x)).sum();
+        assert!(stored <= f64::from(stats.emitted_power.x) * (1.0 + 1e-4) + 1e-30);
+    }
+});
