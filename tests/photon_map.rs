@@ -141,7 +141,8 @@ fn many_coincident_photons() {
 fn invalid_photons_are_errors() {
     let good = photons(&[(0.0, 0.0, 0.0, 0), (1.0, 0.0, 0.0, 0)]);
     assert_eq!(PhotonMap::build(good.clone()).unwrap().len(), 2);
-    let cases: [(fn(&mut Photon), &str); 5] = [
+    type Spoil = fn(&mut Photon);
+    let cases: [(Spoil, &str); 5] = [
         (|p| p.position.x = f32::NAN, "position"),
         (|p| p.direction = Vec3::ZERO, "direction"),
         (|p| p.direction.y = f32::INFINITY, "direction"),
