@@ -355,7 +355,8 @@ fn trace(
         let Some(grid) = light.emission_grid(target, bounds, share) else {
             continue;
         };
-        if !grid.photon_power().is_finite() || !power.is_finite() {
+        let light_power = grid.photon_power().as_dvec3() * grid.len() as f64;
+        if !grid.photon_power().is_finite() || !light_power.as_vec3().is_finite() {
             return Err(Error::NonFinitePower { light: index });
         }
         grids.push((grid, options.seed.wrapping_add(first_index)));
