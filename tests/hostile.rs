@@ -77,10 +77,8 @@ proptest! {
         let Ok(material) = material else { return Ok(()); };
         if let Ok(o) = Object::new(positions, polygons, material) {
             check_object(&o);
-            if let Some(n) = normals {
-                if let Ok(o) = o.clone().with_normals(n) {
-                    check_object(&o);
-                }
+            if let Some(Ok(o)) = normals.map(|n| o.clone().with_normals(n)) {
+                check_object(&o);
             }
             if let Some(m) = o.surface_mapping() {
                 for uv in [Vec2::ZERO, Vec2::splat(0.5), Vec2::ONE, Vec2::NAN] {
