@@ -143,10 +143,10 @@ proptest! {
             for c in 0..3 {
                 prop_assert!(f64::from(stats.stored_power[c]) <= f64::from(stats.emitted_power[c]) * (1.0 + 1e-5));
             }
-            if let (Ok(map), Some(receiver)) = (PhotonMap::build(stored), floor_id) {
-                if let Ok(t) = bake_texture(&scene, receiver, &map, &BakeOptions::default().resolution(8, 8)) {
-                    prop_assert!(t.image().as_raw().iter().all(|v| v.is_finite() && *v >= 0.0));
-                }
+            if let (Ok(map), Some(receiver)) = (PhotonMap::build(stored), floor_id)
+                && let Ok(t) = bake_texture(&scene, receiver, &map, &BakeOptions::default().resolution(8, 8))
+            {
+                prop_assert!(t.image().as_raw().iter().all(|v| v.is_finite() && *v >= 0.0));
             }
         }
     }

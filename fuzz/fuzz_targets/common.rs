@@ -38,6 +38,7 @@ impl RawObject {
 }
 
 /// Checks the invariants every accepted object keeps.
+#[allow(dead_code)] // the scene target uses it, the trace target does not
 pub fn check_object(o: &Object) {
     assert!(o.positions().iter().all(|p| p.is_finite()));
     assert!(o.normals().iter().all(|n| n.is_finite()));
