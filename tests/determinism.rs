@@ -1,4 +1,5 @@
-//! Same inputs and seed give bit-identical photons and textures with 1 and with 2 rayon threads.
+//! Same inputs and seed give bit-identical photons and textures with 1, 2, 4 and 7 rayon threads,
+//! and across repeated runs.
 
 use caustics::bake::{BakeOptions, bake_texture};
 use caustics::photon_map::PhotonMap;
@@ -68,16 +69,15 @@ fn photon_bits(p: &[Photon]) -> Vec<u32> {
 }
 
 #[test]
-fn bit_identical_at_one_and_two_threads() {
+fn bit_identical_at_one_two_and_more_threads_and_across_runs() {
     let (p1, t1) = run(1);
-    let (p2, t2) = run(2);
-    let (p2b, t2b) = run(2);
     assert!(p1.len() > 100_000, "{} photons", p1.len());
     assert!(t1.iter().any(|&b| f32::from_bits(b) > 0.0));
-    assert_eq!(photon_bits(&p1), photon_bits(&p2));
-    assert_eq!(t1, t2);
-    assert_eq!(photon_bits(&p2), photon_bits(&p2b));
-    assert_eq!(t2, t2b);
+    for threads in [2, 4, 7, 2] {
+        let (p, t) = run(threads);
+        assert_eq!(photon_bits(&p1), photon_bits(&p), "{threads} threads");
+        assert_eq!(t1, t, "{threads} threads");
+    }
 }
 
 #[test]

@@ -441,3 +441,37 @@ fn huge_irradiance_is_an_error_not_an_infinity() {
         }
     }
 }
+
+#[test]
+fn sizes_past_the_caps_are_errors_before_allocation() {
+    // A grid of 2^32 vertices would need 48 GiB: refused up front, not an allocation abort.
+    let e = surfaces::height_field(
+        65_535,
+        65_535,
+        Vec2::ZERO,
+        Vec2::ONE,
+        |_, _| 0.0,
+        Material::receiver(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            Error::InvalidOption {
+                name: "nx * ny",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let e = bake_texture(
+        &scene().0,
+        scene().2,
+        &PhotonMap::default(),
+        &BakeOptions::default().resolution(u32::MAX, u32::MAX),
+    )
+    .unwrap_err();
+    assert!(matches!(e, Error::TextureTooLarge { .. }), "{e}");
+    let e = trace_photons(&scene().0, &TraceOptions::default().photons(usize::MAX)).unwrap_err();
+    assert!(matches!(e, Error::TooManyPhotons { .. }), "{e}");
+}

@@ -40,7 +40,7 @@ pub fn rectangle(min: Vec2, max: Vec2, z: f32, material: Material) -> Result<Obj
 /// ```
 ///
 /// # Errors
-/// [`Error::InvalidOption`] for `nx` or `ny` zero, a grid over 2^31 vertices, or unless
+/// [`Error::InvalidOption`] for `nx` or `ny` zero, a grid over [`MAX_GRID_VERTICES`], or unless
 /// `min < max` on both axes (so the surface faces +z); any error of [`Object::new`] (a non-finite
 /// height, a cell too small for `f32`).
 pub fn height_field(
@@ -60,6 +60,11 @@ pub fn height_field(
         material,
     )
 }
+
+/// The most vertices [`grid`] (and so [`height_field`] and
+/// [`Water::mesh`](super::water::Water::mesh)) builds: 2^26, about 5 GiB of object at the most,
+/// checked before anything is allocated.
+pub const MAX_GRID_VERTICES: u64 = 1 << 26;
 
 /// A displaced grid: the `(nx + 1) x (ny + 1)` rest points of a regular grid over `[min, max]`
 /// (row by row, x fastest) mapped by `place` to 3D, each cell split into two triangles along the
@@ -87,11 +92,11 @@ pub fn grid(
     }
     check_extents(min, max)?;
     let vertices = (u64::from(nx) + 1) * (u64::from(ny) + 1);
-    if vertices > 1 << 31 {
+    if vertices > MAX_GRID_VERTICES {
         return Err(Error::InvalidOption {
             name: "nx * ny",
             value: vertices as f64,
-            reason: "a grid has at most 2^31 vertices",
+            reason: "a grid has at most MAX_GRID_VERTICES (2^26) vertices",
         });
     }
     let step = (max - min) / Vec2::new(nx as f32, ny as f32);
