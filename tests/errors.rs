@@ -475,3 +475,25 @@ fn sizes_past_the_caps_are_errors_before_allocation() {
     let e = trace_photons(&scene().0, &TraceOptions::default().photons(usize::MAX)).unwrap_err();
     assert!(matches!(e, Error::TooManyPhotons { .. }), "{e}");
 }
+
+#[test]
+fn neighbour_count_is_capped() {
+    let (s, _, floor) = scene();
+    let e = bake_texture(
+        &s,
+        floor,
+        &PhotonMap::default(),
+        &BakeOptions::default().neighbours(BakeOptions::MAX_NEIGHBOURS + 1),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            Error::InvalidOption {
+                name: "neighbours",
+                ..
+            }
+        ),
+        "{e}"
+    );
+}

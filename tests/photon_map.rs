@@ -160,3 +160,42 @@ fn invalid_photons_are_errors() {
         assert!(e.to_string().contains(what), "{e}");
     }
 }
+
+/// Found by fuzzing (`fuzz/`, target `photon_map`): tiny radii (squared distances subnormal in
+/// f32) returned a photon beyond the radius, and far coordinates overflowed the tree's f32
+/// squared distances. Distances are now computed in f64 and filtered exactly, and coordinates past
+/// `PhotonMap::MAX_COORDINATE` are an error.
+#[test]
+fn fuzz_found_radius_and_overflow_cases() {
+    let near = photons(&[
+        (1.2843682e-22, 1.2830058e-22, 7.8886086e-32, 0),
+        (1.2830058e-22, 3.8e-44, -1.84e11, 0),
+    ]);
+    let map = PhotonMap::build(near).unwrap();
+    let q = Vec3::new(6.361759e-39, 1.2830058e-22, 1.2889208e-22);
+    for r in [1.2830058e-22f32, 1e-30, 1e20, f32::MAX] {
+        for n in map.within(q, r) {
+            assert!(n.distance <= r, "{} > {r}", n.distance);
+        }
+        let (found, _) = map.nearest_on(ids()[0], q, 5, r);
+        assert!(found.iter().all(|n| n.distance <= r));
+    }
+    let far = photons(&[(2.2968361e18, -2.5136946e38, -2.286272e38, 0)]);
+    assert!(matches!(
+        PhotonMap::build(far),
+        Err(caustics::Error::InvalidPhoton { index: 0, .. })
+    ));
+}
+
+/// A huge k is clamped to the photons there are, never a huge allocation.
+#[test]
+fn huge_k_is_harmless() {
+    let map = PhotonMap::build(photons(&[(0.0, 0.0, 0.0, 0), (1.0, 0.0, 0.0, 1)])).unwrap();
+    assert_eq!(map.nearest(Vec3::ZERO, usize::MAX - 1).0.len(), 2);
+    assert_eq!(
+        map.nearest_on(ids()[0], Vec3::ZERO, 1 << 40, f32::INFINITY)
+            .0
+            .len(),
+        1
+    );
+}

@@ -9,9 +9,10 @@
 use std::collections::HashMap;
 
 use caustics::sampling::uniform;
-use caustics::scene::{Material, Object};
+use caustics::scene::{Material, Object, Scene};
 use caustics::trace::{
-    ElementTest, Ray, RaySpace, intersect_element, intersect_element_watertight,
+    BruteForce, Bvh, ElementTest, Intersector, Ray, RaySpace, intersect_element,
+    intersect_element_watertight,
 };
 use glam::Vec3;
 use rayon::prelude::*;
@@ -176,9 +177,10 @@ fn ray<'a>(
         Vec3::new(r * phi.cos(), r * phi.sin(), z)
     };
     if i % 4 == 3 {
+        // Through a point well inside (radius 0.5, inside every mesh here): must enter once.
         let origin = dir(u(0), u(1)) * 4.0;
-        let target = dir(u(2), u(3)) * 0.8 * u(4);
-        return (Ray::new(origin, (target - origin).normalize()), &[]);
+        let target = dir(u(2), u(3)) * 0.5 * u(4);
+        return (Ray::new(origin, (target - origin).normalize()), INSIDE);
     }
     let (a, b, faces) = &edges[(u(0) * edges.len() as f32) as usize % edges.len()];
     let (pa, pb) = (p[*a as usize], p[*b as usize]);
@@ -195,6 +197,9 @@ fn ray<'a>(
     let origin = target + d.normalize() * 3.0;
     (Ray::new(origin, (target - origin).normalize()), faces)
 }
+
+/// Marks a ray aimed inside the mesh: it must enter exactly once.
+const INSIDE: &[u32] = &[u32::MAX];
 
 /// An edge `(a, b)`, `a < b`, with the elements sharing it.
 type Edge = (u32, u32, Vec<u32>);
@@ -229,10 +234,11 @@ fn failures(mesh: &Object, count: u64, test: ElementTest) -> u64 {
         .into_par_iter()
         .filter(|&i| {
             let (r, faces) = ray(mesh, &edges, &around, 99, i);
-            let must_enter = !faces.is_empty()
-                && faces
-                    .iter()
-                    .all(|&f| r.direction.dot(mesh.elements()[f as usize].normal()) < -1e-3);
+            let must_enter = faces == INSIDE
+                || (!faces.is_empty()
+                    && faces
+                        .iter()
+                        .all(|&f| r.direction.dot(mesh.elements()[f as usize].normal()) < -1e-3));
             let (entries, exits) = crossings(mesh, &r, test);
             entries != exits || entries > 1 || (must_enter && entries != 1)
         })
@@ -301,5 +307,81 @@ fn ten_million_rays_per_mesh() {
         let bad = failures(&mesh, 10_000_000, ElementTest::Watertight);
         println!("{name}: {bad} of 10000000 rays failed");
         assert_eq!(bad, 0, "{name}");
+    }
+}
+
+/// Through the intersectors too: the BVH and the brute-force loop (object boxes, then elements)
+/// find the same first hit as a scan of every element, for rays at shared edges and vertices.
+#[test]
+fn intersectors_keep_the_watertight_hits() {
+    for (name, mesh) in meshes() {
+        let (edges, around) = topology(&mesh);
+        let mut scene = Scene::new();
+        scene.add_object(mesh.clone());
+        let bvh = Bvh::build(&scene);
+        for i in 0..20_000u64 {
+            let (r, _) = ray(&mesh, &edges, &around, 7, i);
+            let space = RaySpace::new(&r);
+            let scan = (0..mesh.elements().len())
+                .filter_map(|e| {
+                    intersect_element_watertight(&r, &space, &mesh, e).map(|t| (t, e as u32))
+                })
+                .min_by(|a, b| a.0.total_cmp(&b.0));
+            for (who, hit) in [
+                (
+                    "bvh",
+                    bvh.closest_hit_with(&scene, &r, None, ElementTest::Watertight),
+                ),
+                (
+                    "brute force",
+                    BruteForce.closest_hit_with(&scene, &r, None, ElementTest::Watertight),
+                ),
+            ] {
+                // The same first crossing (where a ray grazes a corner, entering and leaving at
+                // one point, the element may differ between equal t).
+                assert_eq!(
+                    hit.map(|h| h.t),
+                    scan.map(|s| s.0),
+                    "{name}, {who}, ray {i}"
+                );
+            }
+        }
+    }
+}
+
+/// Exact ties: axis-aligned rays through the vertices, edges and cell centres of a gridded cube's
+/// faces (coordinates multiples of 1/16, exact in binary), and rays lying in a face's plane.
+#[test]
+fn exact_ties_on_grid_lines() {
+    for triangles in [false, true] {
+        let mesh = gridded_cube(8, triangles);
+        for axis in 0..3 {
+            for sign in [1.0f32, -1.0] {
+                for j in -20..=20 {
+                    for i in -20..=20 {
+                        let (a, b) = (i as f32 / 16.0, j as f32 / 16.0);
+                        let mut o = Vec3::ZERO;
+                        o[axis] = 3.0 * sign;
+                        o[(axis + 1) % 3] = a;
+                        o[(axis + 2) % 3] = b;
+                        let mut d = Vec3::ZERO;
+                        d[axis] = -sign;
+                        let r = Ray::new(o, d);
+                        let (entries, exits) = crossings(&mesh, &r, ElementTest::Watertight);
+                        let inside = a.abs() < 1.0 && b.abs() < 1.0;
+                        let on_boundary = a.abs() == 1.0 || b.abs() == 1.0;
+                        assert_eq!(entries, exits, "{triangles} axis {axis} ray {o}");
+                        assert!(entries <= 1, "{triangles} axis {axis} ray {o}");
+                        if !on_boundary {
+                            assert_eq!(
+                                entries,
+                                u32::from(inside),
+                                "{triangles} axis {axis} ray {o}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
     }
 }

@@ -30,13 +30,13 @@ fuzz_target!(|input: Input| {
         let q = Vec3::from_array(*q);
         let (near, radius) = map.nearest(q, usize::from(*k % 64));
         assert!(near.len() <= usize::from(*k % 64));
-        assert!(radius >= 0.0 || radius.is_nan() == false);
+        assert!(!radius.is_nan() && radius >= 0.0);
         for n in &near {
             assert!(n.distance >= 0.0);
         }
         let _ = map.nearest_on(ids[0], q, usize::from(*k % 64), *r);
         for n in map.within(q, *r) {
-            assert!(n.distance <= r.abs() * (1.0 + 1e-5) + 1e-30 || n.distance.is_infinite());
+            assert!(n.distance <= *r, "{} > {r}", n.distance);
         }
     }
 });

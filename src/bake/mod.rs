@@ -50,8 +50,12 @@ pub struct BakeOptions {
 }
 
 impl BakeOptions {
-    /// The largest texture accepted, in texels: 2^26 (8192 x 8192; 768 MiB of float RGB).
+    /// The largest texture accepted, in texels: 2^26 (8192 x 8192). A bake holds about 44 bytes
+    /// per texel (12 of float RGB, 32 of texel-to-surface points): 2.75 GiB at the cap.
     pub const MAX_TEXELS: u64 = 1 << 26;
+
+    /// The largest `k` accepted: 2^16.
+    pub const MAX_NEIGHBOURS: usize = 1 << 16;
 
     /// Factor of the automatic reach (see [`BakeOptions::max_radius`]).
     pub const AUTO_REACH_FACTOR: f32 = 3.0;
@@ -134,6 +138,13 @@ impl BakeOptions {
         }
         if self.neighbours == 0 {
             return Err(Error::ZeroNeighbours);
+        }
+        if self.neighbours > Self::MAX_NEIGHBOURS {
+            return Err(Error::InvalidOption {
+                name: "neighbours",
+                value: self.neighbours as f64,
+                reason: "at most BakeOptions::MAX_NEIGHBOURS (2^16)",
+            });
         }
         if !(self.attenuation.is_finite() && self.attenuation >= 0.0) {
             return Err(Error::InvalidOption {

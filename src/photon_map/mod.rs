@@ -71,13 +71,18 @@ impl PhotonMap {
     /// 12 bytes per photon beside the photons' own 44.
     pub const MAX_PHOTONS: usize = 1 << 26;
 
+    /// The largest magnitude of a photon coordinate a map accepts: 1e18 scene units, so that
+    /// squared distances stay finite in the tree's `f32` arithmetic.
+    pub const MAX_COORDINATE: f32 = 1e18;
+
     /// Builds the map: photons are grouped by the receiver they landed on, and each group gets a
     /// balanced kd-tree over the positions. Building an empty map is fine: every query then finds
     /// nothing.
     ///
     /// # Errors
     /// [`Error::TooManyPhotons`] past [`PhotonMap::MAX_PHOTONS`] (checked before the tree is
-    /// allocated); [`Error::InvalidPhoton`] for a photon with a non-finite position, a direction
+    /// allocated); [`Error::InvalidPhoton`] for a photon with a non-finite position or one beyond
+    /// [`PhotonMap::MAX_COORDINATE`], a direction
     /// that is not finite and non-zero, or a power that is not finite and non-negative (tracing
     /// never makes one; a photon built by hand may).
     pub fn build(mut photons: Vec<Photon>) -> Result<Self> {
@@ -90,6 +95,8 @@ impl PhotonMap {
         for (index, p) in photons.iter().enumerate() {
             let reason = if !p.position.is_finite() {
                 Some("position not finite")
+            } else if p.position.abs().max_element() > Self::MAX_COORDINATE {
+                Some("position beyond PhotonMap::MAX_COORDINATE")
             } else if !p.direction.is_finite() || p.direction.length_squared() == 0.0 {
                 Some("direction not finite and non-zero")
             } else if !p.power.is_finite() || p.power.min_element() < 0.0 {
@@ -201,13 +208,22 @@ impl PhotonMap {
                 .query(&point.to_array())
                 .within::<SquaredEuclidean<f32>>(r2)
                 .execute();
-            all.extend(found.into_iter().map(|f| Neighbour {
-                photon: &self.photons[g.start + f.item as usize],
-                distance: f.distance.sqrt(),
-            }));
+            all.extend(
+                found
+                    .into_iter()
+                    .map(|f| self.neighbour(g, f.item, point))
+                    .filter(|n| n.distance <= radius),
+            );
         }
         all.sort_by(|a, b| a.distance.total_cmp(&b.distance));
         all
+    }
+
+    /// Photon `item` of group `g` with its distance from `point`, computed in `f64`.
+    fn neighbour(&self, g: &Group, item: u32, point: Vec3) -> Neighbour<'_> {
+        let photon = &self.photons[g.start + item as usize];
+        let distance = (photon.position.as_dvec3() - point.as_dvec3()).length() as f32;
+        Neighbour { photon, distance }
     }
 
     fn query_group<'a>(
@@ -218,7 +234,8 @@ impl PhotonMap {
         max_radius: f32,
         out: &mut Vec<Neighbour<'a>>,
     ) {
-        let Some(k) = NonZeroUsize::new(k) else {
+        // More neighbours than photons never helps, and bounds kiddo's result buffer.
+        let Some(k) = NonZeroUsize::new(k.min(g.tree.size())) else {
             return;
         };
         if !point.is_finite() || !(max_radius >= 0.0) {
@@ -232,10 +249,12 @@ impl PhotonMap {
         } else {
             q.nearest_n::<SquaredEuclidean<f32>>(k).execute()
         };
-        out.extend(found.into_iter().map(|f| Neighbour {
-            photon: &self.photons[g.start + f.item as usize],
-            distance: f.distance.sqrt(),
-        }));
+        out.extend(
+            found
+                .into_iter()
+                .map(|f| self.neighbour(g, f.item, point))
+                .filter(|n| n.distance <= max_radius),
+        );
     }
 }
 

@@ -104,8 +104,20 @@ impl Aabb {
         let nan = t_a.is_nan_mask() | t_b.is_nan_mask();
         let near = Vec3::select(nan, Vec3::NEG_INFINITY, t_a.min(t_b));
         let far = Vec3::select(nan, Vec3::INFINITY, t_a.max(t_b));
-        let t0 = near.max_element().max(t_min);
-        let t1 = far.min_element().min(t_max);
+        // Conservative against rounding (after Ize 2013, as in pbrt-v4): each computed t is
+        // within gamma(3) of the exact one, so both ends are widened by 2 gamma(3): a ray that
+        // truly touches the box is never culled, even exactly along a face, an edge or a corner,
+        // and an entry parameter is never later than the exact one.
+        const GAMMA2: f32 = 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
+        let widen = |x: f32, dir: f32| {
+            if x.is_finite() {
+                x + dir * x.abs() * GAMMA2
+            } else {
+                x
+            }
+        };
+        let t0 = widen(near.max_element(), -1.0).max(t_min);
+        let t1 = widen(far.min_element(), 1.0).min(t_max);
         (t0 <= t1).then_some((t0, t1))
     }
 }

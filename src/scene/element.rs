@@ -60,7 +60,7 @@ impl Element {
         if !(size > 0.0) || !(twice_area > 1e-10 * size * size) || !n.is_finite() {
             return Err(Error::DegeneratePolygon { element: index });
         }
-        let normal = n / twice_area;
+        let normal = normalize_robust(n).ok_or(Error::DegeneratePolygon { element: index })?;
         let offset = -normal.dot(centroid);
         let deviation = corners
             .iter()
@@ -139,6 +139,18 @@ impl Element {
     pub(crate) fn corner_range(&self) -> std::ops::Range<usize> {
         self.start as usize..(self.start + self.len) as usize
     }
+}
+
+/// `v` scaled to unit length, exactly enough even for tiny (subnormal-squared) or huge vectors:
+/// divided by its largest component first. `None` for a zero or non-finite `v`.
+#[inline]
+#[must_use]
+pub(crate) fn normalize_robust(v: Vec3) -> Option<Vec3> {
+    let m = v.abs().max_element();
+    if !(m > 0.0 && m.is_finite()) {
+        return None;
+    }
+    (v / m).try_normalize()
 }
 
 /// The axis of `n`'s largest-magnitude component (ties go to the later axis, z before y before x).

@@ -87,7 +87,30 @@ impl ExtentsMapping {
             planes.push((e.normal(), e.offset(), start, corners.len() as u32));
             boxes.push((bmin, bmax));
         }
-        let grid = ((object.elements().len() as f64).sqrt().ceil() as usize).clamp(1, 1024);
+        // About one cell per element, coarsened while the bins (an element in every cell its box
+        // overlaps) would exceed a budget linear in the element count: overlapping large elements
+        // must not make the index quadratic.
+        let elements = object.elements().len();
+        let budget = 16 * elements + (1 << 20);
+        let mut grid = ((elements as f64).sqrt().ceil() as usize).clamp(1, 1024);
+        let size = (hi - lo).max(Vec2::splat(f32::MIN_POSITIVE));
+        let span = |g: usize, a: f32, b: f32, lo: f32, size: f32| {
+            let c = |x: f32| (((x - lo) / size * g as f32) as usize).min(g - 1);
+            c(b) - c(a) + 1
+        };
+        while grid > 1 {
+            let total: usize = boxes
+                .iter()
+                .map(|(bmin, bmax)| {
+                    span(grid, bmin.x, bmax.x, lo.x, size.x)
+                        * span(grid, bmin.y, bmax.y, lo.y, size.y)
+                })
+                .fold(0usize, usize::saturating_add);
+            if total <= budget {
+                break;
+            }
+            grid /= 2;
+        }
         let mut mapping = Self {
             axis,
             facing,

@@ -5,7 +5,7 @@ use std::sync::Arc;
 use glam::{Vec2, Vec3};
 
 use super::aabb::Aabb;
-use super::element::{Element, project};
+use super::element::{Element, normalize_robust, project};
 use super::mapping::{ExtentsMapping, SurfaceMapping};
 use super::material::Material;
 use crate::Rgb;
@@ -114,7 +114,7 @@ impl Object {
             }
         }
         for n in &mut normals {
-            *n = n.normalize_or_zero();
+            *n = normalize_robust(*n).unwrap_or(Vec3::ZERO);
         }
         let bounds = Aabb::from_points(positions.iter().copied());
         let colours = vec![Vec3::ONE; positions.len()];
@@ -151,7 +151,7 @@ impl Object {
         self.normals = normals
             .iter()
             .enumerate()
-            .map(|(index, n)| n.try_normalize().ok_or(Error::ZeroNormal { index }))
+            .map(|(index, n)| normalize_robust(*n).ok_or(Error::ZeroNormal { index }))
             .collect::<Result<_>>()?;
         Ok(self)
     }
