@@ -41,6 +41,14 @@ impl Progress {
         self.cancelled.store(true, Ordering::Relaxed);
     }
 
+    /// Clears the counts and the cancellation, to reuse the progress for another job (a cancelled
+    /// progress stays cancelled, and cancels every job it is given, until reset).
+    pub fn reset(&self) {
+        self.done.store(0, Ordering::Relaxed);
+        self.total.store(0, Ordering::Relaxed);
+        self.cancelled.store(false, Ordering::Relaxed);
+    }
+
     /// `true` once [`Progress::cancel`] was called.
     #[must_use]
     pub fn is_cancelled(&self) -> bool {
@@ -59,7 +67,7 @@ impl Progress {
         self.total.load(Ordering::Relaxed)
     }
 
-    /// `done / total` in `[0, 1]` (0 before any job started).
+    /// `done / total` in `[0, 1]` (0 before any job started, and for a job with nothing to do).
     #[must_use]
     pub fn fraction(&self) -> f32 {
         let (d, t) = (self.done(), self.total());

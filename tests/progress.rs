@@ -100,3 +100,21 @@ fn cancelling_from_another_thread_stops_with_an_error_and_no_partial_result() {
     ));
     assert_eq!(tex.mean(), Vec3::ZERO);
 }
+
+#[test]
+fn a_reset_progress_can_be_reused() {
+    let (scene, _) = pool();
+    let progress = Progress::new();
+    progress.cancel();
+    assert!(matches!(
+        trace_photons_with_progress(&scene, &TraceOptions::default().photons(1000), &progress),
+        Err(Error::Cancelled)
+    ));
+    progress.reset();
+    assert!(!progress.is_cancelled());
+    assert!(
+        trace_photons_with_progress(&scene, &TraceOptions::default().photons(1000), &progress)
+            .is_ok()
+    );
+    assert_eq!(progress.fraction(), 1.0);
+}

@@ -260,7 +260,8 @@ impl CausticTexture {
             })
     }
 
-    /// An all-black texture (what an empty photon map bakes to).
+    /// An all-black texture (what an empty photon map bakes to). It allocates 12 bytes per texel:
+    /// keep `width x height` within [`BakeOptions::MAX_TEXELS`](super::BakeOptions::MAX_TEXELS).
     #[must_use]
     pub fn black(object: ObjectId, width: u32, height: u32) -> Self {
         Self::new(Rgb32FImage::new(width, height), object)

@@ -39,6 +39,9 @@ fn value_noise(x: f32, y: f32, period: u32, seed: u64) -> f32 {
 /// let p = sand.get_pixel(10, 20).0;
 /// assert!(p[0] > p[2] && p[0] < 1.0); // warm, and a valid albedo
 /// ```
+///
+/// Allocates 12 bytes per texel; keep the size within
+/// [`BakeOptions::MAX_TEXELS`](crate::bake::BakeOptions::MAX_TEXELS).
 #[must_use]
 pub fn sand(width: u32, height: u32, grain: u32, seed: u64) -> Rgb32FImage {
     // Three octaves above the coarsest must still fit in a u32 lattice.
