@@ -78,6 +78,7 @@ pub struct Water {
     level: f32,
     depth: Option<f32>,
     trains: Vec<Train>,
+    steepness: f32,
 }
 
 /// A validated train with its derived constants.
@@ -162,9 +163,11 @@ impl Water {
                 flatten,
             });
         }
-        if !(steepness < f64::from(Self::MAX_STEEPNESS)) {
+        // Compared as the f32 that `steepness()` reports, so the bound holds for what is reported.
+        let steepness = steepness as f32;
+        if !(steepness < Self::MAX_STEEPNESS) {
             return Err(Error::TooSteep {
-                steepness: steepness as f32,
+                steepness,
                 max: Self::MAX_STEEPNESS,
             });
         }
@@ -172,6 +175,7 @@ impl Water {
             level,
             depth,
             trains: out,
+            steepness,
         })
     }
 
@@ -290,10 +294,7 @@ impl Water {
     /// The total steepness `sum k A / tanh(k h)` (below [`Water::MAX_STEEPNESS`]).
     #[must_use]
     pub fn steepness(&self) -> f32 {
-        self.trains
-            .iter()
-            .map(|t| t.k * t.spec.amplitude * t.flatten)
-            .sum()
+        self.steepness
     }
 
     /// The angular frequency `w` of train `i`, rad/s.
