@@ -4,7 +4,7 @@
 //! Caustics must be re-baked whenever the water moves (the paper's "latency in the rendering").
 //! What does not change between frames is kept: the floor, its texel-to-surface mapping and the
 //! output buffer live in one `Baker`; only the water is rebuilt, re-traced and re-gathered. The
-//! example measures what that reuse saves against a fresh `bake_texture` per frame.
+//! example prints what that reuse saves per frame, and checks that it changes no bit.
 //!
 //! ```text
 //! cargo run --release --example animate
@@ -124,20 +124,27 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ));
 
         if f + 1 == frames {
-            // The saving of the reuse: the same frame baked from scratch.
-            let t = Instant::now();
+            // The reuse changes no bit: a fresh bake of the last frame is identical.
             let fresh = bake_texture(&pool.scene, pool.floor, &map, &bake_options)?;
-            let t_fresh = t.elapsed();
             assert_eq!(fresh.image().as_raw(), texture.image().as_raw());
-            println!(
-                "last frame baked from scratch: {:.1} ms (mapping + buffer + gather), with the Baker: {:.1} ms, saved {:.1} ms ({:.0}%)",
-                ms(t_fresh),
-                ms(stages[3]),
-                ms(t_fresh.saturating_sub(stages[3])),
-                100.0 * (1.0 - stages[3].as_secs_f64() / t_fresh.as_secs_f64())
-            );
         }
     }
+    // What the reuse saves per frame: building the baker (the floor's texel-to-surface mapping and
+    // its buffers), timed as the best of five so the figure is not timing noise.
+    let mut t_new = Duration::MAX;
+    for _ in 0..5 {
+        let t = Instant::now();
+        let b = Baker::new(&pool.scene, pool.floor, &bake_options)?;
+        t_new = t_new.min(t.elapsed());
+        drop(b);
+    }
+    let mean_bake = ms(totals[3]) / f64::from(frames);
+    println!(
+        "reuse saves per frame: the floor's mapping and buffers, {:.2} ms ({:.1}% of the mean bake of {:.1} ms); the gather dominates",
+        ms(t_new),
+        100.0 * ms(t_new) / mean_bake,
+        mean_bake
+    );
     let n = f64::from(frames);
     println!(
         "mean per frame: water {:.1}, trace {:.1}, map {:.1}, bake {:.1} ms: {:.1} frames/s",
