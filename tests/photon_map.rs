@@ -98,6 +98,51 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// Photons all on one axis-aligned plane (a floor, a wall) are indexed in 2D: the same
+    /// neighbours as a brute-force scan in 3D, for query points on and off the plane.
+    #[test]
+    fn planar_groups_equal_brute_force(
+        axis in 0usize..3,
+        at in -2.0f32..2.0,
+        pts in proptest::collection::vec((-5.0f32..5.0, -5.0f32..5.0), 1..600),
+        queries in proptest::collection::vec((-6.0f32..6.0, -6.0f32..6.0, -3.0f32..3.0), 8),
+        k in 1usize..40,
+        radius in 0.01f32..4.0,
+    ) {
+        let ids = ids();
+        let ph: Vec<Photon> = pts
+            .iter()
+            .map(|&(a, b)| {
+                let mut p = Vec3::ZERO;
+                p[axis] = at;
+                p[(axis + 1) % 3] = a;
+                p[(axis + 2) % 3] = b;
+                Photon { position: p, direction: Vec3::NEG_Z, power: Vec3::ONE, object: ids[0], element: 0 }
+            })
+            .collect();
+        let map = PhotonMap::build(ph.clone()).unwrap();
+        for (x, y, z) in queries {
+            let q = Vec3::new(x, y, z);
+            let (near, _) = map.nearest(q, k);
+            let want = brute(&ph, q, None);
+            prop_assert_eq!(near.len(), k.min(want.len()));
+            for (g, w) in near.iter().zip(&want) {
+                prop_assert!((g.distance - w).abs() <= 1e-5 * (1.0 + w), "{} vs {}", g.distance, w);
+            }
+            let within = map.within(q, radius);
+            let strict = |v: &mut dyn Iterator<Item = f32>| v.filter(|&d| (d - radius).abs() > 1e-4 * radius).count();
+            prop_assert_eq!(strict(&mut within.iter().map(|n| n.distance)), strict(&mut want.iter().copied().filter(|&d| d <= radius)));
+            let (bounded, _) = map.nearest_on(ids[0], q, k, radius);
+            prop_assert!(bounded.iter().all(|n| n.distance <= radius));
+            let expect = want.iter().filter(|&&d| d < radius * (1.0 - 1e-4)).take(k).count();
+            prop_assert!(bounded.len() >= expect && bounded.len() <= k);
+        }
+    }
+}
+
 /// Radii are radii: a photon at distance 1.5 is within radius 2 (r^2 = 4), one at 3 is not;
 /// passing a squared radius by mistake (or the square of a radius to a squared-distance
 /// query) would get one of these wrong.

@@ -28,7 +28,29 @@ struct Group {
     object: ObjectId,
     /// Range of `PhotonMap::photons` holding this object's photons.
     start: usize,
-    tree: ImmutableKdTree<f32, 3>,
+    len: usize,
+    tree: Tree,
+}
+
+/// A group's balanced kd-tree: in 2D when all its photons lie on one axis-aligned plane (a floor,
+/// a wall: the tree then splits only the two coordinates that vary, which is several times faster
+/// per query), in 3D otherwise. Both give the same neighbours: on the plane, the distance to a
+/// query point is `sqrt(d2^2 + h^2)` with the same `h` for every photon.
+#[derive(Debug)]
+enum Tree {
+    Planar {
+        /// The axis the plane is perpendicular to, and the photons' common coordinate on it.
+        axis: usize,
+        at: f32,
+        tree: ImmutableKdTree<f32, 2>,
+    },
+    Full(ImmutableKdTree<f32, 3>),
+}
+
+/// The two coordinates other than `axis`.
+#[inline]
+fn in_plane(p: Vec3, axis: usize) -> [f32; 2] {
+    [p[(axis + 1) % 3], p[(axis + 2) % 3]]
 }
 
 /// Photons stored for density estimation: one balanced kd-tree per receiver, built once.
@@ -114,15 +136,35 @@ impl PhotonMap {
         while start < photons.len() {
             let object = photons[start].object;
             let end = start + photons[start..].partition_point(|p| p.object == object);
-            let points: Vec<[f32; 3]> = photons[start..end]
-                .iter()
-                .map(|p| p.position.to_array())
-                .collect();
-            let tree = ImmutableKdTree::new_from_slice(&points)
-                .expect("a non-empty slice of finite points builds a tree");
+            let group = &photons[start..end];
+            let first = group[0].position;
+            let planar = (0..3)
+                .rev()
+                .find(|&a| group.iter().all(|p| p.position[a] == first[a]));
+            let tree = match planar {
+                Some(axis) => {
+                    let points: Vec<[f32; 2]> =
+                        group.iter().map(|p| in_plane(p.position, axis)).collect();
+                    Tree::Planar {
+                        axis,
+                        at: first[axis],
+                        tree: ImmutableKdTree::new_from_slice(&points)
+                            .expect("a non-empty slice of finite points builds a tree"),
+                    }
+                }
+                None => {
+                    let points: Vec<[f32; 3]> =
+                        group.iter().map(|p| p.position.to_array()).collect();
+                    Tree::Full(
+                        ImmutableKdTree::new_from_slice(&points)
+                            .expect("a non-empty slice of finite points builds a tree"),
+                    )
+                }
+            };
             groups.push(Group {
                 object,
                 start,
+                len: end - start,
                 tree,
             });
             start = end;
@@ -152,7 +194,7 @@ impl PhotonMap {
     #[must_use]
     pub fn photons_on(&self, object: ObjectId) -> &[Photon] {
         match self.group(object) {
-            Some(g) => &self.photons[g.start..g.start + g.tree.size()],
+            Some(g) => &self.photons[g.start..g.start + g.len],
             None => &[],
         }
     }
@@ -201,17 +243,33 @@ impl PhotonMap {
         if !(radius >= 0.0) || !point.is_finite() {
             return all;
         }
-        let r2 = radius * radius;
         for g in &self.groups {
-            let found = g
-                .tree
-                .query(&point.to_array())
-                .within::<SquaredEuclidean<f32>>(r2)
-                .execute();
-            all.extend(
-                found
+            let items: Vec<u32> = match &g.tree {
+                Tree::Full(tree) => tree
+                    .query(&point.to_array())
+                    .within::<SquaredEuclidean<f32>>(radius * radius)
+                    .execute()
                     .into_iter()
-                    .map(|f| self.neighbour(g, f.item, point))
+                    .map(|f| f.item)
+                    .collect(),
+                Tree::Planar { axis, at, tree } => {
+                    let h = point[*axis] - at;
+                    let r2 = radius * radius - h * h;
+                    if !(r2 >= 0.0) {
+                        continue;
+                    }
+                    tree.query(&in_plane(point, *axis))
+                        .within::<SquaredEuclidean<f32>>(r2)
+                        .execute()
+                        .into_iter()
+                        .map(|f| f.item)
+                        .collect()
+                }
+            };
+            all.extend(
+                items
+                    .into_iter()
+                    .map(|item| self.neighbour(g, item, point))
                     .filter(|n| n.distance <= radius),
             );
         }
@@ -235,24 +293,45 @@ impl PhotonMap {
         out: &mut Vec<Neighbour<'a>>,
     ) {
         // More neighbours than photons never helps, and bounds kiddo's result buffer.
-        let Some(k) = NonZeroUsize::new(k.min(g.tree.size())) else {
+        let Some(k) = NonZeroUsize::new(k.min(g.len)) else {
             return;
         };
         if !point.is_finite() || !(max_radius >= 0.0) {
             return;
         }
-        let query = point.to_array();
-        let q = g.tree.query(&query);
-        let found = if max_radius.is_finite() {
-            let r2 = max_radius * max_radius;
-            q.nearest_n::<SquaredEuclidean<f32>>(k).within(r2).execute()
-        } else {
-            q.nearest_n::<SquaredEuclidean<f32>>(k).execute()
+        let found: Vec<u32> = match &g.tree {
+            Tree::Full(tree) => {
+                let query = point.to_array();
+                let q = tree.query(&query);
+                let found = if max_radius.is_finite() {
+                    q.nearest_n::<SquaredEuclidean<f32>>(k)
+                        .within(max_radius * max_radius)
+                        .execute()
+                } else {
+                    q.nearest_n::<SquaredEuclidean<f32>>(k).execute()
+                };
+                found.into_iter().map(|f| f.item).collect()
+            }
+            Tree::Planar { axis, at, tree } => {
+                let query = in_plane(point, *axis);
+                let q = tree.query(&query);
+                let found = if max_radius.is_finite() {
+                    let h = point[*axis] - at;
+                    let r2 = max_radius * max_radius - h * h;
+                    if !(r2 >= 0.0) {
+                        return;
+                    }
+                    q.nearest_n::<SquaredEuclidean<f32>>(k).within(r2).execute()
+                } else {
+                    q.nearest_n::<SquaredEuclidean<f32>>(k).execute()
+                };
+                found.into_iter().map(|f| f.item).collect()
+            }
         };
         out.extend(
             found
                 .into_iter()
-                .map(|f| self.neighbour(g, f.item, point))
+                .map(|item| self.neighbour(g, item, point))
                 .filter(|n| n.distance <= max_radius),
         );
     }

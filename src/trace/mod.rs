@@ -443,7 +443,7 @@ fn trace_one(
                     return Fate::Direct;
                 }
                 return Fate::Stored(Photon {
-                    position: hit.position,
+                    position: on_axis_plane(hit.position, element),
                     direction: ray.direction,
                     power,
                     object: hit.object,
@@ -510,4 +510,16 @@ fn crosses_as_it_should(event: &Refraction, incident: Vec3, flat: Vec3) -> bool 
         Refraction::Transmitted { direction, .. } => direction.dot(flat) * side > 0.0,
         Refraction::TotalInternalReflection { reflected } => reflected.dot(flat) * side < 0.0,
     }
+}
+
+/// `p` with its coordinate across an axis-aligned element set exactly on the element's plane
+/// (the rest is rounding of the ray parameter), so that the photons of a floor or wall share that
+/// coordinate bit for bit and the photon map can index them in 2D. Other elements: `p` unchanged.
+fn on_axis_plane(mut p: Vec3, element: &crate::scene::Element) -> Vec3 {
+    let n = element.normal();
+    let axis = element.dominant_axis();
+    if n[(axis + 1) % 3] == 0.0 && n[(axis + 2) % 3] == 0.0 {
+        p[axis] = -element.offset() / n[axis];
+    }
+    p
 }
