@@ -93,17 +93,12 @@ impl ExtentsMapping {
         let elements = object.elements().len();
         let budget = 16 * elements + (1 << 20);
         let mut grid = ((elements as f64).sqrt().ceil() as usize).clamp(1, 1024);
-        let size = (hi - lo).max(Vec2::splat(f32::MIN_POSITIVE));
-        let span = |g: usize, a: f32, b: f32, lo: f32, size: f32| {
-            let c = |x: f32| (((x - lo) / size * g as f32) as usize).min(g - 1);
-            c(b) - c(a) + 1
-        };
         while grid > 1 {
             let total: usize = boxes
                 .iter()
-                .map(|(bmin, bmax)| {
-                    span(grid, bmin.x, bmax.x, lo.x, size.x)
-                        * span(grid, bmin.y, bmax.y, lo.y, size.y)
+                .map(|&(bmin, bmax)| {
+                    let (a, b) = (cell(bmin, lo, hi, grid), cell(bmax, lo, hi, grid));
+                    (b.0 - a.0 + 1) * (b.1 - a.1 + 1)
                 })
                 .fold(0usize, usize::saturating_add);
             if total <= budget {
@@ -168,11 +163,16 @@ impl ExtentsMapping {
     }
 
     fn cell_of(&self, p: Vec2) -> (usize, usize) {
-        let size = (self.hi - self.lo).max(Vec2::splat(f32::MIN_POSITIVE));
-        let g = (self.grid - 1) as f32;
-        let c = ((p - self.lo) / size * self.grid as f32).clamp(Vec2::ZERO, Vec2::splat(g));
-        (c.x as usize, c.y as usize)
+        cell(p, self.lo, self.hi, self.grid)
     }
+}
+
+/// The cell of a `grid x grid` grid over `[lo, hi]` holding `p` (clamped to the grid).
+fn cell(p: Vec2, lo: Vec2, hi: Vec2, grid: usize) -> (usize, usize) {
+    let size = (hi - lo).max(Vec2::splat(f32::MIN_POSITIVE));
+    let g = (grid - 1) as f32;
+    let c = ((p - lo) / size * grid as f32).clamp(Vec2::ZERO, Vec2::splat(g));
+    (c.x as usize, c.y as usize)
 }
 
 impl SurfaceMapping for ExtentsMapping {
@@ -242,6 +242,33 @@ mod tests {
         assert!((p.position - Vec3::new(0.0, 1.0, 0.5)).length() < 1e-6);
         assert_eq!(p.normal, Vec3::Z);
         assert_eq!(p.element, 0);
+    }
+
+    #[test]
+    fn overlapping_elements_keep_the_index_linear() {
+        // 4000 full-size quads stacked: a fine grid would bin each into every cell (16M entries).
+        let n = 4000u32;
+        let mut positions = Vec::new();
+        let mut quads = Vec::new();
+        for i in 0..n {
+            let z = i as f32 * 1e-3;
+            positions.extend([
+                Vec3::new(0.0, 0.0, z),
+                Vec3::new(1.0, 0.0, z),
+                Vec3::new(1.0, 1.0, z),
+                Vec3::new(0.0, 1.0, z),
+            ]);
+            quads.push([4 * i, 4 * i + 1, 4 * i + 2, 4 * i + 3]);
+        }
+        let obj = Object::new(positions, quads, Material::receiver()).unwrap();
+        let m = ExtentsMapping::new(&obj);
+        assert!(
+            m.cell_items.len() <= 16 * n as usize + (1 << 20),
+            "{}",
+            m.cell_items.len()
+        );
+        let top = m.surface_point(Vec2::splat(0.5)).unwrap();
+        assert_eq!(top.element, n - 1);
     }
 
     #[test]
