@@ -244,3 +244,15 @@ fn huge_k_is_harmless() {
         1
     );
 }
+
+#[test]
+fn heap_bytes_counts_photons_and_tree() {
+    let points: Vec<(f32, f32, f32, usize)> = (0..10_000)
+        .map(|i| ((i % 100) as f32, (i / 100) as f32, 0.0, 0))
+        .collect();
+    let map = PhotonMap::build(photons(&points)).unwrap();
+    let per_photon = map.heap_bytes() as f64 / map.len() as f64;
+    // At least the photons' own data and the tree's coordinates and items.
+    assert!(per_photon >= 12.0, "{per_photon}");
+    assert!(per_photon < 200.0, "{per_photon}");
+}

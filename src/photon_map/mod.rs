@@ -190,6 +190,24 @@ impl PhotonMap {
         &self.photons
     }
 
+    /// The memory the map holds on the heap, in bytes: the photons and each receiver's tree (its
+    /// points, items, leaf table and split values). Divide by [`PhotonMap::len`] for the cost of a
+    /// stored photon.
+    #[must_use]
+    pub fn heap_bytes(&self) -> usize {
+        let trees: usize = self
+            .groups
+            .iter()
+            .map(|g| match &g.tree {
+                Tree::Planar { tree, .. } => tree_bytes(tree.size(), tree.leaf_count(), 2),
+                Tree::Full(tree) => tree_bytes(tree.size(), tree.leaf_count(), 3),
+            })
+            .sum();
+        self.photons.capacity() * std::mem::size_of::<Photon>()
+            + self.groups.capacity() * std::mem::size_of::<Group>()
+            + trees
+    }
+
     /// The photons stored on receiver `object` (empty if none).
     #[must_use]
     pub fn photons_on(&self, object: ObjectId) -> &[Photon] {
@@ -335,6 +353,13 @@ impl PhotonMap {
                 .filter(|n| n.distance <= max_radius),
         );
     }
+}
+
+/// Heap bytes of a kiddo immutable tree of `points` points in `dims` dimensions: each point's
+/// coordinates and `u32` item, a `(start, end)` extent per leaf, and one split value per stem (as
+/// many stems as leaves).
+fn tree_bytes(points: usize, leaves: usize, dims: usize) -> usize {
+    points * (dims * 4 + 4) + leaves * (2 * std::mem::size_of::<usize>() + 4)
 }
 
 fn finish(mut all: Vec<Neighbour<'_>>, k: usize) -> (Vec<Neighbour<'_>>, f32) {
