@@ -26,6 +26,13 @@ pub trait Brdf: Send + Sync + std::fmt::Debug {
     /// The BRDF value for a photon arriving along `incident` (its direction of travel, unit
     /// length) at a surface with unit `normal` (on the side the photon arrives from).
     fn eval(&self, incident: Vec3, normal: Vec3) -> Rgb;
+
+    /// The value, if it is the same for every direction (a diffuse BRDF): the bake then sums the
+    /// photons' powers once and applies it, instead of evaluating it per photon. Default `None`.
+    /// An implementation returning `Some(f)` must return `f` from every [`Brdf::eval`].
+    fn constant(&self) -> Option<Rgb> {
+        None
+    }
 }
 
 /// The physical diffuse BRDF, `albedo / pi`: the texel holds reflected radiance `albedo * E / pi`.
@@ -55,6 +62,10 @@ impl Brdf for Lambertian {
     fn eval(&self, _incident: Vec3, _normal: Vec3) -> Rgb {
         self.albedo * std::f32::consts::FRAC_1_PI
     }
+
+    fn constant(&self) -> Option<Rgb> {
+        Some(self.albedo * std::f32::consts::FRAC_1_PI)
+    }
 }
 
 /// The paper's weighting, `f = cos(photon direction, normal)`, for reproducing its figures.
@@ -82,6 +93,10 @@ impl Brdf for Irradiance {
     #[inline]
     fn eval(&self, _incident: Vec3, _normal: Vec3) -> Rgb {
         Vec3::ONE
+    }
+
+    fn constant(&self) -> Option<Rgb> {
+        Some(Vec3::ONE)
     }
 }
 

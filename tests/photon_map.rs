@@ -256,3 +256,15 @@ fn heap_bytes_counts_photons_and_tree() {
     assert!(per_photon >= 12.0, "{per_photon}");
     assert!(per_photon < 200.0, "{per_photon}");
 }
+
+/// A photon exactly as far as the bounds' farthest corner is still found (the search radius once
+/// stopped at that distance, and rounding put the photon just beyond it).
+#[test]
+fn photon_at_the_search_limit_is_found() {
+    let points = [(0.0, 0.0, 0.0, 0)];
+    let map = PhotonMap::build(photons(&points)).unwrap();
+    let q = Vec3::new(-0.915_420_83, 1.398_981_5, -0.535_138_1);
+    let (near, r) = map.nearest(q, 1);
+    assert_eq!(near.len(), 1);
+    assert!((r - q.length()).abs() < 1e-6);
+}

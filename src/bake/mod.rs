@@ -2,6 +2,7 @@
 //!
 //! Last stage of `scene -> trace -> photon_map -> bake`.
 
+mod gather;
 mod texture;
 
 pub use texture::{CausticTexture, ToneMap, tone_map};
@@ -9,8 +10,9 @@ pub use texture::{CausticTexture, ToneMap, tone_map};
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
+use crate::brdf::Brdf;
 use crate::error::{Error, Result};
-use crate::photon_map::{Neighbour, PhotonMap};
+use crate::photon_map::{PhotonMap, ReceiverPhotons};
 use crate::progress::Progress;
 use crate::scene::{Material, ObjectId, Receiver, Scene, SurfacePoint};
 
@@ -29,6 +31,16 @@ pub enum Estimator {
     /// uncorrelated (Poisson) photons it halves it. The default.
     #[default]
     BoundaryCorrected,
+    /// Fixed-radius density estimation, for speed: every photon within the radius `r`
+    /// ([`BakeOptions::splat_radius`]) of a texel adds its power weighted by the 2D Epanechnikov
+    /// kernel `2 (1 - d^2 / r^2) / (pi r^2)`, which integrates to 1 over the disc, so the texture
+    /// integrates to the power that landed (up to the kernel's spill over the receiver's border).
+    /// The trade-off against k-NN: the radius is the same everywhere, so bright caustics, where
+    /// photons are dense, are blurred as much as dim regions, while dim regions are noisier (few
+    /// photons in the disc) rather than blurred more; k-NN adapts the radius to the density,
+    /// keeping the noise even (about `1/sqrt(k)`) and sharpening dense caustics. No photon
+    /// count is required of a texel ([`BakeOptions::min_photons`] and the reach do not apply).
+    Splat,
 }
 
 /// Options of [`bake_texture`], built from [`BakeOptions::default`] by value:
@@ -47,6 +59,8 @@ pub struct BakeOptions {
     min_photons: Option<usize>,
     max_radius: Option<f32>,
     estimator: Estimator,
+    splat_radius: Option<f32>,
+    coherent: bool,
 }
 
 impl BakeOptions {
@@ -110,6 +124,27 @@ impl BakeOptions {
         self
     }
 
+    /// The kernel radius of [`Estimator::Splat`], in scene units. Default automatic: the radius
+    /// that would hold `k` photons if the receiver's photons were spread evenly over its area,
+    /// `sqrt(k A / (pi n))`.
+    #[must_use]
+    pub fn splat_radius(mut self, radius: f32) -> Self {
+        self.splat_radius = Some(radius);
+        self
+    }
+
+    /// Whether neighbouring texels share their candidate photons: each tile of 16 x 16 texels
+    /// fetches, with one tree query, every photon any of its texels may gather, and each texel
+    /// then searches only those (see `docs/ARCHITECTURE.md`). The result is the same bits as
+    /// independent per-texel queries (`false`), several times faster. It applies where the
+    /// receiver's photons lie on one axis-aligned plane and a tile's texels share one normal;
+    /// elsewhere texels are gathered one by one. Default `true`.
+    #[must_use]
+    pub fn coherent(mut self, coherent: bool) -> Self {
+        self.coherent = coherent;
+        self
+    }
+
     /// `k`.
     #[must_use]
     pub fn neighbour_count(&self) -> usize {
@@ -162,6 +197,15 @@ impl BakeOptions {
                 reason: "must be finite and > 0",
             });
         }
+        if let Some(r) = self.splat_radius
+            && !(r.is_finite() && r > 0.0)
+        {
+            return Err(Error::InvalidOption {
+                name: "splat_radius",
+                value: f64::from(r),
+                reason: "must be finite and > 0",
+            });
+        }
         if let Some(m) = self.min_photons
             && (m == 0 || m > self.neighbours)
         {
@@ -185,6 +229,8 @@ impl Default for BakeOptions {
             min_photons: None,
             max_radius: None,
             estimator: Estimator::BoundaryCorrected,
+            splat_radius: None,
+            coherent: true,
         }
     }
 }
@@ -355,105 +401,278 @@ impl Baker {
         out.set_object(self.object);
         let image = out.image_mut();
         image.as_mut().fill(0.0);
-        let object = self.object;
         let k = self.options.neighbours;
-        let photons = photon_map.photons_on(object).len();
         let texels = u64::from(width) * u64::from(height);
         if let Some(p) = progress {
             p.start(texels);
             p.check()?;
         }
-        if photons == 0 {
+        let Some(photons) = photon_map.receiver(self.object) else {
             if let Some(p) = progress {
                 p.advance(texels);
             }
             return Ok(());
+        };
+        let n = photons.len();
+        // The radius that would hold `k` photons if they were spread evenly over the receiver.
+        let even = (k as f32 * self.area / (std::f32::consts::PI * n as f32)).sqrt();
+        let setup = Setup {
+            photons,
+            k,
+            min_photons: self.options.min_photons.unwrap_or(k.div_ceil(2)),
+            reach: self
+                .options
+                .max_radius
+                .unwrap_or(BakeOptions::AUTO_REACH_FACTOR * even),
+            splat: (self.options.estimator == Estimator::Splat)
+                .then(|| self.options.splat_radius.unwrap_or(even)),
+            brdf: self.receiver.brdf(),
+            constant: self.receiver.brdf().constant(),
+            scale: self.options.attenuation / std::f32::consts::PI,
+            corrected: self.options.estimator == Estimator::BoundaryCorrected,
+            coherent: self.options.coherent,
+        };
+        if let Some(f) = setup.constant
+            && !(f.is_finite() && f.min_element() >= 0.0)
+        {
+            return Err(Error::InvalidBrdfValue {
+                value: f.to_array(),
+            });
         }
-        let min_photons = self.options.min_photons.unwrap_or(k.div_ceil(2));
-        let reach = self.options.max_radius.unwrap_or_else(|| {
-            BakeOptions::AUTO_REACH_FACTOR
-                * (k as f32 * self.area / (std::f32::consts::PI * photons as f32)).sqrt()
-        });
-        let brdf = self.receiver.brdf();
-        let scale = self.options.attenuation / std::f32::consts::PI;
-        let corrected = self.options.estimator == Estimator::BoundaryCorrected;
-        let row_len = width as usize * 3;
+        if let Some(r) = setup.splat
+            && !(r.is_finite() && r > 0.0)
+        {
+            // The automatic radius of a receiver of no area.
+            return Ok(());
+        }
+        let w = width as usize;
         image
-            .par_chunks_mut(row_len)
-            .zip(self.points.par_chunks(width as usize))
-            .try_for_each(|(texels, points)| {
+            .par_chunks_mut(w * 3 * gather::TILE)
+            .zip(self.points.par_chunks(w * gather::TILE))
+            .try_for_each_init(Band::default, |band, (texels, points)| {
                 if let Some(p) = progress {
                     p.check()?;
                 }
-                for (texel, sp) in texels.chunks_exact_mut(3).zip(points) {
-                    let Some(sp) = sp else {
-                        continue;
-                    };
-                    let facing =
-                        gather_facing(photon_map, object, sp.position, sp.normal, k, reach);
-                    if facing.len() < min_photons {
-                        continue;
-                    }
-                    let full = facing.len() == k;
-                    let mut sum = Vec3::ZERO;
-                    for (i, nb) in facing.iter().enumerate() {
-                        let p = nb.photon;
-                        let f = brdf.eval(p.direction, sp.normal);
-                        if !(f.is_finite() && f.min_element() >= 0.0) {
-                            return Err(Error::InvalidBrdfValue {
-                                value: f.to_array(),
-                            });
-                        }
-                        let mut w = f * p.power;
-                        if full && i + 1 == k && corrected {
-                            w *= 0.5;
-                        }
-                        sum += w;
-                    }
-                    // A pile of coincident photons (r_k = 0) would give an infinite estimate: the
-                    // radius never falls below a thousandth of the reach.
-                    let r = if full {
-                        facing[k - 1].distance.max(reach * 1e-3)
-                    } else {
-                        reach
-                    };
-                    let value = sum * (scale / (r * r));
-                    if !value.is_finite() {
-                        return Err(Error::NonFiniteEstimate);
-                    }
-                    texel.copy_from_slice(&value.to_array());
-                }
+                setup.band(band, texels, points, w)?;
                 if let Some(p) = progress {
-                    p.advance(u64::from(width));
+                    p.advance(points.len() as u64);
                 }
                 Ok(())
             })
     }
 }
 
-/// The `k` photons of `object` nearest to `x` within `reach` that arrive at the front of a surface
-/// of normal `n` (`direction · n < 0`), nearest first: an exact filtered k-NN, querying more
-/// neighbours while back-facing ones take places among the nearest.
-fn gather_facing<'a>(
-    map: &'a PhotonMap,
-    object: ObjectId,
-    x: Vec3,
-    n: Vec3,
+/// What every texel of a bake shares.
+struct Setup<'a> {
+    photons: ReceiverPhotons<'a>,
     k: usize,
+    min_photons: usize,
     reach: f32,
-) -> Vec<Neighbour<'a>> {
-    let mut want = k;
-    loop {
-        let (near, _) = map.nearest_on(object, x, want, reach);
-        let exhausted = near.len() < want;
-        let mut facing: Vec<Neighbour<'a>> = near
-            .into_iter()
-            .filter(|nb| nb.photon.direction.dot(n) < 0.0)
-            .collect();
-        if facing.len() >= k || exhausted {
-            facing.truncate(k);
-            return facing;
+    /// The kernel radius of [`Estimator::Splat`].
+    splat: Option<f32>,
+    brdf: &'a dyn Brdf,
+    /// The BRDF's value if it is the same for every direction.
+    constant: Option<Vec3>,
+    scale: f32,
+    corrected: bool,
+    coherent: bool,
+}
+
+/// Per-thread buffers of a band of tiles.
+#[derive(Default)]
+struct Band {
+    scratch: gather::Scratch,
+    /// Texel indices in the band, and their points, of the tile at hand.
+    texels: Vec<usize>,
+    points: Vec<Vec3>,
+}
+
+impl Setup<'_> {
+    /// Bakes one band of `gather::TILE` rows (fewer at the bottom), tile by tile.
+    fn band(
+        &self,
+        band: &mut Band,
+        texels: &mut [f32],
+        points: &[Option<SurfacePoint>],
+        width: usize,
+    ) -> Result<()> {
+        let rows = points.len() / width;
+        for col in (0..width).step_by(gather::TILE) {
+            band.texels.clear();
+            band.points.clear();
+            let mut normal = None;
+            let mut shared = true;
+            for row in 0..rows {
+                for c in col..(col + gather::TILE).min(width) {
+                    let i = row * width + c;
+                    if let Some(sp) = &points[i] {
+                        band.texels.push(i);
+                        band.points.push(sp.position);
+                        match normal {
+                            None => normal = Some(sp.normal),
+                            Some(n) => shared &= n == sp.normal,
+                        }
+                    }
+                }
+            }
+            let Some(normal) = normal else {
+                continue;
+            };
+            let plane = self.photons.plane();
+            let tiled = self.coherent && shared && plane.is_some();
+            let photons = self.photons;
+            let facing = move |item: u32| photons.direction(item).dot(normal) < 0.0;
+            let (grid, mut known) = match plane {
+                Some((axis, at)) if tiled => {
+                    let query = gather::TileQuery {
+                        photons,
+                        axis,
+                        at,
+                        points: &band.points,
+                        facing,
+                    };
+                    match self.splat {
+                        Some(r) => (
+                            gather::tile_within(&query, f64::from(r), &mut band.scratch),
+                            None,
+                        ),
+                        None => match gather::tile_knn(
+                            &query,
+                            self.k,
+                            f64::from(self.reach),
+                            &mut band.scratch,
+                        ) {
+                            Some((grid, known)) => (Some(grid), known),
+                            None => (None, None),
+                        },
+                    }
+                }
+                _ => (None, None),
+            };
+            // The first texel of the row before: the bound of the next row's first texel.
+            let mut row_first: Option<(usize, Option<gather::Known>)> = None;
+            for (&i, &x) in band.texels.iter().zip(&band.points) {
+                let n = points[i].map_or(normal, |sp| sp.normal);
+                let facing = move |item: u32| photons.direction(item).dot(n) < 0.0;
+                let scratch = &mut band.scratch;
+                let value = match (self.splat, &grid) {
+                    (Some(r), Some(grid)) => {
+                        grid.within(x, f64::from(r), scratch);
+                        self.splat_value(&scratch.found, n, r)?
+                    }
+                    (Some(r), None) => {
+                        gather::within_one(&photons, x, f64::from(r), &facing, &mut scratch.found);
+                        self.splat_value(&scratch.found, n, r)?
+                    }
+                    (None, Some(grid)) => {
+                        let row = i / width;
+                        let first = row_first.is_none_or(|(r, _)| r != row);
+                        let bound = if first {
+                            row_first.map_or(known, |(_, kn)| kn)
+                        } else {
+                            known
+                        };
+                        grid.knn(x, self.k, f64::from(self.reach), bound, scratch);
+                        known = gather::full(&scratch.found, self.k, photons.len())
+                            .map(|radius| gather::Known { point: x, radius });
+                        if first {
+                            row_first = Some((row, known));
+                        }
+                        self.knn_value(&scratch.found, n)?
+                    }
+                    (None, None) => {
+                        photons.k_nearest(
+                            x,
+                            self.k,
+                            f64::from(self.reach),
+                            &facing,
+                            &mut scratch.ranked,
+                        );
+                        scratch.found.clear();
+                        scratch
+                            .found
+                            .extend(scratch.ranked.iter().map(|r| gather::Rank {
+                                d2: r.d2,
+                                item: r.item,
+                            }));
+                        self.knn_value(&scratch.found, n)?
+                    }
+                };
+                texels[i * 3..i * 3 + 3].copy_from_slice(&value.to_array());
+            }
         }
-        want = want.saturating_mul(2);
+        Ok(())
+    }
+
+    fn brdf(&self, item: u32, n: Vec3) -> Result<Vec3> {
+        let f = self.brdf.eval(self.photons.direction(item), n);
+        if !(f.is_finite() && f.min_element() >= 0.0) {
+            return Err(Error::InvalidBrdfValue {
+                value: f.to_array(),
+            });
+        }
+        Ok(f)
+    }
+
+    /// The k-NN estimate from the texel's ranked photons.
+    fn knn_value(&self, ranked: &[gather::Rank], n: Vec3) -> Result<Vec3> {
+        if ranked.len() < self.min_photons {
+            return Ok(Vec3::ZERO);
+        }
+        let k = self.k;
+        let full = ranked.len() == k;
+        let half = full && self.corrected;
+        let sum = match self.constant {
+            // A diffuse BRDF: the powers summed, then weighted once.
+            Some(f) => {
+                let mut sum = Vec3::ZERO;
+                for (i, r) in ranked.iter().enumerate() {
+                    let p = self.photons.power(r.item);
+                    sum += if half && i + 1 == k { p * 0.5 } else { p };
+                }
+                f * sum
+            }
+            None => {
+                let mut sum = Vec3::ZERO;
+                for (i, r) in ranked.iter().enumerate() {
+                    let w = self.brdf(r.item, n)? * self.photons.power(r.item);
+                    sum += if half && i + 1 == k { w * 0.5 } else { w };
+                }
+                sum
+            }
+        };
+        // A pile of coincident photons (r_k = 0) would give an infinite estimate: the radius
+        // never falls below a thousandth of the reach.
+        let r = if full {
+            (ranked[k - 1].d2.sqrt() as f32).max(self.reach * 1e-3)
+        } else {
+            self.reach
+        };
+        let value = sum * (self.scale / (r * r));
+        if !value.is_finite() {
+            return Err(Error::NonFiniteEstimate);
+        }
+        Ok(value)
+    }
+
+    /// The fixed-radius estimate: each photon within `radius` weighted by the 2D Epanechnikov
+    /// kernel `2 (1 - d^2 / r^2) / (pi r^2)`, summed in index order.
+    fn splat_value(&self, ranked: &[gather::Rank], n: Vec3, radius: f32) -> Result<Vec3> {
+        let r2 = f64::from(radius) * f64::from(radius);
+        let mut sum = Vec3::ZERO;
+        for r in ranked {
+            let kernel = (1.0 - r.d2 / r2) as f32;
+            let p = self.photons.power(r.item) * kernel;
+            sum += match self.constant {
+                Some(_) => p,
+                None => self.brdf(r.item, n)? * p,
+            };
+        }
+        let sum = self.constant.map_or(sum, |f| f * sum);
+        let value = sum * (2.0 * self.scale / (radius * radius));
+        if !value.is_finite() {
+            return Err(Error::NonFiniteEstimate);
+        }
+        Ok(value)
     }
 }

@@ -1,12 +1,26 @@
 //! The photon map: photons in balanced kd-trees, queried for nearest neighbours.
 //!
 //! Third stage of `scene -> trace -> photon_map -> bake`. It consumes the [`Photon`]s tracing
-//! returned. The kd-tree (kiddo's immutable, balanced tree) stays private: radii are radii in this
-//! API, and squared distances (`r2`) stay inside.
+//! returned. The kd-trees (kiddo's immutable, balanced trees) stay private: radii are radii in
+//! this API, and squared distances stay inside.
+//!
+//! # Layout
+//! One tree per receiver. A receiver whose photons all lie on one axis-aligned plane (a floor, a
+//! wall) gets a 2D tree over its two in-plane coordinates, which splits only coordinates that
+//! vary and is several times faster per query than a 3D tree; other receivers get a 3D tree.
+//! The tree holds the photons' positions; beside it each photon keeps its power and direction
+//! (and its element, when its receiver has more than one): 36 bytes and a little more per photon
+//! for a planar receiver, tree included (see [`PhotonMap::heap_bytes`]).
+//!
+//! # Exact neighbours
+//! Every query is exact in the same arithmetic: a photon's distance from the query point is
+//! computed in `f64` from the `f32` coordinates, the tree only proposes candidates (with a
+//! margin for its own `f32` arithmetic), and photons are ranked by `(distance, index)`, the
+//! index being the photon's place in emission order on its receiver. So the `k` nearest are one
+//! well-defined set, whichever way they are searched for: the bake's tiles of texels, which share
+//! candidates, find exactly what independent queries find.
 
-use std::num::NonZeroUsize;
-
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 
 use crate::error::{Error, Result};
@@ -15,29 +29,45 @@ pub use crate::trace::Photon;
 
 /// One photon found by a query, with its distance from the query point.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Neighbour<'a> {
+pub struct Neighbour {
     /// The photon.
-    pub photon: &'a Photon,
+    pub photon: Photon,
     /// Its Euclidean distance from the query point.
     pub distance: f32,
 }
 
-/// The photons of one receiver, with their balanced kd-tree.
-#[derive(Debug)]
-struct Group {
-    object: ObjectId,
-    /// Range of `PhotonMap::photons` holding this object's photons.
-    start: usize,
-    len: usize,
-    tree: Tree,
+/// A candidate photon of a receiver: its squared distance from the query point (in `f64`), its
+/// index on the receiver and its position. Ranked by distance, then index: the order of every
+/// query.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Ranked {
+    pub(crate) d2: f64,
+    pub(crate) item: u32,
+    pub(crate) position: Vec3,
 }
 
-/// A group's balanced kd-tree: in 2D when all its photons lie on one axis-aligned plane (a floor,
-/// a wall: the tree then splits only the two coordinates that vary, which is several times faster
-/// per query), in 3D otherwise. Both give the same neighbours: on the plane, the distance to a
-/// query point is `sqrt(d2^2 + h^2)` with the same `h` for every photon.
+impl Ranked {
+    #[inline]
+    pub(crate) fn rank(&self, other: &Self) -> std::cmp::Ordering {
+        self.d2
+            .total_cmp(&other.d2)
+            .then(self.item.cmp(&other.item))
+    }
+}
+
+/// The photons' elements on one receiver.
+#[derive(Debug)]
+enum Elements {
+    /// Every photon on the same element (a floor of one polygon): nothing stored per photon.
+    One(u32),
+    /// Per photon.
+    Each(Vec<u32>),
+}
+
+/// A receiver's balanced kd-tree, over the photons' positions, items being their indices.
 #[derive(Debug)]
 enum Tree {
+    /// All photons on one axis-aligned plane: a 2D tree of the two other coordinates.
     Planar {
         /// The axis the plane is perpendicular to, and the photons' common coordinate on it.
         axis: usize,
@@ -47,10 +77,200 @@ enum Tree {
     Full(ImmutableKdTree<f32, 3>),
 }
 
+/// The photons of one receiver.
+#[derive(Debug)]
+struct Group {
+    object: ObjectId,
+    tree: Tree,
+    power: Vec<Vec3>,
+    direction: Vec<Vec3>,
+    elements: Elements,
+    /// Bounds of the positions.
+    lo: Vec3,
+    hi: Vec3,
+    /// `sqrt(area / (pi n))`, the radius that holds one photon if they were spread evenly over
+    /// the bounds' two largest extents: the first guess of a query radius.
+    spacing: f64,
+}
+
 /// The two coordinates other than `axis`.
 #[inline]
-fn in_plane(p: Vec3, axis: usize) -> [f32; 2] {
+pub(crate) fn in_plane(p: Vec3, axis: usize) -> [f32; 2] {
     [p[(axis + 1) % 3], p[(axis + 2) % 3]]
+}
+
+/// The point of plane `axis = at` with in-plane coordinates `c`.
+#[inline]
+pub(crate) fn from_plane(c: [f32; 2], axis: usize, at: f32) -> Vec3 {
+    let mut p = Vec3::ZERO;
+    p[axis] = at;
+    p[(axis + 1) % 3] = c[0];
+    p[(axis + 2) % 3] = c[1];
+    p
+}
+
+/// Squared distance in `f64`: the metric of every query on a receiver with a 3D tree.
+#[inline]
+pub(crate) fn distance2(a: Vec3, b: Vec3) -> f64 {
+    (a.as_dvec3() - b.as_dvec3()).length_squared()
+}
+
+/// Squared distance in `f64` from a photon at in-plane coordinates `c` of a planar receiver to a
+/// query point at in-plane coordinates `q` and squared height `h2` above the plane: the metric of
+/// every query on a receiver with a 2D tree, `(du^2 + dv^2) + h^2`, evaluated in this order.
+#[inline]
+pub(crate) fn planar_distance2(c: [f32; 2], q: [f64; 2], h2: f64) -> f64 {
+    let du = f64::from(c[0]) - q[0];
+    let dv = f64::from(c[1]) - q[1];
+    du * du + dv * dv + h2
+}
+
+/// The in-plane coordinates of `p` for plane axis `axis`, in `f64`.
+#[inline]
+pub(crate) fn plane_coords(p: Vec3, axis: usize) -> [f64; 2] {
+    [f64::from(p[(axis + 1) % 3]), f64::from(p[(axis + 2) % 3])]
+}
+
+/// The radius to ask the `f32` tree for so that it proposes every photon within `radius` (exact
+/// `f64` metric) of a query point whose coordinates are at most `scale` in magnitude: the tree's
+/// differences of coordinates round by up to an ulp of the larger.
+#[inline]
+fn tree_radius2(radius: f64, scale: f32) -> f32 {
+    if !radius.is_finite() {
+        return f32::INFINITY;
+    }
+    let r = radius * (1.0 + 1e-5) + 1e-6 * (f64::from(scale) + radius);
+    // Never zero: the tree's test may be strict, and a photon at distance 0 must be found.
+    ((r * r) as f32).max(f32::MIN_POSITIVE)
+}
+
+impl Group {
+    fn len(&self) -> usize {
+        self.power.len()
+    }
+
+    fn photon(&self, item: u32, position: Vec3) -> Photon {
+        let i = item as usize;
+        Photon {
+            position,
+            direction: self.direction[i],
+            power: self.power[i],
+            object: self.object,
+            element: match &self.elements {
+                Elements::One(e) => *e,
+                Elements::Each(v) => v[i],
+            },
+        }
+    }
+
+    /// Calls `f(item, position, d2)` for every photon within `radius` of `q` (inclusive, exact
+    /// metric), in the tree's order.
+    fn visit_within(&self, q: Vec3, radius: f64, mut f: impl FnMut(u32, Vec3, f64)) {
+        if !(radius >= 0.0) || !q.is_finite() {
+            return;
+        }
+        let r2 = radius * radius;
+        match &self.tree {
+            Tree::Planar { axis, at, tree } => {
+                let h = f64::from(q[*axis]) - f64::from(*at);
+                let rp2 = r2 - h * h;
+                if !(rp2 >= 0.0) {
+                    return;
+                }
+                let h2 = h * h;
+                let qp = in_plane(q, *axis);
+                let q64 = plane_coords(q, *axis);
+                let scale = qp[0].abs().max(qp[1].abs());
+                tree.query(&qp)
+                    .within::<SquaredEuclidean<f32>>(tree_radius2(rp2.sqrt(), scale))
+                    .unsorted()
+                    .with_points()
+                    .visit(|r| {
+                        let d2 = planar_distance2(r.point, q64, h2);
+                        if d2 <= r2 {
+                            f(r.item, from_plane(r.point, *axis, *at), d2);
+                        }
+                    });
+            }
+            Tree::Full(tree) => {
+                let scale = q.abs().max_element();
+                tree.query(&q.to_array())
+                    .within::<SquaredEuclidean<f32>>(tree_radius2(radius, scale))
+                    .unsorted()
+                    .with_points()
+                    .visit(|r| {
+                        let p = Vec3::from_array(r.point);
+                        let d2 = distance2(p, q);
+                        if d2 <= r2 {
+                            f(r.item, p, d2);
+                        }
+                    });
+            }
+        }
+    }
+
+    /// The distance from `q` to the farthest corner of the bounds: a radius that holds every
+    /// photon.
+    fn farthest(&self, q: Vec3) -> f64 {
+        let (q, lo, hi) = (q.as_dvec3(), self.lo.as_dvec3(), self.hi.as_dvec3());
+        (q - lo).abs().max((q - hi).abs()).length()
+    }
+
+    /// The distance from `q` to the bounds (0 inside).
+    fn nearest_bound(&self, q: Vec3) -> f64 {
+        let (q, lo, hi) = (q.as_dvec3(), self.lo.as_dvec3(), self.hi.as_dvec3());
+        (lo - q).max(q - hi).max(DVec3::ZERO).length()
+    }
+
+    /// The `k` photons nearest to `q` within `reach` (inclusive) among those `keep` accepts,
+    /// ranked, into `out` (cleared first): exact, by growing a radius until it holds `k` of them.
+    fn k_nearest(
+        &self,
+        q: Vec3,
+        k: usize,
+        reach: f64,
+        keep: &impl Fn(u32) -> bool,
+        out: &mut Vec<Ranked>,
+    ) {
+        out.clear();
+        let k = k.min(self.len());
+        if k == 0 || !q.is_finite() || !(reach >= 0.0) {
+            return;
+        }
+        // Past rounding: a radius of `far` holds every photon, by the exact metric too.
+        let far = self.farthest(q) * (1.0 + 1e-9) + 1e-300;
+        let guess = self.nearest_bound(q) + 1.5 * self.spacing * (k as f64).sqrt();
+        let tiny = 1e-7 * f64::from(q.abs().max_element()).max(1e-30);
+        let mut radius = guess.max(tiny).min(reach);
+        loop {
+            out.clear();
+            self.visit_within(q, radius, |item, position, d2| {
+                if keep(item) {
+                    out.push(Ranked { d2, item, position });
+                }
+            });
+            let everything = radius >= reach || radius >= far;
+            if out.len() >= k || everything {
+                select(out, k);
+                return;
+            }
+            radius = (radius * 2.0).min(reach).min(far);
+        }
+    }
+}
+
+/// Keeps the `k` best of `ranked`, in rank order.
+pub(crate) fn select(ranked: &mut Vec<Ranked>, k: usize) {
+    let key = Ranked::rank;
+    if ranked.len() > k {
+        if k == 0 {
+            ranked.clear();
+            return;
+        }
+        ranked.select_nth_unstable_by(k - 1, key);
+        ranked.truncate(k);
+    }
+    ranked.sort_unstable_by(key);
 }
 
 /// Photons stored for density estimation: one balanced kd-tree per receiver, built once.
@@ -82,24 +302,23 @@ fn in_plane(p: Vec3, axis: usize) -> [f32; 2] {
 /// ```
 #[derive(Debug, Default)]
 pub struct PhotonMap {
-    /// Photons sorted by object, stably (emission order within an object).
-    photons: Vec<Photon>,
+    /// Sorted by object.
     groups: Vec<Group>,
+    len: usize,
 }
 
 impl PhotonMap {
     /// The largest number of photons a map accepts: 2^26, as
-    /// [`TraceOptions::MAX_PHOTONS`](crate::trace::TraceOptions::MAX_PHOTONS). The tree takes about
-    /// 12 bytes per photon beside the photons' own 44.
+    /// [`TraceOptions::MAX_PHOTONS`](crate::trace::TraceOptions::MAX_PHOTONS).
     pub const MAX_PHOTONS: usize = 1 << 26;
 
     /// The largest magnitude of a photon coordinate a map accepts: 1e18 scene units, so that
     /// squared distances stay finite in the tree's `f32` arithmetic.
     pub const MAX_COORDINATE: f32 = 1e18;
 
-    /// Builds the map: photons are grouped by the receiver they landed on, and each group gets a
-    /// balanced kd-tree over the positions. Building an empty map is fine: every query then finds
-    /// nothing.
+    /// Builds the map: photons are grouped by the receiver they landed on (keeping their order
+    /// within one), and each group gets a balanced kd-tree over the positions, built in parallel.
+    /// Building an empty map is fine: every query then finds nothing.
     ///
     /// # Errors
     /// [`Error::TooManyPhotons`] past [`PhotonMap::MAX_PHOTONS`] (checked before the tree is
@@ -107,114 +326,99 @@ impl PhotonMap {
     /// [`PhotonMap::MAX_COORDINATE`], a direction
     /// that is not finite and non-zero, or a power that is not finite and non-negative (tracing
     /// never makes one; a photon built by hand may).
-    pub fn build(mut photons: Vec<Photon>) -> Result<Self> {
+    pub fn build(photons: Vec<Photon>) -> Result<Self> {
+        use rayon::prelude::*;
         if photons.len() > Self::MAX_PHOTONS {
             return Err(Error::TooManyPhotons {
                 requested: photons.len(),
                 max: Self::MAX_PHOTONS,
             });
         }
-        for (index, p) in photons.iter().enumerate() {
-            let reason = if !p.position.is_finite() {
-                Some("position not finite")
-            } else if p.position.abs().max_element() > Self::MAX_COORDINATE {
-                Some("position beyond PhotonMap::MAX_COORDINATE")
-            } else if !p.direction.is_finite() || p.direction.length_squared() == 0.0 {
-                Some("direction not finite and non-zero")
-            } else if !p.power.is_finite() || p.power.min_element() < 0.0 {
-                Some("power not finite and non-negative")
-            } else {
-                None
-            };
-            if let Some(reason) = reason {
-                return Err(Error::InvalidPhoton { index, reason });
+        let invalid = photons.par_iter().position_first(|p| invalid(p).is_some());
+        if let Some(index) = invalid {
+            let reason = invalid_reason(&photons[index]);
+            return Err(Error::InvalidPhoton { index, reason });
+        }
+        // The receivers, in order, and each one's photons (indices in emission order).
+        let mut objects: Vec<ObjectId> = Vec::new();
+        let mut last = None;
+        for p in &photons {
+            if last != Some(p.object) {
+                last = Some(p.object);
+                if let Err(at) = objects.binary_search(&p.object) {
+                    objects.insert(at, p.object);
+                }
             }
         }
-        photons.sort_by_key(|p| p.object);
-        let mut groups = Vec::new();
-        let mut start = 0;
-        while start < photons.len() {
-            let object = photons[start].object;
-            let end = start + photons[start..].partition_point(|p| p.object == object);
-            let group = &photons[start..end];
-            let first = group[0].position;
-            let planar = (0..3)
-                .rev()
-                .find(|&a| group.iter().all(|p| p.position[a] == first[a]));
-            let tree = match planar {
-                Some(axis) => {
-                    let points: Vec<[f32; 2]> =
-                        group.iter().map(|p| in_plane(p.position, axis)).collect();
-                    Tree::Planar {
-                        axis,
-                        at: first[axis],
-                        tree: ImmutableKdTree::new_from_slice(&points)
-                            .expect("a non-empty slice of finite points builds a tree"),
-                    }
-                }
-                None => {
-                    let points: Vec<[f32; 3]> =
-                        group.iter().map(|p| p.position.to_array()).collect();
-                    Tree::Full(
-                        ImmutableKdTree::new_from_slice(&points)
-                            .expect("a non-empty slice of finite points builds a tree"),
-                    )
-                }
-            };
-            groups.push(Group {
-                object,
-                start,
-                len: end - start,
-                tree,
-            });
-            start = end;
-        }
-        Ok(Self { photons, groups })
+        let groups = objects
+            .into_par_iter()
+            .map(|object| {
+                let members: Vec<&Photon> = if photons.iter().all(|p| p.object == object) {
+                    photons.iter().collect()
+                } else {
+                    photons.iter().filter(|p| p.object == object).collect()
+                };
+                Group::build(object, &members)
+            })
+            .collect();
+        Ok(Self {
+            groups,
+            len: photons.len(),
+        })
     }
 
     /// The number of photons stored.
     #[must_use]
     pub fn len(&self) -> usize {
-        self.photons.len()
+        self.len
     }
 
     /// `true` if no photon is stored.
     #[must_use]
     pub fn is_empty(&self) -> bool {
-        self.photons.is_empty()
+        self.len == 0
     }
 
-    /// Every photon stored, grouped by receiver.
-    #[must_use]
-    pub fn photons(&self) -> &[Photon] {
-        &self.photons
-    }
-
-    /// The memory the map holds on the heap, in bytes: the photons and each receiver's tree (its
-    /// points, items, leaf table and split values). Divide by [`PhotonMap::len`] for the cost of a
+    /// The memory the map holds on the heap, in bytes: each receiver's tree (the positions, the
+    /// items, the leaf table and split values) and each photon's power, direction and, on
+    /// receivers of several elements, element. Divide by [`PhotonMap::len`] for the cost of a
     /// stored photon.
     #[must_use]
     pub fn heap_bytes(&self) -> usize {
-        let trees: usize = self
-            .groups
+        self.groups
             .iter()
-            .map(|g| match &g.tree {
-                Tree::Planar { tree, .. } => tree_bytes(tree.size(), tree.leaf_count(), 2),
-                Tree::Full(tree) => tree_bytes(tree.size(), tree.leaf_count(), 3),
+            .map(|g| {
+                let tree = match &g.tree {
+                    Tree::Planar { tree, .. } => tree_bytes(tree.size(), tree.leaf_count(), 2),
+                    Tree::Full(tree) => tree_bytes(tree.size(), tree.leaf_count(), 3),
+                };
+                let elements = match &g.elements {
+                    Elements::One(_) => 0,
+                    Elements::Each(v) => v.capacity() * 4,
+                };
+                tree + (g.power.capacity() + g.direction.capacity()) * 12 + elements
             })
-            .sum();
-        self.photons.capacity() * std::mem::size_of::<Photon>()
+            .sum::<usize>()
             + self.groups.capacity() * std::mem::size_of::<Group>()
-            + trees
     }
 
-    /// The photons stored on receiver `object` (empty if none).
+    /// A copy of every photon stored, grouped by receiver (in the order of their [`ObjectId`]s),
+    /// in emission order within one.
     #[must_use]
-    pub fn photons_on(&self, object: ObjectId) -> &[Photon] {
-        match self.group(object) {
-            Some(g) => &self.photons[g.start..g.start + g.len],
-            None => &[],
-        }
+    pub fn photons(&self) -> Vec<Photon> {
+        self.groups.iter().flat_map(|g| g.photons()).collect()
+    }
+
+    /// A copy of the photons stored on receiver `object`, in emission order (empty if none).
+    #[must_use]
+    pub fn photons_on(&self, object: ObjectId) -> Vec<Photon> {
+        self.group(object).map(Group::photons).unwrap_or_default()
+    }
+
+    /// The number of photons stored on receiver `object`.
+    #[must_use]
+    pub fn len_on(&self, object: ObjectId) -> usize {
+        self.group(object).map_or(0, Group::len)
     }
 
     fn group(&self, object: ObjectId) -> Option<&Group> {
@@ -225,19 +429,25 @@ impl PhotonMap {
     }
 
     /// The `k` photons nearest to `point` over all receivers, nearest first, and the distance to
-    /// the farthest of them (0 when none is found). Fewer than `k` if the map holds fewer.
+    /// the farthest of them (0 when none is found). Fewer than `k` if the map holds fewer. Equal
+    /// distances are ranked by receiver, then emission order.
     #[must_use]
-    pub fn nearest(&self, point: Vec3, k: usize) -> (Vec<Neighbour<'_>>, f32) {
+    pub fn nearest(&self, point: Vec3, k: usize) -> (Vec<Neighbour>, f32) {
         let mut all = Vec::new();
+        let mut ranked = Vec::new();
         for g in &self.groups {
-            self.query_group(g, point, k, f32::INFINITY, &mut all);
+            g.k_nearest(point, k, f64::INFINITY, &|_| true, &mut ranked);
+            all.extend(ranked.iter().map(|r| (g, *r)));
         }
-        finish(all, k)
+        // Stable: equal distances keep the receivers' order.
+        all.sort_by(|a, b| a.1.d2.total_cmp(&b.1.d2));
+        all.truncate(k);
+        finish(all)
     }
 
     /// The `k` photons of receiver `object` nearest to `point` within distance `max_radius`
     /// (inclusive; `f32::INFINITY` for no bound), nearest first, and the distance to the farthest
-    /// of them (0 when none is found).
+    /// of them (0 when none is found). Equal distances are ranked by emission order.
     #[must_use]
     pub fn nearest_on(
         &self,
@@ -245,114 +455,177 @@ impl PhotonMap {
         point: Vec3,
         k: usize,
         max_radius: f32,
-    ) -> (Vec<Neighbour<'_>>, f32) {
-        let mut all = Vec::new();
-        if let Some(g) = self.group(object) {
-            self.query_group(g, point, k, max_radius, &mut all);
-        }
-        finish(all, k)
+    ) -> (Vec<Neighbour>, f32) {
+        let mut ranked = Vec::new();
+        let Some(g) = self.group(object) else {
+            return (Vec::new(), 0.0);
+        };
+        g.k_nearest(point, k, f64::from(max_radius), &|_| true, &mut ranked);
+        finish(ranked.into_iter().map(|r| (g, r)).collect())
     }
 
     /// Every photon within distance `radius` of `point` (inclusive), over all receivers, nearest
     /// first.
     #[must_use]
-    pub fn within(&self, point: Vec3, radius: f32) -> Vec<Neighbour<'_>> {
+    pub fn within(&self, point: Vec3, radius: f32) -> Vec<Neighbour> {
         let mut all = Vec::new();
-        if !(radius >= 0.0) || !point.is_finite() {
-            return all;
-        }
         for g in &self.groups {
-            let items: Vec<u32> = match &g.tree {
-                Tree::Full(tree) => tree
-                    .query(&point.to_array())
-                    .within::<SquaredEuclidean<f32>>(radius * radius)
-                    .execute()
-                    .into_iter()
-                    .map(|f| f.item)
-                    .collect(),
-                Tree::Planar { axis, at, tree } => {
-                    let h = point[*axis] - at;
-                    let r2 = radius * radius - h * h;
-                    if !(r2 >= 0.0) {
-                        continue;
-                    }
-                    tree.query(&in_plane(point, *axis))
-                        .within::<SquaredEuclidean<f32>>(r2)
-                        .execute()
-                        .into_iter()
-                        .map(|f| f.item)
-                        .collect()
-                }
-            };
-            all.extend(
-                items
-                    .into_iter()
-                    .map(|item| self.neighbour(g, item, point))
-                    .filter(|n| n.distance <= radius),
-            );
+            g.visit_within(point, f64::from(radius), |item, position, d2| {
+                all.push((d2, g.photon(item, position)));
+            });
         }
-        all.sort_by(|a, b| a.distance.total_cmp(&b.distance));
-        all
+        all.sort_by(|a, b| a.0.total_cmp(&b.0));
+        all.into_iter()
+            .map(|(d2, photon)| Neighbour {
+                photon,
+                distance: d2.sqrt() as f32,
+            })
+            .collect()
     }
 
-    /// Photon `item` of group `g` with its distance from `point`, computed in `f64`.
-    fn neighbour(&self, g: &Group, item: u32, point: Vec3) -> Neighbour<'_> {
-        let photon = &self.photons[g.start + item as usize];
-        let distance = (photon.position.as_dvec3() - point.as_dvec3()).length() as f32;
-        Neighbour { photon, distance }
+    /// The photons of receiver `object`, for the bake's gathering.
+    pub(crate) fn receiver(&self, object: ObjectId) -> Option<ReceiverPhotons<'_>> {
+        self.group(object).map(|group| ReceiverPhotons { group })
+    }
+}
+
+/// The photons of one receiver, as the bake gathers them: by index on the receiver.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ReceiverPhotons<'a> {
+    group: &'a Group,
+}
+
+impl ReceiverPhotons<'_> {
+    pub(crate) fn len(&self) -> usize {
+        self.group.len()
     }
 
-    fn query_group<'a>(
-        &'a self,
-        g: &Group,
-        point: Vec3,
+    /// Photon `item`'s power.
+    #[inline]
+    pub(crate) fn power(&self, item: u32) -> Vec3 {
+        self.group.power[item as usize]
+    }
+
+    /// Photon `item`'s direction.
+    #[inline]
+    pub(crate) fn direction(&self, item: u32) -> Vec3 {
+        self.group.direction[item as usize]
+    }
+
+    /// The axis-aligned plane all the photons lie on, as `(axis, coordinate)`, if there is one.
+    pub(crate) fn plane(&self) -> Option<(usize, f32)> {
+        match self.group.tree {
+            Tree::Planar { axis, at, .. } => Some((axis, at)),
+            Tree::Full(_) => None,
+        }
+    }
+
+    /// Calls `f(item, position, d2)` for every photon within `radius` of `q` (inclusive).
+    pub(crate) fn visit_within(&self, q: Vec3, radius: f64, f: impl FnMut(u32, Vec3, f64)) {
+        self.group.visit_within(q, radius, f);
+    }
+
+    /// The `k` nearest photons to `q` within `reach` among those `keep` accepts, ranked, into
+    /// `out`.
+    pub(crate) fn k_nearest(
+        &self,
+        q: Vec3,
         k: usize,
-        max_radius: f32,
-        out: &mut Vec<Neighbour<'a>>,
+        reach: f64,
+        keep: &impl Fn(u32) -> bool,
+        out: &mut Vec<Ranked>,
     ) {
-        // More neighbours than photons never helps, and bounds kiddo's result buffer.
-        let Some(k) = NonZeroUsize::new(k.min(g.len)) else {
-            return;
-        };
-        if !point.is_finite() || !(max_radius >= 0.0) {
-            return;
-        }
-        let found: Vec<u32> = match &g.tree {
-            Tree::Full(tree) => {
-                let query = point.to_array();
-                let q = tree.query(&query);
-                let found = if max_radius.is_finite() {
-                    q.nearest_n::<SquaredEuclidean<f32>>(k)
-                        .within(max_radius * max_radius)
-                        .execute()
-                } else {
-                    q.nearest_n::<SquaredEuclidean<f32>>(k).execute()
-                };
-                found.into_iter().map(|f| f.item).collect()
-            }
-            Tree::Planar { axis, at, tree } => {
-                let query = in_plane(point, *axis);
-                let q = tree.query(&query);
-                let found = if max_radius.is_finite() {
-                    let h = point[*axis] - at;
-                    let r2 = max_radius * max_radius - h * h;
-                    if !(r2 >= 0.0) {
-                        return;
-                    }
-                    q.nearest_n::<SquaredEuclidean<f32>>(k).within(r2).execute()
-                } else {
-                    q.nearest_n::<SquaredEuclidean<f32>>(k).execute()
-                };
-                found.into_iter().map(|f| f.item).collect()
-            }
-        };
-        out.extend(
-            found
-                .into_iter()
-                .map(|item| self.neighbour(g, item, point))
-                .filter(|n| n.distance <= max_radius),
-        );
+        self.group.k_nearest(q, k, reach, keep, out);
     }
+}
+
+impl Group {
+    fn build(object: ObjectId, members: &[&Photon]) -> Self {
+        let first = members[0];
+        let planar = (0..3)
+            .rev()
+            .find(|&a| members.iter().all(|p| p.position[a] == first.position[a]));
+        let (mut lo, mut hi) = (first.position, first.position);
+        for p in members {
+            lo = lo.min(p.position);
+            hi = hi.max(p.position);
+        }
+        let tree = match planar {
+            Some(axis) => {
+                let points: Vec<[f32; 2]> =
+                    members.iter().map(|p| in_plane(p.position, axis)).collect();
+                Tree::Planar {
+                    axis,
+                    at: first.position[axis],
+                    tree: ImmutableKdTree::new_from_slice(&points)
+                        .expect("a non-empty slice of finite points builds a tree"),
+                }
+            }
+            None => {
+                let points: Vec<[f32; 3]> = members.iter().map(|p| p.position.to_array()).collect();
+                Tree::Full(
+                    ImmutableKdTree::new_from_slice(&points)
+                        .expect("a non-empty slice of finite points builds a tree"),
+                )
+            }
+        };
+        let elements = if members.iter().all(|p| p.element == first.element) {
+            Elements::One(first.element)
+        } else {
+            Elements::Each(members.iter().map(|p| p.element).collect())
+        };
+        let mut extent = (hi.as_dvec3() - lo.as_dvec3()).to_array();
+        extent.sort_by(f64::total_cmp);
+        let area = extent[1] * extent[2];
+        Self {
+            object,
+            tree,
+            power: members.iter().map(|p| p.power).collect(),
+            direction: members.iter().map(|p| p.direction).collect(),
+            elements,
+            lo,
+            hi,
+            spacing: (area / (std::f64::consts::PI * members.len() as f64)).sqrt(),
+        }
+    }
+
+    /// The photons in emission order.
+    fn photons(&self) -> Vec<Photon> {
+        let mut out = vec![None; self.len()];
+        match &self.tree {
+            Tree::Planar { axis, at, tree } => {
+                for (item, point) in tree.iter() {
+                    out[item as usize] = Some(self.photon(item, from_plane(point, *axis, *at)));
+                }
+            }
+            Tree::Full(tree) => {
+                for (item, point) in tree.iter() {
+                    out[item as usize] = Some(self.photon(item, Vec3::from_array(point)));
+                }
+            }
+        }
+        out.into_iter()
+            .map(|p| p.expect("the tree holds every photon"))
+            .collect()
+    }
+}
+
+fn invalid(p: &Photon) -> Option<&'static str> {
+    if !p.position.is_finite() {
+        Some("position not finite")
+    } else if p.position.abs().max_element() > PhotonMap::MAX_COORDINATE {
+        Some("position beyond PhotonMap::MAX_COORDINATE")
+    } else if !p.direction.is_finite() || p.direction.length_squared() == 0.0 {
+        Some("direction not finite and non-zero")
+    } else if !p.power.is_finite() || p.power.min_element() < 0.0 {
+        Some("power not finite and non-negative")
+    } else {
+        None
+    }
+}
+
+fn invalid_reason(p: &Photon) -> &'static str {
+    invalid(p).unwrap_or("invalid")
 }
 
 /// Heap bytes of a kiddo immutable tree of `points` points in `dims` dimensions: each point's
@@ -362,9 +635,15 @@ fn tree_bytes(points: usize, leaves: usize, dims: usize) -> usize {
     points * (dims * 4 + 4) + leaves * (2 * std::mem::size_of::<usize>() + 4)
 }
 
-fn finish(mut all: Vec<Neighbour<'_>>, k: usize) -> (Vec<Neighbour<'_>>, f32) {
-    all.sort_by(|a, b| a.distance.total_cmp(&b.distance));
-    all.truncate(k);
-    let r = all.last().map_or(0.0, |n| n.distance);
-    (all, r)
+/// The neighbours, ranked, and the distance to the last.
+fn finish(ranked: Vec<(&Group, Ranked)>) -> (Vec<Neighbour>, f32) {
+    let near: Vec<Neighbour> = ranked
+        .into_iter()
+        .map(|(g, r)| Neighbour {
+            photon: g.photon(r.item, r.position),
+            distance: r.d2.sqrt() as f32,
+        })
+        .collect();
+    let r = near.last().map_or(0.0, |n| n.distance);
+    (near, r)
 }

@@ -1,0 +1,370 @@
+//! Gathering photons for the texels: per tile of texels sharing one set of candidates, or per
+//! texel.
+//!
+//! A tile's texels lie close together, so their nearest photons come from one small region, and
+//! one tree query bounds them all. If the `k` nearest photons to a point `y` lie within `r_y`,
+//! then for a texel at `x` with the same normal (so the same photons face it) those `k` lie
+//! within `|x - y| + r_y` of `x`: its own `k` nearest lie within `b = min(reach, |x - y| + r_y)`.
+//! With `y` the tile's centre `c` and `h` the tile's radius about it, every texel's nearest lie
+//! within `h + min(reach, h + r_c)` of `c`: one query of that radius fetches every candidate of
+//! the tile. They are binned into a small grid in the receiver's plane; each texel then scans only
+//! the cells within its own bound, taking `y` as the texel gathered just before it (one texel
+//! away), and keeps the `k` best. The photons are ranked by the photon map's exact metric (`f64`
+//! distance, then index), so each texel gets exactly the photons, in the same order, that an
+//! independent query finds: the same bits.
+
+use glam::Vec3;
+
+use crate::photon_map::{Ranked, ReceiverPhotons, in_plane, planar_distance2, plane_coords};
+
+/// Texels per side of a tile.
+pub(super) const TILE: usize = 16;
+
+/// Candidates per cell of a tile's grid, on average over its square.
+const CELL_LOAD: f64 = 6.0;
+
+/// A photon gathered for a texel: squared distance and index, ranked by both (the photon map's
+/// order).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Rank {
+    pub d2: f64,
+    pub item: u32,
+}
+
+/// Keeps the `k` best of `ranked`, in rank order.
+pub(super) fn select_k(ranked: &mut Vec<Rank>, k: usize) {
+    // Squared distances are never negative nor NaN: their bits order as they do.
+    let key = |a: &Rank| (a.d2.to_bits(), a.item);
+    if ranked.len() > 4 * k {
+        if k == 0 {
+            ranked.clear();
+            return;
+        }
+        ranked.select_nth_unstable_by_key(k - 1, key);
+        ranked.truncate(k);
+    }
+    ranked.sort_unstable_by_key(key);
+    ranked.truncate(k);
+}
+
+/// A candidate: in-plane coordinates and index.
+#[derive(Clone, Copy, Debug, Default)]
+struct Candidate {
+    at: [f32; 2],
+    item: u32,
+}
+
+/// Per-thread buffers, reused from tile to tile: no allocation per texel or per photon once warm.
+#[derive(Debug, Default)]
+pub(super) struct Scratch {
+    /// Candidates as fetched, then sorted by cell.
+    fetched: Vec<Candidate>,
+    binned: Vec<Candidate>,
+    cell_of: Vec<u32>,
+    cell_start: Vec<u32>,
+    cursor: Vec<u32>,
+    /// The photons of a query of the photon map.
+    pub(super) ranked: Vec<Ranked>,
+    /// The photons of the texel at hand, ranked (the result of a gather).
+    pub(super) found: Vec<Rank>,
+}
+
+/// What a tile needs for its candidates.
+pub(super) struct TileQuery<'p, F> {
+    pub photons: ReceiverPhotons<'p>,
+    /// The receiver's plane: the axis and the photons' common coordinate on it.
+    pub axis: usize,
+    pub at: f32,
+    /// The texels' points (only those on the surface).
+    pub points: &'p [Vec3],
+    /// Whether photon `item` faces the tile's texels (they share one normal).
+    pub facing: F,
+}
+
+/// The candidates of one tile, binned in the receiver's plane.
+pub(super) struct TileGrid {
+    axis: usize,
+    /// The photons' common coordinate on `axis`.
+    at: f32,
+    origin: [f64; 2],
+    cell: f64,
+    cells: usize,
+}
+
+/// A texel gathered already whose `k` nearest lie within `radius`: a bound for the next.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Known {
+    pub point: Vec3,
+    pub radius: f64,
+}
+
+/// Fetches and bins the candidates of a tile for `k` nearest within `reach`. Returns the grid and
+/// the bound the tile's centre gives, or `None` when the tile has no texel.
+pub(super) fn tile_knn<F: Fn(u32) -> bool>(
+    q: &TileQuery<'_, F>,
+    k: usize,
+    reach: f64,
+    scratch: &mut Scratch,
+) -> Option<(TileGrid, Option<Known>)> {
+    let (c, h) = centre(q.points)?;
+    q.photons
+        .k_nearest(c, k, reach, &q.facing, &mut scratch.ranked);
+    let known = full(&scratch.ranked, k, q.photons.len()).map(|radius| Known { point: c, radius });
+    let bound = known.map_or(reach, |kn| reach.min(h + kn.radius));
+    Some((fetch(q, c, grow(h + grow(bound)), scratch), known))
+}
+
+/// The distance to the `k`-th photon if `ranked` holds `k` (or every photon of the receiver).
+pub(super) fn full<R: HasD2>(ranked: &[R], k: usize, len: usize) -> Option<f64> {
+    let last = ranked.last()?;
+    (ranked.len() == k.min(len)).then(|| last.d2().sqrt())
+}
+
+/// A ranked photon's squared distance.
+pub(super) trait HasD2 {
+    fn d2(&self) -> f64;
+}
+impl HasD2 for Rank {
+    fn d2(&self) -> f64 {
+        self.d2
+    }
+}
+impl HasD2 for Ranked {
+    fn d2(&self) -> f64 {
+        self.d2
+    }
+}
+
+/// Fetches and bins the candidates of a tile for a fixed radius `radius`.
+pub(super) fn tile_within<F: Fn(u32) -> bool>(
+    q: &TileQuery<'_, F>,
+    radius: f64,
+    scratch: &mut Scratch,
+) -> Option<TileGrid> {
+    let (c, h) = centre(q.points)?;
+    Some(fetch(q, c, grow(h + grow(radius)), scratch))
+}
+
+/// `x` enlarged past the rounding of the sums it came from.
+#[inline]
+fn grow(x: f64) -> f64 {
+    x * (1.0 + 1e-9) + f64::MIN_POSITIVE
+}
+
+/// `|a - b|` in `f64`.
+#[inline]
+fn distance(a: Vec3, b: Vec3) -> f64 {
+    (a.as_dvec3() - b.as_dvec3()).length()
+}
+
+/// The centre of the points' bounds and the largest distance from it to a point.
+fn centre(points: &[Vec3]) -> Option<(Vec3, f64)> {
+    let first = *points.first()?;
+    let (lo, hi) = points
+        .iter()
+        .fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p)));
+    let c = (lo + hi) * 0.5;
+    let h = points
+        .iter()
+        .map(|&p| distance(p, c))
+        .fold(0.0f64, f64::max);
+    Some((c, h))
+}
+
+fn fetch<F: Fn(u32) -> bool>(
+    q: &TileQuery<'_, F>,
+    c: Vec3,
+    radius: f64,
+    scratch: &mut Scratch,
+) -> TileGrid {
+    scratch.fetched.clear();
+    let axis = q.axis;
+    q.photons.visit_within(c, radius, |item, position, _| {
+        if (q.facing)(item) {
+            scratch.fetched.push(Candidate {
+                at: in_plane(position, axis),
+                item,
+            });
+        }
+    });
+    let n = scratch.fetched.len();
+    // About two candidates per cell, at most 256 x 256 cells.
+    let cells = ((n as f64 / CELL_LOAD).sqrt().ceil() as usize).clamp(1, 256);
+    let cc = plane_coords(c, axis);
+    let cell = (2.0 * radius / cells as f64).max(f64::MIN_POSITIVE);
+    let grid = TileGrid {
+        axis,
+        at: q.at,
+        origin: [cc[0] - radius, cc[1] - radius],
+        cell,
+        cells,
+    };
+    scratch.cell_start.clear();
+    scratch.cell_start.resize(cells * cells + 1, 0);
+    scratch.cell_of.clear();
+    for cand in &scratch.fetched {
+        let (i, j) = grid.cell_of([f64::from(cand.at[0]), f64::from(cand.at[1])]);
+        let index = (j * cells + i) as u32;
+        scratch.cell_of.push(index);
+        scratch.cell_start[index as usize + 1] += 1;
+    }
+    for i in 0..cells * cells {
+        scratch.cell_start[i + 1] += scratch.cell_start[i];
+    }
+    // Counting sort, stable: each cell keeps the fetch order.
+    scratch.binned.clear();
+    scratch.binned.resize(n, Candidate::default());
+    scratch.cursor.clear();
+    scratch
+        .cursor
+        .extend_from_slice(&scratch.cell_start[..cells * cells]);
+    for (cand, &index) in scratch.fetched.iter().zip(&scratch.cell_of) {
+        let slot = &mut scratch.cursor[index as usize];
+        scratch.binned[*slot as usize] = *cand;
+        *slot += 1;
+    }
+    grid
+}
+
+impl TileGrid {
+    #[inline]
+    fn cell_index(&self, x: f64, o: f64) -> usize {
+        let c = ((x - o) / self.cell).floor();
+        if c >= 0.0 {
+            (c as usize).min(self.cells - 1)
+        } else {
+            0
+        }
+    }
+
+    #[inline]
+    fn cell_of(&self, p: [f64; 2]) -> (usize, usize) {
+        (
+            self.cell_index(p[0], self.origin[0]),
+            self.cell_index(p[1], self.origin[1]),
+        )
+    }
+
+    /// Pushes onto `scratch.found` every candidate within `bound2` (squared, inclusive when
+    /// `inclusive`) of `x`.
+    fn scan(&self, x: Vec3, bound2: f64, inclusive: bool, scratch: &mut Scratch) {
+        let mut kept = 0;
+        self.scan_into(x, bound2, inclusive, scratch, &mut kept);
+        scratch.found.truncate(kept);
+    }
+
+    fn scan_into(
+        &self,
+        x: Vec3,
+        bound2: f64,
+        inclusive: bool,
+        scratch: &mut Scratch,
+        kept: &mut usize,
+    ) {
+        let p = plane_coords(x, self.axis);
+        let h = f64::from(x[self.axis]) - f64::from(self.at);
+        let h2 = h * h;
+        let rp2 = bound2 - h2;
+        if !(rp2 >= 0.0) {
+            return;
+        }
+        let rp = rp2.sqrt() * (1.0 + 1e-9);
+        let (i0, j0) = self.cell_of([p[0] - rp, p[1] - rp]);
+        let (i1, j1) = self.cell_of([p[0] + rp, p[1] + rp]);
+        for j in j0..=j1 {
+            // The cell row's distance from `x` across it, for pruning the corners of the square.
+            let lo = self.origin[1] + j as f64 * self.cell;
+            let dv = (lo - p[1]).max(p[1] - (lo + self.cell)).max(0.0);
+            for i in i0..=i1 {
+                let lo = self.origin[0] + i as f64 * self.cell;
+                let du = (lo - p[0]).max(p[0] - (lo + self.cell)).max(0.0);
+                if (du * du + dv * dv) * (1.0 - 1e-9) > rp2 {
+                    continue;
+                }
+                let c = j * self.cells + i;
+                let items = &scratch.binned
+                    [scratch.cell_start[c] as usize..scratch.cell_start[c + 1] as usize];
+                // Branch-free: every candidate is written after the kept ones, and kept by
+                // advancing the count.
+                if scratch.found.len() < *kept + items.len() {
+                    scratch
+                        .found
+                        .resize(*kept + items.len(), Rank { d2: 0.0, item: 0 });
+                }
+                for cand in items {
+                    let d2 = planar_distance2(cand.at, p, h2);
+                    let keep = d2 < bound2 || (inclusive && d2 == bound2);
+                    scratch.found[*kept] = Rank {
+                        d2,
+                        item: cand.item,
+                    };
+                    *kept += usize::from(keep);
+                }
+            }
+        }
+    }
+
+    /// The `k` nearest candidates to `x` within `reach`, ranked, into `scratch.found`; `known`
+    /// is a point with the same facing photons whose `k` nearest are known to lie within its
+    /// radius.
+    ///
+    /// A first scan within about the known radius usually finds `k` already, and then they are
+    /// the nearest `k`; otherwise the scan is repeated to the bound.
+    pub(super) fn knn(
+        &self,
+        x: Vec3,
+        k: usize,
+        reach: f64,
+        known: Option<Known>,
+        scratch: &mut Scratch,
+    ) {
+        let reach2 = reach * reach;
+        scratch.found.clear();
+        let bound2 = match known {
+            Some(kn) => {
+                let step = distance(x, kn.point);
+                let b = grow(kn.radius + grow(step));
+                let guess = kn.radius + 0.25 * step;
+                if guess * guess < (b * b).min(reach2) {
+                    self.scan(x, guess * guess, true, scratch);
+                    if scratch.found.len() >= k {
+                        select_k(&mut scratch.found, k);
+                        return;
+                    }
+                    scratch.found.clear();
+                }
+                (b * b).min(reach2)
+            }
+            None => reach2,
+        };
+        self.scan(x, bound2, true, scratch);
+        select_k(&mut scratch.found, k);
+    }
+
+    /// Every candidate within `radius` of `x` (exclusive), ordered by index, into
+    /// `scratch.found`.
+    pub(super) fn within(&self, x: Vec3, radius: f64, scratch: &mut Scratch) {
+        scratch.found.clear();
+        self.scan(x, radius * radius, false, scratch);
+        scratch.found.sort_unstable_by_key(|r| r.item);
+    }
+}
+
+/// Every photon within `radius` of `x` (exclusive) that `keep` accepts, ordered by index, into
+/// `out`: the fixed-radius gather of one texel on its own.
+pub(super) fn within_one(
+    photons: &ReceiverPhotons<'_>,
+    x: Vec3,
+    radius: f64,
+    keep: &impl Fn(u32) -> bool,
+    out: &mut Vec<Rank>,
+) {
+    out.clear();
+    let r2 = radius * radius;
+    photons.visit_within(x, radius, |item, _, d2| {
+        if d2 < r2 && keep(item) {
+            out.push(Rank { d2, item });
+        }
+    });
+    out.sort_unstable_by_key(|r| r.item);
+}
