@@ -1,30 +1,33 @@
-//! Photon map: build time and k-nearest-neighbour queries (k = 16) over pool photons.
+//! Photon map: build time at 100k to 4M photons, and k-nearest-neighbour queries (k = 16) per
+//! second at points spread over the pool's floor.
 
 mod common;
 
 use caustics::photon_map::PhotonMap;
-use caustics::trace::{TraceOptions, trace_photons};
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use glam::Vec3;
 use std::hint::black_box;
 
 fn photon_map(c: &mut Criterion) {
-    let (scene, floor) = common::pool(64);
-    let mut g = c.benchmark_group("photon_map");
-    g.sample_size(10);
-    for n in [100_000usize, 1_000_000] {
-        let photons = trace_photons(&scene, &TraceOptions::default().photons(n)).unwrap();
+    let (scene, floor) = common::pool(128);
+    let mut g = common::group(c, "photon_map");
+    let queries: Vec<Vec3> = (0..10_000)
+        .map(|i| {
+            let (u, v) = ((i % 100) as f32 / 100.0, (i / 100) as f32 / 100.0);
+            Vec3::new(-4.5 + 9.0 * u, -4.5 + 9.0 * v, 0.0)
+        })
+        .collect();
+    for n in [100_000usize, 1_000_000, 4_000_000] {
+        let photons = common::photons(&scene, n);
         g.throughput(Throughput::Elements(photons.len() as u64));
         g.bench_with_input(BenchmarkId::new("build", n), &photons, |b, p| {
-            b.iter(|| black_box(PhotonMap::build(p.clone()).unwrap()))
+            b.iter_batched(
+                || p.clone(),
+                |p| black_box(PhotonMap::build(p).unwrap()),
+                criterion::BatchSize::LargeInput,
+            )
         });
         let map = PhotonMap::build(photons).unwrap();
-        let queries: Vec<Vec3> = (0..10_000)
-            .map(|i| {
-                let (u, v) = ((i % 100) as f32 / 100.0, (i / 100) as f32 / 100.0);
-                Vec3::new(-4.5 + 9.0 * u, -4.5 + 9.0 * v, 0.0)
-            })
-            .collect();
         g.throughput(Throughput::Elements(queries.len() as u64));
         g.bench_with_input(BenchmarkId::new("nearest_16", n), &queries, |b, q| {
             b.iter(|| {

@@ -1,4 +1,5 @@
-//! End to end: trace, build the photon map and bake, as the pool example does.
+//! End to end: trace one million photons through the 128 x 128-quad water, build the photon map
+//! and bake the floor at 512 x 512 texels (k = 16), as the pool example does.
 
 mod common;
 
@@ -10,26 +11,18 @@ use std::hint::black_box;
 
 fn pipeline(c: &mut Criterion) {
     let (scene, floor) = common::pool(128);
-    let mut g = c.benchmark_group("pipeline");
-    g.sample_size(10);
-    for photons in [100_000usize, 1_000_000] {
-        g.throughput(Throughput::Elements(photons as u64));
-        g.bench_with_input(BenchmarkId::new("pool_512", photons), &photons, |b, &n| {
-            b.iter(|| {
-                let p = trace_photons(&scene, &TraceOptions::default().photons(n)).unwrap();
-                let map = PhotonMap::build(p).unwrap();
-                black_box(
-                    bake_texture(
-                        &scene,
-                        floor,
-                        &map,
-                        &BakeOptions::default().resolution(512, 512),
-                    )
-                    .unwrap(),
-                )
-            })
-        });
-    }
+    let mut g = common::group(c, "pipeline");
+    let photons = 1_000_000usize;
+    g.throughput(Throughput::Elements(photons as u64));
+    let trace = TraceOptions::default().photons(photons);
+    let bake = BakeOptions::default().resolution(512, 512).neighbours(16);
+    g.bench_with_input(BenchmarkId::new("pool_512", photons), &photons, |b, _| {
+        b.iter(|| {
+            let p = trace_photons(&scene, &trace).unwrap();
+            let map = PhotonMap::build(p).unwrap();
+            black_box(bake_texture(&scene, floor, &map, &bake).unwrap())
+        })
+    });
     g.finish();
 }
 

@@ -1,4 +1,5 @@
-//! Photon tracing: photons per second through water grids of several sizes, BVH and brute force.
+//! Photon tracing: photons per second against the photon count and against the water's element
+//! count, through the BVH, and the paper's brute force on a small grid.
 
 mod common;
 
@@ -7,15 +8,26 @@ use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_m
 use std::hint::black_box;
 
 fn trace(c: &mut Criterion) {
-    let mut g = c.benchmark_group("trace");
-    g.sample_size(10);
-    let photons = 100_000;
-    g.throughput(Throughput::Elements(photons as u64));
-    for quads in [32u32, 64, 128] {
-        let (scene, _) = common::pool(quads);
+    let mut g = common::group(c, "trace");
+    // Photons through the 128 x 128-quad water (32,768 triangles).
+    let (scene, _) = common::pool(128);
+    for photons in [100_000usize, 1_000_000, 4_000_000] {
+        g.throughput(Throughput::Elements(photons as u64));
         let options = TraceOptions::default().photons(photons);
         g.bench_with_input(
-            BenchmarkId::new("bvh", 2 * quads * quads),
+            BenchmarkId::new("photons_32768_triangles", photons),
+            &options,
+            |b, o| b.iter(|| black_box(trace_photons(&scene, o).unwrap())),
+        );
+    }
+    // One million photons through water grids of 32^2 to 256^2 quads.
+    let photons = 1_000_000;
+    let options = TraceOptions::default().photons(photons);
+    g.throughput(Throughput::Elements(photons as u64));
+    for quads in [32u32, 64, 128, 256] {
+        let (scene, _) = common::pool(quads);
+        g.bench_with_input(
+            BenchmarkId::new("triangles_1m_photons", 2 * quads * quads),
             &scene,
             |b, s| b.iter(|| black_box(trace_photons(s, &options).unwrap())),
         );

@@ -1,6 +1,14 @@
-//! The benchmark scene: the pool of `examples/pool.rs` with a water grid of `quads^2` quads.
+//! The benchmark scene, the pool of `examples/pool.rs` with a water grid of `quads^2` quads, and
+//! the settings every bench shares.
+#![allow(dead_code)] // each bench uses its own part
 
+use std::time::Duration;
+
+use caustics::photon_map::PhotonMap;
 use caustics::scene::{DirectionalLight, Material, ObjectId, Scene, surfaces};
+use caustics::trace::{Photon, TraceOptions, trace_photons};
+use criterion::measurement::WallTime;
+use criterion::{BenchmarkGroup, Criterion, SamplingMode};
 use glam::{Vec2, Vec3};
 
 pub fn pool(quads: u32) -> (Scene, ObjectId) {
@@ -26,4 +34,25 @@ pub fn pool(quads: u32) -> (Scene, ObjectId) {
         DirectionalLight::new(Vec3::new(0.08, 0.04, -1.0), Vec3::splat(1000.0)).unwrap(),
     );
     (scene, floor)
+}
+
+/// `n` photons traced through the pool of `quads^2` quads, with default options.
+pub fn photons(scene: &Scene, n: usize) -> Vec<Photon> {
+    trace_photons(scene, &TraceOptions::default().photons(n)).unwrap()
+}
+
+/// The photon map of `n` photons traced through `scene`.
+pub fn map(scene: &Scene, n: usize) -> PhotonMap {
+    PhotonMap::build(photons(scene, n)).unwrap()
+}
+
+/// A benchmark group kept short: 10 samples of one iteration each (flat sampling, since one
+/// iteration of the large sizes takes a second or more), half a second of warm-up.
+pub fn group<'a>(c: &'a mut Criterion, name: &str) -> BenchmarkGroup<'a, WallTime> {
+    let mut g = c.benchmark_group(name);
+    g.sample_size(10)
+        .sampling_mode(SamplingMode::Flat)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2));
+    g
 }

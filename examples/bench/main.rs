@@ -1,0 +1,408 @@
+//! The benchmark report: each stage's time and throughput at the sizes of the main job, against
+//! the paper's methods and against per-texel queries on a 3D kd-tree, all measured in one run
+//! (best of `--reps` repetitions), with sweeps over photons, texels and elements drawn as log-log
+//! plots.
+//!
+//! The scene is the examples' pool: the regular Fournier-Reeves water (three Gerstner trains)
+//! tessellated with 128 x 128 quads (32,768 triangles) over a 10 m x 10 m floor; tracing uses
+//! the default options (flat normals, the watertight test, Fresnel on, the jittered grid), the
+//! bake `BakeOptions::default().resolution(512, 512).neighbours(16)`.
+//!
+//! ```text
+//! cargo run --release --example bench                 # the table; plots into out/bench/
+//! cargo run --release --example bench -- --doc        # also docs/PERFORMANCE.md and docs/images/
+//! cargo run --release --example bench -- --small      # small sizes, a few seconds
+//! ```
+
+#[path = "../common/mod.rs"]
+mod common;
+
+mod baseline;
+mod font;
+mod plot;
+mod report;
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use caustics::bake::{BakeOptions, CausticTexture, bake_texture};
+use caustics::photon_map::{Photon, PhotonMap};
+use caustics::trace::{Acceleration, TraceOptions, trace_photons_with_stats};
+use glam::Vec3;
+use rayon::prelude::*;
+
+use report::{Report, Run, SweepPoint};
+
+const USAGE: &str = "usage: bench [--reps N] [--small] [--out DIR] [--doc]
+  --reps N   repetitions of each measurement; the best (shortest) counts (default 3)
+  --small    small sizes, for a quick check
+  --out DIR  where the plots and a copy of the report go (default out/bench)
+  --doc      also write docs/PERFORMANCE.md and the plots into docs/images/";
+
+/// The sizes of one run.
+pub struct Sizes {
+    pub name: &'static str,
+    /// Photons emitted at the main size.
+    pub photons: usize,
+    /// Water grid at the main size: `quads x quads` quads, two triangles each.
+    pub quads: u32,
+    /// Texture side at the main size.
+    pub texels: u32,
+    /// `k` of every gather.
+    pub k: usize,
+    /// Photons traced by brute force through the main grid (more through smaller grids, so
+    /// that each takes about as long).
+    pub brute_photons: usize,
+    /// Texels of the linear scan (spread evenly over the texture).
+    pub scan_texels: usize,
+    pub photon_sweep: Vec<usize>,
+    pub texel_sweep: Vec<u32>,
+    pub quad_sweep: Vec<u32>,
+    pub brute_quads: Vec<u32>,
+}
+
+impl Sizes {
+    fn full() -> Self {
+        Self {
+            name: "full",
+            photons: 1_000_000,
+            quads: 128,
+            texels: 512,
+            k: 16,
+            brute_photons: 2048,
+            scan_texels: 256,
+            photon_sweep: vec![100_000, 300_000, 1_000_000, 2_000_000, 4_000_000],
+            texel_sweep: vec![128, 256, 512, 1024],
+            quad_sweep: vec![16, 32, 64, 128, 256],
+            brute_quads: vec![16, 32, 64, 128],
+        }
+    }
+
+    fn small() -> Self {
+        Self {
+            name: "small",
+            photons: 50_000,
+            quads: 32,
+            texels: 128,
+            k: 16,
+            brute_photons: 512,
+            scan_texels: 64,
+            photon_sweep: vec![10_000, 20_000, 50_000, 100_000],
+            texel_sweep: vec![32, 64, 128, 256],
+            quad_sweep: vec![8, 16, 32, 64],
+            brute_quads: vec![8, 16, 32],
+        }
+    }
+
+    /// Whether these are the issue's sizes, at which its targets are judged.
+    pub fn is_full(&self) -> bool {
+        self.photons == 1_000_000 && self.quads == 128 && self.texels == 512 && self.k == 16
+    }
+}
+
+struct Args {
+    reps: usize,
+    small: bool,
+    out: PathBuf,
+    doc: bool,
+}
+
+fn args() -> Result<Args, String> {
+    let mut a = Args {
+        reps: 3,
+        small: false,
+        out: PathBuf::from("out/bench"),
+        doc: false,
+    };
+    let mut it = std::env::args().skip(1);
+    while let Some(flag) = it.next() {
+        match flag.as_str() {
+            "--small" => a.small = true,
+            "--doc" => a.doc = true,
+            "--reps" | "--out" => {
+                let value = it.next().ok_or(format!("{flag} needs a value\n{USAGE}"))?;
+                if flag == "--reps" {
+                    a.reps = common::parse("reps", &value)?;
+                    if a.reps == 0 {
+                        return Err(format!("--reps must be at least 1\n{USAGE}"));
+                    }
+                } else {
+                    a.out = PathBuf::from(value);
+                }
+            }
+            "-h" | "--help" => return Err(USAGE.into()),
+            other => return Err(format!("unexpected argument {other}\n{USAGE}")),
+        }
+    }
+    Ok(a)
+}
+
+/// The shortest wall time of `reps` runs of `run` in seconds, each on a fresh input from `setup`
+/// (not timed), and the last run's output.
+fn best<I, T>(reps: usize, mut setup: impl FnMut() -> I, mut run: impl FnMut(I) -> T) -> (f64, T) {
+    let mut best = f64::INFINITY;
+    let mut out = None;
+    for _ in 0..reps {
+        let input = setup();
+        let t = Instant::now();
+        let o = std::hint::black_box(run(input));
+        best = best.min(t.elapsed().as_secs_f64());
+        out = Some(o);
+    }
+    (best, out.expect("at least one repetition"))
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let a = args()?;
+    let s = if a.small {
+        Sizes::small()
+    } else {
+        Sizes::full()
+    };
+    let started = Instant::now();
+    let run = measure(&s, a.reps)?;
+    let report = Report::new(&s, a.reps, run);
+
+    println!("{}", report.table());
+    for line in report.verdicts() {
+        println!("{line}");
+    }
+    std::fs::create_dir_all(&a.out)?;
+    let mut written = report.write(&a.out, &a.out.join("PERFORMANCE.md"))?;
+    if a.doc {
+        let images = PathBuf::from("docs/images");
+        std::fs::create_dir_all(&images)?;
+        written.extend(report.write(&images, &PathBuf::from("docs/PERFORMANCE.md"))?);
+    }
+    for f in written {
+        println!("wrote {}", f.display());
+    }
+    println!("measured in {:.1} s", started.elapsed().as_secs_f64());
+    Ok(())
+}
+
+fn note(what: &str) {
+    eprintln!("  {what}");
+}
+
+/// Every measurement of the report.
+fn measure(s: &Sizes, reps: usize) -> caustics::Result<Run> {
+    let water = common::regular_water();
+    let pool = common::pool(&water, s.quads, 0.0, 16)?;
+    let (scene, floor) = (&pool.scene, pool.floor);
+    let bake_options = BakeOptions::default()
+        .resolution(s.texels, s.texels)
+        .neighbours(s.k);
+    let mut run = Run {
+        triangles: pool.triangles,
+        ..Run::default()
+    };
+
+    // Photons: trace, build and bake at each count; everything else at the main count.
+    for &n in &s.photon_sweep {
+        note(&format!("{n} photons: trace, build, bake"));
+        let options = TraceOptions::default().photons(n);
+        let (t_trace, traced) = best(reps, || (), |()| trace_photons_with_stats(scene, &options));
+        let (photons, stats) = traced?;
+        let (t_build, map) = best(reps, || photons.clone(), PhotonMap::build);
+        let map = map?;
+        let (t_bake, texture) = best(
+            reps,
+            || (),
+            |()| bake_texture(scene, floor, &map, &bake_options),
+        );
+        let texture = texture?;
+        run.photons.push(SweepPoint {
+            x: stats.emitted as f64,
+            times: vec![t_trace, t_build, t_bake],
+        });
+        if n == s.photons {
+            run.emitted = stats.emitted;
+            run.stored = map.len();
+            run.trace = t_trace;
+            run.build = t_build;
+            run.bake = t_bake;
+            at_main_size(s, reps, &pool, &photons, &map, &texture, &mut run)?;
+        }
+    }
+
+    // Elements: the BVH at the main photon count, brute force on fewer and scaled to it.
+    for &q in &s.quad_sweep {
+        let t = if q == s.quads {
+            run.trace
+        } else {
+            note(&format!("{q}^2 quads: trace"));
+            let p = common::pool(&water, q, 0.0, 16)?;
+            let options = TraceOptions::default().photons(s.photons);
+            let (t, r) = best(
+                reps,
+                || (),
+                |()| trace_photons_with_stats(&p.scene, &options),
+            );
+            r?;
+            t
+        };
+        run.elements.push(SweepPoint {
+            x: f64::from(2 * q * q),
+            times: vec![t],
+        });
+    }
+    for &q in &s.brute_quads {
+        let n = (s.brute_photons * (s.quads as usize / q as usize).pow(2)).min(s.photons);
+        note(&format!("{q}^2 quads: brute force, {n} photons"));
+        let p = common::pool(&water, q, 0.0, 16)?;
+        let options = TraceOptions::default()
+            .photons(n)
+            .acceleration(Acceleration::BruteForce);
+        let (t, r) = best(
+            reps,
+            || (),
+            |()| trace_photons_with_stats(&p.scene, &options),
+        );
+        let (_, stats) = r?;
+        let scaled = t * run.emitted as f64 / stats.emitted as f64;
+        run.brute.push(SweepPoint {
+            x: f64::from(2 * q * q),
+            times: vec![scaled],
+        });
+        if q == s.quads {
+            run.brute_emitted = stats.emitted;
+            run.brute_time = t;
+        }
+    }
+    Ok(run)
+}
+
+/// The measurements made on the main photon map: queries, the bake with its build, end to end,
+/// memory, the baselines and the texel sweep.
+fn at_main_size(
+    s: &Sizes,
+    reps: usize,
+    pool: &common::PoolScene,
+    photons: &[Photon],
+    map: &PhotonMap,
+    texture: &CausticTexture,
+    run: &mut Run,
+) -> caustics::Result<()> {
+    let (scene, floor) = (&pool.scene, pool.floor);
+    let k = s.k;
+    let bake_options = BakeOptions::default()
+        .resolution(s.texels, s.texels)
+        .neighbours(k);
+    run.bytes_per_photon = map.heap_bytes() as f64 / map.len() as f64;
+
+    note("k-NN queries at the texel centres");
+    let centres = baseline::texel_centres(scene, floor, s.texels)?;
+    let points: Vec<Vec3> = centres.iter().flatten().copied().collect();
+    let (t, _) = best(
+        reps,
+        || (),
+        |()| {
+            points
+                .par_iter()
+                .map(|&x| f64::from(map.nearest_on(floor, x, k, f32::INFINITY).1))
+                .sum::<f64>()
+        },
+    );
+    run.queries = points.len();
+    run.query_time = t;
+
+    note("build + bake, and trace + build + bake");
+    let (t, r) = best(
+        reps,
+        || photons.to_vec(),
+        |p| -> caustics::Result<CausticTexture> {
+            let m = PhotonMap::build(p)?;
+            bake_texture(scene, floor, &m, &bake_options)
+        },
+    );
+    r?;
+    run.build_bake = t;
+    let trace_options = TraceOptions::default().photons(s.photons);
+    let (t, r) = best(
+        reps,
+        || (),
+        |()| -> caustics::Result<CausticTexture> {
+            let p = caustics::trace::trace_photons(scene, &trace_options)?;
+            let m = PhotonMap::build(p)?;
+            bake_texture(scene, floor, &m, &bake_options)
+        },
+    );
+    r?;
+    run.pipeline = t;
+
+    note("3D kd-tree per texel");
+    let (t, values) = best(
+        reps,
+        || (),
+        |()| baseline::kd_tree_3d(map.photons(), &centres, k),
+    );
+    run.kd_tree = t;
+    run.kd_tree_agree = agreement(texture, (0..values.len()).zip(values.iter().copied()));
+
+    note("linear scan on a subset of texels");
+    let total = centres.len();
+    let step = (total / s.scan_texels).max(1);
+    let subset: Vec<(usize, Vec3)> = (0..s.scan_texels)
+        .map(|i| i * step + step / 2)
+        .filter(|&t| t < total)
+        .filter_map(|t| centres[t].map(|x| (t, x)))
+        .collect();
+    let xs: Vec<Vec3> = subset.iter().map(|&(_, x)| x).collect();
+    let floor_photons = map.photons_on(floor);
+    let (t, values) = best(
+        reps,
+        || (),
+        |()| baseline::linear_scan(floor_photons, &xs, k),
+    );
+    run.scan_texels = xs.len();
+    run.scan_time = t;
+    run.scan_scaled = t * total as f64 / xs.len() as f64;
+    run.scan_agree = agreement(
+        texture,
+        subset.iter().map(|&(t, _)| t).zip(values.iter().copied()),
+    );
+
+    // Texels: the bake and the 3D kd-tree at each size, from the same photons.
+    for &size in &s.texel_sweep {
+        let (t_bake, t_kd) = if size == s.texels {
+            (run.bake, run.kd_tree)
+        } else {
+            note(&format!("{size}^2 texels: bake, 3D kd-tree"));
+            let options = BakeOptions::default().resolution(size, size).neighbours(k);
+            let (t_bake, r) = best(reps, || (), |()| bake_texture(scene, floor, map, &options));
+            r?;
+            let centres = baseline::texel_centres(scene, floor, size)?;
+            let (t_kd, _) = best(
+                reps,
+                || (),
+                |()| baseline::kd_tree_3d(map.photons(), &centres, k),
+            );
+            (t_bake, t_kd)
+        };
+        run.texels.push(SweepPoint {
+            x: f64::from(size * size),
+            times: vec![t_bake, t_kd],
+        });
+    }
+    Ok(())
+}
+
+/// The fraction of `values` (texel index, estimate) within 0.1% of the texture's texel, over the
+/// texels where either is non-zero.
+fn agreement(texture: &CausticTexture, values: impl Iterator<Item = (usize, Vec3)>) -> f64 {
+    let w = texture.width() as usize;
+    let (mut n, mut close) = (0usize, 0usize);
+    for (t, v) in values {
+        let b = texture.texel((t % w) as u32, (t / w) as u32);
+        let scale = b.abs().max_element().max(v.abs().max_element());
+        if scale == 0.0 {
+            continue;
+        }
+        n += 1;
+        if (v - b).abs().max_element() <= 1e-3 * scale {
+            close += 1;
+        }
+    }
+    if n == 0 { 1.0 } else { close as f64 / n as f64 }
+}

@@ -1,0 +1,595 @@
+//! The report of one run: the table, the issue's targets judged by the numbers measured, the plots
+//! and `PERFORMANCE.md`.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use crate::Sizes;
+use crate::plot::{self, Plot, Series};
+
+/// One size of a sweep and the times measured there, seconds.
+pub struct SweepPoint {
+    pub x: f64,
+    pub times: Vec<f64>,
+}
+
+/// Everything measured, times in seconds.
+#[derive(Default)]
+pub struct Run {
+    pub triangles: usize,
+    /// Photons emitted and stored at the main size.
+    pub emitted: usize,
+    pub stored: usize,
+    pub trace: f64,
+    pub build: f64,
+    pub bake: f64,
+    pub build_bake: f64,
+    pub pipeline: f64,
+    pub queries: usize,
+    pub query_time: f64,
+    pub bytes_per_photon: f64,
+    pub kd_tree: f64,
+    /// Fraction of texels where the baseline matches the bake within 0.1%.
+    pub kd_tree_agree: f64,
+    pub scan_texels: usize,
+    pub scan_time: f64,
+    /// The scan's time scaled linearly to every texel.
+    pub scan_scaled: f64,
+    pub scan_agree: f64,
+    pub brute_emitted: usize,
+    pub brute_time: f64,
+    /// Trace, build, bake against photons emitted.
+    pub photons: Vec<SweepPoint>,
+    /// Bake, 3D kd-tree against texels.
+    pub texels: Vec<SweepPoint>,
+    /// BVH trace at the main photon count against triangles.
+    pub elements: Vec<SweepPoint>,
+    /// Brute-force trace, scaled to the main photon count, against triangles.
+    pub brute: Vec<SweepPoint>,
+}
+
+pub struct Report<'a> {
+    s: &'a Sizes,
+    reps: usize,
+    run: Run,
+}
+
+/// One of the issue's targets: what it asks, what was measured, and whether it is met (`None`
+/// when the run's sizes are not the issue's).
+struct Target {
+    goal: String,
+    measured: String,
+    met: Option<bool>,
+}
+
+/// Least-squares slope of `ln t` against `ln x`: the exponent `a` of `t ~ x^a`.
+fn exponent(points: &[SweepPoint], series: usize) -> f64 {
+    let pts: Vec<(f64, f64)> = points
+        .iter()
+        .map(|p| (p.x.ln(), p.times[series].ln()))
+        .collect();
+    let n = pts.len() as f64;
+    let (mx, my) = (
+        pts.iter().map(|p| p.0).sum::<f64>() / n,
+        pts.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    sxy / sxx
+}
+
+/// `1234567` as `1,234,567`.
+fn thousands(n: usize) -> String {
+    let s = n.to_string();
+    let mut out = String::new();
+    for (i, c) in s.chars().enumerate() {
+        if i > 0 && (s.len() - i) % 3 == 0 {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
+}
+
+/// Seconds as milliseconds, to about three significant figures.
+fn ms(secs: f64) -> String {
+    let m = secs * 1e3;
+    if m < 10.0 {
+        format!("{m:.2} ms")
+    } else if m < 1000.0 {
+        format!("{m:.1} ms")
+    } else if m < 60_000.0 {
+        format!("{} ms", thousands(m.round() as usize))
+    } else {
+        format!(
+            "{} ms ({:.1} min)",
+            thousands(m.round() as usize),
+            m / 60_000.0
+        )
+    }
+}
+
+/// A rate with an SI prefix: `12.3 M photons/s`.
+fn rate(per_second: f64, unit: &str) -> String {
+    let (v, p) = if per_second >= 1e9 {
+        (per_second / 1e9, "G")
+    } else if per_second >= 1e6 {
+        (per_second / 1e6, "M")
+    } else if per_second >= 1e3 {
+        (per_second / 1e3, "k")
+    } else {
+        (per_second, "")
+    };
+    let digits = if v >= 100.0 {
+        0
+    } else if v >= 10.0 {
+        1
+    } else {
+        2
+    };
+    let p = if p.is_empty() {
+        String::new()
+    } else {
+        format!("{p} ")
+    };
+    format!("{v:.digits$} {p}{unit}/s")
+}
+
+fn ratio(r: f64) -> String {
+    if r >= 100.0 {
+        format!("{}x", thousands(r.round() as usize))
+    } else {
+        format!("{r:.1}x")
+    }
+}
+
+fn cpu_model() -> Option<String> {
+    let info = std::fs::read_to_string("/proc/cpuinfo").ok()?;
+    info.lines()
+        .find(|l| l.starts_with("model name"))
+        .and_then(|l| l.split_once(':'))
+        .map(|(_, v)| v.trim().to_string())
+}
+
+impl<'a> Report<'a> {
+    pub fn new(s: &'a Sizes, reps: usize, run: Run) -> Self {
+        Self { s, reps, run }
+    }
+
+    /// The table of the run, in Markdown.
+    pub fn table(&self) -> String {
+        let (s, r) = (self.s, &self.run);
+        let texels = (s.texels * s.texels) as usize;
+        let tex = format!("{0} x {0}", s.texels);
+        let scaled_brute = r.brute_time * r.emitted as f64 / r.brute_emitted as f64;
+        let rows: Vec<[String; 5]> = vec![
+            [
+                "trace (BVH)".into(),
+                format!(
+                    "{} photons ({} stored), {} triangles",
+                    thousands(r.emitted),
+                    thousands(r.stored),
+                    thousands(r.triangles)
+                ),
+                ms(r.trace),
+                rate(r.emitted as f64 / r.trace, "photons"),
+                format!("{} vs brute force", ratio(scaled_brute / r.trace)),
+            ],
+            [
+                "trace, brute force (the paper's: every ray against every element)".into(),
+                format!(
+                    "{} photons timed ({}), **scaled linearly** to {}",
+                    thousands(r.brute_emitted),
+                    ms(r.brute_time),
+                    thousands(r.emitted)
+                ),
+                ms(scaled_brute),
+                rate(r.brute_emitted as f64 / r.brute_time, "photons"),
+                "1x".into(),
+            ],
+            [
+                "photon-map build".into(),
+                format!("{} photons", thousands(r.stored)),
+                ms(r.build),
+                rate(r.stored as f64 / r.build, "photons"),
+                String::new(),
+            ],
+            [
+                format!("k-NN query, k = {} (`PhotonMap::nearest_on`)", s.k),
+                format!("{} texel centres, in parallel", thousands(r.queries)),
+                ms(r.query_time),
+                format!("{:.0} ns per query", r.query_time * 1e9 / r.queries as f64),
+                String::new(),
+            ],
+            [
+                format!("bake {tex}, k = {}", s.k),
+                "from the built map".into(),
+                ms(r.bake),
+                rate(texels as f64 / r.bake, "texels"),
+                String::new(),
+            ],
+            [
+                "**build + bake**".into(),
+                format!("{} photons to {tex} texels", thousands(r.stored)),
+                ms(r.build_bake),
+                rate(texels as f64 / r.build_bake, "texels"),
+                format!(
+                    "{} vs 3D kd-tree, {} vs linear scan",
+                    ratio(r.kd_tree / r.build_bake),
+                    ratio(r.scan_scaled / r.build_bake)
+                ),
+            ],
+            [
+                "per-texel queries on a 3D kd-tree (kiddo `ImmutableKdTree<f32, 3>`), build + queries"
+                    .into(),
+                format!("{} photons to {tex} texels", thousands(r.stored)),
+                ms(r.kd_tree),
+                rate(texels as f64 / r.kd_tree, "texels"),
+                "1x".into(),
+            ],
+            [
+                "linear scan (the paper's: every photon for each texel)".into(),
+                format!(
+                    "{} texels timed ({}), **scaled linearly** to {}",
+                    thousands(r.scan_texels),
+                    ms(r.scan_time),
+                    thousands(texels)
+                ),
+                ms(r.scan_scaled),
+                rate(r.scan_texels as f64 / r.scan_time, "texels"),
+                String::new(),
+            ],
+            [
+                "**trace + build + bake**".into(),
+                format!("{} photons, {tex} texels", thousands(r.emitted)),
+                ms(r.pipeline),
+                rate(r.emitted as f64 / r.pipeline, "photons"),
+                String::new(),
+            ],
+            [
+                "memory: photon map with its trees (`heap_bytes() / len()`)".into(),
+                format!("{} photons", thousands(r.stored)),
+                String::new(),
+                format!("{:.1} bytes per photon", r.bytes_per_photon),
+                String::new(),
+            ],
+        ];
+        let mut t = String::from(
+            "| measurement | size | time | throughput | speed-up |\n| --- | --- | ---: | ---: | --- |\n",
+        );
+        for row in rows {
+            let _ = writeln!(t, "| {} |", row.join(" | "));
+        }
+        t
+    }
+
+    fn targets(&self) -> Vec<Target> {
+        let (s, r) = (self.s, &self.run);
+        let judge = |ok: bool| s.is_full().then_some(ok);
+        let e_trace = exponent(&r.photons, 0);
+        let e_build = exponent(&r.photons, 1);
+        let e_bake_photons = exponent(&r.photons, 2);
+        let e_texels = exponent(&r.texels, 0);
+        let e_elements = exponent(&r.elements, 0);
+        let e_brute = exponent(&r.brute, 0);
+        let speedup = r.kd_tree / r.build_bake;
+        vec![
+            Target {
+                goal: "trace 1M photons through 32,768 triangles <= 100 ms".into(),
+                measured: ms(r.trace),
+                met: judge(r.trace <= 0.100),
+            },
+            Target {
+                goal: "bake 512 x 512, k = 16, over 1M photons, tree build included, <= 150 ms"
+                    .into(),
+                measured: ms(r.build_bake),
+                met: judge(r.build_bake <= 0.150),
+            },
+            Target {
+                goal: "... and >= 5x faster than per-texel 3D kd-tree queries in the same run"
+                    .into(),
+                measured: format!(
+                    "{} ({} against {})",
+                    ratio(speedup),
+                    ms(r.build_bake),
+                    ms(r.kd_tree)
+                ),
+                met: judge(speedup >= 5.0),
+            },
+            Target {
+                goal: "trace + build + bake <= 300 ms".into(),
+                measured: ms(r.pipeline),
+                met: judge(r.pipeline <= 0.300),
+            },
+            Target {
+                goal: "<= 40 bytes per stored photon, tree included".into(),
+                measured: format!("{:.1} bytes", r.bytes_per_photon),
+                met: judge(r.bytes_per_photon <= 40.0),
+            },
+            Target {
+                goal: "time about linear in photons (fitted exponent of trace and build <= 1.15)"
+                    .into(),
+                measured: format!(
+                    "trace {e_trace:.2}, build {e_build:.2} (bake at fixed texels {e_bake_photons:.2})"
+                ),
+                met: judge(e_trace <= 1.15 && e_build <= 1.15),
+            },
+            Target {
+                goal: "time about linear in texels (fitted exponent of the bake <= 1.15)".into(),
+                measured: format!("bake {e_texels:.2}"),
+                met: judge(e_texels <= 1.15),
+            },
+            Target {
+                goal:
+                    "time far slower than linear in elements (fitted exponent of the trace <= 0.5)"
+                        .into(),
+                measured: format!("trace {e_elements:.2} (brute force {e_brute:.2})"),
+                met: judge(e_elements <= 0.5),
+            },
+        ]
+    }
+
+    /// One line per target, for the terminal.
+    pub fn verdicts(&self) -> Vec<String> {
+        self.targets()
+            .into_iter()
+            .map(|t| format!("{}: {} {}", verdict(t.met), t.goal, t.measured))
+            .collect()
+    }
+
+    fn plots(&self) -> Vec<(&'static str, Plot)> {
+        let r = &self.run;
+        let series = |label: String, pts: &[SweepPoint], i: usize| Series {
+            label,
+            points: pts.iter().map(|p| (p.x, p.times[i] * 1e3)).collect(),
+        };
+        let tex = format!("{0}x{0}", self.s.texels);
+        let photons = plot::si(self.s.photons as f64);
+        vec![
+            (
+                "perf_photons.png",
+                Plot {
+                    title: format!(
+                        "Time against photons ({} triangles)",
+                        thousands(r.triangles)
+                    ),
+                    x_label: "photons emitted".into(),
+                    y_label: "time (ms)".into(),
+                    series: vec![
+                        series("trace".into(), &r.photons, 0),
+                        series("photon-map build".into(), &r.photons, 1),
+                        series(format!("bake {tex}"), &r.photons, 2),
+                    ],
+                    linear_guide: true,
+                },
+            ),
+            (
+                "perf_texels.png",
+                Plot {
+                    title: format!("Time against texels ({photons} photons, k = {})", self.s.k),
+                    x_label: "texels".into(),
+                    y_label: "time (ms)".into(),
+                    series: vec![
+                        series("bake".into(), &r.texels, 0),
+                        series(
+                            "3D kd-tree per texel (build + queries)".into(),
+                            &r.texels,
+                            1,
+                        ),
+                    ],
+                    linear_guide: true,
+                },
+            ),
+            (
+                "perf_elements.png",
+                Plot {
+                    title: format!("Tracing {photons} photons against elements"),
+                    x_label: "triangles".into(),
+                    y_label: "time (ms)".into(),
+                    series: vec![
+                        series("BVH".into(), &r.elements, 0),
+                        series(format!("brute force (scaled to {photons})"), &r.brute, 0),
+                    ],
+                    linear_guide: true,
+                },
+            ),
+        ]
+    }
+
+    /// Writes the plots into `images` and the report to `doc`, linking the plots relative to it;
+    /// returns the files written.
+    pub fn write(&self, images: &Path, doc: &Path) -> std::io::Result<Vec<PathBuf>> {
+        let mut written = Vec::new();
+        for (file, p) in self.plots() {
+            let path = images.join(file);
+            plot::draw(&p)
+                .save(&path)
+                .map_err(|e| std::io::Error::other(format!("{}: {e}", path.display())))?;
+            written.push(path);
+        }
+        if let Some(dir) = doc.parent() {
+            std::fs::create_dir_all(dir)?;
+        }
+        let rel = relative(images, doc.parent().unwrap_or(Path::new(".")));
+        std::fs::write(doc, self.markdown(&rel))?;
+        written.push(doc.to_path_buf());
+        Ok(written)
+    }
+
+    fn markdown(&self, images: &str) -> String {
+        let (s, r) = (self.s, &self.run);
+        let mut m = String::new();
+        let command = if s.is_full() {
+            "cargo run --release --example bench -- --doc".to_string()
+        } else {
+            format!("cargo run --release --example bench -- --{}", s.name)
+        };
+        let _ = writeln!(m, "# Performance\n");
+        let _ = writeln!(
+            m,
+            "Each stage's time at the sizes of the main job, against the paper's methods and against \
+             per-texel queries on a 3D kd-tree, all measured in one run of `examples/bench` \
+             (sizes `{}`, best of {} repetitions). Regenerate this page and its plots with\n\n\
+             ```sh\n{command}\n```\n",
+            s.name, self.reps
+        );
+        if !s.is_full() {
+            let _ = writeln!(
+                m,
+                "**These are the small sizes of a quick check, not the issue's**: the targets are \
+                 not judged.\n"
+            );
+        }
+        let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
+        let _ = writeln!(m, "## Machine\n");
+        let _ = writeln!(
+            m,
+            "- CPU: {}\n- cores available: {cores}\n- rayon threads: {}\n",
+            cpu_model().unwrap_or_else(|| "unknown (no /proc/cpuinfo)".into()),
+            rayon::current_num_threads()
+        );
+        let _ = writeln!(m, "## Results\n");
+        let _ = writeln!(
+            m,
+            "The scene: the examples' pool, the regular Fournier-Reeves water (three Gerstner \
+             trains) tessellated with {q} x {q} quads ({tri} triangles), index 1.33, 2 m over a \
+             10 m x 10 m floor, a directional light of 1000 W/m² slightly off vertical. Tracing uses \
+             `TraceOptions::default().photons({p})` (jittered grid, flat normals, the watertight \
+             test, Fresnel on, the BVH), the bake `BakeOptions::default().resolution({t}, {t})\
+             .neighbours({k})`.\n",
+            q = s.quads,
+            tri = thousands(r.triangles),
+            p = s.photons,
+            t = s.texels,
+            k = s.k
+        );
+        m.push_str(&self.table());
+        let _ = writeln!(
+            m,
+            "\n- Times are wall-clock, the shortest of {reps} repetitions, with {threads} rayon \
+             threads. A build is timed on a fresh copy of the photons (the copy is not timed).\n\
+             - **Brute force** is the library's `Acceleration::BruteForce`, timed on {bp} photons \
+             through the same {tri} triangles and scaled linearly to {p} photons (its cost per \
+             photon does not depend on the photon count).\n\
+             - **Linear scan**: for each of {st} texels spread evenly over the texture, every \
+             photon of the floor is scanned for the {k} nearest; scaled linearly to all {texels} \
+             texels. It gives the bake's estimate (the {k} photons' power, the farthest counted \
+             half, times the Lambertian 1/π, over π r²), and matches the bake within 0.1% at \
+             {sa:.1}% of the texels timed.\n\
+             - **3D kd-tree**: one kiddo `ImmutableKdTree<f32, 3>` over all the photons' positions, \
+             built and then queried (`nearest_n`, k = {k}) at each texel centre in parallel with \
+             rayon, with the same estimate; it matches the bake within 0.1% at {ka:.1}% of the \
+             texels. The texel centres are computed before timing; the bake's time includes its \
+             own.\n\
+             - **k-NN query**: `PhotonMap::nearest_on(floor, x, {k}, f32::INFINITY)` at every \
+             texel centre, in parallel; ns per query is the wall time divided by the queries.\n\
+             - **Memory**: `PhotonMap::heap_bytes() / PhotonMap::len()`.\n",
+            reps = self.reps,
+            threads = rayon::current_num_threads(),
+            bp = thousands(r.brute_emitted),
+            tri = thousands(r.triangles),
+            p = thousands(r.emitted),
+            st = thousands(r.scan_texels),
+            k = s.k,
+            texels = thousands((s.texels * s.texels) as usize),
+            sa = r.scan_agree * 100.0,
+            ka = r.kd_tree_agree * 100.0,
+        );
+        let _ = writeln!(m, "## Targets\n");
+        let _ = writeln!(m, "| target | measured | met |\n| --- | --- | --- |");
+        for t in self.targets() {
+            let _ = writeln!(m, "| {} | {} | {} |", t.goal, t.measured, verdict(t.met));
+        }
+        let _ = writeln!(
+            m,
+            "\nThe exponents are least-squares slopes of log time against log size over the \
+             sweeps below (1 is linear).\n"
+        );
+        let _ = writeln!(m, "## Scaling\n");
+        let _ = writeln!(
+            m,
+            "![Time against photons]({images}/perf_photons.png)\n\n*Trace, build and bake \
+             ({0} x {0} texels) at {1} photons through {2} triangles; the dashed line is linear.*\n",
+            s.texels,
+            list(
+                &s.photon_sweep
+                    .iter()
+                    .map(|&n| thousands(n))
+                    .collect::<Vec<_>>()
+            ),
+            thousands(r.triangles)
+        );
+        let _ = writeln!(
+            m,
+            "![Time against texels]({images}/perf_texels.png)\n\n*The bake and the 3D kd-tree \
+             baseline at {} texels from the same {} photons.*\n",
+            list(
+                &s.texel_sweep
+                    .iter()
+                    .map(|&t| format!("{t}²"))
+                    .collect::<Vec<_>>()
+            ),
+            thousands(r.stored)
+        );
+        let _ = writeln!(
+            m,
+            "![Time against elements]({images}/perf_elements.png)\n\n*Tracing {} photons through \
+             water of {} quads with the BVH; brute force at {} quads, timed on fewer photons and \
+             scaled linearly.*\n",
+            thousands(r.emitted),
+            list(
+                &s.quad_sweep
+                    .iter()
+                    .map(|&q| format!("{q}²"))
+                    .collect::<Vec<_>>()
+            ),
+            list(
+                &s.brute_quads
+                    .iter()
+                    .map(|&q| format!("{q}²"))
+                    .collect::<Vec<_>>()
+            ),
+        );
+        let _ = writeln!(m, "## Reproduce\n");
+        let _ = writeln!(
+            m,
+            "```sh\n\
+             cargo run --release --example bench -- --doc     # this page and its plots\n\
+             cargo run --release --example bench              # the table; plots into out/bench/\n\
+             cargo run --release --example bench -- --reps 5  # best of 5\n\
+             cargo run --release --example bench -- --small   # small sizes, seconds\n\
+             cargo bench                                      # criterion, per stage and end to end\n\
+             ```\n\n\
+             The criterion benches (`benches/trace.rs`, `photon_map.rs`, `bake.rs`, \
+             `pipeline.rs`) measure the same stages on the benches' own wavy height field, with \
+             throughput per photon or texel."
+        );
+        m
+    }
+}
+
+fn verdict(met: Option<bool>) -> &'static str {
+    match met {
+        Some(true) => "met",
+        Some(false) => "**not met**",
+        None => "not judged",
+    }
+}
+
+/// `a, b and c`.
+fn list(items: &[String]) -> String {
+    match items {
+        [] => String::new(),
+        [one] => one.clone(),
+        [init @ .., last] => format!("{} and {last}", init.join(", ")),
+    }
+}
+
+/// `images` relative to `base`, for the links in the report (same folder or a subfolder).
+fn relative(images: &Path, base: &Path) -> String {
+    match images.strip_prefix(base) {
+        Ok(p) if p.as_os_str().is_empty() => ".".into(),
+        Ok(p) => p.display().to_string(),
+        Err(_) => images.display().to_string(),
+    }
+}
