@@ -100,6 +100,9 @@ impl Sizes {
     }
 }
 
+/// Repetitions of each measurement unless `--reps` says otherwise.
+pub const DEFAULT_REPS: usize = 3;
+
 struct Args {
     reps: usize,
     small: bool,
@@ -109,7 +112,7 @@ struct Args {
 
 fn args() -> Result<Args, String> {
     let mut a = Args {
-        reps: 3,
+        reps: DEFAULT_REPS,
         small: false,
         out: PathBuf::from("out/bench"),
         doc: false,
@@ -160,7 +163,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Sizes::full()
     };
     let started = Instant::now();
-    let run = measure(&s, a.reps)?;
+    let load_before = report::load_average();
+    let mut run = measure(&s, a.reps)?;
+    run.load = (load_before, report::load_average());
     let report = Report::new(&s, a.reps, run);
 
     println!("{}", report.table());
@@ -342,10 +347,10 @@ fn at_main_size(
 
     note("linear scan on a subset of texels");
     let total = centres.len();
-    let step = (total / s.scan_texels).max(1);
-    let subset: Vec<(usize, Vec3)> = (0..s.scan_texels)
-        .map(|i| i * step + step / 2)
-        .filter(|&t| t < total)
+    // A g x g grid of texels at the centres of g x g blocks of the texture.
+    let (g, w) = ((s.scan_texels as f64).sqrt() as usize, s.texels as usize);
+    let subset: Vec<(usize, Vec3)> = (0..g * g)
+        .map(|i| ((i % g) * w + w / 2) / g + ((i / g) * w + w / 2) / g * w)
         .filter_map(|t| centres[t].map(|x| (t, x)))
         .collect();
     let xs: Vec<Vec3> = subset.iter().map(|&(_, x)| x).collect();
@@ -388,13 +393,18 @@ fn at_main_size(
     Ok(())
 }
 
-/// The fraction of `values` (texel index, estimate) within 0.1% of the texture's texel, over the
-/// texels where either is non-zero.
-fn agreement(texture: &CausticTexture, values: impl Iterator<Item = (usize, Vec3)>) -> f64 {
-    let w = texture.width() as usize;
-    let (mut n, mut close) = (0usize, 0usize);
+/// How well `values` (texel index, estimate) match the texture: the fraction within 0.1% of the
+/// texture's texel, over the texels where either is non-zero, and the largest distance from the
+/// texture's border (in texels, 0 for the outermost ring) of those that do not (`None` if all do).
+fn agreement(
+    texture: &CausticTexture,
+    values: impl Iterator<Item = (usize, Vec3)>,
+) -> (f64, Option<usize>) {
+    let (w, h) = (texture.width() as usize, texture.height() as usize);
+    let (mut n, mut close, mut worst) = (0usize, 0usize, None);
     for (t, v) in values {
-        let b = texture.texel((t % w) as u32, (t / w) as u32);
+        let (x, y) = (t % w, t / w);
+        let b = texture.texel(x as u32, y as u32);
         let scale = b.abs().max_element().max(v.abs().max_element());
         if scale == 0.0 {
             continue;
@@ -402,7 +412,11 @@ fn agreement(texture: &CausticTexture, values: impl Iterator<Item = (usize, Vec3
         n += 1;
         if (v - b).abs().max_element() <= 1e-3 * scale {
             close += 1;
+        } else {
+            let border = x.min(y).min(w - 1 - x).min(h - 1 - y);
+            worst = Some(worst.map_or(border, |d: usize| d.max(border)));
         }
     }
-    if n == 0 { 1.0 } else { close as f64 / n as f64 }
+    let fraction = if n == 0 { 1.0 } else { close as f64 / n as f64 };
+    (fraction, worst)
 }

@@ -146,7 +146,13 @@ pub fn si(v: f64) -> String {
     } else {
         (v, "")
     };
-    let mut s = format!("{scaled:.3}");
+    // Enough decimals for values below 1 (0.5, 0.02, 0.001).
+    let decimals = if scaled < 1.0 {
+        (-scaled.log10().floor()).max(0.0) as usize
+    } else {
+        3
+    };
+    let mut s = format!("{scaled:.decimals$}");
     while s.contains('.') && (s.ends_with('0') || s.ends_with('.')) {
         s.pop();
     }

@@ -4,8 +4,8 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::Sizes;
 use crate::plot::{self, Plot, Series};
+use crate::{DEFAULT_REPS, Sizes};
 
 /// One size of a sweep and the times measured there, seconds.
 pub struct SweepPoint {
@@ -29,13 +29,14 @@ pub struct Run {
     pub query_time: f64,
     pub bytes_per_photon: f64,
     pub kd_tree: f64,
-    /// Fraction of texels where the baseline matches the bake within 0.1%.
-    pub kd_tree_agree: f64,
+    /// Fraction of texels where the baseline matches the bake within 0.1%, and the largest
+    /// distance from the texture's border of those where it does not.
+    pub kd_tree_agree: (f64, Option<usize>),
     pub scan_texels: usize,
     pub scan_time: f64,
     /// The scan's time scaled linearly to every texel.
     pub scan_scaled: f64,
-    pub scan_agree: f64,
+    pub scan_agree: (f64, Option<usize>),
     pub brute_emitted: usize,
     pub brute_time: f64,
     /// Trace, build, bake against photons emitted.
@@ -46,6 +47,14 @@ pub struct Run {
     pub elements: Vec<SweepPoint>,
     /// Brute-force trace, scaled to the main photon count, against triangles.
     pub brute: Vec<SweepPoint>,
+    /// The 1-minute load average before and after the run (`/proc/loadavg`).
+    pub load: (Option<String>, Option<String>),
+}
+
+/// The 1-minute load average, if the system reports it.
+pub fn load_average() -> Option<String> {
+    let s = std::fs::read_to_string("/proc/loadavg").ok()?;
+    s.split_whitespace().next().map(str::to_string)
 }
 
 pub struct Report<'a> {
@@ -341,7 +350,7 @@ impl<'a> Report<'a> {
         let r = &self.run;
         let series = |label: String, pts: &[SweepPoint], i: usize| Series {
             label,
-            points: pts.iter().map(|p| (p.x, p.times[i] * 1e3)).collect(),
+            points: pts.iter().map(|p| (p.x, p.times[i])).collect(),
         };
         let tex = format!("{0}x{0}", self.s.texels);
         let photons = plot::si(self.s.photons as f64);
@@ -354,7 +363,7 @@ impl<'a> Report<'a> {
                         thousands(r.triangles)
                     ),
                     x_label: "photons emitted".into(),
-                    y_label: "time (ms)".into(),
+                    y_label: "time (s)".into(),
                     series: vec![
                         series("trace".into(), &r.photons, 0),
                         series("photon-map build".into(), &r.photons, 1),
@@ -368,7 +377,7 @@ impl<'a> Report<'a> {
                 Plot {
                     title: format!("Time against texels ({photons} photons, k = {})", self.s.k),
                     x_label: "texels".into(),
-                    y_label: "time (ms)".into(),
+                    y_label: "time (s)".into(),
                     series: vec![
                         series("bake".into(), &r.texels, 0),
                         series(
@@ -385,7 +394,7 @@ impl<'a> Report<'a> {
                 Plot {
                     title: format!("Tracing {photons} photons against elements"),
                     x_label: "triangles".into(),
-                    y_label: "time (ms)".into(),
+                    y_label: "time (s)".into(),
                     series: vec![
                         series("BVH".into(), &r.elements, 0),
                         series(format!("brute force (scaled to {photons})"), &r.brute, 0),
@@ -419,11 +428,13 @@ impl<'a> Report<'a> {
     fn markdown(&self, images: &str) -> String {
         let (s, r) = (self.s, &self.run);
         let mut m = String::new();
-        let command = if s.is_full() {
-            "cargo run --release --example bench -- --doc".to_string()
-        } else {
-            format!("cargo run --release --example bench -- --{}", s.name)
-        };
+        let mut command = String::from("cargo run --release --example bench -- --doc");
+        if !s.is_full() {
+            let _ = write!(command, " --{}", s.name);
+        }
+        if self.reps != DEFAULT_REPS {
+            let _ = write!(command, " --reps {}", self.reps);
+        }
         let _ = writeln!(m, "# Performance\n");
         let _ = writeln!(
             m,
@@ -444,9 +455,15 @@ impl<'a> Report<'a> {
         let _ = writeln!(m, "## Machine\n");
         let _ = writeln!(
             m,
-            "- CPU: {}\n- cores available: {cores}\n- rayon threads: {}\n",
+            "- CPU: {}\n- cores available: {cores}\n- rayon threads: {}\n- load average (1 min) \
+             before and after the run: {} and {}\n\nThe times are those of this machine as it was \
+             during the run: other processes sharing its cores lengthen them, and best-of-{} only \
+             partly removes that.\n",
             cpu_model().unwrap_or_else(|| "unknown (no /proc/cpuinfo)".into()),
-            rayon::current_num_threads()
+            rayon::current_num_threads(),
+            self.run.load.0.as_deref().unwrap_or("unknown"),
+            self.run.load.1.as_deref().unwrap_or("unknown"),
+            self.reps
         );
         let _ = writeln!(m, "## Results\n");
         let _ = writeln!(
@@ -475,12 +492,11 @@ impl<'a> Report<'a> {
              photon of the floor is scanned for the {k} nearest; scaled linearly to all {texels} \
              texels. It gives the bake's estimate (the {k} photons' power, the farthest counted \
              half, times the Lambertian 1/π, over π r²), and matches the bake within 0.1% at \
-             {sa:.1}% of the texels timed.\n\
+             {sa}.\n\
              - **3D kd-tree**: one kiddo `ImmutableKdTree<f32, 3>` over all the photons' positions, \
              built and then queried (`nearest_n`, k = {k}) at each texel centre in parallel with \
-             rayon, with the same estimate; it matches the bake within 0.1% at {ka:.1}% of the \
-             texels. The texel centres are computed before timing; the bake's time includes its \
-             own.\n\
+             rayon, with the same estimate; it matches the bake within 0.1% at {ka}. The texel \
+             centres are computed before timing; the bake's time includes its own.\n\
              - **k-NN query**: `PhotonMap::nearest_on(floor, x, {k}, f32::INFINITY)` at every \
              texel centre, in parallel; ns per query is the wall time divided by the queries.\n\
              - **Memory**: `PhotonMap::heap_bytes() / PhotonMap::len()`.\n",
@@ -492,8 +508,8 @@ impl<'a> Report<'a> {
             st = thousands(r.scan_texels),
             k = s.k,
             texels = thousands((s.texels * s.texels) as usize),
-            sa = r.scan_agree * 100.0,
-            ka = r.kd_tree_agree * 100.0,
+            sa = matching(r.scan_agree, "of the texels timed"),
+            ka = matching(r.kd_tree_agree, "of the texels"),
         );
         let _ = writeln!(m, "## Targets\n");
         let _ = writeln!(m, "| target | measured | met |\n| --- | --- | --- |");
@@ -550,6 +566,42 @@ impl<'a> Report<'a> {
                     .collect::<Vec<_>>()
             ),
         );
+        let _ = writeln!(m, "The plotted times:\n");
+        let sweep = |m: &mut String, head: &str, pts: &[SweepPoint], x: &dyn Fn(f64) -> String| {
+            let cols = head.matches('|').count() - 1;
+            let _ = writeln!(m, "{head}\n|{}", " ---: |".repeat(cols));
+            for p in pts {
+                let times: Vec<String> = p.times.iter().map(|&t| ms(t)).collect();
+                let _ = writeln!(m, "| {} | {} |", x(p.x), times.join(" | "));
+            }
+            m.push('\n');
+        };
+        let count = |x: f64| thousands(x.round() as usize);
+        sweep(
+            &mut m,
+            &format!(
+                "| photons emitted | trace | build | bake {0} x {0} |",
+                s.texels
+            ),
+            &r.photons,
+            &count,
+        );
+        sweep(
+            &mut m,
+            "| texels | bake | 3D kd-tree (build + queries) |",
+            &r.texels,
+            &count,
+        );
+        sweep(&mut m, "| triangles | trace (BVH) |", &r.elements, &count);
+        sweep(
+            &mut m,
+            &format!(
+                "| triangles | trace (brute force, scaled to {} photons) |",
+                thousands(r.emitted)
+            ),
+            &r.brute,
+            &count,
+        );
         let _ = writeln!(m, "## Reproduce\n");
         let _ = writeln!(
             m,
@@ -566,6 +618,23 @@ impl<'a> Report<'a> {
         );
         m
     }
+}
+
+/// `99.2% of the texels (the others at most 2 texels in from the texture's border)`.
+fn matching((fraction, worst): (f64, Option<usize>), of: &str) -> String {
+    let mut s = format!("{:.1}% {of}", fraction * 100.0);
+    match worst {
+        None => {}
+        Some(0) => s.push_str(" (the others all on the texture's outermost texels)"),
+        Some(d) => {
+            let _ = write!(
+                s,
+                " (the others at most {d} texel{} in from the texture's border)",
+                if d == 1 { "" } else { "s" }
+            );
+        }
+    }
+    s
 }
 
 fn verdict(met: Option<bool>) -> &'static str {
