@@ -36,7 +36,7 @@ pub fn pool(quads: u32) -> (Scene, ObjectId) {
     (scene, floor)
 }
 
-/// `n` photons traced through the pool of `quads^2` quads, with default options.
+/// `n` photons traced through `scene` with the default options.
 pub fn photons(scene: &Scene, n: usize) -> Vec<Photon> {
     trace_photons(scene, &TraceOptions::default().photons(n)).unwrap()
 }
