@@ -337,10 +337,11 @@ fn at_main_size(
     run.pipeline = t;
 
     note("3D kd-tree per texel");
+    let all_photons = map.photons();
     let (t, values) = best(
         reps,
         || (),
-        |()| baseline::kd_tree_3d(map.photons(), &centres, k),
+        |()| baseline::kd_tree_3d(&all_photons, &centres, k),
     );
     run.kd_tree = t;
     run.kd_tree_agree = agreement(texture, (0..values.len()).zip(values.iter().copied()));
@@ -358,7 +359,7 @@ fn at_main_size(
     let (t, values) = best(
         reps,
         || (),
-        |()| baseline::linear_scan(floor_photons, &xs, k),
+        |()| baseline::linear_scan(&floor_photons, &xs, k),
     );
     run.scan_texels = xs.len();
     run.scan_time = t;
@@ -381,7 +382,7 @@ fn at_main_size(
             let (t_kd, _) = best(
                 reps,
                 || (),
-                |()| baseline::kd_tree_3d(map.photons(), &centres, k),
+                |()| baseline::kd_tree_3d(&all_photons, &centres, k),
             );
             (t_bake, t_kd)
         };
