@@ -10,7 +10,7 @@ use glam::{Vec2, Vec3};
 use proptest::prelude::*;
 
 /// A receiver in the plane `z = 0`: a rectangle, a triangle (texels off it cover no surface) or
-/// a grid of several elements.
+/// a grid of several elements, or a square facing down.
 fn receiver(kind: u8, cosine: bool) -> Object {
     let material = if cosine {
         Material::Receiver(Receiver::new().with_brdf(PaperCosine))
@@ -25,7 +25,14 @@ fn receiver(kind: u8, cosine: bool) -> Object {
             material,
         )
         .unwrap(),
-        _ => surfaces::grid(3, 2, Vec2::ZERO, Vec2::ONE, |p| p.extend(0.0), material).unwrap(),
+        2 => surfaces::grid(3, 2, Vec2::ZERO, Vec2::ONE, |p| p.extend(0.0), material).unwrap(),
+        // A ceiling: facing down, so the photons travelling up face it.
+        _ => Object::new(
+            vec![Vec3::ZERO, Vec3::Y, Vec3::ONE.with_z(0.0), Vec3::X],
+            [[0u32, 1, 2, 3]],
+            material,
+        )
+        .unwrap(),
     }
 }
 
@@ -45,7 +52,7 @@ proptest! {
 
     #[test]
     fn tiles_equal_independent_queries(
-        kind in 0u8..3,
+        kind in 0u8..4,
         cosine in any::<bool>(),
         raw in proptest::collection::vec(photon(), 0..2500),
         clustered in proptest::collection::vec((0.3f32..0.32, 0.6f32..0.61), 0..300),

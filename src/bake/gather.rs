@@ -18,33 +18,53 @@ use glam::Vec3;
 use crate::photon_map::{Ranked, ReceiverPhotons, in_plane, planar_distance2, plane_coords};
 
 /// Texels per side of a tile.
-pub(super) const TILE: usize = 16;
+pub(super) const TILE: usize = 32;
 
 /// Candidates per cell of a tile's grid, on average over its square.
 const CELL_LOAD: f64 = 6.0;
 
-/// A photon gathered for a texel: squared distance and index, ranked by both (the photon map's
-/// order).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(super) struct Rank {
-    pub d2: f64,
-    pub item: u32,
+/// A photon gathered for a texel: its squared distance and index packed in one integer, the
+/// distance's bits above the index. Squared distances are never negative nor NaN, so their bits
+/// order as they do, and the integer order is the photon map's rank: distance, then index.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub(super) struct Rank(u128);
+
+impl Rank {
+    #[inline]
+    pub(super) fn new(d2: f64, item: u32) -> Self {
+        Self((u128::from(d2.to_bits()) << 32) | u128::from(item))
+    }
+
+    #[inline]
+    pub(super) fn d2(self) -> f64 {
+        f64::from_bits((self.0 >> 32) as u64)
+    }
+
+    #[inline]
+    pub(super) fn item(self) -> u32 {
+        self.0 as u32
+    }
 }
 
-/// Keeps the `k` best of `ranked`, in rank order.
+/// Keeps the `k` best of `ranked`: the `k`-th best last, the others before it in index order
+/// (the order the estimate sums them in).
 pub(super) fn select_k(ranked: &mut Vec<Rank>, k: usize) {
-    // Squared distances are never negative nor NaN: their bits order as they do.
-    let key = |a: &Rank| (a.d2.to_bits(), a.item);
-    if ranked.len() > 4 * k {
-        if k == 0 {
-            ranked.clear();
-            return;
-        }
-        ranked.select_nth_unstable_by_key(k - 1, key);
-        ranked.truncate(k);
+    if k == 0 {
+        ranked.clear();
+        return;
     }
-    ranked.sort_unstable_by_key(key);
-    ranked.truncate(k);
+    let n = ranked.len();
+    if n == 0 {
+        return;
+    }
+    let last = n.min(k) - 1;
+    if n > k {
+        ranked.select_nth_unstable(last);
+        ranked.truncate(k);
+    } else if let Some(worst) = (0..n).max_by_key(|&i| ranked[i]) {
+        ranked.swap(worst, last);
+    }
+    ranked[..last].sort_unstable_by_key(|r| r.item());
 }
 
 /// A candidate: in-plane coordinates and index.
@@ -126,7 +146,7 @@ pub(super) trait HasD2 {
 }
 impl HasD2 for Rank {
     fn d2(&self) -> f64 {
-        self.d2
+        Rank::d2(*self)
     }
 }
 impl HasD2 for Ranked {
@@ -229,7 +249,8 @@ fn fetch<F: Fn(u32) -> bool>(
 impl TileGrid {
     #[inline]
     fn cell_index(&self, x: f64, o: f64) -> usize {
-        let c = ((x - o) / self.cell).floor();
+        // Truncation is the floor for the non-negative values kept.
+        let c = (x - o) / self.cell;
         if c >= 0.0 {
             (c as usize).min(self.cells - 1)
         } else {
@@ -287,17 +308,12 @@ impl TileGrid {
                 // Branch-free: every candidate is written after the kept ones, and kept by
                 // advancing the count.
                 if scratch.found.len() < *kept + items.len() {
-                    scratch
-                        .found
-                        .resize(*kept + items.len(), Rank { d2: 0.0, item: 0 });
+                    scratch.found.resize(*kept + items.len(), Rank(0));
                 }
                 for cand in items {
                     let d2 = planar_distance2(cand.at, p, h2);
                     let keep = d2 < bound2 || (inclusive && d2 == bound2);
-                    scratch.found[*kept] = Rank {
-                        d2,
-                        item: cand.item,
-                    };
+                    scratch.found[*kept] = Rank::new(d2, cand.item);
                     *kept += usize::from(keep);
                 }
             }
@@ -346,7 +362,7 @@ impl TileGrid {
     pub(super) fn within(&self, x: Vec3, radius: f64, scratch: &mut Scratch) {
         scratch.found.clear();
         self.scan(x, radius * radius, false, scratch);
-        scratch.found.sort_unstable_by_key(|r| r.item);
+        scratch.found.sort_unstable_by_key(|r| r.item());
     }
 }
 
@@ -363,8 +379,8 @@ pub(super) fn within_one(
     let r2 = radius * radius;
     photons.visit_within(x, radius, |item, _, d2| {
         if d2 < r2 && keep(item) {
-            out.push(Rank { d2, item });
+            out.push(Rank::new(d2, item));
         }
     });
-    out.sort_unstable_by_key(|r| r.item);
+    out.sort_unstable_by_key(|r| r.item());
 }

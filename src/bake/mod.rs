@@ -521,7 +521,7 @@ impl Setup<'_> {
             let plane = self.photons.plane();
             let tiled = self.coherent && shared && plane.is_some();
             let photons = self.photons;
-            let facing = move |item: u32| photons.direction(item).dot(normal) < 0.0;
+            let facing = photons.facing(normal);
             let (grid, mut known) = match plane {
                 Some((axis, at)) if tiled => {
                     let query = gather::TileQuery {
@@ -553,7 +553,7 @@ impl Setup<'_> {
             let mut row_first: Option<(usize, Option<gather::Known>)> = None;
             for (&i, &x) in band.texels.iter().zip(&band.points) {
                 let n = points[i].map_or(normal, |sp| sp.normal);
-                let facing = move |item: u32| photons.direction(item).dot(n) < 0.0;
+                let facing = photons.facing(n);
                 let scratch = &mut band.scratch;
                 let value = match (self.splat, &grid) {
                     (Some(r), Some(grid)) => {
@@ -589,12 +589,13 @@ impl Setup<'_> {
                             &mut scratch.ranked,
                         );
                         scratch.found.clear();
-                        scratch
-                            .found
-                            .extend(scratch.ranked.iter().map(|r| gather::Rank {
-                                d2: r.d2,
-                                item: r.item,
-                            }));
+                        scratch.found.extend(
+                            scratch
+                                .ranked
+                                .iter()
+                                .map(|r| gather::Rank::new(r.d2, r.item)),
+                        );
+                        gather::select_k(&mut scratch.found, self.k);
                         self.knn_value(&scratch.found, n)?
                     }
                 };
@@ -627,7 +628,7 @@ impl Setup<'_> {
             Some(f) => {
                 let mut sum = Vec3::ZERO;
                 for (i, r) in ranked.iter().enumerate() {
-                    let p = self.photons.power(r.item);
+                    let p = self.photons.power(r.item());
                     sum += if half && i + 1 == k { p * 0.5 } else { p };
                 }
                 f * sum
@@ -635,7 +636,7 @@ impl Setup<'_> {
             None => {
                 let mut sum = Vec3::ZERO;
                 for (i, r) in ranked.iter().enumerate() {
-                    let w = self.brdf(r.item, n)? * self.photons.power(r.item);
+                    let w = self.brdf(r.item(), n)? * self.photons.power(r.item());
                     sum += if half && i + 1 == k { w * 0.5 } else { w };
                 }
                 sum
@@ -644,7 +645,7 @@ impl Setup<'_> {
         // A pile of coincident photons (r_k = 0) would give an infinite estimate: the radius
         // never falls below a thousandth of the reach.
         let r = if full {
-            (ranked[k - 1].d2.sqrt() as f32).max(self.reach * 1e-3)
+            (ranked[k - 1].d2().sqrt() as f32).max(self.reach * 1e-3)
         } else {
             self.reach
         };
@@ -660,12 +661,12 @@ impl Setup<'_> {
     fn splat_value(&self, ranked: &[gather::Rank], n: Vec3, radius: f32) -> Result<Vec3> {
         let r2 = f64::from(radius) * f64::from(radius);
         let mut sum = Vec3::ZERO;
-        for r in ranked {
-            let kernel = (1.0 - r.d2 / r2) as f32;
-            let p = self.photons.power(r.item) * kernel;
+        for &r in ranked {
+            let kernel = (1.0 - r.d2() / r2) as f32;
+            let p = self.photons.power(r.item()) * kernel;
             sum += match self.constant {
                 Some(_) => p,
-                None => self.brdf(r.item, n)? * p,
+                None => self.brdf(r.item(), n)? * p,
             };
         }
         let sum = self.constant.map_or(sum, |f| f * sum);

@@ -84,6 +84,9 @@ struct Group {
     tree: Tree,
     power: Vec<Vec3>,
     direction: Vec<Vec3>,
+    /// On a planar receiver, bit sets of the photons travelling towards `-axis` and towards
+    /// `+axis`: which photons face a texel with normal `+-axis`, without reading directions.
+    towards: Option<[Vec<u64>; 2]>,
     elements: Elements,
     /// Bounds of the positions.
     lo: Vec3,
@@ -396,7 +399,11 @@ impl PhotonMap {
                     Elements::One(_) => 0,
                     Elements::Each(v) => v.capacity() * 4,
                 };
-                tree + (g.power.capacity() + g.direction.capacity()) * 12 + elements
+                let sides = g
+                    .towards
+                    .as_ref()
+                    .map_or(0, |[a, b]| (a.capacity() + b.capacity()) * 8);
+                tree + (g.power.capacity() + g.direction.capacity()) * 12 + elements + sides
             })
             .sum::<usize>()
             + self.groups.capacity() * std::mem::size_of::<Group>()
@@ -512,6 +519,33 @@ impl ReceiverPhotons<'_> {
         self.group.direction[item as usize]
     }
 
+    /// Whether a photon faces a surface of unit normal `n` (arrives at its front:
+    /// `direction · n < 0`), as a test of the photon's index. On a planar receiver with `n` along
+    /// the plane's axis the product is exactly `direction[axis] * n[axis]` (the other terms are
+    /// zeros), so the test reads a bit set instead of the directions.
+    pub(crate) fn facing(&self, n: Vec3) -> impl Fn(u32) -> bool + Copy + '_ {
+        let group = self.group;
+        let side = match (&group.tree, &group.towards) {
+            (Tree::Planar { axis, .. }, Some(_))
+                if n[(axis + 1) % 3] == 0.0 && n[(axis + 2) % 3] == 0.0 =>
+            {
+                // Facing a `+axis` normal: travelling towards `-axis`.
+                if n[*axis] > 0.0 {
+                    Some(0)
+                } else if n[*axis] < 0.0 {
+                    Some(1)
+                } else {
+                    None
+                }
+            }
+            _ => None,
+        };
+        move |item: u32| match (side, &group.towards) {
+            (Some(s), Some(bits)) => bits[s][item as usize / 64] >> (item % 64) & 1 == 1,
+            _ => group.direction[item as usize].dot(n) < 0.0,
+        }
+    }
+
     /// The axis-aligned plane all the photons lie on, as `(axis, coordinate)`, if there is one.
     pub(crate) fn plane(&self) -> Option<(usize, f32)> {
         match self.group.tree {
@@ -569,6 +603,21 @@ impl Group {
                 )
             }
         };
+        let towards = planar.map(|axis| {
+            let mut bits = [
+                vec![0u64; members.len().div_ceil(64)],
+                vec![0u64; members.len().div_ceil(64)],
+            ];
+            for (i, p) in members.iter().enumerate() {
+                let d = p.direction[axis];
+                if d < 0.0 {
+                    bits[0][i / 64] |= 1 << (i % 64);
+                } else if d > 0.0 {
+                    bits[1][i / 64] |= 1 << (i % 64);
+                }
+            }
+            bits
+        });
         let elements = if members.iter().all(|p| p.element == first.element) {
             Elements::One(first.element)
         } else {
@@ -582,6 +631,7 @@ impl Group {
             tree,
             power: members.iter().map(|p| p.power).collect(),
             direction: members.iter().map(|p| p.direction).collect(),
+            towards,
             elements,
             lo,
             hi,
