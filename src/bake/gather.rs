@@ -46,25 +46,61 @@ impl Rank {
     }
 }
 
-/// Keeps the `k` best of `ranked`: the `k`-th best last, the others before it in index order
-/// (the order the estimate sums them in).
+/// Keeps the `k` best of `ranked`, the `k`-th best (the worst kept) last, the others in any
+/// order.
 pub(super) fn select_k(ranked: &mut Vec<Rank>, k: usize) {
     if k == 0 {
         ranked.clear();
         return;
     }
     let n = ranked.len();
-    if n == 0 {
-        return;
-    }
-    let last = n.min(k) - 1;
     if n > k {
-        ranked.select_nth_unstable(last);
+        ranked.select_nth_unstable(k - 1);
         ranked.truncate(k);
     } else if let Some(worst) = (0..n).max_by_key(|&i| ranked[i]) {
-        ranked.swap(worst, last);
+        ranked.swap(worst, n - 1);
     }
-    ranked[..last].sort_unstable_by_key(|r| r.item());
+}
+
+/// The sum of `weight(i, photon)` over `found`, the same bits whatever the order of `found`
+/// (except its last entry when `keep_last`: it stays last).
+///
+/// Summed in `f64`, the sum of `f32` values whose exponents (per channel) span at most
+/// `28 - bits(n)` is exact: every partial sum is a whole number of the smallest value's units
+/// below `2^53` of them. Then the order does not matter, and the `f32` result is that exact sum
+/// rounded once. Otherwise (weights of wildly different sizes) the values are summed in `f32` in
+/// photon index order (the last entry last, if kept).
+pub(super) fn sum_exactly<E>(
+    found: &mut [Rank],
+    keep_last: bool,
+    weight: impl Fn(usize, Rank) -> Result<Vec3, E>,
+) -> Result<Vec3, E> {
+    let n = found.len();
+    let mut sum = glam::DVec3::ZERO;
+    let (mut lo, mut hi) = ([u32::MAX; 3], [0u32; 3]);
+    for (i, &r) in found.iter().enumerate() {
+        let w = weight(i, r)?;
+        for c in 0..3 {
+            if w[c] != 0.0 {
+                // The exponent field; subnormals count as the smallest normal exponent.
+                let e = ((w[c].to_bits() >> 23) & 0xff).max(1);
+                lo[c] = lo[c].min(e);
+                hi[c] = hi[c].max(e);
+            }
+        }
+        sum += w.as_dvec3();
+    }
+    let limit = 28u32.saturating_sub(usize::BITS - n.leading_zeros());
+    if (0..3).all(|c| lo[c] > hi[c] || hi[c] - lo[c] <= limit) {
+        return Ok(sum.as_vec3());
+    }
+    let sorted = if keep_last { n - 1 } else { n };
+    found[..sorted].sort_unstable_by_key(|r| r.item());
+    let mut sum = Vec3::ZERO;
+    for (i, &r) in found.iter().enumerate() {
+        sum += weight(i, r)?;
+    }
+    Ok(sum)
 }
 
 /// A candidate: in-plane coordinates and index.
@@ -357,16 +393,15 @@ impl TileGrid {
         select_k(&mut scratch.found, k);
     }
 
-    /// Every candidate within `radius` of `x` (exclusive), ordered by index, into
+    /// Every candidate within `radius` of `x` (exclusive), in any order, into
     /// `scratch.found`.
     pub(super) fn within(&self, x: Vec3, radius: f64, scratch: &mut Scratch) {
         scratch.found.clear();
         self.scan(x, radius * radius, false, scratch);
-        scratch.found.sort_unstable_by_key(|r| r.item());
     }
 }
 
-/// Every photon within `radius` of `x` (exclusive) that `keep` accepts, ordered by index, into
+/// Every photon within `radius` of `x` (exclusive) that `keep` accepts, in any order, into
 /// `out`: the fixed-radius gather of one texel on its own.
 pub(super) fn within_one(
     photons: &ReceiverPhotons<'_>,
@@ -382,5 +417,4 @@ pub(super) fn within_one(
             out.push(Rank::new(d2, item));
         }
     });
-    out.sort_unstable_by_key(|r| r.item());
 }

@@ -558,11 +558,11 @@ impl Setup<'_> {
                 let value = match (self.splat, &grid) {
                     (Some(r), Some(grid)) => {
                         grid.within(x, f64::from(r), scratch);
-                        self.splat_value(&scratch.found, n, r)?
+                        self.splat_value(&mut scratch.found, n, r)?
                     }
                     (Some(r), None) => {
                         gather::within_one(&photons, x, f64::from(r), &facing, &mut scratch.found);
-                        self.splat_value(&scratch.found, n, r)?
+                        self.splat_value(&mut scratch.found, n, r)?
                     }
                     (None, Some(grid)) => {
                         let row = i / width;
@@ -578,7 +578,7 @@ impl Setup<'_> {
                         if first {
                             row_first = Some((row, known));
                         }
-                        self.knn_value(&scratch.found, n)?
+                        self.knn_value(&mut scratch.found, n)?
                     }
                     (None, None) => {
                         photons.k_nearest(
@@ -596,7 +596,7 @@ impl Setup<'_> {
                                 .map(|r| gather::Rank::new(r.d2, r.item)),
                         );
                         gather::select_k(&mut scratch.found, self.k);
-                        self.knn_value(&scratch.found, n)?
+                        self.knn_value(&mut scratch.found, n)?
                     }
                 };
                 texels[i * 3..i * 3 + 3].copy_from_slice(&value.to_array());
@@ -615,37 +615,31 @@ impl Setup<'_> {
         Ok(f)
     }
 
-    /// The k-NN estimate from the texel's ranked photons.
-    fn knn_value(&self, ranked: &[gather::Rank], n: Vec3) -> Result<Vec3> {
-        if ranked.len() < self.min_photons {
+    /// The k-NN estimate from the texel's photons: the `k`-th nearest last (when there are
+    /// `k`), the others in any order.
+    fn knn_value(&self, found: &mut [gather::Rank], n: Vec3) -> Result<Vec3> {
+        if found.len() < self.min_photons {
             return Ok(Vec3::ZERO);
         }
         let k = self.k;
-        let full = ranked.len() == k;
+        let full = found.len() == k;
         let half = full && self.corrected;
-        let sum = match self.constant {
-            // A diffuse BRDF: the powers summed, then weighted once.
-            Some(f) => {
-                let mut sum = Vec3::ZERO;
-                for (i, r) in ranked.iter().enumerate() {
-                    let p = self.photons.power(r.item());
-                    sum += if half && i + 1 == k { p * 0.5 } else { p };
-                }
-                f * sum
-            }
-            None => {
-                let mut sum = Vec3::ZERO;
-                for (i, r) in ranked.iter().enumerate() {
-                    let w = self.brdf(r.item(), n)? * self.photons.power(r.item());
-                    sum += if half && i + 1 == k { w * 0.5 } else { w };
-                }
-                sum
-            }
+        let last = found.len() - 1;
+        let weight = |i: usize, r: gather::Rank| -> Result<Vec3> {
+            let p = self.photons.power(r.item());
+            let w = match self.constant {
+                // A diffuse BRDF: the powers summed, then weighted once.
+                Some(_) => p,
+                None => self.brdf(r.item(), n)? * p,
+            };
+            Ok(if half && i == last { w * 0.5 } else { w })
         };
+        let sum = gather::sum_exactly(found, true, weight)?;
+        let sum = self.constant.map_or(sum, |f| f * sum);
         // A pile of coincident photons (r_k = 0) would give an infinite estimate: the radius
         // never falls below a thousandth of the reach.
         let r = if full {
-            (ranked[k - 1].d2().sqrt() as f32).max(self.reach * 1e-3)
+            (found[last].d2().sqrt() as f32).max(self.reach * 1e-3)
         } else {
             self.reach
         };
@@ -657,18 +651,18 @@ impl Setup<'_> {
     }
 
     /// The fixed-radius estimate: each photon within `radius` weighted by the 2D Epanechnikov
-    /// kernel `2 (1 - d^2 / r^2) / (pi r^2)`, summed in index order.
-    fn splat_value(&self, ranked: &[gather::Rank], n: Vec3, radius: f32) -> Result<Vec3> {
+    /// kernel `2 (1 - d^2 / r^2) / (pi r^2)`.
+    fn splat_value(&self, found: &mut [gather::Rank], n: Vec3, radius: f32) -> Result<Vec3> {
         let r2 = f64::from(radius) * f64::from(radius);
-        let mut sum = Vec3::ZERO;
-        for &r in ranked {
+        let weight = |_: usize, r: gather::Rank| -> Result<Vec3> {
             let kernel = (1.0 - r.d2() / r2) as f32;
             let p = self.photons.power(r.item()) * kernel;
-            sum += match self.constant {
+            Ok(match self.constant {
                 Some(_) => p,
                 None => self.brdf(r.item(), n)? * p,
-            };
-        }
+            })
+        };
+        let sum = gather::sum_exactly(found, false, weight)?;
         let sum = self.constant.map_or(sum, |f| f * sum);
         let value = sum * (2.0 * self.scale / (radius * radius));
         if !value.is_finite() {

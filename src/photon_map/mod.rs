@@ -342,7 +342,7 @@ impl PhotonMap {
             let reason = invalid_reason(&photons[index]);
             return Err(Error::InvalidPhoton { index, reason });
         }
-        // The receivers, in order, and each one's photons (indices in emission order).
+        // The receivers, in order.
         let mut objects: Vec<ObjectId> = Vec::new();
         let mut last = None;
         for p in &photons {
@@ -353,17 +353,25 @@ impl PhotonMap {
                 }
             }
         }
-        let groups = objects
-            .into_par_iter()
-            .map(|object| {
-                let members: Vec<&Photon> = if photons.iter().all(|p| p.object == object) {
-                    photons.iter().collect()
-                } else {
-                    photons.iter().filter(|p| p.object == object).collect()
-                };
-                Group::build(object, &members)
-            })
-            .collect();
+        let groups = if objects.len() <= 1 {
+            objects
+                .first()
+                .map(|&object| Group::build(object, &photons))
+                .into_iter()
+                .collect()
+        } else {
+            // Each receiver's photons, in emission order, one receiver after another.
+            let mut sorted = photons.clone();
+            sorted.par_sort_by_key(|p| p.object);
+            let mut groups = Vec::with_capacity(objects.len());
+            let mut start = 0;
+            for &object in &objects {
+                let end = start + sorted[start..].partition_point(|p| p.object == object);
+                groups.push(Group::build(object, &sorted[start..end]));
+                start = end;
+            }
+            groups
+        };
         Ok(Self {
             groups,
             len: photons.len(),
@@ -574,20 +582,38 @@ impl ReceiverPhotons<'_> {
 }
 
 impl Group {
-    fn build(object: ObjectId, members: &[&Photon]) -> Self {
+    fn build(object: ObjectId, members: &[Photon]) -> Self {
+        use rayon::prelude::*;
         let first = members[0];
-        let planar = (0..3)
-            .rev()
-            .find(|&a| members.iter().all(|p| p.position[a] == first.position[a]));
-        let (mut lo, mut hi) = (first.position, first.position);
-        for p in members {
-            lo = lo.min(p.position);
-            hi = hi.max(p.position);
-        }
+        // One pass for the bounds, the axes on which every photon shares the first one's
+        // coordinate, and whether they share its element.
+        let same = |p: &Photon| {
+            [
+                p.position.x == first.position.x,
+                p.position.y == first.position.y,
+                p.position.z == first.position.z,
+                p.element == first.element,
+            ]
+        };
+        let both =
+            |a: [bool; 4], b: [bool; 4]| [a[0] && b[0], a[1] && b[1], a[2] && b[2], a[3] && b[3]];
+        let (lo, hi, shared) = members
+            .par_iter()
+            .fold(
+                || (first.position, first.position, [true; 4]),
+                |(lo, hi, s), p| (lo.min(p.position), hi.max(p.position), both(s, same(p))),
+            )
+            .reduce(
+                || (first.position, first.position, [true; 4]),
+                |a, b| (a.0.min(b.0), a.1.max(b.1), both(a.2, b.2)),
+            );
+        let planar = (0..3).rev().find(|&a| shared[a]);
         let tree = match planar {
             Some(axis) => {
-                let points: Vec<[f32; 2]> =
-                    members.iter().map(|p| in_plane(p.position, axis)).collect();
+                let points: Vec<[f32; 2]> = members
+                    .par_iter()
+                    .map(|p| in_plane(p.position, axis))
+                    .collect();
                 Tree::Planar {
                     axis,
                     at: first.position[axis],
@@ -596,7 +622,8 @@ impl Group {
                 }
             }
             None => {
-                let points: Vec<[f32; 3]> = members.iter().map(|p| p.position.to_array()).collect();
+                let points: Vec<[f32; 3]> =
+                    members.par_iter().map(|p| p.position.to_array()).collect();
                 Tree::Full(
                     ImmutableKdTree::new_from_slice(&points)
                         .expect("a non-empty slice of finite points builds a tree"),
@@ -604,24 +631,22 @@ impl Group {
             }
         };
         let towards = planar.map(|axis| {
-            let mut bits = [
-                vec![0u64; members.len().div_ceil(64)],
-                vec![0u64; members.len().div_ceil(64)],
-            ];
-            for (i, p) in members.iter().enumerate() {
-                let d = p.direction[axis];
-                if d < 0.0 {
-                    bits[0][i / 64] |= 1 << (i % 64);
-                } else if d > 0.0 {
-                    bits[1][i / 64] |= 1 << (i % 64);
-                }
-            }
-            bits
+            let word = |chunk: &[Photon], negative: bool| {
+                chunk.iter().enumerate().fold(0u64, |w, (i, p)| {
+                    let d = p.direction[axis];
+                    let set = if negative { d < 0.0 } else { d > 0.0 };
+                    w | (u64::from(set) << i)
+                })
+            };
+            [
+                members.par_chunks(64).map(|c| word(c, true)).collect(),
+                members.par_chunks(64).map(|c| word(c, false)).collect(),
+            ]
         });
-        let elements = if members.iter().all(|p| p.element == first.element) {
+        let elements = if shared[3] {
             Elements::One(first.element)
         } else {
-            Elements::Each(members.iter().map(|p| p.element).collect())
+            Elements::Each(members.par_iter().map(|p| p.element).collect())
         };
         let mut extent = (hi.as_dvec3() - lo.as_dvec3()).to_array();
         extent.sort_by(f64::total_cmp);
@@ -629,8 +654,8 @@ impl Group {
         Self {
             object,
             tree,
-            power: members.iter().map(|p| p.power).collect(),
-            direction: members.iter().map(|p| p.direction).collect(),
+            power: members.par_iter().map(|p| p.power).collect(),
+            direction: members.par_iter().map(|p| p.direction).collect(),
             towards,
             elements,
             lo,
