@@ -1,12 +1,22 @@
-//! A bounding volume hierarchy over every element of a scene (the paper's future work).
+//! A bounding volume hierarchy over elements (the paper's future work), built by binned SAH.
 
 use glam::Vec3;
 
-use super::intersect::{ElementTest, Hit, Intersector, Ray, RaySpace, test_element};
+use super::intersect::{ElementTest, Hit, Intersector, Ray, RaySpace};
+use super::packed::{Closest, Packed, element_bounds};
 use crate::scene::{Aabb, ObjectId, Scene};
 
-/// Elements per leaf, at most.
-const LEAF_SIZE: usize = 4;
+/// Most elements in a leaf: a node with more is always split.
+const MAX_LEAF: usize = 8;
+/// Bins of the SAH sweep, per axis.
+const BINS: usize = 16;
+/// Below this depth splits follow the SAH; deeper ones are median splits, so that the depth, and
+/// the traversal stack, stay bounded (at most this plus 32 levels) whatever the input.
+const SAH_DEPTH: usize = 64;
+/// The traversal stack: one entry per level at most.
+const STACK: usize = 128;
+/// The cost of visiting a node, relative to one element test.
+const TRAVERSAL_COST: f32 = 1.0;
 
 #[derive(Clone, Copy, Debug)]
 struct Node {
@@ -17,88 +27,30 @@ struct Node {
     count: u32,
 }
 
-/// A binary BVH over the elements of a [`Scene`], built by median splits along the longest axis
-/// of the element centroids. Leaves keep the element tests
+/// A binary BVH over the elements of a [`Scene`], built by binned surface-area-heuristic splits
+/// (16 bins on each axis; a node is a leaf when no split is estimated cheaper than testing its at
+/// most 8 elements). Leaves keep the element tests
 /// ([`intersect_element`](super::intersect_element) or its watertight variant), so hits
-/// are those of [`BruteForce`](super::BruteForce).
+/// are those of [`BruteForce`](super::BruteForce), ties (equal `t`) included: of hits at equal
+/// `t`, the lowest (object, element) is returned, as brute force does.
 #[derive(Clone, Debug)]
 pub struct Bvh {
-    nodes: Vec<Node>,
-    /// (object, element) per leaf slot.
-    items: Vec<(u32, u32)>,
+    tree: ElementBvh,
 }
 
 impl Bvh {
     /// Builds the hierarchy over every element of `scene`.
     #[must_use]
     pub fn build(scene: &Scene) -> Self {
-        let mut items = Vec::new();
-        let mut boxes = Vec::new();
-        for (oi, object) in scene.objects().iter().enumerate() {
-            for ei in 0..object.elements().len() {
-                let b = Aabb::from_points(
-                    object
-                        .element_vertices(ei)
-                        .iter()
-                        .map(|&v| object.positions()[v as usize]),
-                );
-                items.push((oi as u32, ei as u32));
-                boxes.push(b);
-            }
+        let items = scene
+            .objects()
+            .iter()
+            .enumerate()
+            .flat_map(|(o, object)| (0..object.elements().len()).map(move |e| (o as u32, e as u32)))
+            .collect();
+        Self {
+            tree: ElementBvh::build(scene, items),
         }
-        let mut order: Vec<u32> = (0..items.len() as u32).collect();
-        let centroids: Vec<Vec3> = boxes.iter().map(Aabb::center).collect();
-        let mut nodes = Vec::with_capacity(2 * items.len() / LEAF_SIZE + 1);
-        nodes.push(Node {
-            bounds: Aabb::EMPTY,
-            first: 0,
-            count: 0,
-        });
-        // (node index, range in `order`)
-        let mut stack = vec![(0usize, 0usize, order.len())];
-        while let Some((node, lo, hi)) = stack.pop() {
-            let slice = &mut order[lo..hi];
-            let bounds = slice
-                .iter()
-                .fold(Aabb::EMPTY, |b, &i| b.union(boxes[i as usize]));
-            nodes[node].bounds = bounds;
-            if slice.len() <= LEAF_SIZE {
-                nodes[node].first = lo as u32;
-                nodes[node].count = slice.len() as u32;
-                continue;
-            }
-            let cb = Aabb::from_points(slice.iter().map(|&i| centroids[i as usize]));
-            let size = cb.size();
-            let axis = if size.x >= size.y && size.x >= size.z {
-                0
-            } else if size.y >= size.z {
-                1
-            } else {
-                2
-            };
-            let mid = slice.len() / 2;
-            slice.select_nth_unstable_by(mid, |&a, &b| {
-                centroids[a as usize][axis]
-                    .total_cmp(&centroids[b as usize][axis])
-                    .then(a.cmp(&b))
-            });
-            let left = nodes.len();
-            nodes.push(Node {
-                bounds: Aabb::EMPTY,
-                first: 0,
-                count: 0,
-            });
-            nodes.push(Node {
-                bounds: Aabb::EMPTY,
-                first: 0,
-                count: 0,
-            });
-            nodes[node].first = left as u32;
-            stack.push((left, lo, lo + mid));
-            stack.push((left + 1, lo + mid, hi));
-        }
-        let items = order.iter().map(|&i| items[i as usize]).collect();
-        Self { nodes, items }
     }
 }
 
@@ -110,41 +62,229 @@ impl Intersector for Bvh {
         skip: Option<(ObjectId, u32)>,
         test: ElementTest,
     ) -> Option<Hit> {
-        if self.items.is_empty() {
-            return None;
-        }
         let space = RaySpace::new(ray);
         let inv = ray.direction.recip();
+        let mut best = Closest::new(ray);
+        let skip = skip.map(|(o, e)| (o.0, e));
+        self.tree
+            .closest(scene, ray, &space, inv, skip, test, &mut best);
+        best.id.map(|(o, e)| Hit {
+            t: best.t,
+            position: ray.at(best.t),
+            object: ObjectId(o),
+            element: e,
+        })
+    }
+}
+
+/// The hierarchy over any set of (object, element) items; [`Bvh`] and the
+/// [`TwoLevel`](super::TwoLevel) structure's non-grid part are one.
+#[derive(Clone, Debug)]
+pub(crate) struct ElementBvh {
+    nodes: Vec<Node>,
+    /// (object, element) per leaf slot.
+    ids: Vec<(u32, u32)>,
+    /// The test data per leaf slot.
+    packed: Vec<Packed>,
+}
+
+/// Half the surface area of a box (0 for an empty one).
+fn half_area(b: &Aabb) -> f32 {
+    let s = b.size();
+    s.x * s.y + s.y * s.z + s.z * s.x
+}
+
+impl ElementBvh {
+    /// The bounds of everything in the tree ([`Aabb::EMPTY`] when empty).
+    pub(crate) fn bounds(&self) -> Aabb {
+        self.nodes.first().map_or(Aabb::EMPTY, |n| n.bounds)
+    }
+
+    /// Builds the tree over `items`, elements of `scene`'s objects.
+    pub(crate) fn build(scene: &Scene, items: Vec<(u32, u32)>) -> Self {
         let objects = scene.objects();
-        let mut best: Option<(f32, u32, u32)> = None;
-        let mut t_max = ray.t_max;
+        let boxes: Vec<Aabb> = items
+            .iter()
+            .map(|&(o, e)| element_bounds(&objects[o as usize], e as usize))
+            .collect();
+        let centroids: Vec<Vec3> = boxes.iter().map(Aabb::center).collect();
+        let mut order: Vec<u32> = (0..items.len() as u32).collect();
+        let mut nodes = Vec::with_capacity(2 * items.len().div_ceil(2) + 1);
+        nodes.push(Node {
+            bounds: Aabb::EMPTY,
+            first: 0,
+            count: 0,
+        });
+        // (node index, range in `order`, depth)
+        let mut stack = vec![(0usize, 0usize, order.len(), 0usize)];
+        let mut bins = [(Aabb::EMPTY, 0usize); BINS];
+        let mut right = [0.0f32; BINS];
+        while let Some((node, lo, hi, depth)) = stack.pop() {
+            let slice = &mut order[lo..hi];
+            let bounds = slice
+                .iter()
+                .fold(Aabb::EMPTY, |b, &i| b.union(boxes[i as usize]));
+            nodes[node].bounds = bounds;
+            let n = slice.len();
+            let leaf = |nodes: &mut Vec<Node>| {
+                nodes[node].first = lo as u32;
+                nodes[node].count = n as u32;
+            };
+            if n <= 1 {
+                leaf(&mut nodes);
+                continue;
+            }
+            let cb = Aabb::from_points(slice.iter().map(|&i| centroids[i as usize]));
+            let extent = cb.size();
+            // The best binned split: (cost, axis, bin of the first right-hand element).
+            let mut split: Option<(f32, usize, usize)> = None;
+            if depth < SAH_DEPTH {
+                for axis in 0..3 {
+                    let width = extent[axis];
+                    if !(width > 0.0) || !width.is_finite() {
+                        continue;
+                    }
+                    let scale = BINS as f32 / width;
+                    let bin_of = |c: Vec3| -> usize {
+                        (((c[axis] - cb.min[axis]) * scale) as usize).min(BINS - 1)
+                    };
+                    bins.fill((Aabb::EMPTY, 0));
+                    for &i in slice.iter() {
+                        let b = &mut bins[bin_of(centroids[i as usize])];
+                        b.0 = b.0.union(boxes[i as usize]);
+                        b.1 += 1;
+                    }
+                    // Sweep from the right: area x count of bins b.. .
+                    let (mut acc, mut count) = (Aabb::EMPTY, 0usize);
+                    for b in (1..BINS).rev() {
+                        acc = acc.union(bins[b].0);
+                        count += bins[b].1;
+                        right[b] = half_area(&acc) * count as f32;
+                    }
+                    let (mut acc, mut count) = (Aabb::EMPTY, 0usize);
+                    for b in 1..BINS {
+                        acc = acc.union(bins[b - 1].0);
+                        count += bins[b - 1].1;
+                        if count == 0 || count == n {
+                            continue;
+                        }
+                        let cost = half_area(&acc) * count as f32 + right[b];
+                        if split.is_none_or(|s| cost < s.0) {
+                            split = Some((cost, axis, b));
+                        }
+                    }
+                }
+            }
+            let parent = half_area(&bounds);
+            let mid = match split {
+                Some((cost, axis, b)) => {
+                    let relative = if parent > 0.0 && parent.is_finite() {
+                        TRAVERSAL_COST + cost / parent
+                    } else {
+                        f32::INFINITY
+                    };
+                    if relative >= n as f32 && n <= MAX_LEAF {
+                        leaf(&mut nodes);
+                        continue;
+                    }
+                    let scale = BINS as f32 / extent[axis];
+                    let mut m = 0;
+                    for k in 0..n {
+                        let c = centroids[slice[k] as usize];
+                        if ((((c[axis] - cb.min[axis]) * scale) as usize).min(BINS - 1)) < b {
+                            slice.swap(k, m);
+                            m += 1;
+                        }
+                    }
+                    m
+                }
+                None => {
+                    if n <= MAX_LEAF {
+                        leaf(&mut nodes);
+                        continue;
+                    }
+                    // No SAH split (all centroids equal, or too deep): halves along the longest
+                    // axis of the centroids, ties by index, so the build is deterministic.
+                    let axis = if extent.x >= extent.y && extent.x >= extent.z {
+                        0
+                    } else if extent.y >= extent.z {
+                        1
+                    } else {
+                        2
+                    };
+                    let mid = n / 2;
+                    slice.select_nth_unstable_by(mid, |&a, &b| {
+                        centroids[a as usize][axis]
+                            .total_cmp(&centroids[b as usize][axis])
+                            .then(a.cmp(&b))
+                    });
+                    mid
+                }
+            };
+            let left = nodes.len();
+            for _ in 0..2 {
+                nodes.push(Node {
+                    bounds: Aabb::EMPTY,
+                    first: 0,
+                    count: 0,
+                });
+            }
+            nodes[node].first = left as u32;
+            stack.push((left, lo, lo + mid, depth + 1));
+            stack.push((left + 1, lo + mid, hi, depth + 1));
+        }
+        let ids: Vec<(u32, u32)> = order.iter().map(|&i| items[i as usize]).collect();
+        let packed = ids
+            .iter()
+            .map(|&(o, e)| Packed::new(&objects[o as usize], e as usize))
+            .collect();
+        Self { nodes, ids, packed }
+    }
+
+    /// Offers `best` every hit of `ray` in the tree nearer than (or as near as) its current one,
+    /// skipping element `skip`. The root's box is not tested: the caller has.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    pub(crate) fn closest(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        space: &RaySpace,
+        inv: Vec3,
+        skip: Option<(u32, u32)>,
+        test: ElementTest,
+        best: &mut Closest,
+    ) {
+        if self.ids.is_empty() {
+            return;
+        }
+        let objects = scene.objects();
         // Nodes still to visit, with the ray's entry parameter into their box.
-        let mut stack = [(0u32, 0f32); 64];
+        let mut stack = [(0u32, 0f32); STACK];
         let mut top = 0usize;
         let mut node = 0u32;
         loop {
             let n = &self.nodes[node as usize];
             if n.count > 0 {
-                for &(o, e) in &self.items[n.first as usize..(n.first + n.count) as usize] {
-                    if skip == Some((ObjectId(o), e)) {
+                let range = n.first as usize..(n.first + n.count) as usize;
+                for (&id, p) in self.ids[range.clone()].iter().zip(&self.packed[range]) {
+                    if skip == Some(id) {
                         continue;
                     }
-                    let r = Ray { t_max, ..*ray };
-                    if let Some(t) =
-                        test_element(test, &r, &space, &objects[o as usize], e as usize)
+                    let object = &objects[id.0 as usize];
+                    if let Some(t) = p.test(test, ray, space, best.t_max(), object, id.1 as usize)
                     {
-                        t_max = t;
-                        best = Some((t, o, e));
+                        best.offer(t, id);
                     }
                 }
             } else {
                 let (a, b) = (n.first, n.first + 1);
                 let ta = self.nodes[a as usize]
                     .bounds
-                    .ray_interval(ray.origin, inv, ray.t_min, t_max);
+                    .ray_interval(ray.origin, inv, ray.t_min, best.t);
                 let tb = self.nodes[b as usize]
                     .bounds
-                    .ray_interval(ray.origin, inv, ray.t_min, t_max);
+                    .ray_interval(ray.origin, inv, ray.t_min, best.t);
                 match (ta, tb) {
                     (Some((ta, _)), Some((tb, _))) => {
                         let (near, far, t_far) = if ta <= tb { (a, b, tb) } else { (b, a, ta) };
@@ -164,12 +304,13 @@ impl Intersector for Bvh {
                     (None, None) => {}
                 }
             }
-            // Pop the next node still worth visiting: one the ray enters before the nearest hit.
+            // Pop the next node still worth visiting: one the ray enters before the nearest hit
+            // (or at it: an equal t may still win the tie).
             let mut next = None;
             while top > 0 {
                 top -= 1;
                 let (n, t_enter) = stack[top];
-                if t_enter <= t_max {
+                if t_enter <= best.t {
                     next = Some(n);
                     break;
                 }
@@ -179,11 +320,5 @@ impl Intersector for Bvh {
                 None => break,
             }
         }
-        best.map(|(t, o, e)| Hit {
-            t,
-            position: ray.at(t),
-            object: ObjectId(o),
-            element: e,
-        })
     }
 }

@@ -189,7 +189,7 @@ pub fn intersect_element_watertight(
 /// and near a shared vertex rounding can make three elements of a fan claim the point; exact signs
 /// make the elements of a tiling claim every point exactly once.
 #[inline]
-fn contains_origin(polygon: &[glam::Vec2]) -> bool {
+pub(crate) fn contains_origin(polygon: &[glam::Vec2]) -> bool {
     let mut inside = false;
     let Some(&last) = polygon.last() else {
         return false;

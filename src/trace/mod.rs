@@ -4,10 +4,14 @@
 //! [`Photon`]s; it knows nothing of the photon map built from them.
 
 mod bvh;
+mod grid;
 mod intersect;
 mod optics;
+mod packed;
+mod two_level;
 
 pub use bvh::Bvh;
+pub use two_level::TwoLevel;
 pub use intersect::{
     BruteForce, ElementTest, Hit, Intersector, Ray, RaySpace, intersect_element,
     intersect_element_watertight,
@@ -42,10 +46,14 @@ pub struct Photon {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum Acceleration {
-    /// A bounding volume hierarchy over all elements (the default).
+    /// The [`TwoLevel`] structure (the default): a uniform 2D grid for each object shaped like a
+    /// height field (a water surface), one SAH bounding volume hierarchy over every other element.
     #[default]
+    Auto,
+    /// One SAH bounding volume hierarchy over all elements ([`Bvh`]).
     Bvh,
-    /// The paper's every-ray-against-every-element loop: the reference, slow on large scenes.
+    /// The paper's every-ray-against-every-element loop ([`BruteForce`]): the reference, slow on
+    /// large scenes.
     BruteForce,
 }
 
@@ -133,7 +141,8 @@ impl TraceOptions {
         self
     }
 
-    /// How intersections are found. Default [`Acceleration::Bvh`]; both give the same hits.
+    /// How intersections are found. Default [`Acceleration::Auto`]; all give the same hits (the
+    /// same elements at the same `t`, bit for bit), so the same photons.
     #[must_use]
     pub fn acceleration(mut self, acceleration: Acceleration) -> Self {
         self.acceleration = acceleration;
@@ -191,7 +200,7 @@ impl Default for TraceOptions {
             jitter: true,
             fresnel: true,
             max_depth: 16,
-            acceleration: Acceleration::Bvh,
+            acceleration: Acceleration::Auto,
             normals: Normals::Flat,
             element_test: ElementTest::Watertight,
         }
@@ -336,8 +345,12 @@ fn trace(
     if total.is_nan() || total <= 0.0 {
         return Ok((photons, stats));
     }
-    let bvh;
+    let (bvh, two_level);
     let intersector: &dyn Intersector = match options.acceleration {
+        Acceleration::Auto => {
+            two_level = TwoLevel::build(scene);
+            &two_level
+        }
         Acceleration::Bvh => {
             bvh = Bvh::build(scene);
             &bvh

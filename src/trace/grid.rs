@@ -1,0 +1,293 @@
+//! A uniform 2D grid over a height-field-like object (a water surface): its elements projected
+//! along the object's dominant axis, listed per cell, and walked along a ray's projection.
+
+use super::intersect::{ElementTest, Ray, RaySpace};
+use super::packed::{Closest, Packed, element_bounds};
+use crate::scene::{Aabb, Object, project};
+
+/// Fewer elements than this: a grid is not worth its walk; the object goes to the BVH.
+pub(crate) const MIN_ELEMENTS: usize = 64;
+/// Largest accepted sum of the elements' projected areas over the projected bounds' area: above
+/// it the elements overlap in projection (a folded or layered object) and cells would hold many.
+const MAX_OVERLAP: f64 = 2.05;
+/// At most this many cells per element, and in all.
+const CELLS_PER_ELEMENT: usize = 4;
+const MAX_CELLS: usize = 1 << 24;
+/// At most this many cell entries per element: above it elements are large against the cells
+/// (slivers, a soup) and the BVH serves better.
+const ENTRIES_PER_ELEMENT: u64 = 8;
+/// Each element's projected box is shrunk by this fraction of a cell before it is listed (so a
+/// regular mesh's element whose box ends exactly on a cell boundary is not listed in the next
+/// cell); the walk pads the ray's footprint by twice as much, so no element it may hit is missed.
+const SHRINK: f32 = 1e-3;
+/// The walk's padding for rounding: this many `f32` epsilons of the coordinates' magnitude.
+const ROUNDING: f32 = 16.0 * f32::EPSILON;
+
+/// The grid of one object.
+#[derive(Clone, Debug)]
+pub(crate) struct Grid {
+    /// The object's index in the scene.
+    pub(crate) object: u32,
+    /// The object's bounds.
+    pub(crate) bounds: Aabb,
+    /// The axis projected away; the grid's axes are the two others, in [`project`]'s order.
+    axis: usize,
+    origin: [f32; 2],
+    cell: [f32; 2],
+    inv: [f32; 2],
+    dims: [u32; 2],
+    /// The shrink of the elements' boxes, in world units.
+    shrink: f32,
+    /// The largest coordinate magnitude of the bounds.
+    scale: f32,
+    /// Cell `c` (index `j * dims[0] + i`) lists `items[starts[c]..starts[c + 1]]`.
+    starts: Vec<u32>,
+    /// Element indices, ascending within a cell.
+    items: Vec<u32>,
+    /// The test data per element.
+    packed: Vec<Packed>,
+}
+
+impl Grid {
+    /// The grid over `object` (index `index` in its scene), or `None` where a grid would not
+    /// serve: few elements, elements overlapping in every projection, a flat or non-finite
+    /// projected extent, or too many cells or entries.
+    pub(crate) fn build(object: &Object, index: u32) -> Option<Self> {
+        let elements = object.elements();
+        let n = elements.len();
+        if n < MIN_ELEMENTS {
+            return None;
+        }
+        let bounds = object.bounds();
+        let size = bounds.size();
+        if !size.is_finite() {
+            return None;
+        }
+        // Project along the axis that sees the most element area.
+        let mut sums = [0f64; 3];
+        for e in elements {
+            let a = f64::from(e.area());
+            for (k, s) in sums.iter_mut().enumerate() {
+                *s += a * f64::from(e.normal()[k].abs());
+            }
+        }
+        let axis = if sums[0] > sums[1] && sums[0] > sums[2] {
+            0
+        } else if sums[1] > sums[2] {
+            1
+        } else {
+            2
+        };
+        let extent = project(size, axis);
+        let projected_area = f64::from(extent.x) * f64::from(extent.y);
+        if !(projected_area > 0.0 && projected_area.is_finite())
+            || !(sums[axis] <= MAX_OVERLAP * projected_area)
+        {
+            return None;
+        }
+        // Cells about the size of the elements' projected boxes.
+        let boxes: Vec<[glam::Vec2; 2]> = (0..n)
+            .map(|e| {
+                let b = element_bounds(object, e);
+                [project(b.min, axis), project(b.max, axis)]
+            })
+            .collect();
+        let mut mean = [0f64; 2];
+        for b in &boxes {
+            mean[0] += f64::from(b[1].x - b[0].x);
+            mean[1] += f64::from(b[1].y - b[0].y);
+        }
+        let cap = (CELLS_PER_ELEMENT * n).min(MAX_CELLS) as f64;
+        let mut dims = [0f64; 2];
+        for k in 0..2 {
+            let w = mean[k] / n as f64;
+            let d = f64::from(extent[k]) / w;
+            dims[k] = if d.is_finite() { d.round().clamp(1.0, cap) } else { cap };
+        }
+        if dims[0] * dims[1] > cap {
+            let f = (cap / (dims[0] * dims[1])).sqrt();
+            dims = dims.map(|d| (d * f).floor().max(1.0));
+        }
+        let dims = dims.map(|d| d as u32);
+        let origin = [project(bounds.min, axis).x, project(bounds.min, axis).y];
+        let cell = [extent.x / dims[0] as f32, extent.y / dims[1] as f32];
+        let inv = [dims[0] as f32 / extent.x, dims[1] as f32 / extent.y];
+        if !(cell[0] > 0.0 && cell[1] > 0.0 && inv[0].is_finite() && inv[1].is_finite()) {
+            return None;
+        }
+        let scale = bounds.min.abs().max(bounds.max.abs()).max_element();
+        let mut grid = Self {
+            object: index,
+            bounds,
+            axis,
+            origin,
+            cell,
+            inv,
+            dims,
+            shrink: SHRINK * cell[0].min(cell[1]),
+            scale,
+            starts: Vec::new(),
+            items: Vec::new(),
+            packed: Vec::new(),
+        };
+        // Each element's cell ranges, counted before anything is stored.
+        let ranges: Vec<[u32; 4]> = boxes
+            .iter()
+            .map(|b| {
+                let mut r = [0u32; 4];
+                for k in 0..2 {
+                    let (lo, hi) = (b[0][k], b[1][k]);
+                    let mid = lo + 0.5 * (hi - lo);
+                    let lo = (lo + grid.shrink).min(mid);
+                    let hi = (hi - grid.shrink).max(mid);
+                    r[2 * k] = grid.cell_of(lo, k);
+                    r[2 * k + 1] = grid.cell_of(hi, k);
+                }
+                r
+            })
+            .collect();
+        let entries: u64 = ranges
+            .iter()
+            .map(|r| u64::from(r[1] - r[0] + 1) * u64::from(r[3] - r[2] + 1))
+            .sum();
+        if entries > ENTRIES_PER_ELEMENT * n as u64 {
+            return None;
+        }
+        let cells = dims[0] as usize * dims[1] as usize;
+        let mut starts = vec![0u32; cells + 1];
+        for r in &ranges {
+            for j in r[2]..=r[3] {
+                for i in r[0]..=r[1] {
+                    starts[(j * dims[0] + i) as usize + 1] += 1;
+                }
+            }
+        }
+        for c in 0..cells {
+            starts[c + 1] += starts[c];
+        }
+        let mut fill = starts.clone();
+        let mut items = vec![0u32; entries as usize];
+        for (e, r) in ranges.iter().enumerate() {
+            for j in r[2]..=r[3] {
+                for i in r[0]..=r[1] {
+                    let slot = &mut fill[(j * dims[0] + i) as usize];
+                    items[*slot as usize] = e as u32;
+                    *slot += 1;
+                }
+            }
+        }
+        grid.starts = starts;
+        grid.items = items;
+        grid.packed = (0..n).map(|e| Packed::new(object, e)).collect();
+        Some(grid)
+    }
+
+    /// The cell column (`k = 0`) or row (`k = 1`) holding grid coordinate `x`, clamped to the
+    /// grid: a monotone function of `x`, so the build and the walk agree on which cells an
+    /// interval meets.
+    #[inline]
+    fn cell_of(&self, x: f32, k: usize) -> u32 {
+        let f = (x - self.origin[k]) * self.inv[k];
+        if f >= 0.0 {
+            (f as u32).min(self.dims[k] - 1)
+        } else {
+            0
+        }
+    }
+
+    /// Offers `best` every hit of `ray` with `object` (this grid's) between parameters `t0` and
+    /// `t1` (the ray's interval in the object's bounds), skipping element `skip`: the cells
+    /// under the ray's projected segment, padded, column by column along the ray, until the next
+    /// column starts beyond the nearest hit.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    pub(crate) fn closest(
+        &self,
+        object: &Object,
+        ray: &Ray,
+        space: &RaySpace,
+        (t0, t1): (f32, f32),
+        skip: Option<u32>,
+        test: ElementTest,
+        best: &mut Closest,
+    ) {
+        let d = project(ray.direction, self.axis);
+        let o = project(ray.origin, self.axis);
+        let a = project(ray.at(t0), self.axis);
+        let b = project(ray.at(t1), self.axis);
+        let e = ROUNDING
+            * (ray.origin.abs().max_element() + self.scale + t0.abs().max(t1.abs()));
+        let pad = 2.0 * self.shrink + e;
+        // The major axis `m` of the projected direction, walked column by column; `n` the other.
+        let (m, n) = if d.x.abs() >= d.y.abs() { (0, 1) } else { (1, 0) };
+        let (dm, dn) = (d[m], d[n]);
+        let slope = if dm != 0.0 { dn / dm } else { 0.0 };
+        let (m_lo, m_hi) = (a[m].min(b[m]) - pad, a[m].max(b[m]) + pad);
+        let (n_lo, n_hi) = (a[n].min(b[n]) - pad, a[n].max(b[n]) + pad);
+        if !(m_lo.is_finite() && m_hi.is_finite() && n_lo.is_finite() && n_hi.is_finite()) {
+            // Not reached for finite rays and bounds; every cell, to be safe.
+            self.cells(object, ray, space, [0, self.dims[0] - 1, 0, self.dims[1] - 1], skip, test, best);
+            return;
+        }
+        let (c_lo, c_hi) = (self.cell_of(m_lo, m), self.cell_of(m_hi, m));
+        let forward = dm >= 0.0;
+        for k in 0..=(c_hi - c_lo) {
+            let col = if forward { c_lo + k } else { c_hi - k };
+            let x_lo = self.origin[m] + col as f32 * self.cell[m];
+            let x_hi = x_lo + self.cell[m];
+            let lo = if col == c_lo { m_lo } else { m_lo.max(x_lo - pad) };
+            let hi = if col == c_hi { m_hi } else { m_hi.min(x_hi + pad) };
+            if k > 0 && best.id.is_some() {
+                let near = if forward { lo } else { hi };
+                let t_col = (near - o[m]) / dm;
+                if t_col > best.t + e {
+                    break;
+                }
+            }
+            let (na, nb) = (a[n] + (lo - a[m]) * slope, a[n] + (hi - a[m]) * slope);
+            let r_lo = self.cell_of((na.min(nb) - pad).max(n_lo), n);
+            let r_hi = self.cell_of((na.max(nb) + pad).min(n_hi), n);
+            let range = if m == 0 {
+                [col, col, r_lo, r_hi]
+            } else {
+                [r_lo, r_hi, col, col]
+            };
+            self.cells(object, ray, space, range, skip, test, best);
+        }
+    }
+
+    /// Tests the elements of cells `[i0, i1] x [j0, j1]`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn cells(
+        &self,
+        object: &Object,
+        ray: &Ray,
+        space: &RaySpace,
+        [i0, i1, j0, j1]: [u32; 4],
+        skip: Option<u32>,
+        test: ElementTest,
+        best: &mut Closest,
+    ) {
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                let c = (j * self.dims[0] + i) as usize;
+                for &e in &self.items[self.starts[c] as usize..self.starts[c + 1] as usize] {
+                    if skip == Some(e) {
+                        continue;
+                    }
+                    let p = &self.packed[e as usize];
+                    if let Some(t) = p.test(test, ray, space, best.t_max(), object, e as usize) {
+                        best.offer(t, (self.object, e));
+                    }
+                }
+            }
+        }
+    }
+
+    /// The number of cells and of cell entries (for tests and docs).
+    #[allow(dead_code)]
+    pub(crate) fn size(&self) -> (usize, usize) {
+        (self.starts.len() - 1, self.items.len())
+    }
+}

@@ -1,0 +1,140 @@
+//! What the accelerated intersectors share: an element's test data copied into one record, and
+//! the running closest hit with its tie rule.
+
+use glam::Vec3;
+
+use super::intersect::{ElementTest, Ray, RaySpace, contains_origin, test_element};
+use crate::scene::{Aabb, Object, point_in_polygon, project};
+
+/// One element's plane and, for a triangle, its corners: everything its test reads, in one
+/// 64-byte record, so that an accelerator's leaf or cell reads one cache line per element rather
+/// than the object's element, index and position lists. The tests computed from it are the
+/// object's own ([`intersect_element`](super::intersect_element) and
+/// [`intersect_element_watertight`](super::intersect_element_watertight)) operation for
+/// operation, so they give the same bits.
+#[derive(Clone, Copy, Debug)]
+#[repr(align(64))]
+pub(crate) struct Packed {
+    normal: Vec3,
+    offset: f32,
+    corners: [Vec3; 3],
+    axis: u8,
+    /// `false` for a polygon of four or more corners, tested through its object.
+    triangle: bool,
+}
+
+impl Packed {
+    /// The record of element `element` of `object`.
+    pub(crate) fn new(object: &Object, element: usize) -> Self {
+        let e = &object.elements()[element];
+        let vertices = object.element_vertices(element);
+        let triangle = vertices.len() == 3;
+        let mut corners = [Vec3::ZERO; 3];
+        if triangle {
+            for (c, &v) in corners.iter_mut().zip(vertices) {
+                *c = object.positions()[v as usize];
+            }
+        }
+        Self {
+            normal: e.normal(),
+            offset: e.offset(),
+            corners,
+            axis: e.dominant_axis() as u8,
+            triangle,
+        }
+    }
+
+    /// The ray parameter of the hit of `ray` with this element (element `element` of `object`)
+    /// by `test`, accepted only if `ray.t_min < t < t_max`.
+    #[inline]
+    pub(crate) fn test(
+        &self,
+        test: ElementTest,
+        ray: &Ray,
+        space: &RaySpace,
+        t_max: f32,
+        object: &Object,
+        element: usize,
+    ) -> Option<f32> {
+        if !self.triangle {
+            let r = Ray { t_max, ..*ray };
+            return test_element(test, &r, space, object, element);
+        }
+        let n = self.normal;
+        let denom = n.dot(ray.direction);
+        let t = -(n.dot(ray.origin) + self.offset) / denom;
+        if !(t > ray.t_min && t < t_max && t.is_finite()) {
+            return None;
+        }
+        let [a, b, c] = self.corners;
+        let inside = match test {
+            ElementTest::Paper => {
+                let axis = usize::from(self.axis);
+                let p = project(ray.at(t), axis);
+                point_in_polygon(p, &[project(a, axis), project(b, axis), project(c, axis)])
+            }
+            ElementTest::Watertight => {
+                contains_origin(&[space.project(a), space.project(b), space.project(c)])
+            }
+        };
+        inside.then_some(t)
+    }
+}
+
+/// The bounding box of element `element` of `object`.
+pub(crate) fn element_bounds(object: &Object, element: usize) -> Aabb {
+    Aabb::from_points(
+        object
+            .element_vertices(element)
+            .iter()
+            .map(|&v| object.positions()[v as usize]),
+    )
+}
+
+/// The closest hit found so far.
+///
+/// The tie rule is that of [`BruteForce`](super::BruteForce), which tests elements in
+/// (object, element) order and keeps a later one only if strictly nearer: of hits at equal `t`, the
+/// lowest (object, element) wins. Accelerators test in other orders, so they accept a hit at the
+/// current `t` too ([`Closest::t_max`] is just above it) and let [`Closest::offer`] apply the rule.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Closest {
+    /// The nearest hit's parameter (the ray's `t_max` while there is none).
+    pub(crate) t: f32,
+    /// Its (object, element), `None` while there is none.
+    pub(crate) id: Option<(u32, u32)>,
+}
+
+impl Closest {
+    /// No hit yet for `ray`.
+    pub(crate) fn new(ray: &Ray) -> Self {
+        Self {
+            t: ray.t_max,
+            id: None,
+        }
+    }
+
+    /// The bound an element's `t` must stay strictly under to be offered: just above the current
+    /// hit, so that a tie is offered too.
+    #[inline]
+    pub(crate) fn t_max(&self) -> f32 {
+        if self.id.is_some() {
+            self.t.next_up()
+        } else {
+            self.t
+        }
+    }
+
+    /// Takes the hit `(t, id)` if it is nearer, or as near with a lower (object, element).
+    #[inline]
+    pub(crate) fn offer(&mut self, t: f32, id: (u32, u32)) {
+        let better = match self.id {
+            None => true,
+            Some(best) => t < self.t || (t == self.t && id < best),
+        };
+        if better {
+            self.t = t;
+            self.id = Some(id);
+        }
+    }
+}

@@ -1,0 +1,138 @@
+//! The default accelerator: a grid per height-field-like object, one BVH over the rest.
+
+use glam::Vec3;
+
+use super::bvh::ElementBvh;
+use super::grid::Grid;
+use super::intersect::{ElementTest, Hit, Intersector, Ray, RaySpace};
+use super::packed::Closest;
+use crate::scene::{Aabb, ObjectId, Scene};
+
+/// Parts sorted by entry parameter on the stack; a scene with more grids is walked in order.
+const SORTED_PARTS: usize = 8;
+
+/// A two-level structure: each object whose elements project along one axis with little overlap
+/// (a height field, a water surface: at least 64 elements, their projected areas summing to at
+/// most about twice the projected bounds, each over a few cells) gets a uniform 2D grid over that
+/// projection, cells about the size of its elements; every other element goes into one SAH
+/// [`Bvh`](super::Bvh)-like tree. A ray visits the parts its path enters, nearest entry first,
+/// and stops at a part it enters beyond the nearest hit. In a grid it walks the cells under its
+/// projected segment (clipped to the object's bounds and padded against rounding) column by
+/// column along the ray, and stops at a column it enters beyond the nearest hit.
+///
+/// The element tests are those of [`BruteForce`](super::BruteForce), and every element a ray may
+/// hit before its first hit is tested, so the hits are brute force's, ties included (of hits at
+/// equal `t`, the lowest (object, element)).
+#[derive(Clone, Debug)]
+pub struct TwoLevel {
+    grids: Vec<Grid>,
+    rest: ElementBvh,
+    rest_bounds: Aabb,
+}
+
+impl TwoLevel {
+    /// Builds the structure for `scene`.
+    #[must_use]
+    pub fn build(scene: &Scene) -> Self {
+        let mut grids = Vec::new();
+        let mut rest = Vec::new();
+        for (o, object) in scene.objects().iter().enumerate() {
+            match Grid::build(object, o as u32) {
+                Some(g) => grids.push(g),
+                None => rest.extend((0..object.elements().len()).map(|e| (o as u32, e as u32))),
+            }
+        }
+        let rest = ElementBvh::build(scene, rest);
+        let rest_bounds = rest.bounds();
+        Self {
+            grids,
+            rest,
+            rest_bounds,
+        }
+    }
+
+    /// The number of objects given a grid.
+    #[must_use]
+    pub fn grid_count(&self) -> usize {
+        self.grids.len()
+    }
+
+    /// Visits part `part` (a grid's index, or `grids.len()` for the BVH) if the ray enters its
+    /// bounds no later than the nearest hit.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn visit(
+        &self,
+        part: usize,
+        scene: &Scene,
+        ray: &Ray,
+        space: &RaySpace,
+        inv: Vec3,
+        skip: Option<(u32, u32)>,
+        test: ElementTest,
+        best: &mut Closest,
+    ) {
+        if let Some(g) = self.grids.get(part) {
+            if let Some(span) = g.bounds.ray_interval(ray.origin, inv, ray.t_min, best.t) {
+                let skip = skip.and_then(|(o, e)| (o == g.object).then_some(e));
+                let object = &scene.objects()[g.object as usize];
+                g.closest(object, ray, space, span, skip, test, best);
+            }
+        } else if self
+            .rest_bounds
+            .ray_interval(ray.origin, inv, ray.t_min, best.t)
+            .is_some()
+        {
+            self.rest.closest(scene, ray, space, inv, skip, test, best);
+        }
+    }
+}
+
+impl Intersector for TwoLevel {
+    fn closest_hit_with(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        skip: Option<(ObjectId, u32)>,
+        test: ElementTest,
+    ) -> Option<Hit> {
+        let space = RaySpace::new(ray);
+        let inv = ray.direction.recip();
+        let mut best = Closest::new(ray);
+        let skip = skip.map(|(o, e)| (o.0, e));
+        let parts = self.grids.len() + 1;
+        if parts <= SORTED_PARTS {
+            // The parts the ray enters, by entry parameter (insertion sort; ties keep part order).
+            let mut order = [(0f32, 0usize); SORTED_PARTS];
+            let mut len = 0;
+            for part in 0..parts {
+                let bounds = self.grids.get(part).map_or(self.rest_bounds, |g| g.bounds);
+                if let Some((t0, _)) = bounds.ray_interval(ray.origin, inv, ray.t_min, ray.t_max) {
+                    let mut k = len;
+                    while k > 0 && order[k - 1].0 > t0 {
+                        order[k] = order[k - 1];
+                        k -= 1;
+                    }
+                    order[k] = (t0, part);
+                    len += 1;
+                }
+            }
+            for &(t0, part) in &order[..len] {
+                if t0 > best.t {
+                    break;
+                }
+                self.visit(part, scene, ray, &space, inv, skip, test, &mut best);
+            }
+        } else {
+            for part in 0..parts {
+                self.visit(part, scene, ray, &space, inv, skip, test, &mut best);
+            }
+        }
+        best.id.map(|(o, e)| Hit {
+            t: best.t,
+            position: ray.at(best.t),
+            object: ObjectId(o),
+            element: e,
+        })
+    }
+}
