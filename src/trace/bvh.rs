@@ -259,6 +259,23 @@ impl ElementBvh {
             return;
         }
         let objects = scene.objects();
+        let leaf = |n: &Node, best: &mut Closest| {
+            let range = n.first as usize..(n.first + n.count) as usize;
+            for (&id, p) in self.ids[range.clone()].iter().zip(&self.packed[range]) {
+                if skip == Some(id) {
+                    continue;
+                }
+                let object = &objects[id.0 as usize];
+                if let Some(t) = p.test(test, ray, space, best.t_max(), object, id.1 as usize) {
+                    best.offer(t, id);
+                }
+            }
+        };
+        if self.nodes[0].count > 0 {
+            // A tree of one leaf (a floor, a few elements): no stack.
+            leaf(&self.nodes[0], best);
+            return;
+        }
         // Nodes still to visit, with the ray's entry parameter into their box.
         let mut stack = [(0u32, 0f32); STACK];
         let mut top = 0usize;
@@ -266,17 +283,7 @@ impl ElementBvh {
         loop {
             let n = &self.nodes[node as usize];
             if n.count > 0 {
-                let range = n.first as usize..(n.first + n.count) as usize;
-                for (&id, p) in self.ids[range.clone()].iter().zip(&self.packed[range]) {
-                    if skip == Some(id) {
-                        continue;
-                    }
-                    let object = &objects[id.0 as usize];
-                    if let Some(t) = p.test(test, ray, space, best.t_max(), object, id.1 as usize)
-                    {
-                        best.offer(t, id);
-                    }
-                }
+                leaf(n, best);
             } else {
                 let (a, b) = (n.first, n.first + 1);
                 let ta = self.nodes[a as usize]

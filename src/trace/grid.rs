@@ -23,6 +23,9 @@ const SHRINK: f32 = 1e-3;
 /// The walk's padding for rounding: this many `f32` epsilons of the coordinates' magnitude.
 const ROUNDING: f32 = 16.0 * f32::EPSILON;
 
+/// A segment whose padded box covers at most this many cells has them all tested, unordered.
+const SMALL_FOOTPRINT: u64 = 4;
+
 /// The grid of one object.
 #[derive(Clone, Debug)]
 pub(crate) struct Grid {
@@ -230,6 +233,17 @@ impl Grid {
             return;
         }
         let (c_lo, c_hi) = (self.cell_of(m_lo, m), self.cell_of(m_hi, m));
+        let (r_lo, r_hi) = (self.cell_of(n_lo, n), self.cell_of(n_hi, n));
+        if u64::from(c_hi - c_lo + 1) * u64::from(r_hi - r_lo + 1) <= SMALL_FOOTPRINT {
+            // A short segment (a steep ray): every cell under its padded box, no walk.
+            let range = if m == 0 {
+                [c_lo, c_hi, r_lo, r_hi]
+            } else {
+                [r_lo, r_hi, c_lo, c_hi]
+            };
+            self.cells(object, ray, space, range, skip, test, best);
+            return;
+        }
         let forward = dm >= 0.0;
         for k in 0..=(c_hi - c_lo) {
             let col = if forward { c_lo + k } else { c_hi - k };

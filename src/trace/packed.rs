@@ -6,21 +6,21 @@ use glam::Vec3;
 use super::intersect::{ElementTest, Ray, RaySpace, contains_origin, test_element};
 use crate::scene::{Aabb, Object, point_in_polygon, project};
 
-/// One element's plane and, for a triangle, its corners: everything its test reads, in one
-/// 64-byte record, so that an accelerator's leaf or cell reads one cache line per element rather
+/// One element's plane and, for a triangle or a quad, its corners: everything its test reads, in
+/// one record, so that an accelerator's leaf or cell reads one cache line per triangle rather
 /// than the object's element, index and position lists. The tests computed from it are the
 /// object's own ([`intersect_element`](super::intersect_element) and
 /// [`intersect_element_watertight`](super::intersect_element_watertight)) operation for
 /// operation, so they give the same bits.
 #[derive(Clone, Copy, Debug)]
-#[repr(align(64))]
+#[repr(C, align(64))]
 pub(crate) struct Packed {
     normal: Vec3,
     offset: f32,
-    corners: [Vec3; 3],
     axis: u8,
-    /// `false` for a polygon of four or more corners, tested through its object.
-    triangle: bool,
+    /// 3 or 4; 0 for a polygon of five or more corners, tested through its object.
+    corner_count: u8,
+    corners: [Vec3; 4],
 }
 
 impl Packed {
@@ -28,19 +28,21 @@ impl Packed {
     pub(crate) fn new(object: &Object, element: usize) -> Self {
         let e = &object.elements()[element];
         let vertices = object.element_vertices(element);
-        let triangle = vertices.len() == 3;
-        let mut corners = [Vec3::ZERO; 3];
-        if triangle {
+        let mut corners = [Vec3::ZERO; 4];
+        let corner_count = if vertices.len() <= 4 {
             for (c, &v) in corners.iter_mut().zip(vertices) {
                 *c = object.positions()[v as usize];
             }
-        }
+            vertices.len() as u8
+        } else {
+            0
+        };
         Self {
             normal: e.normal(),
             offset: e.offset(),
-            corners,
             axis: e.dominant_axis() as u8,
-            triangle,
+            corner_count,
+            corners,
         }
     }
 
@@ -56,7 +58,7 @@ impl Packed {
         object: &Object,
         element: usize,
     ) -> Option<f32> {
-        if !self.triangle {
+        if self.corner_count == 0 {
             let r = Ray { t_max, ..*ray };
             return test_element(test, &r, space, object, element);
         }
@@ -66,15 +68,28 @@ impl Packed {
         if !(t > ray.t_min && t < t_max && t.is_finite()) {
             return None;
         }
-        let [a, b, c] = self.corners;
-        let inside = match test {
-            ElementTest::Paper => {
-                let axis = usize::from(self.axis);
-                let p = project(ray.at(t), axis);
-                point_in_polygon(p, &[project(a, axis), project(b, axis), project(c, axis)])
+        let inside = if self.corner_count == 3 {
+            let [a, b, c, _] = self.corners;
+            match test {
+                ElementTest::Paper => {
+                    let axis = usize::from(self.axis);
+                    let p = project(ray.at(t), axis);
+                    point_in_polygon(p, &[project(a, axis), project(b, axis), project(c, axis)])
+                }
+                ElementTest::Watertight => {
+                    contains_origin(&[space.project(a), space.project(b), space.project(c)])
+                }
             }
-            ElementTest::Watertight => {
-                contains_origin(&[space.project(a), space.project(b), space.project(c)])
+        } else {
+            let [a, b, c, d] = self.corners;
+            match test {
+                ElementTest::Paper => {
+                    let axis = usize::from(self.axis);
+                    let p = project(ray.at(t), axis);
+                    let q = [a, b, c, d].map(|v| project(v, axis));
+                    point_in_polygon(p, &q)
+                }
+                ElementTest::Watertight => contains_origin(&[a, b, c, d].map(|v| space.project(v))),
             }
         };
         inside.then_some(t)

@@ -57,13 +57,14 @@ impl TwoLevel {
         self.grids.len()
     }
 
-    /// Visits part `part` (a grid's index, or `grids.len()` for the BVH) if the ray enters its
-    /// bounds no later than the nearest hit.
+    /// Visits part `part` (a grid's index, or `grids.len()` for the BVH), which the ray enters
+    /// over `span` (`None`: not known yet), if it enters it no later than the nearest hit.
     #[allow(clippy::too_many_arguments)]
     #[inline]
     fn visit(
         &self,
         part: usize,
+        span: Option<(f32, f32)>,
         scene: &Scene,
         ray: &Ray,
         space: &RaySpace,
@@ -73,16 +74,23 @@ impl TwoLevel {
         best: &mut Closest,
     ) {
         if let Some(g) = self.grids.get(part) {
-            if let Some(span) = g.bounds.ray_interval(ray.origin, inv, ray.t_min, best.t) {
+            let span = match span {
+                Some((t0, t1)) => (t0 <= best.t).then_some((t0, t1.min(best.t))),
+                None => g.bounds.ray_interval(ray.origin, inv, ray.t_min, best.t),
+            };
+            if let Some(span) = span {
                 let skip = skip.and_then(|(o, e)| (o == g.object).then_some(e));
                 let object = &scene.objects()[g.object as usize];
                 g.closest(object, ray, space, span, skip, test, best);
             }
-        } else if self
-            .rest_bounds
-            .ray_interval(ray.origin, inv, ray.t_min, best.t)
-            .is_some()
-        {
+        } else if span.map_or_else(
+            || {
+                self.rest_bounds
+                    .ray_interval(ray.origin, inv, ray.t_min, best.t)
+                    .is_some()
+            },
+            |(t0, _)| t0 <= best.t,
+        ) {
             self.rest.closest(scene, ray, space, inv, skip, test, best);
         }
     }
@@ -103,29 +111,29 @@ impl Intersector for TwoLevel {
         let parts = self.grids.len() + 1;
         if parts <= SORTED_PARTS {
             // The parts the ray enters, by entry parameter (insertion sort; ties keep part order).
-            let mut order = [(0f32, 0usize); SORTED_PARTS];
+            let mut order = [((0f32, 0f32), 0usize); SORTED_PARTS];
             let mut len = 0;
             for part in 0..parts {
                 let bounds = self.grids.get(part).map_or(self.rest_bounds, |g| g.bounds);
-                if let Some((t0, _)) = bounds.ray_interval(ray.origin, inv, ray.t_min, ray.t_max) {
+                if let Some(span) = bounds.ray_interval(ray.origin, inv, ray.t_min, ray.t_max) {
                     let mut k = len;
-                    while k > 0 && order[k - 1].0 > t0 {
+                    while k > 0 && order[k - 1].0.0 > span.0 {
                         order[k] = order[k - 1];
                         k -= 1;
                     }
-                    order[k] = (t0, part);
+                    order[k] = (span, part);
                     len += 1;
                 }
             }
-            for &(t0, part) in &order[..len] {
-                if t0 > best.t {
+            for &(span, part) in &order[..len] {
+                if span.0 > best.t {
                     break;
                 }
-                self.visit(part, scene, ray, &space, inv, skip, test, &mut best);
+                self.visit(part, Some(span), scene, ray, &space, inv, skip, test, &mut best);
             }
         } else {
             for part in 0..parts {
-                self.visit(part, scene, ray, &space, inv, skip, test, &mut best);
+                self.visit(part, None, scene, ray, &space, inv, skip, test, &mut best);
             }
         }
         best.id.map(|(o, e)| Hit {
