@@ -28,8 +28,20 @@ pub fn mix64(mut z: u64) -> u64 {
 #[inline]
 #[must_use]
 pub fn uniform(seed: u64, index: u64, dimension: u32) -> f32 {
+    uniform_hashed(hash_seed(seed), index, dimension)
+}
+
+/// The part of [`uniform`] that depends on the seed alone, computed once for many indices.
+#[inline]
+pub(crate) fn hash_seed(seed: u64) -> u64 {
+    mix64(seed ^ 0x9e37_79b9_7f4a_7c15)
+}
+
+/// [`uniform`] from the seed's [`hash_seed`]: the same value.
+#[inline]
+pub(crate) fn uniform_hashed(seed_hash: u64, index: u64, dimension: u32) -> f32 {
     let h = mix64(
-        mix64(seed ^ 0x9e37_79b9_7f4a_7c15)
+        seed_hash
             .wrapping_add(index.wrapping_mul(0xd1b5_4a32_d192_ed03))
             .wrapping_add(u64::from(dimension).wrapping_mul(0x8cb9_2ba7_2f3d_8dd7)),
     );

@@ -5,7 +5,7 @@ use glam::{Vec2, Vec3};
 use super::aabb::Aabb;
 use crate::Rgb;
 use crate::error::{Error, Result, check_colour};
-use crate::sampling::uniform;
+use crate::sampling::{hash_seed, uniform_hashed};
 
 /// A light of the scene. An enum so that point and spot lights can join it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -209,11 +209,18 @@ impl EmissionGrid {
     /// Some(seed)`, at a point drawn uniformly in its cell from `(seed, index)` alone.
     #[must_use]
     pub fn ray(&self, index: usize, jitter: Option<u64>) -> (Vec3, Vec3) {
+        self.ray_hashed(index, jitter.map(hash_seed))
+    }
+
+    /// [`EmissionGrid::ray`] with the jitter seed already through `hash_seed`: the same ray,
+    /// for a loop over many indices.
+    #[inline]
+    pub(crate) fn ray_hashed(&self, index: usize, seed_hash: Option<u64>) -> (Vec3, Vec3) {
         let (i, j) = (index % self.nu, index / self.nu);
-        let (a, b) = match jitter {
-            Some(seed) => (
-                uniform(seed, index as u64, 0),
-                uniform(seed, index as u64, 1),
+        let (a, b) = match seed_hash {
+            Some(h) => (
+                uniform_hashed(h, index as u64, 0),
+                uniform_hashed(h, index as u64, 1),
             ),
             None => (0.5, 0.5),
         };

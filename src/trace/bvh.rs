@@ -100,6 +100,11 @@ impl ElementBvh {
         self.nodes.first().map_or(Aabb::EMPTY, |n| n.bounds)
     }
 
+    /// `true` for a tree of at most one leaf.
+    pub(crate) fn is_leaf(&self) -> bool {
+        self.nodes.first().is_none_or(|n| n.count > 0)
+    }
+
     /// Builds the tree over `items`, elements of `scene`'s objects.
     pub(crate) fn build(scene: &Scene, items: Vec<(u32, u32)>) -> Self {
         let objects = scene.objects();

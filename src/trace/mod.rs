@@ -392,10 +392,11 @@ fn trace(
                 }
                 let range = b * BLOCK..((b + 1) * BLOCK).min(grid.len());
                 let n = range.len() as u64;
-                let mut stored = Vec::new();
+                let mut stored = Vec::with_capacity(range.len());
                 let mut counts = Counts::default();
+                let seed_hash = options.jitter.then(|| crate::sampling::hash_seed(seed));
                 for i in range {
-                    let (origin, direction) = grid.ray(i, options.jitter.then_some(seed));
+                    let (origin, direction) = grid.ray_hashed(i, seed_hash);
                     let ray = Ray::new(origin, direction);
                     match trace_one(scene, intersector, options, t_eps, ray, grid.photon_power()) {
                         Fate::Stored(p) => stored.push(p),
@@ -413,9 +414,8 @@ fn trace(
             .collect::<Result<_>>()?;
         stats.emitted += grid.len();
         emitted_power += grid.photon_power().as_dvec3() * grid.len() as f64;
-        photons.reserve(chunks.iter().map(|c| c.0.len()).sum());
-        for (stored, counts) in chunks {
-            photons.extend(stored);
+        join_blocks(&mut photons, &chunks);
+        for (_, counts) in chunks {
             stats.direct += counts.direct;
             stats.escaped += counts.escaped;
             stats.too_deep += counts.too_deep;
@@ -432,6 +432,34 @@ fn trace(
         .as_vec3();
     Ok((photons, stats))
 }
+
+/// Appends the blocks' photons to `photons` in block order, copying the blocks in parallel
+/// (each into its own slice of the output).
+fn join_blocks(photons: &mut Vec<Photon>, blocks: &[(Vec<Photon>, Counts)]) {
+    let start = photons.len();
+    let added: usize = blocks.iter().map(|b| b.0.len()).sum();
+    // Filled in parallel first, so the fresh memory is touched by both threads.
+    photons.par_extend(rayon::iter::repeat_n(EMPTY_PHOTON, added));
+    let mut rest = &mut photons[start..];
+    let mut slices = Vec::with_capacity(blocks.len());
+    for (stored, _) in blocks {
+        let (slice, tail) = rest.split_at_mut(stored.len());
+        slices.push((slice, stored));
+        rest = tail;
+    }
+    slices
+        .into_par_iter()
+        .for_each(|(slice, stored)| slice.copy_from_slice(stored));
+}
+
+/// A placeholder overwritten by [`join_blocks`].
+const EMPTY_PHOTON: Photon = Photon {
+    position: Vec3::ZERO,
+    direction: Vec3::ZERO,
+    power: Vec3::ZERO,
+    object: ObjectId(0),
+    element: 0,
+};
 
 fn trace_one(
     scene: &Scene,

@@ -28,6 +28,7 @@ pub struct TwoLevel {
     grids: Vec<Grid>,
     rest: ElementBvh,
     rest_bounds: Aabb,
+    rest_is_leaf: bool,
 }
 
 impl TwoLevel {
@@ -44,10 +45,12 @@ impl TwoLevel {
         }
         let rest = ElementBvh::build(scene, rest);
         let rest_bounds = rest.bounds();
+        let rest_is_leaf = rest.is_leaf();
         Self {
             grids,
             rest,
             rest_bounds,
+            rest_is_leaf,
         }
     }
 
@@ -108,7 +111,9 @@ impl Intersector for TwoLevel {
         let inv = ray.direction.recip();
         let mut best = Closest::new(ray);
         let skip = skip.map(|(o, e)| (o.0, e));
-        let parts = self.grids.len() + 1;
+        // A rest of one leaf (a floor) is tested after the grids without its box: its few element
+        // tests cost about what the box test would.
+        let parts = self.grids.len() + usize::from(!self.rest_is_leaf);
         if parts <= SORTED_PARTS {
             // The parts the ray enters, by entry parameter (insertion sort; ties keep part order).
             let mut order = [((0f32, 0f32), 0usize); SORTED_PARTS];
@@ -135,6 +140,9 @@ impl Intersector for TwoLevel {
             for part in 0..parts {
                 self.visit(part, None, scene, ray, &space, inv, skip, test, &mut best);
             }
+        }
+        if self.rest_is_leaf {
+            self.rest.closest(scene, ray, &space, inv, skip, test, &mut best);
         }
         best.id.map(|(o, e)| Hit {
             t: best.t,
