@@ -3,7 +3,7 @@
 use glam::Vec3;
 
 use super::intersect::{ElementTest, Hit, Intersector, Ray, RaySpace};
-use super::packed::{Closest, Packed, element_bounds};
+use super::packed::{Closest, Packed, element_bounds, grown, magnitude, ray_pad};
 use crate::scene::{Aabb, ObjectId, Scene};
 
 /// Most elements in a leaf: a node with more is always split.
@@ -86,6 +86,8 @@ pub(crate) struct ElementBvh {
     ids: Vec<(u32, u32)>,
     /// The test data per leaf slot.
     packed: Vec<Packed>,
+    /// The largest coordinate magnitude of the bounds.
+    scale: f32,
 }
 
 /// Half the surface area of a box (0 for an empty one).
@@ -98,6 +100,11 @@ impl ElementBvh {
     /// The bounds of everything in the tree ([`Aabb::EMPTY`] when empty).
     pub(crate) fn bounds(&self) -> Aabb {
         self.nodes.first().map_or(Aabb::EMPTY, |n| n.bounds)
+    }
+
+    /// The largest coordinate magnitude of the bounds.
+    pub(crate) fn scale(&self) -> f32 {
+        self.scale
     }
 
     /// `true` for a tree of at most one leaf.
@@ -243,7 +250,13 @@ impl ElementBvh {
             .iter()
             .map(|&(o, e)| Packed::new(&objects[o as usize], e as usize))
             .collect();
-        Self { nodes, ids, packed }
+        let scale = nodes.first().map_or(0.0, |n| magnitude(&n.bounds));
+        Self {
+            nodes,
+            ids,
+            packed,
+            scale,
+        }
     }
 
     /// Offers `best` every hit of `ray` in the tree nearer than (or as near as) its current one,
@@ -281,6 +294,7 @@ impl ElementBvh {
             leaf(&self.nodes[0], best);
             return;
         }
+        let pad = ray_pad(ray, self.scale);
         // Nodes still to visit, with the ray's entry parameter into their box.
         let mut stack = [(0u32, 0f32); STACK];
         let mut top = 0usize;
@@ -291,11 +305,9 @@ impl ElementBvh {
                 leaf(n, best);
             } else {
                 let (a, b) = (n.first, n.first + 1);
-                let ta = self.nodes[a as usize]
-                    .bounds
+                let ta = grown(&self.nodes[a as usize].bounds, pad)
                     .ray_interval(ray.origin, inv, ray.t_min, best.t);
-                let tb = self.nodes[b as usize]
-                    .bounds
+                let tb = grown(&self.nodes[b as usize].bounds, pad)
                     .ray_interval(ray.origin, inv, ray.t_min, best.t);
                 match (ta, tb) {
                     (Some((ta, _)), Some((tb, _))) => {

@@ -2,7 +2,7 @@
 //! along the object's dominant axis, listed per cell, and walked along a ray's projection.
 
 use super::intersect::{ElementTest, Ray, RaySpace};
-use super::packed::{Closest, Packed, element_bounds};
+use super::packed::{Closest, Packed, element_bounds, magnitude, ray_pad};
 use crate::scene::{Aabb, Object, project};
 
 /// Fewer elements than this: a grid is not worth its walk; the object goes to the BVH.
@@ -20,7 +20,8 @@ const ENTRIES_PER_ELEMENT: u64 = 8;
 /// regular mesh's element whose box ends exactly on a cell boundary is not listed in the next
 /// cell); the walk pads the ray's footprint by twice as much, so no element it may hit is missed.
 const SHRINK: f32 = 1e-3;
-/// The walk's padding for rounding: this many `f32` epsilons of the coordinates' magnitude.
+/// The walk's padding for the rounding of points along the ray: this many `f32` epsilons of the
+/// ray parameter, on top of [`ray_pad`].
 const ROUNDING: f32 = 16.0 * f32::EPSILON;
 
 /// A segment whose padded box covers at most this many cells has them all tested, unordered.
@@ -31,7 +32,7 @@ const SMALL_FOOTPRINT: u64 = 4;
 pub(crate) struct Grid {
     /// The object's index in the scene.
     pub(crate) object: u32,
-    /// The object's bounds.
+    /// The object's elements' bounds, each grown by its corners' distance from its plane.
     pub(crate) bounds: Aabb,
     /// The axis projected away; the grid's axes are the two others, in [`project`]'s order.
     axis: usize,
@@ -42,7 +43,7 @@ pub(crate) struct Grid {
     /// The shrink of the elements' boxes, in world units.
     shrink: f32,
     /// The largest coordinate magnitude of the bounds.
-    scale: f32,
+    pub(crate) scale: f32,
     /// Cell `c` (index `j * dims[0] + i`) lists `items[starts[c]..starts[c + 1]]`.
     starts: Vec<u32>,
     /// Element indices, ascending within a cell.
@@ -57,8 +58,7 @@ impl Grid {
     /// projected extent, or too many cells or entries.
     pub(crate) fn build(object: &Object, index: u32) -> Option<Self> {
         let elements = object.elements();
-        let n = elements.len();
-        if n < MIN_ELEMENTS {
+        if elements.len() < MIN_ELEMENTS {
             return None;
         }
         let bounds = object.bounds();
@@ -66,7 +66,8 @@ impl Grid {
         if !size.is_finite() {
             return None;
         }
-        // Project along the axis that sees the most element area.
+        // Project along an axis where the elements barely overlap (their projected areas sum to
+        // at most about the projected bounds' area): of those, the one that sees the most area.
         let mut sums = [0f64; 3];
         for e in elements {
             let a = f64::from(e.area());
@@ -74,26 +75,34 @@ impl Grid {
                 *s += a * f64::from(e.normal()[k].abs());
             }
         }
-        let axis = if sums[0] > sums[1] && sums[0] > sums[2] {
-            0
-        } else if sums[1] > sums[2] {
-            1
-        } else {
-            2
-        };
-        let extent = project(size, axis);
-        let projected_area = f64::from(extent.x) * f64::from(extent.y);
-        if !(projected_area > 0.0 && projected_area.is_finite())
-            || !(sums[axis] <= MAX_OVERLAP * projected_area)
-        {
+        // Ties go to z, then y.
+        let mut axes = [2usize, 1, 0];
+        axes.sort_by(|&a, &b| sums[b].total_cmp(&sums[a]));
+        axes.into_iter().find_map(|axis| {
+            let extent = project(size, axis);
+            let projected_area = f64::from(extent.x) * f64::from(extent.y);
+            let fits = projected_area > 0.0
+                && projected_area.is_finite()
+                && sums[axis] <= MAX_OVERLAP * projected_area;
+            fits.then(|| Self::build_along(object, index, axis))
+                .flatten()
+        })
+    }
+
+    /// The grid over `object` projected along `axis`, or `None` if it would need too many cells
+    /// or entries.
+    fn build_along(object: &Object, index: u32, axis: usize) -> Option<Self> {
+        let n = object.elements().len();
+        let element_boxes: Vec<Aabb> = (0..n).map(|e| element_bounds(object, e)).collect();
+        let bounds = element_boxes.iter().fold(Aabb::EMPTY, |a, b| a.union(*b));
+        let extent = project(bounds.size(), axis);
+        if !(extent.x > 0.0 && extent.y > 0.0 && extent.is_finite()) {
             return None;
         }
         // Cells about the size of the elements' projected boxes.
-        let boxes: Vec<[glam::Vec2; 2]> = (0..n)
-            .map(|e| {
-                let b = element_bounds(object, e);
-                [project(b.min, axis), project(b.max, axis)]
-            })
+        let boxes: Vec<[glam::Vec2; 2]> = element_boxes
+            .iter()
+            .map(|b| [project(b.min, axis), project(b.max, axis)])
             .collect();
         let mut mean = [0f64; 2];
         for b in &boxes {
@@ -105,7 +114,11 @@ impl Grid {
         for k in 0..2 {
             let w = mean[k] / n as f64;
             let d = f64::from(extent[k]) / w;
-            dims[k] = if d.is_finite() { d.round().clamp(1.0, cap) } else { cap };
+            dims[k] = if d.is_finite() {
+                d.round().clamp(1.0, cap)
+            } else {
+                cap
+            };
         }
         if dims[0] * dims[1] > cap {
             let f = (cap / (dims[0] * dims[1])).sqrt();
@@ -118,7 +131,7 @@ impl Grid {
         if !(cell[0] > 0.0 && cell[1] > 0.0 && inv[0].is_finite() && inv[1].is_finite()) {
             return None;
         }
-        let scale = bounds.min.abs().max(bounds.max.abs()).max_element();
+        let scale = magnitude(&bounds);
         let mut grid = Self {
             object: index,
             bounds,
@@ -218,18 +231,29 @@ impl Grid {
         let o = project(ray.origin, self.axis);
         let a = project(ray.at(t0), self.axis);
         let b = project(ray.at(t1), self.axis);
-        let e = ROUNDING
-            * (ray.origin.abs().max_element() + self.scale + t0.abs().max(t1.abs()));
+        let e = ray_pad(ray, self.scale) + ROUNDING * t0.abs().max(t1.abs());
         let pad = 2.0 * self.shrink + e;
         // The major axis `m` of the projected direction, walked column by column; `n` the other.
-        let (m, n) = if d.x.abs() >= d.y.abs() { (0, 1) } else { (1, 0) };
+        let (m, n) = if d.x.abs() >= d.y.abs() {
+            (0, 1)
+        } else {
+            (1, 0)
+        };
         let (dm, dn) = (d[m], d[n]);
         let slope = if dm != 0.0 { dn / dm } else { 0.0 };
         let (m_lo, m_hi) = (a[m].min(b[m]) - pad, a[m].max(b[m]) + pad);
         let (n_lo, n_hi) = (a[n].min(b[n]) - pad, a[n].max(b[n]) + pad);
         if !(m_lo.is_finite() && m_hi.is_finite() && n_lo.is_finite() && n_hi.is_finite()) {
             // Not reached for finite rays and bounds; every cell, to be safe.
-            self.cells(object, ray, space, [0, self.dims[0] - 1, 0, self.dims[1] - 1], skip, test, best);
+            self.cells(
+                object,
+                ray,
+                space,
+                [0, self.dims[0] - 1, 0, self.dims[1] - 1],
+                skip,
+                test,
+                best,
+            );
             return;
         }
         let (c_lo, c_hi) = (self.cell_of(m_lo, m), self.cell_of(m_hi, m));
@@ -249,8 +273,16 @@ impl Grid {
             let col = if forward { c_lo + k } else { c_hi - k };
             let x_lo = self.origin[m] + col as f32 * self.cell[m];
             let x_hi = x_lo + self.cell[m];
-            let lo = if col == c_lo { m_lo } else { m_lo.max(x_lo - pad) };
-            let hi = if col == c_hi { m_hi } else { m_hi.min(x_hi + pad) };
+            let lo = if col == c_lo {
+                m_lo
+            } else {
+                m_lo.max(x_lo - pad)
+            };
+            let hi = if col == c_hi {
+                m_hi
+            } else {
+                m_hi.min(x_hi + pad)
+            };
             if k > 0 && best.id.is_some() {
                 let near = if forward { lo } else { hi };
                 let t_col = (near - o[m]) / dm;

@@ -3,7 +3,7 @@
 
 use glam::Vec3;
 
-use crate::scene::{Object, ObjectId, Scene, point_in_polygon, project};
+use crate::scene::{Object, ObjectId, PLANARITY_TOLERANCE, Scene, point_in_polygon, project};
 
 /// A ray `origin + t * direction`, valid for `t_min < t < t_max`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -264,8 +264,18 @@ impl Intersector for BruteForce {
         for (oi, object) in scene.objects().iter().enumerate() {
             let id = ObjectId(oi as u32);
             let t_max = best.map_or(ray.t_max, |b| b.0);
-            if object
-                .bounds()
+            // The box grown so it holds every hit point the element tests can return: points of
+            // the elements' planes (whose corners may lie off them by the planarity tolerance),
+            // and the rounding of the ray-plane parameter among coordinates this large.
+            let b = object.bounds();
+            let scale = b.min.abs().max(b.max.abs()).max_element();
+            let pad = 4.0 * PLANARITY_TOLERANCE * b.size().length()
+                + 32.0 * f32::EPSILON * (ray.origin.abs().max_element() + scale);
+            let grown = crate::scene::Aabb {
+                min: b.min - Vec3::splat(pad),
+                max: b.max + Vec3::splat(pad),
+            };
+            if grown
                 .ray_interval(ray.origin, inv, ray.t_min, t_max)
                 .is_none()
             {

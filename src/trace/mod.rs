@@ -11,12 +11,12 @@ mod packed;
 mod two_level;
 
 pub use bvh::Bvh;
-pub use two_level::TwoLevel;
 pub use intersect::{
     BruteForce, ElementTest, Hit, Intersector, Ray, RaySpace, intersect_element,
     intersect_element_watertight,
 };
 pub use optics::{Refraction, fresnel_transmittance, reflect, refract};
+pub use two_level::TwoLevel;
 
 use glam::Vec3;
 use rayon::prelude::*;

@@ -96,14 +96,54 @@ impl Packed {
     }
 }
 
-/// The bounding box of element `element` of `object`.
+/// The bounding box of element `element` of `object`, grown by the distance of its corners from
+/// its plane: a hit is a point of the plane (inside the corners' projection), so a corner off the
+/// plane (rounding, or a polygon within the planarity tolerance) may put it outside the corners'
+/// box, by at most that distance along the projection axis.
 pub(crate) fn element_bounds(object: &Object, element: usize) -> Aabb {
-    Aabb::from_points(
-        object
-            .element_vertices(element)
-            .iter()
-            .map(|&v| object.positions()[v as usize]),
-    )
+    let e = &object.elements()[element];
+    let (n, d) = (e.normal().as_dvec3(), f64::from(e.offset()));
+    let mut deviation = 0f64;
+    let mut b = Aabb::EMPTY;
+    for &v in object.element_vertices(element) {
+        let p = object.positions()[v as usize];
+        deviation = deviation.max((n.dot(p.as_dvec3()) + d).abs());
+        b = b.grow(p);
+    }
+    // Along the dominant axis the plane point moves by at most deviation / |n_axis| <= sqrt(3)
+    // deviation; twice that, rounded up.
+    let pad = (4.0 * deviation) as f32;
+    Aabb {
+        min: b.min - Vec3::splat(pad),
+        max: b.max + Vec3::splat(pad),
+    }
+}
+
+/// The padding against rounding of box tests for `ray` among coordinates of magnitude up to
+/// `scale`: a computed hit point lies within a few `f32` epsilons of these magnitudes of its
+/// element (the ray-plane parameter is a difference of such magnitudes), however small the
+/// element or the scene's extent.
+#[inline]
+pub(crate) fn ray_pad(ray: &Ray, scale: f32) -> f32 {
+    32.0 * f32::EPSILON * (ray.origin.abs().max_element() + scale)
+}
+
+/// `b` grown by `pad` on every side.
+#[inline]
+pub(crate) fn grown(b: &Aabb, pad: f32) -> Aabb {
+    Aabb {
+        min: b.min - Vec3::splat(pad),
+        max: b.max + Vec3::splat(pad),
+    }
+}
+
+/// The largest coordinate magnitude of a non-empty box (0 for an empty one).
+pub(crate) fn magnitude(b: &Aabb) -> f32 {
+    if b.is_empty() {
+        0.0
+    } else {
+        b.min.abs().max(b.max.abs()).max_element()
+    }
 }
 
 /// The closest hit found so far.

@@ -5,7 +5,7 @@ use glam::Vec3;
 use super::bvh::ElementBvh;
 use super::grid::Grid;
 use super::intersect::{ElementTest, Hit, Intersector, Ray, RaySpace};
-use super::packed::Closest;
+use super::packed::{Closest, grown, ray_pad};
 use crate::scene::{Aabb, ObjectId, Scene};
 
 /// Parts sorted by entry parameter on the stack; a scene with more grids is walked in order.
@@ -79,7 +79,8 @@ impl TwoLevel {
         if let Some(g) = self.grids.get(part) {
             let span = match span {
                 Some((t0, t1)) => (t0 <= best.t).then_some((t0, t1.min(best.t))),
-                None => g.bounds.ray_interval(ray.origin, inv, ray.t_min, best.t),
+                None => grown(&g.bounds, ray_pad(ray, g.scale))
+                    .ray_interval(ray.origin, inv, ray.t_min, best.t),
             };
             if let Some(span) = span {
                 let skip = skip.and_then(|(o, e)| (o == g.object).then_some(e));
@@ -88,7 +89,7 @@ impl TwoLevel {
             }
         } else if span.map_or_else(
             || {
-                self.rest_bounds
+                grown(&self.rest_bounds, ray_pad(ray, self.rest.scale()))
                     .ray_interval(ray.origin, inv, ray.t_min, best.t)
                     .is_some()
             },
@@ -119,7 +120,13 @@ impl Intersector for TwoLevel {
             let mut order = [((0f32, 0f32), 0usize); SORTED_PARTS];
             let mut len = 0;
             for part in 0..parts {
-                let bounds = self.grids.get(part).map_or(self.rest_bounds, |g| g.bounds);
+                let (bounds, scale) = self
+                    .grids
+                    .get(part)
+                    .map_or((self.rest_bounds, self.rest.scale()), |g| {
+                        (g.bounds, g.scale)
+                    });
+                let bounds = grown(&bounds, ray_pad(ray, scale));
                 if let Some(span) = bounds.ray_interval(ray.origin, inv, ray.t_min, ray.t_max) {
                     let mut k = len;
                     while k > 0 && order[k - 1].0.0 > span.0 {
@@ -134,7 +141,17 @@ impl Intersector for TwoLevel {
                 if span.0 > best.t {
                     break;
                 }
-                self.visit(part, Some(span), scene, ray, &space, inv, skip, test, &mut best);
+                self.visit(
+                    part,
+                    Some(span),
+                    scene,
+                    ray,
+                    &space,
+                    inv,
+                    skip,
+                    test,
+                    &mut best,
+                );
             }
         } else {
             for part in 0..parts {
@@ -142,7 +159,8 @@ impl Intersector for TwoLevel {
             }
         }
         if self.rest_is_leaf {
-            self.rest.closest(scene, ray, &space, inv, skip, test, &mut best);
+            self.rest
+                .closest(scene, ray, &space, inv, skip, test, &mut best);
         }
         best.id.map(|(o, e)| Hit {
             t: best.t,
