@@ -1,4 +1,5 @@
-//! Photon tracing: photons per second through water grids of several sizes, BVH and brute force.
+//! Photon tracing: photons per second through water grids of several sizes, with the default
+//! two-level structure, one BVH, and brute force.
 
 mod common;
 
@@ -13,12 +14,14 @@ fn trace(c: &mut Criterion) {
     g.throughput(Throughput::Elements(photons as u64));
     for quads in [32u32, 64, 128] {
         let (scene, _) = common::pool(quads);
-        let options = TraceOptions::default().photons(photons);
-        g.bench_with_input(
-            BenchmarkId::new("bvh", 2 * quads * quads),
-            &scene,
-            |b, s| b.iter(|| black_box(trace_photons(s, &options).unwrap())),
-        );
+        for (name, acceleration) in [("auto", Acceleration::Auto), ("bvh", Acceleration::Bvh)] {
+            let options = TraceOptions::default()
+                .photons(photons)
+                .acceleration(acceleration);
+            g.bench_with_input(BenchmarkId::new(name, 2 * quads * quads), &scene, |b, s| {
+                b.iter(|| black_box(trace_photons(s, &options).unwrap()))
+            });
+        }
     }
     // The paper's every-ray-against-every-element loop, on a small grid and fewer photons.
     let (scene, _) = common::pool(16);

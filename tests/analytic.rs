@@ -243,6 +243,7 @@ fn no_photon_slips_between_elements() {
     scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(E0)).unwrap());
     for side in [32usize, 256] {
         for acceleration in [
+            caustics::trace::Acceleration::Auto,
             caustics::trace::Acceleration::Bvh,
             caustics::trace::Acceleration::BruteForce,
         ] {
