@@ -49,7 +49,8 @@ pub enum Acceleration {
     /// The [`TwoLevel`] structure (the default): a uniform 2D grid for each object shaped like a
     /// height field (a water surface), one SAH bounding volume hierarchy over every other element.
     /// Measured on a shared 2-core machine: 1M photons through a 128 x 128-quad water grid
-    /// (32,768 triangles) onto a floor in about 165 ms with 2 threads (flat normals).
+    /// (32,768 triangles) onto a floor in 156 ms with 2 threads (flat normals; 578 ms with the
+    /// median-split BVH this replaced).
     #[default]
     Auto,
     /// One SAH bounding volume hierarchy over all elements ([`Bvh`]): for scenes without a
