@@ -1,5 +1,6 @@
 //! Photon tracing: photons per second against the photon count and against the water's element
-//! count, through the BVH, and the paper's brute force on a small grid.
+//! count, through the default two-level structure (`Acceleration::Auto`), one SAH BVH over every
+//! element, and the paper's brute force on a small grid.
 
 mod common;
 
@@ -32,6 +33,16 @@ fn trace(c: &mut Criterion) {
             |b, s| b.iter(|| black_box(trace_photons(s, &options).unwrap())),
         );
     }
+    // One SAH BVH over every element, against the default, at 1M photons through 32,768 triangles.
+    let (scene, _) = common::pool(128);
+    let bvh = TraceOptions::default()
+        .photons(photons)
+        .acceleration(Acceleration::Bvh);
+    g.bench_with_input(
+        BenchmarkId::new("bvh_only_1m_photons", 2 * 128 * 128),
+        &scene,
+        |b, s| b.iter(|| black_box(trace_photons(s, &bvh).unwrap())),
+    );
     // The paper's every-ray-against-every-element loop, on a small grid and fewer photons.
     let (scene, _) = common::pool(16);
     let photons = 10_000;

@@ -1,0 +1,195 @@
+//! What the accelerated intersectors share: an element's test data copied into one record, and
+//! the running closest hit with its tie rule.
+
+use glam::Vec3;
+
+use super::intersect::{ElementTest, Ray, RaySpace, contains_origin, test_element};
+use crate::scene::{Aabb, Object, point_in_polygon, project};
+
+/// One element's plane and, for a triangle or a quad, its corners: everything its test reads, in
+/// one record, so that an accelerator's leaf or cell reads one cache line per triangle rather
+/// than the object's element, index and position lists. The tests computed from it are the
+/// object's own ([`intersect_element`](super::intersect_element) and
+/// [`intersect_element_watertight`](super::intersect_element_watertight)) operation for
+/// operation, so they give the same bits.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+pub(crate) struct Packed {
+    normal: Vec3,
+    offset: f32,
+    axis: u8,
+    /// 3 or 4; 0 for a polygon of five or more corners, tested through its object.
+    corner_count: u8,
+    corners: [Vec3; 4],
+}
+
+impl Packed {
+    /// The record of element `element` of `object`.
+    pub(crate) fn new(object: &Object, element: usize) -> Self {
+        let e = &object.elements()[element];
+        let vertices = object.element_vertices(element);
+        let mut corners = [Vec3::ZERO; 4];
+        let corner_count = if vertices.len() <= 4 {
+            for (c, &v) in corners.iter_mut().zip(vertices) {
+                *c = object.positions()[v as usize];
+            }
+            vertices.len() as u8
+        } else {
+            0
+        };
+        Self {
+            normal: e.normal(),
+            offset: e.offset(),
+            axis: e.dominant_axis() as u8,
+            corner_count,
+            corners,
+        }
+    }
+
+    /// The ray parameter of the hit of `ray` with this element (element `element` of `object`)
+    /// by `test`, accepted only if `ray.t_min < t < t_max`.
+    #[inline]
+    pub(crate) fn test(
+        &self,
+        test: ElementTest,
+        ray: &Ray,
+        space: &RaySpace,
+        t_max: f32,
+        object: &Object,
+        element: usize,
+    ) -> Option<f32> {
+        if self.corner_count == 0 {
+            let r = Ray { t_max, ..*ray };
+            return test_element(test, &r, space, object, element);
+        }
+        let n = self.normal;
+        let denom = n.dot(ray.direction);
+        let t = -(n.dot(ray.origin) + self.offset) / denom;
+        if !(t > ray.t_min && t < t_max && t.is_finite()) {
+            return None;
+        }
+        let inside = if self.corner_count == 3 {
+            let [a, b, c, _] = self.corners;
+            match test {
+                ElementTest::Paper => {
+                    let axis = usize::from(self.axis);
+                    let p = project(ray.at(t), axis);
+                    point_in_polygon(p, &[project(a, axis), project(b, axis), project(c, axis)])
+                }
+                ElementTest::Watertight => {
+                    contains_origin(&[space.project(a), space.project(b), space.project(c)])
+                }
+            }
+        } else {
+            let [a, b, c, d] = self.corners;
+            match test {
+                ElementTest::Paper => {
+                    let axis = usize::from(self.axis);
+                    let p = project(ray.at(t), axis);
+                    let q = [a, b, c, d].map(|v| project(v, axis));
+                    point_in_polygon(p, &q)
+                }
+                ElementTest::Watertight => contains_origin(&[a, b, c, d].map(|v| space.project(v))),
+            }
+        };
+        inside.then_some(t)
+    }
+}
+
+/// The bounding box of element `element` of `object`, grown by the distance of its corners from
+/// its plane: a hit is a point of the plane (inside the corners' projection), so a corner off the
+/// plane (rounding, or a polygon within the planarity tolerance) may put it outside the corners'
+/// box, by at most that distance along the projection axis.
+pub(crate) fn element_bounds(object: &Object, element: usize) -> Aabb {
+    let e = &object.elements()[element];
+    let (n, d) = (e.normal().as_dvec3(), f64::from(e.offset()));
+    let mut deviation = 0f64;
+    let mut b = Aabb::EMPTY;
+    for &v in object.element_vertices(element) {
+        let p = object.positions()[v as usize];
+        deviation = deviation.max((n.dot(p.as_dvec3()) + d).abs());
+        b = b.grow(p);
+    }
+    // Along the dominant axis the plane point moves by at most deviation / |n_axis| <= sqrt(3)
+    // deviation; twice that, rounded up.
+    let pad = (4.0 * deviation) as f32;
+    Aabb {
+        min: b.min - Vec3::splat(pad),
+        max: b.max + Vec3::splat(pad),
+    }
+}
+
+/// The padding against rounding of box tests for `ray` among coordinates of magnitude up to
+/// `scale`: a computed hit point lies within a few `f32` epsilons of these magnitudes of its
+/// element (the ray-plane parameter is a difference of such magnitudes), however small the
+/// element or the scene's extent.
+#[inline]
+pub(crate) fn ray_pad(ray: &Ray, scale: f32) -> f32 {
+    32.0 * f32::EPSILON * (ray.origin.abs().max_element() + scale)
+}
+
+/// `b` grown by `pad` on every side.
+#[inline]
+pub(crate) fn grown(b: &Aabb, pad: f32) -> Aabb {
+    Aabb {
+        min: b.min - Vec3::splat(pad),
+        max: b.max + Vec3::splat(pad),
+    }
+}
+
+/// The largest coordinate magnitude of a non-empty box (0 for an empty one).
+pub(crate) fn magnitude(b: &Aabb) -> f32 {
+    if b.is_empty() {
+        0.0
+    } else {
+        b.min.abs().max(b.max.abs()).max_element()
+    }
+}
+
+/// The closest hit found so far.
+///
+/// The tie rule is that of [`BruteForce`](super::BruteForce), which tests elements in
+/// (object, element) order and keeps a later one only if strictly nearer: of hits at equal `t`, the
+/// lowest (object, element) wins. Accelerators test in other orders, so they accept a hit at the
+/// current `t` too ([`Closest::t_max`] is just above it) and let [`Closest::offer`] apply the rule.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Closest {
+    /// The nearest hit's parameter (the ray's `t_max` while there is none).
+    pub(crate) t: f32,
+    /// Its (object, element), `None` while there is none.
+    pub(crate) id: Option<(u32, u32)>,
+}
+
+impl Closest {
+    /// No hit yet for `ray`.
+    pub(crate) fn new(ray: &Ray) -> Self {
+        Self {
+            t: ray.t_max,
+            id: None,
+        }
+    }
+
+    /// The bound an element's `t` must stay strictly under to be offered: just above the current
+    /// hit, so that a tie is offered too.
+    #[inline]
+    pub(crate) fn t_max(&self) -> f32 {
+        if self.id.is_some() {
+            self.t.next_up()
+        } else {
+            self.t
+        }
+    }
+
+    /// Takes the hit `(t, id)` if it is nearer, or as near with a lower (object, element).
+    #[inline]
+    pub(crate) fn offer(&mut self, t: f32, id: (u32, u32)) {
+        let better = match self.id {
+            None => true,
+            Some(best) => t < self.t || (t == self.t && id < best),
+        };
+        if better {
+            self.t = t;
+            self.id = Some(id);
+        }
+    }
+}
