@@ -328,30 +328,31 @@ impl TileGrid {
         let rp = rp2.sqrt() * (1.0 + 1e-9);
         let (i0, j0) = self.cell_of([p[0] - rp, p[1] - rp]);
         let (i1, j1) = self.cell_of([p[0] + rp, p[1] + rp]);
+        // Cells are numbered row by row, so a row's cells within the disc's chord are one run of
+        // `binned`.
         for j in j0..=j1 {
-            // The cell row's distance from `x` across it, for pruning the corners of the square.
             let lo = self.origin[1] + j as f64 * self.cell;
             let dv = (lo - p[1]).max(p[1] - (lo + self.cell)).max(0.0);
-            for i in i0..=i1 {
-                let lo = self.origin[0] + i as f64 * self.cell;
-                let du = (lo - p[0]).max(p[0] - (lo + self.cell)).max(0.0);
-                if (du * du + dv * dv) * (1.0 - 1e-9) > rp2 {
-                    continue;
-                }
-                let c = j * self.cells + i;
-                let items = &scratch.binned
-                    [scratch.cell_start[c] as usize..scratch.cell_start[c + 1] as usize];
-                // Branch-free: every candidate is written after the kept ones, and kept by
-                // advancing the count.
-                if scratch.found.len() < *kept + items.len() {
-                    scratch.found.resize(*kept + items.len(), Rank(0));
-                }
-                for cand in items {
-                    let d2 = planar_distance2(cand.at, p, h2);
-                    let keep = d2 < bound2 || (inclusive && d2 == bound2);
-                    scratch.found[*kept] = Rank::new(d2, cand.item);
-                    *kept += usize::from(keep);
-                }
+            let chord2 = rp2 - dv * dv * (1.0 - 1e-9);
+            if !(chord2 >= 0.0) {
+                continue;
+            }
+            let half = chord2.sqrt() * (1.0 + 1e-9);
+            let ia = self.cell_index(p[0] - half, self.origin[0]).max(i0);
+            let ib = self.cell_index(p[0] + half, self.origin[0]).min(i1);
+            let row = j * self.cells;
+            let items = &scratch.binned
+                [scratch.cell_start[row + ia] as usize..scratch.cell_start[row + ib + 1] as usize];
+            // Branch-free: every candidate is written after the kept ones, and kept by
+            // advancing the count.
+            if scratch.found.len() < *kept + items.len() {
+                scratch.found.resize(*kept + items.len(), Rank(0));
+            }
+            for cand in items {
+                let d2 = planar_distance2(cand.at, p, h2);
+                let keep = d2 < bound2 || (inclusive && d2 == bound2);
+                scratch.found[*kept] = Rank::new(d2, cand.item);
+                *kept += usize::from(keep);
             }
         }
     }

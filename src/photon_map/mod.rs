@@ -337,45 +337,53 @@ impl PhotonMap {
                 max: Self::MAX_PHOTONS,
             });
         }
-        let invalid = photons.par_iter().position_first(|p| invalid(p).is_some());
-        if let Some(index) = invalid {
+        // One pass: the first invalid photon, and whether all are on the first one's receiver.
+        let Some(first) = photons.first().map(|p| p.object) else {
+            return Ok(Self::default());
+        };
+        let (bad, single) = photons
+            .par_iter()
+            .enumerate()
+            .fold(
+                || (None, true),
+                |(bad, single): (Option<usize>, bool), (i, p)| {
+                    let bad = bad.or_else(|| invalid(p).is_some().then_some(i));
+                    (bad, single && p.object == first)
+                },
+            )
+            .reduce(
+                || (None, true),
+                |a, b| {
+                    let bad = match (a.0, b.0) {
+                        (Some(x), Some(y)) => Some(x.min(y)),
+                        (x, y) => x.or(y),
+                    };
+                    (bad, a.1 && b.1)
+                },
+            );
+        if let Some(index) = bad {
             let reason = invalid_reason(&photons[index]);
             return Err(Error::InvalidPhoton { index, reason });
         }
-        // The receivers, in order.
-        let mut objects: Vec<ObjectId> = Vec::new();
-        let mut last = None;
-        for p in &photons {
-            if last != Some(p.object) {
-                last = Some(p.object);
-                if let Err(at) = objects.binary_search(&p.object) {
-                    objects.insert(at, p.object);
-                }
-            }
-        }
-        let groups = if objects.len() <= 1 {
-            objects
-                .first()
-                .map(|&object| Group::build(object, &photons))
-                .into_iter()
-                .collect()
+        let len = photons.len();
+        let groups = if single {
+            vec![Group::build(first, &photons)]
         } else {
-            // Each receiver's photons, in emission order, one receiver after another.
-            let mut sorted = photons.clone();
+            // Each receiver's photons, in emission order (the sort is stable), one receiver
+            // after another.
+            let mut sorted = photons;
             sorted.par_sort_by_key(|p| p.object);
-            let mut groups = Vec::with_capacity(objects.len());
+            let mut groups = Vec::new();
             let mut start = 0;
-            for &object in &objects {
+            while start < sorted.len() {
+                let object = sorted[start].object;
                 let end = start + sorted[start..].partition_point(|p| p.object == object);
                 groups.push(Group::build(object, &sorted[start..end]));
                 start = end;
             }
             groups
         };
-        Ok(Self {
-            groups,
-            len: photons.len(),
-        })
+        Ok(Self { groups, len })
     }
 
     /// The number of photons stored.
@@ -608,6 +616,9 @@ impl Group {
                 |a, b| (a.0.min(b.0), a.1.max(b.1), both(a.2, b.2)),
             );
         let planar = (0..3).rev().find(|&a| shared[a]);
+        // One more pass for everything kept per photon (the positions go to the tree).
+        let (power, direction): (Vec<Vec3>, Vec<Vec3>) =
+            members.par_iter().map(|p| (p.power, p.direction)).unzip();
         let tree = match planar {
             Some(axis) => {
                 let points: Vec<[f32; 2]> = members
@@ -631,16 +642,16 @@ impl Group {
             }
         };
         let towards = planar.map(|axis| {
-            let word = |chunk: &[Photon], negative: bool| {
-                chunk.iter().enumerate().fold(0u64, |w, (i, p)| {
-                    let d = p.direction[axis];
+            let word = |chunk: &[Vec3], negative: bool| {
+                chunk.iter().enumerate().fold(0u64, |w, (i, dir)| {
+                    let d = dir[axis];
                     let set = if negative { d < 0.0 } else { d > 0.0 };
                     w | (u64::from(set) << i)
                 })
             };
             [
-                members.par_chunks(64).map(|c| word(c, true)).collect(),
-                members.par_chunks(64).map(|c| word(c, false)).collect(),
+                direction.par_chunks(64).map(|c| word(c, true)).collect(),
+                direction.par_chunks(64).map(|c| word(c, false)).collect(),
             ]
         });
         let elements = if shared[3] {
@@ -654,8 +665,8 @@ impl Group {
         Self {
             object,
             tree,
-            power: members.par_iter().map(|p| p.power).collect(),
-            direction: members.par_iter().map(|p| p.direction).collect(),
+            power,
+            direction,
             towards,
             elements,
             lo,
