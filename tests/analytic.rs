@@ -266,3 +266,42 @@ fn no_photon_slips_between_elements() {
         }
     }
 }
+
+/// The fixed-radius splat: unbiased on the flat pool (its mean within 1%), its noise set by the
+/// photons in its disc, and its texture integrating to the stored power.
+#[test]
+fn splat_estimate_matches_the_analytic_value_and_conserves_power() {
+    let p = pool(0.0, Receiver::new());
+    let expected = expected_floor_irradiance(0.0, true) / std::f64::consts::PI;
+    for k_equivalent in [16usize, 64] {
+        let options = BakeOptions::default()
+            .resolution(128, 128)
+            .neighbours(k_equivalent)
+            .estimator(caustics::bake::Estimator::Splat);
+        let (tex, _) = bake(&p, 1_000_000, true, &options);
+        let (worst, n, mean) = interior_error(&tex, &p, expected, 0.1);
+        println!(
+            "splat, radius holding {k_equivalent} photons on average: mean {:+.3}%, worst of {n} \
+             interior texels {:.2}%",
+            mean * 100.0,
+            worst * 100.0
+        );
+        assert!(mean.abs() < 0.01, "mean off by {:.2}%", mean * 100.0);
+        assert!(worst < 0.15, "worst {:.2}%", worst * 100.0);
+    }
+    let p = pool(0.0, Receiver::new().with_brdf(Irradiance));
+    let res = 256u32;
+    let (tex, stats) = bake(
+        &p,
+        1_000_000,
+        true,
+        &BakeOptions::default()
+            .resolution(res, res)
+            .estimator(caustics::bake::Estimator::Splat),
+    );
+    let texel_area = (2.0 * f64::from(FLOOR) / f64::from(res)).powi(2);
+    let integral: f64 = tex.image().pixels().map(|p| f64::from(p.0[0])).sum::<f64>() * texel_area;
+    let ratio = integral / f64::from(stats.stored_power.x);
+    println!("splat: integral / stored power {ratio:.5}");
+    assert!((ratio - 1.0).abs() < 0.01, "ratio {ratio}");
+}

@@ -133,7 +133,7 @@ impl BakeOptions {
         self
     }
 
-    /// Whether neighbouring texels share their candidate photons: each tile of 16 x 16 texels
+    /// Whether neighbouring texels share their candidate photons: each tile of 32 x 32 texels
     /// fetches, with one tree query, every photon any of its texels may gather, and each texel
     /// then searches only those (see `docs/ARCHITECTURE.md`). The result is the same bits as
     /// independent per-texel queries (`false`), several times faster. It applies where the
