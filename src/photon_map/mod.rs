@@ -341,16 +341,21 @@ impl PhotonMap {
         let Some(first) = photons.first().map(|p| p.object) else {
             return Ok(Self::default());
         };
+        const CHUNK: usize = 4096;
         let (bad, single) = photons
-            .par_iter()
+            .par_chunks(CHUNK)
             .enumerate()
-            .fold(
-                || (None, true),
-                |(bad, single): (Option<usize>, bool), (i, p)| {
-                    let bad = bad.or_else(|| invalid(p).is_some().then_some(i));
-                    (bad, single && p.object == first)
-                },
-            )
+            .map(|(c, chunk)| {
+                let mut single = true;
+                let mut all_valid = true;
+                for p in chunk {
+                    single &= p.object == first;
+                    all_valid &= valid(p);
+                }
+                let bad = (!all_valid)
+                    .then(|| c * CHUNK + chunk.iter().position(|p| !valid(p)).unwrap_or(0));
+                (bad, single)
+            })
             .reduce(
                 || (None, true),
                 |a, b| {
@@ -694,6 +699,23 @@ impl Group {
             .map(|p| p.expect("the tree holds every photon"))
             .collect()
     }
+}
+
+/// [`invalid`] is `None`: written without branches, for the pass over every photon.
+#[inline]
+fn valid(p: &Photon) -> bool {
+    let m = PhotonMap::MAX_COORDINATE;
+    let (a, d, w) = (p.position.abs(), p.direction, p.power);
+    // Comparisons fail for NaN; `<= MAX` rejects the infinities.
+    let position = (a.x <= m) & (a.y <= m) & (a.z <= m);
+    let direction = d.is_finite() & (d.length_squared() != 0.0);
+    let power = (w.x >= 0.0)
+        & (w.x <= f32::MAX)
+        & (w.y >= 0.0)
+        & (w.y <= f32::MAX)
+        & (w.z >= 0.0)
+        & (w.z <= f32::MAX);
+    position & direction & power
 }
 
 fn invalid(p: &Photon) -> Option<&'static str> {
