@@ -1,4 +1,5 @@
-//! Baking hostile photons with hostile options: `Ok` with finite, non-negative texels, or an `Error`.
+//! Baking hostile photons with hostile options: `Ok` with finite, non-negative texels, or an `Error`;
+//! texel-coherent and per-texel gathering agree bit for bit.
 #![no_main]
 
 use arbitrary::Arbitrary;
@@ -18,7 +19,9 @@ struct Input {
     attenuation: f32,
     min_photons: Option<u8>,
     max_radius: Option<f32>,
-    paper: bool,
+    estimator: u8,
+    splat_radius: Option<f32>,
+    on_floor: bool,
     extent: [f32; 4],
 }
 
@@ -31,21 +34,43 @@ fuzz_target!(|input: Input| {
         .photons
         .iter()
         .take(2048)
-        .map(|(p, d, w)| Photon { position: Vec3::from_array(*p), direction: Vec3::from_array(*d), power: Vec3::from_array(*w), object: floor, element: 0 })
+        .map(|(p, d, w)| {
+            // Mostly on the floor's plane (a planar photon map, gathered in tiles), or anywhere.
+            let mut position = Vec3::from_array(*p);
+            if input.on_floor {
+                position.z = 0.0;
+            }
+            Photon { position, direction: Vec3::from_array(*d), power: Vec3::from_array(*w), object: floor, element: 0 }
+        })
         .collect();
     let Ok(map) = PhotonMap::build(photons) else { return };
     let mut options = BakeOptions::default()
         .resolution(u32::from(input.width % 40), u32::from(input.height % 40))
         .neighbours(usize::from(input.k % 40))
         .attenuation(input.attenuation)
-        .estimator(if input.paper { Estimator::Paper } else { Estimator::BoundaryCorrected });
+        .estimator(match input.estimator % 3 {
+            0 => Estimator::Paper,
+            1 => Estimator::BoundaryCorrected,
+            _ => Estimator::Splat,
+        });
+    if let Some(r) = input.splat_radius {
+        options = options.splat_radius(r);
+    }
     if let Some(m) = input.min_photons {
         options = options.min_photons(usize::from(m));
     }
     if let Some(r) = input.max_radius {
         options = options.max_radius(r);
     }
-    if let Ok(tex) = bake_texture(&scene, floor, &map, &options) {
-        assert!(tex.image().as_raw().iter().all(|v| v.is_finite() && *v >= 0.0));
+    let tiled = bake_texture(&scene, floor, &map, &options);
+    let alone = bake_texture(&scene, floor, &map, &options.coherent(false));
+    match (&tiled, &alone) {
+        (Ok(a), Ok(b)) => {
+            assert!(a.image().as_raw().iter().all(|v| v.is_finite() && *v >= 0.0));
+            let same = a.image().as_raw().iter().zip(b.image().as_raw()).all(|(x, y)| x.to_bits() == y.to_bits());
+            assert!(same, "tiles and per-texel gathering differ");
+        }
+        (Err(a), Err(b)) => assert_eq!(format!("{a}"), format!("{b}")),
+        _ => panic!("one gathering failed, the other did not: {:?} / {:?}", tiled.is_ok(), alone.is_ok()),
     }
 });
