@@ -25,7 +25,7 @@ mod report;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use caustics::bake::{BakeOptions, CausticTexture, bake_texture};
+use caustics::bake::{BakeOptions, CausticTexture, Estimator, bake_texture};
 use caustics::photon_map::{Photon, PhotonMap};
 use caustics::trace::{Acceleration, TraceOptions, trace_photons_with_stats};
 use glam::Vec3;
@@ -311,6 +311,29 @@ fn at_main_size(
     );
     run.queries = points.len();
     run.query_time = t;
+
+    note("bake texel by texel, and the splat");
+    let per_texel = bake_options.coherent(false);
+    let (t, r) = best(
+        reps,
+        || (),
+        |()| bake_texture(scene, floor, map, &per_texel),
+    );
+    let alone = r?;
+    assert!(
+        alone
+            .image()
+            .as_raw()
+            .iter()
+            .zip(texture.image().as_raw())
+            .all(|(a, b)| a.to_bits() == b.to_bits()),
+        "per-texel and tiled bakes differ"
+    );
+    run.bake_per_texel = t;
+    let splat = bake_options.estimator(Estimator::Splat);
+    let (t, r) = best(reps, || (), |()| bake_texture(scene, floor, map, &splat));
+    r?;
+    run.bake_splat = t;
 
     note("build + bake, and trace + build + bake");
     let (t, r) = best(

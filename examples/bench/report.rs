@@ -23,6 +23,10 @@ pub struct Run {
     pub trace: f64,
     pub build: f64,
     pub bake: f64,
+    /// The same bake gathering texel by texel (`BakeOptions::coherent(false)`).
+    pub bake_per_texel: f64,
+    /// The fixed-radius splat estimator at the same size.
+    pub bake_splat: f64,
     pub build_bake: f64,
     pub pipeline: f64,
     pub queries: usize,
@@ -173,7 +177,8 @@ impl<'a> Report<'a> {
         let scaled_brute = r.brute_time * r.emitted as f64 / r.brute_emitted as f64;
         let rows: Vec<[String; 5]> = vec![
             [
-                "trace (BVH)".into(),
+                "trace (default `Acceleration::Auto`: a grid over the water, an SAH BVH for the rest)"
+                    .into(),
                 format!(
                     "{} photons ({} stored), {} triangles",
                     thousands(r.emitted),
@@ -215,6 +220,20 @@ impl<'a> Report<'a> {
                 "from the built map".into(),
                 ms(r.bake),
                 rate(texels as f64 / r.bake, "texels"),
+                String::new(),
+            ],
+            [
+                format!("bake {tex}, k = {}, one query per texel (`coherent(false)`)", s.k),
+                "from the built map, the same bits".into(),
+                ms(r.bake_per_texel),
+                rate(texels as f64 / r.bake_per_texel, "texels"),
+                format!("tiles {} faster", ratio(r.bake_per_texel / r.bake)),
+            ],
+            [
+                format!("bake {tex}, fixed-radius splat (`Estimator::Splat`)"),
+                "from the built map".into(),
+                ms(r.bake_splat),
+                rate(texels as f64 / r.bake_splat, "texels"),
                 String::new(),
             ],
             [

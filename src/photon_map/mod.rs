@@ -20,6 +20,8 @@
 //! well-defined set, whichever way they are searched for: the bake's tiles of texels, which share
 //! candidates, find exactly what independent queries find.
 
+use std::num::NonZeroUsize;
+
 use glam::{DVec3, Vec3};
 use kiddo::{ImmutableKdTree, SquaredEuclidean};
 
@@ -223,6 +225,68 @@ impl Group {
     fn nearest_bound(&self, q: Vec3) -> f64 {
         let (q, lo, hi) = (q.as_dvec3(), self.lo.as_dvec3(), self.hi.as_dvec3());
         (lo - q).max(q - hi).max(DVec3::ZERO).length()
+    }
+
+    /// The `k` photons nearest to `q` within `reach` (inclusive), ranked, into `out`: a tree
+    /// query for the `k` nearest by the tree's own `f32` distances gives the radius that holds
+    /// them, and one radius query (with the tree's margin) then finds exactly those within it, by
+    /// the exact metric, of which the `k` best are the answer. (Every photon the tree ranks among
+    /// its `k` lies within that radius by the exact metric too, so there are at least `k`.)
+    fn k_nearest_any(&self, q: Vec3, k: usize, reach: f64, out: &mut Vec<Ranked>) {
+        out.clear();
+        let k = k.min(self.len());
+        if k == 0 || !q.is_finite() || !(reach >= 0.0) {
+            return;
+        }
+        let want = NonZeroUsize::new(k).expect("k > 0");
+        let (farthest, scale) = match &self.tree {
+            Tree::Planar { axis, tree, .. } => {
+                let qp = in_plane(q, *axis);
+                let found = tree
+                    .query(&qp)
+                    .nearest_n::<SquaredEuclidean<f32>>(want)
+                    .execute();
+                let far = found.iter().map(|r| r.distance).fold(0.0f32, f32::max);
+                // In the plane: the height above it is the same for every photon.
+                let h = f64::from(q[*axis]) - f64::from(self.plane_at());
+                (
+                    (f64::from(far) + h * h).sqrt(),
+                    qp[0].abs().max(qp[1].abs()),
+                )
+            }
+            Tree::Full(tree) => {
+                let found = tree
+                    .query(&q.to_array())
+                    .nearest_n::<SquaredEuclidean<f32>>(want)
+                    .execute();
+                let far = found.iter().map(|r| r.distance).fold(0.0f32, f32::max);
+                (f64::from(far).sqrt(), q.abs().max_element())
+            }
+        };
+        // The tree's distances err by well under `1e-6 (scale + d) + 1e-5 d`.
+        let margin = 4.0 * (1e-6 * (f64::from(scale) + farthest) + 1e-5 * farthest);
+        let radius = (farthest + margin).min(reach);
+        if !radius.is_finite() {
+            self.k_nearest(q, k, reach, &|_| true, out);
+            return;
+        }
+        self.visit_within(q, radius, |item, position, d2| {
+            out.push(Ranked { d2, item, position });
+        });
+        if out.len() < k && radius < reach {
+            // Never expected; the exact search is the fallback.
+            self.k_nearest(q, k, reach, &|_| true, out);
+            return;
+        }
+        select(out, k);
+    }
+
+    /// The photons' common coordinate on the plane of a planar group (0 otherwise).
+    fn plane_at(&self) -> f32 {
+        match self.tree {
+            Tree::Planar { at, .. } => at,
+            Tree::Full(_) => 0.0,
+        }
     }
 
     /// The `k` photons nearest to `q` within `reach` (inclusive) among those `keep` accepts,
@@ -464,7 +528,7 @@ impl PhotonMap {
         let mut all = Vec::new();
         let mut ranked = Vec::new();
         for g in &self.groups {
-            g.k_nearest(point, k, f64::INFINITY, &|_| true, &mut ranked);
+            g.k_nearest_any(point, k, f64::INFINITY, &mut ranked);
             all.extend(ranked.iter().map(|r| (g, *r)));
         }
         // Stable: equal distances keep the receivers' order.
@@ -488,7 +552,7 @@ impl PhotonMap {
         let Some(g) = self.group(object) else {
             return (Vec::new(), 0.0);
         };
-        g.k_nearest(point, k, f64::from(max_radius), &|_| true, &mut ranked);
+        g.k_nearest_any(point, k, f64::from(max_radius), &mut ranked);
         finish(ranked.into_iter().map(|r| (g, r)).collect())
     }
 
