@@ -15,7 +15,7 @@
 
 use glam::Vec3;
 
-use crate::photon_map::{Ranked, ReceiverPhotons, in_plane, planar_distance2, plane_coords};
+use crate::photon_map::{Ranked, ReceiverPhotons, planar_distance2, plane_coords};
 
 /// Texels per side of a tile.
 pub(super) const TILE: usize = 32;
@@ -235,12 +235,10 @@ fn fetch<F: Fn(u32) -> bool>(
 ) -> TileGrid {
     scratch.fetched.clear();
     let axis = q.axis;
-    q.photons.visit_within(c, radius, |item, position, _| {
+    // A superset of the photons within `radius` is as good: each texel filters exactly.
+    q.photons.visit_candidates(c, radius, |item, at| {
         if (q.facing)(item) {
-            scratch.fetched.push(Candidate {
-                at: in_plane(position, axis),
-                item,
-            });
+            scratch.fetched.push(Candidate { at, item });
         }
     });
     let n = scratch.fetched.len();

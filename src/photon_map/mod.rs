@@ -644,6 +644,30 @@ impl ReceiverPhotons<'_> {
         self.group.visit_within(q, radius, f);
     }
 
+    /// On a planar receiver, calls `f(item, in-plane coordinates)` for at least every photon
+    /// within `radius` of `q` (a superset: the tree's own test with its margin, no exact filter).
+    /// Does nothing on other receivers.
+    pub(crate) fn visit_candidates(&self, q: Vec3, radius: f64, mut f: impl FnMut(u32, [f32; 2])) {
+        let Tree::Planar { axis, at, tree } = &self.group.tree else {
+            return;
+        };
+        if !(radius >= 0.0) || !q.is_finite() {
+            return;
+        }
+        let h = f64::from(q[*axis]) - f64::from(*at);
+        let rp2 = radius * radius - h * h;
+        if !(rp2 >= 0.0) {
+            return;
+        }
+        let qp = in_plane(q, *axis);
+        let scale = qp[0].abs().max(qp[1].abs());
+        tree.query(&qp)
+            .within::<SquaredEuclidean<f32>>(tree_radius2(rp2.sqrt(), scale))
+            .unsorted()
+            .with_points()
+            .visit(|r| f(r.item, r.point));
+    }
+
     /// The `k` nearest photons to `q` within `reach` among those `keep` accepts, ranked, into
     /// `out`.
     pub(crate) fn k_nearest(
