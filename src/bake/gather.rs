@@ -81,12 +81,12 @@ pub(super) fn sum_exactly<E>(
     for (i, &r) in found.iter().enumerate() {
         let w = weight(i, r)?;
         for c in 0..3 {
-            if w[c] != 0.0 {
-                // The exponent field; subnormals count as the smallest normal exponent.
-                let e = ((w[c].to_bits() >> 23) & 0xff).max(1);
-                lo[c] = lo[c].min(e);
-                hi[c] = hi[c].max(e);
-            }
+            // The exponent field; subnormals count as the smallest normal exponent, zeros not.
+            let bits = w[c].to_bits();
+            let e = ((bits >> 23) & 0xff).max(1);
+            let nonzero = bits & 0x7fff_ffff != 0;
+            lo[c] = lo[c].min(if nonzero { e } else { u32::MAX });
+            hi[c] = hi[c].max(if nonzero { e } else { 0 });
         }
         sum += w.as_dvec3();
     }
@@ -323,6 +323,12 @@ impl TileGrid {
         if !(rp2 >= 0.0) {
             return;
         }
+        // Kept: `d2 <= bound2`, or `d2 < bound2` (the next smaller double, inclusive).
+        let limit = if inclusive {
+            bound2
+        } else {
+            bound2.next_down()
+        };
         let rp = rp2.sqrt() * (1.0 + 1e-9);
         let (i0, j0) = self.cell_of([p[0] - rp, p[1] - rp]);
         let (i1, j1) = self.cell_of([p[0] + rp, p[1] + rp]);
@@ -346,12 +352,14 @@ impl TileGrid {
             if scratch.found.len() < *kept + items.len() {
                 scratch.found.resize(*kept + items.len(), Rank(0));
             }
+            let slots = &mut scratch.found[*kept..*kept + items.len()];
+            let mut n = 0;
             for cand in items {
                 let d2 = planar_distance2(cand.at, p, h2);
-                let keep = d2 < bound2 || (inclusive && d2 == bound2);
-                scratch.found[*kept] = Rank::new(d2, cand.item);
-                *kept += usize::from(keep);
+                slots[n] = Rank::new(d2, cand.item);
+                n += usize::from(d2 <= limit);
             }
+            *kept += n;
         }
     }
 
