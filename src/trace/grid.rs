@@ -1,5 +1,6 @@
 //! A uniform 2D grid over a height-field-like object (a water surface): its elements projected
-//! along the object's dominant axis, listed per cell, and walked along a ray's projection.
+//! along the object's dominant axis, each listed in the cells its projected polygon overlaps
+//! (conservatively, padded), and walked along a ray's projection.
 
 use super::intersect::{ElementTest, Ray, RaySpace};
 use super::packed::{Closest, Packed, element_bounds, magnitude, ray_pad};
@@ -16,6 +17,11 @@ const MAX_CELLS: usize = 1 << 24;
 /// At most this many cell entries per element: above it elements are large against the cells
 /// (slivers, a soup) and the BVH serves better.
 const ENTRIES_PER_ELEMENT: u64 = 8;
+/// At most this many cells under the elements' boxes per element, before the exact overlap
+/// test removes those an element's projection misses.
+const BOXED_PER_ELEMENT: u64 = 24;
+/// Cells per mean projected element box width, along each axis.
+const SPLIT: u32 = 2;
 /// Each element's projected box is shrunk by this fraction of a cell before it is listed (so a
 /// regular mesh's element whose box ends exactly on a cell boundary is not listed in the next
 /// cell); the walk pads the ray's footprint by twice as much, so no element it may hit is missed.
@@ -112,7 +118,7 @@ impl Grid {
         let cap = (CELLS_PER_ELEMENT * n).min(MAX_CELLS) as f64;
         let mut dims = [0f64; 2];
         for k in 0..2 {
-            let w = mean[k] / n as f64;
+            let w = mean[k] / n as f64 / f64::from(SPLIT);
             let d = f64::from(extent[k]) / w;
             dims[k] = if d.is_finite() {
                 d.round().clamp(1.0, cap)
@@ -162,34 +168,52 @@ impl Grid {
                 r
             })
             .collect();
-        let entries: u64 = ranges
+        let boxed: u64 = ranges
             .iter()
             .map(|r| u64::from(r[1] - r[0] + 1) * u64::from(r[3] - r[2] + 1))
             .sum();
-        if entries > ENTRIES_PER_ELEMENT * n as u64 {
+        if boxed > BOXED_PER_ELEMENT * n as u64 {
+            return None;
+        }
+        // Of the cells under each element's shrunk box, those its projected polygon meets (both
+        // grown, see `Shape`), element by element. No cell a hit needs is dropped: a hit `h`
+        // projects into the polygon grown by `margin`; the point `q` of the shrunk box nearest
+        // `h` is within `shrink` of it, so inside the polygon grown by `margin + shrink`, and in
+        // the rectangle of cell `cell_of(q)` grown by the rounding of `cell_of`; the walk visits
+        // that cell, as it did when every cell under the shrunk box was listed.
+        let slop = grid.cell_slop();
+        let mut first = Vec::with_capacity(n + 1);
+        let mut listed: Vec<u32> = Vec::with_capacity(boxed as usize);
+        first.push(0u32);
+        for (e, r) in ranges.iter().enumerate() {
+            let shape = Shape::new(object, e, axis, &element_boxes[e]);
+            for j in r[2]..=r[3] {
+                for i in r[0]..=r[1] {
+                    if shape.meets(grid.cell_rect([i, j], slop)) {
+                        listed.push(j * dims[0] + i);
+                    }
+                }
+            }
+            first.push(listed.len() as u32);
+        }
+        if listed.len() as u64 > ENTRIES_PER_ELEMENT * n as u64 {
             return None;
         }
         let cells = dims[0] as usize * dims[1] as usize;
         let mut starts = vec![0u32; cells + 1];
-        for r in &ranges {
-            for j in r[2]..=r[3] {
-                for i in r[0]..=r[1] {
-                    starts[(j * dims[0] + i) as usize + 1] += 1;
-                }
-            }
+        for &c in &listed {
+            starts[c as usize + 1] += 1;
         }
         for c in 0..cells {
             starts[c + 1] += starts[c];
         }
         let mut fill = starts.clone();
-        let mut items = vec![0u32; entries as usize];
-        for (e, r) in ranges.iter().enumerate() {
-            for j in r[2]..=r[3] {
-                for i in r[0]..=r[1] {
-                    let slot = &mut fill[(j * dims[0] + i) as usize];
-                    items[*slot as usize] = e as u32;
-                    *slot += 1;
-                }
+        let mut items = vec![0u32; listed.len()];
+        for e in 0..n {
+            for &c in &listed[first[e] as usize..first[e + 1] as usize] {
+                let slot = &mut fill[c as usize];
+                items[*slot as usize] = e as u32;
+                *slot += 1;
             }
         }
         grid.starts = starts;
@@ -209,6 +233,29 @@ impl Grid {
         } else {
             0
         }
+    }
+
+    /// An upper bound on how far outside the rectangle of cell column (or row) `i`,
+    /// `origin + [i, i + 1] * cell`, [`Grid::cell_of`] may put a coordinate it maps to `i`: its
+    /// rounding, and the shrink of the elements' boxes.
+    fn cell_slop(&self) -> f32 {
+        let magnitude = self.origin[0]
+            .abs()
+            .max(self.origin[1].abs())
+            .max(self.scale);
+        let extent = (self.cell[0] * self.dims[0] as f32).max(self.cell[1] * self.dims[1] as f32);
+        2.0 * self.shrink + 16.0 * f32::EPSILON * (magnitude + extent)
+    }
+
+    /// The rectangle `[x0, y0, x1, y1]` of cell `(i, j)` grown by `slop`, in `f64`.
+    fn cell_rect(&self, [i, j]: [u32; 2], slop: f32) -> [f64; 4] {
+        let lo = |k: usize, c: u32| {
+            f64::from(self.origin[k]) + f64::from(c) * f64::from(self.cell[k]) - f64::from(slop)
+        };
+        let hi = |k: usize, c: u32| {
+            f64::from(self.origin[k]) + f64::from(c + 1) * f64::from(self.cell[k]) + f64::from(slop)
+        };
+        [lo(0, i), lo(1, j), hi(0, i), hi(1, j)]
     }
 
     /// Offers `best` every hit of `ray` with `object` (this grid's) between parameters `t0` and
@@ -335,5 +382,82 @@ impl Grid {
     #[allow(dead_code)]
     pub(crate) fn size(&self) -> (usize, usize) {
         (self.starts.len() - 1, self.items.len())
+    }
+}
+
+/// An element's corners projected along the grid's axis, for the exact overlap test of the
+/// build: a convex polygon, or `None` (a polygon that is not convex, or flat in projection),
+/// which keeps every cell under the element's box.
+struct Shape {
+    corners: Option<([glam::DVec2; 4], usize, f64)>,
+    /// The growth of the polygon: the padding of [`element_bounds`] for corners off the plane.
+    margin: f64,
+}
+
+impl Shape {
+    /// The shape of element `element` of `object` projected along `axis`; `bounds` is its
+    /// [`element_bounds`].
+    fn new(object: &Object, element: usize, axis: usize, bounds: &Aabb) -> Self {
+        let vertices = object.element_vertices(element);
+        // element_bounds pads the corners' box by this much for corners off the plane; the
+        // polygon is grown by as much.
+        let mut corner_box = Aabb::EMPTY;
+        for &v in vertices {
+            corner_box = corner_box.grow(object.positions()[v as usize]);
+        }
+        let margin = f64::from((corner_box.min - bounds.min).max_element())
+            .max(f64::from((bounds.max - corner_box.max).max_element()))
+            .max(0.0);
+        if vertices.len() > 4 {
+            return Self {
+                corners: None,
+                margin,
+            };
+        }
+        let mut c = [glam::DVec2::ZERO; 4];
+        for (c, &v) in c.iter_mut().zip(vertices) {
+            *c = project(object.positions()[v as usize], axis).as_dvec2();
+        }
+        let k = vertices.len();
+        // Convex with every turn the same way (and none flat), else no filtering.
+        let mut sign = 0f64;
+        for i in 0..k {
+            let (a, b, d) = (c[i], c[(i + 1) % k], c[(i + 2) % k]);
+            let turn = (b - a).perp_dot(d - b);
+            if turn == 0.0 || (sign != 0.0 && turn.signum() != sign) {
+                return Self {
+                    corners: None,
+                    margin,
+                };
+            }
+            sign = turn.signum();
+        }
+        Self {
+            corners: Some((c, k, sign)),
+            margin,
+        }
+    }
+
+    /// `false` only if the polygon grown by `margin` (a square's Minkowski sum) misses the
+    /// rectangle `[x0, y0, x1, y1]`: some edge's line has the whole rectangle strictly outside.
+    fn meets(&self, [x0, y0, x1, y1]: [f64; 4]) -> bool {
+        let Some((c, k, sign)) = self.corners else {
+            return true;
+        };
+        let m = self.margin;
+        let (x0, y0, x1, y1) = (x0 - m, y0 - m, x1 + m, y1 + m);
+        for i in 0..k {
+            let (a, b) = (c[i], c[(i + 1) % k]);
+            // Outward normal of edge a -> b.
+            let e = b - a;
+            let n = glam::DVec2::new(e.y, -e.x) * sign;
+            // The rectangle's corner furthest inside.
+            let x = if n.x > 0.0 { x0 } else { x1 };
+            let y = if n.y > 0.0 { y0 } else { y1 };
+            if n.x * (x - a.x) + n.y * (y - a.y) > 0.0 {
+                return false;
+            }
+        }
+        true
     }
 }
