@@ -2,7 +2,7 @@
 
 use glam::Vec3;
 
-use super::intersect::{ElementTest, Hit, Intersector, Ray, RaySpace};
+use super::intersect::{ElementTest, Hit, Intersector, Prepared, Ray, RaySpace};
 use super::packed::{Closest, Packed, element_bounds, grown, magnitude, ray_pad};
 use crate::scene::{Aabb, ObjectId, Scene};
 
@@ -63,11 +63,25 @@ impl Intersector for Bvh {
         test: ElementTest,
     ) -> Option<Hit> {
         let space = RaySpace::new(ray);
-        let inv = ray.direction.recip();
+        self.closest_hit_prepared(scene, ray, &space, ray.direction.recip(), skip, test)
+    }
+}
+
+impl Prepared for Bvh {
+    #[inline]
+    fn closest_hit_prepared(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        space: &RaySpace,
+        inv: Vec3,
+        skip: Option<(ObjectId, u32)>,
+        test: ElementTest,
+    ) -> Option<Hit> {
         let mut best = Closest::new(ray);
         let skip = skip.map(|(o, e)| (o.0, e));
         self.tree
-            .closest(scene, ray, &space, inv, skip, test, &mut best);
+            .closest(scene, ray, space, inv, skip, test, &mut best);
         best.id.map(|(o, e)| Hit {
             t: best.t,
             position: ray.at(best.t),

@@ -357,9 +357,36 @@ impl Grid {
         object: &Object,
         ray: &Ray,
         space: &RaySpace,
-        [i0, i1, j0, j1]: [u32; 4],
+        range: [u32; 4],
         skip: Option<u32>,
         test: ElementTest,
+        best: &mut Closest,
+    ) {
+        match (test, space.kz()) {
+            (ElementTest::Paper, _) => {
+                self.cells_as::<false, 2>(object, ray, space, range, skip, best);
+            }
+            (ElementTest::Watertight, 0) => {
+                self.cells_as::<true, 0>(object, ray, space, range, skip, best);
+            }
+            (ElementTest::Watertight, 1) => {
+                self.cells_as::<true, 1>(object, ray, space, range, skip, best);
+            }
+            (ElementTest::Watertight, _) => {
+                self.cells_as::<true, 2>(object, ray, space, range, skip, best);
+            }
+        }
+    }
+
+    /// [`Grid::cells`] with the test fixed at compile time ([`Packed::test_as`]).
+    #[inline(always)]
+    fn cells_as<const WATERTIGHT: bool, const KZ: usize>(
+        &self,
+        object: &Object,
+        ray: &Ray,
+        space: &RaySpace,
+        [i0, i1, j0, j1]: [u32; 4],
+        skip: Option<u32>,
         best: &mut Closest,
     ) {
         for j in j0..=j1 {
@@ -370,7 +397,10 @@ impl Grid {
                         continue;
                     }
                     let p = &self.packed[e as usize];
-                    if let Some(t) = p.test(test, ray, space, best.t_max(), object, e as usize) {
+                    let t_max = best.t_max();
+                    if let Some(t) =
+                        p.test_as::<WATERTIGHT, KZ>(ray, space, t_max, object, e as usize)
+                    {
                         best.offer(t, (self.object, e));
                     }
                 }

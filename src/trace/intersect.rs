@@ -133,6 +133,33 @@ impl RaySpace {
         }
     }
 
+    /// The projection for a ray of the same direction from `origin`: the same bits as
+    /// [`RaySpace::new`] of that ray, without its divisions.
+    #[inline]
+    pub(crate) fn moved_to(&self, origin: Vec3) -> Self {
+        Self { origin, ..*self }
+    }
+
+    /// The axis permuted to `z`: the ray's largest component.
+    #[inline]
+    pub(crate) fn kz(&self) -> usize {
+        self.kz
+    }
+
+    /// [`RaySpace::project`] for a space whose [`RaySpace::kz`] is `KZ`, its permutation fixed
+    /// at compile time: the same arithmetic, so the same bits.
+    #[inline(always)]
+    pub(crate) fn project_along<const KZ: usize>(&self, p: Vec3) -> glam::Vec2 {
+        debug_assert_eq!(KZ, self.kz);
+        let q = p - self.origin;
+        let (x, y, z) = match KZ {
+            0 => (q.y, q.z, q.x),
+            1 => (q.z, q.x, q.y),
+            _ => (q.x, q.y, q.z),
+        };
+        glam::Vec2::new(x - self.sx * z, y - self.sy * z)
+    }
+
     /// `p` in ray space, dropping the coordinate along the ray: the ray itself is the origin.
     #[inline]
     #[must_use]
@@ -244,6 +271,28 @@ pub trait Intersector: Send + Sync {
         self.closest_hit_with(scene, ray, skip, ElementTest::Paper)
     }
 }
+
+/// An [`Intersector`] that may be given the ray's [`RaySpace`] and reciprocal direction, computed
+/// once for many rays of one direction (a directional light's).
+pub(crate) trait Prepared: Intersector {
+    /// [`Intersector::closest_hit_with`], `space` being [`RaySpace::new`] of `ray` and `inv` its
+    /// direction's reciprocal.
+    #[inline]
+    fn closest_hit_prepared(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        space: &RaySpace,
+        inv: Vec3,
+        skip: Option<(ObjectId, u32)>,
+        test: ElementTest,
+    ) -> Option<Hit> {
+        let _ = (space, inv);
+        self.closest_hit_with(scene, ray, skip, test)
+    }
+}
+
+impl Prepared for BruteForce {}
 
 /// The paper's method: every ray tested against every element (after a cheap test against each
 /// object's bounding box). The reference the faster [`Bvh`](super::Bvh) is checked against.

@@ -24,7 +24,8 @@ use rayon::prelude::*;
 use crate::Rgb;
 use crate::error::{Error, Result};
 use crate::progress::Progress;
-use crate::scene::{Material, ObjectId, Scene};
+use crate::scene::{EmissionGrid, Material, ObjectId, Scene};
+use intersect::Prepared;
 
 /// A photon stored on a receiver.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -349,18 +350,6 @@ fn trace(
     if total.is_nan() || total <= 0.0 {
         return Ok((photons, stats));
     }
-    let (bvh, two_level);
-    let intersector: &dyn Intersector = match options.acceleration {
-        Acceleration::Auto => {
-            two_level = TwoLevel::build(scene);
-            &two_level
-        }
-        Acceleration::Bvh => {
-            bvh = Bvh::build(scene);
-            &bvh
-        }
-        Acceleration::BruteForce => &BruteForce,
-    };
     // Offsets scale with the scene so that a ray leaving an element does not hit its neighbour
     // at the shared edge it left through.
     let t_eps = 1e-6 * bounds.size().length().max(1e-6);
@@ -383,39 +372,25 @@ fn trace(
         p.start(first_index);
     }
     let mut emitted_power = glam::DVec3::ZERO;
+    // Built at the first grid: a scene whose lights see nothing needs none.
+    let (mut bvh, mut two_level) = (None, None);
     for (grid, seed) in grids {
         // Blocks of photons traced in parallel, each keeping its photons in emission order and
         // counting the rest; the blocks are joined in index order, so the result does not depend
         // on the scheduling. Cancellation is checked before each block.
-        let blocks = grid.len().div_ceil(BLOCK);
-        let chunks: Vec<(Vec<Photon>, Counts)> = (0..blocks)
-            .into_par_iter()
-            .map(|b| {
-                if let Some(p) = progress {
-                    p.check()?;
-                }
-                let range = b * BLOCK..((b + 1) * BLOCK).min(grid.len());
-                let n = range.len() as u64;
-                let mut stored = Vec::with_capacity(range.len());
-                let mut counts = Counts::default();
-                let seed_hash = options.jitter.then(|| crate::sampling::hash_seed(seed));
-                for i in range {
-                    let (origin, direction) = grid.ray_hashed(i, seed_hash);
-                    let ray = Ray::new(origin, direction);
-                    match trace_one(scene, intersector, options, t_eps, ray, grid.photon_power()) {
-                        Fate::Stored(p) => stored.push(p),
-                        Fate::Direct => counts.direct += 1,
-                        Fate::Escaped => counts.escaped += 1,
-                        Fate::TooDeep => counts.too_deep += 1,
-                        Fate::Absorbed => counts.absorbed += 1,
-                    }
-                }
-                if let Some(p) = progress {
-                    p.advance(n);
-                }
-                Ok((stored, counts))
-            })
-            .collect::<Result<_>>()?;
+        let chunks = match options.acceleration {
+            Acceleration::Auto => {
+                let two_level = two_level.get_or_insert_with(|| TwoLevel::build(scene));
+                trace_grid(scene, &*two_level, options, t_eps, &grid, seed, progress)?
+            }
+            Acceleration::Bvh => {
+                let bvh = bvh.get_or_insert_with(|| Bvh::build(scene));
+                trace_grid(scene, &*bvh, options, t_eps, &grid, seed, progress)?
+            }
+            Acceleration::BruteForce => {
+                trace_grid(scene, &BruteForce, options, t_eps, &grid, seed, progress)?
+            }
+        };
         stats.emitted += grid.len();
         emitted_power += grid.photon_power().as_dvec3() * grid.len() as f64;
         join_blocks(&mut photons, &chunks);
@@ -435,6 +410,63 @@ fn trace(
         .sum::<glam::DVec3>()
         .as_vec3();
     Ok((photons, stats))
+}
+
+/// The photons of one light's `grid`, in blocks traced in parallel, each keeping its photons in
+/// emission order and counting the rest; the blocks are returned in index order, so the result
+/// does not depend on the scheduling. Cancellation is checked before each block.
+fn trace_grid<I: Prepared>(
+    scene: &Scene,
+    intersector: &I,
+    options: &TraceOptions,
+    t_eps: f32,
+    grid: &EmissionGrid,
+    seed: u64,
+    progress: Option<&Progress>,
+) -> Result<Vec<(Vec<Photon>, Counts)>> {
+    // Every ray of the grid has the same direction: its ray space and reciprocal are computed
+    // once, the ray space moved to each origin.
+    let (origin, direction) = grid.ray(0, None);
+    let space = RaySpace::new(&Ray::new(origin, direction));
+    let inv = direction.recip();
+    let seed_hash = options.jitter.then(|| crate::sampling::hash_seed(seed));
+    let blocks = grid.len().div_ceil(BLOCK);
+    (0..blocks)
+        .into_par_iter()
+        .map(|b| {
+            if let Some(p) = progress {
+                p.check()?;
+            }
+            let range = b * BLOCK..((b + 1) * BLOCK).min(grid.len());
+            let n = range.len() as u64;
+            let mut stored = Vec::with_capacity(range.len());
+            let mut counts = Counts::default();
+            for i in range {
+                let (origin, direction) = grid.ray_hashed(i, seed_hash);
+                let ray = Ray::new(origin, direction);
+                let first = (space.moved_to(origin), inv);
+                match trace_one(
+                    scene,
+                    intersector,
+                    options,
+                    t_eps,
+                    ray,
+                    first,
+                    grid.photon_power(),
+                ) {
+                    Fate::Stored(p) => stored.push(p),
+                    Fate::Direct => counts.direct += 1,
+                    Fate::Escaped => counts.escaped += 1,
+                    Fate::TooDeep => counts.too_deep += 1,
+                    Fate::Absorbed => counts.absorbed += 1,
+                }
+            }
+            if let Some(p) = progress {
+                p.advance(n);
+            }
+            Ok((stored, counts))
+        })
+        .collect()
 }
 
 /// Appends the blocks' photons to `photons` in block order, copying the blocks in parallel
@@ -465,19 +497,28 @@ const EMPTY_PHOTON: Photon = Photon {
     element: 0,
 };
 
-fn trace_one(
+/// The fate of one photon emitted along `ray` with `power`; `first` is the ray space and
+/// reciprocal direction of `ray`.
+#[inline]
+fn trace_one<I: Prepared>(
     scene: &Scene,
-    intersector: &dyn Intersector,
+    intersector: &I,
     options: &TraceOptions,
     t_eps: f32,
     mut ray: Ray,
+    first: (RaySpace, Vec3),
     mut power: Rgb,
 ) -> Fate {
     let mut depth = 0u32;
     let mut skip = None;
     loop {
-        let Some(hit) = intersector.closest_hit_with(scene, &ray, skip, options.element_test)
-        else {
+        let found = if depth == 0 {
+            let (space, inv) = &first;
+            intersector.closest_hit_prepared(scene, &ray, space, *inv, skip, options.element_test)
+        } else {
+            intersector.closest_hit_with(scene, &ray, skip, options.element_test)
+        };
+        let Some(hit) = found else {
             return Fate::Escaped;
         };
         let object = &scene.objects()[hit.object.index()];

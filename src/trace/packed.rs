@@ -58,8 +58,39 @@ impl Packed {
         object: &Object,
         element: usize,
     ) -> Option<f32> {
+        match (test, space.kz()) {
+            (ElementTest::Paper, _) => self.test_as::<false, 2>(ray, space, t_max, object, element),
+            (ElementTest::Watertight, 0) => {
+                self.test_as::<true, 0>(ray, space, t_max, object, element)
+            }
+            (ElementTest::Watertight, 1) => {
+                self.test_as::<true, 1>(ray, space, t_max, object, element)
+            }
+            (ElementTest::Watertight, _) => {
+                self.test_as::<true, 2>(ray, space, t_max, object, element)
+            }
+        }
+    }
+
+    /// [`Packed::test`] for the test and ray space fixed at compile time: the watertight test if
+    /// `WATERTIGHT` (for a ray space whose [`RaySpace::kz`] is `KZ`), else the paper's (`KZ`
+    /// unused).
+    #[inline(always)]
+    pub(crate) fn test_as<const WATERTIGHT: bool, const KZ: usize>(
+        &self,
+        ray: &Ray,
+        space: &RaySpace,
+        t_max: f32,
+        object: &Object,
+        element: usize,
+    ) -> Option<f32> {
         if self.corner_count == 0 {
             let r = Ray { t_max, ..*ray };
+            let test = if WATERTIGHT {
+                ElementTest::Watertight
+            } else {
+                ElementTest::Paper
+            };
             return test_element(test, &r, space, object, element);
         }
         let n = self.normal;
@@ -70,26 +101,21 @@ impl Packed {
         }
         let inside = if self.corner_count == 3 {
             let [a, b, c, _] = self.corners;
-            match test {
-                ElementTest::Paper => {
-                    let axis = usize::from(self.axis);
-                    let p = project(ray.at(t), axis);
-                    point_in_polygon(p, &[project(a, axis), project(b, axis), project(c, axis)])
-                }
-                ElementTest::Watertight => {
-                    contains_origin(&[space.project(a), space.project(b), space.project(c)])
-                }
+            if WATERTIGHT {
+                contains_origin(&[a, b, c].map(|v| space.project_along::<KZ>(v)))
+            } else {
+                let axis = usize::from(self.axis);
+                let p = project(ray.at(t), axis);
+                point_in_polygon(p, &[project(a, axis), project(b, axis), project(c, axis)])
             }
         } else {
             let [a, b, c, d] = self.corners;
-            match test {
-                ElementTest::Paper => {
-                    let axis = usize::from(self.axis);
-                    let p = project(ray.at(t), axis);
-                    let q = [a, b, c, d].map(|v| project(v, axis));
-                    point_in_polygon(p, &q)
-                }
-                ElementTest::Watertight => contains_origin(&[a, b, c, d].map(|v| space.project(v))),
+            if WATERTIGHT {
+                contains_origin(&[a, b, c, d].map(|v| space.project_along::<KZ>(v)))
+            } else {
+                let axis = usize::from(self.axis);
+                let p = project(ray.at(t), axis);
+                point_in_polygon(p, &[a, b, c, d].map(|v| project(v, axis)))
             }
         };
         inside.then_some(t)

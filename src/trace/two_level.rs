@@ -4,7 +4,7 @@ use glam::Vec3;
 
 use super::bvh::ElementBvh;
 use super::grid::Grid;
-use super::intersect::{ElementTest, Hit, Intersector, Ray, RaySpace};
+use super::intersect::{ElementTest, Hit, Intersector, Prepared, Ray, RaySpace};
 use super::packed::{Closest, grown, ray_pad};
 use crate::scene::{Aabb, ObjectId, Scene};
 
@@ -109,7 +109,21 @@ impl Intersector for TwoLevel {
         test: ElementTest,
     ) -> Option<Hit> {
         let space = RaySpace::new(ray);
-        let inv = ray.direction.recip();
+        self.closest_hit_prepared(scene, ray, &space, ray.direction.recip(), skip, test)
+    }
+}
+
+impl Prepared for TwoLevel {
+    #[inline]
+    fn closest_hit_prepared(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        space: &RaySpace,
+        inv: Vec3,
+        skip: Option<(ObjectId, u32)>,
+        test: ElementTest,
+    ) -> Option<Hit> {
         let mut best = Closest::new(ray);
         let skip = skip.map(|(o, e)| (o.0, e));
         // A rest of one leaf (a floor) is tested after the grids without its box: its few element
@@ -146,7 +160,7 @@ impl Intersector for TwoLevel {
                     Some(span),
                     scene,
                     ray,
-                    &space,
+                    space,
                     inv,
                     skip,
                     test,
@@ -155,12 +169,12 @@ impl Intersector for TwoLevel {
             }
         } else {
             for part in 0..parts {
-                self.visit(part, None, scene, ray, &space, inv, skip, test, &mut best);
+                self.visit(part, None, scene, ray, space, inv, skip, test, &mut best);
             }
         }
         if self.rest_is_leaf {
             self.rest
-                .closest(scene, ray, &space, inv, skip, test, &mut best);
+                .closest(scene, ray, space, inv, skip, test, &mut best);
         }
         best.id.map(|(o, e)| Hit {
             t: best.t,
