@@ -287,6 +287,33 @@ impl ElementBvh {
         test: ElementTest,
         best: &mut Closest,
     ) {
+        match (test, space.kz()) {
+            (ElementTest::Paper, _) => {
+                self.closest_as::<false, 2>(scene, ray, space, inv, skip, best);
+            }
+            (ElementTest::Watertight, 0) => {
+                self.closest_as::<true, 0>(scene, ray, space, inv, skip, best);
+            }
+            (ElementTest::Watertight, 1) => {
+                self.closest_as::<true, 1>(scene, ray, space, inv, skip, best);
+            }
+            (ElementTest::Watertight, _) => {
+                self.closest_as::<true, 2>(scene, ray, space, inv, skip, best);
+            }
+        }
+    }
+
+    /// [`ElementBvh::closest`] with the test fixed at compile time ([`Packed::test_as`]).
+    #[inline(always)]
+    fn closest_as<const WATERTIGHT: bool, const KZ: usize>(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        space: &RaySpace,
+        inv: Vec3,
+        skip: Option<(u32, u32)>,
+        best: &mut Closest,
+    ) {
         if self.ids.is_empty() {
             return;
         }
@@ -298,7 +325,10 @@ impl ElementBvh {
                     continue;
                 }
                 let object = &objects[id.0 as usize];
-                if let Some(t) = p.test(test, ray, space, best.t_max(), object, id.1 as usize) {
+                let t_max = best.t_max();
+                if let Some(t) =
+                    p.test_as::<WATERTIGHT, KZ>(ray, space, t_max, object, id.1 as usize)
+                {
                     best.offer(t, id);
                 }
             }

@@ -46,35 +46,10 @@ impl Packed {
         }
     }
 
-    /// The ray parameter of the hit of `ray` with this element (element `element` of `object`)
-    /// by `test`, accepted only if `ray.t_min < t < t_max`.
-    #[inline]
-    pub(crate) fn test(
-        &self,
-        test: ElementTest,
-        ray: &Ray,
-        space: &RaySpace,
-        t_max: f32,
-        object: &Object,
-        element: usize,
-    ) -> Option<f32> {
-        match (test, space.kz()) {
-            (ElementTest::Paper, _) => self.test_as::<false, 2>(ray, space, t_max, object, element),
-            (ElementTest::Watertight, 0) => {
-                self.test_as::<true, 0>(ray, space, t_max, object, element)
-            }
-            (ElementTest::Watertight, 1) => {
-                self.test_as::<true, 1>(ray, space, t_max, object, element)
-            }
-            (ElementTest::Watertight, _) => {
-                self.test_as::<true, 2>(ray, space, t_max, object, element)
-            }
-        }
-    }
-
-    /// [`Packed::test`] for the test and ray space fixed at compile time: the watertight test if
-    /// `WATERTIGHT` (for a ray space whose [`RaySpace::kz`] is `KZ`), else the paper's (`KZ`
-    /// unused).
+    /// The ray parameter of the hit of `ray` with this element (element `element` of `object`),
+    /// accepted only if `ray.t_min < t < t_max`: by the watertight test if `WATERTIGHT` (for a
+    /// ray space whose [`RaySpace::kz`] is `KZ`, fixed at compile time with the test), else by
+    /// the paper's (`KZ` unused).
     #[inline(always)]
     pub(crate) fn test_as<const WATERTIGHT: bool, const KZ: usize>(
         &self,
