@@ -438,6 +438,55 @@ fn degenerate_objects_and_extreme_coordinates() {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// Height fields whose vertices are moved sideways (as Gerstner waves move them), so that
+    /// elements cross cell boundaries anywhere and the grid lists each only in the cells its
+    /// projection overlaps, not all those under its box.
+    #[test]
+    fn displaced_height_fields_match_brute_force(
+        n in 8u32..24,
+        shift in 0.0f32..0.45,
+        heights in proptest::collection::vec(-1.0f32..1.0, 1..40),
+        amplitude in 0.0f32..0.5,
+        r in proptest::collection::vec(0.0f32..1.0, 64),
+    ) {
+        let (min, size) = (Vec2::splat(-1.0), Vec2::splat(2.0));
+        let cell = size.x / n as f32;
+        let mut positions = Vec::new();
+        for j in 0..=n {
+            for i in 0..=n {
+                let k = (j * (n + 1) + i) as usize;
+                let mut p = min + Vec2::new(i as f32, j as f32) * cell;
+                if i > 0 && i < n && j > 0 && j < n {
+                    let a = 1.7 * i as f32 + 0.9 * j as f32;
+                    p += shift * cell * Vec2::new(a.sin(), (1.3 * a).cos());
+                }
+                positions.push(p.extend(amplitude * heights[k % heights.len()]));
+            }
+        }
+        let row = n + 1;
+        let mut polygons = Vec::new();
+        for j in 0..n {
+            for i in 0..n {
+                let a = j * row + i;
+                polygons.push(vec![a, a + 1, a + row + 1]);
+                polygons.push(vec![a, a + row + 1, a + row]);
+            }
+        }
+        let object = Object::new(positions, polygons, Material::refractive(1.33).unwrap()).unwrap();
+        let b = object.bounds();
+        let mut scene = Scene::new();
+        scene.add_object(object);
+        let (two, bvh) = accelerators(&scene);
+        prop_assert_eq!(two.grid_count(), 1);
+        for ray in rays(min, size, (n, n), (b.min.z, b.max.z), &r) {
+            check(&scene, &two, &bvh, &ray)?;
+        }
+    }
+}
+
 /// Whole traces give the same photons, bit for bit, with every accelerator and both normals.
 #[test]
 fn traces_are_the_same_with_every_accelerator() {

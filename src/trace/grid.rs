@@ -14,12 +14,13 @@ const MAX_OVERLAP: f64 = 2.05;
 /// At most this many cells per element, and in all.
 const CELLS_PER_ELEMENT: usize = 4;
 const MAX_CELLS: usize = 1 << 24;
-/// At most this many cell entries per element: above it elements are large against the cells
+/// At most this many cell entries per element (cells are about half an element wide, so an
+/// element of a regular mesh is in about four): above it elements are large against the cells
 /// (slivers, a soup) and the BVH serves better.
-const ENTRIES_PER_ELEMENT: u64 = 8;
+const ENTRIES_PER_ELEMENT: u64 = 16;
 /// At most this many cells under the elements' boxes per element, before the exact overlap
 /// test removes those an element's projection misses.
-const BOXED_PER_ELEMENT: u64 = 24;
+const BOXED_PER_ELEMENT: u64 = 32;
 /// Cells per mean projected element box width, along each axis.
 const SPLIT: u32 = 2;
 /// Each element's projected box is shrunk by this fraction of a cell before it is listed (so a
