@@ -2,7 +2,7 @@
 
 use glam::Vec3;
 
-use super::intersect::{ElementTest, Hit, Intersector, Ray, RaySpace};
+use super::intersect::{ElementTest, Hit, Intersector, Prepared, Ray, RaySpace};
 use super::packed::{Closest, Packed, element_bounds, grown, magnitude, ray_pad};
 use crate::scene::{Aabb, ObjectId, Scene};
 
@@ -63,11 +63,25 @@ impl Intersector for Bvh {
         test: ElementTest,
     ) -> Option<Hit> {
         let space = RaySpace::new(ray);
-        let inv = ray.direction.recip();
+        self.closest_hit_prepared(scene, ray, &space, ray.direction.recip(), skip, test)
+    }
+}
+
+impl Prepared for Bvh {
+    #[inline]
+    fn closest_hit_prepared(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        space: &RaySpace,
+        inv: Vec3,
+        skip: Option<(ObjectId, u32)>,
+        test: ElementTest,
+    ) -> Option<Hit> {
         let mut best = Closest::new(ray);
         let skip = skip.map(|(o, e)| (o.0, e));
         self.tree
-            .closest(scene, ray, &space, inv, skip, test, &mut best);
+            .closest(scene, ray, space, inv, skip, test, &mut best);
         best.id.map(|(o, e)| Hit {
             t: best.t,
             position: ray.at(best.t),
@@ -273,6 +287,33 @@ impl ElementBvh {
         test: ElementTest,
         best: &mut Closest,
     ) {
+        match (test, space.kz()) {
+            (ElementTest::Paper, _) => {
+                self.closest_as::<false, 2>(scene, ray, space, inv, skip, best);
+            }
+            (ElementTest::Watertight, 0) => {
+                self.closest_as::<true, 0>(scene, ray, space, inv, skip, best);
+            }
+            (ElementTest::Watertight, 1) => {
+                self.closest_as::<true, 1>(scene, ray, space, inv, skip, best);
+            }
+            (ElementTest::Watertight, _) => {
+                self.closest_as::<true, 2>(scene, ray, space, inv, skip, best);
+            }
+        }
+    }
+
+    /// [`ElementBvh::closest`] with the test fixed at compile time ([`Packed::test_as`]).
+    #[inline(always)]
+    fn closest_as<const WATERTIGHT: bool, const KZ: usize>(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        space: &RaySpace,
+        inv: Vec3,
+        skip: Option<(u32, u32)>,
+        best: &mut Closest,
+    ) {
         if self.ids.is_empty() {
             return;
         }
@@ -284,7 +325,10 @@ impl ElementBvh {
                     continue;
                 }
                 let object = &objects[id.0 as usize];
-                if let Some(t) = p.test(test, ray, space, best.t_max(), object, id.1 as usize) {
+                let t_max = best.t_max();
+                if let Some(t) =
+                    p.test_as::<WATERTIGHT, KZ>(ray, space, t_max, object, id.1 as usize)
+                {
                     best.offer(t, id);
                 }
             }
