@@ -247,7 +247,7 @@ impl Default for BakeOptions {
 ///
 /// with `r` the distance to the farthest of the `k` (never below a thousandth of the reach), or
 /// the reach itself when fewer than `k` are within it; `f` is the receiver's
-/// [`Brdf`](crate::brdf::Brdf) and `c` the attenuation factor. With
+/// [`Brdf`] and `c` the attenuation factor. With
 /// [`Estimator::BoundaryCorrected`] (the default) the farthest photon, which lies on the circle,
 /// counts half. With the default Lambertian BRDF (albedo 1) a texel is the reflected radiance
 /// `E / pi`, in the light's units. Texels with fewer than [`BakeOptions::min_photons`] photons
