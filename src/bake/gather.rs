@@ -21,7 +21,7 @@ use crate::photon_map::{Ranked, ReceiverPhotons, planar_distance2, plane_coords}
 pub(super) const TILE: usize = 32;
 
 /// Candidates per cell of a tile's grid, on average over its square.
-const CELL_LOAD: f64 = 6.0;
+const CELL_LOAD: f64 = 4.0;
 
 /// A photon gathered for a texel: its squared distance and index packed in one integer, the
 /// distance's bits above the index. Squared distances are never negative nor NaN, so their bits

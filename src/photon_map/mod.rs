@@ -688,64 +688,75 @@ impl Group {
         let first = members[0];
         // One pass for the bounds, the axes on which every photon shares the first one's
         // coordinate, and whether they share its element.
-        let same = |p: &Photon| {
-            [
-                p.position.x == first.position.x,
-                p.position.y == first.position.y,
-                p.position.z == first.position.z,
-                p.element == first.element,
-            ]
-        };
-        let both =
-            |a: [bool; 4], b: [bool; 4]| [a[0] && b[0], a[1] && b[1], a[2] && b[2], a[3] && b[3]];
         let (lo, hi, shared) = members
-            .par_iter()
-            .fold(
-                || (first.position, first.position, [true; 4]),
-                |(lo, hi, s), p| (lo.min(p.position), hi.max(p.position), both(s, same(p))),
-            )
+            .par_chunks(4096)
+            .map(|chunk| {
+                let (mut lo, mut hi) = (first.position, first.position);
+                let mut shared = [true; 4];
+                for p in chunk {
+                    lo = lo.min(p.position);
+                    hi = hi.max(p.position);
+                    shared[0] &= p.position.x == first.position.x;
+                    shared[1] &= p.position.y == first.position.y;
+                    shared[2] &= p.position.z == first.position.z;
+                    shared[3] &= p.element == first.element;
+                }
+                (lo, hi, shared)
+            })
             .reduce(
                 || (first.position, first.position, [true; 4]),
-                |a, b| (a.0.min(b.0), a.1.max(b.1), both(a.2, b.2)),
+                |a, b| {
+                    let s = [
+                        a.2[0] & b.2[0],
+                        a.2[1] & b.2[1],
+                        a.2[2] & b.2[2],
+                        a.2[3] & b.2[3],
+                    ];
+                    (a.0.min(b.0), a.1.max(b.1), s)
+                },
             );
         let planar = (0..3).rev().find(|&a| shared[a]);
-        // One more pass for everything kept per photon (the positions go to the tree).
-        let (power, direction): (Vec<Vec3>, Vec<Vec3>) =
-            members.par_iter().map(|p| (p.power, p.direction)).unzip();
-        let tree = match planar {
+        // One more pass for everything kept per photon, the positions for the tree.
+        let (tree, power, direction) = match planar {
             Some(axis) => {
-                let points: Vec<[f32; 2]> = members
+                let (points, (power, direction)): (Vec<[f32; 2]>, (Vec<Vec3>, Vec<Vec3>)) = members
                     .par_iter()
-                    .map(|p| in_plane(p.position, axis))
-                    .collect();
-                Tree::Planar {
+                    .map(|p| (in_plane(p.position, axis), (p.power, p.direction)))
+                    .unzip();
+                let tree = Tree::Planar {
                     axis,
                     at: first.position[axis],
                     tree: ImmutableKdTree::new_from_slice(&points)
                         .expect("a non-empty slice of finite points builds a tree"),
-                }
+                };
+                (tree, power, direction)
             }
             None => {
-                let points: Vec<[f32; 3]> =
-                    members.par_iter().map(|p| p.position.to_array()).collect();
-                Tree::Full(
+                let (points, (power, direction)): (Vec<[f32; 3]>, (Vec<Vec3>, Vec<Vec3>)) = members
+                    .par_iter()
+                    .map(|p| (p.position.to_array(), (p.power, p.direction)))
+                    .unzip();
+                let tree = Tree::Full(
                     ImmutableKdTree::new_from_slice(&points)
                         .expect("a non-empty slice of finite points builds a tree"),
-                )
+                );
+                (tree, power, direction)
             }
         };
         let towards = planar.map(|axis| {
-            let word = |chunk: &[Vec3], negative: bool| {
-                chunk.iter().enumerate().fold(0u64, |w, (i, dir)| {
-                    let d = dir[axis];
-                    let set = if negative { d < 0.0 } else { d > 0.0 };
-                    w | (u64::from(set) << i)
+            let (below, above): (Vec<u64>, Vec<u64>) = direction
+                .par_chunks(64)
+                .map(|chunk| {
+                    chunk
+                        .iter()
+                        .enumerate()
+                        .fold((0u64, 0u64), |(b, a), (i, dir)| {
+                            let d = dir[axis];
+                            (b | (u64::from(d < 0.0) << i), a | (u64::from(d > 0.0) << i))
+                        })
                 })
-            };
-            [
-                direction.par_chunks(64).map(|c| word(c, true)).collect(),
-                direction.par_chunks(64).map(|c| word(c, false)).collect(),
-            ]
+                .unzip();
+            [below, above]
         });
         let elements = if shared[3] {
             Elements::One(first.element)
