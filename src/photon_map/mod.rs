@@ -79,6 +79,9 @@ enum Tree {
     Full(ImmutableKdTree<f32, 3>),
 }
 
+/// Each photon's power and direction, as a group keeps them.
+type PowersAndDirections = (Vec<Vec3>, Vec<Vec3>);
+
 /// The photons of one receiver.
 #[derive(Debug)]
 struct Group {
@@ -719,7 +722,7 @@ impl Group {
         // One more pass for everything kept per photon, the positions for the tree.
         let (tree, power, direction) = match planar {
             Some(axis) => {
-                let (points, (power, direction)): (Vec<[f32; 2]>, (Vec<Vec3>, Vec<Vec3>)) = members
+                let (points, (power, direction)): (Vec<[f32; 2]>, PowersAndDirections) = members
                     .par_iter()
                     .map(|p| (in_plane(p.position, axis), (p.power, p.direction)))
                     .unzip();
@@ -732,7 +735,7 @@ impl Group {
                 (tree, power, direction)
             }
             None => {
-                let (points, (power, direction)): (Vec<[f32; 3]>, (Vec<Vec3>, Vec<Vec3>)) = members
+                let (points, (power, direction)): (Vec<[f32; 3]>, PowersAndDirections) = members
                     .par_iter()
                     .map(|p| (p.position.to_array(), (p.power, p.direction)))
                     .unzip();
