@@ -491,7 +491,8 @@ impl<'a> Report<'a> {
              trains) tessellated with {q} x {q} quads ({tri} triangles), index 1.33, 2 m over a \
              10 m x 10 m floor, a directional light of 1000 W/m² slightly off vertical. Tracing uses \
              `TraceOptions::default().photons({p})` (jittered grid, flat normals, the watertight \
-             test, Fresnel on, the BVH), the bake `BakeOptions::default().resolution({t}, {t})\
+             test, Fresnel on, the default accelerator: a grid over the water and an SAH BVH for the \
+             rest), the bake `BakeOptions::default().resolution({t}, {t})\
              .neighbours({k})`.\n",
             q = s.quads,
             tri = thousands(r.triangles),
@@ -648,7 +649,9 @@ fn matching((fraction, worst): (f64, Option<usize>), of: &str) -> String {
         Some(d) => {
             let _ = write!(
                 s,
-                " (the others at most {d} texel{} in from the texture's border)",
+                " (the others at most {d} texel{} in from the texture's border, where fewer \
+                 than k photons lie within the bake's reach, `BakeOptions::max_radius`, which \
+                 the baseline does not apply)",
                 if d == 1 { "" } else { "s" }
             );
         }

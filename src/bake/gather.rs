@@ -10,8 +10,9 @@
 //! the tile. They are binned into a small grid in the receiver's plane; each texel then scans only
 //! the cells within its own bound, taking `y` as the texel gathered just before it (one texel
 //! away), and keeps the `k` best. The photons are ranked by the photon map's exact metric (`f64`
-//! distance, then index), so each texel gets exactly the photons, in the same order, that an
-//! independent query finds: the same bits.
+//! distance, then index), so each texel gets exactly the photons an independent query finds, and
+//! their powers are summed so that the order they were found in does not matter
+//! ([`sum_exactly`]): the same bits.
 
 use glam::Vec3;
 
@@ -242,7 +243,7 @@ fn fetch<F: Fn(u32) -> bool>(
         }
     });
     let n = scratch.fetched.len();
-    // About two candidates per cell, at most 256 x 256 cells.
+    // About `CELL_LOAD` candidates per cell, at most 256 x 256 cells.
     let cells = ((n as f64 / CELL_LOAD).sqrt().ceil() as usize).clamp(1, 256);
     let cc = plane_coords(c, axis);
     let cell = (2.0 * radius / cells as f64).max(f64::MIN_POSITIVE);

@@ -49,9 +49,9 @@ pub struct Photon {
 pub enum Acceleration {
     /// The [`TwoLevel`] structure (the default): a uniform 2D grid for each object shaped like a
     /// height field (a water surface), one SAH bounding volume hierarchy over every other element.
-    /// Measured on a shared 2-core machine: 1M photons through a 128 x 128-quad water grid
-    /// (32,768 triangles) onto a floor in 156 ms with 2 threads (flat normals; 578 ms with the
-    /// median-split BVH this replaced).
+    /// Measured on a 2-core machine: 1M photons through the examples' 128 x 128-quad
+    /// Fournier-Reeves water (32,768 triangles) onto the floor in 212 ms with 2 threads (flat
+    /// normals), about 6,600 times faster than [`Acceleration::BruteForce`] (`docs/PERFORMANCE.md`).
     #[default]
     Auto,
     /// One SAH bounding volume hierarchy over all elements ([`Bvh`]): for scenes without a
