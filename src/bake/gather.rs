@@ -78,21 +78,22 @@ pub(super) fn sum_exactly<E>(
 ) -> Result<Vec3, E> {
     let n = found.len();
     let mut sum = glam::DVec3::ZERO;
-    let (mut lo, mut hi) = ([u32::MAX; 3], [0u32; 3]);
+    // Per channel, the largest value's bits and the smallest non-zero one's bits less one (a
+    // zero wraps to the largest `u32`, so it never counts): for non-negative floats the bits
+    // order as the values do.
+    let (mut hi, mut lo) = (glam::UVec3::ZERO, glam::UVec3::MAX);
     for (i, &r) in found.iter().enumerate() {
         let w = weight(i, r)?;
-        for c in 0..3 {
-            // The exponent field; subnormals count as the smallest normal exponent, zeros not.
-            let bits = w[c].to_bits();
-            let e = ((bits >> 23) & 0xff).max(1);
-            let nonzero = bits & 0x7fff_ffff != 0;
-            lo[c] = lo[c].min(if nonzero { e } else { u32::MAX });
-            hi[c] = hi[c].max(if nonzero { e } else { 0 });
-        }
+        let bits = glam::UVec3::new(w.x.to_bits(), w.y.to_bits(), w.z.to_bits()) & 0x7fff_ffff;
+        hi = hi.max(bits);
+        lo = lo.min(bits.wrapping_sub(glam::UVec3::ONE));
         sum += w.as_dvec3();
     }
+    // The exponent fields; subnormals count as the smallest normal exponent.
+    let exponent = |b: u32| (b >> 23).max(1);
     let limit = 28u32.saturating_sub(usize::BITS - n.leading_zeros());
-    if (0..3).all(|c| lo[c] > hi[c] || hi[c] - lo[c] <= limit) {
+    let exact = (0..3).all(|c| lo[c] == u32::MAX || exponent(hi[c]) - exponent(lo[c] + 1) <= limit);
+    if exact {
         return Ok(sum.as_vec3());
     }
     let sorted = if keep_last { n - 1 } else { n };

@@ -625,17 +625,24 @@ impl Setup<'_> {
         let full = found.len() == k;
         let half = full && self.corrected;
         let last = found.len() - 1;
-        let weight = |i: usize, r: gather::Rank| -> Result<Vec3> {
-            let p = self.photons.power(r.item());
-            let w = match self.constant {
-                // A diffuse BRDF: the powers summed, then weighted once.
-                Some(_) => p,
-                None => self.brdf(r.item(), n)? * p,
-            };
-            Ok(if half && i == last { w * 0.5 } else { w })
+        let sum = match self.constant {
+            // A diffuse BRDF: the powers summed, then weighted once (and nothing can fail).
+            Some(f) => {
+                let power = |i: usize, r: gather::Rank| {
+                    let p = self.photons.power(r.item());
+                    Ok::<_, std::convert::Infallible>(if half && i == last { p * 0.5 } else { p })
+                };
+                let Ok(sum) = gather::sum_exactly(found, true, power);
+                f * sum
+            }
+            None => {
+                let weight = |i: usize, r: gather::Rank| -> Result<Vec3> {
+                    let w = self.brdf(r.item(), n)? * self.photons.power(r.item());
+                    Ok(if half && i == last { w * 0.5 } else { w })
+                };
+                gather::sum_exactly(found, true, weight)?
+            }
         };
-        let sum = gather::sum_exactly(found, true, weight)?;
-        let sum = self.constant.map_or(sum, |f| f * sum);
         // A pile of coincident photons (r_k = 0) would give an infinite estimate: the radius
         // never falls below a thousandth of the reach.
         let r = if full {

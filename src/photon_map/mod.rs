@@ -23,7 +23,22 @@
 use std::num::NonZeroUsize;
 
 use glam::{DVec3, Vec3};
-use kiddo::{ImmutableKdTree, SquaredEuclidean};
+use kiddo::SquaredEuclidean;
+
+/// Photons per leaf of the trees: twice kiddo's default, which builds faster (fewer levels to
+/// partition) and fetches the bake's tiles of candidates as fast, for slightly slower single
+/// queries.
+const BUCKET: usize = 64;
+
+/// kiddo's immutable (balanced) tree of `K`-dimensional `f32` points with `u32` items.
+type ImmutableKdTree<const K: usize> = kiddo::KdTree<
+    f32,
+    u32,
+    kiddo::Eytzinger,
+    kiddo::leaf_strategies::VecOfArenas<f32, u32, K, BUCKET>,
+    K,
+    BUCKET,
+>;
 
 use crate::error::{Error, Result};
 use crate::scene::ObjectId;
@@ -74,9 +89,9 @@ enum Tree {
         /// The axis the plane is perpendicular to, and the photons' common coordinate on it.
         axis: usize,
         at: f32,
-        tree: ImmutableKdTree<f32, 2>,
+        tree: ImmutableKdTree<2>,
     },
-    Full(ImmutableKdTree<f32, 3>),
+    Full(ImmutableKdTree<3>),
 }
 
 /// Each photon's power and direction, as a group keeps them.
