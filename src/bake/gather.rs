@@ -146,6 +146,8 @@ pub(super) struct TileGrid {
     at: f32,
     origin: [f64; 2],
     cell: f64,
+    /// `1 / cell`.
+    per_cell: f64,
     cells: usize,
 }
 
@@ -253,6 +255,7 @@ fn fetch<F: Fn(u32) -> bool>(
         at: q.at,
         origin: [cc[0] - radius, cc[1] - radius],
         cell,
+        per_cell: 1.0 / cell,
         cells,
     };
     scratch.cell_start.clear();
@@ -286,7 +289,7 @@ impl TileGrid {
     #[inline]
     fn cell_index(&self, x: f64, o: f64) -> usize {
         // Truncation is the floor for the non-negative values kept.
-        let c = (x - o) / self.cell;
+        let c = (x - o) * self.per_cell;
         if c >= 0.0 {
             (c as usize).min(self.cells - 1)
         } else {
