@@ -129,7 +129,10 @@ impl Prepared for TwoLevel {
         // A rest of one leaf (a floor) is tested after the grids without its box: its few element
         // tests cost about what the box test would.
         let parts = self.grids.len() + usize::from(!self.rest_is_leaf);
-        if parts <= SORTED_PARTS {
+        if parts == 1 {
+            // One part (a water surface over a floor): no order to sort.
+            self.visit(0, None, scene, ray, space, inv, skip, test, &mut best);
+        } else if parts <= SORTED_PARTS {
             // The parts the ray enters, by entry parameter (insertion sort; ties keep part order).
             let mut order = [((0f32, 0f32), 0usize); SORTED_PARTS];
             let mut len = 0;
