@@ -160,6 +160,21 @@ impl RaySpace {
         glam::Vec2::new(x - self.sx * z, y - self.sy * z)
     }
 
+    /// [`RaySpace::project_along`] of the points `(x, y)` in the two axes other than `KZ` (in
+    /// the permuted order) and `z` along it, each coordinate of the result from its own axis:
+    /// the same arithmetic, so the same bits as projecting such a point.
+    #[inline(always)]
+    pub(crate) fn project_split<const KZ: usize>(&self, x: f32, y: f32, z: f32) -> (f32, f32) {
+        debug_assert_eq!(KZ, self.kz);
+        let (ox, oy, oz) = match KZ {
+            0 => (self.origin.y, self.origin.z, self.origin.x),
+            1 => (self.origin.z, self.origin.x, self.origin.y),
+            _ => (self.origin.x, self.origin.y, self.origin.z),
+        };
+        let z = z - oz;
+        ((x - ox) - self.sx * z, (y - oy) - self.sy * z)
+    }
+
     /// `p` in ray space, dropping the coordinate along the ray: the ray itself is the origin.
     #[inline]
     #[must_use]

@@ -20,7 +20,27 @@ pub(crate) struct Packed {
     axis: u8,
     /// 3 or 4; 0 for a polygon of five or more corners, tested through its object.
     corner_count: u8,
+    /// For a rectangle whose sides run along two axes, the third axis (its corners' common
+    /// coordinate), else 3: see [`Packed::test_as`].
+    rect_axis: u8,
     corners: [Vec3; 4],
+}
+
+/// The axis along which the quad `[a, b, c, d]` is an axis-aligned rectangle: all corners share
+/// that coordinate exactly, and in the two other axes `b` and `d` are `a` and `c` with one
+/// coordinate swapped. 3 for none.
+fn rect_axis([a, b, c, d]: [Vec3; 4]) -> u8 {
+    for k in 0..3 {
+        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+        let flat = a[k] == b[k] && a[k] == c[k] && a[k] == d[k];
+        let corner = |p: Vec3, x: f32, y: f32| p[i] == x && p[j] == y;
+        let sides = (corner(b, c[i], a[j]) && corner(d, a[i], c[j]))
+            || (corner(b, a[i], c[j]) && corner(d, c[i], a[j]));
+        if flat && sides {
+            return k as u8;
+        }
+    }
+    3
 }
 
 impl Packed {
@@ -42,6 +62,11 @@ impl Packed {
             offset: e.offset(),
             axis: e.dominant_axis() as u8,
             corner_count,
+            rect_axis: if corner_count == 4 {
+                rect_axis(corners)
+            } else {
+                3
+            },
             corners,
         }
     }
@@ -85,7 +110,23 @@ impl Packed {
             }
         } else {
             let [a, b, c, d] = self.corners;
-            if WATERTIGHT {
+            if WATERTIGHT && usize::from(self.rect_axis) == KZ {
+                // The rectangle seen along its own axis: every corner's coordinate along the ray
+                // is the same, so each projected coordinate depends on one world coordinate, and
+                // the projection is a rectangle with sides `x0, x1` (of `a` and `c`) and
+                // `y0, y1`. Of its edges only the two at `x0` and `x1` may cross `y = 0`, both iff
+                // `min(y0, y1) <= 0 < max(y0, y1)`, and such an edge's exact determinant has the
+                // sign of its `x`: the crossing count's decision. Infinite or NaN projections go
+                // the general way, whose products would not follow these signs.
+                let (i, j) = ((KZ + 1) % 3, (KZ + 2) % 3);
+                let (x0, y0) = space.project_split::<KZ>(a[i], a[j], a[KZ]);
+                let (x1, y1) = space.project_split::<KZ>(c[i], c[j], c[KZ]);
+                if x0.is_finite() && x1.is_finite() && y0.is_finite() && y1.is_finite() {
+                    y0.min(y1) <= 0.0 && 0.0 < y0.max(y1) && ((x0 > 0.0) != (x1 > 0.0))
+                } else {
+                    contains_origin(&[a, b, c, d].map(|v| space.project_along::<KZ>(v)))
+                }
+            } else if WATERTIGHT {
                 contains_origin(&[a, b, c, d].map(|v| space.project_along::<KZ>(v)))
             } else {
                 let axis = usize::from(self.axis);
