@@ -96,7 +96,9 @@ impl Packed {
         let n = self.normal;
         let denom = n.dot(ray.direction);
         let t = -(n.dot(ray.origin) + self.offset) / denom;
-        if !(t > ray.t_min && t < t_max && t.is_finite()) {
+        // The object's tests also ask `t.is_finite()`, which these two comparisons imply: no NaN
+        // passes either, `-inf` fails the first and `+inf` the second.
+        if !(t > ray.t_min && t < t_max) {
             return None;
         }
         let inside = if self.corner_count == 3 {
