@@ -530,3 +530,64 @@ fn traces_are_the_same_with_every_accelerator() {
     }
     let _ = ObjectId::index;
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Axis-aligned rectangles across each axis (either winding, any first corner) with rays from
+    /// everywhere, through their edges and corners too: the accelerators' shortcut for a rectangle
+    /// seen along its own axis decides as the brute force's watertight test does.
+    #[test]
+    fn axis_aligned_rectangles_match_brute_force(
+        axis in 0usize..3,
+        lo in proptest::collection::vec(-2.0f32..0.0, 3),
+        hi in proptest::collection::vec(0.1f32..2.0, 3),
+        start in 0usize..4,
+        reversed in any::<bool>(),
+        r in proptest::collection::vec(-1.0f32..1.0, 96),
+    ) {
+        let (i, j) = ((axis + 1) % 3, (axis + 2) % 3);
+        let corner = |a: f32, b: f32| {
+            let mut p = Vec3::ZERO;
+            p[axis] = lo[axis];
+            p[i] = a;
+            p[j] = b;
+            p
+        };
+        let mut corners = vec![
+            corner(lo[i], lo[j]),
+            corner(hi[i], lo[j]),
+            corner(hi[i], hi[j]),
+            corner(lo[i], hi[j]),
+        ];
+        corners.rotate_left(start);
+        if reversed {
+            corners.reverse();
+        }
+        let object = Object::new(corners.clone(), vec![vec![0, 1, 2, 3]], Material::receiver())
+            .unwrap();
+        let mut scene = Scene::new();
+        scene.add_object(object);
+        let (two, bvh) = accelerators(&scene);
+        for k in 0..16 {
+            let v = |n: usize| r[(6 * k + n) % r.len()];
+            // Aimed at a random point of the rectangle's plane, at a corner, or at an edge's middle.
+            let mut target = corner(1.5 * v(0), 1.5 * v(1));
+            match k % 4 {
+                1 => target = corners[k % 4],
+                2 => target = 0.5 * (corners[0] + corners[1]),
+                _ => {}
+            }
+            let origin = target + 3.0 * Vec3::new(v(2), v(3), v(4));
+            let mut d = target - origin;
+            if k % 5 == 0 {
+                // Mostly along the rectangle's axis.
+                d[axis] = 4.0 * d[axis].signum() * d.length().max(0.1);
+            }
+            if let Some(d) = unit(d) {
+                check(&scene, &two, &bvh, &Ray::new(origin, d))?;
+                check(&scene, &two, &bvh, &Ray::new(origin, -d))?;
+            }
+        }
+    }
+}
