@@ -254,6 +254,30 @@ pub(crate) fn contains_origin(polygon: &[glam::Vec2]) -> bool {
     inside
 }
 
+/// [`contains_origin`] for a polygon of `N` corners, each edge's crossing and side decided
+/// without ordering its ends: an edge `(p, q)` is crossed iff one end has `y <= 0` and the other
+/// `0 < y` (NaN has neither), and the ordered determinant is `D = p.x q.y - q.x p.y` when `p` is
+/// the lower end, `-D` (the same rounding, negated) when it is `q`. The same decisions.
+#[inline(always)]
+pub(crate) fn contains_origin_n<const N: usize>(polygon: &[glam::Vec2; N]) -> bool {
+    let mut inside = false;
+    let mut prev = polygon[N - 1];
+    for &cur in polygon {
+        let (p_low, p_high) = (prev.y <= 0.0, 0.0 < prev.y);
+        let (q_low, q_high) = (cur.y <= 0.0, 0.0 < cur.y);
+        let up = p_low && q_high;
+        let down = q_low && p_high;
+        if up || down {
+            let det = f64::from(prev.x) * f64::from(cur.y) - f64::from(cur.x) * f64::from(prev.y);
+            if (up && det > 0.0) || (down && det < 0.0) {
+                inside = !inside;
+            }
+        }
+        prev = cur;
+    }
+    inside
+}
+
 /// One element test of either kind.
 #[inline]
 pub(crate) fn test_element(

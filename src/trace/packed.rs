@@ -3,7 +3,9 @@
 
 use glam::Vec3;
 
-use super::intersect::{ElementTest, Ray, RaySpace, contains_origin, test_element};
+use super::intersect::{
+    ElementTest, Ray, RaySpace, contains_origin, contains_origin_n, test_element,
+};
 use crate::scene::{Aabb, Object, point_in_polygon, project};
 
 /// One element's plane and, for a triangle or a quad, its corners: everything its test reads, in
@@ -104,7 +106,7 @@ impl Packed {
         let inside = if self.corner_count == 3 {
             let [a, b, c, _] = self.corners;
             if WATERTIGHT {
-                contains_origin(&[a, b, c].map(|v| space.project_along::<KZ>(v)))
+                contains_origin_n(&[a, b, c].map(|v| space.project_along::<KZ>(v)))
             } else {
                 let axis = usize::from(self.axis);
                 let p = project(ray.at(t), axis);
@@ -129,7 +131,7 @@ impl Packed {
                     contains_origin(&[a, b, c, d].map(|v| space.project_along::<KZ>(v)))
                 }
             } else if WATERTIGHT {
-                contains_origin(&[a, b, c, d].map(|v| space.project_along::<KZ>(v)))
+                contains_origin_n(&[a, b, c, d].map(|v| space.project_along::<KZ>(v)))
             } else {
                 let axis = usize::from(self.axis);
                 let p = project(ray.at(t), axis);
@@ -202,6 +204,8 @@ pub(crate) struct Closest {
     pub(crate) t: f32,
     /// Its (object, element), `None` while there is none.
     pub(crate) id: Option<(u32, u32)>,
+    /// [`Closest::t_max`], kept up to date by [`Closest::offer`].
+    bound: f32,
 }
 
 impl Closest {
@@ -210,6 +214,7 @@ impl Closest {
         Self {
             t: ray.t_max,
             id: None,
+            bound: ray.t_max,
         }
     }
 
@@ -217,11 +222,7 @@ impl Closest {
     /// hit, so that a tie is offered too.
     #[inline]
     pub(crate) fn t_max(&self) -> f32 {
-        if self.id.is_some() {
-            self.t.next_up()
-        } else {
-            self.t
-        }
+        self.bound
     }
 
     /// Takes the hit `(t, id)` if it is nearer, or as near with a lower (object, element).
@@ -234,6 +235,7 @@ impl Closest {
         if better {
             self.t = t;
             self.id = Some(id);
+            self.bound = t.next_up();
         }
     }
 }
