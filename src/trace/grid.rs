@@ -317,7 +317,7 @@ impl Grid {
             return;
         }
         let forward = dm >= 0.0;
-        for k in 0..=(c_hi - c_lo) {
+        for k in 0..c_hi - c_lo + 1 {
             let col = if forward { c_lo + k } else { c_hi - k };
             let x_lo = self.origin[m] + col as f32 * self.cell[m];
             let x_hi = x_lo + self.cell[m];
@@ -390,8 +390,10 @@ impl Grid {
         skip: Option<u32>,
         best: &mut Closest,
     ) {
-        for j in j0..=j1 {
-            for i in i0..=i1 {
+        // Half-open ranges (the cell indices are below 2^24, so `+ 1` does not wrap): an
+        // inclusive range's iterator costs more per step.
+        for j in j0..j1 + 1 {
+            for i in i0..i1 + 1 {
                 let c = (j * self.dims[0] + i) as usize;
                 for &e in &self.items[self.starts[c] as usize..self.starts[c + 1] as usize] {
                     if skip == Some(e) {
