@@ -160,6 +160,21 @@ impl RaySpace {
         glam::Vec2::new(x - self.sx * z, y - self.sy * z)
     }
 
+    /// [`RaySpace::project_along`] of the points `(x, y)` in the two axes other than `KZ` (in
+    /// the permuted order) and `z` along it, each coordinate of the result from its own axis:
+    /// the same arithmetic, so the same bits as projecting such a point.
+    #[inline(always)]
+    pub(crate) fn project_split<const KZ: usize>(&self, x: f32, y: f32, z: f32) -> (f32, f32) {
+        debug_assert_eq!(KZ, self.kz);
+        let (ox, oy, oz) = match KZ {
+            0 => (self.origin.y, self.origin.z, self.origin.x),
+            1 => (self.origin.z, self.origin.x, self.origin.y),
+            _ => (self.origin.x, self.origin.y, self.origin.z),
+        };
+        let z = z - oz;
+        ((x - ox) - self.sx * z, (y - oy) - self.sy * z)
+    }
+
     /// `p` in ray space, dropping the coordinate along the ray: the ray itself is the origin.
     #[inline]
     #[must_use]
@@ -231,6 +246,30 @@ pub(crate) fn contains_origin(polygon: &[glam::Vec2]) -> bool {
         if lo.y <= 0.0 && 0.0 < hi.y {
             let det = f64::from(lo.x) * f64::from(hi.y) - f64::from(hi.x) * f64::from(lo.y);
             if det > 0.0 {
+                inside = !inside;
+            }
+        }
+        prev = cur;
+    }
+    inside
+}
+
+/// [`contains_origin`] for a polygon of `N` corners, each edge's crossing and side decided
+/// without ordering its ends: an edge `(p, q)` is crossed iff one end has `y <= 0` and the other
+/// `0 < y` (NaN has neither), and the ordered determinant is `D = p.x q.y - q.x p.y` when `p` is
+/// the lower end, `-D` (the same rounding, negated) when it is `q`. The same decisions.
+#[inline(always)]
+pub(crate) fn contains_origin_n<const N: usize>(polygon: &[glam::Vec2; N]) -> bool {
+    let mut inside = false;
+    let mut prev = polygon[N - 1];
+    for &cur in polygon {
+        let (p_low, p_high) = (prev.y <= 0.0, 0.0 < prev.y);
+        let (q_low, q_high) = (cur.y <= 0.0, 0.0 < cur.y);
+        let up = p_low && q_high;
+        let down = q_low && p_high;
+        if up || down {
+            let det = f64::from(prev.x) * f64::from(cur.y) - f64::from(cur.x) * f64::from(prev.y);
+            if (up && det > 0.0) || (down && det < 0.0) {
                 inside = !inside;
             }
         }

@@ -3,7 +3,9 @@
 
 use glam::Vec3;
 
-use super::intersect::{ElementTest, Ray, RaySpace, contains_origin, test_element};
+use super::intersect::{
+    ElementTest, Ray, RaySpace, contains_origin, contains_origin_n, test_element,
+};
 use crate::scene::{Aabb, Object, point_in_polygon, project};
 
 /// One element's plane and, for a triangle or a quad, its corners: everything its test reads, in
@@ -20,7 +22,27 @@ pub(crate) struct Packed {
     axis: u8,
     /// 3 or 4; 0 for a polygon of five or more corners, tested through its object.
     corner_count: u8,
+    /// For a rectangle whose sides run along two axes, the third axis (its corners' common
+    /// coordinate), else 3: see [`Packed::test_as`].
+    rect_axis: u8,
     corners: [Vec3; 4],
+}
+
+/// The axis along which the quad `[a, b, c, d]` is an axis-aligned rectangle: all corners share
+/// that coordinate exactly, and in the two other axes `b` and `d` are `a` and `c` with one
+/// coordinate swapped. 3 for none.
+fn rect_axis([a, b, c, d]: [Vec3; 4]) -> u8 {
+    for k in 0..3 {
+        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+        let flat = a[k] == b[k] && a[k] == c[k] && a[k] == d[k];
+        let corner = |p: Vec3, x: f32, y: f32| p[i] == x && p[j] == y;
+        let sides = (corner(b, c[i], a[j]) && corner(d, a[i], c[j]))
+            || (corner(b, a[i], c[j]) && corner(d, c[i], a[j]));
+        if flat && sides {
+            return k as u8;
+        }
+    }
+    3
 }
 
 impl Packed {
@@ -42,6 +64,11 @@ impl Packed {
             offset: e.offset(),
             axis: e.dominant_axis() as u8,
             corner_count,
+            rect_axis: if corner_count == 4 {
+                rect_axis(corners)
+            } else {
+                3
+            },
             corners,
         }
     }
@@ -71,13 +98,15 @@ impl Packed {
         let n = self.normal;
         let denom = n.dot(ray.direction);
         let t = -(n.dot(ray.origin) + self.offset) / denom;
-        if !(t > ray.t_min && t < t_max && t.is_finite()) {
+        // The object's tests also ask `t.is_finite()`, which these two comparisons imply: no NaN
+        // passes either, `-inf` fails the first and `+inf` the second.
+        if !(t > ray.t_min && t < t_max) {
             return None;
         }
         let inside = if self.corner_count == 3 {
             let [a, b, c, _] = self.corners;
             if WATERTIGHT {
-                contains_origin(&[a, b, c].map(|v| space.project_along::<KZ>(v)))
+                contains_origin_n(&[a, b, c].map(|v| space.project_along::<KZ>(v)))
             } else {
                 let axis = usize::from(self.axis);
                 let p = project(ray.at(t), axis);
@@ -85,8 +114,24 @@ impl Packed {
             }
         } else {
             let [a, b, c, d] = self.corners;
-            if WATERTIGHT {
-                contains_origin(&[a, b, c, d].map(|v| space.project_along::<KZ>(v)))
+            if WATERTIGHT && usize::from(self.rect_axis) == KZ {
+                // The rectangle seen along its own axis: every corner's coordinate along the ray
+                // is the same, so each projected coordinate depends on one world coordinate, and
+                // the projection is a rectangle with sides `x0, x1` (of `a` and `c`) and
+                // `y0, y1`. Of its edges only the two at `x0` and `x1` may cross `y = 0`, both iff
+                // `min(y0, y1) <= 0 < max(y0, y1)`, and such an edge's exact determinant has the
+                // sign of its `x`: the crossing count's decision. Infinite or NaN projections go
+                // the general way, whose products would not follow these signs.
+                let (i, j) = ((KZ + 1) % 3, (KZ + 2) % 3);
+                let (x0, y0) = space.project_split::<KZ>(a[i], a[j], a[KZ]);
+                let (x1, y1) = space.project_split::<KZ>(c[i], c[j], c[KZ]);
+                if x0.is_finite() && x1.is_finite() && y0.is_finite() && y1.is_finite() {
+                    y0.min(y1) <= 0.0 && 0.0 < y0.max(y1) && ((x0 > 0.0) != (x1 > 0.0))
+                } else {
+                    contains_origin(&[a, b, c, d].map(|v| space.project_along::<KZ>(v)))
+                }
+            } else if WATERTIGHT {
+                contains_origin_n(&[a, b, c, d].map(|v| space.project_along::<KZ>(v)))
             } else {
                 let axis = usize::from(self.axis);
                 let p = project(ray.at(t), axis);
@@ -159,6 +204,8 @@ pub(crate) struct Closest {
     pub(crate) t: f32,
     /// Its (object, element), `None` while there is none.
     pub(crate) id: Option<(u32, u32)>,
+    /// [`Closest::t_max`], kept up to date by [`Closest::offer`].
+    bound: f32,
 }
 
 impl Closest {
@@ -167,6 +214,7 @@ impl Closest {
         Self {
             t: ray.t_max,
             id: None,
+            bound: ray.t_max,
         }
     }
 
@@ -174,11 +222,7 @@ impl Closest {
     /// hit, so that a tie is offered too.
     #[inline]
     pub(crate) fn t_max(&self) -> f32 {
-        if self.id.is_some() {
-            self.t.next_up()
-        } else {
-            self.t
-        }
+        self.bound
     }
 
     /// Takes the hit `(t, id)` if it is nearer, or as near with a lower (object, element).
@@ -191,6 +235,7 @@ impl Closest {
         if better {
             self.t = t;
             self.id = Some(id);
+            self.bound = t.next_up();
         }
     }
 }
