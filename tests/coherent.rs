@@ -61,7 +61,7 @@ proptest! {
         k in 1usize..40,
         min_fraction in 0.0f32..1.0,
         reach in prop_oneof![Just(None), (0.01f32..2.0).prop_map(Some)],
-        estimator in 0u8..3,
+        estimator in 0u8..4,
         splat_radius in prop_oneof![Just(None), (0.005f32..0.5).prop_map(Some)],
     ) {
         let mut scene = Scene::new();
@@ -96,7 +96,8 @@ proptest! {
             .estimator(match estimator {
                 0 => Estimator::Paper,
                 1 => Estimator::BoundaryCorrected,
-                _ => Estimator::Splat,
+                2 => Estimator::Splat,
+                _ => Estimator::Converging,
             });
         if let Some(r) = reach {
             options = options.max_radius(r);

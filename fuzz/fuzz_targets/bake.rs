@@ -48,10 +48,11 @@ fuzz_target!(|input: Input| {
         .resolution(u32::from(input.width % 40), u32::from(input.height % 40))
         .neighbours(usize::from(input.k % 40))
         .attenuation(input.attenuation)
-        .estimator(match input.estimator % 3 {
+        .estimator(match input.estimator % 4 {
             0 => Estimator::Paper,
             1 => Estimator::BoundaryCorrected,
-            _ => Estimator::Splat,
+            2 => Estimator::Splat,
+            _ => Estimator::Converging,
         });
     if let Some(r) = input.splat_radius {
         options = options.splat_radius(r);

@@ -41,6 +41,27 @@ pub enum Estimator {
     /// keeping the noise even (about `1/sqrt(k)`) and sharpening dense caustics. No photon
     /// count is required of a texel ([`BakeOptions::min_photons`] and the reach do not apply).
     Splat,
+    /// k-NN that converges as photons are added: `k` grows with the receiver's photon count `n`,
+    /// `k_n = k (n / 100,000)^(2/3)` (never below `k`, at most
+    /// [`BakeOptions::MAX_NEIGHBOURS`]), the rate that balances the estimate's noise (about
+    /// `1 / sqrt(k_n)`) against its blur (the radius, about `sqrt(k_n / n)`) for a smooth 2D
+    /// density, so that both vanish as `n` grows; and each photon is weighted by Jensen's cone
+    /// filter `1 - d / (1.1 r)`, normalised by `1 / (1 - 2 / 3.3)`, the farthest photon at half
+    /// weight as in [`Estimator::BoundaryCorrected`]. The default reach and minimum count follow
+    /// `k_n`. It costs about `k_n / k` times the bake of the fixed-`k` estimators.
+    Converging,
+}
+
+/// The cone filter's constant of [`Estimator::Converging`] (Jensen's `k`).
+const CONE: f32 = 1.1;
+
+/// The photon count at which [`Estimator::Converging`] uses the `k` asked for.
+const CONVERGING_REFERENCE: f64 = 100_000.0;
+
+/// `k_n` of [`Estimator::Converging`] for `n` photons on the receiver.
+fn converging_k(k: usize, n: usize) -> usize {
+    let grown = k as f64 * (n as f64 / CONVERGING_REFERENCE).powf(2.0 / 3.0);
+    (grown.round() as usize).clamp(k, BakeOptions::MAX_NEIGHBOURS.max(k))
 }
 
 /// Options of [`bake_texture`], built from [`BakeOptions::default`] by value:
@@ -414,6 +435,8 @@ impl Baker {
             return Ok(());
         };
         let n = photons.len();
+        let cone = self.options.estimator == Estimator::Converging;
+        let k = if cone { converging_k(k, n) } else { k };
         // The radius that would hold `k` photons if they were spread evenly over the receiver.
         let even = (k as f32 * self.area / (std::f32::consts::PI * n as f32)).sqrt();
         let setup = Setup {
@@ -429,7 +452,11 @@ impl Baker {
             brdf: self.receiver.brdf(),
             constant: self.receiver.brdf().constant(),
             scale: self.options.attenuation / std::f32::consts::PI,
-            corrected: self.options.estimator == Estimator::BoundaryCorrected,
+            corrected: matches!(
+                self.options.estimator,
+                Estimator::BoundaryCorrected | Estimator::Converging
+            ),
+            cone,
             coherent: self.options.coherent,
         };
         if let Some(f) = setup.constant
@@ -475,6 +502,8 @@ struct Setup<'a> {
     constant: Option<Vec3>,
     scale: f32,
     corrected: bool,
+    /// Weights by the cone filter ([`Estimator::Converging`]).
+    cone: bool,
     coherent: bool,
 }
 
@@ -625,30 +654,50 @@ impl Setup<'_> {
         let full = found.len() == k;
         let half = full && self.corrected;
         let last = found.len() - 1;
-        let sum = match self.constant {
-            // A diffuse BRDF: the powers summed, then weighted once (and nothing can fail).
-            Some(f) => {
-                let power = |i: usize, r: gather::Rank| {
-                    let p = self.photons.power(r.item());
-                    Ok::<_, std::convert::Infallible>(if half && i == last { p * 0.5 } else { p })
-                };
-                let Ok(sum) = gather::sum_exactly(found, true, power);
-                f * sum
-            }
-            None => {
-                let weight = |i: usize, r: gather::Rank| -> Result<Vec3> {
-                    let w = self.brdf(r.item(), n)? * self.photons.power(r.item());
-                    Ok(if half && i == last { w * 0.5 } else { w })
-                };
-                gather::sum_exactly(found, true, weight)?
-            }
-        };
         // A pile of coincident photons (r_k = 0) would give an infinite estimate: the radius
         // never falls below a thousandth of the reach.
         let r = if full {
             (found[last].d2().sqrt() as f32).max(self.reach * 1e-3)
         } else {
             self.reach
+        };
+        let cone_radius = f64::from(CONE) * f64::from(r);
+        // The photon's weight: the cone filter's, and half for the boundary photon.
+        let shape = |i: usize, rank: gather::Rank| -> f32 {
+            let cone = if self.cone {
+                (1.0 - rank.d2().sqrt() / cone_radius).max(0.0) as f32
+            } else {
+                1.0
+            };
+            if half && i == last { cone * 0.5 } else { cone }
+        };
+        let sum = match self.constant {
+            // A diffuse BRDF: the powers summed, then weighted once (and nothing can fail).
+            Some(f) => {
+                let power = |i: usize, rank: gather::Rank| {
+                    let p = self.photons.power(rank.item());
+                    Ok::<_, std::convert::Infallible>(if self.cone || (half && i == last) {
+                        p * shape(i, rank)
+                    } else {
+                        p
+                    })
+                };
+                let Ok(sum) = gather::sum_exactly(found, true, power);
+                f * sum
+            }
+            None => {
+                let weight = |i: usize, rank: gather::Rank| -> Result<Vec3> {
+                    let w = self.brdf(rank.item(), n)? * self.photons.power(rank.item());
+                    Ok(w * shape(i, rank))
+                };
+                gather::sum_exactly(found, true, weight)?
+            }
+        };
+        // The cone filter integrates to `1 - 2 / (3 CONE)` of the disc.
+        let sum = if self.cone {
+            sum / (1.0 - 2.0 / (3.0 * CONE))
+        } else {
+            sum
         };
         let value = sum * (self.scale / (r * r));
         if !value.is_finite() {
