@@ -196,24 +196,14 @@ impl Group {
         match &self.tree {
             Tree::Planar { axis, at, tree } => {
                 let h = f64::from(q[*axis]) - f64::from(*at);
-                let rp2 = r2 - h * h;
-                if !(rp2 >= 0.0) {
-                    return;
-                }
                 let h2 = h * h;
-                let qp = in_plane(q, *axis);
                 let q64 = plane_coords(q, *axis);
-                let scale = qp[0].abs().max(qp[1].abs());
-                tree.query(&qp)
-                    .within::<SquaredEuclidean<f32>>(tree_radius2(rp2.sqrt(), scale))
-                    .unsorted()
-                    .with_points()
-                    .visit(|r| {
-                        let d2 = planar_distance2(r.point, q64, h2);
-                        if d2 <= r2 {
-                            f(r.item, from_plane(r.point, *axis, *at), d2);
-                        }
-                    });
+                planar_candidates(tree, *axis, *at, q, radius, |item, point| {
+                    let d2 = planar_distance2(point, q64, h2);
+                    if d2 <= r2 {
+                        f(item, from_plane(point, *axis, *at), d2);
+                    }
+                });
             }
             Tree::Full(tree) => {
                 let scale = q.abs().max_element();
@@ -342,6 +332,30 @@ impl Group {
             radius = (radius * 2.0).min(reach).min(far);
         }
     }
+}
+
+/// Calls `f(item, in-plane coordinates)` for at least every photon of the planar tree `tree`
+/// (plane `axis = at`) within `radius` of `q`: the tree's own test, with its margin.
+fn planar_candidates(
+    tree: &ImmutableKdTree<2>,
+    axis: usize,
+    at: f32,
+    q: Vec3,
+    radius: f64,
+    mut f: impl FnMut(u32, [f32; 2]),
+) {
+    let h = f64::from(q[axis]) - f64::from(at);
+    let rp2 = radius * radius - h * h;
+    if !(rp2 >= 0.0) {
+        return;
+    }
+    let qp = in_plane(q, axis);
+    let scale = qp[0].abs().max(qp[1].abs());
+    tree.query(&qp)
+        .within::<SquaredEuclidean<f32>>(tree_radius2(rp2.sqrt(), scale))
+        .unsorted()
+        .with_points()
+        .visit(|r| f(r.item, r.point));
 }
 
 /// Keeps the `k` best of `ranked`, in rank order.
@@ -665,25 +679,13 @@ impl ReceiverPhotons<'_> {
     /// On a planar receiver, calls `f(item, in-plane coordinates)` for at least every photon
     /// within `radius` of `q` (a superset: the tree's own test with its margin, no exact filter).
     /// Does nothing on other receivers.
-    pub(crate) fn visit_candidates(&self, q: Vec3, radius: f64, mut f: impl FnMut(u32, [f32; 2])) {
-        let Tree::Planar { axis, at, tree } = &self.group.tree else {
-            return;
-        };
-        if !(radius >= 0.0) || !q.is_finite() {
-            return;
+    pub(crate) fn visit_candidates(&self, q: Vec3, radius: f64, f: impl FnMut(u32, [f32; 2])) {
+        if let Tree::Planar { axis, at, tree } = &self.group.tree
+            && radius >= 0.0
+            && q.is_finite()
+        {
+            planar_candidates(tree, *axis, *at, q, radius, f);
         }
-        let h = f64::from(q[*axis]) - f64::from(*at);
-        let rp2 = radius * radius - h * h;
-        if !(rp2 >= 0.0) {
-            return;
-        }
-        let qp = in_plane(q, *axis);
-        let scale = qp[0].abs().max(qp[1].abs());
-        tree.query(&qp)
-            .within::<SquaredEuclidean<f32>>(tree_radius2(rp2.sqrt(), scale))
-            .unsorted()
-            .with_points()
-            .visit(|r| f(r.item, r.point));
     }
 
     /// The `k` nearest photons to `q` within `reach` among those `keep` accepts, ranked, into
