@@ -204,6 +204,27 @@ pub enum Error {
         /// [`crate::scene::water::Water::MAX_STEEPNESS`].
         max: f32,
     },
+    /// An estimator that deposits flux into the texture was asked of a receiver whose
+    /// [`SurfaceMapping`](crate::scene::SurfaceMapping) has no inverse
+    /// ([`SurfaceMapping::texture_coordinates`](crate::scene::SurfaceMapping::texture_coordinates)).
+    #[error(
+        "receiver {object}'s texture mapping has no inverse, which estimator {estimator} needs"
+    )]
+    NoInverseMapping {
+        /// The receiver's index.
+        object: usize,
+        /// The estimator asked for.
+        estimator: &'static str,
+    },
+    /// A beam given to [`PhotonMap::with_beams`](crate::photon_map::PhotonMap::with_beams) is
+    /// not one tracing can make.
+    #[error("beam {index} is invalid: {reason}")]
+    InvalidBeam {
+        /// Index of the beam in the list given.
+        index: usize,
+        /// What is wrong with it.
+        reason: &'static str,
+    },
     /// The work was cancelled through its [`Progress`](crate::progress::Progress); no partial
     /// result is returned.
     #[error("cancelled")]

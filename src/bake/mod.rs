@@ -3,6 +3,7 @@
 //! Last stage of `scene -> trace -> photon_map -> bake`.
 
 mod gather;
+mod scatter;
 mod texture;
 
 pub use texture::{CausticTexture, ToneMap, tone_map};
@@ -14,7 +15,7 @@ use crate::brdf::Brdf;
 use crate::error::{Error, Result};
 use crate::photon_map::{PhotonMap, ReceiverPhotons};
 use crate::progress::Progress;
-use crate::scene::{Material, ObjectId, Receiver, Scene, SurfacePoint};
+use crate::scene::{Material, ObjectId, Receiver, Scene, SurfaceMapping, SurfacePoint};
 
 /// The density estimator of [`bake_texture`].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -50,6 +51,48 @@ pub enum Estimator {
     /// weight as in [`Estimator::BoundaryCorrected`]. The default reach and minimum count follow
     /// `k_n`. It costs about `k_n / k` times the bake of the fixed-`k` estimators.
     Converging,
+    /// Texel-footprint estimation: each photon's flux is spread over the texels by a texel-sized
+    /// box convolved with a tent of half-width [`BakeOptions::footprint_blur`] texels, so a
+    /// texel holds the flux landing on its own area (its footprint on the surface, through the
+    /// inverse of the receiver's mapping) and a little of its neighbours', over that area. With
+    /// no blur it is exactly the texel mean of the photons' irradiance, unbiased, with a noise of
+    /// `1 / sqrt(photons in the texel)`; the blur trades noise for a blur of that many texels. The
+    /// weights of a photon sum to one (the kernel's spill past the texture's border folds into the
+    /// border texels), so the texture holds exactly the flux that landed. It does not alias, as
+    /// point estimates at texel centres do, and costs one pass over the photons (no tree query).
+    /// Needs the mapping's inverse ([`SurfaceMapping::texture_coordinates`]).
+    ///
+    /// [`SurfaceMapping::texture_coordinates`]: crate::scene::SurfaceMapping::texture_coordinates
+    Footprint,
+    /// Beams ([`trace_beams`](crate::trace::trace_beams), kept by
+    /// [`PhotonMap::with_beams`]): each beam's flux is spread evenly over its footprint polygon,
+    /// rasterised into the texture with exact coverage (each texel gets the fraction of the
+    /// polygon's area inside it), and the map's photons (the parts of the light's grid that
+    /// parted ways at the subdivision limit) are added to the texel they land in. The texture
+    /// holds exactly the flux of the beams and photons; for flat elements the beams' part is the
+    /// exact texel-mean irradiance. A map of photons alone bakes as
+    /// [`Estimator::Footprint`] with no blur. Needs the mapping's inverse, as `Footprint`.
+    Beams,
+}
+
+impl Estimator {
+    /// Its name, as the enum spells it.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Paper => "Paper",
+            Self::BoundaryCorrected => "BoundaryCorrected",
+            Self::Splat => "Splat",
+            Self::Converging => "Converging",
+            Self::Footprint => "Footprint",
+            Self::Beams => "Beams",
+        }
+    }
+
+    /// `true` for the estimators that deposit flux into the texture.
+    fn scatters(self) -> bool {
+        matches!(self, Self::Footprint | Self::Beams)
+    }
 }
 
 /// The cone filter's constant of [`Estimator::Converging`] (Jensen's `k`).
@@ -82,6 +125,7 @@ pub struct BakeOptions {
     estimator: Estimator,
     splat_radius: Option<f32>,
     coherent: bool,
+    footprint_blur: f32,
 }
 
 impl BakeOptions {
@@ -91,6 +135,9 @@ impl BakeOptions {
 
     /// The largest `k` accepted: 2^16.
     pub const MAX_NEIGHBOURS: usize = 1 << 16;
+
+    /// The largest [`BakeOptions::footprint_blur`], in texels.
+    pub const MAX_FOOTPRINT_BLUR: f32 = 3.0;
 
     /// Factor of the automatic reach (see [`BakeOptions::max_radius`]).
     pub const AUTO_REACH_FACTOR: f32 = 3.0;
@@ -172,6 +219,15 @@ impl BakeOptions {
         self.neighbours
     }
 
+    /// The half-width, in texels, of the tent that [`Estimator::Footprint`] convolves the texel
+    /// box with: 0 counts each photon in the one texel it lands in. Default 1. At most
+    /// [`BakeOptions::MAX_FOOTPRINT_BLUR`].
+    #[must_use]
+    pub fn footprint_blur(mut self, texels: f32) -> Self {
+        self.footprint_blur = texels;
+        self
+    }
+
     /// `(width, height)`.
     #[must_use]
     pub fn dimensions(&self) -> (u32, u32) {
@@ -227,6 +283,13 @@ impl BakeOptions {
                 reason: "must be finite and > 0",
             });
         }
+        if !(self.footprint_blur >= 0.0 && self.footprint_blur <= Self::MAX_FOOTPRINT_BLUR) {
+            return Err(Error::InvalidOption {
+                name: "footprint_blur",
+                value: f64::from(self.footprint_blur),
+                reason: "must be between 0 and BakeOptions::MAX_FOOTPRINT_BLUR (3) texels",
+            });
+        }
         if let Some(m) = self.min_photons
             && (m == 0 || m > self.neighbours)
         {
@@ -252,6 +315,7 @@ impl Default for BakeOptions {
             estimator: Estimator::BoundaryCorrected,
             splat_radius: None,
             coherent: true,
+            footprint_blur: 1.0,
         }
     }
 }
@@ -318,6 +382,17 @@ pub struct Baker {
     area: f32,
     /// The surface point under each texel centre, row by row (`None` off the surface).
     points: Vec<Option<SurfacePoint>>,
+    /// For the estimators that deposit into the texture.
+    scatter: Option<Scatter>,
+}
+
+/// What [`Estimator::Footprint`] and [`Estimator::Beams`] keep of the receiver.
+#[derive(Clone, Debug)]
+struct Scatter {
+    mapping: std::sync::Arc<dyn SurfaceMapping>,
+    normals: Vec<Option<Vec3>>,
+    /// Each texel's area on the surface (0 off it).
+    areas: Vec<f32>,
 }
 
 impl Baker {
@@ -349,13 +424,49 @@ impl Baker {
                 );
                 mapping.surface_point(uv)
             })
-            .collect();
+            .collect::<Vec<Option<SurfacePoint>>>();
+        let scatter = if options.estimator.scatters() {
+            let no_inverse = || Error::NoInverseMapping {
+                object: object.index(),
+                estimator: options.estimator.name(),
+            };
+            let mapping = receiver.surface_mapping_arc().ok_or_else(no_inverse)?;
+            let texels = f64::from(width) * f64::from(height);
+            let areas: Vec<f32> = points
+                .iter()
+                .map(|p| {
+                    p.and_then(|sp| mapping.area_per_uv(&sp))
+                        .map_or(0.0, |a| (f64::from(a) / texels) as f32)
+                })
+                .collect();
+            let probe = points
+                .iter()
+                .flatten()
+                .next()
+                .map(|sp| mapping.texture_coordinates(sp.position, sp.element));
+            if matches!(probe, Some(None))
+                || areas
+                    .iter()
+                    .zip(&points)
+                    .any(|(a, p)| p.is_some() && *a <= 0.0)
+            {
+                return Err(no_inverse());
+            }
+            Some(Scatter {
+                mapping,
+                normals: points.iter().map(|p| p.map(|sp| sp.normal)).collect(),
+                areas,
+            })
+        } else {
+            None
+        };
         Ok(Self {
             object,
             options: *options,
             receiver: material.clone(),
             area: receiver.area(),
             points,
+            scatter,
         })
     }
 
@@ -428,6 +539,13 @@ impl Baker {
             p.start(texels);
             p.check()?;
         }
+        if let Some(scatter) = &self.scatter {
+            self.scatter_all(scatter, photon_map, image.as_mut())?;
+            if let Some(p) = progress {
+                p.advance(texels);
+            }
+            return Ok(());
+        }
         let Some(photons) = photon_map.receiver(self.object) else {
             if let Some(p) = progress {
                 p.advance(texels);
@@ -486,6 +604,98 @@ impl Baker {
                 }
                 Ok(())
             })
+    }
+}
+
+impl Baker {
+    /// [`Estimator::Footprint`] and [`Estimator::Beams`]: the receiver's photons and beams
+    /// deposited into `out`.
+    fn scatter_all(
+        &self,
+        scatter: &Scatter,
+        photon_map: &PhotonMap,
+        out: &mut [f32],
+    ) -> Result<()> {
+        let (width, height) = (self.options.width as usize, self.options.height as usize);
+        let mapping = &*scatter.mapping;
+        let photons = photon_map.photons_on(self.object);
+        let beams = if self.options.estimator == Estimator::Beams {
+            photon_map.beams_on(self.object)
+        } else {
+            &[]
+        };
+        let to_texel = |p: Vec3, element: u32| {
+            mapping
+                .texture_coordinates(p, element)
+                .map(|uv| scatter::texel_coordinates(uv, width, height))
+        };
+        let mut items: Vec<scatter::Item> = beams
+            .par_iter()
+            .filter_map(|b| {
+                let c = b.corners.map(|c| to_texel(c, b.element));
+                let corners = [c[0]?, c[1]?, c[2]?, c[3]?];
+                Some(scatter::Item::Polygon {
+                    corners,
+                    power: b.power,
+                    direction: b.direction,
+                })
+            })
+            .collect();
+        items.par_extend(photons.par_iter().filter_map(|p| {
+            Some(scatter::Item::Point {
+                at: to_texel(p.position, p.element)?,
+                power: p.power,
+                direction: p.direction,
+            })
+        }));
+        let blur = match self.options.estimator {
+            Estimator::Footprint => f64::from(self.options.footprint_blur),
+            _ => 0.0,
+        };
+        let brdf = self.receiver.brdf();
+        let constant = brdf.constant();
+        let invalid = std::sync::Mutex::new(None);
+        let eval = |direction: Vec3, n: Vec3| -> Vec3 {
+            if constant.is_some() {
+                return Vec3::ONE;
+            }
+            let f = brdf.eval(direction, n);
+            if !(f.is_finite() && f.min_element() >= 0.0) {
+                invalid.lock().map(|mut v| *v = Some(f)).ok();
+                return Vec3::ZERO;
+            }
+            f
+        };
+        let texels = scatter::Texels {
+            width,
+            height,
+            normals: &scatter.normals,
+            areas: &scatter.areas,
+        };
+        // The BRDF's constant already holds the 1 / pi of a Lambertian surface.
+        let scale = self.options.attenuation;
+        scatter::deposit(&items, blur, &texels, scale, &eval, out);
+        let f = constant.unwrap_or(Vec3::ONE);
+        if let Some(f) = invalid
+            .into_inner()
+            .ok()
+            .flatten()
+            .or_else(|| (!(f.is_finite() && f.min_element() >= 0.0)).then_some(f))
+        {
+            return Err(Error::InvalidBrdfValue {
+                value: f.to_array(),
+            });
+        }
+        if f != Vec3::ONE {
+            out.par_chunks_mut(3).for_each(|t| {
+                let v = Vec3::from_slice(t) * f;
+                t.copy_from_slice(&v.to_array());
+            });
+        }
+        if out.par_iter().any(|v| !v.is_finite()) {
+            return Err(Error::NonFiniteEstimate);
+        }
+        Ok(())
     }
 }
 

@@ -42,7 +42,8 @@ type ImmutableKdTree<const K: usize> = kiddo::KdTree<
 
 use crate::error::{Error, Result};
 use crate::scene::ObjectId;
-pub use crate::trace::Photon;
+use crate::trace::BeamTrace;
+pub use crate::trace::{Beam, Photon};
 
 /// One photon found by a query, with its distance from the query point.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -404,6 +405,8 @@ pub struct PhotonMap {
     /// Sorted by object.
     groups: Vec<Group>,
     len: usize,
+    /// Beams (from [`PhotonMap::with_beams`]), sorted by object, in emission order within one.
+    beams: Vec<Beam>,
 }
 
 impl PhotonMap {
@@ -484,7 +487,60 @@ impl PhotonMap {
             }
             groups
         };
-        Ok(Self { groups, len })
+        Ok(Self {
+            groups,
+            len,
+            beams: Vec::new(),
+        })
+    }
+
+    /// The map of a [`trace_beams`](crate::trace::trace_beams) run: its photons in the trees,
+    /// its beams beside them ([`PhotonMap::with_beams`]), for
+    /// [`Estimator::Beams`](crate::bake::Estimator::Beams).
+    ///
+    /// # Errors
+    /// As [`PhotonMap::build`] and [`PhotonMap::with_beams`].
+    pub fn build_beams(traced: BeamTrace) -> Result<Self> {
+        Self::build(traced.photons)?.with_beams(traced.beams)
+    }
+
+    /// The map with `beams` added, grouped by receiver (keeping their order within one). The
+    /// beams are not in the trees: only the bake's [`Estimator::Beams`](crate::bake::Estimator::Beams)
+    /// reads them.
+    ///
+    /// # Errors
+    /// [`Error::InvalidBeam`] for a beam with a non-finite corner, a power that is not finite and
+    /// non-negative, or a direction that is not finite and non-zero; [`Error::TooManyPhotons`]
+    /// past [`PhotonMap::MAX_PHOTONS`] beams.
+    pub fn with_beams(mut self, mut beams: Vec<Beam>) -> Result<Self> {
+        if beams.len() > Self::MAX_PHOTONS {
+            return Err(Error::TooManyPhotons {
+                requested: beams.len(),
+                max: Self::MAX_PHOTONS,
+            });
+        }
+        for (index, beam) in beams.iter().enumerate() {
+            if let Some(reason) = crate::trace::beam_invalid_reason(beam) {
+                return Err(Error::InvalidBeam { index, reason });
+            }
+        }
+        beams.sort_by_key(|b| b.object);
+        self.beams = beams;
+        Ok(self)
+    }
+
+    /// Every beam of the map, grouped by receiver (in the order of their [`ObjectId`]s).
+    #[must_use]
+    pub fn beams(&self) -> &[Beam] {
+        &self.beams
+    }
+
+    /// The beams landed on receiver `object`, in emission order (empty if none).
+    #[must_use]
+    pub fn beams_on(&self, object: ObjectId) -> &[Beam] {
+        let start = self.beams.partition_point(|b| b.object < object);
+        let end = self.beams.partition_point(|b| b.object <= object);
+        &self.beams[start..end]
     }
 
     /// The number of photons stored.
@@ -524,6 +580,7 @@ impl PhotonMap {
             })
             .sum::<usize>()
             + self.groups.capacity() * std::mem::size_of::<Group>()
+            + self.beams.capacity() * std::mem::size_of::<Beam>()
     }
 
     /// A copy of every photon stored, grouped by receiver (in the order of their [`ObjectId`]s),

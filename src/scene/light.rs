@@ -205,6 +205,33 @@ impl EmissionGrid {
         self.u_step.length() * self.v_step.length()
     }
 
+    /// The unit direction of every ray of the grid.
+    #[must_use]
+    pub fn direction(&self) -> Vec3 {
+        self.direction
+    }
+
+    /// The point of the emission plane at grid coordinates `(a, b)`: cell `(i, j)` spans
+    /// `i..i + 1` in `a` and `j..j + 1` in `b`, so `(0, 0)` is the grid's first corner and
+    /// `(nu, nv)` its last. A ray from there along [`EmissionGrid::direction`] is the grid's ray
+    /// at that point; the corners of the cells bound the beams of
+    /// [`trace_beams`](crate::trace::trace_beams).
+    #[must_use]
+    pub fn point(&self, a: f32, b: f32) -> Vec3 {
+        self.origin + self.u_step * a + self.v_step * b
+    }
+
+    /// The grid coordinates `(a, b)` of `p` projected along the light onto the emission plane:
+    /// the inverse of [`EmissionGrid::point`] (up to the distance along the light).
+    #[must_use]
+    pub fn grid_coordinates(&self, p: Vec3) -> Vec2 {
+        let q = p - self.origin;
+        Vec2::new(
+            q.dot(self.u_step) / self.u_step.length_squared(),
+            q.dot(self.v_step) / self.v_step.length_squared(),
+        )
+    }
+
     /// Origin and unit direction of ray `index`: at its cell's centre, or, with `jitter =
     /// Some(seed)`, at a point drawn uniformly in its cell from `(seed, index)` alone.
     #[must_use]

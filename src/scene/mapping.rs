@@ -29,6 +29,25 @@ pub struct SurfacePoint {
 pub trait SurfaceMapping: Send + Sync + Debug {
     /// The surface point at `uv`, or `None` where the texture covers no surface.
     fn surface_point(&self, uv: Vec2) -> Option<SurfacePoint>;
+
+    /// The inverse of [`SurfaceMapping::surface_point`]: the texture coordinates of `point`, a
+    /// point of the surface's element `element`, or `None` where the mapping has no inverse
+    /// there. The estimators that deposit flux into the texture rather than gathering it at
+    /// texel centres ([`Estimator::Footprint`](crate::bake::Estimator::Footprint),
+    /// [`Estimator::Beams`](crate::bake::Estimator::Beams)) need it, with
+    /// [`SurfaceMapping::area_per_uv`]. The default has none.
+    fn texture_coordinates(&self, point: Vec3, element: u32) -> Option<Vec2> {
+        let _ = (point, element);
+        None
+    }
+
+    /// The surface area that a unit area of texture coordinates covers at `point` (the
+    /// Jacobian of the mapping), or `None` if unknown: with it a flux deposited in texture space
+    /// becomes an irradiance. Mappings with [`SurfaceMapping::texture_coordinates`] give it too.
+    fn area_per_uv(&self, point: &SurfacePoint) -> Option<f32> {
+        let _ = point;
+        None
+    }
 }
 
 /// The paper's mapping: one non-repeating texture stretched over the object's extents.
@@ -176,6 +195,25 @@ fn cell(p: Vec2, lo: Vec2, hi: Vec2, grid: usize) -> (usize, usize) {
 }
 
 impl SurfaceMapping for ExtentsMapping {
+    /// The projection of `point` along the axis, scaled to the extents; `None` if the extents
+    /// have no area.
+    fn texture_coordinates(&self, point: Vec3, _element: u32) -> Option<Vec2> {
+        let size = self.hi - self.lo;
+        if !(size.x > 0.0 && size.y > 0.0) {
+            return None;
+        }
+        let uv = (project(point, self.axis) - self.lo) / size;
+        uv.is_finite().then_some(uv)
+    }
+
+    /// The extents' area over the cosine between the surface's normal and the axis.
+    fn area_per_uv(&self, point: &SurfacePoint) -> Option<f32> {
+        let size = self.hi - self.lo;
+        let cos = point.normal[self.axis].abs();
+        let area = size.x * size.y / cos;
+        (area.is_finite() && area > 0.0).then_some(area)
+    }
+
     fn surface_point(&self, uv: Vec2) -> Option<SurfacePoint> {
         if !uv.is_finite() {
             return None;

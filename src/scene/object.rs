@@ -308,6 +308,11 @@ impl Object {
         self.elements.iter().map(Element::area).sum()
     }
 
+    /// The texture mapping, shared.
+    pub(crate) fn surface_mapping_arc(&self) -> Option<std::sync::Arc<dyn SurfaceMapping>> {
+        self.mapping.clone()
+    }
+
     /// The texture mapping of a receiver (`None` for a refractive object unless one was set).
     #[must_use]
     pub fn surface_mapping(&self) -> Option<&dyn SurfaceMapping> {

@@ -3,6 +3,7 @@
 //! Second stage of `scene -> trace -> photon_map -> bake`. It reads the scene and returns plain
 //! [`Photon`]s; it knows nothing of the photon map built from them.
 
+mod beam;
 mod bvh;
 mod grid;
 mod intersect;
@@ -10,6 +11,8 @@ mod optics;
 mod packed;
 mod two_level;
 
+pub(crate) use beam::invalid_reason as beam_invalid_reason;
+pub use beam::{Beam, BeamTrace, MAX_SUBDIVISIONS, trace_beams, trace_beams_with_progress};
 pub use bvh::Bvh;
 pub use intersect::{
     BruteForce, ElementTest, Hit, Intersector, Ray, RaySpace, intersect_element,
@@ -24,7 +27,7 @@ use rayon::prelude::*;
 use crate::Rgb;
 use crate::error::{Error, Result};
 use crate::progress::Progress;
-use crate::scene::{EmissionGrid, Material, ObjectId, Scene};
+use crate::scene::{EmissionGrid, Material, ObjectId, Refractive, Scene};
 use intersect::Prepared;
 
 /// A photon stored on a receiver.
@@ -97,6 +100,7 @@ pub struct TraceOptions {
     acceleration: Acceleration,
     normals: Normals,
     element_test: ElementTest,
+    beam_subdivisions: u32,
 }
 
 impl TraceOptions {
@@ -170,6 +174,16 @@ impl TraceOptions {
         self
     }
 
+    /// How many times [`trace_beams`] splits a triangle of a cell whose corner rays part ways
+    /// (each split is in four) before tracing what is left as one photon. Default 3: a cell is
+    /// resolved down to 1/128 of its area where its corners part ways. At most
+    /// [`MAX_SUBDIVISIONS`]; photon tracing ignores it.
+    #[must_use]
+    pub fn beam_subdivisions(mut self, levels: u32) -> Self {
+        self.beam_subdivisions = levels;
+        self
+    }
+
     /// The photon count asked for.
     #[must_use]
     pub fn photon_count(&self) -> usize {
@@ -184,6 +198,13 @@ impl TraceOptions {
             return Err(Error::TooManyPhotons {
                 requested: self.photons,
                 max: Self::MAX_PHOTONS,
+            });
+        }
+        if self.beam_subdivisions > MAX_SUBDIVISIONS {
+            return Err(Error::InvalidOption {
+                name: "beam_subdivisions",
+                value: f64::from(self.beam_subdivisions),
+                reason: "at most trace::MAX_SUBDIVISIONS (8) splits: 4^8 triangles per cell",
             });
         }
         if self.max_depth == 0 {
@@ -208,6 +229,7 @@ impl Default for TraceOptions {
             acceleration: Acceleration::Auto,
             normals: Normals::Flat,
             element_test: ElementTest::Watertight,
+            beam_subdivisions: 3,
         }
     }
 }
@@ -330,47 +352,11 @@ fn trace(
     options: &TraceOptions,
     progress: Option<&Progress>,
 ) -> Result<(Vec<Photon>, TraceStats)> {
-    options.validate()?;
-    if let Some(p) = progress {
-        p.check()?;
-    }
-    if scene.lights().is_empty() {
-        return Err(Error::NoLight);
-    }
-    let target = scene.refractive_bounds();
-    let bounds = scene.bounds();
-    let powers: Vec<f64> = scene
-        .lights()
-        .iter()
-        .map(|l| l.power_onto(target))
-        .collect();
-    let total: f64 = powers.iter().sum();
     let mut stats = TraceStats::default();
     let mut photons = Vec::new();
-    if total.is_nan() || total <= 0.0 {
+    let Some((grids, t_eps)) = light_grids(scene, options, progress)? else {
         return Ok((photons, stats));
-    }
-    // Offsets scale with the scene so that a ray leaving an element does not hit its neighbour
-    // at the shared edge it left through.
-    let t_eps = 1e-6 * bounds.size().length().max(1e-6);
-    // Every light's grid first, so that the progress knows the whole job.
-    let mut grids = Vec::new();
-    let mut first_index = 0u64;
-    for (index, (light, power)) in scene.lights().iter().zip(&powers).enumerate() {
-        let share = ((options.photons as f64 * (power / total)).round() as usize).max(1);
-        let Some(grid) = light.emission_grid(target, bounds, share) else {
-            continue;
-        };
-        let light_power = grid.photon_power().as_dvec3() * grid.len() as f64;
-        if !grid.photon_power().is_finite() || !light_power.as_vec3().is_finite() {
-            return Err(Error::NonFinitePower { light: index });
-        }
-        grids.push((grid, options.seed.wrapping_add(first_index)));
-        first_index += grid.len() as u64;
-    }
-    if let Some(p) = progress {
-        p.start(first_index);
-    }
+    };
     let mut emitted_power = glam::DVec3::ZERO;
     // Built at the first grid: a scene whose lights see nothing needs none.
     let (mut bvh, mut two_level) = (None, None);
@@ -410,6 +396,59 @@ fn trace(
         .sum::<glam::DVec3>()
         .as_vec3();
     Ok((photons, stats))
+}
+
+/// Every light's emission grid with its jitter seed, and the ray offset `t_eps`.
+type LightGrids = (Vec<(EmissionGrid, u64)>, f32);
+
+/// Every light's emission grid, with its jitter seed, and the offset of rays leaving an element;
+/// `None` if no light sends power onto the refractive objects. Validates the options and starts
+/// `progress` on the whole job.
+fn light_grids(
+    scene: &Scene,
+    options: &TraceOptions,
+    progress: Option<&Progress>,
+) -> Result<Option<LightGrids>> {
+    options.validate()?;
+    if let Some(p) = progress {
+        p.check()?;
+    }
+    if scene.lights().is_empty() {
+        return Err(Error::NoLight);
+    }
+    let target = scene.refractive_bounds();
+    let bounds = scene.bounds();
+    let powers: Vec<f64> = scene
+        .lights()
+        .iter()
+        .map(|l| l.power_onto(target))
+        .collect();
+    let total: f64 = powers.iter().sum();
+    if total.is_nan() || total <= 0.0 {
+        return Ok(None);
+    }
+    // Offsets scale with the scene so that a ray leaving an element does not hit its neighbour
+    // at the shared edge it left through.
+    let t_eps = 1e-6 * bounds.size().length().max(1e-6);
+    // Every light's grid first, so that the progress knows the whole job.
+    let mut grids = Vec::new();
+    let mut first_index = 0u64;
+    for (index, (light, power)) in scene.lights().iter().zip(&powers).enumerate() {
+        let share = ((options.photons as f64 * (power / total)).round() as usize).max(1);
+        let Some(grid) = light.emission_grid(target, bounds, share) else {
+            continue;
+        };
+        let light_power = grid.photon_power().as_dvec3() * grid.len() as f64;
+        if !grid.photon_power().is_finite() || !light_power.as_vec3().is_finite() {
+            return Err(Error::NonFinitePower { light: index });
+        }
+        grids.push((grid, options.seed.wrapping_add(first_index)));
+        first_index += grid.len() as u64;
+    }
+    if let Some(p) = progress {
+        p.start(first_index);
+    }
+    Ok(Some((grids, t_eps)))
 }
 
 /// The photons of one light's `grid`, in blocks traced in parallel, each keeping its photons in
@@ -541,38 +580,7 @@ fn trace_one<I: Prepared>(
                     return Fate::TooDeep;
                 }
                 depth += 1;
-                let ior = element.ior_override().unwrap_or(medium.ior());
-                let flat = element.normal();
-                let entering = ray.direction.dot(flat) < 0.0;
-                let (n1, n2) = if entering { (1.0, ior) } else { (ior, 1.0) };
-                let event = match options.normals {
-                    Normals::Flat => refract(ray.direction, flat, n1, n2),
-                    Normals::Interpolated => {
-                        let smooth = object.interpolated_normal(hit.element as usize, hit.position);
-                        let event = refract(ray.direction, smooth, n1, n2);
-                        if crosses_as_it_should(&event, ray.direction, flat) {
-                            event
-                        } else {
-                            refract(ray.direction, flat, n1, n2)
-                        }
-                    }
-                };
-                let direction = match event {
-                    Refraction::Transmitted {
-                        direction,
-                        cos_incident,
-                        cos_transmitted,
-                    } => {
-                        if options.fresnel {
-                            power *= fresnel_transmittance(cos_incident, cos_transmitted, n1, n2);
-                        }
-                        if entering {
-                            power *= medium.transmittance();
-                        }
-                        direction
-                    }
-                    Refraction::TotalInternalReflection { reflected } => reflected,
-                };
+                let direction = interface(object, hit, ray.direction, medium, options, &mut power);
                 if power.max_element() <= 0.0 {
                     return Fate::Absorbed;
                 }
@@ -585,6 +593,53 @@ fn trace_one<I: Prepared>(
                 skip = Some((hit.object, hit.element));
             }
         }
+    }
+}
+
+/// What the refractive `hit` of `object` (of `medium`) does to a photon travelling along
+/// `incident` with `power`: its new direction, `power` scaled by the Fresnel transmittance and,
+/// on entering, by the medium's transmittance (unchanged by a total internal reflection).
+#[inline]
+pub(crate) fn interface(
+    object: &crate::scene::Object,
+    hit: Hit,
+    incident: Vec3,
+    medium: &Refractive,
+    options: &TraceOptions,
+    power: &mut Rgb,
+) -> Vec3 {
+    let element = &object.elements()[hit.element as usize];
+    let ior = element.ior_override().unwrap_or(medium.ior());
+    let flat = element.normal();
+    let entering = incident.dot(flat) < 0.0;
+    let (n1, n2) = if entering { (1.0, ior) } else { (ior, 1.0) };
+    let event = match options.normals {
+        Normals::Flat => refract(incident, flat, n1, n2),
+        Normals::Interpolated => {
+            let smooth = object.interpolated_normal(hit.element as usize, hit.position);
+            let event = refract(incident, smooth, n1, n2);
+            if crosses_as_it_should(&event, incident, flat) {
+                event
+            } else {
+                refract(incident, flat, n1, n2)
+            }
+        }
+    };
+    match event {
+        Refraction::Transmitted {
+            direction,
+            cos_incident,
+            cos_transmitted,
+        } => {
+            if options.fresnel {
+                *power *= fresnel_transmittance(cos_incident, cos_transmitted, n1, n2);
+            }
+            if entering {
+                *power *= medium.transmittance();
+            }
+            direction
+        }
+        Refraction::TotalInternalReflection { reflected } => reflected,
     }
 }
 

@@ -1,0 +1,601 @@
+//! How close each estimator comes to the exact answer, and at what cost.
+//!
+//! For scenes whose floor irradiance can be computed exactly (a flat interface at two angles of
+//! incidence; the faceted pool, 64 x 64 quads of flat triangles, with the light straight down and
+//! oblique), each estimator's texture is compared with the exact texel-mean irradiance, at photon
+//! counts from 1e4 to 1e7: relative RMS error at full resolution and averaged over 4 x 4 texel
+//! blocks, energy (texture integral over the power that landed) and the time of trace + photon
+//! map + bake. The exact answer projects each element's refracted beam onto the floor and
+//! intersects it with every texel (its own polygon clipping, independent of the crate's). For the
+//! pool with interpolated normals, which has no exact answer at hand, each estimator is compared
+//! with its own result at the largest count.
+//!
+//! ```text
+//! cargo run --release --example accuracy                # the table; plots into out/accuracy/
+//! cargo run --release --example accuracy -- --doc       # also docs/ACCURACY.md and docs/images/
+//! cargo run --release --example accuracy -- --small     # small sizes, a few seconds
+//! ```
+
+#[path = "common/mod.rs"]
+mod common;
+#[path = "bench/font.rs"]
+mod font;
+#[path = "bench/plot.rs"]
+mod plot;
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use caustics::bake::{BakeOptions, Estimator, bake_texture};
+use caustics::photon_map::PhotonMap;
+use caustics::scene::{DirectionalLight, Material, ObjectId, Scene, surfaces};
+use caustics::trace::{
+    Normals, Refraction, TraceOptions, fresnel_transmittance, refract, trace_beams,
+    trace_photons_with_stats,
+};
+use glam::{DVec2, Vec2, Vec3};
+
+const USAGE: &str = "usage: accuracy [--small] [--doc] [--out DIR] [--case NAME] [--counts N,N..] [--subdivisions N]
+  --case NAME        only this case (flat-0, flat-40, pool-down, pool-oblique, pool-smooth)
+  --counts N,N..     these photon counts
+  --subdivisions N   TraceOptions::beam_subdivisions of the beams (default 3)
+  --small    small sizes, for a quick check
+  --doc      also write docs/ACCURACY.md and its plots into docs/images/
+  --out DIR  where the plots and a copy of the report go (default out/accuracy)";
+
+const IOR: f32 = 1.33;
+
+/// `--subdivisions`.
+static SUBDIVISIONS: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(3);
+
+/// The estimators compared, with the options each is baked with.
+const ESTIMATORS: [(Estimator, &str); 4] = [
+    (Estimator::Paper, "paper k-NN (k = 16)"),
+    (Estimator::Converging, "converging k-NN"),
+    (Estimator::Footprint, "texel footprint"),
+    (Estimator::Beams, "beams"),
+];
+
+struct Sizes {
+    texels: u32,
+    counts: Vec<usize>,
+    /// The photon count of the smooth pool's reference and of the convergence check.
+    top: usize,
+}
+
+struct Case {
+    name: &'static str,
+    what: String,
+    scene: Scene,
+    floor: ObjectId,
+    normals: Normals,
+    /// The exact radiance per texel (W/(m^2 sr)), row by row; `None`: the estimator's own
+    /// result at the largest count.
+    exact: Option<Vec<f64>>,
+}
+
+#[derive(Clone)]
+struct Row {
+    case: &'static str,
+    estimator: usize,
+    photons: usize,
+    seconds: f64,
+    rms: f64,
+    rms_blocks: f64,
+    energy: f64,
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let mut small = false;
+    let mut doc = false;
+    let mut out = PathBuf::from("out/accuracy");
+    let mut only: Option<String> = None;
+    let mut counts: Option<Vec<usize>> = None;
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--small" => small = true,
+            "--doc" => doc = true,
+            "--out" => out = PathBuf::from(args.next().ok_or(USAGE)?),
+            "--case" => only = Some(args.next().ok_or(USAGE)?),
+            "--counts" => {
+                let list = args.next().ok_or(USAGE)?;
+                counts = Some(
+                    list.split(',')
+                        .map(|c| c.trim().parse::<usize>())
+                        .collect::<Result<_, _>>()
+                        .map_err(|e| format!("--counts {list}: {e}"))?,
+                );
+            }
+            "--subdivisions" => {
+                let n = args.next().ok_or(USAGE)?;
+                let n = n
+                    .parse::<u32>()
+                    .map_err(|e| format!("--subdivisions {n}: {e}"))?;
+                SUBDIVISIONS.store(n, std::sync::atomic::Ordering::Relaxed);
+            }
+            _ => return Err(USAGE.into()),
+        }
+    }
+    let sizes = if small {
+        Sizes {
+            texels: 64,
+            counts: vec![10_000, 100_000],
+            top: 400_000,
+        }
+    } else {
+        Sizes {
+            texels: 256,
+            counts: vec![10_000, 100_000, 1_000_000, 10_000_000],
+            top: 16_000_000,
+        }
+    };
+    let mut sizes = sizes;
+    let custom = counts.is_some();
+    if let Some(c) = counts {
+        sizes.counts = c;
+    }
+    std::fs::create_dir_all(&out)?;
+    let threads = rayon::current_num_threads();
+    println!(
+        "accuracy: {} x {} texels, {threads} threads",
+        sizes.texels, sizes.texels
+    );
+    let mut rows = Vec::new();
+    let mut cases = Vec::new();
+    for case in cases_for(&sizes)? {
+        if only.as_ref().is_some_and(|o| o != case.name) {
+            continue;
+        }
+        println!("\n{}: {}", case.name, case.what);
+        let reference = match &case.exact {
+            Some(e) => e.clone(),
+            None => Vec::new(),
+        };
+        let mut own_reference: Vec<Option<Vec<f64>>> = vec![None; ESTIMATORS.len()];
+        if case.exact.is_none() {
+            for (e, _) in ESTIMATORS.iter().enumerate() {
+                own_reference[e] = Some(run(&case, e, sizes.top, sizes.texels)?.0);
+            }
+        }
+        let mut counts = sizes.counts.clone();
+        if !custom && case.exact.is_some() && case.name == "pool-down" {
+            counts.push(sizes.top);
+        }
+        for &n in &counts {
+            for (e, (_, label)) in ESTIMATORS.iter().enumerate() {
+                // The converging and footprint estimators at the largest counts are only run where
+                // the table needs them.
+                let (texture, seconds, energy) = run(&case, e, n, sizes.texels)?;
+                let exact = own_reference[e].as_ref().unwrap_or(&reference);
+                let rms = relative_rms(&texture, exact);
+                let rms_blocks = relative_rms(
+                    &blocks(&texture, sizes.texels as usize),
+                    &blocks(exact, sizes.texels as usize),
+                );
+                println!(
+                    "  {label:<22} {n:>10} photons {:>9.1} ms  rms {:>7.2}%  4x4 {:>7.2}%  energy {:.5}",
+                    seconds * 1e3,
+                    rms * 100.0,
+                    rms_blocks * 100.0,
+                    energy
+                );
+                rows.push(Row {
+                    case: case.name,
+                    estimator: e,
+                    photons: n,
+                    seconds,
+                    rms,
+                    rms_blocks,
+                    energy,
+                });
+            }
+        }
+        cases.push((case.name, case.what.clone(), case.exact.is_some()));
+    }
+    let report = report(&sizes, &rows, &cases, threads);
+    std::fs::write(out.join("ACCURACY.md"), &report)?;
+    plots(&rows, &cases, &out)?;
+    if doc {
+        std::fs::write("docs/ACCURACY.md", &report)?;
+        plots(&rows, &cases, std::path::Path::new("docs/images"))?;
+        println!("\nwrote docs/ACCURACY.md and docs/images/accuracy_*.png");
+    }
+    println!("\n{}", verdict(&rows, &sizes));
+    Ok(())
+}
+
+/// The scenes of the study.
+fn cases_for(s: &Sizes) -> caustics::Result<Vec<Case>> {
+    let mut cases = Vec::new();
+    for degrees in [0.0f32, 40.0] {
+        let d = light_direction(degrees);
+        let mut scene = Scene::new();
+        let half = Vec2::splat(common::HALF);
+        let water = scene.add_object(surfaces::rectangle(
+            -half,
+            half,
+            common::LEVEL,
+            Material::refractive(IOR)?,
+        )?);
+        let floor = scene.add_object(surfaces::rectangle(-half, half, 0.0, Material::receiver())?);
+        scene.add_light(DirectionalLight::new(d, Vec3::splat(common::IRRADIANCE))?);
+        let exact = exact(&scene, water, floor, d, s.texels);
+        cases.push(Case {
+            name: if degrees == 0.0 { "flat-0" } else { "flat-40" },
+            what: format!("flat water 2 m over the floor, light {degrees} degrees from vertical"),
+            scene,
+            floor,
+            normals: Normals::Flat,
+            exact: Some(exact),
+        });
+    }
+    for (name, degrees, normals) in [
+        ("pool-down", 0.0f32, Normals::Flat),
+        ("pool-oblique", 30.0, Normals::Flat),
+        ("pool-smooth", 0.0, Normals::Interpolated),
+    ] {
+        let mut scene = Scene::new();
+        let half = Vec2::splat(common::HALF);
+        let surface =
+            common::regular_water().mesh(64, 64, -half, half, 0.0, Material::refractive(IOR)?)?;
+        let water = scene.add_object(surface);
+        let floor = scene.add_object(surfaces::rectangle(-half, half, 0.0, Material::receiver())?);
+        let d = light_direction(degrees);
+        scene.add_light(DirectionalLight::new(d, Vec3::splat(common::IRRADIANCE))?);
+        let exact = (normals == Normals::Flat).then(|| exact(&scene, water, floor, d, s.texels));
+        cases.push(Case {
+            name,
+            what: match normals {
+                Normals::Flat => format!(
+                    "the faceted pool (64 x 64 quads, 8,192 flat triangles of the examples' \
+                     Fournier-Reeves sea), light {degrees} degrees from vertical"
+                ),
+                _ => "the same pool with interpolated normals, light straight down; against \
+                      each estimator's own result at the largest count"
+                    .to_string(),
+            },
+            scene,
+            floor,
+            normals,
+            exact,
+        });
+    }
+    Ok(cases)
+}
+
+/// The light `degrees` from straight down, tilted towards +x.
+fn light_direction(degrees: f32) -> Vec3 {
+    let a = degrees.to_radians();
+    Vec3::new(a.sin(), 0.0, -a.cos())
+}
+
+/// Traces, builds and bakes `case` with estimator `e` from `photons` photons (or beam cells): the
+/// texture's radiance per texel, the seconds it took and the energy ratio.
+fn run(
+    case: &Case,
+    e: usize,
+    photons: usize,
+    texels: u32,
+) -> caustics::Result<(Vec<f64>, f64, f64)> {
+    let estimator = ESTIMATORS[e].0;
+    let options = TraceOptions::default()
+        .photons(photons)
+        .normals(case.normals)
+        .beam_subdivisions(SUBDIVISIONS.load(std::sync::atomic::Ordering::Relaxed));
+    let bake = BakeOptions::default()
+        .resolution(texels, texels)
+        .estimator(estimator);
+    let t = Instant::now();
+    let (map, landed) = if estimator == Estimator::Beams {
+        let traced = trace_beams(&case.scene, &options)?;
+        let landed = f64::from(traced.stored_power.x);
+        (PhotonMap::build_beams(traced)?, landed)
+    } else {
+        let (photons, stats) = trace_photons_with_stats(&case.scene, &options)?;
+        (PhotonMap::build(photons)?, f64::from(stats.stored_power.x))
+    };
+    let texture = bake_texture(&case.scene, case.floor, &map, &bake)?;
+    let seconds = t.elapsed().as_secs_f64();
+    let values: Vec<f64> = texture
+        .image()
+        .pixels()
+        .map(|p| f64::from(p.0[0]))
+        .collect();
+    // The texture's integral: radiance x pi x texel area.
+    let texel_area = (2.0 * f64::from(common::HALF)).powi(2) / f64::from(texels * texels);
+    let integral: f64 = values.iter().sum::<f64>() * std::f64::consts::PI * texel_area;
+    let energy = if landed > 0.0 { integral / landed } else { 0.0 };
+    Ok((values, seconds, energy))
+}
+
+/// The exact radiance of `floor` (a rectangle over the pool at z = 0, Lambertian of albedo 1)
+/// per texel, for the light along `d` refracted by each flat element of `water`: each element
+/// passes the flux `E cos(i) A T` (irradiance, incidence, area, Fresnel transmittance) onto the
+/// polygon its corners project to along the refracted direction, evenly; each texel gets the
+/// part of that polygon inside it. Valid while no element shadows another and no refracted
+/// beam meets the surface again, as for these gentle waves.
+fn exact(scene: &Scene, water: ObjectId, floor: ObjectId, d: Vec3, texels: u32) -> Vec<f64> {
+    let n = texels as usize;
+    let object = scene.object(water).expect("the water is in the scene");
+    let bounds = scene
+        .object(floor)
+        .expect("the floor is in the scene")
+        .bounds();
+    let (lo, hi) = (bounds.min.truncate(), bounds.max.truncate());
+    let texel_area = f64::from((hi - lo).x) * f64::from((hi - lo).y) / (n * n) as f64;
+    let mut flux = vec![0.0f64; n * n];
+    for (i, element) in object.elements().iter().enumerate() {
+        let normal = element.normal();
+        let Refraction::Transmitted {
+            direction,
+            cos_incident,
+            cos_transmitted,
+        } = refract(d, normal, 1.0, IOR)
+        else {
+            continue;
+        };
+        if d.dot(normal) >= 0.0 {
+            continue; // lit from below: the light does not reach it first
+        }
+        let power = f64::from(common::IRRADIANCE)
+            * f64::from(cos_incident)
+            * f64::from(element.area())
+            * f64::from(fresnel_transmittance(
+                cos_incident,
+                cos_transmitted,
+                1.0,
+                IOR,
+            ));
+        let polygon: Vec<DVec2> = object
+            .element_vertices(i)
+            .iter()
+            .map(|&v| {
+                let p = object.positions()[v as usize].as_dvec3();
+                let t = direction.as_dvec3();
+                let q = p + t * (-p.z / t.z);
+                // Texel coordinates: column from x, row from the top (v = 1) down.
+                DVec2::new(
+                    (q.x - f64::from(lo.x)) / f64::from((hi - lo).x) * n as f64,
+                    (f64::from(hi.y) - q.y) / f64::from((hi - lo).y) * n as f64,
+                )
+            })
+            .collect();
+        let area = shoelace(&polygon).abs();
+        if area <= 0.0 {
+            continue;
+        }
+        let (plo, phi) = polygon
+            .iter()
+            .fold((DVec2::INFINITY, DVec2::NEG_INFINITY), |(a, b), &p| {
+                (a.min(p), b.max(p))
+            });
+        let (r0, r1) = (
+            plo.y.floor().max(0.0) as usize,
+            (phi.y.floor() as usize).min(n - 1),
+        );
+        let (c0, c1) = (
+            plo.x.floor().max(0.0) as usize,
+            (phi.x.floor() as usize).min(n - 1),
+        );
+        for row in r0..=r1 {
+            for col in c0..=c1 {
+                let square = [
+                    DVec2::new(col as f64, row as f64),
+                    DVec2::new(col as f64 + 1.0, row as f64),
+                    DVec2::new(col as f64 + 1.0, row as f64 + 1.0),
+                    DVec2::new(col as f64, row as f64 + 1.0),
+                ];
+                let inside = clip_to_convex(&polygon, &square);
+                let a = shoelace(&inside).abs();
+                if a > 0.0 {
+                    flux[row * n + col] += power * a / area;
+                }
+            }
+        }
+    }
+    flux.iter()
+        .map(|f| f / texel_area / std::f64::consts::PI)
+        .collect()
+}
+
+/// The signed area of a polygon.
+fn shoelace(p: &[DVec2]) -> f64 {
+    let mut s = 0.0;
+    for i in 0..p.len() {
+        s += p[i].perp_dot(p[(i + 1) % p.len()]);
+    }
+    0.5 * s
+}
+
+/// `subject` clipped by the convex counter-clockwise polygon `clip` (Sutherland-Hodgman).
+fn clip_to_convex(subject: &[DVec2], clip: &[DVec2; 4]) -> Vec<DVec2> {
+    let mut out = subject.to_vec();
+    for i in 0..clip.len() {
+        let (a, b) = (clip[i], clip[(i + 1) % clip.len()]);
+        let side = |p: DVec2| (b - a).perp_dot(p - a);
+        let input = std::mem::take(&mut out);
+        for j in 0..input.len() {
+            let (p, q) = (input[j], input[(j + 1) % input.len()]);
+            let (sp, sq) = (side(p), side(q));
+            if sp >= 0.0 {
+                out.push(p);
+            }
+            if (sp >= 0.0) != (sq >= 0.0) {
+                out.push(p + (q - p) * (sp / (sp - sq)));
+            }
+        }
+        if out.is_empty() {
+            break;
+        }
+    }
+    out
+}
+
+/// `sqrt(sum (a - b)^2 / sum b^2)`.
+fn relative_rms(a: &[f64], b: &[f64]) -> f64 {
+    let (mut num, mut den) = (0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        num += (x - y) * (x - y);
+        den += y * y;
+    }
+    (num / den.max(f64::MIN_POSITIVE)).sqrt()
+}
+
+/// The means of 4 x 4 blocks of an `n x n` texture.
+fn blocks(t: &[f64], n: usize) -> Vec<f64> {
+    let m = n / 4;
+    let mut out = vec![0.0; m * m];
+    for row in 0..m * 4 {
+        for col in 0..m * 4 {
+            out[(row / 4) * m + col / 4] += t[row * n + col] / 16.0;
+        }
+    }
+    out
+}
+
+fn thousands(n: usize) -> String {
+    let s = n.to_string();
+    let mut out = String::new();
+    for (i, c) in s.chars().enumerate() {
+        if i > 0 && (s.len() - i).is_multiple_of(3) {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
+}
+
+fn report(s: &Sizes, rows: &[Row], cases: &[(&str, String, bool)], threads: usize) -> String {
+    let mut r = String::new();
+    let _ = writeln!(r, "# Accuracy\n");
+    let _ = writeln!(
+        r,
+        "Written by `cargo run --release --example accuracy -- --doc` ({threads} threads, \
+         {t} x {t} texels). Each estimator's caustic texture of the floor is compared with the \
+         exact texel-mean irradiance (as radiance of a white Lambertian floor): relative RMS \
+         error `sqrt(sum (estimate - exact)^2 / sum exact^2)` over all texels, and over the means \
+         of 4 x 4 texel blocks; energy is the texture's integral over the power that landed on \
+         the floor; time is trace + photon map + bake, one run each. The photon count of `beams` \
+         is the number of cells of the light's grid.\n",
+        t = s.texels
+    );
+    let _ = writeln!(
+        r,
+        "The exact answer projects each water element's refracted beam (flux `E cos i A T`) onto the floor and clips it against every texel, with its own clipping code (`examples/accuracy.rs`).\n"
+    );
+    for (name, what, exact) in cases {
+        let _ = writeln!(
+            r,
+            "## {name}\n\n{what}.{}\n",
+            if *exact {
+                ""
+            } else {
+                " No exact answer: the reference of each estimator is its own texture at the largest count."
+            }
+        );
+        let _ = writeln!(
+            r,
+            "![relative RMS error against photons, {name}](images/accuracy_{name}.png)\n"
+        );
+        let _ = writeln!(
+            r,
+            "| estimator | photons | time (ms) | RMS | RMS 4x4 | energy |"
+        );
+        let _ = writeln!(r, "|---|---:|---:|---:|---:|---:|");
+        for row in rows.iter().filter(|x| x.case == *name) {
+            let _ = writeln!(
+                r,
+                "| {} | {} | {:.1} | {:.2}% | {:.2}% | {:.4} |",
+                ESTIMATORS[row.estimator].1,
+                thousands(row.photons),
+                row.seconds * 1e3,
+                row.rms * 100.0,
+                row.rms_blocks * 100.0,
+                row.energy
+            );
+        }
+        let _ = writeln!(r);
+    }
+    let _ = writeln!(r, "## Verdict\n\n{}", verdict(rows, s));
+    r
+}
+
+/// The issue's targets judged from the rows.
+fn verdict(rows: &[Row], s: &Sizes) -> String {
+    let mut v = String::new();
+    let million = s
+        .counts
+        .iter()
+        .copied()
+        .find(|&c| c >= 1_000_000)
+        .unwrap_or(s.counts[s.counts.len() - 1]);
+    for case in ["pool-down", "pool-oblique"] {
+        let budget = rows
+            .iter()
+            .find(|r| r.case == case && r.estimator == 0 && r.photons == million)
+            .map(|r| r.seconds);
+        let Some(budget) = budget else { continue };
+        for (e, (_, label)) in ESTIMATORS.iter().enumerate() {
+            let best_within = |limit: f64| {
+                rows.iter()
+                    .filter(|r| r.case == case && r.estimator == e && r.seconds <= limit)
+                    .map(|r| r.rms)
+                    .fold(f64::INFINITY, f64::min)
+            };
+            let _ = writeln!(
+                v,
+                "- {case}, {label}: best RMS within the paper's {} -photon time ({:.0} ms): {:.2}%; within 4x that: {:.2}%",
+                thousands(million),
+                budget * 1e3,
+                best_within(budget) * 100.0,
+                best_within(4.0 * budget) * 100.0
+            );
+        }
+    }
+    let worst_energy = rows
+        .iter()
+        .filter(|r| r.case != "pool-smooth")
+        .map(|r| (r.energy - 1.0).abs())
+        .fold(0.0, f64::max);
+    let _ = writeln!(
+        v,
+        "- energy: worst |integral / landed - 1| over every estimator and case: {:.3}%",
+        worst_energy * 100.0
+    );
+    v
+}
+
+fn plots(
+    rows: &[Row],
+    cases: &[(&str, String, bool)],
+    dir: &std::path::Path,
+) -> Result<(), Box<dyn std::error::Error>> {
+    std::fs::create_dir_all(dir)?;
+    for (name, _, _) in cases {
+        let mut series = Vec::new();
+        for (e, (_, label)) in ESTIMATORS.iter().enumerate() {
+            let pick = |blocks: bool| -> Vec<(f64, f64)> {
+                rows.iter()
+                    .filter(|r| r.case == *name && r.estimator == e)
+                    .map(|r| (r.photons as f64, if blocks { r.rms_blocks } else { r.rms }))
+                    .filter(|p| p.1 > 0.0)
+                    .collect()
+            };
+            series.push(plot::Series {
+                label: label.to_string(),
+                points: pick(false),
+            });
+        }
+        let image = plot::draw(&plot::Plot {
+            title: format!("Relative RMS error against photons: {name}"),
+            x_label: "photons (beams: cells)".into(),
+            y_label: "relative RMS error".into(),
+            series,
+            linear_guide: false,
+        });
+        image.save(dir.join(format!("accuracy_{name}.png")))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,401 @@
+//! The estimators that deposit flux into the texture: [`Estimator::Footprint`] and
+//! [`Estimator::Beams`](super::Estimator::Beams).
+//!
+//! Each photon or beam is mapped into texel coordinates (`x` = column, `y` = row, texel `(i, j)`
+//! covering `[i, i + 1] x [j, j + 1]`) by the receiver's inverse mapping and spreads its flux over
+//! the texels with weights that sum to one, so the texture holds exactly the flux deposited. The
+//! texture is cut into bands of rows baked in parallel; each band takes the items that reach it in
+//! emission order, so the sums are the same bits at any thread count.
+//!
+//! [`Estimator::Footprint`]: super::Estimator::Footprint
+
+use glam::{DVec2, DVec3, Vec2, Vec3};
+use rayon::prelude::*;
+
+/// Rows of a band.
+const BAND: usize = 16;
+
+/// One deposit: where (in texel coordinates), how much, and which way it travelled.
+#[derive(Clone, Copy, Debug)]
+pub(super) enum Item {
+    /// A point of flux spread by the separable footprint kernel.
+    Point {
+        at: DVec2,
+        power: Vec3,
+        direction: Vec3,
+    },
+    /// A polygon of flux spread evenly over its area (corners in order; a triangle repeats its
+    /// third).
+    Polygon {
+        corners: [DVec2; 4],
+        power: Vec3,
+        direction: Vec3,
+    },
+}
+
+impl Item {
+    /// The rows `lo..=hi` it may reach with kernel half-width `blur`, or `None` if none of
+    /// `0..height`.
+    fn rows(&self, blur: f64, height: usize) -> Option<(usize, usize)> {
+        let (lo, hi) = match self {
+            Item::Point { at, .. } => (at.y - blur, at.y + blur),
+            Item::Polygon { corners, .. } => corners
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), c| {
+                    (a.min(c.y), b.max(c.y))
+                }),
+        };
+        // Points beyond the texture fold into its border rows: they are clamped in.
+        let clamp = |y: f64| (y.floor().max(0.0) as usize).min(height - 1);
+        match self {
+            Item::Point { .. } => Some((clamp(lo), clamp(hi))),
+            Item::Polygon { .. } => {
+                if hi < 0.0 || lo >= height as f64 {
+                    None
+                } else {
+                    Some((clamp(lo), clamp(hi)))
+                }
+            }
+        }
+    }
+}
+
+/// The texel weights of the separable kernel: a texel box convolved with a tent of half-width
+/// `blur` texels (a box alone at zero). `F` is the tent's cumulative distribution.
+fn tent_cdf(t: f64, blur: f64) -> f64 {
+    if blur <= 0.0 {
+        return if t >= 0.0 { 1.0 } else { 0.0 };
+    }
+    if t <= -blur {
+        0.0
+    } else if t <= 0.0 {
+        let s = t + blur;
+        s * s / (2.0 * blur * blur)
+    } else if t < blur {
+        let s = blur - t;
+        1.0 - s * s / (2.0 * blur * blur)
+    } else {
+        1.0
+    }
+}
+
+/// Calls `f(index, weight)` for the texels `0..n` along one axis that a point at `x` reaches,
+/// the kernel's spill beyond either end folded into the end texel, so the weights sum to one.
+fn axis_weights(x: f64, blur: f64, n: usize, mut f: impl FnMut(usize, f64)) {
+    let last = n - 1;
+    let lo = ((x - blur).floor().max(0.0) as usize).min(last);
+    let hi = ((x + blur).floor().max(0.0) as usize).min(last);
+    for i in lo..=hi {
+        let below = if i == 0 {
+            0.0
+        } else {
+            tent_cdf(i as f64 - x, blur)
+        };
+        let above = if i == last {
+            1.0
+        } else {
+            tent_cdf((i + 1) as f64 - x, blur)
+        };
+        let w = above - below;
+        if w > 0.0 {
+            f(i, w);
+        }
+    }
+}
+
+/// A convex polygon of at most 12 corners.
+#[derive(Clone, Copy)]
+struct Poly {
+    n: usize,
+    p: [DVec2; 12],
+}
+
+impl Poly {
+    fn new(corners: &[DVec2]) -> Self {
+        let mut p = [DVec2::ZERO; 12];
+        p[..corners.len()].copy_from_slice(corners);
+        Self {
+            n: corners.len(),
+            p,
+        }
+    }
+
+    fn corners(&self) -> &[DVec2] {
+        &self.p[..self.n]
+    }
+
+    /// The part with `coordinate(p) >= at` (`keep_above`) or `<= at`.
+    fn clip(&self, axis: usize, at: f64, keep_above: bool) -> Self {
+        let mut out = Self {
+            n: 0,
+            p: [DVec2::ZERO; 12],
+        };
+        let inside = |p: DVec2| {
+            if keep_above {
+                p[axis] >= at
+            } else {
+                p[axis] <= at
+            }
+        };
+        let c = self.corners();
+        for i in 0..c.len() {
+            let (a, b) = (c[i], c[(i + 1) % c.len()]);
+            let (ia, ib) = (inside(a), inside(b));
+            if ia && out.n < 12 {
+                out.p[out.n] = a;
+                out.n += 1;
+            }
+            if ia != ib && out.n < 12 {
+                let t = (at - a[axis]) / (b[axis] - a[axis]);
+                let mut q = a + (b - a) * t;
+                q[axis] = at;
+                out.p[out.n] = q;
+                out.n += 1;
+            }
+        }
+        out
+    }
+
+    /// Twice the signed area (shoelace).
+    fn twice_area(&self) -> f64 {
+        let c = self.corners();
+        let mut s = 0.0;
+        for i in 0..c.len() {
+            let (a, b) = (c[i], c[(i + 1) % c.len()]);
+            s += a.perp_dot(b);
+        }
+        s
+    }
+
+    fn bounds(&self) -> (DVec2, DVec2) {
+        self.corners()
+            .iter()
+            .fold((DVec2::INFINITY, DVec2::NEG_INFINITY), |(lo, hi), &c| {
+                (lo.min(c), hi.max(c))
+            })
+    }
+}
+
+/// Calls `f(column, row, fraction)` for each texel of rows `rows` (and columns `0..width`) the
+/// polygon covers, with the fraction of the polygon's area inside it (exact coverage by
+/// clipping). A polygon of no area puts everything in the texel of its centroid.
+fn cover(
+    corners: &[DVec2; 4],
+    width: usize,
+    height: usize,
+    rows: (usize, usize),
+    mut f: impl FnMut(usize, usize, f64),
+) {
+    let poly = Poly::new(corners);
+    let total = poly.twice_area().abs();
+    let (lo, hi) = poly.bounds();
+    let in_one = lo.x.floor() == hi.x.floor() && lo.y.floor() == hi.y.floor();
+    // Below this (in texels squared) a polygon is a point: it cannot be cut meaningfully.
+    if total <= 1e-18 || in_one {
+        let c = if total <= 1e-18 {
+            corners.iter().copied().sum::<DVec2>() / 4.0
+        } else {
+            (lo + hi) * 0.5
+        };
+        let (x, y) = (c.x.floor(), c.y.floor());
+        if x >= 0.0 && y >= 0.0 && (x as usize) < width && (y as usize) < height {
+            let (x, y) = (x as usize, y as usize);
+            if (rows.0..=rows.1).contains(&y) {
+                f(x, y, 1.0);
+            }
+        }
+        return;
+    }
+    let row_lo = (lo.y.floor().max(rows.0 as f64)) as usize;
+    let row_hi = (hi.y.floor().min(rows.1 as f64)) as usize;
+    for row in row_lo..=row_hi {
+        let strip = poly
+            .clip(1, row as f64, true)
+            .clip(1, (row + 1) as f64, false);
+        if strip.n < 3 {
+            continue;
+        }
+        let (slo, shi) = strip.bounds();
+        let c0 = slo.x.floor().max(0.0);
+        let c1 = shi.x.floor().min(width as f64 - 1.0);
+        if c1 < c0 {
+            continue;
+        }
+        for col in c0 as usize..=c1 as usize {
+            let piece = strip
+                .clip(0, col as f64, true)
+                .clip(0, (col + 1) as f64, false);
+            if piece.n < 3 {
+                continue;
+            }
+            let a = piece.twice_area().abs();
+            if a > 0.0 {
+                f(col, row, a / total);
+            }
+        }
+    }
+}
+
+/// What a scatter bake needs of the texels.
+pub(super) struct Texels<'a> {
+    pub width: usize,
+    pub height: usize,
+    /// Each texel's surface normal, `None` off the surface.
+    pub normals: &'a [Option<Vec3>],
+    /// Each texel's area on the surface.
+    pub areas: &'a [f32],
+}
+
+/// Deposits `items` into `out` (RGB rows of `texels.width`): each texel gets
+/// `sum weight * f(direction, n) * power / area * scale`, `f` the receiver's BRDF (given as
+/// `brdf`), only for items arriving at the front of the texel's surface. The kernel of points
+/// has half-width `blur` texels.
+pub(super) fn deposit(
+    items: &[Item],
+    blur: f64,
+    texels: &Texels<'_>,
+    scale: f32,
+    brdf: &(dyn Fn(Vec3, Vec3) -> Vec3 + Sync),
+    out: &mut [f32],
+) {
+    let (width, height) = (texels.width, texels.height);
+    let bands = height.div_ceil(BAND);
+    // Each band's items, in order: counted, then filled.
+    let ranges: Vec<Option<(usize, usize)>> =
+        items.par_iter().map(|i| i.rows(blur, height)).collect();
+    let mut starts = vec![0usize; bands + 1];
+    for &(lo, hi) in ranges.iter().flatten() {
+        for b in lo / BAND..=hi / BAND {
+            starts[b + 1] += 1;
+        }
+    }
+    for b in 0..bands {
+        starts[b + 1] += starts[b];
+    }
+    let mut fill = starts.clone();
+    let mut lists = vec![0u32; starts[bands]];
+    for (index, (lo, hi)) in ranges
+        .iter()
+        .enumerate()
+        .filter_map(|(i, r)| r.map(|r| (i, r)))
+    {
+        for b in lo / BAND..=hi / BAND {
+            lists[fill[b]] = index as u32;
+            fill[b] += 1;
+        }
+    }
+    out.par_chunks_mut(width * 3 * BAND)
+        .enumerate()
+        .for_each(|(band, rows_out)| {
+            let first = band * BAND;
+            let last = (first + BAND).min(height) - 1;
+            let mut sums = vec![DVec3::ZERO; (last - first + 1) * width];
+            let mut add = |col: usize, row: usize, weight: f64, power: Vec3, direction: Vec3| {
+                let t = row * width + col;
+                let Some(n) = texels.normals[t] else {
+                    return;
+                };
+                if direction.dot(n) >= 0.0 {
+                    return;
+                }
+                let f = brdf(direction, n);
+                sums[(row - first) * width + col] += (f * power).as_dvec3() * weight;
+            };
+            for &index in &lists[starts[band]..starts[band + 1]] {
+                match items[index as usize] {
+                    Item::Point {
+                        at,
+                        power,
+                        direction,
+                    } => {
+                        let mut xs = [(0usize, 0.0f64); 8];
+                        let mut nx = 0;
+                        axis_weights(at.x, blur, width, |i, w| {
+                            if nx < xs.len() {
+                                xs[nx] = (i, w);
+                                nx += 1;
+                            }
+                        });
+                        axis_weights(at.y, blur, height, |j, wy| {
+                            if (first..=last).contains(&j) {
+                                for &(i, wx) in &xs[..nx] {
+                                    add(i, j, wx * wy, power, direction);
+                                }
+                            }
+                        });
+                    }
+                    Item::Polygon {
+                        corners,
+                        power,
+                        direction,
+                    } => cover(&corners, width, height, (first, last), |i, j, w| {
+                        add(i, j, w, power, direction);
+                    }),
+                }
+            }
+            for (local, s) in sums.iter().enumerate() {
+                let t = first * width + local;
+                let area = texels.areas[t];
+                if area > 0.0 && texels.normals[t].is_some() {
+                    let v = (*s / f64::from(area) * f64::from(scale)).as_vec3();
+                    rows_out[local * 3..local * 3 + 3].copy_from_slice(&v.to_array());
+                }
+            }
+        });
+}
+
+/// Texel coordinates from texture coordinates: `x` = `u W`, `y` = `(1 - v) H`.
+pub(super) fn texel_coordinates(uv: Vec2, width: usize, height: usize) -> DVec2 {
+    DVec2::new(
+        f64::from(uv.x) * width as f64,
+        (1.0 - f64::from(uv.y)) * height as f64,
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tent_weights_sum_to_one() {
+        for blur in [0.0, 0.3, 1.0, 2.5] {
+            for x in [0.0, 0.2, 3.7, 9.99, 10.0, -3.0, 14.0] {
+                let mut sum = 0.0;
+                axis_weights(x, blur, 10, |_, w| sum += w);
+                assert!((sum - 1.0).abs() < 1e-12, "blur {blur} x {x}: {sum}");
+            }
+        }
+    }
+
+    #[test]
+    fn coverage_sums_to_one_and_is_exact() {
+        // A unit square at (0.5, 0.5): a quarter in each of four texels.
+        let sq = [
+            DVec2::new(0.5, 0.5),
+            DVec2::new(1.5, 0.5),
+            DVec2::new(1.5, 1.5),
+            DVec2::new(0.5, 1.5),
+        ];
+        let mut got = Vec::new();
+        cover(&sq, 4, 4, (0, 3), |i, j, w| got.push((i, j, w)));
+        assert_eq!(got.len(), 4);
+        for (_, _, w) in &got {
+            assert!((w - 0.25).abs() < 1e-12);
+        }
+        // A thin sloping triangle over many texels.
+        let tri = [
+            DVec2::new(0.1, 0.2),
+            DVec2::new(7.9, 3.3),
+            DVec2::new(2.2, 6.7),
+            DVec2::new(2.2, 6.7),
+        ];
+        let mut sum = 0.0;
+        cover(&tri, 8, 8, (0, 7), |_, _, w| sum += w);
+        assert!((sum - 1.0).abs() < 1e-12, "{sum}");
+        // Split over two bands, the parts add up.
+        let (mut a, mut b) = (0.0, 0.0);
+        cover(&tri, 8, 8, (0, 3), |_, _, w| a += w);
+        cover(&tri, 8, 8, (4, 7), |_, _, w| b += w);
+        assert!((a + b - 1.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,682 @@
+//! Beams: the flux between neighbouring rays of a light's grid, followed as one.
+//!
+//! Each cell of a light's [`EmissionGrid`] is bounded by four corner rays. Where the four take the
+//! same path (meet the same elements in the same order and land on the same element of a
+//! receiver), the cell's flux lands on the quadrilateral their landing points span: for flat
+//! elements and a directional light every refraction maps the parallel beam affinely, so the
+//! footprint is exactly that parallelogram and the flux is spread evenly over it. Cells whose
+//! corners part ways are cut into triangles, and those subdivided, down to a limit; what is left
+//! at the limit is traced as photons.
+
+use glam::{Vec2, Vec3};
+use rayon::prelude::*;
+
+use super::intersect::Prepared;
+use super::{
+    Acceleration, BruteForce, Bvh, Hit, Photon, Ray, RaySpace, TraceOptions, TwoLevel, interface,
+    on_axis_plane,
+};
+use crate::Rgb;
+use crate::error::Result;
+use crate::progress::Progress;
+use crate::scene::{EmissionGrid, Material, ObjectId, Scene, project};
+
+/// The flux of one cell (or part of a cell) of a light's grid of rays, landed on a receiver
+/// element and spread evenly over the polygon `corners`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Beam {
+    /// The receiver it landed on.
+    pub object: ObjectId,
+    /// The element of that receiver.
+    pub element: u32,
+    /// The footprint on the element, corner after corner around it; a triangle repeats its
+    /// third corner.
+    pub corners: [Vec3; 4],
+    /// Its power, W per RGB channel.
+    pub power: Rgb,
+    /// Its unit direction of travel when it landed (the mean of its corner rays').
+    pub direction: Vec3,
+}
+
+impl Beam {
+    /// The footprint's area (of its polygon, in the scene's units squared).
+    #[must_use]
+    pub fn area(&self) -> f32 {
+        let c = &self.corners;
+        let twice = (c[1] - c[0]).cross(c[2] - c[0]) + (c[2] - c[0]).cross(c[3] - c[0]);
+        0.5 * twice.length()
+    }
+}
+
+/// What [`trace_beams`] made of the light's flux.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BeamTrace {
+    /// The beams, in emission order (cell by cell, row by row).
+    pub beams: Vec<Beam>,
+    /// The photons of the parts of cells still parting ways at the subdivision limit, each
+    /// carrying its part's flux, in emission order.
+    pub photons: Vec<Photon>,
+    /// Cells of the lights' grids.
+    pub cells: usize,
+    /// Rays traced in all (corners, subdivisions and photons).
+    pub rays: usize,
+    /// Total power emitted, W per channel.
+    pub emitted_power: Rgb,
+    /// Total power of the beams and photons, W per channel: what landed on receivers.
+    pub stored_power: Rgb,
+}
+
+/// Cell rows traced together: the grain of parallel work.
+const BAND: usize = 8;
+
+/// The largest [`TraceOptions::beam_subdivisions`].
+pub const MAX_SUBDIVISIONS: u32 = 8;
+
+/// Traces the flux of every light as beams: the beam counterpart of
+/// [`trace_photons`](super::trace_photons), for [`Estimator::Beams`](crate::bake::Estimator::Beams).
+///
+/// [`TraceOptions::photons`] is the number of grid cells (shared between the lights as for
+/// photons); each cell's four corner rays are traced as photons are (Fresnel, the objects'
+/// transmittance, total internal reflection, [`TraceOptions::normals`], up to
+/// [`TraceOptions::max_depth`] events; jitter does not apply). A cell whose corners take the same
+/// path onto one receiver element becomes one [`Beam`] over the quadrilateral they span, with the
+/// cell's power times the mean of the corners' transmittances. Otherwise the cell is cut along the
+/// diagonal that keeps more of it whole, and each triangle whose corners still part ways is split
+/// in four, up to [`TraceOptions::beam_subdivisions`] times; a triangle left at the limit sends
+/// one photon from its centroid with its share of the flux. Light that escapes, is absorbed, or
+/// reaches a receiver directly is not stored, as for photons.
+///
+/// For flat elements ([`Normals::Flat`](super::Normals::Flat)) a beam's footprint and power are
+/// exact: the irradiance it deposits is the exact irradiance, provided no element smaller than a
+/// cell lies between its corners. With interpolated normals the footprint is the polygon of the
+/// corners, exact as the cells shrink.
+///
+/// Deterministic: the same scene and options give the same bits at any thread count.
+///
+/// # Errors
+/// As [`trace_photons`](super::trace_photons).
+pub fn trace_beams(scene: &Scene, options: &TraceOptions) -> Result<BeamTrace> {
+    trace_beams_impl(scene, options, None)
+}
+
+/// [`trace_beams`], reporting to `progress` (cells traced of the total) and stopping with
+/// [`Error::Cancelled`](crate::Error::Cancelled) soon after [`Progress::cancel`].
+///
+/// # Errors
+/// As [`trace_beams`], and [`Error::Cancelled`](crate::Error::Cancelled).
+pub fn trace_beams_with_progress(
+    scene: &Scene,
+    options: &TraceOptions,
+    progress: &Progress,
+) -> Result<BeamTrace> {
+    trace_beams_impl(scene, options, Some(progress))
+}
+
+fn trace_beams_impl(
+    scene: &Scene,
+    options: &TraceOptions,
+    progress: Option<&Progress>,
+) -> Result<BeamTrace> {
+    let Some((grids, t_eps)) = super::light_grids(scene, options, progress)? else {
+        return Ok(BeamTrace::default());
+    };
+    let mut out = BeamTrace::default();
+    let (mut bvh, mut two_level) = (None, None);
+    let mut emitted = glam::DVec3::ZERO;
+    for (grid, _) in grids {
+        let bands = match options.acceleration {
+            Acceleration::Auto => {
+                let two_level = two_level.get_or_insert_with(|| TwoLevel::build(scene));
+                trace_grid(scene, &*two_level, options, t_eps, &grid, progress)?
+            }
+            Acceleration::Bvh => {
+                let bvh = bvh.get_or_insert_with(|| Bvh::build(scene));
+                trace_grid(scene, &*bvh, options, t_eps, &grid, progress)?
+            }
+            Acceleration::BruteForce => {
+                trace_grid(scene, &BruteForce, options, t_eps, &grid, progress)?
+            }
+        };
+        out.cells += grid.len();
+        emitted += grid.photon_power().as_dvec3() * grid.len() as f64;
+        for band in bands {
+            out.beams.extend_from_slice(&band.beams);
+            out.photons.extend_from_slice(&band.photons);
+            out.rays += band.rays;
+        }
+    }
+    out.emitted_power = emitted.as_vec3();
+    // Summed in f64, as for photons.
+    let stored = out
+        .beams
+        .iter()
+        .map(|b| b.power.as_dvec3())
+        .sum::<glam::DVec3>()
+        + out
+            .photons
+            .iter()
+            .map(|p| p.power.as_dvec3())
+            .sum::<glam::DVec3>();
+    out.stored_power = stored.as_vec3();
+    Ok(out)
+}
+
+/// One band's beams, photons and ray count, and scratch buffers.
+#[derive(Default)]
+struct Band {
+    beams: Vec<Beam>,
+    photons: Vec<Photon>,
+    rays: usize,
+    clip: Vec<glam::DVec2>,
+    piece: Vec<glam::DVec2>,
+    spare: Vec<glam::DVec2>,
+    path: Vec<Hit>,
+}
+
+/// The most corners of a piece of a triangle clipped by an element.
+const MAX_PIECE: usize = 16;
+
+/// Where one ray of a grid ended.
+#[derive(Clone, Copy, Debug)]
+struct End {
+    /// The path: a hash of every element met, in order, and of how it ended. Equal paths have
+    /// equal keys.
+    key: u64,
+    /// Landed on a receiver after at least one specular event.
+    stored: bool,
+    position: Vec3,
+    direction: Vec3,
+    power: Rgb,
+    object: ObjectId,
+    element: u32,
+    /// The first element met, if it was refractive.
+    first: Option<(ObjectId, u32)>,
+}
+
+/// A corner of a cell or triangle: its grid coordinates and where its ray ended.
+type Corner = (Vec2, End);
+
+struct Tracer<'a, I> {
+    scene: &'a Scene,
+    intersector: &'a I,
+    options: &'a TraceOptions,
+    t_eps: f32,
+    grid: &'a EmissionGrid,
+    space: RaySpace,
+    inv: Vec3,
+}
+
+fn trace_grid<I: Prepared>(
+    scene: &Scene,
+    intersector: &I,
+    options: &TraceOptions,
+    t_eps: f32,
+    grid: &EmissionGrid,
+    progress: Option<&Progress>,
+) -> Result<Vec<Band>> {
+    let direction = grid.direction();
+    let tracer = Tracer {
+        scene,
+        intersector,
+        options,
+        t_eps,
+        grid,
+        space: RaySpace::new(&Ray::new(grid.point(0.0, 0.0), direction)),
+        inv: direction.recip(),
+    };
+    let (nu, nv) = grid.dims();
+    (0..nv.div_ceil(BAND))
+        .into_par_iter()
+        .map(|b| {
+            if let Some(p) = progress {
+                p.check()?;
+            }
+            let rows = b * BAND..((b + 1) * BAND).min(nv);
+            let mut band = Band::default();
+            // The corner rays of the band's cells, row by row.
+            let mut corners = Vec::with_capacity((nu + 1) * (rows.len() + 1));
+            for j in rows.start..=rows.end {
+                for i in 0..=nu {
+                    corners.push(tracer.corner(i as f32, j as f32));
+                }
+            }
+            band.rays += corners.len();
+            for j in 0..rows.len() {
+                for i in 0..nu {
+                    let at = |di: usize, dj: usize| corners[(j + dj) * (nu + 1) + i + di];
+                    tracer.cell([at(0, 0), at(1, 0), at(1, 1), at(0, 1)], &mut band);
+                }
+            }
+            if let Some(p) = progress {
+                p.advance((rows.len() * nu) as u64);
+            }
+            Ok(band)
+        })
+        .collect()
+}
+
+/// Mixes `value` into the path hash `key` (a SplitMix64 step).
+fn mix(key: u64, value: u64) -> u64 {
+    let mut z = (key ^ value).wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+/// The key's last value for each way a path ends.
+const ESCAPED: u64 = 1 << 62;
+const DIRECT: u64 = 2 << 62;
+const ENDED: u64 = 3 << 62;
+
+impl<I: Prepared> Tracer<'_, I> {
+    /// The ray from grid coordinates `(a, b)`, followed to its end.
+    fn corner(&self, a: f32, b: f32) -> Corner {
+        (Vec2::new(a, b), self.follow(self.grid.point(a, b), None))
+    }
+
+    /// Follows the grid's ray from `origin` as [`trace_photons`](super::trace_photons) follows a
+    /// photon, hashing the elements it meets.
+    fn follow(&self, origin: Vec3, mut path: Option<&mut Vec<Hit>>) -> End {
+        let options = self.options;
+        let mut ray = Ray::new(origin, self.grid.direction());
+        let mut power = self.grid.photon_power();
+        let mut key = 0u64;
+        let mut depth = 0u32;
+        let mut skip = None;
+        let mut first = None;
+        let end = |key: u64, fate: u64, first| End {
+            key: mix(key, fate),
+            stored: false,
+            position: Vec3::ZERO,
+            direction: Vec3::ZERO,
+            power: Vec3::ZERO,
+            object: ObjectId(0),
+            element: 0,
+            first,
+        };
+        loop {
+            let found = if depth == 0 {
+                let space = self.space.moved_to(origin);
+                self.intersector.closest_hit_prepared(
+                    self.scene,
+                    &ray,
+                    &space,
+                    self.inv,
+                    skip,
+                    options.element_test,
+                )
+            } else {
+                self.intersector
+                    .closest_hit_with(self.scene, &ray, skip, options.element_test)
+            };
+            let Some(hit) = found else {
+                return end(key, ESCAPED, first);
+            };
+            key = mix(
+                key,
+                (u64::from(hit.object.0) << 32) | u64::from(hit.element),
+            );
+            let object = &self.scene.objects()[hit.object.index()];
+            match object.material() {
+                Material::Receiver(_) => {
+                    if depth == 0 {
+                        return end(key, DIRECT, first);
+                    }
+                    let element = &object.elements()[hit.element as usize];
+                    return End {
+                        key,
+                        stored: true,
+                        position: on_axis_plane(hit.position, element),
+                        direction: ray.direction,
+                        power,
+                        object: hit.object,
+                        element: hit.element,
+                        first,
+                    };
+                }
+                Material::Refractive(medium) => {
+                    if depth == options.max_depth {
+                        return end(key, ENDED, first);
+                    }
+                    if depth == 0 {
+                        first = Some((hit.object, hit.element));
+                    }
+                    if let Some(path) = path.as_deref_mut() {
+                        path.push(hit);
+                    }
+                    depth += 1;
+                    let direction =
+                        interface(object, hit, ray.direction, medium, options, &mut power);
+                    if power.max_element() <= 0.0 {
+                        return end(key, ENDED, first);
+                    }
+                    ray = Ray {
+                        origin: hit.position,
+                        direction,
+                        t_min: self.t_eps,
+                        t_max: f32::INFINITY,
+                    };
+                    skip = Some((hit.object, hit.element));
+                }
+            }
+        }
+    }
+
+    /// One cell, its corners in order around it.
+    fn cell(&self, c: [Corner; 4], band: &mut Band) {
+        let e = c.map(|(_, e)| e);
+        if same(&e) {
+            if !e[0].stored {
+                return;
+            }
+            let corners = e.map(|e| e.position);
+            if convex(
+                &corners,
+                &self.scene.objects()[e[0].object.index()],
+                e[0].element,
+            ) {
+                band.beams.push(beam(&e, corners, 1.0));
+                return;
+            }
+        }
+        // Cut along the diagonal that leaves more of the cell whole.
+        let whole = |a: usize, b: usize, d: usize| usize::from(same(&[e[a], e[b], e[d]]));
+        let (first, second) = if whole(0, 1, 2) + whole(0, 2, 3) >= whole(0, 1, 3) + whole(1, 2, 3)
+        {
+            ([c[0], c[1], c[2]], [c[0], c[2], c[3]])
+        } else {
+            ([c[0], c[1], c[3]], [c[1], c[2], c[3]])
+        };
+        self.triangle(first, 0, 0.5, band);
+        self.triangle(second, 0, 0.5, band);
+    }
+
+    /// A triangle of `fraction` of a cell, subdivided `level` times so far.
+    fn triangle(&self, t: [Corner; 3], level: u32, fraction: f32, band: &mut Band) {
+        let e = t.map(|(_, e)| e);
+        if same(&e) {
+            if e[0].stored {
+                let p = e.map(|e| e.position);
+                band.beams
+                    .push(beam(&e, [p[0], p[1], p[2], p[2]], fraction));
+            }
+            return;
+        }
+        if self.split_exactly(&t, fraction, band) {
+            return;
+        }
+        if level < self.options.beam_subdivisions {
+            let mut mid = |a: usize, b: usize| {
+                band.rays += 1;
+                self.corner_at((t[a].0 + t[b].0) * 0.5)
+            };
+            let (m01, m12, m20) = (mid(0, 1), mid(1, 2), mid(2, 0));
+            let quarter = fraction * 0.25;
+            for child in [
+                [t[0], m01, m20],
+                [m01, t[1], m12],
+                [m20, m12, t[2]],
+                [m01, m12, m20],
+            ] {
+                self.triangle(child, level + 1, quarter, band);
+            }
+            return;
+        }
+        band.rays += 1;
+        let (_, end) = self.corner_at((t[0].0 + t[1].0 + t[2].0) / 3.0);
+        if end.stored {
+            band.photons.push(Photon {
+                position: end.position,
+                direction: end.direction,
+                power: end.power * fraction,
+                object: end.object,
+                element: end.element,
+            });
+        }
+    }
+
+    /// Splits triangle `t` (of `fraction` of a cell), whose corners part ways at their first
+    /// element, exactly: the triangle is clipped, on the emission plane, by the projection of
+    /// each first element its corners meet; each piece's path is that of the ray from its
+    /// centroid, and its corners are carried along that path plane by plane, giving the piece's
+    /// exact footprint for flat elements. `false` (nothing added) where that does not apply: a
+    /// corner that meets no refractive element first, a corner whose path after its first element
+    /// differs from its piece's, a first element that is not convex, pieces that leave part of the
+    /// triangle to an element no corner met, or a piece's centroid ray meeting another element
+    /// first.
+    fn split_exactly(&self, t: &[Corner; 3], fraction: f32, band: &mut Band) -> bool {
+        let mut firsts: [Option<(ObjectId, u32)>; 3] = [None; 3];
+        for (i, (_, e)) in t.iter().enumerate() {
+            match e.first {
+                Some(f) if !firsts[..i].contains(&Some(f)) => firsts[i] = Some(f),
+                Some(_) => {}
+                // Where a corner misses every refractive element, an element no corner met may
+                // lie in the triangle: subdivide.
+                None => return false,
+            }
+        }
+        let tri = [t[0].0.as_dvec2(), t[1].0.as_dvec2(), t[2].0.as_dvec2()];
+        let tri_area = twice_area(&tri).abs();
+        if !(tri_area > 0.0) {
+            return false;
+        }
+        let mark = band.beams.len();
+        let mut covered = 0.0;
+        for &(object, element) in firsts.iter().flatten() {
+            let o = &self.scene.objects()[object.index()];
+            band.clip.clear();
+            band.clip
+                .extend(o.element_vertices(element as usize).iter().map(|&v| {
+                    self.grid
+                        .grid_coordinates(o.positions()[v as usize])
+                        .as_dvec2()
+                }));
+            if !clip_convex(&tri, &band.clip, &mut band.piece, &mut band.spare)
+                || band.piece.len() > MAX_PIECE
+            {
+                band.beams.truncate(mark);
+                return false;
+            }
+            let piece = &band.piece;
+            let area = twice_area(piece).abs();
+            if piece.len() < 3 || !(area > 0.0) {
+                continue;
+            }
+            let centroid = piece.iter().copied().sum::<glam::DVec2>() / piece.len() as f64;
+            band.path.clear();
+            band.rays += 1;
+            let end = self.follow(
+                self.grid.point(centroid.x as f32, centroid.y as f32),
+                Some(&mut band.path),
+            );
+            // The piece's ray must meet the element first, and every corner that met it must
+            // have taken the piece's path.
+            if end.first != Some((object, element))
+                || t.iter()
+                    .any(|(_, e)| e.first == Some((object, element)) && e.key != end.key)
+            {
+                band.beams.truncate(mark);
+                return false;
+            }
+            covered += area;
+            if !end.stored {
+                continue;
+            }
+            let mut landed = [Vec3::ZERO; MAX_PIECE];
+            for (l, q) in landed.iter_mut().zip(piece.iter()) {
+                match self.carry(*q, &band.path, end.object, end.element) {
+                    Some(p) => *l = p,
+                    None => {
+                        band.beams.truncate(mark);
+                        return false;
+                    }
+                }
+            }
+            // The piece's flux, fanned into quadrilaterals (convex, as the piece) by their share
+            // of its area on the emission plane: the map is affine, so the shares are the same
+            // on the receiver.
+            let power = end.power * (fraction * (area / tri_area) as f32);
+            let n = piece.len();
+            let mut i = 1;
+            while i + 1 < n {
+                let j = (i + 2).min(n - 1);
+                let share = twice_area(&[piece[0], piece[i], piece[i + 1], piece[j]]).abs() / area;
+                band.beams.push(Beam {
+                    object: end.object,
+                    element: end.element,
+                    corners: [landed[0], landed[i], landed[i + 1], landed[j]],
+                    power: power * share as f32,
+                    direction: end.direction,
+                });
+                i += 2;
+            }
+        }
+        if covered < tri_area * (1.0 - 1e-6) {
+            band.beams.truncate(mark);
+            return false;
+        }
+        true
+    }
+
+    /// The ray from grid coordinates `q` carried along `path` (the refractive hits of a ray
+    /// near it) plane by plane, onto the plane of the receiver's `element`: where it lands, or
+    /// `None` if a plane is parallel to it.
+    fn carry(&self, q: glam::DVec2, path: &[Hit], object: ObjectId, element: u32) -> Option<Vec3> {
+        let mut origin = self.grid.point(q.x as f32, q.y as f32);
+        let mut direction = self.grid.direction();
+        let mut power = Vec3::ONE;
+        let plane_hit = |origin: Vec3, direction: Vec3, object: ObjectId, element: u32| {
+            let e = &self.scene.objects()[object.index()].elements()[element as usize];
+            let n = e.normal();
+            let denominator = n.dot(direction);
+            let t = -(n.dot(origin) + e.offset()) / denominator;
+            (t.is_finite()).then(|| (t, origin + direction * t))
+        };
+        for hit in path {
+            let (t, position) = plane_hit(origin, direction, hit.object, hit.element)?;
+            let o = &self.scene.objects()[hit.object.index()];
+            let Material::Refractive(medium) = o.material() else {
+                return None;
+            };
+            let at = Hit {
+                t,
+                position,
+                object: hit.object,
+                element: hit.element,
+            };
+            direction = interface(o, at, direction, medium, self.options, &mut power);
+            origin = position;
+        }
+        let (_, landed) = plane_hit(origin, direction, object, element)?;
+        let e = &self.scene.objects()[object.index()].elements()[element as usize];
+        Some(on_axis_plane(landed, e))
+    }
+
+    fn corner_at(&self, at: Vec2) -> Corner {
+        self.corner(at.x, at.y)
+    }
+}
+
+/// Twice the signed area of a polygon (shoelace).
+fn twice_area(p: &[glam::DVec2]) -> f64 {
+    let mut s = 0.0;
+    for i in 0..p.len() {
+        s += p[i].perp_dot(p[(i + 1) % p.len()]);
+    }
+    s
+}
+
+/// `subject` clipped by the convex polygon `clip` (either orientation) into `out` (`spare` is
+/// scratch); `false` if `clip` is not convex.
+fn clip_convex(
+    subject: &[glam::DVec2],
+    clip: &[glam::DVec2],
+    out: &mut Vec<glam::DVec2>,
+    spare: &mut Vec<glam::DVec2>,
+) -> bool {
+    out.clear();
+    let orientation = twice_area(clip).signum();
+    if orientation == 0.0 {
+        return true;
+    }
+    let m = clip.len();
+    for i in 0..m {
+        let (a, b, c) = (clip[i], clip[(i + 1) % m], clip[(i + 2) % m]);
+        if (b - a).perp_dot(c - b) * orientation < 0.0 {
+            return false;
+        }
+    }
+    out.extend_from_slice(subject);
+    for i in 0..m {
+        let (a, b) = (clip[i], clip[(i + 1) % m]);
+        let side = |p: glam::DVec2| (b - a).perp_dot(p - a) * orientation;
+        std::mem::swap(out, spare);
+        out.clear();
+        for j in 0..spare.len() {
+            let (p, q) = (spare[j], spare[(j + 1) % spare.len()]);
+            let (sp, sq) = (side(p), side(q));
+            if sp >= 0.0 {
+                out.push(p);
+            }
+            if (sp >= 0.0) != (sq >= 0.0) {
+                out.push(p + (q - p) * (sp / (sp - sq)));
+            }
+        }
+        if out.is_empty() {
+            break;
+        }
+    }
+    true
+}
+
+/// `true` if every ray took the same path.
+fn same(ends: &[End]) -> bool {
+    ends.iter()
+        .all(|e| e.key == ends[0].key && e.stored == ends[0].stored)
+}
+
+/// `true` if the quadrilateral `corners` on element `element` of `object` is convex and turns
+/// one way (a fold, where the beam crosses a caustic, is not).
+fn convex(corners: &[Vec3; 4], object: &crate::scene::Object, element: u32) -> bool {
+    let axis = object.elements()[element as usize].dominant_axis();
+    let p = corners.map(|c| project(c, axis));
+    let turn = |i: usize| {
+        let (a, b, c) = (p[i], p[(i + 1) % 4], p[(i + 2) % 4]);
+        (b - a).perp_dot(c - b)
+    };
+    let t = [turn(0), turn(1), turn(2), turn(3)];
+    t.iter().all(|&x| x > 0.0) || t.iter().all(|&x| x < 0.0)
+}
+
+/// The beam of rays `e` (which took one path) over `corners`, carrying `fraction` of a cell.
+fn beam<const N: usize>(e: &[End; N], corners: [Vec3; 4], fraction: f32) -> Beam {
+    let n = N as f32;
+    let power = e.iter().map(|e| e.power).sum::<Vec3>() * (fraction / n);
+    let direction = e
+        .iter()
+        .map(|e| e.direction)
+        .sum::<Vec3>()
+        .normalize_or(e[0].direction);
+    Beam {
+        object: e[0].object,
+        element: e[0].element,
+        corners,
+        power,
+        direction,
+    }
+}
+
+/// Checks a beam given by hand: what [`PhotonMap::with_beams`](crate::photon_map::PhotonMap)
+/// accepts.
+pub(crate) fn invalid_reason(beam: &Beam) -> Option<&'static str> {
+    if !beam.corners.iter().all(|c| c.is_finite()) {
+        return Some("a corner is not finite");
+    }
+    if !(beam.power.is_finite() && beam.power.min_element() >= 0.0) {
+        return Some("its power is not finite and non-negative");
+    }
+    if !(beam.direction.is_finite() && beam.direction != Vec3::ZERO) {
+        return Some("its direction is not finite and non-zero");
+    }
+    None
+}

@@ -1,0 +1,451 @@
+//! Beams and the estimators that deposit flux into the texture: exact against analytic answers,
+//! energy conserved, deterministic at any thread count, bad input refused.
+
+use std::sync::Arc;
+
+use caustics::bake::{BakeOptions, Estimator, bake_texture};
+use caustics::photon_map::PhotonMap;
+use caustics::scene::{
+    DirectionalLight, Material, ObjectId, Scene, SurfaceMapping, SurfacePoint, surfaces,
+};
+use caustics::trace::{
+    Beam, Normals, Refraction, TraceOptions, fresnel_transmittance, refract, trace_beams,
+    trace_photons_with_stats,
+};
+use caustics::{Error, Rgb};
+use glam::{DVec2, Vec2, Vec3};
+
+const E: f32 = 1000.0;
+const IOR: f32 = 1.33;
+
+/// A flat interface at z = 1 over the floor [-1, 1]^2 at z = 0, light `d`.
+fn flat(d: Vec3) -> (Scene, ObjectId, ObjectId) {
+    let mut scene = Scene::new();
+    let water = scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-1.0),
+            Vec2::splat(1.0),
+            1.0,
+            Material::refractive(IOR).unwrap(),
+        )
+        .unwrap(),
+    );
+    let floor = scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-1.0),
+            Vec2::splat(1.0),
+            0.0,
+            Material::receiver(),
+        )
+        .unwrap(),
+    );
+    scene.add_light(DirectionalLight::new(d, Vec3::splat(E)).unwrap());
+    (scene, water, floor)
+}
+
+/// A faceted height field of 16 x 16 quads at about z = 1 over the floor [-1.2, 1.2]^2.
+fn faceted() -> (Scene, ObjectId, ObjectId) {
+    let mut scene = Scene::new();
+    let water = scene.add_object(
+        surfaces::height_field(
+            16,
+            16,
+            Vec2::splat(-1.0),
+            Vec2::splat(1.0),
+            |x, y| 1.0 + 0.05 * (3.1 * x + 0.4).sin() + 0.04 * (2.3 * y - 1.1 * x).cos(),
+            Material::refractive(IOR).unwrap(),
+        )
+        .unwrap(),
+    );
+    let floor = scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-1.2),
+            Vec2::splat(1.2),
+            0.0,
+            Material::receiver(),
+        )
+        .unwrap(),
+    );
+    scene.add_light(DirectionalLight::new(Vec3::new(0.1, 0.05, -1.0), Vec3::splat(E)).unwrap());
+    (scene, water, floor)
+}
+
+/// The exact radiance per texel of `floor` (white Lambertian, z = 0) lit through the flat elements
+/// of `water`: each element's refracted beam projected onto the floor, clipped by every texel.
+fn exact(scene: &Scene, water: ObjectId, floor: ObjectId, d: Vec3, n: usize) -> Vec<f64> {
+    let d = d.normalize();
+    let object = scene.object(water).unwrap();
+    let b = scene.object(floor).unwrap().bounds();
+    let (lo, hi) = (b.min.truncate().as_dvec2(), b.max.truncate().as_dvec2());
+    let size = hi - lo;
+    let texel_area = size.x * size.y / (n * n) as f64;
+    let mut flux = vec![0.0; n * n];
+    for (i, element) in object.elements().iter().enumerate() {
+        let Refraction::Transmitted {
+            direction,
+            cos_incident,
+            cos_transmitted,
+        } = refract(d, element.normal(), 1.0, IOR)
+        else {
+            continue;
+        };
+        let power = f64::from(E * cos_incident * element.area())
+            * f64::from(fresnel_transmittance(
+                cos_incident,
+                cos_transmitted,
+                1.0,
+                IOR,
+            ));
+        let poly: Vec<DVec2> = object
+            .element_vertices(i)
+            .iter()
+            .map(|&v| {
+                let p = object.positions()[v as usize].as_dvec3();
+                let t = direction.as_dvec3();
+                let q = p + t * (-p.z / t.z);
+                DVec2::new(
+                    (q.x - lo.x) / size.x * n as f64,
+                    (hi.y - q.y) / size.y * n as f64,
+                )
+            })
+            .collect();
+        let area = signed_area(&poly).abs();
+        for row in 0..n {
+            for col in 0..n {
+                let a = clipped_area(&poly, col as f64, row as f64);
+                if a > 0.0 {
+                    flux[row * n + col] += power * a / area;
+                }
+            }
+        }
+    }
+    flux.iter()
+        .map(|f| f / texel_area / std::f64::consts::PI)
+        .collect()
+}
+
+fn signed_area(p: &[DVec2]) -> f64 {
+    (0..p.len())
+        .map(|i| p[i].perp_dot(p[(i + 1) % p.len()]))
+        .sum::<f64>()
+        * 0.5
+}
+
+/// The area of `poly` inside the unit square at `(x, y)`, by clipping against its four sides.
+fn clipped_area(poly: &[DVec2], x: f64, y: f64) -> f64 {
+    let mut p = poly.to_vec();
+    for (axis, at, above) in [
+        (0, x, true),
+        (0, x + 1.0, false),
+        (1, y, true),
+        (1, y + 1.0, false),
+    ] {
+        let inside = |q: DVec2| if above { q[axis] >= at } else { q[axis] <= at };
+        let input = std::mem::take(&mut p);
+        for i in 0..input.len() {
+            let (a, b) = (input[i], input[(i + 1) % input.len()]);
+            if inside(a) {
+                p.push(a);
+            }
+            if inside(a) != inside(b) {
+                let t = (at - a[axis]) / (b[axis] - a[axis]);
+                p.push(a + (b - a) * t);
+            }
+        }
+        if p.is_empty() {
+            return 0.0;
+        }
+    }
+    signed_area(&p).abs()
+}
+
+fn radiance(texture: &caustics::bake::CausticTexture) -> Vec<f64> {
+    texture
+        .image()
+        .pixels()
+        .map(|p| f64::from(p.0[0]))
+        .collect()
+}
+
+fn relative_rms(a: &[f64], b: &[f64]) -> f64 {
+    let num: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
+    let den: f64 = b.iter().map(|y| y * y).sum();
+    (num / den).sqrt()
+}
+
+/// The texture's integral (radiance x pi x texel area) over a square floor of side `side`.
+fn integral(texture: &caustics::bake::CausticTexture, side: f64) -> f64 {
+    let n = f64::from(texture.width() * texture.height());
+    radiance(texture).iter().sum::<f64>() * std::f64::consts::PI * side * side / n
+}
+
+#[test]
+fn beams_through_a_flat_interface_are_exact() {
+    for d in [Vec3::NEG_Z, Vec3::new(0.5, 0.2, -1.0)] {
+        let (scene, water, floor) = flat(d);
+        let traced = trace_beams(&scene, &TraceOptions::default().photons(4_000)).unwrap();
+        assert!(traced.beams.len() > 3_000, "{}", traced.beams.len());
+        let landed = f64::from(traced.stored_power.x);
+        let map = PhotonMap::build_beams(traced).unwrap();
+        let options = BakeOptions::default()
+            .resolution(64, 64)
+            .estimator(Estimator::Beams);
+        let texture = bake_texture(&scene, floor, &map, &options).unwrap();
+        let exact = exact(&scene, water, floor, d, 64);
+        let rms = relative_rms(&radiance(&texture), &exact);
+        // The error is at the border of the lit area, resolved by subdivision down to 1/128 of
+        // a cell and photons past that.
+        assert!(rms < 0.01, "light {d}: relative RMS {rms}");
+        // Fully lit texels away from the floor's border match the analytic irradiance
+        // E cos(i) T / pi.
+        let got = radiance(&texture);
+        let inner = |i: usize| (2..62).contains(&(i % 64)) && (2..62).contains(&(i / 64));
+        let worst = (0..64 * 64)
+            .filter(|&i| inner(i) && (exact[i] - exact[32 * 64 + 32]).abs() < 1e-9 * exact[i])
+            .map(|i| (got[i] / exact[i] - 1.0).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            worst < 1e-3,
+            "light {d}: worst interior texel off by {worst}"
+        );
+        let energy = integral(&texture, 2.0) / landed;
+        assert!((energy - 1.0).abs() < 1e-4, "light {d}: energy {energy}");
+    }
+}
+
+#[test]
+fn beams_through_facets_match_the_projected_answer() {
+    let (scene, water, floor) = faceted();
+    let d = Vec3::new(0.1, 0.05, -1.0);
+    let exact = exact(&scene, water, floor, d, 96);
+    let mut last = f64::INFINITY;
+    for cells in [2_000, 20_000, 200_000] {
+        let traced = trace_beams(&scene, &TraceOptions::default().photons(cells)).unwrap();
+        let landed = f64::from(traced.stored_power.x);
+        let map = PhotonMap::build_beams(traced).unwrap();
+        let options = BakeOptions::default()
+            .resolution(96, 96)
+            .estimator(Estimator::Beams);
+        let texture = bake_texture(&scene, floor, &map, &options).unwrap();
+        let rms = relative_rms(&radiance(&texture), &exact);
+        let energy = integral(&texture, 2.4) / landed;
+        println!(
+            "{cells} cells: relative RMS {:.3}%, energy {energy:.6}",
+            rms * 100.0
+        );
+        assert!((energy - 1.0).abs() < 1e-4, "energy {energy}");
+        assert!(
+            rms < last,
+            "{cells} cells: {rms} does not fall below {last}"
+        );
+        last = rms;
+    }
+    assert!(last < 0.01, "relative RMS {last} at 200,000 cells");
+}
+
+#[test]
+fn footprint_conserves_energy_and_counts_photons() {
+    let (scene, _, floor) = faceted();
+    let (photons, stats) =
+        trace_photons_with_stats(&scene, &TraceOptions::default().photons(50_000)).unwrap();
+    let map = PhotonMap::build(photons.clone()).unwrap();
+    for blur in [0.0, 0.5, 1.0, 3.0] {
+        let options = BakeOptions::default()
+            .resolution(48, 48)
+            .estimator(Estimator::Footprint)
+            .footprint_blur(blur);
+        let texture = bake_texture(&scene, floor, &map, &options).unwrap();
+        let energy = integral(&texture, 2.4) / f64::from(stats.stored_power.x);
+        assert!((energy - 1.0).abs() < 1e-5, "blur {blur}: energy {energy}");
+    }
+    // No blur: each texel is the power landed in it over its area, over pi.
+    let options = BakeOptions::default()
+        .resolution(48, 48)
+        .estimator(Estimator::Footprint)
+        .footprint_blur(0.0);
+    let texture = bake_texture(&scene, floor, &map, &options).unwrap();
+    let mut counted = vec![0.0f64; 48 * 48];
+    for p in &photons {
+        let col = (((p.position.x + 1.2) / 2.4 * 48.0).floor() as usize).min(47);
+        let row = (((1.2 - p.position.y) / 2.4 * 48.0).floor() as usize).min(47);
+        counted[row * 48 + col] += f64::from(p.power.x);
+    }
+    // Equal but for photons within rounding of a texel's edge, which may fall either side.
+    let texel_area = (2.4f64 / 48.0).powi(2);
+    let one = f64::from(photons[0].power.x) / texel_area / std::f64::consts::PI;
+    let mut moved = 0;
+    for (got, power) in radiance(&texture).iter().zip(&counted) {
+        let want = power / texel_area / std::f64::consts::PI;
+        if (got - want).abs() > 1e-4 * want.max(1.0) {
+            moved += 1;
+            assert!((got - want).abs() <= 2.01 * one, "{got} vs {want}");
+        }
+    }
+    assert!(moved < 48 * 48 / 20, "{moved} texels differ");
+}
+
+#[test]
+fn beams_and_their_bake_are_the_same_bits_at_any_thread_count() {
+    let (scene, _, floor) = faceted();
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                let options = TraceOptions::default()
+                    .photons(30_000)
+                    .normals(Normals::Interpolated);
+                let traced = trace_beams(&scene, &options).unwrap();
+                let beams = traced.beams.clone();
+                let map = PhotonMap::build_beams(traced).unwrap();
+                let mut textures = Vec::new();
+                for e in [Estimator::Beams, Estimator::Footprint] {
+                    let options = BakeOptions::default().resolution(64, 64).estimator(e);
+                    let t = bake_texture(&scene, floor, &map, &options).unwrap();
+                    textures.push(
+                        t.image()
+                            .as_raw()
+                            .iter()
+                            .map(|v| v.to_bits())
+                            .collect::<Vec<_>>(),
+                    );
+                }
+                (beams, textures)
+            })
+    };
+    let one = run(1);
+    for threads in [2, 3] {
+        let other = run(threads);
+        assert_eq!(one.0, other.0, "beams differ at {threads} threads");
+        assert_eq!(one.1, other.1, "textures differ at {threads} threads");
+    }
+}
+
+#[test]
+fn smooth_normals_converge() {
+    let (scene, _, floor) = faceted();
+    let bake = |cells: usize| {
+        let options = TraceOptions::default()
+            .photons(cells)
+            .normals(Normals::Interpolated);
+        let map = PhotonMap::build_beams(trace_beams(&scene, &options).unwrap()).unwrap();
+        let options = BakeOptions::default()
+            .resolution(64, 64)
+            .estimator(Estimator::Beams);
+        radiance(&bake_texture(&scene, floor, &map, &options).unwrap())
+    };
+    let reference = bake(400_000);
+    let coarse = relative_rms(&bake(10_000), &reference);
+    let fine = relative_rms(&bake(100_000), &reference);
+    println!(
+        "interpolated normals: 10,000 cells {:.3}%, 100,000 cells {:.3}%",
+        coarse * 100.0,
+        fine * 100.0
+    );
+    assert!(fine < coarse && fine < 0.02, "{coarse} -> {fine}");
+}
+
+/// A mapping with no inverse.
+#[derive(Debug)]
+struct Forward;
+
+impl SurfaceMapping for Forward {
+    fn surface_point(&self, uv: Vec2) -> Option<SurfacePoint> {
+        Some(SurfacePoint {
+            position: Vec3::new(uv.x, uv.y, 0.0),
+            normal: Vec3::Z,
+            element: 0,
+        })
+    }
+}
+
+#[test]
+fn bad_input_is_refused() {
+    let (scene, _, floor) = flat(Vec3::NEG_Z);
+    let too_deep = trace_beams(&scene, &TraceOptions::default().beam_subdivisions(9));
+    assert!(matches!(
+        too_deep,
+        Err(Error::InvalidOption {
+            name: "beam_subdivisions",
+            ..
+        })
+    ));
+    let blur = bake_texture(
+        &scene,
+        floor,
+        &PhotonMap::default(),
+        &BakeOptions::default()
+            .estimator(Estimator::Footprint)
+            .footprint_blur(3.5),
+    );
+    assert!(matches!(
+        blur,
+        Err(Error::InvalidOption {
+            name: "footprint_blur",
+            ..
+        })
+    ));
+    let good = Beam {
+        object: floor,
+        element: 0,
+        corners: [Vec3::ZERO, Vec3::X, Vec3::ONE, Vec3::Y],
+        power: Rgb::ONE,
+        direction: Vec3::NEG_Z,
+    };
+    for (beam, index) in [
+        (
+            Beam {
+                corners: [Vec3::NAN; 4],
+                ..good
+            },
+            1,
+        ),
+        (
+            Beam {
+                power: Vec3::splat(-1.0),
+                ..good
+            },
+            1,
+        ),
+        (
+            Beam {
+                direction: Vec3::ZERO,
+                ..good
+            },
+            1,
+        ),
+    ] {
+        let map = PhotonMap::default().with_beams(vec![good, beam]);
+        assert!(matches!(map, Err(Error::InvalidBeam { index: i, .. }) if i == index));
+    }
+    // A receiver whose mapping has no inverse cannot take deposits.
+    let mut scene = Scene::new();
+    let floor = scene.add_object(
+        surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 0.0, Material::receiver())
+            .unwrap()
+            .with_mapping(Arc::new(Forward)),
+    );
+    for estimator in [Estimator::Beams, Estimator::Footprint] {
+        let r = bake_texture(
+            &scene,
+            floor,
+            &PhotonMap::default(),
+            &BakeOptions::default().estimator(estimator),
+        );
+        assert!(
+            matches!(r, Err(Error::NoInverseMapping { object: 0, .. })),
+            "{r:?}"
+        );
+    }
+    // An empty map bakes black.
+    let (scene, _, floor) = flat(Vec3::NEG_Z);
+    let t = bake_texture(
+        &scene,
+        floor,
+        &PhotonMap::default(),
+        &BakeOptions::default().estimator(Estimator::Beams),
+    )
+    .unwrap();
+    assert_eq!(t.mean(), Rgb::ZERO);
+}
