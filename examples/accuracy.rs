@@ -50,8 +50,9 @@ const IOR: f32 = 1.33;
 static SUBDIVISIONS: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(3);
 
 /// The estimators compared, with the options each is baked with.
-const ESTIMATORS: [(Estimator, &str); 4] = [
+const ESTIMATORS: [(Estimator, &str); 5] = [
     (Estimator::Paper, "paper k-NN (k = 16)"),
+    (Estimator::BoundaryCorrected, "corrected k-NN (k = 16)"),
     (Estimator::Converging, "converging k-NN"),
     (Estimator::Footprint, "texel footprint"),
     (Estimator::Beams, "beams"),
@@ -497,7 +498,8 @@ fn report(s: &Sizes, rows: &[Row], cases: &[(&str, String, bool)], threads: usiz
         );
         let _ = writeln!(
             r,
-            "![relative RMS error against photons, {name}](images/accuracy_{name}.png)\n"
+            "![relative RMS error against photons, {name}](images/accuracy_{name}.png)\n\n\
+             ![the same over 4 x 4 texel blocks](images/accuracy_{name}_4x4.png)\n"
         );
         let _ = writeln!(
             r,
@@ -574,28 +576,38 @@ fn plots(
 ) -> Result<(), Box<dyn std::error::Error>> {
     std::fs::create_dir_all(dir)?;
     for (name, _, _) in cases {
-        let mut series = Vec::new();
-        for (e, (_, label)) in ESTIMATORS.iter().enumerate() {
-            let pick = |blocks: bool| -> Vec<(f64, f64)> {
-                rows.iter()
-                    .filter(|r| r.case == *name && r.estimator == e)
-                    .map(|r| (r.photons as f64, if blocks { r.rms_blocks } else { r.rms }))
-                    .filter(|p| p.1 > 0.0)
-                    .collect()
-            };
-            series.push(plot::Series {
-                label: label.to_string(),
-                points: pick(false),
+        for blocks in [false, true] {
+            let series = ESTIMATORS
+                .iter()
+                .enumerate()
+                .map(|(e, (_, label))| plot::Series {
+                    label: label.to_string(),
+                    points: rows
+                        .iter()
+                        .filter(|r| r.case == *name && r.estimator == e)
+                        .map(|r| {
+                            (
+                                r.photons as f64,
+                                if blocks { r.rms_blocks } else { r.rms },
+                            )
+                        })
+                        .filter(|p| p.1 > 0.0)
+                        .collect(),
+                })
+                .collect();
+            let image = plot::draw(&plot::Plot {
+                title: format!(
+                    "Relative RMS error against photons: {name}{}",
+                    if blocks { ", 4 x 4 texel blocks" } else { "" }
+                ),
+                x_label: "photons (beams: cells)".into(),
+                y_label: "relative RMS error".into(),
+                series,
+                linear_guide: false,
             });
+            let suffix = if blocks { "_4x4" } else { "" };
+            image.save(dir.join(format!("accuracy_{name}{suffix}.png")))?;
         }
-        let image = plot::draw(&plot::Plot {
-            title: format!("Relative RMS error against photons: {name}"),
-            x_label: "photons (beams: cells)".into(),
-            y_label: "relative RMS error".into(),
-            series,
-            linear_guide: false,
-        });
-        image.save(dir.join(format!("accuracy_{name}.png")))?;
     }
     Ok(())
 }

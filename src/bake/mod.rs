@@ -18,9 +18,20 @@ use crate::progress::Progress;
 use crate::scene::{Material, ObjectId, Receiver, Scene, SurfaceMapping, SurfacePoint};
 
 /// The density estimator of [`bake_texture`].
+///
+/// `docs/ACCURACY.md` compares them against exact answers (`cargo run --release --example
+/// accuracy`): for the faceted pool, [`Estimator::Beams`] reaches a given error in a small
+/// fraction of the time of any photon estimate, which is why [`Estimator::Auto`], the default,
+/// takes it wherever the photon map holds beams.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum Estimator {
+    /// The default: [`Estimator::Beams`] for a receiver the photon map holds beams of (from
+    /// [`trace_beams`](crate::trace::trace_beams)), the least error for the time by the study of
+    /// `docs/ACCURACY.md`; [`Estimator::BoundaryCorrected`] for a receiver of photons alone, the
+    /// paper's sharp k-NN look at its cost.
+    #[default]
+    Auto,
     /// The paper's estimate, exactly: the `k` nearest photons' weighted power over `pi r^2`,
     /// `r` the distance to the farthest. It counts that farthest photon, which lies on the
     /// disc's boundary, in full, and so overestimates by about `1 / (2k)` (3% at `k = 16`; see
@@ -29,8 +40,7 @@ pub enum Estimator {
     /// The paper's gather with the boundary photon given half weight:
     /// `(sum_{i<k} f P_i + f P_k / 2) / (pi r^2)`. For stratified photons (the default jittered
     /// grid, and smooth refractions of it) this reduces the bias to +0.6% at `k = 16`; for
-    /// uncorrelated (Poisson) photons it halves it. The default.
-    #[default]
+    /// uncorrelated (Poisson) photons it halves it. What [`Estimator::Auto`] bakes photons with.
     BoundaryCorrected,
     /// Fixed-radius density estimation, for speed: every photon within the radius `r`
     /// ([`BakeOptions::splat_radius`]) of a texel adds its power weighted by the 2D Epanechnikov
@@ -80,6 +90,7 @@ impl Estimator {
     #[must_use]
     pub fn name(self) -> &'static str {
         match self {
+            Self::Auto => "Auto",
             Self::Paper => "Paper",
             Self::BoundaryCorrected => "BoundaryCorrected",
             Self::Splat => "Splat",
@@ -92,6 +103,15 @@ impl Estimator {
     /// `true` for the estimators that deposit flux into the texture.
     fn scatters(self) -> bool {
         matches!(self, Self::Footprint | Self::Beams)
+    }
+
+    /// The estimator `self` stands for on a receiver with (or without) beams.
+    fn resolve(self, beams: bool) -> Self {
+        match self {
+            Self::Auto if beams => Self::Beams,
+            Self::Auto => Self::BoundaryCorrected,
+            e => e,
+        }
     }
 }
 
@@ -312,7 +332,7 @@ impl Default for BakeOptions {
             attenuation: 1.0,
             min_photons: None,
             max_radius: None,
-            estimator: Estimator::BoundaryCorrected,
+            estimator: Estimator::Auto,
             splat_radius: None,
             coherent: true,
             footprint_blur: 1.0,
@@ -425,10 +445,19 @@ impl Baker {
                 mapping.surface_point(uv)
             })
             .collect::<Vec<Option<SurfacePoint>>>();
-        let scatter = if options.estimator.scatters() {
+        // `Auto` prepares for beams where the mapping allows; a map with beams on a receiver
+        // without an inverse mapping is refused at the bake.
+        let auto = options.estimator == Estimator::Auto
+            && receiver.surface_mapping().is_some_and(|m| {
+                points.iter().flatten().next().is_some_and(|sp| {
+                    m.texture_coordinates(sp.position, sp.element).is_some()
+                        && m.area_per_uv(sp).is_some()
+                })
+            });
+        let scatter = if options.estimator.scatters() || auto {
             let no_inverse = || Error::NoInverseMapping {
                 object: object.index(),
-                estimator: options.estimator.name(),
+                estimator: options.estimator.resolve(true).name(),
             };
             let mapping = receiver.surface_mapping_arc().ok_or_else(no_inverse)?;
             let texels = f64::from(width) * f64::from(height);
@@ -539,8 +568,16 @@ impl Baker {
             p.start(texels);
             p.check()?;
         }
-        if let Some(scatter) = &self.scatter {
-            self.scatter_all(scatter, photon_map, image.as_mut())?;
+        let estimator = self
+            .options
+            .estimator
+            .resolve(!photon_map.beams_on(self.object).is_empty());
+        if estimator.scatters() {
+            let scatter = self.scatter.as_ref().ok_or(Error::NoInverseMapping {
+                object: self.object.index(),
+                estimator: estimator.name(),
+            })?;
+            self.scatter_all(scatter, estimator, photon_map, image.as_mut())?;
             if let Some(p) = progress {
                 p.advance(texels);
             }
@@ -553,7 +590,7 @@ impl Baker {
             return Ok(());
         };
         let n = photons.len();
-        let cone = self.options.estimator == Estimator::Converging;
+        let cone = estimator == Estimator::Converging;
         let k = if cone { converging_k(k, n) } else { k };
         // The radius that would hold `k` photons if they were spread evenly over the receiver.
         let even = (k as f32 * self.area / (std::f32::consts::PI * n as f32)).sqrt();
@@ -565,13 +602,13 @@ impl Baker {
                 .options
                 .max_radius
                 .unwrap_or(BakeOptions::AUTO_REACH_FACTOR * even),
-            splat: (self.options.estimator == Estimator::Splat)
+            splat: (estimator == Estimator::Splat)
                 .then(|| self.options.splat_radius.unwrap_or(even)),
             brdf: self.receiver.brdf(),
             constant: self.receiver.brdf().constant(),
             scale: self.options.attenuation / std::f32::consts::PI,
             corrected: matches!(
-                self.options.estimator,
+                estimator,
                 Estimator::BoundaryCorrected | Estimator::Converging
             ),
             cone,
@@ -613,13 +650,14 @@ impl Baker {
     fn scatter_all(
         &self,
         scatter: &Scatter,
+        estimator: Estimator,
         photon_map: &PhotonMap,
         out: &mut [f32],
     ) -> Result<()> {
         let (width, height) = (self.options.width as usize, self.options.height as usize);
         let mapping = &*scatter.mapping;
         let photons = photon_map.photons_on(self.object);
-        let beams = if self.options.estimator == Estimator::Beams {
+        let beams = if estimator == Estimator::Beams {
             photon_map.beams_on(self.object)
         } else {
             &[]
@@ -648,7 +686,7 @@ impl Baker {
                 direction: p.direction,
             })
         }));
-        let blur = match self.options.estimator {
+        let blur = match estimator {
             Estimator::Footprint => f64::from(self.options.footprint_blur),
             _ => 0.0,
         };
