@@ -585,12 +585,7 @@ fn plots(
                     points: rows
                         .iter()
                         .filter(|r| r.case == *name && r.estimator == e)
-                        .map(|r| {
-                            (
-                                r.photons as f64,
-                                if blocks { r.rms_blocks } else { r.rms },
-                            )
-                        })
+                        .map(|r| (r.photons as f64, if blocks { r.rms_blocks } else { r.rms }))
                         .filter(|p| p.1 > 0.0)
                         .collect(),
                 })

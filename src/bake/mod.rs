@@ -343,7 +343,7 @@ impl Default for BakeOptions {
 /// Bakes the caustic texture of receiver `object` from `photon_map` by the paper's density
 /// estimate.
 ///
-/// For each texel, the receiver's [`SurfaceMapping`](crate::scene::SurfaceMapping) gives the world
+/// For each texel, the receiver's [`SurfaceMapping`] gives the world
 /// point `x` and normal `n` at the texel's centre. The `k` photons of that receiver nearest to
 /// `x` among those travelling into the front of the surface (`direction · n < 0`), within the
 /// reach, are gathered and summed:
