@@ -11,13 +11,18 @@
 //!   object's element, index and position lists, where ours read a packed per-element copy.
 //!
 //! Scenes: the examples' pool (the regular Fournier-Reeves water, 128 x 128 quads = 32,768
-//! triangles, over a floor), and a glass icosphere of 20,480 triangles over a floor (no height
-//! field: `TwoLevel` is one BVH there). Rays: the light's emission grid (the first rays of the
-//! photons), and those rays refracted at their first hit on the refractive object (leaving the
-//! element they start on). Before timing, every structure's hits are compared with `Bvh`'s (the
-//! same element, the same `t` bit for bit) and the counts printed.
+//! triangles, over a floor), a glass icosphere of 20,480 triangles over a floor, and a soup of
+//! 20,000 random triangles over a floor (no height field: `TwoLevel` is one BVH there). Rays: the
+//! light's emission grid (the first rays of the photons), and those rays refracted at their first
+//! hit on the refractive object (leaving the element they start on). Before timing, every
+//! structure's hits are compared with `Bvh`'s (the same element, the same `t` bit for bit) and
+//! the counts printed.
 //!
-//! `cargo bench --bench obvhs` (`-- --quick` for a short run).
+//! `cargo bench --bench obvhs` (`-- --quick` for a short run). Instruction counts: run the bench
+//! binary under `valgrind --tool=callgrind` with `--bench --profile-time 1 obvhs_pool_` (one scene
+//! per run) and divide each timed loop's (`first_bvh`, `refracted_cwbvh`, ...) inclusive count by
+//! its calls; the set-up builds every scene's structures once, so the build functions' counts mix
+//! the scenes.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -366,17 +371,44 @@ fn our_hit(
 }
 
 /// The number of `rays` that hit something.
+#[inline(always)]
 fn count(rays: &[Query], hit: impl Fn(&Query) -> Option<(ObjectId, u32, f32)>) -> usize {
     rays.iter().filter(|q| hit(q).is_some()).count()
 }
 
+// The timed loops, one function per structure and ray set, never inlined, so that a profiler
+// (`valgrind --tool=callgrind`) reports each one's instructions per call (each reads its own
+// constant, so that the compiler cannot merge the identical pairs).
+macro_rules! timed_loops {
+    ($($name:ident = $id:literal: $acc:ty, |$q:ident, $scene:ident, $a:ident, $e:ident| $hit:expr;)*) => {$(
+        #[inline(never)]
+        fn $name(rays: &[Query], $scene: &Scene, $a: &$acc, $e: &[(ObjectId, u32)]) -> usize {
+            black_box($id);
+            count(rays, |$q| $hit)
+        }
+    )*};
+}
+
+timed_loops! {
+    first_bvh = 0u8: Bvh, |q, scene, bvh, _e| our_hit(bvh, scene, q);
+    refracted_bvh = 1u8: Bvh, |q, scene, bvh, _e| our_hit(bvh, scene, q);
+    first_two_level = 2u8: TwoLevel, |q, scene, two, _e| our_hit(two, scene, q);
+    refracted_two_level = 3u8: TwoLevel, |q, scene, two, _e| our_hit(two, scene, q);
+    first_cwbvh = 4u8: CwBvh, |q, scene, cw, e| cw_hit(cw, e, scene, q);
+    refracted_cwbvh = 5u8: CwBvh, |q, scene, cw, e| cw_hit(cw, e, scene, q);
+    first_bvh2 = 6u8: Bvh2, |q, scene, b2, e| bvh2_hit(b2, e, scene, q);
+    refracted_bvh2 = 7u8: Bvh2, |q, scene, b2, e| bvh2_hit(b2, e, scene, q);
+}
+
 const PARAMS: BvhBuildParams = BvhBuildParams::medium_build();
 
+#[inline(never)]
 fn build_cw(scene: &Scene, elements: &[(ObjectId, u32)], origin_scale: f32) -> CwBvh {
     let boxes = boxes(scene, elements, origin_scale);
     obvhs::cwbvh::builder::build_cwbvh(&boxes, PARAMS, &mut Duration::default())
 }
 
+#[inline(never)]
 fn build_bvh2(scene: &Scene, elements: &[(ObjectId, u32)], origin_scale: f32) -> Bvh2 {
     let boxes = boxes(scene, elements, origin_scale);
     obvhs::bvh2::builder::build_bvh2(&boxes, PARAMS, &mut Duration::default())
@@ -474,17 +506,42 @@ fn obvhs_against_ours(c: &mut Criterion) {
         for (set, rays) in [("first", &first), ("refracted", &refracted)] {
             let mut g = group(c, &format!("obvhs_{name}_{set}_rays"));
             g.throughput(Throughput::Elements(rays.len() as u64));
+            let first = set == "first";
             g.bench_function("ours_bvh", |b| {
-                b.iter(|| black_box(count(rays, |q| our_hit(&bvh, &scene, q))))
+                b.iter(|| {
+                    if first {
+                        black_box(first_bvh(rays, &scene, &bvh, &elements))
+                    } else {
+                        black_box(refracted_bvh(rays, &scene, &bvh, &elements))
+                    }
+                })
             });
             g.bench_function("ours_two_level", |b| {
-                b.iter(|| black_box(count(rays, |q| our_hit(&two, &scene, q))))
+                b.iter(|| {
+                    if first {
+                        black_box(first_two_level(rays, &scene, &two, &elements))
+                    } else {
+                        black_box(refracted_two_level(rays, &scene, &two, &elements))
+                    }
+                })
             });
             g.bench_function("obvhs_cwbvh_ploc", |b| {
-                b.iter(|| black_box(count(rays, |q| cw_hit(&cw, &elements, &scene, q))))
+                b.iter(|| {
+                    if first {
+                        black_box(first_cwbvh(rays, &scene, &cw, &elements))
+                    } else {
+                        black_box(refracted_cwbvh(rays, &scene, &cw, &elements))
+                    }
+                })
             });
             g.bench_function("obvhs_bvh2_ploc", |b| {
-                b.iter(|| black_box(count(rays, |q| bvh2_hit(&b2, &elements, &scene, q))))
+                b.iter(|| {
+                    if first {
+                        black_box(first_bvh2(rays, &scene, &b2, &elements))
+                    } else {
+                        black_box(refracted_bvh2(rays, &scene, &b2, &elements))
+                    }
+                })
             });
             g.finish();
         }
