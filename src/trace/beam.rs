@@ -173,6 +173,25 @@ struct Band {
     path: Vec<Hit>,
 }
 
+/// Where [`Tracer::split_exactly`] probes a triangle for the elements its corners did not meet,
+/// in barycentric coordinates: the edges' midpoints and thirds, the centroid.
+const PROBES: [[f32; 3]; 10] = [
+    [0.5, 0.5, 0.0],
+    [0.0, 0.5, 0.5],
+    [0.5, 0.0, 0.5],
+    [1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0],
+    [2.0 / 3.0, 1.0 / 3.0, 0.0],
+    [1.0 / 3.0, 2.0 / 3.0, 0.0],
+    [0.0, 2.0 / 3.0, 1.0 / 3.0],
+    [0.0, 1.0 / 3.0, 2.0 / 3.0],
+    [1.0 / 3.0, 0.0, 2.0 / 3.0],
+    [2.0 / 3.0, 0.0, 1.0 / 3.0],
+];
+
+/// The largest part of a triangle, uncovered by the pieces of the elements found in it, that is
+/// given to the pieces rather than subdivided for.
+const SLIVER: f64 = 0.01;
+
 /// The most corners of a piece of a triangle clipped by an element.
 const MAX_PIECE: usize = 16;
 
@@ -445,24 +464,69 @@ impl<I: Prepared> Tracer<'_, I> {
     /// triangle to an element no corner met, or a piece's centroid ray meeting another element
     /// first.
     fn split_exactly(&self, t: &[Corner; 3], fraction: f32, band: &mut Band) -> bool {
-        let mut firsts: [Option<(ObjectId, u32)>; 3] = [None; 3];
-        for (i, (_, e)) in t.iter().enumerate() {
-            match e.first {
-                Some(f) if !firsts[..i].contains(&Some(f)) => firsts[i] = Some(f),
-                Some(_) => {}
-                // Where a corner misses every refractive element, an element no corner met may
-                // lie in the triangle: subdivide.
-                None => return false,
+        let mut firsts = [(ObjectId(0), 0u32); 3 + PROBES.len()];
+        let mut count = 0;
+        // Whether a ray of the triangle met no refractive element: then the part the pieces
+        // leave is light that misses them.
+        let mut missed = false;
+        let add = |first: Option<(ObjectId, u32)>,
+                   firsts: &mut [(ObjectId, u32)],
+                   count: &mut usize,
+                   missed: &mut bool| match first {
+            Some(f) => {
+                if !firsts[..*count].contains(&f) {
+                    firsts[*count] = f;
+                    *count += 1;
+                }
             }
+            None => *missed = true,
+        };
+        for (_, e) in t {
+            add(e.first, &mut firsts, &mut count, &mut missed);
         }
+        if count == 0 {
+            return false;
+        }
+        match self.pieces(t, &firsts[..count], missed, fraction, band) {
+            Some(true) => return true,
+            Some(false) => {}
+            None => return false,
+        }
+        // The pieces leave part of the triangle to elements no corner met: probe it for them,
+        // and try once more.
+        for [a, b, c] in PROBES {
+            band.rays += 1;
+            let at = t[0].0 * a + t[1].0 * b + t[2].0 * c;
+            add(
+                self.corner_at(at).1.first,
+                &mut firsts,
+                &mut count,
+                &mut missed,
+            );
+        }
+        self.pieces(t, &firsts[..count], missed, fraction, band) == Some(true)
+    }
+
+    /// The beams of triangle `t` clipped by the projections of elements `firsts`: `Some(true)`
+    /// with the beams added, `Some(false)` (nothing added) if the pieces leave part of the
+    /// triangle uncovered (unless `missed`: a ray of it met no element, so part of its light
+    /// misses them), `None` (nothing added) if the exact split does not apply.
+    fn pieces(
+        &self,
+        t: &[Corner; 3],
+        firsts: &[(ObjectId, u32)],
+        missed: bool,
+        fraction: f32,
+        band: &mut Band,
+    ) -> Option<bool> {
         let tri = [t[0].0.as_dvec2(), t[1].0.as_dvec2(), t[2].0.as_dvec2()];
         let tri_area = twice_area(&tri).abs();
         if !(tri_area > 0.0) {
-            return false;
+            return None;
         }
         let mark = band.beams.len();
         let mut covered = 0.0;
-        for &(object, element) in firsts.iter().flatten() {
+        for &(object, element) in firsts {
             let o = &self.scene.objects()[object.index()];
             band.clip.clear();
             band.clip
@@ -475,7 +539,7 @@ impl<I: Prepared> Tracer<'_, I> {
                 || band.piece.len() > MAX_PIECE
             {
                 band.beams.truncate(mark);
-                return false;
+                return None;
             }
             let piece = &band.piece;
             let area = twice_area(piece).abs();
@@ -496,7 +560,7 @@ impl<I: Prepared> Tracer<'_, I> {
                     .any(|(_, e)| e.first == Some((object, element)) && e.key != end.key)
             {
                 band.beams.truncate(mark);
-                return false;
+                return None;
             }
             covered += area;
             if !end.stored {
@@ -508,7 +572,7 @@ impl<I: Prepared> Tracer<'_, I> {
                     Some(p) => *l = p,
                     None => {
                         band.beams.truncate(mark);
-                        return false;
+                        return None;
                     }
                 }
             }
@@ -531,11 +595,22 @@ impl<I: Prepared> Tracer<'_, I> {
                 i += 2;
             }
         }
-        if covered < tri_area * (1.0 - 1e-6) {
-            band.beams.truncate(mark);
-            return false;
+        if missed {
+            return Some(true);
         }
-        true
+        if covered < tri_area * (1.0 - SLIVER) {
+            band.beams.truncate(mark);
+            return Some(false);
+        }
+        // A sliver of an element no ray met (a corner of a neighbour) may be left: its flux goes
+        // to the pieces, in proportion.
+        if covered < tri_area {
+            let scale = (tri_area / covered) as f32;
+            for beam in &mut band.beams[mark..] {
+                beam.power *= scale;
+            }
+        }
+        Some(true)
     }
 
     /// The ray from grid coordinates `q` carried along `path` (the refractive hits of a ray
