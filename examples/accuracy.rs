@@ -50,13 +50,17 @@ const IOR: f32 = 1.33;
 static SUBDIVISIONS: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(3);
 
 /// The estimators compared, with the options each is baked with.
-const ESTIMATORS: [(Estimator, &str); 5] = [
+const ESTIMATORS: [(Estimator, &str); 6] = [
     (Estimator::Paper, "paper k-NN (k = 16)"),
     (Estimator::BoundaryCorrected, "corrected k-NN (k = 16)"),
     (Estimator::Converging, "converging k-NN"),
+    (Estimator::Converging, "converging, energy kept"),
     (Estimator::Footprint, "texel footprint"),
     (Estimator::Beams, "beams"),
 ];
+
+/// The estimator of `ESTIMATORS` baked with `BakeOptions::conserve_energy`.
+const CONSERVING: usize = 3;
 
 struct Sizes {
     texels: u32,
@@ -287,7 +291,8 @@ fn run(
         .beam_subdivisions(SUBDIVISIONS.load(std::sync::atomic::Ordering::Relaxed));
     let bake = BakeOptions::default()
         .resolution(texels, texels)
-        .estimator(estimator);
+        .estimator(estimator)
+        .conserve_energy(e == CONSERVING);
     let t = Instant::now();
     let (map, landed) = if estimator == Estimator::Beams {
         let traced = trace_beams(&case.scene, &options)?;

@@ -208,7 +208,7 @@ pub enum Error {
     /// [`SurfaceMapping`](crate::scene::SurfaceMapping) has no inverse
     /// ([`SurfaceMapping::texture_coordinates`](crate::scene::SurfaceMapping::texture_coordinates)).
     #[error(
-        "receiver {object}'s texture mapping has no inverse, which estimator {estimator} needs"
+        "receiver {object}'s texture mapping has no inverse (or no texel areas), which `{estimator}` needs"
     )]
     NoInverseMapping {
         /// The receiver's index.

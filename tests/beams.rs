@@ -438,6 +438,28 @@ fn bad_input_is_refused() {
             "{r:?}"
         );
     }
+    // The energy correction needs a diffuse BRDF.
+    let mut scene = Scene::new();
+    let receiver = caustics::scene::Receiver::new().with_brdf(caustics::brdf::PaperCosine);
+    let floor = scene.add_object(
+        surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 0.0, Material::Receiver(receiver)).unwrap(),
+    );
+    let r = bake_texture(
+        &scene,
+        floor,
+        &PhotonMap::default(),
+        &BakeOptions::default().conserve_energy(true),
+    );
+    assert!(
+        matches!(
+            r,
+            Err(Error::InvalidOption {
+                name: "conserve_energy",
+                ..
+            })
+        ),
+        "{r:?}"
+    );
     // An empty map bakes black.
     let (scene, _, floor) = flat(Vec3::NEG_Z);
     let t = bake_texture(
@@ -448,4 +470,27 @@ fn bad_input_is_refused() {
     )
     .unwrap();
     assert_eq!(t.mean(), Rgb::ZERO);
+}
+
+#[test]
+fn conserve_energy_makes_a_knn_texture_integrate_to_the_landed_power() {
+    let (scene, _, floor) = faceted();
+    let (photons, stats) =
+        trace_photons_with_stats(&scene, &TraceOptions::default().photons(60_000)).unwrap();
+    let map = PhotonMap::build(photons).unwrap();
+    for estimator in [
+        Estimator::Paper,
+        Estimator::BoundaryCorrected,
+        Estimator::Converging,
+    ] {
+        let options = BakeOptions::default()
+            .resolution(48, 48)
+            .estimator(estimator);
+        let plain = bake_texture(&scene, floor, &map, &options).unwrap();
+        let kept = bake_texture(&scene, floor, &map, &options.conserve_energy(true)).unwrap();
+        let before = integral(&plain, 2.4) / f64::from(stats.stored_power.x);
+        let after = integral(&kept, 2.4) / f64::from(stats.stored_power.x);
+        assert!((before - 1.0).abs() > 1e-3, "{estimator:?}: {before}");
+        assert!((after - 1.0).abs() < 1e-4, "{estimator:?}: {after}");
+    }
 }

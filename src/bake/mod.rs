@@ -146,6 +146,7 @@ pub struct BakeOptions {
     splat_radius: Option<f32>,
     coherent: bool,
     footprint_blur: f32,
+    conserve_energy: bool,
 }
 
 impl BakeOptions {
@@ -240,11 +241,30 @@ impl BakeOptions {
     }
 
     /// The half-width, in texels, of the tent that [`Estimator::Footprint`] convolves the texel
-    /// box with: 0 counts each photon in the one texel it lands in. Default 1. At most
+    /// box with: 0 (the default) counts each photon in the one texel it lands in, the exact texel
+    /// mean of the photons' irradiance, which converges to the exact answer; more trades noise for
+    /// blur (and a bias where the irradiance changes within that many texels). At most
     /// [`BakeOptions::MAX_FOOTPRINT_BLUR`].
     #[must_use]
     pub fn footprint_blur(mut self, texels: f32) -> Self {
         self.footprint_blur = texels;
+        self
+    }
+
+    /// Whether the k-NN estimates ([`Estimator::Paper`], [`Estimator::BoundaryCorrected`],
+    /// [`Estimator::Converging`], [`Estimator::Splat`]) are scaled, per channel, so that the
+    /// texture's integral over the surface equals the power of the photons landed on the receiver
+    /// (times its constant BRDF and the attenuation). A k-NN estimate does not conserve energy:
+    /// where the density jumps (a caustic's edge) the dim side's discs reach into the bright
+    /// side, and the texture integrates to a few percent more than landed (see
+    /// `docs/ACCURACY.md`). This global correction removes that excess and leaves the local
+    /// errors. [`Estimator::Footprint`] and [`Estimator::Beams`] conserve energy by construction
+    /// and are unchanged. Default `false` (the estimates as they are). Needs a receiver with a
+    /// diffuse BRDF ([`Brdf::constant`]) and a mapping that knows its texels' areas
+    /// ([`SurfaceMapping::area_per_uv`]).
+    #[must_use]
+    pub fn conserve_energy(mut self, conserve: bool) -> Self {
+        self.conserve_energy = conserve;
         self
     }
 
@@ -335,7 +355,8 @@ impl Default for BakeOptions {
             estimator: Estimator::Auto,
             splat_radius: None,
             coherent: true,
-            footprint_blur: 1.0,
+            footprint_blur: 0.0,
+            conserve_energy: false,
         }
     }
 }
@@ -402,8 +423,10 @@ pub struct Baker {
     area: f32,
     /// The surface point under each texel centre, row by row (`None` off the surface).
     points: Vec<Option<SurfacePoint>>,
-    /// For the estimators that deposit into the texture.
-    scatter: Option<Scatter>,
+    mapping: Option<std::sync::Arc<dyn SurfaceMapping>>,
+    /// For the estimators that deposit into the texture, made once (`None` inside: the mapping
+    /// has no inverse).
+    scatter: std::sync::OnceLock<Option<Scatter>>,
 }
 
 /// What [`Estimator::Footprint`] and [`Estimator::Beams`] keep of the receiver.
@@ -413,6 +436,36 @@ struct Scatter {
     normals: Vec<Option<Vec3>>,
     /// Each texel's area on the surface (0 off it).
     areas: Vec<f32>,
+}
+
+impl Scatter {
+    /// The texels' normals and areas under `mapping`, or `None` if it has no inverse (or no
+    /// area for a texel on the surface).
+    fn new(
+        mapping: std::sync::Arc<dyn SurfaceMapping>,
+        points: &[Option<SurfacePoint>],
+        width: u32,
+        height: u32,
+    ) -> Option<Self> {
+        let texels = f64::from(width) * f64::from(height);
+        let areas = points
+            .par_iter()
+            .map(|p| match p {
+                Some(sp) => mapping
+                    .area_per_uv(sp)
+                    .map(|a| (f64::from(a) / texels) as f32)
+                    .filter(|a| *a > 0.0),
+                None => Some(0.0),
+            })
+            .collect::<Option<Vec<f32>>>()?;
+        let sp = points.iter().flatten().next()?;
+        mapping.texture_coordinates(sp.position, sp.element)?;
+        Some(Self {
+            normals: points.iter().map(|p| p.map(|sp| sp.normal)).collect(),
+            mapping,
+            areas,
+        })
+    }
 }
 
 impl Baker {
@@ -445,56 +498,40 @@ impl Baker {
                 mapping.surface_point(uv)
             })
             .collect::<Vec<Option<SurfacePoint>>>();
-        // `Auto` prepares for beams where the mapping allows; a map with beams on a receiver
-        // without an inverse mapping is refused at the bake.
-        let auto = options.estimator == Estimator::Auto
-            && receiver.surface_mapping().is_some_and(|m| {
-                points.iter().flatten().next().is_some_and(|sp| {
-                    m.texture_coordinates(sp.position, sp.element).is_some()
-                        && m.area_per_uv(sp).is_some()
-                })
+        if options.conserve_energy && material.brdf().constant().is_none() {
+            return Err(Error::InvalidOption {
+                name: "conserve_energy",
+                value: 1.0,
+                reason: "needs a receiver with a diffuse (constant) BRDF",
             });
-        let scatter = if options.estimator.scatters() || auto {
-            let no_inverse = || Error::NoInverseMapping {
-                object: object.index(),
-                estimator: options.estimator.resolve(true).name(),
-            };
-            let mapping = receiver.surface_mapping_arc().ok_or_else(no_inverse)?;
-            let texels = f64::from(width) * f64::from(height);
-            let areas: Vec<f32> = points
-                .iter()
-                .map(|p| {
-                    p.and_then(|sp| mapping.area_per_uv(&sp))
-                        .map_or(0.0, |a| (f64::from(a) / texels) as f32)
-                })
-                .collect();
-            let probe = points
-                .iter()
-                .flatten()
-                .next()
-                .map(|sp| mapping.texture_coordinates(sp.position, sp.element));
-            if matches!(probe, Some(None))
-                || areas
-                    .iter()
-                    .zip(&points)
-                    .any(|(a, p)| p.is_some() && *a <= 0.0)
-            {
-                return Err(no_inverse());
+        }
+        let mapping = receiver.surface_mapping_arc();
+        let scatter = std::sync::OnceLock::new();
+        // The estimators that deposit, and the energy correction, need the mapping's inverse:
+        // checked here. `Auto` prepares for beams at the first bake of a map that has some.
+        if options.estimator.scatters() || options.conserve_energy {
+            let prepared = mapping
+                .clone()
+                .and_then(|m| Scatter::new(m, &points, width, height));
+            if prepared.is_none() {
+                return Err(Error::NoInverseMapping {
+                    object: object.index(),
+                    estimator: if options.estimator.scatters() {
+                        options.estimator.name()
+                    } else {
+                        "conserve_energy"
+                    },
+                });
             }
-            Some(Scatter {
-                mapping,
-                normals: points.iter().map(|p| p.map(|sp| sp.normal)).collect(),
-                areas,
-            })
-        } else {
-            None
-        };
+            let _ = scatter.set(prepared);
+        }
         Ok(Self {
             object,
             options: *options,
             receiver: material.clone(),
             area: receiver.area(),
             points,
+            mapping,
             scatter,
         })
     }
@@ -573,7 +610,7 @@ impl Baker {
             .estimator
             .resolve(!photon_map.beams_on(self.object).is_empty());
         if estimator.scatters() {
-            let scatter = self.scatter.as_ref().ok_or(Error::NoInverseMapping {
+            let scatter = self.scatter().ok_or(Error::NoInverseMapping {
                 object: self.object.index(),
                 estimator: estimator.name(),
             })?;
@@ -640,7 +677,66 @@ impl Baker {
                     p.advance(points.len() as u64);
                 }
                 Ok(())
+            })?;
+        if self.options.conserve_energy {
+            self.conserve(photon_map, image.as_mut())?;
+        }
+        Ok(())
+    }
+
+    /// The receiver's [`Scatter`], made at the first call; `None` if its mapping has no inverse.
+    fn scatter(&self) -> Option<&Scatter> {
+        self.scatter
+            .get_or_init(|| {
+                let (width, height) = (self.options.width, self.options.height);
+                self.mapping
+                    .clone()
+                    .and_then(|m| Scatter::new(m, &self.points, width, height))
             })
+            .as_ref()
+    }
+
+    /// [`BakeOptions::conserve_energy`]: `out` scaled per channel so that it integrates to the
+    /// landed power times the constant BRDF and the attenuation.
+    fn conserve(&self, photon_map: &PhotonMap, out: &mut [f32]) -> Result<()> {
+        let Some(f) = self.receiver.brdf().constant() else {
+            return Err(Error::InvalidOption {
+                name: "conserve_energy",
+                value: 1.0,
+                reason: "needs a receiver with a diffuse (constant) BRDF",
+            });
+        };
+        let Some(scatter) = self.scatter() else {
+            return Err(Error::NoInverseMapping {
+                object: self.object.index(),
+                estimator: "conserve_energy",
+            });
+        };
+        let landed = photon_map
+            .photons_on(self.object)
+            .iter()
+            .map(|p| p.power.as_dvec3())
+            .sum::<glam::DVec3>();
+        let integral = out
+            .par_chunks(3)
+            .zip(scatter.areas.par_iter())
+            .map(|(t, &a)| Vec3::from_slice(t).as_dvec3() * f64::from(a))
+            .sum::<glam::DVec3>();
+        let want = landed * (f * self.options.attenuation).as_dvec3();
+        let scale = glam::DVec3::select(
+            integral.cmpgt(glam::DVec3::ZERO),
+            want / integral,
+            glam::DVec3::ONE,
+        )
+        .as_vec3();
+        if !scale.is_finite() {
+            return Err(Error::NonFiniteEstimate);
+        }
+        out.par_chunks_mut(3).for_each(|t| {
+            let v = Vec3::from_slice(t) * scale;
+            t.copy_from_slice(&v.to_array());
+        });
+        Ok(())
     }
 }
 
@@ -667,25 +763,27 @@ impl Baker {
                 .texture_coordinates(p, element)
                 .map(|uv| scatter::texel_coordinates(uv, width, height))
         };
-        let mut items: Vec<scatter::Item> = beams
+        let polygons: Vec<scatter::Polygon> = beams
             .par_iter()
             .filter_map(|b| {
                 let c = b.corners.map(|c| to_texel(c, b.element));
-                let corners = [c[0]?, c[1]?, c[2]?, c[3]?];
-                Some(scatter::Item::Polygon {
-                    corners,
+                Some(scatter::Polygon {
+                    corners: [c[0]?, c[1]?, c[2]?, c[3]?],
                     power: b.power,
                     direction: b.direction,
                 })
             })
             .collect();
-        items.par_extend(photons.par_iter().filter_map(|p| {
-            Some(scatter::Item::Point {
-                at: to_texel(p.position, p.element)?,
-                power: p.power,
-                direction: p.direction,
+        let points: Vec<scatter::Point> = photons
+            .par_iter()
+            .filter_map(|p| {
+                Some(scatter::Point {
+                    at: to_texel(p.position, p.element)?,
+                    power: p.power,
+                    direction: p.direction,
+                })
             })
-        }));
+            .collect();
         let blur = match estimator {
             Estimator::Footprint => f64::from(self.options.footprint_blur),
             _ => 0.0,
@@ -712,7 +810,7 @@ impl Baker {
         };
         // The BRDF's constant already holds the 1 / pi of a Lambertian surface.
         let scale = self.options.attenuation;
-        scatter::deposit(&items, blur, &texels, scale, &eval, out);
+        scatter::deposit(&polygons, &points, blur, &texels, scale, &eval, out);
         let f = constant.unwrap_or(Vec3::ONE);
         if let Some(f) = invalid
             .into_inner()

@@ -15,56 +15,52 @@ use rayon::prelude::*;
 /// Rows of a band.
 const BAND: usize = 16;
 
-/// One deposit: where (in texel coordinates), how much, and which way it travelled.
+/// A point of flux (a photon) in texel coordinates, spread by the separable footprint kernel.
 #[derive(Clone, Copy, Debug)]
-pub(super) enum Item {
-    /// A point of flux spread by the separable footprint kernel.
-    Point {
-        at: DVec2,
-        power: Vec3,
-        direction: Vec3,
-    },
-    /// A polygon of flux spread evenly over its area (corners in order; a triangle repeats its
-    /// third).
-    Polygon {
-        corners: [DVec2; 4],
-        power: Vec3,
-        direction: Vec3,
-    },
+pub(super) struct Point {
+    pub at: Vec2,
+    pub power: Vec3,
+    pub direction: Vec3,
 }
 
-impl Item {
-    /// The rows `lo..=hi` it may reach with kernel half-width `blur`, or `None` if none of
-    /// `0..height`.
-    fn rows(&self, blur: f64, height: usize) -> Option<(usize, usize)> {
-        let (lo, hi) = match self {
-            Item::Point { at, .. } => (at.y - blur, at.y + blur),
-            Item::Polygon { corners, .. } => corners
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), c| {
-                    (a.min(c.y), b.max(c.y))
-                }),
-        };
-        // Points beyond the texture fold into its border rows: they are clamped in.
-        let clamp = |y: f64| (y.floor().max(0.0) as usize).min(height - 1);
-        match self {
-            Item::Point { .. } => Some((clamp(lo), clamp(hi))),
-            Item::Polygon { .. } => {
-                if hi < 0.0 || lo >= height as f64 {
-                    None
-                } else {
-                    Some((clamp(lo), clamp(hi)))
-                }
-            }
-        }
-    }
+/// A polygon of flux (a beam) in texel coordinates, spread evenly over its area (corners in
+/// order; a triangle repeats its third).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Polygon {
+    pub corners: [Vec2; 4],
+    pub power: Vec3,
+    pub direction: Vec3,
+}
+
+/// The rows `lo..=hi` a point reaches with kernel half-width `blur` (a point beyond the texture
+/// folds into its border rows).
+fn point_rows(p: &Point, blur: f64, height: usize) -> (usize, usize) {
+    let y = f64::from(p.at.y);
+    (clamp_row(y - blur, height), clamp_row(y + blur, height))
+}
+
+/// The rows a polygon covers, or `None` if none of `0..height`.
+fn polygon_rows(p: &Polygon, height: usize) -> Option<(usize, usize)> {
+    let (lo, hi) = p
+        .corners
+        .iter()
+        .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), c| {
+            (a.min(c.y), b.max(c.y))
+        });
+    let (lo, hi) = (f64::from(lo), f64::from(hi));
+    (hi >= 0.0 && lo < height as f64).then(|| (clamp_row(lo, height), clamp_row(hi, height)))
+}
+
+fn clamp_row(y: f64, height: usize) -> usize {
+    (y.floor().max(0.0) as usize).min(height - 1)
 }
 
 /// The texel weights of the separable kernel: a texel box convolved with a tent of half-width
 /// `blur` texels (a box alone at zero). `F` is the tent's cumulative distribution.
 fn tent_cdf(t: f64, blur: f64) -> f64 {
     if blur <= 0.0 {
-        return if t >= 0.0 { 1.0 } else { 0.0 };
+        // The texel box alone, half-open: a point at `x = i` is in texel `i`.
+        return if t > 0.0 { 1.0 } else { 0.0 };
     }
     if t <= -blur {
         0.0
@@ -251,7 +247,8 @@ pub(super) struct Texels<'a> {
 /// `brdf`), only for items arriving at the front of the texel's surface. The kernel of points
 /// has half-width `blur` texels.
 pub(super) fn deposit(
-    items: &[Item],
+    polygons: &[Polygon],
+    points: &[Point],
     blur: f64,
     texels: &Texels<'_>,
     scale: f32,
@@ -260,9 +257,12 @@ pub(super) fn deposit(
 ) {
     let (width, height) = (texels.width, texels.height);
     let bands = height.div_ceil(BAND);
-    // Each band's items, in order: counted, then filled.
-    let ranges: Vec<Option<(usize, usize)>> =
-        items.par_iter().map(|i| i.rows(blur, height)).collect();
+    // Each band's items (the polygons, then the points), in order: counted, then filled.
+    let mut ranges: Vec<Option<(usize, usize)>> = polygons
+        .par_iter()
+        .map(|p| polygon_rows(p, height))
+        .collect();
+    ranges.par_extend(points.par_iter().map(|p| Some(point_rows(p, blur, height))));
     let mut starts = vec![0usize; bands + 1];
     for &(lo, hi) in ranges.iter().flatten() {
         for b in lo / BAND..=hi / BAND {
@@ -302,12 +302,15 @@ pub(super) fn deposit(
                 sums[(row - first) * width + col] += (f * power).as_dvec3() * weight;
             };
             for &index in &lists[starts[band]..starts[band + 1]] {
-                match items[index as usize] {
-                    Item::Point {
+                let index = index as usize;
+                if index >= polygons.len() {
+                    let Point {
                         at,
                         power,
                         direction,
-                    } => {
+                    } = points[index - polygons.len()];
+                    let at = at.as_dvec2();
+                    {
                         let mut xs = [(0usize, 0.0f64); 8];
                         let mut nx = 0;
                         axis_weights(at.x, blur, width, |i, w| {
@@ -324,13 +327,16 @@ pub(super) fn deposit(
                             }
                         });
                     }
-                    Item::Polygon {
+                } else {
+                    let Polygon {
                         corners,
                         power,
                         direction,
-                    } => cover(&corners, width, height, (first, last), |i, j, w| {
+                    } = polygons[index];
+                    let corners = corners.map(|c| c.as_dvec2());
+                    cover(&corners, width, height, (first, last), |i, j, w| {
                         add(i, j, w, power, direction);
-                    }),
+                    });
                 }
             }
             for (local, s) in sums.iter().enumerate() {
@@ -345,11 +351,12 @@ pub(super) fn deposit(
 }
 
 /// Texel coordinates from texture coordinates: `x` = `u W`, `y` = `(1 - v) H`.
-pub(super) fn texel_coordinates(uv: Vec2, width: usize, height: usize) -> DVec2 {
+pub(super) fn texel_coordinates(uv: Vec2, width: usize, height: usize) -> Vec2 {
     DVec2::new(
         f64::from(uv.x) * width as f64,
         (1.0 - f64::from(uv.y)) * height as f64,
     )
+    .as_vec2()
 }
 
 #[cfg(test)]
