@@ -504,7 +504,8 @@ fn report(s: &Sizes, rows: &[Row], cases: &[(&str, String, bool)], threads: usiz
         let _ = writeln!(
             r,
             "![relative RMS error against photons, {name}](images/accuracy_{name}.png)\n\n\
-             ![the same over 4 x 4 texel blocks](images/accuracy_{name}_4x4.png)\n"
+             ![the same over 4 x 4 texel blocks](images/accuracy_{name}_4x4.png)\n\n\
+             ![relative RMS error against time](images/accuracy_{name}_time.png)\n"
         );
         let _ = writeln!(
             r,
@@ -526,6 +527,25 @@ fn report(s: &Sizes, rows: &[Row], cases: &[(&str, String, bool)], threads: usiz
         let _ = writeln!(r);
     }
     let _ = writeln!(r, "## Verdict\n\n{}", verdict(rows, s));
+    let _ = writeln!(
+        r,
+        "\n## Reading it\n\n\
+         - **Beams** are the least error for the time by a wide margin, on every case: each beam's \
+           footprint is exact for flat elements, so the error is only what could not be split \
+           exactly (the rim of the lit area), and it falls about tenfold per tenfold more cells. \
+           `Estimator::Auto`, the default, therefore bakes beams wherever the photon map holds \
+           them (`trace_beams`, `PhotonMap::build_beams`); for a map of photons alone it keeps the \
+           boundary-corrected k-NN, the paper's look at the paper's cost.\n\
+         - **Fixed-k k-NN** (the paper's and the corrected one) does not converge: its error stays \
+           near 20% on the faceted pool from 1M to 16M photons, the noise of `k = 16` photons and \
+           the blur of the disc across sharp caustic edges. It does not conserve energy either: \
+           the dim side of each edge gathers from the bright side.\n\
+         - **Converging k-NN** keeps falling, slowly at sharp edges (the growing disc blurs \
+           them); with `conserve_energy` its integral is exact.\n\
+         - **Texel footprint** is unbiased for the texel mean, so it converges at the rate of \
+           photon counting, `1 / sqrt(photons per texel)`; it conserves energy exactly and costs \
+           one pass over the photons.\n"
+    );
     r
 }
 
@@ -538,12 +558,28 @@ fn verdict(rows: &[Row], s: &Sizes) -> String {
         .copied()
         .find(|&c| c >= 1_000_000)
         .unwrap_or(s.counts[s.counts.len() - 1]);
+    let pct = |x: f64| {
+        if x.is_finite() {
+            format!("{:.2}%", x * 100.0)
+        } else {
+            "none in time".to_string()
+        }
+    };
+    let _ = writeln!(
+        v,
+        "Time budget T: the paper's k-NN (k = 16) tracing and baking {} photons, in the same run.\n",
+        thousands(million)
+    );
+    let _ = writeln!(v, "| case | estimator | best RMS within T | within 4 T |");
+    let _ = writeln!(v, "|---|---|---:|---:|");
     for case in ["pool-down", "pool-oblique"] {
-        let budget = rows
+        let Some(budget) = rows
             .iter()
             .find(|r| r.case == case && r.estimator == 0 && r.photons == million)
-            .map(|r| r.seconds);
-        let Some(budget) = budget else { continue };
+            .map(|r| r.seconds)
+        else {
+            continue;
+        };
         for (e, (_, label)) in ESTIMATORS.iter().enumerate() {
             let best_within = |limit: f64| {
                 rows.iter()
@@ -553,25 +589,52 @@ fn verdict(rows: &[Row], s: &Sizes) -> String {
             };
             let _ = writeln!(
                 v,
-                "- {case}, {label}: best RMS within the paper's {} -photon time ({:.0} ms): {:.2}%; within 4x that: {:.2}%",
-                thousands(million),
+                "| {case} (T = {:.0} ms) | {label} | {} | {} |",
                 budget * 1e3,
-                best_within(budget) * 100.0,
-                best_within(4.0 * budget) * 100.0
+                pct(best_within(budget)),
+                pct(best_within(4.0 * budget))
             );
         }
     }
-    let worst_energy = rows
-        .iter()
-        .filter(|r| r.case != "pool-smooth")
-        .map(|r| (r.energy - 1.0).abs())
-        .fold(0.0, f64::max);
     let _ = writeln!(
         v,
-        "- energy: worst |integral / landed - 1| over every estimator and case: {:.3}%",
-        worst_energy * 100.0
+        "\n| estimator | worst energy error, all cases | pool-down RMS by photon count | smooth pool: {} against the largest count |",
+        thousands(million)
     );
+    let _ = writeln!(v, "|---|---:|---|---:|");
+    for (e, (_, label)) in ESTIMATORS.iter().enumerate() {
+        let energy = rows
+            .iter()
+            .filter(|r| r.estimator == e)
+            .map(|r| (r.energy - 1.0).abs())
+            .fold(0.0, f64::max);
+        let falling: Vec<String> = rows
+            .iter()
+            .filter(|r| r.case == "pool-down" && r.estimator == e)
+            .map(|r| format!("{} {}", si_count(r.photons), pct(r.rms)))
+            .collect();
+        let smooth = rows
+            .iter()
+            .find(|r| r.case == "pool-smooth" && r.estimator == e && r.photons == million)
+            .map_or(f64::NAN, |r| r.rms);
+        let _ = writeln!(
+            v,
+            "| {label} | {} | {} | {} |",
+            pct(energy),
+            falling.join(", "),
+            pct(smooth)
+        );
+    }
     v
+}
+
+/// `1e4` as `10k`, `1.6e7` as `16M`.
+fn si_count(n: usize) -> String {
+    if n >= 1_000_000 {
+        format!("{}M", n as f64 / 1e6)
+    } else {
+        format!("{}k", n as f64 / 1e3)
+    }
 }
 
 fn plots(
@@ -608,6 +671,26 @@ fn plots(
             let suffix = if blocks { "_4x4" } else { "" };
             image.save(dir.join(format!("accuracy_{name}{suffix}.png")))?;
         }
+        let series = ESTIMATORS
+            .iter()
+            .enumerate()
+            .map(|(e, (_, label))| plot::Series {
+                label: label.to_string(),
+                points: rows
+                    .iter()
+                    .filter(|r| r.case == *name && r.estimator == e && r.rms > 0.0)
+                    .map(|r| (r.seconds, r.rms))
+                    .collect(),
+            })
+            .collect();
+        let image = plot::draw(&plot::Plot {
+            title: format!("Relative RMS error against time: {name}"),
+            x_label: "trace + photon map + bake (s)".into(),
+            y_label: "relative RMS error".into(),
+            series,
+            linear_guide: false,
+        });
+        image.save(dir.join(format!("accuracy_{name}_time.png")))?;
     }
     Ok(())
 }
