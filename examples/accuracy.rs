@@ -1,7 +1,7 @@
 //! How close each estimator comes to the exact answer, and at what cost.
 //!
-//! For scenes whose floor irradiance can be computed exactly (a flat interface at two angles of
-//! incidence; the faceted pool, 64 x 64 quads of flat triangles, with the light straight down and
+//! For scenes whose floor irradiance can be computed exactly (a flat interface at three angles of
+//! incidence; a single tilted facet; the faceted pool, 64 x 64 quads of flat triangles, with the light straight down and
 //! oblique), each estimator's texture is compared with the exact texel-mean irradiance, at photon
 //! counts from 1e4 to 1e7: relative RMS error at full resolution and averaged over 4 x 4 texel
 //! blocks, energy (texture integral over the power that landed) and the time of trace + photon
@@ -37,7 +37,8 @@ use caustics::trace::{
 use glam::{DVec2, Vec2, Vec3};
 
 const USAGE: &str = "usage: accuracy [--small] [--doc] [--out DIR] [--case NAME] [--counts N,N..] [--subdivisions N]
-  --case NAME        only this case (flat-0, flat-40, pool-down, pool-oblique, pool-smooth)
+  --case NAME        only this case (flat-0, flat-40, flat-70, facet-20, pool-down, pool-oblique,
+                     pool-smooth)
   --counts N,N..     these photon counts
   --subdivisions N   TraceOptions::beam_subdivisions of the beams (default 3)
   --small    small sizes, for a quick check
@@ -214,7 +215,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 /// The scenes of the study.
 fn cases_for(s: &Sizes) -> caustics::Result<Vec<Case>> {
     let mut cases = Vec::new();
-    for degrees in [0.0f32, 40.0] {
+    for (name, degrees) in [("flat-0", 0.0f32), ("flat-40", 40.0), ("flat-70", 70.0)] {
         let d = light_direction(degrees);
         let mut scene = Scene::new();
         let half = Vec2::splat(common::HALF);
@@ -228,8 +229,42 @@ fn cases_for(s: &Sizes) -> caustics::Result<Vec<Case>> {
         scene.add_light(DirectionalLight::new(d, Vec3::splat(common::IRRADIANCE))?);
         let exact = exact(&scene, water, floor, d, s.texels);
         cases.push(Case {
-            name: if degrees == 0.0 { "flat-0" } else { "flat-40" },
+            name,
             what: format!("flat water 2 m over the floor, light {degrees} degrees from vertical"),
+            scene,
+            floor,
+            normals: Normals::Flat,
+            exact: Some(exact),
+        });
+    }
+    {
+        // One facet tilted 20 degrees about the y axis, 4 m x 4 m around 2 m above the floor,
+        // light straight down: its refracted beam leans, and its footprint is the facet
+        // projected along it.
+        let tilt = 20.0f32.to_radians().tan();
+        let z = |x: f32| common::LEVEL + x * tilt;
+        let facet = caustics::scene::Object::new(
+            vec![
+                Vec3::new(-2.0, -2.0, z(-2.0)),
+                Vec3::new(2.0, -2.0, z(2.0)),
+                Vec3::new(2.0, 2.0, z(2.0)),
+                Vec3::new(-2.0, 2.0, z(-2.0)),
+            ],
+            [[0u32, 1, 2, 3]],
+            Material::refractive(IOR)?,
+        )?;
+        let mut scene = Scene::new();
+        let water = scene.add_object(facet);
+        let half = Vec2::splat(common::HALF);
+        let floor = scene.add_object(surfaces::rectangle(-half, half, 0.0, Material::receiver())?);
+        let d = light_direction(0.0);
+        scene.add_light(DirectionalLight::new(d, Vec3::splat(common::IRRADIANCE))?);
+        let exact = exact(&scene, water, floor, d, s.texels);
+        cases.push(Case {
+            name: "facet-20",
+            what: "a single 4 m x 4 m facet tilted 20 degrees, 2 m over the floor, light straight \
+                   down: the refracted beam leans and lands on the facet's projection along it"
+                .to_string(),
             scene,
             floor,
             normals: Normals::Flat,

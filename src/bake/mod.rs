@@ -80,7 +80,11 @@ pub enum Estimator {
     /// polygon's area inside it), and the map's photons (the parts of the light's grid that
     /// parted ways at the subdivision limit) are added to the texel they land in. The texture
     /// holds exactly the flux of the beams and photons; for flat elements the beams' part is the
-    /// exact texel-mean irradiance. A map of photons alone bakes as
+    /// exact texel-mean irradiance, converging to it as the cells shrink (on the faceted pool of
+    /// `docs/ACCURACY.md` the error falls about tenfold per tenfold more cells, below 1% from
+    /// 100,000 cells). Cost: the bake is one pass over the beams and photons, each beam clipped
+    /// against the few texels it covers; tracing costs two to three rays per cell where cells
+    /// are small beside the elements, more where they are not. A map of photons alone bakes as
     /// [`Estimator::Footprint`] with no blur. Needs the mapping's inverse, as `Footprint`.
     Beams,
 }
