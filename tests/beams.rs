@@ -494,3 +494,33 @@ fn conserve_energy_makes_a_knn_texture_integrate_to_the_landed_power() {
         assert!((after - 1.0).abs() < 1e-4, "{estimator:?}: {after}");
     }
 }
+
+#[test]
+fn the_default_bakes_beams_where_the_map_has_them_and_k_nn_otherwise() {
+    let (scene, _, floor) = faceted();
+    let options = TraceOptions::default().photons(20_000);
+    let photons =
+        PhotonMap::build(caustics::trace::trace_photons(&scene, &options).unwrap()).unwrap();
+    let beams = PhotonMap::build_beams(trace_beams(&scene, &options).unwrap()).unwrap();
+    let bits = |map: &PhotonMap, e: Option<Estimator>| {
+        let mut o = BakeOptions::default().resolution(40, 40);
+        if let Some(e) = e {
+            o = o.estimator(e);
+        }
+        let t = bake_texture(&scene, floor, map, &o).unwrap();
+        t.image()
+            .as_raw()
+            .iter()
+            .map(|v| v.to_bits())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(
+        BakeOptions::default(),
+        BakeOptions::default().estimator(Estimator::Auto)
+    );
+    assert_eq!(
+        bits(&photons, None),
+        bits(&photons, Some(Estimator::BoundaryCorrected))
+    );
+    assert_eq!(bits(&beams, None), bits(&beams, Some(Estimator::Beams)));
+}
