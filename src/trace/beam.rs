@@ -170,7 +170,8 @@ struct Band {
     clip: Vec<glam::DVec2>,
     piece: Vec<glam::DVec2>,
     spare: Vec<glam::DVec2>,
-    path: Vec<Hit>,
+    /// The refractive hits of every ray of the band, each ray's in a range.
+    arena: Vec<Hit>,
 }
 
 /// Where [`Tracer::split_exactly`] probes a triangle for the elements its corners did not meet,
@@ -210,6 +211,8 @@ struct End {
     element: u32,
     /// The first element met, if it was refractive.
     first: Option<(ObjectId, u32)>,
+    /// Its refractive hits: `arena[path.0..path.0 + path.1]` of its band.
+    path: (u32, u32),
 }
 
 /// A corner of a cell or triangle: its grid coordinates and where its ray ended.
@@ -256,7 +259,7 @@ fn trace_grid<I: Prepared>(
             let mut corners = Vec::with_capacity((nu + 1) * (rows.len() + 1));
             for j in rows.start..=rows.end {
                 for i in 0..=nu {
-                    corners.push(tracer.corner(i as f32, j as f32));
+                    corners.push(tracer.corner(i as f32, j as f32, &mut band.arena));
                 }
             }
             band.rays += corners.len();
@@ -288,14 +291,15 @@ const DIRECT: u64 = 2 << 62;
 const ENDED: u64 = 3 << 62;
 
 impl<I: Prepared> Tracer<'_, I> {
-    /// The ray from grid coordinates `(a, b)`, followed to its end.
-    fn corner(&self, a: f32, b: f32) -> Corner {
-        (Vec2::new(a, b), self.follow(self.grid.point(a, b), None))
+    /// The ray from grid coordinates `(a, b)`, followed to its end, its hits kept in `arena`.
+    fn corner(&self, a: f32, b: f32, arena: &mut Vec<Hit>) -> Corner {
+        (Vec2::new(a, b), self.follow(self.grid.point(a, b), arena))
     }
 
     /// Follows the grid's ray from `origin` as [`trace_photons`](super::trace_photons) follows a
     /// photon, hashing the elements it meets.
-    fn follow(&self, origin: Vec3, mut path: Option<&mut Vec<Hit>>) -> End {
+    fn follow(&self, origin: Vec3, arena: &mut Vec<Hit>) -> End {
+        let start = arena.len() as u32;
         let options = self.options;
         let mut ray = Ray::new(origin, self.grid.direction());
         let mut power = self.grid.photon_power();
@@ -303,7 +307,8 @@ impl<I: Prepared> Tracer<'_, I> {
         let mut depth = 0u32;
         let mut skip = None;
         let mut first = None;
-        let end = |key: u64, fate: u64, first| End {
+        let end = |key: u64, fate: u64, first, arena: &mut Vec<Hit>| End {
+            path: (start, arena.len() as u32 - start),
             key: mix(key, fate),
             stored: false,
             position: Vec3::ZERO,
@@ -329,7 +334,7 @@ impl<I: Prepared> Tracer<'_, I> {
                     .closest_hit_with(self.scene, &ray, skip, options.element_test)
             };
             let Some(hit) = found else {
-                return end(key, ESCAPED, first);
+                return end(key, ESCAPED, first, arena);
             };
             key = mix(
                 key,
@@ -339,7 +344,7 @@ impl<I: Prepared> Tracer<'_, I> {
             match object.material() {
                 Material::Receiver(_) => {
                     if depth == 0 {
-                        return end(key, DIRECT, first);
+                        return end(key, DIRECT, first, arena);
                     }
                     let element = &object.elements()[hit.element as usize];
                     return End {
@@ -351,23 +356,22 @@ impl<I: Prepared> Tracer<'_, I> {
                         object: hit.object,
                         element: hit.element,
                         first,
+                        path: (start, arena.len() as u32 - start),
                     };
                 }
                 Material::Refractive(medium) => {
                     if depth == options.max_depth {
-                        return end(key, ENDED, first);
+                        return end(key, ENDED, first, arena);
                     }
                     if depth == 0 {
                         first = Some((hit.object, hit.element));
                     }
-                    if let Some(path) = path.as_deref_mut() {
-                        path.push(hit);
-                    }
+                    arena.push(hit);
                     depth += 1;
                     let direction =
                         interface(object, hit, ray.direction, medium, options, &mut power);
                     if power.max_element() <= 0.0 {
-                        return end(key, ENDED, first);
+                        return end(key, ENDED, first, arena);
                     }
                     ray = Ray {
                         origin: hit.position,
@@ -427,7 +431,7 @@ impl<I: Prepared> Tracer<'_, I> {
         if level < self.options.beam_subdivisions {
             let mut mid = |a: usize, b: usize| {
                 band.rays += 1;
-                self.corner_at((t[a].0 + t[b].0) * 0.5)
+                self.corner_at((t[a].0 + t[b].0) * 0.5, &mut band.arena)
             };
             let (m01, m12, m20) = (mid(0, 1), mid(1, 2), mid(2, 0));
             let quarter = fraction * 0.25;
@@ -442,7 +446,7 @@ impl<I: Prepared> Tracer<'_, I> {
             return;
         }
         band.rays += 1;
-        let (_, end) = self.corner_at((t[0].0 + t[1].0 + t[2].0) / 3.0);
+        let (_, end) = self.corner_at((t[0].0 + t[1].0 + t[2].0) / 3.0, &mut band.arena);
         if end.stored {
             band.photons.push(Photon {
                 position: end.position,
@@ -456,66 +460,41 @@ impl<I: Prepared> Tracer<'_, I> {
 
     /// Splits triangle `t` (of `fraction` of a cell), whose corners part ways at their first
     /// element, exactly: the triangle is clipped, on the emission plane, by the projection of
-    /// each first element its corners meet; each piece's path is that of the ray from its
-    /// centroid, and its corners are carried along that path plane by plane, giving the piece's
-    /// exact footprint for flat elements. `false` (nothing added) where that does not apply: a
-    /// corner that meets no refractive element first, a corner whose path after its first element
-    /// differs from its piece's, a first element that is not convex, pieces that leave part of the
-    /// triangle to an element no corner met, or a piece's centroid ray meeting another element
-    /// first.
+    /// each first element its rays meet; each piece's path is that of the rays that met its
+    /// element (which must agree, with one more ray from the piece's centroid: an element in
+    /// front shadowing part of the piece would change it), and its corners are carried along
+    /// that path plane by plane,
+    /// giving the piece's exact footprint for flat elements. Where the pieces leave part of the
+    /// triangle to an element no corner met, the triangle is probed with a few more rays and
+    /// clipped again. `false` (nothing added) where that does not apply: no ray meeting a
+    /// refractive element, rays through one element taking different paths after it, a first
+    /// element that is not convex, or pieces that still leave more than a sliver uncovered while
+    /// every ray met an element.
     fn split_exactly(&self, t: &[Corner; 3], fraction: f32, band: &mut Band) -> bool {
-        let mut firsts = [(ObjectId(0), 0u32); 3 + PROBES.len()];
-        let mut count = 0;
-        // Whether a ray of the triangle met no refractive element: then the part the pieces
-        // leave is light that misses them.
-        let mut missed = false;
-        let add = |first: Option<(ObjectId, u32)>,
-                   firsts: &mut [(ObjectId, u32)],
-                   count: &mut usize,
-                   missed: &mut bool| match first {
-            Some(f) => {
-                if !firsts[..*count].contains(&f) {
-                    firsts[*count] = f;
-                    *count += 1;
-                }
-            }
-            None => *missed = true,
-        };
-        for (_, e) in t {
-            add(e.first, &mut firsts, &mut count, &mut missed);
-        }
-        if count == 0 {
-            return false;
-        }
-        match self.pieces(t, &firsts[..count], missed, fraction, band) {
+        let mut rays = [t[0]; 3 + PROBES.len()];
+        rays[..3].copy_from_slice(t);
+        match self.pieces(t, &rays[..3], fraction, band) {
             Some(true) => return true,
             Some(false) => {}
             None => return false,
         }
         // The pieces leave part of the triangle to elements no corner met: probe it for them,
         // and try once more.
-        for [a, b, c] in PROBES {
+        for (ray, [a, b, c]) in rays[3..].iter_mut().zip(PROBES) {
             band.rays += 1;
-            let at = t[0].0 * a + t[1].0 * b + t[2].0 * c;
-            add(
-                self.corner_at(at).1.first,
-                &mut firsts,
-                &mut count,
-                &mut missed,
-            );
+            *ray = self.corner_at(t[0].0 * a + t[1].0 * b + t[2].0 * c, &mut band.arena);
         }
-        self.pieces(t, &firsts[..count], missed, fraction, band) == Some(true)
+        self.pieces(t, &rays, fraction, band) == Some(true)
     }
 
-    /// The beams of triangle `t` clipped by the projections of elements `firsts`: `Some(true)`
-    /// with the beams added, `Some(false)` (nothing added) if the pieces leave part of the
-    /// triangle uncovered (unless `missed`: a ray of it met no element, so part of its light
-    /// misses them), `None` (nothing added) if the exact split does not apply.
+    /// The beams of triangle `t` clipped by the projections of the first elements of `rays`
+    /// (its corners, and perhaps probes): `Some(true)` with the beams added, `Some(false)`
+    /// (nothing added) if the pieces leave part of the triangle uncovered while every ray met an
+    /// element, `None` (nothing added) if the exact split does not apply.
     fn pieces(
         &self,
         t: &[Corner; 3],
-        firsts: &[(ObjectId, u32)],
-        missed: bool,
+        rays: &[Corner],
         fraction: f32,
         band: &mut Band,
     ) -> Option<bool> {
@@ -524,9 +503,28 @@ impl<I: Prepared> Tracer<'_, I> {
         if !(tri_area > 0.0) {
             return None;
         }
+        // Whether a ray met no refractive element: then the part the pieces leave is light that
+        // misses them.
+        let missed = rays.iter().any(|(_, e)| e.first.is_none());
         let mark = band.beams.len();
         let mut covered = 0.0;
-        for &(object, element) in firsts {
+        let mut any = false;
+        for (i, (_, ray)) in rays.iter().enumerate() {
+            let Some((object, element)) = ray.first else {
+                continue;
+            };
+            if rays[..i].iter().any(|(_, e)| e.first == ray.first) {
+                continue; // that element's piece is done
+            }
+            any = true;
+            // Every ray through the element must take the same path after it.
+            if rays[i + 1..]
+                .iter()
+                .any(|(_, e)| e.first == ray.first && e.key != ray.key)
+            {
+                band.beams.truncate(mark);
+                return None;
+            }
             let o = &self.scene.objects()[object.index()];
             band.clip.clear();
             band.clip
@@ -547,28 +545,22 @@ impl<I: Prepared> Tracer<'_, I> {
                 continue;
             }
             let centroid = piece.iter().copied().sum::<glam::DVec2>() / piece.len() as f64;
-            band.path.clear();
+            let c = centroid.as_vec2();
             band.rays += 1;
-            let end = self.follow(
-                self.grid.point(centroid.x as f32, centroid.y as f32),
-                Some(&mut band.path),
-            );
-            // The piece's ray must meet the element first, and every corner that met it must
-            // have taken the piece's path.
-            if end.first != Some((object, element))
-                || t.iter()
-                    .any(|(_, e)| e.first == Some((object, element)) && e.key != end.key)
-            {
+            let (_, check) = self.corner(c.x, c.y, &mut band.arena);
+            if check.first != ray.first || check.key != ray.key {
                 band.beams.truncate(mark);
                 return None;
             }
+            let piece = &band.piece;
             covered += area;
-            if !end.stored {
+            if !ray.stored {
                 continue;
             }
+            let path = &band.arena[ray.path.0 as usize..(ray.path.0 + ray.path.1) as usize];
             let mut landed = [Vec3::ZERO; MAX_PIECE];
             for (l, q) in landed.iter_mut().zip(piece.iter()) {
-                match self.carry(*q, &band.path, end.object, end.element) {
+                match self.carry(*q, path, ray.object, ray.element) {
                     Some(p) => *l = p,
                     None => {
                         band.beams.truncate(mark);
@@ -579,21 +571,27 @@ impl<I: Prepared> Tracer<'_, I> {
             // The piece's flux, fanned into quadrilaterals (convex, as the piece) by their share
             // of its area on the emission plane: the map is affine, so the shares are the same
             // on the receiver.
-            let power = end.power * (fraction * (area / tri_area) as f32);
+            let power = ray.power * (fraction * (area / tri_area) as f32);
             let n = piece.len();
-            let mut i = 1;
-            while i + 1 < n {
-                let j = (i + 2).min(n - 1);
-                let share = twice_area(&[piece[0], piece[i], piece[i + 1], piece[j]]).abs() / area;
+            let mut k = 1;
+            while k + 1 < n {
+                let j = (k + 2).min(n - 1);
+                let share = twice_area(&[piece[0], piece[k], piece[k + 1], piece[j]]).abs() / area;
                 band.beams.push(Beam {
-                    object: end.object,
-                    element: end.element,
-                    corners: [landed[0], landed[i], landed[i + 1], landed[j]],
+                    object: ray.object,
+                    element: ray.element,
+                    corners: [landed[0], landed[k], landed[k + 1], landed[j]],
                     power: power * share as f32,
-                    direction: end.direction,
+                    direction: ray.direction,
                 });
-                i += 2;
+                k += 2;
             }
+        }
+        // Pieces that overlap mean elements that overlap as the light sees them: one shadows
+        // another, which the clipping does not know.
+        if !any || covered > tri_area * (1.0 + 1e-9) {
+            band.beams.truncate(mark);
+            return None;
         }
         if missed {
             return Some(true);
@@ -647,8 +645,8 @@ impl<I: Prepared> Tracer<'_, I> {
         Some(on_axis_plane(landed, e))
     }
 
-    fn corner_at(&self, at: Vec2) -> Corner {
-        self.corner(at.x, at.y)
+    fn corner_at(&self, at: Vec2, arena: &mut Vec<Hit>) -> Corner {
+        self.corner(at.x, at.y, arena)
     }
 }
 
