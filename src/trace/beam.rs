@@ -558,11 +558,16 @@ impl<I: Prepared> Tracer<'_, I> {
                 continue;
             }
             let path = &band.arena[ray.path.0 as usize..(ray.path.0 + ray.path.1) as usize];
+            // The footprint must lie on the receiver's element: a piece wider than the rays
+            // through it could hang over the element's edge.
+            let receiver = &self.scene.objects()[ray.object.index()];
+            let axis = receiver.elements()[ray.element as usize].dominant_axis();
+            let outline = receiver.projected_corners(ray.element as usize);
             let mut landed = [Vec3::ZERO; MAX_PIECE];
             for (l, q) in landed.iter_mut().zip(piece.iter()) {
                 match self.carry(*q, path, ray.object, ray.element) {
-                    Some(p) => *l = p,
-                    None => {
+                    Some(p) if on_or_in(project(p, axis), outline) => *l = p,
+                    _ => {
                         band.beams.truncate(mark);
                         return None;
                     }
@@ -700,6 +705,23 @@ fn clip_convex(
         }
     }
     true
+}
+
+/// `true` if `p` is inside the convex or concave `polygon` or within rounding of its outline.
+fn on_or_in(p: Vec2, polygon: &[Vec2]) -> bool {
+    if crate::scene::point_in_polygon(p, polygon) {
+        return true;
+    }
+    let scale = polygon
+        .iter()
+        .fold(p.abs().max_element(), |m, c| m.max(c.abs().max_element()));
+    let tolerance = 64.0 * f32::EPSILON * scale.max(f32::MIN_POSITIVE);
+    (0..polygon.len()).any(|i| {
+        let (a, b) = (polygon[i], polygon[(i + 1) % polygon.len()]);
+        let ab = b - a;
+        let t = ((p - a).dot(ab) / ab.length_squared().max(f32::MIN_POSITIVE)).clamp(0.0, 1.0);
+        (a + ab * t).distance(p) <= tolerance
+    })
 }
 
 /// `true` if every ray took the same path.
