@@ -524,3 +524,75 @@ fn the_default_bakes_beams_where_the_map_has_them_and_k_nn_otherwise() {
     );
     assert_eq!(bits(&beams, None), bits(&beams, Some(Estimator::Beams)));
 }
+
+mod hostile {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig {
+            cases: 48,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(0xbea5),
+            ..ProptestConfig::default()
+        })]
+
+        /// Random wavy or jagged surfaces, glass or water, any light direction from above, any
+        /// subdivision limit: beams are valid, never carry more power than was emitted, and bake
+        /// to a finite texture that holds their power.
+        #[test]
+        fn random_surfaces_give_valid_beams(
+            n in 2u32..24,
+            amplitude in 0.0f32..0.6,
+            frequency in 0.5f32..12.0,
+            ior in 1.0f32..2.6,
+            dx in -1.5f32..1.5,
+            dy in -1.5f32..1.5,
+            levels in 0u32..5,
+            cells in 10usize..6_000,
+            smooth in any::<bool>(),
+        ) {
+            let mut scene = Scene::new();
+            let water = surfaces::height_field(
+                n,
+                n,
+                Vec2::splat(-1.0),
+                Vec2::splat(1.0),
+                |x, y| 1.0 + amplitude * (frequency * x).sin() * (0.7 * frequency * y + 0.3).cos(),
+                Material::refractive(ior).unwrap(),
+            );
+            let Ok(water) = water else { return Ok(()); };
+            scene.add_object(water);
+            let floor = scene.add_object(
+                surfaces::rectangle(Vec2::splat(-2.0), Vec2::splat(2.0), -1.0, Material::receiver())
+                    .unwrap(),
+            );
+            scene.add_light(DirectionalLight::new(Vec3::new(dx, dy, -1.0), Vec3::splat(E)).unwrap());
+            let normals = if smooth { Normals::Interpolated } else { Normals::Flat };
+            let options = TraceOptions::default()
+                .photons(cells)
+                .beam_subdivisions(levels)
+                .normals(normals);
+            let traced = trace_beams(&scene, &options).unwrap();
+            for b in &traced.beams {
+                prop_assert!(b.corners.iter().all(|c| c.is_finite()), "{b:?}");
+                prop_assert!(b.power.is_finite() && b.power.min_element() >= 0.0, "{b:?}");
+            }
+            prop_assert!(
+                traced.stored_power.x <= traced.emitted_power.x * (1.0 + 1e-5),
+                "stored {} of {} emitted", traced.stored_power.x, traced.emitted_power.x
+            );
+            let landed = f64::from(traced.stored_power.x);
+            let map = PhotonMap::build_beams(traced).unwrap();
+            let texture = bake_texture(
+                &scene,
+                floor,
+                &map,
+                &BakeOptions::default().resolution(32, 32).estimator(Estimator::Beams),
+            )
+            .unwrap();
+            prop_assert!(texture.image().as_raw().iter().all(|v| v.is_finite() && *v >= 0.0));
+            let held = integral(&texture, 4.0);
+            prop_assert!((held - landed).abs() <= 1e-3 * landed.max(1e-6), "{held} of {landed}");
+        }
+    }
+}

@@ -578,9 +578,15 @@ impl<I: Prepared> Tracer<'_, I> {
             // on the receiver.
             let power = ray.power * (fraction * (area / tri_area) as f32);
             let n = piece.len();
+            // Interpolated normals bend the map: a quadrilateral could fold, a triangle cannot.
+            let step = if self.options.normals == super::Normals::Flat {
+                2
+            } else {
+                1
+            };
             let mut k = 1;
             while k + 1 < n {
-                let j = (k + 2).min(n - 1);
+                let j = (k + step).min(n - 1);
                 let share = twice_area(&[piece[0], piece[k], piece[k + 1], piece[j]]).abs() / area;
                 band.beams.push(Beam {
                     object: ray.object,
@@ -589,7 +595,7 @@ impl<I: Prepared> Tracer<'_, I> {
                     power: power * share as f32,
                     direction: ray.direction,
                 });
-                k += 2;
+                k += step;
             }
         }
         // Pieces that overlap mean elements that overlap as the light sees them: one shadows
@@ -743,6 +749,24 @@ fn convex(corners: &[Vec3; 4], object: &crate::scene::Object, element: u32) -> b
     t.iter().all(|&x| x > 0.0) || t.iter().all(|&x| x < 0.0)
 }
 
+/// `true` if `c` goes around a convex polygon (a triangle repeating its third corner, or a point
+/// or segment, included): every turn is the same way about the polygon's (Newell) normal, up to
+/// rounding.
+fn convex_polygon(c: &[Vec3; 4]) -> bool {
+    let c = c.map(|v| v.as_dvec3());
+    let normal = (0..4).fold(glam::DVec3::ZERO, |n, i| n + c[i].cross(c[(i + 1) % 4]));
+    // A turn's rounding: the corners' (`f32`) rounding times the edges' length.
+    let scale = c.iter().fold(0.0f64, |m, v| m.max(v.abs().max_element()));
+    let edge = (0..4).fold(0.0f64, |m, i| m.max((c[(i + 1) % 4] - c[i]).length()));
+    let tolerance = 16.0 * f64::from(f32::EPSILON) * scale * edge * normal.length();
+    let turns = (0..4).map(|i| {
+        (c[(i + 1) % 4] - c[i])
+            .cross(c[(i + 2) % 4] - c[(i + 1) % 4])
+            .dot(normal)
+    });
+    turns.clone().all(|t| t >= -tolerance) || turns.clone().all(|t| t <= tolerance)
+}
+
 /// The beam of rays `e` (which took one path) over `corners`, carrying `fraction` of a cell.
 fn beam<const N: usize>(e: &[End; N], corners: [Vec3; 4], fraction: f32) -> Beam {
     let n = N as f32;
@@ -772,6 +796,9 @@ pub(crate) fn invalid_reason(beam: &Beam) -> Option<&'static str> {
     }
     if !(beam.direction.is_finite() && beam.direction != Vec3::ZERO) {
         return Some("its direction is not finite and non-zero");
+    }
+    if !convex_polygon(&beam.corners) {
+        return Some("its corners do not go around a convex polygon");
     }
     None
 }
