@@ -5,8 +5,9 @@
 //! receiver), the cell's flux lands on the quadrilateral their landing points span: for flat
 //! elements and a directional light every refraction maps the parallel beam affinely, so the
 //! footprint is exactly that parallelogram and the flux is spread evenly over it. Cells whose
-//! corners part ways are cut into triangles, and those subdivided, down to a limit; what is left
-//! at the limit is traced as photons.
+//! corners part ways are cut into triangles, split exactly at the edges of the elements they
+//! straddle where that applies, subdivided otherwise, down to a limit; what is left at the limit
+//! is traced as photons.
 
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
@@ -81,10 +82,15 @@ pub const MAX_SUBDIVISIONS: u32 = 8;
 /// [`TraceOptions::max_depth`] events; jitter does not apply). A cell whose corners take the same
 /// path onto one receiver element becomes one [`Beam`] over the quadrilateral they span, with the
 /// cell's power times the mean of the corners' transmittances. Otherwise the cell is cut along the
-/// diagonal that keeps more of it whole, and each triangle whose corners still part ways is split
-/// in four, up to [`TraceOptions::beam_subdivisions`] times; a triangle left at the limit sends
-/// one photon from its centroid with its share of the flux. Light that escapes, is absorbed, or
-/// reaches a receiver directly is not stored, as for photons.
+/// diagonal that keeps more of it whole, and a triangle whose corners still part ways is split
+/// exactly where it can be: clipped, on the emission plane, by the elements its rays meet first,
+/// each piece carried along its element's path onto its exact footprint (with a few more rays to
+/// find elements no corner met, and one from each piece's centroid to check its path). Where it
+/// cannot (a corner's path diverging after its first element, an element in front shadowing
+/// another, a footprint over a receiver's edge), the triangle is split in four, up to
+/// [`TraceOptions::beam_subdivisions`] times; a triangle left at the limit sends one photon from
+/// its centroid with its share of the flux. Light that escapes, is absorbed, or reaches a
+/// receiver directly is not stored, as for photons.
 ///
 /// For flat elements ([`Normals::Flat`](super::Normals::Flat)) a beam's footprint and power are
 /// exact: the irradiance it deposits is the exact irradiance, provided no element smaller than a
