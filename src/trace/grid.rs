@@ -12,17 +12,18 @@ pub(crate) const MIN_ELEMENTS: usize = 64;
 /// it the elements overlap in projection (a folded or layered object) and cells would hold many.
 const MAX_OVERLAP: f64 = 2.05;
 /// At most this many cells per element, and in all.
-const CELLS_PER_ELEMENT: usize = 4;
+const CELLS_PER_ELEMENT: usize = 8;
 const MAX_CELLS: usize = 1 << 24;
-/// At most this many cell entries per element (cells are about half an element wide, so an
-/// element of a regular mesh is in about four): above it elements are large against the cells
+/// At most this many cell entries per element (cells are about a quarter of an element's box
+/// wide, so a triangle of a regular mesh is in about ten): above it elements are large against
+/// the cells
 /// (slivers, a soup) and the BVH serves better.
-const ENTRIES_PER_ELEMENT: u64 = 16;
+const ENTRIES_PER_ELEMENT: u64 = 32;
 /// At most this many cells under the elements' boxes per element, before the exact overlap
 /// test removes those an element's projection misses.
-const BOXED_PER_ELEMENT: u64 = 32;
+const BOXED_PER_ELEMENT: u64 = 64;
 /// Cells per mean projected element box width, along each axis.
-const SPLIT: u32 = 2;
+const SPLIT: u32 = 4;
 /// Each element's projected box is shrunk by this fraction of a cell before it is listed (so a
 /// regular mesh's element whose box ends exactly on a cell boundary is not listed in the next
 /// cell); the walk pads the ray's footprint by twice as much, so no element it may hit is missed.
@@ -32,7 +33,30 @@ const SHRINK: f32 = 1e-3;
 const ROUNDING: f32 = 16.0 * f32::EPSILON;
 
 /// A segment whose padded box covers at most this many cells has them all tested, unordered.
-const SMALL_FOOTPRINT: u64 = 4;
+const SMALL_FOOTPRINT: u64 = 16;
+
+/// What a cell must show before its elements are tested: that the ray, within its segment in
+/// the grid, passes through the cell's box (its rectangle and its elements' range along the
+/// grid's axis), both grown against rounding as the walk's footprint is.
+#[derive(Clone, Copy, Debug)]
+struct Clip {
+    /// `false` for a ray parallel to the grid's plane, or anything not finite: no cell is
+    /// culled.
+    on: bool,
+    /// The ray's origin and reciprocal direction along the grid's axis.
+    oz: f32,
+    inv_z: f32,
+    /// The growth of a cell's range along the axis.
+    pad_z: f32,
+    /// The ray's origin and direction projected on the grid.
+    o: glam::Vec2,
+    d: glam::Vec2,
+    /// The growth of a cell's rectangle.
+    pad: f32,
+    /// The ray's segment in the grid's bounds.
+    t0: f32,
+    t1: f32,
+}
 
 /// The grid of one object.
 #[derive(Clone, Debug)]
@@ -55,6 +79,11 @@ pub(crate) struct Grid {
     starts: Vec<u32>,
     /// Element indices, ascending within a cell.
     items: Vec<u32>,
+    /// Cell `c`'s range along `axis`: the union of its elements' boxes' (`[f32::INFINITY,
+    /// -f32::INFINITY]` for an empty cell).
+    heights: Vec<[f32; 2]>,
+    /// [`Grid::cell_slop`].
+    slop: f32,
     /// The test data per element.
     packed: Vec<Packed>,
 }
@@ -151,6 +180,8 @@ impl Grid {
             scale,
             starts: Vec::new(),
             items: Vec::new(),
+            heights: Vec::new(),
+            slop: 0.0,
             packed: Vec::new(),
         };
         // Each element's cell ranges, counted before anything is stored.
@@ -210,15 +241,21 @@ impl Grid {
         }
         let mut fill = starts.clone();
         let mut items = vec![0u32; listed.len()];
+        let mut heights = vec![[f32::INFINITY, f32::NEG_INFINITY]; cells];
         for e in 0..n {
+            let (lo, hi) = (element_boxes[e].min[axis], element_boxes[e].max[axis]);
             for &c in &listed[first[e] as usize..first[e + 1] as usize] {
                 let slot = &mut fill[c as usize];
                 items[*slot as usize] = e as u32;
                 *slot += 1;
+                let h = &mut heights[c as usize];
+                *h = [h[0].min(lo), h[1].max(hi)];
             }
         }
         grid.starts = starts;
         grid.items = items;
+        grid.heights = heights;
+        grid.slop = slop;
         grid.packed = (0..n).map(|e| Packed::new(object, e)).collect();
         Some(grid)
     }
@@ -281,6 +318,25 @@ impl Grid {
         let b = project(ray.at(t1), self.axis);
         let e = ray_pad(ray, self.scale) + ROUNDING * t0.abs().max(t1.abs());
         let pad = 2.0 * self.shrink + e;
+        let clip = {
+            let (oz, inv_z) = (ray.origin[self.axis], ray.direction[self.axis].recip());
+            let pad = pad + 2.0 * self.slop;
+            let on = inv_z.is_finite()
+                && (oz + pad + e).is_finite()
+                && (o + d).is_finite()
+                && (t0 + t1).is_finite();
+            Clip {
+                on,
+                oz,
+                inv_z,
+                pad_z: e,
+                o,
+                d,
+                pad,
+                t0,
+                t1,
+            }
+        };
         // The major axis `m` of the projected direction, walked column by column; `n` the other.
         let (m, n) = if d.x.abs() >= d.y.abs() {
             (0, 1)
@@ -298,6 +354,7 @@ impl Grid {
                 ray,
                 space,
                 [0, self.dims[0] - 1, 0, self.dims[1] - 1],
+                &clip,
                 skip,
                 test,
                 best,
@@ -313,7 +370,7 @@ impl Grid {
             } else {
                 [r_lo, r_hi, c_lo, c_hi]
             };
-            self.cells(object, ray, space, range, skip, test, best);
+            self.cells(object, ray, space, range, &clip, skip, test, best);
             return;
         }
         let forward = dm >= 0.0;
@@ -346,7 +403,7 @@ impl Grid {
             } else {
                 [r_lo, r_hi, col, col]
             };
-            self.cells(object, ray, space, range, skip, test, best);
+            self.cells(object, ray, space, range, &clip, skip, test, best);
         }
     }
 
@@ -359,22 +416,23 @@ impl Grid {
         ray: &Ray,
         space: &RaySpace,
         range: [u32; 4],
+        clip: &Clip,
         skip: Option<u32>,
         test: ElementTest,
         best: &mut Closest,
     ) {
         match (test, space.kz()) {
             (ElementTest::Paper, _) => {
-                self.cells_as::<false, 2>(object, ray, space, range, skip, best);
+                self.cells_as::<false, 2>(object, ray, space, range, clip, skip, best);
             }
             (ElementTest::Watertight, 0) => {
-                self.cells_as::<true, 0>(object, ray, space, range, skip, best);
+                self.cells_as::<true, 0>(object, ray, space, range, clip, skip, best);
             }
             (ElementTest::Watertight, 1) => {
-                self.cells_as::<true, 1>(object, ray, space, range, skip, best);
+                self.cells_as::<true, 1>(object, ray, space, range, clip, skip, best);
             }
             (ElementTest::Watertight, _) => {
-                self.cells_as::<true, 2>(object, ray, space, range, skip, best);
+                self.cells_as::<true, 2>(object, ray, space, range, clip, skip, best);
             }
         }
     }
@@ -387,6 +445,7 @@ impl Grid {
         ray: &Ray,
         space: &RaySpace,
         [i0, i1, j0, j1]: [u32; 4],
+        clip: &Clip,
         skip: Option<u32>,
         best: &mut Closest,
     ) {
@@ -395,7 +454,11 @@ impl Grid {
         for j in j0..j1 + 1 {
             for i in i0..i1 + 1 {
                 let c = (j * self.dims[0] + i) as usize;
-                for &e in &self.items[self.starts[c] as usize..self.starts[c + 1] as usize] {
+                let (first, end) = (self.starts[c] as usize, self.starts[c + 1] as usize);
+                if first == end || !self.may_hit(clip, c, [i, j], best.t) {
+                    continue;
+                }
+                for &e in &self.items[first..end] {
                     if skip == Some(e) {
                         continue;
                     }
@@ -409,6 +472,43 @@ impl Grid {
                 }
             }
         }
+    }
+
+    /// `false` only if the ray misses cell `c` (at `(i, j)`) before parameter `t_best`: its
+    /// segment in the grid, clipped to the slab of the cell's range along the axis, then
+    /// projected, misses the cell's rectangle. Both are grown as the walk's footprint is (the
+    /// range by the footprint's rounding term, the rectangle by the whole footprint padding and
+    /// twice the cells' slop), and the slab's parameters are widened as
+    /// [`Aabb::ray_interval`]'s are, so a cell the walk would need for a hit is never culled:
+    /// the hit's point is in its element's box, whose range the cell's holds.
+    #[inline(always)]
+    fn may_hit(&self, clip: &Clip, c: usize, [i, j]: [u32; 2], t_best: f32) -> bool {
+        if !clip.on {
+            return true;
+        }
+        const GAMMA2: f32 = 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
+        let [lo, hi] = self.heights[c];
+        let ta = (lo - clip.pad_z - clip.oz) * clip.inv_z;
+        let tb = (hi + clip.pad_z - clip.oz) * clip.inv_z;
+        // Finite here (`clip.on`): plain comparisons.
+        let (near, far) = if ta < tb { (ta, tb) } else { (tb, ta) };
+        let near = near - near.abs() * GAMMA2;
+        let far = far + far.abs() * GAMMA2;
+        let t0 = if near > clip.t0 { near } else { clip.t0 };
+        let t1 = if far < clip.t1 { far } else { clip.t1 };
+        let t1 = if t_best < t1 { t_best } else { t1 };
+        if !(t0 <= t1) {
+            return false;
+        }
+        let (a, b) = (clip.o + clip.d * t0, clip.o + clip.d * t1);
+        let (x0, x1) = if a.x < b.x { (a.x, b.x) } else { (b.x, a.x) };
+        let (y0, y1) = if a.y < b.y { (a.y, b.y) } else { (b.y, a.y) };
+        let x_lo = self.origin[0] + i as f32 * self.cell[0];
+        let y_lo = self.origin[1] + j as f32 * self.cell[1];
+        x0 - clip.pad <= x_lo + self.cell[0]
+            && x_lo <= x1 + clip.pad
+            && y0 - clip.pad <= y_lo + self.cell[1]
+            && y_lo <= y1 + clip.pad
     }
 
     /// The number of cells and of cell entries (for tests and docs).
