@@ -303,9 +303,50 @@ impl ElementBvh {
         }
     }
 
+    /// Offers `best` the hits of the elements of the root, a leaf (`self.is_leaf()`, and not
+    /// empty): [`ElementBvh::closest`] of a one-leaf tree with the test fixed at compile time.
+    #[inline(always)]
+    pub(crate) fn root_leaf_as<const WATERTIGHT: bool, const KZ: usize>(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        space: &RaySpace,
+        skip: Option<(u32, u32)>,
+        best: &mut Closest,
+    ) {
+        if let Some(n) = self.nodes.first() {
+            self.leaf_as::<WATERTIGHT, KZ>(scene, n, ray, space, skip, best);
+        }
+    }
+
+    /// Offers `best` the hits of the elements of leaf `n`.
+    #[inline(always)]
+    fn leaf_as<const WATERTIGHT: bool, const KZ: usize>(
+        &self,
+        scene: &Scene,
+        n: &Node,
+        ray: &Ray,
+        space: &RaySpace,
+        skip: Option<(u32, u32)>,
+        best: &mut Closest,
+    ) {
+        let objects = scene.objects();
+        let range = n.first as usize..(n.first + n.count) as usize;
+        for (&id, p) in self.ids[range.clone()].iter().zip(&self.packed[range]) {
+            if skip == Some(id) {
+                continue;
+            }
+            let object = &objects[id.0 as usize];
+            let t_max = best.t_max();
+            if let Some(t) = p.test_as::<WATERTIGHT, KZ>(ray, space, t_max, object, id.1 as usize) {
+                best.offer(t, id);
+            }
+        }
+    }
+
     /// [`ElementBvh::closest`] with the test fixed at compile time ([`Packed::test_as`]).
     #[inline(always)]
-    fn closest_as<const WATERTIGHT: bool, const KZ: usize>(
+    pub(crate) fn closest_as<const WATERTIGHT: bool, const KZ: usize>(
         &self,
         scene: &Scene,
         ray: &Ray,
@@ -317,21 +358,8 @@ impl ElementBvh {
         if self.ids.is_empty() {
             return;
         }
-        let objects = scene.objects();
         let leaf = |n: &Node, best: &mut Closest| {
-            let range = n.first as usize..(n.first + n.count) as usize;
-            for (&id, p) in self.ids[range.clone()].iter().zip(&self.packed[range]) {
-                if skip == Some(id) {
-                    continue;
-                }
-                let object = &objects[id.0 as usize];
-                let t_max = best.t_max();
-                if let Some(t) =
-                    p.test_as::<WATERTIGHT, KZ>(ray, space, t_max, object, id.1 as usize)
-                {
-                    best.offer(t, id);
-                }
-            }
+            self.leaf_as::<WATERTIGHT, KZ>(scene, n, ray, space, skip, best);
         };
         if self.nodes[0].count > 0 {
             // A tree of one leaf (a floor, a few elements): no stack.

@@ -2,7 +2,7 @@
 //! along the object's dominant axis, each listed in the cells its projected polygon overlaps
 //! (conservatively, padded), and walked along a ray's projection.
 
-use super::intersect::{ElementTest, Ray, RaySpace};
+use super::intersect::{Ray, RaySpace};
 use super::packed::{Closest, Packed, element_bounds, magnitude, ray_pad};
 use crate::scene::{Aabb, Object, project};
 
@@ -66,7 +66,7 @@ pub(crate) struct Grid {
     /// The object's elements' bounds, each grown by its corners' distance from its plane.
     pub(crate) bounds: Aabb,
     /// The axis projected away; the grid's axes are the two others, in [`project`]'s order.
-    axis: usize,
+    pub(crate) axis: usize,
     origin: [f32; 2],
     cell: [f32; 2],
     inv: [f32; 2],
@@ -300,16 +300,17 @@ impl Grid {
     /// `t1` (the ray's interval in the object's bounds), skipping element `skip`: the cells
     /// under the ray's projected segment, padded, column by column along the ray, until the next
     /// column starts beyond the nearest hit.
+    /// The test is fixed at compile time ([`Packed::test_as`]).
     #[allow(clippy::too_many_arguments)]
-    #[inline]
-    pub(crate) fn closest(
+    #[inline(always)]
+    pub(crate) fn closest_as<const WATERTIGHT: bool, const KZ: usize>(
         &self,
         object: &Object,
         ray: &Ray,
         space: &RaySpace,
+        inv_z: f32,
         (t0, t1): (f32, f32),
         skip: Option<u32>,
-        test: ElementTest,
         best: &mut Closest,
     ) {
         let d = project(ray.direction, self.axis);
@@ -319,7 +320,7 @@ impl Grid {
         let e = ray_pad(ray, self.scale) + ROUNDING * t0.abs().max(t1.abs());
         let pad = 2.0 * self.shrink + e;
         let clip = {
-            let (oz, inv_z) = (ray.origin[self.axis], ray.direction[self.axis].recip());
+            let oz = ray.origin[self.axis];
             let pad = pad + 2.0 * self.slop;
             let on = inv_z.is_finite()
                 && (oz + pad + e).is_finite()
@@ -349,14 +350,13 @@ impl Grid {
         let (n_lo, n_hi) = (a[n].min(b[n]) - pad, a[n].max(b[n]) + pad);
         if !(m_lo.is_finite() && m_hi.is_finite() && n_lo.is_finite() && n_hi.is_finite()) {
             // Not reached for finite rays and bounds; every cell, to be safe.
-            self.cells(
+            self.cells_as::<WATERTIGHT, KZ>(
                 object,
                 ray,
                 space,
                 [0, self.dims[0] - 1, 0, self.dims[1] - 1],
                 &clip,
                 skip,
-                test,
                 best,
             );
             return;
@@ -370,7 +370,7 @@ impl Grid {
             } else {
                 [r_lo, r_hi, c_lo, c_hi]
             };
-            self.cells(object, ray, space, range, &clip, skip, test, best);
+            self.cells_as::<WATERTIGHT, KZ>(object, ray, space, range, &clip, skip, best);
             return;
         }
         let forward = dm >= 0.0;
@@ -403,41 +403,11 @@ impl Grid {
             } else {
                 [r_lo, r_hi, col, col]
             };
-            self.cells(object, ray, space, range, &clip, skip, test, best);
+            self.cells_as::<WATERTIGHT, KZ>(object, ray, space, range, &clip, skip, best);
         }
     }
 
-    /// Tests the elements of cells `[i0, i1] x [j0, j1]`.
-    #[allow(clippy::too_many_arguments)]
-    #[inline]
-    fn cells(
-        &self,
-        object: &Object,
-        ray: &Ray,
-        space: &RaySpace,
-        range: [u32; 4],
-        clip: &Clip,
-        skip: Option<u32>,
-        test: ElementTest,
-        best: &mut Closest,
-    ) {
-        match (test, space.kz()) {
-            (ElementTest::Paper, _) => {
-                self.cells_as::<false, 2>(object, ray, space, range, clip, skip, best);
-            }
-            (ElementTest::Watertight, 0) => {
-                self.cells_as::<true, 0>(object, ray, space, range, clip, skip, best);
-            }
-            (ElementTest::Watertight, 1) => {
-                self.cells_as::<true, 1>(object, ray, space, range, clip, skip, best);
-            }
-            (ElementTest::Watertight, _) => {
-                self.cells_as::<true, 2>(object, ray, space, range, clip, skip, best);
-            }
-        }
-    }
-
-    /// [`Grid::cells`] with the test fixed at compile time ([`Packed::test_as`]).
+    /// Tests the elements of cells `[i0, i1] x [j0, j1]` that `clip` does not cull.
     #[inline(always)]
     fn cells_as<const WATERTIGHT: bool, const KZ: usize>(
         &self,

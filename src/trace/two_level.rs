@@ -61,10 +61,11 @@ impl TwoLevel {
     }
 
     /// Visits part `part` (a grid's index, or `grids.len()` for the BVH), which the ray enters
-    /// over `span` (`None`: not known yet), if it enters it no later than the nearest hit.
+    /// over `span` (`None`: not known yet), if it enters it no later than the nearest hit; the
+    /// test is fixed at compile time ([`Packed::test_as`](super::packed::Packed::test_as)).
     #[allow(clippy::too_many_arguments)]
-    #[inline]
-    fn visit(
+    #[inline(always)]
+    fn visit_as<const WATERTIGHT: bool, const KZ: usize>(
         &self,
         part: usize,
         span: Option<(f32, f32)>,
@@ -73,7 +74,6 @@ impl TwoLevel {
         space: &RaySpace,
         inv: Vec3,
         skip: Option<(u32, u32)>,
-        test: ElementTest,
         best: &mut Closest,
     ) {
         if let Some(g) = self.grids.get(part) {
@@ -85,7 +85,7 @@ impl TwoLevel {
             if let Some(span) = span {
                 let skip = skip.and_then(|(o, e)| (o == g.object).then_some(e));
                 let object = &scene.objects()[g.object as usize];
-                g.closest(object, ray, space, span, skip, test, best);
+                g.closest_as::<WATERTIGHT, KZ>(object, ray, space, inv[g.axis], span, skip, best);
             }
         } else if span.map_or_else(
             || {
@@ -95,8 +95,84 @@ impl TwoLevel {
             },
             |(t0, _)| t0 <= best.t,
         ) {
-            self.rest.closest(scene, ray, space, inv, skip, test, best);
+            self.rest
+                .closest_as::<WATERTIGHT, KZ>(scene, ray, space, inv, skip, best);
         }
+    }
+
+    /// [`Prepared::closest_hit_prepared`] with the test fixed at compile time.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn closest_as<const WATERTIGHT: bool, const KZ: usize>(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        space: &RaySpace,
+        inv: Vec3,
+        skip: Option<(ObjectId, u32)>,
+    ) -> Option<Hit> {
+        let mut best = Closest::new(ray);
+        let skip = skip.map(|(o, e)| (o.0, e));
+        // A rest of one leaf (a floor) is tested after the grids without its box: its few element
+        // tests cost about what the box test would.
+        let parts = self.grids.len() + usize::from(!self.rest_is_leaf);
+        if parts == 1 {
+            // One part (a water surface over a floor): no order to sort.
+            self.visit_as::<WATERTIGHT, KZ>(0, None, scene, ray, space, inv, skip, &mut best);
+        } else if parts <= SORTED_PARTS {
+            // The parts the ray enters, by entry parameter (insertion sort; ties keep part order).
+            let mut order = [((0f32, 0f32), 0usize); SORTED_PARTS];
+            let mut len = 0;
+            for part in 0..parts {
+                let (bounds, scale) = self
+                    .grids
+                    .get(part)
+                    .map_or((self.rest_bounds, self.rest.scale()), |g| {
+                        (g.bounds, g.scale)
+                    });
+                let bounds = grown(&bounds, ray_pad(ray, scale));
+                if let Some(span) = bounds.ray_interval(ray.origin, inv, ray.t_min, ray.t_max) {
+                    let mut k = len;
+                    while k > 0 && order[k - 1].0.0 > span.0 {
+                        order[k] = order[k - 1];
+                        k -= 1;
+                    }
+                    order[k] = (span, part);
+                    len += 1;
+                }
+            }
+            for &(span, part) in &order[..len] {
+                if span.0 > best.t {
+                    break;
+                }
+                self.visit_as::<WATERTIGHT, KZ>(
+                    part,
+                    Some(span),
+                    scene,
+                    ray,
+                    space,
+                    inv,
+                    skip,
+                    &mut best,
+                );
+            }
+        } else {
+            for part in 0..parts {
+                self.visit_as::<WATERTIGHT, KZ>(
+                    part, None, scene, ray, space, inv, skip, &mut best,
+                );
+            }
+        }
+        if self.rest_is_leaf {
+            self.rest
+                .root_leaf_as::<WATERTIGHT, KZ>(scene, ray, space, skip, &mut best);
+        }
+        best.id.map(|(o, e)| Hit {
+            t: best.t,
+            position: ray.at(best.t),
+            object: ObjectId(o),
+            element: e,
+        })
     }
 }
 
@@ -124,66 +200,17 @@ impl Prepared for TwoLevel {
         skip: Option<(ObjectId, u32)>,
         test: ElementTest,
     ) -> Option<Hit> {
-        let mut best = Closest::new(ray);
-        let skip = skip.map(|(o, e)| (o.0, e));
-        // A rest of one leaf (a floor) is tested after the grids without its box: its few element
-        // tests cost about what the box test would.
-        let parts = self.grids.len() + usize::from(!self.rest_is_leaf);
-        if parts == 1 {
-            // One part (a water surface over a floor): no order to sort.
-            self.visit(0, None, scene, ray, space, inv, skip, test, &mut best);
-        } else if parts <= SORTED_PARTS {
-            // The parts the ray enters, by entry parameter (insertion sort; ties keep part order).
-            let mut order = [((0f32, 0f32), 0usize); SORTED_PARTS];
-            let mut len = 0;
-            for part in 0..parts {
-                let (bounds, scale) = self
-                    .grids
-                    .get(part)
-                    .map_or((self.rest_bounds, self.rest.scale()), |g| {
-                        (g.bounds, g.scale)
-                    });
-                let bounds = grown(&bounds, ray_pad(ray, scale));
-                if let Some(span) = bounds.ray_interval(ray.origin, inv, ray.t_min, ray.t_max) {
-                    let mut k = len;
-                    while k > 0 && order[k - 1].0.0 > span.0 {
-                        order[k] = order[k - 1];
-                        k -= 1;
-                    }
-                    order[k] = (span, part);
-                    len += 1;
-                }
+        match (test, space.kz()) {
+            (ElementTest::Paper, _) => self.closest_as::<false, 2>(scene, ray, space, inv, skip),
+            (ElementTest::Watertight, 0) => {
+                self.closest_as::<true, 0>(scene, ray, space, inv, skip)
             }
-            for &(span, part) in &order[..len] {
-                if span.0 > best.t {
-                    break;
-                }
-                self.visit(
-                    part,
-                    Some(span),
-                    scene,
-                    ray,
-                    space,
-                    inv,
-                    skip,
-                    test,
-                    &mut best,
-                );
+            (ElementTest::Watertight, 1) => {
+                self.closest_as::<true, 1>(scene, ray, space, inv, skip)
             }
-        } else {
-            for part in 0..parts {
-                self.visit(part, None, scene, ray, space, inv, skip, test, &mut best);
+            (ElementTest::Watertight, _) => {
+                self.closest_as::<true, 2>(scene, ray, space, inv, skip)
             }
         }
-        if self.rest_is_leaf {
-            self.rest
-                .closest(scene, ray, space, inv, skip, test, &mut best);
-        }
-        best.id.map(|(o, e)| Hit {
-            t: best.t,
-            position: ray.at(best.t),
-            object: ObjectId(o),
-            element: e,
-        })
     }
 }
