@@ -2,6 +2,8 @@
 //! along the object's dominant axis, each listed in the cells its projected polygon overlaps
 //! (conservatively, padded), and walked along a ray's projection.
 
+use rayon::prelude::*;
+
 use super::intersect::{Ray, RaySpace};
 use super::packed::{Closest, Packed, element_bounds, magnitude, ray_pad};
 use crate::scene::{Aabb, Object, project};
@@ -23,7 +25,7 @@ const ENTRIES_PER_ELEMENT: u64 = 32;
 /// test removes those an element's projection misses.
 const BOXED_PER_ELEMENT: u64 = 64;
 /// Cells per mean projected element box width, along each axis.
-const SPLIT: u32 = 4;
+const SPLIT: u32 = 3;
 /// Each element's projected box is shrunk by this fraction of a cell before it is listed (so a
 /// regular mesh's element whose box ends exactly on a cell boundary is not listed in the next
 /// cell); the walk pads the ray's footprint by twice as much, so no element it may hit is missed.
@@ -34,6 +36,9 @@ const ROUNDING: f32 = 16.0 * f32::EPSILON;
 
 /// A segment whose padded box covers at most this many cells has them all tested, unordered.
 const SMALL_FOOTPRINT: u64 = 16;
+
+/// Elements listed per parallel task of the build.
+const BUILD_RUN: usize = 2048;
 
 /// What a cell must show before its elements are tested: that the ray, within its segment in
 /// the grid, passes through the cell's box (its rectangle and its elements' range along the
@@ -129,7 +134,10 @@ impl Grid {
     /// or entries.
     fn build_along(object: &Object, index: u32, axis: usize) -> Option<Self> {
         let n = object.elements().len();
-        let element_boxes: Vec<Aabb> = (0..n).map(|e| element_bounds(object, e)).collect();
+        let element_boxes: Vec<Aabb> = (0..n)
+            .into_par_iter()
+            .map(|e| element_bounds(object, e))
+            .collect();
         let bounds = element_boxes.iter().fold(Aabb::EMPTY, |a, b| a.union(*b));
         let extent = project(bounds.size(), axis);
         if !(extent.x > 0.0 && extent.y > 0.0 && extent.is_finite()) {
@@ -213,20 +221,44 @@ impl Grid {
         // `h` is within `shrink` of it, so inside the polygon grown by `margin + shrink`, and in
         // the rectangle of cell `cell_of(q)` grown by the rounding of `cell_of`; the walk visits
         // that cell, as it did when every cell under the shrunk box was listed.
+        // In parallel over runs of elements, joined in element order.
         let slop = grid.cell_slop();
-        let mut first = Vec::with_capacity(n + 1);
-        let mut listed: Vec<u32> = Vec::with_capacity(boxed as usize);
-        first.push(0u32);
-        for (e, r) in ranges.iter().enumerate() {
-            let shape = Shape::new(object, e, axis, &element_boxes[e]);
-            for j in r[2]..=r[3] {
-                for i in r[0]..=r[1] {
-                    if shape.meets(grid.cell_rect([i, j], slop)) {
-                        listed.push(j * dims[0] + i);
+        let runs: Vec<(Vec<u32>, Vec<u32>)> = ranges
+            .par_chunks(BUILD_RUN)
+            .enumerate()
+            .map(|(run, chunk)| {
+                let mut listed = Vec::new();
+                let mut ends = Vec::with_capacity(chunk.len());
+                for (k, r) in chunk.iter().enumerate() {
+                    let e = run * BUILD_RUN + k;
+                    let shape = Shape::new(object, e, axis, &element_boxes[e]);
+                    for j in r[2]..=r[3] {
+                        let (y0, y1) = grid.cell_span(1, j, slop);
+                        // Each edge's test passes an interval of a row's cells, so their
+                        // intersection is one too: the row ends at its first miss after a hit.
+                        let mut hit = false;
+                        for i in r[0]..=r[1] {
+                            let (x0, x1) = grid.cell_span(0, i, slop);
+                            if shape.meets([x0, y0, x1, y1]) {
+                                listed.push(j * dims[0] + i);
+                                hit = true;
+                            } else if hit {
+                                break;
+                            }
+                        }
                     }
+                    ends.push(listed.len() as u32);
                 }
-            }
-            first.push(listed.len() as u32);
+                (listed, ends)
+            })
+            .collect();
+        let mut first = Vec::with_capacity(n + 1);
+        let mut listed: Vec<u32> = Vec::with_capacity(runs.iter().map(|r| r.0.len()).sum());
+        first.push(0u32);
+        for (run, ends) in &runs {
+            let base = listed.len() as u32;
+            first.extend(ends.iter().map(|&end| base + end));
+            listed.extend_from_slice(run);
         }
         if listed.len() as u64 > ENTRIES_PER_ELEMENT * n as u64 {
             return None;
@@ -256,7 +288,10 @@ impl Grid {
         grid.items = items;
         grid.heights = heights;
         grid.slop = slop;
-        grid.packed = (0..n).map(|e| Packed::new(object, e)).collect();
+        grid.packed = (0..n)
+            .into_par_iter()
+            .map(|e| Packed::new(object, e))
+            .collect();
         Some(grid)
     }
 
@@ -285,15 +320,16 @@ impl Grid {
         2.0 * self.shrink + 16.0 * f32::EPSILON * (magnitude + extent)
     }
 
-    /// The rectangle `[x0, y0, x1, y1]` of cell `(i, j)` grown by `slop`, in `f64`.
-    fn cell_rect(&self, [i, j]: [u32; 2], slop: f32) -> [f64; 4] {
-        let lo = |k: usize, c: u32| {
-            f64::from(self.origin[k]) + f64::from(c) * f64::from(self.cell[k]) - f64::from(slop)
-        };
-        let hi = |k: usize, c: u32| {
-            f64::from(self.origin[k]) + f64::from(c + 1) * f64::from(self.cell[k]) + f64::from(slop)
-        };
-        [lo(0, i), lo(1, j), hi(0, i), hi(1, j)]
+    /// The extent along grid axis `k` of cell column (`k = 0`) or row (`k = 1`) `c`, grown by
+    /// `slop`, in `f64`.
+    #[inline]
+    fn cell_span(&self, k: usize, c: u32, slop: f32) -> (f64, f64) {
+        let (o, w, slop) = (
+            f64::from(self.origin[k]),
+            f64::from(self.cell[k]),
+            f64::from(slop),
+        );
+        (o + f64::from(c) * w - slop, o + f64::from(c + 1) * w + slop)
     }
 
     /// Offers `best` every hit of `ray` with `object` (this grid's) between parameters `t0` and
@@ -492,7 +528,8 @@ impl Grid {
 /// build: a convex polygon, or `None` (a polygon that is not convex, or flat in projection),
 /// which keeps every cell under the element's box.
 struct Shape {
-    corners: Option<([glam::DVec2; 4], usize, f64)>,
+    /// Each edge's start corner and outward normal, and the number of edges.
+    edges: Option<([(glam::DVec2, glam::DVec2); 4], usize)>,
     /// The growth of the polygon: the padding of [`element_bounds`] for corners off the plane.
     margin: f64,
 }
@@ -513,7 +550,7 @@ impl Shape {
             .max(0.0);
         if vertices.len() > 4 {
             return Self {
-                corners: None,
+                edges: None,
                 margin,
             };
         }
@@ -529,14 +566,21 @@ impl Shape {
             let turn = (b - a).perp_dot(d - b);
             if turn == 0.0 || (sign != 0.0 && turn.signum() != sign) {
                 return Self {
-                    corners: None,
+                    edges: None,
                     margin,
                 };
             }
             sign = turn.signum();
         }
+        let mut edges = [(glam::DVec2::ZERO, glam::DVec2::ZERO); 4];
+        for i in 0..k {
+            let (a, b) = (c[i], c[(i + 1) % k]);
+            // Outward normal of edge a -> b.
+            let e = b - a;
+            edges[i] = (a, glam::DVec2::new(e.y, -e.x) * sign);
+        }
         Self {
-            corners: Some((c, k, sign)),
+            edges: Some((edges, k)),
             margin,
         }
     }
@@ -544,16 +588,12 @@ impl Shape {
     /// `false` only if the polygon grown by `margin` (a square's Minkowski sum) misses the
     /// rectangle `[x0, y0, x1, y1]`: some edge's line has the whole rectangle strictly outside.
     fn meets(&self, [x0, y0, x1, y1]: [f64; 4]) -> bool {
-        let Some((c, k, sign)) = self.corners else {
+        let Some((edges, k)) = &self.edges else {
             return true;
         };
         let m = self.margin;
         let (x0, y0, x1, y1) = (x0 - m, y0 - m, x1 + m, y1 + m);
-        for i in 0..k {
-            let (a, b) = (c[i], c[(i + 1) % k]);
-            // Outward normal of edge a -> b.
-            let e = b - a;
-            let n = glam::DVec2::new(e.y, -e.x) * sign;
+        for &(a, n) in &edges[..*k] {
             // The rectangle's corner furthest inside.
             let x = if n.x > 0.0 { x0 } else { x1 };
             let y = if n.y > 0.0 { y0 } else { y1 };
