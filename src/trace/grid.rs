@@ -48,11 +48,11 @@ struct Clip {
     /// `false` for a ray parallel to the grid's plane, or anything not finite: no cell is
     /// culled.
     on: bool,
-    /// The ray's origin and reciprocal direction along the grid's axis.
-    oz: f32,
+    /// The ray's reciprocal direction along the grid's axis.
     inv_z: f32,
-    /// The growth of a cell's range along the axis.
-    pad_z: f32,
+    /// What a cell's range along the axis is offset by (its growth, less the ray's origin).
+    lo_off: f32,
+    hi_off: f32,
     /// The ray's origin and direction projected on the grid.
     o: glam::Vec2,
     d: glam::Vec2,
@@ -357,34 +357,24 @@ impl Grid {
         let pad = 2.0 * self.shrink + e;
         let clip = {
             let oz = ray.origin[self.axis];
-            let pad = pad + 2.0 * self.slop;
-            let on = inv_z.is_finite()
-                && (oz + pad + e).is_finite()
-                && (o + d).is_finite()
-                && (t0 + t1).is_finite();
+            // One sum: not finite if any term is not (or the sum overflows, which only turns
+            // the culling off).
+            let on = (inv_z + oz + pad + e + o.x + o.y + d.x + d.y + t0 + t1).is_finite();
             Clip {
                 on,
-                oz,
+                lo_off: -e - oz,
+                hi_off: e - oz,
                 inv_z,
-                pad_z: e,
                 o,
                 d,
-                pad,
+                pad: pad + 2.0 * self.slop,
                 t0,
                 t1,
             }
         };
-        // The major axis `m` of the projected direction, walked column by column; `n` the other.
-        let (m, n) = if d.x.abs() >= d.y.abs() {
-            (0, 1)
-        } else {
-            (1, 0)
-        };
-        let (dm, dn) = (d[m], d[n]);
-        let slope = if dm != 0.0 { dn / dm } else { 0.0 };
-        let (m_lo, m_hi) = (a[m].min(b[m]) - pad, a[m].max(b[m]) + pad);
-        let (n_lo, n_hi) = (a[n].min(b[n]) - pad, a[n].max(b[n]) + pad);
-        if !(m_lo.is_finite() && m_hi.is_finite() && n_lo.is_finite() && n_hi.is_finite()) {
+        // The padded box of the segment, in grid coordinates.
+        let (lo, hi) = (a.min(b) - pad, a.max(b) + pad);
+        if !(lo.x + lo.y + hi.x + hi.y).is_finite() {
             // Not reached for finite rays and bounds; every cell, to be safe.
             self.cells_as::<WATERTIGHT, KZ>(
                 object,
@@ -397,18 +387,30 @@ impl Grid {
             );
             return;
         }
-        let (c_lo, c_hi) = (self.cell_of(m_lo, m), self.cell_of(m_hi, m));
-        let (r_lo, r_hi) = (self.cell_of(n_lo, n), self.cell_of(n_hi, n));
-        if u64::from(c_hi - c_lo + 1) * u64::from(r_hi - r_lo + 1) <= SMALL_FOOTPRINT {
+        let range = [
+            self.cell_of(lo.x, 0),
+            self.cell_of(hi.x, 0),
+            self.cell_of(lo.y, 1),
+            self.cell_of(hi.y, 1),
+        ];
+        if u64::from(range[1] - range[0] + 1) * u64::from(range[3] - range[2] + 1)
+            <= SMALL_FOOTPRINT
+        {
             // A short segment (a steep ray): every cell under its padded box, no walk.
-            let range = if m == 0 {
-                [c_lo, c_hi, r_lo, r_hi]
-            } else {
-                [r_lo, r_hi, c_lo, c_hi]
-            };
             self.cells_as::<WATERTIGHT, KZ>(object, ray, space, range, &clip, skip, best);
             return;
         }
+        // The major axis `m` of the projected direction, walked column by column; `n` the other.
+        let (m, n) = if d.x.abs() >= d.y.abs() {
+            (0, 1)
+        } else {
+            (1, 0)
+        };
+        let (dm, dn) = (d[m], d[n]);
+        let slope = if dm != 0.0 { dn / dm } else { 0.0 };
+        let (m_lo, m_hi) = (lo[m], hi[m]);
+        let (n_lo, n_hi) = (lo[n], hi[n]);
+        let (c_lo, c_hi) = (range[2 * m], range[2 * m + 1]);
         let forward = dm >= 0.0;
         for k in 0..c_hi - c_lo + 1 {
             let col = if forward { c_lo + k } else { c_hi - k };
@@ -494,8 +496,8 @@ impl Grid {
         }
         const GAMMA2: f32 = 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
         let [lo, hi] = self.heights[c];
-        let ta = (lo - clip.pad_z - clip.oz) * clip.inv_z;
-        let tb = (hi + clip.pad_z - clip.oz) * clip.inv_z;
+        let ta = (lo + clip.lo_off) * clip.inv_z;
+        let tb = (hi + clip.hi_off) * clip.inv_z;
         // Finite here (`clip.on`): plain comparisons.
         let (near, far) = if ta < tb { (ta, tb) } else { (tb, ta) };
         let near = near - near.abs() * GAMMA2;

@@ -8,6 +8,9 @@ use super::intersect::{ElementTest, Hit, Intersector, Prepared, Ray, RaySpace};
 use super::packed::{Closest, grown, ray_pad};
 use crate::scene::{Aabb, ObjectId, Scene};
 
+/// The widening of `Aabb::ray_interval`'s parameters: twice `gamma(3)`.
+const GAMMA2: f32 = 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
+
 /// Parts sorted by entry parameter on the stack; a scene with more grids is walked in order.
 const SORTED_PARTS: usize = 8;
 
@@ -29,6 +32,10 @@ pub struct TwoLevel {
     rest: ElementBvh,
     rest_bounds: Aabb,
     rest_is_leaf: bool,
+    /// For one grid and a rest of one leaf lying wholly on one side of it along its axis (a floor
+    /// under the water): the axis, the sign of the directions along it that meet the grid first,
+    /// and the gap between the two boxes. See [`TwoLevel::rest_is_past`].
+    rest_past: Option<(usize, f32, f32)>,
 }
 
 impl TwoLevel {
@@ -46,11 +53,44 @@ impl TwoLevel {
         let rest = ElementBvh::build(scene, rest);
         let rest_bounds = rest.bounds();
         let rest_is_leaf = rest.is_leaf();
+        let rest_past = match grids.as_slice() {
+            [g] if rest_is_leaf && !rest_bounds.is_empty() => {
+                let k = g.axis;
+                let below = g.bounds.min[k] - rest_bounds.max[k];
+                let above = rest_bounds.min[k] - g.bounds.max[k];
+                if below > 0.0 {
+                    Some((k, -1.0, below))
+                } else if above > 0.0 {
+                    Some((k, 1.0, above))
+                } else {
+                    None
+                }
+            }
+            _ => None,
+        };
         Self {
             grids,
             rest,
             rest_bounds,
             rest_is_leaf,
+            rest_past,
+        }
+    }
+
+    /// `true` if the rest, one leaf, can hold no hit of `ray` as near as the grid's hit `best`
+    /// (`best.id` set): the ray travels from the grid's side towards the rest's, and the gap
+    /// between their boxes is far wider than the rounding their culling allows (a computed hit
+    /// point lies within [`ray_pad`] of its element's box), so every computed rest hit's `t`
+    /// exceeds the grid hit's, and the rest's element tests would all fail.
+    #[inline(always)]
+    fn rest_is_past(&self, ray: &Ray, best: &Closest) -> bool {
+        match self.rest_past {
+            Some((k, side, gap)) => {
+                best.id.is_some()
+                    && ray.direction[k] * side > 0.0
+                    && gap > 64.0 * ray_pad(ray, self.rest.scale().max(self.grids[0].scale))
+            }
+            None => false,
         }
     }
 
@@ -79,6 +119,22 @@ impl TwoLevel {
         if let Some(g) = self.grids.get(part) {
             let span = match span {
                 Some((t0, t1)) => (t0 <= best.t).then_some((t0, t1.min(best.t))),
+                None if WATERTIGHT && KZ == g.axis => {
+                    // The ray's largest component is along the grid's axis: its slab of the
+                    // bounds alone bounds the segment (finite: the component is at least
+                    // 1/sqrt(3) of the unit direction). Where the other slabs would have cut it
+                    // shorter, the walk's cells outside them are culled or hold nothing the
+                    // ray hits.
+                    let pad = ray_pad(ray, g.scale);
+                    let o = ray.origin[KZ];
+                    let ta = (g.bounds.min[KZ] - pad - o) * inv[KZ];
+                    let tb = (g.bounds.max[KZ] + pad - o) * inv[KZ];
+                    let (near, far) = if ta < tb { (ta, tb) } else { (tb, ta) };
+                    // Widened as `Aabb::ray_interval` widens.
+                    let t0 = (near - near.abs() * GAMMA2).max(ray.t_min);
+                    let t1 = (far + far.abs() * GAMMA2).min(best.t);
+                    (t0 <= t1).then_some((t0, t1))
+                }
                 None => grown(&g.bounds, ray_pad(ray, g.scale))
                     .ray_interval(ray.origin, inv, ray.t_min, best.t),
             };
@@ -163,7 +219,7 @@ impl TwoLevel {
                 );
             }
         }
-        if self.rest_is_leaf {
+        if self.rest_is_leaf && !self.rest_is_past(ray, &best) {
             self.rest
                 .root_leaf_as::<WATERTIGHT, KZ>(scene, ray, space, skip, &mut best);
         }
