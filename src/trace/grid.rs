@@ -50,6 +50,9 @@ struct Clip {
     on: bool,
     /// The ray's reciprocal direction along the grid's axis.
     inv_z: f32,
+    /// The footprint's rounding term, the growth of each element's box in
+    /// [`Packed::test_boxed_as`].
+    e: f32,
     /// What a cell's range along the axis is offset by (its growth, less the ray's origin).
     lo_off: f32,
     hi_off: f32,
@@ -365,6 +368,7 @@ impl Grid {
                 lo_off: -e - oz,
                 hi_off: e - oz,
                 inv_z,
+                e,
                 o,
                 d,
                 pad: pad + 2.0 * self.slop,
@@ -446,6 +450,7 @@ impl Grid {
     }
 
     /// Tests the elements of cells `[i0, i1] x [j0, j1]` that `clip` does not cull.
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn cells_as<const WATERTIGHT: bool, const KZ: usize>(
         &self,
@@ -472,9 +477,9 @@ impl Grid {
                     }
                     let p = &self.packed[e as usize];
                     let t_max = best.t_max();
-                    if let Some(t) =
-                        p.test_as::<WATERTIGHT, KZ>(ray, space, t_max, object, e as usize)
-                    {
+                    if let Some(t) = p.test_boxed_as::<WATERTIGHT, KZ>(
+                        ray, space, t_max, clip.e, object, e as usize,
+                    ) {
                         best.offer(t, (self.object, e));
                     }
                 }

@@ -26,6 +26,8 @@ pub(crate) struct Packed {
     /// coordinate), else 3: see [`Packed::test_as`].
     rect_axis: u8,
     corners: [Vec3; 4],
+    /// The element's [`element_bounds`], for [`Packed::test_boxed_as`].
+    bounds: Aabb,
 }
 
 /// The axis along which the quad `[a, b, c, d]` is an axis-aligned rectangle: all corners share
@@ -70,6 +72,7 @@ impl Packed {
                 3
             },
             corners,
+            bounds: element_bounds(object, element),
         }
     }
 
@@ -103,7 +106,59 @@ impl Packed {
         if !(t > ray.t_min && t < t_max) {
             return None;
         }
-        let inside = if self.corner_count == 3 {
+        self.inside_as::<WATERTIGHT, KZ>(ray, space, t).then_some(t)
+    }
+
+    /// [`Packed::test_as`] for an element of three or four corners, also refusing a `t` whose
+    /// point `ray.at(t)` lies more than `pad` outside the element's box: a hit's computed point
+    /// lies within [`ray_pad`] (and the rounding of `ray.at`) of it, the premise of every box
+    /// test of the accelerators, so `pad` at least that refuses no hit, and the crossing count
+    /// is skipped for most neighbours of a hit.
+    #[inline(always)]
+    pub(crate) fn test_boxed_as<const WATERTIGHT: bool, const KZ: usize>(
+        &self,
+        ray: &Ray,
+        space: &RaySpace,
+        t_max: f32,
+        pad: f32,
+        object: &Object,
+        element: usize,
+    ) -> Option<f32> {
+        if self.corner_count == 0 {
+            return self.test_as::<WATERTIGHT, KZ>(ray, space, t_max, object, element);
+        }
+        let n = self.normal;
+        let denom = n.dot(ray.direction);
+        let t = -(n.dot(ray.origin) + self.offset) / denom;
+        // The object's tests also ask `t.is_finite()`, which these two comparisons imply: no NaN
+        // passes either, `-inf` fails the first and `+inf` the second.
+        if !(t > ray.t_min && t < t_max) {
+            return None;
+        }
+        let p = ray.at(t);
+        let b = &self.bounds;
+        let outside = p.x < b.min.x - pad
+            || p.y < b.min.y - pad
+            || p.z < b.min.z - pad
+            || p.x > b.max.x + pad
+            || p.y > b.max.y + pad
+            || p.z > b.max.z + pad;
+        if outside {
+            return None;
+        }
+        self.inside_as::<WATERTIGHT, KZ>(ray, space, t).then_some(t)
+    }
+
+    /// The point-in-polygon step of [`Packed::test_as`] for the hit at `t` of an element of
+    /// three or four corners.
+    #[inline(always)]
+    fn inside_as<const WATERTIGHT: bool, const KZ: usize>(
+        &self,
+        ray: &Ray,
+        space: &RaySpace,
+        t: f32,
+    ) -> bool {
+        if self.corner_count == 3 {
             let [a, b, c, _] = self.corners;
             if WATERTIGHT {
                 contains_origin_n(&[a, b, c].map(|v| space.project_along::<KZ>(v)))
@@ -137,8 +192,7 @@ impl Packed {
                 let p = project(ray.at(t), axis);
                 point_in_polygon(p, &[a, b, c, d].map(|v| project(v, axis)))
             }
-        };
-        inside.then_some(t)
+        }
     }
 }
 

@@ -156,9 +156,10 @@ impl TwoLevel {
         }
     }
 
-    /// [`Prepared::closest_hit_prepared`] with the test fixed at compile time.
+    /// [`Prepared::closest_hit_prepared`] with the test fixed at compile time (one function
+    /// per test, each with its own registers).
     #[allow(clippy::too_many_arguments)]
-    #[inline(always)]
+    #[inline(never)]
     fn closest_as<const WATERTIGHT: bool, const KZ: usize>(
         &self,
         scene: &Scene,
