@@ -216,7 +216,30 @@ impl EmissionGrid {
     /// for a loop over many indices.
     #[inline]
     pub(crate) fn ray_hashed(&self, index: usize, seed_hash: Option<u64>) -> (Vec3, Vec3) {
-        let (i, j) = (index % self.nu, index / self.nu);
+        self.ray_in_cell(index, [index % self.nu, index / self.nu], seed_hash)
+    }
+
+    /// The cell `(i, j)` of ray `index` (`index % nu`, `index / nu`), known to a loop over
+    /// consecutive indices without a division.
+    #[inline]
+    pub(crate) fn cell_of(&self, index: usize) -> [usize; 2] {
+        [index % self.nu, index / self.nu]
+    }
+
+    /// The number of cells along `u`.
+    #[inline]
+    pub(crate) fn row_len(&self) -> usize {
+        self.nu
+    }
+
+    /// [`EmissionGrid::ray_hashed`] of ray `index`, whose cell is `[i, j]`: the same ray.
+    #[inline]
+    pub(crate) fn ray_in_cell(
+        &self,
+        index: usize,
+        [i, j]: [usize; 2],
+        seed_hash: Option<u64>,
+    ) -> (Vec3, Vec3) {
         let (a, b) = match seed_hash {
             Some(h) => (
                 uniform_hashed(h, index as u64, 0),

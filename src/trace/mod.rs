@@ -443,8 +443,14 @@ fn trace_grid<I: Prepared>(
             let n = range.len() as u64;
             let mut stored = Vec::with_capacity(range.len());
             let mut counts = Counts::default();
+            // The ray's cell, stepped along the rows rather than divided out per ray.
+            let mut cell = grid.cell_of(range.start);
             for i in range {
-                let (origin, direction) = grid.ray_hashed(i, seed_hash);
+                let (origin, direction) = grid.ray_in_cell(i, cell, seed_hash);
+                cell[0] += 1;
+                if cell[0] == grid.row_len() {
+                    cell = [0, cell[1] + 1];
+                }
                 let ray = Ray::new(origin, direction);
                 let first = (space.moved_to(origin), inv);
                 match trace_one(
