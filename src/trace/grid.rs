@@ -303,12 +303,8 @@ impl Grid {
     /// interval meets.
     #[inline]
     fn cell_of(&self, x: f32, k: usize) -> u32 {
-        let f = (x - self.origin[k]) * self.inv[k];
-        if f >= 0.0 {
-            (f as u32).min(self.dims[k] - 1)
-        } else {
-            0
-        }
+        // `as` saturates: a negative or NaN `f` gives 0, as the branch it replaces did.
+        (((x - self.origin[k]) * self.inv[k]) as u32).min(self.dims[k] - 1)
     }
 
     /// An upper bound on how far outside the rectangle of cell column (or row) `i`,
