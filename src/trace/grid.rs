@@ -352,7 +352,8 @@ impl Grid {
         let o = project(ray.origin, self.axis);
         let a = project(ray.at(t0), self.axis);
         let b = project(ray.at(t1), self.axis);
-        let e = ray_pad(ray, self.scale) + ROUNDING * t0.abs().max(t1.abs());
+        let (u0, u1) = (t0.abs(), t1.abs());
+        let e = ray_pad(ray, self.scale) + ROUNDING * if u0 > u1 { u0 } else { u1 };
         let pad = 2.0 * self.shrink + e;
         let clip = {
             let oz = ray.origin[self.axis];

@@ -181,7 +181,10 @@ impl Packed {
                 let (x0, y0) = space.project_split::<KZ>(a[i], a[j], a[KZ]);
                 let (x1, y1) = space.project_split::<KZ>(c[i], c[j], c[KZ]);
                 if x0.is_finite() && x1.is_finite() && y0.is_finite() && y1.is_finite() {
-                    y0.min(y1) <= 0.0 && 0.0 < y0.max(y1) && ((x0 > 0.0) != (x1 > 0.0))
+                    // Finite: plain comparisons order them as `min` and `max` would (a signed
+                    // zero either way compares the same with 0).
+                    let (lo, hi) = if y0 < y1 { (y0, y1) } else { (y1, y0) };
+                    lo <= 0.0 && 0.0 < hi && ((x0 > 0.0) != (x1 > 0.0))
                 } else {
                     contains_origin(&[a, b, c, d].map(|v| space.project_along::<KZ>(v)))
                 }

@@ -131,8 +131,11 @@ impl TwoLevel {
                     let tb = (g.bounds.max[KZ] + pad - o) * inv[KZ];
                     let (near, far) = if ta < tb { (ta, tb) } else { (tb, ta) };
                     // Widened as `Aabb::ray_interval` widens.
-                    let t0 = (near - near.abs() * GAMMA2).max(ray.t_min);
-                    let t1 = (far + far.abs() * GAMMA2).min(best.t);
+                    // Plain comparisons, which keep the ray's bound for a NaN as `max` and
+                    // `min` would.
+                    let (near, far) = (near - near.abs() * GAMMA2, far + far.abs() * GAMMA2);
+                    let t0 = if near > ray.t_min { near } else { ray.t_min };
+                    let t1 = if far < best.t { far } else { best.t };
                     (t0 <= t1).then_some((t0, t1))
                 }
                 None => grown(&g.bounds, ray_pad(ray, g.scale))
