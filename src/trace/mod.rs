@@ -53,7 +53,7 @@ pub enum Acceleration {
     /// Fournier-Reeves water (32,768 triangles) onto the floor (flat normals) took 201 ms with 2
     /// threads, about 7,000 times faster than [`Acceleration::BruteForce`] (`docs/PERFORMANCE.md`),
     /// at about 3,200 instructions per photon; the grid's per-cell height ranges and finer cells
-    /// have since brought that to about 2,500 (callgrind, one thread).
+    /// have since brought that to about 2,400 (callgrind, one thread).
     #[default]
     Auto,
     /// One SAH bounding volume hierarchy over all elements ([`Bvh`]): for scenes without a
