@@ -2,7 +2,9 @@
 //! along the object's dominant axis, each listed in the cells its projected polygon overlaps
 //! (conservatively, padded), and walked along a ray's projection.
 
-use super::intersect::{ElementTest, Ray, RaySpace};
+use rayon::prelude::*;
+
+use super::intersect::{Ray, RaySpace};
 use super::packed::{Closest, Packed, element_bounds, magnitude, ray_pad};
 use crate::scene::{Aabb, Object, project};
 
@@ -12,17 +14,18 @@ pub(crate) const MIN_ELEMENTS: usize = 64;
 /// it the elements overlap in projection (a folded or layered object) and cells would hold many.
 const MAX_OVERLAP: f64 = 2.05;
 /// At most this many cells per element, and in all.
-const CELLS_PER_ELEMENT: usize = 4;
+const CELLS_PER_ELEMENT: usize = 8;
 const MAX_CELLS: usize = 1 << 24;
-/// At most this many cell entries per element (cells are about half an element wide, so an
-/// element of a regular mesh is in about four): above it elements are large against the cells
+/// At most this many cell entries per element (cells are about a quarter of an element's box
+/// wide, so a triangle of a regular mesh is in about ten): above it elements are large against
+/// the cells
 /// (slivers, a soup) and the BVH serves better.
-const ENTRIES_PER_ELEMENT: u64 = 16;
+const ENTRIES_PER_ELEMENT: u64 = 32;
 /// At most this many cells under the elements' boxes per element, before the exact overlap
 /// test removes those an element's projection misses.
-const BOXED_PER_ELEMENT: u64 = 32;
+const BOXED_PER_ELEMENT: u64 = 64;
 /// Cells per mean projected element box width, along each axis.
-const SPLIT: u32 = 2;
+const SPLIT: u32 = 3;
 /// Each element's projected box is shrunk by this fraction of a cell before it is listed (so a
 /// regular mesh's element whose box ends exactly on a cell boundary is not listed in the next
 /// cell); the walk pads the ray's footprint by twice as much, so no element it may hit is missed.
@@ -32,7 +35,36 @@ const SHRINK: f32 = 1e-3;
 const ROUNDING: f32 = 16.0 * f32::EPSILON;
 
 /// A segment whose padded box covers at most this many cells has them all tested, unordered.
-const SMALL_FOOTPRINT: u64 = 4;
+const SMALL_FOOTPRINT: u64 = 16;
+
+/// Elements listed per parallel task of the build.
+const BUILD_RUN: usize = 2048;
+
+/// What a cell must show before its elements are tested: that the ray, within its segment in
+/// the grid, passes through the cell's box (its rectangle and its elements' range along the
+/// grid's axis), both grown against rounding as the walk's footprint is.
+#[derive(Clone, Copy, Debug)]
+struct Clip {
+    /// `false` for a ray parallel to the grid's plane, or anything not finite: no cell is
+    /// culled.
+    on: bool,
+    /// The ray's reciprocal direction along the grid's axis.
+    inv_z: f32,
+    /// The footprint's rounding term, the growth of each element's box in
+    /// [`Packed::test_boxed_as`].
+    e: f32,
+    /// What a cell's range along the axis is offset by (its growth, less the ray's origin).
+    lo_off: f32,
+    hi_off: f32,
+    /// The ray's origin and direction projected on the grid.
+    o: glam::Vec2,
+    d: glam::Vec2,
+    /// The growth of a cell's rectangle.
+    pad: f32,
+    /// The ray's segment in the grid's bounds.
+    t0: f32,
+    t1: f32,
+}
 
 /// The grid of one object.
 #[derive(Clone, Debug)]
@@ -42,7 +74,7 @@ pub(crate) struct Grid {
     /// The object's elements' bounds, each grown by its corners' distance from its plane.
     pub(crate) bounds: Aabb,
     /// The axis projected away; the grid's axes are the two others, in [`project`]'s order.
-    axis: usize,
+    pub(crate) axis: usize,
     origin: [f32; 2],
     cell: [f32; 2],
     inv: [f32; 2],
@@ -55,6 +87,11 @@ pub(crate) struct Grid {
     starts: Vec<u32>,
     /// Element indices, ascending within a cell.
     items: Vec<u32>,
+    /// Cell `c`'s range along `axis`: the union of its elements' boxes' (`[f32::INFINITY,
+    /// -f32::INFINITY]` for an empty cell).
+    heights: Vec<[f32; 2]>,
+    /// [`Grid::cell_slop`].
+    slop: f32,
     /// The test data per element.
     packed: Vec<Packed>,
 }
@@ -100,7 +137,10 @@ impl Grid {
     /// or entries.
     fn build_along(object: &Object, index: u32, axis: usize) -> Option<Self> {
         let n = object.elements().len();
-        let element_boxes: Vec<Aabb> = (0..n).map(|e| element_bounds(object, e)).collect();
+        let element_boxes: Vec<Aabb> = (0..n)
+            .into_par_iter()
+            .map(|e| element_bounds(object, e))
+            .collect();
         let bounds = element_boxes.iter().fold(Aabb::EMPTY, |a, b| a.union(*b));
         let extent = project(bounds.size(), axis);
         if !(extent.x > 0.0 && extent.y > 0.0 && extent.is_finite()) {
@@ -151,6 +191,8 @@ impl Grid {
             scale,
             starts: Vec::new(),
             items: Vec::new(),
+            heights: Vec::new(),
+            slop: 0.0,
             packed: Vec::new(),
         };
         // Each element's cell ranges, counted before anything is stored.
@@ -182,20 +224,44 @@ impl Grid {
         // `h` is within `shrink` of it, so inside the polygon grown by `margin + shrink`, and in
         // the rectangle of cell `cell_of(q)` grown by the rounding of `cell_of`; the walk visits
         // that cell, as it did when every cell under the shrunk box was listed.
+        // In parallel over runs of elements, joined in element order.
         let slop = grid.cell_slop();
-        let mut first = Vec::with_capacity(n + 1);
-        let mut listed: Vec<u32> = Vec::with_capacity(boxed as usize);
-        first.push(0u32);
-        for (e, r) in ranges.iter().enumerate() {
-            let shape = Shape::new(object, e, axis, &element_boxes[e]);
-            for j in r[2]..=r[3] {
-                for i in r[0]..=r[1] {
-                    if shape.meets(grid.cell_rect([i, j], slop)) {
-                        listed.push(j * dims[0] + i);
+        let runs: Vec<(Vec<u32>, Vec<u32>)> = ranges
+            .par_chunks(BUILD_RUN)
+            .enumerate()
+            .map(|(run, chunk)| {
+                let mut listed = Vec::new();
+                let mut ends = Vec::with_capacity(chunk.len());
+                for (k, r) in chunk.iter().enumerate() {
+                    let e = run * BUILD_RUN + k;
+                    let shape = Shape::new(object, e, axis, &element_boxes[e]);
+                    for j in r[2]..=r[3] {
+                        let (y0, y1) = grid.cell_span(1, j, slop);
+                        // Each edge's test passes an interval of a row's cells, so their
+                        // intersection is one too: the row ends at its first miss after a hit.
+                        let mut hit = false;
+                        for i in r[0]..=r[1] {
+                            let (x0, x1) = grid.cell_span(0, i, slop);
+                            if shape.meets([x0, y0, x1, y1]) {
+                                listed.push(j * dims[0] + i);
+                                hit = true;
+                            } else if hit {
+                                break;
+                            }
+                        }
                     }
+                    ends.push(listed.len() as u32);
                 }
-            }
-            first.push(listed.len() as u32);
+                (listed, ends)
+            })
+            .collect();
+        let mut first = Vec::with_capacity(n + 1);
+        let mut listed: Vec<u32> = Vec::with_capacity(runs.iter().map(|r| r.0.len()).sum());
+        first.push(0u32);
+        for (run, ends) in &runs {
+            let base = listed.len() as u32;
+            first.extend(ends.iter().map(|&end| base + end));
+            listed.extend_from_slice(run);
         }
         if listed.len() as u64 > ENTRIES_PER_ELEMENT * n as u64 {
             return None;
@@ -210,16 +276,25 @@ impl Grid {
         }
         let mut fill = starts.clone();
         let mut items = vec![0u32; listed.len()];
+        let mut heights = vec![[f32::INFINITY, f32::NEG_INFINITY]; cells];
         for e in 0..n {
+            let (lo, hi) = (element_boxes[e].min[axis], element_boxes[e].max[axis]);
             for &c in &listed[first[e] as usize..first[e + 1] as usize] {
                 let slot = &mut fill[c as usize];
                 items[*slot as usize] = e as u32;
                 *slot += 1;
+                let h = &mut heights[c as usize];
+                *h = [h[0].min(lo), h[1].max(hi)];
             }
         }
         grid.starts = starts;
         grid.items = items;
-        grid.packed = (0..n).map(|e| Packed::new(object, e)).collect();
+        grid.heights = heights;
+        grid.slop = slop;
+        grid.packed = (0..n)
+            .into_par_iter()
+            .map(|e| Packed::new(object, e))
+            .collect();
         Some(grid)
     }
 
@@ -228,12 +303,8 @@ impl Grid {
     /// interval meets.
     #[inline]
     fn cell_of(&self, x: f32, k: usize) -> u32 {
-        let f = (x - self.origin[k]) * self.inv[k];
-        if f >= 0.0 {
-            (f as u32).min(self.dims[k] - 1)
-        } else {
-            0
-        }
+        // `as` saturates: a negative or NaN `f` gives 0, as the branch it replaces did.
+        (((x - self.origin[k]) * self.inv[k]) as u32).min(self.dims[k] - 1)
     }
 
     /// An upper bound on how far outside the rectangle of cell column (or row) `i`,
@@ -248,39 +319,88 @@ impl Grid {
         2.0 * self.shrink + 16.0 * f32::EPSILON * (magnitude + extent)
     }
 
-    /// The rectangle `[x0, y0, x1, y1]` of cell `(i, j)` grown by `slop`, in `f64`.
-    fn cell_rect(&self, [i, j]: [u32; 2], slop: f32) -> [f64; 4] {
-        let lo = |k: usize, c: u32| {
-            f64::from(self.origin[k]) + f64::from(c) * f64::from(self.cell[k]) - f64::from(slop)
-        };
-        let hi = |k: usize, c: u32| {
-            f64::from(self.origin[k]) + f64::from(c + 1) * f64::from(self.cell[k]) + f64::from(slop)
-        };
-        [lo(0, i), lo(1, j), hi(0, i), hi(1, j)]
+    /// The extent along grid axis `k` of cell column (`k = 0`) or row (`k = 1`) `c`, grown by
+    /// `slop`, in `f64`.
+    #[inline]
+    fn cell_span(&self, k: usize, c: u32, slop: f32) -> (f64, f64) {
+        let (o, w, slop) = (
+            f64::from(self.origin[k]),
+            f64::from(self.cell[k]),
+            f64::from(slop),
+        );
+        (o + f64::from(c) * w - slop, o + f64::from(c + 1) * w + slop)
     }
 
     /// Offers `best` every hit of `ray` with `object` (this grid's) between parameters `t0` and
     /// `t1` (the ray's interval in the object's bounds), skipping element `skip`: the cells
     /// under the ray's projected segment, padded, column by column along the ray, until the next
     /// column starts beyond the nearest hit.
+    /// The test is fixed at compile time ([`Packed::test_as`]).
     #[allow(clippy::too_many_arguments)]
-    #[inline]
-    pub(crate) fn closest(
+    #[inline(always)]
+    pub(crate) fn closest_as<const WATERTIGHT: bool, const KZ: usize>(
         &self,
         object: &Object,
         ray: &Ray,
         space: &RaySpace,
+        inv_z: f32,
         (t0, t1): (f32, f32),
         skip: Option<u32>,
-        test: ElementTest,
         best: &mut Closest,
     ) {
         let d = project(ray.direction, self.axis);
         let o = project(ray.origin, self.axis);
         let a = project(ray.at(t0), self.axis);
         let b = project(ray.at(t1), self.axis);
-        let e = ray_pad(ray, self.scale) + ROUNDING * t0.abs().max(t1.abs());
+        let (u0, u1) = (t0.abs(), t1.abs());
+        let e = ray_pad(ray, self.scale) + ROUNDING * if u0 > u1 { u0 } else { u1 };
         let pad = 2.0 * self.shrink + e;
+        let clip = {
+            let oz = ray.origin[self.axis];
+            // One sum: not finite if any term is not (or the sum overflows, which only turns
+            // the culling off).
+            let on = (inv_z + oz + pad + e + o.x + o.y + d.x + d.y + t0 + t1).is_finite();
+            Clip {
+                on,
+                lo_off: -e - oz,
+                hi_off: e - oz,
+                inv_z,
+                e,
+                o,
+                d,
+                pad: pad + 2.0 * self.slop,
+                t0,
+                t1,
+            }
+        };
+        // The padded box of the segment, in grid coordinates.
+        let (lo, hi) = (a.min(b) - pad, a.max(b) + pad);
+        if !(lo.x + lo.y + hi.x + hi.y).is_finite() {
+            // Not reached for finite rays and bounds; every cell, to be safe.
+            self.cells_as::<WATERTIGHT, KZ>(
+                object,
+                ray,
+                space,
+                [0, self.dims[0] - 1, 0, self.dims[1] - 1],
+                &clip,
+                skip,
+                best,
+            );
+            return;
+        }
+        let range = [
+            self.cell_of(lo.x, 0),
+            self.cell_of(hi.x, 0),
+            self.cell_of(lo.y, 1),
+            self.cell_of(hi.y, 1),
+        ];
+        if u64::from(range[1] - range[0] + 1) * u64::from(range[3] - range[2] + 1)
+            <= SMALL_FOOTPRINT
+        {
+            // A short segment (a steep ray): every cell under its padded box, no walk.
+            self.cells_as::<WATERTIGHT, KZ>(object, ray, space, range, &clip, skip, best);
+            return;
+        }
         // The major axis `m` of the projected direction, walked column by column; `n` the other.
         let (m, n) = if d.x.abs() >= d.y.abs() {
             (0, 1)
@@ -289,33 +409,9 @@ impl Grid {
         };
         let (dm, dn) = (d[m], d[n]);
         let slope = if dm != 0.0 { dn / dm } else { 0.0 };
-        let (m_lo, m_hi) = (a[m].min(b[m]) - pad, a[m].max(b[m]) + pad);
-        let (n_lo, n_hi) = (a[n].min(b[n]) - pad, a[n].max(b[n]) + pad);
-        if !(m_lo.is_finite() && m_hi.is_finite() && n_lo.is_finite() && n_hi.is_finite()) {
-            // Not reached for finite rays and bounds; every cell, to be safe.
-            self.cells(
-                object,
-                ray,
-                space,
-                [0, self.dims[0] - 1, 0, self.dims[1] - 1],
-                skip,
-                test,
-                best,
-            );
-            return;
-        }
-        let (c_lo, c_hi) = (self.cell_of(m_lo, m), self.cell_of(m_hi, m));
-        let (r_lo, r_hi) = (self.cell_of(n_lo, n), self.cell_of(n_hi, n));
-        if u64::from(c_hi - c_lo + 1) * u64::from(r_hi - r_lo + 1) <= SMALL_FOOTPRINT {
-            // A short segment (a steep ray): every cell under its padded box, no walk.
-            let range = if m == 0 {
-                [c_lo, c_hi, r_lo, r_hi]
-            } else {
-                [r_lo, r_hi, c_lo, c_hi]
-            };
-            self.cells(object, ray, space, range, skip, test, best);
-            return;
-        }
+        let (m_lo, m_hi) = (lo[m], hi[m]);
+        let (n_lo, n_hi) = (lo[n], hi[n]);
+        let (c_lo, c_hi) = (range[2 * m], range[2 * m + 1]);
         let forward = dm >= 0.0;
         for k in 0..c_hi - c_lo + 1 {
             let col = if forward { c_lo + k } else { c_hi - k };
@@ -346,40 +442,12 @@ impl Grid {
             } else {
                 [r_lo, r_hi, col, col]
             };
-            self.cells(object, ray, space, range, skip, test, best);
+            self.cells_as::<WATERTIGHT, KZ>(object, ray, space, range, &clip, skip, best);
         }
     }
 
-    /// Tests the elements of cells `[i0, i1] x [j0, j1]`.
+    /// Tests the elements of cells `[i0, i1] x [j0, j1]` that `clip` does not cull.
     #[allow(clippy::too_many_arguments)]
-    #[inline]
-    fn cells(
-        &self,
-        object: &Object,
-        ray: &Ray,
-        space: &RaySpace,
-        range: [u32; 4],
-        skip: Option<u32>,
-        test: ElementTest,
-        best: &mut Closest,
-    ) {
-        match (test, space.kz()) {
-            (ElementTest::Paper, _) => {
-                self.cells_as::<false, 2>(object, ray, space, range, skip, best);
-            }
-            (ElementTest::Watertight, 0) => {
-                self.cells_as::<true, 0>(object, ray, space, range, skip, best);
-            }
-            (ElementTest::Watertight, 1) => {
-                self.cells_as::<true, 1>(object, ray, space, range, skip, best);
-            }
-            (ElementTest::Watertight, _) => {
-                self.cells_as::<true, 2>(object, ray, space, range, skip, best);
-            }
-        }
-    }
-
-    /// [`Grid::cells`] with the test fixed at compile time ([`Packed::test_as`]).
     #[inline(always)]
     fn cells_as<const WATERTIGHT: bool, const KZ: usize>(
         &self,
@@ -387,6 +455,7 @@ impl Grid {
         ray: &Ray,
         space: &RaySpace,
         [i0, i1, j0, j1]: [u32; 4],
+        clip: &Clip,
         skip: Option<u32>,
         best: &mut Closest,
     ) {
@@ -395,20 +464,61 @@ impl Grid {
         for j in j0..j1 + 1 {
             for i in i0..i1 + 1 {
                 let c = (j * self.dims[0] + i) as usize;
-                for &e in &self.items[self.starts[c] as usize..self.starts[c + 1] as usize] {
+                let (first, end) = (self.starts[c] as usize, self.starts[c + 1] as usize);
+                if first == end || !self.may_hit(clip, c, [i, j], best.t) {
+                    continue;
+                }
+                for &e in &self.items[first..end] {
                     if skip == Some(e) {
                         continue;
                     }
                     let p = &self.packed[e as usize];
                     let t_max = best.t_max();
-                    if let Some(t) =
-                        p.test_as::<WATERTIGHT, KZ>(ray, space, t_max, object, e as usize)
-                    {
+                    if let Some(t) = p.test_boxed_as::<WATERTIGHT, KZ>(
+                        ray, space, t_max, clip.e, object, e as usize,
+                    ) {
                         best.offer(t, (self.object, e));
                     }
                 }
             }
         }
+    }
+
+    /// `false` only if the ray misses cell `c` (at `(i, j)`) before parameter `t_best`: its
+    /// segment in the grid, clipped to the slab of the cell's range along the axis, then
+    /// projected, misses the cell's rectangle. Both are grown as the walk's footprint is (the
+    /// range by the footprint's rounding term, the rectangle by the whole footprint padding and
+    /// twice the cells' slop), and the slab's parameters are widened as
+    /// [`Aabb::ray_interval`]'s are, so a cell the walk would need for a hit is never culled:
+    /// the hit's point is in its element's box, whose range the cell's holds.
+    #[inline(always)]
+    fn may_hit(&self, clip: &Clip, c: usize, [i, j]: [u32; 2], t_best: f32) -> bool {
+        if !clip.on {
+            return true;
+        }
+        const GAMMA2: f32 = 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
+        let [lo, hi] = self.heights[c];
+        let ta = (lo + clip.lo_off) * clip.inv_z;
+        let tb = (hi + clip.hi_off) * clip.inv_z;
+        // Finite here (`clip.on`): plain comparisons.
+        let (near, far) = if ta < tb { (ta, tb) } else { (tb, ta) };
+        let near = near - near.abs() * GAMMA2;
+        let far = far + far.abs() * GAMMA2;
+        let t0 = if near > clip.t0 { near } else { clip.t0 };
+        let t1 = if far < clip.t1 { far } else { clip.t1 };
+        let t1 = if t_best < t1 { t_best } else { t1 };
+        if !(t0 <= t1) {
+            return false;
+        }
+        let (a, b) = (clip.o + clip.d * t0, clip.o + clip.d * t1);
+        let (x0, x1) = if a.x < b.x { (a.x, b.x) } else { (b.x, a.x) };
+        let (y0, y1) = if a.y < b.y { (a.y, b.y) } else { (b.y, a.y) };
+        let x_lo = self.origin[0] + i as f32 * self.cell[0];
+        let y_lo = self.origin[1] + j as f32 * self.cell[1];
+        x0 - clip.pad <= x_lo + self.cell[0]
+            && x_lo <= x1 + clip.pad
+            && y0 - clip.pad <= y_lo + self.cell[1]
+            && y_lo <= y1 + clip.pad
     }
 
     /// The number of cells and of cell entries (for tests and docs).
@@ -422,7 +532,8 @@ impl Grid {
 /// build: a convex polygon, or `None` (a polygon that is not convex, or flat in projection),
 /// which keeps every cell under the element's box.
 struct Shape {
-    corners: Option<([glam::DVec2; 4], usize, f64)>,
+    /// Each edge's start corner and outward normal, and the number of edges.
+    edges: Option<([(glam::DVec2, glam::DVec2); 4], usize)>,
     /// The growth of the polygon: the padding of [`element_bounds`] for corners off the plane.
     margin: f64,
 }
@@ -443,7 +554,7 @@ impl Shape {
             .max(0.0);
         if vertices.len() > 4 {
             return Self {
-                corners: None,
+                edges: None,
                 margin,
             };
         }
@@ -459,14 +570,21 @@ impl Shape {
             let turn = (b - a).perp_dot(d - b);
             if turn == 0.0 || (sign != 0.0 && turn.signum() != sign) {
                 return Self {
-                    corners: None,
+                    edges: None,
                     margin,
                 };
             }
             sign = turn.signum();
         }
+        let mut edges = [(glam::DVec2::ZERO, glam::DVec2::ZERO); 4];
+        for i in 0..k {
+            let (a, b) = (c[i], c[(i + 1) % k]);
+            // Outward normal of edge a -> b.
+            let e = b - a;
+            edges[i] = (a, glam::DVec2::new(e.y, -e.x) * sign);
+        }
         Self {
-            corners: Some((c, k, sign)),
+            edges: Some((edges, k)),
             margin,
         }
     }
@@ -474,16 +592,12 @@ impl Shape {
     /// `false` only if the polygon grown by `margin` (a square's Minkowski sum) misses the
     /// rectangle `[x0, y0, x1, y1]`: some edge's line has the whole rectangle strictly outside.
     fn meets(&self, [x0, y0, x1, y1]: [f64; 4]) -> bool {
-        let Some((c, k, sign)) = self.corners else {
+        let Some((edges, k)) = &self.edges else {
             return true;
         };
         let m = self.margin;
         let (x0, y0, x1, y1) = (x0 - m, y0 - m, x1 + m, y1 + m);
-        for i in 0..k {
-            let (a, b) = (c[i], c[(i + 1) % k]);
-            // Outward normal of edge a -> b.
-            let e = b - a;
-            let n = glam::DVec2::new(e.y, -e.x) * sign;
+        for &(a, n) in &edges[..*k] {
             // The rectangle's corner furthest inside.
             let x = if n.x > 0.0 { x0 } else { x1 };
             let y = if n.y > 0.0 { y0 } else { y1 };

@@ -8,6 +8,9 @@ use super::intersect::{ElementTest, Hit, Intersector, Prepared, Ray, RaySpace};
 use super::packed::{Closest, grown, ray_pad};
 use crate::scene::{Aabb, ObjectId, Scene};
 
+/// The widening of `Aabb::ray_interval`'s parameters: twice `gamma(3)`.
+const GAMMA2: f32 = 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
+
 /// Parts sorted by entry parameter on the stack; a scene with more grids is walked in order.
 const SORTED_PARTS: usize = 8;
 
@@ -29,6 +32,10 @@ pub struct TwoLevel {
     rest: ElementBvh,
     rest_bounds: Aabb,
     rest_is_leaf: bool,
+    /// For one grid and a rest of one leaf lying wholly on one side of it along its axis (a floor
+    /// under the water): the axis, the sign of the directions along it that meet the grid first,
+    /// and the gap between the two boxes. See [`TwoLevel::rest_is_past`].
+    rest_past: Option<(usize, f32, f32)>,
 }
 
 impl TwoLevel {
@@ -46,11 +53,44 @@ impl TwoLevel {
         let rest = ElementBvh::build(scene, rest);
         let rest_bounds = rest.bounds();
         let rest_is_leaf = rest.is_leaf();
+        let rest_past = match grids.as_slice() {
+            [g] if rest_is_leaf && !rest_bounds.is_empty() => {
+                let k = g.axis;
+                let below = g.bounds.min[k] - rest_bounds.max[k];
+                let above = rest_bounds.min[k] - g.bounds.max[k];
+                if below > 0.0 {
+                    Some((k, -1.0, below))
+                } else if above > 0.0 {
+                    Some((k, 1.0, above))
+                } else {
+                    None
+                }
+            }
+            _ => None,
+        };
         Self {
             grids,
             rest,
             rest_bounds,
             rest_is_leaf,
+            rest_past,
+        }
+    }
+
+    /// `true` if the rest, one leaf, can hold no hit of `ray` as near as the grid's hit `best`
+    /// (`best.id` set): the ray travels from the grid's side towards the rest's, and the gap
+    /// between their boxes is far wider than the rounding their culling allows (a computed hit
+    /// point lies within [`ray_pad`] of its element's box), so every computed rest hit's `t`
+    /// exceeds the grid hit's, and the rest's element tests would all fail.
+    #[inline(always)]
+    fn rest_is_past(&self, ray: &Ray, best: &Closest) -> bool {
+        match self.rest_past {
+            Some((k, side, gap)) => {
+                best.id.is_some()
+                    && ray.direction[k] * side > 0.0
+                    && gap > 64.0 * ray_pad(ray, self.rest.scale().max(self.grids[0].scale))
+            }
+            None => false,
         }
     }
 
@@ -61,10 +101,11 @@ impl TwoLevel {
     }
 
     /// Visits part `part` (a grid's index, or `grids.len()` for the BVH), which the ray enters
-    /// over `span` (`None`: not known yet), if it enters it no later than the nearest hit.
+    /// over `span` (`None`: not known yet), if it enters it no later than the nearest hit; the
+    /// test is fixed at compile time ([`Packed::test_as`](super::packed::Packed::test_as)).
     #[allow(clippy::too_many_arguments)]
-    #[inline]
-    fn visit(
+    #[inline(always)]
+    fn visit_as<const WATERTIGHT: bool, const KZ: usize>(
         &self,
         part: usize,
         span: Option<(f32, f32)>,
@@ -73,19 +114,37 @@ impl TwoLevel {
         space: &RaySpace,
         inv: Vec3,
         skip: Option<(u32, u32)>,
-        test: ElementTest,
         best: &mut Closest,
     ) {
         if let Some(g) = self.grids.get(part) {
             let span = match span {
                 Some((t0, t1)) => (t0 <= best.t).then_some((t0, t1.min(best.t))),
+                None if WATERTIGHT && KZ == g.axis => {
+                    // The ray's largest component is along the grid's axis: its slab of the
+                    // bounds alone bounds the segment (finite: the component is at least
+                    // 1/sqrt(3) of the unit direction). Where the other slabs would have cut it
+                    // shorter, the walk's cells outside them are culled or hold nothing the
+                    // ray hits.
+                    let pad = ray_pad(ray, g.scale);
+                    let o = ray.origin[KZ];
+                    let ta = (g.bounds.min[KZ] - pad - o) * inv[KZ];
+                    let tb = (g.bounds.max[KZ] + pad - o) * inv[KZ];
+                    let (near, far) = if ta < tb { (ta, tb) } else { (tb, ta) };
+                    // Widened as `Aabb::ray_interval` widens.
+                    // Plain comparisons, which keep the ray's bound for a NaN as `max` and
+                    // `min` would.
+                    let (near, far) = (near - near.abs() * GAMMA2, far + far.abs() * GAMMA2);
+                    let t0 = if near > ray.t_min { near } else { ray.t_min };
+                    let t1 = if far < best.t { far } else { best.t };
+                    (t0 <= t1).then_some((t0, t1))
+                }
                 None => grown(&g.bounds, ray_pad(ray, g.scale))
                     .ray_interval(ray.origin, inv, ray.t_min, best.t),
             };
             if let Some(span) = span {
                 let skip = skip.and_then(|(o, e)| (o == g.object).then_some(e));
                 let object = &scene.objects()[g.object as usize];
-                g.closest(object, ray, space, span, skip, test, best);
+                g.closest_as::<WATERTIGHT, KZ>(object, ray, space, inv[g.axis], span, skip, best);
             }
         } else if span.map_or_else(
             || {
@@ -95,8 +154,85 @@ impl TwoLevel {
             },
             |(t0, _)| t0 <= best.t,
         ) {
-            self.rest.closest(scene, ray, space, inv, skip, test, best);
+            self.rest
+                .closest_as::<WATERTIGHT, KZ>(scene, ray, space, inv, skip, best);
         }
+    }
+
+    /// [`Prepared::closest_hit_prepared`] with the test fixed at compile time (one function
+    /// per test, each with its own registers).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(never)]
+    fn closest_as<const WATERTIGHT: bool, const KZ: usize>(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        space: &RaySpace,
+        inv: Vec3,
+        skip: Option<(ObjectId, u32)>,
+    ) -> Option<Hit> {
+        let mut best = Closest::new(ray);
+        let skip = skip.map(|(o, e)| (o.0, e));
+        // A rest of one leaf (a floor) is tested after the grids without its box: its few element
+        // tests cost about what the box test would.
+        let parts = self.grids.len() + usize::from(!self.rest_is_leaf);
+        if parts == 1 {
+            // One part (a water surface over a floor): no order to sort.
+            self.visit_as::<WATERTIGHT, KZ>(0, None, scene, ray, space, inv, skip, &mut best);
+        } else if parts <= SORTED_PARTS {
+            // The parts the ray enters, by entry parameter (insertion sort; ties keep part order).
+            let mut order = [((0f32, 0f32), 0usize); SORTED_PARTS];
+            let mut len = 0;
+            for part in 0..parts {
+                let (bounds, scale) = self
+                    .grids
+                    .get(part)
+                    .map_or((self.rest_bounds, self.rest.scale()), |g| {
+                        (g.bounds, g.scale)
+                    });
+                let bounds = grown(&bounds, ray_pad(ray, scale));
+                if let Some(span) = bounds.ray_interval(ray.origin, inv, ray.t_min, ray.t_max) {
+                    let mut k = len;
+                    while k > 0 && order[k - 1].0.0 > span.0 {
+                        order[k] = order[k - 1];
+                        k -= 1;
+                    }
+                    order[k] = (span, part);
+                    len += 1;
+                }
+            }
+            for &(span, part) in &order[..len] {
+                if span.0 > best.t {
+                    break;
+                }
+                self.visit_as::<WATERTIGHT, KZ>(
+                    part,
+                    Some(span),
+                    scene,
+                    ray,
+                    space,
+                    inv,
+                    skip,
+                    &mut best,
+                );
+            }
+        } else {
+            for part in 0..parts {
+                self.visit_as::<WATERTIGHT, KZ>(
+                    part, None, scene, ray, space, inv, skip, &mut best,
+                );
+            }
+        }
+        if self.rest_is_leaf && !self.rest_is_past(ray, &best) {
+            self.rest
+                .root_leaf_as::<WATERTIGHT, KZ>(scene, ray, space, skip, &mut best);
+        }
+        best.id.map(|(o, e)| Hit {
+            t: best.t,
+            position: ray.at(best.t),
+            object: ObjectId(o),
+            element: e,
+        })
     }
 }
 
@@ -124,66 +260,17 @@ impl Prepared for TwoLevel {
         skip: Option<(ObjectId, u32)>,
         test: ElementTest,
     ) -> Option<Hit> {
-        let mut best = Closest::new(ray);
-        let skip = skip.map(|(o, e)| (o.0, e));
-        // A rest of one leaf (a floor) is tested after the grids without its box: its few element
-        // tests cost about what the box test would.
-        let parts = self.grids.len() + usize::from(!self.rest_is_leaf);
-        if parts == 1 {
-            // One part (a water surface over a floor): no order to sort.
-            self.visit(0, None, scene, ray, space, inv, skip, test, &mut best);
-        } else if parts <= SORTED_PARTS {
-            // The parts the ray enters, by entry parameter (insertion sort; ties keep part order).
-            let mut order = [((0f32, 0f32), 0usize); SORTED_PARTS];
-            let mut len = 0;
-            for part in 0..parts {
-                let (bounds, scale) = self
-                    .grids
-                    .get(part)
-                    .map_or((self.rest_bounds, self.rest.scale()), |g| {
-                        (g.bounds, g.scale)
-                    });
-                let bounds = grown(&bounds, ray_pad(ray, scale));
-                if let Some(span) = bounds.ray_interval(ray.origin, inv, ray.t_min, ray.t_max) {
-                    let mut k = len;
-                    while k > 0 && order[k - 1].0.0 > span.0 {
-                        order[k] = order[k - 1];
-                        k -= 1;
-                    }
-                    order[k] = (span, part);
-                    len += 1;
-                }
+        match (test, space.kz()) {
+            (ElementTest::Paper, _) => self.closest_as::<false, 2>(scene, ray, space, inv, skip),
+            (ElementTest::Watertight, 0) => {
+                self.closest_as::<true, 0>(scene, ray, space, inv, skip)
             }
-            for &(span, part) in &order[..len] {
-                if span.0 > best.t {
-                    break;
-                }
-                self.visit(
-                    part,
-                    Some(span),
-                    scene,
-                    ray,
-                    space,
-                    inv,
-                    skip,
-                    test,
-                    &mut best,
-                );
+            (ElementTest::Watertight, 1) => {
+                self.closest_as::<true, 1>(scene, ray, space, inv, skip)
             }
-        } else {
-            for part in 0..parts {
-                self.visit(part, None, scene, ray, space, inv, skip, test, &mut best);
+            (ElementTest::Watertight, _) => {
+                self.closest_as::<true, 2>(scene, ray, space, inv, skip)
             }
         }
-        if self.rest_is_leaf {
-            self.rest
-                .closest(scene, ray, space, inv, skip, test, &mut best);
-        }
-        best.id.map(|(o, e)| Hit {
-            t: best.t,
-            position: ray.at(best.t),
-            object: ObjectId(o),
-            element: e,
-        })
     }
 }
