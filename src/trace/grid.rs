@@ -13,6 +13,8 @@ pub(crate) const MIN_ELEMENTS: usize = 64;
 /// Largest accepted sum of the elements' projected areas over the projected bounds' area: above
 /// it the elements overlap in projection (a folded or layered object) and cells would hold many.
 const MAX_OVERLAP: f64 = 2.05;
+/// Least share of the elements' projected area facing the same way along the grid's axis.
+const FACING: f64 = 0.75;
 /// At most this many cells per element, and in all.
 const CELLS_PER_ELEMENT: usize = 8;
 const MAX_CELLS: usize = 1 << 24;
@@ -113,10 +115,12 @@ impl Grid {
         // Project along an axis where the elements barely overlap (their projected areas sum to
         // at most about the projected bounds' area): of those, the one that sees the most area.
         let mut sums = [0f64; 3];
+        let mut signed = [0f64; 3];
         for e in elements {
             let a = f64::from(e.area());
-            for (k, s) in sums.iter_mut().enumerate() {
-                *s += a * f64::from(e.normal()[k].abs());
+            for k in 0..3 {
+                sums[k] += a * f64::from(e.normal()[k].abs());
+                signed[k] += a * f64::from(e.normal()[k]);
             }
         }
         // Ties go to z, then y.
@@ -125,9 +129,13 @@ impl Grid {
         axes.into_iter().find_map(|axis| {
             let extent = project(size, axis);
             let projected_area = f64::from(extent.x) * f64::from(extent.y);
+            // The elements must also face one way along the axis, as a surface of water does: a
+            // closed object (a sphere, a box) has as much area facing back, its cells would list
+            // both sides, and near its outline steep elements span many cells.
             let fits = projected_area > 0.0
                 && projected_area.is_finite()
-                && sums[axis] <= MAX_OVERLAP * projected_area;
+                && sums[axis] <= MAX_OVERLAP * projected_area
+                && signed[axis].abs() >= FACING * sums[axis];
             fits.then(|| Self::build_along(object, index, axis))
                 .flatten()
         })
@@ -606,5 +614,65 @@ impl Shape {
             }
         }
         true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{Material, surfaces};
+    use glam::{Vec2, Vec3};
+
+    /// A closed box of `n x n` quads per face, facing out.
+    fn closed_box(n: u32) -> Object {
+        let mut positions = Vec::new();
+        let mut quads = Vec::new();
+        // Each face: a corner and two edges whose cross product points out.
+        let faces = [
+            (Vec3::Z, Vec3::X, Vec3::Y),
+            (Vec3::ZERO, Vec3::Y, Vec3::X),
+            (Vec3::X, Vec3::Y, Vec3::Z),
+            (Vec3::ZERO, Vec3::Z, Vec3::Y),
+            (Vec3::Y, Vec3::Z, Vec3::X),
+            (Vec3::ZERO, Vec3::X, Vec3::Z),
+        ];
+        for (origin, u, v) in faces {
+            let base = positions.len() as u32;
+            for j in 0..=n {
+                for i in 0..=n {
+                    positions.push(origin + u * (i as f32 / n as f32) + v * (j as f32 / n as f32));
+                }
+            }
+            for j in 0..n {
+                for i in 0..n {
+                    let at = |i: u32, j: u32| base + j * (n + 1) + i;
+                    quads.push([at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)]);
+                }
+            }
+        }
+        Object::new(positions, quads, Material::refractive(1.5).unwrap()).unwrap()
+    }
+
+    #[test]
+    fn open_surfaces_get_a_grid_and_closed_objects_do_not() {
+        let water = surfaces::height_field(
+            16,
+            16,
+            Vec2::ZERO,
+            Vec2::ONE,
+            |x, y| 0.05 * (7.0 * x).sin() * (5.0 * y).cos(),
+            Material::refractive(1.33).unwrap(),
+        )
+        .unwrap();
+        assert!(Grid::build(&water, 0).is_some());
+        let closed = closed_box(4);
+        let sum: f32 = closed
+            .elements()
+            .iter()
+            .map(|e| e.area() * e.normal().z.abs())
+            .sum();
+        // Its top and bottom sum to twice its outline, within the overlap the test allows.
+        assert!((sum - 2.0).abs() < 1e-4, "{sum}");
+        assert!(Grid::build(&closed, 0).is_none());
     }
 }
