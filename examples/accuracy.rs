@@ -54,14 +54,15 @@ static SUBDIVISIONS: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32
 const ESTIMATORS: [(Estimator, &str); 6] = [
     (Estimator::Paper, "paper k-NN (k = 16)"),
     (Estimator::BoundaryCorrected, "corrected k-NN (k = 16)"),
+    (Estimator::Converging, "converging, uncorrected"),
     (Estimator::Converging, "converging k-NN"),
-    (Estimator::Converging, "converging, energy kept"),
     (Estimator::Footprint, "texel footprint"),
     (Estimator::Beams, "beams"),
 ];
 
-/// The estimator of `ESTIMATORS` baked with `BakeOptions::conserve_energy`.
-const CONSERVING: usize = 3;
+/// The estimator of `ESTIMATORS` baked with `BakeOptions::conserve_energy(false)`: the
+/// converging k-NN without its energy correction.
+const UNCORRECTED: usize = 2;
 
 struct Sizes {
     texels: u32,
@@ -327,7 +328,7 @@ fn run(
     let bake = BakeOptions::default()
         .resolution(texels, texels)
         .estimator(estimator)
-        .conserve_energy(e == CONSERVING);
+        .conserve_energy(e != UNCORRECTED && estimator == Estimator::Converging);
     let t = Instant::now();
     let (map, landed) = if estimator == Estimator::Beams {
         let traced = trace_beams(&case.scene, &options)?;
@@ -576,7 +577,8 @@ fn report(s: &Sizes, rows: &[Row], cases: &[(&str, String, bool)], threads: usiz
            the blur of the disc across sharp caustic edges. It does not conserve energy either: \
            the dim side of each edge gathers from the bright side.\n\
          - **Converging k-NN** keeps falling, slowly at sharp edges (the growing disc blurs \
-           them); with `conserve_energy` its integral is exact.\n\
+           them); by default it keeps the landed energy (`conserve_energy`), which its \
+           uncorrected form overestimates by a few percent.\n\
          - **Texel footprint** is unbiased for the texel mean, so it converges at the rate of \
            photon counting, `1 / sqrt(photons per texel)`; it conserves energy exactly and costs \
            one pass over the photons.\n"

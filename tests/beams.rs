@@ -486,8 +486,16 @@ fn conserve_energy_makes_a_knn_texture_integrate_to_the_landed_power() {
         let options = BakeOptions::default()
             .resolution(48, 48)
             .estimator(estimator);
-        let plain = bake_texture(&scene, floor, &map, &options).unwrap();
+        let plain = bake_texture(&scene, floor, &map, &options.conserve_energy(false)).unwrap();
         let kept = bake_texture(&scene, floor, &map, &options.conserve_energy(true)).unwrap();
+        // The converging estimate keeps the energy by default.
+        let default = bake_texture(&scene, floor, &map, &options).unwrap();
+        let by_default = integral(&default, 2.4) / f64::from(stats.stored_power.x);
+        assert_eq!(
+            (by_default - 1.0).abs() < 1e-4,
+            estimator == Estimator::Converging,
+            "{estimator:?}: {by_default}"
+        );
         let before = integral(&plain, 2.4) / f64::from(stats.stored_power.x);
         let after = integral(&kept, 2.4) / f64::from(stats.stored_power.x);
         assert!((before - 1.0).abs() > 1e-3, "{estimator:?}: {before}");

@@ -150,7 +150,7 @@ pub struct BakeOptions {
     splat_radius: Option<f32>,
     coherent: bool,
     footprint_blur: f32,
-    conserve_energy: bool,
+    conserve_energy: Option<bool>,
 }
 
 impl BakeOptions {
@@ -263,13 +263,24 @@ impl BakeOptions {
     /// side, and the texture integrates to a few percent more than landed (see
     /// `docs/ACCURACY.md`). This global correction removes that excess and leaves the local
     /// errors. [`Estimator::Footprint`] and [`Estimator::Beams`] conserve energy by construction
-    /// and are unchanged. Default `false` (the estimates as they are). Needs a receiver with a
-    /// diffuse BRDF ([`Brdf::constant`]) and a mapping that knows its texels' areas
-    /// ([`SurfaceMapping::area_per_uv`]).
+    /// and are unchanged. Needs a receiver with a diffuse BRDF ([`Brdf::constant`]) and a mapping
+    /// that knows its texels' areas ([`SurfaceMapping::area_per_uv`]); asked for explicitly on
+    /// another, it is an error.
+    ///
+    /// Default: on for [`Estimator::Converging`] (its bias correction: it converges, and keeps
+    /// the energy that landed, where its receiver allows), off for the others, whose estimates
+    /// stay as the paper and `docs/PHYSICS.md` describe them.
     #[must_use]
     pub fn conserve_energy(mut self, conserve: bool) -> Self {
-        self.conserve_energy = conserve;
+        self.conserve_energy = Some(conserve);
         self
+    }
+
+    /// Whether the bake with `estimator` keeps the landed energy
+    /// ([`BakeOptions::conserve_energy`]): `Some(explicit)` or the default.
+    fn conserves(&self, estimator: Estimator) -> Option<bool> {
+        self.conserve_energy
+            .or((estimator == Estimator::Converging).then_some(true))
     }
 
     /// `(width, height)`.
@@ -360,7 +371,7 @@ impl Default for BakeOptions {
             splat_radius: None,
             coherent: true,
             footprint_blur: 0.0,
-            conserve_energy: false,
+            conserve_energy: None,
         }
     }
 }
@@ -502,7 +513,7 @@ impl Baker {
                 mapping.surface_point(uv)
             })
             .collect::<Vec<Option<SurfacePoint>>>();
-        if options.conserve_energy && material.brdf().constant().is_none() {
+        if options.conserve_energy == Some(true) && material.brdf().constant().is_none() {
             return Err(Error::InvalidOption {
                 name: "conserve_energy",
                 value: 1.0,
@@ -513,7 +524,7 @@ impl Baker {
         let scatter = std::sync::OnceLock::new();
         // The estimators that deposit, and the energy correction, need the mapping's inverse:
         // checked here. `Auto` prepares for beams at the first bake of a map that has some.
-        if options.estimator.scatters() || options.conserve_energy {
+        if options.estimator.scatters() || options.conserve_energy == Some(true) {
             let prepared = mapping
                 .clone()
                 .and_then(|m| Scatter::new(m, &points, width, height));
@@ -682,8 +693,10 @@ impl Baker {
                 }
                 Ok(())
             })?;
-        if self.options.conserve_energy {
-            self.conserve(photon_map, image.as_mut())?;
+        if self.options.conserves(estimator) == Some(true) {
+            // Asked for explicitly, it must apply; by default, where the receiver allows.
+            let explicit = self.options.conserve_energy.is_some();
+            self.conserve(photon_map, image.as_mut(), explicit)?;
         }
         Ok(())
     }
@@ -702,30 +715,39 @@ impl Baker {
 
     /// [`BakeOptions::conserve_energy`]: `out` scaled per channel so that it integrates to the
     /// landed power times the constant BRDF and the attenuation.
-    fn conserve(&self, photon_map: &PhotonMap, out: &mut [f32]) -> Result<()> {
-        let Some(f) = self.receiver.brdf().constant() else {
-            return Err(Error::InvalidOption {
-                name: "conserve_energy",
-                value: 1.0,
-                reason: "needs a receiver with a diffuse (constant) BRDF",
-            });
-        };
-        let Some(scatter) = self.scatter() else {
+    fn conserve(&self, photon_map: &PhotonMap, out: &mut [f32], explicit: bool) -> Result<()> {
+        let (Some(f), Some(scatter)) = (self.receiver.brdf().constant(), self.scatter()) else {
+            if !explicit {
+                return Ok(());
+            }
+            if self.receiver.brdf().constant().is_none() {
+                return Err(Error::InvalidOption {
+                    name: "conserve_energy",
+                    value: 1.0,
+                    reason: "needs a receiver with a diffuse (constant) BRDF",
+                });
+            }
             return Err(Error::NoInverseMapping {
                 object: self.object.index(),
                 estimator: "conserve_energy",
             });
         };
-        let landed = photon_map
-            .photons_on(self.object)
-            .iter()
-            .map(|p| p.power.as_dvec3())
-            .sum::<glam::DVec3>();
-        let integral = out
-            .par_chunks(3)
-            .zip(scatter.areas.par_iter())
-            .map(|(t, &a)| Vec3::from_slice(t).as_dvec3() * f64::from(a))
-            .sum::<glam::DVec3>();
+        let Some(photons) = photon_map.receiver(self.object) else {
+            return Ok(());
+        };
+        let landed = photons.total_power();
+        // Summed in fixed chunks, in order: the same bits at any thread count.
+        let parts: Vec<glam::DVec3> = out
+            .par_chunks(3 * 4096)
+            .zip(scatter.areas.par_chunks(4096))
+            .map(|(t, a)| {
+                t.chunks(3)
+                    .zip(a)
+                    .map(|(t, &a)| Vec3::from_slice(t).as_dvec3() * f64::from(a))
+                    .sum::<glam::DVec3>()
+            })
+            .collect();
+        let integral: glam::DVec3 = parts.iter().sum();
         let want = landed * (f * self.options.attenuation).as_dvec3();
         let scale = glam::DVec3::select(
             integral.cmpgt(glam::DVec3::ZERO),

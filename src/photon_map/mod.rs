@@ -687,6 +687,19 @@ impl ReceiverPhotons<'_> {
         self.group.power[item as usize]
     }
 
+    /// The summed power of the receiver's photons, in `f64`: the same bits at any thread count
+    /// (fixed chunks, summed in order).
+    pub(crate) fn total_power(&self) -> DVec3 {
+        use rayon::prelude::*;
+        let parts: Vec<DVec3> = self
+            .group
+            .power
+            .par_chunks(4096)
+            .map(|c| c.iter().map(|p| p.as_dvec3()).sum::<DVec3>())
+            .collect();
+        parts.iter().sum()
+    }
+
     /// Photon `item`'s direction.
     #[inline]
     pub(crate) fn direction(&self, item: u32) -> Vec3 {
