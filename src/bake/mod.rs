@@ -59,7 +59,11 @@ pub enum Estimator {
     /// density, so that both vanish as `n` grows; and each photon is weighted by Jensen's cone
     /// filter `1 - d / (1.1 r)`, normalised by `1 / (1 - 2 / 3.3)`, the farthest photon at half
     /// weight as in [`Estimator::BoundaryCorrected`]. The default reach and minimum count follow
-    /// `k_n`. It costs about `k_n / k` times the bake of the fixed-`k` estimators.
+    /// `k_n`. By default the texture is then scaled to integrate to the landed power
+    /// ([`BakeOptions::conserve_energy`]), which a k-NN estimate overestimates by a few percent
+    /// at caustic edges. It converges to the exact irradiance as `n` grows (slowly across sharp
+    /// edges, which its growing disc blurs). It costs about `k_n / k` times the bake of the
+    /// fixed-`k` estimators.
     Converging,
     /// Texel-footprint estimation: each photon's flux is spread over the texels by a texel-sized
     /// box convolved with a tent of half-width [`BakeOptions::footprint_blur`] texels, so a
