@@ -182,10 +182,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     &blocks(exact, sizes.texels as usize),
                 );
                 println!(
-                    "  {label:<22} {n:>10} photons {:>9.1} ms  rms {:>7.2}%  4x4 {:>7.2}%  energy {:.5}",
+                    "  {label:<24} {n:>10} photons {:>9.1} ms  rms {:>9}  4x4 {:>9}  energy {:.5}",
                     seconds * 1e3,
-                    rms * 100.0,
-                    rms_blocks * 100.0,
+                    percent(rms),
+                    percent(rms_blocks),
                     energy
                 );
                 rows.push(Row {
@@ -551,12 +551,12 @@ fn report(s: &Sizes, rows: &[Row], cases: &[(&str, String, bool)], threads: usiz
         for row in rows.iter().filter(|x| x.case == *name) {
             let _ = writeln!(
                 r,
-                "| {} | {} | {:.1} | {:.2}% | {:.2}% | {:.4} |",
+                "| {} | {} | {:.1} | {} | {} | {:.5} |",
                 ESTIMATORS[row.estimator].1,
                 thousands(row.photons),
                 row.seconds * 1e3,
-                row.rms * 100.0,
-                row.rms_blocks * 100.0,
+                percent(row.rms),
+                percent(row.rms_blocks),
                 row.energy
             );
         }
@@ -597,7 +597,7 @@ fn verdict(rows: &[Row], s: &Sizes) -> String {
         .unwrap_or(s.counts[s.counts.len() - 1]);
     let pct = |x: f64| {
         if x.is_finite() {
-            format!("{:.2}%", x * 100.0)
+            percent(x)
         } else {
             "none in time".to_string()
         }
@@ -663,6 +663,17 @@ fn verdict(rows: &[Row], s: &Sizes) -> String {
         );
     }
     v
+}
+
+/// A fraction as a percentage with three significant digits (at least two decimals).
+fn percent(x: f64) -> String {
+    let p = x * 100.0;
+    let decimals = if p > 0.0 {
+        (2.0 - p.log10().floor()).clamp(2.0, 6.0) as usize
+    } else {
+        2
+    };
+    format!("{p:.decimals$}%")
 }
 
 /// `1e4` as `10k`, `1.6e7` as `16M`.
