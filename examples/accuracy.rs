@@ -24,6 +24,8 @@ mod font;
 mod plot;
 
 use std::fmt::Write as _;
+
+use common::thousands;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -493,18 +495,6 @@ fn blocks(t: &[f64], n: usize) -> Vec<f64> {
         for col in 0..m * 4 {
             out[(row / 4) * m + col / 4] += t[row * n + col] / 16.0;
         }
-    }
-    out
-}
-
-fn thousands(n: usize) -> String {
-    let s = n.to_string();
-    let mut out = String::new();
-    for (i, c) in s.chars().enumerate() {
-        if i > 0 && (s.len() - i).is_multiple_of(3) {
-            out.push(',');
-        }
-        out.push(c);
     }
     out
 }

@@ -2,6 +2,8 @@
 //! and `PERFORMANCE.md`.
 
 use std::fmt::Write as _;
+
+use crate::common::thousands;
 use std::path::{Path, PathBuf};
 
 use crate::plot::{self, Plot, Series};
@@ -89,19 +91,6 @@ fn exponent(points: &[SweepPoint], series: usize) -> f64 {
     let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
     let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
     sxy / sxx
-}
-
-/// `1234567` as `1,234,567`.
-fn thousands(n: usize) -> String {
-    let s = n.to_string();
-    let mut out = String::new();
-    for (i, c) in s.chars().enumerate() {
-        if i > 0 && (s.len() - i).is_multiple_of(3) {
-            out.push(',');
-        }
-        out.push(c);
-    }
-    out
 }
 
 /// Seconds as milliseconds, to about three significant figures.

@@ -67,6 +67,19 @@ pub fn pool(water: &Water, grid: u32, t: f32, floor_texture: u32) -> caustics::R
     })
 }
 
+/// `1234567` as `1,234,567`.
+pub fn thousands(n: usize) -> String {
+    let s = n.to_string();
+    let mut out = String::new();
+    for (i, c) in s.chars().enumerate() {
+        if i > 0 && (s.len() - i).is_multiple_of(3) {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
+}
+
 /// Parses `--name value` flags into `(name, value)` pairs, or explains the usage.
 pub fn flags(usage: &str) -> Result<Vec<(String, String)>, String> {
     let mut out = Vec::new();
