@@ -673,6 +673,10 @@ impl Baker {
             ),
             cone,
             coherent: self.options.coherent,
+            exact_sums: {
+                let limit = 28u32.saturating_sub(usize::BITS - k.leading_zeros());
+                photons.power_span().iter().all(|&span| span < limit)
+            },
         };
         if let Some(f) = setup.constant
             && !(f.is_finite() && f.min_element() >= 0.0)
@@ -884,6 +888,9 @@ struct Setup<'a> {
     corrected: bool,
     /// Weights by the cone filter ([`Estimator::Converging`]).
     cone: bool,
+    /// Every sum of up to `k` of the receiver's powers, each whole or halved, is exact in `f64`
+    /// ([`ReceiverPhotons::power_span`]).
+    exact_sums: bool,
     coherent: bool,
 }
 
@@ -1052,6 +1059,17 @@ impl Setup<'_> {
             if half && i == last { cone * 0.5 } else { cone }
         };
         let sum = match self.constant {
+            // A diffuse BRDF, and powers whose sums are all exact in `f64` (their exponents span
+            // little): the sum in any order is the same bits, with no check per texel.
+            Some(f) if self.exact_sums && !self.cone => {
+                let mut sum = glam::DVec3::ZERO;
+                for (i, r) in found.iter().enumerate() {
+                    let p = self.photons.power(r.item());
+                    let p = if half && i == last { p * 0.5 } else { p };
+                    sum += p.as_dvec3();
+                }
+                f * sum.as_vec3()
+            }
             // A diffuse BRDF: the powers summed, then weighted once (and nothing can fail).
             Some(f) => {
                 let power = |i: usize, rank: gather::Rank| {

@@ -115,6 +115,9 @@ struct Group {
     /// `sqrt(area / (pi n))`, the radius that holds one photon if they were spread evenly over
     /// the bounds' two largest extents: the first guess of a query radius.
     spacing: f64,
+    /// Per channel, the largest exponent field of a photon's power less the smallest of a
+    /// non-zero one (0 when all are zero).
+    power_span: [u32; 3],
 }
 
 /// The two coordinates other than `axis`.
@@ -687,6 +690,13 @@ impl ReceiverPhotons<'_> {
         self.group.power[item as usize]
     }
 
+    /// Per channel, the span of the exponents of the photons' powers: any sum of `n` of them
+    /// (each possibly halved) is exact in `f64` when the span, plus one, is at most
+    /// `28 - bits(n)`.
+    pub(crate) fn power_span(&self) -> [u32; 3] {
+        self.group.power_span
+    }
+
     /// The summed power of the receiver's photons, in `f64`: the same bits at any thread count
     /// (fixed chunks, summed in order).
     pub(crate) fn total_power(&self) -> DVec3 {
@@ -778,11 +788,15 @@ impl Group {
         let first = members[0];
         // One pass for the bounds, the axes on which every photon shares the first one's
         // coordinate, and whether they share its element.
-        let (lo, hi, shared) = members
+        // The power's bits: for non-negative floats they order as the values do (a zero, less
+        // one, wraps to the largest `u32` and never counts as the smallest).
+        let bits = |p: Vec3| glam::UVec3::new(p.x.to_bits(), p.y.to_bits(), p.z.to_bits());
+        let (lo, hi, shared, (big, small)) = members
             .par_chunks(4096)
             .map(|chunk| {
                 let (mut lo, mut hi) = (first.position, first.position);
                 let mut shared = [true; 4];
+                let (mut big, mut small) = (glam::UVec3::ZERO, glam::UVec3::MAX);
                 for p in chunk {
                     lo = lo.min(p.position);
                     hi = hi.max(p.position);
@@ -790,11 +804,21 @@ impl Group {
                     shared[1] &= p.position.y == first.position.y;
                     shared[2] &= p.position.z == first.position.z;
                     shared[3] &= p.element == first.element;
+                    let b = bits(p.power);
+                    big = big.max(b);
+                    small = small.min(b.wrapping_sub(glam::UVec3::ONE));
                 }
-                (lo, hi, shared)
+                (lo, hi, shared, (big, small))
             })
             .reduce(
-                || (first.position, first.position, [true; 4]),
+                || {
+                    (
+                        first.position,
+                        first.position,
+                        [true; 4],
+                        (glam::UVec3::ZERO, glam::UVec3::MAX),
+                    )
+                },
                 |a, b| {
                     let s = [
                         a.2[0] & b.2[0],
@@ -802,9 +826,23 @@ impl Group {
                         a.2[2] & b.2[2],
                         a.2[3] & b.2[3],
                     ];
-                    (a.0.min(b.0), a.1.max(b.1), s)
+                    (
+                        a.0.min(b.0),
+                        a.1.max(b.1),
+                        s,
+                        (a.3.0.max(b.3.0), a.3.1.min(b.3.1)),
+                    )
                 },
             );
+        // Subnormals count as the smallest normal exponent.
+        let exponent = |b: u32| (b >> 23).max(1);
+        let power_span = [0, 1, 2].map(|c| {
+            if small[c] == u32::MAX {
+                0
+            } else {
+                exponent(big[c]) - exponent(small[c] + 1)
+            }
+        });
         let planar = (0..3).rev().find(|&a| shared[a]);
         // One more pass for everything kept per photon, the positions for the tree.
         let (tree, power, direction) = match planar {
@@ -866,6 +904,7 @@ impl Group {
             lo,
             hi,
             spacing: (area / (std::f64::consts::PI * members.len() as f64)).sqrt(),
+            power_span,
         }
     }
 
