@@ -53,10 +53,9 @@ pub enum Acceleration {
     /// The [`TwoLevel`] structure (the default): a uniform 2D grid for each object shaped like a
     /// height field (a water surface), one SAH bounding volume hierarchy over every other element.
     /// Measured on a 2-core machine: 1M photons through the examples' 128 x 128-quad
-    /// Fournier-Reeves water (32,768 triangles) onto the floor (flat normals) took 201 ms with 2
-    /// threads, about 7,000 times faster than [`Acceleration::BruteForce`] (`docs/PERFORMANCE.md`),
-    /// at about 3,200 instructions per photon; the grid's per-cell height ranges and finer cells
-    /// have since brought that to about 2,400 (callgrind, one thread).
+    /// Fournier-Reeves water (32,768 triangles) onto the floor (flat normals) took 178 ms with 2
+    /// threads, about 8,000 times faster than [`Acceleration::BruteForce`] (`docs/PERFORMANCE.md`),
+    /// about 2,400 instructions per photon (callgrind, one thread).
     #[default]
     Auto,
     /// One SAH bounding volume hierarchy over all elements ([`Bvh`]): for scenes without a
