@@ -511,9 +511,34 @@ impl PhotonMap {
     /// beams are not in the trees: only the bake's [`Estimator::Beams`](crate::bake::Estimator::Beams)
     /// reads them.
     ///
+    /// ```
+    /// use caustics::photon_map::PhotonMap;
+    /// use caustics::scene::ObjectId;
+    /// use caustics::trace::Beam;
+    /// use glam::Vec3;
+    /// # fn main() -> caustics::Result<()> {
+    /// # let mut scene = caustics::scene::Scene::new();
+    /// # let floor: ObjectId = scene.add_object(caustics::scene::surfaces::rectangle(
+    /// #     glam::Vec2::ZERO, glam::Vec2::ONE, 0.0, caustics::scene::Material::receiver())?);
+    /// let square = Beam {
+    ///     object: floor,
+    ///     element: 0,
+    ///     corners: [Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y],
+    ///     power: Vec3::ONE,
+    ///     direction: Vec3::NEG_Z,
+    /// };
+    /// let map = PhotonMap::default().with_beams(vec![square])?;
+    /// assert_eq!(map.beams_on(floor).len(), 1);
+    /// // A bow tie goes around no convex polygon.
+    /// let bow_tie = Beam { corners: [Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::new(1.0, 1.0, 0.0)], ..square };
+    /// assert!(PhotonMap::default().with_beams(vec![bow_tie]).is_err());
+    /// # Ok(()) }
+    /// ```
+    ///
     /// # Errors
-    /// [`Error::InvalidBeam`] for a beam with a non-finite corner, a power that is not finite and
-    /// non-negative, or a direction that is not finite and non-zero; [`Error::TooManyPhotons`]
+    /// [`Error::InvalidBeam`] for a beam with a non-finite corner, corners that do not go around a
+    /// convex polygon, a power that is not finite and non-negative, or a direction that is not
+    /// finite and non-zero; [`Error::TooManyPhotons`]
     /// past [`PhotonMap::MAX_PHOTONS`] beams.
     pub fn with_beams(mut self, mut beams: Vec<Beam>) -> Result<Self> {
         if beams.len() > Self::MAX_PHOTONS {

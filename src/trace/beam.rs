@@ -99,6 +99,32 @@ pub const MAX_SUBDIVISIONS: u32 = 8;
 ///
 /// Deterministic: the same scene and options give the same bits at any thread count.
 ///
+/// Flat water over a floor, light straight down: the floor under the water gets the transmitted
+/// irradiance `T E` exactly, its radiance `T E / pi`:
+///
+/// ```
+/// use caustics::bake::{bake_texture, BakeOptions};
+/// use caustics::photon_map::PhotonMap;
+/// use caustics::scene::{surfaces, DirectionalLight, Material, Scene};
+/// use caustics::trace::{fresnel_transmittance, trace_beams, TraceOptions};
+/// use glam::{Vec2, Vec3};
+/// # fn main() -> caustics::Result<()> {
+/// let mut scene = Scene::new();
+/// let (lo, hi) = (Vec2::splat(-1.0), Vec2::splat(1.0));
+/// scene.add_object(surfaces::rectangle(lo, hi, 1.0, Material::refractive(1.33)?)?);
+/// let floor = scene.add_object(surfaces::rectangle(lo, hi, 0.0, Material::receiver())?);
+/// scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(1000.0))?);
+///
+/// let traced = trace_beams(&scene, &TraceOptions::default().photons(10_000))?;
+/// let map = PhotonMap::build_beams(traced)?;
+/// let texture = bake_texture(&scene, floor, &map, &BakeOptions::default().resolution(32, 32))?;
+///
+/// let exact = fresnel_transmittance(1.0, 1.0, 1.0, 1.33) * 1000.0 / std::f32::consts::PI;
+/// let centre = texture.texel(16, 16).x;
+/// assert!((centre / exact - 1.0).abs() < 1e-4, "{centre} vs {exact}");
+/// # Ok(()) }
+/// ```
+///
 /// # Errors
 /// As [`trace_photons`](super::trace_photons).
 pub fn trace_beams(scene: &Scene, options: &TraceOptions) -> Result<BeamTrace> {
@@ -756,21 +782,22 @@ fn convex(corners: &[Vec3; 4], object: &crate::scene::Object, element: u32) -> b
 }
 
 /// `true` if `c` goes around a convex polygon (a triangle repeating its third corner, or a point
-/// or segment, included): every turn is the same way about the polygon's (Newell) normal, up to
-/// rounding.
+/// or segment, included): every turn is the same way, up to rounding.
 fn convex_polygon(c: &[Vec3; 4]) -> bool {
     let c = c.map(|v| v.as_dvec3());
-    let normal = (0..4).fold(glam::DVec3::ZERO, |n, i| n + c[i].cross(c[(i + 1) % 4]));
-    // A turn's rounding: the corners' (`f32`) rounding times the edges' length.
+    let turns =
+        [0, 1, 2, 3].map(|i| (c[(i + 1) % 4] - c[i]).cross(c[(i + 2) % 4] - c[(i + 1) % 4]));
+    // The largest turn sets the way; the others' rounding: the corners' (`f32`) rounding times the
+    // edges' length, times the largest turn's.
+    let way = turns
+        .iter()
+        .copied()
+        .max_by(|a, b| a.length_squared().total_cmp(&b.length_squared()))
+        .unwrap_or(glam::DVec3::ZERO);
     let scale = c.iter().fold(0.0f64, |m, v| m.max(v.abs().max_element()));
     let edge = (0..4).fold(0.0f64, |m, i| m.max((c[(i + 1) % 4] - c[i]).length()));
-    let tolerance = 16.0 * f64::from(f32::EPSILON) * scale * edge * normal.length();
-    let turns = (0..4).map(|i| {
-        (c[(i + 1) % 4] - c[i])
-            .cross(c[(i + 2) % 4] - c[(i + 1) % 4])
-            .dot(normal)
-    });
-    turns.clone().all(|t| t >= -tolerance) || turns.clone().all(|t| t <= tolerance)
+    let tolerance = 16.0 * f64::from(f32::EPSILON) * scale * edge * way.length();
+    turns.iter().all(|t| t.dot(way) >= -tolerance)
 }
 
 /// The beam of rays `e` (which took one path) over `corners`, carrying `fraction` of a cell.
