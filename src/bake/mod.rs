@@ -456,7 +456,6 @@ pub struct Baker {
 #[derive(Clone, Debug)]
 struct Scatter {
     mapping: std::sync::Arc<dyn SurfaceMapping>,
-    normals: Vec<Option<Vec3>>,
     /// Each texel's area on the surface (0 off it).
     areas: Vec<f32>,
 }
@@ -483,11 +482,7 @@ impl Scatter {
             .collect::<Option<Vec<f32>>>()?;
         let sp = points.iter().flatten().next()?;
         mapping.texture_coordinates(sp.position, sp.element)?;
-        Some(Self {
-            normals: points.iter().map(|p| p.map(|sp| sp.normal)).collect(),
-            mapping,
-            areas,
-        })
+        Some(Self { mapping, areas })
     }
 }
 
@@ -843,7 +838,7 @@ impl Baker {
         let texels = scatter::Texels {
             width,
             height,
-            normals: &scatter.normals,
+            points: &self.points,
             areas: &scatter.areas,
         };
         // The BRDF's constant already holds the 1 / pi of a Lambertian surface.

@@ -12,6 +12,8 @@
 use glam::{DVec2, DVec3, Vec2, Vec3};
 use rayon::prelude::*;
 
+use crate::scene::SurfacePoint;
+
 /// Rows of a band.
 const BAND: usize = 16;
 
@@ -236,8 +238,8 @@ fn cover(
 pub(super) struct Texels<'a> {
     pub width: usize,
     pub height: usize,
-    /// Each texel's surface normal, `None` off the surface.
-    pub normals: &'a [Option<Vec3>],
+    /// Each texel's surface point, `None` off the surface.
+    pub points: &'a [Option<SurfacePoint>],
     /// Each texel's area on the surface.
     pub areas: &'a [f32],
 }
@@ -292,7 +294,7 @@ pub(super) fn deposit(
             let mut sums = vec![DVec3::ZERO; (last - first + 1) * width];
             let mut add = |col: usize, row: usize, weight: f64, power: Vec3, direction: Vec3| {
                 let t = row * width + col;
-                let Some(n) = texels.normals[t] else {
+                let Some(n) = texels.points[t].map(|sp| sp.normal) else {
                     return;
                 };
                 if direction.dot(n) >= 0.0 {
@@ -342,7 +344,7 @@ pub(super) fn deposit(
             for (local, s) in sums.iter().enumerate() {
                 let t = first * width + local;
                 let area = texels.areas[t];
-                if area > 0.0 && texels.normals[t].is_some() {
+                if area > 0.0 && texels.points[t].is_some() {
                     let v = (*s / f64::from(area) * f64::from(scale)).as_vec3();
                     rows_out[local * 3..local * 3 + 3].copy_from_slice(&v.to_array());
                 }
