@@ -591,3 +591,79 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(96))]
+
+    /// A directional light's first hits, which `Acceleration::Auto` finds in a grid laid over the
+    /// light's emission plane, deciding most rays by the elements' edges seen along the light:
+    /// whole traces match brute force bit for bit, for steep and folded displaced height fields,
+    /// shards of glass above them and a floor, lights from any side above, and scenes far from
+    /// the origin (where rounding is coarse).
+    #[test]
+    fn directional_first_hits_match_brute_force(
+        n in 4u32..14,
+        shift in 0.0f32..0.45,
+        heights in proptest::collection::vec(-1.0f32..1.0, 1..30),
+        amplitude in 0.0f32..1.2,
+        shards in proptest::collection::vec(-1.0f32..1.0, 0..36),
+        light in (-1.5f32..1.5, -1.5f32..1.5),
+        offset in prop_oneof![Just(Vec3::ZERO), (-1e3f32..1e3, -1e3f32..1e3, -50f32..50.0).prop_map(|(x, y, z)| Vec3::new(x, y, z))],
+        paper in any::<bool>(),
+    ) {
+        let (min, size) = (Vec2::splat(-1.0), Vec2::splat(2.0));
+        let cell = size.x / n as f32;
+        let mut positions = Vec::new();
+        for j in 0..=n {
+            for i in 0..=n {
+                let k = (j * (n + 1) + i) as usize;
+                let mut p = min + Vec2::new(i as f32, j as f32) * cell;
+                if i > 0 && i < n && j > 0 && j < n {
+                    let a = 1.7 * i as f32 + 0.9 * j as f32;
+                    p += shift * cell * Vec2::new(a.sin(), (1.3 * a).cos());
+                }
+                positions.push(p.extend(1.0 + amplitude * heights[k % heights.len()]) + offset);
+            }
+        }
+        let row = n + 1;
+        let mut polygons = Vec::new();
+        for j in 0..n {
+            for i in 0..n {
+                let a = j * row + i;
+                polygons.push(vec![a, a + 1, a + row + 1]);
+                polygons.push(vec![a, a + row + 1, a + row]);
+            }
+        }
+        // A fold may make a sliver the crate refuses (too thin to have a normal): such water is
+        // no case.
+        let water = Object::new(positions, polygons, Material::refractive(1.33).unwrap());
+        prop_assume!(water.is_ok());
+        let mut scene = Scene::new();
+        scene.add_object(water.unwrap());
+        // Shards: triangles of glass over the water, any orientation.
+        let mut shard_positions = Vec::new();
+        let mut shard_polygons = Vec::new();
+        for t in shards.chunks_exact(9) {
+            let base = shard_positions.len() as u32;
+            for c in t.chunks_exact(3) {
+                shard_positions.push(Vec3::new(c[0], c[1], 2.5 + 0.5 * c[2]) + offset);
+            }
+            shard_polygons.push(vec![base, base + 1, base + 2]);
+        }
+        if let Ok(glass) = Object::new(shard_positions, shard_polygons, Material::refractive(1.5).unwrap()) {
+            scene.add_object(glass);
+        }
+        scene.add_object(
+            surfaces::rectangle(Vec2::splat(-3.0) + offset.truncate(), Vec2::splat(3.0) + offset.truncate(), offset.z - 1.0, Material::receiver()).unwrap(),
+        );
+        scene.add_light(
+            caustics::scene::DirectionalLight::new(Vec3::new(light.0, light.1, -1.0), Vec3::ONE).unwrap(),
+        );
+        let test = if paper { ElementTest::Paper } else { ElementTest::Watertight };
+        let options = TraceOptions::default().photons(3_000).element_test(test);
+        let reference =
+            trace_photons(&scene, &options.acceleration(Acceleration::BruteForce)).unwrap();
+        let auto = trace_photons(&scene, &options.acceleration(Acceleration::Auto)).unwrap();
+        prop_assert!(auto == reference, "{} photons against {}", auto.len(), reference.len());
+    }
+}

@@ -217,6 +217,7 @@ impl EmissionGrid {
     /// at that point; the corners of the cells bound the beams of
     /// [`trace_beams`](crate::trace::trace_beams).
     #[must_use]
+    #[inline]
     pub fn point(&self, a: f32, b: f32) -> Vec3 {
         self.origin + self.u_step * a + self.v_step * b
     }
@@ -267,6 +268,25 @@ impl EmissionGrid {
         [i, j]: [usize; 2],
         seed_hash: Option<u64>,
     ) -> (Vec3, Vec3) {
+        let (a, b) = self.coordinates_in_cell(index, [i, j], seed_hash);
+        (self.point(a, b), self.direction)
+    }
+
+    /// The grid's first corner and its steps along `u` and `v`: [`EmissionGrid::point`] is
+    /// `origin + u_step * a + v_step * b`.
+    pub(crate) fn frame(&self) -> (Vec3, Vec3, Vec3) {
+        (self.origin, self.u_step, self.v_step)
+    }
+
+    /// The grid coordinates ([`EmissionGrid::point`]) of the origin of ray `index`, whose cell
+    /// is `[i, j]`: [`EmissionGrid::ray_in_cell`]'s origin is the point there.
+    #[inline]
+    pub(crate) fn coordinates_in_cell(
+        &self,
+        index: usize,
+        [i, j]: [usize; 2],
+        seed_hash: Option<u64>,
+    ) -> (f32, f32) {
         let (a, b) = match seed_hash {
             Some(h) => (
                 uniform_hashed(h, index as u64, 0),
@@ -274,8 +294,7 @@ impl EmissionGrid {
             ),
             None => (0.5, 0.5),
         };
-        let p = self.origin + self.u_step * (i as f32 + a) + self.v_step * (j as f32 + b);
-        (p, self.direction)
+        (i as f32 + a, j as f32 + b)
     }
 }
 

@@ -539,7 +539,7 @@ impl Grid {
 /// An element's corners projected along the grid's axis, for the exact overlap test of the
 /// build: a convex polygon, or `None` (a polygon that is not convex, or flat in projection),
 /// which keeps every cell under the element's box.
-struct Shape {
+pub(crate) struct Shape {
     /// Each edge's start corner and outward normal, and the number of edges.
     edges: Option<([(glam::DVec2, glam::DVec2); 4], usize)>,
     /// The growth of the polygon: the padding of [`element_bounds`] for corners off the plane.
@@ -570,7 +570,19 @@ impl Shape {
         for (c, &v) in c.iter_mut().zip(vertices) {
             *c = project(object.positions()[v as usize], axis).as_dvec2();
         }
-        let k = vertices.len();
+        Self::polygon(&c[..vertices.len()], margin)
+    }
+
+    /// The polygon of corners `c` (three or four) grown by `margin`, or a shape that meets
+    /// every rectangle if it is not convex, or flat.
+    pub(crate) fn polygon(c: &[glam::DVec2], margin: f64) -> Self {
+        let k = c.len();
+        if !(3..=4).contains(&k) {
+            return Self {
+                edges: None,
+                margin,
+            };
+        }
         // Convex with every turn the same way (and none flat), else no filtering.
         let mut sign = 0f64;
         for i in 0..k {
@@ -599,7 +611,7 @@ impl Shape {
 
     /// `false` only if the polygon grown by `margin` (a square's Minkowski sum) misses the
     /// rectangle `[x0, y0, x1, y1]`: some edge's line has the whole rectangle strictly outside.
-    fn meets(&self, [x0, y0, x1, y1]: [f64; 4]) -> bool {
+    pub(crate) fn meets(&self, [x0, y0, x1, y1]: [f64; 4]) -> bool {
         let Some((edges, k)) = &self.edges else {
             return true;
         };

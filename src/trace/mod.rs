@@ -5,6 +5,7 @@
 
 mod beam;
 mod bvh;
+mod direction_grid;
 mod grid;
 mod intersect;
 mod optics;
@@ -28,6 +29,7 @@ use crate::Rgb;
 use crate::error::{Error, Result};
 use crate::progress::Progress;
 use crate::scene::{EmissionGrid, Material, ObjectId, Refractive, Scene};
+use direction_grid::DirectionGrid;
 use intersect::Prepared;
 
 /// A photon stored on a receiver.
@@ -368,15 +370,23 @@ fn trace(
         let chunks = match options.acceleration {
             Acceleration::Auto => {
                 let two_level = two_level.get_or_insert_with(|| TwoLevel::build(scene));
-                trace_grid(scene, &*two_level, options, t_eps, &grid, seed, progress)?
+                let first = DirectionGrid::build(scene, &grid);
+                let parts = (&*two_level, first.as_ref());
+                trace_grid(scene, parts, options, t_eps, &grid, seed, progress)?
             }
             Acceleration::Bvh => {
                 let bvh = bvh.get_or_insert_with(|| Bvh::build(scene));
-                trace_grid(scene, &*bvh, options, t_eps, &grid, seed, progress)?
+                trace_grid(scene, (&*bvh, None), options, t_eps, &grid, seed, progress)?
             }
-            Acceleration::BruteForce => {
-                trace_grid(scene, &BruteForce, options, t_eps, &grid, seed, progress)?
-            }
+            Acceleration::BruteForce => trace_grid(
+                scene,
+                (&BruteForce, None),
+                options,
+                t_eps,
+                &grid,
+                seed,
+                progress,
+            )?,
         };
         stats.emitted += grid.len();
         emitted_power += grid.photon_power().as_dvec3() * grid.len() as f64;
@@ -457,7 +467,7 @@ fn light_grids(
 /// does not depend on the scheduling. Cancellation is checked before each block.
 fn trace_grid<I: Prepared>(
     scene: &Scene,
-    intersector: &I,
+    (intersector, first_hits): (&I, Option<&DirectionGrid>),
     options: &TraceOptions,
     t_eps: f32,
     grid: &EmissionGrid,
@@ -484,13 +494,15 @@ fn trace_grid<I: Prepared>(
             // The ray's cell, stepped along the rows rather than divided out per ray.
             let mut cell = grid.cell_of(range.start);
             for i in range {
-                let (origin, direction) = grid.ray_in_cell(i, cell, seed_hash);
+                let ab = grid.coordinates_in_cell(i, cell, seed_hash);
+                let (origin, direction) = (grid.point(ab.0, ab.1), grid.direction());
                 cell[0] += 1;
                 if cell[0] == grid.row_len() {
                     cell = [0, cell[1] + 1];
                 }
                 let ray = Ray::new(origin, direction);
                 let first = (space.moved_to(origin), inv);
+                let first = (first.0, first.1, first_hits.map(|g| (g, ab)));
                 match trace_one(
                     scene,
                     intersector,
@@ -543,8 +555,11 @@ const EMPTY_PHOTON: Photon = Photon {
     element: 0,
 };
 
-/// The fate of one photon emitted along `ray` with `power`; `first` is the ray space and
-/// reciprocal direction of `ray`.
+/// The ray space and reciprocal direction of a photon's first ray, and the grid of its light's
+/// first hits with the ray's coordinates on it, if there is one.
+type FirstRay<'a> = (RaySpace, Vec3, Option<(&'a DirectionGrid, (f32, f32))>);
+
+/// The fate of one photon emitted along `ray` with `power`; `first` is what is known of `ray`.
 #[inline]
 fn trace_one<I: Prepared>(
     scene: &Scene,
@@ -552,15 +567,25 @@ fn trace_one<I: Prepared>(
     options: &TraceOptions,
     t_eps: f32,
     mut ray: Ray,
-    first: (RaySpace, Vec3),
+    first: FirstRay<'_>,
     mut power: Rgb,
 ) -> Fate {
     let mut depth = 0u32;
     let mut skip = None;
     loop {
         let found = if depth == 0 {
-            let (space, inv) = &first;
-            intersector.closest_hit_prepared(scene, &ray, space, *inv, skip, options.element_test)
+            let (space, inv, grid) = &first;
+            match grid {
+                Some((grid, ab)) => grid.closest(scene, &ray, space, *ab, options.element_test),
+                None => intersector.closest_hit_prepared(
+                    scene,
+                    &ray,
+                    space,
+                    *inv,
+                    skip,
+                    options.element_test,
+                ),
+            }
         } else {
             intersector.closest_hit_with(scene, &ray, skip, options.element_test)
         };

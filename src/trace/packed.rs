@@ -76,6 +76,15 @@ impl Packed {
         }
     }
 
+    /// The parameter at which `ray` meets this element's plane, as the element tests compute it
+    /// (`inf` or NaN for a ray parallel to it).
+    #[inline(always)]
+    pub(crate) fn plane_t(&self, ray: &Ray) -> f32 {
+        let n = self.normal;
+        let denom = n.dot(ray.direction);
+        -(n.dot(ray.origin) + self.offset) / denom
+    }
+
     /// The ray parameter of the hit of `ray` with this element (element `element` of `object`),
     /// accepted only if `ray.t_min < t < t_max`: by the watertight test if `WATERTIGHT` (for a
     /// ray space whose [`RaySpace::kz`] is `KZ`, fixed at compile time with the test), else by
@@ -98,9 +107,7 @@ impl Packed {
             };
             return test_element(test, &r, space, object, element);
         }
-        let n = self.normal;
-        let denom = n.dot(ray.direction);
-        let t = -(n.dot(ray.origin) + self.offset) / denom;
+        let t = self.plane_t(ray);
         // The object's tests also ask `t.is_finite()`, which these two comparisons imply: no NaN
         // passes either, `-inf` fails the first and `+inf` the second.
         if !(t > ray.t_min && t < t_max) {
@@ -127,9 +134,7 @@ impl Packed {
         if self.corner_count == 0 {
             return self.test_as::<WATERTIGHT, KZ>(ray, space, t_max, object, element);
         }
-        let n = self.normal;
-        let denom = n.dot(ray.direction);
-        let t = -(n.dot(ray.origin) + self.offset) / denom;
+        let t = self.plane_t(ray);
         // The object's tests also ask `t.is_finite()`, which these two comparisons imply: no NaN
         // passes either, `-inf` fails the first and `+inf` the second.
         if !(t > ray.t_min && t < t_max) {
