@@ -12,11 +12,12 @@ use rayon::prelude::*;
 
 use super::grid::Shape;
 use super::intersect::{ElementTest, Hit, Ray, RaySpace};
-use super::packed::{Closest, Packed, element_bounds, magnitude, ray_pad};
-use crate::scene::{Aabb, EmissionGrid, ObjectId, Scene};
+use super::packed::{Closest, Packed, magnitude, ray_pad};
+use crate::scene::{EmissionGrid, ObjectId, Scene};
 
-/// Cells per mean projected element box width, along each axis.
-const SPLIT: f64 = 3.0;
+/// Cells per mean projected element box width, along each axis (3 costs the same per photon
+/// and more to build).
+const SPLIT: f64 = 2.0;
 /// At most this many cells per element, and in all.
 const CELLS_PER_ELEMENT: usize = 8;
 const MAX_CELLS: usize = 1 << 24;
@@ -28,6 +29,8 @@ const BIG_CELLS: u64 = 256;
 const ENTRIES_PER_ELEMENT: usize = 64;
 /// At most this many elements in the list every ray reads.
 const MAX_BIG: usize = 16;
+/// Elements listed per parallel task of the build.
+const BUILD_RUN: usize = 2048;
 
 /// One listed element: the least depth along the light at which it may be hit, measured from
 /// the emission plane (padded), and its index in [`DirectionGrid::packed`].
@@ -104,6 +107,85 @@ impl Edges {
     }
 }
 
+/// What the build knows of an element a ray of the grid may reach.
+struct Seen {
+    id: (u32, u32),
+    /// Its corners' grid coordinates (the first `count`; none for a polygon of more than four
+    /// corners, of which the box alone is used).
+    corners: [glam::DVec2; 4],
+    count: usize,
+    /// Its projected box in grid coordinates (`[a0, a1, b0, b1]`) and least depth (the ray
+    /// parameter from the emission plane), both padded by `margin`.
+    range: [f64; 4],
+    depth: f32,
+    /// In world units: the padding and the growth of its box (`growth`) seen from any side.
+    margin: f64,
+    growth: f64,
+    /// The cosine between the light and its plane.
+    cos: f64,
+}
+
+impl Seen {
+    /// Element `id` of `objects`, whose vertices' grid coordinates and parameters are
+    /// `coordinates`, padded by `pad`, for a light along `d`, grid steps `steps` and cell counts `dims`; `None` if
+    /// no ray of the grid can reach it (or it is not finite).
+    fn new(
+        objects: &[crate::scene::Object],
+        coordinates: &[Vec<glam::DVec3>],
+        (o, e): (u32, u32),
+        (pad, d): (f64, glam::DVec3),
+        steps: [f64; 2],
+        dims: [usize; 2],
+    ) -> Option<Self> {
+        let object = &objects[o as usize];
+        let vertices = object.element_vertices(e as usize);
+        let element = &object.elements()[e as usize];
+        let (n, offset) = (element.normal().as_dvec3(), f64::from(element.offset()));
+        let (mut lo, mut hi) = (glam::DVec3::INFINITY, glam::DVec3::NEG_INFINITY);
+        let mut corners = [glam::DVec2::ZERO; 4];
+        let mut deviation = 0f64;
+        for (k, &vertex) in vertices.iter().enumerate() {
+            let p = object.positions()[vertex as usize].as_dvec3();
+            deviation = deviation.max((n.dot(p) + offset).abs());
+            let c = coordinates[o as usize][vertex as usize];
+            lo = lo.min(c);
+            hi = hi.max(c);
+            if k < 4 {
+                corners[k] = c.truncate();
+            }
+        }
+        // The growth of the element's box (`element_bounds`), rounded as it is.
+        let growth = f64::from((4.0 * deviation) as f32);
+        // A box corner is within `growth` of the corners' box along each axis.
+        let margin = pad + 3f64.sqrt() * growth;
+        let range = [
+            lo.x - margin / steps[0],
+            hi.x + margin / steps[0],
+            lo.y - margin / steps[1],
+            hi.y + margin / steps[1],
+        ];
+        let inside = range[1] >= 0.0
+            && range[0] <= dims[0] as f64
+            && range[3] >= 0.0
+            && range[2] <= dims[1] as f64;
+        let depth = ((lo.z - margin) as f32).next_down();
+        (inside && range.iter().all(|x| x.is_finite()) && depth.is_finite()).then_some(Self {
+            id: (o, e),
+            corners,
+            count: if vertices.len() <= 4 {
+                vertices.len()
+            } else {
+                0
+            },
+            range,
+            depth,
+            margin,
+            growth,
+            cos: n.dot(d).abs(),
+        })
+    }
+}
+
 /// The first-hit grid of one [`EmissionGrid`]'s rays (see the module docs).
 #[derive(Clone, Debug)]
 pub(crate) struct DirectionGrid {
@@ -137,85 +219,72 @@ impl DirectionGrid {
         let (origin, u_step, v_step) = grid.frame();
         let (origin, u, v) = (origin.as_dvec3(), u_step.as_dvec3(), v_step.as_dvec3());
         let steps = [u.length(), v.length()];
-        // The grid coordinates `(a, b)` of the ray through `p` and its parameter there,
-        // `p = origin + a u + b v + t d`, solved exactly (Cramer's rule in `f64`): the steps need
-        // not be exactly across the light, nor the point differences computed in `f32`.
+        // The grid coordinates `(a, b)` of the ray through `p`, and its parameter `t` there:
+        // `p = origin + a u + b v + t d`, solved exactly (Cramer's rule in `f64`), so the steps
+        // need not be exactly across the light.
         let det = u.dot(v.cross(d));
-        let coordinates = move |p: glam::DVec3| {
-            let q = p - origin;
-            glam::DVec3::new(
-                q.dot(v.cross(d)) / det,
-                u.dot(q.cross(d)) / det,
-                u.dot(v.cross(q)) / det,
-            )
-        };
-        let far = grid.point(nu as f32, nv as f32);
-        let ids: Vec<(u32, u32)> = scene
-            .objects()
+        let solve = [v.cross(d) / det, d.cross(u) / det, u.cross(v) / det];
+        let objects = scene.objects();
+        let corners_of_grid = [
+            (0.0, 0.0),
+            (nu as f32, 0.0),
+            (0.0, nv as f32),
+            (nu as f32, nv as f32),
+        ];
+        let bounds = scene.bounds();
+        let far = corners_of_grid
+            .iter()
+            .map(|&(a, b)| grid.point(a, b).abs().max_element())
+            .fold(0f32, f32::max);
+        // Every magnitude a first hit involves: the ray's origin on the emission plane, the
+        // elements' coordinates, and the ray parameter (at most the distance across both).
+        let reach = f64::from(magnitude(&bounds) + far + bounds.size().length() + 2.0 * far);
+        // The padding of each projected box and least depth, in world units: far above the
+        // rounding of a ray's origin (a few ulps of `reach`), of a hit point's distance from its
+        // element's box ([`ray_pad`], 32 ulps of the magnitudes, and `along`) and of the depth
+        // and grid coordinates computed here.
+        let pad = 128.0 * f64::from(f32::EPSILON) * reach;
+        let usable = pad.is_finite()
+            && steps[0] > 0.0
+            && steps[1] > 0.0
+            && det.abs() > 0.0
+            && solve.iter().all(|s| s.is_finite());
+        if !usable {
+            return None;
+        }
+        // Every vertex's grid coordinates and parameter.
+        let coordinates: Vec<Vec<glam::DVec3>> = objects
+            .par_iter()
+            .map(|object| {
+                object
+                    .positions()
+                    .par_iter()
+                    .map(|p| {
+                        let q = p.as_dvec3() - origin;
+                        glam::DVec3::new(q.dot(solve[0]), q.dot(solve[1]), q.dot(solve[2]))
+                    })
+                    .collect()
+            })
+            .collect();
+        let ids: Vec<(u32, u32)> = objects
             .iter()
             .enumerate()
             .flat_map(|(o, object)| (0..object.elements().len() as u32).map(move |e| (o as u32, e)))
             .collect();
-        let boxes: Vec<Aabb> = ids
+        // The elements a ray of the grid may reach, in scene order.
+        let seen: Vec<Seen> = ids
             .par_iter()
-            .map(|&(o, e)| element_bounds(&scene.objects()[o as usize], e as usize))
+            .filter_map(|&id| Seen::new(objects, &coordinates, id, (pad, d), steps, [nu, nv]))
             .collect();
-        let bounds = boxes.iter().fold(Aabb::EMPTY, |a, b| a.union(*b));
-        let scale = magnitude(&bounds);
-        // Every magnitude a first hit involves: the ray's origin on the emission plane, the
-        // elements' coordinates, and the ray parameter (at most the distance across both).
-        let reach = f64::from(
-            scale
-                + grid.point(0.0, 0.0).abs().max_element()
-                + far.abs().max_element()
-                + (bounds.size().length() + (far - grid.point(0.0, 0.0)).length()),
-        );
-        // The padding of each projected box and least depth, in world units: far above the
-        // rounding of a ray's origin (a few ulps of `reach`), of a hit point's distance from its
-        // element's box ([`ray_pad`], 32 ulps of the magnitudes, and `along`) and of the depth
-        // and grid coordinates computed here and per ray.
-        let pad = 128.0 * f64::from(f32::EPSILON) * reach;
-        if !(pad.is_finite() && steps[0] > 0.0 && steps[1] > 0.0 && det.abs() > 0.0)
-            || ids.is_empty()
-        {
-            return None;
-        }
-        // Each element's projected box in emission-grid coordinates, and least depth, padded.
-        let projected: Vec<Option<([f64; 4], f32)>> = boxes
-            .par_iter()
-            .map(|b| {
-                if b.is_empty() {
-                    return None;
-                }
-                let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-                for c in b.corners() {
-                    let q = coordinates(c.as_dvec3());
-                    for (k, x) in q.to_array().into_iter().enumerate() {
-                        lo[k] = lo[k].min(x);
-                        hi[k] = hi[k].max(x);
-                    }
-                }
-                let r = [
-                    lo[0] - pad / steps[0],
-                    hi[0] + pad / steps[0],
-                    lo[1] - pad / steps[1],
-                    hi[1] + pad / steps[1],
-                ];
-                // Outside the emission grid: no ray can hit it first.
-                let inside = r[1] >= 0.0 && r[0] <= nu as f64 && r[3] >= 0.0 && r[2] <= nv as f64;
-                (inside && r.iter().all(|x| x.is_finite())).then(|| (r, (lo[2] - pad) as f32))
-            })
-            .collect();
-        let seen: Vec<usize> = (0..ids.len()).filter(|&i| projected[i].is_some()).collect();
         if seen.is_empty() {
             return None;
         }
+        let growth = seen.iter().map(|s| s.growth).fold(0f64, f64::max);
         // Cells about a third of the mean projected box, clipped to the emission grid.
         let mut mean = [0f64; 2];
-        for &i in &seen {
-            let r = projected[i].expect("seen").0;
-            mean[0] += r[1].min(nu as f64) - r[0].max(0.0);
-            mean[1] += r[3].min(nv as f64) - r[2].max(0.0);
+        for e in &seen {
+            mean[0] += e.range[1].min(nu as f64) - e.range[0].max(0.0);
+            mean[1] += e.range[3].min(nv as f64) - e.range[2].max(0.0);
         }
         let cap = (CELLS_PER_ELEMENT * seen.len()).min(MAX_CELLS) as f64;
         let mut dims = [0f64; 2];
@@ -238,83 +307,90 @@ impl DirectionGrid {
             packed: Vec::new(),
             edges: Vec::new(),
             ids: Vec::new(),
-            scale,
+            scale: magnitude(&bounds) + growth as f32,
             along: 16.0 * f32::EPSILON * reach as f32,
         };
-        // Each seen element's cell range; elements by least depth (then index), so that every
-        // cell's list comes out in depth order.
-        let mut order: Vec<(usize, [u32; 4], f32)> = seen
+        // Elements by least depth (then scene order), so that every cell's list comes out in
+        // depth order.
+        let mut keys: Vec<u64> = seen
             .iter()
-            .map(|&i| {
-                let (r, depth) = projected[i].expect("seen");
-                // Rounded outwards into `f32`, then through the rays' own cell function.
-                let lo = |x: f64| (x as f32).next_down();
-                let hi = |x: f64| (x as f32).next_up();
-                let range = [
-                    this.cell_of(lo(r[0]), 0),
-                    this.cell_of(hi(r[1]), 0),
-                    this.cell_of(lo(r[2]), 1),
-                    this.cell_of(hi(r[3]), 1),
-                ];
-                (i, range, depth)
+            .enumerate()
+            .map(|(k, e)| {
+                // The depth's bits, ordered as `f32::total_cmp` orders the depths.
+                let b = e.depth.to_bits();
+                let ordered = if b >> 31 == 1 { !b } else { b | 0x8000_0000 };
+                (u64::from(ordered) << 32) | k as u64
             })
             .collect();
-        order.sort_by(|a, b| a.2.total_cmp(&b.2).then(a.0.cmp(&b.0)));
-        // Of the cells under each element's box, those its projected polygon meets, grown by the
-        // padding, the growth of its box for corners off its plane (a plane point of the
-        // element lies within that of its corners' polygon), and the rounding of `cell_of`.
+        keys.sort_unstable();
+        let order: Vec<u32> = keys.iter().map(|&k| k as u32).collect();
+        // Of the cells under each element's box, those its projected polygon meets, grown by its
+        // margin and the rounding of `cell_of`; in parallel over runs of elements, joined in
+        // order. An element under too many cells goes to the list every ray reads.
         let slop = 8.0 * f64::from(f32::EPSILON) * (nu.max(nv) as f64 + 1.0);
         let cell_w = [1.0 / f64::from(inv[0]), 1.0 / f64::from(inv[1])];
         let step = steps[0].min(steps[1]);
-        let lists: Vec<Option<Vec<u32>>> = order
-            .par_iter()
-            .map(|&(i, r, _)| {
-                if u64::from(r[1] - r[0] + 1) * u64::from(r[3] - r[2] + 1) > BIG_CELLS {
-                    return None;
-                }
-                let (o, e) = ids[i];
-                let object = &scene.objects()[o as usize];
-                let vertices = object.element_vertices(e as usize);
-                let mut corners = Aabb::EMPTY;
-                let mut c = Vec::with_capacity(vertices.len());
-                for &vertex in vertices {
-                    let p = object.positions()[vertex as usize];
-                    corners = corners.grow(p);
-                    c.push(coordinates(p.as_dvec3()).truncate());
-                }
-                let b = &boxes[i];
-                let growth = f64::from((corners.min - b.min).max_element())
-                    .max(f64::from((b.max - corners.max).max_element()))
-                    .max(0.0);
-                let shape = Shape::polygon(&c, (pad + growth) / step + slop);
+        let runs: Vec<(Vec<u32>, Vec<u32>)> = order
+            .par_chunks(BUILD_RUN)
+            .map(|chunk| {
                 let mut cells = Vec::new();
-                for j in r[2]..=r[3] {
-                    let (y0, y1) = (f64::from(j) * cell_w[1], f64::from(j + 1) * cell_w[1]);
-                    for i in r[0]..=r[1] {
-                        let (x0, x1) = (f64::from(i) * cell_w[0], f64::from(i + 1) * cell_w[0]);
-                        if shape.meets([x0, y0, x1, y1]) {
-                            cells.push(j * dims[0] + i);
+                // Each element's end in `cells`, `u32::MAX` for a big one.
+                let mut ends = Vec::with_capacity(chunk.len());
+                for &k in chunk {
+                    let e = &seen[k as usize];
+                    // Rounded outwards into `f32`, then through the rays' own cell function.
+                    let r = [
+                        this.cell_of((e.range[0] as f32).next_down(), 0),
+                        this.cell_of((e.range[1] as f32).next_up(), 0),
+                        this.cell_of((e.range[2] as f32).next_down(), 1),
+                        this.cell_of((e.range[3] as f32).next_up(), 1),
+                    ];
+                    if u64::from(r[1] - r[0] + 1) * u64::from(r[3] - r[2] + 1) > BIG_CELLS {
+                        ends.push(u32::MAX);
+                        continue;
+                    }
+                    let shape = Shape::polygon(&e.corners[..e.count], e.margin / step + slop);
+                    for j in r[2]..=r[3] {
+                        let (y0, y1) = (f64::from(j) * cell_w[1], f64::from(j + 1) * cell_w[1]);
+                        // The row's cells that meet the shape's extent in it (grown by the
+                        // slop, and a hair more against the rounding of the division).
+                        if let Some((x0, x1)) = shape.row_span(y0, y1) {
+                            // Clamped first, so that `as` (truncation) floors.
+                            let last_cell = f64::from(dims[0] - 1);
+                            let first = (x0 / cell_w[0] - 1e-9).clamp(0.0, last_cell) as u32;
+                            let last = (x1 / cell_w[0] + 1e-9).clamp(0.0, last_cell) as u32;
+                            if x0 <= x1 {
+                                for i in first.max(r[0])..=last.min(r[1]) {
+                                    cells.push(j * dims[0] + i);
+                                }
+                            }
                         }
                     }
+                    ends.push(cells.len() as u32);
                 }
-                Some(cells)
+                (cells, ends)
             })
             .collect();
         let cells = dims[0] as usize * dims[1] as usize;
         let mut counts = vec![0u32; cells + 1];
         let mut listed = 0usize;
-        for (slot, (list, (_, _, depth))) in lists.iter().zip(&order).enumerate() {
-            match list {
-                None => this.big.push(Entry {
-                    depth: *depth,
-                    index: slot as u32,
-                }),
-                Some(list) => {
-                    listed += list.len();
-                    for &c in list {
+        let mut slot = 0u32;
+        for (run_cells, ends) in &runs {
+            let mut start = 0usize;
+            for &end in ends {
+                if end == u32::MAX {
+                    this.big.push(Entry {
+                        depth: seen[order[slot as usize] as usize].depth,
+                        index: slot,
+                    });
+                } else {
+                    for &c in &run_cells[start..end as usize] {
                         counts[c as usize + 1] += 1;
                     }
+                    listed += end as usize - start;
+                    start = end as usize;
                 }
+                slot += 1;
             }
         }
         if this.big.len() > MAX_BIG || listed > ENTRIES_PER_ELEMENT * seen.len() {
@@ -331,67 +407,48 @@ impl DirectionGrid {
             };
             listed
         ];
-        for (slot, (list, (_, _, depth))) in lists.iter().zip(&order).enumerate() {
-            for &c in list.iter().flatten() {
-                let at = &mut fill[c as usize];
-                entries[*at as usize] = Entry {
-                    depth: *depth,
-                    index: slot as u32,
-                };
-                *at += 1;
+        let mut slot = 0u32;
+        for (run_cells, ends) in &runs {
+            let mut start = 0usize;
+            for &end in ends {
+                if end != u32::MAX {
+                    let depth = seen[order[slot as usize] as usize].depth;
+                    for &c in &run_cells[start..end as usize] {
+                        let at = &mut fill[c as usize];
+                        entries[*at as usize] = Entry { depth, index: slot };
+                        *at += 1;
+                    }
+                    start = end as usize;
+                }
+                slot += 1;
             }
         }
         this.starts = counts;
         this.entries = entries;
-        this.ids = order.iter().map(|&(i, _, _)| ids[i]).collect();
+        this.ids = order.iter().map(|&k| seen[k as usize].id).collect();
         // How far from the exact answer a ray's decision can be: its origin lies within a few
         // ulps of `magnitude` of the exact point at its grid coordinates; the watertight test's
         // projected corners are rounded by a few ulps of the magnitudes; the paper's hit point
         // by a few ulps of them over the cosine between the ray and the plane. 64 ulps of the
         // magnitude, over that cosine too, bounds them all with a wide margin; a plane point of
         // an element whose corners lie off its plane is within twice its box's growth of them.
-        let corners_of_grid = [
-            (0.0, 0.0),
-            (nu as f32, 0.0),
-            (0.0, nv as f32),
-            (nu as f32, nv as f32),
-        ];
-        let magnitude = corners_of_grid
-            .iter()
-            .map(|&(a, b)| grid.point(a, b).abs().max_element())
-            .fold(scale, f32::max);
-        let ulps = 64.0 * f64::from(f32::EPSILON) * f64::from(magnitude);
-        this.edges = this
-            .ids
+        let ulps = 64.0 * f64::from(f32::EPSILON) * f64::from(this.scale.max(far));
+        (this.edges, this.packed) = order
             .par_iter()
-            .map(|&(o, e)| {
-                let object = &scene.objects()[o as usize];
-                let c: Vec<glam::DVec2> = object
-                    .element_vertices(e as usize)
-                    .iter()
-                    .map(|&vertex| {
-                        let q = coordinates(object.positions()[vertex as usize].as_dvec3());
-                        glam::DVec2::new(q.x * steps[0], q.y * steps[1])
-                    })
-                    .collect();
-                let n = object.elements()[e as usize].normal().as_dvec3();
-                let b = element_bounds(object, e as usize);
-                let mut corners = Aabb::EMPTY;
-                for &vertex in object.element_vertices(e as usize) {
-                    corners = corners.grow(object.positions()[vertex as usize]);
-                }
-                let growth = f64::from((corners.min - b.min).max_element())
-                    .max(f64::from((b.max - corners.max).max_element()))
-                    .max(0.0);
-                let cos = n.dot(d).abs();
-                Edges::new(&c, steps, ulps * (1.0 + 1.0 / cos) + 2.0 * growth)
+            .map(|&k| {
+                let e = &seen[k as usize];
+                let (o, element) = e.id;
+                let object = &objects[o as usize];
+                let corners = e
+                    .corners
+                    .map(|c| glam::DVec2::new(c.x * steps[0], c.y * steps[1]));
+                let margin = ulps * (1.0 + 1.0 / e.cos) + 2.0 * 3f64.sqrt() * e.growth;
+                (
+                    Edges::new(&corners[..e.count], steps, margin),
+                    Packed::new(object, element as usize),
+                )
             })
-            .collect();
-        this.packed = this
-            .ids
-            .par_iter()
-            .map(|&(o, e)| Packed::new(&scene.objects()[o as usize], e as usize))
-            .collect();
+            .unzip();
         Some(this)
     }
 

@@ -245,16 +245,11 @@ impl Grid {
                     let shape = Shape::new(object, e, axis, &element_boxes[e]);
                     for j in r[2]..=r[3] {
                         let (y0, y1) = grid.cell_span(1, j, slop);
-                        // Each edge's test passes an interval of a row's cells, so their
-                        // intersection is one too: the row ends at its first miss after a hit.
-                        let mut hit = false;
-                        for i in r[0]..=r[1] {
-                            let (x0, x1) = grid.cell_span(0, i, slop);
-                            if shape.meets([x0, y0, x1, y1]) {
+                        // The row's cells (grown by `slop`) that meet the shape's extent in it.
+                        if let Some((x0, x1)) = shape.row_span(y0, y1) {
+                            let (i0, i1) = grid.cells_meeting(0, x0, x1, slop);
+                            for i in i0.max(r[0])..=i1.min(r[1]) {
                                 listed.push(j * dims[0] + i);
-                                hit = true;
-                            } else if hit {
-                                break;
                             }
                         }
                     }
@@ -337,6 +332,25 @@ impl Grid {
             f64::from(slop),
         );
         (o + f64::from(c) * w - slop, o + f64::from(c + 1) * w + slop)
+    }
+
+    /// The first and last cell columns (`k = 0`) or rows (`k = 1`) whose extent grown by
+    /// `slop` ([`Grid::cell_span`]) meets `[x0, x1]`, clamped to the grid (a hair more
+    /// inclusive than exact, against rounding); an empty range if `x1 < x0`.
+    fn cells_meeting(&self, k: usize, x0: f64, x1: f64, slop: f32) -> (u32, u32) {
+        let (o, w, slop) = (
+            f64::from(self.origin[k]),
+            f64::from(self.cell[k]),
+            f64::from(slop),
+        );
+        let last = f64::from(self.dims[k] - 1);
+        // Clamped first, so that `as` (truncation) floors.
+        let first = (((x0 - slop - o) / w) - 1e-9).clamp(0.0, last) as u32;
+        let end = (((x1 + slop - o) / w) + 1e-9).clamp(0.0, last) as u32;
+        if x1 < x0 || end < first {
+            return (1, 0);
+        }
+        (first, end)
     }
 
     /// Offers `best` every hit of `ray` with `object` (this grid's) between parameters `t0` and
@@ -609,9 +623,43 @@ impl Shape {
         }
     }
 
+    /// The extent along the first axis of the polygon grown by `margin` (a square's Minkowski
+    /// sum) within the band `y0 <= y <= y1`, or `None` if it misses the band; everything for a
+    /// shape that keeps every cell.
+    pub(crate) fn row_span(&self, y0: f64, y1: f64) -> Option<(f64, f64)> {
+        let Some((edges, k)) = &self.edges else {
+            return Some((f64::NEG_INFINITY, f64::INFINITY));
+        };
+        let m = self.margin;
+        let (y0, y1) = (y0 - m, y1 + m);
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        // The polygon is convex: its part within the band reaches farthest on its boundary, so
+        // the extent is that of its edges clipped to the band.
+        for i in 0..*k {
+            let (a, b) = (edges[i].0, edges[(i + 1) % k].0);
+            let (ya, yb) = (a.y.min(b.y), a.y.max(b.y));
+            let (c0, c1) = (ya.max(y0), yb.min(y1));
+            if c0 > c1 {
+                continue;
+            }
+            if a.y == b.y {
+                lo = lo.min(a.x.min(b.x));
+                hi = hi.max(a.x.max(b.x));
+            } else {
+                for y in [c0, c1] {
+                    let x = a.x + (b.x - a.x) * ((y - a.y) / (b.y - a.y));
+                    lo = lo.min(x);
+                    hi = hi.max(x);
+                }
+            }
+        }
+        (lo <= hi).then_some((lo - m, hi + m))
+    }
+
     /// `false` only if the polygon grown by `margin` (a square's Minkowski sum) misses the
     /// rectangle `[x0, y0, x1, y1]`: some edge's line has the whole rectangle strictly outside.
-    pub(crate) fn meets(&self, [x0, y0, x1, y1]: [f64; 4]) -> bool {
+    #[cfg(test)]
+    fn meets(&self, [x0, y0, x1, y1]: [f64; 4]) -> bool {
         let Some((edges, k)) = &self.edges else {
             return true;
         };
@@ -686,5 +734,51 @@ mod tests {
         // Its top and bottom sum to twice its outline, within the overlap the test allows.
         assert!((sum - 2.0).abs() < 1e-4, "{sum}");
         assert!(Grid::build(&closed, 0).is_none());
+    }
+
+    /// The rows' extents hold every rectangle the grown polygon meets (the separating-axis test),
+    /// for random triangles and quads, so the build lists every cell a hit needs.
+    #[test]
+    fn row_spans_hold_every_rectangle_the_shape_meets() {
+        let mut seed = 7u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for case in 0..400 {
+            let k = 3 + case % 2;
+            let centre = glam::DVec2::new(next() * 4.0, next() * 4.0);
+            // A convex polygon: corners at increasing angles.
+            let mut angles: Vec<f64> = (0..k).map(|_| next() * std::f64::consts::TAU).collect();
+            angles.sort_by(f64::total_cmp);
+            let corners: Vec<glam::DVec2> = angles
+                .iter()
+                .map(|a| centre + glam::DVec2::new(a.cos(), a.sin()) * (0.2 + next()))
+                .collect();
+            let margin = 0.05 * next();
+            let shape = Shape::polygon(&corners, margin);
+            let (lo, hi) = corners.iter().fold(
+                (glam::DVec2::INFINITY, glam::DVec2::NEG_INFINITY),
+                |(lo, hi), &c| (lo.min(c), hi.max(c)),
+            );
+            for _ in 0..40 {
+                let (x0, y0) = (next() * 6.0 - 1.0, next() * 6.0 - 1.0);
+                let (x1, y1) = (x0 + 0.3 * next(), y0 + 0.3 * next());
+                // The edges' separating axes, and the axes' (the build's box range).
+                let boxed = x0 <= hi.x + margin
+                    && lo.x - margin <= x1
+                    && y0 <= hi.y + margin
+                    && lo.y - margin <= y1;
+                if boxed && shape.meets([x0, y0, x1, y1]) {
+                    let span = shape.row_span(y0, y1);
+                    assert!(
+                        span.is_some_and(|(lo, hi)| lo <= x1 + 1e-12 && x0 - 1e-12 <= hi),
+                        "case {case}: [{x0}, {x1}] x [{y0}, {y1}] outside {span:?}"
+                    );
+                }
+            }
+        }
     }
 }
