@@ -47,7 +47,7 @@ struct Entry {
 /// it, by either element test: only the rays in between need the test. Elements that are not
 /// convex triangles or quads seen along the light have `margin` infinite (always tested).
 #[derive(Clone, Copy, Debug)]
-struct Edges {
+pub(crate) struct Edges {
     da: glam::Vec4,
     db: glam::Vec4,
     c: glam::Vec4,
@@ -56,7 +56,7 @@ struct Edges {
 
 impl Edges {
     /// Always tested.
-    const NONE: Self = Self {
+    pub(crate) const NONE: Self = Self {
         da: glam::Vec4::ZERO,
         db: glam::Vec4::ZERO,
         c: glam::Vec4::ZERO,
@@ -65,7 +65,7 @@ impl Edges {
 
     /// The edges of the polygon `corners` (world units, in the plane across the light, origin at
     /// emission-grid coordinates `(0, 0)`), for grid steps `steps`, decided beyond `margin`.
-    fn new(corners: &[glam::DVec2], steps: [f64; 2], margin: f64) -> Self {
+    pub(crate) fn new(corners: &[glam::DVec2], steps: [f64; 2], margin: f64) -> Self {
         let k = corners.len();
         if !(3..=4).contains(&k) {
             return Self::NONE;
@@ -104,6 +104,19 @@ impl Edges {
             return Self::NONE;
         }
         edges
+    }
+
+    /// `true` for [`Edges::NONE`]: no point is ever decided.
+    pub(crate) fn is_none(&self) -> bool {
+        self.margin == f32::INFINITY
+    }
+
+    /// `true` if the point at coordinates `(a, b)` lies farther than the margin inside every
+    /// edge (never for [`Edges::NONE`], nor for anything not finite).
+    #[inline(always)]
+    pub(crate) fn surely_inside(&self, a: f32, b: f32) -> bool {
+        let f = self.da * a + self.db * b + self.c;
+        f.cmplt(glam::Vec4::splat(-self.margin)).all()
     }
 }
 

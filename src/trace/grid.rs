@@ -334,6 +334,41 @@ impl Grid {
         (o + f64::from(c) * w - slop, o + f64::from(c + 1) * w + slop)
     }
 
+    /// Calls `f` with every element listed in the cells under the rectangle `[lo, hi]` of grid
+    /// coordinates (the plane across [`Grid::axis`], in [`project`]'s order), grown by the
+    /// listing's slop: every element with a point whose projection lies in the rectangle is
+    /// visited (some more than once). `false`, and nothing visited, if more than `max_cells`
+    /// cells lie under it or it is not finite.
+    pub(crate) fn elements_under(
+        &self,
+        lo: glam::Vec2,
+        hi: glam::Vec2,
+        max_cells: u64,
+        mut f: impl FnMut(u32),
+    ) -> bool {
+        if !(lo.is_finite() && hi.is_finite() && lo.x <= hi.x && lo.y <= hi.y) {
+            return false;
+        }
+        // Far more than the walk's padding, which finds every hit from the cells under a
+        // segment: the rounding of the points the caller computes the rectangle from comes on
+        // top.
+        let pad = 4.0 * self.slop + 64.0 * f32::EPSILON * self.scale;
+        let (i0, i1) = (self.cell_of(lo.x - pad, 0), self.cell_of(hi.x + pad, 0));
+        let (j0, j1) = (self.cell_of(lo.y - pad, 1), self.cell_of(hi.y + pad, 1));
+        if u64::from(i1 - i0 + 1) * u64::from(j1 - j0 + 1) > max_cells {
+            return false;
+        }
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                let c = (j * self.dims[0] + i) as usize;
+                for &e in &self.items[self.starts[c] as usize..self.starts[c + 1] as usize] {
+                    f(e);
+                }
+            }
+        }
+        true
+    }
+
     /// The first and last cell columns (`k = 0`) or rows (`k = 1`) whose extent grown by
     /// `slop` ([`Grid::cell_span`]) meets `[x0, x1]`, clamped to the grid (a hair more
     /// inclusive than exact, against rounding); an empty range if `x1 < x0`.
@@ -637,19 +672,24 @@ impl Shape {
         // the extent is that of its edges clipped to the band.
         for i in 0..*k {
             let (a, b) = (edges[i].0, edges[(i + 1) % k].0);
-            let (ya, yb) = (a.y.min(b.y), a.y.max(b.y));
-            let (c0, c1) = (ya.max(y0), yb.min(y1));
+            // Plain comparisons (the corners are finite): cheaper than `min` and `max`.
+            let (ya, yb) = if a.y < b.y { (a.y, b.y) } else { (b.y, a.y) };
+            let c0 = if ya > y0 { ya } else { y0 };
+            let c1 = if yb < y1 { yb } else { y1 };
             if c0 > c1 {
                 continue;
             }
-            if a.y == b.y {
-                lo = lo.min(a.x.min(b.x));
-                hi = hi.max(a.x.max(b.x));
+            let xs = if a.y == b.y {
+                [a.x, b.x]
             } else {
-                for y in [c0, c1] {
-                    let x = a.x + (b.x - a.x) * ((y - a.y) / (b.y - a.y));
-                    lo = lo.min(x);
-                    hi = hi.max(x);
+                [c0, c1].map(|y| a.x + (b.x - a.x) * ((y - a.y) / (b.y - a.y)))
+            };
+            for x in xs {
+                if x < lo {
+                    lo = x;
+                }
+                if x > hi {
+                    hi = x;
                 }
             }
         }

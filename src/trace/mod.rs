@@ -8,6 +8,7 @@ mod bvh;
 mod direction_grid;
 mod grid;
 mod intersect;
+mod onward;
 mod optics;
 mod packed;
 mod two_level;
@@ -31,6 +32,7 @@ use crate::progress::Progress;
 use crate::scene::{EmissionGrid, Material, ObjectId, Refractive, Scene};
 use direction_grid::DirectionGrid;
 use intersect::Prepared;
+use onward::Onward;
 
 /// A photon stored on a receiver.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -371,16 +373,28 @@ fn trace(
             Acceleration::Auto => {
                 let two_level = two_level.get_or_insert_with(|| TwoLevel::build(scene));
                 let first = DirectionGrid::build(scene, &grid);
-                let parts = (&*two_level, first.as_ref());
+                let onward = match options.normals {
+                    Normals::Flat => Onward::build(scene, two_level, &grid),
+                    Normals::Interpolated => None,
+                };
+                let parts = (&*two_level, first.as_ref(), onward.as_ref());
                 trace_grid(scene, parts, options, t_eps, &grid, seed, progress)?
             }
             Acceleration::Bvh => {
                 let bvh = bvh.get_or_insert_with(|| Bvh::build(scene));
-                trace_grid(scene, (&*bvh, None), options, t_eps, &grid, seed, progress)?
+                trace_grid(
+                    scene,
+                    (&*bvh, None, None),
+                    options,
+                    t_eps,
+                    &grid,
+                    seed,
+                    progress,
+                )?
             }
             Acceleration::BruteForce => trace_grid(
                 scene,
-                (&BruteForce, None),
+                (&BruteForce, None, None),
                 options,
                 t_eps,
                 &grid,
@@ -467,7 +481,7 @@ fn light_grids(
 /// does not depend on the scheduling. Cancellation is checked before each block.
 fn trace_grid<I: Prepared>(
     scene: &Scene,
-    (intersector, first_hits): (&I, Option<&DirectionGrid>),
+    (intersector, first_hits, onward): (&I, Option<&DirectionGrid>, Option<&Onward<'_>>),
     options: &TraceOptions,
     t_eps: f32,
     grid: &EmissionGrid,
@@ -502,7 +516,7 @@ fn trace_grid<I: Prepared>(
                 }
                 let ray = Ray::new(origin, direction);
                 let first = (space.moved_to(origin), inv);
-                let first = (first.0, first.1, first_hits.map(|g| (g, ab)));
+                let first = (first.0, first.1, first_hits.map(|g| (g, ab)), onward);
                 match trace_one(
                     scene,
                     intersector,
@@ -555,9 +569,15 @@ const EMPTY_PHOTON: Photon = Photon {
     element: 0,
 };
 
-/// The ray space and reciprocal direction of a photon's first ray, and the grid of its light's
-/// first hits with the ray's coordinates on it, if there is one.
-type FirstRay<'a> = (RaySpace, Vec3, Option<(&'a DirectionGrid, (f32, f32))>);
+/// The ray space and reciprocal direction of a photon's first ray, the grid of its light's
+/// first hits with the ray's coordinates on it, and the shortcut of its second hits, where they
+/// exist.
+type FirstRay<'a> = (
+    RaySpace,
+    Vec3,
+    Option<(&'a DirectionGrid, (f32, f32))>,
+    Option<&'a Onward<'a>>,
+);
 
 /// The fate of one photon emitted along `ray` with `power`; `first` is what is known of `ray`.
 #[inline]
@@ -574,7 +594,7 @@ fn trace_one<I: Prepared>(
     let mut skip = None;
     loop {
         let found = if depth == 0 {
-            let (space, inv, grid) = &first;
+            let (space, inv, grid, _) = &first;
             match grid {
                 Some((grid, ab)) => grid.closest(scene, &ray, space, *ab, options.element_test),
                 None => intersector.closest_hit_prepared(
@@ -587,7 +607,15 @@ fn trace_one<I: Prepared>(
                 ),
             }
         } else {
-            intersector.closest_hit_with(scene, &ray, skip, options.element_test)
+            let shortcut = match (depth, first.3, skip) {
+                (1, Some(onward), Some(left)) => {
+                    onward.closest(scene, &ray, left, options.element_test)
+                }
+                _ => None,
+            };
+            shortcut.unwrap_or_else(|| {
+                intersector.closest_hit_with(scene, &ray, skip, options.element_test)
+            })
         };
         let Some(hit) = found else {
             return Fate::Escaped;

@@ -236,6 +236,69 @@ impl TwoLevel {
     }
 }
 
+impl TwoLevel {
+    /// The grid over object `object`: its index among the grids, and the grid.
+    pub(crate) fn grid_of(&self, object: u32) -> Option<(usize, &Grid)> {
+        self.grids
+            .iter()
+            .enumerate()
+            .find(|(_, g)| g.object == object)
+    }
+
+    /// [`Intersector::closest_hit_with`] among every element but those of grid `excluded`: the
+    /// nearest hit of `ray`, for a caller that knows the ray hits nothing in that grid.
+    pub(crate) fn closest_hit_excluding(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        skip: Option<(ObjectId, u32)>,
+        test: ElementTest,
+        excluded: usize,
+    ) -> Option<Hit> {
+        let space = RaySpace::new(ray);
+        let inv = ray.direction.recip();
+        let args = (scene, ray, &space, inv, skip, excluded);
+        match (test, space.kz()) {
+            (ElementTest::Paper, _) => self.excluding_as::<false, 2>(args),
+            (ElementTest::Watertight, 0) => self.excluding_as::<true, 0>(args),
+            (ElementTest::Watertight, 1) => self.excluding_as::<true, 1>(args),
+            (ElementTest::Watertight, _) => self.excluding_as::<true, 2>(args),
+        }
+    }
+
+    /// [`TwoLevel::closest_hit_excluding`] with the test fixed at compile time: every part but
+    /// the excluded grid visited (in part order: the order only prunes), then the rest's leaf.
+    #[inline(never)]
+    fn excluding_as<const WATERTIGHT: bool, const KZ: usize>(
+        &self,
+        (scene, ray, space, inv, skip, excluded): (
+            &Scene,
+            &Ray,
+            &RaySpace,
+            Vec3,
+            Option<(ObjectId, u32)>,
+            usize,
+        ),
+    ) -> Option<Hit> {
+        let mut best = Closest::new(ray);
+        let skip = skip.map(|(o, e)| (o.0, e));
+        let parts = self.grids.len() + usize::from(!self.rest_is_leaf);
+        for part in (0..parts).filter(|&p| p != excluded) {
+            self.visit_as::<WATERTIGHT, KZ>(part, None, scene, ray, space, inv, skip, &mut best);
+        }
+        if self.rest_is_leaf {
+            self.rest
+                .root_leaf_as::<WATERTIGHT, KZ>(scene, ray, space, skip, &mut best);
+        }
+        best.id.map(|(o, e)| Hit {
+            t: best.t,
+            position: ray.at(best.t),
+            object: ObjectId(o),
+            element: e,
+        })
+    }
+}
+
 impl Intersector for TwoLevel {
     fn closest_hit_with(
         &self,

@@ -1,0 +1,297 @@
+//! The second hits of a directional light's photons through a height field with flat normals.
+//!
+//! Every photon of a directional light that first hits element `e` of a water surface leaves
+//! it along one direction `d_e` (its plane's refraction or total reflection of the light), so
+//! the rays leaving `e` are parallel too. Seen along `d_e`, a ray is a point of the plane
+//! across it. If no other element of the surface, seen along `d_e`, comes near `e`'s shape
+//! shrunk by a margin (the neighbours only touch it, as on a surface whose waves are less steep
+//! than the rays), a ray starting well inside that shrunk shape cannot hit the surface again:
+//! its next hit is among the other objects alone, and the surface's grid walk is skipped. The
+//! build checks this once per element; each ray only checks that it starts well inside.
+
+use glam::{DVec2, Vec3};
+use rayon::prelude::*;
+
+use super::direction_grid::Edges;
+use super::intersect::{ElementTest, Hit, Ray};
+use super::optics::{Refraction, refract};
+use super::two_level::TwoLevel;
+use crate::scene::{EmissionGrid, Material, ObjectId, Scene, project};
+
+/// At most this many grid cells are searched for an element's neighbours along its direction;
+/// an element whose rays cross more stays with the general query.
+const MAX_CELLS: u64 = 256;
+
+/// An element's direction seen from its own frame: a ray leaving it starts at `origin + x u +
+/// y v + z d_e`, and `edges` tells whether `(x, y)` is well inside the element's shape.
+#[derive(Clone, Copy, Debug)]
+struct Frame {
+    origin: Vec3,
+    u: Vec3,
+    v: Vec3,
+    /// [`Edges::NONE`] for an element whose rays may hit its surface again.
+    edges: Edges,
+}
+
+/// The second-hit shortcut of one emission grid's photons through one height-field object (see
+/// the module docs).
+#[derive(Debug)]
+pub(crate) struct Onward<'a> {
+    two_level: &'a TwoLevel,
+    /// The object, and its grid's index in `two_level`.
+    object: u32,
+    grid: usize,
+    frames: Vec<Frame>,
+}
+
+impl<'a> Onward<'a> {
+    /// The shortcut for photons of `grid` (flat normals) through the first height-field object
+    /// of `two_level` that is refractive, or `None` if there is none (or it would not serve).
+    pub(crate) fn build(
+        scene: &Scene,
+        two_level: &'a TwoLevel,
+        grid: &EmissionGrid,
+    ) -> Option<Self> {
+        let incident = grid.direction();
+        let (index, g, medium) = scene.objects().iter().enumerate().find_map(|(o, object)| {
+            let Material::Refractive(medium) = object.material() else {
+                return None;
+            };
+            two_level
+                .grid_of(o as u32)
+                .map(|(index, g)| (index, g, medium))
+        })?;
+        let object = &scene.objects()[g.object as usize];
+        let axis = g.axis;
+        let bounds = g.bounds;
+        let scale = f64::from(g.scale.max(1e-30));
+        let diagonal = f64::from(bounds.size().length());
+        // How far a ray may be from the line it is checked as: its start, a computed hit point,
+        // lies within `ray_pad` (32 ulps of the magnitudes) of its element; a hit it may make
+        // lies within as much of its own element. Far above both, and the ray's direction's
+        // rounding over the surface's extent.
+        let tolerance = 128.0 * f64::from(f32::EPSILON) * 2.0 * scale + 1e-6 * diagonal;
+        // A ray is checked to start farther than this inside its element's shape.
+        let inside = 3.0 * tolerance;
+        let n = object.elements().len();
+        let frames: Vec<Frame> = (0..n)
+            .into_par_iter()
+            .with_min_len(1024)
+            // Each task marks the elements it has checked for the element at hand: a candidate
+            // is listed in several cells.
+            .map_init(
+                || vec![u32::MAX; n],
+                |checked, e| {
+                    let element = &object.elements()[e];
+                    let flat = element.normal();
+                    let ior = element.ior_override().unwrap_or(medium.ior());
+                    let (n1, n2) = if incident.dot(flat) < 0.0 {
+                        (1.0, ior)
+                    } else {
+                        (ior, 1.0)
+                    };
+                    // The direction tracing gives every photon leaving this element first.
+                    let d = match refract(incident, flat, n1, n2) {
+                        Refraction::Transmitted { direction, .. } => direction,
+                        Refraction::TotalInternalReflection { reflected } => reflected,
+                    };
+                    let none = Frame {
+                        origin: Vec3::ZERO,
+                        u: Vec3::ZERO,
+                        v: Vec3::ZERO,
+                        edges: Edges::NONE,
+                    };
+                    let d64 = d.as_dvec3().normalize();
+                    // A direction near the surface's plane crosses many cells: not worth it.
+                    if !d64.is_finite() || d64[axis].abs() < 0.25 {
+                        return none;
+                    }
+                    let (u, v) = d64.any_orthonormal_pair();
+                    let (u, v) = (u.as_vec3(), v.as_vec3());
+                    let (u64, v64) = (u.as_dvec3(), v.as_dvec3());
+                    let vertices = object.element_vertices(e);
+                    let origin = object.positions()[vertices[0] as usize];
+                    let origin64 = origin.as_dvec3();
+                    let frame_of = |p: Vec3| {
+                        let q = p.as_dvec3() - origin64;
+                        DVec2::new(q.dot(u64), q.dot(v64))
+                    };
+                    if vertices.len() > 4 {
+                        return none;
+                    }
+                    let mut corners = [DVec2::ZERO; 4];
+                    for (c, &i) in corners.iter_mut().zip(vertices) {
+                        *c = frame_of(object.positions()[i as usize]);
+                    }
+                    let shape = &corners[..vertices.len()];
+                    let edges = Edges::new(shape, [1.0, 1.0], inside);
+                    if edges.is_none() {
+                        return none;
+                    }
+                    let (shape_lo, shape_hi) = extent(shape);
+                    let axes = Axes::new(shape);
+                    // The rays cross the surface's bounds within this distance of the element
+                    // along the surface's axis; the cells under that sweep hold every element they
+                    // may hit.
+                    let (lo, hi) = element_box(object, e);
+                    let reach = if d64[axis] < 0.0 {
+                        f64::from(hi[axis] - bounds.min[axis]) / -d64[axis]
+                    } else {
+                        f64::from(bounds.max[axis] - lo[axis]) / d64[axis]
+                    };
+                    let step = project(d, axis) * (reach as f32);
+                    let (a, b) = (project(lo, axis), project(hi, axis));
+                    let (sweep_lo, sweep_hi) = (a.min(a + step), b.max(b + step));
+                    let mut clear = true;
+                    let searched = g.elements_under(sweep_lo, sweep_hi, MAX_CELLS, |f| {
+                        if !clear || f as usize == e || checked[f as usize] == e as u32 {
+                            return;
+                        }
+                        checked[f as usize] = e as u32;
+                        let vertices = object.element_vertices(f as usize);
+                        if vertices.len() > 4 {
+                            clear = false;
+                            return;
+                        }
+                        let mut corners = [DVec2::ZERO; 4];
+                        for (c, &i) in corners.iter_mut().zip(vertices) {
+                            *c = frame_of(object.positions()[i as usize]);
+                        }
+                        let other = &corners[..vertices.len()];
+                        // Boxes apart (by more than the tolerance): surely separated.
+                        let (lo, hi) = extent(other);
+                        let apart = lo.x > shape_hi.x + tolerance
+                            || hi.x < shape_lo.x - tolerance
+                            || lo.y > shape_hi.y + tolerance
+                            || hi.y < shape_lo.y - tolerance;
+                        clear = apart || axes.separate(shape, other, tolerance);
+                    });
+                    if !(searched && clear) {
+                        return none;
+                    }
+                    Frame {
+                        origin,
+                        u,
+                        v,
+                        edges,
+                    }
+                },
+            )
+            .collect();
+        Some(Self {
+            two_level,
+            object: g.object,
+            grid: index,
+            frames,
+        })
+    }
+
+    /// The next hit of `ray`, the ray a photon leaves its first hit along, element `element` of
+    /// object `object`, where that element's rays cannot hit its surface again; `None` where the
+    /// general query must decide.
+    #[inline]
+    pub(crate) fn closest(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        (object, element): (ObjectId, u32),
+        test: ElementTest,
+    ) -> Option<Option<Hit>> {
+        if object.0 != self.object {
+            return None;
+        }
+        let frame = &self.frames[element as usize];
+        let q = ray.origin - frame.origin;
+        if !frame.edges.surely_inside(q.dot(frame.u), q.dot(frame.v)) {
+            return None;
+        }
+        Some(self.two_level.closest_hit_excluding(
+            scene,
+            ray,
+            Some((object, element)),
+            test,
+            self.grid,
+        ))
+    }
+}
+
+/// The box of 2D points `p` (`lo`, `hi`).
+fn extent(p: &[DVec2]) -> (DVec2, DVec2) {
+    let (x, y) = (along(p, DVec2::X), along(p, DVec2::Y));
+    (DVec2::new(x.0, y.0), DVec2::new(x.1, y.1))
+}
+
+/// The element's corners' box.
+fn element_box(object: &crate::scene::Object, e: usize) -> (Vec3, Vec3) {
+    let mut lo = Vec3::INFINITY;
+    let mut hi = Vec3::NEG_INFINITY;
+    for &i in object.element_vertices(e) {
+        let p = object.positions()[i as usize];
+        lo = lo.min(p);
+        hi = hi.max(p);
+    }
+    (lo, hi)
+}
+
+/// A convex polygon's outward unit edge normals and its extent along each.
+struct Axes {
+    normals: [DVec2; 4],
+    extents: [(f64, f64); 4],
+    count: usize,
+}
+
+/// The unit normal of edge `i` of polygon `p` (zero for a degenerate edge).
+fn normal(p: &[DVec2], i: usize) -> DVec2 {
+    let e = p[(i + 1) % p.len()] - p[i];
+    DVec2::new(e.y, -e.x).normalize_or_zero()
+}
+
+/// The extent of the points `p` along `n`.
+fn along(p: &[DVec2], n: DVec2) -> (f64, f64) {
+    // Plain comparisons (the corners are finite): cheaper than `min` and `max`.
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for c in p {
+        let x = n.dot(*c);
+        if x < lo {
+            lo = x;
+        }
+        if x > hi {
+            hi = x;
+        }
+    }
+    (lo, hi)
+}
+
+impl Axes {
+    fn new(shape: &[DVec2]) -> Self {
+        let mut axes = Self {
+            normals: [DVec2::ZERO; 4],
+            extents: [(0.0, 0.0); 4],
+            count: shape.len().min(4),
+        };
+        for i in 0..axes.count {
+            axes.normals[i] = normal(shape, i);
+            axes.extents[i] = along(shape, axes.normals[i]);
+        }
+        axes
+    }
+
+    /// `true` if the convex polygon `shape` (whose axes these are) shrunk by three
+    /// `tolerance`s and the convex polygon `other` grown by one do not meet: some edge normal of
+    /// either (unit) puts `other` at least `tolerance` short of `shape` on one side. Every point
+    /// of `shape` shrunk by `m` lies at least `m` past any line supporting `shape`, so that gap
+    /// leaves the two a `tolerance` apart. `false` for anything not finite or degenerate.
+    fn separate(&self, shape: &[DVec2], other: &[DVec2], tolerance: f64) -> bool {
+        let apart = |(s0, s1): (f64, f64), (o0, o1): (f64, f64)| {
+            s0 - o1 >= -tolerance || o0 - s1 >= -tolerance
+        };
+        let own = (0..self.count).any(|i| {
+            let n = self.normals[i];
+            n != DVec2::ZERO && apart(self.extents[i], along(other, n))
+        });
+        own || (0..other.len()).any(|i| {
+            let n = normal(other, i);
+            n != DVec2::ZERO && apart(along(shape, n), along(other, n))
+        })
+    }
+}
