@@ -257,6 +257,15 @@ impl TwoLevel {
     ) -> Option<Hit> {
         let space = RaySpace::new(ray);
         let inv = ray.direction.recip();
+        if self.grids.len() == 1 && self.rest_is_leaf {
+            // Nothing but the rest's one leaf (a floor under the water) is left: no walk.
+            return match (test, space.kz()) {
+                (ElementTest::Paper, _) => self.leaf_as::<false, 2>(scene, ray, &space, skip),
+                (ElementTest::Watertight, 0) => self.leaf_as::<true, 0>(scene, ray, &space, skip),
+                (ElementTest::Watertight, 1) => self.leaf_as::<true, 1>(scene, ray, &space, skip),
+                (ElementTest::Watertight, _) => self.leaf_as::<true, 2>(scene, ray, &space, skip),
+            };
+        }
         let args = (scene, ray, &space, inv, skip, excluded);
         match (test, space.kz()) {
             (ElementTest::Paper, _) => self.excluding_as::<false, 2>(args),
@@ -264,6 +273,27 @@ impl TwoLevel {
             (ElementTest::Watertight, 1) => self.excluding_as::<true, 1>(args),
             (ElementTest::Watertight, _) => self.excluding_as::<true, 2>(args),
         }
+    }
+
+    /// The nearest hit of `ray` in the rest's one leaf, the test fixed at compile time.
+    #[inline(never)]
+    fn leaf_as<const WATERTIGHT: bool, const KZ: usize>(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        space: &RaySpace,
+        skip: Option<(ObjectId, u32)>,
+    ) -> Option<Hit> {
+        let mut best = Closest::new(ray);
+        let skip = skip.map(|(o, e)| (o.0, e));
+        self.rest
+            .root_leaf_as::<WATERTIGHT, KZ>(scene, ray, space, skip, &mut best);
+        best.id.map(|(o, e)| Hit {
+            t: best.t,
+            position: ray.at(best.t),
+            object: ObjectId(o),
+            element: e,
+        })
     }
 
     /// [`TwoLevel::closest_hit_excluding`] with the test fixed at compile time: every part but
