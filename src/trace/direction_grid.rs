@@ -8,11 +8,13 @@
 //! by that depth. A ray reads its own cell and tests the elements in depth order, up to the first
 //! whose least depth lies beyond the nearest hit found: no walk, no per-ray setup.
 
+use glam::Vec3;
 use rayon::prelude::*;
 
 use super::grid::Shape;
+use super::intersect::test_element;
 use super::intersect::{ElementTest, Hit, Ray, RaySpace};
-use super::packed::{Closest, Packed, magnitude, ray_pad};
+use super::packed::{Closest, magnitude};
 use crate::scene::{EmissionGrid, ObjectId, Scene};
 
 /// Cells per mean projected element box width, along each axis (3 costs the same per photon
@@ -33,7 +35,7 @@ const MAX_BIG: usize = 16;
 const BUILD_RUN: usize = 2048;
 
 /// One listed element: the least depth along the light at which it may be hit, measured from
-/// the emission plane (padded), and its index in [`DirectionGrid::packed`].
+/// the emission plane (padded), and its index in [`DirectionGrid::ids`].
 #[derive(Clone, Copy, Debug)]
 struct Entry {
     depth: f32,
@@ -210,16 +212,11 @@ pub(crate) struct DirectionGrid {
     entries: Vec<Entry>,
     /// The elements every ray reads, by depth.
     big: Vec<Entry>,
-    /// The test data and (object, element) of every element listed, and its edges as seen
-    /// along the light.
-    packed: Vec<Packed>,
-    edges: Vec<Edges>,
+    /// The (object, element) of every element listed, its plane (normal and offset) and its
+    /// edges as seen along the light.
     ids: Vec<(u32, u32)>,
-    /// The largest coordinate magnitude of the scene's elements' boxes.
-    scale: f32,
-    /// The rounding of a point along a ray, `ray.at(t)`, for any `t` up to the reach of the
-    /// grid's rays: 16 ulps of that reach.
-    along: f32,
+    planes: Vec<(Vec3, f32)>,
+    edges: Vec<Edges>,
 }
 
 impl DirectionGrid {
@@ -254,7 +251,8 @@ impl DirectionGrid {
         let reach = f64::from(magnitude(&bounds) + far + bounds.size().length() + 2.0 * far);
         // The padding of each projected box and least depth, in world units: far above the
         // rounding of a ray's origin (a few ulps of `reach`), of a hit point's distance from its
-        // element's box ([`ray_pad`], 32 ulps of the magnitudes, and `along`) and of the depth
+        // element's box (`ray_pad`, 32 ulps of the magnitudes, and the rounding along the ray)
+        // and of the depth
         // and grid coordinates computed here.
         let pad = 128.0 * f64::from(f32::EPSILON) * reach;
         let usable = pad.is_finite()
@@ -317,12 +315,11 @@ impl DirectionGrid {
             starts: Vec::new(),
             entries: Vec::new(),
             big: Vec::new(),
-            packed: Vec::new(),
+            planes: Vec::new(),
             edges: Vec::new(),
             ids: Vec::new(),
-            scale: magnitude(&bounds) + growth as f32,
-            along: 16.0 * f32::EPSILON * reach as f32,
         };
+        let scale = magnitude(&bounds) + growth as f32;
         // Elements by least depth (then scene order), so that every cell's list comes out in
         // depth order.
         let mut keys: Vec<u64> = seen
@@ -445,8 +442,8 @@ impl DirectionGrid {
         // by a few ulps of them over the cosine between the ray and the plane. 64 ulps of the
         // magnitude, over that cosine too, bounds them all with a wide margin; a plane point of
         // an element whose corners lie off its plane is within twice its box's growth of them.
-        let ulps = 64.0 * f64::from(f32::EPSILON) * f64::from(this.scale.max(far));
-        (this.edges, this.packed) = order
+        let ulps = 64.0 * f64::from(f32::EPSILON) * f64::from(scale.max(far));
+        (this.edges, this.planes) = order
             .par_iter()
             .map(|&k| {
                 let e = &seen[k as usize];
@@ -456,9 +453,10 @@ impl DirectionGrid {
                     .corners
                     .map(|c| glam::DVec2::new(c.x * steps[0], c.y * steps[1]));
                 let margin = ulps * (1.0 + 1.0 / e.cos) + 2.0 * 3f64.sqrt() * e.growth;
+                let plane = &object.elements()[element as usize];
                 (
                     Edges::new(&corners[..e.count], steps, margin),
-                    Packed::new(object, element as usize),
+                    (plane.normal(), plane.offset()),
                 )
             })
             .unzip();
@@ -544,11 +542,11 @@ impl DirectionGrid {
                 continue;
             }
             let (o, e) = self.ids[i];
-            let p = &self.packed[i];
             if f.cmplt(glam::Vec4::splat(-m)).all() {
-                // Surely inside every edge: the test's answer is its plane's `t`, if in range.
-                let t = p.plane_t(ray);
-
+                // Surely inside every edge: the test's answer is its plane's `t` (computed as
+                // the tests compute it), if in range.
+                let (n, offset) = self.planes[i];
+                let t = -(n.dot(ray.origin) + offset) / n.dot(ray.direction);
                 if t > ray.t_min && t < best.t_max() {
                     best.offer(t, (o, e));
                 }
@@ -574,10 +572,12 @@ impl DirectionGrid {
     ) -> Option<f32> {
         let (o, e) = self.ids[i];
         let object = &scene.objects()[o as usize];
-        // The box test's padding: a computed hit point lies within `ray_pad` of its element's
-        // box, and `ray.at` rounds it by a few ulps of `t` more.
-        let pad = ray_pad(ray, self.scale) + self.along;
-        self.packed[i].test_boxed_as::<WATERTIGHT, KZ>(ray, space, t_max, pad, object, e as usize)
+        let test = if WATERTIGHT {
+            ElementTest::Watertight
+        } else {
+            ElementTest::Paper
+        };
+        test_element(test, &Ray { t_max, ..*ray }, space, object, e as usize)
     }
 
     /// The number of cells, cell entries and elements every ray reads (for tests and docs).
