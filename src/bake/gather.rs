@@ -47,6 +47,25 @@ impl Rank {
     }
 }
 
+/// The `k` best of `ranked` (reordered) into `out` (replacing its contents), the `k`-th best (the
+/// worst kept) last, the others in any order.
+fn select_k_into(ranked: &mut [Rank], k: usize, out: &mut Vec<Rank>) {
+    out.clear();
+    if k == 0 {
+        return;
+    }
+    let n = ranked.len();
+    if n > k {
+        ranked.select_nth_unstable(k - 1);
+        out.extend_from_slice(&ranked[..k]);
+    } else {
+        out.extend_from_slice(ranked);
+        if let Some(worst) = (0..n).max_by_key(|&i| out[i]) {
+            out.swap(worst, n - 1);
+        }
+    }
+}
+
 /// Keeps the `k` best of `ranked`, the `k`-th best (the worst kept) last, the others in any
 /// order.
 pub(super) fn select_k(ranked: &mut Vec<Rank>, k: usize) {
@@ -125,6 +144,9 @@ pub(super) struct Scratch {
     pub(super) ranked: Vec<Ranked>,
     /// The photons of the texel at hand, ranked (the result of a gather).
     pub(super) found: Vec<Rank>,
+    /// A scan's candidates within its bound, at the front; as long as the longest `binned` yet
+    /// (it only grows, so it is not cleared from tile to tile).
+    slots: Vec<Rank>,
 }
 
 /// What a tile needs for its candidates.
@@ -273,6 +295,9 @@ fn fetch<F: Fn(u32) -> bool>(
     // Counting sort, stable: each cell keeps the fetch order.
     scratch.binned.clear();
     scratch.binned.resize(n, Candidate::default());
+    if scratch.slots.len() < n {
+        scratch.slots.resize(n, Rank(0));
+    }
     scratch.cursor.clear();
     scratch
         .cursor
@@ -305,28 +330,15 @@ impl TileGrid {
         )
     }
 
-    /// Pushes onto `scratch.found` every candidate within `bound2` (squared, inclusive when
-    /// `inclusive`) of `x`.
-    fn scan(&self, x: Vec3, bound2: f64, inclusive: bool, scratch: &mut Scratch) {
-        let mut kept = 0;
-        self.scan_into(x, bound2, inclusive, scratch, &mut kept);
-        scratch.found.truncate(kept);
-    }
-
-    fn scan_into(
-        &self,
-        x: Vec3,
-        bound2: f64,
-        inclusive: bool,
-        scratch: &mut Scratch,
-        kept: &mut usize,
-    ) {
+    /// Writes every candidate within `bound2` (squared, inclusive when `inclusive`) of `x` to the
+    /// front of `scratch.slots`, and returns how many there are.
+    fn scan(&self, x: Vec3, bound2: f64, inclusive: bool, scratch: &mut Scratch) -> usize {
         let p = plane_coords(x, self.axis);
         let h = f64::from(x[self.axis]) - f64::from(self.at);
         let h2 = h * h;
         let rp2 = bound2 - h2;
         if !(rp2 >= 0.0) {
-            return;
+            return 0;
         }
         // Kept: `d2 <= bound2`, or `d2 < bound2` (the next smaller double, inclusive).
         let limit = if inclusive {
@@ -337,8 +349,10 @@ impl TileGrid {
         let rp = rp2.sqrt() * (1.0 + 1e-9);
         let (i0, j0) = self.cell_of([p[0] - rp, p[1] - rp]);
         let (i1, j1) = self.cell_of([p[0] + rp, p[1] + rp]);
+        let mut kept = 0;
         // Cells are numbered row by row, so a row's cells within the disc's chord are one run of
-        // `binned`.
+        // `binned`. The runs of different rows are disjoint, so the kept candidates, at most
+        // `binned.len()`, fit in `slots` (as long as `binned`).
         for j in j0..=j1 {
             let lo = self.origin[1] + j as f64 * self.cell;
             let dv = (lo - p[1]).max(p[1] - (lo + self.cell)).max(0.0);
@@ -354,18 +368,16 @@ impl TileGrid {
                 [scratch.cell_start[row + ia] as usize..scratch.cell_start[row + ib + 1] as usize];
             // Branch-free: every candidate is written after the kept ones, and kept by
             // advancing the count.
-            if scratch.found.len() < *kept + items.len() {
-                scratch.found.resize(*kept + items.len(), Rank(0));
-            }
-            let slots = &mut scratch.found[*kept..*kept + items.len()];
+            let slots = &mut scratch.slots[kept..kept + items.len()];
             let mut n = 0;
             for cand in items {
                 let d2 = planar_distance2(cand.at, p, h2);
                 slots[n] = Rank::new(d2, cand.item);
                 n += usize::from(d2 <= limit);
             }
-            *kept += n;
+            kept += n;
         }
+        kept
     }
 
     /// The `k` nearest candidates to `x` within `reach`, ranked, into `scratch.found`; `known`
@@ -390,26 +402,26 @@ impl TileGrid {
                 let b = grow(kn.radius + grow(step));
                 let guess = kn.radius + 0.25 * step;
                 if guess * guess < (b * b).min(reach2) {
-                    self.scan(x, guess * guess, true, scratch);
-                    if scratch.found.len() >= k {
-                        select_k(&mut scratch.found, k);
+                    let kept = self.scan(x, guess * guess, true, scratch);
+                    if kept >= k {
+                        select_k_into(&mut scratch.slots[..kept], k, &mut scratch.found);
                         return;
                     }
-                    scratch.found.clear();
                 }
                 (b * b).min(reach2)
             }
             None => reach2,
         };
-        self.scan(x, bound2, true, scratch);
-        select_k(&mut scratch.found, k);
+        let kept = self.scan(x, bound2, true, scratch);
+        select_k_into(&mut scratch.slots[..kept], k, &mut scratch.found);
     }
 
     /// Every candidate within `radius` of `x` (exclusive), in any order, into
     /// `scratch.found`.
     pub(super) fn within(&self, x: Vec3, radius: f64, scratch: &mut Scratch) {
+        let kept = self.scan(x, radius * radius, false, scratch);
         scratch.found.clear();
-        self.scan(x, radius * radius, false, scratch);
+        scratch.found.extend_from_slice(&scratch.slots[..kept]);
     }
 }
 
