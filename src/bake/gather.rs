@@ -25,7 +25,7 @@ pub(super) const TILE: usize = 32;
 const CELL_LOAD: f64 = 4.0;
 
 /// A photon gathered for a texel: its squared distance and index packed in one integer, the
-/// distance's bits above the index. Squared distances are never negative nor NaN, so their bits
+/// distance's bits in the high half, the index in the low (no shifts to pack or unpack). Squared distances are never negative nor NaN, so their bits
 /// order as they do, and the integer order is the photon map's rank: distance, then index.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub(super) struct Rank(u128);
@@ -33,12 +33,12 @@ pub(super) struct Rank(u128);
 impl Rank {
     #[inline]
     pub(super) fn new(d2: f64, item: u32) -> Self {
-        Self((u128::from(d2.to_bits()) << 32) | u128::from(item))
+        Self((u128::from(d2.to_bits()) << 64) | u128::from(item))
     }
 
     #[inline]
     pub(super) fn d2(self) -> f64 {
-        f64::from_bits((self.0 >> 32) as u64)
+        f64::from_bits((self.0 >> 64) as u64)
     }
 
     #[inline]
