@@ -171,6 +171,8 @@ pub(super) struct TileGrid {
     /// `1 / cell`.
     per_cell: f64,
     cells: usize,
+    /// `cells - 1`, as a float.
+    last: f64,
 }
 
 /// A texel gathered already whose `k` nearest lie within `radius`: a bound for the next.
@@ -279,6 +281,7 @@ fn fetch<F: Fn(u32) -> bool>(
         cell,
         per_cell: 1.0 / cell,
         cells,
+        last: (cells - 1) as f64,
     };
     scratch.cell_start.clear();
     scratch.cell_start.resize(cells * cells + 1, 0);
@@ -313,13 +316,10 @@ fn fetch<F: Fn(u32) -> bool>(
 impl TileGrid {
     #[inline]
     fn cell_index(&self, x: f64, o: f64) -> usize {
-        // Truncation is the floor for the non-negative values kept.
-        let c = (x - o) * self.per_cell;
-        if c >= 0.0 {
-            (c as usize).min(self.cells - 1)
-        } else {
-            0
-        }
+        // Clamped to `[0, cells - 1]` (NaN to 0: `max` ignores it), then truncated: the floor.
+        // At most 255, so `i32` holds it, and converts with fewer instructions than `usize`.
+        let c = ((x - o) * self.per_cell).max(0.0).min(self.last);
+        c as i32 as usize
     }
 
     #[inline]
