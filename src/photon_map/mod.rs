@@ -25,10 +25,11 @@ use std::num::NonZeroUsize;
 use glam::{DVec3, Vec3};
 use kiddo::SquaredEuclidean;
 
-/// Photons per leaf of the trees: twice kiddo's default, which builds faster (fewer levels to
-/// partition) and fetches the bake's tiles of candidates as fast, for slightly slower single
-/// queries.
-const BUCKET: usize = 64;
+/// Photons per leaf of the trees: four times kiddo's default, which builds faster (fewer levels
+/// to partition: 3% fewer instructions for the pool's build and bake of 1M photons than 64 per
+/// leaf) and fetches the bake's tiles of candidates as fast, for slower single queries (about 15%
+/// for `nearest` with `k = 16`).
+const BUCKET: usize = 128;
 
 /// kiddo's immutable (balanced) tree of `K`-dimensional `f32` points with `u32` items.
 type ImmutableKdTree<const K: usize> = kiddo::KdTree<
