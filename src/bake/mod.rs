@@ -1055,13 +1055,16 @@ impl Setup<'_> {
         };
         let sum = match self.constant {
             // A diffuse BRDF, and powers whose sums are all exact in `f64` (their exponents span
-            // little): the sum in any order is the same bits, with no check per texel.
+            // little): the sum in any order is the same bits, with no check per texel. With the
+            // boundary photon at half weight, the sum of all less half of it: the sum of all is
+            // exact, and so is the difference (it is such a sum too, so a double holds it).
             Some(f) if self.exact_sums && !self.cone => {
                 let mut sum = glam::DVec3::ZERO;
-                for (i, r) in found.iter().enumerate() {
-                    let p = self.photons.power(r.item());
-                    let p = if half && i == last { p * 0.5 } else { p };
-                    sum += p.as_dvec3();
+                for r in found.iter() {
+                    sum += self.photons.power(r.item()).as_dvec3();
+                }
+                if half {
+                    sum -= (self.photons.power(found[last].item()) * 0.5).as_dvec3();
                 }
                 f * sum.as_vec3()
             }
