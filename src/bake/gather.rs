@@ -6,8 +6,10 @@
 //! then for a texel at `x` with the same normal (so the same photons face it) those `k` lie
 //! within `|x - y| + r_y` of `x`: its own `k` nearest lie within `b = min(reach, |x - y| + r_y)`.
 //! With `y` the tile's centre `c` and `h` the tile's radius about it, every texel's nearest lie
-//! within `h + min(reach, h + r_c)` of `c`: one query of that radius fetches every candidate of
-//! the tile. They are binned into a small grid in the receiver's plane; each texel then scans only
+//! within `m = min(reach, h + r_c)` of it, so within `m` of it on each in-plane axis: one query of
+//! the square about the texels' in-plane bounds, widened by `m`, fetches every candidate of the
+//! tile (a square holds a square tile more tightly than the disc of radius `h + m` about `c`, by
+//! up to `pi / 2` in area). They are binned into a small grid in the receiver's plane; each texel then scans only
 //! the cells within its own bound, taking `y` as the texel gathered just before it (one texel
 //! away), and keeps the `k` best. The photons are ranked by the photon map's exact metric (`f64`
 //! distance, then index), so each texel gets exactly the photons an independent query finds, and
@@ -195,7 +197,7 @@ pub(super) fn tile_knn<F: Fn(u32) -> bool>(
         .k_nearest(c, k, reach, &q.facing, &mut scratch.ranked);
     let known = full(&scratch.ranked, k, q.photons.len()).map(|radius| Known { point: c, radius });
     let bound = known.map_or(reach, |kn| reach.min(h + kn.radius));
-    Some((fetch(q, c, grow(h + grow(bound)), scratch), known))
+    Some((fetch(q, bound, scratch), known))
 }
 
 /// The distance to the `k`-th photon if `ranked` holds `k` (or every photon of the receiver).
@@ -225,8 +227,8 @@ pub(super) fn tile_within<F: Fn(u32) -> bool>(
     radius: f64,
     scratch: &mut Scratch,
 ) -> Option<TileGrid> {
-    let (c, h) = centre(q.points)?;
-    Some(fetch(q, c, grow(h + grow(radius)), scratch))
+    q.points.first()?;
+    Some(fetch(q, radius, scratch))
 }
 
 /// `x` enlarged past the rounding of the sums it came from.
@@ -255,24 +257,34 @@ fn centre(points: &[Vec3]) -> Option<(Vec3, f64)> {
     Some((c, h))
 }
 
-fn fetch<F: Fn(u32) -> bool>(
-    q: &TileQuery<'_, F>,
-    c: Vec3,
-    radius: f64,
-    scratch: &mut Scratch,
-) -> TileGrid {
+/// Fetches and bins the candidates of a tile whose texels' photons all lie within `margin` of them:
+/// those in the square about the texels' in-plane bounds, widened by `margin` (every photon
+/// within `margin` of a texel differs by at most that from it on each axis).
+fn fetch<F: Fn(u32) -> bool>(q: &TileQuery<'_, F>, margin: f64, scratch: &mut Scratch) -> TileGrid {
     scratch.fetched.clear();
     let axis = q.axis;
-    // A superset of the photons within `radius` is as good: each texel filters exactly.
-    q.photons.visit_candidates(c, radius, |item, at| {
-        if (q.facing)(item) {
-            scratch.fetched.push(Candidate { at, item });
-        }
+    let first = plane_coords(q.points[0], axis);
+    let (lo, hi) = q.points.iter().fold((first, first), |(lo, hi), &p| {
+        let p = plane_coords(p, axis);
+        (
+            [lo[0].min(p[0]), lo[1].min(p[1])],
+            [hi[0].max(p[0]), hi[1].max(p[1])],
+        )
     });
+    let cc = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])];
+    let half = (0.5 * (hi[0] - lo[0])).max(0.5 * (hi[1] - lo[1]));
+    // Every texel lies within `half` of `cc` on each axis (past rounding).
+    let radius = grow(grow(half) + grow(margin));
+    // A superset of the photons in the square is as good: each texel filters exactly.
+    q.photons
+        .visit_candidates_in_square(cc, radius, |item, at| {
+            if (q.facing)(item) {
+                scratch.fetched.push(Candidate { at, item });
+            }
+        });
     let n = scratch.fetched.len();
     // About `CELL_LOAD` candidates per cell, at most 256 x 256 cells.
     let cells = ((n as f64 / CELL_LOAD).sqrt().ceil() as usize).clamp(1, 256);
-    let cc = plane_coords(c, axis);
     let cell = (2.0 * radius / cells as f64).max(f64::MIN_POSITIVE);
     let grid = TileGrid {
         axis,

@@ -23,7 +23,7 @@
 use std::num::NonZeroUsize;
 
 use glam::{DVec3, Vec3};
-use kiddo::SquaredEuclidean;
+use kiddo::{Chebyshev, SquaredEuclidean};
 
 /// Photons per leaf of the trees: four times kiddo's default, which builds faster (fewer levels
 /// to partition: 3% fewer instructions for the pool's build and bake of 1M photons than 64 per
@@ -170,6 +170,18 @@ fn tree_radius2(radius: f64, scale: f32) -> f32 {
     let r = radius * (1.0 + 1e-5) + 1e-6 * (f64::from(scale) + radius);
     // Never zero: the tree's test may be strict, and a photon at distance 0 must be found.
     ((r * r) as f32).max(f32::MIN_POSITIVE)
+}
+
+/// The half-width to ask the `f32` tree's Chebyshev (max-norm) query for so that it proposes every
+/// photon within `half` of a query point on every axis (exact arithmetic), for a query point whose
+/// coordinates are at most `scale` in magnitude and were rounded to `f32`: as [`tree_radius2`].
+#[inline]
+fn tree_half_width(half: f64, scale: f32) -> f32 {
+    if !half.is_finite() {
+        return f32::INFINITY;
+    }
+    let r = half * (1.0 + 1e-5) + 1e-6 * (f64::from(scale) + half);
+    (r as f32).max(f32::MIN_POSITIVE)
 }
 
 impl Group {
@@ -783,14 +795,27 @@ impl ReceiverPhotons<'_> {
     }
 
     /// On a planar receiver, calls `f(item, in-plane coordinates)` for at least every photon
-    /// within `radius` of `q` (a superset: the tree's own test with its margin, no exact filter).
-    /// Does nothing on other receivers.
-    pub(crate) fn visit_candidates(&self, q: Vec3, radius: f64, f: impl FnMut(u32, [f32; 2])) {
-        if let Tree::Planar { axis, at, tree } = &self.group.tree
-            && radius >= 0.0
-            && q.is_finite()
+    /// whose in-plane coordinates lie within `half` of `centre` on both axes (a superset: the
+    /// tree's own max-norm test with its margin, no exact filter). Does nothing on other
+    /// receivers.
+    pub(crate) fn visit_candidates_in_square(
+        &self,
+        centre: [f64; 2],
+        half: f64,
+        mut f: impl FnMut(u32, [f32; 2]),
+    ) {
+        if let Tree::Planar { tree, .. } = &self.group.tree
+            && half >= 0.0
+            && centre[0].is_finite()
+            && centre[1].is_finite()
         {
-            planar_candidates(tree, *axis, *at, q, radius, f);
+            let q = [centre[0] as f32, centre[1] as f32];
+            let scale = q[0].abs().max(q[1].abs());
+            tree.query(&q)
+                .within::<Chebyshev<f32>>(tree_half_width(half, scale))
+                .unsorted()
+                .with_points()
+                .visit(|r| f(r.item, r.point));
         }
     }
 
