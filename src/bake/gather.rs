@@ -21,7 +21,7 @@ use glam::Vec3;
 use crate::photon_map::{Ranked, ReceiverPhotons, planar_distance2, plane_coords};
 
 /// Texels per side of a tile.
-pub(super) const TILE: usize = 32;
+pub(super) const TILE: usize = 64;
 
 /// Candidates per cell of a tile's grid, on average over its square.
 const CELL_LOAD: f64 = 4.0;

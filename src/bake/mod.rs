@@ -234,7 +234,7 @@ impl BakeOptions {
         self
     }
 
-    /// Whether neighbouring texels share their candidate photons: each tile of 32 x 32 texels
+    /// Whether neighbouring texels share their candidate photons: each tile of 64 x 64 texels
     /// fetches, with one tree query, every photon any of its texels may gather, and each texel
     /// then searches only those (see `docs/ARCHITECTURE.md`). The result is the same bits as
     /// independent per-texel queries (`false`), several times faster. It applies where the
