@@ -895,52 +895,65 @@ impl Group {
             }
         });
         let planar = (0..3).rev().find(|&a| shared[a]);
-        // One more pass for everything kept per photon, the positions for the tree.
-        let (tree, power, direction) = match planar {
-            Some(axis) => {
-                let (points, (power, direction)): (Vec<[f32; 2]>, PowersAndDirections) = members
-                    .par_iter()
-                    .map(|p| (in_plane(p.position, axis), (p.power, p.direction)))
+        // Everything kept per photon beside the tree, built while the tree is (its first
+        // partition, of every photon, runs on one thread).
+        let rest = || {
+            let (power, direction): PowersAndDirections =
+                members.par_iter().map(|p| (p.power, p.direction)).unzip();
+            let towards = planar.map(|axis| {
+                let (below, above): (Vec<u64>, Vec<u64>) = direction
+                    .par_chunks(64)
+                    .map(|chunk| {
+                        chunk
+                            .iter()
+                            .enumerate()
+                            .fold((0u64, 0u64), |(b, a), (i, dir)| {
+                                let d = dir[axis];
+                                (b | (u64::from(d < 0.0) << i), a | (u64::from(d > 0.0) << i))
+                            })
+                    })
                     .unzip();
-                let tree = Tree::Planar {
-                    axis,
-                    at: first.position[axis],
-                    tree: ImmutableKdTree::new_from_slice(&points)
-                        .expect("a non-empty slice of finite points builds a tree"),
-                };
-                (tree, power, direction)
+                [below, above]
+            });
+            let elements = if shared[3] {
+                Elements::One(first.element)
+            } else {
+                Elements::Each(members.par_iter().map(|p| p.element).collect())
+            };
+            (power, direction, towards, elements)
+        };
+        // The positions for the tree.
+        let (tree, (power, direction, towards, elements)) = match planar {
+            Some(axis) => {
+                let points: Vec<[f32; 2]> = members
+                    .par_iter()
+                    .map(|p| in_plane(p.position, axis))
+                    .collect();
+                rayon::join(
+                    || Tree::Planar {
+                        axis,
+                        at: first.position[axis],
+                        tree: ImmutableKdTree::new_from_slice(&points)
+                            .expect("a non-empty slice of finite points builds a tree"),
+                    },
+                    rest,
+                )
             }
             None => {
-                let (points, (power, direction)): (Vec<[f32; 3]>, PowersAndDirections) = members
+                let points: Vec<[f32; 3]> = members
                     .par_iter()
-                    .map(|p| (p.position.to_array(), (p.power, p.direction)))
-                    .unzip();
-                let tree = Tree::Full(
-                    ImmutableKdTree::new_from_slice(&points)
-                        .expect("a non-empty slice of finite points builds a tree"),
-                );
-                (tree, power, direction)
+                    .map(|p| p.position.to_array())
+                    .collect();
+                rayon::join(
+                    || {
+                        Tree::Full(
+                            ImmutableKdTree::new_from_slice(&points)
+                                .expect("a non-empty slice of finite points builds a tree"),
+                        )
+                    },
+                    rest,
+                )
             }
-        };
-        let towards = planar.map(|axis| {
-            let (below, above): (Vec<u64>, Vec<u64>) = direction
-                .par_chunks(64)
-                .map(|chunk| {
-                    chunk
-                        .iter()
-                        .enumerate()
-                        .fold((0u64, 0u64), |(b, a), (i, dir)| {
-                            let d = dir[axis];
-                            (b | (u64::from(d < 0.0) << i), a | (u64::from(d > 0.0) << i))
-                        })
-                })
-                .unzip();
-            [below, above]
-        });
-        let elements = if shared[3] {
-            Elements::One(first.element)
-        } else {
-            Elements::Each(members.par_iter().map(|p| p.element).collect())
         };
         let mut extent = (hi.as_dvec3() - lo.as_dvec3()).to_array();
         extent.sort_by(f64::total_cmp);
