@@ -396,8 +396,9 @@ impl TileGrid {
     /// is a point with the same facing photons whose `k` nearest are known to lie within its
     /// radius.
     ///
-    /// A first scan within about the known radius usually finds `k` already, and then they are
-    /// the nearest `k`; otherwise the scan is repeated to the bound.
+    /// A first scan within the known radius plus a fifth of the step from its point usually finds
+    /// `k` already, and then they are the nearest `k`; otherwise a second within the radius plus
+    /// half the step, then one to the bound.
     pub(super) fn knn(
         &self,
         x: Vec3,
@@ -412,12 +413,13 @@ impl TileGrid {
             Some(kn) => {
                 let step = distance(x, kn.point);
                 let b = grow(kn.radius + grow(step));
-                let guess = kn.radius + 0.25 * step;
-                if guess * guess < (b * b).min(reach2) {
-                    let kept = self.scan(x, guess * guess, true, scratch);
-                    if kept >= k {
-                        select_k_into(&mut scratch.slots[..kept], k, &mut scratch.found);
-                        return;
+                for guess in [kn.radius + 0.2 * step, kn.radius + 0.5 * step] {
+                    if guess * guess < (b * b).min(reach2) {
+                        let kept = self.scan(x, guess * guess, true, scratch);
+                        if kept >= k {
+                            select_k_into(&mut scratch.slots[..kept], k, &mut scratch.found);
+                            return;
+                        }
                     }
                 }
                 (b * b).min(reach2)

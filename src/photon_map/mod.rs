@@ -940,10 +940,8 @@ impl Group {
                 )
             }
             None => {
-                let points: Vec<[f32; 3]> = members
-                    .par_iter()
-                    .map(|p| p.position.to_array())
-                    .collect();
+                let points: Vec<[f32; 3]> =
+                    members.par_iter().map(|p| p.position.to_array()).collect();
                 rayon::join(
                     || {
                         Tree::Full(
