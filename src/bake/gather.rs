@@ -366,8 +366,17 @@ impl TileGrid {
         // `binned`. The runs of different rows are disjoint, so the kept candidates, at most
         // `binned.len()`, fit in `slots` (as long as `binned`).
         for j in j0..=j1 {
-            let lo = self.origin[1] + j as f64 * self.cell;
-            let dv = (lo - p[1]).max(p[1] - (lo + self.cell)).max(0.0);
+            // `j` is below 256: the conversion through `u32` is exact, and cheaper.
+            let lo = self.origin[1] + f64::from(j as u32) * self.cell;
+            let hi = lo + self.cell;
+            // The distance from `p` to the row, in its other coordinate.
+            let dv = if lo > p[1] {
+                lo - p[1]
+            } else if p[1] > hi {
+                p[1] - hi
+            } else {
+                0.0
+            };
             let chord2 = rp2 - dv * dv * (1.0 - 1e-9);
             if !(chord2 >= 0.0) {
                 continue;
