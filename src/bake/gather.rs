@@ -6,8 +6,10 @@
 //! then for a texel at `x` with the same normal (so the same photons face it) those `k` lie
 //! within `|x - y| + r_y` of `x`: its own `k` nearest lie within `b = min(reach, |x - y| + r_y)`.
 //! With `y` the tile's centre `c` and `h` the tile's radius about it, every texel's nearest lie
-//! within `h + min(reach, h + r_c)` of `c`: one query of that radius fetches every candidate of
-//! the tile. They are binned into a small grid in the receiver's plane; each texel then scans only
+//! within `m = min(reach, h + r_c)` of it, so within `m` of it on each in-plane axis: one query of
+//! the square about the texels' in-plane bounds, widened by `m`, fetches every candidate of the
+//! tile (a square holds a square tile more tightly than the disc of radius `h + m` about `c`, by
+//! up to `pi / 2` in area). They are binned into a small grid in the receiver's plane; each texel then scans only
 //! the cells within its own bound, taking `y` as the texel gathered just before it (one texel
 //! away), and keeps the `k` best. The photons are ranked by the photon map's exact metric (`f64`
 //! distance, then index), so each texel gets exactly the photons an independent query finds, and
@@ -19,13 +21,13 @@ use glam::Vec3;
 use crate::photon_map::{Ranked, ReceiverPhotons, planar_distance2, plane_coords};
 
 /// Texels per side of a tile.
-pub(super) const TILE: usize = 32;
+pub(super) const TILE: usize = 64;
 
 /// Candidates per cell of a tile's grid, on average over its square.
 const CELL_LOAD: f64 = 4.0;
 
 /// A photon gathered for a texel: its squared distance and index packed in one integer, the
-/// distance's bits above the index. Squared distances are never negative nor NaN, so their bits
+/// distance's bits in the high half, the index in the low (no shifts to pack or unpack). Squared distances are never negative nor NaN, so their bits
 /// order as they do, and the integer order is the photon map's rank: distance, then index.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub(super) struct Rank(u128);
@@ -33,17 +35,36 @@ pub(super) struct Rank(u128);
 impl Rank {
     #[inline]
     pub(super) fn new(d2: f64, item: u32) -> Self {
-        Self((u128::from(d2.to_bits()) << 32) | u128::from(item))
+        Self((u128::from(d2.to_bits()) << 64) | u128::from(item))
     }
 
     #[inline]
     pub(super) fn d2(self) -> f64 {
-        f64::from_bits((self.0 >> 32) as u64)
+        f64::from_bits((self.0 >> 64) as u64)
     }
 
     #[inline]
     pub(super) fn item(self) -> u32 {
         self.0 as u32
+    }
+}
+
+/// The `k` best of `ranked` (reordered) into `out` (replacing its contents), the `k`-th best (the
+/// worst kept) last, the others in any order.
+fn select_k_into(ranked: &mut [Rank], k: usize, out: &mut Vec<Rank>) {
+    out.clear();
+    if k == 0 {
+        return;
+    }
+    let n = ranked.len();
+    if n > k {
+        ranked.select_nth_unstable(k - 1);
+        out.extend_from_slice(&ranked[..k]);
+    } else {
+        out.extend_from_slice(ranked);
+        if let Some(worst) = (0..n).max_by_key(|&i| out[i]) {
+            out.swap(worst, n - 1);
+        }
     }
 }
 
@@ -125,6 +146,9 @@ pub(super) struct Scratch {
     pub(super) ranked: Vec<Ranked>,
     /// The photons of the texel at hand, ranked (the result of a gather).
     pub(super) found: Vec<Rank>,
+    /// A scan's candidates within its bound, at the front; as long as the longest `binned` yet
+    /// (it only grows, so it is not cleared from tile to tile).
+    slots: Vec<Rank>,
 }
 
 /// What a tile needs for its candidates.
@@ -149,6 +173,8 @@ pub(super) struct TileGrid {
     /// `1 / cell`.
     per_cell: f64,
     cells: usize,
+    /// `cells - 1`, as a float.
+    last: f64,
 }
 
 /// A texel gathered already whose `k` nearest lie within `radius`: a bound for the next.
@@ -171,7 +197,7 @@ pub(super) fn tile_knn<F: Fn(u32) -> bool>(
         .k_nearest(c, k, reach, &q.facing, &mut scratch.ranked);
     let known = full(&scratch.ranked, k, q.photons.len()).map(|radius| Known { point: c, radius });
     let bound = known.map_or(reach, |kn| reach.min(h + kn.radius));
-    Some((fetch(q, c, grow(h + grow(bound)), scratch), known))
+    Some((fetch(q, bound, scratch), known))
 }
 
 /// The distance to the `k`-th photon if `ranked` holds `k` (or every photon of the receiver).
@@ -201,8 +227,8 @@ pub(super) fn tile_within<F: Fn(u32) -> bool>(
     radius: f64,
     scratch: &mut Scratch,
 ) -> Option<TileGrid> {
-    let (c, h) = centre(q.points)?;
-    Some(fetch(q, c, grow(h + grow(radius)), scratch))
+    q.points.first()?;
+    Some(fetch(q, radius, scratch))
 }
 
 /// `x` enlarged past the rounding of the sums it came from.
@@ -231,24 +257,34 @@ fn centre(points: &[Vec3]) -> Option<(Vec3, f64)> {
     Some((c, h))
 }
 
-fn fetch<F: Fn(u32) -> bool>(
-    q: &TileQuery<'_, F>,
-    c: Vec3,
-    radius: f64,
-    scratch: &mut Scratch,
-) -> TileGrid {
+/// Fetches and bins the candidates of a tile whose texels' photons all lie within `margin` of them:
+/// those in the square about the texels' in-plane bounds, widened by `margin` (every photon
+/// within `margin` of a texel differs by at most that from it on each axis).
+fn fetch<F: Fn(u32) -> bool>(q: &TileQuery<'_, F>, margin: f64, scratch: &mut Scratch) -> TileGrid {
     scratch.fetched.clear();
     let axis = q.axis;
-    // A superset of the photons within `radius` is as good: each texel filters exactly.
-    q.photons.visit_candidates(c, radius, |item, at| {
-        if (q.facing)(item) {
-            scratch.fetched.push(Candidate { at, item });
-        }
+    let first = plane_coords(q.points[0], axis);
+    let (lo, hi) = q.points.iter().fold((first, first), |(lo, hi), &p| {
+        let p = plane_coords(p, axis);
+        (
+            [lo[0].min(p[0]), lo[1].min(p[1])],
+            [hi[0].max(p[0]), hi[1].max(p[1])],
+        )
     });
+    let cc = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])];
+    let half = (0.5 * (hi[0] - lo[0])).max(0.5 * (hi[1] - lo[1]));
+    // Every texel lies within `half` of `cc` on each axis (past rounding).
+    let radius = grow(grow(half) + grow(margin));
+    // A superset of the photons in the square is as good: each texel filters exactly.
+    q.photons
+        .visit_candidates_in_square(cc, radius, |item, at| {
+            if (q.facing)(item) {
+                scratch.fetched.push(Candidate { at, item });
+            }
+        });
     let n = scratch.fetched.len();
     // About `CELL_LOAD` candidates per cell, at most 256 x 256 cells.
     let cells = ((n as f64 / CELL_LOAD).sqrt().ceil() as usize).clamp(1, 256);
-    let cc = plane_coords(c, axis);
     let cell = (2.0 * radius / cells as f64).max(f64::MIN_POSITIVE);
     let grid = TileGrid {
         axis,
@@ -257,6 +293,7 @@ fn fetch<F: Fn(u32) -> bool>(
         cell,
         per_cell: 1.0 / cell,
         cells,
+        last: (cells - 1) as f64,
     };
     scratch.cell_start.clear();
     scratch.cell_start.resize(cells * cells + 1, 0);
@@ -273,6 +310,9 @@ fn fetch<F: Fn(u32) -> bool>(
     // Counting sort, stable: each cell keeps the fetch order.
     scratch.binned.clear();
     scratch.binned.resize(n, Candidate::default());
+    if scratch.slots.len() < n {
+        scratch.slots.resize(n, Rank(0));
+    }
     scratch.cursor.clear();
     scratch
         .cursor
@@ -288,13 +328,10 @@ fn fetch<F: Fn(u32) -> bool>(
 impl TileGrid {
     #[inline]
     fn cell_index(&self, x: f64, o: f64) -> usize {
-        // Truncation is the floor for the non-negative values kept.
-        let c = (x - o) * self.per_cell;
-        if c >= 0.0 {
-            (c as usize).min(self.cells - 1)
-        } else {
-            0
-        }
+        // Clamped to `[0, cells - 1]` (NaN to 0: `max` ignores it), then truncated: the floor.
+        // At most 255, so `i32` holds it, and converts with fewer instructions than `usize`.
+        let c = ((x - o) * self.per_cell).max(0.0).min(self.last);
+        c as i32 as usize
     }
 
     #[inline]
@@ -305,28 +342,15 @@ impl TileGrid {
         )
     }
 
-    /// Pushes onto `scratch.found` every candidate within `bound2` (squared, inclusive when
-    /// `inclusive`) of `x`.
-    fn scan(&self, x: Vec3, bound2: f64, inclusive: bool, scratch: &mut Scratch) {
-        let mut kept = 0;
-        self.scan_into(x, bound2, inclusive, scratch, &mut kept);
-        scratch.found.truncate(kept);
-    }
-
-    fn scan_into(
-        &self,
-        x: Vec3,
-        bound2: f64,
-        inclusive: bool,
-        scratch: &mut Scratch,
-        kept: &mut usize,
-    ) {
+    /// Writes every candidate within `bound2` (squared, inclusive when `inclusive`) of `x` to the
+    /// front of `scratch.slots`, and returns how many there are.
+    fn scan(&self, x: Vec3, bound2: f64, inclusive: bool, scratch: &mut Scratch) -> usize {
         let p = plane_coords(x, self.axis);
         let h = f64::from(x[self.axis]) - f64::from(self.at);
         let h2 = h * h;
         let rp2 = bound2 - h2;
         if !(rp2 >= 0.0) {
-            return;
+            return 0;
         }
         // Kept: `d2 <= bound2`, or `d2 < bound2` (the next smaller double, inclusive).
         let limit = if inclusive {
@@ -337,11 +361,22 @@ impl TileGrid {
         let rp = rp2.sqrt() * (1.0 + 1e-9);
         let (i0, j0) = self.cell_of([p[0] - rp, p[1] - rp]);
         let (i1, j1) = self.cell_of([p[0] + rp, p[1] + rp]);
+        let mut kept = 0;
         // Cells are numbered row by row, so a row's cells within the disc's chord are one run of
-        // `binned`.
+        // `binned`. The runs of different rows are disjoint, so the kept candidates, at most
+        // `binned.len()`, fit in `slots` (as long as `binned`).
         for j in j0..=j1 {
-            let lo = self.origin[1] + j as f64 * self.cell;
-            let dv = (lo - p[1]).max(p[1] - (lo + self.cell)).max(0.0);
+            // `j` is below 256: the conversion through `u32` is exact, and cheaper.
+            let lo = self.origin[1] + f64::from(j as u32) * self.cell;
+            let hi = lo + self.cell;
+            // The distance from `p` to the row, in its other coordinate.
+            let dv = if lo > p[1] {
+                lo - p[1]
+            } else if p[1] > hi {
+                p[1] - hi
+            } else {
+                0.0
+            };
             let chord2 = rp2 - dv * dv * (1.0 - 1e-9);
             if !(chord2 >= 0.0) {
                 continue;
@@ -354,26 +389,25 @@ impl TileGrid {
                 [scratch.cell_start[row + ia] as usize..scratch.cell_start[row + ib + 1] as usize];
             // Branch-free: every candidate is written after the kept ones, and kept by
             // advancing the count.
-            if scratch.found.len() < *kept + items.len() {
-                scratch.found.resize(*kept + items.len(), Rank(0));
-            }
-            let slots = &mut scratch.found[*kept..*kept + items.len()];
+            let slots = &mut scratch.slots[kept..kept + items.len()];
             let mut n = 0;
             for cand in items {
                 let d2 = planar_distance2(cand.at, p, h2);
                 slots[n] = Rank::new(d2, cand.item);
                 n += usize::from(d2 <= limit);
             }
-            *kept += n;
+            kept += n;
         }
+        kept
     }
 
     /// The `k` nearest candidates to `x` within `reach`, ranked, into `scratch.found`; `known`
     /// is a point with the same facing photons whose `k` nearest are known to lie within its
     /// radius.
     ///
-    /// A first scan within about the known radius usually finds `k` already, and then they are
-    /// the nearest `k`; otherwise the scan is repeated to the bound.
+    /// A first scan within the known radius plus a fifth of the step from its point usually finds
+    /// `k` already, and then they are the nearest `k`; otherwise a second within the radius plus
+    /// half the step, then one to the bound.
     pub(super) fn knn(
         &self,
         x: Vec3,
@@ -388,28 +422,29 @@ impl TileGrid {
             Some(kn) => {
                 let step = distance(x, kn.point);
                 let b = grow(kn.radius + grow(step));
-                let guess = kn.radius + 0.25 * step;
-                if guess * guess < (b * b).min(reach2) {
-                    self.scan(x, guess * guess, true, scratch);
-                    if scratch.found.len() >= k {
-                        select_k(&mut scratch.found, k);
-                        return;
+                for guess in [kn.radius + 0.2 * step, kn.radius + 0.5 * step] {
+                    if guess * guess < (b * b).min(reach2) {
+                        let kept = self.scan(x, guess * guess, true, scratch);
+                        if kept >= k {
+                            select_k_into(&mut scratch.slots[..kept], k, &mut scratch.found);
+                            return;
+                        }
                     }
-                    scratch.found.clear();
                 }
                 (b * b).min(reach2)
             }
             None => reach2,
         };
-        self.scan(x, bound2, true, scratch);
-        select_k(&mut scratch.found, k);
+        let kept = self.scan(x, bound2, true, scratch);
+        select_k_into(&mut scratch.slots[..kept], k, &mut scratch.found);
     }
 
     /// Every candidate within `radius` of `x` (exclusive), in any order, into
     /// `scratch.found`.
     pub(super) fn within(&self, x: Vec3, radius: f64, scratch: &mut Scratch) {
+        let kept = self.scan(x, radius * radius, false, scratch);
         scratch.found.clear();
-        self.scan(x, radius * radius, false, scratch);
+        scratch.found.extend_from_slice(&scratch.slots[..kept]);
     }
 }
 

@@ -23,12 +23,13 @@
 use std::num::NonZeroUsize;
 
 use glam::{DVec3, Vec3};
-use kiddo::SquaredEuclidean;
+use kiddo::{Chebyshev, SquaredEuclidean};
 
-/// Photons per leaf of the trees: twice kiddo's default, which builds faster (fewer levels to
-/// partition) and fetches the bake's tiles of candidates as fast, for slightly slower single
-/// queries.
-const BUCKET: usize = 64;
+/// Photons per leaf of the trees: four times kiddo's default, which builds faster (fewer levels
+/// to partition: 3% fewer instructions for the pool's build and bake of 1M photons than 64 per
+/// leaf) and fetches the bake's tiles of candidates as fast, for slower single queries (about 15%
+/// for `nearest` with `k = 16`).
+const BUCKET: usize = 128;
 
 /// kiddo's immutable (balanced) tree of `K`-dimensional `f32` points with `u32` items.
 type ImmutableKdTree<const K: usize> = kiddo::KdTree<
@@ -169,6 +170,18 @@ fn tree_radius2(radius: f64, scale: f32) -> f32 {
     let r = radius * (1.0 + 1e-5) + 1e-6 * (f64::from(scale) + radius);
     // Never zero: the tree's test may be strict, and a photon at distance 0 must be found.
     ((r * r) as f32).max(f32::MIN_POSITIVE)
+}
+
+/// The half-width to ask the `f32` tree's Chebyshev (max-norm) query for so that it proposes every
+/// photon within `half` of a query point on every axis (exact arithmetic), for a query point whose
+/// coordinates are at most `scale` in magnitude and were rounded to `f32`: as [`tree_radius2`].
+#[inline]
+fn tree_half_width(half: f64, scale: f32) -> f32 {
+    if !half.is_finite() {
+        return f32::INFINITY;
+    }
+    let r = half * (1.0 + 1e-5) + 1e-6 * (f64::from(scale) + half);
+    (r as f32).max(f32::MIN_POSITIVE)
 }
 
 impl Group {
@@ -782,14 +795,27 @@ impl ReceiverPhotons<'_> {
     }
 
     /// On a planar receiver, calls `f(item, in-plane coordinates)` for at least every photon
-    /// within `radius` of `q` (a superset: the tree's own test with its margin, no exact filter).
-    /// Does nothing on other receivers.
-    pub(crate) fn visit_candidates(&self, q: Vec3, radius: f64, f: impl FnMut(u32, [f32; 2])) {
-        if let Tree::Planar { axis, at, tree } = &self.group.tree
-            && radius >= 0.0
-            && q.is_finite()
+    /// whose in-plane coordinates lie within `half` of `centre` on both axes (a superset: the
+    /// tree's own max-norm test with its margin, no exact filter). Does nothing on other
+    /// receivers.
+    pub(crate) fn visit_candidates_in_square(
+        &self,
+        centre: [f64; 2],
+        half: f64,
+        mut f: impl FnMut(u32, [f32; 2]),
+    ) {
+        if let Tree::Planar { tree, .. } = &self.group.tree
+            && half >= 0.0
+            && centre[0].is_finite()
+            && centre[1].is_finite()
         {
-            planar_candidates(tree, *axis, *at, q, radius, f);
+            let q = [centre[0] as f32, centre[1] as f32];
+            let scale = q[0].abs().max(q[1].abs());
+            tree.query(&q)
+                .within::<Chebyshev<f32>>(tree_half_width(half, scale))
+                .unsorted()
+                .with_points()
+                .visit(|r| f(r.item, r.point));
         }
     }
 
@@ -869,52 +895,63 @@ impl Group {
             }
         });
         let planar = (0..3).rev().find(|&a| shared[a]);
-        // One more pass for everything kept per photon, the positions for the tree.
-        let (tree, power, direction) = match planar {
-            Some(axis) => {
-                let (points, (power, direction)): (Vec<[f32; 2]>, PowersAndDirections) = members
-                    .par_iter()
-                    .map(|p| (in_plane(p.position, axis), (p.power, p.direction)))
+        // Everything kept per photon beside the tree, built while the tree is (its first
+        // partition, of every photon, runs on one thread).
+        let rest = || {
+            let (power, direction): PowersAndDirections =
+                members.par_iter().map(|p| (p.power, p.direction)).unzip();
+            let towards = planar.map(|axis| {
+                let (below, above): (Vec<u64>, Vec<u64>) = direction
+                    .par_chunks(64)
+                    .map(|chunk| {
+                        chunk
+                            .iter()
+                            .enumerate()
+                            .fold((0u64, 0u64), |(b, a), (i, dir)| {
+                                let d = dir[axis];
+                                (b | (u64::from(d < 0.0) << i), a | (u64::from(d > 0.0) << i))
+                            })
+                    })
                     .unzip();
-                let tree = Tree::Planar {
-                    axis,
-                    at: first.position[axis],
-                    tree: ImmutableKdTree::new_from_slice(&points)
-                        .expect("a non-empty slice of finite points builds a tree"),
-                };
-                (tree, power, direction)
+                [below, above]
+            });
+            let elements = if shared[3] {
+                Elements::One(first.element)
+            } else {
+                Elements::Each(members.par_iter().map(|p| p.element).collect())
+            };
+            (power, direction, towards, elements)
+        };
+        // The positions for the tree.
+        let (tree, (power, direction, towards, elements)) = match planar {
+            Some(axis) => {
+                let points: Vec<[f32; 2]> = members
+                    .par_iter()
+                    .map(|p| in_plane(p.position, axis))
+                    .collect();
+                rayon::join(
+                    || Tree::Planar {
+                        axis,
+                        at: first.position[axis],
+                        tree: ImmutableKdTree::new_from_slice(&points)
+                            .expect("a non-empty slice of finite points builds a tree"),
+                    },
+                    rest,
+                )
             }
             None => {
-                let (points, (power, direction)): (Vec<[f32; 3]>, PowersAndDirections) = members
-                    .par_iter()
-                    .map(|p| (p.position.to_array(), (p.power, p.direction)))
-                    .unzip();
-                let tree = Tree::Full(
-                    ImmutableKdTree::new_from_slice(&points)
-                        .expect("a non-empty slice of finite points builds a tree"),
-                );
-                (tree, power, direction)
+                let points: Vec<[f32; 3]> =
+                    members.par_iter().map(|p| p.position.to_array()).collect();
+                rayon::join(
+                    || {
+                        Tree::Full(
+                            ImmutableKdTree::new_from_slice(&points)
+                                .expect("a non-empty slice of finite points builds a tree"),
+                        )
+                    },
+                    rest,
+                )
             }
-        };
-        let towards = planar.map(|axis| {
-            let (below, above): (Vec<u64>, Vec<u64>) = direction
-                .par_chunks(64)
-                .map(|chunk| {
-                    chunk
-                        .iter()
-                        .enumerate()
-                        .fold((0u64, 0u64), |(b, a), (i, dir)| {
-                            let d = dir[axis];
-                            (b | (u64::from(d < 0.0) << i), a | (u64::from(d > 0.0) << i))
-                        })
-                })
-                .unzip();
-            [below, above]
-        });
-        let elements = if shared[3] {
-            Elements::One(first.element)
-        } else {
-            Elements::Each(members.par_iter().map(|p| p.element).collect())
         };
         let mut extent = (hi.as_dvec3() - lo.as_dvec3()).to_array();
         extent.sort_by(f64::total_cmp);
