@@ -279,23 +279,34 @@ impl Grid {
         }
         let mut fill = starts.clone();
         let mut items = vec![0u32; listed.len()];
-        let mut heights = vec![[f32::INFINITY, f32::NEG_INFINITY]; cells];
         for e in 0..n {
-            let (lo, hi) = (element_boxes[e].min[axis], element_boxes[e].max[axis]);
             for &c in &listed[first[e] as usize..first[e + 1] as usize] {
                 let slot = &mut fill[c as usize];
                 items[*slot as usize] = e as u32;
                 *slot += 1;
-                let h = &mut heights[c as usize];
-                *h = [h[0].min(lo), h[1].max(hi)];
             }
         }
+        // Each cell's height range, cell by cell in parallel (the same `min` and `max` over
+        // the same elements, so the same bits).
+        let heights = (0..cells)
+            .into_par_iter()
+            .with_min_len(4096)
+            .map(|c| {
+                items[starts[c] as usize..starts[c + 1] as usize]
+                    .iter()
+                    .fold([f32::INFINITY, f32::NEG_INFINITY], |h, &e| {
+                        let b = &element_boxes[e as usize];
+                        [h[0].min(b.min[axis]), h[1].max(b.max[axis])]
+                    })
+            })
+            .collect();
         grid.starts = starts;
         grid.items = items;
         grid.heights = heights;
         grid.slop = slop;
         grid.packed = (0..n)
             .into_par_iter()
+            .with_min_len(1024)
             .map(|e| Packed::new(object, e))
             .collect();
         Some(grid)
