@@ -166,7 +166,8 @@ impl<'a> Report<'a> {
         let scaled_brute = r.brute_time * r.emitted as f64 / r.brute_emitted as f64;
         let rows: Vec<[String; 5]> = vec![
             [
-                "trace (default `Acceleration::Auto`: a grid over the water, an SAH BVH for the rest)"
+                "trace (default `Acceleration::Auto`: first hits from a grid over the light's \
+                 emission plane, then a grid over the water and an SAH BVH for the rest)"
                     .into(),
                 format!(
                     "{} photons ({} stored), {} triangles",
@@ -480,8 +481,9 @@ impl<'a> Report<'a> {
              trains) tessellated with {q} x {q} quads ({tri} triangles), index 1.33, 2 m over a \
              10 m x 10 m floor, a directional light of 1000 W/m² slightly off vertical. Tracing uses \
              `TraceOptions::default().photons({p})` (jittered grid, flat normals, the watertight \
-             test, Fresnel on, the default accelerator: a grid over the water and an SAH BVH for the \
-             rest), the bake `BakeOptions::default().resolution({t}, {t})\
+             test, Fresnel on, the default accelerator: the light's first hits from a grid over its \
+             emission plane, second hits past the water where its elements allow, a grid over the \
+             water and an SAH BVH for the rest, all built inside the timed trace), the bake `BakeOptions::default().resolution({t}, {t})\
              .neighbours({k})`.\n",
             q = s.quads,
             tri = thousands(r.triangles),

@@ -56,10 +56,16 @@ pub struct Photon {
 pub enum Acceleration {
     /// The [`TwoLevel`] structure (the default): a uniform 2D grid for each object shaped like a
     /// height field (a water surface), one SAH bounding volume hierarchy over every other element.
+    /// A directional light's first hits come from a grid over its emission plane (each element
+    /// listed by depth with its edges as seen along the light, which decide most rays without
+    /// the element test), and with [`Normals::Flat`] a photon's second hit skips the water's grid
+    /// where the element it leaves is clear of the rest of the water along its refracted
+    /// direction; both are built when tracing starts. The same hits as the others, bit for bit.
     /// Measured on a 2-core machine: 1M photons through the examples' 128 x 128-quad
-    /// Fournier-Reeves water (32,768 triangles) onto the floor (flat normals) took 178 ms with 2
-    /// threads, about 8,000 times faster than [`Acceleration::BruteForce`] (`docs/PERFORMANCE.md`),
-    /// about 2,400 instructions per photon (callgrind, one thread).
+    /// Fournier-Reeves water (32,768 triangles) onto the floor (flat normals) took 113 ms with 2
+    /// threads, the builds included, about 12,000 times faster than
+    /// [`Acceleration::BruteForce`] (`docs/PERFORMANCE.md`): about 1,230 instructions per photon
+    /// and about 370 million for the scene's and the light's structures (callgrind, one thread).
     #[default]
     Auto,
     /// One SAH bounding volume hierarchy over all elements ([`Bvh`]): for scenes without a
