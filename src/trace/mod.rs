@@ -380,7 +380,7 @@ fn trace(
                 let two_level = two_level.get_or_insert_with(|| TwoLevel::build(scene));
                 let first = DirectionGrid::build(scene, &grid);
                 let onward = match options.normals {
-                    Normals::Flat => Onward::build(scene, two_level, &grid),
+                    Normals::Flat => Onward::build(scene, two_level, &grid, options),
                     Normals::Interpolated => None,
                 };
                 let parts = (&*two_level, first.as_ref(), onward.as_ref());
@@ -645,8 +645,20 @@ fn trace_one<I: Prepared>(
                 if depth == options.max_depth {
                     return Fate::TooDeep;
                 }
+                // A directional light's photons all meet an element's first hit alike: its
+                // event is known from the element.
+                let known = match (depth, first.3) {
+                    (0, Some(onward)) => onward.first_event(&hit),
+                    _ => None,
+                };
                 depth += 1;
-                let direction = interface(object, hit, ray.direction, medium, options, &mut power);
+                let direction = match known {
+                    Some((direction, after)) => {
+                        power = after;
+                        direction
+                    }
+                    None => interface(object, hit, ray.direction, medium, options, &mut power),
+                };
                 if power.max_element() <= 0.0 {
                     return Fate::Absorbed;
                 }

@@ -16,6 +16,7 @@ use super::direction_grid::Edges;
 use super::intersect::{ElementTest, Hit, Ray};
 use super::optics::{Refraction, refract};
 use super::two_level::TwoLevel;
+use super::{TraceOptions, interface};
 use crate::scene::{EmissionGrid, Material, ObjectId, Scene, project};
 
 /// At most this many grid cells are searched for an element's neighbours along its direction;
@@ -42,6 +43,10 @@ pub(crate) struct Onward<'a> {
     object: u32,
     grid: usize,
     frames: Vec<Frame>,
+    /// What the first hit on each element does to a photon of the grid: its new direction and
+    /// power ([`interface`] of the light's direction and the grid's photon power, which every
+    /// such photon shares).
+    first: Vec<(Vec3, crate::Rgb)>,
 }
 
 impl<'a> Onward<'a> {
@@ -51,6 +56,7 @@ impl<'a> Onward<'a> {
         scene: &Scene,
         two_level: &'a TwoLevel,
         grid: &EmissionGrid,
+        options: &TraceOptions,
     ) -> Option<Self> {
         let incident = grid.direction();
         let (index, g, medium) = scene.objects().iter().enumerate().find_map(|(o, object)| {
@@ -178,12 +184,37 @@ impl<'a> Onward<'a> {
                 },
             )
             .collect();
+        let first = (0..n)
+            .into_par_iter()
+            .with_min_len(1024)
+            .map(|e| {
+                // A first hit on element `e`: with flat normals the hit's position does not
+                // enter the interface.
+                let hit = Hit {
+                    t: 0.0,
+                    position: Vec3::ZERO,
+                    object: ObjectId(g.object),
+                    element: e as u32,
+                };
+                let mut power = grid.photon_power();
+                let direction = interface(object, hit, incident, medium, options, &mut power);
+                (direction, power)
+            })
+            .collect();
         Some(Self {
             two_level,
             object: g.object,
             grid: index,
             frames,
+            first,
         })
+    }
+
+    /// The direction and power of a photon of the grid after its first hit, on `hit` (`None`
+    /// for another object): the same bits as [`interface`] gives it.
+    #[inline]
+    pub(crate) fn first_event(&self, hit: &Hit) -> Option<(Vec3, crate::Rgb)> {
+        (hit.object.0 == self.object).then(|| self.first[hit.element as usize])
     }
 
     /// The next hit of `ray`, the ray a photon leaves its first hit along, element `element` of
