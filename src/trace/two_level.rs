@@ -256,7 +256,6 @@ impl TwoLevel {
         excluded: usize,
     ) -> Option<Hit> {
         let space = RaySpace::new(ray);
-        let inv = ray.direction.recip();
         if self.grids.len() == 1 && self.rest_is_leaf {
             // Nothing but the rest's one leaf (a floor under the water) is left: no walk.
             return match (test, space.kz()) {
@@ -266,7 +265,7 @@ impl TwoLevel {
                 (ElementTest::Watertight, _) => self.leaf_as::<true, 2>(scene, ray, &space, skip),
             };
         }
-        let args = (scene, ray, &space, inv, skip, excluded);
+        let args = (scene, ray, &space, ray.direction.recip(), skip, excluded);
         match (test, space.kz()) {
             (ElementTest::Paper, _) => self.excluding_as::<false, 2>(args),
             (ElementTest::Watertight, 0) => self.excluding_as::<true, 0>(args),
