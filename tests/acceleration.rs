@@ -667,3 +667,114 @@ proptest! {
         prop_assert!(auto == reference, "{} photons against {}", auto.len(), reference.len());
     }
 }
+
+/// A quad whose corners lie off its plane (within the planarity the crate accepts) under a light
+/// nearly along it, with a wall in front: the watertight test decides from the corners seen
+/// along the ray but takes the plane's `t`, which lies `deviation / cos` nearer than the corners
+/// along the light, so a depth bound from the corners alone let the wall win. Both element tests,
+/// every accelerator, bit for bit.
+#[test]
+fn off_plane_quads_under_a_grazing_light_match_brute_force() {
+    let d = 0.01f32;
+    let wall = -0.1f32;
+    let positions = vec![
+        Vec3::new(0.0, 0.0, d),
+        Vec3::new(10.0, 0.0, -d),
+        Vec3::new(10.0, 10.0, d),
+        Vec3::new(0.0, 10.0, -d),
+        Vec3::new(wall, 0.0, -0.05),
+        Vec3::new(wall, 0.0, 0.05),
+        Vec3::new(wall, 10.0, 0.05),
+        Vec3::new(wall, 10.0, -0.05),
+    ];
+    let water = Object::new(
+        positions,
+        vec![vec![0, 1, 2, 3], vec![4, 5, 6, 7]],
+        Material::refractive(1.33).unwrap(),
+    )
+    .unwrap();
+    let mut scene = Scene::new();
+    scene.add_object(water);
+    scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-100.0),
+            Vec2::splat(300.0),
+            -5.0,
+            Material::receiver(),
+        )
+        .unwrap(),
+    );
+    scene.add_light(
+        caustics::scene::DirectionalLight::new(Vec3::new(1.0, 0.0, -0.05), Vec3::ONE).unwrap(),
+    );
+    for test in [ElementTest::Watertight, ElementTest::Paper] {
+        let options = TraceOptions::default().photons(200_000).element_test(test);
+        let reference =
+            trace_photons(&scene, &options.acceleration(Acceleration::BruteForce)).unwrap();
+        assert!(reference.len() > 100_000);
+        for a in [Acceleration::Auto, Acceleration::Bvh] {
+            let p = trace_photons(&scene, &options.acceleration(a)).unwrap();
+            let differ = p.iter().zip(&reference).filter(|(x, y)| x != y).count();
+            assert!(
+                p == reference,
+                "{a:?} {test:?}: {} photons against {}, {differ} differ",
+                p.len(),
+                reference.len()
+            );
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Fields of slightly twisted quads (corners off their planes, as far as the crate accepts)
+    /// under lights from steep to grazing, with a floor: whole traces match brute force bit for
+    /// bit with both element tests.
+    #[test]
+    fn twisted_quad_fields_match_brute_force(
+        n in 3u32..10,
+        heights in proptest::collection::vec(-1.0f32..1.0, 1..30),
+        twist in 0.0f32..2e-3,
+        light in (-1.5f32..1.5, -1.5f32..1.5, 0.02f32..1.0),
+        paper in any::<bool>(),
+    ) {
+        let cell = 2.0 / n as f32;
+        let mut positions = Vec::new();
+        for j in 0..=n {
+            for i in 0..=n {
+                let k = (j * (n + 1) + i) as usize;
+                let p = Vec2::new(-1.0 + i as f32 * cell, -1.0 + j as f32 * cell);
+                positions.push(p.extend(1.0 + twist * cell * heights[k % heights.len()]));
+            }
+        }
+        let row = n + 1;
+        let quads: Vec<Vec<u32>> = (0..n)
+            .flat_map(|j| (0..n).map(move |i| (i, j)))
+            .map(|(i, j)| {
+                let a = j * row + i;
+                vec![a, a + 1, a + row + 1, a + row]
+            })
+            .collect();
+        let water = Object::new(positions, quads, Material::refractive(1.33).unwrap());
+        prop_assume!(water.is_ok());
+        let mut scene = Scene::new();
+        scene.add_object(water.unwrap());
+        scene.add_object(
+            surfaces::rectangle(Vec2::splat(-30.0), Vec2::splat(30.0), -1.0, Material::receiver())
+                .unwrap(),
+        );
+        scene.add_light(
+            caustics::scene::DirectionalLight::new(Vec3::new(light.0, light.1, -light.2), Vec3::ONE)
+                .unwrap(),
+        );
+        let test = if paper { ElementTest::Paper } else { ElementTest::Watertight };
+        let options = TraceOptions::default().photons(4_000).element_test(test);
+        let reference =
+            trace_photons(&scene, &options.acceleration(Acceleration::BruteForce)).unwrap();
+        for a in [Acceleration::Auto, Acceleration::Bvh] {
+            let p = trace_photons(&scene, &options.acceleration(a)).unwrap();
+            prop_assert!(p == reference, "{:?}: {} photons against {}", a, p.len(), reference.len());
+        }
+    }
+}

@@ -183,8 +183,16 @@ impl Seen {
             && range[0] <= dims[0] as f64
             && range[3] >= 0.0
             && range[2] <= dims[1] as f64;
-        let depth = ((lo.z - margin) as f32).next_down();
-        (inside && range.iter().all(|x| x.is_finite()) && depth.is_finite()).then_some(Self {
+        // The watertight test decides from the corners seen along the ray but takes the plane's
+        // `t`: where a corner lies off the plane by `deviation`, the plane point over it is
+        // `deviation / cos` from it along the light. Twice that, below the corners' least depth.
+        let cos = n.dot(d).abs();
+        let along = 2.0 * deviation / cos;
+        let depth = ((lo.z - margin - along) as f32).next_down();
+        // An element edge-on to the light (or too far off its plane for a finite bound) is
+        // read first in its cells and never ends a list early.
+        let depth = if depth.is_finite() { depth } else { f32::MIN };
+        (inside && range.iter().all(|x| x.is_finite())).then_some(Self {
             id: (o, e),
             corners,
             count: if vertices.len() <= 4 {

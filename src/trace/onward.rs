@@ -7,7 +7,9 @@
 //! shrunk by a margin (the neighbours only touch it, as on a surface whose waves are less steep
 //! than the rays), a ray starting well inside that shrunk shape cannot hit the surface again:
 //! its next hit is among the other objects alone, and the surface's grid walk is skipped. The
-//! build checks this once per element; each ray only checks that it starts well inside.
+//! build checks this once per element; each ray only checks that it starts well inside. The
+//! first hit's event itself (the new direction and power) is the same for all the photons, so it
+//! is computed once per element too.
 
 use glam::{DVec2, Vec3};
 use rayon::prelude::*;
@@ -76,7 +78,19 @@ impl<'a> Onward<'a> {
         // lies within `ray_pad` (32 ulps of the magnitudes) of its element; a hit it may make
         // lies within as much of its own element. Far above both, and the ray's direction's
         // rounding over the surface's extent.
-        let tolerance = 128.0 * f64::from(f32::EPSILON) * 2.0 * scale + 1e-6 * diagonal;
+        // The ray's direction's rounding (its frame is `f32`, within an ulp or so of across it)
+        // over the at most four diagonals it travels in the surface's bounds (the direction is
+        // at least a quarter along the axis) is about 4e-7 of the diagonal: a fifth of the term.
+        // And where corners lie off their element's plane, the paper's test takes hits up to
+        // `sqrt(3)` of that distance outside the corners seen along any direction: twice the
+        // most of any element here.
+        let off_plane = (0..object.elements().len())
+            .into_par_iter()
+            .map(|e| deviation(object, e))
+            .reduce(|| 0.0, f64::max);
+        let tolerance = 128.0 * f64::from(f32::EPSILON) * 2.0 * scale
+            + 1e-6 * diagonal
+            + 2.0 * 3f64.sqrt() * off_plane;
         // A ray is checked to start farther than this inside its element's shape.
         let inside = 3.0 * tolerance;
         let n = object.elements().len();
@@ -139,7 +153,19 @@ impl<'a> Onward<'a> {
                     // The rays cross the surface's bounds within this distance of the element
                     // along the surface's axis; the cells under that sweep hold every element they
                     // may hit.
+                    // A ray starts at a point of the element's plane over it: within `sqrt(3)`
+                    // of its corners' distance from the plane (the paper's test), or that
+                    // distance over the cosine to the light (the watertight test's plane
+                    // point), of the corners' box; twice the larger, and the hit point's
+                    // rounding.
                     let (lo, hi) = element_box(object, e);
+                    let cos_light = f64::from(flat.dot(incident).abs());
+                    let grow =
+                        2.0 * deviation(object, e) * (3f64.sqrt() + 1.0 / cos_light) + tolerance;
+                    if !(grow < f64::from(g.scale)) {
+                        return none;
+                    }
+                    let (lo, hi) = (lo - Vec3::splat(grow as f32), hi + Vec3::splat(grow as f32));
                     let reach = if d64[axis] < 0.0 {
                         f64::from(hi[axis] - bounds.min[axis]) / -d64[axis]
                     } else {
@@ -250,6 +276,17 @@ impl<'a> Onward<'a> {
 fn extent(p: &[DVec2]) -> (DVec2, DVec2) {
     let (x, y) = (along(p, DVec2::X), along(p, DVec2::Y));
     (DVec2::new(x.0, y.0), DVec2::new(x.1, y.1))
+}
+
+/// The largest distance of element `e`'s corners from its plane, in `f64`.
+fn deviation(object: &crate::scene::Object, e: usize) -> f64 {
+    let element = &object.elements()[e];
+    let (n, offset) = (element.normal().as_dvec3(), f64::from(element.offset()));
+    object
+        .element_vertices(e)
+        .iter()
+        .map(|&i| (n.dot(object.positions()[i as usize].as_dvec3()) + offset).abs())
+        .fold(0.0, f64::max)
 }
 
 /// The element's corners' box.

@@ -28,6 +28,8 @@ pub(crate) struct Packed {
     corners: [Vec3; 4],
     /// The element's [`element_bounds`], for [`Packed::test_boxed_as`].
     bounds: Aabb,
+    /// The largest distance of its corners from its plane (rounded up).
+    deviation: f32,
 }
 
 /// The axis along which the quad `[a, b, c, d]` is an axis-aligned rectangle: all corners share
@@ -73,6 +75,14 @@ impl Packed {
             },
             corners,
             bounds: element_bounds(object, element),
+            deviation: {
+                let (n, d) = (e.normal().as_dvec3(), f64::from(e.offset()));
+                let far = vertices
+                    .iter()
+                    .map(|&v| (n.dot(object.positions()[v as usize].as_dvec3()) + d).abs())
+                    .fold(0.0, f64::max);
+                (far as f32).next_up()
+            },
         }
     }
 
@@ -148,7 +158,12 @@ impl Packed {
             || p.x > b.max.x + pad
             || p.y > b.max.y + pad
             || p.z > b.max.z + pad;
-        if outside {
+        // The watertight test decides from the corners seen along the ray, so its plane point
+        // may lie `deviation / cos` from them (`cos` the ray's with the plane, here `denom`):
+        // past the box's growth and `pad` only where that exceeds `pad`. There the box decides
+        // nothing and the full test runs.
+        if outside && (!WATERTIGHT || self.deviation <= pad * self.normal.dot(ray.direction).abs())
+        {
             return None;
         }
         self.inside_as::<WATERTIGHT, KZ>(ray, space, t).then_some(t)
