@@ -377,8 +377,18 @@ fn trace(
         // on the scheduling. Cancellation is checked before each block.
         let chunks = match options.acceleration {
             Acceleration::Auto => {
-                let two_level = two_level.get_or_insert_with(|| TwoLevel::build(scene));
-                let first = DirectionGrid::build(scene, &grid);
+                // The light's first-hit grid does not need the scene's structure: both are
+                // built at once, each filling the other's serial parts.
+                let (built, first) = rayon::join(
+                    || two_level.is_none().then(|| TwoLevel::build(scene)),
+                    || DirectionGrid::build(scene, &grid),
+                );
+                if let Some(built) = built {
+                    two_level = Some(built);
+                }
+                let Some(two_level) = two_level.as_ref() else {
+                    unreachable!("built above")
+                };
                 let onward = match options.normals {
                     Normals::Flat => Onward::build(scene, two_level, &grid, options),
                     Normals::Interpolated => None,
