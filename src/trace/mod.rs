@@ -393,7 +393,7 @@ fn trace(
                     Normals::Flat => Onward::build(scene, two_level, &grid, options),
                     Normals::Interpolated => None,
                 };
-                let parts = (&*two_level, first.as_ref(), onward.as_ref());
+                let parts = (two_level, first.as_ref(), onward.as_ref());
                 trace_grid(scene, parts, options, t_eps, &grid, seed, progress)?
             }
             Acceleration::Bvh => {
