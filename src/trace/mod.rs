@@ -62,8 +62,8 @@ pub enum Acceleration {
     /// where the element it leaves is clear of the rest of the water along its refracted
     /// direction; both are built when tracing starts. The same hits as the others, bit for bit.
     /// Measured on a 2-core machine: 1M photons through the examples' 128 x 128-quad
-    /// Fournier-Reeves water (32,768 triangles) onto the floor (flat normals) took 98 ms with 2
-    /// threads, the builds included, about 14,000 times faster than
+    /// Fournier-Reeves water (32,768 triangles) onto the floor (flat normals) took 94 ms with 2
+    /// threads, the builds included, about 15,000 times faster than
     /// [`Acceleration::BruteForce`] (`docs/PERFORMANCE.md`): about 1,070 instructions per photon
     /// and about 370 million for the scene's and the light's structures (callgrind, one thread).
     #[default]
