@@ -57,6 +57,42 @@ fn try_field(
     Object::new(positions, polygons, Material::refractive(1.33).unwrap())
 }
 
+/// The vertices and triangles of an `n x n` height field over `[-1, 1]^2` whose inner vertices
+/// are moved sideways by up to `shift` of a cell (as Gerstner waves move them), heights
+/// `base + amplitude * heights` (cycled), everything offset by `offset`.
+fn displaced_field(
+    n: u32,
+    shift: f32,
+    heights: &[f32],
+    (base, amplitude): (f32, f32),
+    offset: Vec3,
+) -> (Vec<Vec3>, Vec<Vec<u32>>) {
+    let (min, size) = (Vec2::splat(-1.0), Vec2::splat(2.0));
+    let cell = size.x / n as f32;
+    let mut positions = Vec::new();
+    for j in 0..=n {
+        for i in 0..=n {
+            let k = (j * (n + 1) + i) as usize;
+            let mut p = min + Vec2::new(i as f32, j as f32) * cell;
+            if i > 0 && i < n && j > 0 && j < n {
+                let a = 1.7 * i as f32 + 0.9 * j as f32;
+                p += shift * cell * Vec2::new(a.sin(), (1.3 * a).cos());
+            }
+            positions.push(p.extend(base + amplitude * heights[k % heights.len()]) + offset);
+        }
+    }
+    let row = n + 1;
+    let mut polygons = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            let a = j * row + i;
+            polygons.push(vec![a, a + 1, a + row + 1]);
+            polygons.push(vec![a, a + row + 1, a + row]);
+        }
+    }
+    (positions, polygons)
+}
+
 fn accelerators(scene: &Scene) -> (TwoLevel, Bvh) {
     (TwoLevel::build(scene), Bvh::build(scene))
 }
@@ -453,28 +489,7 @@ proptest! {
         r in proptest::collection::vec(0.0f32..1.0, 64),
     ) {
         let (min, size) = (Vec2::splat(-1.0), Vec2::splat(2.0));
-        let cell = size.x / n as f32;
-        let mut positions = Vec::new();
-        for j in 0..=n {
-            for i in 0..=n {
-                let k = (j * (n + 1) + i) as usize;
-                let mut p = min + Vec2::new(i as f32, j as f32) * cell;
-                if i > 0 && i < n && j > 0 && j < n {
-                    let a = 1.7 * i as f32 + 0.9 * j as f32;
-                    p += shift * cell * Vec2::new(a.sin(), (1.3 * a).cos());
-                }
-                positions.push(p.extend(amplitude * heights[k % heights.len()]));
-            }
-        }
-        let row = n + 1;
-        let mut polygons = Vec::new();
-        for j in 0..n {
-            for i in 0..n {
-                let a = j * row + i;
-                polygons.push(vec![a, a + 1, a + row + 1]);
-                polygons.push(vec![a, a + row + 1, a + row]);
-            }
-        }
+        let (positions, polygons) = displaced_field(n, shift, &heights, (0.0, amplitude), Vec3::ZERO);
         let object = Object::new(positions, polygons, Material::refractive(1.33).unwrap()).unwrap();
         let b = object.bounds();
         let mut scene = Scene::new();
@@ -611,29 +626,7 @@ proptest! {
         offset in prop_oneof![Just(Vec3::ZERO), (-1e3f32..1e3, -1e3f32..1e3, -50f32..50.0).prop_map(|(x, y, z)| Vec3::new(x, y, z))],
         paper in any::<bool>(),
     ) {
-        let (min, size) = (Vec2::splat(-1.0), Vec2::splat(2.0));
-        let cell = size.x / n as f32;
-        let mut positions = Vec::new();
-        for j in 0..=n {
-            for i in 0..=n {
-                let k = (j * (n + 1) + i) as usize;
-                let mut p = min + Vec2::new(i as f32, j as f32) * cell;
-                if i > 0 && i < n && j > 0 && j < n {
-                    let a = 1.7 * i as f32 + 0.9 * j as f32;
-                    p += shift * cell * Vec2::new(a.sin(), (1.3 * a).cos());
-                }
-                positions.push(p.extend(1.0 + amplitude * heights[k % heights.len()]) + offset);
-            }
-        }
-        let row = n + 1;
-        let mut polygons = Vec::new();
-        for j in 0..n {
-            for i in 0..n {
-                let a = j * row + i;
-                polygons.push(vec![a, a + 1, a + row + 1]);
-                polygons.push(vec![a, a + row + 1, a + row]);
-            }
-        }
+        let (positions, polygons) = displaced_field(n, shift, &heights, (1.0, amplitude), offset);
         // A fold may make a sliver the crate refuses (too thin to have a normal): such water is
         // no case.
         let water = Object::new(positions, polygons, Material::refractive(1.33).unwrap());

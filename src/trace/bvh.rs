@@ -82,12 +82,7 @@ impl Prepared for Bvh {
         let skip = skip.map(|(o, e)| (o.0, e));
         self.tree
             .closest(scene, ray, space, inv, skip, test, &mut best);
-        best.id.map(|(o, e)| Hit {
-            t: best.t,
-            position: ray.at(best.t),
-            object: ObjectId(o),
-            element: e,
-        })
+        best.hit(ray)
     }
 }
 

@@ -15,7 +15,7 @@ use super::grid::Shape;
 use super::intersect::test_element;
 use super::intersect::{ElementTest, Hit, Ray, RaySpace};
 use super::packed::{Closest, magnitude};
-use crate::scene::{EmissionGrid, ObjectId, Scene};
+use crate::scene::{EmissionGrid, Scene};
 
 /// Cells per mean projected element box width, along each axis (3 costs the same per photon
 /// and more to build).
@@ -517,12 +517,7 @@ impl DirectionGrid {
         for list in [&self.entries[first..end], &self.big[..]] {
             self.test_list::<WATERTIGHT, KZ>(scene, ray, space, (a, b), list, &mut best);
         }
-        best.id.map(|(o, e)| Hit {
-            t: best.t,
-            position: ray.at(best.t),
-            object: ObjectId(o),
-            element: e,
-        })
+        best.hit(ray)
     }
 
     /// Offers `best` the hits of the elements of `list` (by depth), up to the first whose least

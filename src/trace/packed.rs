@@ -302,6 +302,17 @@ impl Closest {
         self.bound
     }
 
+    /// The nearest hit of `ray` found, if any.
+    #[inline]
+    pub(crate) fn hit(&self, ray: &Ray) -> Option<super::intersect::Hit> {
+        self.id.map(|(o, e)| super::intersect::Hit {
+            t: self.t,
+            position: ray.at(self.t),
+            object: crate::scene::ObjectId(o),
+            element: e,
+        })
+    }
+
     /// Takes the hit `(t, id)` if it is nearer, or as near with a lower (object, element).
     #[inline]
     pub(crate) fn offer(&mut self, t: f32, id: (u32, u32)) {

@@ -227,12 +227,7 @@ impl TwoLevel {
             self.rest
                 .root_leaf_as::<WATERTIGHT, KZ>(scene, ray, space, skip, &mut best);
         }
-        best.id.map(|(o, e)| Hit {
-            t: best.t,
-            position: ray.at(best.t),
-            object: ObjectId(o),
-            element: e,
-        })
+        best.hit(ray)
     }
 }
 
@@ -287,12 +282,7 @@ impl TwoLevel {
         let skip = skip.map(|(o, e)| (o.0, e));
         self.rest
             .root_leaf_as::<WATERTIGHT, KZ>(scene, ray, space, skip, &mut best);
-        best.id.map(|(o, e)| Hit {
-            t: best.t,
-            position: ray.at(best.t),
-            object: ObjectId(o),
-            element: e,
-        })
+        best.hit(ray)
     }
 
     /// [`TwoLevel::closest_hit_excluding`] with the test fixed at compile time: every part but
@@ -319,12 +309,7 @@ impl TwoLevel {
             self.rest
                 .root_leaf_as::<WATERTIGHT, KZ>(scene, ray, space, skip, &mut best);
         }
-        best.id.map(|(o, e)| Hit {
-            t: best.t,
-            position: ray.at(best.t),
-            object: ObjectId(o),
-            element: e,
-        })
+        best.hit(ray)
     }
 }
 
