@@ -65,7 +65,7 @@ pub enum Acceleration {
     /// Fournier-Reeves water (32,768 triangles) onto the floor (flat normals) took 94 ms with 2
     /// threads, the builds included, about 15,000 times faster than
     /// [`Acceleration::BruteForce`] (`docs/PERFORMANCE.md`): about 1,070 instructions per photon
-    /// and about 370 million for the scene's and the light's structures (callgrind, one thread).
+    /// and about 400 million for the scene's and the light's structures (callgrind, one thread).
     #[default]
     Auto,
     /// One SAH bounding volume hierarchy over all elements ([`Bvh`]): for scenes without a
