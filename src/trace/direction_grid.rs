@@ -2,10 +2,11 @@
 //! the cells of a 2D grid laid over the light's emission grid.
 //!
 //! A directional light's rays are parallel and start on one plane, so a ray's whole path up to
-//! its first hit is known from the point it starts at. Each element's box, projected along the
-//! light onto the emission plane (padded against rounding), is listed in the cells it covers,
-//! with the least depth along the light at which the element may lie; a cell's list is ordered
-//! by that depth. A ray reads its own cell and tests the elements in depth order, up to the first
+//! its first hit is known from the point it starts at. Each element's polygon, projected along
+//! the light onto the emission plane (padded against rounding), is listed in the cells it meets,
+//! with the least depth along the light at which the element may be hit; a cell's list is
+//! ordered by that depth. The element's edges seen along the light decide most rays without the
+//! element test. A ray reads its own cell and tests the elements in depth order, up to the first
 //! whose least depth lies beyond the nearest hit found: no walk, no per-ray setup.
 
 use glam::Vec3;
@@ -14,7 +15,7 @@ use rayon::prelude::*;
 use super::grid::Shape;
 use super::intersect::test_element;
 use super::intersect::{ElementTest, Hit, Ray, RaySpace};
-use super::packed::{Closest, magnitude};
+use super::packed::{Closest, magnitude, plane_t};
 use crate::scene::{EmissionGrid, Scene};
 
 /// Cells per mean projected element box width, along each axis (3 costs the same per photon
@@ -113,12 +114,16 @@ impl Edges {
         self.margin == f32::INFINITY
     }
 
-    /// `true` if the point at coordinates `(a, b)` lies farther than the margin inside every
-    /// edge (never for [`Edges::NONE`], nor for anything not finite).
+    /// Whether the point at coordinates `(a, b)` lies farther than the margin outside some edge
+    /// (surely outside), and whether farther than it inside every edge (surely inside); neither
+    /// for [`Edges::NONE`], nor for anything not finite.
     #[inline(always)]
-    pub(crate) fn surely_inside(&self, a: f32, b: f32) -> bool {
+    pub(crate) fn decide(&self, a: f32, b: f32) -> (bool, bool) {
         let f = self.da * a + self.db * b + self.c;
-        f.cmplt(glam::Vec4::splat(-self.margin)).all()
+        (
+            f.cmpgt(glam::Vec4::splat(self.margin)).any(),
+            f.cmplt(glam::Vec4::splat(-self.margin)).all(),
+        )
     }
 }
 
@@ -537,19 +542,17 @@ impl DirectionGrid {
                 break;
             }
             let i = entry.index as usize;
-            let edges = &self.edges[i];
-            let f = edges.da * a + edges.db * b + edges.c;
-            let m = edges.margin;
-            if f.cmpgt(glam::Vec4::splat(m)).any() {
-                // Surely outside an edge: surely missed.
+            let (outside, inside) = self.edges[i].decide(a, b);
+            if outside {
+                // Surely missed.
                 continue;
             }
             let (o, e) = self.ids[i];
-            if f.cmplt(glam::Vec4::splat(-m)).all() {
+            if inside {
                 // Surely inside every edge: the test's answer is its plane's `t` (computed as
                 // the tests compute it), if in range.
                 let (n, offset) = self.planes[i];
-                let t = -(n.dot(ray.origin) + offset) / n.dot(ray.direction);
+                let t = plane_t(n, offset, ray);
                 if t > ray.t_min && t < best.t_max() {
                     best.offer(t, (o, e));
                 }

@@ -383,11 +383,9 @@ fn trace(
                     || two_level.is_none().then(|| TwoLevel::build(scene)),
                     || DirectionGrid::build(scene, &grid),
                 );
-                if let Some(built) = built {
-                    two_level = Some(built);
-                }
-                let Some(two_level) = two_level.as_ref() else {
-                    unreachable!("built above")
+                let two_level: &TwoLevel = match built {
+                    Some(built) => two_level.insert(built),
+                    None => two_level.get_or_insert_with(|| TwoLevel::build(scene)),
                 };
                 let onward = match options.normals {
                     Normals::Flat => Onward::build(scene, two_level, &grid, options),
@@ -531,8 +529,12 @@ fn trace_grid<I: Prepared>(
                     cell = [0, cell[1] + 1];
                 }
                 let ray = Ray::new(origin, direction);
-                let first = (space.moved_to(origin), inv);
-                let first = (first.0, first.1, first_hits.map(|g| (g, ab)), onward);
+                let first = FirstRay {
+                    space: space.moved_to(origin),
+                    inv,
+                    grid: first_hits.map(|g| (g, ab)),
+                    onward,
+                };
                 match trace_one(
                     scene,
                     intersector,
@@ -588,12 +590,12 @@ const EMPTY_PHOTON: Photon = Photon {
 /// The ray space and reciprocal direction of a photon's first ray, the grid of its light's
 /// first hits with the ray's coordinates on it, and the shortcut of its second hits, where they
 /// exist.
-type FirstRay<'a> = (
-    RaySpace,
-    Vec3,
-    Option<(&'a DirectionGrid, (f32, f32))>,
-    Option<&'a Onward<'a>>,
-);
+struct FirstRay<'a> {
+    space: RaySpace,
+    inv: Vec3,
+    grid: Option<(&'a DirectionGrid, (f32, f32))>,
+    onward: Option<&'a Onward<'a>>,
+}
 
 /// The fate of one photon emitted along `ray` with `power`; `first` is what is known of `ray`.
 #[inline]
@@ -610,7 +612,9 @@ fn trace_one<I: Prepared>(
     let mut skip = None;
     loop {
         let found = if depth == 0 {
-            let (space, inv, grid, _) = &first;
+            let FirstRay {
+                space, inv, grid, ..
+            } = &first;
             match grid {
                 Some((grid, ab)) => grid.closest(scene, &ray, space, *ab, options.element_test),
                 None => intersector.closest_hit_prepared(
@@ -623,7 +627,7 @@ fn trace_one<I: Prepared>(
                 ),
             }
         } else {
-            let shortcut = match (depth, first.3, skip) {
+            let shortcut = match (depth, first.onward, skip) {
                 (1, Some(onward), Some(left)) => {
                     onward.closest(scene, &ray, left, options.element_test)
                 }
@@ -657,7 +661,7 @@ fn trace_one<I: Prepared>(
                 }
                 // A directional light's photons all meet an element's first hit alike: its
                 // event is known from the element.
-                let known = match (depth, first.3) {
+                let known = match (depth, first.onward) {
                     (0, Some(onward)) => onward.first_event(&hit),
                     _ => None,
                 };

@@ -17,6 +17,7 @@ use rayon::prelude::*;
 use super::direction_grid::Edges;
 use super::intersect::{ElementTest, Hit, Ray};
 use super::optics::{Refraction, refract};
+use super::packed::element_deviation;
 use super::two_level::TwoLevel;
 use super::{TraceOptions, interface};
 use crate::scene::{EmissionGrid, Material, ObjectId, Scene, project};
@@ -84,10 +85,11 @@ impl<'a> Onward<'a> {
         // And where corners lie off their element's plane, the paper's test takes hits up to
         // `sqrt(3)` of that distance outside the corners seen along any direction: twice the
         // most of any element here.
-        let off_plane = (0..object.elements().len())
+        let deviations: Vec<f64> = (0..object.elements().len())
             .into_par_iter()
-            .map(|e| deviation(object, e))
-            .reduce(|| 0.0, f64::max);
+            .map(|e| element_deviation(object, e))
+            .collect();
+        let off_plane = deviations.iter().copied().fold(0.0, f64::max);
         let tolerance = 128.0 * f64::from(f32::EPSILON) * 2.0 * scale
             + 1e-6 * diagonal
             + 2.0 * 3f64.sqrt() * off_plane;
@@ -160,8 +162,7 @@ impl<'a> Onward<'a> {
                     // rounding.
                     let (lo, hi) = element_box(object, e);
                     let cos_light = f64::from(flat.dot(incident).abs());
-                    let grow =
-                        2.0 * deviation(object, e) * (3f64.sqrt() + 1.0 / cos_light) + tolerance;
+                    let grow = 2.0 * deviations[e] * (3f64.sqrt() + 1.0 / cos_light) + tolerance;
                     if !(grow < f64::from(g.scale)) {
                         return none;
                     }
@@ -259,7 +260,7 @@ impl<'a> Onward<'a> {
         }
         let frame = &self.frames[element as usize];
         let q = ray.origin - frame.origin;
-        if !frame.edges.surely_inside(q.dot(frame.u), q.dot(frame.v)) {
+        if !frame.edges.decide(q.dot(frame.u), q.dot(frame.v)).1 {
             return None;
         }
         Some(self.two_level.closest_hit_excluding(
@@ -276,17 +277,6 @@ impl<'a> Onward<'a> {
 fn extent(p: &[DVec2]) -> (DVec2, DVec2) {
     let (x, y) = (along(p, DVec2::X), along(p, DVec2::Y));
     (DVec2::new(x.0, y.0), DVec2::new(x.1, y.1))
-}
-
-/// The largest distance of element `e`'s corners from its plane, in `f64`.
-fn deviation(object: &crate::scene::Object, e: usize) -> f64 {
-    let element = &object.elements()[e];
-    let (n, offset) = (element.normal().as_dvec3(), f64::from(element.offset()));
-    object
-        .element_vertices(e)
-        .iter()
-        .map(|&i| (n.dot(object.positions()[i as usize].as_dvec3()) + offset).abs())
-        .fold(0.0, f64::max)
 }
 
 /// The element's corners' box.

@@ -75,14 +75,7 @@ impl Packed {
             },
             corners,
             bounds: element_bounds(object, element),
-            deviation: {
-                let (n, d) = (e.normal().as_dvec3(), f64::from(e.offset()));
-                let far = vertices
-                    .iter()
-                    .map(|&v| (n.dot(object.positions()[v as usize].as_dvec3()) + d).abs())
-                    .fold(0.0, f64::max);
-                (far as f32).next_up()
-            },
+            deviation: (element_deviation(object, element) as f32).next_up(),
         }
     }
 
@@ -90,9 +83,7 @@ impl Packed {
     /// (`inf` or NaN for a ray parallel to it).
     #[inline(always)]
     pub(crate) fn plane_t(&self, ray: &Ray) -> f32 {
-        let n = self.normal;
-        let denom = n.dot(ray.direction);
-        -(n.dot(ray.origin) + self.offset) / denom
+        plane_t(self.normal, self.offset, ray)
     }
 
     /// The ray parameter of the hit of `ray` with this element (element `element` of `object`),
@@ -224,22 +215,36 @@ impl Packed {
 /// plane (rounding, or a polygon within the planarity tolerance) may put it outside the corners'
 /// box, by at most that distance along the projection axis.
 pub(crate) fn element_bounds(object: &Object, element: usize) -> Aabb {
-    let e = &object.elements()[element];
-    let (n, d) = (e.normal().as_dvec3(), f64::from(e.offset()));
-    let mut deviation = 0f64;
     let mut b = Aabb::EMPTY;
     for &v in object.element_vertices(element) {
-        let p = object.positions()[v as usize];
-        deviation = deviation.max((n.dot(p.as_dvec3()) + d).abs());
-        b = b.grow(p);
+        b = b.grow(object.positions()[v as usize]);
     }
     // Along the dominant axis the plane point moves by at most deviation / |n_axis| <= sqrt(3)
     // deviation; twice that, rounded up.
-    let pad = (4.0 * deviation) as f32;
+    let pad = (4.0 * element_deviation(object, element)) as f32;
     Aabb {
         min: b.min - Vec3::splat(pad),
         max: b.max + Vec3::splat(pad),
     }
+}
+
+/// The parameter at which `ray` meets the plane `n . p + offset = 0`, as every element test
+/// computes it (`inf` or NaN for a ray parallel to it).
+#[inline(always)]
+pub(crate) fn plane_t(n: Vec3, offset: f32, ray: &Ray) -> f32 {
+    let denom = n.dot(ray.direction);
+    -(n.dot(ray.origin) + offset) / denom
+}
+
+/// The largest distance of element `element`'s corners from its plane, in `f64`.
+pub(crate) fn element_deviation(object: &Object, element: usize) -> f64 {
+    let e = &object.elements()[element];
+    let (n, d) = (e.normal().as_dvec3(), f64::from(e.offset()));
+    object
+        .element_vertices(element)
+        .iter()
+        .map(|&v| (n.dot(object.positions()[v as usize].as_dvec3()) + d).abs())
+        .fold(0.0, f64::max)
 }
 
 /// The padding against rounding of box tests for `ray` among coordinates of magnitude up to
