@@ -296,10 +296,7 @@ impl Best {
         if skip == Some(id) {
             return f32::INFINITY;
         }
-        let r = Ray {
-            t_max: self.bound,
-            ..*ray
-        };
+        let r = Ray::with_range(ray.origin, ray.direction, ray.t_min, self.bound);
         let object = &scene.objects()[id.0.index()];
         let Some(t) = intersect_element_watertight(&r, space, object, id.1 as usize) else {
             return f32::INFINITY;

@@ -126,12 +126,7 @@ fn check(
             ray
         );
         if let Some(h) = want {
-            let next = Ray {
-                origin: h.position,
-                direction: ray.direction,
-                t_min: 1e-6,
-                t_max: f32::INFINITY,
-            };
+            let next = Ray::with_range(h.position, ray.direction, 1e-6, f32::INFINITY);
             let skip = Some((h.object, h.element));
             let want = BruteForce.closest_hit_with(scene, &next, skip, test);
             prop_assert_eq!(

@@ -60,9 +60,9 @@ proptest! {
             let p = ray.at(t_ours);
             prop_assert!((e.normal().dot(p) + e.offset()).abs() < 1e-4 * (1.0 + p.length()));
             // A t outside the valid range is rejected.
-            let shorter = Ray { t_max: t_ours * 0.999, ..ray };
+            let shorter = Ray::with_range(ray.origin, ray.direction, ray.t_min, t_ours * 0.999);
             prop_assert!(intersect_element(&shorter, &tri, 0).is_none());
-            let later = Ray { t_min: t_ours * 1.001, ..ray };
+            let later = Ray::with_range(ray.origin, ray.direction, t_ours * 1.001, ray.t_max);
             prop_assert!(intersect_element(&later, &tri, 0).is_none());
         }
     }

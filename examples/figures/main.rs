@@ -361,12 +361,7 @@ fn ray_paths(scene: &Scene, n: usize) -> Vec<(Vec3, Vec3, Vec3)> {
         let Refraction::Transmitted { direction, .. } = refract(d, normal, 1.0, 1.33) else {
             continue;
         };
-        let ray = Ray {
-            origin: hit.position,
-            direction,
-            t_min: 1e-4,
-            t_max: f32::INFINITY,
-        };
+        let ray = Ray::with_range(hit.position, direction, 1e-4, f32::INFINITY);
         if let Some(floor) = bvh.closest_hit(scene, &ray, Some((hit.object, hit.element))) {
             out.push((hit.position - d * 2.5, hit.position, floor.position));
         }

@@ -22,6 +22,41 @@ impl From<DirectionalLight> for Light {
 }
 
 impl Light {
+    /// The targets this light's rays must cover for the refractive objects' `boxes`: boxes whose
+    /// footprints seen along the light overlap are merged into one (their union, until no two
+    /// targets overlap), so that no part of the emission plane is covered twice, and boxes apart
+    /// stay apart, so that no ray is spent on the floor between them. Empty boxes are dropped;
+    /// the order is that of the first box of each target.
+    #[must_use]
+    pub(crate) fn emission_targets(&self, boxes: &[Aabb]) -> Vec<Aabb> {
+        let footprint = |b: Aabb| match self {
+            Self::Directional(l) => {
+                let (lo, hi, _) = l.footprint(b);
+                (lo, hi)
+            }
+        };
+        let overlap = |a: (Vec2, Vec2), b: (Vec2, Vec2)| {
+            a.0.x < b.1.x && b.0.x < a.1.x && a.0.y < b.1.y && b.0.y < a.1.y
+        };
+        let mut targets: Vec<(Aabb, (Vec2, Vec2))> = Vec::new();
+        for &b in boxes.iter().filter(|b| !b.is_empty()) {
+            let mut merged = b;
+            let mut print = footprint(merged);
+            // Absorb every target this one overlaps, until it overlaps none; it takes the place
+            // of the first one absorbed, so the order stays that of the first boxes.
+            let mut at = None;
+            while let Some(k) = targets.iter().position(|t| overlap(t.1, print)) {
+                let (other, _) = targets.remove(k);
+                at = Some(at.map_or(k, |a: usize| a.min(k)));
+                merged = merged.union(other);
+                print = footprint(merged);
+            }
+            let at = at.unwrap_or(targets.len());
+            targets.insert(at, (merged, print));
+        }
+        targets.into_iter().map(|(b, _)| b).collect()
+    }
+
     /// The grid of `photons` rays (at most) this light sends onto `target`, starting before
     /// anything in `scene`; `None` if `target` casts no shadow in the light (empty or edge-on).
     #[must_use]

@@ -149,7 +149,7 @@ fn trace_beams_impl(
     options: &TraceOptions,
     progress: Option<&Progress>,
 ) -> Result<BeamTrace> {
-    let Some((grids, t_eps)) = super::light_grids(scene, options, progress)? else {
+    let Some(grids) = super::light_grids(scene, options, progress)? else {
         return Ok(BeamTrace::default());
     };
     let mut out = BeamTrace::default();
@@ -159,15 +159,13 @@ fn trace_beams_impl(
         let bands = match options.acceleration {
             Acceleration::Auto => {
                 let two_level = two_level.get_or_insert_with(|| TwoLevel::build(scene));
-                trace_grid(scene, &*two_level, options, t_eps, &grid, progress)?
+                trace_grid(scene, &*two_level, options, &grid, progress)?
             }
             Acceleration::Bvh => {
                 let bvh = bvh.get_or_insert_with(|| Bvh::build(scene));
-                trace_grid(scene, &*bvh, options, t_eps, &grid, progress)?
+                trace_grid(scene, &*bvh, options, &grid, progress)?
             }
-            Acceleration::BruteForce => {
-                trace_grid(scene, &BruteForce, options, t_eps, &grid, progress)?
-            }
+            Acceleration::BruteForce => trace_grid(scene, &BruteForce, options, &grid, progress)?,
         };
         out.cells += grid.len();
         emitted += grid.photon_power().as_dvec3() * grid.len() as f64;
@@ -254,7 +252,6 @@ struct Tracer<'a, I> {
     scene: &'a Scene,
     intersector: &'a I,
     options: &'a TraceOptions,
-    t_eps: f32,
     grid: &'a EmissionGrid,
     space: RaySpace,
     inv: Vec3,
@@ -264,7 +261,6 @@ fn trace_grid<I: Prepared>(
     scene: &Scene,
     intersector: &I,
     options: &TraceOptions,
-    t_eps: f32,
     grid: &EmissionGrid,
     progress: Option<&Progress>,
 ) -> Result<Vec<Band>> {
@@ -273,7 +269,6 @@ fn trace_grid<I: Prepared>(
         scene,
         intersector,
         options,
-        t_eps,
         grid,
         space: RaySpace::new(&Ray::new(grid.point(0.0, 0.0), direction)),
         inv: direction.recip(),
@@ -405,12 +400,8 @@ impl<I: Prepared> Tracer<'_, I> {
                     if power.max_element() <= 0.0 {
                         return end(key, ENDED, first, arena);
                     }
-                    ray = Ray {
-                        origin: hit.position,
-                        direction,
-                        t_min: self.t_eps,
-                        t_max: f32::INFINITY,
-                    };
+                    let element = &object.elements()[hit.element as usize];
+                    ray = super::offset::leaving_ray(&hit, element, ray.direction, direction);
                     skip = Some((hit.object, hit.element));
                 }
             }

@@ -16,17 +16,52 @@ pub struct Ray {
     pub t_min: f32,
     /// Largest valid parameter (exclusive).
     pub t_max: f32,
+    /// The object the ray leaves and the parameter up to which that object's hits are refused:
+    /// its own surface, met again within the rounding of the point the ray starts from (see
+    /// [`leaving_ray`](super::offset::leaving_ray)). No object for a ray that leaves none.
+    pub(crate) leaving: Leaving,
+}
+
+/// The object a ray leaves and the band of parameters in which that object's own hits are
+/// rounding, not geometry.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Leaving {
+    /// The object's index, `u32::MAX` for none.
+    pub(crate) object: u32,
+    /// Hits on that object at `t <= self.t` are refused.
+    pub(crate) t: f32,
+}
+
+impl Leaving {
+    /// A ray that leaves no object.
+    pub(crate) const NONE: Self = Self {
+        object: u32::MAX,
+        t: f32::NEG_INFINITY,
+    };
+
+    /// `true` if a hit at `t` on `object` is the ray's own surface met again within rounding.
+    #[inline(always)]
+    pub(crate) fn refuses(&self, object: u32, t: f32) -> bool {
+        object == self.object && t <= self.t
+    }
 }
 
 impl Ray {
     /// A ray valid for every `t > 0`.
     #[must_use]
     pub fn new(origin: Vec3, direction: Vec3) -> Self {
+        Self::with_range(origin, direction, 0.0, f32::INFINITY)
+    }
+
+    /// A ray valid for `t_min < t < t_max`.
+    #[must_use]
+    pub fn with_range(origin: Vec3, direction: Vec3, t_min: f32, t_max: f32) -> Self {
         Self {
             origin,
             direction,
-            t_min: 0.0,
-            t_max: f32::INFINITY,
+            t_min,
+            t_max,
+            leaving: Leaving::NONE,
         }
     }
 
@@ -377,7 +412,9 @@ impl Intersector for BruteForce {
                     t_max: best.map_or(ray.t_max, |b| b.0),
                     ..*ray
                 };
-                if let Some(t) = test_element(test, &r, &space, object, ei) {
+                if let Some(t) = test_element(test, &r, &space, object, ei)
+                    && !ray.leaving.refuses(id.0, t)
+                {
                     best = Some((t, id, ei as u32));
                 }
             }

@@ -8,6 +8,7 @@ mod bvh;
 mod direction_grid;
 mod grid;
 mod intersect;
+mod offset;
 mod onward;
 mod optics;
 mod packed;
@@ -296,8 +297,9 @@ pub fn trace_photons(scene: &Scene, options: &TraceOptions) -> Result<Vec<Photon
 /// Traces photons from every light of `scene`, returning the photons stored on receivers (in
 /// emission order) and what became of the others.
 ///
-/// Each light sends a grid of rays over the projection of the refractive objects' bounds
-/// ([`Light::emission_grid`](crate::scene::Light::emission_grid)). A ray that hits a refractive
+/// Each light sends a grid of rays over the projection of each refractive object's bounds
+/// ([`Light::emission_grid`](crate::scene::Light::emission_grid)), one grid for objects whose
+/// projections overlap, so no ray is spent on the gaps between objects apart. A ray that hits a refractive
 /// element is refracted by Snell's law (entering when it meets the element's front, the side its
 /// normal points to, from air of index 1, and leaving into air otherwise), its power scaled by
 /// the Fresnel transmittance and, on entering, by the object's transmittance colour; past the
@@ -365,7 +367,7 @@ fn trace(
 ) -> Result<(Vec<Photon>, TraceStats)> {
     let mut stats = TraceStats::default();
     let mut photons = Vec::new();
-    let Some((grids, t_eps)) = light_grids(scene, options, progress)? else {
+    let Some(grids) = light_grids(scene, options, progress)? else {
         return Ok((photons, stats));
     };
     let mut emitted_power = glam::DVec3::ZERO;
@@ -392,25 +394,16 @@ fn trace(
                     Normals::Interpolated => None,
                 };
                 let parts = (two_level, first.as_ref(), onward.as_ref());
-                trace_grid(scene, parts, options, t_eps, &grid, seed, progress)?
+                trace_grid(scene, parts, options, &grid, seed, progress)?
             }
             Acceleration::Bvh => {
                 let bvh = bvh.get_or_insert_with(|| Bvh::build(scene));
-                trace_grid(
-                    scene,
-                    (&*bvh, None, None),
-                    options,
-                    t_eps,
-                    &grid,
-                    seed,
-                    progress,
-                )?
+                trace_grid(scene, (&*bvh, None, None), options, &grid, seed, progress)?
             }
             Acceleration::BruteForce => trace_grid(
                 scene,
                 (&BruteForce, None, None),
                 options,
-                t_eps,
                 &grid,
                 seed,
                 progress,
@@ -437,11 +430,12 @@ fn trace(
     Ok((photons, stats))
 }
 
-/// Every light's emission grid with its jitter seed, and the ray offset `t_eps`.
-type LightGrids = (Vec<(EmissionGrid, u64)>, f32);
+/// Every light's emission grid with its jitter seed.
+type LightGrids = Vec<(EmissionGrid, u64)>;
 
-/// Every light's emission grid, with its jitter seed, and the offset of rays leaving an element;
-/// `None` if no light sends power onto the refractive objects. Validates the options and starts
+/// Every light's emission grids (one per target: see
+/// [`Light::emission_targets`](crate::scene::Light::emission_targets)), each with its jitter
+/// seed; `None` if no light sends power onto the refractive objects. Validates the options and starts
 /// `progress` on the whole job.
 fn light_grids(
     scene: &Scene,
@@ -455,39 +449,50 @@ fn light_grids(
     if scene.lights().is_empty() {
         return Err(Error::NoLight);
     }
-    let target = scene.refractive_bounds();
+    let boxes: Vec<_> = scene
+        .objects()
+        .iter()
+        .filter(|o| matches!(o.material(), Material::Refractive(_)))
+        .map(crate::scene::Object::bounds)
+        .collect();
     let bounds = scene.bounds();
-    let powers: Vec<f64> = scene
+    // Each light's targets (the refractive objects, those whose footprints overlap merged) and
+    // the power it sends onto each.
+    let targets: Vec<Vec<(crate::scene::Aabb, f64)>> = scene
         .lights()
         .iter()
-        .map(|l| l.power_onto(target))
+        .map(|l| {
+            l.emission_targets(&boxes)
+                .into_iter()
+                .map(|t| (t, l.power_onto(t)))
+                .collect()
+        })
         .collect();
-    let total: f64 = powers.iter().sum();
+    let total: f64 = targets.iter().flatten().map(|t| t.1).sum();
     if total.is_nan() || total <= 0.0 {
         return Ok(None);
     }
-    // Offsets scale with the scene so that a ray leaving an element does not hit its neighbour
-    // at the shared edge it left through.
-    let t_eps = 1e-6 * bounds.size().length().max(1e-6);
-    // Every light's grid first, so that the progress knows the whole job.
+    // Every grid first, so that the progress knows the whole job.
     let mut grids = Vec::new();
     let mut first_index = 0u64;
-    for (index, (light, power)) in scene.lights().iter().zip(&powers).enumerate() {
-        let share = ((options.photons as f64 * (power / total)).round() as usize).max(1);
-        let Some(grid) = light.emission_grid(target, bounds, share) else {
-            continue;
-        };
-        let light_power = grid.photon_power().as_dvec3() * grid.len() as f64;
-        if !grid.photon_power().is_finite() || !light_power.as_vec3().is_finite() {
-            return Err(Error::NonFinitePower { light: index });
+    for (index, (light, targets)) in scene.lights().iter().zip(&targets).enumerate() {
+        for &(target, power) in targets {
+            let share = ((options.photons as f64 * (power / total)).round() as usize).max(1);
+            let Some(grid) = light.emission_grid(target, bounds, share) else {
+                continue;
+            };
+            let light_power = grid.photon_power().as_dvec3() * grid.len() as f64;
+            if !grid.photon_power().is_finite() || !light_power.as_vec3().is_finite() {
+                return Err(Error::NonFinitePower { light: index });
+            }
+            grids.push((grid, options.seed.wrapping_add(first_index)));
+            first_index += grid.len() as u64;
         }
-        grids.push((grid, options.seed.wrapping_add(first_index)));
-        first_index += grid.len() as u64;
     }
     if let Some(p) = progress {
         p.start(first_index);
     }
-    Ok(Some((grids, t_eps)))
+    Ok(Some(grids))
 }
 
 /// The photons of one light's `grid`, in blocks traced in parallel, each keeping its photons in
@@ -497,7 +502,6 @@ fn trace_grid<I: Prepared>(
     scene: &Scene,
     (intersector, first_hits, onward): (&I, Option<&DirectionGrid>, Option<&Onward<'_>>),
     options: &TraceOptions,
-    t_eps: f32,
     grid: &EmissionGrid,
     seed: u64,
     progress: Option<&Progress>,
@@ -535,15 +539,7 @@ fn trace_grid<I: Prepared>(
                     grid: first_hits.map(|g| (g, ab)),
                     onward,
                 };
-                match trace_one(
-                    scene,
-                    intersector,
-                    options,
-                    t_eps,
-                    ray,
-                    first,
-                    grid.photon_power(),
-                ) {
+                match trace_one(scene, intersector, options, ray, first, grid.photon_power()) {
                     Fate::Stored(p) => stored.push(p),
                     Fate::Direct => counts.direct += 1,
                     Fate::Escaped => counts.escaped += 1,
@@ -603,7 +599,6 @@ fn trace_one<I: Prepared>(
     scene: &Scene,
     intersector: &I,
     options: &TraceOptions,
-    t_eps: f32,
     mut ray: Ray,
     first: FirstRay<'_>,
     mut power: Rgb,
@@ -676,12 +671,7 @@ fn trace_one<I: Prepared>(
                 if power.max_element() <= 0.0 {
                     return Fate::Absorbed;
                 }
-                ray = Ray {
-                    origin: hit.position,
-                    direction,
-                    t_min: t_eps,
-                    t_max: f32::INFINITY,
-                };
+                ray = offset::leaving_ray(&hit, element, ray.direction, direction);
                 skip = Some((hit.object, hit.element));
             }
         }

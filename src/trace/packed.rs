@@ -288,6 +288,8 @@ pub(crate) struct Closest {
     pub(crate) id: Option<(u32, u32)>,
     /// [`Closest::t_max`], kept up to date by [`Closest::offer`].
     bound: f32,
+    /// The ray's own surface, whose hits within rounding [`Closest::offer`] refuses.
+    leaving: super::intersect::Leaving,
 }
 
 impl Closest {
@@ -297,6 +299,7 @@ impl Closest {
             t: ray.t_max,
             id: None,
             bound: ray.t_max,
+            leaving: ray.leaving,
         }
     }
 
@@ -318,9 +321,13 @@ impl Closest {
         })
     }
 
-    /// Takes the hit `(t, id)` if it is nearer, or as near with a lower (object, element).
+    /// Takes the hit `(t, id)` if it is nearer, or as near with a lower (object, element), and
+    /// is not the ray's own surface met again within rounding.
     #[inline]
     pub(crate) fn offer(&mut self, t: f32, id: (u32, u32)) {
+        if self.leaving.refuses(id.0, t) {
+            return;
+        }
         let better = match self.id {
             None => true,
             Some(best) => t < self.t || (t == self.t && id < best),

@@ -1,0 +1,148 @@
+//! Where a ray leaving a surface starts and which parameters it accepts: from a bound on the
+//! rounding of its hit point, not from the scene's size.
+//!
+//! A hit point computed as `origin + t * direction` in `f32` lies off the element's plane by the
+//! rounding of `t` and of the sum, which grows with the ray's origin and length. The leaving ray
+//! starts from that point put back on the plane in `f64` (then rounded once to `f32`), so its
+//! distance from the plane is a few units in the last place of its own coordinates, whatever
+//! the previous ray's origin was. Any plane through the point (the element's own, a neighbour's
+//! at a shared edge, a receiver the object rests on) is then met by the new ray within
+//! `ERROR_ULPS` units of the point's magnitude, divided by the cosine between the ray and the
+//! plane (the band, [`leaving_ray`]):
+//!
+//! - hits on the object being left are refused inside the band: they are its own surface met
+//!   again through rounding (a neighbour at the edge the ray leaves through);
+//! - hits on other objects are accepted from the band's far side, `-band`, when the ray crosses
+//!   the surface (transmitted): a receiver touching the object there (glass resting on a table)
+//!   lies on the side the ray goes to, so the light that leaves the object lands on it; and from
+//!   `+band` when the ray turns back (reflected), since what touches the surface lies on the side
+//!   the ray does not go to.
+//!
+//! Thin objects refract at both faces at any scene scale as long as they are thicker than the
+//! band, which is relative to their own coordinates.
+
+use glam::{DVec3, Vec3};
+
+use super::intersect::{Hit, Leaving, Ray};
+use crate::scene::Element;
+
+/// The bound, in `f32` epsilons of the point's largest coordinate, on the distance from the
+/// leaving point at which a plane through it is met: the ray-plane parameter's numerator
+/// `n . o + d` rounds by at most about 7 epsilons of `|o|` for a plane through `o`, the point's
+/// rounding to `f32` adds one, the plane's own rounded normal and offset about two; doubled.
+pub(crate) const ERROR_ULPS: f32 = 16.0;
+
+/// The smallest cosine between the leaving ray and the element's plane used to turn the band's
+/// distance into a parameter: a ray grazing the plane keeps a band of at most 64 distances.
+const MIN_COSINE: f32 = 1.0 / 64.0;
+
+/// The ray that leaves `element` at `hit`, having arrived along `incident`, along `direction`
+/// (a unit vector): it starts at the hit point put back on the element's plane, accepts hits on
+/// other objects past `-band` if it crosses the plane (`+band` if it turns back) and on the
+/// object it leaves past `+band`, where `band` bounds the rounding of the point (see the module's
+/// documentation).
+#[inline]
+pub(crate) fn leaving_ray(hit: &Hit, element: &Element, incident: Vec3, direction: Vec3) -> Ray {
+    let n = element.normal();
+    let origin = onto_plane(hit.position, n, element.offset());
+    let distance = ERROR_ULPS * f32::EPSILON * origin.abs().max_element();
+    let cosine = direction.dot(n).abs().max(MIN_COSINE);
+    let band = distance / cosine;
+    let crosses = (incident.dot(n) < 0.0) == (direction.dot(n) < 0.0);
+    Ray {
+        origin,
+        direction,
+        t_min: if crosses { -band } else { band },
+        t_max: f32::INFINITY,
+        leaving: Leaving {
+            object: hit.object.0,
+            t: band,
+        },
+    }
+}
+
+/// `p` moved along the unit normal `n` onto the plane `n . x + offset = 0`, in `f64`: its
+/// distance from the plane is then the rounding of the result to `f32` alone.
+#[inline]
+fn onto_plane(p: Vec3, n: Vec3, offset: f32) -> Vec3 {
+    let (p64, n64) = (p.as_dvec3(), n.as_dvec3());
+    let s = (n64.dot(p64) + f64::from(offset)) / n64.length_squared();
+    let q: DVec3 = p64 - n64 * s;
+    // A point that is not finite (no hit has one) stays as it is rather than becoming NaN.
+    if q.is_finite() { q.as_vec3() } else { p }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::ObjectId;
+
+    fn hit_at(p: Vec3) -> Hit {
+        Hit {
+            t: 1.0,
+            position: p,
+            object: ObjectId(0),
+            element: 0,
+        }
+    }
+
+    /// A square element of the plane `n . x + offset = 0` (`n` a unit vector), its corners
+    /// counter-clockwise about `n`.
+    fn plane(n: Vec3, offset: f32) -> Element {
+        let (u, v) = n.any_orthonormal_pair();
+        let c = -n * offset;
+        let corners = [c - u - v, c + u - v, c + u + v, c - u + v];
+        Element::new(0, 0, &corners).unwrap()
+    }
+
+    #[test]
+    fn an_axis_plane_point_lands_exactly_on_it() {
+        let e = plane(Vec3::NEG_Z, 0.0);
+        let p = Vec3::new(0.3, -0.7, 1.0e-7);
+        let r = leaving_ray(&hit_at(p), &e, Vec3::NEG_Z, Vec3::NEG_Z);
+        assert_eq!(r.origin.z, 0.0);
+        assert_eq!(r.origin.x, 0.3);
+        // Transmitted: other objects from below zero, its own from above.
+        assert!(r.t_min < 0.0 && r.leaving.t > 0.0);
+        assert_eq!(r.t_min, -r.leaving.t);
+    }
+
+    #[test]
+    fn a_reflected_ray_refuses_the_band_on_every_object() {
+        let e = plane(Vec3::Z, -1.0);
+        let r = leaving_ray(&hit_at(Vec3::new(0.0, 0.0, 1.0)), &e, Vec3::NEG_Z, Vec3::Z);
+        assert!(r.t_min > 0.0);
+        assert_eq!(r.t_min, r.leaving.t);
+    }
+
+    #[test]
+    fn the_band_is_relative_to_the_point_not_to_any_scene() {
+        let e = plane(Vec3::Z, 0.0);
+        let near = leaving_ray(
+            &hit_at(Vec3::new(1.0, 0.0, 0.0)),
+            &e,
+            Vec3::NEG_Z,
+            Vec3::NEG_Z,
+        );
+        let far = leaving_ray(
+            &hit_at(Vec3::new(1e4, 0.0, 0.0)),
+            &e,
+            Vec3::NEG_Z,
+            Vec3::NEG_Z,
+        );
+        assert_eq!(near.leaving.t, ERROR_ULPS * f32::EPSILON);
+        assert_eq!(far.leaving.t, ERROR_ULPS * f32::EPSILON * 1e4);
+    }
+
+    #[test]
+    fn a_tilted_plane_point_is_within_rounding_of_it() {
+        let e = plane(Vec3::new(0.3, -0.4, 1.0).normalize(), -2.5);
+        let (n, offset) = (e.normal(), e.offset());
+        let p = Vec3::new(10.0, 3.0, 0.0);
+        let p = p - n * (n.dot(p) + offset) + Vec3::splat(1e-4);
+        let r = leaving_ray(&hit_at(p), &e, -n, -n);
+        let d = n.as_dvec3().dot(r.origin.as_dvec3()) + f64::from(offset);
+        let magnitude = f64::from(r.origin.abs().max_element());
+        assert!(d.abs() <= f64::from(f32::EPSILON) * magnitude, "{d}");
+    }
+}

@@ -1,0 +1,257 @@
+//! Rays leaving a surface start from a bound on their hit point's rounding, not from the scene's
+//! size: glass resting on a receiver lights it, thin glass refracts at both faces under a huge
+//! floor, and a closed jagged object lets no photon out after one crossing, under every
+//! accelerator and for beams as for photons.
+
+use caustics::scene::{DirectionalLight, Material, Object, Scene, surfaces};
+use caustics::trace::{
+    Acceleration, ElementTest, TraceOptions, trace_beams, trace_photons_with_stats,
+};
+use glam::{Vec2, Vec3};
+
+const ACCELERATIONS: [Acceleration; 3] = [
+    Acceleration::Auto,
+    Acceleration::Bvh,
+    Acceleration::BruteForce,
+];
+
+/// A closed box from `lo` to `hi`, its six faces wound outwards.
+fn cuboid(lo: Vec3, hi: Vec3, material: Material) -> Object {
+    let p = |x: bool, y: bool, z: bool| {
+        Vec3::new(
+            if x { hi.x } else { lo.x },
+            if y { hi.y } else { lo.y },
+            if z { hi.z } else { lo.z },
+        )
+    };
+    let positions: Vec<Vec3> = (0..8)
+        .map(|i| p(i & 1 != 0, i & 2 != 0, i & 4 != 0))
+        .collect();
+    let faces: Vec<Vec<u32>> = vec![
+        vec![0, 2, 3, 1], // z = lo, facing -z
+        vec![4, 5, 7, 6], // z = hi, facing +z
+        vec![0, 1, 5, 4], // y = lo, facing -y
+        vec![2, 6, 7, 3], // y = hi, facing +y
+        vec![0, 4, 6, 2], // x = lo, facing -x
+        vec![1, 3, 7, 5], // x = hi, facing +x
+    ];
+    Object::new(positions, faces, material).unwrap()
+}
+
+/// A slab of two faces only, `z = top` facing up over the square `[-half, half]^2` and
+/// `z = top - thickness` facing down, wider by twice the thickness on every side so that all
+/// that enters the top leaves by the bottom: along the direction it came.
+fn two_face_slab(half: f32, top: f32, thickness: f32, ior: f32) -> Object {
+    let bottom = top - thickness;
+    let wide = half + 2.0 * thickness;
+    let positions = vec![
+        Vec3::new(-half, -half, top),
+        Vec3::new(half, -half, top),
+        Vec3::new(half, half, top),
+        Vec3::new(-half, half, top),
+        Vec3::new(-wide, -wide, bottom),
+        Vec3::new(wide, -wide, bottom),
+        Vec3::new(wide, wide, bottom),
+        Vec3::new(-wide, wide, bottom),
+    ];
+    let faces = vec![vec![0, 1, 2, 3], vec![4, 7, 6, 5]];
+    Object::new(positions, faces, Material::refractive(ior).unwrap()).unwrap()
+}
+
+fn floor(half: f32) -> Object {
+    surfaces::rectangle(
+        Vec2::splat(-half),
+        Vec2::splat(half),
+        0.0,
+        Material::receiver(),
+    )
+    .unwrap()
+}
+
+/// Transmittance of one interface at normal incidence from air into index `n` (or back).
+fn normal_transmittance(n: f32) -> f64 {
+    let r = f64::from((n - 1.0) / (n + 1.0));
+    1.0 - r * r
+}
+
+#[test]
+fn glass_resting_on_the_floor_lights_it() {
+    let ior = 1.5;
+    let expected = 1.0 * normal_transmittance(ior).powi(2);
+    for lift in [0.0f32, 1e-6] {
+        let mut scene = Scene::new();
+        scene.add_object(cuboid(
+            Vec3::new(0.0, 0.0, lift),
+            Vec3::new(1.0, 1.0, lift + 1.0),
+            Material::refractive(ior).unwrap(),
+        ));
+        scene.add_object(floor(2.0));
+        scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::ONE).unwrap());
+        for acceleration in ACCELERATIONS {
+            for test in [ElementTest::Watertight, ElementTest::Paper] {
+                let options = TraceOptions::default()
+                    .photons(40_000)
+                    .acceleration(acceleration)
+                    .element_test(test);
+                let (photons, stats) = trace_photons_with_stats(&scene, &options).unwrap();
+                // Area 1 under irradiance 1: 1 W enters, (1 - R)^2 of it leaves the bottom.
+                let stored = f64::from(stats.stored_power.x);
+                assert!(
+                    (stored - expected).abs() <= 1e-4 * expected,
+                    "lift {lift} {acceleration:?} {test:?}: stored {stored} W, expected {expected} \
+                     ({} photons, {} escaped)",
+                    photons.len(),
+                    stats.escaped
+                );
+                assert_eq!(stats.escaped, 0, "lift {lift} {acceleration:?} {test:?}");
+                assert!(photons.iter().all(|p| p.position.z == 0.0));
+            }
+            let beams = trace_beams(
+                &scene,
+                &TraceOptions::default()
+                    .photons(10_000)
+                    .acceleration(acceleration),
+            )
+            .unwrap();
+            let stored = f64::from(beams.stored_power.x);
+            assert!(
+                (stored - expected).abs() <= 1e-4 * expected,
+                "beams, lift {lift} {acceleration:?}: {stored} W of {expected}"
+            );
+        }
+    }
+}
+
+/// Photons through a parallel-faced slab of `thickness` at height 1 under a floor `half_floor`
+/// wide on a side, with an oblique light: each must leave along the light's direction.
+///
+/// The slab's bottom is wider than its top, so rays also meet the bottom's rim from above and
+/// are bent (an open surface's artefact, not the case tested); bent by that second face only,
+/// they land beyond `x = 1.5`, while whatever enters the top lands in `0.25 <= x <= 1.25`,
+/// `|y| <= 0.5` (0.75 per unit of drop, plus the slab's shift), where a tunnelled photon (bent
+/// once) lands too.
+fn slab_keeps_direction(thickness: f32, half_floor: f32) {
+    let light = Vec3::new(0.6, 0.0, -0.8);
+    let through_top = |p: Vec3| p.x < 1.4 && p.y.abs() < 0.5;
+    let mut scene = Scene::new();
+    scene.add_object(two_face_slab(0.5, 1.0, thickness, 1.5));
+    scene.add_object(floor(half_floor));
+    scene.add_light(DirectionalLight::new(light, Vec3::ONE).unwrap());
+    for acceleration in ACCELERATIONS {
+        let options = TraceOptions::default()
+            .photons(20_000)
+            .fresnel(false)
+            .acceleration(acceleration);
+        let (photons, stats) = trace_photons_with_stats(&scene, &options).unwrap();
+        let tested: Vec<_> = photons.iter().filter(|p| through_top(p.position)).collect();
+        assert!(
+            tested.len() > stats.emitted / 2,
+            "{thickness} under {half_floor}: {} of {} through the top",
+            tested.len(),
+            stats.emitted
+        );
+        let worst = tested
+            .iter()
+            .map(|p| (p.direction - light).abs().max_element())
+            .fold(0.0f32, f32::max);
+        assert!(
+            worst <= 1e-5,
+            "{thickness} m slab under a {} m floor, {acceleration:?}: a photon left {worst} off \
+             the light's direction",
+            2.0 * half_floor
+        );
+        let beams = trace_beams(
+            &scene,
+            &TraceOptions::default()
+                .photons(2_000)
+                .fresnel(false)
+                .acceleration(acceleration),
+        )
+        .unwrap();
+        let tested: Vec<_> = beams
+            .beams
+            .iter()
+            .filter(|b| through_top(b.corners.iter().sum::<Vec3>() / 4.0))
+            .collect();
+        assert!(tested.len() > beams.cells / 2, "{} beams", tested.len());
+        for b in tested {
+            assert!((b.direction - light).abs().max_element() <= 1e-5, "{b:?}");
+        }
+    }
+}
+
+#[test]
+fn a_tenth_of_a_millimetre_of_glass_under_a_400_m_floor_refracts_twice() {
+    slab_keeps_direction(1e-4, 200.0);
+}
+
+#[test]
+fn a_centimetre_of_glass_under_a_40_km_floor_refracts_twice() {
+    slab_keeps_direction(1e-2, 20_000.0);
+}
+
+/// A closed, jagged, flattened star-shaped mesh about `(0, 0, 0.5)`: a latitude-longitude sphere
+/// whose vertices' radii vary at random, triangulated, so every face is planar and the mesh is
+/// watertight.
+fn jagged_lens(seed: u64) -> Object {
+    let (rings, segments) = (12u32, 24u32);
+    let radius = |i: u64| 0.35 + 0.15 * caustics::sampling::uniform(seed, i, 0);
+    let mut positions = vec![Vec3::new(0.0, 0.0, 0.5 + 0.3 * radius(0))];
+    for r in 1..rings {
+        let theta = std::f32::consts::PI * r as f32 / rings as f32;
+        for s in 0..segments {
+            let phi = std::f32::consts::TAU * s as f32 / segments as f32;
+            let k = radius(u64::from(1 + (r - 1) * segments + s));
+            positions.push(Vec3::new(
+                k * theta.sin() * phi.cos(),
+                k * theta.sin() * phi.sin(),
+                0.5 + 0.3 * k * theta.cos(),
+            ));
+        }
+    }
+    positions.push(Vec3::new(0.0, 0.0, 0.5 - 0.3 * radius(9_999)));
+    let last = positions.len() as u32 - 1;
+    let at = |r: u32, s: u32| 1 + (r - 1) * segments + s % segments;
+    let mut faces = Vec::new();
+    for s in 0..segments {
+        faces.push(vec![0, at(1, s), at(1, s + 1)]);
+        faces.push(vec![last, at(rings - 1, s + 1), at(rings - 1, s)]);
+    }
+    for r in 1..rings - 1 {
+        for s in 0..segments {
+            faces.push(vec![at(r, s), at(r + 1, s), at(r + 1, s + 1)]);
+            faces.push(vec![at(r, s), at(r + 1, s + 1), at(r, s + 1)]);
+        }
+    }
+    Object::new(positions, faces, Material::refractive(1.5).unwrap()).unwrap()
+}
+
+#[test]
+fn a_closed_jagged_lens_lets_nothing_out_after_one_crossing_under_any_floor() {
+    for half in [0.6f32, 5.0, 50.0] {
+        for (seed, light) in [(1u64, Vec3::NEG_Z), (2, Vec3::new(0.3, -0.2, -1.0))] {
+            let mut scene = Scene::new();
+            scene.add_object(jagged_lens(seed));
+            scene.add_object(floor(half));
+            scene.add_light(DirectionalLight::new(light, Vec3::ONE).unwrap());
+            for acceleration in ACCELERATIONS {
+                // One specular event allowed: a photon stored after it left the closed lens
+                // without meeting its surface again.
+                let options = TraceOptions::default()
+                    .photons(4_096)
+                    .max_depth(1)
+                    .acceleration(acceleration);
+                let (photons, stats) = trace_photons_with_stats(&scene, &options).unwrap();
+                assert_eq!(
+                    photons.len(),
+                    0,
+                    "floor {} m, seed {seed}, {acceleration:?}: {} photons out after one \
+                     crossing",
+                    2.0 * half,
+                    photons.len()
+                );
+                assert!(stats.too_deep > stats.emitted / 4, "{stats:?}");
+            }
+        }
+    }
+}
