@@ -532,7 +532,11 @@ fn traces_are_the_same_with_every_accelerator() {
             let reference =
                 trace_photons(&scene, &options.acceleration(Acceleration::BruteForce)).unwrap();
             assert!(reference.len() > 15_000);
-            for a in [Acceleration::Auto, Acceleration::Bvh] {
+            for a in [
+                Acceleration::Auto,
+                Acceleration::PerLight,
+                Acceleration::Bvh,
+            ] {
                 let p = trace_photons(&scene, &options.acceleration(a)).unwrap();
                 assert!(p == reference, "{a:?} {normals:?} {test:?}");
             }
@@ -605,7 +609,7 @@ proptest! {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(96))]
 
-    /// A directional light's first hits, which `Acceleration::Auto` finds in a grid laid over the
+    /// A directional light's first hits, which `Acceleration::PerLight` (and `Auto` for many photons) finds in a grid laid over the
     /// light's emission plane, deciding most rays by the elements' edges seen along the light:
     /// whole traces match brute force bit for bit, for steep and folded displaced height fields,
     /// shards of glass above them and a floor, lights from any side above, and scenes far from
@@ -651,8 +655,10 @@ proptest! {
         let options = TraceOptions::default().photons(3_000).element_test(test);
         let reference =
             trace_photons(&scene, &options.acceleration(Acceleration::BruteForce)).unwrap();
-        let auto = trace_photons(&scene, &options.acceleration(Acceleration::Auto)).unwrap();
-        prop_assert!(auto == reference, "{} photons against {}", auto.len(), reference.len());
+        for a in [Acceleration::Auto, Acceleration::PerLight] {
+            let auto = trace_photons(&scene, &options.acceleration(a)).unwrap();
+            prop_assert!(auto == reference, "{a:?}: {} photons against {}", auto.len(), reference.len());
+        }
     }
 }
 
@@ -700,7 +706,11 @@ fn off_plane_quads_under_a_grazing_light_match_brute_force() {
         let reference =
             trace_photons(&scene, &options.acceleration(Acceleration::BruteForce)).unwrap();
         assert!(reference.len() > 100_000);
-        for a in [Acceleration::Auto, Acceleration::Bvh] {
+        for a in [
+            Acceleration::Auto,
+            Acceleration::PerLight,
+            Acceleration::Bvh,
+        ] {
             let p = trace_photons(&scene, &options.acceleration(a)).unwrap();
             let differ = p.iter().zip(&reference).filter(|(x, y)| x != y).count();
             assert!(
@@ -760,7 +770,7 @@ proptest! {
         let options = TraceOptions::default().photons(4_000).element_test(test);
         let reference =
             trace_photons(&scene, &options.acceleration(Acceleration::BruteForce)).unwrap();
-        for a in [Acceleration::Auto, Acceleration::Bvh] {
+        for a in [Acceleration::Auto, Acceleration::PerLight, Acceleration::Bvh] {
             let p = trace_photons(&scene, &options.acceleration(a)).unwrap();
             prop_assert!(p == reference, "{:?}: {} photons against {}", a, p.len(), reference.len());
         }

@@ -59,6 +59,9 @@ pub struct Sizes {
     pub texel_sweep: Vec<u32>,
     pub quad_sweep: Vec<u32>,
     pub brute_quads: Vec<u32>,
+    /// Light counts of the many-lights rows, each light with `light_photons`.
+    pub light_counts: Vec<usize>,
+    pub light_photons: usize,
 }
 
 impl Sizes {
@@ -75,6 +78,8 @@ impl Sizes {
             texel_sweep: vec![128, 256, 512, 1024],
             quad_sweep: vec![16, 32, 64, 128, 256],
             brute_quads: vec![16, 32, 64, 128],
+            light_counts: vec![1, 10, 100],
+            light_photons: 10_000,
         }
     }
 
@@ -91,6 +96,8 @@ impl Sizes {
             texel_sweep: vec![32, 64, 128, 256],
             quad_sweep: vec![8, 16, 32, 64],
             brute_quads: vec![8, 16, 32],
+            light_counts: vec![1, 10],
+            light_photons: 2_000,
         }
     }
 
@@ -229,6 +236,49 @@ fn measure(s: &Sizes, reps: usize) -> caustics::Result<Run> {
             run.bake = t_bake;
             at_main_size(s, reps, &pool, &photons, &map, &texture, &mut run)?;
         }
+    }
+
+    // Many lights of few photons each: the trace alone and the whole job.
+    for &n in &s.light_counts {
+        note(&format!(
+            "{n} lights x {} photons: trace, build, bake",
+            s.light_photons
+        ));
+        let mut lit = caustics::scene::Scene::new();
+        for o in scene.objects() {
+            lit.add_object(o.clone());
+        }
+        for i in 0..n {
+            // Directions spread over a cone about the vertical, the irradiance shared.
+            let (a, r) = (
+                i as f32 * 2.399_963,
+                0.3 * ((i as f32 + 0.5) / n as f32).sqrt(),
+            );
+            let d = Vec3::new(r * a.cos(), r * a.sin(), -1.0);
+            lit.add_light(caustics::scene::DirectionalLight::new(
+                d,
+                Vec3::splat(1000.0 / n as f32),
+            )?);
+        }
+        let options = TraceOptions::default().photons(n * s.light_photons);
+        let (t_trace, traced) = best(reps, || (), |()| trace_photons_with_stats(&lit, &options));
+        let (_, stats) = traced?;
+        let (t_job, r) = best(
+            reps,
+            || (),
+            |()| -> caustics::Result<CausticTexture> {
+                let p = caustics::trace::trace_photons(&lit, &options)?;
+                let m = PhotonMap::build(p)?;
+                bake_texture(&lit, floor, &m, &bake_options)
+            },
+        );
+        r?;
+        run.lights.push(report::LightsPoint {
+            lights: n,
+            emitted: stats.emitted,
+            trace: t_trace,
+            job: t_job,
+        });
     }
 
     // Elements: the BVH at the main photon count, brute force on fewer and scaled to it.

@@ -55,6 +55,18 @@ pub struct Run {
     pub brute: Vec<SweepPoint>,
     /// The 1-minute load average before and after the run (`/proc/loadavg`).
     pub load: (Option<String>, Option<String>),
+    /// Many lights of few photons each.
+    pub lights: Vec<LightsPoint>,
+}
+
+/// One row of the many-lights measurement.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct LightsPoint {
+    pub lights: usize,
+    pub emitted: usize,
+    /// The trace alone, and trace + build + bake.
+    pub trace: f64,
+    pub job: f64,
 }
 
 /// The 1-minute load average, if the system reports it.
@@ -272,6 +284,34 @@ impl<'a> Report<'a> {
                 String::new(),
             ],
         ];
+        let one = r.lights.first().copied().unwrap_or_default();
+        let mut rows = rows;
+        for l in &r.lights {
+            for (what, time, base) in [
+                ("trace", l.trace, one.trace),
+                ("trace + build + bake", l.job, one.job),
+            ] {
+                rows.push([
+                    format!(
+                        "{} light{}, {what}",
+                        l.lights,
+                        if l.lights == 1 { "" } else { "s" }
+                    ),
+                    format!(
+                        "{} photons ({} per light), {tex}",
+                        thousands(l.emitted),
+                        thousands(self.s.light_photons)
+                    ),
+                    ms(time),
+                    rate(l.emitted as f64 / time, "photons"),
+                    if l.lights == one.lights {
+                        String::new()
+                    } else {
+                        format!("{:.1}x one light", time / base)
+                    },
+                ]);
+            }
+        }
         let mut t = String::from(
             "| measurement | size | time | throughput | speed-up |\n| --- | --- | ---: | ---: | --- |\n",
         );
@@ -318,6 +358,32 @@ impl<'a> Report<'a> {
                 goal: "trace + build + bake <= 300 ms".into(),
                 measured: ms(r.pipeline),
                 met: judge(r.pipeline <= 0.300),
+            },
+            Target {
+                goal: "100 lights x 10k photons, trace + build + bake, <= 20x one light".into(),
+                measured: r
+                    .lights
+                    .iter()
+                    .find(|l| l.lights == 100)
+                    .zip(r.lights.first())
+                    .map_or_else(
+                        || "not run".into(),
+                        |(l, one)| {
+                            format!(
+                                "{:.1}x ({} against {})",
+                                l.job / one.job,
+                                ms(l.job),
+                                ms(one.job)
+                            )
+                        },
+                    ),
+                met: judge(
+                    r.lights
+                        .iter()
+                        .find(|l| l.lights == 100)
+                        .zip(r.lights.first())
+                        .is_some_and(|(l, one)| l.job <= 20.0 * one.job),
+                ),
             },
             Target {
                 goal: "<= 40 bytes per stored photon, tree included".into(),

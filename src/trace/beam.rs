@@ -157,7 +157,7 @@ fn trace_beams_impl(
     let mut emitted = glam::DVec3::ZERO;
     for (grid, _) in grids {
         let bands = match options.acceleration {
-            Acceleration::Auto => {
+            Acceleration::Auto | Acceleration::PerLight => {
                 let two_level = two_level.get_or_insert_with(|| TwoLevel::build(scene));
                 trace_grid(scene, &*two_level, options, &grid, progress)?
             }

@@ -51,24 +51,26 @@ pub struct Photon {
     pub element: u32,
 }
 
-/// How the intersections are found.
+/// How intersections are found. Every choice gives the same hits (the same elements at the same
+/// `t`, bit for bit), so the same photons and beams; they differ in speed alone.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum Acceleration {
-    /// The [`TwoLevel`] structure (the default): a uniform 2D grid for each object shaped like a
-    /// height field (a water surface), one SAH bounding volume hierarchy over every other element.
-    /// A directional light's first hits come from a grid over its emission plane (each element
-    /// listed by depth with its edges as seen along the light, which decide most rays without
-    /// the element test), and with [`Normals::Flat`] a photon's second hit skips the water's grid
-    /// where the element it leaves is clear of the rest of the water along its refracted
-    /// direction; both are built when tracing starts. The same hits as the others, bit for bit.
-    /// Measured on a 2-core machine: 1M photons through the examples' 128 x 128-quad
-    /// Fournier-Reeves water (32,768 triangles) onto the floor (flat normals) took 94 ms with 2
-    /// threads, the builds included, about 15,000 times faster than
-    /// [`Acceleration::BruteForce`] (`docs/PERFORMANCE.md`): about 1,070 instructions per photon
-    /// and about 400 million for the scene's and the light's structures (callgrind, one thread).
+    /// The [`TwoLevel`] structure over the scene (the default), built once for all lights: a
+    /// uniform 2D grid for each object shaped like a height field (a water surface), one SAH
+    /// bounding volume hierarchy over every other element. A directional light whose photons
+    /// are many against the scene's elements also gets structures of its own, built when its
+    /// photons are traced (as [`Acceleration::PerLight`]); a light of few photons uses the
+    /// scene's alone, so that many lights cost about their photons, not a build each.
+    /// `docs/PERFORMANCE.md` measures it.
     #[default]
     Auto,
+    /// [`Acceleration::Auto`] with every light's own structures built whatever its photon count:
+    /// the light's first hits from a grid over its emission plane (each element listed by depth
+    /// with its edges as seen along the light, which decide most rays without the element test),
+    /// and with [`Normals::Flat`] a photon's second hit without the water's grid where the
+    /// element it leaves is clear of the rest of the water along its refracted direction.
+    PerLight,
     /// One SAH bounding volume hierarchy over all elements ([`Bvh`]): for scenes without a
     /// height-field-like object, `Auto` is this.
     Bvh,
@@ -357,6 +359,15 @@ pub fn trace_photons_with_progress(
     trace(scene, options, Some(progress))
 }
 
+/// Photons of one emission grid per element of the scene from which
+/// [`Acceleration::Auto`] builds that grid's own structures (the first-hit grid over its
+/// emission plane and the second-hit shortcut). Their build visits every element of the scene
+/// and costs, per element, several times what they save per photon; below this many photons a
+/// grid's photons take the scene's structure alone, built once for all lights, so that many
+/// lights of few photons each cost about their photons, not a build each. Every structure gives
+/// the same hits, so the photons do not depend on it.
+const LIGHT_STRUCTURES_PAY: usize = 8;
+
 /// Photons traced per block: the grain of parallel work, progress and cancellation.
 const BLOCK: usize = 4096;
 
@@ -371,6 +382,7 @@ fn trace(
         return Ok((photons, stats));
     };
     let mut emitted_power = glam::DVec3::ZERO;
+    let elements: usize = scene.objects().iter().map(|o| o.elements().len()).sum();
     // Built at the first grid: a scene whose lights see nothing needs none.
     let (mut bvh, mut two_level) = (None, None);
     for (grid, seed) in grids {
@@ -378,20 +390,26 @@ fn trace(
         // counting the rest; the blocks are joined in index order, so the result does not depend
         // on the scheduling. Cancellation is checked before each block.
         let chunks = match options.acceleration {
-            Acceleration::Auto => {
-                // The light's first-hit grid does not need the scene's structure: both are
-                // built at once, each filling the other's serial parts.
+            Acceleration::Auto | Acceleration::PerLight => {
+                if let Some(p) = progress {
+                    p.check()?;
+                }
+                // The light's own structures only where its photons pay for them; its first-hit
+                // grid does not need the scene's structure: both are built at once, each filling
+                // the other's serial parts.
+                let own = options.acceleration == Acceleration::PerLight
+                    || grid.len() >= LIGHT_STRUCTURES_PAY * elements;
                 let (built, first) = rayon::join(
                     || two_level.is_none().then(|| TwoLevel::build(scene)),
-                    || DirectionGrid::build(scene, &grid),
+                    || own.then(|| DirectionGrid::build(scene, &grid)).flatten(),
                 );
                 let two_level: &TwoLevel = match built {
                     Some(built) => two_level.insert(built),
                     None => two_level.get_or_insert_with(|| TwoLevel::build(scene)),
                 };
                 let onward = match options.normals {
-                    Normals::Flat => Onward::build(scene, two_level, &grid, options),
-                    Normals::Interpolated => None,
+                    Normals::Flat if own => Onward::build(scene, two_level, &grid, options),
+                    _ => None,
                 };
                 let parts = (two_level, first.as_ref(), onward.as_ref());
                 trace_grid(scene, parts, options, &grid, seed, progress)?
