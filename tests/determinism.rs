@@ -87,3 +87,40 @@ fn seeds_change_the_jitter() {
     let b = trace_photons(&scene, &TraceOptions::default().photons(10_000).seed(2)).unwrap();
     assert_ne!(photon_bits(&a), photon_bits(&b));
 }
+
+/// Many lights of few photons each are traced together (their blocks in one parallel pass): the
+/// same photons at any thread count and under every accelerator, the lights in order.
+#[test]
+fn many_lights_are_deterministic_and_agree_with_brute_force() {
+    use caustics::trace::Acceleration;
+    let (mut scene, _) = wavy_pool();
+    for i in 0..6 {
+        let a = i as f32;
+        scene.add_light(
+            DirectionalLight::new(Vec3::new(0.1 * a.cos(), 0.1 * a.sin(), -1.0), Vec3::ONE)
+                .unwrap(),
+        );
+    }
+    let options = TraceOptions::default().photons(7_000);
+    let at = |threads: usize, acceleration: Acceleration| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| trace_photons(&scene, &options.acceleration(acceleration)).unwrap())
+    };
+    let reference = at(1, Acceleration::BruteForce);
+    assert!(!reference.is_empty());
+    for threads in [1, 2, 4] {
+        for acceleration in [
+            Acceleration::Auto,
+            Acceleration::PerLight,
+            Acceleration::Bvh,
+        ] {
+            assert!(
+                at(threads, acceleration) == reference,
+                "{threads} threads, {acceleration:?}"
+            );
+        }
+    }
+}

@@ -383,52 +383,61 @@ fn trace(
     };
     let mut emitted_power = glam::DVec3::ZERO;
     let elements: usize = scene.objects().iter().map(|o| o.elements().len()).sum();
+    // Whether a grid gets structures of its own (see `LIGHT_STRUCTURES_PAY`).
+    let own = |grid: &EmissionGrid| match options.acceleration {
+        Acceleration::PerLight => true,
+        Acceleration::Auto => grid.len() >= LIGHT_STRUCTURES_PAY * elements,
+        _ => false,
+    };
     // Built at the first grid: a scene whose lights see nothing needs none.
     let (mut bvh, mut two_level) = (None, None);
-    for (grid, seed) in grids {
-        // Blocks of photons traced in parallel, each keeping its photons in emission order and
-        // counting the rest; the blocks are joined in index order, so the result does not depend
-        // on the scheduling. Cancellation is checked before each block.
+    let mut rest = &grids[..];
+    while !rest.is_empty() {
+        // A grid with structures of its own is traced alone; the grids up to the next such one
+        // are traced together, their blocks in one parallel pass, so that lights of few photons
+        // each keep both threads busy.
+        let n = if own(&rest[0].0) {
+            1
+        } else {
+            rest.iter().position(|g| own(&g.0)).unwrap_or(rest.len())
+        };
+        let (run, tail) = rest.split_at(n);
+        rest = tail;
         let chunks = match options.acceleration {
             Acceleration::Auto | Acceleration::PerLight => {
                 if let Some(p) = progress {
                     p.check()?;
                 }
-                // The light's own structures only where its photons pay for them; its first-hit
-                // grid does not need the scene's structure: both are built at once, each filling
-                // the other's serial parts.
-                let own = options.acceleration == Acceleration::PerLight
-                    || grid.len() >= LIGHT_STRUCTURES_PAY * elements;
+                // The light's first-hit grid does not need the scene's structure: both are built
+                // at once, each filling the other's serial parts.
+                let single = own(&run[0].0).then_some(&run[0].0);
                 let (built, first) = rayon::join(
                     || two_level.is_none().then(|| TwoLevel::build(scene)),
-                    || own.then(|| DirectionGrid::build(scene, &grid)).flatten(),
+                    || single.and_then(|grid| DirectionGrid::build(scene, grid)),
                 );
                 let two_level: &TwoLevel = match built {
                     Some(built) => two_level.insert(built),
                     None => two_level.get_or_insert_with(|| TwoLevel::build(scene)),
                 };
-                let onward = match options.normals {
-                    Normals::Flat if own => Onward::build(scene, two_level, &grid, options),
+                let onward = match (options.normals, single) {
+                    (Normals::Flat, Some(grid)) => Onward::build(scene, two_level, grid, options),
                     _ => None,
                 };
                 let parts = (two_level, first.as_ref(), onward.as_ref());
-                trace_grid(scene, parts, options, &grid, seed, progress)?
+                trace_grids(scene, parts, options, run, progress)?
             }
             Acceleration::Bvh => {
                 let bvh = bvh.get_or_insert_with(|| Bvh::build(scene));
-                trace_grid(scene, (&*bvh, None, None), options, &grid, seed, progress)?
+                trace_grids(scene, (&*bvh, None, None), options, run, progress)?
             }
-            Acceleration::BruteForce => trace_grid(
-                scene,
-                (&BruteForce, None, None),
-                options,
-                &grid,
-                seed,
-                progress,
-            )?,
+            Acceleration::BruteForce => {
+                trace_grids(scene, (&BruteForce, None, None), options, run, progress)?
+            }
         };
-        stats.emitted += grid.len();
-        emitted_power += grid.photon_power().as_dvec3() * grid.len() as f64;
+        for (grid, _) in run {
+            stats.emitted += grid.len();
+            emitted_power += grid.photon_power().as_dvec3() * grid.len() as f64;
+        }
         join_blocks(&mut photons, &chunks);
         for (_, counts) in chunks {
             stats.direct += counts.direct;
@@ -513,30 +522,46 @@ fn light_grids(
     Ok(Some(grids))
 }
 
-/// The photons of one light's `grid`, in blocks traced in parallel, each keeping its photons in
-/// emission order and counting the rest; the blocks are returned in index order, so the result
-/// does not depend on the scheduling. Cancellation is checked before each block.
-fn trace_grid<I: Prepared>(
+/// The photons of `grids` (each with its jitter seed), in blocks traced in parallel, each
+/// keeping its photons in emission order and counting the rest; the blocks are returned in
+/// index order (grid by grid), so the result does not depend on the scheduling. Cancellation is
+/// checked before each block. `first_hits` and `onward`, a grid's own structures, are given
+/// only with a single grid.
+fn trace_grids<I: Prepared>(
     scene: &Scene,
     (intersector, first_hits, onward): (&I, Option<&DirectionGrid>, Option<&Onward<'_>>),
     options: &TraceOptions,
-    grid: &EmissionGrid,
-    seed: u64,
+    grids: &[(EmissionGrid, u64)],
     progress: Option<&Progress>,
 ) -> Result<Vec<(Vec<Photon>, Counts)>> {
-    // Every ray of the grid has the same direction: its ray space and reciprocal are computed
-    // once, the ray space moved to each origin.
-    let (origin, direction) = grid.ray(0, None);
-    let space = RaySpace::new(&Ray::new(origin, direction));
-    let inv = direction.recip();
-    let seed_hash = options.jitter.then(|| crate::sampling::hash_seed(seed));
-    let blocks = grid.len().div_ceil(BLOCK);
-    (0..blocks)
+    debug_assert!(grids.len() == 1 || (first_hits.is_none() && onward.is_none()));
+    // Every ray of a grid has the same direction: its ray space and reciprocal are computed
+    // once per grid, the ray space moved to each origin.
+    let prepared: Vec<(RaySpace, Vec3, Option<u64>)> = grids
+        .iter()
+        .map(|(grid, seed)| {
+            let (origin, direction) = grid.ray(0, None);
+            let seed_hash = options.jitter.then(|| crate::sampling::hash_seed(*seed));
+            (
+                RaySpace::new(&Ray::new(origin, direction)),
+                direction.recip(),
+                seed_hash,
+            )
+        })
+        .collect();
+    let blocks: Vec<(usize, usize)> = grids
+        .iter()
+        .enumerate()
+        .flat_map(|(g, (grid, _))| (0..grid.len().div_ceil(BLOCK)).map(move |b| (g, b)))
+        .collect();
+    blocks
         .into_par_iter()
-        .map(|b| {
+        .map(|(g, b)| {
             if let Some(p) = progress {
                 p.check()?;
             }
+            let grid = &grids[g].0;
+            let (space, inv, seed_hash) = prepared[g];
             let range = b * BLOCK..((b + 1) * BLOCK).min(grid.len());
             let n = range.len() as u64;
             let mut stored = Vec::with_capacity(range.len());
