@@ -604,3 +604,26 @@ mod hostile {
         }
     }
 }
+
+/// Beams run the same path loop as photons, through the same structures: every accelerator
+/// gives brute force's beams and photons, bit for bit, with flat and interpolated normals,
+/// including a light's own first-hit grid and second-hit shortcut (`PerLight`).
+#[test]
+fn beams_are_the_same_with_every_accelerator() {
+    use caustics::trace::Acceleration;
+    let (scene, _, _) = faceted();
+    for normals in [Normals::Flat, Normals::Interpolated] {
+        let options = TraceOptions::default().photons(3_000).normals(normals);
+        let reference =
+            trace_beams(&scene, &options.acceleration(Acceleration::BruteForce)).unwrap();
+        assert!(!reference.beams.is_empty());
+        for acceleration in [
+            Acceleration::Auto,
+            Acceleration::PerLight,
+            Acceleration::Bvh,
+        ] {
+            let beams = trace_beams(&scene, &options.acceleration(acceleration)).unwrap();
+            assert!(beams == reference, "{normals:?} {acceleration:?}");
+        }
+    }
+}

@@ -12,11 +12,10 @@
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
+use super::interface::interface;
 use super::intersect::Prepared;
-use super::{
-    Acceleration, BruteForce, Bvh, Hit, Photon, Ray, RaySpace, TraceOptions, TwoLevel, interface,
-    on_axis_plane,
-};
+use super::path::{self, Fate, FirstRay, Observer, Structures, on_axis_plane};
+use super::{GridWork, Hit, Photon, Ray, RaySpace, SceneLayer, TraceOptions};
 use crate::Rgb;
 use crate::error::Result;
 use crate::progress::Progress;
@@ -153,26 +152,28 @@ fn trace_beams_impl(
         return Ok(BeamTrace::default());
     };
     let mut out = BeamTrace::default();
-    let (mut bvh, mut two_level) = (None, None);
+    let mut layer = SceneLayer::default();
     let mut emitted = glam::DVec3::ZERO;
-    for (grid, _) in grids {
-        let bands = match options.acceleration {
-            Acceleration::Auto | Acceleration::PerLight => {
-                let two_level = two_level.get_or_insert_with(|| TwoLevel::build(scene));
-                trace_grid(scene, &*two_level, options, &grid, progress)?
+    for (run, single) in super::runs(scene, options, &grids) {
+        if let Some(p) = progress {
+            p.check()?;
+        }
+        for (grid, _) in run {
+            let work = BeamWork {
+                scene,
+                options,
+                grid,
+                progress,
+            };
+            // A grid with structures of its own is a run of one: it is the one they serve.
+            let bands = layer.with(scene, options, single, work)?;
+            out.cells += grid.len();
+            emitted += grid.photon_power().as_dvec3() * grid.len() as f64;
+            for band in bands {
+                out.beams.extend_from_slice(&band.beams);
+                out.photons.extend_from_slice(&band.photons);
+                out.rays += band.rays;
             }
-            Acceleration::Bvh => {
-                let bvh = bvh.get_or_insert_with(|| Bvh::build(scene));
-                trace_grid(scene, &*bvh, options, &grid, progress)?
-            }
-            Acceleration::BruteForce => trace_grid(scene, &BruteForce, options, &grid, progress)?,
-        };
-        out.cells += grid.len();
-        emitted += grid.photon_power().as_dvec3() * grid.len() as f64;
-        for band in bands {
-            out.beams.extend_from_slice(&band.beams);
-            out.photons.extend_from_slice(&band.photons);
-            out.rays += band.rays;
         }
     }
     out.emitted_power = emitted.as_vec3();
@@ -248,9 +249,31 @@ struct End {
 /// A corner of a cell or triangle: its grid coordinates and where its ray ended.
 type Corner = (Vec2, End);
 
+/// Tracing the beams of one grid.
+struct BeamWork<'a> {
+    scene: &'a Scene,
+    options: &'a TraceOptions,
+    grid: &'a EmissionGrid,
+    progress: Option<&'a Progress>,
+}
+
+impl GridWork for BeamWork<'_> {
+    type Output = Result<Vec<Band>>;
+
+    fn run<I: Prepared>(self, structures: Structures<'_, I>) -> Self::Output {
+        trace_grid(
+            self.scene,
+            structures,
+            self.options,
+            self.grid,
+            self.progress,
+        )
+    }
+}
+
 struct Tracer<'a, I> {
     scene: &'a Scene,
-    intersector: &'a I,
+    structures: Structures<'a, I>,
     options: &'a TraceOptions,
     grid: &'a EmissionGrid,
     space: RaySpace,
@@ -259,7 +282,7 @@ struct Tracer<'a, I> {
 
 fn trace_grid<I: Prepared>(
     scene: &Scene,
-    intersector: &I,
+    structures: Structures<'_, I>,
     options: &TraceOptions,
     grid: &EmissionGrid,
     progress: Option<&Progress>,
@@ -267,7 +290,7 @@ fn trace_grid<I: Prepared>(
     let direction = grid.direction();
     let tracer = Tracer {
         scene,
-        intersector,
+        structures,
         options,
         grid,
         space: RaySpace::new(&Ray::new(grid.point(0.0, 0.0), direction)),
@@ -304,6 +327,32 @@ fn trace_grid<I: Prepared>(
         .collect()
 }
 
+/// What a corner ray's path leaves behind: the hash of every element it meets, its refractive
+/// hits, and its first hit if that was refractive.
+struct Seen<'a> {
+    key: u64,
+    arena: &'a mut Vec<Hit>,
+    first: Option<(ObjectId, u32)>,
+}
+
+impl Observer for Seen<'_> {
+    fn hit(&mut self, hit: &Hit) {
+        self.key = mix(
+            self.key,
+            (u64::from(hit.object.0) << 32) | u64::from(hit.element),
+        );
+    }
+
+    fn refracted(&mut self, hit: &Hit) {
+        // Every hit before a refracted one was refracted too (a receiver ends the path): the
+        // first refracted hit is the path's first hit.
+        if self.first.is_none() {
+            self.first = Some((hit.object, hit.element));
+        }
+        self.arena.push(*hit);
+    }
+}
+
 /// Mixes `value` into the path hash `key` (a SplitMix64 step).
 fn mix(key: u64, value: u64) -> u64 {
     let mut z = (key ^ value).wrapping_add(0x9e37_79b9_7f4a_7c15);
@@ -320,22 +369,39 @@ const ENDED: u64 = 3 << 62;
 impl<I: Prepared> Tracer<'_, I> {
     /// The ray from grid coordinates `(a, b)`, followed to its end, its hits kept in `arena`.
     fn corner(&self, a: f32, b: f32, arena: &mut Vec<Hit>) -> Corner {
-        (Vec2::new(a, b), self.follow(self.grid.point(a, b), arena))
+        (Vec2::new(a, b), self.follow((a, b), arena))
     }
 
-    /// Follows the grid's ray from `origin` as [`trace_photons`](super::trace_photons) follows a
-    /// photon, hashing the elements it meets.
-    fn follow(&self, origin: Vec3, arena: &mut Vec<Hit>) -> End {
+    /// Follows the grid's ray from grid coordinates `ab` through the one path loop, as
+    /// [`trace_photons`](super::trace_photons) follows a photon, hashing the elements it meets.
+    fn follow(&self, ab: (f32, f32), arena: &mut Vec<Hit>) -> End {
         let start = arena.len() as u32;
-        let options = self.options;
-        let mut ray = Ray::new(origin, self.grid.direction());
-        let mut power = self.grid.photon_power();
-        let mut key = 0u64;
-        let mut depth = 0u32;
-        let mut skip = None;
-        let mut first = None;
-        let end = |key: u64, fate: u64, first, arena: &mut Vec<Hit>| End {
-            path: (start, arena.len() as u32 - start),
+        let origin = self.grid.point(ab.0, ab.1);
+        let first = FirstRay {
+            space: self.space.moved_to(origin),
+            inv: self.inv,
+            grid_coordinates: ab,
+        };
+        let mut seen = Seen {
+            key: 0,
+            arena,
+            first: None,
+        };
+        let ray = Ray::new(origin, self.grid.direction());
+        let power = self.grid.photon_power();
+        let fate = path::follow(
+            self.scene,
+            self.structures,
+            self.options,
+            ray,
+            first,
+            power,
+            &mut seen,
+        );
+        let Seen { key, arena, first } = seen;
+        let path = (start, arena.len() as u32 - start);
+        let ended = |fate: u64| End {
+            path,
             key: mix(key, fate),
             stored: false,
             position: Vec3::ZERO,
@@ -345,66 +411,21 @@ impl<I: Prepared> Tracer<'_, I> {
             element: 0,
             first,
         };
-        loop {
-            let found = if depth == 0 {
-                let space = self.space.moved_to(origin);
-                self.intersector.closest_hit_prepared(
-                    self.scene,
-                    &ray,
-                    &space,
-                    self.inv,
-                    skip,
-                    options.element_test,
-                )
-            } else {
-                self.intersector
-                    .closest_hit_with(self.scene, &ray, skip, options.element_test)
-            };
-            let Some(hit) = found else {
-                return end(key, ESCAPED, first, arena);
-            };
-            key = mix(
+        match fate {
+            Fate::Stored(p) => End {
                 key,
-                (u64::from(hit.object.0) << 32) | u64::from(hit.element),
-            );
-            let object = &self.scene.objects()[hit.object.index()];
-            match object.material() {
-                Material::Receiver(_) => {
-                    if depth == 0 {
-                        return end(key, DIRECT, first, arena);
-                    }
-                    let element = &object.elements()[hit.element as usize];
-                    return End {
-                        key,
-                        stored: true,
-                        position: on_axis_plane(hit.position, element),
-                        direction: ray.direction,
-                        power,
-                        object: hit.object,
-                        element: hit.element,
-                        first,
-                        path: (start, arena.len() as u32 - start),
-                    };
-                }
-                Material::Refractive(medium) => {
-                    if depth == options.max_depth {
-                        return end(key, ENDED, first, arena);
-                    }
-                    if depth == 0 {
-                        first = Some((hit.object, hit.element));
-                    }
-                    arena.push(hit);
-                    depth += 1;
-                    let direction =
-                        interface(object, hit, ray.direction, medium, options, &mut power);
-                    if power.max_element() <= 0.0 {
-                        return end(key, ENDED, first, arena);
-                    }
-                    let element = &object.elements()[hit.element as usize];
-                    ray = super::offset::leaving_ray(&hit, element, ray.direction, direction);
-                    skip = Some((hit.object, hit.element));
-                }
-            }
+                stored: true,
+                position: p.position,
+                direction: p.direction,
+                power: p.power,
+                object: p.object,
+                element: p.element,
+                first,
+                path,
+            },
+            Fate::Escaped => ended(ESCAPED),
+            Fate::Direct => ended(DIRECT),
+            Fate::TooDeep | Fate::Absorbed => ended(ENDED),
         }
     }
 

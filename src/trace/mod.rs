@@ -7,11 +7,14 @@ mod beam;
 mod bvh;
 mod direction_grid;
 mod grid;
+mod interface;
 mod intersect;
 mod offset;
 mod onward;
 mod optics;
+mod options;
 mod packed;
+mod path;
 mod two_level;
 
 pub(crate) use beam::invalid_reason as beam_invalid_reason;
@@ -22,6 +25,7 @@ pub use intersect::{
     intersect_element_watertight,
 };
 pub use optics::{Refraction, fresnel_transmittance, reflect, refract};
+pub use options::{Acceleration, Normals, TraceOptions};
 pub use two_level::TwoLevel;
 
 use glam::Vec3;
@@ -30,10 +34,11 @@ use rayon::prelude::*;
 use crate::Rgb;
 use crate::error::{Error, Result};
 use crate::progress::Progress;
-use crate::scene::{EmissionGrid, Material, ObjectId, Refractive, Scene};
+use crate::scene::{EmissionGrid, Material, ObjectId, Scene};
 use direction_grid::DirectionGrid;
 use intersect::Prepared;
 use onward::Onward;
+use path::{Fate, FirstRay, Structures};
 
 /// A photon stored on a receiver.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -49,203 +54,6 @@ pub struct Photon {
     pub object: ObjectId,
     /// The element of that receiver.
     pub element: u32,
-}
-
-/// How intersections are found. Every choice gives the same hits (the same elements at the same
-/// `t`, bit for bit), so the same photons and beams; they differ in speed alone.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-#[non_exhaustive]
-pub enum Acceleration {
-    /// The [`TwoLevel`] structure over the scene (the default), built once for all lights: a
-    /// uniform 2D grid for each object shaped like a height field (a water surface), one SAH
-    /// bounding volume hierarchy over every other element. A directional light whose photons
-    /// are many against the scene's elements also gets structures of its own, built when its
-    /// photons are traced (as [`Acceleration::PerLight`]); a light of few photons uses the
-    /// scene's alone, so that many lights cost about their photons, not a build each.
-    /// `docs/PERFORMANCE.md` measures it.
-    #[default]
-    Auto,
-    /// [`Acceleration::Auto`] with every light's own structures built whatever its photon count:
-    /// the light's first hits from a grid over its emission plane (each element listed by depth
-    /// with its edges as seen along the light, which decide most rays without the element test),
-    /// and with [`Normals::Flat`] a photon's second hit without the water's grid where the
-    /// element it leaves is clear of the rest of the water along its refracted direction.
-    PerLight,
-    /// One SAH bounding volume hierarchy over all elements ([`Bvh`]): for scenes without a
-    /// height-field-like object, `Auto` is this.
-    Bvh,
-    /// The paper's every-ray-against-every-element loop ([`BruteForce`]): the reference, slow on
-    /// large scenes.
-    BruteForce,
-}
-
-/// Which normal refracts a photon at a hit.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-#[non_exhaustive]
-pub enum Normals {
-    /// The element's own plane normal (the paper's polygons): exact for faceted objects (a
-    /// prism, a cut gem). On a tessellated smooth surface every facet sends a parallel beam, so the
-    /// caustic is a mosaic of the facets.
-    #[default]
-    Flat,
-    /// The vertex normals interpolated at the hit
-    /// ([`Object::interpolated_normal`](crate::scene::Object::interpolated_normal)): a tessellated
-    /// smooth surface (water) refracts as the smooth surface would, giving smooth caustic curves
-    /// already at coarse tessellations. Wrong across sharp edges, whose vertex normals are
-    /// averages. Where the interpolated normal would send a photon back through the plane it is
-    /// crossing, the flat normal is used for that event.
-    Interpolated,
-}
-
-/// Options of [`trace_photons`], built from [`TraceOptions::default`] by value:
-///
-/// ```
-/// use caustics::trace::TraceOptions;
-/// let options = TraceOptions::default().photons(250_000).seed(7).fresnel(false);
-/// assert_eq!(options.photon_count(), 250_000);
-/// ```
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TraceOptions {
-    photons: usize,
-    seed: u64,
-    jitter: bool,
-    fresnel: bool,
-    max_depth: u32,
-    acceleration: Acceleration,
-    normals: Normals,
-    element_test: ElementTest,
-    beam_subdivisions: u32,
-}
-
-impl TraceOptions {
-    /// The largest photon count accepted: 2^26 (67 million). Each stored [`Photon`] takes 44
-    /// bytes, and tracing holds them twice at its peak (per-thread lists, then the joined one), so
-    /// the cap bounds tracing's memory to about 6 GiB.
-    pub const MAX_PHOTONS: usize = 1 << 26;
-
-    /// The number of photons (rays) emitted in all, shared between the lights in proportion to
-    /// the power they send onto the refractive objects. Each light's grid has `nu x nv` rays, at
-    /// most its share. Default 100,000.
-    #[must_use]
-    pub fn photons(mut self, photons: usize) -> Self {
-        self.photons = photons;
-        self
-    }
-
-    /// The seed of the jitter. Default 0.
-    #[must_use]
-    pub fn seed(mut self, seed: u64) -> Self {
-        self.seed = seed;
-        self
-    }
-
-    /// Whether each ray starts at a random point of its grid cell (stratified sampling, drawn from
-    /// the seed and the photon index) rather than at the cell's centre (the paper's grid).
-    /// Default `true`: jitter breaks the moire between the grid and regular geometry.
-    #[must_use]
-    pub fn jitter(mut self, jitter: bool) -> Self {
-        self.jitter = jitter;
-        self
-    }
-
-    /// Whether the exact Fresnel transmittance scales the power at each refraction. Default
-    /// `true`; `false` is the paper's behaviour (all power transmitted).
-    #[must_use]
-    pub fn fresnel(mut self, fresnel: bool) -> Self {
-        self.fresnel = fresnel;
-        self
-    }
-
-    /// The most specular events (refractions and total internal reflections) a photon may
-    /// undergo; a photon needing more is dropped. Default 16.
-    #[must_use]
-    pub fn max_depth(mut self, max_depth: u32) -> Self {
-        self.max_depth = max_depth;
-        self
-    }
-
-    /// How intersections are found. Default [`Acceleration::Auto`]; all give the same hits (the
-    /// same elements at the same `t`, bit for bit), so the same photons.
-    #[must_use]
-    pub fn acceleration(mut self, acceleration: Acceleration) -> Self {
-        self.acceleration = acceleration;
-        self
-    }
-
-    /// Which normal refracts photons. Default [`Normals::Flat`], the paper's.
-    #[must_use]
-    pub fn normals(mut self, normals: Normals) -> Self {
-        self.normals = normals;
-        self
-    }
-
-    /// Which point-in-polygon test decides hits. Default [`ElementTest::Watertight`], which
-    /// guarantees that no photon slips through a closed mesh between elements, nor is counted
-    /// twice, even where the surface bends; [`ElementTest::Paper`] is the paper's test exactly.
-    #[must_use]
-    pub fn element_test(mut self, test: ElementTest) -> Self {
-        self.element_test = test;
-        self
-    }
-
-    /// How many times [`trace_beams`] splits a triangle of a cell whose corner rays part ways
-    /// (each split is in four) before tracing what is left as one photon. Default 3: a cell is
-    /// resolved down to 1/128 of its area where its corners part ways. At most
-    /// [`MAX_SUBDIVISIONS`]; photon tracing ignores it.
-    #[must_use]
-    pub fn beam_subdivisions(mut self, levels: u32) -> Self {
-        self.beam_subdivisions = levels;
-        self
-    }
-
-    /// The photon count asked for.
-    #[must_use]
-    pub fn photon_count(&self) -> usize {
-        self.photons
-    }
-
-    fn validate(&self) -> Result<()> {
-        if self.photons == 0 {
-            return Err(Error::ZeroPhotons);
-        }
-        if self.photons > Self::MAX_PHOTONS {
-            return Err(Error::TooManyPhotons {
-                requested: self.photons,
-                max: Self::MAX_PHOTONS,
-            });
-        }
-        if self.beam_subdivisions > MAX_SUBDIVISIONS {
-            return Err(Error::InvalidOption {
-                name: "beam_subdivisions",
-                value: f64::from(self.beam_subdivisions),
-                reason: "at most trace::MAX_SUBDIVISIONS (8) splits: 4^8 triangles per cell",
-            });
-        }
-        if self.max_depth == 0 {
-            return Err(Error::InvalidOption {
-                name: "max_depth",
-                value: 0.0,
-                reason: "a photon needs at least one specular event to be stored",
-            });
-        }
-        Ok(())
-    }
-}
-
-impl Default for TraceOptions {
-    fn default() -> Self {
-        Self {
-            photons: 100_000,
-            seed: 0,
-            jitter: true,
-            fresnel: true,
-            max_depth: 16,
-            acceleration: Acceleration::Auto,
-            normals: Normals::Flat,
-            element_test: ElementTest::Watertight,
-            beam_subdivisions: 3,
-        }
-    }
 }
 
 /// What became of the photons of a [`trace_photons_with_stats`] run.
@@ -276,15 +84,6 @@ struct Counts {
     escaped: usize,
     too_deep: usize,
     absorbed: usize,
-}
-
-/// What one traced ray became.
-enum Fate {
-    Stored(Photon),
-    Direct,
-    Escaped,
-    TooDeep,
-    Absorbed,
 }
 
 /// Traces photons from every light of `scene` and returns those stored on receivers, in emission
@@ -382,58 +181,22 @@ fn trace(
         return Ok((photons, stats));
     };
     let mut emitted_power = glam::DVec3::ZERO;
-    let elements: usize = scene.objects().iter().map(|o| o.elements().len()).sum();
-    // Whether a grid gets structures of its own (see `LIGHT_STRUCTURES_PAY`).
-    let own = |grid: &EmissionGrid| match options.acceleration {
-        Acceleration::PerLight => true,
-        Acceleration::Auto => grid.len() >= LIGHT_STRUCTURES_PAY * elements,
-        _ => false,
-    };
-    // Built at the first grid: a scene whose lights see nothing needs none.
-    let (mut bvh, mut two_level) = (None, None);
-    let mut rest = &grids[..];
-    while !rest.is_empty() {
-        // A grid with structures of its own is traced alone; the grids up to the next such one
-        // are traced together, their blocks in one parallel pass, so that lights of few photons
-        // each keep both threads busy.
-        let n = if own(&rest[0].0) {
-            1
-        } else {
-            rest.iter().position(|g| own(&g.0)).unwrap_or(rest.len())
-        };
-        let (run, tail) = rest.split_at(n);
-        rest = tail;
-        let chunks = match options.acceleration {
-            Acceleration::Auto | Acceleration::PerLight => {
-                if let Some(p) = progress {
-                    p.check()?;
-                }
-                // The light's first-hit grid does not need the scene's structure: both are built
-                // at once, each filling the other's serial parts.
-                let single = own(&run[0].0).then_some(&run[0].0);
-                let (built, first) = rayon::join(
-                    || two_level.is_none().then(|| TwoLevel::build(scene)),
-                    || single.and_then(|grid| DirectionGrid::build(scene, grid)),
-                );
-                let two_level: &TwoLevel = match built {
-                    Some(built) => two_level.insert(built),
-                    None => two_level.get_or_insert_with(|| TwoLevel::build(scene)),
-                };
-                let onward = match (options.normals, single) {
-                    (Normals::Flat, Some(grid)) => Onward::build(scene, two_level, grid, options),
-                    _ => None,
-                };
-                let parts = (two_level, first.as_ref(), onward.as_ref());
-                trace_grids(scene, parts, options, run, progress)?
-            }
-            Acceleration::Bvh => {
-                let bvh = bvh.get_or_insert_with(|| Bvh::build(scene));
-                trace_grids(scene, (&*bvh, None, None), options, run, progress)?
-            }
-            Acceleration::BruteForce => {
-                trace_grids(scene, (&BruteForce, None, None), options, run, progress)?
-            }
-        };
+    let mut layer = SceneLayer::default();
+    for (run, single) in runs(scene, options, &grids) {
+        if let Some(p) = progress {
+            p.check()?;
+        }
+        let chunks = layer.with(
+            scene,
+            options,
+            single,
+            PhotonWork {
+                scene,
+                options,
+                run,
+                progress,
+            },
+        )?;
         for (grid, _) in run {
             stats.emitted += grid.len();
             emitted_power += grid.photon_power().as_dvec3() * grid.len() as f64;
@@ -455,6 +218,122 @@ fn trace(
         .sum::<glam::DVec3>()
         .as_vec3();
     Ok((photons, stats))
+}
+
+/// The runs of `grids` traced together, each with the grid that gets structures of its own
+/// (see [`LIGHT_STRUCTURES_PAY`]): such a grid alone, else the grids up to the next such one,
+/// whose blocks are traced in one parallel pass so that lights of few photons each keep every
+/// thread busy. In grid order.
+fn runs<'g>(
+    scene: &Scene,
+    options: &TraceOptions,
+    grids: &'g [(EmissionGrid, u64)],
+) -> impl Iterator<Item = (&'g [(EmissionGrid, u64)], Option<&'g EmissionGrid>)> {
+    let elements: usize = scene.objects().iter().map(|o| o.elements().len()).sum();
+    let acceleration = options.acceleration;
+    let own = move |grid: &EmissionGrid| match acceleration {
+        Acceleration::PerLight => true,
+        Acceleration::Auto => grid.len() >= LIGHT_STRUCTURES_PAY * elements,
+        _ => false,
+    };
+    let mut rest = grids;
+    std::iter::from_fn(move || {
+        let first = rest.first()?;
+        let n = if own(&first.0) {
+            1
+        } else {
+            rest.iter().position(|g| own(&g.0)).unwrap_or(rest.len())
+        };
+        let (run, tail) = rest.split_at(n);
+        rest = tail;
+        Some((run, own(&first.0).then_some(&first.0)))
+    })
+}
+
+/// Work done over some grids with the structures chosen for them.
+pub(crate) trait GridWork {
+    type Output;
+    /// The work, its hits found by `structures`.
+    fn run<I: Prepared>(self, structures: Structures<'_, I>) -> Self::Output;
+}
+
+/// The scene's structures, built at the first grid that needs them and kept for the others: a
+/// scene whose lights see nothing needs none.
+#[derive(Default)]
+pub(crate) struct SceneLayer {
+    bvh: Option<Bvh>,
+    two_level: Option<TwoLevel>,
+}
+
+impl SceneLayer {
+    /// `work` done with the structures [`TraceOptions::acceleration`] chooses, `single` being
+    /// the grid that gets structures of its own, if any (built here, alongside the scene's
+    /// where those are not built yet, each filling the other's serial parts).
+    pub(crate) fn with<W: GridWork>(
+        &mut self,
+        scene: &Scene,
+        options: &TraceOptions,
+        single: Option<&EmissionGrid>,
+        work: W,
+    ) -> W::Output {
+        match options.acceleration {
+            Acceleration::Auto | Acceleration::PerLight => {
+                let missing = self.two_level.is_none();
+                let (built, first_hits) = rayon::join(
+                    || missing.then(|| TwoLevel::build(scene)),
+                    || single.and_then(|grid| DirectionGrid::build(scene, grid)),
+                );
+                let two_level: &TwoLevel = match built {
+                    Some(built) => self.two_level.insert(built),
+                    None => self.two_level.get_or_insert_with(|| TwoLevel::build(scene)),
+                };
+                let onward = match (options.normals, single) {
+                    (Normals::Flat, Some(grid)) => Onward::build(scene, two_level, grid, options),
+                    _ => None,
+                };
+                work.run(Structures {
+                    scene: two_level,
+                    first_hits: first_hits.as_ref(),
+                    onward: onward.as_ref(),
+                })
+            }
+            Acceleration::Bvh => {
+                let bvh: &Bvh = self.bvh.get_or_insert_with(|| Bvh::build(scene));
+                work.run(Structures {
+                    scene: bvh,
+                    first_hits: None,
+                    onward: None,
+                })
+            }
+            Acceleration::BruteForce => work.run(Structures {
+                scene: &BruteForce,
+                first_hits: None,
+                onward: None,
+            }),
+        }
+    }
+}
+
+/// Tracing the photons of a run of grids.
+struct PhotonWork<'a> {
+    scene: &'a Scene,
+    options: &'a TraceOptions,
+    run: &'a [(EmissionGrid, u64)],
+    progress: Option<&'a Progress>,
+}
+
+impl GridWork for PhotonWork<'_> {
+    type Output = Result<Vec<(Vec<Photon>, Counts)>>;
+
+    fn run<I: Prepared>(self, structures: Structures<'_, I>) -> Self::Output {
+        trace_grids(
+            self.scene,
+            structures,
+            self.options,
+            self.run,
+            self.progress,
+        )
+    }
 }
 
 /// Every light's emission grid with its jitter seed.
@@ -525,16 +404,17 @@ fn light_grids(
 /// The photons of `grids` (each with its jitter seed), in blocks traced in parallel, each
 /// keeping its photons in emission order and counting the rest; the blocks are returned in
 /// index order (grid by grid), so the result does not depend on the scheduling. Cancellation is
-/// checked before each block. `first_hits` and `onward`, a grid's own structures, are given
-/// only with a single grid.
+/// checked before each block. A grid's own structures are given only with a single grid.
 fn trace_grids<I: Prepared>(
     scene: &Scene,
-    (intersector, first_hits, onward): (&I, Option<&DirectionGrid>, Option<&Onward<'_>>),
+    structures: Structures<'_, I>,
     options: &TraceOptions,
     grids: &[(EmissionGrid, u64)],
     progress: Option<&Progress>,
 ) -> Result<Vec<(Vec<Photon>, Counts)>> {
-    debug_assert!(grids.len() == 1 || (first_hits.is_none() && onward.is_none()));
+    debug_assert!(
+        grids.len() == 1 || (structures.first_hits.is_none() && structures.onward.is_none())
+    );
     // Every ray of a grid has the same direction: its ray space and reciprocal are computed
     // once per grid, the ray space moved to each origin.
     let prepared: Vec<(RaySpace, Vec3, Option<u64>)> = grids
@@ -579,10 +459,10 @@ fn trace_grids<I: Prepared>(
                 let first = FirstRay {
                     space: space.moved_to(origin),
                     inv,
-                    grid: first_hits.map(|g| (g, ab)),
-                    onward,
+                    grid_coordinates: ab,
                 };
-                match trace_one(scene, intersector, options, ray, first, grid.photon_power()) {
+                let power = grid.photon_power();
+                match path::follow(scene, structures, options, ray, first, power, &mut ()) {
                     Fate::Stored(p) => stored.push(p),
                     Fate::Direct => counts.direct += 1,
                     Fate::Escaped => counts.escaped += 1,
@@ -625,167 +505,3 @@ const EMPTY_PHOTON: Photon = Photon {
     object: ObjectId(0),
     element: 0,
 };
-
-/// The ray space and reciprocal direction of a photon's first ray, the grid of its light's
-/// first hits with the ray's coordinates on it, and the shortcut of its second hits, where they
-/// exist.
-struct FirstRay<'a> {
-    space: RaySpace,
-    inv: Vec3,
-    grid: Option<(&'a DirectionGrid, (f32, f32))>,
-    onward: Option<&'a Onward<'a>>,
-}
-
-/// The fate of one photon emitted along `ray` with `power`; `first` is what is known of `ray`.
-#[inline]
-fn trace_one<I: Prepared>(
-    scene: &Scene,
-    intersector: &I,
-    options: &TraceOptions,
-    mut ray: Ray,
-    first: FirstRay<'_>,
-    mut power: Rgb,
-) -> Fate {
-    let mut depth = 0u32;
-    let mut skip = None;
-    loop {
-        let found = if depth == 0 {
-            let FirstRay {
-                space, inv, grid, ..
-            } = &first;
-            match grid {
-                Some((grid, ab)) => grid.closest(scene, &ray, space, *ab, options.element_test),
-                None => intersector.closest_hit_prepared(
-                    scene,
-                    &ray,
-                    space,
-                    *inv,
-                    skip,
-                    options.element_test,
-                ),
-            }
-        } else {
-            let shortcut = match (depth, first.onward, skip) {
-                (1, Some(onward), Some(left)) => {
-                    onward.closest(scene, &ray, left, options.element_test)
-                }
-                _ => None,
-            };
-            shortcut.unwrap_or_else(|| {
-                intersector.closest_hit_with(scene, &ray, skip, options.element_test)
-            })
-        };
-        let Some(hit) = found else {
-            return Fate::Escaped;
-        };
-        let object = &scene.objects()[hit.object.index()];
-        let element = &object.elements()[hit.element as usize];
-        match object.material() {
-            Material::Receiver(_) => {
-                if depth == 0 {
-                    return Fate::Direct;
-                }
-                return Fate::Stored(Photon {
-                    position: on_axis_plane(hit.position, element),
-                    direction: ray.direction,
-                    power,
-                    object: hit.object,
-                    element: hit.element,
-                });
-            }
-            Material::Refractive(medium) => {
-                if depth == options.max_depth {
-                    return Fate::TooDeep;
-                }
-                // A directional light's photons all meet an element's first hit alike: its
-                // event is known from the element.
-                let known = match (depth, first.onward) {
-                    (0, Some(onward)) => onward.first_event(&hit),
-                    _ => None,
-                };
-                depth += 1;
-                let direction = match known {
-                    Some((direction, after)) => {
-                        power = after;
-                        direction
-                    }
-                    None => interface(object, hit, ray.direction, medium, options, &mut power),
-                };
-                if power.max_element() <= 0.0 {
-                    return Fate::Absorbed;
-                }
-                ray = offset::leaving_ray(&hit, element, ray.direction, direction);
-                skip = Some((hit.object, hit.element));
-            }
-        }
-    }
-}
-
-/// What the refractive `hit` of `object` (of `medium`) does to a photon travelling along
-/// `incident` with `power`: its new direction, `power` scaled by the Fresnel transmittance and,
-/// on entering, by the medium's transmittance (unchanged by a total internal reflection).
-#[inline]
-pub(crate) fn interface(
-    object: &crate::scene::Object,
-    hit: Hit,
-    incident: Vec3,
-    medium: &Refractive,
-    options: &TraceOptions,
-    power: &mut Rgb,
-) -> Vec3 {
-    let element = &object.elements()[hit.element as usize];
-    let ior = element.ior_override().unwrap_or(medium.ior());
-    let flat = element.normal();
-    let entering = incident.dot(flat) < 0.0;
-    let (n1, n2) = if entering { (1.0, ior) } else { (ior, 1.0) };
-    let event = match options.normals {
-        Normals::Flat => refract(incident, flat, n1, n2),
-        Normals::Interpolated => {
-            let smooth = object.interpolated_normal(hit.element as usize, hit.position);
-            let event = refract(incident, smooth, n1, n2);
-            if crosses_as_it_should(&event, incident, flat) {
-                event
-            } else {
-                refract(incident, flat, n1, n2)
-            }
-        }
-    };
-    match event {
-        Refraction::Transmitted {
-            direction,
-            cos_incident,
-            cos_transmitted,
-        } => {
-            if options.fresnel {
-                *power *= fresnel_transmittance(cos_incident, cos_transmitted, n1, n2);
-            }
-            if entering {
-                *power *= medium.transmittance();
-            }
-            direction
-        }
-        Refraction::TotalInternalReflection { reflected } => reflected,
-    }
-}
-
-/// `true` if `event` at a plane of normal `flat` sends a transmitted photon on through the plane
-/// and a reflected one back, as a shading normal may fail to.
-fn crosses_as_it_should(event: &Refraction, incident: Vec3, flat: Vec3) -> bool {
-    let side = incident.dot(flat);
-    match event {
-        Refraction::Transmitted { direction, .. } => direction.dot(flat) * side > 0.0,
-        Refraction::TotalInternalReflection { reflected } => reflected.dot(flat) * side < 0.0,
-    }
-}
-
-/// `p` with its coordinate across an axis-aligned element set exactly on the element's plane
-/// (the rest is rounding of the ray parameter), so that the photons of a floor or wall share that
-/// coordinate bit for bit and the photon map can index them in 2D. Other elements: `p` unchanged.
-fn on_axis_plane(mut p: Vec3, element: &crate::scene::Element) -> Vec3 {
-    let n = element.normal();
-    let axis = element.dominant_axis();
-    if n[(axis + 1) % 3] == 0.0 && n[(axis + 2) % 3] == 0.0 {
-        p[axis] = -element.offset() / n[axis];
-    }
-    p
-}

@@ -14,12 +14,13 @@
 use glam::{DVec2, Vec3};
 use rayon::prelude::*;
 
+use super::TraceOptions;
 use super::direction_grid::Edges;
+use super::interface::interface;
 use super::intersect::{ElementTest, Hit, Ray};
 use super::optics::{Refraction, refract};
 use super::packed::element_deviation;
 use super::two_level::TwoLevel;
-use super::{TraceOptions, interface};
 use crate::scene::{EmissionGrid, Material, ObjectId, Scene, project};
 
 /// At most this many grid cells are searched for an element's neighbours along its direction;

@@ -1,0 +1,203 @@
+//! The options of tracing: how many photons, which structures find the hits, which normal
+//! refracts, which element test decides.
+
+use super::beam::MAX_SUBDIVISIONS;
+use super::intersect::ElementTest;
+use crate::error::{Error, Result};
+
+/// How intersections are found. Every choice gives the same hits (the same elements at the same
+/// `t`, bit for bit), so the same photons and beams; they differ in speed alone.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Acceleration {
+    /// The [`TwoLevel`] structure over the scene (the default), built once for all lights: a
+    /// uniform 2D grid for each object shaped like a height field (a water surface), one SAH
+    /// bounding volume hierarchy over every other element. A directional light whose photons
+    /// are many against the scene's elements also gets structures of its own, built when its
+    /// photons are traced (as [`Acceleration::PerLight`]); a light of few photons uses the
+    /// scene's alone, so that many lights cost about their photons, not a build each.
+    /// `docs/PERFORMANCE.md` measures it.
+    #[default]
+    Auto,
+    /// [`Acceleration::Auto`] with every light's own structures built whatever its photon count:
+    /// the light's first hits from a grid over its emission plane (each element listed by depth
+    /// with its edges as seen along the light, which decide most rays without the element test),
+    /// and with [`Normals::Flat`] a photon's second hit without the water's grid where the
+    /// element it leaves is clear of the rest of the water along its refracted direction.
+    PerLight,
+    /// One SAH bounding volume hierarchy over all elements ([`Bvh`]): for scenes without a
+    /// height-field-like object, `Auto` is this.
+    Bvh,
+    /// The paper's every-ray-against-every-element loop ([`BruteForce`]): the reference, slow on
+    /// large scenes.
+    BruteForce,
+}
+
+/// Which normal refracts a photon at a hit.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Normals {
+    /// The element's own plane normal (the paper's polygons): exact for faceted objects (a
+    /// prism, a cut gem). On a tessellated smooth surface every facet sends a parallel beam, so the
+    /// caustic is a mosaic of the facets.
+    #[default]
+    Flat,
+    /// The vertex normals interpolated at the hit
+    /// ([`Object::interpolated_normal`](crate::scene::Object::interpolated_normal)): a tessellated
+    /// smooth surface (water) refracts as the smooth surface would, giving smooth caustic curves
+    /// already at coarse tessellations. Wrong across sharp edges, whose vertex normals are
+    /// averages. Where the interpolated normal would send a photon back through the plane it is
+    /// crossing, the flat normal is used for that event.
+    Interpolated,
+}
+
+/// Options of [`trace_photons`], built from [`TraceOptions::default`] by value:
+///
+/// ```
+/// use caustics::trace::TraceOptions;
+/// let options = TraceOptions::default().photons(250_000).seed(7).fresnel(false);
+/// assert_eq!(options.photon_count(), 250_000);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TraceOptions {
+    pub(super) photons: usize,
+    pub(super) seed: u64,
+    pub(super) jitter: bool,
+    pub(super) fresnel: bool,
+    pub(super) max_depth: u32,
+    pub(super) acceleration: Acceleration,
+    pub(super) normals: Normals,
+    pub(super) element_test: ElementTest,
+    pub(super) beam_subdivisions: u32,
+}
+
+impl TraceOptions {
+    /// The largest photon count accepted: 2^26 (67 million). Each stored [`Photon`] takes 44
+    /// bytes, and tracing holds them twice at its peak (per-thread lists, then the joined one), so
+    /// the cap bounds tracing's memory to about 6 GiB.
+    pub const MAX_PHOTONS: usize = 1 << 26;
+
+    /// The number of photons (rays) emitted in all, shared between the lights in proportion to
+    /// the power they send onto the refractive objects. Each light's grid has `nu x nv` rays, at
+    /// most its share. Default 100,000.
+    #[must_use]
+    pub fn photons(mut self, photons: usize) -> Self {
+        self.photons = photons;
+        self
+    }
+
+    /// The seed of the jitter. Default 0.
+    #[must_use]
+    pub fn seed(mut self, seed: u64) -> Self {
+        self.seed = seed;
+        self
+    }
+
+    /// Whether each ray starts at a random point of its grid cell (stratified sampling, drawn from
+    /// the seed and the photon index) rather than at the cell's centre (the paper's grid).
+    /// Default `true`: jitter breaks the moire between the grid and regular geometry.
+    #[must_use]
+    pub fn jitter(mut self, jitter: bool) -> Self {
+        self.jitter = jitter;
+        self
+    }
+
+    /// Whether the exact Fresnel transmittance scales the power at each refraction. Default
+    /// `true`; `false` is the paper's behaviour (all power transmitted).
+    #[must_use]
+    pub fn fresnel(mut self, fresnel: bool) -> Self {
+        self.fresnel = fresnel;
+        self
+    }
+
+    /// The most specular events (refractions and total internal reflections) a photon may
+    /// undergo; a photon needing more is dropped. Default 16.
+    #[must_use]
+    pub fn max_depth(mut self, max_depth: u32) -> Self {
+        self.max_depth = max_depth;
+        self
+    }
+
+    /// How intersections are found. Default [`Acceleration::Auto`]; all give the same hits (the
+    /// same elements at the same `t`, bit for bit), so the same photons.
+    #[must_use]
+    pub fn acceleration(mut self, acceleration: Acceleration) -> Self {
+        self.acceleration = acceleration;
+        self
+    }
+
+    /// Which normal refracts photons. Default [`Normals::Flat`], the paper's.
+    #[must_use]
+    pub fn normals(mut self, normals: Normals) -> Self {
+        self.normals = normals;
+        self
+    }
+
+    /// Which point-in-polygon test decides hits. Default [`ElementTest::Watertight`], which
+    /// guarantees that no photon slips through a closed mesh between elements, nor is counted
+    /// twice, even where the surface bends; [`ElementTest::Paper`] is the paper's test exactly.
+    #[must_use]
+    pub fn element_test(mut self, test: ElementTest) -> Self {
+        self.element_test = test;
+        self
+    }
+
+    /// How many times [`trace_beams`] splits a triangle of a cell whose corner rays part ways
+    /// (each split is in four) before tracing what is left as one photon. Default 3: a cell is
+    /// resolved down to 1/128 of its area where its corners part ways. At most
+    /// [`MAX_SUBDIVISIONS`]; photon tracing ignores it.
+    #[must_use]
+    pub fn beam_subdivisions(mut self, levels: u32) -> Self {
+        self.beam_subdivisions = levels;
+        self
+    }
+
+    /// The photon count asked for.
+    #[must_use]
+    pub fn photon_count(&self) -> usize {
+        self.photons
+    }
+
+    pub(crate) fn validate(&self) -> Result<()> {
+        if self.photons == 0 {
+            return Err(Error::ZeroPhotons);
+        }
+        if self.photons > Self::MAX_PHOTONS {
+            return Err(Error::TooManyPhotons {
+                requested: self.photons,
+                max: Self::MAX_PHOTONS,
+            });
+        }
+        if self.beam_subdivisions > MAX_SUBDIVISIONS {
+            return Err(Error::InvalidOption {
+                name: "beam_subdivisions",
+                value: f64::from(self.beam_subdivisions),
+                reason: "at most trace::MAX_SUBDIVISIONS (8) splits: 4^8 triangles per cell",
+            });
+        }
+        if self.max_depth == 0 {
+            return Err(Error::InvalidOption {
+                name: "max_depth",
+                value: 0.0,
+                reason: "a photon needs at least one specular event to be stored",
+            });
+        }
+        Ok(())
+    }
+}
+
+impl Default for TraceOptions {
+    fn default() -> Self {
+        Self {
+            photons: 100_000,
+            seed: 0,
+            jitter: true,
+            fresnel: true,
+            max_depth: 16,
+            acceleration: Acceleration::Auto,
+            normals: Normals::Flat,
+            element_test: ElementTest::Watertight,
+            beam_subdivisions: 3,
+        }
+    }
+}

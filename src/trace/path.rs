@@ -1,0 +1,167 @@
+//! The one path loop: a ray followed from a light through the refractive interfaces it meets to
+//! a receiver, for photons and beams alike, with each path's fate as data.
+//!
+//! The loop asks the structures it is given for each hit (a light's first-hit grid for the
+//! first ray and the second-hit shortcut for the next, where the light has them, the scene's
+//! structure otherwise), takes each event from [`interface`](super::interface::interface) (or
+//! the first event memoised per element), and starts each new ray by
+//! [`leaving_ray`](super::offset::leaving_ray). An [`Observer`] sees every hit: beams hash the
+//! elements a corner ray meets and keep its refractive hits; photons observe nothing.
+
+use glam::Vec3;
+
+use super::Photon;
+use super::direction_grid::DirectionGrid;
+use super::interface::interface;
+use super::intersect::{Hit, Prepared, Ray, RaySpace};
+use super::offset::leaving_ray;
+use super::onward::Onward;
+use super::options::TraceOptions;
+use crate::Rgb;
+use crate::scene::{Material, Scene};
+
+/// What one path became.
+pub(crate) enum Fate {
+    /// Landed on a receiver after at least one specular event.
+    Stored(Photon),
+    /// Hit a receiver before any specular event (direct light, not a caustic).
+    Direct,
+    /// Left the scene.
+    Escaped,
+    /// Needed more than [`TraceOptions::max_depth`] specular events.
+    TooDeep,
+    /// Its power fell to zero.
+    Absorbed,
+}
+
+/// The structures a path's hits are found with: the scene's, and a light's own where it has
+/// them.
+pub(crate) struct Structures<'a, I> {
+    pub(crate) scene: &'a I,
+    /// The light's first hits over its emission plane.
+    pub(crate) first_hits: Option<&'a DirectionGrid>,
+    /// The light's second-hit shortcut and memoised first events (flat normals).
+    pub(crate) onward: Option<&'a Onward<'a>>,
+}
+
+impl<I> Clone for Structures<'_, I> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+
+impl<I> Copy for Structures<'_, I> {}
+
+/// What is known of a path's first ray, a ray of a light's emission grid: its ray space and
+/// reciprocal direction (computed once per grid) and its coordinates on the grid.
+#[derive(Clone, Copy)]
+pub(crate) struct FirstRay {
+    pub(crate) space: RaySpace,
+    pub(crate) inv: Vec3,
+    pub(crate) grid_coordinates: (f32, f32),
+}
+
+/// What a path's caller sees of it besides its fate.
+pub(crate) trait Observer {
+    /// Every hit found, before its material is looked at.
+    fn hit(&mut self, _hit: &Hit) {}
+    /// Every refractive hit the path goes on through (after the depth check).
+    fn refracted(&mut self, _hit: &Hit) {}
+}
+
+/// A path observed by nobody: photons.
+impl Observer for () {}
+
+/// The fate of a path emitted along `ray` with `power`; `first` is what is known of `ray`.
+#[inline(always)]
+pub(crate) fn follow<I: Prepared, O: Observer>(
+    scene: &Scene,
+    structures: Structures<'_, I>,
+    options: &TraceOptions,
+    mut ray: Ray,
+    first: FirstRay,
+    mut power: Rgb,
+    observer: &mut O,
+) -> Fate {
+    let test = options.element_test;
+    let mut depth = 0u32;
+    let mut skip = None;
+    loop {
+        let found = if depth == 0 {
+            match structures.first_hits {
+                Some(grid) => grid.closest(scene, &ray, &first.space, first.grid_coordinates, test),
+                None => structures.scene.closest_hit_prepared(
+                    scene,
+                    &ray,
+                    &first.space,
+                    first.inv,
+                    skip,
+                    test,
+                ),
+            }
+        } else {
+            let shortcut = match (depth, structures.onward, skip) {
+                (1, Some(onward), Some(left)) => onward.closest(scene, &ray, left, test),
+                _ => None,
+            };
+            shortcut.unwrap_or_else(|| structures.scene.closest_hit_with(scene, &ray, skip, test))
+        };
+        let Some(hit) = found else {
+            return Fate::Escaped;
+        };
+        observer.hit(&hit);
+        let object = &scene.objects()[hit.object.index()];
+        let element = &object.elements()[hit.element as usize];
+        match object.material() {
+            Material::Receiver(_) => {
+                if depth == 0 {
+                    return Fate::Direct;
+                }
+                return Fate::Stored(Photon {
+                    position: on_axis_plane(hit.position, element),
+                    direction: ray.direction,
+                    power,
+                    object: hit.object,
+                    element: hit.element,
+                });
+            }
+            Material::Refractive(medium) => {
+                if depth == options.max_depth {
+                    return Fate::TooDeep;
+                }
+                observer.refracted(&hit);
+                // A directional light's paths all meet an element's first hit alike: its event
+                // is known from the element.
+                let known = match (depth, structures.onward) {
+                    (0, Some(onward)) => onward.first_event(&hit),
+                    _ => None,
+                };
+                depth += 1;
+                let direction = match known {
+                    Some((direction, after)) => {
+                        power = after;
+                        direction
+                    }
+                    None => interface(object, hit, ray.direction, medium, options, &mut power),
+                };
+                if power.max_element() <= 0.0 {
+                    return Fate::Absorbed;
+                }
+                ray = leaving_ray(&hit, element, ray.direction, direction);
+                skip = Some((hit.object, hit.element));
+            }
+        }
+    }
+}
+
+/// `p` with its coordinate across an axis-aligned element set exactly on the element's plane
+/// (the rest is rounding of the ray parameter), so that the photons of a floor or wall share that
+/// coordinate bit for bit and the photon map can index them in 2D. Other elements: `p` unchanged.
+pub(crate) fn on_axis_plane(mut p: Vec3, element: &crate::scene::Element) -> Vec3 {
+    let n = element.normal();
+    let axis = element.dominant_axis();
+    if n[(axis + 1) % 3] == 0.0 && n[(axis + 2) % 3] == 0.0 {
+        p[axis] = -element.offset() / n[axis];
+    }
+    p
+}
