@@ -3,7 +3,7 @@
 //!
 //! A hit point computed as `origin + t * direction` in `f32` lies off the element's plane by the
 //! rounding of `t` and of the sum, which grows with the ray's origin and length. The leaving ray
-//! starts from that point put back on the plane in `f64` (then rounded once to `f32`), so its
+//! starts from that point put back on the plane (its distance computed in `f64`), so its
 //! distance from the plane is a few units in the last place of its own coordinates, whatever
 //! the previous ray's origin was. Any plane through the point (the element's own, a neighbour's
 //! at a shared edge, a receiver the object rests on) is then met by the new ray within
@@ -21,7 +21,7 @@
 //! Thin objects refract at both faces at any scene scale as long as they are thicker than the
 //! band, which is relative to their own coordinates.
 
-use glam::{DVec3, Vec3};
+use glam::Vec3;
 
 use super::intersect::{Hit, Leaving, Ray};
 use crate::scene::Element;
@@ -61,15 +61,20 @@ pub(crate) fn leaving_ray(hit: &Hit, element: &Element, incident: Vec3, directio
     }
 }
 
-/// `p` moved along the unit normal `n` onto the plane `n . x + offset = 0`, in `f64`: its
-/// distance from the plane is then the rounding of the result to `f32` alone.
+/// `p` moved along the unit normal `n` onto the plane `n . x + offset = 0`: its signed distance
+/// is computed in `f64` (the products of `f32` values are exact there), and the move in `f32`
+/// rounds once more at the point's own magnitude, so the result lies within about an ulp of its
+/// coordinates from the plane. `n` is unit to within `f32` rounding, which changes the tiny
+/// distance moved by a relative `f32` epsilon, far below that ulp.
 #[inline]
 fn onto_plane(p: Vec3, n: Vec3, offset: f32) -> Vec3 {
-    let (p64, n64) = (p.as_dvec3(), n.as_dvec3());
-    let s = (n64.dot(p64) + f64::from(offset)) / n64.length_squared();
-    let q: DVec3 = p64 - n64 * s;
+    let s = f64::from(n.x) * f64::from(p.x)
+        + f64::from(n.y) * f64::from(p.y)
+        + f64::from(n.z) * f64::from(p.z)
+        + f64::from(offset);
+    let q = p - n * (s as f32);
     // A point that is not finite (no hit has one) stays as it is rather than becoming NaN.
-    if q.is_finite() { q.as_vec3() } else { p }
+    if q.is_finite() { q } else { p }
 }
 
 #[cfg(test)]

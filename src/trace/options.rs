@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum Acceleration {
-    /// The [`TwoLevel`] structure over the scene (the default), built once for all lights: a
+    /// The [`TwoLevel`](super::TwoLevel) structure over the scene (the default), built once for all lights: a
     /// uniform 2D grid for each object shaped like a height field (a water surface), one SAH
     /// bounding volume hierarchy over every other element. A directional light whose photons
     /// are many against the scene's elements also gets structures of its own, built when its
@@ -25,10 +25,10 @@ pub enum Acceleration {
     /// and with [`Normals::Flat`] a photon's second hit without the water's grid where the
     /// element it leaves is clear of the rest of the water along its refracted direction.
     PerLight,
-    /// One SAH bounding volume hierarchy over all elements ([`Bvh`]): for scenes without a
+    /// One SAH bounding volume hierarchy over all elements ([`Bvh`](super::Bvh)): for scenes without a
     /// height-field-like object, `Auto` is this.
     Bvh,
-    /// The paper's every-ray-against-every-element loop ([`BruteForce`]): the reference, slow on
+    /// The paper's every-ray-against-every-element loop ([`BruteForce`](super::BruteForce)): the reference, slow on
     /// large scenes.
     BruteForce,
 }
@@ -51,7 +51,7 @@ pub enum Normals {
     Interpolated,
 }
 
-/// Options of [`trace_photons`], built from [`TraceOptions::default`] by value:
+/// Options of [`trace_photons`](super::trace_photons), built from [`TraceOptions::default`] by value:
 ///
 /// ```
 /// use caustics::trace::TraceOptions;
@@ -72,7 +72,7 @@ pub struct TraceOptions {
 }
 
 impl TraceOptions {
-    /// The largest photon count accepted: 2^26 (67 million). Each stored [`Photon`] takes 44
+    /// The largest photon count accepted: 2^26 (67 million). Each stored [`Photon`](super::Photon) takes 44
     /// bytes, and tracing holds them twice at its peak (per-thread lists, then the joined one), so
     /// the cap bounds tracing's memory to about 6 GiB.
     pub const MAX_PHOTONS: usize = 1 << 26;
@@ -133,19 +133,19 @@ impl TraceOptions {
         self
     }
 
-    /// Which point-in-polygon test decides hits. Default [`ElementTest::Watertight`], which
+    /// Which point-in-polygon test decides hits. Default [`ElementTest::Watertight`](super::ElementTest::Watertight), which
     /// guarantees that no photon slips through a closed mesh between elements, nor is counted
-    /// twice, even where the surface bends; [`ElementTest::Paper`] is the paper's test exactly.
+    /// twice, even where the surface bends; [`ElementTest::Paper`](super::ElementTest::Paper) is the paper's test exactly.
     #[must_use]
     pub fn element_test(mut self, test: ElementTest) -> Self {
         self.element_test = test;
         self
     }
 
-    /// How many times [`trace_beams`] splits a triangle of a cell whose corner rays part ways
+    /// How many times [`trace_beams`](super::trace_beams) splits a triangle of a cell whose corner rays part ways
     /// (each split is in four) before tracing what is left as one photon. Default 3: a cell is
     /// resolved down to 1/128 of its area where its corners part ways. At most
-    /// [`MAX_SUBDIVISIONS`]; photon tracing ignores it.
+    /// [`MAX_SUBDIVISIONS`](super::MAX_SUBDIVISIONS); photon tracing ignores it.
     #[must_use]
     pub fn beam_subdivisions(mut self, levels: u32) -> Self {
         self.beam_subdivisions = levels;

@@ -1,0 +1,267 @@
+//! The gathering estimates of a bake: every texel's `k` nearest photons, weighted by the
+//! receiver's BRDF and the estimator's kernel, band by band of tiles.
+
+use glam::Vec3;
+
+use super::gather;
+use super::options::CONE;
+use crate::brdf::Brdf;
+use crate::error::{Error, Result};
+use crate::photon_map::ReceiverPhotons;
+use crate::scene::SurfacePoint;
+
+/// What every texel of a bake shares.
+pub(super) struct Setup<'a> {
+    pub(super) photons: ReceiverPhotons<'a>,
+    pub(super) k: usize,
+    pub(super) min_photons: usize,
+    pub(super) reach: f32,
+    /// The kernel radius of [`Estimator::Splat`].
+    pub(super) splat: Option<f32>,
+    pub(super) brdf: &'a dyn Brdf,
+    /// The BRDF's value if it is the same for every direction.
+    pub(super) constant: Option<Vec3>,
+    pub(super) scale: f32,
+    pub(super) corrected: bool,
+    /// Weights by the cone filter ([`Estimator::Converging`]).
+    pub(super) cone: bool,
+    /// Every sum of up to `k` of the receiver's powers, each whole or halved, is exact in `f64`
+    /// ([`ReceiverPhotons::power_span`]).
+    pub(super) exact_sums: bool,
+    pub(super) coherent: bool,
+}
+
+/// Per-thread buffers of a band of tiles.
+#[derive(Default)]
+pub(super) struct Band {
+    scratch: gather::Scratch,
+    /// Texel indices in the band, and their points, of the tile at hand.
+    texels: Vec<usize>,
+    points: Vec<Vec3>,
+}
+
+impl Setup<'_> {
+    /// Bakes one band of `gather::TILE` rows (fewer at the bottom), tile by tile.
+    pub(super) fn band(
+        &self,
+        band: &mut Band,
+        texels: &mut [f32],
+        points: &[Option<SurfacePoint>],
+        width: usize,
+    ) -> Result<()> {
+        let rows = points.len() / width;
+        for col in (0..width).step_by(gather::TILE) {
+            band.texels.clear();
+            band.points.clear();
+            let mut normal = None;
+            let mut shared = true;
+            for row in 0..rows {
+                for c in col..(col + gather::TILE).min(width) {
+                    let i = row * width + c;
+                    if let Some(sp) = &points[i] {
+                        band.texels.push(i);
+                        band.points.push(sp.position);
+                        match normal {
+                            None => normal = Some(sp.normal),
+                            Some(n) => shared &= n == sp.normal,
+                        }
+                    }
+                }
+            }
+            let Some(normal) = normal else {
+                continue;
+            };
+            let plane = self.photons.plane();
+            let tiled = self.coherent && shared && plane.is_some();
+            let photons = self.photons;
+            let facing = photons.facing(normal);
+            let (grid, mut known) = match plane {
+                Some((axis, at)) if tiled => {
+                    let query = gather::TileQuery {
+                        photons,
+                        axis,
+                        at,
+                        points: &band.points,
+                        facing,
+                    };
+                    match self.splat {
+                        Some(r) => (
+                            gather::tile_within(&query, f64::from(r), &mut band.scratch),
+                            None,
+                        ),
+                        None => match gather::tile_knn(
+                            &query,
+                            self.k,
+                            f64::from(self.reach),
+                            &mut band.scratch,
+                        ) {
+                            Some((grid, known)) => (Some(grid), known),
+                            None => (None, None),
+                        },
+                    }
+                }
+                _ => (None, None),
+            };
+            // The first texel of the row before: the bound of the next row's first texel.
+            let mut row_first: Option<(usize, Option<gather::Known>)> = None;
+            for (&i, &x) in band.texels.iter().zip(&band.points) {
+                let n = points[i].map_or(normal, |sp| sp.normal);
+                let facing = photons.facing(n);
+                let scratch = &mut band.scratch;
+                let value = match (self.splat, &grid) {
+                    (Some(r), Some(grid)) => {
+                        grid.within(x, f64::from(r), scratch);
+                        self.splat_value(&mut scratch.found, n, r)?
+                    }
+                    (Some(r), None) => {
+                        gather::within_one(&photons, x, f64::from(r), &facing, &mut scratch.found);
+                        self.splat_value(&mut scratch.found, n, r)?
+                    }
+                    (None, Some(grid)) => {
+                        let row = i / width;
+                        let first = row_first.is_none_or(|(r, _)| r != row);
+                        let bound = if first {
+                            row_first.map_or(known, |(_, kn)| kn)
+                        } else {
+                            known
+                        };
+                        grid.knn(x, self.k, f64::from(self.reach), bound, scratch);
+                        known = gather::full(&scratch.found, self.k, photons.len())
+                            .map(|radius| gather::Known { point: x, radius });
+                        if first {
+                            row_first = Some((row, known));
+                        }
+                        self.knn_value(&mut scratch.found, n)?
+                    }
+                    (None, None) => {
+                        photons.k_nearest(
+                            x,
+                            self.k,
+                            f64::from(self.reach),
+                            &facing,
+                            &mut scratch.ranked,
+                        );
+                        scratch.found.clear();
+                        scratch.found.extend(
+                            scratch
+                                .ranked
+                                .iter()
+                                .map(|r| gather::Rank::new(r.d2, r.item)),
+                        );
+                        gather::select_k(&mut scratch.found, self.k);
+                        self.knn_value(&mut scratch.found, n)?
+                    }
+                };
+                texels[i * 3..i * 3 + 3].copy_from_slice(&value.to_array());
+            }
+        }
+        Ok(())
+    }
+
+    fn brdf(&self, item: u32, n: Vec3) -> Result<Vec3> {
+        let f = self.brdf.eval(self.photons.direction(item), n);
+        if !(f.is_finite() && f.min_element() >= 0.0) {
+            return Err(Error::InvalidBrdfValue {
+                value: f.to_array(),
+            });
+        }
+        Ok(f)
+    }
+
+    /// The k-NN estimate from the texel's photons: the `k`-th nearest last (when there are
+    /// `k`), the others in any order.
+    fn knn_value(&self, found: &mut [gather::Rank], n: Vec3) -> Result<Vec3> {
+        if found.len() < self.min_photons {
+            return Ok(Vec3::ZERO);
+        }
+        let k = self.k;
+        let full = found.len() == k;
+        let half = full && self.corrected;
+        let last = found.len() - 1;
+        // A pile of coincident photons (r_k = 0) would give an infinite estimate: the radius
+        // never falls below a thousandth of the reach.
+        let r = if full {
+            (found[last].d2().sqrt() as f32).max(self.reach * 1e-3)
+        } else {
+            self.reach
+        };
+        let cone_radius = f64::from(CONE) * f64::from(r);
+        // The photon's weight: the cone filter's, and half for the boundary photon.
+        let shape = |i: usize, rank: gather::Rank| -> f32 {
+            let cone = if self.cone {
+                (1.0 - rank.d2().sqrt() / cone_radius).max(0.0) as f32
+            } else {
+                1.0
+            };
+            if half && i == last { cone * 0.5 } else { cone }
+        };
+        let sum = match self.constant {
+            // A diffuse BRDF, and powers whose sums are all exact in `f64` (their exponents span
+            // little): the sum in any order is the same bits, with no check per texel. With the
+            // boundary photon at half weight, the sum of all less half of it: the sum of all is
+            // exact, and so is the difference (it is such a sum too, so a double holds it).
+            Some(f) if self.exact_sums && !self.cone => {
+                let mut sum = glam::DVec3::ZERO;
+                for r in found.iter() {
+                    sum += self.photons.power(r.item()).as_dvec3();
+                }
+                if half {
+                    sum -= (self.photons.power(found[last].item()) * 0.5).as_dvec3();
+                }
+                f * sum.as_vec3()
+            }
+            // A diffuse BRDF: the powers summed, then weighted once (and nothing can fail).
+            Some(f) => {
+                let power = |i: usize, rank: gather::Rank| {
+                    let p = self.photons.power(rank.item());
+                    Ok::<_, std::convert::Infallible>(if self.cone || (half && i == last) {
+                        p * shape(i, rank)
+                    } else {
+                        p
+                    })
+                };
+                let Ok(sum) = gather::sum_exactly(found, true, power);
+                f * sum
+            }
+            None => {
+                let weight = |i: usize, rank: gather::Rank| -> Result<Vec3> {
+                    let w = self.brdf(rank.item(), n)? * self.photons.power(rank.item());
+                    Ok(w * shape(i, rank))
+                };
+                gather::sum_exactly(found, true, weight)?
+            }
+        };
+        // The cone filter integrates to `1 - 2 / (3 CONE)` of the disc.
+        let sum = if self.cone {
+            sum / (1.0 - 2.0 / (3.0 * CONE))
+        } else {
+            sum
+        };
+        let value = sum * (self.scale / (r * r));
+        if !value.is_finite() {
+            return Err(Error::NonFiniteEstimate);
+        }
+        Ok(value)
+    }
+
+    /// The fixed-radius estimate: each photon within `radius` weighted by the 2D Epanechnikov
+    /// kernel `2 (1 - d^2 / r^2) / (pi r^2)`.
+    fn splat_value(&self, found: &mut [gather::Rank], n: Vec3, radius: f32) -> Result<Vec3> {
+        let r2 = f64::from(radius) * f64::from(radius);
+        let weight = |_: usize, r: gather::Rank| -> Result<Vec3> {
+            let kernel = (1.0 - r.d2() / r2) as f32;
+            let p = self.photons.power(r.item()) * kernel;
+            Ok(match self.constant {
+                Some(_) => p,
+                None => self.brdf(r.item(), n)? * p,
+            })
+        };
+        let sum = gather::sum_exactly(found, false, weight)?;
+        let sum = self.constant.map_or(sum, |f| f * sum);
+        let value = sum * (2.0 * self.scale / (radius * radius));
+        if !value.is_finite() {
+            return Err(Error::NonFiniteEstimate);
+        }
+        Ok(value)
+    }
+}

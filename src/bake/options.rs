@@ -1,0 +1,370 @@
+//! The options of a bake: the estimator, the texture's size, the neighbours and the reach.
+
+use crate::error::{Error, Result};
+
+/// The density estimator of [`bake_texture`](super::bake_texture).
+///
+/// `docs/ACCURACY.md` compares them against exact answers (`cargo run --release --example
+/// accuracy`): for the faceted pool, [`Estimator::Beams`] reaches a given error in a small
+/// fraction of the time of any photon estimate, which is why [`Estimator::Auto`], the default,
+/// takes it wherever the photon map holds beams.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Estimator {
+    /// The default: [`Estimator::Beams`] for a receiver the photon map holds beams of (from
+    /// [`trace_beams`](crate::trace::trace_beams)), the least error for the time by the study of
+    /// `docs/ACCURACY.md`; [`Estimator::BoundaryCorrected`] for a receiver of photons alone, the
+    /// paper's sharp k-NN look at its cost.
+    #[default]
+    Auto,
+    /// The paper's estimate, exactly: the `k` nearest photons' weighted power over `pi r^2`,
+    /// `r` the distance to the farthest. It counts that farthest photon, which lies on the
+    /// disc's boundary, in full, and so overestimates by about `1 / (2k)` (3% at `k = 16`; see
+    /// `docs/PHYSICS.md`). With `k` fixed it does not converge: each texel keeps a relative noise
+    /// of about `1 / sqrt(k)` however many photons are traced, and the disc blurs sharp caustic
+    /// edges (about 20% relative RMS error on the faceted pool of `docs/ACCURACY.md` from 1M to
+    /// 16M photons). Cost: one k-NN query per texel (shared by tiles of texels). For reproducing
+    /// the paper.
+    Paper,
+    /// The paper's gather with the boundary photon given half weight:
+    /// `(sum_{i<k} f P_i + f P_k / 2) / (pi r^2)`. For stratified photons (the default jittered
+    /// grid, and smooth refractions of it) this reduces the bias to +0.6% at `k = 16`; for
+    /// uncorrelated (Poisson) photons it halves it. What [`Estimator::Auto`] bakes photons with.
+    BoundaryCorrected,
+    /// Fixed-radius density estimation, for speed: every photon within the radius `r`
+    /// ([`BakeOptions::splat_radius`]) of a texel adds its power weighted by the 2D Epanechnikov
+    /// kernel `2 (1 - d^2 / r^2) / (pi r^2)`, which integrates to 1 over the disc, so the texture
+    /// integrates to the power that landed (up to the kernel's spill over the receiver's border).
+    /// The trade-off against k-NN: the radius is the same everywhere, so bright caustics, where
+    /// photons are dense, are blurred as much as dim regions, while dim regions are noisier (few
+    /// photons in the disc) rather than blurred more; k-NN adapts the radius to the density,
+    /// keeping the noise even (about `1/sqrt(k)`) and sharpening dense caustics. No photon
+    /// count is required of a texel ([`BakeOptions::min_photons`] and the reach do not apply).
+    Splat,
+    /// k-NN that converges as photons are added: `k` grows with the receiver's photon count `n`,
+    /// `k_n = k (n / 100,000)^(2/3)` (never below `k`, at most
+    /// [`BakeOptions::MAX_NEIGHBOURS`]), the rate that balances the estimate's noise (about
+    /// `1 / sqrt(k_n)`) against its blur (the radius, about `sqrt(k_n / n)`) for a smooth 2D
+    /// density, so that both vanish as `n` grows; and each photon is weighted by Jensen's cone
+    /// filter `1 - d / (1.1 r)`, normalised by `1 / (1 - 2 / 3.3)`, the farthest photon at half
+    /// weight as in [`Estimator::BoundaryCorrected`]. The default reach and minimum count follow
+    /// `k_n`. By default the texture is then scaled to integrate to the landed power
+    /// ([`BakeOptions::conserve_energy`]), which a k-NN estimate overestimates by a few percent
+    /// at caustic edges. It converges to the exact irradiance as `n` grows (slowly across sharp
+    /// edges, which its growing disc blurs). It costs about `k_n / k` times the bake of the
+    /// fixed-`k` estimators.
+    Converging,
+    /// Texel-footprint estimation: each photon's flux is spread over the texels by a texel-sized
+    /// box convolved with a tent of half-width [`BakeOptions::footprint_blur`] texels, so a
+    /// texel holds the flux landing on its own area (its footprint on the surface, through the
+    /// inverse of the receiver's mapping) and a little of its neighbours', over that area. With
+    /// no blur it is exactly the texel mean of the photons' irradiance, unbiased, with a noise of
+    /// `1 / sqrt(photons in the texel)`; the blur trades noise for a blur of that many texels. The
+    /// weights of a photon sum to one (the kernel's spill past the texture's border folds into the
+    /// border texels), so the texture holds exactly the flux that landed. It does not alias, as
+    /// point estimates at texel centres do, and costs one pass over the photons (no tree query).
+    /// Needs the mapping's inverse ([`SurfaceMapping::texture_coordinates`]).
+    ///
+    /// [`SurfaceMapping::texture_coordinates`]: crate::scene::SurfaceMapping::texture_coordinates
+    Footprint,
+    /// Beams ([`trace_beams`](crate::trace::trace_beams), kept by
+    /// [`PhotonMap::with_beams`](crate::photon_map::PhotonMap::with_beams)): each beam's flux is spread evenly over its footprint polygon,
+    /// rasterised into the texture with exact coverage (each texel gets the fraction of the
+    /// polygon's area inside it), and the map's photons (the parts of the light's grid that
+    /// parted ways at the subdivision limit) are added to the texel they land in. The texture
+    /// holds exactly the flux of the beams and photons; for flat elements the beams' part is the
+    /// exact texel-mean irradiance, converging to it as the cells shrink (on the faceted pool of
+    /// `docs/ACCURACY.md` the error falls about tenfold per tenfold more cells, below 1% from
+    /// 100,000 cells). Cost: the bake is one pass over the beams and photons, each beam clipped
+    /// against the few texels it covers; tracing costs two to three rays per cell where cells
+    /// are small beside the elements, more where they are not. A map of photons alone bakes as
+    /// [`Estimator::Footprint`] with no blur. Needs the mapping's inverse, as `Footprint`.
+    Beams,
+}
+
+impl Estimator {
+    /// Its name, as the enum spells it.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Auto => "Auto",
+            Self::Paper => "Paper",
+            Self::BoundaryCorrected => "BoundaryCorrected",
+            Self::Splat => "Splat",
+            Self::Converging => "Converging",
+            Self::Footprint => "Footprint",
+            Self::Beams => "Beams",
+        }
+    }
+
+    /// `true` for the estimators that deposit flux into the texture.
+    pub(super) fn scatters(self) -> bool {
+        matches!(self, Self::Footprint | Self::Beams)
+    }
+
+    /// The estimator `self` stands for on a receiver with (or without) beams.
+    pub(super) fn resolve(self, beams: bool) -> Self {
+        match self {
+            Self::Auto if beams => Self::Beams,
+            Self::Auto => Self::BoundaryCorrected,
+            e => e,
+        }
+    }
+}
+
+/// The cone filter's constant of [`Estimator::Converging`] (Jensen's `k`).
+pub(super) const CONE: f32 = 1.1;
+
+/// The photon count at which [`Estimator::Converging`] uses the `k` asked for.
+const CONVERGING_REFERENCE: f64 = 100_000.0;
+
+/// `k_n` of [`Estimator::Converging`] for `n` photons on the receiver.
+pub(super) fn converging_k(k: usize, n: usize) -> usize {
+    let grown = k as f64 * (n as f64 / CONVERGING_REFERENCE).powf(2.0 / 3.0);
+    (grown.round() as usize).clamp(k, BakeOptions::MAX_NEIGHBOURS.max(k))
+}
+
+/// Options of [`bake_texture`](super::bake_texture), built from [`BakeOptions::default`] by value:
+///
+/// ```
+/// use caustics::bake::BakeOptions;
+/// let options = BakeOptions::default().resolution(512, 512).neighbours(16).attenuation(1.5);
+/// assert_eq!(options.neighbour_count(), 16);
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BakeOptions {
+    pub(super) width: u32,
+    pub(super) height: u32,
+    pub(super) neighbours: usize,
+    pub(super) attenuation: f32,
+    pub(super) min_photons: Option<usize>,
+    pub(super) max_radius: Option<f32>,
+    pub(super) estimator: Estimator,
+    pub(super) splat_radius: Option<f32>,
+    pub(super) coherent: bool,
+    pub(super) footprint_blur: f32,
+    pub(super) conserve_energy: Option<bool>,
+}
+
+impl BakeOptions {
+    /// The largest texture accepted, in texels: 2^26 (8192 x 8192). A bake holds about 44 bytes
+    /// per texel (12 of float RGB, 32 of texel-to-surface points): 2.75 GiB at the cap.
+    pub const MAX_TEXELS: u64 = 1 << 26;
+
+    /// The largest `k` accepted: 2^16.
+    pub const MAX_NEIGHBOURS: usize = 1 << 16;
+
+    /// The largest [`BakeOptions::footprint_blur`], in texels.
+    pub const MAX_FOOTPRINT_BLUR: f32 = 3.0;
+
+    /// Factor of the automatic reach (see [`BakeOptions::max_radius`]).
+    pub const AUTO_REACH_FACTOR: f32 = 3.0;
+
+    /// Texture size in texels. Default 256 x 256.
+    #[must_use]
+    pub fn resolution(mut self, width: u32, height: u32) -> Self {
+        self.width = width;
+        self.height = height;
+        self
+    }
+
+    /// `k`, the number of nearest photons of each estimate. Default 16 (the paper found 8-20
+    /// good).
+    #[must_use]
+    pub fn neighbours(mut self, k: usize) -> Self {
+        self.neighbours = k;
+        self
+    }
+
+    /// The paper's attenuation factor `c`, scaling every texel (its Figs 5 and 6). Default 1, the
+    /// physical value.
+    #[must_use]
+    pub fn attenuation(mut self, c: f32) -> Self {
+        self.attenuation = c;
+        self
+    }
+
+    /// The fewest photons that must be within reach of a texel for it to get an estimate; with
+    /// fewer, the texel is zero rather than a blotch spread from far away. Default `ceil(k / 2)`;
+    /// at least 1 and at most `k`.
+    #[must_use]
+    pub fn min_photons(mut self, n: usize) -> Self {
+        self.min_photons = Some(n);
+        self
+    }
+
+    /// The reach: photons farther than this from a texel are never gathered. Default automatic:
+    /// [`AUTO_REACH_FACTOR`](Self::AUTO_REACH_FACTOR) times the radius that would hold `k`
+    /// photons if the receiver's photons were spread evenly over its area,
+    /// `3 sqrt(k A / (pi n))`.
+    #[must_use]
+    pub fn max_radius(mut self, radius: f32) -> Self {
+        self.max_radius = Some(radius);
+        self
+    }
+
+    /// The density estimator. Default [`Estimator::BoundaryCorrected`].
+    #[must_use]
+    pub fn estimator(mut self, estimator: Estimator) -> Self {
+        self.estimator = estimator;
+        self
+    }
+
+    /// The kernel radius of [`Estimator::Splat`], in scene units. Default automatic: the radius
+    /// that would hold `k` photons if the receiver's photons were spread evenly over its area,
+    /// `sqrt(k A / (pi n))`.
+    #[must_use]
+    pub fn splat_radius(mut self, radius: f32) -> Self {
+        self.splat_radius = Some(radius);
+        self
+    }
+
+    /// Whether neighbouring texels share their candidate photons: each tile of 64 x 64 texels
+    /// fetches, with one tree query, every photon any of its texels may gather, and each texel
+    /// then searches only those (see `docs/ARCHITECTURE.md`). The result is the same bits as
+    /// independent per-texel queries (`false`), several times faster. It applies where the
+    /// receiver's photons lie on one axis-aligned plane and a tile's texels share one normal;
+    /// elsewhere texels are gathered one by one. Default `true`.
+    #[must_use]
+    pub fn coherent(mut self, coherent: bool) -> Self {
+        self.coherent = coherent;
+        self
+    }
+
+    /// `k`.
+    #[must_use]
+    pub fn neighbour_count(&self) -> usize {
+        self.neighbours
+    }
+
+    /// The half-width, in texels, of the tent that [`Estimator::Footprint`] convolves the texel
+    /// box with: 0 (the default) counts each photon in the one texel it lands in, the exact texel
+    /// mean of the photons' irradiance, which converges to the exact answer; more trades noise for
+    /// blur (and a bias where the irradiance changes within that many texels). At most
+    /// [`BakeOptions::MAX_FOOTPRINT_BLUR`].
+    #[must_use]
+    pub fn footprint_blur(mut self, texels: f32) -> Self {
+        self.footprint_blur = texels;
+        self
+    }
+
+    /// Whether the k-NN estimates ([`Estimator::Paper`], [`Estimator::BoundaryCorrected`],
+    /// [`Estimator::Converging`], [`Estimator::Splat`]) are scaled, per channel, so that the
+    /// texture's integral over the surface equals the power of the photons landed on the receiver
+    /// (times its constant BRDF and the attenuation). A k-NN estimate does not conserve energy:
+    /// where the density jumps (a caustic's edge) the dim side's discs reach into the bright
+    /// side, and the texture integrates to a few percent more than landed (see
+    /// `docs/ACCURACY.md`). This global correction removes that excess and leaves the local
+    /// errors. [`Estimator::Footprint`] and [`Estimator::Beams`] conserve energy by construction
+    /// and are unchanged. Needs a receiver with a diffuse BRDF ([`Brdf::constant`](crate::brdf::Brdf::constant)) and a mapping
+    /// that knows its texels' areas ([`SurfaceMapping::area_per_uv`](crate::scene::SurfaceMapping::area_per_uv)); asked for explicitly on
+    /// another, it is an error.
+    ///
+    /// Default: on for [`Estimator::Converging`] (its bias correction: it converges, and keeps
+    /// the energy that landed, where its receiver allows), off for the others, whose estimates
+    /// stay as the paper and `docs/PHYSICS.md` describe them.
+    #[must_use]
+    pub fn conserve_energy(mut self, conserve: bool) -> Self {
+        self.conserve_energy = Some(conserve);
+        self
+    }
+
+    /// Whether the bake with `estimator` keeps the landed energy
+    /// ([`BakeOptions::conserve_energy`]): `Some(explicit)` or the default.
+    pub(super) fn conserves(&self, estimator: Estimator) -> Option<bool> {
+        self.conserve_energy
+            .or((estimator == Estimator::Converging).then_some(true))
+    }
+
+    /// `(width, height)`.
+    #[must_use]
+    pub fn dimensions(&self) -> (u32, u32) {
+        (self.width, self.height)
+    }
+
+    pub(super) fn validate(&self) -> Result<()> {
+        if self.width == 0 || self.height == 0 {
+            return Err(Error::ZeroResolution {
+                width: self.width,
+                height: self.height,
+            });
+        }
+        if u64::from(self.width) * u64::from(self.height) > Self::MAX_TEXELS {
+            return Err(Error::TextureTooLarge {
+                width: self.width,
+                height: self.height,
+                max_texels: Self::MAX_TEXELS,
+            });
+        }
+        if self.neighbours == 0 {
+            return Err(Error::ZeroNeighbours);
+        }
+        if self.neighbours > Self::MAX_NEIGHBOURS {
+            return Err(Error::InvalidOption {
+                name: "neighbours",
+                value: self.neighbours as f64,
+                reason: "at most BakeOptions::MAX_NEIGHBOURS (2^16)",
+            });
+        }
+        if !(self.attenuation.is_finite() && self.attenuation >= 0.0) {
+            return Err(Error::InvalidOption {
+                name: "attenuation",
+                value: f64::from(self.attenuation),
+                reason: "must be finite and >= 0",
+            });
+        }
+        if let Some(r) = self.max_radius
+            && !(r.is_finite() && r > 0.0)
+        {
+            return Err(Error::InvalidOption {
+                name: "max_radius",
+                value: f64::from(r),
+                reason: "must be finite and > 0",
+            });
+        }
+        if let Some(r) = self.splat_radius
+            && !(r.is_finite() && r > 0.0)
+        {
+            return Err(Error::InvalidOption {
+                name: "splat_radius",
+                value: f64::from(r),
+                reason: "must be finite and > 0",
+            });
+        }
+        if !(self.footprint_blur >= 0.0 && self.footprint_blur <= Self::MAX_FOOTPRINT_BLUR) {
+            return Err(Error::InvalidOption {
+                name: "footprint_blur",
+                value: f64::from(self.footprint_blur),
+                reason: "must be between 0 and BakeOptions::MAX_FOOTPRINT_BLUR (3) texels",
+            });
+        }
+        if let Some(m) = self.min_photons
+            && (m == 0 || m > self.neighbours)
+        {
+            return Err(Error::InvalidOption {
+                name: "min_photons",
+                value: m as f64,
+                reason: "must be at least 1 and at most k (the neighbour count)",
+            });
+        }
+        Ok(())
+    }
+}
+
+impl Default for BakeOptions {
+    fn default() -> Self {
+        Self {
+            width: 256,
+            height: 256,
+            neighbours: 16,
+            attenuation: 1.0,
+            min_photons: None,
+            max_radius: None,
+            estimator: Estimator::Auto,
+            splat_radius: None,
+            coherent: true,
+            footprint_blur: 0.0,
+            conserve_energy: None,
+        }
+    }
+}
