@@ -194,8 +194,8 @@ fn a_centimetre_of_glass_under_a_40_km_floor_refracts_twice() {
 /// whose vertices' radii vary at random, triangulated, so every face is planar and the mesh is
 /// watertight.
 fn jagged_lens(seed: u64) -> Object {
-    let (rings, segments) = (12u32, 24u32);
-    let radius = |i: u64| 0.35 + 0.15 * caustics::sampling::uniform(seed, i, 0);
+    let (rings, segments) = (24u32, 48u32);
+    let radius = |i: u64| 0.2 + 0.3 * caustics::sampling::uniform(seed, i, 0);
     let mut positions = vec![Vec3::new(0.0, 0.0, 0.5 + 0.3 * radius(0))];
     for r in 1..rings {
         let theta = std::f32::consts::PI * r as f32 / rings as f32;
@@ -238,7 +238,7 @@ fn a_closed_jagged_lens_lets_nothing_out_after_one_crossing_under_any_floor() {
                 // One specular event allowed: a photon stored after it left the closed lens
                 // without meeting its surface again.
                 let options = TraceOptions::default()
-                    .photons(4_096)
+                    .photons(16_384)
                     .max_depth(1)
                     .acceleration(acceleration);
                 let (photons, stats) = trace_photons_with_stats(&scene, &options).unwrap();

@@ -1,0 +1,409 @@
+//! The photons of one receiver: its balanced kd-tree over their positions (2D on an
+//! axis-aligned plane, else 3D), their powers, directions and elements beside it, and the
+//! queries on it.
+
+#[allow(clippy::wildcard_imports)]
+use super::*;
+
+/// The photons' elements on one receiver.
+#[derive(Debug)]
+pub(crate) enum Elements {
+    /// Every photon on the same element (a floor of one polygon): nothing stored per photon.
+    One(u32),
+    /// Per photon.
+    Each(Vec<u32>),
+}
+
+/// A receiver's balanced kd-tree, over the photons' positions, items being their indices.
+#[derive(Debug)]
+pub(crate) enum Tree {
+    /// All photons on one axis-aligned plane: a 2D tree of the two other coordinates.
+    Planar {
+        /// The axis the plane is perpendicular to, and the photons' common coordinate on it.
+        axis: usize,
+        at: f32,
+        tree: ImmutableKdTree<2>,
+    },
+    Full(ImmutableKdTree<3>),
+}
+
+/// Each photon's power and direction, as a group keeps them.
+pub(crate) type PowersAndDirections = (Vec<Vec3>, Vec<Vec3>);
+
+/// The photons of one receiver.
+#[derive(Debug)]
+pub(crate) struct Group {
+    pub(crate) object: ObjectId,
+    pub(crate) tree: Tree,
+    pub(crate) power: Vec<Vec3>,
+    pub(crate) direction: Vec<Vec3>,
+    /// On a planar receiver, bit sets of the photons travelling towards `-axis` and towards
+    /// `+axis`: which photons face a texel with normal `+-axis`, without reading directions.
+    pub(crate) towards: Option<[Vec<u64>; 2]>,
+    pub(crate) elements: Elements,
+    /// Bounds of the positions.
+    pub(crate) lo: Vec3,
+    pub(crate) hi: Vec3,
+    /// `sqrt(area / (pi n))`, the radius that holds one photon if they were spread evenly over
+    /// the bounds' two largest extents: the first guess of a query radius.
+    pub(crate) spacing: f64,
+    /// Per channel, the largest exponent field of a photon's power less the smallest of a
+    /// non-zero one (0 when all are zero).
+    pub(crate) power_span: [u32; 3],
+}
+
+impl Group {
+    pub(crate) fn len(&self) -> usize {
+        self.power.len()
+    }
+
+    pub(crate) fn photon(&self, item: u32, position: Vec3) -> Photon {
+        let i = item as usize;
+        Photon {
+            position,
+            direction: self.direction[i],
+            power: self.power[i],
+            object: self.object,
+            element: match &self.elements {
+                Elements::One(e) => *e,
+                Elements::Each(v) => v[i],
+            },
+        }
+    }
+
+    /// Calls `f(item, position, d2)` for every photon within `radius` of `q` (inclusive, exact
+    /// metric), in the tree's order.
+    pub(crate) fn visit_within(&self, q: Vec3, radius: f64, mut f: impl FnMut(u32, Vec3, f64)) {
+        if !(radius >= 0.0) || !q.is_finite() {
+            return;
+        }
+        let r2 = radius * radius;
+        match &self.tree {
+            Tree::Planar { axis, at, tree } => {
+                let h = f64::from(q[*axis]) - f64::from(*at);
+                let h2 = h * h;
+                let q64 = plane_coords(q, *axis);
+                planar_candidates(tree, *axis, *at, q, radius, |item, point| {
+                    let d2 = planar_distance2(point, q64, h2);
+                    if d2 <= r2 {
+                        f(item, from_plane(point, *axis, *at), d2);
+                    }
+                });
+            }
+            Tree::Full(tree) => {
+                let scale = q.abs().max_element();
+                tree.query(&q.to_array())
+                    .within::<SquaredEuclidean<f32>>(tree_radius2(radius, scale))
+                    .unsorted()
+                    .with_points()
+                    .visit(|r| {
+                        let p = Vec3::from_array(r.point);
+                        let d2 = distance2(p, q);
+                        if d2 <= r2 {
+                            f(r.item, p, d2);
+                        }
+                    });
+            }
+        }
+    }
+
+    /// The distance from `q` to the farthest corner of the bounds: a radius that holds every
+    /// photon.
+    pub(crate) fn farthest(&self, q: Vec3) -> f64 {
+        let (q, lo, hi) = (q.as_dvec3(), self.lo.as_dvec3(), self.hi.as_dvec3());
+        (q - lo).abs().max((q - hi).abs()).length()
+    }
+
+    /// The distance from `q` to the bounds (0 inside).
+    pub(crate) fn nearest_bound(&self, q: Vec3) -> f64 {
+        let (q, lo, hi) = (q.as_dvec3(), self.lo.as_dvec3(), self.hi.as_dvec3());
+        (lo - q).max(q - hi).max(DVec3::ZERO).length()
+    }
+
+    /// The `k` photons nearest to `q` within `reach` (inclusive), ranked, into `out`: a tree
+    /// query for the `k` nearest by the tree's own `f32` distances gives the radius that holds
+    /// them, and one radius query (with the tree's margin) then finds exactly those within it, by
+    /// the exact metric, of which the `k` best are the answer. (Every photon the tree ranks among
+    /// its `k` lies within that radius by the exact metric too, so there are at least `k`.)
+    pub(crate) fn k_nearest_any(&self, q: Vec3, k: usize, reach: f64, out: &mut Vec<Ranked>) {
+        out.clear();
+        let k = k.min(self.len());
+        if k == 0 || !q.is_finite() || !(reach >= 0.0) {
+            return;
+        }
+        let want = NonZeroUsize::new(k).expect("k > 0");
+        let (farthest, scale) = match &self.tree {
+            Tree::Planar { axis, tree, .. } => {
+                let qp = in_plane(q, *axis);
+                let found = tree
+                    .query(&qp)
+                    .nearest_n::<SquaredEuclidean<f32>>(want)
+                    .execute();
+                let far = found.iter().map(|r| r.distance).fold(0.0f32, f32::max);
+                // In the plane: the height above it is the same for every photon.
+                let h = f64::from(q[*axis]) - f64::from(self.plane_at());
+                (
+                    (f64::from(far) + h * h).sqrt(),
+                    qp[0].abs().max(qp[1].abs()),
+                )
+            }
+            Tree::Full(tree) => {
+                let found = tree
+                    .query(&q.to_array())
+                    .nearest_n::<SquaredEuclidean<f32>>(want)
+                    .execute();
+                let far = found.iter().map(|r| r.distance).fold(0.0f32, f32::max);
+                (f64::from(far).sqrt(), q.abs().max_element())
+            }
+        };
+        // The tree's distances err by well under `1e-6 (scale + d) + 1e-5 d`.
+        let margin = 4.0 * (1e-6 * (f64::from(scale) + farthest) + 1e-5 * farthest);
+        let radius = (farthest + margin).min(reach);
+        if !radius.is_finite() {
+            self.k_nearest(q, k, reach, &|_| true, out);
+            return;
+        }
+        self.visit_within(q, radius, |item, position, d2| {
+            out.push(Ranked { d2, item, position });
+        });
+        if out.len() < k && radius < reach {
+            // Never expected; the exact search is the fallback.
+            self.k_nearest(q, k, reach, &|_| true, out);
+            return;
+        }
+        select(out, k);
+    }
+
+    /// The photons' common coordinate on the plane of a planar group (0 otherwise).
+    pub(crate) fn plane_at(&self) -> f32 {
+        match self.tree {
+            Tree::Planar { at, .. } => at,
+            Tree::Full(_) => 0.0,
+        }
+    }
+
+    /// The `k` photons nearest to `q` within `reach` (inclusive) among those `keep` accepts,
+    /// ranked, into `out` (cleared first): exact, by growing a radius until it holds `k` of them.
+    pub(crate) fn k_nearest(
+        &self,
+        q: Vec3,
+        k: usize,
+        reach: f64,
+        keep: &impl Fn(u32) -> bool,
+        out: &mut Vec<Ranked>,
+    ) {
+        out.clear();
+        let k = k.min(self.len());
+        if k == 0 || !q.is_finite() || !(reach >= 0.0) {
+            return;
+        }
+        // Past rounding: a radius of `far` holds every photon, by the exact metric too.
+        let far = self.farthest(q) * (1.0 + 1e-9) + 1e-300;
+        let guess = self.nearest_bound(q) + 1.5 * self.spacing * (k as f64).sqrt();
+        let tiny = 1e-7 * f64::from(q.abs().max_element()).max(1e-30);
+        let mut radius = guess.max(tiny).min(reach);
+        loop {
+            out.clear();
+            self.visit_within(q, radius, |item, position, d2| {
+                if keep(item) {
+                    out.push(Ranked { d2, item, position });
+                }
+            });
+            let everything = radius >= reach || radius >= far;
+            if out.len() >= k || everything {
+                select(out, k);
+                return;
+            }
+            radius = (radius * 2.0).min(reach).min(far);
+        }
+    }
+}
+
+/// Calls `f(item, in-plane coordinates)` for at least every photon of the planar tree `tree`
+/// (plane `axis = at`) within `radius` of `q`: the tree's own test, with its margin.
+pub(crate) fn planar_candidates(
+    tree: &ImmutableKdTree<2>,
+    axis: usize,
+    at: f32,
+    q: Vec3,
+    radius: f64,
+    mut f: impl FnMut(u32, [f32; 2]),
+) {
+    let h = f64::from(q[axis]) - f64::from(at);
+    let rp2 = radius * radius - h * h;
+    if !(rp2 >= 0.0) {
+        return;
+    }
+    let qp = in_plane(q, axis);
+    let scale = qp[0].abs().max(qp[1].abs());
+    tree.query(&qp)
+        .within::<SquaredEuclidean<f32>>(tree_radius2(rp2.sqrt(), scale))
+        .unsorted()
+        .with_points()
+        .visit(|r| f(r.item, r.point));
+}
+
+impl Group {
+    pub(crate) fn build(object: ObjectId, members: &[Photon]) -> Self {
+        use rayon::prelude::*;
+        let first = members[0];
+        // One pass for the bounds, the axes on which every photon shares the first one's
+        // coordinate, and whether they share its element.
+        // The power's bits: for non-negative floats they order as the values do (a zero, less
+        // one, wraps to the largest `u32` and never counts as the smallest).
+        let bits = |p: Vec3| glam::UVec3::new(p.x.to_bits(), p.y.to_bits(), p.z.to_bits());
+        let (lo, hi, shared, (big, small)) = members
+            .par_chunks(4096)
+            .map(|chunk| {
+                let (mut lo, mut hi) = (first.position, first.position);
+                let mut shared = [true; 4];
+                let (mut big, mut small) = (glam::UVec3::ZERO, glam::UVec3::MAX);
+                for p in chunk {
+                    lo = lo.min(p.position);
+                    hi = hi.max(p.position);
+                    shared[0] &= p.position.x == first.position.x;
+                    shared[1] &= p.position.y == first.position.y;
+                    shared[2] &= p.position.z == first.position.z;
+                    shared[3] &= p.element == first.element;
+                    let b = bits(p.power);
+                    big = big.max(b);
+                    small = small.min(b.wrapping_sub(glam::UVec3::ONE));
+                }
+                (lo, hi, shared, (big, small))
+            })
+            .reduce(
+                || {
+                    (
+                        first.position,
+                        first.position,
+                        [true; 4],
+                        (glam::UVec3::ZERO, glam::UVec3::MAX),
+                    )
+                },
+                |a, b| {
+                    let s = [
+                        a.2[0] & b.2[0],
+                        a.2[1] & b.2[1],
+                        a.2[2] & b.2[2],
+                        a.2[3] & b.2[3],
+                    ];
+                    (
+                        a.0.min(b.0),
+                        a.1.max(b.1),
+                        s,
+                        (a.3.0.max(b.3.0), a.3.1.min(b.3.1)),
+                    )
+                },
+            );
+        // Subnormals count as the smallest normal exponent.
+        let exponent = |b: u32| (b >> 23).max(1);
+        let power_span = [0, 1, 2].map(|c| {
+            if small[c] == u32::MAX {
+                0
+            } else {
+                exponent(big[c]) - exponent(small[c] + 1)
+            }
+        });
+        let planar = (0..3).rev().find(|&a| shared[a]);
+        // Everything kept per photon beside the tree, built while the tree is (its first
+        // partition, of every photon, runs on one thread).
+        let rest = || {
+            let (power, direction): PowersAndDirections =
+                members.par_iter().map(|p| (p.power, p.direction)).unzip();
+            let towards = planar.map(|axis| {
+                let (below, above): (Vec<u64>, Vec<u64>) = direction
+                    .par_chunks(64)
+                    .map(|chunk| {
+                        chunk
+                            .iter()
+                            .enumerate()
+                            .fold((0u64, 0u64), |(b, a), (i, dir)| {
+                                let d = dir[axis];
+                                (b | (u64::from(d < 0.0) << i), a | (u64::from(d > 0.0) << i))
+                            })
+                    })
+                    .unzip();
+                [below, above]
+            });
+            let elements = if shared[3] {
+                Elements::One(first.element)
+            } else {
+                Elements::Each(members.par_iter().map(|p| p.element).collect())
+            };
+            (power, direction, towards, elements)
+        };
+        // The positions for the tree.
+        let (tree, (power, direction, towards, elements)) = match planar {
+            Some(axis) => {
+                let points: Vec<[f32; 2]> = members
+                    .par_iter()
+                    .map(|p| in_plane(p.position, axis))
+                    .collect();
+                rayon::join(
+                    || Tree::Planar {
+                        axis,
+                        at: first.position[axis],
+                        tree: ImmutableKdTree::new_from_slice(&points)
+                            .expect("a non-empty slice of finite points builds a tree"),
+                    },
+                    rest,
+                )
+            }
+            None => {
+                let points: Vec<[f32; 3]> =
+                    members.par_iter().map(|p| p.position.to_array()).collect();
+                rayon::join(
+                    || {
+                        Tree::Full(
+                            ImmutableKdTree::new_from_slice(&points)
+                                .expect("a non-empty slice of finite points builds a tree"),
+                        )
+                    },
+                    rest,
+                )
+            }
+        };
+        let mut extent = (hi.as_dvec3() - lo.as_dvec3()).to_array();
+        extent.sort_by(f64::total_cmp);
+        let area = extent[1] * extent[2];
+        Self {
+            object,
+            tree,
+            power,
+            direction,
+            towards,
+            elements,
+            lo,
+            hi,
+            spacing: (area / (std::f64::consts::PI * members.len() as f64)).sqrt(),
+            power_span,
+        }
+    }
+
+    /// The photons in emission order.
+    pub(crate) fn photons(&self) -> Vec<Photon> {
+        let mut out = vec![None; self.len()];
+        match &self.tree {
+            Tree::Planar { axis, at, tree } => {
+                for (item, point) in tree.iter() {
+                    out[item as usize] = Some(self.photon(item, from_plane(point, *axis, *at)));
+                }
+            }
+            Tree::Full(tree) => {
+                for (item, point) in tree.iter() {
+                    out[item as usize] = Some(self.photon(item, Vec3::from_array(point)));
+                }
+            }
+        }
+        out.into_iter()
+            .map(|p| p.expect("the tree holds every photon"))
+            .collect()
+    }
+}
+
+/// Heap bytes of a kiddo immutable tree of `points` points in `dims` dimensions: each point's
+/// coordinates and `u32` item, a `(start, end)` extent per leaf, and one split value per stem (as
+/// many stems as leaves).
+pub(crate) fn tree_bytes(points: usize, leaves: usize, dims: usize) -> usize {
+    points * (dims * 4 + 4) + leaves * (2 * std::mem::size_of::<usize>() + 4)
+}
