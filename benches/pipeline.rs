@@ -18,7 +18,7 @@ fn pipeline(c: &mut Criterion) {
     let bake = BakeOptions::default().resolution(512, 512).neighbours(16);
     g.bench_with_input(BenchmarkId::new("pool_512", photons), &photons, |b, _| {
         b.iter(|| {
-            let p = trace_photons(&scene, &trace).unwrap();
+            let p = trace_photons(&scene, &trace).unwrap().photons;
             let map = PhotonMap::build(p).unwrap();
             black_box(bake_texture(&scene, floor, &map, &bake).unwrap())
         })

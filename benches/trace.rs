@@ -18,7 +18,7 @@ fn trace(c: &mut Criterion) {
         g.bench_with_input(
             BenchmarkId::new("photons_32768_triangles", photons),
             &options,
-            |b, o| b.iter(|| black_box(trace_photons(&scene, o).unwrap())),
+            |b, o| b.iter(|| black_box(trace_photons(&scene, o).unwrap().photons)),
         );
     }
     // One million photons through water grids of 32^2 to 256^2 quads.
@@ -30,7 +30,7 @@ fn trace(c: &mut Criterion) {
         g.bench_with_input(
             BenchmarkId::new("triangles_1m_photons", 2 * quads * quads),
             &scene,
-            |b, s| b.iter(|| black_box(trace_photons(s, &options).unwrap())),
+            |b, s| b.iter(|| black_box(trace_photons(s, &options).unwrap().photons)),
         );
     }
     // One SAH BVH over every element, against the default, at 1M photons through 32,768 triangles.
@@ -41,7 +41,7 @@ fn trace(c: &mut Criterion) {
     g.bench_with_input(
         BenchmarkId::new("bvh_only_1m_photons", 2 * 128 * 128),
         &scene,
-        |b, s| b.iter(|| black_box(trace_photons(s, &bvh).unwrap())),
+        |b, s| b.iter(|| black_box(trace_photons(s, &bvh).unwrap().photons)),
     );
     // The paper's every-ray-against-every-element loop, on a small grid and fewer photons.
     let (scene, _) = common::pool(16);
@@ -53,7 +53,7 @@ fn trace(c: &mut Criterion) {
     g.bench_with_input(
         BenchmarkId::new("brute_force", 2 * 16 * 16),
         &scene,
-        |b, s| b.iter(|| black_box(trace_photons(s, &options).unwrap())),
+        |b, s| b.iter(|| black_box(trace_photons(s, &options).unwrap().photons)),
     );
     g.finish();
 }

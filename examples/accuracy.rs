@@ -33,8 +33,7 @@ use caustics::bake::{BakeOptions, Estimator, bake_texture};
 use caustics::photon_map::PhotonMap;
 use caustics::scene::{DirectionalLight, Material, ObjectId, Scene, surfaces};
 use caustics::trace::{
-    Normals, Refraction, TraceOptions, fresnel_transmittance, refract, trace_beams,
-    trace_photons_with_stats,
+    Normals, Refraction, TraceOptions, fresnel_transmittance, refract, trace_beams, trace_photons,
 };
 use glam::{DVec2, Vec2, Vec3};
 
@@ -337,7 +336,7 @@ fn run(
         let landed = f64::from(traced.stored_power.x);
         (PhotonMap::build_beams(traced)?, landed)
     } else {
-        let (photons, stats) = trace_photons_with_stats(&case.scene, &options)?;
+        let (photons, stats) = trace_photons(&case.scene, &options)?.into_parts();
         (PhotonMap::build(photons)?, f64::from(stats.stored_power.x))
     };
     let texture = bake_texture(&case.scene, case.floor, &map, &bake)?;

@@ -88,7 +88,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let surface = water.mesh(grid, grid, -half, half, time, Material::refractive(1.33)?)?;
         pool.scene.replace_object(pool.water, surface)?;
         let t1 = Instant::now();
-        let photons = trace_photons(&pool.scene, &options)?;
+        let photons = trace_photons(&pool.scene, &options)?.photons;
         let t2 = Instant::now();
         let map = PhotonMap::build(photons)?;
         let t3 = Instant::now();

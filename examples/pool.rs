@@ -56,7 +56,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let bar = common::progress_bar("tracing", Arc::clone(&progress));
     let traced = trace_photons_with_progress(&pool.scene, &options, &progress);
     bar.finish();
-    let (stored, stats) = traced?;
+    let (stored, stats) = traced?.into_parts();
     let t_trace = t.elapsed();
 
     let t = Instant::now();

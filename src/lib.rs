@@ -47,7 +47,7 @@
 //! let floor = scene.add_object(surfaces::rectangle(lo, hi, 0.0, Material::receiver())?);
 //! scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(1000.0))?);
 //!
-//! let photons = trace_photons(&scene, &TraceOptions::default().photons(200_000))?;
+//! let photons = trace_photons(&scene, &TraceOptions::default().photons(200_000))?.photons;
 //! let map = PhotonMap::build(photons)?;
 //! let options = BakeOptions::default().resolution(32, 32).neighbours(64);
 //! let texture = bake_texture(&scene, floor, &map, &options)?;

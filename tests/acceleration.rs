@@ -529,15 +529,18 @@ fn traces_are_the_same_with_every_accelerator() {
                 .photons(20_000)
                 .normals(normals)
                 .element_test(test);
-            let reference =
-                trace_photons(&scene, &options.acceleration(Acceleration::BruteForce)).unwrap();
+            let reference = trace_photons(&scene, &options.acceleration(Acceleration::BruteForce))
+                .unwrap()
+                .photons;
             assert!(reference.len() > 15_000);
             for a in [
                 Acceleration::Auto,
                 Acceleration::PerLight,
                 Acceleration::Bvh,
             ] {
-                let p = trace_photons(&scene, &options.acceleration(a)).unwrap();
+                let p = trace_photons(&scene, &options.acceleration(a))
+                    .unwrap()
+                    .photons;
                 assert!(p == reference, "{a:?} {normals:?} {test:?}");
             }
         }
@@ -654,9 +657,9 @@ proptest! {
         let test = if paper { ElementTest::Paper } else { ElementTest::Watertight };
         let options = TraceOptions::default().photons(3_000).element_test(test);
         let reference =
-            trace_photons(&scene, &options.acceleration(Acceleration::BruteForce)).unwrap();
+            trace_photons(&scene, &options.acceleration(Acceleration::BruteForce)).unwrap().photons;
         for a in [Acceleration::Auto, Acceleration::PerLight] {
-            let auto = trace_photons(&scene, &options.acceleration(a)).unwrap();
+            let auto = trace_photons(&scene, &options.acceleration(a)).unwrap().photons;
             prop_assert!(auto == reference, "{a:?}: {} photons against {}", auto.len(), reference.len());
         }
     }
@@ -703,15 +706,18 @@ fn off_plane_quads_under_a_grazing_light_match_brute_force() {
     );
     for test in [ElementTest::Watertight, ElementTest::Paper] {
         let options = TraceOptions::default().photons(200_000).element_test(test);
-        let reference =
-            trace_photons(&scene, &options.acceleration(Acceleration::BruteForce)).unwrap();
+        let reference = trace_photons(&scene, &options.acceleration(Acceleration::BruteForce))
+            .unwrap()
+            .photons;
         assert!(reference.len() > 100_000);
         for a in [
             Acceleration::Auto,
             Acceleration::PerLight,
             Acceleration::Bvh,
         ] {
-            let p = trace_photons(&scene, &options.acceleration(a)).unwrap();
+            let p = trace_photons(&scene, &options.acceleration(a))
+                .unwrap()
+                .photons;
             let differ = p.iter().zip(&reference).filter(|(x, y)| x != y).count();
             assert!(
                 p == reference,
@@ -769,9 +775,9 @@ proptest! {
         let test = if paper { ElementTest::Paper } else { ElementTest::Watertight };
         let options = TraceOptions::default().photons(4_000).element_test(test);
         let reference =
-            trace_photons(&scene, &options.acceleration(Acceleration::BruteForce)).unwrap();
+            trace_photons(&scene, &options.acceleration(Acceleration::BruteForce)).unwrap().photons;
         for a in [Acceleration::Auto, Acceleration::PerLight, Acceleration::Bvh] {
-            let p = trace_photons(&scene, &options.acceleration(a)).unwrap();
+            let p = trace_photons(&scene, &options.acceleration(a)).unwrap().photons;
             prop_assert!(p == reference, "{:?}: {} photons against {}", a, p.len(), reference.len());
         }
     }

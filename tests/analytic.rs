@@ -5,7 +5,7 @@ use caustics::bake::{BakeOptions, CausticTexture, bake_texture};
 use caustics::brdf::Irradiance;
 use caustics::photon_map::PhotonMap;
 use caustics::scene::{DirectionalLight, Material, ObjectId, Receiver, Scene, surfaces};
-use caustics::trace::{TraceOptions, TraceStats, trace_photons_with_stats};
+use caustics::trace::{TraceOptions, TraceStats, trace_photons};
 use glam::{Vec2, Vec3};
 
 const IOR: f64 = 1.33;
@@ -74,13 +74,14 @@ fn bake(
     fresnel: bool,
     options: &BakeOptions,
 ) -> (CausticTexture, TraceStats) {
-    let (photons, stats) = trace_photons_with_stats(
+    let (photons, stats) = trace_photons(
         &pool.scene,
         &TraceOptions::default()
             .photons(photons)
             .seed(11)
             .fresnel(fresnel),
     )
+    .map(caustics::trace::PhotonTrace::into_parts)
     .unwrap();
     let map = PhotonMap::build(photons).unwrap();
     (
@@ -251,7 +252,7 @@ fn no_photon_slips_between_elements() {
                 .photons(side * side)
                 .jitter(false)
                 .acceleration(acceleration);
-            let (photons, stats) = trace_photons_with_stats(&scene, &options).unwrap();
+            let (photons, stats) = trace_photons(&scene, &options).unwrap().into_parts();
             assert_eq!(stats.emitted, side * side);
             assert_eq!(stats.direct, 0, "{side} {acceleration:?}: {stats:?}");
             assert_eq!(

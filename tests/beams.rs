@@ -10,7 +10,7 @@ use caustics::scene::{
 };
 use caustics::trace::{
     Beam, Normals, Refraction, TraceOptions, fresnel_transmittance, refract, trace_beams,
-    trace_photons_with_stats,
+    trace_photons,
 };
 use caustics::{Error, Rgb};
 use glam::{DVec2, Vec2, Vec3};
@@ -246,8 +246,9 @@ fn beams_through_facets_match_the_projected_answer() {
 #[test]
 fn footprint_conserves_energy_and_counts_photons() {
     let (scene, _, floor) = faceted();
-    let (photons, stats) =
-        trace_photons_with_stats(&scene, &TraceOptions::default().photons(50_000)).unwrap();
+    let (photons, stats) = trace_photons(&scene, &TraceOptions::default().photons(50_000))
+        .unwrap()
+        .into_parts();
     let map = PhotonMap::build(photons.clone()).unwrap();
     for blur in [0.0, 0.5, 1.0, 3.0] {
         let options = BakeOptions::default()
@@ -475,8 +476,9 @@ fn bad_input_is_refused() {
 #[test]
 fn conserve_energy_makes_a_knn_texture_integrate_to_the_landed_power() {
     let (scene, _, floor) = faceted();
-    let (photons, stats) =
-        trace_photons_with_stats(&scene, &TraceOptions::default().photons(60_000)).unwrap();
+    let (photons, stats) = trace_photons(&scene, &TraceOptions::default().photons(60_000))
+        .unwrap()
+        .into_parts();
     let map = PhotonMap::build(photons).unwrap();
     for estimator in [
         Estimator::Paper,
@@ -507,8 +509,12 @@ fn conserve_energy_makes_a_knn_texture_integrate_to_the_landed_power() {
 fn the_default_bakes_beams_where_the_map_has_them_and_k_nn_otherwise() {
     let (scene, _, floor) = faceted();
     let options = TraceOptions::default().photons(20_000);
-    let photons =
-        PhotonMap::build(caustics::trace::trace_photons(&scene, &options).unwrap()).unwrap();
+    let photons = PhotonMap::build(
+        caustics::trace::trace_photons(&scene, &options)
+            .unwrap()
+            .photons,
+    )
+    .unwrap();
     let beams = PhotonMap::build_beams(trace_beams(&scene, &options).unwrap()).unwrap();
     let bits = |map: &PhotonMap, e: Option<Estimator>| {
         let mut o = BakeOptions::default().resolution(40, 40);

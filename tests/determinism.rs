@@ -41,8 +41,9 @@ fn run(threads: usize) -> (Vec<Photon>, Vec<u32>) {
         .unwrap();
     pool.install(|| {
         let (scene, floor) = wavy_pool();
-        let photons =
-            trace_photons(&scene, &TraceOptions::default().photons(150_000).seed(42)).unwrap();
+        let photons = trace_photons(&scene, &TraceOptions::default().photons(150_000).seed(42))
+            .unwrap()
+            .photons;
         let map = PhotonMap::build(photons.clone()).unwrap();
         let tex = bake_texture(
             &scene,
@@ -83,8 +84,12 @@ fn bit_identical_at_one_two_and_more_threads_and_across_runs() {
 #[test]
 fn seeds_change_the_jitter() {
     let (scene, _) = wavy_pool();
-    let a = trace_photons(&scene, &TraceOptions::default().photons(10_000).seed(1)).unwrap();
-    let b = trace_photons(&scene, &TraceOptions::default().photons(10_000).seed(2)).unwrap();
+    let a = trace_photons(&scene, &TraceOptions::default().photons(10_000).seed(1))
+        .unwrap()
+        .photons;
+    let b = trace_photons(&scene, &TraceOptions::default().photons(10_000).seed(2))
+        .unwrap()
+        .photons;
     assert_ne!(photon_bits(&a), photon_bits(&b));
 }
 
@@ -107,7 +112,11 @@ fn many_lights_are_deterministic_and_agree_with_brute_force() {
             .num_threads(threads)
             .build()
             .unwrap()
-            .install(|| trace_photons(&scene, &options.acceleration(acceleration)).unwrap())
+            .install(|| {
+                trace_photons(&scene, &options.acceleration(acceleration))
+                    .unwrap()
+                    .photons
+            })
     };
     let reference = at(1, Acceleration::BruteForce);
     assert!(!reference.is_empty());

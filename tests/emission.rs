@@ -3,7 +3,7 @@
 //! one grid, so no part of the light is emitted twice.
 
 use caustics::scene::{DirectionalLight, Material, Object, Scene, surfaces};
-use caustics::trace::{TraceOptions, trace_beams, trace_photons_with_stats};
+use caustics::trace::{TraceOptions, trace_beams, trace_photons};
 use glam::{Vec2, Vec3};
 
 /// A closed box from `lo` to `hi`, its six faces wound outwards.
@@ -63,7 +63,7 @@ fn two_glass_objects_apart_waste_almost_no_rays() {
     ] {
         let scene = scene_of(&cubes, light);
         let options = TraceOptions::default().photons(40_000);
-        let (_, stats) = trace_photons_with_stats(&scene, &options).unwrap();
+        let (_, stats) = trace_photons(&scene, &options).unwrap().into_parts();
         let wasted = stats.direct as f64 / stats.emitted as f64;
         assert!(
             wasted <= 0.05,
@@ -89,8 +89,9 @@ fn overlapping_footprints_share_one_grid() {
         (Vec3::new(0.5, 0.0, 1.0), Vec3::new(1.5, 1.0, 2.0)),
     ];
     let scene = scene_of(&cubes, Vec3::NEG_Z);
-    let (_, stats) =
-        trace_photons_with_stats(&scene, &TraceOptions::default().photons(10_000)).unwrap();
+    let (_, stats) = trace_photons(&scene, &TraceOptions::default().photons(10_000))
+        .unwrap()
+        .into_parts();
     // The union's footprint is [0, 1.5] x [0, 1] under irradiance 1.
     let emitted = f64::from(stats.emitted_power.x);
     assert!((emitted - 1.5).abs() <= 1e-5, "{emitted} W emitted");

@@ -161,23 +161,23 @@ fn material_and_light_errors() {
 fn trace_option_errors() {
     let (s, _, _) = scene();
     assert!(matches!(
-        trace_photons(&s, &TraceOptions::default().photons(0)),
+        trace_photons(&s, &TraceOptions::default().photons(0)).map(|t| t.photons),
         Err(Error::ZeroPhotons)
     ));
     let too_many = TraceOptions::MAX_PHOTONS + 1;
     assert!(matches!(
-        trace_photons(&s, &TraceOptions::default().photons(too_many)),
+        trace_photons(&s, &TraceOptions::default().photons(too_many)).map(|t| t.photons),
         Err(Error::TooManyPhotons { .. })
     ));
     assert!(matches!(
-        trace_photons(&s, &TraceOptions::default().max_depth(0)),
+        trace_photons(&s, &TraceOptions::default().max_depth(0)).map(|t| t.photons),
         Err(Error::InvalidOption {
             name: "max_depth",
             ..
         })
     ));
     assert!(matches!(
-        trace_photons(&Scene::new(), &TraceOptions::default()),
+        trace_photons(&Scene::new(), &TraceOptions::default()).map(|t| t.photons),
         Err(Error::NoLight)
     ));
     // No refractive object: no caustic photons, not an error.
@@ -187,6 +187,7 @@ fn trace_option_errors() {
     only_floor.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::ONE).unwrap());
     assert!(
         trace_photons(&only_floor, &TraceOptions::default())
+            .map(|t| t.photons)
             .unwrap()
             .is_empty()
     );
@@ -195,9 +196,12 @@ fn trace_option_errors() {
 #[test]
 fn bake_errors() {
     let (s, water, floor) = scene();
-    let map =
-        PhotonMap::build(trace_photons(&s, &TraceOptions::default().photons(10_000)).unwrap())
-            .unwrap();
+    let map = PhotonMap::build(
+        trace_photons(&s, &TraceOptions::default().photons(10_000))
+            .unwrap()
+            .photons,
+    )
+    .unwrap();
     let bake = |o: &BakeOptions| bake_texture(&s, floor, &map, o);
     assert!(matches!(
         bake(&BakeOptions::default().neighbours(0)),
@@ -307,7 +311,9 @@ fn outputs_are_finite() {
         .unwrap(),
     );
     s.add_light(DirectionalLight::new(Vec3::new(1.0, 0.3, -0.4), Vec3::splat(1e4)).unwrap());
-    let photons = trace_photons(&s, &TraceOptions::default().photons(50_000)).unwrap();
+    let photons = trace_photons(&s, &TraceOptions::default().photons(50_000))
+        .unwrap()
+        .photons;
     assert!(!photons.is_empty());
     for p in &photons {
         assert!(
@@ -334,9 +340,12 @@ fn outputs_are_finite() {
 #[test]
 fn more_bake_and_light_errors() {
     let (s, _, floor) = scene();
-    let map =
-        PhotonMap::build(trace_photons(&s, &TraceOptions::default().photons(10_000)).unwrap())
-            .unwrap();
+    let map = PhotonMap::build(
+        trace_photons(&s, &TraceOptions::default().photons(10_000))
+            .unwrap()
+            .photons,
+    )
+    .unwrap();
     // min_photons above k could never be met: an error, not a black texture.
     let e = bake_texture(
         &s,
@@ -383,9 +392,12 @@ fn more_bake_and_light_errors() {
         .unwrap(),
     );
     bad.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::ONE).unwrap());
-    let m =
-        PhotonMap::build(trace_photons(&bad, &TraceOptions::default().photons(10_000)).unwrap())
-            .unwrap();
+    let m = PhotonMap::build(
+        trace_photons(&bad, &TraceOptions::default().photons(10_000))
+            .unwrap()
+            .photons,
+    )
+    .unwrap();
     let e = bake_texture(&bad, f, &m, &BakeOptions::default().resolution(8, 8)).unwrap_err();
     assert!(matches!(e, Error::InvalidBrdfValue { .. }), "{e}");
     // Reversed extents would flip a surface's normal: rejected.
@@ -425,7 +437,7 @@ fn huge_irradiance_is_an_error_not_an_infinity() {
         .unwrap(),
     );
     s.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(2e38)).unwrap());
-    match trace_photons(&s, &TraceOptions::default().photons(10_000)) {
+    match trace_photons(&s, &TraceOptions::default().photons(10_000)).map(|t| t.photons) {
         Err(e) => assert!(matches!(e, Error::NonFinitePower { light: 0 }), "{e}"),
         Ok(photons) => {
             assert!(photons.iter().all(|p| p.power.is_finite()));
@@ -472,7 +484,9 @@ fn sizes_past_the_caps_are_errors_before_allocation() {
     )
     .unwrap_err();
     assert!(matches!(e, Error::TextureTooLarge { .. }), "{e}");
-    let e = trace_photons(&scene().0, &TraceOptions::default().photons(usize::MAX)).unwrap_err();
+    let e = trace_photons(&scene().0, &TraceOptions::default().photons(usize::MAX))
+        .map(|t| t.photons)
+        .unwrap_err();
     assert!(matches!(e, Error::TooManyPhotons { .. }), "{e}");
 }
 

@@ -6,7 +6,7 @@
 use caustics::bake::{BakeOptions, Estimator, bake_texture};
 use caustics::photon_map::PhotonMap;
 use caustics::scene::{DirectionalLight, Material, Object, Scene, surfaces};
-use caustics::trace::{ElementTest, Normals, TraceOptions, trace_photons_with_stats};
+use caustics::trace::{ElementTest, Normals, TraceOptions, trace_photons};
 use glam::{Vec2, Vec3};
 use proptest::prelude::*;
 
@@ -132,7 +132,7 @@ proptest! {
             .fresnel(flags.0)
             .normals(if flags.1 { Normals::Interpolated } else { Normals::Flat })
             .element_test(if flags.2 { ElementTest::Paper } else { ElementTest::Watertight });
-        if let Ok((stored, stats)) = trace_photons_with_stats(&scene, &options) {
+        if let Ok((stored, stats)) = trace_photons(&scene, &options).map(caustics::trace::PhotonTrace::into_parts) {
             prop_assert!(stats.emitted_power.is_finite() && stats.stored_power.is_finite());
             for p in &stored {
                 prop_assert!(p.position.is_finite() && p.direction.is_finite() && p.power.is_finite());
@@ -200,7 +200,7 @@ proptest! {
         }
         scene.add_object(surfaces::rectangle(Vec2::splat(-4.0), Vec2::splat(4.0), 0.0, Material::receiver()).unwrap());
         scene.add_light(DirectionalLight::new(Vec3::new(dx, dy, -1.0), Vec3::new(1.0, 2.0, 3.0)).unwrap());
-        let (_, stats) = trace_photons_with_stats(&scene, &TraceOptions::default().photons(2000).seed(seed).fresnel(fresnel)).unwrap();
+        let (_, stats) = trace_photons(&scene, &TraceOptions::default().photons(2000).seed(seed).fresnel(fresnel)).unwrap().into_parts();
         for c in 0..3 {
             prop_assert!(f64::from(stats.stored_power[c]) <= f64::from(stats.emitted_power[c]) * (1.0 + 1e-5), "{stats:?}");
         }
@@ -227,7 +227,9 @@ fn total_power_overflow_is_an_error() {
     scene.add_light(
         DirectionalLight::new(Vec3::new(1e30, 0.0, -1.0), Vec3::splat(f32::MAX)).unwrap(),
     );
-    let e = trace_photons_with_stats(&scene, &TraceOptions::default().photons(100)).unwrap_err();
+    let e = trace_photons(&scene, &TraceOptions::default().photons(100))
+        .map(caustics::trace::PhotonTrace::into_parts)
+        .unwrap_err();
     assert!(
         matches!(e, caustics::Error::NonFinitePower { light: 0 }),
         "{e}"

@@ -40,6 +40,7 @@ fn trace(scene: &Scene, normals: Normals) -> Vec<Photon> {
             .jitter(false)
             .normals(normals),
     )
+    .map(|t| t.photons)
     .unwrap()
 }
 

@@ -4,9 +4,7 @@
 //! accelerator and for beams as for photons.
 
 use caustics::scene::{DirectionalLight, Material, Object, Scene, surfaces};
-use caustics::trace::{
-    Acceleration, ElementTest, TraceOptions, trace_beams, trace_photons_with_stats,
-};
+use caustics::trace::{Acceleration, ElementTest, TraceOptions, trace_beams, trace_photons};
 use glam::{Vec2, Vec3};
 
 const ACCELERATIONS: [Acceleration; 3] = [
@@ -93,7 +91,7 @@ fn glass_resting_on_the_floor_lights_it() {
                     .photons(40_000)
                     .acceleration(acceleration)
                     .element_test(test);
-                let (photons, stats) = trace_photons_with_stats(&scene, &options).unwrap();
+                let (photons, stats) = trace_photons(&scene, &options).unwrap().into_parts();
                 // Area 1 under irradiance 1: 1 W enters, (1 - R)^2 of it leaves the bottom.
                 let stored = f64::from(stats.stored_power.x);
                 assert!(
@@ -142,7 +140,7 @@ fn slab_keeps_direction(thickness: f32, half_floor: f32) {
             .photons(20_000)
             .fresnel(false)
             .acceleration(acceleration);
-        let (photons, stats) = trace_photons_with_stats(&scene, &options).unwrap();
+        let (photons, stats) = trace_photons(&scene, &options).unwrap().into_parts();
         let tested: Vec<_> = photons.iter().filter(|p| through_top(p.position)).collect();
         assert!(
             tested.len() > stats.emitted / 2,
@@ -241,7 +239,7 @@ fn a_closed_jagged_lens_lets_nothing_out_after_one_crossing_under_any_floor() {
                     .photons(16_384)
                     .max_depth(1)
                     .acceleration(acceleration);
-                let (photons, stats) = trace_photons_with_stats(&scene, &options).unwrap();
+                let (photons, stats) = trace_photons(&scene, &options).unwrap().into_parts();
                 assert_eq!(
                     photons.len(),
                     0,

@@ -8,7 +8,7 @@ use caustics::bake::{BakeOptions, Baker, CausticTexture};
 use caustics::photon_map::PhotonMap;
 use caustics::progress::Progress;
 use caustics::scene::{DirectionalLight, Material, ObjectId, Scene, surfaces};
-use caustics::trace::{TraceOptions, trace_photons_with_progress, trace_photons_with_stats};
+use caustics::trace::{TraceOptions, trace_photons, trace_photons_with_progress};
 use glam::{Vec2, Vec3};
 
 fn pool() -> (Scene, ObjectId) {
@@ -41,11 +41,13 @@ fn progress_reaches_the_total_and_changes_nothing() {
     let (scene, floor) = pool();
     let options = TraceOptions::default().photons(50_000);
     let progress = Progress::new();
-    let (with, stats) = trace_photons_with_progress(&scene, &options, &progress).unwrap();
+    let (with, stats) = trace_photons_with_progress(&scene, &options, &progress)
+        .unwrap()
+        .into_parts();
     assert_eq!(progress.total(), stats.emitted as u64);
     assert_eq!(progress.done(), progress.total());
     assert_eq!(progress.fraction(), 1.0);
-    let (without, _) = trace_photons_with_stats(&scene, &options).unwrap();
+    let (without, _) = trace_photons(&scene, &options).unwrap().into_parts();
     assert_eq!(with, without);
     let baker = Baker::new(&scene, floor, &BakeOptions::default().resolution(40, 30)).unwrap();
     let map = PhotonMap::build(with).unwrap();
@@ -68,7 +70,8 @@ fn cancelling_from_another_thread_stops_with_an_error_and_no_partial_result() {
         }
         watcher.cancel();
     });
-    let result = trace_photons_with_progress(&scene, &options, &progress);
+    let result = trace_photons_with_progress(&scene, &options, &progress)
+        .map(caustics::trace::PhotonTrace::into_parts);
     canceller.join().unwrap();
     assert!(
         matches!(result, Err(Error::Cancelled)),
@@ -84,7 +87,8 @@ fn cancelling_from_another_thread_stops_with_an_error_and_no_partial_result() {
 
     // Baking: cancelled before it starts, the texture is left all zero, not partly baked.
     let map = PhotonMap::build(
-        trace_photons_with_stats(&scene, &TraceOptions::default().photons(20_000))
+        trace_photons(&scene, &TraceOptions::default().photons(20_000))
+            .map(caustics::trace::PhotonTrace::into_parts)
             .unwrap()
             .0,
     )
@@ -107,13 +111,15 @@ fn a_reset_progress_can_be_reused() {
     let progress = Progress::new();
     progress.cancel();
     assert!(matches!(
-        trace_photons_with_progress(&scene, &TraceOptions::default().photons(1000), &progress),
+        trace_photons_with_progress(&scene, &TraceOptions::default().photons(1000), &progress)
+            .map(caustics::trace::PhotonTrace::into_parts),
         Err(Error::Cancelled)
     ));
     progress.reset();
     assert!(!progress.is_cancelled());
     assert!(
         trace_photons_with_progress(&scene, &TraceOptions::default().photons(1000), &progress)
+            .map(caustics::trace::PhotonTrace::into_parts)
             .is_ok()
     );
     assert_eq!(progress.fraction(), 1.0);

@@ -38,7 +38,9 @@ pub fn pool(quads: u32) -> (Scene, ObjectId) {
 
 /// `n` photons traced through `scene` with the default options.
 pub fn photons(scene: &Scene, n: usize) -> Vec<Photon> {
-    trace_photons(scene, &TraceOptions::default().photons(n)).unwrap()
+    trace_photons(scene, &TraceOptions::default().photons(n))
+        .unwrap()
+        .photons
 }
 
 /// The photon map of `n` photons traced through `scene`.

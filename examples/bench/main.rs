@@ -27,7 +27,7 @@ use std::time::Instant;
 
 use caustics::bake::{BakeOptions, CausticTexture, Estimator, bake_texture};
 use caustics::photon_map::{Photon, PhotonMap};
-use caustics::trace::{Acceleration, TraceOptions, trace_photons_with_stats};
+use caustics::trace::{Acceleration, TraceOptions, trace_photons};
 use glam::Vec3;
 use rayon::prelude::*;
 
@@ -214,7 +214,11 @@ fn measure(s: &Sizes, reps: usize) -> caustics::Result<Run> {
     for &n in &s.photon_sweep {
         note(&format!("{n} photons: trace, build, bake"));
         let options = TraceOptions::default().photons(n);
-        let (t_trace, traced) = best(reps, || (), |()| trace_photons_with_stats(scene, &options));
+        let (t_trace, traced) = best(
+            reps,
+            || (),
+            |()| trace_photons(scene, &options).map(caustics::trace::PhotonTrace::into_parts),
+        );
         let (photons, stats) = traced?;
         let (t_build, map) = best(reps, || photons.clone(), PhotonMap::build);
         let map = map?;
@@ -261,13 +265,17 @@ fn measure(s: &Sizes, reps: usize) -> caustics::Result<Run> {
             )?);
         }
         let options = TraceOptions::default().photons(n * s.light_photons);
-        let (t_trace, traced) = best(reps, || (), |()| trace_photons_with_stats(&lit, &options));
+        let (t_trace, traced) = best(
+            reps,
+            || (),
+            |()| trace_photons(&lit, &options).map(caustics::trace::PhotonTrace::into_parts),
+        );
         let (_, stats) = traced?;
         let (t_job, r) = best(
             reps,
             || (),
             |()| -> caustics::Result<CausticTexture> {
-                let p = caustics::trace::trace_photons(&lit, &options)?;
+                let p = caustics::trace::trace_photons(&lit, &options)?.photons;
                 let m = PhotonMap::build(p)?;
                 bake_texture(&lit, floor, &m, &bake_options)
             },
@@ -292,7 +300,9 @@ fn measure(s: &Sizes, reps: usize) -> caustics::Result<Run> {
             let (t, r) = best(
                 reps,
                 || (),
-                |()| trace_photons_with_stats(&p.scene, &options),
+                |()| {
+                    trace_photons(&p.scene, &options).map(caustics::trace::PhotonTrace::into_parts)
+                },
             );
             r?;
             t
@@ -312,7 +322,7 @@ fn measure(s: &Sizes, reps: usize) -> caustics::Result<Run> {
         let (t, r) = best(
             reps,
             || (),
-            |()| trace_photons_with_stats(&p.scene, &options),
+            |()| trace_photons(&p.scene, &options).map(caustics::trace::PhotonTrace::into_parts),
         );
         let (_, stats) = r?;
         let scaled = t * run.emitted as f64 / stats.emitted as f64;
@@ -401,7 +411,7 @@ fn at_main_size(
         reps,
         || (),
         |()| -> caustics::Result<CausticTexture> {
-            let p = caustics::trace::trace_photons(scene, &trace_options)?;
+            let p = caustics::trace::trace_photons(scene, &trace_options)?.photons;
             let m = PhotonMap::build(p)?;
             bake_texture(scene, floor, &m, &bake_options)
         },

@@ -87,7 +87,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let water = common::regular_water();
     let pool = common::pool(&water, p.grid, 0.0, p.size)?;
     let t = Instant::now();
-    let map = PhotonMap::build(trace_photons(&pool.scene, &trace_opts)?)?;
+    let map = PhotonMap::build(trace_photons(&pool.scene, &trace_opts)?.photons)?;
     let t_map = ms(t);
     let t = Instant::now();
     let caustic = bake_texture(
@@ -130,7 +130,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .photons(400)
             .jitter(false)
             .normals(Normals::Interpolated),
-    )?;
+    )?
+    .photons;
     let sparse = bake_texture(
         &pool.scene,
         pool.floor,
@@ -222,7 +223,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // Beyond the paper: irregular water.
     let sea = common::pool(&common::irregular_water(), p.grid, 0.0, p.size)?;
     let t = Instant::now();
-    let sea_map = PhotonMap::build(trace_photons(&sea.scene, &trace_opts)?)?;
+    let sea_map = PhotonMap::build(trace_photons(&sea.scene, &trace_opts)?.photons)?;
     let sea_tex = bake_texture(
         &sea.scene,
         sea.floor,
@@ -255,7 +256,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ),
     ] {
         let t = Instant::now();
-        let m = PhotonMap::build(trace_photons(&cpool.scene, &trace_opts.normals(normals))?)?;
+        let m =
+            PhotonMap::build(trace_photons(&cpool.scene, &trace_opts.normals(normals))?.photons)?;
         let tex = bake_texture(
             &cpool.scene,
             cpool.floor,

@@ -5,7 +5,7 @@ mod common;
 
 use arbitrary::Arbitrary;
 use caustics::scene::{DirectionalLight, Scene};
-use caustics::trace::{Acceleration, ElementTest, Normals, TraceOptions, trace_photons_with_stats};
+use caustics::trace::{Acceleration, ElementTest, Normals, TraceOptions, trace_photons};
 use glam::Vec3;
 use libfuzzer_sys::fuzz_target;
 
@@ -43,7 +43,7 @@ fuzz_target!(|input: Input| {
         .normals(if input.interpolated { Normals::Interpolated } else { Normals::Flat })
         .element_test(if input.paper_test { ElementTest::Paper } else { ElementTest::Watertight })
         .acceleration(if input.brute_force { Acceleration::BruteForce } else { Acceleration::Bvh });
-    if let Ok((photons, stats)) = trace_photons_with_stats(&scene, &options) {
+    if let Ok((photons, stats)) = trace_photons(&scene, &options).map(caustics::trace::PhotonTrace::into_parts) {
         assert_eq!(photons.len(), stats.stored);
         assert!(stats.stored + stats.direct + stats.escaped + stats.too_deep + stats.absorbed == stats.emitted);
         for p in &photons {

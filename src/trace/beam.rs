@@ -50,6 +50,7 @@ impl Beam {
 
 /// What [`trace_beams`] made of the light's flux.
 #[derive(Clone, Debug, Default, PartialEq)]
+#[non_exhaustive]
 pub struct BeamTrace {
     /// The beams, in emission order (cell by cell, row by row).
     pub beams: Vec<Beam>,

@@ -56,8 +56,9 @@ pub struct Photon {
     pub element: u32,
 }
 
-/// What became of the photons of a [`trace_photons_with_stats`] run.
+/// What became of the photons of a [`trace_photons`] run.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[non_exhaustive]
 pub struct TraceStats {
     /// Rays emitted by all lights.
     pub emitted: usize,
@@ -86,13 +87,29 @@ struct Counts {
     absorbed: usize,
 }
 
-/// Traces photons from every light of `scene` and returns those stored on receivers, in emission
-/// order. See [`trace_photons_with_stats`].
-///
-/// # Errors
-/// As [`trace_photons_with_stats`].
-pub fn trace_photons(scene: &Scene, options: &TraceOptions) -> Result<Vec<Photon>> {
-    trace_photons_with_stats(scene, options).map(|(p, _)| p)
+/// What [`trace_photons`] returns: the photons stored on receivers, in emission order, and what
+/// became of the others.
+#[derive(Clone, Debug, Default, PartialEq)]
+#[non_exhaustive]
+pub struct PhotonTrace {
+    /// The photons stored on receivers, in emission order.
+    pub photons: Vec<Photon>,
+    /// What became of every photon emitted.
+    pub stats: TraceStats,
+}
+
+impl PhotonTrace {
+    /// The photons and the stats, apart.
+    #[must_use]
+    pub fn into_parts(self) -> (Vec<Photon>, TraceStats) {
+        (self.photons, self.stats)
+    }
+}
+
+impl From<PhotonTrace> for Vec<Photon> {
+    fn from(trace: PhotonTrace) -> Self {
+        trace.photons
+    }
 }
 
 /// Traces photons from every light of `scene`, returning the photons stored on receivers (in
@@ -118,14 +135,11 @@ pub fn trace_photons(scene: &Scene, options: &TraceOptions) -> Result<Vec<Photon
 /// [`Error::ZeroPhotons`], [`Error::TooManyPhotons`], [`Error::InvalidOption`] for a zero
 /// `max_depth`, [`Error::NoLight`] for a scene without lights, [`Error::NonFinitePower`] for a
 /// light whose photons' power would overflow.
-pub fn trace_photons_with_stats(
-    scene: &Scene,
-    options: &TraceOptions,
-) -> Result<(Vec<Photon>, TraceStats)> {
+pub fn trace_photons(scene: &Scene, options: &TraceOptions) -> Result<PhotonTrace> {
     trace(scene, options, None)
 }
 
-/// [`trace_photons_with_stats`], reporting to `progress` (photons traced of the total) and
+/// [`trace_photons`], reporting to `progress` (photons traced of the total) and
 /// stopping with [`Error::Cancelled`] soon after [`Progress::cancel`]: no partial result is
 /// returned. The photons are the same bits as without a progress.
 ///
@@ -140,7 +154,7 @@ pub fn trace_photons_with_stats(
 /// scene.add_object(surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 0.0, Material::receiver())?);
 /// scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::ONE)?);
 /// let progress = Progress::new();
-/// let (photons, _) = trace_photons_with_progress(&scene, &TraceOptions::default(), &progress)?;
+/// let photons = trace_photons_with_progress(&scene, &TraceOptions::default(), &progress)?.photons;
 /// assert_eq!(progress.fraction(), 1.0);
 /// progress.cancel();
 /// let cancelled = trace_photons_with_progress(&scene, &TraceOptions::default(), &progress);
@@ -149,12 +163,12 @@ pub fn trace_photons_with_stats(
 /// ```
 ///
 /// # Errors
-/// As [`trace_photons_with_stats`], and [`Error::Cancelled`].
+/// As [`trace_photons`], and [`Error::Cancelled`].
 pub fn trace_photons_with_progress(
     scene: &Scene,
     options: &TraceOptions,
     progress: &Progress,
-) -> Result<(Vec<Photon>, TraceStats)> {
+) -> Result<PhotonTrace> {
     trace(scene, options, Some(progress))
 }
 
@@ -174,11 +188,11 @@ fn trace(
     scene: &Scene,
     options: &TraceOptions,
     progress: Option<&Progress>,
-) -> Result<(Vec<Photon>, TraceStats)> {
+) -> Result<PhotonTrace> {
     let mut stats = TraceStats::default();
     let mut photons = Vec::new();
     let Some(grids) = light_grids(scene, options, progress)? else {
-        return Ok((photons, stats));
+        return Ok(PhotonTrace { photons, stats });
     };
     let mut emitted_power = glam::DVec3::ZERO;
     let mut layer = SceneLayer::default();
@@ -217,7 +231,7 @@ fn trace(
         .map(|p| p.power.as_dvec3())
         .sum::<glam::DVec3>()
         .as_vec3();
-    Ok((photons, stats))
+    Ok(PhotonTrace { photons, stats })
 }
 
 /// The runs of `grids` traced together, each with the grid that gets structures of its own
