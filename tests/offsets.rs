@@ -7,8 +7,9 @@ use caustics::scene::{DirectionalLight, Material, Object, Scene, surfaces};
 use caustics::trace::{Acceleration, ElementTest, TraceOptions, trace_beams, trace_photons};
 use glam::{Vec2, Vec3};
 
-const ACCELERATIONS: [Acceleration; 3] = [
+const ACCELERATIONS: [Acceleration; 4] = [
     Acceleration::Auto,
+    Acceleration::PerLight,
     Acceleration::Bvh,
     Acceleration::BruteForce,
 ];
@@ -252,4 +253,64 @@ fn a_closed_jagged_lens_lets_nothing_out_after_one_crossing_under_any_floor() {
             }
         }
     }
+}
+
+/// Stored photons and power of `scene` under every accelerator (all must agree).
+fn stored(scene: &Scene, photons: usize) -> (usize, f64, usize) {
+    let mut out = None;
+    for acceleration in ACCELERATIONS {
+        let options = TraceOptions::default()
+            .photons(photons)
+            .acceleration(acceleration);
+        let stats = trace_photons(scene, &options).unwrap().stats;
+        let got = (
+            stats.stored,
+            f64::from(stats.stored_power.x),
+            stats.too_deep,
+        );
+        assert!(
+            out.is_none_or(|o| o == got),
+            "{acceleration:?}: {got:?} against {out:?}"
+        );
+        out = Some(got);
+    }
+    out.unwrap()
+}
+
+#[test]
+fn glass_resting_on_the_floor_does_not_depend_on_the_objects_order() {
+    let glass = || cuboid(Vec3::ZERO, Vec3::ONE, Material::refractive(1.5).unwrap());
+    let light = DirectionalLight::new(Vec3::new(0.3, 0.2, -1.0), Vec3::ONE).unwrap();
+    let mut glass_first = Scene::new();
+    glass_first.add_object(glass());
+    glass_first.add_object(floor(3.0));
+    glass_first.add_light(light);
+    let mut floor_first = Scene::new();
+    floor_first.add_object(floor(3.0));
+    floor_first.add_object(glass());
+    floor_first.add_light(light);
+    // A photon inside the glass meets its bottom face before the floor it touches: it refracts
+    // out or is totally reflected, whichever object was added first.
+    assert_eq!(stored(&glass_first, 20_000), stored(&floor_first, 20_000));
+}
+
+#[test]
+fn glass_stacked_on_glass_does_not_trap_photons_between_the_shared_faces() {
+    let light = DirectionalLight::new(Vec3::new(0.1, 0.05, -1.0), Vec3::ONE).unwrap();
+    let mut scene = Scene::new();
+    let glass = Material::refractive(1.5).unwrap();
+    scene.add_object(cuboid(Vec3::ZERO, Vec3::ONE, glass.clone()));
+    scene.add_object(cuboid(
+        Vec3::new(0.0, 0.0, 1.0),
+        Vec3::new(1.0, 1.0, 2.0),
+        glass,
+    ));
+    scene.add_object(floor(3.0));
+    scene.add_light(light);
+    // A photon crossing from one cube into the other does not find the first cube's coincident
+    // face again: none bounces between the two until the depth limit. (Which pair of indices
+    // refracts it there is the nested media's question, not this test's.)
+    let (stored, _, too_deep) = stored(&scene, 20_000);
+    assert_eq!(too_deep, 0, "{too_deep} too deep, {stored} stored");
+    assert!(stored > 15_000, "{stored} stored");
 }

@@ -78,7 +78,7 @@ impl Prepared for Bvh {
         skip: Option<(ObjectId, u32)>,
         test: ElementTest,
     ) -> Option<Hit> {
-        let mut best = Closest::new(ray);
+        let mut best = Closest::new(ray, scene);
         let skip = skip.map(|(o, e)| (o.0, e));
         self.tree
             .closest(scene, ray, space, inv, skip, test, &mut best);

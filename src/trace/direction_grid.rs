@@ -516,7 +516,7 @@ impl DirectionGrid {
         space: &RaySpace,
         (a, b): (f32, f32),
     ) -> Option<Hit> {
-        let mut best = Closest::new(ray);
+        let mut best = Closest::new(ray, scene);
         let c = (self.cell_of(b, 1) * self.dims[0] + self.cell_of(a, 0)) as usize;
         let (first, end) = (self.starts[c] as usize, self.starts[c + 1] as usize);
         for list in [&self.entries[first..end], &self.big[..]] {

@@ -28,6 +28,9 @@ pub struct Ray {
 pub(crate) struct Leaving {
     /// The object's index, `u32::MAX` for none.
     pub(crate) object: u32,
+    /// The object the ray before left, `u32::MAX` for none: where two objects touch, a ray that
+    /// crossed from one into the other must not find the first's coincident face again.
+    pub(crate) previous: u32,
     /// Hits on that object at `t <= self.t` are refused.
     pub(crate) t: f32,
 }
@@ -36,13 +39,15 @@ impl Leaving {
     /// A ray that leaves no object.
     pub(crate) const NONE: Self = Self {
         object: u32::MAX,
+        previous: u32::MAX,
         t: f32::NEG_INFINITY,
     };
 
-    /// `true` if a hit at `t` on `object` is the ray's own surface met again within rounding.
+    /// `true` if a hit at `t` on `object` is the ray's own surface (or the one it crossed from)
+    /// met again within rounding.
     #[inline(always)]
     pub(crate) fn refuses(&self, object: u32, t: f32) -> bool {
-        object == self.object && t <= self.t
+        (object == self.object || object == self.previous) && t <= self.t
     }
 }
 
@@ -383,10 +388,9 @@ impl Intersector for BruteForce {
     ) -> Option<Hit> {
         let space = RaySpace::new(ray);
         let inv = ray.direction.recip();
-        let mut best: Option<(f32, ObjectId, u32)> = None;
+        let mut best = super::packed::Closest::new(ray, scene);
         for (oi, object) in scene.objects().iter().enumerate() {
             let id = ObjectId(oi as u32);
-            let t_max = best.map_or(ray.t_max, |b| b.0);
             // The box grown so it holds every hit point the element tests can return: points of
             // the elements' planes (whose corners may lie off them by the planarity tolerance),
             // and the rounding of the ray-plane parameter among coordinates this large.
@@ -399,7 +403,7 @@ impl Intersector for BruteForce {
                 max: b.max + Vec3::splat(pad),
             };
             if grown
-                .ray_interval(ray.origin, inv, ray.t_min, t_max)
+                .ray_interval(ray.origin, inv, ray.t_min, best.t_max())
                 .is_none()
             {
                 continue;
@@ -409,21 +413,14 @@ impl Intersector for BruteForce {
                     continue;
                 }
                 let r = Ray {
-                    t_max: best.map_or(ray.t_max, |b| b.0),
+                    t_max: best.t_max(),
                     ..*ray
                 };
-                if let Some(t) = test_element(test, &r, &space, object, ei)
-                    && !ray.leaving.refuses(id.0, t)
-                {
-                    best = Some((t, id, ei as u32));
+                if let Some(t) = test_element(test, &r, &space, object, ei) {
+                    best.offer(t, (id.0, ei as u32));
                 }
             }
         }
-        best.map(|(t, object, element)| Hit {
-            t,
-            position: ray.at(t),
-            object,
-            element,
-        })
+        best.hit(ray)
     }
 }

@@ -36,18 +36,20 @@ pub(crate) const ERROR_ULPS: f32 = 16.0;
 /// distance into a parameter: a ray grazing the plane keeps a band of at most 64 distances.
 const MIN_COSINE: f32 = 1.0 / 64.0;
 
-/// The ray that leaves `element` at `hit`, having arrived along `incident`, along `direction`
+/// The ray that leaves `element` at `hit`, having arrived along `previous`, along `direction`
 /// (a unit vector): it starts at the hit point put back on the element's plane, accepts hits on
 /// other objects past `-band` if it crosses the plane (`+band` if it turns back) and on the
-/// object it leaves past `+band`, where `band` bounds the rounding of the point (see the module's
+/// object it leaves (and the one `previous` left) past `+band`, where `band` bounds the rounding of the point (see the module's
 /// documentation).
 #[inline]
-pub(crate) fn leaving_ray(hit: &Hit, element: &Element, incident: Vec3, direction: Vec3) -> Ray {
+pub(crate) fn leaving_ray(hit: &Hit, element: &Element, previous: &Ray, direction: Vec3) -> Ray {
+    let incident = previous.direction;
     let n = element.normal();
     let origin = onto_plane(hit.position, n, element.offset());
     let distance = ERROR_ULPS * f32::EPSILON * origin.abs().max_element();
     let cosine = direction.dot(n).abs().max(MIN_COSINE);
-    let band = distance / cosine;
+    // Never zero: at the world's origin a touching receiver at `t = 0` is still accepted.
+    let band = (distance / cosine).max(f32::MIN_POSITIVE);
     let crosses = (incident.dot(n) < 0.0) == (direction.dot(n) < 0.0);
     Ray {
         origin,
@@ -56,6 +58,7 @@ pub(crate) fn leaving_ray(hit: &Hit, element: &Element, incident: Vec3, directio
         t_max: f32::INFINITY,
         leaving: Leaving {
             object: hit.object.0,
+            previous: previous.leaving.object,
             t: band,
         },
     }
@@ -82,6 +85,10 @@ mod tests {
     use super::*;
     use crate::scene::ObjectId;
 
+    fn along(d: Vec3) -> Ray {
+        Ray::new(Vec3::ZERO, d)
+    }
+
     fn hit_at(p: Vec3) -> Hit {
         Hit {
             t: 1.0,
@@ -104,7 +111,7 @@ mod tests {
     fn an_axis_plane_point_lands_exactly_on_it() {
         let e = plane(Vec3::NEG_Z, 0.0);
         let p = Vec3::new(0.3, -0.7, 1.0e-7);
-        let r = leaving_ray(&hit_at(p), &e, Vec3::NEG_Z, Vec3::NEG_Z);
+        let r = leaving_ray(&hit_at(p), &e, &along(Vec3::NEG_Z), Vec3::NEG_Z);
         assert_eq!(r.origin.z, 0.0);
         assert_eq!(r.origin.x, 0.3);
         // Transmitted: other objects from below zero, its own from above.
@@ -115,7 +122,12 @@ mod tests {
     #[test]
     fn a_reflected_ray_refuses_the_band_on_every_object() {
         let e = plane(Vec3::Z, -1.0);
-        let r = leaving_ray(&hit_at(Vec3::new(0.0, 0.0, 1.0)), &e, Vec3::NEG_Z, Vec3::Z);
+        let r = leaving_ray(
+            &hit_at(Vec3::new(0.0, 0.0, 1.0)),
+            &e,
+            &along(Vec3::NEG_Z),
+            Vec3::Z,
+        );
         assert!(r.t_min > 0.0);
         assert_eq!(r.t_min, r.leaving.t);
     }
@@ -126,13 +138,13 @@ mod tests {
         let near = leaving_ray(
             &hit_at(Vec3::new(1.0, 0.0, 0.0)),
             &e,
-            Vec3::NEG_Z,
+            &along(Vec3::NEG_Z),
             Vec3::NEG_Z,
         );
         let far = leaving_ray(
             &hit_at(Vec3::new(1e4, 0.0, 0.0)),
             &e,
-            Vec3::NEG_Z,
+            &along(Vec3::NEG_Z),
             Vec3::NEG_Z,
         );
         assert_eq!(near.leaving.t, ERROR_ULPS * f32::EPSILON);
@@ -145,7 +157,7 @@ mod tests {
         let (n, offset) = (e.normal(), e.offset());
         let p = Vec3::new(10.0, 3.0, 0.0);
         let p = p - n * (n.dot(p) + offset) + Vec3::splat(1e-4);
-        let r = leaving_ray(&hit_at(p), &e, -n, -n);
+        let r = leaving_ray(&hit_at(p), &e, &along(-n), -n);
         let d = n.as_dvec3().dot(r.origin.as_dvec3()) + f64::from(offset);
         let magnitude = f64::from(r.origin.abs().max_element());
         assert!(d.abs() <= f64::from(f32::EPSILON) * magnitude, "{d}");

@@ -6,7 +6,7 @@ use glam::Vec3;
 use super::intersect::{
     ElementTest, Ray, RaySpace, contains_origin, contains_origin_n, test_element,
 };
-use crate::scene::{Aabb, Object, point_in_polygon, project};
+use crate::scene::{Aabb, Object, Scene, point_in_polygon, project};
 
 /// One element's plane and, for a triangle or a quad, its corners: everything its test reads, in
 /// one record, so that an accelerator's leaf or cell reads one cache line per triangle rather
@@ -276,12 +276,13 @@ pub(crate) fn magnitude(b: &Aabb) -> f32 {
 
 /// The closest hit found so far.
 ///
-/// The tie rule is that of [`BruteForce`](super::BruteForce), which tests elements in
-/// (object, element) order and keeps a later one only if strictly nearer: of hits at equal `t`, the
-/// lowest (object, element) wins. Accelerators test in other orders, so they accept a hit at the
-/// current `t` too ([`Closest::t_max`] is just above it) and let [`Closest::offer`] apply the rule.
+/// The tie rule, shared by every structure and brute force: of hits at equal `t`, a refractive
+/// element's wins over a receiver's (a path reaching a surface where a receiver touches it, glass
+/// resting on a table, meets the surface first, whatever the objects' order), then the lowest
+/// (object, element). Structures test in any order, so they accept a hit at the current `t` too
+/// ([`Closest::t_max`] is just above it) and let [`Closest::offer`] apply the rule.
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Closest {
+pub(crate) struct Closest<'s> {
     /// The nearest hit's parameter (the ray's `t_max` while there is none).
     pub(crate) t: f32,
     /// Its (object, element), `None` while there is none.
@@ -290,16 +291,19 @@ pub(crate) struct Closest {
     bound: f32,
     /// The ray's own surface, whose hits within rounding [`Closest::offer`] refuses.
     leaving: super::intersect::Leaving,
+    /// The scene, for the materials of tied hits.
+    scene: &'s Scene,
 }
 
-impl Closest {
-    /// No hit yet for `ray`.
-    pub(crate) fn new(ray: &Ray) -> Self {
+impl<'s> Closest<'s> {
+    /// No hit yet for `ray` in `scene`.
+    pub(crate) fn new(ray: &Ray, scene: &'s Scene) -> Self {
         Self {
             t: ray.t_max,
             id: None,
             bound: ray.t_max,
             leaving: ray.leaving,
+            scene,
         }
     }
 
@@ -321,8 +325,8 @@ impl Closest {
         })
     }
 
-    /// Takes the hit `(t, id)` if it is nearer, or as near with a lower (object, element), and
-    /// is not the ray's own surface met again within rounding.
+    /// Takes the hit `(t, id)` if it is nearer, or as near and first by the tie rule, and is not
+    /// the ray's own surface met again within rounding.
     #[inline]
     pub(crate) fn offer(&mut self, t: f32, id: (u32, u32)) {
         if self.leaving.refuses(id.0, t) {
@@ -330,12 +334,19 @@ impl Closest {
         }
         let better = match self.id {
             None => true,
-            Some(best) => t < self.t || (t == self.t && id < best),
+            Some(best) => t < self.t || (t == self.t && self.first_of_tie(id, best)),
         };
         if better {
             self.t = t;
             self.id = Some(id);
             self.bound = t.next_up();
         }
+    }
+
+    /// `true` if `a` goes before `b` among hits at one `t`.
+    #[cold]
+    fn first_of_tie(&self, a: (u32, u32), b: (u32, u32)) -> bool {
+        let receiver = |o: u32| self.scene.objects()[o as usize].material().is_receiver();
+        (receiver(a.0), a) < (receiver(b.0), b)
     }
 }

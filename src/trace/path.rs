@@ -147,7 +147,7 @@ pub(crate) fn follow<I: Prepared, O: Observer>(
                 if power.max_element() <= 0.0 {
                     return Fate::Absorbed;
                 }
-                ray = leaving_ray(&hit, element, ray.direction, direction);
+                ray = leaving_ray(&hit, element, &ray, direction);
                 skip = Some((hit.object, hit.element));
             }
         }

@@ -171,7 +171,7 @@ impl TwoLevel {
         inv: Vec3,
         skip: Option<(ObjectId, u32)>,
     ) -> Option<Hit> {
-        let mut best = Closest::new(ray);
+        let mut best = Closest::new(ray, scene);
         let skip = skip.map(|(o, e)| (o.0, e));
         // A rest of one leaf (a floor) is tested after the grids without its box: its few element
         // tests cost about what the box test would.
@@ -278,7 +278,7 @@ impl TwoLevel {
         space: &RaySpace,
         skip: Option<(ObjectId, u32)>,
     ) -> Option<Hit> {
-        let mut best = Closest::new(ray);
+        let mut best = Closest::new(ray, scene);
         let skip = skip.map(|(o, e)| (o.0, e));
         self.rest
             .root_leaf_as::<WATERTIGHT, KZ>(scene, ray, space, skip, &mut best);
@@ -299,7 +299,7 @@ impl TwoLevel {
             usize,
         ),
     ) -> Option<Hit> {
-        let mut best = Closest::new(ray);
+        let mut best = Closest::new(ray, scene);
         let skip = skip.map(|(o, e)| (o.0, e));
         let parts = self.grids.len() + usize::from(!self.rest_is_leaf);
         for part in (0..parts).filter(|&p| p != excluded) {
