@@ -129,7 +129,8 @@ impl Scene {
             .fold(Aabb::EMPTY, |b, o| b.union(o.bounds()))
     }
 
-    /// The bounds of the refractive objects: what the lights aim their photons at.
+    /// The bounds of all the refractive objects together. The lights aim their photons at each
+    /// object's own bounds, merged only where their footprints overlap along the light.
     #[must_use]
     pub fn refractive_bounds(&self) -> Aabb {
         self.objects
