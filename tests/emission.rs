@@ -2,39 +2,17 @@
 //! so almost no ray lands on the floor between them, and objects whose footprints overlap share
 //! one grid, so no part of the light is emitted twice.
 
-use caustics::scene::{DirectionalLight, Material, Object, Scene, surfaces};
+use caustics::scene::{DirectionalLight, Material, Scene, surfaces};
 use caustics::trace::{TraceOptions, trace_beams, trace_photons};
+use common::cuboid;
 use glam::{Vec2, Vec3};
 
-/// A closed box from `lo` to `hi`, its six faces wound outwards.
-fn cuboid(lo: Vec3, hi: Vec3) -> Object {
-    let p = |i: usize| {
-        Vec3::new(
-            if i & 1 != 0 { hi.x } else { lo.x },
-            if i & 2 != 0 { hi.y } else { lo.y },
-            if i & 4 != 0 { hi.z } else { lo.z },
-        )
-    };
-    let faces: Vec<Vec<u32>> = vec![
-        vec![0, 2, 3, 1],
-        vec![4, 5, 7, 6],
-        vec![0, 1, 5, 4],
-        vec![2, 6, 7, 3],
-        vec![0, 4, 6, 2],
-        vec![1, 3, 7, 5],
-    ];
-    Object::new(
-        (0..8).map(p).collect(),
-        faces,
-        Material::refractive(1.5).unwrap(),
-    )
-    .unwrap()
-}
+mod common;
 
 fn scene_of(cubes: &[(Vec3, Vec3)], light: Vec3) -> Scene {
     let mut scene = Scene::new();
     for &(lo, hi) in cubes {
-        scene.add_object(cuboid(lo, hi));
+        scene.add_object(cuboid(lo, hi, Material::refractive(1.5).unwrap()));
     }
     scene.add_object(
         surfaces::rectangle(

@@ -22,8 +22,7 @@ pub enum Estimator {
     /// disc's boundary, in full, and so overestimates by about `1 / (2k)` (3% at `k = 16`; see
     /// `docs/PHYSICS.md`). With `k` fixed it does not converge: each texel keeps a relative noise
     /// of about `1 / sqrt(k)` however many photons are traced, and the disc blurs sharp caustic
-    /// edges (about 20% relative RMS error on the faceted pool of `docs/ACCURACY.md` from 1M to
-    /// 16M photons). Cost: one k-NN query per texel (shared by tiles of texels). For reproducing
+    /// edges (`docs/ACCURACY.md` measures its error on the faceted pool). Cost: one k-NN query per texel (shared by tiles of texels). For reproducing
     /// the paper.
     Paper,
     /// The paper's gather with the boundary photon given half weight:

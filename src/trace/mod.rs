@@ -15,6 +15,7 @@ mod optics;
 mod options;
 mod packed;
 mod path;
+mod structures;
 mod two_level;
 
 pub(crate) use beam::invalid_reason as beam_invalid_reason;
@@ -35,10 +36,9 @@ use crate::Rgb;
 use crate::error::{Error, Result};
 use crate::progress::Progress;
 use crate::scene::{EmissionGrid, Material, ObjectId, Scene};
-use direction_grid::DirectionGrid;
 use intersect::Prepared;
-use onward::Onward;
 use path::{Fate, FirstRay, Structures};
+use structures::{GridWork, SceneLayer, runs};
 
 /// A photon stored on a receiver.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -89,6 +89,24 @@ struct Counts {
 
 /// What [`trace_photons`] returns: the photons stored on receivers, in emission order, and what
 /// became of the others.
+///
+/// ```
+/// use caustics::photon_map::PhotonMap;
+/// use caustics::scene::{surfaces, DirectionalLight, Material, Scene};
+/// use caustics::trace::{trace_photons, TraceOptions};
+/// use glam::{Vec2, Vec3};
+/// # fn main() -> caustics::Result<()> {
+/// let mut scene = Scene::new();
+/// scene.add_object(surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 1.0, Material::refractive(1.5)?)?);
+/// scene.add_object(surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 0.0, Material::receiver())?);
+/// scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::ONE)?);
+/// let traced = trace_photons(&scene, &TraceOptions::default().photons(1_000))?;
+/// assert_eq!(traced.stats.stored, traced.photons.len());
+/// assert_eq!(traced.stats.escaped, 0);
+/// let map = PhotonMap::build(traced.photons)?;
+/// assert!(!map.is_empty());
+/// # Ok(()) }
+/// ```
 #[derive(Clone, Debug, Default, PartialEq)]
 #[non_exhaustive]
 pub struct PhotonTrace {
@@ -172,15 +190,6 @@ pub fn trace_photons_with_progress(
     trace(scene, options, Some(progress))
 }
 
-/// Photons of one emission grid per element of the scene from which
-/// [`Acceleration::Auto`] builds that grid's own structures (the first-hit grid over its
-/// emission plane and the second-hit shortcut). Their build visits every element of the scene
-/// and costs, per element, several times what they save per photon; below this many photons a
-/// grid's photons take the scene's structure alone, built once for all lights, so that many
-/// lights of few photons each cost about their photons, not a build each. Every structure gives
-/// the same hits, so the photons do not depend on it.
-const LIGHT_STRUCTURES_PAY: usize = 8;
-
 /// Photons traced per block: the grain of parallel work, progress and cancellation.
 const BLOCK: usize = 4096;
 
@@ -232,100 +241,6 @@ fn trace(
         .sum::<glam::DVec3>()
         .as_vec3();
     Ok(PhotonTrace { photons, stats })
-}
-
-/// The runs of `grids` traced together, each with the grid that gets structures of its own
-/// (see [`LIGHT_STRUCTURES_PAY`]): such a grid alone, else the grids up to the next such one,
-/// whose blocks are traced in one parallel pass so that lights of few photons each keep every
-/// thread busy. In grid order.
-fn runs<'g>(
-    scene: &Scene,
-    options: &TraceOptions,
-    grids: &'g [(EmissionGrid, u64)],
-) -> impl Iterator<Item = (&'g [(EmissionGrid, u64)], Option<&'g EmissionGrid>)> {
-    let elements: usize = scene.objects().iter().map(|o| o.elements().len()).sum();
-    let acceleration = options.acceleration;
-    let own = move |grid: &EmissionGrid| match acceleration {
-        Acceleration::PerLight => true,
-        Acceleration::Auto => grid.len() >= LIGHT_STRUCTURES_PAY * elements,
-        _ => false,
-    };
-    let mut rest = grids;
-    std::iter::from_fn(move || {
-        let first = rest.first()?;
-        let n = if own(&first.0) {
-            1
-        } else {
-            rest.iter().position(|g| own(&g.0)).unwrap_or(rest.len())
-        };
-        let (run, tail) = rest.split_at(n);
-        rest = tail;
-        Some((run, own(&first.0).then_some(&first.0)))
-    })
-}
-
-/// Work done over some grids with the structures chosen for them.
-pub(crate) trait GridWork {
-    type Output;
-    /// The work, its hits found by `structures`.
-    fn run<I: Prepared>(self, structures: Structures<'_, I>) -> Self::Output;
-}
-
-/// The scene's structures, built at the first grid that needs them and kept for the others: a
-/// scene whose lights see nothing needs none.
-#[derive(Default)]
-pub(crate) struct SceneLayer {
-    bvh: Option<Bvh>,
-    two_level: Option<TwoLevel>,
-}
-
-impl SceneLayer {
-    /// `work` done with the structures [`TraceOptions::acceleration`] chooses, `single` being
-    /// the grid that gets structures of its own, if any (built here, alongside the scene's
-    /// where those are not built yet, each filling the other's serial parts).
-    pub(crate) fn with<W: GridWork>(
-        &mut self,
-        scene: &Scene,
-        options: &TraceOptions,
-        single: Option<&EmissionGrid>,
-        work: W,
-    ) -> W::Output {
-        match options.acceleration {
-            Acceleration::Auto | Acceleration::PerLight => {
-                let missing = self.two_level.is_none();
-                let (built, first_hits) = rayon::join(
-                    || missing.then(|| TwoLevel::build(scene)),
-                    || single.and_then(|grid| DirectionGrid::build(scene, grid)),
-                );
-                let two_level: &TwoLevel = match built {
-                    Some(built) => self.two_level.insert(built),
-                    None => self.two_level.get_or_insert_with(|| TwoLevel::build(scene)),
-                };
-                let onward = match (options.normals, single) {
-                    (Normals::Flat, Some(grid)) => Onward::build(scene, two_level, grid, options),
-                    _ => None,
-                };
-                work.run(Structures {
-                    scene: two_level,
-                    first_hits: first_hits.as_ref(),
-                    onward: onward.as_ref(),
-                })
-            }
-            Acceleration::Bvh => {
-                let bvh: &Bvh = self.bvh.get_or_insert_with(|| Bvh::build(scene));
-                work.run(Structures {
-                    scene: bvh,
-                    first_hits: None,
-                    onward: None,
-                })
-            }
-            Acceleration::BruteForce => work.run(Structures {
-                scene: &BruteForce,
-                first_hits: None,
-                onward: None,
-            }),
-        }
-    }
 }
 
 /// Tracing the photons of a run of grids.
