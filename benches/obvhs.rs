@@ -7,7 +7,7 @@
 //! - obvhs 0.4: its compressed 8-wide `CwBvh` and its binary `Bvh2`, both built by PLOC with
 //!   reinsertion (`BvhBuildParams::medium_build`, its preset of about Embree's build time), single
 //!   threaded (without its `parallel` feature; ours build on one thread too). Their leaves call
-//!   [`intersect_element_watertight`] through the public API, so their element test reads the
+//!   [`intersect_element_watertight`] through the `internals` feature, so their element test reads the
 //!   object's element, index and position lists, where ours read a packed per-element copy.
 //!
 //! Scenes: the examples' pool (the regular Fournier-Reeves water, 128 x 128 quads = 32,768
@@ -27,11 +27,11 @@
 use std::hint::black_box;
 use std::time::Duration;
 
-use caustics::scene::{DirectionalLight, Material, Object, ObjectId, Scene, surfaces};
-use caustics::trace::{
-    Bvh, ElementTest, Intersector, Ray, RaySpace, Refraction, TwoLevel,
-    intersect_element_watertight, refract,
+use caustics::internals::{
+    Bvh, Intersector, Ray, RaySpace, TwoLevel, emission_grid, intersect_element_watertight,
 };
+use caustics::scene::{DirectionalLight, Material, Object, ObjectId, Scene, surfaces};
+use caustics::trace::{ElementTest, Refraction, refract};
 use criterion::measurement::WallTime;
 use criterion::{
     BenchmarkGroup, Criterion, SamplingMode, Throughput, criterion_group, criterion_main,
@@ -204,9 +204,13 @@ type Query = (Ray, Option<(ObjectId, u32)>);
 /// The light's emission grid onto the refractive object (jittered, seed 0), and those rays
 /// refracted at their first hit on it (index 1 outside, `ior` inside).
 fn rays(scene: &Scene, bvh: &Bvh, ior: f32) -> (Vec<Query>, Vec<Query>) {
-    let grid = scene.lights()[0]
-        .emission_grid(scene.refractive_bounds(), scene.bounds(), RAYS)
-        .unwrap();
+    let grid = emission_grid(
+        &scene.lights()[0],
+        scene.refractive_bounds(),
+        scene.bounds(),
+        RAYS,
+    )
+    .unwrap();
     let first: Vec<Query> = (0..grid.len())
         .map(|i| {
             let (o, d) = grid.ray(i, Some(0));

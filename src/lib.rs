@@ -78,6 +78,16 @@ pub mod trace;
 
 pub use error::{Error, Result};
 
+/// The crate's internal structures (accelerators, rays, element tests, emission grids), for its
+/// own benchmarks and figure examples: enabled by the `internals` feature, not part of the public
+/// API, and without its stability.
+#[cfg(feature = "internals")]
+#[doc(hidden)]
+pub mod internals {
+    pub use crate::scene::internals::*;
+    pub use crate::trace::internals::*;
+}
+
 /// A linear RGB triple: power in W, irradiance in W/m^2 or radiance in W/(m^2 sr) per channel.
 pub type Rgb = glam::Vec3;
 

@@ -19,11 +19,10 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use caustics::bake::{BakeOptions, CausticTexture, ToneMap, bake_texture};
+use caustics::internals::{Bvh, Intersector, Ray, emission_grid};
 use caustics::photon_map::PhotonMap;
 use caustics::scene::{Material, Object, ObjectId, Scene};
-use caustics::trace::{
-    Bvh, Intersector, Normals, Ray, Refraction, TraceOptions, refract, trace_photons,
-};
+use caustics::trace::{Normals, Refraction, TraceOptions, refract, trace_photons};
 use glam::{Vec2, Vec3};
 use raster::{Camera, Target, Vertex};
 
@@ -345,11 +344,15 @@ fn sand_lit(sand: &image::Rgb32FImage, radiance: Vec3) -> image::Rgb32FImage {
 }
 
 /// The first two segments of `n` rays of the light's grid: to the water, then refracted to the
-/// floor (the paper's Fig 4), traced with the crate's public parts.
+/// floor (the paper's Fig 4), traced with the crate's accelerator (the `internals` feature).
 fn ray_paths(scene: &Scene, n: usize) -> Vec<(Vec3, Vec3, Vec3)> {
     let bvh = Bvh::build(scene);
-    let Some(grid) = scene.lights()[0].emission_grid(scene.refractive_bounds(), scene.bounds(), n)
-    else {
+    let Some(grid) = emission_grid(
+        &scene.lights()[0],
+        scene.refractive_bounds(),
+        scene.bounds(),
+        n,
+    ) else {
         return Vec::new();
     };
     let mut out = Vec::new();

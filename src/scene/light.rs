@@ -60,7 +60,12 @@ impl Light {
     /// The grid of `photons` rays (at most) this light sends onto `target`, starting before
     /// anything in `scene`; `None` if `target` casts no shadow in the light (empty or edge-on).
     #[must_use]
-    pub fn emission_grid(&self, target: Aabb, scene: Aabb, photons: usize) -> Option<EmissionGrid> {
+    pub(crate) fn emission_grid(
+        &self,
+        target: Aabb,
+        scene: Aabb,
+        photons: usize,
+    ) -> Option<EmissionGrid> {
         match self {
             Self::Directional(l) => l.emission_grid(target, scene, photons),
         }
@@ -170,7 +175,12 @@ impl DirectionalLight {
     /// The grid has `nu x nv <= photons` cells, as square as the footprint allows; each ray carries
     /// `irradiance x cell area`.
     #[must_use]
-    pub fn emission_grid(&self, target: Aabb, scene: Aabb, photons: usize) -> Option<EmissionGrid> {
+    pub(crate) fn emission_grid(
+        &self,
+        target: Aabb,
+        scene: Aabb,
+        photons: usize,
+    ) -> Option<EmissionGrid> {
         let (lo, hi, _) = self.footprint(target);
         let size = hi - lo;
         let area = size.x * size.y;
@@ -218,6 +228,7 @@ impl EmissionGrid {
 
     /// `true` if the grid has no ray (never, for a grid the light built).
     #[must_use]
+    #[cfg_attr(not(feature = "internals"), allow(dead_code))]
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
@@ -236,6 +247,7 @@ impl EmissionGrid {
 
     /// The area of one cell on the emission plane.
     #[must_use]
+    #[cfg_attr(not(feature = "internals"), allow(dead_code))]
     pub fn cell_area(&self) -> f32 {
         self.u_step.length() * self.v_step.length()
     }

@@ -14,8 +14,10 @@ pub mod textures;
 pub mod water;
 
 pub use aabb::Aabb;
-pub use element::{Element, PLANARITY_TOLERANCE, point_in_polygon, project};
-pub use light::{DirectionalLight, EmissionGrid, Light};
+pub use element::{Element, PLANARITY_TOLERANCE};
+pub(crate) use element::{point_in_polygon, project};
+pub(crate) use light::EmissionGrid;
+pub use light::{DirectionalLight, Light};
 pub use mapping::{ExtentsMapping, SurfaceMapping, SurfacePoint};
 pub use material::{Material, Receiver, Refractive};
 pub use object::Object;
@@ -137,5 +139,25 @@ impl Scene {
             .iter()
             .filter(|o| matches!(o.material(), Material::Refractive(_)))
             .fold(Aabb::EMPTY, |b, o| b.union(o.bounds()))
+    }
+}
+
+/// The emission grids and projections behind tracing, for the crate's benchmarks and figures
+/// (the `internals` feature).
+#[cfg(feature = "internals")]
+pub(crate) mod internals {
+    pub use super::element::{point_in_polygon, project};
+    pub use super::light::EmissionGrid;
+
+    /// [`Light::emission_grid`](super::Light): the grid of `photons` rays (at most) `light`
+    /// sends onto `target`, starting before anything in `scene`.
+    #[must_use]
+    pub fn emission_grid(
+        light: &super::Light,
+        target: super::Aabb,
+        scene: super::Aabb,
+        photons: usize,
+    ) -> Option<EmissionGrid> {
+        light.emission_grid(target, scene, photons)
     }
 }

@@ -236,8 +236,8 @@ impl Object {
         &self.indices[self.elements[element].corner_range()]
     }
 
-    /// The corners of element `element` projected along its dominant axis
-    /// (see [`project`](super::project)).
+    /// The corners of element `element` projected along its dominant axis (the axis dropped,
+    /// the two others kept in cyclic order).
     ///
     /// # Panics
     /// If `element` is out of range.

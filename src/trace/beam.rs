@@ -13,8 +13,8 @@ use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
 use super::interface::interface;
-use super::intersect::Prepared;
 use super::path::{self, Fate, FirstRay, Observer, Structures, on_axis_plane};
+use super::query::Accelerator;
 use super::{GridWork, Hit, Photon, Ray, RaySpace, SceneLayer, TraceOptions};
 use crate::Rgb;
 use crate::error::Result;
@@ -261,7 +261,7 @@ struct BeamWork<'a> {
 impl GridWork for BeamWork<'_> {
     type Output = Result<Vec<Band>>;
 
-    fn run<I: Prepared>(self, structures: Structures<'_, I>) -> Self::Output {
+    fn run<I: Accelerator>(self, structures: Structures<'_, I>) -> Self::Output {
         trace_grid(
             self.scene,
             structures,
@@ -281,7 +281,7 @@ struct Tracer<'a, I> {
     inv: Vec3,
 }
 
-fn trace_grid<I: Prepared>(
+fn trace_grid<I: Accelerator>(
     scene: &Scene,
     structures: Structures<'_, I>,
     options: &TraceOptions,
@@ -367,7 +367,7 @@ const ESCAPED: u64 = 1 << 62;
 const DIRECT: u64 = 2 << 62;
 const ENDED: u64 = 3 << 62;
 
-impl<I: Prepared> Tracer<'_, I> {
+impl<I: Accelerator> Tracer<'_, I> {
     /// The ray from grid coordinates `(a, b)`, followed to its end, its hits kept in `arena`.
     fn corner(&self, a: f32, b: f32, arena: &mut Vec<Hit>) -> Corner {
         (Vec2::new(a, b), self.follow((a, b), arena))

@@ -2,9 +2,9 @@
 
 use glam::Vec3;
 
-use super::intersect::{ElementTest, Hit, Intersector, Prepared, Ray, RaySpace};
 use super::packed::{Closest, Packed, element_bounds, grown, magnitude, ray_pad};
-use crate::scene::{Aabb, ObjectId, Scene};
+use super::query::{Accelerator, Kernel, Query};
+use crate::scene::{Aabb, Scene};
 
 /// Most elements in a leaf: a node with more is always split.
 const MAX_LEAF: usize = 8;
@@ -54,35 +54,10 @@ impl Bvh {
     }
 }
 
-impl Intersector for Bvh {
-    fn closest_hit_with(
-        &self,
-        scene: &Scene,
-        ray: &Ray,
-        skip: Option<(ObjectId, u32)>,
-        test: ElementTest,
-    ) -> Option<Hit> {
-        let space = RaySpace::new(ray);
-        self.closest_hit_prepared(scene, ray, &space, ray.direction.recip(), skip, test)
-    }
-}
-
-impl Prepared for Bvh {
-    #[inline]
-    fn closest_hit_prepared(
-        &self,
-        scene: &Scene,
-        ray: &Ray,
-        space: &RaySpace,
-        inv: Vec3,
-        skip: Option<(ObjectId, u32)>,
-        test: ElementTest,
-    ) -> Option<Hit> {
-        let mut best = Closest::new(ray, scene);
-        let skip = skip.map(|(o, e)| (o.0, e));
-        self.tree
-            .closest(scene, ray, space, inv, skip, test, &mut best);
-        best.hit(ray)
+impl Accelerator for Bvh {
+    #[inline(always)]
+    fn offer<K: Kernel>(&self, query: &Query<'_>, best: &mut Closest<'_>) {
+        self.tree.offer::<K>(query, best);
     }
 }
 
@@ -268,93 +243,43 @@ impl ElementBvh {
         }
     }
 
-    /// Offers `best` every hit of `ray` in the tree nearer than (or as near as) its current one,
-    /// skipping element `skip`. The root's box is not tested: the caller has.
-    #[allow(clippy::too_many_arguments)]
-    #[inline]
-    pub(crate) fn closest(
-        &self,
-        scene: &Scene,
-        ray: &Ray,
-        space: &RaySpace,
-        inv: Vec3,
-        skip: Option<(u32, u32)>,
-        test: ElementTest,
-        best: &mut Closest,
-    ) {
-        match (test, space.kz()) {
-            (ElementTest::Paper, _) => {
-                self.closest_as::<false, 2>(scene, ray, space, inv, skip, best);
-            }
-            (ElementTest::Watertight, 0) => {
-                self.closest_as::<true, 0>(scene, ray, space, inv, skip, best);
-            }
-            (ElementTest::Watertight, 1) => {
-                self.closest_as::<true, 1>(scene, ray, space, inv, skip, best);
-            }
-            (ElementTest::Watertight, _) => {
-                self.closest_as::<true, 2>(scene, ray, space, inv, skip, best);
-            }
-        }
-    }
-
     /// Offers `best` the hits of the elements of the root, a leaf (`self.is_leaf()`, and not
-    /// empty): [`ElementBvh::closest`] of a one-leaf tree with the test fixed at compile time.
+    /// empty): [`ElementBvh::offer`] of a one-leaf tree.
     #[inline(always)]
-    pub(crate) fn root_leaf_as<const WATERTIGHT: bool, const KZ: usize>(
-        &self,
-        scene: &Scene,
-        ray: &Ray,
-        space: &RaySpace,
-        skip: Option<(u32, u32)>,
-        best: &mut Closest,
-    ) {
+    pub(crate) fn offer_root_leaf<K: Kernel>(&self, query: &Query<'_>, best: &mut Closest<'_>) {
         if let Some(n) = self.nodes.first() {
-            self.leaf_as::<WATERTIGHT, KZ>(scene, n, ray, space, skip, best);
+            self.leaf::<K>(query, n, best);
         }
     }
 
     /// Offers `best` the hits of the elements of leaf `n`.
     #[inline(always)]
-    fn leaf_as<const WATERTIGHT: bool, const KZ: usize>(
-        &self,
-        scene: &Scene,
-        n: &Node,
-        ray: &Ray,
-        space: &RaySpace,
-        skip: Option<(u32, u32)>,
-        best: &mut Closest,
-    ) {
-        let objects = scene.objects();
+    fn leaf<K: Kernel>(&self, query: &Query<'_>, n: &Node, best: &mut Closest<'_>) {
+        let objects = query.scene.objects();
         let range = n.first as usize..(n.first + n.count) as usize;
         for (&id, p) in self.ids[range.clone()].iter().zip(&self.packed[range]) {
-            if skip == Some(id) {
+            if query.skip == Some(id) {
                 continue;
             }
             let object = &objects[id.0 as usize];
             let t_max = best.t_max();
-            if let Some(t) = p.test_as::<WATERTIGHT, KZ>(ray, space, t_max, object, id.1 as usize) {
+            if let Some(t) = p.test_as::<K>(&query.ray, &query.space, t_max, object, id.1 as usize)
+            {
                 best.offer(t, id);
             }
         }
     }
 
-    /// [`ElementBvh::closest`] with the test fixed at compile time ([`Packed::test_as`]).
+    /// Offers `best` every hit of `query` in the tree nearer than (or as near as) its current
+    /// one, by kernel `K` ([`Packed::test_as`]). The root's box is not tested: the caller has.
     #[inline(always)]
-    pub(crate) fn closest_as<const WATERTIGHT: bool, const KZ: usize>(
-        &self,
-        scene: &Scene,
-        ray: &Ray,
-        space: &RaySpace,
-        inv: Vec3,
-        skip: Option<(u32, u32)>,
-        best: &mut Closest,
-    ) {
+    pub(crate) fn offer<K: Kernel>(&self, query: &Query<'_>, best: &mut Closest<'_>) {
         if self.ids.is_empty() {
             return;
         }
+        let (ray, inv) = (&query.ray, query.inv);
         let leaf = |n: &Node, best: &mut Closest| {
-            self.leaf_as::<WATERTIGHT, KZ>(scene, n, ray, space, skip, best);
+            self.leaf::<K>(query, n, best);
         };
         if self.nodes[0].count > 0 {
             // A tree of one leaf (a floor, a few elements): no stack.

@@ -13,9 +13,9 @@ use glam::Vec3;
 use rayon::prelude::*;
 
 use super::grid::Shape;
-use super::intersect::test_element;
-use super::intersect::{ElementTest, Hit, Ray, RaySpace};
+use super::intersect::{Hit, test_element};
 use super::packed::{Closest, magnitude, plane_t};
+use super::query::{Kernel, Query, Visit};
 use crate::scene::{EmissionGrid, Scene};
 
 /// Cells per mean projected element box width, along each axis (3 costs the same per photon
@@ -485,57 +485,23 @@ impl DirectionGrid {
         ((x * self.inv[k]) as u32).min(self.dims[k] - 1)
     }
 
-    /// The nearest hit of `ray`, a ray of the emission grid this was built for starting at its
-    /// emission-grid coordinates `ab`, by `test`; `space` is the ray's [`RaySpace`].
+    /// The nearest hit of `query`, whose ray is a ray of the emission grid this was built for
+    /// starting at its emission-grid coordinates `ab` ([`EmissionGrid::point`]): the same hit as
+    /// [`BruteForce`](super::BruteForce)'s, ties included.
     #[inline]
-    pub(crate) fn closest(
-        &self,
-        scene: &Scene,
-        ray: &Ray,
-        space: &RaySpace,
-        ab: (f32, f32),
-        test: ElementTest,
-    ) -> Option<Hit> {
-        match (test, space.kz()) {
-            (ElementTest::Paper, _) => self.closest_as::<false, 2>(scene, ray, space, ab),
-            (ElementTest::Watertight, 0) => self.closest_as::<true, 0>(scene, ray, space, ab),
-            (ElementTest::Watertight, 1) => self.closest_as::<true, 1>(scene, ray, space, ab),
-            (ElementTest::Watertight, _) => self.closest_as::<true, 2>(scene, ray, space, ab),
-        }
-    }
-
-    /// [`DirectionGrid::closest`] with the test fixed at compile time: the nearest hit of `ray`, a ray of the emission grid this was built for starting at its
-    /// emission-grid coordinates `(a, b)` ([`EmissionGrid::point`]), by the watertight test if
-    /// `WATERTIGHT` (`space` being the ray's [`RaySpace`], whose `kz` is `KZ`), else the paper's:
-    /// the same hit as [`BruteForce`](super::BruteForce)'s, ties included.
-    #[inline(never)]
-    fn closest_as<const WATERTIGHT: bool, const KZ: usize>(
-        &self,
-        scene: &Scene,
-        ray: &Ray,
-        space: &RaySpace,
-        (a, b): (f32, f32),
-    ) -> Option<Hit> {
-        let mut best = Closest::new(ray, scene);
-        let c = (self.cell_of(b, 1) * self.dims[0] + self.cell_of(a, 0)) as usize;
-        let (first, end) = (self.starts[c] as usize, self.starts[c + 1] as usize);
-        for list in [&self.entries[first..end], &self.big[..]] {
-            self.test_list::<WATERTIGHT, KZ>(scene, ray, space, (a, b), list, &mut best);
-        }
-        best.hit(ray)
+    pub(crate) fn closest(&self, query: &Query<'_>, ab: (f32, f32)) -> Option<Hit> {
+        query.dispatch(FirstHit { grid: self, ab })
     }
 
     /// Offers `best` the hits of the elements of `list` (by depth), up to the first whose least
     /// depth lies beyond the nearest hit: its hits, and all later ones', would be farther.
     #[inline(always)]
-    fn test_list<const WATERTIGHT: bool, const KZ: usize>(
+    fn offer_list<K: Kernel>(
         &self,
-        scene: &Scene,
-        ray: &Ray,
-        space: &RaySpace,
+        query: &Query<'_>,
         (a, b): (f32, f32),
         list: &[Entry],
-        best: &mut Closest,
+        best: &mut Closest<'_>,
     ) {
         for entry in list {
             if entry.depth > best.t {
@@ -552,43 +518,56 @@ impl DirectionGrid {
                 // Surely inside every edge: the test's answer is its plane's `t` (computed as
                 // the tests compute it), if in range.
                 let (n, offset) = self.planes[i];
-                let t = plane_t(n, offset, ray);
-                if t > ray.t_min && t < best.t_max() {
+                let t = plane_t(n, offset, &query.ray);
+                if t > query.ray.t_min && t < best.t_max() {
                     best.offer(t, (o, e));
                 }
                 continue;
             }
-            if let Some(t) = self.test_as::<WATERTIGHT, KZ>(scene, ray, space, i, best.t_max()) {
+            if let Some(t) = self.test::<K>(query, i, best.t_max()) {
                 best.offer(t, (o, e));
             }
         }
     }
 
-    /// The element test of listed element `i` for `ray` (a ray the edges do not decide, rare:
-    /// out of the loop, which keeps its registers).
+    /// The element test of listed element `i` (a ray the edges do not decide, rare: out of the
+    /// loop, which keeps its registers).
     #[cold]
     #[inline(never)]
-    fn test_as<const WATERTIGHT: bool, const KZ: usize>(
-        &self,
-        scene: &Scene,
-        ray: &Ray,
-        space: &RaySpace,
-        i: usize,
-        t_max: f32,
-    ) -> Option<f32> {
+    fn test<K: Kernel>(&self, query: &Query<'_>, i: usize, t_max: f32) -> Option<f32> {
         let (o, e) = self.ids[i];
-        let object = &scene.objects()[o as usize];
-        let test = if WATERTIGHT {
-            ElementTest::Watertight
-        } else {
-            ElementTest::Paper
-        };
-        test_element(test, &Ray { t_max, ..*ray }, space, object, e as usize)
+        let object = &query.scene.objects()[o as usize];
+        let ray = super::intersect::Ray { t_max, ..query.ray };
+        test_element::<K>(&ray, &query.space, object, e as usize)
     }
 
     /// The number of cells, cell entries and elements every ray reads (for tests and docs).
     #[allow(dead_code)]
     pub(crate) fn size(&self) -> (usize, usize, usize) {
         (self.starts.len() - 1, self.entries.len(), self.big.len())
+    }
+}
+
+/// [`DirectionGrid::closest`]'s work.
+struct FirstHit<'g> {
+    grid: &'g DirectionGrid,
+    ab: (f32, f32),
+}
+
+impl Visit for FirstHit<'_> {
+    type Output = Option<Hit>;
+
+    /// The ray's own cell's list, then the list every ray reads.
+    #[inline(never)]
+    fn visit<K: Kernel>(self, query: &Query<'_>) -> Option<Hit> {
+        let grid = self.grid;
+        let (a, b) = self.ab;
+        let mut best = query.closest();
+        let c = (grid.cell_of(b, 1) * grid.dims[0] + grid.cell_of(a, 0)) as usize;
+        let (first, end) = (grid.starts[c] as usize, grid.starts[c + 1] as usize);
+        for list in [&grid.entries[first..end], &grid.big[..]] {
+            grid.offer_list::<K>(query, self.ab, list, &mut best);
+        }
+        best.hit(&query.ray)
     }
 }

@@ -4,8 +4,8 @@
 
 use rayon::prelude::*;
 
-use super::intersect::{Ray, RaySpace};
 use super::packed::{Closest, Packed, element_bounds, magnitude, ray_pad};
+use super::query::{Kernel, Query};
 use crate::scene::{Aabb, Object, project};
 
 /// Fewer elements than this: a grid is not worth its walk; the object goes to the BVH.
@@ -66,6 +66,8 @@ struct Clip {
     /// The ray's segment in the grid's bounds.
     t0: f32,
     t1: f32,
+    /// The element of this grid's object the ray leaves, never a hit.
+    skip: Option<u32>,
 }
 
 /// The grid of one object.
@@ -399,23 +401,22 @@ impl Grid {
         (first, end)
     }
 
-    /// Offers `best` every hit of `ray` with `object` (this grid's) between parameters `t0` and
-    /// `t1` (the ray's interval in the object's bounds), skipping element `skip`: the cells
-    /// under the ray's projected segment, padded, column by column along the ray, until the next
-    /// column starts beyond the nearest hit.
-    /// The test is fixed at compile time ([`Packed::test_as`]).
-    #[allow(clippy::too_many_arguments)]
+    /// Offers `best` every hit of `query` with this grid's object between parameters `t0` and
+    /// `t1` (the ray's interval in the object's bounds): the cells under the ray's projected
+    /// segment, padded, column by column along the ray, until the next column starts beyond the
+    /// nearest hit.
     #[inline(always)]
-    pub(crate) fn closest_as<const WATERTIGHT: bool, const KZ: usize>(
+    pub(crate) fn offer<K: Kernel>(
         &self,
-        object: &Object,
-        ray: &Ray,
-        space: &RaySpace,
-        inv_z: f32,
+        query: &Query<'_>,
         (t0, t1): (f32, f32),
-        skip: Option<u32>,
-        best: &mut Closest,
+        best: &mut Closest<'_>,
     ) {
+        let ray = &query.ray;
+        let inv_z = query.inv[self.axis];
+        let skip = query
+            .skip
+            .and_then(|(o, e)| (o == self.object).then_some(e));
         let d = project(ray.direction, self.axis);
         let o = project(ray.origin, self.axis);
         let a = project(ray.at(t0), self.axis);
@@ -439,19 +440,17 @@ impl Grid {
                 pad: pad + 2.0 * self.slop,
                 t0,
                 t1,
+                skip,
             }
         };
         // The padded box of the segment, in grid coordinates.
         let (lo, hi) = (a.min(b) - pad, a.max(b) + pad);
         if !(lo.x + lo.y + hi.x + hi.y).is_finite() {
             // Not reached for finite rays and bounds; every cell, to be safe.
-            self.cells_as::<WATERTIGHT, KZ>(
-                object,
-                ray,
-                space,
+            self.cells::<K>(
+                query,
                 [0, self.dims[0] - 1, 0, self.dims[1] - 1],
                 &clip,
-                skip,
                 best,
             );
             return;
@@ -466,7 +465,7 @@ impl Grid {
             <= SMALL_FOOTPRINT
         {
             // A short segment (a steep ray): every cell under its padded box, no walk.
-            self.cells_as::<WATERTIGHT, KZ>(object, ray, space, range, &clip, skip, best);
+            self.cells::<K>(query, range, &clip, best);
             return;
         }
         // The major axis `m` of the projected direction, walked column by column; `n` the other.
@@ -510,23 +509,20 @@ impl Grid {
             } else {
                 [r_lo, r_hi, col, col]
             };
-            self.cells_as::<WATERTIGHT, KZ>(object, ray, space, range, &clip, skip, best);
+            self.cells::<K>(query, range, &clip, best);
         }
     }
 
     /// Tests the elements of cells `[i0, i1] x [j0, j1]` that `clip` does not cull.
-    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn cells_as<const WATERTIGHT: bool, const KZ: usize>(
+    fn cells<K: Kernel>(
         &self,
-        object: &Object,
-        ray: &Ray,
-        space: &RaySpace,
+        query: &Query<'_>,
         [i0, i1, j0, j1]: [u32; 4],
         clip: &Clip,
-        skip: Option<u32>,
-        best: &mut Closest,
+        best: &mut Closest<'_>,
     ) {
+        let object = &query.scene.objects()[self.object as usize];
         // Half-open ranges (the cell indices are below 2^24, so `+ 1` does not wrap): an
         // inclusive range's iterator costs more per step.
         for j in j0..j1 + 1 {
@@ -537,13 +533,18 @@ impl Grid {
                     continue;
                 }
                 for &e in &self.items[first..end] {
-                    if skip == Some(e) {
+                    if clip.skip == Some(e) {
                         continue;
                     }
                     let p = &self.packed[e as usize];
                     let t_max = best.t_max();
-                    if let Some(t) = p.test_boxed_as::<WATERTIGHT, KZ>(
-                        ray, space, t_max, clip.e, object, e as usize,
+                    if let Some(t) = p.test_boxed_as::<K>(
+                        &query.ray,
+                        &query.space,
+                        t_max,
+                        clip.e,
+                        object,
+                        e as usize,
                     ) {
                         best.offer(t, (self.object, e));
                     }

@@ -4,12 +4,13 @@
 //! event of a directional light) takes its events from here.
 
 use glam::Vec3;
+use rayon::prelude::*;
 
 use super::intersect::Hit;
 use super::optics::{Refraction, fresnel_transmittance, refract};
 use super::options::{Normals, TraceOptions};
 use crate::Rgb;
-use crate::scene::{Object, Refractive};
+use crate::scene::{EmissionGrid, Material, Object, ObjectId, Refractive, Scene};
 
 /// What the refractive `hit` of `object` (of `medium`) does to a photon travelling along
 /// `incident` with `power`: its new direction, `power` scaled by the Fresnel transmittance and,
@@ -65,5 +66,62 @@ fn crosses_as_it_should(event: &Refraction, incident: Vec3, flat: Vec3) -> bool 
     match event {
         Refraction::Transmitted { direction, .. } => direction.dot(flat) * side > 0.0,
         Refraction::TotalInternalReflection { reflected } => reflected.dot(flat) * side < 0.0,
+    }
+}
+
+/// The first event of every photon of one directional emission grid, per refractive element:
+/// the grid's photons all arrive along one direction with one power, and with flat normals the
+/// hit's position does not enter [`interface`], so each element's event is computed once, by
+/// [`interface`] itself, and read back with the same bits. It serves whatever structure finds
+/// the hits.
+#[derive(Debug)]
+pub(crate) struct FirstEvents {
+    /// Per object, where its elements' events start in `events` (`u32::MAX` for a receiver).
+    starts: Vec<u32>,
+    /// The new direction and power, per refractive element.
+    events: Vec<(Vec3, Rgb)>,
+}
+
+impl FirstEvents {
+    /// The events of `grid`'s photons in `scene`, or `None` unless the normals are flat.
+    pub(crate) fn build(
+        scene: &Scene,
+        grid: &EmissionGrid,
+        options: &TraceOptions,
+    ) -> Option<Self> {
+        if !matches!(options.normals, Normals::Flat) {
+            return None;
+        }
+        let incident = grid.direction();
+        let mut starts = Vec::with_capacity(scene.objects().len());
+        let mut events = Vec::new();
+        for (o, object) in scene.objects().iter().enumerate() {
+            let Material::Refractive(medium) = object.material() else {
+                starts.push(u32::MAX);
+                continue;
+            };
+            starts.push(u32::try_from(events.len()).ok()?);
+            let n = object.elements().len();
+            events.par_extend((0..n).into_par_iter().with_min_len(1024).map(|e| {
+                let hit = Hit {
+                    t: 0.0,
+                    position: Vec3::ZERO,
+                    object: ObjectId(o as u32),
+                    element: e as u32,
+                };
+                let mut power = grid.photon_power();
+                let direction = interface(object, hit, incident, medium, options, &mut power);
+                (direction, power)
+            }));
+        }
+        Some(Self { starts, events })
+    }
+
+    /// The direction and power of a photon of the grid after its first hit, `hit` (`None` for a
+    /// receiver's).
+    #[inline]
+    pub(crate) fn get(&self, hit: &Hit) -> Option<(Vec3, Rgb)> {
+        let start = self.starts[hit.object.index()];
+        (start != u32::MAX).then(|| self.events[start as usize + hit.element as usize])
     }
 }

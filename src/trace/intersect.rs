@@ -3,7 +3,11 @@
 
 use glam::Vec3;
 
-use crate::scene::{Object, ObjectId, PLANARITY_TOLERANCE, Scene, point_in_polygon, project};
+use super::packed::Closest;
+use super::query::{Accelerator, Kernel, Query};
+#[cfg(any(test, feature = "internals"))]
+use crate::scene::Scene;
+use crate::scene::{Object, ObjectId, PLANARITY_TOLERANCE, point_in_polygon, project};
 
 /// A ray `origin + t * direction`, valid for `t_min < t < t_max`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -129,14 +133,14 @@ pub fn intersect_element(ray: &Ray, object: &Object, element: usize) -> Option<f
 #[non_exhaustive]
 pub enum ElementTest {
     /// The paper's: the hit point and the element projected along the dominant axis of the
-    /// element's normal, then the crossing count ([`intersect_element`]). Consistent across shared
+    /// element's normal, then the crossing count. Consistent across shared
     /// edges of coplanar elements; across an edge where the surface bends, the two elements decide
     /// in different projections, so a ray exactly through that edge may hit both or neither.
     Paper,
     /// Watertight: the element projected along the *ray* (Woop, Benthin and Wald, "Watertight
     /// Ray/Triangle Intersection", JCGT 2013: a permutation and shear that make the ray the `+z`
-    /// axis), then the same crossing count with its half-open edge rule, of the ray's own point
-    /// ([`intersect_element_watertight`]), its edge decisions made with exact signs. Every vertex
+    /// axis), then the same crossing count with its half-open edge rule, of the ray's own point,
+    /// its edge decisions made with exact signs. Every vertex
     /// is projected by the same arithmetic in every element that shares it, and the decisions are
     /// exact, so the elements of a closed mesh tile the projected plane exactly: a ray through a
     /// shared edge or vertex enters exactly once and leaves exactly once. The default: it costs
@@ -194,13 +198,13 @@ impl RaySpace {
         self.kz
     }
 
-    /// [`RaySpace::project`] for a space whose [`RaySpace::kz`] is `KZ`, its permutation fixed
-    /// at compile time: the same arithmetic, so the same bits.
+    /// [`RaySpace::project`] for a space whose [`RaySpace::kz`] is kernel `K`'s, its permutation
+    /// fixed at compile time: the same arithmetic, so the same bits.
     #[inline(always)]
-    pub(crate) fn project_along<const KZ: usize>(&self, p: Vec3) -> glam::Vec2 {
-        debug_assert_eq!(KZ, self.kz);
+    pub(crate) fn project_along<K: Kernel>(&self, p: Vec3) -> glam::Vec2 {
+        debug_assert_eq!(K::KZ, self.kz);
         let q = p - self.origin;
-        let (x, y, z) = match KZ {
+        let (x, y, z) = match K::KZ {
             0 => (q.y, q.z, q.x),
             1 => (q.z, q.x, q.y),
             _ => (q.x, q.y, q.z),
@@ -208,13 +212,13 @@ impl RaySpace {
         glam::Vec2::new(x - self.sx * z, y - self.sy * z)
     }
 
-    /// [`RaySpace::project_along`] of the points `(x, y)` in the two axes other than `KZ` (in
+    /// [`RaySpace::project_along`] of the points `(x, y)` in the two axes other than `K::KZ` (in
     /// the permuted order) and `z` along it, each coordinate of the result from its own axis:
     /// the same arithmetic, so the same bits as projecting such a point.
     #[inline(always)]
-    pub(crate) fn project_split<const KZ: usize>(&self, x: f32, y: f32, z: f32) -> (f32, f32) {
-        debug_assert_eq!(KZ, self.kz);
-        let (ox, oy, oz) = match KZ {
+    pub(crate) fn project_split<K: Kernel>(&self, x: f32, y: f32, z: f32) -> (f32, f32) {
+        debug_assert_eq!(K::KZ, self.kz);
+        let (ox, oy, oz) = match K::KZ {
             0 => (self.origin.y, self.origin.z, self.origin.x),
             1 => (self.origin.z, self.origin.x, self.origin.y),
             _ => (self.origin.x, self.origin.y, self.origin.z),
@@ -326,22 +330,25 @@ pub(crate) fn contains_origin_n<const N: usize>(polygon: &[glam::Vec2; N]) -> bo
     inside
 }
 
-/// One element test of either kind.
+/// The element test of kernel `K`: the object's own [`intersect_element`] or
+/// [`intersect_element_watertight`].
 #[inline]
-pub(crate) fn test_element(
-    test: ElementTest,
+pub(crate) fn test_element<K: Kernel>(
     ray: &Ray,
     space: &RaySpace,
     object: &Object,
     element: usize,
 ) -> Option<f32> {
-    match test {
-        ElementTest::Paper => intersect_element(ray, object, element),
-        ElementTest::Watertight => intersect_element_watertight(ray, space, object, element),
+    if K::WATERTIGHT {
+        intersect_element_watertight(ray, space, object, element)
+    } else {
+        intersect_element(ray, object, element)
     }
 }
 
-/// Finds the nearest hit of a ray in a scene.
+/// Finds the nearest hit of a ray in a scene: every accelerator of the crate, as its tests and
+/// benchmarks call them.
+#[cfg(any(test, feature = "internals"))]
 pub trait Intersector: Send + Sync {
     /// The nearest hit of `ray` among all elements by element test `test`, ignoring element `skip`
     /// (the one the ray leaves), or `None`.
@@ -359,46 +366,16 @@ pub trait Intersector: Send + Sync {
     }
 }
 
-/// An [`Intersector`] that may be given the ray's [`RaySpace`] and reciprocal direction, computed
-/// once for many rays of one direction (a directional light's).
-pub(crate) trait Prepared: Intersector {
-    /// [`Intersector::closest_hit_with`], `space` being [`RaySpace::new`] of `ray` and `inv` its
-    /// direction's reciprocal.
-    #[inline]
-    fn closest_hit_prepared(
-        &self,
-        scene: &Scene,
-        ray: &Ray,
-        space: &RaySpace,
-        inv: Vec3,
-        skip: Option<(ObjectId, u32)>,
-        test: ElementTest,
-    ) -> Option<Hit> {
-        let _ = (space, inv);
-        self.closest_hit_with(scene, ray, skip, test)
-    }
-}
-
-impl Prepared for BruteForce {}
-
 /// The paper's method: every ray tested against every element (after a cheap test against each
-/// object's bounding box). The reference the faster [`Bvh`](super::Bvh) is checked against.
+/// object's bounding box), by the objects' own element tests. The reference the faster
+/// [`Bvh`](super::Bvh) and [`TwoLevel`](super::TwoLevel) are checked against.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct BruteForce;
 
-impl Intersector for BruteForce {
-    fn closest_hit_with(
-        &self,
-        scene: &Scene,
-        ray: &Ray,
-        skip: Option<(ObjectId, u32)>,
-        test: ElementTest,
-    ) -> Option<Hit> {
-        let space = RaySpace::new(ray);
-        let inv = ray.direction.recip();
-        let mut best = super::packed::Closest::new(ray, scene);
-        for (oi, object) in scene.objects().iter().enumerate() {
-            let id = ObjectId(oi as u32);
+impl Accelerator for BruteForce {
+    fn offer<K: Kernel>(&self, query: &Query<'_>, best: &mut Closest<'_>) {
+        let ray = &query.ray;
+        for (oi, object) in query.scene.objects().iter().enumerate() {
             // The box grown so it holds every hit point the element tests can return: points of
             // the elements' planes (whose corners may lie off them by the planarity tolerance),
             // and the rounding of the ray-plane parameter among coordinates this large.
@@ -411,24 +388,24 @@ impl Intersector for BruteForce {
                 max: b.max + Vec3::splat(pad),
             };
             if grown
-                .ray_interval(ray.origin, inv, ray.t_min, best.t_max())
+                .ray_interval(ray.origin, query.inv, ray.t_min, best.t_max())
                 .is_none()
             {
                 continue;
             }
             for ei in 0..object.elements().len() {
-                if skip == Some((id, ei as u32)) {
+                let id = (oi as u32, ei as u32);
+                if query.skip == Some(id) {
                     continue;
                 }
                 let r = Ray {
                     t_max: best.t_max(),
                     ..*ray
                 };
-                if let Some(t) = test_element(test, &r, &space, object, ei) {
-                    best.offer(t, (id.0, ei as u32));
+                if let Some(t) = test_element::<K>(&r, &query.space, object, ei) {
+                    best.offer(t, id);
                 }
             }
         }
-        best.hit(ray)
     }
 }

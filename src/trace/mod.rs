@@ -15,19 +15,34 @@ mod optics;
 mod options;
 mod packed;
 mod path;
+mod query;
 mod structures;
+#[cfg(test)]
+mod tests;
 mod two_level;
 
 pub(crate) use beam::invalid_reason as beam_invalid_reason;
 pub use beam::{Beam, BeamTrace, MAX_SUBDIVISIONS, trace_beams, trace_beams_with_progress};
-pub use bvh::Bvh;
-pub use intersect::{
-    BruteForce, ElementTest, Hit, Intersector, Ray, RaySpace, intersect_element,
-    intersect_element_watertight,
-};
+pub(crate) use bvh::Bvh;
+pub use intersect::ElementTest;
+pub(crate) use intersect::{BruteForce, Hit, Ray, RaySpace};
+#[cfg(test)]
+pub(crate) use intersect::{Intersector, intersect_element, intersect_element_watertight};
 pub use optics::{Refraction, fresnel_transmittance, reflect, refract};
 pub use options::{Acceleration, Normals, TraceOptions};
-pub use two_level::TwoLevel;
+pub(crate) use two_level::TwoLevel;
+
+/// The structures behind [`trace_photons`], for the crate's benchmarks and figures (the
+/// `internals` feature): not part of the public API, and without its stability.
+#[cfg(feature = "internals")]
+pub(crate) mod internals {
+    pub use super::bvh::Bvh;
+    pub use super::intersect::{
+        BruteForce, Hit, Intersector, Ray, RaySpace, intersect_element,
+        intersect_element_watertight,
+    };
+    pub use super::two_level::TwoLevel;
+}
 
 use glam::Vec3;
 use rayon::prelude::*;
@@ -36,8 +51,8 @@ use crate::Rgb;
 use crate::error::{Error, Result};
 use crate::progress::Progress;
 use crate::scene::{EmissionGrid, Material, ObjectId, Scene};
-use intersect::Prepared;
 use path::{Fate, FirstRay, Structures};
+use query::Accelerator;
 use structures::{GridWork, SceneLayer, runs};
 
 /// A photon stored on a receiver.
@@ -133,9 +148,10 @@ impl From<PhotonTrace> for Vec<Photon> {
 /// Traces photons from every light of `scene`, returning the photons stored on receivers (in
 /// emission order) and what became of the others.
 ///
-/// Each light sends a grid of rays over the projection of each refractive object's bounds
-/// ([`Light::emission_grid`](crate::scene::Light::emission_grid)), one grid for objects whose
-/// projections overlap, so no ray is spent on the gaps between objects apart. A ray that hits a refractive
+/// Each light sends a grid of rays over the projection of each refractive object's bounds on a
+/// plane across the light (a cell per photon, as square as the footprint allows), one grid for
+/// objects whose projections overlap, so no ray is spent on the gaps between objects apart. A ray
+/// that hits a refractive
 /// element is refracted by Snell's law (entering when it meets the element's front, the side its
 /// normal points to, from air of index 1, and leaving into air otherwise), its power scaled by
 /// the Fresnel transmittance and, on entering, by the object's transmittance colour; past the
@@ -254,7 +270,7 @@ struct PhotonWork<'a> {
 impl GridWork for PhotonWork<'_> {
     type Output = Result<Vec<(Vec<Photon>, Counts)>>;
 
-    fn run<I: Prepared>(self, structures: Structures<'_, I>) -> Self::Output {
+    fn run<I: Accelerator>(self, structures: Structures<'_, I>) -> Self::Output {
         trace_grids(
             self.scene,
             structures,
@@ -334,16 +350,14 @@ fn light_grids(
 /// keeping its photons in emission order and counting the rest; the blocks are returned in
 /// index order (grid by grid), so the result does not depend on the scheduling. Cancellation is
 /// checked before each block. A grid's own structures are given only with a single grid.
-fn trace_grids<I: Prepared>(
+fn trace_grids<I: Accelerator>(
     scene: &Scene,
     structures: Structures<'_, I>,
     options: &TraceOptions,
     grids: &[(EmissionGrid, u64)],
     progress: Option<&Progress>,
 ) -> Result<Vec<(Vec<Photon>, Counts)>> {
-    debug_assert!(
-        grids.len() == 1 || (structures.first_hits.is_none() && structures.onward.is_none())
-    );
+    debug_assert!(grids.len() == 1 || !structures.has_light_structures());
     // Every ray of a grid has the same direction: its ray space and reciprocal are computed
     // once per grid, the ray space moved to each origin.
     let prepared: Vec<(RaySpace, Vec3, Option<u64>)> = grids

@@ -6,22 +6,21 @@
 //! across it. If no other element of the surface, seen along `d_e`, comes near `e`'s shape
 //! shrunk by a margin (the neighbours only touch it, as on a surface whose waves are less steep
 //! than the rays), a ray starting well inside that shrunk shape cannot hit the surface again:
-//! its next hit is among the other objects alone, and the surface's grid walk is skipped. The
-//! build checks this once per element; each ray only checks that it starts well inside. The
-//! first hit's event itself (the new direction and power) is the same for all the photons, so it
-//! is computed once per element too.
+//! its next hit is among the other objects alone, and the scene's structure may skip the surface
+//! ([`Accelerator::closest_excluding`]). The build checks this once per element, searching the
+//! neighbours through the surface's [`Grid`]; each ray only checks that it starts well inside.
 
 use glam::{DVec2, Vec3};
 use rayon::prelude::*;
 
-use super::TraceOptions;
 use super::direction_grid::Edges;
-use super::interface::interface;
-use super::intersect::{ElementTest, Hit, Ray};
+use super::grid::Grid;
 use super::optics::{Refraction, refract};
 use super::packed::element_deviation;
-use super::two_level::TwoLevel;
-use crate::scene::{EmissionGrid, Material, ObjectId, Scene, project};
+#[cfg(doc)]
+use super::query::Accelerator;
+use super::query::Query;
+use crate::scene::{EmissionGrid, Material, Scene, project};
 
 /// At most this many grid cells are searched for an element's neighbours along its direction;
 /// an element whose rays cross more stays with the general query.
@@ -41,36 +40,24 @@ struct Frame {
 /// The second-hit shortcut of one emission grid's photons through one height-field object (see
 /// the module docs).
 #[derive(Debug)]
-pub(crate) struct Onward<'a> {
-    two_level: &'a TwoLevel,
-    /// The object, and its grid's index in `two_level`.
+pub(crate) struct Onward {
+    /// The object.
     object: u32,
-    grid: usize,
     frames: Vec<Frame>,
-    /// What the first hit on each element does to a photon of the grid: its new direction and
-    /// power ([`interface`] of the light's direction and the grid's photon power, which every
-    /// such photon shares).
-    first: Vec<(Vec3, crate::Rgb)>,
 }
 
-impl<'a> Onward<'a> {
-    /// The shortcut for photons of `grid` (flat normals) through the first height-field object
-    /// of `two_level` that is refractive, or `None` if there is none (or it would not serve).
-    pub(crate) fn build(
-        scene: &Scene,
-        two_level: &'a TwoLevel,
-        grid: &EmissionGrid,
-        options: &TraceOptions,
-    ) -> Option<Self> {
+impl Onward {
+    /// The shortcut for photons of `grid` (flat normals) through the first refractive object
+    /// among those `grids` are built over, or `None` if there is none (or it would not serve).
+    pub(crate) fn build(scene: &Scene, grids: &[Grid], grid: &EmissionGrid) -> Option<Self> {
         let incident = grid.direction();
-        let (index, g, medium) = scene.objects().iter().enumerate().find_map(|(o, object)| {
-            let Material::Refractive(medium) = object.material() else {
-                return None;
-            };
-            two_level
-                .grid_of(o as u32)
-                .map(|(index, g)| (index, g, medium))
-        })?;
+        let (g, medium) =
+            grids
+                .iter()
+                .find_map(|g| match scene.objects()[g.object as usize].material() {
+                    Material::Refractive(medium) => Some((g, medium)),
+                    Material::Receiver(_) => None,
+                })?;
         let object = &scene.objects()[g.object as usize];
         let axis = g.axis;
         let bounds = g.bounds;
@@ -212,65 +199,29 @@ impl<'a> Onward<'a> {
                 },
             )
             .collect();
-        let first = (0..n)
-            .into_par_iter()
-            .with_min_len(1024)
-            .map(|e| {
-                // A first hit on element `e`: with flat normals the hit's position does not
-                // enter the interface.
-                let hit = Hit {
-                    t: 0.0,
-                    position: Vec3::ZERO,
-                    object: ObjectId(g.object),
-                    element: e as u32,
-                };
-                let mut power = grid.photon_power();
-                let direction = interface(object, hit, incident, medium, options, &mut power);
-                (direction, power)
-            })
-            .collect();
         Some(Self {
-            two_level,
             object: g.object,
-            grid: index,
             frames,
-            first,
         })
     }
 
-    /// The direction and power of a photon of the grid after its first hit, on `hit` (`None`
-    /// for another object): the same bits as [`interface`] gives it.
+    /// The object whose surface the shortcut skips, if the ray of `query`, leaving its first
+    /// hit (the element it skips), starts well inside a clear element of it: its next hit is
+    /// then [`Accelerator::closest_excluding`] that object. `None` where the general query must
+    /// decide.
     #[inline]
-    pub(crate) fn first_event(&self, hit: &Hit) -> Option<(Vec3, crate::Rgb)> {
-        (hit.object.0 == self.object).then(|| self.first[hit.element as usize])
-    }
-
-    /// The next hit of `ray`, the ray a photon leaves its first hit along, element `element` of
-    /// object `object`, where that element's rays cannot hit its surface again; `None` where the
-    /// general query must decide.
-    #[inline]
-    pub(crate) fn closest(
-        &self,
-        scene: &Scene,
-        ray: &Ray,
-        (object, element): (ObjectId, u32),
-        test: ElementTest,
-    ) -> Option<Option<Hit>> {
-        if object.0 != self.object {
+    pub(crate) fn excluded(&self, query: &Query<'_>) -> Option<u32> {
+        let (object, element) = query.skip?;
+        if object != self.object {
             return None;
         }
         let frame = &self.frames[element as usize];
-        let q = ray.origin - frame.origin;
-        if !frame.edges.decide(q.dot(frame.u), q.dot(frame.v)).1 {
-            return None;
-        }
-        Some(self.two_level.closest_hit_excluding(
-            scene,
-            ray,
-            Some((object, element)),
-            test,
-            self.grid,
-        ))
+        let q = query.ray.origin - frame.origin;
+        frame
+            .edges
+            .decide(q.dot(frame.u), q.dot(frame.v))
+            .1
+            .then_some(object)
     }
 }
 

@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[non_exhaustive]
 pub enum Acceleration {
-    /// The [`TwoLevel`](super::TwoLevel) structure over the scene (the default), built once for all lights: a
+    /// A two-level structure over the scene (the default), built once for all lights: a
     /// uniform 2D grid for each object shaped like a height field (a water surface), one SAH
     /// bounding volume hierarchy over every other element. A directional light whose photons
     /// are many against the scene's elements also gets structures of its own, built when its
@@ -25,11 +25,10 @@ pub enum Acceleration {
     /// and with [`Normals::Flat`] a photon's second hit without the water's grid where the
     /// element it leaves is clear of the rest of the water along its refracted direction.
     PerLight,
-    /// One SAH bounding volume hierarchy over all elements ([`Bvh`](super::Bvh)): for scenes without a
+    /// One SAH bounding volume hierarchy over all elements: for scenes without a
     /// height-field-like object, `Auto` is this.
     Bvh,
-    /// The paper's every-ray-against-every-element loop ([`BruteForce`](super::BruteForce)): the reference, slow on
-    /// large scenes.
+    /// The paper's every-ray-against-every-element loop: the reference, slow on large scenes.
     BruteForce,
 }
 

@@ -3,16 +3,15 @@
 
 use glam::Vec3;
 
-use super::intersect::{
-    ElementTest, Ray, RaySpace, contains_origin, contains_origin_n, test_element,
-};
+use super::intersect::{Ray, RaySpace, contains_origin, contains_origin_n, test_element};
+use super::query::Kernel;
 use crate::scene::{Aabb, Object, Scene, point_in_polygon, project};
 
 /// One element's plane and, for a triangle or a quad, its corners: everything its test reads, in
 /// one record, so that an accelerator's leaf or cell reads one cache line per triangle rather
 /// than the object's element, index and position lists. The tests computed from it are the
-/// object's own ([`intersect_element`](super::intersect_element) and
-/// [`intersect_element_watertight`](super::intersect_element_watertight)) operation for
+/// object's own (`intersect_element` and
+/// `intersect_element_watertight`) operation for
 /// operation, so they give the same bits.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
@@ -28,9 +27,17 @@ pub(crate) struct Packed {
     corners: [Vec3; 4],
     /// The element's [`element_bounds`], for [`Packed::test_boxed_as`].
     bounds: Aabb,
-    /// The largest distance of its corners from its plane (rounded up).
-    deviation: f32,
+    /// How far from its plane, along the plane's normal, a point the watertight test accepts
+    /// may be computed, beyond what the ray's origin adds: the largest distance of its corners
+    /// from the plane, and the rounding of the plane equation's offset term (rounded up). See
+    /// [`Packed::test_boxed_as`].
+    slack: f32,
 }
+
+/// The share of [`ray_pad`] that bounds the rounding of the ray-plane numerator `n . o` (at most
+/// `gamma(3) sqrt(3) |o|` for a unit normal, under a tenth of the pad's `32` epsilons of `|o|`),
+/// with a margin.
+const NUMERATOR_SHARE: f32 = 0.125;
 
 /// The axis along which the quad `[a, b, c, d]` is an axis-aligned rectangle: all corners share
 /// that coordinate exactly, and in the two other axes `b` and `d` are `a` and `c` with one
@@ -75,7 +82,10 @@ impl Packed {
             },
             corners,
             bounds: element_bounds(object, element),
-            deviation: (element_deviation(object, element) as f32).next_up(),
+            slack: ((element_deviation(object, element)
+                + 2.0 * f64::from(f32::EPSILON) * f64::from(e.offset().abs()))
+                as f32)
+                .next_up(),
         }
     }
 
@@ -87,11 +97,10 @@ impl Packed {
     }
 
     /// The ray parameter of the hit of `ray` with this element (element `element` of `object`),
-    /// accepted only if `ray.t_min < t < t_max`: by the watertight test if `WATERTIGHT` (for a
-    /// ray space whose [`RaySpace::kz`] is `KZ`, fixed at compile time with the test), else by
-    /// the paper's (`KZ` unused).
+    /// accepted only if `ray.t_min < t < t_max`, by kernel `K`'s test (for the watertight one,
+    /// `space`'s [`RaySpace::kz`] is `K::KZ`).
     #[inline(always)]
-    pub(crate) fn test_as<const WATERTIGHT: bool, const KZ: usize>(
+    pub(crate) fn test_as<K: Kernel>(
         &self,
         ray: &Ray,
         space: &RaySpace,
@@ -101,12 +110,7 @@ impl Packed {
     ) -> Option<f32> {
         if self.corner_count == 0 {
             let r = Ray { t_max, ..*ray };
-            let test = if WATERTIGHT {
-                ElementTest::Watertight
-            } else {
-                ElementTest::Paper
-            };
-            return test_element(test, &r, space, object, element);
+            return test_element::<K>(&r, space, object, element);
         }
         let t = self.plane_t(ray);
         // The object's tests also ask `t.is_finite()`, which these two comparisons imply: no NaN
@@ -114,7 +118,7 @@ impl Packed {
         if !(t > ray.t_min && t < t_max) {
             return None;
         }
-        self.inside_as::<WATERTIGHT, KZ>(ray, space, t).then_some(t)
+        self.inside_as::<K>(ray, space, t).then_some(t)
     }
 
     /// [`Packed::test_as`] for an element of three or four corners, also refusing a `t` whose
@@ -123,7 +127,7 @@ impl Packed {
     /// test of the accelerators, so `pad` at least that refuses no hit, and the crossing count
     /// is skipped for most neighbours of a hit.
     #[inline(always)]
-    pub(crate) fn test_boxed_as<const WATERTIGHT: bool, const KZ: usize>(
+    pub(crate) fn test_boxed_as<K: Kernel>(
         &self,
         ray: &Ray,
         space: &RaySpace,
@@ -133,7 +137,7 @@ impl Packed {
         element: usize,
     ) -> Option<f32> {
         if self.corner_count == 0 {
-            return self.test_as::<WATERTIGHT, KZ>(ray, space, t_max, object, element);
+            return self.test_as::<K>(ray, space, t_max, object, element);
         }
         let t = self.plane_t(ray);
         // The object's tests also ask `t.is_finite()`, which these two comparisons imply: no NaN
@@ -149,30 +153,29 @@ impl Packed {
             || p.x > b.max.x + pad
             || p.y > b.max.y + pad
             || p.z > b.max.z + pad;
-        // The watertight test decides from the corners seen along the ray, so its plane point
-        // may lie `deviation / cos` from them (`cos` the ray's with the plane, here `denom`):
-        // past the box's growth and `pad` only where that exceeds `pad`. There the box decides
-        // nothing and the full test runs.
-        if outside && (!WATERTIGHT || self.deviation <= pad * self.normal.dot(ray.direction).abs())
+        // The watertight test decides from the corners seen along the ray, not from the plane
+        // point, so that point may lie off the corners' box along the ray by its distance from
+        // the plane over `cos` (the ray's with the plane): the corners' distance from it and the
+        // rounding of the numerator of `t` (the offset's, and the origin's, a share of `pad`).
+        // Past the box's growth and `pad` only where that exceeds `pad`; there the box decides
+        // nothing and the full test runs. The paper's test decides from the plane point itself.
+        if outside
+            && (!K::WATERTIGHT
+                || self.slack <= pad * (self.normal.dot(ray.direction).abs() - NUMERATOR_SHARE))
         {
             return None;
         }
-        self.inside_as::<WATERTIGHT, KZ>(ray, space, t).then_some(t)
+        self.inside_as::<K>(ray, space, t).then_some(t)
     }
 
     /// The point-in-polygon step of [`Packed::test_as`] for the hit at `t` of an element of
     /// three or four corners.
     #[inline(always)]
-    fn inside_as<const WATERTIGHT: bool, const KZ: usize>(
-        &self,
-        ray: &Ray,
-        space: &RaySpace,
-        t: f32,
-    ) -> bool {
+    fn inside_as<K: Kernel>(&self, ray: &Ray, space: &RaySpace, t: f32) -> bool {
         if self.corner_count == 3 {
             let [a, b, c, _] = self.corners;
-            if WATERTIGHT {
-                contains_origin_n(&[a, b, c].map(|v| space.project_along::<KZ>(v)))
+            if K::WATERTIGHT {
+                contains_origin_n(&[a, b, c].map(|v| space.project_along::<K>(v)))
             } else {
                 let axis = usize::from(self.axis);
                 let p = project(ray.at(t), axis);
@@ -180,7 +183,7 @@ impl Packed {
             }
         } else {
             let [a, b, c, d] = self.corners;
-            if WATERTIGHT && usize::from(self.rect_axis) == KZ {
+            if K::WATERTIGHT && usize::from(self.rect_axis) == K::KZ {
                 // The rectangle seen along its own axis: every corner's coordinate along the ray
                 // is the same, so each projected coordinate depends on one world coordinate, and
                 // the projection is a rectangle with sides `x0, x1` (of `a` and `c`) and
@@ -188,19 +191,19 @@ impl Packed {
                 // `min(y0, y1) <= 0 < max(y0, y1)`, and such an edge's exact determinant has the
                 // sign of its `x`: the crossing count's decision. Infinite or NaN projections go
                 // the general way, whose products would not follow these signs.
-                let (i, j) = ((KZ + 1) % 3, (KZ + 2) % 3);
-                let (x0, y0) = space.project_split::<KZ>(a[i], a[j], a[KZ]);
-                let (x1, y1) = space.project_split::<KZ>(c[i], c[j], c[KZ]);
+                let (i, j) = ((K::KZ + 1) % 3, (K::KZ + 2) % 3);
+                let (x0, y0) = space.project_split::<K>(a[i], a[j], a[K::KZ]);
+                let (x1, y1) = space.project_split::<K>(c[i], c[j], c[K::KZ]);
                 if x0.is_finite() && x1.is_finite() && y0.is_finite() && y1.is_finite() {
                     // Finite: plain comparisons order them as `min` and `max` would (a signed
                     // zero either way compares the same with 0).
                     let (lo, hi) = if y0 < y1 { (y0, y1) } else { (y1, y0) };
                     lo <= 0.0 && 0.0 < hi && ((x0 > 0.0) != (x1 > 0.0))
                 } else {
-                    contains_origin(&[a, b, c, d].map(|v| space.project_along::<KZ>(v)))
+                    contains_origin(&[a, b, c, d].map(|v| space.project_along::<K>(v)))
                 }
-            } else if WATERTIGHT {
-                contains_origin_n(&[a, b, c, d].map(|v| space.project_along::<KZ>(v)))
+            } else if K::WATERTIGHT {
+                contains_origin_n(&[a, b, c, d].map(|v| space.project_along::<K>(v)))
             } else {
                 let axis = usize::from(self.axis);
                 let p = project(ray.at(t), axis);

@@ -1,10 +1,11 @@
 //! The one path loop: a ray followed from a light through the refractive interfaces it meets to
 //! a receiver, for photons and beams alike, with each path's fate as data.
 //!
-//! The loop asks the structures it is given for each hit (a light's first-hit grid for the
-//! first ray and the second-hit shortcut for the next, where the light has them, the scene's
-//! structure otherwise), takes each event from [`interface`](super::interface::interface) (or
-//! the first event memoised per element), and starts each new ray by
+//! The loop asks the structures it is given for each hit, as a [`Query`]: a light's first-hit
+//! grid for the first ray where the light has one, the scene's structure otherwise (told by the
+//! second-hit shortcut, where the light has one, which object the second ray cannot hit). It
+//! takes each event from [`interface`](super::interface::interface) (or the first event memoised
+//! per element), and starts each new ray by
 //! [`leaving_ray`](super::offset::leaving_ray). An [`Observer`] sees every hit: beams hash the
 //! elements a corner ray meets and keep its refractive hits; photons observe nothing.
 
@@ -12,11 +13,12 @@ use glam::Vec3;
 
 use super::Photon;
 use super::direction_grid::DirectionGrid;
-use super::interface::interface;
-use super::intersect::{Hit, Prepared, Ray, RaySpace};
+use super::interface::{FirstEvents, interface};
+use super::intersect::{Hit, Ray, RaySpace};
 use super::offset::leaving_ray;
 use super::onward::Onward;
 use super::options::TraceOptions;
+use super::query::{Accelerator, Query};
 use crate::Rgb;
 use crate::scene::{Material, Scene};
 
@@ -40,8 +42,27 @@ pub(crate) struct Structures<'a, I> {
     pub(crate) scene: &'a I,
     /// The light's first hits over its emission plane.
     pub(crate) first_hits: Option<&'a DirectionGrid>,
-    /// The light's second-hit shortcut and memoised first events (flat normals).
-    pub(crate) onward: Option<&'a Onward<'a>>,
+    /// The light's second-hit shortcut (flat normals).
+    pub(crate) onward: Option<&'a Onward>,
+    /// The light's first events, memoised per element (flat normals).
+    pub(crate) first_events: Option<&'a FirstEvents>,
+}
+
+impl<'a, I> Structures<'a, I> {
+    /// The scene's structure alone.
+    pub(crate) fn scene(scene: &'a I) -> Self {
+        Self {
+            scene,
+            first_hits: None,
+            onward: None,
+            first_events: None,
+        }
+    }
+
+    /// `true` if a light's own structures are among these.
+    pub(crate) fn has_light_structures(&self) -> bool {
+        self.first_hits.is_some() || self.onward.is_some() || self.first_events.is_some()
+    }
 }
 
 impl<I> Clone for Structures<'_, I> {
@@ -74,7 +95,7 @@ impl Observer for () {}
 
 /// The fate of a path emitted along `ray` with `power`; `first` is what is known of `ray`.
 #[inline(always)]
-pub(crate) fn follow<I: Prepared, O: Observer>(
+pub(crate) fn follow<I: Accelerator, O: Observer>(
     scene: &Scene,
     structures: Structures<'_, I>,
     options: &TraceOptions,
@@ -88,23 +109,21 @@ pub(crate) fn follow<I: Prepared, O: Observer>(
     let mut skip = None;
     loop {
         let found = if depth == 0 {
+            let query = Query::prepared(scene, ray, (first.space, first.inv), skip, test);
             match structures.first_hits {
-                Some(grid) => grid.closest(scene, &ray, &first.space, first.grid_coordinates, test),
-                None => structures.scene.closest_hit_prepared(
-                    scene,
-                    &ray,
-                    &first.space,
-                    first.inv,
-                    skip,
-                    test,
-                ),
+                Some(grid) => grid.closest(&query, first.grid_coordinates),
+                None => structures.scene.closest(&query),
             }
         } else {
-            let shortcut = match (depth, structures.onward, skip) {
-                (1, Some(onward), Some(left)) => onward.closest(scene, &ray, left, test),
+            let query = Query::new(scene, ray, skip, test);
+            let excluded = match (depth, structures.onward) {
+                (1, Some(onward)) => onward.excluded(&query),
                 _ => None,
             };
-            shortcut.unwrap_or_else(|| structures.scene.closest_hit_with(scene, &ray, skip, test))
+            match excluded {
+                Some(object) => structures.scene.closest_excluding(&query, object),
+                None => structures.scene.closest(&query),
+            }
         };
         let Some(hit) = found else {
             return Fate::Escaped;
@@ -132,8 +151,8 @@ pub(crate) fn follow<I: Prepared, O: Observer>(
                 observer.refracted(&hit);
                 // A directional light's paths all meet an element's first hit alike: its event
                 // is known from the element.
-                let known = match (depth, structures.onward) {
-                    (0, Some(onward)) => onward.first_event(&hit),
+                let known = match (depth, structures.first_events) {
+                    (0, Some(events)) => events.get(&hit),
                     _ => None,
                 };
                 depth += 1;

@@ -3,9 +3,10 @@
 //! photons pay for them; and the runs of grids traced together.
 
 use super::direction_grid::DirectionGrid;
-use super::intersect::Prepared;
+use super::interface::FirstEvents;
 use super::onward::Onward;
 use super::path::Structures;
+use super::query::Accelerator;
 use super::{Acceleration, BruteForce, Bvh, Normals, TraceOptions, TwoLevel};
 use crate::scene::{EmissionGrid, Scene};
 
@@ -52,7 +53,7 @@ pub(crate) fn runs<'g>(
 pub(crate) trait GridWork {
     type Output;
     /// The work, its hits found by `structures`.
-    fn run<I: Prepared>(self, structures: Structures<'_, I>) -> Self::Output;
+    fn run<I: Accelerator>(self, structures: Structures<'_, I>) -> Self::Output;
 }
 
 /// The scene's structures, built at the first grid that needs them and kept for the others: a
@@ -85,29 +86,25 @@ impl SceneLayer {
                     Some(built) => self.two_level.insert(built),
                     None => self.two_level.get_or_insert_with(|| TwoLevel::build(scene)),
                 };
-                let onward = match (options.normals, single) {
-                    (Normals::Flat, Some(grid)) => Onward::build(scene, two_level, grid, options),
-                    _ => None,
+                let (onward, first_events) = match (options.normals, single) {
+                    (Normals::Flat, Some(grid)) => rayon::join(
+                        || Onward::build(scene, two_level.grids(), grid),
+                        || FirstEvents::build(scene, grid, options),
+                    ),
+                    _ => (None, None),
                 };
                 work.run(Structures {
                     scene: two_level,
                     first_hits: first_hits.as_ref(),
                     onward: onward.as_ref(),
+                    first_events: first_events.as_ref(),
                 })
             }
             Acceleration::Bvh => {
                 let bvh: &Bvh = self.bvh.get_or_insert_with(|| Bvh::build(scene));
-                work.run(Structures {
-                    scene: bvh,
-                    first_hits: None,
-                    onward: None,
-                })
+                work.run(Structures::scene(bvh))
             }
-            Acceleration::BruteForce => work.run(Structures {
-                scene: &BruteForce,
-                first_hits: None,
-                onward: None,
-            }),
+            Acceleration::BruteForce => work.run(Structures::scene(&BruteForce)),
         }
     }
 }

@@ -1,12 +1,11 @@
 //! The default accelerator: a grid per height-field-like object, one BVH over the rest.
 
-use glam::Vec3;
-
 use super::bvh::ElementBvh;
 use super::grid::Grid;
-use super::intersect::{ElementTest, Hit, Intersector, Prepared, Ray, RaySpace};
+use super::intersect::Ray;
 use super::packed::{Closest, grown, ray_pad};
-use crate::scene::{Aabb, ObjectId, Scene};
+use super::query::{Accelerator, Kernel, Query};
+use crate::scene::{Aabb, Scene};
 
 /// The widening of `Aabb::ray_interval`'s parameters: twice `gamma(3)`.
 const GAMMA2: f32 = 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
@@ -96,39 +95,35 @@ impl TwoLevel {
 
     /// The number of objects given a grid.
     #[must_use]
+    #[cfg_attr(not(feature = "internals"), allow(dead_code))]
     pub fn grid_count(&self) -> usize {
         self.grids.len()
     }
 
     /// Visits part `part` (a grid's index, or `grids.len()` for the BVH), which the ray enters
-    /// over `span` (`None`: not known yet), if it enters it no later than the nearest hit; the
-    /// test is fixed at compile time ([`Packed::test_as`](super::packed::Packed::test_as)).
-    #[allow(clippy::too_many_arguments)]
+    /// over `span` (`None`: not known yet), if it enters it no later than the nearest hit.
     #[inline(always)]
-    fn visit_as<const WATERTIGHT: bool, const KZ: usize>(
+    fn visit<K: Kernel>(
         &self,
+        query: &Query<'_>,
         part: usize,
         span: Option<(f32, f32)>,
-        scene: &Scene,
-        ray: &Ray,
-        space: &RaySpace,
-        inv: Vec3,
-        skip: Option<(u32, u32)>,
-        best: &mut Closest,
+        best: &mut Closest<'_>,
     ) {
+        let (ray, inv) = (&query.ray, query.inv);
         if let Some(g) = self.grids.get(part) {
             let span = match span {
                 Some((t0, t1)) => (t0 <= best.t).then_some((t0, t1.min(best.t))),
-                None if WATERTIGHT && KZ == g.axis => {
+                None if K::WATERTIGHT && K::KZ == g.axis => {
                     // The ray's largest component is along the grid's axis: its slab of the
                     // bounds alone bounds the segment (finite: the component is at least
                     // 1/sqrt(3) of the unit direction). Where the other slabs would have cut it
                     // shorter, the walk's cells outside them are culled or hold nothing the
                     // ray hits.
                     let pad = ray_pad(ray, g.scale);
-                    let o = ray.origin[KZ];
-                    let ta = (g.bounds.min[KZ] - pad - o) * inv[KZ];
-                    let tb = (g.bounds.max[KZ] + pad - o) * inv[KZ];
+                    let o = ray.origin[K::KZ];
+                    let ta = (g.bounds.min[K::KZ] - pad - o) * inv[K::KZ];
+                    let tb = (g.bounds.max[K::KZ] + pad - o) * inv[K::KZ];
                     let (near, far) = if ta < tb { (ta, tb) } else { (tb, ta) };
                     // Widened as `Aabb::ray_interval` widens.
                     // Plain comparisons, which keep the ray's bound for a NaN as `max` and
@@ -142,9 +137,7 @@ impl TwoLevel {
                     .ray_interval(ray.origin, inv, ray.t_min, best.t),
             };
             if let Some(span) = span {
-                let skip = skip.and_then(|(o, e)| (o == g.object).then_some(e));
-                let object = &scene.objects()[g.object as usize];
-                g.closest_as::<WATERTIGHT, KZ>(object, ray, space, inv[g.axis], span, skip, best);
+                g.offer::<K>(query, span, best);
             }
         } else if span.map_or_else(
             || {
@@ -154,31 +147,27 @@ impl TwoLevel {
             },
             |(t0, _)| t0 <= best.t,
         ) {
-            self.rest
-                .closest_as::<WATERTIGHT, KZ>(scene, ray, space, inv, skip, best);
+            self.rest.offer::<K>(query, best);
         }
     }
 
-    /// [`Prepared::closest_hit_prepared`] with the test fixed at compile time (one function
-    /// per test, each with its own registers).
-    #[allow(clippy::too_many_arguments)]
-    #[inline(never)]
-    fn closest_as<const WATERTIGHT: bool, const KZ: usize>(
-        &self,
-        scene: &Scene,
-        ray: &Ray,
-        space: &RaySpace,
-        inv: Vec3,
-        skip: Option<(ObjectId, u32)>,
-    ) -> Option<Hit> {
-        let mut best = Closest::new(ray, scene);
-        let skip = skip.map(|(o, e)| (o.0, e));
-        // A rest of one leaf (a floor) is tested after the grids without its box: its few element
-        // tests cost about what the box test would.
-        let parts = self.grids.len() + usize::from(!self.rest_is_leaf);
+    /// The parts of the structure: the grids, then the rest unless it is one leaf (a floor),
+    /// which is tested after the grids without its box: its few element tests cost about what
+    /// the box test would.
+    #[inline(always)]
+    fn parts(&self) -> usize {
+        self.grids.len() + usize::from(!self.rest_is_leaf)
+    }
+}
+
+impl Accelerator for TwoLevel {
+    #[inline(always)]
+    fn offer<K: Kernel>(&self, query: &Query<'_>, best: &mut Closest<'_>) {
+        let ray = &query.ray;
+        let parts = self.parts();
         if parts == 1 {
             // One part (a water surface over a floor): no order to sort.
-            self.visit_as::<WATERTIGHT, KZ>(0, None, scene, ray, space, inv, skip, &mut best);
+            self.visit::<K>(query, 0, None, best);
         } else if parts <= SORTED_PARTS {
             // The parts the ray enters, by entry parameter (insertion sort; ties keep part order).
             let mut order = [((0f32, 0f32), 0usize); SORTED_PARTS];
@@ -191,7 +180,8 @@ impl TwoLevel {
                         (g.bounds, g.scale)
                     });
                 let bounds = grown(&bounds, ray_pad(ray, scale));
-                if let Some(span) = bounds.ray_interval(ray.origin, inv, ray.t_min, ray.t_max) {
+                if let Some(span) = bounds.ray_interval(ray.origin, query.inv, ray.t_min, ray.t_max)
+                {
                     let mut k = len;
                     while k > 0 && order[k - 1].0.0 > span.0 {
                         order[k] = order[k - 1];
@@ -205,149 +195,37 @@ impl TwoLevel {
                 if span.0 > best.t {
                     break;
                 }
-                self.visit_as::<WATERTIGHT, KZ>(
-                    part,
-                    Some(span),
-                    scene,
-                    ray,
-                    space,
-                    inv,
-                    skip,
-                    &mut best,
-                );
+                self.visit::<K>(query, part, Some(span), best);
             }
         } else {
             for part in 0..parts {
-                self.visit_as::<WATERTIGHT, KZ>(
-                    part, None, scene, ray, space, inv, skip, &mut best,
-                );
+                self.visit::<K>(query, part, None, best);
             }
         }
-        if self.rest_is_leaf && !self.rest_is_past(ray, &best) {
-            self.rest
-                .root_leaf_as::<WATERTIGHT, KZ>(scene, ray, space, skip, &mut best);
+        if self.rest_is_leaf && !self.rest_is_past(ray, best) {
+            self.rest.offer_root_leaf::<K>(query, best);
         }
-        best.hit(ray)
+    }
+
+    /// Every part but the excluded object's grid visited (in part order: the order only
+    /// prunes), then the rest's leaf.
+    #[inline(always)]
+    fn offer_excluding<K: Kernel>(&self, query: &Query<'_>, excluded: u32, best: &mut Closest<'_>) {
+        let Some(skipped) = self.grids.iter().position(|g| g.object == excluded) else {
+            return self.offer::<K>(query, best);
+        };
+        for part in (0..self.parts()).filter(|&p| p != skipped) {
+            self.visit::<K>(query, part, None, best);
+        }
+        if self.rest_is_leaf {
+            self.rest.offer_root_leaf::<K>(query, best);
+        }
     }
 }
 
 impl TwoLevel {
-    /// The grid over object `object`: its index among the grids, and the grid.
-    pub(crate) fn grid_of(&self, object: u32) -> Option<(usize, &Grid)> {
-        self.grids
-            .iter()
-            .enumerate()
-            .find(|(_, g)| g.object == object)
-    }
-
-    /// [`Intersector::closest_hit_with`] among every element but those of grid `excluded`: the
-    /// nearest hit of `ray`, for a caller that knows the ray hits nothing in that grid.
-    pub(crate) fn closest_hit_excluding(
-        &self,
-        scene: &Scene,
-        ray: &Ray,
-        skip: Option<(ObjectId, u32)>,
-        test: ElementTest,
-        excluded: usize,
-    ) -> Option<Hit> {
-        let space = RaySpace::new(ray);
-        if self.grids.len() == 1 && self.rest_is_leaf {
-            // Nothing but the rest's one leaf (a floor under the water) is left: no walk.
-            return match (test, space.kz()) {
-                (ElementTest::Paper, _) => self.leaf_as::<false, 2>(scene, ray, &space, skip),
-                (ElementTest::Watertight, 0) => self.leaf_as::<true, 0>(scene, ray, &space, skip),
-                (ElementTest::Watertight, 1) => self.leaf_as::<true, 1>(scene, ray, &space, skip),
-                (ElementTest::Watertight, _) => self.leaf_as::<true, 2>(scene, ray, &space, skip),
-            };
-        }
-        let args = (scene, ray, &space, ray.direction.recip(), skip, excluded);
-        match (test, space.kz()) {
-            (ElementTest::Paper, _) => self.excluding_as::<false, 2>(args),
-            (ElementTest::Watertight, 0) => self.excluding_as::<true, 0>(args),
-            (ElementTest::Watertight, 1) => self.excluding_as::<true, 1>(args),
-            (ElementTest::Watertight, _) => self.excluding_as::<true, 2>(args),
-        }
-    }
-
-    /// The nearest hit of `ray` in the rest's one leaf, the test fixed at compile time.
-    #[inline(never)]
-    fn leaf_as<const WATERTIGHT: bool, const KZ: usize>(
-        &self,
-        scene: &Scene,
-        ray: &Ray,
-        space: &RaySpace,
-        skip: Option<(ObjectId, u32)>,
-    ) -> Option<Hit> {
-        let mut best = Closest::new(ray, scene);
-        let skip = skip.map(|(o, e)| (o.0, e));
-        self.rest
-            .root_leaf_as::<WATERTIGHT, KZ>(scene, ray, space, skip, &mut best);
-        best.hit(ray)
-    }
-
-    /// [`TwoLevel::closest_hit_excluding`] with the test fixed at compile time: every part but
-    /// the excluded grid visited (in part order: the order only prunes), then the rest's leaf.
-    #[inline(never)]
-    fn excluding_as<const WATERTIGHT: bool, const KZ: usize>(
-        &self,
-        (scene, ray, space, inv, skip, excluded): (
-            &Scene,
-            &Ray,
-            &RaySpace,
-            Vec3,
-            Option<(ObjectId, u32)>,
-            usize,
-        ),
-    ) -> Option<Hit> {
-        let mut best = Closest::new(ray, scene);
-        let skip = skip.map(|(o, e)| (o.0, e));
-        let parts = self.grids.len() + usize::from(!self.rest_is_leaf);
-        for part in (0..parts).filter(|&p| p != excluded) {
-            self.visit_as::<WATERTIGHT, KZ>(part, None, scene, ray, space, inv, skip, &mut best);
-        }
-        if self.rest_is_leaf {
-            self.rest
-                .root_leaf_as::<WATERTIGHT, KZ>(scene, ray, space, skip, &mut best);
-        }
-        best.hit(ray)
-    }
-}
-
-impl Intersector for TwoLevel {
-    fn closest_hit_with(
-        &self,
-        scene: &Scene,
-        ray: &Ray,
-        skip: Option<(ObjectId, u32)>,
-        test: ElementTest,
-    ) -> Option<Hit> {
-        let space = RaySpace::new(ray);
-        self.closest_hit_prepared(scene, ray, &space, ray.direction.recip(), skip, test)
-    }
-}
-
-impl Prepared for TwoLevel {
-    #[inline]
-    fn closest_hit_prepared(
-        &self,
-        scene: &Scene,
-        ray: &Ray,
-        space: &RaySpace,
-        inv: Vec3,
-        skip: Option<(ObjectId, u32)>,
-        test: ElementTest,
-    ) -> Option<Hit> {
-        match (test, space.kz()) {
-            (ElementTest::Paper, _) => self.closest_as::<false, 2>(scene, ray, space, inv, skip),
-            (ElementTest::Watertight, 0) => {
-                self.closest_as::<true, 0>(scene, ray, space, inv, skip)
-            }
-            (ElementTest::Watertight, 1) => {
-                self.closest_as::<true, 1>(scene, ray, space, inv, skip)
-            }
-            (ElementTest::Watertight, _) => {
-                self.closest_as::<true, 2>(scene, ray, space, inv, skip)
-            }
-        }
+    /// The grids, one per height-field-like object, in object order.
+    pub(crate) fn grids(&self) -> &[Grid] {
+        &self.grids
     }
 }

@@ -1,8 +1,8 @@
 //! The paper's ray-element test against independent ones (proptest): Moeller-Trumbore for
 //! triangles, a half-plane test for convex polygons; hit points on the plane; the valid range of t.
 
-use caustics::scene::{Material, Object, Scene, surfaces};
-use caustics::trace::{BruteForce, Bvh, ElementTest, Intersector, Ray, intersect_element};
+use crate::scene::{Material, Object, Scene, surfaces};
+use crate::trace::{BruteForce, Bvh, ElementTest, Intersector, Ray, intersect_element};
 use glam::{DVec3, Vec2, Vec3};
 use proptest::prelude::*;
 

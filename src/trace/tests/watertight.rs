@@ -3,14 +3,14 @@
 //! `ElementTest::Watertight`, every ray enters a convex closed mesh exactly as often as it leaves
 //! it, at most once, and exactly once when aimed at its surface from outside.
 //!
-//! CI runs 100,000 rays per mesh; `cargo test --release --test watertight -- --ignored` runs the
+//! CI runs 100,000 rays per mesh; `cargo test --release --lib watertight -- --ignored` runs the
 //! full 10,000,000 per mesh (see docs/RELIABILITY.md).
 
 use std::collections::HashMap;
 
-use caustics::sampling::uniform;
-use caustics::scene::{Material, Object, Scene};
-use caustics::trace::{
+use crate::sampling::uniform;
+use crate::scene::{Material, Object, Scene};
+use crate::trace::{
     BruteForce, Bvh, ElementTest, Intersector, Ray, RaySpace, intersect_element,
     intersect_element_watertight,
 };

@@ -1,0 +1,8 @@
+//! The oracle tests of the accelerators and the element tests, inside the crate since the
+//! structures they check are private: every accelerator against brute force, bit for bit; the
+//! paper's element test against independent ones; the watertight test on closed meshes.
+
+mod accelerator_fields;
+mod accelerators;
+mod intersection;
+mod watertight;
