@@ -8,17 +8,31 @@
 //! the default options (flat normals, the watertight test, Fresnel on, the jittered grid), the
 //! bake `BakeOptions::default().resolution(512, 512).neighbours(16)`.
 //!
+//! Besides the pool, on the crate's structures (`bvh_rows.rs`): the closest-hit cost per ray
+//! of its hierarchies against obvhs's (standing in for Embree's), on the same rays through a
+//! closed glass icosphere of 81,920 triangles and a soup of 20,000 glass shards over a floor
+//! (`kernels.rs`, shared with `benches/obvhs.rs`); and 1M photons through the pool's water
+//! tessellated with 1024 x 1024 quads (2,097,152 triangles), with the time its trace spends
+//! building structures.
+//!
 //! ```text
 //! cargo run --release --example bench                 # the table; plots into out/bench/
 //! cargo run --release --example bench -- --doc        # also docs/PERFORMANCE.md and docs/images/
 //! cargo run --release --example bench -- --small      # small sizes, a few seconds
+//! cargo run --release --example bench -- --only sphere,soup,large  # some parts; no files
 //! ```
+//!
+//! `--only` measures the parts listed (`pool`: every row on the pool, its sweeps and plots;
+//! `sphere`, `soup`: the per-ray rows; `large`: the 2.1M-triangle row) and prints their rows and
+//! targets; it writes the report and plots only if `pool` is among them.
 
 #[path = "../common/mod.rs"]
 mod common;
 
 mod baseline;
+mod bvh_rows;
 mod font;
+mod kernels;
 mod plot;
 mod report;
 
@@ -33,11 +47,16 @@ use rayon::prelude::*;
 
 use report::{Report, Run, SweepPoint};
 
-const USAGE: &str = "usage: bench [--reps N] [--small] [--out DIR] [--doc]
-  --reps N   repetitions of each measurement; the best (shortest) counts (default 3)
-  --small    small sizes, for a quick check
-  --out DIR  where the plots and a copy of the report go (default out/bench)
-  --doc      also write docs/PERFORMANCE.md and the plots into docs/images/";
+const USAGE: &str = "usage: bench [--reps N] [--small] [--out DIR] [--doc] [--only PARTS]
+  --reps N      repetitions of each measurement; the best (shortest) counts (default 3)
+  --small       small sizes, for a quick check
+  --out DIR     where the plots and a copy of the report go (default out/bench)
+  --doc         also write docs/PERFORMANCE.md and the plots into docs/images/
+  --only PARTS  measure only these, comma-separated: pool, sphere, soup, large (default all);
+                the report and plots are written only with pool";
+
+/// The parts of a run `--only` chooses from.
+pub const PARTS: [&str; 4] = ["pool", "sphere", "soup", "large"];
 
 /// The sizes of one run.
 pub struct Sizes {
@@ -62,6 +81,17 @@ pub struct Sizes {
     /// Light counts of the many-lights rows, each light with `light_photons`.
     pub light_counts: Vec<usize>,
     pub light_photons: usize,
+    /// Subdivisions of the glass icosphere of the per-ray rows (`20 * 4^n` triangles).
+    pub sphere_subdivisions: u32,
+    /// Shards in the soup of the per-ray rows.
+    pub shards: usize,
+    /// Rays of each set of the per-ray rows, at most (the light's emission grid).
+    pub kernel_rays: usize,
+    /// The large row: its water grid (`quads x quads` quads), its photons, and the few photons
+    /// of the trace that is about all builds.
+    pub large_quads: u32,
+    pub large_photons: usize,
+    pub few_photons: usize,
 }
 
 impl Sizes {
@@ -80,6 +110,12 @@ impl Sizes {
             brute_quads: vec![16, 32, 64, 128],
             light_counts: vec![1, 10, 100],
             light_photons: 10_000,
+            sphere_subdivisions: 6,
+            shards: 20_000,
+            kernel_rays: 1 << 16,
+            large_quads: 1024,
+            large_photons: 1_000_000,
+            few_photons: 1024,
         }
     }
 
@@ -98,12 +134,25 @@ impl Sizes {
             brute_quads: vec![8, 16, 32],
             light_counts: vec![1, 10],
             light_photons: 2_000,
+            sphere_subdivisions: 4,
+            shards: 2_000,
+            kernel_rays: 1 << 12,
+            large_quads: 128,
+            large_photons: 50_000,
+            few_photons: 256,
         }
     }
 
     /// Whether these are the issue's sizes, at which its targets are judged.
     pub fn is_full(&self) -> bool {
-        self.photons == 1_000_000 && self.quads == 128 && self.texels == 512 && self.k == 16
+        self.photons == 1_000_000
+            && self.quads == 128
+            && self.texels == 512
+            && self.k == 16
+            && self.sphere_subdivisions == 6
+            && self.shards == 20_000
+            && self.large_quads == 1024
+            && self.large_photons == 1_000_000
     }
 }
 
@@ -115,6 +164,8 @@ struct Args {
     small: bool,
     out: PathBuf,
     doc: bool,
+    /// The parts to measure, from [`PARTS`].
+    only: Vec<&'static str>,
 }
 
 fn args() -> Result<Args, String> {
@@ -123,15 +174,26 @@ fn args() -> Result<Args, String> {
         small: false,
         out: PathBuf::from("out/bench"),
         doc: false,
+        only: PARTS.to_vec(),
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
         match flag.as_str() {
             "--small" => a.small = true,
             "--doc" => a.doc = true,
-            "--reps" | "--out" => {
+            "--reps" | "--out" | "--only" => {
                 let value = it.next().ok_or(format!("{flag} needs a value\n{USAGE}"))?;
-                if flag == "--reps" {
+                if flag == "--only" {
+                    a.only = value
+                        .split(',')
+                        .map(|p| {
+                            PARTS
+                                .into_iter()
+                                .find(|&q| q == p)
+                                .ok_or(format!("--only: unknown part {p}\n{USAGE}"))
+                        })
+                        .collect::<Result<_, _>>()?;
+                } else if flag == "--reps" {
                     a.reps = common::parse("reps", &value)?;
                     if a.reps == 0 {
                         return Err(format!("--reps must be at least 1\n{USAGE}"));
@@ -143,6 +205,9 @@ fn args() -> Result<Args, String> {
             "-h" | "--help" => return Err(USAGE.into()),
             other => return Err(format!("unexpected argument {other}\n{USAGE}")),
         }
+    }
+    if a.doc && !a.only.contains(&"pool") {
+        return Err(format!("--doc needs the pool part\n{USAGE}"));
     }
     Ok(a)
 }
@@ -171,13 +236,43 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let started = Instant::now();
     let load_before = report::load_average();
-    let mut run = measure(&s, a.reps)?;
+    let mut run = if a.only.contains(&"pool") {
+        measure(&s, a.reps)?
+    } else {
+        Run::default()
+    };
+    for (part, scene, ior) in [
+        ("sphere", "glass icosphere", 1.5),
+        ("soup", "glass shards", 1.5),
+    ] {
+        if a.only.contains(&part) {
+            let built = if part == "sphere" {
+                kernels::icosphere(s.sphere_subdivisions)
+            } else {
+                kernels::shards(s.shards)
+            };
+            run.kernels.extend(bvh_rows::kernel_rows(
+                scene,
+                built,
+                ior,
+                s.kernel_rays,
+                a.reps,
+            ));
+        }
+    }
+    if a.only.contains(&"large") {
+        run.large = Some(bvh_rows::large(&s, a.reps)?);
+    }
     run.load = (load_before, report::load_average());
     let report = Report::new(&s, a.reps, run);
 
     println!("{}", report.table());
     for line in report.verdicts() {
         println!("{line}");
+    }
+    if !report.has_pool() {
+        println!("measured in {:.1} s", started.elapsed().as_secs_f64());
+        return Ok(());
     }
     std::fs::create_dir_all(&a.out)?;
     let mut written = report.write(&a.out, &a.out.join("PERFORMANCE.md"))?;
@@ -206,6 +301,7 @@ fn measure(s: &Sizes, reps: usize) -> caustics::Result<Run> {
         .resolution(s.texels, s.texels)
         .neighbours(s.k);
     let mut run = Run {
+        pool: true,
         triangles: pool.triangles,
         ..Run::default()
     };

@@ -18,6 +18,8 @@ pub struct SweepPoint {
 /// Everything measured, times in seconds.
 #[derive(Default)]
 pub struct Run {
+    /// Whether the pool's rows (every field up to `lights`) were measured.
+    pub pool: bool,
     pub triangles: usize,
     /// Photons emitted and stored at the main size.
     pub emitted: usize,
@@ -57,6 +59,53 @@ pub struct Run {
     pub load: (Option<String>, Option<String>),
     /// Many lights of few photons each.
     pub lights: Vec<LightsPoint>,
+    /// The per-ray rows, one per scene and ray set.
+    pub kernels: Vec<KernelRow>,
+    /// The 2.1M-triangle row.
+    pub large: Option<LargeRun>,
+}
+
+/// The closest-hit cost of each structure over one ray set of one scene.
+pub struct KernelRow {
+    pub scene: &'static str,
+    /// Elements of the scene, the floor's included.
+    pub triangles: usize,
+    /// `first` or `refracted`.
+    pub set: &'static str,
+    pub rays: usize,
+    /// Rays that hit something (by `Bvh`; every structure's count is asserted equal).
+    pub hits: usize,
+    /// Rays whose hit by `TwoLevel`, obvhs `CwBvh`, obvhs `Bvh2` differs from `Bvh`'s.
+    pub disagreements: [usize; 3],
+    /// The shortest pass over the rays, one thread: `Bvh`, `TwoLevel`, `CwBvh`, `Bvh2`.
+    pub times: [f64; 4],
+}
+
+impl KernelRow {
+    /// Seconds per ray of structure `i` (the order of `times`).
+    fn per_ray(&self, i: usize) -> f64 {
+        self.times[i] / self.rays as f64
+    }
+
+    /// The slower of the crate's two structures against the faster of obvhs's.
+    fn ratio(&self) -> f64 {
+        self.times[0].max(self.times[1]) / self.times[2].min(self.times[3])
+    }
+}
+
+/// The large trace and its builds.
+pub struct LargeRun {
+    pub quads: u32,
+    /// The water's triangles.
+    pub triangles: usize,
+    /// `TwoLevel::build` alone: the scene structure every trace builds once.
+    pub build: f64,
+    /// Photons emitted by the trace of few photons and by the full one.
+    pub few_emitted: usize,
+    pub emitted: usize,
+    /// Traces of few and of all the photons, `Acceleration::Auto` and `Acceleration::PerLight`.
+    pub auto: [f64; 2],
+    pub per_light: [f64; 2],
 }
 
 /// One row of the many-lights measurement.
@@ -170,13 +219,18 @@ impl<'a> Report<'a> {
         Self { s, reps, run }
     }
 
+    /// Whether the pool's rows were measured (the plots and the report need them).
+    pub fn has_pool(&self) -> bool {
+        self.run.pool
+    }
+
     /// The table of the run, in Markdown.
     pub fn table(&self) -> String {
         let (s, r) = (self.s, &self.run);
         let texels = (s.texels * s.texels) as usize;
         let tex = format!("{0} x {0}", s.texels);
         let scaled_brute = r.brute_time * r.emitted as f64 / r.brute_emitted as f64;
-        let rows: Vec<[String; 5]> = vec![
+        let pool_rows: Vec<[String; 5]> = vec![
             [
                 "trace (default `Acceleration::Auto`: first hits from a grid over the light's \
                  emission plane, then a grid over the water and an SAH BVH for the rest)"
@@ -285,7 +339,7 @@ impl<'a> Report<'a> {
             ],
         ];
         let one = r.lights.first().copied().unwrap_or_default();
-        let mut rows = rows;
+        let mut rows = if r.pool { pool_rows } else { Vec::new() };
         for l in &r.lights {
             for (what, time, base) in [
                 ("trace", l.trace, one.trace),
@@ -312,6 +366,8 @@ impl<'a> Report<'a> {
                 ]);
             }
         }
+        rows.extend(self.kernel_rows());
+        rows.extend(self.large_rows());
         let mut t = String::from(
             "| measurement | size | time | throughput | speed-up |\n| --- | --- | ---: | ---: | --- |\n",
         );
@@ -321,7 +377,181 @@ impl<'a> Report<'a> {
         t
     }
 
+    /// The per-ray rows: one per scene and ray set, the crate's `Bvh` timed, the others
+    /// against it.
+    fn kernel_rows(&self) -> Vec<[String; 5]> {
+        let ns = |secs: f64| format!("{:.0} ns", secs * 1e9);
+        self.run
+            .kernels
+            .iter()
+            .map(|k| {
+                let set = if k.set == "first" {
+                    "the light's first rays"
+                } else {
+                    "those rays refracted at their first hit"
+                };
+                let differ = if k.disagreements == [0; 3] {
+                    "every structure's hits the same".to_string()
+                } else {
+                    format!(
+                        "**hits differing from `Bvh`'s: `TwoLevel` {}, `CwBvh` {}, `Bvh2` {}**",
+                        k.disagreements[0], k.disagreements[1], k.disagreements[2]
+                    )
+                };
+                [
+                    format!(
+                        "closest hit, {}, {set}: `Bvh` (`TwoLevel`: {} per ray), one thread",
+                        k.scene,
+                        ns(k.per_ray(1))
+                    ),
+                    format!(
+                        "{} rays ({} hit), {} triangles; {differ}",
+                        thousands(k.rays),
+                        thousands(k.hits),
+                        thousands(k.triangles)
+                    ),
+                    ms(k.times[0]),
+                    format!("{} per ray", ns(k.per_ray(0))),
+                    format!(
+                        "obvhs `CwBvh` {} per ray ({} ours), `Bvh2` {} ({})",
+                        ns(k.per_ray(2)),
+                        ratio(k.times[2] / k.times[0]),
+                        ns(k.per_ray(3)),
+                        ratio(k.times[3] / k.times[0])
+                    ),
+                ]
+            })
+            .collect()
+    }
+
+    /// The 2.1M-triangle rows: the scene structure's build, and traces of few and of all the
+    /// photons by both accelerations that build structures.
+    fn large_rows(&self) -> Vec<[String; 5]> {
+        let Some(l) = &self.run.large else {
+            return Vec::new();
+        };
+        let size = |photons: usize| {
+            format!(
+                "{} photons, water of {2} x {2} quads ({} triangles)",
+                thousands(photons),
+                thousands(l.triangles),
+                l.quads
+            )
+        };
+        let mut rows = vec![[
+            "scene structure build (`TwoLevel::build`: the water's grid, a BVH over the floor)"
+                .into(),
+            format!("{} triangles", thousands(l.triangles)),
+            ms(l.build),
+            rate(l.triangles as f64 / l.build, "triangles"),
+            format!("{:.0}% of the default trace", 100.0 * l.build / l.auto[1]),
+        ]];
+        for (name, times) in [
+            ("default `Acceleration::Auto`", l.auto),
+            (
+                "`Acceleration::PerLight` (the light's own structures too)",
+                l.per_light,
+            ),
+        ] {
+            rows.push([
+                format!("trace, {name}, few photons: about its builds alone"),
+                size(l.few_emitted),
+                ms(times[0]),
+                String::new(),
+                format!("{:.0}% of its full trace", 100.0 * times[0] / times[1]),
+            ]);
+            rows.push([
+                format!("trace, {name}"),
+                size(l.emitted),
+                ms(times[1]),
+                rate(l.emitted as f64 / times[1], "photons"),
+                if times[1] == l.auto[1] {
+                    String::new()
+                } else {
+                    format!("{:.1}x the default's time", times[1] / l.auto[1])
+                },
+            ]);
+        }
+        rows
+    }
+
+    /// The targets of the rows on the crate's structures.
+    fn structure_targets(&self) -> Vec<Target> {
+        let (s, r) = (self.s, &self.run);
+        let judge = |ok: bool| s.is_full().then_some(ok);
+        let worst = r
+            .kernels
+            .iter()
+            .max_by(|a, b| a.ratio().total_cmp(&b.ratio()));
+        let kernels = Target {
+            goal: "closest hit per ray, glass icosphere of 81,920 triangles and 20,000 glass \
+                   shards, first and refracted rays: the crate's `Bvh` and `TwoLevel` within 1.3x \
+                   of a state-of-the-art kernel (Embree's robust one; here the faster of obvhs's \
+                   `CwBvh` and `Bvh2`)"
+                .into(),
+            measured: worst.map_or_else(
+                || "not run".into(),
+                |k| {
+                    let all: Vec<String> = r
+                        .kernels
+                        .iter()
+                        .map(|k| format!("{} {} {}", k.scene, k.set, ratio(k.ratio())))
+                        .collect();
+                    format!(
+                        "worst {} ({}, {} rays); {}",
+                        ratio(k.ratio()),
+                        k.scene,
+                        k.set,
+                        all.join(", ")
+                    )
+                },
+            ),
+            // Judged with both scenes' both sets only.
+            met: (r.kernels.len() == 4)
+                .then(|| {
+                    judge(
+                        r.kernels
+                            .iter()
+                            .all(|k| k.ratio() <= 1.3 && k.disagreements == [0; 3]),
+                    )
+                })
+                .flatten(),
+        };
+        let large = Target {
+            goal: "1M photons through 2.1M triangles: the structure builds (a trace of few \
+                   photons) under 30% of the trace"
+                .into(),
+            measured: r.large.as_ref().map_or_else(
+                || "not run".into(),
+                |l| {
+                    format!(
+                        "{:.0}% ({} of {}; `TwoLevel::build` alone {})",
+                        100.0 * l.auto[0] / l.auto[1],
+                        ms(l.auto[0]),
+                        ms(l.auto[1]),
+                        ms(l.build)
+                    )
+                },
+            ),
+            met: r
+                .large
+                .as_ref()
+                .and_then(|l| judge(l.auto[0] < 0.3 * l.auto[1])),
+        };
+        vec![kernels, large]
+    }
+
     fn targets(&self) -> Vec<Target> {
+        let mut targets = if self.run.pool {
+            self.pool_targets()
+        } else {
+            Vec::new()
+        };
+        targets.extend(self.structure_targets());
+        targets
+    }
+
+    fn pool_targets(&self) -> Vec<Target> {
         let (s, r) = (self.s, &self.run);
         let judge = |ok: bool| s.is_full().then_some(ok);
         let e_trace = exponent(&r.photons, 0);
@@ -558,7 +788,7 @@ impl<'a> Report<'a> {
             k = s.k
         );
         m.push_str(&self.table());
-        let _ = writeln!(
+        let _ = write!(
             m,
             "\n- Times are wall-clock, the shortest of {reps} repetitions, with {threads} rayon \
              threads. A build is timed on a fresh copy of the photons (the copy is not timed).\n\
@@ -588,6 +818,8 @@ impl<'a> Report<'a> {
             sa = matching(r.scan_agree, "of the texels timed"),
             ka = matching(r.kd_tree_agree, "of the texels"),
         );
+        m.push_str(&self.structure_notes());
+        m.push('\n');
         let _ = writeln!(m, "## Targets\n");
         let _ = writeln!(m, "| target | measured | met |\n| --- | --- | --- |");
         for t in self.targets() {
@@ -687,12 +919,69 @@ impl<'a> Report<'a> {
              cargo run --release --example bench              # the table; plots into out/bench/\n\
              cargo run --release --example bench -- --reps 5  # best of 5\n\
              cargo run --release --example bench -- --small   # small sizes, seconds\n\
+             cargo run --release --example bench -- --only sphere,soup,large  # those rows, printed\n\
              cargo bench                                      # criterion, per stage and end to end\n\
              ```\n\n\
              The criterion benches (`benches/trace.rs`, `photon_map.rs`, `bake.rs`, \
              `pipeline.rs`) measure the same stages on the benches' own wavy height field, with \
              throughput per photon or texel."
         );
+        m
+    }
+}
+
+impl Report<'_> {
+    /// The notes on the rows on the crate's structures, as Markdown list items (empty if none
+    /// was measured).
+    fn structure_notes(&self) -> String {
+        let (s, r) = (self.s, &self.run);
+        let mut m = String::new();
+        if !r.kernels.is_empty() {
+            let _ = writeln!(
+                m,
+                "- **Closest hit per ray** (`examples/bench/kernels.rs`, shared with \
+                 `benches/obvhs.rs`): a closed glass icosphere (an icosahedron subdivided {sub} \
+                 times, radius 1 m, index 1.5) and a soup of {shards} random glass shards \
+                 (triangles with sides up to 0.3 m in a 4 m x 4 m x 2 m box, index 1.5), each over \
+                 a 6 m x 6 m floor, lit obliquely. The rays: the light's jittered emission grid \
+                 onto the glass (at most {rays}, the photons' first rays), and those refracted at \
+                 their first hit on the glass (starting on it). Every structure decides hits by \
+                 the crate's watertight element test with the crate's tie rule; before timing, \
+                 each structure's hits are compared with `Bvh`'s (the same element, the same `t` \
+                 bit for bit). Each structure's pass over a set runs on one thread, the \
+                 structures taking turns within each of {rounds} rounds; the shortest pass counts, \
+                 divided by the rays. Ours: `Bvh` (binned SAH, binary) and `TwoLevel` (the \
+                 default's; one BVH here, no object being a height field). obvhs 0.4: `CwBvh` \
+                 (compressed 8-wide) and `Bvh2`, both built by PLOC with reinsertion \
+                 (`BvhBuildParams::medium_build`), their boxes padded as `Bvh` pads its box \
+                 tests; they stand in for Embree, which is not available here. Their leaves \
+                 call the public `intersect_element_watertight`, which reads the object's \
+                 element, index and position lists where ours read a packed per-element copy, \
+                 so their element tests cost more than ours: the comparison favours the crate. \
+                 The ratio judged is the slower of ours against the faster of obvhs's.",
+                sub = s.sphere_subdivisions,
+                shards = thousands(s.shards),
+                rays = thousands(s.kernel_rays),
+                rounds = crate::bvh_rows::ROUNDS_PER_REP * self.reps,
+            );
+        }
+        if let Some(l) = &r.large {
+            let _ = writeln!(
+                m,
+                "- **{tri} triangles**: the pool above with its water tessellated with \
+                 {q} x {q} quads. A trace builds its structures inside the timed call: the \
+                 scene's `TwoLevel` once, and for a directional light whose photons are many \
+                 against the scene's elements (always, with `Acceleration::PerLight`) the \
+                 light's own first-hit grid and second-hit shortcut. The public API times no \
+                 build apart, so the builds are measured as a trace of {few} photons (its \
+                 tracing is a small part of it) and `TwoLevel::build` on its own; the target \
+                 compares the default's trace of {few} photons with its trace of {p}.",
+                tri = thousands(l.triangles),
+                q = l.quads,
+                few = thousands(l.few_emitted),
+                p = thousands(l.emitted),
+            );
+        }
         m
     }
 }

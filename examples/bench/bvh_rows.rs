@@ -1,0 +1,118 @@
+//! The rows on the crate's structures: the closest-hit cost per ray of its hierarchies against
+//! obvhs's on the same rays (a glass icosphere, a soup of glass shards), and the share of the
+//! structure builds in a trace of 2.1M triangles.
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use caustics::trace::{Acceleration, PhotonTrace, TraceOptions, trace_photons};
+
+use crate::kernels::{Setup, TwoLevel, count, obvhs_hit, our_hit};
+use crate::report::{KernelRow, LargeRun};
+use crate::{Sizes, best, common, note};
+
+/// Rounds of the per-ray rows per repetition asked for: a pass over one ray set is short, so
+/// more of them are needed than of the long measurements for the shortest to be little
+/// disturbed by other processes.
+pub const ROUNDS_PER_REP: usize = 5;
+
+/// The per-ray rows of one scene (`ids` its objects, `ior` its glass's index), one per ray set:
+/// every structure's pass over the set timed on one thread, the structures taking turns within
+/// each of `ROUNDS_PER_REP * reps` rounds so that a change in the machine's load reaches all of
+/// them alike; the shortest pass of each counts.
+pub fn kernel_rows(
+    name: &'static str,
+    (scene, ids): (caustics::scene::Scene, Vec<caustics::scene::ObjectId>),
+    ior: f32,
+    rays: usize,
+    reps: usize,
+) -> Vec<KernelRow> {
+    note(&format!("{name}: build the structures and the rays"));
+    let setup = Setup::new(scene, &ids, ior, rays);
+    let triangles = setup.elements.len();
+    let mut rows = Vec::new();
+    for (set, rays) in setup.sets() {
+        note(&format!(
+            "{name}, {set} rays: check the hits, then time each structure"
+        ));
+        let (reference, disagreements) = setup.disagreements(name, rays);
+        let hits = reference.iter().filter(|h| h.is_some()).count();
+        let s = &setup.scene;
+        let passes: [&dyn Fn() -> usize; 4] = [
+            &|| count(rays, |q| our_hit(&setup.bvh, s, q)),
+            &|| count(rays, |q| our_hit(&setup.two, s, q)),
+            &|| count(rays, |q| obvhs_hit(&setup.cw, &setup.elements, s, q)),
+            &|| count(rays, |q| obvhs_hit(&setup.b2, &setup.elements, s, q)),
+        ];
+        let mut times = [f64::INFINITY; 4];
+        for _ in 0..ROUNDS_PER_REP * reps {
+            for (pass, time) in passes.iter().zip(&mut times) {
+                let t = Instant::now();
+                let n = black_box(pass());
+                *time = time.min(t.elapsed().as_secs_f64());
+                assert_eq!(
+                    n, hits,
+                    "{name}, {set} rays: a structure's hit count differs"
+                );
+            }
+        }
+        rows.push(KernelRow {
+            scene: name,
+            triangles,
+            set,
+            rays: rays.len(),
+            hits,
+            disagreements,
+            times,
+        });
+    }
+    rows
+}
+
+/// The large row: `s.large_photons` photons through the pool's water tessellated with
+/// `s.large_quads` quads a side, and what of it the builds take.
+pub fn large(s: &Sizes, reps: usize) -> caustics::Result<LargeRun> {
+    note(&format!(
+        "{0} x {0} quads: the water and the scene structure",
+        s.large_quads
+    ));
+    let pool = common::pool(&common::regular_water(), s.large_quads, 0.0, 16)?;
+    let scene = &pool.scene;
+    let (build, _) = best(reps, || (), |()| TwoLevel::build(scene));
+    let trace = |photons: usize, acceleration: Acceleration| -> caustics::Result<(f64, usize)> {
+        let options = TraceOptions::default()
+            .photons(photons)
+            .acceleration(acceleration);
+        let (t, r) = best(
+            reps,
+            || (),
+            |()| trace_photons(scene, &options).map(PhotonTrace::into_parts),
+        );
+        Ok((t, r?.1.emitted))
+    };
+    let mut times = [[0.0; 2]; 2];
+    let mut emitted = [0; 2];
+    for (a, acceleration) in [Acceleration::Auto, Acceleration::PerLight]
+        .into_iter()
+        .enumerate()
+    {
+        for (p, photons) in [s.few_photons, s.large_photons].into_iter().enumerate() {
+            note(&format!(
+                "{} quads: trace {photons} photons, {acceleration:?}",
+                s.large_quads
+            ));
+            let (t, e) = trace(photons, acceleration)?;
+            times[a][p] = t;
+            emitted[p] = e;
+        }
+    }
+    Ok(LargeRun {
+        quads: s.large_quads,
+        triangles: pool.triangles,
+        build,
+        few_emitted: emitted[0],
+        emitted: emitted[1],
+        auto: times[0],
+        per_light: times[1],
+    })
+}
