@@ -16,10 +16,10 @@ use crate::{Sizes, best, common, note};
 /// disturbed by other processes.
 pub const ROUNDS_PER_REP: usize = 5;
 
-/// The per-ray rows of one scene (`ids` its objects, `ior` its glass's index), one per ray set:
-/// every structure's pass over the set timed on one thread, the structures taking turns within
-/// each of `ROUNDS_PER_REP * reps` rounds so that a change in the machine's load reaches all of
-/// them alike; the shortest pass of each counts.
+/// The per-ray rows of one scene (`ids` its objects, the glass first; `ior` the glass's index),
+/// one per ray set: every structure's pass over the set timed on one thread, the structures
+/// taking turns within each of `ROUNDS_PER_REP * reps` rounds so that a change in the machine's
+/// load reaches all of them alike; the shortest pass of each counts.
 pub fn kernel_rows(
     name: &'static str,
     (scene, ids): (caustics::scene::Scene, Vec<caustics::scene::ObjectId>),
@@ -29,7 +29,7 @@ pub fn kernel_rows(
 ) -> Vec<KernelRow> {
     note(&format!("{name}: build the structures and the rays"));
     let setup = Setup::new(scene, &ids, ior, rays);
-    let triangles = setup.elements.len();
+    let triangles = setup.scene.objects()[ids[0].index()].elements().len();
     let mut rows = Vec::new();
     for (set, rays) in setup.sets() {
         note(&format!(

@@ -68,7 +68,7 @@ pub struct Run {
 /// The closest-hit cost of each structure over one ray set of one scene.
 pub struct KernelRow {
     pub scene: &'static str,
-    /// Elements of the scene, the floor's included.
+    /// Triangles of the glass (the floor is one more element).
     pub triangles: usize,
     /// `first` or `refracted`.
     pub set: &'static str,
@@ -405,7 +405,7 @@ impl<'a> Report<'a> {
                         ns(k.per_ray(1))
                     ),
                     format!(
-                        "{} rays ({} hit), {} triangles; {differ}",
+                        "{} rays ({} hit), {} glass triangles over a floor; {differ}",
                         thousands(k.rays),
                         thousands(k.hits),
                         thousands(k.triangles)
@@ -495,11 +495,11 @@ impl<'a> Report<'a> {
                     let all: Vec<String> = r
                         .kernels
                         .iter()
-                        .map(|k| format!("{} {} {}", k.scene, k.set, ratio(k.ratio())))
+                        .map(|k| format!("{} {} {:.2}x", k.scene, k.set, k.ratio()))
                         .collect();
                     format!(
-                        "worst {} ({}, {} rays); {}",
-                        ratio(k.ratio()),
+                        "worst {:.2}x ({}, {} rays); {}",
+                        k.ratio(),
                         k.scene,
                         k.set,
                         all.join(", ")
