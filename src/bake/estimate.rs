@@ -7,7 +7,7 @@ use super::gather;
 use super::options::CONE;
 use crate::brdf::Brdf;
 use crate::error::{Error, Result};
-use crate::photon_map::ReceiverPhotons;
+use crate::photon_map::{Rank, Ranking, ReceiverPhotons};
 use crate::scene::SurfacePoint;
 
 /// What every texel of a bake shares.
@@ -141,14 +141,11 @@ impl Setup<'_> {
                             &facing,
                             &mut scratch.ranked,
                         );
+                        // Ranked already: the `k`-th nearest last.
                         scratch.found.clear();
-                        scratch.found.extend(
-                            scratch
-                                .ranked
-                                .iter()
-                                .map(|r| gather::Rank::new(r.d2, r.item)),
-                        );
-                        gather::select_k(&mut scratch.found, self.k);
+                        scratch
+                            .found
+                            .extend(scratch.ranked.iter().map(Ranking::rank));
                         self.knn_value(&mut scratch.found, n)?
                     }
                 };
@@ -170,7 +167,7 @@ impl Setup<'_> {
 
     /// The k-NN estimate from the texel's photons: the `k`-th nearest last (when there are
     /// `k`), the others in any order.
-    fn knn_value(&self, found: &mut [gather::Rank], n: Vec3) -> Result<Vec3> {
+    fn knn_value(&self, found: &mut [Rank], n: Vec3) -> Result<Vec3> {
         if found.len() < self.min_photons {
             return Ok(Vec3::ZERO);
         }
@@ -187,7 +184,7 @@ impl Setup<'_> {
         };
         let cone_radius = f64::from(CONE) * f64::from(r);
         // The photon's weight: the cone filter's, and half for the boundary photon.
-        let shape = |i: usize, rank: gather::Rank| -> f32 {
+        let shape = |i: usize, rank: Rank| -> f32 {
             let cone = if self.cone {
                 (1.0 - rank.d2().sqrt() / cone_radius).max(0.0) as f32
             } else {
@@ -212,7 +209,7 @@ impl Setup<'_> {
             }
             // A diffuse BRDF: the powers summed, then weighted once (and nothing can fail).
             Some(f) => {
-                let power = |i: usize, rank: gather::Rank| {
+                let power = |i: usize, rank: Rank| {
                     let p = self.photons.power(rank.item());
                     Ok::<_, std::convert::Infallible>(if self.cone || (half && i == last) {
                         p * shape(i, rank)
@@ -220,15 +217,15 @@ impl Setup<'_> {
                         p
                     })
                 };
-                let Ok(sum) = gather::sum_exactly(found, true, power);
+                let Ok(sum) = sum_exactly(found, true, power);
                 f * sum
             }
             None => {
-                let weight = |i: usize, rank: gather::Rank| -> Result<Vec3> {
+                let weight = |i: usize, rank: Rank| -> Result<Vec3> {
                     let w = self.brdf(rank.item(), n)? * self.photons.power(rank.item());
                     Ok(w * shape(i, rank))
                 };
-                gather::sum_exactly(found, true, weight)?
+                sum_exactly(found, true, weight)?
             }
         };
         // The cone filter integrates to `1 - 2 / (3 CONE)` of the disc.
@@ -246,9 +243,9 @@ impl Setup<'_> {
 
     /// The fixed-radius estimate: each photon within `radius` weighted by the 2D Epanechnikov
     /// kernel `2 (1 - d^2 / r^2) / (pi r^2)`.
-    fn splat_value(&self, found: &mut [gather::Rank], n: Vec3, radius: f32) -> Result<Vec3> {
+    fn splat_value(&self, found: &mut [Rank], n: Vec3, radius: f32) -> Result<Vec3> {
         let r2 = f64::from(radius) * f64::from(radius);
-        let weight = |_: usize, r: gather::Rank| -> Result<Vec3> {
+        let weight = |_: usize, r: Rank| -> Result<Vec3> {
             let kernel = (1.0 - r.d2() / r2) as f32;
             let p = self.photons.power(r.item()) * kernel;
             Ok(match self.constant {
@@ -256,7 +253,7 @@ impl Setup<'_> {
                 None => self.brdf(r.item(), n)? * p,
             })
         };
-        let sum = gather::sum_exactly(found, false, weight)?;
+        let sum = sum_exactly(found, false, weight)?;
         let sum = self.constant.map_or(sum, |f| f * sum);
         let value = sum * (2.0 * self.scale / (radius * radius));
         if !value.is_finite() {
@@ -264,4 +261,46 @@ impl Setup<'_> {
         }
         Ok(value)
     }
+}
+
+/// The sum of `weight(i, photon)` over `found`, the same bits whatever the order of `found`
+/// (except its last entry when `keep_last`: it stays last).
+///
+/// Summed in `f64`, the sum of `f32` values whose exponents (per channel) span at most
+/// `28 - bits(n)` is exact: every partial sum is a whole number of the smallest value's units
+/// below `2^53` of them. Then the order does not matter, and the `f32` result is that exact sum
+/// rounded once. Otherwise (weights of wildly different sizes) the values are summed in `f32` in
+/// photon index order (the last entry last, if kept).
+fn sum_exactly<E>(
+    found: &mut [Rank],
+    keep_last: bool,
+    weight: impl Fn(usize, Rank) -> Result<Vec3, E>,
+) -> Result<Vec3, E> {
+    let n = found.len();
+    let mut sum = glam::DVec3::ZERO;
+    // Per channel, the largest value's bits and the smallest non-zero one's bits less one (a
+    // zero wraps to the largest `u32`, so it never counts): for non-negative floats the bits
+    // order as the values do.
+    let (mut hi, mut lo) = (glam::UVec3::ZERO, glam::UVec3::MAX);
+    for (i, &r) in found.iter().enumerate() {
+        let w = weight(i, r)?;
+        let bits = glam::UVec3::new(w.x.to_bits(), w.y.to_bits(), w.z.to_bits()) & 0x7fff_ffff;
+        hi = hi.max(bits);
+        lo = lo.min(bits.wrapping_sub(glam::UVec3::ONE));
+        sum += w.as_dvec3();
+    }
+    // The exponent fields; subnormals count as the smallest normal exponent.
+    let exponent = |b: u32| (b >> 23).max(1);
+    let limit = 28u32.saturating_sub(usize::BITS - n.leading_zeros());
+    let exact = (0..3).all(|c| lo[c] == u32::MAX || exponent(hi[c]) - exponent(lo[c] + 1) <= limit);
+    if exact {
+        return Ok(sum.as_vec3());
+    }
+    let sorted = if keep_last { n - 1 } else { n };
+    found[..sorted].sort_unstable_by_key(|r| r.item());
+    let mut sum = Vec3::ZERO;
+    for (i, &r) in found.iter().enumerate() {
+        sum += weight(i, r)?;
+    }
+    Ok(sum)
 }

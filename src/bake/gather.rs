@@ -13,118 +13,20 @@
 //! the cells within its own bound, taking `y` as the texel gathered just before it (one texel
 //! away), and keeps the `k` best. The photons are ranked by the photon map's exact metric (`f64`
 //! distance, then index), so each texel gets exactly the photons an independent query finds, and
-//! their powers are summed so that the order they were found in does not matter
-//! ([`sum_exactly`]): the same bits.
+//! their powers are summed so that the order they were found in does not matter (the estimate's
+//! order-free sum): the same bits.
 
 use glam::Vec3;
 
-use crate::photon_map::{Ranked, ReceiverPhotons, planar_distance2, plane_coords};
+use crate::photon_map::{
+    Rank, Ranked, Ranking, ReceiverPhotons, planar_distance2, plane_coords, select_k_into,
+};
 
 /// Texels per side of a tile.
 pub(super) const TILE: usize = 64;
 
 /// Candidates per cell of a tile's grid, on average over its square.
 const CELL_LOAD: f64 = 4.0;
-
-/// A photon gathered for a texel: its squared distance and index packed in one integer, the
-/// distance's bits in the high half, the index in the low (no shifts to pack or unpack). Squared distances are never negative nor NaN, so their bits
-/// order as they do, and the integer order is the photon map's rank: distance, then index.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub(super) struct Rank(u128);
-
-impl Rank {
-    #[inline]
-    pub(super) fn new(d2: f64, item: u32) -> Self {
-        Self((u128::from(d2.to_bits()) << 64) | u128::from(item))
-    }
-
-    #[inline]
-    pub(super) fn d2(self) -> f64 {
-        f64::from_bits((self.0 >> 64) as u64)
-    }
-
-    #[inline]
-    pub(super) fn item(self) -> u32 {
-        self.0 as u32
-    }
-}
-
-/// The `k` best of `ranked` (reordered) into `out` (replacing its contents), the `k`-th best (the
-/// worst kept) last, the others in any order.
-fn select_k_into(ranked: &mut [Rank], k: usize, out: &mut Vec<Rank>) {
-    out.clear();
-    if k == 0 {
-        return;
-    }
-    let n = ranked.len();
-    if n > k {
-        ranked.select_nth_unstable(k - 1);
-        out.extend_from_slice(&ranked[..k]);
-    } else {
-        out.extend_from_slice(ranked);
-        if let Some(worst) = (0..n).max_by_key(|&i| out[i]) {
-            out.swap(worst, n - 1);
-        }
-    }
-}
-
-/// Keeps the `k` best of `ranked`, the `k`-th best (the worst kept) last, the others in any
-/// order.
-pub(super) fn select_k(ranked: &mut Vec<Rank>, k: usize) {
-    if k == 0 {
-        ranked.clear();
-        return;
-    }
-    let n = ranked.len();
-    if n > k {
-        ranked.select_nth_unstable(k - 1);
-        ranked.truncate(k);
-    } else if let Some(worst) = (0..n).max_by_key(|&i| ranked[i]) {
-        ranked.swap(worst, n - 1);
-    }
-}
-
-/// The sum of `weight(i, photon)` over `found`, the same bits whatever the order of `found`
-/// (except its last entry when `keep_last`: it stays last).
-///
-/// Summed in `f64`, the sum of `f32` values whose exponents (per channel) span at most
-/// `28 - bits(n)` is exact: every partial sum is a whole number of the smallest value's units
-/// below `2^53` of them. Then the order does not matter, and the `f32` result is that exact sum
-/// rounded once. Otherwise (weights of wildly different sizes) the values are summed in `f32` in
-/// photon index order (the last entry last, if kept).
-pub(super) fn sum_exactly<E>(
-    found: &mut [Rank],
-    keep_last: bool,
-    weight: impl Fn(usize, Rank) -> Result<Vec3, E>,
-) -> Result<Vec3, E> {
-    let n = found.len();
-    let mut sum = glam::DVec3::ZERO;
-    // Per channel, the largest value's bits and the smallest non-zero one's bits less one (a
-    // zero wraps to the largest `u32`, so it never counts): for non-negative floats the bits
-    // order as the values do.
-    let (mut hi, mut lo) = (glam::UVec3::ZERO, glam::UVec3::MAX);
-    for (i, &r) in found.iter().enumerate() {
-        let w = weight(i, r)?;
-        let bits = glam::UVec3::new(w.x.to_bits(), w.y.to_bits(), w.z.to_bits()) & 0x7fff_ffff;
-        hi = hi.max(bits);
-        lo = lo.min(bits.wrapping_sub(glam::UVec3::ONE));
-        sum += w.as_dvec3();
-    }
-    // The exponent fields; subnormals count as the smallest normal exponent.
-    let exponent = |b: u32| (b >> 23).max(1);
-    let limit = 28u32.saturating_sub(usize::BITS - n.leading_zeros());
-    let exact = (0..3).all(|c| lo[c] == u32::MAX || exponent(hi[c]) - exponent(lo[c] + 1) <= limit);
-    if exact {
-        return Ok(sum.as_vec3());
-    }
-    let sorted = if keep_last { n - 1 } else { n };
-    found[..sorted].sort_unstable_by_key(|r| r.item());
-    let mut sum = Vec3::ZERO;
-    for (i, &r) in found.iter().enumerate() {
-        sum += weight(i, r)?;
-    }
-    Ok(sum)
-}
 
 /// A candidate: in-plane coordinates and index.
 #[derive(Clone, Copy, Debug, Default)]
@@ -201,24 +103,9 @@ pub(super) fn tile_knn<F: Fn(u32) -> bool>(
 }
 
 /// The distance to the `k`-th photon if `ranked` holds `k` (or every photon of the receiver).
-pub(super) fn full<R: HasD2>(ranked: &[R], k: usize, len: usize) -> Option<f64> {
+pub(super) fn full<R: Ranking>(ranked: &[R], k: usize, len: usize) -> Option<f64> {
     let last = ranked.last()?;
-    (ranked.len() == k.min(len)).then(|| last.d2().sqrt())
-}
-
-/// A ranked photon's squared distance.
-pub(super) trait HasD2 {
-    fn d2(&self) -> f64;
-}
-impl HasD2 for Rank {
-    fn d2(&self) -> f64 {
-        Rank::d2(*self)
-    }
-}
-impl HasD2 for Ranked {
-    fn d2(&self) -> f64 {
-        self.d2
-    }
+    (ranked.len() == k.min(len)).then(|| last.rank().d2().sqrt())
 }
 
 /// Fetches and bins the candidates of a tile for a fixed radius `radius`.
@@ -311,7 +198,7 @@ fn fetch<F: Fn(u32) -> bool>(q: &TileQuery<'_, F>, margin: f64, scratch: &mut Sc
     scratch.binned.clear();
     scratch.binned.resize(n, Candidate::default());
     if scratch.slots.len() < n {
-        scratch.slots.resize(n, Rank(0));
+        scratch.slots.resize(n, Rank::new(0.0, 0));
     }
     scratch.cursor.clear();
     scratch

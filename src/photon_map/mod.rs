@@ -50,7 +50,7 @@ mod validate;
 use group::*;
 #[allow(clippy::wildcard_imports)]
 use rank::*;
-pub(crate) use rank::{Ranked, planar_distance2, plane_coords, select};
+pub(crate) use rank::{Rank, Ranked, Ranking, planar_distance2, plane_coords, select_k_into};
 pub(crate) use receiver::ReceiverPhotons;
 #[allow(clippy::wildcard_imports)]
 use validate::*;

@@ -1,13 +1,40 @@
-//! The exact ranking every query shares: candidates' squared distances computed in `f64` from
-//! the `f32` coordinates, ranked by `(distance, index on the receiver)`, the `k` best selected;
-//! and the margins that make the `f32` trees propose every candidate.
+//! The exact ranking every query shares, the photon map's and the bake's tiles of texels alike:
+//! candidates' squared distances computed in `f64` from the `f32` coordinates, ranked by
+//! `(distance, index on the receiver)` ([`Rank`]), the `k` best selected; and the margins that
+//! make the `f32` trees propose every candidate.
 
 #[allow(clippy::wildcard_imports)]
 use super::*;
 
+/// A photon's rank in a query: its squared distance from the query point and its index on the
+/// receiver packed in one integer, the distance's bits in the high half, the index in the low (no
+/// shifts to pack or unpack). Squared distances are never negative nor NaN, so their bits order
+/// as they do, and the integer order is the order of every query: distance, then index.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub(crate) struct Rank(u128);
+
+impl Rank {
+    /// The rank of photon `item` at squared distance `d2` (not negative, not NaN).
+    #[inline]
+    pub(crate) fn new(d2: f64, item: u32) -> Self {
+        Self((u128::from(d2.to_bits()) << 64) | u128::from(item))
+    }
+
+    /// The squared distance.
+    #[inline]
+    pub(crate) fn d2(self) -> f64 {
+        f64::from_bits((self.0 >> 64) as u64)
+    }
+
+    /// The photon's index on its receiver.
+    #[inline]
+    pub(crate) fn item(self) -> u32 {
+        self.0 as u32
+    }
+}
+
 /// A candidate photon of a receiver: its squared distance from the query point (in `f64`), its
-/// index on the receiver and its position. Ranked by distance, then index: the order of every
-/// query.
+/// index on the receiver and its position. Ranked as its [`Rank`].
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Ranked {
     pub(crate) d2: f64,
@@ -15,13 +42,63 @@ pub(crate) struct Ranked {
     pub(crate) position: Vec3,
 }
 
-impl Ranked {
+/// What the selection of the `k` best ranks: anything with a [`Rank`].
+pub(crate) trait Ranking: Copy {
+    /// Its rank.
+    fn rank(&self) -> Rank;
+}
+
+impl Ranking for Rank {
     #[inline]
-    pub(crate) fn rank(&self, other: &Self) -> std::cmp::Ordering {
-        self.d2
-            .total_cmp(&other.d2)
-            .then(self.item.cmp(&other.item))
+    fn rank(&self) -> Rank {
+        *self
     }
+}
+
+impl Ranking for Ranked {
+    #[inline]
+    fn rank(&self) -> Rank {
+        Rank::new(self.d2, self.item)
+    }
+}
+
+/// Moves the `k` best of `ranked` to its front and returns how many there are (`k`, or all when
+/// fewer): the `k`-th best (the worst of them) last among them, the others in any order.
+pub(crate) fn partition_k<R: Ranking>(ranked: &mut [R], k: usize) -> usize {
+    let n = ranked.len();
+    if k == 0 {
+        return 0;
+    }
+    if n > k {
+        ranked.select_nth_unstable_by_key(k - 1, R::rank);
+        k
+    } else {
+        if let Some(worst) = (0..n).max_by_key(|&i| ranked[i].rank()) {
+            ranked.swap(worst, n - 1);
+        }
+        n
+    }
+}
+
+/// Keeps the `k` best of `ranked`, the `k`-th best (the worst kept) last, the others in any
+/// order.
+pub(crate) fn select_k<R: Ranking>(ranked: &mut Vec<R>, k: usize) {
+    let kept = partition_k(ranked, k);
+    ranked.truncate(kept);
+}
+
+/// The `k` best of `ranked` (reordered) into `out` (replacing its contents), the `k`-th best (the
+/// worst kept) last, the others in any order.
+pub(crate) fn select_k_into<R: Ranking>(ranked: &mut [R], k: usize, out: &mut Vec<R>) {
+    let kept = partition_k(ranked, k);
+    out.clear();
+    out.extend_from_slice(&ranked[..kept]);
+}
+
+/// Keeps the `k` best of `ranked`, in rank order.
+pub(crate) fn select<R: Ranking>(ranked: &mut Vec<R>, k: usize) {
+    select_k(ranked, k);
+    ranked.sort_unstable_by_key(R::rank);
 }
 
 /// The two coordinates other than `axis`.
@@ -87,20 +164,6 @@ pub(crate) fn tree_half_width(half: f64, scale: f32) -> f32 {
     (r as f32).max(f32::MIN_POSITIVE)
 }
 
-/// Keeps the `k` best of `ranked`, in rank order.
-pub(crate) fn select(ranked: &mut Vec<Ranked>, k: usize) {
-    let key = Ranked::rank;
-    if ranked.len() > k {
-        if k == 0 {
-            ranked.clear();
-            return;
-        }
-        ranked.select_nth_unstable_by(k - 1, key);
-        ranked.truncate(k);
-    }
-    ranked.sort_unstable_by(key);
-}
-
 /// The neighbours, ranked, and the distance to the last.
 pub(crate) fn finish(ranked: Vec<(&Group, Ranked)>) -> (Vec<Neighbour>, f32) {
     let near: Vec<Neighbour> = ranked
@@ -112,4 +175,135 @@ pub(crate) fn finish(ranked: Vec<(&Group, Ranked)>) -> (Vec<Neighbour>, f32) {
         .collect();
     let r = near.last().map_or(0.0, |n| n.distance);
     (near, r)
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::Vec3;
+
+    use super::{Rank, Ranked, Ranking, partition_k, select, select_k, select_k_into};
+    use crate::sampling::uniform;
+
+    /// The oracle: every candidate sorted by (squared distance, index), the first `k`.
+    fn oracle(candidates: &[(f64, u32)], k: usize) -> Vec<(f64, u32)> {
+        let mut all = candidates.to_vec();
+        all.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        all.truncate(k);
+        all
+    }
+
+    /// `n` candidates with distinct indices (shuffled, with gaps) whose squared distances take
+    /// `distinct` values (zero among them): few values, many ties.
+    fn candidates(seed: u64, n: usize, distinct: usize) -> Vec<(f64, u32)> {
+        let mut items: Vec<u32> = (0..n as u32).map(|i| 3 * i + (i % 2)).collect();
+        for i in (1..n).rev() {
+            let j = ((uniform(seed, i as u64, 0) * (i + 1) as f32) as usize).min(i);
+            items.swap(i, j);
+        }
+        items
+            .iter()
+            .enumerate()
+            .map(|(i, &item)| {
+                let v = ((uniform(seed, i as u64, 1) * distinct as f32) as usize).min(distinct - 1);
+                (0.25 * v as f64, item)
+            })
+            .collect()
+    }
+
+    fn pairs<R: Ranking>(ranked: &[R]) -> Vec<(f64, u32)> {
+        ranked
+            .iter()
+            .map(|r| (r.rank().d2(), r.rank().item()))
+            .collect()
+    }
+
+    /// The `k` best in any order but the worst last, as the oracle's: the same set, the same last.
+    fn assert_k_best(got: &[(f64, u32)], want: &[(f64, u32)]) {
+        assert_eq!(got.len(), want.len());
+        assert_eq!(got.last(), want.last());
+        let mut sorted = got.to_vec();
+        sorted.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        assert_eq!(sorted, want);
+    }
+
+    #[test]
+    fn rank_orders_by_distance_then_index() {
+        let distances = [
+            0.0,
+            f64::from_bits(1),
+            f64::MIN_POSITIVE,
+            1e-300,
+            0.5,
+            1.0,
+            1.0f64.next_up(),
+            2.0,
+            1e300,
+            f64::MAX,
+            f64::INFINITY,
+        ];
+        let items = [0, 1, 7, u32::MAX - 1, u32::MAX];
+        for &a in &distances {
+            for &i in &items {
+                let ra = Rank::new(a, i);
+                assert_eq!((ra.d2().to_bits(), ra.item()), (a.to_bits(), i));
+                for &b in &distances {
+                    for &j in &items {
+                        let want = a.total_cmp(&b).then(i.cmp(&j));
+                        assert_eq!(ra.cmp(&Rank::new(b, j)), want, "{a} {i} vs {b} {j}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn selections_match_the_brute_force_oracle() {
+        let mut seed = 0;
+        for n in [0usize, 1, 2, 3, 5, 16, 17, 100, 333] {
+            for distinct in [1, 2, 3, 7, n.max(1)] {
+                for k in [0, 1, 2, n / 2, n.saturating_sub(1), n, n + 3] {
+                    seed += 1;
+                    let all = candidates(seed, n, distinct);
+                    let want = oracle(&all, k);
+                    let ranks: Vec<Rank> = all.iter().map(|&(d2, i)| Rank::new(d2, i)).collect();
+                    let ranked: Vec<Ranked> = all
+                        .iter()
+                        .map(|&(d2, item)| Ranked {
+                            d2,
+                            item,
+                            position: Vec3::splat(item as f32),
+                        })
+                        .collect();
+
+                    let mut sorted = ranked.clone();
+                    select(&mut sorted, k);
+                    assert_eq!(pairs(&sorted), want, "select, n {n} k {k}");
+                    assert!(
+                        sorted
+                            .iter()
+                            .all(|r| r.position == Vec3::splat(r.item as f32))
+                    );
+                    let mut sorted = ranks.clone();
+                    select(&mut sorted, k);
+                    assert_eq!(pairs(&sorted), want);
+
+                    let mut kept = ranks.clone();
+                    select_k(&mut kept, k);
+                    assert_k_best(&pairs(&kept), &want);
+                    let mut kept = ranked.clone();
+                    select_k(&mut kept, k);
+                    assert_k_best(&pairs(&kept), &want);
+
+                    let mut scratch = ranks.clone();
+                    let mut out = vec![Rank::new(9.0, 9)];
+                    select_k_into(&mut scratch, k, &mut out);
+                    assert_k_best(&pairs(&out), &want);
+
+                    let mut front = ranks.clone();
+                    assert_eq!(partition_k(&mut front, k), want.len());
+                    assert_k_best(&pairs(&front[..want.len()]), &want);
+                }
+            }
+        }
+    }
 }
