@@ -16,14 +16,14 @@ pub(super) struct Setup<'a> {
     pub(super) k: usize,
     pub(super) min_photons: usize,
     pub(super) reach: f32,
-    /// The kernel radius of [`Estimator::Splat`].
+    /// The kernel radius of [`Estimator::Splat`](super::Estimator::Splat).
     pub(super) splat: Option<f32>,
     pub(super) brdf: &'a dyn Brdf,
     /// The BRDF's value if it is the same for every direction.
     pub(super) constant: Option<Vec3>,
     pub(super) scale: f32,
     pub(super) corrected: bool,
-    /// Weights by the cone filter ([`Estimator::Converging`]).
+    /// Weights by the cone filter ([`Estimator::Converging`](super::Estimator::Converging)).
     pub(super) cone: bool,
     /// Every sum of up to `k` of the receiver's powers, each whole or halved, is exact in `f64`
     /// ([`ReceiverPhotons::power_span`]).

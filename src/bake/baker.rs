@@ -1,0 +1,319 @@
+//! The baker, the driver over a receiver's texels: what stays between bakes (each texel's surface
+//! point, the mapping), the estimator a photon map resolves to and the choice between gathering
+//! and depositing, the gathering estimates' shared setup run in bands of tiles over the texture;
+//! and [`bake_texture`], one bake with a baker made for it.
+
+use glam::Vec2;
+use rayon::prelude::*;
+
+use super::deposit::Scatter;
+use super::estimate::{Band, Setup};
+use super::options::converging_k;
+use super::{BakeOptions, CausticTexture, Estimator, gather};
+use crate::error::{Error, Result};
+use crate::photon_map::PhotonMap;
+use crate::progress::Progress;
+use crate::scene::{Material, ObjectId, Receiver, Scene, SurfaceMapping, SurfacePoint};
+
+/// Bakes the caustic texture of receiver `object` from `photon_map` by the paper's density
+/// estimate.
+///
+/// For each texel, the receiver's [`SurfaceMapping`] gives the world
+/// point `x` and normal `n` at the texel's centre. The `k` photons of that receiver nearest to
+/// `x` among those travelling into the front of the surface (`direction · n < 0`), within the
+/// reach, are gathered and summed:
+///
+/// `L(x) = c * sum_p f(w_p, n) * power_p / (pi r^2)`
+///
+/// with `r` the distance to the farthest of the `k` (never below a thousandth of the reach), or
+/// the reach itself when fewer than `k` are within it; `f` is the receiver's
+/// [`Brdf`](crate::brdf::Brdf) and `c` the attenuation factor. With
+/// [`Estimator::BoundaryCorrected`] (the default) the farthest photon, which lies on the circle,
+/// counts half. With the default Lambertian BRDF (albedo 1) a texel is the reflected radiance
+/// `E / pi`, in the light's units. Texels with fewer than [`BakeOptions::min_photons`] photons
+/// within reach, and texels that cover no surface, are zero. An empty photon map bakes to a black
+/// texture.
+///
+/// Deterministic: each texel depends only on the inputs, whatever the thread count.
+///
+/// # Errors
+/// [`Error::UnknownObject`], [`Error::NotAReceiver`]; for bad options
+/// [`Error::ZeroResolution`], [`Error::TextureTooLarge`], [`Error::ZeroNeighbours`] or
+/// [`Error::InvalidOption`]; [`Error::InvalidBrdfValue`] if the receiver's BRDF returns a negative
+/// or non-finite value, [`Error::NonFiniteEstimate`] if photon powers overflow the estimate.
+pub fn bake_texture(
+    scene: &Scene,
+    object: ObjectId,
+    photon_map: &PhotonMap,
+    options: &BakeOptions,
+) -> Result<CausticTexture> {
+    Baker::new(scene, object, options)?.bake(photon_map)
+}
+
+/// A reusable bake of one receiver: what does not change between frames of moving water (the
+/// texel-to-surface mapping, evaluated once per texel, and the output buffer) is kept, so
+/// re-baking a new photon map only gathers photons.
+///
+/// ```
+/// use caustics::bake::{BakeOptions, Baker};
+/// use caustics::photon_map::PhotonMap;
+/// use caustics::scene::{surfaces, Material, Scene};
+/// # fn main() -> caustics::Result<()> {
+/// let mut scene = Scene::new();
+/// let floor = scene.add_object(surfaces::rectangle(glam::Vec2::ZERO, glam::Vec2::ONE, 0.0, Material::receiver())?);
+/// let baker = Baker::new(&scene, floor, &BakeOptions::default().resolution(64, 64))?;
+/// let mut texture = baker.bake(&PhotonMap::default())?;
+/// for _frame in 0..3 {
+///     // ... move the water, trace, build the map ...
+///     baker.bake_into(&PhotonMap::default(), &mut texture)?;
+/// }
+/// # Ok(()) }
+/// ```
+#[derive(Clone, Debug)]
+pub struct Baker {
+    pub(super) object: ObjectId,
+    pub(super) options: BakeOptions,
+    pub(super) receiver: Receiver,
+    area: f32,
+    /// The surface point under each texel centre, row by row (`None` off the surface).
+    pub(super) points: Vec<Option<SurfacePoint>>,
+    mapping: Option<std::sync::Arc<dyn SurfaceMapping>>,
+    /// For the estimators that deposit into the texture, made once (`None` inside: the mapping
+    /// has no inverse).
+    scatter: std::sync::OnceLock<Option<Scatter>>,
+}
+
+impl Baker {
+    /// Prepares to bake receiver `object` of `scene` with `options`: validates them and maps every
+    /// texel centre to its surface point. The baker keeps no reference to the scene; other objects
+    /// may change between bakes, `object` itself must not.
+    ///
+    /// # Errors
+    /// As [`bake_texture`].
+    pub fn new(scene: &Scene, object: ObjectId, options: &BakeOptions) -> Result<Self> {
+        options.validate()?;
+        let receiver = scene.object(object)?;
+        let Material::Receiver(material) = receiver.material() else {
+            return Err(Error::NotAReceiver {
+                object: object.index(),
+            });
+        };
+        let mapping = receiver.surface_mapping().ok_or(Error::NotAReceiver {
+            object: object.index(),
+        })?;
+        let (width, height) = (options.width, options.height);
+        let points = (0..u64::from(width) * u64::from(height))
+            .into_par_iter()
+            .map(|i| {
+                let (col, row) = ((i % u64::from(width)) as f32, (i / u64::from(width)) as f32);
+                let uv = Vec2::new(
+                    (col + 0.5) / width as f32,
+                    1.0 - (row + 0.5) / height as f32,
+                );
+                mapping.surface_point(uv)
+            })
+            .collect::<Vec<Option<SurfacePoint>>>();
+        if options.conserve_energy == Some(true) && material.brdf().constant().is_none() {
+            return Err(Error::InvalidOption {
+                name: "conserve_energy",
+                value: 1.0,
+                reason: "needs a receiver with a diffuse (constant) BRDF",
+            });
+        }
+        let mapping = receiver.surface_mapping_arc();
+        let scatter = std::sync::OnceLock::new();
+        // The estimators that deposit, and the energy correction, need the mapping's inverse:
+        // checked here. `Auto` prepares for beams at the first bake of a map that has some.
+        if options.estimator.scatters() || options.conserve_energy == Some(true) {
+            let prepared = mapping
+                .clone()
+                .and_then(|m| Scatter::new(m, &points, width, height));
+            if prepared.is_none() {
+                return Err(Error::NoInverseMapping {
+                    object: object.index(),
+                    estimator: if options.estimator.scatters() {
+                        options.estimator.name()
+                    } else {
+                        "conserve_energy"
+                    },
+                });
+            }
+            let _ = scatter.set(prepared);
+        }
+        Ok(Self {
+            object,
+            options: *options,
+            receiver: material.clone(),
+            area: receiver.area(),
+            points,
+            mapping,
+            scatter,
+        })
+    }
+
+    /// Bakes `photon_map` into a new texture.
+    ///
+    /// # Errors
+    /// As [`bake_texture`].
+    pub fn bake(&self, photon_map: &PhotonMap) -> Result<CausticTexture> {
+        let mut out = CausticTexture::black(self.object, self.options.width, self.options.height);
+        self.bake_into(photon_map, &mut out)?;
+        Ok(out)
+    }
+
+    /// Bakes `photon_map` into `out`, reusing its buffer.
+    ///
+    /// # Errors
+    /// As [`bake_texture`], and [`Error::SizeMismatch`] if `out` is not of the baker's size.
+    /// After an error `out` is all zero.
+    pub fn bake_into(&self, photon_map: &PhotonMap, out: &mut CausticTexture) -> Result<()> {
+        self.bake_impl(photon_map, out, None)
+    }
+
+    /// [`Baker::bake_into`], reporting to `progress` (texels baked of the total) and stopping
+    /// with [`Error::Cancelled`] soon after [`Progress::cancel`]. After an error, including a
+    /// cancellation, `out` is all zero: never a partly baked texture.
+    ///
+    /// # Errors
+    /// As [`Baker::bake_into`], and [`Error::Cancelled`].
+    pub fn bake_with_progress(
+        &self,
+        photon_map: &PhotonMap,
+        out: &mut CausticTexture,
+        progress: &Progress,
+    ) -> Result<()> {
+        self.bake_impl(photon_map, out, Some(progress))
+    }
+
+    fn bake_impl(
+        &self,
+        photon_map: &PhotonMap,
+        out: &mut CausticTexture,
+        progress: Option<&Progress>,
+    ) -> Result<()> {
+        let result = self.gather_all(photon_map, out, progress);
+        if result.is_err() {
+            out.image_mut().as_mut().fill(0.0);
+        }
+        result
+    }
+
+    fn gather_all(
+        &self,
+        photon_map: &PhotonMap,
+        out: &mut CausticTexture,
+        progress: Option<&Progress>,
+    ) -> Result<()> {
+        let (width, height) = (self.options.width, self.options.height);
+        if (out.width(), out.height()) != (width, height) {
+            return Err(Error::SizeMismatch {
+                expected: (width, height),
+                got: (out.width(), out.height()),
+            });
+        }
+        out.set_object(self.object);
+        let image = out.image_mut();
+        image.as_mut().fill(0.0);
+        let k = self.options.neighbours;
+        let texels = u64::from(width) * u64::from(height);
+        if let Some(p) = progress {
+            p.start(texels);
+            p.check()?;
+        }
+        let estimator = self
+            .options
+            .estimator
+            .resolve(!photon_map.beams_on(self.object).is_empty());
+        if estimator.scatters() {
+            let scatter = self.scatter().ok_or(Error::NoInverseMapping {
+                object: self.object.index(),
+                estimator: estimator.name(),
+            })?;
+            self.scatter_all(scatter, estimator, photon_map, image.as_mut())?;
+            if let Some(p) = progress {
+                p.advance(texels);
+            }
+            return Ok(());
+        }
+        let Some(photons) = photon_map.receiver(self.object) else {
+            if let Some(p) = progress {
+                p.advance(texels);
+            }
+            return Ok(());
+        };
+        let n = photons.len();
+        let cone = estimator == Estimator::Converging;
+        let k = if cone { converging_k(k, n) } else { k };
+        // The radius that would hold `k` photons if they were spread evenly over the receiver.
+        let even = (k as f32 * self.area / (std::f32::consts::PI * n as f32)).sqrt();
+        let setup = Setup {
+            photons,
+            k,
+            min_photons: self.options.min_photons.unwrap_or(k.div_ceil(2)),
+            reach: self
+                .options
+                .max_radius
+                .unwrap_or(BakeOptions::AUTO_REACH_FACTOR * even),
+            splat: (estimator == Estimator::Splat)
+                .then(|| self.options.splat_radius.unwrap_or(even)),
+            brdf: self.receiver.brdf(),
+            constant: self.receiver.brdf().constant(),
+            scale: self.options.attenuation / std::f32::consts::PI,
+            corrected: matches!(
+                estimator,
+                Estimator::BoundaryCorrected | Estimator::Converging
+            ),
+            cone,
+            coherent: self.options.coherent,
+            exact_sums: {
+                let limit = 28u32.saturating_sub(usize::BITS - k.leading_zeros());
+                photons.power_span().iter().all(|&span| span < limit)
+            },
+        };
+        if let Some(f) = setup.constant
+            && !(f.is_finite() && f.min_element() >= 0.0)
+        {
+            return Err(Error::InvalidBrdfValue {
+                value: f.to_array(),
+            });
+        }
+        if let Some(r) = setup.splat
+            && !(r.is_finite() && r > 0.0)
+        {
+            // The automatic radius of a receiver of no area.
+            return Ok(());
+        }
+        let w = width as usize;
+        image
+            .par_chunks_mut(w * 3 * gather::TILE)
+            .zip(self.points.par_chunks(w * gather::TILE))
+            .try_for_each_init(Band::default, |band, (texels, points)| {
+                if let Some(p) = progress {
+                    p.check()?;
+                }
+                setup.band(band, texels, points, w)?;
+                if let Some(p) = progress {
+                    p.advance(points.len() as u64);
+                }
+                Ok(())
+            })?;
+        if self.options.conserves(estimator) == Some(true) {
+            // Asked for explicitly, it must apply; by default, where the receiver allows.
+            let explicit = self.options.conserve_energy.is_some();
+            self.conserve(photon_map, image.as_mut(), explicit)?;
+        }
+        Ok(())
+    }
+
+    /// The receiver's [`Scatter`], made at the first call; `None` if its mapping has no inverse.
+    pub(super) fn scatter(&self) -> Option<&Scatter> {
+        self.scatter
+            .get_or_init(|| {
+                let (width, height) = (self.options.width, self.options.height);
+                self.mapping
+                    .clone()
+                    .and_then(|m| Scatter::new(m, &self.points, width, height))
+            })
+            .as_ref()
+    }
+}

@@ -1,0 +1,141 @@
+//! The bake of the estimators that deposit into the texture ([`Estimator::Footprint`],
+//! [`Estimator::Beams`]): what they keep of the receiver (each texel's area on the surface, the
+//! mapping's inverse), the receiver's photons and beams put in texel coordinates, and the
+//! receiver's BRDF applied to the deposits.
+
+use glam::Vec3;
+use rayon::prelude::*;
+
+use super::{Baker, Estimator, scatter};
+use crate::error::{Error, Result};
+use crate::photon_map::PhotonMap;
+use crate::scene::{SurfaceMapping, SurfacePoint};
+
+/// What [`Estimator::Footprint`] and [`Estimator::Beams`] keep of the receiver.
+#[derive(Clone, Debug)]
+pub(super) struct Scatter {
+    mapping: std::sync::Arc<dyn SurfaceMapping>,
+    /// Each texel's area on the surface (0 off it).
+    pub(super) areas: Vec<f32>,
+}
+
+impl Scatter {
+    /// The texels' areas under `mapping`, or `None` if it has no inverse (or no
+    /// area for a texel on the surface).
+    pub(super) fn new(
+        mapping: std::sync::Arc<dyn SurfaceMapping>,
+        points: &[Option<SurfacePoint>],
+        width: u32,
+        height: u32,
+    ) -> Option<Self> {
+        let texels = f64::from(width) * f64::from(height);
+        let areas = points
+            .par_iter()
+            .map(|p| match p {
+                Some(sp) => mapping
+                    .area_per_uv(sp)
+                    .map(|a| (f64::from(a) / texels) as f32)
+                    .filter(|a| *a > 0.0),
+                None => Some(0.0),
+            })
+            .collect::<Option<Vec<f32>>>()?;
+        let sp = points.iter().flatten().next()?;
+        mapping.texture_coordinates(sp.position, sp.element)?;
+        Some(Self { mapping, areas })
+    }
+}
+
+impl Baker {
+    /// [`Estimator::Footprint`] and [`Estimator::Beams`]: the receiver's photons and beams
+    /// deposited into `out`.
+    pub(super) fn scatter_all(
+        &self,
+        scatter: &Scatter,
+        estimator: Estimator,
+        photon_map: &PhotonMap,
+        out: &mut [f32],
+    ) -> Result<()> {
+        let (width, height) = (self.options.width as usize, self.options.height as usize);
+        let mapping = &*scatter.mapping;
+        let photons = photon_map.photons_on(self.object);
+        let beams = if estimator == Estimator::Beams {
+            photon_map.beams_on(self.object)
+        } else {
+            &[]
+        };
+        let to_texel = |p: Vec3, element: u32| {
+            mapping
+                .texture_coordinates(p, element)
+                .map(|uv| scatter::texel_coordinates(uv, width, height))
+        };
+        let polygons: Vec<scatter::Polygon> = beams
+            .par_iter()
+            .filter_map(|b| {
+                let c = b.corners.map(|c| to_texel(c, b.element));
+                Some(scatter::Polygon {
+                    corners: [c[0]?, c[1]?, c[2]?, c[3]?],
+                    power: b.power,
+                    direction: b.direction,
+                })
+            })
+            .collect();
+        let points: Vec<scatter::Point> = photons
+            .par_iter()
+            .filter_map(|p| {
+                Some(scatter::Point {
+                    at: to_texel(p.position, p.element)?,
+                    power: p.power,
+                    direction: p.direction,
+                })
+            })
+            .collect();
+        let blur = match estimator {
+            Estimator::Footprint => f64::from(self.options.footprint_blur),
+            _ => 0.0,
+        };
+        let brdf = self.receiver.brdf();
+        let constant = brdf.constant();
+        let invalid = std::sync::Mutex::new(None);
+        let eval = |direction: Vec3, n: Vec3| -> Vec3 {
+            if constant.is_some() {
+                return Vec3::ONE;
+            }
+            let f = brdf.eval(direction, n);
+            if !(f.is_finite() && f.min_element() >= 0.0) {
+                invalid.lock().map(|mut v| *v = Some(f)).ok();
+                return Vec3::ZERO;
+            }
+            f
+        };
+        let texels = scatter::Texels {
+            width,
+            height,
+            points: &self.points,
+            areas: &scatter.areas,
+        };
+        // The BRDF's constant already holds the 1 / pi of a Lambertian surface.
+        let scale = self.options.attenuation;
+        scatter::deposit(&polygons, &points, blur, &texels, scale, &eval, out);
+        let f = constant.unwrap_or(Vec3::ONE);
+        if let Some(f) = invalid
+            .into_inner()
+            .ok()
+            .flatten()
+            .or_else(|| (!(f.is_finite() && f.min_element() >= 0.0)).then_some(f))
+        {
+            return Err(Error::InvalidBrdfValue {
+                value: f.to_array(),
+            });
+        }
+        if f != Vec3::ONE {
+            out.par_chunks_mut(3).for_each(|t| {
+                let v = Vec3::from_slice(t) * f;
+                t.copy_from_slice(&v.to_array());
+            });
+        }
+        if out.par_iter().any(|v| !v.is_finite()) {
+            return Err(Error::NonFiniteEstimate);
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,71 @@
+//! The energy correction
+//! ([`BakeOptions::conserve_energy`](super::BakeOptions::conserve_energy)): a gathered texture
+//! scaled per channel so that it integrates over the receiver to the power landed on it.
+
+use glam::Vec3;
+use rayon::prelude::*;
+
+use super::Baker;
+use crate::error::{Error, Result};
+use crate::photon_map::PhotonMap;
+
+impl Baker {
+    /// [`BakeOptions::conserve_energy`](super::BakeOptions::conserve_energy): `out` scaled per
+    /// channel so that it integrates (each texel's value times its area) to the landed power
+    /// times the constant BRDF and the attenuation. Without a constant BRDF or the mapping's
+    /// inverse it does nothing, unless asked for `explicit`ly: then it is an error.
+    pub(super) fn conserve(
+        &self,
+        photon_map: &PhotonMap,
+        out: &mut [f32],
+        explicit: bool,
+    ) -> Result<()> {
+        let (Some(f), Some(scatter)) = (self.receiver.brdf().constant(), self.scatter()) else {
+            if !explicit {
+                return Ok(());
+            }
+            if self.receiver.brdf().constant().is_none() {
+                return Err(Error::InvalidOption {
+                    name: "conserve_energy",
+                    value: 1.0,
+                    reason: "needs a receiver with a diffuse (constant) BRDF",
+                });
+            }
+            return Err(Error::NoInverseMapping {
+                object: self.object.index(),
+                estimator: "conserve_energy",
+            });
+        };
+        let Some(photons) = photon_map.receiver(self.object) else {
+            return Ok(());
+        };
+        let landed = photons.total_power();
+        // Summed in fixed chunks, in order: the same bits at any thread count.
+        let parts: Vec<glam::DVec3> = out
+            .par_chunks(3 * 4096)
+            .zip(scatter.areas.par_chunks(4096))
+            .map(|(t, a)| {
+                t.chunks(3)
+                    .zip(a)
+                    .map(|(t, &a)| Vec3::from_slice(t).as_dvec3() * f64::from(a))
+                    .sum::<glam::DVec3>()
+            })
+            .collect();
+        let integral: glam::DVec3 = parts.iter().sum();
+        let want = landed * (f * self.options.attenuation).as_dvec3();
+        let scale = glam::DVec3::select(
+            integral.cmpgt(glam::DVec3::ZERO),
+            want / integral,
+            glam::DVec3::ONE,
+        )
+        .as_vec3();
+        if !scale.is_finite() {
+            return Err(Error::NonFiniteEstimate);
+        }
+        out.par_chunks_mut(3).for_each(|t| {
+            let v = Vec3::from_slice(t) * scale;
+            t.copy_from_slice(&v.to_array());
+        });
+        Ok(())
+    }
+}
