@@ -9,9 +9,9 @@
 //! within `m = min(reach, h + r_c)` of it, so within `m` of it on each in-plane axis: one query of
 //! the square about the texels' in-plane bounds, widened by `m`, fetches every candidate of the
 //! tile (a square holds a square tile more tightly than the disc of radius `h + m` about `c`, by
-//! up to `pi / 2` in area). They are binned into a small grid in the receiver's plane; each texel then scans only
-//! the cells within its own bound, taking `y` as the texel gathered just before it (one texel
-//! away), and keeps the `k` best. The photons are ranked by the photon map's exact metric (`f64`
+//! up to `pi / 2` in area). They are binned into a small grid in the receiver's plane; each texel
+//! then scans only the cells within its own bound, taking `y` as the texel gathered just before
+//! it (one texel away), and keeps the `k` best. The photons are ranked by the photon map's exact metric (`f64`
 //! distance, then index), so each texel gets exactly the photons an independent query finds, and
 //! their powers are summed so that the order they were found in does not matter (the estimate's
 //! order-free sum): the same bits.

@@ -26,9 +26,8 @@ use glam::{DVec3, Vec3};
 use kiddo::{Chebyshev, SquaredEuclidean};
 
 /// Photons per leaf of the trees: four times kiddo's default, which builds faster (fewer levels
-/// to partition: 3% fewer instructions for the pool's build and bake of 1M photons than 64 per
-/// leaf) and fetches the bake's tiles of candidates as fast, for slower single queries (about 15%
-/// for `nearest` with `k = 16`).
+/// to partition) and fetches the bake's tiles of candidates as fast, for slower single queries
+/// (more photons scanned per leaf visited).
 const BUCKET: usize = 128;
 
 /// kiddo's immutable (balanced) tree of `K`-dimensional `f32` points with `u32` items.

@@ -7,9 +7,9 @@
 use super::*;
 
 /// A photon's rank in a query: its squared distance from the query point and its index on the
-/// receiver packed in one integer, the distance's bits in the high half, the index in the low (no
-/// shifts to pack or unpack). Squared distances are never negative nor NaN, so their bits order
-/// as they do, and the integer order is the order of every query: distance, then index.
+/// receiver packed in one integer, the distance's bits in the high half, the index in the low.
+/// Squared distances are never negative nor NaN, so their bits order as they do, and the integer
+/// order is the order of every query: distance, then index.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub(crate) struct Rank(u128);
 
