@@ -27,8 +27,8 @@ pub enum Estimator {
     Paper,
     /// The paper's gather with the boundary photon given half weight:
     /// `(sum_{i<k} f P_i + f P_k / 2) / (pi r^2)`. For stratified photons (the default jittered
-    /// grid, and smooth refractions of it) this reduces the bias to +0.6% at `k = 16`; for
-    /// uncorrelated (Poisson) photons it halves it. What [`Estimator::Auto`] bakes photons with.
+    /// grid, and smooth refractions of it) this removes most of the bias (`docs/ACCURACY.md`
+    /// measures what is left); for uncorrelated (Poisson) photons it halves it. What [`Estimator::Auto`] bakes photons with.
     BoundaryCorrected,
     /// Fixed-radius density estimation, for speed: every photon within the radius `r`
     /// ([`BakeOptions::splat_radius`]) of a texel adds its power weighted by the 2D Epanechnikov
@@ -73,8 +73,7 @@ pub enum Estimator {
     /// parted ways at the subdivision limit) are added to the texel they land in. The texture
     /// holds exactly the flux of the beams and photons; for flat elements the beams' part is the
     /// exact texel-mean irradiance, converging to it as the cells shrink (on the faceted pool of
-    /// `docs/ACCURACY.md` the error falls about tenfold per tenfold more cells, below 1% from
-    /// 100,000 cells). Cost: the bake is one pass over the beams and photons, each beam clipped
+    /// `docs/ACCURACY.md` measures the error falling with the cell count). Cost: the bake is one pass over the beams and photons, each beam clipped
     /// against the few texels it covers; tracing costs two to three rays per cell where cells
     /// are small beside the elements, more where they are not. A map of photons alone bakes as
     /// [`Estimator::Footprint`] with no blur. Needs the mapping's inverse, as `Footprint`.
@@ -221,7 +220,8 @@ impl BakeOptions {
     /// Whether neighbouring texels share their candidate photons: each tile of 64 x 64 texels
     /// fetches, with one tree query, every photon any of its texels may gather, and each texel
     /// then searches only those (see `docs/ARCHITECTURE.md`). The result is the same bits as
-    /// independent per-texel queries (`false`), several times faster. It applies where the
+    /// independent per-texel queries (`false`), faster (`docs/PERFORMANCE.md` measures by how
+    /// much). It applies where the
     /// receiver's photons lie on one axis-aligned plane and a tile's texels share one normal;
     /// elsewhere texels are gathered one by one. Default `true`.
     #[must_use]
