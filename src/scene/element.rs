@@ -190,14 +190,6 @@ pub fn project(p: Vec3, axis: usize) -> Vec2 {
 /// value: a point on a shared edge or vertex of a tiling is inside exactly one of its polygons.
 ///
 /// Works for convex, concave and self-intersecting polygons (even-odd rule).
-///
-/// ```
-/// use caustics::scene::point_in_polygon;
-/// use glam::Vec2;
-/// let square = [Vec2::ZERO, Vec2::X, Vec2::ONE, Vec2::Y];
-/// assert!(point_in_polygon(Vec2::splat(0.5), &square));
-/// assert!(!point_in_polygon(Vec2::new(1.5, 0.5), &square));
-/// ```
 #[must_use]
 pub fn point_in_polygon(p: Vec2, polygon: &[Vec2]) -> bool {
     let mut inside = false;

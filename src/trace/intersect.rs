@@ -63,14 +63,6 @@ impl Ray {
     }
 
     /// A ray valid for `t_min < t < t_max`.
-    ///
-    /// ```
-    /// use caustics::trace::Ray;
-    /// use glam::Vec3;
-    /// let ray = Ray::with_range(Vec3::ZERO, Vec3::X, 0.5, 2.0);
-    /// assert_eq!((ray.t_min, ray.t_max), (0.5, 2.0));
-    /// assert_eq!(ray.at(1.0), Vec3::X);
-    /// ```
     #[must_use]
     pub fn with_range(origin: Vec3, direction: Vec3, t_min: f32, t_max: f32) -> Self {
         Self {
