@@ -70,6 +70,7 @@ pub mod bake;
 pub mod brdf;
 pub mod color;
 mod error;
+mod geometry;
 pub mod photon_map;
 pub mod progress;
 pub mod sampling;

@@ -2,16 +2,21 @@
 //!
 //! Every random number is a pure function of `(seed, index, dimension)`, never of a thread's
 //! state, so a parallel run gives the same bits whatever the scheduling and thread count
-//! (the approach of pbrt-v4's indexed samplers). This module is a leaf: it depends on nothing else
-//! of the crate.
+//! (the approach of pbrt-v4's indexed samplers). It depends on nothing else of the crate but the
+//! leaf `geometry` module, which holds the mix.
+
+use crate::geometry::GOLDEN_GAMMA;
 
 /// The SplitMix64 finaliser: a bijective 64-bit mix with full avalanche.
+///
+/// ```
+/// use caustics::sampling::mix64;
+/// assert_eq!(mix64(0x9e37_79b9_7f4a_7c15), 0xe220_a839_7b1d_cdaf); // SplitMix64's first output
+/// ```
 #[inline]
 #[must_use]
-pub fn mix64(mut z: u64) -> u64 {
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
+pub fn mix64(z: u64) -> u64 {
+    crate::geometry::mix64(z)
 }
 
 /// A uniform number in `[0, 1)` for sample `index`, coordinate `dimension`, under `seed`.
@@ -34,7 +39,7 @@ pub fn uniform(seed: u64, index: u64, dimension: u32) -> f32 {
 /// The part of [`uniform`] that depends on the seed alone, computed once for many indices.
 #[inline]
 pub(crate) fn hash_seed(seed: u64) -> u64 {
-    mix64(seed ^ 0x9e37_79b9_7f4a_7c15)
+    mix64(seed ^ GOLDEN_GAMMA)
 }
 
 /// [`uniform`] from the seed's [`hash_seed`]: the same value.

@@ -12,6 +12,7 @@
 use glam::{DVec2, DVec3, Vec2, Vec3};
 use rayon::prelude::*;
 
+use crate::geometry::{SmallPolygon, counting_sort};
 use crate::scene::SurfacePoint;
 
 /// Rows of a band.
@@ -101,79 +102,6 @@ fn axis_weights(x: f64, blur: f64, n: usize, mut f: impl FnMut(usize, f64)) {
     }
 }
 
-/// A convex polygon of at most 12 corners.
-#[derive(Clone, Copy)]
-struct Poly {
-    n: usize,
-    p: [DVec2; 12],
-}
-
-impl Poly {
-    fn new(corners: &[DVec2]) -> Self {
-        let mut p = [DVec2::ZERO; 12];
-        p[..corners.len()].copy_from_slice(corners);
-        Self {
-            n: corners.len(),
-            p,
-        }
-    }
-
-    fn corners(&self) -> &[DVec2] {
-        &self.p[..self.n]
-    }
-
-    /// The part with `coordinate(p) >= at` (`keep_above`) or `<= at`.
-    fn clip(&self, axis: usize, at: f64, keep_above: bool) -> Self {
-        let mut out = Self {
-            n: 0,
-            p: [DVec2::ZERO; 12],
-        };
-        let inside = |p: DVec2| {
-            if keep_above {
-                p[axis] >= at
-            } else {
-                p[axis] <= at
-            }
-        };
-        let c = self.corners();
-        for i in 0..c.len() {
-            let (a, b) = (c[i], c[(i + 1) % c.len()]);
-            let (ia, ib) = (inside(a), inside(b));
-            if ia && out.n < 12 {
-                out.p[out.n] = a;
-                out.n += 1;
-            }
-            if ia != ib && out.n < 12 {
-                let t = (at - a[axis]) / (b[axis] - a[axis]);
-                let mut q = a + (b - a) * t;
-                q[axis] = at;
-                out.p[out.n] = q;
-                out.n += 1;
-            }
-        }
-        out
-    }
-
-    /// Twice the signed area (shoelace).
-    fn twice_area(&self) -> f64 {
-        let c = self.corners();
-        let mut s = 0.0;
-        for i in 0..c.len() {
-            let (a, b) = (c[i], c[(i + 1) % c.len()]);
-            s += a.perp_dot(b);
-        }
-        s
-    }
-
-    fn bounds(&self) -> (DVec2, DVec2) {
-        self.corners()
-            .iter()
-            .fold((DVec2::INFINITY, DVec2::NEG_INFINITY), |(lo, hi), &c| {
-                (lo.min(c), hi.max(c))
-            })
-    }
-}
-
 /// Calls `f(column, row, fraction)` for each texel of rows `rows` (and columns `0..width`) the
 /// polygon covers, with the fraction of the polygon's area inside it (exact coverage by
 /// clipping). A polygon of no area puts everything in the texel of its centroid.
@@ -184,7 +112,7 @@ fn cover(
     rows: (usize, usize),
     mut f: impl FnMut(usize, usize, f64),
 ) {
-    let poly = Poly::new(corners);
+    let poly = SmallPolygon::new(corners);
     let total = poly.twice_area().abs();
     let (lo, hi) = poly.bounds();
     let in_one = lo.x.floor() == hi.x.floor() && lo.y.floor() == hi.y.floor();
@@ -208,9 +136,9 @@ fn cover(
     let row_hi = (hi.y.floor().min(rows.1 as f64)) as usize;
     for row in row_lo..=row_hi {
         let strip = poly
-            .clip(1, row as f64, true)
-            .clip(1, (row + 1) as f64, false);
-        if strip.n < 3 {
+            .clip_axis(1, row as f64, true)
+            .clip_axis(1, (row + 1) as f64, false);
+        if strip.corners().len() < 3 {
             continue;
         }
         let (slo, shi) = strip.bounds();
@@ -221,9 +149,9 @@ fn cover(
         }
         for col in c0 as usize..=c1 as usize {
             let piece = strip
-                .clip(0, col as f64, true)
-                .clip(0, (col + 1) as f64, false);
-            if piece.n < 3 {
+                .clip_axis(0, col as f64, true)
+                .clip_axis(0, (col + 1) as f64, false);
+            if piece.corners().len() < 3 {
                 continue;
             }
             let a = piece.twice_area().abs();
@@ -265,27 +193,12 @@ pub(super) fn deposit(
         .map(|p| polygon_rows(p, height))
         .collect();
     ranges.par_extend(points.par_iter().map(|p| Some(point_rows(p, blur, height))));
-    let mut starts = vec![0usize; bands + 1];
-    for &(lo, hi) in ranges.iter().flatten() {
-        for b in lo / BAND..=hi / BAND {
-            starts[b + 1] += 1;
-        }
-    }
-    for b in 0..bands {
-        starts[b + 1] += starts[b];
-    }
-    let mut fill = starts.clone();
-    let mut lists = vec![0u32; starts[bands]];
-    for (index, (lo, hi)) in ranges
-        .iter()
-        .enumerate()
-        .filter_map(|(i, r)| r.map(|r| (i, r)))
-    {
-        for b in lo / BAND..=hi / BAND {
-            lists[fill[b]] = index as u32;
-            fill[b] += 1;
-        }
-    }
+    let (starts, lists) = counting_sort(bands, ranges.len(), |i| {
+        ranges[i]
+            .map(|(lo, hi)| lo / BAND..=hi / BAND)
+            .into_iter()
+            .flatten()
+    });
     out.par_chunks_mut(width * 3 * BAND)
         .enumerate()
         .for_each(|(band, rows_out)| {

@@ -2,6 +2,8 @@
 
 use glam::Vec3;
 
+use crate::geometry::SLAB_WIDENING;
+
 /// An axis-aligned box, `min <= max` per axis when not empty.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Aabb {
@@ -105,13 +107,12 @@ impl Aabb {
         let near = Vec3::select(nan, Vec3::NEG_INFINITY, t_a.min(t_b));
         let far = Vec3::select(nan, Vec3::INFINITY, t_a.max(t_b));
         // Conservative against rounding (after Ize 2013, as in pbrt-v4): each computed t is
-        // within gamma(3) of the exact one, so both ends are widened by 2 gamma(3): a ray that
+        // within gamma(3) of the exact one, so both ends are widened by 2 gamma(3) (`SLAB_WIDENING`): a ray that
         // truly touches the box is never culled, even exactly along a face, an edge or a corner,
         // and an entry parameter is never later than the exact one.
-        const GAMMA2: f32 = 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
         let widen = |x: f32, dir: f32| {
             if x.is_finite() {
-                x + dir * x.abs() * GAMMA2
+                x + dir * x.abs() * SLAB_WIDENING
             } else {
                 x
             }

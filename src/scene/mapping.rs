@@ -6,6 +6,8 @@ use std::fmt::Debug;
 
 use glam::{Vec2, Vec3};
 
+use crate::geometry::counting_sort;
+
 use super::element::{dominant_axis, point_in_polygon, project};
 use super::object::Object;
 
@@ -136,35 +138,16 @@ impl ExtentsMapping {
             cell_start: Vec::new(),
             cell_items: Vec::new(),
         };
-        // Bin the elements: count, prefix-sum, fill.
-        let cells = grid * grid;
-        let mut counts = vec![0usize; cells + 1];
+        // Bin the elements: each into the cells its box covers.
         let ranges: Vec<_> = boxes
             .iter()
             .map(|&(bmin, bmax)| (mapping.cell_of(bmin), mapping.cell_of(bmax)))
             .collect();
-        for &((x0, y0), (x1, y1)) in &ranges {
-            for y in y0..=y1 {
-                for x in x0..=x1 {
-                    counts[y * grid + x + 1] += 1;
-                }
-            }
-        }
-        for c in 0..cells {
-            counts[c + 1] += counts[c];
-        }
-        let mut fill = counts.clone();
-        let mut items = vec![0u32; counts[cells]];
-        for (e, &((x0, y0), (x1, y1))) in ranges.iter().enumerate() {
-            for y in y0..=y1 {
-                for x in x0..=x1 {
-                    let slot = &mut fill[y * grid + x];
-                    items[*slot] = e as u32;
-                    *slot += 1;
-                }
-            }
-        }
-        mapping.cell_start = counts;
+        let (starts, items) = counting_sort(grid * grid, ranges.len(), |e| {
+            let ((x0, y0), (x1, y1)) = ranges[e];
+            (y0..=y1).flat_map(move |y| (x0..=x1).map(move |x| y * grid + x))
+        });
+        mapping.cell_start = starts;
         mapping.cell_items = items;
         mapping
     }

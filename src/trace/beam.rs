@@ -18,6 +18,9 @@ use super::path::{self, Fate, FirstRay, Observer, Structures, on_axis_plane};
 use super::{GridWork, Hit, Photon, Ray, RaySpace, SceneLayer, TraceOptions};
 use crate::Rgb;
 use crate::error::Result;
+use crate::geometry::{
+    clip_convex, convex_polygon, mix_into, near_outline, turns_one_way, twice_area,
+};
 use crate::progress::Progress;
 use crate::scene::{EmissionGrid, Material, ObjectId, Scene, project};
 
@@ -338,7 +341,7 @@ struct Seen<'a> {
 
 impl Observer for Seen<'_> {
     fn hit(&mut self, hit: &Hit) {
-        self.key = mix(
+        self.key = mix_into(
             self.key,
             (u64::from(hit.object.0) << 32) | u64::from(hit.element),
         );
@@ -352,14 +355,6 @@ impl Observer for Seen<'_> {
         }
         self.arena.push(*hit);
     }
-}
-
-/// Mixes `value` into the path hash `key` (a SplitMix64 step).
-fn mix(key: u64, value: u64) -> u64 {
-    let mut z = (key ^ value).wrapping_add(0x9e37_79b9_7f4a_7c15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
 }
 
 /// The key's last value for each way a path ends.
@@ -403,7 +398,7 @@ impl<I: Prepared> Tracer<'_, I> {
         let path = (start, arena.len() as u32 - start);
         let ended = |fate: u64| End {
             path,
-            key: mix(key, fate),
+            key: mix_into(key, fate),
             stored: false,
             position: Vec3::ZERO,
             direction: Vec3::ZERO,
@@ -706,73 +701,9 @@ impl<I: Prepared> Tracer<'_, I> {
     }
 }
 
-/// Twice the signed area of a polygon (shoelace).
-fn twice_area(p: &[glam::DVec2]) -> f64 {
-    let mut s = 0.0;
-    for i in 0..p.len() {
-        s += p[i].perp_dot(p[(i + 1) % p.len()]);
-    }
-    s
-}
-
-/// `subject` clipped by the convex polygon `clip` (either orientation) into `out` (`spare` is
-/// scratch); `false` if `clip` is not convex.
-fn clip_convex(
-    subject: &[glam::DVec2],
-    clip: &[glam::DVec2],
-    out: &mut Vec<glam::DVec2>,
-    spare: &mut Vec<glam::DVec2>,
-) -> bool {
-    out.clear();
-    let orientation = twice_area(clip).signum();
-    if orientation == 0.0 {
-        return true;
-    }
-    let m = clip.len();
-    for i in 0..m {
-        let (a, b, c) = (clip[i], clip[(i + 1) % m], clip[(i + 2) % m]);
-        if (b - a).perp_dot(c - b) * orientation < 0.0 {
-            return false;
-        }
-    }
-    out.extend_from_slice(subject);
-    for i in 0..m {
-        let (a, b) = (clip[i], clip[(i + 1) % m]);
-        let side = |p: glam::DVec2| (b - a).perp_dot(p - a) * orientation;
-        std::mem::swap(out, spare);
-        out.clear();
-        for j in 0..spare.len() {
-            let (p, q) = (spare[j], spare[(j + 1) % spare.len()]);
-            let (sp, sq) = (side(p), side(q));
-            if sp >= 0.0 {
-                out.push(p);
-            }
-            if (sp >= 0.0) != (sq >= 0.0) {
-                out.push(p + (q - p) * (sp / (sp - sq)));
-            }
-        }
-        if out.is_empty() {
-            break;
-        }
-    }
-    true
-}
-
 /// `true` if `p` is inside the convex or concave `polygon` or within rounding of its outline.
 fn on_or_in(p: Vec2, polygon: &[Vec2]) -> bool {
-    if crate::scene::point_in_polygon(p, polygon) {
-        return true;
-    }
-    let scale = polygon
-        .iter()
-        .fold(p.abs().max_element(), |m, c| m.max(c.abs().max_element()));
-    let tolerance = 64.0 * f32::EPSILON * scale.max(f32::MIN_POSITIVE);
-    (0..polygon.len()).any(|i| {
-        let (a, b) = (polygon[i], polygon[(i + 1) % polygon.len()]);
-        let ab = b - a;
-        let t = ((p - a).dot(ab) / ab.length_squared().max(f32::MIN_POSITIVE)).clamp(0.0, 1.0);
-        (a + ab * t).distance(p) <= tolerance
-    })
+    crate::scene::point_in_polygon(p, polygon) || near_outline(p, polygon)
 }
 
 /// `true` if every ray took the same path.
@@ -782,35 +713,11 @@ fn same(ends: &[End]) -> bool {
 }
 
 /// `true` if the quadrilateral `corners` on element `element` of `object` is convex and turns
-/// one way (a fold, where the beam crosses a caustic, is not).
+/// one way (a fold, where the beam crosses a caustic, is not), seen along the element's dominant
+/// axis.
 fn convex(corners: &[Vec3; 4], object: &crate::scene::Object, element: u32) -> bool {
     let axis = object.elements()[element as usize].dominant_axis();
-    let p = corners.map(|c| project(c, axis));
-    let turn = |i: usize| {
-        let (a, b, c) = (p[i], p[(i + 1) % 4], p[(i + 2) % 4]);
-        (b - a).perp_dot(c - b)
-    };
-    let t = [turn(0), turn(1), turn(2), turn(3)];
-    t.iter().all(|&x| x > 0.0) || t.iter().all(|&x| x < 0.0)
-}
-
-/// `true` if `c` goes around a convex polygon (a triangle repeating its third corner, or a point
-/// or segment, included): every turn is the same way, up to rounding.
-fn convex_polygon(c: &[Vec3; 4]) -> bool {
-    let c = c.map(|v| v.as_dvec3());
-    let turns =
-        [0, 1, 2, 3].map(|i| (c[(i + 1) % 4] - c[i]).cross(c[(i + 2) % 4] - c[(i + 1) % 4]));
-    // The largest turn sets the way; the others' rounding: the corners' (`f32`) rounding times the
-    // edges' length, times the largest turn's.
-    let way = turns
-        .iter()
-        .copied()
-        .max_by(|a, b| a.length_squared().total_cmp(&b.length_squared()))
-        .unwrap_or(glam::DVec3::ZERO);
-    let scale = c.iter().fold(0.0f64, |m, v| m.max(v.abs().max_element()));
-    let edge = (0..4).fold(0.0f64, |m, i| m.max((c[(i + 1) % 4] - c[i]).length()));
-    let tolerance = 16.0 * f64::from(f32::EPSILON) * scale * edge * way.length();
-    turns.iter().all(|t| t.dot(way) >= -tolerance)
+    turns_one_way(&corners.map(|c| project(c, axis)))
 }
 
 /// The beam of rays `e` (which took one path) over `corners`, carrying `fraction` of a cell.

@@ -596,15 +596,10 @@ impl Grid {
     }
 }
 
-/// An element's corners projected along the grid's axis, for the exact overlap test of the
-/// build: a convex polygon, or `None` (a polygon that is not convex, or flat in projection),
-/// which keeps every cell under the element's box.
-pub(crate) struct Shape {
-    /// Each edge's start corner and outward normal, and the number of edges.
-    edges: Option<([(glam::DVec2, glam::DVec2); 4], usize)>,
-    /// The growth of the polygon: the padding of [`element_bounds`] for corners off the plane.
-    margin: f64,
-}
+// The exact overlap test of the build: an element's corners projected along the grid's axis, a
+// convex polygon grown by the padding of `element_bounds` for corners off the plane (or a shape
+// that keeps every cell under the element's box).
+pub(crate) use crate::geometry::Shape;
 
 impl Shape {
     /// The shape of element `element` of `object` projected along `axis`; `bounds` is its
@@ -621,110 +616,13 @@ impl Shape {
             .max(f64::from((bounds.max - corner_box.max).max_element()))
             .max(0.0);
         if vertices.len() > 4 {
-            return Self {
-                edges: None,
-                margin,
-            };
+            return Self::everything(margin);
         }
         let mut c = [glam::DVec2::ZERO; 4];
         for (c, &v) in c.iter_mut().zip(vertices) {
             *c = project(object.positions()[v as usize], axis).as_dvec2();
         }
         Self::polygon(&c[..vertices.len()], margin)
-    }
-
-    /// The polygon of corners `c` (three or four) grown by `margin`, or a shape that meets
-    /// every rectangle if it is not convex, or flat.
-    pub(crate) fn polygon(c: &[glam::DVec2], margin: f64) -> Self {
-        let k = c.len();
-        if !(3..=4).contains(&k) {
-            return Self {
-                edges: None,
-                margin,
-            };
-        }
-        // Convex with every turn the same way (and none flat), else no filtering.
-        let mut sign = 0f64;
-        for i in 0..k {
-            let (a, b, d) = (c[i], c[(i + 1) % k], c[(i + 2) % k]);
-            let turn = (b - a).perp_dot(d - b);
-            if turn == 0.0 || (sign != 0.0 && turn.signum() != sign) {
-                return Self {
-                    edges: None,
-                    margin,
-                };
-            }
-            sign = turn.signum();
-        }
-        let mut edges = [(glam::DVec2::ZERO, glam::DVec2::ZERO); 4];
-        for i in 0..k {
-            let (a, b) = (c[i], c[(i + 1) % k]);
-            // Outward normal of edge a -> b.
-            let e = b - a;
-            edges[i] = (a, glam::DVec2::new(e.y, -e.x) * sign);
-        }
-        Self {
-            edges: Some((edges, k)),
-            margin,
-        }
-    }
-
-    /// The extent along the first axis of the polygon grown by `margin` (a square's Minkowski
-    /// sum) within the band `y0 <= y <= y1`, or `None` if it misses the band; everything for a
-    /// shape that keeps every cell.
-    pub(crate) fn row_span(&self, y0: f64, y1: f64) -> Option<(f64, f64)> {
-        let Some((edges, k)) = &self.edges else {
-            return Some((f64::NEG_INFINITY, f64::INFINITY));
-        };
-        let m = self.margin;
-        let (y0, y1) = (y0 - m, y1 + m);
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        // The polygon is convex: its part within the band reaches farthest on its boundary, so
-        // the extent is that of its edges clipped to the band.
-        for i in 0..*k {
-            let (a, b) = (edges[i].0, edges[(i + 1) % k].0);
-            // Plain comparisons (the corners are finite): cheaper than `min` and `max`.
-            let (ya, yb) = if a.y < b.y { (a.y, b.y) } else { (b.y, a.y) };
-            let c0 = if ya > y0 { ya } else { y0 };
-            let c1 = if yb < y1 { yb } else { y1 };
-            if c0 > c1 {
-                continue;
-            }
-            let xs = if a.y == b.y {
-                [a.x, b.x]
-            } else {
-                [c0, c1].map(|y| a.x + (b.x - a.x) * ((y - a.y) / (b.y - a.y)))
-            };
-            for x in xs {
-                if x < lo {
-                    lo = x;
-                }
-                if x > hi {
-                    hi = x;
-                }
-            }
-        }
-        (lo <= hi).then_some((lo - m, hi + m))
-    }
-
-    /// `false` only if the polygon grown by `margin` (a square's Minkowski sum) misses the
-    /// rectangle `[x0, y0, x1, y1]`: some edge's line has the whole rectangle strictly outside.
-    #[cfg(test)]
-    fn meets(&self, [x0, y0, x1, y1]: [f64; 4]) -> bool {
-        let Some((edges, k)) = &self.edges else {
-            return true;
-        };
-        let m = self.margin;
-        let (x0, y0, x1, y1) = (x0 - m, y0 - m, x1 + m, y1 + m);
-        for &(a, n) in &edges[..*k] {
-            // The rectangle's corner furthest inside.
-            let x = if n.x > 0.0 { x0 } else { x1 };
-            let y = if n.y > 0.0 { y0 } else { y1 };
-            if n.x * (x - a.x) + n.y * (y - a.y) > 0.0 {
-                return false;
-            }
-        }
-        true
     }
 }
 
@@ -785,51 +683,5 @@ mod tests {
         // Its top and bottom sum to twice its outline, within the overlap the test allows.
         assert!((sum - 2.0).abs() < 1e-4, "{sum}");
         assert!(Grid::build(&closed, 0).is_none());
-    }
-
-    /// The rows' extents hold every rectangle the grown polygon meets (the separating-axis test),
-    /// for random triangles and quads, so the build lists every cell a hit needs.
-    #[test]
-    fn row_spans_hold_every_rectangle_the_shape_meets() {
-        let mut seed = 7u64;
-        let mut next = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
-        for case in 0..400 {
-            let k = 3 + case % 2;
-            let centre = glam::DVec2::new(next() * 4.0, next() * 4.0);
-            // A convex polygon: corners at increasing angles.
-            let mut angles: Vec<f64> = (0..k).map(|_| next() * std::f64::consts::TAU).collect();
-            angles.sort_by(f64::total_cmp);
-            let corners: Vec<glam::DVec2> = angles
-                .iter()
-                .map(|a| centre + glam::DVec2::new(a.cos(), a.sin()) * (0.2 + next()))
-                .collect();
-            let margin = 0.05 * next();
-            let shape = Shape::polygon(&corners, margin);
-            let (lo, hi) = corners.iter().fold(
-                (glam::DVec2::INFINITY, glam::DVec2::NEG_INFINITY),
-                |(lo, hi), &c| (lo.min(c), hi.max(c)),
-            );
-            for _ in 0..40 {
-                let (x0, y0) = (next() * 6.0 - 1.0, next() * 6.0 - 1.0);
-                let (x1, y1) = (x0 + 0.3 * next(), y0 + 0.3 * next());
-                // The edges' separating axes, and the axes' (the build's box range).
-                let boxed = x0 <= hi.x + margin
-                    && lo.x - margin <= x1
-                    && y0 <= hi.y + margin
-                    && lo.y - margin <= y1;
-                if boxed && shape.meets([x0, y0, x1, y1]) {
-                    let span = shape.row_span(y0, y1);
-                    assert!(
-                        span.is_some_and(|(lo, hi)| lo <= x1 + 1e-12 && x0 - 1e-12 <= hi),
-                        "case {case}: [{x0}, {x1}] x [{y0}, {y1}] outside {span:?}"
-                    );
-                }
-            }
-        }
     }
 }

@@ -21,6 +21,7 @@ use super::intersect::{ElementTest, Hit, Ray};
 use super::optics::{Refraction, refract};
 use super::packed::element_deviation;
 use super::two_level::TwoLevel;
+use crate::geometry::{Axes, extent};
 use crate::scene::{EmissionGrid, Material, ObjectId, Scene, project};
 
 /// At most this many grid cells are searched for an element's neighbours along its direction;
@@ -274,12 +275,6 @@ impl<'a> Onward<'a> {
     }
 }
 
-/// The box of 2D points `p` (`lo`, `hi`).
-fn extent(p: &[DVec2]) -> (DVec2, DVec2) {
-    let (x, y) = (along(p, DVec2::X), along(p, DVec2::Y));
-    (DVec2::new(x.0, y.0), DVec2::new(x.1, y.1))
-}
-
 /// The element's corners' box.
 fn element_box(object: &crate::scene::Object, e: usize) -> (Vec3, Vec3) {
     let mut lo = Vec3::INFINITY;
@@ -290,67 +285,4 @@ fn element_box(object: &crate::scene::Object, e: usize) -> (Vec3, Vec3) {
         hi = hi.max(p);
     }
     (lo, hi)
-}
-
-/// A convex polygon's outward unit edge normals and its extent along each.
-struct Axes {
-    normals: [DVec2; 4],
-    extents: [(f64, f64); 4],
-    count: usize,
-}
-
-/// The unit normal of edge `i` of polygon `p` (zero for a degenerate edge).
-fn normal(p: &[DVec2], i: usize) -> DVec2 {
-    let e = p[(i + 1) % p.len()] - p[i];
-    DVec2::new(e.y, -e.x).normalize_or_zero()
-}
-
-/// The extent of the points `p` along `n`.
-fn along(p: &[DVec2], n: DVec2) -> (f64, f64) {
-    // Plain comparisons (the corners are finite): cheaper than `min` and `max`.
-    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-    for c in p {
-        let x = n.dot(*c);
-        if x < lo {
-            lo = x;
-        }
-        if x > hi {
-            hi = x;
-        }
-    }
-    (lo, hi)
-}
-
-impl Axes {
-    fn new(shape: &[DVec2]) -> Self {
-        let mut axes = Self {
-            normals: [DVec2::ZERO; 4],
-            extents: [(0.0, 0.0); 4],
-            count: shape.len().min(4),
-        };
-        for i in 0..axes.count {
-            axes.normals[i] = normal(shape, i);
-            axes.extents[i] = along(shape, axes.normals[i]);
-        }
-        axes
-    }
-
-    /// `true` if the convex polygon `shape` (whose axes these are) shrunk by three
-    /// `tolerance`s and the convex polygon `other` grown by one do not meet: some edge normal of
-    /// either (unit) puts `other` at least `tolerance` short of `shape` on one side. Every point
-    /// of `shape` shrunk by `m` lies at least `m` past any line supporting `shape`, so that gap
-    /// leaves the two a `tolerance` apart. `false` for anything not finite or degenerate.
-    fn separate(&self, shape: &[DVec2], other: &[DVec2], tolerance: f64) -> bool {
-        let apart = |(s0, s1): (f64, f64), (o0, o1): (f64, f64)| {
-            s0 - o1 >= -tolerance || o0 - s1 >= -tolerance
-        };
-        let own = (0..self.count).any(|i| {
-            let n = self.normals[i];
-            n != DVec2::ZERO && apart(self.extents[i], along(other, n))
-        });
-        own || (0..other.len()).any(|i| {
-            let n = normal(other, i);
-            n != DVec2::ZERO && apart(along(shape, n), along(other, n))
-        })
-    }
 }

@@ -1,0 +1,240 @@
+//! Clipping polygons by half-planes (Sutherland-Hodgman): a polygon by a convex polygon's edges,
+//! and a small polygon by axis-aligned lines.
+//!
+//! The two are kept apart on purpose: the axis-aligned clip puts the new corners exactly on the
+//! line (their clipped coordinate is the line's), which a rasteriser cutting a polygon into
+//! texels relies on, while the general clip computes every coordinate of a new corner from the
+//! edge's two sides.
+
+use glam::DVec2;
+
+use super::area::twice_area;
+use super::convex::turn;
+
+/// `subject` clipped by the convex polygon `clip` (either orientation) into `out` (`spare` is
+/// scratch); `false` if `clip` is not convex. A point on an edge's line counts as inside it; a
+/// `clip` of no area counts as counter-clockwise (the sign of `0.0` is positive), which leaves
+/// at most the part of `subject` on its line, of no area.
+pub(crate) fn clip_convex(
+    subject: &[DVec2],
+    clip: &[DVec2],
+    out: &mut Vec<DVec2>,
+    spare: &mut Vec<DVec2>,
+) -> bool {
+    out.clear();
+    let orientation = twice_area(clip).signum();
+    let m = clip.len();
+    if (0..m).any(|i| turn(clip, i) * orientation < 0.0) {
+        return false;
+    }
+    out.extend_from_slice(subject);
+    for i in 0..m {
+        let (a, b) = (clip[i], clip[(i + 1) % m]);
+        let side = |p: DVec2| (b - a).perp_dot(p - a) * orientation;
+        std::mem::swap(out, spare);
+        out.clear();
+        for j in 0..spare.len() {
+            let (p, q) = (spare[j], spare[(j + 1) % spare.len()]);
+            let (sp, sq) = (side(p), side(q));
+            if sp >= 0.0 {
+                out.push(p);
+            }
+            if (sp >= 0.0) != (sq >= 0.0) {
+                out.push(p + (q - p) * (sp / (sp - sq)));
+            }
+        }
+        if out.is_empty() {
+            break;
+        }
+    }
+    true
+}
+
+/// A polygon of at most [`SmallPolygon::CAPACITY`] corners, kept by value, clipped by
+/// axis-aligned lines.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SmallPolygon {
+    n: usize,
+    p: [DVec2; SmallPolygon::CAPACITY],
+}
+
+impl SmallPolygon {
+    /// The most corners kept: clipping a convex quadrilateral by four lines (a texel) leaves at
+    /// most eight. Corners past this are dropped.
+    pub(crate) const CAPACITY: usize = 12;
+
+    /// The polygon of `corners` (at most [`Self::CAPACITY`]).
+    pub(crate) fn new(corners: &[DVec2]) -> Self {
+        let mut p = [DVec2::ZERO; Self::CAPACITY];
+        p[..corners.len()].copy_from_slice(corners);
+        Self {
+            n: corners.len(),
+            p,
+        }
+    }
+
+    /// Its corners, in order.
+    pub(crate) fn corners(&self) -> &[DVec2] {
+        &self.p[..self.n]
+    }
+
+    /// The part with `p[axis] >= at` (`keep_above`) or `p[axis] <= at`, its new corners exactly
+    /// on the line.
+    pub(crate) fn clip_axis(&self, axis: usize, at: f64, keep_above: bool) -> Self {
+        let mut out = Self {
+            n: 0,
+            p: [DVec2::ZERO; Self::CAPACITY],
+        };
+        let inside = |p: DVec2| {
+            if keep_above {
+                p[axis] >= at
+            } else {
+                p[axis] <= at
+            }
+        };
+        let c = self.corners();
+        for i in 0..c.len() {
+            let (a, b) = (c[i], c[(i + 1) % c.len()]);
+            let (ia, ib) = (inside(a), inside(b));
+            if ia && out.n < Self::CAPACITY {
+                out.p[out.n] = a;
+                out.n += 1;
+            }
+            if ia != ib && out.n < Self::CAPACITY {
+                let t = (at - a[axis]) / (b[axis] - a[axis]);
+                let mut q = a + (b - a) * t;
+                q[axis] = at;
+                out.p[out.n] = q;
+                out.n += 1;
+            }
+        }
+        out
+    }
+
+    /// Twice its signed area ([`twice_area`]).
+    pub(crate) fn twice_area(&self) -> f64 {
+        twice_area(self.corners())
+    }
+
+    /// The box of its corners (`lo`, `hi`).
+    pub(crate) fn bounds(&self) -> (DVec2, DVec2) {
+        self.corners()
+            .iter()
+            .fold((DVec2::INFINITY, DVec2::NEG_INFINITY), |(lo, hi), &c| {
+                (lo.min(c), hi.max(c))
+            })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::testing::{convex, depth, samples};
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The grid of points both polygons' boxes cover.
+    fn over(a: &[DVec2], b: &[DVec2]) -> impl Iterator<Item = DVec2> {
+        let (lo, hi) = a
+            .iter()
+            .chain(b)
+            .fold((DVec2::INFINITY, DVec2::NEG_INFINITY), |(lo, hi), &c| {
+                (lo.min(c), hi.max(c))
+            });
+        samples(lo, hi, 48)
+    }
+
+    #[test]
+    fn a_square_clipped_by_a_square() {
+        let unit = [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)].map(|(x, y)| DVec2::new(x, y));
+        let moved = unit.map(|c| c + DVec2::splat(0.5));
+        let (mut out, mut spare) = (Vec::new(), Vec::new());
+        assert!(clip_convex(&unit, &moved, &mut out, &mut spare));
+        assert!((twice_area(&out) - 0.5).abs() < 1e-15);
+        // Clockwise clip polygons clip the same.
+        let mut clockwise = moved;
+        clockwise.reverse();
+        assert!(clip_convex(&unit, &clockwise, &mut out, &mut spare));
+        assert!((twice_area(&out) - 0.5).abs() < 1e-15);
+        // Apart: nothing left.
+        let far = unit.map(|c| c + DVec2::splat(3.0));
+        assert!(clip_convex(&unit, &far, &mut out, &mut spare));
+        assert!(out.len() < 3 || twice_area(&out).abs() < 1e-15);
+        // A clip of no area leaves nothing of any area; a concave one is refused.
+        assert!(clip_convex(
+            &unit,
+            &[DVec2::ZERO, DVec2::X, DVec2::X * 2.0],
+            &mut out,
+            &mut spare
+        ));
+        assert_eq!(twice_area(&out), 0.0);
+        let dart = [(0.0, 0.0), (2.0, 1.0), (0.0, 2.0), (0.5, 1.0)].map(|(x, y)| DVec2::new(x, y));
+        assert!(!clip_convex(&unit, &dart, &mut out, &mut spare));
+    }
+
+    #[test]
+    fn axis_clips_put_new_corners_on_the_line() {
+        let tri = SmallPolygon::new(&[
+            DVec2::new(0.1, 0.2),
+            DVec2::new(7.9, 3.3),
+            DVec2::new(2.2, 6.7),
+        ]);
+        let strip = tri.clip_axis(1, 1.0, true).clip_axis(1, 2.0, false);
+        for c in strip.corners() {
+            assert!((1.0..=2.0).contains(&c.y), "{c}");
+        }
+        assert!(strip.corners().iter().any(|c| c.y == 1.0));
+        assert!(strip.corners().iter().any(|c| c.y == 2.0));
+        let (lo, hi) = strip.bounds();
+        assert!(lo.y == 1.0 && hi.y == 2.0);
+        // The strips of every row add up to the whole.
+        let total: f64 = (0..7)
+            .map(|r| {
+                tri.clip_axis(1, r as f64, true)
+                    .clip_axis(1, (r + 1) as f64, false)
+                    .twice_area()
+            })
+            .sum();
+        assert!((total - tri.twice_area()).abs() < 1e-12, "{total}");
+    }
+
+    proptest! {
+        /// A point well inside or well outside both polygons is in the clipped polygon exactly
+        /// when it is in both; the clipped polygon's area is the sampled area of the overlap.
+        #[test]
+        fn clipping_is_the_intersection(
+            subject in prop_oneof![convex(3), convex(6)],
+            b in convex(4),
+        ) {
+            let (mut out, mut spare) = (Vec::new(), Vec::new());
+            prop_assert!(clip_convex(&subject, &b, &mut out, &mut spare));
+            for p in over(&subject, &b) {
+                let both = depth(&subject, p).min(depth(&b, p));
+                if both.abs() < 1e-9 {
+                    continue;
+                }
+                let kept = out.len() >= 3 && depth(&out, p) > 0.0;
+                prop_assert_eq!(kept, both > 0.0, "{}", p);
+            }
+        }
+
+        /// Clipping by an axis-aligned line keeps exactly the points on its side.
+        #[test]
+        fn axis_clipping_is_the_half_plane(
+            c in convex(4),
+            at in -4.0..4.0f64,
+            axis in 0usize..2,
+            keep_above: bool,
+        ) {
+            let part = SmallPolygon::new(&c).clip_axis(axis, at, keep_above);
+            let kept_side = |p: DVec2| if keep_above { p[axis] - at } else { at - p[axis] };
+            for p in over(&c, &c) {
+                let inside = depth(&c, p).min(kept_side(p));
+                if inside.abs() < 1e-9 {
+                    continue;
+                }
+                let kept = part.corners().len() >= 3 && depth(part.corners(), p) > 0.0;
+                prop_assert_eq!(kept, inside > 0.0, "{}", p);
+            }
+        }
+    }
+}
