@@ -1,0 +1,253 @@
+//! Beams: the flux between neighbouring rays of a light's grid, followed as one.
+//!
+//! Each cell of a light's [`EmissionGrid`] is bounded by four corner rays. Where the four take the
+//! same path (meet the same elements in the same order and land on the same element of a
+//! receiver), the cell's flux lands on the quadrilateral their landing points span: for flat
+//! elements and a directional light every refraction maps the parallel beam affinely, so the
+//! footprint is exactly that parallelogram and the flux is spread evenly over it. Cells whose
+//! corners part ways are cut into triangles, split exactly at the edges of the elements they
+//! straddle where that applies, subdivided otherwise, down to a limit; what is left at the limit
+//! is traced as photons.
+//!
+//! Here: the [`Beam`] and its validation, and [`trace_beams`]'s runs of grids; the beam tracer of
+//! one grid (corner rays, cells, subdivision) is in `tracer.rs`, the exact split of a triangle at
+//! its first elements in `split.rs`.
+
+mod split;
+mod tracer;
+
+use glam::Vec3;
+
+use super::intersect::Prepared;
+use super::path::Structures;
+use super::{GridWork, Hit, Photon, SceneLayer, TraceOptions};
+use crate::Rgb;
+use crate::error::Result;
+use crate::geometry::convex_polygon;
+use crate::progress::Progress;
+use crate::scene::{EmissionGrid, ObjectId, Scene};
+
+/// The flux of one cell (or part of a cell) of a light's grid of rays, landed on a receiver
+/// element and spread evenly over the polygon `corners`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Beam {
+    /// The receiver it landed on.
+    pub object: ObjectId,
+    /// The element of that receiver.
+    pub element: u32,
+    /// The footprint on the element, corner after corner around it; a triangle repeats its
+    /// third corner.
+    pub corners: [Vec3; 4],
+    /// Its power, W per RGB channel.
+    pub power: Rgb,
+    /// Its unit direction of travel when it landed (the mean of its corner rays').
+    pub direction: Vec3,
+}
+
+impl Beam {
+    /// The footprint's area (of its polygon, in the scene's units squared).
+    #[must_use]
+    pub fn area(&self) -> f32 {
+        let c = &self.corners;
+        let twice = (c[1] - c[0]).cross(c[2] - c[0]) + (c[2] - c[0]).cross(c[3] - c[0]);
+        0.5 * twice.length()
+    }
+}
+
+/// What [`trace_beams`] made of the light's flux.
+#[derive(Clone, Debug, Default, PartialEq)]
+#[non_exhaustive]
+pub struct BeamTrace {
+    /// The beams, in emission order (cell by cell, row by row).
+    pub beams: Vec<Beam>,
+    /// The photons of the parts of cells still parting ways at the subdivision limit, each
+    /// carrying its part's flux, in emission order.
+    pub photons: Vec<Photon>,
+    /// Cells of the lights' grids.
+    pub cells: usize,
+    /// Rays traced in all (corners, subdivisions and photons).
+    pub rays: usize,
+    /// Total power emitted, W per channel.
+    pub emitted_power: Rgb,
+    /// Total power of the beams and photons, W per channel: what landed on receivers.
+    pub stored_power: Rgb,
+}
+
+/// Cell rows traced together: the grain of parallel work.
+const BAND: usize = 8;
+
+/// The largest [`TraceOptions::beam_subdivisions`].
+pub const MAX_SUBDIVISIONS: u32 = 8;
+
+/// Traces the flux of every light as beams: the beam counterpart of
+/// [`trace_photons`](super::trace_photons), for [`Estimator::Beams`](crate::bake::Estimator::Beams).
+///
+/// [`TraceOptions::photons`] is the number of grid cells (shared between the lights as for
+/// photons); each cell's four corner rays are traced as photons are (Fresnel, the objects'
+/// transmittance, total internal reflection, [`TraceOptions::normals`], up to
+/// [`TraceOptions::max_depth`] events; jitter does not apply). A cell whose corners take the same
+/// path onto one receiver element becomes one [`Beam`] over the quadrilateral they span, with the
+/// cell's power times the mean of the corners' transmittances. Otherwise the cell is cut along the
+/// diagonal that keeps more of it whole, and a triangle whose corners still part ways is split
+/// exactly where it can be: clipped, on the emission plane, by the elements its rays meet first,
+/// each piece carried along its element's path onto its exact footprint (with a few more rays to
+/// find elements no corner met, and one from each piece's centroid to check its path). Where it
+/// cannot (a corner's path diverging after its first element, an element in front shadowing
+/// another, a footprint over a receiver's edge), the triangle is split in four, up to
+/// [`TraceOptions::beam_subdivisions`] times; a triangle left at the limit sends one photon from
+/// its centroid with its share of the flux. Light that escapes, is absorbed, or reaches a
+/// receiver directly is not stored, as for photons.
+///
+/// For flat elements ([`Normals::Flat`](super::Normals::Flat)) a beam's footprint and power are
+/// exact: the irradiance it deposits is the exact irradiance, provided no element smaller than a
+/// cell lies between its corners. With interpolated normals the footprint is the polygon of the
+/// corners, exact as the cells shrink.
+///
+/// Deterministic: the same scene and options give the same bits at any thread count.
+///
+/// Flat water over a floor, light straight down: the floor under the water gets the transmitted
+/// irradiance `T E` exactly, its radiance `T E / pi`:
+///
+/// ```
+/// use caustics::bake::{bake_texture, BakeOptions};
+/// use caustics::photon_map::PhotonMap;
+/// use caustics::scene::{surfaces, DirectionalLight, Material, Scene};
+/// use caustics::trace::{fresnel_transmittance, trace_beams, TraceOptions};
+/// use glam::{Vec2, Vec3};
+/// # fn main() -> caustics::Result<()> {
+/// let mut scene = Scene::new();
+/// let (lo, hi) = (Vec2::splat(-1.0), Vec2::splat(1.0));
+/// scene.add_object(surfaces::rectangle(lo, hi, 1.0, Material::refractive(1.33)?)?);
+/// let floor = scene.add_object(surfaces::rectangle(lo, hi, 0.0, Material::receiver())?);
+/// scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(1000.0))?);
+///
+/// let traced = trace_beams(&scene, &TraceOptions::default().photons(10_000))?;
+/// let map = PhotonMap::build_beams(traced)?;
+/// let texture = bake_texture(&scene, floor, &map, &BakeOptions::default().resolution(32, 32))?;
+///
+/// let exact = fresnel_transmittance(1.0, 1.0, 1.0, 1.33) * 1000.0 / std::f32::consts::PI;
+/// let centre = texture.texel(16, 16).x;
+/// assert!((centre / exact - 1.0).abs() < 1e-4, "{centre} vs {exact}");
+/// # Ok(()) }
+/// ```
+///
+/// # Errors
+/// As [`trace_photons`](super::trace_photons).
+pub fn trace_beams(scene: &Scene, options: &TraceOptions) -> Result<BeamTrace> {
+    trace_beams_impl(scene, options, None)
+}
+
+/// [`trace_beams`], reporting to `progress` (cells traced of the total) and stopping with
+/// [`Error::Cancelled`](crate::Error::Cancelled) soon after [`Progress::cancel`].
+///
+/// # Errors
+/// As [`trace_beams`], and [`Error::Cancelled`](crate::Error::Cancelled).
+pub fn trace_beams_with_progress(
+    scene: &Scene,
+    options: &TraceOptions,
+    progress: &Progress,
+) -> Result<BeamTrace> {
+    trace_beams_impl(scene, options, Some(progress))
+}
+
+fn trace_beams_impl(
+    scene: &Scene,
+    options: &TraceOptions,
+    progress: Option<&Progress>,
+) -> Result<BeamTrace> {
+    let Some(grids) = super::light_grids(scene, options, progress)? else {
+        return Ok(BeamTrace::default());
+    };
+    let mut out = BeamTrace::default();
+    let mut layer = SceneLayer::default();
+    let mut emitted = glam::DVec3::ZERO;
+    for (run, single) in super::runs(scene, options, &grids) {
+        if let Some(p) = progress {
+            p.check()?;
+        }
+        for (grid, _) in run {
+            let work = BeamWork {
+                scene,
+                options,
+                grid,
+                progress,
+            };
+            // A grid with structures of its own is a run of one: it is the one they serve.
+            let bands = layer.with(scene, options, single, work)?;
+            out.cells += grid.len();
+            emitted += grid.photon_power().as_dvec3() * grid.len() as f64;
+            for band in bands {
+                out.beams.extend_from_slice(&band.beams);
+                out.photons.extend_from_slice(&band.photons);
+                out.rays += band.rays;
+            }
+        }
+    }
+    out.emitted_power = emitted.as_vec3();
+    // Summed in f64, as for photons.
+    let stored = out
+        .beams
+        .iter()
+        .map(|b| b.power.as_dvec3())
+        .sum::<glam::DVec3>()
+        + out
+            .photons
+            .iter()
+            .map(|p| p.power.as_dvec3())
+            .sum::<glam::DVec3>();
+    out.stored_power = stored.as_vec3();
+    Ok(out)
+}
+
+/// One band's beams, photons and ray count, and scratch buffers.
+#[derive(Default)]
+struct Band {
+    beams: Vec<Beam>,
+    photons: Vec<Photon>,
+    rays: usize,
+    clip: Vec<glam::DVec2>,
+    piece: Vec<glam::DVec2>,
+    spare: Vec<glam::DVec2>,
+    /// The refractive hits of every ray of the band, each ray's in a range.
+    arena: Vec<Hit>,
+}
+
+/// Tracing the beams of one grid.
+struct BeamWork<'a> {
+    scene: &'a Scene,
+    options: &'a TraceOptions,
+    grid: &'a EmissionGrid,
+    progress: Option<&'a Progress>,
+}
+
+impl GridWork for BeamWork<'_> {
+    type Output = Result<Vec<Band>>;
+
+    fn run<I: Prepared>(self, structures: Structures<'_, I>) -> Self::Output {
+        tracer::trace_grid(
+            self.scene,
+            structures,
+            self.options,
+            self.grid,
+            self.progress,
+        )
+    }
+}
+
+/// Checks a beam given by hand: what [`PhotonMap::with_beams`](crate::photon_map::PhotonMap)
+/// accepts.
+pub(crate) fn invalid_reason(beam: &Beam) -> Option<&'static str> {
+    if !beam.corners.iter().all(|c| c.is_finite()) {
+        return Some("a corner is not finite");
+    }
+    if !(beam.power.is_finite() && beam.power.min_element() >= 0.0) {
+        return Some("its power is not finite and non-negative");
+    }
+    if !(beam.direction.is_finite() && beam.direction != Vec3::ZERO) {
+        return Some("its direction is not finite and non-zero");
+    }
+    if !convex_polygon(&beam.corners) {
+        return Some("its corners do not go around a convex polygon");
+    }
+    None
+}

@@ -1,0 +1,240 @@
+//! The exact split of a triangle of a cell whose corners part ways at their first element: the
+//! triangle clipped, on the emission plane, by the projections of the first elements its rays
+//! meet, each piece carried along its element's path onto its exact footprint.
+
+use glam::{Vec2, Vec3};
+
+use super::tracer::{Corner, Tracer};
+use super::{Band, Beam};
+use crate::geometry::{clip_convex, near_outline, twice_area};
+use crate::scene::{Material, ObjectId, point_in_polygon, project};
+use crate::trace::interface::interface;
+use crate::trace::intersect::Prepared;
+use crate::trace::path::on_axis_plane;
+use crate::trace::{Hit, Normals};
+
+/// Where [`Tracer::split_exactly`] probes a triangle for the elements its corners did not meet,
+/// in barycentric coordinates: the edges' midpoints and thirds, the centroid.
+const PROBES: [[f32; 3]; 10] = [
+    [0.5, 0.5, 0.0],
+    [0.0, 0.5, 0.5],
+    [0.5, 0.0, 0.5],
+    [1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0],
+    [2.0 / 3.0, 1.0 / 3.0, 0.0],
+    [1.0 / 3.0, 2.0 / 3.0, 0.0],
+    [0.0, 2.0 / 3.0, 1.0 / 3.0],
+    [0.0, 1.0 / 3.0, 2.0 / 3.0],
+    [1.0 / 3.0, 0.0, 2.0 / 3.0],
+    [2.0 / 3.0, 0.0, 1.0 / 3.0],
+];
+
+/// The largest part of a triangle, uncovered by the pieces of the elements found in it, that is
+/// given to the pieces rather than subdivided for.
+const SLIVER: f64 = 0.01;
+
+/// The most corners of a piece of a triangle clipped by an element.
+const MAX_PIECE: usize = 16;
+
+impl<I: Prepared> Tracer<'_, I> {
+    /// Splits triangle `t` (of `fraction` of a cell), whose corners part ways at their first
+    /// element, exactly: the triangle is clipped, on the emission plane, by the projection of
+    /// each first element its rays meet; each piece's path is that of the rays that met its
+    /// element (which must agree, with one more ray from the piece's centroid: an element in
+    /// front shadowing part of the piece would change it), and its corners are carried along
+    /// that path plane by plane, giving the piece's exact footprint for flat elements. Where the
+    /// pieces leave part of the triangle to an element no corner met, the triangle is probed
+    /// with a few more rays and clipped again. `false` (nothing added) where that does not apply: no ray meeting a
+    /// refractive element, rays through one element taking different paths after it, a first
+    /// element that is not convex, or pieces that still leave more than a sliver uncovered while
+    /// every ray met an element.
+    pub(super) fn split_exactly(&self, t: &[Corner; 3], fraction: f32, band: &mut Band) -> bool {
+        let mut rays = [t[0]; 3 + PROBES.len()];
+        rays[..3].copy_from_slice(t);
+        match self.pieces(t, &rays[..3], fraction, band) {
+            Some(true) => return true,
+            Some(false) => {}
+            None => return false,
+        }
+        // The pieces leave part of the triangle to elements no corner met: probe it for them,
+        // and try once more.
+        for (ray, [a, b, c]) in rays[3..].iter_mut().zip(PROBES) {
+            band.rays += 1;
+            *ray = self.corner_at(t[0].0 * a + t[1].0 * b + t[2].0 * c, &mut band.arena);
+        }
+        self.pieces(t, &rays, fraction, band) == Some(true)
+    }
+
+    /// The beams of triangle `t` clipped by the projections of the first elements of `rays`
+    /// (its corners, and perhaps probes): `Some(true)` with the beams added, `Some(false)`
+    /// (nothing added) if the pieces leave part of the triangle uncovered while every ray met an
+    /// element, `None` (nothing added) if the exact split does not apply.
+    fn pieces(
+        &self,
+        t: &[Corner; 3],
+        rays: &[Corner],
+        fraction: f32,
+        band: &mut Band,
+    ) -> Option<bool> {
+        let tri = [t[0].0.as_dvec2(), t[1].0.as_dvec2(), t[2].0.as_dvec2()];
+        let tri_area = twice_area(&tri).abs();
+        if !(tri_area > 0.0) {
+            return None;
+        }
+        // Whether a ray met no refractive element: then the part the pieces leave is light that
+        // misses them.
+        let missed = rays.iter().any(|(_, e)| e.first.is_none());
+        let mark = band.beams.len();
+        let mut covered = 0.0;
+        let mut any = false;
+        for (i, (_, ray)) in rays.iter().enumerate() {
+            let Some((object, element)) = ray.first else {
+                continue;
+            };
+            if rays[..i].iter().any(|(_, e)| e.first == ray.first) {
+                continue; // that element's piece is done
+            }
+            any = true;
+            // Every ray through the element must take the same path after it.
+            if rays[i + 1..]
+                .iter()
+                .any(|(_, e)| e.first == ray.first && e.key != ray.key)
+            {
+                band.beams.truncate(mark);
+                return None;
+            }
+            let o = &self.scene.objects()[object.index()];
+            band.clip.clear();
+            band.clip
+                .extend(o.element_vertices(element as usize).iter().map(|&v| {
+                    self.grid
+                        .grid_coordinates(o.positions()[v as usize])
+                        .as_dvec2()
+                }));
+            if !clip_convex(&tri, &band.clip, &mut band.piece, &mut band.spare)
+                || band.piece.len() > MAX_PIECE
+            {
+                band.beams.truncate(mark);
+                return None;
+            }
+            let piece = &band.piece;
+            let area = twice_area(piece).abs();
+            if piece.len() < 3 || !(area > 0.0) {
+                continue;
+            }
+            let centroid = piece.iter().copied().sum::<glam::DVec2>() / piece.len() as f64;
+            let c = centroid.as_vec2();
+            band.rays += 1;
+            let (_, check) = self.corner(c.x, c.y, &mut band.arena);
+            if check.first != ray.first || check.key != ray.key {
+                band.beams.truncate(mark);
+                return None;
+            }
+            let piece = &band.piece;
+            covered += area;
+            if !ray.stored {
+                continue;
+            }
+            let path = &band.arena[ray.path.0 as usize..(ray.path.0 + ray.path.1) as usize];
+            // The footprint must lie on the receiver's element: a piece wider than the rays
+            // through it could hang over the element's edge.
+            let receiver = &self.scene.objects()[ray.object.index()];
+            let axis = receiver.elements()[ray.element as usize].dominant_axis();
+            let outline = receiver.projected_corners(ray.element as usize);
+            let mut landed = [Vec3::ZERO; MAX_PIECE];
+            for (l, q) in landed.iter_mut().zip(piece.iter()) {
+                match self.carry(*q, path, ray.object, ray.element) {
+                    Some(p) if on_or_in(project(p, axis), outline) => *l = p,
+                    _ => {
+                        band.beams.truncate(mark);
+                        return None;
+                    }
+                }
+            }
+            // The piece's flux, fanned into quadrilaterals (convex, as the piece) by their share
+            // of its area on the emission plane: the map is affine, so the shares are the same
+            // on the receiver.
+            let power = ray.power * (fraction * (area / tri_area) as f32);
+            let n = piece.len();
+            // Interpolated normals bend the map: a quadrilateral could fold, a triangle cannot.
+            let step = if self.options.normals == Normals::Flat {
+                2
+            } else {
+                1
+            };
+            let mut k = 1;
+            while k + 1 < n {
+                let j = (k + step).min(n - 1);
+                let share = twice_area(&[piece[0], piece[k], piece[k + 1], piece[j]]).abs() / area;
+                band.beams.push(Beam {
+                    object: ray.object,
+                    element: ray.element,
+                    corners: [landed[0], landed[k], landed[k + 1], landed[j]],
+                    power: power * share as f32,
+                    direction: ray.direction,
+                });
+                k += step;
+            }
+        }
+        // Pieces that overlap mean elements that overlap as the light sees them: one shadows
+        // another, which the clipping does not know.
+        if !any || covered > tri_area * (1.0 + 1e-9) {
+            band.beams.truncate(mark);
+            return None;
+        }
+        if missed {
+            return Some(true);
+        }
+        if covered < tri_area * (1.0 - SLIVER) {
+            band.beams.truncate(mark);
+            return Some(false);
+        }
+        // A sliver of an element no ray met (a corner of a neighbour) may be left: its flux goes
+        // to the pieces, in proportion.
+        if covered < tri_area {
+            let scale = (tri_area / covered) as f32;
+            for beam in &mut band.beams[mark..] {
+                beam.power *= scale;
+            }
+        }
+        Some(true)
+    }
+
+    /// The ray from grid coordinates `q` carried along `path` (the refractive hits of a ray
+    /// near it) plane by plane, onto the plane of the receiver's `element`: where it lands, or
+    /// `None` if a plane is parallel to it.
+    fn carry(&self, q: glam::DVec2, path: &[Hit], object: ObjectId, element: u32) -> Option<Vec3> {
+        let mut origin = self.grid.point(q.x as f32, q.y as f32);
+        let mut direction = self.grid.direction();
+        let mut power = Vec3::ONE;
+        let plane_hit = |origin: Vec3, direction: Vec3, object: ObjectId, element: u32| {
+            let e = &self.scene.objects()[object.index()].elements()[element as usize];
+            let n = e.normal();
+            let denominator = n.dot(direction);
+            let t = -(n.dot(origin) + e.offset()) / denominator;
+            (t.is_finite()).then(|| (t, origin + direction * t))
+        };
+        for hit in path {
+            let (t, position) = plane_hit(origin, direction, hit.object, hit.element)?;
+            let o = &self.scene.objects()[hit.object.index()];
+            let Material::Refractive(medium) = o.material() else {
+                return None;
+            };
+            let at = Hit {
+                t,
+                position,
+                object: hit.object,
+                element: hit.element,
+            };
+            direction = interface(o, at, direction, medium, self.options, &mut power);
+            origin = position;
+        }
+        let (_, landed) = plane_hit(origin, direction, object, element)?;
+        let e = &self.scene.objects()[object.index()].elements()[element as usize];
+        Some(on_axis_plane(landed, e))
+    }
+}
+
+/// `true` if `p` is inside the convex or concave `polygon` or within rounding of its outline.
+fn on_or_in(p: Vec2, polygon: &[Vec2]) -> bool {
+    point_in_polygon(p, polygon) || near_outline(p, polygon)
+}

@@ -1,0 +1,301 @@
+//! The beam tracer: a grid's corner rays followed through the path loop and hashed by the
+//! elements they meet, each cell made a beam where its corners agree, cut into triangles and
+//! subdivided where they do not, and the photons left at the subdivision limit.
+
+use glam::{Vec2, Vec3};
+use rayon::prelude::*;
+
+use super::{BAND, Band, Beam};
+use crate::Rgb;
+use crate::error::Result;
+use crate::geometry::{mix_into, turns_one_way};
+use crate::progress::Progress;
+use crate::scene::{EmissionGrid, Object, ObjectId, Scene, project};
+use crate::trace::intersect::Prepared;
+use crate::trace::path::{self, Fate, FirstRay, Observer, Structures};
+use crate::trace::{Hit, Photon, Ray, RaySpace, TraceOptions};
+
+/// Where one ray of a grid ended.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct End {
+    /// The path: a hash of every element met, in order, and of how it ended. Equal paths have
+    /// equal keys.
+    pub(super) key: u64,
+    /// Landed on a receiver after at least one specular event.
+    pub(super) stored: bool,
+    pub(super) position: Vec3,
+    pub(super) direction: Vec3,
+    pub(super) power: Rgb,
+    pub(super) object: ObjectId,
+    pub(super) element: u32,
+    /// The first element met, if it was refractive.
+    pub(super) first: Option<(ObjectId, u32)>,
+    /// Its refractive hits: `arena[path.0..path.0 + path.1]` of its band.
+    pub(super) path: (u32, u32),
+}
+
+/// A corner of a cell or triangle: its grid coordinates and where its ray ended.
+pub(super) type Corner = (Vec2, End);
+
+/// The beam tracer of one grid: the scene, the structures that find its rays' hits, and the
+/// grid's ray space.
+pub(super) struct Tracer<'a, I> {
+    pub(super) scene: &'a Scene,
+    structures: Structures<'a, I>,
+    pub(super) options: &'a TraceOptions,
+    pub(super) grid: &'a EmissionGrid,
+    space: RaySpace,
+    inv: Vec3,
+}
+
+/// The beams and photons of `grid`, band of rows by band in parallel.
+pub(super) fn trace_grid<I: Prepared>(
+    scene: &Scene,
+    structures: Structures<'_, I>,
+    options: &TraceOptions,
+    grid: &EmissionGrid,
+    progress: Option<&Progress>,
+) -> Result<Vec<Band>> {
+    let direction = grid.direction();
+    let tracer = Tracer {
+        scene,
+        structures,
+        options,
+        grid,
+        space: RaySpace::new(&Ray::new(grid.point(0.0, 0.0), direction)),
+        inv: direction.recip(),
+    };
+    let (nu, nv) = grid.dims();
+    (0..nv.div_ceil(BAND))
+        .into_par_iter()
+        .map(|b| {
+            if let Some(p) = progress {
+                p.check()?;
+            }
+            let rows = b * BAND..((b + 1) * BAND).min(nv);
+            let mut band = Band::default();
+            // The corner rays of the band's cells, row by row.
+            let mut corners = Vec::with_capacity((nu + 1) * (rows.len() + 1));
+            for j in rows.start..=rows.end {
+                for i in 0..=nu {
+                    corners.push(tracer.corner(i as f32, j as f32, &mut band.arena));
+                }
+            }
+            band.rays += corners.len();
+            for j in 0..rows.len() {
+                for i in 0..nu {
+                    let at = |di: usize, dj: usize| corners[(j + dj) * (nu + 1) + i + di];
+                    tracer.cell([at(0, 0), at(1, 0), at(1, 1), at(0, 1)], &mut band);
+                }
+            }
+            if let Some(p) = progress {
+                p.advance((rows.len() * nu) as u64);
+            }
+            Ok(band)
+        })
+        .collect()
+}
+
+/// What a corner ray's path leaves behind: the hash of every element it meets, its refractive
+/// hits, and its first hit if that was refractive.
+struct Seen<'a> {
+    key: u64,
+    arena: &'a mut Vec<Hit>,
+    first: Option<(ObjectId, u32)>,
+}
+
+impl Observer for Seen<'_> {
+    fn hit(&mut self, hit: &Hit) {
+        self.key = mix_into(
+            self.key,
+            (u64::from(hit.object.0) << 32) | u64::from(hit.element),
+        );
+    }
+
+    fn refracted(&mut self, hit: &Hit) {
+        // Every hit before a refracted one was refracted too (a receiver ends the path): the
+        // first refracted hit is the path's first hit.
+        if self.first.is_none() {
+            self.first = Some((hit.object, hit.element));
+        }
+        self.arena.push(*hit);
+    }
+}
+
+/// The key's last value for each way a path ends.
+const ESCAPED: u64 = 1 << 62;
+const DIRECT: u64 = 2 << 62;
+const ENDED: u64 = 3 << 62;
+
+impl<I: Prepared> Tracer<'_, I> {
+    /// The ray from grid coordinates `(a, b)`, followed to its end, its hits kept in `arena`.
+    pub(super) fn corner(&self, a: f32, b: f32, arena: &mut Vec<Hit>) -> Corner {
+        (Vec2::new(a, b), self.follow((a, b), arena))
+    }
+
+    /// Follows the grid's ray from grid coordinates `ab` through the one path loop, as
+    /// [`trace_photons`](crate::trace::trace_photons) follows a photon, hashing the elements it meets.
+    fn follow(&self, ab: (f32, f32), arena: &mut Vec<Hit>) -> End {
+        let start = arena.len() as u32;
+        let origin = self.grid.point(ab.0, ab.1);
+        let first = FirstRay {
+            space: self.space.moved_to(origin),
+            inv: self.inv,
+            grid_coordinates: ab,
+        };
+        let mut seen = Seen {
+            key: 0,
+            arena,
+            first: None,
+        };
+        let ray = Ray::new(origin, self.grid.direction());
+        let power = self.grid.photon_power();
+        let fate = path::follow(
+            self.scene,
+            self.structures,
+            self.options,
+            ray,
+            first,
+            power,
+            &mut seen,
+        );
+        let Seen { key, arena, first } = seen;
+        let path = (start, arena.len() as u32 - start);
+        let ended = |fate: u64| End {
+            path,
+            key: mix_into(key, fate),
+            stored: false,
+            position: Vec3::ZERO,
+            direction: Vec3::ZERO,
+            power: Vec3::ZERO,
+            object: ObjectId(0),
+            element: 0,
+            first,
+        };
+        match fate {
+            Fate::Stored(p) => End {
+                key,
+                stored: true,
+                position: p.position,
+                direction: p.direction,
+                power: p.power,
+                object: p.object,
+                element: p.element,
+                first,
+                path,
+            },
+            Fate::Escaped => ended(ESCAPED),
+            Fate::Direct => ended(DIRECT),
+            Fate::TooDeep | Fate::Absorbed => ended(ENDED),
+        }
+    }
+
+    /// One cell, its corners in order around it.
+    fn cell(&self, c: [Corner; 4], band: &mut Band) {
+        let e = c.map(|(_, e)| e);
+        if same(&e) {
+            if !e[0].stored {
+                return;
+            }
+            let corners = e.map(|e| e.position);
+            if convex(
+                &corners,
+                &self.scene.objects()[e[0].object.index()],
+                e[0].element,
+            ) {
+                band.beams.push(beam(&e, corners, 1.0));
+                return;
+            }
+        }
+        // Cut along the diagonal that leaves more of the cell whole.
+        let whole = |a: usize, b: usize, d: usize| usize::from(same(&[e[a], e[b], e[d]]));
+        let (first, second) = if whole(0, 1, 2) + whole(0, 2, 3) >= whole(0, 1, 3) + whole(1, 2, 3)
+        {
+            ([c[0], c[1], c[2]], [c[0], c[2], c[3]])
+        } else {
+            ([c[0], c[1], c[3]], [c[1], c[2], c[3]])
+        };
+        self.triangle(first, 0, 0.5, band);
+        self.triangle(second, 0, 0.5, band);
+    }
+
+    /// A triangle of `fraction` of a cell, subdivided `level` times so far.
+    fn triangle(&self, t: [Corner; 3], level: u32, fraction: f32, band: &mut Band) {
+        let e = t.map(|(_, e)| e);
+        if same(&e) {
+            if e[0].stored {
+                let p = e.map(|e| e.position);
+                band.beams
+                    .push(beam(&e, [p[0], p[1], p[2], p[2]], fraction));
+            }
+            return;
+        }
+        if self.split_exactly(&t, fraction, band) {
+            return;
+        }
+        if level < self.options.beam_subdivisions {
+            let mut mid = |a: usize, b: usize| {
+                band.rays += 1;
+                self.corner_at((t[a].0 + t[b].0) * 0.5, &mut band.arena)
+            };
+            let (m01, m12, m20) = (mid(0, 1), mid(1, 2), mid(2, 0));
+            let quarter = fraction * 0.25;
+            for child in [
+                [t[0], m01, m20],
+                [m01, t[1], m12],
+                [m20, m12, t[2]],
+                [m01, m12, m20],
+            ] {
+                self.triangle(child, level + 1, quarter, band);
+            }
+            return;
+        }
+        band.rays += 1;
+        let (_, end) = self.corner_at((t[0].0 + t[1].0 + t[2].0) / 3.0, &mut band.arena);
+        if end.stored {
+            band.photons.push(Photon {
+                position: end.position,
+                direction: end.direction,
+                power: end.power * fraction,
+                object: end.object,
+                element: end.element,
+            });
+        }
+    }
+
+    pub(super) fn corner_at(&self, at: Vec2, arena: &mut Vec<Hit>) -> Corner {
+        self.corner(at.x, at.y, arena)
+    }
+}
+
+/// `true` if every ray took the same path.
+fn same(ends: &[End]) -> bool {
+    ends.iter()
+        .all(|e| e.key == ends[0].key && e.stored == ends[0].stored)
+}
+
+/// `true` if the quadrilateral `corners` on element `element` of `object` is convex and turns
+/// one way (a fold, where the beam crosses a caustic, is not), seen along the element's dominant
+/// axis.
+fn convex(corners: &[Vec3; 4], object: &Object, element: u32) -> bool {
+    let axis = object.elements()[element as usize].dominant_axis();
+    turns_one_way(&corners.map(|c| project(c, axis)))
+}
+
+/// The beam of rays `e` (which took one path) over `corners`, carrying `fraction` of a cell.
+fn beam<const N: usize>(e: &[End; N], corners: [Vec3; 4], fraction: f32) -> Beam {
+    let n = N as f32;
+    let power = e.iter().map(|e| e.power).sum::<Vec3>() * (fraction / n);
+    let direction = e
+        .iter()
+        .map(|e| e.direction)
+        .sum::<Vec3>()
+        .normalize_or(e[0].direction);
+    Beam {
+        object: e[0].object,
+        element: e[0].element,
+        corners,
+        power,
+        direction,
+    }
+}
