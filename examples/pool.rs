@@ -24,7 +24,7 @@ use caustics::bake::{BakeOptions, Baker, CausticTexture, ToneMap};
 use caustics::photon_map::PhotonMap;
 use caustics::progress::Progress;
 use caustics::scene::Material;
-use caustics::trace::{Normals, TraceOptions, trace_photons_with_progress};
+use caustics::trace::{Normals, TraceOptions, trace_photons};
 use glam::Vec3;
 
 const USAGE: &str = "usage: pool [--photons N] [--size TEXELS] [--grid QUADS] [--out DIR]";
@@ -54,7 +54,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .normals(Normals::Interpolated);
     let progress = Arc::new(Progress::new());
     let bar = common::progress_bar("tracing", Arc::clone(&progress));
-    let traced = trace_photons_with_progress(&pool.scene, &options, &progress);
+    let traced = trace_photons(&pool.scene, &options.progress(&progress));
     bar.finish();
     let (stored, stats) = traced?.into_parts();
     let t_trace = t.elapsed();

@@ -1,8 +1,8 @@
 //! Progress and cancellation of long work (tracing, baking), shared with another thread.
 //!
-//! A leaf module. A [`Progress`] is handed by reference to
-//! [`trace_photons_with_progress`](crate::trace::trace_photons_with_progress) or
-//! [`Baker::bake_with_progress`](crate::bake::Baker::bake_with_progress); another thread may poll
+//! A leaf module. A [`Progress`] is handed by reference to tracing, as an option
+//! ([`TraceOptions::progress`](crate::trace::TraceOptions::progress), for photons and beams), or
+//! to [`Baker::bake_with_progress`](crate::bake::Baker::bake_with_progress); another thread may poll
 //! [`Progress::fraction`] and call [`Progress::cancel`], after which the work stops soon and returns
 //! [`Error::Cancelled`](crate::Error::Cancelled), never a partial result.
 //!

@@ -22,7 +22,7 @@ mod tests;
 mod two_level;
 
 pub(crate) use beam::invalid_reason as beam_invalid_reason;
-pub use beam::{Beam, BeamTrace, MAX_SUBDIVISIONS, trace_beams, trace_beams_with_progress};
+pub use beam::{Beam, BeamTrace, MAX_SUBDIVISIONS, trace_beams};
 pub(crate) use bvh::Bvh;
 pub use intersect::ElementTest;
 pub(crate) use intersect::{BruteForce, Hit, Ray, RaySpace};
@@ -163,47 +163,16 @@ impl From<PhotonTrace> for Vec<Photon> {
 /// A scene with no refractive object (or none the light sees) gives no photons.
 ///
 /// Deterministic: photon `i`'s path depends only on the scene, the options and `i`, so the result
-/// is the same bits at any rayon thread count.
+/// is the same bits at any rayon thread count. With [`TraceOptions::progress`], the photons traced
+/// are reported, and a cancellation stops the trace.
 ///
 /// # Errors
 /// [`Error::ZeroPhotons`], [`Error::TooManyPhotons`], [`Error::InvalidOption`] for a zero
 /// `max_depth`, [`Error::NoLight`] for a scene without lights, [`Error::NonFinitePower`] for a
-/// light whose photons' power would overflow.
+/// light whose photons' power would overflow, [`Error::Cancelled`] once the options' progress
+/// is cancelled.
 pub fn trace_photons(scene: &Scene, options: &TraceOptions) -> Result<PhotonTrace> {
-    trace(scene, options, None)
-}
-
-/// [`trace_photons`], reporting to `progress` (photons traced of the total) and
-/// stopping with [`Error::Cancelled`] soon after [`Progress::cancel`]: no partial result is
-/// returned. The photons are the same bits as without a progress.
-///
-/// ```
-/// use caustics::progress::Progress;
-/// use caustics::scene::{surfaces, DirectionalLight, Material, Scene};
-/// use caustics::trace::{trace_photons_with_progress, TraceOptions};
-/// use glam::{Vec2, Vec3};
-/// # fn main() -> caustics::Result<()> {
-/// let mut scene = Scene::new();
-/// scene.add_object(surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 1.0, Material::refractive(1.33)?)?);
-/// scene.add_object(surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 0.0, Material::receiver())?);
-/// scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::ONE)?);
-/// let progress = Progress::new();
-/// let photons = trace_photons_with_progress(&scene, &TraceOptions::default(), &progress)?.photons;
-/// assert_eq!(progress.fraction(), 1.0);
-/// progress.cancel();
-/// let cancelled = trace_photons_with_progress(&scene, &TraceOptions::default(), &progress);
-/// assert!(matches!(cancelled, Err(caustics::Error::Cancelled)));
-/// # Ok(()) }
-/// ```
-///
-/// # Errors
-/// As [`trace_photons`], and [`Error::Cancelled`].
-pub fn trace_photons_with_progress(
-    scene: &Scene,
-    options: &TraceOptions,
-    progress: &Progress,
-) -> Result<PhotonTrace> {
-    trace(scene, options, Some(progress))
+    trace(scene, options, options.progress)
 }
 
 /// Photons traced per block: the grain of parallel work, progress and cancellation.
@@ -262,7 +231,7 @@ fn trace(
 /// Tracing the photons of a run of grids.
 struct PhotonWork<'a> {
     scene: &'a Scene,
-    options: &'a TraceOptions,
+    options: &'a TraceOptions<'a>,
     run: &'a [(EmissionGrid, u64)],
     progress: Option<&'a Progress>,
 }

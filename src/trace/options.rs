@@ -4,6 +4,7 @@
 use super::beam::MAX_SUBDIVISIONS;
 use super::intersect::ElementTest;
 use crate::error::{Error, Result};
+use crate::progress::Progress;
 
 /// How intersections are found. Every choice gives the same hits (the same elements at the same
 /// `t`, bit for bit), so the same photons and beams; they differ in speed alone.
@@ -57,8 +58,11 @@ pub enum Normals {
 /// let options = TraceOptions::default().photons(250_000).seed(7).fresnel(false);
 /// assert_eq!(options.photon_count(), 250_000);
 /// ```
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TraceOptions {
+///
+/// A [`Progress`] given with [`TraceOptions::progress`] is borrowed for the options' lifetime
+/// `'a`, as a descriptor borrows its label.
+#[derive(Clone, Copy, Debug)]
+pub struct TraceOptions<'a> {
     pub(super) photons: usize,
     pub(super) seed: u64,
     pub(super) jitter: bool,
@@ -68,9 +72,31 @@ pub struct TraceOptions {
     pub(super) normals: Normals,
     pub(super) element_test: ElementTest,
     pub(super) beam_subdivisions: u32,
+    pub(super) progress: Option<&'a Progress>,
 }
 
-impl TraceOptions {
+/// Options are equal when every setting is, and they report to the same [`Progress`] (or none).
+impl PartialEq for TraceOptions<'_> {
+    fn eq(&self, other: &Self) -> bool {
+        let same_progress = match (self.progress, other.progress) {
+            (None, None) => true,
+            (Some(a), Some(b)) => std::ptr::eq(a, b),
+            _ => false,
+        };
+        same_progress
+            && self.photons == other.photons
+            && self.seed == other.seed
+            && self.jitter == other.jitter
+            && self.fresnel == other.fresnel
+            && self.max_depth == other.max_depth
+            && self.acceleration == other.acceleration
+            && self.normals == other.normals
+            && self.element_test == other.element_test
+            && self.beam_subdivisions == other.beam_subdivisions
+    }
+}
+
+impl<'a> TraceOptions<'a> {
     /// The largest photon count accepted: 2^26 (67 million). Each stored [`Photon`](super::Photon) takes 44
     /// bytes, and tracing holds them twice at its peak (per-thread lists, then the joined one), so
     /// the cap bounds tracing's memory to about 6 GiB.
@@ -151,6 +177,36 @@ impl TraceOptions {
         self
     }
 
+    /// Reports the work to `progress` (photons, or beam cells, traced of the total) and stops
+    /// with [`Error::Cancelled`] soon after [`Progress::cancel`], another thread polling and
+    /// cancelling: no partial result is returned. The result is the same bits as without a
+    /// progress. Default none.
+    ///
+    /// ```
+    /// use caustics::progress::Progress;
+    /// use caustics::scene::{surfaces, DirectionalLight, Material, Scene};
+    /// use caustics::trace::{trace_photons, TraceOptions};
+    /// use glam::{Vec2, Vec3};
+    /// # fn main() -> caustics::Result<()> {
+    /// let mut scene = Scene::new();
+    /// scene.add_object(surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 1.0, Material::refractive(1.33)?)?);
+    /// scene.add_object(surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 0.0, Material::receiver())?);
+    /// scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::ONE)?);
+    /// let progress = Progress::new();
+    /// let options = TraceOptions::default().progress(&progress);
+    /// let traced = trace_photons(&scene, &options)?;
+    /// assert_eq!(progress.fraction(), 1.0);
+    /// progress.cancel();
+    /// let cancelled = trace_photons(&scene, &options);
+    /// assert!(matches!(cancelled, Err(caustics::Error::Cancelled)));
+    /// # Ok(()) }
+    /// ```
+    #[must_use]
+    pub fn progress(mut self, progress: &'a Progress) -> Self {
+        self.progress = Some(progress);
+        self
+    }
+
     /// The photon count asked for.
     #[must_use]
     pub fn photon_count(&self) -> usize {
@@ -185,7 +241,7 @@ impl TraceOptions {
     }
 }
 
-impl Default for TraceOptions {
+impl Default for TraceOptions<'_> {
     fn default() -> Self {
         Self {
             photons: 100_000,
@@ -197,6 +253,7 @@ impl Default for TraceOptions {
             normals: Normals::Flat,
             element_test: ElementTest::Watertight,
             beam_subdivisions: 3,
+            progress: None,
         }
     }
 }

@@ -134,27 +134,7 @@ pub const MAX_SUBDIVISIONS: u32 = 8;
 /// # Errors
 /// As [`trace_photons`](super::trace_photons).
 pub fn trace_beams(scene: &Scene, options: &TraceOptions) -> Result<BeamTrace> {
-    trace_beams_impl(scene, options, None)
-}
-
-/// [`trace_beams`], reporting to `progress` (cells traced of the total) and stopping with
-/// [`Error::Cancelled`](crate::Error::Cancelled) soon after [`Progress::cancel`].
-///
-/// # Errors
-/// As [`trace_beams`], and [`Error::Cancelled`](crate::Error::Cancelled).
-pub fn trace_beams_with_progress(
-    scene: &Scene,
-    options: &TraceOptions,
-    progress: &Progress,
-) -> Result<BeamTrace> {
-    trace_beams_impl(scene, options, Some(progress))
-}
-
-fn trace_beams_impl(
-    scene: &Scene,
-    options: &TraceOptions,
-    progress: Option<&Progress>,
-) -> Result<BeamTrace> {
+    let progress = options.progress;
     let Some(grids) = super::light_grids(scene, options, progress)? else {
         return Ok(BeamTrace::default());
     };
@@ -215,7 +195,7 @@ struct Band {
 /// Tracing the beams of one grid.
 struct BeamWork<'a> {
     scene: &'a Scene,
-    options: &'a TraceOptions,
+    options: &'a TraceOptions<'a>,
     grid: &'a EmissionGrid,
     progress: Option<&'a Progress>,
 }

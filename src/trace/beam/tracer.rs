@@ -42,7 +42,7 @@ pub(super) type Corner = (Vec2, End);
 pub(super) struct Tracer<'a, I> {
     pub(super) scene: &'a Scene,
     structures: Structures<'a, I>,
-    pub(super) options: &'a TraceOptions,
+    pub(super) options: &'a TraceOptions<'a>,
     pub(super) grid: &'a EmissionGrid,
     space: RaySpace,
     inv: Vec3,
