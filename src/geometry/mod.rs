@@ -7,6 +7,8 @@
 //! - [`clip`]: clipping a polygon by a convex polygon, and a small polygon clipped by axis-aligned
 //!   lines;
 //! - [`convex`]: whether corners go around a convex polygon, strictly or up to rounding;
+//! - [`edges`]: a convex polygon's edges as linear functions of grid coordinates, deciding most
+//!   points inside or outside;
 //! - [`outline`]: whether a point lies within rounding of a polygon's outline;
 //! - [`separating`]: the separating-axis test of two convex polygons;
 //! - [`shape`]: a grown convex polygon's extent within a band of rows, and its test against a
@@ -19,6 +21,7 @@ mod area;
 mod bins;
 mod clip;
 mod convex;
+mod edges;
 mod mix;
 mod outline;
 mod rounding;
@@ -29,6 +32,7 @@ pub(crate) use area::twice_area;
 pub(crate) use bins::counting_sort;
 pub(crate) use clip::{SmallPolygon, clip_convex};
 pub(crate) use convex::{convex_polygon, turns_one_way};
+pub(crate) use edges::Edges;
 pub(crate) use mix::{GOLDEN_GAMMA, mix_into, mix64};
 pub(crate) use outline::near_outline;
 pub(crate) use rounding::SLAB_WIDENING;

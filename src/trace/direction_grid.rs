@@ -16,6 +16,7 @@ use super::grid::Shape;
 use super::intersect::{Hit, test_element};
 use super::packed::{Closest, magnitude, plane_t};
 use super::query::{Kernel, Query, Visit};
+use crate::geometry::Edges;
 use crate::scene::{EmissionGrid, Scene};
 
 /// Cells per mean projected element box width, along each axis (3 costs the same per photon
@@ -41,90 +42,6 @@ const BUILD_RUN: usize = 2048;
 struct Entry {
     depth: f32,
     index: u32,
-}
-
-/// A convex element's edges seen along the light: edge `k`'s signed distance (in world units,
-/// positive outside) from the ray starting at emission-grid coordinates `(a, b)` is
-/// `a * da[k] + b * db[k] + c[k]`. A ray farther than `margin` inside every edge surely hits
-/// the element's plane inside it, and one farther than `margin` outside any edge surely misses
-/// it, by either element test: only the rays in between need the test. Elements that are not
-/// convex triangles or quads seen along the light have `margin` infinite (always tested).
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Edges {
-    da: glam::Vec4,
-    db: glam::Vec4,
-    c: glam::Vec4,
-    margin: f32,
-}
-
-impl Edges {
-    /// Always tested.
-    pub(crate) const NONE: Self = Self {
-        da: glam::Vec4::ZERO,
-        db: glam::Vec4::ZERO,
-        c: glam::Vec4::ZERO,
-        margin: f32::INFINITY,
-    };
-
-    /// The edges of the polygon `corners` (world units, in the plane across the light, origin at
-    /// emission-grid coordinates `(0, 0)`), for grid steps `steps`, decided beyond `margin`.
-    pub(crate) fn new(corners: &[glam::DVec2], steps: [f64; 2], margin: f64) -> Self {
-        let k = corners.len();
-        if !(3..=4).contains(&k) {
-            return Self::NONE;
-        }
-        let area: f64 = (0..k)
-            .map(|i| corners[i].perp_dot(corners[(i + 1) % k]))
-            .sum();
-        let sign = area.signum();
-        let mut edges = Self {
-            da: glam::Vec4::ZERO,
-            db: glam::Vec4::ZERO,
-            // A missing fourth edge: always far inside.
-            c: glam::Vec4::splat(f32::MIN),
-            margin: 0.0,
-        };
-        let mut size = 0f64;
-        for i in 0..k {
-            let (a, b, next) = (corners[i], corners[(i + 1) % k], corners[(i + 2) % k]);
-            let e = b - a;
-            let len = e.length();
-            // Convex, every turn the same way as the area, none flat.
-            if !(len > 0.0) || (e.perp_dot(next - b) * sign <= 0.0) {
-                return Self::NONE;
-            }
-            // Outward unit normal, and the distance of `x` outside: `n . (x - a)`.
-            let n = glam::DVec2::new(e.y, -e.x) * (sign / len);
-            edges.da[i] = (n.x * steps[0]) as f32;
-            edges.db[i] = (n.y * steps[1]) as f32;
-            edges.c[i] = (-n.dot(a)) as f32;
-            size = size.max(a.abs().max_element());
-        }
-        // The rounding of the coefficients and of the sums, in `f32`, over coordinates up to
-        // the corners' magnitude (the rays that matter are within the element's reach).
-        edges.margin = (margin + 16.0 * f64::from(f32::EPSILON) * size) as f32;
-        if !(edges.margin.is_finite() && (edges.da + edges.db + edges.c).is_finite()) {
-            return Self::NONE;
-        }
-        edges
-    }
-
-    /// `true` for [`Edges::NONE`]: no point is ever decided.
-    pub(crate) fn is_none(&self) -> bool {
-        self.margin == f32::INFINITY
-    }
-
-    /// Whether the point at coordinates `(a, b)` lies farther than the margin outside some edge
-    /// (surely outside), and whether farther than it inside every edge (surely inside); neither
-    /// for [`Edges::NONE`], nor for anything not finite.
-    #[inline(always)]
-    pub(crate) fn decide(&self, a: f32, b: f32) -> (bool, bool) {
-        let f = self.da * a + self.db * b + self.c;
-        (
-            f.cmpgt(glam::Vec4::splat(self.margin)).any(),
-            f.cmplt(glam::Vec4::splat(-self.margin)).all(),
-        )
-    }
 }
 
 /// What the build knows of an element a ray of the grid may reach.

@@ -13,14 +13,13 @@
 use glam::{DVec2, Vec3};
 use rayon::prelude::*;
 
-use super::direction_grid::Edges;
 use super::grid::Grid;
 use super::optics::{Refraction, refract};
 use super::packed::element_deviation;
 #[cfg(doc)]
 use super::query::Accelerator;
 use super::query::Query;
-use crate::geometry::{Axes, extent};
+use crate::geometry::{Axes, Edges, extent};
 use crate::scene::{EmissionGrid, Material, Scene, project};
 
 /// At most this many grid cells are searched for an element's neighbours along its direction;

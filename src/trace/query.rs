@@ -40,14 +40,8 @@ impl<'a> Query<'a> {
         skip: Option<(ObjectId, u32)>,
         test: ElementTest,
     ) -> Self {
-        Self {
-            scene,
-            ray,
-            space: RaySpace::new(&ray),
-            inv: ray.direction.recip(),
-            skip: skip.map(|(o, e)| (o.0, e)),
-            test,
-        }
+        let prepared = (RaySpace::new(&ray), ray.direction.recip());
+        Self::prepared(scene, ray, prepared, skip, test)
     }
 
     /// [`Query::new`] with the ray space and reciprocal direction given: computed once for many

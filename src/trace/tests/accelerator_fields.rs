@@ -2,9 +2,11 @@
 //! rectangles and off-plane quads, and on whole traces of a directional light's photons (its
 //! first-hit grid included).
 
-use super::accelerators::{accelerators, check, displaced_field, rays, unit};
+use super::accelerators::{accelerators, check, displaced_field, field, rays, try_field, unit};
 use crate::scene::{Material, Object, Scene, surfaces};
-use crate::trace::{Acceleration, ElementTest, Ray, TraceOptions, trace_photons};
+use crate::trace::{
+    Acceleration, BruteForce, ElementTest, Intersector, Ray, TraceOptions, trace_photons,
+};
 use glam::{Vec2, Vec3};
 use proptest::prelude::*;
 
@@ -269,4 +271,222 @@ proptest! {
             prop_assert!(p == reference, "{:?}: {} photons against {}", a, p.len(), reference.len());
         }
     }
+}
+
+/// Objects a grid would serve badly, and extreme coordinates: no panic, and the brute-force hits.
+#[test]
+fn degenerate_objects_and_extreme_coordinates() {
+    let mut scenes: Vec<(&str, Scene)> = Vec::new();
+    // A fan of 200 slivers around one point: every element in one cell.
+    {
+        let mut positions = vec![Vec3::new(0.0, 0.0, 1.0)];
+        let n = 200;
+        for k in 0..n {
+            let a = k as f32 / n as f32 * std::f32::consts::TAU;
+            positions.push(Vec3::new(a.cos(), a.sin(), 1.0 + 0.1 * (3.0 * a).sin()));
+        }
+        let polygons: Vec<[u32; 3]> = (0..n).map(|k| [0, k + 1, (k + 1) % n + 1]).collect();
+        let mut s = Scene::new();
+        s.add_object(
+            Object::new(positions, polygons, Material::refractive(1.33).unwrap()).unwrap(),
+        );
+        scenes.push(("fan", s));
+    }
+    // 100 copies of one triangle: all stacked.
+    {
+        let mut positions = Vec::new();
+        let mut polygons = Vec::new();
+        for k in 0..100u32 {
+            positions
+                .extend([Vec3::ZERO, Vec3::X, Vec3::Y].map(|p| p + Vec3::Z * (k as f32 * 1e-3)));
+            polygons.push([3 * k, 3 * k + 1, 3 * k + 2]);
+        }
+        let mut s = Scene::new();
+        s.add_object(
+            Object::new(positions, polygons, Material::refractive(1.33).unwrap()).unwrap(),
+        );
+        scenes.push(("stack", s));
+    }
+    // Vertical walls: a wavy field standing in the x = const and y = const planes.
+    for axis in [0usize, 1] {
+        let flat = field(
+            12,
+            12,
+            Vec2::ZERO,
+            Vec2::splat(3.0),
+            &[0.0, 0.05, -0.03, 0.02, 0.07],
+            false,
+        );
+        let positions: Vec<Vec3> = flat
+            .positions()
+            .iter()
+            .map(|p| {
+                if axis == 0 {
+                    Vec3::new(p.z, p.x, p.y)
+                } else {
+                    Vec3::new(p.y, p.z, p.x)
+                }
+            })
+            .collect();
+        let polygons: Vec<Vec<u32>> = (0..flat.elements().len())
+            .map(|e| flat.element_vertices(e).to_vec())
+            .collect();
+        let mut s = Scene::new();
+        s.add_object(
+            Object::new(positions, polygons, Material::refractive(1.33).unwrap()).unwrap(),
+        );
+        scenes.push(("wall", s));
+    }
+    // A flat field seen edge-on by every other axis; a long thin strip of 1000 x 1 cells.
+    {
+        let mut s = Scene::new();
+        s.add_object(field(10, 10, Vec2::ZERO, Vec2::splat(1.0), &[2.0], true));
+        s.add_object(field(
+            1000,
+            1,
+            Vec2::new(-5.0, 3.0),
+            Vec2::new(10.0, 0.01),
+            &[0.5, 0.52, 0.49],
+            false,
+        ));
+        scenes.push(("strip", s));
+    }
+    // Huge and tiny coordinates (as large as an object accepts: its normals' squared lengths
+    // must stay finite in f32).
+    let mut built = 0;
+    for scale in [1e18f32, 1e9, 1e6, 1e-12] {
+        let heights: Vec<f32> = [0.3f32, -0.2, 0.5, 0.1, -0.4, 0.0, 0.25]
+            .map(|h| h * scale)
+            .to_vec();
+        let Ok(water) = try_field(
+            16,
+            16,
+            Vec2::splat(-scale),
+            Vec2::splat(2.0 * scale),
+            &heights,
+            false,
+        ) else {
+            continue;
+        };
+        let mut s = Scene::new();
+        s.add_object(water);
+        if let Ok(floor) = surfaces::rectangle(
+            Vec2::splat(-2.0 * scale),
+            Vec2::splat(2.0 * scale),
+            -scale,
+            Material::receiver(),
+        ) {
+            s.add_object(floor);
+        }
+        scenes.push(("scaled", s));
+        built += 1;
+    }
+    assert!(built >= 3);
+    // Far from the origin: a small field at 1e9 and one at 1e18 (a flat one, which builds).
+    for offset in [1e9f32, 1e18] {
+        if let Ok(water) = try_field(
+            16,
+            16,
+            Vec2::splat(offset),
+            Vec2::splat(2.0),
+            &[offset * 0.0 + 1.0, 1.1, 0.9],
+            false,
+        ) {
+            let mut s = Scene::new();
+            s.add_object(water);
+            scenes.push(("far", s));
+        }
+    }
+    for (name, scene) in &scenes {
+        let (two, bvh) = accelerators(scene);
+        let b = scene.bounds();
+        let size = b.size();
+        let r: Vec<f32> = (0..64).map(|k| (k as f32 * 0.618_034) % 1.0).collect();
+        let (min, extent) = (
+            Vec2::new(b.min.x, b.min.y),
+            Vec2::new(size.x, size.y).max(Vec2::splat(1e-30)),
+        );
+        let mut hits = 0;
+        for ray in rays(min, extent, (16, 16), (b.min.z, b.max.z), &r) {
+            let h = check(scene, &two, &bvh, &ray).unwrap_or_else(|e| panic!("{name}: {e}"));
+            hits += usize::from(h[1].is_some());
+        }
+        // Rays along each axis through the middle, both ways.
+        for axis in 0..3 {
+            for sign in [1.0f32, -1.0] {
+                let mut d = Vec3::ZERO;
+                d[axis] = sign;
+                let o = b.center() - d * (size.max_element() + 1.0) + Vec3::splat(1e-3) * size;
+                check(scene, &two, &bvh, &Ray::new(o, d)).unwrap_or_else(|e| panic!("{name}: {e}"));
+            }
+        }
+        assert!(hits > 0, "{name}");
+    }
+}
+
+/// A vertical ray through a shared vertex of a steep triangle far from the origin: its plane
+/// point lies off the corners' box by more than the box test's padding (the rounding of the
+/// ray-plane numerator over the small cosine), so the grid's box test must leave the decision to
+/// the watertight test, which decides from the corners.
+#[test]
+fn steep_elements_far_out_keep_their_watertight_hits() {
+    let h = [
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        -0.49690884,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        -0.9896958,
+        0.0,
+        0.0,
+        0.0,
+        0.6956244,
+        -0.976007,
+        0.0,
+        0.0,
+        0.9951661,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+    ];
+    let heights: Vec<f32> = h.iter().map(|h| 2.008_788_3 + 2.354_441_6 * h).collect();
+    let min = Vec2::new(50.977_684, 99.818_86);
+    let object = field(
+        19,
+        16,
+        min,
+        Vec2::new(7.447_266, 0.512_731_73),
+        &heights,
+        false,
+    );
+    let mut scene = Scene::new();
+    scene.add_object(object);
+    let (two, bvh) = accelerators(&scene);
+    let ray = Ray::new(Vec3::new(56.46514, 99.88296, 7.619_345_7), Vec3::NEG_Z);
+    let want = BruteForce.closest_hit_with(&scene, &ray, None, ElementTest::Watertight);
+    assert_eq!(want.map(|h| h.element), Some(104));
+    for found in [
+        two.closest_hit_with(&scene, &ray, None, ElementTest::Watertight),
+        bvh.closest_hit_with(&scene, &ray, None, ElementTest::Watertight),
+    ] {
+        assert_eq!(found, want);
+    }
+    check(&scene, &two, &bvh, &ray).unwrap();
 }
