@@ -4,6 +4,7 @@ use glam::DVec2;
 
 /// Twice the signed area of the polygon `p` (the shoelace formula): positive where its corners
 /// go counter-clockwise, zero for fewer than three.
+#[inline]
 pub(crate) fn twice_area(p: &[DVec2]) -> f64 {
     let mut s = 0.0;
     for i in 0..p.len() {

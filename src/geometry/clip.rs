@@ -15,6 +15,7 @@ use super::convex::turn;
 /// scratch); `false` if `clip` is not convex. A point on an edge's line counts as inside it; a
 /// `clip` of no area counts as counter-clockwise (the sign of `0.0` is positive), which leaves
 /// at most the part of `subject` on its line, of no area.
+#[inline]
 pub(crate) fn clip_convex(
     subject: &[DVec2],
     clip: &[DVec2],
@@ -80,6 +81,7 @@ impl SmallPolygon {
 
     /// The part with `p[axis] >= at` (`keep_above`) or `p[axis] <= at`, its new corners exactly
     /// on the line.
+    #[inline]
     pub(crate) fn clip_axis(&self, axis: usize, at: f64, keep_above: bool) -> Self {
         let mut out = Self {
             n: 0,
@@ -112,11 +114,13 @@ impl SmallPolygon {
     }
 
     /// Twice its signed area ([`twice_area`]).
+    #[inline]
     pub(crate) fn twice_area(&self) -> f64 {
         twice_area(self.corners())
     }
 
     /// The box of its corners (`lo`, `hi`).
+    #[inline]
     pub(crate) fn bounds(&self) -> (DVec2, DVec2) {
         self.corners()
             .iter()

@@ -5,6 +5,7 @@ use glam::{DVec2, DVec3, Vec2, Vec3};
 
 /// The turn at corner `i + 1` of the polygon `p`, going `p[i] -> p[i + 1] -> p[i + 2]` (around
 /// it): the cross product of the two edges, positive for a counter-clockwise turn.
+#[inline]
 pub(crate) fn turn(p: &[DVec2], i: usize) -> f64 {
     let n = p.len();
     let (a, b, c) = (p[i], p[(i + 1) % n], p[(i + 2) % n]);
@@ -13,6 +14,7 @@ pub(crate) fn turn(p: &[DVec2], i: usize) -> f64 {
 
 /// The way (`1` or `-1`) the polygon `p` turns if every turn is that way and none is flat (a
 /// strictly convex polygon, winding once for three or four corners); `None` otherwise.
+#[inline]
 pub(crate) fn strict_orientation(p: &[DVec2]) -> Option<f64> {
     let mut sign = 0f64;
     for i in 0..p.len() {
@@ -27,6 +29,7 @@ pub(crate) fn strict_orientation(p: &[DVec2]) -> Option<f64> {
 
 /// `true` if every turn of the quadrilateral `p` is the same way, none flat: convex, and not
 /// folded over itself.
+#[inline]
 pub(crate) fn turns_one_way(p: &[Vec2; 4]) -> bool {
     let turn = |i: usize| {
         let (a, b, c) = (p[i], p[(i + 1) % 4], p[(i + 2) % 4]);
@@ -39,6 +42,7 @@ pub(crate) fn turns_one_way(p: &[Vec2; 4]) -> bool {
 /// `true` if the (`f32`, in space) corners `c` go around a convex polygon (a triangle repeating
 /// its third corner, or a point or segment, included): every turn is the same way, up to
 /// rounding.
+#[inline]
 pub(crate) fn convex_polygon(c: &[Vec3; 4]) -> bool {
     let c = c.map(|v| v.as_dvec3());
     let turns =

@@ -28,6 +28,7 @@ impl Edges {
 
     /// The edges of the polygon `corners` (world units, in the plane across the light, origin at
     /// emission-grid coordinates `(0, 0)`), for grid steps `steps`, decided beyond `margin`.
+    #[inline]
     pub(crate) fn new(corners: &[glam::DVec2], steps: [f64; 2], margin: f64) -> Self {
         let k = corners.len();
         if !(3..=4).contains(&k) {
@@ -70,6 +71,7 @@ impl Edges {
     }
 
     /// `true` for [`Edges::NONE`]: no point is ever decided.
+    #[inline]
     pub(crate) fn is_none(&self) -> bool {
         self.margin == f32::INFINITY
     }

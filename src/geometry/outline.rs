@@ -5,6 +5,7 @@ use glam::Vec2;
 /// `true` if `p` lies within rounding (64 `f32` epsilons of the largest coordinate) of an edge of
 /// `polygon`: with a crossing-count test for the inside, a point inside the polygon or on its
 /// outline as far as `f32` can tell.
+#[inline]
 pub(crate) fn near_outline(p: Vec2, polygon: &[Vec2]) -> bool {
     let scale = polygon
         .iter()

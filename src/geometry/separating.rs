@@ -3,6 +3,7 @@
 use glam::DVec2;
 
 /// The box of the points `p` (`lo`, `hi`).
+#[inline]
 pub(crate) fn extent(p: &[DVec2]) -> (DVec2, DVec2) {
     let (x, y) = (along(p, DVec2::X), along(p, DVec2::Y));
     (DVec2::new(x.0, y.0), DVec2::new(x.1, y.1))
@@ -40,6 +41,7 @@ pub(crate) struct Axes {
 
 impl Axes {
     /// The axes of `shape` (its first four corners).
+    #[inline]
     pub(crate) fn new(shape: &[DVec2]) -> Self {
         let mut axes = Self {
             normals: [DVec2::ZERO; 4],
@@ -58,6 +60,7 @@ impl Axes {
     /// either (unit) puts `other` at least `tolerance` short of `shape` on one side. Every point
     /// of `shape` shrunk by `m` lies at least `m` past any line supporting `shape`, so that gap
     /// leaves the two a `tolerance` apart. `false` for anything not finite or degenerate.
+    #[inline]
     pub(crate) fn separate(&self, shape: &[DVec2], other: &[DVec2], tolerance: f64) -> bool {
         let apart = |(s0, s1): (f64, f64), (o0, o1): (f64, f64)| {
             s0 - o1 >= -tolerance || o0 - s1 >= -tolerance

@@ -18,6 +18,7 @@ pub(crate) struct Shape {
 
 impl Shape {
     /// The shape that meets every rectangle.
+    #[inline]
     pub(crate) fn everything(margin: f64) -> Self {
         Self {
             edges: None,
@@ -27,6 +28,7 @@ impl Shape {
 
     /// The polygon of corners `c` (three or four) grown by `margin`, or a shape that meets
     /// every rectangle if it is not convex, or flat.
+    #[inline]
     pub(crate) fn polygon(c: &[DVec2], margin: f64) -> Self {
         let k = c.len();
         if !(3..=4).contains(&k) {
@@ -52,6 +54,7 @@ impl Shape {
     /// The extent along the first axis of the polygon grown by `margin` (a square's Minkowski
     /// sum) within the band `y0 <= y <= y1`, or `None` if it misses the band; everything for a
     /// shape that keeps every cell.
+    #[inline]
     pub(crate) fn row_span(&self, y0: f64, y1: f64) -> Option<(f64, f64)> {
         let Some((edges, k)) = &self.edges else {
             return Some((f64::NEG_INFINITY, f64::INFINITY));

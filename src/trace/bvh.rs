@@ -263,8 +263,7 @@ impl ElementBvh {
             }
             let object = &objects[id.0 as usize];
             let t_max = best.t_max();
-            if let Some(t) = p.test_as::<K>(&query.ray, &query.space, t_max, object, id.1 as usize)
-            {
+            if let Some(t) = p.test_as::<K>(query.ray, &query.space, t_max, object, id.1 as usize) {
                 best.offer(t, id);
             }
         }
@@ -277,7 +276,7 @@ impl ElementBvh {
         if self.ids.is_empty() {
             return;
         }
-        let (ray, inv) = (&query.ray, query.inv);
+        let (ray, inv) = (query.ray, query.inv);
         let leaf = |n: &Node, best: &mut Closest| {
             self.leaf::<K>(query, n, best);
         };

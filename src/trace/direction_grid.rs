@@ -435,7 +435,7 @@ impl DirectionGrid {
                 // Surely inside every edge: the test's answer is its plane's `t` (computed as
                 // the tests compute it), if in range.
                 let (n, offset) = self.planes[i];
-                let t = plane_t(n, offset, &query.ray);
+                let t = plane_t(n, offset, query.ray);
                 if t > query.ray.t_min && t < best.t_max() {
                     best.offer(t, (o, e));
                 }
@@ -454,7 +454,10 @@ impl DirectionGrid {
     fn test<K: Kernel>(&self, query: &Query<'_>, i: usize, t_max: f32) -> Option<f32> {
         let (o, e) = self.ids[i];
         let object = &query.scene.objects()[o as usize];
-        let ray = super::intersect::Ray { t_max, ..query.ray };
+        let ray = super::intersect::Ray {
+            t_max,
+            ..*query.ray
+        };
         test_element::<K>(&ray, &query.space, object, e as usize)
     }
 
@@ -485,6 +488,6 @@ impl Visit for FirstHit<'_> {
         for list in [&grid.entries[first..end], &grid.big[..]] {
             grid.offer_list::<K>(query, self.ab, list, &mut best);
         }
-        best.hit(&query.ray)
+        best.hit(query.ray)
     }
 }

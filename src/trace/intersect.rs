@@ -366,7 +366,7 @@ pub struct BruteForce;
 
 impl Accelerator for BruteForce {
     fn offer<K: Kernel>(&self, query: &Query<'_>, best: &mut Closest<'_>) {
-        let ray = &query.ray;
+        let ray = query.ray;
         for (oi, object) in query.scene.objects().iter().enumerate() {
             // The box grown so it holds every hit point the element tests can return: points of
             // the elements' planes (whose corners may lie off them by the planarity tolerance),

@@ -109,13 +109,13 @@ pub(crate) fn follow<I: Accelerator, O: Observer>(
     let mut skip = None;
     loop {
         let found = if depth == 0 {
-            let query = Query::prepared(scene, ray, (first.space, first.inv), skip, test);
+            let query = Query::prepared(scene, &ray, (first.space, first.inv), skip, test);
             match structures.first_hits {
                 Some(grid) => grid.closest(&query, first.grid_coordinates),
                 None => structures.scene.closest(&query),
             }
         } else {
-            let query = Query::new(scene, ray, skip, test);
+            let query = Query::new(scene, &ray, skip, test);
             let excluded = match (depth, structures.onward) {
                 (1, Some(onward)) => onward.excluded(&query),
                 _ => None,

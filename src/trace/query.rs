@@ -20,7 +20,7 @@ pub(crate) struct Query<'a> {
     /// The scene whose elements the structures index.
     pub(crate) scene: &'a Scene,
     /// The ray, with its range and the object it leaves.
-    pub(crate) ray: Ray,
+    pub(crate) ray: &'a Ray,
     /// The ray's watertight projection ([`RaySpace::new`] of `ray`, or the same bits).
     pub(crate) space: RaySpace,
     /// The reciprocal of the ray's direction, for box tests.
@@ -36,11 +36,11 @@ impl<'a> Query<'a> {
     #[inline]
     pub(crate) fn new(
         scene: &'a Scene,
-        ray: Ray,
+        ray: &'a Ray,
         skip: Option<(ObjectId, u32)>,
         test: ElementTest,
     ) -> Self {
-        let prepared = (RaySpace::new(&ray), ray.direction.recip());
+        let prepared = (RaySpace::new(ray), ray.direction.recip());
         Self::prepared(scene, ray, prepared, skip, test)
     }
 
@@ -49,7 +49,7 @@ impl<'a> Query<'a> {
     #[inline]
     pub(crate) fn prepared(
         scene: &'a Scene,
-        ray: Ray,
+        ray: &'a Ray,
         (space, inv): (RaySpace, Vec3),
         skip: Option<(ObjectId, u32)>,
         test: ElementTest,
@@ -67,7 +67,7 @@ impl<'a> Query<'a> {
     /// The running closest hit of this query, none yet.
     #[inline(always)]
     pub(crate) fn closest(&self) -> Closest<'a> {
-        Closest::new(&self.ray, self.scene)
+        Closest::new(self.ray, self.scene)
     }
 
     /// `visit` run with the kernel of this query's test: the one place the run-time choice of
@@ -175,7 +175,7 @@ impl<A: Accelerator> Visit for Nearest<'_, A> {
                 .structure
                 .offer_excluding::<K>(query, object, &mut best),
         }
-        best.hit(&query.ray)
+        best.hit(query.ray)
     }
 }
 
@@ -188,6 +188,6 @@ impl<A: Accelerator> Intersector for A {
         skip: Option<(ObjectId, u32)>,
         test: ElementTest,
     ) -> Option<Hit> {
-        self.closest(&Query::new(scene, *ray, skip, test))
+        self.closest(&Query::new(scene, ray, skip, test))
     }
 }

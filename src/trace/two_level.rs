@@ -110,7 +110,7 @@ impl TwoLevel {
         span: Option<(f32, f32)>,
         best: &mut Closest<'_>,
     ) {
-        let (ray, inv) = (&query.ray, query.inv);
+        let (ray, inv) = (query.ray, query.inv);
         if let Some(g) = self.grids.get(part) {
             let span = match span {
                 Some((t0, t1)) => (t0 <= best.t).then_some((t0, t1.min(best.t))),
@@ -163,7 +163,7 @@ impl TwoLevel {
 impl Accelerator for TwoLevel {
     #[inline(always)]
     fn offer<K: Kernel>(&self, query: &Query<'_>, best: &mut Closest<'_>) {
-        let ray = &query.ray;
+        let ray = query.ray;
         let parts = self.parts();
         if parts == 1 {
             // One part (a water surface over a floor): no order to sort.
@@ -211,6 +211,14 @@ impl Accelerator for TwoLevel {
     /// prunes), then the rest's leaf.
     #[inline(always)]
     fn offer_excluding<K: Kernel>(&self, query: &Query<'_>, excluded: u32, best: &mut Closest<'_>) {
+        if let [g] = self.grids.as_slice()
+            && g.object == excluded
+            && self.rest_is_leaf
+        {
+            // Nothing but the rest's one leaf (a floor under the water) is left: no walk.
+            self.rest.offer_root_leaf::<K>(query, best);
+            return;
+        }
         let Some(skipped) = self.grids.iter().position(|g| g.object == excluded) else {
             return self.offer::<K>(query, best);
         };

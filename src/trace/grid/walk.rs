@@ -47,7 +47,7 @@ impl Grid {
         (t0, t1): (f32, f32),
         best: &mut Closest<'_>,
     ) {
-        let ray = &query.ray;
+        let ray = query.ray;
         let inv_z = query.inv[self.axis];
         let skip = query
             .skip
@@ -174,7 +174,7 @@ impl Grid {
                     let p = &self.packed[e as usize];
                     let t_max = best.t_max();
                     if let Some(t) = p.test_boxed_as::<K>(
-                        &query.ray,
+                        query.ray,
                         &query.space,
                         t_max,
                         clip.e,
