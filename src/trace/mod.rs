@@ -6,6 +6,7 @@
 mod beam;
 mod bvh;
 mod direction_grid;
+mod emission;
 mod grid;
 mod interface;
 mod intersect;
@@ -48,9 +49,12 @@ use glam::Vec3;
 use rayon::prelude::*;
 
 use crate::Rgb;
-use crate::error::{Error, Result};
+#[cfg(doc)]
+use crate::error::Error;
+use crate::error::Result;
 use crate::progress::Progress;
-use crate::scene::{EmissionGrid, Material, ObjectId, Scene};
+use crate::scene::{EmissionGrid, ObjectId, Scene};
+use emission::light_grids;
 use path::{Fate, FirstRay, Structures};
 use query::Accelerator;
 use structures::{GridWork, SceneLayer, runs};
@@ -248,71 +252,6 @@ impl GridWork for PhotonWork<'_> {
             self.progress,
         )
     }
-}
-
-/// Every light's emission grid with its jitter seed.
-type LightGrids = Vec<(EmissionGrid, u64)>;
-
-/// Every light's emission grids (one per target: see
-/// [`Light::emission_targets`](crate::scene::Light::emission_targets)), each with its jitter
-/// seed; `None` if no light sends power onto the refractive objects. Validates the options and starts
-/// `progress` on the whole job.
-fn light_grids(
-    scene: &Scene,
-    options: &TraceOptions,
-    progress: Option<&Progress>,
-) -> Result<Option<LightGrids>> {
-    options.validate()?;
-    if let Some(p) = progress {
-        p.check()?;
-    }
-    if scene.lights().is_empty() {
-        return Err(Error::NoLight);
-    }
-    let boxes: Vec<_> = scene
-        .objects()
-        .iter()
-        .filter(|o| matches!(o.material(), Material::Refractive(_)))
-        .map(crate::scene::Object::bounds)
-        .collect();
-    let bounds = scene.bounds();
-    // Each light's targets (the refractive objects, those whose footprints overlap merged) and
-    // the power it sends onto each.
-    let targets: Vec<Vec<(crate::scene::Aabb, f64)>> = scene
-        .lights()
-        .iter()
-        .map(|l| {
-            l.emission_targets(&boxes)
-                .into_iter()
-                .map(|t| (t, l.power_onto(t)))
-                .collect()
-        })
-        .collect();
-    let total: f64 = targets.iter().flatten().map(|t| t.1).sum();
-    if total.is_nan() || total <= 0.0 {
-        return Ok(None);
-    }
-    // Every grid first, so that the progress knows the whole job.
-    let mut grids = Vec::new();
-    let mut first_index = 0u64;
-    for (index, (light, targets)) in scene.lights().iter().zip(&targets).enumerate() {
-        for &(target, power) in targets {
-            let share = ((options.photons as f64 * (power / total)).round() as usize).max(1);
-            let Some(grid) = light.emission_grid(target, bounds, share) else {
-                continue;
-            };
-            let light_power = grid.photon_power().as_dvec3() * grid.len() as f64;
-            if !grid.photon_power().is_finite() || !light_power.as_vec3().is_finite() {
-                return Err(Error::NonFinitePower { light: index });
-            }
-            grids.push((grid, options.seed.wrapping_add(first_index)));
-            first_index += grid.len() as u64;
-        }
-    }
-    if let Some(p) = progress {
-        p.start(first_index);
-    }
-    Ok(Some(grids))
 }
 
 /// The photons of `grids` (each with its jitter seed), in blocks traced in parallel, each

@@ -135,7 +135,7 @@ pub const MAX_SUBDIVISIONS: u32 = 8;
 /// As [`trace_photons`](super::trace_photons).
 pub fn trace_beams(scene: &Scene, options: &TraceOptions) -> Result<BeamTrace> {
     let progress = options.progress;
-    let Some(grids) = super::light_grids(scene, options, progress)? else {
+    let Some(grids) = super::emission::light_grids(scene, options, progress)? else {
         return Ok(BeamTrace::default());
     };
     let mut out = BeamTrace::default();
