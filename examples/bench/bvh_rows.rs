@@ -1,12 +1,14 @@
 //! The rows on the crate's structures: the closest-hit cost per ray of its hierarchies against
-//! obvhs's on the same rays (a glass icosphere, a soup of glass shards), and the share of the
-//! structure builds in a trace of 2.1M triangles.
+//! obvhs's and Embree's (through `benches/embree.py`, when Python has `embreex`) on the same rays
+//! (a glass icosphere, a soup of glass shards), and the share of the structure builds in a trace
+//! of 2.1M triangles.
 
 use std::hint::black_box;
 use std::time::Instant;
 
 use caustics::trace::{Acceleration, PhotonTrace, TraceOptions, trace_photons};
 
+use crate::embree::{self, EmbreeRun, ExportSet};
 use crate::kernels::{Setup, TwoLevel, count, obvhs_hit, our_hit};
 use crate::report::{KernelRow, LargeRun};
 use crate::{Sizes, best, common, note};
@@ -19,18 +21,21 @@ pub const ROUNDS_PER_REP: usize = 5;
 /// The per-ray rows of one scene (`ids` its objects, the glass first; `ior` the glass's index),
 /// one per ray set: every structure's pass over the set timed on one thread, the structures
 /// taking turns within each of `ROUNDS_PER_REP * reps` rounds so that a change in the machine's
-/// load reaches all of them alike; the shortest pass of each counts.
+/// load reaches all of them alike; the shortest pass of each counts. Then, if `with_embree`,
+/// Embree's passes over the same rays (`embree.rs`), as many, in a process of their own.
 pub fn kernel_rows(
     name: &'static str,
     (scene, ids): (caustics::scene::Scene, Vec<caustics::scene::ObjectId>),
     ior: f32,
     rays: usize,
     reps: usize,
+    with_embree: bool,
 ) -> Vec<KernelRow> {
     note(&format!("{name}: build the structures and the rays"));
     let setup = Setup::new(scene, &ids, ior, rays);
     let triangles = setup.scene.objects()[ids[0].index()].elements().len();
     let mut rows = Vec::new();
+    let mut references = Vec::new();
     for (set, rays) in setup.sets() {
         note(&format!(
             "{name}, {set} rays: check the hits, then time each structure"
@@ -64,9 +69,51 @@ pub fn kernel_rows(
             hits,
             disagreements,
             times,
+            embree: Err(embree::UNAVAILABLE.into()),
         });
+        references.push(reference);
+    }
+    if with_embree {
+        note(&format!(
+            "{name}: Embree on the same rays (benches/embree.py)"
+        ));
+        let sets: Vec<_> = setup
+            .sets()
+            .into_iter()
+            .zip(&references)
+            .map(|((set, rays), reference)| (set, rays, reference.as_slice()))
+            .collect();
+        let runs = embree_runs(name, &setup, &sets, ROUNDS_PER_REP * reps);
+        for row in &mut rows {
+            row.embree = match &runs {
+                Ok(runs) => runs
+                    .iter()
+                    .find(|(set, _)| set == row.set)
+                    .map(|(_, run)| run.clone())
+                    .ok_or(format!("benches/embree.py gave no line for {}", row.set)),
+                Err(e) => Err(e.clone()),
+            };
+        }
     }
     rows
+}
+
+/// Embree's figures on `sets` of `setup` (`name` its scene), through an export to
+/// [`embree::export_dir`].
+fn embree_runs(
+    name: &str,
+    setup: &Setup,
+    sets: &[ExportSet],
+    passes: usize,
+) -> Result<Vec<(String, EmbreeRun)>, String> {
+    let (dir, remove) = embree::export_dir(name);
+    let result = embree::export(&dir, setup, sets)
+        .map_err(|e| format!("exporting to {}: {e}", dir.display()))
+        .and_then(|()| embree::run(&dir, passes));
+    if remove {
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    result
 }
 
 /// The large row: `s.large_photons` photons through the pool's water tessellated with

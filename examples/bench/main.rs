@@ -9,7 +9,8 @@
 //! bake `BakeOptions::default().resolution(512, 512).neighbours(16)`.
 //!
 //! Besides the pool, on the crate's structures (`bvh_rows.rs`): the closest-hit cost per ray
-//! of its hierarchies against obvhs's (standing in for Embree's), on the same rays through a
+//! of its hierarchies against obvhs's and Embree's (`embree.rs` runs `benches/embree.py` when
+//! `python3` imports `embreex`; obvhs's stand in otherwise), on the same rays through a
 //! closed glass icosphere of 81,920 triangles and a soup of 20,000 glass shards over a floor
 //! (`kernels.rs`, shared with `benches/obvhs.rs`); and 1M photons through the pool's water
 //! tessellated with 1024 x 1024 quads (2,097,152 triangles), with the time its trace spends
@@ -31,6 +32,7 @@ mod common;
 
 mod baseline;
 mod bvh_rows;
+mod embree;
 mod font;
 mod kernels;
 mod plot;
@@ -241,6 +243,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     } else {
         Run::default()
     };
+    // Embree's rows run only with the per-ray rows, and only where Python has embreex.
+    let per_ray = ["sphere", "soup"].iter().any(|p| a.only.contains(p));
+    let with_embree = per_ray && embree::available();
+    if per_ray && !with_embree {
+        note(embree::UNAVAILABLE);
+    }
     for (part, scene, ior) in [
         ("sphere", "glass icosphere", 1.5),
         ("soup", "glass shards", 1.5),
@@ -257,6 +265,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 ior,
                 s.kernel_rays,
                 a.reps,
+                with_embree,
             ));
         }
     }

@@ -6,6 +6,7 @@ use std::fmt::Write as _;
 use crate::common::thousands;
 use std::path::{Path, PathBuf};
 
+use crate::embree::EmbreeRun;
 use crate::plot::{self, Plot, Series};
 use crate::{DEFAULT_REPS, Sizes};
 
@@ -79,6 +80,8 @@ pub struct KernelRow {
     pub disagreements: [usize; 3],
     /// The shortest pass over the rays, one thread: `Bvh`, `TwoLevel`, `CwBvh`, `Bvh2`.
     pub times: [f64; 4],
+    /// Embree's figures on the same rays, or why there are none.
+    pub embree: Result<EmbreeRun, String>,
 }
 
 impl KernelRow {
@@ -87,9 +90,18 @@ impl KernelRow {
         self.times[i] / self.rays as f64
     }
 
-    /// The slower of the crate's two structures against the faster of obvhs's.
+    /// The slower of the crate's two structures against Embree, or against the faster of
+    /// obvhs's where Embree did not run.
     fn ratio(&self) -> f64 {
-        self.times[0].max(self.times[1]) / self.times[2].min(self.times[3])
+        self.times[0].max(self.times[1]) / self.reference_time()
+    }
+
+    /// What the crate's structures are judged against: Embree's time, else the faster of
+    /// obvhs's.
+    fn reference_time(&self) -> f64 {
+        self.embree
+            .as_ref()
+            .map_or_else(|_| self.times[2].min(self.times[3]), |e| e.time)
     }
 }
 
@@ -384,7 +396,7 @@ impl<'a> Report<'a> {
         self.run
             .kernels
             .iter()
-            .map(|k| {
+            .flat_map(|k| {
                 let set = if k.set == "first" {
                     "the light's first rays"
                 } else {
@@ -398,7 +410,7 @@ impl<'a> Report<'a> {
                         k.disagreements[0], k.disagreements[1], k.disagreements[2]
                     )
                 };
-                [
+                let ours = [
                     format!(
                         "closest hit, {}, {set}: `Bvh` (`TwoLevel`: {} per ray), one thread",
                         k.scene,
@@ -419,7 +431,36 @@ impl<'a> Report<'a> {
                         ns(k.per_ray(3)),
                         ratio(k.times[3] / k.times[0])
                     ),
-                ]
+                ];
+                let embree = k.embree.as_ref().ok().map(|e| {
+                    let offset = if k.set == "first" {
+                        String::new()
+                    } else {
+                        format!(", each started {:e} m along its direction", e.tnear)
+                    };
+                    [
+                        format!(
+                            "closest hit, {}, {set}: Embree (embreex, robust), one thread",
+                            k.scene
+                        ),
+                        format!(
+                            "the same {} rays ({} hit{offset}); hits differing from `Bvh`'s \
+                             (element, or `t` beyond 1e-4 relative): {} ({} in element)",
+                            thousands(e.rays),
+                            thousands(e.hits),
+                            e.mismatches,
+                            e.element_mismatches
+                        ),
+                        ms(e.time),
+                        format!("{} per ray", ns(e.time / e.rays as f64)),
+                        format!(
+                            "`Bvh` takes {:.2}x Embree's time, `TwoLevel` {:.2}x",
+                            k.times[0] / e.time,
+                            k.times[1] / e.time
+                        ),
+                    ]
+                });
+                std::iter::once(ours).chain(embree)
             })
             .collect()
     }
@@ -483,12 +524,30 @@ impl<'a> Report<'a> {
             .kernels
             .iter()
             .max_by(|a, b| a.ratio().total_cmp(&b.ratio()));
+        let with_embree = !r.kernels.is_empty() && r.kernels.iter().all(|k| k.embree.is_ok());
+        let against = if with_embree {
+            "here Embree itself, through embreex with the robust flag, on the same rays".to_string()
+        } else {
+            let why = r
+                .kernels
+                .iter()
+                .find_map(|k| k.embree.as_ref().err())
+                .map_or(crate::embree::UNAVAILABLE, String::as_str);
+            format!("{why}: here the faster of obvhs's `CwBvh` and `Bvh2`")
+        };
+        let (mismatches, in_element) = r
+            .kernels
+            .iter()
+            .filter_map(|k| k.embree.as_ref().ok())
+            .fold((0, 0), |(m, e), k| {
+                (m + k.mismatches, e + k.element_mismatches)
+            });
         let kernels = Target {
-            goal: "closest hit per ray, glass icosphere of 81,920 triangles and 20,000 glass \
-                   shards, first and refracted rays: the crate's `Bvh` and `TwoLevel` within 1.3x \
-                   of a state-of-the-art kernel (Embree's robust one; here the faster of obvhs's \
-                   `CwBvh` and `Bvh2`)"
-                .into(),
+            goal: format!(
+                "closest hit per ray, glass icosphere of 81,920 triangles and 20,000 glass \
+                 shards, first and refracted rays: the crate's `Bvh` and `TwoLevel` within 1.3x \
+                 of a state-of-the-art kernel (Embree's robust one; {against})"
+            ),
             measured: worst.map_or_else(
                 || "not run".into(),
                 |k| {
@@ -497,8 +556,16 @@ impl<'a> Report<'a> {
                         .iter()
                         .map(|k| format!("{} {} {:.2}x", k.scene, k.set, k.ratio()))
                         .collect();
+                    let embree = if with_embree {
+                        format!(
+                            "; Embree's hits differing from `Bvh`'s: {mismatches} \
+                             ({in_element} in element)"
+                        )
+                    } else {
+                        String::new()
+                    };
                     format!(
-                        "worst {:.2}x ({}, {} rays); {}",
+                        "worst {:.2}x ({}, {} rays); {}{embree}",
                         k.ratio(),
                         k.scene,
                         k.set,
@@ -932,6 +999,38 @@ impl<'a> Report<'a> {
 }
 
 impl Report<'_> {
+    /// How Embree was run on the per-ray rows' rays, or why it was not, and what the ratio
+    /// judged compares.
+    fn embree_note(&self) -> String {
+        let r = &self.run;
+        let failed = r.kernels.iter().find_map(|k| k.embree.as_ref().err());
+        if let Some(why) = failed {
+            return format!(
+                "Embree: {why}; the ratio judged is the slower of ours against the faster of \
+                 obvhs's."
+            );
+        }
+        let tnear = r
+            .kernels
+            .iter()
+            .filter_map(|k| k.embree.as_ref().ok())
+            .map(|e| e.tnear)
+            .fold(0.0, f64::max);
+        format!(
+            "Embree (embreex, `benches/embree.py`): one scene of every element of both \
+             objects (the floor's quad as two triangles), built once with the robust flag \
+             (`RTC_SCENE_FLAG_ROBUST`, `EmbreeScene(robust=True)`), untimed; embreex's `run` is \
+             one sequential loop of `rtcIntersect1` over the rays (one thread), its own Python \
+             process, after the crate's and obvhs's rounds, as many passes, the shortest \
+             counting. Embree decides hits by its own triangle test, so its hits are compared \
+             with `Bvh`'s (the same element, `t` within a relative 1e-4) and the differing ones \
+             counted. `run` starts every ray at `tnear` 0 and Embree has no counterpart to the \
+             crate's refusal of the element a ray leaves, so each refracted ray starts {tnear:e} m \
+             along its direction (its `tfar` shortened alike, the offset added back to its \
+             `t`). The ratio judged is the slower of ours against Embree."
+        )
+    }
+
     /// The notes on the rows on the crate's structures, as Markdown list items (empty if none
     /// was measured).
     fn structure_notes(&self) -> String {
@@ -955,15 +1054,15 @@ impl Report<'_> {
                  default's; one BVH here, no object being a height field). obvhs 0.4: `CwBvh` \
                  (compressed 8-wide) and `Bvh2`, both built by PLOC with reinsertion \
                  (`BvhBuildParams::medium_build`), their boxes padded as `Bvh` pads its box \
-                 tests; they stand in for Embree, which is not available here. Their leaves \
-                 call the public `intersect_element_watertight`, which reads the object's \
-                 element, index and position lists where ours read a packed per-element copy, \
-                 so their element tests cost more than ours: the comparison favours the crate. \
-                 The ratio judged is the slower of ours against the faster of obvhs's.",
+                 tests. Their leaves call the public `intersect_element_watertight`, which \
+                 reads the object's element, index and position lists where ours read a packed \
+                 per-element copy, so their element tests cost more than ours: that comparison \
+                 favours the crate. {embree}",
                 sub = s.sphere_subdivisions,
                 shards = thousands(s.shards),
                 rays = thousands(s.kernel_rays),
                 rounds = crate::bvh_rows::ROUNDS_PER_REP * self.reps,
+                embree = self.embree_note(),
             );
         }
         if let Some(l) = &r.large {
