@@ -8,7 +8,9 @@ use glam::{DVec2, DVec3, Vec2, Vec3};
 #[inline]
 pub(crate) fn turn(p: &[DVec2], i: usize) -> f64 {
     let n = p.len();
-    let (a, b, c) = (p[i], p[(i + 1) % n], p[(i + 2) % n]);
+    let j = if i + 1 == n { 0 } else { i + 1 };
+    let l = if j + 1 == n { 0 } else { j + 1 };
+    let (a, b, c) = (p[i], p[j], p[l]);
     (b - a).perp_dot(c - b)
 }
 

@@ -6,6 +6,12 @@ use glam::DVec2;
 
 use super::convex::strict_orientation;
 
+/// The corner after corner `i` of a polygon of `k` corners: `(i + 1) % k` without a division.
+#[inline(always)]
+fn next(i: usize, k: usize) -> usize {
+    if i + 1 == k { 0 } else { i + 1 }
+}
+
 /// A convex polygon of three or four corners grown by `margin`, or a shape that meets every
 /// rectangle (for a polygon that is not convex, or flat, or has more corners), which keeps every
 /// cell.
@@ -40,7 +46,7 @@ impl Shape {
         };
         let mut edges = [(DVec2::ZERO, DVec2::ZERO); 4];
         for i in 0..k {
-            let (a, b) = (c[i], c[(i + 1) % k]);
+            let (a, b) = (c[i], c[next(i, k)]);
             // Outward normal of edge a -> b.
             let e = b - a;
             edges[i] = (a, DVec2::new(e.y, -e.x) * sign);
@@ -65,7 +71,7 @@ impl Shape {
         // The polygon is convex: its part within the band reaches farthest on its boundary, so
         // the extent is that of its edges clipped to the band.
         for i in 0..*k {
-            let (a, b) = (edges[i].0, edges[(i + 1) % k].0);
+            let (a, b) = (edges[i].0, edges[next(i, *k)].0);
             // Plain comparisons (the corners are finite): cheaper than `min` and `max`.
             let (ya, yb) = if a.y < b.y { (a.y, b.y) } else { (b.y, a.y) };
             let c0 = if ya > y0 { ya } else { y0 };

@@ -70,6 +70,7 @@ impl Packed {
         } else {
             0
         };
+        let deviation = element_deviation(object, element);
         Self {
             normal: e.normal(),
             offset: e.offset(),
@@ -81,12 +82,17 @@ impl Packed {
                 3
             },
             corners,
-            bounds: element_bounds(object, element),
-            slack: ((element_deviation(object, element)
-                + 2.0 * f64::from(f32::EPSILON) * f64::from(e.offset().abs()))
+            bounds: deviated_bounds(object, element, deviation),
+            slack: ((deviation + 2.0 * f64::from(f32::EPSILON) * f64::from(e.offset().abs()))
                 as f32)
                 .next_up(),
         }
+    }
+
+    /// The element's [`element_bounds`].
+    #[inline]
+    pub(crate) fn bounds(&self) -> &Aabb {
+        &self.bounds
     }
 
     /// The parameter at which `ray` meets this element's plane, as the element tests compute it
@@ -218,13 +224,18 @@ impl Packed {
 /// plane (rounding, or a polygon within the planarity tolerance) may put it outside the corners'
 /// box, by at most that distance along the projection axis.
 pub(crate) fn element_bounds(object: &Object, element: usize) -> Aabb {
+    deviated_bounds(object, element, element_deviation(object, element))
+}
+
+/// [`element_bounds`] given the element's [`element_deviation`].
+fn deviated_bounds(object: &Object, element: usize, deviation: f64) -> Aabb {
     let mut b = Aabb::EMPTY;
     for &v in object.element_vertices(element) {
         b = b.grow(object.positions()[v as usize]);
     }
     // Along the dominant axis the plane point moves by at most deviation / |n_axis| <= sqrt(3)
     // deviation; twice that, rounded up.
-    let pad = (4.0 * element_deviation(object, element)) as f32;
+    let pad = (4.0 * deviation) as f32;
     Aabb {
         min: b.min - Vec3::splat(pad),
         max: b.max + Vec3::splat(pad),

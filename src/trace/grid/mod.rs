@@ -6,7 +6,7 @@ use rayon::prelude::*;
 
 mod walk;
 
-use super::packed::{Packed, element_bounds, magnitude};
+use super::packed::{Packed, magnitude};
 use crate::scene::{Aabb, Object, project};
 
 /// Fewer elements than this: a grid is not worth its walk; the object goes to the BVH.
@@ -120,18 +120,22 @@ impl Grid {
     /// or entries.
     fn build_along(object: &Object, index: u32, axis: usize) -> Option<Self> {
         let n = object.elements().len();
-        let element_boxes: Vec<Aabb> = (0..n)
+        // The test records first: they hold each element's bounds.
+        let packed: Vec<Packed> = (0..n)
             .into_par_iter()
-            .map(|e| element_bounds(object, e))
+            .with_min_len(1024)
+            .map(|e| Packed::new(object, e))
             .collect();
-        let bounds = element_boxes.iter().fold(Aabb::EMPTY, |a, b| a.union(*b));
+        let element_boxes: Vec<&Aabb> = packed.iter().map(Packed::bounds).collect();
+        let bounds = element_boxes.iter().fold(Aabb::EMPTY, |a, b| a.union(**b));
         let extent = project(bounds.size(), axis);
         if !(extent.x > 0.0 && extent.y > 0.0 && extent.is_finite()) {
             return None;
         }
         // Cells about the size of the elements' projected boxes.
         let boxes: Vec<[glam::Vec2; 2]> = element_boxes
-            .iter()
+            .par_iter()
+            .with_min_len(4096)
             .map(|b| [project(b.min, axis), project(b.max, axis)])
             .collect();
         let mut mean = [0f64; 2];
@@ -180,7 +184,8 @@ impl Grid {
         };
         // Each element's cell ranges, counted before anything is stored.
         let ranges: Vec<[u32; 4]> = boxes
-            .iter()
+            .par_iter()
+            .with_min_len(4096)
             .map(|b| {
                 let mut r = [0u32; 4];
                 for k in 0..2 {
@@ -217,7 +222,7 @@ impl Grid {
                 let mut ends = Vec::with_capacity(chunk.len());
                 for (k, r) in chunk.iter().enumerate() {
                     let e = run * BUILD_RUN + k;
-                    let shape = Shape::new(object, e, axis, &element_boxes[e]);
+                    let shape = Shape::new(object, e, axis, element_boxes[e]);
                     for j in r[2]..=r[3] {
                         let (y0, y1) = grid.cell_span(1, j, slop);
                         // The row's cells (grown by `slop`) that meet the shape's extent in it.
@@ -279,11 +284,7 @@ impl Grid {
         grid.items = items;
         grid.heights = heights;
         grid.slop = slop;
-        grid.packed = (0..n)
-            .into_par_iter()
-            .with_min_len(1024)
-            .map(|e| Packed::new(object, e))
-            .collect();
+        grid.packed = packed;
         Some(grid)
     }
 
@@ -388,7 +389,7 @@ pub(crate) use crate::geometry::Shape;
 
 impl Shape {
     /// The shape of element `element` of `object` projected along `axis`; `bounds` is its
-    /// [`element_bounds`].
+    /// [`element_bounds`](super::packed::element_bounds).
     fn new(object: &Object, element: usize, axis: usize, bounds: &Aabb) -> Self {
         let vertices = object.element_vertices(element);
         // element_bounds pads the corners' box by this much for corners off the plane; the
