@@ -1,7 +1,7 @@
 //! Bad input gets a clear `Error` naming the problem: never a panic, a NaN or an infinity.
 
 use caustics::Error;
-use caustics::bake::{BakeOptions, bake_texture};
+use caustics::bake::{BakeOptions, CausticTexture, ToneMap, bake_texture};
 use caustics::photon_map::PhotonMap;
 use caustics::scene::{DirectionalLight, Material, Object, Refractive, Scene, surfaces};
 use caustics::trace::{TraceOptions, trace_photons};
@@ -510,4 +510,29 @@ fn neighbour_count_is_capped() {
         ),
         "{e}"
     );
+}
+
+/// A write that fails (a full device, a directory that does not exist) is an error, not `Ok`.
+#[test]
+fn write_errors_are_errors() {
+    let (_, _, floor) = scene();
+    let texture = CausticTexture::black(floor, 64, 64);
+    let missing = std::env::temp_dir()
+        .join("caustics-no-such-dir")
+        .join("t.png");
+    assert!(matches!(
+        texture.save_png(&missing, ToneMap::Linear { exposure: 1.0 }),
+        Err(Error::Image { .. })
+    ));
+    assert!(matches!(
+        texture.save_hdr(missing.with_extension("hdr")),
+        Err(Error::Image { .. })
+    ));
+    let full = std::path::Path::new("/dev/full");
+    if full.exists() {
+        let png = texture.save_png(full, ToneMap::Linear { exposure: 1.0 });
+        assert!(matches!(png, Err(Error::Image { .. })), "{png:?}");
+        let hdr = texture.save_hdr(full);
+        assert!(matches!(hdr, Err(Error::Image { .. })), "{hdr:?}");
+    }
 }

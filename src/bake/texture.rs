@@ -237,13 +237,8 @@ impl CausticTexture {
     /// # Errors
     /// [`Error::Image`] if the file cannot be written.
     pub fn save_png(&self, path: impl AsRef<Path>, tone: ToneMap) -> Result<()> {
-        let path = path.as_ref();
-        self.to_rgb8(tone)
-            .save_with_format(path, ImageFormat::Png)
-            .map_err(|source| Error::Image {
-                path: path.to_path_buf(),
-                source,
-            })
+        let image = self.to_rgb8(tone);
+        write_file(path.as_ref(), |out| image.write_to(out, ImageFormat::Png))
     }
 
     /// Writes the linear float texture, unclamped, as a Radiance HDR (`.hdr`) file.
@@ -251,13 +246,9 @@ impl CausticTexture {
     /// # Errors
     /// [`Error::Image`] if the file cannot be written.
     pub fn save_hdr(&self, path: impl AsRef<Path>) -> Result<()> {
-        let path = path.as_ref();
-        self.image
-            .save_with_format(path, ImageFormat::Hdr)
-            .map_err(|source| Error::Image {
-                path: path.to_path_buf(),
-                source,
-            })
+        write_file(path.as_ref(), |out| {
+            self.image.write_to(out, ImageFormat::Hdr)
+        })
     }
 
     /// An all-black texture (what an empty photon map bakes to). It allocates 12 bytes per texel:
@@ -266,6 +257,22 @@ impl CausticTexture {
     pub fn black(object: ObjectId, width: u32, height: u32) -> Self {
         Self::new(Rgb32FImage::new(width, height), object)
     }
+}
+
+/// Encodes an image into memory with `encode`, then writes it to `path` in one call whose every
+/// error is returned (a full device, a vanished directory): a buffered writer dropped at the end
+/// of an encoder would lose its last write's error.
+fn write_file(
+    path: &Path,
+    encode: impl FnOnce(&mut std::io::Cursor<Vec<u8>>) -> image::ImageResult<()>,
+) -> Result<()> {
+    let mut bytes = std::io::Cursor::new(Vec::new());
+    encode(&mut bytes)
+        .and_then(|()| std::fs::write(path, bytes.into_inner()).map_err(image::ImageError::IoError))
+        .map_err(|source| Error::Image {
+            path: path.to_path_buf(),
+            source,
+        })
 }
 
 #[cfg(test)]
