@@ -269,6 +269,13 @@ impl ElementBvh {
         }
     }
 
+    /// [`ElementBvh::offer`] as a function of its own: the traversal keeps its registers when
+    /// a larger structure (the two-level one, with its grid walks) calls it.
+    #[inline(never)]
+    pub(crate) fn offer_apart<K: Kernel>(&self, query: &Query<'_>, best: &mut Closest<'_>) {
+        self.offer::<K>(query, best);
+    }
+
     /// Offers `best` every hit of `query` in the tree nearer than (or as near as) its current
     /// one, by kernel `K` ([`Packed::test_as`]). The root's box is not tested: the caller has.
     #[inline(always)]

@@ -147,7 +147,7 @@ impl TwoLevel {
             },
             |(t0, _)| t0 <= best.t,
         ) {
-            self.rest.offer::<K>(query, best);
+            self.rest.offer_apart::<K>(query, best);
         }
     }
 
@@ -164,6 +164,11 @@ impl Accelerator for TwoLevel {
     #[inline(always)]
     fn offer<K: Kernel>(&self, query: &Query<'_>, best: &mut Closest<'_>) {
         let ray = query.ray;
+        if self.grids.is_empty() {
+            // No height field (glass objects, a soup): the BVH over everything alone.
+            self.rest.offer_apart::<K>(query, best);
+            return;
+        }
         let parts = self.parts();
         if parts == 1 {
             // One part (a water surface over a floor): no order to sort.
