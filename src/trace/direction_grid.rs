@@ -221,7 +221,7 @@ impl DirectionGrid {
             return None;
         }
         let growth = seen.iter().map(|s| s.growth).fold(0f64, f64::max);
-        // Cells about a third of the mean projected box, clipped to the emission grid.
+        // Cells about half the mean projected box, clipped to the emission grid.
         let mut mean = [0f64; 2];
         for e in &seen {
             mean[0] += e.range[1].min(nu as f64) - e.range[0].max(0.0);

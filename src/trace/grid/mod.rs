@@ -19,16 +19,17 @@ const FACING: f64 = 0.75;
 /// At most this many cells per element, and in all.
 const CELLS_PER_ELEMENT: usize = 8;
 const MAX_CELLS: usize = 1 << 24;
-/// At most this many cell entries per element (cells are about a quarter of an element's box
-/// wide, so a triangle of a regular mesh is in about ten): above it elements are large against
-/// the cells
+/// At most this many cell entries per element (cells are about an element's box wide, so a
+/// triangle of a regular mesh is in a few): above it elements are far larger than the cells
 /// (slivers, a soup) and the BVH serves better.
 const ENTRIES_PER_ELEMENT: u64 = 32;
 /// At most this many cells under the elements' boxes per element, before the exact overlap
 /// test removes those an element's projection misses.
 const BOXED_PER_ELEMENT: u64 = 64;
-/// Cells per mean projected element box width, along each axis.
-const SPLIT: u32 = 3;
+/// Cells per mean projected element box width, along each axis: one, so that each element is
+/// listed in few cells (a small grid to build and to read) and a steep ray's walk still tests
+/// few elements per cell.
+const SPLIT: u32 = 1;
 /// Each element's projected box is shrunk by this fraction of a cell before it is listed (so a
 /// regular mesh's element whose box ends exactly on a cell boundary is not listed in the next
 /// cell); the walk pads the ray's footprint by twice as much, so no element it may hit is missed.
