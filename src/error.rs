@@ -183,6 +183,19 @@ pub enum Error {
         /// The value returned.
         value: [f32; 3],
     },
+    /// [`BakeOptions::conserve_energy`](crate::bake::BakeOptions::conserve_energy) found power
+    /// landed on the receiver and nothing in the texture to scale to it: no texel gathered
+    /// [`BakeOptions::min_photons`](crate::bake::BakeOptions::min_photons) photons.
+    #[error(
+        "object {object}: {landed} W landed but no texel gathered enough photons to carry it \
+         (conserve_energy): trace more photons or lower min_photons"
+    )]
+    NothingToConserve {
+        /// The receiver.
+        object: usize,
+        /// The power that landed on it, W (mean over RGB).
+        landed: f64,
+    },
     /// A density estimate overflowed (photon powers too large for `f32`).
     #[error("a texel's estimate is not finite: the photons' powers are too large")]
     NonFiniteEstimate,

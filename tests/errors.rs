@@ -536,3 +536,36 @@ fn write_errors_are_errors() {
         assert!(matches!(hdr, Err(Error::Image { .. })), "{hdr:?}");
     }
 }
+
+/// Power that lands where no texel gathers enough photons cannot be conserved: an error, not a
+/// black texture.
+#[test]
+fn energy_that_no_texel_holds_is_an_error() {
+    let (scene, _, floor) = scene();
+    let photons = trace_photons(&scene, &TraceOptions::default().photons(10))
+        .unwrap()
+        .photons;
+    assert!(!photons.is_empty());
+    let map = PhotonMap::build(photons).unwrap();
+    let options = BakeOptions::default()
+        .resolution(8, 8)
+        .neighbours(16)
+        .min_photons(16)
+        .conserve_energy(true);
+    let result = bake_texture(&scene, floor, &map, &options);
+    assert!(
+        matches!(result, Err(Error::NothingToConserve { landed, .. }) if landed > 0.0),
+        "{result:?}"
+    );
+}
+
+/// The exposure of a texture whose only lit texel is subnormal is finite.
+#[test]
+fn exposure_is_finite_for_a_subnormal_texel() {
+    let (_, _, floor) = scene();
+    let mut image = image::Rgb32FImage::new(2, 1);
+    image.put_pixel(0, 0, image::Rgb([1e-44, 0.0, 0.0]));
+    let texture = CausticTexture::from_image(image, floor);
+    let exposure = texture.exposure_for_quantile(0.99);
+    assert!(exposure.is_finite() && exposure > 0.0, "{exposure}");
+}

@@ -13,7 +13,8 @@ impl Baker {
     /// [`BakeOptions::conserve_energy`](super::BakeOptions::conserve_energy): `out` scaled per
     /// channel so that it integrates (each texel's value times its area) to the landed power
     /// times the constant BRDF and the attenuation. Without a constant BRDF or the mapping's
-    /// inverse it does nothing, unless asked for `explicit`ly: then it is an error.
+    /// inverse it does nothing, unless asked for `explicit`ly: then it is an error. Power landed
+    /// with no texel holding any is an error too ([`Error::NothingToConserve`]).
     pub(super) fn conserve(
         &self,
         photon_map: &PhotonMap,
@@ -53,6 +54,13 @@ impl Baker {
             .collect();
         let integral: glam::DVec3 = parts.iter().sum();
         let want = landed * (f * self.options.attenuation).as_dvec3();
+        if (integral.cmpeq(glam::DVec3::ZERO) & want.cmpgt(glam::DVec3::ZERO)).any() {
+            // Power landed, and no texel holds any: a black texture would hide it.
+            return Err(Error::NothingToConserve {
+                object: self.object.index(),
+                landed: landed.element_sum() / 3.0,
+            });
+        }
         let scale = glam::DVec3::select(
             integral.cmpgt(glam::DVec3::ZERO),
             want / integral,

@@ -136,7 +136,8 @@ impl CausticTexture {
     }
 
     /// The exposure that maps the `quantile` (in `[0, 1]`) of the texels' brightest channel to 1,
-    /// for [`ToneMap`]; 1 for an all-black texture.
+    /// for [`ToneMap`]; 1 for an all-black texture. Always finite: for a texel too dim for its
+    /// reciprocal to be an `f32` (a subnormal), the largest finite exposure.
     #[must_use]
     pub fn exposure_for_quantile(&self, quantile: f32) -> f32 {
         let mut v: Vec<f32> = self
@@ -155,7 +156,7 @@ impl CausticTexture {
         };
         let i = ((v.len() - 1) as f32 * q).round() as usize;
         let (_, x, _) = v.select_nth_unstable_by(i, f32::total_cmp);
-        1.0 / *x
+        (1.0 / *x).min(f32::MAX)
     }
 
     /// The texture tone-mapped and sRGB-encoded to 8 bits.
