@@ -569,3 +569,28 @@ fn exposure_is_finite_for_a_subnormal_texel() {
     let exposure = texture.exposure_for_quantile(0.99);
     assert!(exposure.is_finite() && exposure > 0.0, "{exposure}");
 }
+
+/// A radius whose disc area overflows or underflows `f32` is an option error naming it, not a
+/// black texture or an error blaming the photons.
+#[test]
+fn radii_whose_disc_area_is_not_a_normal_f32_are_errors() {
+    let (scene, _, floor) = scene();
+    let photons = trace_photons(&scene, &TraceOptions::default().photons(1000))
+        .unwrap()
+        .photons;
+    let map = PhotonMap::build(photons).unwrap();
+    let base = BakeOptions::default().resolution(8, 8);
+    for (options, name) in [
+        (base.max_radius(f32::MAX), "max_radius"),
+        (base.max_radius(1e-30), "max_radius"),
+        (base.splat_radius(f32::MAX), "splat_radius"),
+        (base.splat_radius(1e-44), "splat_radius"),
+    ] {
+        let result = bake_texture(&scene, floor, &map, &options);
+        assert!(
+            matches!(result, Err(Error::InvalidOption { name: n, .. }) if n == name),
+            "{name}: {result:?}"
+        );
+    }
+    assert!(bake_texture(&scene, floor, &map, &base.max_radius(0.5)).is_ok());
+}

@@ -194,7 +194,8 @@ impl BakeOptions {
     /// The reach: photons farther than this from a texel are never gathered. Default automatic:
     /// [`AUTO_REACH_FACTOR`](Self::AUTO_REACH_FACTOR) times the radius that would hold `k`
     /// photons if the receiver's photons were spread evenly over its area,
-    /// `3 sqrt(k A / (pi n))`.
+    /// `3 sqrt(k A / (pi n))`. A radius whose disc area `pi r^2` is not a normal `f32` is an
+    /// [`Error::InvalidOption`] at the bake.
     #[must_use]
     pub fn max_radius(mut self, radius: f32) -> Self {
         self.max_radius = Some(radius);
@@ -210,7 +211,8 @@ impl BakeOptions {
 
     /// The kernel radius of [`Estimator::Splat`], in scene units. Default automatic: the radius
     /// that would hold `k` photons if the receiver's photons were spread evenly over its area,
-    /// `sqrt(k A / (pi n))`.
+    /// `sqrt(k A / (pi n))`. A radius whose disc area `pi r^2` is not a normal `f32` is an
+    /// [`Error::InvalidOption`] at the bake.
     #[must_use]
     pub fn splat_radius(mut self, radius: f32) -> Self {
         self.splat_radius = Some(radius);
@@ -312,22 +314,25 @@ impl BakeOptions {
                 reason: "must be finite and >= 0",
             });
         }
+        // A radius whose disc area `pi r^2` is not a normal `f32` would make every density
+        // zero or infinite: a black texture, or an error blaming the photons.
+        let disc = |r: f32| (std::f32::consts::PI * r * r).is_normal() && r > 0.0;
         if let Some(r) = self.max_radius
-            && !(r.is_finite() && r > 0.0)
+            && !disc(r)
         {
             return Err(Error::InvalidOption {
                 name: "max_radius",
                 value: f64::from(r),
-                reason: "must be finite and > 0",
+                reason: "must be > 0 with a disc area pi r^2 that is a normal f32 (about 6e-20 to 1e19)",
             });
         }
         if let Some(r) = self.splat_radius
-            && !(r.is_finite() && r > 0.0)
+            && !disc(r)
         {
             return Err(Error::InvalidOption {
                 name: "splat_radius",
                 value: f64::from(r),
-                reason: "must be finite and > 0",
+                reason: "must be > 0 with a disc area pi r^2 that is a normal f32 (about 6e-20 to 1e19)",
             });
         }
         if !(self.footprint_blur >= 0.0 && self.footprint_blur <= Self::MAX_FOOTPRINT_BLUR) {
