@@ -196,6 +196,14 @@ pub enum Error {
         /// The power that landed on it, W (mean over RGB).
         landed: f64,
     },
+    /// An element too large for `f32` arithmetic: its extent or its area is not a finite `f32`.
+    #[error("element {element} is too large: its extent {size:e} or its area overflows f32")]
+    ElementTooLarge {
+        /// The element's index in its object.
+        element: usize,
+        /// The length of its bounding box's diagonal.
+        size: f64,
+    },
     /// A density estimate overflowed (photon powers too large for `f32`).
     #[error("a texel's estimate is not finite: the photons' powers are too large")]
     NonFiniteEstimate,

@@ -594,3 +594,44 @@ fn radii_whose_disc_area_is_not_a_normal_f32_are_errors() {
     }
     assert!(bake_texture(&scene, floor, &map, &base.max_radius(0.5)).is_ok());
 }
+
+/// A receiver a few billion units on a side has a finite area and bakes its light; one whose
+/// extent overflows `f32` arithmetic is an error naming the element.
+#[test]
+fn huge_receivers_keep_their_area_or_say_they_are_too_large() {
+    let half = Vec2::splat(2e9);
+    let floor = surfaces::rectangle(-half, half, 0.0, Material::receiver()).unwrap();
+    let area = floor.elements()[0].area();
+    assert!(
+        area.is_finite() && (area / 1.6e19 - 1.0).abs() < 1e-3,
+        "{area}"
+    );
+    let mut scene = Scene::new();
+    scene.add_object(
+        surfaces::rectangle(-half, half, 1e8, Material::refractive(1.33).unwrap()).unwrap(),
+    );
+    let floor = scene.add_object(floor);
+    scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::ONE).unwrap());
+    let photons = trace_photons(&scene, &TraceOptions::default().photons(20_000))
+        .unwrap()
+        .photons;
+    let map = PhotonMap::build(photons).unwrap();
+    let texture = bake_texture(
+        &scene,
+        floor,
+        &map,
+        &BakeOptions::default().resolution(8, 8),
+    )
+    .unwrap();
+    // Flat water passes about 98% of the light: radiance 0.98 / pi.
+    let mean = texture.mean().x;
+    assert!(
+        (mean / (0.98 / std::f32::consts::PI) - 1.0).abs() < 0.1,
+        "{mean}"
+    );
+    let far = Vec2::splat(3e19);
+    assert!(matches!(
+        surfaces::rectangle(-far, far, 0.0, Material::receiver()),
+        Err(Error::ElementTooLarge { element: 0, .. })
+    ));
+}

@@ -56,8 +56,20 @@ impl Element {
         }
         centroid /= corners.len() as f32;
         let size = (hi - lo).length();
-        let twice_area = n.length();
-        if !(size > 0.0) || !(twice_area > 1e-10 * size * size) || !n.is_finite() {
+        // In `f64` where the `f32` length overflows (corners beyond about 1e9): the area of a
+        // large receiver is still an `f32`.
+        let twice_area = match n.length() {
+            l if l.is_finite() => l,
+            _ => n.as_dvec3().length() as f32,
+        };
+        let size64 = (hi - lo).as_dvec3().length();
+        if !(n.is_finite() && twice_area.is_finite() && size.is_finite()) {
+            return Err(Error::ElementTooLarge {
+                element: index,
+                size: size64,
+            });
+        }
+        if !(size > 0.0) || !(f64::from(twice_area) > 1e-10 * size64 * size64) {
             return Err(Error::DegeneratePolygon { element: index });
         }
         let normal = normalize_robust(n).ok_or(Error::DegeneratePolygon { element: index })?;
