@@ -60,13 +60,18 @@ pub enum Error {
         /// Number of vertices in the object.
         vertex_count: usize,
     },
-    /// An element's polygon encloses no area (repeated or collinear vertices).
-    #[error("element {element} has zero area (repeated or collinear vertices)")]
+    /// An element's polygon encloses no area, or too little against its extent for its plane to
+    /// be computed (repeated or collinear vertices, or a sliver: twice the area below `1e-10` of
+    /// the squared diagonal of its bounding box).
+    #[error(
+        "element {element} has zero or vanishing area: repeated or collinear vertices, or a \
+         sliver (twice its area below 1e-10 of its bounding box's diagonal squared)"
+    )]
     DegeneratePolygon {
         /// Index of the element in its object.
         element: usize,
     },
-    /// An element's vertices do not lie on one plane.
+    /// An element's vertices (four or more) do not lie on one plane.
     #[error(
         "element {element} is not planar: a vertex lies {deviation} from its plane \
          ({relative:.2e} of its size; at most {limit:.0e} is accepted)"

@@ -635,3 +635,11 @@ fn huge_receivers_keep_their_area_or_say_they_are_too_large() {
         Err(Error::ElementTooLarge { element: 0, .. })
     ));
 }
+
+/// A sliver's error says that it is one, not that its area is zero.
+#[test]
+fn slivers_say_so() {
+    let sliver = surfaces::rectangle(Vec2::ZERO, Vec2::new(1e6, 1e-6), 0.0, Material::receiver());
+    let message = sliver.err().map(|e| e.to_string()).unwrap_or_default();
+    assert!(message.contains("sliver"), "{message}");
+}

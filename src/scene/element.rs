@@ -5,7 +5,8 @@ use glam::{Vec2, Vec3};
 use crate::error::{Error, Result};
 
 /// Largest accepted distance of a vertex from its element's plane, relative to the element's size
-/// (the diagonal of its bounding box).
+/// (the diagonal of its bounding box), for elements of four or more vertices (a triangle is
+/// always planar).
 pub const PLANARITY_TOLERANCE: f32 = 1e-3;
 
 /// One polygon of an [`Object`](super::Object): three or more vertices (indices into the
@@ -79,7 +80,9 @@ impl Element {
             .map(|&c| (normal.dot(c) + offset).abs())
             .fold(0.0f32, f32::max);
         let relative = deviation / size;
-        if relative > PLANARITY_TOLERANCE {
+        // Three corners always lie on a plane: a triangle's deviation is the rounding of its
+        // plane, which for a tiny triangle far from the origin may be large against its size.
+        if corners.len() > 3 && relative > PLANARITY_TOLERANCE {
             return Err(Error::NonPlanarPolygon {
                 element: index,
                 deviation,
