@@ -209,6 +209,15 @@ pub enum Error {
         /// The length of its bounding box's diagonal.
         size: f64,
     },
+    /// A receiver's [`SurfaceMapping`](crate::scene::SurfaceMapping) returned a value the bake
+    /// cannot use (not finite, or not positive where it must be).
+    #[error("receiver {object}'s texture mapping is invalid: {reason}")]
+    InvalidMapping {
+        /// The receiver.
+        object: usize,
+        /// What was wrong.
+        reason: &'static str,
+    },
     /// A density estimate overflowed (photon powers too large for `f32`).
     #[error("a texel's estimate is not finite: the photons' powers are too large")]
     NonFiniteEstimate,

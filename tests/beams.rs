@@ -6,7 +6,8 @@ use std::sync::Arc;
 use caustics::bake::{BakeOptions, Estimator, bake_texture};
 use caustics::photon_map::PhotonMap;
 use caustics::scene::{
-    DirectionalLight, Material, ObjectId, Scene, SurfaceMapping, SurfacePoint, surfaces,
+    DirectionalLight, ExtentsMapping, Material, ObjectId, Scene, SurfaceMapping, SurfacePoint,
+    surfaces,
 };
 use caustics::trace::{
     Beam, Normals, Refraction, TraceOptions, fresnel_transmittance, refract, trace_beams,
@@ -631,5 +632,56 @@ fn beams_are_the_same_with_every_accelerator() {
             let beams = trace_beams(&scene, &options.acceleration(acceleration)).unwrap();
             assert!(beams == reference, "{normals:?} {acceleration:?}");
         }
+    }
+}
+
+/// The extents mapping, broken one way: texture coordinates that are not finite, or areas that
+/// are infinite.
+#[derive(Debug)]
+struct Broken {
+    inner: ExtentsMapping,
+    nan_coordinates: bool,
+}
+
+impl SurfaceMapping for Broken {
+    fn surface_point(&self, uv: Vec2) -> Option<SurfacePoint> {
+        self.inner.surface_point(uv)
+    }
+    fn texture_coordinates(&self, point: Vec3, element: u32) -> Option<Vec2> {
+        let uv = self.inner.texture_coordinates(point, element)?;
+        Some(if self.nan_coordinates { Vec2::NAN } else { uv })
+    }
+    fn area_per_uv(&self, point: &SurfacePoint) -> Option<f32> {
+        if self.nan_coordinates {
+            self.inner.area_per_uv(point)
+        } else {
+            Some(f32::INFINITY)
+        }
+    }
+}
+
+/// A mapping whose inverse gives coordinates that are not finite, or whose areas are infinite, is
+/// an error naming the receiver, not a texture missing the flux or baked black.
+#[test]
+fn broken_mappings_are_errors() {
+    let (mut scene, _, floor) = flat(Vec3::NEG_Z);
+    let beams = trace_beams(&scene, &TraceOptions::default().photons(400)).unwrap();
+    let map = PhotonMap::default().with_beams(beams.beams).unwrap();
+    for nan_coordinates in [true, false] {
+        let object = scene.object(floor).unwrap().clone();
+        let inner = ExtentsMapping::new(&object);
+        let broken = object.with_mapping(Arc::new(Broken {
+            inner,
+            nan_coordinates,
+        }));
+        scene.replace_object(floor, broken).unwrap();
+        let options = BakeOptions::default()
+            .resolution(8, 8)
+            .estimator(Estimator::Beams);
+        let result = bake_texture(&scene, floor, &map, &options);
+        assert!(
+            matches!(result, Err(Error::InvalidMapping { object, .. }) if object == floor.index()),
+            "{nan_coordinates}: {result:?}"
+        );
     }
 }

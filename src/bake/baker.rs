@@ -125,9 +125,10 @@ impl Baker {
         // The estimators that deposit, and the energy correction, need the mapping's inverse:
         // checked here. `Auto` prepares for beams at the first bake of a map that has some.
         if options.estimator.scatters() || options.conserve_energy == Some(true) {
-            let prepared = mapping
-                .clone()
-                .and_then(|m| Scatter::new(m, &points, width, height));
+            let prepared = match mapping.clone() {
+                Some(m) => Scatter::new(m, &points, (width, height), object.index())?,
+                None => None,
+            };
             if prepared.is_none() {
                 return Err(Error::NoInverseMapping {
                     object: object.index(),
@@ -310,9 +311,14 @@ impl Baker {
         self.scatter
             .get_or_init(|| {
                 let (width, height) = (self.options.width, self.options.height);
-                self.mapping
-                    .clone()
-                    .and_then(|m| Scatter::new(m, &self.points, width, height))
+                // An invalid mapping was refused by `Baker::new` where an estimator needs it;
+                // elsewhere it serves as none.
+                let object = self.object.index();
+                self.mapping.clone().and_then(|m| {
+                    Scatter::new(m, &self.points, (width, height), object)
+                        .ok()
+                        .flatten()
+                })
             })
             .as_ref()
     }

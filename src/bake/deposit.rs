@@ -20,28 +20,48 @@ pub(super) struct Scatter {
 }
 
 impl Scatter {
-    /// The texels' areas under `mapping`, or `None` if it has no inverse (or no
-    /// area for a texel on the surface).
+    /// The texels' areas under `mapping`: `Ok(None)` if it has no inverse (or no area for a
+    /// texel on the surface), an error if an area is not finite and positive.
     pub(super) fn new(
         mapping: std::sync::Arc<dyn SurfaceMapping>,
         points: &[Option<SurfacePoint>],
-        width: u32,
-        height: u32,
-    ) -> Option<Self> {
+        (width, height): (u32, u32),
+        object: usize,
+    ) -> Result<Option<Self>> {
         let texels = f64::from(width) * f64::from(height);
         let areas = points
             .par_iter()
             .map(|p| match p {
                 Some(sp) => mapping
                     .area_per_uv(sp)
-                    .map(|a| (f64::from(a) / texels) as f32)
-                    .filter(|a| *a > 0.0),
+                    .map(|a| (f64::from(a) / texels) as f32),
                 None => Some(0.0),
             })
-            .collect::<Option<Vec<f32>>>()?;
-        let sp = points.iter().flatten().next()?;
-        mapping.texture_coordinates(sp.position, sp.element)?;
-        Some(Self { mapping, areas })
+            .collect::<Option<Vec<f32>>>();
+        let Some(areas) = areas else {
+            return Ok(None);
+        };
+        if areas.par_iter().any(|a| !(a.is_finite() && *a >= 0.0))
+            || points
+                .iter()
+                .zip(&areas)
+                .any(|(p, a)| p.is_some() && !(*a > 0.0))
+        {
+            return Err(Error::InvalidMapping {
+                object,
+                reason: "area_per_uv returned an area that is not finite and > 0",
+            });
+        }
+        let Some(sp) = points.iter().flatten().next() else {
+            return Ok(None);
+        };
+        if mapping
+            .texture_coordinates(sp.position, sp.element)
+            .is_none()
+        {
+            return Ok(None);
+        }
+        Ok(Some(Self { mapping, areas }))
     }
 }
 
@@ -63,10 +83,15 @@ impl Baker {
         } else {
             &[]
         };
+        // Texture coordinates that are not finite would drop their flux unseen: an error.
+        let non_finite = std::sync::atomic::AtomicBool::new(false);
         let to_texel = |p: Vec3, element: u32| {
-            mapping
-                .texture_coordinates(p, element)
-                .map(|uv| scatter::texel_coordinates(uv, width, height))
+            let uv = mapping.texture_coordinates(p, element)?;
+            if !uv.is_finite() {
+                non_finite.store(true, std::sync::atomic::Ordering::Relaxed);
+                return None;
+            }
+            Some(scatter::texel_coordinates(uv, width, height))
         };
         let polygons: Vec<scatter::Polygon> = beams
             .par_iter()
@@ -89,6 +114,12 @@ impl Baker {
                 })
             })
             .collect();
+        if non_finite.into_inner() {
+            return Err(Error::InvalidMapping {
+                object: self.object.index(),
+                reason: "texture_coordinates returned coordinates that are not finite",
+            });
+        }
         let blur = match estimator {
             Estimator::Footprint => f64::from(self.options.footprint_blur),
             _ => 0.0,
