@@ -32,7 +32,8 @@ struct Node {
 /// most 8 elements). Leaves keep the element tests
 /// ([`intersect_element`](super::intersect_element) or its watertight variant), so hits
 /// are those of [`BruteForce`](super::BruteForce), ties (equal `t`) included: of hits at equal
-/// `t`, the lowest (object, element) is returned, as brute force does.
+/// `t`, a refractive element's before a receiver's, then the lowest (object, element), as every
+/// structure offers them to the running closest hit.
 #[derive(Clone, Debug)]
 pub struct Bvh {
     tree: ElementBvh,

@@ -24,7 +24,7 @@ const SORTED_PARTS: usize = 8;
 ///
 /// The element tests are those of [`BruteForce`](super::BruteForce), and every element a ray may
 /// hit before its first hit is tested, so the hits are brute force's, ties included (of hits at
-/// equal `t`, the lowest (object, element)).
+/// equal `t`, a refractive element's before a receiver's, then the lowest (object, element)).
 #[derive(Clone, Debug)]
 pub struct TwoLevel {
     grids: Vec<Grid>,
