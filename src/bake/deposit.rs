@@ -41,11 +41,11 @@ impl Scatter {
         let Some(areas) = areas else {
             return Ok(None);
         };
-        if areas.par_iter().any(|a| !(a.is_finite() && *a >= 0.0))
-            || points
-                .iter()
-                .zip(&areas)
-                .any(|(p, a)| p.is_some() && !(*a > 0.0))
+        // Off the surface an area is 0; on it, finite and positive.
+        if points
+            .par_iter()
+            .zip(&areas)
+            .any(|(p, a)| p.is_some() && !(a.is_finite() && *a > 0.0))
         {
             return Err(Error::InvalidMapping {
                 object,

@@ -245,13 +245,6 @@ impl EmissionGrid {
         self.power
     }
 
-    /// The area of one cell on the emission plane.
-    #[must_use]
-    #[cfg_attr(not(feature = "internals"), allow(dead_code))]
-    pub fn cell_area(&self) -> f32 {
-        self.u_step.length() * self.v_step.length()
-    }
-
     /// The unit direction of every ray of the grid.
     #[must_use]
     pub fn direction(&self) -> Vec3 {
