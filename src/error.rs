@@ -190,10 +190,11 @@ pub enum Error {
     },
     /// [`BakeOptions::conserve_energy`](crate::bake::BakeOptions::conserve_energy) found power
     /// landed on the receiver and nothing in the texture to scale to it: no texel gathered
-    /// [`BakeOptions::min_photons`](crate::bake::BakeOptions::min_photons) photons.
+    /// [`BakeOptions::min_photons`](crate::bake::BakeOptions::min_photons) photons within
+    /// [`BakeOptions::max_radius`](crate::bake::BakeOptions::max_radius).
     #[error(
         "object {object}: {landed} W landed but no texel gathered enough photons to carry it \
-         (conserve_energy): trace more photons or lower min_photons"
+         (conserve_energy): trace more photons, lower min_photons or widen max_radius"
     )]
     NothingToConserve {
         /// The receiver.

@@ -105,8 +105,19 @@ proptest! {
         if let Some(r) = splat_radius {
             options = options.splat_radius(r);
         }
-        let tiled = bake_texture(&scene, object, &map, &options).unwrap();
-        let alone = bake_texture(&scene, object, &map, &options.coherent(false)).unwrap();
+        let tiled = bake_texture(&scene, object, &map, &options);
+        let alone = bake_texture(&scene, object, &map, &options.coherent(false));
+        // An error (no texel reaching `min_photons` under `conserve_energy`) must be the same error.
+        let (tiled, alone) = match (tiled, alone) {
+            (Ok(tiled), Ok(alone)) => (tiled, alone),
+            (tiled, alone) => {
+                prop_assert_eq!(
+                    tiled.map(|_| ()).map_err(|e| e.to_string()),
+                    alone.map(|_| ()).map_err(|e| e.to_string())
+                );
+                return Ok(());
+            }
+        };
         let differ = tiled
             .image()
             .as_raw()
