@@ -90,9 +90,14 @@ proptest! {
             prop_assert_eq!(got.len(), want_in.len());
             // within
             let within: Vec<f32> = map.within(q, radius).iter().map(|n| n.distance).collect();
-            let want: Vec<f32> = brute(&ph, q, None).into_iter().filter(|&d| d <= radius).collect();
-            let strict = |v: &[f32]| v.iter().filter(|&&d| (d - radius).abs() > 1e-4 * radius).count();
-            prop_assert_eq!(strict(&within), strict(&want));
+            // Photons right at the radius may fall either side in f32 (and the brute-force
+            // distance and the map's differ in the last bit): every photon clearly inside is
+            // found, none clearly outside.
+            let all = brute(&ph, q, None);
+            let inside = all.iter().filter(|&&d| d < radius * (1.0 - 1e-4)).count();
+            let reach = all.iter().filter(|&&d| d <= radius * (1.0 + 1e-4)).count();
+            prop_assert!(inside <= within.len() && within.len() <= reach, "{inside} <= {} <= {reach}", within.len());
+            prop_assert!(within.iter().all(|&d| d <= radius * (1.0 + 1e-4)));
             prop_assert!(within.windows(2).all(|w| w[0] <= w[1]));
         }
     }
@@ -268,3 +273,4 @@ fn photon_at_the_search_limit_is_found() {
     assert_eq!(near.len(), 1);
     assert!((r - q.length()).abs() < 1e-6);
 }
+
