@@ -130,3 +130,88 @@ fn a_reset_progress_can_be_reused() {
     );
     assert_eq!(progress.fraction(), 1.0);
 }
+
+/// A BRDF that cancels a bake at its first evaluation and counts the evaluations: how much of
+/// the texture the bake still deposits after it is cancelled.
+#[derive(Debug)]
+struct CancelAtFirst {
+    progress: Arc<Progress>,
+    evaluations: Arc<std::sync::atomic::AtomicUsize>,
+}
+
+impl caustics::brdf::Brdf for CancelAtFirst {
+    fn eval(&self, _incident: Vec3, _normal: Vec3) -> caustics::Rgb {
+        self.progress.cancel();
+        self.evaluations
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        Vec3::splat(1.0 / std::f32::consts::PI)
+    }
+}
+
+/// The estimators that deposit (Beams, Footprint) look at the flag band by band: cancelled at
+/// the first texel, a bake of a large texture stops after the bands already under way, and the
+/// texture is left all zero. (The deposit used to run to the end before reporting `Cancelled`.)
+#[test]
+fn cancelling_a_deposit_stops_it_band_by_band() {
+    use caustics::bake::Estimator;
+    use caustics::scene::Receiver;
+    use caustics::trace::trace_beams;
+    let progress = Arc::new(Progress::new());
+    let evaluations = Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    let brdf = CancelAtFirst {
+        progress: Arc::clone(&progress),
+        evaluations: Arc::clone(&evaluations),
+    };
+    let mut scene = Scene::new();
+    scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-1.0),
+            Vec2::splat(1.0),
+            1.0,
+            Material::refractive(1.33).unwrap(),
+        )
+        .unwrap(),
+    );
+    let floor = scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-1.0),
+            Vec2::splat(1.0),
+            0.0,
+            Material::Receiver(Receiver::new().with_brdf(brdf)),
+        )
+        .unwrap(),
+    );
+    scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(100.0)).unwrap());
+    let beams = PhotonMap::build_beams(
+        trace_beams(&scene, &TraceOptions::default().photons(4096)).unwrap(),
+    )
+    .unwrap();
+    let photons = PhotonMap::build(
+        trace_photons(&scene, &TraceOptions::default().photons(400_000))
+            .unwrap()
+            .photons,
+    )
+    .unwrap();
+    let (width, height) = (256, 512);
+    for (estimator, map) in [(Estimator::Beams, &beams), (Estimator::Footprint, &photons)] {
+        progress.reset();
+        evaluations.store(0, std::sync::atomic::Ordering::Relaxed);
+        let options = BakeOptions::default()
+            .resolution(width, height)
+            .estimator(estimator);
+        let baker = Baker::new(&scene, floor, &options).unwrap();
+        let mut tex = CausticTexture::black(floor, width, height);
+        let result = baker.bake_with_progress(map, &mut tex, &progress);
+        assert!(matches!(result, Err(Error::Cancelled)), "{estimator:?}");
+        assert_eq!(tex.mean(), Vec3::ZERO);
+        // Each deposit under the light evaluates the BRDF; a whole bake would evaluate it at least
+        // once per texel. Bands under way when the flag went up finish: a few of them, never most.
+        let evaluations = evaluations.load(std::sync::atomic::Ordering::Relaxed);
+        let texels = (width * height) as usize;
+        assert!(
+            evaluations < texels / 4,
+            "{estimator:?}: {evaluations} evaluations of {texels} texels after cancelling"
+        );
+        assert!(progress.done() < progress.total());
+    }
+}

@@ -230,10 +230,7 @@ impl Baker {
                 object: self.object.index(),
                 estimator: estimator.name(),
             })?;
-            self.scatter_all(scatter, estimator, photon_map, image.as_mut())?;
-            if let Some(p) = progress {
-                p.advance(texels);
-            }
+            self.scatter_all(scatter, estimator, photon_map, progress, image.as_mut())?;
             return Ok(());
         }
         let Some(photons) = photon_map.receiver(self.object) else {

@@ -9,6 +9,7 @@ use rayon::prelude::*;
 use super::{Baker, Estimator, scatter};
 use crate::error::{Error, Result};
 use crate::photon_map::PhotonMap;
+use crate::progress::Progress;
 use crate::scene::{SurfaceMapping, SurfacePoint};
 
 /// What [`Estimator::Footprint`] and [`Estimator::Beams`] keep of the receiver.
@@ -67,12 +68,13 @@ impl Scatter {
 
 impl Baker {
     /// [`Estimator::Footprint`] and [`Estimator::Beams`]: the receiver's photons and beams
-    /// deposited into `out`.
+    /// deposited into `out`, reporting texels to `progress` and stopping once it is cancelled.
     pub(super) fn scatter_all(
         &self,
         scatter: &Scatter,
         estimator: Estimator,
         photon_map: &PhotonMap,
+        progress: Option<&Progress>,
         out: &mut [f32],
     ) -> Result<()> {
         let (width, height) = (self.options.width as usize, self.options.height as usize);
@@ -114,6 +116,9 @@ impl Baker {
                 })
             })
             .collect();
+        if let Some(p) = progress {
+            p.check()?;
+        }
         if non_finite.into_inner() {
             return Err(Error::InvalidMapping {
                 object: self.object.index(),
@@ -146,7 +151,9 @@ impl Baker {
         };
         // The BRDF's constant already holds the 1 / pi of a Lambertian surface.
         let scale = self.options.attenuation;
-        scatter::deposit(&polygons, &points, blur, &texels, scale, &eval, out);
+        scatter::deposit(
+            &polygons, &points, blur, &texels, scale, &eval, progress, out,
+        )?;
         let f = constant.unwrap_or(Vec3::ONE);
         if let Some(f) = invalid
             .into_inner()

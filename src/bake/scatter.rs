@@ -12,7 +12,9 @@
 use glam::{DVec2, DVec3, Vec2, Vec3};
 use rayon::prelude::*;
 
+use crate::error::Result;
 use crate::geometry::{SmallPolygon, counting_sort};
+use crate::progress::Progress;
 use crate::scene::SurfacePoint;
 
 /// Rows of a band.
@@ -175,7 +177,9 @@ pub(super) struct Texels<'a> {
 /// Deposits `items` into `out` (RGB rows of `texels.width`): each texel gets
 /// `sum weight * f(direction, n) * power / area * scale`, `f` the receiver's BRDF (given as
 /// `brdf`), only for items arriving at the front of the texel's surface. The kernel of points
-/// has half-width `blur` texels.
+/// has half-width `blur` texels. Reports each band's texels to `progress` and stops with
+/// [`Error::Cancelled`](crate::Error::Cancelled) at the next band once it is cancelled.
+#[allow(clippy::too_many_arguments)] // the bake's parts, passed apart so each stays borrowed alone
 pub(super) fn deposit(
     polygons: &[Polygon],
     points: &[Point],
@@ -183,8 +187,9 @@ pub(super) fn deposit(
     texels: &Texels<'_>,
     scale: f32,
     brdf: &(dyn Fn(Vec3, Vec3) -> Vec3 + Sync),
+    progress: Option<&Progress>,
     out: &mut [f32],
-) {
+) -> Result<()> {
     let (width, height) = (texels.width, texels.height);
     let bands = height.div_ceil(BAND);
     // Each band's items (the polygons, then the points), in order: counted, then filled.
@@ -199,9 +204,15 @@ pub(super) fn deposit(
             .into_iter()
             .flatten()
     });
+    if let Some(p) = progress {
+        p.check()?;
+    }
     out.par_chunks_mut(width * 3 * BAND)
         .enumerate()
-        .for_each(|(band, rows_out)| {
+        .try_for_each(|(band, rows_out)| {
+            if let Some(p) = progress {
+                p.check()?;
+            }
             let first = band * BAND;
             let last = (first + BAND).min(height) - 1;
             let mut sums = vec![DVec3::ZERO; (last - first + 1) * width];
@@ -262,7 +273,11 @@ pub(super) fn deposit(
                     rows_out[local * 3..local * 3 + 3].copy_from_slice(&v.to_array());
                 }
             }
-        });
+            if let Some(p) = progress {
+                p.advance(sums.len() as u64);
+            }
+            Ok(())
+        })
 }
 
 /// Texel coordinates from texture coordinates: `x` = `u W`, `y` = `(1 - v) H`.
