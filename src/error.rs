@@ -126,6 +126,21 @@ pub enum Error {
         /// [`crate::photon_map::PhotonMap::MAX_PHOTONS`].
         max: usize,
     },
+    /// [`trace_beams`](crate::trace::trace_beams) would trace more rays than
+    /// [`TraceOptions::MAX_BEAM_RAYS`](crate::trace::TraceOptions::MAX_BEAM_RAYS) or return more
+    /// beams and photons than
+    /// [`TraceOptions::MAX_BEAM_OUTPUT`](crate::trace::TraceOptions::MAX_BEAM_OUTPUT): it stops
+    /// before going further.
+    #[error(
+        "the beam trace needs more than {max} {what}: lower TraceOptions::photons (the cells) or \
+         beam_subdivisions"
+    )]
+    BeamBudget {
+        /// `"rays"` or `"beams and photons"`.
+        what: &'static str,
+        /// The cap.
+        max: usize,
+    },
     /// A photon given to [`PhotonMap::build`](crate::photon_map::PhotonMap::build) is invalid.
     #[error("photon {index} is invalid: {reason}")]
     InvalidPhoton {

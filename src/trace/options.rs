@@ -102,6 +102,18 @@ impl<'a> TraceOptions<'a> {
     /// the cap bounds tracing's memory to about 6 GiB.
     pub const MAX_PHOTONS: usize = 1 << 26;
 
+    /// The most rays [`trace_beams`](super::trace_beams) traces (corner rays, subdivisions and
+    /// photons): 2^27, about twice the work of tracing [`TraceOptions::MAX_PHOTONS`] photons. A
+    /// trace that would need more (many cells whose corners part ways, subdivided
+    /// [`TraceOptions::beam_subdivisions`] times) stops with [`Error::BeamBudget`].
+    pub const MAX_BEAM_RAYS: usize = 1 << 27;
+
+    /// The most beams and photons [`trace_beams`](super::trace_beams) returns in all: 2^25. A
+    /// [`Beam`](super::Beam) takes 80 bytes, so the output stays under about 3 GiB, with room for
+    /// the photon map built from it. A trace that would return more stops with
+    /// [`Error::BeamBudget`].
+    pub const MAX_BEAM_OUTPUT: usize = 1 << 25;
+
     /// The number of photons (rays) emitted in all, shared between the lights in proportion to
     /// the power they send onto the refractive objects. Each light's grid has `nu x nv` rays, at
     /// most its share. Default 100,000.

@@ -22,7 +22,9 @@ use super::path::Structures;
 use super::query::Accelerator;
 use super::{GridWork, Hit, Photon, SceneLayer, TraceOptions};
 use crate::Rgb;
-use crate::error::Result;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use crate::error::{Error, Result};
 use crate::geometry::convex_polygon;
 use crate::progress::Progress;
 use crate::scene::{EmissionGrid, ObjectId, Scene};
@@ -132,8 +134,19 @@ pub const MAX_SUBDIVISIONS: u32 = 8;
 /// ```
 ///
 /// # Errors
-/// As [`trace_photons`](super::trace_photons).
+/// As [`trace_photons`](super::trace_photons); [`Error::BeamBudget`] for a trace that would
+/// pass [`TraceOptions::MAX_BEAM_RAYS`] or [`TraceOptions::MAX_BEAM_OUTPUT`], checked cell by
+/// cell as it goes.
 pub fn trace_beams(scene: &Scene, options: &TraceOptions) -> Result<BeamTrace> {
+    trace_beams_within(scene, options, Limits::default())
+}
+
+/// [`trace_beams`] within `limits`.
+pub(crate) fn trace_beams_within(
+    scene: &Scene,
+    options: &TraceOptions,
+    limits: Limits,
+) -> Result<BeamTrace> {
     let progress = options.progress;
     let Some(grids) = super::emission::light_grids(scene, options, progress)? else {
         return Ok(BeamTrace::default());
@@ -141,6 +154,7 @@ pub fn trace_beams(scene: &Scene, options: &TraceOptions) -> Result<BeamTrace> {
     let mut out = BeamTrace::default();
     let mut layer = SceneLayer::default();
     let mut emitted = glam::DVec3::ZERO;
+    let budget = Budget::new(limits);
     for (run, single) in super::runs(scene, options, &grids) {
         if let Some(p) = progress {
             p.check()?;
@@ -151,11 +165,18 @@ pub fn trace_beams(scene: &Scene, options: &TraceOptions) -> Result<BeamTrace> {
                 options,
                 grid,
                 progress,
+                budget: &budget,
             };
             // A grid with structures of its own is a run of one: it is the one they serve.
             let bands = layer.with(scene, options, single, work)?;
             out.cells += grid.len();
             emitted += grid.photon_power().as_dvec3() * grid.len() as f64;
+            // Joined at their exact sizes, each band freed once copied: the output is held
+            // once, plus one band.
+            out.beams
+                .reserve_exact(bands.iter().map(|b| b.beams.len()).sum());
+            out.photons
+                .reserve_exact(bands.iter().map(|b| b.photons.len()).sum());
             for band in bands {
                 out.beams.extend_from_slice(&band.beams);
                 out.photons.extend_from_slice(&band.photons);
@@ -192,12 +213,72 @@ struct Band {
     arena: Vec<Hit>,
 }
 
+/// The rays traced and the beams and photons made so far by every band of a trace, against
+/// [`TraceOptions::MAX_BEAM_RAYS`] and [`TraceOptions::MAX_BEAM_OUTPUT`]. Each band adds its
+/// counts cell by cell and stops once a total passes its cap; the totals only grow, so whether a
+/// trace passes a cap does not depend on the order in which bands run.
+struct Budget {
+    limits: Limits,
+    rays: AtomicUsize,
+    output: AtomicUsize,
+}
+
+/// The caps of a beam trace, and the row width past which rows are cut in pieces: the
+/// documented constants, smaller in tests.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Limits {
+    pub(crate) rays: usize,
+    pub(crate) output: usize,
+    pub(crate) wide: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Self {
+            rays: TraceOptions::MAX_BEAM_RAYS,
+            output: TraceOptions::MAX_BEAM_OUTPUT,
+            wide: tracer::WIDE,
+        }
+    }
+}
+
+impl Budget {
+    fn new(limits: Limits) -> Self {
+        Self {
+            limits,
+            rays: AtomicUsize::new(0),
+            output: AtomicUsize::new(0),
+        }
+    }
+
+    /// Adds a cell's `rays` and `output`; an error once a total passes its cap.
+    fn spend(&self, rays: usize, output: usize) -> Result<()> {
+        let over = |total: &AtomicUsize, n: usize, max: usize| {
+            n > 0 && total.fetch_add(n, Ordering::Relaxed) + n > max
+        };
+        if over(&self.rays, rays, self.limits.rays) {
+            return Err(Error::BeamBudget {
+                what: "rays",
+                max: self.limits.rays,
+            });
+        }
+        if over(&self.output, output, self.limits.output) {
+            return Err(Error::BeamBudget {
+                what: "beams and photons",
+                max: self.limits.output,
+            });
+        }
+        Ok(())
+    }
+}
+
 /// Tracing the beams of one grid.
 struct BeamWork<'a> {
     scene: &'a Scene,
     options: &'a TraceOptions<'a>,
     grid: &'a EmissionGrid,
     progress: Option<&'a Progress>,
+    budget: &'a Budget,
 }
 
 impl GridWork for BeamWork<'_> {
@@ -210,6 +291,7 @@ impl GridWork for BeamWork<'_> {
             self.options,
             self.grid,
             self.progress,
+            self.budget,
         )
     }
 }

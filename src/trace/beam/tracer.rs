@@ -5,7 +5,7 @@
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
-use super::{BAND, Band, Beam};
+use super::{BAND, Band, Beam, Budget};
 use crate::Rgb;
 use crate::error::Result;
 use crate::geometry::{mix_into, turns_one_way};
@@ -48,13 +48,20 @@ pub(super) struct Tracer<'a, I> {
     inv: Vec3,
 }
 
-/// The beams and photons of `grid`, band of rows by band in parallel.
+/// Cells of a row past which a grid is traced row by row, each row cut in pieces of this many
+/// cells: a long strip of cells is shared between threads too, and its pieces follow one
+/// another in emission order.
+pub(super) const WIDE: usize = 4096;
+
+/// The beams and photons of `grid`, band of rows by band in parallel (on a grid wider than
+/// [`WIDE`] cells, piece of a row by piece), within `budget`.
 pub(super) fn trace_grid<I: Accelerator>(
     scene: &Scene,
     structures: Structures<'_, I>,
     options: &TraceOptions,
     grid: &EmissionGrid,
     progress: Option<&Progress>,
+    budget: &Budget,
 ) -> Result<Vec<Band>> {
     let direction = grid.direction();
     let tracer = Tracer {
@@ -66,30 +73,43 @@ pub(super) fn trace_grid<I: Accelerator>(
         inv: direction.recip(),
     };
     let (nu, nv) = grid.dims();
-    (0..nv.div_ceil(BAND))
+    // The pieces of work: `BAND` whole rows, or on a wide grid one row's run of `WIDE` cells.
+    let wide = budget.limits.wide;
+    let (rows_per, cols_per) = if nu > wide { (1, wide) } else { (BAND, nu) };
+    let across = nu.div_ceil(cols_per.max(1));
+    (0..nv.div_ceil(rows_per) * across)
         .into_par_iter()
-        .map(|b| {
+        .map(|w| {
             if let Some(p) = progress {
                 p.check()?;
             }
-            let rows = b * BAND..((b + 1) * BAND).min(nv);
+            let (b, c) = (w / across, w % across);
+            let rows = b * rows_per..((b + 1) * rows_per).min(nv);
+            let cols = c * cols_per..((c + 1) * cols_per).min(nu);
+            let width = cols.len();
             let mut band = Band::default();
-            // The corner rays of the band's cells, row by row.
-            let mut corners = Vec::with_capacity((nu + 1) * (rows.len() + 1));
+            // The corner rays of the piece's cells, row by row.
+            let mut corners = Vec::with_capacity((width + 1) * (rows.len() + 1));
             for j in rows.start..=rows.end {
-                for i in 0..=nu {
+                for i in cols.start..=cols.end {
                     corners.push(tracer.corner(i as f32, j as f32, &mut band.arena));
                 }
             }
             band.rays += corners.len();
+            budget.spend(corners.len(), 0)?;
             for j in 0..rows.len() {
-                for i in 0..nu {
-                    let at = |di: usize, dj: usize| corners[(j + dj) * (nu + 1) + i + di];
+                for i in 0..width {
+                    let (rays, made) = (band.rays, band.beams.len() + band.photons.len());
+                    let at = |di: usize, dj: usize| corners[(j + dj) * (width + 1) + i + di];
                     tracer.cell([at(0, 0), at(1, 0), at(1, 1), at(0, 1)], &mut band);
+                    budget.spend(
+                        band.rays - rays,
+                        band.beams.len() + band.photons.len() - made,
+                    )?;
                 }
             }
             if let Some(p) = progress {
-                p.advance((rows.len() * nu) as u64);
+                p.advance((rows.len() * width) as u64);
             }
             Ok(band)
         })

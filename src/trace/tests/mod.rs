@@ -1,8 +1,10 @@
 //! The oracle tests of the accelerators and the element tests, inside the crate since the
 //! structures they check are private: every accelerator against brute force, bit for bit; the
-//! paper's element test against independent ones; the watertight test on closed meshes.
+//! paper's element test against independent ones; the watertight test on closed meshes; the
+//! beam trace's budget and its pieces of wide rows.
 
 mod accelerator_fields;
 mod accelerators;
+mod beam_limits;
 mod intersection;
 mod watertight;

@@ -1,0 +1,162 @@
+//! The beam trace's caps ([`TraceOptions::MAX_BEAM_RAYS`], [`TraceOptions::MAX_BEAM_OUTPUT`])
+//! and its pieces of wide rows, with smaller limits than the documented ones.
+
+use glam::{Vec2, Vec3};
+
+use crate::Error;
+use crate::scene::{DirectionalLight, Material, Scene, surfaces};
+use crate::trace::beam::{Limits, trace_beams_within};
+use crate::trace::{BeamTrace, TraceOptions, trace_beams};
+
+/// A jagged surface whose cells part ways and subdivide, over a floor.
+fn jagged() -> Scene {
+    let mut scene = Scene::new();
+    let (lo, hi) = (Vec2::splat(-1.0), Vec2::splat(1.0));
+    scene.add_object(
+        surfaces::height_field(
+            24,
+            24,
+            lo,
+            hi,
+            |x, y| 1.0 + 0.08 * (9.0 * x).sin() * (7.0 * y).cos() + 0.03 * (23.0 * x * y).sin(),
+            Material::refractive(1.5).unwrap(),
+        )
+        .unwrap(),
+    );
+    scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-2.0),
+            Vec2::splat(2.0),
+            0.0,
+            Material::receiver(),
+        )
+        .unwrap(),
+    );
+    scene.add_light(DirectionalLight::new(Vec3::new(0.2, -0.1, -1.0), Vec3::splat(10.0)).unwrap());
+    scene
+}
+
+fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
+}
+
+/// A trace that needs one ray (or one beam) more than its cap fails with `BeamBudget` at any
+/// thread count; one exactly at its cap gives the uncapped trace's bits.
+#[test]
+fn a_trace_past_its_budget_fails_cleanly_at_any_thread_count() {
+    let scene = jagged();
+    let options = TraceOptions::default().photons(3000).beam_subdivisions(4);
+    let full = trace_beams(&scene, &options).unwrap();
+    let made = full.beams.len() + full.photons.len();
+    assert!(
+        full.rays > 4 * full.cells,
+        "the cells subdivide: {} rays",
+        full.rays
+    );
+    let limits = Limits::default();
+    for (capped, what) in [
+        (
+            Limits {
+                rays: full.rays - 1,
+                ..limits
+            },
+            "rays",
+        ),
+        (
+            Limits {
+                output: made - 1,
+                ..limits
+            },
+            "beams and photons",
+        ),
+    ] {
+        for threads in [1, 3] {
+            let got = in_pool(threads, || trace_beams_within(&scene, &options, capped));
+            assert!(
+                matches!(got, Err(Error::BeamBudget { what: w, .. }) if w == what),
+                "{what}, {threads} threads: {:?}",
+                got.map(|t| t.rays)
+            );
+        }
+    }
+    let exact = Limits {
+        rays: full.rays,
+        output: made,
+        ..limits
+    };
+    for threads in [1, 3] {
+        let got: BeamTrace =
+            in_pool(threads, || trace_beams_within(&scene, &options, exact)).unwrap();
+        assert!(
+            got == full,
+            "{threads} threads: the trace at its caps differs"
+        );
+    }
+}
+
+/// A grid of long rows traced in pieces of rows gives the bits of whole rows, in emission
+/// order.
+#[test]
+fn wide_rows_traced_in_pieces_give_the_same_bits() {
+    let mut scene = Scene::new();
+    // A long strip of wavy glass: the light's grid has rows of many cells.
+    scene.add_object(
+        surfaces::height_field(
+            400,
+            4,
+            Vec2::new(-40.0, -0.5),
+            Vec2::new(40.0, 0.5),
+            |x, y| 1.0 + 0.05 * (3.0 * x).sin() + 0.02 * (5.0 * y).cos(),
+            Material::refractive(1.33).unwrap(),
+        )
+        .unwrap(),
+    );
+    scene.add_object(
+        surfaces::rectangle(
+            Vec2::new(-42.0, -2.0),
+            Vec2::new(42.0, 2.0),
+            0.0,
+            Material::receiver(),
+        )
+        .unwrap(),
+    );
+    scene.add_light(DirectionalLight::new(Vec3::new(0.1, 0.05, -1.0), Vec3::splat(10.0)).unwrap());
+    let options = TraceOptions::default().photons(40_000).beam_subdivisions(2);
+    let whole = trace_beams_within(
+        &scene,
+        &options,
+        Limits {
+            wide: usize::MAX,
+            ..Limits::default()
+        },
+    )
+    .unwrap();
+    assert!(!whole.beams.is_empty());
+    for wide in [1, 7, 64] {
+        let pieces = trace_beams_within(
+            &scene,
+            &options,
+            Limits {
+                wide,
+                ..Limits::default()
+            },
+        )
+        .unwrap();
+        // The same beams and photons in the same order; the corner rays a piece shares with
+        // the next are traced by both.
+        assert!(pieces.beams == whole.beams, "beams, pieces of {wide} cells");
+        assert!(
+            pieces.photons == whole.photons,
+            "photons, pieces of {wide} cells"
+        );
+        assert_eq!(
+            (pieces.cells, pieces.emitted_power, pieces.stored_power),
+            (whole.cells, whole.emitted_power, whole.stored_power)
+        );
+        assert!(pieces.rays >= whole.rays);
+    }
+}
