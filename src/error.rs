@@ -40,6 +40,18 @@ pub enum Error {
         /// `"vertices"` or `"elements"`.
         what: &'static str,
     },
+    /// An object past one of its caps ([`Object::MAX_VERTICES`](crate::scene::Object::MAX_VERTICES),
+    /// [`Object::MAX_ELEMENTS`](crate::scene::Object::MAX_ELEMENTS),
+    /// [`Object::MAX_CORNERS`](crate::scene::Object::MAX_CORNERS)).
+    #[error("an object of {count} {what} or more; at most {max} are allowed")]
+    ObjectTooLarge {
+        /// `"vertices"`, `"elements"` or `"element corners"`.
+        what: &'static str,
+        /// How many were given (for elements and corners: how many when the cap was passed).
+        count: usize,
+        /// The cap.
+        max: usize,
+    },
     /// An element (polygon) has fewer than three vertices.
     #[error("element {element} has {count} vertices; a polygon needs at least 3")]
     TooFewVertices {

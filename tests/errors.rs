@@ -643,3 +643,68 @@ fn slivers_say_so() {
     let message = sliver.err().map(|e| e.to_string()).unwrap_or_default();
     assert!(message.contains("sliver"), "{message}");
 }
+
+/// The caps that keep the largest object and the largest grid under the documented memory
+/// bound refuse what is past them before the object's buffers grow: more vertices than
+/// `Object::MAX_VERTICES`, more corners than `Object::MAX_CORNERS`, a grid of more than
+/// `surfaces::MAX_GRID_VERTICES` vertices (2^26 vertices, which the grid accepted, took about
+/// 12 GB and aborted under a 9 GiB limit).
+#[test]
+fn objects_and_grids_past_their_caps_are_refused_before_allocating() {
+    use caustics::scene::Object;
+    // Zeroed buffers from the allocator: untouched pages, so the test costs no memory.
+    let positions = vec![Vec3::ZERO; Object::MAX_VERTICES + 1];
+    let e = Object::new(positions, [[0u32, 1, 2]], Material::receiver()).unwrap_err();
+    assert!(
+        matches!(e, Error::ObjectTooLarge { what: "vertices", count, max }
+            if count == Object::MAX_VERTICES + 1 && max == Object::MAX_VERTICES),
+        "{e}"
+    );
+    let positions = vec![Vec3::ZERO, Vec3::X, Vec3::Y];
+    let corners = vec![0u32; Object::MAX_CORNERS + 1];
+    let e = Object::new(positions, [corners], Material::receiver()).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            Error::ObjectTooLarge {
+                what: "element corners",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    let side = (surfaces::MAX_GRID_VERTICES as f64).sqrt() as u32;
+    // (side + 1)^2 vertices: just past the cap.
+    let e = surfaces::height_field(
+        side,
+        side,
+        Vec2::ZERO,
+        Vec2::ONE,
+        |_, _| 0.0,
+        Material::receiver(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            Error::InvalidOption {
+                name: "nx * ny",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    // A grid's colours are white without being stored.
+    let small = surfaces::height_field(
+        2,
+        2,
+        Vec2::ZERO,
+        Vec2::ONE,
+        |_, _| 0.0,
+        Material::receiver(),
+    )
+    .unwrap();
+    assert_eq!(small.colours(), None);
+    assert_eq!(small.colour(8), Some(Vec3::ONE));
+    assert_eq!(small.colour(9), None);
+}

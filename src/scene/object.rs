@@ -35,7 +35,8 @@ use crate::error::{Error, Result, check_colour, check_finite3, check_ior};
 pub struct Object {
     positions: Vec<Vec3>,
     normals: Vec<Vec3>,
-    colours: Vec<Rgb>,
+    /// `None`: every vertex white, nothing stored.
+    colours: Option<Vec<Rgb>>,
     /// Vertex indices of all elements, one after another.
     indices: Vec<u32>,
     /// The corners of every element projected along that element's dominant axis, parallel to
@@ -48,6 +49,18 @@ pub struct Object {
 }
 
 impl Object {
+    /// The most vertices an object holds: 2^26.
+    pub const MAX_VERTICES: usize = 1 << 26;
+
+    /// The most elements (polygons) an object holds: 2^26.
+    pub const MAX_ELEMENTS: usize = 1 << 26;
+
+    /// The most element corners (vertex indices of all its polygons) an object holds: 3 x 2^26,
+    /// as many as `MAX_ELEMENTS` triangles. With the other two caps it keeps the largest object
+    /// (its vertices, elements and corners, with the polygons handed over) under the 8 GiB bound
+    /// of `docs/RELIABILITY.md`.
+    pub const MAX_CORNERS: usize = 3 << 26;
+
     /// Builds an object from vertex `positions`, `polygons` (each a list of 3 or more indices into
     /// `positions`, counter-clockwise as seen from the side the normal should face) and a
     /// `material`.
@@ -59,7 +72,9 @@ impl Object {
     /// # Errors
     /// [`Error::EmptyObject`], [`Error::NonFiniteVertex`], [`Error::TooFewVertices`],
     /// [`Error::VertexIndexOutOfRange`], [`Error::DegeneratePolygon`] or
-    /// [`Error::NonPlanarPolygon`], naming the vertex or element.
+    /// [`Error::NonPlanarPolygon`], naming the vertex or element; [`Error::ObjectTooLarge`] past
+    /// [`Object::MAX_VERTICES`], [`Object::MAX_ELEMENTS`] or [`Object::MAX_CORNERS`] (checked
+    /// before the object's own buffers grow past them).
     pub fn new<P: AsRef<[u32]>>(
         positions: Vec<Vec3>,
         polygons: impl IntoIterator<Item = P>,
@@ -68,6 +83,13 @@ impl Object {
         if positions.is_empty() {
             return Err(Error::EmptyObject { what: "vertices" });
         }
+        if positions.len() > Self::MAX_VERTICES {
+            return Err(Error::ObjectTooLarge {
+                what: "vertices",
+                count: positions.len(),
+                max: Self::MAX_VERTICES,
+            });
+        }
         for (index, &p) in positions.iter().enumerate() {
             check_finite3(p, || Error::NonFiniteVertex {
                 what: "position",
@@ -75,12 +97,30 @@ impl Object {
                 value: p.to_array(),
             })?;
         }
-        let mut indices = Vec::new();
-        let mut projected = Vec::new();
-        let mut elements = Vec::new();
+        let polygons = polygons.into_iter();
+        // Sized for the polygons announced (as triangles): the buffers grow once, not by
+        // doubling, for a mesh handed over as a `Vec`.
+        let announced = polygons.size_hint().0.min(Self::MAX_ELEMENTS);
+        let mut indices = Vec::with_capacity(3 * announced);
+        let mut projected = Vec::with_capacity(3 * announced);
+        let mut elements = Vec::with_capacity(announced);
         let mut corners = Vec::new();
-        for (element, polygon) in polygons.into_iter().enumerate() {
+        for (element, polygon) in polygons.enumerate() {
             let polygon = polygon.as_ref();
+            if element >= Self::MAX_ELEMENTS {
+                return Err(Error::ObjectTooLarge {
+                    what: "elements",
+                    count: element + 1,
+                    max: Self::MAX_ELEMENTS,
+                });
+            }
+            if indices.len() + polygon.len() > Self::MAX_CORNERS {
+                return Err(Error::ObjectTooLarge {
+                    what: "element corners",
+                    count: indices.len() + polygon.len(),
+                    max: Self::MAX_CORNERS,
+                });
+            }
             corners.clear();
             for &index in polygon {
                 let p = positions
@@ -92,11 +132,7 @@ impl Object {
                     })?;
                 corners.push(*p);
             }
-            let start = u32::try_from(indices.len()).map_err(|_| Error::InvalidOption {
-                name: "polygons",
-                value: indices.len() as f64,
-                reason: "an object holds at most 2^32 element corners",
-            })?;
+            let start = u32::try_from(indices.len()).expect("MAX_CORNERS < 2^32");
             let e = Element::new(element, start, &corners)?;
             let axis = e.dominant_axis();
             indices.extend_from_slice(polygon);
@@ -117,11 +153,10 @@ impl Object {
             *n = normalize_robust(*n).unwrap_or(Vec3::ZERO);
         }
         let bounds = Aabb::from_points(positions.iter().copied());
-        let colours = vec![Vec3::ONE; positions.len()];
         let mut object = Self {
             positions,
             normals,
-            colours,
+            colours: None,
             indices,
             projected,
             elements,
@@ -166,7 +201,7 @@ impl Object {
         for c in &colours {
             check_colour("vertex colour", *c)?;
         }
-        self.colours = colours;
+        self.colours = Some(colours);
         Ok(self)
     }
 
@@ -215,10 +250,20 @@ impl Object {
         &self.normals
     }
 
-    /// The vertex colours (linear RGB).
+    /// The vertex colours (linear RGB), one per vertex, if set ([`Object::with_colours`]);
+    /// `None` means every vertex is white (nothing is stored for them).
     #[must_use]
-    pub fn colours(&self) -> &[Rgb] {
-        &self.colours
+    pub fn colours(&self) -> Option<&[Rgb]> {
+        self.colours.as_deref()
+    }
+
+    /// The colour of vertex `vertex` (white unless set), or `None` past the last vertex.
+    #[must_use]
+    pub fn colour(&self, vertex: usize) -> Option<Rgb> {
+        match &self.colours {
+            Some(c) => c.get(vertex).copied(),
+            None => (vertex < self.positions.len()).then_some(Vec3::ONE),
+        }
     }
 
     /// The elements, in the order given to [`Object::new`].

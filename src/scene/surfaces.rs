@@ -62,9 +62,10 @@ pub fn height_field(
 }
 
 /// The most vertices [`grid`] (and so [`height_field`] and
-/// [`Water::mesh`](super::water::Water::mesh)) builds: 2^26, about 5 GiB of object at the most,
-/// checked before anything is allocated.
-pub const MAX_GRID_VERTICES: u64 = 1 << 26;
+/// [`Water::mesh`](super::water::Water::mesh)) builds: 2^25, so that its triangles stay within
+/// [`Object::MAX_ELEMENTS`] and the largest grid within the 8 GiB bound of
+/// `docs/RELIABILITY.md`; checked before anything is allocated.
+pub const MAX_GRID_VERTICES: u64 = 1 << 25;
 
 /// A displaced grid: the `(nx + 1) x (ny + 1)` rest points of a regular grid over `[min, max]`
 /// (row by row, x fastest) mapped by `place` to 3D, each cell split into two triangles along the
@@ -96,7 +97,7 @@ pub fn grid(
         return Err(Error::InvalidOption {
             name: "nx * ny",
             value: vertices as f64,
-            reason: "a grid has at most MAX_GRID_VERTICES (2^26) vertices",
+            reason: "a grid has at most MAX_GRID_VERTICES (2^25) vertices",
         });
     }
     let step = (max - min) / Vec2::new(nx as f32, ny as f32);
@@ -117,15 +118,16 @@ pub fn grid(
         }
     }
     let row = nx + 1;
-    let mut triangles = Vec::with_capacity(2 * nx as usize * ny as usize);
-    for j in 0..ny {
-        for i in 0..nx {
-            let a = j * row + i;
-            let (b, c, d) = (a + 1, a + row + 1, a + row);
-            triangles.push([a, b, c]);
-            triangles.push([a, c, d]);
-        }
-    }
+    // The triangles made as the object takes them (an exact-size iterator, so its buffers are
+    // sized once), never held as a list of their own.
+    let cells = u64::from(nx) * u64::from(ny);
+    let triangles = (0..2 * cells).map(move |t| {
+        let cell = t / 2;
+        let (i, j) = ((cell % u64::from(nx)) as u32, (cell / u64::from(nx)) as u32);
+        let a = j * row + i;
+        let (b, c, d) = (a + 1, a + row + 1, a + row);
+        if t % 2 == 0 { [a, b, c] } else { [a, c, d] }
+    });
     Object::new(positions, triangles, material)
 }
 

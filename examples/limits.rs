@@ -1,0 +1,328 @@
+//! Peak memory of every entry point at the largest input it accepts: the table of
+//! docs/RELIABILITY.md.
+//!
+//! Each case runs in a child process of its own (this program, started again with `--run CASE`),
+//! which reads its peak resident set (`VmHWM` of `/proc/self/status`, Linux) once the entry point
+//! returns; the table gives it against the crate's documented bound. Inputs are at the crate's
+//! caps (`--scale` shrinks them, for a quick check), the other inputs of a case small: where
+//! several caps are reached at once, the peaks add.
+//!
+//! ```text
+//! cargo run --release --example limits              # every case at the caps (several minutes)
+//! cargo run --release --example limits -- --small   # 1/256 of the caps, seconds
+//! cargo run --release --example limits -- --case grid
+//! ```
+
+use std::process::Command;
+use std::time::Instant;
+
+use caustics::bake::{BakeOptions, Estimator, bake_texture};
+use caustics::photon_map::PhotonMap;
+use caustics::scene::{DirectionalLight, Material, ObjectId, Scene, surfaces};
+use caustics::trace::{Photon, TraceOptions, trace_beams, trace_photons};
+use glam::{Vec2, Vec3};
+
+const USAGE: &str = "usage: limits [--small] [--scale F] [--case NAME]
+  --case NAME   only this case (grid, trace-photons, trace-scene, beams, map-planar, map-3d,
+                bake-knn, bake-beams)
+  --scale F     inputs at F times the caps (default 1)
+  --small       --scale 1/256";
+
+/// The bound the caps keep every entry point under: 8 GiB.
+const BOUND: u64 = 8 << 30;
+
+const CASES: [(&str, &str); 8] = [
+    ("grid", "`surfaces::height_field` at `MAX_GRID_VERTICES`"),
+    (
+        "trace-photons",
+        "`trace_photons`, `MAX_PHOTONS` photons through a 64 x 64 pool",
+    ),
+    (
+        "trace-scene",
+        "`trace_photons`, 10,000 photons through the largest grid",
+    ),
+    (
+        "beams",
+        "`trace_beams`, `MAX_PHOTONS` cells on flat water (stops at `MAX_BEAM_OUTPUT`)",
+    ),
+    (
+        "map-planar",
+        "`PhotonMap::build`, `MAX_PHOTONS` photons on a floor",
+    ),
+    (
+        "map-3d",
+        "`PhotonMap::build`, `MAX_PHOTONS` photons on a curved receiver",
+    ),
+    (
+        "bake-knn",
+        "`bake_texture` (k-NN) at `MAX_TEXELS`, 1M photons",
+    ),
+    (
+        "bake-beams",
+        "`bake_texture` (beams) at `MAX_TEXELS`, 100k cells",
+    ),
+];
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut scale = 1.0f64;
+    let mut only = None;
+    let mut run = None;
+    let mut i = 0;
+    while i < args.len() {
+        match args[i].as_str() {
+            "--small" => scale = 1.0 / 256.0,
+            "--scale" => {
+                i += 1;
+                scale = args.get(i).and_then(|s| s.parse().ok()).unwrap_or_else(|| {
+                    eprintln!("{USAGE}");
+                    std::process::exit(2)
+                });
+            }
+            "--case" => {
+                i += 1;
+                only = args.get(i).cloned();
+            }
+            "--run" => {
+                i += 1;
+                run = args.get(i).cloned();
+            }
+            _ => {
+                eprintln!("{USAGE}");
+                std::process::exit(2);
+            }
+        }
+        i += 1;
+    }
+    if let Some(case) = run {
+        child(&case, scale);
+        return;
+    }
+    println!("| entry point at its largest input | input | result | time | peak RSS | bound |");
+    println!("| --- | --- | --- | --- | --- | --- |");
+    let exe = std::env::current_exe().expect("the program's path");
+    for (case, title) in CASES {
+        if only.as_deref().is_some_and(|o| o != case) {
+            continue;
+        }
+        let out = Command::new(&exe)
+            .args(["--run", case, "--scale", &scale.to_string()])
+            .output()
+            .expect("run a case");
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        let line = stdout.lines().last().unwrap_or("").to_string();
+        let fields: Vec<&str> = line.split('\t').collect();
+        if !out.status.success() || fields.len() != 4 {
+            println!(
+                "| {title} | | **failed**: {} | | | |",
+                String::from_utf8_lossy(&out.stderr)
+                    .lines()
+                    .last()
+                    .unwrap_or("")
+            );
+            continue;
+        }
+        let peak: u64 = fields[3].parse().unwrap_or(0);
+        let within = if peak <= BOUND { "" } else { " **over**" };
+        println!(
+            "| {title} | {} | {} | {} | {:.2} GiB{within} | {:.0} GiB |",
+            fields[0],
+            fields[1],
+            fields[2],
+            peak as f64 / f64::from(1u32 << 30),
+            BOUND as f64 / f64::from(1u32 << 30)
+        );
+    }
+}
+
+/// The peak resident set of this process so far, bytes (0 where `/proc` does not tell).
+fn peak_rss() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1))
+                .and_then(|kb| kb.parse::<u64>().ok())
+        })
+        .map_or(0, |kb| kb * 1024)
+}
+
+fn scaled(n: usize, scale: f64) -> usize {
+    ((n as f64 * scale) as usize).max(1)
+}
+
+fn pool(n: u32) -> (Scene, ObjectId) {
+    let mut scene = Scene::new();
+    let (lo, hi) = (Vec2::splat(-1.0), Vec2::splat(1.0));
+    scene.add_object(
+        surfaces::height_field(
+            n,
+            n,
+            lo,
+            hi,
+            |x, y| 1.0 + 0.02 * (9.0 * x).sin() * (7.0 * y).cos(),
+            Material::refractive(1.33).expect("an index"),
+        )
+        .expect("water"),
+    );
+    let floor = scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-2.0),
+            Vec2::splat(2.0),
+            0.0,
+            Material::receiver(),
+        )
+        .expect("a floor"),
+    );
+    scene.add_light(
+        DirectionalLight::new(Vec3::new(0.1, 0.05, -1.0), Vec3::splat(100.0)).expect("a light"),
+    );
+    (scene, floor)
+}
+
+/// Photons from a hash of their index, on the floor's plane or off it.
+fn photons(n: usize, object: ObjectId, planar: bool) -> Vec<Photon> {
+    (0..n as u64)
+        .map(|i| {
+            let h = |s: u64| {
+                let mut z = i.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(s);
+                z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+                z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+                ((z ^ (z >> 31)) >> 40) as f32 / (1u64 << 24) as f32
+            };
+            let (x, y) = (4.0 * h(1) - 2.0, 4.0 * h(2) - 2.0);
+            let z = if planar { 0.0 } else { 0.1 * (x * x + y * y) };
+            Photon {
+                position: Vec3::new(x, y, z),
+                direction: Vec3::new(0.1, 0.0, -1.0).normalize(),
+                power: Vec3::splat(1e-6),
+                object,
+                element: 0,
+            }
+        })
+        .collect()
+}
+
+/// Runs one case and prints `input \t result \t time \t peak bytes`.
+fn child(case: &str, scale: f64) {
+    let started = Instant::now();
+    let (input, result) = match case {
+        "grid" => {
+            let side = ((scaled(surfaces::MAX_GRID_VERTICES as usize, scale) as f64).sqrt() as u32)
+                .max(2)
+                - 1;
+            let r = surfaces::height_field(
+                side,
+                side,
+                Vec2::splat(-1.0),
+                Vec2::splat(1.0),
+                |x, y| 0.01 * (x * 40.0).sin() * (y * 30.0).cos(),
+                Material::refractive(1.33).expect("an index"),
+            );
+            (
+                format!("{side} x {side} cells"),
+                r.map(|o| format!("{} triangles", o.elements().len())),
+            )
+        }
+        "trace-photons" => {
+            let (scene, _) = pool(64);
+            let n = scaled(TraceOptions::MAX_PHOTONS, scale);
+            let r = trace_photons(&scene, &TraceOptions::default().photons(n));
+            (
+                format!("{n} photons"),
+                r.map(|t| format!("{} stored", t.photons.len())),
+            )
+        }
+        "trace-scene" => {
+            let side = ((scaled(surfaces::MAX_GRID_VERTICES as usize, scale) as f64).sqrt() as u32)
+                .max(2)
+                - 1;
+            let (scene, _) = pool(side);
+            let r = trace_photons(&scene, &TraceOptions::default().photons(10_000));
+            (
+                format!("{side} x {side} cells"),
+                r.map(|t| format!("{} stored", t.photons.len())),
+            )
+        }
+        "beams" => {
+            let mut scene = Scene::new();
+            let (lo, hi) = (Vec2::splat(-1.0), Vec2::splat(1.0));
+            scene.add_object(
+                surfaces::rectangle(lo, hi, 1.0, Material::refractive(1.33).expect("an index"))
+                    .expect("water"),
+            );
+            scene.add_object(
+                surfaces::rectangle(
+                    Vec2::splat(-2.0),
+                    Vec2::splat(2.0),
+                    0.0,
+                    Material::receiver(),
+                )
+                .expect("a floor"),
+            );
+            scene.add_light(
+                DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(100.0)).expect("a light"),
+            );
+            let n = scaled(TraceOptions::MAX_PHOTONS, scale);
+            let r = trace_beams(&scene, &TraceOptions::default().photons(n));
+            (
+                format!("{n} cells"),
+                r.map(|t| format!("{} beams", t.beams.len())),
+            )
+        }
+        "map-planar" | "map-3d" => {
+            let (_, floor) = pool(4);
+            let n = scaled(PhotonMap::MAX_PHOTONS, scale);
+            let r = PhotonMap::build(photons(n, floor, case == "map-planar"));
+            (
+                format!("{n} photons"),
+                r.map(|m| format!("{} photons", m.len())),
+            )
+        }
+        "bake-knn" | "bake-beams" => {
+            let (scene, floor) = pool(64);
+            let side = (scaled(BakeOptions::MAX_TEXELS as usize, scale) as f64).sqrt() as u32;
+            let (map, estimator) = if case == "bake-knn" {
+                let traced = trace_photons(&scene, &TraceOptions::default().photons(1_000_000))
+                    .expect("a trace");
+                (
+                    PhotonMap::build(traced.photons).expect("a map"),
+                    Estimator::Paper,
+                )
+            } else {
+                let traced = trace_beams(&scene, &TraceOptions::default().photons(100_000))
+                    .expect("a trace");
+                (
+                    PhotonMap::build_beams(traced).expect("a map"),
+                    Estimator::Beams,
+                )
+            };
+            let r = bake_texture(
+                &scene,
+                floor,
+                &map,
+                &BakeOptions::default()
+                    .resolution(side, side)
+                    .estimator(estimator),
+            );
+            (
+                format!("{side} x {side} texels"),
+                r.map(|t| format!("mean {:.3e}", t.mean().x)),
+            )
+        }
+        _ => {
+            eprintln!("{USAGE}");
+            std::process::exit(2);
+        }
+    };
+    let result = match result {
+        Ok(s) => format!("Ok: {s}"),
+        Err(e) => format!("Err: {e}"),
+    };
+    println!(
+        "{input}\t{result}\t{:.1} s\t{}",
+        started.elapsed().as_secs_f64(),
+        peak_rss()
+    );
+}
