@@ -55,8 +55,10 @@ fuzz_target!(|input: Input| {
         scene.add_light(light);
     }
     let options = TraceOptions::default()
-        .photons(usize::from(input.cells % 2048))
-        .beam_subdivisions(u32::from(input.subdivisions % 10))
+        // Bounded so that a run stays fast: at most 512 cells of 2 x 4^4 pieces each (the
+        // budget itself is tested in the crate, at smaller caps).
+        .photons(usize::from(input.cells % 512))
+        .beam_subdivisions(u32::from(input.subdivisions % 5))
         .fresnel(input.fresnel)
         .max_depth(u32::from(input.max_depth % 32))
         .normals(if input.interpolated { Normals::Interpolated } else { Normals::Flat });
