@@ -23,23 +23,18 @@ use caustics::trace::{Photon, TraceOptions, trace_beams, trace_photons};
 use glam::{Vec2, Vec3};
 
 const USAGE: &str = "usage: limits [--small] [--scale F] [--case NAME]
-  --case NAME   only this case (grid, trace-photons, trace-scene, beams, map-planar, map-3d,
-                bake-knn, bake-beams)
+  --case NAME   only this case (grid, trace, beams, map-planar, map-3d, bake-knn, bake-beams)
   --scale F     inputs at F times the caps (default 1)
   --small       --scale 1/256";
 
 /// The bound the caps keep every entry point under: 8 GiB.
 const BOUND: u64 = 8 << 30;
 
-const CASES: [(&str, &str); 8] = [
+const CASES: [(&str, &str); 7] = [
     ("grid", "`surfaces::height_field` at `MAX_GRID_VERTICES`"),
     (
-        "trace-photons",
-        "`trace_photons`, `MAX_PHOTONS` photons through a 64 x 64 pool",
-    ),
-    (
-        "trace-scene",
-        "`trace_photons`, 10,000 photons through the largest grid",
+        "trace",
+        "`trace_photons`, `MAX_PHOTONS` photons through a pool of `MAX_SCENE_ELEMENTS` triangles",
     ),
     (
         "beams",
@@ -225,23 +220,15 @@ fn child(case: &str, scale: f64) {
                 r.map(|o| format!("{} triangles", o.elements().len())),
             )
         }
-        "trace-photons" => {
-            let (scene, _) = pool(64);
+        "trace" => {
+            // Two triangles a cell, and the floor's one element.
+            let elements = scaled(TraceOptions::MAX_SCENE_ELEMENTS, scale) - 1;
+            let side = ((elements / 2) as f64).sqrt() as u32;
+            let (scene, _) = pool(side);
             let n = scaled(TraceOptions::MAX_PHOTONS, scale);
             let r = trace_photons(&scene, &TraceOptions::default().photons(n));
             (
-                format!("{n} photons"),
-                r.map(|t| format!("{} stored", t.photons.len())),
-            )
-        }
-        "trace-scene" => {
-            let side = ((scaled(surfaces::MAX_GRID_VERTICES as usize, scale) as f64).sqrt() as u32)
-                .max(2)
-                - 1;
-            let (scene, _) = pool(side);
-            let r = trace_photons(&scene, &TraceOptions::default().photons(10_000));
-            (
-                format!("{side} x {side} cells"),
+                format!("{n} photons, {side} x {side} cells"),
                 r.map(|t| format!("{} stored", t.photons.len())),
             )
         }

@@ -138,6 +138,16 @@ pub enum Error {
         /// [`crate::photon_map::PhotonMap::MAX_PHOTONS`].
         max: usize,
     },
+    /// A scene with more elements than
+    /// [`TraceOptions::MAX_SCENE_ELEMENTS`](crate::trace::TraceOptions::MAX_SCENE_ELEMENTS) to
+    /// trace.
+    #[error("the scene has {elements} elements; a trace takes at most {max}")]
+    SceneTooLarge {
+        /// Its elements, over all its objects.
+        elements: usize,
+        /// The cap.
+        max: usize,
+    },
     /// [`trace_beams`](crate::trace::trace_beams) would trace more rays than
     /// [`TraceOptions::MAX_BEAM_RAYS`](crate::trace::TraceOptions::MAX_BEAM_RAYS) or return more
     /// beams and photons than

@@ -708,3 +708,34 @@ fn objects_and_grids_past_their_caps_are_refused_before_allocating() {
     assert_eq!(small.colour(8), Some(Vec3::ONE));
     assert_eq!(small.colour(9), None);
 }
+
+/// A scene past `TraceOptions::MAX_SCENE_ELEMENTS` is refused before any structure is built
+/// (the structures of the largest grid, 67 million triangles, took about 13 GB beside it).
+#[test]
+fn a_scene_past_the_trace_cap_is_refused() {
+    use caustics::scene::Object;
+    use caustics::trace::{TraceOptions, trace_beams, trace_photons};
+    // Half the cap and one more, twice: the same triangle many times over, a cheap object.
+    let half = TraceOptions::MAX_SCENE_ELEMENTS / 2 + 1;
+    let object = Object::new(
+        vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+        std::iter::repeat_n([0u32, 1, 2], half),
+        Material::receiver(),
+    )
+    .unwrap();
+    let mut scene = Scene::new();
+    scene.add_object(object.clone());
+    scene.add_object(object);
+    scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::ONE).unwrap());
+    let options = TraceOptions::default().photons(10);
+    for e in [
+        trace_photons(&scene, &options).map(|_| ()).unwrap_err(),
+        trace_beams(&scene, &options).map(|_| ()).unwrap_err(),
+    ] {
+        assert!(
+            matches!(e, Error::SceneTooLarge { elements, max }
+                if elements == 2 * half && max == TraceOptions::MAX_SCENE_ELEMENTS),
+            "{e}"
+        );
+    }
+}

@@ -20,6 +20,13 @@ pub(crate) fn light_grids(
     progress: Option<&Progress>,
 ) -> Result<Option<LightGrids>> {
     options.validate()?;
+    let elements: usize = scene.objects().iter().map(|o| o.elements().len()).sum();
+    if elements > TraceOptions::MAX_SCENE_ELEMENTS {
+        return Err(Error::SceneTooLarge {
+            elements,
+            max: TraceOptions::MAX_SCENE_ELEMENTS,
+        });
+    }
     if let Some(p) = progress {
         p.check()?;
     }

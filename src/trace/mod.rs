@@ -173,8 +173,9 @@ impl From<PhotonTrace> for Vec<Photon> {
 /// # Errors
 /// [`Error::ZeroPhotons`], [`Error::TooManyPhotons`], [`Error::InvalidOption`] for a zero
 /// `max_depth`, [`Error::NoLight`] for a scene without lights, [`Error::NonFinitePower`] for a
-/// light whose photons' power would overflow, [`Error::Cancelled`] once the options' progress
-/// is cancelled.
+/// light whose photons' power would overflow, [`Error::SceneTooLarge`] past
+/// [`TraceOptions::MAX_SCENE_ELEMENTS`], [`Error::Cancelled`] once the options' progress is
+/// cancelled.
 pub fn trace_photons(scene: &Scene, options: &TraceOptions) -> Result<PhotonTrace> {
     trace(scene, options, options.progress)
 }

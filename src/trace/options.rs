@@ -102,6 +102,14 @@ impl<'a> TraceOptions<'a> {
     /// the cap bounds tracing's memory to about 6 GiB.
     pub const MAX_PHOTONS: usize = 1 << 26;
 
+    /// The most elements, over all its objects, of a scene that [`trace_photons`](super::trace_photons)
+    /// and [`trace_beams`](super::trace_beams) trace: 2^23 (8 million triangles). The structures
+    /// that find the rays' hits take a few hundred bytes per element beside the objects
+    /// themselves; with [`TraceOptions::MAX_PHOTONS`] photons the largest trace stays under the
+    /// 8 GiB bound of `docs/RELIABILITY.md`. A larger scene is [`Error::SceneTooLarge`], checked
+    /// before anything is built.
+    pub const MAX_SCENE_ELEMENTS: usize = 1 << 23;
+
     /// The most rays [`trace_beams`](super::trace_beams) traces (corner rays, subdivisions and
     /// photons): 2^27, about twice the work of tracing [`TraceOptions::MAX_PHOTONS`] photons. A
     /// trace that would need more (many cells whose corners part ways, subdivided
