@@ -248,7 +248,8 @@ pub enum Error {
         size: f64,
     },
     /// A receiver's [`SurfaceMapping`](crate::scene::SurfaceMapping) returned a value the bake
-    /// cannot use (not finite, or not positive where it must be).
+    /// cannot use (not finite, not positive where it must be, a normal not of unit length, an
+    /// element the receiver does not have).
     #[error("receiver {object}'s texture mapping is invalid: {reason}")]
     InvalidMapping {
         /// The receiver.

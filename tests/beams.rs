@@ -635,53 +635,89 @@ fn beams_are_the_same_with_every_accelerator() {
     }
 }
 
-/// The extents mapping, broken one way: texture coordinates that are not finite, or areas that
-/// are infinite.
+/// The extents mapping, broken one way.
+#[derive(Clone, Copy, Debug)]
+enum Breakage {
+    /// Texture coordinates that are not finite.
+    NanCoordinates,
+    /// Areas that are infinite.
+    InfiniteArea,
+    /// Normals of length 1e-37 (found by the `mapping` fuzz target: a Converging bake returned
+    /// infinite texels).
+    TinyNormal,
+    /// Positions that are not finite.
+    NanPosition,
+    /// An element past the receiver's.
+    UnknownElement,
+}
+
 #[derive(Debug)]
 struct Broken {
     inner: ExtentsMapping,
-    nan_coordinates: bool,
+    breakage: Breakage,
 }
 
 impl SurfaceMapping for Broken {
     fn surface_point(&self, uv: Vec2) -> Option<SurfacePoint> {
-        self.inner.surface_point(uv)
+        let mut sp = self.inner.surface_point(uv)?;
+        match self.breakage {
+            Breakage::TinyNormal => sp.normal = Vec3::splat(1.278_407_6e-37),
+            Breakage::NanPosition => sp.position = Vec3::NAN,
+            Breakage::UnknownElement => sp.element = 1_000,
+            _ => {}
+        }
+        Some(sp)
     }
     fn texture_coordinates(&self, point: Vec3, element: u32) -> Option<Vec2> {
         let uv = self.inner.texture_coordinates(point, element)?;
-        Some(if self.nan_coordinates { Vec2::NAN } else { uv })
+        Some(match self.breakage {
+            Breakage::NanCoordinates => Vec2::NAN,
+            _ => uv,
+        })
     }
     fn area_per_uv(&self, point: &SurfacePoint) -> Option<f32> {
-        if self.nan_coordinates {
-            self.inner.area_per_uv(point)
-        } else {
-            Some(f32::INFINITY)
+        match self.breakage {
+            Breakage::InfiniteArea => Some(f32::INFINITY),
+            _ => self.inner.area_per_uv(point),
         }
     }
 }
 
-/// A mapping whose inverse gives coordinates that are not finite, or whose areas are infinite, is
-/// an error naming the receiver, not a texture missing the flux or baked black.
+/// A mapping whose inverse gives coordinates that are not finite, whose areas are infinite, or
+/// whose surface points are off the numbers, of no unit normal or on an element the receiver
+/// lacks, is an error naming the receiver, not a texture missing the flux, baked black or
+/// infinite.
 #[test]
 fn broken_mappings_are_errors() {
     let (mut scene, _, floor) = flat(Vec3::NEG_Z);
     let beams = trace_beams(&scene, &TraceOptions::default().photons(400)).unwrap();
-    let map = PhotonMap::default().with_beams(beams.beams).unwrap();
-    for nan_coordinates in [true, false] {
+    let photons = trace_photons(&scene, &TraceOptions::default().photons(2000)).unwrap();
+    let map = PhotonMap::build(photons.photons)
+        .unwrap()
+        .with_beams(beams.beams)
+        .unwrap();
+    for breakage in [
+        Breakage::NanCoordinates,
+        Breakage::InfiniteArea,
+        Breakage::TinyNormal,
+        Breakage::NanPosition,
+        Breakage::UnknownElement,
+    ] {
         let object = scene.object(floor).unwrap().clone();
         let inner = ExtentsMapping::new(&object);
-        let broken = object.with_mapping(Arc::new(Broken {
-            inner,
-            nan_coordinates,
-        }));
+        let broken = object.with_mapping(Arc::new(Broken { inner, breakage }));
         scene.replace_object(floor, broken).unwrap();
-        let options = BakeOptions::default()
-            .resolution(8, 8)
-            .estimator(Estimator::Beams);
-        let result = bake_texture(&scene, floor, &map, &options);
-        assert!(
-            matches!(result, Err(Error::InvalidMapping { object, .. }) if object == floor.index()),
-            "{nan_coordinates}: {result:?}"
-        );
+        let estimators: &[Estimator] = match breakage {
+            Breakage::NanCoordinates | Breakage::InfiniteArea => &[Estimator::Beams],
+            _ => &[Estimator::Beams, Estimator::Converging, Estimator::Paper],
+        };
+        for &estimator in estimators {
+            let options = BakeOptions::default().resolution(8, 8).estimator(estimator);
+            let result = bake_texture(&scene, floor, &map, &options);
+            assert!(
+                matches!(result, Err(Error::InvalidMapping { object, .. }) if object == floor.index()),
+                "{breakage:?} {estimator:?}: {result:?}"
+            );
+        }
     }
 }

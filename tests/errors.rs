@@ -739,3 +739,60 @@ fn a_scene_past_the_trace_cap_is_refused() {
         );
     }
 }
+
+/// Found by the `bake` fuzz target: a Converging bake (energy kept by default) of two photons
+/// of huge power on a receiver a few nanometres wide returned `Ok` with texels that are not
+/// finite (the scale to the landed power was finite, the texels times it overflowed). Now an
+/// error, or finite texels.
+#[test]
+fn keeping_the_energy_never_returns_a_texel_that_is_not_finite() {
+    use caustics::bake::{BakeOptions, Estimator, bake_texture};
+    use caustics::photon_map::PhotonMap;
+    use caustics::trace::Photon;
+    let mut scene = Scene::new();
+    let floor = scene.add_object(
+        surfaces::rectangle(
+            Vec2::new(2.661_617_2e-32, 6.646_346_4e-33),
+            Vec2::new(3.676_830_4e-9, 1.037_237_7e-8),
+            0.0,
+            Material::receiver(),
+        )
+        .unwrap(),
+    );
+    let photon = |p: [f32; 3], d: [f32; 3], w: [f32; 3]| Photon {
+        position: Vec3::new(p[0], p[1], 0.0),
+        direction: Vec3::from_array(d),
+        power: Vec3::from_array(w),
+        object: floor,
+        element: 0,
+    };
+    let map = PhotonMap::build(vec![
+        photon(
+            [3.601e-42, 0.0, 7.450_581e-9],
+            [1.037_237_7e-8, 1.037_237_7e-8, -11_668_234.0],
+            [7.175_673e35, 0.0, 1.862_645_1e-9],
+        ),
+        photon(
+            [2.578_485_2e-9, 2.578_485_2e-9, 8.572_464_5e-33],
+            [8.954_231_7e-13, 1.071_021_05e-8, -33_605_830.0],
+            [4e-45, 7.346_84e-40, 0.0],
+        ),
+    ])
+    .unwrap();
+    let options = BakeOptions::default()
+        .resolution(10, 3)
+        .neighbours(1)
+        .attenuation(2.842_171e-14)
+        .estimator(Estimator::Converging);
+    match bake_texture(&scene, floor, &map, &options) {
+        Ok(t) => assert!(
+            t.image()
+                .as_raw()
+                .iter()
+                .all(|v| v.is_finite() && *v >= 0.0),
+            "{:?}",
+            t.image().as_raw()
+        ),
+        Err(e) => assert!(matches!(e, Error::NonFiniteEstimate), "{e}"),
+    }
+}

@@ -113,6 +113,25 @@ impl Baker {
                 mapping.surface_point(uv)
             })
             .collect::<Vec<Option<SurfacePoint>>>();
+        // A point the mapping puts off the numbers, or on an element the receiver does not
+        // have, would bake garbage: an error naming what is wrong.
+        let elements = receiver.elements().len();
+        if let Some(reason) = points.par_iter().flatten().find_map_first(|sp| {
+            if !sp.position.is_finite() {
+                Some("surface_point returned a position that is not finite")
+            } else if !(sp.normal.is_finite() && (sp.normal.length() - 1.0).abs() <= 1e-3) {
+                Some("surface_point returned a normal that is not of unit length")
+            } else if sp.element as usize >= elements {
+                Some("surface_point returned an element the receiver does not have")
+            } else {
+                None
+            }
+        }) {
+            return Err(Error::InvalidMapping {
+                object: object.index(),
+                reason,
+            });
+        }
         if options.conserve_energy == Some(true) && material.brdf().constant().is_none() {
             return Err(Error::InvalidOption {
                 name: "conserve_energy",

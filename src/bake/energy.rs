@@ -74,6 +74,11 @@ impl Baker {
             let v = Vec3::from_slice(t) * scale;
             t.copy_from_slice(&v.to_array());
         });
+        // A finite scale can still carry a texel past `f32::MAX` (huge powers on a tiny
+        // receiver): an error, never an infinite texel.
+        if out.par_iter().any(|v| !v.is_finite()) {
+            return Err(Error::NonFiniteEstimate);
+        }
         Ok(())
     }
 }

@@ -29,7 +29,9 @@ pub struct SurfacePoint {
 /// the distance from the *bottom* row, so row 0 of an image is `v = 1`; texel `(column i, row j)`
 /// of a `W x H` texture has its centre at `u = (i + 0.5) / W`, `v = 1 - (j + 0.5) / H`.
 pub trait SurfaceMapping: Send + Sync + Debug {
-    /// The surface point at `uv`, or `None` where the texture covers no surface.
+    /// The surface point at `uv`, or `None` where the texture covers no surface: a finite
+    /// position, a unit normal and an element of the receiver (else the bake is
+    /// [`Error::InvalidMapping`](crate::Error::InvalidMapping)).
     fn surface_point(&self, uv: Vec2) -> Option<SurfacePoint>;
 
     /// The inverse of [`SurfaceMapping::surface_point`]: the texture coordinates of `point`, a
