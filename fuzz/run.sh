@@ -37,6 +37,8 @@ mkdir -p results
 run_one() {
   local t="$1"
   mkdir -p "corpus/$t" "seeds/$t" "artifacts/$t"
+  local started
+  started=$(date +%s)
   local before
   before=$(find "artifacts/$t" -type f ! -name 'slow-unit-*' | wc -l)
   # -timeout: an input taking longer than 10 s is reported as a hang (a crash of its own);
@@ -47,6 +49,7 @@ run_one() {
   local after
   after=$(find "artifacts/$t" -type f ! -name 'slow-unit-*' | wc -l)
   echo "$((after - before))" >"results/$t.crashes"
+  echo "$(($(date +%s) - started))" >"results/$t.time"
   grep -c '^Slowest unit' "results/$t.log" >"results/$t.slow" || true
 }
 
@@ -80,5 +83,6 @@ for t in "${targets[@]}"; do
   corp=$(sed -n 's/.* corp: \([0-9]*\/[0-9]*[a-zA-Z]*\).*/\1/p' <<<"$done_line")
   crashes=$(cat "results/$t.crashes")
   slowest=$(sed -n 's/^stat::slowest_unit_time_sec: *//p' "$log" | tail -1)
-  echo "| \`$t\` | ${seconds} s | ${execs:-?} | ${cov:-?} / ${ft:-?} | ${corp:-?} | ${crashes} | ${slowest:-?} s |"
+  took=$(cat "results/$t.time")
+  echo "| \`$t\` | ${took} s | ${execs:-?} | ${cov:-?} / ${ft:-?} | ${corp:-?} | ${crashes} | ${slowest:-?} s |"
 done
