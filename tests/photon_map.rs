@@ -273,4 +273,3 @@ fn photon_at_the_search_limit_is_found() {
     assert_eq!(near.len(), 1);
     assert!((r - q.length()).abs() < 1e-6);
 }
-

@@ -55,9 +55,9 @@ pub(crate) use receiver::ReceiverPhotons;
 use validate::*;
 
 use crate::error::{Error, Result};
-use crate::scene::ObjectId;
-use crate::trace::BeamTrace;
+use crate::scene::{ObjectId, Scene};
 pub use crate::trace::{Beam, Photon};
+use crate::trace::{BeamTrace, TraceOptions, TraceStats};
 
 /// One photon found by a query, with its distance from the query point.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -187,6 +187,17 @@ impl PhotonMap {
             len,
             beams: Vec::new(),
         })
+    }
+
+    /// Traces the photons of `scene` and stores them in a map: the map
+    /// [`PhotonMap::build`] makes of [`trace_photons`](crate::trace::trace_photons)'s photons,
+    /// bit for bit, with the trace's stats.
+    ///
+    /// # Errors
+    /// As [`trace_photons`](crate::trace::trace_photons).
+    pub fn trace(scene: &Scene, options: &TraceOptions) -> Result<(Self, TraceStats)> {
+        let (photons, stats) = crate::trace::trace_photons(scene, options)?.into_parts();
+        Ok((Self::build(photons)?, stats))
     }
 
     /// The map of a [`trace_beams`](crate::trace::trace_beams) run: its photons in the trees,
