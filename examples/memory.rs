@@ -9,13 +9,13 @@
 //! reset through `/proc/self/clear_refs` before each size; Linux only, shown as `-` elsewhere).
 //! It also prints the time of the trace and the build time per photon.
 //!
-//! Two paths: `split` traces the photons into a `Vec<Photon>` (`trace_photons`) and builds the
-//! map from it (`PhotonMap::build`, timed alone); `direct` traces straight into the map
-//! (`PhotonMap::trace`, as the pool does), whose build is timed from the last photon traced.
+//! With several sizes it also prints the marginal bytes per photon between the two largest:
+//! the growth of the peak over the growth of the photons stored, which leaves out what does not
+//! grow with them (the trace's acceleration structures, the allocator's own).
 //!
 //! ```text
-//! cargo run --release --example memory                                  # 1M, 4M, 16M, 64M photons, both paths
-//! cargo run --release --example memory -- --photons 1000000 --path split
+//! cargo run --release --example memory                          # 1M, 4M, 16M, 64M photons
+//! cargo run --release --example memory -- --photons 1000000,4000000
 //! ```
 
 #[path = "common/mod.rs"]
@@ -26,13 +26,12 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use caustics::photon_map::PhotonMap;
-use caustics::trace::{Normals, TraceOptions, TraceStats, trace_photons};
+use caustics::trace::{Normals, TraceOptions, trace_photons};
 
-const USAGE: &str = "usage: memory [--photons N,N,...] [--grid QUADS] [--path split|direct|both]
+const USAGE: &str = "usage: memory [--photons N,N,...] [--grid QUADS]
   --photons  photons emitted, one run per size (default 1000000,4000000,16000000,64000000)
   --grid     the water's quads per side (default 256, the pool's)
-  --path     split: trace_photons then PhotonMap::build; direct: PhotonMap::trace (default both)
-  --row 1    print the row only (each size and path runs so, in a fresh process)";
+  --row 1    print the row only (each size runs so, in a fresh process)";
 
 /// The system allocator, counting the bytes live and their peak.
 struct Counting;
@@ -133,13 +132,12 @@ struct Row {
     map_bytes: usize,
     peak_live: usize,
     peak_rss: Option<usize>,
-    /// Trace and build.
-    total: Duration,
-    /// The build alone, where it is apart.
-    build: Option<Duration>,
+    trace: Duration,
+    build: Duration,
 }
 
-fn split(scene: &caustics::scene::Scene, options: &TraceOptions) -> caustics::Result<Row> {
+/// The pipeline: the photons traced, then the map built from them.
+fn pipeline(scene: &caustics::scene::Scene, options: &TraceOptions) -> caustics::Result<Row> {
     let base = Baseline::now();
     let t = Instant::now();
     let (photons, _) = trace_photons(scene, options)?.into_parts();
@@ -153,32 +151,63 @@ fn split(scene: &caustics::scene::Scene, options: &TraceOptions) -> caustics::Re
         map_bytes: map.heap_bytes(),
         peak_live,
         peak_rss,
-        total: trace + build,
-        build: Some(build),
+        trace,
+        build,
     })
 }
 
-fn direct(scene: &caustics::scene::Scene, options: &TraceOptions) -> caustics::Result<Row> {
-    let base = Baseline::now();
-    let t = Instant::now();
-    let (map, _stats): (PhotonMap, TraceStats) = PhotonMap::trace(scene, options)?;
-    let total = t.elapsed();
-    let (peak_live, peak_rss) = base.peaks();
-    Ok(Row {
-        stored: map.len(),
-        map_bytes: map.heap_bytes(),
-        peak_live,
-        peak_rss,
-        total,
-        build: None,
-    })
+impl Row {
+    /// The row as printed, and parsed back by the parent process.
+    fn line(&self, emitted: usize) -> String {
+        let per = |bytes: usize| bytes as f64 / self.stored.max(1) as f64;
+        format!(
+            "{emitted} {} {} {} {} {} {}",
+            self.stored,
+            self.map_bytes,
+            self.peak_live,
+            self.peak_rss.map_or(-1, |b| b as i64),
+            self.trace.as_nanos(),
+            self.build.as_nanos(),
+        ) + &format!(" # {:.1}", per(self.map_bytes))
+    }
+
+    fn parse(line: &str) -> Option<(usize, Self)> {
+        let f: Vec<i128> = line
+            .split('#')
+            .next()?
+            .split_whitespace()
+            .map(|v| v.parse().ok())
+            .collect::<Option<_>>()?;
+        let [
+            emitted,
+            stored,
+            map_bytes,
+            peak_live,
+            peak_rss,
+            trace,
+            build,
+        ] = f[..]
+        else {
+            return None;
+        };
+        Some((
+            emitted as usize,
+            Self {
+                stored: stored as usize,
+                map_bytes: map_bytes as usize,
+                peak_live: peak_live as usize,
+                peak_rss: usize::try_from(peak_rss).ok(),
+                trace: Duration::from_nanos(trace as u64),
+                build: Duration::from_nanos(build as u64),
+            },
+        ))
+    }
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut sizes = vec![1_000_000usize, 4_000_000, 16_000_000, 64_000_000];
     let mut grid = 256u32;
-    let mut paths = vec!["split", "direct"];
-    // A child's one run: its row only.
+    // A child's one run: its row only, for the parent to parse.
     let mut row_only = false;
     for (name, value) in common::flags(USAGE)? {
         match name.as_str() {
@@ -189,82 +218,77 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     .collect::<Result<_, _>>()?;
             }
             "grid" => grid = common::parse(&name, &value)?,
-            "path" => {
-                paths = match value.as_str() {
-                    "split" => vec!["split"],
-                    "direct" => vec!["direct"],
-                    "both" => vec!["split", "direct"],
-                    _ => {
-                        return Err(format!("--path {value}: split, direct or both\n{USAGE}").into());
-                    }
-                }
-            }
             "row" => row_only = true,
             _ => return Err(format!("unknown flag --{name}\n{USAGE}").into()),
         }
     }
-    let pool = common::pool(&common::regular_water(), grid, 0.0, 16)?;
-    if !row_only {
-        println!(
-            "the pool: {} triangles of water over the floor, {} threads",
-            pool.triangles,
-            rayon::current_num_threads()
-        );
-        println!(
-            "{:>6} {:>10} {:>10} | {:>9} {:>9} {:>9} {:>7} | {:>8} {:>11}",
-            "path",
-            "emitted",
-            "stored",
-            "map B/ph",
-            "peak B/ph",
-            "RSS B/ph",
-            "x map",
-            "total s",
-            "build ns/ph"
-        );
+    if row_only {
+        let pool = common::pool(&common::regular_water(), grid, 0.0, 16)?;
+        let options = TraceOptions::default()
+            .photons(sizes[0])
+            .seed(1)
+            .normals(Normals::Interpolated);
+        println!("{}", pipeline(&pool.scene, &options)?.line(sizes[0]));
+        return Ok(());
     }
+    println!(
+        "the pool ({grid} x {grid} quads of water over the floor), interpolated normals, {} threads",
+        rayon::current_num_threads()
+    );
+    println!(
+        "per stored photon: the map's bytes, the pipeline's peak (trace + build) over the start,"
+    );
+    println!("in live bytes and in resident bytes, the peak over the map; the build's time");
+    println!(
+        "{:>10} {:>10} | {:>8} {:>9} {:>8} {:>6} | {:>7} {:>11}",
+        "emitted", "stored", "map B", "peak B", "RSS B", "x map", "trace s", "build ns"
+    );
+    let mut rows = Vec::new();
     for &photons in &sizes {
-        for &path in &paths {
-            if sizes.len() * paths.len() > 1 {
-                // Each run in a fresh process, so that none starts from memory the allocator
-                // kept from another.
-                let out = std::process::Command::new(std::env::current_exe()?)
-                    .args(["--photons", &photons.to_string(), "--path", path])
-                    .args(["--grid", &grid.to_string(), "--row", "1"])
-                    .output()?;
-                if !out.status.success() {
-                    return Err(String::from_utf8_lossy(&out.stderr).into_owned().into());
-                }
-                print!("{}", String::from_utf8_lossy(&out.stdout));
-                continue;
-            }
-            let options = TraceOptions::default()
-                .photons(photons)
-                .seed(1)
-                .normals(Normals::Interpolated);
-            let row = match path {
-                "split" => split(&pool.scene, &options)?,
-                _ => direct(&pool.scene, &options)?,
-            };
-            let per = |bytes: usize| bytes as f64 / row.stored.max(1) as f64;
-            let rss = row
-                .peak_rss
-                .map_or("-".to_string(), |b| format!("{:.1}", per(b)));
-            let build = row.build.map_or("-".to_string(), |b| {
-                format!("{:.1}", b.as_secs_f64() * 1e9 / row.stored.max(1) as f64)
-            });
-            println!(
-                "{path:>6} {:>10} {:>10} | {:>9.1} {:>9.1} {:>9} {:>7.2} | {:>8.2} {:>11}",
-                common::thousands(photons),
-                common::thousands(row.stored),
-                per(row.map_bytes),
-                per(row.peak_live),
-                rss,
-                row.peak_live as f64 / row.map_bytes.max(1) as f64,
-                row.total.as_secs_f64(),
-                build,
-            );
+        // Each run in a fresh process, so that none starts from memory the allocator kept from
+        // another.
+        let out = std::process::Command::new(std::env::current_exe()?)
+            .args([
+                "--photons",
+                &photons.to_string(),
+                "--grid",
+                &grid.to_string(),
+            ])
+            .args(["--row", "1"])
+            .output()?;
+        if !out.status.success() {
+            return Err(String::from_utf8_lossy(&out.stderr).into_owned().into());
         }
+        let text = String::from_utf8_lossy(&out.stdout);
+        let (_, row) = Row::parse(text.trim()).ok_or(format!("unexpected output {text}"))?;
+        let per = |bytes: usize| bytes as f64 / row.stored.max(1) as f64;
+        println!(
+            "{:>10} {:>10} | {:>8.1} {:>9.1} {:>8} {:>6.2} | {:>7.2} {:>11.1}",
+            common::thousands(photons),
+            common::thousands(row.stored),
+            per(row.map_bytes),
+            per(row.peak_live),
+            row.peak_rss
+                .map_or("-".to_string(), |b| format!("{:.1}", per(b))),
+            row.peak_live as f64 / row.map_bytes.max(1) as f64,
+            row.trace.as_secs_f64(),
+            row.build.as_secs_f64() * 1e9 / row.stored.max(1) as f64,
+        );
+        rows.push(row);
+    }
+    if let [.., a, b] = &rows[..]
+        && b.stored > a.stored
+    {
+        let slope = |x: usize, y: usize| (y as f64 - x as f64) / (b.stored - a.stored) as f64;
+        println!(
+            "marginal, the two largest: map {:.1} B, peak {:.1} B, RSS {} B per photon",
+            slope(a.map_bytes, b.map_bytes),
+            slope(a.peak_live, b.peak_live),
+            match (a.peak_rss, b.peak_rss) {
+                (Some(x), Some(y)) => format!("{:.1}", slope(x, y)),
+                _ => "-".to_string(),
+            }
+        );
     }
     Ok(())
 }

@@ -55,9 +55,9 @@ pub(crate) use receiver::ReceiverPhotons;
 use validate::*;
 
 use crate::error::{Error, Result};
-use crate::scene::{ObjectId, Scene};
+use crate::scene::ObjectId;
+use crate::trace::BeamTrace;
 pub use crate::trace::{Beam, Photon};
-use crate::trace::{BeamTrace, TraceOptions, TraceStats};
 
 /// One photon found by a query, with its distance from the query point.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -165,39 +165,27 @@ impl PhotonMap {
             return Err(Error::InvalidPhoton { index, reason });
         }
         let len = photons.len();
-        let groups = if single {
-            vec![Group::build(first, &photons)]
+        let summaries = if single {
+            // One receiver: its summary over every photon, without looking up receivers.
+            let summary = photons
+                .par_chunks(CHUNK)
+                .map(|chunk| {
+                    let mut s = Summary::new(&chunk[0]);
+                    chunk.iter().for_each(|p| s.add(p));
+                    s
+                })
+                .reduce_with(|a, b| a.then(&b))
+                .expect("photons");
+            vec![summary]
         } else {
-            // Each receiver's photons, in emission order (the sort is stable), one receiver
-            // after another.
-            let mut sorted = photons;
-            sorted.par_sort_by_key(|p| p.object);
-            let mut groups = Vec::new();
-            let mut start = 0;
-            while start < sorted.len() {
-                let object = sorted[start].object;
-                let end = start + sorted[start..].partition_point(|p| p.object == object);
-                groups.push(Group::build(object, &sorted[start..end]));
-                start = end;
-            }
-            groups
+            summarise(&photons)
         };
+        let groups = build_groups(photons, &summaries);
         Ok(Self {
             groups,
             len,
             beams: Vec::new(),
         })
-    }
-
-    /// Traces the photons of `scene` and stores them in a map: the map
-    /// [`PhotonMap::build`] makes of [`trace_photons`](crate::trace::trace_photons)'s photons,
-    /// bit for bit, with the trace's stats.
-    ///
-    /// # Errors
-    /// As [`trace_photons`](crate::trace::trace_photons).
-    pub fn trace(scene: &Scene, options: &TraceOptions) -> Result<(Self, TraceStats)> {
-        let (photons, stats) = crate::trace::trace_photons(scene, options)?.into_parts();
-        Ok((Self::build(photons)?, stats))
     }
 
     /// The map of a [`trace_beams`](crate::trace::trace_beams) run: its photons in the trees,

@@ -97,13 +97,22 @@ pub struct TraceStats {
     pub absorbed: usize,
 }
 
-/// Counts of the photons not stored, per block.
+/// Counts of the photons not stored.
 #[derive(Default)]
 struct Counts {
     direct: usize,
     escaped: usize,
     too_deep: usize,
     absorbed: usize,
+}
+
+impl Counts {
+    fn add(&mut self, other: &Self) {
+        self.direct += other.direct;
+        self.escaped += other.escaped;
+        self.too_deep += other.too_deep;
+        self.absorbed += other.absorbed;
+    }
 }
 
 /// What [`trace_photons`] returns: the photons stored on receivers, in emission order, and what
@@ -198,7 +207,7 @@ fn trace(
         if let Some(p) = progress {
             p.check()?;
         }
-        let chunks = layer.with(
+        let counts = layer.with(
             scene,
             options,
             single,
@@ -207,20 +216,19 @@ fn trace(
                 options,
                 run,
                 progress,
+                photons: &mut photons,
             },
         )?;
         for (grid, _) in run {
             stats.emitted += grid.len();
             emitted_power += grid.photon_power().as_dvec3() * grid.len() as f64;
         }
-        join_blocks(&mut photons, &chunks);
-        for (_, counts) in chunks {
-            stats.direct += counts.direct;
-            stats.escaped += counts.escaped;
-            stats.too_deep += counts.too_deep;
-            stats.absorbed += counts.absorbed;
-        }
+        stats.direct += counts.direct;
+        stats.escaped += counts.escaped;
+        stats.too_deep += counts.too_deep;
+        stats.absorbed += counts.absorbed;
     }
+    photons.shrink_to_fit();
     stats.emitted_power = emitted_power.as_vec3();
     stats.stored = photons.len();
     // Summed in f64: a float sum of millions of equal f32 powers drifts by percents.
@@ -238,10 +246,12 @@ struct PhotonWork<'a> {
     options: &'a TraceOptions<'a>,
     run: &'a [(EmissionGrid, u64)],
     progress: Option<&'a Progress>,
+    /// Where the run's photons are appended.
+    photons: &'a mut Vec<Photon>,
 }
 
 impl GridWork for PhotonWork<'_> {
-    type Output = Result<Vec<(Vec<Photon>, Counts)>>;
+    type Output = Result<Counts>;
 
     fn run<I: Accelerator>(self, structures: Structures<'_, I>) -> Self::Output {
         trace_grids(
@@ -250,21 +260,27 @@ impl GridWork for PhotonWork<'_> {
             self.options,
             self.run,
             self.progress,
+            self.photons,
         )
     }
 }
 
-/// The photons of `grids` (each with its jitter seed), in blocks traced in parallel, each
-/// keeping its photons in emission order and counting the rest; the blocks are returned in
-/// index order (grid by grid), so the result does not depend on the scheduling. Cancellation is
-/// checked before each block. A grid's own structures are given only with a single grid.
+/// The photons of `grids` (each with its jitter seed), in blocks traced in parallel, appended
+/// to `photons` in index order (grid by grid, each block's in emission order), so the result
+/// does not depend on the scheduling; the rest are counted. Cancellation is checked before each
+/// block. A grid's own structures are given only with a single grid.
+///
+/// The blocks are handed out in index order and each one traced is appended as soon as those
+/// before it are, so the photons are written once into `photons` and only the few blocks
+/// finished out of order wait beside it.
 fn trace_grids<I: Accelerator>(
     scene: &Scene,
     structures: Structures<'_, I>,
     options: &TraceOptions,
     grids: &[(EmissionGrid, u64)],
     progress: Option<&Progress>,
-) -> Result<Vec<(Vec<Photon>, Counts)>> {
+    photons: &mut Vec<Photon>,
+) -> Result<Counts> {
     debug_assert!(grids.len() == 1 || !structures.has_light_structures());
     // Every ray of a grid has the same direction: its ray space and reciprocal are computed
     // once per grid, the ray space moved to each origin.
@@ -285,74 +301,118 @@ fn trace_grids<I: Accelerator>(
         .enumerate()
         .flat_map(|(g, (grid, _))| (0..grid.len().div_ceil(BLOCK)).map(move |b| (g, b)))
         .collect();
-    blocks
-        .into_par_iter()
-        .map(|(g, b)| {
-            if let Some(p) = progress {
-                p.check()?;
+    let trace_block = |(g, b): (usize, usize), stored: &mut Vec<Photon>, counts: &mut Counts| {
+        let grid = &grids[g].0;
+        let (space, inv, seed_hash) = prepared[g];
+        let range = b * BLOCK..((b + 1) * BLOCK).min(grid.len());
+        let n = range.len() as u64;
+        // The ray's cell, stepped along the rows rather than divided out per ray.
+        let mut cell = grid.cell_of(range.start);
+        for i in range {
+            let ab = grid.coordinates_in_cell(i, cell, seed_hash);
+            let (origin, direction) = (grid.point(ab.0, ab.1), grid.direction());
+            cell[0] += 1;
+            if cell[0] == grid.row_len() {
+                cell = [0, cell[1] + 1];
             }
-            let grid = &grids[g].0;
-            let (space, inv, seed_hash) = prepared[g];
-            let range = b * BLOCK..((b + 1) * BLOCK).min(grid.len());
-            let n = range.len() as u64;
-            let mut stored = Vec::with_capacity(range.len());
+            let ray = Ray::new(origin, direction);
+            let first = FirstRay {
+                space: space.moved_to(origin),
+                inv,
+                grid_coordinates: ab,
+            };
+            let power = grid.photon_power();
+            match path::follow(scene, structures, options, ray, first, power, &mut ()) {
+                Fate::Stored(p) => stored.push(p),
+                Fate::Direct => counts.direct += 1,
+                Fate::Escaped => counts.escaped += 1,
+                Fate::TooDeep => counts.too_deep += 1,
+                Fate::Absorbed => counts.absorbed += 1,
+            }
+        }
+        if let Some(p) = progress {
+            p.advance(n);
+        }
+    };
+    let joined = std::sync::Mutex::new(Joined {
+        photons,
+        next: 0,
+        waiting: std::collections::BTreeMap::new(),
+        counts: Counts::default(),
+        error: None,
+    });
+    let handed = std::sync::atomic::AtomicUsize::new(0);
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let workers = rayon::current_num_threads().min(blocks.len());
+    (0..workers).into_par_iter().for_each(|_| {
+        use std::sync::atomic::Ordering::Relaxed;
+        let mut stored = Vec::with_capacity(BLOCK);
+        loop {
+            let b = handed.fetch_add(1, Relaxed);
+            if b >= blocks.len() || stop.load(Relaxed) {
+                return;
+            }
+            if let Some(Err(e)) = progress.map(Progress::check) {
+                stop.store(true, Relaxed);
+                let mut j = joined
+                    .lock()
+                    .expect("no tracing thread panics holding the lock");
+                j.error.get_or_insert(e);
+                return;
+            }
+            stored.clear();
             let mut counts = Counts::default();
-            // The ray's cell, stepped along the rows rather than divided out per ray.
-            let mut cell = grid.cell_of(range.start);
-            for i in range {
-                let ab = grid.coordinates_in_cell(i, cell, seed_hash);
-                let (origin, direction) = (grid.point(ab.0, ab.1), grid.direction());
-                cell[0] += 1;
-                if cell[0] == grid.row_len() {
-                    cell = [0, cell[1] + 1];
+            trace_block(blocks[b], &mut stored, &mut counts);
+            let mut guard = joined
+                .lock()
+                .expect("no tracing thread panics holding the lock");
+            let j = &mut *guard;
+            j.counts.add(&counts);
+            if b == j.next {
+                j.append(&stored);
+                while let Some(waiting) = j.waiting.remove(&{ j.next }) {
+                    j.append(&waiting);
                 }
-                let ray = Ray::new(origin, direction);
-                let first = FirstRay {
-                    space: space.moved_to(origin),
-                    inv,
-                    grid_coordinates: ab,
-                };
-                let power = grid.photon_power();
-                match path::follow(scene, structures, options, ray, first, power, &mut ()) {
-                    Fate::Stored(p) => stored.push(p),
-                    Fate::Direct => counts.direct += 1,
-                    Fate::Escaped => counts.escaped += 1,
-                    Fate::TooDeep => counts.too_deep += 1,
-                    Fate::Absorbed => counts.absorbed += 1,
-                }
+            } else {
+                j.waiting.insert(b, stored.clone());
             }
-            if let Some(p) = progress {
-                p.advance(n);
-            }
-            Ok((stored, counts))
-        })
-        .collect()
-}
-
-/// Appends the blocks' photons to `photons` in block order, copying the blocks in parallel
-/// (each into its own slice of the output).
-fn join_blocks(photons: &mut Vec<Photon>, blocks: &[(Vec<Photon>, Counts)]) {
-    let start = photons.len();
-    let added: usize = blocks.iter().map(|b| b.0.len()).sum();
-    // Filled in parallel first, so the fresh memory is touched by both threads.
-    photons.par_extend(rayon::iter::repeat_n(EMPTY_PHOTON, added));
-    let mut rest = &mut photons[start..];
-    let mut slices = Vec::with_capacity(blocks.len());
-    for (stored, _) in blocks {
-        let (slice, tail) = rest.split_at_mut(stored.len());
-        slices.push((slice, stored));
-        rest = tail;
+        }
+    });
+    let j = joined
+        .into_inner()
+        .expect("no tracing thread panics holding the lock");
+    match j.error {
+        Some(e) => Err(e),
+        None => {
+            debug_assert!(j.next == blocks.len() && j.waiting.is_empty());
+            Ok(j.counts)
+        }
     }
-    slices
-        .into_par_iter()
-        .for_each(|(slice, stored)| slice.copy_from_slice(stored));
 }
 
-/// A placeholder overwritten by [`join_blocks`].
-const EMPTY_PHOTON: Photon = Photon {
-    position: Vec3::ZERO,
-    direction: Vec3::ZERO,
-    power: Vec3::ZERO,
-    object: ObjectId(0),
-    element: 0,
-};
+/// The photons of the blocks traced so far, joined in block order.
+struct Joined<'a> {
+    photons: &'a mut Vec<Photon>,
+    /// The block to append next.
+    next: usize,
+    /// Blocks finished before `next`, by index.
+    waiting: std::collections::BTreeMap<usize, Vec<Photon>>,
+    counts: Counts,
+    error: Option<crate::Error>,
+}
+
+impl Joined<'_> {
+    /// Appends block `next`'s photons, growing the buffer by a sixteenth at a time (rather than
+    /// doubling it), so that little of it is ever left unused.
+    fn append(&mut self, block: &[Photon]) {
+        let (len, free) = (
+            self.photons.len(),
+            self.photons.capacity() - self.photons.len(),
+        );
+        if free < block.len() {
+            self.photons.reserve_exact(block.len().max(len / 16));
+        }
+        self.photons.extend_from_slice(block);
+        self.next += 1;
+    }
+}
