@@ -273,3 +273,104 @@ fn photon_at_the_search_limit_is_found() {
     assert_eq!(near.len(), 1);
     assert!((r - q.length()).abs() < 1e-6);
 }
+
+/// Every field of a photon, as bits.
+fn bits(p: &Photon) -> ([u32; 10], ObjectId) {
+    let f = |v: Vec3| [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()];
+    let [a, b, c] = f(p.position);
+    let [d, e, g] = f(p.direction);
+    let [h, i, j] = f(p.power);
+    ([a, b, c, d, e, g, h, i, j, p.element], p.object)
+}
+
+/// Many photons (the build takes them in several tails and chunks) interleaved over four
+/// receivers: a floor of one element, a wall (`x = 2.5`) of many, a receiver that is not planar,
+/// and one whose photons sit on `z = -0`. The map holds each receiver's photons bit for bit in
+/// emission order, finds what a brute-force scan finds, and is the same at any thread count.
+#[test]
+fn build_keeps_every_photon_bit_for_bit_over_receivers() {
+    let mut s = Scene::new();
+    let ids: Vec<ObjectId> = (0..4)
+        .map(|_| {
+            s.add_object(
+                surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 0.0, Material::receiver()).unwrap(),
+            )
+        })
+        .collect();
+    let mix = |i: u64, d: u64| caustics::sampling::uniform(7, i, d as u32);
+    let photons: Vec<Photon> = (0..300_000u64)
+        .map(|i| {
+            let (u, v, w) = (mix(i, 0) * 5.0, mix(i, 1) * 5.0, mix(i, 2));
+            let receiver = (mix(i, 3) * 4.0) as usize;
+            let (position, element) = match receiver {
+                0 => (Vec3::new(u, v, 0.0), 0),
+                1 => (Vec3::new(2.5, u, v), (w * 6.0) as u32),
+                2 => (Vec3::new(u, v, w), (w * 3.0) as u32),
+                _ => (Vec3::new(u, v, -0.0), 2),
+            };
+            let direction = Vec3::new(mix(i, 4) - 0.5, mix(i, 5) - 0.5, -1.0).normalize();
+            Photon {
+                position,
+                direction,
+                power: Vec3::new(mix(i, 6), mix(i, 7), 0.0) * 1e-3,
+                object: ids[receiver],
+                element,
+            }
+        })
+        .collect();
+    let build = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| PhotonMap::build(photons.clone()).unwrap())
+    };
+    let queries: Vec<Vec3> = (0..40u64)
+        .map(|i| Vec3::new(mix(i, 8) * 5.0, mix(i, 9) * 5.0, mix(i, 10) * 0.5))
+        .collect();
+    let answers = |map: &PhotonMap| {
+        let mut out = Vec::new();
+        for &q in &queries {
+            for &id in &ids {
+                out.push(map.nearest_on(id, q, 12, f32::INFINITY));
+            }
+            out.push(map.nearest(q, 7));
+        }
+        out
+    };
+    let map = build(2);
+    assert_eq!(map.len(), photons.len());
+    let mut all = Vec::new();
+    for &id in &ids {
+        let mine: Vec<([u32; 10], ObjectId)> = photons
+            .iter()
+            .filter(|p| p.object == id)
+            .map(bits)
+            .collect();
+        let stored: Vec<([u32; 10], ObjectId)> = map.photons_on(id).iter().map(bits).collect();
+        assert_eq!(stored, mine, "receiver {id:?}");
+        assert_eq!(map.len_on(id), mine.len());
+        all.extend(mine);
+    }
+    assert_eq!(map.photons().iter().map(bits).collect::<Vec<_>>(), all);
+    for &q in &queries[..10] {
+        for &id in &ids {
+            let (near, _) = map.nearest_on(id, q, 12, f32::INFINITY);
+            let brute = brute(&photons, q, Some(id));
+            for (n, b) in near.iter().zip(&brute) {
+                assert!((n.distance - b).abs() <= 1e-5 * b.max(1.0), "{q} {id:?}");
+            }
+        }
+    }
+    let reference = answers(&map);
+    for threads in [1, 3] {
+        let other = build(threads);
+        assert_eq!(
+            other.photons().iter().map(bits).collect::<Vec<_>>(),
+            all,
+            "{threads} threads"
+        );
+        assert_eq!(answers(&other), reference, "{threads} threads");
+        assert_eq!(other.heap_bytes(), map.heap_bytes());
+    }
+}

@@ -15,13 +15,15 @@
 //!   rectangle;
 //! - [`mix`]: the SplitMix64 mix, for path hashes and random numbers;
 //! - [`bins`]: a counting sort of items into buckets;
-//! - [`rounding`]: bounds on the rounding of floating-point arithmetic.
+//! - [`rounding`]: bounds on the rounding of floating-point arithmetic;
+//! - [`growth`]: growing a large buffer in steps, without doubling it.
 
 mod area;
 mod bins;
 mod clip;
 mod convex;
 mod edges;
+mod growth;
 mod mix;
 mod outline;
 mod rounding;
@@ -33,6 +35,7 @@ pub(crate) use bins::counting_sort;
 pub(crate) use clip::{SmallPolygon, clip_convex};
 pub(crate) use convex::{convex_polygon, turns_one_way};
 pub(crate) use edges::Edges;
+pub(crate) use growth::reserve_in_steps;
 pub(crate) use mix::{GOLDEN_GAMMA, mix_into, mix64};
 pub(crate) use outline::near_outline;
 pub(crate) use rounding::SLAB_WIDENING;

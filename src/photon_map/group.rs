@@ -4,6 +4,7 @@
 
 #[allow(clippy::wildcard_imports)]
 use super::*;
+use crate::geometry::reserve_in_steps;
 
 /// The photons' elements on one receiver.
 #[derive(Debug)]
@@ -399,16 +400,6 @@ impl Columns {
     }
 }
 
-/// Room in `v` for `more` items, of `total` in the end: it grows by a sixteenth at a time (not
-/// doubling, nor all at once while the photons it is made of are still held), ending at exactly
-/// `total`.
-fn room<T>(v: &mut Vec<T>, more: usize, total: usize) {
-    if v.capacity() - v.len() < more {
-        let grow = more.max(v.len() / 16).min(total - v.len());
-        v.reserve_exact(grow);
-    }
-}
-
 /// Photons moved into the receivers' columns per step, from the end of the photons (whose
 /// memory is then given back).
 const TAIL: usize = 1 << 16;
@@ -456,8 +447,8 @@ pub(crate) fn build_groups(mut photons: Vec<Photon>, summaries: &[Summary]) -> V
                     for ((power, direction), (&more, s)) in
                         fields.iter_mut().zip(counts.iter().zip(summaries))
                     {
-                        room(power, more, s.len);
-                        room(direction, more, s.len);
+                        reserve_in_steps(power, more, s.len);
+                        reserve_in_steps(direction, more, s.len);
                     }
                     for p in tail.iter().rev() {
                         let (power, direction) = &mut fields[index(p)];
@@ -470,11 +461,11 @@ pub(crate) fn build_groups(mut photons: Vec<Photon>, summaries: &[Summary]) -> V
                         places.iter_mut().zip(counts.iter().zip(summaries))
                     {
                         match points {
-                            Points::Planar(_, v) => room(v, more, s.len),
-                            Points::Full(v) => room(v, more, s.len),
+                            Points::Planar(_, v) => reserve_in_steps(v, more, s.len),
+                            Points::Full(v) => reserve_in_steps(v, more, s.len),
                         }
                         if let Some(e) = elements {
-                            room(e, more, s.len);
+                            reserve_in_steps(e, more, s.len);
                         }
                     }
                     for p in tail.iter().rev() {

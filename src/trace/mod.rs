@@ -52,6 +52,7 @@ use crate::Rgb;
 #[cfg(doc)]
 use crate::error::Error;
 use crate::error::Result;
+use crate::geometry::reserve_in_steps;
 use crate::progress::Progress;
 use crate::scene::{EmissionGrid, ObjectId, Scene};
 use emission::light_grids;
@@ -333,11 +334,13 @@ fn trace_grids<I: Accelerator>(
         if let Some(p) = progress {
             p.advance(n);
         }
+        n as usize
     };
     let joined = std::sync::Mutex::new(Joined {
         photons,
         next: 0,
         waiting: std::collections::BTreeMap::new(),
+        rays_left: grids.iter().map(|(grid, _)| grid.len()).sum(),
         counts: Counts::default(),
         error: None,
     });
@@ -362,19 +365,19 @@ fn trace_grids<I: Accelerator>(
             }
             stored.clear();
             let mut counts = Counts::default();
-            trace_block(blocks[b], &mut stored, &mut counts);
+            let rays = trace_block(blocks[b], &mut stored, &mut counts);
             let mut guard = joined
                 .lock()
                 .expect("no tracing thread panics holding the lock");
             let j = &mut *guard;
             j.counts.add(&counts);
             if b == j.next {
-                j.append(&stored);
-                while let Some(waiting) = j.waiting.remove(&{ j.next }) {
-                    j.append(&waiting);
+                j.append(&stored, rays);
+                while let Some((waiting, rays)) = j.waiting.remove(&{ j.next }) {
+                    j.append(&waiting, rays);
                 }
             } else {
-                j.waiting.insert(b, stored.clone());
+                j.waiting.insert(b, (stored.clone(), rays));
             }
         }
     });
@@ -395,23 +398,21 @@ struct Joined<'a> {
     photons: &'a mut Vec<Photon>,
     /// The block to append next.
     next: usize,
-    /// Blocks finished before `next`, by index.
-    waiting: std::collections::BTreeMap<usize, Vec<Photon>>,
+    /// Blocks finished before `next`, by index, with their photons and rays.
+    waiting: std::collections::BTreeMap<usize, (Vec<Photon>, usize)>,
+    /// The rays of the blocks not appended yet.
+    rays_left: usize,
     counts: Counts,
     error: Option<crate::Error>,
 }
 
 impl Joined<'_> {
-    /// Appends block `next`'s photons, growing the buffer by a sixteenth at a time (rather than
-    /// doubling it), so that little of it is ever left unused.
-    fn append(&mut self, block: &[Photon]) {
-        let (len, free) = (
-            self.photons.len(),
-            self.photons.capacity() - self.photons.len(),
-        );
-        if free < block.len() {
-            self.photons.reserve_exact(block.len().max(len / 16));
-        }
+    /// Appends block `next`'s photons (of `rays` rays), the buffer grown in steps (not
+    /// doubled) and never past a photon for each ray left to trace.
+    fn append(&mut self, block: &[Photon], rays: usize) {
+        let bound = self.photons.len() + self.rays_left;
+        self.rays_left -= rays;
+        reserve_in_steps(self.photons, block.len(), bound);
         self.photons.extend_from_slice(block);
         self.next += 1;
     }
