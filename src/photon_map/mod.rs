@@ -117,6 +117,12 @@ impl PhotonMap {
     /// within one), and each group gets a balanced kd-tree over the positions, built in parallel.
     /// Building an empty map is fine: every query then finds nothing.
     ///
+    /// The photons are consumed as the map is built: moved, a tail at a time from their end,
+    /// into the map's own layout (each field apart), the memory of each tail given back as soon
+    /// as it is moved, so that the photons and the map are never both held whole. Pass the
+    /// vector itself (as [`PhotonTrace::into_parts`](crate::trace::PhotonTrace::into_parts)
+    /// gives it), not a copy, to keep the peak memory of a trace and a build near the map's own.
+    ///
     /// # Errors
     /// [`Error::TooManyPhotons`] past [`PhotonMap::MAX_PHOTONS`] (checked before the tree is
     /// allocated); [`Error::InvalidPhoton`] for a photon with a non-finite position or one beyond
