@@ -302,8 +302,8 @@ impl Summary {
             a.z == b.z,
             self.first.element == next.first.element,
         ];
-        for i in 0..4 {
-            self.shared[i] &= next.shared[i] && same[i];
+        for ((shared, theirs), same) in self.shared.iter_mut().zip(next.shared).zip(same) {
+            *shared &= theirs && same;
         }
         self.len += next.len;
         self.lo = self.lo.min(next.lo);
