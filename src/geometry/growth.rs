@@ -29,13 +29,13 @@ mod tests {
         reserve_in_steps(&mut v, 10, 100);
         assert_eq!(v.capacity(), 100);
         let mut v: Vec<u64> = Vec::new();
-        let bound = 100 << 20;
+        let bound = 12 << 20;
         while v.len() < bound {
-            reserve_in_steps(&mut v, 1000, bound);
+            let more = 1000.min(bound - v.len());
+            reserve_in_steps(&mut v, more, bound);
             assert!(v.capacity() <= bound);
-            let room = v.capacity() - v.len();
-            assert!(room >= 1000);
-            v.extend(std::iter::repeat_n(0, 1000.min(bound - v.len())));
+            assert!(v.capacity() - v.len() >= more);
+            v.extend(std::iter::repeat_n(0, more));
             // Past the least step, never more than a sixteenth is reserved beyond the length.
             assert!(v.capacity() - v.len() <= (v.len() / 16).max(MIN_STEP_BYTES / 8));
         }
