@@ -117,6 +117,12 @@ impl PhotonMap {
     /// within one), and each group gets a balanced kd-tree over the positions, built in parallel.
     /// Building an empty map is fine: every query then finds nothing.
     ///
+    /// The photons are consumed as the map is built: moved, a tail at a time from their end,
+    /// into the map's own layout (each field apart), the memory of each tail given back as soon
+    /// as it is moved, so that the photons and the map are never both held whole. Pass the
+    /// vector itself (as [`PhotonTrace::into_parts`](crate::trace::PhotonTrace::into_parts)
+    /// gives it), not a copy, to keep the peak memory of a trace and a build near the map's own.
+    ///
     /// # Errors
     /// [`Error::TooManyPhotons`] past [`PhotonMap::MAX_PHOTONS`] (checked before the tree is
     /// allocated); [`Error::InvalidPhoton`] for a photon with a non-finite position or one beyond
@@ -165,23 +171,22 @@ impl PhotonMap {
             return Err(Error::InvalidPhoton { index, reason });
         }
         let len = photons.len();
-        let groups = if single {
-            vec![Group::build(first, &photons)]
+        let summaries = if single {
+            // One receiver: its summary over every photon, without looking up receivers.
+            let summary = photons
+                .par_chunks(CHUNK)
+                .map(|chunk| {
+                    let mut s = Summary::new(&chunk[0]);
+                    chunk.iter().for_each(|p| s.add(p));
+                    s
+                })
+                .reduce_with(|a, b| a.then(&b))
+                .expect("photons");
+            vec![summary]
         } else {
-            // Each receiver's photons, in emission order (the sort is stable), one receiver
-            // after another.
-            let mut sorted = photons;
-            sorted.par_sort_by_key(|p| p.object);
-            let mut groups = Vec::new();
-            let mut start = 0;
-            while start < sorted.len() {
-                let object = sorted[start].object;
-                let end = start + sorted[start..].partition_point(|p| p.object == object);
-                groups.push(Group::build(object, &sorted[start..end]));
-                start = end;
-            }
-            groups
+            summarise(&photons)
         };
+        let groups = build_groups(photons, &summaries);
         Ok(Self {
             groups,
             len,

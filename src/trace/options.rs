@@ -97,9 +97,10 @@ impl PartialEq for TraceOptions<'_> {
 }
 
 impl<'a> TraceOptions<'a> {
-    /// The largest photon count accepted: 2^26 (67 million). Each stored [`Photon`](super::Photon) takes 44
-    /// bytes, and tracing holds them twice at its peak (per-thread lists, then the joined one), so
-    /// the cap bounds tracing's memory to about 6 GiB.
+    /// The largest photon count accepted: 2^26 (67 million). Each stored
+    /// [`Photon`](super::Photon) takes 44 bytes, written once into the result as the blocks are
+    /// traced, in order; with [`TraceOptions::MAX_SCENE_ELEMENTS`] the largest trace stays under
+    /// the 8 GiB bound of `docs/RELIABILITY.md`.
     pub const MAX_PHOTONS: usize = 1 << 26;
 
     /// The most elements, over all its objects, of a scene that [`trace_photons`](super::trace_photons)
