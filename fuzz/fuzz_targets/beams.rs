@@ -1,6 +1,6 @@
 //! Tracing hostile scenes as beams and baking them: `Ok` with finite beams whose power was
 //! emitted, a texture that is finite, non-negative and integrates to the power that landed on
-//! the floor; or an `Error`.
+//! the floor's front; or an `Error`.
 #![no_main]
 
 mod common;
@@ -76,8 +76,10 @@ fuzz_target!(|input: Input| {
         + traced.photons.iter().map(|p| f64::from(p.power.x)).sum::<f64>();
     let emitted = f64::from(traced.emitted_power.x);
     assert!(stored <= emitted * (1.0 + 1e-4) + 1e-30, "stored {stored} of {emitted}");
-    let on_floor: f64 = traced.beams.iter().filter(|b| b.object == floor).map(|b| f64::from(b.power.x)).sum::<f64>()
-        + traced.photons.iter().filter(|p| p.object == floor).map(|p| f64::from(p.power.x)).sum::<f64>();
+    // What lands on the floor's front (it faces +z); light arriving from below is stored but
+    // not baked.
+    let on_floor: f64 = traced.beams.iter().filter(|b| b.object == floor && b.direction.z < 0.0).map(|b| f64::from(b.power.x)).sum::<f64>()
+        + traced.photons.iter().filter(|p| p.object == floor && p.direction.z < 0.0).map(|p| f64::from(p.power.x)).sum::<f64>();
     let Ok(map) = PhotonMap::build_beams(traced) else { return };
     let (w, h) = (u32::from(input.width % 24) + 1, u32::from(input.height % 24) + 1);
     let bake = BakeOptions::default().resolution(w, h).estimator(Estimator::Beams);
