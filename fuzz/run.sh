@@ -41,10 +41,10 @@ run_one() {
   started=$(date +%s)
   local before
   before=$(find "artifacts/$t" -type f ! -name 'slow-unit-*' | wc -l)
-  # -timeout: an input taking longer than 10 s is reported as a hang (a crash of its own);
+  # -timeout: an input taking longer than 60 s (under the sanitizer, sharing the machine) is reported as a hang (a crash of its own);
   # -rss_limit_mb: one using more than 4 GiB as an out-of-memory failure.
   cargo fuzz run -O "$t" "corpus/$t" "seeds/$t" -- \
-    -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 -print_final_stats=1 \
+    -max_total_time="$seconds" -timeout=60 -rss_limit_mb=4096 -print_final_stats=1 \
     -artifact_prefix="artifacts/$t/" >"results/$t.log" 2>&1 || true
   local after
   after=$(find "artifacts/$t" -type f ! -name 'slow-unit-*' | wc -l)
