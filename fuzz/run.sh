@@ -67,7 +67,9 @@ wait
 if [[ $minimise -eq 1 ]]; then
   for t in "${targets[@]}"; do
     rm -rf "seeds/$t.new" && mkdir -p "seeds/$t.new"
-    cargo fuzz run -O "$t" "seeds/$t.new" "corpus/$t" "seeds/$t" -- -merge=1 >"results/$t.merge.log" 2>&1
+    # Inputs past 1 KiB cut to it: the seeds stay small.
+    cargo fuzz run -O "$t" "seeds/$t.new" "corpus/$t" "seeds/$t" -- -merge=1 -max_len=1024 \
+      >"results/$t.merge.log" 2>&1
     rm -rf "seeds/$t" && mv "seeds/$t.new" "seeds/$t"
   done
 fi
