@@ -40,11 +40,14 @@ type ImmutableKdTree<const K: usize> = kiddo::KdTree<
     BUCKET,
 >;
 
+mod build;
 mod group;
 mod rank;
 mod receiver;
 mod validate;
 
+#[allow(clippy::wildcard_imports)]
+use build::*;
 #[allow(clippy::wildcard_imports)]
 use group::*;
 #[allow(clippy::wildcard_imports)]

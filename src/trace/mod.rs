@@ -378,7 +378,13 @@ fn trace_grids<I: Accelerator>(
                     j.append(&waiting, rays);
                 }
             } else {
-                j.waiting.insert(b, (stored.clone(), rays));
+                j.waiting.insert(
+                    b,
+                    (
+                        std::mem::replace(&mut stored, Vec::with_capacity(BLOCK)),
+                        rays,
+                    ),
+                );
             }
         }
     });
