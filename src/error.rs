@@ -118,6 +118,22 @@ pub enum Error {
         /// The offending value.
         value: [f32; 3],
     },
+    /// A light position is not finite.
+    #[error("light position {value:?} is invalid: it must be finite")]
+    InvalidLightPosition {
+        /// The offending value.
+        value: [f32; 3],
+    },
+    /// A spot light's cone angles are out of order or range.
+    #[error(
+        "spot cone angles {inner} and {outer} (radians) are invalid: they need 0 <= inner <= outer, 0 < outer <= pi/2"
+    )]
+    InvalidConeAngles {
+        /// The angle of full intensity.
+        inner: f32,
+        /// The angle of none.
+        outer: f32,
+    },
     /// An element index passed to a method is out of range.
     #[error("element {element} does not exist: the object has {count} elements")]
     UnknownElement {

@@ -17,7 +17,7 @@ pub use aabb::Aabb;
 pub use element::{Element, PLANARITY_TOLERANCE};
 pub(crate) use element::{point_in_polygon, project};
 pub(crate) use light::EmissionGrid;
-pub use light::{DirectionalLight, Light};
+pub use light::{DirectionalLight, Light, PointLight, SpotLight};
 pub use mapping::{ExtentsMapping, SurfaceMapping, SurfacePoint};
 pub use material::{Material, Receiver, Refractive};
 pub use object::Object;
@@ -149,8 +149,8 @@ pub(crate) mod internals {
     pub use super::element::{point_in_polygon, project};
     pub use super::light::EmissionGrid;
 
-    /// [`Light::emission_grid`](super::Light): the grid of `photons` rays (at most) `light`
-    /// sends onto `target`, starting before anything in `scene`.
+    /// The first of the grids of about `photons` rays `light` sends onto `target` (a
+    /// directional light's one grid), starting before anything in `scene`.
     #[must_use]
     pub fn emission_grid(
         light: &super::Light,
@@ -158,6 +158,9 @@ pub(crate) mod internals {
         scene: super::Aabb,
         photons: usize,
     ) -> Option<EmissionGrid> {
-        light.emission_grid(target, scene, photons)
+        light
+            .emission_grids(target, scene, photons)
+            .into_iter()
+            .next()
     }
 }

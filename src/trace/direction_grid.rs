@@ -155,7 +155,7 @@ impl DirectionGrid {
     /// or anything not finite).
     pub(crate) fn build(scene: &Scene, grid: &EmissionGrid) -> Option<Self> {
         let (nu, nv) = grid.dims();
-        let d = grid.direction().as_dvec3();
+        let d = grid.parallel_direction()?.as_dvec3();
         let (origin, u_step, v_step) = grid.frame();
         let (origin, u, v) = (origin.as_dvec3(), u_step.as_dvec3(), v_step.as_dvec3());
         let steps = [u.length(), v.length()];

@@ -62,15 +62,14 @@ pub(crate) fn light_grids(
     for (index, (light, targets)) in scene.lights().iter().zip(&targets).enumerate() {
         for &(target, power) in targets {
             let share = ((options.photons as f64 * (power / total)).round() as usize).max(1);
-            let Some(grid) = light.emission_grid(target, bounds, share) else {
-                continue;
-            };
-            let light_power = grid.photon_power().as_dvec3() * grid.len() as f64;
-            if !grid.photon_power().is_finite() || !light_power.as_vec3().is_finite() {
-                return Err(Error::NonFinitePower { light: index });
+            for grid in light.emission_grids(target, bounds, share) {
+                let finite = grid.photon_power().is_none_or(|p| p.is_finite());
+                if !finite || !grid.total_power().as_vec3().is_finite() {
+                    return Err(Error::NonFinitePower { light: index });
+                }
+                grids.push((grid, options.seed.wrapping_add(first_index)));
+                first_index += grid.len() as u64;
             }
-            grids.push((grid, options.seed.wrapping_add(first_index)));
-            first_index += grid.len() as u64;
         }
     }
     if let Some(p) = progress {

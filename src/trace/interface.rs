@@ -92,7 +92,8 @@ impl FirstEvents {
         if !matches!(options.normals, Normals::Flat) {
             return None;
         }
-        let incident = grid.direction();
+        let incident = grid.parallel_direction()?;
+        let photon_power = grid.photon_power()?;
         let mut starts = Vec::with_capacity(scene.objects().len());
         let mut events = Vec::new();
         for (o, object) in scene.objects().iter().enumerate() {
@@ -109,7 +110,7 @@ impl FirstEvents {
                     object: ObjectId(o as u32),
                     element: e as u32,
                 };
-                let mut power = grid.photon_power();
+                let mut power = photon_power;
                 let direction = interface(object, hit, incident, medium, options, &mut power);
                 (direction, power)
             }));

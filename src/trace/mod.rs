@@ -222,8 +222,8 @@ fn trace(
             },
         )?;
         for (grid, _) in run {
-            stats.emitted += grid.len();
-            emitted_power += grid.photon_power().as_dvec3() * grid.len() as f64;
+            stats.emitted += grid.lit();
+            emitted_power += grid.total_power();
         }
         stats.direct += counts.direct;
         stats.escaped += counts.escaped;
@@ -241,6 +241,9 @@ fn trace(
         .as_vec3();
     Ok(PhotonTrace { photons, stats })
 }
+
+/// A parallel grid's ray space and reciprocal direction, shared by all its rays.
+type Prepared = (RaySpace, Vec3);
 
 /// Tracing the photons of a run of grids.
 struct PhotonWork<'a> {
@@ -284,18 +287,20 @@ fn trace_grids<I: Accelerator>(
     photons: &mut Vec<Photon>,
 ) -> Result<Counts> {
     debug_assert!(grids.len() == 1 || !structures.has_light_structures());
-    // Every ray of a grid has the same direction: its ray space and reciprocal are computed
-    // once per grid, the ray space moved to each origin.
-    let prepared: Vec<(RaySpace, Vec3, Option<u64>)> = grids
+    // Every ray of a parallel grid has the same direction: its ray space and reciprocal are
+    // computed once per grid, the ray space moved to each origin.
+    let prepared: Vec<(Option<Prepared>, Option<u64>)> = grids
         .iter()
         .map(|(grid, seed)| {
-            let (origin, direction) = grid.ray(0, None);
             let seed_hash = options.jitter.then(|| crate::sampling::hash_seed(*seed));
-            (
-                RaySpace::new(&Ray::new(origin, direction)),
-                direction.recip(),
-                seed_hash,
-            )
+            let parallel = grid.parallel_direction().map(|direction| {
+                let (origin, _) = grid.ray_at(0.0, 0.0);
+                (
+                    RaySpace::new(&Ray::new(origin, direction)),
+                    direction.recip(),
+                )
+            });
+            (parallel, seed_hash)
         })
         .collect();
     let blocks: Vec<(usize, usize)> = grids
@@ -305,25 +310,33 @@ fn trace_grids<I: Accelerator>(
         .collect();
     let trace_block = |(g, b): (usize, usize), stored: &mut Vec<Photon>, counts: &mut Counts| {
         let grid = &grids[g].0;
-        let (space, inv, seed_hash) = prepared[g];
+        let (parallel, seed_hash) = prepared[g];
         let range = b * BLOCK..((b + 1) * BLOCK).min(grid.len());
         let n = range.len() as u64;
         // The ray's cell, stepped along the rows rather than divided out per ray.
         let mut cell = grid.cell_of(range.start);
         for i in range {
-            let ab = grid.coordinates_in_cell(i, cell, seed_hash);
-            let (origin, direction) = (grid.point(ab.0, ab.1), grid.direction());
+            let here = cell;
             cell[0] += 1;
             if cell[0] == grid.row_len() {
                 cell = [0, cell[1] + 1];
             }
+            // A spot's cells outside its cone send no ray.
+            let Some(power) = grid.cell_power(here) else {
+                continue;
+            };
+            let ab = grid.coordinates_in_cell(i, here, seed_hash);
+            let (origin, direction) = grid.ray_at(ab.0, ab.1);
             let ray = Ray::new(origin, direction);
+            let (space, inv) = match parallel {
+                Some((space, inv)) => (space.moved_to(origin), inv),
+                None => (RaySpace::new(&ray), direction.recip()),
+            };
             let first = FirstRay {
-                space: space.moved_to(origin),
+                space,
                 inv,
                 grid_coordinates: ab,
             };
-            let power = grid.photon_power();
             match path::follow(scene, structures, options, ray, first, power, &mut ()) {
                 Fate::Stored(p) => stored.push(p),
                 Fate::Direct => counts.direct += 1,

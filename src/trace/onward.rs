@@ -50,7 +50,7 @@ impl Onward {
     /// The shortcut for photons of `grid` (flat normals) through the first refractive object
     /// among those `grids` are built over, or `None` if there is none (or it would not serve).
     pub(crate) fn build(scene: &Scene, grids: &[Grid], grid: &EmissionGrid) -> Option<Self> {
-        let incident = grid.direction();
+        let incident = grid.parallel_direction()?;
         let (g, medium) =
             grids
                 .iter()

@@ -30,10 +30,14 @@ pub(crate) fn runs<'g>(
 ) -> impl Iterator<Item = (&'g [(EmissionGrid, u64)], Option<&'g EmissionGrid>)> {
     let elements: usize = scene.objects().iter().map(|o| o.elements().len()).sum();
     let acceleration = options.acceleration;
-    let own = move |grid: &EmissionGrid| match acceleration {
-        Acceleration::PerLight => true,
-        Acceleration::Auto => grid.len() >= LIGHT_STRUCTURES_PAY * elements,
-        _ => false,
+    // Only a parallel grid's rays share the direction its structures are built along.
+    let own = move |grid: &EmissionGrid| {
+        grid.parallel_direction().is_some()
+            && match acceleration {
+                Acceleration::PerLight => true,
+                Acceleration::Auto => grid.len() >= LIGHT_STRUCTURES_PAY * elements,
+                _ => false,
+            }
     };
     let mut rest = grids;
     std::iter::from_fn(move || {

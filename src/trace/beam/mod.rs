@@ -170,7 +170,7 @@ pub(crate) fn trace_beams_within(
             // A grid with structures of its own is a run of one: it is the one they serve.
             let bands = layer.with(scene, options, single, work)?;
             out.cells += grid.len();
-            emitted += grid.photon_power().as_dvec3() * grid.len() as f64;
+            emitted += grid.total_power();
             // Joined at their exact sizes, each band freed once copied: the output is held
             // once, plus one band.
             out.beams
@@ -211,6 +211,9 @@ struct Band {
     spare: Vec<glam::DVec2>,
     /// The refractive hits of every ray of the band, each ray's in a range.
     arena: Vec<Hit>,
+    /// The factor of the current cell's beams and photons
+    /// ([`EmissionGrid::cell_factor`](crate::scene::EmissionGrid)).
+    factor: Rgb,
 }
 
 /// The rays traced and the beams and photons made so far by every band of a trace, against

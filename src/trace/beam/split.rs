@@ -110,7 +110,9 @@ impl<I: Accelerator> Tracer<'_, I> {
                         .grid_coordinates(o.positions()[v as usize])
                         .as_dvec2()
                 }));
-            if !clip_convex(&tri, &band.clip, &mut band.piece, &mut band.spare)
+            // An element reaching behind a point light has no polygon on the grid's plane.
+            if !band.clip.iter().all(|c| c.is_finite())
+                || !clip_convex(&tri, &band.clip, &mut band.piece, &mut band.spare)
                 || band.piece.len() > MAX_PIECE
             {
                 band.beams.truncate(mark);
@@ -153,7 +155,7 @@ impl<I: Accelerator> Tracer<'_, I> {
             // The piece's flux, fanned into quadrilaterals (convex, as the piece) by their share
             // of its area on the emission plane: the map is affine, so the shares are the same
             // on the receiver.
-            let power = ray.power * (fraction * (area / tri_area) as f32);
+            let power = ray.power * (fraction * (area / tri_area) as f32) * band.factor;
             let n = piece.len();
             // Interpolated normals bend the map: a quadrilateral could fold, a triangle cannot.
             let step = if self.options.normals == Normals::Flat {
@@ -203,8 +205,7 @@ impl<I: Accelerator> Tracer<'_, I> {
     /// near it) plane by plane, onto the plane of the receiver's `element`: where it lands, or
     /// `None` if a plane is parallel to it.
     fn carry(&self, q: glam::DVec2, path: &[Hit], object: ObjectId, element: u32) -> Option<Vec3> {
-        let mut origin = self.grid.point(q.x as f32, q.y as f32);
-        let mut direction = self.grid.direction();
+        let (mut origin, mut direction) = self.grid.ray_at(q.x as f32, q.y as f32);
         let mut power = Vec3::ONE;
         let plane_hit = |origin: Vec3, direction: Vec3, object: ObjectId, element: u32| {
             let e = &self.scene.objects()[object.index()].elements()[element as usize];

@@ -44,8 +44,8 @@ pub(super) struct Tracer<'a, I> {
     structures: Structures<'a, I>,
     pub(super) options: &'a TraceOptions<'a>,
     pub(super) grid: &'a EmissionGrid,
-    space: RaySpace,
-    inv: Vec3,
+    /// A parallel grid's ray space and reciprocal direction, computed once.
+    parallel: Option<(RaySpace, Vec3)>,
 }
 
 /// Cells of a row past which a grid is traced row by row, each row cut in pieces of this many
@@ -63,14 +63,17 @@ pub(super) fn trace_grid<I: Accelerator>(
     progress: Option<&Progress>,
     budget: &Budget,
 ) -> Result<Vec<Band>> {
-    let direction = grid.direction();
     let tracer = Tracer {
         scene,
         structures,
         options,
         grid,
-        space: RaySpace::new(&Ray::new(grid.point(0.0, 0.0), direction)),
-        inv: direction.recip(),
+        parallel: grid.parallel_direction().map(|direction| {
+            (
+                RaySpace::new(&Ray::new(grid.point(0.0, 0.0), direction)),
+                direction.recip(),
+            )
+        }),
     };
     let (nu, nv) = grid.dims();
     // The pieces of work: `BAND` whole rows, or on a wide grid one row's run of `WIDE` cells.
@@ -99,6 +102,11 @@ pub(super) fn trace_grid<I: Accelerator>(
             budget.spend(corners.len(), 0)?;
             for j in 0..rows.len() {
                 for i in 0..width {
+                    // A spot's cells outside its cone carry nothing.
+                    let Some(factor) = grid.cell_factor([cols.start + i, rows.start + j]) else {
+                        continue;
+                    };
+                    band.factor = factor;
                     let (rays, made) = (band.rays, band.beams.len() + band.photons.len());
                     let at = |di: usize, dj: usize| corners[(j + dj) * (width + 1) + i + di];
                     tracer.cell([at(0, 0), at(1, 0), at(1, 1), at(0, 1)], &mut band);
@@ -157,10 +165,15 @@ impl<I: Accelerator> Tracer<'_, I> {
     /// [`trace_photons`](crate::trace::trace_photons) follows a photon, hashing the elements it meets.
     fn follow(&self, ab: (f32, f32), arena: &mut Vec<Hit>) -> End {
         let start = arena.len() as u32;
-        let origin = self.grid.point(ab.0, ab.1);
+        let (origin, direction) = self.grid.ray_at(ab.0, ab.1);
+        let ray = Ray::new(origin, direction);
+        let (space, inv) = match self.parallel {
+            Some((space, inv)) => (space.moved_to(origin), inv),
+            None => (RaySpace::new(&ray), direction.recip()),
+        };
         let first = FirstRay {
-            space: self.space.moved_to(origin),
-            inv: self.inv,
+            space,
+            inv,
             grid_coordinates: ab,
         };
         let mut seen = Seen {
@@ -168,8 +181,7 @@ impl<I: Accelerator> Tracer<'_, I> {
             arena,
             first: None,
         };
-        let ray = Ray::new(origin, self.grid.direction());
-        let power = self.grid.photon_power();
+        let power = self.grid.corner_power();
         let fate = path::follow(
             self.scene,
             self.structures,
@@ -223,7 +235,7 @@ impl<I: Accelerator> Tracer<'_, I> {
                 &self.scene.objects()[e[0].object.index()],
                 e[0].element,
             ) {
-                band.beams.push(beam(&e, corners, 1.0));
+                band.beams.push(beam(&e, corners, 1.0, band.factor));
                 return;
             }
         }
@@ -246,7 +258,7 @@ impl<I: Accelerator> Tracer<'_, I> {
             if e[0].stored {
                 let p = e.map(|e| e.position);
                 band.beams
-                    .push(beam(&e, [p[0], p[1], p[2], p[2]], fraction));
+                    .push(beam(&e, [p[0], p[1], p[2], p[2]], fraction, band.factor));
             }
             return;
         }
@@ -276,7 +288,7 @@ impl<I: Accelerator> Tracer<'_, I> {
             band.photons.push(Photon {
                 position: end.position,
                 direction: end.direction,
-                power: end.power * fraction,
+                power: end.power * fraction * band.factor,
                 object: end.object,
                 element: end.element,
             });
@@ -302,10 +314,11 @@ fn convex(corners: &[Vec3; 4], object: &Object, element: u32) -> bool {
     turns_one_way(&corners.map(|c| project(c, axis)))
 }
 
-/// The beam of rays `e` (which took one path) over `corners`, carrying `fraction` of a cell.
-fn beam<const N: usize>(e: &[End; N], corners: [Vec3; 4], fraction: f32) -> Beam {
+/// The beam of rays `e` (which took one path) over `corners`, carrying `fraction` of a cell
+/// whose beams' factor is `factor` ([`EmissionGrid::cell_factor`]).
+fn beam<const N: usize>(e: &[End; N], corners: [Vec3; 4], fraction: f32, factor: Rgb) -> Beam {
     let n = N as f32;
-    let power = e.iter().map(|e| e.power).sum::<Vec3>() * (fraction / n);
+    let power = e.iter().map(|e| e.power).sum::<Vec3>() * (fraction / n) * factor;
     let direction = e
         .iter()
         .map(|e| e.direction)
