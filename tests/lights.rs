@@ -354,3 +354,106 @@ fn bad_point_and_spot_lights_are_refused() {
     ));
     assert!(spot(0.0, std::f32::consts::FRAC_PI_2).is_ok());
 }
+
+/// The floor irradiance profile across the edge x = 1 of flat water at height `depth` under a
+/// straight-down light of angular diameter `diameter` (photons in the strip |y| < 0.5), and the
+/// full width of the edge's blur it shows: the profile falls from its level inside to 0 as
+/// the cumulative distribution of the rays' sideways offsets rises, and a uniform disc's
+/// offsets of full width `w` have variance `w^2 / 16`.
+fn edge_blur(depth: f32, diameter: f32) -> f64 {
+    let mut scene = Scene::new();
+    scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-1.0),
+            Vec2::splat(1.0),
+            depth,
+            Material::refractive(IOR as f32).unwrap(),
+        )
+        .unwrap(),
+    );
+    scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-2.0),
+            Vec2::splat(2.0),
+            0.0,
+            Material::receiver(),
+        )
+        .unwrap(),
+    );
+    let sun = caustics::scene::DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(1000.0))
+        .unwrap()
+        .with_angular_diameter(diameter)
+        .unwrap();
+    scene.add_light(sun);
+    let traced = trace_photons(&scene, &TraceOptions::default().photons(1_000_000)).unwrap();
+    // Power per bin of x in the strip, over the edge and a stretch inside it.
+    let (lo, hi, bins) = (0.6f64, 1.2f64, 1200usize);
+    let width = (hi - lo) / bins as f64;
+    let mut profile = vec![0.0f64; bins];
+    for p in &traced.photons {
+        let (x, y) = (f64::from(p.position.x), f64::from(p.position.y));
+        if y.abs() < 0.5 && (lo..hi).contains(&x) {
+            profile[((x - lo) / width) as usize] += f64::from(p.power.x);
+        }
+    }
+    // The level inside, over [0.6, 0.8]; the offsets' distribution over [0.8, 1.2], whose
+    // survival function is the profile over its level.
+    let inside = bins / 3;
+    let level = profile[..inside].iter().sum::<f64>() / inside as f64;
+    let x0 = lo + inside as f64 * width;
+    let (mut mean, mut square) = (x0, x0 * x0);
+    for (i, p) in profile.iter().enumerate().skip(inside) {
+        let x = lo + (i as f64 + 0.5) * width;
+        mean += p / level * width;
+        square += 2.0 * x * p / level * width;
+    }
+    4.0 * (square - mean * mean).sqrt()
+}
+
+#[test]
+fn a_sun_disc_blurs_a_caustic_edge_over_depth_times_the_refracted_diameter() {
+    let diameter = 10f32.to_radians();
+    for depth in [0.5f32, 1.0] {
+        let blur = edge_blur(depth, diameter);
+        let refracted = 2.0 * ((f64::from(diameter) * 0.5).sin() / IOR).asin();
+        let expected = 2.0 * f64::from(depth) * (0.5 * refracted).tan();
+        assert!(
+            (blur / expected - 1.0).abs() < 0.05,
+            "depth {depth}: blur {blur} against depth x refracted diameter {expected}"
+        );
+    }
+    // Diameter 0 is the parallel light, bit for bit.
+    let parallel = |diameter: Option<f32>| {
+        let mut scene = Scene::new();
+        scene.add_object(
+            surfaces::rectangle(
+                Vec2::NEG_ONE,
+                Vec2::ONE,
+                1.0,
+                Material::refractive(1.5).unwrap(),
+            )
+            .unwrap(),
+        );
+        scene.add_object(
+            surfaces::rectangle(
+                Vec2::splat(-2.0),
+                Vec2::splat(2.0),
+                0.0,
+                Material::receiver(),
+            )
+            .unwrap(),
+        );
+        let mut sun =
+            caustics::scene::DirectionalLight::new(Vec3::new(0.2, 0.1, -1.0), Vec3::ONE).unwrap();
+        if let Some(d) = diameter {
+            sun = sun.with_angular_diameter(d).unwrap();
+        }
+        scene.add_light(sun);
+        let options = TraceOptions::default().photons(20_000);
+        (
+            trace_photons(&scene, &options).unwrap(),
+            trace_beams(&scene, &options).unwrap(),
+        )
+    };
+    assert_eq!(parallel(None), parallel(Some(0.0)));
+}

@@ -4,18 +4,29 @@ use glam::{Vec2, Vec3};
 
 use super::EmissionGrid;
 use crate::Rgb;
-#[cfg(doc)]
-use crate::error::Error;
-use crate::error::{Result, check_colour};
+use crate::error::{Error, Result, check_colour};
 use crate::scene::Aabb;
 
 /// A directional light: rays along `direction` with `irradiance` (RGB, W/m^2) on a plane
 /// perpendicular to the direction.
+///
+/// By default its rays are parallel (the paper's light, an angular diameter of 0). The sun seen
+/// from the earth is a disc about 0.53 degrees across
+/// ([`DirectionalLight::SUN_ANGULAR_DIAMETER`]): with
+/// [`DirectionalLight::with_angular_diameter`] the light is that disc of uniform radiance,
+/// sent as [`DirectionalLight::disc_directions`] grids of parallel rays over directions spread
+/// evenly across it, so caustics soften with their distance from the surface that focuses them,
+/// with no noise.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DirectionalLight {
     direction: Vec3,
     irradiance: Rgb,
+    angular_diameter: f32,
+    disc_directions: u32,
 }
+
+/// The golden angle, `pi (3 - sqrt 5)`: successive directions of the disc turn by it.
+const GOLDEN_ANGLE: f32 = 2.399_963_3;
 
 impl DirectionalLight {
     /// A light travelling along `direction` (any non-zero length; it is normalised), with
@@ -38,7 +49,99 @@ impl DirectionalLight {
         Ok(Self {
             direction: d,
             irradiance,
+            angular_diameter: 0.0,
+            disc_directions: Self::DISC_DIRECTIONS,
         })
+    }
+
+    /// The sun's mean angular diameter seen from the earth, in radians (0.53 degrees).
+    pub const SUN_ANGULAR_DIAMETER: f32 = 0.53 * std::f32::consts::PI / 180.0;
+
+    /// The default number of directions a disc is sent over.
+    pub const DISC_DIRECTIONS: u32 = 128;
+
+    /// The light as a disc of uniform radiance `diameter` radians across (0, the default, for
+    /// parallel rays), its irradiance unchanged: a caustic's edge is blurred over its distance
+    /// from the focusing surface times the disc's diameter as refracted there.
+    ///
+    /// ```
+    /// use caustics::scene::DirectionalLight;
+    /// use glam::Vec3;
+    /// let sun = DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(1000.0))?
+    ///     .with_angular_diameter(DirectionalLight::SUN_ANGULAR_DIAMETER)?;
+    /// assert_eq!(sun.angular_diameter(), DirectionalLight::SUN_ANGULAR_DIAMETER);
+    /// # Ok::<(), caustics::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::InvalidOption`] unless `0 <= diameter < pi / 2`.
+    pub fn with_angular_diameter(mut self, diameter: f32) -> Result<Self> {
+        if !(0.0..std::f32::consts::FRAC_PI_2).contains(&diameter) {
+            return Err(Error::InvalidOption {
+                name: "angular_diameter",
+                value: f64::from(diameter),
+                reason: "it must be finite, >= 0 and < pi/2 (radians)",
+            });
+        }
+        self.angular_diameter = diameter;
+        Ok(self)
+    }
+
+    /// Sets how many directions a disc ([`DirectionalLight::with_angular_diameter`]) is sent
+    /// over ([`DirectionalLight::DISC_DIRECTIONS`] by default): each is a grid of parallel rays
+    /// with its share of the photons, so a blurred edge is a ramp of that many steps.
+    ///
+    /// # Errors
+    /// [`Error::InvalidOption`] for 0.
+    pub fn with_disc_directions(mut self, directions: u32) -> Result<Self> {
+        if directions == 0 {
+            return Err(Error::InvalidOption {
+                name: "disc_directions",
+                value: 0.0,
+                reason: "a disc needs at least 1 direction",
+            });
+        }
+        self.disc_directions = directions;
+        Ok(self)
+    }
+
+    /// The angular diameter of the light's disc, radians (0 for parallel rays).
+    #[must_use]
+    pub fn angular_diameter(&self) -> f32 {
+        self.angular_diameter
+    }
+
+    /// The number of directions a disc is sent over.
+    #[must_use]
+    pub fn disc_directions(&self) -> u32 {
+        self.disc_directions
+    }
+
+    /// The parallel lights a disc is sent as, at most `photons` of them: directions spread
+    /// evenly (in solid angle) over the cap of the disc's half-angle, on a sunflower spiral,
+    /// each with an equal share of the irradiance on the plane across the light's axis. The
+    /// light itself for parallel rays.
+    pub(super) fn directions(&self, photons: usize) -> Vec<Self> {
+        let n = (self.disc_directions as usize).min(photons.max(1));
+        if self.angular_diameter == 0.0 {
+            return vec![*self];
+        }
+        let (u, v) = self.basis();
+        let cos_rim = (0.5 * self.angular_diameter).cos();
+        (0..n)
+            .map(|k| {
+                let cos = 1.0 - (k as f32 + 0.5) / n as f32 * (1.0 - cos_rim);
+                let sin = (1.0 - cos * cos).max(0.0).sqrt();
+                let phi = k as f32 * GOLDEN_ANGLE;
+                let d = self.direction * cos + (u * phi.cos() + v * phi.sin()) * sin;
+                Self {
+                    direction: d.normalize(),
+                    irradiance: self.irradiance / (n as f32 * cos),
+                    angular_diameter: 0.0,
+                    disc_directions: 1,
+                }
+            })
+            .collect()
     }
 
     /// The unit direction of travel.

@@ -121,10 +121,14 @@ impl Light {
         photons: usize,
     ) -> Vec<EmissionGrid> {
         match self {
-            Self::Directional(l) => l
-                .emission_grid(target, scene, photons)
-                .into_iter()
-                .collect(),
+            Self::Directional(l) => {
+                let directions = l.directions(photons);
+                let share = (photons / directions.len()).max(1);
+                directions
+                    .iter()
+                    .filter_map(|d| d.emission_grid(target, scene, share))
+                    .collect()
+            }
             Self::Point(l) => l.source().emission_grids(target, photons),
             Self::Spot(l) => l.source().emission_grids(target, photons),
         }
