@@ -15,8 +15,10 @@
 //!
 //! 1. [`scene`]: a [`Scene`](scene::Scene) of objects made of polygonal
 //!    [`Element`](scene::Element)s, each object [refractive](scene::Material::Refractive) or a
-//!    [receiver](scene::Material::Receiver), and lights such as
-//!    [`DirectionalLight`](scene::DirectionalLight) (irradiance in W/m^2).
+//!    [receiver](scene::Material::Receiver), and lights: a
+//!    [`DirectionalLight`](scene::DirectionalLight) (irradiance in W/m^2, parallel or the sun's
+//!    disc), a [`PointLight`](scene::PointLight) or a [`SpotLight`](scene::SpotLight) (intensity
+//!    in W/sr).
 //! 2. [`trace`]: [`trace_photons`](trace::trace_photons) shoots a grid of rays, intersects them with
 //!    the paper's ray-plane and crossing-count tests, refracts them by Snell's law with Fresnel
 //!    transmittance, and returns the [`Photon`](trace::Photon)s that land on receivers.

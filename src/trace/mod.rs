@@ -162,10 +162,13 @@ impl From<PhotonTrace> for Vec<Photon> {
 /// Traces photons from every light of `scene`, returning the photons stored on receivers (in
 /// emission order) and what became of the others.
 ///
-/// Each light sends a grid of rays over the projection of each refractive object's bounds on a
-/// plane across the light (a cell per photon, as square as the footprint allows), one grid for
-/// objects whose projections overlap, so no ray is spent on the gaps between objects apart. A ray
-/// that hits a refractive
+/// Each light sends a grid of rays over each refractive object's bounds as it sees them (a cell
+/// per photon, as square as the footprint allows), one grid for objects whose footprints
+/// overlap, so no ray is spent on the gaps between objects apart: a directional light's
+/// parallel rays from a plane across it (a grid per direction of a sun's disc), a point or spot
+/// light's rays from its position over each face of the cube of directions around it that sees
+/// the object, each carrying the intensity times its cell's solid angle. A ray that hits a
+/// refractive
 /// element is refracted by Snell's law (entering when it meets the element's front, the side its
 /// normal points to, from air of index 1, and leaving into air otherwise), its power scaled by
 /// the Fresnel transmittance and, on entering, by the object's transmittance colour; past the
