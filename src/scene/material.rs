@@ -1,4 +1,5 @@
-//! What an object is made of: a refractive medium, or a diffuse receiver of caustics.
+//! What an object is made of: a refractive medium, a specular conductor, or a diffuse receiver
+//! of caustics.
 
 use std::fmt;
 use std::sync::Arc;
@@ -6,6 +7,7 @@ use std::sync::Arc;
 use glam::Vec3;
 use image::Rgb32FImage;
 
+use super::Conductor;
 use crate::Rgb;
 use crate::brdf::{Brdf, Lambertian};
 use crate::error::{Result, check_colour, check_ior};
@@ -18,6 +20,8 @@ pub enum Material {
     Refractive(Refractive),
     /// A diffuse surface that stores the photons landing on it and gets a caustic texture.
     Receiver(Receiver),
+    /// A specular conductor (a mirror, a metal) that reflects photons.
+    Conductor(Conductor),
 }
 
 impl Material {
@@ -39,6 +43,13 @@ impl Material {
     #[must_use]
     pub fn is_receiver(&self) -> bool {
         matches!(self, Self::Receiver(_))
+    }
+
+    /// `true` for a material that makes caustics (refractive or conductor): the lights aim
+    /// their photons at objects of these.
+    #[must_use]
+    pub fn is_specular(&self) -> bool {
+        matches!(self, Self::Refractive(_) | Self::Conductor(_))
     }
 }
 

@@ -4,6 +4,7 @@
 //! stages.
 
 mod aabb;
+mod conductor;
 mod element;
 mod light;
 mod mapping;
@@ -14,6 +15,7 @@ pub mod textures;
 pub mod water;
 
 pub use aabb::Aabb;
+pub use conductor::{Conductor, conductor_reflectance};
 pub use element::{Element, PLANARITY_TOLERANCE};
 pub(crate) use element::{point_in_polygon, project};
 pub(crate) use light::EmissionGrid;

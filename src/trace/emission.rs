@@ -5,7 +5,7 @@
 use super::TraceOptions;
 use crate::error::{Error, Result};
 use crate::progress::Progress;
-use crate::scene::{EmissionGrid, Material, Scene};
+use crate::scene::{EmissionGrid, Scene};
 
 /// Every light's emission grid with its jitter seed.
 pub(crate) type LightGrids = Vec<(EmissionGrid, u64)>;
@@ -36,7 +36,7 @@ pub(crate) fn light_grids(
     let boxes: Vec<_> = scene
         .objects()
         .iter()
-        .filter(|o| matches!(o.material(), Material::Refractive(_)))
+        .filter(|o| o.material().is_specular())
         .map(crate::scene::Object::bounds)
         .collect();
     let bounds = scene.bounds();

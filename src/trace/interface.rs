@@ -1,16 +1,17 @@
-//! What a refractive interface does to a photon: Snell refraction about the element's flat or
-//! interpolated normal, Fresnel transmittance, the medium's transmittance on entering, total
-//! internal reflection past the critical angle. Every path (photons, beams, the memoised first
+//! What a specular surface does to a photon: at a refractive interface, Snell refraction about
+//! the element's flat or interpolated normal, Fresnel transmittance, the medium's transmittance
+//! on entering, total internal reflection past the critical angle; at a conductor, mirror
+//! reflection scaled by its Fresnel reflectance. Every path (photons, beams, the memoised first
 //! event of a directional light) takes its events from here.
 
 use glam::Vec3;
 use rayon::prelude::*;
 
 use super::intersect::Hit;
-use super::optics::{Refraction, fresnel_transmittance, refract};
+use super::optics::{Refraction, fresnel_transmittance, reflect, refract};
 use super::options::{Normals, TraceOptions};
 use crate::Rgb;
-use crate::scene::{EmissionGrid, Material, Object, ObjectId, Refractive, Scene};
+use crate::scene::{Conductor, EmissionGrid, Material, Object, ObjectId, Refractive, Scene};
 
 /// What the refractive `hit` of `object` (of `medium`) does to a photon travelling along
 /// `incident` with `power`: its new direction, `power` scaled by the Fresnel transmittance and,
@@ -59,6 +60,55 @@ pub(crate) fn interface(
     }
 }
 
+/// What the specular `hit` of `object` does to a photon travelling along `incident` with
+/// `power`: [`interface`] for a refractive object, [`mirror`] for a conductor; `None` for a
+/// receiver.
+#[inline]
+pub(crate) fn specular_event(
+    object: &Object,
+    hit: Hit,
+    incident: Vec3,
+    options: &TraceOptions,
+    power: &mut Rgb,
+) -> Option<Vec3> {
+    match object.material() {
+        Material::Refractive(medium) => {
+            Some(interface(object, hit, incident, medium, options, power))
+        }
+        Material::Conductor(metal) => Some(mirror(object, hit, incident, metal, options, power)),
+        _ => None,
+    }
+}
+
+/// What the conductor `hit` of `object` (of `metal`) does to a photon travelling along
+/// `incident` with `power`: its mirror direction about the element's flat or interpolated
+/// normal, `power` scaled by the conductor's Fresnel reflectance per channel.
+#[inline]
+pub(crate) fn mirror(
+    object: &Object,
+    hit: Hit,
+    incident: Vec3,
+    metal: &Conductor,
+    options: &TraceOptions,
+    power: &mut Rgb,
+) -> Vec3 {
+    let flat = object.elements()[hit.element as usize].normal();
+    let normal = match options.normals {
+        Normals::Flat => flat,
+        Normals::Interpolated => {
+            let smooth = object.interpolated_normal(hit.element as usize, hit.position);
+            // A shading normal that would send the photon on through the plane is not used.
+            if reflect(incident, smooth).dot(flat) * incident.dot(flat) < 0.0 {
+                smooth
+            } else {
+                flat
+            }
+        }
+    };
+    *power *= metal.reflectance(incident.dot(normal).abs());
+    reflect(incident, normal)
+}
+
 /// `true` if `event` at a plane of normal `flat` sends a transmitted photon on through the plane
 /// and a reflected one back, as a shading normal may fail to.
 fn crosses_as_it_should(event: &Refraction, incident: Vec3, flat: Vec3) -> bool {
@@ -97,10 +147,10 @@ impl FirstEvents {
         let mut starts = Vec::with_capacity(scene.objects().len());
         let mut events = Vec::new();
         for (o, object) in scene.objects().iter().enumerate() {
-            let Material::Refractive(medium) = object.material() else {
+            if !object.material().is_specular() {
                 starts.push(u32::MAX);
                 continue;
-            };
+            }
             starts.push(u32::try_from(events.len()).ok()?);
             let n = object.elements().len();
             events.par_extend((0..n).into_par_iter().with_min_len(1024).map(|e| {
@@ -111,7 +161,8 @@ impl FirstEvents {
                     element: e as u32,
                 };
                 let mut power = photon_power;
-                let direction = interface(object, hit, incident, medium, options, &mut power);
+                let direction =
+                    specular_event(object, hit, incident, options, &mut power).unwrap_or(incident);
                 (direction, power)
             }));
         }

@@ -56,7 +56,7 @@ impl Onward {
                 .iter()
                 .find_map(|g| match scene.objects()[g.object as usize].material() {
                     Material::Refractive(medium) => Some((g, medium)),
-                    Material::Receiver(_) => None,
+                    _ => None,
                 })?;
         let object = &scene.objects()[g.object as usize];
         let axis = g.axis;

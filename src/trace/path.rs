@@ -13,7 +13,7 @@ use glam::Vec3;
 
 use super::Photon;
 use super::direction_grid::DirectionGrid;
-use super::interface::{FirstEvents, interface};
+use super::interface::{FirstEvents, specular_event};
 use super::intersect::{Hit, Ray, RaySpace};
 use super::offset::leaving_ray;
 use super::onward::Onward;
@@ -86,8 +86,9 @@ pub(crate) struct FirstRay {
 pub(crate) trait Observer {
     /// Every hit found, before its material is looked at.
     fn hit(&mut self, _hit: &Hit) {}
-    /// Every refractive hit the path goes on through (after the depth check).
-    fn refracted(&mut self, _hit: &Hit) {}
+    /// Every specular hit (refractive or conductor) the path goes on from (after the depth
+    /// check).
+    fn specular(&mut self, _hit: &Hit) {}
 }
 
 /// A path observed by nobody: photons.
@@ -144,11 +145,11 @@ pub(crate) fn follow<I: Accelerator, O: Observer>(
                     element: hit.element,
                 });
             }
-            Material::Refractive(medium) => {
+            _ => {
                 if depth == options.max_depth {
                     return Fate::TooDeep;
                 }
-                observer.refracted(&hit);
+                observer.specular(&hit);
                 // A directional light's paths all meet an element's first hit alike: its event
                 // is known from the element.
                 let known = match (depth, structures.first_events) {
@@ -156,12 +157,15 @@ pub(crate) fn follow<I: Accelerator, O: Observer>(
                     _ => None,
                 };
                 depth += 1;
-                let direction = match known {
+                let event = match known {
                     Some((direction, after)) => {
                         power = after;
-                        direction
+                        Some(direction)
                     }
-                    None => interface(object, hit, ray.direction, medium, options, &mut power),
+                    None => specular_event(object, hit, ray.direction, options, &mut power),
+                };
+                let Some(direction) = event else {
+                    return Fate::Absorbed;
                 };
                 if power.max_element() <= 0.0 {
                     return Fate::Absorbed;

@@ -7,8 +7,8 @@ use glam::{Vec2, Vec3};
 use super::tracer::{Corner, Tracer};
 use super::{Band, Beam};
 use crate::geometry::{clip_convex, near_outline, twice_area};
-use crate::scene::{Material, ObjectId, point_in_polygon, project};
-use crate::trace::interface::interface;
+use crate::scene::{ObjectId, point_in_polygon, project};
+use crate::trace::interface::specular_event;
 use crate::trace::path::on_axis_plane;
 use crate::trace::query::Accelerator;
 use crate::trace::{Hit, Normals};
@@ -217,16 +217,13 @@ impl<I: Accelerator> Tracer<'_, I> {
         for hit in path {
             let (t, position) = plane_hit(origin, direction, hit.object, hit.element)?;
             let o = &self.scene.objects()[hit.object.index()];
-            let Material::Refractive(medium) = o.material() else {
-                return None;
-            };
             let at = Hit {
                 t,
                 position,
                 object: hit.object,
                 element: hit.element,
             };
-            direction = interface(o, at, direction, medium, self.options, &mut power);
+            direction = specular_event(o, at, direction, self.options, &mut power)?;
             origin = position;
         }
         let (_, landed) = plane_hit(origin, direction, object, element)?;

@@ -140,7 +140,7 @@ impl Observer for Seen<'_> {
         );
     }
 
-    fn refracted(&mut self, hit: &Hit) {
+    fn specular(&mut self, hit: &Hit) {
         // Every hit before a refracted one was refracted too (a receiver ends the path): the
         // first refracted hit is the path's first hit.
         if self.first.is_none() {

@@ -1,0 +1,213 @@
+//! Mirrors and metals: a gold mirror's reflected colour against its Fresnel reflectance, the
+//! nephroid a cylindrical mirror ring throws under parallel light, beams against photons, and
+//! the same bits at any thread count.
+
+use caustics::scene::{Conductor, DirectionalLight, Material, Object, Scene, surfaces};
+use caustics::trace::{
+    Acceleration, Normals, TraceOptions, conductor_reflectance, trace_beams, trace_photons,
+};
+use glam::{Vec2, Vec3};
+
+/// A flat mirror of `metal` at z = 1 over x, y in [-1, 1], facing up, and a receiver wall at
+/// x = 3 facing -x, under a light at 45 degrees in the x-z plane.
+fn mirror_and_wall(metal: Conductor) -> Scene {
+    let mut scene = Scene::new();
+    scene.add_object(
+        surfaces::rectangle(Vec2::NEG_ONE, Vec2::ONE, 1.0, Material::Conductor(metal)).unwrap(),
+    );
+    // The wall: a quad in the plane x = 3, wound to face -x.
+    let wall = Object::new(
+        vec![
+            Vec3::new(3.0, -3.0, 0.0),
+            Vec3::new(3.0, -3.0, 8.0),
+            Vec3::new(3.0, 3.0, 8.0),
+            Vec3::new(3.0, 3.0, 0.0),
+        ],
+        vec![vec![0, 1, 2, 3]],
+        Material::receiver(),
+    )
+    .unwrap();
+    scene.add_object(wall);
+    scene.add_light(DirectionalLight::new(Vec3::new(1.0, 0.0, -1.0), Vec3::splat(100.0)).unwrap());
+    scene
+}
+
+#[test]
+fn a_gold_mirror_reflects_each_channel_by_its_fresnel_reflectance() {
+    let gold = Conductor::gold();
+    let scene = mirror_and_wall(gold);
+    let traced = trace_photons(&scene, &TraceOptions::default().photons(10_000)).unwrap();
+    let stats = traced.stats;
+    assert_eq!(stats.stored, stats.emitted, "{stats:?}");
+    let cos = std::f32::consts::FRAC_1_SQRT_2;
+    let expected = Vec3::new(
+        conductor_reflectance(cos, gold.eta().x, gold.k().x),
+        conductor_reflectance(cos, gold.eta().y, gold.k().y),
+        conductor_reflectance(cos, gold.eta().z, gold.k().z),
+    );
+    let ratio = stats.stored_power / stats.emitted_power;
+    assert!(
+        (ratio - expected).abs().max_element() < 1e-5,
+        "{ratio} against {expected}"
+    );
+    // Gold's colour: red over blue as its reflectances are.
+    assert!(((ratio.x / ratio.z) / (expected.x / expected.z) - 1.0).abs() < 1e-5);
+    assert!(ratio.x > ratio.y && ratio.y > ratio.z);
+    // A perfect mirror keeps all the power, and beams carry what the photons do.
+    let perfect = mirror_and_wall(Conductor::perfect());
+    let options = TraceOptions::default().photons(4_000);
+    let traced = trace_photons(&perfect, &options).unwrap().stats;
+    assert!(
+        (traced.stored_power / traced.emitted_power - 1.0)
+            .abs()
+            .max_element()
+            < 1e-6
+    );
+    let beams = trace_beams(&scene, &options).unwrap();
+    let photons = trace_photons(&scene, &options).unwrap().stats;
+    // Beams lose a little flux on the rims of the lit area (cells whose corner rays graze the
+    // mirror's edges), a known limit of the beam tracer.
+    assert!(
+        (beams.stored_power / photons.stored_power - 1.0)
+            .abs()
+            .max_element()
+            < 1e-3,
+        "{} against {}",
+        beams.stored_power,
+        photons.stored_power
+    );
+}
+
+/// A cylinder of `segments` quads, radius `radius`, from z = 0 to `height`, open at both ends,
+/// its vertex normals those of the smooth cylinder.
+fn cylinder(segments: u32, radius: f32, height: f32, material: Material) -> Object {
+    let mut positions = Vec::new();
+    for k in 0..segments {
+        let a = k as f32 / segments as f32 * std::f32::consts::TAU;
+        let (s, c) = a.sin_cos();
+        positions.push(Vec3::new(radius * c, radius * s, 0.0));
+        positions.push(Vec3::new(radius * c, radius * s, height));
+    }
+    let faces: Vec<Vec<u32>> = (0..segments)
+        .map(|k| {
+            let (a, b) = (2 * k, 2 * ((k + 1) % segments));
+            vec![a, b, b + 1, a + 1]
+        })
+        .collect();
+    Object::new(positions, faces, material).unwrap()
+}
+
+#[test]
+fn a_mirror_ring_throws_a_nephroid_with_its_cusp_at_half_the_radius() {
+    let radius = 1.0;
+    let mut scene = Scene::new();
+    scene.add_object(cylinder(
+        512,
+        radius,
+        2.0,
+        Material::Conductor(Conductor::perfect()),
+    ));
+    scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-1.5),
+            Vec2::splat(1.5),
+            0.0,
+            Material::receiver(),
+        )
+        .unwrap(),
+    );
+    // Parallel light along +x, 60 degrees below the horizontal.
+    let elevation = 60f32.to_radians();
+    let d = Vec3::new(elevation.cos(), 0.0, -elevation.sin());
+    scene.add_light(DirectionalLight::new(d, Vec3::splat(1.0)).unwrap());
+    let options = TraceOptions::default()
+        .photons(2_000_000)
+        .normals(Normals::Interpolated)
+        .max_depth(1);
+    let traced = trace_photons(&scene, &options).unwrap();
+    // Irradiance along the axis of symmetry, in texels of 1/64 of the radius (texel k centred
+    // at k/64): the first reflection's caustic is the nephroid, brightest at its cusp, half the
+    // radius from the centre on the side the light goes to.
+    let texel = radius / 64.0;
+    let bins = 64;
+    let mut along = vec![0.0f64; bins];
+    for p in &traced.photons {
+        let (x, y) = (p.position.x, p.position.y);
+        let k = (x / texel + 0.5).floor();
+        if y.abs() < 0.5 * texel && (0.0..bins as f32).contains(&k) {
+            along[k as usize] += f64::from(p.power.x);
+        }
+    }
+    let brightest = (0..bins)
+        .max_by(|&a, &b| along[a].total_cmp(&along[b]))
+        .unwrap();
+    let cusp = (0.5 * radius / texel).round() as usize;
+    assert!(
+        brightest.abs_diff(cusp) <= 1,
+        "the brightest texel is {brightest}, the cusp's {cusp}: {:?}",
+        &along[24..40]
+    );
+    // Nearer the centre only rays that crossed the axis past the cusp reach the texels' row.
+    assert!(along[cusp * 6 / 10] < 0.25 * along[brightest], "{along:?}");
+}
+
+#[test]
+fn mirrors_give_the_same_bits_at_any_thread_count_and_accelerator() {
+    let mut scene = Scene::new();
+    scene.add_object(cylinder(
+        48,
+        1.0,
+        1.0,
+        Material::Conductor(Conductor::copper()),
+    ));
+    scene.add_object(
+        surfaces::height_field(
+            8,
+            8,
+            Vec2::splat(-0.8),
+            Vec2::splat(0.8),
+            |x, y| 0.5 + 0.05 * (3.0 * x).sin() * y.cos(),
+            Material::refractive(1.33).unwrap(),
+        )
+        .unwrap(),
+    );
+    scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-3.0),
+            Vec2::splat(3.0),
+            0.0,
+            Material::receiver(),
+        )
+        .unwrap(),
+    );
+    scene.add_light(DirectionalLight::new(Vec3::new(0.5, 0.2, -1.0), Vec3::ONE).unwrap());
+    let run = |threads: usize, acceleration: Acceleration| {
+        let options = TraceOptions::default()
+            .photons(20_000)
+            .acceleration(acceleration);
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                (
+                    trace_photons(&scene, &options).unwrap(),
+                    trace_beams(&scene, &options.photons(3_000)).unwrap(),
+                )
+            })
+    };
+    let reference = run(1, Acceleration::BruteForce);
+    assert!(reference.0.photons.len() > 1000);
+    for (threads, acceleration) in [
+        (2, Acceleration::BruteForce),
+        (1, Acceleration::Auto),
+        (4, Acceleration::PerLight),
+        (2, Acceleration::Bvh),
+    ] {
+        assert_eq!(
+            reference,
+            run(threads, acceleration),
+            "{threads} threads, {acceleration:?}"
+        );
+    }
+}
