@@ -12,6 +12,7 @@
 
 #[path = "../common/mod.rs"]
 mod common;
+mod lights;
 mod raster;
 
 use std::fmt::Write as _;
@@ -292,6 +293,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         params: format!("{} x {} z-buffer rendering, perspective camera; floor texture = sand albedo x (caustic of Fig 1 + ambient 0.1 x mean); water semi-transparent, its refraction ignored", p.render.0, p.render.1),
         ms: ms(t),
     });
+
+    lights::figures(&p, &out, &mut figs)?;
 
     write_doc(&doc, &out, &figs, &preset)?;
     for f in &figs {
