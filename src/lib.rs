@@ -77,6 +77,7 @@ pub mod photon_map;
 pub mod progress;
 pub mod sampling;
 pub mod scene;
+pub mod spectrum;
 pub mod trace;
 
 pub use error::{Error, Result};

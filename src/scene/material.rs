@@ -7,7 +7,7 @@ use std::sync::Arc;
 use glam::Vec3;
 use image::Rgb32FImage;
 
-use super::Conductor;
+use super::{Conductor, Dispersion};
 use crate::Rgb;
 use crate::brdf::{Brdf, Lambertian};
 use crate::error::{Result, check_colour, check_ior};
@@ -58,6 +58,7 @@ impl Material {
 pub struct Refractive {
     ior: f32,
     transmittance: Rgb,
+    dispersion: Option<Dispersion>,
 }
 
 impl Refractive {
@@ -71,7 +72,48 @@ impl Refractive {
         Ok(Self {
             ior,
             transmittance: Vec3::ONE,
+            dispersion: None,
         })
+    }
+
+    /// A dispersive medium: its index varies with wavelength as `dispersion` says (its
+    /// [`Refractive::ior`] is the index at the sodium D line, 589.3 nm), so a trace splits white
+    /// light into [`TraceOptions::spectral_bands`](crate::trace::TraceOptions::spectral_bands)
+    /// bands of the spectrum, each refracted by its own index.
+    ///
+    /// ```
+    /// use caustics::scene::{Dispersion, Refractive};
+    /// let glass = Refractive::dispersive(Dispersion::FLINT)?;
+    /// assert!((glass.ior() - 1.620).abs() < 1e-3);
+    /// assert!(glass.ior_at(Some(450.0)) > glass.ior_at(Some(650.0)));
+    /// # Ok::<(), caustics::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::InvalidIor`](crate::Error::InvalidIor) if the index is not finite and > 0
+    /// over the visible spectrum.
+    pub fn dispersive(dispersion: Dispersion) -> Result<Self> {
+        dispersion.validate()?;
+        let mut medium = Self::new(dispersion.index(589.3))?;
+        medium.dispersion = Some(dispersion);
+        Ok(medium)
+    }
+
+    /// How the index varies with wavelength, if it does.
+    #[must_use]
+    pub fn dispersion(&self) -> Option<Dispersion> {
+        self.dispersion
+    }
+
+    /// The index at `wavelength` nm (a band's centre), or [`Refractive::ior`] without a
+    /// wavelength or without dispersion.
+    #[must_use]
+    #[inline]
+    pub fn ior_at(&self, wavelength: Option<f32>) -> f32 {
+        match (self.dispersion, wavelength) {
+            (Some(d), Some(w)) => d.index(w),
+            _ => self.ior,
+        }
     }
 
     /// Sets the transmittance colour: the fraction of power, per RGB channel, that passes each

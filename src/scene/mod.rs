@@ -5,6 +5,7 @@
 
 mod aabb;
 mod conductor;
+mod dispersion;
 mod element;
 mod light;
 mod mapping;
@@ -16,6 +17,7 @@ pub mod water;
 
 pub use aabb::Aabb;
 pub use conductor::{Conductor, conductor_reflectance};
+pub use dispersion::Dispersion;
 pub use element::{Element, PLANARITY_TOLERANCE};
 pub(crate) use element::{point_in_polygon, project};
 pub(crate) use light::EmissionGrid;

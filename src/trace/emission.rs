@@ -5,7 +5,7 @@
 use super::TraceOptions;
 use crate::error::{Error, Result};
 use crate::progress::Progress;
-use crate::scene::{EmissionGrid, Scene};
+use crate::scene::{EmissionGrid, Material, Scene};
 
 /// Every light's emission grid with its jitter seed.
 pub(crate) type LightGrids = Vec<(EmissionGrid, u64)>;
@@ -59,10 +59,27 @@ pub(crate) fn light_grids(
     // Every grid first, so that the progress knows the whole job.
     let mut grids = Vec::new();
     let mut first_index = 0u64;
+    // A dispersive medium splits each light into bands of the spectrum, each with its share
+    // of the photons.
+    let dispersive = scene
+        .objects()
+        .iter()
+        .any(|o| matches!(o.material(), Material::Refractive(m) if m.dispersion().is_some()));
+    let bands = if dispersive {
+        crate::spectrum::bands(options.spectral_bands as usize)
+    } else {
+        Vec::new()
+    };
     for (index, (light, targets)) in scene.lights().iter().zip(&targets).enumerate() {
         for &(target, power) in targets {
             let share = ((options.photons as f64 * (power / total)).round() as usize).max(1);
-            for grid in light.emission_grids(target, bounds, share) {
+            let whole = light.emission_grids(target, bounds, (share / bands.len().max(1)).max(1));
+            let split = whole.iter().flat_map(|grid| {
+                let one = bands.is_empty().then_some(*grid);
+                let each = bands.iter().map(|b| grid.in_band(b.wavelength, b.weight));
+                one.into_iter().chain(each)
+            });
+            for grid in split {
                 let finite = grid.photon_power().is_none_or(|p| p.is_finite());
                 if !finite || !grid.total_power().as_vec3().is_finite() {
                     return Err(Error::NonFinitePower { light: index });

@@ -13,20 +13,25 @@ use super::options::{Normals, TraceOptions};
 use crate::Rgb;
 use crate::scene::{Conductor, EmissionGrid, Material, Object, ObjectId, Refractive, Scene};
 
-/// What the refractive `hit` of `object` (of `medium`) does to a photon travelling along
-/// `incident` with `power`: its new direction, `power` scaled by the Fresnel transmittance and,
-/// on entering, by the medium's transmittance (unchanged by a total internal reflection).
+/// What the refractive `hit` of `object` (of `medium`) does to a photon of `wavelength` (nm,
+/// for a band of a dispersive trace) travelling along `incident` with `power`: its new
+/// direction, `power` scaled by the Fresnel transmittance and, on entering, by the medium's
+/// transmittance (unchanged by a total internal reflection). An element's own index overrides
+/// the medium's at every wavelength.
 #[inline]
 pub(crate) fn interface(
     object: &Object,
     hit: Hit,
     incident: Vec3,
     medium: &Refractive,
+    wavelength: Option<f32>,
     options: &TraceOptions,
     power: &mut Rgb,
 ) -> Vec3 {
     let element = &object.elements()[hit.element as usize];
-    let ior = element.ior_override().unwrap_or(medium.ior());
+    let ior = element
+        .ior_override()
+        .unwrap_or_else(|| medium.ior_at(wavelength));
     let flat = element.normal();
     let entering = incident.dot(flat) < 0.0;
     let (n1, n2) = if entering { (1.0, ior) } else { (ior, 1.0) };
@@ -60,21 +65,22 @@ pub(crate) fn interface(
     }
 }
 
-/// What the specular `hit` of `object` does to a photon travelling along `incident` with
-/// `power`: [`interface`] for a refractive object, [`mirror`] for a conductor; `None` for a
-/// receiver.
+/// What the specular `hit` of `object` does to a photon of `wavelength` travelling along
+/// `incident` with `power`: [`interface`] for a refractive object, [`mirror`] for a conductor;
+/// `None` for a receiver.
 #[inline]
 pub(crate) fn specular_event(
     object: &Object,
     hit: Hit,
     incident: Vec3,
+    wavelength: Option<f32>,
     options: &TraceOptions,
     power: &mut Rgb,
 ) -> Option<Vec3> {
     match object.material() {
-        Material::Refractive(medium) => {
-            Some(interface(object, hit, incident, medium, options, power))
-        }
+        Material::Refractive(medium) => Some(interface(
+            object, hit, incident, medium, wavelength, options, power,
+        )),
         Material::Conductor(metal) => Some(mirror(object, hit, incident, metal, options, power)),
         _ => None,
     }
@@ -161,8 +167,15 @@ impl FirstEvents {
                     element: e as u32,
                 };
                 let mut power = photon_power;
-                let direction =
-                    specular_event(object, hit, incident, options, &mut power).unwrap_or(incident);
+                let direction = specular_event(
+                    object,
+                    hit,
+                    incident,
+                    grid.wavelength(),
+                    options,
+                    &mut power,
+                )
+                .unwrap_or(incident);
                 (direction, power)
             }));
         }

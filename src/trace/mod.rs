@@ -340,6 +340,7 @@ fn trace_grids<I: Accelerator>(
                 space,
                 inv,
                 grid_coordinates: ab,
+                wavelength: grid.wavelength(),
             };
             match path::follow(scene, structures, options, ray, first, power, &mut ()) {
                 Fate::Stored(p) => stored.push(p),

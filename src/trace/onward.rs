@@ -94,7 +94,9 @@ impl Onward {
                 |checked, e| {
                     let element = &object.elements()[e];
                     let flat = element.normal();
-                    let ior = element.ior_override().unwrap_or(medium.ior());
+                    let ior = element
+                        .ior_override()
+                        .unwrap_or_else(|| medium.ior_at(grid.wavelength()));
                     let (n1, n2) = if incident.dot(flat) < 0.0 {
                         (1.0, ior)
                     } else {

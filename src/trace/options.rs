@@ -72,6 +72,7 @@ pub struct TraceOptions<'a> {
     pub(super) normals: Normals,
     pub(super) element_test: ElementTest,
     pub(super) beam_subdivisions: u32,
+    pub(super) spectral_bands: u32,
     pub(super) progress: Option<&'a Progress>,
 }
 
@@ -93,6 +94,7 @@ impl PartialEq for TraceOptions<'_> {
             && self.normals == other.normals
             && self.element_test == other.element_test
             && self.beam_subdivisions == other.beam_subdivisions
+            && self.spectral_bands == other.spectral_bands
     }
 }
 
@@ -228,6 +230,21 @@ impl<'a> TraceOptions<'a> {
         self
     }
 
+    /// The most [`TraceOptions::spectral_bands`].
+    pub const MAX_SPECTRAL_BANDS: u32 = 64;
+
+    /// How many bands of the visible spectrum a trace splits each light into when the scene
+    /// has a dispersive medium ([`Refractive::dispersive`](crate::scene::Refractive::dispersive)):
+    /// each band is its own set of grids with its share of the photons and its colour
+    /// ([`spectrum::bands`](crate::spectrum::bands)), refracted by the index at its centre, so
+    /// a prism or a gem spreads white light into a spectrum. Without a dispersive medium the
+    /// light stays whole, whatever this is. Default 16.
+    #[must_use]
+    pub fn spectral_bands(mut self, bands: u32) -> Self {
+        self.spectral_bands = bands;
+        self
+    }
+
     /// The photon count asked for.
     #[must_use]
     pub fn photon_count(&self) -> usize {
@@ -249,6 +266,13 @@ impl<'a> TraceOptions<'a> {
                 name: "beam_subdivisions",
                 value: f64::from(self.beam_subdivisions),
                 reason: "at most trace::MAX_SUBDIVISIONS (8) splits: 4^8 triangles per cell",
+            });
+        }
+        if !(1..=Self::MAX_SPECTRAL_BANDS).contains(&self.spectral_bands) {
+            return Err(Error::InvalidOption {
+                name: "spectral_bands",
+                value: f64::from(self.spectral_bands),
+                reason: "from 1 to TraceOptions::MAX_SPECTRAL_BANDS (64)",
             });
         }
         if self.max_depth == 0 {
@@ -274,6 +298,7 @@ impl Default for TraceOptions<'_> {
             normals: Normals::Flat,
             element_test: ElementTest::Watertight,
             beam_subdivisions: 3,
+            spectral_bands: 16,
             progress: None,
         }
     }

@@ -80,6 +80,8 @@ pub(crate) struct FirstRay {
     pub(crate) space: RaySpace,
     pub(crate) inv: Vec3,
     pub(crate) grid_coordinates: (f32, f32),
+    /// The wavelength (nm) of the path's light, for a band of a dispersive trace.
+    pub(crate) wavelength: Option<f32>,
 }
 
 /// What a path's caller sees of it besides its fate.
@@ -162,7 +164,14 @@ pub(crate) fn follow<I: Accelerator, O: Observer>(
                         power = after;
                         Some(direction)
                     }
-                    None => specular_event(object, hit, ray.direction, options, &mut power),
+                    None => specular_event(
+                        object,
+                        hit,
+                        ray.direction,
+                        first.wavelength,
+                        options,
+                        &mut power,
+                    ),
                 };
                 let Some(direction) = event else {
                     return Fate::Absorbed;

@@ -22,6 +22,8 @@ pub struct EmissionGrid {
     /// The power of every cell, summed in f64 row by row, and the cells that carry any.
     total: DVec3,
     lit: usize,
+    /// The wavelength (nm) of a band of a dispersive trace.
+    wavelength: Option<f32>,
 }
 
 /// How a grid's rays leave the light.
@@ -149,7 +151,34 @@ impl EmissionGrid {
             rays: Rays::Parallel { direction, power },
             total: power.as_dvec3() * (nu * nv) as f64,
             lit: nu * nv,
+            wavelength: None,
         }
+    }
+
+    /// This grid's rays as one band of a dispersive trace: light of `wavelength` nm, each
+    /// ray's power scaled by the band's colour `weight`.
+    #[must_use]
+    pub(crate) fn in_band(&self, wavelength: f32, weight: Rgb) -> Self {
+        let mut grid = match self.rays {
+            Rays::Parallel { direction, power } => {
+                Self::parallel(self.frame(), (self.nu, self.nv), direction, power * weight)
+            }
+            Rays::Radial(radial) => Self::radial(
+                Radial {
+                    intensity: radial.intensity * weight,
+                    ..radial
+                },
+                (self.nu, self.nv),
+            ),
+        };
+        grid.wavelength = Some(wavelength);
+        grid
+    }
+
+    /// The wavelength (nm) of the grid's light, for a band of a dispersive trace.
+    #[must_use]
+    pub fn wavelength(&self) -> Option<f32> {
+        self.wavelength
     }
 
     /// A grid of `nu x nv` rays from `radial`'s centre.
@@ -165,6 +194,7 @@ impl EmissionGrid {
             rays: Rays::Radial(radial),
             total: DVec3::ZERO,
             lit: 0,
+            wavelength: None,
         };
         // Row by row in parallel, the rows' sums added in order: the same bits at any thread
         // count.

@@ -223,7 +223,14 @@ impl<I: Accelerator> Tracer<'_, I> {
                 object: hit.object,
                 element: hit.element,
             };
-            direction = specular_event(o, at, direction, self.options, &mut power)?;
+            direction = specular_event(
+                o,
+                at,
+                direction,
+                self.grid.wavelength(),
+                self.options,
+                &mut power,
+            )?;
             origin = position;
         }
         let (_, landed) = plane_hit(origin, direction, object, element)?;

@@ -175,6 +175,7 @@ impl<I: Accelerator> Tracer<'_, I> {
             space,
             inv,
             grid_coordinates: ab,
+            wavelength: self.grid.wavelength(),
         };
         let mut seen = Seen {
             key: 0,
