@@ -33,7 +33,7 @@ impl Dispersion {
     };
     /// Schott N-BK7, the common crown glass (n_d = 1.5168).
     pub const BK7: Self = Self::Sellmeier {
-        b: [1.039_612_1, 0.231_792_34, 1.010_469_5],
+        b: [1.039_612, 0.231_792_34, 1.010_469_5],
         c: [0.006_000_699, 0.020_017_914, 103.560_65],
     };
     /// Schott F2, a flint glass (n_d = 1.620), dispersing about twice as much as BK7.
