@@ -6,8 +6,11 @@ use std::time::Instant;
 
 use caustics::bake::{BakeOptions, bake_texture};
 use caustics::photon_map::PhotonMap;
-use caustics::scene::{Conductor, DirectionalLight, Material, Object, Scene, surfaces};
-use caustics::trace::{Normals, TraceOptions, trace_beams};
+use caustics::scene::{
+    Conductor, DirectionalLight, Dispersion, Material, Object, ObjectId, Refractive, Scene,
+    surfaces,
+};
+use caustics::trace::{Normals, TraceOptions, trace_beams, trace_photons};
 use glam::{Vec2, Vec3};
 
 use crate::{Figure, Preset, ms, save};
@@ -37,7 +40,117 @@ pub fn cylinder(
 
 /// Adds the figures of lights and materials to `figs`.
 pub fn figures(p: &Preset, out: &Path, figs: &mut Vec<Figure>) -> caustics::Result<()> {
-    gold_ring(p, out, figs)
+    gold_ring(p, out, figs)?;
+    prism(p, out, figs)
+}
+
+/// An equilateral prism, its cross-section in the x-z plane turned by `turn` radians about its
+/// centre at `centre`, `length` long along y.
+fn prism_object(
+    centre: Vec3,
+    turn: f32,
+    side: f32,
+    length: f32,
+    material: Material,
+) -> caustics::Result<Object> {
+    let (s, c) = turn.sin_cos();
+    let h = side * 0.75f32.sqrt();
+    let corners = [
+        (-0.5 * side, -h / 3.0),
+        (0.5 * side, -h / 3.0),
+        (0.0, 2.0 * h / 3.0),
+    ];
+    let mut positions = Vec::new();
+    for y in [-0.5 * length, 0.5 * length] {
+        for (x, z) in corners {
+            positions.push(centre + Vec3::new(x * c - z * s, y, x * s + z * c));
+        }
+    }
+    let faces = vec![
+        vec![0, 3, 4, 1],
+        vec![1, 4, 5, 2],
+        vec![2, 5, 3, 0],
+        vec![0, 1, 2],
+        vec![3, 5, 4],
+    ];
+    Object::new(positions, faces, material)
+}
+
+/// A flint glass prism under a white sun casts a spectrum on the table below.
+fn prism(p: &Preset, out: &Path, figs: &mut Vec<Figure>) -> caustics::Result<()> {
+    let t = Instant::now();
+    let glass = Material::Refractive(Refractive::dispersive(Dispersion::FLINT)?);
+    let light = DirectionalLight::new(Vec3::new(1.0, 0.0, -0.35), Vec3::splat(1000.0))?;
+    let scene_with = |table: Option<(Vec2, Vec2)>| -> caustics::Result<(Scene, Option<ObjectId>)> {
+        let mut scene = Scene::new();
+        scene.add_object(prism_object(
+            Vec3::new(0.0, 0.0, 4.0),
+            -38f32.to_radians(),
+            0.1,
+            0.1,
+            glass.clone(),
+        )?);
+        let id = match table {
+            Some((lo, hi)) => {
+                Some(scene.add_object(surfaces::rectangle(lo, hi, 0.0, Material::receiver())?))
+            }
+            None => {
+                scene.add_object(surfaces::rectangle(
+                    Vec2::splat(-20.0),
+                    Vec2::splat(20.0),
+                    0.0,
+                    Material::receiver(),
+                )?);
+                None
+            }
+        };
+        scene.add_light(light);
+        Ok((scene, id))
+    };
+    // Where the dispersed light lands, from a few photons: the table's texture is laid over it.
+    let (probe, _) = scene_with(None)?;
+    let options = TraceOptions::default().fresnel(false);
+    let landed = trace_photons(&probe, &options.photons(20_000))?.photons;
+    // The spectrum's extent: the photons between the 1st and 99th percentiles along each axis
+    // (a few reach the table by other paths), padded.
+    let quantiles = |axis: usize| {
+        let mut v: Vec<f32> = landed.iter().map(|q| q.position[axis]).collect();
+        v.sort_by(f32::total_cmp);
+        (v[v.len() / 100], v[v.len() * 99 / 100])
+    };
+    let ((x0, x1), (y0, y1)) = (quantiles(0), quantiles(1));
+    let pad = 0.15 * (x1 - x0).max(y1 - y0);
+    let (lo, hi) = (Vec2::new(x0, y0) - pad, Vec2::new(x1, y1) + pad);
+    let (scene, table) = scene_with(Some((lo, hi)))?;
+    let table = table.expect("the table was added");
+    let bands = TraceOptions::MAX_SPECTRAL_BANDS;
+    let map = PhotonMap::build_beams(trace_beams(
+        &scene,
+        &TraceOptions::default()
+            .photons(p.photons)
+            .spectral_bands(bands),
+    )?)?;
+    let size = hi - lo;
+    let (w, h) = (p.size, ((p.size as f32 * size.y / size.x) as u32).max(8));
+    let tex = bake_texture(
+        &scene,
+        table,
+        &map,
+        &BakeOptions::default().resolution(w, h),
+    )?;
+    let file = "prism_spectrum.png";
+    save(&tex, out, file, 0.5 / tex.mean().max_element())?;
+    figs.push(Figure {
+        file: file.into(),
+        title: "A prism's spectrum",
+        paper: "(beyond the paper: dispersion)",
+        params: format!(
+            "an equilateral prism of flint glass (Dispersion::FLINT, Sellmeier), 0.1 m sides, 4 m above a table, under a 1000 W/m² white sun 19 degrees above the horizon; {bands} spectral bands coloured by the CIE 1931 matching functions, {} beam cells; the table's {:.2} m x {:.2} m under the spectrum at {w} x {h} texels (Estimator::Beams)",
+            p.photons, size.x, size.y
+        ),
+        ms: ms(t),
+    });
+    Ok(())
 }
 
 /// A gold ring on a table under a low sun: inside, the nephroid (the coffee cup's caustic),
