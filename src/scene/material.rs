@@ -47,6 +47,7 @@ impl Material {
 pub struct Refractive {
     ior: f32,
     transmittance: Rgb,
+    absorption: Rgb,
 }
 
 impl Refractive {
@@ -60,6 +61,7 @@ impl Refractive {
         Ok(Self {
             ior,
             transmittance: Vec3::ONE,
+            absorption: Vec3::ZERO,
         })
     }
 
@@ -74,6 +76,32 @@ impl Refractive {
         Ok(self)
     }
 
+    /// Sets the absorption coefficient `sigma`, per RGB channel, in 1/scene-unit: a photon
+    /// travelling a distance `d` inside the medium keeps `exp(-sigma d)` of its power in each
+    /// channel (Beer-Lambert), on every segment it travels inside, up to the receiver it lands on
+    /// there (a pool's floor under the water). Zero (the default) absorbs nothing. It adds to
+    /// [`with_transmittance`](Self::with_transmittance), which filters at the surface.
+    ///
+    /// ```
+    /// use caustics::scene::Refractive;
+    /// use glam::Vec3;
+    /// # fn main() -> caustics::Result<()> {
+    /// // Water absorbs red most: about 0.45 per metre, green 0.07, blue 0.02.
+    /// let water = Refractive::new(1.33)?.with_absorption(Vec3::new(0.45, 0.07, 0.02))?;
+    /// assert_eq!(water.absorption().x, 0.45);
+    /// assert!(Refractive::new(1.33)?.with_absorption(Vec3::new(-1.0, 0.0, 0.0)).is_err());
+    /// # Ok(()) }
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::InvalidColour`](crate::Error::InvalidColour) (named `"absorption"`) if a channel
+    /// is negative or not finite.
+    pub fn with_absorption(mut self, sigma: Rgb) -> Result<Self> {
+        check_colour("absorption", sigma)?;
+        self.absorption = sigma;
+        Ok(self)
+    }
+
     /// The index of refraction.
     #[must_use]
     pub fn ior(&self) -> f32 {
@@ -84,6 +112,12 @@ impl Refractive {
     #[must_use]
     pub fn transmittance(&self) -> Rgb {
         self.transmittance
+    }
+
+    /// The absorption coefficient, 1/scene-unit per RGB channel.
+    #[must_use]
+    pub fn absorption(&self) -> Rgb {
+        self.absorption
     }
 }
 

@@ -1,6 +1,7 @@
 //! What a refractive interface does to a photon: Snell refraction about the element's flat or
-//! interpolated normal, Fresnel transmittance, the medium's transmittance on entering, total
-//! internal reflection past the critical angle. Every path (photons, beams, the memoised first
+//! interpolated normal between the medium the photon is in and the one beyond, Fresnel
+//! transmittance, the medium's transmittance on entering, total internal reflection past the
+//! critical angle, and the power each takes. Every path (photons, beams, the memoised first
 //! event of a directional light) takes its events from here.
 
 use glam::Vec3;
@@ -10,11 +11,56 @@ use super::intersect::Hit;
 use super::optics::{Refraction, fresnel_transmittance, refract};
 use super::options::{Normals, TraceOptions};
 use crate::Rgb;
+use super::medium::Media;
 use crate::scene::{EmissionGrid, Material, Object, ObjectId, Refractive, Scene};
 
-/// What the refractive `hit` of `object` (of `medium`) does to a photon travelling along
-/// `incident` with `power`: its new direction, `power` scaled by the Fresnel transmittance and,
-/// on entering, by the medium's transmittance (unchanged by a total internal reflection).
+/// What a refractive interface does to a path: its new direction, the Fresnel transmittance it
+/// keeps, and how it crossed (for the medium stack and the transmittance colour).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Event {
+    /// The new unit direction.
+    pub(crate) direction: Vec3,
+    /// The fraction of power transmitted (1 without Fresnel, and for a total internal
+    /// reflection).
+    fresnel: f32,
+    /// The path met the element's front (`incident . flat normal < 0`).
+    pub(crate) entering: bool,
+    /// The path went through (not totally reflected).
+    pub(crate) transmitted: bool,
+    /// The element's index (its override or its object's).
+    pub(crate) ior: f32,
+}
+
+impl Event {
+    /// Scales `power` by the event's Fresnel transmittance and, on entering, by the medium's
+    /// transmittance colour, adding what the first takes to `losses.reflected` and what the
+    /// second takes to `losses.absorbed`.
+    #[inline(always)]
+    pub(crate) fn apply(&self, medium: &Refractive, power: &mut Rgb, losses: &mut Losses) {
+        if self.fresnel != 1.0 {
+            let before = *power;
+            *power *= self.fresnel;
+            losses.reflected += before - *power;
+        }
+        if self.entering && self.transmitted {
+            let before = *power;
+            *power *= medium.transmittance();
+            losses.absorbed += before - *power;
+        }
+    }
+}
+
+/// What a path lost on its way, W per channel: the power Fresnel reflected at its refractions
+/// (not traced), and the power absorbed (the transmittance colours, Beer-Lambert).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Losses {
+    pub(crate) reflected: Rgb,
+    pub(crate) absorbed: Rgb,
+}
+
+/// What the refractive `hit` of `object` (of `medium`) does to a path travelling along
+/// `incident` inside `media`: Snell refraction from the medium it is in into the one beyond the
+/// interface ([`Media::beyond`]), with the Fresnel transmittance, or a total internal reflection.
 #[inline]
 pub(crate) fn interface(
     object: &Object,
@@ -22,13 +68,14 @@ pub(crate) fn interface(
     incident: Vec3,
     medium: &Refractive,
     options: &TraceOptions,
-    power: &mut Rgb,
-) -> Vec3 {
+    media: &Media,
+) -> Event {
     let element = &object.elements()[hit.element as usize];
     let ior = element.ior_override().unwrap_or(medium.ior());
     let flat = element.normal();
     let entering = incident.dot(flat) < 0.0;
-    let (n1, n2) = if entering { (1.0, ior) } else { (ior, 1.0) };
+    let beyond = media.beyond(hit.object, entering);
+    let (n1, n2) = if entering { (beyond, ior) } else { (ior, beyond) };
     let event = match options.normals {
         Normals::Flat => refract(incident, flat, n1, n2),
         Normals::Interpolated => {
@@ -46,16 +93,24 @@ pub(crate) fn interface(
             direction,
             cos_incident,
             cos_transmitted,
-        } => {
-            if options.fresnel {
-                *power *= fresnel_transmittance(cos_incident, cos_transmitted, n1, n2);
-            }
-            if entering {
-                *power *= medium.transmittance();
-            }
-            direction
-        }
-        Refraction::TotalInternalReflection { reflected } => reflected,
+        } => Event {
+            direction,
+            fresnel: if options.fresnel {
+                fresnel_transmittance(cos_incident, cos_transmitted, n1, n2)
+            } else {
+                1.0
+            },
+            entering,
+            transmitted: true,
+            ior,
+        },
+        Refraction::TotalInternalReflection { reflected } => Event {
+            direction: reflected,
+            fresnel: 1.0,
+            entering,
+            transmitted: false,
+            ior,
+        },
     }
 }
 
@@ -70,16 +125,16 @@ fn crosses_as_it_should(event: &Refraction, incident: Vec3, flat: Vec3) -> bool 
 }
 
 /// The first event of every photon of one directional emission grid, per refractive element:
-/// the grid's photons all arrive along one direction with one power, and with flat normals the
-/// hit's position does not enter [`interface`], so each element's event is computed once, by
-/// [`interface`] itself, and read back with the same bits. It serves whatever structure finds
-/// the hits.
+/// the grid's photons all arrive along one direction from air, and with flat normals the hit's
+/// position does not enter [`interface`], so each element's event is computed once, by
+/// [`interface`] itself, and read back with the same bits (its power applied by
+/// [`Event::apply`], as for any event). It serves whatever structure finds the hits.
 #[derive(Debug)]
 pub(crate) struct FirstEvents {
     /// Per object, where its elements' events start in `events` (`u32::MAX` for a receiver).
     starts: Vec<u32>,
-    /// The new direction and power, per refractive element.
-    events: Vec<(Vec3, Rgb)>,
+    /// The event, per refractive element.
+    events: Vec<Event>,
 }
 
 impl FirstEvents {
@@ -109,18 +164,15 @@ impl FirstEvents {
                     object: ObjectId(o as u32),
                     element: e as u32,
                 };
-                let mut power = grid.photon_power();
-                let direction = interface(object, hit, incident, medium, options, &mut power);
-                (direction, power)
+                interface(object, hit, incident, medium, options, &Media::air())
             }));
         }
         Some(Self { starts, events })
     }
 
-    /// The direction and power of a photon of the grid after its first hit, `hit` (`None` for a
-    /// receiver's).
+    /// The event of a photon of the grid at its first hit, `hit` (`None` for a receiver's).
     #[inline]
-    pub(crate) fn get(&self, hit: &Hit) -> Option<(Vec3, Rgb)> {
+    pub(crate) fn get(&self, hit: &Hit) -> Option<Event> {
         let start = self.starts[hit.object.index()];
         (start != u32::MAX).then(|| self.events[start as usize + hit.element as usize])
     }

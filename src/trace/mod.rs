@@ -10,6 +10,7 @@ mod emission;
 mod grid;
 mod interface;
 mod intersect;
+mod medium;
 mod offset;
 mod onward;
 mod optics;
@@ -56,6 +57,7 @@ use crate::geometry::reserve_in_steps;
 use crate::progress::Progress;
 use crate::scene::{EmissionGrid, ObjectId, Scene};
 use emission::light_grids;
+use interface::Losses;
 use path::{Fate, FirstRay, Structures};
 use query::Accelerator;
 use structures::{GridWork, SceneLayer, runs};
@@ -94,25 +96,82 @@ pub struct TraceStats {
     pub escaped: usize,
     /// Photons dropped after [`TraceOptions::max_depth`] specular events.
     pub too_deep: usize,
-    /// Photons whose power fell to zero (a black transmittance, grazing incidence).
+    /// Photons whose power fell to zero (a black transmittance, grazing incidence, a long path
+    /// through an absorbing medium).
     pub absorbed: usize,
+    /// The power of the rays that hit a receiver directly, W per channel.
+    pub direct_power: Rgb,
+    /// The power the photons that left the scene carried out of it, W per channel.
+    pub escaped_power: Rgb,
+    /// The power of the photons dropped after [`TraceOptions::max_depth`] events, W per channel.
+    pub too_deep_power: Rgb,
+    /// The power absorbed on the way, W per channel: by the objects' transmittance colours, by
+    /// Beer-Lambert absorption inside them ([`Refractive::with_absorption`]), and with it the
+    /// photons whose power fell to zero.
+    ///
+    /// [`Refractive::with_absorption`]: crate::scene::Refractive::with_absorption
+    pub absorbed_power: Rgb,
+    /// The power Fresnel reflected at the refractions (`1 - T` of each) and that is not traced,
+    /// W per channel.
+    pub reflected_power: Rgb,
 }
 
-/// Counts of the photons not stored.
-#[derive(Default)]
+impl TraceStats {
+    /// The power of every fate, W per channel: `stored + direct + escaped + too_deep + absorbed
+    /// + reflected`, summed in `f64`. It equals [`emitted_power`](Self::emitted_power) to within
+    /// the rounding of each photon's power.
+    #[must_use]
+    pub fn accounted_power(&self) -> Rgb {
+        [
+            self.stored_power,
+            self.direct_power,
+            self.escaped_power,
+            self.too_deep_power,
+            self.absorbed_power,
+            self.reflected_power,
+        ]
+        .iter()
+        .map(|p| p.as_dvec3())
+        .sum::<glam::DVec3>()
+        .as_vec3()
+    }
+}
+
+/// Counts of the photons not stored, and the power of every fate but storage, W per channel
+/// (summed in `f64` photon by photon, in emission order within a block).
+#[derive(Clone, Default)]
 struct Counts {
     direct: usize,
     escaped: usize,
     too_deep: usize,
     absorbed: usize,
+    direct_power: glam::DVec3,
+    escaped_power: glam::DVec3,
+    too_deep_power: glam::DVec3,
+    absorbed_power: glam::DVec3,
+    reflected_power: glam::DVec3,
 }
 
 impl Counts {
+    /// Adds `other`'s counts and powers: in a fixed order of blocks, for the same bits at any
+    /// thread count.
     fn add(&mut self, other: &Self) {
         self.direct += other.direct;
         self.escaped += other.escaped;
         self.too_deep += other.too_deep;
         self.absorbed += other.absorbed;
+        self.direct_power += other.direct_power;
+        self.escaped_power += other.escaped_power;
+        self.too_deep_power += other.too_deep_power;
+        self.absorbed_power += other.absorbed_power;
+        self.reflected_power += other.reflected_power;
+    }
+
+    /// Adds what one path lost on its way.
+    #[inline(always)]
+    fn lost(&mut self, losses: &Losses) {
+        self.absorbed_power += losses.absorbed.as_dvec3();
+        self.reflected_power += losses.reflected.as_dvec3();
     }
 }
 
@@ -204,6 +263,7 @@ fn trace(
         return Ok(PhotonTrace { photons, stats });
     };
     let mut emitted_power = glam::DVec3::ZERO;
+    let mut fates = Counts::default();
     let mut layer = SceneLayer::default();
     for (run, single) in runs(scene, options, &grids) {
         if let Some(p) = progress {
@@ -225,12 +285,18 @@ fn trace(
             stats.emitted += grid.len();
             emitted_power += grid.photon_power().as_dvec3() * grid.len() as f64;
         }
-        stats.direct += counts.direct;
-        stats.escaped += counts.escaped;
-        stats.too_deep += counts.too_deep;
-        stats.absorbed += counts.absorbed;
+        fates.add(&counts);
     }
     photons.shrink_to_fit();
+    stats.direct = fates.direct;
+    stats.escaped = fates.escaped;
+    stats.too_deep = fates.too_deep;
+    stats.absorbed = fates.absorbed;
+    stats.direct_power = fates.direct_power.as_vec3();
+    stats.escaped_power = fates.escaped_power.as_vec3();
+    stats.too_deep_power = fates.too_deep_power.as_vec3();
+    stats.absorbed_power = fates.absorbed_power.as_vec3();
+    stats.reflected_power = fates.reflected_power.as_vec3();
     stats.emitted_power = emitted_power.as_vec3();
     stats.stored = photons.len();
     // Summed in f64: a float sum of millions of equal f32 powers drifts by percents.
@@ -324,11 +390,32 @@ fn trace_grids<I: Accelerator>(
                 grid_coordinates: ab,
             };
             let power = grid.photon_power();
-            match path::follow(scene, structures, options, ray, first, power, &mut ()) {
+            let mut losses = Losses::default();
+            let fate = path::follow(
+                scene,
+                structures,
+                options,
+                ray,
+                first,
+                power,
+                &mut losses,
+                &mut (),
+            );
+            counts.lost(&losses);
+            match fate {
                 Fate::Stored(p) => stored.push(p),
-                Fate::Direct => counts.direct += 1,
-                Fate::Escaped => counts.escaped += 1,
-                Fate::TooDeep => counts.too_deep += 1,
+                Fate::Direct(p) => {
+                    counts.direct += 1;
+                    counts.direct_power += p.as_dvec3();
+                }
+                Fate::Escaped(p) => {
+                    counts.escaped += 1;
+                    counts.escaped_power += p.as_dvec3();
+                }
+                Fate::TooDeep(p) => {
+                    counts.too_deep += 1;
+                    counts.too_deep_power += p.as_dvec3();
+                }
                 Fate::Absorbed => counts.absorbed += 1,
             }
         }
@@ -342,7 +429,7 @@ fn trace_grids<I: Accelerator>(
         next: 0,
         waiting: std::collections::BTreeMap::new(),
         rays_left: grids.iter().map(|(grid, _)| grid.len()).sum(),
-        counts: Counts::default(),
+        counts: vec![Counts::default(); blocks.len()],
         error: None,
     });
     let handed = std::sync::atomic::AtomicUsize::new(0);
@@ -371,7 +458,7 @@ fn trace_grids<I: Accelerator>(
                 .lock()
                 .expect("no tracing thread panics holding the lock");
             let j = &mut *guard;
-            j.counts.add(&counts);
+            j.counts[b] = counts;
             if b == j.next {
                 j.append(&stored, rays);
                 while let Some((waiting, rays)) = j.waiting.remove(&{ j.next }) {
@@ -395,7 +482,12 @@ fn trace_grids<I: Accelerator>(
         Some(e) => Err(e),
         None => {
             debug_assert!(j.next == blocks.len() && j.waiting.is_empty());
-            Ok(j.counts)
+            // In block order: the powers' sums are the same bits at any thread count.
+            let mut counts = Counts::default();
+            for block in &j.counts {
+                counts.add(block);
+            }
+            Ok(counts)
         }
     }
 }
@@ -409,7 +501,8 @@ struct Joined<'a> {
     waiting: std::collections::BTreeMap<usize, (Vec<Photon>, usize)>,
     /// The rays of the blocks not appended yet.
     rays_left: usize,
-    counts: Counts,
+    /// Each block's counts, by index.
+    counts: Vec<Counts>,
     error: Option<crate::Error>,
 }
 

@@ -5,7 +5,8 @@
 //! grid for the first ray where the light has one, the scene's structure otherwise (told by the
 //! second-hit shortcut, where the light has one, which object the second ray cannot hit). It
 //! takes each event from [`interface`](super::interface::interface) (or the first event memoised
-//! per element), and starts each new ray by
+//! per element), keeps the stack of media it is inside ([`Media`]) for the indices and the
+//! Beer-Lambert absorption of each segment, and starts each new ray by
 //! [`leaving_ray`](super::offset::leaving_ray). An [`Observer`] sees every hit: beams hash the
 //! elements a corner ray meets and keep its refractive hits; photons observe nothing.
 
@@ -13,8 +14,9 @@ use glam::Vec3;
 
 use super::Photon;
 use super::direction_grid::DirectionGrid;
-use super::interface::{FirstEvents, interface};
+use super::interface::{FirstEvents, Losses, interface};
 use super::intersect::{Hit, Ray, RaySpace};
+use super::medium::{Media, kept};
 use super::offset::leaving_ray;
 use super::onward::Onward;
 use super::options::TraceOptions;
@@ -22,16 +24,17 @@ use super::query::{Accelerator, Query};
 use crate::Rgb;
 use crate::scene::{Material, Scene};
 
-/// What one path became.
+/// What one path became, with the power it ended with (W per channel; the stored photon's
+/// own).
 pub(crate) enum Fate {
     /// Landed on a receiver after at least one specular event.
     Stored(Photon),
     /// Hit a receiver before any specular event (direct light, not a caustic).
-    Direct,
+    Direct(Rgb),
     /// Left the scene.
-    Escaped,
+    Escaped(Rgb),
     /// Needed more than [`TraceOptions::max_depth`] specular events.
-    TooDeep,
+    TooDeep(Rgb),
     /// Its power fell to zero.
     Absorbed,
 }
@@ -93,8 +96,15 @@ pub(crate) trait Observer {
 /// A path observed by nobody: photons.
 impl Observer for () {}
 
-/// The fate of a path emitted along `ray` with `power`; `first` is what is known of `ray`.
+/// The fate of a path emitted along `ray` with `power` from air; `first` is what is known of
+/// `ray`. What the path lost on the way (Fresnel reflections, absorption) is added to `losses`,
+/// so that the power it ends with and those losses add up to `power`.
+///
+/// The path knows the refractive objects it is inside ([`Media`]): each refraction is between
+/// the medium it is in and the one beyond the interface, and each segment it travels inside a
+/// medium keeps `exp(-sigma d)` of its power ([`kept`]), up to the receiver it lands on.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn follow<I: Accelerator, O: Observer>(
     scene: &Scene,
     structures: Structures<'_, I>,
@@ -102,11 +112,13 @@ pub(crate) fn follow<I: Accelerator, O: Observer>(
     mut ray: Ray,
     first: FirstRay,
     mut power: Rgb,
+    losses: &mut Losses,
     observer: &mut O,
 ) -> Fate {
     let test = options.element_test;
     let mut depth = 0u32;
     let mut skip = None;
+    let mut media = Media::air();
     loop {
         let found = if depth == 0 {
             let query = Query::prepared(scene, &ray, (first.space, first.inv), skip, test);
@@ -126,15 +138,24 @@ pub(crate) fn follow<I: Accelerator, O: Observer>(
             }
         };
         let Some(hit) = found else {
-            return Fate::Escaped;
+            return Fate::Escaped(power);
         };
         observer.hit(&hit);
+        // Beer-Lambert over the segment just travelled, in the medium it travelled in.
+        if let Some(kept) = kept(scene, &media, hit.t) {
+            let before = power;
+            power *= kept;
+            losses.absorbed += before - power;
+            if power.max_element() <= 0.0 {
+                return Fate::Absorbed;
+            }
+        }
         let object = &scene.objects()[hit.object.index()];
         let element = &object.elements()[hit.element as usize];
         match object.material() {
             Material::Receiver(_) => {
                 if depth == 0 {
-                    return Fate::Direct;
+                    return Fate::Direct(power);
                 }
                 return Fate::Stored(Photon {
                     position: on_axis_plane(hit.position, element),
@@ -146,7 +167,7 @@ pub(crate) fn follow<I: Accelerator, O: Observer>(
             }
             Material::Refractive(medium) => {
                 if depth == options.max_depth {
-                    return Fate::TooDeep;
+                    return Fate::TooDeep(power);
                 }
                 observer.refracted(&hit);
                 // A directional light's paths all meet an element's first hit alike: its event
@@ -156,17 +177,18 @@ pub(crate) fn follow<I: Accelerator, O: Observer>(
                     _ => None,
                 };
                 depth += 1;
-                let direction = match known {
-                    Some((direction, after)) => {
-                        power = after;
-                        direction
-                    }
-                    None => interface(object, hit, ray.direction, medium, options, &mut power),
+                let event = match known {
+                    Some(event) => event,
+                    None => interface(object, hit, ray.direction, medium, options, &media),
                 };
+                event.apply(medium, &mut power, losses);
                 if power.max_element() <= 0.0 {
                     return Fate::Absorbed;
                 }
-                ray = leaving_ray(&hit, element, &ray, direction);
+                if event.transmitted {
+                    media.cross(hit.object, event.ior, event.entering);
+                }
+                ray = leaving_ray(&hit, element, &ray, event.direction);
                 skip = Some((hit.object, hit.element));
             }
         }

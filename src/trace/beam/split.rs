@@ -9,6 +9,7 @@ use super::{Band, Beam};
 use crate::geometry::{clip_convex, near_outline, twice_area};
 use crate::scene::{Material, ObjectId, point_in_polygon, project};
 use crate::trace::interface::interface;
+use crate::trace::medium::Media;
 use crate::trace::path::on_axis_plane;
 use crate::trace::query::Accelerator;
 use crate::trace::{Hit, Normals};
@@ -201,11 +202,13 @@ impl<I: Accelerator> Tracer<'_, I> {
 
     /// The ray from grid coordinates `q` carried along `path` (the refractive hits of a ray
     /// near it) plane by plane, onto the plane of the receiver's `element`: where it lands, or
-    /// `None` if a plane is parallel to it.
+    /// `None` if a plane is parallel to it. Its direction is the path loop's at each plane (the
+    /// media it is inside kept as the loop keeps them); its power is the ray's near it, not
+    /// computed here.
     fn carry(&self, q: glam::DVec2, path: &[Hit], object: ObjectId, element: u32) -> Option<Vec3> {
         let mut origin = self.grid.point(q.x as f32, q.y as f32);
         let mut direction = self.grid.direction();
-        let mut power = Vec3::ONE;
+        let mut media = Media::air();
         let plane_hit = |origin: Vec3, direction: Vec3, object: ObjectId, element: u32| {
             let e = &self.scene.objects()[object.index()].elements()[element as usize];
             let n = e.normal();
@@ -225,7 +228,11 @@ impl<I: Accelerator> Tracer<'_, I> {
                 object: hit.object,
                 element: hit.element,
             };
-            direction = interface(o, at, direction, medium, self.options, &mut power);
+            let event = interface(o, at, direction, medium, self.options, &media);
+            if event.transmitted {
+                media.cross(hit.object, event.ior, event.entering);
+            }
+            direction = event.direction;
             origin = position;
         }
         let (_, landed) = plane_hit(origin, direction, object, element)?;

@@ -11,6 +11,7 @@ use crate::error::Result;
 use crate::geometry::{mix_into, turns_one_way};
 use crate::progress::Progress;
 use crate::scene::{EmissionGrid, Object, ObjectId, Scene, project};
+use crate::trace::interface::Losses;
 use crate::trace::path::{self, Fate, FirstRay, Observer, Structures};
 use crate::trace::query::Accelerator;
 use crate::trace::{Hit, Photon, Ray, RaySpace, TraceOptions};
@@ -177,6 +178,7 @@ impl<I: Accelerator> Tracer<'_, I> {
             ray,
             first,
             power,
+            &mut Losses::default(),
             &mut seen,
         );
         let Seen { key, arena, first } = seen;
@@ -204,9 +206,9 @@ impl<I: Accelerator> Tracer<'_, I> {
                 first,
                 path,
             },
-            Fate::Escaped => ended(ESCAPED),
-            Fate::Direct => ended(DIRECT),
-            Fate::TooDeep | Fate::Absorbed => ended(ENDED),
+            Fate::Escaped(_) => ended(ESCAPED),
+            Fate::Direct(_) => ended(DIRECT),
+            Fate::TooDeep(_) | Fate::Absorbed => ended(ENDED),
         }
     }
 
