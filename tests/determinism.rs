@@ -3,9 +3,12 @@
 
 use caustics::bake::{BakeOptions, bake_texture};
 use caustics::photon_map::PhotonMap;
-use caustics::scene::{DirectionalLight, Material, ObjectId, Scene, surfaces};
-use caustics::trace::{Photon, TraceOptions, trace_photons};
+use caustics::scene::{DirectionalLight, Material, ObjectId, Refractive, Scene, surfaces};
+use caustics::trace::{Photon, TraceOptions, TraceStats, trace_beams, trace_photons};
+use common::cuboid;
 use glam::{Vec2, Vec3};
+
+mod common;
 
 fn wavy_pool() -> (Scene, ObjectId) {
     let mut scene = Scene::new();
@@ -120,6 +123,106 @@ fn many_lights_are_deterministic_and_agree_with_brute_force() {
     };
     let reference = at(1, Acceleration::BruteForce);
     assert!(!reference.is_empty());
+    for threads in [1, 2, 4] {
+        for acceleration in [
+            Acceleration::Auto,
+            Acceleration::PerLight,
+            Acceleration::Bvh,
+        ] {
+            assert!(
+                at(threads, acceleration) == reference,
+                "{threads} threads, {acceleration:?}"
+            );
+        }
+    }
+}
+
+/// Every power of the stats, as bits.
+fn stats_bits(s: &TraceStats) -> Vec<u32> {
+    [
+        s.emitted_power,
+        s.stored_power,
+        s.direct_power,
+        s.escaped_power,
+        s.too_deep_power,
+        s.absorbed_power,
+        s.reflected_power,
+    ]
+    .iter()
+    .flat_map(|v| v.to_array())
+    .map(f32::to_bits)
+    .collect()
+}
+
+/// Absorbing wavy water over a tinted, absorbing glass block resting in it (a path inside both
+/// at once), light at an angle: the photons, every power of the stats and the beams are the same
+/// bits at 1, 2 and 4 threads and under every accelerator.
+#[test]
+fn absorbing_nested_media_are_deterministic_and_agree_with_brute_force() {
+    use caustics::trace::Acceleration;
+    let mut scene = Scene::new();
+    let water = Refractive::new(1.33)
+        .unwrap()
+        .with_absorption(Vec3::new(0.45, 0.07, 0.02))
+        .unwrap();
+    let pool = surfaces::height_field(
+        40,
+        40,
+        Vec2::splat(-2.0),
+        Vec2::splat(2.0),
+        |x, y| 1.5 + 0.05 * (2.7 * x - 0.3).sin() * (1.9 * y).cos(),
+        Material::Refractive(water),
+    )
+    .unwrap();
+    scene.add_object(pool);
+    let glass = Refractive::new(1.5)
+        .unwrap()
+        .with_transmittance(Vec3::new(0.9, 0.8, 0.95))
+        .unwrap()
+        .with_absorption(Vec3::new(0.2, 0.6, 1.1))
+        .unwrap();
+    scene.add_object(cuboid(
+        Vec3::new(-0.8, -0.6, 0.2),
+        Vec3::new(0.7, 0.9, 0.9),
+        Material::Refractive(glass),
+    ));
+    scene.add_object(
+        surfaces::rectangle(Vec2::splat(-3.0), Vec2::splat(3.0), 0.0, Material::receiver())
+            .unwrap(),
+    );
+    scene.add_light(
+        DirectionalLight::new(Vec3::new(0.3, -0.2, -1.0), Vec3::new(900.0, 950.0, 1000.0))
+            .unwrap(),
+    );
+    let options = TraceOptions::default().photons(30_000).seed(7);
+    let at = |threads: usize, acceleration: Acceleration| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                let options = options.acceleration(acceleration);
+                let traced = trace_photons(&scene, &options).unwrap();
+                let beams = trace_beams(&scene, &options.photons(3_000)).unwrap();
+                let beam_bits: Vec<u32> = beams
+                    .beams
+                    .iter()
+                    .flat_map(|b| b.corners.into_iter().chain([b.power]))
+                    .chain(beams.photons.iter().map(|p| p.power))
+                    .flat_map(|v| v.to_array())
+                    .map(f32::to_bits)
+                    .collect();
+                (
+                    photon_bits(&traced.photons),
+                    stats_bits(&traced.stats),
+                    traced.stats,
+                    beam_bits,
+                )
+            })
+    };
+    let reference = at(1, Acceleration::BruteForce);
+    assert!(reference.0.len() > 20_000 * 11);
+    assert!(reference.2.absorbed_power.min_element() > 0.0);
     for threads in [1, 2, 4] {
         for acceleration in [
             Acceleration::Auto,
