@@ -187,12 +187,16 @@ fn absorbing_nested_media_are_deterministic_and_agree_with_brute_force() {
         Material::Refractive(glass),
     ));
     scene.add_object(
-        surfaces::rectangle(Vec2::splat(-3.0), Vec2::splat(3.0), 0.0, Material::receiver())
-            .unwrap(),
+        surfaces::rectangle(
+            Vec2::splat(-3.0),
+            Vec2::splat(3.0),
+            0.0,
+            Material::receiver(),
+        )
+        .unwrap(),
     );
     scene.add_light(
-        DirectionalLight::new(Vec3::new(0.3, -0.2, -1.0), Vec3::new(900.0, 950.0, 1000.0))
-            .unwrap(),
+        DirectionalLight::new(Vec3::new(0.3, -0.2, -1.0), Vec3::new(900.0, 950.0, 1000.0)).unwrap(),
     );
     let options = TraceOptions::default().photons(30_000).seed(7);
     let at = |threads: usize, acceleration: Acceleration| {

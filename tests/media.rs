@@ -25,8 +25,13 @@ fn medium(ior: f32, transmittance: Vec3, sigma: Vec3) -> Material {
 
 fn floor(scene: &mut Scene, z: f32, half: f32) {
     scene.add_object(
-        surfaces::rectangle(Vec2::splat(-half), Vec2::splat(half), z, Material::receiver())
-            .unwrap(),
+        surfaces::rectangle(
+            Vec2::splat(-half),
+            Vec2::splat(half),
+            z,
+            Material::receiver(),
+        )
+        .unwrap(),
     );
 }
 
@@ -108,16 +113,19 @@ fn a_floor_under_open_water_gets_the_water_column_absorbed() {
     );
     floor(&mut scene, 0.0, 2.0);
     scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(1000.0)).unwrap());
-    let stats = trace_photons(&scene, &TraceOptions::default().photons(10_000).fresnel(false))
-        .unwrap()
-        .stats;
+    let stats = trace_photons(
+        &scene,
+        &TraceOptions::default().photons(10_000).fresnel(false),
+    )
+    .unwrap()
+    .stats;
     let want = (-sigma.as_dvec3() * f64::from(depth)).exp();
     assert_close(ratio(&stats), want, 1e-4, "pool floor");
     // Beams run the same path loop: against the same beams without absorption (the lit
     // square's rim is not all stored as beams), the water keeps `exp(-sigma h)`.
     let beams = |scene: &Scene| {
-        let traced = trace_beams(scene, &TraceOptions::default().photons(400).fresnel(false))
-            .unwrap();
+        let traced =
+            trace_beams(scene, &TraceOptions::default().photons(400).fresnel(false)).unwrap();
         traced.stored_power.as_dvec3()
     };
     let clear = {
@@ -217,7 +225,12 @@ fn nested_spheres_of_one_index_land_where_the_single_sphere_puts_them() {
         // The floor before the inner sphere: the same object in both scenes.
         floor(&mut scene, 0.0, 6.0);
         if inner {
-            scene.add_object(icosphere(2, centre + Vec3::new(0.1, -0.05, 0.0), 0.5, glass()));
+            scene.add_object(icosphere(
+                2,
+                centre + Vec3::new(0.1, -0.05, 0.0),
+                0.5,
+                glass(),
+            ));
         }
         scene.add_light(DirectionalLight::new(Vec3::new(0.15, 0.1, -1.0), Vec3::ONE).unwrap());
         let options = TraceOptions::default()
@@ -310,11 +323,14 @@ mod conservation {
     }
 
     fn material() -> impl Strategy<Value = Material> {
-        (1.0f32..2.4, 0.0f32..1.0, 0.0f32..1.0, 0.0f32..3.0, 0.0f32..3.0).prop_map(
-            |(ior, t, u, s, r)| {
-                medium(ior, Vec3::new(t, 1.0, u), Vec3::new(s, 0.0, r))
-            },
+        (
+            1.0f32..2.4,
+            0.0f32..1.0,
+            0.0f32..1.0,
+            0.0f32..3.0,
+            0.0f32..3.0,
         )
+            .prop_map(|(ior, t, u, s, r)| medium(ior, Vec3::new(t, 1.0, u), Vec3::new(s, 0.0, r)))
     }
 
     proptest! {

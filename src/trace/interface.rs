@@ -8,10 +8,10 @@ use glam::Vec3;
 use rayon::prelude::*;
 
 use super::intersect::Hit;
+use super::medium::Media;
 use super::optics::{Refraction, fresnel_transmittance, refract};
 use super::options::{Normals, TraceOptions};
 use crate::Rgb;
-use super::medium::Media;
 use crate::scene::{EmissionGrid, Material, Object, ObjectId, Refractive, Scene};
 
 /// What a refractive interface does to a path: its new direction, the Fresnel transmittance it
@@ -75,7 +75,11 @@ pub(crate) fn interface(
     let flat = element.normal();
     let entering = incident.dot(flat) < 0.0;
     let beyond = media.beyond(hit.object, entering);
-    let (n1, n2) = if entering { (beyond, ior) } else { (ior, beyond) };
+    let (n1, n2) = if entering {
+        (beyond, ior)
+    } else {
+        (ior, beyond)
+    };
     let event = match options.normals {
         Normals::Flat => refract(incident, flat, n1, n2),
         Normals::Interpolated => {

@@ -224,14 +224,21 @@ impl From<PhotonTrace> for Vec<Photon> {
 /// Each light sends a grid of rays over the projection of each refractive object's bounds on a
 /// plane across the light (a cell per photon, as square as the footprint allows), one grid for
 /// objects whose projections overlap, so no ray is spent on the gaps between objects apart. A ray
-/// that hits a refractive
-/// element is refracted by Snell's law (entering when it meets the element's front, the side its
-/// normal points to, from air of index 1, and leaving into air otherwise), its power scaled by
-/// the Fresnel transmittance and, on entering, by the object's transmittance colour; past the
-/// critical angle it is totally reflected instead. It goes on through as many interfaces as it
-/// meets, up to [`TraceOptions::max_depth`]. It is stored where it lands on a receiver after at
-/// least one specular event (the paper's caustic photons) and stops there; direct hits on a
-/// receiver are not stored. The power Fresnel reflects at a transmitting interface is not traced.
+/// that hits a refractive element is refracted by Snell's law (entering when it meets the
+/// element's front, the side its normal points to, leaving otherwise), its power scaled by the Fresnel transmittance and, on
+/// entering, by the object's transmittance colour; past the critical angle it is totally
+/// reflected instead. Each ray knows the refractive objects it is inside, innermost last (up to
+/// eight at once): it enters an object from the medium it is in (air, of index 1, outside
+/// everything) and leaves it into the medium around it, so glass inside water refracts by the
+/// pair's indices. Inside an object of [`Refractive::with_absorption`] its power falls by
+/// `exp(-sigma d)` over each distance `d` it travels there (Beer-Lambert). It goes on through as
+/// many interfaces as it meets, up to [`TraceOptions::max_depth`]. It is stored where it lands on
+/// a receiver after at least one specular event (the paper's caustic photons) and stops there;
+/// direct hits on a receiver are not stored. The power Fresnel reflects at a transmitting
+/// interface is not traced; [`TraceStats`] counts it, with the power of every other fate, so
+/// that they add up to the power emitted.
+///
+/// [`Refractive::with_absorption`]: crate::scene::Refractive::with_absorption
 ///
 /// A scene with no refractive object (or none the light sees) gives no photons.
 ///

@@ -86,8 +86,8 @@ pub const MAX_SUBDIVISIONS: u32 = 8;
 ///
 /// [`TraceOptions::photons`] is the number of grid cells (shared between the lights as for
 /// photons); each cell's four corner rays are traced as photons are (Fresnel, the objects'
-/// transmittance, total internal reflection, [`TraceOptions::normals`], up to
-/// [`TraceOptions::max_depth`] events; jitter does not apply). A cell whose corners take the same
+/// transmittance and absorption, the media they are inside, total internal reflection,
+/// [`TraceOptions::normals`], up to [`TraceOptions::max_depth`] events; jitter does not apply). A cell whose corners take the same
 /// path onto one receiver element becomes one [`Beam`] over the quadrilateral they span, with the
 /// cell's power times the mean of the corners' transmittances. Otherwise the cell is cut along the
 /// diagonal that keeps more of it whole, and a triangle whose corners still part ways is split
@@ -103,7 +103,9 @@ pub const MAX_SUBDIVISIONS: u32 = 8;
 /// For flat elements ([`Normals::Flat`](super::Normals::Flat)) a beam's footprint and power are
 /// exact: the irradiance it deposits is the exact irradiance, provided no element smaller than a
 /// cell lies between its corners. With interpolated normals the footprint is the polygon of the
-/// corners, exact as the cells shrink.
+/// corners, exact as the cells shrink. Through an absorbing medium a beam carries the mean of its
+/// corners' powers: exact where its rays travel equal distances inside (parallel faces), and
+/// exact as the cells shrink otherwise.
 ///
 /// Deterministic: the same scene and options give the same bits at any thread count.
 ///
