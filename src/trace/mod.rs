@@ -117,9 +117,9 @@ pub struct TraceStats {
 }
 
 impl TraceStats {
-    /// The power of every fate, W per channel: `stored + direct + escaped + too_deep + absorbed
-    /// + reflected`, summed in `f64`. It equals [`emitted_power`](Self::emitted_power) to within
-    /// the rounding of each photon's power.
+    /// The power of every fate, W per channel: the stored, direct, escaped, too deep, absorbed
+    /// and reflected powers, summed in `f64`. It equals [`emitted_power`](Self::emitted_power)
+    /// to within the rounding of each photon's power.
     #[must_use]
     pub fn accounted_power(&self) -> Rgb {
         [
