@@ -44,9 +44,10 @@ impl Media {
     /// Air: inside nothing.
     #[inline]
     pub(crate) fn air() -> Self {
+        // Zeros (the slots are never read past `len`): the cheapest start for every path.
         Self {
             len: 0,
-            inside: [(ObjectId(0), 1.0); MAX_NESTING],
+            inside: [(ObjectId(0), 0.0); MAX_NESTING],
         }
     }
 
