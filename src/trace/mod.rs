@@ -18,6 +18,7 @@ mod options;
 mod packed;
 mod path;
 mod query;
+mod stats;
 mod structures;
 #[cfg(test)]
 mod tests;
@@ -32,6 +33,7 @@ pub(crate) use intersect::{BruteForce, Hit, Ray, RaySpace};
 pub(crate) use intersect::{Intersector, intersect_element, intersect_element_watertight};
 pub use optics::{Refraction, fresnel_transmittance, reflect, refract};
 pub use options::{Acceleration, Normals, TraceOptions};
+pub use stats::TraceStats;
 pub(crate) use two_level::TwoLevel;
 
 /// The structures behind [`trace_photons`], for the crate's benchmarks and figures (the
@@ -60,6 +62,7 @@ use emission::light_grids;
 use interface::Losses;
 use path::{Fate, FirstRay, Structures};
 use query::Accelerator;
+use stats::Counts;
 use structures::{GridWork, SceneLayer, runs};
 
 /// A photon stored on a receiver.
@@ -76,103 +79,6 @@ pub struct Photon {
     pub object: ObjectId,
     /// The element of that receiver.
     pub element: u32,
-}
-
-/// What became of the photons of a [`trace_photons`] run.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-#[non_exhaustive]
-pub struct TraceStats {
-    /// Rays emitted by all lights.
-    pub emitted: usize,
-    /// Photons stored on receivers.
-    pub stored: usize,
-    /// Total power emitted, W per channel.
-    pub emitted_power: Rgb,
-    /// Total power stored on receivers, W per channel.
-    pub stored_power: Rgb,
-    /// Rays that hit a receiver before any specular event (direct light, not a caustic).
-    pub direct: usize,
-    /// Photons that left the scene.
-    pub escaped: usize,
-    /// Photons dropped after [`TraceOptions::max_depth`] specular events.
-    pub too_deep: usize,
-    /// Photons whose power fell to zero (a black transmittance, grazing incidence, a long path
-    /// through an absorbing medium).
-    pub absorbed: usize,
-    /// The power of the rays that hit a receiver directly, W per channel.
-    pub direct_power: Rgb,
-    /// The power the photons that left the scene carried out of it, W per channel.
-    pub escaped_power: Rgb,
-    /// The power of the photons dropped after [`TraceOptions::max_depth`] events, W per channel.
-    pub too_deep_power: Rgb,
-    /// The power absorbed on the way, W per channel: by the objects' transmittance colours, by
-    /// Beer-Lambert absorption inside them ([`Refractive::with_absorption`]), and with it the
-    /// photons whose power fell to zero.
-    ///
-    /// [`Refractive::with_absorption`]: crate::scene::Refractive::with_absorption
-    pub absorbed_power: Rgb,
-    /// The power Fresnel reflected at the refractions (`1 - T` of each) and that is not traced,
-    /// W per channel.
-    pub reflected_power: Rgb,
-}
-
-impl TraceStats {
-    /// The power of every fate, W per channel: the stored, direct, escaped, too deep, absorbed
-    /// and reflected powers, summed in `f64`. It equals [`emitted_power`](Self::emitted_power)
-    /// to within the rounding of each photon's power.
-    #[must_use]
-    pub fn accounted_power(&self) -> Rgb {
-        [
-            self.stored_power,
-            self.direct_power,
-            self.escaped_power,
-            self.too_deep_power,
-            self.absorbed_power,
-            self.reflected_power,
-        ]
-        .iter()
-        .map(|p| p.as_dvec3())
-        .sum::<glam::DVec3>()
-        .as_vec3()
-    }
-}
-
-/// Counts of the photons not stored, and the power of every fate but storage, W per channel
-/// (summed in `f64` photon by photon, in emission order within a block).
-#[derive(Clone, Default)]
-struct Counts {
-    direct: usize,
-    escaped: usize,
-    too_deep: usize,
-    absorbed: usize,
-    direct_power: glam::DVec3,
-    escaped_power: glam::DVec3,
-    too_deep_power: glam::DVec3,
-    absorbed_power: glam::DVec3,
-    reflected_power: glam::DVec3,
-}
-
-impl Counts {
-    /// Adds `other`'s counts and powers: in a fixed order of blocks, for the same bits at any
-    /// thread count.
-    fn add(&mut self, other: &Self) {
-        self.direct += other.direct;
-        self.escaped += other.escaped;
-        self.too_deep += other.too_deep;
-        self.absorbed += other.absorbed;
-        self.direct_power += other.direct_power;
-        self.escaped_power += other.escaped_power;
-        self.too_deep_power += other.too_deep_power;
-        self.absorbed_power += other.absorbed_power;
-        self.reflected_power += other.reflected_power;
-    }
-
-    /// Adds what one path lost on its way.
-    #[inline(always)]
-    fn lost(&mut self, losses: &Losses) {
-        self.absorbed_power += losses.absorbed.as_dvec3();
-        self.reflected_power += losses.reflected.as_dvec3();
-    }
 }
 
 /// What [`trace_photons`] returns: the photons stored on receivers, in emission order, and what

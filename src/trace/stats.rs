@@ -1,0 +1,104 @@
+//! What became of a trace's photons: [`TraceStats`], their counts and the power of every fate,
+//! and `Counts`, a block's share of them.
+
+use super::interface::Losses;
+#[cfg(doc)]
+use super::{TraceOptions, trace_photons};
+use crate::Rgb;
+
+/// What became of the photons of a [`trace_photons`] run.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[non_exhaustive]
+pub struct TraceStats {
+    /// Rays emitted by all lights.
+    pub emitted: usize,
+    /// Photons stored on receivers.
+    pub stored: usize,
+    /// Total power emitted, W per channel.
+    pub emitted_power: Rgb,
+    /// Total power stored on receivers, W per channel.
+    pub stored_power: Rgb,
+    /// Rays that hit a receiver before any specular event (direct light, not a caustic).
+    pub direct: usize,
+    /// Photons that left the scene.
+    pub escaped: usize,
+    /// Photons dropped after [`TraceOptions::max_depth`] specular events.
+    pub too_deep: usize,
+    /// Photons whose power fell to zero (a black transmittance, grazing incidence, a long path
+    /// through an absorbing medium).
+    pub absorbed: usize,
+    /// The power of the rays that hit a receiver directly, W per channel.
+    pub direct_power: Rgb,
+    /// The power the photons that left the scene carried out of it, W per channel.
+    pub escaped_power: Rgb,
+    /// The power of the photons dropped after [`TraceOptions::max_depth`] events, W per channel.
+    pub too_deep_power: Rgb,
+    /// The power absorbed on the way, W per channel: by the objects' transmittance colours, by
+    /// Beer-Lambert absorption inside them ([`Refractive::with_absorption`]), and with it the
+    /// photons whose power fell to zero.
+    ///
+    /// [`Refractive::with_absorption`]: crate::scene::Refractive::with_absorption
+    pub absorbed_power: Rgb,
+    /// The power Fresnel reflected at the refractions (`1 - T` of each) and that is not traced,
+    /// W per channel.
+    pub reflected_power: Rgb,
+}
+
+impl TraceStats {
+    /// The power of every fate, W per channel: the stored, direct, escaped, too deep, absorbed
+    /// and reflected powers, summed in `f64`. It equals [`emitted_power`](Self::emitted_power)
+    /// to within the rounding of each photon's power.
+    #[must_use]
+    pub fn accounted_power(&self) -> Rgb {
+        [
+            self.stored_power,
+            self.direct_power,
+            self.escaped_power,
+            self.too_deep_power,
+            self.absorbed_power,
+            self.reflected_power,
+        ]
+        .iter()
+        .map(|p| p.as_dvec3())
+        .sum::<glam::DVec3>()
+        .as_vec3()
+    }
+}
+
+/// Counts of the photons not stored, and the power of every fate but storage, W per channel
+/// (summed in `f64` photon by photon, in emission order within a block).
+#[derive(Clone, Default)]
+pub(super) struct Counts {
+    pub(super) direct: usize,
+    pub(super) escaped: usize,
+    pub(super) too_deep: usize,
+    pub(super) absorbed: usize,
+    pub(super) direct_power: glam::DVec3,
+    pub(super) escaped_power: glam::DVec3,
+    pub(super) too_deep_power: glam::DVec3,
+    pub(super) absorbed_power: glam::DVec3,
+    pub(super) reflected_power: glam::DVec3,
+}
+
+impl Counts {
+    /// Adds `other`'s counts and powers: in a fixed order of blocks, for the same bits at any
+    /// thread count.
+    pub(super) fn add(&mut self, other: &Self) {
+        self.direct += other.direct;
+        self.escaped += other.escaped;
+        self.too_deep += other.too_deep;
+        self.absorbed += other.absorbed;
+        self.direct_power += other.direct_power;
+        self.escaped_power += other.escaped_power;
+        self.too_deep_power += other.too_deep_power;
+        self.absorbed_power += other.absorbed_power;
+        self.reflected_power += other.reflected_power;
+    }
+
+    /// Adds what one path lost on its way.
+    #[inline(always)]
+    pub(super) fn lost(&mut self, losses: &Losses) {
+        self.absorbed_power += losses.absorbed.as_dvec3();
+        self.reflected_power += losses.reflected.as_dvec3();
+    }
+}
