@@ -1,23 +1,69 @@
-//! What a specular surface does to a photon: at a refractive interface, Snell refraction about
-//! the element's flat or interpolated normal, Fresnel transmittance, the medium's transmittance
-//! on entering, total internal reflection past the critical angle; at a conductor, mirror
-//! reflection scaled by its Fresnel reflectance. Every path (photons, beams, the memoised first
+//! What a specular surface does to a photon. At a refractive interface: Snell refraction about
+//! the element's flat or interpolated normal between the medium the photon is in and the one
+//! beyond (at the photon's wavelength in a dispersive trace), Fresnel transmittance, the
+//! medium's transmittance on entering, total internal reflection past the critical angle, and
+//! the power each takes. At a conductor: mirror reflection scaled by its Fresnel reflectance. Every path (photons, beams, the memoised first
 //! event of a directional light) takes its events from here.
 
 use glam::Vec3;
 use rayon::prelude::*;
 
 use super::intersect::Hit;
+use super::medium::Media;
 use super::optics::{Refraction, fresnel_transmittance, reflect, refract};
 use super::options::{Normals, TraceOptions};
 use crate::Rgb;
 use crate::scene::{Conductor, EmissionGrid, Material, Object, ObjectId, Refractive, Scene};
 
-/// What the refractive `hit` of `object` (of `medium`) does to a photon of `wavelength` (nm,
-/// for a band of a dispersive trace) travelling along `incident` with `power`: its new
-/// direction, `power` scaled by the Fresnel transmittance and, on entering, by the medium's
-/// transmittance (unchanged by a total internal reflection). An element's own index overrides
-/// the medium's at every wavelength.
+/// What a refractive interface does to a path: its new direction, the Fresnel transmittance it
+/// keeps, and how it crossed (for the medium stack and the transmittance colour).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Event {
+    /// The new unit direction.
+    pub(crate) direction: Vec3,
+    /// The fraction of power transmitted (1 without Fresnel, and for a total internal
+    /// reflection).
+    fresnel: f32,
+    /// The path met the element's front (`incident . flat normal < 0`).
+    pub(crate) entering: bool,
+    /// The path went through (not totally reflected).
+    pub(crate) transmitted: bool,
+    /// The element's index (its override or its object's).
+    pub(crate) ior: f32,
+}
+
+impl Event {
+    /// Scales `power` by the event's Fresnel transmittance and, on entering, by the medium's
+    /// transmittance colour, adding what the first takes to `losses.reflected` and what the
+    /// second takes to `losses.absorbed`.
+    #[inline(always)]
+    pub(crate) fn apply(&self, medium: &Refractive, power: &mut Rgb, losses: &mut Losses) {
+        if self.fresnel != 1.0 {
+            let before = *power;
+            *power *= self.fresnel;
+            losses.reflected += before - *power;
+        }
+        if self.entering && self.transmitted {
+            let before = *power;
+            *power *= medium.transmittance();
+            losses.absorbed += before - *power;
+        }
+    }
+}
+
+/// What a path lost on its way, W per channel: the power Fresnel reflected at its refractions
+/// (not traced), and the power absorbed (the transmittance colours, Beer-Lambert).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Losses {
+    pub(crate) reflected: Rgb,
+    pub(crate) absorbed: Rgb,
+}
+
+/// What the refractive `hit` of `object` (of `medium`) does to a path of `wavelength` (nm, for
+/// a band of a dispersive trace) travelling along `incident` inside `media`: Snell refraction
+/// from the medium it is in into the one beyond the interface ([`Media::beyond`]), with the
+/// Fresnel transmittance, or a total internal reflection. An element's own index overrides its
+/// medium's at every wavelength.
 #[inline]
 pub(crate) fn interface(
     object: &Object,
@@ -26,15 +72,20 @@ pub(crate) fn interface(
     medium: &Refractive,
     wavelength: Option<f32>,
     options: &TraceOptions,
-    power: &mut Rgb,
-) -> Vec3 {
+    media: &Media,
+) -> Event {
     let element = &object.elements()[hit.element as usize];
     let ior = element
         .ior_override()
         .unwrap_or_else(|| medium.ior_at(wavelength));
     let flat = element.normal();
     let entering = incident.dot(flat) < 0.0;
-    let (n1, n2) = if entering { (1.0, ior) } else { (ior, 1.0) };
+    let beyond = media.beyond(hit.object, entering);
+    let (n1, n2) = if entering {
+        (beyond, ior)
+    } else {
+        (ior, beyond)
+    };
     let event = match options.normals {
         Normals::Flat => refract(incident, flat, n1, n2),
         Normals::Interpolated => {
@@ -52,43 +103,31 @@ pub(crate) fn interface(
             direction,
             cos_incident,
             cos_transmitted,
-        } => {
-            if options.fresnel {
-                *power *= fresnel_transmittance(cos_incident, cos_transmitted, n1, n2);
-            }
-            if entering {
-                *power *= medium.transmittance();
-            }
-            direction
-        }
-        Refraction::TotalInternalReflection { reflected } => reflected,
+        } => Event {
+            direction,
+            fresnel: if options.fresnel {
+                fresnel_transmittance(cos_incident, cos_transmitted, n1, n2)
+            } else {
+                1.0
+            },
+            entering,
+            transmitted: true,
+            ior,
+        },
+        Refraction::TotalInternalReflection { reflected } => Event {
+            direction: reflected,
+            fresnel: 1.0,
+            entering,
+            transmitted: false,
+            ior,
+        },
     }
 }
 
-/// What the specular `hit` of `object` does to a photon of `wavelength` travelling along
-/// `incident` with `power`: [`interface`] for a refractive object, [`mirror`] for a conductor;
-/// `None` for a receiver.
-#[inline]
-pub(crate) fn specular_event(
-    object: &Object,
-    hit: Hit,
-    incident: Vec3,
-    wavelength: Option<f32>,
-    options: &TraceOptions,
-    power: &mut Rgb,
-) -> Option<Vec3> {
-    match object.material() {
-        Material::Refractive(medium) => Some(interface(
-            object, hit, incident, medium, wavelength, options, power,
-        )),
-        Material::Conductor(metal) => Some(mirror(object, hit, incident, metal, options, power)),
-        _ => None,
-    }
-}
-
-/// What the conductor `hit` of `object` (of `metal`) does to a photon travelling along
-/// `incident` with `power`: its mirror direction about the element's flat or interpolated
-/// normal, `power` scaled by the conductor's Fresnel reflectance per channel.
+/// What the conductor `hit` of `object` (of `metal`) does to a path travelling along
+/// `incident` inside `media`: its mirror direction about the element's flat or interpolated
+/// normal (the flat one where the interpolated one would send it on through the plane), and the
+/// conductor's Fresnel reflectance per channel from the medium the path is in.
 #[inline]
 pub(crate) fn mirror(
     object: &Object,
@@ -96,14 +135,13 @@ pub(crate) fn mirror(
     incident: Vec3,
     metal: &Conductor,
     options: &TraceOptions,
-    power: &mut Rgb,
-) -> Vec3 {
+    media: &Media,
+) -> (Vec3, Rgb) {
     let flat = object.elements()[hit.element as usize].normal();
     let normal = match options.normals {
         Normals::Flat => flat,
         Normals::Interpolated => {
             let smooth = object.interpolated_normal(hit.element as usize, hit.position);
-            // A shading normal that would send the photon on through the plane is not used.
             if reflect(incident, smooth).dot(flat) * incident.dot(flat) < 0.0 {
                 smooth
             } else {
@@ -111,8 +149,34 @@ pub(crate) fn mirror(
             }
         }
     };
-    *power *= metal.reflectance(incident.dot(normal).abs());
-    reflect(incident, normal)
+    let outside = media.top().map_or(1.0, |(_, ior)| ior);
+    let reflectance = metal.reflectance_from(incident.dot(normal).abs(), outside);
+    (reflect(incident, normal), reflectance)
+}
+
+/// The direction a path of `wavelength` leaves the specular `hit` of `object` along, its media
+/// updated as the path loop updates them (power is not followed): for carrying a ray along a
+/// known path. `None` for a receiver.
+#[inline]
+pub(crate) fn redirect(
+    object: &Object,
+    hit: Hit,
+    incident: Vec3,
+    wavelength: Option<f32>,
+    options: &TraceOptions,
+    media: &mut Media,
+) -> Option<Vec3> {
+    match object.material() {
+        Material::Refractive(medium) => {
+            let event = interface(object, hit, incident, medium, wavelength, options, media);
+            if event.transmitted {
+                media.cross(hit.object, event.ior, event.entering);
+            }
+            Some(event.direction)
+        }
+        Material::Conductor(metal) => Some(mirror(object, hit, incident, metal, options, media).0),
+        _ => None,
+    }
 }
 
 /// `true` if `event` at a plane of normal `flat` sends a transmitted photon on through the plane
@@ -126,16 +190,16 @@ fn crosses_as_it_should(event: &Refraction, incident: Vec3, flat: Vec3) -> bool 
 }
 
 /// The first event of every photon of one directional emission grid, per refractive element:
-/// the grid's photons all arrive along one direction with one power, and with flat normals the
-/// hit's position does not enter [`interface`], so each element's event is computed once, by
-/// [`interface`] itself, and read back with the same bits. It serves whatever structure finds
-/// the hits.
+/// the grid's photons all arrive along one direction from air, and with flat normals the hit's
+/// position does not enter [`interface`], so each element's event is computed once, by
+/// [`interface`] itself, and read back with the same bits (its power applied by
+/// [`Event::apply`], as for any event). It serves whatever structure finds the hits.
 #[derive(Debug)]
 pub(crate) struct FirstEvents {
     /// Per object, where its elements' events start in `events` (`u32::MAX` for a receiver).
     starts: Vec<u32>,
-    /// The new direction and power, per refractive element.
-    events: Vec<(Vec3, Rgb)>,
+    /// The event, per refractive element.
+    events: Vec<Event>,
 }
 
 impl FirstEvents {
@@ -149,14 +213,13 @@ impl FirstEvents {
             return None;
         }
         let incident = grid.parallel_direction()?;
-        let photon_power = grid.photon_power()?;
         let mut starts = Vec::with_capacity(scene.objects().len());
         let mut events = Vec::new();
         for (o, object) in scene.objects().iter().enumerate() {
-            if !object.material().is_specular() {
+            let Material::Refractive(medium) = object.material() else {
                 starts.push(u32::MAX);
                 continue;
-            }
+            };
             starts.push(u32::try_from(events.len()).ok()?);
             let n = object.elements().len();
             events.par_extend((0..n).into_par_iter().with_min_len(1024).map(|e| {
@@ -166,26 +229,24 @@ impl FirstEvents {
                     object: ObjectId(o as u32),
                     element: e as u32,
                 };
-                let mut power = photon_power;
-                let direction = specular_event(
+                let wavelength = grid.wavelength();
+                interface(
                     object,
                     hit,
                     incident,
-                    grid.wavelength(),
+                    medium,
+                    wavelength,
                     options,
-                    &mut power,
+                    &Media::air(),
                 )
-                .unwrap_or(incident);
-                (direction, power)
             }));
         }
         Some(Self { starts, events })
     }
 
-    /// The direction and power of a photon of the grid after its first hit, `hit` (`None` for a
-    /// receiver's).
+    /// The event of a photon of the grid at its first hit, `hit` (`None` for a receiver's).
     #[inline]
-    pub(crate) fn get(&self, hit: &Hit) -> Option<(Vec3, Rgb)> {
+    pub(crate) fn get(&self, hit: &Hit) -> Option<Event> {
         let start = self.starts[hit.object.index()];
         (start != u32::MAX).then(|| self.events[start as usize + hit.element as usize])
     }

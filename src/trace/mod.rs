@@ -10,6 +10,7 @@ mod emission;
 mod grid;
 mod interface;
 mod intersect;
+mod medium;
 mod offset;
 mod onward;
 mod optics;
@@ -17,6 +18,7 @@ mod options;
 mod packed;
 mod path;
 mod query;
+mod stats;
 mod structures;
 #[cfg(test)]
 mod tests;
@@ -32,6 +34,7 @@ pub(crate) use intersect::{BruteForce, Hit, Ray, RaySpace};
 pub(crate) use intersect::{Intersector, intersect_element, intersect_element_watertight};
 pub use optics::{Refraction, fresnel_transmittance, reflect, refract};
 pub use options::{Acceleration, Normals, TraceOptions};
+pub use stats::TraceStats;
 pub(crate) use two_level::TwoLevel;
 
 /// The structures behind [`trace_photons`], for the crate's benchmarks and figures (the
@@ -57,8 +60,10 @@ use crate::geometry::reserve_in_steps;
 use crate::progress::Progress;
 use crate::scene::{EmissionGrid, ObjectId, Scene};
 use emission::light_grids;
+use interface::Losses;
 use path::{Fate, FirstRay, Structures};
 use query::Accelerator;
+use stats::Counts;
 use structures::{GridWork, SceneLayer, runs};
 
 /// A photon stored on a receiver.
@@ -75,46 +80,6 @@ pub struct Photon {
     pub object: ObjectId,
     /// The element of that receiver.
     pub element: u32,
-}
-
-/// What became of the photons of a [`trace_photons`] run.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-#[non_exhaustive]
-pub struct TraceStats {
-    /// Rays emitted by all lights.
-    pub emitted: usize,
-    /// Photons stored on receivers.
-    pub stored: usize,
-    /// Total power emitted, W per channel.
-    pub emitted_power: Rgb,
-    /// Total power stored on receivers, W per channel.
-    pub stored_power: Rgb,
-    /// Rays that hit a receiver before any specular event (direct light, not a caustic).
-    pub direct: usize,
-    /// Photons that left the scene.
-    pub escaped: usize,
-    /// Photons dropped after [`TraceOptions::max_depth`] specular events.
-    pub too_deep: usize,
-    /// Photons whose power fell to zero (a black transmittance, grazing incidence).
-    pub absorbed: usize,
-}
-
-/// Counts of the photons not stored.
-#[derive(Default)]
-struct Counts {
-    direct: usize,
-    escaped: usize,
-    too_deep: usize,
-    absorbed: usize,
-}
-
-impl Counts {
-    fn add(&mut self, other: &Self) {
-        self.direct += other.direct;
-        self.escaped += other.escaped;
-        self.too_deep += other.too_deep;
-        self.absorbed += other.absorbed;
-    }
 }
 
 /// What [`trace_photons`] returns: the photons stored on receivers, in emission order, and what
@@ -163,20 +128,29 @@ impl From<PhotonTrace> for Vec<Photon> {
 /// Traces photons from every light of `scene`, returning the photons stored on receivers (in
 /// emission order) and what became of the others.
 ///
-/// Each light sends a grid of rays over each refractive object's bounds as it sees them (a cell
+/// Each light sends a grid of rays over each specular object's bounds as it sees them (a cell
 /// per photon, as square as the footprint allows), one grid for objects whose footprints
 /// overlap, so no ray is spent on the gaps between objects apart: a directional light's
 /// parallel rays from a plane across it (a grid per direction of a sun's disc), a point or spot
 /// light's rays from its position over each face of the cube of directions around it that sees
 /// the object, each carrying the intensity times its cell's solid angle. A ray that hits a
-/// refractive
-/// element is refracted by Snell's law (entering when it meets the element's front, the side its
-/// normal points to, from air of index 1, and leaving into air otherwise), its power scaled by
-/// the Fresnel transmittance and, on entering, by the object's transmittance colour; past the
-/// critical angle it is totally reflected instead. It goes on through as many interfaces as it
-/// meets, up to [`TraceOptions::max_depth`]. It is stored where it lands on a receiver after at
-/// least one specular event (the paper's caustic photons) and stops there; direct hits on a
-/// receiver are not stored. The power Fresnel reflects at a transmitting interface is not traced.
+/// refractive element is refracted by Snell's law (entering when it meets the element's front,
+/// the side its normal points to, leaving otherwise), its power scaled by the Fresnel
+/// transmittance and, on entering, by the object's transmittance colour; past the critical
+/// angle it is totally reflected instead. Each ray knows the refractive objects it is inside,
+/// innermost last (up to eight at once): it enters an object from the medium it is in (air, of
+/// index 1, outside everything) and leaves it into the medium around it, so glass inside water
+/// refracts by the pair's indices. Inside an object of [`Refractive::with_absorption`] its power
+/// falls by `exp(-sigma d)` over each distance `d` it travels there (Beer-Lambert). A ray that
+/// hits a conductor (a mirror, a metal) is reflected, its power scaled by the conductor's
+/// reflectance per channel. It goes on through as many events as it meets, up to
+/// [`TraceOptions::max_depth`]. It is stored where it lands on a receiver after at least one
+/// specular event (the paper's caustic photons) and stops there; direct hits on a receiver are
+/// not stored. The power Fresnel reflects at a transmitting interface is not traced;
+/// [`TraceStats`] counts it, with the power of every other fate, so that they add up to the
+/// power emitted.
+///
+/// [`Refractive::with_absorption`]: crate::scene::Refractive::with_absorption
 ///
 /// A scene with no refractive object (or none the light sees) gives no photons.
 ///
@@ -208,6 +182,7 @@ fn trace(
         return Ok(PhotonTrace { photons, stats });
     };
     let mut emitted_power = glam::DVec3::ZERO;
+    let mut fates = Counts::default();
     let mut layer = SceneLayer::default();
     for (run, single) in runs(scene, options, &grids) {
         if let Some(p) = progress {
@@ -229,12 +204,18 @@ fn trace(
             stats.emitted += grid.lit();
             emitted_power += grid.total_power();
         }
-        stats.direct += counts.direct;
-        stats.escaped += counts.escaped;
-        stats.too_deep += counts.too_deep;
-        stats.absorbed += counts.absorbed;
+        fates.add(&counts);
     }
     photons.shrink_to_fit();
+    stats.direct = fates.direct;
+    stats.escaped = fates.escaped;
+    stats.too_deep = fates.too_deep;
+    stats.absorbed = fates.absorbed;
+    stats.direct_power = fates.direct_power.as_vec3();
+    stats.escaped_power = fates.escaped_power.as_vec3();
+    stats.too_deep_power = fates.too_deep_power.as_vec3();
+    stats.absorbed_power = fates.absorbed_power.as_vec3();
+    stats.reflected_power = fates.reflected_power.as_vec3();
     stats.emitted_power = emitted_power.as_vec3();
     stats.stored = photons.len();
     // Summed in f64: a float sum of millions of equal f32 powers drifts by percents.
@@ -342,11 +323,32 @@ fn trace_grids<I: Accelerator>(
                 grid_coordinates: ab,
                 wavelength: grid.wavelength(),
             };
-            match path::follow(scene, structures, options, ray, first, power, &mut ()) {
+            let mut losses = Losses::default();
+            let fate = path::follow(
+                scene,
+                structures,
+                options,
+                ray,
+                first,
+                power,
+                &mut losses,
+                &mut (),
+            );
+            counts.lost(&losses);
+            match fate {
                 Fate::Stored(p) => stored.push(p),
-                Fate::Direct => counts.direct += 1,
-                Fate::Escaped => counts.escaped += 1,
-                Fate::TooDeep => counts.too_deep += 1,
+                Fate::Direct(p) => {
+                    counts.direct += 1;
+                    counts.direct_power += p.as_dvec3();
+                }
+                Fate::Escaped(p) => {
+                    counts.escaped += 1;
+                    counts.escaped_power += p.as_dvec3();
+                }
+                Fate::TooDeep(p) => {
+                    counts.too_deep += 1;
+                    counts.too_deep_power += p.as_dvec3();
+                }
                 Fate::Absorbed => counts.absorbed += 1,
             }
         }
@@ -360,7 +362,7 @@ fn trace_grids<I: Accelerator>(
         next: 0,
         waiting: std::collections::BTreeMap::new(),
         rays_left: grids.iter().map(|(grid, _)| grid.len()).sum(),
-        counts: Counts::default(),
+        counts: vec![Counts::default(); blocks.len()],
         error: None,
     });
     let handed = std::sync::atomic::AtomicUsize::new(0);
@@ -389,7 +391,7 @@ fn trace_grids<I: Accelerator>(
                 .lock()
                 .expect("no tracing thread panics holding the lock");
             let j = &mut *guard;
-            j.counts.add(&counts);
+            j.counts[b] = counts;
             if b == j.next {
                 j.append(&stored, rays);
                 while let Some((waiting, rays)) = j.waiting.remove(&{ j.next }) {
@@ -413,7 +415,12 @@ fn trace_grids<I: Accelerator>(
         Some(e) => Err(e),
         None => {
             debug_assert!(j.next == blocks.len() && j.waiting.is_empty());
-            Ok(j.counts)
+            // In block order: the powers' sums are the same bits at any thread count.
+            let mut counts = Counts::default();
+            for block in &j.counts {
+                counts.add(block);
+            }
+            Ok(counts)
         }
     }
 }
@@ -427,7 +434,8 @@ struct Joined<'a> {
     waiting: std::collections::BTreeMap<usize, (Vec<Photon>, usize)>,
     /// The rays of the blocks not appended yet.
     rays_left: usize,
-    counts: Counts,
+    /// Each block's counts, by index.
+    counts: Vec<Counts>,
     error: Option<crate::Error>,
 }
 
