@@ -8,7 +8,7 @@ use caustics::bake::{BakeOptions, bake_texture};
 use caustics::photon_map::PhotonMap;
 use caustics::scene::{
     Conductor, DirectionalLight, Dispersion, Material, Object, ObjectId, Refractive, Scene,
-    surfaces,
+    SpotLight, surfaces,
 };
 use caustics::trace::{Normals, TraceOptions, trace_beams, trace_photons};
 use glam::{Vec2, Vec3};
@@ -41,7 +41,144 @@ pub fn cylinder(
 /// Adds the figures of lights and materials to `figs`.
 pub fn figures(p: &Preset, out: &Path, figs: &mut Vec<Figure>) -> caustics::Result<()> {
     gold_ring(p, out, figs)?;
-    prism(p, out, figs)
+    prism(p, out, figs)?;
+    glass_of_water(p, out, figs)
+}
+
+/// A mesh being built: positions, their normals, polygons.
+#[derive(Default)]
+struct Mesh {
+    positions: Vec<Vec3>,
+    normals: Vec<Vec3>,
+    faces: Vec<Vec<u32>>,
+}
+
+impl Mesh {
+    fn vertex(&mut self, p: Vec3, n: Vec3) -> u32 {
+        self.positions.push(p);
+        self.normals.push(n);
+        (self.positions.len() - 1) as u32
+    }
+
+    /// A cylinder's wall of radius `r` from `z0` to `z1`, facing out (`out`) or in, with the
+    /// smooth cylinder's normals.
+    fn wall(&mut self, segments: u32, r: f32, z0: f32, z1: f32, out: bool) {
+        let start = self.positions.len() as u32;
+        for k in 0..segments {
+            let a = k as f32 / segments as f32 * std::f32::consts::TAU;
+            let radial = Vec3::new(a.cos(), a.sin(), 0.0);
+            let n = if out { radial } else { -radial };
+            self.vertex(radial * r + Vec3::Z * z0, n);
+            self.vertex(radial * r + Vec3::Z * z1, n);
+        }
+        for k in 0..segments {
+            let (a, b) = (start + 2 * k, start + 2 * ((k + 1) % segments));
+            self.faces.push(if out {
+                vec![a, b, b + 1, a + 1]
+            } else {
+                vec![a, a + 1, b + 1, b]
+            });
+        }
+    }
+
+    /// A flat ring between radii `r0 < r1` (a disc for `r0 = 0`) at height `z`, facing up or
+    /// down.
+    fn ring(&mut self, segments: u32, r0: f32, r1: f32, z: f32, up: bool) {
+        let n = if up { Vec3::Z } else { Vec3::NEG_Z };
+        let at = |r: f32, k: u32| {
+            let a = k as f32 / segments as f32 * std::f32::consts::TAU;
+            Vec3::new(r * a.cos(), r * a.sin(), z)
+        };
+        if r0 == 0.0 {
+            let mut face: Vec<u32> = (0..segments).map(|k| self.vertex(at(r1, k), n)).collect();
+            if !up {
+                face.reverse();
+            }
+            self.faces.push(face);
+            return;
+        }
+        let start = self.positions.len() as u32;
+        for k in 0..segments {
+            self.vertex(at(r0, k), n);
+            self.vertex(at(r1, k), n);
+        }
+        for k in 0..segments {
+            let (a, b) = (start + 2 * k, start + 2 * ((k + 1) % segments));
+            self.faces.push(if up {
+                vec![a, a + 1, b + 1, b]
+            } else {
+                vec![a, b, b + 1, a + 1]
+            });
+        }
+    }
+
+    fn object(self, material: Material) -> caustics::Result<Object> {
+        Object::new(self.positions, self.faces, material)?.with_normals(self.normals)
+    }
+}
+
+/// A glass of water on a table under a spot light: the glass a closed thick-walled cup, the
+/// water a column filling it (reaching a hair into the glass, so that no film of air is left
+/// between them: a path is in the medium it entered last).
+fn glass_of_water(p: &Preset, out: &Path, figs: &mut Vec<Figure>) -> caustics::Result<()> {
+    let t = Instant::now();
+    let (segments, outer, inner, height, bottom, level) = (96, 0.04, 0.036, 0.12, 0.008, 0.09);
+    let mut cup = Mesh::default();
+    cup.wall(segments, outer, 0.0, height, true);
+    cup.ring(segments, inner, outer, height, true);
+    cup.wall(segments, inner, bottom, height, false);
+    cup.ring(segments, 0.0, inner, bottom, true);
+    cup.ring(segments, 0.0, outer, 0.0, false);
+    let overlap = 1e-4;
+    let mut water = Mesh::default();
+    water.wall(segments, inner + overlap, bottom - overlap, level, true);
+    water.ring(segments, 0.0, inner + overlap, level, true);
+    water.ring(segments, 0.0, inner + overlap, bottom - overlap, false);
+    let mut scene = Scene::new();
+    scene.add_object(cup.object(Material::refractive(1.5)?)?);
+    scene.add_object(water.object(Material::refractive(1.33)?)?);
+    let half = 0.25;
+    let table = scene.add_object(surfaces::rectangle(
+        Vec2::new(-0.5 * half, -half),
+        Vec2::new(1.5 * half, half),
+        0.0,
+        Material::receiver(),
+    )?);
+    let lamp = Vec3::new(-0.25, 0.0, 0.35);
+    scene.add_light(SpotLight::new(
+        lamp,
+        Vec3::new(0.0, 0.0, 0.05) - lamp,
+        Vec3::splat(20.0),
+        0.12,
+        0.2,
+    )?);
+    let options = TraceOptions::default()
+        .photons(p.photons)
+        .normals(Normals::Interpolated);
+    let map = PhotonMap::build(trace_photons(&scene, &options)?.photons)?;
+    let tex = bake_texture(
+        &scene,
+        table,
+        &map,
+        &BakeOptions::default().resolution(p.size, p.size),
+    )?;
+    let file = "glass_of_water.png";
+    save(&tex, out, file, 0.5 / tex.mean().max_element())?;
+    figs.push(Figure {
+        file: file.into(),
+        title: "A glass of water",
+        paper: "(beyond the paper: a spot light, nested media)",
+        params: format!(
+            "a glass (index 1.5, 8 cm across, 4 mm walls, 8 mm base, {segments} facets with the smooth cylinder's normals) three quarters full of water (index 1.33), on a table, under a spot light 35 cm up and 25 cm to the side (20 W/sr, full to 0.12 rad, none past 0.2 rad); {} photons, the table's {:.2} m x {:.2} m at {} x {} texels, k-NN",
+            p.photons,
+            2.0 * half,
+            2.0 * half,
+            p.size,
+            p.size
+        ),
+        ms: ms(t),
+    });
+    Ok(())
 }
 
 /// An equilateral prism, its cross-section in the x-z plane turned by `turn` radians about its
