@@ -53,5 +53,9 @@ fuzz_target!(|input: Input| {
         // Energy is never created.
         let stored: f64 = photons.iter().map(|p| f64::from(p.power.x)).sum();
         assert!(stored <= f64::from(stats.emitted_power.x) * (1.0 + 1e-4) + 1e-30);
+        // Every fate's power adds up to the power emitted.
+        let emitted = stats.emitted_power.as_dvec3();
+        let accounted = stats.accounted_power().as_dvec3();
+        assert!(((accounted - emitted).abs() - emitted * 1e-4).max_element() <= 1e-30, "{stats:?}");
     }
 });
