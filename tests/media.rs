@@ -146,6 +146,44 @@ fn a_floor_under_open_water_gets_the_water_column_absorbed() {
     assert_close(beams(&scene) / beams(&clear), want, 1e-4, "beams");
 }
 
+/// A tall narrow glass box lit from the side of its top: the photons that enter by the top are
+/// totally reflected by the side walls on their way down, and a mirror keeps the vertical speed,
+/// so each travels `h / cos t` inside and keeps `exp(-sigma h / cos t)`, reflections and all.
+#[test]
+fn segments_after_total_internal_reflection_are_absorbed() {
+    let sigma = Vec3::new(0.3, 0.6, 0.9);
+    let (h, angle) = (2.0f32, 40f32.to_radians());
+    let mut scene = Scene::new();
+    scene.add_object(cuboid(
+        Vec3::new(-0.25, -1.0, 1.0),
+        Vec3::new(0.25, 1.0, 1.0 + h),
+        medium(1.5, Vec3::ONE, sigma),
+    ));
+    floor(&mut scene, 0.0, 4.0);
+    let light = Vec3::new(angle.sin(), 0.0, -angle.cos());
+    scene.add_light(DirectionalLight::new(light, Vec3::splat(1000.0)).unwrap());
+    let traced = trace_photons(
+        &scene,
+        &TraceOptions::default().photons(60_000).fresnel(false),
+    )
+    .unwrap();
+    let emitted = traced.stats.emitted_power / traced.stats.emitted as f32;
+    let cos_t = (1.0 - (angle.sin() / 1.5).powi(2)).sqrt();
+    let want = (-sigma.as_dvec3() * f64::from(h / cos_t)).exp();
+    // Going back against the light: reflected by a side wall (light entering by the side wall
+    // leaves by the far one, or by the bottom, still going with the light).
+    let reflected: Vec<_> = traced
+        .photons
+        .iter()
+        .filter(|p| p.direction.x < 0.0)
+        .collect();
+    assert!(reflected.len() > 500, "{} reflected", reflected.len());
+    for p in reflected {
+        let kept = p.power.as_dvec3() / emitted.as_dvec3();
+        assert_close(kept, want, 1e-5, "after a total internal reflection");
+    }
+}
+
 /// An icosphere: an icosahedron subdivided `levels` times, of radius `r` about `centre`, its
 /// faces wound outwards.
 fn icosphere(levels: u32, centre: Vec3, r: f32, material: Material) -> Object {
