@@ -42,9 +42,11 @@ impl Event {
             *power *= self.fresnel;
             losses.reflected += before - *power;
         }
-        if self.entering && self.transmitted {
+        // A white transmittance (the default) leaves the power as it is.
+        let transmittance = medium.transmittance();
+        if self.entering && self.transmitted && transmittance != Rgb::ONE {
             let before = *power;
-            *power *= medium.transmittance();
+            *power *= transmittance;
             losses.absorbed += before - *power;
         }
     }

@@ -25,18 +25,21 @@ use crate::scene::{Material, ObjectId, Scene};
 pub(crate) const MAX_NESTING: usize = 8;
 
 /// The refractive objects a ray is inside, innermost last, each with the index it was entered
-/// by.
+/// by, and which of them absorb (bit `i` for entry `i`, so that a segment in a clear medium
+/// looks nothing up).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Media {
     len: u8,
+    absorbing: u32,
     inside: [(ObjectId, f32); MAX_NESTING],
 }
 
-/// Equal stacks hold the same objects with the same indices (the slots past the top are not
-/// looked at).
+/// Equal stacks hold the same objects with the same indices and absorption (the slots past the
+/// top are not looked at).
 impl PartialEq for Media {
     fn eq(&self, other: &Self) -> bool {
-        self.inside[..self.len as usize] == other.inside[..other.len as usize]
+        self.absorbing == other.absorbing
+            && self.inside[..self.len as usize] == other.inside[..other.len as usize]
     }
 }
 
@@ -47,6 +50,7 @@ impl Media {
         // Zeros (the slots are never read past `len`): the cheapest start for every path.
         Self {
             len: 0,
+            absorbing: 0,
             inside: [(ObjectId(0), 0.0); MAX_NESTING],
         }
     }
@@ -72,18 +76,28 @@ impl Media {
         }
     }
 
-    /// The stack after crossing an interface of `object` (entered by index `ior` when
-    /// `entering`): pushed on entering, removed from wherever it is on leaving.
+    /// `true` if the medium the ray travels in absorbs.
     #[inline]
-    pub(crate) fn cross(&mut self, object: ObjectId, ior: f32, entering: bool) {
+    fn absorbs(&self) -> bool {
+        self.len > 0 && (self.absorbing >> (self.len - 1)) & 1 != 0
+    }
+
+    /// The stack after crossing an interface of `object` (entered by index `ior` when
+    /// `entering`, `absorbing` if its medium absorbs): pushed on entering, removed from wherever
+    /// it is on leaving.
+    #[inline]
+    pub(crate) fn cross(&mut self, object: ObjectId, ior: f32, absorbing: bool, entering: bool) {
         let n = self.len as usize;
         if entering {
             if n < MAX_NESTING {
                 self.inside[n] = (object, ior);
+                self.absorbing |= u32::from(absorbing) << n;
                 self.len += 1;
             }
         } else if let Some(i) = self.inside[..n].iter().rposition(|&(o, _)| o == object) {
             self.inside.copy_within(i + 1..n, i);
+            let below = self.absorbing & ((1 << i) - 1);
+            self.absorbing = below | ((self.absorbing >> (i + 1)) << i);
             self.len -= 1;
         }
     }
@@ -94,6 +108,9 @@ impl Media {
 /// absorption), so that the power is not multiplied at all.
 #[inline]
 pub(crate) fn kept(scene: &Scene, media: &Media, distance: f32) -> Option<Rgb> {
+    if !media.absorbs() {
+        return None;
+    }
     let (object, _) = media.top()?;
     let Material::Refractive(medium) = scene.objects()[object.index()].material() else {
         return None;
@@ -122,15 +139,15 @@ mod tests {
     fn nested_objects_are_entered_and_left_in_turn() {
         let mut m = Media::air();
         assert_eq!(m.beyond(A, true), 1.0);
-        m.cross(A, 1.33, true);
+        m.cross(A, 1.33, false, true);
         assert_eq!(m.top(), Some((A, 1.33)));
         assert_eq!(m.beyond(B, true), 1.33);
-        m.cross(B, 1.5, true);
+        m.cross(B, 1.5, false, true);
         assert_eq!(m.beyond(B, false), 1.33);
-        m.cross(B, 1.5, false);
+        m.cross(B, 1.5, false, false);
         assert_eq!(m.top(), Some((A, 1.33)));
         assert_eq!(m.beyond(A, false), 1.0);
-        m.cross(A, 1.33, false);
+        m.cross(A, 1.33, false, false);
         assert_eq!(m, Media::air());
     }
 
@@ -138,37 +155,59 @@ mod tests {
     fn an_object_not_on_the_stack_is_left_into_the_top() {
         let mut m = Media::air();
         assert_eq!(m.beyond(A, false), 1.0);
-        m.cross(A, 1.33, false);
+        m.cross(A, 1.33, false, false);
         assert_eq!(m, Media::air());
-        m.cross(A, 1.33, true);
+        m.cross(A, 1.33, false, true);
         assert_eq!(m.beyond(B, false), 1.33);
-        m.cross(B, 1.5, false);
+        m.cross(B, 1.5, false, false);
         assert_eq!(m.top(), Some((A, 1.33)));
     }
 
     #[test]
     fn an_object_below_the_top_is_removed_from_where_it_is() {
         let mut m = Media::air();
-        m.cross(A, 1.33, true);
-        m.cross(B, 1.5, true);
+        m.cross(A, 1.33, false, true);
+        m.cross(B, 1.5, false, true);
         // Overlapping objects: leaving A while in B keeps the ray in B.
         assert_eq!(m.beyond(A, false), 1.5);
-        m.cross(A, 1.33, false);
+        m.cross(A, 1.33, false, false);
         assert_eq!(m.top(), Some((B, 1.5)));
         assert_eq!(m.beyond(B, false), 1.0);
+    }
+
+    #[test]
+    fn the_absorbing_media_follow_their_objects() {
+        let mut m = Media::air();
+        assert!(!m.absorbs());
+        m.cross(A, 1.33, true, true);
+        assert!(m.absorbs());
+        m.cross(B, 1.5, false, true);
+        assert!(!m.absorbs());
+        m.cross(ObjectId(7), 1.2, true, true);
+        assert!(m.absorbs());
+        // B removed from the middle: the entries above it move down, with their bits.
+        m.cross(B, 1.5, false, false);
+        assert_eq!(m.top(), Some((ObjectId(7), 1.2)));
+        assert!(m.absorbs());
+        m.cross(ObjectId(7), 1.2, true, false);
+        assert_eq!(m.top(), Some((A, 1.33)));
+        assert!(m.absorbs());
+        m.cross(A, 1.33, true, false);
+        assert!(!m.absorbs());
+        assert_eq!(m, Media::air());
     }
 
     #[test]
     fn past_the_limit_deeper_objects_are_not_recorded() {
         let mut m = Media::air();
         for i in 0..MAX_NESTING as u32 {
-            m.cross(ObjectId(i), 1.0 + i as f32, true);
+            m.cross(ObjectId(i), 1.0 + i as f32, false, true);
         }
         let full = m;
-        m.cross(ObjectId(99), 9.0, true);
+        m.cross(ObjectId(99), 9.0, false, true);
         assert_eq!(m, full);
         assert_eq!(m.beyond(ObjectId(99), false), MAX_NESTING as f32);
-        m.cross(ObjectId(99), 9.0, false);
+        m.cross(ObjectId(99), 9.0, false, false);
         assert_eq!(m, full);
     }
 }

@@ -186,7 +186,8 @@ pub(crate) fn follow<I: Accelerator, O: Observer>(
                     return Fate::Absorbed;
                 }
                 if event.transmitted {
-                    media.cross(hit.object, event.ior, event.entering);
+                    let absorbing = medium.absorption() != Rgb::ZERO;
+                    media.cross(hit.object, event.ior, absorbing, event.entering);
                 }
                 ray = leaving_ray(&hit, element, &ray, event.direction);
                 skip = Some((hit.object, hit.element));

@@ -230,7 +230,8 @@ impl<I: Accelerator> Tracer<'_, I> {
             };
             let event = interface(o, at, direction, medium, self.options, &media);
             if event.transmitted {
-                media.cross(hit.object, event.ior, event.entering);
+                let absorbing = medium.absorption() != Vec3::ZERO;
+                media.cross(hit.object, event.ior, absorbing, event.entering);
             }
             direction = event.direction;
             origin = position;
