@@ -43,9 +43,11 @@ impl Event {
             *power *= self.fresnel;
             losses.reflected += before - *power;
         }
-        if self.entering && self.transmitted {
+        // A white transmittance (the default) leaves the power as it is.
+        let transmittance = medium.transmittance();
+        if self.entering && self.transmitted && transmittance != Rgb::ONE {
             let before = *power;
-            *power *= medium.transmittance();
+            *power *= transmittance;
             losses.absorbed += before - *power;
         }
     }
@@ -170,7 +172,8 @@ pub(crate) fn redirect(
         Material::Refractive(medium) => {
             let event = interface(object, hit, incident, medium, wavelength, options, media);
             if event.transmitted {
-                media.cross(hit.object, event.ior, event.entering);
+                let absorbing = medium.absorption() != Vec3::ZERO;
+                media.cross(hit.object, event.ior, absorbing, event.entering);
             }
             Some(event.direction)
         }
