@@ -166,8 +166,8 @@ fn absorbing_nested_media_are_deterministic_and_agree_with_brute_force() {
         .with_absorption(Vec3::new(0.45, 0.07, 0.02))
         .unwrap();
     let pool = surfaces::height_field(
-        40,
-        40,
+        16,
+        16,
         Vec2::splat(-2.0),
         Vec2::splat(2.0),
         |x, y| 1.5 + 0.05 * (2.7 * x - 0.3).sin() * (1.9 * y).cos(),
@@ -198,7 +198,11 @@ fn absorbing_nested_media_are_deterministic_and_agree_with_brute_force() {
     scene.add_light(
         DirectionalLight::new(Vec3::new(0.3, -0.2, -1.0), Vec3::new(900.0, 950.0, 1000.0)).unwrap(),
     );
-    let options = TraceOptions::default().photons(30_000).seed(7);
+    // Fresnel reflections followed: the paths split off are deterministic too.
+    let options = TraceOptions::default()
+        .photons(12_000)
+        .seed(7)
+        .reflections(2);
     let at = |threads: usize, acceleration: Acceleration| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -207,7 +211,9 @@ fn absorbing_nested_media_are_deterministic_and_agree_with_brute_force() {
             .install(|| {
                 let options = options.acceleration(acceleration);
                 let traced = trace_photons(&scene, &options).unwrap();
-                let beams = trace_beams(&scene, &options.photons(3_000)).unwrap();
+                // Few cells: their corners part ways often here, and brute force traces every
+                // ray of every subdivision.
+                let beams = trace_beams(&scene, &options.photons(600)).unwrap();
                 let beam_bits: Vec<u32> = beams
                     .beams
                     .iter()
@@ -225,8 +231,9 @@ fn absorbing_nested_media_are_deterministic_and_agree_with_brute_force() {
             })
     };
     let reference = at(1, Acceleration::BruteForce);
-    assert!(reference.0.len() > 20_000 * 11);
+    assert!(reference.0.len() > 8_000 * 11);
     assert!(reference.2.absorbed_power.min_element() > 0.0);
+    assert!(reference.2.branches > 10_000, "{:?}", reference.2);
     for threads in [1, 2, 4] {
         for acceleration in [
             Acceleration::Auto,

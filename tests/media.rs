@@ -319,9 +319,9 @@ fn glass_in_water_refracts_by_the_pair_of_indices() {
         floor(&mut scene, z, half);
         let light = Vec3::new(sin_air, 0.0, -angle.cos());
         scene.add_light(DirectionalLight::new(light, Vec3::ONE).unwrap());
-        let photons = trace_photons(&scene, &TraceOptions::default().photons(60_000))
-            .unwrap()
-            .photons;
+        // The refracted light alone: no paths split off at Fresnel reflections.
+        let options = TraceOptions::default().photons(60_000).reflections(0);
+        let photons = trace_photons(&scene, &options).unwrap().photons;
         // Photons that entered the glass by its side (at x = -1) and left by its bottom land
         // below it up to x = -0.1: not in the window.
         let window = if inner_receiver { -0.3..0.3 } else { 0.0..0.3 };

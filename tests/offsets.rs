@@ -68,10 +68,12 @@ fn glass_resting_on_the_floor_lights_it() {
         scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::ONE).unwrap());
         for acceleration in ACCELERATIONS {
             for test in [ElementTest::Watertight, ElementTest::Paper] {
+                // The transmitted light alone (the parts Fresnel reflects are not followed).
                 let options = TraceOptions::default()
                     .photons(40_000)
                     .acceleration(acceleration)
-                    .element_test(test);
+                    .element_test(test)
+                    .reflections(0);
                 let (photons, stats) = trace_photons(&scene, &options).unwrap().into_parts();
                 // Area 1 under irradiance 1: 1 W enters, (1 - R)^2 of it leaves the bottom.
                 let stored = f64::from(stats.stored_power.x);
@@ -89,7 +91,8 @@ fn glass_resting_on_the_floor_lights_it() {
                 &scene,
                 &TraceOptions::default()
                     .photons(10_000)
-                    .acceleration(acceleration),
+                    .acceleration(acceleration)
+                    .reflections(0),
             )
             .unwrap();
             let stored = f64::from(beams.stored_power.x);
@@ -216,10 +219,13 @@ fn a_closed_jagged_lens_lets_nothing_out_after_one_crossing_under_any_floor() {
             for acceleration in ACCELERATIONS {
                 // One specular event allowed: a photon stored after it left the closed lens
                 // without meeting its surface again.
+                // (Light Fresnel reflects off the lens is not followed: it would land after one
+                // event without crossing anything.)
                 let options = TraceOptions::default()
                     .photons(16_384)
                     .max_depth(1)
-                    .acceleration(acceleration);
+                    .acceleration(acceleration)
+                    .reflections(0);
                 let (photons, stats) = trace_photons(&scene, &options).unwrap().into_parts();
                 assert_eq!(
                     photons.len(),

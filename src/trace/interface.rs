@@ -30,18 +30,41 @@ pub(crate) struct Event {
     pub(crate) transmitted: bool,
     /// The element's index (its override or its object's).
     pub(crate) ior: f32,
+    /// The mirror direction about the normal that refracted, for the part Fresnel reflects (the
+    /// flat normal's where the interpolated one's would cross the plane).
+    pub(crate) reflected: Vec3,
 }
 
 impl Event {
-    /// Scales `power` by the event's Fresnel transmittance and, on entering, by the medium's
-    /// transmittance colour, adding what the first takes to `losses.reflected` and what the
-    /// second takes to `losses.absorbed`.
+    /// The fraction of power Fresnel reflects at a transmitting interface (0 without Fresnel,
+    /// and for a total internal reflection, which has no transmitted part).
     #[inline(always)]
-    pub(crate) fn apply(&self, medium: &Refractive, power: &mut Rgb, losses: &mut Losses) {
+    pub(crate) fn reflectance(&self) -> f32 {
+        if self.transmitted {
+            1.0 - self.fresnel
+        } else {
+            0.0
+        }
+    }
+
+    /// Scales `power` by the event's Fresnel transmittance and, on entering, by the medium's
+    /// transmittance colour, adding what the first takes to `losses.reflected` (unless the
+    /// reflected part is `followed` as a path of its own) and what the second takes to
+    /// `losses.absorbed`.
+    #[inline(always)]
+    pub(crate) fn apply(
+        &self,
+        medium: &Refractive,
+        power: &mut Rgb,
+        losses: &mut Losses,
+        followed: bool,
+    ) {
         if self.fresnel != 1.0 {
             let before = *power;
             *power *= self.fresnel;
-            losses.reflected += before - *power;
+            if !followed {
+                losses.reflected += before - *power;
+            }
         }
         // A white transmittance (the default) leaves the power as it is.
         let transmittance = medium.transmittance();
@@ -85,18 +108,22 @@ pub(crate) fn interface(
     let beyond = media.beyond(hit.object, entering);
     let (n1, n2) = if entering {
         (beyond, ior)
+    } else if media.below_top(hit.object) {
+        // Leaving an object the path entered before the one it is in now (overlapping
+        // objects): it stays in the medium it entered last, and the interface is not seen.
+        (beyond, beyond)
     } else {
         (ior, beyond)
     };
-    let event = match options.normals {
-        Normals::Flat => refract(incident, flat, n1, n2),
+    let (event, normal) = match options.normals {
+        Normals::Flat => (refract(incident, flat, n1, n2), flat),
         Normals::Interpolated => {
             let smooth = object.interpolated_normal(hit.element as usize, hit.position);
             let event = refract(incident, smooth, n1, n2);
             if crosses_as_it_should(&event, incident, flat) {
-                event
+                (event, smooth)
             } else {
-                refract(incident, flat, n1, n2)
+                (refract(incident, flat, n1, n2), flat)
             }
         }
     };
@@ -105,24 +132,43 @@ pub(crate) fn interface(
             direction,
             cos_incident,
             cos_transmitted,
-        } => Event {
-            direction,
-            fresnel: if options.fresnel {
-                fresnel_transmittance(cos_incident, cos_transmitted, n1, n2)
-            } else {
-                1.0
-            },
-            entering,
-            transmitted: true,
-            ior,
-        },
+        } => {
+            let mirrored = reflect(incident, normal);
+            Event {
+                direction,
+                fresnel: if options.fresnel {
+                    fresnel_transmittance(cos_incident, cos_transmitted, n1, n2)
+                } else {
+                    1.0
+                },
+                entering,
+                transmitted: true,
+                ior,
+                reflected: if mirrored.dot(flat) * incident.dot(flat) < 0.0 {
+                    mirrored
+                } else {
+                    reflect(incident, flat)
+                },
+            }
+        }
         Refraction::TotalInternalReflection { reflected } => Event {
             direction: reflected,
             fresnel: 1.0,
             entering,
             transmitted: false,
             ior,
+            reflected,
         },
+    }
+}
+
+/// `true` if `event` at a plane of normal `flat` sends a transmitted photon on through the plane
+/// and a reflected one back, as a shading normal may fail to.
+fn crosses_as_it_should(event: &Refraction, incident: Vec3, flat: Vec3) -> bool {
+    let side = incident.dot(flat);
+    match event {
+        Refraction::Transmitted { direction, .. } => direction.dot(flat) * side > 0.0,
+        Refraction::TotalInternalReflection { reflected } => reflected.dot(flat) * side < 0.0,
     }
 }
 
@@ -158,8 +204,10 @@ pub(crate) fn mirror(
 
 /// The direction a path of `wavelength` leaves the specular `hit` of `object` along, its media
 /// updated as the path loop updates them (power is not followed): for carrying a ray along a
-/// known path. `None` for a receiver.
+/// known path of beam code `code` ([`Split::Code`](super::path::Split)), `partial` counting the
+/// partial reflections met so far. `None` for a receiver.
 #[inline]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn redirect(
     object: &Object,
     hit: Hit,
@@ -167,10 +215,19 @@ pub(crate) fn redirect(
     wavelength: Option<f32>,
     options: &TraceOptions,
     media: &mut Media,
+    code: u32,
+    partial: &mut u32,
 ) -> Option<Vec3> {
     match object.material() {
         Material::Refractive(medium) => {
             let event = interface(object, hit, incident, medium, wavelength, options, media);
+            if event.reflectance() > 0.0 {
+                let m = *partial;
+                *partial += 1;
+                if m < 32 && (code >> m) & 1 != 0 {
+                    return Some(event.reflected);
+                }
+            }
             if event.transmitted {
                 let absorbing = medium.absorption() != Vec3::ZERO;
                 media.cross(hit.object, event.ior, absorbing, event.entering);
@@ -179,16 +236,6 @@ pub(crate) fn redirect(
         }
         Material::Conductor(metal) => Some(mirror(object, hit, incident, metal, options, media).0),
         _ => None,
-    }
-}
-
-/// `true` if `event` at a plane of normal `flat` sends a transmitted photon on through the plane
-/// and a reflected one back, as a shading normal may fail to.
-fn crosses_as_it_should(event: &Refraction, incident: Vec3, flat: Vec3) -> bool {
-    let side = incident.dot(flat);
-    match event {
-        Refraction::Transmitted { direction, .. } => direction.dot(flat) * side > 0.0,
-        Refraction::TotalInternalReflection { reflected } => reflected.dot(flat) * side < 0.0,
     }
 }
 

@@ -76,6 +76,14 @@ impl Media {
         }
     }
 
+    /// `true` if `object` is on the stack below its top: the path entered it, then entered
+    /// another before leaving it (objects that overlap).
+    #[inline]
+    pub(crate) fn below_top(&self, object: ObjectId) -> bool {
+        let n = self.len as usize;
+        n > 1 && self.inside[..n - 1].iter().any(|&(o, _)| o == object)
+    }
+
     /// `true` if the medium the ray travels in absorbs.
     #[inline]
     fn absorbs(&self) -> bool {

@@ -61,7 +61,7 @@ use crate::progress::Progress;
 use crate::scene::{EmissionGrid, ObjectId, Scene};
 use emission::light_grids;
 use interface::Losses;
-use path::{Fate, FirstRay, Structures};
+use path::{FirstRay, Path, Pending, Split, Structures};
 use query::Accelerator;
 use stats::Counts;
 use structures::{GridWork, SceneLayer, runs};
@@ -216,6 +216,7 @@ fn trace(
     stats.too_deep_power = fates.too_deep_power.as_vec3();
     stats.absorbed_power = fates.absorbed_power.as_vec3();
     stats.reflected_power = fates.reflected_power.as_vec3();
+    stats.branches = fates.branches;
     stats.emitted_power = emitted_power.as_vec3();
     stats.stored = photons.len();
     // Summed in f64: a float sum of millions of equal f32 powers drifts by percents.
@@ -324,33 +325,26 @@ fn trace_grids<I: Accelerator>(
                 wavelength: grid.wavelength(),
             };
             let mut losses = Losses::default();
-            let fate = path::follow(
-                scene,
-                structures,
-                options,
-                ray,
-                first,
-                power,
-                &mut losses,
-                &mut (),
-            );
-            counts.lost(&losses);
-            match fate {
-                Fate::Stored(p) => stored.push(p),
-                Fate::Direct(p) => {
-                    counts.direct += 1;
-                    counts.direct_power += p.as_dvec3();
-                }
-                Fate::Escaped(p) => {
-                    counts.escaped += 1;
-                    counts.escaped_power += p.as_dvec3();
-                }
-                Fate::TooDeep(p) => {
-                    counts.too_deep += 1;
-                    counts.too_deep_power += p.as_dvec3();
-                }
-                Fate::Absorbed => counts.absorbed += 1,
+            let mut pending = Pending::new();
+            let mut next = Some(Path::emitted(ray, power));
+            // The emitted path, then the paths split off it at Fresnel reflections, last first.
+            while let Some(path) = next {
+                let mut split = Split::Push(&mut pending);
+                let (fate, _) = path::follow(
+                    scene,
+                    structures,
+                    options,
+                    path,
+                    first,
+                    &mut losses,
+                    &mut split,
+                    &mut (),
+                );
+                counts.record(fate, stored);
+                next = pending.pop();
+                counts.branches += usize::from(next.is_some());
             }
+            counts.lost(&losses);
         }
         if let Some(p) = progress {
             p.advance(n);
@@ -441,9 +435,14 @@ struct Joined<'a> {
 
 impl Joined<'_> {
     /// Appends block `next`'s photons (of `rays` rays), the buffer grown in steps (not
-    /// doubled) and never past a photon for each ray left to trace.
+    /// doubled) and never past a photon for each ray left to trace, unless paths split off at
+    /// reflections store more (then in steps alone).
     fn append(&mut self, block: &[Photon], rays: usize) {
-        let bound = self.photons.len() + self.rays_left;
+        let bound = if block.len() > rays {
+            usize::MAX
+        } else {
+            self.photons.len() + self.rays_left
+        };
         self.rays_left -= rays;
         reserve_in_steps(self.photons, block.len(), bound);
         self.photons.extend_from_slice(block);

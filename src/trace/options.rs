@@ -73,6 +73,7 @@ pub struct TraceOptions<'a> {
     pub(super) element_test: ElementTest,
     pub(super) beam_subdivisions: u32,
     pub(super) spectral_bands: u32,
+    pub(crate) reflections: u32,
     pub(super) progress: Option<&'a Progress>,
 }
 
@@ -95,6 +96,7 @@ impl PartialEq for TraceOptions<'_> {
             && self.element_test == other.element_test
             && self.beam_subdivisions == other.beam_subdivisions
             && self.spectral_bands == other.spectral_bands
+            && self.reflections == other.reflections
     }
 }
 
@@ -245,6 +247,26 @@ impl<'a> TraceOptions<'a> {
         self
     }
 
+    /// The most [`TraceOptions::reflections`].
+    pub const MAX_REFLECTIONS: u32 = 8;
+
+    /// How many Fresnel reflections a path follows. At a refractive interface a photon is
+    /// transmitted with the Fresnel transmittance `T` and the reflected part, `1 - T`, is
+    /// followed as a path of its own (deterministic splitting: no noise) while the path it
+    /// splits from has followed fewer than this many; water and glass then throw reflected
+    /// caustics (a pool's walls, the bright ring a glass casts beside itself). The part past the
+    /// limit is counted in [`TraceStats::reflected_power`](super::TraceStats::reflected_power).
+    /// Total internal reflection is always followed, and so are conductors. Default 1; 0 is the
+    /// paper's transmitted light alone; without [`TraceOptions::fresnel`] nothing is reflected.
+    ///
+    /// [`trace_beams`](super::trace_beams) follows the same paths: one pass of its cells for
+    /// each choice of the interfaces at which a path is reflected.
+    #[must_use]
+    pub fn reflections(mut self, reflections: u32) -> Self {
+        self.reflections = reflections;
+        self
+    }
+
     /// The photon count asked for.
     #[must_use]
     pub fn photon_count(&self) -> usize {
@@ -275,6 +297,13 @@ impl<'a> TraceOptions<'a> {
                 reason: "from 1 to TraceOptions::MAX_SPECTRAL_BANDS (64)",
             });
         }
+        if self.reflections > Self::MAX_REFLECTIONS {
+            return Err(Error::InvalidOption {
+                name: "reflections",
+                value: f64::from(self.reflections),
+                reason: "at most TraceOptions::MAX_REFLECTIONS (8)",
+            });
+        }
         if self.max_depth == 0 {
             return Err(Error::InvalidOption {
                 name: "max_depth",
@@ -299,6 +328,7 @@ impl Default for TraceOptions<'_> {
             element_test: ElementTest::Watertight,
             beam_subdivisions: 3,
             spectral_bands: 16,
+            reflections: 1,
             progress: None,
         }
     }

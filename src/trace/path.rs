@@ -37,6 +37,9 @@ pub(crate) enum Fate {
     TooDeep(Rgb),
     /// Its power fell to zero.
     Absorbed,
+    /// A beam pass's path that does not exist: its code names a partial reflection it did not
+    /// meet.
+    NoPath,
 }
 
 /// The structures a path's hits are found with: the scene's, and a light's own where it has
@@ -99,9 +102,90 @@ pub(crate) trait Observer {
 /// A path observed by nobody: photons.
 impl Observer for () {}
 
-/// The fate of a path emitted along `ray` with `power` from air; `first` is what is known of
-/// `ray`. What the path lost on the way (Fresnel reflections, absorption) is added to `losses`,
-/// so that the power it ends with and those losses add up to `power`.
+/// Where a path is between two hits: its ray, its power, the specular events it has had, the
+/// element it leaves, the media it is inside, the Fresnel reflections it has followed, and the
+/// partial reflections it has met (transmitting interfaces with a reflected part).
+#[derive(Clone, Copy)]
+pub(crate) struct Path {
+    ray: Ray,
+    power: Rgb,
+    depth: u32,
+    skip: Option<(crate::scene::ObjectId, u32)>,
+    media: Media,
+    reflections: u32,
+    partial: u32,
+}
+
+impl Path {
+    /// A path emitted along `ray` with `power`, from air.
+    #[inline(always)]
+    pub(crate) fn emitted(ray: Ray, power: Rgb) -> Self {
+        Self {
+            ray,
+            power,
+            depth: 0,
+            skip: None,
+            media: Media::air(),
+            reflections: 0,
+            partial: 0,
+        }
+    }
+}
+
+/// The most paths split off one photon's that wait to be followed; past it, a part Fresnel
+/// reflects is not followed (and counted as reflected power).
+pub(crate) const PENDING: usize = 16;
+
+/// The paths split off at Fresnel reflections, waiting to be followed (last in, first out).
+pub(crate) struct Pending {
+    len: usize,
+    paths: [Option<Path>; PENDING],
+}
+
+impl Pending {
+    pub(crate) fn new() -> Self {
+        Self {
+            len: 0,
+            paths: [None; PENDING],
+        }
+    }
+
+    /// The next path to follow.
+    #[inline]
+    pub(crate) fn pop(&mut self) -> Option<Path> {
+        self.len = self.len.checked_sub(1)?;
+        self.paths[self.len].take()
+    }
+
+    /// `false` if full.
+    #[inline]
+    fn push(&mut self, path: Path) -> bool {
+        if self.len == PENDING {
+            return false;
+        }
+        self.paths[self.len] = Some(path);
+        self.len += 1;
+        true
+    }
+}
+
+/// What a path does with the part a transmitting interface reflects (Fresnel).
+pub(crate) enum Split<'s> {
+    /// Photons: the reflected part is a path of its own, pushed onto the pending paths, while
+    /// the path has followed fewer than [`TraceOptions::reflections`]; the path goes on with the
+    /// transmitted part.
+    Push(&'s mut Pending),
+    /// Beams, one pass per code: at its `m`-th partial reflection the path takes the reflected
+    /// part if bit `m` of the code is set, the transmitted part otherwise. A path that does not
+    /// meet every partial reflection its code names does not exist ([`Fate::NoPath`]).
+    Code(u32),
+}
+
+/// The fate of `path` (see [`Path::emitted`]), and the partial reflections it met (for a beam
+/// pass, which codes are worth a pass); `first` is what is known of the emitted ray, and of the
+/// light's wavelength. What the path lost on the way (Fresnel reflections not
+/// followed, absorption) is added to `losses`, so that the power it ends with, those losses and
+/// the power of the paths it splits off add up to its power.
 ///
 /// The path knows the refractive objects it is inside ([`Media`]): each refraction is between
 /// the medium it is in and the one beyond the interface, and each segment it travels inside a
@@ -112,16 +196,45 @@ pub(crate) fn follow<I: Accelerator, O: Observer>(
     scene: &Scene,
     structures: Structures<'_, I>,
     options: &TraceOptions,
-    mut ray: Ray,
+    path: Path,
     first: FirstRay,
-    mut power: Rgb,
     losses: &mut Losses,
+    split: &mut Split<'_>,
     observer: &mut O,
-) -> Fate {
+) -> (Fate, u32) {
+    let (fate, partial) = walk(
+        scene, structures, options, path, first, losses, split, observer,
+    );
+    match split {
+        // A code naming partial reflections the path did not meet: no such path.
+        Split::Code(code) if partial < 32 && *code >> partial != 0 => (Fate::NoPath, partial),
+        _ => (fate, partial),
+    }
+}
+
+/// [`follow`], with the partial reflections the path met.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn walk<I: Accelerator, O: Observer>(
+    scene: &Scene,
+    structures: Structures<'_, I>,
+    options: &TraceOptions,
+    path: Path,
+    first: FirstRay,
+    losses: &mut Losses,
+    split: &mut Split<'_>,
+    observer: &mut O,
+) -> (Fate, u32) {
     let test = options.element_test;
-    let mut depth = 0u32;
-    let mut skip = None;
-    let mut media = Media::air();
+    let Path {
+        mut ray,
+        mut power,
+        mut depth,
+        mut skip,
+        mut media,
+        mut reflections,
+        mut partial,
+    } = path;
     loop {
         let found = if depth == 0 {
             let query = Query::prepared(scene, &ray, (first.space, first.inv), skip, test);
@@ -131,8 +244,9 @@ pub(crate) fn follow<I: Accelerator, O: Observer>(
             }
         } else {
             let query = Query::new(scene, &ray, skip, test);
-            let excluded = match (depth, structures.onward) {
-                (1, Some(onward)) => onward.excluded(&query),
+            // The shortcut knows the second ray of a path that has followed no reflection.
+            let excluded = match (depth, reflections, structures.onward) {
+                (1, 0, Some(onward)) => onward.excluded(&query),
                 _ => None,
             };
             match excluded {
@@ -141,7 +255,7 @@ pub(crate) fn follow<I: Accelerator, O: Observer>(
             }
         };
         let Some(hit) = found else {
-            return Fate::Escaped(power);
+            return (Fate::Escaped(power), partial);
         };
         observer.hit(&hit);
         // Beer-Lambert over the segment just travelled, in the medium it travelled in.
@@ -150,7 +264,7 @@ pub(crate) fn follow<I: Accelerator, O: Observer>(
             power *= kept;
             losses.absorbed += before - power;
             if power.max_element() <= 0.0 {
-                return Fate::Absorbed;
+                return (Fate::Absorbed, partial);
             }
         }
         let object = &scene.objects()[hit.object.index()];
@@ -158,19 +272,20 @@ pub(crate) fn follow<I: Accelerator, O: Observer>(
         match object.material() {
             Material::Receiver(_) => {
                 if depth == 0 {
-                    return Fate::Direct(power);
+                    return (Fate::Direct(power), partial);
                 }
-                return Fate::Stored(Photon {
+                let photon = Photon {
                     position: on_axis_plane(hit.position, element),
                     direction: ray.direction,
                     power,
                     object: hit.object,
                     element: hit.element,
-                });
+                };
+                return (Fate::Stored(photon), partial);
             }
             Material::Refractive(medium) => {
                 if depth == options.max_depth {
-                    return Fate::TooDeep(power);
+                    return (Fate::TooDeep(power), partial);
                 }
                 observer.specular(&hit);
                 // A directional light's paths all meet an element's first hit alike: its event
@@ -192,20 +307,53 @@ pub(crate) fn follow<I: Accelerator, O: Observer>(
                         &media,
                     ),
                 };
-                event.apply(medium, &mut power, losses);
-                if power.max_element() <= 0.0 {
-                    return Fate::Absorbed;
+                let reflectance = event.reflectance();
+                let mut take_reflection = false;
+                let mut followed = false;
+                if reflectance > 0.0 {
+                    let m = partial;
+                    partial += 1;
+                    match split {
+                        Split::Code(code) => take_reflection = m < 32 && (*code >> m) & 1 != 0,
+                        Split::Push(pending) => {
+                            if reflections < options.reflections {
+                                let branch = Path {
+                                    ray: leaving_ray(&hit, element, &ray, event.reflected),
+                                    power: power * reflectance,
+                                    depth,
+                                    skip: Some((hit.object, hit.element)),
+                                    media,
+                                    reflections: reflections + 1,
+                                    partial,
+                                };
+                                followed = pending.push(branch);
+                            }
+                        }
+                    }
                 }
-                if event.transmitted {
-                    let absorbing = medium.absorption() != Rgb::ZERO;
-                    media.cross(hit.object, event.ior, absorbing, event.entering);
+                if take_reflection {
+                    power *= reflectance;
+                    reflections += 1;
+                    if power.max_element() <= 0.0 {
+                        return (Fate::Absorbed, partial);
+                    }
+                    ray = leaving_ray(&hit, element, &ray, event.reflected);
+                } else {
+                    event.apply(medium, &mut power, losses, followed);
+                    if power.max_element() <= 0.0 {
+                        return (Fate::Absorbed, partial);
+                    }
+                    if event.transmitted {
+                        let absorbing = medium.absorption() != Rgb::ZERO;
+                        media.cross(hit.object, event.ior, absorbing, event.entering);
+                    }
+                    ray = leaving_ray(&hit, element, &ray, event.direction);
                 }
-                ray = leaving_ray(&hit, element, &ray, event.direction);
                 skip = Some((hit.object, hit.element));
             }
             Material::Conductor(metal) => {
                 if depth == options.max_depth {
-                    return Fate::TooDeep(power);
+                    return (Fate::TooDeep(power), partial);
                 }
                 observer.specular(&hit);
                 depth += 1;
@@ -215,7 +363,7 @@ pub(crate) fn follow<I: Accelerator, O: Observer>(
                 power *= reflectance;
                 losses.absorbed += before - power;
                 if power.max_element() <= 0.0 {
-                    return Fate::Absorbed;
+                    return (Fate::Absorbed, partial);
                 }
                 ray = leaving_ray(&hit, element, &ray, direction);
                 skip = Some((hit.object, hit.element));

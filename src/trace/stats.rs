@@ -1,7 +1,9 @@
 //! What became of a trace's photons: [`TraceStats`], their counts and the power of every fate,
 //! and `Counts`, a block's share of them.
 
+use super::Photon;
 use super::interface::Losses;
+use super::path::Fate;
 #[cfg(doc)]
 use super::{TraceOptions, trace_photons};
 use crate::Rgb;
@@ -40,9 +42,13 @@ pub struct TraceStats {
     ///
     /// [`Refractive::with_absorption`]: crate::scene::Refractive::with_absorption
     pub absorbed_power: Rgb,
-    /// The power Fresnel reflected at the refractions (`1 - T` of each) and that is not traced,
-    /// W per channel.
+    /// The power Fresnel reflected at the refractions (`1 - T` of each) and that is not traced
+    /// (past [`TraceOptions::reflections`]), W per channel.
     pub reflected_power: Rgb,
+    /// The paths split off at Fresnel reflections and followed ([`TraceOptions::reflections`]):
+    /// every path, emitted or split off, ends in one fate, so the counts of the fates add up to
+    /// `emitted + branches`.
+    pub branches: usize,
 }
 
 impl TraceStats {
@@ -79,6 +85,7 @@ pub(super) struct Counts {
     pub(super) too_deep_power: glam::DVec3,
     pub(super) absorbed_power: glam::DVec3,
     pub(super) reflected_power: glam::DVec3,
+    pub(super) branches: usize,
 }
 
 impl Counts {
@@ -94,6 +101,30 @@ impl Counts {
         self.too_deep_power += other.too_deep_power;
         self.absorbed_power += other.absorbed_power;
         self.reflected_power += other.reflected_power;
+        self.branches += other.branches;
+    }
+
+    /// Counts one path's fate, a stored photon pushed onto `stored`.
+    #[inline(always)]
+    pub(super) fn record(&mut self, fate: Fate, stored: &mut Vec<Photon>) {
+        match fate {
+            Fate::Stored(p) => stored.push(p),
+            Fate::Direct(p) => {
+                self.direct += 1;
+                self.direct_power += p.as_dvec3();
+            }
+            Fate::Escaped(p) => {
+                self.escaped += 1;
+                self.escaped_power += p.as_dvec3();
+            }
+            Fate::TooDeep(p) => {
+                self.too_deep += 1;
+                self.too_deep_power += p.as_dvec3();
+            }
+            Fate::Absorbed => self.absorbed += 1,
+            // Only beam passes have paths that do not exist.
+            Fate::NoPath => {}
+        }
     }
 
     /// Adds what one path lost on its way.

@@ -289,15 +289,30 @@ struct BeamWork<'a> {
 impl GridWork for BeamWork<'_> {
     type Output = Result<Vec<Band>>;
 
+    /// The grid's passes, one per code ([`Split::Code`](super::path::Split)), in order: code
+    /// 0 (the transmitted light and total internal reflections), then, with
+    /// [`TraceOptions::reflections`] at least 1, the code of each single partial reflection
+    /// up to the most its pass met (no ray of the pass could take a reflection further on).
+    /// Beams follow one Fresnel reflection at most.
     fn run<I: Accelerator>(self, structures: Structures<'_, I>) -> Self::Output {
-        tracer::trace_grid(
-            self.scene,
-            structures,
-            self.options,
-            self.grid,
-            self.progress,
-            self.budget,
-        )
+        let pass = |code: u32| {
+            tracer::trace_grid(
+                self.scene,
+                structures,
+                self.options,
+                self.grid,
+                self.progress,
+                self.budget,
+                code,
+            )
+        };
+        let (mut bands, partial) = pass(0)?;
+        if self.options.reflections > 0 {
+            for m in 0..partial.min(u32::BITS) {
+                bands.extend(pass(1 << m)?.0);
+            }
+        }
+        Ok(bands)
     }
 }
 

@@ -210,6 +210,7 @@ impl<I: Accelerator> Tracer<'_, I> {
     fn carry(&self, q: glam::DVec2, path: &[Hit], object: ObjectId, element: u32) -> Option<Vec3> {
         let (mut origin, mut direction) = self.grid.ray_at(q.x as f32, q.y as f32);
         let mut media = Media::air();
+        let mut partial = 0;
         let plane_hit = |origin: Vec3, direction: Vec3, object: ObjectId, element: u32| {
             let e = &self.scene.objects()[object.index()].elements()[element as usize];
             let n = e.normal();
@@ -233,6 +234,8 @@ impl<I: Accelerator> Tracer<'_, I> {
                 self.grid.wavelength(),
                 self.options,
                 &mut media,
+                self.code,
+                &mut partial,
             )?;
             origin = position;
         }

@@ -12,7 +12,7 @@ use crate::geometry::{mix_into, turns_one_way};
 use crate::progress::Progress;
 use crate::scene::{EmissionGrid, Object, ObjectId, Scene, project};
 use crate::trace::interface::Losses;
-use crate::trace::path::{self, Fate, FirstRay, Observer, Structures};
+use crate::trace::path::{self, Fate, FirstRay, Observer, Path, Split, Structures};
 use crate::trace::query::Accelerator;
 use crate::trace::{Hit, Photon, Ray, RaySpace, TraceOptions};
 
@@ -47,6 +47,11 @@ pub(super) struct Tracer<'a, I> {
     pub(super) grid: &'a EmissionGrid,
     /// A parallel grid's ray space and reciprocal direction, computed once.
     parallel: Option<(RaySpace, Vec3)>,
+    /// The pass's code: the partial reflections at which its paths take the reflected part
+    /// ([`Split::Code`]).
+    pub(super) code: u32,
+    /// The most partial reflections any ray of the pass met.
+    partial: &'a std::sync::atomic::AtomicU32,
 }
 
 /// Cells of a row past which a grid is traced row by row, each row cut in pieces of this many
@@ -54,8 +59,10 @@ pub(super) struct Tracer<'a, I> {
 /// another in emission order.
 pub(super) const WIDE: usize = 4096;
 
-/// The beams and photons of `grid`, band of rows by band in parallel (on a grid wider than
-/// [`WIDE`] cells, piece of a row by piece), within `budget`.
+/// The beams and photons of `grid`'s paths of `code` ([`Split::Code`]), band of rows by band in
+/// parallel (on a grid wider than [`WIDE`] cells, piece of a row by piece), within `budget`;
+/// and the most partial reflections any of its rays met. The progress advances in the pass of
+/// code 0 alone (the one the job was counted in); every pass checks for cancellation.
 pub(super) fn trace_grid<I: Accelerator>(
     scene: &Scene,
     structures: Structures<'_, I>,
@@ -63,8 +70,12 @@ pub(super) fn trace_grid<I: Accelerator>(
     grid: &EmissionGrid,
     progress: Option<&Progress>,
     budget: &Budget,
-) -> Result<Vec<Band>> {
+    code: u32,
+) -> Result<(Vec<Band>, u32)> {
+    let partial = std::sync::atomic::AtomicU32::new(0);
     let tracer = Tracer {
+        code,
+        partial: &partial,
         scene,
         structures,
         options,
@@ -117,12 +128,13 @@ pub(super) fn trace_grid<I: Accelerator>(
                     )?;
                 }
             }
-            if let Some(p) = progress {
+            if let Some(p) = progress.filter(|_| code == 0) {
                 p.advance((rows.len() * width) as u64);
             }
             Ok(band)
         })
-        .collect()
+        .collect::<Result<Vec<Band>>>()
+        .map(|bands| (bands, partial.into_inner()))
 }
 
 /// What a corner ray's path leaves behind: the hash of every element it meets, its refractive
@@ -183,17 +195,19 @@ impl<I: Accelerator> Tracer<'_, I> {
             arena,
             first: None,
         };
-        let power = self.grid.corner_power();
-        let fate = path::follow(
+        let path = Path::emitted(ray, self.grid.corner_power());
+        let (fate, partial) = path::follow(
             self.scene,
             self.structures,
             self.options,
-            ray,
+            path,
             first,
-            power,
             &mut Losses::default(),
+            &mut Split::Code(self.code),
             &mut seen,
         );
+        self.partial
+            .fetch_max(partial, std::sync::atomic::Ordering::Relaxed);
         let Seen { key, arena, first } = seen;
         let path = (start, arena.len() as u32 - start);
         let ended = |fate: u64| End {
@@ -221,7 +235,7 @@ impl<I: Accelerator> Tracer<'_, I> {
             },
             Fate::Escaped(_) => ended(ESCAPED),
             Fate::Direct(_) => ended(DIRECT),
-            Fate::TooDeep(_) | Fate::Absorbed => ended(ENDED),
+            Fate::TooDeep(_) | Fate::Absorbed | Fate::NoPath => ended(ENDED),
         }
     }
 
