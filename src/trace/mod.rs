@@ -97,7 +97,9 @@ pub struct Photon {
 /// scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::ONE)?);
 /// let traced = trace_photons(&scene, &TraceOptions::default().photons(1_000))?;
 /// assert_eq!(traced.stats.stored, traced.photons.len());
-/// assert_eq!(traced.stats.escaped, 0);
+/// // Every ray refracts onto the floor; the part the glass reflects goes back up to the sky.
+/// assert_eq!(traced.stats.stored, traced.stats.emitted);
+/// assert_eq!(traced.stats.escaped, traced.stats.branches);
 /// let map = PhotonMap::build(traced.photons)?;
 /// assert!(!map.is_empty());
 /// # Ok(()) }
