@@ -77,7 +77,7 @@ impl Event {
 }
 
 /// What a path lost on its way, W per channel: the power Fresnel reflected at its refractions
-/// (not traced), and the power absorbed (the transmittance colours, Beer-Lambert).
+/// and not followed, and the power absorbed (the transmittance colours, Beer-Lambert).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(crate) struct Losses {
     pub(crate) reflected: Rgb,

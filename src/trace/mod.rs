@@ -148,9 +148,10 @@ impl From<PhotonTrace> for Vec<Photon> {
 /// reflectance per channel. It goes on through as many events as it meets, up to
 /// [`TraceOptions::max_depth`]. It is stored where it lands on a receiver after at least one
 /// specular event (the paper's caustic photons) and stops there; direct hits on a receiver are
-/// not stored. The power Fresnel reflects at a transmitting interface is not traced;
-/// [`TraceStats`] counts it, with the power of every other fate, so that they add up to the
-/// power emitted.
+/// not stored. The power Fresnel reflects at a transmitting interface is followed as a path of
+/// its own, up to [`TraceOptions::reflections`] reflections along a path (deterministic
+/// splitting: no noise); past that, [`TraceStats`] counts it, with the power of every other
+/// fate, so that they add up to the power emitted.
 ///
 /// [`Refractive::with_absorption`]: crate::scene::Refractive::with_absorption
 ///
