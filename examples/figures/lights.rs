@@ -42,7 +42,111 @@ pub fn cylinder(
 pub fn figures(p: &Preset, out: &Path, figs: &mut Vec<Figure>) -> caustics::Result<()> {
     gold_ring(p, out, figs)?;
     prism(p, out, figs)?;
-    glass_of_water(p, out, figs)
+    glass_of_water(p, out, figs)?;
+    pool_wall(p, out, figs)
+}
+
+/// A wall of a pool, x = `x`, from y = -half to half and z = 0 to `height`, facing -x.
+fn wall(x: f32, half: f32, height: f32) -> caustics::Result<Object> {
+    Object::new(
+        vec![
+            Vec3::new(x, -half, 0.0),
+            Vec3::new(x, -half, height),
+            Vec3::new(x, half, height),
+            Vec3::new(x, half, 0.0),
+        ],
+        vec![vec![0, 1, 2, 3]],
+        Material::receiver(),
+    )
+}
+
+/// A pool with walls under the sun's disc: on the far wall, the water's reflection dancing above
+/// the water line and its refracted caustic below it, blurred by the sun's size with depth.
+fn pool_wall(p: &Preset, out: &Path, figs: &mut Vec<Figure>) -> caustics::Result<()> {
+    let t = Instant::now();
+    let (half, level, height) = (2.0f32, 1.2f32, 2.4f32);
+    let water = Refractive::new(1.33)?.with_absorption(Vec3::new(0.25, 0.06, 0.04))?;
+    let mut scene = Scene::new();
+    scene.add_object(surfaces::height_field(
+        p.grid,
+        p.grid,
+        Vec2::splat(-half),
+        Vec2::splat(half),
+        |x, y| {
+            level
+                + 0.03 * (4.1 * x + 1.3 * y).sin()
+                + 0.02 * (2.9 * y - 3.3 * x + 0.7).sin()
+                + 0.012 * (7.3 * x - 5.1 * y + 2.0).sin()
+        },
+        Material::Refractive(water),
+    )?);
+    scene.add_object(surfaces::rectangle(
+        Vec2::splat(-half),
+        Vec2::splat(half),
+        0.0,
+        Material::receiver(),
+    )?);
+    let far = scene.add_object(wall(half, half, height)?);
+    for object in [
+        wall(-half, half, height)?,
+        Object::new(
+            vec![
+                Vec3::new(-half, half, 0.0),
+                Vec3::new(half, half, 0.0),
+                Vec3::new(half, half, height),
+                Vec3::new(-half, half, height),
+            ],
+            vec![vec![0, 1, 2, 3]],
+            Material::receiver(),
+        )?,
+        Object::new(
+            vec![
+                Vec3::new(-half, -half, 0.0),
+                Vec3::new(-half, -half, height),
+                Vec3::new(half, -half, height),
+                Vec3::new(half, -half, 0.0),
+            ],
+            vec![vec![0, 1, 2, 3]],
+            Material::receiver(),
+        )?,
+    ] {
+        scene.add_object(object);
+    }
+    let elevation = 55f32.to_radians();
+    let sun = DirectionalLight::new(
+        Vec3::new(elevation.cos(), 0.15, -elevation.sin()),
+        Vec3::splat(1000.0),
+    )?
+    .with_angular_diameter(DirectionalLight::SUN_ANGULAR_DIAMETER)?
+    .with_disc_directions(32)?;
+    scene.add_light(sun);
+    let options = TraceOptions::default()
+        .photons(p.photons)
+        .normals(Normals::Interpolated);
+    let map = PhotonMap::build(trace_photons(&scene, &options)?.photons)?;
+    let tex = bake_texture(
+        &scene,
+        far,
+        &map,
+        &BakeOptions::default().resolution(p.size, p.size / 2),
+    )?;
+    let file = "pool_wall.png";
+    save(&tex, out, file, 0.3 / tex.mean().max_element())?;
+    figs.push(Figure {
+        file: file.into(),
+        title: "A pool's wall",
+        paper: "(beyond the paper: reflected and refracted caustics, the sun's disc, absorbing water)",
+        params: format!(
+            "the far wall (4 m x 2.4 m) of a 4 m x 4 m pool with water 1.2 m deep ({} x {} quads of small waves, interpolated normals, absorption (0.25, 0.06, 0.04) per m), the sun 55 degrees high as a disc of 0.53 degrees (32 directions), one Fresnel reflection followed: above the water line the light the surface reflects, below it the refracted caustic; {} photons, {} x {} texels, k-NN",
+            p.grid,
+            p.grid,
+            p.photons,
+            p.size,
+            p.size / 2
+        ),
+        ms: ms(t),
+    });
+    Ok(())
 }
 
 /// A mesh being built: positions, their normals, polygons.
