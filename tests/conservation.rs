@@ -1,0 +1,174 @@
+//! Every light and material together: in random scenes (directional, sun-disc, point and spot
+//! lights; refractive, dispersive and conductor objects; Fresnel reflections followed) the power
+//! of every fate adds up to the power emitted, per channel; and a scene with all of them gives
+//! the same bits at 1, 2 and 4 threads.
+
+mod common;
+
+use caustics::Rgb;
+use caustics::scene::{
+    Conductor, DirectionalLight, Dispersion, Light, Material, PointLight, Refractive, Scene,
+    SpotLight, surfaces,
+};
+use caustics::trace::{TraceOptions, trace_beams, trace_photons};
+use common::cuboid;
+use glam::{DVec3, Vec2, Vec3};
+use proptest::prelude::*;
+
+fn material(kind: u8, ior: f32) -> Material {
+    match kind % 5 {
+        0 => Material::refractive(ior).unwrap(),
+        1 => Material::Refractive(Refractive::dispersive(Dispersion::FLINT).unwrap()),
+        2 => Material::Conductor(Conductor::gold()),
+        3 => Material::Conductor(Conductor::aluminium()),
+        _ => Material::Refractive(
+            Refractive::new(ior)
+                .unwrap()
+                .with_absorption(Vec3::new(0.4, 0.1, 0.05))
+                .unwrap(),
+        ),
+    }
+}
+
+fn light(kind: u8, d: Vec3, p: Vec3) -> Light {
+    let power = Vec3::new(700.0, 1000.0, 300.0);
+    match kind % 4 {
+        0 => DirectionalLight::new(d, power).unwrap().into(),
+        1 => DirectionalLight::new(d, power)
+            .unwrap()
+            .with_angular_diameter(0.05)
+            .unwrap()
+            .with_disc_directions(7)
+            .unwrap()
+            .into(),
+        2 => PointLight::new(p, power).unwrap().into(),
+        _ => SpotLight::new(p, d, power, 0.3, 0.9).unwrap().into(),
+    }
+}
+
+fn scene(objects: &[(Vec3, Vec3, u8, f32)], light: Light, water: bool) -> Scene {
+    let mut scene = Scene::new();
+    for &(lo, size, kind, ior) in objects {
+        scene.add_object(cuboid(lo, lo + size, material(kind, ior)));
+    }
+    if water {
+        scene.add_object(
+            surfaces::height_field(
+                6,
+                6,
+                Vec2::splat(-2.0),
+                Vec2::splat(2.0),
+                |x, y| 2.2 + 0.1 * (2.0 * x).sin() * y.cos(),
+                Material::refractive(1.33).unwrap(),
+            )
+            .unwrap(),
+        );
+    }
+    scene.add_object(
+        surfaces::rectangle(Vec2::splat(-4.0), Vec2::splat(4.0), 0.0, Material::receiver())
+            .unwrap(),
+    );
+    scene.add_light(light);
+    scene
+}
+
+fn sum(parts: &[Rgb]) -> DVec3 {
+    parts.iter().map(|p| p.as_dvec3()).sum()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        cases: 32,
+        ..ProptestConfig::default()
+    })]
+
+    /// stored + direct + escaped + too deep + absorbed + reflected = emitted, per channel, to
+    /// 1e-4, with no term negative.
+    #[test]
+    fn every_light_and_material_conserves_power(
+        objects in proptest::collection::vec(
+            (
+                (-1.5f32..1.0, -1.5f32..1.0, 0.2f32..1.5),
+                (0.2f32..1.2, 0.2f32..1.2, 0.1f32..1.0),
+                any::<u8>(),
+                1.1f32..2.4,
+            ),
+            1..4,
+        ),
+        light_kind in any::<u8>(),
+        (dx, dy) in (-0.8f32..0.8, -0.8f32..0.8),
+        (px, py, pz) in (-2.0f32..2.0, -2.0f32..2.0, 3.0f32..5.0),
+        water in any::<bool>(),
+        reflections in 0u32..3,
+        bands in 1u32..6,
+    ) {
+        let objects: Vec<_> = objects
+            .into_iter()
+            .map(|((x, y, z), (w, h, d), kind, ior)| {
+                (Vec3::new(x, y, z), Vec3::new(w, h, d), kind, ior)
+            })
+            .collect();
+        let d = Vec3::new(dx, dy, -1.0);
+        let p = Vec3::new(px, py, pz);
+        let scene = scene(&objects, light(light_kind, d, p), water);
+        let options = TraceOptions::default()
+            .photons(3_000)
+            .reflections(reflections)
+            .spectral_bands(bands);
+        let stats = trace_photons(&scene, &options).unwrap().stats;
+        let parts = [
+            stats.stored_power,
+            stats.direct_power,
+            stats.escaped_power,
+            stats.too_deep_power,
+            stats.absorbed_power,
+            stats.reflected_power,
+        ];
+        prop_assert!(parts.iter().all(|p| p.is_finite() && p.min_element() >= 0.0), "{stats:?}");
+        let emitted = stats.emitted_power.as_dvec3();
+        prop_assert!(
+            ((sum(&parts) - emitted).abs() - 1e-4 * emitted).max_element() <= 0.0,
+            "fates {} of {emitted} emitted: {stats:?}",
+            sum(&parts)
+        );
+        prop_assert_eq!(
+            stats.stored + stats.direct + stats.escaped + stats.too_deep + stats.absorbed,
+            stats.emitted + stats.branches
+        );
+    }
+}
+
+#[test]
+fn every_light_and_material_gives_the_same_bits_at_any_thread_count() {
+    let objects = [
+        (Vec3::new(-1.0, -0.5, 0.5), Vec3::new(0.8, 0.6, 0.5), 1, 1.5),
+        (Vec3::new(0.3, 0.2, 0.3), Vec3::new(0.6, 0.9, 0.4), 2, 1.5),
+        (Vec3::new(-0.2, 0.9, 0.6), Vec3::new(0.5, 0.4, 0.9), 4, 1.4),
+    ];
+    let d = Vec3::new(0.3, -0.2, -1.0);
+    let p = Vec3::new(0.5, -0.4, 4.0);
+    for kind in 0..4u8 {
+        let scene = scene(&objects, light(kind, d, p), true);
+        let options = TraceOptions::default()
+            .photons(12_000)
+            .reflections(2)
+            .spectral_bands(5);
+        let run = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| {
+                    (
+                        trace_photons(&scene, &options).unwrap(),
+                        trace_beams(&scene, &options.photons(1_500)).unwrap(),
+                    )
+                })
+        };
+        let one = run(1);
+        assert!(one.0.stats.branches > 0 && !one.1.beams.is_empty());
+        for threads in [2, 4] {
+            assert_eq!(one, run(threads), "light {kind} at {threads} threads");
+        }
+    }
+}
