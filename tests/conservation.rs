@@ -65,8 +65,13 @@ fn scene(objects: &[(Vec3, Vec3, u8, f32)], light: Light, water: bool) -> Scene 
         );
     }
     scene.add_object(
-        surfaces::rectangle(Vec2::splat(-4.0), Vec2::splat(4.0), 0.0, Material::receiver())
-            .unwrap(),
+        surfaces::rectangle(
+            Vec2::splat(-4.0),
+            Vec2::splat(4.0),
+            0.0,
+            Material::receiver(),
+        )
+        .unwrap(),
     );
     scene.add_light(light);
     scene

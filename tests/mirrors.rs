@@ -211,3 +211,92 @@ fn mirrors_give_the_same_bits_at_any_thread_count_and_accelerator() {
         );
     }
 }
+
+#[test]
+fn a_receiving_metal_keeps_what_it_does_not_reflect_and_reflects_the_rest() {
+    use caustics::bake::{BakeOptions, bake_texture};
+    use caustics::photon_map::PhotonMap;
+    use caustics::scene::Receiver;
+    // Glass sheet at z = 1 over a gold plate that also receives, light straight down: the
+    // plate receives T (1 - R) of the light, R from inside the glass (index 1.5).
+    let gold = Conductor::gold();
+    let mut scene = Scene::new();
+    scene.add_object(
+        surfaces::rectangle(
+            Vec2::NEG_ONE,
+            Vec2::ONE,
+            1.0,
+            Material::refractive(1.5).unwrap(),
+        )
+        .unwrap(),
+    );
+    let plate = scene.add_object(
+        surfaces::rectangle(
+            Vec2::NEG_ONE,
+            Vec2::ONE,
+            0.0,
+            Material::ReceivingConductor(gold, Receiver::new()),
+        )
+        .unwrap(),
+    );
+    scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(100.0)).unwrap());
+    let traced = trace_photons(&scene, &TraceOptions::default().photons(10_000)).unwrap();
+    let t = caustics::trace::fresnel_transmittance(1.0, 1.0, 1.0, 1.5);
+    let r = gold.reflectance_from(1.0, 1.5);
+    let expected = (Vec3::ONE - r) * t;
+    let on_plate: Vec3 = traced
+        .photons
+        .iter()
+        .filter(|p| p.object == plate)
+        .map(|p| p.power)
+        .sum();
+    let ratio = on_plate / traced.stats.emitted_power;
+    assert!(
+        (ratio - expected).abs().max_element() < 1e-4,
+        "{ratio} against {expected}"
+    );
+    // Two paths split off each ray: the glass's reflection at its top, the plate's reflection
+    // back up through the glass.
+    assert_eq!(traced.stats.branches, 2 * traced.stats.emitted);
+    let stats = traced.stats;
+    let accounted = stats.accounted_power() / stats.emitted_power;
+    assert!((accounted - 1.0).abs().max_element() < 1e-4, "{stats:?}");
+    // Its texture bakes as a receiver's: the same photons on a plain receiver, carrying `T`
+    // rather than `T (1 - R)`, bake the same texture over `1 - R`.
+    let map = PhotonMap::build(traced.photons).unwrap();
+    let bake = BakeOptions::default().resolution(8, 8);
+    let texture = bake_texture(&scene, plate, &map, &bake).unwrap();
+    let mut plain = Scene::new();
+    plain.add_object(scene.objects()[0].clone());
+    let floor = plain.add_object(
+        surfaces::rectangle(Vec2::NEG_ONE, Vec2::ONE, 0.0, Material::receiver()).unwrap(),
+    );
+    plain.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(100.0)).unwrap());
+    let photons = trace_photons(&plain, &TraceOptions::default().photons(10_000))
+        .unwrap()
+        .photons;
+    let reference =
+        bake_texture(&plain, floor, &PhotonMap::build(photons).unwrap(), &bake).unwrap();
+    for (x, y) in [(4, 4), (1, 6), (7, 0)] {
+        let ratio = texture.texel(x, y) / reference.texel(x, y);
+        assert!(
+            (ratio - (Vec3::ONE - r)).abs().max_element() < 1e-4,
+            "texel ({x}, {y}): {ratio} against {}",
+            Vec3::ONE - r
+        );
+    }
+    // Beams land the same power on the plate.
+    let beams = trace_beams(&scene, &TraceOptions::default().photons(4_000)).unwrap();
+    let landed: Vec3 = beams
+        .beams
+        .iter()
+        .filter(|b| b.object == plate)
+        .map(|b| b.power)
+        .sum();
+    assert!(
+        ((landed / beams.emitted_power) - expected)
+            .abs()
+            .max_element()
+            < 1e-4
+    );
+}

@@ -13,7 +13,7 @@ use super::{BakeOptions, CausticTexture, Estimator, gather};
 use crate::error::{Error, Result};
 use crate::photon_map::PhotonMap;
 use crate::progress::Progress;
-use crate::scene::{Material, ObjectId, Receiver, Scene, SurfaceMapping, SurfacePoint};
+use crate::scene::{ObjectId, Receiver, Scene, SurfaceMapping, SurfacePoint};
 
 /// Bakes the caustic texture of receiver `object` from `photon_map` by the paper's density
 /// estimate.
@@ -93,7 +93,7 @@ impl Baker {
     pub fn new(scene: &Scene, object: ObjectId, options: &BakeOptions) -> Result<Self> {
         options.validate()?;
         let receiver = scene.object(object)?;
-        let Material::Receiver(material) = receiver.material() else {
+        let Some(material) = receiver.material().receiver_part() else {
             return Err(Error::NotAReceiver {
                 object: object.index(),
             });

@@ -22,6 +22,12 @@ pub enum Material {
     Receiver(Receiver),
     /// A specular conductor (a mirror, a metal) that reflects photons.
     Conductor(Conductor),
+    /// A conductor that also receives: of the light meeting it, the part its specular layer
+    /// reflects goes on (as a Fresnel reflection, up to
+    /// [`TraceOptions::reflections`](crate::trace::TraceOptions::reflections)), and the rest,
+    /// `1 - R` per channel, lands on the diffuse surface beneath, which stores it and gets a
+    /// caustic texture as a [`Receiver`] does (a tarnished tray, a brass plate).
+    ReceivingConductor(Conductor, Receiver),
 }
 
 impl Material {
@@ -39,17 +45,30 @@ impl Material {
         Self::Receiver(Receiver::default())
     }
 
-    /// `true` for a receiver.
+    /// `true` for a material that stores photons and gets a caustic texture: a receiver, or a
+    /// conductor that also receives.
     #[must_use]
     pub fn is_receiver(&self) -> bool {
-        matches!(self, Self::Receiver(_))
+        self.receiver_part().is_some()
+    }
+
+    /// The receiving part of a receiver or of a conductor that also receives.
+    #[must_use]
+    pub fn receiver_part(&self) -> Option<&Receiver> {
+        match self {
+            Self::Receiver(r) | Self::ReceivingConductor(_, r) => Some(r),
+            _ => None,
+        }
     }
 
     /// `true` for a material that makes caustics (refractive or conductor): the lights aim
     /// their photons at objects of these.
     #[must_use]
     pub fn is_specular(&self) -> bool {
-        matches!(self, Self::Refractive(_) | Self::Conductor(_))
+        matches!(
+            self,
+            Self::Refractive(_) | Self::Conductor(_) | Self::ReceivingConductor(..)
+        )
     }
 }
 

@@ -235,6 +235,12 @@ pub(crate) fn redirect(
             Some(event.direction)
         }
         Material::Conductor(metal) => Some(mirror(object, hit, incident, metal, options, media).0),
+        // On a known path a receiving conductor was met only where the path's code took its
+        // reflection.
+        Material::ReceivingConductor(metal, _) => {
+            *partial += 1;
+            Some(mirror(object, hit, incident, metal, options, media).0)
+        }
         _ => None,
     }
 }

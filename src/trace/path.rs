@@ -351,6 +351,61 @@ fn walk<I: Accelerator, O: Observer>(
                 }
                 skip = Some((hit.object, hit.element));
             }
+            Material::ReceivingConductor(metal, _) => {
+                // The part the surface beneath receives ends here (stored after a specular
+                // event, direct light before one); the part it reflects is split off as a
+                // Fresnel reflection is.
+                let (direction, reflectance) =
+                    mirror(object, hit, ray.direction, metal, options, &media);
+                let received = power * (Rgb::ONE - reflectance);
+                let reflected = power * reflectance;
+                let m = partial;
+                partial += 1;
+                let goes_on = depth < options.max_depth && reflected.max_element() > 0.0;
+                let follow_reflection = match split {
+                    Split::Code(code) => m < 32 && (*code >> m) & 1 != 0,
+                    Split::Push(pending) => {
+                        let pushed = goes_on
+                            && reflections < options.reflections
+                            && pending.push(Path {
+                                ray: leaving_ray(&hit, element, &ray, direction),
+                                power: reflected,
+                                depth: depth + 1,
+                                skip: Some((hit.object, hit.element)),
+                                media,
+                                reflections: reflections + 1,
+                                partial,
+                            });
+                        if !pushed {
+                            losses.reflected += reflected;
+                        }
+                        false
+                    }
+                };
+                if follow_reflection {
+                    if !goes_on {
+                        return (Fate::TooDeep(reflected), partial);
+                    }
+                    observer.specular(&hit);
+                    depth += 1;
+                    reflections += 1;
+                    power = reflected;
+                    ray = leaving_ray(&hit, element, &ray, direction);
+                    skip = Some((hit.object, hit.element));
+                    continue;
+                }
+                if depth == 0 {
+                    return (Fate::Direct(received), partial);
+                }
+                let photon = Photon {
+                    position: on_axis_plane(hit.position, element),
+                    direction: ray.direction,
+                    power: received,
+                    object: hit.object,
+                    element: hit.element,
+                };
+                return (Fate::Stored(photon), partial);
+            }
             Material::Conductor(metal) => {
                 if depth == options.max_depth {
                     return (Fate::TooDeep(power), partial);
