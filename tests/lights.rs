@@ -457,3 +457,42 @@ fn a_sun_disc_blurs_a_caustic_edge_over_depth_times_the_refracted_diameter() {
     };
     assert_eq!(parallel(None), parallel(Some(0.0)));
 }
+
+#[test]
+fn a_hemispherical_spot_inside_glass_sends_its_whole_cone() {
+    // Full on the axis, none at 90 degrees: 2 pi I times the smoothstep's mean over the cosine,
+    // 1/2, so pi I, every direction of the hemisphere emitted (its angle is pi / 2 rounded to
+    // f32, just past it).
+    let mut scene = Scene::new();
+    scene.add_object(common::cuboid(
+        Vec3::new(-0.5, -0.5, 0.5),
+        Vec3::new(0.5, 0.5, 1.5),
+        Material::refractive(1.5).unwrap(),
+    ));
+    scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-20.0),
+            Vec2::splat(20.0),
+            0.0,
+            Material::receiver(),
+        )
+        .unwrap(),
+    );
+    let spot = SpotLight::new(
+        Vec3::new(0.0, 0.0, 1.0),
+        Vec3::new(0.2, -0.1, -1.0),
+        Vec3::splat(I),
+        0.0,
+        std::f32::consts::FRAC_PI_2,
+    )
+    .unwrap();
+    scene.add_light(spot);
+    let options = TraceOptions::default().photons(100_000).fresnel(false);
+    let stats = trace_photons(&scene, &options).unwrap().stats;
+    let expected = std::f64::consts::PI * f64::from(I);
+    let emitted = f64::from(stats.emitted_power.x);
+    assert!(
+        (emitted / expected - 1.0).abs() < 2e-3,
+        "{emitted} W emitted against {expected} W"
+    );
+}

@@ -115,6 +115,18 @@ pub(crate) fn interface(
     } else {
         (ior, beyond)
     };
+    // Between equal indices (nested objects of one index, an interface not seen) the path goes
+    // straight on, all of it: no rounding of Snell's law and of Fresnel at equal indices.
+    if n1 == n2 {
+        return Event {
+            direction: incident,
+            fresnel: 1.0,
+            entering,
+            transmitted: true,
+            ior,
+            reflected: reflect(incident, flat),
+        };
+    }
     let (event, normal) = match options.normals {
         Normals::Flat => (refract(incident, flat, n1, n2), flat),
         Normals::Interpolated => {

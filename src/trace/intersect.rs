@@ -331,11 +331,23 @@ pub(crate) fn test_element<K: Kernel>(
     object: &Object,
     element: usize,
 ) -> Option<f32> {
-    if K::WATERTIGHT {
+    let t = if K::WATERTIGHT {
         intersect_element_watertight(ray, space, object, element)
     } else {
         intersect_element(ray, object, element)
+    }?;
+    // An element whose corners are not all on its plane: the ray's segment must pass through
+    // its box, as in every structure ([`meets_box`](super::packed::meets_box)).
+    if object.elements()[element].len() > 3 {
+        let deviation = super::packed::element_deviation(object, element);
+        if deviation > 0.0 {
+            let bounds = super::packed::deviated_bounds(object, element, deviation);
+            if !super::packed::meets_box(&bounds, ray, ray.t_max) {
+                return None;
+            }
+        }
     }
+    Some(t)
 }
 
 /// Finds the nearest hit of a ray in a scene: every accelerator of the crate, as its tests and

@@ -259,8 +259,10 @@ impl<'a> TraceOptions<'a> {
     /// Total internal reflection is always followed, and so are conductors. Default 1; 0 is the
     /// paper's transmitted light alone; without [`TraceOptions::fresnel`] nothing is reflected.
     ///
-    /// [`trace_beams`](super::trace_beams) follows the same paths: one pass of its cells for
-    /// each choice of the interfaces at which a path is reflected.
+    /// [`trace_beams`](super::trace_beams) follows one reflection per path at most (with this at
+    /// least 1): one pass of its cells for each interface at which a path may be reflected.
+    /// A photon has at most 16 split-off paths waiting at once, and a beam pass names one of a
+    /// path's first 32 partial reflections; past either, the reflected part is not followed.
     #[must_use]
     pub fn reflections(mut self, reflections: u32) -> Self {
         self.reflections = reflections;

@@ -32,6 +32,23 @@ pub(crate) struct Packed {
     /// from the plane, and the rounding of the plane equation's offset term (rounded up). See
     /// [`Packed::test_boxed_as`].
     slack: f32,
+    /// `true` if a corner lies off the plane at all: then a hit also needs the ray's segment to
+    /// pass through the element's box ([`meets_box`]).
+    curved: bool,
+}
+
+/// `true` if the segment of `ray` up to `t_max` passes through `bounds` grown by
+/// [`ray_pad`] of their own magnitude: asked of a hit on an element whose corners are not all on
+/// its plane. The watertight test decides by the corners seen along the ray, so a ray leaving
+/// such an element near grazing, past a neighbour tilted by its corners' offsets, meets the
+/// neighbour's line of sight behind it and its plane ahead, far off the neighbour: no hit, and
+/// none that a structure testing only the elements whose boxes the ray passes would find. Every
+/// structure and brute force ask it alike, so they keep the same hits.
+#[inline]
+pub(crate) fn meets_box(bounds: &Aabb, ray: &Ray, t_max: f32) -> bool {
+    grown(bounds, ray_pad(ray, magnitude(bounds)))
+        .ray_interval(ray.origin, ray.direction.recip(), ray.t_min, t_max)
+        .is_some()
 }
 
 /// The share of [`ray_pad`] that bounds the rounding of the ray-plane numerator `n . o` (at most
@@ -72,6 +89,7 @@ impl Packed {
         };
         let deviation = element_deviation(object, element);
         Self {
+            curved: deviation > 0.0,
             normal: e.normal(),
             offset: e.offset(),
             axis: e.dominant_axis() as u8,
@@ -124,7 +142,9 @@ impl Packed {
         if !(t > ray.t_min && t < t_max) {
             return None;
         }
-        self.inside_as::<K>(ray, space, t).then_some(t)
+        (self.inside_as::<K>(ray, space, t)
+            && (!self.curved || meets_box(&self.bounds, ray, t_max)))
+        .then_some(t)
     }
 
     /// [`Packed::test_as`] for an element of three or four corners, also refusing a `t` whose
@@ -171,7 +191,9 @@ impl Packed {
         {
             return None;
         }
-        self.inside_as::<K>(ray, space, t).then_some(t)
+        (self.inside_as::<K>(ray, space, t)
+            && (!self.curved || meets_box(&self.bounds, ray, t_max)))
+        .then_some(t)
     }
 
     /// The point-in-polygon step of [`Packed::test_as`] for the hit at `t` of an element of
@@ -228,7 +250,7 @@ pub(crate) fn element_bounds(object: &Object, element: usize) -> Aabb {
 }
 
 /// [`element_bounds`] given the element's [`element_deviation`].
-fn deviated_bounds(object: &Object, element: usize, deviation: f64) -> Aabb {
+pub(crate) fn deviated_bounds(object: &Object, element: usize, deviation: f64) -> Aabb {
     let mut b = Aabb::EMPTY;
     for &v in object.element_vertices(element) {
         b = b.grow(object.positions()[v as usize]);

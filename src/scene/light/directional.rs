@@ -119,8 +119,8 @@ impl DirectionalLight {
 
     /// The parallel lights a disc is sent as, at most `photons` of them: directions spread
     /// evenly (in solid angle) over the cap of the disc's half-angle, on a sunflower spiral,
-    /// each with an equal share of the irradiance on the plane across the light's axis. The
-    /// light itself for parallel rays.
+    /// each with the same irradiance across itself (uniform radiance), together the light's on
+    /// the plane across its axis. The light itself for parallel rays.
     pub(super) fn directions(&self, photons: usize) -> Vec<Self> {
         let n = (self.disc_directions as usize).min(photons.max(1));
         if self.angular_diameter == 0.0 {
@@ -128,15 +128,22 @@ impl DirectionalLight {
         }
         let (u, v) = self.basis();
         let cos_rim = (0.5 * self.angular_diameter).cos();
-        (0..n)
-            .map(|k| {
-                let cos = 1.0 - (k as f32 + 0.5) / n as f32 * (1.0 - cos_rim);
+        let cosines: Vec<f32> = (0..n)
+            .map(|k| 1.0 - (k as f32 + 0.5) / n as f32 * (1.0 - cos_rim))
+            .collect();
+        // A disc of uniform radiance: every direction (each an equal solid angle) the same
+        // irradiance across itself, together `E0` on the plane across the axis.
+        let across: f32 = cosines.iter().sum();
+        cosines
+            .iter()
+            .enumerate()
+            .map(|(k, &cos)| {
                 let sin = (1.0 - cos * cos).max(0.0).sqrt();
                 let phi = k as f32 * GOLDEN_ANGLE;
                 let d = self.direction * cos + (u * phi.cos() + v * phi.sin()) * sin;
                 Self {
                     direction: d.normalize(),
-                    irradiance: self.irradiance / (n as f32 * cos),
+                    irradiance: self.irradiance / across,
                     angular_diameter: 0.0,
                     disc_directions: 1,
                 }

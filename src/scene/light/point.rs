@@ -19,6 +19,10 @@ use crate::scene::Aabb;
 
 /// A point light: rays in every direction from `position`, with radiant `intensity` (W/sr per
 /// RGB channel), so that the irradiance at distance `r` facing the light is `intensity / r^2`.
+///
+/// Its rays start in air: a light inside one refractive object (a lamp in a glass globe) leaves
+/// it refracting as from inside, but inside absorbing or nested media its rays are taken to be
+/// in air until they leave the first object they meet.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PointLight {
     position: Vec3,
@@ -183,10 +187,13 @@ impl SpotLight {
         let w = self.direction;
         let e1 = w.any_orthonormal_vector();
         let e2 = w.cross(e1);
-        let tan = self.outer_angle.tan();
+        // The cotangent from the sine and cosine: `tan` of the largest angle, pi / 2 rounded
+        // to f32 (just past it), would come out hugely negative.
+        let (sin, cos) = self.outer_angle.sin_cos();
+        let cot = (cos / sin).max(0.0);
         let mut faces = Vec::with_capacity(5);
         // The face along the axis, clipped to the cone's square.
-        let half = tan.min(1.0);
+        let half = if cot <= 1.0 { 1.0 } else { 1.0 / cot };
         faces.push(Face {
             axis: w,
             e1,
@@ -196,14 +203,13 @@ impl SpotLight {
         });
         // The side faces the cone reaches: on the face along `s`, the cone lies where the
         // coordinate along the axis is at least cot(outer angle).
-        if tan > 1.0 {
-            let low = (1.0 / tan).min(1.0);
+        if cot < 1.0 {
             for (s, other) in [(e1, e2), (-e1, e2), (e2, e1), (-e2, e1)] {
                 faces.push(Face {
                     axis: s,
                     e1: other,
                     e2: w,
-                    lo: Vec2::new(-1.0, low),
+                    lo: Vec2::new(-1.0, cot),
                     hi: Vec2::ONE,
                 });
             }

@@ -490,3 +490,75 @@ fn steep_elements_far_out_keep_their_watertight_hits() {
     }
     check(&scene, &two, &bvh, &ray).unwrap();
 }
+
+/// A ray Fresnel-reflected near grazing off a field of twisted quads, next to a neighbour tilted
+/// by the twist: brute force took the neighbour's plane crossing ahead for a hit, though the
+/// ray's segment never passes its box and no structure tests it (the case the property test
+/// above found once reflections were followed).
+#[test]
+fn a_grazing_reflection_off_twisted_quads_meets_what_brute_force_meets() {
+    let (n, heights, twist) = (
+        7u32,
+        [
+            0.0f32,
+            0.606_785_1,
+            0.259_853_45,
+            -0.694_610_9,
+            0.323_363_57,
+            0.625_799,
+            0.0,
+            -0.645_022_2,
+            0.0,
+            0.0,
+        ],
+        0.001_605_573_7f32,
+    );
+    let cell = 2.0 / n as f32;
+    let mut positions = Vec::new();
+    for j in 0..=n {
+        for i in 0..=n {
+            let k = (j * (n + 1) + i) as usize;
+            let p = Vec2::new(-1.0 + i as f32 * cell, -1.0 + j as f32 * cell);
+            positions.push(p.extend(1.0 + twist * cell * heights[k % heights.len()]));
+        }
+    }
+    let row = n + 1;
+    let quads: Vec<Vec<u32>> = (0..n)
+        .flat_map(|j| (0..n).map(move |i| (i, j)))
+        .map(|(i, j)| {
+            let a = j * row + i;
+            vec![a, a + 1, a + row + 1, a + row]
+        })
+        .collect();
+    let mut scene = Scene::new();
+    scene.add_object(Object::new(positions, quads, Material::refractive(1.33).unwrap()).unwrap());
+    scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-30.0),
+            Vec2::splat(30.0),
+            -1.0,
+            Material::receiver(),
+        )
+        .unwrap(),
+    );
+    scene.add_light(
+        crate::scene::DirectionalLight::new(Vec3::new(-1.164_860_4, 1.392_391_6, -0.02), Vec3::ONE)
+            .unwrap(),
+    );
+    let options = TraceOptions::default()
+        .photons(4_000)
+        .element_test(ElementTest::Watertight);
+    let reference = trace_photons(&scene, &options.acceleration(Acceleration::BruteForce)).unwrap();
+    assert!(reference.stats.branches > 0);
+    for a in [
+        Acceleration::Auto,
+        Acceleration::PerLight,
+        Acceleration::Bvh,
+    ] {
+        assert_eq!(
+            trace_photons(&scene, &options.acceleration(a)).unwrap(),
+            reference,
+            "{a:?}"
+        );
+    }
+}
