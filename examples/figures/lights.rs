@@ -46,14 +46,14 @@ pub fn figures(p: &Preset, out: &Path, figs: &mut Vec<Figure>) -> caustics::Resu
     pool_wall(p, out, figs)
 }
 
-/// A wall of a pool, x = `x`, from y = -half to half and z = 0 to `height`, facing -x.
-fn wall(x: f32, half: f32, height: f32) -> caustics::Result<Object> {
+/// A receiving wall standing on the floor from `from` to `to`, up to `height`.
+fn wall(from: Vec2, to: Vec2, height: f32) -> caustics::Result<Object> {
     Object::new(
         vec![
-            Vec3::new(x, -half, 0.0),
-            Vec3::new(x, -half, height),
-            Vec3::new(x, half, height),
-            Vec3::new(x, half, 0.0),
+            from.extend(0.0),
+            from.extend(height),
+            to.extend(height),
+            to.extend(0.0),
         ],
         vec![vec![0, 1, 2, 3]],
         Material::receiver(),
@@ -86,31 +86,14 @@ fn pool_wall(p: &Preset, out: &Path, figs: &mut Vec<Figure>) -> caustics::Result
         0.0,
         Material::receiver(),
     )?);
-    let far = scene.add_object(wall(half, half, height)?);
-    for object in [
-        wall(-half, half, height)?,
-        Object::new(
-            vec![
-                Vec3::new(-half, half, 0.0),
-                Vec3::new(half, half, 0.0),
-                Vec3::new(half, half, height),
-                Vec3::new(-half, half, height),
-            ],
-            vec![vec![0, 1, 2, 3]],
-            Material::receiver(),
-        )?,
-        Object::new(
-            vec![
-                Vec3::new(-half, -half, 0.0),
-                Vec3::new(-half, -half, height),
-                Vec3::new(half, -half, height),
-                Vec3::new(half, -half, 0.0),
-            ],
-            vec![vec![0, 1, 2, 3]],
-            Material::receiver(),
-        )?,
+    let corner = |x: f32, y: f32| Vec2::new(x, y) * half;
+    let far = scene.add_object(wall(corner(1.0, -1.0), corner(1.0, 1.0), height)?);
+    for (from, to) in [
+        ((-1.0, -1.0), (-1.0, 1.0)),
+        ((1.0, 1.0), (-1.0, 1.0)),
+        ((-1.0, -1.0), (1.0, -1.0)),
     ] {
-        scene.add_object(object);
+        scene.add_object(wall(corner(from.0, from.1), corner(to.0, to.1), height)?);
     }
     let elevation = 55f32.to_radians();
     let sun = DirectionalLight::new(

@@ -236,7 +236,7 @@ pub(crate) fn redirect(
             if event.reflectance() > 0.0 {
                 let m = *partial;
                 *partial += 1;
-                if m < 32 && (code >> m) & 1 != 0 {
+                if super::path::takes_reflection(code, m) {
                     return Some(event.reflected);
                 }
             }

@@ -304,6 +304,8 @@ fn trace_grids<I: Accelerator>(
         let n = range.len() as u64;
         // The ray's cell, stepped along the rows rather than divided out per ray.
         let mut cell = grid.cell_of(range.start);
+        // The paths split off a ray, waiting: empty again once each ray's are followed.
+        let mut pending = Pending::new();
         for i in range {
             let here = cell;
             cell[0] += 1;
@@ -328,7 +330,6 @@ fn trace_grids<I: Accelerator>(
                 wavelength: grid.wavelength(),
             };
             let mut losses = Losses::default();
-            let mut pending = Pending::new();
             let mut next = Some(Path::emitted(ray, power));
             // The emitted path, then the paths split off it at Fresnel reflections, last first.
             while let Some(path) = next {

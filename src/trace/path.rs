@@ -181,6 +181,13 @@ pub(crate) enum Split<'s> {
     Code(u32),
 }
 
+/// `true` if beam code `code` takes the reflected part at a path's `m`-th partial reflection
+/// (a code names the first 32).
+#[inline(always)]
+pub(crate) fn takes_reflection(code: u32, m: u32) -> bool {
+    m < u32::BITS && (code >> m) & 1 != 0
+}
+
 /// The fate of `path` (see [`Path::emitted`]), and the partial reflections it met (for a beam
 /// pass, which codes are worth a pass); `first` is what is known of the emitted ray, and of the
 /// light's wavelength. What the path lost on the way (Fresnel reflections not
@@ -207,7 +214,9 @@ pub(crate) fn follow<I: Accelerator, O: Observer>(
     );
     match split {
         // A code naming partial reflections the path did not meet: no such path.
-        Split::Code(code) if partial < 32 && *code >> partial != 0 => (Fate::NoPath, partial),
+        Split::Code(code) if partial < u32::BITS && *code >> partial != 0 => {
+            (Fate::NoPath, partial)
+        }
         _ => (fate, partial),
     }
 }
@@ -314,7 +323,7 @@ fn walk<I: Accelerator, O: Observer>(
                     let m = partial;
                     partial += 1;
                     match split {
-                        Split::Code(code) => take_reflection = m < 32 && (*code >> m) & 1 != 0,
+                        Split::Code(code) => take_reflection = takes_reflection(*code, m),
                         Split::Push(pending) => {
                             if reflections < options.reflections {
                                 let branch = Path {
@@ -363,7 +372,7 @@ fn walk<I: Accelerator, O: Observer>(
                 partial += 1;
                 let goes_on = depth < options.max_depth && reflected.max_element() > 0.0;
                 let follow_reflection = match split {
-                    Split::Code(code) => m < 32 && (*code >> m) & 1 != 0,
+                    Split::Code(code) => takes_reflection(*code, m),
                     Split::Push(pending) => {
                         let pushed = goes_on
                             && reflections < options.reflections

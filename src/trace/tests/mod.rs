@@ -7,4 +7,5 @@ mod accelerator_fields;
 mod accelerators;
 mod beam_limits;
 mod intersection;
+mod twisted;
 mod watertight;
