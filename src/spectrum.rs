@@ -52,7 +52,15 @@ pub fn cie_xyz(wavelength: f32) -> Vec3 {
     DVec3::new(x, y, z).as_vec3()
 }
 
-/// CIE XYZ to linear sRGB.
+/// CIE XYZ to linear sRGB (Rec. 709 primaries, D65 white).
+///
+/// ```
+/// use caustics::spectrum::xyz_to_linear_srgb;
+/// use glam::Vec3;
+/// // D65 white (Y = 1) is sRGB white.
+/// let white = xyz_to_linear_srgb(Vec3::new(0.950_47, 1.0, 1.088_83));
+/// assert!((white - Vec3::ONE).abs().max_element() < 1e-3);
+/// ```
 #[must_use]
 pub fn xyz_to_linear_srgb(xyz: Vec3) -> Rgb {
     let m = glam::Mat3::from_cols_array(&[

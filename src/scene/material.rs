@@ -53,6 +53,13 @@ impl Material {
     }
 
     /// The receiving part of a receiver or of a conductor that also receives.
+    ///
+    /// ```
+    /// use caustics::scene::{Conductor, Material, Receiver};
+    /// let brass = Material::ReceivingConductor(Conductor::copper(), Receiver::new());
+    /// assert!(brass.receiver_part().is_some() && brass.is_receiver() && brass.is_specular());
+    /// assert!(Material::Conductor(Conductor::gold()).receiver_part().is_none());
+    /// ```
     #[must_use]
     pub fn receiver_part(&self) -> Option<&Receiver> {
         match self {

@@ -241,6 +241,25 @@ impl<'a> TraceOptions<'a> {
     /// ([`spectrum::bands`](crate::spectrum::bands)), refracted by the index at its centre, so
     /// a prism or a gem spreads white light into a spectrum. Without a dispersive medium the
     /// light stays whole, whatever this is. Default 16.
+    ///
+    /// ```
+    /// use caustics::scene::{surfaces, DirectionalLight, Dispersion, Material, Refractive, Scene};
+    /// use caustics::trace::{trace_photons, TraceOptions};
+    /// use glam::{Vec2, Vec3};
+    /// # fn main() -> caustics::Result<()> {
+    /// let mut scene = Scene::new();
+    /// let glass = Material::Refractive(Refractive::dispersive(Dispersion::FLINT)?);
+    /// scene.add_object(surfaces::rectangle(Vec2::NEG_ONE, Vec2::ONE, 1.0, glass)?);
+    /// scene.add_object(surfaces::rectangle(Vec2::NEG_ONE, Vec2::ONE, 0.0, Material::receiver())?);
+    /// scene.add_light(DirectionalLight::new(Vec3::new(0.3, 0.0, -1.0), Vec3::ONE)?);
+    /// let options = TraceOptions::default().photons(8_000).spectral_bands(8);
+    /// let traced = trace_photons(&scene, &options)?;
+    /// // Eight grids of about a thousand photons each, each in its band's colour.
+    /// assert!(traced.stats.emitted <= 8_000 && traced.stats.emitted > 7_500);
+    /// assert!(traced.photons.iter().any(|p| p.power.z > 2.0 * p.power.x)); // violet
+    /// assert!(traced.photons.iter().any(|p| p.power.x > 2.0 * p.power.z)); // red
+    /// # Ok(()) }
+    /// ```
     #[must_use]
     pub fn spectral_bands(mut self, bands: u32) -> Self {
         self.spectral_bands = bands;
@@ -263,6 +282,25 @@ impl<'a> TraceOptions<'a> {
     /// least 1): one pass of its cells for each interface at which a path may be reflected.
     /// A photon has at most 16 split-off paths waiting at once, and a beam pass names one of a
     /// path's first 32 partial reflections; past either, the reflected part is not followed.
+    ///
+    /// ```
+    /// use caustics::scene::{surfaces, DirectionalLight, Material, Scene};
+    /// use caustics::trace::{trace_photons, TraceOptions};
+    /// use glam::{Vec2, Vec3};
+    /// # fn main() -> caustics::Result<()> {
+    /// let mut scene = Scene::new();
+    /// let water = Material::refractive(1.33)?;
+    /// scene.add_object(surfaces::rectangle(Vec2::NEG_ONE, Vec2::ONE, 1.0, water)?);
+    /// scene.add_object(surfaces::rectangle(Vec2::NEG_ONE, Vec2::ONE, 0.0, Material::receiver())?);
+    /// scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::ONE)?);
+    /// let options = TraceOptions::default().photons(1_000);
+    /// let followed = trace_photons(&scene, &options)?.stats;
+    /// assert_eq!(followed.branches, followed.emitted); // every ray's reflection, to the sky
+    /// let dropped = trace_photons(&scene, &options.reflections(0))?.stats;
+    /// assert_eq!(dropped.branches, 0);
+    /// assert!(dropped.reflected_power.x > 0.0); // counted, not followed
+    /// # Ok(()) }
+    /// ```
     #[must_use]
     pub fn reflections(mut self, reflections: u32) -> Self {
         self.reflections = reflections;
