@@ -336,6 +336,68 @@ pub enum Error {
         #[source]
         source: image::ImageError,
     },
+    /// An error about a named object ([`Object::named`](crate::scene::Object::named),
+    /// [`Object::with_name`](crate::scene::Object::with_name), the meshes of a scene file): the
+    /// error itself, with the name of the object it is about, so that `element 3` of a file's
+    /// mesh says which mesh. [`Error::object_name`] and [`Error::without_object`] take it apart.
+    #[error("object \"{object}\": {source}")]
+    InObject {
+        /// The object's name.
+        object: String,
+        /// The error about that object (an element's, a vertex's).
+        #[source]
+        source: Box<Error>,
+    },
+    /// A scene file could not be read, or is not a file of its format that the loader can use.
+    #[error("scene file {path}: {reason}")]
+    Load {
+        /// The file that was being read.
+        path: PathBuf,
+        /// What was wrong with it.
+        reason: String,
+    },
+}
+
+impl Error {
+    /// The name of the object this error is about, if the object has one ([`Error::InObject`]).
+    ///
+    /// ```
+    /// use caustics::{Error, scene::{Material, Object}};
+    /// use glam::Vec3;
+    /// let flat = vec![Vec3::ZERO, Vec3::X, Vec3::new(2.0, 0.0, 0.0)];
+    /// let e = Object::named("Cup", flat, [[0u32, 1, 2]], Material::receiver()).unwrap_err();
+    /// assert_eq!(e.object_name(), Some("Cup"));
+    /// assert!(matches!(e.without_object(), Error::DegeneratePolygon { element: 0 }));
+    /// assert!(e.to_string().starts_with("object \"Cup\": element 0 "));
+    /// ```
+    #[must_use]
+    pub fn object_name(&self) -> Option<&str> {
+        match self {
+            Self::InObject { object, .. } => Some(object),
+            _ => None,
+        }
+    }
+
+    /// The error without the object's name around it: the source of an [`Error::InObject`], and
+    /// any other error itself.
+    #[must_use]
+    pub fn without_object(&self) -> &Error {
+        match self {
+            Self::InObject { source, .. } => source.without_object(),
+            other => other,
+        }
+    }
+
+    /// `error` about the object named `name`, or `error` itself for an object without a name.
+    pub(crate) fn in_object(name: Option<&str>, error: Error) -> Error {
+        match name {
+            Some(name) => Error::InObject {
+                object: name.to_owned(),
+                source: Box::new(error),
+            },
+            None => error,
+        }
+    }
 }
 
 /// `Result` with the crate's [`Error`].

@@ -796,3 +796,96 @@ fn keeping_the_energy_never_returns_a_texel_that_is_not_finite() {
         Err(e) => assert!(matches!(e, Error::NonFiniteEstimate), "{e}"),
     }
 }
+
+#[test]
+fn errors_about_a_named_object_name_it_and_the_element() {
+    // Element 3 of four is degenerate (three collinear vertices).
+    let mut positions = square();
+    positions.push(Vec3::new(2.0, 0.0, 0.0));
+    let polygons = [[0u32, 1, 2], [0, 2, 3], [0, 1, 3], [0, 1, 4]];
+    let e = Object::named("Cup", positions.clone(), polygons, Material::receiver()).unwrap_err();
+    let Error::InObject { object, source } = &e else {
+        panic!("not named: {e}");
+    };
+    assert_eq!(object, "Cup");
+    assert!(
+        matches!(**source, Error::DegeneratePolygon { element: 3 }),
+        "{source}"
+    );
+    assert_eq!(e.object_name(), Some("Cup"));
+    assert!(matches!(
+        e.without_object(),
+        Error::DegeneratePolygon { element: 3 }
+    ));
+    assert!(
+        e.to_string()
+            .starts_with("object \"Cup\": element 3 has zero or vanishing area"),
+        "{e}"
+    );
+    // The source chain reaches the element's error.
+    let inner = std::error::Error::source(&e).expect("a source");
+    assert!(inner.to_string().starts_with("element 3 "), "{inner}");
+
+    // An object without a name keeps the plain variant, as before.
+    let plain = Object::new(positions, polygons, Material::receiver()).unwrap_err();
+    assert!(matches!(plain, Error::DegeneratePolygon { element: 3 }));
+    assert_eq!(plain.object_name(), None);
+    assert!(matches!(
+        plain.without_object(),
+        Error::DegeneratePolygon { element: 3 }
+    ));
+}
+
+#[test]
+fn a_named_object_names_itself_in_every_check_after_construction() {
+    let quad = Object::new(square(), [[0u32, 1, 2, 3]], Material::receiver())
+        .unwrap()
+        .with_name("Table top");
+    assert_eq!(quad.name(), Some("Table top"));
+    let e = quad
+        .clone()
+        .with_normals(vec![Vec3::Z, Vec3::Z, Vec3::ZERO, Vec3::Z])
+        .unwrap_err();
+    assert_eq!(e.object_name(), Some("Table top"));
+    assert!(matches!(e.without_object(), Error::ZeroNormal { index: 2 }));
+    let e = quad.clone().with_element_ior(5, 1.5).unwrap_err();
+    assert!(
+        matches!(
+            e.without_object(),
+            Error::UnknownElement {
+                element: 5,
+                count: 1
+            }
+        ),
+        "{e}"
+    );
+    assert!(
+        e.to_string()
+            .starts_with("object \"Table top\": element 5 does not exist"),
+        "{e}"
+    );
+    let e = quad
+        .clone()
+        .with_colours(vec![Vec3::ONE, Vec3::NEG_ONE, Vec3::ONE, Vec3::ONE])
+        .unwrap_err();
+    assert!(matches!(
+        e.without_object(),
+        Error::InvalidColour {
+            what: "vertex colour",
+            ..
+        }
+    ));
+    assert_eq!(e.object_name(), Some("Table top"));
+    // Other checks still pass and keep the name.
+    let ok = quad.with_element_ior(0, 1.5).unwrap();
+    assert_eq!(ok.name(), Some("Table top"));
+    // A named construction with a non-planar quad names it too.
+    let mut warped = square();
+    warped[2].z = 0.5;
+    let e = Object::named("Warped", warped, [[0u32, 1, 2, 3]], Material::receiver()).unwrap_err();
+    assert!(matches!(
+        e.without_object(),
+        Error::NonPlanarPolygon { element: 0, .. }
+    ));
+    assert_eq!(e.object_name(), Some("Warped"));
+}

@@ -10,6 +10,7 @@ mod element;
 mod light;
 mod mapping;
 mod material;
+mod named;
 mod object;
 pub mod surfaces;
 pub mod textures;

@@ -46,6 +46,8 @@ pub struct Object {
     material: Material,
     bounds: Aabb,
     mapping: Option<Arc<dyn SurfaceMapping>>,
+    /// The name errors give ([`Object::named`], [`Object::with_name`]: `scene/named.rs`).
+    pub(super) name: Option<Arc<str>>,
 }
 
 impl Object {
@@ -163,6 +165,7 @@ impl Object {
             material,
             bounds,
             mapping: None,
+            name: None,
         };
         if object.material.is_receiver() {
             object.mapping = Some(Arc::new(ExtentsMapping::new(&object)));
@@ -173,8 +176,14 @@ impl Object {
     /// Replaces the vertex normals (one per vertex, any non-zero length: they are normalised).
     ///
     /// # Errors
-    /// [`Error::AttributeCount`], [`Error::NonFiniteVertex`] or [`Error::ZeroNormal`].
+    /// [`Error::AttributeCount`], [`Error::NonFiniteVertex`] or [`Error::ZeroNormal`] (inside an
+    /// [`Error::InObject`] for a named object).
     pub fn with_normals(mut self, normals: Vec<Vec3>) -> Result<Self> {
+        self.normals = self.unit_normals(&normals).map_err(|e| self.error(e))?;
+        Ok(self)
+    }
+
+    fn unit_normals(&self, normals: &[Vec3]) -> Result<Vec<Vec3>> {
         self.check_count("normals", normals.len())?;
         for (index, n) in normals.iter().enumerate() {
             check_finite3(*n, || Error::NonFiniteVertex {
@@ -183,24 +192,26 @@ impl Object {
                 value: n.to_array(),
             })?;
         }
-        self.normals = normals
+        normals
             .iter()
             .enumerate()
             .map(|(index, n)| normalize_robust(*n).ok_or(Error::ZeroNormal { index }))
-            .collect::<Result<_>>()?;
-        Ok(self)
+            .collect()
     }
 
     /// Replaces the vertex colours (linear RGB, one per vertex). They are carried for renderers
     /// (the object's base colour), not used by the caustic estimate.
     ///
     /// # Errors
-    /// [`Error::AttributeCount`] or [`Error::InvalidColour`].
+    /// [`Error::AttributeCount`] or [`Error::InvalidColour`] (inside an [`Error::InObject`] for
+    /// a named object).
     pub fn with_colours(mut self, colours: Vec<Rgb>) -> Result<Self> {
-        self.check_count("colours", colours.len())?;
-        for c in &colours {
-            check_colour("vertex colour", *c)?;
-        }
+        let checked = self.check_count("colours", colours.len()).and_then(|()| {
+            colours
+                .iter()
+                .try_for_each(|c| check_colour("vertex colour", *c))
+        });
+        checked.map_err(|e| self.error(e))?;
         self.colours = Some(colours);
         Ok(self)
     }
@@ -208,14 +219,19 @@ impl Object {
     /// Gives element `element` its own index of refraction, overriding the object's.
     ///
     /// # Errors
-    /// [`Error::UnknownElement`] or [`Error::InvalidIor`].
+    /// [`Error::UnknownElement`] or [`Error::InvalidIor`] (inside an [`Error::InObject`] for a
+    /// named object).
     pub fn with_element_ior(mut self, element: usize, ior: f32) -> Result<Self> {
-        check_ior(ior)?;
         let count = self.elements.len();
-        self.elements
-            .get_mut(element)
-            .ok_or(Error::UnknownElement { element, count })?
-            .set_ior(Some(ior));
+        let checked = check_ior(ior).and_then(|()| {
+            if element < count {
+                Ok(())
+            } else {
+                Err(Error::UnknownElement { element, count })
+            }
+        });
+        checked.map_err(|e| self.error(e))?;
+        self.elements[element].set_ior(Some(ior));
         Ok(self)
     }
 
