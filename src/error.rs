@@ -273,6 +273,24 @@ pub enum Error {
         /// What was wrong.
         reason: &'static str,
     },
+    /// Texture coordinates a [`UvMapping`](crate::scene::UvMapping) cannot use.
+    #[error("element {element}'s texture coordinates are invalid: {reason}")]
+    InvalidUvs {
+        /// Index of the element in its object.
+        element: usize,
+        /// What was wrong.
+        reason: &'static str,
+    },
+    /// Two elements' images in texture space overlap, so a texel would stand for two places of
+    /// the surface (a lightmap needs charts that do not overlap).
+    #[error(
+        "the texture coordinates of elements {} and {} overlap: a lightmap's charts must not",
+        elements.0, elements.1
+    )]
+    OverlappingUvs {
+        /// The two elements (one element twice if its own corners fold over).
+        elements: (usize, usize),
+    },
     /// A density estimate overflowed (photon powers too large for `f32`).
     #[error("a texel's estimate is not finite: the photons' powers are too large")]
     NonFiniteEstimate,

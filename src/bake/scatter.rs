@@ -13,7 +13,7 @@ use glam::{DVec2, DVec3, Vec2, Vec3};
 use rayon::prelude::*;
 
 use crate::error::Result;
-use crate::geometry::{SmallPolygon, counting_sort};
+use crate::geometry::{SmallPolygon, counting_sort, texel_pieces};
 use crate::progress::Progress;
 use crate::scene::SurfacePoint;
 
@@ -134,34 +134,12 @@ fn cover(
         }
         return;
     }
-    let row_lo = (lo.y.floor().max(rows.0 as f64)) as usize;
-    let row_hi = (hi.y.floor().min(rows.1 as f64)) as usize;
-    for row in row_lo..=row_hi {
-        let strip = poly
-            .clip_axis(1, row as f64, true)
-            .clip_axis(1, (row + 1) as f64, false);
-        if strip.corners().len() < 3 {
-            continue;
+    texel_pieces(&poly, width, rows, |col, row, piece| {
+        let a = piece.twice_area().abs();
+        if a > 0.0 {
+            f(col, row, a / total);
         }
-        let (slo, shi) = strip.bounds();
-        let c0 = slo.x.floor().max(0.0);
-        let c1 = shi.x.floor().min(width as f64 - 1.0);
-        if c1 < c0 {
-            continue;
-        }
-        for col in c0 as usize..=c1 as usize {
-            let piece = strip
-                .clip_axis(0, col as f64, true)
-                .clip_axis(0, (col + 1) as f64, false);
-            if piece.corners().len() < 3 {
-                continue;
-            }
-            let a = piece.twice_area().abs();
-            if a > 0.0 {
-                f(col, row, a / total);
-            }
-        }
-    }
+    });
 }
 
 /// What a scatter bake needs of the texels.

@@ -51,6 +51,49 @@ pub(crate) fn clip_convex(
     true
 }
 
+/// Calls `f(column, row, piece)` for each texel of rows `rows.0..=rows.1` and columns
+/// `0..width` that `poly` overlaps, with the part of `poly` inside the texel (texel `(i, j)`
+/// covering `[i, i + 1] x [j, j + 1]`): the exact coverage of the bake's deposits and of a UV
+/// chart's texels.
+pub(crate) fn texel_pieces(
+    poly: &SmallPolygon,
+    width: usize,
+    rows: (usize, usize),
+    mut f: impl FnMut(usize, usize, &SmallPolygon),
+) {
+    let (lo, hi) = poly.bounds();
+    if !(lo.is_finite() && hi.is_finite()) || width == 0 {
+        return;
+    }
+    let row_lo = lo.y.floor().max(rows.0 as f64);
+    let row_hi = hi.y.floor().min(rows.1 as f64);
+    if row_hi < row_lo {
+        return;
+    }
+    for row in row_lo as usize..=row_hi as usize {
+        let strip = poly
+            .clip_axis(1, row as f64, true)
+            .clip_axis(1, (row + 1) as f64, false);
+        if strip.corners().len() < 3 {
+            continue;
+        }
+        let (slo, shi) = strip.bounds();
+        let c0 = slo.x.floor().max(0.0);
+        let c1 = shi.x.floor().min(width as f64 - 1.0);
+        if c1 < c0 {
+            continue;
+        }
+        for col in c0 as usize..=c1 as usize {
+            let piece = strip
+                .clip_axis(0, col as f64, true)
+                .clip_axis(0, (col + 1) as f64, false);
+            if piece.corners().len() >= 3 {
+                f(col, row, &piece);
+            }
+        }
+    }
+}
+
 /// A polygon of at most [`SmallPolygon::CAPACITY`] corners, kept by value, clipped by
 /// axis-aligned lines.
 #[derive(Clone, Copy, Debug)]

@@ -32,7 +32,7 @@ mod shape;
 
 pub(crate) use area::twice_area;
 pub(crate) use bins::counting_sort;
-pub(crate) use clip::{SmallPolygon, clip_convex};
+pub(crate) use clip::{SmallPolygon, clip_convex, texel_pieces};
 pub(crate) use convex::{convex_polygon, turns_one_way};
 pub(crate) use edges::Edges;
 pub(crate) use growth::reserve_in_steps;

@@ -52,6 +52,31 @@ pub trait SurfaceMapping: Send + Sync + Debug {
         let _ = point;
         None
     }
+
+    /// What each texel of a `width x height` texture covers, row by row (row 0 at `v = 1`): the
+    /// surface point it samples, the fraction of it on the surface and the surface area under
+    /// it; `None` for a texel outside the surface. A mapping whose surface has edges inside the
+    /// texture (a lightmap's charts) gives it, so that texels cut by an edge are baked over the
+    /// area they truly cover and those off every chart are known
+    /// ([`Baker::coverage`](crate::bake::Baker::coverage)). The default (`None`) has the bake
+    /// sample each texel's centre through [`SurfaceMapping::surface_point`], with the area
+    /// [`SurfaceMapping::area_per_uv`] gives there.
+    fn coverage(&self, width: u32, height: u32) -> Option<Vec<Option<TexelCoverage>>> {
+        let _ = (width, height);
+        None
+    }
+}
+
+/// What one texel covers of a surface ([`SurfaceMapping::coverage`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TexelCoverage {
+    /// The surface point the texel samples: under its centre where that is on the surface, else
+    /// inside the part of the texel that is.
+    pub point: SurfacePoint,
+    /// The fraction of the texel's texture area on the surface, in `(0, 1]`.
+    pub fraction: f32,
+    /// The surface area under the texel (scene units squared), `> 0`.
+    pub area: f32,
 }
 
 /// The paper's mapping: one non-repeating texture stretched over the object's extents.

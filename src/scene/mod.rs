@@ -13,6 +13,7 @@ mod material;
 mod object;
 pub mod surfaces;
 pub mod textures;
+mod uv;
 pub mod water;
 
 pub use aabb::Aabb;
@@ -22,9 +23,10 @@ pub use element::{Element, PLANARITY_TOLERANCE};
 pub(crate) use element::{point_in_polygon, project};
 pub(crate) use light::EmissionGrid;
 pub use light::{DirectionalLight, Light, PointLight, SpotLight};
-pub use mapping::{ExtentsMapping, SurfaceMapping, SurfacePoint};
+pub use mapping::{ExtentsMapping, SurfaceMapping, SurfacePoint, TexelCoverage};
 pub use material::{Material, Receiver, Refractive};
 pub use object::Object;
+pub use uv::UvMapping;
 
 use std::fmt;
 

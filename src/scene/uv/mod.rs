@@ -1,0 +1,303 @@
+//! Lightmaps through a mesh's own texture coordinates: [`UvMapping`].
+
+mod coverage;
+mod overlap;
+
+use glam::{DVec2, DVec3, Vec2, Vec3};
+
+use super::mapping::{SurfaceMapping, SurfacePoint, TexelCoverage};
+use super::object::Object;
+use crate::error::{Error, Result};
+use crate::geometry::counting_sort;
+
+/// A mapping through texture coordinates given per vertex or per element corner: the mesh's own
+/// UV layout (a lightmap atlas of charts), as a renderer samples it.
+///
+/// Each element is cut into the fan of triangles of its corners (`0, k, k + 1`); each triangle is
+/// mapped affinely between its corners' texture coordinates and its corners' positions, so a
+/// texel maps to the point of the surface under it, wherever the surface is curved (a cylinder
+/// wall, a bowl, a sphere): the estimators work on the surface itself, and texels on either side
+/// of a seam between charts sample the same surface. The triangles' images in texture space are
+/// the charts; they must lie in `[0, 1]^2` and not overlap (a texel belongs to one place of the
+/// surface), and each must have an area.
+///
+/// The front of the surface is each element's own side (its corners counter-clockwise seen from
+/// the front: [`Element::normal`](super::Element::normal)); charts may be mirrored. With the
+/// mapping's inverse and [`SurfaceMapping::coverage`] the deposit estimators
+/// ([`Estimator::Beams`](crate::bake::Estimator::Beams),
+/// [`Estimator::Footprint`](crate::bake::Estimator::Footprint)) put each texel's flux over the
+/// surface area the texel really covers, so texels cut by a chart's edge are as right as the
+/// others; texels outside every chart are filled by the bake's gutter
+/// ([`BakeOptions::gutter`](crate::bake::BakeOptions::gutter)).
+///
+/// ```
+/// use caustics::scene::{surfaces, Material, SurfaceMapping, UvMapping};
+/// use glam::Vec2;
+/// use std::sync::Arc;
+/// # fn main() -> caustics::Result<()> {
+/// // A 2 x 1 floor laid out in the left half of its lightmap, u along x and v along y.
+/// let floor = surfaces::rectangle(Vec2::ZERO, Vec2::new(2.0, 1.0), 0.0, Material::receiver())?;
+/// let uvs: Vec<Vec2> = floor.positions().iter().map(|p| Vec2::new(p.x / 4.0, p.y)).collect();
+/// let mapping = UvMapping::per_vertex(&floor, &uvs)?;
+/// let point = mapping.surface_point(Vec2::new(0.25, 0.5)).unwrap();
+/// assert!((point.position - glam::Vec3::new(1.0, 0.5, 0.0)).length() < 1e-6);
+/// assert!(mapping.surface_point(Vec2::new(0.75, 0.5)).is_none()); // outside the chart
+/// let floor = floor.with_mapping(Arc::new(mapping));
+/// # Ok(()) }
+/// ```
+#[derive(Clone, Debug)]
+pub struct UvMapping {
+    triangles: Vec<Triangle>,
+    /// Per element, its triangles: `first[e]..first[e + 1]`.
+    first: Vec<u32>,
+    /// Per element, the unit normal of its front.
+    normals: Vec<Vec3>,
+    /// A `grid x grid` grid over `[0, 1]^2`, each cell listing the triangles whose texture-space
+    /// boxes overlap it: `cell_start[c]..cell_start[c + 1]` indexes `cell_items`.
+    grid: usize,
+    cell_start: Vec<usize>,
+    cell_items: Vec<u32>,
+}
+
+/// One triangle of an element's fan, with its corners in space and in texture space.
+#[derive(Clone, Copy, Debug)]
+struct Triangle {
+    element: u32,
+    position: [Vec3; 3],
+    uv: [Vec2; 3],
+    /// Surface area per unit texture area.
+    jacobian: f64,
+}
+
+impl Triangle {
+    /// Barycentric coordinates of `uv` in texture space.
+    fn barycentric_uv(&self, uv: DVec2) -> [f64; 3] {
+        let [a, b, c] = self.uv.map(|p| p.as_dvec2());
+        let d = (b - a).perp_dot(c - a);
+        let s = (uv - a).perp_dot(c - a) / d;
+        let t = (b - a).perp_dot(uv - a) / d;
+        [1.0 - s - t, s, t]
+    }
+
+    /// Barycentric coordinates of the projection of `p` onto the triangle's plane.
+    fn barycentric_3d(&self, p: DVec3) -> [f64; 3] {
+        let [a, b, c] = self.position.map(|p| p.as_dvec3());
+        let n = (b - a).cross(c - a);
+        let nn = n.length_squared();
+        let s = (p - a).cross(c - a).dot(n) / nn;
+        let t = (b - a).cross(p - a).dot(n) / nn;
+        [1.0 - s - t, s, t]
+    }
+
+    fn position_at(&self, w: [f64; 3]) -> Vec3 {
+        let [a, b, c] = self.position.map(|p| p.as_dvec3());
+        (a * w[0] + b * w[1] + c * w[2]).as_vec3()
+    }
+
+    fn uv_at(&self, w: [f64; 3]) -> DVec2 {
+        let [a, b, c] = self.uv.map(|p| p.as_dvec2());
+        a * w[0] + b * w[1] + c * w[2]
+    }
+}
+
+/// How far inside a triangle barycentric coordinates put a point: their least.
+fn inside(w: [f64; 3]) -> f64 {
+    w[0].min(w[1]).min(w[2])
+}
+
+/// Points this far outside a triangle (in barycentric terms) still count as on it: texture
+/// coordinates on a shared edge, or rounded just past a chart's border.
+const EDGE_TOLERANCE: f64 = 1e-9;
+
+impl UvMapping {
+    /// The mapping of `object` through texture coordinates given per vertex (`uvs[v]` for vertex
+    /// `v`, as [`Object::positions`]), in the crate's convention (`v` up from the bottom row; see
+    /// [`SurfaceMapping`]).
+    ///
+    /// # Errors
+    /// [`Error::AttributeCount`] unless there is one per vertex; as [`UvMapping::per_corner`].
+    pub fn per_vertex(object: &Object, uvs: &[Vec2]) -> Result<Self> {
+        if uvs.len() != object.positions().len() {
+            return Err(Error::AttributeCount {
+                what: "texture coordinates",
+                got: uvs.len(),
+                expected: object.positions().len(),
+            });
+        }
+        let corners: Vec<Vec2> = (0..object.elements().len())
+            .flat_map(|e| object.element_vertices(e).iter().map(|&v| uvs[v as usize]))
+            .collect();
+        Self::per_corner(object, &corners)
+    }
+
+    /// The mapping of `object` through texture coordinates given per element corner: the
+    /// corners of element 0 in order, then those of element 1, and so on (a seam's vertex gets a
+    /// coordinate per chart).
+    ///
+    /// # Errors
+    /// [`Error::AttributeCount`] unless there is one per corner; [`Error::InvalidUvs`] for a
+    /// coordinate that is not finite or lies outside `[0, 1]^2`, or a triangle whose image in
+    /// texture space has no area; [`Error::OverlappingUvs`] where two triangles' images overlap.
+    pub fn per_corner(object: &Object, uvs: &[Vec2]) -> Result<Self> {
+        let count: usize = (0..object.elements().len())
+            .map(|e| object.element_vertices(e).len())
+            .sum();
+        if uvs.len() != count {
+            return Err(Error::AttributeCount {
+                what: "texture coordinates per corner",
+                got: uvs.len(),
+                expected: count,
+            });
+        }
+        let mut triangles = Vec::with_capacity(count);
+        let mut first = Vec::with_capacity(object.elements().len() + 1);
+        let mut normals = Vec::with_capacity(object.elements().len());
+        let mut at = 0;
+        for (e, element) in object.elements().iter().enumerate() {
+            first.push(triangles.len() as u32);
+            normals.push(element.normal());
+            let vertices = object.element_vertices(e);
+            let corner_uvs = &uvs[at..at + vertices.len()];
+            at += vertices.len();
+            if let Some(uv) = corner_uvs.iter().find(|uv| {
+                !(uv.is_finite() && uv.cmpge(Vec2::ZERO).all() && uv.cmple(Vec2::ONE).all())
+            }) {
+                let _ = uv;
+                return Err(Error::InvalidUvs {
+                    element: e,
+                    reason: "a texture coordinate is not finite or lies outside [0, 1]",
+                });
+            }
+            let position = |k: usize| object.positions()[vertices[k] as usize];
+            for k in 1..vertices.len() - 1 {
+                let p = [position(0), position(k), position(k + 1)];
+                let uv = [corner_uvs[0], corner_uvs[k], corner_uvs[k + 1]];
+                let [a, b, c] = uv.map(|u| u.as_dvec2());
+                let uv_area = 0.5 * (b - a).perp_dot(c - a).abs();
+                let [pa, pb, pc] = p.map(|q| q.as_dvec3());
+                let area = 0.5 * (pb - pa).cross(pc - pa).length();
+                // An image too small against its own extent for its corners' `f32` rounding.
+                let extent = (a.max(b).max(c) - a.min(b).min(c)).max_element();
+                if !(uv_area > 1e-12 * extent * extent && uv_area > 0.0) {
+                    return Err(Error::InvalidUvs {
+                        element: e,
+                        reason: "the texture coordinates of its corners enclose no area",
+                    });
+                }
+                triangles.push(Triangle {
+                    element: e as u32,
+                    position: p,
+                    uv,
+                    jacobian: area / uv_area,
+                });
+            }
+        }
+        first.push(triangles.len() as u32);
+        let grid = ((triangles.len() as f64).sqrt().ceil() as usize).clamp(1, 1024);
+        let ranges: Vec<_> = triangles
+            .iter()
+            .map(|t| {
+                let (lo, hi) = uv_box(t);
+                (cell_of(lo, grid), cell_of(hi, grid))
+            })
+            .collect();
+        let (cell_start, cell_items) = counting_sort(grid * grid, ranges.len(), |t| {
+            let ((x0, y0), (x1, y1)) = ranges[t];
+            (y0..=y1).flat_map(move |y| (x0..=x1).map(move |x| y * grid + x))
+        });
+        let mapping = Self {
+            triangles,
+            first,
+            normals,
+            grid,
+            cell_start,
+            cell_items,
+        };
+        if let Some((a, b)) = mapping.first_overlap() {
+            return Err(Error::OverlappingUvs {
+                elements: (a as usize, b as usize),
+            });
+        }
+        Ok(mapping)
+    }
+
+    /// The triangles of the cell holding `uv`.
+    fn cell_items(&self, uv: DVec2) -> &[u32] {
+        let (x, y) = cell_of(uv, self.grid);
+        let c = y * self.grid + x;
+        &self.cell_items[self.cell_start[c]..self.cell_start[c + 1]]
+    }
+
+    /// The triangle of `element` the point `p` lies on (the one it is furthest inside), with its
+    /// barycentric coordinates.
+    fn triangle_at(&self, p: Vec3, element: u32) -> Option<(&Triangle, [f64; 3])> {
+        let range = self.first.get(element as usize)?..self.first.get(element as usize + 1)?;
+        let tris = &self.triangles[*range.start as usize..*range.end as usize];
+        let p = p.as_dvec3();
+        tris.iter()
+            .map(|t| (t, t.barycentric_3d(p)))
+            .max_by(|a, b| inside(a.1).total_cmp(&inside(b.1)))
+    }
+
+    fn surface_point_on(&self, t: &Triangle, w: [f64; 3]) -> SurfacePoint {
+        SurfacePoint {
+            position: t.position_at(w),
+            normal: self.normals[t.element as usize],
+            element: t.element,
+        }
+    }
+}
+
+/// A triangle's box in texture space.
+fn uv_box(t: &Triangle) -> (DVec2, DVec2) {
+    let [a, b, c] = t.uv.map(|p| p.as_dvec2());
+    (a.min(b).min(c), a.max(b).max(c))
+}
+
+/// The cell of a `grid x grid` grid over `[0, 1]^2` holding `uv` (clamped to the grid).
+fn cell_of(uv: DVec2, grid: usize) -> (usize, usize) {
+    let g = grid as f64;
+    let c = (uv * g).clamp(DVec2::ZERO, DVec2::splat(g - 1.0));
+    (c.x as usize, c.y as usize)
+}
+
+impl SurfaceMapping for UvMapping {
+    fn surface_point(&self, uv: Vec2) -> Option<SurfacePoint> {
+        if !uv.is_finite() {
+            return None;
+        }
+        let uv = uv.as_dvec2();
+        let (t, w) = self
+            .cell_items(uv)
+            .iter()
+            .map(|&i| {
+                let t = &self.triangles[i as usize];
+                (t, t.barycentric_uv(uv))
+            })
+            .filter(|(_, w)| inside(*w) >= -EDGE_TOLERANCE)
+            .max_by(|a, b| inside(a.1).total_cmp(&inside(b.1)))?;
+        Some(self.surface_point_on(t, w))
+    }
+
+    /// The texture coordinates of the point of `element`'s triangles nearest `point` (by its
+    /// barycentric coordinates in the triangle it is furthest inside).
+    fn texture_coordinates(&self, point: Vec3, element: u32) -> Option<Vec2> {
+        let (t, w) = self.triangle_at(point, element)?;
+        let uv = t.uv_at(w).as_vec2();
+        uv.is_finite().then_some(uv)
+    }
+
+    /// The area of the triangle holding the point over the area of its image in texture space.
+    fn area_per_uv(&self, point: &SurfacePoint) -> Option<f32> {
+        let (t, _) = self.triangle_at(point.position, point.element)?;
+        let j = t.jacobian as f32;
+        (j.is_finite() && j > 0.0).then_some(j)
+    }
+
+    fn coverage(&self, width: u32, height: u32) -> Option<Vec<Option<TexelCoverage>>> {
+        Some(coverage::rasterise(self, width as usize, height as usize))
+    }
+}
+
+#[cfg(test)]
+mod tests;
