@@ -8,12 +8,15 @@ mod conductor;
 mod dispersion;
 mod element;
 mod light;
+#[cfg(any(feature = "obj", feature = "gltf"))]
+pub mod load;
 mod mapping;
 mod material;
 mod named;
 mod object;
 pub mod surfaces;
 pub mod textures;
+mod up_axis;
 mod uv;
 pub mod water;
 
@@ -27,6 +30,7 @@ pub use light::{DirectionalLight, Light, PointLight, SpotLight};
 pub use mapping::{ExtentsMapping, SurfaceMapping, SurfacePoint, TexelCoverage};
 pub use material::{Material, Receiver, Refractive};
 pub use object::Object;
+pub use up_axis::UpAxis;
 pub use uv::UvMapping;
 
 use std::fmt;

@@ -1,0 +1,233 @@
+//! glTF 2.0 files (`.gltf` with its buffers, `.glb`), through `gltf`.
+
+mod buffers;
+
+use std::path::Path;
+
+use glam::{Mat3, Mat4, Vec2, Vec3};
+
+use super::build::RawMesh;
+use super::materials::Pbr;
+use super::{LoadOptions, Mesh, load_error, read};
+use crate::error::{Error, Result};
+
+/// Loads the meshes of a glTF 2.0 file, `.gltf` (its buffers in `.bin` files beside it or in
+/// `data:` URIs) or `.glb`: one [`Mesh`] per node and triangle primitive of the default scene
+/// (the first scene if none is the default; every root node if the file has no scene), in
+/// world space, each node's transform applied through its parents'.
+///
+/// The file is Y-up (glTF's specification) and turned into the world of
+/// [`LoadOptions::up_axis`]. Triangle strips and fans become triangles; points and lines are
+/// left out. A node whose transform mirrors (a negative determinant) has its triangles' windings
+/// turned back, as glTF says, so they still face their front. Normals (`NORMAL`) are used when
+/// present, carried by the inverse transpose of the node's transform; texture coordinates are
+/// `TEXCOORD_n` of [`LoadOptions::texcoord_set`] with `v` flipped (`1 - v`), glTF's running down
+/// from the top and the crate's up from the bottom. Materials map as the table of
+/// [`crate::scene::load`] says.
+///
+/// # Errors
+/// [`Error::Load`] if the file or a buffer cannot be read, the file is not valid glTF 2.0, a
+/// buffer is shorter than declared, a primitive has no positions, or its indices do not make
+/// whole triangles; errors about a mesh's geometry, material or lightmap are
+/// [`Error::InObject`]s naming it.
+pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Mesh>> {
+    let path = path.as_ref();
+    let bytes = read(path)?;
+    let gltf = ::gltf::Gltf::from_slice(&bytes)
+        .map_err(|e| load_error(path, format!("not a valid glTF 2.0 file: {e}")))?;
+    let buffers = buffers::load_buffers(path, &gltf.document, gltf.blob.as_deref())?;
+    let document = &gltf.document;
+    let roots: Vec<::gltf::Node<'_>> = match document
+        .default_scene()
+        .or_else(|| document.scenes().next())
+    {
+        Some(scene) => scene.nodes().collect(),
+        None => {
+            let mut child = vec![false; document.nodes().len()];
+            for node in document.nodes() {
+                for c in node.children() {
+                    child[c.index()] = true;
+                }
+            }
+            document.nodes().filter(|n| !child[n.index()]).collect()
+        }
+    };
+    // Depth first, without recursion; each node once (a node reached twice would make the
+    // hierarchy a graph, which glTF forbids, and could loop).
+    let mut seen = vec![false; document.nodes().len()];
+    let mut stack: Vec<(::gltf::Node<'_>, Mat4)> = roots
+        .into_iter()
+        .rev()
+        .map(|n| (n, Mat4::IDENTITY))
+        .collect();
+    let mut meshes = Vec::new();
+    while let Some((node, parent)) = stack.pop() {
+        if std::mem::replace(&mut seen[node.index()], true) {
+            return Err(load_error(
+                path,
+                format!(
+                    "node {} is reached twice: glTF's nodes must form trees",
+                    node.index()
+                ),
+            ));
+        }
+        let world = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+        if let Some(mesh) = node.mesh() {
+            let name = node
+                .name()
+                .or(mesh.name())
+                .map_or_else(|| format!("mesh {}", mesh.index()), str::to_owned);
+            let several = mesh.primitives().len() > 1;
+            for primitive in mesh.primitives() {
+                let name = if several {
+                    format!("{name}[{}]", primitive.index())
+                } else {
+                    name.clone()
+                };
+                if let Some(raw) = raw_mesh(path, &buffers, &primitive, world, name, options)? {
+                    meshes.push(raw.into_mesh(options)?);
+                }
+            }
+        }
+        let children: Vec<_> = node.children().collect();
+        stack.extend(children.into_iter().rev().map(|c| (c, world)));
+    }
+    Ok(meshes)
+}
+
+/// A triangle primitive as plain lists in world space (`None` for points and lines).
+fn raw_mesh(
+    path: &Path,
+    buffers: &[Vec<u8>],
+    primitive: &::gltf::Primitive<'_>,
+    world: Mat4,
+    name: String,
+    options: &LoadOptions,
+) -> Result<Option<RawMesh>> {
+    use ::gltf::mesh::Mode;
+    let mode = primitive.mode();
+    if !matches!(
+        mode,
+        Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
+    ) {
+        return Ok(None);
+    }
+    let reader = primitive.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
+    let positions: Vec<Vec3> = reader
+        .read_positions()
+        .ok_or_else(|| load_error(path, format!("mesh \"{name}\" has no positions")))?
+        .map(|p| world.transform_point3(Vec3::from_array(p)))
+        .collect();
+    let normal_matrix = Mat3::from_mat4(world).inverse().transpose();
+    let normals = reader.read_normals().map(|normals| {
+        normals
+            .map(|n| (normal_matrix * Vec3::from_array(n)).normalize_or_zero())
+            .collect::<Vec<_>>()
+    });
+    let uvs = reader
+        .read_tex_coords(options.texcoord_set)
+        .map(|t| t.into_f32().map(|[u, v]| Vec2::new(u, 1.0 - v)).collect());
+    let corners: Vec<u32> = match reader.read_indices() {
+        Some(indices) => indices.into_u32().collect(),
+        None => (0..u32::try_from(positions.len()).unwrap_or(u32::MAX)).collect(),
+    };
+    let mut triangles = triangles_of(mode, &corners).ok_or_else(|| {
+        load_error(
+            path,
+            format!(
+                "mesh \"{name}\" has {} indices, which make no whole triangles",
+                corners.len()
+            ),
+        )
+    })?;
+    if world.determinant() < 0.0 {
+        for t in triangles.chunks_exact_mut(3) {
+            t.swap(1, 2);
+        }
+    }
+    let material = primitive.material();
+    let pbr = material.pbr_metallic_roughness();
+    let base = pbr.base_color_factor();
+    let mapped = Pbr {
+        base_colour: Vec3::new(base[0], base[1], base[2]),
+        metallic: pbr.metallic_factor(),
+        roughness: pbr.roughness_factor(),
+        transmission: material.transmission().map(|t| t.transmission_factor()),
+        ior: material.ior(),
+        attenuation: material.volume().map(|v| {
+            (
+                Vec3::from_array(v.attenuation_color()),
+                v.attenuation_distance(),
+            )
+        }),
+    }
+    .material()
+    .map_err(|e| Error::in_object(Some(&name), e))?;
+    let polygons = (0..triangles.len() / 3).map(|t| 3 * t..3 * t + 3).collect();
+    Ok(Some(RawMesh {
+        name,
+        positions,
+        normals,
+        uvs,
+        indices: triangles,
+        polygons,
+        material: mapped,
+        material_name: material.name().map(str::to_owned),
+    }))
+}
+
+/// The corners of a primitive's triangles, three by three: a list of triangles as it is, a
+/// strip's and a fan's made into triangles (each strip triangle turned to its strip's winding).
+/// `None` for a list that is not a whole number of triangles.
+fn triangles_of(mode: ::gltf::mesh::Mode, corners: &[u32]) -> Option<Vec<u32>> {
+    use ::gltf::mesh::Mode;
+    match mode {
+        Mode::Triangles => corners.len().is_multiple_of(3).then(|| corners.to_vec()),
+        Mode::TriangleStrip => Some(
+            (0..corners.len().saturating_sub(2))
+                .flat_map(|i| {
+                    let [a, b, c] = [corners[i], corners[i + 1], corners[i + 2]];
+                    if i.is_multiple_of(2) {
+                        [a, b, c]
+                    } else {
+                        [b, a, c]
+                    }
+                })
+                .collect(),
+        ),
+        Mode::TriangleFan => Some(
+            (1..corners.len().saturating_sub(1))
+                .flat_map(|i| [corners[0], corners[i], corners[i + 1]])
+                .collect(),
+        ),
+        _ => Some(Vec::new()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ::gltf::mesh::Mode;
+
+    #[test]
+    fn strips_and_fans_become_triangles_of_their_winding() {
+        assert_eq!(
+            triangles_of(Mode::TriangleStrip, &[0, 1, 2, 3, 4]).unwrap(),
+            [0, 1, 2, 2, 1, 3, 2, 3, 4]
+        );
+        assert_eq!(
+            triangles_of(Mode::TriangleFan, &[0, 1, 2, 3]).unwrap(),
+            [0, 1, 2, 0, 2, 3]
+        );
+        assert_eq!(
+            triangles_of(Mode::Triangles, &[0, 1, 2]).unwrap(),
+            [0, 1, 2]
+        );
+        assert!(triangles_of(Mode::Triangles, &[0, 1]).is_none());
+        assert!(
+            triangles_of(Mode::TriangleStrip, &[0, 1])
+                .unwrap()
+                .is_empty()
+        );
+    }
+}

@@ -1,0 +1,152 @@
+//! Scene files in: OBJ with its MTL (feature `obj`) and glTF 2.0, `.gltf` with its buffers or
+//! `.glb` (feature `gltf`).
+//!
+//! A loader reads a file's meshes into [`Mesh`]es: each a named [`Object`] in world space (node
+//! transforms applied, turned into the world of [`LoadOptions::up_axis`]), with its per-vertex
+//! texture coordinates when the file has them and the file's material mapped to the crate's
+//! [`Material`](super::Material)s:
+//!
+//! | file says | becomes |
+//! | --- | --- |
+//! | glTF `KHR_materials_transmission` > 0 | [`Material::Refractive`](super::Material::Refractive): index from `KHR_materials_ior` (1.5 without it), transmittance the base colour times the transmission, Beer-Lambert absorption `-ln(attenuationColor) / attenuationDistance` from `KHR_materials_volume` |
+//! | glTF metallic 1, roughness at most [`MIRROR_ROUGHNESS`] | [`Material::Conductor`](super::Material::Conductor) reflecting the base colour at normal incidence |
+//! | any other glTF material | a Lambertian [`Receiver`](super::Receiver) of the base colour's albedo |
+//! | MTL `illum` 4, 6 or 7, or `d` < 1 | [`Material::Refractive`](super::Material::Refractive): index `Ni` (1.5 without it), transmittance `Tf` |
+//! | any other MTL material | a Lambertian receiver of albedo `Kd` |
+//! | no material | a white Lambertian receiver |
+//!
+//! Files often mark glass badly: [`LoadOptions::material_override`] decides each mesh's
+//! material from its name and the mapped one. A receiver with texture coordinates gets them as
+//! its lightmap ([`UvMapping`](super::UvMapping), unless [`LoadOptions::uv_lightmaps`] is off).
+//! Every error about a mesh names it (`object "Cup": element 3 ...`, [`Error::InObject`]); a file
+//! that cannot be read or parsed is an [`Error::Load`].
+//!
+//! ```
+//! # #[cfg(feature = "obj")]
+//! # fn main() -> caustics::Result<()> {
+//! use caustics::scene::{Scene, UpAxis, load::{self, LoadOptions}};
+//! let dir = std::env::temp_dir().join(format!("caustics-load-doc-{}", std::process::id()));
+//! std::fs::create_dir_all(&dir).unwrap();
+//! let path = dir.join("floor.obj");
+//! // A Y-up floor, 2 x 2, with its texture coordinates.
+//! std::fs::write(&path, "o Floor\nv -1 0 1\nv 1 0 1\nv 1 0 -1\nv -1 0 -1\n\
+//!     vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3 4/4\n").unwrap();
+//! let meshes = load::load_obj(&path, &LoadOptions::default())?;
+//! assert_eq!(meshes[0].name, "Floor");
+//! // Turned into the crate's Z-up world: the floor faces +z.
+//! assert_eq!(meshes[0].object.elements()[0].normal(), glam::Vec3::Z);
+//! let mut scene = Scene::new();
+//! let ids = load::add_to_scene(&mut scene, meshes);
+//! assert_eq!(ids[0].0, "Floor");
+//! # std::fs::remove_dir_all(&dir).unwrap();
+//! # Ok(()) }
+//! # #[cfg(not(feature = "obj"))]
+//! # fn main() {}
+//! ```
+
+mod build;
+#[cfg(feature = "gltf")]
+mod gltf;
+mod materials;
+#[cfg(feature = "obj")]
+mod obj;
+mod options;
+
+use std::path::Path;
+
+use glam::Vec2;
+
+use super::{Object, ObjectId, Scene};
+use crate::error::{Error, Result};
+
+#[cfg(feature = "gltf")]
+pub use self::gltf::load_gltf;
+pub use materials::MIRROR_ROUGHNESS;
+#[cfg(feature = "obj")]
+pub use obj::load_obj;
+pub use options::{LoadOptions, MaterialOverride};
+
+/// One mesh of a scene file: its name, its object, its texture coordinates.
+///
+/// A glTF file gives one per node and primitive (named by the node, else by its mesh, else
+/// `mesh N`; with `[i]` after the name for primitive `i` of a mesh of several), an OBJ file one
+/// per object or group and material (named as the file names them, `unnamed` where it does
+/// not). Names can repeat.
+#[derive(Clone, Debug)]
+#[non_exhaustive]
+pub struct Mesh {
+    /// The mesh's name in the file, which its errors carry too ([`Object::name`]).
+    pub name: String,
+    /// The mesh in world space, with the mapped material (or the one
+    /// [`LoadOptions::material_override`] chose), named `name`.
+    pub object: Object,
+    /// Texture coordinates per vertex ([`Object::positions`]) in the crate's convention (`v` up
+    /// from the bottom row, see [`SurfaceMapping`](super::SurfaceMapping)): glTF's `TEXCOORD_n`
+    /// with `v` flipped (`1 - v`), OBJ's `vt` as they are. `None` if the file has none.
+    pub uvs: Option<Vec<Vec2>>,
+    /// The name of the file's material for this mesh, if it has one.
+    pub material_name: Option<String>,
+}
+
+/// Adds every mesh's object to `scene`, in order, and returns each one's name and
+/// [`ObjectId`].
+#[must_use = "the ids are how the scene's objects are found again"]
+pub fn add_to_scene(
+    scene: &mut Scene,
+    meshes: impl IntoIterator<Item = Mesh>,
+) -> Vec<(String, ObjectId)> {
+    meshes
+        .into_iter()
+        .map(|mesh| {
+            let id = scene.add_object(mesh.object);
+            (mesh.name, id)
+        })
+        .collect()
+}
+
+/// Loads a scene file by its extension: `.obj` through [`load_obj`] (feature `obj`), `.gltf` and
+/// `.glb` through [`load_gltf`] (feature `gltf`).
+///
+/// # Errors
+/// [`Error::Load`] for another extension, or one whose feature is off; those of the loader.
+pub fn load(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Mesh>> {
+    let path = path.as_ref();
+    let extension = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    let unsupported = |reason: &str| Error::Load {
+        path: path.to_path_buf(),
+        reason: reason.to_owned(),
+    };
+    match extension.as_deref() {
+        #[cfg(feature = "obj")]
+        Some("obj") => load_obj(path, options),
+        #[cfg(not(feature = "obj"))]
+        Some("obj") => Err(unsupported(
+            "OBJ files need the crate's `obj` cargo feature",
+        )),
+        #[cfg(feature = "gltf")]
+        Some("gltf" | "glb") => load_gltf(path, options),
+        #[cfg(not(feature = "gltf"))]
+        Some("gltf" | "glb") => Err(unsupported(
+            "glTF files need the crate's `gltf` cargo feature",
+        )),
+        _ => Err(unsupported(
+            "unknown extension: the loaders read .obj, .gltf and .glb files",
+        )),
+    }
+}
+
+/// A [`Load`](Error::Load) error for `path`.
+fn load_error(path: &Path, reason: impl Into<String>) -> Error {
+    Error::Load {
+        path: path.to_path_buf(),
+        reason: reason.into(),
+    }
+}
+
+/// Reads a whole file, or says why not.
+fn read(path: &Path) -> Result<Vec<u8>> {
+    std::fs::read(path).map_err(|e| load_error(path, format!("cannot be read: {e}")))
+}

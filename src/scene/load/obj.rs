@@ -1,0 +1,204 @@
+//! OBJ files with their MTL materials, through `tobj`.
+
+use std::cell::RefCell;
+use std::io::Cursor;
+use std::path::{Path, PathBuf};
+
+use glam::{Vec2, Vec3};
+
+use super::build::RawMesh;
+use super::materials::Mtl;
+use super::{LoadOptions, Mesh, load_error, read};
+use crate::error::{Error, Result};
+use crate::scene::Material;
+
+/// Loads the meshes of an OBJ file and the materials of the MTL files it names (`mtllib`,
+/// relative to the OBJ file), one [`Mesh`] per object or group (`o`, `g`) and material
+/// (`usemtl`), in the file's order.
+///
+/// Polygons are kept as the crate's [`Element`](crate::scene::Element) polygons where they are
+/// planar; one of four or more corners off its plane is split into the fan of triangles from
+/// its first corner. A vertex that faces use with different texture coordinates or normals
+/// becomes one vertex per combination, so that texture coordinates and normals are per vertex.
+/// The file is read as Y-up (the convention) and turned into the world of
+/// [`LoadOptions::up_axis`]; `vt` is bottom-up already, as the crate's `v` is. Normals (`vn`)
+/// are used when every vertex has one. Points and lines are left out. Materials map as the
+/// table of [`crate::scene::load`] says; a mesh without one, or naming one the MTL files do not
+/// define, is a white Lambertian receiver.
+///
+/// # Errors
+/// [`Error::Load`] if the file or an MTL file it names cannot be read or parsed, an MTL value
+/// is invalid (naming the material), or the file has no faces; errors about a mesh's geometry
+/// or lightmap are [`Error::InObject`]s naming it.
+pub fn load_obj(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Mesh>> {
+    let path = path.as_ref();
+    let bytes = read(path)?;
+    let directory = path.parent().unwrap_or(Path::new("")).to_path_buf();
+    // tobj's material loader cannot return our error: it is kept here, with its file.
+    let mtl_failure: RefCell<Option<Error>> = RefCell::new(None);
+    let mtl_files: RefCell<Vec<PathBuf>> = RefCell::new(Vec::new());
+    let tobj_options = tobj::LoadOptions {
+        single_index: true,
+        triangulate: false,
+        ignore_points: true,
+        ignore_lines: true,
+    };
+    let (models, materials) = tobj::load_obj_buf(&mut Cursor::new(bytes), &tobj_options, |name| {
+        let file = directory.join(name);
+        mtl_files.borrow_mut().push(file.clone());
+        let parsed = read(&file).and_then(|b| {
+            tobj::load_mtl_buf(&mut Cursor::new(b))
+                .map_err(|e| load_error(&file, format!("not a valid MTL file: {e}")))
+        });
+        parsed.map_err(|e| {
+            mtl_failure.borrow_mut().get_or_insert(e);
+            tobj::LoadError::GenericFailure
+        })
+    })
+    .map_err(|e| load_error(path, format!("not a valid OBJ file: {e}")))?;
+    if let Some(e) = mtl_failure.into_inner() {
+        return Err(e);
+    }
+    let materials =
+        materials.map_err(|e| load_error(path, format!("its materials failed: {e}")))?;
+    // The MTL file a material came from, where the OBJ file names one.
+    let mtl_files = mtl_files.into_inner();
+    let mtl_file = match &mtl_files[..] {
+        [one] => one.clone(),
+        _ => path.to_path_buf(),
+    };
+    let mapped = materials
+        .iter()
+        .map(|m| {
+            mtl_material(m)
+                .map_err(|e| load_error(&mtl_file, format!("material \"{}\": {e}", m.name)))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let mut meshes = Vec::with_capacity(models.len());
+    for model in models {
+        if model.mesh.indices.is_empty() {
+            continue;
+        }
+        let material_id = model.mesh.material_id.filter(|&i| i < mapped.len());
+        let raw = raw_mesh(
+            path,
+            model,
+            material_id.map_or_else(Material::receiver, |i| mapped[i].clone()),
+            material_id.map(|i| materials[i].name.clone()),
+        )?;
+        meshes.push(raw.into_mesh(options)?);
+    }
+    if meshes.is_empty() {
+        return Err(load_error(path, "the file has no faces"));
+    }
+    Ok(meshes)
+}
+
+/// A `tobj` model as plain lists.
+fn raw_mesh(
+    path: &Path,
+    model: tobj::Model,
+    material: Material,
+    material_name: Option<String>,
+) -> Result<RawMesh> {
+    let mesh = model.mesh;
+    let name = if model.name.is_empty() || model.name == "unnamed_object" {
+        "unnamed".to_owned()
+    } else {
+        model.name
+    };
+    let vertices = mesh.positions.len() / 3;
+    let positions: Vec<Vec3> = mesh
+        .positions
+        .chunks_exact(3)
+        .map(Vec3::from_slice)
+        .collect();
+    let normals = (mesh.normals.len() == 3 * vertices)
+        .then(|| mesh.normals.chunks_exact(3).map(Vec3::from_slice).collect());
+    let uvs = match mesh.texcoords.len() {
+        0 => None,
+        n if n == 2 * vertices => Some(
+            mesh.texcoords
+                .chunks_exact(2)
+                .map(Vec2::from_slice)
+                .collect(),
+        ),
+        n => {
+            return Err(load_error(
+                path,
+                format!(
+                    "mesh \"{name}\" has {} texture coordinates for {vertices} vertices: some \
+                     faces have them and some do not",
+                    n / 2
+                ),
+            ));
+        }
+    };
+    let mut polygons = Vec::new();
+    if mesh.face_arities.is_empty() {
+        polygons.extend((0..mesh.indices.len() / 3).map(|t| 3 * t..3 * t + 3));
+    } else {
+        let mut start = 0;
+        for &arity in &mesh.face_arities {
+            polygons.push(start..start + arity as usize);
+            start += arity as usize;
+        }
+    }
+    Ok(RawMesh {
+        name,
+        positions,
+        normals,
+        uvs,
+        indices: mesh.indices,
+        polygons,
+        material,
+        material_name,
+    })
+}
+
+/// An MTL material mapped (see [`Mtl::material`]).
+fn mtl_material(m: &tobj::Material) -> Result<Material> {
+    let transmission_filter = match m.unknown_param.get("Tf") {
+        None => None,
+        Some(text) => Some(parse_colour(text).ok_or_else(|| Error::InvalidOption {
+            name: "Tf",
+            value: f64::NAN,
+            reason: "Tf must be one number or three (r g b); spectral and CIE XYZ forms are not read",
+        })?),
+    };
+    // `Tr` is the transparency some exporters write instead of `d`: `d = 1 - Tr`.
+    let transparency = match m.unknown_param.get("Tr") {
+        None => None,
+        Some(text) => Some(
+            text.trim()
+                .parse::<f32>()
+                .map_err(|_| Error::InvalidOption {
+                    name: "Tr",
+                    value: f64::NAN,
+                    reason: "Tr must be one number",
+                })?,
+        ),
+    };
+    Mtl {
+        diffuse: m.diffuse.map(Vec3::from_array),
+        ior: m.optical_density,
+        illum: m.illumination_model,
+        dissolve: m.dissolve.or(transparency.map(|t| 1.0 - t)),
+        transmission_filter,
+    }
+    .material()
+}
+
+/// One number (grey) or three, as MTL colours are written.
+fn parse_colour(text: &str) -> Option<Vec3> {
+    let values: Vec<f32> = text
+        .split_whitespace()
+        .map(str::parse)
+        .collect::<std::result::Result<_, _>>()
+        .ok()?;
+    match values[..] {
+        [grey] => Some(Vec3::splat(grey)),
+        [r, g, b] => Some(Vec3::new(r, g, b)),
+        _ => None,
+    }
+}
