@@ -252,6 +252,33 @@ impl CausticTexture {
         })
     }
 
+    /// Writes the linear float texture, unclamped and at full `f32` precision, as an OpenEXR
+    /// (`.exr`) file of three channels R, G, B: what compositors and engines read as linear HDR,
+    /// without the shared exponent of [`CausticTexture::save_hdr`]. Needs the `exr` feature.
+    ///
+    /// ```
+    /// use caustics::bake::CausticTexture;
+    /// use caustics::scene::{surfaces, Material, Scene};
+    /// # fn main() -> caustics::Result<()> {
+    /// let mut scene = Scene::new();
+    /// let floor = scene.add_object(surfaces::rectangle(glam::Vec2::ZERO, glam::Vec2::ONE, 0.0, Material::receiver())?);
+    /// let path = std::env::temp_dir().join(format!("caustics-doc-{}.exr", std::process::id()));
+    /// CausticTexture::black(floor, 4, 2).save_exr(&path)?;
+    /// let back = image::open(&path).unwrap().into_rgb32f();
+    /// assert_eq!(back.dimensions(), (4, 2));
+    /// # std::fs::remove_file(&path).unwrap();
+    /// # Ok(()) }
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::Image`] if the file cannot be written.
+    #[cfg(feature = "exr")]
+    pub fn save_exr(&self, path: impl AsRef<Path>) -> Result<()> {
+        write_file(path.as_ref(), |out| {
+            self.image.write_to(out, ImageFormat::OpenExr)
+        })
+    }
+
     /// An all-black texture (what an empty photon map bakes to). It allocates 12 bytes per texel:
     /// keep `width x height` within [`BakeOptions::MAX_TEXELS`](super::BakeOptions::MAX_TEXELS).
     #[must_use]
