@@ -1,0 +1,376 @@
+//! The glTF loader: pygltflib's GLB, and `.gltf` files of the tests' own (buffers beside them
+//! or in data URIs).
+
+use std::f32::consts::FRAC_PI_2;
+
+use caustics::scene::Conductor;
+use glam::{Mat4, Quat};
+
+use super::*;
+
+/// The corners of trimesh's unit box, in its order.
+fn unit_box() -> Vec<Vec3> {
+    (0..8)
+        .map(|i| {
+            let s = |bit: u32| if i & bit != 0 { 0.5 } else { -0.5 };
+            Vec3::new(s(4), s(2), s(1))
+        })
+        .collect()
+}
+
+#[test]
+fn a_pygltflib_glb_loads_node_transforms_uvs_and_materials_in_both_up_axes() {
+    for up in [UpAxis::Y, UpAxis::Z] {
+        let meshes =
+            load::load_gltf(data("scene.glb"), &LoadOptions::default().up_axis(up)).unwrap();
+        // Depth first from the scene's roots; the unnamed node takes its mesh's name.
+        assert_eq!(names(&meshes), ["GlassBox", "Floor", "MirrorMesh"]);
+
+        let floor = mesh(&meshes, "Floor");
+        check_floor(floor, up);
+        assert!(close(
+            albedo(floor.object.material()),
+            Vec3::new(0.8, 0.6, 0.4),
+            1e-6
+        ));
+        assert_eq!(floor.material_name.as_deref(), Some("FloorMat"));
+        for n in floor.object.normals() {
+            assert!(close(*n, up.up(), 1e-6));
+        }
+
+        // The box under its parent: the parent's lift, then its own scale, turn and move.
+        let glass = mesh(&meshes, "GlassBox");
+        let world = Mat4::from_translation(Vec3::new(0.0, 0.5, 0.0))
+            * Mat4::from_scale_rotation_translation(
+                Vec3::splat(0.5),
+                Quat::from_rotation_y(FRAC_PI_2),
+                Vec3::new(1.0, 0.25, 0.0),
+            );
+        assert_eq!(glass.object.positions().len(), 8);
+        for (got, corner) in glass.object.positions().iter().zip(unit_box()) {
+            let expected = up.from_y_up(world.transform_point3(corner));
+            assert!(close(*got, expected, 1e-6), "{got} against {expected}");
+        }
+        assert_eq!(glass.object.elements().len(), 12);
+        let centre = up.from_y_up(Vec3::new(1.0, 0.75, 0.0));
+        for (i, e) in glass.object.elements().iter().enumerate() {
+            let corner = glass.object.positions()[glass.object.element_vertices(i)[0] as usize];
+            assert!(e.normal().dot(corner - centre) > 0.0, "face {i} faces in");
+        }
+        let medium = refractive(glass.object.material());
+        assert_eq!(medium.ior(), 1.45);
+        assert!(close(
+            medium.transmittance(),
+            Vec3::new(0.9, 1.0, 0.8),
+            1e-6
+        ));
+        // Beer-Lambert: 0.5, 0.8 and 1 of the light kept over 2 units.
+        let sigma = Vec3::new(-(0.5f32.ln()), -(0.8f32.ln()), 0.0) / 2.0;
+        assert!(
+            close(medium.absorption(), sigma, 1e-6),
+            "{}",
+            medium.absorption()
+        );
+        assert!(glass.uvs.is_none());
+
+        // Metallic 1, roughness 0.05: a conductor reflecting its base colour head on.
+        let mirror = mesh(&meshes, "MirrorMesh");
+        let Material::Conductor(gold) = mirror.object.material() else {
+            panic!("not a conductor: {:?}", mirror.object.material());
+        };
+        let reflectance: Vec3 = Conductor::reflectance(gold, 1.0);
+        assert!(
+            close(reflectance, Vec3::new(0.999, 0.766, 0.336), 1e-3),
+            "{reflectance}"
+        );
+        let b = mirror.object.bounds();
+        let (lo, hi) = (
+            up.from_y_up(Vec3::new(0.0, 0.0, -1.0)),
+            up.from_y_up(Vec3::new(0.5, 0.5, -1.0)),
+        );
+        assert!(close(b.min, lo.min(hi), 1e-6) && close(b.max, lo.max(hi), 1e-6));
+        for e in mirror.object.elements() {
+            assert!(close(e.normal(), up.from_y_up(Vec3::Z), 1e-6));
+        }
+    }
+}
+
+/// Standard base64 with padding, for data URIs.
+fn base64(bytes: &[u8]) -> String {
+    const ALPHABET: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut out = String::new();
+    for chunk in bytes.chunks(3) {
+        let b = [
+            chunk[0],
+            *chunk.get(1).unwrap_or(&0),
+            *chunk.get(2).unwrap_or(&0),
+        ];
+        let n = u32::from(b[0]) << 16 | u32::from(b[1]) << 8 | u32::from(b[2]);
+        for k in 0..4 {
+            if k <= chunk.len() {
+                out.push(ALPHABET[(n >> (18 - 6 * k) & 63) as usize] as char);
+            } else {
+                out.push('=');
+            }
+        }
+    }
+    out
+}
+
+/// A glTF file of the tests' own: accessors into one buffer, meshes and nodes as JSON.
+#[derive(Default)]
+struct Gltf {
+    bin: Vec<u8>,
+    views: Vec<String>,
+    accessors: Vec<String>,
+    meshes: Vec<String>,
+    nodes: Vec<String>,
+}
+
+impl Gltf {
+    fn view(&mut self, bytes: &[u8]) -> usize {
+        while !self.bin.len().is_multiple_of(4) {
+            self.bin.push(0);
+        }
+        self.views.push(format!(
+            r#"{{"buffer":0,"byteOffset":{},"byteLength":{}}}"#,
+            self.bin.len(),
+            bytes.len()
+        ));
+        self.bin.extend_from_slice(bytes);
+        self.views.len() - 1
+    }
+
+    fn vec3(&mut self, values: &[[f32; 3]]) -> usize {
+        let bytes: Vec<u8> = values
+            .iter()
+            .flatten()
+            .flat_map(|v| v.to_le_bytes())
+            .collect();
+        let view = self.view(&bytes);
+        let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
+        for v in values {
+            lo = lo.min(Vec3::from_array(*v));
+            hi = hi.max(Vec3::from_array(*v));
+        }
+        self.accessors.push(format!(
+            r#"{{"bufferView":{view},"componentType":5126,"count":{},"type":"VEC3","min":{:?},"max":{:?}}}"#,
+            values.len(),
+            lo.to_array(),
+            hi.to_array()
+        ));
+        self.accessors.len() - 1
+    }
+
+    fn vec2(&mut self, values: &[[f32; 2]]) -> usize {
+        let bytes: Vec<u8> = values
+            .iter()
+            .flatten()
+            .flat_map(|v| v.to_le_bytes())
+            .collect();
+        let view = self.view(&bytes);
+        self.accessors.push(format!(
+            r#"{{"bufferView":{view},"componentType":5126,"count":{},"type":"VEC2"}}"#,
+            values.len()
+        ));
+        self.accessors.len() - 1
+    }
+
+    fn indices(&mut self, values: &[u16]) -> usize {
+        let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
+        let view = self.view(&bytes);
+        self.accessors.push(format!(
+            r#"{{"bufferView":{view},"componentType":5123,"count":{},"type":"SCALAR"}}"#,
+            values.len()
+        ));
+        self.accessors.len() - 1
+    }
+
+    /// The JSON with its buffer at `uri`.
+    fn json(&self, uri: &str) -> String {
+        format!(
+            r#"{{"asset":{{"version":"2.0"}},"buffers":[{{"byteLength":{},"uri":"{uri}"}}],"bufferViews":[{}],"accessors":[{}],"meshes":[{}],"nodes":[{}]}}"#,
+            self.bin.len(),
+            self.views.join(","),
+            self.accessors.join(","),
+            self.meshes.join(","),
+            self.nodes.join(",")
+        )
+    }
+
+    /// Written as `dir/scene.gltf` with `dir/scene.bin`, or with a data URI if `embed`.
+    fn write(&self, dir: &Path, embed: bool) -> PathBuf {
+        let path = dir.join("scene.gltf");
+        let json = if embed {
+            self.json(&format!(
+                "data:application/octet-stream;base64,{}",
+                base64(&self.bin)
+            ))
+        } else {
+            std::fs::write(dir.join("scene.bin"), &self.bin).unwrap();
+            self.json("scene.bin")
+        };
+        std::fs::write(&path, json).unwrap();
+        path
+    }
+}
+
+/// A Y-up quad facing +y with two texture coordinate sets, a mesh of strip, fan and lines, and
+/// no scene: every root node is loaded.
+fn primitives() -> Gltf {
+    let mut g = Gltf::default();
+    let quad = g.vec3(&[
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [1.0, 0.0, -1.0],
+        [0.0, 0.0, -1.0],
+    ]);
+    let uv0 = g.vec2(&[[0.0, 1.0], [0.5, 1.0], [0.5, 0.5], [0.0, 0.5]]);
+    let uv1 = g.vec2(&[[0.5, 1.0], [1.0, 1.0], [1.0, 0.0], [0.5, 0.0]]);
+    let quad_indices = g.indices(&[0, 1, 2, 0, 2, 3]);
+    g.meshes.push(format!(
+        r#"{{"name":"Quad","primitives":[{{"attributes":{{"POSITION":{quad},"TEXCOORD_0":{uv0},"TEXCOORD_1":{uv1}}},"indices":{quad_indices}}}]}}"#
+    ));
+    // A strip of 4 vertices (2 triangles), a fan of 5 (3 triangles), lines (left out).
+    let strip = g.vec3(&[
+        [0.0, 1.0, 0.0],
+        [1.0, 1.0, 0.0],
+        [0.0, 1.0, -1.0],
+        [1.0, 1.0, -1.0],
+    ]);
+    let fan = g.vec3(&[
+        [0.0, 2.0, 0.0],
+        [1.0, 2.0, 0.0],
+        [1.0, 2.0, -1.0],
+        [0.0, 2.0, -1.5],
+        [-1.0, 2.0, -1.0],
+    ]);
+    g.meshes.push(format!(
+        r#"{{"name":"Strip","primitives":[{{"attributes":{{"POSITION":{strip}}},"mode":5}},{{"attributes":{{"POSITION":{fan}}},"mode":6}},{{"attributes":{{"POSITION":{strip}}},"mode":1}}]}}"#
+    ));
+    // The quad mirrored in x: its windings are turned back so that it still faces +y.
+    g.nodes
+        .push(r#"{"name":"Mirrored","mesh":0,"scale":[-1,1,1],"children":[1]}"#.into());
+    // A child of the mirrored node, by a matrix (column-major): moved up by 3.
+    g.nodes
+        .push(r#"{"mesh":1,"matrix":[1,0,0,0, 0,1,0,0, 0,0,1,0, 0,3,0,1]}"#.into());
+    g
+}
+
+#[test]
+fn gltf_files_with_their_buffers_beside_or_embedded_load_alike() {
+    let dir = temp_dir("gltf-primitives");
+    let file = primitives();
+    for embed in [false, true] {
+        let path = file.write(&dir, embed);
+        let meshes = load::load_gltf(&path, &LoadOptions::default().up_axis(UpAxis::Y)).unwrap();
+        assert_eq!(names(&meshes), ["Mirrored", "Strip[0]", "Strip[1]"]);
+        let quad = &mesh(&meshes, "Mirrored").object;
+        assert_eq!(quad.positions()[1], Vec3::new(-1.0, 0.0, 0.0));
+        assert_eq!(quad.elements().len(), 2);
+        assert!(quad.elements().iter().all(|e| e.normal() == Vec3::Y));
+        // TEXCOORD_0 with v flipped: glTF's v runs down.
+        let uvs = mesh(&meshes, "Mirrored").uvs.clone().unwrap();
+        assert_eq!(
+            uvs,
+            [[0.0, 0.0], [0.5, 0.0], [0.5, 0.5], [0.0, 0.5]].map(Vec2::from_array)
+        );
+        let strip = &mesh(&meshes, "Strip[0]").object;
+        assert_eq!(strip.elements().len(), 2);
+        // The child under the mirror: x mirrored, then up by 3 of its own.
+        assert_eq!(strip.positions()[1], Vec3::new(-1.0, 4.0, 0.0));
+        assert!(
+            strip.elements().iter().all(|e| e.normal() == Vec3::Y),
+            "the strip's windings"
+        );
+        let fan = &mesh(&meshes, "Strip[1]").object;
+        assert_eq!(fan.elements().len(), 3);
+        assert!(fan.elements().iter().all(|e| e.normal() == Vec3::Y));
+    }
+    // The second set of texture coordinates, and a set the file lacks.
+    let path = file.write(&dir, false);
+    let meshes = load::load_gltf(&path, &LoadOptions::default().texcoord_set(1)).unwrap();
+    let uvs = mesh(&meshes, "Mirrored").uvs.clone().unwrap();
+    assert_eq!(
+        uvs,
+        [[0.5, 0.0], [1.0, 0.0], [1.0, 1.0], [0.5, 1.0]].map(Vec2::from_array)
+    );
+    // Z-up: the quad faces +z, its vertex (-1, 0, -1) at (-1, 1, 0).
+    let quad = &mesh(&meshes, "Mirrored").object;
+    assert!(quad.elements().iter().all(|e| e.normal() == Vec3::Z));
+    assert_eq!(quad.positions()[2], Vec3::new(-1.0, 1.0, 0.0));
+    let meshes = load::load_gltf(&path, &LoadOptions::default().texcoord_set(3)).unwrap();
+    assert!(mesh(&meshes, "Mirrored").uvs.is_none());
+    // `load` picks the loader by the extension.
+    assert_eq!(load::load(&path, &LoadOptions::default()).unwrap().len(), 3);
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn bad_gltf_files_are_load_errors_and_bad_meshes_are_named() {
+    let dir = temp_dir("gltf-bad");
+    let path = dir.join("scene.gltf");
+    std::fs::write(&path, "{ not json").unwrap();
+    let e = load::load_gltf(&path, &LoadOptions::default()).unwrap_err();
+    assert!(
+        matches!(&e, Error::Load { reason, .. } if reason.contains("not a valid glTF")),
+        "{e}"
+    );
+    let e = load::load_gltf(dir.join("none.glb"), &LoadOptions::default()).unwrap_err();
+    assert!(
+        matches!(&e, Error::Load { reason, .. } if reason.contains("cannot be read")),
+        "{e}"
+    );
+
+    // Its buffer missing, then shorter than it says.
+    let file = primitives();
+    let path = file.write(&dir, false);
+    std::fs::remove_file(dir.join("scene.bin")).unwrap();
+    let e = load::load_gltf(&path, &LoadOptions::default()).unwrap_err();
+    assert!(
+        matches!(&e, Error::Load { path, .. } if path.ends_with("scene.bin")),
+        "{e}"
+    );
+    std::fs::write(dir.join("scene.bin"), &file.bin[..file.bin.len() / 2]).unwrap();
+    let e = load::load_gltf(&path, &LoadOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("the file says"), "{e}");
+
+    // Indices that make no whole triangles.
+    let mut g = Gltf::default();
+    let p = g.vec3(&[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]]);
+    let i = g.indices(&[0, 1, 2, 0]);
+    g.meshes.push(format!(
+        r#"{{"name":"Torn","primitives":[{{"attributes":{{"POSITION":{p}}},"indices":{i}}}]}}"#
+    ));
+    g.nodes.push(r#"{"mesh":0}"#.into());
+    let e = load::load_gltf(g.write(&dir, false), &LoadOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("mesh \"Torn\" has 4 indices"), "{e}");
+
+    // A degenerate triangle: the error names the mesh and the element.
+    let mut g = Gltf::default();
+    let p = g.vec3(&[
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [0.0, 0.0, -1.0],
+        [2.0, 0.0, 0.0],
+    ]);
+    let i = g.indices(&[0, 1, 2, 0, 1, 3]);
+    g.meshes.push(format!(
+        r#"{{"primitives":[{{"attributes":{{"POSITION":{p}}},"indices":{i}}}]}}"#
+    ));
+    g.nodes.push(r#"{"name":"Cup","mesh":0}"#.into());
+    let path = g.write(&dir, true);
+    let e = load::load_gltf(&path, &LoadOptions::default()).unwrap_err();
+    assert!(
+        e.to_string()
+            .starts_with("object \"Cup\": element 1 has zero or vanishing area"),
+        "{e}"
+    );
+    assert!(matches!(
+        e.without_object(),
+        Error::DegeneratePolygon { element: 1 }
+    ));
+    let meshes = load::load_gltf(&path, &LoadOptions::default().drop_degenerate(true)).unwrap();
+    assert_eq!(meshes[0].object.elements().len(), 1);
+    std::fs::remove_dir_all(dir).unwrap();
+}
