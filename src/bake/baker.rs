@@ -31,7 +31,8 @@ use crate::scene::{ObjectId, Receiver, Scene, SurfaceMapping, SurfacePoint};
 /// [`Estimator::BoundaryCorrected`] (the default) the farthest photon, which lies on the circle,
 /// counts half. With the default Lambertian BRDF (albedo 1) a texel is the reflected radiance
 /// `E / pi`, in the light's units. Texels with fewer than [`BakeOptions::min_photons`] photons
-/// within reach, and texels that cover no surface, are zero. An empty photon map bakes to a black
+/// within reach, and texels that cover no surface, are zero, but for the texels outside the
+/// surface within [`BakeOptions::gutter`] texels of it, which take its edge's values. An empty photon map bakes to a black
 /// texture.
 ///
 /// Deterministic: each texel depends only on the inputs, whatever the thread count.
@@ -48,6 +49,45 @@ pub fn bake_texture(
     options: &BakeOptions,
 ) -> Result<CausticTexture> {
     Baker::new(scene, object, options)?.bake(photon_map)
+}
+
+/// Bakes several receivers of `scene` from one photon map, so one trace serves them all (the
+/// floor and four walls of a pool, a table and the wall behind it): each receiver with its own
+/// options (its lightmap's resolution, its estimator), the textures in the order given. As
+/// [`bake_texture`] for each; several bakes of one receiver are allowed.
+///
+/// ```
+/// use caustics::bake::{bake_textures, BakeOptions, Estimator};
+/// use caustics::photon_map::PhotonMap;
+/// use caustics::scene::{surfaces, DirectionalLight, Material, Scene};
+/// use caustics::trace::{trace_beams, TraceOptions};
+/// use glam::{Vec2, Vec3};
+/// # fn main() -> caustics::Result<()> {
+/// let mut scene = Scene::new();
+/// scene.add_object(surfaces::rectangle(Vec2::splat(-1.0), Vec2::splat(1.0), 1.0, Material::refractive(1.33)?)?);
+/// let left = scene.add_object(surfaces::rectangle(Vec2::new(-1.0, -1.0), Vec2::new(0.0, 1.0), 0.0, Material::receiver())?);
+/// let right = scene.add_object(surfaces::rectangle(Vec2::new(0.0, -1.0), Vec2::new(1.0, 1.0), 0.0, Material::receiver())?);
+/// scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(1000.0))?);
+/// let map = PhotonMap::build_beams(trace_beams(&scene, &TraceOptions::default().photons(4096))?)?;
+/// let options = BakeOptions::default().estimator(Estimator::Beams);
+/// let textures = bake_textures(&scene, &map, &[(left, options.resolution(16, 32)), (right, options.resolution(8, 16))])?;
+/// assert_eq!(textures[1].width(), 8);
+/// // The same irradiance through the same water on both halves.
+/// assert!((textures[0].mean().x - textures[1].mean().x).abs() < 1e-3 * textures[0].mean().x);
+/// # Ok(()) }
+/// ```
+///
+/// # Errors
+/// The first error of [`bake_texture`] among the receivers, in the order given.
+pub fn bake_textures(
+    scene: &Scene,
+    photon_map: &PhotonMap,
+    receivers: &[(ObjectId, BakeOptions)],
+) -> Result<Vec<CausticTexture>> {
+    receivers
+        .iter()
+        .map(|(object, options)| bake_texture(scene, *object, photon_map, options))
+        .collect()
 }
 
 /// A reusable bake of one receiver: what does not change between frames of moving water (the
@@ -77,6 +117,10 @@ pub struct Baker {
     area: f32,
     /// The surface point under each texel centre, row by row (`None` off the surface).
     pub(super) points: Vec<Option<SurfacePoint>>,
+    /// The fraction of each texel on the surface.
+    coverage: Vec<f32>,
+    /// Each texel's surface area, where the mapping gives its coverage.
+    areas: Option<Vec<f32>>,
     mapping: Option<std::sync::Arc<dyn SurfaceMapping>>,
     /// For the estimators that deposit into the texture, made once (`None` inside: the mapping
     /// has no inverse).
@@ -102,17 +146,57 @@ impl Baker {
             object: object.index(),
         })?;
         let (width, height) = (options.width, options.height);
-        let points = (0..u64::from(width) * u64::from(height))
-            .into_par_iter()
-            .map(|i| {
-                let (col, row) = ((i % u64::from(width)) as f32, (i / u64::from(width)) as f32);
-                let uv = Vec2::new(
-                    (col + 0.5) / width as f32,
-                    1.0 - (row + 0.5) / height as f32,
-                );
-                mapping.surface_point(uv)
+        // A mapping that knows its texels' coverage gives each texel's point and area; others
+        // are sampled at each texel's centre.
+        let covered = mapping.coverage(width, height);
+        if covered
+            .as_ref()
+            .is_some_and(|c| c.len() as u64 != u64::from(width) * u64::from(height))
+        {
+            return Err(Error::InvalidMapping {
+                object: object.index(),
+                reason: "coverage returned a list not of one entry per texel",
+            });
+        }
+        let points = match &covered {
+            Some(c) => c.par_iter().map(|c| c.map(|c| c.point)).collect(),
+            None => (0..u64::from(width) * u64::from(height))
+                .into_par_iter()
+                .map(|i| {
+                    let (col, row) = ((i % u64::from(width)) as f32, (i / u64::from(width)) as f32);
+                    let uv = Vec2::new(
+                        (col + 0.5) / width as f32,
+                        1.0 - (row + 0.5) / height as f32,
+                    );
+                    mapping.surface_point(uv)
+                })
+                .collect::<Vec<Option<SurfacePoint>>>(),
+        };
+        if let Some(c) = &covered
+            && c.par_iter().flatten().any(|c| {
+                !(c.fraction > 0.0 && c.fraction <= 1.0 && c.area.is_finite() && c.area > 0.0)
             })
-            .collect::<Vec<Option<SurfacePoint>>>();
+        {
+            return Err(Error::InvalidMapping {
+                object: object.index(),
+                reason: "coverage returned a fraction outside (0, 1] or an area not finite and > 0",
+            });
+        }
+        let coverage: Vec<f32> = match &covered {
+            Some(c) => c
+                .par_iter()
+                .map(|c| c.map_or(0.0, |c| c.fraction))
+                .collect(),
+            None => points
+                .par_iter()
+                .map(|p| f32::from(u8::from(p.is_some())))
+                .collect(),
+        };
+        let areas: Option<Vec<f32>> = covered.map(|c| {
+            c.into_par_iter()
+                .map(|c| c.map_or(0.0, |c| c.area))
+                .collect()
+        });
         // A point the mapping puts off the numbers, or on an element the receiver does not
         // have, would bake garbage: an error naming what is wrong.
         let elements = receiver.elements().len();
@@ -145,7 +229,9 @@ impl Baker {
         // checked here. `Auto` prepares for beams at the first bake of a map that has some.
         if options.estimator.scatters() || options.conserve_energy == Some(true) {
             let prepared = match mapping.clone() {
-                Some(m) => Scatter::new(m, &points, (width, height), object.index())?,
+                Some(m) => {
+                    Scatter::new(m, &points, areas.clone(), (width, height), object.index())?
+                }
                 None => None,
             };
             if prepared.is_none() {
@@ -166,9 +252,43 @@ impl Baker {
             receiver: material.clone(),
             area: receiver.area(),
             points,
+            coverage,
+            areas,
             mapping,
             scatter,
         })
+    }
+
+    /// The fraction of each texel (row by row, row 0 at `v = 1`) that covers the receiver's
+    /// surface, in `[0, 1]`: the coverage mask. Zero marks a texel outside every chart, which
+    /// holds a gutter value (within [`BakeOptions::gutter`] texels of a chart) or zero; one a
+    /// texel wholly on the surface. A mapping without [`SurfaceMapping::coverage`] gives 1 where
+    /// a texel's centre is on the surface and 0 elsewhere.
+    ///
+    /// ```
+    /// use caustics::bake::{BakeOptions, Baker};
+    /// use caustics::scene::{surfaces, Material, Scene, UvMapping};
+    /// use glam::Vec2;
+    /// # fn main() -> caustics::Result<()> {
+    /// let floor = surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 0.0, Material::receiver())?;
+    /// // The floor in the left half of its lightmap.
+    /// let uvs: Vec<Vec2> = floor.positions().iter().map(|p| Vec2::new(p.x / 2.0, p.y)).collect();
+    /// let mapping = UvMapping::per_vertex(&floor, &uvs)?;
+    /// let mut scene = Scene::new();
+    /// let id = scene.add_object(floor.with_mapping(std::sync::Arc::new(mapping)));
+    /// let baker = Baker::new(&scene, id, &BakeOptions::default().resolution(8, 4))?;
+    /// assert_eq!(&baker.coverage()[..8], &[1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0]);
+    /// # Ok(()) }
+    /// ```
+    #[must_use]
+    pub fn coverage(&self) -> &[f32] {
+        &self.coverage
+    }
+
+    /// The receiver this baker bakes.
+    #[must_use]
+    pub fn object(&self) -> ObjectId {
+        self.object
     }
 
     /// Bakes `photon_map` into a new texture.
@@ -214,6 +334,14 @@ impl Baker {
         let result = self.gather_all(photon_map, out, progress);
         if result.is_err() {
             out.image_mut().as_mut().fill(0.0);
+        } else if self.options.gutter > 0 {
+            let filled: Vec<bool> = self.points.par_iter().map(Option::is_some).collect();
+            super::gutter::dilate(
+                out.image_mut().as_mut(),
+                &filled,
+                self.options.width as usize,
+                self.options.gutter,
+            );
         }
         result
     }
@@ -331,7 +459,7 @@ impl Baker {
                 // elsewhere it serves as none.
                 let object = self.object.index();
                 self.mapping.clone().and_then(|m| {
-                    Scatter::new(m, &self.points, (width, height), object)
+                    Scatter::new(m, &self.points, self.areas.clone(), (width, height), object)
                         .ok()
                         .flatten()
                 })

@@ -21,24 +21,28 @@ pub(super) struct Scatter {
 }
 
 impl Scatter {
-    /// The texels' areas under `mapping`: `Ok(None)` if it has no inverse (or no area for a
+    /// The texels' areas under `mapping` (those of its coverage, `covered`, where it gives
+    /// them): `Ok(None)` if it has no inverse (or no area for a
     /// texel on the surface), an error if an area is not finite and positive.
     pub(super) fn new(
         mapping: std::sync::Arc<dyn SurfaceMapping>,
         points: &[Option<SurfacePoint>],
+        covered: Option<Vec<f32>>,
         (width, height): (u32, u32),
         object: usize,
     ) -> Result<Option<Self>> {
         let texels = f64::from(width) * f64::from(height);
-        let areas = points
-            .par_iter()
-            .map(|p| match p {
-                Some(sp) => mapping
-                    .area_per_uv(sp)
-                    .map(|a| (f64::from(a) / texels) as f32),
-                None => Some(0.0),
-            })
-            .collect::<Option<Vec<f32>>>();
+        let areas = covered.or_else(|| {
+            points
+                .par_iter()
+                .map(|p| match p {
+                    Some(sp) => mapping
+                        .area_per_uv(sp)
+                        .map(|a| (f64::from(a) / texels) as f32),
+                    None => Some(0.0),
+                })
+                .collect::<Option<Vec<f32>>>()
+        });
         let Some(areas) = areas else {
             return Ok(None);
         };
@@ -95,15 +99,36 @@ impl Baker {
             }
             Some(scatter::texel_coordinates(uv, width, height))
         };
+        // A beam is cut where the mapping is not one affine map across it (an edge between
+        // charts), each piece carrying its share of the flux.
         let polygons: Vec<scatter::Polygon> = beams
             .par_iter()
-            .filter_map(|b| {
-                let c = b.corners.map(|c| to_texel(c, b.element));
-                Some(scatter::Polygon {
-                    corners: [c[0]?, c[1]?, c[2]?, c[3]?],
-                    power: b.power,
-                    direction: b.direction,
-                })
+            .flat_map_iter(|b| {
+                let mut pieces = Vec::new();
+                let mut out = Vec::new();
+                if mapping.split_polygon(&b.corners, b.element, &mut pieces) {
+                    for (uv, share) in pieces {
+                        if !uv.iter().all(|c| c.is_finite()) || !share.is_finite() {
+                            non_finite.store(true, std::sync::atomic::Ordering::Relaxed);
+                            continue;
+                        }
+                        out.push(scatter::Polygon {
+                            corners: uv.map(|c| scatter::texel_coordinates(c, width, height)),
+                            power: b.power * share,
+                            direction: b.direction,
+                        });
+                    }
+                } else {
+                    let c = b.corners.map(|c| to_texel(c, b.element));
+                    if let [Some(a), Some(b1), Some(c2), Some(d)] = c {
+                        out.push(scatter::Polygon {
+                            corners: [a, b1, c2, d],
+                            power: b.power,
+                            direction: b.direction,
+                        });
+                    }
+                }
+                out
             })
             .collect();
         let points: Vec<scatter::Point> = photons

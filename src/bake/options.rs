@@ -142,6 +142,7 @@ pub struct BakeOptions {
     pub(super) coherent: bool,
     pub(super) footprint_blur: f32,
     pub(super) conserve_energy: Option<bool>,
+    pub(super) gutter: u32,
 }
 
 impl BakeOptions {
@@ -154,6 +155,14 @@ impl BakeOptions {
 
     /// The largest [`BakeOptions::footprint_blur`], in texels.
     pub const MAX_FOOTPRINT_BLUR: f32 = 3.0;
+
+    /// The default [`BakeOptions::gutter`]: 4 texels, so that the mip levels a renderer
+    /// samples near a chart's edge, down to the one of 4 x 4 texel blocks, average texels of the
+    /// chart and its gutter only.
+    pub const DEFAULT_GUTTER: u32 = 4;
+
+    /// The largest [`BakeOptions::gutter`], in texels.
+    pub const MAX_GUTTER: u32 = 256;
 
     /// Factor of the automatic reach (see [`BakeOptions::max_radius`]).
     pub const AUTO_REACH_FACTOR: f32 = 3.0;
@@ -277,6 +286,30 @@ impl BakeOptions {
             .or((estimator == Estimator::Converging).then_some(true))
     }
 
+    /// Texels outside every chart of the receiver's texture (where
+    /// [`Baker::coverage`](super::Baker::coverage) is zero) filled from the chart's edge, in
+    /// rings of this many texels (default [`BakeOptions::DEFAULT_GUTTER`]): each ring takes the
+    /// mean of its neighbours in the rings before, so a renderer's bilinear and mip-mapped samples
+    /// along an edge see the edge's values, not black. Zero leaves them zero. The gutter holds no
+    /// flux of its own: integrals over the surface take the covered texels only.
+    ///
+    /// ```
+    /// use caustics::bake::BakeOptions;
+    /// let options = BakeOptions::default().gutter(8);
+    /// assert_eq!(options.gutter_texels(), 8);
+    /// ```
+    #[must_use]
+    pub fn gutter(mut self, texels: u32) -> Self {
+        self.gutter = texels;
+        self
+    }
+
+    /// The [`BakeOptions::gutter`] in texels.
+    #[must_use]
+    pub fn gutter_texels(&self) -> u32 {
+        self.gutter
+    }
+
     /// `(width, height)`.
     #[must_use]
     pub fn dimensions(&self) -> (u32, u32) {
@@ -342,6 +375,13 @@ impl BakeOptions {
                 reason: "must be between 0 and BakeOptions::MAX_FOOTPRINT_BLUR (3) texels",
             });
         }
+        if self.gutter > Self::MAX_GUTTER {
+            return Err(Error::InvalidOption {
+                name: "gutter",
+                value: f64::from(self.gutter),
+                reason: "at most BakeOptions::MAX_GUTTER (256) texels",
+            });
+        }
         if let Some(m) = self.min_photons
             && (m == 0 || m > self.neighbours)
         {
@@ -369,6 +409,7 @@ impl Default for BakeOptions {
             coherent: true,
             footprint_blur: 0.0,
             conserve_energy: None,
+            gutter: Self::DEFAULT_GUTTER,
         }
     }
 }

@@ -4,6 +4,26 @@
 //! returned. The kd-trees (kiddo's immutable, balanced trees) stay private: radii are radii in
 //! this API, and squared distances stay inside.
 //!
+//! ```
+//! use caustics::photon_map::PhotonMap;
+//! use caustics::scene::ObjectId;
+//! use caustics::trace::Photon;
+//! use glam::Vec3;
+//! # fn main() -> caustics::Result<()> {
+//! # let mut scene = caustics::scene::Scene::new();
+//! # let floor: ObjectId = scene.add_object(caustics::scene::surfaces::rectangle(glam::Vec2::ZERO, glam::Vec2::ONE, 0.0, caustics::scene::Material::receiver())?);
+//! // Photons on a floor at z = 0, in a row along x.
+//! let photons: Vec<Photon> = (0..10)
+//!     .map(|i| Photon { position: Vec3::new(i as f32 * 0.1, 0.5, 0.0), direction: Vec3::NEG_Z, power: Vec3::splat(1.0), object: floor, element: 0 })
+//!     .collect();
+//! let map = PhotonMap::build(photons)?;
+//! let (nearest, radius) = map.nearest(Vec3::new(0.42, 0.5, 0.0), 2);
+//! assert_eq!(nearest.len(), 2);
+//! assert!((radius - 0.08).abs() < 1e-5); // the photons at x = 0.4 and 0.5
+//! assert_eq!(map.within(Vec3::new(0.0, 0.5, 0.0), 0.25).len(), 3);
+//! # Ok(()) }
+//! ```
+//!
 //! # Layout
 //! One tree per receiver. A receiver whose photons all lie on one axis-aligned plane (a floor, a
 //! wall) gets a 2D tree over its two in-plane coordinates, which splits only coordinates that

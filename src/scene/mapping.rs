@@ -28,6 +28,73 @@ pub struct SurfacePoint {
 /// [`bake_texture`](crate::bake::bake_texture)): `u` grows with the texel column, `v` with
 /// the distance from the *bottom* row, so row 0 of an image is `v = 1`; texel `(column i, row j)`
 /// of a `W x H` texture has its centre at `u = (i + 0.5) / W`, `v = 1 - (j + 0.5) / H`.
+///
+/// A mapping of one's own: a faceted cylinder wall unwrapped by angle and height, `u` around
+/// and `v` up. With its inverse and area the deposit estimators can use it too.
+///
+/// ```
+/// use caustics::bake::{BakeOptions, Baker};
+/// use caustics::scene::{Material, Object, Scene, SurfaceMapping, SurfacePoint};
+/// use glam::{Vec2, Vec3};
+/// use std::f32::consts::TAU;
+/// use std::sync::Arc;
+///
+/// /// `n` flat facets around the z axis, of radius `r` at their corners and height `h`.
+/// #[derive(Debug)]
+/// struct Unwrapped { n: u32, r: f32, h: f32 }
+///
+/// impl Unwrapped {
+///     fn corner(&self, i: u32) -> Vec3 {
+///         let phi = TAU * i as f32 / self.n as f32;
+///         Vec3::new(self.r * phi.cos(), self.r * phi.sin(), 0.0)
+///     }
+///     fn object(&self) -> caustics::Result<Object> {
+///         let mut positions = Vec::new();
+///         for i in 0..self.n {
+///             positions.push(self.corner(i));
+///             positions.push(self.corner(i) + Vec3::Z * self.h);
+///         }
+///         let quads = (0..self.n).map(|i| {
+///             let j = (i + 1) % self.n;
+///             [2 * i, 2 * j, 2 * j + 1, 2 * i + 1] // counter-clockwise seen from outside
+///         });
+///         Object::new(positions, quads, Material::receiver())
+///     }
+/// }
+///
+/// impl SurfaceMapping for Unwrapped {
+///     fn surface_point(&self, uv: Vec2) -> Option<SurfacePoint> {
+///         let s = uv.x.clamp(0.0, 1.0) * self.n as f32;
+///         let i = (s as u32).min(self.n - 1);
+///         let (a, b) = (self.corner(i), self.corner(i + 1));
+///         let position = a.lerp(b, s - i as f32) + Vec3::Z * (uv.y.clamp(0.0, 1.0) * self.h);
+///         let normal = (a + b).with_z(0.0).normalize();
+///         Some(SurfacePoint { position, normal, element: i })
+///     }
+///     fn texture_coordinates(&self, p: Vec3, element: u32) -> Option<Vec2> {
+///         let (a, b) = (self.corner(element), self.corner(element + 1));
+///         let t = (p - a).dot(b - a) / (b - a).length_squared();
+///         Some(Vec2::new((element as f32 + t) / self.n as f32, p.z / self.h))
+///     }
+///     fn area_per_uv(&self, _: &SurfacePoint) -> Option<f32> {
+///         let width = (self.corner(1) - self.corner(0)).length();
+///         Some(width * self.h * self.n as f32)
+///     }
+/// }
+///
+/// # fn main() -> caustics::Result<()> {
+/// let wall = Unwrapped { n: 32, r: 1.0, h: 0.5 };
+/// let object = wall.object()?.with_mapping(Arc::new(Unwrapped { ..wall }));
+/// let mut scene = Scene::new();
+/// let id = scene.add_object(object);
+/// let baker = Baker::new(&scene, id, &BakeOptions::default().resolution(64, 16))?;
+/// // The whole texture is on the wall: every texel covers it.
+/// assert!(baker.coverage().iter().all(|&c| c == 1.0));
+/// let m = scene.object(id)?.surface_mapping().unwrap();
+/// let p = m.surface_point(Vec2::new(0.3, 0.5)).unwrap();
+/// assert!((m.texture_coordinates(p.position, p.element).unwrap() - Vec2::new(0.3, 0.5)).length() < 1e-5);
+/// # Ok(()) }
+/// ```
 pub trait SurfaceMapping: Send + Sync + Debug {
     /// The surface point at `uv`, or `None` where the texture covers no surface: a finite
     /// position, a unit normal and an element of the receiver (else the bake is
@@ -64,6 +131,23 @@ pub trait SurfaceMapping: Send + Sync + Debug {
     fn coverage(&self, width: u32, height: u32) -> Option<Vec<Option<TexelCoverage>>> {
         let _ = (width, height);
         None
+    }
+
+    /// `polygon`, a convex polygon on the surface at element `element` (a beam's footprint,
+    /// corner after corner; a triangle repeats its third), in texture coordinates, cut where the
+    /// mapping is not one affine map across it (an edge between charts, a seam): pieces of up
+    /// to four corners each, a triangle repeating its third, with the fraction of the polygon's
+    /// area each holds, appended to `pieces`. Returns `false` (the default) where the mapping
+    /// does not cut polygons: the bake then maps the corners one by one through
+    /// [`SurfaceMapping::texture_coordinates`], right for a mapping affine across each polygon.
+    fn split_polygon(
+        &self,
+        polygon: &[Vec3; 4],
+        element: u32,
+        pieces: &mut Vec<([Vec2; 4], f32)>,
+    ) -> bool {
+        let _ = (polygon, element, pieces);
+        false
     }
 }
 

@@ -2,6 +2,34 @@
 //!
 //! First stage of the pipeline `scene -> trace -> photon_map -> bake`; it knows none of the later
 //! stages.
+//!
+//! A [`Scene`] holds [`Object`]s (polygonal [`Element`]s of one [`Material`]: refractive,
+//! conductor or receiver) and [`Light`]s. A receiver's texture is laid over it by its
+//! [`SurfaceMapping`]: the paper's [`ExtentsMapping`] by default, the mesh's own UVs through
+//! [`UvMapping`], or one of the user's own (see [`SurfaceMapping`]'s example).
+//!
+//! ```
+//! use caustics::scene::{surfaces, DirectionalLight, Material, Object, Refractive, Scene};
+//! use glam::{Vec2, Vec3};
+//! # fn main() -> caustics::Result<()> {
+//! let mut scene = Scene::new();
+//! // A glass wedge (a triangular prism) over a floor, under the noon sun.
+//! let glass = Refractive::new(1.5)?.with_absorption(Vec3::new(0.02, 0.01, 0.01))?;
+//! let wedge = Object::new(
+//!     vec![
+//!         Vec3::new(0.0, 0.0, 0.5), Vec3::new(1.0, 0.0, 0.5), Vec3::new(0.0, 0.0, 1.0),
+//!         Vec3::new(0.0, 1.0, 0.5), Vec3::new(1.0, 1.0, 0.5), Vec3::new(0.0, 1.0, 1.0),
+//!     ],
+//!     [vec![0u32, 2, 1], vec![3, 4, 5], vec![0, 1, 4, 3], vec![1, 2, 5, 4], vec![2, 0, 3, 5]],
+//!     Material::Refractive(glass),
+//! )?;
+//! scene.add_object(wedge);
+//! let floor = scene.add_object(surfaces::rectangle(Vec2::splat(-1.0), Vec2::splat(2.0), 0.0, Material::receiver())?);
+//! scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(1000.0))?.with_angular_diameter(DirectionalLight::SUN_ANGULAR_DIAMETER)?);
+//! assert!(scene.object(floor)?.material().is_receiver());
+//! assert_eq!(scene.refractive_bounds().max.z, 1.0);
+//! # Ok(()) }
+//! ```
 
 mod aabb;
 mod conductor;

@@ -2,6 +2,30 @@
 //!
 //! Second stage of `scene -> trace -> photon_map -> bake`. It reads the scene and returns plain
 //! [`Photon`]s; it knows nothing of the photon map built from them.
+//!
+//! [`trace_photons`] shoots a grid of rays from each light onto the specular objects and returns
+//! the photons landing on receivers; [`trace_beams`] sends the same grid as beams, each cell's
+//! flux carried by its corner rays to a footprint on a receiver. [`TraceStats`] accounts for the
+//! power of every fate.
+//!
+//! ```
+//! use caustics::scene::{surfaces, DirectionalLight, Material, Scene};
+//! use caustics::trace::{trace_photons, TraceOptions};
+//! use glam::{Vec2, Vec3};
+//! # fn main() -> caustics::Result<()> {
+//! let mut scene = Scene::new();
+//! let (lo, hi) = (Vec2::splat(-1.0), Vec2::splat(1.0));
+//! scene.add_object(surfaces::rectangle(lo, hi, 1.0, Material::refractive(1.5)?)?);
+//! let floor = scene.add_object(surfaces::rectangle(lo * 2.0, hi * 2.0, 0.0, Material::receiver())?);
+//! scene.add_light(DirectionalLight::new(Vec3::new(0.3, 0.0, -1.0), Vec3::splat(100.0))?);
+//! let traced = trace_photons(&scene, &TraceOptions::default().photons(10_000).reflections(0))?;
+//! // Every photon on the floor travels down, bent towards the normal by the glass.
+//! assert!(traced.photons.iter().all(|p| p.object == floor && p.direction.z < 0.0));
+//! let stats = &traced.stats;
+//! let accounted = stats.accounted_power();
+//! assert!((accounted - stats.emitted_power).abs().max_element() <= 1e-3 * stats.emitted_power.x);
+//! # Ok(()) }
+//! ```
 
 mod beam;
 mod bvh;

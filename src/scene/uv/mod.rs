@@ -2,6 +2,7 @@
 
 mod coverage;
 mod overlap;
+mod split;
 
 use glam::{DVec2, DVec3, Vec2, Vec3};
 
@@ -57,6 +58,10 @@ pub struct UvMapping {
     grid: usize,
     cell_start: Vec<usize>,
     cell_items: Vec<u32>,
+    /// Each triangle's neighbours (sharing a corner's position):
+    /// `adjacent[adjacent_start[t]..adjacent_start[t + 1]]`.
+    adjacent_start: Vec<u32>,
+    adjacent: Vec<u32>,
 }
 
 /// One triangle of an element's fan, with its corners in space and in texture space.
@@ -205,6 +210,7 @@ impl UvMapping {
             let ((x0, y0), (x1, y1)) = ranges[t];
             (y0..=y1).flat_map(move |y| (x0..=x1).map(move |x| y * grid + x))
         });
+        let (adjacent_start, adjacent) = split::neighbours(&triangles);
         let mapping = Self {
             triangles,
             first,
@@ -212,6 +218,8 @@ impl UvMapping {
             grid,
             cell_start,
             cell_items,
+            adjacent_start,
+            adjacent,
         };
         if let Some((a, b)) = mapping.first_overlap() {
             return Err(Error::OverlappingUvs {
@@ -296,6 +304,15 @@ impl SurfaceMapping for UvMapping {
 
     fn coverage(&self, width: u32, height: u32) -> Option<Vec<Option<TexelCoverage>>> {
         Some(coverage::rasterise(self, width as usize, height as usize))
+    }
+
+    fn split_polygon(
+        &self,
+        polygon: &[Vec3; 4],
+        element: u32,
+        pieces: &mut Vec<([Vec2; 4], f32)>,
+    ) -> bool {
+        self.split(polygon, element, pieces)
     }
 }
 
