@@ -45,7 +45,8 @@ pub struct Lambertian {
 impl Lambertian {
     /// A Lambertian surface with the given `albedo`.
     #[must_use]
-    pub const fn new(albedo: Rgb) -> Self {
+    pub fn new(albedo: impl Into<Rgb>) -> Self {
+        let albedo: Rgb = albedo.into();
         Self { albedo }
     }
 }

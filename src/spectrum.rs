@@ -62,7 +62,8 @@ pub fn cie_xyz(wavelength: f32) -> Vec3 {
 /// assert!((white - Vec3::ONE).abs().max_element() < 1e-3);
 /// ```
 #[must_use]
-pub fn xyz_to_linear_srgb(xyz: Vec3) -> Rgb {
+pub fn xyz_to_linear_srgb(xyz: impl Into<Vec3>) -> Rgb {
+    let xyz: Vec3 = xyz.into();
     let m = glam::Mat3::from_cols_array(&[
         3.240_6, -0.968_9, 0.055_7, //
         -1.537_2, 1.875_8, -0.204_0, //

@@ -246,7 +246,7 @@ fn icosphere(levels: u32, centre: Vec3, r: f32, material: Material) -> Object {
         }
         faces = next;
     }
-    let positions = positions.into_iter().map(|p| centre + p * r).collect();
+    let positions: Vec<_> = positions.into_iter().map(|p| centre + p * r).collect();
     Object::new(positions, faces, material).unwrap()
 }
 

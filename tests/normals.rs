@@ -115,7 +115,7 @@ fn interpolated_normals_approach_the_smooth_surface() {
             Material::refractive(1.33).unwrap(),
         )
         .unwrap();
-        let normals = m
+        let normals: Vec<_> = m
             .positions()
             .iter()
             .map(|p| {

@@ -96,7 +96,7 @@ pub fn icosphere(subdivisions: u32) -> (Scene, Vec<ObjectId>) {
         faces = next;
     }
     let centre = Vec3::new(0.0, 0.0, 1.5);
-    let positions = positions.into_iter().map(|p| p + centre).collect();
+    let positions = positions.into_iter().map(|p| p + centre);
     glass_over_floor(Object::new(positions, faces, Material::refractive(1.5).unwrap()).unwrap())
 }
 

@@ -212,7 +212,12 @@ impl CausticTexture {
     /// # Errors
     /// [`Error::SizeMismatch`] if `base` has another size; [`Error::InvalidColour`] for a negative
     /// or non-finite `ambient`.
-    pub fn light_base(&self, base: &Rgb32FImage, ambient: crate::Rgb) -> Result<Rgb32FImage> {
+    pub fn light_base(
+        &self,
+        base: &Rgb32FImage,
+        ambient: impl Into<crate::Rgb>,
+    ) -> Result<Rgb32FImage> {
+        let ambient: crate::Rgb = ambient.into();
         crate::error::check_colour("ambient", ambient)?;
         let mut out = self.add_to_base(&Rgb32FImage::from_pixel(
             self.width(),

@@ -341,7 +341,8 @@ impl PhotonMap {
     /// the farthest of them (0 when none is found). Fewer than `k` if the map holds fewer. Equal
     /// distances are ranked by receiver, then emission order.
     #[must_use]
-    pub fn nearest(&self, point: Vec3, k: usize) -> (Vec<Neighbour>, f32) {
+    pub fn nearest(&self, point: impl Into<Vec3>, k: usize) -> (Vec<Neighbour>, f32) {
+        let point: Vec3 = point.into();
         let mut all = Vec::new();
         let mut ranked = Vec::new();
         for g in &self.groups {
@@ -361,10 +362,11 @@ impl PhotonMap {
     pub fn nearest_on(
         &self,
         object: ObjectId,
-        point: Vec3,
+        point: impl Into<Vec3>,
         k: usize,
         max_radius: f32,
     ) -> (Vec<Neighbour>, f32) {
+        let point: Vec3 = point.into();
         let mut ranked = Vec::new();
         let Some(g) = self.group(object) else {
             return (Vec::new(), 0.0);
@@ -376,7 +378,8 @@ impl PhotonMap {
     /// Every photon within distance `radius` of `point` (inclusive), over all receivers, nearest
     /// first.
     #[must_use]
-    pub fn within(&self, point: Vec3, radius: f32) -> Vec<Neighbour> {
+    pub fn within(&self, point: impl Into<Vec3>, radius: f32) -> Vec<Neighbour> {
+        let point: Vec3 = point.into();
         let mut all = Vec::new();
         for g in &self.groups {
             g.visit_within(point, f64::from(radius), |item, position, d2| {

@@ -22,14 +22,15 @@ impl Aabb {
 
     /// The smallest box holding every point of `points` ([`Aabb::EMPTY`] for none).
     #[must_use]
-    pub fn from_points(points: impl IntoIterator<Item = Vec3>) -> Self {
-        points.into_iter().fold(Self::EMPTY, Self::grow)
+    pub fn from_points(points: impl IntoIterator<Item = impl Into<Vec3>>) -> Self {
+        points.into_iter().fold(Self::EMPTY, |b, p| b.grow(p))
     }
 
     /// This box grown to hold `p`.
     #[inline]
     #[must_use]
-    pub fn grow(self, p: Vec3) -> Self {
+    pub fn grow(self, p: impl Into<Vec3>) -> Self {
+        let p: Vec3 = p.into();
         Self {
             min: self.min.min(p),
             max: self.max.max(p),
@@ -93,11 +94,13 @@ impl Aabb {
     #[must_use]
     pub fn ray_interval(
         &self,
-        origin: Vec3,
-        inv_dir: Vec3,
+        origin: impl Into<Vec3>,
+        inv_dir: impl Into<Vec3>,
         t_min: f32,
         t_max: f32,
     ) -> Option<(f32, f32)> {
+        let origin: Vec3 = origin.into();
+        let inv_dir: Vec3 = inv_dir.into();
         let t_a = (self.min - origin) * inv_dir;
         let t_b = (self.max - origin) * inv_dir;
         // A ray parallel to a slab and starting in one of its planes gives 0 * inf = NaN: it lies

@@ -34,7 +34,9 @@ impl Conductor {
     /// # Errors
     /// [`Error::InvalidColour`](crate::Error::InvalidColour) if a channel of `eta` or `k` is
     /// negative or not finite, or a channel of `eta` is 0 with `k` 0 (no medium).
-    pub fn new(eta: Rgb, k: Rgb) -> Result<Self> {
+    pub fn new(eta: impl Into<Rgb>, k: impl Into<Rgb>) -> Result<Self> {
+        let eta: Rgb = eta.into();
+        let k: Rgb = k.into();
         check_colour("conductor eta", eta)?;
         check_colour("conductor k", k)?;
         if (eta + k).min_element() <= 0.0 {

@@ -149,7 +149,8 @@ impl Refractive {
     ///
     /// # Errors
     /// [`Error::InvalidColour`](crate::Error::InvalidColour) if a channel is negative or not finite.
-    pub fn with_transmittance(mut self, transmittance: Rgb) -> Result<Self> {
+    pub fn with_transmittance(mut self, transmittance: impl Into<Rgb>) -> Result<Self> {
+        let transmittance: Rgb = transmittance.into();
         check_colour("transmittance", transmittance)?;
         self.transmittance = transmittance;
         Ok(self)
@@ -175,7 +176,8 @@ impl Refractive {
     /// # Errors
     /// [`Error::InvalidColour`](crate::Error::InvalidColour) (named `"absorption"`) if a channel
     /// is negative or not finite.
-    pub fn with_absorption(mut self, sigma: Rgb) -> Result<Self> {
+    pub fn with_absorption(mut self, sigma: impl Into<Rgb>) -> Result<Self> {
+        let sigma: Rgb = sigma.into();
         check_colour("absorption", sigma)?;
         self.absorption = sigma;
         Ok(self)

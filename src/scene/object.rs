@@ -76,17 +76,25 @@ impl Object {
     /// [`Object::MAX_VERTICES`], [`Object::MAX_ELEMENTS`] or [`Object::MAX_CORNERS`] (checked
     /// before the object's own buffers grow past them).
     pub fn new<P: AsRef<[u32]>>(
-        positions: Vec<Vec3>,
+        positions: impl IntoIterator<Item = impl Into<Vec3>>,
         polygons: impl IntoIterator<Item = P>,
         material: Material,
     ) -> Result<Self> {
+        let positions = positions.into_iter();
+        let announced = positions.size_hint().0;
+        // At most one past the cap is taken, so an endless list fails rather than fills memory;
+        // a `Vec` of glam or mint vectors is converted in place.
+        let positions: Vec<Vec3> = positions
+            .take(Self::MAX_VERTICES.saturating_add(1))
+            .map(Into::into)
+            .collect();
         if positions.is_empty() {
             return Err(Error::EmptyObject { what: "vertices" });
         }
         if positions.len() > Self::MAX_VERTICES {
             return Err(Error::ObjectTooLarge {
                 what: "vertices",
-                count: positions.len(),
+                count: announced.max(positions.len()),
                 max: Self::MAX_VERTICES,
             });
         }
@@ -174,8 +182,11 @@ impl Object {
     ///
     /// # Errors
     /// [`Error::AttributeCount`], [`Error::NonFiniteVertex`] or [`Error::ZeroNormal`].
-    pub fn with_normals(mut self, normals: Vec<Vec3>) -> Result<Self> {
-        self.check_count("normals", normals.len())?;
+    pub fn with_normals(
+        mut self,
+        normals: impl IntoIterator<Item = impl Into<Vec3>>,
+    ) -> Result<Self> {
+        let normals: Vec<Vec3> = self.collect_attribute("normals", normals)?;
         for (index, n) in normals.iter().enumerate() {
             check_finite3(*n, || Error::NonFiniteVertex {
                 what: "normal",
@@ -196,8 +207,11 @@ impl Object {
     ///
     /// # Errors
     /// [`Error::AttributeCount`] or [`Error::InvalidColour`].
-    pub fn with_colours(mut self, colours: Vec<Rgb>) -> Result<Self> {
-        self.check_count("colours", colours.len())?;
+    pub fn with_colours(
+        mut self,
+        colours: impl IntoIterator<Item = impl Into<Rgb>>,
+    ) -> Result<Self> {
+        let colours: Vec<Rgb> = self.collect_attribute("colours", colours)?;
         for c in &colours {
             check_colour("vertex colour", *c)?;
         }
@@ -226,14 +240,28 @@ impl Object {
         self
     }
 
-    fn check_count(&self, what: &'static str, got: usize) -> Result<()> {
-        if got == self.positions.len() {
-            Ok(())
+    /// One value per vertex from `values`, converted to glam's `Vec3`; at most one past the
+    /// vertex count is taken, so a list that never ends is an error too.
+    fn collect_attribute(
+        &self,
+        what: &'static str,
+        values: impl IntoIterator<Item = impl Into<Vec3>>,
+    ) -> Result<Vec<Vec3>> {
+        let expected = self.positions.len();
+        let values = values.into_iter();
+        let announced = values.size_hint().0;
+        let values: Vec<Vec3> = values.take(expected + 1).map(Into::into).collect();
+        if values.len() == expected {
+            Ok(values)
         } else {
             Err(Error::AttributeCount {
                 what,
-                got,
-                expected: self.positions.len(),
+                got: if values.len() > expected {
+                    announced.max(values.len())
+                } else {
+                    values.len()
+                },
+                expected,
             })
         }
     }
@@ -300,7 +328,8 @@ impl Object {
     /// # Panics
     /// If `element` is out of range.
     #[must_use]
-    pub fn interpolated_normal(&self, element: usize, point: Vec3) -> Vec3 {
+    pub fn interpolated_normal(&self, element: usize, point: impl Into<Vec3>) -> Vec3 {
+        let point: Vec3 = point.into();
         let e = &self.elements[element];
         let corners = &self.projected[e.corner_range()];
         let vertices = &self.indices[e.corner_range()];
@@ -377,7 +406,7 @@ mod tests {
     fn validates_input() {
         let r = Material::receiver;
         assert!(matches!(
-            Object::new(vec![], [[0u32, 1, 2]], r()),
+            Object::new(Vec::<Vec3>::new(), [[0u32, 1, 2]], r()),
             Err(Error::EmptyObject { .. })
         ));
         assert!(matches!(

@@ -10,7 +10,14 @@ use crate::error::{Error, Result};
 /// # Errors
 /// [`Error::InvalidOption`] unless `min < max` on both axes (so the rectangle faces +z), and
 /// [`Error::NonFiniteVertex`] for a non-finite `z`.
-pub fn rectangle(min: Vec2, max: Vec2, z: f32, material: Material) -> Result<Object> {
+pub fn rectangle(
+    min: impl Into<Vec2>,
+    max: impl Into<Vec2>,
+    z: f32,
+    material: Material,
+) -> Result<Object> {
+    let min: Vec2 = min.into();
+    let max: Vec2 = max.into();
     check_extents(min, max)?;
     Object::new(
         vec![
@@ -46,11 +53,13 @@ pub fn rectangle(min: Vec2, max: Vec2, z: f32, material: Material) -> Result<Obj
 pub fn height_field(
     nx: u32,
     ny: u32,
-    min: Vec2,
-    max: Vec2,
+    min: impl Into<Vec2>,
+    max: impl Into<Vec2>,
     height: impl Fn(f32, f32) -> f32,
     material: Material,
 ) -> Result<Object> {
+    let min: Vec2 = min.into();
+    let max: Vec2 = max.into();
     grid(
         nx,
         ny,
@@ -74,14 +83,16 @@ pub const MAX_GRID_VERTICES: u64 = 1 << 25;
 ///
 /// # Errors
 /// As [`height_field`].
-pub fn grid(
+pub fn grid<P: Into<Vec3>>(
     nx: u32,
     ny: u32,
-    min: Vec2,
-    max: Vec2,
-    mut place: impl FnMut(Vec2) -> Vec3,
+    min: impl Into<Vec2>,
+    max: impl Into<Vec2>,
+    mut place: impl FnMut(Vec2) -> P,
     material: Material,
 ) -> Result<Object> {
+    let min: Vec2 = min.into();
+    let max: Vec2 = max.into();
     for (name, n) in [("nx", nx), ("ny", ny)] {
         if n == 0 {
             return Err(Error::InvalidOption {
@@ -114,7 +125,7 @@ pub fn grid(
             } else {
                 min.y + step.y * j as f32
             };
-            positions.push(place(Vec2::new(x, y)));
+            positions.push(place(Vec2::new(x, y)).into());
         }
     }
     let row = nx + 1;

@@ -78,9 +78,11 @@ pub fn tiles(
     height: u32,
     count: u32,
     grout_width: f32,
-    tile: Vec3,
-    grout: Vec3,
+    tile: impl Into<Vec3>,
+    grout: impl Into<Vec3>,
 ) -> Rgb32FImage {
+    let tile: Vec3 = tile.into();
+    let grout: Vec3 = grout.into();
     let count = count.max(1) as f32;
     let g = grout_width.clamp(0.0, 0.5);
     Rgb32FImage::from_fn(width, height, |x, y| {

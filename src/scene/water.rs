@@ -43,7 +43,8 @@ pub struct WaveTrain {
 impl WaveTrain {
     /// A train travelling along `direction`.
     #[must_use]
-    pub fn new(direction: Vec2, wavelength: f32, amplitude: f32, phase: f32) -> Self {
+    pub fn new(direction: impl Into<Vec2>, wavelength: f32, amplitude: f32, phase: f32) -> Self {
+        let direction: Vec2 = direction.into();
         Self {
             direction,
             wavelength,
@@ -197,12 +198,13 @@ impl Water {
     /// and their number.
     pub fn phillips(
         level: f32,
-        wind: Vec2,
+        wind: impl Into<Vec2>,
         wind_speed: f32,
         hs: f32,
         count: usize,
         seed: u64,
     ) -> Result<Self> {
+        let wind: Vec2 = wind.into();
         let bad = |name, value: f64, reason| Error::InvalidOption {
             name,
             value,
@@ -317,7 +319,8 @@ impl Water {
 
     /// The position at time `t` of the surface point whose rest position is `p0`.
     #[must_use]
-    pub fn position(&self, p0: Vec2, t: f32) -> Vec3 {
+    pub fn position(&self, p0: impl Into<Vec2>, t: f32) -> Vec3 {
+        let p0: Vec2 = p0.into();
         let mut p = Vec3::new(p0.x, p0.y, self.level);
         for tr in &self.trains {
             let theta = tr.k * tr.dir.dot(p0) - tr.omega * t + tr.spec.phase;
@@ -331,7 +334,8 @@ impl Water {
     /// The unit upward normal at time `t` of the surface point whose rest position is `p0`, from
     /// the analytic derivatives: `dP/dx0 x dP/dy0`.
     #[must_use]
-    pub fn normal(&self, p0: Vec2, t: f32) -> Vec3 {
+    pub fn normal(&self, p0: impl Into<Vec2>, t: f32) -> Vec3 {
+        let p0: Vec2 = p0.into();
         let mut dx = Vec3::X;
         let mut dy = Vec3::Y;
         for tr in &self.trains {
@@ -359,11 +363,13 @@ impl Water {
         &self,
         nx: u32,
         ny: u32,
-        min: Vec2,
-        max: Vec2,
+        min: impl Into<Vec2>,
+        max: impl Into<Vec2>,
         t: f32,
         material: Material,
     ) -> Result<Object> {
+        let min: Vec2 = min.into();
+        let max: Vec2 = max.into();
         let mut rest = Vec::new();
         let obj = super::surfaces::grid(
             nx,
@@ -376,8 +382,7 @@ impl Water {
             },
             material,
         )?;
-        let normals = rest.iter().map(|&p0| self.normal(p0, t)).collect();
-        obj.with_normals(normals)
+        obj.with_normals(rest.iter().map(|&p0| self.normal(p0, t)))
     }
 }
 

@@ -25,7 +25,9 @@ pub enum Refraction {
 /// The mirror reflection of unit `direction` about the plane of unit `normal` (either side).
 #[inline]
 #[must_use]
-pub fn reflect(direction: Vec3, normal: Vec3) -> Vec3 {
+pub fn reflect(direction: impl Into<Vec3>, normal: impl Into<Vec3>) -> Vec3 {
+    let direction: Vec3 = direction.into();
+    let normal: Vec3 = normal.into();
     (direction - 2.0 * direction.dot(normal) * normal).normalize()
 }
 
@@ -54,7 +56,14 @@ pub fn reflect(direction: Vec3, normal: Vec3) -> Vec3 {
 /// ```
 #[inline]
 #[must_use]
-pub fn refract(direction: Vec3, normal: Vec3, n1: f32, n2: f32) -> Refraction {
+pub fn refract(
+    direction: impl Into<Vec3>,
+    normal: impl Into<Vec3>,
+    n1: f32,
+    n2: f32,
+) -> Refraction {
+    let direction: Vec3 = direction.into();
+    let normal: Vec3 = normal.into();
     // Normal facing the incoming ray: cos_i >= 0.
     let n = if direction.dot(normal) > 0.0 {
         -normal

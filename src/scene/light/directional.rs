@@ -43,7 +43,9 @@ impl DirectionalLight {
     /// # Errors
     /// [`Error::InvalidLightDirection`] for a zero or non-finite direction,
     /// [`Error::InvalidColour`] for a negative or non-finite irradiance.
-    pub fn new(direction: Vec3, irradiance: Rgb) -> Result<Self> {
+    pub fn new(direction: impl Into<Vec3>, irradiance: impl Into<Rgb>) -> Result<Self> {
+        let direction: Vec3 = direction.into();
+        let irradiance: Rgb = irradiance.into();
         let d = super::unit_direction(direction)?;
         check_colour("irradiance", irradiance)?;
         Ok(Self {

@@ -43,7 +43,9 @@ impl PointLight {
     /// # Errors
     /// [`Error::InvalidLightPosition`] for a non-finite position, [`Error::InvalidColour`] for
     /// a negative or non-finite intensity.
-    pub fn new(position: Vec3, intensity: Rgb) -> Result<Self> {
+    pub fn new(position: impl Into<Vec3>, intensity: impl Into<Rgb>) -> Result<Self> {
+        let position: Vec3 = position.into();
+        let intensity: Rgb = intensity.into();
         check_position(position)?;
         check_colour("intensity", intensity)?;
         Ok(Self {
@@ -109,12 +111,15 @@ impl SpotLight {
     /// non-finite direction, [`Error::InvalidColour`], [`Error::InvalidConeAngles`] for angles
     /// out of order or range.
     pub fn new(
-        position: Vec3,
-        direction: Vec3,
-        intensity: Rgb,
+        position: impl Into<Vec3>,
+        direction: impl Into<Vec3>,
+        intensity: impl Into<Rgb>,
         inner_angle: f32,
         outer_angle: f32,
     ) -> Result<Self> {
+        let position: Vec3 = position.into();
+        let direction: Vec3 = direction.into();
+        let intensity: Rgb = intensity.into();
         check_position(position)?;
         let direction = super::unit_direction(direction)?;
         check_colour("intensity", intensity)?;
@@ -163,7 +168,8 @@ impl SpotLight {
 
     /// The fraction of the axis' intensity sent along unit direction `d`.
     #[must_use]
-    pub fn falloff(&self, d: Vec3) -> f32 {
+    pub fn falloff(&self, d: impl Into<Vec3>) -> f32 {
+        let d: Vec3 = d.into();
         self.cone().at(d)
     }
 
