@@ -19,7 +19,7 @@
 
 #[path = "../examples/common/mod.rs"]
 mod common;
-#[path = "../examples/bench/kernels.rs"]
+#[path = "report/kernels.rs"]
 mod kernels;
 
 use std::hint::black_box;

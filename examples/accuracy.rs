@@ -18,9 +18,9 @@
 
 #[path = "common/mod.rs"]
 mod common;
-#[path = "bench/font.rs"]
+#[path = "common/font.rs"]
 mod font;
-#[path = "bench/plot.rs"]
+#[path = "common/plot.rs"]
 mod plot;
 
 use std::fmt::Write as _;

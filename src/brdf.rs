@@ -15,6 +15,8 @@ use crate::Rgb;
 /// then the reflected radiance in W/(m^2 sr), in the light's units.
 ///
 /// Implementations must return finite, non-negative values for unit `incident` and `normal`.
+/// A BRDF is `Any` (every `'static` type is) so that the crate can tell its own BRDFs from
+/// others, for example to serialize a receiver's (`serde` feature).
 ///
 /// ```
 /// use caustics::brdf::{Brdf, Lambertian};
@@ -22,7 +24,7 @@ use crate::Rgb;
 /// let f = Lambertian::new(Vec3::ONE).eval(Vec3::NEG_Z, Vec3::Z);
 /// assert!((f.x - 1.0 / std::f32::consts::PI).abs() < 1e-7);
 /// ```
-pub trait Brdf: Send + Sync + std::fmt::Debug {
+pub trait Brdf: Send + Sync + std::fmt::Debug + std::any::Any {
     /// The BRDF value for a photon arriving along `incident` (its direction of travel, unit
     /// length) at a surface with unit `normal` (on the side the photon arrives from).
     fn eval(&self, incident: Vec3, normal: Vec3) -> Rgb;

@@ -61,8 +61,68 @@
 //!
 //! `docs/PHYSICS.md` derives this and the oblique case; `docs/ARCHITECTURE.md` says which file owns
 //! what.
+//!
+//! ## Engine math types
+//!
+//! The API returns glam 0.34's `Vec2` and `Vec3` (and [`Rgb`], a `Vec3`), but every function and
+//! constructor that takes one takes anything that converts into it (`impl Into<Vec3>`, and for
+//! lists any iterator of such): glam's own vectors, arrays `[f32; 3]`, tuples, and with the
+//! `mint` feature [`mint`](https://docs.rs/mint)'s `Vector2` and `Vector3`. A game engine's
+//! glam is often another version than the crate's (its `Vec3` is then another type, and the
+//! compiler says "expected `glam::Vec3`, found a different `glam::Vec3`"); every glam converts
+//! to and from mint, so its vectors pass straight in through `mint::Vector3::from(v)`, and
+//! results come back through `mint::Vector3::from(v).into()`. Traits the user implements
+//! ([`SurfaceMapping`](scene::SurfaceMapping), [`Brdf`](brdf::Brdf)) and public fields keep
+//! glam's types.
+//!
+//! ```
+//! use caustics::scene::{surfaces, DirectionalLight, Material, Object};
+//! # fn main() -> caustics::Result<()> {
+//! // Arrays and tuples, no glam needed:
+//! let sun = DirectionalLight::new([0.0, 0.0, -1.0], [1000.0; 3])?;
+//! let floor = surfaces::rectangle((-1.0, -1.0), (1.0, 1.0), 0.0, Material::receiver())?;
+//! let quad = Object::new(
+//!     [[0.0, 0.0, 1.0], [1.0, 0.0, 1.0], [1.0, 1.0, 1.0], [0.0, 1.0, 1.0]],
+//!     [[0u32, 1, 2, 3]],
+//!     Material::refractive(1.33)?,
+//! )?;
+//! assert_eq!(sun.direction(), glam::Vec3::NEG_Z);
+//! # let _ = (floor, quad);
+//! # #[cfg(feature = "mint")]
+//! # {
+//! // With the `mint` feature, mint's vectors (an engine's glam through `mint::Vector3::from`):
+//! use caustics::mint;
+//! let down = mint::Vector3 { x: 0.0, y: 0.0, z: -1.0 };
+//! let same = DirectionalLight::new(down, mint::Vector3::from([1000.0; 3]))?;
+//! assert_eq!(same, sun);
+//! let lo = mint::Vector2 { x: -1.0, y: -1.0 };
+//! let floor = surfaces::rectangle(lo, mint::Vector2 { x: 1.0, y: 1.0 }, 0.0, Material::receiver())?;
+//! let centre: mint::Vector3<f32> = floor.bounds().center().into();
+//! assert_eq!((centre.x, centre.y), (0.0, 0.0));
+//! # }
+//! # Ok(()) }
+//! ```
+//!
+//! ## Cargo features
+//!
+//! - `mint`: mint's vectors wherever the API takes a `Vec2` or `Vec3` (above); re-exports
+//!   [`mint`](https://docs.rs/mint) as `caustics::mint`.
+//! - `serde`: `Serialize` and `Deserialize` for the options
+//!   ([`TraceOptions`](trace::TraceOptions), [`BakeOptions`](bake::BakeOptions) and the enums
+//!   they hold), the lights ([`Light`](scene::Light) and each kind) and the materials
+//!   ([`Material`](scene::Material), [`Refractive`](scene::Refractive),
+//!   [`Conductor`](scene::Conductor), [`Dispersion`](scene::Dispersion),
+//!   [`Receiver`](scene::Receiver)). Each is written as a record of its settings and read back
+//!   through its constructors, so a value read is validated as one built: a negative
+//!   irradiance or an index of refraction of 0 in a file is a serde error naming it. What is
+//!   not a setting is not written, and trying is a serde error rather than a silent loss: a
+//!   receiver's base texture, a BRDF the crate does not ship, a
+//!   [`Progress`](progress::Progress) attached to trace options.
+//! - `internals`: the crate's accelerators and rays for its own benchmarks and figures; not
+//!   public API.
 
 #![forbid(unsafe_code)]
+#![cfg_attr(docsrs, feature(doc_cfg))]
 #![warn(missing_docs)]
 #![warn(rustdoc::broken_intra_doc_links)]
 // `!(x > 0.0)` is how this crate rejects NaN along with the out-of-range values: deliberate.
@@ -81,6 +141,12 @@ pub mod spectrum;
 pub mod trace;
 
 pub use error::{Error, Result};
+
+/// The [`mint`](https://docs.rs/mint) crate, whose `Vector2` and `Vector3` the API takes
+/// wherever it takes a `Vec2` or `Vec3` (see the crate docs): re-exported so that a user names
+/// the same mint the crate converts from.
+#[cfg(feature = "mint")]
+pub use mint;
 
 /// The crate's internal structures (accelerators, rays, element tests, emission grids), for its
 /// own benchmarks and figure examples: enabled by the `internals` feature, not part of the public

@@ -9,6 +9,8 @@ mod estimate;
 mod gather;
 mod options;
 mod scatter;
+#[cfg(feature = "serde")]
+mod serial;
 mod texture;
 
 pub use baker::{Baker, bake_texture};

@@ -9,6 +9,7 @@ use crate::error::{Error, Result};
 /// fraction of the time of any photon estimate, which is why [`Estimator::Auto`], the default,
 /// takes it wherever the photon map holds beams.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
 pub enum Estimator {
     /// The default: [`Estimator::Beams`] for a receiver the photon map holds beams of (from

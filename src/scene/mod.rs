@@ -11,6 +11,8 @@ mod light;
 mod mapping;
 mod material;
 mod object;
+#[cfg(feature = "serde")]
+mod serial;
 pub mod surfaces;
 pub mod textures;
 pub mod water;

@@ -122,6 +122,7 @@ pub fn intersect_element(ray: &Ray, object: &Object, element: usize) -> Option<f
 
 /// Which point-in-polygon test decides a ray-element hit (the ray-plane step is the same).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
 pub enum ElementTest {
     /// The paper's: the hit point and the element projected along the dominant axis of the

@@ -18,6 +18,8 @@ mod options;
 mod packed;
 mod path;
 mod query;
+#[cfg(feature = "serde")]
+mod serial;
 mod stats;
 mod structures;
 #[cfg(test)]

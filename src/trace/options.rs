@@ -9,6 +9,7 @@ use crate::progress::Progress;
 /// How intersections are found. Every choice gives the same hits (the same elements at the same
 /// `t`, bit for bit), so the same photons and beams; they differ in speed alone.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
 pub enum Acceleration {
     /// A two-level structure over the scene (the default), built once for all lights: a
@@ -35,6 +36,7 @@ pub enum Acceleration {
 
 /// Which normal refracts a photon at a hit.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
 pub enum Normals {
     /// The element's own plane normal (the paper's polygons): exact for faceted objects (a

@@ -56,6 +56,18 @@ impl DirectionalLight {
         })
     }
 
+    /// The light with `direction` as its unit direction where that is already of unit length
+    /// to `f32` rounding (a light read back as it was written), not normalised a second time:
+    /// so a light written and read back keeps its bits. `direction` was validated by the
+    /// constructor.
+    #[cfg(feature = "serde")]
+    pub(crate) fn keeping_unit_direction(mut self, direction: Vec3) -> Self {
+        if (direction.length_squared() - 1.0).abs() <= 4.0 * f32::EPSILON {
+            self.direction = direction;
+        }
+        self
+    }
+
     /// The sun's mean angular diameter seen from the earth, in radians (0.53 degrees).
     pub const SUN_ANGULAR_DIAMETER: f32 = 0.53 * std::f32::consts::PI / 180.0;
 

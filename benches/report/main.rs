@@ -27,14 +27,16 @@
 //! `sphere`, `soup`: the per-ray rows; `large`: the 2.1M-triangle row) and prints their rows and
 //! targets; it writes the report and plots only if `pool` is among them.
 
-#[path = "../common/mod.rs"]
+#[path = "../../examples/common/mod.rs"]
 mod common;
 
 mod baseline;
 mod bvh_rows;
 mod embree;
+#[path = "../../examples/common/font.rs"]
 mod font;
 mod kernels;
+#[path = "../../examples/common/plot.rs"]
 mod plot;
 mod report;
 

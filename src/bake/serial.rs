@@ -1,0 +1,97 @@
+//! Serde for [`BakeOptions`] (the `serde` feature): every setting, by the names of its builder
+//! methods (`resolution` as `width` and `height`); missing settings take their defaults, the
+//! automatic ones (`min_photons`, `max_radius`, `splat_radius`, `conserve_energy`) are left out
+//! while automatic, unknown settings are an error, and the options read are validated as a bake
+//! validates them.
+
+use serde::de::Error as _;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+use super::options::{BakeOptions, Estimator};
+
+#[derive(Serialize, Deserialize)]
+#[serde(rename = "BakeOptions", default, deny_unknown_fields)]
+struct Settings {
+    width: u32,
+    height: u32,
+    neighbours: usize,
+    attenuation: f32,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    min_photons: Option<usize>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    max_radius: Option<f32>,
+    estimator: Estimator,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    splat_radius: Option<f32>,
+    coherent: bool,
+    footprint_blur: f32,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    conserve_energy: Option<bool>,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self::of(&BakeOptions::default())
+    }
+}
+
+impl Settings {
+    fn of(o: &BakeOptions) -> Self {
+        // Every field named, so that a new option cannot be left out of the record.
+        let BakeOptions {
+            width,
+            height,
+            neighbours,
+            attenuation,
+            min_photons,
+            max_radius,
+            estimator,
+            splat_radius,
+            coherent,
+            footprint_blur,
+            conserve_energy,
+        } = *o;
+        Self {
+            width,
+            height,
+            neighbours,
+            attenuation,
+            min_photons,
+            max_radius,
+            estimator,
+            splat_radius,
+            coherent,
+            footprint_blur,
+            conserve_energy,
+        }
+    }
+}
+
+impl Serialize for BakeOptions {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        Settings::of(self).serialize(serializer)
+    }
+}
+
+impl<'de> Deserialize<'de> for BakeOptions {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let s = Settings::deserialize(deserializer)?;
+        let options = BakeOptions {
+            width: s.width,
+            height: s.height,
+            neighbours: s.neighbours,
+            attenuation: s.attenuation,
+            min_photons: s.min_photons,
+            max_radius: s.max_radius,
+            estimator: s.estimator,
+            splat_radius: s.splat_radius,
+            coherent: s.coherent,
+            footprint_blur: s.footprint_blur,
+            conserve_energy: s.conserve_energy,
+        };
+        options
+            .validate()
+            .map_err(|e| D::Error::custom(format_args!("invalid BakeOptions: {e}")))?;
+        Ok(options)
+    }
+}

@@ -1,0 +1,105 @@
+//! Serde for [`TraceOptions`] (the `serde` feature): every setting, by the names of its
+//! builder methods; missing settings take their defaults, unknown ones are an error, and the
+//! options read are validated as a trace validates them.
+//!
+//! A [`Progress`](crate::progress::Progress) is a live handle shared with another thread, not a
+//! setting: options holding one are not written (a serde error says so), and options read hold
+//! none.
+
+use serde::de::Error as _;
+use serde::ser::Error as _;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+use super::intersect::ElementTest;
+use super::options::{Acceleration, Normals, TraceOptions};
+
+#[derive(Serialize, Deserialize)]
+#[serde(rename = "TraceOptions", default, deny_unknown_fields)]
+struct Settings {
+    photons: usize,
+    seed: u64,
+    jitter: bool,
+    fresnel: bool,
+    max_depth: u32,
+    acceleration: Acceleration,
+    normals: Normals,
+    element_test: ElementTest,
+    beam_subdivisions: u32,
+    spectral_bands: u32,
+    reflections: u32,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self::of(&TraceOptions::default())
+    }
+}
+
+impl Settings {
+    fn of(o: &TraceOptions<'_>) -> Self {
+        // Every field named, so that a new option cannot be left out of the record.
+        let TraceOptions {
+            photons,
+            seed,
+            jitter,
+            fresnel,
+            max_depth,
+            acceleration,
+            normals,
+            element_test,
+            beam_subdivisions,
+            spectral_bands,
+            reflections,
+            progress: _,
+        } = *o;
+        Self {
+            photons,
+            seed,
+            jitter,
+            fresnel,
+            max_depth,
+            acceleration,
+            normals,
+            element_test,
+            beam_subdivisions,
+            spectral_bands,
+            reflections,
+        }
+    }
+}
+
+impl Serialize for TraceOptions<'_> {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        if self.progress.is_some() {
+            return Err(S::Error::custom(
+                "TraceOptions: a Progress is a live handle, not a setting, and is not \
+                 serialized: write the options before attaching it",
+            ));
+        }
+        Settings::of(self).serialize(serializer)
+    }
+}
+
+impl<'de> Deserialize<'de> for TraceOptions<'_> {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let s = Settings::deserialize(deserializer)?;
+        let options = TraceOptions {
+            photons: s.photons,
+            seed: s.seed,
+            jitter: s.jitter,
+            fresnel: s.fresnel,
+            max_depth: s.max_depth,
+            acceleration: s.acceleration,
+            normals: s.normals,
+            element_test: s.element_test,
+            beam_subdivisions: s.beam_subdivisions,
+            spectral_bands: s.spectral_bands,
+            reflections: s.reflections,
+            progress: None,
+        };
+        options
+            .validate()
+            .map_err(|e| D::Error::custom(format_args!("invalid TraceOptions: {e}")))?;
+        Ok(options)
+    }
+}
