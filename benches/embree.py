@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Embree's closest hit on the benchmark report's per-ray scenes and rays, through embreex.
 
-Reads what `examples/bench` exports (`examples/bench/embree.rs` documents the files): one
+Reads what `benches/report` exports (`benches/report/embree.rs` documents the files): one
 directory per scene under DIR (or DIR itself), each with `triangles.npy` (float32 (n, 3, 3)),
 `elements.npy` (int32 (n, 2): the crate's (object, element) of each triangle) and per ray set
 `<set>_rays.npy` (float32 (m, 8): origin, direction, t_min, t_max), `<set>_ids.npy` (int32

@@ -1,7 +1,7 @@
 //! The `obvhs` crate's hierarchies against the crate's own, on the same scenes and the same rays:
 //! build time, and the closest-hit time of photon rays, each structure's leaves deciding hits by
 //! the crate's watertight element test. The structures, scenes, rays and the hit check are those
-//! of `examples/bench/kernels.rs` (shared with the benchmark report's per-ray rows), which
+//! of `benches/report/kernels.rs` (shared with the benchmark report's per-ray rows), which
 //! describes them.
 //!
 //! Scenes: the examples' pool (`examples/common/mod.rs`: the regular Fournier-Reeves water,
@@ -11,7 +11,7 @@
 //! refracted at their first hit on the refractive object. Before timing, every structure's hits
 //! are compared with `Bvh`'s (the same element, the same `t` bit for bit) and the counts printed.
 //!
-//! `cargo bench --bench obvhs` (`-- --quick` for a short run). Instruction counts: run the bench
+//! `cargo bench -p caustics-benches --bench obvhs` (`-- --quick` for a short run). Instruction counts: run the bench
 //! binary under `valgrind --tool=callgrind` with `--bench --profile-time 1 obvhs_pool_` (one scene
 //! per run) and divide each timed loop's (`first_bvh`, `refracted_cwbvh`, ...) inclusive count by
 //! its calls; the set-up builds every scene's structures once, so the build functions' counts mix

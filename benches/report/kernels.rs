@@ -1,5 +1,5 @@
 //! The crate's hierarchies and the `obvhs` crate's on the same scenes and the same rays, shared
-//! by `examples/bench` (its per-ray rows) and `benches/obvhs.rs` (criterion, through `#[path]`).
+//! by `benches/report` (its per-ray rows) and `benches/obvhs.rs` (criterion, through `#[path]`).
 //!
 //! - ours: [`Bvh`] (binned SAH, binary) and [`TwoLevel`] (the default: a 2D grid per
 //!   height-field object, an SAH BVH over the rest);

@@ -17,10 +17,10 @@
 //! building structures.
 //!
 //! ```text
-//! cargo run --release --features internals --example bench                 # the table; plots into out/bench/
-//! cargo run --release --features internals --example bench -- --doc        # also docs/PERFORMANCE.md and docs/images/
-//! cargo run --release --features internals --example bench -- --small      # small sizes, a few seconds
-//! cargo run --release --features internals --example bench -- --only sphere,soup,large  # some parts; no files
+//! cargo run --release -p caustics-benches --example bench                 # the table; plots into out/bench/
+//! cargo run --release -p caustics-benches --example bench -- --doc        # also docs/PERFORMANCE.md and docs/images/
+//! cargo run --release -p caustics-benches --example bench -- --small      # small sizes, a few seconds
+//! cargo run --release -p caustics-benches --example bench -- --only sphere,soup,large  # some parts; no files
 //! ```
 //!
 //! `--only` measures the parts listed (`pool`: every row on the pool, its sweeps and plots;

@@ -801,7 +801,7 @@ impl<'a> Report<'a> {
         let (s, r) = (self.s, &self.run);
         let mut m = String::new();
         let mut command =
-            String::from("cargo run --release --features internals --example bench -- --doc");
+            String::from("cargo run --release -p caustics-benches --example bench -- --doc");
         if !s.is_full() {
             let _ = write!(command, " --{}", s.name);
         }
@@ -812,7 +812,7 @@ impl<'a> Report<'a> {
         let _ = writeln!(
             m,
             "Each stage's time at the sizes of the main job, against the paper's methods and against \
-             per-texel queries on a 3D kd-tree, all measured in one run of `examples/bench` \
+             per-texel queries on a 3D kd-tree, all measured in one run of `benches/report` \
              (sizes `{}`, best of {} repetitions). Regenerate this page and its plots with\n\n\
              ```sh\n{command}\n```\n",
             s.name, self.reps
@@ -983,12 +983,12 @@ impl<'a> Report<'a> {
         let _ = writeln!(
             m,
             "```sh\n\
-             cargo run --release --features internals --example bench -- --doc     # this page and its plots\n\
-             cargo run --release --features internals --example bench              # the table; plots into out/bench/\n\
-             cargo run --release --features internals --example bench -- --reps 5  # best of 5\n\
-             cargo run --release --features internals --example bench -- --small   # small sizes, seconds\n\
-             cargo run --release --features internals --example bench -- --only sphere,soup,large  # those rows, printed\n\
-             cargo bench                                      # criterion, per stage and end to end\n\
+             cargo run --release -p caustics-benches --example bench -- --doc     # this page and its plots\n\
+             cargo run --release -p caustics-benches --example bench              # the table; plots into out/bench/\n\
+             cargo run --release -p caustics-benches --example bench -- --reps 5  # best of 5\n\
+             cargo run --release -p caustics-benches --example bench -- --small   # small sizes, seconds\n\
+             cargo run --release -p caustics-benches --example bench -- --only sphere,soup,large  # those rows, printed\n\
+             cargo bench -p caustics-benches                  # criterion, per stage and end to end\n\
              ```\n\n\
              The criterion benches (`benches/trace.rs`, `photon_map.rs`, `bake.rs`, \
              `pipeline.rs`) measure the same stages on the benches' own wavy height field, with \
@@ -1039,7 +1039,7 @@ impl Report<'_> {
         if !r.kernels.is_empty() {
             let _ = writeln!(
                 m,
-                "- **Closest hit per ray** (`examples/bench/kernels.rs`, shared with \
+                "- **Closest hit per ray** (`benches/report/kernels.rs`, shared with \
                  `benches/obvhs.rs`): a closed glass icosphere (an icosahedron subdivided {sub} \
                  times, radius 1 m, index 1.5) and a soup of {shards} random glass shards \
                  (triangles with sides up to 0.3 m in a 4 m x 4 m x 2 m box, index 1.5), each over \

@@ -12,6 +12,7 @@ use caustics::scene::{
 };
 use caustics::trace::{Refraction, TraceOptions, reflect, refract, trace_photons};
 use glam::{Vec2, Vec3};
+use caustics::mint;
 use glam_030 as engine;
 
 /// An engine vector as the API takes it.
