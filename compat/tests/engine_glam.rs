@@ -4,6 +4,7 @@
 
 use caustics::bake::{BakeOptions, bake_texture};
 use caustics::brdf::Lambertian;
+use caustics::mint;
 use caustics::photon_map::PhotonMap;
 use caustics::scene::water::{Water, WaveTrain};
 use caustics::scene::{
@@ -12,7 +13,6 @@ use caustics::scene::{
 };
 use caustics::trace::{Refraction, TraceOptions, reflect, refract, trace_photons};
 use glam::{Vec2, Vec3};
-use caustics::mint;
 use glam_030 as engine;
 
 /// An engine vector as the API takes it.
