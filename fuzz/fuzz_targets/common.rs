@@ -22,13 +22,13 @@ impl RawObject {
             return None;
         }
         let material = if self.receiver { Material::receiver() } else { Material::refractive(self.ior).ok()? };
-        let positions = self.positions.iter().map(|p| Vec3::from_array(*p)).collect();
+        let positions: Vec<_> = self.positions.iter().map(|p| Vec3::from_array(*p)).collect();
         let mut object = Object::new(positions, self.polygons.clone(), material).ok()?;
         if let Some(n) = &self.normals {
-            object = object.with_normals(n.iter().map(|p| Vec3::from_array(*p)).collect()).ok()?;
+            object = object.with_normals(n.iter().map(|p| Vec3::from_array(*p))).ok()?;
         }
         if let Some(c) = &self.colours {
-            object = object.with_colours(c.iter().map(|p| Vec3::from_array(*p)).collect()).ok()?;
+            object = object.with_colours(c.iter().map(|p| Vec3::from_array(*p))).ok()?;
         }
         if let Some((e, ior)) = self.element_ior {
             object = object.with_element_ior(e, ior).ok()?;
