@@ -29,7 +29,8 @@ pub enum Error {
     AttributeCount {
         /// Which attribute list.
         what: &'static str,
-        /// Number of entries given.
+        /// Number of entries given (of a longer list whose length it does not announce, one
+        /// past the vertex count: it is read no further).
         got: usize,
         /// Number of vertices.
         expected: usize,

@@ -81,7 +81,15 @@ impl Object {
         material: Material,
     ) -> Result<Self> {
         let positions = positions.into_iter();
-        let announced = positions.size_hint().0;
+        let too_many = |count| Error::ObjectTooLarge {
+            what: "vertices",
+            count,
+            max: Self::MAX_VERTICES,
+        };
+        let announced = exact_len(&positions);
+        if let Some(n) = announced.filter(|&n| n > Self::MAX_VERTICES) {
+            return Err(too_many(n));
+        }
         // At most one past the cap is taken, so an endless list fails rather than fills memory;
         // a `Vec` of glam or mint vectors is converted in place.
         let positions: Vec<Vec3> = positions
@@ -92,11 +100,7 @@ impl Object {
             return Err(Error::EmptyObject { what: "vertices" });
         }
         if positions.len() > Self::MAX_VERTICES {
-            return Err(Error::ObjectTooLarge {
-                what: "vertices",
-                count: announced.max(positions.len()),
-                max: Self::MAX_VERTICES,
-            });
+            return Err(too_many(positions.len()));
         }
         for (index, &p) in positions.iter().enumerate() {
             check_finite3(p, || Error::NonFiniteVertex {
@@ -249,18 +253,14 @@ impl Object {
     ) -> Result<Vec<Vec3>> {
         let expected = self.positions.len();
         let values = values.into_iter();
-        let announced = values.size_hint().0;
+        let announced = exact_len(&values);
         let values: Vec<Vec3> = values.take(expected + 1).map(Into::into).collect();
         if values.len() == expected {
             Ok(values)
         } else {
             Err(Error::AttributeCount {
                 what,
-                got: if values.len() > expected {
-                    announced.max(values.len())
-                } else {
-                    values.len()
-                },
+                got: announced.unwrap_or(values.len()),
                 expected,
             })
         }
@@ -394,6 +394,14 @@ impl Object {
     }
 }
 
+/// The length of a list that announces it exactly (a `Vec`, an array, a mapped range).
+fn exact_len(list: &impl Iterator) -> Option<usize> {
+    match list.size_hint() {
+        (lo, Some(hi)) if lo == hi => Some(lo),
+        _ => None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -445,6 +453,34 @@ mod tests {
             obj.with_element_ior(3, 1.5),
             Err(Error::UnknownElement { .. })
         ));
+    }
+
+    #[test]
+    fn attribute_lists_of_any_length_are_counted_not_stored() {
+        let obj = Object::new(quad(), [[0u32, 1, 2, 3]], Material::receiver()).unwrap();
+        // A list longer than the vertices, announced: its length is reported.
+        let long = obj.clone().with_colours(vec![[0.5f32; 3]; 9]);
+        assert!(matches!(
+            long,
+            Err(Error::AttributeCount {
+                got: 9,
+                expected: 4,
+                ..
+            })
+        ));
+        // A list that never ends: an error after one value past the vertices, not a hang.
+        let endless = obj.clone().with_normals(std::iter::repeat(Vec3::Z));
+        assert!(matches!(
+            endless,
+            Err(Error::AttributeCount {
+                got: 5,
+                expected: 4,
+                ..
+            })
+        ));
+        // Arrays and tuples convert, element by element.
+        let obj = obj.with_normals([(0.0, 0.0, 2.0); 4]).unwrap();
+        assert_eq!(obj.normals(), &[Vec3::Z; 4]);
     }
 
     #[test]
