@@ -102,7 +102,7 @@ fn pool_inside() -> caustics::Result<(Object, Vec<Vec2>)> {
         &|p| Vec2::new(0.5 + p.x * SCALE, 1.0 - edge - p.z * SCALE),
     );
     let object = Object::new(positions, quads, Material::receiver())?;
-    let mapping = UvMapping::per_corner(&object, &uvs)?;
+    let mapping = UvMapping::per_corner(&object, uvs.iter().copied())?;
     Ok((object.with_mapping(Arc::new(mapping)), uvs))
 }
 

@@ -16,7 +16,7 @@ use glam::{Vec2, Vec3};
 /// An object of triangles, each with its own corners' texture coordinates, mapped through them.
 fn uv_object(positions: Vec<Vec3>, triangles: Vec<[u32; 3]>, uvs: Vec<Vec2>) -> Object {
     let object = Object::new(positions, triangles, Material::receiver()).unwrap();
-    let mapping = UvMapping::per_corner(&object, &uvs).unwrap();
+    let mapping = UvMapping::per_corner(&object, uvs.iter().copied()).unwrap();
     object.with_mapping(Arc::new(mapping))
 }
 
@@ -137,7 +137,7 @@ fn floor_in_two_charts() -> Object {
             });
         }
     }
-    let mapping = UvMapping::per_corner(&floor, &uvs).unwrap();
+    let mapping = UvMapping::per_corner(&floor, uvs).unwrap();
     floor.with_mapping(Arc::new(mapping))
 }
 

@@ -273,7 +273,7 @@ impl Baker {
     /// let floor = surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 0.0, Material::receiver())?;
     /// // The floor in the left half of its lightmap.
     /// let uvs: Vec<Vec2> = floor.positions().iter().map(|p| Vec2::new(p.x / 2.0, p.y)).collect();
-    /// let mapping = UvMapping::per_vertex(&floor, &uvs)?;
+    /// let mapping = UvMapping::per_vertex(&floor, uvs)?;
     /// let mut scene = Scene::new();
     /// let id = scene.add_object(floor.with_mapping(std::sync::Arc::new(mapping)));
     /// let baker = Baker::new(&scene, id, &BakeOptions::default().resolution(8, 4))?;

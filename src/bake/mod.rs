@@ -37,6 +37,8 @@ mod gather;
 mod gutter;
 mod options;
 mod scatter;
+#[cfg(feature = "serde")]
+mod serial;
 mod texture;
 
 pub use baker::{Baker, bake_texture, bake_textures};

@@ -42,6 +42,8 @@ mod mapping;
 mod material;
 mod named;
 mod object;
+#[cfg(feature = "serde")]
+mod serial;
 pub mod surfaces;
 pub mod textures;
 mod up_axis;

@@ -78,19 +78,31 @@ impl Object {
     /// [`Object::MAX_VERTICES`], [`Object::MAX_ELEMENTS`] or [`Object::MAX_CORNERS`] (checked
     /// before the object's own buffers grow past them).
     pub fn new<P: AsRef<[u32]>>(
-        positions: Vec<Vec3>,
+        positions: impl IntoIterator<Item = impl Into<Vec3>>,
         polygons: impl IntoIterator<Item = P>,
         material: Material,
     ) -> Result<Self> {
+        let positions = positions.into_iter();
+        let too_many = |count| Error::ObjectTooLarge {
+            what: "vertices",
+            count,
+            max: Self::MAX_VERTICES,
+        };
+        let announced = exact_len(&positions);
+        if let Some(n) = announced.filter(|&n| n > Self::MAX_VERTICES) {
+            return Err(too_many(n));
+        }
+        // At most one past the cap is taken, so an endless list fails rather than fills memory;
+        // a `Vec` of glam or mint vectors is converted in place.
+        let positions: Vec<Vec3> = positions
+            .take(Self::MAX_VERTICES.saturating_add(1))
+            .map(Into::into)
+            .collect();
         if positions.is_empty() {
             return Err(Error::EmptyObject { what: "vertices" });
         }
         if positions.len() > Self::MAX_VERTICES {
-            return Err(Error::ObjectTooLarge {
-                what: "vertices",
-                count: positions.len(),
-                max: Self::MAX_VERTICES,
-            });
+            return Err(too_many(positions.len()));
         }
         for (index, &p) in positions.iter().enumerate() {
             check_finite3(p, || Error::NonFiniteVertex {
@@ -178,13 +190,19 @@ impl Object {
     /// # Errors
     /// [`Error::AttributeCount`], [`Error::NonFiniteVertex`] or [`Error::ZeroNormal`] (inside an
     /// [`Error::InObject`] for a named object).
-    pub fn with_normals(mut self, normals: Vec<Vec3>) -> Result<Self> {
-        self.normals = self.unit_normals(&normals).map_err(|e| self.error(e))?;
+    pub fn with_normals(
+        mut self,
+        normals: impl IntoIterator<Item = impl Into<Vec3>>,
+    ) -> Result<Self> {
+        let normals = self
+            .collect_attribute("normals", normals)
+            .and_then(|n| self.unit_normals(&n))
+            .map_err(|e| self.error(e))?;
+        self.normals = normals;
         Ok(self)
     }
 
     fn unit_normals(&self, normals: &[Vec3]) -> Result<Vec<Vec3>> {
-        self.check_count("normals", normals.len())?;
         for (index, n) in normals.iter().enumerate() {
             check_finite3(*n, || Error::NonFiniteVertex {
                 what: "normal",
@@ -205,13 +223,19 @@ impl Object {
     /// # Errors
     /// [`Error::AttributeCount`] or [`Error::InvalidColour`] (inside an [`Error::InObject`] for
     /// a named object).
-    pub fn with_colours(mut self, colours: Vec<Rgb>) -> Result<Self> {
-        let checked = self.check_count("colours", colours.len()).and_then(|()| {
-            colours
-                .iter()
-                .try_for_each(|c| check_colour("vertex colour", *c))
-        });
-        checked.map_err(|e| self.error(e))?;
+    pub fn with_colours(
+        mut self,
+        colours: impl IntoIterator<Item = impl Into<Rgb>>,
+    ) -> Result<Self> {
+        let colours = self
+            .collect_attribute("colours", colours)
+            .and_then(|colours| {
+                colours
+                    .iter()
+                    .try_for_each(|c| check_colour("vertex colour", *c))
+                    .map(|()| colours)
+            })
+            .map_err(|e| self.error(e))?;
         self.colours = Some(colours);
         Ok(self)
     }
@@ -242,14 +266,24 @@ impl Object {
         self
     }
 
-    fn check_count(&self, what: &'static str, got: usize) -> Result<()> {
-        if got == self.positions.len() {
-            Ok(())
+    /// One value per vertex from `values`, converted to glam's `Vec3`; at most one past the
+    /// vertex count is taken, so a list that never ends is an error too.
+    fn collect_attribute(
+        &self,
+        what: &'static str,
+        values: impl IntoIterator<Item = impl Into<Vec3>>,
+    ) -> Result<Vec<Vec3>> {
+        let expected = self.positions.len();
+        let values = values.into_iter();
+        let announced = exact_len(&values);
+        let values: Vec<Vec3> = values.take(expected + 1).map(Into::into).collect();
+        if values.len() == expected {
+            Ok(values)
         } else {
             Err(Error::AttributeCount {
                 what,
-                got,
-                expected: self.positions.len(),
+                got: announced.unwrap_or(values.len()),
+                expected,
             })
         }
     }
@@ -316,7 +350,8 @@ impl Object {
     /// # Panics
     /// If `element` is out of range.
     #[must_use]
-    pub fn interpolated_normal(&self, element: usize, point: Vec3) -> Vec3 {
+    pub fn interpolated_normal(&self, element: usize, point: impl Into<Vec3>) -> Vec3 {
+        let point: Vec3 = point.into();
         let e = &self.elements[element];
         let corners = &self.projected[e.corner_range()];
         let vertices = &self.indices[e.corner_range()];
@@ -381,6 +416,14 @@ impl Object {
     }
 }
 
+/// The length of a list that announces it exactly (a `Vec`, an array, a mapped range).
+fn exact_len(list: &impl Iterator) -> Option<usize> {
+    match list.size_hint() {
+        (lo, Some(hi)) if lo == hi => Some(lo),
+        _ => None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -393,7 +436,7 @@ mod tests {
     fn validates_input() {
         let r = Material::receiver;
         assert!(matches!(
-            Object::new(vec![], [[0u32, 1, 2]], r()),
+            Object::new(Vec::<Vec3>::new(), [[0u32, 1, 2]], r()),
             Err(Error::EmptyObject { .. })
         ));
         assert!(matches!(
@@ -432,6 +475,34 @@ mod tests {
             obj.with_element_ior(3, 1.5),
             Err(Error::UnknownElement { .. })
         ));
+    }
+
+    #[test]
+    fn attribute_lists_of_any_length_are_counted_not_stored() {
+        let obj = Object::new(quad(), [[0u32, 1, 2, 3]], Material::receiver()).unwrap();
+        // A list longer than the vertices, announced: its length is reported.
+        let long = obj.clone().with_colours(vec![[0.5f32; 3]; 9]);
+        assert!(matches!(
+            long,
+            Err(Error::AttributeCount {
+                got: 9,
+                expected: 4,
+                ..
+            })
+        ));
+        // A list that never ends: an error after one value past the vertices, not a hang.
+        let endless = obj.clone().with_normals(std::iter::repeat(Vec3::Z));
+        assert!(matches!(
+            endless,
+            Err(Error::AttributeCount {
+                got: 5,
+                expected: 4,
+                ..
+            })
+        ));
+        // Arrays and tuples convert, element by element.
+        let obj = obj.with_normals([(0.0, 0.0, 2.0); 4]).unwrap();
+        assert_eq!(obj.normals(), &[Vec3::Z; 4]);
     }
 
     #[test]

@@ -50,7 +50,8 @@ impl UpAxis {
     /// A point or direction of a Y-up world in this world: `(x, y, z)` becomes `(x, -z, y)` in a
     /// Z-up world, and stays itself in a Y-up one.
     #[must_use]
-    pub fn from_y_up(self, v: Vec3) -> Vec3 {
+    pub fn from_y_up(self, v: impl Into<Vec3>) -> Vec3 {
+        let v = v.into();
         match self {
             Self::Y => v,
             Self::Z => Vec3::new(v.x, -v.z, v.y),
@@ -61,7 +62,8 @@ impl UpAxis {
     /// Y-up world, and stays itself in a Z-up one. The inverse of [`UpAxis::from_y_up`] for the
     /// other axis.
     #[must_use]
-    pub fn from_z_up(self, v: Vec3) -> Vec3 {
+    pub fn from_z_up(self, v: impl Into<Vec3>) -> Vec3 {
+        let v = v.into();
         match self {
             Self::Y => Vec3::new(v.x, v.z, -v.y),
             Self::Z => v,
@@ -87,20 +89,18 @@ impl UpAxis {
     /// As [`surfaces::rectangle`].
     pub fn rectangle(
         self,
-        min: Vec2,
-        max: Vec2,
+        min: impl Into<Vec2>,
+        max: impl Into<Vec2>,
         height: f32,
         material: Material,
     ) -> Result<Object> {
+        let (min, max) = (min.into(), max.into());
         let (lo, hi) = self.z_up_extents(min, max);
         let z_up = surfaces::rectangle(lo, hi, height, material)?;
         match self {
             Self::Z => Ok(z_up),
             Self::Y => Object::new(
-                z_up.positions()
-                    .iter()
-                    .map(|&p| self.from_z_up(p))
-                    .collect(),
+                z_up.positions().iter().map(|&p| self.from_z_up(p)),
                 [z_up.element_vertices(0)],
                 z_up.material().clone(),
             ),
@@ -127,8 +127,8 @@ impl UpAxis {
         self,
         nx: u32,
         ny: u32,
-        min: Vec2,
-        max: Vec2,
+        min: impl Into<Vec2>,
+        max: impl Into<Vec2>,
         height: impl Fn(f32, f32) -> f32,
         material: Material,
     ) -> Result<Object> {
@@ -158,11 +158,12 @@ impl UpAxis {
         self,
         nx: u32,
         ny: u32,
-        min: Vec2,
-        max: Vec2,
+        min: impl Into<Vec2>,
+        max: impl Into<Vec2>,
         mut place: impl FnMut(Vec2) -> Vec3,
         material: Material,
     ) -> Result<Object> {
+        let (min, max) = (min.into(), max.into());
         let (lo, hi) = self.z_up_extents(min, max);
         match self {
             Self::Z => surfaces::grid(nx, ny, min, max, place, material),

@@ -43,7 +43,9 @@ impl DirectionalLight {
     /// # Errors
     /// [`Error::InvalidLightDirection`] for a zero or non-finite direction,
     /// [`Error::InvalidColour`] for a negative or non-finite irradiance.
-    pub fn new(direction: Vec3, irradiance: Rgb) -> Result<Self> {
+    pub fn new(direction: impl Into<Vec3>, irradiance: impl Into<Rgb>) -> Result<Self> {
+        let direction: Vec3 = direction.into();
+        let irradiance: Rgb = irradiance.into();
         let d = super::unit_direction(direction)?;
         check_colour("irradiance", irradiance)?;
         Ok(Self {
@@ -52,6 +54,18 @@ impl DirectionalLight {
             angular_diameter: 0.0,
             disc_directions: Self::DISC_DIRECTIONS,
         })
+    }
+
+    /// The light with `direction` as its unit direction where that is already of unit length
+    /// to `f32` rounding (a light read back as it was written), not normalised a second time:
+    /// so a light written and read back keeps its bits. `direction` was validated by the
+    /// constructor.
+    #[cfg(feature = "serde")]
+    pub(crate) fn keeping_unit_direction(mut self, direction: Vec3) -> Self {
+        if (direction.length_squared() - 1.0).abs() <= 4.0 * f32::EPSILON {
+            self.direction = direction;
+        }
+        self
     }
 
     /// The sun's mean angular diameter seen from the earth, in radians (0.53 degrees).

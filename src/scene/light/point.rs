@@ -43,7 +43,9 @@ impl PointLight {
     /// # Errors
     /// [`Error::InvalidLightPosition`] for a non-finite position, [`Error::InvalidColour`] for
     /// a negative or non-finite intensity.
-    pub fn new(position: Vec3, intensity: Rgb) -> Result<Self> {
+    pub fn new(position: impl Into<Vec3>, intensity: impl Into<Rgb>) -> Result<Self> {
+        let position: Vec3 = position.into();
+        let intensity: Rgb = intensity.into();
         check_position(position)?;
         check_colour("intensity", intensity)?;
         Ok(Self {
@@ -109,12 +111,15 @@ impl SpotLight {
     /// non-finite direction, [`Error::InvalidColour`], [`Error::InvalidConeAngles`] for angles
     /// out of order or range.
     pub fn new(
-        position: Vec3,
-        direction: Vec3,
-        intensity: Rgb,
+        position: impl Into<Vec3>,
+        direction: impl Into<Vec3>,
+        intensity: impl Into<Rgb>,
         inner_angle: f32,
         outer_angle: f32,
     ) -> Result<Self> {
+        let position: Vec3 = position.into();
+        let direction: Vec3 = direction.into();
+        let intensity: Rgb = intensity.into();
         check_position(position)?;
         let direction = super::unit_direction(direction)?;
         check_colour("intensity", intensity)?;
@@ -155,6 +160,18 @@ impl SpotLight {
         self.intensity
     }
 
+    /// The light with `direction` as its unit direction where that is already of unit length
+    /// to `f32` rounding (a light read back as it was written), not normalised a second time:
+    /// so a light written and read back keeps its bits. `direction` was validated by the
+    /// constructor.
+    #[cfg(feature = "serde")]
+    pub(crate) fn keeping_unit_direction(mut self, direction: Vec3) -> Self {
+        if (direction.length_squared() - 1.0).abs() <= 4.0 * f32::EPSILON {
+            self.direction = direction;
+        }
+        self
+    }
+
     /// The angles (radians from the axis) of full intensity and of none.
     #[must_use]
     pub fn angles(&self) -> (f32, f32) {
@@ -163,7 +180,8 @@ impl SpotLight {
 
     /// The fraction of the axis' intensity sent along unit direction `d`.
     #[must_use]
-    pub fn falloff(&self, d: Vec3) -> f32 {
+    pub fn falloff(&self, d: impl Into<Vec3>) -> f32 {
+        let d: Vec3 = d.into();
         self.cone().at(d)
     }
 

@@ -69,7 +69,7 @@ impl RawMesh {
             && options.uv_lightmaps
             && object.material().is_receiver()
         {
-            let mapping = UvMapping::per_vertex(&object, uvs).map_err(named)?;
+            let mapping = UvMapping::per_vertex(&object, uvs.iter().copied()).map_err(named)?;
             object = object.with_mapping(Arc::new(mapping));
         }
         Ok(Mesh {

@@ -39,7 +39,7 @@ use crate::geometry::counting_sort;
 /// // A 2 x 1 floor laid out in the left half of its lightmap, u along x and v along y.
 /// let floor = surfaces::rectangle(Vec2::ZERO, Vec2::new(2.0, 1.0), 0.0, Material::receiver())?;
 /// let uvs: Vec<Vec2> = floor.positions().iter().map(|p| Vec2::new(p.x / 4.0, p.y)).collect();
-/// let mapping = UvMapping::per_vertex(&floor, &uvs)?;
+/// let mapping = UvMapping::per_vertex(&floor, uvs)?;
 /// let point = mapping.surface_point(Vec2::new(0.25, 0.5)).unwrap();
 /// assert!((point.position - glam::Vec3::new(1.0, 0.5, 0.0)).length() < 1e-6);
 /// assert!(mapping.surface_point(Vec2::new(0.75, 0.5)).is_none()); // outside the chart
@@ -121,7 +121,11 @@ impl UvMapping {
     ///
     /// # Errors
     /// [`Error::AttributeCount`] unless there is one per vertex; as [`UvMapping::per_corner`].
-    pub fn per_vertex(object: &Object, uvs: &[Vec2]) -> Result<Self> {
+    pub fn per_vertex(
+        object: &Object,
+        uvs: impl IntoIterator<Item = impl Into<Vec2>>,
+    ) -> Result<Self> {
+        let uvs = collect_uvs(uvs, object.positions().len());
         if uvs.len() != object.positions().len() {
             return Err(Error::AttributeCount {
                 what: "texture coordinates",
@@ -132,7 +136,7 @@ impl UvMapping {
         let corners: Vec<Vec2> = (0..object.elements().len())
             .flat_map(|e| object.element_vertices(e).iter().map(|&v| uvs[v as usize]))
             .collect();
-        Self::per_corner(object, &corners)
+        Self::per_corner(object, corners)
     }
 
     /// The mapping of `object` through texture coordinates given per element corner: the
@@ -143,10 +147,14 @@ impl UvMapping {
     /// [`Error::AttributeCount`] unless there is one per corner; [`Error::InvalidUvs`] for a
     /// coordinate that is not finite or lies outside `[0, 1]^2`, or a triangle whose image in
     /// texture space has no area; [`Error::OverlappingUvs`] where two triangles' images overlap.
-    pub fn per_corner(object: &Object, uvs: &[Vec2]) -> Result<Self> {
+    pub fn per_corner(
+        object: &Object,
+        uvs: impl IntoIterator<Item = impl Into<Vec2>>,
+    ) -> Result<Self> {
         let count: usize = (0..object.elements().len())
             .map(|e| object.element_vertices(e).len())
             .sum();
+        let uvs = collect_uvs(uvs, count);
         if uvs.len() != count {
             return Err(Error::AttributeCount {
                 what: "texture coordinates per corner",
@@ -254,6 +262,14 @@ impl UvMapping {
             element: t.element,
         }
     }
+}
+
+/// At most one past `expected` of `uvs`, converted: a list that never ends is refused too.
+fn collect_uvs(uvs: impl IntoIterator<Item = impl Into<Vec2>>, expected: usize) -> Vec<Vec2> {
+    uvs.into_iter()
+        .take(expected.saturating_add(1))
+        .map(Into::into)
+        .collect()
 }
 
 /// A triangle's box in texture space.

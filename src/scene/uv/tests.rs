@@ -13,7 +13,7 @@ fn a_rectangle_maps_through_its_uvs_and_back() {
         .iter()
         .map(|p| Vec2::new(0.1 + 0.4 * p.x, 0.2 + 0.5 * p.y))
         .collect();
-    let m = UvMapping::per_vertex(&floor, &uvs).unwrap();
+    let m = UvMapping::per_vertex(&floor, uvs).unwrap();
     let sp = m.surface_point(Vec2::new(0.5, 0.45)).unwrap();
     assert!((sp.position - Vec3::new(1.0, 0.5, 0.0)).length() < 1e-6);
     assert_eq!(sp.normal, Vec3::Z);
@@ -35,7 +35,7 @@ fn overlapping_and_degenerate_charts_are_refused() {
         Vec2::new(1.0, 0.5),
     ];
     assert!(matches!(
-        UvMapping::per_corner(&floor, &folded),
+        UvMapping::per_corner(&floor, folded),
         Err(Error::OverlappingUvs { elements: (0, 0) })
     ));
     let flat = [
@@ -45,16 +45,16 @@ fn overlapping_and_degenerate_charts_are_refused() {
         Vec2::ONE,
     ];
     assert!(matches!(
-        UvMapping::per_corner(&floor, &flat),
+        UvMapping::per_corner(&floor, flat),
         Err(Error::InvalidUvs { element: 0, .. })
     ));
     let outside = [Vec2::ZERO, Vec2::new(1.5, 0.0), Vec2::ONE, Vec2::Y];
     assert!(matches!(
-        UvMapping::per_corner(&floor, &outside),
+        UvMapping::per_corner(&floor, outside),
         Err(Error::InvalidUvs { element: 0, .. })
     ));
     assert!(matches!(
-        UvMapping::per_vertex(&floor, &[Vec2::ZERO]),
+        UvMapping::per_vertex(&floor, [Vec2::ZERO]),
         Err(Error::AttributeCount { .. })
     ));
 }
@@ -70,7 +70,7 @@ fn two_charts_that_touch_do_not_overlap_and_cover_exactly() {
         // The second corner list restarts at corner 0: per corner, a fan of (0, 1, 2), (0, 2, 3).
         Vec2::new(0.5, 0.75),
     ];
-    let m = UvMapping::per_corner(&floor, &uvs).unwrap();
+    let m = UvMapping::per_corner(&floor, uvs).unwrap();
     let cov = m.coverage(8, 8).unwrap();
     let fraction: f64 = cov.iter().flatten().map(|c| f64::from(c.fraction)).sum();
     let area: f64 = cov.iter().flatten().map(|c| f64::from(c.area)).sum();

@@ -17,24 +17,26 @@
 //! building structures.
 //!
 //! ```text
-//! cargo run --release --features internals --example bench                 # the table; plots into out/bench/
-//! cargo run --release --features internals --example bench -- --doc        # also docs/PERFORMANCE.md and docs/images/
-//! cargo run --release --features internals --example bench -- --small      # small sizes, a few seconds
-//! cargo run --release --features internals --example bench -- --only sphere,soup,large  # some parts; no files
+//! cargo run --release -p caustics-benches --example bench                 # the table; plots into out/bench/
+//! cargo run --release -p caustics-benches --example bench -- --doc        # also docs/PERFORMANCE.md and docs/images/
+//! cargo run --release -p caustics-benches --example bench -- --small      # small sizes, a few seconds
+//! cargo run --release -p caustics-benches --example bench -- --only sphere,soup,large  # some parts; no files
 //! ```
 //!
 //! `--only` measures the parts listed (`pool`: every row on the pool, its sweeps and plots;
 //! `sphere`, `soup`: the per-ray rows; `large`: the 2.1M-triangle row) and prints their rows and
 //! targets; it writes the report and plots only if `pool` is among them.
 
-#[path = "../common/mod.rs"]
+#[path = "../../examples/common/mod.rs"]
 mod common;
 
 mod baseline;
 mod bvh_rows;
 mod embree;
+#[path = "../../examples/common/font.rs"]
 mod font;
 mod kernels;
+#[path = "../../examples/common/plot.rs"]
 mod plot;
 mod report;
 

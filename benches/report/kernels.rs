@@ -1,5 +1,5 @@
 //! The crate's hierarchies and the `obvhs` crate's on the same scenes and the same rays, shared
-//! by `examples/bench` (its per-ray rows) and `benches/obvhs.rs` (criterion, through `#[path]`).
+//! by `benches/report` (its per-ray rows) and `benches/obvhs.rs` (criterion, through `#[path]`).
 //!
 //! - ours: [`Bvh`] (binned SAH, binary) and [`TwoLevel`] (the default: a 2D grid per
 //!   height-field object, an SAH BVH over the rest);
@@ -96,7 +96,7 @@ pub fn icosphere(subdivisions: u32) -> (Scene, Vec<ObjectId>) {
         faces = next;
     }
     let centre = Vec3::new(0.0, 0.0, 1.5);
-    let positions = positions.into_iter().map(|p| p + centre).collect();
+    let positions = positions.into_iter().map(|p| p + centre);
     glass_over_floor(Object::new(positions, faces, Material::refractive(1.5).unwrap()).unwrap())
 }
 
