@@ -346,6 +346,14 @@ fn bad_gltf_files_are_load_errors_and_bad_meshes_are_named() {
     let e = load::load_gltf(g.write(&dir, false), &LoadOptions::default()).unwrap_err();
     assert!(e.to_string().contains("mesh \"Torn\" has 4 indices"), "{e}");
 
+    // POSITION naming an accessor the file does not have.
+    let mut g = Gltf::default();
+    g.meshes
+        .push(r#"{"primitives":[{"attributes":{"POSITION":7}}]}"#.into());
+    g.nodes.push(r#"{"mesh":0}"#.into());
+    let e = load::load_gltf(g.write(&dir, true), &LoadOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("POSITION is accessor 7"), "{e}");
+
     // A degenerate triangle: the error names the mesh and the element.
     let mut g = Gltf::default();
     let p = g.vec3(&[
@@ -372,5 +380,42 @@ fn bad_gltf_files_are_load_errors_and_bad_meshes_are_named() {
     ));
     let meshes = load::load_gltf(&path, &LoadOptions::default().drop_degenerate(true)).unwrap();
     assert_eq!(meshes[0].object.elements().len(), 1);
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn a_corrupted_or_truncated_glb_is_an_error_or_a_scene_never_a_panic() {
+    let dir = temp_dir("gltf-corrupt");
+    let original = std::fs::read(data("scene.glb")).unwrap();
+    let path = dir.join("corrupt.glb");
+    let options = LoadOptions::default().uv_lightmaps(false);
+    let mut outcomes = [0usize; 2];
+    let mut try_bytes = |bytes: &[u8]| {
+        std::fs::write(&path, bytes).unwrap();
+        match load::load_gltf(&path, &options) {
+            Ok(meshes) => {
+                outcomes[0] += 1;
+                for m in meshes {
+                    assert!(m.object.positions().iter().all(|p| p.is_finite()));
+                }
+            }
+            Err(e) => {
+                outcomes[1] += 1;
+                assert!(!e.to_string().is_empty());
+            }
+        }
+    };
+    for i in (0..original.len()).step_by(3) {
+        for value in [0x00, 0xff, original[i] ^ 0x55, b'9'] {
+            let mut bytes = original.clone();
+            bytes[i] = value;
+            try_bytes(&bytes);
+        }
+    }
+    for end in (0..original.len()).step_by(16) {
+        try_bytes(&original[..end]);
+    }
+    // Some changes break the file, and some (in the binary data) leave a scene.
+    assert!(outcomes[0] > 0 && outcomes[1] > 0, "{outcomes:?}");
     std::fs::remove_dir_all(dir).unwrap();
 }

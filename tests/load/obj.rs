@@ -222,6 +222,18 @@ fn bad_obj_files_are_load_errors_naming_the_file() {
     let e = load::load_obj(&path, &LoadOptions::default()).unwrap_err();
     assert!(e.to_string().contains("Tf must be"), "{e}");
 
+    // MTL's one-number grey is read; a colour of no number, or two, is an error naming the line.
+    let path = write_obj(&dir, obj, Some("newmtl Bad\nKd 0.5\n"));
+    let meshes = load::load_obj(&path, &LoadOptions::default()).unwrap();
+    assert_eq!(albedo(meshes[0].object.material()), Vec3::splat(0.5));
+    let path = write_obj(&dir, obj, Some("newmtl Bad\n\nKs 0.5 0.5\n"));
+    let e = load::load_obj(&path, &LoadOptions::default()).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("line 3: Ks needs one number or three"),
+        "{e}"
+    );
+
     // Texture coordinates that tile cannot be a lightmap: named, unless lightmaps are off.
     let obj = "o Tiled\nv 0 0 0\nv 1 0 0\nv 0 0 -1\nvt 0 0\nvt 4 0\nvt 0 4\nf 1/1 2/2 3/3\n";
     let path = write_obj(&dir, obj, None);
@@ -236,5 +248,42 @@ fn bad_obj_files_are_load_errors_naming_the_file() {
     assert!(load::load(&path, &LoadOptions::default().uv_lightmaps(false)).is_ok());
     let e = load::load(dir.join("scene.fbx"), &LoadOptions::default()).unwrap_err();
     assert!(matches!(&e, Error::Load { reason, .. } if reason.contains("unknown extension")));
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn a_corrupted_or_truncated_obj_is_an_error_or_a_scene_never_a_panic() {
+    let dir = temp_dir("obj-corrupt");
+    let obj = std::fs::read(data("scene.obj")).unwrap();
+    let mtl = std::fs::read(data("scene.mtl")).unwrap();
+    std::fs::write(dir.join("scene.mtl"), &mtl).unwrap();
+    let path = dir.join("scene.obj");
+    let mut outcomes = [0usize; 2];
+    let mut try_bytes = |obj: &[u8], mtl: &[u8]| {
+        std::fs::write(&path, obj).unwrap();
+        std::fs::write(dir.join("scene.mtl"), mtl).unwrap();
+        match load::load_obj(&path, &LoadOptions::default()) {
+            Ok(_) => outcomes[0] += 1,
+            Err(e) => {
+                outcomes[1] += 1;
+                assert!(!e.to_string().is_empty());
+            }
+        }
+    };
+    for i in 0..obj.len() {
+        for value in [b'-', b'9', b' ', b'\n', b'/', b'x'] {
+            let mut bytes = obj.clone();
+            bytes[i] = value;
+            try_bytes(&bytes, &mtl);
+        }
+        try_bytes(&obj[..i], &mtl);
+    }
+    for i in 0..mtl.len() {
+        let mut bytes = mtl.clone();
+        bytes[i] = b'-';
+        try_bytes(&obj, &bytes);
+        try_bytes(&obj, &mtl[..i]);
+    }
+    assert!(outcomes[0] > 0 && outcomes[1] > 0, "{outcomes:?}");
     std::fs::remove_dir_all(dir).unwrap();
 }

@@ -43,6 +43,15 @@ impl RawMesh {
             material_name,
         } = self;
         let named = |e: Error| Error::in_object(Some(&name), e);
+        if let Some(uvs) = &uvs
+            && uvs.len() != positions.len()
+        {
+            return Err(named(Error::AttributeCount {
+                what: "texture coordinates",
+                got: uvs.len(),
+                expected: positions.len(),
+            }));
+        }
         let up = options.up_axis;
         for p in &mut positions {
             *p = up.from_y_up(*p);

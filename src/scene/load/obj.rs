@@ -46,10 +46,12 @@ pub fn load_obj(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Mes
     let (models, materials) = tobj::load_obj_buf(&mut Cursor::new(bytes), &tobj_options, |name| {
         let file = directory.join(name);
         mtl_files.borrow_mut().push(file.clone());
-        let parsed = read(&file).and_then(|b| {
-            tobj::load_mtl_buf(&mut Cursor::new(b))
-                .map_err(|e| load_error(&file, format!("not a valid MTL file: {e}")))
-        });
+        let parsed = read(&file)
+            .and_then(|b| checked_mtl(&file, b))
+            .and_then(|b| {
+                tobj::load_mtl_buf(&mut Cursor::new(b))
+                    .map_err(|e| load_error(&file, format!("not a valid MTL file: {e}")))
+            });
         parsed.map_err(|e| {
             mtl_failure.borrow_mut().get_or_insert(e);
             tobj::LoadError::GenericFailure
@@ -187,6 +189,38 @@ fn mtl_material(m: &tobj::Material) -> Result<Material> {
         transmission_filter,
     }
     .material()
+}
+
+/// The MTL text with its colours (`Ka`, `Kd`, `Ks`, `Ke`) in the three-number form `tobj`
+/// reads: one number is a grey (`Kd 0.5`, which MTL allows) written three times; none or two is
+/// an error naming the line (`tobj` itself would panic on them).
+fn checked_mtl(path: &Path, bytes: Vec<u8>) -> Result<Vec<u8>> {
+    let text = String::from_utf8(bytes).map_err(|_| load_error(path, "not UTF-8 text"))?;
+    let mut out = String::with_capacity(text.len() + 64);
+    for (number, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        let key = words.next();
+        let rest: Vec<&str> = words.collect();
+        let numbers = rest.iter().all(|w| w.parse::<f32>().is_ok());
+        match key {
+            Some(key @ ("Ka" | "Kd" | "Ks" | "Ke")) if numbers => match rest[..] {
+                [grey] => out.push_str(&format!("{key} {grey} {grey} {grey}")),
+                [_, _, _, ..] => out.push_str(line),
+                _ => {
+                    return Err(load_error(
+                        path,
+                        format!(
+                            "line {}: {key} needs one number or three (r g b)",
+                            number + 1
+                        ),
+                    ));
+                }
+            },
+            _ => out.push_str(line),
+        }
+        out.push('\n');
+    }
+    Ok(out.into_bytes())
 }
 
 /// One number (grey) or three, as MTL colours are written.

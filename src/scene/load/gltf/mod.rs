@@ -33,10 +33,14 @@ use crate::error::{Error, Result};
 pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Mesh>> {
     let path = path.as_ref();
     let bytes = read(path)?;
-    let gltf = ::gltf::Gltf::from_slice(&bytes)
-        .map_err(|e| load_error(path, format!("not a valid glTF 2.0 file: {e}")))?;
-    let buffers = buffers::load_buffers(path, &gltf.document, gltf.blob.as_deref())?;
-    let document = &gltf.document;
+    let invalid = |e: ::gltf::Error| load_error(path, format!("not a valid glTF 2.0 file: {e}"));
+    let ::gltf::Gltf { document, blob } =
+        ::gltf::Gltf::from_slice_without_validation(&bytes).map_err(invalid)?;
+    let root = document.into_json();
+    check_positions(path, &root)?;
+    let document = ::gltf::Document::from_json(root).map_err(invalid)?;
+    let buffers = buffers::load_buffers(path, &document, blob.as_deref())?;
+    let document = &document;
     let roots: Vec<::gltf::Node<'_>> = match document
         .default_scene()
         .or_else(|| document.scenes().next())
@@ -95,6 +99,32 @@ pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Me
     Ok(meshes)
 }
 
+/// Every primitive's `POSITION` names an accessor the file has: `gltf`'s validation indexes it
+/// unchecked (and would panic), so this runs before it.
+fn check_positions(path: &Path, root: &::gltf::json::Root) -> Result<()> {
+    use ::gltf::json::mesh::Semantic;
+    use ::gltf::json::validation::Checked;
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            if let Some(index) = primitive
+                .attributes
+                .get(&Checked::Valid(Semantic::Positions))
+                && index.value() >= root.accessors.len()
+            {
+                return Err(load_error(
+                    path,
+                    format!(
+                        "mesh {m}, primitive {p}: POSITION is accessor {}, but the file has {}",
+                        index.value(),
+                        root.accessors.len()
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// A triangle primitive as plain lists in world space (`None` for points and lines).
 fn raw_mesh(
     path: &Path,
@@ -112,23 +142,49 @@ fn raw_mesh(
     ) {
         return Ok(None);
     }
+    use ::gltf::Semantic;
     let reader = primitive.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
+    // An attribute the primitive names but whose data the reader cannot reach (outside its
+    // buffer, of a type glTF does not allow) is an error, not an attribute the file lacks.
+    let unreadable = |what: &str| {
+        load_error(
+            path,
+            format!(
+                "mesh \"{name}\": its {what} cannot be read (data outside its buffer, or of a type glTF does not allow)"
+            ),
+        )
+    };
+    let named = |semantic: Semantic| primitive.get(&semantic).is_some();
+    if !named(Semantic::Positions) {
+        return Err(load_error(
+            path,
+            format!("mesh \"{name}\" has no positions"),
+        ));
+    }
     let positions: Vec<Vec3> = reader
         .read_positions()
-        .ok_or_else(|| load_error(path, format!("mesh \"{name}\" has no positions")))?
+        .ok_or_else(|| unreadable("positions"))?
         .map(|p| world.transform_point3(Vec3::from_array(p)))
         .collect();
     let normal_matrix = Mat3::from_mat4(world).inverse().transpose();
-    let normals = reader.read_normals().map(|normals| {
-        normals
-            .map(|n| (normal_matrix * Vec3::from_array(n)).normalize_or_zero())
-            .collect::<Vec<_>>()
-    });
-    let uvs = reader
-        .read_tex_coords(options.texcoord_set)
-        .map(|t| t.into_f32().map(|[u, v]| Vec2::new(u, 1.0 - v)).collect());
+    let normals = match reader.read_normals() {
+        Some(normals) => Some(
+            normals
+                .map(|n| (normal_matrix * Vec3::from_array(n)).normalize_or_zero())
+                .collect::<Vec<_>>(),
+        ),
+        None if named(Semantic::Normals) => return Err(unreadable("normals")),
+        None => None,
+    };
+    let set = options.texcoord_set;
+    let uvs = match reader.read_tex_coords(set) {
+        Some(t) => Some(t.into_f32().map(|[u, v]| Vec2::new(u, 1.0 - v)).collect()),
+        None if named(Semantic::TexCoords(set)) => return Err(unreadable("texture coordinates")),
+        None => None,
+    };
     let corners: Vec<u32> = match reader.read_indices() {
         Some(indices) => indices.into_u32().collect(),
+        None if primitive.indices().is_some() => return Err(unreadable("indices")),
         None => (0..u32::try_from(positions.len()).unwrap_or(u32::MAX)).collect(),
     };
     let mut triangles = triangles_of(mode, &corners).ok_or_else(|| {
