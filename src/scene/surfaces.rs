@@ -1,4 +1,7 @@
 //! Procedural surfaces: flat rectangles and height fields (water surfaces, terrain).
+//!
+//! These face +z, the crate's up; [`UpAxis`](super::UpAxis) builds the same surfaces facing +y
+//! for a Y-up world ([`UpAxis::rectangle`](super::UpAxis::rectangle) and its siblings).
 
 use glam::{Vec2, Vec3};
 

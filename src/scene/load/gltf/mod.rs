@@ -23,7 +23,8 @@ use crate::error::{Error, Result};
 /// present, carried by the inverse transpose of the node's transform; texture coordinates are
 /// `TEXCOORD_n` of [`LoadOptions::texcoord_set`] with `v` flipped (`1 - v`), glTF's running down
 /// from the top and the crate's up from the bottom. Materials map as the table of
-/// [`crate::scene::load`] says.
+/// [`crate::scene::load`] says. Skins and morph targets are not applied: meshes load in their
+/// rest pose.
 ///
 /// # Errors
 /// [`Error::Load`] if the file or a buffer cannot be read, the file is not valid glTF 2.0, a
