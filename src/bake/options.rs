@@ -50,9 +50,11 @@ pub enum Estimator {
     /// weight as in [`Estimator::BoundaryCorrected`]. The default reach and minimum count follow
     /// `k_n`. By default the texture is then scaled to integrate to the landed power
     /// ([`BakeOptions::conserve_energy`]), which a k-NN estimate overestimates by a few percent
-    /// at caustic edges. It converges to the exact irradiance as `n` grows (slowly across sharp
-    /// edges, which its growing disc blurs). It costs about `k_n / k` times the bake of the
-    /// fixed-`k` estimators.
+    /// at caustic edges. As `n` grows it converges to the irradiance at each texel's sample
+    /// point (its centre), not to the texel's mean: where the irradiance varies within a texel
+    /// (caustic lines finer than a texel) the two differ, and [`Estimator::Footprint`] or
+    /// [`Estimator::Beams`] give the mean. It converges slowly across sharp edges, which its
+    /// growing disc blurs. It costs about `k_n / k` times the bake of the fixed-`k` estimators.
     Converging,
     /// Texel-footprint estimation: each photon's flux is spread over the texels by a texel-sized
     /// box convolved with a tent of half-width [`BakeOptions::footprint_blur`] texels, so a
