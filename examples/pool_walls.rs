@@ -15,7 +15,7 @@
 
 #[path = "common/mod.rs"]
 mod common;
-#[path = "figures/raster.rs"]
+#[path = "common/raster.rs"]
 mod raster;
 
 use std::path::PathBuf;

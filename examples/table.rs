@@ -12,7 +12,7 @@
 
 #[path = "common/mod.rs"]
 mod common;
-#[path = "figures/raster.rs"]
+#[path = "common/raster.rs"]
 mod raster;
 
 use std::f32::consts::{PI, TAU};

@@ -1,7 +1,7 @@
 //! Regenerates the counterparts of the paper's figures, and more, into `docs/images/`, and writes
 //! `docs/FIGURES.md` with each figure's caption, parameters and measured time.
 //!
-//! The final rendering uses a small software z-buffer renderer (`raster.rs`): depth buffer,
+//! The final rendering uses a small software z-buffer renderer (`examples/common/raster.rs`): depth buffer,
 //! perspective-correct texture mapping, the water drawn semi-transparent with its own refraction
 //! ignored, as a rasterizer applying the baked textures would.
 //!
@@ -13,6 +13,7 @@
 #[path = "../common/mod.rs"]
 mod common;
 mod lights;
+#[path = "../common/raster.rs"]
 mod raster;
 
 use std::fmt::Write as _;
