@@ -148,10 +148,12 @@ fn uniform_beams(id: ObjectId, object: &Object, irradiance: f32) -> Vec<Beam> {
             let v = object.element_vertices(e);
             let p = |k: usize| object.positions()[v[k] as usize];
             let element = &object.elements()[e];
+            // A triangle repeats its third corner; a quad takes its four.
+            let last = if v.len() > 3 { p(3) } else { p(2) };
             Beam {
                 object: id,
                 element: e as u32,
-                corners: [p(0), p(1), p(2), p(2)],
+                corners: [p(0), p(1), p(2), last],
                 power: Vec3::splat(irradiance * element.area()),
                 direction: -element.normal(),
             }
@@ -186,10 +188,11 @@ fn check_uniform(
     e: f32,
     landed: f64,
 ) {
-    check_uniform_within(name, baker, texture, object, e, landed, &|_| true);
+    check_uniform_within(name, baker, texture, object, e, landed, &|_| true, true);
 }
 
 /// [`check_uniform`] for the covered texels whose surface points `keep` accepts.
+#[allow(clippy::too_many_arguments)] // the bake, what it should hold, and which texels to check
 fn check_uniform_within(
     name: &str,
     baker: &Baker,
@@ -198,6 +201,7 @@ fn check_uniform_within(
     e: f32,
     landed: f64,
     keep: &dyn Fn(Vec3) -> bool,
+    require_partial: bool,
 ) {
     let points = object
         .surface_mapping()
@@ -252,12 +256,10 @@ fn check_uniform_within(
         covered > 0 && gutter > 0,
         "{name}: {covered} covered, {gutter} gutter"
     );
-    // Texels cut by a chart's edge are checked too, unless `keep` leaves them out.
-    let all = coverage.iter().filter(|&&c| c > 0.0).count();
-    assert!(
-        partial > 0 || covered < all,
-        "{name}: no texel cut by a chart's edge"
-    );
+    // Texels cut by a chart's edge are checked too, where `keep` takes them.
+    if require_partial {
+        assert!(partial > 0, "{name}: no texel cut by a chart's edge");
+    }
     let got = integral(texture, object.surface_mapping().unwrap());
     assert!(
         (got - landed).abs() <= 1e-4 * landed,
@@ -369,6 +371,7 @@ fn traced_beams_through_water_bake_a_two_chart_floor_uniform() {
         e,
         landed,
         &inner,
+        false,
     );
 }
 
@@ -477,4 +480,50 @@ fn beams_spanning_an_edge_between_charts_land_in_each_chart_with_their_share() {
     let baker = Baker::new(&scene, id, &options).unwrap();
     let texture = baker.bake(&map).unwrap();
     check_uniform("spanning beams", &baker, &texture, &object, e, landed);
+}
+
+#[test]
+fn charts_of_two_planes_meeting_inside_a_texel_keep_each_ones_flux() {
+    // A floor and a wall standing on its edge, the wall unfolded beside the floor in the atlas:
+    // the charts meet at u = 0.45, inside texel column 7 of 16.
+    let positions = vec![
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::new(1.0, 0.0, 0.0),
+        Vec3::new(1.0, 1.0, 0.0),
+        Vec3::new(0.0, 1.0, 0.0),
+        Vec3::new(1.0, 0.0, 0.5),
+        Vec3::new(1.0, 1.0, 0.5),
+    ];
+    let quads = vec![[0u32, 1, 2, 3], [1, 4, 5, 2]];
+    let uv = |p: Vec3| {
+        if p.x < 1.0 || p.z == 0.0 {
+            Vec2::new(0.1 + 0.35 * p.x, 0.1 + 0.35 * p.y)
+        } else {
+            Vec2::new(0.45 + 0.35 * p.z, 0.1 + 0.35 * p.y)
+        }
+    };
+    let corner_uvs: Vec<Vec2> = quads
+        .iter()
+        .flatten()
+        .map(|&v| uv(positions[v as usize]))
+        .collect();
+    let object = Object::new(positions, quads, Material::receiver()).unwrap();
+    assert_eq!(object.elements()[1].normal(), Vec3::NEG_X);
+    let mapping = UvMapping::per_corner(&object, corner_uvs).unwrap();
+    let object = object.with_mapping(Arc::new(mapping));
+    let mut scene = Scene::new();
+    let id = scene.add_object(object.clone());
+    let e = 40.0;
+    let mut beams = uniform_beams(id, &object, e);
+    // Each lit from its front: down onto the floor, along +x onto the wall.
+    beams[0].direction = Vec3::NEG_Z;
+    beams[1].direction = Vec3::X;
+    let landed: f64 = beams.iter().map(|b| f64::from(b.power.x)).sum();
+    let map = PhotonMap::default().with_beams(beams).unwrap();
+    let options = BakeOptions::default()
+        .resolution(16, 16)
+        .estimator(Estimator::Beams);
+    let baker = Baker::new(&scene, id, &options).unwrap();
+    let texture = baker.bake(&map).unwrap();
+    check_uniform("floor and wall", &baker, &texture, &object, e, landed);
 }

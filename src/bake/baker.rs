@@ -3,7 +3,7 @@
 //! and depositing, the gathering estimates' shared setup run in bands of tiles over the texture;
 //! and [`bake_texture`], one bake with a baker made for it.
 
-use glam::Vec2;
+use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
 use super::deposit::Scatter;
@@ -121,6 +121,8 @@ pub struct Baker {
     coverage: Vec<f32>,
     /// Each texel's surface area, where the mapping gives its coverage.
     areas: Option<Vec<f32>>,
+    /// The unit normal of each of the receiver's elements.
+    normals: Vec<Vec3>,
     mapping: Option<std::sync::Arc<dyn SurfaceMapping>>,
     /// For the estimators that deposit into the texture, made once (`None` inside: the mapping
     /// has no inverse).
@@ -223,15 +225,21 @@ impl Baker {
                 reason: "needs a receiver with a diffuse (constant) BRDF",
             });
         }
+        let normals: Vec<Vec3> = receiver.elements().iter().map(|e| e.normal()).collect();
         let mapping = receiver.surface_mapping_arc();
         let scatter = std::sync::OnceLock::new();
         // The estimators that deposit, and the energy correction, need the mapping's inverse:
         // checked here. `Auto` prepares for beams at the first bake of a map that has some.
         if options.estimator.scatters() || options.conserve_energy == Some(true) {
             let prepared = match mapping.clone() {
-                Some(m) => {
-                    Scatter::new(m, &points, areas.clone(), (width, height), object.index())?
-                }
+                Some(m) => Scatter::new(
+                    m,
+                    &points,
+                    areas.clone(),
+                    normals.clone(),
+                    (width, height),
+                    object.index(),
+                )?,
                 None => None,
             };
             if prepared.is_none() {
@@ -254,6 +262,7 @@ impl Baker {
             points,
             coverage,
             areas,
+            normals,
             mapping,
             scatter,
         })
@@ -459,9 +468,16 @@ impl Baker {
                 // elsewhere it serves as none.
                 let object = self.object.index();
                 self.mapping.clone().and_then(|m| {
-                    Scatter::new(m, &self.points, self.areas.clone(), (width, height), object)
-                        .ok()
-                        .flatten()
+                    Scatter::new(
+                        m,
+                        &self.points,
+                        self.areas.clone(),
+                        self.normals.clone(),
+                        (width, height),
+                        object,
+                    )
+                    .ok()
+                    .flatten()
                 })
             })
             .as_ref()

@@ -18,6 +18,8 @@ pub(super) struct Scatter {
     mapping: std::sync::Arc<dyn SurfaceMapping>,
     /// Each texel's area on the surface (0 off it).
     pub(super) areas: Vec<f32>,
+    /// The unit normal of each element of the receiver.
+    pub(super) normals: Vec<Vec3>,
 }
 
 impl Scatter {
@@ -28,6 +30,7 @@ impl Scatter {
         mapping: std::sync::Arc<dyn SurfaceMapping>,
         points: &[Option<SurfacePoint>],
         covered: Option<Vec<f32>>,
+        normals: Vec<Vec3>,
         (width, height): (u32, u32),
         object: usize,
     ) -> Result<Option<Self>> {
@@ -66,7 +69,11 @@ impl Scatter {
         {
             return Ok(None);
         }
-        Ok(Some(Self { mapping, areas }))
+        Ok(Some(Self {
+            mapping,
+            areas,
+            normals,
+        }))
     }
 }
 
@@ -99,6 +106,15 @@ impl Baker {
             }
             Some(scatter::texel_coordinates(uv, width, height))
         };
+        // Each item's element's normal (the receiver's); an element it does not have is refused
+        // when the map is built, and counts as none here.
+        let normal_of = |element: u32| {
+            scatter
+                .normals
+                .get(element as usize)
+                .copied()
+                .unwrap_or(Vec3::ZERO)
+        };
         // A beam is cut where the mapping is not one affine map across it (an edge between
         // charts), each piece carrying its share of the flux.
         let polygons: Vec<scatter::Polygon> = beams
@@ -116,6 +132,7 @@ impl Baker {
                             corners: uv.map(|c| scatter::texel_coordinates(c, width, height)),
                             power: b.power * share,
                             direction: b.direction,
+                            normal: normal_of(b.element),
                         });
                     }
                 } else {
@@ -125,6 +142,7 @@ impl Baker {
                             corners: [a, b1, c2, d],
                             power: b.power,
                             direction: b.direction,
+                            normal: normal_of(b.element),
                         });
                     }
                 }
@@ -138,6 +156,7 @@ impl Baker {
                     at: to_texel(p.position, p.element)?,
                     power: p.power,
                     direction: p.direction,
+                    normal: normal_of(p.element),
                 })
             })
             .collect();

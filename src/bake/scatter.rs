@@ -26,6 +26,8 @@ pub(super) struct Point {
     pub at: Vec2,
     pub power: Vec3,
     pub direction: Vec3,
+    /// The unit normal of the element it landed on.
+    pub normal: Vec3,
 }
 
 /// A polygon of flux (a beam) in texel coordinates, spread evenly over its area (corners in
@@ -35,6 +37,8 @@ pub(super) struct Polygon {
     pub corners: [Vec2; 4],
     pub power: Vec3,
     pub direction: Vec3,
+    /// The unit normal of the element it landed on.
+    pub normal: Vec3,
 }
 
 /// The rows `lo..=hi` a point reaches with kernel half-width `blur` (a point beyond the texture
@@ -194,10 +198,22 @@ pub(super) fn deposit(
             let first = band * BAND;
             let last = (first + BAND).min(height) - 1;
             let mut sums = vec![DVec3::ZERO; (last - first + 1) * width];
-            let mut add = |col: usize, row: usize, weight: f64, power: Vec3, direction: Vec3| {
+            // The item's own element decides its facing and the BRDF's normal (a texel may cover
+            // two charts of different planes), turned to the texel's side of the surface.
+            let mut add = |col: usize,
+                           row: usize,
+                           weight: f64,
+                           power: Vec3,
+                           direction: Vec3,
+                           normal: Vec3| {
                 let t = row * width + col;
-                let Some(n) = texels.points[t].map(|sp| sp.normal) else {
+                let Some(side) = texels.points[t].map(|sp| sp.normal) else {
                     return;
+                };
+                let n = if normal.dot(side) < 0.0 {
+                    -normal
+                } else {
+                    normal
                 };
                 if direction.dot(n) >= 0.0 {
                     return;
@@ -212,6 +228,7 @@ pub(super) fn deposit(
                         at,
                         power,
                         direction,
+                        normal,
                     } = points[index - polygons.len()];
                     let at = at.as_dvec2();
                     {
@@ -226,7 +243,7 @@ pub(super) fn deposit(
                         axis_weights(at.y, blur, height, |j, wy| {
                             if (first..=last).contains(&j) {
                                 for &(i, wx) in &xs[..nx] {
-                                    add(i, j, wx * wy, power, direction);
+                                    add(i, j, wx * wy, power, direction, normal);
                                 }
                             }
                         });
@@ -236,10 +253,11 @@ pub(super) fn deposit(
                         corners,
                         power,
                         direction,
+                        normal,
                     } = polygons[index];
                     let corners = corners.map(|c| c.as_dvec2());
                     cover(&corners, width, height, (first, last), |i, j, w| {
-                        add(i, j, w, power, direction);
+                        add(i, j, w, power, direction, normal);
                     });
                 }
             }

@@ -31,7 +31,7 @@ impl Object {
     /// Those of [`Object::new`], each inside an [`Error::InObject`] with `name`.
     pub fn named<P: AsRef<[u32]>>(
         name: impl Into<String>,
-        positions: Vec<Vec3>,
+        positions: impl IntoIterator<Item = impl Into<Vec3>>,
         polygons: impl IntoIterator<Item = P>,
         material: Material,
     ) -> Result<Self> {

@@ -154,13 +154,13 @@ impl UpAxis {
     ///
     /// # Errors
     /// As [`surfaces::grid`].
-    pub fn grid(
+    pub fn grid<P: Into<Vec3>>(
         self,
         nx: u32,
         ny: u32,
         min: impl Into<Vec2>,
         max: impl Into<Vec2>,
-        mut place: impl FnMut(Vec2) -> Vec3,
+        mut place: impl FnMut(Vec2) -> P,
         material: Material,
     ) -> Result<Object> {
         let (min, max) = (min.into(), max.into());

@@ -11,6 +11,9 @@ use crate::scene::{SurfacePoint, TexelCoverage};
 /// Rows of a band rasterised by one task.
 const BAND: usize = 16;
 
+/// The most texels rasterised: 2^26, the bake's own cap (`BakeOptions::MAX_TEXELS`).
+pub(super) const MAX_TEXELS: u64 = 1 << 26;
+
 /// What one texel has gathered of the triangles over it.
 #[derive(Clone, Copy, Default)]
 struct Texel {

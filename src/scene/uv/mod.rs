@@ -3,18 +3,22 @@
 mod coverage;
 mod overlap;
 mod split;
+mod triangulate;
 
 use glam::{DVec2, DVec3, Vec2, Vec3};
 
 use super::mapping::{SurfaceMapping, SurfacePoint, TexelCoverage};
 use super::object::Object;
+use super::project;
 use crate::error::{Error, Result};
 use crate::geometry::counting_sort;
 
 /// A mapping through texture coordinates given per vertex or per element corner: the mesh's own
 /// UV layout (a lightmap atlas of charts), as a renderer samples it.
 ///
-/// Each element is cut into the fan of triangles of its corners (`0, k, k + 1`); each triangle is
+/// Each element is cut into triangles in its plane (a convex element into the fan of its corners
+/// `0, k, k + 1`, a concave one by ear clipping; corners on a straight side enclose nothing and
+/// are left out); each triangle is
 /// mapped affinely between its corners' texture coordinates and its corners' positions, so a
 /// texel maps to the point of the surface under it, wherever the surface is curved (a cylinder
 /// wall, a bowl, a sphere): the estimators work on the surface itself, and texels on either side
@@ -28,8 +32,12 @@ use crate::geometry::counting_sort;
 /// ([`Estimator::Beams`](crate::bake::Estimator::Beams),
 /// [`Estimator::Footprint`](crate::bake::Estimator::Footprint)) put each texel's flux over the
 /// surface area the texel really covers, so texels cut by a chart's edge are as right as the
-/// others; texels outside every chart are filled by the bake's gutter
-/// ([`BakeOptions::gutter`](crate::bake::BakeOptions::gutter)).
+/// others, each item weighed against the normal of the element it landed on (a texel may cover
+/// two charts of different planes); texels outside every chart are filled by the bake's gutter
+/// ([`BakeOptions::gutter`](crate::bake::BakeOptions::gutter)). A footprint's blur
+/// ([`BakeOptions::footprint_blur`](crate::bake::BakeOptions::footprint_blur)) spreads a
+/// photon past its chart's edge into texels that stand for other places, or for none (that part
+/// is dropped): bake lightmaps with no blur, or beams.
 ///
 /// ```
 /// use caustics::scene::{surfaces, Material, SurfaceMapping, UvMapping};
@@ -127,11 +135,11 @@ impl UvMapping {
     ) -> Result<Self> {
         let uvs = collect_uvs(uvs, object.positions().len());
         if uvs.len() != object.positions().len() {
-            return Err(Error::AttributeCount {
+            return Err(object.error(Error::AttributeCount {
                 what: "texture coordinates",
                 got: uvs.len(),
                 expected: object.positions().len(),
-            });
+            }));
         }
         let corners: Vec<Vec2> = (0..object.elements().len())
             .flat_map(|e| object.element_vertices(e).iter().map(|&v| uvs[v as usize]))
@@ -156,13 +164,14 @@ impl UvMapping {
             .sum();
         let uvs = collect_uvs(uvs, count);
         if uvs.len() != count {
-            return Err(Error::AttributeCount {
+            return Err(object.error(Error::AttributeCount {
                 what: "texture coordinates per corner",
                 got: uvs.len(),
                 expected: count,
-            });
+            }));
         }
-        let mut triangles = Vec::with_capacity(count);
+        let elements = object.elements().len();
+        let mut triangles = Vec::with_capacity(count.saturating_sub(2 * elements));
         let mut first = Vec::with_capacity(object.elements().len() + 1);
         let mut normals = Vec::with_capacity(object.elements().len());
         let mut at = 0;
@@ -172,19 +181,23 @@ impl UvMapping {
             let vertices = object.element_vertices(e);
             let corner_uvs = &uvs[at..at + vertices.len()];
             at += vertices.len();
-            if let Some(uv) = corner_uvs.iter().find(|uv| {
+            if corner_uvs.iter().any(|uv| {
                 !(uv.is_finite() && uv.cmpge(Vec2::ZERO).all() && uv.cmple(Vec2::ONE).all())
             }) {
-                let _ = uv;
-                return Err(Error::InvalidUvs {
+                return Err(object.error(Error::InvalidUvs {
                     element: e,
                     reason: "a texture coordinate is not finite or lies outside [0, 1]",
-                });
+                }));
             }
             let position = |k: usize| object.positions()[vertices[k] as usize];
-            for k in 1..vertices.len() - 1 {
-                let p = [position(0), position(k), position(k + 1)];
-                let uv = [corner_uvs[0], corner_uvs[k], corner_uvs[k + 1]];
+            // Cut in the element's plane (its dominant axis' projection): concave elements and
+            // corners on a straight side too.
+            let flat: Vec<DVec2> = (0..vertices.len())
+                .map(|k| project(position(k), element.dominant_axis()).as_dvec2())
+                .collect();
+            for [i, j, k] in triangulate::triangulate(&flat) {
+                let p = [position(i), position(j), position(k)];
+                let uv = [corner_uvs[i], corner_uvs[j], corner_uvs[k]];
                 let [a, b, c] = uv.map(|u| u.as_dvec2());
                 let uv_area = 0.5 * (b - a).perp_dot(c - a).abs();
                 let [pa, pb, pc] = p.map(|q| q.as_dvec3());
@@ -192,10 +205,13 @@ impl UvMapping {
                 // An image too small against its own extent for its corners' `f32` rounding.
                 let extent = (a.max(b).max(c) - a.min(b).min(c)).max_element();
                 if !(uv_area > 1e-12 * extent * extent && uv_area > 0.0) {
-                    return Err(Error::InvalidUvs {
+                    return Err(object.error(Error::InvalidUvs {
                         element: e,
                         reason: "the texture coordinates of its corners enclose no area",
-                    });
+                    }));
+                }
+                if !(area > 0.0) {
+                    continue; // no surface: nothing lands on it
                 }
                 triangles.push(Triangle {
                     element: e as u32,
@@ -230,9 +246,9 @@ impl UvMapping {
             adjacent,
         };
         if let Some((a, b)) = mapping.first_overlap() {
-            return Err(Error::OverlappingUvs {
+            return Err(object.error(Error::OverlappingUvs {
                 elements: (a as usize, b as usize),
-            });
+            }));
         }
         Ok(mapping)
     }
@@ -318,7 +334,16 @@ impl SurfaceMapping for UvMapping {
         (j.is_finite() && j > 0.0).then_some(j)
     }
 
+    /// The exact coverage of each texel by the charts; an empty list for a texture of no texels,
+    /// `None` past 2^26 texels (the bake's own cap).
     fn coverage(&self, width: u32, height: u32) -> Option<Vec<Option<TexelCoverage>>> {
+        let texels = u64::from(width) * u64::from(height);
+        if texels == 0 {
+            return Some(Vec::new());
+        }
+        if texels > coverage::MAX_TEXELS {
+            return None;
+        }
         Some(coverage::rasterise(self, width as usize, height as usize))
     }
 

@@ -5,9 +5,10 @@ use rayon::prelude::*;
 
 use super::{Triangle, UvMapping, cell_of, uv_box};
 
-/// Images closer than this to merely touching (in texture units) do not overlap: triangles of
-/// one chart share edges and corners exactly, up to rounding.
-const TOUCHING: f64 = 1e-9;
+/// Images closer than this to merely touching (in texture units, a few `f32` steps at 1) do not
+/// overlap: triangles of one chart share edges and corners, up to the rounding of coordinates
+/// written in `f32` by a modeller or exporter.
+const TOUCHING: f64 = 4.0 * f32::EPSILON as f64;
 
 impl UvMapping {
     /// The elements of the first two triangles (in the grid's order) whose images overlap, if

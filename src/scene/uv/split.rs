@@ -1,40 +1,49 @@
 //! Polygons on the surface cut by the charts' triangles: a beam's footprint spanning an edge
 //! between charts lands in each chart as the piece of it on that chart.
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 use glam::{DVec2, Vec2, Vec3};
 
 use super::{EDGE_TOLERANCE, Triangle, UvMapping, inside};
-use crate::geometry::clip_convex;
+use crate::geometry::{clip_convex, twice_area};
 use crate::scene::project;
 
 /// Triangles whose planes' normals agree this closely (cosine) are one plane for a polygon.
 const COPLANAR_COSINE: f64 = 1.0 - 1e-6;
 
-/// Each triangle's neighbours: the triangles sharing a corner's position with it (by bits, so a
-/// seam's duplicated vertices join their charts), as `start[t]..start[t + 1]` into `list`.
+/// A corner's position as a key: its bits, with `-0.0` taken as `0.0`.
+fn key(p: Vec3) -> [u32; 3] {
+    (p + Vec3::ZERO).to_array().map(f32::to_bits)
+}
+
+/// Each triangle's neighbours: the triangles sharing an edge with it (two corners' positions, by
+/// bits, so a seam's duplicated vertices join their charts), as `start[t]..start[t + 1]` into
+/// `list`. Linear in the triangles: each edge is looked up once per triangle that has it.
 pub(super) fn neighbours(triangles: &[Triangle]) -> (Vec<u32>, Vec<u32>) {
     let mut ids: HashMap<[u32; 3], u32> = HashMap::new();
-    let corner_ids: Vec<[u32; 3]> = triangles
-        .iter()
-        .map(|t| {
-            t.position.map(|p| {
-                let next = ids.len() as u32;
-                *ids.entry(p.to_array().map(f32::to_bits)).or_insert(next)
-            })
-        })
-        .collect();
-    let (starts, by_vertex) = crate::geometry::counting_sort(ids.len(), triangles.len(), |t| {
-        corner_ids[t].map(|v| v as usize)
-    });
+    let mut edges: HashMap<(u32, u32), Vec<u32>> = HashMap::new();
+    let mut corner_ids = Vec::with_capacity(triangles.len());
+    for (t, tri) in triangles.iter().enumerate() {
+        let c = tri.position.map(|p| {
+            let next = ids.len() as u32;
+            *ids.entry(key(p)).or_insert(next)
+        });
+        for (a, b) in [(c[0], c[1]), (c[1], c[2]), (c[2], c[0])] {
+            edges
+                .entry((a.min(b), a.max(b)))
+                .or_default()
+                .push(t as u32);
+        }
+        corner_ids.push(c);
+    }
     let mut start = Vec::with_capacity(triangles.len() + 1);
     let mut list = Vec::new();
-    for (t, corners) in corner_ids.iter().enumerate() {
+    for (t, c) in corner_ids.iter().enumerate() {
         start.push(list.len() as u32);
         let from = list.len();
-        for &v in corners {
-            for &n in &by_vertex[starts[v as usize]..starts[v as usize + 1]] {
+        for (a, b) in [(c[0], c[1]), (c[1], c[2]), (c[2], c[0])] {
+            for &n in &edges[&(a.min(b), a.max(b))] {
                 if n as usize != t && !list[from..].contains(&n) {
                     list.push(n);
                 }
@@ -49,21 +58,23 @@ impl UvMapping {
     /// [`SurfaceMapping::split_polygon`](crate::scene::SurfaceMapping::split_polygon): the
     /// polygon whole where one triangle of `element` holds all its corners, else clipped by
     /// each triangle of its plane it meets, found from `element`'s triangles through their
-    /// neighbours.
+    /// neighbours across edges. The pieces' shares are those of the polygon's area on the
+    /// triangles found, scaled to sum to one, so a footprint reaching past the surface's edge
+    /// keeps its flux on the surface; a polygon of no area lands whole where its centre is.
     pub(super) fn split(
         &self,
         polygon: &[Vec3; 4],
         element: u32,
         pieces: &mut Vec<([Vec2; 4], f32)>,
     ) -> bool {
-        let Some(range) = self
+        let Some((&lo, &hi)) = self
             .first
             .get(element as usize)
             .zip(self.first.get(element as usize + 1))
         else {
             return false;
         };
-        let own = *range.0 as usize..*range.1 as usize;
+        let own = lo as usize..hi as usize;
         let corners = polygon.map(|p| p.as_dvec3());
         for t in &self.triangles[own.clone()] {
             if corners
@@ -81,20 +92,27 @@ impl UvMapping {
             .iter()
             .map(|&p| project(p, axis).as_dvec2())
             .collect();
-        let total = crate::geometry::twice_area(&flat).abs();
+        let total = twice_area(&flat).abs();
         if !(total > 0.0) {
-            return false;
+            // No area: its flux lands whole at its centre, through the triangle holding that.
+            let centre = polygon.iter().copied().sum::<Vec3>() / 4.0;
+            let Some((t, w)) = self.triangle_at(centre, element) else {
+                return false;
+            };
+            let uv = t.uv_at(w).as_vec2();
+            pieces.push(([uv; 4], 1.0));
+            return true;
         }
+        let first_piece = pieces.len();
         let (mut out, mut spare) = (Vec::new(), Vec::new());
         let mut queue: Vec<u32> = own.map(|t| t as u32).collect();
-        let mut seen = queue.clone();
+        let mut seen: HashSet<u32> = queue.iter().copied().collect();
         let mut next = 0;
         while next < queue.len() {
-            let t = &self.triangles[queue[next] as usize];
-            let from_own = next < (*range.1 - *range.0) as usize;
+            let index = queue[next] as usize;
             next += 1;
-            let n = self.normals[t.element as usize];
-            if f64::from(n.dot(normal)) < COPLANAR_COSINE {
+            let t = &self.triangles[index];
+            if f64::from(self.normals[t.element as usize].dot(normal)) < COPLANAR_COSINE {
                 continue;
             }
             let clip: Vec<DVec2> = t
@@ -103,51 +121,55 @@ impl UvMapping {
                 .map(|&p| project(p, axis).as_dvec2())
                 .collect();
             if !clip_convex(&flat, &clip, &mut out, &mut spare) || out.len() < 3 {
-                if !from_own {
-                    continue;
-                }
-            } else {
-                let a = crate::geometry::twice_area(&out).abs();
-                if a > 0.0 {
-                    // The piece's corners in texture space, by their barycentric coordinates in
-                    // the triangle's projection.
-                    let to_uv = |p: DVec2| {
-                        let [a, b, c] = [clip[0], clip[1], clip[2]];
-                        let d = (b - a).perp_dot(c - a);
-                        let s = (p - a).perp_dot(c - a) / d;
-                        let r = (b - a).perp_dot(p - a) / d;
-                        t.uv_at([1.0 - s - r, s, r]).as_vec2()
-                    };
-                    let uv: Vec<Vec2> = out.iter().map(|&p| to_uv(p)).collect();
-                    // A fan of at most four corners each.
-                    let mut k = 1;
-                    while k + 1 < uv.len() {
-                        let end = (k + 2).min(uv.len() - 1);
-                        let fan: Vec<DVec2> = std::iter::once(out[0])
-                            .chain(out[k..=end].iter().copied())
-                            .collect();
-                        let piece = if end == k + 2 {
-                            [uv[0], uv[k], uv[k + 1], uv[k + 2]]
-                        } else {
-                            [uv[0], uv[k], uv[k + 1], uv[k + 1]]
-                        };
-                        let share = crate::geometry::twice_area(&fan).abs() / total;
-                        pieces.push((piece, share as f32));
-                        k = end;
-                    }
-                } else if !from_own {
-                    continue;
-                }
+                continue;
             }
-            let t = queue[next - 1] as usize;
-            for &n in
-                &self.adjacent[self.adjacent_start[t] as usize..self.adjacent_start[t + 1] as usize]
+            if !(twice_area(&out).abs() > 0.0) {
+                continue;
+            }
+            // The piece's corners in texture space, by their barycentric coordinates in the
+            // triangle's projection.
+            let to_uv = |p: DVec2| {
+                let [a, b, c] = [clip[0], clip[1], clip[2]];
+                let d = (b - a).perp_dot(c - a);
+                let s = (p - a).perp_dot(c - a) / d;
+                let r = (b - a).perp_dot(p - a) / d;
+                t.uv_at([1.0 - s - r, s, r]).as_vec2()
+            };
+            let uv: Vec<Vec2> = out.iter().map(|&p| to_uv(p)).collect();
+            // A fan of pieces of at most four corners each.
+            let mut k = 1;
+            while k + 1 < uv.len() {
+                let end = (k + 2).min(uv.len() - 1);
+                let fan: Vec<DVec2> = std::iter::once(out[0])
+                    .chain(out[k..=end].iter().copied())
+                    .collect();
+                let piece = if end == k + 2 {
+                    [uv[0], uv[k], uv[k + 1], uv[k + 2]]
+                } else {
+                    [uv[0], uv[k], uv[k + 1], uv[k + 1]]
+                };
+                pieces.push((piece, (twice_area(&fan).abs() / total) as f32));
+                k = end;
+            }
+            // Only a triangle the polygon meets leads on to its neighbours.
+            for &n in &self.adjacent
+                [self.adjacent_start[index] as usize..self.adjacent_start[index + 1] as usize]
             {
-                if !seen.contains(&n) {
-                    seen.push(n);
+                if seen.insert(n) {
                     queue.push(n);
                 }
             }
+        }
+        let found: f64 = pieces[first_piece..]
+            .iter()
+            .map(|&(_, s)| f64::from(s))
+            .sum();
+        if !(found > 0.0) {
+            pieces.truncate(first_piece);
+            return false;
+        }
+        for piece in &mut pieces[first_piece..] {
+            piece.1 = (f64::from(piece.1) / found) as f32;
         }
         true
     }
