@@ -32,6 +32,7 @@
 //! ```
 
 mod aabb;
+mod attributes;
 mod conductor;
 mod dispersion;
 mod element;

@@ -9,7 +9,7 @@ use super::element::{Element, normalize_robust, project};
 use super::mapping::{ExtentsMapping, SurfaceMapping};
 use super::material::Material;
 use crate::Rgb;
-use crate::error::{Error, Result, check_colour, check_finite3, check_ior};
+use crate::error::{Error, Result, check_finite3, check_ior};
 
 /// An object of the scene: polygonal [`Element`]s that share vertices, with per-vertex normal and
 /// colour, and one [`Material`].
@@ -33,10 +33,10 @@ use crate::error::{Error, Result, check_colour, check_finite3, check_ior};
 /// ```
 #[derive(Clone, Debug)]
 pub struct Object {
-    positions: Vec<Vec3>,
-    normals: Vec<Vec3>,
+    pub(super) positions: Vec<Vec3>,
+    pub(super) normals: Vec<Vec3>,
     /// `None`: every vertex white, nothing stored.
-    colours: Option<Vec<Rgb>>,
+    pub(super) colours: Option<Vec<Rgb>>,
     /// Vertex indices of all elements, one after another.
     indices: Vec<u32>,
     /// The corners of every element projected along that element's dominant axis, parallel to
@@ -185,61 +185,6 @@ impl Object {
         Ok(object)
     }
 
-    /// Replaces the vertex normals (one per vertex, any non-zero length: they are normalised).
-    ///
-    /// # Errors
-    /// [`Error::AttributeCount`], [`Error::NonFiniteVertex`] or [`Error::ZeroNormal`] (inside an
-    /// [`Error::InObject`] for a named object).
-    pub fn with_normals(
-        mut self,
-        normals: impl IntoIterator<Item = impl Into<Vec3>>,
-    ) -> Result<Self> {
-        let normals = self
-            .collect_attribute("normals", normals)
-            .and_then(|n| self.unit_normals(&n))
-            .map_err(|e| self.error(e))?;
-        self.normals = normals;
-        Ok(self)
-    }
-
-    fn unit_normals(&self, normals: &[Vec3]) -> Result<Vec<Vec3>> {
-        for (index, n) in normals.iter().enumerate() {
-            check_finite3(*n, || Error::NonFiniteVertex {
-                what: "normal",
-                index,
-                value: n.to_array(),
-            })?;
-        }
-        normals
-            .iter()
-            .enumerate()
-            .map(|(index, n)| normalize_robust(*n).ok_or(Error::ZeroNormal { index }))
-            .collect()
-    }
-
-    /// Replaces the vertex colours (linear RGB, one per vertex). They are carried for renderers
-    /// (the object's base colour), not used by the caustic estimate.
-    ///
-    /// # Errors
-    /// [`Error::AttributeCount`] or [`Error::InvalidColour`] (inside an [`Error::InObject`] for
-    /// a named object).
-    pub fn with_colours(
-        mut self,
-        colours: impl IntoIterator<Item = impl Into<Rgb>>,
-    ) -> Result<Self> {
-        let colours = self
-            .collect_attribute("colours", colours)
-            .and_then(|colours| {
-                colours
-                    .iter()
-                    .try_for_each(|c| check_colour("vertex colour", *c))
-                    .map(|()| colours)
-            })
-            .map_err(|e| self.error(e))?;
-        self.colours = Some(colours);
-        Ok(self)
-    }
-
     /// Gives element `element` its own index of refraction, overriding the object's.
     ///
     /// # Errors
@@ -264,28 +209,6 @@ impl Object {
     pub fn with_mapping(mut self, mapping: Arc<dyn SurfaceMapping>) -> Self {
         self.mapping = Some(mapping);
         self
-    }
-
-    /// One value per vertex from `values`, converted to glam's `Vec3`; at most one past the
-    /// vertex count is taken, so a list that never ends is an error too.
-    fn collect_attribute(
-        &self,
-        what: &'static str,
-        values: impl IntoIterator<Item = impl Into<Vec3>>,
-    ) -> Result<Vec<Vec3>> {
-        let expected = self.positions.len();
-        let values = values.into_iter();
-        let announced = exact_len(&values);
-        let values: Vec<Vec3> = values.take(expected + 1).map(Into::into).collect();
-        if values.len() == expected {
-            Ok(values)
-        } else {
-            Err(Error::AttributeCount {
-                what,
-                got: announced.unwrap_or(values.len()),
-                expected,
-            })
-        }
     }
 
     /// The vertex positions.
@@ -417,7 +340,7 @@ impl Object {
 }
 
 /// The length of a list that announces it exactly (a `Vec`, an array, a mapped range).
-fn exact_len(list: &impl Iterator) -> Option<usize> {
+pub(super) fn exact_len(list: &impl Iterator) -> Option<usize> {
     match list.size_hint() {
         (lo, Some(hi)) if lo == hi => Some(lo),
         _ => None,

@@ -369,15 +369,7 @@ fn bad_gltf_files_are_load_errors_and_bad_meshes_are_named() {
     g.nodes.push(r#"{"name":"Cup","mesh":0}"#.into());
     let path = g.write(&dir, true);
     let e = load::load_gltf(&path, &LoadOptions::default()).unwrap_err();
-    assert!(
-        e.to_string()
-            .starts_with("object \"Cup\": element 1 has zero or vanishing area"),
-        "{e}"
-    );
-    assert!(matches!(
-        e.without_object(),
-        Error::DegeneratePolygon { element: 1 }
-    ));
+    super::assert_cup_element_1_has_no_area(&e);
     let meshes = load::load_gltf(&path, &LoadOptions::default().drop_degenerate(true)).unwrap();
     assert_eq!(meshes[0].object.elements().len(), 1);
     std::fs::remove_dir_all(dir).unwrap();

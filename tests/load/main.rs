@@ -103,3 +103,16 @@ fn check_floor(floor: &Mesh, up: UpAxis) {
     ));
     assert!(close(point.normal, up.up(), 1e-6));
 }
+
+/// Checks that `e` is the error of element 1 of mesh "Cup" having no area, named by its mesh.
+fn assert_cup_element_1_has_no_area(e: &Error) {
+    assert!(
+        e.to_string()
+            .starts_with("object \"Cup\": element 1 has zero or vanishing area"),
+        "{e}"
+    );
+    assert!(matches!(
+        e.without_object(),
+        Error::DegeneratePolygon { element: 1 }
+    ));
+}

@@ -153,15 +153,7 @@ fn a_bad_polygon_in_a_file_names_its_mesh_and_element() {
     let obj = "o Cup\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 2 2\nf 1 3 4\n";
     let path = write_obj(&dir, obj, None);
     let e = load::load_obj(&path, &LoadOptions::default()).unwrap_err();
-    assert!(
-        e.to_string()
-            .starts_with("object \"Cup\": element 1 has zero or vanishing area"),
-        "{e}"
-    );
-    assert!(matches!(
-        e.without_object(),
-        Error::DegeneratePolygon { element: 1 }
-    ));
+    super::assert_cup_element_1_has_no_area(&e);
     // Asked to, the loader leaves it out.
     let meshes = load::load_obj(&path, &LoadOptions::default().drop_degenerate(true)).unwrap();
     assert_eq!(meshes[0].object.elements().len(), 2);
