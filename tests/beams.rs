@@ -10,8 +10,8 @@ use caustics::scene::{
     surfaces,
 };
 use caustics::trace::{
-    Beam, Normals, Refraction, TraceOptions, fresnel_transmittance, refract, trace_beams,
-    trace_photons,
+    Beam, BeamStart, Normals, Refraction, TraceOptions, fresnel_transmittance, refract,
+    trace_beams, trace_photons,
 };
 use caustics::{Error, Rgb};
 use glam::{DVec2, Vec2, Vec3};
@@ -219,9 +219,8 @@ fn beams_through_facets_match_the_projected_answer() {
     let (scene, water, floor) = faceted();
     let d = Vec3::new(0.1, 0.05, -1.0);
     let exact = exact(&scene, water, floor, d, 96);
-    let mut last = f64::INFINITY;
-    for cells in [2_000, 20_000, 200_000] {
-        let traced = trace_beams(&scene, &TraceOptions::default().photons(cells)).unwrap();
+    let bake = |options: TraceOptions| {
+        let traced = trace_beams(&scene, &options).unwrap();
         let landed = f64::from(traced.stored_power.x);
         let map = PhotonMap::build_beams(traced).unwrap();
         let options = BakeOptions::default()
@@ -230,8 +229,29 @@ fn beams_through_facets_match_the_projected_answer() {
         let texture = bake_texture(&scene, floor, &map, &options).unwrap();
         let rms = relative_rms(&radiance(&texture), &exact);
         let energy = integral(&texture, 2.4) / landed;
+        (rms, energy)
+    };
+    // Started from the elements, the beams are the facets' own: exact up to rounding at any
+    // cell count.
+    for cells in [100, 2_000, 20_000, 200_000] {
+        let (rms, energy) = bake(TraceOptions::default().photons(cells));
         println!(
-            "{cells} cells: relative RMS {:.3}%, energy {energy:.6}",
+            "elements, {cells} cells: relative RMS {:.5}%, energy {energy:.6}",
+            rms * 100.0
+        );
+        assert!((energy - 1.0).abs() < 1e-5, "energy {energy}");
+        assert!(rms < 1e-4, "{cells} cells: relative RMS {rms}");
+    }
+    // Started from the cells, they converge to it.
+    let mut last = f64::INFINITY;
+    for cells in [2_000, 20_000, 200_000] {
+        let (rms, energy) = bake(
+            TraceOptions::default()
+                .photons(cells)
+                .beam_start(BeamStart::Cells),
+        );
+        println!(
+            "cells, {cells} cells: relative RMS {:.3}%, energy {energy:.6}",
             rms * 100.0
         );
         assert!((energy - 1.0).abs() < 1e-4, "energy {energy}");

@@ -16,7 +16,8 @@
 //! - [`mix`]: the SplitMix64 mix, for path hashes and random numbers;
 //! - [`bins`]: a counting sort of items into buckets;
 //! - [`rounding`]: bounds on the rounding of floating-point arithmetic;
-//! - [`growth`]: growing a large buffer in steps, without doubling it.
+//! - [`growth`]: growing a large buffer in steps, without doubling it;
+//! - [`triangulate`]: a simple polygon cut into triangles by ear clipping.
 
 mod area;
 mod bins;
@@ -29,6 +30,7 @@ mod outline;
 mod rounding;
 mod separating;
 mod shape;
+mod triangulate;
 
 pub(crate) use area::twice_area;
 pub(crate) use bins::counting_sort;
@@ -41,6 +43,7 @@ pub(crate) use outline::near_outline;
 pub(crate) use rounding::SLAB_WIDENING;
 pub(crate) use separating::{Axes, extent};
 pub(crate) use shape::Shape;
+pub(crate) use triangulate::triangulate;
 
 /// Random convex polygons for the module's tests.
 #[cfg(test)]

@@ -59,7 +59,7 @@ pub(crate) use intersect::{BruteForce, Hit, Ray, RaySpace};
 #[cfg(test)]
 pub(crate) use intersect::{Intersector, intersect_element, intersect_element_watertight};
 pub use optics::{Refraction, fresnel_transmittance, reflect, refract};
-pub use options::{Acceleration, Normals, TraceOptions};
+pub use options::{Acceleration, BeamStart, Normals, TraceOptions};
 pub use stats::TraceStats;
 pub(crate) use two_level::TwoLevel;
 
@@ -354,6 +354,7 @@ fn trace_grids<I: Accelerator>(
                 inv,
                 grid_coordinates: ab,
                 wavelength: grid.wavelength(),
+                seed: None,
             };
             let mut losses = Losses::default();
             let mut next = Some(Path::emitted(ray, power));

@@ -53,6 +53,27 @@ pub enum Normals {
     Interpolated,
 }
 
+/// Where [`trace_beams`](super::trace_beams) starts a directional light's beams.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[non_exhaustive]
+pub enum BeamStart {
+    /// From the elements (the default): each specular element's polygon, as the light sees it,
+    /// is a beam of its own, cut in four until no piece is larger than a cell of the light's grid
+    /// ([`TraceOptions::photons`] sets the cells' size). Its corner rays meet the element
+    /// exactly at its corners, so the light is cut at the elements' edges exactly, whatever the
+    /// cell count, and the beam ends on the footprint the element refracts it onto. Where
+    /// another element shadows part of it, or its rays part ways later, it is split as a cell
+    /// is. Each element costs about three rays, so a scene of many more elements than cells
+    /// costs more rays than [`BeamStart::Cells`].
+    #[default]
+    Elements,
+    /// From the cells of the light's grid: each cell's four corner rays, the cell cut where they
+    /// part ways (see [`trace_beams`](super::trace_beams)). Always so for point and spot lights,
+    /// whose rays are not parallel.
+    Cells,
+}
+
 /// Options of [`trace_photons`](super::trace_photons), built from [`TraceOptions::default`] by value:
 ///
 /// ```
@@ -74,6 +95,7 @@ pub struct TraceOptions<'a> {
     pub(super) normals: Normals,
     pub(super) element_test: ElementTest,
     pub(super) beam_subdivisions: u32,
+    pub(super) beam_start: BeamStart,
     pub(super) spectral_bands: u32,
     pub(crate) reflections: u32,
     pub(super) progress: Option<&'a Progress>,
@@ -97,6 +119,7 @@ impl PartialEq for TraceOptions<'_> {
             && self.normals == other.normals
             && self.element_test == other.element_test
             && self.beam_subdivisions == other.beam_subdivisions
+            && self.beam_start == other.beam_start
             && self.spectral_bands == other.spectral_bands
             && self.reflections == other.reflections
     }
@@ -201,6 +224,21 @@ impl<'a> TraceOptions<'a> {
     #[must_use]
     pub fn beam_subdivisions(mut self, levels: u32) -> Self {
         self.beam_subdivisions = levels;
+        self
+    }
+
+    /// Where [`trace_beams`](super::trace_beams) starts a directional light's beams: from the
+    /// elements the light meets (the default) or from the cells of its grid. Photon tracing
+    /// ignores it.
+    ///
+    /// ```
+    /// use caustics::trace::{BeamStart, TraceOptions};
+    /// let options = TraceOptions::default().beam_start(BeamStart::Cells);
+    /// assert_ne!(options, TraceOptions::default());
+    /// ```
+    #[must_use]
+    pub fn beam_start(mut self, start: BeamStart) -> Self {
+        self.beam_start = start;
         self
     }
 
@@ -369,6 +407,7 @@ impl Default for TraceOptions<'_> {
             normals: Normals::Flat,
             element_test: ElementTest::Watertight,
             beam_subdivisions: 3,
+            beam_start: BeamStart::Elements,
             spectral_bands: 16,
             reflections: 1,
             progress: None,

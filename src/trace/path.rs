@@ -40,6 +40,9 @@ pub(crate) enum Fate {
     /// A beam pass's path that does not exist: its code names a partial reflection it did not
     /// meet.
     NoPath,
+    /// A ray of a beam started from an element ([`FirstRay::seed`]) whose first hit is another
+    /// element, in front of it: that element's own beams carry the light.
+    Elsewhere,
 }
 
 /// The structures a path's hits are found with: the scene's, and a light's own where it has
@@ -88,6 +91,48 @@ pub(crate) struct FirstRay {
     pub(crate) grid_coordinates: (f32, f32),
     /// The wavelength (nm) of the path's light, for a band of a dispersive trace.
     pub(crate) wavelength: Option<f32>,
+    /// The element the ray is aimed at, for beams started from the elements: its first hit is
+    /// that element wherever nothing lies in front of it, even where the ray passes exactly
+    /// through the element's edge or corner (which the element test gives to either side).
+    pub(crate) seed: Option<(crate::scene::ObjectId, u32)>,
+}
+
+/// How much nearer than the seed element's plane (a fraction of the ray's distance to it)
+/// another element must be hit for it to shadow the seed: elements sharing the seed's edges are
+/// crossed at the same distance, within rounding.
+const SHADOWING: f32 = 1e-5;
+
+/// The first hit of a ray aimed at element `seed` ([`FirstRay::seed`]), given the closest hit
+/// the structures `found`: the seed where nothing is hit in front of its plane, `None` where
+/// another element shadows it (or the ray runs along the seed's plane).
+#[inline]
+fn seeded(
+    scene: &Scene,
+    ray: &Ray,
+    (object, element): (crate::scene::ObjectId, u32),
+    found: Option<Hit>,
+) -> Option<Hit> {
+    if let Some(hit) = found
+        && hit.object == object
+        && hit.element == element
+    {
+        return Some(hit);
+    }
+    let e = &scene.objects()[object.index()].elements()[element as usize];
+    let n = e.normal();
+    let t = -(n.dot(ray.origin) + e.offset()) / n.dot(ray.direction);
+    if !(t.is_finite() && t > 0.0) {
+        return None;
+    }
+    if found.is_some_and(|hit| hit.t < t * (1.0 - SHADOWING)) {
+        return None;
+    }
+    Some(Hit {
+        t,
+        position: ray.origin + ray.direction * t,
+        object,
+        element,
+    })
 }
 
 /// What a path's caller sees of it besides its fate.
@@ -247,9 +292,16 @@ fn walk<I: Accelerator, O: Observer>(
     loop {
         let found = if depth == 0 {
             let query = Query::prepared(scene, &ray, (first.space, first.inv), skip, test);
-            match structures.first_hits {
+            let found = match structures.first_hits {
                 Some(grid) => grid.closest(&query, first.grid_coordinates),
                 None => structures.scene.closest(&query),
+            };
+            match first.seed {
+                None => found,
+                Some(seed) => match seeded(scene, &ray, seed, found) {
+                    Some(hit) => Some(hit),
+                    None => return (Fate::Elsewhere, partial),
+                },
             }
         } else {
             let query = Query::new(scene, &ray, skip, test);

@@ -11,7 +11,7 @@ use serde::ser::Error as _;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use super::intersect::ElementTest;
-use super::options::{Acceleration, Normals, TraceOptions};
+use super::options::{Acceleration, BeamStart, Normals, TraceOptions};
 
 #[derive(Serialize, Deserialize)]
 #[serde(rename = "TraceOptions", default, deny_unknown_fields)]
@@ -25,6 +25,7 @@ struct Settings {
     normals: Normals,
     element_test: ElementTest,
     beam_subdivisions: u32,
+    beam_start: BeamStart,
     spectral_bands: u32,
     reflections: u32,
 }
@@ -48,6 +49,7 @@ impl Settings {
             normals,
             element_test,
             beam_subdivisions,
+            beam_start,
             spectral_bands,
             reflections,
             progress: _,
@@ -62,6 +64,7 @@ impl Settings {
             normals,
             element_test,
             beam_subdivisions,
+            beam_start,
             spectral_bands,
             reflections,
         }
@@ -93,6 +96,7 @@ impl<'de> Deserialize<'de> for TraceOptions<'_> {
             normals: s.normals,
             element_test: s.element_test,
             beam_subdivisions: s.beam_subdivisions,
+            beam_start: s.beam_start,
             spectral_bands: s.spectral_bands,
             reflections: s.reflections,
             progress: None,

@@ -123,7 +123,7 @@ impl Counts {
             }
             Fate::Absorbed => self.absorbed += 1,
             // Only beam passes have paths that do not exist.
-            Fate::NoPath => {}
+            Fate::NoPath | Fate::Elsewhere => {}
         }
     }
 

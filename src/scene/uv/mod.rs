@@ -3,7 +3,6 @@
 mod coverage;
 mod overlap;
 mod split;
-mod triangulate;
 
 use glam::{DVec2, DVec3, Vec2, Vec3};
 
@@ -195,7 +194,7 @@ impl UvMapping {
             let flat: Vec<DVec2> = (0..vertices.len())
                 .map(|k| project(position(k), element.dominant_axis()).as_dvec2())
                 .collect();
-            for [i, j, k] in triangulate::triangulate(&flat) {
+            for [i, j, k] in crate::geometry::triangulate(&flat) {
                 let p = [position(i), position(j), position(k)];
                 let uv = [corner_uvs[i], corner_uvs[j], corner_uvs[k]];
                 let [a, b, c] = uv.map(|u| u.as_dvec2());

@@ -13,6 +13,7 @@
 //! one grid (corner rays, cells, subdivision) is in `tracer.rs`, the exact split of a triangle at
 //! its first elements in `split.rs`.
 
+mod elements;
 mod split;
 mod tracer;
 
@@ -216,6 +217,9 @@ struct Band {
     /// The factor of the current cell's beams and photons
     /// ([`EmissionGrid::cell_factor`](crate::scene::EmissionGrid)).
     factor: Rgb,
+    /// The element the current beam started from ([`BeamStart::Elements`]), whose rays must
+    /// meet it first; `None` for a cell of the grid.
+    seed: Option<(ObjectId, u32)>,
 }
 
 /// The rays traced and the beams and photons made so far by every band of a trace, against

@@ -14,7 +14,7 @@ use crate::scene::{EmissionGrid, Object, ObjectId, Scene, project};
 use crate::trace::interface::Losses;
 use crate::trace::path::{self, Fate, FirstRay, Observer, Path, Split, Structures};
 use crate::trace::query::Accelerator;
-use crate::trace::{Hit, Photon, Ray, RaySpace, TraceOptions};
+use crate::trace::{BeamStart, Hit, Photon, Ray, RaySpace, TraceOptions};
 
 /// Where one ray of a grid ended.
 #[derive(Clone, Copy, Debug)]
@@ -52,6 +52,10 @@ pub(super) struct Tracer<'a, I> {
     pub(super) code: u32,
     /// The most partial reflections any ray of the pass met.
     partial: &'a std::sync::atomic::AtomicU32,
+    /// The fraction of a cell down to which a beam started from an element is cut where its
+    /// rays part ways: what a cell's triangles are cut to, [`TraceOptions::beam_subdivisions`]
+    /// times.
+    pub(super) finest: f32,
 }
 
 /// Cells of a row past which a grid is traced row by row, each row cut in pieces of this many
@@ -59,7 +63,8 @@ pub(super) struct Tracer<'a, I> {
 /// another in emission order.
 pub(super) const WIDE: usize = 4096;
 
-/// The beams and photons of `grid`'s paths of `code` ([`Split::Code`]), band of rows by band in
+/// The beams and photons of `grid`'s paths of `code` ([`Split::Code`]), started from the
+/// elements ([`BeamStart::Elements`], a parallel grid) or from the cells band of rows by band in
 /// parallel (on a grid wider than [`WIDE`] cells, piece of a row by piece), within `budget`;
 /// and the most partial reflections any of its rays met. The progress advances in the pass of
 /// code 0 alone (the one the job was counted in); every pass checks for cancellation.
@@ -74,6 +79,7 @@ pub(super) fn trace_grid<I: Accelerator>(
 ) -> Result<(Vec<Band>, u32)> {
     let partial = std::sync::atomic::AtomicU32::new(0);
     let tracer = Tracer {
+        finest: 0.5 * 0.25f32.powi(options.beam_subdivisions as i32),
         code,
         partial: &partial,
         scene,
@@ -87,6 +93,10 @@ pub(super) fn trace_grid<I: Accelerator>(
             )
         }),
     };
+    if options.beam_start == BeamStart::Elements && grid.parallel_direction().is_some() {
+        let bands = tracer.from_elements(budget, progress)?;
+        return Ok((bands, partial.into_inner()));
+    }
     let (nu, nv) = grid.dims();
     // The pieces of work: `BAND` whole rows, or on a wide grid one row's run of `WIDE` cells.
     let wide = budget.limits.wide;
@@ -167,16 +177,24 @@ impl Observer for Seen<'_> {
 const ESCAPED: u64 = 1 << 62;
 const DIRECT: u64 = 2 << 62;
 const ENDED: u64 = 3 << 62;
+const ELSEWHERE: u64 = (3 << 62) | 1;
 
 impl<I: Accelerator> Tracer<'_, I> {
     /// The ray from grid coordinates `(a, b)`, followed to its end, its hits kept in `arena`.
     pub(super) fn corner(&self, a: f32, b: f32, arena: &mut Vec<Hit>) -> Corner {
-        (Vec2::new(a, b), self.follow((a, b), arena))
+        (Vec2::new(a, b), self.follow((a, b), None, arena))
+    }
+
+    /// The ray from grid coordinates `at` for the band's current beam: aimed at its element
+    /// where it started from one.
+    pub(super) fn corner_in(&self, at: Vec2, band: &mut Band) -> Corner {
+        (at, self.follow((at.x, at.y), band.seed, &mut band.arena))
     }
 
     /// Follows the grid's ray from grid coordinates `ab` through the one path loop, as
-    /// [`trace_photons`](crate::trace::trace_photons) follows a photon, hashing the elements it meets.
-    fn follow(&self, ab: (f32, f32), arena: &mut Vec<Hit>) -> End {
+    /// [`trace_photons`](crate::trace::trace_photons) follows a photon, hashing the elements it
+    /// meets; aimed at element `seed`, if given ([`FirstRay::seed`]).
+    fn follow(&self, ab: (f32, f32), seed: Option<(ObjectId, u32)>, arena: &mut Vec<Hit>) -> End {
         let start = arena.len() as u32;
         let (origin, direction) = self.grid.ray_at(ab.0, ab.1);
         let ray = Ray::new(origin, direction);
@@ -189,6 +207,7 @@ impl<I: Accelerator> Tracer<'_, I> {
             inv,
             grid_coordinates: ab,
             wavelength: self.grid.wavelength(),
+            seed,
         };
         let mut seen = Seen {
             key: 0,
@@ -236,6 +255,7 @@ impl<I: Accelerator> Tracer<'_, I> {
             Fate::Escaped(_) => ended(ESCAPED),
             Fate::Direct(_) => ended(DIRECT),
             Fate::TooDeep(_) | Fate::Absorbed | Fate::NoPath => ended(ENDED),
+            Fate::Elsewhere => ended(ELSEWHERE),
         }
     }
 
@@ -268,9 +288,13 @@ impl<I: Accelerator> Tracer<'_, I> {
         self.triangle(second, 0, 0.5, band);
     }
 
-    /// A triangle of `fraction` of a cell, subdivided `level` times so far.
-    fn triangle(&self, t: [Corner; 3], level: u32, fraction: f32, band: &mut Band) {
+    /// A triangle of `fraction` of a cell, subdivided `level` times so far. A triangle of a beam
+    /// started from an element is cut until it is no larger than a cell (its corners agreeing
+    /// says nothing of what lies between them further apart), and where its corners part ways
+    /// down to the size a cell's triangles are cut to.
+    pub(super) fn triangle(&self, t: [Corner; 3], level: u32, fraction: f32, band: &mut Band) {
         let e = t.map(|(_, e)| e);
+        let seeded = band.seed.is_some();
         if same(&e) {
             if e[0].stored {
                 let p = e.map(|e| e.position);
@@ -279,13 +303,20 @@ impl<I: Accelerator> Tracer<'_, I> {
             }
             return;
         }
-        if self.split_exactly(&t, fraction, band) {
+        // A beam from an element is cut at its element's edges already: what parts its rays
+        // is an element in front of it or a later one.
+        if !seeded && self.split_exactly(&t, fraction, band) {
             return;
         }
-        if level < self.options.beam_subdivisions {
+        let deeper = if seeded {
+            fraction > self.finest
+        } else {
+            level < self.options.beam_subdivisions
+        };
+        if deeper {
             let mut mid = |a: usize, b: usize| {
                 band.rays += 1;
-                self.corner_at((t[a].0 + t[b].0) * 0.5, &mut band.arena)
+                self.corner_in((t[a].0 + t[b].0) * 0.5, band)
             };
             let (m01, m12, m20) = (mid(0, 1), mid(1, 2), mid(2, 0));
             let quarter = fraction * 0.25;
@@ -300,7 +331,7 @@ impl<I: Accelerator> Tracer<'_, I> {
             return;
         }
         band.rays += 1;
-        let (_, end) = self.corner_at((t[0].0 + t[1].0 + t[2].0) / 3.0, &mut band.arena);
+        let (_, end) = self.corner_in((t[0].0 + t[1].0 + t[2].0) / 3.0, band);
         if end.stored {
             band.photons.push(Photon {
                 position: end.position,
@@ -318,7 +349,7 @@ impl<I: Accelerator> Tracer<'_, I> {
 }
 
 /// `true` if every ray took the same path.
-fn same(ends: &[End]) -> bool {
+pub(super) fn same(ends: &[End]) -> bool {
     ends.iter()
         .all(|e| e.key == ends[0].key && e.stored == ends[0].stored)
 }
@@ -333,7 +364,12 @@ fn convex(corners: &[Vec3; 4], object: &Object, element: u32) -> bool {
 
 /// The beam of rays `e` (which took one path) over `corners`, carrying `fraction` of a cell
 /// whose beams' factor is `factor` ([`EmissionGrid::cell_factor`]).
-fn beam<const N: usize>(e: &[End; N], corners: [Vec3; 4], fraction: f32, factor: Rgb) -> Beam {
+pub(super) fn beam<const N: usize>(
+    e: &[End; N],
+    corners: [Vec3; 4],
+    fraction: f32,
+    factor: Rgb,
+) -> Beam {
     let n = N as f32;
     let power = e.iter().map(|e| e.power).sum::<Vec3>() * (fraction / n) * factor;
     let direction = e

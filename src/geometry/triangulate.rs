@@ -1,4 +1,4 @@
-//! Elements cut into triangles for their texture mapping: ear clipping in the element's plane,
+//! Polygons cut into triangles: ear clipping in a plane (an element's, or its projection along a light),
 //! so concave elements and corners on a straight side are cut into triangles that lie inside the
 //! element and have an area.
 
@@ -9,7 +9,7 @@ use glam::DVec2;
 /// turn, the first ear from the start each time, so a convex polygon gets the fan
 /// `(0, k, k + 1)`. Corners on a straight side (no turn) are dropped, as they enclose nothing; a
 /// polygon that no ear can be cut from (self-intersecting) keeps the fan of what is left.
-pub(super) fn triangulate(corners: &[DVec2]) -> Vec<[usize; 3]> {
+pub(crate) fn triangulate(corners: &[DVec2]) -> Vec<[usize; 3]> {
     let twice: f64 = (0..corners.len())
         .map(|i| corners[i].perp_dot(corners[(i + 1) % corners.len()]))
         .sum();
