@@ -2,13 +2,16 @@
 //!
 //! A Fournier-Reeves water surface (three Gerstner wave trains in 2 m of water, 256 x 256 quads
 //! split into 131,072 triangles, index 1.33, smooth interpolated normals) lies over a sandy
-//! 10 m x 10 m floor, lit by a directional light of 1000 W/m^2 (about the sun's). One million
-//! photons are traced through the water onto the floor, stored in the photon map, and baked into a
-//! 512 x 512 caustic texture, written as an 8-bit PNG, as a linear Radiance HDR file, and lit onto
-//! the sand (the paper's textured sea floor).
+//! 10 m x 10 m floor, lit by a directional light of 1000 W/m^2 (about the sun's). The light is
+//! traced through the water onto the floor as beams, one from each water triangle (cut where the
+//! warp of the smooth surface bends it), stored in the photon map, and baked into a 512 x 512
+//! caustic texture with no noise: written as an 8-bit PNG, as a linear Radiance HDR file, and
+//! lit onto the sand (the paper's textured sea floor). `--estimator knn` runs the paper's method
+//! instead: one million photons and their 16 nearest at each texel.
 //!
 //! ```text
-//! cargo run --release --example pool                  # the full job
+//! cargo run --release --example pool                  # the full job, beams
+//! cargo run --release --example pool -- --estimator knn   # the paper's photons and k-NN
 //! cargo run --release --example pool -- --photons 50000 --size 64 --grid 32 --out /tmp/pool
 //! ```
 
@@ -24,17 +27,39 @@ use caustics::bake::{BakeOptions, Baker, CausticTexture, ToneMap};
 use caustics::photon_map::PhotonMap;
 use caustics::progress::Progress;
 use caustics::scene::Material;
-use caustics::trace::{Normals, TraceOptions, trace_photons};
+use caustics::trace::{BeamTrace, Normals, PhotonTrace, TraceOptions, trace_beams, trace_photons};
 use glam::Vec3;
 
-const USAGE: &str = "usage: pool [--photons N] [--size TEXELS] [--grid QUADS] [--out DIR]";
+const USAGE: &str = "usage: pool [--estimator beams|knn] [--photons N] [--size TEXELS] [--grid QUADS] [--normals smooth|flat] [--out DIR]
+  --estimator beams  beams from the water's elements, baked exactly (the default)
+  --estimator knn    the paper's photons and their k = 16 nearest at each texel
+  --photons N        photons (knn; default 1,000,000), or cells of the light's grid that bound a
+                     beam's size (beams; default 100,000)
+  --normals flat     the water's flat facets (default smooth: its interpolated normals)";
+
+/// What was traced: beams, or the paper's photons.
+enum Traced {
+    Beams(BeamTrace),
+    Photons(PhotonTrace),
+}
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (mut photons, mut size, mut grid, mut out) =
-        (1_000_000usize, 512u32, 256u32, PathBuf::from("out/pool"));
+        (None, 512u32, 256u32, PathBuf::from("out/pool"));
+    let (mut beams, mut normals) = (true, Normals::Interpolated);
     for (name, value) in common::flags(USAGE)? {
         match name.as_str() {
-            "photons" => photons = common::parse(&name, &value)?,
+            "estimator" => match value.as_str() {
+                "beams" => beams = true,
+                "knn" => beams = false,
+                _ => return Err(format!("--estimator beams or knn, not {value}\n{USAGE}").into()),
+            },
+            "normals" => match value.as_str() {
+                "smooth" => normals = Normals::Interpolated,
+                "flat" => normals = Normals::Flat,
+                _ => return Err(format!("--normals smooth or flat, not {value}\n{USAGE}").into()),
+            },
+            "photons" => photons = Some(common::parse(&name, &value)?),
             "size" => size = common::parse(&name, &value)?,
             "grid" => grid = common::parse(&name, &value)?,
             "out" => out = PathBuf::from(value),
@@ -48,19 +73,37 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let t_scene = t.elapsed();
 
     let t = Instant::now();
+    let count = photons.unwrap_or(if beams { 100_000 } else { 1_000_000 });
     let options = TraceOptions::default()
-        .photons(photons)
+        .photons(count)
         .seed(1)
-        .normals(Normals::Interpolated);
+        .normals(normals);
     let progress = Arc::new(Progress::new());
     let bar = common::progress_bar("tracing", Arc::clone(&progress));
-    let traced = trace_photons(&pool.scene, &options.progress(&progress));
+    let options = options.progress(&progress);
+    // Beams land as beams, photons as photons: the same photon map holds either.
+    let traced = if beams {
+        trace_beams(&pool.scene, &options).map(Traced::Beams)
+    } else {
+        trace_photons(&pool.scene, &options).map(Traced::Photons)
+    };
     bar.finish();
-    let (stored, stats) = traced?.into_parts();
+    let traced = traced?;
     let t_trace = t.elapsed();
+    let (emitted_power, stored_power, stored) = match &traced {
+        Traced::Beams(b) => (
+            b.emitted_power,
+            b.stored_power,
+            b.beams.len() + b.photons.len(),
+        ),
+        Traced::Photons(p) => (p.stats.emitted_power, p.stats.stored_power, p.photons.len()),
+    };
 
     let t = Instant::now();
-    let map = PhotonMap::build(stored)?;
+    let map = match traced {
+        Traced::Beams(b) => PhotonMap::build_beams(b)?,
+        Traced::Photons(p) => PhotonMap::build(p.photons)?,
+    };
     let t_build = t.elapsed();
 
     let t = Instant::now();
@@ -102,15 +145,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "caustics pool: Fournier-Reeves water, {} triangles, over a 10 m x 10 m floor, light 1000 W/m^2",
         pool.triangles
     );
-    println!("photons emitted  {:>10}", stats.emitted);
+    let what = if beams { "beams " } else { "photons" };
     println!(
-        "photons stored   {:>10}   ({:.1} W of {:.1} W emitted)",
-        stats.stored, stats.stored_power.x, stats.emitted_power.x
+        "estimator        {:>10}",
+        if beams { "beams" } else { "k-NN, k = 16" }
     );
     println!(
-        "texture          {:>10}   ({size} x {size}, k = 16)",
-        size * size
+        "{what} stored   {stored:>10}   ({:.1} W of {:.1} W emitted)",
+        stored_power.x, emitted_power.x
     );
+    println!("texture          {:>10}   ({size} x {size})", size * size);
     println!("mean radiance    {:>10.2}   W/(m^2 sr) on the floor", mean);
     println!("stage            time (ms, {threads} threads)");
     for (name, d) in [

@@ -16,6 +16,7 @@ use crate::error::Result;
 use crate::geometry::{clip_convex, triangulate, twice_area};
 use crate::progress::Progress;
 use crate::scene::ObjectId;
+use crate::trace::Normals;
 use crate::trace::query::Accelerator;
 
 #[cfg(doc)]
@@ -141,7 +142,8 @@ impl<I: Accelerator> Tracer<'_, I> {
         let corners =
             t.map(|q| self.corner_in((centroid + (q - centroid) * (1.0 - INSET)).as_vec2(), band));
         let e = corners.map(|(_, e)| e);
-        if !same(&e) {
+        // The smooth surface's map is not affine: its beams are cut where it bends instead.
+        if !same(&e) || self.options.normals == Normals::Interpolated {
             self.triangle(corners, 0, area as f32, band);
             return;
         }

@@ -14,7 +14,7 @@ use crate::scene::{EmissionGrid, Object, ObjectId, Scene, project};
 use crate::trace::interface::Losses;
 use crate::trace::path::{self, Fate, FirstRay, Observer, Path, Split, Structures};
 use crate::trace::query::Accelerator;
-use crate::trace::{BeamStart, Hit, Photon, Ray, RaySpace, TraceOptions};
+use crate::trace::{BeamStart, Hit, Normals, Photon, Ray, RaySpace, TraceOptions};
 
 /// Where one ray of a grid ended.
 #[derive(Clone, Copy, Debug)]
@@ -57,6 +57,13 @@ pub(super) struct Tracer<'a, I> {
     /// times.
     pub(super) finest: f32,
 }
+
+/// How far an edge's middle ray of a beam from an element may land from the middle of its
+/// corners' landing points, as a fraction of the footprint's longest side, before the beam is
+/// cut for the smooth surface's warp ([`Normals::Interpolated`]): the irradiance of a beam is
+/// uniform over its footprint, so a bent map would spread it unevenly where the beam spreads it
+/// evenly.
+pub(super) const WARP: f32 = 0.005;
 
 /// Cells of a row past which a grid is traced row by row, each row cut in pieces of this many
 /// cells: a long strip of cells is shared between threads too, and its pieces follow one
@@ -288,19 +295,41 @@ impl<I: Accelerator> Tracer<'_, I> {
         self.triangle(second, 0, 0.5, band);
     }
 
-    /// A triangle of `fraction` of a cell, subdivided `level` times so far. A triangle of a beam
-    /// started from an element is cut until it is no larger than a cell (its corners agreeing
-    /// says nothing of what lies between them further apart), and where its corners part ways
-    /// down to the size a cell's triangles are cut to.
+    /// A triangle of `fraction` of a cell, subdivided `level` times so far (a triangle of a
+    /// beam started from an element: where its corners part ways, down to the size a cell's
+    /// triangles are cut to). With [`Normals::Interpolated`] a beam from an element is also cut
+    /// where the smooth surface's warp bends it: where an edge's middle ray lands further than
+    /// [`WARP`] of the footprint's size from the middle of its corners' landing points.
     pub(super) fn triangle(&self, t: [Corner; 3], level: u32, fraction: f32, band: &mut Band) {
         let e = t.map(|(_, e)| e);
         let seeded = band.seed.is_some();
         if same(&e) {
-            if e[0].stored {
-                let p = e.map(|e| e.position);
-                band.beams
-                    .push(beam(&e, [p[0], p[1], p[2], p[2]], fraction, band.factor));
+            if !e[0].stored {
+                return;
             }
+            let p = e.map(|e| e.position);
+            if seeded
+                && self.options.normals == Normals::Interpolated
+                && level < self.options.beam_subdivisions
+            {
+                let mids = self.middles(&t, band);
+                let size = (p[1] - p[0])
+                    .length()
+                    .max((p[2] - p[1]).length())
+                    .max((p[0] - p[2]).length());
+                let bent = mids
+                    .iter()
+                    .zip([(0, 1), (1, 2), (2, 0)])
+                    .any(|((_, m), (a, b))| {
+                        !same(&[e[0], *m]) || m.position.distance((p[a] + p[b]) * 0.5) > WARP * size
+                    });
+                if bent {
+                    self.quarters(&t, mids, level, fraction, band);
+                    return;
+                }
+            }
+            band.beams
+                .push(beam(&e, [p[0], p[1], p[2], p[2]], fraction, band.factor));
             return;
         }
         // A beam from an element is cut at its element's edges already: what parts its rays
@@ -314,20 +343,8 @@ impl<I: Accelerator> Tracer<'_, I> {
             level < self.options.beam_subdivisions
         };
         if deeper {
-            let mut mid = |a: usize, b: usize| {
-                band.rays += 1;
-                self.corner_in((t[a].0 + t[b].0) * 0.5, band)
-            };
-            let (m01, m12, m20) = (mid(0, 1), mid(1, 2), mid(2, 0));
-            let quarter = fraction * 0.25;
-            for child in [
-                [t[0], m01, m20],
-                [m01, t[1], m12],
-                [m20, m12, t[2]],
-                [m01, m12, m20],
-            ] {
-                self.triangle(child, level + 1, quarter, band);
-            }
+            let mids = self.middles(&t, band);
+            self.quarters(&t, mids, level, fraction, band);
             return;
         }
         band.rays += 1;
@@ -340,6 +357,32 @@ impl<I: Accelerator> Tracer<'_, I> {
                 object: end.object,
                 element: end.element,
             });
+        }
+    }
+
+    /// The rays from the middles of `t`'s edges `01`, `12`, `20`.
+    fn middles(&self, t: &[Corner; 3], band: &mut Band) -> [Corner; 3] {
+        band.rays += 3;
+        [(0, 1), (1, 2), (2, 0)].map(|(a, b)| self.corner_in((t[a].0 + t[b].0) * 0.5, band))
+    }
+
+    /// `t` split in four at the middles of its edges, each quarter traced as a triangle.
+    fn quarters(
+        &self,
+        t: &[Corner; 3],
+        [m01, m12, m20]: [Corner; 3],
+        level: u32,
+        fraction: f32,
+        band: &mut Band,
+    ) {
+        let quarter = fraction * 0.25;
+        for child in [
+            [t[0], m01, m20],
+            [m01, t[1], m12],
+            [m20, m12, t[2]],
+            [m01, m12, m20],
+        ] {
+            self.triangle(child, level + 1, quarter, band);
         }
     }
 
