@@ -2,13 +2,14 @@
 //! animated GIF of the floor, with each frame's time per stage.
 //!
 //! Caustics must be re-baked whenever the water moves (the paper's "latency in the rendering").
-//! What does not change between frames is kept: the floor, its texel-to-surface mapping and the
+//! Each frame traces the light as beams from the water's triangles and bakes them exactly, so
+//! the frames carry no noise to flicker from one to the next. What does not change between frames is kept: the floor, its texel-to-surface mapping and the
 //! output buffer live in one `Baker`; only the water is rebuilt, re-traced and re-gathered. The
 //! example prints what that reuse saves per frame, and checks that it changes no bit.
 //!
 //! ```text
 //! cargo run --release --example animate
-//! cargo run --release --example animate -- --frames 4 --photons 20000 --size 64 --grid 32 --out /tmp/anim
+//! cargo run --release --example animate -- --frames 4 --cells 2000 --size 64 --grid 32 --out /tmp/anim
 //! ```
 
 #[path = "common/mod.rs"]
@@ -21,12 +22,13 @@ use std::time::{Duration, Instant};
 use caustics::bake::{BakeOptions, Baker, CausticTexture, ToneMap, bake_texture};
 use caustics::photon_map::PhotonMap;
 use caustics::scene::Material;
-use caustics::trace::{Normals, TraceOptions, trace_photons};
+use caustics::trace::{Normals, TraceOptions, trace_beams};
 use glam::Vec2;
 use image::codecs::gif::{GifEncoder, Repeat};
 use image::{Delay, Frame, RgbaImage};
 
-const USAGE: &str = "usage: animate [--frames N] [--fps F] [--photons N] [--size TEXELS] [--grid QUADS] [--out DIR]";
+const USAGE: &str = "usage: animate [--frames N] [--fps F] [--cells N] [--size TEXELS] [--grid QUADS] [--out DIR]
+  --cells N   cells of the light's grid, which bound a beam's size (default 10,000)";
 
 fn ms(d: Duration) -> f64 {
     d.as_secs_f64() * 1e3
@@ -34,13 +36,13 @@ fn ms(d: Duration) -> f64 {
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (mut frames, mut fps, mut photons, mut size, mut grid) =
-        (24u32, 12.0f32, 300_000usize, 256u32, 128u32);
+        (24u32, 12.0f32, 10_000usize, 256u32, 128u32);
     let mut out = PathBuf::from("out/animate");
     for (name, value) in common::flags(USAGE)? {
         match name.as_str() {
             "frames" => frames = common::parse(&name, &value)?,
             "fps" => fps = common::parse(&name, &value)?,
-            "photons" => photons = common::parse(&name, &value)?,
+            "cells" => photons = common::parse(&name, &value)?,
             "size" => size = common::parse(&name, &value)?,
             "grid" => grid = common::parse(&name, &value)?,
             "out" => out = PathBuf::from(value),
@@ -69,7 +71,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut texture = CausticTexture::black(pool.floor, size, size);
 
     println!(
-        "caustics animate: {frames} frames at {fps} fps, {photons} photons, {size} x {size} texels, water {} triangles",
+        "caustics animate: {frames} frames at {fps} fps, beams from the water's elements (cells of at most 1/{photons} of it), {size} x {size} texels, water {} triangles",
         pool.triangles
     );
     println!(
@@ -77,7 +79,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ms(t_setup_scene),
         ms(t_mapping)
     );
-    println!("frame      t (s)   water   trace    map    bake   total (ms)");
+    println!("frame      t (s)   water   trace    map    bake   total (ms)   frames/s");
     let mut gif_frames = Vec::with_capacity(frames as usize);
     let mut exposure = None;
     let mut totals = [Duration::ZERO; 4];
@@ -88,9 +90,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let surface = water.mesh(grid, grid, -half, half, time, Material::refractive(1.33)?)?;
         pool.scene.replace_object(pool.water, surface)?;
         let t1 = Instant::now();
-        let photons = trace_photons(&pool.scene, &options)?.photons;
+        let beams = trace_beams(&pool.scene, &options)?;
         let t2 = Instant::now();
-        let map = PhotonMap::build(photons)?;
+        let map = PhotonMap::build_beams(beams)?;
         let t3 = Instant::now();
         baker.bake_into(&map, &mut texture)?;
         let t4 = Instant::now();
@@ -99,12 +101,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             *total += s;
         }
         println!(
-            "{f:>5} {time:>10.3} {:>7.1} {:>7.1} {:>6.1} {:>7.1} {:>8.1}",
+            "{f:>5} {time:>10.3} {:>7.1} {:>7.1} {:>6.1} {:>7.1} {:>8.1} {:>15.1}",
             ms(stages[0]),
             ms(stages[1]),
             ms(stages[2]),
             ms(stages[3]),
-            ms(t4 - t0)
+            ms(t4 - t0),
+            1.0 / (t4 - t0).as_secs_f64()
         );
         // One exposure for the whole animation, from the first frame.
         let e = *exposure.get_or_insert_with(|| {

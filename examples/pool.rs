@@ -34,7 +34,7 @@ const USAGE: &str = "usage: pool [--estimator beams|knn] [--photons N] [--size T
   --estimator beams  beams from the water's elements, baked exactly (the default)
   --estimator knn    the paper's photons and their k = 16 nearest at each texel
   --photons N        photons (knn; default 1,000,000), or cells of the light's grid that bound a
-                     beam's size (beams; default 100,000)
+                     beam's size (beams; default 10,000)
   --normals flat     the water's flat facets (default smooth: its interpolated normals)";
 
 /// What was traced: beams, or the paper's photons.
@@ -73,7 +73,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let t_scene = t.elapsed();
 
     let t = Instant::now();
-    let count = photons.unwrap_or(if beams { 100_000 } else { 1_000_000 });
+    let count = photons.unwrap_or(if beams { 10_000 } else { 1_000_000 });
     let options = TraceOptions::default()
         .photons(count)
         .seed(1)
