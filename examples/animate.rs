@@ -27,7 +27,8 @@ use glam::Vec2;
 use image::codecs::gif::{GifEncoder, Repeat};
 use image::{Delay, Frame, RgbaImage};
 
-const USAGE: &str = "usage: animate [--frames N] [--fps F] [--cells N] [--size TEXELS] [--grid QUADS] [--out DIR]
+const USAGE: &str =
+    "usage: animate [--frames N] [--fps F] [--cells N] [--size TEXELS] [--grid QUADS] [--out DIR]
   --cells N   cells of the light's grid, which bound a beam's size (default 10,000)";
 
 fn ms(d: Duration) -> f64 {

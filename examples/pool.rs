@@ -90,13 +90,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     bar.finish();
     let traced = traced?;
     let t_trace = t.elapsed();
-    let (emitted_power, stored_power, stored) = match &traced {
+    let (emitted_power, stored_power, stored, rays) = match &traced {
         Traced::Beams(b) => (
             b.emitted_power,
             b.stored_power,
             b.beams.len() + b.photons.len(),
+            b.rays,
         ),
-        Traced::Photons(p) => (p.stats.emitted_power, p.stats.stored_power, p.photons.len()),
+        Traced::Photons(p) => (
+            p.stats.emitted_power,
+            p.stats.stored_power,
+            p.photons.len(),
+            p.stats.emitted,
+        ),
     };
 
     let t = Instant::now();
@@ -154,6 +160,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "{what} stored   {stored:>10}   ({:.1} W of {:.1} W emitted)",
         stored_power.x, emitted_power.x
     );
+    println!("rays traced      {rays:>10}");
     println!("texture          {:>10}   ({size} x {size})", size * size);
     println!("mean radiance    {:>10.2}   W/(m^2 sr) on the floor", mean);
     println!("stage            time (ms, {threads} threads)");

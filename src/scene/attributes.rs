@@ -7,6 +7,137 @@ use super::object::{Object, exact_len};
 use crate::Rgb;
 use crate::error::{Error, Result, check_colour, check_finite3};
 
+/// The vertex normals of an object's polygons (`indices`, split by `elements`): the estimate of
+/// the smooth surface they tessellate.
+///
+/// At each vertex, the sum over the corners there of `(next - v) x (previous - v) / (|next - v|^2
+/// |previous - v|^2)` (Max's weights, "Weights for computing vertex normals from facet normals",
+/// 1999: exact where a vertex's neighbours lie on a sphere), normalised; where that sum vanishes
+/// or turns against the elements, the area-weighted mean of the elements' normals. Around a
+/// vertex on the mesh's border the corners lie on one side only, so the estimate is that of a
+/// point half an edge inside: it is carried out to the vertex by linear extrapolation from the
+/// neighbour straight inside it, `2 n(v) - n(inside)` normalised (on a regular grid the
+/// one-sided second-order difference, so the border is as accurate as the interior). Zero for a
+/// vertex of no element.
+pub(super) fn vertex_normals(
+    positions: &[Vec3],
+    indices: &[u32],
+    elements: &[super::Element],
+) -> Vec<Vec3> {
+    let mut weighted = vec![glam::DVec3::ZERO; positions.len()];
+    let mut area = vec![Vec3::ZERO; positions.len()];
+    let corners_of = |e: &super::Element| &indices[e.corner_range()];
+    for e in elements {
+        let corners = corners_of(e);
+        let n = corners.len();
+        for k in 0..n {
+            let v = corners[k] as usize;
+            let p = positions[v].as_dvec3();
+            let next = positions[corners[(k + 1) % n] as usize].as_dvec3() - p;
+            let previous = positions[corners[(k + n - 1) % n] as usize].as_dvec3() - p;
+            let scale = next.length_squared() * previous.length_squared();
+            if scale > 0.0 {
+                weighted[v] += next.cross(previous) / scale;
+            }
+            area[v] += e.normal() * e.area();
+        }
+    }
+    let normals: Vec<Vec3> = weighted
+        .iter()
+        .zip(&area)
+        .map(|(w, a)| {
+            let max = w.normalize_or_zero().as_vec3();
+            if max.is_finite() && max != Vec3::ZERO && max.dot(*a) > 0.0 {
+                max
+            } else {
+                normalize_robust(*a).unwrap_or(Vec3::ZERO)
+            }
+        })
+        .collect();
+    at_the_border(positions, indices, elements, normals)
+}
+
+/// `normals` with each border vertex's carried out to it (see [`vertex_normals`]): the border is
+/// the edges of one element only, the neighbour straight inside a border vertex the one of its
+/// corners' neighbours off the border most nearly along the inward direction (within 45
+/// degrees of it).
+fn at_the_border(
+    positions: &[Vec3],
+    indices: &[u32],
+    elements: &[super::Element],
+    normals: Vec<Vec3>,
+) -> Vec<Vec3> {
+    use rayon::prelude::*;
+    let key = |a: u32, b: u32| (u64::from(a.min(b)) << 32) | u64::from(a.max(b));
+    let mut edges: Vec<u64> = Vec::with_capacity(indices.len());
+    for e in elements {
+        let c = &indices[e.corner_range()];
+        for k in 0..c.len() {
+            edges.push(key(c[k], c[(k + 1) % c.len()]));
+        }
+    }
+    edges.par_sort_unstable();
+    let single = |k: u64| {
+        let i = edges.partition_point(|&e| e < k);
+        edges.get(i + 1) != Some(&k)
+    };
+    // Each border vertex's direction along the border (its border edges, as their polygons run).
+    let mut along = vec![Vec3::ZERO; positions.len()];
+    let mut any = false;
+    for e in elements {
+        let c = &indices[e.corner_range()];
+        for k in 0..c.len() {
+            let (a, b) = (c[k], c[(k + 1) % c.len()]);
+            if a != b && single(key(a, b)) {
+                let d = positions[b as usize] - positions[a as usize];
+                along[a as usize] += d;
+                along[b as usize] += d;
+                any = true;
+            }
+        }
+    }
+    if !any {
+        return normals;
+    }
+    let border = |v: usize| along[v] != Vec3::ZERO;
+    // The neighbour straight inside each border vertex: (cosine to the inward direction, index).
+    let mut inside: Vec<(f32, u32)> =
+        vec![(std::f32::consts::FRAC_1_SQRT_2, u32::MAX); positions.len()];
+    for e in elements {
+        let c = &indices[e.corner_range()];
+        for k in 0..c.len() {
+            let v = c[k] as usize;
+            if !border(v) {
+                continue;
+            }
+            // Polygons run counter-clockwise about their normal: the inside is to the left.
+            let inward = normals[v].cross(along[v]).normalize_or_zero();
+            for u in [c[(k + 1) % c.len()], c[(k + c.len() - 1) % c.len()]] {
+                if border(u as usize) {
+                    continue;
+                }
+                let cos = (positions[u as usize] - positions[v])
+                    .normalize_or_zero()
+                    .dot(inward);
+                if cos > inside[v].0 {
+                    inside[v] = (cos, u);
+                }
+            }
+        }
+    }
+    let mut out = normals.clone();
+    for (v, &(_, u)) in inside.iter().enumerate() {
+        if u == u32::MAX {
+            continue;
+        }
+        let carried = (normals[v] * 2.0 - normals[u as usize]).normalize_or_zero();
+        if carried.is_finite() && carried.dot(normals[v]) > 0.0 {
+            out[v] = carried;
+        }
+    }
+    out
+}
+
 impl Object {
     /// Replaces the vertex normals (one per vertex, any non-zero length: they are normalised).
     ///
@@ -83,5 +214,107 @@ impl Object {
                 expected,
             })
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{Material, surfaces};
+    use glam::Vec2;
+
+    /// Gentle waves, and their exact normal at `p`.
+    fn waves(x: f32, y: f32) -> f32 {
+        0.05 * (1.6 * x + 0.3 * y).sin() + 0.03 * (1.1 * y).cos()
+    }
+
+    fn truth(p: Vec3) -> Vec3 {
+        let u = 1.6 * p.x + 0.3 * p.y;
+        let dx = 0.08 * u.cos();
+        let dy = 0.015 * u.cos() - 0.033 * (1.1 * p.y).sin();
+        Vec3::new(-dx, -dy, 1.0).normalize()
+    }
+
+    /// The largest angle (degrees, in f64) between `object`'s vertex normals and the exact ones,
+    /// on the border (`true`) or inside it.
+    fn worst(object: &Object, border: bool) -> f64 {
+        object
+            .positions()
+            .iter()
+            .zip(object.normals())
+            .filter(|(p, _)| (p.x.abs() > 4.99 || p.y.abs() > 4.99) == border)
+            .map(|(p, n)| {
+                let (n, t) = (n.as_dvec3(), truth(*p).as_dvec3());
+                n.cross(t).length().atan2(n.dot(t)).to_degrees()
+            })
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn a_height_field_carries_its_surface_s_own_normals() {
+        for n in [16, 32, 64] {
+            let o = surfaces::height_field(
+                n,
+                n,
+                Vec2::splat(-5.0),
+                Vec2::splat(5.0),
+                waves,
+                Material::receiver(),
+            )
+            .unwrap();
+            let (inside, border) = (worst(&o, false), worst(&o, true));
+            assert!(
+                inside < 0.01 && border < 0.01,
+                "{n}: {inside} inside, {border} on the border"
+            );
+        }
+    }
+
+    #[test]
+    fn mesh_normals_are_of_second_order_inside_and_on_the_border() {
+        // The same waves built from their triangles alone, the normals estimated from them.
+        let mesh = |n: u32| {
+            surfaces::grid(
+                n,
+                n,
+                Vec2::splat(-5.0),
+                Vec2::splat(5.0),
+                |p| Vec3::new(p.x, p.y, waves(p.x, p.y)),
+                Material::receiver(),
+            )
+            .unwrap()
+        };
+        let errors: Vec<(f64, f64)> = [16, 32, 64]
+            .iter()
+            .map(|&n| {
+                let o = mesh(n);
+                (worst(&o, false), worst(&o, true))
+            })
+            .collect();
+        for w in errors.windows(2) {
+            // Halving the cells quarters a second-order error, halves a first-order one.
+            assert!(w[1].0 < w[0].0 / 3.0, "inside {errors:?}");
+            assert!(w[1].1 < w[0].1 / 2.5, "border {errors:?}");
+        }
+    }
+
+    #[test]
+    fn max_s_weights_are_exact_on_a_sphere() {
+        // An irregular fan of triangles around the pole of a unit sphere: every neighbour on it.
+        let ring = [0.3f32, 1.1, 2.0, 2.6, 3.9, 4.4, 5.5];
+        let mut positions = vec![Vec3::Z];
+        for (k, &a) in ring.iter().enumerate() {
+            let polar = 0.2 + 0.05 * k as f32;
+            positions.push(Vec3::new(
+                polar.sin() * a.cos(),
+                polar.sin() * a.sin(),
+                polar.cos(),
+            ));
+        }
+        let n = ring.len() as u32;
+        let fan: Vec<[u32; 3]> = (0..n).map(|k| [0, 1 + k, 1 + (k + 1) % n]).collect();
+        let o = Object::new(positions, fan, Material::receiver()).unwrap();
+        let error = o.normals()[0].as_dvec3().cross(glam::DVec3::Z).length();
+        assert!(error < 1e-5, "{error}");
     }
 }

@@ -5,7 +5,7 @@ use std::sync::Arc;
 use glam::{Vec2, Vec3};
 
 use super::aabb::Aabb;
-use super::element::{Element, normalize_robust, project};
+use super::element::{Element, project};
 use super::mapping::{ExtentsMapping, SurfaceMapping};
 use super::material::Material;
 use crate::Rgb;
@@ -67,8 +67,11 @@ impl Object {
     /// `positions`, counter-clockwise as seen from the side the normal should face) and a
     /// `material`.
     ///
-    /// Vertex normals default to the area-weighted mean of the normals of the elements around each
-    /// vertex; vertex colours default to white. Set them with [`Object::with_normals`] and
+    /// Vertex normals default to the estimate of the smooth surface the polygons tessellate by
+    /// Max's weights (each corner's edge cross product over the squared lengths of its two
+    /// edges; exact where a vertex's neighbours lie on a sphere, and second-order accurate on a
+    /// regular grid, where area-weighted normals are not), or the area-weighted mean of the
+    /// elements' normals where those weights cancel; vertex colours default to white. Set them with [`Object::with_normals`] and
     /// [`Object::with_colours`].
     ///
     /// # Errors
@@ -156,16 +159,7 @@ impl Object {
         if elements.is_empty() {
             return Err(Error::EmptyObject { what: "elements" });
         }
-        // Area-weighted vertex normals.
-        let mut normals = vec![Vec3::ZERO; positions.len()];
-        for e in &elements {
-            for &i in &indices[e.corner_range()] {
-                normals[i as usize] += e.normal() * e.area();
-            }
-        }
-        for n in &mut normals {
-            *n = normalize_robust(*n).unwrap_or(Vec3::ZERO);
-        }
+        let normals = super::attributes::vertex_normals(&positions, &indices, &elements);
         let bounds = Aabb::from_points(positions.iter().copied());
         let mut object = Self {
             positions,

@@ -37,7 +37,11 @@ pub fn rectangle(
 /// A height field `z = height(x, y)` over `[min, max]`, sampled on `(nx + 1) x (ny + 1)` vertices
 /// and split into `2 nx ny` triangles facing +z (each grid quad cut along the same diagonal).
 ///
-/// Vertex normals come from the elements (see [`Object::new`]); replace them with analytic ones
+/// Vertex normals are the surface's own, `(-dh/dx, -dh/dy, 1)` normalised, from `height` by
+/// differences over a sixteenth of a cell: central inside, one-sided of second order at the
+/// border, so `height` is never called outside `[min, max]`. Their error is that of those
+/// differences, far below the tessellation's (see [`Object::new`] for normals estimated from
+/// the triangles, which a vertex keeps where its differences are not finite). Replace them
 /// through [`Object::with_normals`].
 ///
 /// ```
@@ -63,14 +67,66 @@ pub fn height_field(
 ) -> Result<Object> {
     let min: Vec2 = min.into();
     let max: Vec2 = max.into();
-    grid(
+    let mut rest = Vec::new();
+    let object = grid(
         nx,
         ny,
         min,
         max,
-        |p| Vec3::new(p.x, p.y, height(p.x, p.y)),
+        |p| {
+            rest.push(p);
+            Vec3::new(p.x, p.y, height(p.x, p.y))
+        },
         material,
-    )
+    )?;
+    with_height_normals(object, &rest, (nx, ny), (min, max), height, |n| n)
+}
+
+/// `object`, a grid of `nx x ny` cells over `[min, max]` whose vertices' rest points are `rest`,
+/// with the normals of the height field `z = height(x, y)` at them (see [`height_field`]), each
+/// turned by `turn`; a vertex keeps its own where they are not finite.
+pub(crate) fn with_height_normals(
+    object: Object,
+    rest: &[Vec2],
+    (nx, ny): (u32, u32),
+    (min, max): (Vec2, Vec2),
+    height: impl Fn(f32, f32) -> f32,
+    turn: impl Fn(Vec3) -> Vec3,
+) -> Result<Object> {
+    let step = (max - min) / Vec2::new(nx as f32, ny as f32) / 16.0;
+    // The derivative along `axis` at `p` (its coordinate on that axis `at`, in `[lo, hi]`): of
+    // the parabola through three samples `d` apart, about `p` inside and on the inner side at
+    // the border, at the coordinates the samples were taken at (after rounding).
+    let slope = |p: Vec2, axis: Vec2, at: f32, lo: f32, hi: f32, d: f32| {
+        let ks: [f32; 3] = if at - d < lo {
+            [0.0, 1.0, 2.0]
+        } else if at + d > hi {
+            [0.0, -1.0, -2.0]
+        } else {
+            [-1.0, 0.0, 1.0]
+        };
+        let q = ks.map(|k| p + axis * (k * d));
+        let t = q.map(|q| f64::from(q.dot(axis)));
+        let h = q.map(|q| f64::from(height(q.x, q.y)));
+        let x = f64::from(at);
+        let mut derivative = 0.0;
+        for i in 0..3 {
+            let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+            derivative += h[i] * ((x - t[j]) + (x - t[k])) / ((t[i] - t[j]) * (t[i] - t[k]));
+        }
+        derivative as f32
+    };
+    let normals: Vec<Vec3> = rest
+        .iter()
+        .zip(object.normals())
+        .map(|(&p, &mesh)| {
+            let dx = slope(p, Vec2::X, p.x, min.x, max.x, step.x);
+            let dy = slope(p, Vec2::Y, p.y, min.y, max.y, step.y);
+            let n = Vec3::new(-dx, -dy, 1.0).normalize();
+            if n.is_finite() { turn(n) } else { mesh }
+        })
+        .collect();
+    object.with_normals(normals)
 }
 
 /// The most vertices [`grid`] (and so [`height_field`] and

@@ -134,14 +134,30 @@ impl UpAxis {
     ) -> Result<Object> {
         match self {
             Self::Z => surfaces::height_field(nx, ny, min, max, height, material),
-            Self::Y => self.grid(
-                nx,
-                ny,
-                min,
-                max,
-                |g| Vec3::new(g.x, height(g.x, g.y), g.y),
-                material,
-            ),
+            Self::Y => {
+                let (min, max) = (min.into(), max.into());
+                let mut rest = Vec::new();
+                let object = self.grid(
+                    nx,
+                    ny,
+                    min,
+                    max,
+                    |g| {
+                        rest.push(Vec2::new(g.x, -g.y));
+                        Vec3::new(g.x, height(g.x, g.y), g.y)
+                    },
+                    material,
+                )?;
+                let (lo, hi) = self.z_up_extents(min, max);
+                surfaces::with_height_normals(
+                    object,
+                    &rest,
+                    (nx, ny),
+                    (lo, hi),
+                    |x, y| height(x, -y),
+                    |n| self.from_z_up(n),
+                )
+            }
         }
     }
 
