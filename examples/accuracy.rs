@@ -92,6 +92,9 @@ struct Row {
     rms: f64,
     rms_blocks: f64,
     energy: f64,
+    /// The texture's integral over the exact answer's (the exact flux on the floor), where the
+    /// case has one.
+    exact_energy: Option<f64>,
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -182,12 +185,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     &blocks(&texture, sizes.texels as usize),
                     &blocks(exact, sizes.texels as usize),
                 );
+                let exact_energy = case
+                    .exact
+                    .as_ref()
+                    .map(|x| texture.iter().sum::<f64>() / x.iter().sum::<f64>());
                 println!(
-                    "  {label:<24} {n:>10} photons {:>9.1} ms  rms {:>9}  4x4 {:>9}  energy {:.5}",
+                    "  {label:<24} {n:>10} photons {:>9.1} ms  rms {:>9}  4x4 {:>9}  energy {:.5}  vs exact {}",
                     seconds * 1e3,
                     percent(rms),
                     percent(rms_blocks),
-                    energy
+                    energy,
+                    exact_energy.map_or("-".to_string(), |x| format!("{x:.5}"))
                 );
                 rows.push(Row {
                     case: case.name,
@@ -197,6 +205,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     rms,
                     rms_blocks,
                     energy,
+                    exact_energy,
                 });
             }
         }
@@ -508,7 +517,8 @@ fn report(s: &Sizes, rows: &[Row], cases: &[(&str, String, bool)], threads: usiz
          exact texel-mean irradiance (as radiance of a white Lambertian floor): relative RMS \
          error `sqrt(sum (estimate - exact)^2 / sum exact^2)` over all texels, and over the means \
          of 4 x 4 texel blocks; energy is the texture's integral over the power that landed on \
-         the floor; time is trace + photon map + bake, one run each. The photon count of `beams` \
+         the floor (as traced), exact flux the texture's integral over the exact answer's (the \
+         flux that truly lands: a trace that loses flux shows here, not in the energy); time is trace + photon map + bake, one run each. The photon count of `beams` \
          is the number of cells of the light's grid.\n",
         t = s.texels
     );
@@ -534,19 +544,21 @@ fn report(s: &Sizes, rows: &[Row], cases: &[(&str, String, bool)], threads: usiz
         );
         let _ = writeln!(
             r,
-            "| estimator | photons | time (ms) | RMS | RMS 4x4 | energy |"
+            "| estimator | photons | time (ms) | RMS | RMS 4x4 | energy | exact flux |"
         );
-        let _ = writeln!(r, "|---|---:|---:|---:|---:|---:|");
+        let _ = writeln!(r, "|---|---:|---:|---:|---:|---:|---:|");
         for row in rows.iter().filter(|x| x.case == *name) {
             let _ = writeln!(
                 r,
-                "| {} | {} | {:.1} | {} | {} | {:.5} |",
+                "| {} | {} | {:.1} | {} | {} | {:.5} | {} |",
                 ESTIMATORS[row.estimator].1,
                 thousands(row.photons),
                 row.seconds * 1e3,
                 percent(row.rms),
                 percent(row.rms_blocks),
-                row.energy
+                row.energy,
+                row.exact_energy
+                    .map_or("-".to_string(), |x| format!("{x:.5}"))
             );
         }
         let _ = writeln!(r);
@@ -624,15 +636,21 @@ fn verdict(rows: &[Row], s: &Sizes) -> String {
     }
     let _ = writeln!(
         v,
-        "\n| estimator | worst energy error, all cases | pool-down RMS by photon count | smooth pool: {} against the largest count |",
+        "\n| estimator | worst energy error, all cases | worst exact-flux error, all cases | pool-down RMS by photon count | smooth pool: {} against the largest count |",
         thousands(million)
     );
-    let _ = writeln!(v, "|---|---:|---|---:|");
+    let _ = writeln!(v, "|---|---:|---:|---|---:|");
     for (e, (_, label)) in ESTIMATORS.iter().enumerate() {
         let energy = rows
             .iter()
             .filter(|r| r.estimator == e)
             .map(|r| (r.energy - 1.0).abs())
+            .fold(0.0, f64::max);
+        let exact_energy = rows
+            .iter()
+            .filter(|r| r.estimator == e)
+            .filter_map(|r| r.exact_energy)
+            .map(|x| (x - 1.0).abs())
             .fold(0.0, f64::max);
         let falling: Vec<String> = rows
             .iter()
@@ -645,8 +663,9 @@ fn verdict(rows: &[Row], s: &Sizes) -> String {
             .map_or(f64::NAN, |r| r.rms);
         let _ = writeln!(
             v,
-            "| {label} | {} | {} | {} |",
+            "| {label} | {} | {} | {} | {} |",
             pct(energy),
+            pct(exact_energy),
             falling.join(", "),
             pct(smooth)
         );
