@@ -18,6 +18,8 @@
 
 #[path = "common/mod.rs"]
 mod common;
+#[path = "common/exact.rs"]
+mod exact;
 #[path = "common/font.rs"]
 mod font;
 #[path = "common/plot.rs"]
@@ -32,10 +34,8 @@ use std::time::Instant;
 use caustics::bake::{BakeOptions, Estimator, bake_texture};
 use caustics::photon_map::PhotonMap;
 use caustics::scene::{DirectionalLight, Material, ObjectId, Scene, surfaces};
-use caustics::trace::{
-    Normals, Refraction, TraceOptions, fresnel_transmittance, refract, trace_beams, trace_photons,
-};
-use glam::{DVec2, Vec2, Vec3};
+use caustics::trace::{Normals, TraceOptions, trace_beams, trace_photons};
+use glam::{Vec2, Vec3};
 
 const USAGE: &str = "usage: accuracy [--small] [--doc] [--out DIR] [--case NAME] [--counts N,N..] [--subdivisions N]
   --case NAME        only this case (flat-0, flat-40, flat-70, facet-20, pool-down, pool-oblique,
@@ -238,7 +238,7 @@ fn cases_for(s: &Sizes) -> caustics::Result<Vec<Case>> {
         )?);
         let floor = scene.add_object(surfaces::rectangle(-half, half, 0.0, Material::receiver())?);
         scene.add_light(DirectionalLight::new(d, Vec3::splat(common::IRRADIANCE))?);
-        let exact = exact(&scene, water, floor, d, s.texels);
+        let exact = exact::exact(&scene, water, floor, d, IOR, s.texels);
         cases.push(Case {
             name,
             what: format!("flat water 2 m over the floor, light {degrees} degrees from vertical"),
@@ -270,7 +270,7 @@ fn cases_for(s: &Sizes) -> caustics::Result<Vec<Case>> {
         let floor = scene.add_object(surfaces::rectangle(-half, half, 0.0, Material::receiver())?);
         let d = light_direction(0.0);
         scene.add_light(DirectionalLight::new(d, Vec3::splat(common::IRRADIANCE))?);
-        let exact = exact(&scene, water, floor, d, s.texels);
+        let exact = exact::exact(&scene, water, floor, d, IOR, s.texels);
         cases.push(Case {
             name: "facet-20",
             what: "a single 4 m x 4 m facet tilted 20 degrees, 2 m over the floor, light straight \
@@ -295,7 +295,8 @@ fn cases_for(s: &Sizes) -> caustics::Result<Vec<Case>> {
         let floor = scene.add_object(surfaces::rectangle(-half, half, 0.0, Material::receiver())?);
         let d = light_direction(degrees);
         scene.add_light(DirectionalLight::new(d, Vec3::splat(common::IRRADIANCE))?);
-        let exact = (normals == Normals::Flat).then(|| exact(&scene, water, floor, d, s.texels));
+        let exact = (normals == Normals::Flat)
+            .then(|| exact::exact(&scene, water, floor, d, IOR, s.texels));
         cases.push(Case {
             name,
             what: match normals {
@@ -360,129 +361,6 @@ fn run(
     let integral: f64 = values.iter().sum::<f64>() * std::f64::consts::PI * texel_area;
     let energy = if landed > 0.0 { integral / landed } else { 0.0 };
     Ok((values, seconds, energy))
-}
-
-/// The exact radiance of `floor` (a rectangle over the pool at z = 0, Lambertian of albedo 1)
-/// per texel, for the light along `d` refracted by each flat element of `water`: each element
-/// passes the flux `E cos(i) A T` (irradiance, incidence, area, Fresnel transmittance) onto the
-/// polygon its corners project to along the refracted direction, evenly; each texel gets the
-/// part of that polygon inside it. Valid while no element shadows another and no refracted
-/// beam meets the surface again, as for these gentle waves.
-fn exact(scene: &Scene, water: ObjectId, floor: ObjectId, d: Vec3, texels: u32) -> Vec<f64> {
-    let n = texels as usize;
-    let object = scene.object(water).expect("the water is in the scene");
-    let bounds = scene
-        .object(floor)
-        .expect("the floor is in the scene")
-        .bounds();
-    let (lo, hi) = (bounds.min.truncate(), bounds.max.truncate());
-    let texel_area = f64::from((hi - lo).x) * f64::from((hi - lo).y) / (n * n) as f64;
-    let mut flux = vec![0.0f64; n * n];
-    for (i, element) in object.elements().iter().enumerate() {
-        let normal = element.normal();
-        let Refraction::Transmitted {
-            direction,
-            cos_incident,
-            cos_transmitted,
-        } = refract(d, normal, 1.0, IOR)
-        else {
-            continue;
-        };
-        if d.dot(normal) >= 0.0 {
-            continue; // lit from below: the light does not reach it first
-        }
-        let power = f64::from(common::IRRADIANCE)
-            * f64::from(cos_incident)
-            * f64::from(element.area())
-            * f64::from(fresnel_transmittance(
-                cos_incident,
-                cos_transmitted,
-                1.0,
-                IOR,
-            ));
-        let polygon: Vec<DVec2> = object
-            .element_vertices(i)
-            .iter()
-            .map(|&v| {
-                let p = object.positions()[v as usize].as_dvec3();
-                let t = direction.as_dvec3();
-                let q = p + t * (-p.z / t.z);
-                // Texel coordinates: column from x, row from the top (v = 1) down.
-                DVec2::new(
-                    (q.x - f64::from(lo.x)) / f64::from((hi - lo).x) * n as f64,
-                    (f64::from(hi.y) - q.y) / f64::from((hi - lo).y) * n as f64,
-                )
-            })
-            .collect();
-        let area = shoelace(&polygon).abs();
-        if area <= 0.0 {
-            continue;
-        }
-        let (plo, phi) = polygon
-            .iter()
-            .fold((DVec2::INFINITY, DVec2::NEG_INFINITY), |(a, b), &p| {
-                (a.min(p), b.max(p))
-            });
-        let (r0, r1) = (
-            plo.y.floor().max(0.0) as usize,
-            (phi.y.floor() as usize).min(n - 1),
-        );
-        let (c0, c1) = (
-            plo.x.floor().max(0.0) as usize,
-            (phi.x.floor() as usize).min(n - 1),
-        );
-        for row in r0..=r1 {
-            for col in c0..=c1 {
-                let square = [
-                    DVec2::new(col as f64, row as f64),
-                    DVec2::new(col as f64 + 1.0, row as f64),
-                    DVec2::new(col as f64 + 1.0, row as f64 + 1.0),
-                    DVec2::new(col as f64, row as f64 + 1.0),
-                ];
-                let inside = clip_to_convex(&polygon, &square);
-                let a = shoelace(&inside).abs();
-                if a > 0.0 {
-                    flux[row * n + col] += power * a / area;
-                }
-            }
-        }
-    }
-    flux.iter()
-        .map(|f| f / texel_area / std::f64::consts::PI)
-        .collect()
-}
-
-/// The signed area of a polygon.
-fn shoelace(p: &[DVec2]) -> f64 {
-    let mut s = 0.0;
-    for i in 0..p.len() {
-        s += p[i].perp_dot(p[(i + 1) % p.len()]);
-    }
-    0.5 * s
-}
-
-/// `subject` clipped by the convex counter-clockwise polygon `clip` (Sutherland-Hodgman).
-fn clip_to_convex(subject: &[DVec2], clip: &[DVec2; 4]) -> Vec<DVec2> {
-    let mut out = subject.to_vec();
-    for i in 0..clip.len() {
-        let (a, b) = (clip[i], clip[(i + 1) % clip.len()]);
-        let side = |p: DVec2| (b - a).perp_dot(p - a);
-        let input = std::mem::take(&mut out);
-        for j in 0..input.len() {
-            let (p, q) = (input[j], input[(j + 1) % input.len()]);
-            let (sp, sq) = (side(p), side(q));
-            if sp >= 0.0 {
-                out.push(p);
-            }
-            if (sp >= 0.0) != (sq >= 0.0) {
-                out.push(p + (q - p) * (sp / (sp - sq)));
-            }
-        }
-        if out.is_empty() {
-            break;
-        }
-    }
-    out
 }
 
 /// `sqrt(sum (a - b)^2 / sum b^2)`.
