@@ -43,12 +43,23 @@ impl<I: Accelerator> Tracer<'_, I> {
         progress: Option<&Progress>,
     ) -> Result<Vec<Band>> {
         let scene = self.scene;
+        let direction = self.grid.parallel_direction().unwrap_or(Vec3::ZERO);
         let seeds: Vec<(ObjectId, u32)> = scene
             .objects()
             .iter()
             .enumerate()
             .filter(|(_, o)| o.material().is_specular())
-            .flat_map(|(i, o)| (0..o.elements().len() as u32).map(move |e| (ObjectId(i as u32), e)))
+            .flat_map(|(i, o)| {
+                // A closed object's elements facing away from the light are behind its others.
+                let hidden = hidden_side(o);
+                (0..o.elements().len() as u32)
+                    .filter(move |&e| {
+                        hidden.is_none_or(|side| {
+                            side * o.elements()[e as usize].normal().dot(direction) <= 0.0
+                        })
+                    })
+                    .map(move |e| (ObjectId(i as u32), e))
+            })
             .collect();
         let (nu, nv) = self.grid.dims();
         let (nu, nv) = (nu as f64, nv as f64);
@@ -160,4 +171,33 @@ impl<I: Accelerator> Tracer<'_, I> {
             band.factor,
         ));
     }
+}
+
+/// For a closed object (every edge of its elements met once each way by another element), the
+/// sign `s` such that an element with `s (n . d) > 0` faces away from light travelling along `d`
+/// (`1` for outward normals, by the sign of its volume, `-1` for inward ones): a ray from outside
+/// meets one of its elements facing the light first. `None` for an open object, whose elements
+/// may be met from either side.
+fn hidden_side(object: &crate::scene::Object) -> Option<f32> {
+    let mut edges = Vec::with_capacity(object.elements().len() * 3);
+    let mut volume = 0.0f64;
+    let p = object.positions();
+    for e in 0..object.elements().len() {
+        let c = object.element_vertices(e);
+        for k in 0..c.len() {
+            edges.push((u64::from(c[k]) << 32) | u64::from(c[(k + 1) % c.len()]));
+        }
+        let a = p[c[0] as usize].as_dvec3();
+        for k in 1..c.len() - 1 {
+            let (b, d) = (p[c[k] as usize].as_dvec3(), p[c[k + 1] as usize].as_dvec3());
+            volume += a.dot(b.cross(d));
+        }
+    }
+    edges.sort_unstable();
+    let unique = edges.windows(2).all(|w| w[0] != w[1]);
+    let closed = unique
+        && edges
+            .iter()
+            .all(|&k| edges.binary_search(&((k << 32) | (k >> 32))).is_ok());
+    (closed && volume != 0.0).then_some(if volume > 0.0 { 1.0 } else { -1.0 })
 }
