@@ -741,3 +741,94 @@ fn broken_mappings_are_errors() {
         }
     }
 }
+
+/// A closed glass box, `lo` to `hi`, its faces counter-clockwise seen from outside.
+fn glass_box(lo: Vec3, hi: Vec3) -> caustics::scene::Object {
+    let p =
+        |x: usize, y: usize, z: usize| Vec3::new([lo.x, hi.x][x], [lo.y, hi.y][y], [lo.z, hi.z][z]);
+    let mut positions = Vec::new();
+    for z in 0..2 {
+        for y in 0..2 {
+            for x in 0..2 {
+                positions.push(p(x, y, z));
+            }
+        }
+    }
+    let faces = [
+        [0u32, 2, 3, 1], // bottom, facing -z
+        [4, 5, 7, 6],    // top
+        [0, 1, 5, 4],    // -y
+        [2, 6, 7, 3],    // +y
+        [0, 4, 6, 2],    // -x
+        [1, 3, 7, 5],    // +x
+    ];
+    caustics::scene::Object::new(positions, faces, Material::refractive(1.5).unwrap()).unwrap()
+}
+
+#[test]
+fn beams_from_elements_share_the_light_where_one_element_shadows_another() {
+    // A glass box over part of a flat water sheet: where it shadows the water, the light meets
+    // the box first, and the water's beams there carry nothing.
+    let mut scene = Scene::new();
+    scene.add_object(glass_box(
+        Vec3::new(-0.5, -0.4, 1.3),
+        Vec3::new(0.2, 0.3, 1.8),
+    ));
+    scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-1.0),
+            Vec2::splat(1.0),
+            1.0,
+            Material::refractive(IOR).unwrap(),
+        )
+        .unwrap(),
+    );
+    let floor = scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-2.0),
+            Vec2::splat(2.0),
+            0.0,
+            Material::receiver(),
+        )
+        .unwrap(),
+    );
+    scene.add_light(DirectionalLight::new(Vec3::new(0.3, 0.2, -1.0), Vec3::splat(E)).unwrap());
+    let landed = |b: &caustics::trace::BeamTrace| f64::from(b.stored_power.x);
+    let elements = trace_beams(&scene, &TraceOptions::default().photons(10_000)).unwrap();
+    let cells = trace_beams(
+        &scene,
+        &TraceOptions::default()
+            .photons(200_000)
+            .beam_start(BeamStart::Cells),
+    )
+    .unwrap();
+    let photons = trace_photons(&scene, &TraceOptions::default().photons(1_000_000)).unwrap();
+    let (e, c, p) = (
+        landed(&elements),
+        landed(&cells),
+        f64::from(photons.stats.stored_power.x),
+    );
+    println!("landed: elements {e}, cells {c}, photons {p}");
+    // Counted twice where shadowed, or lost there, the flux would be off by far more.
+    assert!((e / p - 1.0).abs() < 5e-4, "elements {e} against photons {p}");
+    assert!((c / p - 1.0).abs() < 5e-4, "cells {c} against photons {p}");
+    let bake = |map: PhotonMap| {
+        radiance(
+            &bake_texture(
+                &scene,
+                floor,
+                &map,
+                &BakeOptions::default()
+                    .resolution(64, 64)
+                    .estimator(Estimator::Beams),
+            )
+            .unwrap(),
+        )
+    };
+    let rms = relative_rms(
+        &bake(PhotonMap::build_beams(elements).unwrap()),
+        &bake(PhotonMap::build_beams(cells).unwrap()),
+    );
+    println!("elements against cells: relative RMS {rms}");
+    assert!(rms < 0.01, "elements against cells: relative RMS {rms}");
+}
