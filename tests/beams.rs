@@ -810,7 +810,10 @@ fn beams_from_elements_share_the_light_where_one_element_shadows_another() {
     );
     println!("landed: elements {e}, cells {c}, photons {p}");
     // Counted twice where shadowed, or lost there, the flux would be off by far more.
-    assert!((e / p - 1.0).abs() < 5e-4, "elements {e} against photons {p}");
+    assert!(
+        (e / p - 1.0).abs() < 5e-4,
+        "elements {e} against photons {p}"
+    );
     assert!((c / p - 1.0).abs() < 5e-4, "cells {c} against photons {p}");
     let bake = |map: PhotonMap| {
         radiance(

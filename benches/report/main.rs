@@ -24,6 +24,8 @@
 //! ```
 //!
 //! `--only` measures the parts listed (`pool`: every row on the pool, its sweeps and plots;
+//! `beams`: the main job on beams at the pool example's sizes and the issue's beam scenes,
+//! `beams.rs`;
 //! `sphere`, `soup`: the per-ray rows; `large`: the 2.1M-triangle row) and prints their rows and
 //! targets; it writes the report and plots only if `pool` is among them.
 
@@ -31,8 +33,11 @@
 mod common;
 
 mod baseline;
+mod beams;
 mod bvh_rows;
 mod embree;
+#[path = "../../examples/common/exact.rs"]
+mod exact;
 #[path = "../../examples/common/font.rs"]
 mod font;
 mod kernels;
@@ -56,11 +61,11 @@ const USAGE: &str = "usage: bench [--reps N] [--small] [--out DIR] [--doc] [--on
   --small       small sizes, for a quick check
   --out DIR     where the plots and a copy of the report go (default out/bench)
   --doc         also write docs/PERFORMANCE.md and the plots into docs/images/
-  --only PARTS  measure only these, comma-separated: pool, sphere, soup, large (default all);
+  --only PARTS  measure only these, comma-separated: pool, beams, sphere, soup, large (default all);
                 the report and plots are written only with pool";
 
 /// The parts of a run `--only` chooses from.
-pub const PARTS: [&str; 4] = ["pool", "sphere", "soup", "large"];
+pub const PARTS: [&str; 5] = ["pool", "beams", "sphere", "soup", "large"];
 
 /// The sizes of one run.
 pub struct Sizes {
@@ -96,6 +101,12 @@ pub struct Sizes {
     pub large_quads: u32,
     pub large_photons: usize,
     pub few_photons: usize,
+    /// The beam rows: the cells of the light's grid (which bound a beam's size), the pool
+    /// example's water grid, the glass spheres' subdivisions and their texture side.
+    pub beam_cells: usize,
+    pub example_quads: u32,
+    pub beam_spheres: Vec<u32>,
+    pub sphere_texels: u32,
 }
 
 impl Sizes {
@@ -120,6 +131,10 @@ impl Sizes {
             large_quads: 1024,
             large_photons: 1_000_000,
             few_photons: 1024,
+            beam_cells: 10_000,
+            example_quads: 256,
+            beam_spheres: vec![4, 6],
+            sphere_texels: 256,
         }
     }
 
@@ -144,6 +159,10 @@ impl Sizes {
             large_quads: 128,
             large_photons: 50_000,
             few_photons: 256,
+            beam_cells: 2_000,
+            example_quads: 64,
+            beam_spheres: vec![3],
+            sphere_texels: 64,
         }
     }
 
@@ -274,10 +293,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if a.only.contains(&"large") {
         run.large = Some(bvh_rows::large(&s, a.reps)?);
     }
+    if a.only.contains(&"beams") {
+        run.beams = Some(beams::measure(&s, a.reps)?);
+    }
     run.load = (load_before, report::load_average());
     let report = Report::new(&s, a.reps, run);
 
     println!("{}", report.table());
+    if let Some(b) = report.beams() {
+        println!("{}", b.markdown());
+    }
     for line in report.verdicts() {
         println!("{line}");
     }

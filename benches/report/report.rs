@@ -64,6 +64,8 @@ pub struct Run {
     pub kernels: Vec<KernelRow>,
     /// The 2.1M-triangle row.
     pub large: Option<LargeRun>,
+    /// The main job on beams (`beams.rs`).
+    pub beams: Option<crate::beams::BeamsRun>,
 }
 
 /// The closest-hit cost of each structure over one ray set of one scene.
@@ -615,6 +617,17 @@ impl<'a> Report<'a> {
             Vec::new()
         };
         targets.extend(self.structure_targets());
+        if let Some(b) = &self.run.beams {
+            targets.extend(
+                b.targets(self.s.is_full())
+                    .into_iter()
+                    .map(|(goal, measured, met)| Target {
+                        goal,
+                        measured,
+                        met,
+                    }),
+            );
+        }
         targets
     }
 
@@ -708,6 +721,11 @@ impl<'a> Report<'a> {
                 met: judge(e_elements <= 0.5),
             },
         ]
+    }
+
+    /// The beam rows, if measured.
+    pub fn beams(&self) -> Option<&crate::beams::BeamsRun> {
+        self.run.beams.as_ref()
     }
 
     /// One line per target, for the terminal.
@@ -888,6 +906,10 @@ impl<'a> Report<'a> {
         );
         m.push_str(&self.structure_notes());
         m.push('\n');
+        if let Some(b) = &self.run.beams {
+            m.push_str(&b.markdown());
+            m.push('\n');
+        }
         let _ = writeln!(m, "## Targets\n");
         let _ = writeln!(m, "| target | measured | met |\n| --- | --- | --- |");
         for t in self.targets() {

@@ -20,6 +20,8 @@ pub fn exact(
     ior: f32,
     texels: u32,
 ) -> Vec<f64> {
+    // The light's direction as a unit vector: its irradiance is across it.
+    let d = d.normalize();
     let n = texels as usize;
     let object = scene.object(water).expect("the water is in the scene");
     let bounds = scene

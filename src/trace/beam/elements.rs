@@ -37,7 +37,7 @@ impl<I: Accelerator> Tracer<'_, I> {
     /// The beams and photons of the grid's light started from every specular element of the
     /// scene, in the order of the objects and their elements, within `budget`. The progress
     /// advances by the grid's cells in proportion to the elements done, in the pass of code 0.
-    pub(super) fn from_elements(
+    pub(super) fn beams_from_elements(
         &self,
         budget: &Budget,
         progress: Option<&Progress>,
@@ -198,6 +198,6 @@ fn hidden_side(object: &crate::scene::Object) -> Option<f32> {
     let closed = unique
         && edges
             .iter()
-            .all(|&k| edges.binary_search(&((k << 32) | (k >> 32))).is_ok());
+            .all(|&k| edges.binary_search(&k.rotate_right(32)).is_ok());
     (closed && volume != 0.0).then_some(if volume > 0.0 { 1.0 } else { -1.0 })
 }

@@ -101,7 +101,7 @@ pub(super) fn trace_grid<I: Accelerator>(
         }),
     };
     if options.beam_start == BeamStart::Elements && grid.parallel_direction().is_some() {
-        let bands = tracer.from_elements(budget, progress)?;
+        let bands = tracer.beams_from_elements(budget, progress)?;
         return Ok((bands, partial.into_inner()));
     }
     let (nu, nv) = grid.dims();

@@ -1,0 +1,441 @@
+//! The main job on beams: the pool example's own sizes and the issue's scenes, each traced as
+//! beams from the elements and baked exactly, with the photon pipeline beside it, and each
+//! result's error against an exact answer or a converged reference.
+//!
+//! - the pool example's job: its water (256 x 256 quads, smooth normals), a 512 x 512 texture;
+//! - the 128 x 128-quad pool with flat normals, against the exact texel-mean irradiance
+//!   (`examples/common/exact.rs`), and its landed flux against the exact answer's;
+//! - the same pool with smooth normals, against a reference of 16 times as many cells started
+//!   from the grid, subdivided 4 times;
+//! - the moving pool re-baked frame by frame at `examples/animate`'s sizes;
+//! - closed glass spheres of 5,120 and 81,920 triangles (index 1.5, total internal reflection
+//!   inside), against their own reference with 2 more subdivisions.
+
+use std::time::Instant;
+
+use caustics::bake::{BakeOptions, Baker, CausticTexture, bake_texture};
+use caustics::photon_map::PhotonMap;
+use caustics::scene::{Material, ObjectId, Scene};
+use caustics::trace::{BeamStart, Normals, TraceOptions, trace_beams, trace_photons};
+use glam::Vec2;
+
+use crate::{Sizes, common, exact, kernels};
+
+/// One measured job: its time by stage (best of the repetitions), what it traced, and its error.
+pub struct BeamRow {
+    pub what: String,
+    pub size: String,
+    /// Trace, photon map, bake (s).
+    pub stages: [f64; 3],
+    pub rays: usize,
+    pub stored: usize,
+    /// Relative RMS error against `against`, if measured.
+    pub rms: Option<f64>,
+    pub against: &'static str,
+}
+
+impl BeamRow {
+    pub fn total(&self) -> f64 {
+        self.stages.iter().sum()
+    }
+}
+
+/// What the beam rows measured.
+#[derive(Default)]
+pub struct BeamsRun {
+    pub rows: Vec<BeamRow>,
+    /// The 128-quad flat pool's landed flux over the exact answer's, by cell count.
+    pub flux: Vec<(usize, f64)>,
+    /// Frames of the moving pool re-baked, and their mean time (s).
+    pub frames: (usize, f64),
+}
+
+fn relative_rms(a: &[f64], b: &[f64]) -> f64 {
+    let num: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
+    let den: f64 = b.iter().map(|y| y * y).sum();
+    (num / den).sqrt()
+}
+
+fn values(texture: &CausticTexture) -> Vec<f64> {
+    texture
+        .image()
+        .pixels()
+        .map(|p| f64::from(p.0[0]))
+        .collect()
+}
+
+/// Beams or photons through `scene` onto `floor`, traced, mapped and baked at `texels`, best
+/// of `reps`: the row (without its error) and the last texture's radiances.
+fn job(
+    scene: &Scene,
+    floor: ObjectId,
+    options: TraceOptions,
+    beams: bool,
+    texels: u32,
+    reps: usize,
+) -> caustics::Result<(BeamRow, Vec<f64>)> {
+    let bake = BakeOptions::default().resolution(texels, texels);
+    let mut stages = [f64::INFINITY; 3];
+    let (mut rays, mut stored, mut last) = (0, 0, Vec::new());
+    for _ in 0..reps {
+        let t0 = Instant::now();
+        let map = if beams {
+            let traced = trace_beams(scene, &options)?;
+            (rays, stored) = (traced.rays, traced.beams.len() + traced.photons.len());
+            let t1 = Instant::now();
+            let map = PhotonMap::build_beams(traced)?;
+            stages[0] = stages[0].min((t1 - t0).as_secs_f64());
+            stages[1] = stages[1].min(t1.elapsed().as_secs_f64());
+            map
+        } else {
+            let traced = trace_photons(scene, &options)?;
+            (rays, stored) = (traced.stats.emitted, traced.photons.len());
+            let t1 = Instant::now();
+            let map = PhotonMap::build(traced.photons)?;
+            stages[0] = stages[0].min((t1 - t0).as_secs_f64());
+            stages[1] = stages[1].min(t1.elapsed().as_secs_f64());
+            map
+        };
+        let t2 = Instant::now();
+        let texture = bake_texture(scene, floor, &map, &bake)?;
+        stages[2] = stages[2].min(t2.elapsed().as_secs_f64());
+        last = values(&texture);
+    }
+    let row = BeamRow {
+        what: String::new(),
+        size: String::new(),
+        stages,
+        rays,
+        stored,
+        rms: None,
+        against: "",
+    };
+    Ok((row, last))
+}
+
+/// A reference for smooth normals: 16 times as many cells as `triangles`, started from the
+/// grid, subdivided 4 times.
+fn smooth_reference(
+    scene: &Scene,
+    floor: ObjectId,
+    triangles: usize,
+    texels: u32,
+) -> caustics::Result<Vec<f64>> {
+    let options = TraceOptions::default()
+        .normals(Normals::Interpolated)
+        .photons(16 * triangles)
+        .beam_start(BeamStart::Cells)
+        .beam_subdivisions(4);
+    Ok(job(scene, floor, options, true, texels, 1)?.1)
+}
+
+/// Every beam row, at `s`'s sizes.
+pub fn measure(s: &Sizes, reps: usize) -> caustics::Result<BeamsRun> {
+    let mut run = BeamsRun::default();
+    let water = common::regular_water();
+    let beams = TraceOptions::default().photons(s.beam_cells);
+    let smooth = beams.normals(Normals::Interpolated);
+
+    // The pool example's own job, and the paper's beside it.
+    let pool = common::pool(&water, s.example_quads, 0.0, 4)?;
+    let triangles = pool.triangles;
+    let reference = smooth_reference(&pool.scene, pool.floor, triangles, s.texels)?;
+    let size = format!(
+        "{} triangles, smooth normals, {t} x {t} texels",
+        common::thousands(triangles),
+        t = s.texels
+    );
+    let (mut row, v) = job(&pool.scene, pool.floor, smooth, true, s.texels, reps)?;
+    row.what = format!(
+        "`examples/pool`: beams from the elements ({} cells)",
+        common::thousands(s.beam_cells)
+    );
+    row.size = size.clone();
+    row.rms = Some(relative_rms(&v, &reference));
+    row.against = "16x finer reference";
+    run.rows.push(row);
+    let photons = TraceOptions::default()
+        .photons(s.photons)
+        .seed(1)
+        .normals(Normals::Interpolated);
+    let (mut row, v) = job(&pool.scene, pool.floor, photons, false, s.texels, reps)?;
+    row.what = format!(
+        "`examples/pool --estimator knn`: {} photons, k = 16",
+        common::thousands(s.photons)
+    );
+    row.size = size;
+    row.rms = Some(relative_rms(&v, &reference));
+    row.against = "16x finer reference";
+    run.rows.push(row);
+
+    // The 128-quad pool, flat normals, against the exact answer.
+    let pool = common::pool(&water, s.quads, 0.0, 4)?;
+    let exact = exact::exact(
+        &pool.scene,
+        pool.water,
+        pool.floor,
+        common::LIGHT_DIRECTION,
+        1.33,
+        s.texels,
+    );
+    let size = format!(
+        "{} triangles, flat normals, {t} x {t} texels",
+        common::thousands(pool.triangles),
+        t = s.texels
+    );
+    let (mut row, v) = job(&pool.scene, pool.floor, beams, true, s.texels, reps)?;
+    row.what = format!(
+        "whole job, beams from the elements ({} cells)",
+        common::thousands(s.beam_cells)
+    );
+    row.size = size.clone();
+    row.rms = Some(relative_rms(&v, &exact));
+    row.against = "exact texel mean";
+    run.rows.push(row);
+    let (mut row, v) = job(
+        &pool.scene,
+        pool.floor,
+        TraceOptions::default().photons(s.photons),
+        false,
+        s.texels,
+        reps,
+    )?;
+    row.what = format!(
+        "whole job, {} photons, k = 16",
+        common::thousands(s.photons)
+    );
+    row.size = size;
+    row.rms = Some(relative_rms(&v, &exact));
+    row.against = "exact texel mean";
+    run.rows.push(row);
+    let exact_sum: f64 = exact.iter().sum();
+    for cells in [10_000, 100_000, 1_000_000] {
+        let (_, v) = job(
+            &pool.scene,
+            pool.floor,
+            TraceOptions::default().photons(cells),
+            true,
+            s.texels,
+            1,
+        )?;
+        run.flux.push((cells, v.iter().sum::<f64>() / exact_sum));
+    }
+
+    // The same pool, smooth normals.
+    let reference = smooth_reference(&pool.scene, pool.floor, pool.triangles, s.texels)?;
+    let (mut row, v) = job(&pool.scene, pool.floor, smooth, true, s.texels, reps)?;
+    row.what = format!(
+        "whole job, smooth normals, beams from the elements ({} cells)",
+        common::thousands(s.beam_cells)
+    );
+    row.size = format!(
+        "{} triangles, smooth normals, {t} x {t} texels",
+        common::thousands(pool.triangles),
+        t = s.texels
+    );
+    row.rms = Some(relative_rms(&v, &reference));
+    row.against = "16x finer reference";
+    run.rows.push(row);
+
+    // The moving pool, frame by frame, at `examples/animate`'s sizes.
+    let mut pool = common::pool(&water, s.quads, 0.0, 4)?;
+    let texels = s.texels / 2;
+    let baker = Baker::new(
+        &pool.scene,
+        pool.floor,
+        &BakeOptions::default().resolution(texels, texels),
+    )?;
+    let mut texture = CausticTexture::black(pool.floor, texels, texels);
+    let frames = 8;
+    let started = Instant::now();
+    for f in 0..frames {
+        let half = Vec2::splat(common::HALF);
+        let surface = water.mesh(
+            s.quads,
+            s.quads,
+            -half,
+            half,
+            f as f32 / 12.0,
+            Material::refractive(1.33)?,
+        )?;
+        pool.scene.replace_object(pool.water, surface)?;
+        let traced = trace_beams(&pool.scene, &smooth)?;
+        baker.bake_into(&PhotonMap::build_beams(traced)?, &mut texture)?;
+    }
+    run.frames = (frames, started.elapsed().as_secs_f64() / frames as f64);
+
+    // Closed glass spheres.
+    for subdivisions in s.beam_spheres.clone() {
+        let (scene, ids) = kernels::icosphere(subdivisions);
+        let triangles = scene.objects()[ids[0].index()].elements().len();
+        let floor = ids[1];
+        let options = TraceOptions::default().photons(s.beam_cells);
+        let reference = job(
+            &scene,
+            floor,
+            options.beam_subdivisions(5),
+            true,
+            s.sphere_texels,
+            1,
+        )?
+        .1;
+        let (mut row, v) = job(&scene, floor, options, true, s.sphere_texels, reps)?;
+        row.what = format!(
+            "closed glass sphere, beams from the elements ({} cells)",
+            common::thousands(s.beam_cells)
+        );
+        row.size = format!(
+            "{} triangles, index 1.5, {t} x {t} texels",
+            common::thousands(triangles),
+            t = s.sphere_texels
+        );
+        row.rms = Some(relative_rms(&v, &reference));
+        row.against = "its own reference, 5 subdivisions";
+        run.rows.push(row);
+    }
+    Ok(run)
+}
+
+fn ms(secs: f64) -> String {
+    let ms = secs * 1e3;
+    if ms < 10.0 {
+        format!("{ms:.2} ms")
+    } else {
+        format!("{ms:.1} ms")
+    }
+}
+
+fn pct(x: f64) -> String {
+    format!("{:.3}%", 100.0 * x)
+}
+
+impl BeamsRun {
+    /// The section of the report: the rows, the landed flux and the frame rate.
+    pub fn markdown(&self) -> String {
+        use std::fmt::Write as _;
+        let mut m = String::from("## The main job on beams\n\n");
+        m.push_str(
+            "Each job traced, mapped and baked with `trace_beams` (beams from the elements, \
+             `BeamStart::Elements`; `TraceOptions::photons` is the cells of the light's grid, \
+             which bound a beam's size) and `Estimator::Beams` (the default for a map of \
+             beams), the photon pipeline beside it where the example offers it. Times are the \
+             best of the repetitions, structures built inside the timed trace.\n\n\
+             | job | size | trace | map | bake | total | rays | beams and photons | relative RMS | against |\n\
+             | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- |\n",
+        );
+        for r in &self.rows {
+            let _ = writeln!(
+                m,
+                "| {} | {} | {} | {} | {} | **{}** | {} | {} | {} | {} |",
+                r.what,
+                r.size,
+                ms(r.stages[0]),
+                ms(r.stages[1]),
+                ms(r.stages[2]),
+                ms(r.total()),
+                common::thousands(r.rays),
+                common::thousands(r.stored),
+                r.rms.map_or("-".into(), pct),
+                r.against
+            );
+        }
+        let _ = writeln!(
+            m,
+            "\n- **Landed flux** of the flat pool above against the exact answer's (the \
+             texture's integral over the exact texture's), by cells of the light's grid: {}.\n\
+             - **Moving pool**: {} frames of the pool above with smooth normals, each \
+             the water rebuilt, traced as beams, mapped and baked into a kept `Baker` at half \
+             the texture side (`examples/animate`'s sizes): {} a frame, {:.1} frames a second.\n\
+             - **References**: the exact texel-mean irradiance of the faceted water \
+             (`examples/common/exact.rs`, its own clipping); for smooth normals, beams from 16 \
+             times as many cells of the light's grid as the water has triangles \
+             (`BeamStart::Cells`, 4 subdivisions); for the spheres, the same beams with 5 \
+             subdivisions.\n",
+            self.flux
+                .iter()
+                .map(|(c, f)| format!("{} cells {:.5}", common::thousands(*c), f))
+                .collect::<Vec<_>>()
+                .join(", "),
+            self.frames.0,
+            ms(self.frames.1),
+            1.0 / self.frames.1
+        );
+        m
+    }
+
+    /// The issue's targets for beams: (goal, measured, met), judged at the full sizes only.
+    pub fn targets(&self, full: bool) -> Vec<(String, String, Option<bool>)> {
+        let judge = |ok: bool| full.then_some(ok);
+        let find = |prefix: &str, size: &str| {
+            self.rows
+                .iter()
+                .find(|r| r.what.starts_with(prefix) && r.size.contains(size))
+        };
+        let mut out = Vec::new();
+        if let Some(r) = find("whole job, beams", "flat") {
+            let rms = r.rms.unwrap_or(f64::NAN);
+            out.push((
+                "the examples' 128² pool (32,768 triangles, flat normals) at 512 x 512: the whole \
+                 job in 20 ms or less at 0.5% relative RMS or less against the exact texel mean"
+                    .into(),
+                format!("{} at {}", ms(r.total()), pct(rms)),
+                judge(r.total() <= 0.020 && rms <= 0.005),
+            ));
+        }
+        if let Some(r) = find("whole job, smooth", "smooth") {
+            let rms = r.rms.unwrap_or(f64::NAN);
+            out.push((
+                "... with interpolated normals, 1% or less against a 16x finer reference in 30 ms \
+                 or less"
+                    .into(),
+                format!("{} at {}", ms(r.total()), pct(rms)),
+                judge(r.total() <= 0.030 && rms <= 0.01),
+            ));
+        }
+        out.push((
+            "the moving 128² pool re-baked at 30 frames a second or more".into(),
+            format!("{:.1} frames a second", 1.0 / self.frames.1),
+            judge(1.0 / self.frames.1 >= 30.0),
+        ));
+        let spheres: Vec<&BeamRow> = self
+            .rows
+            .iter()
+            .filter(|r| r.what.starts_with("closed glass sphere"))
+            .collect();
+        if !spheres.is_empty() {
+            out.push((
+                "closed glass spheres of 4k and 80k triangles: 1% or less against their own \
+                 converged reference in 1 s or less"
+                    .into(),
+                spheres
+                    .iter()
+                    .map(|r| {
+                        format!(
+                            "{}: {} at {}",
+                            r.size,
+                            ms(r.total()),
+                            pct(r.rms.unwrap_or(f64::NAN))
+                        )
+                    })
+                    .collect::<Vec<_>>()
+                    .join("; "),
+                judge(
+                    spheres
+                        .iter()
+                        .all(|r| r.total() <= 1.0 && r.rms.is_some_and(|e| e <= 0.01)),
+                ),
+            ));
+        }
+        let worst = self
+            .flux
+            .iter()
+            .map(|(_, f)| (f - 1.0).abs())
+            .fold(0.0, f64::max);
+        out.push((
+            "landed flux within 0.05% of the exact answer's at every cell count from 10k up".into(),
+            format!("worst {}", pct(worst)),
+            judge(worst <= 5e-4),
+        ));
+        out
+    }
+}
