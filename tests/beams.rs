@@ -14,6 +14,8 @@ use caustics::trace::{
     trace_beams, trace_photons,
 };
 use caustics::{Error, Rgb};
+
+mod common;
 use glam::{DVec2, Vec2, Vec3};
 
 const E: f32 = 1000.0;
@@ -742,37 +744,15 @@ fn broken_mappings_are_errors() {
     }
 }
 
-/// A closed glass box, `lo` to `hi`, its faces counter-clockwise seen from outside.
-fn glass_box(lo: Vec3, hi: Vec3) -> caustics::scene::Object {
-    let p =
-        |x: usize, y: usize, z: usize| Vec3::new([lo.x, hi.x][x], [lo.y, hi.y][y], [lo.z, hi.z][z]);
-    let mut positions = Vec::new();
-    for z in 0..2 {
-        for y in 0..2 {
-            for x in 0..2 {
-                positions.push(p(x, y, z));
-            }
-        }
-    }
-    let faces = [
-        [0u32, 2, 3, 1], // bottom, facing -z
-        [4, 5, 7, 6],    // top
-        [0, 1, 5, 4],    // -y
-        [2, 6, 7, 3],    // +y
-        [0, 4, 6, 2],    // -x
-        [1, 3, 7, 5],    // +x
-    ];
-    caustics::scene::Object::new(positions, faces, Material::refractive(1.5).unwrap()).unwrap()
-}
-
 #[test]
 fn beams_from_elements_share_the_light_where_one_element_shadows_another() {
     // A glass box over part of a flat water sheet: where it shadows the water, the light meets
     // the box first, and the water's beams there carry nothing.
     let mut scene = Scene::new();
-    scene.add_object(glass_box(
+    scene.add_object(common::cuboid(
         Vec3::new(-0.5, -0.4, 1.3),
         Vec3::new(0.2, 0.3, 1.8),
+        Material::refractive(1.5).unwrap(),
     ));
     scene.add_object(
         surfaces::rectangle(
@@ -834,4 +814,67 @@ fn beams_from_elements_share_the_light_where_one_element_shadows_another() {
     );
     println!("elements against cells: relative RMS {rms}");
     assert!(rms < 0.01, "elements against cells: relative RMS {rms}");
+}
+
+#[test]
+fn beams_through_a_glass_ball_split_at_its_far_side_converge_to_their_reference() {
+    // A closed glass ball (index 1.5) over a floor, lit obliquely: every beam from a lit facet
+    // parts ways at the far side, where it is split at the far facets' edges carried back along
+    // its path, exactly for flat facets.
+    let mut scene = Scene::new();
+    scene.add_object(common::icosphere(
+        3,
+        Vec3::new(0.0, 0.0, 1.5),
+        1.0,
+        Material::refractive(1.5).unwrap(),
+    ));
+    let floor = scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-3.0),
+            Vec2::splat(3.0),
+            0.0,
+            Material::receiver(),
+        )
+        .unwrap(),
+    );
+    scene.add_light(DirectionalLight::new(Vec3::new(0.3, 0.2, -1.0), Vec3::splat(E)).unwrap());
+    let traced = |subdivisions: u32| {
+        trace_beams(
+            &scene,
+            &TraceOptions::default()
+                .photons(4_000)
+                .beam_subdivisions(subdivisions),
+        )
+        .unwrap()
+    };
+    let bake = |t: caustics::trace::BeamTrace| {
+        let map = PhotonMap::build_beams(t).unwrap();
+        radiance(
+            &bake_texture(
+                &scene,
+                floor,
+                &map,
+                &BakeOptions::default().resolution(96, 96),
+            )
+            .unwrap(),
+        )
+    };
+    let coarse = traced(1);
+    // Split exactly, most of the light lands as beams, little as photons left at the limit.
+    let photons: f32 = coarse.photons.iter().map(|p| p.power.x).sum();
+    let share = photons / coarse.stored_power.x;
+    let photons_traced =
+        trace_photons(&scene, &TraceOptions::default().photons(1_000_000)).unwrap();
+    let (landed, expected) = (
+        f64::from(coarse.stored_power.x),
+        f64::from(photons_traced.stats.stored_power.x),
+    );
+    let rms = relative_rms(&bake(coarse), &bake(traced(4)));
+    println!("photon share {share}, landed {landed} against {expected}, relative RMS {rms}");
+    assert!(share < 0.02, "photons carry {share} of the light");
+    assert!(
+        (landed / expected - 1.0).abs() < 5e-4,
+        "landed {landed} against {expected}"
+    );
+    assert!(rms < 0.01, "relative RMS {rms} against the reference");
 }

@@ -2,10 +2,8 @@
 //! refraction between the medium a photon is in and the one beyond), and the power of every
 //! fate adding up to the power emitted (proptest over random scenes).
 
-use std::collections::HashMap;
-
 use caustics::Error;
-use caustics::scene::{DirectionalLight, Material, Object, Refractive, Scene, surfaces};
+use caustics::scene::{DirectionalLight, Material, Refractive, Scene, surfaces};
 use caustics::trace::{TraceOptions, TraceStats, trace_beams, trace_photons};
 use common::cuboid;
 use glam::{DVec3, Vec2, Vec3};
@@ -184,72 +182,6 @@ fn segments_after_total_internal_reflection_are_absorbed() {
     }
 }
 
-/// An icosphere: an icosahedron subdivided `levels` times, of radius `r` about `centre`, its
-/// faces wound outwards.
-fn icosphere(levels: u32, centre: Vec3, r: f32, material: Material) -> Object {
-    let t = (1.0 + 5f32.sqrt()) / 2.0;
-    let mut positions: Vec<Vec3> = [
-        (-1.0, t, 0.0),
-        (1.0, t, 0.0),
-        (-1.0, -t, 0.0),
-        (1.0, -t, 0.0),
-        (0.0, -1.0, t),
-        (0.0, 1.0, t),
-        (0.0, -1.0, -t),
-        (0.0, 1.0, -t),
-        (t, 0.0, -1.0),
-        (t, 0.0, 1.0),
-        (-t, 0.0, -1.0),
-        (-t, 0.0, 1.0),
-    ]
-    .iter()
-    .map(|&(x, y, z)| Vec3::new(x, y, z).normalize())
-    .collect();
-    let mut faces: Vec<[u32; 3]> = vec![
-        [0, 11, 5],
-        [0, 5, 1],
-        [0, 1, 7],
-        [0, 7, 10],
-        [0, 10, 11],
-        [1, 5, 9],
-        [5, 11, 4],
-        [11, 10, 2],
-        [10, 7, 6],
-        [7, 1, 8],
-        [3, 9, 4],
-        [3, 4, 2],
-        [3, 2, 6],
-        [3, 6, 8],
-        [3, 8, 9],
-        [4, 9, 5],
-        [2, 4, 11],
-        [6, 2, 10],
-        [8, 6, 7],
-        [9, 8, 1],
-    ];
-    for _ in 0..levels {
-        let mut mid = HashMap::new();
-        let mut midpoint = |a: u32, b: u32, positions: &mut Vec<Vec3>| {
-            *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
-                positions.push(((positions[a as usize] + positions[b as usize]) * 0.5).normalize());
-                positions.len() as u32 - 1
-            })
-        };
-        let mut next = Vec::with_capacity(faces.len() * 4);
-        for [a, b, c] in faces {
-            let (ab, bc, ca) = (
-                midpoint(a, b, &mut positions),
-                midpoint(b, c, &mut positions),
-                midpoint(c, a, &mut positions),
-            );
-            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
-        }
-        faces = next;
-    }
-    let positions: Vec<_> = positions.into_iter().map(|p| centre + p * r).collect();
-    Object::new(positions, faces, material).unwrap()
-}
-
 /// A glass sphere with a smaller sphere of the same index inside it, Fresnel off: the inner
 /// sphere's surface is between glass and glass, so it bends nothing, and every photon lands
 /// where the single sphere puts it.
@@ -259,11 +191,11 @@ fn nested_spheres_of_one_index_land_where_the_single_sphere_puts_them() {
     let glass = || Material::refractive(1.5).unwrap();
     let trace = |inner: bool| {
         let mut scene = Scene::new();
-        scene.add_object(icosphere(3, centre, 1.0, glass()));
+        scene.add_object(common::icosphere(3, centre, 1.0, glass()));
         // The floor before the inner sphere: the same object in both scenes.
         floor(&mut scene, 0.0, 6.0);
         if inner {
-            scene.add_object(icosphere(
+            scene.add_object(common::icosphere(
                 2,
                 centre + Vec3::new(0.1, -0.05, 0.0),
                 0.5,

@@ -6,7 +6,7 @@ use glam::{Vec2, Vec3};
 
 use super::tracer::{Corner, Tracer};
 use super::{Band, Beam};
-use crate::geometry::{clip_convex, near_outline, twice_area};
+use crate::geometry::{clip_convex, convex_polygon, near_outline, twice_area};
 use crate::scene::{ObjectId, point_in_polygon, project};
 use crate::trace::interface::redirect;
 use crate::trace::medium::Media;
@@ -49,9 +49,40 @@ impl<I: Accelerator> Tracer<'_, I> {
     /// element that is not convex, or pieces that still leave more than a sliver uncovered while
     /// every ray met an element.
     pub(super) fn split_exactly(&self, t: &[Corner; 3], fraction: f32, band: &mut Band) -> bool {
+        self.split_at(t, 0, fraction, band)
+    }
+
+    /// [`Tracer::split_exactly`] for a triangle of a beam from an element ([`Normals::Flat`]),
+    /// whose rays all meet that element and part ways at a later one (the far side of a glass
+    /// ball, the facets of a second interface): the triangle is clipped by the projection of
+    /// each element its rays meet there, carried back along their common path onto the grid's
+    /// plane (exact for flat elements, whose beams stay parallel). `false` (nothing added) where
+    /// that does not apply, as for [`Tracer::split_exactly`], and where some ray's path ends
+    /// before the elements the others meet.
+    pub(super) fn split_later(&self, t: &[Corner; 3], fraction: f32, band: &mut Band) -> bool {
+        if self.options.normals != Normals::Flat {
+            return false;
+        }
+        // The first refractive hit at which the corners' paths differ.
+        let hits =
+            |e: &super::tracer::End| &band.arena[e.path.0 as usize..(e.path.0 + e.path.1) as usize];
+        let (a, b, c) = (hits(&t[0].1), hits(&t[1].1), hits(&t[2].1));
+        let same_hit = |x: &Hit, y: &Hit| x.object == y.object && x.element == y.element;
+        let depth = (0..a.len().min(b.len()).min(c.len()))
+            .find(|&k| !(same_hit(&a[k], &b[k]) && same_hit(&a[k], &c[k])))
+            .unwrap_or(a.len().min(b.len()).min(c.len()));
+        if depth == 0 {
+            return false;
+        }
+        self.split_at(t, depth, fraction, band)
+    }
+
+    /// The exact split of `t` at the `depth`-th refractive element of its rays' paths (counted
+    /// from 0), probing for elements no corner met if need be.
+    fn split_at(&self, t: &[Corner; 3], depth: usize, fraction: f32, band: &mut Band) -> bool {
         let mut rays = [t[0]; 3 + PROBES.len()];
         rays[..3].copy_from_slice(t);
-        match self.pieces(t, &rays[..3], fraction, band) {
+        match self.pieces(t, &rays[..3], depth, fraction, band) {
             Some(true) => return true,
             Some(false) => {}
             None => return false,
@@ -60,19 +91,23 @@ impl<I: Accelerator> Tracer<'_, I> {
         // and try once more.
         for (ray, [a, b, c]) in rays[3..].iter_mut().zip(PROBES) {
             band.rays += 1;
-            *ray = self.corner_at(t[0].0 * a + t[1].0 * b + t[2].0 * c, &mut band.arena);
+            let at = t[0].0 * a + t[1].0 * b + t[2].0 * c;
+            *ray = (at, self.follow((at.x, at.y), band.seed, &mut band.arena));
         }
-        self.pieces(t, &rays, fraction, band) == Some(true)
+        self.pieces(t, &rays, depth, fraction, band) == Some(true)
     }
 
-    /// The beams of triangle `t` clipped by the projections of the first elements of `rays`
-    /// (its corners, and perhaps probes): `Some(true)` with the beams added, `Some(false)`
-    /// (nothing added) if the pieces leave part of the triangle uncovered while every ray met an
-    /// element, `None` (nothing added) if the exact split does not apply.
+    /// The beams of triangle `t` clipped by the projections of the elements `rays` (its
+    /// corners, and perhaps probes) meet at refractive hit `depth` of their paths (0: the first
+    /// elements; later ones carried back along the path all the rays share before it):
+    /// `Some(true)` with the beams added, `Some(false)` (nothing added) if the pieces leave part
+    /// of the triangle uncovered while every ray met an element, `None` (nothing added) if the
+    /// exact split does not apply.
     fn pieces(
         &self,
         t: &[Corner; 3],
         rays: &[Corner],
+        depth: usize,
         fraction: f32,
         band: &mut Band,
     ) -> Option<bool> {
@@ -81,24 +116,64 @@ impl<I: Accelerator> Tracer<'_, I> {
         if !(tri_area > 0.0) {
             return None;
         }
+        // The element each ray meets at `depth`, and the path the rays share before it.
+        let arena = &band.arena;
+        let element_at = |e: &super::tracer::End| -> Option<(ObjectId, u32)> {
+            if depth == 0 {
+                return e.first;
+            }
+            (e.path.1 as usize > depth).then(|| {
+                let h = &arena[e.path.0 as usize + depth];
+                (h.object, h.element)
+            })
+        };
+        let elements: Vec<Option<(ObjectId, u32)>> =
+            rays.iter().map(|(_, e)| element_at(e)).collect();
+        let prefix: Vec<Hit> = if depth == 0 {
+            Vec::new()
+        } else {
+            let p = rays[0].1.path;
+            arena[p.0 as usize..p.0 as usize + depth.min(p.1 as usize)].to_vec()
+        };
+        if depth > 0 {
+            let shared = rays.iter().all(|(_, e)| {
+                e.path.1 as usize >= depth
+                    && arena[e.path.0 as usize..e.path.0 as usize + depth]
+                        .iter()
+                        .zip(&prefix)
+                        .all(|(x, y)| x.object == y.object && x.element == y.element)
+            });
+            // A path ending before `depth` leaves light the pieces do not cover.
+            if !shared || elements.iter().any(Option::is_none) {
+                return None;
+            }
+        }
+        // Carried back onto the grid's plane along the shared path: the directions after each
+        // of its hits, which the whole beam shares.
+        let back = if depth == 0 {
+            Vec::new()
+        } else {
+            self.directions(t[0].0.as_dvec2(), &prefix)?
+        };
         // Whether a ray met no refractive element: then the part the pieces leave is light that
         // misses them.
-        let missed = rays.iter().any(|(_, e)| e.first.is_none());
+        let missed = elements.iter().any(Option::is_none);
         let mark = band.beams.len();
         let mut covered = 0.0;
         let mut any = false;
         for (i, (_, ray)) in rays.iter().enumerate() {
-            let Some((object, element)) = ray.first else {
+            let Some((object, element)) = elements[i] else {
                 continue;
             };
-            if rays[..i].iter().any(|(_, e)| e.first == ray.first) {
+            if elements[..i].contains(&elements[i]) {
                 continue; // that element's piece is done
             }
             any = true;
             // Every ray through the element must take the same path after it.
             if rays[i + 1..]
                 .iter()
-                .any(|(_, e)| e.first == ray.first && e.key != ray.key)
+                .zip(&elements[i + 1..])
+                .any(|((_, e), m)| *m == elements[i] && e.key != ray.key)
             {
                 band.beams.truncate(mark);
                 return None;
@@ -107,9 +182,8 @@ impl<I: Accelerator> Tracer<'_, I> {
             band.clip.clear();
             band.clip
                 .extend(o.element_vertices(element as usize).iter().map(|&v| {
-                    self.grid
-                        .grid_coordinates(o.positions()[v as usize])
-                        .as_dvec2()
+                    let p = self.carried_back(o.positions()[v as usize], &prefix, &back);
+                    self.grid.grid_coordinates(p).as_dvec2()
                 }));
             // An element reaching behind a point light has no polygon on the grid's plane.
             if !band.clip.iter().all(|c| c.is_finite())
@@ -127,8 +201,16 @@ impl<I: Accelerator> Tracer<'_, I> {
             let centroid = piece.iter().copied().sum::<glam::DVec2>() / piece.len() as f64;
             let c = centroid.as_vec2();
             band.rays += 1;
-            let (_, check) = self.corner(c.x, c.y, &mut band.arena);
-            if check.first != ray.first || check.key != ray.key {
+            let check = self.follow((c.x, c.y), band.seed, &mut band.arena);
+            let checked = if depth == 0 {
+                check.first
+            } else {
+                (check.path.1 as usize > depth).then(|| {
+                    let h = &band.arena[check.path.0 as usize + depth];
+                    (h.object, h.element)
+                })
+            };
+            if checked != elements[i] || check.key != ray.key {
                 band.beams.truncate(mark);
                 return None;
             }
@@ -168,10 +250,16 @@ impl<I: Accelerator> Tracer<'_, I> {
             while k + 1 < n {
                 let j = (k + step).min(n - 1);
                 let share = twice_area(&[piece[0], piece[k], piece[k + 1], piece[j]]).abs() / area;
+                let corners = [landed[0], landed[k], landed[k + 1], landed[j]];
+                // A footprint folded by the path (or a sliver turned by rounding) is no beam.
+                if !convex_polygon(&corners) {
+                    band.beams.truncate(mark);
+                    return None;
+                }
                 band.beams.push(Beam {
                     object: ray.object,
                     element: ray.element,
-                    corners: [landed[0], landed[k], landed[k + 1], landed[j]],
+                    corners,
                     power: power * share as f32,
                     direction: ray.direction,
                 });
@@ -200,6 +288,59 @@ impl<I: Accelerator> Tracer<'_, I> {
             }
         }
         Some(true)
+    }
+
+    /// The directions of travel after each hit of `path` of the ray from grid coordinates `q`,
+    /// as [`Tracer::carry`] finds them; `None` if a plane is parallel to it.
+    fn directions(&self, q: glam::DVec2, path: &[Hit]) -> Option<Vec<Vec3>> {
+        let (mut origin, mut direction) = self.grid.ray_at(q.x as f32, q.y as f32);
+        let mut media = Media::air();
+        let mut partial = 0;
+        let mut out = Vec::with_capacity(path.len());
+        for hit in path {
+            let e = &self.scene.objects()[hit.object.index()].elements()[hit.element as usize];
+            let n = e.normal();
+            let t = -(n.dot(origin) + e.offset()) / n.dot(direction);
+            if !t.is_finite() {
+                return None;
+            }
+            let position = origin + direction * t;
+            let o = &self.scene.objects()[hit.object.index()];
+            let at = Hit {
+                t,
+                position,
+                object: hit.object,
+                element: hit.element,
+            };
+            direction = redirect(
+                o,
+                at,
+                direction,
+                self.grid.wavelength(),
+                self.options,
+                &mut media,
+                self.code,
+                &mut partial,
+            )?;
+            out.push(direction);
+            origin = position;
+        }
+        Some(out)
+    }
+
+    /// `p` carried back along `path` (whose directions of travel after each hit are `back`):
+    /// from the plane of each hit to the one before, against the direction the beam travelled
+    /// between them, ending on the first hit's plane; `p` itself for an empty path. A point of
+    /// the grid's rays seen from there is where its ray starts.
+    fn carried_back(&self, p: Vec3, path: &[Hit], back: &[Vec3]) -> Vec3 {
+        let mut x = p;
+        for (hit, d) in path.iter().zip(back).rev() {
+            let e = &self.scene.objects()[hit.object.index()].elements()[hit.element as usize];
+            let n = e.normal();
+            let s = (n.dot(x) + e.offset()) / n.dot(*d);
+            x -= *d * s;
+        }
+        x
     }
 
     /// The ray from grid coordinates `q` carried along `path` (the refractive hits of a ray

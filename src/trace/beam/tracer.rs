@@ -201,7 +201,12 @@ impl<I: Accelerator> Tracer<'_, I> {
     /// Follows the grid's ray from grid coordinates `ab` through the one path loop, as
     /// [`trace_photons`](crate::trace::trace_photons) follows a photon, hashing the elements it
     /// meets; aimed at element `seed`, if given ([`FirstRay::seed`]).
-    fn follow(&self, ab: (f32, f32), seed: Option<(ObjectId, u32)>, arena: &mut Vec<Hit>) -> End {
+    pub(super) fn follow(
+        &self,
+        ab: (f32, f32),
+        seed: Option<(ObjectId, u32)>,
+        arena: &mut Vec<Hit>,
+    ) -> End {
         let start = arena.len() as u32;
         let (origin, direction) = self.grid.ray_at(ab.0, ab.1);
         let ray = Ray::new(origin, direction);
@@ -333,8 +338,13 @@ impl<I: Accelerator> Tracer<'_, I> {
             return;
         }
         // A beam from an element is cut at its element's edges already: what parts its rays
-        // is an element in front of it or a later one.
-        if !seeded && self.split_exactly(&t, fraction, band) {
+        // is an element in front of it (subdivided for) or a later one (split there).
+        let split = if seeded {
+            self.split_later(&t, fraction, band)
+        } else {
+            self.split_exactly(&t, fraction, band)
+        };
+        if split {
             return;
         }
         let deeper = if seeded {
@@ -384,10 +394,6 @@ impl<I: Accelerator> Tracer<'_, I> {
         ] {
             self.triangle(child, level + 1, quarter, band);
         }
-    }
-
-    pub(super) fn corner_at(&self, at: Vec2, arena: &mut Vec<Hit>) -> Corner {
-        self.corner(at.x, at.y, arena)
     }
 }
 
