@@ -1,6 +1,8 @@
-//! Beams: the flux between neighbouring rays of a light's grid, followed as one.
+//! Beams: the flux between neighbouring rays of a light, followed as one.
 //!
-//! Each cell of a light's [`EmissionGrid`] is bounded by four corner rays. Where the four take the
+//! A directional light's beams start from the elements it meets (`elements.rs`): each specular
+//! element's polygon as the light sees it, its rays aimed at it. Otherwise each cell of a
+//! light's [`EmissionGrid`] is a beam bounded by four corner rays. Where the four take the
 //! same path (meet the same elements in the same order and land on the same element of a
 //! receiver), the cell's flux lands on the quadrilateral their landing points span: for flat
 //! elements and a directional light every refraction maps the parallel beam affinely, so the
@@ -10,8 +12,8 @@
 //! is traced as photons.
 //!
 //! Here: the [`Beam`] and its validation, and [`trace_beams`]'s runs of grids; the beam tracer of
-//! one grid (corner rays, cells, subdivision) is in `tracer.rs`, the exact split of a triangle at
-//! its first elements in `split.rs`.
+//! one grid (corner rays, cells, subdivision) is in `tracer.rs`, the beams from the elements in
+//! `elements.rs`, the exact split of a triangle where its rays part at an element in `split.rs`.
 
 mod elements;
 mod split;
@@ -85,28 +87,41 @@ pub const MAX_SUBDIVISIONS: u32 = 8;
 /// Traces the flux of every light as beams: the beam counterpart of
 /// [`trace_photons`](super::trace_photons), for [`Estimator::Beams`](crate::bake::Estimator::Beams).
 ///
-/// [`TraceOptions::photons`] is the number of grid cells (shared between the lights as for
-/// photons); each cell's four corner rays are traced as photons are (Fresnel, the objects'
-/// transmittance and absorption, the media they are inside, total internal reflection,
-/// [`TraceOptions::normals`], up to [`TraceOptions::max_depth`] events; jitter does not apply). A cell whose corners take the same
-/// path onto one receiver element becomes one [`Beam`] over the quadrilateral they span, with the
-/// cell's power times the mean of the corners' transmittances. Otherwise the cell is cut along the
-/// diagonal that keeps more of it whole, and a triangle whose corners still part ways is split
+/// Every ray is traced as photons are (Fresnel, the objects' transmittance and absorption, the
+/// media they are inside, total internal reflection, [`TraceOptions::normals`], up to
+/// [`TraceOptions::max_depth`] events; jitter does not apply). A beam whose rays take the same
+/// path onto one receiver element lands on the polygon their landing points span, with its power
+/// times the mean of their transmittances.
+///
+/// A directional light's beams start from the elements ([`BeamStart::Elements`](super::BeamStart),
+/// the default): each specular element's polygon as the light sees it, cut to no more than a cell
+/// of the light's grid ([`TraceOptions::photons`] is the number of cells, shared between the
+/// lights as photons are), its rays aimed at the element, so the light is cut at the elements'
+/// edges exactly. Where another element shadows part of it, its rays there meet that element
+/// first and carry nothing (that element's own beam carries the light). Where its rays part ways
+/// at a later element (the far side of a glass ball), it is split exactly there with
+/// [`Normals::Flat`](super::Normals::Flat); with interpolated normals it is also cut where the
+/// smooth surface's warp bends it.
+///
+/// With [`BeamStart::Cells`](super::BeamStart), and for point and spot lights, each cell of the
+/// light's grid is a beam of its four corner rays. A cell whose corners part ways is cut along
+/// the diagonal that keeps more of it whole, and a triangle whose corners still part ways is split
 /// exactly where it can be: clipped, on the emission plane, by the elements its rays meet first,
 /// each piece carried along its element's path onto its exact footprint (with a few more rays to
-/// find elements no corner met, and one from each piece's centroid to check its path). Where it
-/// cannot (a corner's path diverging after its first element, an element in front shadowing
-/// another, a footprint over a receiver's edge), the triangle is split in four, up to
-/// [`TraceOptions::beam_subdivisions`] times; a triangle left at the limit sends one photon from
-/// its centroid with its share of the flux. Light that escapes, is absorbed, or reaches a
+/// find elements no corner met, and one from each piece's centroid to check its path).
+///
+/// Where neither applies (a path diverging after its first element from a cell, an element in
+/// front shadowing another, a footprint over a receiver's edge), the triangle is split in four,
+/// up to [`TraceOptions::beam_subdivisions`] times; a triangle left at the limit sends one photon
+/// from its centroid with its share of the flux. Light that escapes, is absorbed, or reaches a
 /// receiver directly is not stored, as for photons.
 ///
-/// For flat elements ([`Normals::Flat`](super::Normals::Flat)) a beam's footprint and power are
-/// exact: the irradiance it deposits is the exact irradiance, provided no element smaller than a
-/// cell lies between its corners. With interpolated normals the footprint is the polygon of the
-/// corners, exact as the cells shrink. Through an absorbing medium a beam carries the mean of its
-/// corners' powers: exact where its rays travel equal distances inside (parallel faces), and
-/// exact as the cells shrink otherwise.
+/// For flat elements a beam's footprint and power are exact: the irradiance it deposits is the
+/// exact irradiance, provided no element smaller than the beam lies between its rays. With
+/// interpolated normals the footprint is the polygon of the rays' landing points, exact as the
+/// beams shrink. Through an absorbing medium a beam carries the mean of its rays' powers: exact
+/// where its rays travel equal distances inside (parallel faces), and exact as the beams shrink
+/// otherwise.
 ///
 /// Deterministic: the same scene and options give the same bits at any thread count.
 ///
@@ -139,7 +154,7 @@ pub const MAX_SUBDIVISIONS: u32 = 8;
 /// # Errors
 /// As [`trace_photons`](super::trace_photons); [`Error::BeamBudget`] for a trace that would
 /// pass [`TraceOptions::MAX_BEAM_RAYS`] or [`TraceOptions::MAX_BEAM_OUTPUT`], checked cell by
-/// cell as it goes.
+/// cell (element by element) as it goes.
 pub fn trace_beams(scene: &Scene, options: &TraceOptions) -> Result<BeamTrace> {
     trace_beams_within(scene, options, Limits::default())
 }
