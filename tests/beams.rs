@@ -878,3 +878,147 @@ fn beams_through_a_glass_ball_split_at_its_far_side_converge_to_their_reference(
     );
     assert!(rms < 0.01, "relative RMS {rms} against the reference");
 }
+
+/// The power the beams and photons of `traced` landed on `object`.
+fn landed_on(traced: &caustics::trace::BeamTrace, object: ObjectId) -> f64 {
+    traced
+        .beams
+        .iter()
+        .filter(|b| b.object == object)
+        .map(|b| f64::from(b.power.x))
+        .sum::<f64>()
+        + traced
+            .photons
+            .iter()
+            .filter(|p| p.object == object)
+            .map(|p| f64::from(p.power.x))
+            .sum::<f64>()
+}
+
+#[test]
+fn a_beam_whose_corners_three_different_elements_shadow_is_not_thrown_away() {
+    // One water triangle, a small opaque block over each of its corners: the corners' rays are
+    // all shadowed, each by another block, and the light between them still lands.
+    let mut scene = Scene::new();
+    let corners = [
+        Vec3::new(-1.0, -1.0, 1.0),
+        Vec3::new(1.0, -1.0, 1.0),
+        Vec3::new(-1.0, 1.0, 1.0),
+    ];
+    scene.add_object(
+        caustics::scene::Object::new(corners, [[0u32, 1, 2]], Material::refractive(IOR).unwrap())
+            .unwrap(),
+    );
+    for c in corners {
+        let lo = Vec3::new(c.x - 0.02, c.y - 0.02, 1.4);
+        scene.add_object(common::cuboid(
+            lo,
+            lo + Vec3::splat(0.04),
+            Material::receiver(),
+        ));
+    }
+    let floor = scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-2.0),
+            Vec2::splat(2.0),
+            0.0,
+            Material::receiver(),
+        )
+        .unwrap(),
+    );
+    scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(E)).unwrap());
+    let beams = trace_beams(&scene, &TraceOptions::default().photons(3)).unwrap();
+    let photons = trace_photons(&scene, &TraceOptions::default().photons(400_000)).unwrap();
+    let (b, p) = (
+        landed_on(&beams, floor),
+        f64::from(photons.stats.stored_power.x),
+    );
+    assert!((b / p - 1.0).abs() < 0.01, "beams {b} against photons {p}");
+}
+
+#[test]
+fn a_shell_wound_inwards_keeps_its_lit_side() {
+    // One object of two boxes, the second wound inwards: each shell's own winding says which of
+    // its elements face the light.
+    let outward = common::cuboid(
+        Vec3::new(-1.0, -0.5, 1.0),
+        Vec3::new(-0.2, 0.5, 1.6),
+        Material::refractive(1.5).unwrap(),
+    );
+    let inward = common::cuboid(
+        Vec3::new(0.2, -0.5, 1.0),
+        Vec3::new(1.0, 0.5, 1.6),
+        Material::refractive(1.5).unwrap(),
+    );
+    let mut positions: Vec<Vec3> = outward.positions().to_vec();
+    positions.extend_from_slice(inward.positions());
+    let mut faces: Vec<Vec<u32>> = (0..outward.elements().len())
+        .map(|e| outward.element_vertices(e).to_vec())
+        .collect();
+    faces.extend((0..inward.elements().len()).map(|e| {
+        inward
+            .element_vertices(e)
+            .iter()
+            .rev()
+            .map(|&v| v + 8)
+            .collect::<Vec<u32>>()
+    }));
+    let mut scene = Scene::new();
+    scene.add_object(
+        caustics::scene::Object::new(positions, faces, Material::refractive(1.5).unwrap()).unwrap(),
+    );
+    let floor = scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-3.0),
+            Vec2::splat(3.0),
+            0.0,
+            Material::receiver(),
+        )
+        .unwrap(),
+    );
+    scene.add_light(DirectionalLight::new(Vec3::new(0.2, 0.1, -1.0), Vec3::splat(E)).unwrap());
+    let beams = trace_beams(&scene, &TraceOptions::default().photons(20_000)).unwrap();
+    let photons = trace_photons(&scene, &TraceOptions::default().photons(1_000_000)).unwrap();
+    let (b, p) = (
+        landed_on(&beams, floor),
+        f64::from(photons.stats.stored_power.x),
+    );
+    assert!((b / p - 1.0).abs() < 5e-4, "beams {b} against photons {p}");
+}
+
+#[test]
+fn smooth_beams_from_elements_cover_their_footprint_without_seams() {
+    // Still water as a height field with its (vertical) normals interpolated, light straight
+    // down: the beams tile the floor under it exactly, with no seam between neighbours.
+    let mut scene = Scene::new();
+    scene.add_object(
+        surfaces::height_field(
+            8,
+            8,
+            Vec2::splat(-1.0),
+            Vec2::splat(1.0),
+            |_, _| 1.0,
+            Material::refractive(IOR).unwrap(),
+        )
+        .unwrap(),
+    );
+    scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-2.0),
+            Vec2::splat(2.0),
+            0.0,
+            Material::receiver(),
+        )
+        .unwrap(),
+    );
+    scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(E)).unwrap());
+    let options = TraceOptions::default()
+        .photons(1_000)
+        .normals(Normals::Interpolated);
+    let traced = trace_beams(&scene, &options).unwrap();
+    let area: f64 = traced.beams.iter().map(|b| f64::from(b.area())).sum();
+    assert!(
+        (area / 4.0 - 1.0).abs() < 1e-4,
+        "the beams cover {area} of 4 m^2"
+    );
+}

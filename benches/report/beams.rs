@@ -209,7 +209,7 @@ pub fn measure(s: &Sizes, reps: usize) -> caustics::Result<BeamsRun> {
     row.against = "exact texel mean";
     run.rows.push(row);
     let exact_sum: f64 = exact.iter().sum();
-    for cells in [10_000, 100_000, 1_000_000] {
+    for cells in s.flux_cells.clone() {
         let (_, v) = job(
             &pool.scene,
             pool.floor,

@@ -107,6 +107,8 @@ pub struct Sizes {
     pub example_quads: u32,
     pub beam_spheres: Vec<u32>,
     pub sphere_texels: u32,
+    /// The cell counts at which the landed flux is compared with the exact answer's.
+    pub flux_cells: Vec<usize>,
 }
 
 impl Sizes {
@@ -135,6 +137,7 @@ impl Sizes {
             example_quads: 256,
             beam_spheres: vec![4, 6],
             sphere_texels: 256,
+            flux_cells: vec![10_000, 100_000, 1_000_000],
         }
     }
 
@@ -163,6 +166,7 @@ impl Sizes {
             example_quads: 64,
             beam_spheres: vec![3],
             sphere_texels: 64,
+            flux_cells: vec![10_000, 20_000],
         }
     }
 

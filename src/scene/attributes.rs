@@ -7,34 +7,64 @@ use super::object::{Object, exact_len};
 use crate::Rgb;
 use crate::error::{Error, Result, check_colour, check_finite3};
 
+/// A corner's edge shorter than this fraction of its vertex's mean edge length makes the vertex
+/// a sliver's, whose normal keeps the area weights.
+const SLIVER: f64 = 0.1;
+
+/// The cosine of the largest angle (30 degrees) between a border vertex's normal and its inside
+/// neighbour's across which the border normal is carried out: a larger one is a crease.
+const CREASE: f32 = 0.866;
+
 /// The vertex normals of an object's polygons (`indices`, split by `elements`): the estimate of
 /// the smooth surface they tessellate.
 ///
 /// At each vertex, the sum over the corners there of `(next - v) x (previous - v) / (|next - v|^2
 /// |previous - v|^2)` (Max's weights, "Weights for computing vertex normals from facet normals",
 /// 1999: exact where a vertex's neighbours lie on a sphere), normalised; where that sum vanishes
-/// or turns against the elements, the area-weighted mean of the elements' normals. Around a
+/// or turns against the elements, or where a corner's edge is a sliver (shorter than [`SLIVER`]
+/// of the vertex's mean edge), the area-weighted mean of the elements' normals. Around a
 /// vertex on the mesh's border the corners lie on one side only, so the estimate is that of a
 /// point half an edge inside: it is carried out to the vertex by linear extrapolation from the
 /// neighbour straight inside it, `2 n(v) - n(inside)` normalised (on a regular grid the
-/// one-sided second-order difference, so the border is as accurate as the interior). Zero for a
-/// vertex of no element.
+/// one-sided second-order difference, so the border is as accurate as the interior), unless the
+/// two normals are more than 30 degrees apart (a crease, [`CREASE`]). Zero for a vertex of no
+/// element.
 pub(super) fn vertex_normals(
     positions: &[Vec3],
     indices: &[u32],
     elements: &[super::Element],
 ) -> Vec<Vec3> {
-    let mut weighted = vec![glam::DVec3::ZERO; positions.len()];
-    let mut area = vec![Vec3::ZERO; positions.len()];
-    let corners_of = |e: &super::Element| &indices[e.corner_range()];
+    // Each vertex's mean edge length, against which a corner's edges are judged.
+    let mut edges = vec![(0.0f64, 0u32); positions.len()];
     for e in elements {
-        let corners = corners_of(e);
+        let c = &indices[e.corner_range()];
+        for k in 0..c.len() {
+            let (a, b) = (c[k] as usize, c[(k + 1) % c.len()] as usize);
+            let l = (positions[b] - positions[a]).as_dvec3().length();
+            for v in [a, b] {
+                edges[v].0 += l;
+                edges[v].1 += 1;
+            }
+        }
+    }
+    let mut weighted = vec![glam::DVec3::ZERO; positions.len()];
+    let mut sliver = vec![false; positions.len()];
+    let mut area = vec![Vec3::ZERO; positions.len()];
+    for e in elements {
+        let corners = &indices[e.corner_range()];
         let n = corners.len();
         for k in 0..n {
             let v = corners[k] as usize;
             let p = positions[v].as_dvec3();
             let next = positions[corners[(k + 1) % n] as usize].as_dvec3() - p;
             let previous = positions[corners[(k + n - 1) % n] as usize].as_dvec3() - p;
+            // Max's weights grow without bound on a short edge: a sliver would take the vertex
+            // over, so a vertex with one keeps the elements' area weights.
+            let mean = edges[v].0 / f64::from(edges[v].1.max(1));
+            let short = SLIVER * mean;
+            if next.length() < short || previous.length() < short {
+                sliver[v] = true;
+            }
             let scale = next.length_squared() * previous.length_squared();
             if scale > 0.0 {
                 weighted[v] += next.cross(previous) / scale;
@@ -45,9 +75,10 @@ pub(super) fn vertex_normals(
     let normals: Vec<Vec3> = weighted
         .iter()
         .zip(&area)
-        .map(|(w, a)| {
+        .zip(&sliver)
+        .map(|((w, a), &sliver)| {
             let max = w.normalize_or_zero().as_vec3();
-            if max.is_finite() && max != Vec3::ZERO && max.dot(*a) > 0.0 {
+            if !sliver && max.is_finite() && max != Vec3::ZERO && max.dot(*a) > 0.0 {
                 max
             } else {
                 normalize_robust(*a).unwrap_or(Vec3::ZERO)
@@ -128,6 +159,10 @@ fn at_the_border(
     let mut out = normals.clone();
     for (v, &(_, u)) in inside.iter().enumerate() {
         if u == u32::MAX {
+            continue;
+        }
+        // Across a crease the two normals are of different surfaces: nothing to carry.
+        if normals[v].dot(normals[u as usize]) < CREASE {
             continue;
         }
         let carried = (normals[v] * 2.0 - normals[u as usize]).normalize_or_zero();
@@ -316,5 +351,22 @@ mod tests {
         let o = Object::new(positions, fan, Material::receiver()).unwrap();
         let error = o.normals()[0].as_dvec3().cross(glam::DVec3::Z).length();
         assert!(error < 1e-5, "{error}");
+    }
+
+    #[test]
+    fn a_sliver_does_not_take_over_a_vertex_normal() {
+        // A flat fan of six triangles around the origin, one of them cut at a point 1 mm from
+        // the centre and 0.2 mm above the plane.
+        let mut positions = vec![Vec3::ZERO];
+        for k in 0..6 {
+            let a = k as f32 * std::f32::consts::FRAC_PI_3;
+            positions.push(Vec3::new(a.cos(), a.sin(), 0.0));
+        }
+        positions.push(Vec3::new(0.001, 0.0005, 0.0002));
+        let mut faces = vec![[0u32, 1, 7], [7, 1, 2], [0, 7, 2]];
+        faces.extend((1..6).map(|k| [0, 1 + k, 1 + (k + 1) % 6]));
+        let o = Object::new(positions, faces, Material::receiver()).unwrap();
+        let angle = o.normals()[0].angle_between(Vec3::Z).to_degrees();
+        assert!(angle < 1.0, "{angle} degrees");
     }
 }

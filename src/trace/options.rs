@@ -60,12 +60,15 @@ pub enum Normals {
 pub enum BeamStart {
     /// From the elements (the default): each specular element's polygon, as the light sees it,
     /// is a beam of its own, cut in four until no piece is larger than a cell of the light's grid
-    /// ([`TraceOptions::photons`] sets the cells' size). Its corner rays meet the element
-    /// exactly at its corners, so the light is cut at the elements' edges exactly, whatever the
+    /// ([`TraceOptions::photons`] sets the cells' size). Its rays are aimed at the element, a
+    /// hair inside its corners, so the light is cut at the elements' edges exactly, whatever the
     /// cell count, and the beam ends on the footprint the element refracts it onto. Where
-    /// another element shadows part of it, or its rays part ways later, it is split as a cell
-    /// is. Each element costs about three rays, so a scene of many more elements than cells
-    /// costs more rays than [`BeamStart::Cells`].
+    /// another element shadows part of it, or its rays part ways later, it is split or
+    /// subdivided as a cell is. An element in front of another that is smaller than the other's
+    /// beam and lies between its rays is not seen by that beam, so its light is counted by both:
+    /// keep the cells no larger than such elements. Each piece of at most a cell costs three rays
+    /// or more per pass (one pass per partial reflection followed), so a scene of many more
+    /// elements than cells costs more rays than [`BeamStart::Cells`].
     #[default]
     Elements,
     /// From the cells of the light's grid: each cell's four corner rays, the cell cut where they

@@ -300,7 +300,14 @@ fn walk<I: Accelerator, O: Observer>(
                 None => found,
                 Some(seed) => match seeded(scene, &ray, seed, found) {
                     Some(hit) => Some(hit),
-                    None => return (Fate::Elsewhere, partial),
+                    None => {
+                        // What shadows it is part of its path: rays shadowed by different
+                        // elements do not take the same path.
+                        if let Some(hit) = found {
+                            observer.hit(&hit);
+                        }
+                        return (Fate::Elsewhere, partial);
+                    }
                 },
             }
         } else {

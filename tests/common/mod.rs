@@ -1,5 +1,7 @@
 //! Scenes shared by the integration tests.
 
+#![allow(dead_code)]
+
 use std::collections::HashMap;
 
 use caustics::scene::{Material, Object};

@@ -22,9 +22,6 @@ use crate::trace::query::Accelerator;
 #[cfg(doc)]
 use crate::trace::BeamStart;
 
-/// Elements traced together: the grain of parallel work.
-const ELEMENTS_PER_WORK: usize = 256;
-
 /// How far a triangle's corner rays are moved in towards its centroid, as a fraction of the way:
 /// a ray exactly through an element's edge or corner meets whichever side the element test
 /// gives it at every later interface (the floor's edge under the water's edge, the far face of
@@ -33,85 +30,62 @@ const ELEMENTS_PER_WORK: usize = 256;
 /// whose map is affine.
 const INSET: f64 = 1e-3;
 
+/// A triangle of an element's polygon on the grid's plane, of at most [`COARSE`] cells: the
+/// grain of parallel work.
+struct Piece {
+    seed: (ObjectId, u32),
+    t: [DVec2; 3],
+}
+
+/// The largest piece, in cells, handed to a thread as one: a large element (a flat sheet of
+/// glass) is shared between threads in pieces of this size.
+const COARSE: f64 = 64.0;
+
+/// Pieces traced together.
+const PIECES_PER_WORK: usize = 64;
+
+/// Leaves (triangles of at most a cell) traced between two checks for cancellation.
+const CHECK_EVERY: usize = 64;
+
+/// What the leaves of a piece report to as they are traced.
+struct Report<'a> {
+    budget: &'a Budget,
+    progress: Option<&'a Progress>,
+    leaves: usize,
+}
+
 impl<I: Accelerator> Tracer<'_, I> {
     /// The beams and photons of the grid's light started from every specular element of the
-    /// scene, in the order of the objects and their elements, within `budget`. The progress
-    /// advances by the grid's cells in proportion to the elements done, in the pass of code 0.
+    /// scene, in the order of the objects and their elements, within `budget` (spent leaf by
+    /// leaf). The progress advances by the grid's cells in proportion to the pieces done, in the
+    /// pass of code 0.
     pub(super) fn beams_from_elements(
         &self,
         budget: &Budget,
         progress: Option<&Progress>,
     ) -> Result<Vec<Band>> {
-        let scene = self.scene;
-        let direction = self.grid.parallel_direction().unwrap_or(Vec3::ZERO);
-        let seeds: Vec<(ObjectId, u32)> = scene
-            .objects()
-            .iter()
-            .enumerate()
-            .filter(|(_, o)| o.material().is_specular())
-            .flat_map(|(i, o)| {
-                // A closed object's elements facing away from the light are behind its others.
-                let hidden = hidden_side(o);
-                (0..o.elements().len() as u32)
-                    .filter(move |&e| {
-                        hidden.is_none_or(|side| {
-                            side * o.elements()[e as usize].normal().dot(direction) <= 0.0
-                        })
-                    })
-                    .map(move |e| (ObjectId(i as u32), e))
-            })
-            .collect();
-        let (nu, nv) = self.grid.dims();
-        let (nu, nv) = (nu as f64, nv as f64);
-        let grid = [
-            DVec2::ZERO,
-            DVec2::new(nu, 0.0),
-            DVec2::new(nu, nv),
-            DVec2::new(0.0, nv),
-        ];
+        let pieces = self.pieces_of_elements();
         let cells = self.grid.len() as u64;
-        let count = seeds.len().max(1) as u64;
-        (0..seeds.len().div_ceil(ELEMENTS_PER_WORK))
+        let count = pieces.len().max(1) as u64;
+        (0..pieces.len().div_ceil(PIECES_PER_WORK))
             .into_par_iter()
             .map(|w| {
                 if let Some(p) = progress {
                     p.check()?;
                 }
-                let range = w * ELEMENTS_PER_WORK..((w + 1) * ELEMENTS_PER_WORK).min(seeds.len());
+                let range = w * PIECES_PER_WORK..((w + 1) * PIECES_PER_WORK).min(pieces.len());
                 let mut band = Band {
                     factor: Vec3::ONE,
                     ..Band::default()
                 };
-                let (mut polygon, mut piece, mut spare) = (Vec::new(), Vec::new(), Vec::new());
-                for &(object, element) in &seeds[range.clone()] {
-                    let (rays, made) = (band.rays, band.beams.len() + band.photons.len());
-                    band.seed = Some((object, element));
-                    let o = &scene.objects()[object.index()];
-                    polygon.clear();
-                    polygon.extend(o.element_vertices(element as usize).iter().map(|&v| {
-                        self.grid
-                            .grid_coordinates(o.positions()[v as usize])
-                            .as_dvec2()
-                    }));
-                    let triangles = if polygon.len() == 3 {
-                        vec![[0, 1, 2]]
-                    } else {
-                        triangulate(&polygon)
-                    };
-                    for [a, b, c] in triangles {
-                        // Every element of a target lies inside its grid, up to rounding.
-                        let triangle = [polygon[a], polygon[b], polygon[c]];
-                        if !clip_convex(&triangle, &grid, &mut piece, &mut spare) {
-                            continue;
-                        }
-                        for k in 1..piece.len().saturating_sub(1) {
-                            self.cut(&[piece[0], piece[k], piece[k + 1]], &mut band);
-                        }
-                    }
-                    budget.spend(
-                        band.rays - rays,
-                        band.beams.len() + band.photons.len() - made,
-                    )?;
+                let mut report = Report {
+                    budget,
+                    progress,
+                    leaves: 0,
+                };
+                for piece in &pieces[range.clone()] {
+                    band.seed = Some(piece.seed);
+                    self.cut(&piece.t, &mut band, &mut report)?;
                 }
                 if let Some(p) = progress.filter(|_| self.code == 0) {
                     p.advance(
@@ -123,66 +97,194 @@ impl<I: Accelerator> Tracer<'_, I> {
             .collect()
     }
 
-    /// Triangle `t` of an element's polygon on the grid's plane, cut in four until no piece is
-    /// larger than a cell, each piece traced with its rays moved in by [`INSET`]: a beam over its
-    /// footprint carried back out where its rays agree, split as a cell's triangle is otherwise
-    /// (its pieces spread over the moved-in triangle, with the whole triangle's flux).
-    fn cut(&self, t: &[DVec2; 3], band: &mut Band) {
+    /// Every specular element's polygon on the grid's plane (but a closed object's elements
+    /// facing away from the light), cut into triangles, clipped to the grid, cut in four until
+    /// no piece is larger than [`COARSE`] cells; in the order of the objects and their
+    /// elements.
+    fn pieces_of_elements(&self) -> Vec<Piece> {
+        let direction = self.grid.parallel_direction().unwrap_or(Vec3::ZERO);
+        let (nu, nv) = self.grid.dims();
+        let (nu, nv) = (nu as f64, nv as f64);
+        let grid = [
+            DVec2::ZERO,
+            DVec2::new(nu, 0.0),
+            DVec2::new(nu, nv),
+            DVec2::new(0.0, nv),
+        ];
+        let (mut polygon, mut piece, mut spare) = (Vec::new(), Vec::new(), Vec::new());
+        let mut out = Vec::new();
+        for (i, o) in self.scene.objects().iter().enumerate() {
+            if !o.material().is_specular() {
+                continue;
+            }
+            // A closed shell's elements facing away from the light are behind its others.
+            let hidden = hidden_sides(o);
+            for (e, hidden) in hidden.iter().enumerate() {
+                if let Some(side) = hidden
+                    && side * o.elements()[e].normal().dot(direction) > 0.0
+                {
+                    continue;
+                }
+                polygon.clear();
+                polygon.extend(o.element_vertices(e).iter().map(|&v| {
+                    self.grid
+                        .grid_coordinates(o.positions()[v as usize])
+                        .as_dvec2()
+                }));
+                if !polygon.iter().all(|c| c.is_finite()) {
+                    continue;
+                }
+                let triangles = if polygon.len() == 3 {
+                    vec![[0, 1, 2]]
+                } else {
+                    triangulate(&polygon)
+                };
+                let seed = (ObjectId(i as u32), e as u32);
+                for [a, b, c] in triangles {
+                    // Every element of a target lies inside its grid, up to rounding.
+                    let triangle = [polygon[a], polygon[b], polygon[c]];
+                    if !clip_convex(&triangle, &grid, &mut piece, &mut spare) {
+                        continue;
+                    }
+                    for k in 1..piece.len().saturating_sub(1) {
+                        quarter_until(&[piece[0], piece[k], piece[k + 1]], COARSE, &mut |t| {
+                            out.push(Piece { seed, t });
+                        });
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Piece `t` cut in four until no leaf is larger than a cell, each leaf traced with its rays
+    /// moved in by [`INSET`]: a beam over its footprint where its rays agree, split as a cell's
+    /// triangle is otherwise (with the whole leaf's flux). What lands on the receiver element
+    /// its first ray landed on is carried back out by the same fraction. The budget is spent leaf
+    /// by leaf.
+    fn cut(&self, t: &[DVec2; 3], band: &mut Band, report: &mut Report<'_>) -> Result<()> {
+        let mut leaves = Vec::new();
+        quarter_until(t, 1.0, &mut |leaf| leaves.push(leaf));
+        for leaf in leaves {
+            report.leaves += 1;
+            if report.leaves.is_multiple_of(CHECK_EVERY)
+                && let Some(p) = report.progress
+            {
+                p.check()?;
+            }
+            let (rays, beams, photons) = (band.rays, band.beams.len(), band.photons.len());
+            let arena = band.arena.len();
+            self.leaf(&leaf, band);
+            // Its rays' hits are not needed past it.
+            band.arena.truncate(arena);
+            report.budget.spend(
+                band.rays - rays,
+                band.beams.len() + band.photons.len() - beams - photons,
+            )?;
+        }
+        Ok(())
+    }
+
+    /// One leaf of at most a cell (see [`Tracer::cut`]).
+    fn leaf(&self, t: &[DVec2; 3], band: &mut Band) {
         let area = 0.5 * twice_area(t).abs();
         if !(area > 0.0) {
             return;
         }
-        if area > 1.0 {
-            let m = [
-                (t[0] + t[1]) * 0.5,
-                (t[1] + t[2]) * 0.5,
-                (t[2] + t[0]) * 0.5,
-            ];
-            for child in [
-                [t[0], m[0], m[2]],
-                [m[0], t[1], m[1]],
-                [m[2], m[1], t[2]],
-                [m[0], m[1], m[2]],
-            ] {
-                self.cut(&child, band);
-            }
-            return;
-        }
+        let (beams, photons) = (band.beams.len(), band.photons.len());
         let centroid = (t[0] + t[1] + t[2]) / 3.0;
         band.rays += 3;
         let corners =
             t.map(|q| self.corner_in((centroid + (q - centroid) * (1.0 - INSET)).as_vec2(), band));
         let e = corners.map(|(_, e)| e);
         // The smooth surface's map is not affine: its beams are cut where it bends instead.
-        if !same(&e) || self.options.normals == Normals::Interpolated {
+        if same(&e) && self.options.normals == Normals::Flat {
+            if e[0].stored {
+                let p = e.map(|e| e.position);
+                band.beams
+                    .push(beam(&e, [p[0], p[1], p[2], p[2]], area as f32, band.factor));
+            }
+        } else {
             self.triangle(corners, 0, area as f32, band);
-            return;
         }
         if !e[0].stored {
             return;
         }
-        let p = e.map(|e| e.position.as_dvec3());
-        let mean = (p[0] + p[1] + p[2]) / 3.0;
-        let out = p.map(|p| (mean + (p - mean) / (1.0 - INSET)).as_vec3());
-        band.beams.push(beam(
-            &e,
-            [out[0], out[1], out[2], out[2]],
-            area as f32,
-            band.factor,
-        ));
+        // Carried back out about the image of the centroid (the mean of the corners' images, for
+        // an affine map), on the receiver element the first corner landed on.
+        let mean = e.iter().map(|e| e.position.as_dvec3()).sum::<glam::DVec3>() / 3.0;
+        let out = |p: Vec3| (mean + (p.as_dvec3() - mean) / (1.0 - INSET)).as_vec3();
+        let on = |object: ObjectId, element: u32| object == e[0].object && element == e[0].element;
+        for b in &mut band.beams[beams..] {
+            if on(b.object, b.element) {
+                b.corners = b.corners.map(out);
+            }
+        }
+        for p in &mut band.photons[photons..] {
+            if on(p.object, p.element) {
+                p.position = out(p.position);
+            }
+        }
     }
 }
 
-/// For a closed object (every edge of its elements met once each way by another element), the
-/// sign `s` such that an element with `s (n . d) > 0` faces away from light travelling along `d`
-/// (`1` for outward normals, by the sign of its volume, `-1` for inward ones): a ray from outside
-/// meets one of its elements facing the light first. `None` for an open object, whose elements
-/// may be met from either side.
-fn hidden_side(object: &crate::scene::Object) -> Option<f32> {
-    let mut edges = Vec::with_capacity(object.elements().len() * 3);
-    let mut volume = 0.0f64;
+/// `t` cut in four (at its edges' middles) until no piece is larger than `largest`, each piece
+/// handed to `each` in order.
+fn quarter_until(t: &[DVec2; 3], largest: f64, each: &mut impl FnMut([DVec2; 3])) {
+    let area = 0.5 * twice_area(t).abs();
+    if !(area > largest) {
+        each(*t);
+        return;
+    }
+    let m = [
+        (t[0] + t[1]) * 0.5,
+        (t[1] + t[2]) * 0.5,
+        (t[2] + t[0]) * 0.5,
+    ];
+    for child in [
+        [t[0], m[0], m[2]],
+        [m[0], t[1], m[1]],
+        [m[2], m[1], t[2]],
+        [m[0], m[1], m[2]],
+    ] {
+        quarter_until(&child, largest, each);
+    }
+}
+
+/// For each element of `object`, if the shell of elements it belongs to (those joined to it by
+/// shared vertices) is closed (every edge met once each way by its elements), the sign `s` such
+/// that the element faces away from light travelling along `d` where `s (n . d) > 0` (`1` for a
+/// shell wound outwards, by the sign of its volume, `-1` for one wound inwards): a ray from
+/// outside meets one of the shell's elements facing the light first. `None` for an element of an
+/// open shell, which may be met from either side.
+fn hidden_sides(object: &crate::scene::Object) -> Vec<Option<f32>> {
+    let elements = object.elements().len();
     let p = object.positions();
-    for e in 0..object.elements().len() {
+    // The shells: vertices joined by the elements, by union-find.
+    let mut parent: Vec<u32> = (0..p.len() as u32).collect();
+    fn root(parent: &mut [u32], mut v: u32) -> u32 {
+        while parent[v as usize] != v {
+            let up = parent[parent[v as usize] as usize];
+            parent[v as usize] = up;
+            v = up;
+        }
+        v
+    }
+    for e in 0..elements {
+        let c = object.element_vertices(e);
+        for k in 1..c.len() {
+            let (a, b) = (root(&mut parent, c[0]), root(&mut parent, c[k]));
+            if a != b {
+                parent[a.max(b) as usize] = a.min(b);
+            }
+        }
+    }
+    let shell: Vec<u32> = (0..elements)
+        .map(|e| root(&mut parent, object.element_vertices(e)[0]))
+        .collect();
+    let mut edges = Vec::with_capacity(elements * 3);
+    let mut volume = vec![0.0f64; p.len()];
+    for e in 0..elements {
         let c = object.element_vertices(e);
         for k in 0..c.len() {
             edges.push((u64::from(c[k]) << 32) | u64::from(c[(k + 1) % c.len()]));
@@ -190,14 +292,25 @@ fn hidden_side(object: &crate::scene::Object) -> Option<f32> {
         let a = p[c[0] as usize].as_dvec3();
         for k in 1..c.len() - 1 {
             let (b, d) = (p[c[k] as usize].as_dvec3(), p[c[k + 1] as usize].as_dvec3());
-            volume += a.dot(b.cross(d));
+            volume[shell[e] as usize] += a.dot(b.cross(d));
         }
     }
-    edges.sort_unstable();
-    let unique = edges.windows(2).all(|w| w[0] != w[1]);
-    let closed = unique
-        && edges
-            .iter()
-            .all(|&k| edges.binary_search(&k.rotate_right(32)).is_ok());
-    (closed && volume != 0.0).then_some(if volume > 0.0 { 1.0 } else { -1.0 })
+    let mut sorted = edges;
+    sorted.sort_unstable();
+    let mut closed = vec![true; p.len()];
+    for (i, &k) in sorted.iter().enumerate() {
+        let once = sorted.get(i + 1) != Some(&k) && (i == 0 || sorted[i - 1] != k);
+        let reversed = sorted.binary_search(&k.rotate_right(32)).is_ok();
+        if !(once && reversed) {
+            let v = (k >> 32) as u32;
+            closed[root(&mut parent, v) as usize] = false;
+        }
+    }
+    shell
+        .iter()
+        .map(|&s| {
+            let v = volume[s as usize];
+            (closed[s as usize] && v != 0.0).then_some(if v > 0.0 { 1.0 } else { -1.0 })
+        })
+        .collect()
 }

@@ -63,10 +63,11 @@ impl Beam {
 #[derive(Clone, Debug, Default, PartialEq)]
 #[non_exhaustive]
 pub struct BeamTrace {
-    /// The beams, in emission order (cell by cell, row by row).
+    /// The beams, in the order they were made: element by element (beams from the elements),
+    /// or cell by cell, row by row.
     pub beams: Vec<Beam>,
     /// The photons of the parts of cells still parting ways at the subdivision limit, each
-    /// carrying its part's flux, in emission order.
+    /// carrying its part's flux, in the same order.
     pub photons: Vec<Photon>,
     /// Cells of the lights' grids.
     pub cells: usize,
@@ -117,7 +118,9 @@ pub const MAX_SUBDIVISIONS: u32 = 8;
 /// receiver directly is not stored, as for photons.
 ///
 /// For flat elements a beam's footprint and power are exact: the irradiance it deposits is the
-/// exact irradiance, provided no element smaller than the beam lies between its rays. With
+/// exact irradiance, provided no element smaller than the beam lies between its rays (in front
+/// of a beam from an element, such an element's light is counted by its own beam and by the one
+/// behind it; keep the cells no larger than such elements). With
 /// interpolated normals the footprint is the polygon of the rays' landing points, exact as the
 /// beams shrink. Through an absorbing medium a beam carries the mean of its rays' powers: exact
 /// where its rays travel equal distances inside (parallel faces), and exact as the beams shrink
