@@ -1022,3 +1022,20 @@ fn smooth_beams_from_elements_cover_their_footprint_without_seams() {
         "the beams cover {area} of 4 m^2"
     );
 }
+
+#[test]
+fn beams_over_the_floor_s_edge_keep_their_flux() {
+    // The light refracted by flat water leans past the floor's edge: the beams over that edge
+    // are split there, and what lands on the floor is baked in full.
+    let d = Vec3::new(0.5, 0.2, -1.0);
+    let (scene, _, floor) = flat(d);
+    let traced = trace_beams(&scene, &TraceOptions::default().photons(200_000)).unwrap();
+    let landed = landed_on(&traced, floor);
+    let map = PhotonMap::build_beams(traced).unwrap();
+    let options = BakeOptions::default()
+        .resolution(64, 64)
+        .estimator(Estimator::Beams);
+    let texture = bake_texture(&scene, floor, &map, &options).unwrap();
+    let energy = integral(&texture, 2.0) / landed;
+    assert!((energy - 1.0).abs() < 1e-5, "energy {energy}");
+}

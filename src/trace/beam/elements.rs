@@ -159,8 +159,8 @@ impl<I: Accelerator> Tracer<'_, I> {
 
     /// Piece `t` cut in four until no leaf is larger than a cell, each leaf traced with its rays
     /// moved in by [`INSET`]: a beam over its footprint where its rays agree, split as a cell's
-    /// triangle is otherwise (with the whole leaf's flux). What lands on the receiver element
-    /// its first ray landed on is carried back out by the same fraction. The budget is spent leaf
+    /// triangle is otherwise (with the whole leaf's flux). Where its three rays land on one
+    /// receiver element, what lands there is carried back out by the same fraction. The budget is spent leaf
     /// by leaf.
     fn cut(&self, t: &[DVec2; 3], band: &mut Band, report: &mut Report<'_>) -> Result<()> {
         let mut leaves = Vec::new();
@@ -207,11 +207,14 @@ impl<I: Accelerator> Tracer<'_, I> {
         } else {
             self.triangle(corners, 0, area as f32, band);
         }
-        if !e[0].stored {
+        // Carried back out about the image of the centroid (the mean of the corners' images, for
+        // an affine map), where every corner landed on one receiver element: what lands on it.
+        let on_one = e
+            .iter()
+            .all(|c| c.stored && c.object == e[0].object && c.element == e[0].element);
+        if !on_one {
             return;
         }
-        // Carried back out about the image of the centroid (the mean of the corners' images, for
-        // an affine map), on the receiver element the first corner landed on.
         let mean = e.iter().map(|e| e.position.as_dvec3()).sum::<glam::DVec3>() / 3.0;
         let out = |p: Vec3| (mean + (p.as_dvec3() - mean) / (1.0 - INSET)).as_vec3();
         let on = |object: ObjectId, element: u32| object == e[0].object && element == e[0].element;
