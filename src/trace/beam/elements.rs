@@ -10,7 +10,7 @@
 use glam::{DVec2, Vec3};
 use rayon::prelude::*;
 
-use super::tracer::{Tracer, beam, same};
+use super::tracer::{Corner, Tracer, beam, same};
 use super::{Band, Budget};
 use crate::error::Result;
 use crate::geometry::{clip_convex, triangulate, twice_area};
@@ -157,45 +157,72 @@ impl<I: Accelerator> Tracer<'_, I> {
         out
     }
 
-    /// Piece `t` cut in four until no leaf is larger than a cell, each leaf traced with its rays
-    /// moved in by [`INSET`]: a beam over its footprint where its rays agree, split as a cell's
-    /// triangle is otherwise (with the whole leaf's flux). Where its three rays land on one
-    /// receiver element, what lands there is carried back out by the same fraction. The budget is spent leaf
-    /// by leaf.
+    /// Piece `t` cut into a lattice of `n x n` leaves of at most a cell (`n` a power of two,
+    /// its edges cut in `n`), the lattice's rays traced once for the leaves that share them,
+    /// moved in towards the piece's centroid by [`INSET`]: each leaf a beam over its footprint
+    /// where its rays agree, split as a cell's triangle is otherwise (with the whole leaf's
+    /// flux). Where a leaf's three rays land on one receiver element, what lands there is carried
+    /// back out by the same fraction. The budget is spent leaf by leaf.
     fn cut(&self, t: &[DVec2; 3], band: &mut Band, report: &mut Report<'_>) -> Result<()> {
-        let mut leaves = Vec::new();
-        quarter_until(t, 1.0, &mut |leaf| leaves.push(leaf));
-        for leaf in leaves {
-            report.leaves += 1;
-            if report.leaves.is_multiple_of(CHECK_EVERY)
-                && let Some(p) = report.progress
-            {
-                p.check()?;
-            }
-            let (rays, beams, photons) = (band.rays, band.beams.len(), band.photons.len());
-            let arena = band.arena.len();
-            self.leaf(&leaf, band);
-            // Its rays' hits are not needed past it.
-            band.arena.truncate(arena);
-            report.budget.spend(
-                band.rays - rays,
-                band.beams.len() + band.photons.len() - beams - photons,
-            )?;
+        let area = 0.5 * twice_area(t).abs();
+        if !(area > 0.0) {
+            return Ok(());
         }
+        let mut n = 1usize;
+        while area / (n * n) as f64 > 1.0 {
+            n *= 2;
+        }
+        let centroid = (t[0] + t[1] + t[2]) / 3.0;
+        let arena = band.arena.len();
+        let rays = band.rays;
+        // The lattice's points row by row: row `j` holds `i = 0..=n - j`.
+        let row = |j: usize| j * (n + 1) - j * (j.max(1) - 1) / 2;
+        let index = |i: usize, j: usize| row(j) + i;
+        let mut lattice = Vec::with_capacity((n + 1) * (n + 2) / 2);
+        for j in 0..=n {
+            for i in 0..=n - j {
+                let (a, b) = (i as f64 / n as f64, j as f64 / n as f64);
+                let q = t[0] + (t[1] - t[0]) * a + (t[2] - t[0]) * b;
+                let q = centroid + (q - centroid) * (1.0 - INSET);
+                lattice.push(self.corner_in(q.as_vec2(), band));
+            }
+        }
+        band.rays += lattice.len();
+        report.budget.spend(band.rays - rays, 0)?;
+        let leaf_area = area / (n * n) as f64;
+        for j in 0..n {
+            for i in 0..n - j {
+                let up = [index(i, j), index(i + 1, j), index(i, j + 1)];
+                let down = [index(i + 1, j), index(i + 1, j + 1), index(i, j + 1)];
+                let count = if i + j + 1 < n { 2 } else { 1 };
+                for leaf in [up, down].into_iter().take(count) {
+                    report.leaves += 1;
+                    if report.leaves.is_multiple_of(CHECK_EVERY)
+                        && let Some(p) = report.progress
+                    {
+                        p.check()?;
+                    }
+                    let (rays, beams, photons) = (band.rays, band.beams.len(), band.photons.len());
+                    self.leaf(leaf.map(|k| lattice[k]), leaf_area, centroid, band);
+                    report.budget.spend(
+                        band.rays - rays,
+                        band.beams.len() + band.photons.len() - beams - photons,
+                    )?;
+                }
+            }
+        }
+        // The rays' hits are not needed past the piece.
+        band.arena.truncate(arena);
         Ok(())
     }
 
-    /// One leaf of at most a cell (see [`Tracer::cut`]).
-    fn leaf(&self, t: &[DVec2; 3], band: &mut Band) {
-        let area = 0.5 * twice_area(t).abs();
+    /// One leaf of at most a cell of `area`, its corner rays traced (see [`Tracer::cut`]),
+    /// moved in towards `centroid`.
+    fn leaf(&self, corners: [Corner; 3], area: f64, centroid: DVec2, band: &mut Band) {
         if !(area > 0.0) {
             return;
         }
         let (beams, photons) = (band.beams.len(), band.photons.len());
-        let centroid = (t[0] + t[1] + t[2]) / 3.0;
-        band.rays += 3;
-        let corners =
-            t.map(|q| self.corner_in((centroid + (q - centroid) * (1.0 - INSET)).as_vec2(), band));
         let e = corners.map(|(_, e)| e);
         // The smooth surface's map is not affine: its beams are cut where it bends instead.
         if same(&e) && self.options.normals == Normals::Flat {
@@ -207,16 +234,27 @@ impl<I: Accelerator> Tracer<'_, I> {
         } else {
             self.triangle(corners, 0, area as f32, band);
         }
-        // Carried back out about the image of the centroid (the mean of the corners' images, for
-        // an affine map), where every corner landed on one receiver element: what lands on it.
+        // Carried back out about the image of the centroid (by the leaf's map, affine for flat
+        // elements), where every corner landed on one receiver element: what lands on it.
         let on_one = e
             .iter()
             .all(|c| c.stored && c.object == e[0].object && c.element == e[0].element);
         if !on_one {
             return;
         }
-        let mean = e.iter().map(|e| e.position.as_dvec3()).sum::<glam::DVec3>() / 3.0;
-        let out = |p: Vec3| (mean + (p.as_dvec3() - mean) / (1.0 - INSET)).as_vec3();
+        let q = corners.map(|(q, _)| q.as_dvec2());
+        let whole = twice_area(&q);
+        if !(whole.abs() > 0.0) {
+            return;
+        }
+        let weight = |a: DVec2, b: DVec2| twice_area(&[centroid, a, b]) / whole;
+        let lambda = [weight(q[1], q[2]), weight(q[2], q[0]), weight(q[0], q[1])];
+        let image = e
+            .iter()
+            .zip(lambda)
+            .map(|(c, l)| c.position.as_dvec3() * l)
+            .sum::<glam::DVec3>();
+        let out = |p: Vec3| (image + (p.as_dvec3() - image) / (1.0 - INSET)).as_vec3();
         let on = |object: ObjectId, element: u32| object == e[0].object && element == e[0].element;
         for b in &mut band.beams[beams..] {
             if on(b.object, b.element) {
