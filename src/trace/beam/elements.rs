@@ -203,7 +203,7 @@ impl<I: Accelerator> Tracer<'_, I> {
                         p.check()?;
                     }
                     let (rays, beams, photons) = (band.rays, band.beams.len(), band.photons.len());
-                    self.leaf(leaf.map(|k| lattice[k]), leaf_area, centroid, band);
+                    self.leaf(leaf.map(|k| lattice[k]), leaf_area, centroid, n > 1, band);
                     report.budget.spend(
                         band.rays - rays,
                         band.beams.len() + band.photons.len() - beams - photons,
@@ -217,15 +217,23 @@ impl<I: Accelerator> Tracer<'_, I> {
     }
 
     /// One leaf of at most a cell of `area`, its corner rays traced (see [`Tracer::cut`]),
-    /// moved in towards `centroid`.
-    fn leaf(&self, corners: [Corner; 3], area: f64, centroid: DVec2, band: &mut Band) {
+    /// moved in towards `centroid`. A leaf of a `lattice` (an element larger than a cell) is as
+    /// fine as the cells ask: its smooth surface's warp is not tested.
+    fn leaf(
+        &self,
+        corners: [Corner; 3],
+        area: f64,
+        centroid: DVec2,
+        lattice: bool,
+        band: &mut Band,
+    ) {
         if !(area > 0.0) {
             return;
         }
         let (beams, photons) = (band.beams.len(), band.photons.len());
         let e = corners.map(|(_, e)| e);
-        // The smooth surface's map is not affine: its beams are cut where it bends instead.
-        if same(&e) && self.options.normals == Normals::Flat {
+        // The smooth surface's map is not affine: a beam of a whole element is cut where it bends.
+        if same(&e) && (lattice || self.options.normals == Normals::Flat) {
             if e[0].stored {
                 let p = e.map(|e| e.position);
                 band.beams
