@@ -115,6 +115,14 @@ impl Element {
         self.offset
     }
 
+    /// Where the ray from `origin` along `direction` crosses the element's plane: its parameter
+    /// and the point, or `None` if it runs along the plane.
+    #[inline]
+    pub(crate) fn plane_crossing(&self, origin: Vec3, direction: Vec3) -> Option<(f32, Vec3)> {
+        let t = -(self.normal.dot(origin) + self.offset) / self.normal.dot(direction);
+        t.is_finite().then(|| (t, origin + direction * t))
+    }
+
     /// The axis (0 = x, 1 = y, 2 = z) along which the normal's component is largest in magnitude:
     /// the element is projected along it for the crossing-count test, losing the least area.
     #[inline]

@@ -42,6 +42,7 @@ mod options;
 mod packed;
 mod path;
 mod query;
+mod seed;
 #[cfg(feature = "serde")]
 mod serial;
 mod stats;

@@ -97,44 +97,6 @@ pub(crate) struct FirstRay {
     pub(crate) seed: Option<(crate::scene::ObjectId, u32)>,
 }
 
-/// How much nearer than the seed element's plane (a fraction of the ray's distance to it)
-/// another element must be hit for it to shadow the seed: elements sharing the seed's edges are
-/// crossed at the same distance, within rounding.
-const SHADOWING: f32 = 1e-5;
-
-/// The first hit of a ray aimed at element `seed` ([`FirstRay::seed`]), given the closest hit
-/// the structures `found`: the seed where nothing is hit in front of its plane, `None` where
-/// another element shadows it (or the ray runs along the seed's plane).
-#[inline]
-fn seeded(
-    scene: &Scene,
-    ray: &Ray,
-    (object, element): (crate::scene::ObjectId, u32),
-    found: Option<Hit>,
-) -> Option<Hit> {
-    if let Some(hit) = found
-        && hit.object == object
-        && hit.element == element
-    {
-        return Some(hit);
-    }
-    let e = &scene.objects()[object.index()].elements()[element as usize];
-    let n = e.normal();
-    let t = -(n.dot(ray.origin) + e.offset()) / n.dot(ray.direction);
-    if !(t.is_finite() && t > 0.0) {
-        return None;
-    }
-    if found.is_some_and(|hit| hit.t < t * (1.0 - SHADOWING)) {
-        return None;
-    }
-    Some(Hit {
-        t,
-        position: ray.origin + ray.direction * t,
-        object,
-        element,
-    })
-}
-
 /// What a path's caller sees of it besides its fate.
 pub(crate) trait Observer {
     /// Every hit found, before its material is looked at.
@@ -298,7 +260,7 @@ fn walk<I: Accelerator, O: Observer>(
             };
             match first.seed {
                 None => found,
-                Some(seed) => match seeded(scene, &ray, seed, found) {
+                Some(seed) => match super::seed::seeded(scene, &ray, seed, found) {
                     Some(hit) => Some(hit),
                     None => {
                         // What shadows it is part of its path: rays shadowed by different

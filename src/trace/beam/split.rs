@@ -293,38 +293,8 @@ impl<I: Accelerator> Tracer<'_, I> {
     /// The directions of travel after each hit of `path` of the ray from grid coordinates `q`,
     /// as [`Tracer::carry`] finds them; `None` if a plane is parallel to it.
     fn directions(&self, q: glam::DVec2, path: &[Hit]) -> Option<Vec<Vec3>> {
-        let (mut origin, mut direction) = self.grid.ray_at(q.x as f32, q.y as f32);
-        let mut media = Media::air();
-        let mut partial = 0;
         let mut out = Vec::with_capacity(path.len());
-        for hit in path {
-            let e = &self.scene.objects()[hit.object.index()].elements()[hit.element as usize];
-            let n = e.normal();
-            let t = -(n.dot(origin) + e.offset()) / n.dot(direction);
-            if !t.is_finite() {
-                return None;
-            }
-            let position = origin + direction * t;
-            let o = &self.scene.objects()[hit.object.index()];
-            let at = Hit {
-                t,
-                position,
-                object: hit.object,
-                element: hit.element,
-            };
-            direction = redirect(
-                o,
-                at,
-                direction,
-                self.grid.wavelength(),
-                self.options,
-                &mut media,
-                self.code,
-                &mut partial,
-            )?;
-            out.push(direction);
-            origin = position;
-        }
+        self.follow_planes(q, path, |d| out.push(d))?;
         Some(out)
     }
 
@@ -349,19 +319,29 @@ impl<I: Accelerator> Tracer<'_, I> {
     /// media it is inside kept as the loop keeps them); its power is the ray's near it, not
     /// computed here.
     fn carry(&self, q: glam::DVec2, path: &[Hit], object: ObjectId, element: u32) -> Option<Vec3> {
+        let (origin, direction) = self.follow_planes(q, path, |_| {})?;
+        let e = &self.scene.objects()[object.index()].elements()[element as usize];
+        let (_, landed) = e.plane_crossing(origin, direction)?;
+        Some(on_axis_plane(landed, e))
+    }
+
+    /// The ray from grid coordinates `q` redirected at the plane of each hit of `path` in turn,
+    /// as the path loop redirects it (the media it is inside kept as the loop keeps them), each
+    /// new direction handed to `each`: where it leaves the last plane and its direction then, or
+    /// `None` if a plane is parallel to it.
+    fn follow_planes(
+        &self,
+        q: glam::DVec2,
+        path: &[Hit],
+        mut each: impl FnMut(Vec3),
+    ) -> Option<(Vec3, Vec3)> {
         let (mut origin, mut direction) = self.grid.ray_at(q.x as f32, q.y as f32);
         let mut media = Media::air();
         let mut partial = 0;
-        let plane_hit = |origin: Vec3, direction: Vec3, object: ObjectId, element: u32| {
-            let e = &self.scene.objects()[object.index()].elements()[element as usize];
-            let n = e.normal();
-            let denominator = n.dot(direction);
-            let t = -(n.dot(origin) + e.offset()) / denominator;
-            (t.is_finite()).then(|| (t, origin + direction * t))
-        };
         for hit in path {
-            let (t, position) = plane_hit(origin, direction, hit.object, hit.element)?;
             let o = &self.scene.objects()[hit.object.index()];
+            let (t, position) =
+                o.elements()[hit.element as usize].plane_crossing(origin, direction)?;
             let at = Hit {
                 t,
                 position,
@@ -378,11 +358,10 @@ impl<I: Accelerator> Tracer<'_, I> {
                 self.code,
                 &mut partial,
             )?;
+            each(direction);
             origin = position;
         }
-        let (_, landed) = plane_hit(origin, direction, object, element)?;
-        let e = &self.scene.objects()[object.index()].elements()[element as usize];
-        Some(on_axis_plane(landed, e))
+        Some((origin, direction))
     }
 }
 
