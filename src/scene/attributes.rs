@@ -34,21 +34,10 @@ pub(super) fn vertex_normals(
     indices: &[u32],
     elements: &[super::Element],
 ) -> Vec<Vec3> {
-    // Each vertex's mean edge length, against which a corner's edges are judged.
-    let mut edges = vec![(0.0f64, 0u32); positions.len()];
-    for e in elements {
-        let c = &indices[e.corner_range()];
-        for k in 0..c.len() {
-            let (a, b) = (c[k] as usize, c[(k + 1) % c.len()] as usize);
-            let l = (positions[b] - positions[a]).as_dvec3().length();
-            for v in [a, b] {
-                edges[v].0 += l;
-                edges[v].1 += 1;
-            }
-        }
-    }
+    // Each pass holds only what it needs, and each buffer is dropped once read: a large mesh's
+    // normals cost a few bytes per vertex beside the object rather than several times its own.
+    let sliver = slivers(positions, indices, elements);
     let mut weighted = vec![glam::DVec3::ZERO; positions.len()];
-    let mut sliver = vec![false; positions.len()];
     let mut area = vec![Vec3::ZERO; positions.len()];
     for e in elements {
         let corners = &indices[e.corner_range()];
@@ -58,13 +47,6 @@ pub(super) fn vertex_normals(
             let p = positions[v].as_dvec3();
             let next = positions[corners[(k + 1) % n] as usize].as_dvec3() - p;
             let previous = positions[corners[(k + n - 1) % n] as usize].as_dvec3() - p;
-            // Max's weights grow without bound on a short edge: a sliver would take the vertex
-            // over, so a vertex with one keeps the elements' area weights.
-            let mean = edges[v].0 / f64::from(edges[v].1.max(1));
-            let short = SLIVER * mean;
-            if next.length() < short || previous.length() < short {
-                sliver[v] = true;
-            }
             let scale = next.length_squared() * previous.length_squared();
             if scale > 0.0 {
                 weighted[v] += next.cross(previous) / scale;
@@ -85,7 +67,93 @@ pub(super) fn vertex_normals(
             }
         })
         .collect();
+    drop((weighted, area, sliver));
     at_the_border(positions, indices, elements, normals)
+}
+
+/// Which vertices have a corner whose edge is a sliver: shorter than [`SLIVER`] of the vertex's
+/// mean edge length. Max's weights grow without bound on a short edge, so such a vertex keeps
+/// the elements' area weights.
+fn slivers(positions: &[Vec3], indices: &[u32], elements: &[super::Element]) -> Vec<bool> {
+    // Each vertex's mean edge length, against which a corner's edges are judged.
+    let mut edges = vec![(0.0f64, 0u32); positions.len()];
+    for e in elements {
+        let c = &indices[e.corner_range()];
+        for k in 0..c.len() {
+            let (a, b) = (c[k] as usize, c[(k + 1) % c.len()] as usize);
+            let l = (positions[b] - positions[a]).as_dvec3().length();
+            for v in [a, b] {
+                edges[v].0 += l;
+                edges[v].1 += 1;
+            }
+        }
+    }
+    let mut sliver = vec![false; positions.len()];
+    for e in elements {
+        let corners = &indices[e.corner_range()];
+        let n = corners.len();
+        for k in 0..n {
+            let v = corners[k] as usize;
+            let p = positions[v].as_dvec3();
+            let next = positions[corners[(k + 1) % n] as usize].as_dvec3() - p;
+            let previous = positions[corners[(k + n - 1) % n] as usize].as_dvec3() - p;
+            let mean = edges[v].0 / f64::from(edges[v].1.max(1));
+            let short = SLIVER * mean;
+            if next.length() < short || previous.length() < short {
+                sliver[v] = true;
+            }
+        }
+    }
+    sliver
+}
+
+/// The edges of `indices` (split by `elements`) that belong to one element only: each edge's
+/// occurrences listed under its lower vertex (`start` indexes `other`, the upper ends, sorted
+/// per vertex), four bytes an occurrence.
+struct Edges {
+    start: Vec<u32>,
+    other: Vec<u32>,
+}
+
+impl Edges {
+    fn new(vertices: usize, indices: &[u32], elements: &[super::Element]) -> Self {
+        let each = |f: &mut dyn FnMut(u32, u32)| {
+            for e in elements {
+                let c = &indices[e.corner_range()];
+                for k in 0..c.len() {
+                    let (a, b) = (c[k], c[(k + 1) % c.len()]);
+                    if a != b {
+                        f(a.min(b), a.max(b));
+                    }
+                }
+            }
+        };
+        // Counts, summed so that `start[v]` ends vertex `v`'s list; filling moves it to the start.
+        let mut start = vec![0u32; vertices + 1];
+        each(&mut |lo, _| start[lo as usize] += 1);
+        let mut total = 0u32;
+        for s in &mut start {
+            total += *s;
+            *s = total;
+        }
+        let mut other = vec![0u32; total as usize];
+        each(&mut |lo, hi| {
+            start[lo as usize] -= 1;
+            other[start[lo as usize] as usize] = hi;
+        });
+        for v in 0..vertices {
+            other[start[v] as usize..start[v + 1] as usize].sort_unstable();
+        }
+        Self { start, other }
+    }
+
+    /// Whether the edge `a`-`b` (`a != b`, an edge of the mesh) belongs to one element only.
+    fn single(&self, a: u32, b: u32) -> bool {
+        let (lo, hi) = (a.min(b) as usize, a.max(b));
+        let list = &self.other[self.start[lo] as usize..self.start[lo + 1] as usize];
+        let i = list.partition_point(|&u| u < hi);
+        list.get(i + 1) != Some(&hi)
+    }
 }
 
 /// `normals` with each border vertex's carried out to it (see [`vertex_normals`]): the border is
@@ -96,22 +164,9 @@ fn at_the_border(
     positions: &[Vec3],
     indices: &[u32],
     elements: &[super::Element],
-    normals: Vec<Vec3>,
+    mut normals: Vec<Vec3>,
 ) -> Vec<Vec3> {
-    use rayon::prelude::*;
-    let key = |a: u32, b: u32| (u64::from(a.min(b)) << 32) | u64::from(a.max(b));
-    let mut edges: Vec<u64> = Vec::with_capacity(indices.len());
-    for e in elements {
-        let c = &indices[e.corner_range()];
-        for k in 0..c.len() {
-            edges.push(key(c[k], c[(k + 1) % c.len()]));
-        }
-    }
-    edges.par_sort_unstable();
-    let single = |k: u64| {
-        let i = edges.partition_point(|&e| e < k);
-        edges.get(i + 1) != Some(&k)
-    };
+    let edges = Edges::new(positions.len(), indices, elements);
     // Each border vertex's direction along the border (its border edges, as their polygons run).
     let mut along = vec![Vec3::ZERO; positions.len()];
     let mut any = false;
@@ -119,7 +174,7 @@ fn at_the_border(
         let c = &indices[e.corner_range()];
         for k in 0..c.len() {
             let (a, b) = (c[k], c[(k + 1) % c.len()]);
-            if a != b && single(key(a, b)) {
+            if a != b && edges.single(a, b) {
                 let d = positions[b as usize] - positions[a as usize];
                 along[a as usize] += d;
                 along[b as usize] += d;
@@ -127,6 +182,7 @@ fn at_the_border(
             }
         }
     }
+    drop(edges);
     if !any {
         return normals;
     }
@@ -156,21 +212,39 @@ fn at_the_border(
             }
         }
     }
-    let mut out = normals.clone();
+    drop(along);
+    // Changed in place: only border vertices change, and each reads its own normal and that of
+    // a neighbour off the border, which never changes.
     for (v, &(_, u)) in inside.iter().enumerate() {
         if u == u32::MAX {
             continue;
         }
+        let (own, their) = (normals[v], normals[u as usize]);
         // Across a crease the two normals are of different surfaces: nothing to carry.
-        if normals[v].dot(normals[u as usize]) < CREASE {
+        if own.dot(their) < CREASE {
             continue;
         }
-        let carried = (normals[v] * 2.0 - normals[u as usize]).normalize_or_zero();
-        if carried.is_finite() && carried.dot(normals[v]) > 0.0 {
-            out[v] = carried;
+        let carried = (own * 2.0 - their).normalize_or_zero();
+        if carried.is_finite() && carried.dot(own) > 0.0 {
+            normals[v] = carried;
         }
     }
-    out
+    normals
+}
+
+/// `normals` checked (finite, then non-zero) and scaled to unit length in place.
+fn unit_normals(mut normals: Vec<Vec3>) -> Result<Vec<Vec3>> {
+    for (index, n) in normals.iter().enumerate() {
+        check_finite3(*n, || Error::NonFiniteVertex {
+            what: "normal",
+            index,
+            value: n.to_array(),
+        })?;
+    }
+    for (index, n) in normals.iter_mut().enumerate() {
+        *n = normalize_robust(*n).ok_or(Error::ZeroNormal { index })?;
+    }
+    Ok(normals)
 }
 
 impl Object {
@@ -185,25 +259,10 @@ impl Object {
     ) -> Result<Self> {
         let normals = self
             .collect_attribute("normals", normals)
-            .and_then(|n| self.unit_normals(&n))
+            .and_then(unit_normals)
             .map_err(|e| self.error(e))?;
         self.normals = normals;
         Ok(self)
-    }
-
-    fn unit_normals(&self, normals: &[Vec3]) -> Result<Vec<Vec3>> {
-        for (index, n) in normals.iter().enumerate() {
-            check_finite3(*n, || Error::NonFiniteVertex {
-                what: "normal",
-                index,
-                value: n.to_array(),
-            })?;
-        }
-        normals
-            .iter()
-            .enumerate()
-            .map(|(index, n)| normalize_robust(*n).ok_or(Error::ZeroNormal { index }))
-            .collect()
     }
 
     /// Replaces the vertex colours (linear RGB, one per vertex). They are carried for renderers

@@ -19,14 +19,18 @@ pub const PLANARITY_TOLERANCE: f32 = 1e-3;
 pub struct Element {
     /// First corner in the object's index and projected-corner lists.
     pub(crate) start: u32,
-    /// Number of corners.
-    pub(crate) len: u32,
+    /// Number of corners (below 2^30, as `Object::MAX_CORNERS` is), and the dominant axis in
+    /// the top two bits: an element is 32 bytes, and a large mesh holds millions.
+    shape: u32,
     normal: Vec3,
     offset: f32,
-    axis: u8,
     area: f32,
-    ior: Option<f32>,
+    /// The element's own index of refraction, or 0 for none (a set index is positive).
+    ior: f32,
 }
+
+/// The bits of [`Element::shape`] that count the corners.
+const LEN_BITS: u32 = 30;
 
 impl Element {
     /// Builds the element over `corners` (positions already looked up), validating it.
@@ -90,14 +94,22 @@ impl Element {
                 limit: PLANARITY_TOLERANCE,
             });
         }
+        // Callers keep an object's corners within `Object::MAX_CORNERS`, far below 2^30.
+        let len = u32::try_from(corners.len())
+            .ok()
+            .filter(|&n| n < 1 << LEN_BITS)
+            .ok_or(Error::ObjectTooLarge {
+                what: "element corners",
+                count: corners.len(),
+                max: (1 << LEN_BITS) - 1,
+            })?;
         Ok(Self {
             start,
-            len: corners.len() as u32,
+            shape: len | u32::from(dominant_axis(normal)) << LEN_BITS,
             normal,
             offset,
-            axis: dominant_axis(normal),
             area: 0.5 * twice_area,
-            ior: None,
+            ior: 0.0,
         })
     }
 
@@ -128,7 +140,7 @@ impl Element {
     #[inline]
     #[must_use]
     pub fn dominant_axis(&self) -> usize {
-        usize::from(self.axis)
+        (self.shape >> LEN_BITS) as usize
     }
 
     /// The polygon's area.
@@ -143,24 +155,27 @@ impl Element {
     #[must_use]
     #[allow(clippy::len_without_is_empty)] // an element always has at least three corners
     pub fn len(&self) -> usize {
-        self.len as usize
+        (self.shape & ((1 << LEN_BITS) - 1)) as usize
     }
 
     /// The element's own index of refraction, overriding its object's, if one was set.
     #[inline]
     #[must_use]
     pub fn ior_override(&self) -> Option<f32> {
-        self.ior
+        (self.ior > 0.0).then_some(self.ior)
     }
 
+    /// Sets the element's own index of refraction (positive, as `check_ior` makes it), or
+    /// clears it.
     pub(crate) fn set_ior(&mut self, ior: Option<f32>) {
-        self.ior = ior;
+        debug_assert!(ior.is_none_or(|i| i > 0.0));
+        self.ior = ior.unwrap_or(0.0);
     }
 
     /// The range of this element's corners in its object's corner lists.
     #[inline]
     pub(crate) fn corner_range(&self) -> std::ops::Range<usize> {
-        self.start as usize..(self.start + self.len) as usize
+        self.start as usize..self.start as usize + self.len()
     }
 }
 

@@ -67,27 +67,32 @@ pub fn height_field(
 ) -> Result<Object> {
     let min: Vec2 = min.into();
     let max: Vec2 = max.into();
-    let mut rest = Vec::new();
     let object = grid(
         nx,
         ny,
         min,
         max,
-        |p| {
-            rest.push(p);
-            Vec3::new(p.x, p.y, height(p.x, p.y))
-        },
+        |p| Vec3::new(p.x, p.y, height(p.x, p.y)),
         material,
     )?;
-    with_height_normals(object, &rest, (nx, ny), (min, max), height, |n| n)
+    with_height_normals(
+        object,
+        Vec3::truncate,
+        (nx, ny),
+        (min, max),
+        height,
+        |n| n,
+    )
 }
 
-/// `object`, a grid of `nx x ny` cells over `[min, max]` whose vertices' rest points are `rest`,
-/// with the normals of the height field `z = height(x, y)` at them (see [`height_field`]), each
-/// turned by `turn`; a vertex keeps its own where they are not finite.
+/// `object`, a grid of `nx x ny` cells over `[min, max]` whose vertices' rest points are `rest`
+/// of their positions (exactly: the grid's points are read back from the vertices rather than
+/// held in a list of their own), with the normals of the height field `z = height(x, y)` at
+/// them (see [`height_field`]), each turned by `turn`; a vertex keeps its own where they are
+/// not finite.
 pub(crate) fn with_height_normals(
     object: Object,
-    rest: &[Vec2],
+    rest: impl Fn(Vec3) -> Vec2,
     (nx, ny): (u32, u32),
     (min, max): (Vec2, Vec2),
     height: impl Fn(f32, f32) -> f32,
@@ -116,10 +121,12 @@ pub(crate) fn with_height_normals(
         }
         derivative as f32
     };
-    let normals: Vec<Vec3> = rest
+    let normals: Vec<Vec3> = object
+        .positions()
         .iter()
         .zip(object.normals())
-        .map(|(&p, &mesh)| {
+        .map(|(&position, &mesh)| {
+            let p = rest(position);
             let dx = slope(p, Vec2::X, p.x, min.x, max.x, step.x);
             let dy = slope(p, Vec2::Y, p.y, min.y, max.y, step.y);
             let n = Vec3::new(-dx, -dy, 1.0).normalize();

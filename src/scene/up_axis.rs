@@ -136,22 +136,20 @@ impl UpAxis {
             Self::Z => surfaces::height_field(nx, ny, min, max, height, material),
             Self::Y => {
                 let (min, max) = (min.into(), max.into());
-                let mut rest = Vec::new();
                 let object = self.grid(
                     nx,
                     ny,
                     min,
                     max,
-                    |g| {
-                        rest.push(Vec2::new(g.x, -g.y));
-                        Vec3::new(g.x, height(g.x, g.y), g.y)
-                    },
+                    |g| Vec3::new(g.x, height(g.x, g.y), g.y),
                     material,
                 )?;
                 let (lo, hi) = self.z_up_extents(min, max);
                 surfaces::with_height_normals(
                     object,
-                    &rest,
+                    // The rest point of a vertex `(x, height, z)`: `(x, -z)`, as the grid
+                    // placed it.
+                    |p| Vec2::new(p.x, -p.z),
                     (nx, ny),
                     (lo, hi),
                     |x, y| height(x, -y),
