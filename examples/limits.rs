@@ -2,10 +2,14 @@
 //! docs/RELIABILITY.md.
 //!
 //! Each case runs in a child process of its own (this program, started again with `--run CASE`),
-//! which reads its peak resident set (`VmHWM` of `/proc/self/status`, Linux) once the entry point
-//! returns; the table gives it against the crate's documented bound. Inputs are at the crate's
-//! caps (`--scale` shrinks them, for a quick check), the other inputs of a case small: where
-//! several caps are reached at once, the peaks add.
+//! so that no case's memory masks another's; the child reads its peak resident set (`VmHWM` of
+//! `/proc/self/status`, Linux) once the entry point returns. The table gives it beside the case's
+//! bound, marked `**over**` past it (CI fails on that, and on `**failed**`). A bound is a fixed
+//! base (the process, the small inputs) plus bytes per unit of the inputs that grow (vertices,
+//! elements, photons, cells, texels) times their count, so it scales with `--scale`; at the caps
+//! every bound is within the crate's 8 GiB (`BOUND`). Inputs are at the crate's caps (`--scale`
+//! shrinks them, for a quick check), the other inputs of a case small: where several caps are
+//! reached at once, the peaks add.
 //!
 //! ```text
 //! cargo run --release --example limits              # every case at the caps (several minutes)
@@ -29,6 +33,35 @@ const USAGE: &str = "usage: limits [--small] [--scale F] [--case NAME]
 
 /// The bound the caps keep every entry point under: 8 GiB.
 const BOUND: u64 = 8 << 30;
+
+/// A mebibyte.
+const MIB: f64 = 1048576.0;
+
+/// Each case's bound: a base (the process, the inputs that stay small) and bytes per unit of
+/// each input that grows with the caps, a margin over the peaks measured at the caps and at
+/// `--small` (docs/RELIABILITY.md). At the caps each is within [`BOUND`].
+mod bounds {
+    use super::MIB;
+
+    /// The grid, per vertex: its object (a position and a normal, two triangles of three
+    /// indices, three projected corners and an element each: 160 bytes) and its normals'
+    /// transient buffers.
+    pub const GRID: (f64, f64) = (16.0 * MIB, 208.0);
+    /// The trace, per scene element (the object and the structures that find hits) and per
+    /// photon emitted (a stored photon of 44 bytes, and the result's growth by a sixteenth).
+    pub const TRACE: (f64, f64, f64) = (16.0 * MIB, 540.0, 50.0);
+    /// The beam trace, per beam or photon it holds: two a cell on flat water, at most
+    /// `MAX_BEAM_OUTPUT` (where the trace stops).
+    pub const BEAMS: (f64, f64) = (16.0 * MIB, 96.0);
+    /// The photon map on a floor, per photon (the photons handed over and the map).
+    pub const MAP_PLANAR: (f64, f64) = (16.0 * MIB, 52.0);
+    /// The photon map on a curved receiver, per photon.
+    pub const MAP_3D: (f64, f64) = (16.0 * MIB, 60.0);
+    /// The k-NN bake: a base holding the million photons traced and their map, per texel.
+    pub const BAKE_KNN: (f64, f64) = (64.0 * MIB, 52.0);
+    /// The beams bake: a base holding the hundred thousand cells' beams, per texel.
+    pub const BAKE_BEAMS: (f64, f64) = (48.0 * MIB, 56.0);
+}
 
 const CASES: [(&str, &str); 7] = [
     ("grid", "`surfaces::height_field` at `MAX_GRID_VERTICES`"),
@@ -107,7 +140,7 @@ fn main() {
         let stdout = String::from_utf8_lossy(&out.stdout);
         let line = stdout.lines().last().unwrap_or("").to_string();
         let fields: Vec<&str> = line.split('\t').collect();
-        if !out.status.success() || fields.len() != 4 {
+        if !out.status.success() || fields.len() != 5 {
             println!(
                 "| {title} | | **failed**: {} | | | |",
                 String::from_utf8_lossy(&out.stderr)
@@ -118,16 +151,37 @@ fn main() {
             continue;
         }
         let peak: u64 = fields[3].parse().unwrap_or(0);
-        let within = if peak <= BOUND { "" } else { " **over**" };
+        let bound: u64 = fields[4].parse().unwrap_or(0);
+        // No peak read (no `/proc`) cannot show a case within its bound.
+        let within = if peak > 0 && peak <= bound && bound <= BOUND {
+            ""
+        } else {
+            " **over**"
+        };
         println!(
-            "| {title} | {} | {} | {} | {:.2} GiB{within} | {:.0} GiB |",
+            "| {title} | {} | {} | {} | {}{within} | {} |",
             fields[0],
             fields[1],
             fields[2],
-            peak as f64 / f64::from(1u32 << 30),
-            BOUND as f64 / f64::from(1u32 << 30)
+            bytes(peak),
+            bytes(bound)
         );
     }
+}
+
+/// `b` bytes in GiB from 1 GiB, in MiB below.
+fn bytes(b: u64) -> String {
+    let gib = f64::from(1u32 << 30);
+    if b as f64 >= gib {
+        format!("{:.2} GiB", b as f64 / gib)
+    } else {
+        format!("{:.0} MiB", b as f64 / MIB)
+    }
+}
+
+/// The bound `base + per unit x units` of a case, bytes.
+fn bound(base: f64, terms: &[(f64, usize)]) -> u64 {
+    (base + terms.iter().map(|&(per, n)| per * n as f64).sum::<f64>()) as u64
 }
 
 /// The peak resident set of this process so far, bytes (0 where `/proc` does not tell).
@@ -199,10 +253,10 @@ fn photons(n: usize, object: ObjectId, planar: bool) -> Vec<Photon> {
         .collect()
 }
 
-/// Runs one case and prints `input \t result \t time \t peak bytes`.
+/// Runs one case and prints `input \t result \t time \t peak bytes \t bound bytes`.
 fn child(case: &str, scale: f64) {
     let started = Instant::now();
-    let (input, result) = match case {
+    let (input, result, bound) = match case {
         "grid" => {
             let side = ((scaled(surfaces::MAX_GRID_VERTICES as usize, scale) as f64).sqrt() as u32)
                 .max(2)
@@ -215,9 +269,11 @@ fn child(case: &str, scale: f64) {
                 |x, y| 0.01 * (x * 40.0).sin() * (y * 30.0).cos(),
                 Material::refractive(1.33).expect("an index"),
             );
+            let vertices = (side as usize + 1).pow(2);
             (
                 format!("{side} x {side} cells"),
                 r.map(|o| format!("{} triangles", o.elements().len())),
+                bound(bounds::GRID.0, &[(bounds::GRID.1, vertices)]),
             )
         }
         "trace" => {
@@ -227,9 +283,17 @@ fn child(case: &str, scale: f64) {
             let (scene, _) = pool(side);
             let n = scaled(TraceOptions::MAX_PHOTONS, scale);
             let r = trace_photons(&scene, &TraceOptions::default().photons(n));
+            let (base, per_element, per_photon) = bounds::TRACE;
             (
                 format!("{n} photons, {side} x {side} cells"),
                 r.map(|t| format!("{} stored", t.photons.len())),
+                bound(
+                    base,
+                    &[
+                        (per_element, 2 * side as usize * side as usize + 1),
+                        (per_photon, n),
+                    ],
+                ),
             )
         }
         "beams" => {
@@ -256,15 +320,25 @@ fn child(case: &str, scale: f64) {
             (
                 format!("{n} cells"),
                 r.map(|t| format!("{} beams", t.beams.len())),
+                bound(
+                    bounds::BEAMS.0,
+                    &[(bounds::BEAMS.1, (2 * n).min(TraceOptions::MAX_BEAM_OUTPUT))],
+                ),
             )
         }
         "map-planar" | "map-3d" => {
             let (_, floor) = pool(4);
             let n = scaled(PhotonMap::MAX_PHOTONS, scale);
             let r = PhotonMap::build(photons(n, floor, case == "map-planar"));
+            let (base, per) = if case == "map-planar" {
+                bounds::MAP_PLANAR
+            } else {
+                bounds::MAP_3D
+            };
             (
                 format!("{n} photons"),
                 r.map(|m| format!("{} photons", m.len())),
+                bound(base, &[(per, n)]),
             )
         }
         "bake-knn" | "bake-beams" => {
@@ -293,9 +367,15 @@ fn child(case: &str, scale: f64) {
                     .resolution(side, side)
                     .estimator(estimator),
             );
+            let (base, per) = if case == "bake-knn" {
+                bounds::BAKE_KNN
+            } else {
+                bounds::BAKE_BEAMS
+            };
             (
                 format!("{side} x {side} texels"),
                 r.map(|t| format!("mean {:.3e}", t.mean().x)),
+                bound(base, &[(per, side as usize * side as usize)]),
             )
         }
         _ => {
@@ -308,7 +388,7 @@ fn child(case: &str, scale: f64) {
         Err(e) => format!("Err: {e}"),
     };
     println!(
-        "{input}\t{result}\t{:.1} s\t{}",
+        "{input}\t{result}\t{:.1} s\t{}\t{bound}",
         started.elapsed().as_secs_f64(),
         peak_rss()
     );
