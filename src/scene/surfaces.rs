@@ -75,14 +75,7 @@ pub fn height_field(
         |p| Vec3::new(p.x, p.y, height(p.x, p.y)),
         material,
     )?;
-    with_height_normals(
-        object,
-        Vec3::truncate,
-        (nx, ny),
-        (min, max),
-        height,
-        |n| n,
-    )
+    with_height_normals(object, Vec3::truncate, (nx, ny), (min, max), height, |n| n)
 }
 
 /// `object`, a grid of `nx x ny` cells over `[min, max]` whose vertices' rest points are `rest`
