@@ -96,7 +96,7 @@ fn a_pygltflib_glb_loads_node_transforms_uvs_and_materials_in_both_up_axes() {
 }
 
 /// Standard base64 with padding, for data URIs.
-fn base64(bytes: &[u8]) -> String {
+pub(super) fn base64(bytes: &[u8]) -> String {
     const ALPHABET: &[u8] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     let mut out = String::new();
     for chunk in bytes.chunks(3) {
@@ -119,16 +119,16 @@ fn base64(bytes: &[u8]) -> String {
 
 /// A glTF file of the tests' own: accessors into one buffer, meshes and nodes as JSON.
 #[derive(Default)]
-struct Gltf {
-    bin: Vec<u8>,
-    views: Vec<String>,
-    accessors: Vec<String>,
-    meshes: Vec<String>,
-    nodes: Vec<String>,
+pub(super) struct Gltf {
+    pub(super) bin: Vec<u8>,
+    pub(super) views: Vec<String>,
+    pub(super) accessors: Vec<String>,
+    pub(super) meshes: Vec<String>,
+    pub(super) nodes: Vec<String>,
 }
 
 impl Gltf {
-    fn view(&mut self, bytes: &[u8]) -> usize {
+    pub(super) fn view(&mut self, bytes: &[u8]) -> usize {
         while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
@@ -141,7 +141,7 @@ impl Gltf {
         self.views.len() - 1
     }
 
-    fn vec3(&mut self, values: &[[f32; 3]]) -> usize {
+    pub(super) fn vec3(&mut self, values: &[[f32; 3]]) -> usize {
         let bytes: Vec<u8> = values
             .iter()
             .flatten()
@@ -162,7 +162,7 @@ impl Gltf {
         self.accessors.len() - 1
     }
 
-    fn vec2(&mut self, values: &[[f32; 2]]) -> usize {
+    pub(super) fn vec2(&mut self, values: &[[f32; 2]]) -> usize {
         let bytes: Vec<u8> = values
             .iter()
             .flatten()
@@ -176,7 +176,7 @@ impl Gltf {
         self.accessors.len() - 1
     }
 
-    fn indices(&mut self, values: &[u16]) -> usize {
+    pub(super) fn indices(&mut self, values: &[u16]) -> usize {
         let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
         let view = self.view(&bytes);
         self.accessors.push(format!(
@@ -187,7 +187,7 @@ impl Gltf {
     }
 
     /// The JSON with its buffer at `uri`.
-    fn json(&self, uri: &str) -> String {
+    pub(super) fn json(&self, uri: &str) -> String {
         format!(
             r#"{{"asset":{{"version":"2.0"}},"buffers":[{{"byteLength":{},"uri":"{uri}"}}],"bufferViews":[{}],"accessors":[{}],"meshes":[{}],"nodes":[{}]}}"#,
             self.bin.len(),
@@ -199,7 +199,7 @@ impl Gltf {
     }
 
     /// Written as `dir/scene.gltf` with `dir/scene.bin`, or with a data URI if `embed`.
-    fn write(&self, dir: &Path, embed: bool) -> PathBuf {
+    pub(super) fn write(&self, dir: &Path, embed: bool) -> PathBuf {
         let path = dir.join("scene.gltf");
         let json = if embed {
             self.json(&format!(
@@ -217,7 +217,7 @@ impl Gltf {
 
 /// A Y-up quad facing +y with two texture coordinate sets, a mesh of strip, fan and lines, and
 /// no scene: every root node is loaded.
-fn primitives() -> Gltf {
+pub(super) fn primitives() -> Gltf {
     let mut g = Gltf::default();
     let quad = g.vec3(&[
         [0.0, 0.0, 0.0],
@@ -333,7 +333,7 @@ fn bad_gltf_files_are_load_errors_and_bad_meshes_are_named() {
     );
     std::fs::write(dir.join("scene.bin"), &file.bin[..file.bin.len() / 2]).unwrap();
     let e = load::load_gltf(&path, &LoadOptions::default()).unwrap_err();
-    assert!(e.to_string().contains("the file says"), "{e}");
+    assert!(e.to_string().contains("the scene file says"), "{e}");
 
     // Indices that make no whole triangles.
     let mut g = Gltf::default();

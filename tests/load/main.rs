@@ -5,6 +5,8 @@
 
 #[cfg(feature = "gltf")]
 mod gltf;
+#[cfg(all(feature = "obj", feature = "gltf"))]
+mod hostile;
 #[cfg(feature = "obj")]
 mod obj;
 

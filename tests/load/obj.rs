@@ -226,10 +226,12 @@ fn bad_obj_files_are_load_errors_naming_the_file() {
         "{e}"
     );
 
-    // Texture coordinates that tile cannot be a lightmap: named, unless lightmaps are off.
+    // Texture coordinates that tile cannot be a lightmap: an error named by the mesh when
+    // strict (the default keeps the extents mapping, see tests/load/hostile.rs).
     let obj = "o Tiled\nv 0 0 0\nv 1 0 0\nv 0 0 -1\nvt 0 0\nvt 4 0\nvt 0 4\nf 1/1 2/2 3/3\n";
     let path = write_obj(&dir, obj, None);
-    let e = load::load_obj(&path, &LoadOptions::default()).unwrap_err();
+    let strict = LoadOptions::default().strict_uv_lightmaps(true);
+    let e = load::load_obj(&path, &strict).unwrap_err();
     assert_eq!(e.object_name(), Some("Tiled"), "{e}");
     let meshes = load::load_obj(&path, &LoadOptions::default().uv_lightmaps(false)).unwrap();
     let mapping = meshes[0].object.surface_mapping().unwrap();
@@ -237,7 +239,7 @@ fn bad_obj_files_are_load_errors_naming_the_file() {
     assert_eq!(meshes[0].uvs.as_ref().unwrap()[1], Vec2::new(4.0, 0.0));
 
     // The extension picks the loader; an unknown one is refused.
-    assert!(load::load(&path, &LoadOptions::default().uv_lightmaps(false)).is_ok());
+    assert!(load::load(&path, &strict.clone().uv_lightmaps(false)).is_ok());
     let e = load::load(dir.join("scene.fbx"), &LoadOptions::default()).unwrap_err();
     assert!(matches!(&e, Error::Load { reason, .. } if reason.contains("unknown extension")));
     std::fs::remove_dir_all(dir).unwrap();

@@ -6,6 +6,7 @@ use std::sync::Arc;
 
 use glam::{Vec2, Vec3};
 
+use super::files::Files;
 use super::{LoadOptions, Mesh};
 use crate::error::{Error, Result};
 use crate::scene::{Element, Material, Object, UvMapping};
@@ -29,9 +30,11 @@ pub(super) struct RawMesh {
 impl RawMesh {
     /// The mesh made an object: turned into the world of `options`, its non-planar polygons
     /// split into the fan of triangles of their corners, degenerate ones left out if asked, its
-    /// material overridden if asked, its texture coordinates as a receiver's lightmap if asked.
-    /// Every error names the mesh.
-    pub fn into_mesh(self, options: &LoadOptions) -> Result<Mesh> {
+    /// material overridden if asked, its texture coordinates as a receiver's lightmap if asked
+    /// (and if they make one, unless the options are strict). Its elements and vertices are
+    /// counted against the load's budget before the object is built. Every error names the
+    /// mesh.
+    pub fn into_mesh(self, options: &LoadOptions, files: &Files<'_>) -> Result<Mesh> {
         let Self {
             name,
             mut positions,
@@ -61,6 +64,7 @@ impl RawMesh {
         }
         let (indices, polygons) =
             planar_polygons(&positions, &indices, &polygons, options.drop_degenerate);
+        files.charge_mesh(&name, polygons.len(), positions.len())?;
         let material = match &options.material_override {
             Some(choose) => choose(&name, material).map_err(named)?,
             None => material,
@@ -74,18 +78,32 @@ impl RawMesh {
         if let Some(normals) = normals {
             object = object.with_normals(normals)?;
         }
+        let mut uv_lightmap_refused = None;
         if let Some(uvs) = &uvs
             && options.uv_lightmaps
             && object.material().is_receiver()
         {
-            let mapping = UvMapping::per_vertex(&object, uvs.iter().copied()).map_err(named)?;
-            object = object.with_mapping(Arc::new(mapping));
+            match UvMapping::per_vertex(&object, uvs.iter().copied()) {
+                Ok(mapping) => object = object.with_mapping(Arc::new(mapping)),
+                // Coordinates laid out for a texture, not a lightmap: the default mapping stays.
+                Err(e)
+                    if !options.strict_uv_lightmaps
+                        && matches!(
+                            e.without_object(),
+                            Error::InvalidUvs { .. } | Error::OverlappingUvs { .. }
+                        ) =>
+                {
+                    uv_lightmap_refused = Some(e.without_object().to_string());
+                }
+                Err(e) => return Err(named(e)),
+            }
         }
         Ok(Mesh {
             name,
             object,
             uvs,
             material_name,
+            uv_lightmap_refused,
         })
     }
 }

@@ -45,6 +45,8 @@
 //! ```
 
 mod build;
+#[cfg_attr(not(any(feature = "obj", feature = "gltf")), allow(dead_code))]
+mod files;
 #[cfg(feature = "gltf")]
 mod gltf;
 mod materials;
@@ -86,6 +88,12 @@ pub struct Mesh {
     pub uvs: Option<Vec<Vec2>>,
     /// The name of the file's material for this mesh, if it has one.
     pub material_name: Option<String>,
+    /// Why the mesh's texture coordinates were not made its lightmap, where it is a receiver
+    /// whose coordinates are not a valid one (they tile past `[0, 1]`, overlap, or fold a
+    /// triangle to no area; the mapping's error, e.g. `element 3's texture coordinates are
+    /// invalid: ...`): it keeps the default [`ExtentsMapping`](super::ExtentsMapping). `None`
+    /// otherwise. See [`LoadOptions::uv_lightmaps`].
+    pub uv_lightmap_refused: Option<String>,
 }
 
 /// Adds every mesh's object to `scene`, in order, and returns each one's name and
@@ -144,9 +152,4 @@ fn load_error(path: &Path, reason: impl Into<String>) -> Error {
         path: path.to_path_buf(),
         reason: reason.into(),
     }
-}
-
-/// Reads a whole file, or says why not.
-fn read(path: &Path) -> Result<Vec<u8>> {
-    std::fs::read(path).map_err(|e| load_error(path, format!("cannot be read: {e}")))
 }

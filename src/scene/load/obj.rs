@@ -7,8 +7,9 @@ use std::path::{Path, PathBuf};
 use glam::{Vec2, Vec3};
 
 use super::build::RawMesh;
+use super::files::Files;
 use super::materials::Mtl;
-use super::{LoadOptions, Mesh, load_error, read};
+use super::{LoadOptions, Mesh, load_error};
 use crate::error::{Error, Result};
 use crate::scene::Material;
 
@@ -32,8 +33,8 @@ use crate::scene::Material;
 /// or lightmap are [`Error::InObject`]s naming it.
 pub fn load_obj(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Mesh>> {
     let path = path.as_ref();
-    let bytes = read(path)?;
-    let directory = path.parent().unwrap_or(Path::new("")).to_path_buf();
+    let files = Files::new(path, options);
+    let bytes = files.read_scene()?;
     // tobj's material loader cannot return our error: it is kept here, with its file.
     let mtl_failure: RefCell<Option<Error>> = RefCell::new(None);
     let mtl_files: RefCell<Vec<PathBuf>> = RefCell::new(Vec::new());
@@ -44,11 +45,16 @@ pub fn load_obj(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Mes
         ignore_lines: true,
     };
     let (models, materials) = tobj::load_obj_buf(&mut Cursor::new(bytes), &tobj_options, |name| {
-        let file = directory.join(name);
-        mtl_files.borrow_mut().push(file.clone());
-        let parsed = read(&file)
-            .and_then(|b| checked_mtl(&file, b))
-            .and_then(|b| {
+        // Confined as every file a scene names is (`Files::resolve`), and within the budget.
+        let parsed = files
+            .resolve("mtllib", &name.to_string_lossy())
+            .and_then(|file| {
+                mtl_files.borrow_mut().push(file.clone());
+                let bytes = files.read_named(&file, None)?;
+                Ok((file, bytes))
+            })
+            .and_then(|(file, b)| Ok((checked_mtl(&file, b)?, file)))
+            .and_then(|(b, file)| {
                 tobj::load_mtl_buf(&mut Cursor::new(b))
                     .map_err(|e| load_error(&file, format!("not a valid MTL file: {e}")))
             });
@@ -88,7 +94,7 @@ pub fn load_obj(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Mes
             material_id.map_or_else(Material::receiver, |i| mapped[i].clone()),
             material_id.map(|i| materials[i].name.clone()),
         )?;
-        meshes.push(raw.into_mesh(options)?);
+        meshes.push(raw.into_mesh(options, &files)?);
     }
     if meshes.is_empty() {
         return Err(load_error(path, "the file has no faces"));

@@ -1,10 +1,12 @@
 //! `LoadOptions`: how a scene file becomes the crate's objects.
 
 use std::fmt;
+use std::path::PathBuf;
 use std::sync::Arc;
 
 use crate::error::Result;
 use crate::scene::{Material, UpAxis};
+use crate::trace::TraceOptions;
 
 /// A mesh's material chosen from its name and the material mapped from the file (see
 /// [`LoadOptions::material_override`]).
@@ -23,30 +25,108 @@ pub type MaterialOverride = dyn Fn(&str, Material) -> Result<Material> + Send + 
 ///     });
 /// assert_eq!(options.world_up(), UpAxis::Y);
 /// ```
+///
+/// # What a scene file may reach, and how much
+/// A scene file names other files: a glTF file its buffers (URIs, percent-decoded), an OBJ file
+/// its MTL files (`mtllib`). Each is resolved in the scene file's folder and read only if it
+/// lies inside that folder (or inside a root of [`LoadOptions::allow_root`]) once symbolic
+/// links are followed, and is a regular file: an absolute path elsewhere, a `..` that climbs
+/// out of the folder, a link that leads out of it, a directory, a device (`/dev/zero`) or a
+/// pipe is an [`Error::Load`](crate::Error::Load) naming the URI. A glTF buffer is read no
+/// further than its declared `byteLength`.
+///
+/// A load is bounded as a whole ([`LoadOptions::max_bytes`], [`LoadOptions::max_elements`],
+/// [`LoadOptions::max_vertices`]), with defaults that fit the largest scene a trace takes
+/// ([`TraceOptions::MAX_SCENE_ELEMENTS`]). Every count a file declares is checked against them
+/// and against the [`Object`](crate::scene::Object) caps before anything of that size is
+/// allocated; a glTF mesh that several nodes use counts once per node.
 #[derive(Clone)]
 pub struct LoadOptions {
     pub(super) up_axis: UpAxis,
     pub(super) uv_lightmaps: bool,
+    pub(super) strict_uv_lightmaps: bool,
     pub(super) texcoord_set: u32,
     pub(super) drop_degenerate: bool,
     pub(super) material_override: Option<Arc<MaterialOverride>>,
+    pub(super) allowed_roots: Vec<PathBuf>,
+    pub(super) max_bytes: u64,
+    pub(super) max_elements: usize,
+    pub(super) max_vertices: usize,
 }
 
 impl Default for LoadOptions {
-    /// Into the crate's Z-up world, receivers' texture coordinates as their lightmaps, glTF's
-    /// `TEXCOORD_0`, degenerate polygons reported, the files' materials as mapped.
+    /// Into the crate's Z-up world, receivers' texture coordinates as their lightmaps where they
+    /// make one, glTF's `TEXCOORD_0`, degenerate polygons reported, the files' materials as
+    /// mapped; files read only from the scene file's folder, within the default budget
+    /// ([`LoadOptions::DEFAULT_MAX_BYTES`], [`LoadOptions::DEFAULT_MAX_ELEMENTS`],
+    /// [`LoadOptions::DEFAULT_MAX_VERTICES`]).
     fn default() -> Self {
         Self {
             up_axis: UpAxis::Z,
             uv_lightmaps: true,
+            strict_uv_lightmaps: false,
             texcoord_set: 0,
             drop_degenerate: false,
             material_override: None,
+            allowed_roots: Vec::new(),
+            max_bytes: Self::DEFAULT_MAX_BYTES,
+            max_elements: Self::DEFAULT_MAX_ELEMENTS,
+            max_vertices: Self::DEFAULT_MAX_VERTICES,
         }
     }
 }
 
 impl LoadOptions {
+    /// The default [`LoadOptions::max_bytes`]: 1 GiB of files read by one load.
+    pub const DEFAULT_MAX_BYTES: u64 = 1 << 30;
+
+    /// The default [`LoadOptions::max_elements`]: the most a trace takes,
+    /// [`TraceOptions::MAX_SCENE_ELEMENTS`].
+    pub const DEFAULT_MAX_ELEMENTS: usize = TraceOptions::MAX_SCENE_ELEMENTS;
+
+    /// The default [`LoadOptions::max_vertices`]: four per element of
+    /// [`LoadOptions::DEFAULT_MAX_ELEMENTS`] (a scene of quads that share no vertex).
+    pub const DEFAULT_MAX_VERTICES: usize = 4 * TraceOptions::MAX_SCENE_ELEMENTS;
+
+    /// Another folder whose files a scene file may name (its buffers, its MTL files), beside its
+    /// own folder (see [the type's docs](LoadOptions#what-a-scene-file-may-reach-and-how-much)):
+    /// a shared folder of buffers or materials, named absolutely or with `..` in the file. Each
+    /// call adds one; a relative `root` is taken against the working directory.
+    #[must_use]
+    pub fn allow_root(mut self, root: impl Into<PathBuf>) -> Self {
+        self.allowed_roots.push(root.into());
+        self
+    }
+
+    /// The most bytes one load reads from files: the scene file, its buffers and MTL files, and
+    /// the data of its `data:` URIs (default [`LoadOptions::DEFAULT_MAX_BYTES`]). A load that
+    /// would read more stops with an [`Error::Load`](crate::Error::Load) saying so, before it
+    /// reads past the budget.
+    #[must_use]
+    pub fn max_bytes(mut self, bytes: u64) -> Self {
+        self.max_bytes = bytes;
+        self
+    }
+
+    /// The most elements (polygons) of all the loaded meshes together, a glTF mesh counted once
+    /// per node that uses it (default [`LoadOptions::DEFAULT_MAX_ELEMENTS`], the most a trace
+    /// takes). A glTF file is checked against it from its declared counts before any mesh is
+    /// read; passing it is an [`Error::Load`](crate::Error::Load) naming the budget.
+    #[must_use]
+    pub fn max_elements(mut self, elements: usize) -> Self {
+        self.max_elements = elements;
+        self
+    }
+
+    /// The most vertices of all the loaded meshes together, counted as
+    /// [`LoadOptions::max_elements`] counts elements (default
+    /// [`LoadOptions::DEFAULT_MAX_VERTICES`]).
+    #[must_use]
+    pub fn max_vertices(mut self, vertices: usize) -> Self {
+        self.max_vertices = vertices;
+        self
+    }
+
     /// The world to load into. Files are Y-up (glTF by its specification, OBJ by convention):
     /// [`UpAxis::Z`] (the default) turns them into the crate's Z-up world by the rotation
     /// `(x, y, z) -> (x, -z, y)` of [`UpAxis::from_y_up`] (positions and normals; windings and
@@ -59,14 +139,30 @@ impl LoadOptions {
 
     /// Whether a receiver with texture coordinates gets them as its lightmap: an
     /// [`UvMapping::per_vertex`](crate::scene::UvMapping::per_vertex) of the mesh (default
-    /// `true`). Its charts must then lie in `[0, 1]^2` without overlapping, as a lightmap's do;
-    /// a file whose texture coordinates tile or overlap (a material's texture layout) fails to
-    /// load with the mapping's error, named by the mesh: turn this off to keep the default
-    /// [`ExtentsMapping`](crate::scene::ExtentsMapping) there, or pick another set
+    /// `true`).
+    ///
+    /// A lightmap's charts lie in `[0, 1]^2`, with no triangle of zero area and none
+    /// overlapping another. Texture coordinates laid out for a material's texture often are not
+    /// (they tile past 1, or fold several faces onto one patch): such a receiver keeps the
+    /// default [`ExtentsMapping`](crate::scene::ExtentsMapping), and its
+    /// [`Mesh::uv_lightmap_refused`](super::Mesh::uv_lightmap_refused) says why the coordinates
+    /// were not used; the rest of the file loads as usual. [`LoadOptions::strict_uv_lightmaps`]
+    /// makes that an error instead; another set may hold the lightmap
     /// ([`LoadOptions::texcoord_set`]).
     #[must_use]
     pub fn uv_lightmaps(mut self, on: bool) -> Self {
         self.uv_lightmaps = on;
+        self
+    }
+
+    /// Whether a receiver's texture coordinates that are not a valid lightmap (see
+    /// [`LoadOptions::uv_lightmaps`]) fail the load, with the mapping's error
+    /// ([`Error::InvalidUvs`](crate::Error::InvalidUvs),
+    /// [`Error::OverlappingUvs`](crate::Error::OverlappingUvs)) named by the mesh, instead of
+    /// leaving that receiver its default mapping (default `false`).
+    #[must_use]
+    pub fn strict_uv_lightmaps(mut self, on: bool) -> Self {
+        self.strict_uv_lightmaps = on;
         self
     }
 
@@ -112,9 +208,14 @@ impl fmt::Debug for LoadOptions {
         f.debug_struct("LoadOptions")
             .field("up_axis", &self.up_axis)
             .field("uv_lightmaps", &self.uv_lightmaps)
+            .field("strict_uv_lightmaps", &self.strict_uv_lightmaps)
             .field("texcoord_set", &self.texcoord_set)
             .field("drop_degenerate", &self.drop_degenerate)
             .field("material_override", &self.material_override.is_some())
+            .field("allowed_roots", &self.allowed_roots)
+            .field("max_bytes", &self.max_bytes)
+            .field("max_elements", &self.max_elements)
+            .field("max_vertices", &self.max_vertices)
             .finish()
     }
 }

@@ -1,18 +1,19 @@
 //! A glTF file's buffers: the GLB's binary chunk, files beside it, and `data:` URIs, read by the
 //! crate itself so that `gltf`'s `import` (and the image codecs it brings) stays off.
 
-use std::path::Path;
-
-use super::super::{load_error, read};
+use super::super::files::Files;
+use super::super::load_error;
 use crate::error::Result;
 
-/// Every buffer's bytes, in the document's order, each at least as long as the document says.
+/// Every buffer's bytes, in the document's order, each at least as long as the document says;
+/// a buffer in a file of its own is read no further than that (and only if the file lies where
+/// a scene file may reach, [`Files::resolve`]).
 pub(super) fn load_buffers(
-    path: &Path,
+    files: &Files<'_>,
     document: &::gltf::Document,
     blob: Option<&[u8]>,
 ) -> Result<Vec<Vec<u8>>> {
-    let directory = path.parent().unwrap_or(Path::new(""));
+    let path = files.path();
     document
         .buffers()
         .map(|buffer| {
@@ -29,20 +30,26 @@ pub(super) fn load_buffers(
                     })?
                     .to_vec(),
                 ::gltf::buffer::Source::Uri(uri) => match uri.strip_prefix("data:") {
-                    Some(data) => decode_data_uri(data).ok_or_else(|| {
-                        load_error(
-                            path,
-                            format!(
-                                "buffer {}'s data URI is not base64 data (data:...;base64,...)",
-                                buffer.index()
-                            ),
-                        )
-                    })?,
+                    Some(data) => {
+                        let bytes = decode_data_uri(data).ok_or_else(|| {
+                            load_error(
+                                path,
+                                format!(
+                                    "buffer {}'s data URI is not base64 data (data:...;base64,...)",
+                                    buffer.index()
+                                ),
+                            )
+                        })?;
+                        files.charge_bytes(bytes.len())?;
+                        bytes
+                    }
                     None => {
                         let name = percent_decode(uri).ok_or_else(|| {
                             load_error(path, format!("buffer URI {uri:?} is not valid"))
                         })?;
-                        read(&directory.join(name))?
+                        let file =
+                            files.resolve(&format!("buffer {}'s URI", buffer.index()), &name)?;
+                        files.read_named(&file, Some(buffer.length() as u64))?
                     }
                 },
             };

@@ -7,8 +7,9 @@ use std::path::Path;
 use glam::{Mat3, Mat4, Vec2, Vec3};
 
 use super::build::RawMesh;
+use super::files::Files;
 use super::materials::Pbr;
-use super::{LoadOptions, Mesh, load_error, read};
+use super::{LoadOptions, Mesh, load_error};
 use crate::error::{Error, Result};
 
 /// Loads the meshes of a glTF 2.0 file, `.gltf` (its buffers in `.bin` files beside it or in
@@ -33,14 +34,15 @@ use crate::error::{Error, Result};
 /// [`Error::InObject`]s naming it.
 pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Mesh>> {
     let path = path.as_ref();
-    let bytes = read(path)?;
+    let files = Files::new(path, options);
+    let bytes = files.read_scene()?;
     let invalid = |e: ::gltf::Error| load_error(path, format!("not a valid glTF 2.0 file: {e}"));
     let ::gltf::Gltf { document, blob } =
         ::gltf::Gltf::from_slice_without_validation(&bytes).map_err(invalid)?;
     let root = document.into_json();
     check_positions(path, &root)?;
     let document = ::gltf::Document::from_json(root).map_err(invalid)?;
-    let buffers = buffers::load_buffers(path, &document, blob.as_deref())?;
+    let buffers = buffers::load_buffers(&files, &document, blob.as_deref())?;
     let document = &document;
     let roots: Vec<::gltf::Node<'_>> = match document
         .default_scene()
@@ -90,7 +92,7 @@ pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Me
                     name.clone()
                 };
                 if let Some(raw) = raw_mesh(path, &buffers, &primitive, world, name, options)? {
-                    meshes.push(raw.into_mesh(options)?);
+                    meshes.push(raw.into_mesh(options, &files)?);
                 }
             }
         }
