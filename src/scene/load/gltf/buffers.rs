@@ -11,24 +11,23 @@ use crate::error::Result;
 pub(super) fn load_buffers(
     files: &Files<'_>,
     document: &::gltf::Document,
-    blob: Option<&[u8]>,
+    mut blob: Option<Vec<u8>>,
 ) -> Result<Vec<Vec<u8>>> {
     let path = files.path();
     document
         .buffers()
         .map(|buffer| {
             let bytes = match buffer.source() {
-                ::gltf::buffer::Source::Bin => blob
-                    .ok_or_else(|| {
-                        load_error(
-                            path,
-                            format!(
-                                "buffer {} is the GLB binary chunk, which the file lacks",
-                                buffer.index()
-                            ),
-                        )
-                    })?
-                    .to_vec(),
+                // Only the first buffer may be the binary chunk; it is moved, not copied.
+                ::gltf::buffer::Source::Bin => blob.take().ok_or_else(|| {
+                    load_error(
+                        path,
+                        format!(
+                            "buffer {} is the GLB binary chunk, which the file lacks",
+                            buffer.index()
+                        ),
+                    )
+                })?,
                 ::gltf::buffer::Source::Uri(uri) => match uri.strip_prefix("data:") {
                     Some(data) => {
                         let bytes = decode_data_uri(data).ok_or_else(|| {

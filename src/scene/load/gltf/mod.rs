@@ -11,6 +11,7 @@ use super::files::Files;
 use super::materials::Pbr;
 use super::{LoadOptions, Mesh, load_error};
 use crate::error::{Error, Result};
+use crate::scene::Object;
 
 /// Loads the meshes of a glTF 2.0 file, `.gltf` (its buffers in `.bin` files beside it or in
 /// `data:` URIs) or `.glb`: one [`Mesh`] per node and triangle primitive of the default scene
@@ -42,7 +43,7 @@ pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Me
     let root = document.into_json();
     check_positions(path, &root)?;
     let document = ::gltf::Document::from_json(root).map_err(invalid)?;
-    let buffers = buffers::load_buffers(&files, &document, blob.as_deref())?;
+    drop(bytes);
     let document = &document;
     let roots: Vec<::gltf::Node<'_>> = match document
         .default_scene()
@@ -67,7 +68,8 @@ pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Me
         .rev()
         .map(|n| (n, Mat4::IDENTITY))
         .collect();
-    let mut meshes = Vec::new();
+    // Every node with a mesh, in that order, with its world transform and name.
+    let mut instances = Vec::new();
     while let Some((node, parent)) = stack.pop() {
         if std::mem::replace(&mut seen[node.index()], true) {
             return Err(load_error(
@@ -84,22 +86,217 @@ pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Me
                 .name()
                 .or(mesh.name())
                 .map_or_else(|| format!("mesh {}", mesh.index()), str::to_owned);
-            let several = mesh.primitives().len() > 1;
-            for primitive in mesh.primitives() {
-                let name = if several {
-                    format!("{name}[{}]", primitive.index())
-                } else {
-                    name.clone()
-                };
-                if let Some(raw) = raw_mesh(path, &buffers, &primitive, world, name, options)? {
-                    meshes.push(raw.into_mesh(options, &files)?);
-                }
-            }
+            instances.push((mesh, world, name));
         }
         let children: Vec<_> = node.children().collect();
         stack.extend(children.into_iter().rev().map(|c| (c, world)));
     }
+    // The whole scene's declared size, each mesh counted once per node that uses it, against
+    // the budget before any buffer is read or any mesh built.
+    let mut declared: Vec<Option<(usize, usize)>> = vec![None; document.meshes().len()];
+    let (mut elements, mut vertices) = (0usize, 0usize);
+    for (mesh, _, name) in &instances {
+        let size = match declared[mesh.index()] {
+            Some(size) => size,
+            None => {
+                let mut size = (0usize, 0usize);
+                for primitive in mesh.primitives() {
+                    let (e, v) = declared_size(path, &primitive, name, options)?;
+                    size = (size.0.saturating_add(e), size.1.saturating_add(v));
+                }
+                *declared[mesh.index()].insert(size)
+            }
+        };
+        elements = elements.saturating_add(size.0);
+        vertices = vertices.saturating_add(size.1);
+        files.check_budget(&format!("mesh \"{name}\""), elements, vertices)?;
+    }
+    let buffers = buffers::load_buffers(&files, document, blob)?;
+    let mut meshes = Vec::new();
+    for (mesh, world, name) in instances {
+        let several = mesh.primitives().len() > 1;
+        for primitive in mesh.primitives() {
+            let name = if several {
+                format!("{name}[{}]", primitive.index())
+            } else {
+                name.clone()
+            };
+            if let Some(raw) = raw_mesh(path, &buffers, &primitive, world, name, options)? {
+                meshes.push(raw.into_mesh(options, &files)?);
+            }
+        }
+    }
     Ok(meshes)
+}
+
+/// The most elements and vertices a primitive makes, from the counts its accessors declare,
+/// with every accessor it reads checked to be of a type glTF allows for it and within the
+/// caps of an [`Object`]: nothing of the primitive is read or allocated yet. Points and lines
+/// make none.
+fn declared_size(
+    path: &Path,
+    primitive: &::gltf::Primitive<'_>,
+    name: &str,
+    options: &LoadOptions,
+) -> Result<(usize, usize)> {
+    use ::gltf::Semantic;
+    use ::gltf::accessor::{DataType, Dimensions};
+    use ::gltf::mesh::Mode;
+    let mode = primitive.mode();
+    if !matches!(
+        mode,
+        Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
+    ) {
+        return Ok((0, 0));
+    }
+    let wrong = |what: &str, accessor: &::gltf::Accessor<'_>, required: &str| {
+        load_error(
+            path,
+            format!(
+                "mesh \"{name}\": its {what} (accessor {}) {}; glTF requires {required}",
+                accessor.index(),
+                describe(accessor)
+            ),
+        )
+    };
+    let too_large = |what: &'static str, count: usize, max: usize| {
+        Error::in_object(Some(name), Error::ObjectTooLarge { what, count, max })
+    };
+    // A sparse block lists at most as many entries as its accessor has.
+    let sparse_fits = |what: &str, accessor: &::gltf::Accessor<'_>| match accessor.sparse() {
+        Some(sparse) if sparse.count() > accessor.count() => Err(load_error(
+            path,
+            format!(
+                "mesh \"{name}\": its {what} (accessor {}) has a sparse block of {} entries for \
+                 {} elements",
+                accessor.index(),
+                sparse.count(),
+                accessor.count()
+            ),
+        )),
+        _ => Ok(()),
+    };
+    let Some(positions) = primitive.get(&Semantic::Positions) else {
+        return Err(load_error(
+            path,
+            format!("mesh \"{name}\" has no positions"),
+        ));
+    };
+    if (positions.data_type(), positions.dimensions()) != (DataType::F32, Dimensions::Vec3)
+        || positions.normalized()
+    {
+        return Err(wrong("POSITION", &positions, "FLOAT VEC3"));
+    }
+    sparse_fits("POSITION", &positions)?;
+    let vertices = positions.count();
+    if vertices > Object::MAX_VERTICES {
+        return Err(too_large("vertices", vertices, Object::MAX_VERTICES));
+    }
+    // The attributes read have one entry per vertex, as glTF requires.
+    let same_count = |what: &str, accessor: &::gltf::Accessor<'_>| {
+        if accessor.count() == vertices {
+            sparse_fits(what, accessor)
+        } else {
+            Err(load_error(
+                path,
+                format!(
+                    "mesh \"{name}\": its {what} (accessor {}) has {} entries for {vertices} \
+                     vertices",
+                    accessor.index(),
+                    accessor.count()
+                ),
+            ))
+        }
+    };
+    if let Some(normals) = primitive.get(&Semantic::Normals) {
+        if (normals.data_type(), normals.dimensions()) != (DataType::F32, Dimensions::Vec3)
+            || normals.normalized()
+        {
+            return Err(wrong("NORMAL", &normals, "FLOAT VEC3"));
+        }
+        same_count("NORMAL", &normals)?;
+    }
+    let set = options.texcoord_set;
+    if let Some(uvs) = primitive.get(&Semantic::TexCoords(set)) {
+        let allowed = uvs.dimensions() == Dimensions::Vec2
+            && match uvs.data_type() {
+                DataType::F32 => !uvs.normalized(),
+                DataType::U8 | DataType::U16 => uvs.normalized(),
+                _ => false,
+            };
+        if !allowed {
+            return Err(wrong(
+                &format!("TEXCOORD_{set}"),
+                &uvs,
+                "FLOAT, or normalized UNSIGNED_BYTE or UNSIGNED_SHORT, VEC2",
+            ));
+        }
+        same_count(&format!("TEXCOORD_{set}"), &uvs)?;
+    }
+    let corners = match primitive.indices() {
+        Some(indices) => {
+            let allowed = indices.dimensions() == Dimensions::Scalar
+                && !indices.normalized()
+                && matches!(
+                    indices.data_type(),
+                    DataType::U8 | DataType::U16 | DataType::U32
+                );
+            if !allowed {
+                return Err(wrong(
+                    "indices",
+                    &indices,
+                    "UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT SCALAR",
+                ));
+            }
+            sparse_fits("indices", &indices)?;
+            if indices.count() > Object::MAX_CORNERS {
+                return Err(too_large(
+                    "element corners",
+                    indices.count(),
+                    Object::MAX_CORNERS,
+                ));
+            }
+            indices.count()
+        }
+        None => vertices,
+    };
+    let elements = match mode {
+        Mode::Triangles => corners / 3,
+        _ => corners.saturating_sub(2),
+    };
+    if elements > Object::MAX_ELEMENTS {
+        return Err(too_large("elements", elements, Object::MAX_ELEMENTS));
+    }
+    Ok((elements, vertices))
+}
+
+/// An accessor's type as glTF names it: `UNSIGNED_BYTE SCALAR`, `normalized UNSIGNED_SHORT
+/// VEC2`.
+fn describe(accessor: &::gltf::Accessor<'_>) -> String {
+    use ::gltf::accessor::{DataType, Dimensions};
+    let component = match accessor.data_type() {
+        DataType::I8 => "BYTE",
+        DataType::U8 => "UNSIGNED_BYTE",
+        DataType::I16 => "SHORT",
+        DataType::U16 => "UNSIGNED_SHORT",
+        DataType::U32 => "UNSIGNED_INT",
+        DataType::F32 => "FLOAT",
+    };
+    let dimensions = match accessor.dimensions() {
+        Dimensions::Scalar => "SCALAR",
+        Dimensions::Vec2 => "VEC2",
+        Dimensions::Vec3 => "VEC3",
+        Dimensions::Vec4 => "VEC4",
+        Dimensions::Mat2 => "MAT2",
+        Dimensions::Mat3 => "MAT3",
+        Dimensions::Mat4 => "MAT4",
+    };
+    let normalized = if accessor.normalized() {
+        "normalized "
+    } else {
+        ""
+    };
+    format!("is {normalized}{component} {dimensions}")
 }
 
 /// Every primitive's `POSITION` names an accessor the file has: `gltf`'s validation indexes it
