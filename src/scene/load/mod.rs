@@ -17,9 +17,27 @@
 //!
 //! Files often mark glass badly: [`LoadOptions::material_override`] decides each mesh's
 //! material from its name and the mapped one. A receiver with texture coordinates gets them as
-//! its lightmap ([`UvMapping`](super::UvMapping), unless [`LoadOptions::uv_lightmaps`] is off).
-//! Every error about a mesh names it (`object "Cup": element 3 ...`, [`Error::InObject`]); a file
-//! that cannot be read or parsed is an [`Error::Load`].
+//! its lightmap ([`UvMapping`](super::UvMapping), unless [`LoadOptions::uv_lightmaps`] is off)
+//! where they make one; where they do not (they tile, overlap, or fold a triangle flat), it
+//! keeps the default [`ExtentsMapping`](super::ExtentsMapping) and [`Mesh::uv_lightmap_refused`]
+//! says why ([`LoadOptions::strict_uv_lightmaps`] makes that an error). Every error about a mesh
+//! names it (`object "Cup": element 3 ...`, [`Error::InObject`]); a file that cannot be read or
+//! parsed is an [`Error::Load`].
+//!
+//! Scene files are untrusted input, and a load is confined and bounded (see
+//! [`LoadOptions`](LoadOptions#what-a-scene-file-may-reach-and-how-much)):
+//!
+//! | what | bound |
+//! | --- | --- |
+//! | files a scene names (glTF buffer URIs, percent-decoded; OBJ `mtllib`) | inside the scene file's folder, or a root of [`LoadOptions::allow_root`], once symbolic links are followed; regular files only |
+//! | a glTF buffer's file | read no further than its declared `byteLength`; shorter is an error |
+//! | bytes read (the scene file, its buffers and MTL files, `data:` URIs) | [`LoadOptions::max_bytes`], default 1 GiB |
+//! | elements, vertices of all meshes (a glTF mesh once per node using it) | [`LoadOptions::max_elements`], default the trace's own cap [`TraceOptions::MAX_SCENE_ELEMENTS`](crate::trace::TraceOptions::MAX_SCENE_ELEMENTS); [`LoadOptions::max_vertices`], four per element |
+//! | one mesh | the [`Object`] caps (`MAX_VERTICES`, `MAX_ELEMENTS`, `MAX_CORNERS`) |
+//!
+//! A glTF file's counts (accessors, sparse blocks, instances) are checked from what it declares
+//! before any buffer is read or anything of that size allocated, and its accessors' types
+//! against what glTF allows for each attribute.
 //!
 //! ```
 //! # #[cfg(feature = "obj")]

@@ -14,8 +14,9 @@ use crate::error::{Error, Result};
 use crate::scene::Material;
 
 /// Loads the meshes of an OBJ file and the materials of the MTL files it names (`mtllib`,
-/// relative to the OBJ file), one [`Mesh`] per object or group (`o`, `g`) and material
-/// (`usemtl`), in the file's order.
+/// relative to the OBJ file, and only inside its folder or an allowed root: see
+/// [`LoadOptions`](LoadOptions#what-a-scene-file-may-reach-and-how-much)), one [`Mesh`] per
+/// object or group (`o`, `g`) and material (`usemtl`), in the file's order.
 ///
 /// Polygons are kept as the crate's [`Element`](crate::scene::Element) polygons where they are
 /// planar; one of four or more corners off its plane is split into the fan of triangles from
@@ -28,9 +29,14 @@ use crate::scene::Material;
 /// define, is a white Lambertian receiver.
 ///
 /// # Errors
-/// [`Error::Load`] if the file or an MTL file it names cannot be read or parsed, an MTL value
-/// is invalid (naming the material), or the file has no faces; errors about a mesh's geometry
-/// or lightmap are [`Error::InObject`]s naming it.
+/// [`Error::Load`] if the file or an MTL file it names cannot be read or parsed, an `mtllib`
+/// name leads outside the scene file's folder and the allowed roots or to something other than
+/// a regular file (naming it), the files come to more than [`LoadOptions::max_bytes`], the
+/// meshes to more elements or vertices than [`LoadOptions::max_elements`] or
+/// [`LoadOptions::max_vertices`], an MTL value is invalid (naming the material), or the file has
+/// no faces; errors about a mesh's geometry (past the [`Object`](crate::scene::Object) caps
+/// among them) or, with [`LoadOptions::strict_uv_lightmaps`], its lightmap are
+/// [`Error::InObject`]s naming it.
 pub fn load_obj(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Mesh>> {
     let path = path.as_ref();
     let files = Files::new(path, options);
@@ -50,12 +56,8 @@ pub fn load_obj(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Mes
             .resolve("mtllib", &name.to_string_lossy())
             .and_then(|file| {
                 mtl_files.borrow_mut().push(file.clone());
-                let bytes = files.read_named(&file, None)?;
-                Ok((file, bytes))
-            })
-            .and_then(|(file, b)| Ok((checked_mtl(&file, b)?, file)))
-            .and_then(|(b, file)| {
-                tobj::load_mtl_buf(&mut Cursor::new(b))
+                let text = checked_mtl(&file, files.read_named(&file, None)?)?;
+                tobj::load_mtl_buf(&mut Cursor::new(text))
                     .map_err(|e| load_error(&file, format!("not a valid MTL file: {e}")))
             });
         parsed.map_err(|e| {

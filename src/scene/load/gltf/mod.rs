@@ -13,8 +13,10 @@ use super::{LoadOptions, Mesh, load_error};
 use crate::error::{Error, Result};
 use crate::scene::Object;
 
-/// Loads the meshes of a glTF 2.0 file, `.gltf` (its buffers in `.bin` files beside it or in
-/// `data:` URIs) or `.glb`: one [`Mesh`] per node and triangle primitive of the default scene
+/// Loads the meshes of a glTF 2.0 file, `.gltf` (its buffers in `.bin` files beside it, or in
+/// its folder or an allowed root, see
+/// [`LoadOptions`](LoadOptions#what-a-scene-file-may-reach-and-how-much); or in `data:` URIs)
+/// or `.glb`: one [`Mesh`] per node and triangle primitive of the default scene
 /// (the first scene if none is the default; every root node if the file has no scene), in
 /// world space, each node's transform applied through its parents'.
 ///
@@ -28,10 +30,23 @@ use crate::scene::Object;
 /// [`crate::scene::load`] says. Skins and morph targets are not applied: meshes load in their
 /// rest pose.
 ///
+/// The file's declared sizes are checked before any buffer is read: each accessor a primitive
+/// reads must be of the type glTF allows for it (`POSITION` and `NORMAL` FLOAT VEC3,
+/// `TEXCOORD_n` FLOAT or normalized UNSIGNED_BYTE or UNSIGNED_SHORT VEC2, indices UNSIGNED_BYTE,
+/// UNSIGNED_SHORT or UNSIGNED_INT SCALAR), with one entry per vertex and a sparse block no
+/// longer than itself; each primitive within the [`Object`] caps, and the whole scene, each
+/// mesh counted once per node that uses it, within [`LoadOptions::max_elements`] and
+/// [`LoadOptions::max_vertices`].
+///
 /// # Errors
 /// [`Error::Load`] if the file or a buffer cannot be read, the file is not valid glTF 2.0, a
-/// buffer is shorter than declared, a primitive has no positions, or its indices do not make
-/// whole triangles; errors about a mesh's geometry, material or lightmap are
+/// buffer URI leads outside the scene file's folder and the allowed roots or to something other
+/// than a regular file (naming the URI), a buffer is shorter than declared, the files come to
+/// more than [`LoadOptions::max_bytes`], the scene to more elements or vertices than
+/// [`LoadOptions::max_elements`] or [`LoadOptions::max_vertices`], an accessor is of a type glTF
+/// does not allow for its attribute (naming it), a primitive has no positions, or its indices
+/// do not make whole triangles; errors about a mesh's geometry (past the [`Object`] caps among
+/// them), material or, with [`LoadOptions::strict_uv_lightmaps`], lightmap are
 /// [`Error::InObject`]s naming it.
 pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Mesh>> {
     let path = path.as_ref();
