@@ -315,7 +315,25 @@ fn instances_count_against_the_scene_budget_before_any_mesh_is_built() {
     .unwrap();
     assert!(load::load_obj(&obj, &LoadOptions::default().max_elements(2)).is_ok());
     let e = load::load_obj(&obj, &LoadOptions::default().max_elements(1)).unwrap_err();
-    assert!(load_reason(&e).contains("LoadOptions::max_elements"), "{e}");
+    assert!(
+        load_reason(&e).contains("2 faces, past the budget of 1 elements"),
+        "{e}"
+    );
+    // Counted before the file is parsed: faces, and their corners (four per element of the
+    // budget); the vertices of the meshes as they are built.
+    let polygon = dir.join("polygon.obj");
+    std::fs::write(
+        &polygon,
+        "v 0 0 0\nv 2 0 0\nv 3 1 0\nv 2 2 0\nv 1 3 0\nv 0 2 0\nv -1 1 0\nv -1 0.5 0\n\
+         v -0.5 0.2 0\nf 1 2 3 4 5 6 7 8 9\n",
+    )
+    .unwrap();
+    let e = load::load_obj(&polygon, &LoadOptions::default().max_elements(2)).unwrap_err();
+    assert!(load_reason(&e).contains("9 corners"), "{e}");
+    let one = load::load_obj(&polygon, &LoadOptions::default().max_elements(3)).unwrap();
+    assert_eq!(one[0].object.elements().len(), 1);
+    let e = load::load_obj(&polygon, &LoadOptions::default().max_vertices(8)).unwrap_err();
+    assert!(load_reason(&e).contains("LoadOptions::max_vertices"), "{e}");
     std::fs::remove_dir_all(dir).unwrap();
 }
 

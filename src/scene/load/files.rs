@@ -177,8 +177,7 @@ impl<'a> Files<'a> {
                 self.path,
                 format!(
                     "{what}: the scene comes to {total} elements or more, past the budget of \
-                     {max_elements} (LoadOptions::max_elements; a mesh that several nodes use \
-                     counts once per node)"
+                     {max_elements} (LoadOptions::max_elements)"
                 ),
             ));
         }
@@ -188,8 +187,7 @@ impl<'a> Files<'a> {
                 self.path,
                 format!(
                     "{what}: the scene comes to {total} vertices or more, past the budget of \
-                     {max_vertices} (LoadOptions::max_vertices; a mesh that several nodes use \
-                     counts once per node)"
+                     {max_vertices} (LoadOptions::max_vertices)"
                 ),
             ));
         }

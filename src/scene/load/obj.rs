@@ -33,7 +33,8 @@ use crate::scene::Material;
 /// name leads outside the scene file's folder and the allowed roots or to something other than
 /// a regular file (naming it), the files come to more than [`LoadOptions::max_bytes`], the
 /// meshes to more elements or vertices than [`LoadOptions::max_elements`] or
-/// [`LoadOptions::max_vertices`], an MTL value is invalid (naming the material), or the file has
+/// [`LoadOptions::max_vertices`] (the faces, counted before the file is parsed, to more than
+/// `max_elements` or their corners to more than four times it), an MTL value is invalid (naming the material), or the file has
 /// no faces; errors about a mesh's geometry (past the [`Object`](crate::scene::Object) caps
 /// among them) or, with [`LoadOptions::strict_uv_lightmaps`], its lightmap are
 /// [`Error::InObject`]s naming it.
@@ -41,6 +42,7 @@ pub fn load_obj(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Mes
     let path = path.as_ref();
     let files = Files::new(path, options);
     let bytes = files.read_scene()?;
+    check_faces(path, &bytes, options)?;
     // tobj's material loader cannot return our error: it is kept here, with its file.
     let mtl_failure: RefCell<Option<Error>> = RefCell::new(None);
     let mtl_files: RefCell<Vec<PathBuf>> = RefCell::new(Vec::new());
@@ -102,6 +104,46 @@ pub fn load_obj(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Mes
         return Err(load_error(path, "the file has no faces"));
     }
     Ok(meshes)
+}
+
+/// The file's faces (`f` lines of three corners or more) within the budget of elements, and
+/// their corners within four per element of it, counted in the text before `tobj` parses it
+/// (and allocates for every face and corner). Each face makes one element at least, so a file
+/// refused here could not load.
+fn check_faces(path: &Path, bytes: &[u8], options: &LoadOptions) -> Result<()> {
+    let (mut faces, mut corners) = (0usize, 0usize);
+    for line in bytes.split(|&b| b == b'\n') {
+        let mut words = line
+            .split(u8::is_ascii_whitespace)
+            .filter(|w| !w.is_empty());
+        if words.next() == Some(b"f") {
+            let count = words.count();
+            if count >= 3 {
+                faces += 1;
+                corners += count;
+            }
+        }
+    }
+    let max = options.max_elements;
+    if faces > max {
+        return Err(load_error(
+            path,
+            format!(
+                "the file has {faces} faces, past the budget of {max} elements \
+                 (LoadOptions::max_elements)"
+            ),
+        ));
+    }
+    if corners > max.saturating_mul(4) {
+        return Err(load_error(
+            path,
+            format!(
+                "the file's faces have {corners} corners, past four per element of the budget \
+                 of {max} elements (LoadOptions::max_elements)"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// A `tobj` model as plain lists.

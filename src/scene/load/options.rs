@@ -110,8 +110,10 @@ impl LoadOptions {
 
     /// The most elements (polygons) of all the loaded meshes together, a glTF mesh counted once
     /// per node that uses it (default [`LoadOptions::DEFAULT_MAX_ELEMENTS`], the most a trace
-    /// takes). A glTF file is checked against it from its declared counts before any mesh is
-    /// read; passing it is an [`Error::Load`](crate::Error::Load) naming the budget.
+    /// takes). A glTF file is checked against it from its declared counts before any buffer is
+    /// read, an OBJ file's faces (and their corners, at most four per element of the budget)
+    /// before the file is parsed; passing it is an [`Error::Load`](crate::Error::Load) naming
+    /// the budget.
     #[must_use]
     pub fn max_elements(mut self, elements: usize) -> Self {
         self.max_elements = elements;

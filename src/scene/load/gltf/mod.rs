@@ -124,7 +124,11 @@ pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Me
         };
         elements = elements.saturating_add(size.0);
         vertices = vertices.saturating_add(size.1);
-        files.check_budget(&format!("mesh \"{name}\""), elements, vertices)?;
+        files.check_budget(
+            &format!("mesh \"{name}\", counted once per node that uses it"),
+            elements,
+            vertices,
+        )?;
     }
     let buffers = buffers::load_buffers(&files, document, blob)?;
     let mut meshes = Vec::new();
