@@ -17,9 +17,27 @@
 //!
 //! Files often mark glass badly: [`LoadOptions::material_override`] decides each mesh's
 //! material from its name and the mapped one. A receiver with texture coordinates gets them as
-//! its lightmap ([`UvMapping`](super::UvMapping), unless [`LoadOptions::uv_lightmaps`] is off).
-//! Every error about a mesh names it (`object "Cup": element 3 ...`, [`Error::InObject`]); a file
-//! that cannot be read or parsed is an [`Error::Load`].
+//! its lightmap ([`UvMapping`](super::UvMapping), unless [`LoadOptions::uv_lightmaps`] is off)
+//! where they make one; where they do not (they tile, overlap, or fold a triangle flat), it
+//! keeps the default [`ExtentsMapping`](super::ExtentsMapping) and [`Mesh::uv_lightmap_refused`]
+//! says why ([`LoadOptions::strict_uv_lightmaps`] makes that an error). Every error about a mesh
+//! names it (`object "Cup": element 3 ...`, [`Error::InObject`]); a file that cannot be read or
+//! parsed is an [`Error::Load`].
+//!
+//! Scene files are untrusted input, and a load is confined and bounded (see
+//! [`LoadOptions`](LoadOptions#what-a-scene-file-may-reach-and-how-much)):
+//!
+//! | what | bound |
+//! | --- | --- |
+//! | files a scene names (glTF buffer URIs, percent-decoded; OBJ `mtllib`) | inside the scene file's folder, or a root of [`LoadOptions::allow_root`], once symbolic links are followed; regular files only |
+//! | a glTF buffer's file | read no further than its declared `byteLength`; shorter is an error |
+//! | bytes read (the scene file, its buffers and MTL files, `data:` URIs) | [`LoadOptions::max_bytes`], default 1 GiB |
+//! | elements, vertices of all meshes (a glTF mesh once per node using it) | [`LoadOptions::max_elements`], default the trace's own cap [`TraceOptions::MAX_SCENE_ELEMENTS`](crate::trace::TraceOptions::MAX_SCENE_ELEMENTS); [`LoadOptions::max_vertices`], four per element |
+//! | one mesh | the [`Object`] caps (`MAX_VERTICES`, `MAX_ELEMENTS`, `MAX_CORNERS`) |
+//!
+//! A glTF file's counts (accessors, sparse blocks, instances) are checked from what it declares
+//! before any buffer is read or anything of that size allocated, and its accessors' types
+//! against what glTF allows for each attribute.
 //!
 //! ```
 //! # #[cfg(feature = "obj")]
@@ -45,6 +63,8 @@
 //! ```
 
 mod build;
+#[cfg_attr(not(any(feature = "obj", feature = "gltf")), allow(dead_code))]
+mod files;
 #[cfg(feature = "gltf")]
 mod gltf;
 mod materials;
@@ -86,6 +106,12 @@ pub struct Mesh {
     pub uvs: Option<Vec<Vec2>>,
     /// The name of the file's material for this mesh, if it has one.
     pub material_name: Option<String>,
+    /// Why the mesh's texture coordinates were not made its lightmap, where it is a receiver
+    /// whose coordinates are not a valid one (they tile past `[0, 1]`, overlap, or fold a
+    /// triangle to no area; the mapping's error, e.g. `element 3's texture coordinates are
+    /// invalid: ...`): it keeps the default [`ExtentsMapping`](super::ExtentsMapping). `None`
+    /// otherwise. See [`LoadOptions::uv_lightmaps`].
+    pub uv_lightmap_refused: Option<String>,
 }
 
 /// Adds every mesh's object to `scene`, in order, and returns each one's name and
@@ -144,9 +170,4 @@ fn load_error(path: &Path, reason: impl Into<String>) -> Error {
         path: path.to_path_buf(),
         reason: reason.into(),
     }
-}
-
-/// Reads a whole file, or says why not.
-fn read(path: &Path) -> Result<Vec<u8>> {
-    std::fs::read(path).map_err(|e| load_error(path, format!("cannot be read: {e}")))
 }

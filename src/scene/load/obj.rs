@@ -7,14 +7,16 @@ use std::path::{Path, PathBuf};
 use glam::{Vec2, Vec3};
 
 use super::build::RawMesh;
+use super::files::Files;
 use super::materials::Mtl;
-use super::{LoadOptions, Mesh, load_error, read};
+use super::{LoadOptions, Mesh, load_error};
 use crate::error::{Error, Result};
 use crate::scene::Material;
 
 /// Loads the meshes of an OBJ file and the materials of the MTL files it names (`mtllib`,
-/// relative to the OBJ file), one [`Mesh`] per object or group (`o`, `g`) and material
-/// (`usemtl`), in the file's order.
+/// relative to the OBJ file, and only inside its folder or an allowed root: see
+/// [`LoadOptions`](LoadOptions#what-a-scene-file-may-reach-and-how-much)), one [`Mesh`] per
+/// object or group (`o`, `g`) and material (`usemtl`), in the file's order.
 ///
 /// Polygons are kept as the crate's [`Element`](crate::scene::Element) polygons where they are
 /// planar; one of four or more corners off its plane is split into the fan of triangles from
@@ -27,13 +29,20 @@ use crate::scene::Material;
 /// define, is a white Lambertian receiver.
 ///
 /// # Errors
-/// [`Error::Load`] if the file or an MTL file it names cannot be read or parsed, an MTL value
-/// is invalid (naming the material), or the file has no faces; errors about a mesh's geometry
-/// or lightmap are [`Error::InObject`]s naming it.
+/// [`Error::Load`] if the file or an MTL file it names cannot be read or parsed, an `mtllib`
+/// name leads outside the scene file's folder and the allowed roots or to something other than
+/// a regular file (naming it), the files come to more than [`LoadOptions::max_bytes`], the
+/// meshes to more elements or vertices than [`LoadOptions::max_elements`] or
+/// [`LoadOptions::max_vertices`] (the faces, counted before the file is parsed, to more than
+/// `max_elements` or their corners to more than four times it), an MTL value is invalid (naming the material), or the file has
+/// no faces; errors about a mesh's geometry (past the [`Object`](crate::scene::Object) caps
+/// among them) or, with [`LoadOptions::strict_uv_lightmaps`], its lightmap are
+/// [`Error::InObject`]s naming it.
 pub fn load_obj(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Mesh>> {
     let path = path.as_ref();
-    let bytes = read(path)?;
-    let directory = path.parent().unwrap_or(Path::new("")).to_path_buf();
+    let files = Files::new(path, options);
+    let bytes = files.read_scene()?;
+    check_faces(path, &bytes, options)?;
     // tobj's material loader cannot return our error: it is kept here, with its file.
     let mtl_failure: RefCell<Option<Error>> = RefCell::new(None);
     let mtl_files: RefCell<Vec<PathBuf>> = RefCell::new(Vec::new());
@@ -44,12 +53,13 @@ pub fn load_obj(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Mes
         ignore_lines: true,
     };
     let (models, materials) = tobj::load_obj_buf(&mut Cursor::new(bytes), &tobj_options, |name| {
-        let file = directory.join(name);
-        mtl_files.borrow_mut().push(file.clone());
-        let parsed = read(&file)
-            .and_then(|b| checked_mtl(&file, b))
-            .and_then(|b| {
-                tobj::load_mtl_buf(&mut Cursor::new(b))
+        // Confined as every file a scene names is (`Files::resolve`), and within the budget.
+        let parsed = files
+            .resolve("mtllib", &name.to_string_lossy())
+            .and_then(|file| {
+                mtl_files.borrow_mut().push(file.clone());
+                let text = checked_mtl(&file, files.read_named(&file, None)?)?;
+                tobj::load_mtl_buf(&mut Cursor::new(text))
                     .map_err(|e| load_error(&file, format!("not a valid MTL file: {e}")))
             });
         parsed.map_err(|e| {
@@ -88,12 +98,52 @@ pub fn load_obj(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Mes
             material_id.map_or_else(Material::receiver, |i| mapped[i].clone()),
             material_id.map(|i| materials[i].name.clone()),
         )?;
-        meshes.push(raw.into_mesh(options)?);
+        meshes.push(raw.into_mesh(options, &files)?);
     }
     if meshes.is_empty() {
         return Err(load_error(path, "the file has no faces"));
     }
     Ok(meshes)
+}
+
+/// The file's faces (`f` lines of three corners or more) within the budget of elements, and
+/// their corners within four per element of it, counted in the text before `tobj` parses it
+/// (and allocates for every face and corner). Each face makes one element at least, so a file
+/// refused here could not load.
+fn check_faces(path: &Path, bytes: &[u8], options: &LoadOptions) -> Result<()> {
+    let (mut faces, mut corners) = (0usize, 0usize);
+    for line in bytes.split(|&b| b == b'\n') {
+        let mut words = line
+            .split(u8::is_ascii_whitespace)
+            .filter(|w| !w.is_empty());
+        if words.next() == Some(b"f") {
+            let count = words.count();
+            if count >= 3 {
+                faces += 1;
+                corners += count;
+            }
+        }
+    }
+    let max = options.max_elements;
+    if faces > max {
+        return Err(load_error(
+            path,
+            format!(
+                "the file has {faces} faces, past the budget of {max} elements \
+                 (LoadOptions::max_elements)"
+            ),
+        ));
+    }
+    if corners > max.saturating_mul(4) {
+        return Err(load_error(
+            path,
+            format!(
+                "the file's faces have {corners} corners, past four per element of the budget \
+                 of {max} elements (LoadOptions::max_elements)"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// A `tobj` model as plain lists.

@@ -7,12 +7,16 @@ use std::path::Path;
 use glam::{Mat3, Mat4, Vec2, Vec3};
 
 use super::build::RawMesh;
+use super::files::Files;
 use super::materials::Pbr;
-use super::{LoadOptions, Mesh, load_error, read};
+use super::{LoadOptions, Mesh, load_error};
 use crate::error::{Error, Result};
+use crate::scene::Object;
 
-/// Loads the meshes of a glTF 2.0 file, `.gltf` (its buffers in `.bin` files beside it or in
-/// `data:` URIs) or `.glb`: one [`Mesh`] per node and triangle primitive of the default scene
+/// Loads the meshes of a glTF 2.0 file, `.gltf` (its buffers in `.bin` files beside it, or in
+/// its folder or an allowed root, see
+/// [`LoadOptions`](LoadOptions#what-a-scene-file-may-reach-and-how-much); or in `data:` URIs)
+/// or `.glb`: one [`Mesh`] per node and triangle primitive of the default scene
 /// (the first scene if none is the default; every root node if the file has no scene), in
 /// world space, each node's transform applied through its parents'.
 ///
@@ -26,21 +30,35 @@ use crate::error::{Error, Result};
 /// [`crate::scene::load`] says. Skins and morph targets are not applied: meshes load in their
 /// rest pose.
 ///
+/// The file's declared sizes are checked before any buffer is read: each accessor a primitive
+/// reads must be of the type glTF allows for it (`POSITION` and `NORMAL` FLOAT VEC3,
+/// `TEXCOORD_n` FLOAT or normalized UNSIGNED_BYTE or UNSIGNED_SHORT VEC2, indices UNSIGNED_BYTE,
+/// UNSIGNED_SHORT or UNSIGNED_INT SCALAR), with one entry per vertex and a sparse block no
+/// longer than itself; each primitive within the [`Object`] caps, and the whole scene, each
+/// mesh counted once per node that uses it, within [`LoadOptions::max_elements`] and
+/// [`LoadOptions::max_vertices`].
+///
 /// # Errors
 /// [`Error::Load`] if the file or a buffer cannot be read, the file is not valid glTF 2.0, a
-/// buffer is shorter than declared, a primitive has no positions, or its indices do not make
-/// whole triangles; errors about a mesh's geometry, material or lightmap are
+/// buffer URI leads outside the scene file's folder and the allowed roots or to something other
+/// than a regular file (naming the URI), a buffer is shorter than declared, the files come to
+/// more than [`LoadOptions::max_bytes`], the scene to more elements or vertices than
+/// [`LoadOptions::max_elements`] or [`LoadOptions::max_vertices`], an accessor is of a type glTF
+/// does not allow for its attribute (naming it), a primitive has no positions, or its indices
+/// do not make whole triangles; errors about a mesh's geometry (past the [`Object`] caps among
+/// them), material or, with [`LoadOptions::strict_uv_lightmaps`], lightmap are
 /// [`Error::InObject`]s naming it.
 pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Mesh>> {
     let path = path.as_ref();
-    let bytes = read(path)?;
+    let files = Files::new(path, options);
+    let bytes = files.read_scene()?;
     let invalid = |e: ::gltf::Error| load_error(path, format!("not a valid glTF 2.0 file: {e}"));
     let ::gltf::Gltf { document, blob } =
         ::gltf::Gltf::from_slice_without_validation(&bytes).map_err(invalid)?;
     let root = document.into_json();
     check_positions(path, &root)?;
     let document = ::gltf::Document::from_json(root).map_err(invalid)?;
-    let buffers = buffers::load_buffers(path, &document, blob.as_deref())?;
+    drop(bytes);
     let document = &document;
     let roots: Vec<::gltf::Node<'_>> = match document
         .default_scene()
@@ -65,7 +83,8 @@ pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Me
         .rev()
         .map(|n| (n, Mat4::IDENTITY))
         .collect();
-    let mut meshes = Vec::new();
+    // Every node with a mesh, in that order, with its world transform and name.
+    let mut instances = Vec::new();
     while let Some((node, parent)) = stack.pop() {
         if std::mem::replace(&mut seen[node.index()], true) {
             return Err(load_error(
@@ -82,22 +101,221 @@ pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Me
                 .name()
                 .or(mesh.name())
                 .map_or_else(|| format!("mesh {}", mesh.index()), str::to_owned);
-            let several = mesh.primitives().len() > 1;
-            for primitive in mesh.primitives() {
-                let name = if several {
-                    format!("{name}[{}]", primitive.index())
-                } else {
-                    name.clone()
-                };
-                if let Some(raw) = raw_mesh(path, &buffers, &primitive, world, name, options)? {
-                    meshes.push(raw.into_mesh(options)?);
-                }
-            }
+            instances.push((mesh, world, name));
         }
         let children: Vec<_> = node.children().collect();
         stack.extend(children.into_iter().rev().map(|c| (c, world)));
     }
+    // The whole scene's declared size, each mesh counted once per node that uses it, against
+    // the budget before any buffer is read or any mesh built.
+    let mut declared: Vec<Option<(usize, usize)>> = vec![None; document.meshes().len()];
+    let (mut elements, mut vertices) = (0usize, 0usize);
+    for (mesh, _, name) in &instances {
+        let size = match declared[mesh.index()] {
+            Some(size) => size,
+            None => {
+                let mut size = (0usize, 0usize);
+                for primitive in mesh.primitives() {
+                    let (e, v) = declared_size(path, &primitive, name, options)?;
+                    size = (size.0.saturating_add(e), size.1.saturating_add(v));
+                }
+                *declared[mesh.index()].insert(size)
+            }
+        };
+        elements = elements.saturating_add(size.0);
+        vertices = vertices.saturating_add(size.1);
+        files.check_budget(
+            &format!("mesh \"{name}\", counted once per node that uses it"),
+            elements,
+            vertices,
+        )?;
+    }
+    let buffers = buffers::load_buffers(&files, document, blob)?;
+    let mut meshes = Vec::new();
+    for (mesh, world, name) in instances {
+        let several = mesh.primitives().len() > 1;
+        for primitive in mesh.primitives() {
+            let name = if several {
+                format!("{name}[{}]", primitive.index())
+            } else {
+                name.clone()
+            };
+            if let Some(raw) = raw_mesh(path, &buffers, &primitive, world, name, options)? {
+                meshes.push(raw.into_mesh(options, &files)?);
+            }
+        }
+    }
     Ok(meshes)
+}
+
+/// The most elements and vertices a primitive makes, from the counts its accessors declare,
+/// with every accessor it reads checked to be of a type glTF allows for it and within the
+/// caps of an [`Object`]: nothing of the primitive is read or allocated yet. Points and lines
+/// make none.
+fn declared_size(
+    path: &Path,
+    primitive: &::gltf::Primitive<'_>,
+    name: &str,
+    options: &LoadOptions,
+) -> Result<(usize, usize)> {
+    use ::gltf::Semantic;
+    use ::gltf::accessor::{DataType, Dimensions};
+    use ::gltf::mesh::Mode;
+    let mode = primitive.mode();
+    if !matches!(
+        mode,
+        Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
+    ) {
+        return Ok((0, 0));
+    }
+    let wrong = |what: &str, accessor: &::gltf::Accessor<'_>, required: &str| {
+        load_error(
+            path,
+            format!(
+                "mesh \"{name}\": its {what} (accessor {}) {}; glTF requires {required}",
+                accessor.index(),
+                describe(accessor)
+            ),
+        )
+    };
+    let too_large = |what: &'static str, count: usize, max: usize| {
+        Error::in_object(Some(name), Error::ObjectTooLarge { what, count, max })
+    };
+    // A sparse block lists at most as many entries as its accessor has.
+    let sparse_fits = |what: &str, accessor: &::gltf::Accessor<'_>| match accessor.sparse() {
+        Some(sparse) if sparse.count() > accessor.count() => Err(load_error(
+            path,
+            format!(
+                "mesh \"{name}\": its {what} (accessor {}) has a sparse block of {} entries for \
+                 {} elements",
+                accessor.index(),
+                sparse.count(),
+                accessor.count()
+            ),
+        )),
+        _ => Ok(()),
+    };
+    let Some(positions) = primitive.get(&Semantic::Positions) else {
+        return Err(load_error(
+            path,
+            format!("mesh \"{name}\" has no positions"),
+        ));
+    };
+    if (positions.data_type(), positions.dimensions()) != (DataType::F32, Dimensions::Vec3)
+        || positions.normalized()
+    {
+        return Err(wrong("POSITION", &positions, "FLOAT VEC3"));
+    }
+    sparse_fits("POSITION", &positions)?;
+    let vertices = positions.count();
+    if vertices > Object::MAX_VERTICES {
+        return Err(too_large("vertices", vertices, Object::MAX_VERTICES));
+    }
+    // The attributes read have one entry per vertex, as glTF requires.
+    let same_count = |what: &str, accessor: &::gltf::Accessor<'_>| {
+        if accessor.count() == vertices {
+            sparse_fits(what, accessor)
+        } else {
+            Err(load_error(
+                path,
+                format!(
+                    "mesh \"{name}\": its {what} (accessor {}) has {} entries for {vertices} \
+                     vertices",
+                    accessor.index(),
+                    accessor.count()
+                ),
+            ))
+        }
+    };
+    if let Some(normals) = primitive.get(&Semantic::Normals) {
+        if (normals.data_type(), normals.dimensions()) != (DataType::F32, Dimensions::Vec3)
+            || normals.normalized()
+        {
+            return Err(wrong("NORMAL", &normals, "FLOAT VEC3"));
+        }
+        same_count("NORMAL", &normals)?;
+    }
+    let set = options.texcoord_set;
+    if let Some(uvs) = primitive.get(&Semantic::TexCoords(set)) {
+        let allowed = uvs.dimensions() == Dimensions::Vec2
+            && match uvs.data_type() {
+                DataType::F32 => !uvs.normalized(),
+                DataType::U8 | DataType::U16 => uvs.normalized(),
+                _ => false,
+            };
+        if !allowed {
+            return Err(wrong(
+                &format!("TEXCOORD_{set}"),
+                &uvs,
+                "FLOAT, or normalized UNSIGNED_BYTE or UNSIGNED_SHORT, VEC2",
+            ));
+        }
+        same_count(&format!("TEXCOORD_{set}"), &uvs)?;
+    }
+    let corners = match primitive.indices() {
+        Some(indices) => {
+            let allowed = indices.dimensions() == Dimensions::Scalar
+                && !indices.normalized()
+                && matches!(
+                    indices.data_type(),
+                    DataType::U8 | DataType::U16 | DataType::U32
+                );
+            if !allowed {
+                return Err(wrong(
+                    "indices",
+                    &indices,
+                    "UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT SCALAR",
+                ));
+            }
+            sparse_fits("indices", &indices)?;
+            if indices.count() > Object::MAX_CORNERS {
+                return Err(too_large(
+                    "element corners",
+                    indices.count(),
+                    Object::MAX_CORNERS,
+                ));
+            }
+            indices.count()
+        }
+        None => vertices,
+    };
+    let elements = match mode {
+        Mode::Triangles => corners / 3,
+        _ => corners.saturating_sub(2),
+    };
+    if elements > Object::MAX_ELEMENTS {
+        return Err(too_large("elements", elements, Object::MAX_ELEMENTS));
+    }
+    Ok((elements, vertices))
+}
+
+/// An accessor's type as glTF names it: `UNSIGNED_BYTE SCALAR`, `normalized UNSIGNED_SHORT
+/// VEC2`.
+fn describe(accessor: &::gltf::Accessor<'_>) -> String {
+    use ::gltf::accessor::{DataType, Dimensions};
+    let component = match accessor.data_type() {
+        DataType::I8 => "BYTE",
+        DataType::U8 => "UNSIGNED_BYTE",
+        DataType::I16 => "SHORT",
+        DataType::U16 => "UNSIGNED_SHORT",
+        DataType::U32 => "UNSIGNED_INT",
+        DataType::F32 => "FLOAT",
+    };
+    let dimensions = match accessor.dimensions() {
+        Dimensions::Scalar => "SCALAR",
+        Dimensions::Vec2 => "VEC2",
+        Dimensions::Vec3 => "VEC3",
+        Dimensions::Vec4 => "VEC4",
+        Dimensions::Mat2 => "MAT2",
+        Dimensions::Mat3 => "MAT3",
+        Dimensions::Mat4 => "MAT4",
+    };
+    let normalized = if accessor.normalized() {
+        "normalized "
+    } else {
+        ""
+    };
+    format!("is {normalized}{component} {dimensions}")
 }
 
 /// Every primitive's `POSITION` names an accessor the file has: `gltf`'s validation indexes it
