@@ -268,6 +268,21 @@ fn lights_read_from_json_are_built_by_their_constructors() {
     let none =
         r#"{"direction": [0.0, 0.0, -1.0], "irradiance": [1.0, 1.0, 1.0], "disc_directions": 0}"#;
     assert_mentions(&refused::<DirectionalLight>(none), &["disc_directions"]);
+    for many in ["4097", "100000", "4294967295"] {
+        let json = format!(
+            r#"{{"direction": [0.0, 0.0, -1.0], "irradiance": [1.0, 1.0, 1.0], "disc_directions": {many}}}"#
+        );
+        assert_mentions(
+            &refused::<DirectionalLight>(&json),
+            &["disc_directions", many, "MAX_DISC_DIRECTIONS"],
+        );
+    }
+    let most = format!(
+        r#"{{"direction": [0.0, 0.0, -1.0], "irradiance": [1.0, 1.0, 1.0], "disc_directions": {}}}"#,
+        DirectionalLight::MAX_DISC_DIRECTIONS
+    );
+    let read: DirectionalLight = serde_json::from_str(&most).unwrap();
+    assert_eq!(read.disc_directions(), DirectionalLight::MAX_DISC_DIRECTIONS);
     let far = r#"{"position": [1e39, 0.0, 0.0], "intensity": [1.0, 1.0, 1.0]}"#;
     assert_mentions(
         &refused::<PointLight>(far),

@@ -74,6 +74,14 @@ impl DirectionalLight {
     /// The default number of directions a disc is sent over.
     pub const DISC_DIRECTIONS: u32 = 128;
 
+    /// The most directions a disc is sent over: 4,096, a ramp far finer than a blurred edge
+    /// shows. Each direction is a grid of its own, and [`trace_beams`](crate::trace::trace_beams)
+    /// starts beams from every element the light meets in each, so its work grows with the
+    /// directions times the elements; this bound keeps it within
+    /// [`TraceOptions::MAX_BEAM_RAYS`](crate::trace::TraceOptions::MAX_BEAM_RAYS) for scenes of
+    /// a few hundred elements at the default cell counts.
+    pub const MAX_DISC_DIRECTIONS: u32 = 4096;
+
     /// The light as a disc of uniform radiance `diameter` radians across (0, the default, for
     /// parallel rays), its irradiance unchanged: a caustic's edge is blurred over its distance
     /// from the focusing surface times the disc's diameter as refracted there.
@@ -105,14 +113,30 @@ impl DirectionalLight {
     /// over ([`DirectionalLight::DISC_DIRECTIONS`] by default): each is a grid of parallel rays
     /// with its share of the photons, so a blurred edge is a ramp of that many steps.
     ///
+    /// ```
+    /// use caustics::scene::DirectionalLight;
+    /// use glam::Vec3;
+    /// let sun = DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(1000.0))?;
+    /// assert!(sun.with_disc_directions(DirectionalLight::MAX_DISC_DIRECTIONS).is_ok());
+    /// assert!(sun.with_disc_directions(DirectionalLight::MAX_DISC_DIRECTIONS + 1).is_err());
+    /// # Ok::<(), caustics::Error>(())
+    /// ```
+    ///
     /// # Errors
-    /// [`Error::InvalidOption`] for 0.
+    /// [`Error::InvalidOption`] for 0 or more than [`DirectionalLight::MAX_DISC_DIRECTIONS`].
     pub fn with_disc_directions(mut self, directions: u32) -> Result<Self> {
         if directions == 0 {
             return Err(Error::InvalidOption {
                 name: "disc_directions",
                 value: 0.0,
                 reason: "a disc needs at least 1 direction",
+            });
+        }
+        if directions > Self::MAX_DISC_DIRECTIONS {
+            return Err(Error::InvalidOption {
+                name: "disc_directions",
+                value: f64::from(directions),
+                reason: "at most DirectionalLight::MAX_DISC_DIRECTIONS (4096) directions",
             });
         }
         self.disc_directions = directions;
@@ -271,6 +295,22 @@ mod tests {
             let p = o + d * t;
             assert!(p.x.abs() <= 1.0 + 1e-4 && p.y.abs() <= 1.0 + 1e-4, "{p}");
         }
+    }
+
+    #[test]
+    fn disc_directions_are_bounded() {
+        let sun = DirectionalLight::new(Vec3::NEG_Z, Vec3::ONE).unwrap();
+        for many in [DirectionalLight::MAX_DISC_DIRECTIONS + 1, 100_000, u32::MAX] {
+            let got = sun.with_disc_directions(many);
+            assert!(
+                matches!(got, Err(Error::InvalidOption { name: "disc_directions", value, .. }) if value == f64::from(many)),
+                "{many}: {got:?}"
+            );
+        }
+        let most = sun
+            .with_disc_directions(DirectionalLight::MAX_DISC_DIRECTIONS)
+            .unwrap();
+        assert_eq!(most.disc_directions(), DirectionalLight::MAX_DISC_DIRECTIONS);
     }
 
     #[test]
