@@ -282,7 +282,10 @@ fn lights_read_from_json_are_built_by_their_constructors() {
         DirectionalLight::MAX_DISC_DIRECTIONS
     );
     let read: DirectionalLight = serde_json::from_str(&most).unwrap();
-    assert_eq!(read.disc_directions(), DirectionalLight::MAX_DISC_DIRECTIONS);
+    assert_eq!(
+        read.disc_directions(),
+        DirectionalLight::MAX_DISC_DIRECTIONS
+    );
     let far = r#"{"position": [1e39, 0.0, 0.0], "intensity": [1.0, 1.0, 1.0]}"#;
     assert_mentions(
         &refused::<PointLight>(far),

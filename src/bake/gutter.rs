@@ -75,7 +75,7 @@ mod tests {
     use rayon::prelude::*;
 
     /// The fill ring by ring, each ring a scan of every texel still empty: the oracle of
-        /// [`dilate`]. Fills, in `passes` rings, each texel of `rgb` (RGB rows of `width`) that `filled` marks
+    /// [`dilate`]. Fills, in `passes` rings, each texel of `rgb` (RGB rows of `width`) that `filled` marks
     /// empty with the mean of its filled neighbours (of the eight around it) of the ring before;
     /// a texel with none stays as it is (zero) for the next ring. Each ring reads only the rings
     /// before it: the same bits at any thread count.
@@ -179,7 +179,11 @@ mod tests {
                 dilate(&mut fast, &filled, width, passes);
                 dilate_by_rings(&mut slow, &filled, width, passes);
                 let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                assert_eq!(bits(&fast), bits(&slow), "case {case}: {width} x {height}, {passes} rings");
+                assert_eq!(
+                    bits(&fast),
+                    bits(&slow),
+                    "case {case}: {width} x {height}, {passes} rings"
+                );
             }
         }
     }

@@ -144,10 +144,15 @@ impl<'a> TraceOptions<'a> {
     pub const MAX_SCENE_ELEMENTS: usize = 1 << 23;
 
     /// The most rays [`trace_beams`](super::trace_beams) traces (corner rays, subdivisions and
-    /// photons): 2^27, about twice the work of tracing [`TraceOptions::MAX_PHOTONS`] photons. A
-    /// trace that would need more (many cells whose corners part ways, subdivided
-    /// [`TraceOptions::beam_subdivisions`] times) stops with [`Error::BeamBudget`].
-    pub const MAX_BEAM_RAYS: usize = 1 << 27;
+    /// photons, over every pass): 2^25, chosen from the rays per second the slowest beam traces
+    /// reach on a two-core machine (rays through many interfaces of intersecting glass, split
+    /// exactly at each), so that the largest accepted trace finishes within minutes; a simple
+    /// scene's rays are many times faster. A trace that must need more, by its cells' corner
+    /// rays or its elements' lattices alone (many cells, many disc directions times many
+    /// elements), is refused before it starts; one that needs more as it goes (many cells whose
+    /// rays part ways, subdivided [`TraceOptions::beam_subdivisions`] times) stops there. Both
+    /// are [`Error::BeamBudget`].
+    pub const MAX_BEAM_RAYS: usize = 1 << 25;
 
     /// The most beams and photons [`trace_beams`](super::trace_beams) returns in all: 2^25. A
     /// [`Beam`](super::Beam) takes 80 bytes, so the output stays under about 3 GiB, with room for

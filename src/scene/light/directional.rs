@@ -310,7 +310,10 @@ mod tests {
         let most = sun
             .with_disc_directions(DirectionalLight::MAX_DISC_DIRECTIONS)
             .unwrap();
-        assert_eq!(most.disc_directions(), DirectionalLight::MAX_DISC_DIRECTIONS);
+        assert_eq!(
+            most.disc_directions(),
+            DirectionalLight::MAX_DISC_DIRECTIONS
+        );
     }
 
     #[test]

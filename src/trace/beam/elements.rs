@@ -15,12 +15,9 @@ use super::{Band, Budget};
 use crate::error::Result;
 use crate::geometry::{clip_convex, triangulate, twice_area};
 use crate::progress::Progress;
-use crate::scene::ObjectId;
-use crate::trace::Normals;
+use crate::scene::{EmissionGrid, ObjectId, Scene};
 use crate::trace::query::Accelerator;
-
-#[cfg(doc)]
-use crate::trace::BeamStart;
+use crate::trace::{BeamStart, Normals, TraceOptions};
 
 /// How far a triangle's corner rays are moved in towards its centroid, as a fraction of the way:
 /// a ray exactly through an element's edge or corner meets whichever side the element test
@@ -102,58 +99,12 @@ impl<I: Accelerator> Tracer<'_, I> {
     /// no piece is larger than [`COARSE`] cells; in the order of the objects and their
     /// elements.
     fn pieces_of_elements(&self) -> Vec<Piece> {
-        let direction = self.grid.parallel_direction().unwrap_or(Vec3::ZERO);
-        let (nu, nv) = self.grid.dims();
-        let (nu, nv) = (nu as f64, nv as f64);
-        let grid = [
-            DVec2::ZERO,
-            DVec2::new(nu, 0.0),
-            DVec2::new(nu, nv),
-            DVec2::new(0.0, nv),
-        ];
-        let (mut polygon, mut piece, mut spare) = (Vec::new(), Vec::new(), Vec::new());
+        let hidden = hidden_sides_of(self.scene);
         let mut out = Vec::new();
-        for (i, o) in self.scene.objects().iter().enumerate() {
-            if !o.material().is_specular() {
-                continue;
-            }
-            // A closed shell's elements facing away from the light are behind its others.
-            let hidden = hidden_sides(o);
-            for (e, hidden) in hidden.iter().enumerate() {
-                if let Some(side) = hidden
-                    && side * o.elements()[e].normal().dot(direction) > 0.0
-                {
-                    continue;
-                }
-                polygon.clear();
-                polygon.extend(o.element_vertices(e).iter().map(|&v| {
-                    self.grid
-                        .grid_coordinates(o.positions()[v as usize])
-                        .as_dvec2()
-                }));
-                if !polygon.iter().all(|c| c.is_finite()) {
-                    continue;
-                }
-                let triangles = if polygon.len() == 3 {
-                    vec![[0, 1, 2]]
-                } else {
-                    triangulate(&polygon)
-                };
-                let seed = (ObjectId(i as u32), e as u32);
-                for [a, b, c] in triangles {
-                    // Every element of a target lies inside its grid, up to rounding.
-                    let triangle = [polygon[a], polygon[b], polygon[c]];
-                    if !clip_convex(&triangle, &grid, &mut piece, &mut spare) {
-                        continue;
-                    }
-                    for k in 1..piece.len().saturating_sub(1) {
-                        quarter_until(&[piece[0], piece[k], piece[k + 1]], COARSE, &mut |t| {
-                            out.push(Piece { seed, t });
-                        });
-                    }
-                }
-            }
-        }
+        each_piece(self.scene, self.grid, &hidden, &mut |piece| {
+            out.push(piece);
+            true
+        });
         out
     }
 
@@ -275,6 +226,129 @@ impl<I: Accelerator> Tracer<'_, I> {
             }
         }
     }
+}
+
+/// Hands [`each`] every piece of [`Tracer::pieces_of_elements`] of `grid`, in order, while it
+/// returns `true`; `hidden` is [`hidden_sides`] of each object of `scene` (empty for one not
+/// specular).
+fn each_piece(
+    scene: &Scene,
+    grid: &EmissionGrid,
+    hidden: &[Vec<Option<f32>>],
+    each: &mut impl FnMut(Piece) -> bool,
+) {
+    let direction = grid.parallel_direction().unwrap_or(Vec3::ZERO);
+    let (nu, nv) = grid.dims();
+    let (nu, nv) = (nu as f64, nv as f64);
+    let frame = [
+        DVec2::ZERO,
+        DVec2::new(nu, 0.0),
+        DVec2::new(nu, nv),
+        DVec2::new(0.0, nv),
+    ];
+    let (mut polygon, mut piece, mut spare) = (Vec::new(), Vec::new(), Vec::new());
+    let mut go = true;
+    for (i, o) in scene.objects().iter().enumerate() {
+        if !o.material().is_specular() {
+            continue;
+        }
+        // A closed shell's elements facing away from the light are behind its others.
+        for (e, hidden) in hidden[i].iter().enumerate() {
+            if let Some(side) = hidden
+                && side * o.elements()[e].normal().dot(direction) > 0.0
+            {
+                continue;
+            }
+            polygon.clear();
+            polygon.extend(
+                o.element_vertices(e)
+                    .iter()
+                    .map(|&v| grid.grid_coordinates(o.positions()[v as usize]).as_dvec2()),
+            );
+            if !polygon.iter().all(|c| c.is_finite()) {
+                continue;
+            }
+            let triangles = if polygon.len() == 3 {
+                vec![[0, 1, 2]]
+            } else {
+                triangulate(&polygon)
+            };
+            let seed = (ObjectId(i as u32), e as u32);
+            for [a, b, c] in triangles {
+                // Every element of a target lies inside its grid, up to rounding.
+                let triangle = [polygon[a], polygon[b], polygon[c]];
+                if !clip_convex(&triangle, &frame, &mut piece, &mut spare) {
+                    continue;
+                }
+                for k in 1..piece.len().saturating_sub(1) {
+                    quarter_until(&[piece[0], piece[k], piece[k + 1]], COARSE, &mut |t| {
+                        go = go && each(Piece { seed, t });
+                    });
+                    if !go {
+                        return;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// [`hidden_sides`] of each specular object of `scene`, none for the others.
+fn hidden_sides_of(scene: &Scene) -> Vec<Vec<Option<f32>>> {
+    scene
+        .objects()
+        .iter()
+        .map(|o| {
+            if o.material().is_specular() {
+                hidden_sides(o)
+            } else {
+                Vec::new()
+            }
+        })
+        .collect()
+}
+
+/// The rays of the lattice [`Tracer::cut`] traces for piece `t`.
+fn lattice_rays(t: &[DVec2; 3]) -> usize {
+    let area = 0.5 * twice_area(t).abs();
+    if !(area > 0.0) {
+        return 0;
+    }
+    let mut n = 1usize;
+    while area / (n * n) as f64 > 1.0 {
+        n *= 2;
+    }
+    (n + 1) * (n + 2) / 2
+}
+
+/// The rays a beam trace of `grids` traces at the least, counted up to just past `max`: every
+/// cell's corner rays, or for a grid whose beams start from the elements, every piece's lattice
+/// ([`Tracer::cut`]), in the pass of the transmitted light alone. Known before any ray is traced,
+/// so that a trace that must pass its budget is refused before it starts.
+pub(super) fn least_rays(
+    scene: &Scene,
+    options: &TraceOptions,
+    grids: &[(EmissionGrid, u64)],
+    max: usize,
+) -> usize {
+    let mut rays = 0usize;
+    let mut hidden = None;
+    for (grid, _) in grids {
+        if rays > max {
+            break;
+        }
+        if options.beam_start == BeamStart::Elements && grid.parallel_direction().is_some() {
+            let hidden = hidden.get_or_insert_with(|| hidden_sides_of(scene));
+            each_piece(scene, grid, hidden, &mut |piece| {
+                rays = rays.saturating_add(lattice_rays(&piece.t));
+                rays <= max
+            });
+        } else {
+            let (nu, nv) = grid.dims();
+            rays = rays.saturating_add((nu + 1).saturating_mul(nv + 1));
+        }
+    }
+    rays
 }
 
 /// `t` cut in four (at its edges' middles) until no piece is larger than `largest`, each piece

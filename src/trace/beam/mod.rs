@@ -156,8 +156,10 @@ pub const MAX_SUBDIVISIONS: u32 = 8;
 ///
 /// # Errors
 /// As [`trace_photons`](super::trace_photons); [`Error::BeamBudget`] for a trace that would
-/// pass [`TraceOptions::MAX_BEAM_RAYS`] or [`TraceOptions::MAX_BEAM_OUTPUT`], checked cell by
-/// cell (element by element) as it goes.
+/// pass [`TraceOptions::MAX_BEAM_RAYS`] or [`TraceOptions::MAX_BEAM_OUTPUT`]: before it starts
+/// against the rays it needs at the least (every cell's corner rays, every element's lattice of
+/// rays in every grid of the lights, such as a disc's directions), then cell by cell (element by
+/// element) as it goes.
 pub fn trace_beams(scene: &Scene, options: &TraceOptions) -> Result<BeamTrace> {
     trace_beams_within(scene, options, Limits::default())
 }
@@ -175,6 +177,13 @@ pub(crate) fn trace_beams_within(
     let mut out = BeamTrace::default();
     let mut layer = SceneLayer::default();
     let mut emitted = glam::DVec3::ZERO;
+    // The rays it must trace at the least, known before it starts.
+    if elements::least_rays(scene, options, &grids, limits.rays) > limits.rays {
+        return Err(Error::BeamBudget {
+            what: "rays",
+            max: limits.rays,
+        });
+    }
     let budget = Budget::new(limits);
     for (run, single) in super::runs(scene, options, &grids) {
         if let Some(p) = progress {
@@ -219,6 +228,16 @@ pub(crate) fn trace_beams_within(
             .sum::<glam::DVec3>();
     out.stored_power = stored.as_vec3();
     Ok(out)
+}
+
+/// The rays a beam trace of `scene` with `options` must trace at the least
+/// ([`elements::least_rays`], uncapped).
+#[cfg(test)]
+pub(crate) fn least_rays_of(scene: &Scene, options: &TraceOptions) -> usize {
+    match super::emission::light_grids(scene, options, None) {
+        Ok(Some(grids)) => elements::least_rays(scene, options, &grids, usize::MAX),
+        _ => 0,
+    }
 }
 
 /// One band's beams, photons and ray count, and scratch buffers.

@@ -160,3 +160,87 @@ fn wide_rows_traced_in_pieces_give_the_same_bits() {
         assert!(pieces.rays >= whole.rays);
     }
 }
+
+/// A trace whose cells' corner rays, or whose elements' lattices, alone pass the ray cap is
+/// refused before a ray is traced: its progress never advances (a trace refused as it went
+/// would first finish the bands within the cap).
+#[test]
+fn a_trace_that_must_pass_its_ray_cap_is_refused_before_it_starts() {
+    use crate::progress::Progress;
+    use crate::trace::BeamStart;
+    let scene = jagged();
+    for start in [BeamStart::Cells, BeamStart::Elements] {
+        let options = TraceOptions::default()
+            .photons(3000)
+            .beam_subdivisions(0)
+            .beam_start(start);
+        let full = trace_beams(&scene, &options).unwrap();
+        let least = super::super::beam::least_rays_of(&scene, &options);
+        assert!(
+            least >= full.cells && least <= full.rays,
+            "{start:?}: at least {least} of {} rays",
+            full.rays
+        );
+        // At the least rays the trace may still pass as it goes; one fewer, it cannot start.
+        let progress = Progress::new();
+        let capped = Limits {
+            rays: least - 1,
+            ..Limits::default()
+        };
+        let got = trace_beams_within(&scene, &options.progress(&progress), capped);
+        assert!(
+            matches!(got, Err(Error::BeamBudget { what: "rays", .. })),
+            "{start:?}: {:?}",
+            got.map(|t| t.rays)
+        );
+        assert_eq!(
+            progress.done(),
+            0,
+            "{start:?}: traced before it was refused"
+        );
+    }
+}
+
+/// With the documented cap: a trace of the most cells, each a beam of its own, is refused at
+/// once, and so is a sun of the most directions over a fine glass ball.
+#[test]
+fn the_largest_traces_past_the_cap_are_refused_at_once() {
+    use crate::progress::Progress;
+    use crate::trace::BeamStart;
+    let scene = jagged();
+    let progress = Progress::new();
+    let options = TraceOptions::default()
+        .photons(TraceOptions::MAX_PHOTONS)
+        .beam_start(BeamStart::Cells)
+        .progress(&progress);
+    let got = trace_beams(&scene, &options);
+    assert!(
+        matches!(got, Err(Error::BeamBudget { what: "rays", max }) if max == TraceOptions::MAX_BEAM_RAYS),
+        "{:?}",
+        got.map(|t| t.rays)
+    );
+    assert_eq!(progress.done(), 0);
+
+    // A sun of the most directions: each a grid whose beams start from every element.
+    let mut sun = jagged();
+    let disc = DirectionalLight::new(Vec3::new(0.2, -0.1, -1.0), Vec3::splat(10.0))
+        .unwrap()
+        .with_angular_diameter(DirectionalLight::SUN_ANGULAR_DIAMETER)
+        .unwrap()
+        .with_disc_directions(DirectionalLight::MAX_DISC_DIRECTIONS)
+        .unwrap();
+    sun.add_light(disc);
+    let progress = Progress::new();
+    let options = TraceOptions::default().photons(100_000).progress(&progress);
+    let capped = Limits {
+        rays: 1 << 20,
+        ..Limits::default()
+    };
+    let got = trace_beams_within(&sun, &options, capped);
+    assert!(
+        matches!(got, Err(Error::BeamBudget { what: "rays", .. })),
+        "{:?}",
+        got.map(|t| t.rays)
+    );
+    assert_eq!(progress.done(), 0);
+}

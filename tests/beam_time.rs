@@ -1,0 +1,117 @@
+//! The slowest beam traces the options admit, timed: run with `--ignored --nocapture` to see
+//! each trace's rays per second (the figures that choose `TraceOptions::MAX_BEAM_RAYS`).
+
+mod common;
+
+use std::time::Instant;
+
+use caustics::scene::{DirectionalLight, Material, Scene, surfaces};
+use caustics::trace::{TraceOptions, trace_beams};
+use glam::{Vec2, Vec3};
+
+fn floor(scene: &mut Scene) {
+    scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-3.0),
+            Vec2::splat(3.0),
+            0.0,
+            Material::receiver(),
+        )
+        .unwrap(),
+    );
+}
+
+fn spheres() -> Scene {
+    let mut scene = spheres_unlit();
+    scene.add_light(DirectionalLight::new(Vec3::new(0.2, 0.1, -1.0), Vec3::splat(1000.0)).unwrap());
+    scene
+}
+
+fn spheres_unlit() -> Scene {
+    let mut scene = Scene::new();
+    let glass = Material::refractive(1.5).unwrap();
+    scene.add_object(common::icosphere(
+        3,
+        Vec3::new(-0.3, 0.0, 1.0),
+        0.6,
+        glass.clone(),
+    ));
+    scene.add_object(common::icosphere(3, Vec3::new(0.3, 0.1, 1.1), 0.6, glass));
+    floor(&mut scene);
+    scene
+}
+
+fn jagged(n: u32) -> Scene {
+    let mut scene = Scene::new();
+    scene.add_object(
+        surfaces::height_field(
+            n,
+            n,
+            Vec2::splat(-1.0),
+            Vec2::splat(1.0),
+            |x, y| 1.0 + 0.1 * (97.0 * x).sin() * (83.0 * y).cos() + 0.05 * (311.0 * x * y).sin(),
+            Material::refractive(1.5).unwrap(),
+        )
+        .unwrap(),
+    );
+    floor(&mut scene);
+    scene
+        .add_light(DirectionalLight::new(Vec3::new(0.2, -0.1, -1.0), Vec3::splat(1000.0)).unwrap());
+    scene
+}
+
+fn time(name: &str, scene: &Scene, options: &TraceOptions) {
+    let start = Instant::now();
+    let got = trace_beams(scene, options);
+    let s = start.elapsed().as_secs_f64();
+    match got {
+        Ok(t) => println!(
+            "{name}: {} cells, {} rays, {} beams, {} photons in {s:.1} s: {:.0} rays/s",
+            t.cells,
+            t.rays,
+            t.beams.len(),
+            t.photons.len(),
+            t.rays as f64 / s
+        ),
+        Err(e) => println!("{name}: {e} after {s:.1} s"),
+    }
+}
+
+#[test]
+#[ignore = "a timing run, minutes long"]
+fn time_intersecting_spheres() {
+    time(
+        "spheres",
+        &spheres(),
+        &TraceOptions::default().photons(4_000),
+    );
+}
+
+#[test]
+#[ignore = "a timing run, minutes long"]
+fn time_sun_disc() {
+    let mut scene = spheres_unlit();
+    let light = DirectionalLight::new(Vec3::new(0.2, 0.1, -1.0), Vec3::splat(1000.0))
+        .unwrap()
+        .with_angular_diameter(DirectionalLight::SUN_ANGULAR_DIAMETER)
+        .unwrap()
+        .with_disc_directions(
+            std::env::var("DISC")
+                .ok()
+                .and_then(|s| s.parse().ok())
+                .unwrap_or(DirectionalLight::MAX_DISC_DIRECTIONS),
+        )
+        .unwrap();
+    scene.add_light(light);
+    time("disc", &scene, &TraceOptions::default().photons(100_000));
+}
+
+#[test]
+#[ignore = "a timing run, minutes long"]
+fn time_jagged_subdivided() {
+    time(
+        "jagged",
+        &jagged(256),
+        &TraceOptions::default().photons(2_000).beam_subdivisions(8),
+    );
+}
