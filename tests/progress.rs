@@ -215,3 +215,79 @@ fn cancelling_a_deposit_stops_it_band_by_band() {
         assert!(progress.done() < progress.total());
     }
 }
+
+/// `bake_textures_with_progress`: the progress reaches every receiver's texels and the textures
+/// are `bake_textures`' bits; cancelled from another thread once it has begun, it stops with
+/// `Cancelled` before baking every receiver.
+#[test]
+fn baking_several_textures_reports_progress_and_can_be_cancelled() {
+    use caustics::bake::{Estimator, bake_textures, bake_textures_with_progress};
+    use caustics::trace::trace_beams;
+    let (mut scene, floor) = pool();
+    let wall = scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-3.0),
+            Vec2::splat(3.0),
+            -0.5,
+            Material::receiver(),
+        )
+        .unwrap(),
+    );
+    let photons = trace_photons(&scene, &TraceOptions::default().photons(20_000))
+        .unwrap()
+        .into_parts()
+        .0;
+    let map = PhotonMap::build(photons).unwrap();
+    let receivers = [
+        (floor, BakeOptions::default().resolution(40, 30)),
+        (wall, BakeOptions::default().resolution(16, 8).gutter(4)),
+        (
+            floor,
+            BakeOptions::default()
+                .resolution(24, 24)
+                .estimator(Estimator::Footprint),
+        ),
+    ];
+    let progress = Progress::new();
+    let with = bake_textures_with_progress(&scene, &map, &receivers, &progress).unwrap();
+    assert_eq!(progress.total(), 40 * 30 + 16 * 8 + 24 * 24);
+    assert_eq!(progress.done(), progress.total());
+    assert_eq!(progress.fraction(), 1.0);
+    assert_eq!(with, bake_textures(&scene, &map, &receivers).unwrap());
+
+    // Cancelled before it starts.
+    let stop = Progress::new();
+    stop.cancel();
+    assert!(matches!(
+        bake_textures_with_progress(&scene, &map, &receivers, &stop),
+        Err(Error::Cancelled)
+    ));
+    assert_eq!(stop.done(), 0);
+
+    // Cancelled from another thread as soon as it has baked anything: many receivers of a
+    // large beams map, so the bake lasts well beyond the moment of cancelling.
+    let beams = PhotonMap::build_beams(
+        trace_beams(&scene, &TraceOptions::default().photons(20_000)).unwrap(),
+    )
+    .unwrap();
+    let many: Vec<_> = (0..64)
+        .map(|_| (floor, BakeOptions::default().resolution(256, 256)))
+        .collect();
+    let progress = Arc::new(Progress::new());
+    let watcher = Arc::clone(&progress);
+    let canceller = std::thread::spawn(move || {
+        while watcher.done() == 0 {
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        watcher.cancel();
+    });
+    let result = bake_textures_with_progress(&scene, &beams, &many, &progress);
+    canceller.join().unwrap();
+    assert!(matches!(result, Err(Error::Cancelled)), "not cancelled");
+    assert!(
+        progress.done() < progress.total(),
+        "stopped early: {} of {}",
+        progress.done(),
+        progress.total()
+    );
+}

@@ -84,9 +84,71 @@ pub fn bake_textures(
     photon_map: &PhotonMap,
     receivers: &[(ObjectId, BakeOptions)],
 ) -> Result<Vec<CausticTexture>> {
+    bake_all(scene, photon_map, receivers, None)
+}
+
+/// [`bake_textures`], reporting to `progress` (texels baked of all the receivers' texels) and
+/// stopping with [`Error::Cancelled`] soon after [`Progress::cancel`], as
+/// [`Baker::bake_with_progress`] and [`TraceOptions::progress`](crate::trace::TraceOptions::progress)
+/// do: no texture is returned after a cancellation. The textures are the same bits as without a
+/// progress.
+///
+/// ```
+/// use caustics::bake::{bake_textures_with_progress, BakeOptions};
+/// use caustics::photon_map::PhotonMap;
+/// use caustics::progress::Progress;
+/// use caustics::scene::{surfaces, Material, Scene};
+/// use glam::Vec2;
+/// # fn main() -> caustics::Result<()> {
+/// let mut scene = Scene::new();
+/// let floor = scene.add_object(surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 0.0, Material::receiver())?);
+/// let receivers = [(floor, BakeOptions::default().resolution(8, 8))];
+/// let progress = Progress::new();
+/// bake_textures_with_progress(&scene, &PhotonMap::default(), &receivers, &progress)?;
+/// assert_eq!(progress.fraction(), 1.0);
+/// progress.cancel();
+/// let cancelled = bake_textures_with_progress(&scene, &PhotonMap::default(), &receivers, &progress);
+/// assert!(matches!(cancelled, Err(caustics::Error::Cancelled)));
+/// # Ok(()) }
+/// ```
+///
+/// # Errors
+/// As [`bake_textures`], and [`Error::Cancelled`].
+pub fn bake_textures_with_progress(
+    scene: &Scene,
+    photon_map: &PhotonMap,
+    receivers: &[(ObjectId, BakeOptions)],
+    progress: &Progress,
+) -> Result<Vec<CausticTexture>> {
+    bake_all(scene, photon_map, receivers, Some(progress))
+}
+
+/// The bakes of [`bake_textures`], the progress started once on every receiver's texels.
+fn bake_all(
+    scene: &Scene,
+    photon_map: &PhotonMap,
+    receivers: &[(ObjectId, BakeOptions)],
+    progress: Option<&Progress>,
+) -> Result<Vec<CausticTexture>> {
+    if let Some(p) = progress {
+        let texels = receivers
+            .iter()
+            .map(|(_, o)| u64::from(o.width) * u64::from(o.height))
+            .sum();
+        p.start(texels);
+        p.check()?;
+    }
     receivers
         .iter()
-        .map(|(object, options)| bake_texture(scene, *object, photon_map, options))
+        .map(|(object, options)| {
+            let baker = Baker::new(scene, *object, options)?;
+            if let Some(p) = progress {
+                p.check()?;
+            }
+            let mut out = CausticTexture::black(baker.object, options.width, options.height);
+            baker.bake_impl(photon_map, &mut out, progress, false)?;
+            Ok(out)
+        })
         .collect()
 }
 
@@ -316,7 +378,7 @@ impl Baker {
     /// As [`bake_texture`], and [`Error::SizeMismatch`] if `out` is not of the baker's size.
     /// After an error `out` is all zero.
     pub fn bake_into(&self, photon_map: &PhotonMap, out: &mut CausticTexture) -> Result<()> {
-        self.bake_impl(photon_map, out, None)
+        self.bake_impl(photon_map, out, None, true)
     }
 
     /// [`Baker::bake_into`], reporting to `progress` (texels baked of the total) and stopping
@@ -331,16 +393,19 @@ impl Baker {
         out: &mut CausticTexture,
         progress: &Progress,
     ) -> Result<()> {
-        self.bake_impl(photon_map, out, Some(progress))
+        self.bake_impl(photon_map, out, Some(progress), true)
     }
 
+    /// The bake into `out`, reporting to `progress`, started on this bake's texels if `start`
+    /// (otherwise a part of a job started already).
     fn bake_impl(
         &self,
         photon_map: &PhotonMap,
         out: &mut CausticTexture,
         progress: Option<&Progress>,
+        start: bool,
     ) -> Result<()> {
-        let result = self.gather_all(photon_map, out, progress);
+        let result = self.gather_all(photon_map, out, progress, start);
         if result.is_err() {
             out.image_mut().as_mut().fill(0.0);
         } else if self.options.gutter > 0 {
@@ -360,6 +425,7 @@ impl Baker {
         photon_map: &PhotonMap,
         out: &mut CausticTexture,
         progress: Option<&Progress>,
+        start: bool,
     ) -> Result<()> {
         let (width, height) = (self.options.width, self.options.height);
         if (out.width(), out.height()) != (width, height) {
@@ -374,7 +440,9 @@ impl Baker {
         let k = self.options.neighbours;
         let texels = u64::from(width) * u64::from(height);
         if let Some(p) = progress {
-            p.start(texels);
+            if start {
+                p.start(texels);
+            }
             p.check()?;
         }
         let estimator = self

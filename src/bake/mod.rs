@@ -41,6 +41,6 @@ mod scatter;
 mod serial;
 mod texture;
 
-pub use baker::{Baker, bake_texture, bake_textures};
+pub use baker::{Baker, bake_texture, bake_textures, bake_textures_with_progress};
 pub use options::{BakeOptions, Estimator};
 pub use texture::{CausticTexture, ToneMap, tone_map};
