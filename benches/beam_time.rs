@@ -1,6 +1,12 @@
-//! The slowest beam traces the options admit, timed: run with `--ignored --nocapture` to see
-//! each trace's rays per second (the figures that choose `TraceOptions::MAX_BEAM_RAYS`).
+//! The slowest beam traces the options admit, timed: each trace's rays and rays per second, the
+//! figures that choose `TraceOptions::MAX_BEAM_RAYS`. Minutes long:
+//!
+//! ```sh
+//! cargo run --release -p caustics-benches --example beam_time [spheres|disc|jagged]
+//! ```
+//! `DISC=<n>` sets the sun disc's directions (default `DirectionalLight::MAX_DISC_DIRECTIONS`).
 
+#[path = "../tests/common/mod.rs"]
 mod common;
 
 use std::time::Instant;
@@ -77,8 +83,6 @@ fn time(name: &str, scene: &Scene, options: &TraceOptions) {
     }
 }
 
-#[test]
-#[ignore = "a timing run, minutes long"]
 fn time_intersecting_spheres() {
     time(
         "spheres",
@@ -87,8 +91,6 @@ fn time_intersecting_spheres() {
     );
 }
 
-#[test]
-#[ignore = "a timing run, minutes long"]
 fn time_sun_disc() {
     let mut scene = spheres_unlit();
     let light = DirectionalLight::new(Vec3::new(0.2, 0.1, -1.0), Vec3::splat(1000.0))
@@ -106,12 +108,24 @@ fn time_sun_disc() {
     time("disc", &scene, &TraceOptions::default().photons(100_000));
 }
 
-#[test]
-#[ignore = "a timing run, minutes long"]
 fn time_jagged_subdivided() {
     time(
         "jagged",
         &jagged(256),
         &TraceOptions::default().photons(2_000).beam_subdivisions(8),
     );
+}
+
+fn main() {
+    let which = std::env::args().nth(1);
+    let run = |name: &str| which.as_deref().is_none_or(|w| w == name);
+    if run("spheres") {
+        time_intersecting_spheres();
+    }
+    if run("disc") {
+        time_sun_disc();
+    }
+    if run("jagged") {
+        time_jagged_subdivided();
+    }
 }
