@@ -75,10 +75,12 @@ pub enum Error {
     },
     /// An element's polygon encloses no area, or too little against its extent for its plane to
     /// be computed (repeated or collinear vertices, or a sliver: twice the area below `1e-10` of
-    /// the squared diagonal of its bounding box).
+    /// the product of its bounding box's two longest sides, so that a long thin element along
+    /// an axis, whose corners `f32` holds exactly, is not one).
     #[error(
         "element {element} has zero or vanishing area: repeated or collinear vertices, or a \
-         sliver (twice its area below 1e-10 of its bounding box's diagonal squared)"
+         sliver (twice its area below 1e-10 of the product of its bounding box's two longest \
+         sides)"
     )]
     DegeneratePolygon {
         /// Index of the element in its object.
@@ -119,8 +121,13 @@ pub enum Error {
         /// The offending value.
         value: [f32; 3],
     },
-    /// A light position is not finite.
-    #[error("light position {value:?} is invalid: it must be finite")]
+    /// A light position is not finite, or lies beyond
+    /// [`PointLight::MAX_COORDINATE`](crate::scene::PointLight::MAX_COORDINATE) in a
+    /// coordinate.
+    #[error(
+        "light position {value:?} is invalid: it must be finite, each coordinate at most 1e18 \
+         (PointLight::MAX_COORDINATE) in magnitude"
+    )]
     InvalidLightPosition {
         /// The offending value.
         value: [f32; 3],
@@ -296,11 +303,37 @@ pub enum Error {
     #[error("a texel's estimate is not finite: the photons' powers are too large")]
     NonFiniteEstimate,
     /// A light's photons would carry a non-finite power (an irradiance too large for the scene's
-    /// size).
+    /// size), or the power of all the lights up to this one would overflow `f32`.
     #[error("light {light}'s photons would carry a non-finite power: its irradiance is too large")]
     NonFinitePower {
         /// Index of the light in the scene.
         light: usize,
+    },
+    /// A light's photons would carry too little power for `f32`: on average below
+    /// `f32::MIN_POSITIVE` each (an intensity or irradiance too weak for the solid angle or area
+    /// its targets take), so they would land with no power, or one rounded to nothing.
+    #[error(
+        "light {light}'s photons would carry no power in f32 (below f32::MIN_POSITIVE each): its \
+         intensity is too weak for how small or far its targets are"
+    )]
+    VanishingPower {
+        /// Index of the light in the scene.
+        light: usize,
+    },
+    /// [`BakeOptions::conserve_energy`](crate::bake::BakeOptions::conserve_energy) found power
+    /// landed on the receiver only at the back of its elements (against their normals), which a
+    /// one-sided receiver does not show: the texture would stay black however many photons are
+    /// traced.
+    #[error(
+        "object {object}: all of the {landed} W landed on it arrives at the back of the \
+         one-sided receiver (against its elements' normals), so no texel shows it: turn its \
+         elements to face the light (reverse their winding)"
+    )]
+    LightOnBack {
+        /// The receiver.
+        object: usize,
+        /// The power that landed on it, W (mean over RGB).
+        landed: f64,
     },
     /// Water waves too steep for the surface to be guaranteed not to fold over itself (a cusp).
     #[error(

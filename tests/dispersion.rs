@@ -203,3 +203,77 @@ fn without_dispersion_the_bands_add_up_to_white_light() {
     .unwrap();
     assert_eq!(one, many);
 }
+
+/// A Sellmeier resonance (a pole of the index at `sqrt(C)`) anywhere inside the visible range
+/// is refused, found analytically: one between the 5 nm steps of a sampled check (here at
+/// 502.5 nm) would give its band an index of 0, or of hundreds. Resonances outside the range
+/// (the glasses' own, in the ultraviolet and infrared) are fine.
+#[test]
+fn a_sellmeier_resonance_inside_the_visible_range_is_refused() {
+    for pole_nm in [502.5f32, 381.0, 719.9, 600.0] {
+        let c = (pole_nm * 1e-3).powi(2);
+        let medium = Dispersion::Sellmeier {
+            b: [1.039_612, 0.231_792_34, 0.01],
+            c: [0.006_000_699, 0.020_017_914, c],
+        };
+        let e = Refractive::dispersive(medium).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                caustics::Error::InvalidOption {
+                    name: "sellmeier_c",
+                    ..
+                }
+            ),
+            "{pole_nm}: {e:?}"
+        );
+        assert!(e.to_string().contains("visible"), "{e}");
+    }
+    // A resonance just below the range, strong enough to take n^2 below zero at its end: refused
+    // as well.
+    let dip = Dispersion::Sellmeier {
+        b: [-0.9, 0.0, 0.0],
+        c: [0.14, 0.0, 0.0],
+    };
+    assert!(Refractive::dispersive(dip).is_err());
+    for good in [
+        Dispersion::BK7,
+        Dispersion::FLINT,
+        Dispersion::DIAMOND,
+        Dispersion::WATER,
+    ] {
+        let medium = Refractive::dispersive(good).unwrap();
+        for b in bands(64) {
+            let n = medium.ior_at(Some(b.wavelength));
+            assert!(n > 1.3 && n < 2.5, "{good:?} {}: {n}", b.wavelength);
+        }
+    }
+}
+
+/// A dispersive trace sends at least one photon per spectral band: fewer photons than bands
+/// asked for is an error saying so, not a trace of more photons than asked.
+#[test]
+fn fewer_photons_than_spectral_bands_is_an_error() {
+    let (scene, _) = prism(Refractive::dispersive(Dispersion::FLINT).unwrap());
+    for (photons, bands) in [(1, 64), (63, 64), (7, 8)] {
+        let options = TraceOptions::default()
+            .photons(photons)
+            .spectral_bands(bands);
+        let e = trace_photons(&scene, &options).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                caustics::Error::InvalidOption {
+                    name: "photons",
+                    ..
+                }
+            ),
+            "{photons} {bands}: {e:?}"
+        );
+        assert!(e.to_string().contains("spectral_bands"), "{e}");
+        assert!(trace_beams(&scene, &options).is_err());
+    }
+    let options = TraceOptions::default().photons(64).spectral_bands(64);
+    let traced = trace_photons(&scene, &options).unwrap();
+    assert!(traced.stats.emitted <= 64, "{}", traced.stats.emitted);
+}

@@ -889,3 +889,139 @@ fn a_named_object_names_itself_in_every_check_after_construction() {
     ));
     assert_eq!(e.object_name(), Some("Warped"));
 }
+
+/// A passive medium passes at most all the light it gets: a transmittance above 1 in any
+/// channel (a gain, which let a finite trace sum to an infinite stored power) is refused, read
+/// from serde or set in code alike; 0 and 1 are its bounds.
+#[test]
+fn a_transmittance_above_one_is_refused() {
+    let glass = || Refractive::new(1.5).unwrap();
+    for bad in [
+        Vec3::splat(f32::MAX),
+        Vec3::new(1.0, 1.5, 1.0),
+        Vec3::new(1.0 + f32::EPSILON, 0.0, 0.0),
+    ] {
+        let e = glass().with_transmittance(bad).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                Error::InvalidOption {
+                    name: "transmittance",
+                    ..
+                }
+            ),
+            "{bad}: {e:?}"
+        );
+        assert!(e.to_string().contains("[0, 1]"), "{e}");
+    }
+    for good in [Vec3::ZERO, Vec3::ONE, Vec3::new(0.9, 0.5, 1.0)] {
+        assert_eq!(
+            glass().with_transmittance(good).unwrap().transmittance(),
+            good
+        );
+    }
+    // Glass of the most transmitting colour under a light near the largest irradiance: every
+    // statistic finite.
+    let mut scene = Scene::new();
+    let clear = Material::Refractive(glass().with_transmittance(Vec3::ONE).unwrap());
+    scene.add_object(surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 1.0, clear).unwrap());
+    scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-2.0),
+            Vec2::splat(3.0),
+            0.0,
+            Material::receiver(),
+        )
+        .unwrap(),
+    );
+    scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(f32::MAX / 8.0)).unwrap());
+    let traced = trace_photons(&scene, &TraceOptions::default().photons(2_000)).unwrap();
+    let s = traced.stats;
+    assert!(s.stored > 0);
+    for p in [s.emitted_power, s.stored_power, s.accounted_power()] {
+        assert!(p.is_finite(), "{s:?}");
+    }
+}
+
+/// A long thin rectangle of area 1 (1e6 by 1e-6, along an axis, its corners exact in `f32`)
+/// is a valid element: the degeneracy test is relative to the extents it spans, not to its
+/// diagonal squared. A sliver (a corner 1e-11 from another across a unit length) and
+/// collinear corners are still refused.
+#[test]
+fn a_long_thin_rectangle_is_not_degenerate() {
+    for (lo, hi) in [
+        (Vec2::ZERO, Vec2::new(1e6, 1e-6)),
+        (Vec2::ZERO, Vec2::new(1e-6, 1e6)),
+    ] {
+        let object = surfaces::rectangle(lo, hi, 0.0, Material::receiver()).unwrap();
+        let area: f32 = object.elements().iter().map(|e| e.area()).sum();
+        let want = (hi.x - lo.x) * (hi.y - lo.y);
+        assert!((area - want).abs() < 1e-3 * want, "{lo} {hi}: {area}");
+        assert!(object.elements()[0].normal().abs_diff_eq(Vec3::Z, 1e-6));
+    }
+    let thin = vec![
+        Vec3::ZERO,
+        Vec3::new(1e6, 0.0, 0.0),
+        Vec3::new(1e6, 0.0, 1e-6),
+        Vec3::new(0.0, 0.0, 1e-6),
+    ];
+    assert!(Object::new(thin, [[0u32, 1, 2, 3]], Material::receiver()).is_ok());
+    for sliver in [
+        vec![
+            Vec3::ZERO,
+            Vec3::new(1.0, 1.0, 0.0),
+            Vec3::new(1e-11, 0.0, 0.0),
+        ],
+        vec![Vec3::ZERO, Vec3::ONE, Vec3::splat(2.0)],
+        vec![
+            Vec3::ZERO,
+            Vec3::new(1e6, 1e6, 0.0),
+            Vec3::new(1e6, 1e6, 0.0),
+        ],
+    ] {
+        let e = Object::new(sliver.clone(), [[0u32, 1, 2]], Material::receiver()).unwrap_err();
+        assert!(
+            matches!(e, Error::DegeneratePolygon { element: 0 }),
+            "{sliver:?}: {e:?}"
+        );
+    }
+}
+
+/// All the light on the back of a one-sided receiver (its element facing away from the
+/// light): Converging's energy correction says so, rather than advising more photons.
+#[test]
+fn light_only_on_the_back_of_a_receiver_is_named_as_such() {
+    let mut s = Scene::new();
+    s.add_object(
+        surfaces::rectangle(
+            Vec2::ZERO,
+            Vec2::ONE,
+            1.0,
+            Material::refractive(1.33).unwrap(),
+        )
+        .unwrap(),
+    );
+    // Wound clockwise seen from above: its front faces down, away from the light.
+    let down = vec![Vec3::ZERO, Vec3::Y, Vec3::new(1.0, 1.0, 0.0), Vec3::X];
+    let floor = s.add_object(Object::new(down, [[0u32, 1, 2, 3]], Material::receiver()).unwrap());
+    assert!(s.object(floor).unwrap().elements()[0].normal().z < 0.0);
+    s.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::ONE).unwrap());
+    let photons = trace_photons(&s, &TraceOptions::default().photons(2_000))
+        .unwrap()
+        .photons;
+    assert!(photons.len() > 1_000);
+    let map = PhotonMap::build(photons).unwrap();
+    let options = BakeOptions::default()
+        .resolution(8, 8)
+        .estimator(caustics::bake::Estimator::Converging);
+    let e = bake_texture(&s, floor, &map, &options).unwrap_err();
+    assert!(
+        matches!(e, Error::LightOnBack { object, landed } if object == floor.index() && landed > 0.0),
+        "{e:?}"
+    );
+    let message = e.to_string();
+    assert!(
+        message.contains("back") && !message.contains("more photons"),
+        "{message}"
+    );
+}

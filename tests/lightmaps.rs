@@ -527,3 +527,29 @@ fn charts_of_two_planes_meeting_inside_a_texel_keep_each_ones_flux() {
     let texture = baker.bake(&map).unwrap();
     check_uniform("floor and wall", &baker, &texture, &object, e, landed);
 }
+
+/// A chart too small to bake (its texture coordinates within a subnormal square, which
+/// Converging once baked black without a word) is refused with an error naming the element; a
+/// small chart above `UvMapping::MIN_TRIANGLE_AREA` is fine.
+#[test]
+fn a_chart_too_small_to_bake_is_refused() {
+    let floor = surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 0.0, Material::receiver()).unwrap();
+    let scaled = |s: f32| -> Vec<Vec2> {
+        floor
+            .positions()
+            .iter()
+            .map(|p| Vec2::new(p.x, p.y) * s)
+            .collect()
+    };
+    for s in [1e-40f32, 1e-20, 1e-9] {
+        let e = UvMapping::per_vertex(&floor, scaled(s)).unwrap_err();
+        assert!(
+            matches!(e, caustics::Error::InvalidUvs { element: 0, reason } if reason.contains("MIN_TRIANGLE_AREA")),
+            "{s}: {e:?}"
+        );
+    }
+    let small = UvMapping::per_vertex(&floor, scaled(1e-3)).unwrap();
+    let point = small.surface_point(Vec2::splat(0.5e-3)).unwrap();
+    assert!((point.position - Vec3::new(0.5, 0.5, 0.0)).length() < 1e-4);
+    assert!(0.5 * 1e-3f64 * 1e-3 > f64::from(UvMapping::MIN_TRIANGLE_AREA));
+}

@@ -496,3 +496,77 @@ fn a_hemispherical_spot_inside_glass_sends_its_whole_cone() {
         "{emitted} W emitted against {expected} W"
     );
 }
+
+/// Lights whose photons would carry no power or an infinite one are refused, at construction
+/// where the light alone says so: a point light of intensity `f32::MAX` (its whole power
+/// overflows, and it once emitted 1 photon of the 20,000 asked), one placed beyond
+/// `PointLight::MAX_COORDINATE` or of a subnormal intensity, a spot of a cone narrower than
+/// `SpotLight::MIN_OUTER_ANGLE` (all of which stored photons of 0 W); and at the trace, a light
+/// whose photons' power underflows `f32`.
+#[test]
+fn lights_whose_photons_carry_no_power_or_too_much_are_refused() {
+    for intensity in [
+        Vec3::splat(f32::MAX),
+        Vec3::new(0.0, 1e38, 0.0),
+        Vec3::splat(1e-44),
+    ] {
+        let e = PointLight::new(Vec3::Z, intensity).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                Error::InvalidOption {
+                    name: "intensity",
+                    ..
+                }
+            ),
+            "{intensity}: {e:?}"
+        );
+        let e = SpotLight::new(Vec3::Z, Vec3::NEG_Z, intensity, 0.1, 0.2).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                Error::InvalidOption {
+                    name: "intensity",
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+    }
+    for far in [1e30f32, -2e18, f32::MAX] {
+        let e = PointLight::new(Vec3::new(0.0, 0.0, far), Vec3::ONE).unwrap_err();
+        assert!(
+            matches!(e, Error::InvalidLightPosition { .. }),
+            "{far}: {e:?}"
+        );
+        assert!(e.to_string().contains("1e18"), "{e}");
+        let spot = SpotLight::new(Vec3::new(far, 0.0, 0.0), Vec3::NEG_X, Vec3::ONE, 0.1, 0.2);
+        assert!(matches!(spot, Err(Error::InvalidLightPosition { .. })));
+    }
+    assert!(PointLight::new(Vec3::splat(PointLight::MAX_COORDINATE), Vec3::ONE).is_ok());
+    for outer in [1e-30f32, 1e-4, 0.5 * SpotLight::MIN_OUTER_ANGLE] {
+        let e = SpotLight::new(Vec3::Z, Vec3::NEG_Z, Vec3::ONE, 0.0, outer).unwrap_err();
+        assert!(
+            matches!(e, Error::InvalidConeAngles { .. }),
+            "{outer}: {e:?}"
+        );
+    }
+    let narrow = SpotLight::MIN_OUTER_ANGLE;
+    let spot = SpotLight::new(Vec3::Z * 2.0, Vec3::NEG_Z, Vec3::splat(1e6), narrow, narrow);
+    let (scene, _) = pool(spot.unwrap(), 3.0);
+    let traced = trace_photons(&scene, &TraceOptions::default().photons(2_000)).unwrap();
+    assert!(traced.stats.stored > 0);
+    assert!(traced.photons.iter().all(|p| p.power.min_element() > 0.0));
+    // The largest intensity accepted traces to finite statistics.
+    let bright = PointLight::new(Vec3::Z * 2.0, Vec3::splat(f32::MAX / 16.0)).unwrap();
+    let (scene, _) = pool(bright, 3.0);
+    let traced = trace_photons(&scene, &TraceOptions::default().photons(20_000)).unwrap();
+    assert!(traced.stats.emitted > 15_000, "{}", traced.stats.emitted);
+    assert!(traced.stats.emitted_power.is_finite() && traced.stats.stored_power.is_finite());
+    // A normal but tiny intensity whose photons' power would underflow.
+    let faint = PointLight::new(Vec3::Z * 2.0, Vec3::splat(1e-36)).unwrap();
+    let (scene, _) = pool(faint, 3.0);
+    let e = trace_photons(&scene, &TraceOptions::default().photons(20_000)).unwrap_err();
+    assert!(matches!(e, Error::VanishingPower { light: 0 }), "{e:?}");
+    assert!(trace_beams(&scene, &TraceOptions::default().photons(2_000)).is_err());
+}

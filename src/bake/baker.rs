@@ -122,7 +122,7 @@ pub struct Baker {
     /// Each texel's surface area, where the mapping gives its coverage.
     areas: Option<Vec<f32>>,
     /// The unit normal of each of the receiver's elements.
-    normals: Vec<Vec3>,
+    pub(super) normals: Vec<Vec3>,
     mapping: Option<std::sync::Arc<dyn SurfaceMapping>>,
     /// For the estimators that deposit into the texture, made once (`None` inside: the mapping
     /// has no inverse).

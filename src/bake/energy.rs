@@ -14,7 +14,8 @@ impl Baker {
     /// channel so that it integrates (each texel's value times its area) to the landed power
     /// times the constant BRDF and the attenuation. Without a constant BRDF or the mapping's
     /// inverse it does nothing, unless asked for `explicit`ly: then it is an error. Power landed
-    /// with no texel holding any is an error too ([`Error::NothingToConserve`]).
+    /// with no texel holding any is an error too ([`Error::NothingToConserve`], or
+    /// [`Error::LightOnBack`] when all of it arrives at the back of the receiver's elements).
     pub(super) fn conserve(
         &self,
         photon_map: &PhotonMap,
@@ -55,7 +56,19 @@ impl Baker {
         let integral: glam::DVec3 = parts.iter().sum();
         let want = landed * (f * self.options.attenuation).as_dvec3();
         if (integral.cmpeq(glam::DVec3::ZERO) & want.cmpgt(glam::DVec3::ZERO)).any() {
-            // Power landed, and no texel holds any: a black texture would hide it.
+            // Power landed, and no texel holds any: a black texture would hide it. If none of
+            // it arrives at the front of the element it landed on, more photons cannot help.
+            let at_front = (0..photons.len() as u32).any(|i| {
+                let n = self.normals.get(photons.element(i) as usize);
+                photons.power(i).max_element() > 0.0
+                    && n.is_none_or(|&n| photons.direction(i).dot(n) < 0.0)
+            });
+            if !at_front {
+                return Err(Error::LightOnBack {
+                    object: self.object.index(),
+                    landed: landed.element_sum() / 3.0,
+                });
+            }
             return Err(Error::NothingToConserve {
                 object: self.object.index(),
                 landed: landed.element_sum() / 3.0,

@@ -40,6 +40,15 @@ impl ReceiverPhotons<'_> {
         parts.iter().sum()
     }
 
+    /// The element of the receiver photon `item` landed on.
+    #[inline]
+    pub(crate) fn element(&self, item: u32) -> u32 {
+        match &self.group.elements {
+            Elements::One(e) => *e,
+            Elements::Each(v) => v[item as usize],
+        }
+    }
+
     /// Photon `item`'s direction.
     #[inline]
     pub(crate) fn direction(&self, item: u32) -> Vec3 {

@@ -62,9 +62,11 @@ impl Dispersion {
         match *self {
             Self::Cauchy { a, b } => (f64::from(a) + f64::from(b) / l2) as f32,
             Self::Sellmeier { b, c } => {
+                // A term of no strength adds nothing, even at its pole (not `0 x / 0`).
                 let n2 = 1.0
                     + b.iter()
                         .zip(&c)
+                        .filter(|t| *t.0 != 0.0)
                         .map(|(&b, &c)| f64::from(b) * l2 / (l2 - f64::from(c)))
                         .sum::<f64>();
                 n2.max(0.0).sqrt() as f32
@@ -72,9 +74,32 @@ impl Dispersion {
         }
     }
 
-    /// Checks that the index is finite and positive over the visible range.
+    /// Checks that the index is finite and positive over the visible range: a Sellmeier
+    /// resonance (the pole of a term at `lambda = sqrt(C_i)`) inside it is refused, and `n²`
+    /// is checked positive over the whole range, not at samples only (see
+    /// [`Dispersion::sellmeier_positive`]); the index is then sampled every 5 nm for a finite
+    /// `f32` value.
     pub(crate) fn validate(&self) -> Result<()> {
         let (lo, hi) = crate::spectrum::VISIBLE;
+        if let Self::Sellmeier { b, c } = *self {
+            if let Some(&value) = b.iter().chain(&c).find(|v| !v.is_finite()) {
+                return Err(Error::InvalidIor { value });
+            }
+            let range = f64::from(lo) * 1e-3..=f64::from(hi) * 1e-3;
+            for (&b, &c) in b.iter().zip(&c) {
+                if b != 0.0 && c > 0.0 && range.contains(&f64::from(c).sqrt()) {
+                    return Err(Error::InvalidOption {
+                        name: "sellmeier_c",
+                        value: f64::from(c),
+                        reason: "a resonance (the pole of the index at sqrt(C) micrometres) lies \
+                                 in the visible range, 380-720 nm, that the bands sample",
+                    });
+                }
+            }
+            if !self.sellmeier_positive() {
+                return Err(Error::InvalidIor { value: 0.0 });
+            }
+        }
         for k in 0..=68 {
             let n = self.index(lo + (hi - lo) * k as f32 / 68.0);
             if !(n.is_finite() && n > 0.0) {
@@ -82,5 +107,78 @@ impl Dispersion {
             }
         }
         Ok(())
+    }
+
+    /// For a Sellmeier medium with no pole in the visible range, whether `n²` is positive all
+    /// over it, exactly rather than at samples: in `x = lambda²`, `n² = P(x) / Q(x)` with
+    /// `Q = prod (x - C_i)` (of constant sign over the range) and `P` the cubic
+    /// `Q + sum B_i x prod_(j != i) (x - C_j)`, which keeps one sign over the range if it has
+    /// it at the range's ends and at its turning points inside (it is monotone between them):
+    /// `n²` is evaluated there.
+    fn sellmeier_positive(&self) -> bool {
+        let Self::Sellmeier { b, c } = *self else {
+            return true;
+        };
+        let (lo, hi) = crate::spectrum::VISIBLE;
+        let (x0, x1) = (
+            (f64::from(lo) * 1e-3).powi(2),
+            (f64::from(hi) * 1e-3).powi(2),
+        );
+        let terms: Vec<(f64, f64)> = b
+            .iter()
+            .zip(&c)
+            .filter(|t| *t.0 != 0.0)
+            .map(|(&b, &c)| (f64::from(b), f64::from(c)))
+            .collect();
+        // Polynomials as coefficients, lowest power first.
+        let times = |p: &[f64], root: f64| -> Vec<f64> {
+            let mut out = vec![0.0; p.len() + 1];
+            for (k, &a) in p.iter().enumerate() {
+                out[k + 1] += a;
+                out[k] -= a * root;
+            }
+            out
+        };
+        let mut q = vec![1.0];
+        for &(_, c) in &terms {
+            q = times(&q, c);
+        }
+        let mut p = q.clone();
+        for (i, &(b, _)) in terms.iter().enumerate() {
+            let mut t = vec![0.0, b];
+            for (j, &(_, c)) in terms.iter().enumerate() {
+                if j != i {
+                    t = times(&t, c);
+                }
+            }
+            for (k, a) in t.into_iter().enumerate() {
+                p[k] += a;
+            }
+        }
+        // The turning points of `P`: the roots of its derivative, of degree 2 at most.
+        let d: Vec<f64> = p
+            .iter()
+            .enumerate()
+            .skip(1)
+            .map(|(k, &a)| k as f64 * a)
+            .collect();
+        let mut points = vec![x0, x1];
+        match d.as_slice() {
+            [_, b1, a2] if *a2 != 0.0 => {
+                let disc = b1 * b1 - 4.0 * a2 * d[0];
+                if disc >= 0.0 {
+                    let s = disc.sqrt();
+                    points.push((-b1 - s) / (2.0 * a2));
+                    points.push((-b1 + s) / (2.0 * a2));
+                }
+            }
+            [c0, b1, ..] if *b1 != 0.0 => points.push(-c0 / b1),
+            _ => {}
+        }
+        let n2 = |x: f64| 1.0 + terms.iter().map(|&(b, c)| b * x / (x - c)).sum::<f64>();
+        points
+            .into_iter()
+            .filter(|x| (x0..=x1).contains(x))
+            .all(|x| n2(x) > 0.0)
     }
 }

@@ -70,7 +70,13 @@ impl Element {
                 size: size64,
             });
         }
-        if !(size > 0.0) || !(f64::from(twice_area) > 1e-10 * size64 * size64) {
+        // Against the product of the box's two longest sides, not its diagonal squared: a long
+        // thin element along an axis (1e6 by 1e-6, its corners exact in `f32`) fills that
+        // rectangle and has a well-defined plane; a sliver across its box does not fill it.
+        let mut sides = (hi - lo).as_dvec3().to_array();
+        sides.sort_by(f64::total_cmp);
+        let spanned = sides[2] * sides[1];
+        if !(size > 0.0) || !(f64::from(twice_area) > 1e-10 * spanned) {
             return Err(Error::DegeneratePolygon { element: index });
         }
         let normal = normalize_robust(n).ok_or(Error::DegeneratePolygon { element: index })?;

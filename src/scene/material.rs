@@ -145,13 +145,34 @@ impl Refractive {
     }
 
     /// Sets the transmittance colour: the fraction of power, per RGB channel, that passes each
-    /// time a photon enters the object (a coloured filter at its surface).
+    /// time a photon enters the object (a coloured filter at its surface). A passive medium
+    /// passes at most all the light it gets, so each channel lies in `[0, 1]`.
+    ///
+    /// ```
+    /// use caustics::scene::Refractive;
+    /// use glam::Vec3;
+    /// # fn main() -> caustics::Result<()> {
+    /// let amber = Refractive::new(1.5)?.with_transmittance(Vec3::new(1.0, 0.7, 0.3))?;
+    /// assert_eq!(amber.transmittance().y, 0.7);
+    /// assert!(Refractive::new(1.5)?.with_transmittance(Vec3::new(1.2, 1.0, 1.0)).is_err());
+    /// # Ok(()) }
+    /// ```
     ///
     /// # Errors
-    /// [`Error::InvalidColour`](crate::Error::InvalidColour) if a channel is negative or not finite.
+    /// [`Error::InvalidColour`](crate::Error::InvalidColour) if a channel is negative or not
+    /// finite; [`Error::InvalidOption`](crate::Error::InvalidOption) (named `"transmittance"`)
+    /// if one is above 1 (a gain, which no passive medium has).
     pub fn with_transmittance(mut self, transmittance: impl Into<Rgb>) -> Result<Self> {
         let transmittance: Rgb = transmittance.into();
         check_colour("transmittance", transmittance)?;
+        if transmittance.max_element() > 1.0 {
+            return Err(crate::Error::InvalidOption {
+                name: "transmittance",
+                value: f64::from(transmittance.max_element()),
+                reason: "a passive medium passes at most all the light: each channel must lie in \
+                         [0, 1]",
+            });
+        }
         self.transmittance = transmittance;
         Ok(self)
     }

@@ -70,10 +70,24 @@ pub(crate) fn light_grids(
     } else {
         Vec::new()
     };
+    // Every band sends at least one photon: fewer photons than bands would emit more than asked.
+    if options.photons < bands.len() {
+        return Err(Error::InvalidOption {
+            name: "photons",
+            value: options.photons as f64,
+            reason: "a dispersive trace sends at least one photon per band: photons must be at \
+                     least spectral_bands",
+        });
+    }
+    // The power of all the grids so far, to find the light that takes it past `f32`.
+    let mut emitted = glam::DVec3::ZERO;
     for (index, (light, targets)) in scene.lights().iter().zip(&targets).enumerate() {
         for &(target, power) in targets {
             let share = ((options.photons as f64 * (power / total)).round() as usize).max(1);
             let whole = light.emission_grids(target, bounds, (share / bands.len().max(1)).max(1));
+            if power > 0.0 && whole.iter().any(vanishing) {
+                return Err(Error::VanishingPower { light: index });
+            }
             let split = whole.iter().flat_map(|grid| {
                 let one = bands.is_empty().then_some(*grid);
                 let each = bands.iter().map(|b| grid.in_band(b.wavelength, b.weight));
@@ -81,7 +95,11 @@ pub(crate) fn light_grids(
             });
             for grid in split {
                 let finite = grid.photon_power().is_none_or(|p| p.is_finite());
-                if !finite || !grid.total_power().as_vec3().is_finite() {
+                emitted += grid.total_power();
+                if !finite
+                    || !grid.total_power().as_vec3().is_finite()
+                    || !emitted.as_vec3().is_finite()
+                {
                     return Err(Error::NonFinitePower { light: index });
                 }
                 grids.push((grid, options.seed.wrapping_add(first_index)));
@@ -93,4 +111,16 @@ pub(crate) fn light_grids(
         p.start(first_index);
     }
     Ok(Some(grids))
+}
+
+/// Whether a grid's photons carry, on average, less power than `f32` holds in a normal number:
+/// a light too weak for the solid angle or area its target takes, whose photons would land
+/// with none (or with a power rounded to a few bits).
+fn vanishing(grid: &EmissionGrid) -> bool {
+    let mean = match grid.photon_power() {
+        Some(p) => p.max_element(),
+        None if grid.lit() > 0 => (grid.total_power().max_element() / grid.lit() as f64) as f32,
+        None => return false,
+    };
+    !(mean >= f32::MIN_POSITIVE)
 }

@@ -190,8 +190,11 @@ impl From<PhotonTrace> for Vec<Photon> {
 ///
 /// # Errors
 /// [`Error::ZeroPhotons`], [`Error::TooManyPhotons`], [`Error::InvalidOption`] for a zero
-/// `max_depth`, [`Error::NoLight`] for a scene without lights, [`Error::NonFinitePower`] for a
-/// light whose photons' power would overflow, [`Error::SceneTooLarge`] past
+/// `max_depth` or, in a scene with a dispersive medium, fewer photons than
+/// [`TraceOptions::spectral_bands`], [`Error::NoLight`] for a scene without lights,
+/// [`Error::NonFinitePower`] for a light whose photons' power (or the lights' together) would
+/// overflow, [`Error::VanishingPower`] for one whose photons' power would underflow,
+/// [`Error::SceneTooLarge`] past
 /// [`TraceOptions::MAX_SCENE_ELEMENTS`], [`Error::Cancelled`] once the options' progress is
 /// cancelled.
 pub fn trace_photons(scene: &Scene, options: &TraceOptions) -> Result<PhotonTrace> {

@@ -157,7 +157,9 @@ impl<'a> TraceOptions<'a> {
 
     /// The number of photons (rays) emitted in all, shared between the lights in proportion to
     /// the power they send onto the refractive objects. Each light's grid has `nu x nv` rays, at
-    /// most its share. Default 100,000.
+    /// most its share. A scene with a dispersive medium needs at least one photon per band
+    /// ([`TraceOptions::spectral_bands`]): fewer is an [`Error::InvalidOption`] named
+    /// `"photons"`. Default 100,000.
     #[must_use]
     pub fn photons(mut self, photons: usize) -> Self {
         self.photons = photons;
@@ -283,7 +285,8 @@ impl<'a> TraceOptions<'a> {
     /// each band is its own set of grids with its share of the photons and its colour
     /// ([`spectrum::bands`](crate::spectrum::bands)), refracted by the index at its centre, so
     /// a prism or a gem spreads white light into a spectrum. Without a dispersive medium the
-    /// light stays whole, whatever this is. Default 16.
+    /// light stays whole, whatever this is. With one, [`TraceOptions::photons`] must be at
+    /// least this. Default 16.
     ///
     /// ```
     /// use caustics::scene::{surfaces, DirectionalLight, Dispersion, Material, Refractive, Scene};

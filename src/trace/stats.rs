@@ -37,8 +37,7 @@ pub struct TraceStats {
     pub too_deep_power: Rgb,
     /// The power absorbed on the way, W per channel: by the objects' transmittance colours, by
     /// Beer-Lambert absorption inside them ([`Refractive::with_absorption`]), and with it the
-    /// photons whose power fell to zero. A transmittance colour above 1 (a gain) counts here as
-    /// negative.
+    /// photons whose power fell to zero.
     ///
     /// [`Refractive::with_absorption`]: crate::scene::Refractive::with_absorption
     pub absorbed_power: Rgb,

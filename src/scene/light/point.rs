@@ -41,18 +41,26 @@ impl PointLight {
     /// ```
     ///
     /// # Errors
-    /// [`Error::InvalidLightPosition`] for a non-finite position, [`Error::InvalidColour`] for
-    /// a negative or non-finite intensity.
+    /// [`Error::InvalidLightPosition`] for a position not finite or beyond
+    /// [`PointLight::MAX_COORDINATE`], [`Error::InvalidColour`] for a negative or non-finite
+    /// intensity, [`Error::InvalidOption`] (named `"intensity"`) for one whose whole power,
+    /// `4 pi` times it, overflows `f32`, or with a channel neither 0 nor a normal `f32` (at
+    /// least `f32::MIN_POSITIVE`).
     pub fn new(position: impl Into<Vec3>, intensity: impl Into<Rgb>) -> Result<Self> {
         let position: Vec3 = position.into();
         let intensity: Rgb = intensity.into();
         check_position(position)?;
-        check_colour("intensity", intensity)?;
+        check_intensity(intensity)?;
         Ok(Self {
             position,
             intensity,
         })
     }
+
+    /// The largest magnitude of a coordinate of a point or spot light's position: 1e18 scene
+    /// units, [`PhotonMap::MAX_COORDINATE`](crate::photon_map::PhotonMap::MAX_COORDINATE), the
+    /// bound of the photons it makes.
+    pub const MAX_COORDINATE: f32 = 1e18;
 
     /// Where the light is.
     #[must_use]
@@ -96,7 +104,7 @@ impl SpotLight {
     /// A spot at `position` pointing along `direction` (any non-zero length; it is
     /// normalised), with radiant `intensity` (W/sr per RGB channel) along its axis, full out to
     /// `inner_angle` and none past `outer_angle` (radians from the axis, `0 <= inner <= outer`,
-    /// `0 < outer <= pi / 2`; equal angles give a hard edge).
+    /// [`SpotLight::MIN_OUTER_ANGLE`] `<= outer <= pi / 2`; equal angles give a hard edge).
     ///
     /// ```
     /// use caustics::scene::SpotLight;
@@ -108,8 +116,9 @@ impl SpotLight {
     ///
     /// # Errors
     /// [`Error::InvalidLightPosition`], [`Error::InvalidLightDirection`] for a zero or
-    /// non-finite direction, [`Error::InvalidColour`], [`Error::InvalidConeAngles`] for angles
-    /// out of order or range.
+    /// non-finite direction, [`Error::InvalidColour`] and [`Error::InvalidOption`] for the
+    /// intensity (as [`PointLight::new`]), [`Error::InvalidConeAngles`] for angles out of order
+    /// or range.
     pub fn new(
         position: impl Into<Vec3>,
         direction: impl Into<Vec3>,
@@ -122,10 +131,10 @@ impl SpotLight {
         let intensity: Rgb = intensity.into();
         check_position(position)?;
         let direction = super::unit_direction(direction)?;
-        check_colour("intensity", intensity)?;
+        check_intensity(intensity)?;
         if !(0.0 <= inner_angle
             && inner_angle <= outer_angle
-            && outer_angle > 0.0
+            && outer_angle >= Self::MIN_OUTER_ANGLE
             && outer_angle <= std::f32::consts::FRAC_PI_2)
         {
             return Err(Error::InvalidConeAngles {
@@ -141,6 +150,13 @@ impl SpotLight {
             outer_angle,
         })
     }
+
+    /// The narrowest cone accepted, radians (about 0.57 degrees): the cone's edge is found
+    /// from the `f32` cosine of a ray's angle from the axis, whose rounding near 1 blurs it by
+    /// about a thousandth of the cone's radius at this angle, and ever more below it (a cone of
+    /// `1e-4` radians is resolved to a few steps; one of `1e-30` has no direction inside it
+    /// at all).
+    pub const MIN_OUTER_ANGLE: f32 = 0.01;
 
     /// Where the light is.
     #[must_use]
@@ -260,13 +276,32 @@ fn cube_faces(axes: [Vec3; 3]) -> Vec<Face> {
 }
 
 fn check_position(position: Vec3) -> Result<()> {
-    if position.is_finite() {
+    if position.is_finite() && position.abs().max_element() <= PointLight::MAX_COORDINATE {
         Ok(())
     } else {
         Err(Error::InvalidLightPosition {
             value: position.to_array(),
         })
     }
+}
+
+/// Validates a point or spot light's intensity: finite and non-negative, each channel 0 or a
+/// normal `f32` (a subnormal intensity's photons would carry no power), and `4 pi` times it, the
+/// power of a point light of it (and more than a spot's), a finite `f32`.
+fn check_intensity(intensity: Rgb) -> Result<()> {
+    check_colour("intensity", intensity)?;
+    let channels = intensity.to_array();
+    let subnormal = channels.iter().find(|&&c| c > 0.0 && c < f32::MIN_POSITIVE);
+    let whole = 4.0 * std::f64::consts::PI * f64::from(intensity.max_element());
+    if subnormal.is_some() || whole > f64::from(f32::MAX) {
+        return Err(Error::InvalidOption {
+            name: "intensity",
+            value: f64::from(*subnormal.unwrap_or(&intensity.max_element())),
+            reason: "each channel must be 0 or at least f32::MIN_POSITIVE, and 4 pi times it \
+                     (a point light's whole power) a finite f32",
+        });
+    }
+    Ok(())
 }
 
 /// One face of the cube of directions around a light: the square `[lo, hi]` of the plane at
@@ -349,7 +384,8 @@ impl Source {
     /// `f`, from a grid of samples of the falloff (exact without one); a rectangle the cone
     /// reaches gets a positive share even if no sample lands inside it.
     fn power_through(&self, f: &Face, (lo, hi): (Vec2, Vec2)) -> f64 {
-        let i = f64::from(self.intensity.element_sum()) / 3.0;
+        // Summed in f64: the f32 sum of three channels near `f32::MAX` overflows.
+        let i = self.intensity.as_dvec3().element_sum() / 3.0;
         let (lo, hi) = (lo.as_dvec2(), hi.as_dvec2());
         let omega = rectangle_solid_angle(lo.x, hi.x, lo.y, hi.y);
         if matches!(self.falloff, Falloff::None) {

@@ -122,6 +122,13 @@ fn inside(w: [f64; 3]) -> f64 {
 const EDGE_TOLERANCE: f64 = 1e-9;
 
 impl UvMapping {
+    /// The smallest area of a triangle's image in texture space (of the unit square `[0, 1]^2`):
+    /// `f32::EPSILON` squared, about `1.4e-14`, the square of the rounding of a texture
+    /// coordinate near 1. A smaller triangle (a subnormal one) is under a millionth of the
+    /// smallest texel a bake makes (`1 / BakeOptions::MAX_TEXELS` of the square), and a chart
+    /// of such triangles bakes black: it is refused.
+    pub const MIN_TRIANGLE_AREA: f32 = f32::EPSILON * f32::EPSILON;
+
     /// The mapping of `object` through texture coordinates given per vertex (`uvs[v]` for vertex
     /// `v`, as [`Object::positions`]), in the crate's convention (`v` up from the bottom row; see
     /// [`SurfaceMapping`]).
@@ -153,7 +160,8 @@ impl UvMapping {
     /// # Errors
     /// [`Error::AttributeCount`] unless there is one per corner; [`Error::InvalidUvs`] for a
     /// coordinate that is not finite or lies outside `[0, 1]^2`, or a triangle whose image in
-    /// texture space has no area; [`Error::OverlappingUvs`] where two triangles' images overlap.
+    /// texture space has no area or less than [`UvMapping::MIN_TRIANGLE_AREA`];
+    /// [`Error::OverlappingUvs`] where two triangles' images overlap.
     pub fn per_corner(
         object: &Object,
         uvs: impl IntoIterator<Item = impl Into<Vec2>>,
@@ -207,6 +215,13 @@ impl UvMapping {
                     return Err(object.error(Error::InvalidUvs {
                         element: e,
                         reason: "the texture coordinates of its corners enclose no area",
+                    }));
+                }
+                if uv_area < f64::from(Self::MIN_TRIANGLE_AREA) {
+                    return Err(object.error(Error::InvalidUvs {
+                        element: e,
+                        reason: "a triangle's image in texture space is too small to bake (below \
+                                 UvMapping::MIN_TRIANGLE_AREA)",
                     }));
                 }
                 if !(area > 0.0) {
