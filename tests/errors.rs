@@ -636,10 +636,17 @@ fn huge_receivers_keep_their_area_or_say_they_are_too_large() {
     ));
 }
 
-/// A sliver's error says that it is one, not that its area is zero.
+/// A sliver's error says that it is one, not that its area is zero (a triangle whose third
+/// corner lies 1e-11 from its first across a unit diagonal; a long thin rectangle along an axis
+/// is no sliver: `a_long_thin_rectangle_is_not_degenerate`).
 #[test]
 fn slivers_say_so() {
-    let sliver = surfaces::rectangle(Vec2::ZERO, Vec2::new(1e6, 1e-6), 0.0, Material::receiver());
+    let corners = vec![
+        Vec3::ZERO,
+        Vec3::new(1.0, 1.0, 0.0),
+        Vec3::new(1e-11, 0.0, 0.0),
+    ];
+    let sliver = Object::new(corners, [[0u32, 1, 2]], Material::receiver());
     let message = sliver.err().map(|e| e.to_string()).unwrap_or_default();
     assert!(message.contains("sliver"), "{message}");
 }
