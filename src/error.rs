@@ -134,7 +134,8 @@ pub enum Error {
     },
     /// A spot light's cone angles are out of order or range.
     #[error(
-        "spot cone angles {inner} and {outer} (radians) are invalid: they need 0 <= inner <= outer, 0 < outer <= pi/2"
+        "spot cone angles {inner} and {outer} (radians) are invalid: they need 0 <= inner <= outer, \
+         0.01 (SpotLight::MIN_OUTER_ANGLE) <= outer <= pi/2"
     )]
     InvalidConeAngles {
         /// The angle of full intensity.

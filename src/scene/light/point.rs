@@ -134,8 +134,7 @@ impl SpotLight {
         check_intensity(intensity)?;
         if !(0.0 <= inner_angle
             && inner_angle <= outer_angle
-            && outer_angle >= Self::MIN_OUTER_ANGLE
-            && outer_angle <= std::f32::consts::FRAC_PI_2)
+            && (Self::MIN_OUTER_ANGLE..=std::f32::consts::FRAC_PI_2).contains(&outer_angle))
         {
             return Err(Error::InvalidConeAngles {
                 inner: inner_angle,
