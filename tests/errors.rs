@@ -176,6 +176,29 @@ fn trace_option_errors() {
             ..
         })
     ));
+    // Past its bound: a trace of light that never settles would not end in a bounded time.
+    for depth in [TraceOptions::MAX_DEPTH + 1, u32::MAX] {
+        let refused = trace_photons(&s, &TraceOptions::default().max_depth(depth));
+        assert!(
+            matches!(
+                &refused,
+                Err(Error::InvalidOption {
+                    name: "max_depth",
+                    value,
+                    ..
+                }) if *value == f64::from(depth)
+            ),
+            "{:?}",
+            refused.map(|t| t.stats)
+        );
+    }
+    assert!(
+        trace_photons(
+            &s,
+            &TraceOptions::default().max_depth(TraceOptions::MAX_DEPTH)
+        )
+        .is_ok()
+    );
     assert!(matches!(
         trace_photons(&Scene::new(), &TraceOptions::default()).map(|t| t.photons),
         Err(Error::NoLight)

@@ -300,3 +300,75 @@ fn a_receiving_metal_keeps_what_it_does_not_reflect_and_reflects_the_rest() {
             < 1e-4
     );
 }
+
+/// The six faces of the cube `[-1, 1]^3`, each a perfect mirror wound inwards: as one object, or
+/// as six.
+fn mirror_box(one_object: bool) -> Vec<Object> {
+    let p = |i: u32| {
+        Vec3::new(
+            if i & 1 != 0 { 1.0 } else { -1.0 },
+            if i & 2 != 0 { 1.0 } else { -1.0 },
+            if i & 4 != 0 { 1.0 } else { -1.0 },
+        )
+    };
+    // Outward windings reversed: every face's normal points into the box.
+    let faces: [[u32; 4]; 6] = [
+        [1, 3, 2, 0],
+        [6, 7, 5, 4],
+        [4, 5, 1, 0],
+        [3, 7, 6, 2],
+        [2, 6, 4, 0],
+        [5, 7, 3, 1],
+    ];
+    let mirror = || Material::Conductor(Conductor::perfect());
+    if one_object {
+        let positions: Vec<Vec3> = (0..8).map(p).collect();
+        let faces: Vec<Vec<u32>> = faces.iter().map(|f| f.to_vec()).collect();
+        vec![Object::new(positions, faces, mirror()).unwrap()]
+    } else {
+        faces
+            .iter()
+            .map(|f| {
+                Object::new(
+                    f.iter().map(|&i| p(i)).collect::<Vec<Vec3>>(),
+                    vec![vec![0, 1, 2, 3]],
+                    mirror(),
+                )
+                .unwrap()
+            })
+            .collect()
+    }
+}
+
+#[test]
+fn a_closed_box_of_mirrors_lets_no_photon_out() {
+    for one_object in [true, false] {
+        for position in [Vec3::ZERO, Vec3::new(0.3, -0.55, 0.71)] {
+            let mut scene = Scene::new();
+            for object in mirror_box(one_object) {
+                scene.add_object(object);
+            }
+            scene.add_light(caustics::scene::PointLight::new(position, Vec3::ONE).unwrap());
+            for acceleration in [
+                Acceleration::Auto,
+                Acceleration::Bvh,
+                Acceleration::BruteForce,
+            ] {
+                let options = TraceOptions::default()
+                    .photons(2_000)
+                    .max_depth(TraceOptions::MAX_DEPTH)
+                    .acceleration(acceleration);
+                let stats = trace_photons(&scene, &options).unwrap().stats;
+                // Every photon reflects until the depth bound, with all its power.
+                assert!(stats.emitted > 1_000, "{stats:?}");
+                assert_eq!(
+                    (stats.escaped, stats.too_deep),
+                    (0, stats.emitted),
+                    "one object {one_object}, light at {position}, {acceleration:?}: {stats:?}"
+                );
+                let ratio = stats.too_deep_power / stats.emitted_power;
+                assert!((ratio - Vec3::ONE).abs().max_element() < 1e-5, "{stats:?}");
+            }
+        }
+    }
+}

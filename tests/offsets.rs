@@ -172,6 +172,13 @@ fn a_centimetre_of_glass_under_a_40_km_floor_refracts_twice() {
     slab_keeps_direction(1e-2, 20_000.0);
 }
 
+/// The light's rays start far out over a huge floor, where their parameters round by far more
+/// than the slab's thickness: found again from just before the slab, its faces are met in order.
+#[test]
+fn a_tenth_of_a_millimetre_of_glass_under_a_40_km_floor_refracts_twice() {
+    slab_keeps_direction(1e-4, 20_000.0);
+}
+
 /// A closed, jagged, flattened star-shaped mesh about `(0, 0, 0.5)`: a latitude-longitude sphere
 /// whose vertices' radii vary at random, triangulated, so every face is planar and the mesh is
 /// watertight.
@@ -299,4 +306,144 @@ fn glass_stacked_on_glass_does_not_trap_photons_between_the_shared_faces() {
     let (stored, _, too_deep) = stored(&scene, 20_000);
     assert_eq!(too_deep, 0, "{too_deep} too deep, {stored} stored");
     assert!(stored > 15_000, "{stored} stored");
+}
+
+/// A closed biconvex lens: two faceted spherical caps of sagitta `sag` meeting at a sharp rim
+/// of radius `rim` in the plane `z = centre`, triangulated (every face planar), wound outwards.
+/// Near the rim the two faces are nearly coplanar and a ray between them travels a tiny distance.
+fn biconvex_lens(rim: f32, sag: f32, centre: f32, ior: f32) -> Object {
+    let (rings, segments) = (12u32, 40u32);
+    let radius = (rim * rim + sag * sag) / (2.0 * sag);
+    let mut positions = Vec::new();
+    // Ring 0 is the apex, ring `rings` the rim, shared by both caps.
+    let point = |r: u32, s: u32, up: bool| {
+        let rho = rim * r as f32 / rings as f32;
+        let phi = std::f32::consts::TAU * (s % segments) as f32 / segments as f32;
+        let height = (radius * radius - rho * rho).max(0.0).sqrt() - (radius - sag);
+        let z = if up { centre + height } else { centre - height };
+        Vec3::new(rho * phi.cos(), rho * phi.sin(), z)
+    };
+    positions.push(point(0, 0, true));
+    for r in 1..=rings {
+        for s in 0..segments {
+            positions.push(point(r, s, true));
+        }
+    }
+    let bottom_apex = positions.len() as u32;
+    positions.push(point(0, 0, false));
+    for r in 1..rings {
+        for s in 0..segments {
+            positions.push(point(r, s, false));
+        }
+    }
+    let top = |r: u32, s: u32| {
+        if r == 0 {
+            0
+        } else {
+            1 + (r - 1) * segments + s % segments
+        }
+    };
+    let bottom = |r: u32, s: u32| match r {
+        0 => bottom_apex,
+        r if r == rings => top(rings, s),
+        r => bottom_apex + 1 + (r - 1) * segments + s % segments,
+    };
+    let mut faces = Vec::new();
+    for s in 0..segments {
+        faces.push(vec![0, top(1, s), top(1, s + 1)]);
+        faces.push(vec![bottom_apex, bottom(1, s + 1), bottom(1, s)]);
+        for r in 1..rings {
+            faces.push(vec![top(r, s), top(r + 1, s), top(r + 1, s + 1)]);
+            faces.push(vec![top(r, s), top(r + 1, s + 1), top(r, s + 1)]);
+            faces.push(vec![bottom(r, s), bottom(r + 1, s + 1), bottom(r + 1, s)]);
+            faces.push(vec![bottom(r, s), bottom(r, s + 1), bottom(r + 1, s + 1)]);
+        }
+    }
+    Object::new(positions, faces, Material::refractive(ior).unwrap()).unwrap()
+}
+
+/// Stored photons and photons too deep of a lens of `scale` (rim radius `0.5 scale`) over a
+/// floor, under light along `light`, with at most `max_depth` events and no Fresnel reflection
+/// followed.
+fn lens_trace(
+    scale: f32,
+    ior: f32,
+    half_floor: f32,
+    light: Vec3,
+    max_depth: u32,
+    acceleration: Acceleration,
+) -> caustics::trace::TraceStats {
+    let mut scene = Scene::new();
+    scene.add_object(biconvex_lens(0.5 * scale, 0.08 * scale, 0.5 * scale, ior));
+    scene.add_object(floor(half_floor));
+    scene.add_light(DirectionalLight::new(light, Vec3::ONE).unwrap());
+    let options = TraceOptions::default()
+        .photons(10_000)
+        .max_depth(max_depth)
+        .acceleration(acceleration)
+        .reflections(0);
+    trace_photons(&scene, &options).unwrap().stats
+}
+
+const LIGHTS: [Vec3; 3] = [
+    Vec3::NEG_Z,
+    Vec3::new(0.3, -0.2, -1.0),
+    Vec3::new(2.0, 0.5, -1.0),
+];
+
+#[test]
+fn a_closed_biconvex_lens_lets_nothing_out_after_one_crossing() {
+    for (scale, half) in [
+        (1.0f32, 0.6f32),
+        (1.0, 50.0),
+        (1.0, 2_000.0),
+        (100.0, 100.0),
+    ] {
+        for light in LIGHTS {
+            for acceleration in ACCELERATIONS {
+                let stats = lens_trace(scale, 1.5, half * scale.max(1.0), light, 1, acceleration);
+                assert_eq!(
+                    stats.stored, 0,
+                    "lens {scale}, floor {half}, light {light}, {acceleration:?}: {} photons \
+                     out after one crossing ({stats:?})",
+                    stats.stored
+                );
+                assert!(stats.too_deep > stats.emitted / 4, "{stats:?}");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_closed_lens_of_index_one_is_crossed_exactly_twice() {
+    for (scale, half) in [
+        (1.0f32, 0.6f32),
+        (1.0, 50.0),
+        (1.0, 2_000.0),
+        (100.0, 100.0),
+    ] {
+        for light in LIGHTS {
+            for acceleration in ACCELERATIONS {
+                let half = half * scale.max(1.0);
+                let one = lens_trace(scale, 1.0, half, light, 1, acceleration);
+                let two = lens_trace(scale, 1.0, half, light, 2, acceleration);
+                // Every photon that met the lens crossed it twice: none lands after one event,
+                // none needs a third.
+                assert_eq!(
+                    one.stored, 0,
+                    "{scale} {half} {light} {acceleration:?}: {one:?}"
+                );
+                assert_eq!(
+                    two.too_deep, 0,
+                    "{scale} {half} {light} {acceleration:?}: {two:?}"
+                );
+                // What met the lens once meets it once more and lands or leaves the floor.
+                assert_eq!(
+                    two.stored + (two.escaped - one.escaped),
+                    one.too_deep,
+                    "{two:?} {one:?}"
+                );
+            }
+        }
+    }
 }

@@ -26,8 +26,8 @@ pub struct Ray {
     pub(crate) leaving: Leaving,
 }
 
-/// The object a ray leaves and the band of parameters in which that object's own hits are
-/// rounding, not geometry.
+/// The object a ray leaves and the band of parameters in which hits are decided by the side
+/// they are met from, not by their parameter: within the band, a hit's parameter is rounding.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Leaving {
     /// The object's index, `u32::MAX` for none.
@@ -35,8 +35,12 @@ pub(crate) struct Leaving {
     /// The object the ray before left, `u32::MAX` for none: where two objects touch, a ray that
     /// crossed from one into the other must not find the first's coincident face again.
     pub(crate) previous: u32,
-    /// Hits on that object at `t <= self.t` are refused.
+    /// The band: hits at `t <= self.t` are decided by [`Leaving::refuses`].
     pub(crate) t: f32,
+    /// The ray crossed the element it leaves (transmitted) rather than turned back from it.
+    pub(crate) crosses: bool,
+    /// The ray goes to the front of the element it leaves (`direction . normal > 0`).
+    pub(crate) front: bool,
 }
 
 impl Leaving {
@@ -45,13 +49,39 @@ impl Leaving {
         object: u32::MAX,
         previous: u32::MAX,
         t: f32::NEG_INFINITY,
+        crosses: false,
+        front: false,
     };
 
-    /// `true` if a hit at `t` on `object` is the ray's own surface (or the one it crossed from)
-    /// met again within rounding.
+    /// `true` if a hit at `t` on `object`, met from its front if `meets_front` says so, is a
+    /// surface met again within the rounding of the ray's start rather than one the ray reaches.
+    ///
+    /// Past the band every hit is real. Within it, a surface that meets the one left at an edge
+    /// (a lens's rim, a box's corner) is reached from its back if the ray goes to the front of
+    /// the element it left, and from its front if it goes to the back: a hit met from the other
+    /// side is the surface the ray starts on seen again through rounding, and is refused, on
+    /// the object left and, for a ray that turns back, on every object (what touches a surface
+    /// lies on the side a reflected ray does not go to). A transmitted ray takes the hits of
+    /// other objects within the band (glass resting on a receiver lights it), except the
+    /// object it crossed from (two objects' coincident faces), and refuses those of the object
+    /// it crossed behind its start (the face crossed before it, at a sharp rim).
     #[inline(always)]
-    pub(crate) fn refuses(&self, object: u32, t: f32) -> bool {
-        (object == self.object || object == self.previous) && t <= self.t
+    pub(crate) fn refuses(&self, object: u32, t: f32, meets_front: impl FnOnce() -> bool) -> bool {
+        if !(t <= self.t) {
+            return false;
+        }
+        if self.crosses {
+            if object != self.object {
+                return object == self.previous;
+            }
+            // A straight ray meets a plane once: behind its start on the object it crossed is
+            // the face it crossed before, seen again.
+            if !(t > 0.0) {
+                return true;
+            }
+        }
+        // A surface at an edge with the one left is met from the side the ray is not on.
+        meets_front() != self.front
     }
 }
 

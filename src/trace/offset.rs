@@ -54,14 +54,45 @@ pub(crate) fn leaving_ray(hit: &Hit, element: &Element, previous: &Ray, directio
     Ray {
         origin,
         direction,
-        t_min: if crosses { -band } else { band },
+        t_min: -band,
         t_max: f32::INFINITY,
         leaving: Leaving {
             object: hit.object.0,
             previous: previous.leaving.object,
             t: band,
+            crosses,
+            front: direction.dot(n) > 0.0,
         },
     }
+}
+
+/// How many `f32` epsilons of the magnitudes in a ray-plane parameter (the origin's coordinates
+/// and the distance travelled) a first hit found from a far origin is moved back from before
+/// it is searched for again: the parameter's rounding, and the new origin's, with room to spare.
+const FAR_ULPS: f32 = 64.0;
+
+/// A ray along `ray` that starts just before its first `hit`, where `ray` starts so far from it
+/// that the rounding of its parameters (relative to the origin's coordinates and the distance,
+/// not to the hit point's) could order two surfaces closer than that rounding the wrong way: a
+/// thin slab's two faces, under a light whose rays start far out over a huge floor. Its hits,
+/// found again, are ordered within the rounding of the hit point's own coordinates. `None` where
+/// the origin is near enough.
+///
+/// Nothing lies on `ray` before the returned ray's start: `hit` is the nearest hit, and the start
+/// is moved back from it by more than the parameters' rounding.
+#[inline]
+pub(crate) fn nearer_start(ray: &Ray, hit: &Hit) -> Option<Ray> {
+    let far = ray.origin.abs().max_element() + hit.t.abs();
+    let near = hit.position.abs().max_element();
+    let margin = FAR_ULPS * f32::EPSILON * far;
+    if !(far > 4.0 * near && hit.t > 4.0 * margin && far.is_finite()) {
+        return None;
+    }
+    Some(Ray {
+        origin: ray.at(hit.t - margin),
+        t_min: 0.0,
+        ..*ray
+    })
 }
 
 /// `p` moved along the unit normal `n` onto the plane `n . x + offset = 0`: its signed distance

@@ -188,8 +188,10 @@ impl<'a> TraceOptions<'a> {
         self
     }
 
-    /// The most specular events (refractions and total internal reflections) a photon may
-    /// undergo; a photon needing more is dropped. Default 16.
+    /// The most specular events (refractions, total internal reflections and mirror
+    /// reflections) a photon may undergo; a photon needing more is dropped (counted too deep).
+    /// Default 16, at most [`TraceOptions::MAX_DEPTH`]: a trace of more is refused with
+    /// [`Error::InvalidOption`](crate::Error::InvalidOption) naming `max_depth`.
     #[must_use]
     pub fn max_depth(mut self, max_depth: u32) -> Self {
         self.max_depth = max_depth;
@@ -277,6 +279,11 @@ impl<'a> TraceOptions<'a> {
 
     /// The most [`TraceOptions::spectral_bands`].
     pub const MAX_SPECTRAL_BANDS: u32 = 64;
+
+    /// The largest [`TraceOptions::max_depth`]: each photon (and each ray of a beam) costs at
+    /// most this many rays, so a trace of light that never settles (a closed box of perfect
+    /// mirrors) ends, its photons too deep, in a bounded time.
+    pub const MAX_DEPTH: u32 = 1_000;
 
     /// How many bands of the visible spectrum a trace splits each light into when the scene
     /// has a dispersive medium ([`Refractive::dispersive`](crate::scene::Refractive::dispersive)):
@@ -392,6 +399,13 @@ impl<'a> TraceOptions<'a> {
                 name: "max_depth",
                 value: 0.0,
                 reason: "a photon needs at least one specular event to be stored",
+            });
+        }
+        if self.max_depth > Self::MAX_DEPTH {
+            return Err(Error::InvalidOption {
+                name: "max_depth",
+                value: f64::from(self.max_depth),
+                reason: "at most TraceOptions::MAX_DEPTH (1000) specular events",
             });
         }
         Ok(())

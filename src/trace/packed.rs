@@ -327,6 +327,8 @@ pub(crate) struct Closest<'s> {
     bound: f32,
     /// The ray's own surface, whose hits within rounding [`Closest::offer`] refuses.
     leaving: super::intersect::Leaving,
+    /// The ray's direction, for the side a hit within that rounding is met from.
+    direction: glam::Vec3,
     /// The scene, for the materials of tied hits.
     scene: &'s Scene,
 }
@@ -339,6 +341,7 @@ impl<'s> Closest<'s> {
             id: None,
             bound: ray.t_max,
             leaving: ray.leaving,
+            direction: ray.direction,
             scene,
         }
     }
@@ -365,7 +368,14 @@ impl<'s> Closest<'s> {
     /// the ray's own surface met again within rounding.
     #[inline]
     pub(crate) fn offer(&mut self, t: f32, id: (u32, u32)) {
-        if self.leaving.refuses(id.0, t) {
+        let meets_front = || {
+            let object = &self.scene.objects()[id.0 as usize];
+            object.elements()[id.1 as usize]
+                .normal()
+                .dot(self.direction)
+                < 0.0
+        };
+        if self.leaving.refuses(id.0, t, meets_front) {
             return;
         }
         let better = match self.id {

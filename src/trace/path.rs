@@ -17,7 +17,7 @@ use super::direction_grid::DirectionGrid;
 use super::interface::{FirstEvents, Losses, interface, mirror};
 use super::intersect::{Hit, Ray, RaySpace};
 use super::medium::{Media, kept};
-use super::offset::leaving_ray;
+use super::offset::{leaving_ray, nearer_start};
 use super::onward::Onward;
 use super::options::TraceOptions;
 use super::query::{Accelerator, Query};
@@ -254,10 +254,18 @@ fn walk<I: Accelerator, O: Observer>(
     loop {
         let found = if depth == 0 {
             let query = Query::prepared(scene, &ray, (first.space, first.inv), skip, test);
-            let found = match structures.first_hits {
+            let mut found = match structures.first_hits {
                 Some(grid) => grid.closest(&query, first.grid_coordinates),
                 None => structures.scene.closest(&query),
             };
+            // A first ray from far away: its hits found again from just before the first, at
+            // the rounding of their own coordinates.
+            if let Some(nearer) = found.and_then(|hit| nearer_start(&ray, &hit)) {
+                ray = nearer;
+                found = structures
+                    .scene
+                    .closest(&Query::new(scene, &ray, skip, test));
+            }
             match first.seed {
                 None => found,
                 Some(seed) => match super::seed::seeded(scene, &ray, seed, found) {

@@ -107,3 +107,33 @@ impl<'de> Deserialize<'de> for TraceOptions<'_> {
         Ok(options)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use serde::Deserialize;
+    use serde::de::value::{Error, MapDeserializer};
+
+    use super::TraceOptions;
+
+    fn read(max_depth: u32) -> Result<TraceOptions<'static>, Error> {
+        TraceOptions::deserialize(MapDeserializer::<_, Error>::new(
+            [("max_depth", max_depth)].into_iter(),
+        ))
+    }
+
+    #[test]
+    fn a_max_depth_past_its_bound_is_refused_when_read() {
+        let at = read(TraceOptions::MAX_DEPTH).unwrap();
+        assert_eq!(
+            at,
+            TraceOptions::default().max_depth(TraceOptions::MAX_DEPTH)
+        );
+        for depth in [TraceOptions::MAX_DEPTH + 1, u32::MAX] {
+            let message = read(depth).unwrap_err().to_string();
+            assert!(
+                message.contains("max_depth") && message.contains("MAX_DEPTH (1000)"),
+                "{message}"
+            );
+        }
+    }
+}
