@@ -10,13 +10,30 @@
 //! `ERROR_ULPS` units of the point's magnitude, divided by the cosine between the ray and the
 //! plane (the band, [`leaving_ray`]):
 //!
-//! - hits on the object being left are refused inside the band: they are its own surface met
-//!   again through rounding (a neighbour at the edge the ray leaves through);
-//! - hits on other objects are accepted from the band's far side, `-band`, when the ray crosses
-//!   the surface (transmitted): a receiver touching the object there (glass resting on a table)
-//!   lies on the side the ray goes to, so the light that leaves the object lands on it; and from
-//!   `+band` when the ray turns back (reflected), since what touches the surface lies on the side
-//!   the ray does not go to.
+//! - every hit is accepted from the band's far side, `-band`, and past the band every hit is
+//!   real; inside it a hit's parameter is rounding, and the side a surface is met from decides
+//!   ([`Leaving::refuses`](super::intersect::Leaving)): a surface meeting the one left at an edge
+//!   (the far face at a lens's sharp rim, the next wall at a mirror box's corner) is met from
+//!   its back when the ray goes to the front of the element left and from its front when the
+//!   ray goes to its back; met from the other side, it is the surface left seen again through
+//!   rounding, and refused;
+//! - a ray that crosses the surface (transmitted) takes other objects' hits in the band whatever
+//!   side they are met from: a receiver touching the object there (glass resting on a table)
+//!   lies on the side the ray goes to, so the light that leaves the object lands on it; it
+//!   refuses the object it crossed from before (two objects' coincident faces), and its own
+//!   object's hits behind its start (a straight ray meets a plane once: the face it crossed
+//!   before, at a rim);
+//! - a ray that turns back (reflected) refuses, on every object, what is met from the side the
+//!   ray does not go to: what touches the surface lies there.
+//!
+//! Neither rule refuses a surface the ray reaches however near the edge it leaves from, so a
+//! closed object's far side is never stepped over: a closed lens lets no light out after one
+//! crossing, a closed box of mirrors none at all.
+//!
+//! A first ray that starts far from what it hits (a light's rays over a huge floor) is found
+//! again from just before its hit ([`nearer_start`]): its parameters round relative to its
+//! origin's coordinates, by more than a thin slab's thickness, and found again they round
+//! relative to the hit point's own.
 //!
 //! Thin objects refract at both faces at any scene scale as long as they are thicker than the
 //! band, which is relative to their own coordinates.
@@ -37,10 +54,9 @@ pub(crate) const ERROR_ULPS: f32 = 16.0;
 const MIN_COSINE: f32 = 1.0 / 64.0;
 
 /// The ray that leaves `element` at `hit`, having arrived along `previous`, along `direction`
-/// (a unit vector): it starts at the hit point put back on the element's plane, accepts hits on
-/// other objects past `-band` if it crosses the plane (`+band` if it turns back) and on the
-/// object it leaves (and the one `previous` left) past `+band`, where `band` bounds the rounding of the point (see the module's
-/// documentation).
+/// (a unit vector): it starts at the hit point put back on the element's plane and accepts hits
+/// past `-band`, those within the band decided by the side they are met from, where `band`
+/// bounds the rounding of the point (see the module's documentation).
 #[inline]
 pub(crate) fn leaving_ray(hit: &Hit, element: &Element, previous: &Ray, direction: Vec3) -> Ray {
     let incident = previous.direction;
@@ -151,7 +167,7 @@ mod tests {
     }
 
     #[test]
-    fn a_reflected_ray_refuses_the_band_on_every_object() {
+    fn a_reflected_ray_decides_the_band_by_the_side_hits_are_met_from() {
         let e = plane(Vec3::Z, -1.0);
         let r = leaving_ray(
             &hit_at(Vec3::new(0.0, 0.0, 1.0)),
@@ -159,8 +175,36 @@ mod tests {
             &along(Vec3::NEG_Z),
             Vec3::Z,
         );
-        assert!(r.t_min > 0.0);
-        assert_eq!(r.t_min, r.leaving.t);
+        assert_eq!(r.t_min, -r.leaving.t);
+        assert!(!r.leaving.crosses && r.leaving.front);
+        // Within the band, a surface met from its front (the side the ray is on, as a
+        // neighbour at a box's corner is) is taken on any object; one met from behind (the
+        // surface left, or what touches it) is not. Past the band, everything is.
+        let band = r.leaving.t;
+        for object in [0, 1] {
+            assert!(!r.leaving.refuses(object, band / 2.0, || true));
+            assert!(r.leaving.refuses(object, band / 2.0, || false));
+            assert!(!r.leaving.refuses(object, 2.0 * band, || false));
+        }
+    }
+
+    #[test]
+    fn a_transmitted_ray_refuses_its_object_behind_its_start() {
+        let e = plane(Vec3::Z, -1.0);
+        let r = leaving_ray(
+            &hit_at(Vec3::new(0.0, 0.0, 1.0)),
+            &e,
+            &along(Vec3::NEG_Z),
+            Vec3::NEG_Z,
+        );
+        assert!(r.leaving.crosses && !r.leaving.front);
+        let band = r.leaving.t;
+        // The far face of a sharp rim, met from behind: taken; behind the start: refused.
+        assert!(!r.leaving.refuses(0, band / 2.0, || false));
+        assert!(r.leaving.refuses(0, -band / 2.0, || false));
+        assert!(r.leaving.refuses(0, band / 2.0, || true));
+        // Other objects (a receiver the glass rests on): taken from the band's far side.
+        assert!(!r.leaving.refuses(1, -band / 2.0, || true));
     }
 
     #[test]
