@@ -391,6 +391,15 @@ const LIGHTS: [Vec3; 3] = [
     Vec3::new(2.0, 0.5, -1.0),
 ];
 
+/// The accelerators a lens test runs under `light`: every accelerator, but brute force (whose
+/// hits every other one matches bit for bit, `tests/acceleration.rs`) under the oblique light
+/// alone, so the tests stay cheap.
+fn lens_accelerations(light: Vec3) -> impl Iterator<Item = Acceleration> {
+    ACCELERATIONS
+        .into_iter()
+        .filter(move |a| *a != Acceleration::BruteForce || light == LIGHTS[1])
+}
+
 #[test]
 fn a_closed_biconvex_lens_lets_nothing_out_after_one_crossing() {
     for (scale, half) in [
@@ -400,7 +409,7 @@ fn a_closed_biconvex_lens_lets_nothing_out_after_one_crossing() {
         (100.0, 100.0),
     ] {
         for light in LIGHTS {
-            for acceleration in ACCELERATIONS {
+            for acceleration in lens_accelerations(light) {
                 let stats = lens_trace(scale, 1.5, half * scale.max(1.0), light, 1, acceleration);
                 assert_eq!(
                     stats.stored, 0,
@@ -423,7 +432,7 @@ fn a_closed_lens_of_index_one_is_crossed_exactly_twice() {
         (100.0, 100.0),
     ] {
         for light in LIGHTS {
-            for acceleration in ACCELERATIONS {
+            for acceleration in lens_accelerations(light) {
                 let half = half * scale.max(1.0);
                 let one = lens_trace(scale, 1.0, half, light, 1, acceleration);
                 let two = lens_trace(scale, 1.0, half, light, 2, acceleration);
