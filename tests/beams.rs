@@ -629,7 +629,7 @@ mod hostile {
             .unwrap();
             prop_assert!(texture.image().as_raw().iter().all(|v| v.is_finite() && *v >= 0.0));
             let held = integral(&texture, 4.0);
-            prop_assert!((held - landed).abs() <= 1e-3 * landed.max(1e-6), "{held} of {landed}");
+            prop_assert!((held - landed).abs() <= 1e-4 * landed.max(1e-6), "{held} of {landed}");
         }
     }
 }
@@ -1038,4 +1038,64 @@ fn beams_over_the_floor_s_edge_keep_their_flux() {
     let texture = bake_texture(&scene, floor, &map, &options).unwrap();
     let energy = integral(&texture, 2.0) / landed;
     assert!((energy - 1.0).abs() < 1e-5, "energy {energy}");
+}
+
+#[test]
+fn a_beams_texture_holds_the_power_landed_on_its_front() {
+    // A glass ball of index about 2 dipping through the floor near its edge, lit obliquely, with
+    // Fresnel's partial reflections followed: light leaving the ball below the floor's plane
+    // lands on the floor's back, which the texture (of the front) does not show. What lands on
+    // the front is held in full, and with what lands on the back it makes the landed power.
+    let mut scene = Scene::new();
+    scene.add_object(common::icosphere(
+        3,
+        Vec3::new(2.36, -0.99, 0.83),
+        1.01,
+        Material::refractive(1.93).unwrap(),
+    ));
+    let floor = scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-2.14),
+            Vec2::splat(2.14),
+            0.0,
+            Material::receiver(),
+        )
+        .unwrap(),
+    );
+    scene.add_light(DirectionalLight::new(Vec3::new(-1.05, -1.7, -1.0), Vec3::splat(E)).unwrap());
+    for start in [BeamStart::Cells, BeamStart::Elements] {
+        let options = TraceOptions::default()
+            .photons(8_000)
+            .beam_subdivisions(2)
+            .beam_start(start);
+        let traced = trace_beams(&scene, &options).unwrap();
+        let landed = landed_on(&traced, floor);
+        let back = traced
+            .beams
+            .iter()
+            .filter(|b| b.object == floor && b.direction.z >= 0.0)
+            .map(|b| f64::from(b.power.x))
+            .sum::<f64>()
+            + traced
+                .photons
+                .iter()
+                .filter(|p| p.object == floor && p.direction.z >= 0.0)
+                .map(|p| f64::from(p.power.x))
+                .sum::<f64>();
+        // The scene is of that kind: a share of the light lands on the back.
+        assert!(back > 1e-3 * landed, "{start:?}: back {back} of {landed}");
+        let map = PhotonMap::build_beams(traced).unwrap();
+        for n in [8, 64] {
+            let options = BakeOptions::default()
+                .resolution(n, n)
+                .estimator(Estimator::Beams);
+            let texture = bake_texture(&scene, floor, &map, &options).unwrap();
+            let held = integral(&texture, 4.28);
+            let front = landed - back;
+            assert!(
+                (held / front - 1.0).abs() < 1e-4,
+                "{start:?}, {n}x{n}: {held} of {front} on the front"
+            );
+        }
+    }
 }
