@@ -75,7 +75,8 @@ pub struct BeamTrace {
     pub rays: usize,
     /// Total power emitted, W per channel.
     pub emitted_power: Rgb,
-    /// Total power of the beams and photons, W per channel: what landed on receivers.
+    /// Total power of the beams and photons, W per channel: what landed on receivers, on
+    /// either side (a texture shows what arrived at its receiver's front).
     pub stored_power: Rgb,
 }
 
