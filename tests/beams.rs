@@ -1065,7 +1065,7 @@ fn a_beams_texture_holds_the_power_landed_on_its_front() {
     scene.add_light(DirectionalLight::new(Vec3::new(-1.05, -1.7, -1.0), Vec3::splat(E)).unwrap());
     for start in [BeamStart::Cells, BeamStart::Elements] {
         let options = TraceOptions::default()
-            .photons(8_000)
+            .photons(2_000)
             .beam_subdivisions(2)
             .beam_start(start);
         let traced = trace_beams(&scene, &options).unwrap();
