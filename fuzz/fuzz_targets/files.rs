@@ -18,7 +18,7 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use arbitrary::Arbitrary;
-use caustics::scene::load::Mesh;
+use caustics::scene::load::{LoadOptions, Mesh};
 
 /// The material the sentinel MTL outside the folder defines.
 pub const SENTINEL_MATERIAL: &str = "fuzz_sentinel_outside";
@@ -134,6 +134,10 @@ impl Folder {
         std::fs::create_dir_all(scene.join("sub")).unwrap();
         std::fs::write(root.join("secret.mtl"), format!("newmtl {SENTINEL_MATERIAL}\nKd 0.1 0.2 0.3\n")).unwrap();
         std::fs::write(root.join("secret.bin"), triangle_bytes(4096)).unwrap();
+        // A root the options may allow (`LoadOptions::allow_root`), beside the scene's folder.
+        std::fs::create_dir_all(root.join("shared")).unwrap();
+        std::fs::write(root.join("shared/shared.mtl"), "newmtl Glass\nNi 1.4\nd 0.5\n").unwrap();
+        std::fs::write(root.join("shared/shared.bin"), triangle_bytes(4096)).unwrap();
         Self { root, scene }
     }
 
@@ -168,18 +172,19 @@ impl Folder {
     }
 
     /// Panics if a file outside the scene folder was opened (when confinement is checked).
-    pub fn check_opened(&self, opened: &[PathBuf], what: &str) {
+    pub fn check_opened(&self, opened: &[PathBuf], what: &str, shared_allowed: bool) {
         if !confined() {
             return;
         }
         let scene = self.scene.canonicalize().unwrap();
+        let shared = self.root.join("shared").canonicalize().unwrap();
         // What `std::thread::available_parallelism` reads (the thread pool, on its first use).
         let own = format!("/proc/{}/", std::process::id());
         let quota = |p: &std::path::Path| {
             p.starts_with("/sys/fs/cgroup") || (p.starts_with(&own) && (p.ends_with("cgroup") || p.ends_with("mountinfo")))
         };
         for p in opened.iter().filter(|p| !quota(p)) {
-            assert!(p.starts_with(&scene), "{what}: the loader opened {} outside the scene's folder {}", p.display(), scene.display());
+            assert!(p.starts_with(&scene) || (shared_allowed && p.starts_with(&shared)), "{what}: the loader opened {} outside the scene's folder {}", p.display(), scene.display());
         }
     }
 }
@@ -226,6 +231,8 @@ pub enum NameRef {
     AbsoluteSentinel,
     System(u8),
     Folder(u8),
+    SharedRelative,
+    SharedAbsolute,
     Raw(String),
 }
 
@@ -255,7 +262,51 @@ impl NameRef {
                 all[*i as usize % all.len()].to_owned()
             }
             Self::Folder(i) => ["", ".", "sub", "sub/", "..", "/"][*i as usize % 6].to_owned(),
+            Self::SharedRelative => format!("../shared/shared.{ext}"),
+            Self::SharedAbsolute => folder.root.join(format!("shared/shared.{ext}")).display().to_string(),
             Self::Raw(s) => s.clone(),
+        }
+    }
+}
+
+/// The options of a load that bound what it may reach and how much.
+#[derive(Arbitrary, Debug)]
+pub struct Budget {
+    pub allow_shared: bool,
+    pub strict_uv_lightmaps: bool,
+    pub max_bytes: Option<u32>,
+    pub max_elements: Option<u32>,
+    pub max_vertices: Option<u32>,
+}
+
+impl Budget {
+    pub fn apply(&self, folder: &Folder, mut options: LoadOptions) -> LoadOptions {
+        if self.allow_shared {
+            options = options.allow_root(folder.root.join("shared"));
+        }
+        options = options.strict_uv_lightmaps(self.strict_uv_lightmaps);
+        if let Some(b) = self.max_bytes {
+            options = options.max_bytes(u64::from(b));
+        }
+        if let Some(e) = self.max_elements {
+            options = options.max_elements(e as usize);
+        }
+        if let Some(v) = self.max_vertices {
+            options = options.max_vertices(v as usize);
+        }
+        options
+    }
+
+    /// Checks a successful load kept to the budget.
+    pub fn check(&self, meshes: &[Mesh]) {
+        let elements: usize = meshes.iter().map(|m| m.object.elements().len()).sum();
+        let vertices: usize = meshes.iter().map(|m| m.object.positions().len()).sum();
+        let max_e = self.max_elements.map_or(LoadOptions::DEFAULT_MAX_ELEMENTS, |e| e as usize);
+        let max_v = self.max_vertices.map_or(LoadOptions::DEFAULT_MAX_VERTICES, |v| v as usize);
+        assert!(elements <= max_e, "{elements} elements loaded, past the budget of {max_e}");
+        assert!(vertices <= max_v, "{vertices} vertices loaded, past the budget of {max_v}");
+        if self.strict_uv_lightmaps {
+            assert!(meshes.iter().all(|m| m.uv_lightmap_refused.is_none()));
         }
     }
 }

@@ -283,6 +283,7 @@ struct Input {
     drop_degenerate: bool,
     texcoord_set: u8,
     by_extension: bool,
+    budget: files::Budget,
 }
 
 fn nums<const N: usize>(n: &[Num; N]) -> Value {
@@ -643,7 +644,8 @@ fuzz_target!(|data: &[u8]| {
         let name = if scene.ends_with(".glb") { "scene.glb" } else { "scene.gltf" };
         let path = folder.scene.join(name);
         std::fs::write(&path, &bytes).unwrap();
-        load_and_check(&folder, &path, &LoadOptions::default(), false);
+        let budget = files::Budget { allow_shared: false, strict_uv_lightmaps: false, max_bytes: None, max_elements: None, max_vertices: None };
+        load_and_check(&folder, &path, &LoadOptions::default(), false, Some(&budget));
         return;
     }
     let Ok(input) = Input::arbitrary_take_rest(arbitrary::Unstructured::new(data)) else {
@@ -683,11 +685,12 @@ fuzz_target!(|data: &[u8]| {
         .uv_lightmaps(input.uv_lightmaps)
         .drop_degenerate(input.drop_degenerate)
         .texcoord_set(u32::from(input.texcoord_set % 3));
-    load_and_check(&folder, &path, &options, input.by_extension);
+    let options = input.budget.apply(&folder, options);
+    load_and_check(&folder, &path, &options, input.by_extension, Some(&input.budget));
 });
 
 /// Loads `path` and checks the result.
-fn load_and_check(folder: &Folder, path: &std::path::Path, options: &LoadOptions, by_extension: bool) {
+fn load_and_check(folder: &Folder, path: &std::path::Path, options: &LoadOptions, by_extension: bool, budget: Option<&files::Budget>) {
     let (result, opened) = files::recording(|| {
         if by_extension { load::load(path, options) } else { load::load_gltf(path, options) }
     });
@@ -697,8 +700,11 @@ fn load_and_check(folder: &Folder, path: &std::path::Path, options: &LoadOptions
             Err(e) => eprintln!("Err: {e}"),
         }
     }
-    folder.check_opened(&opened, "load_gltf");
+    folder.check_opened(&opened, "load_gltf", budget.is_some_and(|b| b.allow_shared));
     if let Ok(meshes) = &result {
         files::check_meshes(meshes);
+        if let Some(b) = budget {
+            b.check(meshes);
+        }
     }
 }

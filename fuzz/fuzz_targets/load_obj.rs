@@ -226,6 +226,7 @@ struct Input {
     drop_degenerate: bool,
     material: Override,
     by_extension: bool,
+    budget: files::Budget,
 }
 
 fn lines<L>(text: &Text<L>, folder: &Folder, write: impl Fn(&L, &Folder, &mut String)) -> Vec<u8> {
@@ -250,7 +251,8 @@ fuzz_target!(|data: &[u8]| {
         let name = if scene.ends_with(".glb") { "scene.glb" } else { "scene.obj" };
         let path = folder.scene.join(name);
         std::fs::write(&path, &bytes).unwrap();
-        load_and_check(&folder, &path, &LoadOptions::default(), false);
+        let budget = files::Budget { allow_shared: false, strict_uv_lightmaps: false, max_bytes: None, max_elements: None, max_vertices: None };
+        load_and_check(&folder, &path, &LoadOptions::default(), false, Some(&budget));
         return;
     }
     let Ok(input) = Input::arbitrary_take_rest(arbitrary::Unstructured::new(data)) else {
@@ -290,11 +292,12 @@ fuzz_target!(|data: &[u8]| {
             if name.starts_with('G') { Material::refractive(f32::NAN) } else { Ok(m) }
         }),
     };
-    load_and_check(&folder, &path, &options, input.by_extension);
+    let options = input.budget.apply(&folder, options);
+    load_and_check(&folder, &path, &options, input.by_extension, Some(&input.budget));
 });
 
 /// Loads `path` and checks the result.
-fn load_and_check(folder: &Folder, path: &std::path::Path, options: &LoadOptions, by_extension: bool) {
+fn load_and_check(folder: &Folder, path: &std::path::Path, options: &LoadOptions, by_extension: bool, budget: Option<&files::Budget>) {
     let (result, opened) = files::recording(|| {
         if by_extension { load::load(path, options) } else { load::load_obj(path, options) }
     });
@@ -304,10 +307,13 @@ fn load_and_check(folder: &Folder, path: &std::path::Path, options: &LoadOptions
             Err(e) => eprintln!("Err: {e}"),
         }
     }
-    folder.check_opened(&opened, "load_obj");
+    folder.check_opened(&opened, "load_obj", budget.is_some_and(|b| b.allow_shared));
     if let Ok(meshes) = &result {
         assert!(!meshes.is_empty());
         files::check_meshes(meshes);
+        if let Some(b) = budget {
+            b.check(meshes);
+        }
         for m in meshes {
             if files::confined() {
                 assert_ne!(m.material_name.as_deref(), Some(files::SENTINEL_MATERIAL), "the sentinel MTL outside the folder was used");
