@@ -206,8 +206,8 @@ struct Node {
     name: Option<String>,
 }
 
-/// `copies` nodes, each an instance of one mesh, stepped by `step` along x, roots of the
-/// first scene.
+/// `copies` nodes (at most 4,096, and 8,192 in all), each an instance of one mesh, stepped by
+/// `step` along x, roots of the first scene.
 #[derive(Arbitrary, Debug)]
 struct Instances {
     mesh: Ref,
@@ -524,8 +524,11 @@ fn build(doc: &Doc, folder: &Folder, file_sizes: &[Option<usize>; NAMES.len()], 
         }
         nodes.push(node);
     }
+    // Enough instances to pass the element budget with a grid (so runs stay fast, not more).
+    let mut left: u16 = if files::confined() { 8192 } else { 256 };
     for i in &doc.instances {
-        let copies = if files::confined() { i.copies } else { i.copies % 64 };
+        let copies = (i.copies % 4097).min(left);
+        left -= copies;
         for k in 0..copies {
             roots.push(json!(nodes.len()));
             nodes.push(json!({"mesh": i.mesh.to(n_meshes), "translation": [f64::from(k) * i.step.value(), 0.0, 0.0]}));
