@@ -132,7 +132,11 @@ impl Folder {
         let _ = std::fs::remove_dir_all(&root);
         let scene = root.join("scene");
         std::fs::create_dir_all(scene.join("sub")).unwrap();
-        std::fs::write(root.join("secret.mtl"), format!("newmtl {SENTINEL_MATERIAL}\nKd 0.1 0.2 0.3\n")).unwrap();
+        std::fs::write(
+            root.join("secret.mtl"),
+            format!("newmtl {SENTINEL_MATERIAL}\nKd 0.1 0.2 0.3\n"),
+        )
+        .unwrap();
         std::fs::write(root.join("secret.bin"), triangle_bytes(4096)).unwrap();
         // A root the options may allow (`LoadOptions::allow_root`), beside the scene's folder.
         std::fs::create_dir_all(root.join("shared")).unwrap();
@@ -149,8 +153,16 @@ impl Folder {
             FileBody::Bytes(b) => std::fs::write(&path, b).ok().map(|()| b.len()),
             FileBody::Link(target) => {
                 let t = match target {
-                    LinkTarget::Sentinel => self.root.join(if name.ends_with(".bin") { "secret.bin" } else { "secret.mtl" }),
-                    LinkTarget::RelativeSentinel => PathBuf::from(if name.ends_with(".bin") { "../secret.bin" } else { "../secret.mtl" }),
+                    LinkTarget::Sentinel => self.root.join(if name.ends_with(".bin") {
+                        "secret.bin"
+                    } else {
+                        "secret.mtl"
+                    }),
+                    LinkTarget::RelativeSentinel => PathBuf::from(if name.ends_with(".bin") {
+                        "../secret.bin"
+                    } else {
+                        "../secret.mtl"
+                    }),
                     LinkTarget::Hostname => PathBuf::from("/etc/hostname"),
                     LinkTarget::DevZero if confined() => PathBuf::from("/dev/zero"),
                     LinkTarget::DevZero => PathBuf::from("/nonexistent"),
@@ -181,10 +193,16 @@ impl Folder {
         // What `std::thread::available_parallelism` reads (the thread pool, on its first use).
         let own = format!("/proc/{}/", std::process::id());
         let quota = |p: &std::path::Path| {
-            p.starts_with("/sys/fs/cgroup") || (p.starts_with(&own) && (p.ends_with("cgroup") || p.ends_with("mountinfo")))
+            p.starts_with("/sys/fs/cgroup")
+                || (p.starts_with(&own) && (p.ends_with("cgroup") || p.ends_with("mountinfo")))
         };
         for p in opened.iter().filter(|p| !quota(p)) {
-            assert!(p.starts_with(&scene) || (shared_allowed && p.starts_with(&shared)), "{what}: the loader opened {} outside the scene's folder {}", p.display(), scene.display());
+            assert!(
+                p.starts_with(&scene) || (shared_allowed && p.starts_with(&shared)),
+                "{what}: the loader opened {} outside the scene's folder {}",
+                p.display(),
+                scene.display()
+            );
         }
     }
 }
@@ -214,8 +232,18 @@ pub enum LinkTarget {
 
 /// Names of files the folder can hold (`sub/` exists).
 pub const NAMES: [&str; 12] = [
-    "a.mtl", "b.mtl", "scene.mtl", "sub/c.mtl", "with space.mtl", "\u{fc}.mtl", "x.bin", "y.bin", "sub/z.bin",
-    "with space.bin", "%41.bin", "scene.bin",
+    "a.mtl",
+    "b.mtl",
+    "scene.mtl",
+    "sub/c.mtl",
+    "with space.mtl",
+    "\u{fc}.mtl",
+    "x.bin",
+    "y.bin",
+    "sub/z.bin",
+    "with space.bin",
+    "%41.bin",
+    "scene.bin",
 ];
 
 /// A name a scene file gives for another file: one in the folder, or a hostile one.
@@ -250,12 +278,23 @@ impl NameRef {
             Self::DeepParentSentinel => {
                 let depth = folder.scene.components().count();
                 let tail = folder.root.join(format!("secret.{ext}"));
-                format!("{}{}", "../".repeat(depth + 2), tail.display().to_string().trim_start_matches('/'))
+                format!(
+                    "{}{}",
+                    "../".repeat(depth + 2),
+                    tail.display().to_string().trim_start_matches('/')
+                )
             }
             Self::AbsoluteSentinel => folder.root.join(format!("secret.{ext}")).display().to_string(),
             Self::System(i) => {
                 let all: &[&str] = if confined() {
-                    &["/etc/hostname", "/etc/passwd", "/dev/zero", "/dev/urandom", "/proc/self/environ", "/"]
+                    &[
+                        "/etc/hostname",
+                        "/etc/passwd",
+                        "/dev/zero",
+                        "/dev/urandom",
+                        "/proc/self/environ",
+                        "/",
+                    ]
                 } else {
                     &["/etc/hostname", "/etc/passwd", "/proc/self/environ", "/"]
                 };
@@ -301,10 +340,20 @@ impl Budget {
     pub fn check(&self, meshes: &[Mesh]) {
         let elements: usize = meshes.iter().map(|m| m.object.elements().len()).sum();
         let vertices: usize = meshes.iter().map(|m| m.object.positions().len()).sum();
-        let max_e = self.max_elements.map_or(LoadOptions::DEFAULT_MAX_ELEMENTS, |e| e as usize);
-        let max_v = self.max_vertices.map_or(LoadOptions::DEFAULT_MAX_VERTICES, |v| v as usize);
-        assert!(elements <= max_e, "{elements} elements loaded, past the budget of {max_e}");
-        assert!(vertices <= max_v, "{vertices} vertices loaded, past the budget of {max_v}");
+        let max_e = self
+            .max_elements
+            .map_or(LoadOptions::DEFAULT_MAX_ELEMENTS, |e| e as usize);
+        let max_v = self
+            .max_vertices
+            .map_or(LoadOptions::DEFAULT_MAX_VERTICES, |v| v as usize);
+        assert!(
+            elements <= max_e,
+            "{elements} elements loaded, past the budget of {max_e}"
+        );
+        assert!(
+            vertices <= max_v,
+            "{vertices} vertices loaded, past the budget of {max_v}"
+        );
         if self.strict_uv_lightmaps {
             assert!(meshes.iter().all(|m| m.uv_lightmap_refused.is_none()));
         }
@@ -329,17 +378,33 @@ impl Num {
             Self::Small(i) => f64::from(i) / 4.0,
             Self::Fine(i) => f64::from(i) / 1000.0,
             Self::Any(f) => f64::from(f),
-            Self::Special(i) => [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e39, -1e39, 1e-45, 0.0, -0.0, 3.4e38][i as usize % 9],
+            Self::Special(i) => [
+                f64::NAN,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                1e39,
+                -1e39,
+                1e-45,
+                0.0,
+                -0.0,
+                3.4e38,
+            ][i as usize % 9],
         }
     }
 
     /// As text (`NaN`, `inf` and other forms a parser may or may not take).
     pub fn text(self) -> String {
         match self {
-            Self::Special(i) if i >= 9 => ["nan", "-inf", "1.2.3", "", "0x10", "1e", "+5", "1_0", ".5"][i as usize % 9].to_owned(),
+            Self::Special(i) if i >= 9 => {
+                ["nan", "-inf", "1.2.3", "", "0x10", "1e", "+5", "1_0", ".5"][i as usize % 9].to_owned()
+            }
             n => {
                 let v = n.value();
-                if let Self::Any(f) = n { format!("{f}") } else { format!("{v}") }
+                if let Self::Any(f) = n {
+                    format!("{f}")
+                } else {
+                    format!("{v}")
+                }
             }
         }
     }
@@ -356,7 +421,11 @@ pub fn percent(text: &str, how: u8) -> String {
             _ => b == b'/' || b == b' ',
         };
         if encode {
-            let _ = if how & 4 != 0 { write!(out, "%{b:02X}") } else { write!(out, "%{b:02x}") };
+            let _ = if how & 4 != 0 {
+                write!(out, "%{b:02X}")
+            } else {
+                write!(out, "%{b:02x}")
+            };
         } else {
             out.push(b as char);
         }
@@ -374,13 +443,21 @@ pub fn check_meshes(meshes: &[Mesh]) {
         crate::common::check_object(o);
         assert!(!o.elements().is_empty(), "mesh {:?} has no elements", mesh.name);
         let material = format!("{:?}", o.material());
-        assert!(!material.contains("NaN") && !material.contains("inf"), "mesh {:?}: material {material}", mesh.name);
+        assert!(
+            !material.contains("NaN") && !material.contains("inf"),
+            "mesh {:?}: material {material}",
+            mesh.name
+        );
         if let Some(uvs) = &mesh.uvs {
             assert_eq!(uvs.len(), o.positions().len(), "mesh {:?}", mesh.name);
             assert!(uvs.iter().all(|uv| uv.is_finite()), "mesh {:?}", mesh.name);
         }
         for e in 0..o.elements().len() {
-            assert!(o.element_vertices(e).iter().all(|&v| (v as usize) < o.positions().len()));
+            assert!(
+                o.element_vertices(e)
+                    .iter()
+                    .all(|&v| (v as usize) < o.positions().len())
+            );
         }
         assert!(o.bounds().min.is_finite() && o.bounds().max.is_finite());
         assert!(o.area().is_finite());
@@ -409,7 +486,11 @@ pub fn plain_files(data: &[u8]) -> Option<(String, Vec<u8>, Vec<(&'static str, V
         .map(|s| {
             let eol = s.iter().position(|&b| b == b'\n').unwrap_or(s.len());
             let name = String::from_utf8_lossy(&s[..eol]).trim().to_owned();
-            let name = NAMES.iter().copied().find(|n| *n == name).unwrap_or(NAMES[name.len() % NAMES.len()]);
+            let name = NAMES
+                .iter()
+                .copied()
+                .find(|n| *n == name)
+                .unwrap_or(NAMES[name.len() % NAMES.len()]);
             (name, s.get(eol + 1..).unwrap_or_default().to_vec())
         })
         .collect();

@@ -98,10 +98,16 @@ impl Blob {
 enum Source {
     /// The GLB binary chunk (no URI).
     Glb,
-    Data { blob: Blob, header: u8 },
+    Data {
+        blob: Blob,
+        header: u8,
+    },
     BadData(String),
     /// A file, by a name (percent-encoded as `encoding` says).
-    File { name: NameRef, encoding: u8 },
+    File {
+        name: NameRef,
+        encoding: u8,
+    },
 }
 
 #[derive(Arbitrary, Debug)]
@@ -195,7 +201,11 @@ struct MeshDef {
 enum Transform {
     None,
     Matrix([Num; 16]),
-    Trs { t: Option<[Num; 3]>, r: Option<[Num; 4]>, s: Option<[Num; 3]> },
+    Trs {
+        t: Option<[Num; 3]>,
+        r: Option<[Num; 4]>,
+        s: Option<[Num; 3]>,
+    },
 }
 
 #[derive(Arbitrary, Debug)]
@@ -262,7 +272,10 @@ enum Json {
 #[derive(Arbitrary, Debug)]
 enum Container {
     Gltf,
-    Glb { bin: Option<Blob>, fault: Option<(u8, u32)> },
+    Glb {
+        bin: Option<Blob>,
+        fault: Option<(u8, u32)>,
+    },
 }
 
 #[derive(Arbitrary, Debug)]
@@ -329,8 +342,10 @@ fn build(doc: &Doc, folder: &Folder, file_sizes: &[Option<usize>; NAMES.len()], 
         let count = (n + 1) * (n + 1);
         let mut attributes = Map::new();
         attributes.insert("POSITION".into(), json!(accessors.len()));
-        accessors.push(json!({"bufferView": views.len(), "byteOffset": 0, "componentType": 5126, "count": count, "type": "VEC3",
-            "min": [0.0, 0.0, 0.0], "max": [n as f64, 0.0, n as f64]}));
+        accessors.push(
+            json!({"bufferView": views.len(), "byteOffset": 0, "componentType": 5126, "count": count, "type": "VEC3",
+            "min": [0.0, 0.0, 0.0], "max": [n as f64, 0.0, n as f64]}),
+        );
         if g.normals {
             attributes.insert("NORMAL".into(), json!(accessors.len()));
             accessors.push(json!({"bufferView": views.len(), "byteOffset": data.len(), "componentType": 5126, "count": count, "type": "VEC3"}));
@@ -366,7 +381,14 @@ fn build(doc: &Doc, folder: &Folder, file_sizes: &[Option<usize>; NAMES.len()], 
         } else {
             for j in 0..n {
                 for i in 0..n {
-                    for v in [vertex(i, j), vertex(i, j + 1), vertex(i + 1, j + 1), vertex(i, j), vertex(i + 1, j + 1), vertex(i + 1, j)] {
+                    for v in [
+                        vertex(i, j),
+                        vertex(i, j + 1),
+                        vertex(i + 1, j + 1),
+                        vertex(i, j),
+                        vertex(i + 1, j + 1),
+                        vertex(i + 1, j),
+                    ] {
                         data.extend(v.to_le_bytes());
                         index_count += 1;
                     }
@@ -402,8 +424,17 @@ fn build(doc: &Doc, folder: &Folder, file_sizes: &[Option<usize>; NAMES.len()], 
             Source::Glb => (None, glb_len),
             Source::Data { blob, header } => {
                 let bytes = blob.bytes();
-                let head = ["data:application/octet-stream;base64,", "data:;base64,", "data:application/gltf-buffer;base64,", "data:text/plain,", "DATA:application/octet-stream;base64,"];
-                (Some(format!("{}{}", head[usize::from(*header) % head.len()], base64(&bytes))), bytes.len())
+                let head = [
+                    "data:application/octet-stream;base64,",
+                    "data:;base64,",
+                    "data:application/gltf-buffer;base64,",
+                    "data:text/plain,",
+                    "DATA:application/octet-stream;base64,",
+                ];
+                (
+                    Some(format!("{}{}", head[usize::from(*header) % head.len()], base64(&bytes))),
+                    bytes.len(),
+                )
             }
             Source::BadData(s) => (Some(format!("data:{s}")), 0),
             Source::File { name, encoding } => {
@@ -458,7 +489,16 @@ fn build(doc: &Doc, folder: &Folder, file_sizes: &[Option<usize>; NAMES.len()], 
         }
         accessors.push(accessor);
     }
-    let semantics = ["COLOR_0", "JOINTS_0", "WEIGHTS_0", "TANGENT", "TEXCOORD_1", "_CUSTOM", "NORMAL", "POSITION"];
+    let semantics = [
+        "COLOR_0",
+        "JOINTS_0",
+        "WEIGHTS_0",
+        "TANGENT",
+        "TEXCOORD_1",
+        "_CUSTOM",
+        "NORMAL",
+        "POSITION",
+    ];
     for m in &doc.meshes {
         let primitives: Vec<Value> = m
             .primitives
@@ -552,13 +592,19 @@ fn build(doc: &Doc, folder: &Folder, file_sizes: &[Option<usize>; NAMES.len()], 
             let mut material = json!({"pbrMetallicRoughness": pbr});
             let mut ext = Map::new();
             if let Some(t) = m.transmission {
-                ext.insert("KHR_materials_transmission".into(), json!({"transmissionFactor": t.value()}));
+                ext.insert(
+                    "KHR_materials_transmission".into(),
+                    json!({"transmissionFactor": t.value()}),
+                );
             }
             if let Some(i) = m.ior {
                 ext.insert("KHR_materials_ior".into(), json!({"ior": i.value()}));
             }
             if let Some((c, d)) = &m.volume {
-                ext.insert("KHR_materials_volume".into(), json!({"attenuationColor": nums(c), "attenuationDistance": d.value()}));
+                ext.insert(
+                    "KHR_materials_volume".into(),
+                    json!({"attenuationColor": nums(c), "attenuationDistance": d.value()}),
+                );
             }
             used.extend(ext.keys().cloned());
             if !ext.is_empty() {
@@ -644,10 +690,20 @@ fuzz_target!(|data: &[u8]| {
         for (name, body) in others {
             folder.write(name, &FileBody::Bytes(body));
         }
-        let name = if scene.ends_with(".glb") { "scene.glb" } else { "scene.gltf" };
+        let name = if scene.ends_with(".glb") {
+            "scene.glb"
+        } else {
+            "scene.gltf"
+        };
         let path = folder.scene.join(name);
         std::fs::write(&path, &bytes).unwrap();
-        let budget = files::Budget { allow_shared: false, strict_uv_lightmaps: false, max_bytes: None, max_elements: None, max_vertices: None };
+        let budget = files::Budget {
+            allow_shared: false,
+            strict_uv_lightmaps: false,
+            max_bytes: None,
+            max_elements: None,
+            max_vertices: None,
+        };
         load_and_check(&folder, &path, &LoadOptions::default(), false, Some(&budget));
         return;
     }
@@ -693,13 +749,29 @@ fuzz_target!(|data: &[u8]| {
 });
 
 /// Loads `path` and checks the result.
-fn load_and_check(folder: &Folder, path: &std::path::Path, options: &LoadOptions, by_extension: bool, budget: Option<&files::Budget>) {
+fn load_and_check(
+    folder: &Folder,
+    path: &std::path::Path,
+    options: &LoadOptions,
+    by_extension: bool,
+    budget: Option<&files::Budget>,
+) {
     let (result, opened) = files::recording(|| {
-        if by_extension { load::load(path, options) } else { load::load_gltf(path, options) }
+        if by_extension {
+            load::load(path, options)
+        } else {
+            load::load_gltf(path, options)
+        }
     });
     if std::env::var_os("CAUSTICS_FUZZ_SHOW").is_some() {
         match &result {
-            Ok(meshes) => eprintln!("Ok: {:?}", meshes.iter().map(|m| (&m.name, m.object.elements().len())).collect::<Vec<_>>()),
+            Ok(meshes) => eprintln!(
+                "Ok: {:?}",
+                meshes
+                    .iter()
+                    .map(|m| (&m.name, m.object.elements().len()))
+                    .collect::<Vec<_>>()
+            ),
             Err(e) => eprintln!("Err: {e}"),
         }
     }

@@ -87,7 +87,12 @@ enum ObjLine {
     S(u8),
     /// A grid of `n x n` quads written with relative indices (so it is valid anywhere in the
     /// file), with texture coordinates and normals if asked, its heights bent by `bend`.
-    Grid { n: u8, vt: bool, vn: bool, bend: Num },
+    Grid {
+        n: u8,
+        vt: bool,
+        vn: bool,
+        bend: Num,
+    },
     Raw(String),
 }
 
@@ -108,7 +113,11 @@ impl ObjLine {
             Self::Usemtl(n) => format!("usemtl {}", n.text()),
             Self::Mtllib(names) => format!(
                 "mtllib {}",
-                names.iter().map(|n| n.text(folder, "mtl").replace(['\n', '\r'], "")).collect::<Vec<_>>().join(" ")
+                names
+                    .iter()
+                    .map(|n| n.text(folder, "mtl").replace(['\n', '\r'], ""))
+                    .collect::<Vec<_>>()
+                    .join(" ")
             ),
             Self::S(s) => format!("s {s}"),
             Self::Grid { n, vt, vn, bend } => {
@@ -140,7 +149,13 @@ impl ObjLine {
                 };
                 for j in 0..n {
                     for i in 0..n {
-                        s += &format!("f {} {} {} {}\n", at(i, j), at(i, j + 1), at(i + 1, j + 1), at(i + 1, j));
+                        s += &format!(
+                            "f {} {} {} {}\n",
+                            at(i, j),
+                            at(i, j + 1),
+                            at(i + 1, j + 1),
+                            at(i + 1, j)
+                        );
                     }
                 }
                 s
@@ -248,10 +263,20 @@ fuzz_target!(|data: &[u8]| {
         for (name, body) in others {
             folder.write(name, &FileBody::Bytes(body));
         }
-        let name = if scene.ends_with(".glb") { "scene.glb" } else { "scene.obj" };
+        let name = if scene.ends_with(".glb") {
+            "scene.glb"
+        } else {
+            "scene.obj"
+        };
         let path = folder.scene.join(name);
         std::fs::write(&path, &bytes).unwrap();
-        let budget = files::Budget { allow_shared: false, strict_uv_lightmaps: false, max_bytes: None, max_elements: None, max_vertices: None };
+        let budget = files::Budget {
+            allow_shared: false,
+            strict_uv_lightmaps: false,
+            max_bytes: None,
+            max_elements: None,
+            max_vertices: None,
+        };
         load_and_check(&folder, &path, &LoadOptions::default(), false, Some(&budget));
         return;
     }
@@ -289,7 +314,11 @@ fuzz_target!(|data: &[u8]| {
         }
         Override::Receiver => options.material_override(|_, _| Ok(Material::receiver())),
         Override::Fail => options.material_override(|name, m| {
-            if name.starts_with('G') { Material::refractive(f32::NAN) } else { Ok(m) }
+            if name.starts_with('G') {
+                Material::refractive(f32::NAN)
+            } else {
+                Ok(m)
+            }
         }),
     };
     let options = input.budget.apply(&folder, options);
@@ -297,13 +326,29 @@ fuzz_target!(|data: &[u8]| {
 });
 
 /// Loads `path` and checks the result.
-fn load_and_check(folder: &Folder, path: &std::path::Path, options: &LoadOptions, by_extension: bool, budget: Option<&files::Budget>) {
+fn load_and_check(
+    folder: &Folder,
+    path: &std::path::Path,
+    options: &LoadOptions,
+    by_extension: bool,
+    budget: Option<&files::Budget>,
+) {
     let (result, opened) = files::recording(|| {
-        if by_extension { load::load(path, options) } else { load::load_obj(path, options) }
+        if by_extension {
+            load::load(path, options)
+        } else {
+            load::load_obj(path, options)
+        }
     });
     if std::env::var_os("CAUSTICS_FUZZ_SHOW").is_some() {
         match &result {
-            Ok(meshes) => eprintln!("Ok: {:?}", meshes.iter().map(|m| (&m.name, m.object.elements().len())).collect::<Vec<_>>()),
+            Ok(meshes) => eprintln!(
+                "Ok: {:?}",
+                meshes
+                    .iter()
+                    .map(|m| (&m.name, m.object.elements().len()))
+                    .collect::<Vec<_>>()
+            ),
             Err(e) => eprintln!("Err: {e}"),
         }
     }
@@ -316,7 +361,11 @@ fn load_and_check(folder: &Folder, path: &std::path::Path, options: &LoadOptions
         }
         for m in meshes {
             if files::confined() {
-                assert_ne!(m.material_name.as_deref(), Some(files::SENTINEL_MATERIAL), "the sentinel MTL outside the folder was used");
+                assert_ne!(
+                    m.material_name.as_deref(),
+                    Some(files::SENTINEL_MATERIAL),
+                    "the sentinel MTL outside the folder was used"
+                );
             }
         }
     }
