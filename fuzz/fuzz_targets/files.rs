@@ -319,6 +319,21 @@ pub struct Budget {
 }
 
 impl Budget {
+    /// The element budget of every load: at most 2^20, below the default
+    /// ([`LoadOptions::DEFAULT_MAX_ELEMENTS`], 2^23), so that a load within it stays well under
+    /// the 60 s limit under the sanitizer; the vertex budget at most four times that.
+    pub const MAX_ELEMENTS: usize = 1 << 20;
+
+    fn elements(&self) -> usize {
+        self.max_elements
+            .map_or(Self::MAX_ELEMENTS, |e| (e as usize).min(Self::MAX_ELEMENTS))
+    }
+
+    fn vertices(&self) -> usize {
+        self.max_vertices
+            .map_or(4 * Self::MAX_ELEMENTS, |v| (v as usize).min(4 * Self::MAX_ELEMENTS))
+    }
+
     pub fn apply(&self, folder: &Folder, mut options: LoadOptions) -> LoadOptions {
         if self.allow_shared {
             options = options.allow_root(folder.root.join("shared"));
@@ -327,25 +342,14 @@ impl Budget {
         if let Some(b) = self.max_bytes {
             options = options.max_bytes(u64::from(b));
         }
-        if let Some(e) = self.max_elements {
-            options = options.max_elements(e as usize);
-        }
-        if let Some(v) = self.max_vertices {
-            options = options.max_vertices(v as usize);
-        }
-        options
+        options.max_elements(self.elements()).max_vertices(self.vertices())
     }
 
     /// Checks a successful load kept to the budget.
     pub fn check(&self, meshes: &[Mesh]) {
         let elements: usize = meshes.iter().map(|m| m.object.elements().len()).sum();
         let vertices: usize = meshes.iter().map(|m| m.object.positions().len()).sum();
-        let max_e = self
-            .max_elements
-            .map_or(LoadOptions::DEFAULT_MAX_ELEMENTS, |e| e as usize);
-        let max_v = self
-            .max_vertices
-            .map_or(LoadOptions::DEFAULT_MAX_VERTICES, |v| v as usize);
+        let (max_e, max_v) = (self.elements(), self.vertices());
         assert!(
             elements <= max_e,
             "{elements} elements loaded, past the budget of {max_e}"

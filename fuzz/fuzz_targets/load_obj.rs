@@ -277,7 +277,8 @@ fuzz_target!(|data: &[u8]| {
             max_elements: None,
             max_vertices: None,
         };
-        load_and_check(&folder, &path, &LoadOptions::default(), false, Some(&budget));
+        let options = budget.apply(&folder, LoadOptions::default());
+        load_and_check(&folder, &path, &options, false, Some(&budget));
         return;
     }
     let Ok(input) = Input::arbitrary_take_rest(arbitrary::Unstructured::new(data)) else {
