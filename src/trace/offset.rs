@@ -95,7 +95,10 @@ const FAR_ULPS: f32 = 64.0;
 /// the origin is near enough.
 ///
 /// Nothing lies on `ray` before the returned ray's start: `hit` is the nearest hit, and the start
-/// is moved back from it by more than the parameters' rounding.
+/// is moved back from it by more than the parameters' rounding. Nor can the nearest hit found
+/// again lie far past `hit`: only surfaces within that rounding of it can have been ordered
+/// wrongly, so the returned ray's `t_max` reaches a few times the move back and no further, and
+/// its search is short (set `t_max` back before the ray goes on).
 #[inline]
 pub(crate) fn nearer_start(ray: &Ray, hit: &Hit) -> Option<Ray> {
     let far = ray.origin.abs().max_element() + hit.t.abs();
@@ -107,6 +110,7 @@ pub(crate) fn nearer_start(ray: &Ray, hit: &Hit) -> Option<Ray> {
     Some(Ray {
         origin: ray.at(hit.t - margin),
         t_min: 0.0,
+        t_max: 4.0 * margin,
         ..*ray
     })
 }

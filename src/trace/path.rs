@@ -260,11 +260,18 @@ fn walk<I: Accelerator, O: Observer>(
             };
             // A first ray from far away: its hits found again from just before the first, at
             // the rounding of their own coordinates.
-            if let Some(nearer) = found.and_then(|hit| nearer_start(&ray, &hit)) {
-                ray = nearer;
-                found = structures
+            // The search is short (the nearer ray reaches just past the hit); should rounding
+            // find nothing there, the first search's hit stands.
+            if let Some(nearer) = found.and_then(|hit| nearer_start(&ray, &hit))
+                && let Some(again) = structures
                     .scene
-                    .closest(&Query::new(scene, &ray, skip, test));
+                    .closest(&Query::new(scene, &nearer, skip, test))
+            {
+                ray = Ray {
+                    t_max: ray.t_max,
+                    ..nearer
+                };
+                found = Some(again);
             }
             match first.seed {
                 None => found,
