@@ -71,7 +71,7 @@ const CASES: [(&str, &str); 7] = [
     ),
     (
         "beams",
-        "`trace_beams`, `MAX_PHOTONS` cells on flat water (stops at `MAX_BEAM_OUTPUT`)",
+        "`trace_beams`, `MAX_PHOTONS` cells on flat water (refused past `MAX_BEAM_RAYS` before it starts)",
     ),
     (
         "map-planar",
