@@ -12,7 +12,7 @@ mod common;
 use std::time::Instant;
 
 use caustics::scene::{DirectionalLight, Material, Scene, surfaces};
-use caustics::trace::{TraceOptions, trace_beams};
+use caustics::trace::{BeamOptions, TraceOptions, trace_beams};
 use glam::{Vec2, Vec3};
 
 fn floor(scene: &mut Scene) {
@@ -66,9 +66,9 @@ fn jagged(n: u32) -> Scene {
     scene
 }
 
-fn time(name: &str, scene: &Scene, options: &TraceOptions) {
+fn time(name: &str, scene: &Scene, beams: &BeamOptions) {
     let start = Instant::now();
-    let got = trace_beams(scene, options);
+    let got = trace_beams(scene, &TraceOptions::default(), beams);
     let s = start.elapsed().as_secs_f64();
     match got {
         Ok(t) => println!(
@@ -84,11 +84,7 @@ fn time(name: &str, scene: &Scene, options: &TraceOptions) {
 }
 
 fn time_intersecting_spheres() {
-    time(
-        "spheres",
-        &spheres(),
-        &TraceOptions::default().photons(4_000),
-    );
+    time("spheres", &spheres(), &BeamOptions::default().cells(4_000));
 }
 
 fn time_sun_disc() {
@@ -105,14 +101,14 @@ fn time_sun_disc() {
         )
         .unwrap();
     scene.add_light(light);
-    time("disc", &scene, &TraceOptions::default().photons(100_000));
+    time("disc", &scene, &BeamOptions::default().cells(100_000));
 }
 
 fn time_jagged_subdivided() {
     time(
         "jagged",
         &jagged(256),
-        &TraceOptions::default().photons(2_000).beam_subdivisions(8),
+        &BeamOptions::default().cells(2_000).subdivisions(8),
     );
 }
 

@@ -34,7 +34,7 @@ use std::time::Instant;
 use caustics::bake::{BakeOptions, Estimator, bake_texture};
 use caustics::photon_map::PhotonMap;
 use caustics::scene::{DirectionalLight, Material, ObjectId, Scene, surfaces};
-use caustics::trace::{Normals, TraceOptions, trace_beams, trace_photons};
+use caustics::trace::{BeamOptions, Normals, TraceOptions, trace_beams, trace_photons};
 use glam::{Vec2, Vec3};
 
 const USAGE: &str = "usage: accuracy [--small] [--doc] [--out DIR] [--case NAME] [--counts N,N..] [--subdivisions N]
@@ -334,15 +334,17 @@ fn run(
     let estimator = ESTIMATORS[e].0;
     let options = TraceOptions::default()
         .photons(photons)
-        .normals(case.normals)
-        .beam_subdivisions(SUBDIVISIONS.load(std::sync::atomic::Ordering::Relaxed));
+        .normals(case.normals);
+    let beam_options = BeamOptions::default()
+        .cells(photons)
+        .subdivisions(SUBDIVISIONS.load(std::sync::atomic::Ordering::Relaxed));
     let bake = BakeOptions::default()
         .resolution(texels, texels)
         .estimator(estimator)
         .conserve_energy(e != UNCORRECTED && estimator == Estimator::Converging);
     let t = Instant::now();
     let (map, landed) = if estimator == Estimator::Beams {
-        let traced = trace_beams(&case.scene, &options)?;
+        let traced = trace_beams(&case.scene, &options, &beam_options)?;
         let landed = f64::from(traced.stored_power.x);
         (PhotonMap::build_beams(traced)?, landed)
     } else {

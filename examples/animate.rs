@@ -22,7 +22,7 @@ use std::time::{Duration, Instant};
 use caustics::bake::{BakeOptions, Baker, CausticTexture, ToneMap, bake_texture};
 use caustics::photon_map::PhotonMap;
 use caustics::scene::Material;
-use caustics::trace::{Normals, TraceOptions, trace_beams};
+use caustics::trace::{BeamOptions, Normals, TraceOptions, trace_beams};
 use glam::Vec2;
 use image::codecs::gif::{GifEncoder, Repeat};
 use image::{Delay, Frame, RgbaImage};
@@ -56,9 +56,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     std::fs::create_dir_all(&out)?;
     let water = common::regular_water();
     let options = TraceOptions::default()
-        .photons(photons)
         .seed(1)
         .normals(Normals::Interpolated);
+    let beam_options = BeamOptions::default().cells(photons);
     let bake_options = BakeOptions::default().resolution(size, size);
 
     // What every frame shares: the scene with the floor, and the baker holding the floor's
@@ -91,7 +91,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let surface = water.mesh(grid, grid, -half, half, time, Material::refractive(1.33)?)?;
         pool.scene.replace_object(pool.water, surface)?;
         let t1 = Instant::now();
-        let beams = trace_beams(&pool.scene, &options)?;
+        let beams = trace_beams(&pool.scene, &options, &beam_options)?;
         let t2 = Instant::now();
         let map = PhotonMap::build_beams(beams)?;
         let t3 = Instant::now();

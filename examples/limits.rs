@@ -23,7 +23,7 @@ use std::time::Instant;
 use caustics::bake::{BakeOptions, Estimator, bake_texture};
 use caustics::photon_map::PhotonMap;
 use caustics::scene::{DirectionalLight, Material, ObjectId, Scene, surfaces};
-use caustics::trace::{Photon, TraceOptions, trace_beams, trace_photons};
+use caustics::trace::{BeamOptions, Photon, TraceOptions, trace_beams, trace_photons};
 use glam::{Vec2, Vec3};
 
 const USAGE: &str = "usage: limits [--small] [--scale F] [--case NAME]
@@ -316,7 +316,11 @@ fn child(case: &str, scale: f64) {
                 DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(100.0)).expect("a light"),
             );
             let n = scaled(TraceOptions::MAX_PHOTONS, scale);
-            let r = trace_beams(&scene, &TraceOptions::default().photons(n));
+            let r = trace_beams(
+                &scene,
+                &TraceOptions::default(),
+                &BeamOptions::default().cells(n),
+            );
             (
                 format!("{n} cells"),
                 r.map(|t| format!("{} beams", t.beams.len())),
@@ -352,8 +356,12 @@ fn child(case: &str, scale: f64) {
                     Estimator::Paper,
                 )
             } else {
-                let traced = trace_beams(&scene, &TraceOptions::default().photons(100_000))
-                    .expect("a trace");
+                let traced = trace_beams(
+                    &scene,
+                    &TraceOptions::default(),
+                    &BeamOptions::default().cells(100_000),
+                )
+                .expect("a trace");
                 (
                     PhotonMap::build_beams(traced).expect("a map"),
                     Estimator::Beams,

@@ -27,14 +27,17 @@ use caustics::bake::{BakeOptions, Baker, CausticTexture, ToneMap};
 use caustics::photon_map::PhotonMap;
 use caustics::progress::Progress;
 use caustics::scene::Material;
-use caustics::trace::{BeamTrace, Normals, PhotonTrace, TraceOptions, trace_beams, trace_photons};
+use caustics::trace::{
+    BeamOptions, BeamTrace, Normals, PhotonTrace, TraceOptions, trace_beams_with_progress,
+    trace_photons_with_progress,
+};
 use glam::Vec3;
 
-const USAGE: &str = "usage: pool [--estimator beams|knn] [--photons N] [--size TEXELS] [--grid QUADS] [--normals smooth|flat] [--out DIR]
+const USAGE: &str = "usage: pool [--estimator beams|knn] [--cells N] [--photons N] [--size TEXELS] [--grid QUADS] [--normals smooth|flat] [--out DIR]
   --estimator beams  beams from the water's elements, baked exactly (the default)
   --estimator knn    the paper's photons and their k = 16 nearest at each texel
-  --photons N        photons (knn; default 1,000,000), or cells of the light's grid that bound a
-                     beam's size (beams; default 10,000)
+  --cells N          cells of the light's grid, the largest a beam is (beams; default 10,000)
+  --photons N        photons (knn; default 1,000,000)
   --normals flat     the water's flat facets (default smooth: its interpolated normals)";
 
 /// What was traced: beams, or the paper's photons.
@@ -44,8 +47,8 @@ enum Traced {
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let (mut photons, mut size, mut grid, mut out) =
-        (None, 512u32, 256u32, PathBuf::from("out/pool"));
+    let (mut photons, mut cells, mut size, mut grid, mut out) =
+        (1_000_000, 10_000, 512u32, 256u32, PathBuf::from("out/pool"));
     let (mut beams, mut normals) = (true, Normals::Interpolated);
     for (name, value) in common::flags(USAGE)? {
         match name.as_str() {
@@ -59,7 +62,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 "flat" => normals = Normals::Flat,
                 _ => return Err(format!("--normals smooth or flat, not {value}\n{USAGE}").into()),
             },
-            "photons" => photons = Some(common::parse(&name, &value)?),
+            "photons" => photons = common::parse(&name, &value)?,
+            "cells" => cells = common::parse(&name, &value)?,
             "size" => size = common::parse(&name, &value)?,
             "grid" => grid = common::parse(&name, &value)?,
             "out" => out = PathBuf::from(value),
@@ -73,19 +77,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let t_scene = t.elapsed();
 
     let t = Instant::now();
-    let count = photons.unwrap_or(if beams { 10_000 } else { 1_000_000 });
     let options = TraceOptions::default()
-        .photons(count)
+        .photons(photons)
         .seed(1)
         .normals(normals);
     let progress = Arc::new(Progress::new());
     let bar = common::progress_bar("tracing", Arc::clone(&progress));
-    let options = options.progress(&progress);
     // Beams land as beams, photons as photons: the same photon map holds either.
     let traced = if beams {
-        trace_beams(&pool.scene, &options).map(Traced::Beams)
+        let beams = BeamOptions::default().cells(cells);
+        trace_beams_with_progress(&pool.scene, &options, &beams, &progress).map(Traced::Beams)
     } else {
-        trace_photons(&pool.scene, &options).map(Traced::Photons)
+        trace_photons_with_progress(&pool.scene, &options, &progress).map(Traced::Photons)
     };
     bar.finish();
     let traced = traced?;

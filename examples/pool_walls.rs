@@ -25,7 +25,7 @@ use std::time::Instant;
 use caustics::bake::{BakeOptions, Baker, Estimator, ToneMap};
 use caustics::photon_map::PhotonMap;
 use caustics::scene::{DirectionalLight, Material, Object, Scene, UvMapping};
-use caustics::trace::{Normals, TraceOptions, trace_beams};
+use caustics::trace::{BeamOptions, Normals, TraceOptions, trace_beams};
 use glam::{Vec2, Vec3};
 use raster::{Camera, Target, Vertex};
 
@@ -143,10 +143,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     let t = Instant::now();
     let options = TraceOptions::default()
-        .photons(cells)
         .seed(1)
         .normals(Normals::Interpolated);
-    let traced = trace_beams(&scene, &options)?;
+    let beam_options = BeamOptions::default().cells(cells);
+    let traced = trace_beams(&scene, &options, &beam_options)?;
     let (beams, photons) = (traced.beams.len(), traced.photons.len());
     let landed = traced.stored_power;
     let map = PhotonMap::build_beams(traced)?;

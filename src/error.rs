@@ -179,8 +179,8 @@ pub enum Error {
     /// [`TraceOptions::MAX_BEAM_OUTPUT`](crate::trace::TraceOptions::MAX_BEAM_OUTPUT): it stops
     /// before going further.
     #[error(
-        "the beam trace needs more than {max} {what}: lower TraceOptions::photons (the cells) or \
-         beam_subdivisions"
+        "the beam trace needs more than {max} {what}: lower BeamOptions::cells or \
+         BeamOptions::subdivisions"
     )]
     BeamBudget {
         /// `"rays"` or `"beams and photons"`.

@@ -1,8 +1,10 @@
 //! Progress and cancellation of long work (tracing, baking), shared with another thread.
 //!
-//! A leaf module. A [`Progress`] is handed by reference to tracing, as an option
-//! ([`TraceOptions::progress`](crate::trace::TraceOptions::progress), for photons and beams), or
-//! to [`Baker::bake_with_progress`](crate::bake::Baker::bake_with_progress); another thread may poll
+//! A leaf module. A [`Progress`] is handed by reference to the `_with_progress` form of every long
+//! call: [`trace_photons_with_progress`](crate::trace::trace_photons_with_progress),
+//! [`trace_beams_with_progress`](crate::trace::trace_beams_with_progress),
+//! [`Baker::bake_with_progress`](crate::bake::Baker::bake_with_progress) and
+//! [`bake_textures_with_progress`](crate::bake::bake_textures_with_progress); another thread may poll
 //! [`Progress::fraction`] and call [`Progress::cancel`], after which the work stops soon and returns
 //! [`Error::Cancelled`](crate::Error::Cancelled), never a partial result.
 //!

@@ -10,8 +10,8 @@ use caustics::scene::{
     surfaces,
 };
 use caustics::trace::{
-    Beam, BeamStart, Normals, Refraction, TraceOptions, fresnel_transmittance, refract,
-    trace_beams, trace_photons,
+    Beam, BeamOptions, BeamStart, Normals, Refraction, TraceOptions, fresnel_transmittance,
+    refract, trace_beams, trace_photons,
 };
 use caustics::{Error, Rgb};
 
@@ -186,7 +186,12 @@ fn integral(texture: &caustics::bake::CausticTexture, side: f64) -> f64 {
 fn beams_through_a_flat_interface_are_exact() {
     for d in [Vec3::NEG_Z, Vec3::new(0.5, 0.2, -1.0)] {
         let (scene, water, floor) = flat(d);
-        let traced = trace_beams(&scene, &TraceOptions::default().photons(4_000)).unwrap();
+        let traced = trace_beams(
+            &scene,
+            &TraceOptions::default(),
+            &BeamOptions::default().cells(4_000),
+        )
+        .unwrap();
         assert!(traced.beams.len() > 3_000, "{}", traced.beams.len());
         let landed = f64::from(traced.stored_power.x);
         let map = PhotonMap::build_beams(traced).unwrap();
@@ -221,8 +226,8 @@ fn beams_through_facets_match_the_projected_answer() {
     let (scene, water, floor) = faceted();
     let d = Vec3::new(0.1, 0.05, -1.0);
     let exact = exact(&scene, water, floor, d, 96);
-    let bake = |options: TraceOptions| {
-        let traced = trace_beams(&scene, &options).unwrap();
+    let bake = |beams: BeamOptions| {
+        let traced = trace_beams(&scene, &TraceOptions::default(), &beams).unwrap();
         let landed = f64::from(traced.stored_power.x);
         let map = PhotonMap::build_beams(traced).unwrap();
         let options = BakeOptions::default()
@@ -236,7 +241,7 @@ fn beams_through_facets_match_the_projected_answer() {
     // Started from the elements, the beams are the facets' own: exact up to rounding at any
     // cell count.
     for cells in [100, 2_000, 20_000, 200_000] {
-        let (rms, energy) = bake(TraceOptions::default().photons(cells));
+        let (rms, energy) = bake(BeamOptions::default().cells(cells));
         println!(
             "elements, {cells} cells: relative RMS {:.5}%, energy {energy:.6}",
             rms * 100.0
@@ -247,11 +252,7 @@ fn beams_through_facets_match_the_projected_answer() {
     // Started from the cells, they converge to it.
     let mut last = f64::INFINITY;
     for cells in [2_000, 20_000, 200_000] {
-        let (rms, energy) = bake(
-            TraceOptions::default()
-                .photons(cells)
-                .beam_start(BeamStart::Cells),
-        );
+        let (rms, energy) = bake(BeamOptions::default().cells(cells).start(BeamStart::Cells));
         println!(
             "cells, {cells} cells: relative RMS {:.3}%, energy {energy:.6}",
             rms * 100.0
@@ -317,10 +318,9 @@ fn beams_and_their_bake_are_the_same_bits_at_any_thread_count() {
             .build()
             .unwrap()
             .install(|| {
-                let options = TraceOptions::default()
-                    .photons(30_000)
-                    .normals(Normals::Interpolated);
-                let traced = trace_beams(&scene, &options).unwrap();
+                let options = TraceOptions::default().normals(Normals::Interpolated);
+                let beam_options = BeamOptions::default().cells(30_000);
+                let traced = trace_beams(&scene, &options, &beam_options).unwrap();
                 let beams = traced.beams.clone();
                 let map = PhotonMap::build_beams(traced).unwrap();
                 let mut textures = Vec::new();
@@ -350,10 +350,10 @@ fn beams_and_their_bake_are_the_same_bits_at_any_thread_count() {
 fn smooth_normals_converge() {
     let (scene, _, floor) = faceted();
     let bake = |cells: usize| {
-        let options = TraceOptions::default()
-            .photons(cells)
-            .normals(Normals::Interpolated);
-        let map = PhotonMap::build_beams(trace_beams(&scene, &options).unwrap()).unwrap();
+        let options = TraceOptions::default().normals(Normals::Interpolated);
+        let beam_options = BeamOptions::default().cells(cells);
+        let map =
+            PhotonMap::build_beams(trace_beams(&scene, &options, &beam_options).unwrap()).unwrap();
         let options = BakeOptions::default()
             .resolution(64, 64)
             .estimator(Estimator::Beams);
@@ -387,7 +387,11 @@ impl SurfaceMapping for Forward {
 #[test]
 fn bad_input_is_refused() {
     let (scene, _, floor) = flat(Vec3::NEG_Z);
-    let too_deep = trace_beams(&scene, &TraceOptions::default().beam_subdivisions(9));
+    let too_deep = trace_beams(
+        &scene,
+        &TraceOptions::default(),
+        &BeamOptions::default().subdivisions(9),
+    );
     assert!(matches!(
         too_deep,
         Err(Error::InvalidOption {
@@ -532,13 +536,15 @@ fn conserve_energy_makes_a_knn_texture_integrate_to_the_landed_power() {
 fn the_default_bakes_beams_where_the_map_has_them_and_k_nn_otherwise() {
     let (scene, _, floor) = faceted();
     let options = TraceOptions::default().photons(20_000);
+    let beam_options = BeamOptions::default().cells(20_000);
     let photons = PhotonMap::build(
         caustics::trace::trace_photons(&scene, &options)
             .unwrap()
             .photons,
     )
     .unwrap();
-    let beams = PhotonMap::build_beams(trace_beams(&scene, &options).unwrap()).unwrap();
+    let beams =
+        PhotonMap::build_beams(trace_beams(&scene, &options, &beam_options).unwrap()).unwrap();
     let bits = |map: &PhotonMap, e: Option<Estimator>| {
         let mut o = BakeOptions::default().resolution(40, 40);
         if let Some(e) = e {
@@ -606,10 +612,9 @@ mod hostile {
             scene.add_light(DirectionalLight::new(Vec3::new(dx, dy, -1.0), Vec3::splat(E)).unwrap());
             let normals = if smooth { Normals::Interpolated } else { Normals::Flat };
             let options = TraceOptions::default()
-                .photons(cells)
-                .beam_subdivisions(levels)
                 .normals(normals);
-            let traced = trace_beams(&scene, &options).unwrap();
+            let beam_options = BeamOptions::default().cells(cells).subdivisions(levels);
+            let traced = trace_beams(&scene, &options, &beam_options).unwrap();
             for b in &traced.beams {
                 prop_assert!(b.corners.iter().all(|c| c.is_finite()), "{b:?}");
                 prop_assert!(b.power.is_finite() && b.power.min_element() >= 0.0, "{b:?}");
@@ -642,16 +647,22 @@ fn beams_are_the_same_with_every_accelerator() {
     use caustics::trace::Acceleration;
     let (scene, _, _) = faceted();
     for normals in [Normals::Flat, Normals::Interpolated] {
-        let options = TraceOptions::default().photons(3_000).normals(normals);
-        let reference =
-            trace_beams(&scene, &options.acceleration(Acceleration::BruteForce)).unwrap();
+        let options = TraceOptions::default().normals(normals);
+        let beam_options = BeamOptions::default().cells(3_000);
+        let reference = trace_beams(
+            &scene,
+            &options.acceleration(Acceleration::BruteForce),
+            &beam_options,
+        )
+        .unwrap();
         assert!(!reference.beams.is_empty());
         for acceleration in [
             Acceleration::Auto,
             Acceleration::PerLight,
             Acceleration::Bvh,
         ] {
-            let beams = trace_beams(&scene, &options.acceleration(acceleration)).unwrap();
+            let beams =
+                trace_beams(&scene, &options.acceleration(acceleration), &beam_options).unwrap();
             assert!(beams == reference, "{normals:?} {acceleration:?}");
         }
     }
@@ -712,7 +723,12 @@ impl SurfaceMapping for Broken {
 #[test]
 fn broken_mappings_are_errors() {
     let (mut scene, _, floor) = flat(Vec3::NEG_Z);
-    let beams = trace_beams(&scene, &TraceOptions::default().photons(400)).unwrap();
+    let beams = trace_beams(
+        &scene,
+        &TraceOptions::default(),
+        &BeamOptions::default().cells(400),
+    )
+    .unwrap();
     let photons = trace_photons(&scene, &TraceOptions::default().photons(2000)).unwrap();
     let map = PhotonMap::build(photons.photons)
         .unwrap()
@@ -774,12 +790,18 @@ fn beams_from_elements_share_the_light_where_one_element_shadows_another() {
     );
     scene.add_light(DirectionalLight::new(Vec3::new(0.3, 0.2, -1.0), Vec3::splat(E)).unwrap());
     let landed = |b: &caustics::trace::BeamTrace| f64::from(b.stored_power.x);
-    let elements = trace_beams(&scene, &TraceOptions::default().photons(10_000)).unwrap();
+    let elements = trace_beams(
+        &scene,
+        &TraceOptions::default(),
+        &BeamOptions::default().cells(10_000),
+    )
+    .unwrap();
     let cells = trace_beams(
         &scene,
-        &TraceOptions::default()
-            .photons(200_000)
-            .beam_start(BeamStart::Cells),
+        &TraceOptions::default(),
+        &BeamOptions::default()
+            .cells(200_000)
+            .start(BeamStart::Cells),
     )
     .unwrap();
     let photons = trace_photons(&scene, &TraceOptions::default().photons(1_000_000)).unwrap();
@@ -841,9 +863,10 @@ fn beams_through_a_glass_ball_split_at_its_far_side_converge_to_their_reference(
     let traced = |subdivisions: u32| {
         trace_beams(
             &scene,
-            &TraceOptions::default()
-                .photons(4_000)
-                .beam_subdivisions(subdivisions),
+            &TraceOptions::default(),
+            &BeamOptions::default()
+                .cells(4_000)
+                .subdivisions(subdivisions),
         )
         .unwrap()
     };
@@ -927,7 +950,12 @@ fn a_beam_whose_corners_three_different_elements_shadow_is_not_thrown_away() {
         .unwrap(),
     );
     scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(E)).unwrap());
-    let beams = trace_beams(&scene, &TraceOptions::default().photons(3)).unwrap();
+    let beams = trace_beams(
+        &scene,
+        &TraceOptions::default(),
+        &BeamOptions::default().cells(3),
+    )
+    .unwrap();
     let photons = trace_photons(&scene, &TraceOptions::default().photons(400_000)).unwrap();
     let (b, p) = (
         landed_on(&beams, floor),
@@ -977,7 +1005,12 @@ fn a_shell_wound_inwards_keeps_its_lit_side() {
         .unwrap(),
     );
     scene.add_light(DirectionalLight::new(Vec3::new(0.2, 0.1, -1.0), Vec3::splat(E)).unwrap());
-    let beams = trace_beams(&scene, &TraceOptions::default().photons(20_000)).unwrap();
+    let beams = trace_beams(
+        &scene,
+        &TraceOptions::default(),
+        &BeamOptions::default().cells(20_000),
+    )
+    .unwrap();
     let photons = trace_photons(&scene, &TraceOptions::default().photons(1_000_000)).unwrap();
     let (b, p) = (
         landed_on(&beams, floor),
@@ -1012,10 +1045,9 @@ fn smooth_beams_from_elements_cover_their_footprint_without_seams() {
         .unwrap(),
     );
     scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(E)).unwrap());
-    let options = TraceOptions::default()
-        .photons(1_000)
-        .normals(Normals::Interpolated);
-    let traced = trace_beams(&scene, &options).unwrap();
+    let options = TraceOptions::default().normals(Normals::Interpolated);
+    let beam_options = BeamOptions::default().cells(1_000);
+    let traced = trace_beams(&scene, &options, &beam_options).unwrap();
     let area: f64 = traced.beams.iter().map(|b| f64::from(b.area())).sum();
     assert!(
         (area / 4.0 - 1.0).abs() < 1e-4,
@@ -1029,7 +1061,12 @@ fn beams_over_the_floor_s_edge_keep_their_flux() {
     // are split there, and what lands on the floor is baked in full.
     let d = Vec3::new(0.5, 0.2, -1.0);
     let (scene, _, floor) = flat(d);
-    let traced = trace_beams(&scene, &TraceOptions::default().photons(200_000)).unwrap();
+    let traced = trace_beams(
+        &scene,
+        &TraceOptions::default(),
+        &BeamOptions::default().cells(200_000),
+    )
+    .unwrap();
     let landed = landed_on(&traced, floor);
     let map = PhotonMap::build_beams(traced).unwrap();
     let options = BakeOptions::default()
@@ -1064,11 +1101,12 @@ fn a_beams_texture_holds_the_power_landed_on_its_front() {
     );
     scene.add_light(DirectionalLight::new(Vec3::new(-1.05, -1.7, -1.0), Vec3::splat(E)).unwrap());
     for start in [BeamStart::Cells, BeamStart::Elements] {
-        let options = TraceOptions::default()
-            .photons(2_000)
-            .beam_subdivisions(2)
-            .beam_start(start);
-        let traced = trace_beams(&scene, &options).unwrap();
+        let options = TraceOptions::default();
+        let beam_options = BeamOptions::default()
+            .cells(2_000)
+            .subdivisions(2)
+            .start(start);
+        let traced = trace_beams(&scene, &options, &beam_options).unwrap();
         let landed = landed_on(&traced, floor);
         let back = traced
             .beams

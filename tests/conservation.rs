@@ -10,7 +10,7 @@ use caustics::scene::{
     Conductor, DirectionalLight, Dispersion, Light, Material, PointLight, Refractive, Scene,
     SpotLight, surfaces,
 };
-use caustics::trace::{TraceOptions, trace_beams, trace_photons};
+use caustics::trace::{BeamOptions, TraceOptions, trace_beams, trace_photons};
 use common::cuboid;
 use glam::{DVec3, Vec2, Vec3};
 use proptest::prelude::*;
@@ -166,7 +166,8 @@ fn every_light_and_material_gives_the_same_bits_at_any_thread_count() {
                 .install(|| {
                     (
                         trace_photons(&scene, &options).unwrap(),
-                        trace_beams(&scene, &options.photons(1_500)).unwrap(),
+                        trace_beams(&scene, &options, &BeamOptions::default().cells(1_500))
+                            .unwrap(),
                     )
                 })
         };

@@ -4,7 +4,7 @@
 use caustics::bake::{BakeOptions, bake_texture};
 use caustics::photon_map::PhotonMap;
 use caustics::scene::{DirectionalLight, Material, ObjectId, Refractive, Scene, surfaces};
-use caustics::trace::{Photon, TraceOptions, TraceStats, trace_beams, trace_photons};
+use caustics::trace::{BeamOptions, Photon, TraceOptions, TraceStats, trace_beams, trace_photons};
 use common::cuboid;
 use glam::{Vec2, Vec3};
 
@@ -213,7 +213,8 @@ fn absorbing_nested_media_are_deterministic_and_agree_with_brute_force() {
                 let traced = trace_photons(&scene, &options).unwrap();
                 // Few cells: their corners part ways often here, and brute force traces every
                 // ray of every subdivision.
-                let beams = trace_beams(&scene, &options.photons(600)).unwrap();
+                let beams =
+                    trace_beams(&scene, &options, &BeamOptions::default().cells(600)).unwrap();
                 let beam_bits: Vec<u32> = beams
                     .beams
                     .iter()

@@ -7,7 +7,7 @@ use caustics::scene::{
     DirectionalLight, Dispersion, Material, Object, ObjectId, Refractive, Scene, surfaces,
 };
 use caustics::spectrum::bands;
-use caustics::trace::{TraceOptions, trace_beams, trace_photons};
+use caustics::trace::{BeamOptions, TraceOptions, trace_beams, trace_photons};
 use glam::{DVec3, Vec2, Vec3};
 
 /// An equilateral prism, its cross-section in the x-z plane turned 18 degrees clockwise, from
@@ -159,6 +159,7 @@ fn without_dispersion_the_bands_add_up_to_white_light() {
     let flat = Dispersion::Cauchy { a: 1.4, b: 0.0 };
     let (split, _) = scene(Refractive::dispersive(flat).unwrap());
     let options = TraceOptions::default().photons(5_000).jitter(false);
+    let beam_options = BeamOptions::default().cells(5_000);
     let split_options = options
         .photons(5_000 * bands_n)
         .spectral_bands(bands_n as u32);
@@ -178,7 +179,8 @@ fn without_dispersion_the_bands_add_up_to_white_light() {
     }
     // The beams' textures too.
     let bake = |scene: &Scene, options: &TraceOptions| {
-        let map = PhotonMap::build_beams(trace_beams(scene, options).unwrap()).unwrap();
+        let map =
+            PhotonMap::build_beams(trace_beams(scene, options, &beam_options).unwrap()).unwrap();
         let bake = BakeOptions::default()
             .resolution(32, 32)
             .estimator(Estimator::Beams);
@@ -259,6 +261,7 @@ fn fewer_photons_than_spectral_bands_is_an_error() {
         let options = TraceOptions::default()
             .photons(photons)
             .spectral_bands(bands);
+        let beam_options = BeamOptions::default().cells(photons);
         let e = trace_photons(&scene, &options).unwrap_err();
         assert!(
             matches!(
@@ -271,7 +274,7 @@ fn fewer_photons_than_spectral_bands_is_an_error() {
             "{photons} {bands}: {e:?}"
         );
         assert!(e.to_string().contains("spectral_bands"), "{e}");
-        assert!(trace_beams(&scene, &options).is_err());
+        assert!(trace_beams(&scene, &options, &beam_options).is_err());
     }
     let options = TraceOptions::default().photons(64).spectral_bands(64);
     let traced = trace_photons(&scene, &options).unwrap();

@@ -3,7 +3,7 @@
 //! one grid, so no part of the light is emitted twice.
 
 use caustics::scene::{DirectionalLight, Material, Scene, surfaces};
-use caustics::trace::{TraceOptions, trace_beams, trace_photons};
+use caustics::trace::{BeamOptions, TraceOptions, trace_beams, trace_photons};
 use common::cuboid;
 use glam::{Vec2, Vec3};
 
@@ -49,7 +49,12 @@ fn two_glass_objects_apart_waste_almost_no_rays() {
             stats.direct,
             stats.emitted
         );
-        let beams = trace_beams(&scene, &TraceOptions::default().photons(4_000)).unwrap();
+        let beams = trace_beams(
+            &scene,
+            &TraceOptions::default(),
+            &BeamOptions::default().cells(4_000),
+        )
+        .unwrap();
         let landed = f64::from(beams.stored_power.x);
         let photons = f64::from(stats.stored_power.x);
         assert!(

@@ -4,7 +4,7 @@ use caustics::Error;
 use caustics::bake::{BakeOptions, CausticTexture, ToneMap, bake_texture};
 use caustics::photon_map::PhotonMap;
 use caustics::scene::{DirectionalLight, Material, Object, Refractive, Scene, surfaces};
-use caustics::trace::{TraceOptions, trace_photons};
+use caustics::trace::{BeamOptions, TraceOptions, trace_photons};
 use glam::{Vec2, Vec3};
 
 fn square() -> Vec<Vec3> {
@@ -758,9 +758,12 @@ fn a_scene_past_the_trace_cap_is_refused() {
     scene.add_object(object);
     scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::ONE).unwrap());
     let options = TraceOptions::default().photons(10);
+    let beam_options = BeamOptions::default().cells(10);
     for e in [
         trace_photons(&scene, &options).map(|_| ()).unwrap_err(),
-        trace_beams(&scene, &options).map(|_| ()).unwrap_err(),
+        trace_beams(&scene, &options, &beam_options)
+            .map(|_| ())
+            .unwrap_err(),
     ] {
         assert!(
             matches!(e, Error::SceneTooLarge { elements, max }

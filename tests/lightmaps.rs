@@ -10,7 +10,7 @@ use caustics::photon_map::PhotonMap;
 use caustics::scene::{
     DirectionalLight, Material, Object, ObjectId, Scene, SurfaceMapping, UvMapping, surfaces,
 };
-use caustics::trace::{Beam, TraceOptions, trace_beams, trace_photons};
+use caustics::trace::{Beam, BeamOptions, TraceOptions, trace_beams, trace_photons};
 use glam::{Vec2, Vec3};
 
 /// An object of triangles, each with its own corners' texture coordinates, mapped through them.
@@ -330,7 +330,12 @@ fn under_water(receiver: Object, tilt: f32) -> (Scene, ObjectId) {
 #[test]
 fn traced_beams_through_water_bake_a_two_chart_floor_uniform() {
     let (scene, id) = under_water(floor_in_two_charts(), 0.5);
-    let traced = trace_beams(&scene, &TraceOptions::default().photons(80_000)).unwrap();
+    let traced = trace_beams(
+        &scene,
+        &TraceOptions::default(),
+        &BeamOptions::default().cells(80_000),
+    )
+    .unwrap();
     let map = PhotonMap::build_beams(traced).unwrap();
     let landed: f64 = map
         .beams_on(id)
@@ -391,7 +396,12 @@ fn a_cylinder_wall_shows_no_step_at_its_seam() {
     let rows = 8..24;
     // Beams: on a curved wall the cells parting between facets end as photons at the
     // subdivision limit, so enough cells that their noise is below the bound.
-    let traced = trace_beams(&scene, &TraceOptions::default().photons(640_000)).unwrap();
+    let traced = trace_beams(
+        &scene,
+        &TraceOptions::default(),
+        &BeamOptions::default().cells(640_000),
+    )
+    .unwrap();
     let map = PhotonMap::build_beams(traced).unwrap();
     let beams = Baker::new(
         &scene,

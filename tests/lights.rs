@@ -8,7 +8,7 @@ use caustics::bake::{BakeOptions, Estimator, bake_texture};
 use caustics::brdf::Irradiance;
 use caustics::photon_map::PhotonMap;
 use caustics::scene::{Material, ObjectId, PointLight, Receiver, Scene, SpotLight, surfaces};
-use caustics::trace::{TraceOptions, trace_beams, trace_photons};
+use caustics::trace::{BeamOptions, TraceOptions, trace_beams, trace_photons};
 use caustics::{Error, Rgb};
 use glam::{Vec2, Vec3};
 
@@ -130,7 +130,12 @@ fn a_point_light_over_flat_water_bakes_the_closed_form_irradiance_in_every_texel
         PointLight::new(Vec3::Z * H as f32, Vec3::splat(I)).unwrap(),
         half,
     );
-    let traced = trace_beams(&scene, &TraceOptions::default().photons(200_000)).unwrap();
+    let traced = trace_beams(
+        &scene,
+        &TraceOptions::default(),
+        &BeamOptions::default().cells(200_000),
+    )
+    .unwrap();
     let map = PhotonMap::build_beams(traced).unwrap();
     let n = 32;
     let options = BakeOptions::default()
@@ -286,7 +291,8 @@ fn point_and_spot_lights_give_the_same_bits_at_any_thread_count() {
                 .install(|| {
                     (
                         trace_photons(&scene, &options).unwrap(),
-                        trace_beams(&scene, &options.photons(5_000)).unwrap(),
+                        trace_beams(&scene, &options, &BeamOptions::default().cells(5_000))
+                            .unwrap(),
                     )
                 })
         };
@@ -305,8 +311,9 @@ fn beams_of_a_point_light_carry_the_power_the_photons_do() {
         6.0,
     );
     let options = TraceOptions::default().photons(40_000);
+    let beam_options = BeamOptions::default().cells(40_000);
     let photons = trace_photons(&scene, &options).unwrap().stats;
-    let beams = trace_beams(&scene, &options).unwrap();
+    let beams = trace_beams(&scene, &options, &beam_options).unwrap();
     let emitted = f64::from(photons.emitted_power.x);
     assert!((f64::from(beams.emitted_power.x) / emitted - 1.0).abs() < 1e-6);
     let (stored, landed) = (
@@ -450,9 +457,10 @@ fn a_sun_disc_blurs_a_caustic_edge_over_depth_times_the_refracted_diameter() {
         }
         scene.add_light(sun);
         let options = TraceOptions::default().photons(20_000);
+        let beam_options = BeamOptions::default().cells(20_000);
         (
             trace_photons(&scene, &options).unwrap(),
-            trace_beams(&scene, &options).unwrap(),
+            trace_beams(&scene, &options, &beam_options).unwrap(),
         )
     };
     assert_eq!(parallel(None), parallel(Some(0.0)));
@@ -568,5 +576,12 @@ fn lights_whose_photons_carry_no_power_or_too_much_are_refused() {
     let (scene, _) = pool(faint, 3.0);
     let e = trace_photons(&scene, &TraceOptions::default().photons(20_000)).unwrap_err();
     assert!(matches!(e, Error::VanishingPower { light: 0 }), "{e:?}");
-    assert!(trace_beams(&scene, &TraceOptions::default().photons(2_000)).is_err());
+    assert!(
+        trace_beams(
+            &scene,
+            &TraceOptions::default(),
+            &BeamOptions::default().cells(2_000)
+        )
+        .is_err()
+    );
 }

@@ -4,7 +4,7 @@
 
 use caustics::Error;
 use caustics::scene::{DirectionalLight, Material, Refractive, Scene, surfaces};
-use caustics::trace::{TraceOptions, TraceStats, trace_beams, trace_photons};
+use caustics::trace::{BeamOptions, TraceOptions, TraceStats, trace_beams, trace_photons};
 use common::cuboid;
 use glam::{DVec3, Vec2, Vec3};
 
@@ -122,8 +122,12 @@ fn a_floor_under_open_water_gets_the_water_column_absorbed() {
     // Beams run the same path loop: against the same beams without absorption (the lit
     // square's rim is not all stored as beams), the water keeps `exp(-sigma h)`.
     let beams = |scene: &Scene| {
-        let traced =
-            trace_beams(scene, &TraceOptions::default().photons(400).fresnel(false)).unwrap();
+        let traced = trace_beams(
+            scene,
+            &TraceOptions::default().fresnel(false),
+            &BeamOptions::default().cells(400),
+        )
+        .unwrap();
         traced.stored_power.as_dvec3()
     };
     let clear = {

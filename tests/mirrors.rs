@@ -4,7 +4,8 @@
 
 use caustics::scene::{Conductor, DirectionalLight, Material, Object, Scene, surfaces};
 use caustics::trace::{
-    Acceleration, Normals, TraceOptions, conductor_reflectance, trace_beams, trace_photons,
+    Acceleration, BeamOptions, Normals, TraceOptions, conductor_reflectance, trace_beams,
+    trace_photons,
 };
 use glam::{Vec2, Vec3};
 
@@ -56,6 +57,7 @@ fn a_gold_mirror_reflects_each_channel_by_its_fresnel_reflectance() {
     // A perfect mirror keeps all the power, and beams carry what the photons do.
     let perfect = mirror_and_wall(Conductor::perfect());
     let options = TraceOptions::default().photons(4_000);
+    let beam_options = BeamOptions::default().cells(4_000);
     let traced = trace_photons(&perfect, &options).unwrap().stats;
     assert!(
         (traced.stored_power / traced.emitted_power - 1.0)
@@ -63,7 +65,7 @@ fn a_gold_mirror_reflects_each_channel_by_its_fresnel_reflectance() {
             .max_element()
             < 1e-6
     );
-    let beams = trace_beams(&scene, &options).unwrap();
+    let beams = trace_beams(&scene, &options, &beam_options).unwrap();
     let photons = trace_photons(&scene, &options).unwrap().stats;
     // Beams lose a little flux on the rims of the lit area (cells whose corner rays graze the
     // mirror's edges), a known limit of the beam tracer.
@@ -192,7 +194,7 @@ fn mirrors_give_the_same_bits_at_any_thread_count_and_accelerator() {
             .install(|| {
                 (
                     trace_photons(&scene, &options).unwrap(),
-                    trace_beams(&scene, &options.photons(3_000)).unwrap(),
+                    trace_beams(&scene, &options, &BeamOptions::default().cells(3_000)).unwrap(),
                 )
             })
     };
@@ -286,7 +288,12 @@ fn a_receiving_metal_keeps_what_it_does_not_reflect_and_reflects_the_rest() {
         );
     }
     // Beams land the same power on the plate.
-    let beams = trace_beams(&scene, &TraceOptions::default().photons(4_000)).unwrap();
+    let beams = trace_beams(
+        &scene,
+        &TraceOptions::default(),
+        &BeamOptions::default().cells(4_000),
+    )
+    .unwrap();
     let landed: Vec3 = beams
         .beams
         .iter()

@@ -4,7 +4,9 @@
 //! accelerator and for beams as for photons.
 
 use caustics::scene::{DirectionalLight, Material, Object, Scene, surfaces};
-use caustics::trace::{Acceleration, ElementTest, TraceOptions, trace_beams, trace_photons};
+use caustics::trace::{
+    Acceleration, BeamOptions, ElementTest, TraceOptions, trace_beams, trace_photons,
+};
 use common::cuboid;
 use glam::{Vec2, Vec3};
 
@@ -90,9 +92,9 @@ fn glass_resting_on_the_floor_lights_it() {
             let beams = trace_beams(
                 &scene,
                 &TraceOptions::default()
-                    .photons(10_000)
                     .acceleration(acceleration)
                     .reflections(0),
+                &BeamOptions::default().cells(10_000),
             )
             .unwrap();
             let stored = f64::from(beams.stored_power.x);
@@ -145,9 +147,9 @@ fn slab_keeps_direction(thickness: f32, half_floor: f32) {
         let beams = trace_beams(
             &scene,
             &TraceOptions::default()
-                .photons(2_000)
                 .fresnel(false)
                 .acceleration(acceleration),
+            &BeamOptions::default().cells(2_000),
         )
         .unwrap();
         let tested: Vec<_> = beams

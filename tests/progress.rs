@@ -8,7 +8,7 @@ use caustics::bake::{BakeOptions, Baker, CausticTexture};
 use caustics::photon_map::PhotonMap;
 use caustics::progress::Progress;
 use caustics::scene::{DirectionalLight, Material, ObjectId, Scene, surfaces};
-use caustics::trace::{TraceOptions, trace_photons};
+use caustics::trace::{BeamOptions, TraceOptions, trace_photons, trace_photons_with_progress};
 use glam::{Vec2, Vec3};
 
 fn pool() -> (Scene, ObjectId) {
@@ -41,7 +41,7 @@ fn progress_reaches_the_total_and_changes_nothing() {
     let (scene, floor) = pool();
     let options = TraceOptions::default().photons(50_000);
     let progress = Progress::new();
-    let (with, stats) = trace_photons(&scene, &options.progress(&progress))
+    let (with, stats) = trace_photons_with_progress(&scene, &options, &progress)
         .unwrap()
         .into_parts();
     assert_eq!(progress.total(), stats.emitted as u64);
@@ -70,7 +70,7 @@ fn cancelling_from_another_thread_stops_with_an_error_and_no_partial_result() {
         }
         watcher.cancel();
     });
-    let result = trace_photons(&scene, &options.progress(&progress))
+    let result = trace_photons_with_progress(&scene, &options, &progress)
         .map(caustics::trace::PhotonTrace::into_parts);
     canceller.join().unwrap();
     assert!(
@@ -111,22 +111,16 @@ fn a_reset_progress_can_be_reused() {
     let progress = Progress::new();
     progress.cancel();
     assert!(matches!(
-        trace_photons(
-            &scene,
-            &TraceOptions::default().photons(1000).progress(&progress)
-        )
-        .map(caustics::trace::PhotonTrace::into_parts),
+        trace_photons_with_progress(&scene, &TraceOptions::default().photons(1000), &progress)
+            .map(caustics::trace::PhotonTrace::into_parts),
         Err(Error::Cancelled)
     ));
     progress.reset();
     assert!(!progress.is_cancelled());
     assert!(
-        trace_photons(
-            &scene,
-            &TraceOptions::default().photons(1000).progress(&progress)
-        )
-        .map(caustics::trace::PhotonTrace::into_parts)
-        .is_ok()
+        trace_photons_with_progress(&scene, &TraceOptions::default().photons(1000), &progress)
+            .map(caustics::trace::PhotonTrace::into_parts)
+            .is_ok()
     );
     assert_eq!(progress.fraction(), 1.0);
 }
@@ -183,7 +177,12 @@ fn cancelling_a_deposit_stops_it_band_by_band() {
     );
     scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(100.0)).unwrap());
     let beams = PhotonMap::build_beams(
-        trace_beams(&scene, &TraceOptions::default().photons(4096)).unwrap(),
+        trace_beams(
+            &scene,
+            &TraceOptions::default(),
+            &BeamOptions::default().cells(4096),
+        )
+        .unwrap(),
     )
     .unwrap();
     let photons = PhotonMap::build(
@@ -267,7 +266,12 @@ fn baking_several_textures_reports_progress_and_can_be_cancelled() {
     // Cancelled from another thread as soon as it has baked anything: many receivers of a
     // large beams map, so the bake lasts well beyond the moment of cancelling.
     let beams = PhotonMap::build_beams(
-        trace_beams(&scene, &TraceOptions::default().photons(20_000)).unwrap(),
+        trace_beams(
+            &scene,
+            &TraceOptions::default(),
+            &BeamOptions::default().cells(20_000),
+        )
+        .unwrap(),
     )
     .unwrap();
     let many: Vec<_> = (0..64)

@@ -3,7 +3,7 @@
 //! reflected and transmitted parts add up to the light that met the water.
 
 use caustics::scene::{DirectionalLight, Material, Object, ObjectId, Scene, surfaces};
-use caustics::trace::{TraceOptions, trace_beams, trace_photons};
+use caustics::trace::{BeamOptions, TraceOptions, trace_beams, trace_photons};
 use glam::{DVec3, Vec2, Vec3};
 
 const IOR: f64 = 1.33;
@@ -114,7 +114,12 @@ fn flat_water_reflects_the_fresnel_fraction_and_transmits_the_rest() {
             < 1e-4 * r
     );
     // Beams carry the same parts.
-    let beams = trace_beams(&scene, &TraceOptions::default().photons(20_000)).unwrap();
+    let beams = trace_beams(
+        &scene,
+        &TraceOptions::default(),
+        &BeamOptions::default().cells(20_000),
+    )
+    .unwrap();
     let beam_on = |object: ObjectId| -> DVec3 {
         beams
             .beams

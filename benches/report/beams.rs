@@ -16,7 +16,7 @@ use std::time::Instant;
 use caustics::bake::{BakeOptions, Baker, CausticTexture, bake_texture};
 use caustics::photon_map::PhotonMap;
 use caustics::scene::{Material, ObjectId, Scene};
-use caustics::trace::{BeamStart, Normals, TraceOptions, trace_beams, trace_photons};
+use caustics::trace::{BeamOptions, BeamStart, Normals, TraceOptions, trace_beams, trace_photons};
 use glam::Vec2;
 
 use crate::{Sizes, common, exact, kernels};
@@ -70,7 +70,7 @@ fn job(
     scene: &Scene,
     floor: ObjectId,
     options: TraceOptions,
-    beams: bool,
+    beams: Option<BeamOptions>,
     texels: u32,
     reps: usize,
 ) -> caustics::Result<(BeamRow, Vec<f64>)> {
@@ -79,8 +79,8 @@ fn job(
     let (mut rays, mut stored, mut last) = (0, 0, Vec::new());
     for _ in 0..reps {
         let t0 = Instant::now();
-        let map = if beams {
-            let traced = trace_beams(scene, &options)?;
+        let map = if let Some(beams) = &beams {
+            let traced = trace_beams(scene, &options, beams)?;
             (rays, stored) = (traced.rays, traced.beams.len() + traced.photons.len());
             let t1 = Instant::now();
             let map = PhotonMap::build_beams(traced)?;
@@ -121,20 +121,21 @@ fn smooth_reference(
     triangles: usize,
     texels: u32,
 ) -> caustics::Result<Vec<f64>> {
-    let options = TraceOptions::default()
-        .normals(Normals::Interpolated)
-        .photons(16 * triangles)
-        .beam_start(BeamStart::Cells)
-        .beam_subdivisions(4);
-    Ok(job(scene, floor, options, true, texels, 1)?.1)
+    let options = TraceOptions::default().normals(Normals::Interpolated);
+    let beams = BeamOptions::default()
+        .cells(16 * triangles)
+        .start(BeamStart::Cells)
+        .subdivisions(4);
+    Ok(job(scene, floor, options, Some(beams), texels, 1)?.1)
 }
 
 /// Every beam row, at `s`'s sizes.
 pub fn measure(s: &Sizes, reps: usize) -> caustics::Result<BeamsRun> {
     let mut run = BeamsRun::default();
     let water = common::regular_water();
-    let beams = TraceOptions::default().photons(s.beam_cells);
-    let smooth = beams.normals(Normals::Interpolated);
+    let cells = BeamOptions::default().cells(s.beam_cells);
+    let flat = TraceOptions::default();
+    let smooth = flat.normals(Normals::Interpolated);
 
     // The pool example's own job, and the paper's beside it.
     let pool = common::pool(&water, s.example_quads, 0.0, 4)?;
@@ -145,7 +146,7 @@ pub fn measure(s: &Sizes, reps: usize) -> caustics::Result<BeamsRun> {
         common::thousands(triangles),
         t = s.texels
     );
-    let (mut row, v) = job(&pool.scene, pool.floor, smooth, true, s.texels, reps)?;
+    let (mut row, v) = job(&pool.scene, pool.floor, smooth, Some(cells), s.texels, reps)?;
     row.what = format!(
         "`examples/pool`: beams from the elements ({} cells)",
         common::thousands(s.beam_cells)
@@ -158,7 +159,7 @@ pub fn measure(s: &Sizes, reps: usize) -> caustics::Result<BeamsRun> {
         .photons(s.photons)
         .seed(1)
         .normals(Normals::Interpolated);
-    let (mut row, v) = job(&pool.scene, pool.floor, photons, false, s.texels, reps)?;
+    let (mut row, v) = job(&pool.scene, pool.floor, photons, None, s.texels, reps)?;
     row.what = format!(
         "`examples/pool --estimator knn`: {} photons, k = 16",
         common::thousands(s.photons)
@@ -183,7 +184,7 @@ pub fn measure(s: &Sizes, reps: usize) -> caustics::Result<BeamsRun> {
         common::thousands(pool.triangles),
         t = s.texels
     );
-    let (mut row, v) = job(&pool.scene, pool.floor, beams, true, s.texels, reps)?;
+    let (mut row, v) = job(&pool.scene, pool.floor, flat, Some(cells), s.texels, reps)?;
     row.what = format!(
         "whole job, beams from the elements ({} cells)",
         common::thousands(s.beam_cells)
@@ -196,7 +197,7 @@ pub fn measure(s: &Sizes, reps: usize) -> caustics::Result<BeamsRun> {
         &pool.scene,
         pool.floor,
         TraceOptions::default().photons(s.photons),
-        false,
+        None,
         s.texels,
         reps,
     )?;
@@ -213,8 +214,8 @@ pub fn measure(s: &Sizes, reps: usize) -> caustics::Result<BeamsRun> {
         let (_, v) = job(
             &pool.scene,
             pool.floor,
-            TraceOptions::default().photons(cells),
-            true,
+            TraceOptions::default(),
+            Some(BeamOptions::default().cells(cells)),
             s.texels,
             1,
         )?;
@@ -223,7 +224,7 @@ pub fn measure(s: &Sizes, reps: usize) -> caustics::Result<BeamsRun> {
 
     // The same pool, smooth normals.
     let reference = smooth_reference(&pool.scene, pool.floor, pool.triangles, s.texels)?;
-    let (mut row, v) = job(&pool.scene, pool.floor, smooth, true, s.texels, reps)?;
+    let (mut row, v) = job(&pool.scene, pool.floor, smooth, Some(cells), s.texels, reps)?;
     row.what = format!(
         "whole job, smooth normals, beams from the elements ({} cells)",
         common::thousands(s.beam_cells)
@@ -259,7 +260,7 @@ pub fn measure(s: &Sizes, reps: usize) -> caustics::Result<BeamsRun> {
             Material::refractive(1.33)?,
         )?;
         pool.scene.replace_object(pool.water, surface)?;
-        let traced = trace_beams(&pool.scene, &smooth)?;
+        let traced = trace_beams(&pool.scene, &smooth, &cells)?;
         baker.bake_into(&PhotonMap::build_beams(traced)?, &mut texture)?;
     }
     run.frames = (frames, started.elapsed().as_secs_f64() / frames as f64);
@@ -269,20 +270,27 @@ pub fn measure(s: &Sizes, reps: usize) -> caustics::Result<BeamsRun> {
         let (scene, ids) = kernels::icosphere(subdivisions);
         let triangles = scene.objects()[ids[0].index()].elements().len();
         let floor = ids[1];
-        let options = TraceOptions::default().photons(s.beam_cells);
+        let sphere = BeamOptions::default().cells(s.beam_cells);
         let reference = job(
             &scene,
             floor,
-            options.beam_subdivisions(5),
-            true,
+            TraceOptions::default(),
+            Some(sphere.subdivisions(5)),
             s.sphere_texels,
             1,
         )?
         .1;
         // The default subdivisions, and the fewest that stay within the target's error.
         for subdivisions in [3, 1] {
-            let options = options.beam_subdivisions(subdivisions);
-            let (mut row, v) = job(&scene, floor, options, true, s.sphere_texels, reps)?;
+            let beams = Some(sphere.subdivisions(subdivisions));
+            let (mut row, v) = job(
+                &scene,
+                floor,
+                TraceOptions::default(),
+                beams,
+                s.sphere_texels,
+                reps,
+            )?;
             row.what = format!(
                 "closed glass sphere, beams from the elements ({} cells, {subdivisions} subdivisions)",
                 common::thousands(s.beam_cells)

@@ -4,12 +4,11 @@
 
 use caustics::bake::{BakeOptions, Estimator};
 use caustics::brdf::{Brdf, Irradiance, Lambertian, PaperCosine};
-use caustics::progress::Progress;
 use caustics::scene::{
     Conductor, DirectionalLight, Dispersion, Light, Material, PointLight, Receiver, Refractive,
     SpotLight,
 };
-use caustics::trace::{Acceleration, ElementTest, Normals, TraceOptions};
+use caustics::trace::{Acceleration, BeamOptions, BeamStart, ElementTest, Normals, TraceOptions};
 use glam::Vec3;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -44,7 +43,6 @@ fn trace_options_round_trip_and_default_what_is_missing() {
         .acceleration(Acceleration::PerLight)
         .normals(Normals::Interpolated)
         .element_test(ElementTest::Paper)
-        .beam_subdivisions(5)
         .spectral_bands(24)
         .reflections(2);
     assert_eq!(round_trip(&options), options);
@@ -68,7 +66,35 @@ fn trace_options_round_trip_and_default_what_is_missing() {
 }
 
 #[test]
-fn trace_options_refuse_invalid_settings_and_a_progress() {
+fn beam_options_round_trip_and_refuse_invalid_settings() {
+    let beams = BeamOptions::default()
+        .cells(20_000)
+        .subdivisions(5)
+        .start(BeamStart::Cells);
+    assert_eq!(round_trip(&beams), beams);
+    let json = serde_json::to_value(beams).unwrap();
+    assert_eq!(json["cells"], 20_000);
+    assert_eq!(json["start"], "Cells");
+    assert_eq!(
+        serde_json::from_str::<BeamOptions>(r#"{"subdivisions": 2}"#).unwrap(),
+        BeamOptions::default().subdivisions(2)
+    );
+    assert_mentions(
+        &refused::<BeamOptions>(r#"{"subdivisions": 9}"#),
+        &["BeamOptions", "subdivisions"],
+    );
+    assert_mentions(
+        &refused::<BeamOptions>(r#"{"cells": 0}"#),
+        &["BeamOptions", "cells"],
+    );
+    assert_mentions(
+        &refused::<BeamOptions>(r#"{"photons": 10}"#),
+        &["unknown field", "photons"],
+    );
+}
+
+#[test]
+fn trace_options_refuse_invalid_settings() {
     assert_mentions(
         &refused::<TraceOptions>(r#"{"photons": 0}"#),
         &["TraceOptions", "photon count"],
@@ -86,8 +112,8 @@ fn trace_options_refuse_invalid_settings_and_a_progress() {
         &["max_depth"],
     );
     assert_mentions(
-        &refused::<TraceOptions>(r#"{"beam_subdivisions": 9}"#),
-        &["beam_subdivisions"],
+        &refused::<TraceOptions>(r#"{"beam_subdivisions": 3}"#),
+        &["unknown field", "beam_subdivisions"],
     );
     assert_mentions(
         &refused::<TraceOptions>(r#"{"photon": 10}"#),
@@ -97,10 +123,6 @@ fn trace_options_refuse_invalid_settings_and_a_progress() {
         &refused::<TraceOptions>(r#"{"acceleration": "Fast"}"#),
         &["Fast"],
     );
-
-    let progress = Progress::new();
-    let err = serde_json::to_string(&TraceOptions::default().progress(&progress)).unwrap_err();
-    assert_mentions(&err.to_string(), &["Progress", "not serialized"]);
 }
 
 #[test]

@@ -10,7 +10,7 @@ use caustics::scene::{
     Conductor, DirectionalLight, Dispersion, Material, Object, ObjectId, Refractive, Scene,
     SpotLight, surfaces,
 };
-use caustics::trace::{Normals, TraceOptions, trace_beams, trace_photons};
+use caustics::trace::{BeamOptions, Normals, TraceOptions, trace_beams, trace_photons};
 use glam::{Vec2, Vec3};
 
 use crate::{Figure, Preset, ms, save};
@@ -350,9 +350,8 @@ fn prism(p: &Preset, out: &Path, figs: &mut Vec<Figure>) -> caustics::Result<()>
     let bands = TraceOptions::MAX_SPECTRAL_BANDS;
     let map = PhotonMap::build_beams(trace_beams(
         &scene,
-        &TraceOptions::default()
-            .photons(p.photons)
-            .spectral_bands(bands),
+        &TraceOptions::default().spectral_bands(bands),
+        &BeamOptions::default().cells(p.photons),
     )?)?;
     let size = hi - lo;
     let (w, h) = (p.size, ((p.size as f32 * size.y / size.x) as u32).max(8));
@@ -401,10 +400,10 @@ fn gold_ring(p: &Preset, out: &Path, figs: &mut Vec<Figure>) -> caustics::Result
     )?);
     let cells = p.photons;
     let options = TraceOptions::default()
-        .photons(cells)
         .normals(Normals::Interpolated)
         .max_depth(2);
-    let map = PhotonMap::build_beams(trace_beams(&scene, &options)?)?;
+    let beam_options = BeamOptions::default().cells(cells);
+    let map = PhotonMap::build_beams(trace_beams(&scene, &options, &beam_options)?)?;
     let tex = bake_texture(
         &scene,
         table,

@@ -60,7 +60,7 @@ pub fn bake_texture(
 /// use caustics::bake::{bake_textures, BakeOptions, Estimator};
 /// use caustics::photon_map::PhotonMap;
 /// use caustics::scene::{surfaces, DirectionalLight, Material, Scene};
-/// use caustics::trace::{trace_beams, TraceOptions};
+/// use caustics::trace::{trace_beams, BeamOptions, TraceOptions};
 /// use glam::{Vec2, Vec3};
 /// # fn main() -> caustics::Result<()> {
 /// let mut scene = Scene::new();
@@ -68,7 +68,7 @@ pub fn bake_texture(
 /// let left = scene.add_object(surfaces::rectangle(Vec2::new(-1.0, -1.0), Vec2::new(0.0, 1.0), 0.0, Material::receiver())?);
 /// let right = scene.add_object(surfaces::rectangle(Vec2::new(0.0, -1.0), Vec2::new(1.0, 1.0), 0.0, Material::receiver())?);
 /// scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(1000.0))?);
-/// let map = PhotonMap::build_beams(trace_beams(&scene, &TraceOptions::default().photons(4096))?)?;
+/// let map = PhotonMap::build_beams(trace_beams(&scene, &TraceOptions::default(), &BeamOptions::default().cells(4096))?)?;
 /// let options = BakeOptions::default().estimator(Estimator::Beams);
 /// let textures = bake_textures(&scene, &map, &[(left, options.resolution(16, 32)), (right, options.resolution(8, 16))])?;
 /// assert_eq!(textures[1].width(), 8);
@@ -89,7 +89,7 @@ pub fn bake_textures(
 
 /// [`bake_textures`], reporting to `progress` (texels baked of all the receivers' texels) and
 /// stopping with [`Error::Cancelled`] soon after [`Progress::cancel`], as
-/// [`Baker::bake_with_progress`] and [`TraceOptions::progress`](crate::trace::TraceOptions::progress)
+/// [`Baker::bake_with_progress`] and [`trace_photons_with_progress`](crate::trace::trace_photons_with_progress)
 /// do: no texture is returned after a cancellation. The textures are the same bits as without a
 /// progress.
 ///

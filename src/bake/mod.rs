@@ -12,7 +12,7 @@
 //! use caustics::bake::{bake_texture, BakeOptions, Estimator};
 //! use caustics::photon_map::PhotonMap;
 //! use caustics::scene::{surfaces, DirectionalLight, Material, Scene};
-//! use caustics::trace::{trace_beams, TraceOptions};
+//! use caustics::trace::{trace_beams, BeamOptions, TraceOptions};
 //! use glam::{Vec2, Vec3};
 //! # fn main() -> caustics::Result<()> {
 //! let mut scene = Scene::new();
@@ -21,7 +21,7 @@
 //! let floor = scene.add_object(surfaces::rectangle(lo * 0.5, hi * 0.5, 0.0, Material::receiver())?);
 //! scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(1000.0))?);
 //! // Beams: the flux of each cell of the light spread exactly over its footprint, no noise.
-//! let map = PhotonMap::build_beams(trace_beams(&scene, &TraceOptions::default().photons(4096))?)?;
+//! let map = PhotonMap::build_beams(trace_beams(&scene, &TraceOptions::default(), &BeamOptions::default().cells(4096))?)?;
 //! let texture = bake_texture(&scene, floor, &map, &BakeOptions::default().resolution(16, 16).estimator(Estimator::Beams))?;
 //! // A white Lambertian floor shows the radiance E / pi of the transmitted irradiance.
 //! let t = 1.0 - ((1.33f32 - 1.0) / (1.33 + 1.0)).powi(2);

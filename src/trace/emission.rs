@@ -2,24 +2,30 @@
 //! footprints overlap merged), the photons shared between them in proportion to the power each
 //! receives, and each grid's jitter seed. Photons and beams both start here.
 
+use glam::Vec3;
+
 use super::TraceOptions;
+use super::intersect::{Ray, RaySpace};
+use super::path::FirstRay;
 use crate::error::{Error, Result};
 use crate::progress::Progress;
-use crate::scene::{EmissionGrid, Material, Scene};
+use crate::scene::{EmissionGrid, Material, ObjectId, Scene};
 
 /// Every light's emission grid with its jitter seed.
 pub(crate) type LightGrids = Vec<(EmissionGrid, u64)>;
 
 /// Every light's emission grids (one per target: see
 /// [`Light::emission_targets`](crate::scene::Light::emission_targets)), each with its jitter
-/// seed; `None` if no light sends power onto the refractive objects. Validates the options and starts
-/// `progress` on the whole job.
+/// seed; `None` if no light sends power onto the refractive objects. `rays` is how many rays
+/// the grids have in all, and the name of the setting that asked for them (`"photons"` or
+/// `"cells"`), for its error. Starts `progress` on the whole job; the options are validated by
+/// the caller.
 pub(crate) fn light_grids(
     scene: &Scene,
     options: &TraceOptions,
+    (rays, name): (usize, &'static str),
     progress: Option<&Progress>,
 ) -> Result<Option<LightGrids>> {
-    options.validate()?;
     let elements: usize = scene.objects().iter().map(|o| o.elements().len()).sum();
     if elements > TraceOptions::MAX_SCENE_ELEMENTS {
         return Err(Error::SceneTooLarge {
@@ -71,19 +77,19 @@ pub(crate) fn light_grids(
         Vec::new()
     };
     // Every band sends at least one photon: fewer photons than bands would emit more than asked.
-    if options.photons < bands.len() {
+    if rays < bands.len() {
         return Err(Error::InvalidOption {
-            name: "photons",
-            value: options.photons as f64,
-            reason: "a dispersive trace sends at least one photon per band: photons must be at \
-                     least spectral_bands",
+            name,
+            value: rays as f64,
+            reason: "a dispersive trace sends at least one ray per band: photons (or a beam \
+                     trace's cells) must be at least spectral_bands",
         });
     }
     // The power of all the grids so far, to find the light that takes it past `f32`.
     let mut emitted = glam::DVec3::ZERO;
     for (index, (light, targets)) in scene.lights().iter().zip(&targets).enumerate() {
         for &(target, power) in targets {
-            let share = ((options.photons as f64 * (power / total)).round() as usize).max(1);
+            let share = ((rays as f64 * (power / total)).round() as usize).max(1);
             let whole = light.emission_grids(target, bounds, (share / bands.len().max(1)).max(1));
             if power > 0.0 && whole.iter().any(vanishing) {
                 return Err(Error::VanishingPower { light: index });
@@ -123,4 +129,40 @@ fn vanishing(grid: &EmissionGrid) -> bool {
         None => return false,
     };
     !(mean >= f32::MIN_POSITIVE)
+}
+
+/// A parallel grid's ray space and reciprocal direction, shared by all its rays (computed once
+/// per grid, the ray space moved to each origin); `None` for rays from a point.
+pub(crate) fn parallel_space(grid: &EmissionGrid) -> Option<(RaySpace, Vec3)> {
+    grid.parallel_direction().map(|direction| {
+        (
+            RaySpace::new(&Ray::new(grid.point(0.0, 0.0), direction)),
+            direction.recip(),
+        )
+    })
+}
+
+/// The ray of `grid` from grid coordinates `ab`, and what the path loop knows of it as its
+/// first ray: its ray space (from `parallel`, the grid's [`parallel_space`], where it has one),
+/// its coordinates on the grid, the grid's wavelength, and the element it is aimed at, if any.
+pub(crate) fn emitted_ray(
+    grid: &EmissionGrid,
+    ab: (f32, f32),
+    parallel: Option<(RaySpace, Vec3)>,
+    seed: Option<(ObjectId, u32)>,
+) -> (Ray, FirstRay) {
+    let (origin, direction) = grid.ray_at(ab.0, ab.1);
+    let ray = Ray::new(origin, direction);
+    let (space, inv) = match parallel {
+        Some((space, inv)) => (space.moved_to(origin), inv),
+        None => (RaySpace::new(&ray), direction.recip()),
+    };
+    let first = FirstRay {
+        space,
+        inv,
+        grid_coordinates: ab,
+        wavelength: grid.wavelength(),
+        seed,
+    };
+    (ray, first)
 }

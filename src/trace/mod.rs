@@ -30,6 +30,7 @@
 mod beam;
 mod bvh;
 mod direction_grid;
+mod driver;
 mod emission;
 mod grid;
 mod interface;
@@ -53,14 +54,16 @@ mod two_level;
 
 pub use crate::scene::conductor_reflectance;
 pub(crate) use beam::invalid_reason as beam_invalid_reason;
-pub use beam::{Beam, BeamTrace, MAX_SUBDIVISIONS, trace_beams};
+pub use beam::{Beam, BeamTrace, MAX_SUBDIVISIONS, trace_beams, trace_beams_with_progress};
 pub(crate) use bvh::Bvh;
 pub use intersect::ElementTest;
-pub(crate) use intersect::{BruteForce, Hit, Ray, RaySpace};
+#[cfg(test)]
+pub(crate) use intersect::Ray;
+pub(crate) use intersect::{BruteForce, Hit, RaySpace};
 #[cfg(test)]
 pub(crate) use intersect::{Intersector, intersect_element, intersect_element_watertight};
 pub use optics::{Refraction, fresnel_transmittance, reflect, refract};
-pub use options::{Acceleration, BeamStart, Normals, TraceOptions};
+pub use options::{Acceleration, BeamOptions, BeamStart, Normals, TraceOptions};
 pub use stats::TraceStats;
 pub(crate) use two_level::TwoLevel;
 
@@ -77,7 +80,6 @@ pub(crate) mod internals {
 }
 
 use glam::Vec3;
-use rayon::prelude::*;
 
 use crate::Rgb;
 #[cfg(doc)]
@@ -88,7 +90,7 @@ use crate::progress::Progress;
 use crate::scene::{EmissionGrid, ObjectId, Scene};
 use emission::light_grids;
 use interface::Losses;
-use path::{FirstRay, Path, Pending, Split, Structures};
+use path::{Path, Pending, Split, Structures};
 use query::Accelerator;
 use stats::Counts;
 use structures::{GridWork, SceneLayer, runs};
@@ -185,8 +187,8 @@ impl From<PhotonTrace> for Vec<Photon> {
 /// A scene with no refractive object (or none the light sees) gives no photons.
 ///
 /// Deterministic: photon `i`'s path depends only on the scene, the options and `i`, so the result
-/// is the same bits at any rayon thread count. With [`TraceOptions::progress`], the photons traced
-/// are reported, and a cancellation stops the trace.
+/// is the same bits at any rayon thread count. [`trace_photons_with_progress`] reports the
+/// photons traced as it goes, and stops once cancelled.
 ///
 /// # Errors
 /// [`Error::ZeroPhotons`], [`Error::TooManyPhotons`], [`Error::InvalidOption`] for a zero
@@ -195,10 +197,44 @@ impl From<PhotonTrace> for Vec<Photon> {
 /// [`Error::NonFinitePower`] for a light whose photons' power (or the lights' together) would
 /// overflow, [`Error::VanishingPower`] for one whose photons' power would underflow,
 /// [`Error::SceneTooLarge`] past
-/// [`TraceOptions::MAX_SCENE_ELEMENTS`], [`Error::Cancelled`] once the options' progress is
-/// cancelled.
+/// [`TraceOptions::MAX_SCENE_ELEMENTS`].
 pub fn trace_photons(scene: &Scene, options: &TraceOptions) -> Result<PhotonTrace> {
-    trace(scene, options, options.progress)
+    trace(scene, options, None)
+}
+
+/// [`trace_photons`], reporting the photons traced of the whole job to `progress` as it goes
+/// and stopping with [`Error::Cancelled`] soon after [`Progress::cancel`] (another thread
+/// polling and cancelling): no partial result is returned. The result is the same bits as
+/// without a progress.
+///
+/// ```
+/// use caustics::progress::Progress;
+/// use caustics::scene::{surfaces, DirectionalLight, Material, Scene};
+/// use caustics::trace::{trace_photons_with_progress, TraceOptions};
+/// use glam::{Vec2, Vec3};
+/// # fn main() -> caustics::Result<()> {
+/// let mut scene = Scene::new();
+/// scene.add_object(surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 1.0, Material::refractive(1.33)?)?);
+/// scene.add_object(surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 0.0, Material::receiver())?);
+/// scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::ONE)?);
+/// let progress = Progress::new();
+/// let options = TraceOptions::default();
+/// let traced = trace_photons_with_progress(&scene, &options, &progress)?;
+/// assert_eq!(progress.fraction(), 1.0);
+/// progress.cancel();
+/// let cancelled = trace_photons_with_progress(&scene, &options, &progress);
+/// assert!(matches!(cancelled, Err(caustics::Error::Cancelled)));
+/// # Ok(()) }
+/// ```
+///
+/// # Errors
+/// As [`trace_photons`]; [`Error::Cancelled`] once `progress` is cancelled.
+pub fn trace_photons_with_progress(
+    scene: &Scene,
+    options: &TraceOptions,
+    progress: &Progress,
+) -> Result<PhotonTrace> {
+    trace(scene, options, Some(progress))
 }
 
 /// Photons traced per block: the grain of parallel work, progress and cancellation.
@@ -211,7 +247,8 @@ fn trace(
 ) -> Result<PhotonTrace> {
     let mut stats = TraceStats::default();
     let mut photons = Vec::new();
-    let Some(grids) = light_grids(scene, options, progress)? else {
+    options.validate()?;
+    let Some(grids) = light_grids(scene, options, (options.photons, "photons"), progress)? else {
         return Ok(PhotonTrace { photons, stats });
     };
     let mut emitted_power = glam::DVec3::ZERO;
@@ -261,13 +298,10 @@ fn trace(
     Ok(PhotonTrace { photons, stats })
 }
 
-/// A parallel grid's ray space and reciprocal direction, shared by all its rays.
-type Prepared = (RaySpace, Vec3);
-
 /// Tracing the photons of a run of grids.
 struct PhotonWork<'a> {
     scene: &'a Scene,
-    options: &'a TraceOptions<'a>,
+    options: &'a TraceOptions,
     run: &'a [(EmissionGrid, u64)],
     progress: Option<&'a Progress>,
     /// Where the run's photons are appended.
@@ -308,18 +342,11 @@ fn trace_grids<I: Accelerator>(
     debug_assert!(grids.len() == 1 || !structures.has_light_structures());
     // Every ray of a parallel grid has the same direction: its ray space and reciprocal are
     // computed once per grid, the ray space moved to each origin.
-    let prepared: Vec<(Option<Prepared>, Option<u64>)> = grids
+    let prepared: Vec<_> = grids
         .iter()
         .map(|(grid, seed)| {
             let seed_hash = options.jitter.then(|| crate::sampling::hash_seed(*seed));
-            let parallel = grid.parallel_direction().map(|direction| {
-                let (origin, _) = grid.ray_at(0.0, 0.0);
-                (
-                    RaySpace::new(&Ray::new(origin, direction)),
-                    direction.recip(),
-                )
-            });
-            (parallel, seed_hash)
+            (emission::parallel_space(grid), seed_hash)
         })
         .collect();
     let blocks: Vec<(usize, usize)> = grids
@@ -327,11 +354,15 @@ fn trace_grids<I: Accelerator>(
         .enumerate()
         .flat_map(|(g, (grid, _))| (0..grid.len().div_ceil(BLOCK)).map(move |b| (g, b)))
         .collect();
-    let trace_block = |(g, b): (usize, usize), stored: &mut Vec<Photon>, counts: &mut Counts| {
+    let trace_block = |(g, b): (usize, usize)| {
         let grid = &grids[g].0;
         let (parallel, seed_hash) = prepared[g];
         let range = b * BLOCK..((b + 1) * BLOCK).min(grid.len());
-        let n = range.len() as u64;
+        let mut block = PhotonBlock {
+            photons: Vec::with_capacity(BLOCK),
+            counts: Counts::default(),
+            rays: range.len(),
+        };
         // The ray's cell, stepped along the rows rather than divided out per ray.
         let mut cell = grid.cell_of(range.start);
         // The paths split off a ray, waiting: empty again once each ray's are followed.
@@ -347,19 +378,7 @@ fn trace_grids<I: Accelerator>(
                 continue;
             };
             let ab = grid.coordinates_in_cell(i, here, seed_hash);
-            let (origin, direction) = grid.ray_at(ab.0, ab.1);
-            let ray = Ray::new(origin, direction);
-            let (space, inv) = match parallel {
-                Some((space, inv)) => (space.moved_to(origin), inv),
-                None => (RaySpace::new(&ray), direction.recip()),
-            };
-            let first = FirstRay {
-                space,
-                inv,
-                grid_coordinates: ab,
-                wavelength: grid.wavelength(),
-                seed: None,
-            };
+            let (ray, first) = emission::emitted_ray(grid, ab, parallel, None);
             let mut losses = Losses::default();
             let mut next = Some(Path::emitted(ray, power));
             // The emitted path, then the paths split off it at Fresnel reflections, last first.
@@ -375,112 +394,65 @@ fn trace_grids<I: Accelerator>(
                     &mut split,
                     &mut (),
                 );
-                counts.record(fate, stored);
+                block.counts.record(fate, &mut block.photons);
                 next = pending.pop();
-                counts.branches += usize::from(next.is_some());
+                block.counts.branches += usize::from(next.is_some());
             }
-            counts.lost(&losses);
+            block.counts.lost(&losses);
         }
-        if let Some(p) = progress {
-            p.advance(n);
-        }
-        n as usize
+        Ok(block)
     };
-    let joined = std::sync::Mutex::new(Joined {
+    let mut joined = Joined {
         photons,
-        next: 0,
-        waiting: std::collections::BTreeMap::new(),
         rays_left: grids.iter().map(|(grid, _)| grid.len()).sum(),
-        counts: vec![Counts::default(); blocks.len()],
-        error: None,
-    });
-    let handed = std::sync::atomic::AtomicUsize::new(0);
-    let stop = std::sync::atomic::AtomicBool::new(false);
-    let workers = rayon::current_num_threads().min(blocks.len());
-    (0..workers).into_par_iter().for_each(|_| {
-        use std::sync::atomic::Ordering::Relaxed;
-        let mut stored = Vec::with_capacity(BLOCK);
-        loop {
-            let b = handed.fetch_add(1, Relaxed);
-            if b >= blocks.len() || stop.load(Relaxed) {
-                return;
-            }
-            if let Some(Err(e)) = progress.map(Progress::check) {
-                stop.store(true, Relaxed);
-                let mut j = joined
-                    .lock()
-                    .expect("no tracing thread panics holding the lock");
-                j.error.get_or_insert(e);
-                return;
-            }
-            stored.clear();
-            let mut counts = Counts::default();
-            let rays = trace_block(blocks[b], &mut stored, &mut counts);
-            let mut guard = joined
-                .lock()
-                .expect("no tracing thread panics holding the lock");
-            let j = &mut *guard;
-            j.counts[b] = counts;
-            if b == j.next {
-                j.append(&stored, rays);
-                while let Some((waiting, rays)) = j.waiting.remove(&{ j.next }) {
-                    j.append(&waiting, rays);
-                }
-            } else {
-                j.waiting.insert(
-                    b,
-                    (
-                        std::mem::replace(&mut stored, Vec::with_capacity(BLOCK)),
-                        rays,
-                    ),
-                );
-            }
-        }
-    });
-    let j = joined
-        .into_inner()
-        .expect("no tracing thread panics holding the lock");
-    match j.error {
-        Some(e) => Err(e),
-        None => {
-            debug_assert!(j.next == blocks.len() && j.waiting.is_empty());
-            // In block order: the powers' sums are the same bits at any thread count.
-            let mut counts = Counts::default();
-            for block in &j.counts {
-                counts.add(block);
-            }
-            Ok(counts)
-        }
-    }
+        counts: Counts::default(),
+    };
+    let units = |b: usize| {
+        let (g, b) = blocks[b];
+        (((b + 1) * BLOCK).min(grids[g].0.len()) - b * BLOCK) as u64
+    };
+    driver::drive(
+        driver::Blocks {
+            count: blocks.len(),
+            progress,
+            units,
+        },
+        |b| trace_block(blocks[b]),
+        |block| joined.append(block),
+    )?;
+    // In block order: the powers' sums are the same bits at any thread count.
+    Ok(joined.counts)
 }
 
-/// The photons of the blocks traced so far, joined in block order.
+/// The photons one block stored, the fates of the rest, and its rays.
+struct PhotonBlock {
+    photons: Vec<Photon>,
+    counts: Counts,
+    rays: usize,
+}
+
+/// The photons and counts of the blocks traced so far, joined in block order.
 struct Joined<'a> {
     photons: &'a mut Vec<Photon>,
-    /// The block to append next.
-    next: usize,
-    /// Blocks finished before `next`, by index, with their photons and rays.
-    waiting: std::collections::BTreeMap<usize, (Vec<Photon>, usize)>,
     /// The rays of the blocks not appended yet.
     rays_left: usize,
-    /// Each block's counts, by index.
-    counts: Vec<Counts>,
-    error: Option<crate::Error>,
+    /// The counts of the blocks joined, summed in block order.
+    counts: Counts,
 }
 
 impl Joined<'_> {
-    /// Appends block `next`'s photons (of `rays` rays), the buffer grown in steps (not
-    /// doubled) and never past a photon for each ray left to trace, unless paths split off at
-    /// reflections store more (then in steps alone).
-    fn append(&mut self, block: &[Photon], rays: usize) {
-        let bound = if block.len() > rays {
+    /// Appends the next block's photons, the buffer grown in steps (not doubled) and never
+    /// past a photon for each ray left to trace, unless paths split off at reflections store
+    /// more (then in steps alone).
+    fn append(&mut self, block: PhotonBlock) {
+        let bound = if block.photons.len() > block.rays {
             usize::MAX
         } else {
             self.photons.len() + self.rays_left
         };
-        self.rays_left -= rays;
-        reserve_in_steps(self.photons, block.len(), bound);
-        self.photons.extend_from_slice(block);
-        self.next += 1;
+        self.rays_left -= block.rays;
+        reserve_in_steps(self.photons, block.photons.len(), bound);
+        self.photons.extend_from_slice(&block.photons);
+        self.counts.add(&block.counts);
     }
 }

@@ -4,7 +4,6 @@
 use super::beam::MAX_SUBDIVISIONS;
 use super::intersect::ElementTest;
 use crate::error::{Error, Result};
-use crate::progress::Progress;
 
 /// How intersections are found. Every choice gives the same hits (the same elements at the same
 /// `t`, bit for bit), so the same photons and beams; they differ in speed alone.
@@ -60,7 +59,7 @@ pub enum Normals {
 pub enum BeamStart {
     /// From the elements (the default): each specular element's polygon, as the light sees it,
     /// is a beam of its own, cut in four until no piece is larger than a cell of the light's grid
-    /// ([`TraceOptions::photons`] sets the cells' size). Its rays are aimed at the element, a
+    /// ([`BeamOptions::cells`] sets the cells' size). Its rays are aimed at the element, a
     /// hair inside its corners, so the light is cut at the elements' edges exactly, whatever the
     /// cell count, and the beam ends on the footprint the element refracts it onto. Where
     /// another element shadows part of it, or its rays part ways later, it is split or
@@ -85,10 +84,11 @@ pub enum BeamStart {
 /// assert_eq!(options.photon_count(), 250_000);
 /// ```
 ///
-/// A [`Progress`] given with [`TraceOptions::progress`] is borrowed for the options' lifetime
-/// `'a`, as a descriptor borrows its label.
-#[derive(Clone, Copy, Debug)]
-pub struct TraceOptions<'a> {
+/// Options are plain settings, comparable and (with the `serde` feature) serializable; a trace's
+/// progress is given to the call itself ([`trace_photons_with_progress`](super::trace_photons_with_progress)).
+/// [`trace_beams`](super::trace_beams) takes these and its own [`BeamOptions`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TraceOptions {
     pub(super) photons: usize,
     pub(super) seed: u64,
     pub(super) jitter: bool,
@@ -97,38 +97,11 @@ pub struct TraceOptions<'a> {
     pub(super) acceleration: Acceleration,
     pub(super) normals: Normals,
     pub(super) element_test: ElementTest,
-    pub(super) beam_subdivisions: u32,
-    pub(super) beam_start: BeamStart,
     pub(super) spectral_bands: u32,
     pub(crate) reflections: u32,
-    pub(super) progress: Option<&'a Progress>,
 }
 
-/// Options are equal when every setting is, and they report to the same [`Progress`] (or none).
-impl PartialEq for TraceOptions<'_> {
-    fn eq(&self, other: &Self) -> bool {
-        let same_progress = match (self.progress, other.progress) {
-            (None, None) => true,
-            (Some(a), Some(b)) => std::ptr::eq(a, b),
-            _ => false,
-        };
-        same_progress
-            && self.photons == other.photons
-            && self.seed == other.seed
-            && self.jitter == other.jitter
-            && self.fresnel == other.fresnel
-            && self.max_depth == other.max_depth
-            && self.acceleration == other.acceleration
-            && self.normals == other.normals
-            && self.element_test == other.element_test
-            && self.beam_subdivisions == other.beam_subdivisions
-            && self.beam_start == other.beam_start
-            && self.spectral_bands == other.spectral_bands
-            && self.reflections == other.reflections
-    }
-}
-
-impl<'a> TraceOptions<'a> {
+impl TraceOptions {
     /// The largest photon count accepted: 2^26 (67 million). Each stored
     /// [`Photon`](super::Photon) takes 44 bytes, written once into the result as the blocks are
     /// traced, in order; with [`TraceOptions::MAX_SCENE_ELEMENTS`] the largest trace stays under
@@ -150,7 +123,7 @@ impl<'a> TraceOptions<'a> {
     /// scene's rays are many times faster. A trace that must need more, by its cells' corner
     /// rays or its elements' lattices alone (many cells, many disc directions times many
     /// elements), is refused before it starts; one that needs more as it goes (many cells whose
-    /// rays part ways, subdivided [`TraceOptions::beam_subdivisions`] times) stops there. Both
+    /// rays part ways, subdivided [`BeamOptions::subdivisions`] times) stops there. Both
     /// are [`Error::BeamBudget`].
     pub const MAX_BEAM_RAYS: usize = 1 << 25;
 
@@ -226,61 +199,6 @@ impl<'a> TraceOptions<'a> {
     #[must_use]
     pub fn element_test(mut self, test: ElementTest) -> Self {
         self.element_test = test;
-        self
-    }
-
-    /// How many times [`trace_beams`](super::trace_beams) splits a triangle of a cell whose corner rays part ways
-    /// (each split is in four) before tracing what is left as one photon. Default 3: a cell is
-    /// resolved down to 1/128 of its area where its corners part ways. At most
-    /// [`MAX_SUBDIVISIONS`](super::MAX_SUBDIVISIONS); photon tracing ignores it.
-    #[must_use]
-    pub fn beam_subdivisions(mut self, levels: u32) -> Self {
-        self.beam_subdivisions = levels;
-        self
-    }
-
-    /// Where [`trace_beams`](super::trace_beams) starts a directional light's beams: from the
-    /// elements the light meets (the default) or from the cells of its grid. Photon tracing
-    /// ignores it.
-    ///
-    /// ```
-    /// use caustics::trace::{BeamStart, TraceOptions};
-    /// let options = TraceOptions::default().beam_start(BeamStart::Cells);
-    /// assert_ne!(options, TraceOptions::default());
-    /// ```
-    #[must_use]
-    pub fn beam_start(mut self, start: BeamStart) -> Self {
-        self.beam_start = start;
-        self
-    }
-
-    /// Reports the work to `progress` (photons, or beam cells, traced of the total) and stops
-    /// with [`Error::Cancelled`] soon after [`Progress::cancel`], another thread polling and
-    /// cancelling: no partial result is returned. The result is the same bits as without a
-    /// progress. Default none.
-    ///
-    /// ```
-    /// use caustics::progress::Progress;
-    /// use caustics::scene::{surfaces, DirectionalLight, Material, Scene};
-    /// use caustics::trace::{trace_photons, TraceOptions};
-    /// use glam::{Vec2, Vec3};
-    /// # fn main() -> caustics::Result<()> {
-    /// let mut scene = Scene::new();
-    /// scene.add_object(surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 1.0, Material::refractive(1.33)?)?);
-    /// scene.add_object(surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 0.0, Material::receiver())?);
-    /// scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::ONE)?);
-    /// let progress = Progress::new();
-    /// let options = TraceOptions::default().progress(&progress);
-    /// let traced = trace_photons(&scene, &options)?;
-    /// assert_eq!(progress.fraction(), 1.0);
-    /// progress.cancel();
-    /// let cancelled = trace_photons(&scene, &options);
-    /// assert!(matches!(cancelled, Err(caustics::Error::Cancelled)));
-    /// # Ok(()) }
-    /// ```
-    #[must_use]
-    pub fn progress(mut self, progress: &'a Progress) -> Self {
-        self.progress = Some(progress);
         self
     }
 
@@ -371,6 +289,7 @@ impl<'a> TraceOptions<'a> {
         self.photons
     }
 
+    /// Checks every setting, the photon count among them.
     pub(crate) fn validate(&self) -> Result<()> {
         if self.photons == 0 {
             return Err(Error::ZeroPhotons);
@@ -381,13 +300,11 @@ impl<'a> TraceOptions<'a> {
                 max: Self::MAX_PHOTONS,
             });
         }
-        if self.beam_subdivisions > MAX_SUBDIVISIONS {
-            return Err(Error::InvalidOption {
-                name: "beam_subdivisions",
-                value: f64::from(self.beam_subdivisions),
-                reason: "at most trace::MAX_SUBDIVISIONS (8) splits: 4^8 triangles per cell",
-            });
-        }
+        self.validate_shared()
+    }
+
+    /// Checks the settings photons and beams share (all but the photon count).
+    pub(crate) fn validate_shared(&self) -> Result<()> {
         if !(1..=Self::MAX_SPECTRAL_BANDS).contains(&self.spectral_bands) {
             return Err(Error::InvalidOption {
                 name: "spectral_bands",
@@ -420,7 +337,7 @@ impl<'a> TraceOptions<'a> {
     }
 }
 
-impl Default for TraceOptions<'_> {
+impl Default for TraceOptions {
     fn default() -> Self {
         Self {
             photons: 100_000,
@@ -431,11 +348,98 @@ impl Default for TraceOptions<'_> {
             acceleration: Acceleration::Auto,
             normals: Normals::Flat,
             element_test: ElementTest::Watertight,
-            beam_subdivisions: 3,
-            beam_start: BeamStart::Elements,
             spectral_bands: 16,
             reflections: 1,
-            progress: None,
         }
+    }
+}
+
+/// The settings of [`trace_beams`](super::trace_beams) that photons do not have: how many cells
+/// the lights' grids have, how often a cell whose rays part ways is split, and where a
+/// directional light's beams start. Built from [`BeamOptions::default`] by value; the settings a
+/// beam trace shares with photons (Fresnel, normals, reflections, depth, bands, acceleration) are
+/// the [`TraceOptions`] given beside it.
+///
+/// ```
+/// use caustics::trace::{BeamOptions, BeamStart};
+/// let beams = BeamOptions::default().cells(10_000).subdivisions(4).start(BeamStart::Cells);
+/// assert_eq!(beams.cell_count(), 10_000);
+/// assert_ne!(beams, BeamOptions::default());
+/// ```
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BeamOptions {
+    pub(super) cells: usize,
+    pub(super) subdivisions: u32,
+    pub(super) start: BeamStart,
+}
+
+impl Default for BeamOptions {
+    fn default() -> Self {
+        Self {
+            cells: 100_000,
+            subdivisions: 3,
+            start: BeamStart::Elements,
+        }
+    }
+}
+
+impl BeamOptions {
+    /// The number of cells of the lights' grids in all, shared between the lights in proportion
+    /// to the power they send onto the specular objects, as photons are: a cell is the most a
+    /// beam carries before it is cut (a beam from an element is cut to it, a beam from the cells
+    /// is one). At most [`TraceOptions::MAX_PHOTONS`]. Default 100,000.
+    #[must_use]
+    pub fn cells(mut self, cells: usize) -> Self {
+        self.cells = cells;
+        self
+    }
+
+    /// How many times a triangle of a cell whose corner rays part ways is split (each split is
+    /// in four) before what is left is traced as one photon. Default 3: a cell is resolved down
+    /// to 1/128 of its area where its corners part ways. At most
+    /// [`MAX_SUBDIVISIONS`](super::MAX_SUBDIVISIONS).
+    #[must_use]
+    pub fn subdivisions(mut self, levels: u32) -> Self {
+        self.subdivisions = levels;
+        self
+    }
+
+    /// Where a directional light's beams start: from the elements the light meets (the default)
+    /// or from the cells of its grid.
+    #[must_use]
+    pub fn start(mut self, start: BeamStart) -> Self {
+        self.start = start;
+        self
+    }
+
+    /// The cell count asked for.
+    #[must_use]
+    pub fn cell_count(&self) -> usize {
+        self.cells
+    }
+
+    pub(crate) fn validate(&self) -> Result<()> {
+        if self.cells == 0 {
+            return Err(Error::InvalidOption {
+                name: "cells",
+                value: 0.0,
+                reason: "a beam trace needs at least one cell",
+            });
+        }
+        if self.cells > TraceOptions::MAX_PHOTONS {
+            return Err(Error::InvalidOption {
+                name: "cells",
+                value: self.cells as f64,
+                reason: "at most TraceOptions::MAX_PHOTONS (2^26) cells",
+            });
+        }
+        if self.subdivisions > MAX_SUBDIVISIONS {
+            return Err(Error::InvalidOption {
+                name: "subdivisions",
+                value: f64::from(self.subdivisions),
+                reason: "at most trace::MAX_SUBDIVISIONS (8) splits: 4^8 triangles per cell",
+            });
+        }
+        Ok(())
     }
 }

@@ -1,17 +1,12 @@
-//! Serde for [`TraceOptions`] (the `serde` feature): every setting, by the names of its
-//! builder methods; missing settings take their defaults, unknown ones are an error, and the
-//! options read are validated as a trace validates them.
-//!
-//! A [`Progress`](crate::progress::Progress) is a live handle shared with another thread, not a
-//! setting: options holding one are not written (a serde error says so), and options read hold
-//! none.
+//! Serde for [`TraceOptions`] and [`BeamOptions`] (the `serde` feature): every setting, by the
+//! names of its builder methods; missing settings take their defaults, unknown ones are an
+//! error, and the options read are validated as a trace validates them.
 
 use serde::de::Error as _;
-use serde::ser::Error as _;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
 use super::intersect::ElementTest;
-use super::options::{Acceleration, BeamStart, Normals, TraceOptions};
+use super::options::{Acceleration, BeamOptions, BeamStart, Normals, TraceOptions};
 
 #[derive(Serialize, Deserialize)]
 #[serde(rename = "TraceOptions", default, deny_unknown_fields)]
@@ -24,21 +19,19 @@ struct Settings {
     acceleration: Acceleration,
     normals: Normals,
     element_test: ElementTest,
-    beam_subdivisions: u32,
-    beam_start: BeamStart,
     spectral_bands: u32,
     reflections: u32,
 }
 
 impl Default for Settings {
     fn default() -> Self {
-        Self::of(&TraceOptions::default())
+        TraceOptions::default().into()
     }
 }
 
-impl Settings {
-    fn of(o: &TraceOptions<'_>) -> Self {
-        // Every field named, so that a new option cannot be left out of the record.
+// Every field named both ways, so that a new option cannot be left out of the record.
+impl From<TraceOptions> for Settings {
+    fn from(o: TraceOptions) -> Self {
         let TraceOptions {
             photons,
             seed,
@@ -48,12 +41,9 @@ impl Settings {
             acceleration,
             normals,
             element_test,
-            beam_subdivisions,
-            beam_start,
             spectral_bands,
             reflections,
-            progress: _,
-        } = *o;
+        } = o;
         Self {
             photons,
             seed,
@@ -63,47 +53,111 @@ impl Settings {
             acceleration,
             normals,
             element_test,
-            beam_subdivisions,
-            beam_start,
             spectral_bands,
             reflections,
         }
     }
 }
 
-impl Serialize for TraceOptions<'_> {
-    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        if self.progress.is_some() {
-            return Err(S::Error::custom(
-                "TraceOptions: a Progress is a live handle, not a setting, and is not \
-                 serialized: write the options before attaching it",
-            ));
+impl From<Settings> for TraceOptions {
+    fn from(s: Settings) -> Self {
+        let Settings {
+            photons,
+            seed,
+            jitter,
+            fresnel,
+            max_depth,
+            acceleration,
+            normals,
+            element_test,
+            spectral_bands,
+            reflections,
+        } = s;
+        Self {
+            photons,
+            seed,
+            jitter,
+            fresnel,
+            max_depth,
+            acceleration,
+            normals,
+            element_test,
+            spectral_bands,
+            reflections,
         }
-        Settings::of(self).serialize(serializer)
     }
 }
 
-impl<'de> Deserialize<'de> for TraceOptions<'_> {
+impl Serialize for TraceOptions {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        Settings::from(*self).serialize(serializer)
+    }
+}
+
+impl<'de> Deserialize<'de> for TraceOptions {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        let s = Settings::deserialize(deserializer)?;
-        let options = TraceOptions {
-            photons: s.photons,
-            seed: s.seed,
-            jitter: s.jitter,
-            fresnel: s.fresnel,
-            max_depth: s.max_depth,
-            acceleration: s.acceleration,
-            normals: s.normals,
-            element_test: s.element_test,
-            beam_subdivisions: s.beam_subdivisions,
-            beam_start: s.beam_start,
-            spectral_bands: s.spectral_bands,
-            reflections: s.reflections,
-            progress: None,
-        };
+        let options = TraceOptions::from(Settings::deserialize(deserializer)?);
         options
             .validate()
             .map_err(|e| D::Error::custom(format_args!("invalid TraceOptions: {e}")))?;
+        Ok(options)
+    }
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(rename = "BeamOptions", default, deny_unknown_fields)]
+struct BeamSettings {
+    cells: usize,
+    subdivisions: u32,
+    start: BeamStart,
+}
+
+impl Default for BeamSettings {
+    fn default() -> Self {
+        let BeamOptions {
+            cells,
+            subdivisions,
+            start,
+        } = BeamOptions::default();
+        Self {
+            cells,
+            subdivisions,
+            start,
+        }
+    }
+}
+
+impl Serialize for BeamOptions {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let BeamOptions {
+            cells,
+            subdivisions,
+            start,
+        } = *self;
+        BeamSettings {
+            cells,
+            subdivisions,
+            start,
+        }
+        .serialize(serializer)
+    }
+}
+
+impl<'de> Deserialize<'de> for BeamOptions {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let BeamSettings {
+            cells,
+            subdivisions,
+            start,
+        } = BeamSettings::deserialize(deserializer)?;
+        let options = BeamOptions {
+            cells,
+            subdivisions,
+            start,
+        };
+        options
+            .validate()
+            .map_err(|e| D::Error::custom(format_args!("invalid BeamOptions: {e}")))?;
         Ok(options)
     }
 }
@@ -115,7 +169,7 @@ mod tests {
 
     use super::TraceOptions;
 
-    fn read(max_depth: u32) -> Result<TraceOptions<'static>, Error> {
+    fn read(max_depth: u32) -> Result<TraceOptions, Error> {
         TraceOptions::deserialize(MapDeserializer::<_, Error>::new(
             [("max_depth", max_depth)].into_iter(),
         ))

@@ -8,7 +8,6 @@
 //! ([`Fate::Elsewhere`](crate::trace::path::Fate)).
 
 use glam::{DVec2, Vec3};
-use rayon::prelude::*;
 
 use super::tracer::{Corner, Tracer, beam, same};
 use super::{Band, Budget};
@@ -16,8 +15,9 @@ use crate::error::Result;
 use crate::geometry::{clip_convex, triangulate, twice_area};
 use crate::progress::Progress;
 use crate::scene::{EmissionGrid, ObjectId, Scene};
+use crate::trace::driver;
 use crate::trace::query::Accelerator;
-use crate::trace::{BeamStart, Normals, TraceOptions};
+use crate::trace::{BeamOptions, BeamStart, Normals};
 
 /// How far a triangle's corner rays are moved in towards its centroid, as a fraction of the way:
 /// a ray exactly through an element's edge or corner meets whichever side the element test
@@ -64,13 +64,23 @@ impl<I: Accelerator> Tracer<'_, I> {
         let pieces = self.pieces_of_elements();
         let cells = self.grid.len() as u64;
         let count = pieces.len().max(1) as u64;
-        (0..pieces.len().div_ceil(PIECES_PER_WORK))
-            .into_par_iter()
-            .map(|w| {
-                if let Some(p) = progress {
-                    p.check()?;
-                }
-                let range = w * PIECES_PER_WORK..((w + 1) * PIECES_PER_WORK).min(pieces.len());
+        let range = |w: usize| w * PIECES_PER_WORK..((w + 1) * PIECES_PER_WORK).min(pieces.len());
+        let mut bands = Vec::new();
+        driver::drive(
+            driver::Blocks {
+                count: pieces.len().div_ceil(PIECES_PER_WORK),
+                progress,
+                // The grid's cells in proportion to the pieces done, in the pass of code 0.
+                units: |w| {
+                    let r = range(w);
+                    if self.code == 0 {
+                        cells * r.end as u64 / count - cells * r.start as u64 / count
+                    } else {
+                        0
+                    }
+                },
+            },
+            |w| {
                 let mut band = Band {
                     factor: Vec3::ONE,
                     ..Band::default()
@@ -80,18 +90,15 @@ impl<I: Accelerator> Tracer<'_, I> {
                     progress,
                     leaves: 0,
                 };
-                for piece in &pieces[range.clone()] {
+                for piece in &pieces[range(w)] {
                     band.seed = Some(piece.seed);
                     self.cut(&piece.t, &mut band, &mut report)?;
                 }
-                if let Some(p) = progress.filter(|_| self.code == 0) {
-                    p.advance(
-                        cells * range.end as u64 / count - cells * range.start as u64 / count,
-                    );
-                }
                 Ok(band)
-            })
-            .collect()
+            },
+            |band| bands.push(band),
+        )?;
+        Ok(bands)
     }
 
     /// Every specular element's polygon on the grid's plane (but a closed object's elements
@@ -327,7 +334,7 @@ fn lattice_rays(t: &[DVec2; 3]) -> usize {
 /// so that a trace that must pass its budget is refused before it starts.
 pub(super) fn least_rays(
     scene: &Scene,
-    options: &TraceOptions,
+    beams: &BeamOptions,
     grids: &[(EmissionGrid, u64)],
     max: usize,
 ) -> usize {
@@ -337,7 +344,7 @@ pub(super) fn least_rays(
         if rays > max {
             break;
         }
-        if options.beam_start == BeamStart::Elements && grid.parallel_direction().is_some() {
+        if beams.start == BeamStart::Elements && grid.parallel_direction().is_some() {
             let hidden = hidden.get_or_insert_with(|| hidden_sides_of(scene));
             each_piece(scene, grid, hidden, &mut |piece| {
                 rays = rays.saturating_add(lattice_rays(&piece.t));

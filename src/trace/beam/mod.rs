@@ -23,7 +23,7 @@ use glam::Vec3;
 
 use super::path::Structures;
 use super::query::Accelerator;
-use super::{GridWork, Hit, Photon, SceneLayer, TraceOptions};
+use super::{BeamOptions, GridWork, Hit, Photon, SceneLayer, TraceOptions};
 use crate::Rgb;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -83,7 +83,7 @@ pub struct BeamTrace {
 /// Cell rows traced together: the grain of parallel work.
 const BAND: usize = 8;
 
-/// The largest [`TraceOptions::beam_subdivisions`].
+/// The largest [`BeamOptions::subdivisions`].
 pub const MAX_SUBDIVISIONS: u32 = 8;
 
 /// Traces the flux of every light as beams: the beam counterpart of
@@ -97,7 +97,7 @@ pub const MAX_SUBDIVISIONS: u32 = 8;
 ///
 /// A directional light's beams start from the elements ([`BeamStart::Elements`](super::BeamStart),
 /// the default): each specular element's polygon as the light sees it, cut to no more than a cell
-/// of the light's grid ([`TraceOptions::photons`] is the number of cells, shared between the
+/// of the light's grid ([`BeamOptions::cells`] is the number of cells, shared between the
 /// lights as photons are), its rays aimed at the element, so the light is cut at the elements'
 /// edges exactly. Where another element shadows part of it, its rays there meet that element
 /// first and carry nothing (that element's own beam carries the light). Where its rays part ways
@@ -105,7 +105,7 @@ pub const MAX_SUBDIVISIONS: u32 = 8;
 /// [`Normals::Flat`](super::Normals::Flat); with interpolated normals it is also cut where the
 /// smooth surface's warp bends it.
 ///
-/// With [`BeamStart::Cells`](super::BeamStart), and for point and spot lights, each cell of the
+/// With [`BeamStart::Cells`](super::BeamStart) ([`BeamOptions::start`]), and for point and spot lights, each cell of the
 /// light's grid is a beam of its four corner rays. A cell whose corners part ways is cut along
 /// the diagonal that keeps more of it whole, and a triangle whose corners still part ways is split
 /// exactly where it can be: clipped, on the emission plane, by the elements its rays meet first,
@@ -114,7 +114,7 @@ pub const MAX_SUBDIVISIONS: u32 = 8;
 ///
 /// Where neither applies (a path diverging after its first element from a cell, an element in
 /// front shadowing another, a footprint over a receiver's edge), the triangle is split in four,
-/// up to [`TraceOptions::beam_subdivisions`] times; a triangle left at the limit sends one photon
+/// up to [`BeamOptions::subdivisions`] times; a triangle left at the limit sends one photon
 /// from its centroid with its share of the flux. Light that escapes, is absorbed, or reaches a
 /// receiver directly is not stored, as for photons.
 ///
@@ -136,7 +136,7 @@ pub const MAX_SUBDIVISIONS: u32 = 8;
 /// use caustics::bake::{bake_texture, BakeOptions};
 /// use caustics::photon_map::PhotonMap;
 /// use caustics::scene::{surfaces, DirectionalLight, Material, Scene};
-/// use caustics::trace::{fresnel_transmittance, trace_beams, TraceOptions};
+/// use caustics::trace::{fresnel_transmittance, trace_beams, BeamOptions, TraceOptions};
 /// use glam::{Vec2, Vec3};
 /// # fn main() -> caustics::Result<()> {
 /// let mut scene = Scene::new();
@@ -145,7 +145,8 @@ pub const MAX_SUBDIVISIONS: u32 = 8;
 /// let floor = scene.add_object(surfaces::rectangle(lo, hi, 0.0, Material::receiver())?);
 /// scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(1000.0))?);
 ///
-/// let traced = trace_beams(&scene, &TraceOptions::default().photons(10_000))?;
+/// let beams = BeamOptions::default().cells(10_000);
+/// let traced = trace_beams(&scene, &TraceOptions::default(), &beams)?;
 /// let map = PhotonMap::build_beams(traced)?;
 /// let texture = bake_texture(&scene, floor, &map, &BakeOptions::default().resolution(32, 32))?;
 ///
@@ -156,30 +157,56 @@ pub const MAX_SUBDIVISIONS: u32 = 8;
 /// ```
 ///
 /// # Errors
-/// As [`trace_photons`](super::trace_photons); [`Error::BeamBudget`] for a trace that would
+/// As [`trace_photons`](super::trace_photons), with [`Error::InvalidOption`] for beam options
+/// out of range (see [`BeamOptions`]); [`Error::BeamBudget`] for a trace that would
 /// pass [`TraceOptions::MAX_BEAM_RAYS`] or [`TraceOptions::MAX_BEAM_OUTPUT`]: before it starts
 /// against the rays it needs at the least (every cell's corner rays, every element's lattice of
 /// rays in every grid of the lights, such as a disc's directions), then cell by cell (element by
 /// element) as it goes.
-pub fn trace_beams(scene: &Scene, options: &TraceOptions) -> Result<BeamTrace> {
-    trace_beams_within(scene, options, Limits::default())
+pub fn trace_beams(
+    scene: &Scene,
+    options: &TraceOptions,
+    beams: &BeamOptions,
+) -> Result<BeamTrace> {
+    trace_beams_within(scene, options, beams, None, Limits::default())
 }
 
-/// [`trace_beams`] within `limits`.
+/// [`trace_beams`], reporting the cells traced of the whole job to `progress` as it goes (the
+/// pass of the transmitted light counts them) and stopping with [`Error::Cancelled`] soon after
+/// [`Progress::cancel`]: no partial result is returned. The result is the same bits as without
+/// a progress.
+///
+/// # Errors
+/// As [`trace_beams`]; [`Error::Cancelled`] once `progress` is cancelled.
+pub fn trace_beams_with_progress(
+    scene: &Scene,
+    options: &TraceOptions,
+    beams: &BeamOptions,
+    progress: &Progress,
+) -> Result<BeamTrace> {
+    trace_beams_within(scene, options, beams, Some(progress), Limits::default())
+}
+
+/// [`trace_beams`] within `limits`, reporting to `progress`.
 pub(crate) fn trace_beams_within(
     scene: &Scene,
     options: &TraceOptions,
+    beams: &BeamOptions,
+    progress: Option<&Progress>,
     limits: Limits,
 ) -> Result<BeamTrace> {
-    let progress = options.progress;
-    let Some(grids) = super::emission::light_grids(scene, options, progress)? else {
+    options.validate_shared()?;
+    beams.validate()?;
+    let Some(grids) =
+        super::emission::light_grids(scene, options, (beams.cells, "cells"), progress)?
+    else {
         return Ok(BeamTrace::default());
     };
     let mut out = BeamTrace::default();
     let mut layer = SceneLayer::default();
     let mut emitted = glam::DVec3::ZERO;
     // The rays it must trace at the least, known before it starts.
-    if elements::least_rays(scene, options, &grids, limits.rays) > limits.rays {
+    if elements::least_rays(scene, beams, &grids, limits.rays) > limits.rays {
         return Err(Error::BeamBudget {
             what: "rays",
             max: limits.rays,
@@ -194,6 +221,7 @@ pub(crate) fn trace_beams_within(
             let work = BeamWork {
                 scene,
                 options,
+                beams,
                 grid,
                 progress,
                 budget: &budget,
@@ -234,9 +262,9 @@ pub(crate) fn trace_beams_within(
 /// The rays a beam trace of `scene` with `options` must trace at the least
 /// ([`elements::least_rays`], uncapped).
 #[cfg(test)]
-pub(crate) fn least_rays_of(scene: &Scene, options: &TraceOptions) -> usize {
-    match super::emission::light_grids(scene, options, None) {
-        Ok(Some(grids)) => elements::least_rays(scene, options, &grids, usize::MAX),
+pub(crate) fn least_rays_of(scene: &Scene, options: &TraceOptions, beams: &BeamOptions) -> usize {
+    match super::emission::light_grids(scene, options, (beams.cells, "cells"), None) {
+        Ok(Some(grids)) => elements::least_rays(scene, beams, &grids, usize::MAX),
         _ => 0,
     }
 }
@@ -322,7 +350,8 @@ impl Budget {
 /// Tracing the beams of one grid.
 struct BeamWork<'a> {
     scene: &'a Scene,
-    options: &'a TraceOptions<'a>,
+    options: &'a TraceOptions,
+    beams: &'a BeamOptions,
     grid: &'a EmissionGrid,
     progress: Option<&'a Progress>,
     budget: &'a Budget,
@@ -342,6 +371,7 @@ impl GridWork for BeamWork<'_> {
                 self.scene,
                 structures,
                 self.options,
+                self.beams,
                 self.grid,
                 self.progress,
                 self.budget,

@@ -3,7 +3,6 @@
 //! subdivided where they do not, and the photons left at the subdivision limit.
 
 use glam::{Vec2, Vec3};
-use rayon::prelude::*;
 
 use super::{BAND, Band, Beam, Budget};
 use crate::Rgb;
@@ -12,9 +11,10 @@ use crate::geometry::{mix_into, turns_one_way};
 use crate::progress::Progress;
 use crate::scene::{EmissionGrid, Object, ObjectId, Scene, project};
 use crate::trace::interface::Losses;
-use crate::trace::path::{self, Fate, FirstRay, Observer, Path, Split, Structures};
+use crate::trace::path::{self, Fate, Observer, Path, Split, Structures};
 use crate::trace::query::Accelerator;
-use crate::trace::{BeamStart, Hit, Normals, Photon, Ray, RaySpace, TraceOptions};
+use crate::trace::{BeamOptions, BeamStart, Hit, Normals, Photon, RaySpace, TraceOptions};
+use crate::trace::{driver, emission};
 
 /// Where one ray of a grid ended.
 #[derive(Clone, Copy, Debug)]
@@ -43,7 +43,9 @@ pub(super) type Corner = (Vec2, End);
 pub(super) struct Tracer<'a, I> {
     pub(super) scene: &'a Scene,
     structures: Structures<'a, I>,
-    pub(super) options: &'a TraceOptions<'a>,
+    pub(super) options: &'a TraceOptions,
+    /// [`BeamOptions::subdivisions`].
+    pub(super) subdivisions: u32,
     pub(super) grid: &'a EmissionGrid,
     /// A parallel grid's ray space and reciprocal direction, computed once.
     parallel: Option<(RaySpace, Vec3)>,
@@ -53,7 +55,7 @@ pub(super) struct Tracer<'a, I> {
     /// The most partial reflections any ray of the pass met.
     partial: &'a std::sync::atomic::AtomicU32,
     /// The fraction of a cell down to which a beam started from an element is cut where its
-    /// rays part ways: what a cell's triangles are cut to, [`TraceOptions::beam_subdivisions`]
+    /// rays part ways: what a cell's triangles are cut to, [`BeamOptions::subdivisions`]
     /// times.
     pub(super) finest: f32,
 }
@@ -79,6 +81,7 @@ pub(super) fn trace_grid<I: Accelerator>(
     scene: &Scene,
     structures: Structures<'_, I>,
     options: &TraceOptions,
+    beams: &BeamOptions,
     grid: &EmissionGrid,
     progress: Option<&Progress>,
     budget: &Budget,
@@ -86,21 +89,17 @@ pub(super) fn trace_grid<I: Accelerator>(
 ) -> Result<(Vec<Band>, u32)> {
     let partial = std::sync::atomic::AtomicU32::new(0);
     let tracer = Tracer {
-        finest: 0.5 * 0.25f32.powi(options.beam_subdivisions as i32),
+        finest: 0.5 * 0.25f32.powi(beams.subdivisions as i32),
+        subdivisions: beams.subdivisions,
         code,
         partial: &partial,
         scene,
         structures,
         options,
         grid,
-        parallel: grid.parallel_direction().map(|direction| {
-            (
-                RaySpace::new(&Ray::new(grid.point(0.0, 0.0), direction)),
-                direction.recip(),
-            )
-        }),
+        parallel: emission::parallel_space(grid),
     };
-    if options.beam_start == BeamStart::Elements && grid.parallel_direction().is_some() {
+    if beams.start == BeamStart::Elements && grid.parallel_direction().is_some() {
         let bands = tracer.beams_from_elements(budget, progress)?;
         return Ok((bands, partial.into_inner()));
     }
@@ -109,49 +108,73 @@ pub(super) fn trace_grid<I: Accelerator>(
     let wide = budget.limits.wide;
     let (rows_per, cols_per) = if nu > wide { (1, wide) } else { (BAND, nu) };
     let across = nu.div_ceil(cols_per.max(1));
-    (0..nv.div_ceil(rows_per) * across)
-        .into_par_iter()
-        .map(|w| {
-            if let Some(p) = progress {
-                p.check()?;
-            }
-            let (b, c) = (w / across, w % across);
-            let rows = b * rows_per..((b + 1) * rows_per).min(nv);
-            let cols = c * cols_per..((c + 1) * cols_per).min(nu);
-            let width = cols.len();
-            let mut band = Band::default();
-            // The corner rays of the piece's cells, row by row.
-            let mut corners = Vec::with_capacity((width + 1) * (rows.len() + 1));
-            for j in rows.start..=rows.end {
-                for i in cols.start..=cols.end {
-                    corners.push(tracer.corner(i as f32, j as f32, &mut band.arena));
+    let piece = |w: usize| {
+        let (b, c) = (w / across, w % across);
+        let rows = b * rows_per..((b + 1) * rows_per).min(nv);
+        let cols = c * cols_per..((c + 1) * cols_per).min(nu);
+        (rows, cols)
+    };
+    let mut bands = Vec::new();
+    driver::drive(
+        driver::Blocks {
+            count: nv.div_ceil(rows_per) * across,
+            progress,
+            // The progress counts the cells in the pass of code 0 alone.
+            units: |w| {
+                let (rows, cols) = piece(w);
+                if code == 0 {
+                    (rows.len() * cols.len()) as u64
+                } else {
+                    0
                 }
+            },
+        },
+        |w| {
+            let (rows, cols) = piece(w);
+            tracer.cells(rows, cols, budget)
+        },
+        |band| bands.push(band),
+    )?;
+    Ok((bands, partial.into_inner()))
+}
+
+impl<I: Accelerator> Tracer<'_, I> {
+    /// The beams and photons of the cells `rows x cols` of the grid, within `budget`.
+    fn cells(
+        &self,
+        rows: std::ops::Range<usize>,
+        cols: std::ops::Range<usize>,
+        budget: &Budget,
+    ) -> Result<Band> {
+        let width = cols.len();
+        let mut band = Band::default();
+        // The corner rays of the piece's cells, row by row.
+        let mut corners = Vec::with_capacity((width + 1) * (rows.len() + 1));
+        for j in rows.start..=rows.end {
+            for i in cols.start..=cols.end {
+                corners.push(self.corner(i as f32, j as f32, &mut band.arena));
             }
-            band.rays += corners.len();
-            budget.spend(corners.len(), 0)?;
-            for j in 0..rows.len() {
-                for i in 0..width {
-                    // A spot's cells outside its cone carry nothing.
-                    let Some(factor) = grid.cell_factor([cols.start + i, rows.start + j]) else {
-                        continue;
-                    };
-                    band.factor = factor;
-                    let (rays, made) = (band.rays, band.beams.len() + band.photons.len());
-                    let at = |di: usize, dj: usize| corners[(j + dj) * (width + 1) + i + di];
-                    tracer.cell([at(0, 0), at(1, 0), at(1, 1), at(0, 1)], &mut band);
-                    budget.spend(
-                        band.rays - rays,
-                        band.beams.len() + band.photons.len() - made,
-                    )?;
-                }
+        }
+        band.rays += corners.len();
+        budget.spend(corners.len(), 0)?;
+        for j in 0..rows.len() {
+            for i in 0..width {
+                // A spot's cells outside its cone carry nothing.
+                let Some(factor) = self.grid.cell_factor([cols.start + i, rows.start + j]) else {
+                    continue;
+                };
+                band.factor = factor;
+                let (rays, made) = (band.rays, band.beams.len() + band.photons.len());
+                let at = |di: usize, dj: usize| corners[(j + dj) * (width + 1) + i + di];
+                self.cell([at(0, 0), at(1, 0), at(1, 1), at(0, 1)], &mut band);
+                budget.spend(
+                    band.rays - rays,
+                    band.beams.len() + band.photons.len() - made,
+                )?;
             }
-            if let Some(p) = progress.filter(|_| code == 0) {
-                p.advance((rows.len() * width) as u64);
-            }
-            Ok(band)
-        })
-        .collect::<Result<Vec<Band>>>()
-        .map(|bands| (bands, partial.into_inner()))
+        }
+        Ok(band)
+    }
 }
 
 /// What a corner ray's path leaves behind: the hash of every element it meets, its refractive
@@ -208,19 +231,7 @@ impl<I: Accelerator> Tracer<'_, I> {
         arena: &mut Vec<Hit>,
     ) -> End {
         let start = arena.len() as u32;
-        let (origin, direction) = self.grid.ray_at(ab.0, ab.1);
-        let ray = Ray::new(origin, direction);
-        let (space, inv) = match self.parallel {
-            Some((space, inv)) => (space.moved_to(origin), inv),
-            None => (RaySpace::new(&ray), direction.recip()),
-        };
-        let first = FirstRay {
-            space,
-            inv,
-            grid_coordinates: ab,
-            wavelength: self.grid.wavelength(),
-            seed,
-        };
+        let (ray, first) = emission::emitted_ray(self.grid, ab, self.parallel, seed);
         let mut seen = Seen {
             key: 0,
             arena,
@@ -313,9 +324,7 @@ impl<I: Accelerator> Tracer<'_, I> {
                 return;
             }
             let p = e.map(|e| e.position);
-            if seeded
-                && self.options.normals == Normals::Interpolated
-                && level < self.options.beam_subdivisions
+            if seeded && self.options.normals == Normals::Interpolated && level < self.subdivisions
             {
                 let mids = self.middles(&t, band);
                 let size = (p[1] - p[0])
@@ -350,7 +359,7 @@ impl<I: Accelerator> Tracer<'_, I> {
         let deeper = if seeded {
             fraction > self.finest
         } else {
-            level < self.options.beam_subdivisions
+            level < self.subdivisions
         };
         if deeper {
             let mids = self.middles(&t, band);

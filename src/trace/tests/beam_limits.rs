@@ -6,7 +6,7 @@ use glam::{Vec2, Vec3};
 use crate::Error;
 use crate::scene::{DirectionalLight, Material, Scene, surfaces};
 use crate::trace::beam::{Limits, trace_beams_within};
-use crate::trace::{BeamTrace, TraceOptions, trace_beams};
+use crate::trace::{BeamOptions, BeamTrace, TraceOptions, trace_beams, trace_beams_with_progress};
 
 /// A jagged surface whose cells part ways and subdivide, over a floor.
 fn jagged() -> Scene {
@@ -49,8 +49,11 @@ fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
 #[test]
 fn a_trace_past_its_budget_fails_cleanly_at_any_thread_count() {
     let scene = jagged();
-    let options = TraceOptions::default().photons(3000).beam_subdivisions(4);
-    let full = trace_beams(&scene, &options).unwrap();
+    let (options, beams) = (
+        TraceOptions::default(),
+        BeamOptions::default().cells(3000).subdivisions(4),
+    );
+    let full = trace_beams(&scene, &options, &beams).unwrap();
     let made = full.beams.len() + full.photons.len();
     assert!(
         full.rays > 4 * full.cells,
@@ -75,7 +78,9 @@ fn a_trace_past_its_budget_fails_cleanly_at_any_thread_count() {
         ),
     ] {
         for threads in [1, 3] {
-            let got = in_pool(threads, || trace_beams_within(&scene, &options, capped));
+            let got = in_pool(threads, || {
+                trace_beams_within(&scene, &options, &beams, None, capped)
+            });
             assert!(
                 matches!(got, Err(Error::BeamBudget { what: w, .. }) if w == what),
                 "{what}, {threads} threads: {:?}",
@@ -89,8 +94,10 @@ fn a_trace_past_its_budget_fails_cleanly_at_any_thread_count() {
         ..limits
     };
     for threads in [1, 3] {
-        let got: BeamTrace =
-            in_pool(threads, || trace_beams_within(&scene, &options, exact)).unwrap();
+        let got: BeamTrace = in_pool(threads, || {
+            trace_beams_within(&scene, &options, &beams, None, exact)
+        })
+        .unwrap();
         assert!(
             got == full,
             "{threads} threads: the trace at its caps differs"
@@ -125,10 +132,15 @@ fn wide_rows_traced_in_pieces_give_the_same_bits() {
         .unwrap(),
     );
     scene.add_light(DirectionalLight::new(Vec3::new(0.1, 0.05, -1.0), Vec3::splat(10.0)).unwrap());
-    let options = TraceOptions::default().photons(40_000).beam_subdivisions(2);
+    let (options, beams) = (
+        TraceOptions::default(),
+        BeamOptions::default().cells(40_000).subdivisions(2),
+    );
     let whole = trace_beams_within(
         &scene,
         &options,
+        &beams,
+        None,
         Limits {
             wide: usize::MAX,
             ..Limits::default()
@@ -140,6 +152,8 @@ fn wide_rows_traced_in_pieces_give_the_same_bits() {
         let pieces = trace_beams_within(
             &scene,
             &options,
+            &beams,
+            None,
             Limits {
                 wide,
                 ..Limits::default()
@@ -170,12 +184,13 @@ fn a_trace_that_must_pass_its_ray_cap_is_refused_before_it_starts() {
     use crate::trace::BeamStart;
     let scene = jagged();
     for start in [BeamStart::Cells, BeamStart::Elements] {
-        let options = TraceOptions::default()
-            .photons(3000)
-            .beam_subdivisions(0)
-            .beam_start(start);
-        let full = trace_beams(&scene, &options).unwrap();
-        let least = super::super::beam::least_rays_of(&scene, &options);
+        let options = TraceOptions::default();
+        let beams = BeamOptions::default()
+            .cells(3000)
+            .subdivisions(0)
+            .start(start);
+        let full = trace_beams(&scene, &options, &beams).unwrap();
+        let least = super::super::beam::least_rays_of(&scene, &options, &beams);
         assert!(
             least >= full.cells && least <= full.rays,
             "{start:?}: at least {least} of {} rays",
@@ -187,7 +202,7 @@ fn a_trace_that_must_pass_its_ray_cap_is_refused_before_it_starts() {
             rays: least - 1,
             ..Limits::default()
         };
-        let got = trace_beams_within(&scene, &options.progress(&progress), capped);
+        let got = trace_beams_within(&scene, &options, &beams, Some(&progress), capped);
         assert!(
             matches!(got, Err(Error::BeamBudget { what: "rays", .. })),
             "{start:?}: {:?}",
@@ -209,11 +224,10 @@ fn the_largest_traces_past_the_cap_are_refused_at_once() {
     use crate::trace::BeamStart;
     let scene = jagged();
     let progress = Progress::new();
-    let options = TraceOptions::default()
-        .photons(TraceOptions::MAX_PHOTONS)
-        .beam_start(BeamStart::Cells)
-        .progress(&progress);
-    let got = trace_beams(&scene, &options);
+    let beams = BeamOptions::default()
+        .cells(TraceOptions::MAX_PHOTONS)
+        .start(BeamStart::Cells);
+    let got = trace_beams_with_progress(&scene, &TraceOptions::default(), &beams, &progress);
     assert!(
         matches!(got, Err(Error::BeamBudget { what: "rays", max }) if max == TraceOptions::MAX_BEAM_RAYS),
         "{:?}",
@@ -231,12 +245,18 @@ fn the_largest_traces_past_the_cap_are_refused_at_once() {
         .unwrap();
     sun.add_light(disc);
     let progress = Progress::new();
-    let options = TraceOptions::default().photons(100_000).progress(&progress);
+    let beams = BeamOptions::default().cells(100_000);
     let capped = Limits {
         rays: 1 << 20,
         ..Limits::default()
     };
-    let got = trace_beams_within(&sun, &options, capped);
+    let got = trace_beams_within(
+        &sun,
+        &TraceOptions::default(),
+        &beams,
+        Some(&progress),
+        capped,
+    );
     assert!(
         matches!(got, Err(Error::BeamBudget { what: "rays", .. })),
         "{:?}",
