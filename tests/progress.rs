@@ -57,6 +57,27 @@ fn progress_reaches_the_total_and_changes_nothing() {
     assert_eq!(tex, baker.bake(&map).unwrap());
 }
 
+/// A beam trace reports its cells (from the elements and from the cells, with a reflection
+/// pass) through the same driver as photons: the progress reaches the total, the beams are the
+/// same bits as without it, and a cancelled progress stops the trace.
+#[test]
+fn beam_progress_reaches_the_total_changes_nothing_and_cancels() {
+    use caustics::trace::{BeamStart, trace_beams, trace_beams_with_progress};
+    let (scene, _) = pool();
+    let options = TraceOptions::default();
+    for start in [BeamStart::Elements, BeamStart::Cells] {
+        let beams = BeamOptions::default().cells(3_000).start(start);
+        let progress = Progress::new();
+        let with = trace_beams_with_progress(&scene, &options, &beams, &progress).unwrap();
+        assert!(progress.total() > 0, "{start:?}");
+        assert_eq!(progress.done(), progress.total(), "{start:?}");
+        assert_eq!(with, trace_beams(&scene, &options, &beams).unwrap(), "{start:?}");
+        progress.cancel();
+        let cancelled = trace_beams_with_progress(&scene, &options, &beams, &progress);
+        assert!(matches!(cancelled, Err(Error::Cancelled)), "{start:?}");
+    }
+}
+
 #[test]
 fn cancelling_from_another_thread_stops_with_an_error_and_no_partial_result() {
     let (scene, floor) = pool();
