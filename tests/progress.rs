@@ -71,7 +71,11 @@ fn beam_progress_reaches_the_total_changes_nothing_and_cancels() {
         let with = trace_beams_with_progress(&scene, &options, &beams, &progress).unwrap();
         assert!(progress.total() > 0, "{start:?}");
         assert_eq!(progress.done(), progress.total(), "{start:?}");
-        assert_eq!(with, trace_beams(&scene, &options, &beams).unwrap(), "{start:?}");
+        assert_eq!(
+            with,
+            trace_beams(&scene, &options, &beams).unwrap(),
+            "{start:?}"
+        );
         progress.cancel();
         let cancelled = trace_beams_with_progress(&scene, &options, &beams, &progress);
         assert!(matches!(cancelled, Err(Error::Cancelled)), "{start:?}");

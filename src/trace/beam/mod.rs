@@ -347,7 +347,8 @@ impl Budget {
     }
 }
 
-/// Tracing the beams of one grid.
+/// Tracing the beams of one grid: what every pass of it shares.
+#[derive(Clone, Copy)]
 struct BeamWork<'a> {
     scene: &'a Scene,
     options: &'a TraceOptions,
@@ -366,18 +367,7 @@ impl GridWork for BeamWork<'_> {
     /// up to the most its pass met (no ray of the pass could take a reflection further on).
     /// Beams follow one Fresnel reflection at most.
     fn run<I: Accelerator>(self, structures: Structures<'_, I>) -> Self::Output {
-        let pass = |code: u32| {
-            tracer::trace_grid(
-                self.scene,
-                structures,
-                self.options,
-                self.beams,
-                self.grid,
-                self.progress,
-                self.budget,
-                code,
-            )
-        };
+        let pass = |code: u32| tracer::trace_grid(&self, structures, code);
         let (mut bands, partial) = pass(0)?;
         if self.options.reflections > 0 {
             for m in 0..partial.min(u32::BITS) {

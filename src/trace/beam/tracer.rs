@@ -4,16 +4,15 @@
 
 use glam::{Vec2, Vec3};
 
-use super::{BAND, Band, Beam, Budget};
+use super::{BAND, Band, Beam, BeamWork, Budget};
 use crate::Rgb;
 use crate::error::Result;
 use crate::geometry::{mix_into, turns_one_way};
-use crate::progress::Progress;
 use crate::scene::{EmissionGrid, Object, ObjectId, Scene, project};
 use crate::trace::interface::Losses;
 use crate::trace::path::{self, Fate, Observer, Path, Split, Structures};
 use crate::trace::query::Accelerator;
-use crate::trace::{BeamOptions, BeamStart, Hit, Normals, Photon, RaySpace, TraceOptions};
+use crate::trace::{BeamStart, Hit, Normals, Photon, RaySpace, TraceOptions};
 use crate::trace::{driver, emission};
 
 /// Where one ray of a grid ended.
@@ -78,15 +77,18 @@ pub(super) const WIDE: usize = 4096;
 /// and the most partial reflections any of its rays met. The progress advances in the pass of
 /// code 0 alone (the one the job was counted in); every pass checks for cancellation.
 pub(super) fn trace_grid<I: Accelerator>(
-    scene: &Scene,
+    work: &BeamWork<'_>,
     structures: Structures<'_, I>,
-    options: &TraceOptions,
-    beams: &BeamOptions,
-    grid: &EmissionGrid,
-    progress: Option<&Progress>,
-    budget: &Budget,
     code: u32,
 ) -> Result<(Vec<Band>, u32)> {
+    let BeamWork {
+        scene,
+        options,
+        beams,
+        grid,
+        progress,
+        budget,
+    } = *work;
     let partial = std::sync::atomic::AtomicU32::new(0);
     let tracer = Tracer {
         finest: 0.5 * 0.25f32.powi(beams.subdivisions as i32),
