@@ -54,7 +54,7 @@ mod two_level;
 
 pub use crate::scene::conductor_reflectance;
 pub(crate) use beam::invalid_reason as beam_invalid_reason;
-pub use beam::{Beam, BeamTrace, MAX_SUBDIVISIONS, trace_beams, trace_beams_with_progress};
+pub use beam::{Beam, BeamTrace, trace_beams, trace_beams_with_progress};
 pub(crate) use bvh::Bvh;
 pub use intersect::ElementTest;
 #[cfg(test)]
@@ -63,7 +63,7 @@ pub(crate) use intersect::{BruteForce, Hit, RaySpace};
 #[cfg(test)]
 pub(crate) use intersect::{Intersector, intersect_element, intersect_element_watertight};
 pub use optics::{Refraction, fresnel_transmittance, reflect, refract};
-pub use options::{Acceleration, BeamOptions, BeamStart, Normals, TraceOptions};
+pub use options::{Acceleration, BeamOptions, BeamStart, MAX_SUBDIVISIONS, Normals, TraceOptions};
 pub use stats::TraceStats;
 pub(crate) use two_level::TwoLevel;
 

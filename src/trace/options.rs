@@ -1,7 +1,6 @@
 //! The options of tracing: how many photons, which structures find the hits, which normal
 //! refracts, which element test decides.
 
-use super::beam::MAX_SUBDIVISIONS;
 use super::intersect::ElementTest;
 use crate::error::{Error, Result};
 
@@ -353,6 +352,9 @@ impl Default for TraceOptions {
         }
     }
 }
+
+/// The largest [`BeamOptions::subdivisions`].
+pub const MAX_SUBDIVISIONS: u32 = 8;
 
 /// The settings of [`trace_beams`](super::trace_beams) that photons do not have: how many cells
 /// the lights' grids have, how often a cell whose rays part ways is split, and where a

@@ -83,9 +83,6 @@ pub struct BeamTrace {
 /// Cell rows traced together: the grain of parallel work.
 const BAND: usize = 8;
 
-/// The largest [`BeamOptions::subdivisions`].
-pub const MAX_SUBDIVISIONS: u32 = 8;
-
 /// Traces the flux of every light as beams: the beam counterpart of
 /// [`trace_photons`](super::trace_photons), for [`Estimator::Beams`](crate::bake::Estimator::Beams).
 ///
