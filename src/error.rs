@@ -393,13 +393,16 @@ pub enum Error {
     /// [`Object::with_name`](crate::scene::Object::with_name), the meshes of a scene file): the
     /// error itself, with the name of the object it is about, so that `element 3` of a file's
     /// mesh says which mesh. [`Error::object_name`] and [`Error::without_object`] take it apart.
-    #[error("object \"{object}\": {source}")]
+    ///
+    /// Its message holds the inner error's, so the inner error is not also its
+    /// [`source`](std::error::Error::source): a printer of an error's chain of sources shows
+    /// the inner message once.
+    #[error("object \"{object}\": {error}")]
     InObject {
         /// The object's name.
         object: String,
         /// The error about that object (an element's, a vertex's).
-        #[source]
-        source: Box<Error>,
+        error: Box<Error>,
     },
     /// A scene file could not be read, or is not a file of its format that the loader can use.
     #[error("scene file {path}: {reason}")]
@@ -436,17 +439,19 @@ impl Error {
     #[must_use]
     pub fn without_object(&self) -> &Error {
         match self {
-            Self::InObject { source, .. } => source.without_object(),
+            Self::InObject { error, .. } => error.without_object(),
             other => other,
         }
     }
 
-    /// `error` about the object named `name`, or `error` itself for an object without a name.
+    /// `error` about the object named `name`, or `error` itself for an object without a name
+    /// or an error that names it already.
     pub(crate) fn in_object(name: Option<&str>, error: Error) -> Error {
         match name {
+            Some(name) if error.object_name() == Some(name) => error,
             Some(name) => Error::InObject {
                 object: name.to_owned(),
-                source: Box::new(error),
+                error: Box::new(error),
             },
             None => error,
         }
@@ -479,5 +484,40 @@ pub(crate) fn check_ior(value: f32) -> Result<()> {
         Ok(())
     } else {
         Err(Error::InvalidIor { value })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Error;
+
+    /// An error that names its object already is not wrapped in the name again, and its chain
+    /// of sources, printed, holds the inner message once.
+    #[test]
+    fn an_object_s_name_is_said_once() {
+        let inner = Error::DegeneratePolygon { element: 3 };
+        let once = Error::in_object(Some("TableTop"), inner);
+        let twice = Error::in_object(Some("TableTop"), once);
+        assert_eq!(
+            twice.to_string(),
+            format!(
+                "object \"TableTop\": {}",
+                Error::DegeneratePolygon { element: 3 }
+            )
+        );
+        let mut printed = twice.to_string();
+        let mut source = std::error::Error::source(&twice);
+        while let Some(s) = source {
+            printed += &format!(": {s}");
+            source = s.source();
+        }
+        assert_eq!(printed.matches("element 3").count(), 1, "{printed}");
+        // Another object's name wraps it: the error is about a part of that object.
+        let other = Error::in_object(Some("Table"), twice);
+        assert_eq!(other.object_name(), Some("Table"));
+        assert!(matches!(
+            other.without_object(),
+            Error::DegeneratePolygon { element: 3 }
+        ));
     }
 }

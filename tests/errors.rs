@@ -837,13 +837,13 @@ fn errors_about_a_named_object_name_it_and_the_element() {
     positions.push(Vec3::new(2.0, 0.0, 0.0));
     let polygons = [[0u32, 1, 2], [0, 2, 3], [0, 1, 3], [0, 1, 4]];
     let e = Object::named("Cup", positions.clone(), polygons, Material::receiver()).unwrap_err();
-    let Error::InObject { object, source } = &e else {
+    let Error::InObject { object, error } = &e else {
         panic!("not named: {e}");
     };
     assert_eq!(object, "Cup");
     assert!(
-        matches!(**source, Error::DegeneratePolygon { element: 3 }),
-        "{source}"
+        matches!(**error, Error::DegeneratePolygon { element: 3 }),
+        "{error}"
     );
     assert_eq!(e.object_name(), Some("Cup"));
     assert!(matches!(
@@ -855,9 +855,9 @@ fn errors_about_a_named_object_name_it_and_the_element() {
             .starts_with("object \"Cup\": element 3 has zero or vanishing area"),
         "{e}"
     );
-    // The source chain reaches the element's error.
-    let inner = std::error::Error::source(&e).expect("a source");
-    assert!(inner.to_string().starts_with("element 3 "), "{inner}");
+    // The message holds the element's error, so it is not repeated as a source: a printer of
+    // the chain shows it once.
+    assert!(std::error::Error::source(&e).is_none());
 
     // An object without a name keeps the plain variant, as before.
     let plain = Object::new(positions, polygons, Material::receiver()).unwrap_err();
