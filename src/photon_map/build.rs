@@ -3,9 +3,13 @@
 //! tail), the columns turned around into emission order, and each receiver's tree built from its
 //! positions.
 
-#[allow(clippy::wildcard_imports)]
-use super::*;
+use glam::Vec3;
+
+use super::group::{Elements, Group, ImmutableKdTree, Tree};
+use super::rank::{from_plane, in_plane};
 use crate::geometry::reserve_in_steps;
+use crate::scene::ObjectId;
+use crate::trace::Photon;
 /// What one pass over a receiver's photons finds: their number, their bounds, the axes on which
 /// every photon shares the first one's coordinate, whether they share its element, and the
 /// extremes of their powers' bits.

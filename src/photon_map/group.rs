@@ -2,8 +2,31 @@
 //! axis-aligned plane, else 3D), their powers, directions and elements beside it, and the
 //! queries on it.
 
-#[allow(clippy::wildcard_imports)]
-use super::*;
+use std::num::NonZeroUsize;
+
+use glam::{DVec3, Vec3};
+use kiddo::SquaredEuclidean;
+
+use super::rank::{
+    Ranked, distance2, from_plane, in_plane, planar_distance2, plane_coords, select, tree_radius2,
+};
+use crate::scene::ObjectId;
+use crate::trace::Photon;
+
+/// Photons per leaf of the trees: four times kiddo's default, which builds faster (fewer levels
+/// to partition) and fetches the bake's tiles of candidates as fast, for slower single queries
+/// (more photons scanned per leaf visited).
+const BUCKET: usize = 128;
+
+/// kiddo's immutable (balanced) tree of `K`-dimensional `f32` points with `u32` items.
+pub(crate) type ImmutableKdTree<const K: usize> = kiddo::KdTree<
+    f32,
+    u32,
+    kiddo::Eytzinger,
+    kiddo::leaf_strategies::VecOfArenas<f32, u32, K, BUCKET>,
+    K,
+    BUCKET,
+>;
 
 /// The photons' elements on one receiver.
 #[derive(Debug)]

@@ -40,25 +40,7 @@
 //! well-defined set, whichever way they are searched for: the bake's tiles of texels, which share
 //! candidates, find exactly what independent queries find.
 
-use std::num::NonZeroUsize;
-
-use glam::{DVec3, Vec3};
-use kiddo::{Chebyshev, SquaredEuclidean};
-
-/// Photons per leaf of the trees: four times kiddo's default, which builds faster (fewer levels
-/// to partition) and fetches the bake's tiles of candidates as fast, for slower single queries
-/// (more photons scanned per leaf visited).
-const BUCKET: usize = 128;
-
-/// kiddo's immutable (balanced) tree of `K`-dimensional `f32` points with `u32` items.
-type ImmutableKdTree<const K: usize> = kiddo::KdTree<
-    f32,
-    u32,
-    kiddo::Eytzinger,
-    kiddo::leaf_strategies::VecOfArenas<f32, u32, K, BUCKET>,
-    K,
-    BUCKET,
->;
+use glam::Vec3;
 
 mod build;
 mod group;
@@ -66,16 +48,11 @@ mod rank;
 mod receiver;
 mod validate;
 
-#[allow(clippy::wildcard_imports)]
-use build::*;
-#[allow(clippy::wildcard_imports)]
-use group::*;
-#[allow(clippy::wildcard_imports)]
-use rank::*;
+use build::{Summary, build_groups, summarise};
+use group::{Elements, Group, Tree, tree_bytes};
 pub(crate) use rank::{Rank, Ranked, Ranking, planar_distance2, plane_coords, select_k_into};
 pub(crate) use receiver::ReceiverPhotons;
-#[allow(clippy::wildcard_imports)]
-use validate::*;
+use validate::{beam_invalid_reason, invalid_reason, valid};
 
 use crate::error::{Error, Result};
 use crate::scene::ObjectId;
@@ -134,7 +111,7 @@ impl PhotonMap {
 
     /// The largest magnitude of a photon coordinate a map accepts: 1e18 scene units, so that
     /// squared distances stay finite in the tree's `f32` arithmetic.
-    pub const MAX_COORDINATE: f32 = 1e18;
+    pub const MAX_COORDINATE: f32 = validate::MAX_COORDINATE;
 
     /// Builds the map: photons are grouped by the receiver they landed on (keeping their order
     /// within one), and each group gets a balanced kd-tree over the positions, built in parallel.
@@ -268,7 +245,7 @@ impl PhotonMap {
             });
         }
         for (index, beam) in beams.iter().enumerate() {
-            if let Some(reason) = crate::trace::beam_invalid_reason(beam) {
+            if let Some(reason) = beam_invalid_reason(beam) {
                 return Err(Error::InvalidBeam { index, reason });
             }
         }
@@ -419,4 +396,17 @@ impl PhotonMap {
     pub(crate) fn receiver(&self, object: ObjectId) -> Option<ReceiverPhotons<'_>> {
         self.group(object).map(|group| ReceiverPhotons { group })
     }
+}
+
+/// The neighbours, ranked, and the distance to the last.
+fn finish(ranked: Vec<(&Group, Ranked)>) -> (Vec<Neighbour>, f32) {
+    let near: Vec<Neighbour> = ranked
+        .into_iter()
+        .map(|(g, r)| Neighbour {
+            photon: g.photon(r.item, r.position),
+            distance: r.d2.sqrt() as f32,
+        })
+        .collect();
+    let r = near.last().map_or(0.0, |n| n.distance);
+    (near, r)
 }

@@ -3,8 +3,7 @@
 //! `(distance, index on the receiver)` ([`Rank`]), the `k` best selected; and the margins that
 //! make the `f32` trees propose every candidate.
 
-#[allow(clippy::wildcard_imports)]
-use super::*;
+use glam::Vec3;
 
 /// A photon's rank in a query: its squared distance from the query point and its index on the
 /// receiver packed in one integer, the distance's bits in the high half, the index in the low.
@@ -162,19 +161,6 @@ pub(crate) fn tree_half_width(half: f64, scale: f32) -> f32 {
     }
     let r = half * (1.0 + 1e-5) + 1e-6 * (f64::from(scale) + half);
     (r as f32).max(f32::MIN_POSITIVE)
-}
-
-/// The neighbours, ranked, and the distance to the last.
-pub(crate) fn finish(ranked: Vec<(&Group, Ranked)>) -> (Vec<Neighbour>, f32) {
-    let near: Vec<Neighbour> = ranked
-        .into_iter()
-        .map(|(g, r)| Neighbour {
-            photon: g.photon(r.item, r.position),
-            distance: r.d2.sqrt() as f32,
-        })
-        .collect();
-    let r = near.last().map_or(0.0, |n| n.distance);
-    (near, r)
 }
 
 #[cfg(test)]

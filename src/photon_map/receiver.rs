@@ -1,7 +1,10 @@
 //! A receiver's photons as the bake gathers them: by index on the receiver.
 
-#[allow(clippy::wildcard_imports)]
-use super::*;
+use glam::{DVec3, Vec3};
+use kiddo::Chebyshev;
+
+use super::group::{Elements, Group, Tree};
+use super::rank::{Ranked, tree_half_width};
 
 /// The photons of one receiver, as the bake gathers them: by index on the receiver.
 #[derive(Clone, Copy, Debug)]

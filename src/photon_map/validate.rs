@@ -1,13 +1,22 @@
-//! Which photons the map accepts: finite positions within the cap, unit directions, finite
-//! non-negative powers.
+//! What the map accepts, photons and beams alike: finite positions within the cap, finite
+//! non-zero directions, finite non-negative powers, and for a beam corners around a convex
+//! polygon. Both [`PhotonMap::build`](super::PhotonMap::build) and
+//! [`PhotonMap::with_beams`](super::PhotonMap::with_beams) (so
+//! [`PhotonMap::build_beams`](super::PhotonMap::build_beams)) check here.
 
-#[allow(clippy::wildcard_imports)]
-use super::*;
+use glam::Vec3;
+
+use crate::geometry::convex_polygon;
+use crate::trace::{Beam, Photon};
+
+/// The largest magnitude of a photon coordinate the map accepts
+/// ([`PhotonMap::MAX_COORDINATE`](super::PhotonMap::MAX_COORDINATE)).
+pub(crate) const MAX_COORDINATE: f32 = 1e18;
 
 /// [`invalid`] is `None`: written without branches, for the pass over every photon.
 #[inline]
 pub(crate) fn valid(p: &Photon) -> bool {
-    let m = PhotonMap::MAX_COORDINATE;
+    let m = MAX_COORDINATE;
     let (a, d, w) = (p.position.abs(), p.direction, p.power);
     // Comparisons fail for NaN; `<= MAX` rejects the infinities.
     let position = (a.x <= m) & (a.y <= m) & (a.z <= m);
@@ -24,7 +33,7 @@ pub(crate) fn valid(p: &Photon) -> bool {
 pub(crate) fn invalid(p: &Photon) -> Option<&'static str> {
     if !p.position.is_finite() {
         Some("position not finite")
-    } else if p.position.abs().max_element() > PhotonMap::MAX_COORDINATE {
+    } else if p.position.abs().max_element() > MAX_COORDINATE {
         Some("position beyond PhotonMap::MAX_COORDINATE")
     } else if !p.direction.is_finite() || p.direction.length_squared() == 0.0 {
         Some("direction not finite and non-zero")
@@ -37,4 +46,21 @@ pub(crate) fn invalid(p: &Photon) -> Option<&'static str> {
 
 pub(crate) fn invalid_reason(p: &Photon) -> &'static str {
     invalid(p).unwrap_or("invalid")
+}
+
+/// Why the map refuses `beam`, a beam traced or given by hand; `None` if it accepts it.
+pub(crate) fn beam_invalid_reason(beam: &Beam) -> Option<&'static str> {
+    if !beam.corners.iter().all(|c| c.is_finite()) {
+        return Some("a corner is not finite");
+    }
+    if !(beam.power.is_finite() && beam.power.min_element() >= 0.0) {
+        return Some("its power is not finite and non-negative");
+    }
+    if !(beam.direction.is_finite() && beam.direction != Vec3::ZERO) {
+        return Some("its direction is not finite and non-zero");
+    }
+    if !convex_polygon(&beam.corners) {
+        return Some("its corners do not go around a convex polygon");
+    }
+    None
 }

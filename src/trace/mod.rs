@@ -52,7 +52,6 @@ mod tests;
 mod two_level;
 
 pub use crate::scene::conductor_reflectance;
-pub(crate) use beam::invalid_reason as beam_invalid_reason;
 pub use beam::{Beam, BeamTrace, MAX_SUBDIVISIONS, trace_beams};
 pub(crate) use bvh::Bvh;
 pub use intersect::ElementTest;

@@ -28,7 +28,6 @@ use crate::Rgb;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use crate::error::{Error, Result};
-use crate::geometry::convex_polygon;
 use crate::progress::Progress;
 use crate::scene::{EmissionGrid, ObjectId, Scene};
 
@@ -356,22 +355,4 @@ impl GridWork for BeamWork<'_> {
         }
         Ok(bands)
     }
-}
-
-/// Checks a beam given by hand: what [`PhotonMap::with_beams`](crate::photon_map::PhotonMap)
-/// accepts.
-pub(crate) fn invalid_reason(beam: &Beam) -> Option<&'static str> {
-    if !beam.corners.iter().all(|c| c.is_finite()) {
-        return Some("a corner is not finite");
-    }
-    if !(beam.power.is_finite() && beam.power.min_element() >= 0.0) {
-        return Some("its power is not finite and non-negative");
-    }
-    if !(beam.direction.is_finite() && beam.direction != Vec3::ZERO) {
-        return Some("its direction is not finite and non-zero");
-    }
-    if !convex_polygon(&beam.corners) {
-        return Some("its corners do not go around a convex polygon");
-    }
-    None
 }
