@@ -56,8 +56,8 @@ pub use conductor::{Conductor, conductor_reflectance};
 pub use dispersion::Dispersion;
 pub use element::{Element, PLANARITY_TOLERANCE};
 pub(crate) use element::{point_in_polygon, project};
-pub(crate) use light::EmissionGrid;
 pub use light::{DirectionalLight, Light, PointLight, SpotLight};
+pub(crate) use light::{Face, Falloff, Source, rectangle_solid_angle};
 pub use mapping::{ExtentsMapping, SurfaceMapping, SurfacePoint, TexelCoverage};
 pub use material::{Material, Receiver, Refractive};
 pub use object::Object;
@@ -184,25 +184,9 @@ impl Scene {
     }
 }
 
-/// The emission grids and projections behind tracing, for the crate's benchmarks and figures
-/// (the `internals` feature).
+/// The projections behind tracing, for the crate's benchmarks and figures (the `internals`
+/// feature).
 #[cfg(feature = "internals")]
 pub(crate) mod internals {
     pub use super::element::{point_in_polygon, project};
-    pub use super::light::EmissionGrid;
-
-    /// The first of the grids of about `photons` rays `light` sends onto `target` (a
-    /// directional light's one grid), starting before anything in `scene`.
-    #[must_use]
-    pub fn emission_grid(
-        light: &super::Light,
-        target: super::Aabb,
-        scene: super::Aabb,
-        photons: usize,
-    ) -> Option<EmissionGrid> {
-        light
-            .emission_grids(target, scene, photons)
-            .into_iter()
-            .next()
-    }
 }

@@ -17,7 +17,8 @@ use super::intersect::{Hit, test_element};
 use super::packed::{Closest, magnitude, plane_t};
 use super::query::{Kernel, Query, Visit};
 use crate::geometry::Edges;
-use crate::scene::{EmissionGrid, Scene};
+use crate::scene::Scene;
+use crate::trace::emission::EmissionGrid;
 
 /// Cells per mean projected element box width, along each axis (3 costs the same per photon
 /// and more to build).

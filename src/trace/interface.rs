@@ -13,7 +13,8 @@ use super::medium::Media;
 use super::optics::{Refraction, fresnel_transmittance, reflect, refract};
 use super::options::{Normals, TraceOptions};
 use crate::Rgb;
-use crate::scene::{Conductor, EmissionGrid, Material, Object, ObjectId, Refractive, Scene};
+use crate::scene::{Conductor, Material, Object, ObjectId, Refractive, Scene};
+use crate::trace::emission::EmissionGrid;
 
 /// What a refractive interface does to a path: its new direction, the Fresnel transmittance it
 /// keeps, and how it crossed (for the medium stack and the transmittance colour).

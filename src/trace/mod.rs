@@ -68,6 +68,7 @@ pub(crate) use two_level::TwoLevel;
 #[cfg(feature = "internals")]
 pub(crate) mod internals {
     pub use super::bvh::Bvh;
+    pub use super::emission::internals::{EmissionGrid, emission_grid};
     pub use super::intersect::{
         BruteForce, Hit, Intersector, Ray, RaySpace, intersect_element,
         intersect_element_watertight,
@@ -84,7 +85,8 @@ use crate::error::Error;
 use crate::error::Result;
 use crate::geometry::reserve_in_steps;
 use crate::progress::Progress;
-use crate::scene::{EmissionGrid, ObjectId, Scene};
+use crate::scene::{ObjectId, Scene};
+use crate::trace::emission::EmissionGrid;
 use emission::light_grids;
 use interface::Losses;
 use path::{FirstRay, Path, Pending, Split, Structures};

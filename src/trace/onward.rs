@@ -20,7 +20,8 @@ use super::packed::element_deviation;
 use super::query::Accelerator;
 use super::query::Query;
 use crate::geometry::{Axes, Edges, extent};
-use crate::scene::{EmissionGrid, Material, Scene, project};
+use crate::scene::{Material, Scene, project};
+use crate::trace::emission::EmissionGrid;
 
 /// At most this many grid cells are searched for an element's neighbours along its direction;
 /// an element whose rays cross more stays with the general query.

@@ -8,7 +8,8 @@ use super::onward::Onward;
 use super::path::Structures;
 use super::query::Accelerator;
 use super::{Acceleration, BruteForce, Bvh, Normals, TraceOptions, TwoLevel};
-use crate::scene::{EmissionGrid, Scene};
+use crate::scene::Scene;
+use crate::trace::emission::EmissionGrid;
 
 /// Photons of one emission grid per element of the scene from which
 /// [`Acceleration::Auto`] builds that grid's own structures (the first-hit grid over its

@@ -2,7 +2,6 @@
 
 use glam::{Vec2, Vec3};
 
-use super::EmissionGrid;
 use crate::Rgb;
 use crate::error::{Error, Result, check_colour};
 use crate::scene::Aabb;
@@ -159,7 +158,7 @@ impl DirectionalLight {
     /// evenly (in solid angle) over the cap of the disc's half-angle, on a sunflower spiral,
     /// each with the same irradiance across itself (uniform radiance), together the light's on
     /// the plane across its axis. The light itself for parallel rays.
-    pub(super) fn directions(&self, photons: usize) -> Vec<Self> {
+    pub(crate) fn directions(&self, photons: usize) -> Vec<Self> {
         let n = (self.disc_directions as usize).min(photons.max(1));
         if self.angular_diameter == 0.0 {
             return vec![*self];
@@ -204,7 +203,7 @@ impl DirectionalLight {
     /// The basis `(u, v)` of the emission plane, perpendicular to the direction: `u` is the world
     /// axis least aligned with the light, projected on the plane, so that for a light tilted in one
     /// coordinate plane the footprint of an axis-aligned box is exactly its shadow's rectangle.
-    fn basis(&self) -> (Vec3, Vec3) {
+    pub(crate) fn basis(&self) -> (Vec3, Vec3) {
         let d = self.direction;
         let a = d.abs();
         let axis = if a.x <= a.y && a.x <= a.z {
@@ -219,7 +218,7 @@ impl DirectionalLight {
     }
 
     /// `target`'s bounds projected on the emission plane, and its nearest depth along the light.
-    pub(super) fn footprint(&self, target: Aabb) -> (Vec2, Vec2, f32) {
+    pub(crate) fn footprint(&self, target: Aabb) -> (Vec2, Vec2, f32) {
         let (u, v) = self.basis();
         let mut lo = Vec2::INFINITY;
         let mut hi = Vec2::NEG_INFINITY;
@@ -234,68 +233,11 @@ impl DirectionalLight {
         }
         (lo, hi, near)
     }
-
-    /// The grid of rays covering `target`'s bounds as projected on a plane perpendicular to the
-    /// light, with origins on such a plane before everything in `scene`.
-    ///
-    /// The grid has `nu x nv <= photons` cells, as square as the footprint allows; each ray carries
-    /// `irradiance x cell area`.
-    #[must_use]
-    pub(crate) fn emission_grid(
-        &self,
-        target: Aabb,
-        scene: Aabb,
-        photons: usize,
-    ) -> Option<EmissionGrid> {
-        let (lo, hi, _) = self.footprint(target);
-        let size = hi - lo;
-        let area = size.x * size.y;
-        if photons == 0 || !(area > 0.0) || !area.is_finite() {
-            return None;
-        }
-        let (_, _, near) = self.footprint(scene.union(target));
-        let depth = scene.union(target).size().length().max(1e-3);
-        let cell = (area / photons as f32).sqrt();
-        let nu = ((size.x / cell).round() as usize).clamp(1, photons);
-        let nv = (photons / nu).max(1);
-        let (u, v) = self.basis();
-        let du = size.x / nu as f32;
-        let dv = size.y / nv as f32;
-        Some(EmissionGrid::parallel(
-            (
-                u * lo.x + v * lo.y + self.direction * (near - 0.01 * depth),
-                u * du,
-                v * dv,
-            ),
-            (nu, nv),
-            self.direction,
-            self.irradiance * (du * dv),
-        ))
-    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn grid_covers_target_with_conserved_power() {
-        let l = DirectionalLight::new(Vec3::new(0.3, 0.0, -1.0), Vec3::splat(2.0)).unwrap();
-        let target = Aabb::from_points([Vec3::new(-1.0, -1.0, 1.0), Vec3::new(1.0, 1.0, 1.0)]);
-        let g = l.emission_grid(target, target, 10_000).unwrap();
-        assert!(g.len() <= 10_000 && g.len() > 9_000);
-        // Total power = irradiance x projected area of the target's box.
-        let projected = 4.0 * l.direction().z.abs();
-        let total = g.photon_power().unwrap().x * g.len() as f32;
-        assert!((total - 2.0 * projected).abs() < 1e-3 * total, "{total}");
-        // Every ray passes through the target's plane inside its square.
-        for i in [0, 77, g.len() - 1] {
-            let (o, d) = g.ray(i, Some(3));
-            let t = (1.0 - o.z) / d.z;
-            let p = o + d * t;
-            assert!(p.x.abs() <= 1.0 + 1e-4 && p.y.abs() <= 1.0 + 1e-4, "{p}");
-        }
-    }
 
     #[test]
     fn disc_directions_are_bounded() {
@@ -314,12 +256,5 @@ mod tests {
             most.disc_directions(),
             DirectionalLight::MAX_DISC_DIRECTIONS
         );
-    }
-
-    #[test]
-    fn edge_on_target_emits_nothing() {
-        let l = DirectionalLight::new(Vec3::NEG_X, Vec3::ONE).unwrap();
-        let flat = Aabb::from_points([Vec3::ZERO, Vec3::new(1.0, 1.0, 0.0)]);
-        assert!(l.emission_grid(flat, flat, 100).is_none());
     }
 }

@@ -1,16 +1,18 @@
-//! Lights and the grids of rays they emit.
+//! Lights: what each is (its power, direction, position, cone) and where it sends that power.
 //!
 //! A directional light sends parallel rays from a plane before the scene
 //! (`directional.rs`); point and spot lights send rays from one point over the faces of a cube
-//! of directions around it (`point.rs`); each light's rays over one target are an
-//! [`EmissionGrid`] (`grid.rs`).
+//! of directions around it (`point.rs`), a spot's intensity falling off from its axis
+//! (`intensity.rs`). The grids of rays a trace sends from each are built by the trace
+//! (`trace/emission/`).
 
 mod directional;
-mod grid;
+mod intensity;
 mod point;
 
 pub use directional::DirectionalLight;
-pub use grid::EmissionGrid;
+pub(crate) use intensity::{Falloff, rectangle_solid_angle};
+pub(crate) use point::{Face, Source};
 pub use point::{PointLight, SpotLight};
 
 use glam::{Vec2, Vec3};
@@ -108,30 +110,6 @@ impl Light {
             targets.insert(at, (merged, print));
         }
         targets.into_iter().map(|(b, _)| b).collect()
-    }
-
-    /// The grids of about `photons` rays in all (at most, for a directional light) this light
-    /// sends onto `target`, starting before anything in `scene` (a directional light's) or at
-    /// the light; none if `target` is not seen (empty, edge-on, outside a spot's cone).
-    #[must_use]
-    pub(crate) fn emission_grids(
-        &self,
-        target: Aabb,
-        scene: Aabb,
-        photons: usize,
-    ) -> Vec<EmissionGrid> {
-        match self {
-            Self::Directional(l) => {
-                let directions = l.directions(photons);
-                let share = (photons / directions.len()).max(1);
-                directions
-                    .iter()
-                    .filter_map(|d| d.emission_grid(target, scene, share))
-                    .collect()
-            }
-            Self::Point(l) => l.source().emission_grids(target, photons),
-            Self::Spot(l) => l.source().emission_grids(target, photons),
-        }
     }
 
     /// The power (mean over RGB, in W, computed in f64) this light sends onto `target`'s

@@ -11,8 +11,7 @@
 
 use glam::{DVec2, Vec2, Vec3};
 
-use super::EmissionGrid;
-use super::grid::{Falloff, Radial, rectangle_solid_angle};
+use super::intensity::{Falloff, rectangle_solid_angle};
 use crate::Rgb;
 use crate::error::{Error, Result, check_colour};
 use crate::scene::Aabb;
@@ -74,11 +73,11 @@ impl PointLight {
         self.intensity
     }
 
-    pub(super) fn faces(&self) -> Vec<Face> {
+    fn faces(&self) -> Vec<Face> {
         cube_faces([Vec3::X, Vec3::Y, Vec3::Z])
     }
 
-    pub(super) fn source(&self) -> Source {
+    pub(crate) fn source(&self) -> Source {
         Source {
             centre: self.position,
             intensity: self.intensity,
@@ -216,7 +215,7 @@ impl SpotLight {
         }
     }
 
-    pub(super) fn source(&self) -> Source {
+    pub(crate) fn source(&self) -> Source {
         let w = self.direction;
         let e1 = w.any_orthonormal_vector();
         let e2 = w.cross(e1);
@@ -306,21 +305,21 @@ fn check_intensity(intensity: Rgb) -> Result<()> {
 /// One face of the cube of directions around a light: the square `[lo, hi]` of the plane at
 /// unit distance along `axis`, whose point `(x, y)` is `axis + e1 x + e2 y`.
 #[derive(Clone, Copy, Debug)]
-pub(super) struct Face {
-    axis: Vec3,
-    e1: Vec3,
-    e2: Vec3,
+pub(crate) struct Face {
+    pub(crate) axis: Vec3,
+    pub(crate) e1: Vec3,
+    pub(crate) e2: Vec3,
     lo: Vec2,
     hi: Vec2,
 }
 
 /// A light that sends rays from one point: where, how strong, how it falls off, over which
 /// faces.
-pub(super) struct Source {
-    centre: Vec3,
-    intensity: Rgb,
-    falloff: Falloff,
-    faces: Vec<Face>,
+pub(crate) struct Source {
+    pub(crate) centre: Vec3,
+    pub(crate) intensity: Rgb,
+    pub(crate) falloff: Falloff,
+    pub(crate) faces: Vec<Face>,
 }
 
 /// Samples per side of a rectangle when estimating its power (for sharing photons).
@@ -336,7 +335,8 @@ impl Source {
             .collect()
     }
 
-    fn footprint(&self, f: &Face, target: Aabb) -> Option<(Vec2, Vec2)> {
+    /// `target`'s directions on face `f`: see [`Source::footprints`].
+    pub(crate) fn footprint(&self, f: &Face, target: Aabb) -> Option<(Vec2, Vec2)> {
         if target.is_empty() {
             return None;
         }
@@ -382,7 +382,7 @@ impl Source {
     /// The power (mean over RGB, W) the light sends through the rectangle `[lo, hi]` of face
     /// `f`, from a grid of samples of the falloff (exact without one); a rectangle the cone
     /// reaches gets a positive share even if no sample lands inside it.
-    fn power_through(&self, f: &Face, (lo, hi): (Vec2, Vec2)) -> f64 {
+    pub(crate) fn power_through(&self, f: &Face, (lo, hi): (Vec2, Vec2)) -> f64 {
         // Summed in f64: the f32 sum of three channels near `f32::MAX` overflows.
         let i = self.intensity.as_dvec3().element_sum() / 3.0;
         let (lo, hi) = (lo.as_dvec2(), hi.as_dvec2());
@@ -423,43 +423,5 @@ impl Source {
             .iter()
             .filter_map(|f| self.footprint(f, target).map(|r| self.power_through(f, r)))
             .sum()
-    }
-
-    /// The grids of about `photons` rays in all the light sends onto `target`, a grid for each
-    /// face that sees it, the rays shared between faces by the power each receives.
-    pub(super) fn emission_grids(&self, target: Aabb, photons: usize) -> Vec<EmissionGrid> {
-        let seen: Vec<(&Face, (Vec2, Vec2), f64)> = self
-            .faces
-            .iter()
-            .filter_map(|f| {
-                let r = self.footprint(f, target)?;
-                let p = self.power_through(f, r);
-                (p > 0.0).then_some((f, r, p))
-            })
-            .collect();
-        let total: f64 = seen.iter().map(|s| s.2).sum();
-        if photons == 0 || !(total > 0.0) {
-            return Vec::new();
-        }
-        seen.into_iter()
-            .map(|(f, (lo, hi), p)| {
-                let share = ((photons as f64 * p / total).round() as usize).max(1);
-                let size = (hi - lo).as_dvec2();
-                let cell = (size.x * size.y / share as f64).sqrt();
-                let nu = ((size.x / cell).round() as usize).clamp(1, share);
-                let nv = (share / nu).max(1);
-                let radial = Radial {
-                    centre: self.centre,
-                    axis: f.axis,
-                    e1: f.e1,
-                    e2: f.e2,
-                    lo: lo.as_dvec2(),
-                    step: DVec2::new(size.x / nu as f64, size.y / nv as f64),
-                    intensity: self.intensity,
-                    falloff: self.falloff,
-                };
-                EmissionGrid::radial(radial, (nu, nv))
-            })
-            .collect()
     }
 }

@@ -15,7 +15,8 @@ use super::{Band, Budget};
 use crate::error::Result;
 use crate::geometry::{clip_convex, triangulate, twice_area};
 use crate::progress::Progress;
-use crate::scene::{EmissionGrid, ObjectId, Scene};
+use crate::scene::{ObjectId, Scene};
+use crate::trace::emission::EmissionGrid;
 use crate::trace::query::Accelerator;
 use crate::trace::{BeamStart, Normals, TraceOptions};
 

@@ -29,7 +29,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use crate::error::{Error, Result};
 use crate::progress::Progress;
-use crate::scene::{EmissionGrid, ObjectId, Scene};
+use crate::scene::{ObjectId, Scene};
+use crate::trace::emission::EmissionGrid;
 
 /// The flux of one cell (or part of a cell) of a light's grid of rays, landed on a receiver
 /// element and spread evenly over the polygon `corners`.
@@ -252,7 +253,7 @@ struct Band {
     /// The refractive hits of every ray of the band, each ray's in a range.
     arena: Vec<Hit>,
     /// The factor of the current cell's beams and photons
-    /// ([`EmissionGrid::cell_factor`](crate::scene::EmissionGrid)).
+    /// ([`EmissionGrid::cell_factor`]).
     factor: Rgb,
     /// The element the current beam started from ([`BeamStart::Elements`]), whose rays must
     /// meet it first; `None` for a cell of the grid.

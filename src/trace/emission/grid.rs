@@ -1,12 +1,13 @@
 //! A light's grid of rays over one target: parallel rays from an emission plane (a directional
 //! light), or rays from one point through a grid on a plane at unit distance (a point or spot
-//! light, one face of the cube of directions around it).
+//! light, one face of the cube of directions around it). Built from the light by `lights.rs`.
 
 use glam::{DVec2, DVec3, Vec2, Vec3};
 use rayon::prelude::*;
 
 use crate::Rgb;
 use crate::sampling::{hash_seed, uniform_hashed};
+use crate::scene::{Falloff, rectangle_solid_angle};
 
 /// A grid of rays: the light's photons, indexed `0..len()` row by row. Cell `(i, j)` spans grid
 /// coordinates `i..i + 1` in `a` and `j..j + 1` in `b`; [`EmissionGrid::ray_at`] gives the ray
@@ -49,62 +50,6 @@ pub(crate) struct Radial {
     /// Radiant intensity along the spot's axis (W/sr per RGB channel).
     pub(crate) intensity: Rgb,
     pub(crate) falloff: Falloff,
-}
-
-/// How a light's intensity falls off away from its axis.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) enum Falloff {
-    /// The same in every direction (a point light).
-    None,
-    /// A spot: full inside `cos_inner`, none outside `cos_outer`, a smoothstep of the cosine of
-    /// the angle from `axis` between (a hard edge when the two are equal).
-    Cone {
-        axis: Vec3,
-        cos_inner: f32,
-        cos_outer: f32,
-    },
-}
-
-impl Falloff {
-    /// The fraction of the axis' intensity sent along unit direction `d`.
-    #[inline]
-    pub(crate) fn at(&self, d: Vec3) -> f32 {
-        match *self {
-            Self::None => 1.0,
-            Self::Cone {
-                axis,
-                cos_inner,
-                cos_outer,
-            } => {
-                let c = d.dot(axis);
-                if c < cos_outer {
-                    0.0
-                } else if c >= cos_inner {
-                    1.0
-                } else {
-                    let t = ((c - cos_outer) / (cos_inner - cos_outer)).clamp(0.0, 1.0);
-                    t * t * (3.0 - 2.0 * t)
-                }
-            }
-        }
-    }
-}
-
-/// The solid angle of the triangle of directions `a`, `b`, `c` (any lengths), by Van Oosterom
-/// and Strackee's formula, accurate for small triangles.
-fn triangle_solid_angle(a: DVec3, b: DVec3, c: DVec3) -> f64 {
-    let (la, lb, lc) = (a.length(), b.length(), c.length());
-    let numerator = a.dot(b.cross(c)).abs();
-    let denominator = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
-    2.0 * numerator.atan2(denominator)
-}
-
-/// The solid angle seen from the origin of the rectangle `[x0, x1] x [y0, y1]` of the plane
-/// at unit distance.
-pub(crate) fn rectangle_solid_angle(x0: f64, x1: f64, y0: f64, y1: f64) -> f64 {
-    let p = |x: f64, y: f64| DVec3::new(x, y, 1.0);
-    triangle_solid_angle(p(x0, y0), p(x1, y0), p(x1, y1))
-        + triangle_solid_angle(p(x0, y0), p(x1, y1), p(x0, y1))
 }
 
 impl Radial {
@@ -219,7 +164,7 @@ impl EmissionGrid {
         self.nu * self.nv
     }
 
-    /// `true` if the grid has no ray (never, for a grid the light built).
+    /// `true` if the grid has no ray (never, for a grid built from a light).
     #[must_use]
     #[cfg_attr(not(feature = "internals"), allow(dead_code))]
     pub fn is_empty(&self) -> bool {

@@ -1,11 +1,18 @@
 //! Emission: every light's grids of rays over its targets (the refractive objects, those whose
 //! footprints overlap merged), the photons shared between them in proportion to the power each
-//! receives, and each grid's jitter seed. Photons and beams both start here.
+//! receives, and each grid's jitter seed. Photons and beams both start here. A grid of rays is
+//! an [`EmissionGrid`] (`grid.rs`), built from a light by `lights.rs`.
+
+mod grid;
+mod lights;
+
+pub use grid::EmissionGrid;
 
 use super::TraceOptions;
 use crate::error::{Error, Result};
 use crate::progress::Progress;
-use crate::scene::{EmissionGrid, Material, Scene};
+use crate::scene::{Material, Scene};
+use lights::emission_grids;
 
 /// Every light's emission grid with its jitter seed.
 pub(crate) type LightGrids = Vec<(EmissionGrid, u64)>;
@@ -84,7 +91,7 @@ pub(crate) fn light_grids(
     for (index, (light, targets)) in scene.lights().iter().zip(&targets).enumerate() {
         for &(target, power) in targets {
             let share = ((options.photons as f64 * (power / total)).round() as usize).max(1);
-            let whole = light.emission_grids(target, bounds, (share / bands.len().max(1)).max(1));
+            let whole = emission_grids(light, target, bounds, (share / bands.len().max(1)).max(1));
             if power > 0.0 && whole.iter().any(vanishing) {
                 return Err(Error::VanishingPower { light: index });
             }
@@ -123,4 +130,25 @@ fn vanishing(grid: &EmissionGrid) -> bool {
         None => return false,
     };
     !(mean >= f32::MIN_POSITIVE)
+}
+
+/// The emission grids behind tracing, for the crate's benchmarks and figures (the `internals`
+/// feature).
+#[cfg(feature = "internals")]
+pub(crate) mod internals {
+    pub use super::EmissionGrid;
+
+    /// The first of the grids of about `photons` rays `light` sends onto `target` (a
+    /// directional light's one grid), starting before anything in `scene`.
+    #[must_use]
+    pub fn emission_grid(
+        light: &crate::scene::Light,
+        target: crate::scene::Aabb,
+        scene: crate::scene::Aabb,
+        photons: usize,
+    ) -> Option<EmissionGrid> {
+        super::emission_grids(light, target, scene, photons)
+            .into_iter()
+            .next()
+    }
 }
