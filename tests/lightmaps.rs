@@ -5,7 +5,7 @@
 use std::f32::consts::{PI, TAU};
 use std::sync::Arc;
 
-use caustics::bake::{BakeOptions, Baker, CausticTexture, Estimator};
+use caustics::bake::{BakeOptions, Baker, CausticTexture, Estimator, texel_coverage};
 use caustics::photon_map::PhotonMap;
 use caustics::scene::{
     DirectionalLight, Material, Object, ObjectId, Scene, SurfaceMapping, UvMapping, surfaces,
@@ -165,7 +165,7 @@ fn uniform_beams(id: ObjectId, object: &Object, irradiance: f32) -> Vec<Beam> {
 /// pi: the irradiance of a white Lambertian receiver), per channel, in f64.
 fn integral(texture: &CausticTexture, mapping: &dyn SurfaceMapping) -> f64 {
     let (w, h) = (texture.width(), texture.height());
-    let coverage = mapping.coverage(w, h).unwrap();
+    let coverage = texel_coverage(mapping, w, h).unwrap();
     coverage
         .iter()
         .enumerate()
@@ -203,11 +203,12 @@ fn check_uniform_within(
     keep: &dyn Fn(Vec3) -> bool,
     require_partial: bool,
 ) {
-    let points = object
-        .surface_mapping()
-        .unwrap()
-        .coverage(texture.width(), texture.height())
-        .unwrap();
+    let points = texel_coverage(
+        object.surface_mapping().unwrap(),
+        texture.width(),
+        texture.height(),
+    )
+    .unwrap();
     let (w, h) = (texture.width(), texture.height());
     let want = e / PI;
     let coverage = baker.coverage();

@@ -6,6 +6,7 @@
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
+use super::coverage::texel_coverage;
 use super::deposit::Scatter;
 use super::estimate::{Band, Setup};
 use super::options::converging_k;
@@ -212,7 +213,7 @@ impl Baker {
         let (width, height) = (options.width, options.height);
         // A mapping that knows its texels' coverage gives each texel's point and area; others
         // are sampled at each texel's centre.
-        let covered = mapping.coverage(width, height);
+        let covered = texel_coverage(mapping, width, height);
         if covered
             .as_ref()
             .is_some_and(|c| c.len() as u64 != u64::from(width) * u64::from(height))

@@ -6,6 +6,7 @@
 use glam::Vec3;
 use rayon::prelude::*;
 
+use super::split::split_polygon;
 use super::{Baker, Estimator, scatter};
 use crate::error::{Error, Result};
 use crate::photon_map::PhotonMap;
@@ -122,7 +123,7 @@ impl Baker {
             .flat_map_iter(|b| {
                 let mut pieces = Vec::new();
                 let mut out = Vec::new();
-                if mapping.split_polygon(&b.corners, b.element, &mut pieces) {
+                if split_polygon(mapping, &b.corners, b.element, &mut pieces) {
                     for (uv, share) in pieces {
                         if !uv.iter().all(|c| c.is_finite()) || !share.is_finite() {
                             non_finite.store(true, std::sync::atomic::Ordering::Relaxed);

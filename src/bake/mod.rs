@@ -30,6 +30,7 @@
 //! ```
 
 mod baker;
+mod coverage;
 mod deposit;
 mod energy;
 mod estimate;
@@ -39,8 +40,10 @@ mod options;
 mod scatter;
 #[cfg(feature = "serde")]
 mod serial;
+mod split;
 mod texture;
 
 pub use baker::{Baker, bake_texture, bake_textures, bake_textures_with_progress};
+pub use coverage::{TexelCoverage, texel_coverage};
 pub use options::{BakeOptions, Estimator};
 pub use texture::{CausticTexture, ToneMap, tone_map};

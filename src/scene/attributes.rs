@@ -2,7 +2,7 @@
 
 use glam::Vec3;
 
-use super::element::normalize_robust;
+use super::element::{Element, normalize_robust};
 use super::object::{Object, exact_len};
 use crate::Rgb;
 use crate::error::{Error, Result, check_colour, check_finite3};
@@ -32,7 +32,7 @@ const CREASE: f32 = 0.866;
 pub(super) fn vertex_normals(
     positions: &[Vec3],
     indices: &[u32],
-    elements: &[super::Element],
+    elements: &[Element],
 ) -> Vec<Vec3> {
     // Each pass holds only what it needs, and each buffer is dropped once read: a large mesh's
     // normals cost a few bytes per vertex beside the object rather than several times its own.
@@ -74,7 +74,7 @@ pub(super) fn vertex_normals(
 /// Which vertices have a corner whose edge is a sliver: shorter than [`SLIVER`] of the vertex's
 /// mean edge length. Max's weights grow without bound on a short edge, so such a vertex keeps
 /// the elements' area weights.
-fn slivers(positions: &[Vec3], indices: &[u32], elements: &[super::Element]) -> Vec<bool> {
+fn slivers(positions: &[Vec3], indices: &[u32], elements: &[Element]) -> Vec<bool> {
     // Each vertex's mean edge length, against which a corner's edges are judged.
     let mut edges = vec![(0.0f64, 0u32); positions.len()];
     for e in elements {
@@ -116,7 +116,7 @@ struct Edges {
 }
 
 impl Edges {
-    fn new(vertices: usize, indices: &[u32], elements: &[super::Element]) -> Self {
+    fn new(vertices: usize, indices: &[u32], elements: &[Element]) -> Self {
         let each = |f: &mut dyn FnMut(u32, u32)| {
             for e in elements {
                 let c = &indices[e.corner_range()];
@@ -163,7 +163,7 @@ impl Edges {
 fn at_the_border(
     positions: &[Vec3],
     indices: &[u32],
-    elements: &[super::Element],
+    elements: &[Element],
     mut normals: Vec<Vec3>,
 ) -> Vec<Vec3> {
     let edges = Edges::new(positions.len(), indices, elements);

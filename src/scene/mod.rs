@@ -34,8 +34,10 @@
 mod aabb;
 mod attributes;
 mod conductor;
+mod construct;
 mod dispersion;
 mod element;
+mod extents;
 mod light;
 #[cfg(any(feature = "obj", feature = "gltf"))]
 pub mod load;
@@ -55,14 +57,16 @@ pub use aabb::Aabb;
 pub use conductor::{Conductor, conductor_reflectance};
 pub use dispersion::Dispersion;
 pub use element::{Element, PLANARITY_TOLERANCE};
-pub(crate) use element::{point_in_polygon, project};
+pub(crate) use element::{dominant_axis, point_in_polygon, project};
+pub use extents::ExtentsMapping;
 pub use light::{DirectionalLight, Light, PointLight, SpotLight};
 pub(crate) use light::{Face, Falloff, Source, rectangle_solid_angle};
-pub use mapping::{ExtentsMapping, SurfaceMapping, SurfacePoint, TexelCoverage};
+pub use mapping::{SurfaceMapping, SurfacePoint};
 pub use material::{Material, Receiver, Refractive};
 pub use object::Object;
 pub use up_axis::UpAxis;
 pub use uv::UvMapping;
+pub(crate) use uv::{EDGE_TOLERANCE, inside, uv_box};
 
 use std::fmt;
 

@@ -1,14 +1,13 @@
 //! Lightmaps through a mesh's own texture coordinates: [`UvMapping`].
 
-mod coverage;
+mod adjacent;
 mod overlap;
-mod split;
 
 use glam::{DVec2, DVec3, Vec2, Vec3};
 
-use super::mapping::{SurfaceMapping, SurfacePoint, TexelCoverage};
+use super::element::project;
+use super::mapping::{SurfaceMapping, SurfacePoint};
 use super::object::Object;
-use super::project;
 use crate::error::{Error, Result};
 use crate::geometry::counting_sort;
 
@@ -27,7 +26,8 @@ use crate::geometry::counting_sort;
 ///
 /// The front of the surface is each element's own side (its corners counter-clockwise seen from
 /// the front: [`Element::normal`](super::Element::normal)); charts may be mirrored. With the
-/// mapping's inverse and [`SurfaceMapping::coverage`] the deposit estimators
+/// mapping's inverse and the charts' exact coverage of each texel
+/// ([`texel_coverage`](crate::bake::texel_coverage)) the deposit estimators
 /// ([`Estimator::Beams`](crate::bake::Estimator::Beams),
 /// [`Estimator::Footprint`](crate::bake::Estimator::Footprint)) put each texel's flux over the
 /// surface area the texel really covers, so texels cut by a chart's edge are as right as the
@@ -55,11 +55,11 @@ use crate::geometry::counting_sort;
 /// ```
 #[derive(Clone, Debug)]
 pub struct UvMapping {
-    triangles: Vec<Triangle>,
+    pub(crate) triangles: Vec<Triangle>,
     /// Per element, its triangles: `first[e]..first[e + 1]`.
-    first: Vec<u32>,
+    pub(crate) first: Vec<u32>,
     /// Per element, the unit normal of its front.
-    normals: Vec<Vec3>,
+    pub(crate) normals: Vec<Vec3>,
     /// A `grid x grid` grid over `[0, 1]^2`, each cell listing the triangles whose texture-space
     /// boxes overlap it: `cell_start[c]..cell_start[c + 1]` indexes `cell_items`.
     grid: usize,
@@ -67,23 +67,23 @@ pub struct UvMapping {
     cell_items: Vec<u32>,
     /// Each triangle's neighbours (sharing a corner's position):
     /// `adjacent[adjacent_start[t]..adjacent_start[t + 1]]`.
-    adjacent_start: Vec<u32>,
-    adjacent: Vec<u32>,
+    pub(crate) adjacent_start: Vec<u32>,
+    pub(crate) adjacent: Vec<u32>,
 }
 
 /// One triangle of an element's fan, with its corners in space and in texture space.
 #[derive(Clone, Copy, Debug)]
-struct Triangle {
-    element: u32,
-    position: [Vec3; 3],
-    uv: [Vec2; 3],
+pub(crate) struct Triangle {
+    pub(crate) element: u32,
+    pub(crate) position: [Vec3; 3],
+    pub(crate) uv: [Vec2; 3],
     /// Surface area per unit texture area.
-    jacobian: f64,
+    pub(crate) jacobian: f64,
 }
 
 impl Triangle {
     /// Barycentric coordinates of `uv` in texture space.
-    fn barycentric_uv(&self, uv: DVec2) -> [f64; 3] {
+    pub(crate) fn barycentric_uv(&self, uv: DVec2) -> [f64; 3] {
         let [a, b, c] = self.uv.map(|p| p.as_dvec2());
         let d = (b - a).perp_dot(c - a);
         let s = (uv - a).perp_dot(c - a) / d;
@@ -92,7 +92,7 @@ impl Triangle {
     }
 
     /// Barycentric coordinates of the projection of `p` onto the triangle's plane.
-    fn barycentric_3d(&self, p: DVec3) -> [f64; 3] {
+    pub(crate) fn barycentric_3d(&self, p: DVec3) -> [f64; 3] {
         let [a, b, c] = self.position.map(|p| p.as_dvec3());
         let n = (b - a).cross(c - a);
         let nn = n.length_squared();
@@ -106,20 +106,20 @@ impl Triangle {
         (a * w[0] + b * w[1] + c * w[2]).as_vec3()
     }
 
-    fn uv_at(&self, w: [f64; 3]) -> DVec2 {
+    pub(crate) fn uv_at(&self, w: [f64; 3]) -> DVec2 {
         let [a, b, c] = self.uv.map(|p| p.as_dvec2());
         a * w[0] + b * w[1] + c * w[2]
     }
 }
 
 /// How far inside a triangle barycentric coordinates put a point: their least.
-fn inside(w: [f64; 3]) -> f64 {
+pub(crate) fn inside(w: [f64; 3]) -> f64 {
     w[0].min(w[1]).min(w[2])
 }
 
 /// Points this far outside a triangle (in barycentric terms) still count as on it: texture
 /// coordinates on a shared edge, or rounded just past a chart's border.
-const EDGE_TOLERANCE: f64 = 1e-9;
+pub(crate) const EDGE_TOLERANCE: f64 = 1e-9;
 
 impl UvMapping {
     /// The smallest area of a triangle's image in texture space (of the unit square `[0, 1]^2`):
@@ -248,7 +248,7 @@ impl UvMapping {
             let ((x0, y0), (x1, y1)) = ranges[t];
             (y0..=y1).flat_map(move |y| (x0..=x1).map(move |x| y * grid + x))
         });
-        let (adjacent_start, adjacent) = split::neighbours(&triangles);
+        let (adjacent_start, adjacent) = adjacent::neighbours(&triangles);
         let mapping = Self {
             triangles,
             first,
@@ -276,7 +276,7 @@ impl UvMapping {
 
     /// The triangle of `element` the point `p` lies on (the one it is furthest inside), with its
     /// barycentric coordinates.
-    fn triangle_at(&self, p: Vec3, element: u32) -> Option<(&Triangle, [f64; 3])> {
+    pub(crate) fn triangle_at(&self, p: Vec3, element: u32) -> Option<(&Triangle, [f64; 3])> {
         let range = self.first.get(element as usize)?..self.first.get(element as usize + 1)?;
         let tris = &self.triangles[*range.start as usize..*range.end as usize];
         let p = p.as_dvec3();
@@ -285,7 +285,7 @@ impl UvMapping {
             .max_by(|a, b| inside(a.1).total_cmp(&inside(b.1)))
     }
 
-    fn surface_point_on(&self, t: &Triangle, w: [f64; 3]) -> SurfacePoint {
+    pub(crate) fn surface_point_on(&self, t: &Triangle, w: [f64; 3]) -> SurfacePoint {
         SurfacePoint {
             position: t.position_at(w),
             normal: self.normals[t.element as usize],
@@ -303,7 +303,7 @@ fn collect_uvs(uvs: impl IntoIterator<Item = impl Into<Vec2>>, expected: usize) 
 }
 
 /// A triangle's box in texture space.
-fn uv_box(t: &Triangle) -> (DVec2, DVec2) {
+pub(crate) fn uv_box(t: &Triangle) -> (DVec2, DVec2) {
     let [a, b, c] = t.uv.map(|p| p.as_dvec2());
     (a.min(b).min(c), a.max(b).max(c))
 }
@@ -346,28 +346,6 @@ impl SurfaceMapping for UvMapping {
         let (t, _) = self.triangle_at(point.position, point.element)?;
         let j = t.jacobian as f32;
         (j.is_finite() && j > 0.0).then_some(j)
-    }
-
-    /// The exact coverage of each texel by the charts; an empty list for a texture of no texels,
-    /// `None` past 2^26 texels (the bake's own cap).
-    fn coverage(&self, width: u32, height: u32) -> Option<Vec<Option<TexelCoverage>>> {
-        let texels = u64::from(width) * u64::from(height);
-        if texels == 0 {
-            return Some(Vec::new());
-        }
-        if texels > coverage::MAX_TEXELS {
-            return None;
-        }
-        Some(coverage::rasterise(self, width as usize, height as usize))
-    }
-
-    fn split_polygon(
-        &self,
-        polygon: &[Vec3; 4],
-        element: u32,
-        pieces: &mut Vec<([Vec2; 4], f32)>,
-    ) -> bool {
-        self.split(polygon, element, pieces)
     }
 }
 
