@@ -179,14 +179,11 @@ mod tests {
     use super::texel_coverage;
     use crate::scene::{Material, Object, UvMapping, surfaces};
 
-    fn floor() -> Object {
-        surfaces::rectangle(Vec2::ZERO, Vec2::new(2.0, 1.0), 0.0, Material::receiver()).unwrap()
-    }
-
     #[test]
     fn two_charts_that_touch_do_not_overlap_and_cover_exactly() {
-        // Two triangles of one quad, each laid out as its own chart, the second mirrored.
-        let floor = floor();
+        // Two triangles of one 2 x 1 quad, each laid out as its own chart, the second mirrored.
+        let floor = surfaces::rectangle(Vec2::ZERO, Vec2::new(2.0, 1.0), 0.0, Material::receiver());
+        let floor = floor.unwrap();
         let uvs = [
             Vec2::new(0.0, 0.0),
             Vec2::new(0.5, 0.0),

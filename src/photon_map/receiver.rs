@@ -1,10 +1,12 @@
 //! A receiver's photons as the bake gathers them: by index on the receiver.
 
+use std::ops::Deref;
+
 use glam::{DVec3, Vec3};
 use kiddo::Chebyshev;
 
 use super::group::{Elements, Group, Tree};
-use super::rank::{Ranked, tree_half_width};
+use super::rank::tree_half_width;
 
 /// The photons of one receiver, as the bake gathers them: by index on the receiver.
 #[derive(Clone, Copy, Debug)]
@@ -12,11 +14,17 @@ pub(crate) struct ReceiverPhotons<'a> {
     pub(crate) group: &'a Group,
 }
 
-impl ReceiverPhotons<'_> {
-    pub(crate) fn len(&self) -> usize {
-        self.group.len()
-    }
+/// The receiver's group itself: its number of photons, the photons within a radius and the `k`
+/// nearest ([`Group::len`], [`Group::visit_within`], [`Group::k_nearest`]).
+impl Deref for ReceiverPhotons<'_> {
+    type Target = Group;
 
+    fn deref(&self) -> &Group {
+        self.group
+    }
+}
+
+impl ReceiverPhotons<'_> {
     /// Photon `item`'s power.
     #[inline]
     pub(crate) fn power(&self, item: u32) -> Vec3 {
@@ -93,11 +101,6 @@ impl ReceiverPhotons<'_> {
         }
     }
 
-    /// Calls `f(item, position, d2)` for every photon within `radius` of `q` (inclusive).
-    pub(crate) fn visit_within(&self, q: Vec3, radius: f64, f: impl FnMut(u32, Vec3, f64)) {
-        self.group.visit_within(q, radius, f);
-    }
-
     /// On a planar receiver, calls `f(item, in-plane coordinates)` for at least every photon
     /// whose in-plane coordinates lie within `half` of `centre` on both axes (a superset: the
     /// tree's own max-norm test with its margin, no exact filter). Does nothing on other
@@ -121,18 +124,5 @@ impl ReceiverPhotons<'_> {
                 .with_points()
                 .visit(|r| f(r.item, r.point));
         }
-    }
-
-    /// The `k` nearest photons to `q` within `reach` among those `keep` accepts, ranked, into
-    /// `out`.
-    pub(crate) fn k_nearest(
-        &self,
-        q: Vec3,
-        k: usize,
-        reach: f64,
-        keep: &impl Fn(u32) -> bool,
-        out: &mut Vec<Ranked>,
-    ) {
-        self.group.k_nearest(q, k, reach, keep, out);
     }
 }

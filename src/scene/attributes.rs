@@ -1,6 +1,6 @@
 //! An object's vertex attributes set after it is built: normals and colours, one per vertex.
 
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 
 use super::element::{Element, normalize_robust};
 use super::object::{Object, exact_len};
@@ -39,21 +39,13 @@ pub(super) fn vertex_normals(
     let sliver = slivers(positions, indices, elements);
     let mut weighted = vec![glam::DVec3::ZERO; positions.len()];
     let mut area = vec![Vec3::ZERO; positions.len()];
-    for e in elements {
-        let corners = &indices[e.corner_range()];
-        let n = corners.len();
-        for k in 0..n {
-            let v = corners[k] as usize;
-            let p = positions[v].as_dvec3();
-            let next = positions[corners[(k + 1) % n] as usize].as_dvec3() - p;
-            let previous = positions[corners[(k + n - 1) % n] as usize].as_dvec3() - p;
-            let scale = next.length_squared() * previous.length_squared();
-            if scale > 0.0 {
-                weighted[v] += next.cross(previous) / scale;
-            }
-            area[v] += e.normal() * e.area();
+    each_corner(positions, indices, elements, |e, v, next, previous| {
+        let scale = next.length_squared() * previous.length_squared();
+        if scale > 0.0 {
+            weighted[v] += next.cross(previous) / scale;
         }
-    }
+        area[v] += e.normal() * e.area();
+    });
     let normals: Vec<Vec3> = weighted
         .iter()
         .zip(&area)
@@ -89,6 +81,24 @@ fn slivers(positions: &[Vec3], indices: &[u32], elements: &[Element]) -> Vec<boo
         }
     }
     let mut sliver = vec![false; positions.len()];
+    each_corner(positions, indices, elements, |_, v, next, previous| {
+        let mean = edges[v].0 / f64::from(edges[v].1.max(1));
+        let short = SLIVER * mean;
+        if next.length() < short || previous.length() < short {
+            sliver[v] = true;
+        }
+    });
+    sliver
+}
+
+/// Calls `f(element, vertex, next, previous)` for every corner of every element in order: the
+/// corner's vertex and its edges to the next and the previous corner, in `f64`.
+fn each_corner(
+    positions: &[Vec3],
+    indices: &[u32],
+    elements: &[Element],
+    mut f: impl FnMut(&Element, usize, DVec3, DVec3),
+) {
     for e in elements {
         let corners = &indices[e.corner_range()];
         let n = corners.len();
@@ -97,14 +107,9 @@ fn slivers(positions: &[Vec3], indices: &[u32], elements: &[Element]) -> Vec<boo
             let p = positions[v].as_dvec3();
             let next = positions[corners[(k + 1) % n] as usize].as_dvec3() - p;
             let previous = positions[corners[(k + n - 1) % n] as usize].as_dvec3() - p;
-            let mean = edges[v].0 / f64::from(edges[v].1.max(1));
-            let short = SLIVER * mean;
-            if next.length() < short || previous.length() < short {
-                sliver[v] = true;
-            }
+            f(e, v, next, previous);
         }
     }
-    sliver
 }
 
 /// The edges of `indices` (split by `elements`) that belong to one element only: each edge's
