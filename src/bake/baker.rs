@@ -211,18 +211,9 @@ impl Baker {
             object: object.index(),
         })?;
         let (width, height) = (options.width, options.height);
-        // A mapping that knows its texels' coverage gives each texel's point and area; others
-        // are sampled at each texel's centre.
+        // A UvMapping's charts give each texel's point and area (one entry per texel); other
+        // mappings are sampled at each texel's centre.
         let covered = texel_coverage(mapping, width, height);
-        if covered
-            .as_ref()
-            .is_some_and(|c| c.len() as u64 != u64::from(width) * u64::from(height))
-        {
-            return Err(Error::InvalidMapping {
-                object: object.index(),
-                reason: "coverage returned a list not of one entry per texel",
-            });
-        }
         let points = match &covered {
             Some(c) => c.par_iter().map(|c| c.map(|c| c.point)).collect(),
             None => (0..u64::from(width) * u64::from(height))
@@ -237,6 +228,7 @@ impl Baker {
                 })
                 .collect::<Vec<Option<SurfacePoint>>>(),
         };
+        // Extreme charts (a texel's area past `f32`) are refused rather than baked.
         if let Some(c) = &covered
             && c.par_iter().flatten().any(|c| {
                 !(c.fraction > 0.0 && c.fraction <= 1.0 && c.area.is_finite() && c.area > 0.0)
@@ -334,8 +326,10 @@ impl Baker {
     /// The fraction of each texel (row by row, row 0 at `v = 1`) that covers the receiver's
     /// surface, in `[0, 1]`: the coverage mask. Zero marks a texel outside every chart, which
     /// holds a gutter value (within [`BakeOptions::gutter`] texels of a chart) or zero; one a
-    /// texel wholly on the surface. A mapping without [`SurfaceMapping::coverage`] gives 1 where
-    /// a texel's centre is on the surface and 0 elsewhere.
+    /// texel wholly on the surface. A mapping whose texels' coverage is not known
+    /// ([`texel_coverage`](super::texel_coverage) is `None`: any but a
+    /// [`UvMapping`](crate::scene::UvMapping)) gives 1 where a texel's centre is on the surface
+    /// and 0 elsewhere.
     ///
     /// ```
     /// use caustics::bake::{BakeOptions, Baker};

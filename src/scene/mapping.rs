@@ -26,7 +26,9 @@ pub struct SurfacePoint {
 /// texture covers. The crate's mappings are [`ExtentsMapping`](super::ExtentsMapping) and
 /// [`UvMapping`](super::UvMapping); the bake knows a [`UvMapping`](super::UvMapping)'s charts and
 /// bakes each texel cut by a chart's edge over the area it covers
-/// ([`texel_coverage`](crate::bake::texel_coverage)).
+/// ([`texel_coverage`](crate::bake::texel_coverage)); a mapping is [`Any`] (owns its data, as
+/// one shared by an `Arc` does) so that the bake can tell a [`UvMapping`](super::UvMapping)
+/// from the others.
 ///
 /// Texture coordinate conventions (shared by every mapping and by
 /// [`bake_texture`](crate::bake::bake_texture)): `u` grows with the texel column, `v` with
