@@ -34,8 +34,10 @@
 mod aabb;
 mod attributes;
 mod conductor;
+mod construct;
 mod dispersion;
 mod element;
+mod extents;
 mod light;
 #[cfg(any(feature = "obj", feature = "gltf"))]
 pub mod load;
@@ -55,14 +57,16 @@ pub use aabb::Aabb;
 pub use conductor::{Conductor, conductor_reflectance};
 pub use dispersion::Dispersion;
 pub use element::{Element, PLANARITY_TOLERANCE};
-pub(crate) use element::{point_in_polygon, project};
-pub(crate) use light::EmissionGrid;
+pub(crate) use element::{dominant_axis, point_in_polygon, project};
+pub use extents::ExtentsMapping;
 pub use light::{DirectionalLight, Light, PointLight, SpotLight};
-pub use mapping::{ExtentsMapping, SurfaceMapping, SurfacePoint, TexelCoverage};
+pub(crate) use light::{Face, Falloff, Source, rectangle_solid_angle};
+pub use mapping::{SurfaceMapping, SurfacePoint};
 pub use material::{Material, Receiver, Refractive};
 pub use object::Object;
 pub use up_axis::UpAxis;
 pub use uv::UvMapping;
+pub(crate) use uv::{EDGE_TOLERANCE, inside, uv_box};
 
 use std::fmt;
 
@@ -184,25 +188,9 @@ impl Scene {
     }
 }
 
-/// The emission grids and projections behind tracing, for the crate's benchmarks and figures
-/// (the `internals` feature).
+/// The projections behind tracing, for the crate's benchmarks and figures (the `internals`
+/// feature).
 #[cfg(feature = "internals")]
 pub(crate) mod internals {
     pub use super::element::{point_in_polygon, project};
-    pub use super::light::EmissionGrid;
-
-    /// The first of the grids of about `photons` rays `light` sends onto `target` (a
-    /// directional light's one grid), starting before anything in `scene`.
-    #[must_use]
-    pub fn emission_grid(
-        light: &super::Light,
-        target: super::Aabb,
-        scene: super::Aabb,
-        photons: usize,
-    ) -> Option<EmissionGrid> {
-        light
-            .emission_grids(target, scene, photons)
-            .into_iter()
-            .next()
-    }
 }

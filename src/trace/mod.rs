@@ -53,7 +53,6 @@ mod tests;
 mod two_level;
 
 pub use crate::scene::conductor_reflectance;
-pub(crate) use beam::invalid_reason as beam_invalid_reason;
 pub use beam::{Beam, BeamTrace, trace_beams, trace_beams_with_progress};
 pub(crate) use bvh::Bvh;
 pub use intersect::ElementTest;
@@ -72,6 +71,7 @@ pub(crate) use two_level::TwoLevel;
 #[cfg(feature = "internals")]
 pub(crate) mod internals {
     pub use super::bvh::Bvh;
+    pub use super::emission::internals::{EmissionGrid, emission_grid};
     pub use super::intersect::{
         BruteForce, Hit, Intersector, Ray, RaySpace, intersect_element,
         intersect_element_watertight,
@@ -87,7 +87,8 @@ use crate::error::Error;
 use crate::error::Result;
 use crate::geometry::reserve_in_steps;
 use crate::progress::Progress;
-use crate::scene::{EmissionGrid, ObjectId, Scene};
+use crate::scene::{ObjectId, Scene};
+use crate::trace::emission::EmissionGrid;
 use emission::light_grids;
 use interface::Losses;
 use path::{Path, Pending, Split, Structures};

@@ -28,9 +28,9 @@ use crate::Rgb;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use crate::error::{Error, Result};
-use crate::geometry::convex_polygon;
 use crate::progress::Progress;
-use crate::scene::{EmissionGrid, ObjectId, Scene};
+use crate::scene::{ObjectId, Scene};
+use crate::trace::emission::EmissionGrid;
 
 /// The flux of one cell (or part of a cell) of a light's grid of rays, landed on a receiver
 /// element and spread evenly over the polygon `corners`.
@@ -278,7 +278,7 @@ struct Band {
     /// The refractive hits of every ray of the band, each ray's in a range.
     arena: Vec<Hit>,
     /// The factor of the current cell's beams and photons
-    /// ([`EmissionGrid::cell_factor`](crate::scene::EmissionGrid)).
+    /// ([`EmissionGrid::cell_factor`]).
     factor: Rgb,
     /// The element the current beam started from ([`BeamStart::Elements`]), whose rays must
     /// meet it first; `None` for a cell of the grid.
@@ -373,22 +373,4 @@ impl GridWork for BeamWork<'_> {
         }
         Ok(bands)
     }
-}
-
-/// Checks a beam given by hand: what [`PhotonMap::with_beams`](crate::photon_map::PhotonMap)
-/// accepts.
-pub(crate) fn invalid_reason(beam: &Beam) -> Option<&'static str> {
-    if !beam.corners.iter().all(|c| c.is_finite()) {
-        return Some("a corner is not finite");
-    }
-    if !(beam.power.is_finite() && beam.power.min_element() >= 0.0) {
-        return Some("its power is not finite and non-negative");
-    }
-    if !(beam.direction.is_finite() && beam.direction != Vec3::ZERO) {
-        return Some("its direction is not finite and non-zero");
-    }
-    if !convex_polygon(&beam.corners) {
-        return Some("its corners do not go around a convex polygon");
-    }
-    None
 }
