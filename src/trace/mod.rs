@@ -32,6 +32,7 @@ mod bvh;
 mod direction_grid;
 mod driver;
 mod emission;
+mod first;
 mod grid;
 mod interface;
 mod intersect;
@@ -347,7 +348,7 @@ fn trace_grids<I: Accelerator>(
         .iter()
         .map(|(grid, seed)| {
             let seed_hash = options.jitter.then(|| crate::sampling::hash_seed(*seed));
-            (emission::parallel_space(grid), seed_hash)
+            (first::parallel_space(grid), seed_hash)
         })
         .collect();
     let blocks: Vec<(usize, usize)> = grids
@@ -379,7 +380,7 @@ fn trace_grids<I: Accelerator>(
                 continue;
             };
             let ab = grid.coordinates_in_cell(i, here, seed_hash);
-            let (ray, first) = emission::emitted_ray(grid, ab, parallel, None);
+            let (ray, first) = first::emitted_ray(grid, ab, parallel, None);
             let mut losses = Losses::default();
             let mut next = Some(Path::emitted(ray, power));
             // The emitted path, then the paths split off it at Fresnel reflections, last first.

@@ -14,7 +14,7 @@ use crate::trace::interface::Losses;
 use crate::trace::path::{self, Fate, Observer, Path, Split, Structures};
 use crate::trace::query::Accelerator;
 use crate::trace::{BeamStart, Hit, Normals, Photon, RaySpace, TraceOptions};
-use crate::trace::{driver, emission};
+use crate::trace::{driver, first};
 
 /// Where one ray of a grid ended.
 #[derive(Clone, Copy, Debug)]
@@ -100,7 +100,7 @@ pub(super) fn trace_grid<I: Accelerator>(
         structures,
         options,
         grid,
-        parallel: emission::parallel_space(grid),
+        parallel: first::parallel_space(grid),
     };
     if beams.start == BeamStart::Elements && grid.parallel_direction().is_some() {
         let bands = tracer.beams_from_elements(budget, progress)?;
@@ -234,7 +234,7 @@ impl<I: Accelerator> Tracer<'_, I> {
         arena: &mut Vec<Hit>,
     ) -> End {
         let start = arena.len() as u32;
-        let (ray, first) = emission::emitted_ray(self.grid, ab, self.parallel, seed);
+        let (ray, first) = first::emitted_ray(self.grid, ab, self.parallel, seed);
         let mut seen = Seen {
             key: 0,
             arena,
