@@ -10,7 +10,7 @@ use caustics::scene::{
     Conductor, DirectionalLight, Dispersion, Light, Material, PointLight, Refractive, Scene,
     SpotLight, surfaces,
 };
-use caustics::trace::{BeamOptions, TraceOptions, trace_beams, trace_photons};
+use caustics::trace::{BeamOptions, BeamStart, TraceOptions, trace_beams, trace_photons};
 use common::cuboid;
 use glam::{DVec3, Vec2, Vec3};
 use proptest::prelude::*;
@@ -139,6 +139,68 @@ proptest! {
         prop_assert_eq!(
             stats.stored + stats.direct + stats.escaped + stats.too_deep + stats.absorbed,
             stats.emitted + stats.branches
+        );
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        cases: 24,
+        ..ProptestConfig::default()
+    })]
+
+    /// Beams account for their light as photons do: stored + direct + escaped + too deep +
+    /// absorbed + reflected + untraced = emitted, per channel, to 1e-5, with no term negative,
+    /// from the cells and from the elements, every light and material (the transmitted light;
+    /// Fresnel reflections not followed are counted as reflected).
+    #[test]
+    fn beams_account_for_every_light_and_material(
+        objects in proptest::collection::vec(
+            (
+                (-1.5f32..1.0, -1.5f32..1.0, 0.2f32..1.5),
+                (0.2f32..1.2, 0.2f32..1.2, 0.1f32..1.0),
+                any::<u8>(),
+                1.1f32..2.4,
+            ),
+            1..4,
+        ),
+        light_kind in any::<u8>(),
+        (dx, dy) in (-0.8f32..0.8, -0.8f32..0.8),
+        (px, py, pz) in (-2.0f32..2.0, -2.0f32..2.0, 3.0f32..5.0),
+        water in any::<bool>(),
+        bands in 1u32..4,
+        cells_start in any::<bool>(),
+    ) {
+        let objects: Vec<_> = objects
+            .into_iter()
+            .map(|((x, y, z), (w, h, d), kind, ior)| {
+                (Vec3::new(x, y, z), Vec3::new(w, h, d), kind, ior)
+            })
+            .collect();
+        let d = Vec3::new(dx, dy, -1.0);
+        let p = Vec3::new(px, py, pz);
+        let scene = scene(&objects, light(light_kind, d, p), water);
+        let options = TraceOptions::default()
+            .reflections(0)
+            .spectral_bands(bands);
+        let start = if cells_start { BeamStart::Cells } else { BeamStart::Elements };
+        let beams = BeamOptions::default().cells(400).subdivisions(2).start(start);
+        let stats = trace_beams(&scene, &options, &beams).unwrap().stats;
+        let parts = [
+            stats.stored_power,
+            stats.direct_power,
+            stats.escaped_power,
+            stats.too_deep_power,
+            stats.absorbed_power,
+            stats.reflected_power,
+            stats.untraced_power,
+        ];
+        prop_assert!(parts.iter().all(|p| p.is_finite() && p.min_element() >= 0.0), "{stats:?}");
+        let emitted = stats.emitted_power.as_dvec3();
+        prop_assert!(
+            ((sum(&parts) - emitted).abs() - 1e-5 * emitted).max_element() <= 0.0,
+            "fates {} of {emitted} emitted: {stats:?}",
+            sum(&parts)
         );
     }
 }

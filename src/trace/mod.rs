@@ -247,13 +247,15 @@ fn trace(
     options: &TraceOptions,
     progress: Option<&Progress>,
 ) -> Result<PhotonTrace> {
-    let mut stats = TraceStats::default();
     let mut photons = Vec::new();
     options.validate()?;
     let Some(grids) = light_grids(scene, options, (options.photons, "photons"), progress)? else {
-        return Ok(PhotonTrace { photons, stats });
+        return Ok(PhotonTrace {
+            photons,
+            stats: TraceStats::default(),
+        });
     };
-    let mut emitted_power = glam::DVec3::ZERO;
+    let (mut emitted, mut emitted_power) = (0, glam::DVec3::ZERO);
     let mut fates = Counts::default();
     let mut layer = SceneLayer::default();
     for (run, single) in runs(scene, options, &grids) {
@@ -273,30 +275,15 @@ fn trace(
             },
         )?;
         for (grid, _) in run {
-            stats.emitted += grid.lit();
+            emitted += grid.lit();
             emitted_power += grid.total_power();
         }
         fates.add(&counts);
     }
     photons.shrink_to_fit();
-    stats.direct = fates.direct;
-    stats.escaped = fates.escaped;
-    stats.too_deep = fates.too_deep;
-    stats.absorbed = fates.absorbed;
-    stats.direct_power = fates.direct_power.as_vec3();
-    stats.escaped_power = fates.escaped_power.as_vec3();
-    stats.too_deep_power = fates.too_deep_power.as_vec3();
-    stats.absorbed_power = fates.absorbed_power.as_vec3();
-    stats.reflected_power = fates.reflected_power.as_vec3();
-    stats.branches = fates.branches;
-    stats.emitted_power = emitted_power.as_vec3();
-    stats.stored = photons.len();
     // Summed in f64: a float sum of millions of equal f32 powers drifts by percents.
-    stats.stored_power = photons
-        .iter()
-        .map(|p| p.power.as_dvec3())
-        .sum::<glam::DVec3>()
-        .as_vec3();
+    let stored_power = photons.iter().map(|p| p.power.as_dvec3()).sum();
+    let stats = fates.stats(emitted, emitted_power, photons.len(), stored_power);
     Ok(PhotonTrace { photons, stats })
 }
 

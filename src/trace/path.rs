@@ -26,6 +26,7 @@ use crate::scene::{Material, Scene};
 
 /// What one path became, with the power it ended with (W per channel; the stored photon's
 /// own).
+#[derive(Clone, Copy, Debug)]
 pub(crate) enum Fate {
     /// Landed on a receiver after at least one specular event.
     Stored(Photon),
@@ -377,6 +378,9 @@ fn walk<I: Accelerator, O: Observer>(
                     }
                 }
                 if take_reflection {
+                    // The pass of this code carries the reflected part on from here; what the
+                    // path lost before is the pass of code 0's to count.
+                    *losses = Losses::default();
                     power *= reflectance;
                     reflections += 1;
                     if power.max_element() <= 0.0 {
@@ -408,7 +412,15 @@ fn walk<I: Accelerator, O: Observer>(
                 partial += 1;
                 let goes_on = depth < options.max_depth && reflected.max_element() > 0.0;
                 let follow_reflection = match split {
-                    Split::Code(code) => takes_reflection(*code, m),
+                    Split::Code(code) => {
+                        let taken = takes_reflection(*code, m);
+                        if taken {
+                            *losses = Losses::default();
+                        } else {
+                            losses.reflected += reflected;
+                        }
+                        taken
+                    }
                     Split::Push(pending) => {
                         let pushed = goes_on
                             && reflections < options.reflections

@@ -8,7 +8,9 @@ use super::path::Fate;
 use super::{TraceOptions, trace_photons};
 use crate::Rgb;
 
-/// What became of the photons of a [`trace_photons`] run.
+/// What became of the photons of a [`trace_photons`] run, or of the light of a
+/// [`trace_beams`](super::trace_beams) run (there `emitted` counts the cells, `stored` the beams
+/// and photons, and the other counts the pieces of cells or elements whose rays ended so).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[non_exhaustive]
 pub struct TraceStats {
@@ -46,13 +48,19 @@ pub struct TraceStats {
     pub reflected_power: Rgb,
     /// The paths split off at Fresnel reflections and followed ([`TraceOptions::reflections`]):
     /// every path, emitted or split off, ends in one fate, so the counts of the fates add up to
-    /// `emitted + branches`.
+    /// `emitted + branches`. A beam trace follows its reflections in passes of their own and
+    /// counts no branches.
     pub branches: usize,
+    /// The power of the lights' grids that no beam started from, W per channel: beams from the
+    /// elements ([`BeamStart::Elements`](super::BeamStart)) start on the specular elements
+    /// alone, so the light that passes beside them (straight onto a receiver or out of the
+    /// scene) is not traced. Zero for photons and for beams from the cells.
+    pub untraced_power: Rgb,
 }
 
 impl TraceStats {
-    /// The power of every fate, W per channel: the stored, direct, escaped, too deep, absorbed
-    /// and reflected powers, summed in `f64`. It equals [`emitted_power`](Self::emitted_power)
+    /// The power of every fate, W per channel: the stored, direct, escaped, too deep, absorbed,
+    /// reflected and untraced powers, summed in `f64`. It equals [`emitted_power`](Self::emitted_power)
     /// to within the rounding of each photon's power.
     #[must_use]
     pub fn accounted_power(&self) -> Rgb {
@@ -63,6 +71,7 @@ impl TraceStats {
             self.too_deep_power,
             self.absorbed_power,
             self.reflected_power,
+            self.untraced_power,
         ]
         .iter()
         .map(|p| p.as_dvec3())
@@ -73,7 +82,7 @@ impl TraceStats {
 
 /// Counts of the photons not stored, and the power of every fate but storage, W per channel
 /// (summed in `f64` photon by photon, in emission order within a block).
-#[derive(Clone, Default)]
+#[derive(Clone, Debug, Default)]
 pub(super) struct Counts {
     pub(super) direct: usize,
     pub(super) escaped: usize,
@@ -131,5 +140,62 @@ impl Counts {
     pub(super) fn lost(&mut self, losses: &Losses) {
         self.absorbed_power += losses.absorbed.as_dvec3();
         self.reflected_power += losses.reflected.as_dvec3();
+    }
+
+    /// Adds the fates of one piece of a beam trace whose rays ended as `ends`, each ray's share
+    /// of the piece's power `weight` (W per channel per unit of the power a ray carried): the
+    /// power each ended with under its fate (a stored one's is the beam's), and what each lost
+    /// on its way. The piece counts under its first ray's fate.
+    pub(super) fn piece(&mut self, ends: &[(Fate, Losses)], weight: Rgb) {
+        if let Some((fate, _)) = ends.first() {
+            match fate {
+                Fate::Direct(_) => self.direct += 1,
+                Fate::Escaped(_) => self.escaped += 1,
+                Fate::TooDeep(_) => self.too_deep += 1,
+                Fate::Absorbed => self.absorbed += 1,
+                Fate::Stored(_) | Fate::NoPath | Fate::Elsewhere => {}
+            }
+        }
+        for (fate, losses) in ends {
+            let power = |p: Rgb| (p * weight).as_dvec3();
+            match fate {
+                Fate::Direct(p) => self.direct_power += power(*p),
+                Fate::Escaped(p) => self.escaped_power += power(*p),
+                Fate::TooDeep(p) => self.too_deep_power += power(*p),
+                Fate::Stored(_) | Fate::Absorbed => {}
+                // A path of a reflection's pass that does not meet it carries none of its light
+                // (what it lost is the pass of code 0's), nor one another element's beams carry.
+                Fate::NoPath | Fate::Elsewhere => continue,
+            }
+            self.absorbed_power += power(losses.absorbed);
+            self.reflected_power += power(losses.reflected);
+        }
+    }
+
+    /// The stats these counts make with the trace's totals.
+    pub(super) fn stats(
+        &self,
+        emitted: usize,
+        emitted_power: glam::DVec3,
+        stored: usize,
+        stored_power: glam::DVec3,
+    ) -> TraceStats {
+        TraceStats {
+            emitted,
+            stored,
+            emitted_power: emitted_power.as_vec3(),
+            stored_power: stored_power.as_vec3(),
+            direct: self.direct,
+            escaped: self.escaped,
+            too_deep: self.too_deep,
+            absorbed: self.absorbed,
+            direct_power: self.direct_power.as_vec3(),
+            escaped_power: self.escaped_power.as_vec3(),
+            too_deep_power: self.too_deep_power.as_vec3(),
+            absorbed_power: self.absorbed_power.as_vec3(),
+            reflected_power: self.reflected_power.as_vec3(),
+            branches: self.branches,
+            untraced_power: Rgb::ZERO,
+        }
     }
 }

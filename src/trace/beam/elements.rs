@@ -84,7 +84,7 @@ impl<I: Accelerator> Tracer<'_, I> {
             |w| {
                 let mut band = Band {
                     factor: Vec3::ONE,
-                    ..Band::default()
+                    ..self.band()
                 };
                 let mut report = Report {
                     budget,
@@ -198,6 +198,7 @@ impl<I: Accelerator> Tracer<'_, I> {
                 band.beams
                     .push(beam(&e, [p[0], p[1], p[2], p[2]], area as f32, band.factor));
             }
+            band.account(&e, area as f32);
         } else {
             self.triangle(corners, 0, area as f32, band);
         }

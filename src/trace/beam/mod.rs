@@ -23,6 +23,7 @@ use glam::Vec3;
 
 use super::path::Structures;
 use super::query::Accelerator;
+use super::stats::{Counts, TraceStats};
 use super::{BeamOptions, GridWork, Hit, Photon, SceneLayer, TraceOptions};
 use crate::Rgb;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -78,6 +79,15 @@ pub struct BeamTrace {
     /// Total power of the beams and photons, W per channel: what landed on receivers, on
     /// either side (a texture shows what arrived at its receiver's front).
     pub stored_power: Rgb,
+    /// What became of the light, as for photons: the cells emitted, the beams and photons
+    /// stored, and the power of every fate, of the pieces that ended so (light that left the
+    /// scene, landed directly, went too deep, was absorbed, or was Fresnel reflected and not
+    /// followed), with the light no beam started from ([`TraceStats::untraced_power`]). They
+    /// add up to the power emitted to within the rounding of each piece's power. A Fresnel
+    /// reflection followed ([`TraceOptions::reflections`]) is a pass of its own, which resolves
+    /// the reflected light with its own pieces: its power is the reflected part as that pass
+    /// resolves it, so with reflections followed the sum holds to within the beams' resolution.
+    pub stats: TraceStats,
 }
 
 /// Cell rows traced together: the grain of parallel work.
@@ -210,6 +220,9 @@ pub(crate) fn trace_beams_within(
         });
     }
     let budget = Budget::new(limits);
+    // The fates of every band's pieces, and the power they started with, summed in order.
+    let (mut fates, mut started, mut carried) =
+        (Counts::default(), glam::DVec3::ZERO, glam::DVec3::ZERO);
     for (run, single) in super::runs(scene, options, &grids) {
         if let Some(p) = progress {
             p.check()?;
@@ -237,6 +250,9 @@ pub(crate) fn trace_beams_within(
                 out.beams.extend_from_slice(&band.beams);
                 out.photons.extend_from_slice(&band.photons);
                 out.rays += band.rays;
+                fates.add(&band.counts);
+                started += band.input;
+                carried += band.carried;
             }
         }
     }
@@ -253,6 +269,16 @@ pub(crate) fn trace_beams_within(
             .map(|p| p.power.as_dvec3())
             .sum::<glam::DVec3>();
     out.stored_power = stored.as_vec3();
+    // What the passes of the reflections carry on is not lost: the pass of code 0 counted it
+    // as reflected.
+    fates.reflected_power = (fates.reflected_power - carried).max(glam::DVec3::ZERO);
+    out.stats = fates.stats(
+        out.cells,
+        emitted,
+        out.beams.len() + out.photons.len(),
+        stored,
+    );
+    out.stats.untraced_power = (emitted - started).max(glam::DVec3::ZERO).as_vec3();
     Ok(out)
 }
 
@@ -283,6 +309,50 @@ struct Band {
     /// The element the current beam started from ([`BeamStart::Elements`]), whose rays must
     /// meet it first; `None` for a cell of the grid.
     seed: Option<(ObjectId, u32)>,
+    /// The fates of the pieces made so far, and the power their rays started with, W per
+    /// channel.
+    counts: Counts,
+    input: glam::DVec3,
+    /// The power a ray of the grid starts with ([`EmissionGrid::corner_power`]).
+    ray_power: Rgb,
+    /// The band is of a reflection's pass (a code other than 0): its light is the part the
+    /// pass of code 0 counted as reflected at that interface.
+    reflection: bool,
+    /// In a reflection's pass, the power its pieces carry from their reflection on: what the
+    /// pass of code 0 counted as reflected and this pass follows, W per channel.
+    carried: glam::DVec3,
+}
+
+impl Band {
+    /// Accounts for a piece of `fraction` of a cell (or of the cells' area) of the band's
+    /// current factor, whose rays ended as `ends`: each ray's fate and losses, in its share of
+    /// the piece, and the power the piece started with. A piece whose rays meet another element
+    /// first ([`Fate::Elsewhere`](super::path::Fate)) carries nothing: that element's beams
+    /// carry its light.
+    fn account(&mut self, ends: &[tracer::End], fraction: f32) {
+        let fates: Vec<_> = ends.iter().map(|e| e.fate).collect();
+        let weight = self.factor * (fraction / ends.len() as f32);
+        self.counts.piece(&fates, weight);
+        let started = fates.iter().filter(|(f, _)| {
+            !matches!(f, super::path::Fate::Elsewhere | super::path::Fate::NoPath)
+        });
+        if self.reflection {
+            // Each ray's power after its reflection: the power it ended with and what it lost
+            // from there on.
+            for (fate, losses) in started {
+                let left = match fate {
+                    super::path::Fate::Stored(p) => p.power,
+                    super::path::Fate::Direct(p)
+                    | super::path::Fate::Escaped(p)
+                    | super::path::Fate::TooDeep(p) => *p,
+                    _ => Rgb::ZERO,
+                };
+                self.carried += ((left + losses.absorbed + losses.reflected) * weight).as_dvec3();
+            }
+        } else {
+            self.input += (self.ray_power * weight).as_dvec3() * started.count() as f64;
+        }
+    }
 }
 
 /// The rays traced and the beams and photons made so far by every band of a trace, against

@@ -159,6 +159,8 @@ impl<I: Accelerator> Tracer<'_, I> {
         // misses them.
         let missed = elements.iter().any(Option::is_none);
         let mark = band.beams.len();
+        // The pieces' fates, added to the band's once the split stands.
+        let mut fates = Tally::default();
         let mut covered = 0.0;
         let mut any = false;
         for (i, (_, ray)) in rays.iter().enumerate() {
@@ -216,6 +218,7 @@ impl<I: Accelerator> Tracer<'_, I> {
             }
             let piece = &band.piece;
             covered += area;
+            fates.add(ray, fraction * (area / tri_area) as f32);
             if !ray.stored {
                 continue;
             }
@@ -273,6 +276,15 @@ impl<I: Accelerator> Tracer<'_, I> {
             return None;
         }
         if missed {
+            // The rest is the light of the rays that met no refractive element.
+            if let Some((_, ray)) = rays
+                .iter()
+                .zip(&elements)
+                .find_map(|(r, e)| e.is_none().then_some(r))
+            {
+                fates.add(ray, fraction * (1.0 - covered / tri_area) as f32);
+            }
+            fates.into(band, 1.0);
             return Some(true);
         }
         if covered < tri_area * (1.0 - SLIVER) {
@@ -281,12 +293,16 @@ impl<I: Accelerator> Tracer<'_, I> {
         }
         // A sliver of an element no ray met (a corner of a neighbour) may be left: its flux goes
         // to the pieces, in proportion.
-        if covered < tri_area {
+        let scale = if covered < tri_area {
             let scale = (tri_area / covered) as f32;
             for beam in &mut band.beams[mark..] {
                 beam.power *= scale;
             }
-        }
+            scale
+        } else {
+            1.0
+        };
+        fates.into(band, scale);
         Some(true)
     }
 
@@ -368,4 +384,26 @@ impl<I: Accelerator> Tracer<'_, I> {
 /// `true` if `p` is inside the convex or concave `polygon` or within rounding of its outline.
 fn on_or_in(p: Vec2, polygon: &[Vec2]) -> bool {
     point_in_polygon(p, polygon) || near_outline(p, polygon)
+}
+
+/// The fates of the pieces of one exact split, kept apart from the band's until the split
+/// stands (a split that does not apply leaves nothing).
+#[derive(Default)]
+struct Tally {
+    pieces: Vec<(super::tracer::End, f32)>,
+}
+
+impl Tally {
+    /// A piece of `fraction` of a cell whose light took `ray`'s path.
+    fn add(&mut self, ray: &super::tracer::End, fraction: f32) {
+        self.pieces.push((*ray, fraction));
+    }
+
+    /// Accounts for every piece in `band`, each scaled by `scale` (the share of a sliver no ray
+    /// met, spread over the pieces as their beams' power is).
+    fn into(self, band: &mut Band, scale: f32) {
+        for (ray, fraction) in self.pieces {
+            band.account(&[ray], fraction * scale);
+        }
+    }
 }

@@ -33,6 +33,9 @@ pub(super) struct End {
     pub(super) first: Option<(ObjectId, u32)>,
     /// Its refractive hits: `arena[path.0..path.0 + path.1]` of its band.
     pub(super) path: (u32, u32),
+    /// How it ended, with the power it ended with, and what it lost on its way: its share of
+    /// the trace's accounting ([`Band::account`]).
+    pub(super) fate: (Fate, Losses),
 }
 
 /// A corner of a cell or triangle: its grid coordinates and where its ray ended.
@@ -150,7 +153,7 @@ impl<I: Accelerator> Tracer<'_, I> {
         budget: &Budget,
     ) -> Result<Band> {
         let width = cols.len();
-        let mut band = Band::default();
+        let mut band = self.band();
         // The corner rays of the piece's cells, row by row.
         let mut corners = Vec::with_capacity((width + 1) * (rows.len() + 1));
         for j in rows.start..=rows.end {
@@ -213,6 +216,15 @@ const ENDED: u64 = 3 << 62;
 const ELSEWHERE: u64 = (3 << 62) | 1;
 
 impl<I: Accelerator> Tracer<'_, I> {
+    /// An empty band of the tracer's pass, for its pieces' accounting ([`Band::account`]).
+    pub(super) fn band(&self) -> Band {
+        Band {
+            ray_power: self.grid.corner_power(),
+            reflection: self.code != 0,
+            ..Band::default()
+        }
+    }
+
     /// The ray from grid coordinates `(a, b)`, followed to its end, its hits kept in `arena`.
     pub(super) fn corner(&self, a: f32, b: f32, arena: &mut Vec<Hit>) -> Corner {
         (Vec2::new(a, b), self.follow((a, b), None, arena))
@@ -241,13 +253,14 @@ impl<I: Accelerator> Tracer<'_, I> {
             first: None,
         };
         let path = Path::emitted(ray, self.grid.corner_power());
+        let mut losses = Losses::default();
         let (fate, partial) = path::follow(
             self.scene,
             self.structures,
             self.options,
             path,
             first,
-            &mut Losses::default(),
+            &mut losses,
             &mut Split::Code(self.code),
             &mut seen,
         );
@@ -255,9 +268,10 @@ impl<I: Accelerator> Tracer<'_, I> {
             .fetch_max(partial, std::sync::atomic::Ordering::Relaxed);
         let Seen { key, arena, first } = seen;
         let path = (start, arena.len() as u32 - start);
-        let ended = |fate: u64| End {
+        let ended = |kind: u64| End {
             path,
-            key: mix_into(key, fate),
+            fate: (fate, losses),
+            key: mix_into(key, kind),
             stored: false,
             position: Vec3::ZERO,
             direction: Vec3::ZERO,
@@ -277,6 +291,7 @@ impl<I: Accelerator> Tracer<'_, I> {
                 element: p.element,
                 first,
                 path,
+                fate: (fate, losses),
             },
             Fate::Escaped(_) => ended(ESCAPED),
             Fate::Direct(_) => ended(DIRECT),
@@ -290,6 +305,7 @@ impl<I: Accelerator> Tracer<'_, I> {
         let e = c.map(|(_, e)| e);
         if same(&e) {
             if !e[0].stored {
+                band.account(&e, 1.0);
                 return;
             }
             let corners = e.map(|e| e.position);
@@ -299,6 +315,7 @@ impl<I: Accelerator> Tracer<'_, I> {
                 e[0].element,
             ) {
                 band.beams.push(beam(&e, corners, 1.0, band.factor));
+                band.account(&e, 1.0);
                 return;
             }
         }
@@ -324,6 +341,7 @@ impl<I: Accelerator> Tracer<'_, I> {
         let seeded = band.seed.is_some();
         if same(&e) {
             if !e[0].stored {
+                band.account(&e, fraction);
                 return;
             }
             let p = e.map(|e| e.position);
@@ -347,6 +365,7 @@ impl<I: Accelerator> Tracer<'_, I> {
             }
             band.beams
                 .push(beam(&e, [p[0], p[1], p[2], p[2]], fraction, band.factor));
+            band.account(&e, fraction);
             return;
         }
         // A beam from an element is cut at its element's edges already: what parts its rays
@@ -371,6 +390,7 @@ impl<I: Accelerator> Tracer<'_, I> {
         }
         band.rays += 1;
         let (_, end) = self.corner_in((t[0].0 + t[1].0 + t[2].0) / 3.0, band);
+        band.account(&[end], fraction);
         if end.stored {
             band.photons.push(Photon {
                 position: end.position,
