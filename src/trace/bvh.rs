@@ -2,8 +2,9 @@
 
 use glam::Vec3;
 
+use super::intersect::Kernel;
 use super::packed::{Closest, Packed, element_bounds, grown, magnitude, ray_pad};
-use super::query::{Accelerator, Kernel, Query};
+use super::query::{Accelerator, Query};
 use crate::scene::{Aabb, Scene};
 
 /// Most elements in a leaf: a node with more is always split.

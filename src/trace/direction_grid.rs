@@ -13,9 +13,9 @@ use glam::Vec3;
 use rayon::prelude::*;
 
 use super::grid::Shape;
-use super::intersect::{Hit, test_element};
-use super::packed::{Closest, magnitude, plane_t};
-use super::query::{Kernel, Query, Visit};
+use super::intersect::{Hit, Kernel};
+use super::packed::{Closest, magnitude, plane_t, test_element};
+use super::query::{Query, Visit};
 use crate::geometry::Edges;
 use crate::scene::{EmissionGrid, Scene};
 

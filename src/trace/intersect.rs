@@ -1,13 +1,14 @@
 //! Ray-element intersection, the paper's two steps: a ray-plane test whose parameter must fall in
 //! the ray's valid range, then the dominant-axis crossing-count point-in-polygon test.
+//!
+//! The lowest layer of `trace`'s hit finding: the ray and hit types, the element tests and the
+//! [`Kernel`] that fixes one of them at compile time. It imports nothing else of `trace`; the
+//! element records and the running closest hit (`packed.rs`) build on it, and the accelerator
+//! interface (`query.rs`) on both.
 
 use glam::Vec3;
 
-use super::packed::Closest;
-use super::query::{Accelerator, Kernel, Query};
-#[cfg(any(test, feature = "internals"))]
-use crate::scene::Scene;
-use crate::scene::{Object, ObjectId, PLANARITY_TOLERANCE, point_in_polygon, project};
+use crate::scene::{Object, ObjectId, point_in_polygon, project};
 
 /// A ray `origin + t * direction`, valid for `t_min < t < t_max`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -22,7 +23,7 @@ pub struct Ray {
     pub t_max: f32,
     /// The object the ray leaves and the parameter up to which that object's hits are refused:
     /// its own surface, met again within the rounding of the point the ray starts from (see
-    /// [`leaving_ray`](super::offset::leaving_ray)). No object for a ray that leaves none.
+    /// `offset::leaving_ray`). No object for a ray that leaves none.
     pub(crate) leaving: Leaving,
 }
 
@@ -170,6 +171,32 @@ pub enum ElementTest {
     /// about as much as the paper's test.
     #[default]
     Watertight,
+}
+
+/// An element test fixed at compile time.
+pub(crate) trait Kernel {
+    /// `true` for the watertight test.
+    const WATERTIGHT: bool;
+    /// For the watertight test, the axis the ray space permutes to `z` (the ray's largest
+    /// component, [`RaySpace::kz`]); unused by the paper's.
+    const KZ: usize;
+}
+
+/// The paper's test ([`ElementTest::Paper`]).
+pub(crate) enum Paper {}
+
+impl Kernel for Paper {
+    const WATERTIGHT: bool = false;
+    const KZ: usize = 2;
+}
+
+/// The watertight test ([`ElementTest::Watertight`]) for rays whose largest component is along
+/// axis `KZ`.
+pub(crate) enum Watertight<const KZ: usize> {}
+
+impl<const AXIS: usize> Kernel for Watertight<AXIS> {
+    const WATERTIGHT: bool = true;
+    const KZ: usize = AXIS;
 }
 
 /// The per-ray projection of [`ElementTest::Watertight`]: axes permuted so the ray's largest
@@ -351,96 +378,4 @@ pub(crate) fn contains_origin_n<const N: usize>(polygon: &[glam::Vec2; N]) -> bo
         prev = cur;
     }
     inside
-}
-
-/// The element test of kernel `K`: the object's own [`intersect_element`] or
-/// [`intersect_element_watertight`].
-#[inline]
-pub(crate) fn test_element<K: Kernel>(
-    ray: &Ray,
-    space: &RaySpace,
-    object: &Object,
-    element: usize,
-) -> Option<f32> {
-    let t = if K::WATERTIGHT {
-        intersect_element_watertight(ray, space, object, element)
-    } else {
-        intersect_element(ray, object, element)
-    }?;
-    // An element whose corners are not all on its plane: the ray's segment must pass through
-    // its box, as in every structure ([`meets_box`](super::packed::meets_box)).
-    if object.elements()[element].len() > 3 {
-        let deviation = super::packed::element_deviation(object, element);
-        if deviation > 0.0 {
-            let bounds = super::packed::deviated_bounds(object, element, deviation);
-            if !super::packed::meets_box(&bounds, ray, ray.t_max) {
-                return None;
-            }
-        }
-    }
-    Some(t)
-}
-
-/// Finds the nearest hit of a ray in a scene: every accelerator of the crate, as its tests and
-/// benchmarks call them.
-#[cfg(any(test, feature = "internals"))]
-pub trait Intersector: Send + Sync {
-    /// The nearest hit of `ray` among all elements by element test `test`, ignoring element `skip`
-    /// (the one the ray leaves), or `None`.
-    fn closest_hit_with(
-        &self,
-        scene: &Scene,
-        ray: &Ray,
-        skip: Option<(ObjectId, u32)>,
-        test: ElementTest,
-    ) -> Option<Hit>;
-
-    /// The nearest hit by the paper's element test.
-    fn closest_hit(&self, scene: &Scene, ray: &Ray, skip: Option<(ObjectId, u32)>) -> Option<Hit> {
-        self.closest_hit_with(scene, ray, skip, ElementTest::Paper)
-    }
-}
-
-/// The paper's method: every ray tested against every element (after a cheap test against each
-/// object's bounding box), by the objects' own element tests. The reference the faster
-/// [`Bvh`](super::Bvh) and [`TwoLevel`](super::TwoLevel) are checked against.
-#[derive(Clone, Copy, Debug, Default)]
-pub struct BruteForce;
-
-impl Accelerator for BruteForce {
-    fn offer<K: Kernel>(&self, query: &Query<'_>, best: &mut Closest<'_>) {
-        let ray = query.ray;
-        for (oi, object) in query.scene.objects().iter().enumerate() {
-            // The box grown so it holds every hit point the element tests can return: points of
-            // the elements' planes (whose corners may lie off them by the planarity tolerance),
-            // and the rounding of the ray-plane parameter among coordinates this large.
-            let b = object.bounds();
-            let scale = b.min.abs().max(b.max.abs()).max_element();
-            let pad = 4.0 * PLANARITY_TOLERANCE * b.size().length()
-                + 32.0 * f32::EPSILON * (ray.origin.abs().max_element() + scale);
-            let grown = crate::scene::Aabb {
-                min: b.min - Vec3::splat(pad),
-                max: b.max + Vec3::splat(pad),
-            };
-            if grown
-                .ray_interval(ray.origin, query.inv, ray.t_min, best.t_max())
-                .is_none()
-            {
-                continue;
-            }
-            for ei in 0..object.elements().len() {
-                let id = (oi as u32, ei as u32);
-                if query.skip == Some(id) {
-                    continue;
-                }
-                let r = Ray {
-                    t_max: best.t_max(),
-                    ..*ray
-                };
-                if let Some(t) = test_element::<K>(&r, &query.space, object, ei) {
-                    best.offer(t, id);
-                }
-            }
-        }
-    }
 }

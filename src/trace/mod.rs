@@ -28,6 +28,7 @@
 //! ```
 
 mod beam;
+mod brute_force;
 mod bvh;
 mod direction_grid;
 mod emission;
@@ -54,13 +55,16 @@ mod two_level;
 pub use crate::scene::conductor_reflectance;
 pub(crate) use beam::invalid_reason as beam_invalid_reason;
 pub use beam::{Beam, BeamTrace, MAX_SUBDIVISIONS, trace_beams};
+pub(crate) use brute_force::BruteForce;
 pub(crate) use bvh::Bvh;
 pub use intersect::ElementTest;
-pub(crate) use intersect::{BruteForce, Hit, Ray, RaySpace};
+pub(crate) use intersect::{Hit, Ray, RaySpace};
 #[cfg(test)]
-pub(crate) use intersect::{Intersector, intersect_element, intersect_element_watertight};
+pub(crate) use intersect::{intersect_element, intersect_element_watertight};
 pub use optics::{Refraction, fresnel_transmittance, reflect, refract};
 pub use options::{Acceleration, BeamStart, Normals, TraceOptions};
+#[cfg(test)]
+pub(crate) use query::Intersector;
 pub use stats::TraceStats;
 pub(crate) use two_level::TwoLevel;
 
@@ -68,11 +72,12 @@ pub(crate) use two_level::TwoLevel;
 /// `internals` feature): not part of the public API, and without its stability.
 #[cfg(feature = "internals")]
 pub(crate) mod internals {
+    pub use super::brute_force::BruteForce;
     pub use super::bvh::Bvh;
     pub use super::intersect::{
-        BruteForce, Hit, Intersector, Ray, RaySpace, intersect_element,
-        intersect_element_watertight,
+        Hit, Ray, RaySpace, intersect_element, intersect_element_watertight,
     };
+    pub use super::query::Intersector;
     pub use super::two_level::TwoLevel;
 }
 

@@ -1,11 +1,17 @@
-//! What the accelerated intersectors share: an element's test data copied into one record, and
-//! the running closest hit with its tie rule.
+//! What the accelerated intersectors share: an element's test data copied into one record, the
+//! element test of a kernel with its box check for elements off their plane, and the running
+//! closest hit with its tie rule.
+//!
+//! Above `intersect.rs` (the rays and element tests) and below `query.rs` (the accelerator
+//! interface, whose structures offer their hits to a [`Closest`]).
 
 use glam::Vec3;
 
-use super::intersect::{Ray, RaySpace, contains_origin, contains_origin_n, test_element};
-use super::query::Kernel;
-use crate::scene::{Aabb, Object, Scene, point_in_polygon, project};
+use super::intersect::{
+    Hit, Kernel, Leaving, Ray, RaySpace, contains_origin, contains_origin_n, intersect_element,
+    intersect_element_watertight,
+};
+use crate::scene::{Aabb, Object, ObjectId, Scene, point_in_polygon, project};
 
 /// One element's plane and, for a triangle or a quad, its corners: everything its test reads, in
 /// one record, so that an accelerator's leaf or cell reads one cache line per triangle rather
@@ -49,6 +55,34 @@ pub(crate) fn meets_box(bounds: &Aabb, ray: &Ray, t_max: f32) -> bool {
     grown(bounds, ray_pad(ray, magnitude(bounds)))
         .ray_interval(ray.origin, ray.direction.recip(), ray.t_min, t_max)
         .is_some()
+}
+
+/// The element test of kernel `K`: the object's own [`intersect_element`] or
+/// [`intersect_element_watertight`].
+#[inline]
+pub(crate) fn test_element<K: Kernel>(
+    ray: &Ray,
+    space: &RaySpace,
+    object: &Object,
+    element: usize,
+) -> Option<f32> {
+    let t = if K::WATERTIGHT {
+        intersect_element_watertight(ray, space, object, element)
+    } else {
+        intersect_element(ray, object, element)
+    }?;
+    // An element whose corners are not all on its plane: the ray's segment must pass through
+    // its box, as in every structure ([`meets_box`]).
+    if object.elements()[element].len() > 3 {
+        let deviation = element_deviation(object, element);
+        if deviation > 0.0 {
+            let bounds = deviated_bounds(object, element, deviation);
+            if !meets_box(&bounds, ray, ray.t_max) {
+                return None;
+            }
+        }
+    }
+    Some(t)
 }
 
 /// The share of [`ray_pad`] that bounds the rounding of the ray-plane numerator `n . o` (at most
@@ -326,7 +360,7 @@ pub(crate) struct Closest<'s> {
     /// [`Closest::t_max`], kept up to date by [`Closest::offer`].
     bound: f32,
     /// The ray's own surface, whose hits within rounding [`Closest::offer`] refuses.
-    leaving: super::intersect::Leaving,
+    leaving: Leaving,
     /// The ray's direction, for the side a hit within that rounding is met from.
     direction: glam::Vec3,
     /// The scene, for the materials of tied hits.
@@ -355,11 +389,11 @@ impl<'s> Closest<'s> {
 
     /// The nearest hit of `ray` found, if any.
     #[inline]
-    pub(crate) fn hit(&self, ray: &Ray) -> Option<super::intersect::Hit> {
-        self.id.map(|(o, e)| super::intersect::Hit {
+    pub(crate) fn hit(&self, ray: &Ray) -> Option<Hit> {
+        self.id.map(|(o, e)| Hit {
             t: self.t,
             position: ray.at(self.t),
-            object: crate::scene::ObjectId(o),
+            object: ObjectId(o),
             element: e,
         })
     }

@@ -5,12 +5,13 @@
 //! Every structure that finds hits (brute force, the BVH, the two-level grids, a light's first-hit
 //! grid, the second-hit shortcut) takes a [`Query`] and is generic over the kernel, so each
 //! (structure, test) pair is compiled as its own loop, and none of them chooses the test itself.
+//!
+//! Above `intersect.rs` (rays, element tests, kernels) and `packed.rs` (the running closest hit);
+//! every structure is above this file.
 
 use glam::Vec3;
 
-#[cfg(any(test, feature = "internals"))]
-use super::intersect::Intersector;
-use super::intersect::{ElementTest, Hit, Ray, RaySpace};
+use super::intersect::{ElementTest, Hit, Kernel, Paper, Ray, RaySpace, Watertight};
 use super::packed::Closest;
 use crate::scene::{ObjectId, Scene};
 
@@ -81,32 +82,6 @@ impl<'a> Query<'a> {
             (ElementTest::Watertight, _) => visit.visit::<Watertight<2>>(self),
         }
     }
-}
-
-/// An element test fixed at compile time.
-pub(crate) trait Kernel {
-    /// `true` for the watertight test.
-    const WATERTIGHT: bool;
-    /// For the watertight test, the axis the ray space permutes to `z` (the ray's largest
-    /// component, [`RaySpace::kz`]); unused by the paper's.
-    const KZ: usize;
-}
-
-/// The paper's test ([`ElementTest::Paper`]).
-pub(crate) enum Paper {}
-
-impl Kernel for Paper {
-    const WATERTIGHT: bool = false;
-    const KZ: usize = 2;
-}
-
-/// The watertight test ([`ElementTest::Watertight`]) for rays whose largest component is along
-/// axis `KZ`.
-pub(crate) enum Watertight<const KZ: usize> {}
-
-impl<const AXIS: usize> Kernel for Watertight<AXIS> {
-    const WATERTIGHT: bool = true;
-    const KZ: usize = AXIS;
 }
 
 /// Work on a query with its kernel known ([`Query::dispatch`]).
@@ -189,5 +164,25 @@ impl<A: Accelerator> Intersector for A {
         test: ElementTest,
     ) -> Option<Hit> {
         self.closest(&Query::new(scene, ray, skip, test))
+    }
+}
+
+/// Finds the nearest hit of a ray in a scene: every accelerator of the crate, as its tests and
+/// benchmarks call them.
+#[cfg(any(test, feature = "internals"))]
+pub trait Intersector: Send + Sync {
+    /// The nearest hit of `ray` among all elements by element test `test`, ignoring element `skip`
+    /// (the one the ray leaves), or `None`.
+    fn closest_hit_with(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        skip: Option<(ObjectId, u32)>,
+        test: ElementTest,
+    ) -> Option<Hit>;
+
+    /// The nearest hit by the paper's element test.
+    fn closest_hit(&self, scene: &Scene, ray: &Ray, skip: Option<(ObjectId, u32)>) -> Option<Hit> {
+        self.closest_hit_with(scene, ray, skip, ElementTest::Paper)
     }
 }

@@ -2,9 +2,9 @@
 
 use super::bvh::ElementBvh;
 use super::grid::Grid;
-use super::intersect::Ray;
+use super::intersect::{Kernel, Ray};
 use super::packed::{Closest, grown, ray_pad};
-use super::query::{Accelerator, Kernel, Query};
+use super::query::{Accelerator, Query};
 use crate::scene::{Aabb, Scene};
 
 /// The widening of `Aabb::ray_interval`'s parameters: twice `gamma(3)`.

@@ -4,8 +4,9 @@
 
 use super::{Grid, ROUNDING, SMALL_FOOTPRINT};
 use crate::scene::project;
+use crate::trace::intersect::Kernel;
 use crate::trace::packed::{Closest, ray_pad};
-use crate::trace::query::{Kernel, Query};
+use crate::trace::query::Query;
 
 /// What a cell must show before its elements are tested: that the ray, within its segment in
 /// the grid, passes through the cell's box (its rectangle and its elements' range along the
