@@ -36,6 +36,16 @@ struct Clip {
     skip: Option<u32>,
 }
 
+/// The ray's segment in the grid's bounds, projected on the grid: its start `a`, and its box
+/// `[lo, hi]` padded by `pad` (the shrink of the elements' boxes and the rounding term).
+#[derive(Clone, Copy, Debug)]
+struct Segment {
+    a: glam::Vec2,
+    lo: glam::Vec2,
+    hi: glam::Vec2,
+    pad: f32,
+}
+
 impl Grid {
     /// Offers `best` every hit of `query` with this grid's object between parameters `t0` and
     /// `t1` (the ray's interval in the object's bounds): the cells under the ray's projected
@@ -48,6 +58,38 @@ impl Grid {
         (t0, t1): (f32, f32),
         best: &mut Closest<'_>,
     ) {
+        let (clip, segment) = self.footprint(query, (t0, t1));
+        let (lo, hi) = (segment.lo, segment.hi);
+        if !(lo.x + lo.y + hi.x + hi.y).is_finite() {
+            // Not reached for finite rays and bounds; every cell, to be safe.
+            self.cells::<K>(
+                query,
+                [0, self.dims[0] - 1, 0, self.dims[1] - 1],
+                &clip,
+                best,
+            );
+            return;
+        }
+        let range = [
+            self.cell_of(lo.x, 0),
+            self.cell_of(hi.x, 0),
+            self.cell_of(lo.y, 1),
+            self.cell_of(hi.y, 1),
+        ];
+        if u64::from(range[1] - range[0] + 1) * u64::from(range[3] - range[2] + 1)
+            <= SMALL_FOOTPRINT
+        {
+            // A short segment (a steep ray): every cell under its padded box, no walk.
+            self.cells::<K>(query, range, &clip, best);
+            return;
+        }
+        self.walk::<K>(query, &segment, range, &clip, best);
+    }
+
+    /// What the walk of `query`'s ray between parameters `t0` and `t1` reads: the culling of
+    /// its cells and its projected, padded segment.
+    #[inline(always)]
+    fn footprint(&self, query: &Query<'_>, (t0, t1): (f32, f32)) -> (Clip, Segment) {
         let ray = query.ray;
         let inv_z = query.inv[self.axis];
         let skip = query
@@ -81,29 +123,23 @@ impl Grid {
         };
         // The padded box of the segment, in grid coordinates.
         let (lo, hi) = (a.min(b) - pad, a.max(b) + pad);
-        if !(lo.x + lo.y + hi.x + hi.y).is_finite() {
-            // Not reached for finite rays and bounds; every cell, to be safe.
-            self.cells::<K>(
-                query,
-                [0, self.dims[0] - 1, 0, self.dims[1] - 1],
-                &clip,
-                best,
-            );
-            return;
-        }
-        let range = [
-            self.cell_of(lo.x, 0),
-            self.cell_of(hi.x, 0),
-            self.cell_of(lo.y, 1),
-            self.cell_of(hi.y, 1),
-        ];
-        if u64::from(range[1] - range[0] + 1) * u64::from(range[3] - range[2] + 1)
-            <= SMALL_FOOTPRINT
-        {
-            // A short segment (a steep ray): every cell under its padded box, no walk.
-            self.cells::<K>(query, range, &clip, best);
-            return;
-        }
+        (clip, Segment { a, lo, hi, pad })
+    }
+
+    /// The walk of a long `segment` over the cells of `range` under its box: column by column
+    /// along the major axis of its projected direction, each column's cells those under the
+    /// segment's stretch in it (padded), until a column starts beyond the nearest hit.
+    #[inline(always)]
+    fn walk<K: Kernel>(
+        &self,
+        query: &Query<'_>,
+        segment: &Segment,
+        range: [u32; 4],
+        clip: &Clip,
+        best: &mut Closest<'_>,
+    ) {
+        let Segment { a, lo, hi, pad } = *segment;
+        let (d, o, e) = (clip.d, clip.o, clip.e);
         // The major axis `m` of the projected direction, walked column by column; `n` the other.
         let (m, n) = if d.x.abs() >= d.y.abs() {
             (0, 1)
