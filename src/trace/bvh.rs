@@ -28,6 +28,15 @@ struct Node {
     count: u32,
 }
 
+impl Node {
+    /// A node not yet built.
+    const EMPTY: Self = Self {
+        bounds: Aabb::EMPTY,
+        first: 0,
+        count: 0,
+    };
+}
+
 /// A binary BVH over the elements of a [`Scene`], built by binned surface-area-heuristic splits
 /// (16 bins on each axis; a node is a leaf when no split is estimated cheaper than testing its at
 /// most 8 elements). Leaves keep the element tests
@@ -82,6 +91,126 @@ fn half_area(b: &Aabb) -> f32 {
     s.x * s.y + s.y * s.z + s.z * s.x
 }
 
+/// The scratch of the binned SAH sweep, reused from node to node.
+struct Bins {
+    /// Per bin: the union of its items' boxes and their count.
+    bins: [(Aabb, usize); BINS],
+    /// Per bin `b`: the area times the count of bins `b..`.
+    right: [f32; BINS],
+}
+
+impl Bins {
+    /// The best binned SAH split of the node's items `slice`, whose centroids' box is `cb`:
+    /// `(cost, axis, bin of the first right-hand item)`, or `None` where no axis has width or no
+    /// bin boundary separates items.
+    fn best_split(
+        &mut self,
+        slice: &[u32],
+        boxes: &[Aabb],
+        centroids: &[Vec3],
+        cb: &Aabb,
+    ) -> Option<(f32, usize, usize)> {
+        let (bins, right) = (&mut self.bins, &mut self.right);
+        let extent = cb.size();
+        let n = slice.len();
+        let mut split: Option<(f32, usize, usize)> = None;
+        for axis in 0..3 {
+            let width = extent[axis];
+            if !(width > 0.0) || !width.is_finite() {
+                continue;
+            }
+            let scale = BINS as f32 / width;
+            let bin_of =
+                |c: Vec3| -> usize { (((c[axis] - cb.min[axis]) * scale) as usize).min(BINS - 1) };
+            bins.fill((Aabb::EMPTY, 0));
+            for &i in slice {
+                let b = &mut bins[bin_of(centroids[i as usize])];
+                b.0 = b.0.union(boxes[i as usize]);
+                b.1 += 1;
+            }
+            // Sweep from the right: area x count of bins b.. .
+            let (mut acc, mut count) = (Aabb::EMPTY, 0usize);
+            for b in (1..BINS).rev() {
+                acc = acc.union(bins[b].0);
+                count += bins[b].1;
+                right[b] = half_area(&acc) * count as f32;
+            }
+            let (mut acc, mut count) = (Aabb::EMPTY, 0usize);
+            for b in 1..BINS {
+                acc = acc.union(bins[b - 1].0);
+                count += bins[b - 1].1;
+                if count == 0 || count == n {
+                    continue;
+                }
+                let cost = half_area(&acc) * count as f32 + right[b];
+                if split.is_none_or(|s| cost < s.0) {
+                    split = Some((cost, axis, b));
+                }
+            }
+        }
+        split
+    }
+}
+
+/// Where the node of items `slice` (within `bounds`, centroids within `cb`) splits: `slice`
+/// reordered and the index of its first right-hand item, or `None` for a leaf. By the SAH
+/// `split` where there is one, unless a leaf is estimated as cheap; else, past [`MAX_LEAF`]
+/// items, at the median along the centroids' longest axis.
+fn split_at(
+    slice: &mut [u32],
+    centroids: &[Vec3],
+    cb: &Aabb,
+    split: Option<(f32, usize, usize)>,
+    bounds: &Aabb,
+) -> Option<usize> {
+    let n = slice.len();
+    let extent = cb.size();
+    let parent = half_area(bounds);
+    match split {
+        Some((cost, axis, b)) => {
+            let relative = if parent > 0.0 && parent.is_finite() {
+                TRAVERSAL_COST + cost / parent
+            } else {
+                f32::INFINITY
+            };
+            if relative >= n as f32 && n <= MAX_LEAF {
+                return None;
+            }
+            let scale = BINS as f32 / extent[axis];
+            let mut m = 0;
+            for k in 0..n {
+                let c = centroids[slice[k] as usize];
+                if ((((c[axis] - cb.min[axis]) * scale) as usize).min(BINS - 1)) < b {
+                    slice.swap(k, m);
+                    m += 1;
+                }
+            }
+            Some(m)
+        }
+        None => {
+            if n <= MAX_LEAF {
+                return None;
+            }
+            // No SAH split (all centroids equal, or too deep): halves along the longest axis of
+            // the centroids, ties by index, so the build is deterministic.
+            let axis = if extent.x >= extent.y && extent.x >= extent.z {
+                0
+            } else if extent.y >= extent.z {
+                1
+            } else {
+                2
+            };
+            let mid = n / 2;
+            slice.select_nth_unstable_by(mid, |&a, &b| {
+                centroids[a as usize][axis]
+                    .total_cmp(&centroids[b as usize][axis])
+                    .then(a.cmp(&b))
+            });
+            Some(mid)
+        }
+    }
+}
+
 impl ElementBvh {
     /// The bounds of everything in the tree ([`Aabb::EMPTY`] when empty).
     pub(crate) fn bounds(&self) -> Aabb {
@@ -98,7 +227,9 @@ impl ElementBvh {
         self.nodes.first().is_none_or(|n| n.count > 0)
     }
 
-    /// Builds the tree over `items`, elements of `scene`'s objects.
+    /// Builds the tree over `items`, elements of `scene`'s objects: nodes split top-down, each by
+    /// the best binned SAH split ([`Bins::best_split`]) above [`SAH_DEPTH`] and by the median
+    /// below it ([`split_at`]), until a split is estimated dearer than a leaf.
     pub(crate) fn build(scene: &Scene, items: Vec<(u32, u32)>) -> Self {
         let objects = scene.objects();
         let boxes: Vec<Aabb> = items
@@ -108,15 +239,13 @@ impl ElementBvh {
         let centroids: Vec<Vec3> = boxes.iter().map(Aabb::center).collect();
         let mut order: Vec<u32> = (0..items.len() as u32).collect();
         let mut nodes = Vec::with_capacity(2 * items.len().div_ceil(2) + 1);
-        nodes.push(Node {
-            bounds: Aabb::EMPTY,
-            first: 0,
-            count: 0,
-        });
+        nodes.push(Node::EMPTY);
         // (node index, range in `order`, depth)
         let mut stack = vec![(0usize, 0usize, order.len(), 0usize)];
-        let mut bins = [(Aabb::EMPTY, 0usize); BINS];
-        let mut right = [0.0f32; BINS];
+        let mut bins = Bins {
+            bins: [(Aabb::EMPTY, 0usize); BINS],
+            right: [0.0f32; BINS],
+        };
         while let Some((node, lo, hi, depth)) = stack.pop() {
             let slice = &mut order[lo..hi];
             let bounds = slice
@@ -124,109 +253,24 @@ impl ElementBvh {
                 .fold(Aabb::EMPTY, |b, &i| b.union(boxes[i as usize]));
             nodes[node].bounds = bounds;
             let n = slice.len();
-            let leaf = |nodes: &mut Vec<Node>| {
+            let mid = if n <= 1 {
+                None
+            } else {
+                let cb = Aabb::from_points(slice.iter().map(|&i| centroids[i as usize]));
+                let split = if depth < SAH_DEPTH {
+                    bins.best_split(slice, &boxes, &centroids, &cb)
+                } else {
+                    None
+                };
+                split_at(slice, &centroids, &cb, split, &bounds)
+            };
+            let Some(mid) = mid else {
                 nodes[node].first = lo as u32;
                 nodes[node].count = n as u32;
-            };
-            if n <= 1 {
-                leaf(&mut nodes);
                 continue;
-            }
-            let cb = Aabb::from_points(slice.iter().map(|&i| centroids[i as usize]));
-            let extent = cb.size();
-            // The best binned split: (cost, axis, bin of the first right-hand element).
-            let mut split: Option<(f32, usize, usize)> = None;
-            if depth < SAH_DEPTH {
-                for axis in 0..3 {
-                    let width = extent[axis];
-                    if !(width > 0.0) || !width.is_finite() {
-                        continue;
-                    }
-                    let scale = BINS as f32 / width;
-                    let bin_of = |c: Vec3| -> usize {
-                        (((c[axis] - cb.min[axis]) * scale) as usize).min(BINS - 1)
-                    };
-                    bins.fill((Aabb::EMPTY, 0));
-                    for &i in slice.iter() {
-                        let b = &mut bins[bin_of(centroids[i as usize])];
-                        b.0 = b.0.union(boxes[i as usize]);
-                        b.1 += 1;
-                    }
-                    // Sweep from the right: area x count of bins b.. .
-                    let (mut acc, mut count) = (Aabb::EMPTY, 0usize);
-                    for b in (1..BINS).rev() {
-                        acc = acc.union(bins[b].0);
-                        count += bins[b].1;
-                        right[b] = half_area(&acc) * count as f32;
-                    }
-                    let (mut acc, mut count) = (Aabb::EMPTY, 0usize);
-                    for b in 1..BINS {
-                        acc = acc.union(bins[b - 1].0);
-                        count += bins[b - 1].1;
-                        if count == 0 || count == n {
-                            continue;
-                        }
-                        let cost = half_area(&acc) * count as f32 + right[b];
-                        if split.is_none_or(|s| cost < s.0) {
-                            split = Some((cost, axis, b));
-                        }
-                    }
-                }
-            }
-            let parent = half_area(&bounds);
-            let mid = match split {
-                Some((cost, axis, b)) => {
-                    let relative = if parent > 0.0 && parent.is_finite() {
-                        TRAVERSAL_COST + cost / parent
-                    } else {
-                        f32::INFINITY
-                    };
-                    if relative >= n as f32 && n <= MAX_LEAF {
-                        leaf(&mut nodes);
-                        continue;
-                    }
-                    let scale = BINS as f32 / extent[axis];
-                    let mut m = 0;
-                    for k in 0..n {
-                        let c = centroids[slice[k] as usize];
-                        if ((((c[axis] - cb.min[axis]) * scale) as usize).min(BINS - 1)) < b {
-                            slice.swap(k, m);
-                            m += 1;
-                        }
-                    }
-                    m
-                }
-                None => {
-                    if n <= MAX_LEAF {
-                        leaf(&mut nodes);
-                        continue;
-                    }
-                    // No SAH split (all centroids equal, or too deep): halves along the longest
-                    // axis of the centroids, ties by index, so the build is deterministic.
-                    let axis = if extent.x >= extent.y && extent.x >= extent.z {
-                        0
-                    } else if extent.y >= extent.z {
-                        1
-                    } else {
-                        2
-                    };
-                    let mid = n / 2;
-                    slice.select_nth_unstable_by(mid, |&a, &b| {
-                        centroids[a as usize][axis]
-                            .total_cmp(&centroids[b as usize][axis])
-                            .then(a.cmp(&b))
-                    });
-                    mid
-                }
             };
             let left = nodes.len();
-            for _ in 0..2 {
-                nodes.push(Node {
-                    bounds: Aabb::EMPTY,
-                    first: 0,
-                    count: 0,
-                });
-            }
+            nodes.extend([Node::EMPTY; 2]);
             nodes[node].first = left as u32;
             stack.push((left, lo, lo + mid, depth + 1));
             stack.push((left + 1, lo + mid, hi, depth + 1));
