@@ -20,7 +20,7 @@ use super::packed::element_deviation;
 use super::query::Accelerator;
 use super::query::Query;
 use crate::geometry::{Axes, Edges, extent};
-use crate::scene::{EmissionGrid, Material, Scene, project};
+use crate::scene::{EmissionGrid, Material, Object, Refractive, Scene, project};
 
 /// At most this many grid cells are searched for an element's neighbours along its direction;
 /// an element whose rays cross more stays with the general query.
@@ -46,23 +46,33 @@ pub(crate) struct Onward {
     frames: Vec<Frame>,
 }
 
-impl Onward {
-    /// The shortcut for photons of `grid` (flat normals) through the first refractive object
-    /// among those `grids` are built over, or `None` if there is none (or it would not serve).
-    pub(crate) fn build(scene: &Scene, grids: &[Grid], grid: &EmissionGrid) -> Option<Self> {
-        let incident = grid.parallel_direction()?;
-        let (g, medium) =
-            grids
-                .iter()
-                .find_map(|g| match scene.objects()[g.object as usize].material() {
-                    Material::Refractive(medium) => Some((g, medium)),
-                    _ => None,
-                })?;
+/// What every element's check reads: the surface, its grid, the light and the tolerances.
+struct Surface<'a> {
+    object: &'a Object,
+    grid: &'a Grid,
+    medium: &'a Refractive,
+    /// The light's direction and wavelength.
+    incident: Vec3,
+    wavelength: Option<f32>,
+    /// Each element's corners' largest distance from its plane.
+    deviations: Vec<f64>,
+    /// How far a ray may be from the line it is checked as ([`Surface::new`]).
+    tolerance: f64,
+    /// A ray is checked to start farther than this inside its element's shape.
+    inside: f64,
+}
+
+impl<'a> Surface<'a> {
+    /// The surface of grid `g`'s object, of `medium`, lit along `incident` at `wavelength`.
+    fn new(
+        scene: &'a Scene,
+        g: &'a Grid,
+        medium: &'a Refractive,
+        (incident, wavelength): (Vec3, Option<f32>),
+    ) -> Self {
         let object = &scene.objects()[g.object as usize];
-        let axis = g.axis;
-        let bounds = g.bounds;
         let scale = f64::from(g.scale.max(1e-30));
-        let diagonal = f64::from(bounds.size().length());
+        let diagonal = f64::from(g.bounds.size().length());
         // How far a ray may be from the line it is checked as: its start, a computed hit point,
         // lies within `ray_pad` (32 ulps of the magnitudes) of its element; a hit it may make
         // lies within as much of its own element. Far above both, and the ray's direction's
@@ -81,125 +91,196 @@ impl Onward {
         let tolerance = 128.0 * f64::from(f32::EPSILON) * 2.0 * scale
             + 1e-6 * diagonal
             + 2.0 * 3f64.sqrt() * off_plane;
-        // A ray is checked to start farther than this inside its element's shape.
-        let inside = 3.0 * tolerance;
-        let n = object.elements().len();
+        Self {
+            object,
+            grid: g,
+            medium,
+            incident,
+            wavelength,
+            deviations,
+            tolerance,
+            inside: 3.0 * tolerance,
+        }
+    }
+
+    /// The direction tracing gives every photon leaving element `e` first: the refraction of
+    /// the light by its plane, or its total reflection.
+    fn leaving_direction(&self, e: usize) -> Vec3 {
+        let element = &self.object.elements()[e];
+        let flat = element.normal();
+        let ior = element
+            .ior_override()
+            .unwrap_or_else(|| self.medium.ior_at(self.wavelength));
+        let (n1, n2) = if self.incident.dot(flat) < 0.0 {
+            (1.0, ior)
+        } else {
+            (ior, 1.0)
+        };
+        match refract(self.incident, flat, n1, n2) {
+            Refraction::Transmitted { direction, .. } => direction,
+            Refraction::TotalInternalReflection { reflected } => reflected,
+        }
+    }
+
+    /// Element `e`'s frame: its rays' direction seen from it, with the edges of its shape
+    /// shrunk by [`Surface::inside`] if no other element comes near it along that direction;
+    /// [`Edges::NONE`] where that is not shown. `checked` marks the elements already compared
+    /// with `e` (a candidate is listed in several cells).
+    fn frame(&self, checked: &mut [u32], e: usize) -> Frame {
+        let none = Frame {
+            origin: Vec3::ZERO,
+            u: Vec3::ZERO,
+            v: Vec3::ZERO,
+            edges: Edges::NONE,
+        };
+        let object = self.object;
+        let d = self.leaving_direction(e);
+        let d64 = d.as_dvec3().normalize();
+        // A direction near the surface's plane crosses many cells: not worth it.
+        if !d64.is_finite() || d64[self.grid.axis].abs() < 0.25 {
+            return none;
+        }
+        let (u, v) = d64.any_orthonormal_pair();
+        let (u, v) = (u.as_vec3(), v.as_vec3());
+        let vertices = object.element_vertices(e);
+        let origin = object.positions()[vertices[0] as usize];
+        let seen = Seen {
+            origin: origin.as_dvec3(),
+            u: u.as_dvec3(),
+            v: v.as_dvec3(),
+        };
+        let Some(corners) = seen.corners(object, e) else {
+            return none;
+        };
+        let shape = &corners.0[..corners.1];
+        let edges = Edges::new(shape, [1.0, 1.0], self.inside);
+        if edges.is_none() {
+            return none;
+        }
+        let Some((sweep_lo, sweep_hi)) = self.sweep(e, d, d64) else {
+            return none;
+        };
+        if !self.clear(checked, e, &seen, shape, (sweep_lo, sweep_hi)) {
+            return none;
+        }
+        Frame {
+            origin,
+            u,
+            v,
+            edges,
+        }
+    }
+
+    /// The rectangle, across the surface's axis, that element `e`'s rays (along `d`, `d64` in
+    /// `f64`) sweep before they leave the surface's bounds: the cells under it hold every
+    /// element they may hit. `None` if the element's growth is not below the surface's scale.
+    fn sweep(&self, e: usize, d: Vec3, d64: glam::DVec3) -> Option<(glam::Vec2, glam::Vec2)> {
+        let (axis, bounds) = (self.grid.axis, self.grid.bounds);
+        let flat = self.object.elements()[e].normal();
+        // A ray starts at a point of the element's plane over it: within `sqrt(3)` of its
+        // corners' distance from the plane (the paper's test), or that distance over the cosine
+        // to the light (the watertight test's plane point), of the corners' box; twice the
+        // larger, and the hit point's rounding.
+        let (lo, hi) = element_box(self.object, e);
+        let cos_light = f64::from(flat.dot(self.incident).abs());
+        let grow = 2.0 * self.deviations[e] * (3f64.sqrt() + 1.0 / cos_light) + self.tolerance;
+        if !(grow < f64::from(self.grid.scale)) {
+            return None;
+        }
+        let (lo, hi) = (lo - Vec3::splat(grow as f32), hi + Vec3::splat(grow as f32));
+        let reach = if d64[axis] < 0.0 {
+            f64::from(hi[axis] - bounds.min[axis]) / -d64[axis]
+        } else {
+            f64::from(bounds.max[axis] - lo[axis]) / d64[axis]
+        };
+        let step = project(d, axis) * (reach as f32);
+        let (a, b) = (project(lo, axis), project(hi, axis));
+        Some((a.min(a + step), b.max(b + step)))
+    }
+
+    /// `true` if every element listed under `sweep` other than `e`, seen as `seen` sees `e`,
+    /// is separated from `e`'s `shape` by more than the tolerance (and the search did not
+    /// cover too many cells).
+    fn clear(
+        &self,
+        checked: &mut [u32],
+        e: usize,
+        seen: &Seen,
+        shape: &[DVec2],
+        (sweep_lo, sweep_hi): (glam::Vec2, glam::Vec2),
+    ) -> bool {
+        let tolerance = self.tolerance;
+        let (shape_lo, shape_hi) = extent(shape);
+        let axes = Axes::new(shape);
+        let mut clear = true;
+        let searched = self
+            .grid
+            .elements_under(sweep_lo, sweep_hi, MAX_CELLS, |f| {
+                if !clear || f as usize == e || checked[f as usize] == e as u32 {
+                    return;
+                }
+                checked[f as usize] = e as u32;
+                let Some((corners, count)) = seen.corners(self.object, f as usize) else {
+                    clear = false;
+                    return;
+                };
+                let other = &corners[..count];
+                // Boxes apart (by more than the tolerance): surely separated.
+                let (lo, hi) = extent(other);
+                let apart = lo.x > shape_hi.x + tolerance
+                    || hi.x < shape_lo.x - tolerance
+                    || lo.y > shape_hi.y + tolerance
+                    || hi.y < shape_lo.y - tolerance;
+                clear = apart || axes.separate(shape, other, tolerance);
+            });
+        searched && clear
+    }
+}
+
+/// The plane across an element's rays, in `f64`: a point `p` is seen at
+/// `((p - origin) . u, (p - origin) . v)`.
+struct Seen {
+    origin: glam::DVec3,
+    u: glam::DVec3,
+    v: glam::DVec3,
+}
+
+impl Seen {
+    /// Element `e`'s corners seen so and their count, `None` for a polygon of more than four.
+    fn corners(&self, object: &Object, e: usize) -> Option<([DVec2; 4], usize)> {
+        let vertices = object.element_vertices(e);
+        if vertices.len() > 4 {
+            return None;
+        }
+        let mut corners = [DVec2::ZERO; 4];
+        for (c, &i) in corners.iter_mut().zip(vertices) {
+            let q = object.positions()[i as usize].as_dvec3() - self.origin;
+            *c = DVec2::new(q.dot(self.u), q.dot(self.v));
+        }
+        Some((corners, vertices.len()))
+    }
+}
+
+impl Onward {
+    /// The shortcut for photons of `grid` (flat normals) through the first refractive object
+    /// among those `grids` are built over, or `None` if there is none (or it would not serve).
+    pub(crate) fn build(scene: &Scene, grids: &[Grid], grid: &EmissionGrid) -> Option<Self> {
+        let incident = grid.parallel_direction()?;
+        let (g, medium) =
+            grids
+                .iter()
+                .find_map(|g| match scene.objects()[g.object as usize].material() {
+                    Material::Refractive(medium) => Some((g, medium)),
+                    _ => None,
+                })?;
+        let surface = Surface::new(scene, g, medium, (incident, grid.wavelength()));
+        let n = surface.object.elements().len();
         let frames: Vec<Frame> = (0..n)
             .into_par_iter()
             .with_min_len(1024)
             // Each task marks the elements it has checked for the element at hand: a candidate
             // is listed in several cells.
-            .map_init(
-                || vec![u32::MAX; n],
-                |checked, e| {
-                    let element = &object.elements()[e];
-                    let flat = element.normal();
-                    let ior = element
-                        .ior_override()
-                        .unwrap_or_else(|| medium.ior_at(grid.wavelength()));
-                    let (n1, n2) = if incident.dot(flat) < 0.0 {
-                        (1.0, ior)
-                    } else {
-                        (ior, 1.0)
-                    };
-                    // The direction tracing gives every photon leaving this element first.
-                    let d = match refract(incident, flat, n1, n2) {
-                        Refraction::Transmitted { direction, .. } => direction,
-                        Refraction::TotalInternalReflection { reflected } => reflected,
-                    };
-                    let none = Frame {
-                        origin: Vec3::ZERO,
-                        u: Vec3::ZERO,
-                        v: Vec3::ZERO,
-                        edges: Edges::NONE,
-                    };
-                    let d64 = d.as_dvec3().normalize();
-                    // A direction near the surface's plane crosses many cells: not worth it.
-                    if !d64.is_finite() || d64[axis].abs() < 0.25 {
-                        return none;
-                    }
-                    let (u, v) = d64.any_orthonormal_pair();
-                    let (u, v) = (u.as_vec3(), v.as_vec3());
-                    let (u64, v64) = (u.as_dvec3(), v.as_dvec3());
-                    let vertices = object.element_vertices(e);
-                    let origin = object.positions()[vertices[0] as usize];
-                    let origin64 = origin.as_dvec3();
-                    let frame_of = |p: Vec3| {
-                        let q = p.as_dvec3() - origin64;
-                        DVec2::new(q.dot(u64), q.dot(v64))
-                    };
-                    if vertices.len() > 4 {
-                        return none;
-                    }
-                    let mut corners = [DVec2::ZERO; 4];
-                    for (c, &i) in corners.iter_mut().zip(vertices) {
-                        *c = frame_of(object.positions()[i as usize]);
-                    }
-                    let shape = &corners[..vertices.len()];
-                    let edges = Edges::new(shape, [1.0, 1.0], inside);
-                    if edges.is_none() {
-                        return none;
-                    }
-                    let (shape_lo, shape_hi) = extent(shape);
-                    let axes = Axes::new(shape);
-                    // The rays cross the surface's bounds within this distance of the element
-                    // along the surface's axis; the cells under that sweep hold every element they
-                    // may hit.
-                    // A ray starts at a point of the element's plane over it: within `sqrt(3)`
-                    // of its corners' distance from the plane (the paper's test), or that
-                    // distance over the cosine to the light (the watertight test's plane
-                    // point), of the corners' box; twice the larger, and the hit point's
-                    // rounding.
-                    let (lo, hi) = element_box(object, e);
-                    let cos_light = f64::from(flat.dot(incident).abs());
-                    let grow = 2.0 * deviations[e] * (3f64.sqrt() + 1.0 / cos_light) + tolerance;
-                    if !(grow < f64::from(g.scale)) {
-                        return none;
-                    }
-                    let (lo, hi) = (lo - Vec3::splat(grow as f32), hi + Vec3::splat(grow as f32));
-                    let reach = if d64[axis] < 0.0 {
-                        f64::from(hi[axis] - bounds.min[axis]) / -d64[axis]
-                    } else {
-                        f64::from(bounds.max[axis] - lo[axis]) / d64[axis]
-                    };
-                    let step = project(d, axis) * (reach as f32);
-                    let (a, b) = (project(lo, axis), project(hi, axis));
-                    let (sweep_lo, sweep_hi) = (a.min(a + step), b.max(b + step));
-                    let mut clear = true;
-                    let searched = g.elements_under(sweep_lo, sweep_hi, MAX_CELLS, |f| {
-                        if !clear || f as usize == e || checked[f as usize] == e as u32 {
-                            return;
-                        }
-                        checked[f as usize] = e as u32;
-                        let vertices = object.element_vertices(f as usize);
-                        if vertices.len() > 4 {
-                            clear = false;
-                            return;
-                        }
-                        let mut corners = [DVec2::ZERO; 4];
-                        for (c, &i) in corners.iter_mut().zip(vertices) {
-                            *c = frame_of(object.positions()[i as usize]);
-                        }
-                        let other = &corners[..vertices.len()];
-                        // Boxes apart (by more than the tolerance): surely separated.
-                        let (lo, hi) = extent(other);
-                        let apart = lo.x > shape_hi.x + tolerance
-                            || hi.x < shape_lo.x - tolerance
-                            || lo.y > shape_hi.y + tolerance
-                            || hi.y < shape_lo.y - tolerance;
-                        clear = apart || axes.separate(shape, other, tolerance);
-                    });
-                    if !(searched && clear) {
-                        return none;
-                    }
-                    Frame {
-                        origin,
-                        u,
-                        v,
-                        edges,
-                    }
-                },
-            )
+            .map_init(|| vec![u32::MAX; n], |checked, e| surface.frame(checked, e))
             .collect();
         Some(Self {
             object: g.object,
@@ -228,7 +309,7 @@ impl Onward {
 }
 
 /// The element's corners' box.
-fn element_box(object: &crate::scene::Object, e: usize) -> (Vec3, Vec3) {
+fn element_box(object: &Object, e: usize) -> (Vec3, Vec3) {
     let mut lo = Vec3::INFINITY;
     let mut hi = Vec3::NEG_INFINITY;
     for &i in object.element_vertices(e) {
