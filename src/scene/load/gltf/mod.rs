@@ -1,6 +1,7 @@
 //! glTF 2.0 files (`.gltf` with its buffers, `.glb`), through `gltf`.
 
 mod buffers;
+mod declared;
 
 use std::path::Path;
 
@@ -11,7 +12,10 @@ use super::files::Files;
 use super::materials::Pbr;
 use super::{LoadOptions, Mesh, load_error};
 use crate::error::{Error, Result};
+use crate::scene::Material;
+#[cfg(doc)]
 use crate::scene::Object;
+use declared::declared_size;
 
 /// Loads the meshes of a glTF 2.0 file, `.gltf` (its buffers in `.bin` files beside it, or in
 /// its folder or an allowed root, see
@@ -148,176 +152,6 @@ pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Me
     Ok(meshes)
 }
 
-/// The most elements and vertices a primitive makes, from the counts its accessors declare,
-/// with every accessor it reads checked to be of a type glTF allows for it and within the
-/// caps of an [`Object`]: nothing of the primitive is read or allocated yet. Points and lines
-/// make none.
-fn declared_size(
-    path: &Path,
-    primitive: &::gltf::Primitive<'_>,
-    name: &str,
-    options: &LoadOptions,
-) -> Result<(usize, usize)> {
-    use ::gltf::Semantic;
-    use ::gltf::accessor::{DataType, Dimensions};
-    use ::gltf::mesh::Mode;
-    let mode = primitive.mode();
-    if !matches!(
-        mode,
-        Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
-    ) {
-        return Ok((0, 0));
-    }
-    let wrong = |what: &str, accessor: &::gltf::Accessor<'_>, required: &str| {
-        load_error(
-            path,
-            format!(
-                "mesh \"{name}\": its {what} (accessor {}) {}; glTF requires {required}",
-                accessor.index(),
-                describe(accessor)
-            ),
-        )
-    };
-    let too_large = |what: &'static str, count: usize, max: usize| {
-        Error::in_object(Some(name), Error::ObjectTooLarge { what, count, max })
-    };
-    // A sparse block lists at most as many entries as its accessor has.
-    let sparse_fits = |what: &str, accessor: &::gltf::Accessor<'_>| match accessor.sparse() {
-        Some(sparse) if sparse.count() > accessor.count() => Err(load_error(
-            path,
-            format!(
-                "mesh \"{name}\": its {what} (accessor {}) has a sparse block of {} entries for \
-                 {} elements",
-                accessor.index(),
-                sparse.count(),
-                accessor.count()
-            ),
-        )),
-        _ => Ok(()),
-    };
-    let Some(positions) = primitive.get(&Semantic::Positions) else {
-        return Err(load_error(
-            path,
-            format!("mesh \"{name}\" has no positions"),
-        ));
-    };
-    if (positions.data_type(), positions.dimensions()) != (DataType::F32, Dimensions::Vec3)
-        || positions.normalized()
-    {
-        return Err(wrong("POSITION", &positions, "FLOAT VEC3"));
-    }
-    sparse_fits("POSITION", &positions)?;
-    let vertices = positions.count();
-    if vertices > Object::MAX_VERTICES {
-        return Err(too_large("vertices", vertices, Object::MAX_VERTICES));
-    }
-    // The attributes read have one entry per vertex, as glTF requires.
-    let same_count = |what: &str, accessor: &::gltf::Accessor<'_>| {
-        if accessor.count() == vertices {
-            sparse_fits(what, accessor)
-        } else {
-            Err(load_error(
-                path,
-                format!(
-                    "mesh \"{name}\": its {what} (accessor {}) has {} entries for {vertices} \
-                     vertices",
-                    accessor.index(),
-                    accessor.count()
-                ),
-            ))
-        }
-    };
-    if let Some(normals) = primitive.get(&Semantic::Normals) {
-        if (normals.data_type(), normals.dimensions()) != (DataType::F32, Dimensions::Vec3)
-            || normals.normalized()
-        {
-            return Err(wrong("NORMAL", &normals, "FLOAT VEC3"));
-        }
-        same_count("NORMAL", &normals)?;
-    }
-    let set = options.texcoord_set;
-    if let Some(uvs) = primitive.get(&Semantic::TexCoords(set)) {
-        let allowed = uvs.dimensions() == Dimensions::Vec2
-            && match uvs.data_type() {
-                DataType::F32 => !uvs.normalized(),
-                DataType::U8 | DataType::U16 => uvs.normalized(),
-                _ => false,
-            };
-        if !allowed {
-            return Err(wrong(
-                &format!("TEXCOORD_{set}"),
-                &uvs,
-                "FLOAT, or normalized UNSIGNED_BYTE or UNSIGNED_SHORT, VEC2",
-            ));
-        }
-        same_count(&format!("TEXCOORD_{set}"), &uvs)?;
-    }
-    let corners = match primitive.indices() {
-        Some(indices) => {
-            let allowed = indices.dimensions() == Dimensions::Scalar
-                && !indices.normalized()
-                && matches!(
-                    indices.data_type(),
-                    DataType::U8 | DataType::U16 | DataType::U32
-                );
-            if !allowed {
-                return Err(wrong(
-                    "indices",
-                    &indices,
-                    "UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT SCALAR",
-                ));
-            }
-            sparse_fits("indices", &indices)?;
-            if indices.count() > Object::MAX_CORNERS {
-                return Err(too_large(
-                    "element corners",
-                    indices.count(),
-                    Object::MAX_CORNERS,
-                ));
-            }
-            indices.count()
-        }
-        None => vertices,
-    };
-    let elements = match mode {
-        Mode::Triangles => corners / 3,
-        _ => corners.saturating_sub(2),
-    };
-    if elements > Object::MAX_ELEMENTS {
-        return Err(too_large("elements", elements, Object::MAX_ELEMENTS));
-    }
-    Ok((elements, vertices))
-}
-
-/// An accessor's type as glTF names it: `UNSIGNED_BYTE SCALAR`, `normalized UNSIGNED_SHORT
-/// VEC2`.
-fn describe(accessor: &::gltf::Accessor<'_>) -> String {
-    use ::gltf::accessor::{DataType, Dimensions};
-    let component = match accessor.data_type() {
-        DataType::I8 => "BYTE",
-        DataType::U8 => "UNSIGNED_BYTE",
-        DataType::I16 => "SHORT",
-        DataType::U16 => "UNSIGNED_SHORT",
-        DataType::U32 => "UNSIGNED_INT",
-        DataType::F32 => "FLOAT",
-    };
-    let dimensions = match accessor.dimensions() {
-        Dimensions::Scalar => "SCALAR",
-        Dimensions::Vec2 => "VEC2",
-        Dimensions::Vec3 => "VEC3",
-        Dimensions::Vec4 => "VEC4",
-        Dimensions::Mat2 => "MAT2",
-        Dimensions::Mat3 => "MAT3",
-        Dimensions::Mat4 => "MAT4",
-    };
-    let normalized = if accessor.normalized() {
-        "normalized "
-    } else {
-        ""
-    };
-    format!("is {normalized}{component} {dimensions}")
-}
-
 /// Every primitive's `POSITION` names an accessor the file has: `gltf`'s validation indexes it
 /// unchecked (and would panic), so this runs before it.
 fn check_positions(path: &Path, root: &::gltf::json::Root) -> Result<()> {
@@ -344,6 +178,15 @@ fn check_positions(path: &Path, root: &::gltf::json::Root) -> Result<()> {
     Ok(())
 }
 
+/// `true` for the modes that make triangles: lists, strips and fans (not points and lines).
+fn makes_triangles(mode: ::gltf::mesh::Mode) -> bool {
+    use ::gltf::mesh::Mode;
+    matches!(
+        mode,
+        Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
+    )
+}
+
 /// A triangle primitive as plain lists in world space (`None` for points and lines).
 fn raw_mesh(
     path: &Path,
@@ -353,12 +196,8 @@ fn raw_mesh(
     name: String,
     options: &LoadOptions,
 ) -> Result<Option<RawMesh>> {
-    use ::gltf::mesh::Mode;
     let mode = primitive.mode();
-    if !matches!(
-        mode,
-        Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
-    ) {
+    if !makes_triangles(mode) {
         return Ok(None);
     }
     use ::gltf::Semantic;
@@ -406,7 +245,32 @@ fn raw_mesh(
         None if primitive.indices().is_some() => return Err(unreadable("indices")),
         None => (0..u32::try_from(positions.len()).unwrap_or(u32::MAX)).collect(),
     };
-    let mut triangles = triangles_of(mode, &corners).ok_or_else(|| {
+    let triangles = world_triangles(path, &name, mode, &corners, world)?;
+    let material = primitive.material();
+    let mapped = pbr_material(&material).map_err(|e| Error::in_object(Some(&name), e))?;
+    let polygons = (0..triangles.len() / 3).map(|t| 3 * t..3 * t + 3).collect();
+    Ok(Some(RawMesh {
+        name,
+        positions,
+        normals,
+        uvs,
+        indices: triangles,
+        polygons,
+        material: mapped,
+        material_name: material.name().map(str::to_owned),
+    }))
+}
+
+/// The triangles of a primitive of `mode` with `corners`, wound to face their front in the
+/// world of the node's transform `world` (turned back where it mirrors, as glTF says).
+fn world_triangles(
+    path: &Path,
+    name: &str,
+    mode: ::gltf::mesh::Mode,
+    corners: &[u32],
+    world: Mat4,
+) -> Result<Vec<u32>> {
+    let mut triangles = triangles_of(mode, corners).ok_or_else(|| {
         load_error(
             path,
             format!(
@@ -420,10 +284,15 @@ fn raw_mesh(
             t.swap(1, 2);
         }
     }
-    let material = primitive.material();
+    Ok(triangles)
+}
+
+/// The crate's material for a glTF material: its metallic-roughness factors and the
+/// transmission, IOR and volume extensions, mapped as [`Pbr::material`] says.
+fn pbr_material(material: &::gltf::Material<'_>) -> Result<Material> {
     let pbr = material.pbr_metallic_roughness();
     let base = pbr.base_color_factor();
-    let mapped = Pbr {
+    Pbr {
         base_colour: Vec3::new(base[0], base[1], base[2]),
         metallic: pbr.metallic_factor(),
         roughness: pbr.roughness_factor(),
@@ -437,18 +306,6 @@ fn raw_mesh(
         }),
     }
     .material()
-    .map_err(|e| Error::in_object(Some(&name), e))?;
-    let polygons = (0..triangles.len() / 3).map(|t| 3 * t..3 * t + 3).collect();
-    Ok(Some(RawMesh {
-        name,
-        positions,
-        normals,
-        uvs,
-        indices: triangles,
-        polygons,
-        material: mapped,
-        material_name: material.name().map(str::to_owned),
-    }))
 }
 
 /// The corners of a primitive's triangles, three by three: a list of triangles as it is, a
