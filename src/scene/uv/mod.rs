@@ -185,57 +185,27 @@ impl UvMapping {
         for (e, element) in object.elements().iter().enumerate() {
             first.push(triangles.len() as u32);
             normals.push(element.normal());
-            let vertices = object.element_vertices(e);
-            let corner_uvs = &uvs[at..at + vertices.len()];
-            at += vertices.len();
-            if corner_uvs.iter().any(|uv| {
-                !(uv.is_finite() && uv.cmpge(Vec2::ZERO).all() && uv.cmple(Vec2::ONE).all())
-            }) {
-                return Err(object.error(Error::InvalidUvs {
-                    element: e,
-                    reason: "a texture coordinate is not finite or lies outside [0, 1]",
-                }));
-            }
-            let position = |k: usize| object.positions()[vertices[k] as usize];
-            // Cut in the element's plane (its dominant axis' projection): concave elements and
-            // corners on a straight side too.
-            let flat: Vec<DVec2> = (0..vertices.len())
-                .map(|k| project(position(k), element.dominant_axis()).as_dvec2())
-                .collect();
-            for [i, j, k] in crate::geometry::triangulate(&flat) {
-                let p = [position(i), position(j), position(k)];
-                let uv = [corner_uvs[i], corner_uvs[j], corner_uvs[k]];
-                let [a, b, c] = uv.map(|u| u.as_dvec2());
-                let uv_area = 0.5 * (b - a).perp_dot(c - a).abs();
-                let [pa, pb, pc] = p.map(|q| q.as_dvec3());
-                let area = 0.5 * (pb - pa).cross(pc - pa).length();
-                // An image too small against its own extent for its corners' `f32` rounding.
-                let extent = (a.max(b).max(c) - a.min(b).min(c)).max_element();
-                if !(uv_area > 1e-12 * extent * extent && uv_area > 0.0) {
-                    return Err(object.error(Error::InvalidUvs {
-                        element: e,
-                        reason: "the texture coordinates of its corners enclose no area",
-                    }));
-                }
-                if uv_area < f64::from(Self::MIN_TRIANGLE_AREA) {
-                    return Err(object.error(Error::InvalidUvs {
-                        element: e,
-                        reason: "a triangle's image in texture space is too small to bake (below \
-                                 UvMapping::MIN_TRIANGLE_AREA)",
-                    }));
-                }
-                if !(area > 0.0) {
-                    continue; // no surface: nothing lands on it
-                }
-                triangles.push(Triangle {
-                    element: e as u32,
-                    position: p,
-                    uv,
-                    jacobian: area / uv_area,
-                });
-            }
+            let corners = object.element_vertices(e).len();
+            let corner_uvs = &uvs[at..at + corners];
+            at += corners;
+            element_triangles(object, e, corner_uvs, &mut triangles)?;
         }
         first.push(triangles.len() as u32);
+        Self::indexed(object, triangles, first, normals)
+    }
+
+    /// The mapping of `object`'s `triangles` (element `e`'s at `first[e]..first[e + 1]`, its
+    /// normal `normals[e]`), with the grid that finds a texture point's triangles and each
+    /// triangle's neighbours across edges.
+    ///
+    /// # Errors
+    /// [`Error::OverlappingUvs`] where two triangles' images overlap.
+    fn indexed(
+        object: &Object,
+        triangles: Vec<Triangle>,
+        first: Vec<u32>,
+        normals: Vec<Vec3>,
+    ) -> Result<Self> {
         let grid = ((triangles.len() as f64).sqrt().ceil() as usize).clamp(1, 1024);
         let ranges: Vec<_> = triangles
             .iter()
@@ -292,6 +262,72 @@ impl UvMapping {
             element: t.element,
         }
     }
+}
+
+/// Pushes onto `triangles` element `e` of `object` cut into triangles in its plane (its
+/// dominant axis' projection: concave elements and corners on a straight side too), with its
+/// corners' texture coordinates `corner_uvs`; a triangle of no surface is left out.
+///
+/// # Errors
+/// [`Error::InvalidUvs`] for a coordinate that is not finite or lies outside `[0, 1]^2`, or a
+/// triangle whose image in texture space has no area or less than
+/// [`UvMapping::MIN_TRIANGLE_AREA`].
+fn element_triangles(
+    object: &Object,
+    e: usize,
+    corner_uvs: &[Vec2],
+    triangles: &mut Vec<Triangle>,
+) -> Result<()> {
+    let element = &object.elements()[e];
+    let vertices = object.element_vertices(e);
+    if corner_uvs
+        .iter()
+        .any(|uv| !(uv.is_finite() && uv.cmpge(Vec2::ZERO).all() && uv.cmple(Vec2::ONE).all()))
+    {
+        return Err(object.error(Error::InvalidUvs {
+            element: e,
+            reason: "a texture coordinate is not finite or lies outside [0, 1]",
+        }));
+    }
+    let position = |k: usize| object.positions()[vertices[k] as usize];
+    // Cut in the element's plane (its dominant axis' projection): concave elements and
+    // corners on a straight side too.
+    let flat: Vec<DVec2> = (0..vertices.len())
+        .map(|k| project(position(k), element.dominant_axis()).as_dvec2())
+        .collect();
+    for [i, j, k] in crate::geometry::triangulate(&flat) {
+        let p = [position(i), position(j), position(k)];
+        let uv = [corner_uvs[i], corner_uvs[j], corner_uvs[k]];
+        let [a, b, c] = uv.map(|u| u.as_dvec2());
+        let uv_area = 0.5 * (b - a).perp_dot(c - a).abs();
+        let [pa, pb, pc] = p.map(|q| q.as_dvec3());
+        let area = 0.5 * (pb - pa).cross(pc - pa).length();
+        // An image too small against its own extent for its corners' `f32` rounding.
+        let extent = (a.max(b).max(c) - a.min(b).min(c)).max_element();
+        if !(uv_area > 1e-12 * extent * extent && uv_area > 0.0) {
+            return Err(object.error(Error::InvalidUvs {
+                element: e,
+                reason: "the texture coordinates of its corners enclose no area",
+            }));
+        }
+        if uv_area < f64::from(UvMapping::MIN_TRIANGLE_AREA) {
+            return Err(object.error(Error::InvalidUvs {
+                element: e,
+                reason: "a triangle's image in texture space is too small to bake (below \
+                         UvMapping::MIN_TRIANGLE_AREA)",
+            }));
+        }
+        if !(area > 0.0) {
+            continue; // no surface: nothing lands on it
+        }
+        triangles.push(Triangle {
+            element: e as u32,
+            position: p,
+            uv,
+            jacobian: area / uv_area,
+        });
+    }
+    Ok(())
 }
 
 /// At most one past `expected` of `uvs`, converted: a list that never ends is refused too.

@@ -54,6 +54,13 @@ pub(super) fn neighbours(triangles: &[Triangle]) -> (Vec<u32>, Vec<u32>) {
     (start, list)
 }
 
+/// A polygon's corners projected along its plane's dominant axis, and twice its area there.
+struct Flat {
+    axis: usize,
+    corners: Vec<DVec2>,
+    total: f64,
+}
+
 impl UvMapping {
     /// [`SurfaceMapping::split_polygon`](crate::scene::SurfaceMapping::split_polygon): the
     /// polygon whole where one triangle of `element` holds all its corners, else clipped by
@@ -104,8 +111,31 @@ impl UvMapping {
             return true;
         }
         let first_piece = pieces.len();
+        let flat = Flat {
+            axis,
+            corners: flat,
+            total,
+        };
+        let queue: Vec<u32> = own.map(|t| t as u32).collect();
+        self.clip_from(&flat, normal, queue, pieces);
+        rescale(&mut pieces[first_piece..]) || {
+            pieces.truncate(first_piece);
+            false
+        }
+    }
+
+    /// Pushes the pieces of `flat` on the triangles of its plane (whose normal is `normal`),
+    /// searched breadth first from those of `queue` across their edges: only a triangle the
+    /// polygon meets leads on to its neighbours.
+    fn clip_from(
+        &self,
+        flat: &Flat,
+        normal: Vec3,
+        mut queue: Vec<u32>,
+        pieces: &mut Vec<([Vec2; 4], f32)>,
+    ) {
+        let axis = flat.axis;
         let (mut out, mut spare) = (Vec::new(), Vec::new());
-        let mut queue: Vec<u32> = own.map(|t| t as u32).collect();
         let mut seen: HashSet<u32> = queue.iter().copied().collect();
         let mut next = 0;
         while next < queue.len() {
@@ -120,38 +150,13 @@ impl UvMapping {
                 .iter()
                 .map(|&p| project(p, axis).as_dvec2())
                 .collect();
-            if !clip_convex(&flat, &clip, &mut out, &mut spare) || out.len() < 3 {
+            if !clip_convex(&flat.corners, &clip, &mut out, &mut spare) || out.len() < 3 {
                 continue;
             }
             if !(twice_area(&out).abs() > 0.0) {
                 continue;
             }
-            // The piece's corners in texture space, by their barycentric coordinates in the
-            // triangle's projection.
-            let to_uv = |p: DVec2| {
-                let [a, b, c] = [clip[0], clip[1], clip[2]];
-                let d = (b - a).perp_dot(c - a);
-                let s = (p - a).perp_dot(c - a) / d;
-                let r = (b - a).perp_dot(p - a) / d;
-                t.uv_at([1.0 - s - r, s, r]).as_vec2()
-            };
-            let uv: Vec<Vec2> = out.iter().map(|&p| to_uv(p)).collect();
-            // A fan of pieces of at most four corners each.
-            let mut k = 1;
-            while k + 1 < uv.len() {
-                let end = (k + 2).min(uv.len() - 1);
-                let fan: Vec<DVec2> = std::iter::once(out[0])
-                    .chain(out[k..=end].iter().copied())
-                    .collect();
-                let piece = if end == k + 2 {
-                    [uv[0], uv[k], uv[k + 1], uv[k + 2]]
-                } else {
-                    [uv[0], uv[k], uv[k + 1], uv[k + 1]]
-                };
-                pieces.push((piece, (twice_area(&fan).abs() / total) as f32));
-                k = end;
-            }
-            // Only a triangle the polygon meets leads on to its neighbours.
+            push_fan(t, &clip, &out, flat.total, pieces);
             for &n in &self.adjacent
                 [self.adjacent_start[index] as usize..self.adjacent_start[index + 1] as usize]
             {
@@ -160,17 +165,51 @@ impl UvMapping {
                 }
             }
         }
-        let found: f64 = pieces[first_piece..]
-            .iter()
-            .map(|&(_, s)| f64::from(s))
-            .sum();
-        if !(found > 0.0) {
-            pieces.truncate(first_piece);
-            return false;
-        }
-        for piece in &mut pieces[first_piece..] {
-            piece.1 = (f64::from(piece.1) / found) as f32;
-        }
-        true
     }
+}
+
+/// Pushes the piece `out` of a polygon of twice the area `total` on triangle `t` (projected as
+/// `clip`), as a fan of pieces of at most four corners each, their corners in texture space by
+/// their barycentric coordinates in the triangle's projection, each with its share of `total`.
+fn push_fan(
+    t: &Triangle,
+    clip: &[DVec2],
+    out: &[DVec2],
+    total: f64,
+    pieces: &mut Vec<([Vec2; 4], f32)>,
+) {
+    let to_uv = |p: DVec2| {
+        let [a, b, c] = [clip[0], clip[1], clip[2]];
+        let d = (b - a).perp_dot(c - a);
+        let s = (p - a).perp_dot(c - a) / d;
+        let r = (b - a).perp_dot(p - a) / d;
+        t.uv_at([1.0 - s - r, s, r]).as_vec2()
+    };
+    let uv: Vec<Vec2> = out.iter().map(|&p| to_uv(p)).collect();
+    let mut k = 1;
+    while k + 1 < uv.len() {
+        let end = (k + 2).min(uv.len() - 1);
+        let fan: Vec<DVec2> = std::iter::once(out[0])
+            .chain(out[k..=end].iter().copied())
+            .collect();
+        let piece = if end == k + 2 {
+            [uv[0], uv[k], uv[k + 1], uv[k + 2]]
+        } else {
+            [uv[0], uv[k], uv[k + 1], uv[k + 1]]
+        };
+        pieces.push((piece, (twice_area(&fan).abs() / total) as f32));
+        k = end;
+    }
+}
+
+/// Scales the shares of `pieces` to sum to one; `false` (unchanged) if they sum to none.
+fn rescale(pieces: &mut [([Vec2; 4], f32)]) -> bool {
+    let found: f64 = pieces.iter().map(|&(_, s)| f64::from(s)).sum();
+    if !(found > 0.0) {
+        return false;
+    }
+    for piece in pieces {
+        piece.1 = (f64::from(piece.1) / found) as f32;
+    }
+    true
 }
