@@ -170,28 +170,33 @@ impl<'a> Files<'a> {
     /// Checks that `elements` and `vertices` more fit the scene-wide budget, without counting
     /// them; `what` says whose they are.
     pub fn check_budget(&self, what: &str, elements: usize, vertices: usize) -> Result<()> {
-        let (max_elements, max_vertices) = (self.options.max_elements, self.options.max_vertices);
-        let total = self.elements.get().saturating_add(elements);
-        if total > max_elements {
-            return Err(load_error(
-                self.path,
-                format!(
-                    "{what}: the scene comes to {total} elements or more, past the budget of \
-                     {max_elements} (LoadOptions::max_elements)"
-                ),
-            ));
-        }
-        let total = self.vertices.get().saturating_add(vertices);
-        if total > max_vertices {
-            return Err(load_error(
-                self.path,
-                format!(
-                    "{what}: the scene comes to {total} vertices or more, past the budget of \
-                     {max_vertices} (LoadOptions::max_vertices)"
-                ),
-            ));
-        }
-        Ok(())
+        // The budget of one kind: `total` of them against `max`, the option `option`.
+        let within = |total: usize, max: usize, kind: &str, option: &str| {
+            if total > max {
+                return Err(load_error(
+                    self.path,
+                    format!(
+                        "{what}: the scene comes to {total} {kind} or more, past the budget of \
+                         {max} (LoadOptions::{option})"
+                    ),
+                ));
+            }
+            Ok(())
+        };
+        let elements_total = self.elements.get().saturating_add(elements);
+        within(
+            elements_total,
+            self.options.max_elements,
+            "elements",
+            "max_elements",
+        )?;
+        let vertices_total = self.vertices.get().saturating_add(vertices);
+        within(
+            vertices_total,
+            self.options.max_vertices,
+            "vertices",
+            "max_vertices",
+        )
     }
 
     /// Counts a mesh's `elements` and `vertices` against the scene-wide budget, or says which

@@ -219,41 +219,66 @@ fn off_plane_quads_under_a_grazing_light_match_brute_force() {
     }
 }
 
-/// Objects a grid would serve badly, and extreme coordinates: no panic, and the brute-force hits.
+/// A scene of one refractive object of `positions` and `polygons`.
+fn glass_scene<P: AsRef<[u32]>>(positions: Vec<Vec3>, polygons: Vec<P>) -> Scene {
+    let mut s = Scene::new();
+    s.add_object(Object::new(positions, polygons, Material::refractive(1.33).unwrap()).unwrap());
+    s
+}
+
+/// Rays over `scene`'s bounds from above and along each axis through its middle, both ways: no
+/// panic, the brute-force hits from every accelerator, and some hits (`name` in messages).
+fn check_scene(name: &str, scene: &Scene) {
+    let (two, bvh) = accelerators(scene);
+    let b = scene.bounds();
+    let size = b.size();
+    let r: Vec<f32> = (0..64).map(|k| (k as f32 * 0.618_034) % 1.0).collect();
+    let (min, extent) = (
+        Vec2::new(b.min.x, b.min.y),
+        Vec2::new(size.x, size.y).max(Vec2::splat(1e-30)),
+    );
+    let mut hits = 0;
+    for ray in rays(min, extent, (16, 16), (b.min.z, b.max.z), &r) {
+        let h = check(scene, &two, &bvh, &ray).unwrap_or_else(|e| panic!("{name}: {e}"));
+        hits += usize::from(h[1].is_some());
+    }
+    for axis in 0..3 {
+        for sign in [1.0f32, -1.0] {
+            let mut d = Vec3::ZERO;
+            d[axis] = sign;
+            let o = b.center() - d * (size.max_element() + 1.0) + Vec3::splat(1e-3) * size;
+            check(scene, &two, &bvh, &Ray::new(o, d)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        }
+    }
+    assert!(hits > 0, "{name}");
+}
+
+/// Objects a grid would serve badly because their elements crowd one cell: a fan of 200
+/// slivers around one point, and 100 stacked copies of one triangle.
 #[test]
-fn degenerate_objects_and_extreme_coordinates() {
-    let mut scenes: Vec<(&str, Scene)> = Vec::new();
-    // A fan of 200 slivers around one point: every element in one cell.
-    {
-        let mut positions = vec![Vec3::new(0.0, 0.0, 1.0)];
-        let n = 200;
-        for k in 0..n {
-            let a = k as f32 / n as f32 * std::f32::consts::TAU;
-            positions.push(Vec3::new(a.cos(), a.sin(), 1.0 + 0.1 * (3.0 * a).sin()));
-        }
-        let polygons: Vec<[u32; 3]> = (0..n).map(|k| [0, k + 1, (k + 1) % n + 1]).collect();
-        let mut s = Scene::new();
-        s.add_object(
-            Object::new(positions, polygons, Material::refractive(1.33).unwrap()).unwrap(),
-        );
-        scenes.push(("fan", s));
+fn slivers_and_stacked_copies_match_brute_force() {
+    let mut positions = vec![Vec3::new(0.0, 0.0, 1.0)];
+    let n = 200;
+    for k in 0..n {
+        let a = k as f32 / n as f32 * std::f32::consts::TAU;
+        positions.push(Vec3::new(a.cos(), a.sin(), 1.0 + 0.1 * (3.0 * a).sin()));
     }
-    // 100 copies of one triangle: all stacked.
-    {
-        let mut positions = Vec::new();
-        let mut polygons = Vec::new();
-        for k in 0..100u32 {
-            positions
-                .extend([Vec3::ZERO, Vec3::X, Vec3::Y].map(|p| p + Vec3::Z * (k as f32 * 1e-3)));
-            polygons.push([3 * k, 3 * k + 1, 3 * k + 2]);
-        }
-        let mut s = Scene::new();
-        s.add_object(
-            Object::new(positions, polygons, Material::refractive(1.33).unwrap()).unwrap(),
-        );
-        scenes.push(("stack", s));
+    let polygons: Vec<[u32; 3]> = (0..n).map(|k| [0, k + 1, (k + 1) % n + 1]).collect();
+    check_scene("fan", &glass_scene(positions, polygons));
+    let mut positions = Vec::new();
+    let mut polygons = Vec::new();
+    for k in 0..100u32 {
+        positions.extend([Vec3::ZERO, Vec3::X, Vec3::Y].map(|p| p + Vec3::Z * (k as f32 * 1e-3)));
+        polygons.push([3 * k, 3 * k + 1, 3 * k + 2]);
     }
-    // Vertical walls: a wavy field standing in the x = const and y = const planes.
+    check_scene("stack", &glass_scene(positions, polygons));
+}
+
+/// Objects a grid would serve badly for their shape: a wavy field standing in the x = const
+/// and y = const planes, and a flat field seen edge-on by every other axis beside a long thin
+/// strip of 1000 x 1 cells.
+#[test]
+fn walls_and_strips_match_brute_force() {
     for axis in [0usize, 1] {
         let flat = field(
             12,
@@ -277,38 +302,34 @@ fn degenerate_objects_and_extreme_coordinates() {
         let polygons: Vec<Vec<u32>> = (0..flat.elements().len())
             .map(|e| flat.element_vertices(e).to_vec())
             .collect();
-        let mut s = Scene::new();
-        s.add_object(
-            Object::new(positions, polygons, Material::refractive(1.33).unwrap()).unwrap(),
-        );
-        scenes.push(("wall", s));
+        check_scene("wall", &glass_scene(positions, polygons));
     }
-    // A flat field seen edge-on by every other axis; a long thin strip of 1000 x 1 cells.
-    {
-        let mut s = Scene::new();
-        s.add_object(field(10, 10, Vec2::ZERO, Vec2::splat(1.0), &[2.0], true));
-        s.add_object(field(
-            1000,
-            1,
-            Vec2::new(-5.0, 3.0),
-            Vec2::new(10.0, 0.01),
-            &[0.5, 0.52, 0.49],
-            false,
-        ));
-        scenes.push(("strip", s));
-    }
-    // Huge and tiny coordinates (as large as an object accepts: its normals' squared lengths
-    // must stay finite in f32).
+    let mut s = Scene::new();
+    s.add_object(field(10, 10, Vec2::ZERO, Vec2::splat(1.0), &[2.0], true));
+    s.add_object(field(
+        1000,
+        1,
+        Vec2::new(-5.0, 3.0),
+        Vec2::new(10.0, 0.01),
+        &[0.5, 0.52, 0.49],
+        false,
+    ));
+    check_scene("strip", &s);
+}
+
+/// Huge and tiny coordinates (as large as an object accepts: its normals' squared lengths must
+/// stay finite in `f32`), and small fields far from the origin (at 1e18 a flat one, which
+/// builds): no panic, and the brute-force hits.
+#[test]
+fn extreme_coordinates_match_brute_force() {
     let mut built = 0;
     for scale in [1e18f32, 1e9, 1e6, 1e-12] {
         let heights: Vec<f32> = [0.3f32, -0.2, 0.5, 0.1, -0.4, 0.0, 0.25]
             .map(|h| h * scale)
             .to_vec();
         let Ok(water) = try_field(
-            16,
-            16,
-            Vec2::splat(-scale),
-            Vec2::splat(2.0 * scale),
+            (16, 16),
+            (Vec2::splat(-scale), Vec2::splat(2.0 * scale)),
             &heights,
             false,
         ) else {
@@ -324,49 +345,21 @@ fn degenerate_objects_and_extreme_coordinates() {
         ) {
             s.add_object(floor);
         }
-        scenes.push(("scaled", s));
+        check_scene("scaled", &s);
         built += 1;
     }
     assert!(built >= 3);
-    // Far from the origin: a small field at 1e9 and one at 1e18 (a flat one, which builds).
     for offset in [1e9f32, 1e18] {
         if let Ok(water) = try_field(
-            16,
-            16,
-            Vec2::splat(offset),
-            Vec2::splat(2.0),
+            (16, 16),
+            (Vec2::splat(offset), Vec2::splat(2.0)),
             &[offset * 0.0 + 1.0, 1.1, 0.9],
             false,
         ) {
             let mut s = Scene::new();
             s.add_object(water);
-            scenes.push(("far", s));
+            check_scene("far", &s);
         }
-    }
-    for (name, scene) in &scenes {
-        let (two, bvh) = accelerators(scene);
-        let b = scene.bounds();
-        let size = b.size();
-        let r: Vec<f32> = (0..64).map(|k| (k as f32 * 0.618_034) % 1.0).collect();
-        let (min, extent) = (
-            Vec2::new(b.min.x, b.min.y),
-            Vec2::new(size.x, size.y).max(Vec2::splat(1e-30)),
-        );
-        let mut hits = 0;
-        for ray in rays(min, extent, (16, 16), (b.min.z, b.max.z), &r) {
-            let h = check(scene, &two, &bvh, &ray).unwrap_or_else(|e| panic!("{name}: {e}"));
-            hits += usize::from(h[1].is_some());
-        }
-        // Rays along each axis through the middle, both ways.
-        for axis in 0..3 {
-            for sign in [1.0f32, -1.0] {
-                let mut d = Vec3::ZERO;
-                d[axis] = sign;
-                let o = b.center() - d * (size.max_element() + 1.0) + Vec3::splat(1e-3) * size;
-                check(scene, &two, &bvh, &Ray::new(o, d)).unwrap_or_else(|e| panic!("{name}: {e}"));
-            }
-        }
-        assert!(hits > 0, "{name}");
     }
 }
 

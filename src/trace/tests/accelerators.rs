@@ -19,14 +19,13 @@ pub(super) fn field(
     heights: &[f32],
     quads: bool,
 ) -> Object {
-    try_field(nx, ny, min, size, heights, quads).unwrap()
+    try_field((nx, ny), (min, size), heights, quads).unwrap()
 }
 
+/// [`field`] of `cells` over `(min, size)`, or the error of an object the crate refuses.
 pub(super) fn try_field(
-    nx: u32,
-    ny: u32,
-    min: Vec2,
-    size: Vec2,
+    (nx, ny): (u32, u32),
+    (min, size): (Vec2, Vec2),
     heights: &[f32],
     quads: bool,
 ) -> crate::Result<Object> {

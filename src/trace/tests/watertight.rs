@@ -281,13 +281,19 @@ fn meshes_are_closed_and_as_described() {
     }
 }
 
-#[test]
-fn watertight_test_never_slips_nor_double_counts() {
+/// `rays` rays at shared edges and vertices of every mesh: the watertight test lets none slip
+/// through nor count twice.
+fn every_mesh_is_watertight(rays: u64) {
     for (name, mesh) in meshes() {
-        let bad = failures(&mesh, 100_000, ElementTest::Watertight);
-        println!("{name}: {bad} of 100000 rays failed");
+        let bad = failures(&mesh, rays, ElementTest::Watertight);
+        println!("{name}: {bad} of {rays} rays failed");
         assert_eq!(bad, 0, "{name}");
     }
+}
+
+#[test]
+fn watertight_test_never_slips_nor_double_counts() {
+    every_mesh_is_watertight(100_000);
 }
 
 /// The paper's test decides each element in its own dominant-axis projection: where a closed
@@ -303,11 +309,7 @@ fn paper_test_is_not_watertight_where_the_surface_bends() {
 #[test]
 #[ignore = "10,000,000 rays per mesh: minutes; run with --release -- --ignored"]
 fn ten_million_rays_per_mesh() {
-    for (name, mesh) in meshes() {
-        let bad = failures(&mesh, 10_000_000, ElementTest::Watertight);
-        println!("{name}: {bad} of 10000000 rays failed");
-        assert_eq!(bad, 0, "{name}");
-    }
+    every_mesh_is_watertight(10_000_000);
 }
 
 /// Through the intersectors too: the BVH and the brute-force loop (object boxes, then elements)
