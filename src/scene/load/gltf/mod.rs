@@ -64,7 +64,36 @@ pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Me
     let document = ::gltf::Document::from_json(root).map_err(invalid)?;
     drop(bytes);
     let document = &document;
-    let roots: Vec<::gltf::Node<'_>> = match document
+    let instances = mesh_instances(path, document)?;
+    check_declared(path, &files, document, &instances, options)?;
+    let buffers = buffers::load_buffers(&files, document, blob)?;
+    let mut meshes = Vec::new();
+    for (mesh, world, name) in instances {
+        let several = mesh.primitives().len() > 1;
+        for primitive in mesh.primitives() {
+            let name = if several {
+                format!("{name}[{}]", primitive.index())
+            } else {
+                name.clone()
+            };
+            if let Some(raw) = raw_mesh(path, &buffers, &primitive, world, name, options)? {
+                meshes.push(raw.into_mesh(options, &files)?);
+            }
+        }
+    }
+    Ok(meshes)
+}
+
+/// A mesh used by a node: the mesh, the node's world transform and the name it loads under.
+type Instance<'a> = (::gltf::Mesh<'a>, Mat4, String);
+
+/// Every node of the default scene (or the first, or every root node) with a mesh, depth
+/// first, with its world transform and name.
+///
+/// # Errors
+/// [`Error::Load`] for a node reached twice: glTF's nodes must form trees.
+fn mesh_instances<'a>(path: &Path, document: &'a ::gltf::Document) -> Result<Vec<Instance<'a>>> {
+    let roots: Vec<::gltf::Node<'a>> = match document
         .default_scene()
         .or_else(|| document.scenes().next())
     {
@@ -82,13 +111,13 @@ pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Me
     // Depth first, without recursion; each node once (a node reached twice would make the
     // hierarchy a graph, which glTF forbids, and could loop).
     let mut seen = vec![false; document.nodes().len()];
-    let mut stack: Vec<(::gltf::Node<'_>, Mat4)> = roots
+    let mut stack: Vec<(::gltf::Node<'a>, Mat4)> = roots
         .into_iter()
         .rev()
         .map(|n| (n, Mat4::IDENTITY))
         .collect();
     // Every node with a mesh, in that order, with its world transform and name.
-    let mut instances = Vec::new();
+    let mut instances: Vec<Instance<'a>> = Vec::new();
     while let Some((node, parent)) = stack.pop() {
         if std::mem::replace(&mut seen[node.index()], true) {
             return Err(load_error(
@@ -110,11 +139,21 @@ pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Me
         let children: Vec<_> = node.children().collect();
         stack.extend(children.into_iter().rev().map(|c| (c, world)));
     }
-    // The whole scene's declared size, each mesh counted once per node that uses it, against
-    // the budget before any buffer is read or any mesh built.
+    Ok(instances)
+}
+
+/// The whole scene's declared size, each mesh counted once per node that uses it, against
+/// the budget of `files` before any buffer is read or any mesh built.
+fn check_declared(
+    path: &Path,
+    files: &Files<'_>,
+    document: &::gltf::Document,
+    instances: &[Instance<'_>],
+    options: &LoadOptions,
+) -> Result<()> {
     let mut declared: Vec<Option<(usize, usize)>> = vec![None; document.meshes().len()];
     let (mut elements, mut vertices) = (0usize, 0usize);
-    for (mesh, _, name) in &instances {
+    for (mesh, _, name) in instances {
         let size = match declared[mesh.index()] {
             Some(size) => size,
             None => {
@@ -134,22 +173,7 @@ pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Me
             vertices,
         )?;
     }
-    let buffers = buffers::load_buffers(&files, document, blob)?;
-    let mut meshes = Vec::new();
-    for (mesh, world, name) in instances {
-        let several = mesh.primitives().len() > 1;
-        for primitive in mesh.primitives() {
-            let name = if several {
-                format!("{name}[{}]", primitive.index())
-            } else {
-                name.clone()
-            };
-            if let Some(raw) = raw_mesh(path, &buffers, &primitive, world, name, options)? {
-                meshes.push(raw.into_mesh(options, &files)?);
-            }
-        }
-    }
-    Ok(meshes)
+    Ok(())
 }
 
 /// Every primitive's `POSITION` names an accessor the file has: `gltf`'s validation indexes it
