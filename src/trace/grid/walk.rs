@@ -181,7 +181,7 @@ impl Grid {
             } else {
                 [r_lo, r_hi, col, col]
             };
-            self.cells::<K>(query, range, &clip, best);
+            self.cells::<K>(query, range, clip, best);
         }
     }
 
