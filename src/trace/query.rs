@@ -154,19 +154,6 @@ impl<A: Accelerator> Visit for Nearest<'_, A> {
     }
 }
 
-#[cfg(any(test, feature = "internals"))]
-impl<A: Accelerator> Intersector for A {
-    fn closest_hit_with(
-        &self,
-        scene: &Scene,
-        ray: &Ray,
-        skip: Option<(ObjectId, u32)>,
-        test: ElementTest,
-    ) -> Option<Hit> {
-        self.closest(&Query::new(scene, ray, skip, test))
-    }
-}
-
 /// Finds the nearest hit of a ray in a scene: every accelerator of the crate, as its tests and
 /// benchmarks call them.
 #[cfg(any(test, feature = "internals"))]
@@ -184,5 +171,18 @@ pub trait Intersector: Send + Sync {
     /// The nearest hit by the paper's element test.
     fn closest_hit(&self, scene: &Scene, ray: &Ray, skip: Option<(ObjectId, u32)>) -> Option<Hit> {
         self.closest_hit_with(scene, ray, skip, ElementTest::Paper)
+    }
+}
+
+#[cfg(any(test, feature = "internals"))]
+impl<A: Accelerator> Intersector for A {
+    fn closest_hit_with(
+        &self,
+        scene: &Scene,
+        ray: &Ray,
+        skip: Option<(ObjectId, u32)>,
+        test: ElementTest,
+    ) -> Option<Hit> {
+        self.closest(&Query::new(scene, ray, skip, test))
     }
 }
