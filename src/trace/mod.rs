@@ -28,6 +28,7 @@
 //! ```
 
 mod beam;
+mod brute_force;
 mod bvh;
 mod direction_grid;
 mod driver;
@@ -55,15 +56,18 @@ mod two_level;
 
 pub use crate::scene::conductor_reflectance;
 pub use beam::{Beam, BeamTrace, trace_beams, trace_beams_with_progress};
+pub(crate) use brute_force::BruteForce;
 pub(crate) use bvh::Bvh;
 pub use intersect::ElementTest;
 #[cfg(test)]
 pub(crate) use intersect::Ray;
-pub(crate) use intersect::{BruteForce, Hit, RaySpace};
+pub(crate) use intersect::{Hit, RaySpace};
 #[cfg(test)]
-pub(crate) use intersect::{Intersector, intersect_element, intersect_element_watertight};
+pub(crate) use intersect::{intersect_element, intersect_element_watertight};
 pub use optics::{Refraction, fresnel_transmittance, reflect, refract};
 pub use options::{Acceleration, BeamOptions, BeamStart, MAX_SUBDIVISIONS, Normals, TraceOptions};
+#[cfg(test)]
+pub(crate) use query::Intersector;
 pub use stats::TraceStats;
 pub(crate) use two_level::TwoLevel;
 
@@ -71,12 +75,13 @@ pub(crate) use two_level::TwoLevel;
 /// `internals` feature): not part of the public API, and without its stability.
 #[cfg(feature = "internals")]
 pub(crate) mod internals {
+    pub use super::brute_force::BruteForce;
     pub use super::bvh::Bvh;
     pub use super::emission::internals::{EmissionGrid, emission_grid};
     pub use super::intersect::{
-        BruteForce, Hit, Intersector, Ray, RaySpace, intersect_element,
-        intersect_element_watertight,
+        Hit, Ray, RaySpace, intersect_element, intersect_element_watertight,
     };
+    pub use super::query::Intersector;
     pub use super::two_level::TwoLevel;
 }
 
