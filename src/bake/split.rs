@@ -8,7 +8,9 @@ use std::collections::HashSet;
 use glam::{DVec2, Vec2, Vec3};
 
 use crate::geometry::{clip_convex, twice_area};
-use crate::scene::{EDGE_TOLERANCE, SurfaceMapping, UvMapping, dominant_axis, inside, project};
+use crate::scene::{
+    EDGE_TOLERANCE, SurfaceMapping, Triangle, UvMapping, dominant_axis, inside, project,
+};
 
 /// `polygon`, a convex polygon on the surface at element `element` of a receiver of `mapping`
 /// (a beam's footprint, corner after corner; a triangle repeats its third), in texture
@@ -104,31 +106,7 @@ fn split(
         if !(twice_area(&out).abs() > 0.0) {
             continue;
         }
-        // The piece's corners in texture space, by their barycentric coordinates in the
-        // triangle's projection.
-        let to_uv = |p: DVec2| {
-            let [a, b, c] = [clip[0], clip[1], clip[2]];
-            let d = (b - a).perp_dot(c - a);
-            let s = (p - a).perp_dot(c - a) / d;
-            let r = (b - a).perp_dot(p - a) / d;
-            t.uv_at([1.0 - s - r, s, r]).as_vec2()
-        };
-        let uv: Vec<Vec2> = out.iter().map(|&p| to_uv(p)).collect();
-        // A fan of pieces of at most four corners each.
-        let mut k = 1;
-        while k + 1 < uv.len() {
-            let end = (k + 2).min(uv.len() - 1);
-            let fan: Vec<DVec2> = std::iter::once(out[0])
-                .chain(out[k..=end].iter().copied())
-                .collect();
-            let piece = if end == k + 2 {
-                [uv[0], uv[k], uv[k + 1], uv[k + 2]]
-            } else {
-                [uv[0], uv[k], uv[k + 1], uv[k + 1]]
-            };
-            pieces.push((piece, (twice_area(&fan).abs() / total) as f32));
-            k = end;
-        }
+        push_fan(t, &clip, &out, total, pieces);
         // Only a triangle the polygon meets leads on to its neighbours.
         for &n in &charts.adjacent
             [charts.adjacent_start[index] as usize..charts.adjacent_start[index + 1] as usize]
@@ -138,15 +116,53 @@ fn split(
             }
         }
     }
-    let found: f64 = pieces[first_piece..]
-        .iter()
-        .map(|&(_, s)| f64::from(s))
-        .sum();
-    if !(found > 0.0) {
+    rescale(&mut pieces[first_piece..]) || {
         pieces.truncate(first_piece);
+        false
+    }
+}
+
+/// Pushes the piece `out` of a polygon of twice the area `total` on triangle `t` (projected as
+/// `clip`), as a fan of pieces of at most four corners each, their corners in texture space by
+/// their barycentric coordinates in the triangle's projection, each with its share of `total`.
+fn push_fan(
+    t: &Triangle,
+    clip: &[DVec2],
+    out: &[DVec2],
+    total: f64,
+    pieces: &mut Vec<([Vec2; 4], f32)>,
+) {
+    let to_uv = |p: DVec2| {
+        let [a, b, c] = [clip[0], clip[1], clip[2]];
+        let d = (b - a).perp_dot(c - a);
+        let s = (p - a).perp_dot(c - a) / d;
+        let r = (b - a).perp_dot(p - a) / d;
+        t.uv_at([1.0 - s - r, s, r]).as_vec2()
+    };
+    let uv: Vec<Vec2> = out.iter().map(|&p| to_uv(p)).collect();
+    let mut k = 1;
+    while k + 1 < uv.len() {
+        let end = (k + 2).min(uv.len() - 1);
+        let fan: Vec<DVec2> = std::iter::once(out[0])
+            .chain(out[k..=end].iter().copied())
+            .collect();
+        let piece = if end == k + 2 {
+            [uv[0], uv[k], uv[k + 1], uv[k + 2]]
+        } else {
+            [uv[0], uv[k], uv[k + 1], uv[k + 1]]
+        };
+        pieces.push((piece, (twice_area(&fan).abs() / total) as f32));
+        k = end;
+    }
+}
+
+/// Scales the shares of `pieces` to sum to one: `false` (nothing scaled) if they sum to none.
+fn rescale(pieces: &mut [([Vec2; 4], f32)]) -> bool {
+    let found: f64 = pieces.iter().map(|&(_, s)| f64::from(s)).sum();
+    if !(found > 0.0) {
         return false;
     }
-    for piece in &mut pieces[first_piece..] {
+    for piece in pieces {
         piece.1 = (f64::from(piece.1) / found) as f32;
     }
     true

@@ -66,7 +66,7 @@ pub use material::{Material, Receiver, Refractive};
 pub use object::Object;
 pub use up_axis::UpAxis;
 pub use uv::UvMapping;
-pub(crate) use uv::{EDGE_TOLERANCE, inside, uv_box};
+pub(crate) use uv::{EDGE_TOLERANCE, Triangle, inside, uv_box};
 
 use std::fmt;
 
