@@ -6,13 +6,11 @@
 //! ```
 //! `DISC=<n>` sets the sun disc's directions (default `DirectionalLight::MAX_DISC_DIRECTIONS`).
 
-#[path = "../tests/common/mod.rs"]
-mod common;
-
 use std::time::Instant;
 
 use caustics::scene::{DirectionalLight, Material, Scene, surfaces};
 use caustics::trace::{TraceOptions, trace_beams};
+use caustics_examples::shapes;
 use glam::{Vec2, Vec3};
 
 fn floor(scene: &mut Scene) {
@@ -36,13 +34,13 @@ fn spheres() -> Scene {
 fn spheres_unlit() -> Scene {
     let mut scene = Scene::new();
     let glass = Material::refractive(1.5).unwrap();
-    scene.add_object(common::icosphere(
+    scene.add_object(shapes::icosphere(
         3,
         Vec3::new(-0.3, 0.0, 1.0),
         0.6,
         glass.clone(),
     ));
-    scene.add_object(common::icosphere(3, Vec3::new(0.3, 0.1, 1.1), 0.6, glass));
+    scene.add_object(shapes::icosphere(3, Vec3::new(0.3, 0.1, 1.1), 0.6, glass));
     floor(&mut scene);
     scene
 }

@@ -1,10 +1,10 @@
 //! The `obvhs` crate's hierarchies against the crate's own, on the same scenes and the same rays:
 //! build time, and the closest-hit time of photon rays, each structure's leaves deciding hits by
 //! the crate's watertight element test. The structures, scenes, rays and the hit check are those
-//! of `benches/report/kernels.rs` (shared with the benchmark report's per-ray rows), which
+//! of `benches/kernels.rs` (shared with the benchmark report's per-ray rows), which
 //! describes them.
 //!
-//! Scenes: the examples' pool (`examples/common/mod.rs`: the regular Fournier-Reeves water,
+//! Scenes: the examples' pool (`caustics-examples`, `examples/common/lib.rs`: the regular Fournier-Reeves water,
 //! 128 x 128 quads = 32,768 triangles, over a floor), a glass icosphere of 20,480 triangles over a
 //! floor, and a soup of 20,000 random triangles over a floor (no height field: `TwoLevel` is one
 //! BVH there). Rays: the light's emission grid (the first rays of the photons), and those rays
@@ -17,20 +17,18 @@
 //! its calls; the set-up builds every scene's structures once, so the build functions' counts mix
 //! the scenes.
 
-#[path = "../examples/common/mod.rs"]
-mod common;
-#[path = "report/kernels.rs"]
-mod kernels;
-
 use std::hint::black_box;
 use std::time::Duration;
 
 use caustics::scene::{ObjectId, Scene};
+use caustics_benches::kernels::{
+    self, Bvh, Query, Setup, TwoLevel, build_bvh2, build_cw, count, obvhs_hit, our_hit,
+};
+use caustics_examples as common;
 use criterion::measurement::WallTime;
 use criterion::{
     BenchmarkGroup, Criterion, SamplingMode, Throughput, criterion_group, criterion_main,
 };
-use kernels::{Bvh, Query, Setup, TwoLevel, build_bvh2, build_cw, count, obvhs_hit, our_hit};
 use obvhs::bvh2::Bvh2;
 use obvhs::cwbvh::CwBvh;
 

@@ -16,14 +16,7 @@
 //! cargo run --release --example accuracy -- --small     # small sizes, a few seconds
 //! ```
 
-#[path = "common/mod.rs"]
-mod common;
-#[path = "common/exact.rs"]
-mod exact;
-#[path = "common/font.rs"]
-mod font;
-#[path = "common/plot.rs"]
-mod plot;
+use caustics_examples::{self as common, exact, plot};
 
 use std::fmt::Write as _;
 

@@ -12,8 +12,7 @@
 //! cargo run --release --example animate -- --frames 4 --cells 2000 --size 64 --grid 32 --out /tmp/anim
 //! ```
 
-#[path = "common/mod.rs"]
-mod common;
+use caustics_examples as common;
 
 use std::fs::File;
 use std::path::PathBuf;

@@ -18,8 +18,7 @@
 //! cargo run --release --example memory -- --photons 1000000,4000000
 //! ```
 
-#[path = "common/mod.rs"]
-mod common;
+use caustics_examples as common;
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};

@@ -15,8 +15,7 @@
 //! cargo run --release --example pool -- --photons 50000 --size 64 --grid 32 --out /tmp/pool
 //! ```
 
-#[path = "common/mod.rs"]
-mod common;
+use caustics_examples as common;
 
 use std::path::PathBuf;
 use std::time::Instant;

@@ -13,10 +13,7 @@
 //! cargo run --release --example pool_walls -- --cells 20000 --size 96 --grid 32 --out /tmp/walls
 //! ```
 
-#[path = "common/mod.rs"]
-mod common;
-#[path = "common/raster.rs"]
-mod raster;
+use caustics_examples::{self as common, raster};
 
 use std::path::PathBuf;
 use std::sync::Arc;

@@ -10,10 +10,7 @@
 //! cargo run --release --features obj --example table -- --photons 100000 --size 96 --out /tmp/table
 //! ```
 
-#[path = "common/mod.rs"]
-mod common;
-#[path = "common/raster.rs"]
-mod raster;
+use caustics_examples::{self as common, raster};
 
 use std::f32::consts::{PI, TAU};
 use std::fmt::Write as _;

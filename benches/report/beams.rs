@@ -17,9 +17,11 @@ use caustics::bake::{BakeOptions, Baker, CausticTexture, bake_texture};
 use caustics::photon_map::PhotonMap;
 use caustics::scene::{Material, ObjectId, Scene};
 use caustics::trace::{BeamStart, Normals, TraceOptions, trace_beams, trace_photons};
+use caustics_benches::kernels;
+use caustics_examples::{self as common, exact};
 use glam::Vec2;
 
-use crate::{Sizes, common, exact, kernels};
+use crate::sizes::Sizes;
 
 /// One measured job: its time by stage (best of the repetitions), what it traced, and its error.
 pub struct BeamRow {

@@ -8,15 +8,70 @@ use std::time::Instant;
 
 use caustics::trace::{Acceleration, PhotonTrace, TraceOptions, trace_photons};
 
+use caustics_benches::kernels::{Setup, TwoLevel, count, obvhs_hit, our_hit};
+use caustics_examples as common;
+
 use crate::embree::{self, EmbreeRun, ExportSet};
-use crate::kernels::{Setup, TwoLevel, count, obvhs_hit, our_hit};
-use crate::report::{KernelRow, LargeRun};
-use crate::{Sizes, best, common, note};
+use crate::sizes::{Sizes, best, note};
 
 /// Rounds of the per-ray rows per repetition asked for: a pass over one ray set is short, so
 /// more of them are needed than of the long measurements for the shortest to be little
 /// disturbed by other processes.
 pub const ROUNDS_PER_REP: usize = 5;
+
+/// The closest-hit cost of each structure over one ray set of one scene.
+pub struct KernelRow {
+    pub scene: &'static str,
+    /// Triangles of the glass (the floor is one more element).
+    pub triangles: usize,
+    /// `first` or `refracted`.
+    pub set: &'static str,
+    pub rays: usize,
+    /// Rays that hit something (by `Bvh`; every structure's count is asserted equal).
+    pub hits: usize,
+    /// Rays whose hit by `TwoLevel`, obvhs `CwBvh`, obvhs `Bvh2` differs from `Bvh`'s.
+    pub disagreements: [usize; 3],
+    /// The shortest pass over the rays, one thread: `Bvh`, `TwoLevel`, `CwBvh`, `Bvh2`.
+    pub times: [f64; 4],
+    /// Embree's figures on the same rays, or why there are none.
+    pub embree: Result<EmbreeRun, String>,
+}
+
+impl KernelRow {
+    /// Seconds per ray of structure `i` (the order of `times`).
+    pub fn per_ray(&self, i: usize) -> f64 {
+        self.times[i] / self.rays as f64
+    }
+
+    /// The slower of the crate's two structures against Embree, or against the faster of
+    /// obvhs's where Embree did not run.
+    pub fn ratio(&self) -> f64 {
+        self.times[0].max(self.times[1]) / self.reference_time()
+    }
+
+    /// What the crate's structures are judged against: Embree's time, else the faster of
+    /// obvhs's.
+    pub fn reference_time(&self) -> f64 {
+        self.embree
+            .as_ref()
+            .map_or_else(|_| self.times[2].min(self.times[3]), |e| e.time)
+    }
+}
+
+/// The large trace and its builds.
+pub struct LargeRun {
+    pub quads: u32,
+    /// The water's triangles.
+    pub triangles: usize,
+    /// `TwoLevel::build` alone: the scene structure every trace builds once.
+    pub build: f64,
+    /// Photons emitted by the trace of few photons and by the full one.
+    pub few_emitted: usize,
+    pub emitted: usize,
+    /// Traces of few and of all the photons, `Acceleration::Auto` and `Acceleration::PerLight`.
+    pub auto: [f64; 2],
+    pub per_light: [f64; 2],
+}
 
 /// The per-ray rows of one scene (`ids` its objects, the glass first; `ior` the glass's index),
 /// one per ray set: every structure's pass over the set timed on one thread, the structures

@@ -19,7 +19,7 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use crate::kernels::{HitId, Query, Setup};
+use caustics_benches::kernels::{HitId, Query, Setup};
 
 /// The script, relative to the crate's root (where cargo runs the example).
 const SCRIPT: &str = "benches/embree.py";

@@ -2,13 +2,13 @@
 //! and `PERFORMANCE.md`.
 
 use std::fmt::Write as _;
-
-use crate::common::thousands;
 use std::path::{Path, PathBuf};
 
-use crate::embree::EmbreeRun;
-use crate::plot::{self, Plot, Series};
-use crate::{DEFAULT_REPS, Sizes};
+use caustics_examples::plot::{self, Plot, Series};
+use caustics_examples::thousands;
+
+use crate::bvh_rows::{KernelRow, LargeRun, ROUNDS_PER_REP};
+use crate::sizes::{DEFAULT_REPS, Sizes};
 
 /// One size of a sweep and the times measured there, seconds.
 pub struct SweepPoint {
@@ -66,60 +66,6 @@ pub struct Run {
     pub large: Option<LargeRun>,
     /// The main job on beams (`beams.rs`).
     pub beams: Option<crate::beams::BeamsRun>,
-}
-
-/// The closest-hit cost of each structure over one ray set of one scene.
-pub struct KernelRow {
-    pub scene: &'static str,
-    /// Triangles of the glass (the floor is one more element).
-    pub triangles: usize,
-    /// `first` or `refracted`.
-    pub set: &'static str,
-    pub rays: usize,
-    /// Rays that hit something (by `Bvh`; every structure's count is asserted equal).
-    pub hits: usize,
-    /// Rays whose hit by `TwoLevel`, obvhs `CwBvh`, obvhs `Bvh2` differs from `Bvh`'s.
-    pub disagreements: [usize; 3],
-    /// The shortest pass over the rays, one thread: `Bvh`, `TwoLevel`, `CwBvh`, `Bvh2`.
-    pub times: [f64; 4],
-    /// Embree's figures on the same rays, or why there are none.
-    pub embree: Result<EmbreeRun, String>,
-}
-
-impl KernelRow {
-    /// Seconds per ray of structure `i` (the order of `times`).
-    fn per_ray(&self, i: usize) -> f64 {
-        self.times[i] / self.rays as f64
-    }
-
-    /// The slower of the crate's two structures against Embree, or against the faster of
-    /// obvhs's where Embree did not run.
-    fn ratio(&self) -> f64 {
-        self.times[0].max(self.times[1]) / self.reference_time()
-    }
-
-    /// What the crate's structures are judged against: Embree's time, else the faster of
-    /// obvhs's.
-    fn reference_time(&self) -> f64 {
-        self.embree
-            .as_ref()
-            .map_or_else(|_| self.times[2].min(self.times[3]), |e| e.time)
-    }
-}
-
-/// The large trace and its builds.
-pub struct LargeRun {
-    pub quads: u32,
-    /// The water's triangles.
-    pub triangles: usize,
-    /// `TwoLevel::build` alone: the scene structure every trace builds once.
-    pub build: f64,
-    /// Photons emitted by the trace of few photons and by the full one.
-    pub few_emitted: usize,
-    pub emitted: usize,
-    /// Traces of few and of all the photons, `Acceleration::Auto` and `Acceleration::PerLight`.
-    pub auto: [f64; 2],
-    pub per_light: [f64; 2],
 }
 
 /// One row of the many-lights measurement.
@@ -1061,7 +1007,7 @@ impl Report<'_> {
         if !r.kernels.is_empty() {
             let _ = writeln!(
                 m,
-                "- **Closest hit per ray** (`benches/report/kernels.rs`, shared with \
+                "- **Closest hit per ray** (`benches/kernels.rs`, shared with \
                  `benches/obvhs.rs`): a closed glass icosphere (an icosahedron subdivided {sub} \
                  times, radius 1 m, index 1.5) and a soup of {shards} random glass shards \
                  (triangles with sides up to 0.3 m in a 4 m x 4 m x 2 m box, index 1.5), each over \
@@ -1083,7 +1029,7 @@ impl Report<'_> {
                 sub = s.sphere_subdivisions,
                 shards = thousands(s.shards),
                 rays = thousands(s.kernel_rays),
-                rounds = crate::bvh_rows::ROUNDS_PER_REP * self.reps,
+                rounds = ROUNDS_PER_REP * self.reps,
                 embree = self.embree_note(),
             );
         }

@@ -44,7 +44,7 @@ pub fn exact(
         if d.dot(normal) >= 0.0 {
             continue; // lit from below: the light does not reach it first
         }
-        let power = f64::from(crate::common::IRRADIANCE)
+        let power = f64::from(crate::IRRADIANCE)
             * f64::from(cos_incident)
             * f64::from(element.area())
             * f64::from(fresnel_transmittance(

@@ -1,7 +1,6 @@
 //! A small software z-buffer renderer, standing in for the game engine or GPU that applies baked
 //! caustic textures: perspective projection, a depth buffer, perspective-correct texture mapping,
 //! bilinear filtering, alpha blending, and 3D lines.
-#![allow(dead_code)] // each example draws with its own part
 
 use glam::{Vec2, Vec3};
 use image::{Rgb, Rgb32FImage};

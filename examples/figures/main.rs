@@ -10,11 +10,9 @@
 //! cargo run --release --features internals --example figures -- --preset small --out /tmp/fig --doc /tmp/fig/FIGURES.md
 //! ```
 
-#[path = "../common/mod.rs"]
-mod common;
 mod lights;
-#[path = "../common/raster.rs"]
-mod raster;
+
+use caustics_examples::{self as common, raster};
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};

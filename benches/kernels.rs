@@ -1,5 +1,5 @@
 //! The crate's hierarchies and the `obvhs` crate's on the same scenes and the same rays, shared
-//! by `benches/report` (its per-ray rows) and `benches/obvhs.rs` (criterion, through `#[path]`).
+//! by `benches/report` (its per-ray rows) and `benches/obvhs.rs` (criterion).
 //!
 //! - ours: [`Bvh`] (binned SAH, binary) and [`TwoLevel`] (the default: a 2D grid per
 //!   height-field object, an SAH BVH over the rest);
@@ -14,7 +14,6 @@
 //! [`Setup::disagreements`] checks. Rays: the light's emission grid onto the refractive object
 //! (the first rays of the photons), and those rays refracted at their first hit on it (leaving
 //! the element they start on).
-#![allow(dead_code)] // the example and the bench each use their own part
 
 use std::time::Duration;
 

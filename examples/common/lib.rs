@@ -1,5 +1,14 @@
-//! The scene the examples share: the paper's Fournier-Reeves water over a sea floor.
-#![allow(dead_code)] // each example uses its own part
+//! What the examples, the benchmark report and the tests share, as the unpublished workspace
+//! package `caustics-examples`: the scene of the examples (the paper's Fournier-Reeves water over
+//! a sea floor), flag parsing and a progress bar here; a software z-buffer renderer
+//! ([`raster`]), the exact floor radiance of faceted water ([`exact`]), log-log plots ([`plot`]
+//! with its [`font`]) and closed solids ([`shapes`]) in modules of their own.
+
+pub mod exact;
+pub mod font;
+pub mod plot;
+pub mod raster;
+pub mod shapes;
 
 use caustics::scene::water::{Water, WaveTrain};
 use caustics::scene::{DirectionalLight, Material, ObjectId, Receiver, Scene, surfaces, textures};
