@@ -18,6 +18,7 @@
 use std::time::Duration;
 
 use caustics::scene::{DirectionalLight, Material, Object, ObjectId, Scene, surfaces};
+use caustics_examples::shapes;
 use glam::{Vec2, Vec3, Vec3A};
 use obvhs::BvhBuildParams;
 use obvhs::aabb::Aabb as OAabb;
@@ -37,66 +38,13 @@ pub const TEST: ElementTest = ElementTest::Watertight;
 /// triangles, closed) of radius 1 resting above a 6 m x 6 m floor, lit obliquely; with its
 /// objects (sphere, floor).
 pub fn icosphere(subdivisions: u32) -> (Scene, Vec<ObjectId>) {
-    let t = (1.0 + 5f32.sqrt()) / 2.0;
-    let mut positions: Vec<Vec3> = [
-        (-1.0, t, 0.0),
-        (1.0, t, 0.0),
-        (-1.0, -t, 0.0),
-        (1.0, -t, 0.0),
-        (0.0, -1.0, t),
-        (0.0, 1.0, t),
-        (0.0, -1.0, -t),
-        (0.0, 1.0, -t),
-        (t, 0.0, -1.0),
-        (t, 0.0, 1.0),
-        (-t, 0.0, -1.0),
-        (-t, 0.0, 1.0),
-    ]
-    .iter()
-    .map(|&(x, y, z)| Vec3::new(x, y, z).normalize())
-    .collect();
-    let mut faces: Vec<[u32; 3]> = vec![
-        [0, 11, 5],
-        [0, 5, 1],
-        [0, 1, 7],
-        [0, 7, 10],
-        [0, 10, 11],
-        [1, 5, 9],
-        [5, 11, 4],
-        [11, 10, 2],
-        [10, 7, 6],
-        [7, 1, 8],
-        [3, 9, 4],
-        [3, 4, 2],
-        [3, 2, 6],
-        [3, 6, 8],
-        [3, 8, 9],
-        [4, 9, 5],
-        [2, 4, 11],
-        [6, 2, 10],
-        [8, 6, 7],
-        [9, 8, 1],
-    ];
-    for _ in 0..subdivisions {
-        let mut mid = std::collections::HashMap::new();
-        let mut midpoint = |a: u32, b: u32, positions: &mut Vec<Vec3>| {
-            *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
-                positions.push(((positions[a as usize] + positions[b as usize]) * 0.5).normalize());
-                positions.len() as u32 - 1
-            })
-        };
-        let mut next = Vec::with_capacity(faces.len() * 4);
-        for [a, b, c] in faces {
-            let ab = midpoint(a, b, &mut positions);
-            let bc = midpoint(b, c, &mut positions);
-            let ca = midpoint(c, a, &mut positions);
-            next.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
-        }
-        faces = next;
-    }
-    let centre = Vec3::new(0.0, 0.0, 1.5);
-    let positions = positions.into_iter().map(|p| p + centre);
-    glass_over_floor(Object::new(positions, faces, Material::refractive(1.5).unwrap()).unwrap())
+    let glass = Material::refractive(1.5).unwrap();
+    glass_over_floor(shapes::icosphere(
+        subdivisions,
+        Vec3::new(0.0, 0.0, 1.5),
+        1.0,
+        glass,
+    ))
 }
 
 /// A soup of `count` random glass shards (triangles with sides up to 0.3 m, random
