@@ -4,7 +4,7 @@
 
 use glam::{Vec2, Vec3};
 
-use super::tracer::{Corner, Tracer};
+use super::tracer::{Corner, End, Tracer};
 use super::{Band, Beam};
 use crate::geometry::{clip_convex, convex_polygon, near_outline, twice_area};
 use crate::scene::{ObjectId, point_in_polygon, project};
@@ -116,44 +116,18 @@ impl<I: Accelerator> Tracer<'_, I> {
         if !(tri_area > 0.0) {
             return None;
         }
-        // The element each ray meets at `depth`, and the path the rays share before it.
-        let arena = &band.arena;
-        let element_at = |e: &super::tracer::End| -> Option<(ObjectId, u32)> {
-            if depth == 0 {
-                return e.first;
-            }
-            (e.path.1 as usize > depth).then(|| {
-                let h = &arena[e.path.0 as usize + depth];
-                (h.object, h.element)
-            })
-        };
-        let elements: Vec<Option<(ObjectId, u32)>> =
-            rays.iter().map(|(_, e)| element_at(e)).collect();
-        let prefix: Vec<Hit> = if depth == 0 {
-            Vec::new()
-        } else {
-            let p = rays[0].1.path;
-            arena[p.0 as usize..p.0 as usize + depth.min(p.1 as usize)].to_vec()
-        };
-        if depth > 0 {
-            let shared = rays.iter().all(|(_, e)| {
-                e.path.1 as usize >= depth
-                    && arena[e.path.0 as usize..e.path.0 as usize + depth]
-                        .iter()
-                        .zip(&prefix)
-                        .all(|(x, y)| x.object == y.object && x.element == y.element)
-            });
-            // A path ending before `depth` leaves light the pieces do not cover.
-            if !shared || elements.iter().any(Option::is_none) {
-                return None;
-            }
-        }
+        let (elements, prefix) = self.shared_prefix(rays, depth, band)?;
         // Carried back onto the grid's plane along the shared path: the directions after each
         // of its hits, which the whole beam shares.
         let back = if depth == 0 {
             Vec::new()
         } else {
             self.directions(t[0].0.as_dvec2(), &prefix)?
+        };
+        let path = Shared {
+            depth,
+            prefix: &prefix,
+            back: &back,
         };
         // Whether a ray met no refractive element: then the part the pieces leave is light that
         // misses them.
@@ -164,7 +138,7 @@ impl<I: Accelerator> Tracer<'_, I> {
         let mut covered = 0.0;
         let mut any = false;
         for (i, (_, ray)) in rays.iter().enumerate() {
-            let Some((object, element)) = elements[i] else {
+            let Some(at) = elements[i] else {
                 continue;
             };
             if elements[..i].contains(&elements[i]) {
@@ -172,101 +146,26 @@ impl<I: Accelerator> Tracer<'_, I> {
             }
             any = true;
             // Every ray through the element must take the same path after it.
-            if rays[i + 1..]
+            let parted = rays[i + 1..]
                 .iter()
                 .zip(&elements[i + 1..])
-                .any(|((_, e), m)| *m == elements[i] && e.key != ray.key)
-            {
+                .any(|((_, e), m)| *m == elements[i] && e.key != ray.key);
+            let Some(area) = (!parted)
+                .then(|| self.element_piece(ray, at, &path, &tri, band))
+                .flatten()
+            else {
                 band.beams.truncate(mark);
                 return None;
-            }
-            let o = &self.scene.objects()[object.index()];
-            band.clip.clear();
-            band.clip
-                .extend(o.element_vertices(element as usize).iter().map(|&v| {
-                    let p = self.carried_back(o.positions()[v as usize], &prefix, &back);
-                    self.grid.grid_coordinates(p).as_dvec2()
-                }));
-            // An element reaching behind a point light has no polygon on the grid's plane.
-            if !band.clip.iter().all(|c| c.is_finite())
-                || !clip_convex(&tri, &band.clip, &mut band.piece, &mut band.spare)
-                || band.piece.len() > MAX_PIECE
-            {
-                band.beams.truncate(mark);
-                return None;
-            }
-            let piece = &band.piece;
-            let area = twice_area(piece).abs();
-            if piece.len() < 3 || !(area > 0.0) {
+            };
+            if area == 0.0 {
                 continue;
             }
-            let centroid = piece.iter().copied().sum::<glam::DVec2>() / piece.len() as f64;
-            let c = centroid.as_vec2();
-            band.rays += 1;
-            let check = self.follow((c.x, c.y), band.seed, &mut band.arena);
-            let checked = if depth == 0 {
-                check.first
-            } else {
-                (check.path.1 as usize > depth).then(|| {
-                    let h = &band.arena[check.path.0 as usize + depth];
-                    (h.object, h.element)
-                })
-            };
-            if checked != elements[i] || check.key != ray.key {
-                band.beams.truncate(mark);
-                return None;
-            }
-            let piece = &band.piece;
             covered += area;
-            fates.add(ray, fraction * (area / tri_area) as f32);
-            if !ray.stored {
-                continue;
-            }
-            let path = &band.arena[ray.path.0 as usize..(ray.path.0 + ray.path.1) as usize];
-            // The footprint must lie on the receiver's element: a piece wider than the rays
-            // through it could hang over the element's edge.
-            let receiver = &self.scene.objects()[ray.object.index()];
-            let axis = receiver.elements()[ray.element as usize].dominant_axis();
-            let outline = receiver.projected_corners(ray.element as usize);
-            let mut landed = [Vec3::ZERO; MAX_PIECE];
-            for (l, q) in landed.iter_mut().zip(piece.iter()) {
-                match self.carry(*q, path, ray.object, ray.element) {
-                    Some(p) if on_or_in(project(p, axis), outline) => *l = p,
-                    _ => {
-                        band.beams.truncate(mark);
-                        return None;
-                    }
-                }
-            }
-            // The piece's flux, fanned into quadrilaterals (convex, as the piece) by their share
-            // of its area on the emission plane: the map is affine, so the shares are the same
-            // on the receiver.
-            let power = ray.power * (fraction * (area / tri_area) as f32) * band.factor;
-            let n = piece.len();
-            // Interpolated normals bend the map: a quadrilateral could fold, a triangle cannot.
-            let step = if self.options.normals == Normals::Flat {
-                2
-            } else {
-                1
-            };
-            let mut k = 1;
-            while k + 1 < n {
-                let j = (k + step).min(n - 1);
-                let share = twice_area(&[piece[0], piece[k], piece[k + 1], piece[j]]).abs() / area;
-                let corners = [landed[0], landed[k], landed[k + 1], landed[j]];
-                // A footprint folded by the path (or a sliver turned by rounding) is no beam.
-                if !convex_polygon(&corners) {
-                    band.beams.truncate(mark);
-                    return None;
-                }
-                band.beams.push(Beam {
-                    object: ray.object,
-                    element: ray.element,
-                    corners,
-                    power: power * share as f32,
-                    direction: ray.direction,
-                });
-                k += step;
+            let share = fraction * (area / tri_area) as f32;
+            fates.add(ray, share);
+            if ray.stored && !self.land(ray, area, share, band) {
+                band.beams.truncate(mark);
+                return None;
             }
         }
         // Pieces that overlap mean elements that overlap as the light sees them: one shadows
@@ -304,6 +203,124 @@ impl<I: Accelerator> Tracer<'_, I> {
         };
         fates.into(band, scale);
         Some(true)
+    }
+
+    /// The element each of `rays` meets at refractive hit `depth` of its path (`None` where it
+    /// meets none there), and the path they all share before it; `None` if a path parts from
+    /// the others before `depth` or ends before it (light the pieces would not cover).
+    fn shared_prefix(
+        &self,
+        rays: &[Corner],
+        depth: usize,
+        band: &Band,
+    ) -> Option<(Vec<Option<(ObjectId, u32)>>, Vec<Hit>)> {
+        let arena = &band.arena;
+        let elements: Vec<Option<(ObjectId, u32)>> = rays
+            .iter()
+            .map(|(_, e)| element_at(e, depth, arena))
+            .collect();
+        if depth == 0 {
+            return Some((elements, Vec::new()));
+        }
+        let p = rays[0].1.path;
+        let prefix = arena[p.0 as usize..p.0 as usize + depth.min(p.1 as usize)].to_vec();
+        let shared = rays.iter().all(|(_, e)| {
+            e.path.1 as usize >= depth
+                && arena[e.path.0 as usize..e.path.0 as usize + depth]
+                    .iter()
+                    .zip(&prefix)
+                    .all(|(x, y)| x.object == y.object && x.element == y.element)
+        });
+        (shared && elements.iter().all(Option::is_some)).then_some((elements, prefix))
+    }
+
+    /// The piece of triangle `tri` (on the grid's plane) that element `at`, carried back along
+    /// the shared `path`, covers, left in `band.piece`, and checked by a ray from its centroid
+    /// that takes `ray`'s path: its twice area, 0 for no piece, `None` where the split does not
+    /// apply (the element has no polygon on the grid's plane, or the centroid's ray goes
+    /// elsewhere).
+    fn element_piece(
+        &self,
+        ray: &End,
+        (object, element): (ObjectId, u32),
+        path: &Shared<'_>,
+        tri: &[glam::DVec2; 3],
+        band: &mut Band,
+    ) -> Option<f64> {
+        let o = &self.scene.objects()[object.index()];
+        band.clip.clear();
+        band.clip
+            .extend(o.element_vertices(element as usize).iter().map(|&v| {
+                let p = self.carried_back(o.positions()[v as usize], path.prefix, path.back);
+                self.grid.grid_coordinates(p).as_dvec2()
+            }));
+        // An element reaching behind a point light has no polygon on the grid's plane.
+        if !band.clip.iter().all(|c| c.is_finite())
+            || !clip_convex(tri, &band.clip, &mut band.piece, &mut band.spare)
+            || band.piece.len() > MAX_PIECE
+        {
+            return None;
+        }
+        let piece = &band.piece;
+        let area = twice_area(piece).abs();
+        if piece.len() < 3 || !(area > 0.0) {
+            return Some(0.0);
+        }
+        let centroid = piece.iter().copied().sum::<glam::DVec2>() / piece.len() as f64;
+        let c = centroid.as_vec2();
+        band.rays += 1;
+        let check = self.follow((c.x, c.y), band.seed, &mut band.arena);
+        let checked = element_at(&check, path.depth, &band.arena);
+        (checked == Some((object, element)) && check.key == ray.key).then_some(area)
+    }
+
+    /// The beams of the piece in `band.piece` (of twice the area `area`, carrying `share` of a
+    /// cell) whose light takes stored `ray`'s path: the piece carried onto the receiver, fanned
+    /// into quadrilaterals (convex, as the piece) by their share of its area on the emission
+    /// plane (the map is affine, so the shares are the same on the receiver). `false` (some
+    /// beams perhaps pushed) where the footprint hangs over the receiver's element or folds.
+    fn land(&self, ray: &End, area: f64, share: f32, band: &mut Band) -> bool {
+        let piece = &band.piece;
+        let path = &band.arena[ray.path.0 as usize..(ray.path.0 + ray.path.1) as usize];
+        // The footprint must lie on the receiver's element: a piece wider than the rays
+        // through it could hang over the element's edge.
+        let receiver = &self.scene.objects()[ray.object.index()];
+        let axis = receiver.elements()[ray.element as usize].dominant_axis();
+        let outline = receiver.projected_corners(ray.element as usize);
+        let mut landed = [Vec3::ZERO; MAX_PIECE];
+        for (l, q) in landed.iter_mut().zip(piece.iter()) {
+            match self.carry(*q, path, ray.object, ray.element) {
+                Some(p) if on_or_in(project(p, axis), outline) => *l = p,
+                _ => return false,
+            }
+        }
+        let power = ray.power * share * band.factor;
+        let n = piece.len();
+        // Interpolated normals bend the map: a quadrilateral could fold, a triangle cannot.
+        let step = if self.options.normals == Normals::Flat {
+            2
+        } else {
+            1
+        };
+        let mut k = 1;
+        while k + 1 < n {
+            let j = (k + step).min(n - 1);
+            let part = twice_area(&[piece[0], piece[k], piece[k + 1], piece[j]]).abs() / area;
+            let corners = [landed[0], landed[k], landed[k + 1], landed[j]];
+            // A footprint folded by the path (or a sliver turned by rounding) is no beam.
+            if !convex_polygon(&corners) {
+                return false;
+            }
+            band.beams.push(Beam {
+                object: ray.object,
+                element: ray.element,
+                corners,
+                power: power * part as f32,
+                direction: ray.direction,
+            });
+            k += step;
+        }
+        true
     }
 
     /// The directions of travel after each hit of `path` of the ray from grid coordinates `q`,
@@ -406,4 +423,24 @@ impl Tally {
             band.account(&[ray], fraction * scale);
         }
     }
+}
+
+/// The path the rays of a split share before the element they are split at: its depth, its
+/// hits, and the directions after each.
+struct Shared<'a> {
+    depth: usize,
+    prefix: &'a [Hit],
+    back: &'a [Vec3],
+}
+
+/// The element `e` meets at refractive hit `depth` of its path (its first hit at depth 0, if
+/// refractive), its hits in `arena`.
+fn element_at(e: &End, depth: usize, arena: &[Hit]) -> Option<(ObjectId, u32)> {
+    if depth == 0 {
+        return e.first;
+    }
+    (e.path.1 as usize > depth).then(|| {
+        let h = &arena[e.path.0 as usize + depth];
+        (h.object, h.element)
+    })
 }
