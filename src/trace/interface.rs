@@ -1,24 +1,126 @@
-//! What a specular surface does to a photon. At a refractive interface: Snell refraction about
-//! the element's flat or interpolated normal between the medium the photon is in and the one
-//! beyond (at the photon's wavelength in a dispersive trace), Fresnel transmittance, the
-//! medium's transmittance on entering, total internal reflection past the critical angle, and
-//! the power each takes. At a conductor: mirror reflection scaled by its Fresnel reflectance. Every path (photons, beams, the memoised first
-//! event of a directional light) takes its events from here.
+//! What a ray meeting an element of each kind of material does: one [`Event`] per meeting,
+//! from one function, [`event`], that hands the meeting to the material's kind ([`Scatter`],
+//! after pbrt's BxDF and Mitsuba's BSDF, specular: each part has one direction). A refractive
+//! interface transmits by Snell's law about the element's flat or interpolated normal, between
+//! the medium the ray is in and the one beyond (at the ray's wavelength in a dispersive trace),
+//! the part Fresnel reflects split off, the medium's transmittance taken on entering, and
+//! reflects totally past the critical angle; a conductor mirrors, keeping its Fresnel
+//! reflectance and absorbing the rest; a receiver stores; a receiving conductor stores what its
+//! conductor layer does not reflect and splits the reflection off. Every path (photons, beams,
+//! a beam's walk along a known path, the memoised first events of a directional light) takes its
+//! events from here.
 
 use glam::Vec3;
-use rayon::prelude::*;
 
 use super::intersect::Hit;
 use super::medium::Media;
 use super::optics::{Refraction, fresnel_transmittance, reflect, refract};
 use super::options::{Normals, TraceOptions};
 use crate::Rgb;
-use crate::scene::{Conductor, EmissionGrid, Material, Object, ObjectId, Refractive, Scene};
+use crate::scene::{Conductor, Material, Object, ObjectId, Receiver, Refractive};
+
+/// What a ray meeting an element of a material does there: the one value every path takes
+/// from a material, whatever its kind.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Event<'m> {
+    /// The surface stores the ray (a receiver): the path ends here, a caustic photon after a
+    /// specular event, direct light before one.
+    Store,
+    /// The ray crosses a refractive interface of the medium, or is totally reflected at it:
+    /// the part it transmits goes on, the part Fresnel reflects is split off.
+    Transmit(Crossing, &'m Refractive),
+    /// The ray is mirrored along `direction`, keeping `reflectance` of its power per channel;
+    /// the rest is absorbed (a conductor).
+    Reflect { direction: Vec3, reflectance: Rgb },
+    /// The surface stores `1 - reflectance` of the ray per channel, and the part it reflects,
+    /// along `direction`, is split off as a Fresnel reflection is (a receiving conductor).
+    StoreAndReflect { direction: Vec3, reflectance: Rgb },
+}
+
+/// A ray meeting an element: the element's object and the hit, the ray's unit direction, the
+/// wavelength (nm) of its light for a band of a dispersive trace, the options, and the media the
+/// ray is inside.
+pub(crate) struct Meeting<'a> {
+    pub(crate) object: &'a Object,
+    pub(crate) hit: Hit,
+    pub(crate) incident: Vec3,
+    pub(crate) wavelength: Option<f32>,
+    pub(crate) options: &'a TraceOptions<'a>,
+    pub(crate) media: &'a Media,
+}
+
+/// A kind of material as a ray meets it: the [`Event`] of one meeting. Each kind of
+/// [`Material`] is one implementation, which [`event`] dispatches to; a new kind of material is
+/// a new implementation and a new arm there, and the path loop and the beams' walk along a known
+/// path follow its events as they follow every other's.
+pub(crate) trait Scatter<'m> {
+    /// What the ray of `at` does on meeting this material.
+    fn event(self, at: &Meeting<'_>) -> Event<'m>;
+}
+
+impl<'m> Scatter<'m> for &'m Refractive {
+    #[inline(always)]
+    fn event(self, at: &Meeting<'_>) -> Event<'m> {
+        Event::Transmit(interface(at, self), self)
+    }
+}
+
+impl<'m> Scatter<'m> for &'m Conductor {
+    #[inline(always)]
+    fn event(self, at: &Meeting<'_>) -> Event<'m> {
+        let (direction, reflectance) = mirror(at, self);
+        Event::Reflect {
+            direction,
+            reflectance,
+        }
+    }
+}
+
+impl<'m> Scatter<'m> for &'m Receiver {
+    #[inline(always)]
+    fn event(self, _: &Meeting<'_>) -> Event<'m> {
+        Event::Store
+    }
+}
+
+/// A conductor that also receives ([`Material::ReceivingConductor`]): its conductor layer
+/// decides the event (its receiver the texture, which the bake reads).
+struct ReceivingConductor<'m>(&'m Conductor);
+
+impl<'m> Scatter<'m> for ReceivingConductor<'m> {
+    #[inline(always)]
+    fn event(self, at: &Meeting<'_>) -> Event<'m> {
+        let (direction, reflectance) = mirror(at, self.0);
+        Event::StoreAndReflect {
+            direction,
+            reflectance,
+        }
+    }
+}
+
+/// What the ray of `at` does on meeting `material` (its object's): the one place a material is
+/// told apart by its kind.
+#[inline(always)]
+pub(crate) fn event<'m>(material: &'m Material, at: &Meeting<'_>) -> Event<'m> {
+    match material {
+        Material::Refractive(medium) => medium.event(at),
+        Material::Conductor(metal) => metal.event(at),
+        Material::Receiver(receiver) => receiver.event(at),
+        Material::ReceivingConductor(metal, _) => ReceivingConductor(metal).event(at),
+    }
+}
+
+/// `true` if beam code `code` takes the reflected part at a path's `m`-th partial reflection
+/// (a code names the first 32).
+#[inline(always)]
+pub(crate) fn takes_reflection(code: u32, m: u32) -> bool {
+    m < u32::BITS && (code >> m) & 1 != 0
+}
 
 /// What a refractive interface does to a path: its new direction, the Fresnel transmittance it
 /// keeps, and how it crossed (for the medium stack and the transmittance colour).
 #[derive(Clone, Copy, Debug)]
-pub(crate) struct Event {
+pub(crate) struct Crossing {
     /// The new unit direction.
     pub(crate) direction: Vec3,
     /// The fraction of power transmitted (1 without Fresnel, and for a total internal
@@ -35,7 +137,7 @@ pub(crate) struct Event {
     pub(crate) reflected: Vec3,
 }
 
-impl Event {
+impl Crossing {
     /// The fraction of power Fresnel reflects at a transmitting interface (0 without Fresnel,
     /// and for a total internal reflection, which has no transmitted part).
     #[inline(always)]
@@ -74,6 +176,16 @@ impl Event {
             losses.absorbed += before - *power;
         }
     }
+
+    /// Updates `media` for this crossing of an interface of `object` (of `medium`): the object
+    /// entered or left where the path went through; unchanged for a total internal reflection.
+    #[inline(always)]
+    pub(crate) fn cross(&self, media: &mut Media, object: ObjectId, medium: &Refractive) {
+        if self.transmitted {
+            let absorbing = medium.absorption() != Rgb::ZERO;
+            media.cross(object, self.ior, absorbing, self.entering);
+        }
+    }
 }
 
 /// What a path lost on its way, W per channel: the power Fresnel reflected at its refractions
@@ -84,21 +196,20 @@ pub(crate) struct Losses {
     pub(crate) absorbed: Rgb,
 }
 
-/// What the refractive `hit` of `object` (of `medium`) does to a path of `wavelength` (nm, for
-/// a band of a dispersive trace) travelling along `incident` inside `media`: Snell refraction
+/// What the refractive hit of `at` (of `medium`) does to its ray: Snell refraction
 /// from the medium it is in into the one beyond the interface ([`Media::beyond`]), with the
 /// Fresnel transmittance, or a total internal reflection. An element's own index overrides its
 /// medium's at every wavelength.
 #[inline]
-pub(crate) fn interface(
-    object: &Object,
-    hit: Hit,
-    incident: Vec3,
-    medium: &Refractive,
-    wavelength: Option<f32>,
-    options: &TraceOptions,
-    media: &Media,
-) -> Event {
+fn interface(at: &Meeting<'_>, medium: &Refractive) -> Crossing {
+    let Meeting {
+        object,
+        hit,
+        incident,
+        wavelength,
+        options,
+        media,
+    } = *at;
     let element = &object.elements()[hit.element as usize];
     let ior = element
         .ior_override()
@@ -118,7 +229,7 @@ pub(crate) fn interface(
     // Between equal indices (nested objects of one index, an interface not seen) the path goes
     // straight on, all of it: no rounding of Snell's law and of Fresnel at equal indices.
     if n1 == n2 {
-        return Event {
+        return Crossing {
             direction: incident,
             fresnel: 1.0,
             entering,
@@ -146,7 +257,7 @@ pub(crate) fn interface(
             cos_transmitted,
         } => {
             let mirrored = reflect(incident, normal);
-            Event {
+            Crossing {
                 direction,
                 fresnel: if options.fresnel {
                     fresnel_transmittance(cos_incident, cos_transmitted, n1, n2)
@@ -163,7 +274,7 @@ pub(crate) fn interface(
                 },
             }
         }
-        Refraction::TotalInternalReflection { reflected } => Event {
+        Refraction::TotalInternalReflection { reflected } => Crossing {
             direction: reflected,
             fresnel: 1.0,
             entering,
@@ -184,19 +295,19 @@ fn crosses_as_it_should(event: &Refraction, incident: Vec3, flat: Vec3) -> bool 
     }
 }
 
-/// What the conductor `hit` of `object` (of `metal`) does to a path travelling along
-/// `incident` inside `media`: its mirror direction about the element's flat or interpolated
+/// What the conductor hit of `at` (of `metal`) does to its ray: its mirror direction about the element's flat or interpolated
 /// normal (the flat one where the interpolated one would send it on through the plane), and the
 /// conductor's Fresnel reflectance per channel from the medium the path is in.
 #[inline]
-pub(crate) fn mirror(
-    object: &Object,
-    hit: Hit,
-    incident: Vec3,
-    metal: &Conductor,
-    options: &TraceOptions,
-    media: &Media,
-) -> (Vec3, Rgb) {
+fn mirror(at: &Meeting<'_>, metal: &Conductor) -> (Vec3, Rgb) {
+    let Meeting {
+        object,
+        hit,
+        incident,
+        options,
+        media,
+        ..
+    } = *at;
     let flat = object.elements()[hit.element as usize].normal();
     let normal = match options.normals {
         Normals::Flat => flat,
@@ -216,8 +327,8 @@ pub(crate) fn mirror(
 
 /// The direction a path of `wavelength` leaves the specular `hit` of `object` along, its media
 /// updated as the path loop updates them (power is not followed): for carrying a ray along a
-/// known path of beam code `code` ([`Split::Code`](super::path::Split)), `partial` counting the
-/// partial reflections met so far. `None` for a receiver.
+/// known path of beam code `code`, `partial` counting the partial reflections met so far.
+/// `None` for a receiver.
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn redirect(
@@ -230,92 +341,33 @@ pub(crate) fn redirect(
     code: u32,
     partial: &mut u32,
 ) -> Option<Vec3> {
-    match object.material() {
-        Material::Refractive(medium) => {
-            let event = interface(object, hit, incident, medium, wavelength, options, media);
-            if event.reflectance() > 0.0 {
+    let at = Meeting {
+        object,
+        hit,
+        incident,
+        wavelength,
+        options,
+        media,
+    };
+    match event(object.material(), &at) {
+        Event::Transmit(crossing, medium) => {
+            if crossing.reflectance() > 0.0 {
                 let m = *partial;
                 *partial += 1;
-                if super::path::takes_reflection(code, m) {
-                    return Some(event.reflected);
+                if takes_reflection(code, m) {
+                    return Some(crossing.reflected);
                 }
             }
-            if event.transmitted {
-                let absorbing = medium.absorption() != Vec3::ZERO;
-                media.cross(hit.object, event.ior, absorbing, event.entering);
-            }
-            Some(event.direction)
+            crossing.cross(media, hit.object, medium);
+            Some(crossing.direction)
         }
-        Material::Conductor(metal) => Some(mirror(object, hit, incident, metal, options, media).0),
+        Event::Reflect { direction, .. } => Some(direction),
         // On a known path a receiving conductor was met only where the path's code took its
         // reflection.
-        Material::ReceivingConductor(metal, _) => {
+        Event::StoreAndReflect { direction, .. } => {
             *partial += 1;
-            Some(mirror(object, hit, incident, metal, options, media).0)
+            Some(direction)
         }
-        _ => None,
-    }
-}
-
-/// The first event of every photon of one directional emission grid, per refractive element:
-/// the grid's photons all arrive along one direction from air, and with flat normals the hit's
-/// position does not enter [`interface`], so each element's event is computed once, by
-/// [`interface`] itself, and read back with the same bits (its power applied by
-/// [`Event::apply`], as for any event). It serves whatever structure finds the hits.
-#[derive(Debug)]
-pub(crate) struct FirstEvents {
-    /// Per object, where its elements' events start in `events` (`u32::MAX` for a receiver).
-    starts: Vec<u32>,
-    /// The event, per refractive element.
-    events: Vec<Event>,
-}
-
-impl FirstEvents {
-    /// The events of `grid`'s photons in `scene`, or `None` unless the normals are flat.
-    pub(crate) fn build(
-        scene: &Scene,
-        grid: &EmissionGrid,
-        options: &TraceOptions,
-    ) -> Option<Self> {
-        if !matches!(options.normals, Normals::Flat) {
-            return None;
-        }
-        let incident = grid.parallel_direction()?;
-        let mut starts = Vec::with_capacity(scene.objects().len());
-        let mut events = Vec::new();
-        for (o, object) in scene.objects().iter().enumerate() {
-            let Material::Refractive(medium) = object.material() else {
-                starts.push(u32::MAX);
-                continue;
-            };
-            starts.push(u32::try_from(events.len()).ok()?);
-            let n = object.elements().len();
-            events.par_extend((0..n).into_par_iter().with_min_len(1024).map(|e| {
-                let hit = Hit {
-                    t: 0.0,
-                    position: Vec3::ZERO,
-                    object: ObjectId(o as u32),
-                    element: e as u32,
-                };
-                let wavelength = grid.wavelength();
-                interface(
-                    object,
-                    hit,
-                    incident,
-                    medium,
-                    wavelength,
-                    options,
-                    &Media::air(),
-                )
-            }));
-        }
-        Some(Self { starts, events })
-    }
-
-    /// The event of a photon of the grid at its first hit, `hit` (`None` for a receiver's).
-    #[inline]
-    pub(crate) fn get(&self, hit: &Hit) -> Option<Event> {
-        let start = self.starts[hit.object.index()];
-        (start != u32::MAX).then(|| self.events[start as usize + hit.element as usize])
+        Event::Store => None,
     }
 }

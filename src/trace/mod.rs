@@ -34,6 +34,7 @@ mod emission;
 mod grid;
 mod interface;
 mod intersect;
+mod layer;
 mod medium;
 mod offset;
 mod onward;

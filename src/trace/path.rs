@@ -1,28 +1,29 @@
-//! The one path loop: a ray followed from a light through the refractive interfaces it meets to
-//! a receiver, for photons and beams alike, with each path's fate as data.
+//! The one path loop: a ray followed from a light through the specular surfaces it meets to a
+//! receiver, for photons and beams alike, with each path's fate as data.
 //!
-//! The loop asks the structures it is given for each hit, as a [`Query`]: a light's first-hit
-//! grid for the first ray where the light has one, the scene's structure otherwise (told by the
-//! second-hit shortcut, where the light has one, which object the second ray cannot hit). It
-//! takes each event from [`interface`](super::interface::interface) (or the first event memoised
-//! per element), keeps the stack of media it is inside ([`Media`]) for the indices and the
-//! Beer-Lambert absorption of each segment, and starts each new ray by
+//! The loop asks the light layer ([`Structures`]) for each hit, and for the event of a hit where
+//! the light knows it in advance; it takes every other event from its material
+//! ([`event`](super::interface::event)) and follows what the event says: transmit, reflect,
+//! split a part off, absorb, store. It keeps the stack of media the path is inside ([`Media`])
+//! for the indices and the Beer-Lambert absorption of each segment, and starts each new ray by
 //! [`leaving_ray`](super::offset::leaving_ray). An [`Observer`] sees every hit: beams hash the
-//! elements a corner ray meets and keep its refractive hits; photons observe nothing.
+//! elements a corner ray meets and keep its specular hits; photons observe nothing.
+
+use std::ops::ControlFlow::{self, Break, Continue};
 
 use glam::Vec3;
 
 use super::Photon;
-use super::direction_grid::DirectionGrid;
-use super::interface::{FirstEvents, Losses, interface, mirror};
-use super::intersect::{Hit, Ray, RaySpace};
+use super::interface::{Crossing, Event, Losses, Meeting, event, takes_reflection};
+use super::intersect::{Hit, Ray};
+use super::layer::Next;
+pub(crate) use super::layer::{FirstRay, Structures};
 use super::medium::{Media, kept};
-use super::offset::{leaving_ray, nearer_start};
-use super::onward::Onward;
+use super::offset::leaving_ray;
 use super::options::TraceOptions;
-use super::query::{Accelerator, Query};
+use super::query::Accelerator;
 use crate::Rgb;
-use crate::scene::{Material, Scene};
+use crate::scene::{Element, ObjectId, Refractive, Scene};
 
 /// What one path became, with the power it ended with (W per channel; the stored photon's
 /// own).
@@ -45,58 +46,6 @@ pub(crate) enum Fate {
     Elsewhere,
 }
 
-/// The structures a path's hits are found with: the scene's, and a light's own where it has
-/// them.
-pub(crate) struct Structures<'a, I> {
-    pub(crate) scene: &'a I,
-    /// The light's first hits over its emission plane.
-    pub(crate) first_hits: Option<&'a DirectionGrid>,
-    /// The light's second-hit shortcut (flat normals).
-    pub(crate) onward: Option<&'a Onward>,
-    /// The light's first events, memoised per element (flat normals).
-    pub(crate) first_events: Option<&'a FirstEvents>,
-}
-
-impl<'a, I> Structures<'a, I> {
-    /// The scene's structure alone.
-    pub(crate) fn scene(scene: &'a I) -> Self {
-        Self {
-            scene,
-            first_hits: None,
-            onward: None,
-            first_events: None,
-        }
-    }
-
-    /// `true` if a light's own structures are among these.
-    pub(crate) fn has_light_structures(&self) -> bool {
-        self.first_hits.is_some() || self.onward.is_some() || self.first_events.is_some()
-    }
-}
-
-impl<I> Clone for Structures<'_, I> {
-    fn clone(&self) -> Self {
-        *self
-    }
-}
-
-impl<I> Copy for Structures<'_, I> {}
-
-/// What is known of a path's first ray, a ray of a light's emission grid: its ray space and
-/// reciprocal direction (computed once per grid) and its coordinates on the grid.
-#[derive(Clone, Copy)]
-pub(crate) struct FirstRay {
-    pub(crate) space: RaySpace,
-    pub(crate) inv: Vec3,
-    pub(crate) grid_coordinates: (f32, f32),
-    /// The wavelength (nm) of the path's light, for a band of a dispersive trace.
-    pub(crate) wavelength: Option<f32>,
-    /// The element the ray is aimed at, for beams started from the elements: its first hit is
-    /// that element wherever nothing lies in front of it, even where the ray passes exactly
-    /// through the element's edge or corner (which the element test gives to either side).
-    pub(crate) seed: Option<(crate::scene::ObjectId, u32)>,
-}
-
 /// What a path's caller sees of it besides its fate.
 pub(crate) trait Observer {
     /// Every hit found, before its material is looked at.
@@ -117,7 +66,7 @@ pub(crate) struct Path {
     ray: Ray,
     power: Rgb,
     depth: u32,
-    skip: Option<(crate::scene::ObjectId, u32)>,
+    skip: Option<(ObjectId, u32)>,
     media: Media,
     reflections: u32,
     partial: u32,
@@ -188,13 +137,6 @@ pub(crate) enum Split<'s> {
     Code(u32),
 }
 
-/// `true` if beam code `code` takes the reflected part at a path's `m`-th partial reflection
-/// (a code names the first 32).
-#[inline(always)]
-pub(crate) fn takes_reflection(code: u32, m: u32) -> bool {
-    m < u32::BITS && (code >> m) & 1 != 0
-}
-
 /// The fate of `path` (see [`Path::emitted`]), and the partial reflections it met (for a beam
 /// pass, which codes are worth a pass); `first` is what is known of the emitted ray, and of the
 /// light's wavelength. What the path lost on the way (Fresnel reflections not
@@ -216,9 +158,16 @@ pub(crate) fn follow<I: Accelerator, O: Observer>(
     split: &mut Split<'_>,
     observer: &mut O,
 ) -> (Fate, u32) {
-    let (fate, partial) = walk(
-        scene, structures, options, path, first, losses, split, observer,
-    );
+    let walk = Walk {
+        scene,
+        structures,
+        options,
+        first,
+        losses,
+        split: &mut *split,
+        observer,
+    };
+    let (fate, partial) = walk.walk(path);
     match split {
         // A code naming partial reflections the path did not meet: no such path.
         Split::Code(code) if partial < u32::BITS && *code >> partial != 0 => {
@@ -228,254 +177,278 @@ pub(crate) fn follow<I: Accelerator, O: Observer>(
     }
 }
 
-/// [`follow`], with the partial reflections the path met.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn walk<I: Accelerator, O: Observer>(
-    scene: &Scene,
-    structures: Structures<'_, I>,
-    options: &TraceOptions,
-    path: Path,
+/// What became of the part split off at a partial reflection (a Fresnel reflection at a
+/// transmitting interface, the reflection of a receiving conductor).
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Parted {
+    /// The path takes it, leaving the other part: its beam code's bit is set.
+    Taken,
+    /// The path leaves it for the other part: its beam code's bit is clear.
+    Left,
+    /// Pushed onto the pending paths, a path of its own.
+    Pushed,
+    /// Not followed (too deep, too many reflections followed already, the pending paths full):
+    /// its power is counted as reflected.
+    Dropped,
+}
+
+/// One path's walk: what stays the same along it (the scene, the light layer, the options, its
+/// first ray) and what it adds to (its losses, the paths it splits off, its observer).
+struct Walk<'w, 'p, I, O> {
+    scene: &'w Scene,
+    structures: Structures<'w, I>,
+    options: &'w TraceOptions<'w>,
     first: FirstRay,
-    losses: &mut Losses,
-    split: &mut Split<'_>,
-    observer: &mut O,
-) -> (Fate, u32) {
-    let test = options.element_test;
-    let Path {
-        mut ray,
-        mut power,
-        mut depth,
-        mut skip,
-        mut media,
-        mut reflections,
-        mut partial,
-    } = path;
-    loop {
-        let found = if depth == 0 {
-            let query = Query::prepared(scene, &ray, (first.space, first.inv), skip, test);
-            let mut found = match structures.first_hits {
-                Some(grid) => grid.closest(&query, first.grid_coordinates),
-                None => structures.scene.closest(&query),
-            };
-            // A first ray from far away: its hits found again from just before the first, at
-            // the rounding of their own coordinates.
-            // The search is short (the nearer ray reaches just past the hit); should rounding
-            // find nothing there, the first search's hit stands.
-            if let Some(nearer) = found.and_then(|hit| nearer_start(&ray, &hit))
-                && let Some(again) = structures
-                    .scene
-                    .closest(&Query::new(scene, &nearer, skip, test))
-            {
-                ray = Ray {
-                    t_max: ray.t_max,
-                    ..nearer
-                };
-                found = Some(again);
+    losses: &'w mut Losses,
+    split: &'w mut Split<'p>,
+    observer: &'w mut O,
+}
+
+impl<I: Accelerator, O: Observer> Walk<'_, '_, I, O> {
+    /// [`follow`], with the partial reflections the path met: hit by hit until the path ends.
+    #[inline(always)]
+    fn walk(mut self, mut path: Path) -> (Fate, u32) {
+        loop {
+            if let Break(fate) = self.step(&mut path) {
+                return (fate, path.partial);
             }
-            match first.seed {
-                None => found,
-                Some(seed) => match super::seed::seeded(scene, &ray, seed, found) {
-                    Some(hit) => Some(hit),
-                    None => {
-                        // What shadows it is part of its path: rays shadowed by different
-                        // elements do not take the same path.
-                        if let Some(hit) = found {
-                            observer.hit(&hit);
-                        }
-                        return (Fate::Elsewhere, partial);
-                    }
-                },
-            }
-        } else {
-            let query = Query::new(scene, &ray, skip, test);
-            // The shortcut knows the second ray of a path that has followed no reflection.
-            let excluded = match (depth, reflections, structures.onward) {
-                (1, 0, Some(onward)) => onward.excluded(&query),
-                _ => None,
-            };
-            match excluded {
-                Some(object) => structures.scene.closest_excluding(&query, object),
-                None => structures.scene.closest(&query),
+        }
+    }
+
+    /// The path's next hit and what its event does to it: [`Break`] with its fate where it
+    /// ends there.
+    #[inline(always)]
+    fn step(&mut self, path: &mut Path) -> ControlFlow<Fate> {
+        let hit = match self.structures.next_hit(
+            self.scene,
+            &mut path.ray,
+            path.skip,
+            (path.depth, path.reflections),
+            &self.first,
+            self.options.element_test,
+        ) {
+            Next::Hit(hit) => hit,
+            Next::Escaped => return Break(Fate::Escaped(path.power)),
+            Next::Elsewhere(shadow) => {
+                if let Some(hit) = shadow {
+                    self.observer.hit(&hit);
+                }
+                return Break(Fate::Elsewhere);
             }
         };
-        let Some(hit) = found else {
-            return (Fate::Escaped(power), partial);
-        };
-        observer.hit(&hit);
+        self.observer.hit(&hit);
         // Beer-Lambert over the segment just travelled, in the medium it travelled in.
-        if let Some(kept) = kept(scene, &media, hit.t) {
-            let before = power;
-            power *= kept;
-            losses.absorbed += before - power;
-            if power.max_element() <= 0.0 {
-                return (Fate::Absorbed, partial);
-            }
+        if let Some(kept) = kept(self.scene, &path.media, hit.t) {
+            path.absorb(kept, self.losses)?;
         }
-        let object = &scene.objects()[hit.object.index()];
+        let object = &self.scene.objects()[hit.object.index()];
         let element = &object.elements()[hit.element as usize];
-        match object.material() {
-            Material::Receiver(_) => {
-                if depth == 0 {
-                    return (Fate::Direct(power), partial);
-                }
-                let photon = Photon {
-                    position: on_axis_plane(hit.position, element),
-                    direction: ray.direction,
-                    power,
-                    object: hit.object,
-                    element: hit.element,
+        let event = match self.structures.known_event(path.depth, &hit) {
+            Some(event) => event,
+            None => {
+                let at = Meeting {
+                    object,
+                    hit,
+                    incident: path.ray.direction,
+                    wavelength: self.first.wavelength,
+                    options: self.options,
+                    media: &path.media,
                 };
-                return (Fate::Stored(photon), partial);
+                event(object.material(), &at)
             }
-            Material::Refractive(medium) => {
-                if depth == options.max_depth {
-                    return (Fate::TooDeep(power), partial);
-                }
-                observer.specular(&hit);
-                // A directional light's paths all meet an element's first hit alike: its event
-                // is known from the element.
-                let known = match (depth, structures.first_events) {
-                    (0, Some(events)) => events.get(&hit),
-                    _ => None,
-                };
-                depth += 1;
-                let event = match known {
-                    Some(event) => event,
-                    None => interface(
-                        object,
-                        hit,
-                        ray.direction,
-                        medium,
-                        first.wavelength,
-                        options,
-                        &media,
-                    ),
-                };
-                let reflectance = event.reflectance();
-                let mut take_reflection = false;
-                let mut followed = false;
-                if reflectance > 0.0 {
-                    let m = partial;
-                    partial += 1;
-                    match split {
-                        Split::Code(code) => take_reflection = takes_reflection(*code, m),
-                        Split::Push(pending) => {
-                            if reflections < options.reflections {
-                                let branch = Path {
-                                    ray: leaving_ray(&hit, element, &ray, event.reflected),
-                                    power: power * reflectance,
-                                    depth,
-                                    skip: Some((hit.object, hit.element)),
-                                    media,
-                                    reflections: reflections + 1,
-                                    partial,
-                                };
-                                followed = pending.push(branch);
-                            }
-                        }
-                    }
-                }
-                if take_reflection {
-                    power *= reflectance;
-                    reflections += 1;
-                    if power.max_element() <= 0.0 {
-                        return (Fate::Absorbed, partial);
-                    }
-                    ray = leaving_ray(&hit, element, &ray, event.reflected);
+        };
+        match event {
+            Event::Store => Break(path.landed(&hit, element, path.power)),
+            Event::Transmit(crossing, medium) => {
+                self.transmit(path, &hit, element, &crossing, medium)
+            }
+            Event::Reflect {
+                direction,
+                reflectance,
+            } => {
+                self.specular(path, &hit)?;
+                path.absorb(reflectance, self.losses)?;
+                path.go_on(&hit, element, direction);
+                Continue(())
+            }
+            Event::StoreAndReflect {
+                direction,
+                reflectance,
+            } => self.store_and_reflect(path, &hit, element, direction, reflectance),
+        }
+    }
+
+    /// A path going on from specular `hit` whole: too deep past
+    /// [`TraceOptions::max_depth`] specular events, else seen by the observer.
+    #[inline(always)]
+    fn specular(&mut self, path: &Path, hit: &Hit) -> ControlFlow<Fate> {
+        if path.depth == self.options.max_depth {
+            return Break(Fate::TooDeep(path.power));
+        }
+        self.observer.specular(hit);
+        Continue(())
+    }
+
+    /// [`Event::Transmit`]: the part Fresnel reflects split off, the path going on with the
+    /// transmitted part (or, where its beam code takes it, the reflected one), into or out of
+    /// the medium.
+    #[inline(always)]
+    fn transmit(
+        &mut self,
+        path: &mut Path,
+        hit: &Hit,
+        element: &Element,
+        crossing: &Crossing,
+        medium: &Refractive,
+    ) -> ControlFlow<Fate> {
+        self.specular(path, hit)?;
+        let reflectance = crossing.reflectance();
+        let mut parted = Parted::Left;
+        if reflectance > 0.0 {
+            let reflected = path.power * reflectance;
+            parted = self.part(path, hit, element, crossing.reflected, reflected, true);
+        }
+        if parted == Parted::Taken {
+            path.power *= reflectance;
+            path.reflections += 1;
+            path.alive()?;
+            path.go_on(hit, element, crossing.reflected);
+        } else {
+            let followed = parted == Parted::Pushed;
+            crossing.apply(medium, &mut path.power, self.losses, followed);
+            path.alive()?;
+            crossing.cross(&mut path.media, hit.object, medium);
+            path.go_on(hit, element, crossing.direction);
+        }
+        Continue(())
+    }
+
+    /// [`Event::StoreAndReflect`]: the part reflected along `direction` split off; the rest
+    /// stored, unless the path takes the reflected part (its beam code's bit set).
+    #[inline(always)]
+    fn store_and_reflect(
+        &mut self,
+        path: &mut Path,
+        hit: &Hit,
+        element: &Element,
+        direction: Vec3,
+        reflectance: Rgb,
+    ) -> ControlFlow<Fate> {
+        let received = path.power * (Rgb::ONE - reflectance);
+        let reflected = path.power * reflectance;
+        let goes_on = path.depth < self.options.max_depth && reflected.max_element() > 0.0;
+        match self.part(path, hit, element, direction, reflected, goes_on) {
+            Parted::Taken if !goes_on => return Break(Fate::TooDeep(reflected)),
+            Parted::Taken => {
+                self.observer.specular(hit);
+                path.reflections += 1;
+                path.power = reflected;
+                path.go_on(hit, element, direction);
+                return Continue(());
+            }
+            Parted::Dropped => self.losses.reflected += reflected,
+            Parted::Left | Parted::Pushed => {}
+        }
+        Break(path.landed(hit, element, received))
+    }
+
+    /// The path's next partial reflection, at `hit`: its part reflected along `direction`,
+    /// of `power`, taken or left by a beam code, or pushed as a path of its own where `pushed`
+    /// may be and the path has followed fewer than [`TraceOptions::reflections`].
+    #[inline(always)]
+    fn part(
+        &mut self,
+        path: &mut Path,
+        hit: &Hit,
+        element: &Element,
+        direction: Vec3,
+        power: Rgb,
+        may_push: bool,
+    ) -> Parted {
+        let m = path.partial;
+        path.partial += 1;
+        match self.split {
+            Split::Code(code) if takes_reflection(*code, m) => Parted::Taken,
+            Split::Code(_) => Parted::Left,
+            Split::Push(pending) => {
+                if may_push
+                    && path.reflections < self.options.reflections
+                    && pending.push(path.split_off(hit, element, direction, power))
+                {
+                    Parted::Pushed
                 } else {
-                    event.apply(medium, &mut power, losses, followed);
-                    if power.max_element() <= 0.0 {
-                        return (Fate::Absorbed, partial);
-                    }
-                    if event.transmitted {
-                        let absorbing = medium.absorption() != Rgb::ZERO;
-                        media.cross(hit.object, event.ior, absorbing, event.entering);
-                    }
-                    ray = leaving_ray(&hit, element, &ray, event.direction);
+                    Parted::Dropped
                 }
-                skip = Some((hit.object, hit.element));
-            }
-            Material::ReceivingConductor(metal, _) => {
-                // The part the surface beneath receives ends here (stored after a specular
-                // event, direct light before one); the part it reflects is split off as a
-                // Fresnel reflection is.
-                let (direction, reflectance) =
-                    mirror(object, hit, ray.direction, metal, options, &media);
-                let received = power * (Rgb::ONE - reflectance);
-                let reflected = power * reflectance;
-                let m = partial;
-                partial += 1;
-                let goes_on = depth < options.max_depth && reflected.max_element() > 0.0;
-                let follow_reflection = match split {
-                    Split::Code(code) => takes_reflection(*code, m),
-                    Split::Push(pending) => {
-                        let pushed = goes_on
-                            && reflections < options.reflections
-                            && pending.push(Path {
-                                ray: leaving_ray(&hit, element, &ray, direction),
-                                power: reflected,
-                                depth: depth + 1,
-                                skip: Some((hit.object, hit.element)),
-                                media,
-                                reflections: reflections + 1,
-                                partial,
-                            });
-                        if !pushed {
-                            losses.reflected += reflected;
-                        }
-                        false
-                    }
-                };
-                if follow_reflection {
-                    if !goes_on {
-                        return (Fate::TooDeep(reflected), partial);
-                    }
-                    observer.specular(&hit);
-                    depth += 1;
-                    reflections += 1;
-                    power = reflected;
-                    ray = leaving_ray(&hit, element, &ray, direction);
-                    skip = Some((hit.object, hit.element));
-                    continue;
-                }
-                if depth == 0 {
-                    return (Fate::Direct(received), partial);
-                }
-                let photon = Photon {
-                    position: on_axis_plane(hit.position, element),
-                    direction: ray.direction,
-                    power: received,
-                    object: hit.object,
-                    element: hit.element,
-                };
-                return (Fate::Stored(photon), partial);
-            }
-            Material::Conductor(metal) => {
-                if depth == options.max_depth {
-                    return (Fate::TooDeep(power), partial);
-                }
-                observer.specular(&hit);
-                depth += 1;
-                let (direction, reflectance) =
-                    mirror(object, hit, ray.direction, metal, options, &media);
-                let before = power;
-                power *= reflectance;
-                losses.absorbed += before - power;
-                if power.max_element() <= 0.0 {
-                    return (Fate::Absorbed, partial);
-                }
-                ray = leaving_ray(&hit, element, &ray, direction);
-                skip = Some((hit.object, hit.element));
             }
         }
+    }
+}
+
+impl Path {
+    /// Scales the path's power by `kept`, adding what it loses to `losses.absorbed`.
+    #[inline(always)]
+    fn absorb(&mut self, kept: Rgb, losses: &mut Losses) -> ControlFlow<Fate> {
+        let before = self.power;
+        self.power *= kept;
+        losses.absorbed += before - self.power;
+        self.alive()
+    }
+
+    /// [`Fate::Absorbed`] once the path's power has fallen to zero.
+    #[inline(always)]
+    fn alive(&self) -> ControlFlow<Fate> {
+        if self.power.max_element() <= 0.0 {
+            Break(Fate::Absorbed)
+        } else {
+            Continue(())
+        }
+    }
+
+    /// The path after its specular event at `hit` of `element`: one event deeper, along
+    /// `direction` from the hit.
+    #[inline(always)]
+    fn go_on(&mut self, hit: &Hit, element: &Element, direction: Vec3) {
+        self.depth += 1;
+        self.ray = leaving_ray(hit, element, &self.ray, direction);
+        self.skip = Some((hit.object, hit.element));
+    }
+
+    /// The path split off this one at its partial reflection at `hit` of `element`
+    /// (already counted), along `direction` with `power`.
+    #[inline(always)]
+    fn split_off(&self, hit: &Hit, element: &Element, direction: Vec3, power: Rgb) -> Path {
+        Path {
+            ray: leaving_ray(hit, element, &self.ray, direction),
+            power,
+            depth: self.depth + 1,
+            skip: Some((hit.object, hit.element)),
+            media: self.media,
+            reflections: self.reflections + 1,
+            partial: self.partial,
+        }
+    }
+
+    /// The fate of the path where receiver `element` of `hit` stores `power` of it: a caustic
+    /// photon after a specular event, direct light before one.
+    #[inline(always)]
+    fn landed(&self, hit: &Hit, element: &Element, power: Rgb) -> Fate {
+        if self.depth == 0 {
+            return Fate::Direct(power);
+        }
+        Fate::Stored(Photon {
+            position: on_axis_plane(hit.position, element),
+            direction: self.ray.direction,
+            power,
+            object: hit.object,
+            element: hit.element,
+        })
     }
 }
 
 /// `p` with its coordinate across an axis-aligned element set exactly on the element's plane
 /// (the rest is rounding of the ray parameter), so that the photons of a floor or wall share that
 /// coordinate bit for bit and the photon map can index them in 2D. Other elements: `p` unchanged.
-pub(crate) fn on_axis_plane(mut p: Vec3, element: &crate::scene::Element) -> Vec3 {
+pub(crate) fn on_axis_plane(mut p: Vec3, element: &Element) -> Vec3 {
     let n = element.normal();
     let axis = element.dominant_axis();
     if n[(axis + 1) % 3] == 0.0 && n[(axis + 2) % 3] == 0.0 {

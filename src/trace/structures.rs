@@ -3,7 +3,7 @@
 //! photons pay for them; and the runs of grids traced together.
 
 use super::direction_grid::DirectionGrid;
-use super::interface::FirstEvents;
+use super::layer::FirstEvents;
 use super::onward::Onward;
 use super::path::Structures;
 use super::query::Accelerator;
