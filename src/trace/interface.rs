@@ -41,12 +41,35 @@ pub(crate) enum Event<'m> {
 /// wavelength (nm) of its light for a band of a dispersive trace, the options, and the media the
 /// ray is inside.
 pub(crate) struct Meeting<'a> {
-    pub(crate) object: &'a Object,
-    pub(crate) hit: Hit,
-    pub(crate) incident: Vec3,
-    pub(crate) wavelength: Option<f32>,
-    pub(crate) options: &'a TraceOptions<'a>,
-    pub(crate) media: &'a Media,
+    object: &'a Object,
+    hit: Hit,
+    incident: Vec3,
+    wavelength: Option<f32>,
+    options: &'a TraceOptions<'a>,
+    media: &'a Media,
+}
+
+impl<'a> Meeting<'a> {
+    /// The ray along unit `incident`, of `wavelength` (nm, a band's), inside `media`, meeting
+    /// `hit` of `object`.
+    #[inline(always)]
+    pub(crate) fn new(
+        object: &'a Object,
+        hit: Hit,
+        incident: Vec3,
+        wavelength: Option<f32>,
+        options: &'a TraceOptions<'a>,
+        media: &'a Media,
+    ) -> Self {
+        Self {
+            object,
+            hit,
+            incident,
+            wavelength,
+            options,
+            media,
+        }
+    }
 }
 
 /// A kind of material as a ray meets it: the [`Event`] of one meeting. Each kind of
@@ -202,18 +225,11 @@ pub(crate) struct Losses {
 /// medium's at every wavelength.
 #[inline]
 fn interface(at: &Meeting<'_>, medium: &Refractive) -> Crossing {
-    let Meeting {
-        object,
-        hit,
-        incident,
-        wavelength,
-        options,
-        media,
-    } = *at;
+    let (object, hit, incident, media) = (at.object, at.hit, at.incident, at.media);
     let element = &object.elements()[hit.element as usize];
     let ior = element
         .ior_override()
-        .unwrap_or_else(|| medium.ior_at(wavelength));
+        .unwrap_or_else(|| medium.ior_at(at.wavelength));
     let flat = element.normal();
     let entering = incident.dot(flat) < 0.0;
     let beyond = media.beyond(hit.object, entering);
@@ -238,7 +254,7 @@ fn interface(at: &Meeting<'_>, medium: &Refractive) -> Crossing {
             reflected: reflect(incident, flat),
         };
     }
-    let (event, normal) = match options.normals {
+    let (event, normal) = match at.options.normals {
         Normals::Flat => (refract(incident, flat, n1, n2), flat),
         Normals::Interpolated => {
             let smooth = object.interpolated_normal(hit.element as usize, hit.position);
@@ -259,7 +275,7 @@ fn interface(at: &Meeting<'_>, medium: &Refractive) -> Crossing {
             let mirrored = reflect(incident, normal);
             Crossing {
                 direction,
-                fresnel: if options.fresnel {
+                fresnel: if at.options.fresnel {
                     fresnel_transmittance(cos_incident, cos_transmitted, n1, n2)
                 } else {
                     1.0
@@ -300,16 +316,9 @@ fn crosses_as_it_should(event: &Refraction, incident: Vec3, flat: Vec3) -> bool 
 /// conductor's Fresnel reflectance per channel from the medium the path is in.
 #[inline]
 fn mirror(at: &Meeting<'_>, metal: &Conductor) -> (Vec3, Rgb) {
-    let Meeting {
-        object,
-        hit,
-        incident,
-        options,
-        media,
-        ..
-    } = *at;
+    let (object, hit, incident) = (at.object, at.hit, at.incident);
     let flat = object.elements()[hit.element as usize].normal();
-    let normal = match options.normals {
+    let normal = match at.options.normals {
         Normals::Flat => flat,
         Normals::Interpolated => {
             let smooth = object.interpolated_normal(hit.element as usize, hit.position);
@@ -320,7 +329,7 @@ fn mirror(at: &Meeting<'_>, metal: &Conductor) -> (Vec3, Rgb) {
             }
         }
     };
-    let outside = media.top().map_or(1.0, |(_, ior)| ior);
+    let outside = at.media.top().map_or(1.0, |(_, ior)| ior);
     let reflectance = metal.reflectance_from(incident.dot(normal).abs(), outside);
     (reflect(incident, normal), reflectance)
 }
@@ -341,14 +350,7 @@ pub(crate) fn redirect(
     code: u32,
     partial: &mut u32,
 ) -> Option<Vec3> {
-    let at = Meeting {
-        object,
-        hit,
-        incident,
-        wavelength,
-        options,
-        media,
-    };
+    let at = Meeting::new(object, hit, incident, wavelength, options, media);
     match event(object.material(), &at) {
         Event::Transmit(crossing, medium) => {
             if crossing.reflectance() > 0.0 {

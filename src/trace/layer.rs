@@ -145,9 +145,7 @@ impl<I: Accelerator> Structures<'_, I> {
         // rounding of their own coordinates. The search is short (the nearer ray reaches just
         // past the hit); should rounding find nothing there, the first search's hit stands.
         if let Some(nearer) = found.and_then(|hit| nearer_start(ray, &hit))
-            && let Some(again) = self
-                .scene
-                .closest(&Query::new(scene, &nearer, skip, test))
+            && let Some(again) = self.scene.closest(&Query::new(scene, &nearer, skip, test))
         {
             *ray = Ray {
                 t_max: ray.t_max,
@@ -210,14 +208,7 @@ impl<'s> FirstEvents<'s> {
                     object: ObjectId(o as u32),
                     element: e as u32,
                 };
-                let at = Meeting {
-                    object,
-                    hit,
-                    incident,
-                    wavelength,
-                    options,
-                    media: &air,
-                };
+                let at = Meeting::new(object, hit, incident, wavelength, options, &air);
                 event(object.material(), &at)
             }));
         }
