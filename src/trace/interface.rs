@@ -37,39 +37,20 @@ pub(crate) enum Event<'m> {
     StoreAndReflect { direction: Vec3, reflectance: Rgb },
 }
 
-/// A ray meeting an element: the element's object and the hit, the ray's unit direction, the
-/// wavelength (nm) of its light for a band of a dispersive trace, the options, and the media the
-/// ray is inside.
+/// A ray meeting an element.
 pub(crate) struct Meeting<'a> {
-    object: &'a Object,
-    hit: Hit,
-    incident: Vec3,
-    wavelength: Option<f32>,
-    options: &'a TraceOptions<'a>,
-    media: &'a Media,
-}
-
-impl<'a> Meeting<'a> {
-    /// The ray along unit `incident`, of `wavelength` (nm, a band's), inside `media`, meeting
-    /// `hit` of `object`.
-    #[inline(always)]
-    pub(crate) fn new(
-        object: &'a Object,
-        hit: Hit,
-        incident: Vec3,
-        wavelength: Option<f32>,
-        options: &'a TraceOptions<'a>,
-        media: &'a Media,
-    ) -> Self {
-        Self {
-            object,
-            hit,
-            incident,
-            wavelength,
-            options,
-            media,
-        }
-    }
+    /// The element's object.
+    pub(crate) object: &'a Object,
+    /// Where the ray meets the element.
+    pub(crate) hit: Hit,
+    /// The ray's unit direction.
+    pub(crate) incident: Vec3,
+    /// The wavelength (nm) of the ray's light, for a band of a dispersive trace.
+    pub(crate) wavelength: Option<f32>,
+    /// The trace's options (Fresnel, the normals).
+    pub(crate) options: &'a TraceOptions<'a>,
+    /// The media the ray is inside.
+    pub(crate) media: &'a Media,
 }
 
 /// A kind of material as a ray meets it: the [`Event`] of one meeting. Each kind of
@@ -334,41 +315,31 @@ fn mirror(at: &Meeting<'_>, metal: &Conductor) -> (Vec3, Rgb) {
     (reflect(incident, normal), reflectance)
 }
 
-/// The direction a path of `wavelength` leaves the specular `hit` of `object` along, its media
-/// updated as the path loop updates them (power is not followed): for carrying a ray along a
+/// The direction the ray of `at` leaves its specular hit along, and the media it is inside
+/// then, as the path loop updates them (power is not followed): for carrying a ray along a
 /// known path of beam code `code`, `partial` counting the partial reflections met so far.
 /// `None` for a receiver.
 #[inline]
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn redirect(
-    object: &Object,
-    hit: Hit,
-    incident: Vec3,
-    wavelength: Option<f32>,
-    options: &TraceOptions,
-    media: &mut Media,
-    code: u32,
-    partial: &mut u32,
-) -> Option<Vec3> {
-    let at = Meeting::new(object, hit, incident, wavelength, options, media);
-    match event(object.material(), &at) {
+pub(crate) fn redirect(at: &Meeting<'_>, code: u32, partial: &mut u32) -> Option<(Vec3, Media)> {
+    let mut media = *at.media;
+    match event(at.object.material(), at) {
         Event::Transmit(crossing, medium) => {
             if crossing.reflectance() > 0.0 {
                 let m = *partial;
                 *partial += 1;
                 if takes_reflection(code, m) {
-                    return Some(crossing.reflected);
+                    return Some((crossing.reflected, media));
                 }
             }
-            crossing.cross(media, hit.object, medium);
-            Some(crossing.direction)
+            crossing.cross(&mut media, at.hit.object, medium);
+            Some((crossing.direction, media))
         }
-        Event::Reflect { direction, .. } => Some(direction),
+        Event::Reflect { direction, .. } => Some((direction, media)),
         // On a known path a receiving conductor was met only where the path's code took its
         // reflection.
         Event::StoreAndReflect { direction, .. } => {
             *partial += 1;
-            Some(direction)
+            Some((direction, media))
         }
         Event::Store => None,
     }

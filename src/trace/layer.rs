@@ -8,7 +8,9 @@
 //! path does not depend on which ones it is given.
 
 use glam::Vec3;
-use rayon::prelude::*;
+use rayon::iter::{
+    IndexedParallelIterator, IntoParallelIterator, ParallelExtend, ParallelIterator,
+};
 
 use super::direction_grid::DirectionGrid;
 use super::interface::{Event, Meeting, event};
@@ -208,7 +210,14 @@ impl<'s> FirstEvents<'s> {
                     object: ObjectId(o as u32),
                     element: e as u32,
                 };
-                let at = Meeting::new(object, hit, incident, wavelength, options, &air);
+                let at = Meeting {
+                    object,
+                    hit,
+                    incident,
+                    wavelength,
+                    options,
+                    media: &air,
+                };
                 event(object.material(), &at)
             }));
         }

@@ -246,8 +246,14 @@ impl<I: Accelerator, O: Observer> Walk<'_, '_, I, O> {
         let event = match self.structures.known_event(path.depth, &hit) {
             Some(event) => event,
             None => {
-                let (incident, wavelength) = (path.ray.direction, self.first.wavelength);
-                let at = Meeting::new(object, hit, incident, wavelength, self.options, &path.media);
+                let at = Meeting {
+                    object,
+                    hit,
+                    incident: path.ray.direction,
+                    wavelength: self.first.wavelength,
+                    options: self.options,
+                    media: &path.media,
+                };
                 event(object.material(), &at)
             }
         };

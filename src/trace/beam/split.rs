@@ -8,7 +8,7 @@ use super::tracer::{Corner, Tracer};
 use super::{Band, Beam};
 use crate::geometry::{clip_convex, convex_polygon, near_outline, twice_area};
 use crate::scene::{ObjectId, point_in_polygon, project};
-use crate::trace::interface::redirect;
+use crate::trace::interface::{Meeting, redirect};
 use crate::trace::medium::Media;
 use crate::trace::path::on_axis_plane;
 use crate::trace::query::Accelerator;
@@ -348,16 +348,15 @@ impl<I: Accelerator> Tracer<'_, I> {
                 object: hit.object,
                 element: hit.element,
             };
-            direction = redirect(
-                o,
-                at,
-                direction,
-                self.grid.wavelength(),
-                self.options,
-                &mut media,
-                self.code,
-                &mut partial,
-            )?;
+            let meeting = Meeting {
+                object: o,
+                hit: at,
+                incident: direction,
+                wavelength: self.grid.wavelength(),
+                options: self.options,
+                media: &media,
+            };
+            (direction, media) = redirect(&meeting, self.code, &mut partial)?;
             each(direction);
             origin = position;
         }
