@@ -395,9 +395,18 @@ fn bad_input_is_refused() {
     assert!(matches!(
         too_deep,
         Err(Error::InvalidOption {
-            name: "beam_subdivisions",
+            name: "subdivisions",
             ..
         })
+    ));
+    let no_cells = trace_beams(
+        &scene,
+        &TraceOptions::default(),
+        &BeamOptions::default().cells(0),
+    );
+    assert!(matches!(
+        no_cells,
+        Err(Error::InvalidOption { name: "cells", .. })
     ));
     let blur = bake_texture(
         &scene,

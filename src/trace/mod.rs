@@ -37,6 +37,7 @@ mod first;
 mod grid;
 mod interface;
 mod intersect;
+mod layer;
 mod medium;
 mod offset;
 mod onward;
