@@ -34,7 +34,7 @@ const USAGE: &str = "usage: accuracy [--small] [--doc] [--out DIR] [--case NAME]
   --case NAME        only this case (flat-0, flat-40, flat-70, facet-20, pool-down, pool-oblique,
                      pool-smooth)
   --counts N,N..     these photon counts
-  --subdivisions N   TraceOptions::beam_subdivisions of the beams (default 3)
+  --subdivisions N   BeamOptions::subdivisions of the beams (default 3)
   --small    small sizes, for a quick check
   --doc      also write docs/ACCURACY.md and its plots into docs/images/
   --out DIR  where the plots and a copy of the report go (default out/accuracy)";
