@@ -135,7 +135,7 @@ mod error;
 mod geometry;
 pub mod photon_map;
 pub mod progress;
-pub mod sampling;
+mod sampling;
 pub mod scene;
 pub mod spectrum;
 pub mod trace;

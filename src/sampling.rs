@@ -8,31 +8,18 @@
 use crate::geometry::GOLDEN_GAMMA;
 
 /// The SplitMix64 finaliser: a bijective 64-bit mix with full avalanche.
-///
-/// ```
-/// use caustics::sampling::mix64;
-/// assert_eq!(mix64(0x9e37_79b9_7f4a_7c15), 0xe220_a839_7b1d_cdaf); // SplitMix64's first output
-/// ```
 #[inline]
 #[must_use]
-pub fn mix64(z: u64) -> u64 {
+pub(crate) fn mix64(z: u64) -> u64 {
     crate::geometry::mix64(z)
 }
 
 /// A uniform number in `[0, 1)` for sample `index`, coordinate `dimension`, under `seed`.
 ///
 /// The result has 24 random bits, the precision of an `f32` in `[0, 1)`, and is strictly below 1.
-///
-/// ```
-/// use caustics::sampling::uniform;
-/// let a = uniform(7, 12, 0);
-/// assert!((0.0..1.0).contains(&a));
-/// assert_eq!(a, uniform(7, 12, 0)); // a pure function
-/// assert_ne!(a, uniform(7, 12, 1));
-/// ```
 #[inline]
 #[must_use]
-pub fn uniform(seed: u64, index: u64, dimension: u32) -> f32 {
+pub(crate) fn uniform(seed: u64, index: u64, dimension: u32) -> f32 {
     uniform_hashed(hash_seed(seed), index, dimension)
 }
 
@@ -57,6 +44,15 @@ pub(crate) fn uniform_hashed(seed_hash: u64, index: u64, dimension: u32) -> f32 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn mix64_is_splitmix64_and_uniform_a_pure_function() {
+        assert_eq!(mix64(0x9e37_79b9_7f4a_7c15), 0xe220_a839_7b1d_cdaf); // SplitMix64's first output
+        let a = uniform(7, 12, 0);
+        assert!((0.0..1.0).contains(&a));
+        assert_eq!(a, uniform(7, 12, 0));
+        assert_ne!(a, uniform(7, 12, 1));
+    }
 
     #[test]
     fn uniform_is_in_range_and_roughly_uniform() {

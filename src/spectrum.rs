@@ -2,6 +2,9 @@
 //! spectrum a dispersive trace is split into, each with the linear-RGB weight that turns its
 //! share of a white light back into colour.
 //!
+//! Public are the bands ([`bands`], [`Band`]): what a dispersive trace's photons carry. The
+//! colour-matching functions behind them are the crate's own.
+//!
 //! A leaf module. The colour-matching functions are the multi-lobe Gaussian fits of Wyman,
 //! Sloan and Shirley (*Simple Analytic Approximations to the CIE XYZ Color Matching Functions*,
 //! JCGT 2013), within a few percent of the tabulated 2-degree observer; XYZ goes to linear sRGB
@@ -12,11 +15,12 @@ use glam::{DVec3, Vec3};
 use crate::Rgb;
 
 /// The visible range the bands cover, in nanometres.
-pub const VISIBLE: (f32, f32) = (380.0, 720.0);
+pub(crate) const VISIBLE: (f32, f32) = (380.0, 720.0);
 
 /// One band of the visible spectrum: its centre and range (nm), and the linear-RGB weight of
-/// its share of an equal-energy white light.
+/// its share of an equal-energy white light. Made by [`bands`].
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct Band {
     /// The band's centre, nm: the wavelength its photons refract at.
     pub wavelength: f32,
@@ -35,15 +39,8 @@ fn lobe(x: f64, mu: f64, below: f64, above: f64) -> f64 {
 
 /// The CIE 1931 2-degree colour-matching functions `(x̄, ȳ, z̄)` at `wavelength` nm (the
 /// multi-lobe fit).
-///
-/// ```
-/// use caustics::spectrum::cie_xyz;
-/// let green = cie_xyz(555.0);
-/// assert!((green.y - 1.0).abs() < 0.02); // ȳ peaks at 555 nm
-/// assert!(cie_xyz(450.0).z > cie_xyz(450.0).x);
-/// ```
 #[must_use]
-pub fn cie_xyz(wavelength: f32) -> Vec3 {
+fn cie_xyz(wavelength: f32) -> Vec3 {
     let l = f64::from(wavelength);
     let x = 1.056 * lobe(l, 599.8, 37.9, 31.0) + 0.362 * lobe(l, 442.0, 16.0, 26.7)
         - 0.065 * lobe(l, 501.1, 20.4, 26.2);
@@ -53,17 +50,8 @@ pub fn cie_xyz(wavelength: f32) -> Vec3 {
 }
 
 /// CIE XYZ to linear sRGB (Rec. 709 primaries, D65 white).
-///
-/// ```
-/// use caustics::spectrum::xyz_to_linear_srgb;
-/// use glam::Vec3;
-/// // D65 white (Y = 1) is sRGB white.
-/// let white = xyz_to_linear_srgb(Vec3::new(0.950_47, 1.0, 1.088_83));
-/// assert!((white - Vec3::ONE).abs().max_element() < 1e-3);
-/// ```
 #[must_use]
-pub fn xyz_to_linear_srgb(xyz: impl Into<Vec3>) -> Rgb {
-    let xyz: Vec3 = xyz.into();
+fn xyz_to_linear_srgb(xyz: Vec3) -> Rgb {
     let m = glam::Mat3::from_cols_array(&[
         3.240_6, -0.968_9, 0.055_7, //
         -1.537_2, 1.875_8, -0.204_0, //
@@ -72,7 +60,7 @@ pub fn xyz_to_linear_srgb(xyz: impl Into<Vec3>) -> Rgb {
     m * xyz
 }
 
-/// The visible spectrum ([`VISIBLE`]) cut into `n` bands of equal width, each with its colour:
+/// The visible spectrum (380 to 720 nm) cut into `n` bands of equal width, each with its colour:
 /// the colour-matching functions integrated over the band (in f64, 1 nm steps), turned to
 /// linear sRGB, clipped at zero (a narrow band's colour lies outside the sRGB gamut), then
 /// scaled per channel so that the weights of all bands sum to one: a white light split into
@@ -125,4 +113,19 @@ pub fn bands(n: usize) -> Vec<Band> {
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn colour_matching_functions_and_white() {
+        let green = cie_xyz(555.0);
+        assert!((green.y - 1.0).abs() < 0.02); // ȳ peaks at 555 nm
+        assert!(cie_xyz(450.0).z > cie_xyz(450.0).x);
+        // D65 white (Y = 1) is sRGB white.
+        let white = xyz_to_linear_srgb(Vec3::new(0.950_47, 1.0, 1.088_83));
+        assert!((white - Vec3::ONE).abs().max_element() < 1e-3);
+    }
 }

@@ -9,10 +9,7 @@ use caustics::scene::{
     DirectionalLight, ExtentsMapping, Material, ObjectId, Scene, SurfaceMapping, SurfacePoint,
     surfaces,
 };
-use caustics::trace::{
-    Beam, BeamStart, Normals, Refraction, TraceOptions, fresnel_transmittance, refract,
-    trace_beams, trace_photons,
-};
+use caustics::trace::{Beam, BeamStart, Normals, TraceOptions, trace_beams, trace_photons};
 use caustics::{Error, Rgb};
 
 mod common;
@@ -84,27 +81,18 @@ fn exact(scene: &Scene, water: ObjectId, floor: ObjectId, d: Vec3, n: usize) -> 
     let texel_area = size.x * size.y / (n * n) as f64;
     let mut flux = vec![0.0; n * n];
     for (i, element) in object.elements().iter().enumerate() {
-        let Refraction::Transmitted {
-            direction,
-            cos_incident,
-            cos_transmitted,
-        } = refract(d, element.normal(), 1.0, IOR)
+        let normal = element.normal().as_dvec3();
+        let Some((t, cos_incident, transmittance)) =
+            common::refracted(d.as_dvec3(), normal, 1.0, f64::from(IOR))
         else {
             continue;
         };
-        let power = f64::from(E * cos_incident * element.area())
-            * f64::from(fresnel_transmittance(
-                cos_incident,
-                cos_transmitted,
-                1.0,
-                IOR,
-            ));
+        let power = f64::from(E) * cos_incident * f64::from(element.area()) * transmittance;
         let poly: Vec<DVec2> = object
             .element_vertices(i)
             .iter()
             .map(|&v| {
                 let p = object.positions()[v as usize].as_dvec3();
-                let t = direction.as_dvec3();
                 let q = p + t * (-p.z / t.z);
                 DVec2::new(
                     (q.x - lo.x) / size.x * n as f64,

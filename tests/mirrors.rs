@@ -3,9 +3,7 @@
 //! the same bits at any thread count.
 
 use caustics::scene::{Conductor, DirectionalLight, Material, Object, Scene, surfaces};
-use caustics::trace::{
-    Acceleration, Normals, TraceOptions, conductor_reflectance, trace_beams, trace_photons,
-};
+use caustics::trace::{Acceleration, Normals, TraceOptions, trace_beams, trace_photons};
 use glam::{Vec2, Vec3};
 
 /// A flat mirror of `metal` at z = 1 over x, y in [-1, 1], facing up, and a receiver wall at
@@ -40,11 +38,7 @@ fn a_gold_mirror_reflects_each_channel_by_its_fresnel_reflectance() {
     let stats = traced.stats;
     assert_eq!(stats.stored, stats.emitted, "{stats:?}");
     let cos = std::f32::consts::FRAC_1_SQRT_2;
-    let expected = Vec3::new(
-        conductor_reflectance(cos, gold.eta().x, gold.k().x),
-        conductor_reflectance(cos, gold.eta().y, gold.k().y),
-        conductor_reflectance(cos, gold.eta().z, gold.k().z),
-    );
+    let expected = gold.reflectance(cos);
     let ratio = stats.stored_power / stats.emitted_power;
     assert!(
         (ratio - expected).abs().max_element() < 1e-5,
@@ -241,7 +235,8 @@ fn a_receiving_metal_keeps_what_it_does_not_reflect_and_reflects_the_rest() {
     );
     scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(100.0)).unwrap());
     let traced = trace_photons(&scene, &TraceOptions::default().photons(10_000)).unwrap();
-    let t = caustics::trace::fresnel_transmittance(1.0, 1.0, 1.0, 1.5);
+    // The glass's Fresnel transmittance at normal incidence: 1 - ((1.5 - 1) / (1.5 + 1))^2.
+    let t = 0.96;
     let r = gold.reflectance_from(1.0, 1.5);
     let expected = (Vec3::ONE - r) * t;
     let on_plate: Vec3 = traced

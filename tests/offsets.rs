@@ -184,7 +184,7 @@ fn a_tenth_of_a_millimetre_of_glass_under_a_40_km_floor_refracts_twice() {
 /// watertight.
 fn jagged_lens(seed: u64) -> Object {
     let (rings, segments) = (24u32, 48u32);
-    let radius = |i: u64| 0.2 + 0.3 * caustics::sampling::uniform(seed, i, 0);
+    let radius = |i: u64| 0.2 + 0.3 * common::uniform(seed, i, 0);
     let mut positions = vec![Vec3::new(0.0, 0.0, 0.5 + 0.3 * radius(0))];
     for r in 1..rings {
         let theta = std::f32::consts::PI * r as f32 / rings as f32;

@@ -6,6 +6,8 @@ use caustics::trace::Photon;
 use glam::{Vec2, Vec3};
 use proptest::prelude::*;
 
+mod common;
+
 /// Three receivers' ids, from a real scene.
 fn ids() -> Vec<ObjectId> {
     let mut s = Scene::new();
@@ -297,7 +299,7 @@ fn build_keeps_every_photon_bit_for_bit_over_receivers() {
             )
         })
         .collect();
-    let mix = |i: u64, d: u64| caustics::sampling::uniform(7, i, d as u32);
+    let mix = |i: u64, d: u64| common::uniform(7, i, d as u32);
     let photons: Vec<Photon> = (0..300_000u64)
         .map(|i| {
             let (u, v, w) = (mix(i, 0) * 5.0, mix(i, 1) * 5.0, mix(i, 2));

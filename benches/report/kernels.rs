@@ -28,9 +28,10 @@ use obvhs::ray::{Ray as ORay, RayHit};
 
 // The crate's internals these comparisons use (the `internals` feature), in one place.
 pub use caustics::internals::{
-    Bvh, Intersector, Ray, RaySpace, TwoLevel, emission_grid, intersect_element_watertight,
+    Bvh, Intersector, Ray, RaySpace, Refraction, TwoLevel, emission_grid,
+    intersect_element_watertight, refract,
 };
-pub use caustics::trace::{ElementTest, Refraction, refract};
+pub use caustics::trace::ElementTest;
 
 pub const TEST: ElementTest = ElementTest::Watertight;
 

@@ -11,7 +11,7 @@ use caustics::scene::{
     Aabb, Conductor, DirectionalLight, Material, Object, PointLight, Refractive, Scene, SpotLight,
     surfaces, textures,
 };
-use caustics::trace::{Refraction, TraceOptions, reflect, refract, trace_photons};
+use caustics::trace::{TraceOptions, trace_photons};
 use glam::{Vec2, Vec3};
 use glam_030 as engine;
 
@@ -209,23 +209,6 @@ fn surfaces_and_water_take_engine_vectors() {
         sea.position(Vec2::ZERO, 1.0),
         native.position(Vec2::ZERO, 1.0)
     );
-}
-
-#[test]
-fn optics_take_engine_vectors() {
-    let d = engine::Vec3::new(0.6, 0.0, -0.8);
-    assert_eq!(
-        reflect(m3(d), m3(engine::Vec3::Z)),
-        reflect(Vec3::new(0.6, 0.0, -0.8), Vec3::Z)
-    );
-    let refracted = refract(m3(d), m3(engine::Vec3::Z), 1.0, 1.33);
-    assert!(matches!(refracted, Refraction::Transmitted { .. }));
-    assert_eq!(
-        refracted,
-        refract(Vec3::new(0.6, 0.0, -0.8), Vec3::Z, 1.0, 1.33)
-    );
-    let white = caustics::spectrum::xyz_to_linear_srgb(m3(engine::Vec3::new(0.9505, 1.0, 1.089)));
-    assert!((white - Vec3::ONE).abs().max_element() < 1e-3);
 }
 
 /// Water over a floor under a tilted sun, every vector given by `v3` and `v2`.

@@ -1,10 +1,9 @@
-//! The exact floor radiance of faceted water under a directional light, with its own polygon
-//! clipping (independent of the crate's): the reference of `examples/accuracy` and of the
+//! The exact floor radiance of faceted water under a directional light, with its own optics and
+//! polygon clipping (independent of the crate's): the reference of `examples/accuracy` and of the
 //! benchmark report's beam rows.
 
 use caustics::scene::{ObjectId, Scene};
-use caustics::trace::{Refraction, fresnel_transmittance, refract};
-use glam::{DVec2, Vec3};
+use glam::{DVec2, DVec3, Vec3};
 
 /// The exact radiance of `floor` (a rectangle over the pool at z = 0, Lambertian of albedo 1)
 /// per texel, for the light along `d` refracted by each flat element of `water`: each element
@@ -33,11 +32,8 @@ pub fn exact(
     let mut flux = vec![0.0f64; n * n];
     for (i, element) in object.elements().iter().enumerate() {
         let normal = element.normal();
-        let Refraction::Transmitted {
-            direction,
-            cos_incident,
-            cos_transmitted,
-        } = refract(d, normal, 1.0, ior)
+        let Some((direction, cos_incident, transmittance)) =
+            refracted(d.as_dvec3(), normal.as_dvec3(), f64::from(ior))
         else {
             continue;
         };
@@ -45,21 +41,15 @@ pub fn exact(
             continue; // lit from below: the light does not reach it first
         }
         let power = f64::from(crate::common::IRRADIANCE)
-            * f64::from(cos_incident)
+            * cos_incident
             * f64::from(element.area())
-            * f64::from(fresnel_transmittance(
-                cos_incident,
-                cos_transmitted,
-                1.0,
-                ior,
-            ));
+            * transmittance;
         let polygon: Vec<DVec2> = object
             .element_vertices(i)
             .iter()
             .map(|&v| {
                 let p = object.positions()[v as usize].as_dvec3();
-                let t = direction.as_dvec3();
-                let q = p + t * (-p.z / t.z);
+                let q = p + direction * (-p.z / direction.z);
                 // Texel coordinates: column from x, row from the top (v = 1) down.
                 DVec2::new(
                     (q.x - f64::from(lo.x)) / f64::from((hi - lo).x) * n as f64,
@@ -136,4 +126,22 @@ fn clip_to_convex(subject: &[DVec2], clip: &[DVec2; 4]) -> Vec<DVec2> {
         }
     }
     out
+}
+
+/// Snell's law and the Fresnel transmittance in f64, from air into index `ior`: unit `d`
+/// through a plane of unit normal `n` (facing either way). The refracted unit direction, the
+/// cosine of incidence and the fraction of power transmitted, or `None` past the critical angle.
+fn refracted(d: DVec3, n: DVec3, ior: f64) -> Option<(DVec3, f64, f64)> {
+    let n = if d.dot(n) > 0.0 { -n } else { n };
+    let cos_i = (-d.dot(n)).clamp(0.0, 1.0);
+    let eta = 1.0 / ior;
+    let sin2_t = eta * eta * (1.0 - cos_i * cos_i);
+    if sin2_t >= 1.0 {
+        return None;
+    }
+    let cos_t = (1.0 - sin2_t).sqrt();
+    let rs = (cos_i - ior * cos_t) / (cos_i + ior * cos_t);
+    let rp = (ior * cos_i - cos_t) / (ior * cos_i + cos_t);
+    let direction = (eta * d + (eta * cos_i - cos_t) * n).normalize();
+    Some((direction, cos_i, 1.0 - 0.5 * (rs * rs + rp * rp)))
 }

@@ -21,10 +21,10 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use caustics::bake::{BakeOptions, CausticTexture, ToneMap, bake_texture};
-use caustics::internals::{Bvh, Intersector, Ray, emission_grid};
+use caustics::internals::{Bvh, Intersector, Ray, Refraction, emission_grid, refract};
 use caustics::photon_map::PhotonMap;
 use caustics::scene::{Material, Object, ObjectId, Scene};
-use caustics::trace::{Normals, Refraction, TraceOptions, refract, trace_photons};
+use caustics::trace::{Normals, TraceOptions, trace_photons};
 use glam::{Vec2, Vec3};
 use raster::{Camera, Target, Vertex};
 

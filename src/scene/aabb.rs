@@ -92,7 +92,7 @@ impl Aabb {
     /// (with `inv_dir = 1 / direction`) inside the box, clipped to `[t_min, t_max]`, or `None`.
     #[inline]
     #[must_use]
-    pub fn ray_interval(
+    pub(crate) fn ray_interval(
         &self,
         origin: impl Into<Vec3>,
         inv_dir: impl Into<Vec3>,

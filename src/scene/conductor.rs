@@ -107,9 +107,10 @@ impl Conductor {
     }
 
     /// The fraction of power reflected per channel for unpolarised light meeting the conductor
-    /// from air at an angle of cosine `cos_incident` (see
-    /// [`conductor_reflectance`](crate::trace::conductor_reflectance)); one for
-    /// [`Conductor::perfect`].
+    /// from air at an angle of cosine `cos_incident`, by the exact conductor Fresnel equations
+    /// (pbrt's `FrConductor`); one for [`Conductor::perfect`]. At normal incidence a channel
+    /// reflects `((eta - 1)² + k²) / ((eta + 1)² + k²)`; with `k = 0` that is the dielectric
+    /// reflectance `1 - T`.
     #[must_use]
     pub fn reflectance(&self, cos_incident: f32) -> Rgb {
         self.reflectance_from(cos_incident, 1.0)
@@ -144,16 +145,8 @@ impl Conductor {
 ///
 /// At normal incidence `R = ((eta - 1)² + k²) / ((eta + 1)² + k²)`; with `k = 0` it is the
 /// dielectric reflectance `1 - T`.
-///
-/// ```
-/// use caustics::trace::conductor_reflectance;
-/// let (eta, k) = (0.42108, 2.3459); // gold, green
-/// let normal = ((eta - 1.0f32).powi(2) + k * k) / ((eta + 1.0f32).powi(2) + k * k);
-/// assert!((conductor_reflectance(1.0, eta, k) - normal).abs() < 1e-6);
-/// assert!((conductor_reflectance(0.0, eta, k) - 1.0).abs() < 1e-6); // grazing
-/// ```
 #[must_use]
-pub fn conductor_reflectance(cos_i: f32, eta: f32, k: f32) -> f32 {
+fn conductor_reflectance(cos_i: f32, eta: f32, k: f32) -> f32 {
     // In f64: the terms cancel at grazing incidence.
     let c = f64::from(cos_i.clamp(0.0, 1.0));
     let (eta, k) = (f64::from(eta), f64::from(k));
@@ -173,5 +166,19 @@ pub fn conductor_reflectance(cos_i: f32, eta: f32, k: f32) -> f32 {
         r.clamp(0.0, 1.0) as f32
     } else {
         1.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reflectance_at_normal_and_grazing_incidence() {
+        let (eta, k) = (0.42108, 2.3459); // gold, green
+        let normal = ((eta - 1.0f32).powi(2) + k * k) / ((eta + 1.0f32).powi(2) + k * k);
+        assert!((conductor_reflectance(1.0, eta, k) - normal).abs() < 1e-6);
+        assert!((conductor_reflectance(0.0, eta, k) - 1.0).abs() < 1e-6); // grazing
+        assert_eq!(Conductor::gold().reflectance(1.0).y, conductor_reflectance(1.0, eta, k));
     }
 }

@@ -145,7 +145,7 @@ impl Element {
     /// the element is projected along it for the crossing-count test, losing the least area.
     #[inline]
     #[must_use]
-    pub fn dominant_axis(&self) -> usize {
+    pub(crate) fn dominant_axis(&self) -> usize {
         (self.shape >> LEN_BITS) as usize
     }
 

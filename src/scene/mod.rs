@@ -52,7 +52,7 @@ mod uv;
 pub mod water;
 
 pub use aabb::Aabb;
-pub use conductor::{Conductor, conductor_reflectance};
+pub use conductor::Conductor;
 pub use dispersion::Dispersion;
 pub use element::{Element, PLANARITY_TOLERANCE};
 pub(crate) use element::{point_in_polygon, project};

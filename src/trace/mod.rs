@@ -51,7 +51,6 @@ mod structures;
 mod tests;
 mod two_level;
 
-pub use crate::scene::conductor_reflectance;
 pub(crate) use beam::invalid_reason as beam_invalid_reason;
 pub use beam::{Beam, BeamTrace, MAX_SUBDIVISIONS, trace_beams};
 pub(crate) use bvh::Bvh;
@@ -59,7 +58,6 @@ pub use intersect::ElementTest;
 pub(crate) use intersect::{BruteForce, Hit, Ray, RaySpace};
 #[cfg(test)]
 pub(crate) use intersect::{Intersector, intersect_element, intersect_element_watertight};
-pub use optics::{Refraction, fresnel_transmittance, reflect, refract};
 pub use options::{Acceleration, BeamStart, Normals, TraceOptions};
 pub use stats::TraceStats;
 pub(crate) use two_level::TwoLevel;
@@ -73,6 +71,7 @@ pub(crate) mod internals {
         BruteForce, Hit, Intersector, Ray, RaySpace, intersect_element,
         intersect_element_watertight,
     };
+    pub use super::optics::{Refraction, fresnel_transmittance, reflect, refract};
     pub use super::two_level::TwoLevel;
 }
 

@@ -137,7 +137,7 @@ impl Light {
     /// The power (mean over RGB, in W, computed in f64) this light sends onto `target`'s
     /// bounds (for a spot, from samples of its falloff): what the photons are shared by.
     #[must_use]
-    pub fn power_onto(&self, target: Aabb) -> f64 {
+    pub(crate) fn power_onto(&self, target: Aabb) -> f64 {
         match self {
             Self::Directional(l) => {
                 let (lo, hi, _) = l.footprint(target);
