@@ -11,7 +11,7 @@ use super::estimate::{Band, Setup};
 use super::options::converging_k;
 use super::{BakeOptions, CausticTexture, Estimator, gather};
 use crate::error::{Error, Result};
-use crate::photon_map::PhotonMap;
+use crate::photon_map::{PhotonMap, ReceiverPhotons};
 use crate::progress::Progress;
 use crate::scene::{ObjectId, Receiver, Scene, SurfaceMapping, SurfacePoint};
 
@@ -152,6 +152,92 @@ fn bake_all(
         .collect()
 }
 
+/// The surface point under each texel (`None` off the surface), the fraction of each texel on
+/// the surface, and each texel's surface area where the mapping gives its coverage.
+type TexelsOn = (Vec<Option<SurfacePoint>>, Vec<f32>, Option<Vec<f32>>);
+
+/// The texels of a `width x height` bake of receiver `object` under `mapping`, row by row: a
+/// mapping that knows its texels' coverage gives each texel's point and area; others are
+/// sampled at each texel's centre. An error for a coverage of the wrong length or values.
+fn texels_on(
+    mapping: &dyn SurfaceMapping,
+    (width, height): (u32, u32),
+    object: ObjectId,
+) -> Result<TexelsOn> {
+    let covered = mapping.coverage(width, height);
+    if covered
+        .as_ref()
+        .is_some_and(|c| c.len() as u64 != u64::from(width) * u64::from(height))
+    {
+        return Err(Error::InvalidMapping {
+            object: object.index(),
+            reason: "coverage returned a list not of one entry per texel",
+        });
+    }
+    let points = match &covered {
+        Some(c) => c.par_iter().map(|c| c.map(|c| c.point)).collect(),
+        None => (0..u64::from(width) * u64::from(height))
+            .into_par_iter()
+            .map(|i| {
+                let (col, row) = ((i % u64::from(width)) as f32, (i / u64::from(width)) as f32);
+                let uv = Vec2::new(
+                    (col + 0.5) / width as f32,
+                    1.0 - (row + 0.5) / height as f32,
+                );
+                mapping.surface_point(uv)
+            })
+            .collect::<Vec<Option<SurfacePoint>>>(),
+    };
+    if let Some(c) = &covered
+        && c.par_iter()
+            .flatten()
+            .any(|c| !(c.fraction > 0.0 && c.fraction <= 1.0 && c.area.is_finite() && c.area > 0.0))
+    {
+        return Err(Error::InvalidMapping {
+            object: object.index(),
+            reason: "coverage returned a fraction outside (0, 1] or an area not finite and > 0",
+        });
+    }
+    let coverage: Vec<f32> = match &covered {
+        Some(c) => c
+            .par_iter()
+            .map(|c| c.map_or(0.0, |c| c.fraction))
+            .collect(),
+        None => points
+            .par_iter()
+            .map(|p| f32::from(u8::from(p.is_some())))
+            .collect(),
+    };
+    let areas: Option<Vec<f32>> = covered.map(|c| {
+        c.into_par_iter()
+            .map(|c| c.map_or(0.0, |c| c.area))
+            .collect()
+    });
+    Ok((points, coverage, areas))
+}
+
+/// A point the mapping puts off the numbers, or on an element the receiver (of `elements`
+/// elements) does not have, would bake garbage: an error naming what is wrong.
+fn check_points(points: &[Option<SurfacePoint>], elements: usize, object: ObjectId) -> Result<()> {
+    if let Some(reason) = points.par_iter().flatten().find_map_first(|sp| {
+        if !sp.position.is_finite() {
+            Some("surface_point returned a position that is not finite")
+        } else if !(sp.normal.is_finite() && (sp.normal.length() - 1.0).abs() <= 1e-3) {
+            Some("surface_point returned a normal that is not of unit length")
+        } else if sp.element as usize >= elements {
+            Some("surface_point returned an element the receiver does not have")
+        } else {
+            None
+        }
+    }) {
+        return Err(Error::InvalidMapping {
+            object: object.index(),
+            reason,
+        });
+    }
+    Ok(())
+}
+
 /// A reusable bake of one receiver: what does not change between frames of moving water (the
 /// texel-to-surface mapping, evaluated once per texel, and the output buffer) is kept, so
 /// re-baking a new photon map only gathers photons.
@@ -210,76 +296,8 @@ impl Baker {
             object: object.index(),
         })?;
         let (width, height) = (options.width, options.height);
-        // A mapping that knows its texels' coverage gives each texel's point and area; others
-        // are sampled at each texel's centre.
-        let covered = mapping.coverage(width, height);
-        if covered
-            .as_ref()
-            .is_some_and(|c| c.len() as u64 != u64::from(width) * u64::from(height))
-        {
-            return Err(Error::InvalidMapping {
-                object: object.index(),
-                reason: "coverage returned a list not of one entry per texel",
-            });
-        }
-        let points = match &covered {
-            Some(c) => c.par_iter().map(|c| c.map(|c| c.point)).collect(),
-            None => (0..u64::from(width) * u64::from(height))
-                .into_par_iter()
-                .map(|i| {
-                    let (col, row) = ((i % u64::from(width)) as f32, (i / u64::from(width)) as f32);
-                    let uv = Vec2::new(
-                        (col + 0.5) / width as f32,
-                        1.0 - (row + 0.5) / height as f32,
-                    );
-                    mapping.surface_point(uv)
-                })
-                .collect::<Vec<Option<SurfacePoint>>>(),
-        };
-        if let Some(c) = &covered
-            && c.par_iter().flatten().any(|c| {
-                !(c.fraction > 0.0 && c.fraction <= 1.0 && c.area.is_finite() && c.area > 0.0)
-            })
-        {
-            return Err(Error::InvalidMapping {
-                object: object.index(),
-                reason: "coverage returned a fraction outside (0, 1] or an area not finite and > 0",
-            });
-        }
-        let coverage: Vec<f32> = match &covered {
-            Some(c) => c
-                .par_iter()
-                .map(|c| c.map_or(0.0, |c| c.fraction))
-                .collect(),
-            None => points
-                .par_iter()
-                .map(|p| f32::from(u8::from(p.is_some())))
-                .collect(),
-        };
-        let areas: Option<Vec<f32>> = covered.map(|c| {
-            c.into_par_iter()
-                .map(|c| c.map_or(0.0, |c| c.area))
-                .collect()
-        });
-        // A point the mapping puts off the numbers, or on an element the receiver does not
-        // have, would bake garbage: an error naming what is wrong.
-        let elements = receiver.elements().len();
-        if let Some(reason) = points.par_iter().flatten().find_map_first(|sp| {
-            if !sp.position.is_finite() {
-                Some("surface_point returned a position that is not finite")
-            } else if !(sp.normal.is_finite() && (sp.normal.length() - 1.0).abs() <= 1e-3) {
-                Some("surface_point returned a normal that is not of unit length")
-            } else if sp.element as usize >= elements {
-                Some("surface_point returned an element the receiver does not have")
-            } else {
-                None
-            }
-        }) {
-            return Err(Error::InvalidMapping {
-                object: object.index(),
-                reason,
-            });
-        }
+        let (points, coverage, areas) = texels_on(mapping, (width, height), object)?;
+        check_points(&points, receiver.elements().len(), object)?;
         if options.conserve_energy == Some(true) && material.brdf().constant().is_none() {
             return Err(Error::InvalidOption {
                 name: "conserve_energy",
@@ -437,7 +455,6 @@ impl Baker {
         out.set_object(self.object);
         let image = out.image_mut();
         image.as_mut().fill(0.0);
-        let k = self.options.neighbours;
         let texels = u64::from(width) * u64::from(height);
         if let Some(p) = progress {
             if start {
@@ -463,35 +480,7 @@ impl Baker {
             }
             return Ok(());
         };
-        let n = photons.len();
-        let cone = estimator == Estimator::Converging;
-        let k = if cone { converging_k(k, n) } else { k };
-        // The radius that would hold `k` photons if they were spread evenly over the receiver.
-        let even = (k as f32 * self.area / (std::f32::consts::PI * n as f32)).sqrt();
-        let setup = Setup {
-            photons,
-            k,
-            min_photons: self.options.min_photons.unwrap_or(k.div_ceil(2)),
-            reach: self
-                .options
-                .max_radius
-                .unwrap_or(BakeOptions::AUTO_REACH_FACTOR * even),
-            splat: (estimator == Estimator::Splat)
-                .then(|| self.options.splat_radius.unwrap_or(even)),
-            brdf: self.receiver.brdf(),
-            constant: self.receiver.brdf().constant(),
-            scale: self.options.attenuation / std::f32::consts::PI,
-            corrected: matches!(
-                estimator,
-                Estimator::BoundaryCorrected | Estimator::Converging
-            ),
-            cone,
-            coherent: self.options.coherent,
-            exact_sums: {
-                let limit = 28u32.saturating_sub(usize::BITS - k.leading_zeros());
-                photons.power_span().iter().all(|&span| span < limit)
-            },
-        };
+        let setup = self.setup(photons, estimator);
         if let Some(f) = setup.constant
             && !(f.is_finite() && f.min_element() >= 0.0)
         {
@@ -525,6 +514,40 @@ impl Baker {
             self.conserve(photon_map, image.as_mut(), explicit)?;
         }
         Ok(())
+    }
+
+    /// What the gathering estimators bake the receiver's `photons` with, under `estimator`.
+    fn setup<'a>(&'a self, photons: ReceiverPhotons<'a>, estimator: Estimator) -> Setup<'a> {
+        let k = self.options.neighbours;
+        let n = photons.len();
+        let cone = estimator == Estimator::Converging;
+        let k = if cone { converging_k(k, n) } else { k };
+        // The radius that would hold `k` photons if they were spread evenly over the receiver.
+        let even = (k as f32 * self.area / (std::f32::consts::PI * n as f32)).sqrt();
+        Setup {
+            photons,
+            k,
+            min_photons: self.options.min_photons.unwrap_or(k.div_ceil(2)),
+            reach: self
+                .options
+                .max_radius
+                .unwrap_or(BakeOptions::AUTO_REACH_FACTOR * even),
+            splat: (estimator == Estimator::Splat)
+                .then(|| self.options.splat_radius.unwrap_or(even)),
+            brdf: self.receiver.brdf(),
+            constant: self.receiver.brdf().constant(),
+            scale: self.options.attenuation / std::f32::consts::PI,
+            corrected: matches!(
+                estimator,
+                Estimator::BoundaryCorrected | Estimator::Converging
+            ),
+            cone,
+            coherent: self.options.coherent,
+            exact_sums: {
+                let limit = 28u32.saturating_sub(usize::BITS - k.leading_zeros());
+                photons.power_span().iter().all(|&span| span < limit)
+            },
+        }
     }
 
     /// The receiver's [`Scatter`], made at the first call; `None` if its mapping has no inverse.

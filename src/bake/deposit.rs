@@ -3,7 +3,9 @@
 //! mapping's inverse), the receiver's photons and beams put in texel coordinates, and the
 //! receiver's BRDF applied to the deposits.
 
-use glam::Vec3;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
 use super::{Baker, Estimator, scatter};
@@ -11,6 +13,7 @@ use crate::error::{Error, Result};
 use crate::photon_map::PhotonMap;
 use crate::progress::Progress;
 use crate::scene::{SurfaceMapping, SurfacePoint};
+use crate::trace::{Beam, Photon};
 
 /// What [`Estimator::Footprint`] and [`Estimator::Beams`] keep of the receiver.
 #[derive(Clone, Debug)]
@@ -77,6 +80,84 @@ impl Scatter {
     }
 }
 
+/// The receiver's mapping and element normals, putting its photons and beams in texel
+/// coordinates.
+struct ToTexels<'a> {
+    mapping: &'a dyn SurfaceMapping,
+    normals: &'a [Vec3],
+    width: usize,
+    height: usize,
+    /// Set by texture coordinates that are not finite, which would drop their flux unseen.
+    non_finite: AtomicBool,
+}
+
+impl ToTexels<'_> {
+    /// The texel coordinates of `p` on `element`, if the mapping has them and they are finite.
+    fn texel(&self, p: Vec3, element: u32) -> Option<Vec2> {
+        let uv = self.mapping.texture_coordinates(p, element)?;
+        if !uv.is_finite() {
+            self.non_finite.store(true, Ordering::Relaxed);
+            return None;
+        }
+        Some(scatter::texel_coordinates(uv, self.width, self.height))
+    }
+
+    /// An item's element's normal (the receiver's); an element it does not have is refused
+    /// when the map is built, and counts as none here.
+    fn normal(&self, element: u32) -> Vec3 {
+        self.normals
+            .get(element as usize)
+            .copied()
+            .unwrap_or(Vec3::ZERO)
+    }
+
+    /// A photon as a point of flux.
+    fn point(&self, p: &Photon) -> Option<scatter::Point> {
+        Some(scatter::Point {
+            at: self.texel(p.position, p.element)?,
+            power: p.power,
+            direction: p.direction,
+            normal: self.normal(p.element),
+        })
+    }
+
+    /// A beam as polygons of flux: cut where the mapping is not one affine map across it (an
+    /// edge between charts), each piece carrying its share of the flux.
+    fn polygons(&self, b: &Beam) -> Vec<scatter::Polygon> {
+        let (width, height) = (self.width, self.height);
+        let mut pieces = Vec::new();
+        let mut out = Vec::new();
+        if self
+            .mapping
+            .split_polygon(&b.corners, b.element, &mut pieces)
+        {
+            for (uv, share) in pieces {
+                if !uv.iter().all(|c| c.is_finite()) || !share.is_finite() {
+                    self.non_finite.store(true, Ordering::Relaxed);
+                    continue;
+                }
+                out.push(scatter::Polygon {
+                    corners: uv.map(|c| scatter::texel_coordinates(c, width, height)),
+                    power: b.power * share,
+                    direction: b.direction,
+                    normal: self.normal(b.element),
+                });
+            }
+        } else {
+            let c = b.corners.map(|c| self.texel(c, b.element));
+            if let [Some(a), Some(b1), Some(c2), Some(d)] = c {
+                out.push(scatter::Polygon {
+                    corners: [a, b1, c2, d],
+                    power: b.power,
+                    direction: b.direction,
+                    normal: self.normal(b.element),
+                });
+            }
+        }
+        out
+    }
+}
+
 impl Baker {
     /// [`Estimator::Footprint`] and [`Estimator::Beams`]: the receiver's photons and beams
     /// deposited into `out`, reporting texels to `progress` and stopping once it is cancelled.
@@ -88,87 +169,51 @@ impl Baker {
         progress: Option<&Progress>,
         out: &mut [f32],
     ) -> Result<()> {
-        let (width, height) = (self.options.width as usize, self.options.height as usize);
-        let mapping = &*scatter.mapping;
+        let to_texels = ToTexels {
+            mapping: &*scatter.mapping,
+            normals: &scatter.normals,
+            width: self.options.width as usize,
+            height: self.options.height as usize,
+            non_finite: AtomicBool::new(false),
+        };
         let photons = photon_map.photons_on(self.object);
         let beams = if estimator == Estimator::Beams {
             photon_map.beams_on(self.object)
         } else {
             &[]
         };
-        // Texture coordinates that are not finite would drop their flux unseen: an error.
-        let non_finite = std::sync::atomic::AtomicBool::new(false);
-        let to_texel = |p: Vec3, element: u32| {
-            let uv = mapping.texture_coordinates(p, element)?;
-            if !uv.is_finite() {
-                non_finite.store(true, std::sync::atomic::Ordering::Relaxed);
-                return None;
-            }
-            Some(scatter::texel_coordinates(uv, width, height))
-        };
-        // Each item's element's normal (the receiver's); an element it does not have is refused
-        // when the map is built, and counts as none here.
-        let normal_of = |element: u32| {
-            scatter
-                .normals
-                .get(element as usize)
-                .copied()
-                .unwrap_or(Vec3::ZERO)
-        };
-        // A beam is cut where the mapping is not one affine map across it (an edge between
-        // charts), each piece carrying its share of the flux.
         let polygons: Vec<scatter::Polygon> = beams
             .par_iter()
-            .flat_map_iter(|b| {
-                let mut pieces = Vec::new();
-                let mut out = Vec::new();
-                if mapping.split_polygon(&b.corners, b.element, &mut pieces) {
-                    for (uv, share) in pieces {
-                        if !uv.iter().all(|c| c.is_finite()) || !share.is_finite() {
-                            non_finite.store(true, std::sync::atomic::Ordering::Relaxed);
-                            continue;
-                        }
-                        out.push(scatter::Polygon {
-                            corners: uv.map(|c| scatter::texel_coordinates(c, width, height)),
-                            power: b.power * share,
-                            direction: b.direction,
-                            normal: normal_of(b.element),
-                        });
-                    }
-                } else {
-                    let c = b.corners.map(|c| to_texel(c, b.element));
-                    if let [Some(a), Some(b1), Some(c2), Some(d)] = c {
-                        out.push(scatter::Polygon {
-                            corners: [a, b1, c2, d],
-                            power: b.power,
-                            direction: b.direction,
-                            normal: normal_of(b.element),
-                        });
-                    }
-                }
-                out
-            })
+            .flat_map_iter(|b| to_texels.polygons(b))
             .collect();
         let points: Vec<scatter::Point> = photons
             .par_iter()
-            .filter_map(|p| {
-                Some(scatter::Point {
-                    at: to_texel(p.position, p.element)?,
-                    power: p.power,
-                    direction: p.direction,
-                    normal: normal_of(p.element),
-                })
-            })
+            .filter_map(|p| to_texels.point(p))
             .collect();
         if let Some(p) = progress {
             p.check()?;
         }
-        if non_finite.into_inner() {
+        if to_texels.non_finite.into_inner() {
             return Err(Error::InvalidMapping {
                 object: self.object.index(),
                 reason: "texture_coordinates returned coordinates that are not finite",
             });
         }
+        self.deposit_through_brdf(scatter, estimator, &polygons, &points, progress, out)
+    }
+
+    /// The polygons and points deposited into `out` and weighted by the receiver's BRDF: an
+    /// error for a BRDF value or a texel that is not finite (or a negative BRDF value).
+    fn deposit_through_brdf(
+        &self,
+        scatter: &Scatter,
+        estimator: Estimator,
+        polygons: &[scatter::Polygon],
+        points: &[scatter::Point],
+        progress: Option<&Progress>,
+        out: &mut [f32],
+    ) -> Result<()> {
+        let (width, height) = (self.options.width as usize, self.options.height as usize);
         let blur = match estimator {
             Estimator::Footprint => f64::from(self.options.footprint_blur),
             _ => 0.0,
@@ -195,9 +240,7 @@ impl Baker {
         };
         // The BRDF's constant already holds the 1 / pi of a Lambertian surface.
         let scale = self.options.attenuation;
-        scatter::deposit(
-            &polygons, &points, blur, &texels, scale, &eval, progress, out,
-        )?;
+        scatter::deposit(polygons, points, blur, &texels, scale, &eval, progress, out)?;
         let f = constant.unwrap_or(Vec3::ONE);
         if let Some(f) = invalid
             .into_inner()

@@ -40,6 +40,38 @@ pub(super) struct Band {
     points: Vec<Vec3>,
 }
 
+impl Band {
+    /// Takes the texels on the surface of the tile of columns `col..col + gather::TILE` of the
+    /// band's `rows` rows (`points` row by row, `width` wide): their indices and positions, and
+    /// the first one's normal with whether all share it. `None` for a tile off the surface.
+    fn collect(
+        &mut self,
+        points: &[Option<SurfacePoint>],
+        col: usize,
+        rows: usize,
+        width: usize,
+    ) -> Option<(Vec3, bool)> {
+        self.texels.clear();
+        self.points.clear();
+        let mut normal = None;
+        let mut shared = true;
+        for row in 0..rows {
+            for c in col..(col + gather::TILE).min(width) {
+                let i = row * width + c;
+                if let Some(sp) = &points[i] {
+                    self.texels.push(i);
+                    self.points.push(sp.position);
+                    match normal {
+                        None => normal = Some(sp.normal),
+                        Some(n) => shared &= n == sp.normal,
+                    }
+                }
+            }
+        }
+        normal.map(|n| (n, shared))
+    }
+}
+
 impl Setup<'_> {
     /// Bakes one band of `gather::TILE` rows (fewer at the bottom), tile by tile.
     pub(super) fn band(
@@ -51,57 +83,11 @@ impl Setup<'_> {
     ) -> Result<()> {
         let rows = points.len() / width;
         for col in (0..width).step_by(gather::TILE) {
-            band.texels.clear();
-            band.points.clear();
-            let mut normal = None;
-            let mut shared = true;
-            for row in 0..rows {
-                for c in col..(col + gather::TILE).min(width) {
-                    let i = row * width + c;
-                    if let Some(sp) = &points[i] {
-                        band.texels.push(i);
-                        band.points.push(sp.position);
-                        match normal {
-                            None => normal = Some(sp.normal),
-                            Some(n) => shared &= n == sp.normal,
-                        }
-                    }
-                }
-            }
-            let Some(normal) = normal else {
+            let Some((normal, shared)) = band.collect(points, col, rows, width) else {
                 continue;
             };
-            let plane = self.photons.plane();
-            let tiled = self.coherent && shared && plane.is_some();
             let photons = self.photons;
-            let facing = photons.facing(normal);
-            let (grid, mut known) = match plane {
-                Some((axis, at)) if tiled => {
-                    let query = gather::TileQuery {
-                        photons,
-                        axis,
-                        at,
-                        points: &band.points,
-                        facing,
-                    };
-                    match self.splat {
-                        Some(r) => (
-                            gather::tile_within(&query, f64::from(r), &mut band.scratch),
-                            None,
-                        ),
-                        None => match gather::tile_knn(
-                            &query,
-                            self.k,
-                            f64::from(self.reach),
-                            &mut band.scratch,
-                        ) {
-                            Some((grid, known)) => (Some(grid), known),
-                            None => (None, None),
-                        },
-                    }
-                }
-                _ => (None, None),
-            };
+            let (grid, mut known) = self.tile_grid(band, normal, shared);
             // The first texel of the row before: the bound of the next row's first texel.
             let mut row_first: Option<(usize, Option<gather::Known>)> = None;
             for (&i, &x) in band.texels.iter().zip(&band.points) {
@@ -153,6 +139,48 @@ impl Setup<'_> {
             }
         }
         Ok(())
+    }
+
+    /// The grid of candidates of the tile `band` holds, and for the k-NN estimators the bound
+    /// its centre's search gives: where the tile is baked as one (coherent, on a plane, one
+    /// `normal` for all, `shared`), otherwise none.
+    fn tile_grid(
+        &self,
+        band: &mut Band,
+        normal: Vec3,
+        shared: bool,
+    ) -> (Option<gather::TileGrid>, Option<gather::Known>) {
+        let plane = self.photons.plane();
+        let tiled = self.coherent && shared && plane.is_some();
+        let photons = self.photons;
+        let facing = photons.facing(normal);
+        match plane {
+            Some((axis, at)) if tiled => {
+                let query = gather::TileQuery {
+                    photons,
+                    axis,
+                    at,
+                    points: &band.points,
+                    facing,
+                };
+                match self.splat {
+                    Some(r) => (
+                        gather::tile_within(&query, f64::from(r), &mut band.scratch),
+                        None,
+                    ),
+                    None => match gather::tile_knn(
+                        &query,
+                        self.k,
+                        f64::from(self.reach),
+                        &mut band.scratch,
+                    ) {
+                        Some((grid, known)) => (Some(grid), known),
+                        None => (None, None),
+                    },
+                }
+            }
+            _ => (None, None),
+        }
     }
 
     fn brdf(&self, item: u32, n: Vec3) -> Result<Vec3> {

@@ -172,20 +172,15 @@ pub(super) fn deposit(
     progress: Option<&Progress>,
     out: &mut [f32],
 ) -> Result<()> {
+    let items = Items {
+        polygons,
+        points,
+        blur,
+        texels,
+        brdf,
+    };
     let (width, height) = (texels.width, texels.height);
-    let bands = height.div_ceil(BAND);
-    // Each band's items (the polygons, then the points), in order: counted, then filled.
-    let mut ranges: Vec<Option<(usize, usize)>> = polygons
-        .par_iter()
-        .map(|p| polygon_rows(p, height))
-        .collect();
-    ranges.par_extend(points.par_iter().map(|p| Some(point_rows(p, blur, height))));
-    let (starts, lists) = counting_sort(bands, ranges.len(), |i| {
-        ranges[i]
-            .map(|(lo, hi)| lo / BAND..=hi / BAND)
-            .into_iter()
-            .flatten()
-    });
+    let (starts, lists) = items.by_band(height.div_ceil(BAND));
     if let Some(p) = progress {
         p.check()?;
     }
@@ -197,70 +192,7 @@ pub(super) fn deposit(
             }
             let first = band * BAND;
             let last = (first + BAND).min(height) - 1;
-            let mut sums = vec![DVec3::ZERO; (last - first + 1) * width];
-            // The item's own element decides its facing and the BRDF's normal (a texel may cover
-            // two charts of different planes), turned to the texel's side of the surface.
-            let mut add = |col: usize,
-                           row: usize,
-                           weight: f64,
-                           power: Vec3,
-                           direction: Vec3,
-                           normal: Vec3| {
-                let t = row * width + col;
-                let Some(side) = texels.points[t].map(|sp| sp.normal) else {
-                    return;
-                };
-                let n = if normal.dot(side) < 0.0 {
-                    -normal
-                } else {
-                    normal
-                };
-                if direction.dot(n) >= 0.0 {
-                    return;
-                }
-                let f = brdf(direction, n);
-                sums[(row - first) * width + col] += (f * power).as_dvec3() * weight;
-            };
-            for &index in &lists[starts[band]..starts[band + 1]] {
-                let index = index as usize;
-                if index >= polygons.len() {
-                    let Point {
-                        at,
-                        power,
-                        direction,
-                        normal,
-                    } = points[index - polygons.len()];
-                    let at = at.as_dvec2();
-                    {
-                        let mut xs = [(0usize, 0.0f64); 8];
-                        let mut nx = 0;
-                        axis_weights(at.x, blur, width, |i, w| {
-                            if nx < xs.len() {
-                                xs[nx] = (i, w);
-                                nx += 1;
-                            }
-                        });
-                        axis_weights(at.y, blur, height, |j, wy| {
-                            if (first..=last).contains(&j) {
-                                for &(i, wx) in &xs[..nx] {
-                                    add(i, j, wx * wy, power, direction, normal);
-                                }
-                            }
-                        });
-                    }
-                } else {
-                    let Polygon {
-                        corners,
-                        power,
-                        direction,
-                        normal,
-                    } = polygons[index];
-                    let corners = corners.map(|c| c.as_dvec2());
-                    cover(&corners, width, height, (first, last), |i, j, w| {
-                        add(i, j, w, power, direction, normal);
-                    });
-                }
-            }
+            let sums = items.sums(&lists[starts[band]..starts[band + 1]], first, last);
             for (local, s) in sums.iter().enumerate() {
                 let t = first * width + local;
                 let area = texels.areas[t];
@@ -274,6 +206,106 @@ pub(super) fn deposit(
             }
             Ok(())
         })
+}
+
+/// The items of a scatter bake and what spreads them, shared by its bands.
+struct Items<'a> {
+    polygons: &'a [Polygon],
+    points: &'a [Point],
+    blur: f64,
+    texels: &'a Texels<'a>,
+    brdf: &'a (dyn Fn(Vec3, Vec3) -> Vec3 + Sync),
+}
+
+impl Items<'_> {
+    /// Each of `bands` bands' items (the polygons, then the points, by index), in order: the
+    /// start of each band's list and the lists.
+    fn by_band(&self, bands: usize) -> (Vec<usize>, Vec<u32>) {
+        let height = self.texels.height;
+        let mut ranges: Vec<Option<(usize, usize)>> = self
+            .polygons
+            .par_iter()
+            .map(|p| polygon_rows(p, height))
+            .collect();
+        ranges.par_extend(
+            self.points
+                .par_iter()
+                .map(|p| Some(point_rows(p, self.blur, height))),
+        );
+        counting_sort(bands, ranges.len(), |i| {
+            ranges[i]
+                .map(|(lo, hi)| lo / BAND..=hi / BAND)
+                .into_iter()
+                .flatten()
+        })
+    }
+
+    /// The sums over rows `first..=last` of the items `band` (indices as [`Items::by_band`]
+    /// gives them), each texel's `weight * f(direction, n) * power`.
+    fn sums(&self, band: &[u32], first: usize, last: usize) -> Vec<DVec3> {
+        let (width, height, blur) = (self.texels.width, self.texels.height, self.blur);
+        let (polygons, points, brdf) = (self.polygons, self.points, self.brdf);
+        let texel_points = self.texels.points;
+        let mut sums = vec![DVec3::ZERO; (last - first + 1) * width];
+        // The item's own element decides its facing and the BRDF's normal (a texel may cover
+        // two charts of different planes), turned to the texel's side of the surface.
+        let mut add =
+            |col: usize, row: usize, weight: f64, power: Vec3, direction: Vec3, normal: Vec3| {
+                let t = row * width + col;
+                let Some(side) = texel_points[t].map(|sp| sp.normal) else {
+                    return;
+                };
+                let n = if normal.dot(side) < 0.0 {
+                    -normal
+                } else {
+                    normal
+                };
+                if direction.dot(n) >= 0.0 {
+                    return;
+                }
+                let f = brdf(direction, n);
+                sums[(row - first) * width + col] += (f * power).as_dvec3() * weight;
+            };
+        for &index in band {
+            let index = index as usize;
+            if index >= polygons.len() {
+                let Point {
+                    at,
+                    power,
+                    direction,
+                    normal,
+                } = points[index - polygons.len()];
+                let at = at.as_dvec2();
+                let mut xs = [(0usize, 0.0f64); 8];
+                let mut nx = 0;
+                axis_weights(at.x, blur, width, |i, w| {
+                    if nx < xs.len() {
+                        xs[nx] = (i, w);
+                        nx += 1;
+                    }
+                });
+                axis_weights(at.y, blur, height, |j, wy| {
+                    if (first..=last).contains(&j) {
+                        for &(i, wx) in &xs[..nx] {
+                            add(i, j, wx * wy, power, direction, normal);
+                        }
+                    }
+                });
+            } else {
+                let Polygon {
+                    corners,
+                    power,
+                    direction,
+                    normal,
+                } = polygons[index];
+                let corners = corners.map(|c| c.as_dvec2());
+                cover(&corners, width, height, (first, last), |i, j, w| {
+                    add(i, j, w, power, direction, normal);
+                });
+            }
+        }
+        sums
+    }
 }
 
 /// Texel coordinates from texture coordinates: `x` = `u W`, `y` = `(1 - v) H`.

@@ -179,6 +179,9 @@ mod tests {
         let normal = ((eta - 1.0f32).powi(2) + k * k) / ((eta + 1.0f32).powi(2) + k * k);
         assert!((conductor_reflectance(1.0, eta, k) - normal).abs() < 1e-6);
         assert!((conductor_reflectance(0.0, eta, k) - 1.0).abs() < 1e-6); // grazing
-        assert_eq!(Conductor::gold().reflectance(1.0).y, conductor_reflectance(1.0, eta, k));
+        assert_eq!(
+            Conductor::gold().reflectance(1.0).y,
+            conductor_reflectance(1.0, eta, k)
+        );
     }
 }
