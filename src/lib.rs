@@ -137,6 +137,8 @@ pub mod photon_map;
 pub mod progress;
 mod sampling;
 pub mod scene;
+#[cfg(feature = "serde")]
+mod serial;
 pub mod spectrum;
 pub mod trace;
 

@@ -4,6 +4,7 @@
 //! and [`bake_texture`], one bake with a baker made for it.
 
 use glam::{Vec2, Vec3};
+use image::Rgb32FImage;
 use rayon::prelude::*;
 
 use super::deposit::Scatter;
@@ -423,7 +424,16 @@ impl Baker {
         progress: Option<&Progress>,
         start: bool,
     ) -> Result<()> {
-        let result = self.gather_all(photon_map, out, progress, start);
+        let (width, height) = (self.options.width, self.options.height);
+        let result = if (out.width(), out.height()) == (width, height) {
+            out.set_object(self.object);
+            self.gather_all(photon_map, out.image_mut(), progress, start)
+        } else {
+            Err(Error::SizeMismatch {
+                expected: (width, height),
+                got: (out.width(), out.height()),
+            })
+        };
         if result.is_err() {
             out.image_mut().as_mut().fill(0.0);
         } else if self.options.gutter > 0 {
@@ -438,22 +448,15 @@ impl Baker {
         result
     }
 
+    /// The bake into `image` (of the baker's size), as [`Baker::bake_impl`].
     fn gather_all(
         &self,
         photon_map: &PhotonMap,
-        out: &mut CausticTexture,
+        image: &mut Rgb32FImage,
         progress: Option<&Progress>,
         start: bool,
     ) -> Result<()> {
         let (width, height) = (self.options.width, self.options.height);
-        if (out.width(), out.height()) != (width, height) {
-            return Err(Error::SizeMismatch {
-                expected: (width, height),
-                got: (out.width(), out.height()),
-            });
-        }
-        out.set_object(self.object);
-        let image = out.image_mut();
         image.as_mut().fill(0.0);
         let texels = u64::from(width) * u64::from(height);
         if let Some(p) = progress {

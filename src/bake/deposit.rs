@@ -8,6 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
+use super::texture::scale_texels;
 use super::{Baker, Estimator, scatter};
 use crate::error::{Error, Result};
 use crate::photon_map::PhotonMap;
@@ -252,15 +253,6 @@ impl Baker {
                 value: f.to_array(),
             });
         }
-        if f != Vec3::ONE {
-            out.par_chunks_mut(3).for_each(|t| {
-                let v = Vec3::from_slice(t) * f;
-                t.copy_from_slice(&v.to_array());
-            });
-        }
-        if out.par_iter().any(|v| !v.is_finite()) {
-            return Err(Error::NonFiniteEstimate);
-        }
-        Ok(())
+        scale_texels(out, f)
     }
 }

@@ -6,6 +6,7 @@ use glam::Vec3;
 use rayon::prelude::*;
 
 use super::Baker;
+use super::texture::scale_texels;
 use crate::error::{Error, Result};
 use crate::photon_map::PhotonMap;
 
@@ -83,15 +84,6 @@ impl Baker {
         if !scale.is_finite() {
             return Err(Error::NonFiniteEstimate);
         }
-        out.par_chunks_mut(3).for_each(|t| {
-            let v = Vec3::from_slice(t) * scale;
-            t.copy_from_slice(&v.to_array());
-        });
-        // A finite scale can still carry a texel past `f32::MAX` (huge powers on a tiny
-        // receiver): an error, never an infinite texel.
-        if out.par_iter().any(|v| !v.is_finite()) {
-            return Err(Error::NonFiniteEstimate);
-        }
-        Ok(())
+        scale_texels(out, scale)
     }
 }

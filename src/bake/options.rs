@@ -1,6 +1,6 @@
 //! The options of a bake: the estimator, the texture's size, the neighbours and the reach.
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, check_option};
 
 /// The density estimator of [`bake_texture`](super::bake_texture).
 ///
@@ -339,63 +339,51 @@ impl BakeOptions {
         if self.neighbours == 0 {
             return Err(Error::ZeroNeighbours);
         }
-        if self.neighbours > Self::MAX_NEIGHBOURS {
-            return Err(Error::InvalidOption {
-                name: "neighbours",
-                value: self.neighbours as f64,
-                reason: "at most BakeOptions::MAX_NEIGHBOURS (2^16)",
-            });
-        }
-        if !(self.attenuation.is_finite() && self.attenuation >= 0.0) {
-            return Err(Error::InvalidOption {
-                name: "attenuation",
-                value: f64::from(self.attenuation),
-                reason: "must be finite and >= 0",
-            });
-        }
+        check_option(
+            self.neighbours <= Self::MAX_NEIGHBOURS,
+            "neighbours",
+            self.neighbours as f64,
+            "at most BakeOptions::MAX_NEIGHBOURS (2^16)",
+        )?;
+        check_option(
+            self.attenuation.is_finite() && self.attenuation >= 0.0,
+            "attenuation",
+            f64::from(self.attenuation),
+            "must be finite and >= 0",
+        )?;
         // A radius whose disc area `pi r^2` is not a normal `f32` would make every density
         // zero or infinite: a black texture, or an error blaming the photons.
-        let disc = |r: f32| (std::f32::consts::PI * r * r).is_normal() && r > 0.0;
-        if let Some(r) = self.max_radius
-            && !disc(r)
-        {
-            return Err(Error::InvalidOption {
-                name: "max_radius",
-                value: f64::from(r),
-                reason: "must be > 0 with a disc area pi r^2 that is a normal f32 (about 6e-20 to 1e19)",
-            });
-        }
-        if let Some(r) = self.splat_radius
-            && !disc(r)
-        {
-            return Err(Error::InvalidOption {
-                name: "splat_radius",
-                value: f64::from(r),
-                reason: "must be > 0 with a disc area pi r^2 that is a normal f32 (about 6e-20 to 1e19)",
-            });
-        }
-        if !(self.footprint_blur >= 0.0 && self.footprint_blur <= Self::MAX_FOOTPRINT_BLUR) {
-            return Err(Error::InvalidOption {
-                name: "footprint_blur",
-                value: f64::from(self.footprint_blur),
-                reason: "must be between 0 and BakeOptions::MAX_FOOTPRINT_BLUR (3) texels",
-            });
-        }
-        if self.gutter > Self::MAX_GUTTER {
-            return Err(Error::InvalidOption {
-                name: "gutter",
-                value: f64::from(self.gutter),
-                reason: "at most BakeOptions::MAX_GUTTER (256) texels",
-            });
-        }
-        if let Some(m) = self.min_photons
-            && (m == 0 || m > self.neighbours)
-        {
-            return Err(Error::InvalidOption {
-                name: "min_photons",
-                value: m as f64,
-                reason: "must be at least 1 and at most k (the neighbour count)",
-            });
+        let disc = |name, radius: Option<f32>| {
+            radius.map_or(Ok(()), |r| {
+                check_option(
+                    (std::f32::consts::PI * r * r).is_normal() && r > 0.0,
+                    name,
+                    f64::from(r),
+                    "must be > 0 with a disc area pi r^2 that is a normal f32 (about 6e-20 to 1e19)",
+                )
+            })
+        };
+        disc("max_radius", self.max_radius)?;
+        disc("splat_radius", self.splat_radius)?;
+        check_option(
+            self.footprint_blur >= 0.0 && self.footprint_blur <= Self::MAX_FOOTPRINT_BLUR,
+            "footprint_blur",
+            f64::from(self.footprint_blur),
+            "must be between 0 and BakeOptions::MAX_FOOTPRINT_BLUR (3) texels",
+        )?;
+        check_option(
+            self.gutter <= Self::MAX_GUTTER,
+            "gutter",
+            f64::from(self.gutter),
+            "at most BakeOptions::MAX_GUTTER (256) texels",
+        )?;
+        if let Some(m) = self.min_photons {
+            check_option(
+                m != 0 && m <= self.neighbours,
+                "min_photons",
+                m as f64,
+                "must be at least 1 and at most k (the neighbour count)",
+            )?;
         }
         Ok(())
     }

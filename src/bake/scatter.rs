@@ -335,12 +335,7 @@ mod tests {
     #[test]
     fn coverage_sums_to_one_and_is_exact() {
         // A unit square at (0.5, 0.5): a quarter in each of four texels.
-        let sq = [
-            DVec2::new(0.5, 0.5),
-            DVec2::new(1.5, 0.5),
-            DVec2::new(1.5, 1.5),
-            DVec2::new(0.5, 1.5),
-        ];
+        let sq = [(0.5, 0.5), (1.5, 0.5), (1.5, 1.5), (0.5, 1.5)].map(|(x, y)| DVec2::new(x, y));
         let mut got = Vec::new();
         cover(&sq, 4, 4, (0, 3), |i, j, w| got.push((i, j, w)));
         assert_eq!(got.len(), 4);

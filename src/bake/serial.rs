@@ -4,10 +4,10 @@
 //! while automatic, unknown settings are an error, and the options read are validated as a bake
 //! validates them.
 
-use serde::de::Error as _;
-use serde::{Deserialize, Deserializer, Serialize, Serializer};
+use serde::{Deserialize, Serialize, Serializer};
 
 use super::options::{BakeOptions, Estimator};
+use crate::serial::settings_record;
 
 #[derive(Serialize, Deserialize)]
 #[serde(rename = "BakeOptions", default, deny_unknown_fields)]
@@ -36,66 +36,23 @@ impl Default for Settings {
     }
 }
 
-impl Settings {
-    fn of(o: &BakeOptions) -> Self {
-        // Every field named, so that a new option cannot be left out of the record.
-        let BakeOptions {
-            width,
-            height,
-            neighbours,
-            attenuation,
-            min_photons,
-            max_radius,
-            estimator,
-            splat_radius,
-            coherent,
-            footprint_blur,
-            conserve_energy,
-            gutter,
-        } = *o;
-        Self {
-            width,
-            height,
-            neighbours,
-            attenuation,
-            min_photons,
-            max_radius,
-            estimator,
-            splat_radius,
-            coherent,
-            footprint_blur,
-            conserve_energy,
-            gutter,
-        }
-    }
-}
+settings_record!(BakeOptions {
+    width,
+    height,
+    neighbours,
+    attenuation,
+    min_photons,
+    max_radius,
+    estimator,
+    splat_radius,
+    coherent,
+    footprint_blur,
+    conserve_energy,
+    gutter,
+});
 
 impl Serialize for BakeOptions {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
         Settings::of(self).serialize(serializer)
-    }
-}
-
-impl<'de> Deserialize<'de> for BakeOptions {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        let s = Settings::deserialize(deserializer)?;
-        let options = BakeOptions {
-            width: s.width,
-            height: s.height,
-            neighbours: s.neighbours,
-            attenuation: s.attenuation,
-            min_photons: s.min_photons,
-            max_radius: s.max_radius,
-            estimator: s.estimator,
-            splat_radius: s.splat_radius,
-            coherent: s.coherent,
-            footprint_blur: s.footprint_blur,
-            conserve_energy: s.conserve_energy,
-            gutter: s.gutter,
-        };
-        options
-            .validate()
-            .map_err(|e| D::Error::custom(format_args!("invalid BakeOptions: {e}")))?;
-        Ok(options)
     }
 }

@@ -2,7 +2,9 @@
 
 use std::path::Path;
 
+use glam::Vec3;
 use image::{ImageFormat, Rgb, Rgb32FImage, RgbImage};
+use rayon::prelude::*;
 
 use crate::color::linear_to_srgb;
 use crate::error::{Error, Result};
@@ -306,6 +308,22 @@ fn write_file(
             path: path.to_path_buf(),
             source,
         })
+}
+
+/// Multiplies every RGB texel of `texels` by `factor`, per channel: an error,
+/// [`Error::NonFiniteEstimate`], if a texel is then not finite (a finite factor can still carry
+/// a texel past `f32::MAX`: huge powers on a tiny receiver), never an infinite texel.
+pub(super) fn scale_texels(texels: &mut [f32], factor: Vec3) -> Result<()> {
+    if factor != Vec3::ONE {
+        texels.par_chunks_mut(3).for_each(|t| {
+            let v = Vec3::from_slice(t) * factor;
+            t.copy_from_slice(&v.to_array());
+        });
+    }
+    if texels.par_iter().any(|v| !v.is_finite()) {
+        return Err(Error::NonFiniteEstimate);
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -65,33 +65,44 @@ pub(crate) fn texel_pieces(
     if !(lo.is_finite() && hi.is_finite()) || width == 0 {
         return;
     }
-    let row_lo = lo.y.floor().max(rows.0 as f64);
-    let row_hi = hi.y.floor().min(rows.1 as f64);
-    if row_hi < row_lo {
+    let Some(rows) = cells(lo.y, hi.y, (rows.0 as f64, rows.1 as f64)) else {
         return;
-    }
-    for row in row_lo as usize..=row_hi as usize {
-        let strip = poly
-            .clip_axis(1, row as f64, true)
-            .clip_axis(1, (row + 1) as f64, false);
+    };
+    for row in rows {
+        let strip = slab(poly, 1, row);
         if strip.corners().len() < 3 {
             continue;
         }
         let (slo, shi) = strip.bounds();
-        let c0 = slo.x.floor().max(0.0);
-        let c1 = shi.x.floor().min(width as f64 - 1.0);
-        if c1 < c0 {
+        let Some(cols) = cells(slo.x, shi.x, (0.0, width as f64 - 1.0)) else {
             continue;
-        }
-        for col in c0 as usize..=c1 as usize {
-            let piece = strip
-                .clip_axis(0, col as f64, true)
-                .clip_axis(0, (col + 1) as f64, false);
+        };
+        for col in cols {
+            let piece = slab(&strip, 0, col);
             if piece.corners().len() >= 3 {
                 f(col, row, &piece);
             }
         }
     }
+}
+
+/// The cells `k` (each `[k, k + 1]`) that `lo..=hi` overlaps along an axis, within
+/// `first..=last`: `None` if none.
+#[inline]
+fn cells(lo: f64, hi: f64, (first, last): (f64, f64)) -> Option<std::ops::RangeInclusive<usize>> {
+    let (a, b) = (lo.floor().max(first), hi.floor().min(last));
+    if b < a {
+        None
+    } else {
+        Some(a as usize..=b as usize)
+    }
+}
+
+/// The part of `poly` in cell `k` along `axis`: between the lines `axis = k` and `k + 1`.
+#[inline]
+fn slab(poly: &SmallPolygon, axis: usize, k: usize) -> SmallPolygon {
+    poly.clip_axis(axis, k as f64, true)
+        .clip_axis(axis, (k + 1) as f64, false)
 }
 
 /// A polygon of at most [`SmallPolygon::CAPACITY`] corners, kept by value, clipped by

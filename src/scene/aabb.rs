@@ -152,22 +152,15 @@ mod tests {
         );
         // A ray parallel to two slabs, starting on the box's min faces, still enters the box.
         let down = Vec3::new(f32::INFINITY, f32::INFINITY, -1.0);
-        assert!(
-            b.ray_interval(Vec3::new(0.0, 0.5, 2.0), down, 0.0, 10.0)
-                .is_some()
-        );
-        assert!(
-            b.ray_interval(Vec3::new(0.0, 0.0, 2.0), down, 0.0, 10.0)
-                .is_some()
-        );
-        assert!(
-            b.ray_interval(Vec3::new(1.0, 1.0, 2.0), down, 0.0, 10.0)
-                .is_some()
-        );
-        assert!(
-            b.ray_interval(Vec3::new(1.0, 1.0001, 2.0), down, 0.0, 10.0)
-                .is_none()
-        );
+        for (x, y, enters) in [
+            (0.0, 0.5, true),
+            (0.0, 0.0, true),
+            (1.0, 1.0, true),
+            (1.0, 1.0001, false),
+        ] {
+            let interval = b.ray_interval(Vec3::new(x, y, 2.0), down, 0.0, 10.0);
+            assert_eq!(interval.is_some(), enters, "from ({x}, {y})");
+        }
         assert!(Aabb::EMPTY.is_empty());
         assert_eq!(Aabb::EMPTY.size(), Vec3::ZERO);
     }

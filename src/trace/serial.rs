@@ -6,12 +6,12 @@
 //! setting: options holding one are not written (a serde error says so), and options read hold
 //! none.
 
-use serde::de::Error as _;
 use serde::ser::Error as _;
-use serde::{Deserialize, Deserializer, Serialize, Serializer};
+use serde::{Deserialize, Serialize, Serializer};
 
 use super::intersect::ElementTest;
 use super::options::{Acceleration, BeamStart, Normals, TraceOptions};
+use crate::serial::settings_record;
 
 #[derive(Serialize, Deserialize)]
 #[serde(rename = "TraceOptions", default, deny_unknown_fields)]
@@ -36,40 +36,20 @@ impl Default for Settings {
     }
 }
 
-impl Settings {
-    fn of(o: &TraceOptions<'_>) -> Self {
-        // Every field named, so that a new option cannot be left out of the record.
-        let TraceOptions {
-            photons,
-            seed,
-            jitter,
-            fresnel,
-            max_depth,
-            acceleration,
-            normals,
-            element_test,
-            beam_subdivisions,
-            beam_start,
-            spectral_bands,
-            reflections,
-            progress: _,
-        } = *o;
-        Self {
-            photons,
-            seed,
-            jitter,
-            fresnel,
-            max_depth,
-            acceleration,
-            normals,
-            element_test,
-            beam_subdivisions,
-            beam_start,
-            spectral_bands,
-            reflections,
-        }
-    }
-}
+settings_record!(TraceOptions<'_> {
+    photons,
+    seed,
+    jitter,
+    fresnel,
+    max_depth,
+    acceleration,
+    normals,
+    element_test,
+    beam_subdivisions,
+    beam_start,
+    spectral_bands,
+    reflections,
+} live { progress });
 
 impl Serialize for TraceOptions<'_> {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
@@ -80,31 +60,6 @@ impl Serialize for TraceOptions<'_> {
             ));
         }
         Settings::of(self).serialize(serializer)
-    }
-}
-
-impl<'de> Deserialize<'de> for TraceOptions<'_> {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        let s = Settings::deserialize(deserializer)?;
-        let options = TraceOptions {
-            photons: s.photons,
-            seed: s.seed,
-            jitter: s.jitter,
-            fresnel: s.fresnel,
-            max_depth: s.max_depth,
-            acceleration: s.acceleration,
-            normals: s.normals,
-            element_test: s.element_test,
-            beam_subdivisions: s.beam_subdivisions,
-            beam_start: s.beam_start,
-            spectral_bands: s.spectral_bands,
-            reflections: s.reflections,
-            progress: None,
-        };
-        options
-            .validate()
-            .map_err(|e| D::Error::custom(format_args!("invalid TraceOptions: {e}")))?;
-        Ok(options)
     }
 }
 

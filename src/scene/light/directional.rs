@@ -4,7 +4,9 @@ use glam::{Vec2, Vec3};
 
 use super::EmissionGrid;
 use crate::Rgb;
-use crate::error::{Error, Result, check_colour};
+#[cfg(doc)]
+use crate::error::Error;
+use crate::error::{Result, check_colour, check_option};
 use crate::scene::Aabb;
 
 /// A directional light: rays along `direction` with `irradiance` (RGB, W/m^2) on a plane
@@ -98,13 +100,12 @@ impl DirectionalLight {
     /// # Errors
     /// [`Error::InvalidOption`] unless `0 <= diameter < pi / 2`.
     pub fn with_angular_diameter(mut self, diameter: f32) -> Result<Self> {
-        if !(0.0..std::f32::consts::FRAC_PI_2).contains(&diameter) {
-            return Err(Error::InvalidOption {
-                name: "angular_diameter",
-                value: f64::from(diameter),
-                reason: "it must be finite, >= 0 and < pi/2 (radians)",
-            });
-        }
+        check_option(
+            (0.0..std::f32::consts::FRAC_PI_2).contains(&diameter),
+            "angular_diameter",
+            f64::from(diameter),
+            "it must be finite, >= 0 and < pi/2 (radians)",
+        )?;
         self.angular_diameter = diameter;
         Ok(self)
     }
@@ -125,20 +126,18 @@ impl DirectionalLight {
     /// # Errors
     /// [`Error::InvalidOption`] for 0 or more than [`DirectionalLight::MAX_DISC_DIRECTIONS`].
     pub fn with_disc_directions(mut self, directions: u32) -> Result<Self> {
-        if directions == 0 {
-            return Err(Error::InvalidOption {
-                name: "disc_directions",
-                value: 0.0,
-                reason: "a disc needs at least 1 direction",
-            });
-        }
-        if directions > Self::MAX_DISC_DIRECTIONS {
-            return Err(Error::InvalidOption {
-                name: "disc_directions",
-                value: f64::from(directions),
-                reason: "at most DirectionalLight::MAX_DISC_DIRECTIONS (4096) directions",
-            });
-        }
+        check_option(
+            directions != 0,
+            "disc_directions",
+            0.0,
+            "a disc needs at least 1 direction",
+        )?;
+        check_option(
+            directions <= Self::MAX_DISC_DIRECTIONS,
+            "disc_directions",
+            f64::from(directions),
+            "at most DirectionalLight::MAX_DISC_DIRECTIONS (4096) directions",
+        )?;
         self.disc_directions = directions;
         Ok(self)
     }
@@ -277,6 +276,7 @@ impl DirectionalLight {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::Error;
 
     #[test]
     fn grid_covers_target_with_conserved_power() {
