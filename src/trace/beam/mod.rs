@@ -136,7 +136,7 @@ pub const MAX_SUBDIVISIONS: u32 = 8;
 /// use caustics::bake::{bake_texture, BakeOptions};
 /// use caustics::photon_map::PhotonMap;
 /// use caustics::scene::{surfaces, DirectionalLight, Material, Scene};
-/// use caustics::trace::{fresnel_transmittance, trace_beams, TraceOptions};
+/// use caustics::trace::{trace_beams, TraceOptions};
 /// use glam::{Vec2, Vec3};
 /// # fn main() -> caustics::Result<()> {
 /// let mut scene = Scene::new();
@@ -149,7 +149,8 @@ pub const MAX_SUBDIVISIONS: u32 = 8;
 /// let map = PhotonMap::build_beams(traced)?;
 /// let texture = bake_texture(&scene, floor, &map, &BakeOptions::default().resolution(32, 32))?;
 ///
-/// let exact = fresnel_transmittance(1.0, 1.0, 1.0, 1.33) * 1000.0 / std::f32::consts::PI;
+/// // The Fresnel transmittance at normal incidence, 1 - ((1.33 - 1) / (1.33 + 1))^2.
+/// let exact = (1.0 - (0.33f32 / 2.33).powi(2)) * 1000.0 / std::f32::consts::PI;
 /// let centre = texture.texel(16, 16).x;
 /// assert!((centre / exact - 1.0).abs() < 1e-4, "{centre} vs {exact}");
 /// # Ok(()) }
