@@ -135,8 +135,10 @@ mod error;
 mod geometry;
 pub mod photon_map;
 pub mod progress;
-pub mod sampling;
+mod sampling;
 pub mod scene;
+#[cfg(feature = "serde")]
+mod serial;
 pub mod spectrum;
 pub mod trace;
 

@@ -92,7 +92,7 @@ impl Aabb {
     /// (with `inv_dir = 1 / direction`) inside the box, clipped to `[t_min, t_max]`, or `None`.
     #[inline]
     #[must_use]
-    pub fn ray_interval(
+    pub(crate) fn ray_interval(
         &self,
         origin: impl Into<Vec3>,
         inv_dir: impl Into<Vec3>,
@@ -152,22 +152,15 @@ mod tests {
         );
         // A ray parallel to two slabs, starting on the box's min faces, still enters the box.
         let down = Vec3::new(f32::INFINITY, f32::INFINITY, -1.0);
-        assert!(
-            b.ray_interval(Vec3::new(0.0, 0.5, 2.0), down, 0.0, 10.0)
-                .is_some()
-        );
-        assert!(
-            b.ray_interval(Vec3::new(0.0, 0.0, 2.0), down, 0.0, 10.0)
-                .is_some()
-        );
-        assert!(
-            b.ray_interval(Vec3::new(1.0, 1.0, 2.0), down, 0.0, 10.0)
-                .is_some()
-        );
-        assert!(
-            b.ray_interval(Vec3::new(1.0, 1.0001, 2.0), down, 0.0, 10.0)
-                .is_none()
-        );
+        for (x, y, enters) in [
+            (0.0, 0.5, true),
+            (0.0, 0.0, true),
+            (1.0, 1.0, true),
+            (1.0, 1.0001, false),
+        ] {
+            let interval = b.ray_interval(Vec3::new(x, y, 2.0), down, 0.0, 10.0);
+            assert_eq!(interval.is_some(), enters, "from ({x}, {y})");
+        }
         assert!(Aabb::EMPTY.is_empty());
         assert_eq!(Aabb::EMPTY.size(), Vec3::ZERO);
     }

@@ -55,7 +55,6 @@ mod structures;
 mod tests;
 mod two_level;
 
-pub use crate::scene::conductor_reflectance;
 pub use beam::{Beam, BeamTrace, trace_beams, trace_beams_with_progress};
 pub(crate) use brute_force::BruteForce;
 pub(crate) use bvh::Bvh;
@@ -65,7 +64,6 @@ pub(crate) use intersect::Ray;
 pub(crate) use intersect::{Hit, RaySpace};
 #[cfg(test)]
 pub(crate) use intersect::{intersect_element, intersect_element_watertight};
-pub use optics::{Refraction, fresnel_transmittance, reflect, refract};
 pub use options::{Acceleration, BeamOptions, BeamStart, MAX_SUBDIVISIONS, Normals, TraceOptions};
 #[cfg(test)]
 pub(crate) use query::Intersector;
@@ -82,6 +80,7 @@ pub(crate) mod internals {
     pub use super::intersect::{
         Hit, Ray, RaySpace, intersect_element, intersect_element_watertight,
     };
+    pub use super::optics::{Refraction, fresnel_transmittance, reflect, refract};
     pub use super::query::Intersector;
     pub use super::two_level::TwoLevel;
 }

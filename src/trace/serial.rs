@@ -2,11 +2,11 @@
 //! names of its builder methods; missing settings take their defaults, unknown ones are an
 //! error, and the options read are validated as a trace validates them.
 
-use serde::de::Error as _;
-use serde::{Deserialize, Deserializer, Serialize, Serializer};
+use serde::{Deserialize, Serialize, Serializer};
 
 use super::intersect::ElementTest;
-use super::options::{Acceleration, BeamOptions, BeamStart, Normals, TraceOptions};
+use super::options::{Acceleration, Normals, TraceOptions};
+use crate::serial::settings_record;
 
 #[derive(Serialize, Deserialize)]
 #[serde(rename = "TraceOptions", default, deny_unknown_fields)]
@@ -25,140 +25,60 @@ struct Settings {
 
 impl Default for Settings {
     fn default() -> Self {
-        TraceOptions::default().into()
+        Self::of(&TraceOptions::default())
     }
 }
 
-// Every field named both ways, so that a new option cannot be left out of the record.
-impl From<TraceOptions> for Settings {
-    fn from(o: TraceOptions) -> Self {
-        let TraceOptions {
-            photons,
-            seed,
-            jitter,
-            fresnel,
-            max_depth,
-            acceleration,
-            normals,
-            element_test,
-            spectral_bands,
-            reflections,
-        } = o;
-        Self {
-            photons,
-            seed,
-            jitter,
-            fresnel,
-            max_depth,
-            acceleration,
-            normals,
-            element_test,
-            spectral_bands,
-            reflections,
-        }
-    }
-}
-
-impl From<Settings> for TraceOptions {
-    fn from(s: Settings) -> Self {
-        let Settings {
-            photons,
-            seed,
-            jitter,
-            fresnel,
-            max_depth,
-            acceleration,
-            normals,
-            element_test,
-            spectral_bands,
-            reflections,
-        } = s;
-        Self {
-            photons,
-            seed,
-            jitter,
-            fresnel,
-            max_depth,
-            acceleration,
-            normals,
-            element_test,
-            spectral_bands,
-            reflections,
-        }
-    }
-}
+settings_record!(TraceOptions {
+    photons,
+    seed,
+    jitter,
+    fresnel,
+    max_depth,
+    acceleration,
+    normals,
+    element_test,
+    spectral_bands,
+    reflections,
+});
 
 impl Serialize for TraceOptions {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        Settings::from(*self).serialize(serializer)
+        Settings::of(self).serialize(serializer)
     }
 }
 
-impl<'de> Deserialize<'de> for TraceOptions {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        let options = TraceOptions::from(Settings::deserialize(deserializer)?);
-        options
-            .validate()
-            .map_err(|e| D::Error::custom(format_args!("invalid TraceOptions: {e}")))?;
-        Ok(options)
+/// Serde for [`BeamOptions`](super::BeamOptions), its record apart from the trace options'.
+mod beams {
+    use serde::{Deserialize, Serialize, Serializer};
+
+    use super::super::options::{BeamOptions, BeamStart};
+    use crate::serial::settings_record;
+
+    #[derive(Serialize, Deserialize)]
+    #[serde(rename = "BeamOptions", default, deny_unknown_fields)]
+    struct Settings {
+        cells: usize,
+        subdivisions: u32,
+        start: BeamStart,
     }
-}
 
-#[derive(Serialize, Deserialize)]
-#[serde(rename = "BeamOptions", default, deny_unknown_fields)]
-struct BeamSettings {
-    cells: usize,
-    subdivisions: u32,
-    start: BeamStart,
-}
-
-impl Default for BeamSettings {
-    fn default() -> Self {
-        let BeamOptions {
-            cells,
-            subdivisions,
-            start,
-        } = BeamOptions::default();
-        Self {
-            cells,
-            subdivisions,
-            start,
+    impl Default for Settings {
+        fn default() -> Self {
+            Self::of(&BeamOptions::default())
         }
     }
-}
 
-impl Serialize for BeamOptions {
-    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        let BeamOptions {
-            cells,
-            subdivisions,
-            start,
-        } = *self;
-        BeamSettings {
-            cells,
-            subdivisions,
-            start,
+    settings_record!(BeamOptions {
+        cells,
+        subdivisions,
+        start,
+    });
+
+    impl Serialize for BeamOptions {
+        fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+            Settings::of(self).serialize(serializer)
         }
-        .serialize(serializer)
-    }
-}
-
-impl<'de> Deserialize<'de> for BeamOptions {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        let BeamSettings {
-            cells,
-            subdivisions,
-            start,
-        } = BeamSettings::deserialize(deserializer)?;
-        let options = BeamOptions {
-            cells,
-            subdivisions,
-            start,
-        };
-        options
-            .validate()
-            .map_err(|e| D::Error::custom(format_args!("invalid BeamOptions: {e}")))?;
-        Ok(options)
     }
 }
 

@@ -213,7 +213,7 @@ impl<I: Accelerator> Tracer<'_, I> {
         rays: &[Corner],
         depth: usize,
         band: &Band,
-    ) -> Option<(Vec<Option<(ObjectId, u32)>>, Vec<Hit>)> {
+    ) -> Option<(Vec<Option<ElementId>>, Vec<Hit>)> {
         let arena = &band.arena;
         let elements: Vec<Option<(ObjectId, u32)>> = rays
             .iter()
@@ -423,6 +423,9 @@ impl Tally {
         }
     }
 }
+
+/// An element of the scene: its object and its index there.
+type ElementId = (ObjectId, u32);
 
 /// The path the rays of a split share before the element they are split at: its depth, its
 /// hits, and the directions after each.
