@@ -186,23 +186,7 @@ impl<I: Accelerator> Tracer<'_, I> {
             fates.into(band, 1.0);
             return Some(true);
         }
-        if covered < tri_area * (1.0 - SLIVER) {
-            band.beams.truncate(mark);
-            return Some(false);
-        }
-        // A sliver of an element no ray met (a corner of a neighbour) may be left: its flux goes
-        // to the pieces, in proportion.
-        let scale = if covered < tri_area {
-            let scale = (tri_area / covered) as f32;
-            for beam in &mut band.beams[mark..] {
-                beam.power *= scale;
-            }
-            scale
-        } else {
-            1.0
-        };
-        fates.into(band, scale);
-        Some(true)
+        settle(band, mark, fates, (covered, tri_area))
     }
 
     /// The element each of `rays` meets at refractive hit `depth` of its path (`None` where it
@@ -445,4 +429,31 @@ fn element_at(e: &End, depth: usize, arena: &[Hit]) -> Option<(ObjectId, u32)> {
         let h = &arena[e.path.0 as usize + depth];
         (h.object, h.element)
     })
+}
+
+/// The end of an exact split whose pieces, from `band.beams[mark..]` on, cover `covered` of
+/// the triangle's `tri_area` (twice areas; every ray met an element): `Some(false)` (the pieces taken back) if they leave
+/// more than a sliver uncovered, else `Some(true)`, the sliver's flux (a corner of a neighbour
+/// no ray met) going to the pieces in proportion, and the pieces' fates into the band's.
+fn settle(
+    band: &mut Band,
+    mark: usize,
+    fates: Tally,
+    (covered, tri_area): (f64, f64),
+) -> Option<bool> {
+    if covered < tri_area * (1.0 - SLIVER) {
+        band.beams.truncate(mark);
+        return Some(false);
+    }
+    let scale = if covered < tri_area {
+        let scale = (tri_area / covered) as f32;
+        for beam in &mut band.beams[mark..] {
+            beam.power *= scale;
+        }
+        scale
+    } else {
+        1.0
+    };
+    fates.into(band, scale);
+    Some(true)
 }
