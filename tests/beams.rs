@@ -366,11 +366,7 @@ struct Forward;
 
 impl SurfaceMapping for Forward {
     fn surface_point(&self, uv: Vec2) -> Option<SurfacePoint> {
-        Some(SurfacePoint {
-            position: Vec3::new(uv.x, uv.y, 0.0),
-            normal: Vec3::Z,
-            element: 0,
-        })
+        Some(SurfacePoint::new(Vec3::new(uv.x, uv.y, 0.0), Vec3::Z, 0))
     }
 }
 

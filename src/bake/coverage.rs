@@ -13,6 +13,7 @@ use crate::scene::{EDGE_TOLERANCE, SurfaceMapping, SurfacePoint, UvMapping, insi
 
 /// What one texel covers of a surface ([`texel_coverage`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct TexelCoverage {
     /// The surface point the texel samples: under its centre where that is on the surface, else
     /// inside the part of the texel that is.

@@ -61,6 +61,7 @@ pub use crate::trace::{Beam, Photon};
 
 /// One photon found by a query, with its distance from the query point.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct Neighbour {
     /// The photon.
     pub photon: Photon,

@@ -10,8 +10,10 @@ use std::fmt::Debug;
 
 use glam::{Vec2, Vec3};
 
-/// A point on a surface, as a texel sees it.
+/// A point on a surface, as a texel sees it: what a [`SurfaceMapping`] returns, built with
+/// [`SurfacePoint::new`].
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct SurfacePoint {
     /// World position.
     pub position: Vec3,
@@ -19,6 +21,19 @@ pub struct SurfacePoint {
     pub normal: Vec3,
     /// Index of the element of the object the point lies on.
     pub element: u32,
+}
+
+impl SurfacePoint {
+    /// The point at `position`, on element `element`, where the surface's front faces along
+    /// the unit `normal`.
+    #[must_use]
+    pub fn new(position: impl Into<Vec3>, normal: impl Into<Vec3>, element: u32) -> Self {
+        Self {
+            position: position.into(),
+            normal: normal.into(),
+            element,
+        }
+    }
 }
 
 /// Maps texture coordinates `uv` in `[0, 1]^2` to points of a surface: where each texel lies
@@ -75,7 +90,7 @@ pub struct SurfacePoint {
 ///         let (a, b) = (self.corner(i), self.corner(i + 1));
 ///         let position = a.lerp(b, s - i as f32) + Vec3::Z * (uv.y.clamp(0.0, 1.0) * self.h);
 ///         let normal = (a + b).with_z(0.0).normalize();
-///         Some(SurfacePoint { position, normal, element: i })
+///         Some(SurfacePoint::new(position, normal, i))
 ///     }
 ///     fn texture_coordinates(&self, p: Vec3, element: u32) -> Option<Vec2> {
 ///         let (a, b) = (self.corner(element), self.corner(element + 1));

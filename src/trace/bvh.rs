@@ -40,7 +40,7 @@ impl Node {
 /// A binary BVH over the elements of a [`Scene`], built by binned surface-area-heuristic splits
 /// (16 bins on each axis; a node is a leaf when no split is estimated cheaper than testing its at
 /// most 8 elements). Leaves keep the element tests
-/// ([`intersect_element`](super::intersect_element) or its watertight variant), so hits
+/// ([`intersect_element`](super::intersect::intersect_element) or its watertight variant), so hits
 /// are those of [`BruteForce`](super::BruteForce), ties (equal `t`) included: of hits at equal
 /// `t`, a refractive element's before a receiver's, then the lowest (object, element), as every
 /// structure offers them to the running closest hit.

@@ -18,7 +18,7 @@ use super::packed::{Closest, plane_t, test_element};
 use super::query::{Query, Visit};
 use crate::geometry::Edges;
 #[cfg(doc)]
-use crate::scene::EmissionGrid;
+use crate::trace::emission::EmissionGrid;
 
 /// One listed element: the least depth along the light at which it may be hit, measured from
 /// the emission plane (padded), and its index in [`DirectionGrid::ids`].
