@@ -142,31 +142,38 @@ impl Counts {
         self.reflected_power += losses.reflected.as_dvec3();
     }
 
-    /// Adds the fates of one piece of a beam trace whose rays ended as `ends`, each ray's share
-    /// of the piece's power `weight` (W per channel per unit of the power a ray carried): the
-    /// power each ended with under its fate (a stored one's is the beam's), and what each lost
-    /// on its way. The piece counts under its first ray's fate.
-    pub(super) fn piece(&mut self, ends: &[(Fate, Losses)], weight: Rgb) {
-        if let Some((fate, _)) = ends.first() {
-            match fate {
-                Fate::Direct(_) => self.direct += 1,
-                Fate::Escaped(_) => self.escaped += 1,
-                Fate::TooDeep(_) => self.too_deep += 1,
-                Fate::Absorbed => self.absorbed += 1,
-                Fate::Stored(_) | Fate::NoPath | Fate::Elsewhere => {}
-            }
-        }
-        for (fate, losses) in ends {
+    /// Adds the fates of one piece of a beam trace whose rays ended as `ends` (how each ended,
+    /// the power it ended with, what it lost on its way), each ray's share of the piece's power
+    /// `weight` (W per channel per unit of the power a ray carried). The piece counts under its
+    /// first ray's fate.
+    pub(super) fn piece<'a>(
+        &mut self,
+        ends: impl Iterator<Item = (Ended, Rgb, &'a Losses)>,
+        weight: Rgb,
+    ) {
+        for (n, (ended, left, losses)) in ends.enumerate() {
             let power = |p: Rgb| (p * weight).as_dvec3();
-            match fate {
-                Fate::Direct(p) => self.direct_power += power(*p),
-                Fate::Escaped(p) => self.escaped_power += power(*p),
-                Fate::TooDeep(p) => self.too_deep_power += power(*p),
-                Fate::Stored(_) | Fate::Absorbed => {}
+            let (count, sum) = match ended {
+                Ended::Direct => (&mut self.direct, &mut self.direct_power),
+                Ended::Escaped => (&mut self.escaped, &mut self.escaped_power),
+                Ended::TooDeep => (&mut self.too_deep, &mut self.too_deep_power),
+                Ended::Absorbed => {
+                    self.absorbed += usize::from(n == 0);
+                    self.absorbed_power += power(losses.absorbed);
+                    self.reflected_power += power(losses.reflected);
+                    continue;
+                }
+                Ended::Stored => {
+                    self.absorbed_power += power(losses.absorbed);
+                    self.reflected_power += power(losses.reflected);
+                    continue;
+                }
                 // A path of a reflection's pass that does not meet it carries none of its light
                 // (what it lost is the pass of code 0's), nor one another element's beams carry.
-                Fate::NoPath | Fate::Elsewhere => continue,
-            }
+                Ended::Nothing => continue,
+            };
+            *count += usize::from(n == 0);
+            *sum += power(left);
             self.absorbed_power += power(losses.absorbed);
             self.reflected_power += power(losses.reflected);
         }
@@ -196,6 +203,32 @@ impl Counts {
             reflected_power: self.reflected_power.as_vec3(),
             branches: self.branches,
             untraced_power: Rgb::ZERO,
+        }
+    }
+}
+
+/// How a ray of a beam trace ended, for its piece's accounting ([`Counts::piece`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Ended {
+    Stored,
+    Direct,
+    Escaped,
+    TooDeep,
+    Absorbed,
+    /// No path of the pass (a reflection it does not meet), or another element's light.
+    Nothing,
+}
+
+impl Ended {
+    /// How `fate` ended, and the power it ended with.
+    pub(super) fn of(fate: &Fate) -> (Self, Rgb) {
+        match fate {
+            Fate::Stored(p) => (Self::Stored, p.power),
+            Fate::Direct(p) => (Self::Direct, *p),
+            Fate::Escaped(p) => (Self::Escaped, *p),
+            Fate::TooDeep(p) => (Self::TooDeep, *p),
+            Fate::Absorbed => (Self::Absorbed, Rgb::ZERO),
+            Fate::NoPath | Fate::Elsewhere => (Self::Nothing, Rgb::ZERO),
         }
     }
 }

@@ -23,7 +23,7 @@ use glam::Vec3;
 
 use super::path::Structures;
 use super::query::Accelerator;
-use super::stats::{Counts, TraceStats};
+use super::stats::{Counts, Ended, TraceStats};
 use super::{BeamOptions, GridWork, Hit, Photon, SceneLayer, TraceOptions};
 use crate::Rgb;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -331,24 +331,16 @@ impl Band {
     /// first ([`Fate::Elsewhere`](super::path::Fate)) carries nothing: that element's beams
     /// carry its light.
     fn account(&mut self, ends: &[tracer::End], fraction: f32) {
-        let fates: Vec<_> = ends.iter().map(|e| e.fate).collect();
         let weight = self.factor * (fraction / ends.len() as f32);
-        self.counts.piece(&fates, weight);
-        let started = fates.iter().filter(|(f, _)| {
-            !matches!(f, super::path::Fate::Elsewhere | super::path::Fate::NoPath)
-        });
+        self.counts
+            .piece(ends.iter().map(|e| (e.ended, e.power, &e.losses)), weight);
+        let started = ends.iter().filter(|e| e.ended != Ended::Nothing);
         if self.reflection {
             // Each ray's power after its reflection: the power it ended with and what it lost
             // from there on.
-            for (fate, losses) in started {
-                let left = match fate {
-                    super::path::Fate::Stored(p) => p.power,
-                    super::path::Fate::Direct(p)
-                    | super::path::Fate::Escaped(p)
-                    | super::path::Fate::TooDeep(p) => *p,
-                    _ => Rgb::ZERO,
-                };
-                self.carried += ((left + losses.absorbed + losses.reflected) * weight).as_dvec3();
+            for e in started {
+                self.carried +=
+                    ((e.power + e.losses.absorbed + e.losses.reflected) * weight).as_dvec3();
             }
         } else {
             self.input += (self.ray_power * weight).as_dvec3() * started.count() as f64;

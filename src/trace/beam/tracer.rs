@@ -13,6 +13,7 @@ use crate::trace::emission::EmissionGrid;
 use crate::trace::interface::Losses;
 use crate::trace::path::{self, Fate, Observer, Path, Split, Structures};
 use crate::trace::query::Accelerator;
+use crate::trace::stats::Ended;
 use crate::trace::{BeamStart, Hit, Normals, Photon, RaySpace, TraceOptions};
 use crate::trace::{driver, first};
 
@@ -33,9 +34,10 @@ pub(super) struct End {
     pub(super) first: Option<(ObjectId, u32)>,
     /// Its refractive hits: `arena[path.0..path.0 + path.1]` of its band.
     pub(super) path: (u32, u32),
-    /// How it ended, with the power it ended with, and what it lost on its way: its share of
-    /// the trace's accounting ([`Band::account`]).
-    pub(super) fate: (Fate, Losses),
+    /// How it ended (`power` is the power it ended with, whatever the fate), and what it lost
+    /// on its way: its share of the trace's accounting ([`Band::account`]).
+    pub(super) ended: Ended,
+    pub(super) losses: Losses,
 }
 
 /// A corner of a cell or triangle: its grid coordinates and where its ray ended.
@@ -268,14 +270,16 @@ impl<I: Accelerator> Tracer<'_, I> {
             .fetch_max(partial, std::sync::atomic::Ordering::Relaxed);
         let Seen { key, arena, first } = seen;
         let path = (start, arena.len() as u32 - start);
+        let (ended, left) = Ended::of(&fate);
         let ended = |kind: u64| End {
             path,
-            fate: (fate, losses),
+            ended,
+            losses,
             key: mix_into(key, kind),
             stored: false,
             position: Vec3::ZERO,
             direction: Vec3::ZERO,
-            power: Vec3::ZERO,
+            power: left,
             object: ObjectId(0),
             element: 0,
             first,
@@ -291,7 +295,8 @@ impl<I: Accelerator> Tracer<'_, I> {
                 element: p.element,
                 first,
                 path,
-                fate: (fate, losses),
+                ended: Ended::Stored,
+                losses,
             },
             Fate::Escaped(_) => ended(ESCAPED),
             Fate::Direct(_) => ended(DIRECT),
