@@ -330,7 +330,7 @@ impl BeamsRun {
         let mut m = String::from("## The main job on beams\n\n");
         m.push_str(
             "Each job traced, mapped and baked with `trace_beams` (beams from the elements, \
-             `BeamStart::Elements`; `TraceOptions::photons` is the cells of the light's grid, \
+             `BeamStart::Elements`; `BeamOptions::cells` is the cells of the light's grid, \
              which bound a beam's size) and `Estimator::Beams` (the default for a map of \
              beams), the photon pipeline beside it where the example offers it. Times are the \
              best of the repetitions, structures built inside the timed trace.\n\n\
