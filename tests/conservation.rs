@@ -10,7 +10,9 @@ use caustics::scene::{
     Conductor, DirectionalLight, Dispersion, Light, Material, PointLight, Refractive, Scene,
     SpotLight, surfaces,
 };
-use caustics::trace::{BeamOptions, BeamStart, TraceOptions, trace_beams, trace_photons};
+use caustics::trace::{
+    BeamOptions, BeamStart, TraceOptions, TraceStats, trace_beams, trace_photons,
+};
 use common::cuboid;
 use glam::{DVec3, Vec2, Vec3};
 use proptest::prelude::*;
@@ -81,6 +83,63 @@ fn sum(parts: &[Rgb]) -> DVec3 {
     parts.iter().map(|p| p.as_dvec3()).sum()
 }
 
+/// A random scene: one to three boxes of random materials, perhaps the water above them, the
+/// floor, and a light of a random kind.
+fn random_scene() -> impl Strategy<Value = Scene> {
+    (
+        proptest::collection::vec(
+            (
+                (-1.5f32..1.0, -1.5f32..1.0, 0.2f32..1.5),
+                (0.2f32..1.2, 0.2f32..1.2, 0.1f32..1.0),
+                any::<u8>(),
+                1.1f32..2.4,
+            ),
+            1..4,
+        ),
+        any::<u8>(),
+        (-0.8f32..0.8, -0.8f32..0.8),
+        (-2.0f32..2.0, -2.0f32..2.0, 3.0f32..5.0),
+        any::<bool>(),
+    )
+        .prop_map(|(objects, light_kind, (dx, dy), (px, py, pz), water)| {
+            let objects: Vec<_> = objects
+                .into_iter()
+                .map(|((x, y, z), (w, h, d), kind, ior)| {
+                    (Vec3::new(x, y, z), Vec3::new(w, h, d), kind, ior)
+                })
+                .collect();
+            let light = light(light_kind, Vec3::new(dx, dy, -1.0), Vec3::new(px, py, pz));
+            scene(&objects, light, water)
+        })
+}
+
+/// Every fate's power is finite and not negative, and together they are the power emitted, per
+/// channel, to within `tolerance` of it.
+fn accounts_for_its_light(stats: &TraceStats, tolerance: f64) -> Result<(), TestCaseError> {
+    let parts = [
+        stats.stored_power,
+        stats.direct_power,
+        stats.escaped_power,
+        stats.too_deep_power,
+        stats.absorbed_power,
+        stats.reflected_power,
+        stats.untraced_power,
+    ];
+    prop_assert!(
+        parts
+            .iter()
+            .all(|p| p.is_finite() && p.min_element() >= 0.0),
+        "{stats:?}"
+    );
+    let emitted = stats.emitted_power.as_dvec3();
+    prop_assert!(
+        ((sum(&parts) - emitted).abs() - tolerance * emitted).max_element() <= 0.0,
+        "fates {} of {emitted} emitted: {stats:?}",
+        sum(&parts)
+    );
+    Ok(())
+}
+
 proptest! {
     #![proptest_config(ProptestConfig {
         cases: 32,
@@ -91,51 +150,16 @@ proptest! {
     /// 1e-4, with no term negative.
     #[test]
     fn every_light_and_material_conserves_power(
-        objects in proptest::collection::vec(
-            (
-                (-1.5f32..1.0, -1.5f32..1.0, 0.2f32..1.5),
-                (0.2f32..1.2, 0.2f32..1.2, 0.1f32..1.0),
-                any::<u8>(),
-                1.1f32..2.4,
-            ),
-            1..4,
-        ),
-        light_kind in any::<u8>(),
-        (dx, dy) in (-0.8f32..0.8, -0.8f32..0.8),
-        (px, py, pz) in (-2.0f32..2.0, -2.0f32..2.0, 3.0f32..5.0),
-        water in any::<bool>(),
+        scene in random_scene(),
         reflections in 0u32..3,
         bands in 1u32..6,
     ) {
-        let objects: Vec<_> = objects
-            .into_iter()
-            .map(|((x, y, z), (w, h, d), kind, ior)| {
-                (Vec3::new(x, y, z), Vec3::new(w, h, d), kind, ior)
-            })
-            .collect();
-        let d = Vec3::new(dx, dy, -1.0);
-        let p = Vec3::new(px, py, pz);
-        let scene = scene(&objects, light(light_kind, d, p), water);
         let options = TraceOptions::default()
             .photons(3_000)
             .reflections(reflections)
             .spectral_bands(bands);
         let stats = trace_photons(&scene, &options).unwrap().stats;
-        let parts = [
-            stats.stored_power,
-            stats.direct_power,
-            stats.escaped_power,
-            stats.too_deep_power,
-            stats.absorbed_power,
-            stats.reflected_power,
-        ];
-        prop_assert!(parts.iter().all(|p| p.is_finite() && p.min_element() >= 0.0), "{stats:?}");
-        let emitted = stats.emitted_power.as_dvec3();
-        prop_assert!(
-            ((sum(&parts) - emitted).abs() - 1e-4 * emitted).max_element() <= 0.0,
-            "fates {} of {emitted} emitted: {stats:?}",
-            sum(&parts)
-        );
+        accounts_for_its_light(&stats, 1e-4)?;
         prop_assert_eq!(
             stats.stored + stats.direct + stats.escaped + stats.too_deep + stats.absorbed,
             stats.emitted + stats.branches
@@ -155,53 +179,17 @@ proptest! {
     /// Fresnel reflections not followed are counted as reflected).
     #[test]
     fn beams_account_for_every_light_and_material(
-        objects in proptest::collection::vec(
-            (
-                (-1.5f32..1.0, -1.5f32..1.0, 0.2f32..1.5),
-                (0.2f32..1.2, 0.2f32..1.2, 0.1f32..1.0),
-                any::<u8>(),
-                1.1f32..2.4,
-            ),
-            1..4,
-        ),
-        light_kind in any::<u8>(),
-        (dx, dy) in (-0.8f32..0.8, -0.8f32..0.8),
-        (px, py, pz) in (-2.0f32..2.0, -2.0f32..2.0, 3.0f32..5.0),
-        water in any::<bool>(),
+        scene in random_scene(),
         bands in 1u32..4,
         cells_start in any::<bool>(),
     ) {
-        let objects: Vec<_> = objects
-            .into_iter()
-            .map(|((x, y, z), (w, h, d), kind, ior)| {
-                (Vec3::new(x, y, z), Vec3::new(w, h, d), kind, ior)
-            })
-            .collect();
-        let d = Vec3::new(dx, dy, -1.0);
-        let p = Vec3::new(px, py, pz);
-        let scene = scene(&objects, light(light_kind, d, p), water);
         let options = TraceOptions::default()
             .reflections(0)
             .spectral_bands(bands);
         let start = if cells_start { BeamStart::Cells } else { BeamStart::Elements };
         let beams = BeamOptions::default().cells(400).subdivisions(2).start(start);
         let stats = trace_beams(&scene, &options, &beams).unwrap().stats;
-        let parts = [
-            stats.stored_power,
-            stats.direct_power,
-            stats.escaped_power,
-            stats.too_deep_power,
-            stats.absorbed_power,
-            stats.reflected_power,
-            stats.untraced_power,
-        ];
-        prop_assert!(parts.iter().all(|p| p.is_finite() && p.min_element() >= 0.0), "{stats:?}");
-        let emitted = stats.emitted_power.as_dvec3();
-        prop_assert!(
-            ((sum(&parts) - emitted).abs() - 1e-5 * emitted).max_element() <= 0.0,
-            "fates {} of {emitted} emitted: {stats:?}",
-            sum(&parts)
-        );
+        accounts_for_its_light(&stats, 1e-5)?;
     }
 }
 
