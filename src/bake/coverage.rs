@@ -1,15 +1,19 @@
 //! What each texel of a receiver's texture covers of its surface: on a [`UvMapping`]'s charts,
 //! found by exact clipping of each triangle against the texel grid, so that texels cut by a
-//! chart's edge are baked over the area they truly cover and those off every chart are known.
+//! chart's edge are baked over the area they truly cover and those off every chart are known;
+//! and the texels of a bake under any mapping, checked.
 
 use std::any::Any;
 
-use glam::DVec2;
+use glam::{DVec2, Vec2};
 use rayon::prelude::*;
 
 use super::BakeOptions;
+use crate::error::{Error, Result};
 use crate::geometry::{SmallPolygon, counting_sort, texel_pieces};
-use crate::scene::{EDGE_TOLERANCE, SurfaceMapping, SurfacePoint, UvMapping, inside, uv_box};
+use crate::scene::{
+    EDGE_TOLERANCE, ObjectId, SurfaceMapping, SurfacePoint, UvMapping, inside, uv_box,
+};
 
 /// What one texel covers of a surface ([`texel_coverage`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -171,6 +175,90 @@ fn centroid(corners: &[DVec2]) -> DVec2 {
     } else {
         corners.iter().copied().sum::<DVec2>() / corners.len().max(1) as f64
     }
+}
+
+/// The surface point under each texel (`None` off the surface), the fraction of each texel on
+/// the surface, and each texel's surface area where the mapping gives its coverage.
+pub(super) type TexelsOn = (Vec<Option<SurfacePoint>>, Vec<f32>, Option<Vec<f32>>);
+
+/// The texels of a `width x height` bake of receiver `object` under `mapping`, row by row: a
+/// mapping that knows its texels' coverage gives each texel's point and area; others are
+/// sampled at each texel's centre. An error for coverage values out of range (extreme charts,
+/// a texel's area past `f32`).
+pub(super) fn texels_on(
+    mapping: &dyn SurfaceMapping,
+    (width, height): (u32, u32),
+    object: ObjectId,
+) -> Result<TexelsOn> {
+    // A UvMapping's charts give each texel's point and area (one entry per texel); other
+    // mappings are sampled at each texel's centre.
+    let covered = texel_coverage(mapping, width, height);
+    let points = match &covered {
+        Some(c) => c.par_iter().map(|c| c.map(|c| c.point)).collect(),
+        None => (0..u64::from(width) * u64::from(height))
+            .into_par_iter()
+            .map(|i| {
+                let (col, row) = ((i % u64::from(width)) as f32, (i / u64::from(width)) as f32);
+                let uv = Vec2::new(
+                    (col + 0.5) / width as f32,
+                    1.0 - (row + 0.5) / height as f32,
+                );
+                mapping.surface_point(uv)
+            })
+            .collect::<Vec<Option<SurfacePoint>>>(),
+    };
+    if let Some(c) = &covered
+        && c.par_iter()
+            .flatten()
+            .any(|c| !(c.fraction > 0.0 && c.fraction <= 1.0 && c.area.is_finite() && c.area > 0.0))
+    {
+        return Err(Error::InvalidMapping {
+            object: object.index(),
+            reason: "coverage returned a fraction outside (0, 1] or an area not finite and > 0",
+        });
+    }
+    let coverage: Vec<f32> = match &covered {
+        Some(c) => c
+            .par_iter()
+            .map(|c| c.map_or(0.0, |c| c.fraction))
+            .collect(),
+        None => points
+            .par_iter()
+            .map(|p| f32::from(u8::from(p.is_some())))
+            .collect(),
+    };
+    let areas: Option<Vec<f32>> = covered.map(|c| {
+        c.into_par_iter()
+            .map(|c| c.map_or(0.0, |c| c.area))
+            .collect()
+    });
+    Ok((points, coverage, areas))
+}
+
+/// A point the mapping puts off the numbers, or on an element the receiver (of `elements`
+/// elements) does not have, would bake garbage: an error naming what is wrong.
+pub(super) fn check_points(
+    points: &[Option<SurfacePoint>],
+    elements: usize,
+    object: ObjectId,
+) -> Result<()> {
+    if let Some(reason) = points.par_iter().flatten().find_map_first(|sp| {
+        if !sp.position.is_finite() {
+            Some("surface_point returned a position that is not finite")
+        } else if !(sp.normal.is_finite() && (sp.normal.length() - 1.0).abs() <= 1e-3) {
+            Some("surface_point returned a normal that is not of unit length")
+        } else if sp.element as usize >= elements {
+            Some("surface_point returned an element the receiver does not have")
+        } else {
+            None
+        }
+    }) {
+        return Err(Error::InvalidMapping {
+            object: object.index(),
+            reason,
+        });
+    }
+    Ok(())
 }
 
 #[cfg(test)]

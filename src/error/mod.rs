@@ -2,6 +2,10 @@
 
 use std::path::PathBuf;
 
+mod checks;
+
+pub(crate) use checks::{check_colour, check_finite3, check_ior, check_option};
+
 /// Everything that can go wrong in `caustics`, each variant naming the parameter that was wrong.
 ///
 /// Bad input never panics and never yields NaN or infinity in an output: it is reported here.
@@ -460,51 +464,6 @@ impl Error {
 
 /// `Result` with the crate's [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
-
-/// `Ok(())` if every coordinate of `v` is finite, else `err`.
-pub(crate) fn check_finite3(v: glam::Vec3, err: impl FnOnce() -> Error) -> Result<()> {
-    if v.is_finite() { Ok(()) } else { Err(err()) }
-}
-
-/// `Ok(())` if `ok`, else [`Error::InvalidOption`] for the option `name` set to `value`, for
-/// `reason`.
-pub(crate) fn check_option(
-    ok: bool,
-    name: &'static str,
-    value: f64,
-    reason: &'static str,
-) -> Result<()> {
-    if ok {
-        Ok(())
-    } else {
-        Err(Error::InvalidOption {
-            name,
-            value,
-            reason,
-        })
-    }
-}
-
-/// Validates an RGB colour: finite and non-negative in every channel.
-pub(crate) fn check_colour(what: &'static str, c: glam::Vec3) -> Result<()> {
-    if c.is_finite() && c.min_element() >= 0.0 {
-        Ok(())
-    } else {
-        Err(Error::InvalidColour {
-            what,
-            value: c.to_array(),
-        })
-    }
-}
-
-/// Validates an index of refraction: finite and > 0.
-pub(crate) fn check_ior(value: f32) -> Result<()> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(Error::InvalidIor { value })
-    }
-}
 
 #[cfg(test)]
 mod tests {
