@@ -26,6 +26,13 @@ pub struct SurfacePoint {
 impl SurfacePoint {
     /// The point at `position`, on element `element`, where the surface's front faces along
     /// the unit `normal`.
+    ///
+    /// ```
+    /// use caustics::scene::SurfacePoint;
+    /// use glam::Vec3;
+    /// let p = SurfacePoint::new(Vec3::new(0.5, 0.5, 0.0), Vec3::Z, 0);
+    /// assert_eq!((p.normal, p.element), (Vec3::Z, 0));
+    /// ```
     #[must_use]
     pub fn new(position: impl Into<Vec3>, normal: impl Into<Vec3>, element: u32) -> Self {
         Self {

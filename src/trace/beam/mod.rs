@@ -184,6 +184,27 @@ pub fn trace_beams(
 /// [`Progress::cancel`]: no partial result is returned. The result is the same bits as without
 /// a progress.
 ///
+/// ```
+/// use caustics::progress::Progress;
+/// use caustics::scene::{surfaces, DirectionalLight, Material, Scene};
+/// use caustics::trace::{trace_beams_with_progress, BeamOptions, TraceOptions};
+/// use glam::{Vec2, Vec3};
+/// # fn main() -> caustics::Result<()> {
+/// let mut scene = Scene::new();
+/// scene.add_object(surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 1.0, Material::refractive(1.33)?)?);
+/// scene.add_object(surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 0.0, Material::receiver())?);
+/// scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::ONE)?);
+/// let (options, beams) = (TraceOptions::default(), BeamOptions::default().cells(1_000));
+/// let progress = Progress::new();
+/// let traced = trace_beams_with_progress(&scene, &options, &beams, &progress)?;
+/// assert_eq!(progress.fraction(), 1.0);
+/// assert!(!traced.beams.is_empty());
+/// progress.cancel();
+/// let cancelled = trace_beams_with_progress(&scene, &options, &beams, &progress);
+/// assert!(matches!(cancelled, Err(caustics::Error::Cancelled)));
+/// # Ok(()) }
+/// ```
+///
 /// # Errors
 /// As [`trace_beams`]; [`Error::Cancelled`] once `progress` is cancelled.
 pub fn trace_beams_with_progress(
