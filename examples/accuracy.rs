@@ -338,7 +338,7 @@ fn run(
     let t = Instant::now();
     let (map, landed) = if estimator == Estimator::Beams {
         let traced = trace_beams(&case.scene, &options, &beam_options)?;
-        let landed = f64::from(traced.stored_power.x);
+        let landed = f64::from(traced.stats.stored_power.x);
         (PhotonMap::build_beams(traced)?, landed)
     } else {
         let (photons, stats) = trace_photons(&case.scene, &options)?.into_parts();

@@ -94,8 +94,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let t_trace = t.elapsed();
     let (emitted_power, stored_power, stored, rays) = match &traced {
         Traced::Beams(b) => (
-            b.emitted_power,
-            b.stored_power,
+            b.stats.emitted_power,
+            b.stats.stored_power,
             b.beams.len() + b.photons.len(),
             b.rays,
         ),

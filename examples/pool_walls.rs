@@ -145,7 +145,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let beam_options = BeamOptions::default().cells(cells);
     let traced = trace_beams(&scene, &options, &beam_options)?;
     let (beams, photons) = (traced.beams.len(), traced.photons.len());
-    let landed = traced.stored_power;
+    let landed = traced.stats.stored_power;
     let map = PhotonMap::build_beams(traced)?;
     let t_trace = t.elapsed();
 

@@ -183,7 +183,7 @@ fn beams_through_a_flat_interface_are_exact() {
         )
         .unwrap();
         assert!(traced.beams.len() > 3_000, "{}", traced.beams.len());
-        let landed = f64::from(traced.stored_power.x);
+        let landed = f64::from(traced.stats.stored_power.x);
         let map = PhotonMap::build_beams(traced).unwrap();
         let options = BakeOptions::default()
             .resolution(64, 64)
@@ -218,7 +218,7 @@ fn beams_through_facets_match_the_projected_answer() {
     let exact = exact(&scene, water, floor, d, 96);
     let bake = |beams: BeamOptions| {
         let traced = trace_beams(&scene, &TraceOptions::default(), &beams).unwrap();
-        let landed = f64::from(traced.stored_power.x);
+        let landed = f64::from(traced.stats.stored_power.x);
         let map = PhotonMap::build_beams(traced).unwrap();
         let options = BakeOptions::default()
             .resolution(96, 96)
@@ -615,10 +615,10 @@ mod hostile {
                 prop_assert!(b.power.is_finite() && b.power.min_element() >= 0.0, "{b:?}");
             }
             prop_assert!(
-                traced.stored_power.x <= traced.emitted_power.x * (1.0 + 1e-5),
-                "stored {} of {} emitted", traced.stored_power.x, traced.emitted_power.x
+                traced.stats.stored_power.x <= traced.stats.emitted_power.x * (1.0 + 1e-5),
+                "stored {} of {} emitted", traced.stats.stored_power.x, traced.stats.emitted_power.x
             );
-            let landed = f64::from(traced.stored_power.x);
+            let landed = f64::from(traced.stats.stored_power.x);
             let map = PhotonMap::build_beams(traced).unwrap();
             let texture = bake_texture(
                 &scene,
@@ -784,7 +784,7 @@ fn beams_from_elements_share_the_light_where_one_element_shadows_another() {
         .unwrap(),
     );
     scene.add_light(DirectionalLight::new(Vec3::new(0.3, 0.2, -1.0), Vec3::splat(E)).unwrap());
-    let landed = |b: &caustics::trace::BeamTrace| f64::from(b.stored_power.x);
+    let landed = |b: &caustics::trace::BeamTrace| f64::from(b.stats.stored_power.x);
     let elements = trace_beams(
         &scene,
         &TraceOptions::default(),
@@ -880,11 +880,11 @@ fn beams_through_a_glass_ball_split_at_its_far_side_converge_to_their_reference(
     let coarse = traced(1);
     // Split exactly, most of the light lands as beams, little as photons left at the limit.
     let photons: f32 = coarse.photons.iter().map(|p| p.power.x).sum();
-    let share = photons / coarse.stored_power.x;
+    let share = photons / coarse.stats.stored_power.x;
     let photons_traced =
         trace_photons(&scene, &TraceOptions::default().photons(1_000_000)).unwrap();
     let (landed, expected) = (
-        f64::from(coarse.stored_power.x),
+        f64::from(coarse.stats.stored_power.x),
         f64::from(photons_traced.stats.stored_power.x),
     );
     let rms = relative_rms(&bake(coarse), &bake(traced(4)));

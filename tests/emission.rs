@@ -55,7 +55,7 @@ fn two_glass_objects_apart_waste_almost_no_rays() {
             &BeamOptions::default().cells(4_000),
         )
         .unwrap();
-        let landed = f64::from(beams.stored_power.x);
+        let landed = f64::from(beams.stats.stored_power.x);
         let photons = f64::from(stats.stored_power.x);
         assert!(
             (landed - photons).abs() <= 0.02 * photons,

@@ -315,16 +315,16 @@ fn beams_of_a_point_light_carry_the_power_the_photons_do() {
     let photons = trace_photons(&scene, &options).unwrap().stats;
     let beams = trace_beams(&scene, &options, &beam_options).unwrap();
     let emitted = f64::from(photons.emitted_power.x);
-    assert!((f64::from(beams.emitted_power.x) / emitted - 1.0).abs() < 1e-6);
+    assert!((f64::from(beams.stats.emitted_power.x) / emitted - 1.0).abs() < 1e-6);
     let (stored, landed) = (
         f64::from(photons.stored_power.x),
-        f64::from(beams.stored_power.x),
+        f64::from(beams.stats.stored_power.x),
     );
     assert!(
         (landed / stored - 1.0).abs() < 2e-3,
         "{landed} against {stored}"
     );
-    let _: Rgb = beams.stored_power;
+    let _: Rgb = beams.stats.stored_power;
 }
 
 #[test]

@@ -128,7 +128,7 @@ fn a_floor_under_open_water_gets_the_water_column_absorbed() {
             &BeamOptions::default().cells(400),
         )
         .unwrap();
-        traced.stored_power.as_dvec3()
+        traced.stats.stored_power.as_dvec3()
     };
     let clear = {
         let mut clear = Scene::new();

@@ -65,12 +65,12 @@ fn a_gold_mirror_reflects_each_channel_by_its_fresnel_reflectance() {
     // Beams lose a little flux on the rims of the lit area (cells whose corner rays graze the
     // mirror's edges), a known limit of the beam tracer.
     assert!(
-        (beams.stored_power / photons.stored_power - 1.0)
+        (beams.stats.stored_power / photons.stored_power - 1.0)
             .abs()
             .max_element()
             < 1e-3,
         "{} against {}",
-        beams.stored_power,
+        beams.stats.stored_power,
         photons.stored_power
     );
 }
@@ -297,7 +297,7 @@ fn a_receiving_metal_keeps_what_it_does_not_reflect_and_reflects_the_rest() {
         .map(|b| b.power)
         .sum();
     assert!(
-        ((landed / beams.emitted_power) - expected)
+        ((landed / beams.stats.emitted_power) - expected)
             .abs()
             .max_element()
             < 1e-4

@@ -97,7 +97,7 @@ fn glass_resting_on_the_floor_lights_it() {
                 &BeamOptions::default().cells(10_000),
             )
             .unwrap();
-            let stored = f64::from(beams.stored_power.x);
+            let stored = f64::from(beams.stats.stored_power.x);
             assert!(
                 (stored - expected).abs() <= 1e-4 * expected,
                 "beams, lift {lift} {acceleration:?}: {stored} W of {expected}"

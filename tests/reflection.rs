@@ -135,7 +135,7 @@ fn flat_water_reflects_the_fresnel_fraction_and_transmits_the_rest() {
             )
             .sum()
     };
-    let emitted = beams.emitted_power.as_dvec3();
+    let emitted = beams.stats.emitted_power.as_dvec3();
     let (reflected, transmitted) = (beam_on(wall), beam_on(floor));
     assert!(
         (reflected / emitted - r).abs().max_element() < 1e-3 * r,

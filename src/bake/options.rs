@@ -77,7 +77,7 @@ pub enum Estimator {
     /// holds exactly the flux of the beams and photons that arrive at the receiver's front (as
     /// every estimator, it shows the front's irradiance: light landing on the back, such as
     /// that leaving a glass ball through the receiver's plane upwards, counts in
-    /// [`BeamTrace::stored_power`](crate::trace::BeamTrace::stored_power) but not here); for flat elements the beams' part is the
+    /// [`TraceStats::stored_power`](crate::trace::TraceStats::stored_power) of [`BeamTrace::stats`](crate::trace::BeamTrace::stats) but not here); for flat elements the beams' part is the
     /// exact texel-mean irradiance, converging to it as the cells shrink (on the faceted pool of
     /// `docs/ACCURACY.md` measures the error falling with the cell count). Cost: the bake is one pass over the beams and photons, each beam clipped
     /// against the few texels it covers; tracing costs two to three rays per cell where cells

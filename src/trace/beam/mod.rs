@@ -74,11 +74,6 @@ pub struct BeamTrace {
     pub cells: usize,
     /// Rays traced in all (corners, subdivisions and photons).
     pub rays: usize,
-    /// Total power emitted, W per channel.
-    pub emitted_power: Rgb,
-    /// Total power of the beams and photons, W per channel: what landed on receivers, on
-    /// either side (a texture shows what arrived at its receiver's front).
-    pub stored_power: Rgb,
     /// What became of the light, as for photons: the cells emitted, the beams and photons
     /// stored, and the power of every fate, of the pieces that ended so (light that left the
     /// scene, landed directly, went too deep, was absorbed, or was Fresnel reflected and not
@@ -278,7 +273,6 @@ pub(crate) fn trace_beams_within(
             }
         }
     }
-    out.emitted_power = emitted.as_vec3();
     // Summed in f64, as for photons.
     let stored = out
         .beams
@@ -290,7 +284,6 @@ pub(crate) fn trace_beams_within(
             .iter()
             .map(|p| p.power.as_dvec3())
             .sum::<glam::DVec3>();
-    out.stored_power = stored.as_vec3();
     // What the passes of the reflections carry on is not lost: the pass of code 0 counted it
     // as reflected.
     fates.reflected_power = (fates.reflected_power - carried).max(glam::DVec3::ZERO);

@@ -168,8 +168,16 @@ fn wide_rows_traced_in_pieces_give_the_same_bits() {
             "photons, pieces of {wide} cells"
         );
         assert_eq!(
-            (pieces.cells, pieces.emitted_power, pieces.stored_power),
-            (whole.cells, whole.emitted_power, whole.stored_power)
+            (
+                pieces.cells,
+                pieces.stats.emitted_power,
+                pieces.stats.stored_power
+            ),
+            (
+                whole.cells,
+                whole.stats.emitted_power,
+                whole.stats.stored_power
+            )
         );
         assert!(pieces.rays >= whole.rays);
     }
