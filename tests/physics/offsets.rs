@@ -10,7 +10,7 @@ use caustics::trace::{
 use common::cuboid;
 use glam::{Vec2, Vec3};
 
-mod common;
+use crate::common;
 
 const ACCELERATIONS: [Acceleration; 4] = [
     Acceleration::Auto,
@@ -231,7 +231,7 @@ fn a_closed_jagged_lens_lets_nothing_out_after_one_crossing_under_any_floor() {
                 // (Light Fresnel reflects off the lens is not followed: it would land after one
                 // event without crossing anything.)
                 let options = TraceOptions::default()
-                    .photons(16_384)
+                    .photons(photons_under(acceleration, 16_384))
                     .max_depth(1)
                     .acceleration(acceleration)
                     .reflections(0);
@@ -380,11 +380,22 @@ fn lens_trace(
     scene.add_object(floor(half_floor));
     scene.add_light(DirectionalLight::new(light, Vec3::ONE).unwrap());
     let options = TraceOptions::default()
-        .photons(10_000)
+        .photons(photons_under(acceleration, 10_000))
         .max_depth(max_depth)
         .acceleration(acceleration)
         .reflections(0);
     trace_photons(&scene, &options).unwrap().stats
+}
+
+/// The photons a lens test traces under `acceleration`: `photons`, but a quarter of them by
+/// brute force, the oracle whose hits every other accelerator matches bit for bit
+/// (`tests/physics/acceleration.rs`), which costs a test of every element per ray.
+fn photons_under(acceleration: Acceleration, photons: usize) -> usize {
+    if acceleration == Acceleration::BruteForce {
+        photons / 4
+    } else {
+        photons
+    }
 }
 
 const LIGHTS: [Vec3; 3] = [

@@ -3,7 +3,7 @@
 //! of every fate adds up to the power emitted, per channel; and a scene with all of them gives
 //! the same bits at 1, 2 and 4 threads.
 
-mod common;
+use crate::common;
 
 use caustics::Rgb;
 use caustics::scene::{

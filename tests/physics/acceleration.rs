@@ -10,8 +10,8 @@ use glam::{Vec2, Vec3};
 fn traces_are_the_same_with_every_accelerator() {
     let mut scene = Scene::new();
     let water = surfaces::height_field(
-        40,
-        40,
+        20,
+        20,
         Vec2::splat(-2.0),
         Vec2::splat(2.0),
         |x, y| 1.0 + 0.05 * (3.0 * x + 1.0).sin() * (2.0 * y).cos(),

@@ -14,7 +14,7 @@ use caustics::trace::{
 };
 use caustics::{Error, Rgb};
 
-mod common;
+use crate::common;
 use glam::{DVec2, Vec2, Vec3};
 
 const E: f32 = 1000.0;

@@ -8,7 +8,7 @@ use caustics::trace::{BeamOptions, Photon, TraceOptions, TraceStats, trace_beams
 use common::cuboid;
 use glam::{Vec2, Vec3};
 
-mod common;
+use crate::common;
 
 fn wavy_pool() -> (Scene, ObjectId) {
     let mut scene = Scene::new();

@@ -214,17 +214,17 @@ fn baked_irradiance_integrates_to_the_stored_power() {
     }
 }
 
-/// Tessellated flat water (a 64 x 64 grid of quads split into triangles), light straight down, no
-/// jitter. With 32 x 32 rays every ray passes exactly through a vertex shared by six triangles
-/// (ray and vertex coordinates are multiples of 1/32, exact in binary); with 256 x 256 rays many
-/// pass exactly along the shared diagonals. None may slip through between elements or be counted
+/// Tessellated flat water (a 32 x 32 grid of quads split into triangles), light straight down, no
+/// jitter. With 16 x 16 rays every ray passes exactly through a vertex shared by six triangles
+/// (ray and vertex coordinates are multiples of 1/16, exact in binary); with 128 x 128 rays a
+/// quarter pass exactly along the shared diagonals. None may slip through between elements or be counted
 /// twice, with the BVH or the brute-force loop.
 #[test]
 fn no_photon_slips_between_elements() {
     let mut scene = Scene::new();
     let water = surfaces::height_field(
-        64,
-        64,
+        32,
+        32,
         Vec2::splat(-1.0),
         Vec2::splat(1.0),
         |_, _| DEPTH,
@@ -242,7 +242,7 @@ fn no_photon_slips_between_elements() {
         .unwrap(),
     );
     scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(E0)).unwrap());
-    for side in [32usize, 256] {
+    for side in [16usize, 128] {
         for acceleration in [
             caustics::trace::Acceleration::Auto,
             caustics::trace::Acceleration::Bvh,

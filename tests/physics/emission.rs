@@ -7,7 +7,7 @@ use caustics::trace::{BeamOptions, TraceOptions, trace_beams, trace_photons};
 use common::cuboid;
 use glam::{Vec2, Vec3};
 
-mod common;
+use crate::common;
 
 fn scene_of(cubes: &[(Vec3, Vec3)], light: Vec3) -> Scene {
     let mut scene = Scene::new();

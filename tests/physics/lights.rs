@@ -2,7 +2,7 @@
 //! refraction (inverse square, cosine, Fresnel), a spot's cone edge and power, a lamp inside a
 //! glass box, and the same bits at any thread count.
 
-mod common;
+use crate::common;
 
 use caustics::bake::{BakeOptions, Estimator, bake_texture};
 use caustics::brdf::Irradiance;

@@ -8,7 +8,7 @@ use caustics::trace::{BeamOptions, TraceOptions, TraceStats, trace_beams, trace_
 use common::cuboid;
 use glam::{DVec3, Vec2, Vec3};
 
-mod common;
+use crate::common;
 
 fn medium(ior: f32, transmittance: Vec3, sigma: Vec3) -> Material {
     Material::Refractive(

@@ -6,7 +6,7 @@ use caustics::trace::Photon;
 use glam::{Vec2, Vec3};
 use proptest::prelude::*;
 
-mod common;
+use crate::common;
 
 /// Three receivers' ids, from a real scene.
 fn ids() -> Vec<ObjectId> {
