@@ -2,6 +2,37 @@
 //!
 //! A leaf module: `scene` (a receiver's material) and `bake` (the estimate) both name it,
 //! and it depends on neither.
+//!
+//! A receiver's BRDF decides what its texels hold: [`Lambertian`] (white by default) the
+//! radiance it reflects, `albedo * E / pi`; [`Irradiance`] the irradiance `E` itself, for a
+//! renderer that applies its own BRDF; [`PaperCosine`] the paper's weighting. Two halves of a
+//! floor under the same water, one of each of the first two:
+//!
+//! ```
+//! use caustics::bake::{bake_textures, BakeOptions, Estimator};
+//! use caustics::brdf::{Irradiance, Lambertian};
+//! use caustics::photon_map::PhotonMap;
+//! use caustics::scene::{surfaces, DirectionalLight, Material, Receiver, Scene};
+//! use caustics::trace::{trace_beams, BeamOptions, TraceOptions};
+//! # fn main() -> caustics::Result<()> {
+//! let mut scene = Scene::new();
+//! scene.add_object(surfaces::rectangle((-1.0, -1.0), (1.0, 1.0), 1.0, Material::refractive(1.33)?)?);
+//! let radiance = Material::Receiver(Receiver::new().with_brdf(Lambertian::default()));
+//! let irradiance = Material::Receiver(Receiver::new().with_brdf(Irradiance));
+//! let left = scene.add_object(surfaces::rectangle((-1.0, -1.0), (0.0, 1.0), 0.0, radiance)?);
+//! let right = scene.add_object(surfaces::rectangle((0.0, -1.0), (1.0, 1.0), 0.0, irradiance)?);
+//! scene.add_light(DirectionalLight::new([0.0, 0.0, -1.0], [1000.0; 3])?);
+//!
+//! let map = PhotonMap::build_beams(trace_beams(&scene, &TraceOptions::default(), &BeamOptions::default().cells(1024))?)?;
+//! let options = BakeOptions::default().resolution(4, 4).estimator(Estimator::Beams);
+//! let baked = bake_textures(&scene, &map, &[(left, options), (right, options)])?;
+//! // The water's Fresnel transmittance at normal incidence, of the sun's 1000 W/m^2.
+//! let e = (1.0 - ((1.33f32 - 1.0) / (1.33 + 1.0)).powi(2)) * 1000.0;
+//! let (l, e_baked) = (baked[0].texel(1, 1).x, baked[1].texel(1, 1).x);
+//! assert!((e_baked - e).abs() < 1e-3 * e, "{e_baked} W/m^2");
+//! assert!((l - e / std::f32::consts::PI).abs() < 1e-3 * l, "{l} W/(m^2 sr)");
+//! # Ok(()) }
+//! ```
 
 use glam::Vec3;
 

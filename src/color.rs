@@ -2,6 +2,21 @@
 //!
 //! A leaf module. Everything the crate computes is linear RGB (`Rgb`, in the light's units);
 //! 8-bit images are sRGB-encoded, as image viewers and GPUs expect.
+//!
+//! A painted texture is decoded to linear albedo before it lights anything, and a linear value
+//! is encoded again only for display:
+//!
+//! ```
+//! use caustics::color::{decode_srgb, linear_to_srgb, srgb_to_linear};
+//! // An 8-bit mid grey of a painted texture is about a fifth of white in linear light.
+//! let albedo = decode_srgb(&image::RgbImage::from_pixel(1, 1, image::Rgb([128; 3])));
+//! let grey = albedo.get_pixel(0, 0).0[0];
+//! assert!((grey - 0.216).abs() < 1e-3, "{grey}");
+//! assert_eq!(srgb_to_linear(128.0 / 255.0), grey);
+//! // Encoding gives the mid grey back; linear values past white clip to white.
+//! assert!((linear_to_srgb(grey) * 255.0 - 128.0).abs() < 1e-2);
+//! assert_eq!(linear_to_srgb(3.0), 1.0);
+//! ```
 
 use image::{Rgb32FImage, RgbImage};
 

@@ -9,6 +9,108 @@
 //! The method is that of *Fast Rendering of Caustics using Photon Mapping and Texture Maps*
 //! (Brooks, 2002), checked against physics: values come out in the light's units.
 //!
+//! ## From a glTF file to lightmaps
+//!
+//! A renderer's usual job, the caustics of a scene's glass, water and mirrors baked into the
+//! lightmaps of its other surfaces, takes five steps; with the features `gltf` (glTF 2.0 files;
+//! `obj` reads OBJ files the same way) and `exr` (OpenEXR output), that is
+//! `caustics = { version = "0.1", features = ["gltf", "exr"] }`:
+//!
+//! 1. **Load**: [`scene::load::load`][load] reads a `.gltf`, `.glb` or `.obj` file into named
+//!    meshes in the crate's Z-up world (from glTF's Y-up), each with its material mapped (glass,
+//!    mirrors and metals, receivers) and each receiver with its texture coordinates as its
+//!    lightmap; [`add_to_scene`][add_to_scene] puts them in a [`Scene`](scene::Scene) (see
+//!    [`scene::load`][load_module] for what a file may say).
+//! 2. **Light**: add the lights in the crate's units: a
+//!    [`DirectionalLight`](scene::DirectionalLight) in W/m^2, a
+//!    [`PointLight`](scene::PointLight) or [`SpotLight`](scene::SpotLight) in W/sr.
+//! 3. **Trace once**: [`trace_photons`](trace::trace_photons) and
+//!    [`PhotonMap::build`](photon_map::PhotonMap::build), or
+//!    [`trace_beams`](trace::trace_beams) and
+//!    [`PhotonMap::build_beams`](photon_map::PhotonMap::build_beams).
+//! 4. **Bake every receiver**: [`bake_textures`](bake::bake_textures) bakes them all from the
+//!    one map, each at its own resolution; a [`Baker`](bake::Baker) keeps one receiver's setup
+//!    to bake it again as the water moves.
+//! 5. **Save**: [`CausticTexture::save_exr`][save_exr] (feature `exr`) or
+//!    [`save_hdr`](bake::CausticTexture::save_hdr) keep the linear values,
+//!    [`save_png`](bake::CausticTexture::save_png) tone-maps them to 8-bit sRGB.
+//!
+//! ```
+//! # #[cfg(feature = "gltf")]
+//! # fn main() -> caustics::Result<()> {
+//! use caustics::bake::{bake_textures, BakeOptions};
+//! use caustics::photon_map::PhotonMap;
+//! use caustics::scene::load::{self, LoadOptions};
+//! use caustics::scene::{DirectionalLight, Scene};
+//! use caustics::trace::{trace_photons, TraceOptions};
+//!
+//! // A floor 4 m square with lightmap UVs, a glass box half a metre above it, a gold mirror.
+//! let path = std::path::Path::new("scene.glb");
+//! # let path = &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(path);
+//! let mut scene = Scene::new();
+//! let objects = load::add_to_scene(&mut scene, load::load(path, &LoadOptions::default())?);
+//! scene.add_light(DirectionalLight::new([0.0, 0.0, -1.0], [1000.0; 3])?); // the sun, overhead
+//!
+//! let map = PhotonMap::build(trace_photons(&scene, &TraceOptions::default().photons(20_000))?.photons)?;
+//! let mut receivers = Vec::new();
+//! for (name, id) in &objects {
+//!     if scene.object(*id)?.material().is_receiver() {
+//!         receivers.push((*id, BakeOptions::default().resolution(64, 64)));
+//!         assert_eq!(name, "Floor");
+//!     }
+//! }
+//! let lightmaps = bake_textures(&scene, &map, &receivers)?;
+//! # let dir = std::env::temp_dir().join(format!("caustics-front-{}", std::process::id()));
+//! # std::fs::create_dir_all(&dir).unwrap();
+//! lightmaps[0].save_hdr(dir.join("Floor.hdr"))?; // or save_exr, with the `exr` feature
+//! # std::fs::remove_dir_all(&dir).unwrap();
+//!
+//! // Light only where it came through the glass: under the box (its centre at u = 0.75,
+//! // v = 0.5), less than the sun gives a white floor; none in a far corner.
+//! let (under, corner) = (lightmaps[0].texel(48, 32).y, lightmaps[0].texel(2, 2).y);
+//! let sun = 1000.0 / std::f32::consts::PI;
+//! assert!(under > 0.25 * sun && under < sun, "{under}");
+//! assert_eq!(corner, 0.0);
+//! # Ok(()) }
+//! # #[cfg(not(feature = "gltf"))]
+//! # fn main() {}
+//! ```
+//!
+//! From the repository, `cargo run --release --features gltf,exr --example gltf -- scene.glb`
+//! does the same with a file of one's own, writing each receiver's lightmap as EXR.
+//!
+//! ## What the texture holds
+//!
+//! A [`CausticTexture`](bake::CausticTexture) holds caustic light only: the light that reached
+//! the receiver through or off the specular objects (refracted by water and glass, reflected by
+//! mirrors and metals, and the Fresnel reflections off water and glass, one per path by
+//! default: [`TraceOptions::reflections`](trace::TraceOptions::reflections)). Light that reaches
+//! a receiver straight from a light is not in it (tracing counts it as
+//! [`direct_power`](trace::TraceStats::direct_power) and stores nothing), and neither are
+//! shadows: the texture adds light, it never darkens.
+//!
+//! A texel is the radiance the receiver reflects, `f * E` per RGB channel, with `E` the caustic
+//! irradiance there and `f` the receiver's [`Brdf`](brdf::Brdf): W/(m^2 sr) for lights in W/m^2
+//! and W/sr and lengths in metres, and in general the lights' own units, since everything is
+//! linear (give a sun as the engine's 100,000 lux and the texels come in the engine's matching
+//! luminance). For the default white [`Lambertian`](brdf::Lambertian) (albedo 1), a texel is
+//! `E / pi`: what a white diffuse surface shows under that light, and `pi` times the texel is
+//! the irradiance.
+//!
+//! To light a surface in an engine:
+//!
+//! - **Add** the texture to the direct lighting the engine computes from its own lights, with
+//!   the glass and water casting full shadows there: the light they let through is the
+//!   texture's.
+//! - **Multiply** it by the surface's albedo (its albedo texture), as the engine's diffuse term
+//!   does, when the receiver was baked white. The loaders bake receivers white by default;
+//!   `LoadOptions::keep_albedo` bakes the file's colour in, and the texel must then not be
+//!   multiplied again. [`CausticTexture::light_base`](bake::CausticTexture::light_base) is this
+//!   product, with an ambient term.
+//! - An engine whose lightmaps hold irradiance rather than the radiance of a white surface
+//!   takes `pi` times the texel, or bakes its receivers with the
+//!   [`Irradiance`](brdf::Irradiance) weight, whose texels are `E`.
+//!
 //! ## The pipeline
 //!
 //! Data flows one way, one module per stage:
@@ -118,9 +220,26 @@
 //!   not a setting is not written, and trying is a serde error rather than a silent loss: a
 //!   receiver's base texture, a BRDF the crate does not ship, a
 //!   [`Progress`](progress::Progress) attached to trace options.
+//! - `obj`, `gltf`: the scene files of [`scene::load`][load_module], OBJ with its MTL and glTF
+//!   2.0 (`.gltf` with its buffers, `.glb`).
+//! - `exr`: [`CausticTexture::save_exr`][save_exr], linear float OpenEXR output.
 //! - `internals`: the crate's accelerators and rays for its own benchmarks and figures; not
 //!   public API.
 
+// The links to what a feature adds: into these docs when it is on, to docs.rs when it is off.
+#![cfg_attr(
+    any(feature = "obj", feature = "gltf"),
+    doc = "[load]: scene::load::load\n[add_to_scene]: scene::load::add_to_scene\n[load_module]: scene::load"
+)]
+#![cfg_attr(
+    not(any(feature = "obj", feature = "gltf")),
+    doc = "[load]: https://docs.rs/caustics/latest/caustics/scene/load/fn.load.html\n[add_to_scene]: https://docs.rs/caustics/latest/caustics/scene/load/fn.add_to_scene.html\n[load_module]: https://docs.rs/caustics/latest/caustics/scene/load/index.html"
+)]
+#![cfg_attr(feature = "exr", doc = "[save_exr]: bake::CausticTexture::save_exr")]
+#![cfg_attr(
+    not(feature = "exr"),
+    doc = "[save_exr]: https://docs.rs/caustics/latest/caustics/bake/struct.CausticTexture.html#method.save_exr"
+)]
 #![forbid(unsafe_code)]
 #![cfg_attr(docsrs, feature(doc_cfg))]
 #![warn(missing_docs)]

@@ -9,6 +9,21 @@
 //! Sloan and Shirley (*Simple Analytic Approximations to the CIE XYZ Color Matching Functions*,
 //! JCGT 2013), within a few percent of the tabulated 2-degree observer; XYZ goes to linear sRGB
 //! (Rec. 709 primaries, D65 white) by the standard matrix.
+//!
+//! The bands a dispersive trace of [`TraceOptions::spectral_bands`](crate::trace::TraceOptions::spectral_bands)
+//! bands uses, and the wavelength each is refracted at:
+//!
+//! ```
+//! use caustics::scene::Dispersion;
+//! use caustics::spectrum::bands;
+//! let bands = bands(16);
+//! // Side by side from violet to red, without gap or overlap.
+//! assert_eq!((bands[0].range.0, bands[15].range.1), (380.0, 720.0));
+//! assert!(bands.windows(2).all(|b| b[0].range.1 == b[1].range.0));
+//! // Glass bends violet more than red: the spread a prism shows.
+//! let flint = Dispersion::FLINT;
+//! assert!(flint.index(bands[0].wavelength) > flint.index(bands[15].wavelength));
+//! ```
 
 use glam::{DVec3, Vec3};
 

@@ -32,7 +32,8 @@ use crate::scene::{ObjectId, Receiver, Scene, SurfaceMapping, SurfacePoint};
 /// [`Brdf`](crate::brdf::Brdf) and `c` the attenuation factor. With
 /// [`Estimator::BoundaryCorrected`] (the default) the farthest photon, which lies on the circle,
 /// counts half. With the default Lambertian BRDF (albedo 1) a texel is the reflected radiance
-/// `E / pi`, in the light's units. Texels with fewer than [`BakeOptions::min_photons`] photons
+/// `E / pi`, in the light's units, of the caustic light alone (see
+/// [what the texture holds](crate#what-the-texture-holds)). Texels with fewer than [`BakeOptions::min_photons`] photons
 /// within reach, and texels that cover no surface, are zero, but for the texels outside the
 /// surface within [`BakeOptions::gutter`] texels of it, which take its edge's values. An empty photon map bakes to a black
 /// texture.

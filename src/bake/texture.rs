@@ -53,6 +53,9 @@ pub fn tone_map(image: &Rgb32FImage, tone: ToneMap) -> RgbImage {
 /// A baked caustic texture of one receiver: linear float RGB in the units of the receiver's BRDF
 /// times the light's irradiance (radiance, W/(m^2 sr), for [`Lambertian`](crate::brdf::Lambertian)).
 ///
+/// It holds caustic light only, no direct light and no shadows, to be added to an engine's own
+/// lighting: see [what the texture holds](crate#what-the-texture-holds).
+///
 /// Texel `(x, y)` is column `x`, row `y`, row 0 at the top; see
 /// [`SurfaceMapping`](crate::scene::SurfaceMapping) for where it lies on the surface.
 #[derive(Clone, Debug, PartialEq)]

@@ -2,6 +2,21 @@
 //!
 //! These face +z, the crate's up; [`UpAxis`](super::UpAxis) builds the same surfaces facing +y
 //! for a Y-up world ([`UpAxis::rectangle`](super::UpAxis::rectangle) and its siblings).
+//!
+//! A floor and the rippled water over it, the usual pair:
+//!
+//! ```
+//! use caustics::scene::{surfaces, Material};
+//! # fn main() -> caustics::Result<()> {
+//! let floor = surfaces::rectangle((-2.0, -1.0), (2.0, 1.0), 0.0, Material::receiver())?;
+//! assert_eq!((floor.elements().len(), floor.area()), (1, 8.0));
+//! let ripples = |x: f32, y: f32| 0.5 + 0.02 * (3.0 * x + y).cos();
+//! let water = surfaces::height_field(32, 16, (-2.0, -1.0), (2.0, 1.0), ripples, Material::refractive(1.33)?)?;
+//! assert_eq!(water.elements().len(), 2 * 32 * 16);
+//! // Its vertex normals are the ripples' own: gentle, so close to straight up.
+//! assert!(water.normals().iter().all(|n| n.z > 0.99 && n.z < 1.0));
+//! # Ok(()) }
+//! ```
 
 use glam::{Vec2, Vec3};
 

@@ -6,6 +6,25 @@
 //! [`CausticTexture::add_to_base`](crate::bake::CausticTexture::add_to_base) or
 //! [`CausticTexture::light_base`](crate::bake::CausticTexture::light_base). A user's own image
 //! works the same way, through [`crate::color::load_srgb`].
+//!
+//! ```
+//! use caustics::bake::CausticTexture;
+//! use caustics::scene::{surfaces, textures, Material, Receiver, Scene};
+//! # fn main() -> caustics::Result<()> {
+//! let sand = textures::sand(32, 32, 4, 7);
+//! let mut scene = Scene::new();
+//! let material = Material::Receiver(Receiver::new().with_base_texture(sand));
+//! let floor = scene.add_object(surfaces::rectangle((0.0, 0.0), (1.0, 1.0), 0.0, material)?);
+//! // A caustic (here one bright texel of one) lights the sand's albedo, with an ambient of 1.
+//! let mut caustic = image::Rgb32FImage::new(32, 32);
+//! caustic.put_pixel(5, 5, image::Rgb([10.0; 3]));
+//! let base = scene.object(floor)?.material().receiver_part().and_then(|r| r.base_texture()).unwrap();
+//! let lit = CausticTexture::from_image(caustic, floor).light_base(base, [1.0; 3])?;
+//! let (sand_at, lit_at) = (base.get_pixel(5, 5).0[0], lit.get_pixel(5, 5).0[0]);
+//! assert_eq!(lit_at, 11.0 * sand_at);
+//! assert_eq!(lit.get_pixel(6, 5).0[0], base.get_pixel(6, 5).0[0]); // ambient alone
+//! # Ok(()) }
+//! ```
 
 use glam::Vec3;
 use image::{Rgb, Rgb32FImage};

@@ -17,6 +17,32 @@
 //! guarantees that none folds. [`Water::new`] refuses trains whose total steepness reaches
 //! [`Water::MAX_STEEPNESS`]: a conservative bound, which limits how many trains of a given height
 //! one sea can have. `docs/PHYSICS.md` gives the derivation.
+//!
+//! A sea of two trains, its surface meshed again for each frame of an animation:
+//!
+//! ```
+//! use caustics::scene::water::{Water, WaveTrain, GRAVITY};
+//! use caustics::scene::{Material, Scene};
+//! use std::f32::consts::TAU;
+//! # fn main() -> caustics::Result<()> {
+//! let trains = vec![WaveTrain::new((1.0, 0.0), 4.0, 0.05, 0.0), WaveTrain::new((0.6, 0.8), 2.5, 0.02, 1.0)];
+//! let sea = Water::new(2.0, None, trains)?; // level 2 m, deep water
+//! // Deep water: w^2 = g k, so a 4 m wave's period is 2 pi / sqrt(g 2 pi / 4), about 1.6 s.
+//! assert!((sea.period(0) - TAU / (GRAVITY * TAU / 4.0).sqrt()).abs() < 1e-5);
+//! // A point rides within the amplitudes' sum of the level.
+//! assert!((sea.position((1.0, 2.0), 0.5).z - 2.0).abs() <= 0.07 + 1e-6);
+//!
+//! let mut scene = Scene::new();
+//! let clear = Material::refractive(1.33)?;
+//! let mesh = |t| sea.mesh(32, 32, (-5.0, -5.0), (5.0, 5.0), t, clear.clone());
+//! let water = scene.add_object(mesh(0.0)?);
+//! for frame in 1..3 {
+//!     // The surface at the frame's time replaces the last one; the rest of the scene stays.
+//!     let last = scene.replace_object(water, mesh(frame as f32 / 30.0)?)?;
+//!     assert_eq!(last.elements().len(), 2 * 32 * 32);
+//! }
+//! # Ok(()) }
+//! ```
 
 use glam::{Vec2, Vec3};
 
