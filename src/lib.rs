@@ -225,7 +225,7 @@
 //! - `exr`: [`CausticTexture::save_exr`][save_exr], linear float OpenEXR output.
 //! - `internals`: the crate's accelerators and rays for its own benchmarks and figures; not
 //!   public API.
-
+//!
 // The links to what a feature adds: into these docs when it is on, to docs.rs when it is off.
 #![cfg_attr(
     any(feature = "obj", feature = "gltf"),
