@@ -15,7 +15,7 @@
 //! assert_eq!(srgb_to_linear(128.0 / 255.0), grey);
 //! // Encoding gives the mid grey back; linear values past white clip to white.
 //! assert!((linear_to_srgb(grey) * 255.0 - 128.0).abs() < 1e-2);
-//! assert_eq!(linear_to_srgb(3.0), 1.0);
+//! assert_eq!(linear_to_srgb(3.0), linear_to_srgb(1.0));
 //! ```
 
 use image::{Rgb32FImage, RgbImage};

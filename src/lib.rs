@@ -18,8 +18,8 @@
 //!
 //! 1. **Load**: [`scene::load::load`][load] reads a `.gltf`, `.glb` or `.obj` file into named
 //!    meshes in the crate's Z-up world (from glTF's Y-up), each with its material mapped (glass,
-//!    mirrors and metals, receivers) and each receiver with its texture coordinates as its
-//!    lightmap; [`add_to_scene`][add_to_scene] puts them in a [`Scene`](scene::Scene) (see
+//!    mirrors and metals, receivers) and the receivers' texture coordinates taken as their
+//!    lightmaps; [`add_to_scene`][add_to_scene] puts them in a [`Scene`](scene::Scene) (see
 //!    [`scene::load`][load_module] for what a file may say).
 //! 2. **Light**: add the lights in the crate's units: a
 //!    [`DirectionalLight`](scene::DirectionalLight) in W/m^2, a
@@ -85,9 +85,10 @@
 //! the receiver through or off the specular objects (refracted by water and glass, reflected by
 //! mirrors and metals, and the Fresnel reflections off water and glass, one per path by
 //! default: [`TraceOptions::reflections`](trace::TraceOptions::reflections)). Light that reaches
-//! a receiver straight from a light is not in it (tracing counts it as
-//! [`direct_power`](trace::TraceStats::direct_power) and stores nothing), and neither are
-//! shadows: the texture adds light, it never darkens.
+//! a receiver straight from a light is not in it (the lights aim their photons at the specular
+//! objects, and one that lands on a receiver first is counted in
+//! [`direct_power`](trace::TraceStats::direct_power), not stored), and neither are shadows: the
+//! texture adds light, it never darkens.
 //!
 //! A texel is the radiance the receiver reflects, `f * E` per RGB channel, with `E` the caustic
 //! irradiance there and `f` the receiver's [`Brdf`](brdf::Brdf): W/(m^2 sr) for lights in W/m^2

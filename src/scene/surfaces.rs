@@ -13,8 +13,9 @@
 //! let ripples = |x: f32, y: f32| 0.5 + 0.02 * (3.0 * x + y).cos();
 //! let water = surfaces::height_field(32, 16, (-2.0, -1.0), (2.0, 1.0), ripples, Material::refractive(1.33)?)?;
 //! assert_eq!(water.elements().len(), 2 * 32 * 16);
-//! // Its vertex normals are the ripples' own: gentle, so close to straight up.
-//! assert!(water.normals().iter().all(|n| n.z > 0.99 && n.z < 1.0));
+//! // Its vertex normals are the ripples' own: tilted, but gently.
+//! assert!(water.normals().iter().all(|n| n.z > 0.99));
+//! assert!(water.normals().iter().any(|n| n.z < 0.9995));
 //! # Ok(()) }
 //! ```
 
