@@ -20,7 +20,16 @@ use caustics::scene::load::{self, LoadOptions};
 use caustics::scene::{DirectionalLight, Scene};
 use caustics::trace::{TraceOptions, trace_photons};
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn main() -> std::process::ExitCode {
+    // The error's message (`scene file a.glb: cannot be read: ...`), not its debug form.
+    if let Err(error) = run() {
+        eprintln!("error: {error}");
+        return std::process::ExitCode::FAILURE;
+    }
+    std::process::ExitCode::SUCCESS
+}
+
+fn run() -> Result<(), Box<dyn std::error::Error>> {
     let path = std::env::args_os()
         .nth(1)
         .map_or_else(|| PathBuf::from("tests/data/scene.glb"), PathBuf::from);
