@@ -3,7 +3,7 @@
 
 use std::f32::consts::FRAC_PI_2;
 
-use caustics::scene::Conductor;
+use caustics::scene::{Conductor, Light};
 use glam::{Mat4, Quat};
 
 use super::*;
@@ -125,6 +125,8 @@ pub(super) struct Gltf {
     pub(super) accessors: Vec<String>,
     pub(super) meshes: Vec<String>,
     pub(super) nodes: Vec<String>,
+    /// `KHR_lights_punctual`'s lights, as JSON.
+    pub(super) lights: Vec<String>,
 }
 
 impl Gltf {
@@ -188,8 +190,16 @@ impl Gltf {
 
     /// The JSON with its buffer at `uri`.
     pub(super) fn json(&self, uri: &str) -> String {
+        let lights = if self.lights.is_empty() {
+            String::new()
+        } else {
+            format!(
+                r#","extensionsUsed":["KHR_lights_punctual"],"extensions":{{"KHR_lights_punctual":{{"lights":[{}]}}}}"#,
+                self.lights.join(",")
+            )
+        };
         format!(
-            r#"{{"asset":{{"version":"2.0"}},"buffers":[{{"byteLength":{},"uri":"{uri}"}}],"bufferViews":[{}],"accessors":[{}],"meshes":[{}],"nodes":[{}]}}"#,
+            r#"{{"asset":{{"version":"2.0"}},"buffers":[{{"byteLength":{},"uri":"{uri}"}}],"bufferViews":[{}],"accessors":[{}],"meshes":[{}],"nodes":[{}]{lights}}}"#,
             self.bin.len(),
             self.views.join(","),
             self.accessors.join(","),
@@ -409,5 +419,204 @@ fn a_corrupted_or_truncated_glb_is_an_error_or_a_scene_never_a_panic() {
     }
     // Some changes break the file, and some (in the binary data) leave a scene.
     assert!(outcomes[0] > 0 && outcomes[1] > 0, "{outcomes:?}");
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// A node using light `light` of the file, with the rest of the node's JSON.
+fn light_node(light: usize, rest: &str) -> String {
+    format!(r#"{{{rest}"extensions":{{"KHR_lights_punctual":{{"light":{light}}}}}}}"#)
+}
+
+/// The primitives' file with four lights in five nodes: a point light in two nodes, a spot
+/// under a turned and scaled parent, a directional sun, and a spot of glTF's default cone.
+fn lit() -> Gltf {
+    let mut g = primitives();
+    g.lights = vec![
+        r#"{"name":"Bulb","type":"point","intensity":1000,"color":[1,0.5,0.25],"range":5}"#.into(),
+        r#"{"type":"spot","intensity":683,"spot":{"innerConeAngle":0.2,"outerConeAngle":0.5}}"#
+            .into(),
+        r#"{"name":"Sun","type":"directional","intensity":100000,"color":[1,0.9,0.8]}"#.into(),
+        r#"{"type":"spot","intensity":1366,"spot":{}}"#.into(),
+    ];
+    // Nodes 0 and 1 are the primitives' meshes; these are roots after them.
+    g.nodes
+        .push(light_node(0, r#""name":"Lamp","translation":[1,2,3],"#));
+    // Turned by -45 degrees about x (the quaternion of half that angle), scaled by 2, lifted.
+    let (s, c) = (-std::f32::consts::FRAC_PI_8).sin_cos();
+    g.nodes.push(format!(
+        r#"{{"name":"Rig","translation":[0,4,0],"rotation":[{s},0,0,{c}],"scale":[2,2,2],"children":[{}]}}"#,
+        g.nodes.len() + 1
+    ));
+    g.nodes.push(light_node(1, r#""translation":[1,0,0],"#));
+    // Turned by -90 degrees about x: its -z axis points down.
+    let (s, c) = (-std::f32::consts::FRAC_PI_4).sin_cos();
+    g.nodes.push(light_node(
+        2,
+        &format!(r#""name":"SunNode","rotation":[{s},0,0,{c}],"#),
+    ));
+    g.nodes
+        .push(light_node(0, r#""name":"Lamp2","translation":[-1,2,3],"#));
+    g.nodes.push(light_node(3, r#""name":"DefaultCone","#));
+    g
+}
+
+#[test]
+fn punctual_lights_load_in_radiometric_units_through_their_nodes_in_both_up_axes() {
+    let dir = temp_dir("gltf-lights");
+    let path = lit().write(&dir, false);
+    let half = std::f32::consts::FRAC_1_SQRT_2;
+    for up in [UpAxis::Y, UpAxis::Z] {
+        let options = LoadOptions::default().up_axis(up);
+        let scene = load::load_gltf_scene(&path, &options).unwrap();
+        assert_eq!(names(&scene.meshes), ["Mirrored", "Strip[0]", "Strip[1]"]);
+        let light_names: Vec<&str> = scene.lights.iter().map(|l| l.name.as_str()).collect();
+        // The light's name, else its node's, else its index; one per node using it.
+        assert_eq!(
+            light_names,
+            ["Bulb", "light 1", "Sun", "Bulb", "DefaultCone"]
+        );
+
+        // 1000 cd of colour (1, 0.5, 0.25): 1000 / 683 W/sr times the colour.
+        let Light::Point(bulb) = scene.lights[0].light else {
+            panic!("{:?}", scene.lights[0]);
+        };
+        let expected = Vec3::new(1.0, 0.5, 0.25) * (1000.0 / 683.0);
+        assert!(
+            close(bulb.intensity(), expected, 1e-6),
+            "{}",
+            bulb.intensity()
+        );
+        assert_eq!(bulb.position(), up.from_y_up(Vec3::new(1.0, 2.0, 3.0)));
+        let Light::Point(bulb2) = scene.lights[3].light else {
+            panic!("{:?}", scene.lights[3]);
+        };
+        assert_eq!(bulb2.position(), up.from_y_up(Vec3::new(-1.0, 2.0, 3.0)));
+
+        // 683 cd of white: 1 W/sr. At x = 1 under the rig: scaled to 2, lifted by 4; its -z
+        // turned by -45 degrees about x, to (0, -1, -1) / sqrt 2 in the file's world.
+        let Light::Spot(spot) = scene.lights[1].light else {
+            panic!("{:?}", scene.lights[1]);
+        };
+        assert!(close(spot.intensity(), Vec3::splat(683.0 / 683.0), 1e-6));
+        assert!(close(
+            spot.position(),
+            up.from_y_up(Vec3::new(2.0, 4.0, 0.0)),
+            1e-5
+        ));
+        let axis = up.from_y_up(Vec3::new(0.0, -half, -half));
+        assert!(close(spot.direction(), axis, 1e-6), "{}", spot.direction());
+        assert_eq!(spot.angles(), (0.2, 0.5));
+
+        // 100000 lux of (1, 0.9, 0.8), travelling down its node's -z: straight down.
+        let Light::Directional(sun) = scene.lights[2].light else {
+            panic!("{:?}", scene.lights[2]);
+        };
+        let expected = Vec3::new(1.0, 0.9, 0.8) * (100_000.0 / 683.0);
+        assert!(
+            close(sun.irradiance(), expected, 1e-2),
+            "{}",
+            sun.irradiance()
+        );
+        assert!(
+            close(sun.direction(), -up.up(), 1e-6),
+            "{}",
+            sun.direction()
+        );
+
+        // glTF's default cone: 0 to pi/4, along -z; 1366 cd is 2 W/sr.
+        let Light::Spot(cone) = scene.lights[4].light else {
+            panic!("{:?}", scene.lights[4]);
+        };
+        assert_eq!(cone.angles(), (0.0, std::f32::consts::FRAC_PI_4));
+        assert_eq!(cone.direction(), up.from_y_up(Vec3::NEG_Z));
+        assert!(close(cone.intensity(), Vec3::splat(1366.0 / 683.0), 1e-6));
+
+        let (built, ids) = scene.into_scene();
+        assert_eq!(ids.len(), 3);
+        assert_eq!(built.objects().len(), 3);
+        assert_eq!(built.lights().len(), 5);
+    }
+    // Another efficacy scales every light alike.
+    let options = LoadOptions::default().lumens_per_watt(100.0);
+    let scene = load::load_scene(&path, &options).unwrap();
+    let Light::Point(bulb) = scene.lights[0].light else {
+        panic!("{:?}", scene.lights[0]);
+    };
+    assert!(close(bulb.intensity(), Vec3::new(10.0, 5.0, 2.5), 1e-5));
+    // The meshes alone, as before.
+    assert_eq!(load::load_gltf(&path, &options).unwrap().len(), 3);
+    let e = load::load_gltf_scene(&path, &LoadOptions::default().lumens_per_watt(0.0));
+    assert!(
+        matches!(
+            e,
+            Err(Error::InvalidOption {
+                name: "lumens_per_watt",
+                ..
+            })
+        ),
+        "{e:?}"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn a_light_the_crate_cannot_take_is_an_error_naming_it() {
+    let dir = temp_dir("gltf-bad-lights");
+    let cases = [
+        (
+            r#"{"name":"Narrow","type":"spot","spot":{"outerConeAngle":0.005}}"#,
+            "",
+            "light \"Narrow\": spot cone angles 0 and 0.005",
+        ),
+        (
+            r#"{"name":"Dark","type":"point","intensity":-1}"#,
+            "",
+            "light \"Dark\": its intensity -1 is invalid",
+        ),
+        (
+            r#"{"type":"directional","color":[1,-0.5,1]}"#,
+            r#""name":"Tinted","#,
+            "light \"Tinted\": its color [1.0, -0.5, 1.0] is invalid",
+        ),
+        (
+            r#"{"name":"Flat","type":"directional"}"#,
+            r#""scale":[0,0,0],"#,
+            "light \"Flat\": its node's transform takes the light's -Z axis to",
+        ),
+    ];
+    for (light, node, message) in cases {
+        let mut g = primitives();
+        g.lights = vec![light.into()];
+        g.nodes.push(light_node(0, node));
+        let e = load::load_gltf_scene(g.write(&dir, true), &LoadOptions::default()).unwrap_err();
+        assert!(matches!(e, Error::Load { .. }), "{e:?}");
+        assert!(e.to_string().contains(message), "{e}");
+        // The meshes alone fail too: the file is one load.
+        assert!(load::load_gltf(g.write(&dir, true), &LoadOptions::default()).is_err());
+    }
+    // A point light's node may scale to zero: only its position counts.
+    let mut g = primitives();
+    g.lights = vec![r#"{"type":"point"}"#.into()];
+    g.nodes
+        .push(light_node(0, r#""scale":[0,0,0],"translation":[0,1,0],"#));
+    let scene = load::load_gltf_scene(g.write(&dir, true), &LoadOptions::default()).unwrap();
+    assert_eq!(scene.lights.len(), 1);
+
+    // More lights than a load takes, refused from the declared count.
+    let mut g = primitives();
+    g.lights = vec![r#"{"type":"point"}"#.to_owned(); LoadOptions::MAX_LIGHTS + 1];
+    let e = load::load_gltf_scene(g.write(&dir, true), &LoadOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("LoadOptions::MAX_LIGHTS"), "{e}");
+    // One light in more nodes than that.
+    let mut g = primitives();
+    g.lights = vec![r#"{"type":"point"}"#.into()];
+    for _ in 0..=LoadOptions::MAX_LIGHTS {
+        g.nodes.push(light_node(0, ""));
+    }
+    let e = load::load_gltf_scene(g.write(&dir, true), &LoadOptions::default()).unwrap_err();
+    assert!(
+        e.to_string().contains("the scene's nodes use 1025 lights"),
+        "{e}"
+    );
     std::fs::remove_dir_all(dir).unwrap();
 }

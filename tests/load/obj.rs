@@ -5,6 +5,16 @@ use caustics::scene::Scene;
 use super::*;
 
 #[test]
+fn an_obj_scene_has_no_lights() {
+    let scene = load::load_scene(data("scene.obj"), &LoadOptions::default()).unwrap();
+    assert_eq!(names(&scene.meshes), ["Floor", "GlassBox"]);
+    assert!(scene.lights.is_empty());
+    let (built, ids) = scene.into_scene();
+    assert_eq!((built.objects().len(), ids.len()), (2, 2));
+    assert!(built.lights().is_empty());
+}
+
+#[test]
 fn a_trimesh_obj_loads_its_positions_uvs_and_mtl_materials_in_both_up_axes() {
     for up in [UpAxis::Y, UpAxis::Z] {
         let meshes =

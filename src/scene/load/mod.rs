@@ -76,11 +76,11 @@ use std::path::Path;
 
 use glam::Vec2;
 
-use super::{Object, ObjectId, Scene};
+use super::{Light, Object, ObjectId, Scene};
 use crate::error::{Error, Result};
 
 #[cfg(feature = "gltf")]
-pub use self::gltf::load_gltf;
+pub use self::gltf::{load_gltf, load_gltf_scene};
 pub use materials::MIRROR_ROUGHNESS;
 #[cfg(feature = "obj")]
 pub use obj::load_obj;
@@ -130,12 +130,59 @@ pub fn add_to_scene(
         .collect()
 }
 
-/// Loads a scene file by its extension: `.obj` through [`load_obj`] (feature `obj`), `.gltf` and
-/// `.glb` through [`load_gltf`] (feature `gltf`).
+/// What a scene file holds that the crate takes: its meshes and its lights
+/// ([`load_scene`], [`load_gltf_scene`](self#lights)).
+#[derive(Clone, Debug)]
+#[non_exhaustive]
+pub struct LoadedScene {
+    /// The meshes, as [`load`] returns them.
+    pub meshes: Vec<Mesh>,
+    /// The lights: a glTF file's `KHR_lights_punctual` lights, one per node that uses one,
+    /// converted to the crate's units as [`load_gltf_scene`](self#lights) says; none from an
+    /// OBJ file, which has no lights.
+    pub lights: Vec<LoadedLight>,
+}
+
+/// A light of a scene file, made the crate's.
+#[derive(Clone, Debug)]
+#[non_exhaustive]
+pub struct LoadedLight {
+    /// The light's name in the file, else its node's, else `light N` (its index among the
+    /// file's lights). Names can repeat.
+    pub name: String,
+    /// The light in the world of [`LoadOptions::up_axis`], in the crate's radiometric units.
+    pub light: Light,
+}
+
+impl LoadedScene {
+    /// A scene of every mesh's object and every light, in order, with each object's name and
+    /// [`ObjectId`] (as [`add_to_scene`] returns them).
+    #[must_use = "the ids are how the scene's objects are found again"]
+    pub fn into_scene(self) -> (Scene, Vec<(String, ObjectId)>) {
+        let mut scene = Scene::new();
+        let ids = add_to_scene(&mut scene, self.meshes);
+        for light in self.lights {
+            scene.add_light(light.light);
+        }
+        (scene, ids)
+    }
+}
+
+/// Loads a scene file's meshes by its extension: `.obj` through [`load_obj`] (feature `obj`),
+/// `.gltf` and `.glb` through [`load_gltf`] (feature `gltf`). The meshes of [`load_scene`].
+///
+/// # Errors
+/// Those of [`load_scene`].
+pub fn load(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Mesh>> {
+    load_scene(path, options).map(|scene| scene.meshes)
+}
+
+/// Loads a scene file's meshes and lights by its extension: `.obj` through [`load_obj`]
+/// (feature `obj`; no lights), `.gltf` and `.glb` through [`load_gltf_scene`] (feature `gltf`).
 ///
 /// # Errors
 /// [`Error::Load`] for another extension, or one whose feature is off; those of the loader.
-pub fn load(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Mesh>> {
+pub fn load_scene(path: impl AsRef<Path>, options: &LoadOptions) -> Result<LoadedScene> {
     let path = path.as_ref();
     let extension = path
         .extension()
@@ -147,13 +194,16 @@ pub fn load(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Mesh>> 
     };
     match extension.as_deref() {
         #[cfg(feature = "obj")]
-        Some("obj") => load_obj(path, options),
+        Some("obj") => Ok(LoadedScene {
+            meshes: load_obj(path, options)?,
+            lights: Vec::new(),
+        }),
         #[cfg(not(feature = "obj"))]
         Some("obj") => Err(unsupported(
             "OBJ files need the crate's `obj` cargo feature",
         )),
         #[cfg(feature = "gltf")]
-        Some("gltf" | "glb") => load_gltf(path, options),
+        Some("gltf" | "glb") => load_gltf_scene(path, options),
         #[cfg(not(feature = "gltf"))]
         Some("gltf" | "glb") => Err(unsupported(
             "glTF files need the crate's `gltf` cargo feature",

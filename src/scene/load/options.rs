@@ -52,6 +52,7 @@ pub struct LoadOptions {
     pub(super) max_bytes: u64,
     pub(super) max_elements: usize,
     pub(super) max_vertices: usize,
+    pub(super) lumens_per_watt: f32,
 }
 
 impl Default for LoadOptions {
@@ -72,6 +73,7 @@ impl Default for LoadOptions {
             max_bytes: Self::DEFAULT_MAX_BYTES,
             max_elements: Self::DEFAULT_MAX_ELEMENTS,
             max_vertices: Self::DEFAULT_MAX_VERTICES,
+            lumens_per_watt: Self::DEFAULT_LUMENS_PER_WATT,
         }
     }
 }
@@ -87,6 +89,30 @@ impl LoadOptions {
     /// The default [`LoadOptions::max_vertices`]: four per element of
     /// [`LoadOptions::DEFAULT_MAX_ELEMENTS`] (a scene of quads that share no vertex).
     pub const DEFAULT_MAX_VERTICES: usize = 4 * TraceOptions::MAX_SCENE_ELEMENTS;
+
+    /// The default [`LoadOptions::lumens_per_watt`]: 683 lm/W, the luminous efficacy of light
+    /// of 555 nm (the definition of the candela), so that a white glTF light of 683 cd becomes
+    /// 1 W/sr in each RGB channel.
+    pub const DEFAULT_LUMENS_PER_WATT: f32 = 683.0;
+
+    /// The most lights one load makes: a glTF file declaring more `KHR_lights_punctual` lights,
+    /// or using lights in more nodes, is an [`Error::Load`](crate::Error::Load), checked from
+    /// what it declares before any light is made. Each light is a trace's emission of its own,
+    /// so a real scene has a few.
+    pub const MAX_LIGHTS: usize = 1024;
+
+    /// The luminous efficacy, in lm/W, that turns a file's photometric lights into the crate's
+    /// radiometric ones (default [`LoadOptions::DEFAULT_LUMENS_PER_WATT`]): a glTF light of
+    /// `intensity` candela (point, spot) or lux (directional) and linear RGB `color` becomes
+    /// `color * intensity / lumens_per_watt` W/sr or W/m^2 in each channel (see
+    /// [`load_gltf_scene`](super::load_gltf_scene#lights)). It must be finite and positive,
+    /// else a load of a file with lights is an
+    /// [`Error::InvalidOption`](crate::Error::InvalidOption).
+    #[must_use]
+    pub fn lumens_per_watt(mut self, lumens_per_watt: f32) -> Self {
+        self.lumens_per_watt = lumens_per_watt;
+        self
+    }
 
     /// Another folder whose files a scene file may name (its buffers, its MTL files), beside its
     /// own folder (see [the type's docs](LoadOptions#what-a-scene-file-may-reach-and-how-much)):
@@ -218,6 +244,7 @@ impl fmt::Debug for LoadOptions {
             .field("max_bytes", &self.max_bytes)
             .field("max_elements", &self.max_elements)
             .field("max_vertices", &self.max_vertices)
+            .field("lumens_per_watt", &self.lumens_per_watt)
             .finish()
     }
 }

@@ -2,6 +2,7 @@
 
 mod buffers;
 mod declared;
+mod lights;
 
 use std::path::Path;
 
@@ -10,19 +11,30 @@ use glam::{Mat3, Mat4, Vec2, Vec3};
 use super::build::RawMesh;
 use super::files::Files;
 use super::materials::Pbr;
-use super::{LoadOptions, Mesh, load_error};
+use super::{LoadOptions, LoadedScene, Mesh, load_error};
 use crate::error::{Error, Result};
 use crate::scene::Material;
 #[cfg(doc)]
-use crate::scene::Object;
+use crate::scene::{DirectionalLight, Object, PointLight, SpotLight, load::LoadedLight};
 use declared::declared_size;
+use lights::{LightInstance, light_name, loaded_lights, too_many_lights};
 
-/// Loads the meshes of a glTF 2.0 file, `.gltf` (its buffers in `.bin` files beside it, or in
-/// its folder or an allowed root, see
+/// Loads the meshes of a glTF 2.0 file: the [`LoadedScene::meshes`] of
+/// [`load_gltf_scene`], which says how they are read; its lights are left out.
+///
+/// # Errors
+/// Those of [`load_gltf_scene`].
+pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Mesh>> {
+    load_gltf_scene(path, options).map(|scene| scene.meshes)
+}
+
+/// Loads the meshes and the punctual lights of a glTF 2.0 file, `.gltf` (its buffers in `.bin`
+/// files beside it, or in its folder or an allowed root, see
 /// [`LoadOptions`](LoadOptions#what-a-scene-file-may-reach-and-how-much); or in `data:` URIs)
 /// or `.glb`: one [`Mesh`] per node and triangle primitive of the default scene
 /// (the first scene if none is the default; every root node if the file has no scene), in
-/// world space, each node's transform applied through its parents'.
+/// world space, each node's transform applied through its parents', and one [`LoadedLight`]
+/// per node of that scene with a `KHR_lights_punctual` light, in the same order of nodes.
 ///
 /// The file is Y-up (glTF's specification) and turned into the world of
 /// [`LoadOptions::up_axis`]. Triangle strips and fans become triangles; points and lines are
@@ -33,6 +45,27 @@ use declared::declared_size;
 /// from the top and the crate's up from the bottom. Materials map as the table of
 /// [`crate::scene::load`] says. Skins and morph targets are not applied: meshes load in their
 /// rest pose.
+///
+/// # Lights
+/// glTF's lights are photometric, the crate's radiometric per RGB channel, and the loader
+/// converts them by one luminous efficacy, [`LoadOptions::lumens_per_watt`] (default
+/// [`LoadOptions::DEFAULT_LUMENS_PER_WATT`], 683 lm/W, the efficacy of light of 555 nm, the
+/// definition of the candela). glTF's `color` is linear RGB scaling the photometric intensity
+/// per channel, so each channel of the crate's light is `color * intensity / lumens_per_watt`:
+///
+/// | glTF light | becomes |
+/// | --- | --- |
+/// | `point`, `intensity` in candela (lm/sr) | [`PointLight`] at the node's origin, radiant intensity `color * intensity / lumens_per_watt` W/sr |
+/// | `spot`, in candela | [`SpotLight`] as the point, its axis the node's -Z axis carried by its transform (normalised), its angles `innerConeAngle` and `outerConeAngle` (glTF's defaults 0 and pi/4) |
+/// | `directional`, `intensity` in lux (lm/m^2) | [`DirectionalLight`] travelling along the node's -Z axis, irradiance `color * intensity / lumens_per_watt` W/m^2 |
+///
+/// So a white light of 683 cd becomes 1 W/sr in each channel; another
+/// [`LoadOptions::lumens_per_watt`] scales every light alike. `range` is ignored: the crate's
+/// point and spot lights fall off by the inverse square of the distance, as glTF's do without
+/// it. A light used by several nodes gives one light per node. A light is named by its own
+/// name, else its node's, else `light N` (its index among the file's lights). A file of more
+/// than [`LoadOptions::MAX_LIGHTS`] lights, or using lights in more nodes than that, is refused
+/// before any is made.
 ///
 /// The file's declared sizes are checked before any buffer is read: each accessor a primitive
 /// reads must be of the type glTF allows for it (`POSITION` and `NORMAL` FLOAT VEC3,
@@ -51,8 +84,14 @@ use declared::declared_size;
 /// does not allow for its attribute (naming it), a primitive has no positions, or its indices
 /// do not make whole triangles; errors about a mesh's geometry (past the [`Object`] caps among
 /// them), material or, with [`LoadOptions::strict_uv_lightmaps`], lightmap are
-/// [`Error::InObject`]s naming it.
-pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Mesh>> {
+/// [`Error::InObject`]s naming it. A light the crate cannot take is an [`Error::Load`] naming
+/// it (`light "Spot": ...`): a negative or non-finite intensity or colour, a spot's cone out of
+/// the range of [`SpotLight::new`] (an outer angle below [`SpotLight::MIN_OUTER_ANGLE`]), a spot
+/// or directional light whose node's transform scales its axis to zero, a position past
+/// [`PointLight::MAX_COORDINATE`]; more lights than [`LoadOptions::MAX_LIGHTS`] is an
+/// [`Error::Load`] too, and a [`LoadOptions::lumens_per_watt`] not finite and positive an
+/// [`Error::InvalidOption`].
+pub fn load_gltf_scene(path: impl AsRef<Path>, options: &LoadOptions) -> Result<LoadedScene> {
     let path = path.as_ref();
     let files = Files::new(path, options);
     let bytes = files.read_scene()?;
@@ -64,8 +103,16 @@ pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Me
     let document = ::gltf::Document::from_json(root).map_err(invalid)?;
     drop(bytes);
     let document = &document;
-    let instances = mesh_instances(path, document)?;
+    let declared_lights = document.lights().map_or(0, |l| l.len());
+    if declared_lights > LoadOptions::MAX_LIGHTS {
+        return Err(too_many_lights(path, "the file declares", declared_lights));
+    }
+    let Instances {
+        meshes: instances,
+        lights,
+    } = node_instances(path, document)?;
     check_declared(path, &files, document, &instances, options)?;
+    let lights = loaded_lights(path, &lights, options)?;
     let buffers = buffers::load_buffers(&files, document, blob)?;
     let mut meshes = Vec::new();
     for (mesh, world, name) in instances {
@@ -81,18 +128,26 @@ pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Me
             }
         }
     }
-    Ok(meshes)
+    Ok(LoadedScene { meshes, lights })
 }
 
 /// A mesh used by a node: the mesh, the node's world transform and the name it loads under.
 type Instance<'a> = (::gltf::Mesh<'a>, Mat4, String);
 
-/// Every node of the default scene (or the first, or every root node) with a mesh, depth
-/// first, with its world transform and name.
+/// The nodes of the default scene (or the first, or every root node) with a mesh and with a
+/// light, each depth first, with its world transform and name.
+struct Instances<'a> {
+    meshes: Vec<Instance<'a>>,
+    lights: Vec<LightInstance<'a>>,
+}
+
+/// Every node of the default scene (or the first, or every root node) with a mesh or a light,
+/// depth first, with its world transform and name.
 ///
 /// # Errors
-/// [`Error::Load`] for a node reached twice: glTF's nodes must form trees.
-fn mesh_instances<'a>(path: &Path, document: &'a ::gltf::Document) -> Result<Vec<Instance<'a>>> {
+/// [`Error::Load`] for a node reached twice (glTF's nodes must form trees), or for lights in
+/// more than [`LoadOptions::MAX_LIGHTS`] nodes.
+fn node_instances<'a>(path: &Path, document: &'a ::gltf::Document) -> Result<Instances<'a>> {
     let roots: Vec<::gltf::Node<'a>> = match document
         .default_scene()
         .or_else(|| document.scenes().next())
@@ -116,8 +171,12 @@ fn mesh_instances<'a>(path: &Path, document: &'a ::gltf::Document) -> Result<Vec
         .rev()
         .map(|n| (n, Mat4::IDENTITY))
         .collect();
-    // Every node with a mesh, in that order, with its world transform and name.
-    let mut instances: Vec<Instance<'a>> = Vec::new();
+    // Every node with a mesh, and every one with a light, in that order, with its world
+    // transform and name.
+    let mut instances = Instances {
+        meshes: Vec::new(),
+        lights: Vec::new(),
+    };
     while let Some((node, parent)) = stack.pop() {
         if std::mem::replace(&mut seen[node.index()], true) {
             return Err(load_error(
@@ -134,7 +193,18 @@ fn mesh_instances<'a>(path: &Path, document: &'a ::gltf::Document) -> Result<Vec
                 .name()
                 .or(mesh.name())
                 .map_or_else(|| format!("mesh {}", mesh.index()), str::to_owned);
-            instances.push((mesh, world, name));
+            instances.meshes.push((mesh, world, name));
+        }
+        if let Some(light) = node.light() {
+            if instances.lights.len() == LoadOptions::MAX_LIGHTS {
+                return Err(too_many_lights(
+                    path,
+                    "the scene's nodes use",
+                    instances.lights.len() + 1,
+                ));
+            }
+            let name = light_name(&light, &node);
+            instances.lights.push((light, world, name));
         }
         let children: Vec<_> = node.children().collect();
         stack.extend(children.into_iter().rev().map(|c| (c, world)));
