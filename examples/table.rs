@@ -5,6 +5,11 @@
 //! window, traces the photons once, bakes the table top's and the wall's lightmaps from the one
 //! photon map ([`bake_textures`]) and shows them applied by a small z-buffer renderer.
 //!
+//! It follows the loaders' convention, an engine's: the receivers load white (the file's `Kd`
+//! is not baked in), so each lightmap texel is the light alone, `E / pi`, and the renderer
+//! multiplies it, once, by the surface's own albedo (here the `Kd` it wrote, as an engine's
+//! albedo texture would be).
+//!
 //! ```text
 //! cargo run --release --features obj --example table
 //! cargo run --release --features obj --example table -- --photons 100000 --size 96 --out /tmp/table
@@ -20,10 +25,15 @@ use std::time::Instant;
 use caustics::bake::{BakeOptions, ToneMap, bake_textures};
 use caustics::photon_map::PhotonMap;
 use caustics::scene::load::{self, LoadOptions};
-use caustics::scene::{DirectionalLight, Material, Scene, SpotLight, UpAxis};
+use caustics::scene::{DirectionalLight, Scene, SpotLight, UpAxis};
 use caustics::trace::{Normals, TraceOptions, trace_photons};
 use glam::{Vec2, Vec3};
 use raster::{Camera, Target, Vertex};
+
+/// The albedos of the table top and the wall: written into the MTL file as their `Kd`, and
+/// applied by the renderer, as an engine applies its albedo textures.
+const WOOD: Vec3 = Vec3::new(0.62, 0.45, 0.3);
+const PLASTER: Vec3 = Vec3::new(0.85, 0.83, 0.8);
 
 const USAGE: &str = "usage: table [--photons N] [--size TEXELS] [--out DIR]";
 
@@ -196,8 +206,11 @@ fn write_scene(dir: &Path) -> std::io::Result<PathBuf> {
         0.5,
     );
     obj.mesh(&p, &t);
-    let mtl = "newmtl Wood\nKd 0.62 0.45 0.3\n\nnewmtl Plaster\nKd 0.85 0.83 0.8\n\n\
-               newmtl Glass\nillum 7\nNi 1.5\nTf 0.96 0.98 0.97\nKd 0 0 0\n";
+    let mtl = format!(
+        "newmtl Wood\nKd {} {} {}\n\nnewmtl Plaster\nKd {} {} {}\n\n\
+         newmtl Glass\nillum 7\nNi 1.5\nTf 0.96 0.98 0.97\nKd 0 0 0\n",
+        WOOD.x, WOOD.y, WOOD.z, PLASTER.x, PLASTER.y, PLASTER.z
+    );
     std::fs::write(dir.join("table.mtl"), mtl)?;
     let path = dir.join("table.obj");
     std::fs::write(&path, obj.text)?;
@@ -218,7 +231,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     let t = Instant::now();
     let path = write_scene(&out)?;
-    // Into the crate's Z-up world; the receivers take their UVs as lightmaps.
+    // Into the crate's Z-up world; the receivers take their UVs as lightmaps and load white
+    // (the default), so that their lightmaps hold the light without the albedo.
     let meshes = load::load_obj(&path, &LoadOptions::default().up_axis(UpAxis::Z))?;
     let mut drawn = Vec::new();
     for mesh in &meshes {
@@ -272,14 +286,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     )?;
     let t_bake = t.elapsed();
 
-    // The lightmaps lit onto their surfaces' albedo, with an ambient of the room's other light.
+    // The lightmaps (white receivers': the light alone) lit onto their surfaces' albedo, once,
+    // with an ambient of the room's other light.
     let ambient = Vec3::splat(3.0);
     let mut lit = Vec::new();
     for (texture, id) in textures.iter().zip([table, wall]) {
-        let albedo = match scene.object(id)?.material() {
-            Material::Receiver(r) => r.brdf().constant().map_or(Vec3::ONE, |f| f * PI),
-            _ => Vec3::ONE,
-        };
+        let albedo = if id == table { WOOD } else { PLASTER };
         let base = image::Rgb32FImage::from_pixel(
             texture.width(),
             texture.height(),

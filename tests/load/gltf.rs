@@ -28,8 +28,15 @@ fn a_pygltflib_glb_loads_node_transforms_uvs_and_materials_in_both_up_axes() {
 
         let floor = mesh(&meshes, "Floor");
         check_floor(floor, up);
+        // White by default: the lightmap holds the light alone; the base colour kept when asked.
+        assert_eq!(albedo(floor.object.material()), Vec3::ONE);
+        let kept = load::load_gltf(
+            data("scene.glb"),
+            &LoadOptions::default().up_axis(up).keep_albedo(true),
+        )
+        .unwrap();
         assert!(close(
-            albedo(floor.object.material()),
+            albedo(mesh(&kept, "Floor").object.material()),
             Vec3::new(0.8, 0.6, 0.4),
             1e-6
         ));
@@ -279,11 +286,11 @@ fn gltf_files_with_their_buffers_beside_or_embedded_load_alike() {
         assert_eq!(quad.positions()[1], Vec3::new(-1.0, 0.0, 0.0));
         assert_eq!(quad.elements().len(), 2);
         assert!(quad.elements().iter().all(|e| e.normal() == Vec3::Y));
-        // TEXCOORD_0 with v flipped: glTF's v runs down.
+        // TEXCOORD_1, the lightmap set by default, with v flipped: glTF's v runs down.
         let uvs = mesh(&meshes, "Mirrored").uvs.clone().unwrap();
         assert_eq!(
             uvs,
-            [[0.0, 0.0], [0.5, 0.0], [0.5, 0.5], [0.0, 0.5]].map(Vec2::from_array)
+            [[0.5, 0.0], [1.0, 0.0], [1.0, 1.0], [0.5, 1.0]].map(Vec2::from_array)
         );
         let strip = &mesh(&meshes, "Strip[0]").object;
         assert_eq!(strip.elements().len(), 2);
@@ -297,20 +304,26 @@ fn gltf_files_with_their_buffers_beside_or_embedded_load_alike() {
         assert_eq!(fan.elements().len(), 3);
         assert!(fan.elements().iter().all(|e| e.normal() == Vec3::Y));
     }
-    // The second set of texture coordinates, and a set the file lacks.
+    // The first set, asked for.
     let path = file.write(&dir, false);
-    let meshes = load::load_gltf(&path, &LoadOptions::default().texcoord_set(1)).unwrap();
+    let options = LoadOptions::default().texcoord_set(0).uv_lightmaps(false);
+    let meshes = load::load_gltf(&path, &options).unwrap();
     let uvs = mesh(&meshes, "Mirrored").uvs.clone().unwrap();
     assert_eq!(
         uvs,
-        [[0.5, 0.0], [1.0, 0.0], [1.0, 1.0], [0.5, 1.0]].map(Vec2::from_array)
+        [[0.0, 0.0], [0.5, 0.0], [0.5, 0.5], [0.0, 0.5]].map(Vec2::from_array)
     );
     // Z-up: the quad faces +z, its vertex (-1, 0, -1) at (-1, 1, 0).
     let quad = &mesh(&meshes, "Mirrored").object;
     assert!(quad.elements().iter().all(|e| e.normal() == Vec3::Z));
     assert_eq!(quad.positions()[2], Vec3::new(-1.0, 1.0, 0.0));
-    let meshes = load::load_gltf(&path, &LoadOptions::default().texcoord_set(3)).unwrap();
-    assert!(mesh(&meshes, "Mirrored").uvs.is_none());
+    // A set the receivers lack: an error naming the first.
+    let e = load::load_gltf(&path, &LoadOptions::default().texcoord_set(3)).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("mesh \"Mirrored\" is a receiver without TEXCOORD_3"),
+        "{e}"
+    );
     // `load` picks the loader by the extension.
     assert_eq!(load::load(&path, &LoadOptions::default()).unwrap().len(), 3);
     std::fs::remove_dir_all(dir).unwrap();
@@ -618,5 +631,112 @@ fn a_light_the_crate_cannot_take_is_an_error_naming_it() {
         e.to_string().contains("the scene's nodes use 1025 lights"),
         "{e}"
     );
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn the_lightmap_set_is_texcoord_1_where_a_mesh_has_it_else_texcoord_0_or_the_one_asked_for() {
+    let dir = temp_dir("gltf-uv-sets");
+    let mut g = Gltf::default();
+    let quad = g.vec3(&[
+        [0.0, 0.0, 0.0],
+        [1.0, 0.0, 0.0],
+        [1.0, 0.0, -1.0],
+        [0.0, 0.0, -1.0],
+    ]);
+    let indices = g.indices(&[0, 1, 2, 0, 2, 3]);
+    let tiling = g.vec2(&[[0.0, 4.0], [4.0, 4.0], [4.0, 0.0], [0.0, 0.0]]);
+    let lightmap = g.vec2(&[[0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]]);
+    // A set 0 of a type glTF does not allow: read, it would fail the load.
+    let unreadable = g.vec3(&[[0.0; 3]; 4]);
+    let attributes = |uvs: &str| format!(r#"{{"POSITION":{quad}{uvs}}}"#);
+    for (name, uvs) in [
+        // Wood that tiles four times in set 0, its lightmap in set 1.
+        (
+            "Table",
+            format!(r#","TEXCOORD_0":{tiling},"TEXCOORD_1":{lightmap}"#),
+        ),
+        ("Floor", format!(r#","TEXCOORD_0":{lightmap}"#)),
+        (
+            "Odd",
+            format!(r#","TEXCOORD_0":{unreadable},"TEXCOORD_1":{lightmap}"#),
+        ),
+        ("Glass", String::new()),
+    ] {
+        g.meshes.push(format!(
+            r#"{{"name":"{name}","primitives":[{{"attributes":{},"indices":{indices}}}]}}"#,
+            attributes(&uvs)
+        ));
+        g.nodes
+            .push(format!(r#"{{"mesh":{}}}"#, g.meshes.len() - 1));
+    }
+    let path = g.write(&dir, true);
+    let glass = |options: LoadOptions| {
+        options.material_override(|name, loaded| {
+            if name == "Glass" {
+                Material::refractive(1.5)
+            } else {
+                Ok(loaded)
+            }
+        })
+    };
+    let is_uv_mapped =
+        |m: &Mesh| format!("{:?}", m.object.surface_mapping().unwrap()).starts_with("UvMapping");
+    // By default, strict or not: set 1 where a mesh has it, set 0 otherwise; set 0 of the
+    // table is never read, nor the odd one's.
+    for strict in [false, true] {
+        let options = glass(LoadOptions::default().strict_uv_lightmaps(strict));
+        let meshes = load::load_gltf(&path, &options).unwrap();
+        assert_eq!(names(&meshes), ["Table", "Floor", "Odd", "Glass"]);
+        let v_flipped = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]].map(Vec2::from_array);
+        for name in ["Table", "Floor", "Odd"] {
+            let m = mesh(&meshes, name);
+            assert_eq!(m.uvs.as_deref(), Some(&v_flipped[..]), "{name}");
+            assert!(is_uv_mapped(m), "{name}");
+            assert!(m.uv_lightmap_refused.is_none(), "{name}");
+        }
+        assert!(mesh(&meshes, "Glass").uvs.is_none());
+    }
+    // Without the glass made glass, a receiver without coordinates keeps the extents mapping.
+    let meshes = load::load_gltf(&path, &LoadOptions::default()).unwrap();
+    assert!(!is_uv_mapped(mesh(&meshes, "Glass")));
+
+    // Set 0 asked for: the odd set fails the load, named; without it, the table's tiling set
+    // is refused as a lightmap (strict: an error naming the table).
+    let e = load::load_gltf(&path, &glass(LoadOptions::default().texcoord_set(0))).unwrap_err();
+    assert!(
+        e.to_string().contains("mesh \"Odd\": its TEXCOORD_0"),
+        "{e}"
+    );
+    let mut g2 = g;
+    g2.meshes.remove(2);
+    g2.nodes.pop();
+    let path = g2.write(&dir, true);
+    let options = glass(LoadOptions::default().texcoord_set(0));
+    let meshes = load::load_gltf(&path, &options).unwrap();
+    let table = mesh(&meshes, "Table");
+    assert_eq!(table.uvs.as_ref().unwrap()[1], Vec2::new(4.0, -3.0));
+    assert!(!is_uv_mapped(table));
+    let refused = table.uv_lightmap_refused.as_deref().unwrap();
+    assert!(refused.contains("outside [0, 1]"), "{refused}");
+    let e = load::load_gltf(&path, &options.clone().strict_uv_lightmaps(true)).unwrap_err();
+    assert_eq!(e.object_name(), Some("Table"), "{e}");
+
+    // Set 1 asked for: the floor, a receiver without it, is an error naming it, with the fix.
+    let e = load::load_gltf(&path, &glass(LoadOptions::default().texcoord_set(1))).unwrap_err();
+    assert!(matches!(e, Error::Load { .. }), "{e:?}");
+    let message = e.to_string();
+    assert!(
+        message.contains("mesh \"Floor\" is a receiver without TEXCOORD_1")
+            && message.contains("LoadOptions::texcoord_set"),
+        "{message}"
+    );
+    // The glass may lack it: only receivers need a lightmap.
+    let meshes = load::load_gltf(
+        &path,
+        &glass(LoadOptions::default().texcoord_set(1)).uv_lightmaps(false),
+    )
+    .unwrap();
+    assert!(mesh(&meshes, "Glass").uvs.is_none());
     std::fs::remove_dir_all(dir).unwrap();
 }

@@ -133,7 +133,7 @@ fn mtllib_names_resolve_only_inside_the_scene_folder_or_an_allowed_root() {
     }
     let meshes = load::load_obj(
         obj("../outside.mtl"),
-        &LoadOptions::default().allow_root(&dir),
+        &LoadOptions::default().allow_root(&dir).keep_albedo(true),
     )
     .unwrap();
     assert_eq!(albedo(meshes[0].object.material()), Vec3::X);

@@ -15,6 +15,44 @@ fn an_obj_scene_has_no_lights() {
 }
 
 #[test]
+fn an_obj_file_s_one_set_is_set_0_and_a_receiver_without_the_set_asked_for_is_an_error() {
+    let dir = temp_dir("obj-uv-sets");
+    let obj = "o Mapped\nv 0 0 0\nv 1 0 0\nv 0 0 -1\nvt 0 0\nvt 1 0\nvt 0 1\nf 1/1 2/2 3/3\n\
+               o Plain\nv 0 1 0\nv 1 1 0\nv 0 1 -1\nf 4 5 6\n";
+    let path = write_obj(&dir, obj, None);
+    // By default its `vt` where a mesh has them; a receiver without keeps the extents.
+    let meshes = load::load_obj(&path, &LoadOptions::default()).unwrap();
+    assert!(mesh(&meshes, "Mapped").uvs.is_some());
+    assert!(mesh(&meshes, "Plain").uvs.is_none());
+    // Asked for, set 0 must be there on every receiver.
+    let e = load::load_obj(&path, &LoadOptions::default().texcoord_set(0)).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("mesh \"Plain\" is a receiver without texture coordinates (`vt`)"),
+        "{e}"
+    );
+    let e = load::load_obj(&path, &LoadOptions::default().texcoord_set(1)).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("mesh \"Mapped\" is a receiver without texture coordinate set 1"),
+        "{e}"
+    );
+    // Not a receiver, it may lack them.
+    let options = LoadOptions::default()
+        .texcoord_set(0)
+        .material_override(|name, loaded| {
+            if name == "Plain" {
+                Material::refractive(1.5)
+            } else {
+                Ok(loaded)
+            }
+        });
+    let meshes = load::load_obj(&path, &options).unwrap();
+    assert!(mesh(&meshes, "Mapped").uvs.is_some());
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
 fn a_trimesh_obj_loads_its_positions_uvs_and_mtl_materials_in_both_up_axes() {
     for up in [UpAxis::Y, UpAxis::Z] {
         let meshes =
@@ -23,8 +61,15 @@ fn a_trimesh_obj_loads_its_positions_uvs_and_mtl_materials_in_both_up_axes() {
         let floor = mesh(&meshes, "Floor");
         check_floor(floor, up);
         assert_eq!(floor.material_name.as_deref(), Some("FloorMat"));
+        // White by default: the lightmap holds the light alone; `Kd` kept when asked.
+        assert_eq!(albedo(floor.object.material()), Vec3::ONE);
+        let kept = load::load_obj(
+            data("scene.obj"),
+            &LoadOptions::default().up_axis(up).keep_albedo(true),
+        )
+        .unwrap();
         assert!(close(
-            albedo(floor.object.material()),
+            albedo(mesh(&kept, "Floor").object.material()),
             Vec3::new(0.8, 0.6, 0.4),
             1e-6
         ));
@@ -79,7 +124,8 @@ const POLYGONS: &str = "mtllib scene.mtl\n\
 fn planar_polygons_stay_polygons_and_others_become_triangles() {
     let dir = temp_dir("polygons");
     let path = write_obj(&dir, POLYGONS, Some(MTL));
-    let meshes = load::load_obj(&path, &LoadOptions::default().up_axis(UpAxis::Y)).unwrap();
+    let options = LoadOptions::default().up_axis(UpAxis::Y).keep_albedo(true);
+    let meshes = load::load_obj(&path, &options).unwrap();
     assert_eq!(names(&meshes), ["Pool", "Bent", "Wall"]);
     let pool = &mesh(&meshes, "Pool").object;
     assert_eq!(pool.elements().len(), 1);
@@ -226,7 +272,7 @@ fn bad_obj_files_are_load_errors_naming_the_file() {
 
     // MTL's one-number grey is read; a colour of no number, or two, is an error naming the line.
     let path = write_obj(&dir, obj, Some("newmtl Bad\nKd 0.5\n"));
-    let meshes = load::load_obj(&path, &LoadOptions::default()).unwrap();
+    let meshes = load::load_obj(&path, &LoadOptions::default().keep_albedo(true)).unwrap();
     assert_eq!(albedo(meshes[0].object.material()), Vec3::splat(0.5));
     let path = write_obj(&dir, obj, Some("newmtl Bad\n\nKs 0.5 0.5\n"));
     let e = load::load_obj(&path, &LoadOptions::default()).unwrap_err();

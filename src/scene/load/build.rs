@@ -7,7 +7,7 @@ use std::sync::Arc;
 use glam::{Vec2, Vec3};
 
 use super::files::Files;
-use super::{LoadOptions, Mesh};
+use super::{LoadOptions, Mesh, load_error};
 use crate::error::{Error, Result};
 use crate::scene::{Element, Material, Object, UvMapping};
 
@@ -17,8 +17,12 @@ pub(super) struct RawMesh {
     pub positions: Vec<Vec3>,
     /// Per vertex, if the file has them.
     pub normals: Option<Vec<Vec3>>,
-    /// Per vertex, in the crate's convention (`v` up from the bottom row).
+    /// Per vertex, in the crate's convention (`v` up from the bottom row): the set read as the
+    /// lightmap.
     pub uvs: Option<Vec<Vec2>>,
+    /// The set asked for by [`LoadOptions::texcoord_set`] as the file names it
+    /// (`TEXCOORD_1`), if one was: a receiver without `uvs` is then an error.
+    pub asked_set: Option<String>,
     /// The vertex indices of every polygon, one after another.
     pub indices: Vec<u32>,
     /// Each polygon's range in `indices`.
@@ -40,6 +44,7 @@ impl RawMesh {
             mut positions,
             mut normals,
             uvs,
+            asked_set,
             indices,
             polygons,
             material,
@@ -65,6 +70,11 @@ impl RawMesh {
         let (indices, polygons) =
             planar_polygons(&positions, &indices, &polygons, options.drop_degenerate);
         files.charge_mesh(&name, polygons.len(), positions.len())?;
+        // Receivers bake light only unless asked to keep their colours.
+        let material = match material {
+            Material::Receiver(_) if !options.keep_albedo => Material::receiver(),
+            other => other,
+        };
         let material = match &options.material_override {
             Some(choose) => choose(&name, material).map_err(named)?,
             None => material,
@@ -77,6 +87,20 @@ impl RawMesh {
         )?;
         if let Some(normals) = normals {
             object = object.with_normals(normals)?;
+        }
+        if let Some(set) = asked_set
+            && uvs.is_none()
+            && options.uv_lightmaps
+            && object.material().is_receiver()
+        {
+            return Err(load_error(
+                files.path(),
+                format!(
+                    "mesh \"{name}\" is a receiver without {set}, the texture coordinate set \
+                     LoadOptions::texcoord_set asks for as its lightmap: ask for a set it has, or \
+                     leave the default (TEXCOORD_1 where a mesh has it, else TEXCOORD_0)"
+                ),
+            ));
         }
         let mut uv_lightmap_refused = None;
         if let Some(uvs) = &uvs

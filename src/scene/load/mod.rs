@@ -10,17 +10,28 @@
 //! | --- | --- |
 //! | glTF `KHR_materials_transmission` > 0 | [`Material::Refractive`](super::Material::Refractive): index from `KHR_materials_ior` (1.5 without it), transmittance the base colour times the transmission, Beer-Lambert absorption `-ln(attenuationColor) / attenuationDistance` from `KHR_materials_volume` |
 //! | glTF metallic 1, roughness at most [`MIRROR_ROUGHNESS`] | [`Material::Conductor`](super::Material::Conductor) reflecting the base colour at normal incidence |
-//! | any other glTF material | a Lambertian [`Receiver`](super::Receiver) of the base colour's albedo |
+//! | any other glTF material | a white Lambertian [`Receiver`](super::Receiver) (albedo 1); with [`LoadOptions::keep_albedo`], of the base colour's albedo |
 //! | MTL `illum` 4, 6 or 7, or `d` < 1 | [`Material::Refractive`](super::Material::Refractive): index `Ni` (1.5 without it), transmittance `Tf` |
-//! | any other MTL material | a Lambertian receiver of albedo `Kd` |
+//! | any other MTL material | a white Lambertian receiver; with [`LoadOptions::keep_albedo`], of albedo `Kd` |
 //! | no material | a white Lambertian receiver |
+//! | glTF `KHR_lights_punctual` point, spot, directional (candela, lux) | [`PointLight`](super::PointLight), [`SpotLight`](super::SpotLight), [`DirectionalLight`](super::DirectionalLight) in W/sr and W/m^2, `color * intensity /` [`LoadOptions::lumens_per_watt`] per channel ([`load_gltf_scene`](self#lights)) |
+//! | receiver's lightmap | glTF `TEXCOORD_1` where the mesh has it, else `TEXCOORD_0`; OBJ `vt`; [`LoadOptions::texcoord_set`] asks for one set |
+//!
+//! Receivers bake light only: white, each texel of their lightmap is `E / pi`, the radiance a
+//! white surface reflects under the caustic's irradiance `E`, which an engine multiplies by its
+//! own albedo texture as it does its other light (with [`LoadOptions::keep_albedo`] the texels
+//! carry the file's albedo already, and must not be multiplied by it again).
 //!
 //! Files often mark glass badly: [`LoadOptions::material_override`] decides each mesh's
 //! material from its name and the mapped one. A receiver with texture coordinates gets them as
 //! its lightmap ([`UvMapping`](super::UvMapping), unless [`LoadOptions::uv_lightmaps`] is off)
-//! where they make one; where they do not (they tile, overlap, or fold a triangle flat), it
-//! keeps the default [`ExtentsMapping`](super::ExtentsMapping) and [`Mesh::uv_lightmap_refused`]
-//! says why ([`LoadOptions::strict_uv_lightmaps`] makes that an error). Every error about a mesh
+//! where they make one: by default, per glTF mesh, `TEXCOORD_1` where it has that set (engines
+//! bake lightmaps into it: Unity's uv2, Godot's UV2) and `TEXCOORD_0` otherwise, so a table's
+//! tiling material coordinates in set 0 are never read; a set asked for with
+//! [`LoadOptions::texcoord_set`] that a receiver lacks is an error naming it. Where the set read
+//! makes no lightmap (it tiles, overlaps, or folds a triangle flat), the receiver keeps the
+//! default [`ExtentsMapping`](super::ExtentsMapping) and [`Mesh::uv_lightmap_refused`] says why
+//! ([`LoadOptions::strict_uv_lightmaps`] makes that an error). Every error about a mesh
 //! names it (`object "Cup": element 3 ...`, [`Error::InObject`]); a file that cannot be read or
 //! parsed is an [`Error::Load`].
 //!
@@ -101,8 +112,10 @@ pub struct Mesh {
     /// [`LoadOptions::material_override`] chose), named `name`.
     pub object: Object,
     /// Texture coordinates per vertex ([`Object::positions`]) in the crate's convention (`v` up
-    /// from the bottom row, see [`SurfaceMapping`](super::SurfaceMapping)): glTF's `TEXCOORD_n`
-    /// with `v` flipped (`1 - v`), OBJ's `vt` as they are. `None` if the file has none.
+    /// from the bottom row, see [`SurfaceMapping`](super::SurfaceMapping)): the set used as the
+    /// mesh's lightmap ([`LoadOptions::texcoord_set`]: by default glTF's `TEXCOORD_1` where the
+    /// mesh has it, else `TEXCOORD_0`), with `v` flipped (`1 - v`); OBJ's `vt` as they are.
+    /// `None` if the mesh has not that set. The mesh's other sets are not read.
     pub uvs: Option<Vec<Vec2>>,
     /// The name of the file's material for this mesh, if it has one.
     pub material_name: Option<String>,

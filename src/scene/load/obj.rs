@@ -26,7 +26,8 @@ use crate::scene::Material;
 /// [`LoadOptions::up_axis`]; `vt` is bottom-up already, as the crate's `v` is. Normals (`vn`)
 /// are used when every vertex has one. Points and lines are left out. Materials map as the
 /// table of [`crate::scene::load`] says; a mesh without one, or naming one the MTL files do not
-/// define, is a white Lambertian receiver.
+/// define, is a white Lambertian receiver. The file's one set of texture coordinates (`vt`) is
+/// set 0 of [`LoadOptions::texcoord_set`], read as the receivers' lightmaps.
 ///
 /// # Errors
 /// [`Error::Load`] if the file or an MTL file it names cannot be read or parsed, an `mtllib`
@@ -37,7 +38,8 @@ use crate::scene::Material;
 /// `max_elements` or their corners to more than four times it), an MTL value is invalid (naming the material), or the file has
 /// no faces; errors about a mesh's geometry (past the [`Object`](crate::scene::Object) caps
 /// among them) or, with [`LoadOptions::strict_uv_lightmaps`], its lightmap are
-/// [`Error::InObject`]s naming it.
+/// [`Error::InObject`]s naming it; a receiver without the set [`LoadOptions::texcoord_set`]
+/// asks for is an [`Error::Load`] naming it.
 pub fn load_obj(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Mesh>> {
     let path = path.as_ref();
     let files = Files::new(path, options);
@@ -94,6 +96,7 @@ pub fn load_obj(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Mes
         let material_id = model.mesh.material_id.filter(|&i| i < mapped.len());
         let raw = raw_mesh(
             path,
+            options,
             model,
             material_id.map_or_else(Material::receiver, |i| mapped[i].clone()),
             material_id.map(|i| materials[i].name.clone()),
@@ -149,6 +152,7 @@ fn check_faces(path: &Path, bytes: &[u8], options: &LoadOptions) -> Result<()> {
 /// A `tobj` model as plain lists.
 fn raw_mesh(
     path: &Path,
+    options: &LoadOptions,
     model: tobj::Model,
     material: Material,
     material_name: Option<String>,
@@ -167,7 +171,14 @@ fn raw_mesh(
         .collect();
     let normals = (mesh.normals.len() == 3 * vertices)
         .then(|| mesh.normals.chunks_exact(3).map(Vec3::from_slice).collect());
+    // The file's one set, `vt`, is set 0: another asked for is one the file lacks.
+    let (set, asked) = options.lightmap_set(|n| n == 0 && !mesh.texcoords.is_empty());
+    let asked_set = asked.then(|| match set {
+        0 => "texture coordinates (`vt`)".to_owned(),
+        n => format!("texture coordinate set {n} (an OBJ file has one, set 0: its `vt`)"),
+    });
     let uvs = match mesh.texcoords.len() {
+        _ if set != 0 => None,
         0 => None,
         n if n == 2 * vertices => Some(
             mesh.texcoords
@@ -201,6 +212,7 @@ fn raw_mesh(
         positions,
         normals,
         uvs,
+        asked_set,
         indices: mesh.indices,
         polygons,
         material,

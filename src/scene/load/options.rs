@@ -45,7 +45,8 @@ pub struct LoadOptions {
     pub(super) up_axis: UpAxis,
     pub(super) uv_lightmaps: bool,
     pub(super) strict_uv_lightmaps: bool,
-    pub(super) texcoord_set: u32,
+    pub(super) texcoord_set: Option<u32>,
+    pub(super) keep_albedo: bool,
     pub(super) drop_degenerate: bool,
     pub(super) material_override: Option<Arc<MaterialOverride>>,
     pub(super) allowed_roots: Vec<PathBuf>,
@@ -57,8 +58,9 @@ pub struct LoadOptions {
 
 impl Default for LoadOptions {
     /// Into the crate's Z-up world, receivers' texture coordinates as their lightmaps where they
-    /// make one, glTF's `TEXCOORD_0`, degenerate polygons reported, the files' materials as
-    /// mapped; files read only from the scene file's folder, within the default budget
+    /// make one, each glTF mesh's `TEXCOORD_1` where it has one and `TEXCOORD_0` otherwise,
+    /// receivers white (their files' colours left to the engine's textures), degenerate polygons
+    /// reported, the files' other materials as mapped, lights at 683 lm/W; files read only from the scene file's folder, within the default budget
     /// ([`LoadOptions::DEFAULT_MAX_BYTES`], [`LoadOptions::DEFAULT_MAX_ELEMENTS`],
     /// [`LoadOptions::DEFAULT_MAX_VERTICES`]).
     fn default() -> Self {
@@ -66,7 +68,8 @@ impl Default for LoadOptions {
             up_axis: UpAxis::Z,
             uv_lightmaps: true,
             strict_uv_lightmaps: false,
-            texcoord_set: 0,
+            texcoord_set: None,
+            keep_albedo: false,
             drop_degenerate: false,
             material_override: None,
             allowed_roots: Vec::new(),
@@ -175,8 +178,8 @@ impl LoadOptions {
     /// default [`ExtentsMapping`](crate::scene::ExtentsMapping), and its
     /// [`Mesh::uv_lightmap_refused`](super::Mesh::uv_lightmap_refused) says why the coordinates
     /// were not used; the rest of the file loads as usual. [`LoadOptions::strict_uv_lightmaps`]
-    /// makes that an error instead; another set may hold the lightmap
-    /// ([`LoadOptions::texcoord_set`]).
+    /// makes that an error instead. Which set is read is [`LoadOptions::texcoord_set`]'s:
+    /// `TEXCOORD_1` where a glTF mesh has it, so a table's tiling `TEXCOORD_0` is never read.
     #[must_use]
     pub fn uv_lightmaps(mut self, on: bool) -> Self {
         self.uv_lightmaps = on;
@@ -194,12 +197,47 @@ impl LoadOptions {
         self
     }
 
-    /// Which glTF texture coordinate set is read: `TEXCOORD_n` (default 0; lightmaps often sit
-    /// in set 1). OBJ files have one set.
+    /// Which texture coordinate set is read as every receiver's lightmap, `TEXCOORD_n` of a
+    /// glTF file (an OBJ file has one set, 0: its `vt`), instead of the engines' convention, the
+    /// default: per glTF mesh (primitive), `TEXCOORD_1` where it has one (Unity's uv2, Godot's
+    /// UV2, the set engines bake lightmaps into) and `TEXCOORD_0` otherwise; an OBJ file's `vt`.
+    ///
+    /// Only that set is read ([`Mesh::uvs`](super::Mesh::uvs)): another set, however it tiles
+    /// or overlaps (a material's texture coordinates), is never read, so never fails the load.
+    /// With a set asked for here, a receiver that lacks it is an
+    /// [`Error::Load`](crate::Error::Load) naming the mesh, never a receiver silently left the
+    /// default [`ExtentsMapping`](crate::scene::ExtentsMapping) (while
+    /// [`LoadOptions::uv_lightmaps`] is on; objects that are no receivers may lack it).
     #[must_use]
     pub fn texcoord_set(mut self, set: u32) -> Self {
-        self.texcoord_set = set;
+        self.texcoord_set = Some(set);
         self
+    }
+
+    /// Whether receivers keep their files' colours as their albedo: glTF's base colour, MTL's
+    /// `Kd` (default `false`).
+    ///
+    /// By default every receiver the loaders make is a white Lambertian (albedo 1), so that its
+    /// lightmap holds the light alone: each texel is `E / pi` (the radiance a white surface
+    /// reflects under the caustic's irradiance `E`), which an engine multiplies by its own
+    /// albedo texture, as it does its other light. With `true`, a receiver is a Lambertian of
+    /// its file's colour, and its texels are `albedo * E / pi`, the light it reflects: an engine
+    /// must not multiply them by the albedo again. Glass and metals keep their colours either
+    /// way; [`LoadOptions::material_override`] sees the receiver as this makes it.
+    #[must_use]
+    pub fn keep_albedo(mut self, on: bool) -> Self {
+        self.keep_albedo = on;
+        self
+    }
+
+    /// The texture coordinate set a mesh's lightmap is read from ([`LoadOptions::texcoord_set`]),
+    /// where `has(n)` says whether the mesh has set `n`, and whether it was asked for.
+    pub(super) fn lightmap_set(&self, has: impl Fn(u32) -> bool) -> (u32, bool) {
+        match self.texcoord_set {
+            Some(set) => (set, true),
+            None if has(1) => (1, false),
+            None => (0, false),
+        }
     }
 
     /// Whether polygons of no area (repeated or collinear vertices, which exporters leave in
@@ -238,6 +276,7 @@ impl fmt::Debug for LoadOptions {
             .field("uv_lightmaps", &self.uv_lightmaps)
             .field("strict_uv_lightmaps", &self.strict_uv_lightmaps)
             .field("texcoord_set", &self.texcoord_set)
+            .field("keep_albedo", &self.keep_albedo)
             .field("drop_degenerate", &self.drop_degenerate)
             .field("material_override", &self.material_override.is_some())
             .field("allowed_roots", &self.allowed_roots)

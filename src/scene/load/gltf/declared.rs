@@ -8,7 +8,7 @@ use ::gltf::Semantic;
 use ::gltf::accessor::{DataType, Dimensions};
 use ::gltf::mesh::Mode;
 
-use super::makes_triangles;
+use super::{lightmap_set, makes_triangles};
 use crate::error::{Error, Result};
 use crate::scene::Object;
 use crate::scene::load::{LoadOptions, load_error};
@@ -30,7 +30,7 @@ pub(super) fn declared_size(
     let checks = Checks { path, name };
     let vertices = checks.positions(primitive)?;
     checks.normals(primitive, vertices)?;
-    checks.uvs(primitive, vertices, options.texcoord_set)?;
+    checks.uvs(primitive, vertices, lightmap_set(primitive, options).0)?;
     let corners = checks.corners(primitive, vertices)?;
     let elements = match mode {
         Mode::Triangles => corners / 3,

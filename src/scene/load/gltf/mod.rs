@@ -40,9 +40,12 @@ pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Me
 /// [`LoadOptions::up_axis`]. Triangle strips and fans become triangles; points and lines are
 /// left out. A node whose transform mirrors (a negative determinant) has its triangles' windings
 /// turned back, as glTF says, so they still face their front. Normals (`NORMAL`) are used when
-/// present, carried by the inverse transpose of the node's transform; texture coordinates are
-/// `TEXCOORD_n` of [`LoadOptions::texcoord_set`] with `v` flipped (`1 - v`), glTF's running down
-/// from the top and the crate's up from the bottom. Materials map as the table of
+/// present, carried by the inverse transpose of the node's transform. One set of texture
+/// coordinates is read per primitive, the receiver's lightmap: `TEXCOORD_1` where the primitive
+/// has it and `TEXCOORD_0` otherwise (engines bake lightmaps into the second set), or the set
+/// of [`LoadOptions::texcoord_set`]; with `v` flipped (`1 - v`), glTF's running down from the
+/// top and the crate's up from the bottom. Receivers are white unless
+/// [`LoadOptions::keep_albedo`] keeps their base colour. Materials map as the table of
 /// [`crate::scene::load`] says. Skins and morph targets are not applied: meshes load in their
 /// rest pose.
 ///
@@ -84,7 +87,8 @@ pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Me
 /// does not allow for its attribute (naming it), a primitive has no positions, or its indices
 /// do not make whole triangles; errors about a mesh's geometry (past the [`Object`] caps among
 /// them), material or, with [`LoadOptions::strict_uv_lightmaps`], lightmap are
-/// [`Error::InObject`]s naming it. A light the crate cannot take is an [`Error::Load`] naming
+/// [`Error::InObject`]s naming it; a receiver without the set [`LoadOptions::texcoord_set`] asks
+/// for is an [`Error::Load`] naming it. A light the crate cannot take is an [`Error::Load`] naming
 /// it (`light "Spot": ...`): a negative or non-finite intensity or colour, a spot's cone out of
 /// the range of [`SpotLight::new`] (an outer angle below [`SpotLight::MIN_OUTER_ANGLE`]), a spot
 /// or directional light whose node's transform scales its axis to zero, a position past
@@ -272,6 +276,12 @@ fn check_positions(path: &Path, root: &::gltf::json::Root) -> Result<()> {
     Ok(())
 }
 
+/// The texture coordinate set read as `primitive`'s lightmap ([`LoadOptions::texcoord_set`]),
+/// and whether it was asked for.
+fn lightmap_set(primitive: &::gltf::Primitive<'_>, options: &LoadOptions) -> (u32, bool) {
+    options.lightmap_set(|n| primitive.get(&::gltf::Semantic::TexCoords(n)).is_some())
+}
+
 /// `true` for the modes that make triangles: lists, strips and fans (not points and lines).
 fn makes_triangles(mode: ::gltf::mesh::Mode) -> bool {
     use ::gltf::mesh::Mode;
@@ -328,7 +338,7 @@ fn raw_mesh(
         None if named(Semantic::Normals) => return Err(unreadable("normals")),
         None => None,
     };
-    let set = options.texcoord_set;
+    let (set, asked) = lightmap_set(primitive, options);
     let uvs = match reader.read_tex_coords(set) {
         Some(t) => Some(t.into_f32().map(|[u, v]| Vec2::new(u, 1.0 - v)).collect()),
         None if named(Semantic::TexCoords(set)) => return Err(unreadable("texture coordinates")),
@@ -348,6 +358,7 @@ fn raw_mesh(
         positions,
         normals,
         uvs,
+        asked_set: asked.then(|| format!("TEXCOORD_{set}")),
         indices: triangles,
         polygons,
         material: mapped,
