@@ -1,5 +1,5 @@
 //! The glTF loader: pygltflib's GLB, and `.gltf` files of the tests' own (buffers beside them
-//! or in data URIs).
+//! or in data URIs), and the shipped table scene (`tests/data/make_table.py`).
 
 use std::f32::consts::FRAC_PI_2;
 
@@ -739,4 +739,110 @@ fn the_lightmap_set_is_texcoord_1_where_a_mesh_has_it_else_texcoord_0_or_the_one
     .unwrap();
     assert!(mesh(&meshes, "Glass").uvs.is_none());
     std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn the_shipped_table_scene_loads_its_glass_lights_and_lightmap_set() {
+    let scene = load::load_scene(data("table.gltf"), &LoadOptions::default()).unwrap();
+    assert_eq!(names(&scene.meshes), ["Table", "Glass"]);
+
+    // The table's lightmap is its TEXCOORD_1 (v flipped), not the tiling TEXCOORD_0.
+    let table = mesh(&scene.meshes, "Table");
+    assert_eq!(
+        table.uvs.as_deref(),
+        Some(&[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]].map(Vec2::from_array)[..])
+    );
+    let mapping = table.object.surface_mapping().unwrap();
+    assert!(
+        format!("{mapping:?}").starts_with("UvMapping"),
+        "{mapping:?}"
+    );
+    assert!(table.uv_lightmap_refused.is_none());
+    // Lightmap (0.75, 0.25) lies at x = 0.5 and, v growing towards -z in the file, z = 0.5:
+    // (0.5, -0.5, 0) in the crate's Z-up world.
+    let point = mapping.surface_point(Vec2::new(0.75, 0.25)).unwrap();
+    assert!(close(point.position, Vec3::new(0.5, -0.5, 0.0), 1e-6));
+    assert!(close(point.normal, Vec3::Z, 1e-6));
+    assert_eq!(
+        albedo(table.object.material()),
+        Vec3::ONE,
+        "white by default"
+    );
+    assert_eq!(table.material_name.as_deref(), Some("Wood"));
+
+    // The glass: refractive of index 1.5, a few hundred triangles with smooth normals.
+    let glass = mesh(&scene.meshes, "Glass");
+    assert_eq!(refractive(glass.object.material()).ior(), 1.5);
+    assert_eq!(glass.object.elements().len(), 192);
+    assert_eq!(glass.object.normals().len(), glass.object.positions().len());
+    let b = glass.object.bounds();
+    assert!(close(b.min, Vec3::new(-0.12, -0.12, 0.0), 1e-6), "{b:?}");
+    assert!(close(b.max, Vec3::new(0.12, 0.12, 0.22), 1e-6), "{b:?}");
+
+    // The sun: 100000 lux of (1, 0.96, 0.9) at 683 lm/W, travelling along (0.4, -1, 0.3) in
+    // the file's Y-up world, (0.4, -0.3, -1) in the crate's.
+    assert_eq!(scene.lights.len(), 2);
+    assert_eq!(scene.lights[0].name, "Sun");
+    let Light::Directional(sun) = scene.lights[0].light else {
+        panic!("{:?}", scene.lights[0]);
+    };
+    let irradiance = Vec3::new(1.0, 0.96, 0.9) * (100_000.0 / 683.0);
+    assert!(
+        close(sun.irradiance(), irradiance, 1e-3),
+        "{}",
+        sun.irradiance()
+    );
+    let travel = Vec3::new(0.4, -0.3, -1.0).normalize();
+    assert!(close(sun.direction(), travel, 1e-5), "{}", sun.direction());
+
+    // The lamp: 800 cd of (1, 0.9, 0.75), at (-0.5, 1.2, 0.4) in the file, aimed at the
+    // glass's middle (0, 0.11, 0).
+    assert_eq!(scene.lights[1].name, "Lamp");
+    let Light::Spot(lamp) = scene.lights[1].light else {
+        panic!("{:?}", scene.lights[1]);
+    };
+    let intensity = Vec3::new(1.0, 0.9, 0.75) * (800.0 / 683.0);
+    assert!(
+        close(lamp.intensity(), intensity, 1e-5),
+        "{}",
+        lamp.intensity()
+    );
+    assert!(close(lamp.position(), Vec3::new(-0.5, -0.4, 1.2), 1e-6));
+    let aim = (Vec3::new(0.0, 0.0, 0.11) - Vec3::new(-0.5, -0.4, 1.2)).normalize();
+    assert!(close(lamp.direction(), aim, 1e-5), "{}", lamp.direction());
+    assert_eq!(lamp.angles(), (0.25, 0.45));
+    // Both aim through the glass onto the table: their rays from the light through the
+    // glass's middle meet the table's plane z = 0 inside its 2 x 2 top.
+    let middle = Vec3::new(0.0, 0.0, 0.11);
+    for (from, d) in [(middle - travel, travel), (lamp.position(), aim)] {
+        let t = -from.z / d.z;
+        let hit = from + t * d;
+        assert!(hit.x.abs() < 1.0 && hit.y.abs() < 1.0, "{hit}");
+    }
+
+    let lights: Vec<Light> = scene.lights.iter().map(|l| l.light).collect();
+    let (built, ids) = scene.into_scene();
+    assert_eq!(
+        ids.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>(),
+        ["Table", "Glass"]
+    );
+    assert_eq!(built.lights(), &lights[..]);
+    // Each light alone throws a caustic onto the table: photons through the glass land there.
+    for light in lights {
+        let mut one = caustics::scene::Scene::new();
+        for object in built.objects() {
+            one.add_object(object.clone());
+        }
+        one.add_light(light);
+        let options = caustics::trace::TraceOptions::default()
+            .photons(20_000)
+            .seed(1);
+        let traced = caustics::trace::trace_photons(&one, &options).unwrap();
+        assert!(
+            traced.photons.len() > 100,
+            "{light:?}: {}",
+            traced.photons.len()
+        );
+        assert!(traced.photons.iter().all(|p| p.object == ids[0].1));
+    }
 }

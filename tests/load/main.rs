@@ -1,6 +1,7 @@
 //! Scene files in: OBJ with MTL (feature `obj`) and glTF 2.0 (feature `gltf`), from files the
 //! tests write and from files written by independent tools (`tests/data/make_data.py`: trimesh
-//! and pygltflib), in both up axes.
+//! and pygltflib), in both up axes, and the table scene with its lights
+//! (`tests/data/make_table.py`, the standard library only).
 #![cfg(any(feature = "obj", feature = "gltf"))]
 
 #[cfg(feature = "gltf")]
