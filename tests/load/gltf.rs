@@ -3,7 +3,7 @@
 
 use std::f32::consts::FRAC_PI_2;
 
-use caustics::scene::{Conductor, Light};
+use caustics::scene::{Conductor, DirectionalLight, Light, PointLight, SpotLight};
 use glam::{Mat4, Quat};
 
 use super::*;
@@ -232,16 +232,19 @@ impl Gltf {
     }
 }
 
+/// A Y-up unit quad facing +y, counter-clockwise from above.
+const QUAD: [[f32; 3]; 4] = [
+    [0.0, 0.0, 0.0],
+    [1.0, 0.0, 0.0],
+    [1.0, 0.0, -1.0],
+    [0.0, 0.0, -1.0],
+];
+
 /// A Y-up quad facing +y with two texture coordinate sets, a mesh of strip, fan and lines, and
 /// no scene: every root node is loaded.
 pub(super) fn primitives() -> Gltf {
     let mut g = Gltf::default();
-    let quad = g.vec3(&[
-        [0.0, 0.0, 0.0],
-        [1.0, 0.0, 0.0],
-        [1.0, 0.0, -1.0],
-        [0.0, 0.0, -1.0],
-    ]);
+    let quad = g.vec3(&QUAD);
     let uv0 = g.vec2(&[[0.0, 1.0], [0.5, 1.0], [0.5, 0.5], [0.0, 0.5]]);
     let uv1 = g.vec2(&[[0.5, 1.0], [1.0, 1.0], [1.0, 0.0], [0.5, 0.0]]);
     let quad_indices = g.indices(&[0, 1, 2, 0, 2, 3]);
@@ -490,59 +493,46 @@ fn punctual_lights_load_in_radiometric_units_through_their_nodes_in_both_up_axes
         );
 
         // 1000 cd of colour (1, 0.5, 0.25): 1000 / 683 W/sr times the colour.
-        let Light::Point(bulb) = scene.lights[0].light else {
-            panic!("{:?}", scene.lights[0]);
-        };
-        let expected = Vec3::new(1.0, 0.5, 0.25) * (1000.0 / 683.0);
-        assert!(
-            close(bulb.intensity(), expected, 1e-6),
-            "{}",
-            bulb.intensity()
+        let bulb = point_light(&scene, 0, "Bulb");
+        assert_close(
+            bulb.intensity(),
+            Vec3::new(1.0, 0.5, 0.25) * (1000.0 / 683.0),
+            1e-6,
         );
         assert_eq!(bulb.position(), up.from_y_up(Vec3::new(1.0, 2.0, 3.0)));
-        let Light::Point(bulb2) = scene.lights[3].light else {
-            panic!("{:?}", scene.lights[3]);
-        };
+        let bulb2 = point_light(&scene, 3, "Bulb");
         assert_eq!(bulb2.position(), up.from_y_up(Vec3::new(-1.0, 2.0, 3.0)));
 
         // 683 cd of white: 1 W/sr. At x = 1 under the rig: scaled to 2, lifted by 4; its -z
         // turned by -45 degrees about x, to (0, -1, -1) / sqrt 2 in the file's world.
-        let Light::Spot(spot) = scene.lights[1].light else {
-            panic!("{:?}", scene.lights[1]);
-        };
-        assert!(close(spot.intensity(), Vec3::splat(683.0 / 683.0), 1e-6));
-        assert!(close(
+        let spot = spot_light(&scene, 1, "light 1");
+        assert_close(spot.intensity(), Vec3::splat(683.0 / 683.0), 1e-6);
+        assert_close(
             spot.position(),
             up.from_y_up(Vec3::new(2.0, 4.0, 0.0)),
-            1e-5
-        ));
-        let axis = up.from_y_up(Vec3::new(0.0, -half, -half));
-        assert!(close(spot.direction(), axis, 1e-6), "{}", spot.direction());
+            1e-5,
+        );
+        assert_close(
+            spot.direction(),
+            up.from_y_up(Vec3::new(0.0, -half, -half)),
+            1e-6,
+        );
         assert_eq!(spot.angles(), (0.2, 0.5));
 
         // 100000 lux of (1, 0.9, 0.8), travelling down its node's -z: straight down.
-        let Light::Directional(sun) = scene.lights[2].light else {
-            panic!("{:?}", scene.lights[2]);
-        };
-        let expected = Vec3::new(1.0, 0.9, 0.8) * (100_000.0 / 683.0);
-        assert!(
-            close(sun.irradiance(), expected, 1e-2),
-            "{}",
-            sun.irradiance()
+        let sun = directional_light(&scene, 2, "Sun");
+        assert_close(
+            sun.irradiance(),
+            Vec3::new(1.0, 0.9, 0.8) * (100_000.0 / 683.0),
+            1e-2,
         );
-        assert!(
-            close(sun.direction(), -up.up(), 1e-6),
-            "{}",
-            sun.direction()
-        );
+        assert_close(sun.direction(), -up.up(), 1e-6);
 
         // glTF's default cone: 0 to pi/4, along -z; 1366 cd is 2 W/sr.
-        let Light::Spot(cone) = scene.lights[4].light else {
-            panic!("{:?}", scene.lights[4]);
-        };
+        let cone = spot_light(&scene, 4, "DefaultCone");
         assert_eq!(cone.angles(), (0.0, std::f32::consts::FRAC_PI_4));
         assert_eq!(cone.direction(), up.from_y_up(Vec3::NEG_Z));
-        assert!(close(cone.intensity(), Vec3::splat(1366.0 / 683.0), 1e-6));
+        assert_close(cone.intensity(), Vec3::splat(1366.0 / 683.0), 1e-6);
 
         let (built, ids) = scene.into_scene();
         assert_eq!(ids.len(), 3);
@@ -552,10 +542,8 @@ fn punctual_lights_load_in_radiometric_units_through_their_nodes_in_both_up_axes
     // Another efficacy scales every light alike.
     let options = LoadOptions::default().lumens_per_watt(100.0);
     let scene = load::load_scene(&path, &options).unwrap();
-    let Light::Point(bulb) = scene.lights[0].light else {
-        panic!("{:?}", scene.lights[0]);
-    };
-    assert!(close(bulb.intensity(), Vec3::new(10.0, 5.0, 2.5), 1e-5));
+    let bulb = point_light(&scene, 0, "Bulb");
+    assert_close(bulb.intensity(), Vec3::new(10.0, 5.0, 2.5), 1e-5);
     // The meshes alone, as before.
     assert_eq!(load::load_gltf(&path, &options).unwrap().len(), 3);
     let e = load::load_gltf_scene(&path, &LoadOptions::default().lumens_per_watt(0.0));
@@ -638,12 +626,7 @@ fn a_light_the_crate_cannot_take_is_an_error_naming_it() {
 fn the_lightmap_set_is_texcoord_1_where_a_mesh_has_it_else_texcoord_0_or_the_one_asked_for() {
     let dir = temp_dir("gltf-uv-sets");
     let mut g = Gltf::default();
-    let quad = g.vec3(&[
-        [0.0, 0.0, 0.0],
-        [1.0, 0.0, 0.0],
-        [1.0, 0.0, -1.0],
-        [0.0, 0.0, -1.0],
-    ]);
+    let quad = g.vec3(&QUAD);
     let indices = g.indices(&[0, 1, 2, 0, 2, 3]);
     let tiling = g.vec2(&[[0.0, 4.0], [4.0, 4.0], [4.0, 0.0], [0.0, 0.0]]);
     let lightmap = g.vec2(&[[0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]]);
@@ -741,6 +724,37 @@ fn the_lightmap_set_is_texcoord_1_where_a_mesh_has_it_else_texcoord_0_or_the_one
     std::fs::remove_dir_all(dir).unwrap();
 }
 
+/// Light `i` of `scene`, checked to be named `name`.
+fn named_light(scene: &load::LoadedScene, i: usize, name: &str) -> Light {
+    assert_eq!(scene.lights[i].name, name);
+    scene.lights[i].light
+}
+
+fn point_light(scene: &load::LoadedScene, i: usize, name: &str) -> PointLight {
+    match named_light(scene, i, name) {
+        Light::Point(l) => l,
+        other => panic!("not a point light: {other:?}"),
+    }
+}
+
+fn spot_light(scene: &load::LoadedScene, i: usize, name: &str) -> SpotLight {
+    match named_light(scene, i, name) {
+        Light::Spot(l) => l,
+        other => panic!("not a spot: {other:?}"),
+    }
+}
+
+fn directional_light(scene: &load::LoadedScene, i: usize, name: &str) -> DirectionalLight {
+    match named_light(scene, i, name) {
+        Light::Directional(l) => l,
+        other => panic!("not a directional light: {other:?}"),
+    }
+}
+
+fn assert_close(got: Vec3, expected: Vec3, tolerance: f32) {
+    assert!(close(got, expected, tolerance), "{got} against {expected}");
+}
+
 #[test]
 fn the_shipped_table_scene_loads_its_glass_lights_and_lightmap_set() {
     let scene = load::load_scene(data("table.gltf"), &LoadOptions::default()).unwrap();
@@ -782,34 +796,23 @@ fn the_shipped_table_scene_loads_its_glass_lights_and_lightmap_set() {
     // The sun: 100000 lux of (1, 0.96, 0.9) at 683 lm/W, travelling along (0.4, -1, 0.3) in
     // the file's Y-up world, (0.4, -0.3, -1) in the crate's.
     assert_eq!(scene.lights.len(), 2);
-    assert_eq!(scene.lights[0].name, "Sun");
-    let Light::Directional(sun) = scene.lights[0].light else {
-        panic!("{:?}", scene.lights[0]);
-    };
+    let sun = directional_light(&scene, 0, "Sun");
     let irradiance = Vec3::new(1.0, 0.96, 0.9) * (100_000.0 / 683.0);
-    assert!(
-        close(sun.irradiance(), irradiance, 1e-3),
-        "{}",
-        sun.irradiance()
-    );
+    assert_close(sun.irradiance(), irradiance, 1e-3);
     let travel = Vec3::new(0.4, -0.3, -1.0).normalize();
-    assert!(close(sun.direction(), travel, 1e-5), "{}", sun.direction());
+    assert_close(sun.direction(), travel, 1e-5);
 
     // The lamp: 800 cd of (1, 0.9, 0.75), at (-0.5, 1.2, 0.4) in the file, aimed at the
     // glass's middle (0, 0.11, 0).
-    assert_eq!(scene.lights[1].name, "Lamp");
-    let Light::Spot(lamp) = scene.lights[1].light else {
-        panic!("{:?}", scene.lights[1]);
-    };
-    let intensity = Vec3::new(1.0, 0.9, 0.75) * (800.0 / 683.0);
-    assert!(
-        close(lamp.intensity(), intensity, 1e-5),
-        "{}",
-        lamp.intensity()
+    let lamp = spot_light(&scene, 1, "Lamp");
+    assert_close(
+        lamp.intensity(),
+        Vec3::new(1.0, 0.9, 0.75) * (800.0 / 683.0),
+        1e-5,
     );
-    assert!(close(lamp.position(), Vec3::new(-0.5, -0.4, 1.2), 1e-6));
+    assert_close(lamp.position(), Vec3::new(-0.5, -0.4, 1.2), 1e-6);
     let aim = (Vec3::new(0.0, 0.0, 0.11) - Vec3::new(-0.5, -0.4, 1.2)).normalize();
-    assert!(close(lamp.direction(), aim, 1e-5), "{}", lamp.direction());
+    assert_close(lamp.direction(), aim, 1e-5);
     assert_eq!(lamp.angles(), (0.25, 0.45));
     // Both aim through the glass onto the table: their rays from the light through the
     // glass's middle meet the table's plane z = 0 inside its 2 x 2 top.

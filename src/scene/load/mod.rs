@@ -14,7 +14,7 @@
 //! | MTL `illum` 4, 6 or 7, or `d` < 1 | [`Material::Refractive`](super::Material::Refractive): index `Ni` (1.5 without it), transmittance `Tf` |
 //! | any other MTL material | a white Lambertian receiver; with [`LoadOptions::keep_albedo`], of albedo `Kd` |
 //! | no material | a white Lambertian receiver |
-//! | glTF `KHR_lights_punctual` point, spot, directional (candela, lux) | [`PointLight`](super::PointLight), [`SpotLight`](super::SpotLight), [`DirectionalLight`](super::DirectionalLight) in W/sr and W/m^2, `color * intensity /` [`LoadOptions::lumens_per_watt`] per channel ([`load_gltf_scene`](self#lights)) |
+//! | glTF `KHR_lights_punctual` point, spot, directional (candela, lux) | [`PointLight`](super::PointLight), [`SpotLight`](super::SpotLight), [`DirectionalLight`](super::DirectionalLight) in W/sr and W/m^2, `color * intensity /` [`LoadOptions::lumens_per_watt`] per channel ([`load_gltf_scene`](load_gltf_scene#lights)) |
 //! | receiver's lightmap | glTF `TEXCOORD_1` where the mesh has it, else `TEXCOORD_0`; OBJ `vt`; [`LoadOptions::texcoord_set`] asks for one set |
 //!
 //! Receivers bake light only: white, each texel of their lightmap is `E / pi`, the radiance a
@@ -144,14 +144,14 @@ pub fn add_to_scene(
 }
 
 /// What a scene file holds that the crate takes: its meshes and its lights
-/// ([`load_scene`], [`load_gltf_scene`](self#lights)).
+/// ([`load_scene`], [`load_gltf_scene`](load_gltf_scene#lights)).
 #[derive(Clone, Debug)]
 #[non_exhaustive]
 pub struct LoadedScene {
     /// The meshes, as [`load`] returns them.
     pub meshes: Vec<Mesh>,
     /// The lights: a glTF file's `KHR_lights_punctual` lights, one per node that uses one,
-    /// converted to the crate's units as [`load_gltf_scene`](self#lights) says; none from an
+    /// converted to the crate's units as [`load_gltf_scene`](load_gltf_scene#lights) says; none from an
     /// OBJ file, which has no lights.
     pub lights: Vec<LoadedLight>,
 }

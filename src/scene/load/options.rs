@@ -26,6 +26,14 @@ pub type MaterialOverride = dyn Fn(&str, Material) -> Result<Material> + Send + 
 /// assert_eq!(options.world_up(), UpAxis::Y);
 /// ```
 ///
+/// # Lightmaps: which coordinates, and what they hold
+/// By default the loaders follow the engines' conventions: a receiver's lightmap is read from
+/// `TEXCOORD_1` where its glTF mesh has that set, else from `TEXCOORD_0` (an OBJ file's `vt`),
+/// and no other set is read ([`LoadOptions::texcoord_set`] asks for one instead); and every
+/// receiver is white, so its baked texels hold the light alone, `E / pi`, for an engine to
+/// multiply by its own albedo texture ([`LoadOptions::keep_albedo`] keeps the file's colours,
+/// and the texels then carry the albedo already).
+///
 /// # What a scene file may reach, and how much
 /// A scene file names other files: a glTF file its buffers (URIs, percent-decoded), an OBJ file
 /// its MTL files (`mtllib`). Each is resolved in the scene file's folder and read only if it

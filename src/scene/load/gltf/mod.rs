@@ -62,6 +62,33 @@ pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Me
 /// | `spot`, in candela | [`SpotLight`] as the point, its axis the node's -Z axis carried by its transform (normalised), its angles `innerConeAngle` and `outerConeAngle` (glTF's defaults 0 and pi/4) |
 /// | `directional`, `intensity` in lux (lm/m^2) | [`DirectionalLight`] travelling along the node's -Z axis, irradiance `color * intensity / lumens_per_watt` W/m^2 |
 ///
+/// ```
+/// # fn main() -> caustics::Result<()> {
+/// use caustics::scene::{Light, UpAxis, load::{self, LoadOptions}};
+/// use glam::Vec3;
+/// let dir = std::env::temp_dir().join(format!("caustics-lights-doc-{}", std::process::id()));
+/// std::fs::create_dir_all(&dir).unwrap();
+/// let path = dir.join("lamp.gltf");
+/// // A lamp of 1000 cd, orange, 3 m above the origin of a Y-up file.
+/// std::fs::write(&path, r#"{"asset": {"version": "2.0"},
+///     "extensionsUsed": ["KHR_lights_punctual"],
+///     "extensions": {"KHR_lights_punctual": {"lights": [
+///         {"name": "Lamp", "type": "point", "intensity": 1000, "color": [1, 0.5, 0.25]}]}},
+///     "nodes": [{"translation": [0, 3, 0], "extensions": {"KHR_lights_punctual": {"light": 0}}}]
+/// }"#).unwrap();
+/// let scene = load::load_gltf_scene(&path, &LoadOptions::default())?;
+/// assert_eq!(scene.lights[0].name, "Lamp");
+/// let Light::Point(lamp) = scene.lights[0].light else { unreachable!() };
+/// // 3 m up in the crate's Z-up world; 1000 cd / 683 lm/W, times the colour, in W/sr.
+/// assert_eq!(lamp.position(), Vec3::new(0.0, 0.0, 3.0));
+/// let expected = Vec3::new(1.0, 0.5, 0.25) * (1000.0 / 683.0);
+/// assert!((lamp.intensity() - expected).abs().max_element() < 1e-6);
+/// let (scene, ids) = scene.into_scene();
+/// assert_eq!((scene.lights().len(), ids.len()), (1, 0));
+/// # std::fs::remove_dir_all(&dir).unwrap();
+/// # Ok(()) }
+/// ```
+///
 /// So a white light of 683 cd becomes 1 W/sr in each channel; another
 /// [`LoadOptions::lumens_per_watt`] scales every light alike. `range` is ignored: the crate's
 /// point and spot lights fall off by the inverse square of the distance, as glTF's do without
