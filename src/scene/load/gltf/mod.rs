@@ -64,7 +64,7 @@ pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Me
 ///
 /// ```
 /// # fn main() -> caustics::Result<()> {
-/// use caustics::scene::{Light, UpAxis, load::{self, LoadOptions}};
+/// use caustics::scene::{Light, load::{self, LoadOptions}};
 /// use glam::Vec3;
 /// let dir = std::env::temp_dir().join(format!("caustics-lights-doc-{}", std::process::id()));
 /// std::fs::create_dir_all(&dir).unwrap();
