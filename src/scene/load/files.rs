@@ -151,6 +151,7 @@ impl<'a> Files<'a> {
     }
 
     /// Counts bytes the scene file holds itself (a `data:` URI's, decoded) against the budget.
+    #[cfg(feature = "gltf")]
     pub fn charge_bytes(&self, count: usize) -> Result<()> {
         let max = self.options.max_bytes;
         let total = self.bytes.get().saturating_add(count as u64);
