@@ -26,6 +26,14 @@ pub type MaterialOverride = dyn Fn(&str, Material) -> Result<Material> + Send + 
 /// assert_eq!(options.world_up(), UpAxis::Y);
 /// ```
 ///
+/// # Lightmaps: which coordinates, and what they hold
+/// By default the loaders follow the engines' conventions: a receiver's lightmap is read from
+/// `TEXCOORD_1` where its glTF mesh has that set, else from `TEXCOORD_0` (an OBJ file's `vt`),
+/// and no other set is read ([`LoadOptions::texcoord_set`] asks for one instead); and every
+/// receiver is white, so its baked texels hold the light alone, `E / pi`, for an engine to
+/// multiply by its own albedo texture ([`LoadOptions::keep_albedo`] keeps the file's colours,
+/// and the texels then carry the albedo already).
+///
 /// # What a scene file may reach, and how much
 /// A scene file names other files: a glTF file its buffers (URIs, percent-decoded), an OBJ file
 /// its MTL files (`mtllib`). Each is resolved in the scene file's folder and read only if it
@@ -45,19 +53,22 @@ pub struct LoadOptions {
     pub(super) up_axis: UpAxis,
     pub(super) uv_lightmaps: bool,
     pub(super) strict_uv_lightmaps: bool,
-    pub(super) texcoord_set: u32,
+    pub(super) texcoord_set: Option<u32>,
+    pub(super) keep_albedo: bool,
     pub(super) drop_degenerate: bool,
     pub(super) material_override: Option<Arc<MaterialOverride>>,
     pub(super) allowed_roots: Vec<PathBuf>,
     pub(super) max_bytes: u64,
     pub(super) max_elements: usize,
     pub(super) max_vertices: usize,
+    pub(super) lumens_per_watt: f32,
 }
 
 impl Default for LoadOptions {
     /// Into the crate's Z-up world, receivers' texture coordinates as their lightmaps where they
-    /// make one, glTF's `TEXCOORD_0`, degenerate polygons reported, the files' materials as
-    /// mapped; files read only from the scene file's folder, within the default budget
+    /// make one, each glTF mesh's `TEXCOORD_1` where it has one and `TEXCOORD_0` otherwise,
+    /// receivers white (their files' colours left to the engine's textures), degenerate polygons
+    /// reported, the files' other materials as mapped, lights at 683 lm/W; files read only from the scene file's folder, within the default budget
     /// ([`LoadOptions::DEFAULT_MAX_BYTES`], [`LoadOptions::DEFAULT_MAX_ELEMENTS`],
     /// [`LoadOptions::DEFAULT_MAX_VERTICES`]).
     fn default() -> Self {
@@ -65,13 +76,15 @@ impl Default for LoadOptions {
             up_axis: UpAxis::Z,
             uv_lightmaps: true,
             strict_uv_lightmaps: false,
-            texcoord_set: 0,
+            texcoord_set: None,
+            keep_albedo: false,
             drop_degenerate: false,
             material_override: None,
             allowed_roots: Vec::new(),
             max_bytes: Self::DEFAULT_MAX_BYTES,
             max_elements: Self::DEFAULT_MAX_ELEMENTS,
             max_vertices: Self::DEFAULT_MAX_VERTICES,
+            lumens_per_watt: Self::DEFAULT_LUMENS_PER_WATT,
         }
     }
 }
@@ -87,6 +100,30 @@ impl LoadOptions {
     /// The default [`LoadOptions::max_vertices`]: four per element of
     /// [`LoadOptions::DEFAULT_MAX_ELEMENTS`] (a scene of quads that share no vertex).
     pub const DEFAULT_MAX_VERTICES: usize = 4 * TraceOptions::MAX_SCENE_ELEMENTS;
+
+    /// The default [`LoadOptions::lumens_per_watt`]: 683 lm/W, the luminous efficacy of light
+    /// of 555 nm (the definition of the candela), so that a white glTF light of 683 cd becomes
+    /// 1 W/sr in each RGB channel.
+    pub const DEFAULT_LUMENS_PER_WATT: f32 = 683.0;
+
+    /// The most lights one load makes: a glTF file declaring more `KHR_lights_punctual` lights,
+    /// or using lights in more nodes, is an [`Error::Load`](crate::Error::Load), checked from
+    /// what it declares before any light is made. Each light is a trace's emission of its own,
+    /// so a real scene has a few.
+    pub const MAX_LIGHTS: usize = 1024;
+
+    /// The luminous efficacy, in lm/W, that turns a file's photometric lights into the crate's
+    /// radiometric ones (default [`LoadOptions::DEFAULT_LUMENS_PER_WATT`]): a glTF light of
+    /// `intensity` candela (point, spot) or lux (directional) and linear RGB `color` becomes
+    /// `color * intensity / lumens_per_watt` W/sr or W/m^2 in each channel (see
+    /// [`load_gltf_scene`](super::load_gltf_scene#lights)). It must be finite and positive,
+    /// else a load of a file with lights is an
+    /// [`Error::InvalidOption`](crate::Error::InvalidOption).
+    #[must_use]
+    pub fn lumens_per_watt(mut self, lumens_per_watt: f32) -> Self {
+        self.lumens_per_watt = lumens_per_watt;
+        self
+    }
 
     /// Another folder whose files a scene file may name (its buffers, its MTL files), beside its
     /// own folder (see [the type's docs](LoadOptions#what-a-scene-file-may-reach-and-how-much)):
@@ -149,8 +186,8 @@ impl LoadOptions {
     /// default [`ExtentsMapping`](crate::scene::ExtentsMapping), and its
     /// [`Mesh::uv_lightmap_refused`](super::Mesh::uv_lightmap_refused) says why the coordinates
     /// were not used; the rest of the file loads as usual. [`LoadOptions::strict_uv_lightmaps`]
-    /// makes that an error instead; another set may hold the lightmap
-    /// ([`LoadOptions::texcoord_set`]).
+    /// makes that an error instead. Which set is read is [`LoadOptions::texcoord_set`]'s:
+    /// `TEXCOORD_1` where a glTF mesh has it, so a table's tiling `TEXCOORD_0` is never read.
     #[must_use]
     pub fn uv_lightmaps(mut self, on: bool) -> Self {
         self.uv_lightmaps = on;
@@ -168,12 +205,47 @@ impl LoadOptions {
         self
     }
 
-    /// Which glTF texture coordinate set is read: `TEXCOORD_n` (default 0; lightmaps often sit
-    /// in set 1). OBJ files have one set.
+    /// Which texture coordinate set is read as every receiver's lightmap, `TEXCOORD_n` of a
+    /// glTF file (an OBJ file has one set, 0: its `vt`), instead of the engines' convention, the
+    /// default: per glTF mesh (primitive), `TEXCOORD_1` where it has one (Unity's uv2, Godot's
+    /// UV2, the set engines bake lightmaps into) and `TEXCOORD_0` otherwise; an OBJ file's `vt`.
+    ///
+    /// Only that set is read ([`Mesh::uvs`](super::Mesh::uvs)): another set, however it tiles
+    /// or overlaps (a material's texture coordinates), is never read, so never fails the load.
+    /// With a set asked for here, a receiver that lacks it is an
+    /// [`Error::Load`](crate::Error::Load) naming the mesh, never a receiver silently left the
+    /// default [`ExtentsMapping`](crate::scene::ExtentsMapping) (while
+    /// [`LoadOptions::uv_lightmaps`] is on; objects that are no receivers may lack it).
     #[must_use]
     pub fn texcoord_set(mut self, set: u32) -> Self {
-        self.texcoord_set = set;
+        self.texcoord_set = Some(set);
         self
+    }
+
+    /// Whether receivers keep their files' colours as their albedo: glTF's base colour, MTL's
+    /// `Kd` (default `false`).
+    ///
+    /// By default every receiver the loaders make is a white Lambertian (albedo 1), so that its
+    /// lightmap holds the light alone: each texel is `E / pi` (the radiance a white surface
+    /// reflects under the caustic's irradiance `E`), which an engine multiplies by its own
+    /// albedo texture, as it does its other light. With `true`, a receiver is a Lambertian of
+    /// its file's colour, and its texels are `albedo * E / pi`, the light it reflects: an engine
+    /// must not multiply them by the albedo again. Glass and metals keep their colours either
+    /// way; [`LoadOptions::material_override`] sees the receiver as this makes it.
+    #[must_use]
+    pub fn keep_albedo(mut self, on: bool) -> Self {
+        self.keep_albedo = on;
+        self
+    }
+
+    /// The texture coordinate set a mesh's lightmap is read from ([`LoadOptions::texcoord_set`]),
+    /// where `has(n)` says whether the mesh has set `n`, and whether it was asked for.
+    pub(super) fn lightmap_set(&self, has: impl Fn(u32) -> bool) -> (u32, bool) {
+        match self.texcoord_set {
+            Some(set) => (set, true),
+            None if has(1) => (1, false),
+            None => (0, false),
+        }
     }
 
     /// Whether polygons of no area (repeated or collinear vertices, which exporters leave in
@@ -212,12 +284,14 @@ impl fmt::Debug for LoadOptions {
             .field("uv_lightmaps", &self.uv_lightmaps)
             .field("strict_uv_lightmaps", &self.strict_uv_lightmaps)
             .field("texcoord_set", &self.texcoord_set)
+            .field("keep_albedo", &self.keep_albedo)
             .field("drop_degenerate", &self.drop_degenerate)
             .field("material_override", &self.material_override.is_some())
             .field("allowed_roots", &self.allowed_roots)
             .field("max_bytes", &self.max_bytes)
             .field("max_elements", &self.max_elements)
             .field("max_vertices", &self.max_vertices)
+            .field("lumens_per_watt", &self.lumens_per_watt)
             .finish()
     }
 }

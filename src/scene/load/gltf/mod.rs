@@ -2,6 +2,7 @@
 
 mod buffers;
 mod declared;
+mod lights;
 
 use std::path::Path;
 
@@ -10,29 +11,91 @@ use glam::{Mat3, Mat4, Vec2, Vec3};
 use super::build::RawMesh;
 use super::files::Files;
 use super::materials::Pbr;
-use super::{LoadOptions, Mesh, load_error};
+use super::{LoadOptions, LoadedScene, Mesh, load_error};
 use crate::error::{Error, Result};
 use crate::scene::Material;
 #[cfg(doc)]
-use crate::scene::Object;
+use crate::scene::{DirectionalLight, Object, PointLight, SpotLight, load::LoadedLight};
 use declared::declared_size;
+use lights::{LightInstance, light_name, loaded_lights, too_many_lights};
 
-/// Loads the meshes of a glTF 2.0 file, `.gltf` (its buffers in `.bin` files beside it, or in
-/// its folder or an allowed root, see
+/// Loads the meshes of a glTF 2.0 file: the [`LoadedScene::meshes`] of
+/// [`load_gltf_scene`], which says how they are read; its lights are left out.
+///
+/// # Errors
+/// Those of [`load_gltf_scene`].
+pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Mesh>> {
+    load_gltf_scene(path, options).map(|scene| scene.meshes)
+}
+
+/// Loads the meshes and the punctual lights of a glTF 2.0 file, `.gltf` (its buffers in `.bin`
+/// files beside it, or in its folder or an allowed root, see
 /// [`LoadOptions`](LoadOptions#what-a-scene-file-may-reach-and-how-much); or in `data:` URIs)
 /// or `.glb`: one [`Mesh`] per node and triangle primitive of the default scene
 /// (the first scene if none is the default; every root node if the file has no scene), in
-/// world space, each node's transform applied through its parents'.
+/// world space, each node's transform applied through its parents', and one [`LoadedLight`]
+/// per node of that scene with a `KHR_lights_punctual` light, in the same order of nodes.
 ///
 /// The file is Y-up (glTF's specification) and turned into the world of
 /// [`LoadOptions::up_axis`]. Triangle strips and fans become triangles; points and lines are
 /// left out. A node whose transform mirrors (a negative determinant) has its triangles' windings
 /// turned back, as glTF says, so they still face their front. Normals (`NORMAL`) are used when
-/// present, carried by the inverse transpose of the node's transform; texture coordinates are
-/// `TEXCOORD_n` of [`LoadOptions::texcoord_set`] with `v` flipped (`1 - v`), glTF's running down
-/// from the top and the crate's up from the bottom. Materials map as the table of
+/// present, carried by the inverse transpose of the node's transform. One set of texture
+/// coordinates is read per primitive, the receiver's lightmap: `TEXCOORD_1` where the primitive
+/// has it and `TEXCOORD_0` otherwise (engines bake lightmaps into the second set), or the set
+/// of [`LoadOptions::texcoord_set`]; with `v` flipped (`1 - v`), glTF's running down from the
+/// top and the crate's up from the bottom. Receivers are white unless
+/// [`LoadOptions::keep_albedo`] keeps their base colour. Materials map as the table of
 /// [`crate::scene::load`] says. Skins and morph targets are not applied: meshes load in their
 /// rest pose.
+///
+/// # Lights
+/// glTF's lights are photometric, the crate's radiometric per RGB channel, and the loader
+/// converts them by one luminous efficacy, [`LoadOptions::lumens_per_watt`] (default
+/// [`LoadOptions::DEFAULT_LUMENS_PER_WATT`], 683 lm/W, the efficacy of light of 555 nm, the
+/// definition of the candela). glTF's `color` is linear RGB scaling the photometric intensity
+/// per channel, so each channel of the crate's light is `color * intensity / lumens_per_watt`:
+///
+/// | glTF light | becomes |
+/// | --- | --- |
+/// | `point`, `intensity` in candela (lm/sr) | [`PointLight`] at the node's origin, radiant intensity `color * intensity / lumens_per_watt` W/sr |
+/// | `spot`, in candela | [`SpotLight`] as the point, its axis the node's -Z axis carried by its transform (normalised), its angles `innerConeAngle` and `outerConeAngle` (glTF's defaults 0 and pi/4) |
+/// | `directional`, `intensity` in lux (lm/m^2) | [`DirectionalLight`] travelling along the node's -Z axis, irradiance `color * intensity / lumens_per_watt` W/m^2 |
+///
+/// ```
+/// # fn main() -> caustics::Result<()> {
+/// use caustics::scene::{Light, load::{self, LoadOptions}};
+/// use glam::Vec3;
+/// let dir = std::env::temp_dir().join(format!("caustics-lights-doc-{}", std::process::id()));
+/// std::fs::create_dir_all(&dir).unwrap();
+/// let path = dir.join("lamp.gltf");
+/// // A lamp of 1000 cd, orange, 3 m above the origin of a Y-up file.
+/// std::fs::write(&path, r#"{"asset": {"version": "2.0"},
+///     "extensionsUsed": ["KHR_lights_punctual"],
+///     "extensions": {"KHR_lights_punctual": {"lights": [
+///         {"name": "Lamp", "type": "point", "intensity": 1000, "color": [1, 0.5, 0.25]}]}},
+///     "nodes": [{"translation": [0, 3, 0], "extensions": {"KHR_lights_punctual": {"light": 0}}}]
+/// }"#).unwrap();
+/// let scene = load::load_gltf_scene(&path, &LoadOptions::default())?;
+/// assert_eq!(scene.lights[0].name, "Lamp");
+/// let Light::Point(lamp) = scene.lights[0].light else { unreachable!() };
+/// // 3 m up in the crate's Z-up world; 1000 cd / 683 lm/W, times the colour, in W/sr.
+/// assert_eq!(lamp.position(), Vec3::new(0.0, 0.0, 3.0));
+/// let expected = Vec3::new(1.0, 0.5, 0.25) * (1000.0 / 683.0);
+/// assert!((lamp.intensity() - expected).abs().max_element() < 1e-6);
+/// let (scene, ids) = scene.into_scene();
+/// assert_eq!((scene.lights().len(), ids.len()), (1, 0));
+/// # std::fs::remove_dir_all(&dir).unwrap();
+/// # Ok(()) }
+/// ```
+///
+/// So a white light of 683 cd becomes 1 W/sr in each channel; another
+/// [`LoadOptions::lumens_per_watt`] scales every light alike. `range` is ignored: the crate's
+/// point and spot lights fall off by the inverse square of the distance, as glTF's do without
+/// it. A light used by several nodes gives one light per node. A light is named by its own
+/// name, else its node's, else `light N` (its index among the file's lights). A file of more
+/// than [`LoadOptions::MAX_LIGHTS`] lights, or using lights in more nodes than that, is refused
+/// before any is made.
 ///
 /// The file's declared sizes are checked before any buffer is read: each accessor a primitive
 /// reads must be of the type glTF allows for it (`POSITION` and `NORMAL` FLOAT VEC3,
@@ -51,8 +114,15 @@ use declared::declared_size;
 /// does not allow for its attribute (naming it), a primitive has no positions, or its indices
 /// do not make whole triangles; errors about a mesh's geometry (past the [`Object`] caps among
 /// them), material or, with [`LoadOptions::strict_uv_lightmaps`], lightmap are
-/// [`Error::InObject`]s naming it.
-pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Mesh>> {
+/// [`Error::InObject`]s naming it; a receiver without the set [`LoadOptions::texcoord_set`] asks
+/// for is an [`Error::Load`] naming it. A light the crate cannot take is an [`Error::Load`] naming
+/// it (`light "Spot": ...`): a negative or non-finite intensity or colour, a spot's cone out of
+/// the range of [`SpotLight::new`] (an outer angle below [`SpotLight::MIN_OUTER_ANGLE`]), a spot
+/// or directional light whose node's transform scales its axis to zero, a position past
+/// [`PointLight::MAX_COORDINATE`]; more lights than [`LoadOptions::MAX_LIGHTS`] is an
+/// [`Error::Load`] too, and a [`LoadOptions::lumens_per_watt`] not finite and positive an
+/// [`Error::InvalidOption`].
+pub fn load_gltf_scene(path: impl AsRef<Path>, options: &LoadOptions) -> Result<LoadedScene> {
     let path = path.as_ref();
     let files = Files::new(path, options);
     let bytes = files.read_scene()?;
@@ -64,8 +134,16 @@ pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Me
     let document = ::gltf::Document::from_json(root).map_err(invalid)?;
     drop(bytes);
     let document = &document;
-    let instances = mesh_instances(path, document)?;
+    let declared_lights = document.lights().map_or(0, |l| l.len());
+    if declared_lights > LoadOptions::MAX_LIGHTS {
+        return Err(too_many_lights(path, "the file declares", declared_lights));
+    }
+    let Instances {
+        meshes: instances,
+        lights,
+    } = node_instances(path, document)?;
     check_declared(path, &files, document, &instances, options)?;
+    let lights = loaded_lights(path, &lights, options)?;
     let buffers = buffers::load_buffers(&files, document, blob)?;
     let mut meshes = Vec::new();
     for (mesh, world, name) in instances {
@@ -81,18 +159,26 @@ pub fn load_gltf(path: impl AsRef<Path>, options: &LoadOptions) -> Result<Vec<Me
             }
         }
     }
-    Ok(meshes)
+    Ok(LoadedScene { meshes, lights })
 }
 
 /// A mesh used by a node: the mesh, the node's world transform and the name it loads under.
 type Instance<'a> = (::gltf::Mesh<'a>, Mat4, String);
 
-/// Every node of the default scene (or the first, or every root node) with a mesh, depth
-/// first, with its world transform and name.
+/// The nodes of the default scene (or the first, or every root node) with a mesh and with a
+/// light, each depth first, with its world transform and name.
+struct Instances<'a> {
+    meshes: Vec<Instance<'a>>,
+    lights: Vec<LightInstance<'a>>,
+}
+
+/// Every node of the default scene (or the first, or every root node) with a mesh or a light,
+/// depth first, with its world transform and name.
 ///
 /// # Errors
-/// [`Error::Load`] for a node reached twice: glTF's nodes must form trees.
-fn mesh_instances<'a>(path: &Path, document: &'a ::gltf::Document) -> Result<Vec<Instance<'a>>> {
+/// [`Error::Load`] for a node reached twice (glTF's nodes must form trees), or for lights in
+/// more than [`LoadOptions::MAX_LIGHTS`] nodes.
+fn node_instances<'a>(path: &Path, document: &'a ::gltf::Document) -> Result<Instances<'a>> {
     let roots: Vec<::gltf::Node<'a>> = match document
         .default_scene()
         .or_else(|| document.scenes().next())
@@ -116,8 +202,12 @@ fn mesh_instances<'a>(path: &Path, document: &'a ::gltf::Document) -> Result<Vec
         .rev()
         .map(|n| (n, Mat4::IDENTITY))
         .collect();
-    // Every node with a mesh, in that order, with its world transform and name.
-    let mut instances: Vec<Instance<'a>> = Vec::new();
+    // Every node with a mesh, and every one with a light, in that order, with its world
+    // transform and name.
+    let mut instances = Instances {
+        meshes: Vec::new(),
+        lights: Vec::new(),
+    };
     while let Some((node, parent)) = stack.pop() {
         if std::mem::replace(&mut seen[node.index()], true) {
             return Err(load_error(
@@ -134,7 +224,18 @@ fn mesh_instances<'a>(path: &Path, document: &'a ::gltf::Document) -> Result<Vec
                 .name()
                 .or(mesh.name())
                 .map_or_else(|| format!("mesh {}", mesh.index()), str::to_owned);
-            instances.push((mesh, world, name));
+            instances.meshes.push((mesh, world, name));
+        }
+        if let Some(light) = node.light() {
+            if instances.lights.len() == LoadOptions::MAX_LIGHTS {
+                return Err(too_many_lights(
+                    path,
+                    "the scene's nodes use",
+                    instances.lights.len() + 1,
+                ));
+            }
+            let name = light_name(&light, &node);
+            instances.lights.push((light, world, name));
         }
         let children: Vec<_> = node.children().collect();
         stack.extend(children.into_iter().rev().map(|c| (c, world)));
@@ -202,6 +303,12 @@ fn check_positions(path: &Path, root: &::gltf::json::Root) -> Result<()> {
     Ok(())
 }
 
+/// The texture coordinate set read as `primitive`'s lightmap ([`LoadOptions::texcoord_set`]),
+/// and whether it was asked for.
+fn lightmap_set(primitive: &::gltf::Primitive<'_>, options: &LoadOptions) -> (u32, bool) {
+    options.lightmap_set(|n| primitive.get(&::gltf::Semantic::TexCoords(n)).is_some())
+}
+
 /// `true` for the modes that make triangles: lists, strips and fans (not points and lines).
 fn makes_triangles(mode: ::gltf::mesh::Mode) -> bool {
     use ::gltf::mesh::Mode;
@@ -258,7 +365,7 @@ fn raw_mesh(
         None if named(Semantic::Normals) => return Err(unreadable("normals")),
         None => None,
     };
-    let set = options.texcoord_set;
+    let (set, asked) = lightmap_set(primitive, options);
     let uvs = match reader.read_tex_coords(set) {
         Some(t) => Some(t.into_f32().map(|[u, v]| Vec2::new(u, 1.0 - v)).collect()),
         None if named(Semantic::TexCoords(set)) => return Err(unreadable("texture coordinates")),
@@ -278,6 +385,7 @@ fn raw_mesh(
         positions,
         normals,
         uvs,
+        asked_set: asked.then(|| format!("TEXCOORD_{set}")),
         indices: triangles,
         polygons,
         material: mapped,
