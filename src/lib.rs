@@ -65,12 +65,15 @@
 //! lightmaps[0].save_hdr(dir.join("Floor.hdr"))?; // or save_exr, with the `exr` feature
 //! # std::fs::remove_dir_all(&dir).unwrap();
 //!
-//! // Light only where it came through the glass: under the box (its centre at u = 0.75,
-//! // v = 0.5), less than the sun gives a white floor; none in a far corner.
-//! let (under, corner) = (lightmaps[0].texel(48, 32).y, lightmaps[0].texel(2, 2).y);
-//! let sun = 1000.0 / std::f32::consts::PI;
-//! assert!(under > 0.25 * sun && under < sun, "{under}");
-//! assert_eq!(corner, 0.0);
+//! // Light only where it came through the glass. Under the box (its centre at u = 0.75,
+//! // v = 0.5), the white floor's E / pi of the sun's light that the box's top and bottom
+//! // transmit, about 0.92 of it at normal incidence (the mean of 8 x 8 texels, within the
+//! // estimate's noise); none in a far corner.
+//! let texels = (44..52).flat_map(|i| (28..36).map(move |j| (i, j)));
+//! let under = texels.map(|(i, j)| lightmaps[0].texel(i, j).y).sum::<f32>() / 64.0;
+//! let through = 0.92 * 1000.0 / std::f32::consts::PI;
+//! assert!((under / through - 1.0).abs() < 0.15, "{under} against {through}");
+//! assert_eq!(lightmaps[0].texel(2, 2).y, 0.0);
 //! # Ok(()) }
 //! # #[cfg(not(feature = "gltf"))]
 //! # fn main() {}
