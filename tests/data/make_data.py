@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Writes the scene files of tests/load.rs with tools independent of the crate.
+"""Writes the scene files of tests/api/load/ with tools independent of the crate.
 
 Rerun from the crate's root after `pip install trimesh pygltflib` (numpy comes with trimesh):
 

@@ -405,7 +405,7 @@ const LIGHTS: [Vec3; 3] = [
 ];
 
 /// The accelerators a lens test runs under `light`: every accelerator, but brute force (whose
-/// hits every other one matches bit for bit, `tests/acceleration.rs`) under the oblique light
+/// hits every other one matches bit for bit, `tests/physics/acceleration.rs`) under the oblique light
 /// alone, so the tests stay cheap.
 fn lens_accelerations(light: Vec3) -> impl Iterator<Item = Acceleration> {
     ACCELERATIONS

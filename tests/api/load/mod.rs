@@ -118,4 +118,14 @@ fn assert_cup_element_1_has_no_area(e: &Error) {
         e.without_object(),
         Error::DegeneratePolygon { element: 1 }
     ));
+    // Printed with its chain of sources, as an application's error reporter prints it, each
+    // message appears once: the mesh's name once, the element's fault once.
+    let mut printed = e.to_string();
+    let mut source = std::error::Error::source(e);
+    while let Some(s) = source {
+        printed += &format!(": {s}");
+        source = s.source();
+    }
+    assert_eq!(printed.matches("object \"Cup\"").count(), 1, "{printed}");
+    assert_eq!(printed.matches("element 1").count(), 1, "{printed}");
 }

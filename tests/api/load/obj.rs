@@ -283,7 +283,7 @@ fn bad_obj_files_are_load_errors_naming_the_file() {
     );
 
     // Texture coordinates that tile cannot be a lightmap: an error named by the mesh when
-    // strict (the default keeps the extents mapping, see tests/load/hostile.rs).
+    // strict (the default keeps the extents mapping, see tests/api/load/hostile.rs).
     let obj = "o Tiled\nv 0 0 0\nv 1 0 0\nv 0 0 -1\nvt 0 0\nvt 4 0\nvt 0 4\nf 1/1 2/2 3/3\n";
     let path = write_obj(&dir, obj, None);
     let strict = LoadOptions::default().strict_uv_lightmaps(true);
