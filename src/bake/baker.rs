@@ -7,6 +7,7 @@ use glam::Vec3;
 use image::Rgb32FImage;
 use rayon::prelude::*;
 
+use super::border::Border;
 use super::coverage::{check_points, texels_on};
 use super::deposit::Scatter;
 use super::estimate::{Band, Setup};
@@ -188,6 +189,8 @@ pub struct Baker {
     /// The unit normal of each of the receiver's elements.
     pub(super) normals: Vec<Vec3>,
     mapping: Option<std::sync::Arc<dyn SurfaceMapping>>,
+    /// The surface's border, for [`Estimator::Auto`] on photons.
+    border: Border,
     /// For the estimators that deposit into the texture, made once (`None` inside: the mapping
     /// has no inverse).
     scatter: std::sync::OnceLock<Option<Scatter>>,
@@ -223,6 +226,11 @@ impl Baker {
         }
         let normals: Vec<Vec3> = receiver.elements().iter().map(|e| e.normal()).collect();
         let mapping = receiver.surface_mapping_arc();
+        let border = if options.estimator == Estimator::Auto {
+            Border::of(receiver)
+        } else {
+            Border::default()
+        };
         let scatter = std::sync::OnceLock::new();
         // The estimators that deposit, and the energy correction, need the mapping's inverse:
         // checked here. `Auto` prepares for beams at the first bake of a map that has some.
@@ -260,6 +268,7 @@ impl Baker {
             areas,
             normals,
             mapping,
+            border,
             scatter,
         })
     }
@@ -431,7 +440,10 @@ impl Baker {
         if self.options.conserves(estimator) == Some(true) {
             // Asked for explicitly, it must apply; by default, where the receiver allows.
             let explicit = self.options.conserve_energy.is_some();
-            self.conserve(photon_map, image.as_mut(), explicit)?;
+            // `Auto` by default leaves a texture holding nothing as it is (light only on the
+            // receiver's back, or too sparse for any texel): no error where none was asked for.
+            let quiet = !explicit && estimator == Estimator::Auto;
+            self.conserve(photon_map, image.as_mut(), explicit, quiet)?;
         }
         Ok(())
     }
@@ -457,10 +469,14 @@ impl Baker {
             brdf: self.receiver.brdf(),
             constant: self.receiver.brdf().constant(),
             scale: self.options.attenuation / std::f32::consts::PI,
-            corrected: matches!(
-                estimator,
-                Estimator::BoundaryCorrected | Estimator::Converging
-            ),
+            last: match estimator {
+                Estimator::Paper | Estimator::Splat => 1.0,
+                Estimator::BoundaryCorrected | Estimator::Converging => 0.5,
+                // With one neighbour there is no photon but the boundary one.
+                _ if k == 1 => 0.5,
+                _ => 0.0,
+            },
+            border: (estimator == Estimator::Auto).then_some(&self.border),
             cone,
             coherent: self.options.coherent,
             exact_sums: {

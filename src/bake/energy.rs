@@ -16,12 +16,16 @@ impl Baker {
     /// times the constant BRDF and the attenuation. Without a constant BRDF or the mapping's
     /// inverse it does nothing, unless asked for `explicit`ly: then it is an error. Power landed
     /// with no texel holding any is an error too ([`Error::NothingToConserve`], or
-    /// [`Error::LightOnBack`] when all of it arrives at the back of the receiver's elements).
+    /// [`Error::LightOnBack`] when all of it arrives at the back of the receiver's elements),
+    /// unless `quiet` (the default of [`Estimator::Auto`](super::Estimator::Auto)): then the
+    /// power is the one landed at the front of the receiver's elements, which alone its texels
+    /// show, and a channel holding nothing stays as it is.
     pub(super) fn conserve(
         &self,
         photon_map: &PhotonMap,
         out: &mut [f32],
         explicit: bool,
+        quiet: bool,
     ) -> Result<()> {
         let (Some(f), Some(scatter)) = (self.receiver.brdf().constant(), self.scatter()) else {
             if !explicit {
@@ -42,7 +46,26 @@ impl Baker {
         let Some(photons) = photon_map.receiver(self.object) else {
             return Ok(());
         };
-        let landed = photons.total_power();
+        let landed = if quiet {
+            // The power landed at the front of the receiver's elements, all a texel shows.
+            let parts: Vec<glam::DVec3> = (0..photons.len() as u32)
+                .into_par_iter()
+                .chunks(4096)
+                .map(|items| {
+                    items
+                        .into_iter()
+                        .filter(|&i| {
+                            let n = self.normals.get(photons.element(i) as usize);
+                            n.is_none_or(|&n| photons.direction(i).dot(n) < 0.0)
+                        })
+                        .map(|i| photons.power(i).as_dvec3())
+                        .sum::<glam::DVec3>()
+                })
+                .collect();
+            parts.iter().sum()
+        } else {
+            photons.total_power()
+        };
         // Summed in fixed chunks, in order: the same bits at any thread count.
         let parts: Vec<glam::DVec3> = out
             .par_chunks(3 * 4096)
@@ -56,7 +79,7 @@ impl Baker {
             .collect();
         let integral: glam::DVec3 = parts.iter().sum();
         let want = landed * (f * self.options.attenuation).as_dvec3();
-        if (integral.cmpeq(glam::DVec3::ZERO) & want.cmpgt(glam::DVec3::ZERO)).any() {
+        if !quiet && (integral.cmpeq(glam::DVec3::ZERO) & want.cmpgt(glam::DVec3::ZERO)).any() {
             // Power landed, and no texel holds any: a black texture would hide it. If none of
             // it arrives at the front of the element it landed on, more photons cannot help.
             let at_front = (0..photons.len() as u32).any(|i| {

@@ -3,6 +3,7 @@
 
 use glam::Vec3;
 
+use super::border::Border;
 use super::gather;
 use super::options::CONE;
 use crate::brdf::Brdf;
@@ -22,7 +23,12 @@ pub(super) struct Setup<'a> {
     /// The BRDF's value if it is the same for every direction.
     pub(super) constant: Option<Vec3>,
     pub(super) scale: f32,
-    pub(super) corrected: bool,
+    /// The weight of the `k`-th nearest photon, the one on the disc's boundary: 1 for the
+    /// paper's estimate, 1/2 for [`Estimator::BoundaryCorrected`](super::Estimator::BoundaryCorrected), 0 for the unbiased one.
+    pub(super) last: f32,
+    /// The receiver's border, where the estimate divides by the disc's area on the surface
+    /// rather than `pi r^2` ([`Estimator::Auto`](super::Estimator::Auto) on photons).
+    pub(super) border: Option<&'a Border>,
     /// Weights by the cone filter ([`Estimator::Converging`](super::Estimator::Converging)).
     pub(super) cone: bool,
     /// Every sum of up to `k` of the receiver's powers, each whole or halved, is exact in `f64`
@@ -117,7 +123,7 @@ impl Setup<'_> {
                         if first {
                             row_first = Some((row, known));
                         }
-                        self.knn_value(&mut scratch.found, n)?
+                        self.knn_value(&mut scratch.found, x, n)?
                     }
                     (None, None) => {
                         photons.k_nearest(
@@ -132,7 +138,7 @@ impl Setup<'_> {
                         scratch
                             .found
                             .extend(scratch.ranked.iter().map(Ranking::rank));
-                        self.knn_value(&mut scratch.found, n)?
+                        self.knn_value(&mut scratch.found, x, n)?
                     }
                 };
                 texels[i * 3..i * 3 + 3].copy_from_slice(&value.to_array());
@@ -193,15 +199,16 @@ impl Setup<'_> {
         Ok(f)
     }
 
-    /// The k-NN estimate from the texel's photons: the `k`-th nearest last (when there are
-    /// `k`), the others in any order.
-    fn knn_value(&self, found: &mut [Rank], n: Vec3) -> Result<Vec3> {
+    /// The k-NN estimate at `x` (normal `n`) from the texel's photons: the `k`-th nearest last
+    /// (when there are `k`), the others in any order.
+    fn knn_value(&self, found: &mut [Rank], x: Vec3, n: Vec3) -> Result<Vec3> {
         if found.len() < self.min_photons {
             return Ok(Vec3::ZERO);
         }
         let k = self.k;
         let full = found.len() == k;
-        let half = full && self.corrected;
+        // The boundary photon weighted less than the others (`self.last`).
+        let half = full && self.last != 1.0;
         let last = found.len() - 1;
         // A pile of coincident photons (r_k = 0) would give an infinite estimate: the radius
         // never falls below a thousandth of the reach.
@@ -218,7 +225,11 @@ impl Setup<'_> {
             } else {
                 1.0
             };
-            if half && i == last { cone * 0.5 } else { cone }
+            if half && i == last {
+                cone * self.last
+            } else {
+                cone
+            }
         };
         let sum = match self.constant {
             // A diffuse BRDF, and powers whose sums are all exact in `f64` (their exponents span
@@ -231,7 +242,8 @@ impl Setup<'_> {
                     sum += self.photons.power(r.item()).as_dvec3();
                 }
                 if half {
-                    sum -= (self.photons.power(found[last].item()) * 0.5).as_dvec3();
+                    let p = self.photons.power(found[last].item());
+                    sum -= (p * (1.0 - self.last)).as_dvec3();
                 }
                 f * sum.as_vec3()
             }
@@ -262,7 +274,15 @@ impl Setup<'_> {
         } else {
             sum
         };
-        let value = sum * (self.scale / (r * r));
+        let value = match self.border {
+            // `scale` is the attenuation over `pi`: over the disc's area on the surface, the
+            // attenuation over that area.
+            Some(border) => {
+                let area = border.disc_area(x, n, r);
+                sum * ((f64::from(self.scale) * std::f64::consts::PI / area) as f32)
+            }
+            None => sum * (self.scale / (r * r)),
+        };
         if !value.is_finite() {
             return Err(Error::NonFiniteEstimate);
         }

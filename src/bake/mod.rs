@@ -30,6 +30,7 @@
 //! ```
 
 mod baker;
+mod border;
 mod coverage;
 mod deposit;
 mod energy;

@@ -110,7 +110,6 @@ impl Estimator {
     pub(super) fn resolve(self, beams: bool) -> Self {
         match self {
             Self::Auto if beams => Self::Beams,
-            Self::Auto => Self::BoundaryCorrected,
             e => e,
         }
     }
@@ -289,7 +288,7 @@ impl BakeOptions {
     /// ([`BakeOptions::conserve_energy`]): `Some(explicit)` or the default.
     pub(super) fn conserves(&self, estimator: Estimator) -> Option<bool> {
         self.conserve_energy
-            .or((estimator == Estimator::Converging).then_some(true))
+            .or(matches!(estimator, Estimator::Converging | Estimator::Auto).then_some(true))
     }
 
     /// Texels outside every chart of the receiver's texture (where
