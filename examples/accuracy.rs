@@ -45,18 +45,13 @@ const IOR: f32 = 1.33;
 static SUBDIVISIONS: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(3);
 
 /// The estimators compared, with the options each is baked with.
-const ESTIMATORS: [(Estimator, &str); 6] = [
+const ESTIMATORS: [(Estimator, &str); 5] = [
     (Estimator::Paper, "paper k-NN (k = 16)"),
     (Estimator::BoundaryCorrected, "corrected k-NN (k = 16)"),
-    (Estimator::Converging, "converging, uncorrected"),
-    (Estimator::Converging, "converging k-NN"),
+    (Estimator::Auto, "default k-NN (k = 16)"),
     (Estimator::Footprint, "texel footprint"),
     (Estimator::Beams, "beams"),
 ];
-
-/// The estimator of `ESTIMATORS` baked with `BakeOptions::conserve_energy(false)`: the
-/// converging k-NN without its energy correction.
-const UNCORRECTED: usize = 2;
 
 struct Sizes {
     texels: u32,
@@ -169,8 +164,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         for &n in &counts {
             for (e, (_, label)) in ESTIMATORS.iter().enumerate() {
-                // The converging and footprint estimators at the largest counts are only run where
-                // the table needs them.
                 let (texture, seconds, energy) = run(&case, e, n, sizes.texels)?;
                 let exact = own_reference[e].as_ref().unwrap_or(&reference);
                 let rms = relative_rms(&texture, exact);
@@ -333,8 +326,7 @@ fn run(
         .subdivisions(SUBDIVISIONS.load(std::sync::atomic::Ordering::Relaxed));
     let bake = BakeOptions::default()
         .resolution(texels, texels)
-        .estimator(estimator)
-        .conserve_energy(e != UNCORRECTED && estimator == Estimator::Converging);
+        .estimator(estimator);
     let t = Instant::now();
     let (map, landed) = if estimator == Estimator::Beams {
         let traced = trace_beams(&case.scene, &options, &beam_options)?;
@@ -444,15 +436,17 @@ fn report(s: &Sizes, rows: &[Row], cases: &[(&str, String, bool)], threads: usiz
            footprint is exact for flat elements, so the error is only what could not be split \
            exactly (the rim of the lit area), and it falls about tenfold per tenfold more cells. \
            `Estimator::Auto`, the default, therefore bakes beams wherever the photon map holds \
-           them (`trace_beams`, `PhotonMap::build_beams`); for a map of photons alone it keeps the \
-           boundary-corrected k-NN, the paper's look at the paper's cost.\n\
-         - **Fixed-k k-NN** (the paper's and the corrected one) does not converge: its error stays \
-           near 20% on the faceted pool from 1M to 16M photons, the noise of `k = 16` photons and \
-           the blur of the disc across sharp caustic edges. It does not conserve energy either: \
-           the dim side of each edge gathers from the bright side.\n\
-         - **Converging k-NN** keeps falling, slowly at sharp edges (the growing disc blurs \
-           them); by default it keeps the landed energy (`conserve_energy`), which its \
-           uncorrected form overestimates by a few percent.\n\
+           them (`trace_beams`, `PhotonMap::build_beams`); for a map of photons alone it bakes the \
+           k nearest with the farthest not counted, over the disc's area on the receiver, scaled \
+           to the landed power: the paper's look at the paper's cost, unbiased in flux.\n\
+         - **Fixed-k k-NN** (the paper's, the corrected one and the default) does not converge: \
+           its error stays near 20% on the faceted pool from 1M to 16M photons, the noise of \
+           `k = 16` photons and the blur of the disc across sharp caustic edges. The paper's and \
+           the corrected one do not conserve energy either (the dim side of each edge gathers \
+           from the bright side); the default is scaled to the landed power. On the smooth pool \
+           an estimate at each texel's centre moves away from the texel mean as its disc \
+           shrinks, where fold caustics run through texels; the footprint and the beams converge \
+           to the mean.\n\
          - **Texel footprint** is unbiased for the texel mean, so it converges at the rate of \
            photon counting, `1 / sqrt(photons per texel)`; it conserves energy exactly and costs \
            one pass over the photons.\n"

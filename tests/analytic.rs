@@ -306,38 +306,3 @@ fn splat_estimate_matches_the_analytic_value_and_conserves_power() {
     println!("splat: integral / stored power {ratio:.5}");
     assert!((ratio - 1.0).abs() < 0.01, "ratio {ratio}");
 }
-
-/// The converging k-NN: unbiased on the flat pool, and unlike the fixed-`k` estimate its worst
-/// texel keeps improving as photons are added (`k` grows with the photon count).
-#[test]
-fn converging_estimate_improves_with_photons() {
-    let p = pool(0.0, Receiver::new());
-    let expected = expected_floor_irradiance(0.0, true) / std::f64::consts::PI;
-    let options = BakeOptions::default()
-        .resolution(128, 128)
-        .estimator(caustics::bake::Estimator::Converging);
-    let mut worst_at = Vec::new();
-    for photons in [250_000usize, 1_000_000, 4_000_000] {
-        let (tex, _) = bake(&p, photons, true, &options);
-        let (worst, n, mean) = interior_error(&tex, &p, expected, 0.1);
-        println!(
-            "converging, {photons} photons: mean {:+.3}%, worst of {n} interior texels {:.2}%",
-            mean * 100.0,
-            worst * 100.0
-        );
-        assert!(mean.abs() < 0.01, "mean off by {:.2}%", mean * 100.0);
-        worst_at.push(worst);
-    }
-    assert!(
-        worst_at[1] < worst_at[0] && worst_at[2] < worst_at[1],
-        "{worst_at:?}"
-    );
-    let fixed = BakeOptions::default().resolution(128, 128);
-    let (tex, _) = bake(&p, 4_000_000, true, &fixed);
-    let (worst_fixed, _, _) = interior_error(&tex, &p, expected, 0.1);
-    println!(
-        "fixed k = 16, 4000000 photons: worst {:.2}%",
-        worst_fixed * 100.0
-    );
-    assert!(worst_at[2] < 0.5 * worst_fixed);
-}

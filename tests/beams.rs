@@ -505,19 +505,19 @@ fn conserve_energy_makes_a_knn_texture_integrate_to_the_landed_power() {
     for estimator in [
         Estimator::Paper,
         Estimator::BoundaryCorrected,
-        Estimator::Converging,
+        Estimator::Auto,
     ] {
         let options = BakeOptions::default()
             .resolution(48, 48)
             .estimator(estimator);
         let plain = bake_texture(&scene, floor, &map, &options.conserve_energy(false)).unwrap();
         let kept = bake_texture(&scene, floor, &map, &options.conserve_energy(true)).unwrap();
-        // The converging estimate keeps the energy by default.
+        // The default on photons keeps the energy by default.
         let default = bake_texture(&scene, floor, &map, &options).unwrap();
         let by_default = integral(&default, 2.4) / f64::from(stats.stored_power.x);
         assert_eq!(
             (by_default - 1.0).abs() < 1e-4,
-            estimator == Estimator::Converging,
+            estimator == Estimator::Auto,
             "{estimator:?}: {by_default}"
         );
         let before = integral(&plain, 2.4) / f64::from(stats.stored_power.x);
@@ -556,9 +556,11 @@ fn the_default_bakes_beams_where_the_map_has_them_and_k_nn_otherwise() {
         BakeOptions::default(),
         BakeOptions::default().estimator(Estimator::Auto)
     );
-    assert_eq!(
+    // On photons, the k nearest: not the deposit of `Footprint` that beams fall back to.
+    assert_eq!(bits(&photons, None), bits(&photons, Some(Estimator::Auto)));
+    assert_ne!(
         bits(&photons, None),
-        bits(&photons, Some(Estimator::BoundaryCorrected))
+        bits(&photons, Some(Estimator::Footprint))
     );
     assert_eq!(bits(&beams, None), bits(&beams, Some(Estimator::Beams)));
 }
@@ -670,7 +672,7 @@ enum Breakage {
     NanCoordinates,
     /// Areas that are infinite.
     InfiniteArea,
-    /// Normals of length 1e-37 (found by the `mapping` fuzz target: a Converging bake returned
+    /// Normals of length 1e-37 (found by the `mapping` fuzz target: a bake keeping the energy returned
     /// infinite texels).
     TinyNormal,
     /// Positions that are not finite.
@@ -742,7 +744,7 @@ fn broken_mappings_are_errors() {
         scene.replace_object(floor, broken).unwrap();
         let estimators: &[Estimator] = match breakage {
             Breakage::NanCoordinates | Breakage::InfiniteArea => &[Estimator::Beams],
-            _ => &[Estimator::Beams, Estimator::Converging, Estimator::Paper],
+            _ => &[Estimator::Beams, Estimator::Auto, Estimator::Paper],
         };
         for &estimator in estimators {
             let options = BakeOptions::default().resolution(8, 8).estimator(estimator);

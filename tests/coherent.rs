@@ -97,7 +97,7 @@ proptest! {
                 0 => Estimator::Paper,
                 1 => Estimator::BoundaryCorrected,
                 2 => Estimator::Splat,
-                _ => Estimator::Converging,
+                _ => Estimator::Auto,
             });
         if let Some(r) = reach {
             options = options.max_radius(r);

@@ -773,7 +773,7 @@ fn a_scene_past_the_trace_cap_is_refused() {
     }
 }
 
-/// Found by the `bake` fuzz target: a Converging bake (energy kept by default) of two photons
+/// Found by the `bake` fuzz target: a bake keeping the energy of two photons
 /// of huge power on a receiver a few nanometres wide returned `Ok` with texels that are not
 /// finite (the scale to the landed power was finite, the texels times it overflowed). Now an
 /// error, or finite texels.
@@ -816,7 +816,8 @@ fn keeping_the_energy_never_returns_a_texel_that_is_not_finite() {
         .resolution(10, 3)
         .neighbours(1)
         .attenuation(2.842_171e-14)
-        .estimator(Estimator::Converging);
+        .estimator(Estimator::BoundaryCorrected)
+        .conserve_energy(true);
     match bake_texture(&scene, floor, &map, &options) {
         Ok(t) => assert!(
             t.image()
@@ -1021,7 +1022,7 @@ fn a_long_thin_rectangle_is_not_degenerate() {
 }
 
 /// All the light on the back of a one-sided receiver (its element facing away from the
-/// light): Converging's energy correction says so, rather than advising more photons.
+/// light): the energy correction says so, rather than advising more photons.
 #[test]
 fn light_only_on_the_back_of_a_receiver_is_named_as_such() {
     let mut s = Scene::new();
@@ -1046,7 +1047,8 @@ fn light_only_on_the_back_of_a_receiver_is_named_as_such() {
     let map = PhotonMap::build(photons).unwrap();
     let options = BakeOptions::default()
         .resolution(8, 8)
-        .estimator(caustics::bake::Estimator::Converging);
+        .estimator(caustics::bake::Estimator::BoundaryCorrected)
+        .conserve_energy(true);
     let e = bake_texture(&s, floor, &map, &options).unwrap_err();
     assert!(
         matches!(e, Error::LightOnBack { object, landed } if object == floor.index() && landed > 0.0),

@@ -540,7 +540,7 @@ fn charts_of_two_planes_meeting_inside_a_texel_keep_each_ones_flux() {
 }
 
 /// A chart too small to bake (its texture coordinates within a subnormal square, which
-/// Converging once baked black without a word) is refused with an error naming the element; a
+/// a bake keeping the energy once turned black without a word) is refused with an error naming the element; a
 /// small chart above `UvMapping::MIN_TRIANGLE_AREA` is fine.
 #[test]
 fn a_chart_too_small_to_bake_is_refused() {

@@ -133,7 +133,7 @@ fn bake_options_round_trip_and_leave_out_the_automatic_settings() {
         .attenuation(1.5)
         .min_photons(4)
         .max_radius(0.25)
-        .estimator(Estimator::Converging)
+        .estimator(Estimator::BoundaryCorrected)
         .splat_radius(0.125)
         .coherent(false)
         .footprint_blur(1.5)
@@ -158,7 +158,6 @@ fn bake_options_round_trip_and_leave_out_the_automatic_settings() {
         Estimator::Paper,
         Estimator::BoundaryCorrected,
         Estimator::Splat,
-        Estimator::Converging,
         Estimator::Footprint,
         Estimator::Beams,
     ] {

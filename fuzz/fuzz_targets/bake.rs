@@ -52,7 +52,7 @@ fuzz_target!(|input: Input| {
             0 => Estimator::Paper,
             1 => Estimator::BoundaryCorrected,
             2 => Estimator::Splat,
-            _ => Estimator::Converging,
+            _ => Estimator::Auto,
         });
     if let Some(r) = input.splat_radius {
         options = options.splat_radius(r);

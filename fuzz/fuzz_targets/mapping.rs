@@ -109,10 +109,9 @@ fuzz_target!(|input: Input| {
         Estimator::Paper,
         Estimator::BoundaryCorrected,
         Estimator::Splat,
-        Estimator::Converging,
         Estimator::Footprint,
         Estimator::Beams,
-    ][usize::from(input.estimator % 7)];
+    ][usize::from(input.estimator % 6)];
     let mut bake = BakeOptions::default()
         .resolution(u32::from(input.width % 24) + 1, u32::from(input.height % 24) + 1)
         .estimator(estimator);

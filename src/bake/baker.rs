@@ -11,7 +11,6 @@ use super::border::Border;
 use super::coverage::{check_points, texels_on};
 use super::deposit::Scatter;
 use super::estimate::{Band, Setup};
-use super::options::converging_k;
 use super::{BakeOptions, CausticTexture, Estimator, gather};
 use crate::error::{Error, Result};
 use crate::photon_map::{PhotonMap, ReceiverPhotons};
@@ -30,9 +29,11 @@ use crate::scene::{ObjectId, Receiver, Scene, SurfaceMapping, SurfacePoint};
 ///
 /// with `r` the distance to the farthest of the `k` (never below a thousandth of the reach), or
 /// the reach itself when fewer than `k` are within it; `f` is the receiver's
-/// [`Brdf`](crate::brdf::Brdf) and `c` the attenuation factor. With
-/// [`Estimator::BoundaryCorrected`] (the default) the farthest photon, which lies on the circle,
-/// counts half. With the default Lambertian BRDF (albedo 1) a texel is the reflected radiance
+/// [`Brdf`](crate::brdf::Brdf) and `c` the attenuation factor: [`Estimator::Paper`]. The default,
+/// [`Estimator::Auto`], bakes beams where the map holds them; on photons the farthest photon,
+/// which lies on the circle, is not counted, `pi r^2` is the disc's area on the receiver (less
+/// what lies past its border), and the texture is scaled to the power landed at the receiver's
+/// front. With [`Estimator::BoundaryCorrected`] the farthest photon counts half. With the default Lambertian BRDF (albedo 1) a texel is the reflected radiance
 /// `E / pi`, in the light's units. Texels with fewer than [`BakeOptions::min_photons`] photons
 /// within reach, and texels that cover no surface, are zero, but for the texels outside the
 /// surface within [`BakeOptions::gutter`] texels of it, which take its edge's values. An empty photon map bakes to a black
@@ -452,8 +453,6 @@ impl Baker {
     fn setup<'a>(&'a self, photons: ReceiverPhotons<'a>, estimator: Estimator) -> Setup<'a> {
         let k = self.options.neighbours;
         let n = photons.len();
-        let cone = estimator == Estimator::Converging;
-        let k = if cone { converging_k(k, n) } else { k };
         // The radius that would hold `k` photons if they were spread evenly over the receiver.
         let even = (k as f32 * self.area / (std::f32::consts::PI * n as f32)).sqrt();
         Setup {
@@ -469,15 +468,21 @@ impl Baker {
             brdf: self.receiver.brdf(),
             constant: self.receiver.brdf().constant(),
             scale: self.options.attenuation / std::f32::consts::PI,
+            // The weight of the `k`-th nearest photon. For uniform random photons of density
+            // `lambda`, `lambda a(r)` (`a(r)` the disc's area) is Gamma(k, 1), whose reciprocal
+            // has the mean `1 / (k - 1)`; given `r` the other `k - 1` are uniform over the disc.
+            // So `(sum_{i<k} P_i + w P_k) / a(r)` has the mean `lambda (k - 1 + w) / (k - 1)`:
+            // unbiased at `w = 0`; the paper's `w = 1` is `k / (k - 1)` times too high. (A
+            // kernel `K(d / r)` of the `k - 1` is unbiased over `a(r) E[K]`, `E[K]` its mean over
+            // the disc, with the `k`-th again at weight 0.)
             last: match estimator {
                 Estimator::Paper | Estimator::Splat => 1.0,
-                Estimator::BoundaryCorrected | Estimator::Converging => 0.5,
+                Estimator::BoundaryCorrected => 0.5,
                 // With one neighbour there is no photon but the boundary one.
                 _ if k == 1 => 0.5,
                 _ => 0.0,
             },
             border: (estimator == Estimator::Auto).then_some(&self.border),
-            cone,
             coherent: self.options.coherent,
             exact_sums: {
                 let limit = 28u32.saturating_sub(usize::BITS - k.leading_zeros());

@@ -5,7 +5,6 @@ use glam::Vec3;
 
 use super::border::Border;
 use super::gather;
-use super::options::CONE;
 use crate::brdf::Brdf;
 use crate::error::{Error, Result};
 use crate::photon_map::{Rank, Ranking, ReceiverPhotons};
@@ -29,8 +28,6 @@ pub(super) struct Setup<'a> {
     /// The receiver's border, where the estimate divides by the disc's area on the surface
     /// rather than `pi r^2` ([`Estimator::Auto`](super::Estimator::Auto) on photons).
     pub(super) border: Option<&'a Border>,
-    /// Weights by the cone filter ([`Estimator::Converging`](super::Estimator::Converging)).
-    pub(super) cone: bool,
     /// Every sum of up to `k` of the receiver's powers, each whole or halved, is exact in `f64`
     /// ([`ReceiverPhotons::power_span`]).
     pub(super) exact_sums: bool,
@@ -217,26 +214,14 @@ impl Setup<'_> {
         } else {
             self.reach
         };
-        let cone_radius = f64::from(CONE) * f64::from(r);
-        // The photon's weight: the cone filter's, and half for the boundary photon.
-        let shape = |i: usize, rank: Rank| -> f32 {
-            let cone = if self.cone {
-                (1.0 - rank.d2().sqrt() / cone_radius).max(0.0) as f32
-            } else {
-                1.0
-            };
-            if half && i == last {
-                cone * self.last
-            } else {
-                cone
-            }
-        };
+        // The photon's weight: one, and `self.last` for the boundary photon.
+        let shape = |i: usize| -> f32 { if half && i == last { self.last } else { 1.0 } };
         let sum = match self.constant {
             // A diffuse BRDF, and powers whose sums are all exact in `f64` (their exponents span
             // little): the sum in any order is the same bits, with no check per texel. With the
             // boundary photon at half weight, the sum of all less half of it: the sum of all is
             // exact, and so is the difference (it is such a sum too, so a double holds it).
-            Some(f) if self.exact_sums && !self.cone => {
+            Some(f) if self.exact_sums => {
                 let mut sum = glam::DVec3::ZERO;
                 for r in found.iter() {
                     sum += self.photons.power(r.item()).as_dvec3();
@@ -251,8 +236,8 @@ impl Setup<'_> {
             Some(f) => {
                 let power = |i: usize, rank: Rank| {
                     let p = self.photons.power(rank.item());
-                    Ok::<_, std::convert::Infallible>(if self.cone || (half && i == last) {
-                        p * shape(i, rank)
+                    Ok::<_, std::convert::Infallible>(if half && i == last {
+                        p * shape(i)
                     } else {
                         p
                     })
@@ -263,16 +248,10 @@ impl Setup<'_> {
             None => {
                 let weight = |i: usize, rank: Rank| -> Result<Vec3> {
                     let w = self.brdf(rank.item(), n)? * self.photons.power(rank.item());
-                    Ok(w * shape(i, rank))
+                    Ok(w * shape(i))
                 };
                 sum_exactly(found, true, weight)?
             }
-        };
-        // The cone filter integrates to `1 - 2 / (3 CONE)` of the disc.
-        let sum = if self.cone {
-            sum / (1.0 - 2.0 / (3.0 * CONE))
-        } else {
-            sum
         };
         let value = match self.border {
             // `scale` is the attenuation over `pi`: over the disc's area on the surface, the

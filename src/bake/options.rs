@@ -5,31 +5,66 @@ use crate::error::{Error, Result, check_option};
 /// The density estimator of [`bake_texture`](super::bake_texture).
 ///
 /// `docs/ACCURACY.md` compares them against exact answers (`cargo run --release --example
-/// accuracy`): for the faceted pool, [`Estimator::Beams`] reaches a given error in a small
-/// fraction of the time of any photon estimate, which is why [`Estimator::Auto`], the default,
-/// takes it wherever the photon map holds beams.
+/// accuracy`).
+///
+/// **Which to use.**
+/// - *A floor, or any flat receiver under faceted water or glass, lit by a directional light*:
+///   trace beams ([`trace_beams`](crate::trace::trace_beams)) and keep [`Estimator::Auto`],
+///   which bakes them as [`Estimator::Beams`]: exact for flat elements, with no noise, and a
+///   given error in a small fraction of the time of any photon estimate.
+/// - *A lightmap atlas (a [`UvMapping`](crate::scene::UvMapping) of charts with edges)*:
+///   [`Estimator::Auto`] too. On beams each texel gets the exact part of every footprint over
+///   its covered area; on photons the k-nearest disc of a texel by a chart's edge is counted over
+///   its area on the surface, so the first texel row is as bright as the rows inside. Of the
+///   estimates that deposit photons, [`Estimator::Footprint`] with no blur (its default) keeps
+///   each texel to the photons on its own area, exact at the charts' edges but noisier where
+///   photons are sparse. [`Estimator::Paper`], [`Estimator::BoundaryCorrected`] and
+///   [`Estimator::Splat`] darken the texels within their disc of a receiver's border.
+/// - *Photons or beams.* Beams win where the light reaches the receiver through few, flat
+///   elements along paths that stay together (a directional light through water or a pane):
+///   each beam is one exact polygon. Photons win where paths part ways often (many small
+///   elements of curved glass, light through several objects, point and spot lights close to
+///   detailed geometry): there beams split to their subdivision limit and end as photons anyway,
+///   at more cost per unit of light; and a photon count bounds the cost of a frame in advance.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
 pub enum Estimator {
     /// The default: [`Estimator::Beams`] for a receiver the photon map holds beams of (from
-    /// [`trace_beams`](crate::trace::trace_beams)), the least error for the time by the study of
-    /// `docs/ACCURACY.md`; [`Estimator::BoundaryCorrected`] for a receiver of photons alone, the
-    /// paper's sharp k-NN look at its cost.
+    /// [`trace_beams`](crate::trace::trace_beams)); for a receiver of photons alone, the `k`
+    /// nearest photons with the farthest not counted, over the area of their disc on the
+    /// receiver's surface: `sum_{i<k} f P_i / a(r)`, `a(r)` the part of the disc of radius `r`
+    /// (the distance to the `k`-th) inside the receiver's border (`pi r^2` away from it).
+    ///
+    /// For uniform random photons of density `lambda` the `k`-th nearest's distance has
+    /// `lambda a(r)` distributed as Gamma(k, 1), whose reciprocal has the mean `1 / (k - 1)`:
+    /// this estimate's mean is `lambda`, unbiased (the paper's, with `k`, is `k / (k - 1)` times
+    /// it), near the border as inside; its relative deviation is `1 / sqrt(k - 2)`. With `k = 1`
+    /// the one photon counts half. Where the density changes within the disc (a caustic's edge)
+    /// every k-NN estimate blurs, and its integral exceeds the landed power; so `Auto` scales
+    /// the texture, per channel, to the power landed at the front of the receiver
+    /// ([`BakeOptions::conserve_energy`], on by default here): its flux over the receiver is the
+    /// flux that landed. The border is exact for a flat receiver: the edges of its elements that
+    /// no other element shares, in the texel's plane.
     #[default]
     Auto,
     /// The paper's estimate, exactly: the `k` nearest photons' weighted power over `pi r^2`,
-    /// `r` the distance to the farthest. It counts that farthest photon, which lies on the
-    /// disc's boundary, in full, and so overestimates by about `1 / (2k)` (3% at `k = 16`; see
-    /// `docs/PHYSICS.md`). With `k` fixed it does not converge: each texel keeps a relative noise
-    /// of about `1 / sqrt(k)` however many photons are traced, and the disc blurs sharp caustic
-    /// edges (`docs/ACCURACY.md` measures its error on the faceted pool). Cost: one k-NN query per texel (shared by tiles of texels). For reproducing
-    /// the paper.
+    /// `r` the distance to the farthest. Biased high: it counts that farthest photon, which lies
+    /// on the disc's boundary, in full, so for uniform random photons its mean is `k / (k - 1)`
+    /// times the irradiance (16/15 at `k = 16`); for stratified photons (the default jittered
+    /// grid through flat water) about `1 + 1 / (2k)` (see `docs/PHYSICS.md`). Its discs reach past
+    /// a receiver's border, which darkens the texels there. With `k` fixed it does not converge:
+    /// each texel keeps a relative noise of about `1 / sqrt(k)` however many photons are traced,
+    /// and the disc blurs sharp caustic edges (`docs/ACCURACY.md` measures its error on the
+    /// faceted pool). Cost: one k-NN query per texel (shared by tiles of texels). For
+    /// reproducing the paper.
     Paper,
     /// The paper's gather with the boundary photon given half weight:
     /// `(sum_{i<k} f P_i + f P_k / 2) / (pi r^2)`. For stratified photons (the default jittered
-    /// grid, and smooth refractions of it) this removes most of the bias (`docs/ACCURACY.md`
-    /// measures what is left); for uncorrelated (Poisson) photons it halves it. What [`Estimator::Auto`] bakes photons with.
+    /// grid, and smooth refractions of it) this removes most of the paper's bias
+    /// (`docs/ACCURACY.md` measures what is left); for uniform random (Poisson) photons it
+    /// halves it, to a mean of `(k - 1/2) / (k - 1)` times the irradiance. Its discs reach past a
+    /// receiver's border as the paper's do. [`Estimator::Auto`] on photons removes both biases.
     BoundaryCorrected,
     /// Fixed-radius density estimation, for speed: every photon within the radius `r`
     /// ([`BakeOptions::splat_radius`]) of a texel adds its power weighted by the 2D Epanechnikov
@@ -41,21 +76,6 @@ pub enum Estimator {
     /// keeping the noise even (about `1/sqrt(k)`) and sharpening dense caustics. No photon
     /// count is required of a texel ([`BakeOptions::min_photons`] and the reach do not apply).
     Splat,
-    /// k-NN that converges as photons are added: `k` grows with the receiver's photon count `n`,
-    /// `k_n = k (n / 100,000)^(2/3)` (never below `k`, at most
-    /// [`BakeOptions::MAX_NEIGHBOURS`]), the rate that balances the estimate's noise (about
-    /// `1 / sqrt(k_n)`) against its blur (the radius, about `sqrt(k_n / n)`) for a smooth 2D
-    /// density, so that both vanish as `n` grows; and each photon is weighted by Jensen's cone
-    /// filter `1 - d / (1.1 r)`, normalised by `1 / (1 - 2 / 3.3)`, the farthest photon at half
-    /// weight as in [`Estimator::BoundaryCorrected`]. The default reach and minimum count follow
-    /// `k_n`. By default the texture is then scaled to integrate to the landed power
-    /// ([`BakeOptions::conserve_energy`]), which a k-NN estimate overestimates by a few percent
-    /// at caustic edges. As `n` grows it converges to the irradiance at each texel's sample
-    /// point (its centre), not to the texel's mean: where the irradiance varies within a texel
-    /// (caustic lines finer than a texel) the two differ, and [`Estimator::Footprint`] or
-    /// [`Estimator::Beams`] give the mean. It converges slowly across sharp edges, which its
-    /// growing disc blurs. It costs about `k_n / k` times the bake of the fixed-`k` estimators.
-    Converging,
     /// Texel-footprint estimation: each photon's flux is spread over the texels by a texel-sized
     /// box convolved with a tent of half-width [`BakeOptions::footprint_blur`] texels, so a
     /// texel holds the flux landing on its own area (its footprint on the surface, through the
@@ -95,7 +115,6 @@ impl Estimator {
             Self::Paper => "Paper",
             Self::BoundaryCorrected => "BoundaryCorrected",
             Self::Splat => "Splat",
-            Self::Converging => "Converging",
             Self::Footprint => "Footprint",
             Self::Beams => "Beams",
         }
@@ -113,18 +132,6 @@ impl Estimator {
             e => e,
         }
     }
-}
-
-/// The cone filter's constant of [`Estimator::Converging`] (Jensen's `k`).
-pub(super) const CONE: f32 = 1.1;
-
-/// The photon count at which [`Estimator::Converging`] uses the `k` asked for.
-const CONVERGING_REFERENCE: f64 = 100_000.0;
-
-/// `k_n` of [`Estimator::Converging`] for `n` photons on the receiver.
-pub(super) fn converging_k(k: usize, n: usize) -> usize {
-    let grown = k as f64 * (n as f64 / CONVERGING_REFERENCE).powf(2.0 / 3.0);
-    (grown.round() as usize).clamp(k, BakeOptions::MAX_NEIGHBOURS.max(k))
 }
 
 /// Options of [`bake_texture`](super::bake_texture), built from [`BakeOptions::default`] by value:
@@ -216,7 +223,7 @@ impl BakeOptions {
         self
     }
 
-    /// The density estimator. Default [`Estimator::BoundaryCorrected`].
+    /// The density estimator. Default [`Estimator::Auto`].
     #[must_use]
     pub fn estimator(mut self, estimator: Estimator) -> Self {
         self.estimator = estimator;
@@ -263,8 +270,8 @@ impl BakeOptions {
         self
     }
 
-    /// Whether the k-NN estimates ([`Estimator::Paper`], [`Estimator::BoundaryCorrected`],
-    /// [`Estimator::Converging`], [`Estimator::Splat`]) are scaled, per channel, so that the
+    /// Whether the k-NN estimates ([`Estimator::Auto`] on photons, [`Estimator::Paper`],
+    /// [`Estimator::BoundaryCorrected`], [`Estimator::Splat`]) are scaled, per channel, so that the
     /// texture's integral over the surface equals the power of the photons landed on the receiver
     /// (times its constant BRDF and the attenuation). A k-NN estimate does not conserve energy:
     /// where the density jumps (a caustic's edge) the dim side's discs reach into the bright
@@ -275,9 +282,9 @@ impl BakeOptions {
     /// that knows its texels' areas ([`SurfaceMapping::area_per_uv`](crate::scene::SurfaceMapping::area_per_uv)); asked for explicitly on
     /// another, it is an error.
     ///
-    /// Default: on for [`Estimator::Converging`] (its bias correction: it converges, and keeps
-    /// the energy that landed, where its receiver allows), off for the others, whose estimates
-    /// stay as the paper and `docs/PHYSICS.md` describe them.
+    /// Default: on for [`Estimator::Auto`] on photons, where the receiver allows (the power
+    /// landed at the receiver's front; a texture holding nothing is left as it is); off for the
+    /// others, whose estimates stay as the paper and `docs/PHYSICS.md` describe them.
     #[must_use]
     pub fn conserve_energy(mut self, conserve: bool) -> Self {
         self.conserve_energy = Some(conserve);
@@ -288,7 +295,7 @@ impl BakeOptions {
     /// ([`BakeOptions::conserve_energy`]): `Some(explicit)` or the default.
     pub(super) fn conserves(&self, estimator: Estimator) -> Option<bool> {
         self.conserve_energy
-            .or(matches!(estimator, Estimator::Converging | Estimator::Auto).then_some(true))
+            .or((estimator == Estimator::Auto).then_some(true))
     }
 
     /// Texels outside every chart of the receiver's texture (where
