@@ -20,6 +20,10 @@ use crate::error::{Error, Result, check_option};
 ///   each texel to the photons on its own area, exact at the charts' edges but noisier where
 ///   photons are sparse. [`Estimator::Paper`], [`Estimator::BoundaryCorrected`] and
 ///   [`Estimator::Splat`] darken the texels within their disc of a receiver's border.
+/// - *An estimate that converges as photons are added*: [`Estimator::Footprint`] (no blur) or
+///   [`Estimator::Beams`], which give each texel's mean. The k-nearest estimates sample each
+///   texel's centre with a disc of `k` photons: their noise stays, and where caustic lines run
+///   through a texel (under smooth water) the centre's value is not the texel's.
 /// - *Photons or beams.* Beams win where the light reaches the receiver through few, flat
 ///   elements along paths that stay together (a directional light through water or a pane):
 ///   each beam is one exact polygon. Photons win where paths part ways often (many small
