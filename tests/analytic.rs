@@ -125,7 +125,7 @@ const CASES: [(f64, bool); 4] = [(0.0, true), (0.0, false), (40.0, true), (40.0,
 
 /// The floor texture under flat water is uniform and equals `E0 cos(theta) T(theta) / pi`
 /// (white Lambertian floor): every interior texel within 2% once the estimate has converged
-/// (k = 1024), and the mean of the default k = 16 estimate within 1%.
+/// (k = 1024, the estimate alone), and the mean of the default k = 16 estimate within 1%.
 #[test]
 fn flat_water_floor_is_uniform_and_matches_the_analytic_value() {
     for (theta_deg, fresnel) in CASES {
@@ -136,7 +136,12 @@ fn flat_water_floor_is_uniform_and_matches_the_analytic_value() {
             &p,
             1_000_000,
             fresnel,
-            &BakeOptions::default().resolution(128, 128).neighbours(1024),
+            // The estimate alone: the default's scale to the landed power would take the
+            // excess of the large discs over the lit square's edge from every texel.
+            &BakeOptions::default()
+                .resolution(128, 128)
+                .neighbours(1024)
+                .conserve_energy(false),
         );
         assert!(stats.stored > 990_000, "{stats:?}");
         let (worst, n, mean) = interior_error(&tex, &p, expected, 0.1);

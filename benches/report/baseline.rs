@@ -1,9 +1,9 @@
 //! The methods the library is measured against, each giving the bake's estimate at texel centres:
 //! the paper's linear nearest-neighbour scan, and plain per-texel queries on one 3D kd-tree.
 //!
-//! Both use the library's default estimate for a white Lambertian receiver: the `k` nearest
-//! photons' power, the farthest counted half (`Estimator::BoundaryCorrected`), times `1 / pi`,
-//! over `pi r^2`. Every photon of the pool lands on the floor from above, so no photon needs the
+//! Both use the library's boundary-corrected estimate for a white Lambertian receiver: the `k`
+//! nearest photons' power, the farthest counted half (`Estimator::BoundaryCorrected`), times
+//! `1 / pi`, over `pi r^2`. Every photon of the pool lands on the floor from above, so no photon needs the
 //! bake's front-facing filter here.
 
 use caustics::Rgb;

@@ -164,14 +164,42 @@ impl Border {
         if self.edges.is_empty() {
             return full;
         }
+        // A point on the border (a chart's corner, a texel centre on its edge) is taken a
+        // millionth of the radius inside, along the inward normals of the edges through it:
+        // from it the border's angles are the surface's, not a full turn.
+        let mut inward = DVec2::ZERO;
+        self.edges_near(x, n, r, |a, b| {
+            let d = b - a;
+            let t = (-a.dot(d) / d.dot(d)).clamp(0.0, 1.0);
+            if (a + d * t).length() <= 1e-9 * r {
+                inward += d.perp() / d.length();
+            }
+        });
+        let shift = inward
+            .try_normalize()
+            .map_or(DVec2::ZERO, |w| w * (1e-6 * r));
+        let mut change = 0.0;
+        self.edges_near(x, n, r, |a, b| {
+            let (a, b) = (a - shift, b - shift);
+            change += disc_triangle(a, b, r) - sector(a, b, r);
+        });
+        // With `x` on the surface the change is at most zero; above zero, `x` lies (within
+        // rounding) just outside the border, where the edges' sum alone is the area.
+        let area = if change > 0.0 { change } else { full + change };
+        area.clamp(full * 1e-3, full)
+    }
+
+    /// Calls `visit` with the ends, in the plane of `x` and `n` about `x`, of every border edge
+    /// in that plane whose cells meet the cube of half-side `r` about `x`, once each.
+    fn edges_near(&self, x: Vec3, n: Vec3, r: f64, mut visit: impl FnMut(DVec2, DVec2)) {
         let xd = x.as_dvec3();
         let box_ = [
             self.cell(xd - DVec3::splat(r)),
             self.cell(xd + DVec3::splat(r)),
         ];
-        let (u, v) = n.as_dvec3().any_orthonormal_pair();
+        let nd = n.as_dvec3();
+        let (u, v) = nd.any_orthonormal_pair();
         let tolerance = 1e-3 * r + 1e-6 * xd.abs().max_element();
-        let mut change = 0.0;
         for c in self.cells_in(box_) {
             for &e in &self.list[self.starts[c]..self.starts[c + 1]] {
                 let edge = &self.edges[e as usize];
@@ -181,24 +209,18 @@ impl Border {
                     continue;
                 }
                 let (a, b) = (edge.a.as_dvec3() - xd, edge.b.as_dvec3() - xd);
-                let nd = n.as_dvec3();
                 if edge.normal.dot(n) < 0.9999
                     || a.dot(nd).abs() > tolerance
                     || b.dot(nd).abs() > tolerance
                 {
                     continue;
                 }
-                let (a, b) = (
+                visit(
                     DVec2::new(a.dot(u), a.dot(v)),
                     DVec2::new(b.dot(u), b.dot(v)),
                 );
-                change += disc_triangle(a, b, r) - sector(a, b, r);
             }
         }
-        // With `x` on the surface the change is at most zero; above zero, `x` lies (within
-        // rounding) just outside the border, where the edges' sum alone is the area.
-        let area = if change > 0.0 { change } else { full + change };
-        area.clamp(full * 1e-3, full)
     }
 }
 
@@ -240,21 +262,24 @@ mod tests {
             .unwrap();
         let border = Border::of(&floor);
         let pi = std::f64::consts::PI;
-        let area = |x: f32, y: f32, r: f32| border.disc_area(Vec3::new(x, y, 0.0), Vec3::Z, r);
+        let area = |x: f32, y: f32| border.disc_area(Vec3::new(x, y, 0.0), Vec3::Z, 0.2);
+        // The disc's area, `r` as the bake has it.
+        let r = f64::from(0.2f32);
+        let disc = pi * r * r;
         // Inside, clear of the sides.
-        assert_eq!(area(1.0, 0.5, 0.2), pi * 0.04);
-        // On a side: half; at a corner: a quarter.
-        assert!((area(1.0, 0.0, 0.2) - pi * 0.02).abs() < 1e-12);
-        assert!((area(0.0, 0.0, 0.2) - pi * 0.01).abs() < 1e-12);
+        assert_eq!(area(1.0, 0.5), disc);
+        // On a side: half; at a corner: a quarter (up to the millionth of `r` it is moved in).
+        assert!((area(1.0, 0.0) / (disc / 2.0) - 1.0).abs() < 1e-5);
+        assert!((area(0.0, 0.0) / (disc / 4.0) - 1.0).abs() < 1e-5);
         // At distance h inside a side: the disc less its segment beyond the chord.
-        let (h, r) = (0.1f64, 0.2f64);
+        let h = f64::from(0.1f32);
         let segment = r * r * (h / r).acos() - h * (r * r - h * h).sqrt();
-        assert!((area(1.0, 0.1, 0.2) - (pi * r * r - segment)).abs() < 1e-7);
+        assert!((area(1.0, 0.1) - (disc - segment)).abs() < 1e-7);
         // Two elements sharing an edge have no border between them.
         let two = caustics_two_squares();
         let border = Border::of(&two);
         let a = border.disc_area(Vec3::new(1.0, 0.5, 0.0), Vec3::Z, 0.2);
-        assert!((a - pi * 0.04).abs() < 1e-12, "{a}");
+        assert!((a - disc).abs() < 1e-12, "{a}");
     }
 
     fn caustics_two_squares() -> crate::scene::Object {

@@ -48,8 +48,10 @@ pub enum Estimator {
     /// every k-NN estimate blurs, and its integral exceeds the landed power; so `Auto` scales
     /// the texture, per channel, to the power landed at the front of the receiver
     /// ([`BakeOptions::conserve_energy`], on by default here): its flux over the receiver is the
-    /// flux that landed. The border is exact for a flat receiver: the edges of its elements that
-    /// no other element shares, in the texel's plane.
+    /// flux that landed. That scale takes the excess gathered at caustic edges from every texel,
+    /// more with a larger `k`; `conserve_energy(false)` keeps each texel's own estimate. The
+    /// border is exact for a flat receiver: the edges of its elements that no other element
+    /// shares, in the texel's plane.
     #[default]
     Auto,
     /// The paper's estimate, exactly: the `k` nearest photons' weighted power over `pi r^2`,
