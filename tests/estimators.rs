@@ -170,11 +170,25 @@ fn a_charts_first_texel_row_is_within_noise_of_the_rows_inside() {
         // And inside, the exact answer (1 W/m^2) within the same noise.
         assert!((m_inner - 1.0).abs() < 0.02, "{estimator:?}: {m_inner}");
     }
+    // Over `pi r^2` the first ring is darker by far than that noise.
+    let options = BakeOptions::default()
+        .resolution(256, 256)
+        .estimator(Estimator::BoundaryCorrected);
+    let baker = Baker::new(&scene, floor, &options).unwrap();
+    let texture = baker.bake(&map).unwrap();
+    let coverage = baker.coverage();
+    let edge = |i: usize| coverage[i] > 0.0 && coverage[i] < 1.0;
+    let full = |i: usize| coverage[i] == 1.0;
+    let (m_edge, _) = mean(texture.image().as_raw(), edge);
+    let (m_full, _) = mean(texture.image().as_raw(), full);
+    println!("BoundaryCorrected: the texels cut by the edge {m_edge:.4}, whole ones {m_full:.4}");
+    assert!(m_edge < 0.8 * m_full, "{m_edge} against {m_full}");
 }
 
 /// The faceted pool (the examples' sea as 64 x 64 quads of flat triangles), light straight down,
-/// 1M photons: the default's texture holds the power that landed on the floor, within 0.5%. The
-/// paper's estimate is biased high in flux (its `k / (k - 1)` and the blur at caustic edges).
+/// 1M photons: the default's texture holds the power that landed on the floor, within 0.5% (by
+/// its scale to the landed power). The paper's estimate is biased high in flux (its `k / (k - 1)`
+/// and the blur at caustic edges).
 #[test]
 fn the_default_holds_the_landed_power_on_the_faceted_pool() {
     let mut scene = Scene::new();
@@ -200,8 +214,11 @@ fn the_default_holds_the_landed_power_on_the_faceted_pool() {
     let map = PhotonMap::build(photons).unwrap();
     let landed = f64::from(stats.stored_power.x);
     let res = 256u32;
-    let flux = |e: Estimator| {
-        let options = BakeOptions::default().resolution(res, res).estimator(e);
+    let flux = |e: Estimator, conserve: Option<bool>| {
+        let mut options = BakeOptions::default().resolution(res, res).estimator(e);
+        if let Some(c) = conserve {
+            options = options.conserve_energy(c);
+        }
         let texture = bake_texture(&scene, floor, &map, &options).unwrap();
         let area = (2.0 * f64::from(common::HALF) / f64::from(res)).powi(2);
         // Radiance of a white floor times pi: irradiance, times each texel's area.
@@ -215,8 +232,19 @@ fn the_default_holds_the_landed_power_on_the_faceted_pool() {
             * area
             / landed
     };
-    let (auto, paper) = (flux(Estimator::Auto), flux(Estimator::Paper));
-    println!("flux over landed power: Auto {auto:.5}, Paper {paper:.5}");
+    let (auto, paper) = (flux(Estimator::Auto, None), flux(Estimator::Paper, None));
+    let alone = flux(Estimator::Auto, Some(false));
+    println!(
+        "flux over landed power: Auto {auto:.5}, its estimate alone {alone:.5}, Paper {paper:.5}"
+    );
     assert!((auto - 1.0).abs() < 0.005, "Auto: {auto}");
     assert!(paper > 1.02, "Paper: {paper}");
+    // The estimate alone leaves out the farthest of 16: 15/16 of the paper's flux, but for
+    // texels reach-limited or by the floor's border; the rest of its excess is the blur at the
+    // caustics' edges, which the scale removes.
+    assert!(
+        (alone / paper / (15.0 / 16.0) - 1.0).abs() < 0.005,
+        "{alone} against {paper}"
+    );
+    assert!(alone > 1.0, "{alone}");
 }
