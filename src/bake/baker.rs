@@ -7,10 +7,10 @@ use glam::Vec3;
 use image::Rgb32FImage;
 use rayon::prelude::*;
 
+use super::border::Border;
 use super::coverage::{check_points, texels_on};
 use super::deposit::Scatter;
 use super::estimate::{Band, Setup};
-use super::options::converging_k;
 use super::{BakeOptions, CausticTexture, Estimator, gather};
 use crate::error::{Error, Result};
 use crate::photon_map::{PhotonMap, ReceiverPhotons};
@@ -29,11 +29,13 @@ use crate::scene::{ObjectId, Receiver, Scene, SurfaceMapping, SurfacePoint};
 ///
 /// with `r` the distance to the farthest of the `k` (never below a thousandth of the reach), or
 /// the reach itself when fewer than `k` are within it; `f` is the receiver's
-/// [`Brdf`](crate::brdf::Brdf) and `c` the attenuation factor. With
-/// [`Estimator::BoundaryCorrected`] (the default) the farthest photon, which lies on the circle,
-/// counts half. With the default Lambertian BRDF (albedo 1) a texel is the reflected radiance
-/// `E / pi`, in the light's units, of the caustic light alone (see
-/// [what the texture holds](crate#what-the-texture-holds)). Texels with fewer than [`BakeOptions::min_photons`] photons
+/// [`Brdf`](crate::brdf::Brdf) and `c` the attenuation factor: [`Estimator::Paper`]. The default,
+/// [`Estimator::Auto`], bakes beams where the map holds them; on photons the farthest photon,
+/// which lies on the circle, is not counted, `pi r^2` is the disc's area on the receiver (less
+/// what lies past its border), and the texture is scaled to the power landed at the receiver's
+/// front. With [`Estimator::BoundaryCorrected`] the farthest photon counts half. With the default Lambertian BRDF
+/// (albedo 1) a texel is the reflected radiance `E / pi`, in the light's units, of the caustic
+/// light alone (see [what the texture holds](crate#what-the-texture-holds)). Texels with fewer than [`BakeOptions::min_photons`] photons
 /// within reach, and texels that cover no surface, are zero, but for the texels outside the
 /// surface within [`BakeOptions::gutter`] texels of it, which take its edge's values. An empty photon map bakes to a black
 /// texture.
@@ -189,6 +191,8 @@ pub struct Baker {
     /// The unit normal of each of the receiver's elements.
     pub(super) normals: Vec<Vec3>,
     mapping: Option<std::sync::Arc<dyn SurfaceMapping>>,
+    /// The surface's border, for [`Estimator::Auto`] on photons.
+    border: Border,
     /// For the estimators that deposit into the texture, made once (`None` inside: the mapping
     /// has no inverse).
     scatter: std::sync::OnceLock<Option<Scatter>>,
@@ -224,6 +228,11 @@ impl Baker {
         }
         let normals: Vec<Vec3> = receiver.elements().iter().map(|e| e.normal()).collect();
         let mapping = receiver.surface_mapping_arc();
+        let border = if options.estimator == Estimator::Auto {
+            Border::of(receiver)
+        } else {
+            Border::default()
+        };
         let scatter = std::sync::OnceLock::new();
         // The estimators that deposit, and the energy correction, need the mapping's inverse:
         // checked here. `Auto` prepares for beams at the first bake of a map that has some.
@@ -261,6 +270,7 @@ impl Baker {
             areas,
             normals,
             mapping,
+            border,
             scatter,
         })
     }
@@ -432,7 +442,10 @@ impl Baker {
         if self.options.conserves(estimator) == Some(true) {
             // Asked for explicitly, it must apply; by default, where the receiver allows.
             let explicit = self.options.conserve_energy.is_some();
-            self.conserve(photon_map, image.as_mut(), explicit)?;
+            // `Auto` by default leaves a texture holding nothing as it is (light only on the
+            // receiver's back, or too sparse for any texel): no error where none was asked for.
+            let quiet = !explicit && estimator == Estimator::Auto;
+            self.conserve(photon_map, image.as_mut(), explicit, quiet)?;
         }
         Ok(())
     }
@@ -441,8 +454,6 @@ impl Baker {
     fn setup<'a>(&'a self, photons: ReceiverPhotons<'a>, estimator: Estimator) -> Setup<'a> {
         let k = self.options.neighbours;
         let n = photons.len();
-        let cone = estimator == Estimator::Converging;
-        let k = if cone { converging_k(k, n) } else { k };
         // The radius that would hold `k` photons if they were spread evenly over the receiver.
         let even = (k as f32 * self.area / (std::f32::consts::PI * n as f32)).sqrt();
         Setup {
@@ -458,11 +469,21 @@ impl Baker {
             brdf: self.receiver.brdf(),
             constant: self.receiver.brdf().constant(),
             scale: self.options.attenuation / std::f32::consts::PI,
-            corrected: matches!(
-                estimator,
-                Estimator::BoundaryCorrected | Estimator::Converging
-            ),
-            cone,
+            // The weight of the `k`-th nearest photon. For uniform random photons of density
+            // `lambda`, `lambda a(r)` (`a(r)` the disc's area) is Gamma(k, 1), whose reciprocal
+            // has the mean `1 / (k - 1)`; given `r` the other `k - 1` are uniform over the disc.
+            // So `(sum_{i<k} P_i + w P_k) / a(r)` has the mean `lambda (k - 1 + w) / (k - 1)`:
+            // unbiased at `w = 0`; the paper's `w = 1` is `k / (k - 1)` times too high. (A
+            // kernel `K(d / r)` of the `k - 1` is unbiased over `a(r) E[K]`, `E[K]` its mean over
+            // the disc, with the `k`-th again at weight 0.)
+            last: match estimator {
+                Estimator::Paper | Estimator::Splat => 1.0,
+                Estimator::BoundaryCorrected => 0.5,
+                // With one neighbour there is no photon but the boundary one.
+                _ if k == 1 => 0.5,
+                _ => 0.0,
+            },
+            border: (estimator == Estimator::Auto).then_some(&self.border),
             coherent: self.options.coherent,
             exact_sums: {
                 let limit = 28u32.saturating_sub(usize::BITS - k.leading_zeros());

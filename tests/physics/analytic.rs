@@ -125,7 +125,7 @@ const CASES: [(f64, bool); 4] = [(0.0, true), (0.0, false), (40.0, true), (40.0,
 
 /// The floor texture under flat water is uniform and equals `E0 cos(theta) T(theta) / pi`
 /// (white Lambertian floor): every interior texel within 2% once the estimate has converged
-/// (k = 1024), and the mean of the default k = 16 estimate within 1%.
+/// (k = 1024, the estimate alone), and the mean of the default k = 16 estimate within 1%.
 #[test]
 fn flat_water_floor_is_uniform_and_matches_the_analytic_value() {
     for (theta_deg, fresnel) in CASES {
@@ -136,7 +136,12 @@ fn flat_water_floor_is_uniform_and_matches_the_analytic_value() {
             &p,
             1_000_000,
             fresnel,
-            &BakeOptions::default().resolution(128, 128).neighbours(1024),
+            // The estimate alone: the default's scale to the landed power would take the
+            // excess of the large discs over the lit square's edge from every texel.
+            &BakeOptions::default()
+                .resolution(128, 128)
+                .neighbours(1024)
+                .conserve_energy(false),
         );
         assert!(stats.stored > 990_000, "{stats:?}");
         let (worst, n, mean) = interior_error(&tex, &p, expected, 0.1);
@@ -305,39 +310,4 @@ fn splat_estimate_matches_the_analytic_value_and_conserves_power() {
     let ratio = integral / f64::from(stats.stored_power.x);
     println!("splat: integral / stored power {ratio:.5}");
     assert!((ratio - 1.0).abs() < 0.01, "ratio {ratio}");
-}
-
-/// The converging k-NN: unbiased on the flat pool, and unlike the fixed-`k` estimate its worst
-/// texel keeps improving as photons are added (`k` grows with the photon count).
-#[test]
-fn converging_estimate_improves_with_photons() {
-    let p = pool(0.0, Receiver::new());
-    let expected = expected_floor_irradiance(0.0, true) / std::f64::consts::PI;
-    let options = BakeOptions::default()
-        .resolution(128, 128)
-        .estimator(caustics::bake::Estimator::Converging);
-    let mut worst_at = Vec::new();
-    for photons in [250_000usize, 1_000_000, 4_000_000] {
-        let (tex, _) = bake(&p, photons, true, &options);
-        let (worst, n, mean) = interior_error(&tex, &p, expected, 0.1);
-        println!(
-            "converging, {photons} photons: mean {:+.3}%, worst of {n} interior texels {:.2}%",
-            mean * 100.0,
-            worst * 100.0
-        );
-        assert!(mean.abs() < 0.01, "mean off by {:.2}%", mean * 100.0);
-        worst_at.push(worst);
-    }
-    assert!(
-        worst_at[1] < worst_at[0] && worst_at[2] < worst_at[1],
-        "{worst_at:?}"
-    );
-    let fixed = BakeOptions::default().resolution(128, 128);
-    let (tex, _) = bake(&p, 4_000_000, true, &fixed);
-    let (worst_fixed, _, _) = interior_error(&tex, &p, expected, 0.1);
-    println!(
-        "fixed k = 16, 4000000 photons: worst {:.2}%",
-        worst_fixed * 100.0
-    );
-    assert!(worst_at[2] < 0.5 * worst_fixed);
 }

@@ -13,6 +13,7 @@ mod coherent;
 mod conservation;
 mod dispersion;
 mod emission;
+mod estimators;
 mod lightmaps;
 mod lights;
 mod media;
