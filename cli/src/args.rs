@@ -247,7 +247,7 @@ fn spot(text: &str) -> Result<SpotLight, String> {
         inner.to_radians(),
         outer.to_radians(),
     )
-    .map_err(|e| e.to_string())
+    .map_err(|e| format!("inner {inner} and outer {outer} degrees: {e}"))
 }
 
 /// An `Estimator` by the name the crate gives it, read through its serde so that every

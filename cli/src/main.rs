@@ -58,9 +58,16 @@ fn bake_and_save(config: &Config, quiet: bool) -> Result<(), Failure> {
     })?;
     let loaded = bake::load_scene(config, path)?;
     let receivers = bake::receivers(&loaded, &config.receivers)?;
+    if loaded.scene.lights().is_empty() {
+        return Err(Failure::Usage(
+            "the scene has no light: none from the file (or --no-file-lights), and no \
+             --sun-direction, --sun-azimuth, --point or --spot"
+                .into(),
+        ));
+    }
     let lights = loaded.scene.lights().len();
     say(format!(
-        "{}: {} meshes, {} receivers to bake, {lights} lights ({} from the file)",
+        "{}: meshes {}, receivers to bake {}, lights {lights} ({} from the file)",
         path.display(),
         loaded.names.len(),
         receivers.len(),
