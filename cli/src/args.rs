@@ -38,6 +38,10 @@ pub struct Args {
     /// Leaves out the file's own lights.
     #[arg(long)]
     pub no_file_lights: bool,
+    /// The luminous efficacy (lm/W) that turns the file's lights (candela, lux) into W/sr and
+    /// W/m^2; default 683.
+    #[arg(long, value_name = "LM/W")]
+    pub lumens_per_watt: Option<f32>,
     /// A sun travelling along this direction.
     #[arg(long, value_name = "X,Y,Z", value_parser = vector, conflicts_with = "sun_azimuth")]
     pub sun_direction: Option<[f32; 3]>,
@@ -119,6 +123,7 @@ impl Args {
         config.file_lights &= !self.no_file_lights;
         config.keep_albedo |= self.keep_albedo;
         config.texcoord_set = self.texcoord_set.or(config.texcoord_set);
+        config.lumens_per_watt = self.lumens_per_watt.or(config.lumens_per_watt);
         config.format = self.format.unwrap_or(config.format);
         config.exposure = self.exposure.or(config.exposure);
         if let Some(out) = &self.out {

@@ -21,12 +21,12 @@ pub struct Loaded {
     pub names: Vec<(String, ObjectId)>,
     /// Why a mesh's texture coordinates were not made its lightmap, by mesh name.
     pub refused: Vec<(String, String)>,
-    /// How many of the scene's lights came from the file.
-    pub file_lights: usize,
+    /// The names of the scene's lights that came from the file.
+    pub file_lights: Vec<String>,
 }
 
 /// Loads the config's scene: its meshes in the config's world, its receivers white unless
-/// `keep_albedo`, the config's lights added.
+/// `keep_albedo`, its lights unless `!file_lights`, and the config's lights.
 pub fn load_scene(config: &Config, path: &Path) -> Result<Loaded, Failure> {
     let mut options = LoadOptions::default().up_axis(config.up.axis());
     if let Some(set) = config.texcoord_set {
@@ -38,15 +38,20 @@ pub fn load_scene(config: &Config, path: &Path) -> Result<Loaded, Failure> {
             false => Ok(loaded),
         });
     }
-    let meshes = load::load(path, &options)?;
-    let refused = meshes
+    if let Some(lumens_per_watt) = config.lumens_per_watt {
+        options = options.lumens_per_watt(lumens_per_watt);
+    }
+    let mut file = load::load_scene(path, &options)?;
+    let refused = file
+        .meshes
         .iter()
         .filter_map(|m| Some((m.name.clone(), m.uv_lightmap_refused.clone()?)))
         .collect();
-    let mut scene = Scene::new();
-    let names = load::add_to_scene(&mut scene, meshes);
-    // The current loader reads no lights; `config.file_lights` has nothing to leave out.
-    let file_lights = 0;
+    if !config.file_lights {
+        file.lights.clear();
+    }
+    let file_lights = file.lights.iter().map(|l| l.name.clone()).collect();
+    let (mut scene, names) = file.into_scene();
     for light in &config.lights {
         scene.add_light(*light);
     }

@@ -77,6 +77,10 @@ pub struct Config {
     /// when absent.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub texcoord_set: Option<u32>,
+    /// The luminous efficacy (lm/W) that turns the file's photometric lights into the crate's
+    /// radiometric ones; the loader's default (683) when absent.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub lumens_per_watt: Option<f32>,
     /// Whether receivers keep the file's albedo (the texels are then albedo x E / pi) instead of
     /// baking light only, as a white Lambertian.
     pub keep_albedo: bool,
@@ -106,6 +110,7 @@ impl Default for Config {
             file_lights: true,
             lights: Vec::new(),
             texcoord_set: None,
+            lumens_per_watt: None,
             keep_albedo: false,
             trace: TraceOptions::default(),
             beams: None,

@@ -67,7 +67,7 @@ fn bake_and_save(config: &Config, quiet: bool) -> Result<(), Failure> {
     }
     let lights = loaded.scene.lights().len();
     say(format!(
-        "{}: meshes {}, receivers to bake {}, lights {lights} ({} from the file)",
+        "{}: meshes {}, receivers to bake {}, lights {lights} (from the file: {:?})",
         path.display(),
         loaded.names.len(),
         receivers.len(),
