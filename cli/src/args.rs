@@ -43,23 +43,18 @@ pub struct Args {
     #[arg(long, value_name = "LM/W")]
     pub lumens_per_watt: Option<f32>,
     /// A sun travelling along this direction.
-    #[arg(long, value_name = "X,Y,Z", value_parser = vector, conflicts_with = "sun_azimuth")]
+    #[arg(long, value_name = "X,Y,Z", value_parser = vector, conflicts_with = "sun_azimuth", allow_hyphen_values = true)]
     pub sun_direction: Option<[f32; 3]>,
     /// A sun at this azimuth, degrees counter-clockwise from +x seen from above.
     #[arg(
         long,
         value_name = "DEG",
         requires = "sun_elevation",
-        allow_negative_numbers = true
+        allow_hyphen_values = true
     )]
     pub sun_azimuth: Option<f32>,
-    /// The sun's elevation above the horizon, degrees.
-    #[arg(
-        long,
-        value_name = "DEG",
-        requires = "sun_azimuth",
-        allow_negative_numbers = true
-    )]
+    /// The sun's elevation above the horizon, degrees (a negative one as `--sun-elevation=-5`).
+    #[arg(long, value_name = "DEG", requires = "sun_azimuth")]
     pub sun_elevation: Option<f32>,
     /// The sun's irradiance, W/m^2 (one value, or R,G,B); default 1000.
     #[arg(long, value_name = "E|R,G,B", value_parser = colour, requires = "sun")]
@@ -68,11 +63,11 @@ pub struct Args {
     #[arg(long, value_name = "DEG", requires = "sun")]
     pub sun_disc: Option<f32>,
     /// A point light: position and intensity, W/sr (one value, or R,G,B); repeatable.
-    #[arg(long = "point", value_name = "X,Y,Z:I", value_parser = point, allow_negative_numbers = true)]
+    #[arg(long = "point", value_name = "X,Y,Z:I", value_parser = point, allow_hyphen_values = true)]
     pub points: Vec<PointLight>,
     /// A spot light: position, direction, intensity (W/sr, one value or R,G,B), inner and outer
     /// angles from the axis (degrees); repeatable.
-    #[arg(long = "spot", value_name = "X,Y,Z:DX,DY,DZ:I:INNER:OUTER", value_parser = spot, allow_negative_numbers = true)]
+    #[arg(long = "spot", value_name = "X,Y,Z:DX,DY,DZ:I:INNER:OUTER", value_parser = spot, allow_hyphen_values = true)]
     pub spots: Vec<SpotLight>,
     /// The density estimator, as the crate's `Estimator` names it (Auto, Paper,
     /// BoundaryCorrected, Splat, Footprint, Beams, ...).
