@@ -6,7 +6,7 @@ use std::path::Path;
 use caustics::bake::{BakeOptions, CausticTexture, bake_textures_with_progress};
 use caustics::photon_map::PhotonMap;
 use caustics::scene::load::{self, LoadOptions};
-use caustics::scene::{Material, ObjectId, Scene};
+use caustics::scene::{ObjectId, Scene};
 use caustics::trace::{trace_beams_with_progress, trace_photons_with_progress};
 
 use crate::config::Config;
@@ -28,15 +28,11 @@ pub struct Loaded {
 /// Loads the config's scene: its meshes in the config's world, its receivers white unless
 /// `keep_albedo`, its lights unless `!file_lights`, and the config's lights.
 pub fn load_scene(config: &Config, path: &Path) -> Result<Loaded, Failure> {
-    let mut options = LoadOptions::default().up_axis(config.up.axis());
+    let mut options = LoadOptions::default()
+        .up_axis(config.up.axis())
+        .keep_albedo(config.keep_albedo);
     if let Some(set) = config.texcoord_set {
         options = options.texcoord_set(set);
-    }
-    if !config.keep_albedo {
-        options = options.material_override(|_, loaded| match loaded.is_receiver() {
-            true => Ok(Material::receiver()),
-            false => Ok(loaded),
-        });
     }
     if let Some(lumens_per_watt) = config.lumens_per_watt {
         options = options.lumens_per_watt(lumens_per_watt);

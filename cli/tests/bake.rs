@@ -1,23 +1,24 @@
-//! `caustics-bake` run as a user runs it, on a scene of the crate's `tests/data`: the lightmap it
-//! writes, a JSON config against the same flags, and its errors.
+//! `caustics-bake` run as a user runs it, on the crate's `tests/data/table.gltf` (a table with a
+//! `TEXCOORD_1` lightmap, glass on it, a sun and a spot in its `KHR_lights_punctual`): the
+//! lightmap it writes, a JSON config against the same flags, and its errors.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// The scene the bakes read.
-const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/data/scene.glb");
+const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/data/table.gltf");
 
-/// The receiver the scene's lightmap is baked for.
-const RECEIVER: &str = "Floor";
+/// The receiver whose lightmap is baked.
+const RECEIVER: &str = "Table";
 
-/// A small, cheap bake: a tilted sun and a spot through the scene's glass.
+/// Lights of flags beside the file's: a tilted sun and a spot through the scene's glass.
 const LIGHTS: [&str; 6] = [
     "--sun-azimuth",
     "30",
     "--sun-elevation",
     "70",
     "--spot",
-    "0.3,0.2,3:0,0,-1:40:20:30",
+    "0.3,-0.2,1:-0.3,0.2,-1:10:20:30",
 ];
 
 /// Runs the binary with `args`.
@@ -40,19 +41,11 @@ fn stderr(output: &Output) -> String {
     String::from_utf8_lossy(&output.stderr).into_owned()
 }
 
-/// The flags of a bake of the receiver into `out`, with `extra` after them.
-fn flags<'a>(out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
-    let mut args = vec![
-        SCENE,
-        "--receiver",
-        RECEIVER,
-        "--size",
-        "24",
-        "--out",
-        out,
-        "-q",
-    ];
-    args.extend(LIGHTS);
+/// The flags of a small bake of the table's `TEXCOORD_1` lightmap into `out`, `extra` after
+/// them.
+fn flags<'a>(out: &'a Path, extra: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec![SCENE, "--receiver", RECEIVER, "--texcoord-set", "1"];
+    args.extend(["--size", "24", "--out", out.to_str().unwrap(), "-q"]);
     args.extend(extra);
     args
 }
@@ -62,14 +55,13 @@ fn succeeded(output: &Output) {
 }
 
 #[test]
-fn the_lightmap_is_an_exr_of_finite_non_negative_texels_with_light() {
+fn the_file_lights_bake_an_exr_of_finite_non_negative_texels_with_light() {
     let dir = folder("exr");
-    let out = dir.to_str().unwrap();
     succeeded(&bake(&flags(
-        out,
+        &dir,
         &["--photons", "20000", "--format", "exr"],
     )));
-    let image = image::open(Path::new(out).join(format!("{RECEIVER}.exr")))
+    let image = image::open(dir.join(format!("{RECEIVER}.exr")))
         .unwrap()
         .into_rgb32f();
     assert_eq!(image.dimensions(), (24, 24));
@@ -78,12 +70,21 @@ fn the_lightmap_is_an_exr_of_finite_non_negative_texels_with_light() {
         texels.iter().all(|v| v.is_finite() && *v >= 0.0),
         "{texels:?}"
     );
+    // The caustics of the glass, not an even wash: most of the table is dark.
     let lit = texels.iter().filter(|v| **v > 0.0).count();
     assert!(
-        lit > texels.len() / 10,
-        "{lit} of {} channels lit",
+        lit > 30 && lit < texels.len() / 2,
+        "{lit} of {} lit",
         texels.len()
     );
+    // Without the file's lights there is nothing to bake.
+    let unlit = bake(&flags(&dir, &["--photons", "2000", "--no-file-lights"]));
+    assert!(
+        stderr(&unlit).contains("the scene has no light"),
+        "{}",
+        stderr(&unlit)
+    );
+    assert_eq!(unlit.status.code(), Some(2));
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -91,15 +92,14 @@ fn the_lightmap_is_an_exr_of_finite_non_negative_texels_with_light() {
 fn a_json_config_bakes_the_same_bits_as_its_flags() {
     let dir = folder("config");
     let (by_flags, by_config) = (dir.join("flags"), dir.join("config"));
-    let beams = ["--cells", "3000", "--estimator", "Beams"];
-    succeeded(&bake(&flags(by_flags.to_str().unwrap(), &beams)));
-    let printed = bake(&flags(
-        by_flags.to_str().unwrap(),
-        &[&beams[..], &["--print-config"]].concat(),
-    ));
+    let options = [&LIGHTS[..], &["--cells", "3000", "--estimator", "Beams"]].concat();
+    succeeded(&bake(&flags(&by_flags, &options)));
+    let print = [&options[..], &["--print-config"]].concat();
+    let printed = bake(&flags(&by_flags, &print));
     succeeded(&printed);
     let mut config: serde_json::Value = serde_json::from_slice(&printed.stdout).unwrap();
     assert_eq!(config["lights"].as_array().unwrap().len(), 2, "{config}");
+    assert_eq!(config["file_lights"], true, "{config}");
     assert_eq!(config["beams"]["cells"], 3000, "{config}");
     assert_eq!(config["bake"]["estimator"], "Beams", "{config}");
     config["out"] = by_config.to_str().unwrap().into();
@@ -107,11 +107,12 @@ fn a_json_config_bakes_the_same_bits_as_its_flags() {
     std::fs::write(&file, config.to_string()).unwrap();
     succeeded(&bake(&["--config", file.to_str().unwrap(), "-q"]));
     let name = format!("{RECEIVER}.exr");
-    let (a, b) = (
-        std::fs::read(by_flags.join(&name)).unwrap(),
-        std::fs::read(by_config.join(&name)).unwrap(),
-    );
+    let a = std::fs::read(by_flags.join(&name)).unwrap();
+    let b = std::fs::read(by_config.join(&name)).unwrap();
     assert!(a == b, "the config's lightmap differs from the flags'");
+    // And the bake is not black: the lights were all read back.
+    let image = image::open(by_config.join(&name)).unwrap().into_rgb32f();
+    assert!(image.pixels().any(|p| p.0[0] > 0.0));
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -126,21 +127,19 @@ fn a_bad_flag_value_is_one_message_naming_the_flag() {
         message.contains("Nope") && message.contains("BoundaryCorrected"),
         "{message}"
     );
-    let output = bake(&[SCENE, "--receiver", "Nope", "--sun-direction", "0,0,-1"]);
+    let output = bake(&[SCENE, "--receiver", "Nope"]);
     assert_eq!(output.status.code(), Some(2));
     let message = stderr(&output);
     assert_eq!(message.lines().count(), 1, "{message}");
-    assert!(
-        message.contains("--receiver \"Nope\"") && message.contains("\"Floor\""),
-        "{message}"
-    );
+    assert!(message.contains("--receiver \"Nope\""), "{message}");
+    assert!(message.contains(&format!("{RECEIVER:?}")), "{message}");
 }
 
 #[test]
 fn a_missing_scene_file_is_one_message_naming_it() {
     let dir = folder("missing");
     let missing = dir.join("no-such-scene.gltf");
-    let output = bake(&[missing.to_str().unwrap(), "--sun-direction", "0,0,-1"]);
+    let output = bake(&[missing.to_str().unwrap()]);
     assert_eq!(output.status.code(), Some(1));
     let message = stderr(&output);
     assert_eq!(message.lines().count(), 1, "{message}");
