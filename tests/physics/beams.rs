@@ -1134,3 +1134,114 @@ fn a_beams_texture_holds_the_power_landed_on_its_front() {
         }
     }
 }
+
+/// Flat water of 8 x 8 quads at z = 1 over a floor [-1.5, 1.5]^2 at z = 0, lit straight down by
+/// unit irradiance: the water fills the light's grid.
+fn flat_quads() -> (Scene, ObjectId) {
+    let mut scene = Scene::new();
+    scene.add_object(
+        surfaces::height_field(
+            8,
+            8,
+            Vec2::splat(-1.0),
+            Vec2::splat(1.0),
+            |_, _| 1.0,
+            Material::refractive(IOR).unwrap(),
+        )
+        .unwrap(),
+    );
+    let floor = scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-1.5),
+            Vec2::splat(1.5),
+            0.0,
+            Material::receiver(),
+        )
+        .unwrap(),
+    );
+    scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::ONE).unwrap());
+    (scene, floor)
+}
+
+#[test]
+fn beams_from_cells_keep_the_light_at_the_grid_s_far_edges() {
+    let (scene, floor) = flat_quads();
+    // Fresnel's transmittance at normal incidence, ((n - 1) / (n + 1))^2 reflected.
+    let n = f64::from(IOR);
+    let t0 = 1.0 - ((n - 1.0) / (n + 1.0)).powi(2);
+    // Unit irradiance through the water's 2 x 2 m, straight down onto the floor.
+    let expected = t0 * 4.0;
+    let options = TraceOptions::default().reflections(0);
+    let elements = trace_beams(&scene, &options, &BeamOptions::default().cells(100)).unwrap();
+    let from_elements = f64::from(elements.stats.stored_power.x);
+    assert!(
+        (from_elements / expected - 1.0).abs() < 1e-4,
+        "from the elements {from_elements} of {expected}"
+    );
+    // Beams from the cells store what lands, at a cell count that divides the grid evenly and
+    // at one that does not.
+    for cells in [100, 37] {
+        let beams = BeamOptions::default().start(BeamStart::Cells).cells(cells);
+        let traced = trace_beams(&scene, &options, &beams).unwrap();
+        let stored = f64::from(traced.stats.stored_power.x);
+        let landed = landed_on(&traced, floor);
+        let map = PhotonMap::build_beams(traced).unwrap();
+        // 12 x 12 texels of 0.25 m: the water's footprint is the middle 8 x 8.
+        let bake = BakeOptions::default()
+            .resolution(12, 12)
+            .estimator(Estimator::Beams);
+        let got = radiance(&bake_texture(&scene, floor, &map, &bake).unwrap());
+        assert!(
+            (stored / expected - 1.0).abs() < 1e-4 && (landed / expected - 1.0).abs() < 1e-4,
+            "{cells} cells: stored {stored}, landed {landed} of {expected}"
+        );
+        // The texels under the water's +X and +Y edges read what the interior reads.
+        let centre = got[6 * 12 + 6];
+        for k in 2..10 {
+            for texel in [got[k * 12 + 9], got[2 * 12 + k]] {
+                assert!(
+                    (texel / centre - 1.0).abs() < 0.01,
+                    "{cells} cells: an edge texel {texel} against {centre} inside"
+                );
+            }
+        }
+        let lit = t0 / std::f64::consts::PI;
+        for row in 2..10 {
+            for col in 2..10 {
+                let texel = got[row * 12 + col];
+                assert!(
+                    (texel / lit - 1.0).abs() < 0.01,
+                    "{cells} cells: texel ({col}, {row}) {texel} of {lit}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn beams_from_cells_store_what_beams_from_the_elements_store_on_a_faceted_pool() {
+    // The examples' sea as 32 x 32 quads of flat triangles, filling the light's grid.
+    let mut scene = Scene::new();
+    let half = Vec2::splat(caustics_examples::HALF);
+    let surface = caustics_examples::regular_water()
+        .mesh(32, 32, -half, half, 0.0, Material::refractive(IOR).unwrap())
+        .unwrap();
+    scene.add_object(surface);
+    scene.add_object(surfaces::rectangle(-half, half, 0.0, Material::receiver()).unwrap());
+    scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(E)).unwrap());
+    let options = TraceOptions::default()
+        .normals(Normals::Flat)
+        .reflections(0);
+    let stored = |beams: BeamOptions| {
+        let traced = trace_beams(&scene, &options, &beams).unwrap();
+        f64::from(traced.stats.stored_power.x)
+    };
+    for cells in [781, 7_810] {
+        let elements = stored(BeamOptions::default().cells(cells));
+        let from_cells = stored(BeamOptions::default().cells(cells).start(BeamStart::Cells));
+        assert!(
+            (from_cells / elements - 1.0).abs() < 1e-3,
+            "{cells} cells: from the cells {from_cells}, from the elements {elements}"
+        );
+    }
+}

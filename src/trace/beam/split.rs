@@ -174,6 +174,13 @@ impl<I: Accelerator> Tracer<'_, I> {
             band.beams.truncate(mark);
             return None;
         }
+        // What the pieces leave may hold elements no ray met (the far triangle of a quad the
+        // cell lies over, an outline that bends between the rays): probed for, and where that
+        // leaves more than a sliver, subdivided for rather than given up as missed.
+        if missed && covered < tri_area * (1.0 - SLIVER) {
+            band.beams.truncate(mark);
+            return Some(false);
+        }
         if missed {
             // The rest is the light of the rays that met no refractive element.
             if let Some((_, ray)) = rays

@@ -156,11 +156,13 @@ impl<I: Accelerator> Tracer<'_, I> {
     ) -> Result<Band> {
         let width = cols.len();
         let mut band = self.band();
-        // The corner rays of the piece's cells, row by row.
+        // The corner rays of the piece's cells, row by row, those on the grid's border traced
+        // from just inside it ([`inside`]).
+        let (nu, nv) = self.grid.dims();
         let mut corners = Vec::with_capacity((width + 1) * (rows.len() + 1));
         for j in rows.start..=rows.end {
             for i in cols.start..=cols.end {
-                corners.push(self.corner(i as f32, j as f32, &mut band.arena));
+                corners.push(self.corner(inside(i, nu), inside(j, nv), &mut band.arena));
             }
         }
         band.rays += corners.len();
@@ -182,6 +184,32 @@ impl<I: Accelerator> Tracer<'_, I> {
             }
         }
         Ok(band)
+    }
+}
+
+/// How far inside the grid, as a fraction of a cell, the corner rays on its border start.
+const BORDER: f32 = 1e-3;
+
+/// The grid coordinate of corner `k` of a side of `n` cells, moved just inside the grid at its
+/// ends (`0` and `n`): a grid spans its target's bounds, so an object that fills it has its
+/// outline right under the border's rays, where an intersection test's tie rule may let a ray
+/// pass an element's edge. Such a ray would miss the object while its cell lies over it, and
+/// the cell would give the object's light up as missed. A ray a hair inside meets the object;
+/// the sliver between it and the border carries its cell's power as the rest of the cell does.
+fn inside(k: usize, n: usize) -> f32 {
+    let far = n as f32;
+    if k == 0 {
+        BORDER.min(0.5 * far)
+    } else if k == n {
+        // One step down where the grid is too wide for the fraction to show in `f32`.
+        let nudged = far - BORDER;
+        if nudged < far {
+            nudged
+        } else {
+            f32::from_bits(far.to_bits() - 1)
+        }
+    } else {
+        k as f32
     }
 }
 
