@@ -1020,28 +1020,7 @@ fn a_shell_wound_inwards_keeps_its_lit_side() {
 fn smooth_beams_from_elements_cover_their_footprint_without_seams() {
     // Still water as a height field with its (vertical) normals interpolated, light straight
     // down: the beams tile the floor under it exactly, with no seam between neighbours.
-    let mut scene = Scene::new();
-    scene.add_object(
-        surfaces::height_field(
-            8,
-            8,
-            Vec2::splat(-1.0),
-            Vec2::splat(1.0),
-            |_, _| 1.0,
-            Material::refractive(IOR).unwrap(),
-        )
-        .unwrap(),
-    );
-    scene.add_object(
-        surfaces::rectangle(
-            Vec2::splat(-2.0),
-            Vec2::splat(2.0),
-            0.0,
-            Material::receiver(),
-        )
-        .unwrap(),
-    );
-    scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(E)).unwrap());
+    let (scene, _) = still_quads(2.0, E);
     let options = TraceOptions::default().normals(Normals::Interpolated);
     let beam_options = BeamOptions::default().cells(1_000);
     let traced = trace_beams(&scene, &options, &beam_options).unwrap();
@@ -1135,9 +1114,9 @@ fn a_beams_texture_holds_the_power_landed_on_its_front() {
     }
 }
 
-/// Flat water of 8 x 8 quads at z = 1 over a floor [-1.5, 1.5]^2 at z = 0, lit straight down by
-/// unit irradiance: the water fills the light's grid.
-fn flat_quads() -> (Scene, ObjectId) {
+/// Still water of 8 x 8 quads over [-1, 1]^2 at z = 1 above a floor [-half, half]^2 at z = 0,
+/// lit straight down by `irradiance`: the water fills the light's grid.
+fn still_quads(half: f32, irradiance: f32) -> (Scene, ObjectId) {
     let mut scene = Scene::new();
     scene.add_object(
         surfaces::height_field(
@@ -1152,20 +1131,20 @@ fn flat_quads() -> (Scene, ObjectId) {
     );
     let floor = scene.add_object(
         surfaces::rectangle(
-            Vec2::splat(-1.5),
-            Vec2::splat(1.5),
+            Vec2::splat(-half),
+            Vec2::splat(half),
             0.0,
             Material::receiver(),
         )
         .unwrap(),
     );
-    scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::ONE).unwrap());
+    scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(irradiance)).unwrap());
     (scene, floor)
 }
 
 #[test]
 fn beams_from_cells_keep_the_light_at_the_grid_s_far_edges() {
-    let (scene, floor) = flat_quads();
+    let (scene, floor) = still_quads(1.5, 1.0);
     // Fresnel's transmittance at normal incidence, ((n - 1) / (n + 1))^2 reflected.
     let n = f64::from(IOR);
     let t0 = 1.0 - ((n - 1.0) / (n + 1.0)).powi(2);
