@@ -30,6 +30,9 @@ use crate::error::{Error, Result, check_option};
 ///   elements of curved glass, light through several objects, point and spot lights close to
 ///   detailed geometry): there beams split to their subdivision limit and end as photons anyway,
 ///   at more cost per unit of light; and a photon count bounds the cost of a frame in advance.
+///   [`beam_cost`](crate::trace::beam_cost) gives the rays of a beam trace's first pass before
+///   it traces (a sun's disc multiplies those of beams from the elements by its directions),
+///   to set against the photons that would take their place.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]

@@ -192,6 +192,25 @@ pub enum Error {
         /// The cap.
         max: usize,
     },
+    /// A beam trace whose first pass alone, the corner rays of every start known before a ray is
+    /// traced ([`beam_cost`](crate::trace::beam_cost)), would pass
+    /// [`TraceOptions::MAX_BEAM_RAYS`](crate::trace::TraceOptions::MAX_BEAM_RAYS): refused
+    /// before it starts.
+    #[error(
+        "the beam trace needs {rays} rays in its first pass alone, {light_rays} of them for \
+         light {light}, past the budget of {max}: lower the light's disc directions or \
+         BeamOptions::cells, or trace photons instead"
+    )]
+    BeamCost {
+        /// The light whose beams need the most rays.
+        light: usize,
+        /// The rays its beams need.
+        light_rays: usize,
+        /// The rays of every light's beams.
+        rays: usize,
+        /// The budget.
+        max: usize,
+    },
     /// A photon given to [`PhotonMap::build`](crate::photon_map::PhotonMap::build) is invalid.
     #[error("photon {index} is invalid: {reason}")]
     InvalidPhoton {

@@ -55,7 +55,7 @@ mod structures;
 mod tests;
 mod two_level;
 
-pub use beam::{Beam, BeamTrace, trace_beams, trace_beams_with_progress};
+pub use beam::{Beam, BeamCost, BeamTrace, beam_cost, trace_beams, trace_beams_with_progress};
 pub(crate) use brute_force::BruteForce;
 pub(crate) use bvh::Bvh;
 pub use intersect::ElementTest;

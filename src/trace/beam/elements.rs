@@ -15,10 +15,10 @@ use crate::error::Result;
 use crate::geometry::{clip_convex, triangulate, twice_area};
 use crate::progress::Progress;
 use crate::scene::{ObjectId, Scene};
+use crate::trace::Normals;
 use crate::trace::driver;
 use crate::trace::emission::EmissionGrid;
 use crate::trace::query::Accelerator;
-use crate::trace::{BeamOptions, BeamStart, Normals};
 
 /// How far a triangle's corner rays are moved in towards its centroid, as a fraction of the way:
 /// a ray exactly through an element's edge or corner meets whichever side the element test
@@ -30,9 +30,9 @@ const INSET: f64 = 1e-3;
 
 /// A triangle of an element's polygon on the grid's plane, of at most [`COARSE`] cells: the
 /// grain of parallel work.
-struct Piece {
+pub(super) struct Piece {
     seed: (ObjectId, u32),
-    t: [DVec2; 3],
+    pub(super) t: [DVec2; 3],
 }
 
 /// The largest piece, in cells, handed to a thread as one: a large element (a flat sheet of
@@ -240,7 +240,7 @@ impl<I: Accelerator> Tracer<'_, I> {
 /// Hands [`each`] every piece of [`Tracer::pieces_of_elements`] of `grid`, in order, while it
 /// returns `true`; `hidden` is [`hidden_sides`] of each object of `scene` (empty for one not
 /// specular).
-fn each_piece(
+pub(super) fn each_piece(
     scene: &Scene,
     grid: &EmissionGrid,
     hidden: &[Vec<Option<f32>>],
@@ -303,7 +303,7 @@ fn each_piece(
 }
 
 /// [`hidden_sides`] of each specular object of `scene`, none for the others.
-fn hidden_sides_of(scene: &Scene) -> Vec<Vec<Option<f32>>> {
+pub(super) fn hidden_sides_of(scene: &Scene) -> Vec<Vec<Option<f32>>> {
     scene
         .objects()
         .iter()
@@ -318,7 +318,7 @@ fn hidden_sides_of(scene: &Scene) -> Vec<Vec<Option<f32>>> {
 }
 
 /// The rays of the lattice [`Tracer::cut`] traces for piece `t`.
-fn lattice_rays(t: &[DVec2; 3]) -> usize {
+pub(super) fn lattice_rays(t: &[DVec2; 3]) -> usize {
     let area = 0.5 * twice_area(t).abs();
     if !(area > 0.0) {
         return 0;
@@ -328,36 +328,6 @@ fn lattice_rays(t: &[DVec2; 3]) -> usize {
         n *= 2;
     }
     (n + 1) * (n + 2) / 2
-}
-
-/// The rays a beam trace of `grids` traces at the least, counted up to just past `max`: every
-/// cell's corner rays, or for a grid whose beams start from the elements, every piece's lattice
-/// ([`Tracer::cut`]), in the pass of the transmitted light alone. Known before any ray is traced,
-/// so that a trace that must pass its budget is refused before it starts.
-pub(super) fn least_rays(
-    scene: &Scene,
-    beams: &BeamOptions,
-    grids: &[(EmissionGrid, u64)],
-    max: usize,
-) -> usize {
-    let mut rays = 0usize;
-    let mut hidden = None;
-    for (grid, _) in grids {
-        if rays > max {
-            break;
-        }
-        if beams.start == BeamStart::Elements && grid.parallel_direction().is_some() {
-            let hidden = hidden.get_or_insert_with(|| hidden_sides_of(scene));
-            each_piece(scene, grid, hidden, &mut |piece| {
-                rays = rays.saturating_add(lattice_rays(&piece.t));
-                rays <= max
-            });
-        } else {
-            let (nu, nv) = grid.dims();
-            rays = rays.saturating_add((nu + 1).saturating_mul(nv + 1));
-        }
-    }
-    rays
 }
 
 /// `t` cut in four (at its edges' middles) until no piece is larger than `largest`, each piece

@@ -15,6 +15,7 @@
 //! one grid (corner rays, cells, subdivision) is in `tracer.rs`, the beams from the elements in
 //! `elements.rs`, the exact split of a triangle where its rays part at an element in `split.rs`.
 
+mod cost;
 mod elements;
 mod split;
 mod tracer;
@@ -32,6 +33,8 @@ use crate::error::{Error, Result};
 use crate::progress::Progress;
 use crate::scene::{ObjectId, Scene};
 use crate::trace::emission::EmissionGrid;
+
+pub use cost::{BeamCost, beam_cost};
 
 /// The flux of one cell (or part of a cell) of a light's grid of rays, landed on a receiver
 /// element and spread evenly over the polygon `corners`.
@@ -159,13 +162,19 @@ const BAND: usize = 8;
 /// # Ok(()) }
 /// ```
 ///
+/// The rays of the first pass (every start's corner rays: the lit specular elements' lattices in
+/// every grid of a light, one grid per direction of a sun's disc, or the cells' corners) are
+/// known before a ray is traced: [`beam_cost`] gives them per light, so that a caller can
+/// choose photons where beams would cost more, and a trace whose first pass alone passes
+/// [`TraceOptions::MAX_BEAM_RAYS`] is refused at once, before any progress.
+///
 /// # Errors
 /// As [`trace_photons`](super::trace_photons), with [`Error::InvalidOption`] for beam options
-/// out of range (see [`BeamOptions`]); [`Error::BeamBudget`] for a trace that would
-/// pass [`TraceOptions::MAX_BEAM_RAYS`] or [`TraceOptions::MAX_BEAM_OUTPUT`]: before it starts
-/// against the rays it needs at the least (every cell's corner rays, every element's lattice of
-/// rays in every grid of the lights, such as a disc's directions), then cell by cell (element by
-/// element) as it goes.
+/// out of range (see [`BeamOptions`]); [`Error::BeamCost`] for a trace whose first pass
+/// ([`beam_cost`]) would pass [`TraceOptions::MAX_BEAM_RAYS`], before a ray is traced, naming
+/// the light whose beams need the most; [`Error::BeamBudget`] for one that passes
+/// [`TraceOptions::MAX_BEAM_RAYS`] or [`TraceOptions::MAX_BEAM_OUTPUT`] as it goes, cell by cell
+/// (element by element), where its pieces split.
 pub fn trace_beams(
     scene: &Scene,
     options: &TraceOptions,
@@ -229,13 +238,8 @@ pub(crate) fn trace_beams_within(
     let mut out = BeamTrace::default();
     let mut layer = SceneLayer::default();
     let mut emitted = glam::DVec3::ZERO;
-    // The rays it must trace at the least, known before it starts.
-    if elements::least_rays(scene, beams, &grids, limits.rays) > limits.rays {
-        return Err(Error::BeamBudget {
-            what: "rays",
-            max: limits.rays,
-        });
-    }
+    // The rays of its first pass, known before a ray is traced.
+    cost::first_pass(scene, beams, &grids, limits).refuse_past(limits.rays)?;
     let budget = Budget::new(limits);
     // The fates of every band's pieces, and the power they started with, summed in order.
     let (mut fates, mut started, mut carried) =
@@ -297,13 +301,17 @@ pub(crate) fn trace_beams_within(
     Ok(out)
 }
 
-/// The rays a beam trace of `scene` with `options` must trace at the least
-/// ([`elements::least_rays`], uncapped).
+/// The first pass's rays of a beam trace of `scene` within `limits` ([`cost::first_pass`]).
 #[cfg(test)]
-pub(crate) fn least_rays_of(scene: &Scene, options: &TraceOptions, beams: &BeamOptions) -> usize {
+pub(crate) fn first_pass_of(
+    scene: &Scene,
+    options: &TraceOptions,
+    beams: &BeamOptions,
+    limits: Limits,
+) -> BeamCost {
     match super::emission::light_grids(scene, options, (beams.cells, "cells"), None) {
-        Ok(Some(grids)) => elements::least_rays(scene, beams, &grids, usize::MAX),
-        _ => 0,
+        Ok(Some(grids)) => cost::first_pass(scene, beams, &grids, limits),
+        _ => BeamCost::default(),
     }
 }
 

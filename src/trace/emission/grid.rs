@@ -25,6 +25,8 @@ pub struct EmissionGrid {
     lit: usize,
     /// The wavelength (nm) of a band of a dispersive trace.
     wavelength: Option<f32>,
+    /// The index of the light in its scene whose rays these are.
+    light: usize,
 }
 
 /// How a grid's rays leave the light.
@@ -97,6 +99,7 @@ impl EmissionGrid {
             total: power.as_dvec3() * (nu * nv) as f64,
             lit: nu * nv,
             wavelength: None,
+            light: 0,
         }
     }
 
@@ -126,6 +129,19 @@ impl EmissionGrid {
         self.wavelength
     }
 
+    /// This grid as the rays of the scene's light `index`.
+    pub(crate) fn of_light(self, index: usize) -> Self {
+        Self {
+            light: index,
+            ..self
+        }
+    }
+
+    /// The index of the light in its scene whose rays these are.
+    pub(crate) fn light(&self) -> usize {
+        self.light
+    }
+
     /// A grid of `nu x nv` rays from `radial`'s centre.
     pub(crate) fn radial(radial: Radial, (nu, nv): (usize, usize)) -> Self {
         let lo = radial.lo.as_vec2();
@@ -140,6 +156,7 @@ impl EmissionGrid {
             total: DVec3::ZERO,
             lit: 0,
             wavelength: None,
+            light: 0,
         };
         // Row by row in parallel, the rows' sums added in order: the same bits at any thread
         // count.

@@ -111,7 +111,7 @@ pub(crate) fn light_grids(
                 {
                     return Err(Error::NonFinitePower { light: index });
                 }
-                grids.push((grid, options.seed.wrapping_add(first_index)));
+                grids.push((grid.of_light(index), options.seed.wrapping_add(first_index)));
                 first_index += grid.len() as u64;
             }
         }

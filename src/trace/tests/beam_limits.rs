@@ -6,7 +6,9 @@ use glam::{Vec2, Vec3};
 use crate::Error;
 use crate::scene::{DirectionalLight, Material, Scene, surfaces};
 use crate::trace::beam::{Limits, trace_beams_within};
-use crate::trace::{BeamOptions, BeamTrace, TraceOptions, trace_beams, trace_beams_with_progress};
+use crate::trace::{
+    BeamOptions, BeamTrace, TraceOptions, beam_cost, trace_beams, trace_beams_with_progress,
+};
 
 /// A jagged surface whose cells part ways and subdivide, over a floor.
 fn jagged() -> Scene {
@@ -198,7 +200,7 @@ fn a_trace_that_must_pass_its_ray_cap_is_refused_before_it_starts() {
             .subdivisions(0)
             .start(start);
         let full = trace_beams(&scene, &options, &beams).unwrap();
-        let least = super::super::beam::least_rays_of(&scene, &options, &beams);
+        let least = beam_cost(&scene, &options, &beams).unwrap().rays;
         assert!(
             least >= full.cells && least <= full.rays,
             "{start:?}: at least {least} of {} rays",
@@ -212,7 +214,8 @@ fn a_trace_that_must_pass_its_ray_cap_is_refused_before_it_starts() {
         };
         let got = trace_beams_within(&scene, &options, &beams, Some(&progress), capped);
         assert!(
-            matches!(got, Err(Error::BeamBudget { what: "rays", .. })),
+            matches!(got, Err(Error::BeamCost { light: 0, light_rays, rays, max })
+                if rays == least && light_rays == least && max == least - 1),
             "{start:?}: {:?}",
             got.map(|t| t.rays)
         );
@@ -237,7 +240,7 @@ fn the_largest_traces_past_the_cap_are_refused_at_once() {
         .start(BeamStart::Cells);
     let got = trace_beams_with_progress(&scene, &TraceOptions::default(), &beams, &progress);
     assert!(
-        matches!(got, Err(Error::BeamBudget { what: "rays", max }) if max == TraceOptions::MAX_BEAM_RAYS),
+        matches!(got, Err(Error::BeamCost { max, .. }) if max == TraceOptions::MAX_BEAM_RAYS),
         "{:?}",
         got.map(|t| t.rays)
     );
@@ -265,10 +268,172 @@ fn the_largest_traces_past_the_cap_are_refused_at_once() {
         Some(&progress),
         capped,
     );
+    // The sun (the second light) is named, its disc's directions each counted.
     assert!(
-        matches!(got, Err(Error::BeamBudget { what: "rays", .. })),
+        matches!(got, Err(Error::BeamCost { light: 1, light_rays, rays, .. })
+            if rays > 1 << 20 && light_rays < rays),
         "{:?}",
         got.map(|t| t.rays)
     );
     assert_eq!(progress.done(), 0);
+}
+
+/// A flat pane of `n x n` elements over a larger floor.
+fn pane(n: u32) -> Scene {
+    let mut scene = Scene::new();
+    let (lo, hi) = (Vec2::splat(-1.0), Vec2::splat(1.0));
+    scene.add_object(
+        surfaces::height_field(n, n, lo, hi, |_, _| 1.0, Material::refractive(1.5).unwrap())
+            .unwrap(),
+    );
+    scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-3.0),
+            Vec2::splat(3.0),
+            0.0,
+            Material::receiver(),
+        )
+        .unwrap(),
+    );
+    scene
+}
+
+/// A sun of `directions` directions of its disc, a little off the vertical.
+fn sun(directions: u32) -> DirectionalLight {
+    DirectionalLight::new(Vec3::new(0.1, -0.05, -1.0), Vec3::splat(10.0))
+        .unwrap()
+        .with_angular_diameter(DirectionalLight::SUN_ANGULAR_DIAMETER)
+        .unwrap()
+        .with_disc_directions(directions)
+        .unwrap()
+}
+
+/// Where no piece splits (a flat pane, its rays all taking one path onto the floor), the
+/// estimate is the rays the trace takes: from the elements (one pane and many, a parallel light
+/// and a disc, two lights each counted), and from the cells (whole bands of rows, and rows in
+/// pieces).
+#[test]
+fn the_estimate_is_the_rays_traced_where_no_piece_splits() {
+    use crate::trace::BeamStart;
+    let options = TraceOptions::default();
+    let parallel = || DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(10.0)).unwrap();
+    let mut cases = Vec::new();
+    for n in [1, 6] {
+        for disc in [false, true] {
+            let mut scene = pane(n);
+            if disc {
+                scene.add_light(sun(7));
+            } else {
+                scene.add_light(parallel());
+            }
+            cases.push((scene, BeamStart::Elements, Limits::default()));
+        }
+    }
+    let mut two = pane(6);
+    two.add_light(parallel());
+    two.add_light(sun(3));
+    cases.push((two, BeamStart::Elements, Limits::default()));
+    for wide in [Limits::default().wide, 7] {
+        let mut scene = pane(1);
+        scene.add_light(DirectionalLight::new(Vec3::new(0.1, 0.2, -1.0), Vec3::ONE).unwrap());
+        let limits = Limits {
+            wide,
+            ..Limits::default()
+        };
+        cases.push((scene, BeamStart::Cells, limits));
+    }
+    for (k, (scene, start, limits)) in cases.iter().enumerate() {
+        for cells in [50, 2000] {
+            let beams = BeamOptions::default()
+                .cells(cells)
+                .subdivisions(3)
+                .start(*start);
+            let cost = beam_cost(scene, &options, &beams).unwrap();
+            let traced = trace_beams_within(scene, &options, &beams, None, *limits).unwrap();
+            let at_limits = super::super::beam::first_pass_of(scene, &options, &beams, *limits);
+            assert!(
+                traced.photons.is_empty() && !traced.beams.is_empty(),
+                "case {k}, {cells} cells: a piece split"
+            );
+            assert_eq!(at_limits.rays, traced.rays, "case {k}, {cells} cells");
+            assert_eq!(cost.budget, TraceOptions::MAX_BEAM_RAYS);
+            assert!(cost.within_budget());
+            assert_eq!(cost.lights.len(), scene.lights().len());
+            assert_eq!(cost.lights.iter().sum::<usize>(), cost.rays);
+            assert!(cost.lights.iter().all(|&r| r > 0), "case {k}: {cost:?}");
+            if limits.wide == Limits::default().wide {
+                assert_eq!(cost, at_limits, "case {k}, {cells} cells");
+            }
+        }
+    }
+}
+
+/// A sun's disc multiplies the first pass of beams from the elements by its directions: one
+/// whose first pass passes the budget is refused before a ray is traced (the progress started on
+/// the job and never advanced), while the same sun within the budget, and at it exactly, gives
+/// the bits of the trace without a cap.
+#[test]
+fn a_sun_disc_past_the_budget_is_refused_before_a_ray_is_traced() {
+    use crate::progress::Progress;
+    let mut scene = pane(8);
+    scene.add_light(sun(16));
+    let options = TraceOptions::default();
+    let beams = BeamOptions::default().cells(4000);
+    let cost = beam_cost(&scene, &options, &beams).unwrap();
+    let mut parallel = pane(8);
+    parallel
+        .add_light(DirectionalLight::new(Vec3::new(0.1, -0.05, -1.0), Vec3::splat(10.0)).unwrap());
+    let one = beam_cost(&parallel, &options, &beams).unwrap();
+    assert!(
+        cost.rays > 8 * one.rays,
+        "the disc's directions each trace the elements: {} against {}",
+        cost.rays,
+        one.rays
+    );
+    let full = trace_beams(&scene, &options, &beams).unwrap();
+    assert!(full.rays >= cost.rays);
+    for threads in [1, 3] {
+        let progress = Progress::new();
+        let capped = Limits {
+            rays: cost.rays - 1,
+            ..Limits::default()
+        };
+        let got = in_pool(threads, || {
+            trace_beams_within(&scene, &options, &beams, Some(&progress), capped)
+        });
+        assert!(
+            matches!(got, Err(Error::BeamCost { light: 0, light_rays, rays, max })
+                if light_rays == cost.rays && rays == cost.rays && max == cost.rays - 1),
+            "{threads} threads: {:?}",
+            got.map(|t| t.rays)
+        );
+        assert!(progress.total() > 0, "the job was counted");
+        assert_eq!(
+            progress.done(),
+            0,
+            "{threads} threads: traced before it was refused"
+        );
+        let within = Limits {
+            rays: full.rays,
+            ..Limits::default()
+        };
+        let got = in_pool(threads, || {
+            trace_beams_within(&scene, &options, &beams, None, within)
+        })
+        .unwrap();
+        assert!(
+            got == full,
+            "{threads} threads: the trace within the budget differs"
+        );
+    }
+    let message = Error::BeamCost {
+        light: 0,
+        light_rays: cost.rays,
+        rays: cost.rays,
+        max: cost.rays - 1,
+    }
+    .to_string();
+    for word in ["light 0", "disc directions", "cells", "photons"] {
+        assert!(message.contains(word), "{message}");
+    }
 }
