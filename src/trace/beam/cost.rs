@@ -74,7 +74,9 @@ impl BeamCost {
 /// scene.add_object(surfaces::rectangle(Vec2::ZERO, Vec2::ONE, 1.0, Material::refractive(1.5)?)?);
 /// scene.add_object(surfaces::rectangle(Vec2::splat(-1.0), Vec2::splat(2.0), 0.0, Material::receiver())?);
 /// scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::ONE)?);
-/// let (options, beams) = (TraceOptions::default(), BeamOptions::default().cells(1_000));
+/// // The transmitted light alone: a Fresnel reflection followed is a pass of its own.
+/// let options = TraceOptions::default().reflections(0);
+/// let beams = BeamOptions::default().cells(1_000);
 /// let cost = beam_cost(&scene, &options, &beams)?;
 /// assert!(cost.within_budget());
 /// // A flat pane under a parallel light: no piece splits, so the first pass is every ray.
