@@ -278,23 +278,25 @@ fn the_largest_traces_past_the_cap_are_refused_at_once() {
     assert_eq!(progress.done(), 0);
 }
 
-/// A flat pane of `n x n` elements over a larger floor.
-fn pane(n: u32) -> Scene {
+/// A flat pane of `n x n` elements (or one quadrilateral) over a larger floor.
+fn pane(n: Option<u32>) -> Scene {
     let mut scene = Scene::new();
     let (lo, hi) = (Vec2::splat(-1.0), Vec2::splat(1.0));
+    let glass = Material::refractive(1.5).unwrap();
     scene.add_object(
-        surfaces::height_field(n, n, lo, hi, |_, _| 1.0, Material::refractive(1.5).unwrap())
-            .unwrap(),
-    );
-    scene.add_object(
-        surfaces::rectangle(
-            Vec2::splat(-3.0),
-            Vec2::splat(3.0),
-            0.0,
-            Material::receiver(),
-        )
+        match n {
+            Some(n) => surfaces::height_field(n, n, lo, hi, |_, _| 1.0, glass),
+            None => surfaces::rectangle(lo, hi, 1.0, glass),
+        }
         .unwrap(),
     );
+    let floor = surfaces::rectangle(
+        Vec2::splat(-3.0),
+        Vec2::splat(3.0),
+        0.0,
+        Material::receiver(),
+    );
+    scene.add_object(floor.unwrap());
     scene
 }
 
@@ -322,7 +324,7 @@ fn the_estimate_is_the_rays_traced_where_no_piece_splits() {
     let mut cases = Vec::new();
     for n in [1, 6] {
         for disc in [false, true] {
-            let mut scene = pane(n);
+            let mut scene = pane(Some(n));
             if disc {
                 scene.add_light(sun(7));
             } else {
@@ -331,26 +333,13 @@ fn the_estimate_is_the_rays_traced_where_no_piece_splits() {
             cases.push((scene, BeamStart::Elements, Limits::default()));
         }
     }
-    let mut two = pane(6);
+    let mut two = pane(Some(6));
     two.add_light(parallel());
     two.add_light(sun(3));
     cases.push((two, BeamStart::Elements, Limits::default()));
     for wide in [Limits::default().wide, 7] {
         // One quadrilateral: every corner ray meets the one element.
-        let mut scene = Scene::new();
-        let (lo, hi) = (Vec2::splat(-1.0), Vec2::splat(1.0));
-        scene.add_object(
-            surfaces::rectangle(lo, hi, 1.0, Material::refractive(1.5).unwrap()).unwrap(),
-        );
-        scene.add_object(
-            surfaces::rectangle(
-                Vec2::splat(-3.0),
-                Vec2::splat(3.0),
-                0.0,
-                Material::receiver(),
-            )
-            .unwrap(),
-        );
+        let mut scene = pane(None);
         scene.add_light(DirectionalLight::new(Vec3::new(0.1, 0.2, -1.0), Vec3::ONE).unwrap());
         let limits = Limits {
             wide,
@@ -397,13 +386,13 @@ fn the_estimate_is_the_rays_traced_where_no_piece_splits() {
 #[test]
 fn a_sun_disc_past_the_budget_is_refused_before_a_ray_is_traced() {
     use crate::progress::Progress;
-    let mut scene = pane(8);
+    let mut scene = pane(Some(8));
     scene.add_light(sun(16));
     let options = TraceOptions::default();
     // Fewer cells than elements: each element is a beam of three rays in every direction.
     let beams = BeamOptions::default().cells(100);
     let cost = beam_cost(&scene, &options, &beams).unwrap();
-    let mut parallel = pane(8);
+    let mut parallel = pane(Some(8));
     parallel
         .add_light(DirectionalLight::new(Vec3::new(0.1, -0.05, -1.0), Vec3::splat(10.0)).unwrap());
     let one = beam_cost(&parallel, &options, &beams).unwrap();
