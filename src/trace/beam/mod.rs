@@ -13,7 +13,8 @@
 //!
 //! Here: the [`Beam`] and its validation, and [`trace_beams`]'s runs of grids; the beam tracer of
 //! one grid (corner rays, cells, subdivision) is in `tracer.rs`, the beams from the elements in
-//! `elements.rs`, the exact split of a triangle where its rays part at an element in `split.rs`.
+//! `elements.rs`, the exact split of a triangle where its rays part at an element in `split.rs`,
+//! the cost of the first pass known before a ray is traced ([`beam_cost`]) in `cost.rs`.
 
 mod cost;
 mod elements;
