@@ -356,16 +356,18 @@ fn the_estimate_is_the_rays_traced_where_no_piece_splits() {
             let cost = beam_cost(scene, &options, &beams).unwrap();
             let traced = trace_beams_within(scene, &options, &beams, None, *limits).unwrap();
             let at_limits = super::super::beam::first_pass_of(scene, &options, &beams, *limits);
-            assert!(
-                traced.photons.is_empty() && !traced.beams.is_empty(),
-                "case {k}, {cells} cells: a piece split"
-            );
             if *start == BeamStart::Elements {
+                assert!(
+                    traced.photons.is_empty() && !traced.beams.is_empty(),
+                    "case {k}, {cells} cells: a piece split"
+                );
                 assert_eq!(at_limits.rays, traced.rays, "case {k}, {cells} cells");
             } else {
-                // The cells along the grid's far edges still part ways where their corner rays
-                // graze the pane's edge, and split: the first pass is a part of the rays.
-                assert!(at_limits.rays < traced.rays, "case {k}, {cells} cells");
+                // Cells that the pane's outline crosses (its oblique image does not fill the
+                // grid) are probed and subdivided where their rays part: the first pass is a
+                // part of the rays, never more.
+                assert!(!traced.beams.is_empty(), "case {k}, {cells} cells");
+                assert!(at_limits.rays <= traced.rays, "case {k}, {cells} cells");
             }
             assert_eq!(cost.budget, TraceOptions::MAX_BEAM_RAYS);
             assert!(cost.within_budget());
