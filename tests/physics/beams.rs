@@ -1224,3 +1224,53 @@ fn beams_from_cells_store_what_beams_from_the_elements_store_on_a_faceted_pool()
         );
     }
 }
+
+#[test]
+fn a_small_bead_above_a_large_pane_has_its_light_counted_once() {
+    // A glass bead far smaller than a cell of the light's grid above a flat glass pane: the
+    // pane's beams are larger than the bead and their rays pass beside it, yet the light the
+    // bead meets first is the bead's alone (the pane's pieces are cut where the bead lies in
+    // front), so beams store what photons store at any cell count.
+    let mut scene = Scene::new();
+    scene.add_object(common::icosphere(
+        2,
+        Vec3::new(0.13, -0.21, 1.25),
+        0.08,
+        Material::refractive(1.5).unwrap(),
+    ));
+    scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-1.0),
+            Vec2::splat(1.0),
+            1.0,
+            Material::refractive(1.5).unwrap(),
+        )
+        .unwrap(),
+    );
+    let floor = scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-3.0),
+            Vec2::splat(3.0),
+            0.0,
+            Material::receiver(),
+        )
+        .unwrap(),
+    );
+    scene.add_light(DirectionalLight::new(Vec3::new(0.2, 0.1, -1.0), Vec3::splat(E)).unwrap());
+    let photons = trace_photons(&scene, &TraceOptions::default().photons(1_000_000)).unwrap();
+    let p = f64::from(photons.stats.stored_power.x);
+    for cells in [16, 10_000] {
+        let beams = trace_beams(
+            &scene,
+            &TraceOptions::default(),
+            &BeamOptions::default().cells(cells),
+        )
+        .unwrap();
+        let b = landed_on(&beams, floor);
+        println!("{cells} cells: beams {b}, photons {p}");
+        assert!(
+            (b / p - 1.0).abs() < 5e-4,
+            "{cells} cells: beams {b} against photons {p}"
+        );
+    }
+}

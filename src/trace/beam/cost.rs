@@ -2,7 +2,7 @@
 //! rays of every start ([`beam_cost`]), and the refusal of a trace whose first pass alone would
 //! pass its budget.
 
-use super::elements::{each_piece, hidden_sides_of, lattice_rays};
+use super::elements::{hidden_sides_of, lattice_rays, pieces};
 use super::{BAND, Limits};
 use crate::error::{Error, Result};
 use crate::scene::Scene;
@@ -115,12 +115,11 @@ pub(super) fn first_pass(
     for (grid, _) in grids {
         let rays = if beams.start == BeamStart::Elements && grid.parallel_direction().is_some() {
             let hidden = hidden.get_or_insert_with(|| hidden_sides_of(scene));
-            let mut rays = 0usize;
-            each_piece(scene, grid, hidden, &mut |piece| {
-                rays = rays.saturating_add(lattice_rays(&piece.t));
-                true
-            });
-            rays
+            pieces(scene, grid, hidden)
+                .iter()
+                .fold(0usize, |rays, piece| {
+                    rays.saturating_add(lattice_rays(&piece.t))
+                })
         } else {
             corner_rays(grid.dims(), limits.wide)
         };

@@ -8,8 +8,10 @@
 //! ([`Fate::Elsewhere`](crate::trace::path::Fate)).
 
 use glam::{DVec2, Vec3};
+use rayon::prelude::*;
 
 use super::tracer::{Corner, Tracer, beam, same};
+use super::visibility::{Depth, Occluders, seen};
 use super::{Band, Budget};
 use crate::error::Result;
 use crate::geometry::{clip_convex, triangulate, twice_area};
@@ -31,7 +33,7 @@ const INSET: f64 = 1e-3;
 /// A triangle of an element's polygon on the grid's plane, of at most [`COARSE`] cells: the
 /// grain of parallel work.
 pub(super) struct Piece {
-    seed: (ObjectId, u32),
+    pub(super) seed: (ObjectId, u32),
     pub(super) t: [DVec2; 3],
 }
 
@@ -107,13 +109,7 @@ impl<I: Accelerator> Tracer<'_, I> {
     /// no piece is larger than [`COARSE`] cells; in the order of the objects and their
     /// elements.
     fn pieces_of_elements(&self) -> Vec<Piece> {
-        let hidden = hidden_sides_of(self.scene);
-        let mut out = Vec::new();
-        each_piece(self.scene, self.grid, &hidden, &mut |piece| {
-            out.push(piece);
-            true
-        });
-        out
+        pieces(self.scene, self.grid, &hidden_sides_of(self.scene))
     }
 
     /// Piece `t` cut into a lattice of `n x n` leaves of at most a cell (`n` a power of two,
@@ -237,15 +233,53 @@ impl<I: Accelerator> Tracer<'_, I> {
     }
 }
 
-/// Hands [`each`] every piece of [`Tracer::pieces_of_elements`] of `grid`, in order, while it
-/// returns `true`; `hidden` is [`hidden_sides`] of each object of `scene` (empty for one not
-/// specular).
-pub(super) fn each_piece(
+/// Every piece of [`Tracer::pieces_of_elements`] of `grid`, in order; `hidden` is
+/// [`hidden_sides`] of each object of `scene` (empty for one not specular). Each element's
+/// triangles are clipped to the grid and cut in four until no piece is larger than [`COARSE`]
+/// cells, then each piece keeps what the light sees of it ([`Occluders::visible`]), in the
+/// pieces' order.
+pub(super) fn pieces(
     scene: &Scene,
     grid: &EmissionGrid,
     hidden: &[Vec<Option<f32>>],
-    each: &mut impl FnMut(Piece) -> bool,
-) {
+) -> Vec<Piece> {
+    let coarse = coarse_pieces(scene, grid, hidden);
+    if coarse.is_empty() {
+        return Vec::new();
+    }
+    let occluders = Occluders::new(scene, grid, hidden);
+    let parts: Vec<Vec<Piece>> = coarse
+        .par_chunks(PIECES_PER_WORK)
+        .map(|chunk| {
+            let mut out = Vec::with_capacity(chunk.len());
+            for (piece, depth) in chunk {
+                let seed = piece.seed;
+                match depth {
+                    Some(depth) => occluders.visible(&piece.t, depth, seed, &mut |t| {
+                        out.push(Piece { seed, t });
+                    }),
+                    None => out.push(Piece { seed, t: piece.t }),
+                }
+            }
+            out
+        })
+        .collect();
+    let mut out = Vec::with_capacity(parts.iter().map(Vec::len).sum());
+    for part in parts {
+        out.extend(part);
+    }
+    out
+}
+
+/// Every specular element's triangles on the grid's plane (but a closed object's elements
+/// facing away from the light), clipped to the grid and cut in four until no piece is larger
+/// than [`COARSE`] cells, with the element's depth along the light (`None` edge-on); in the
+/// order of the objects and their elements.
+fn coarse_pieces(
+    scene: &Scene,
+    grid: &EmissionGrid,
+    hidden: &[Vec<Option<f32>>],
+) -> Vec<(Piece, Option<Depth>)> {
     let direction = grid.parallel_direction().unwrap_or(Vec3::ZERO);
     let (nu, nv) = grid.dims();
     let (nu, nv) = (nu as f64, nv as f64);
@@ -255,8 +289,9 @@ pub(super) fn each_piece(
         DVec2::new(nu, nv),
         DVec2::new(0.0, nv),
     ];
-    let (mut polygon, mut piece, mut spare) = (Vec::new(), Vec::new(), Vec::new());
-    let mut go = true;
+    let (mut polygon, mut depths, mut piece, mut spare) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut out = Vec::new();
     for (i, o) in scene.objects().iter().enumerate() {
         if !o.material().is_specular() {
             continue;
@@ -268,12 +303,7 @@ pub(super) fn each_piece(
             {
                 continue;
             }
-            polygon.clear();
-            polygon.extend(
-                o.element_vertices(e)
-                    .iter()
-                    .map(|&v| grid.grid_coordinates(o.positions()[v as usize]).as_dvec2()),
-            );
+            seen(grid, o, e, &mut polygon, &mut depths);
             if !polygon.iter().all(|c| c.is_finite()) {
                 continue;
             }
@@ -286,20 +316,19 @@ pub(super) fn each_piece(
             for [a, b, c] in triangles {
                 // Every element of a target lies inside its grid, up to rounding.
                 let triangle = [polygon[a], polygon[b], polygon[c]];
+                let depth = Depth::through(&triangle, [depths[a], depths[b], depths[c]]);
                 if !clip_convex(&triangle, &frame, &mut piece, &mut spare) {
                     continue;
                 }
                 for k in 1..piece.len().saturating_sub(1) {
                     quarter_until(&[piece[0], piece[k], piece[k + 1]], COARSE, &mut |t| {
-                        go = go && each(Piece { seed, t });
+                        out.push((Piece { seed, t }, depth));
                     });
-                    if !go {
-                        return;
-                    }
                 }
             }
         }
     }
+    out
 }
 
 /// [`hidden_sides`] of each specular object of `scene`, none for the others.

@@ -20,6 +20,7 @@ mod cost;
 mod elements;
 mod split;
 mod tracer;
+mod visibility;
 
 use glam::Vec3;
 
