@@ -28,6 +28,36 @@ pub struct Progress {
     done: AtomicU64,
     total: AtomicU64,
     cancelled: AtomicBool,
+    /// How the current job advanced, for the crate's tests.
+    #[cfg(test)]
+    pub(crate) steps: Steps,
+}
+
+/// How a job's progress advanced: the steps it took, the largest, and whether it ever passed
+/// its total. A hook for the crate's tests, which check that long work reports as it goes.
+#[cfg(test)]
+#[derive(Debug, Default)]
+pub(crate) struct Steps {
+    /// The calls that advanced the progress by at least a unit.
+    pub(crate) count: AtomicU64,
+    /// The most units one call advanced it by.
+    pub(crate) largest: AtomicU64,
+    /// The progress went past its total at some step.
+    pub(crate) passed: AtomicBool,
+}
+
+#[cfg(test)]
+impl Steps {
+    /// A step of `n` units from `before` done, of a job of `total`.
+    fn record(&self, before: u64, n: u64, total: u64) {
+        if n > 0 {
+            self.count.fetch_add(1, Ordering::Relaxed);
+            self.largest.fetch_max(n, Ordering::Relaxed);
+            if before + n > total {
+                self.passed.store(true, Ordering::Relaxed);
+            }
+        }
+    }
 }
 
 impl Progress {
@@ -37,8 +67,8 @@ impl Progress {
         Self::default()
     }
 
-    /// Asks the work to stop. It stops within one block of work (a few thousand photons, a row
-    /// of texels) and returns `Error::Cancelled`.
+    /// Asks the work to stop. It stops within one block of work (a few thousand photons, a cell
+    /// of beams, a row of texels) and returns `Error::Cancelled`.
     pub fn cancel(&self) {
         self.cancelled.store(true, Ordering::Relaxed);
     }
@@ -57,7 +87,7 @@ impl Progress {
         self.cancelled.load(Ordering::Relaxed)
     }
 
-    /// Units of work done so far (photons traced, texels baked).
+    /// Units of work done so far (photons traced, cells of beams traced, texels baked).
     #[must_use]
     pub fn done(&self) -> u64 {
         self.done.load(Ordering::Relaxed)
@@ -84,11 +114,21 @@ impl Progress {
     pub(crate) fn start(&self, total: u64) {
         self.done.store(0, Ordering::Relaxed);
         self.total.store(total, Ordering::Relaxed);
+        #[cfg(test)]
+        {
+            self.steps.count.store(0, Ordering::Relaxed);
+            self.steps.largest.store(0, Ordering::Relaxed);
+            self.steps.passed.store(false, Ordering::Relaxed);
+        }
     }
 
     /// Adds `n` units done.
     pub(crate) fn advance(&self, n: u64) {
-        self.done.fetch_add(n, Ordering::Relaxed);
+        let before = self.done.fetch_add(n, Ordering::Relaxed);
+        #[cfg(test)]
+        self.steps.record(before, n, self.total());
+        #[cfg(not(test))]
+        let _ = before;
     }
 
     /// `Err(Cancelled)` once cancelled.

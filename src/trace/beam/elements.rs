@@ -55,31 +55,22 @@ struct Report<'a> {
 impl<I: Accelerator> Tracer<'_, I> {
     /// The beams and photons of the grid's light started from every specular element of the
     /// scene, in the order of the objects and their elements, within `budget` (spent leaf by
-    /// leaf). The progress advances by the grid's cells in proportion to the pieces done, in the
-    /// pass of code 0.
+    /// leaf). The pass's share of the progress is reported piece by piece.
     pub(super) fn beams_from_elements(
         &self,
         budget: &Budget,
         progress: Option<&Progress>,
     ) -> Result<Vec<Band>> {
         let pieces = self.pieces_of_elements();
-        let cells = self.grid.len() as u64;
-        let count = pieces.len().max(1) as u64;
+        let share = self.share.over(pieces.len());
         let range = |w: usize| w * PIECES_PER_WORK..((w + 1) * PIECES_PER_WORK).min(pieces.len());
         let mut bands = Vec::new();
         driver::drive(
             driver::Blocks {
                 count: pieces.len().div_ceil(PIECES_PER_WORK),
                 progress,
-                // The grid's cells in proportion to the pieces done, in the pass of code 0.
-                units: |w| {
-                    let r = range(w);
-                    if self.code == 0 {
-                        cells * r.end as u64 / count - cells * r.start as u64 / count
-                    } else {
-                        0
-                    }
-                },
+                // Reported piece by piece instead.
+                units: |_| 0,
             },
             |w| {
                 let mut band = Band {
@@ -91,9 +82,10 @@ impl<I: Accelerator> Tracer<'_, I> {
                     progress,
                     leaves: 0,
                 };
-                for piece in &pieces[range(w)] {
-                    band.seed = Some(piece.seed);
-                    self.cut(&piece.t, &mut band, &mut report)?;
+                for k in range(w) {
+                    band.seed = Some(pieces[k].seed);
+                    self.cut(&pieces[k].t, &mut band, &mut report)?;
+                    share.done(k)?;
                 }
                 Ok(band)
             },

@@ -14,10 +14,12 @@
 //! Here: the [`Beam`] and its validation, and [`trace_beams`]'s runs of grids; the beam tracer of
 //! one grid (corner rays, cells, subdivision) is in `tracer.rs`, the beams from the elements in
 //! `elements.rs`, the exact split of a triangle where its rays part at an element in `split.rs`,
-//! the cost of the first pass known before a ray is traced ([`beam_cost`]) in `cost.rs`.
+//! the cost of the first pass known before a ray is traced ([`beam_cost`]) in `cost.rs`, the
+//! progress each pass reports as its cells and pieces are done in `share.rs`.
 
 mod cost;
 mod elements;
+mod share;
 mod split;
 mod tracer;
 
@@ -184,10 +186,16 @@ pub fn trace_beams(
     trace_beams_within(scene, options, beams, None, Limits::default())
 }
 
-/// [`trace_beams`], reporting the cells traced of the whole job to `progress` as it goes (the
-/// pass of the transmitted light counts them) and stopping with [`Error::Cancelled`] soon after
+/// [`trace_beams`], reporting the cells traced of the whole job to `progress` as it goes, cell
+/// by cell (piece by piece of the elements), and stopping with [`Error::Cancelled`] soon after
 /// [`Progress::cancel`]: no partial result is returned. The result is the same bits as without
 /// a progress.
+///
+/// The job is every grid's cells, counted twice where Fresnel reflections are followed
+/// ([`TraceOptions::reflections`] at least 1, with [`TraceOptions::fresnel`]): once for the
+/// pass of the transmitted light, once shared between the passes of the reflections, so the
+/// progress reaches its total when the trace is done. (A grid none of whose rays met a partial
+/// reflection has no pass of them: its share is reported at once.)
 ///
 /// ```
 /// use caustics::progress::Progress;
@@ -236,6 +244,9 @@ pub(crate) fn trace_beams_within(
     else {
         return Ok(BeamTrace::default());
     };
+    if let Some(p) = progress {
+        p.start(share::job(options, grids.iter().map(|(grid, _)| grid)));
+    }
     let mut out = BeamTrace::default();
     let mut layer = SceneLayer::default();
     let mut emitted = glam::DVec3::ZERO;
@@ -450,12 +461,24 @@ impl GridWork for BeamWork<'_> {
     /// up to the most its pass met (no ray of the pass could take a reflection further on).
     /// Beams follow one Fresnel reflection at most.
     fn run<I: Accelerator>(self, structures: Structures<'_, I>) -> Self::Output {
-        let pass = |code: u32| tracer::trace_grid(&self, structures, code);
-        let (mut bands, partial) = pass(0)?;
-        if self.options.reflections > 0 {
-            for m in 0..partial.min(u32::BITS) {
-                bands.extend(pass(1 << m)?.0);
-            }
+        let pass = |code: u32, worth: u64| tracer::trace_grid(&self, structures, code, worth);
+        let (mut bands, partial) = pass(0, self.grid.len() as u64)?;
+        // The passes of the reflections share what the job set aside for them.
+        let reserved = share::reflection_reserve(self.options, self.grid);
+        let passes = if self.options.reflections > 0 {
+            partial.min(u32::BITS)
+        } else {
+            0
+        };
+        // None runs where no ray met a partial reflection: nothing of theirs is left to do.
+        if passes == 0
+            && let Some(p) = self.progress
+        {
+            p.advance(reserved);
+        }
+        for m in 0..passes {
+            let worth = share::reflection_share(reserved, m, passes);
+            bands.extend(pass(1 << m, worth)?.0);
         }
         Ok(bands)
     }

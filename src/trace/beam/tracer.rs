@@ -4,6 +4,7 @@
 
 use glam::{Vec2, Vec3};
 
+use super::share::Share;
 use super::{BAND, Band, Beam, BeamWork, Budget};
 use crate::Rgb;
 use crate::error::Result;
@@ -63,6 +64,8 @@ pub(super) struct Tracer<'a, I> {
     /// rays part ways: what a cell's triangles are cut to, [`BeamOptions::subdivisions`]
     /// times.
     pub(super) finest: f32,
+    /// What the pass is worth to the progress, reported cell by cell (piece by piece).
+    pub(super) share: Share<'a>,
 }
 
 /// How far an edge's middle ray of a beam from an element may land from the middle of its
@@ -80,12 +83,13 @@ pub(super) const WIDE: usize = 4096;
 /// The beams and photons of `grid`'s paths of `code` ([`Split::Code`]), started from the
 /// elements ([`BeamStart::Elements`], a parallel grid) or from the cells band of rows by band in
 /// parallel (on a grid wider than [`WIDE`] cells, piece of a row by piece), within `budget`;
-/// and the most partial reflections any of its rays met. The progress advances in the pass of
-/// code 0 alone (the one the job was counted in); every pass checks for cancellation.
+/// and the most partial reflections any of its rays met. The pass is worth `worth` units of the
+/// progress, reported as its cells (pieces) are done; every pass checks for cancellation.
 pub(super) fn trace_grid<I: Accelerator>(
     work: &BeamWork<'_>,
     structures: Structures<'_, I>,
     code: u32,
+    worth: u64,
 ) -> Result<(Vec<Band>, u32)> {
     let BeamWork {
         scene,
@@ -106,6 +110,7 @@ pub(super) fn trace_grid<I: Accelerator>(
         options,
         grid,
         parallel: first::parallel_space(grid),
+        share: Share::new(progress, worth, grid.len() as u64),
     };
     if beams.start == BeamStart::Elements && grid.parallel_direction().is_some() {
         let bands = tracer.beams_from_elements(budget, progress)?;
@@ -127,15 +132,8 @@ pub(super) fn trace_grid<I: Accelerator>(
         driver::Blocks {
             count: nv.div_ceil(rows_per) * across,
             progress,
-            // The progress counts the cells in the pass of code 0 alone.
-            units: |w| {
-                let (rows, cols) = piece(w);
-                if code == 0 {
-                    (rows.len() * cols.len()) as u64
-                } else {
-                    0
-                }
-            },
+            // Reported cell by cell instead ([`Tracer::share`]).
+            units: |_| 0,
         },
         |w| {
             let (rows, cols) = piece(w);
@@ -147,7 +145,8 @@ pub(super) fn trace_grid<I: Accelerator>(
 }
 
 impl<I: Accelerator> Tracer<'_, I> {
-    /// The beams and photons of the cells `rows x cols` of the grid, within `budget`.
+    /// The beams and photons of the cells `rows x cols` of the grid, within `budget`, each cell
+    /// reported to the progress once done.
     fn cells(
         &self,
         rows: std::ops::Range<usize>,
@@ -169,8 +168,10 @@ impl<I: Accelerator> Tracer<'_, I> {
         budget.spend(corners.len(), 0)?;
         for j in 0..rows.len() {
             for i in 0..width {
+                let done = (rows.start + j) * nu + cols.start + i;
                 // A spot's cells outside its cone carry nothing.
                 let Some(factor) = self.grid.cell_factor([cols.start + i, rows.start + j]) else {
+                    self.share.done(done)?;
                     continue;
                 };
                 band.factor = factor;
@@ -181,6 +182,7 @@ impl<I: Accelerator> Tracer<'_, I> {
                     band.rays - rays,
                     band.beams.len() + band.photons.len() - made,
                 )?;
+                self.share.done(done)?;
             }
         }
         Ok(band)

@@ -38,7 +38,7 @@ fn jagged() -> Scene {
     scene
 }
 
-fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+pub(super) fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
     rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -279,7 +279,7 @@ fn the_largest_traces_past_the_cap_are_refused_at_once() {
 }
 
 /// A flat pane of `n x n` elements (or one quadrilateral) over a larger floor.
-fn pane(n: Option<u32>) -> Scene {
+pub(super) fn pane(n: Option<u32>) -> Scene {
     let mut scene = Scene::new();
     let (lo, hi) = (Vec2::splat(-1.0), Vec2::splat(1.0));
     let glass = Material::refractive(1.5).unwrap();

@@ -23,7 +23,7 @@ fn object(positions: Vec<Vec3>, polygons: Vec<Vec<u32>>) -> Object {
 
 /// A cube [-1, 1]^3 whose faces are `n x n` grids of quads, or of triangles (each quad split).
 /// Vertices on the seams are computed by the same formula on both faces, so they are identical.
-fn gridded_cube(n: u32, triangles: bool) -> Object {
+pub(super) fn gridded_cube(n: u32, triangles: bool) -> Object {
     let mut positions = Vec::new();
     let mut index = HashMap::new();
     let mut polygons = Vec::new();
