@@ -41,10 +41,12 @@ mod options;
 mod scatter;
 #[cfg(feature = "serde")]
 mod serial;
+mod several;
 mod split;
 mod texture;
 
-pub use baker::{Baker, bake_texture, bake_textures, bake_textures_with_progress};
+pub use baker::{Baker, bake_texture};
 pub use coverage::{TexelCoverage, texel_coverage};
 pub use options::{BakeOptions, Estimator};
+pub use several::{bake_textures, bake_textures_with_progress};
 pub use texture::{CausticTexture, ToneMap, tone_map};
