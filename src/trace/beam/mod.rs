@@ -108,8 +108,9 @@ const BAND: usize = 8;
 /// the default): each specular element's polygon as the light sees it, cut to no more than a cell
 /// of the light's grid ([`BeamOptions::cells`] is the number of cells, shared between the
 /// lights as photons are), its rays aimed at the element, so the light is cut at the elements'
-/// edges exactly. Where another element shadows part of it, its rays there meet that element
-/// first and carry nothing (that element's own beam carries the light). Where its rays part ways
+/// edges exactly. Where another element lies in front of part of it, that part is cut away
+/// before a ray is traced (that element's own beam carries the light there), however small
+/// the element in front is against the cells. Where its rays part ways
 /// at a later element (the far side of a glass ball), it is split exactly there with
 /// [`Normals::Flat`](super::Normals::Flat); with interpolated normals it is also cut where the
 /// smooth surface's warp bends it.
@@ -128,9 +129,10 @@ const BAND: usize = 8;
 /// receiver directly is not stored, as for photons.
 ///
 /// For flat elements a beam's footprint and power are exact: the irradiance it deposits is the
-/// exact irradiance, provided no element smaller than the beam lies between its rays (in front
-/// of a beam from an element, such an element's light is counted by its own beam and by the one
-/// behind it; keep the cells no larger than such elements). With
+/// exact irradiance, provided no element smaller than the beam lies between its rays: a beam
+/// from an element starts from what the light sees of it, so nothing is missed before its
+/// element, but past it (and anywhere between a cell's corner rays) a smaller element can be.
+/// With
 /// interpolated normals the footprint is the polygon of the rays' landing points, exact as the
 /// beams shrink. Through an absorbing medium a beam carries the mean of its rays' powers: exact
 /// where its rays travel equal distances inside (parallel faces), and exact as the beams shrink
