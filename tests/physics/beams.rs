@@ -1274,3 +1274,51 @@ fn a_small_bead_above_a_large_pane_has_its_light_counted_once() {
         );
     }
 }
+
+#[test]
+fn cells_whose_rays_pass_a_small_glass_bead_between_them_keep_its_light() {
+    // A lamp over a floor with a glass bead smaller than a cell of its grid: the corner rays of
+    // the cells around the bead all reach the floor, yet the light the bead meets is traced
+    // (the cells are split where an element lies between their rays), for a point light and a
+    // spot.
+    use caustics::scene::{PointLight, SpotLight};
+    let centre = Vec3::new(0.13, -0.21, 1.0);
+    for spot in [false, true] {
+        let mut scene = Scene::new();
+        scene.add_object(common::icosphere(
+            2,
+            centre,
+            0.08,
+            Material::refractive(1.5).unwrap(),
+        ));
+        let floor = scene.add_object(
+            surfaces::rectangle(
+                Vec2::splat(-3.0),
+                Vec2::splat(3.0),
+                0.0,
+                Material::receiver(),
+            )
+            .unwrap(),
+        );
+        let at = Vec3::new(0.4, 0.3, 3.0);
+        if spot {
+            scene.add_light(SpotLight::new(at, centre - at, Vec3::splat(E), 0.3, 0.6).unwrap());
+        } else {
+            scene.add_light(PointLight::new(at, Vec3::splat(E)).unwrap());
+        }
+        let photons = trace_photons(&scene, &TraceOptions::default().photons(1_000_000)).unwrap();
+        let p = f64::from(photons.stats.stored_power.x);
+        let beams = trace_beams(
+            &scene,
+            &TraceOptions::default(),
+            &BeamOptions::default().cells(4).start(BeamStart::Cells),
+        )
+        .unwrap();
+        let b = landed_on(&beams, floor);
+        println!("spot {spot}: beams {b}, photons {p}, {} rays", beams.rays);
+        assert!(
+            (b / p - 1.0).abs() < 5e-3,
+            "spot {spot}: beams {b} against photons {p}"
+        );
+    }
+}

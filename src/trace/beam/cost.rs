@@ -2,7 +2,8 @@
 //! rays of every start ([`beam_cost`]), and the refusal of a trace whose first pass alone would
 //! pass its budget.
 
-use super::elements::{hidden_sides_of, lattice_rays, pieces};
+use super::elements::{lattice_rays, pieces};
+use super::visibility::hidden_sides_of;
 use super::{BAND, Limits};
 use crate::error::{Error, Result};
 use crate::scene::Scene;

@@ -23,6 +23,8 @@ mod share;
 mod split;
 mod tracer;
 mod visibility;
+#[cfg(test)]
+mod visibility_tests;
 
 use glam::Vec3;
 

@@ -80,19 +80,32 @@ impl<I: Accelerator> Tracer<'_, I> {
     /// The exact split of `t` at the `depth`-th refractive element of its rays' paths (counted
     /// from 0), probing for elements no corner met if need be.
     fn split_at(&self, t: &[Corner; 3], depth: usize, fraction: f32, band: &mut Band) -> bool {
-        let mut rays = [t[0]; 3 + PROBES.len()];
-        rays[..3].copy_from_slice(t);
-        match self.pieces(t, &rays[..3], depth, fraction, band) {
+        // Points in the elements the corners pass between (beams from cells): probed too.
+        let mut passed = Vec::new();
+        if depth == 0 {
+            let at = t.map(|(q, _)| q);
+            for (_, e) in t {
+                let mut points = Vec::new();
+                self.passes_between(&at, e, &mut points);
+                passed.extend(points.into_iter().map(|p| p.as_vec2()));
+            }
+        }
+        let mut rays = Vec::with_capacity(3 + PROBES.len() + passed.len());
+        rays.extend_from_slice(t);
+        match self.pieces(t, &rays, depth, fraction, band) {
             Some(true) => return true,
             Some(false) => {}
-            None => return false,
+            None if passed.is_empty() => return false,
+            None => {}
         }
         // The pieces leave part of the triangle to elements no corner met: probe it for them,
         // and try once more.
-        for (ray, [a, b, c]) in rays[3..].iter_mut().zip(PROBES) {
+        let probes = PROBES
+            .iter()
+            .map(|&[a, b, c]| t[0].0 * a + t[1].0 * b + t[2].0 * c);
+        for at in probes.chain(passed) {
             band.rays += 1;
-            let at = t[0].0 * a + t[1].0 * b + t[2].0 * c;
-            *ray = (at, self.follow((at.x, at.y), band.seed, &mut band.arena));
+            rays.push((at, self.follow((at.x, at.y), band.seed, &mut band.arena)));
         }
         self.pieces(t, &rays, depth, fraction, band) == Some(true)
     }

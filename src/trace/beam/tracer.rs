@@ -2,9 +2,10 @@
 //! elements they meet, each cell made a beam where its corners agree, cut into triangles and
 //! subdivided where they do not, and the photons left at the subdivision limit.
 
-use glam::{Vec2, Vec3};
+use glam::{DVec2, Vec2, Vec3};
 
 use super::share::Share;
+use super::visibility::{Occluders, hidden_sides_of};
 use super::{BAND, Band, Beam, BeamWork, Budget};
 use crate::Rgb;
 use crate::error::Result;
@@ -66,6 +67,9 @@ pub(super) struct Tracer<'a, I> {
     pub(super) finest: f32,
     /// What the pass is worth to the progress, reported cell by cell (piece by piece).
     pub(super) share: Share<'a>,
+    /// The elements as the grid sees them, for beams from cells: where a cell's rays agree,
+    /// whether an element lies between them.
+    occluders: Option<Occluders>,
 }
 
 /// How far an edge's middle ray of a beam from an element may land from the middle of its
@@ -111,8 +115,10 @@ pub(super) fn trace_grid<I: Accelerator>(
         grid,
         parallel: first::parallel_space(grid),
         share: Share::new(progress, worth, grid.len() as u64),
+        occluders: (beams.start == BeamStart::Cells || grid.parallel_direction().is_none())
+            .then(|| Occluders::new(scene, grid, &hidden_sides_of(scene))),
     };
-    if beams.start == BeamStart::Elements && grid.parallel_direction().is_some() {
+    if tracer.occluders.is_none() {
         let bands = tracer.beams_from_elements(budget, progress)?;
         return Ok((bands, partial.into_inner()));
     }
@@ -338,7 +344,7 @@ impl<I: Accelerator> Tracer<'_, I> {
     /// One cell, its corners in order around it.
     fn cell(&self, c: [Corner; 4], band: &mut Band) {
         let e = c.map(|(_, e)| e);
-        if same(&e) {
+        if same(&e) && !self.passes_between(&c.map(|(q, _)| q), &e[0], &mut Vec::new()) {
             if !e[0].stored {
                 band.account(&e, 1.0);
                 return;
@@ -374,7 +380,8 @@ impl<I: Accelerator> Tracer<'_, I> {
     pub(super) fn triangle(&self, t: [Corner; 3], level: u32, fraction: f32, band: &mut Band) {
         let e = t.map(|(_, e)| e);
         let seeded = band.seed.is_some();
-        if same(&e) {
+        if same(&e) && (seeded || !self.passes_between(&t.map(|(q, _)| q), &e[0], &mut Vec::new()))
+        {
             if !e[0].stored {
                 band.account(&e, fraction);
                 return;
@@ -461,6 +468,21 @@ impl<I: Accelerator> Tracer<'_, I> {
         ] {
             self.triangle(child, level + 1, quarter, band);
         }
+    }
+}
+
+impl<I: Accelerator> Tracer<'_, I> {
+    /// Whether rays around the convex polygon `at` (on the grid's plane), all taking `ray`'s
+    /// path, pass an element between them that lies in front of the one they met first: a
+    /// point in each such element is left in `points`. Always `false` for beams from the
+    /// elements, which start from what the light sees of each.
+    pub(super) fn passes_between(&self, at: &[Vec2], ray: &End, points: &mut Vec<DVec2>) -> bool {
+        let Some(occluders) = &self.occluders else {
+            return false;
+        };
+        let poly: Vec<DVec2> = at.iter().map(|q| q.as_dvec2()).collect();
+        occluders.passed(&poly, ray.first, points);
+        !points.is_empty()
     }
 }
 

@@ -1,9 +1,12 @@
-//! What a parallel light sees of each element: the part of its polygon on the grid's plane
-//! that no other element lies in front of.
+//! What a light sees of each element: the part of its polygon on the grid's plane that no
+//! other element lies in front of. Beams from the elements start from these parts
+//! ([`Occluders::visible`]); beams from cells ask where their corner rays, all meeting one
+//! element, pass another between them ([`Occluders::passed`]).
 //!
-//! Every element but a closed shell's sides facing away (which its other sides hide) is an
-//! occluder: a triangle on the grid's plane with its depth along the light, an affine function
-//! of the grid coordinates on a flat element. Where an occluder's triangle overlaps a piece of
+//! Every element but a closed shell's sides facing away from a parallel light (which its other
+//! sides hide) is an occluder: a triangle on the grid's plane with its depth along the light
+//! ([`EmissionGrid::farness`]), an affine function of the grid coordinates on a flat element
+//! for a parallel light and for a point light alike. Where an occluder's triangle overlaps a piece of
 //! an element, the occluder is in front on the side of the line where its depth is the smaller
 //! (both lie in planes, so the two depths are equal on one line at most): that convex part of
 //! the piece is cut away. What is left is the piece as the light sees it, in convex parts, so a
@@ -53,7 +56,8 @@ impl Depth {
         [a, b, c].iter().all(|v| v.is_finite()).then_some(depth)
     }
 
-    fn at(&self, p: DVec2) -> f64 {
+    /// The depth at grid coordinates `p`.
+    pub(super) fn at(&self, p: DVec2) -> f64 {
         self.a * p.x + self.b * p.y + self.c
     }
 }
@@ -66,22 +70,27 @@ struct Occluder {
     hi: DVec2,
     /// Its object and element.
     id: (u32, u32),
+    /// Its object's material is specular (a surface light passes or turns at).
+    specular: bool,
 }
 
 /// Every occluder of a grid, binned on the grid's plane.
 pub(super) struct Occluders {
+    /// In the order of the objects and their elements.
     items: Vec<Occluder>,
     /// Bins of `side` cells, `dims.0` across.
     side: f64,
     dims: (usize, usize),
     starts: Vec<usize>,
     lists: Vec<u32>,
-    /// Depths within this of each other are equal ([`TIE`] of the grid's size).
+    /// Depths within this of each other are equal ([`TIE`] of the grid's size, or of the
+    /// largest depth of a radial grid's).
     tie: f64,
 }
 
-/// The grid coordinates and depth along the light of each corner of element `e` of object
-/// `o`, into `q` and `t`.
+/// The grid coordinates and depth along the light ([`EmissionGrid::farness`]) of each corner
+/// of element `e` of object `o`, into `q` and `t` (non-finite where a corner is behind a
+/// radial grid's light).
 pub(super) fn seen(
     grid: &EmissionGrid,
     object: &crate::scene::Object,
@@ -89,22 +98,22 @@ pub(super) fn seen(
     q: &mut Vec<DVec2>,
     t: &mut Vec<f64>,
 ) {
-    let (origin, _, _) = grid.frame();
-    let d = grid.parallel_direction().unwrap_or_default().as_dvec3();
     q.clear();
     t.clear();
     for &v in object.element_vertices(e) {
         let p = object.positions()[v as usize];
         q.push(grid.grid_coordinates(p).as_dvec2());
-        t.push((p.as_dvec3() - origin.as_dvec3()).dot(d));
+        t.push(grid.farness(p).unwrap_or(f64::NAN));
     }
 }
 
 impl Occluders {
-    /// The occluders of a parallel `grid` over `scene`: every element but the sides of closed
-    /// shells facing away from the light (`hidden`, as [`super::elements::hidden_sides_of`]).
+    /// The occluders of `grid` over `scene`: every element in front of the light but, for a
+    /// parallel grid, the sides of closed shells facing away from it (`hidden`, as
+    /// [`super::elements::hidden_sides_of`]; a point light may be inside a shell).
     pub(super) fn new(scene: &Scene, grid: &EmissionGrid, hidden: &[Vec<Option<f32>>]) -> Self {
-        let direction = grid.parallel_direction().unwrap_or_default();
+        let parallel = grid.parallel_direction();
+        let direction = parallel.unwrap_or_default();
         let (nu, nv) = grid.dims();
         let (_, u, v) = grid.frame();
         let size = (u.as_dvec3() * nu as f64)
@@ -113,18 +122,22 @@ impl Occluders {
         let frame = DVec2::new(nu as f64, nv as f64);
         let mut items = Vec::new();
         let (mut q, mut t) = (Vec::new(), Vec::new());
+        // The largest depth's size, which sets the tie of a radial grid's depths.
+        let mut far = 0.0f64;
         for (i, o) in scene.objects().iter().enumerate() {
             let sides = hidden.get(i).map_or(&[][..], Vec::as_slice);
             for e in 0..o.elements().len() {
-                if let Some(Some(side)) = sides.get(e)
+                if parallel.is_some()
+                    && let Some(Some(side)) = sides.get(e)
                     && side * o.elements()[e].normal().dot(direction) > 0.0
                 {
                     continue;
                 }
                 seen(grid, o, e, &mut q, &mut t);
-                if !q.iter().all(|c| c.is_finite()) {
+                if !(q.iter().all(|c| c.is_finite()) && t.iter().all(|d| d.is_finite())) {
                     continue;
                 }
+                far = t.iter().fold(far, |m, d| m.max(d.abs()));
                 let triangles = if q.len() == 3 {
                     vec![[0, 1, 2]]
                 } else {
@@ -147,6 +160,7 @@ impl Occluders {
                         lo,
                         hi,
                         id,
+                        specular: o.material().is_specular(),
                     });
                 }
             }
@@ -176,7 +190,7 @@ impl Occluders {
             dims,
             starts,
             lists,
-            tie: TIE * size,
+            tie: TIE * if parallel.is_some() { size } else { far },
         }
     }
 
@@ -256,6 +270,66 @@ impl Occluders {
                     each(t);
                 }
             }
+        }
+    }
+}
+
+impl Occluders {
+    /// The depth of element `id` over the grid's plane, if it is an occluder.
+    fn depth_of(&self, id: (u32, u32)) -> Option<Depth> {
+        let k = self.items.partition_point(|o| o.id < id);
+        self.items.get(k).filter(|o| o.id == id).map(|o| o.depth)
+    }
+
+    /// A point on the grid's plane inside each specular element that lies, inside the convex
+    /// polygon `poly`, in front of element `first` (of anything where `None`: the rays met no
+    /// specular element first) and is not `first`, into `out`, in the scene's order: where
+    /// the rays around `poly`, all meeting `first` first, pass an element between them.
+    pub(super) fn passed(
+        &self,
+        poly: &[DVec2],
+        first: Option<(ObjectId, u32)>,
+        out: &mut Vec<DVec2>,
+    ) {
+        out.clear();
+        let first = first.map(|(o, e)| (o.0, e));
+        let behind = first.and_then(|id| self.depth_of(id));
+        let (lo, hi) = bounds(poly);
+        let mut near = Vec::new();
+        self.near(lo, hi, &mut near);
+        let mut overlap = Vec::new();
+        for &k in &near {
+            let o = &self.items[k as usize];
+            if !o.specular
+                || Some(o.id) == first
+                || o.hi.x < lo.x
+                || o.lo.x > hi.x
+                || o.hi.y < lo.y
+                || o.lo.y > hi.y
+            {
+                continue;
+            }
+            overlap.clear();
+            overlap.extend_from_slice(poly);
+            let s = twice_area(&o.t).signum();
+            for e in 0..3 {
+                let (a, b) = (o.t[e], o.t[(e + 1) % 3]);
+                clip(&mut overlap, |p| (b - a).perp_dot(p - a) * s);
+            }
+            if area(&overlap) < AREA {
+                continue;
+            }
+            if let Some(depth) = behind {
+                let in_front = |p: DVec2| depth.at(p) - o.depth.at(p);
+                if overlap.iter().all(|&p| in_front(p) <= self.tie) {
+                    continue;
+                }
+                clip(&mut overlap, in_front);
+                if area(&overlap) < AREA {
+                    continue;
+                }
+            }
+            out.push(overlap.iter().copied().sum::<DVec2>() / overlap.len() as f64);
         }
     }
 }
@@ -347,154 +421,81 @@ fn bounds(poly: &[DVec2]) -> (DVec2, DVec2) {
     )
 }
 
-#[cfg(test)]
-mod tests {
-    use glam::{DVec2, Vec3};
+/// [`hidden_sides`] of each specular object of `scene`, none for the others.
+pub(super) fn hidden_sides_of(scene: &Scene) -> Vec<Vec<Option<f32>>> {
+    scene
+        .objects()
+        .iter()
+        .map(|o| {
+            if o.material().is_specular() {
+                hidden_sides(o)
+            } else {
+                Vec::new()
+            }
+        })
+        .collect()
+}
 
-    use super::super::elements::{hidden_sides_of, pieces};
-    use super::seen;
-    use crate::scene::{DirectionalLight, Material, Object, ObjectId, Scene};
-    use crate::trace::TraceOptions;
-    use crate::trace::emission::light_grids;
-
-    /// Where `p` is against triangle `t`: `Some(true)` inside by more than `margin`, `Some(false)`
-    /// outside by more than it, `None` on its outline.
-    fn inside(t: &[DVec2; 3], p: DVec2, margin: f64) -> Option<bool> {
-        let s = (t[1] - t[0]).perp_dot(t[2] - t[0]).signum();
-        let d = (0..3)
-            .map(|k| {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                (b - a).perp_dot(p - a) * s / (b - a).length()
-            })
-            .fold(f64::MAX, f64::min);
-        if d > margin {
-            Some(true)
-        } else if d < -margin {
-            Some(false)
-        } else {
-            None
+/// For each element of `object`, if the shell of elements it belongs to (those joined to it by
+/// shared vertices) is closed (every edge met once each way by its elements), the sign `s` such
+/// that the element faces away from light travelling along `d` where `s (n . d) > 0` (`1` for a
+/// shell wound outwards, by the sign of its volume, `-1` for one wound inwards): a ray from
+/// outside meets one of the shell's elements facing the light first. `None` for an element of an
+/// open shell, which may be met from either side.
+fn hidden_sides(object: &crate::scene::Object) -> Vec<Option<f32>> {
+    let elements = object.elements().len();
+    let p = object.positions();
+    // The shells: vertices joined by the elements, by union-find.
+    let mut parent: Vec<u32> = (0..p.len() as u32).collect();
+    fn root(parent: &mut [u32], mut v: u32) -> u32 {
+        while parent[v as usize] != v {
+            let up = parent[parent[v as usize] as usize];
+            parent[v as usize] = up;
+            v = up;
         }
+        v
     }
-
-    /// A scrambled heap of triangles (some crossing each other, some on top of others), every
-    /// one its own open glass sheet, and a floor.
-    fn heap(seed: u64) -> Scene {
-        let mut scene = Scene::new();
-        let mut state = seed;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            ((state >> 33) as f32) / (1u64 << 31) as f32
-        };
-        for _ in 0..24 {
-            let c = Vec3::new(next() * 2.0 - 1.0, next() * 2.0 - 1.0, 1.0 + next());
-            let r = 0.1 + 0.5 * next();
-            let corner = |n: &mut dyn FnMut() -> f32| {
-                c + Vec3::new(n() - 0.5, n() - 0.5, n() - 0.5) * 2.0 * r
-            };
-            let t = [corner(&mut next), corner(&mut next), corner(&mut next)];
-            if let Ok(o) = Object::new(t, [[0u32, 1, 2]], Material::refractive(1.5).unwrap()) {
-                scene.add_object(o);
+    for e in 0..elements {
+        let c = object.element_vertices(e);
+        for k in 1..c.len() {
+            let (a, b) = (root(&mut parent, c[0]), root(&mut parent, c[k]));
+            if a != b {
+                parent[a.max(b) as usize] = a.min(b);
             }
         }
-        scene.add_object(
-            crate::scene::surfaces::rectangle(
-                glam::Vec2::splat(-3.0),
-                glam::Vec2::splat(3.0),
-                0.0,
-                Material::receiver(),
-            )
-            .unwrap(),
-        );
-        scene.add_light(
-            DirectionalLight::new(Vec3::new(0.3, -0.2, -1.0), Vec3::splat(1.0)).unwrap(),
-        );
-        scene
     }
-
-    /// At points over the grid, the pieces the light sees are those of the element a ray from
-    /// there meets first: exactly one piece holds the point if an element does, of that element.
-    #[test]
-    fn the_pieces_hold_each_point_once_for_the_element_met_first() {
-        for seed in 1..6 {
-            let scene = heap(seed);
-            let grids = light_grids(&scene, &TraceOptions::default(), (400, "cells"), None)
-                .unwrap()
-                .unwrap();
-            let grid = &grids[0].0;
-            let hidden = hidden_sides_of(&scene);
-            let pieces = pieces(&scene, grid, &hidden);
-            // Every element's triangle on the grid's plane with its depths.
-            let mut elements = Vec::new();
-            let (mut q, mut t) = (Vec::new(), Vec::new());
-            for (i, o) in scene.objects().iter().enumerate() {
-                for e in 0..o.elements().len() {
-                    seen(grid, o, e, &mut q, &mut t);
-                    for [a, b, c] in crate::geometry::triangulate(&q) {
-                        elements.push((
-                            (ObjectId(i as u32), e as u32),
-                            [q[a], q[b], q[c]],
-                            [t[a], t[b], t[c]],
-                        ));
-                    }
-                }
-            }
-            let (nu, nv) = grid.dims();
-            let (mut checked, mut covered, mut overlaps) = (0, 0, 0);
-            for j in 0..120 {
-                for i in 0..120 {
-                    let p = DVec2::new(
-                        (i as f64 + 0.37) / 120.0 * nu as f64,
-                        (j as f64 + 0.61) / 120.0 * nv as f64,
-                    );
-                    // The element met first, unless the point is on an outline or two depths tie.
-                    let mut hits = Vec::new();
-                    let mut unsure = false;
-                    for (id, tri, depth) in &elements {
-                        match inside(tri, p, 1e-6) {
-                            None => unsure = true,
-                            Some(false) => {}
-                            Some(true) => {
-                                let d = super::Depth::through(tri, *depth).unwrap().at(p);
-                                hits.push((d, *id));
-                            }
-                        }
-                    }
-                    hits.sort_by(|a, b| a.0.total_cmp(&b.0));
-                    if unsure || (hits.len() > 1 && hits[1].0 - hits[0].0 < 1e-5) {
-                        continue;
-                    }
-                    let first = hits
-                        .first()
-                        .map(|h| h.1)
-                        .filter(|id| scene.objects()[id.0.0 as usize].material().is_specular());
-                    let mut holding = Vec::new();
-                    for piece in &pieces {
-                        match inside(&piece.t, p, 1e-6) {
-                            None => unsure = true,
-                            Some(true) => holding.push(piece.seed),
-                            Some(false) => {}
-                        }
-                    }
-                    if unsure {
-                        continue;
-                    }
-                    checked += 1;
-                    covered += usize::from(first.is_some());
-                    // Points where elements overlap: a piece uncut would hold them twice.
-                    overlaps += usize::from(hits.len() > 1 && first.is_some());
-                    assert_eq!(
-                        holding,
-                        first.into_iter().collect::<Vec<_>>(),
-                        "heap {seed}, point {p}: pieces {holding:?}, met first {first:?}"
-                    );
-                }
-            }
-            assert!(
-                checked > 10_000 && covered > 1_000 && overlaps > 200,
-                "{checked} points, {covered} under an element, {overlaps} under two or more"
-            );
+    let shell: Vec<u32> = (0..elements)
+        .map(|e| root(&mut parent, object.element_vertices(e)[0]))
+        .collect();
+    let mut edges = Vec::with_capacity(elements * 3);
+    let mut volume = vec![0.0f64; p.len()];
+    for e in 0..elements {
+        let c = object.element_vertices(e);
+        for k in 0..c.len() {
+            edges.push((u64::from(c[k]) << 32) | u64::from(c[(k + 1) % c.len()]));
+        }
+        let a = p[c[0] as usize].as_dvec3();
+        for k in 1..c.len() - 1 {
+            let (b, d) = (p[c[k] as usize].as_dvec3(), p[c[k + 1] as usize].as_dvec3());
+            volume[shell[e] as usize] += a.dot(b.cross(d));
         }
     }
+    let mut sorted = edges;
+    sorted.sort_unstable();
+    let mut closed = vec![true; p.len()];
+    for (i, &k) in sorted.iter().enumerate() {
+        let once = sorted.get(i + 1) != Some(&k) && (i == 0 || sorted[i - 1] != k);
+        let reversed = sorted.binary_search(&k.rotate_right(32)).is_ok();
+        if !(once && reversed) {
+            let v = (k >> 32) as u32;
+            closed[root(&mut parent, v) as usize] = false;
+        }
+    }
+    shell
+        .iter()
+        .map(|&s| {
+            let v = volume[s as usize];
+            (closed[s as usize] && v != 0.0).then_some(if v > 0.0 { 1.0 } else { -1.0 })
+        })
+        .collect()
 }

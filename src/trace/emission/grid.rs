@@ -305,6 +305,22 @@ impl EmissionGrid {
         }
     }
 
+    /// How far along the grid's rays `p` lies, an affine function of the grid coordinates over
+    /// any plane: for a parallel grid the distance from its plane along its direction; for a
+    /// radial grid minus the reciprocal of the distance from its light along its axis. Nearer
+    /// is smaller either way; `None` for a point not in front of a radial grid's light.
+    pub(crate) fn farness(&self, p: Vec3) -> Option<f64> {
+        match &self.rays {
+            Rays::Parallel { direction, .. } => {
+                Some((p.as_dvec3() - self.origin.as_dvec3()).dot(direction.as_dvec3()))
+            }
+            Rays::Radial(r) => {
+                let s = (p - r.centre).as_dvec3().dot(r.axis.as_dvec3());
+                (s > 0.0).then(|| -1.0 / s)
+            }
+        }
+    }
+
     /// Origin and unit direction of ray `index`: at its cell's centre, or, with `jitter =
     /// Some(seed)`, at a point drawn uniformly in its cell from `(seed, index)` alone.
     #[must_use]
