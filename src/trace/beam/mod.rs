@@ -132,8 +132,9 @@ const BAND: usize = 8;
 ///
 /// For flat elements a beam's footprint and power are exact: the irradiance it deposits is the
 /// exact irradiance, provided no element smaller than the beam lies between its rays: a beam
-/// from an element starts from what the light sees of it, so nothing is missed before its
-/// element, but past it (and anywhere between a cell's corner rays) a smaller element can be.
+/// from an element starts from what the light sees of it, and a cell whose corner rays agree
+/// is split where an element lies in front between them, so nothing is missed before the first
+/// element; past it a smaller element between the rays can be.
 /// With
 /// interpolated normals the footprint is the polygon of the rays' landing points, exact as the
 /// beams shrink. Through an absorbing medium a beam carries the mean of its rays' powers: exact
