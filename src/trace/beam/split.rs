@@ -4,7 +4,7 @@
 
 use glam::{Vec2, Vec3};
 
-use super::tracer::{Corner, End, Tracer};
+use super::tracer::{Corner, End, Tracer, same};
 use super::{Band, Beam};
 use crate::geometry::{clip_convex, convex_polygon, near_outline, twice_area};
 use crate::scene::{ObjectId, point_in_polygon, project};
@@ -80,19 +80,16 @@ impl<I: Accelerator> Tracer<'_, I> {
     /// The exact split of `t` at the `depth`-th refractive element of its rays' paths (counted
     /// from 0), probing for elements no corner met if need be.
     fn split_at(&self, t: &[Corner; 3], depth: usize, fraction: f32, band: &mut Band) -> bool {
-        // Points in the elements the corners pass between (beams from cells): probed too.
+        // Corners that agree, sent here for the elements they pass between (beams from cells):
+        // a point in each of those is probed too. (Corners that part are probed as before: an
+        // element's plane says what lies in front of it only over the element.)
         let mut passed = Vec::new();
-        if depth == 0 {
-            let at = t.map(|(q, _)| q);
-            for (_, e) in t {
-                let mut points = Vec::new();
-                self.passes_between(&at, e, &mut points);
-                passed.extend(points.into_iter().map(|p| p.as_vec2()));
-            }
+        if depth == 0 && same(&t.map(|(_, e)| e)) {
+            self.passes_between(&t.map(|(q, _)| q), &t[0].1, &mut passed);
         }
         let mut rays = Vec::with_capacity(3 + PROBES.len() + passed.len());
         rays.extend_from_slice(t);
-        match self.pieces(t, &rays, depth, fraction, band) {
+        match self.pieces(t, &rays, depth, fraction, &[], band) {
             Some(true) => return true,
             Some(false) => {}
             None if passed.is_empty() => return false,
@@ -103,25 +100,27 @@ impl<I: Accelerator> Tracer<'_, I> {
         let probes = PROBES
             .iter()
             .map(|&[a, b, c]| t[0].0 * a + t[1].0 * b + t[2].0 * c);
-        for at in probes.chain(passed) {
+        for at in probes.chain(passed.iter().map(|(p, _)| p.as_vec2())) {
             band.rays += 1;
             rays.push((at, self.follow((at.x, at.y), band.seed, &mut band.arena)));
         }
-        self.pieces(t, &rays, depth, fraction, band) == Some(true)
+        let known: Vec<ElementId> = passed.iter().map(|&(_, id)| id).collect();
+        self.pieces(t, &rays, depth, fraction, &known, band) == Some(true)
     }
 
     /// The beams of triangle `t` clipped by the projections of the elements `rays` (its
     /// corners, and perhaps probes) meet at refractive hit `depth` of their paths (0: the first
     /// elements; later ones carried back along the path all the rays share before it):
     /// `Some(true)` with the beams added, `Some(false)` (nothing added) if the pieces leave part
-    /// of the triangle uncovered while every ray met an element, `None` (nothing added) if the
-    /// exact split does not apply.
+    /// of the triangle uncovered while every ray met an element (and some element `known` to lie
+    /// in the triangle was not met), `None` (nothing added) if the exact split does not apply.
     fn pieces(
         &self,
         t: &[Corner; 3],
         rays: &[Corner],
         depth: usize,
         fraction: f32,
+        known: &[ElementId],
         band: &mut Band,
     ) -> Option<bool> {
         let tri = [t[0].0.as_dvec2(), t[1].0.as_dvec2(), t[2].0.as_dvec2()];
@@ -190,7 +189,10 @@ impl<I: Accelerator> Tracer<'_, I> {
         // What the pieces leave may hold elements no ray met (the far triangle of a quad the
         // cell lies over, an outline that bends between the rays): probed for, and where that
         // leaves more than a sliver, subdivided for rather than given up as missed.
-        if missed && covered < tri_area * (1.0 - SLIVER) {
+        // Unless every element known to lie in the triangle was met: then nothing else is
+        // there, and the rest is missed light.
+        let complete = !known.is_empty() && known.iter().all(|id| elements.contains(&Some(*id)));
+        if missed && !complete && covered < tri_area * (1.0 - SLIVER) {
             band.beams.truncate(mark);
             return Some(false);
         }

@@ -473,10 +473,15 @@ impl<I: Accelerator> Tracer<'_, I> {
 
 impl<I: Accelerator> Tracer<'_, I> {
     /// Whether rays around the convex polygon `at` (on the grid's plane), all taking `ray`'s
-    /// path, pass an element between them that lies in front of the one they met first: a
-    /// point in each such element is left in `points`. Always `false` for beams from the
-    /// elements, which start from what the light sees of each.
-    pub(super) fn passes_between(&self, at: &[Vec2], ray: &End, points: &mut Vec<DVec2>) -> bool {
+    /// path, pass an element between them that lies in front of the one they met first: each
+    /// such element, with a point inside it, is left in `points`. Always `false` for beams
+    /// from the elements, which start from what the light sees of each.
+    pub(super) fn passes_between(
+        &self,
+        at: &[Vec2],
+        ray: &End,
+        points: &mut Vec<(DVec2, (ObjectId, u32))>,
+    ) -> bool {
         let Some(occluders) = &self.occluders else {
             return false;
         };

@@ -281,15 +281,16 @@ impl Occluders {
         self.items.get(k).filter(|o| o.id == id).map(|o| o.depth)
     }
 
-    /// A point on the grid's plane inside each specular element that lies, inside the convex
-    /// polygon `poly`, in front of element `first` (of anything where `None`: the rays met no
-    /// specular element first) and is not `first`, into `out`, in the scene's order: where
-    /// the rays around `poly`, all meeting `first` first, pass an element between them.
+    /// Each specular element that lies, inside the convex polygon `poly`, in front of element
+    /// `first` (of anything where `None`: the rays met no specular element first) and is not
+    /// `first`, with a point of the grid's plane inside it there, into `out`, in the scene's
+    /// order: where the rays around `poly`, all meeting `first` first, pass an element between
+    /// them.
     pub(super) fn passed(
         &self,
         poly: &[DVec2],
         first: Option<(ObjectId, u32)>,
-        out: &mut Vec<DVec2>,
+        out: &mut Vec<(DVec2, (ObjectId, u32))>,
     ) {
         out.clear();
         let first = first.map(|(o, e)| (o.0, e));
@@ -329,7 +330,8 @@ impl Occluders {
                     continue;
                 }
             }
-            out.push(overlap.iter().copied().sum::<DVec2>() / overlap.len() as f64);
+            let point = overlap.iter().copied().sum::<DVec2>() / overlap.len() as f64;
+            out.push((point, (ObjectId(o.id.0), o.id.1)));
         }
     }
 }
