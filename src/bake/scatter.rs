@@ -13,7 +13,7 @@ use glam::{DVec2, DVec3, Vec2, Vec3};
 use rayon::prelude::*;
 
 use crate::error::Result;
-use crate::geometry::{SmallPolygon, counting_sort, texel_pieces};
+use crate::geometry::{SmallPolygon, counting_sort, texel_areas};
 use crate::progress::Progress;
 use crate::scene::SurfacePoint;
 
@@ -109,8 +109,9 @@ fn axis_weights(x: f64, blur: f64, n: usize, mut f: impl FnMut(usize, f64)) {
 }
 
 /// Calls `f(column, row, fraction)` for each texel of rows `rows` (and columns `0..width`) the
-/// polygon covers, with the fraction of the polygon's area inside it (exact coverage by
-/// clipping). A polygon of no area puts everything in the texel of its centroid.
+/// polygon covers, with the fraction of the polygon's area inside it (exact coverage: the texels
+/// it covers whole by their area, those its outline crosses by clipping, row by row and column
+/// by column). A polygon of no area puts everything in the texel of its centroid.
 fn cover(
     corners: &[DVec2; 4],
     width: usize,
@@ -118,6 +119,24 @@ fn cover(
     rows: (usize, usize),
     mut f: impl FnMut(usize, usize, f64),
 ) {
+    match spread(corners, width, height, rows) {
+        Spread::Texel(Some((x, y))) => f(x, y, 1.0),
+        Spread::Texel(None) => {}
+        Spread::Area(poly, total) => texel_areas(&poly, width, rows, |i, j, a| f(i, j, a / total)),
+    }
+}
+
+/// How [`cover`] spreads a polygon.
+enum Spread {
+    /// Whole into one texel (of rows `rows`), or none.
+    Texel(Option<(usize, usize)>),
+    /// Over its area: the polygon and twice its area.
+    Area(SmallPolygon, f64),
+}
+
+/// A polygon of no area, or within one texel, goes whole into one texel; any other is spread
+/// over its area.
+fn spread(corners: &[DVec2; 4], width: usize, height: usize, rows: (usize, usize)) -> Spread {
     let poly = SmallPolygon::new(corners);
     let total = poly.twice_area().abs();
     let (lo, hi) = poly.bounds();
@@ -130,20 +149,11 @@ fn cover(
             (lo + hi) * 0.5
         };
         let (x, y) = (c.x.floor(), c.y.floor());
-        if x >= 0.0 && y >= 0.0 && (x as usize) < width && (y as usize) < height {
-            let (x, y) = (x as usize, y as usize);
-            if (rows.0..=rows.1).contains(&y) {
-                f(x, y, 1.0);
-            }
-        }
-        return;
+        let inside = x >= 0.0 && y >= 0.0 && (x as usize) < width && (y as usize) < height;
+        let texel = (x as usize, y as usize);
+        return Spread::Texel((inside && (rows.0..=rows.1).contains(&texel.1)).then_some(texel));
     }
-    texel_pieces(&poly, width, rows, |col, row, piece| {
-        let a = piece.twice_area().abs();
-        if a > 0.0 {
-            f(col, row, a / total);
-        }
-    });
+    Spread::Area(poly, total)
 }
 
 /// What a scatter bake needs of the texels.
@@ -320,6 +330,116 @@ pub(super) fn texel_coordinates(uv: Vec2, width: usize, height: usize) -> Vec2 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::texel_pieces;
+    use proptest::prelude::*;
+
+    /// [`cover`] by clipping the polygon to every texel it reaches: the oracle of the
+    /// rasterised coverage.
+    fn cover_by_clipping(
+        corners: &[DVec2; 4],
+        width: usize,
+        height: usize,
+        rows: (usize, usize),
+        mut f: impl FnMut(usize, usize, f64),
+    ) {
+        match spread(corners, width, height, rows) {
+            Spread::Texel(Some((x, y))) => f(x, y, 1.0),
+            Spread::Texel(None) => {}
+            Spread::Area(poly, total) => texel_pieces(&poly, width, rows, |i, j, piece| {
+                let a = piece.twice_area().abs();
+                if a > 0.0 {
+                    f(i, j, a / total);
+                }
+            }),
+        }
+    }
+
+    /// A footprint as beams make them: a triangle (repeating its third corner), a
+    /// parallelogram or a trapezoid, of one texel's tenth to tens of texels, slivers among them,
+    /// turned (or left along the axes), anywhere over and beyond a 64 x 64 texture, its `f32`
+    /// corners snapped in part to half or whole texels.
+    fn footprint() -> impl Strategy<Value = [DVec2; 4]> {
+        (
+            (-8.0..72.0f32, -8.0..72.0f32),
+            (
+                prop_oneof![0.05..1.0f32, 1.0..40.0f32],
+                prop_oneof![Just(1.0f32), 1e-4..1.0f32],
+            ),
+            (
+                prop_oneof![Just(0.0f32), 0.0..std::f32::consts::TAU],
+                -0.9..0.9f32,
+                0.2..1.0f32,
+            ),
+            (0u8..3, 0u8..3),
+        )
+            .prop_map(
+                |((cx, cy), (size, aspect), (angle, shear, top), (kind, snap))| {
+                    let top = if kind == 2 { top } else { 1.0 };
+                    let base = [(-1.0, -1.0), (1.0, -1.0), (top, 1.0), (-top, 1.0)];
+                    let (sin, cos) = angle.sin_cos();
+                    let mut c = base.map(|(x, y): (f32, f32)| {
+                        let (x, y) = (x * size + shear * y * size * aspect, y * size * aspect);
+                        let p = Vec2::new(cx + x * cos - y * sin, cy + x * sin + y * cos);
+                        match snap {
+                            1 => (p * 2.0).round() / 2.0,
+                            2 => p.round(),
+                            _ => p,
+                        }
+                    });
+                    if kind == 0 {
+                        c[3] = c[2];
+                    }
+                    c.map(|p| p.as_dvec2())
+                },
+            )
+    }
+
+    proptest! {
+        /// The rasterised coverage is the clipped one: the same texels in the same order, each
+        /// weight the same bits, over the whole texture and over a band of its rows.
+        #[test]
+        fn rasterised_coverage_is_the_clipped_one(
+            corners in footprint(),
+            band in (0usize..64, 0usize..64),
+        ) {
+            let (width, height) = (64, 64);
+            for rows in [(0, 63), (band.0.min(band.1), band.0.max(band.1))] {
+                let (mut got, mut want) = (Vec::new(), Vec::new());
+                cover(&corners, width, height, rows, |i, j, w| got.push((i, j, w.to_bits())));
+                cover_by_clipping(&corners, width, height, rows, |i, j, w| {
+                    want.push((i, j, w.to_bits()));
+                });
+                prop_assert_eq!(got, want);
+            }
+        }
+    }
+
+    #[test]
+    fn degenerate_footprints_cover_as_clipping_does() {
+        let v = |x: f64, y: f64| DVec2::new(x, y);
+        for corners in [
+            // No area, within one texel, off the texture, not finite.
+            [v(1.0, 1.0), v(3.0, 3.0), v(5.0, 5.0), v(5.0, 5.0)],
+            [v(1.1, 1.2), v(1.8, 1.3), v(1.5, 1.9), v(1.5, 1.9)],
+            [v(-9.0, 1.0), v(-3.0, 1.0), v(-3.0, 6.0), v(-9.0, 6.0)],
+            [v(1.0, 1.0), v(f64::NAN, 3.0), v(5.0, 5.0), v(2.0, 5.0)],
+            [v(1.0, 1.0), v(f64::INFINITY, 3.0), v(5.0, 5.0), v(2.0, 5.0)],
+            // Not convex (a dart) and folded (a bow tie).
+            [v(0.5, 0.5), v(7.5, 3.0), v(0.5, 7.5), v(3.0, 4.0)],
+            [v(0.5, 0.5), v(7.5, 7.5), v(7.5, 0.5), v(0.5, 7.5)],
+        ] {
+            for rows in [(0, 7), (2, 5)] {
+                let (mut got, mut want) = (Vec::new(), Vec::new());
+                cover(&corners, 8, 8, rows, |i, j, w| {
+                    got.push((i, j, w.to_bits()))
+                });
+                cover_by_clipping(&corners, 8, 8, rows, |i, j, w| {
+                    want.push((i, j, w.to_bits()))
+                });
+                assert_eq!(got, want, "{corners:?} rows {rows:?}");
+            }
+        }
+    }
 
     #[test]
     fn tent_weights_sum_to_one() {

@@ -89,7 +89,11 @@ pub(crate) fn texel_pieces(
 /// The cells `k` (each `[k, k + 1]`) that `lo..=hi` overlaps along an axis, within
 /// `first..=last`: `None` if none.
 #[inline]
-fn cells(lo: f64, hi: f64, (first, last): (f64, f64)) -> Option<std::ops::RangeInclusive<usize>> {
+pub(super) fn cells(
+    lo: f64,
+    hi: f64,
+    (first, last): (f64, f64),
+) -> Option<std::ops::RangeInclusive<usize>> {
     let (a, b) = (lo.floor().max(first), hi.floor().min(last));
     if b < a {
         None
@@ -100,7 +104,7 @@ fn cells(lo: f64, hi: f64, (first, last): (f64, f64)) -> Option<std::ops::RangeI
 
 /// The part of `poly` in cell `k` along `axis`: between the lines `axis = k` and `k + 1`.
 #[inline]
-fn slab(poly: &SmallPolygon, axis: usize, k: usize) -> SmallPolygon {
+pub(super) fn slab(poly: &SmallPolygon, axis: usize, k: usize) -> SmallPolygon {
     poly.clip_axis(axis, k as f64, true)
         .clip_axis(axis, (k + 1) as f64, false)
 }

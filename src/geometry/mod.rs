@@ -10,6 +10,8 @@
 //! - [`edges`]: a convex polygon's edges as linear functions of grid coordinates, deciding most
 //!   points inside or outside;
 //! - [`outline`]: whether a point lies within rounding of a polygon's outline;
+//! - [`raster`]: a polygon's exact texel coverage, row by row, clipping only the texels its
+//!   outline crosses;
 //! - [`separating`]: the separating-axis test of two convex polygons;
 //! - [`shape`]: a grown convex polygon's extent within a band of rows, and its test against a
 //!   rectangle;
@@ -27,6 +29,7 @@ mod edges;
 mod growth;
 mod mix;
 mod outline;
+mod raster;
 mod rounding;
 mod separating;
 mod shape;
@@ -40,6 +43,7 @@ pub(crate) use edges::Edges;
 pub(crate) use growth::reserve_in_steps;
 pub(crate) use mix::{GOLDEN_GAMMA, mix_into, mix64};
 pub(crate) use outline::near_outline;
+pub(crate) use raster::texel_areas;
 pub(crate) use rounding::SLAB_WIDENING;
 pub(crate) use separating::{Axes, extent};
 pub(crate) use shape::Shape;
