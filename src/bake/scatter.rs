@@ -257,35 +257,20 @@ impl Items<'_> {
         let (polygons, points, brdf) = (self.polygons, self.points, self.brdf);
         let texel_points = self.texels.points;
         let mut sums = vec![DVec3::ZERO; (last - first + 1) * width];
-        // The item's own element decides its facing and the BRDF's normal (a texel may cover
-        // two charts of different planes), turned to the texel's side of the surface.
-        let mut add =
-            |col: usize, row: usize, weight: f64, power: Vec3, direction: Vec3, normal: Vec3| {
-                let t = row * width + col;
-                let Some(side) = texel_points[t].map(|sp| sp.normal) else {
-                    return;
-                };
-                let n = if normal.dot(side) < 0.0 {
-                    -normal
-                } else {
-                    normal
-                };
-                if direction.dot(n) >= 0.0 {
-                    return;
-                }
-                let f = brdf(direction, n);
-                sums[(row - first) * width + col] += (f * power).as_dvec3() * weight;
+        let mut add = |col: usize, row: usize, weight: f64, item: &mut Deposit| {
+            let Some(side) = texel_points[row * width + col].map(|sp| sp.normal) else {
+                return;
             };
+            if let Some(v) = item.value(side, brdf) {
+                sums[(row - first) * width + col] += v * weight;
+            }
+        };
         for &index in band {
             let index = index as usize;
             if index >= polygons.len() {
-                let Point {
-                    at,
-                    power,
-                    direction,
-                    normal,
-                } = points[index - polygons.len()];
-                let at = at.as_dvec2();
+                let p = &points[index - polygons.len()];
+                let mut item = Deposit::new(p.power, p.direction, p.normal);
+                let at = p.at.as_dvec2();
                 let mut xs = [(0usize, 0.0f64); 8];
                 let mut nx = 0;
                 axis_weights(at.x, blur, width, |i, w| {
@@ -297,24 +282,61 @@ impl Items<'_> {
                 axis_weights(at.y, blur, height, |j, wy| {
                     if (first..=last).contains(&j) {
                         for &(i, wx) in &xs[..nx] {
-                            add(i, j, wx * wy, power, direction, normal);
+                            add(i, j, wx * wy, &mut item);
                         }
                     }
                 });
             } else {
-                let Polygon {
-                    corners,
-                    power,
-                    direction,
-                    normal,
-                } = polygons[index];
-                let corners = corners.map(|c| c.as_dvec2());
+                let p = &polygons[index];
+                let mut item = Deposit::new(p.power, p.direction, p.normal);
+                let corners = p.corners.map(|c| c.as_dvec2());
                 cover(&corners, width, height, (first, last), |i, j, w| {
-                    add(i, j, w, power, direction, normal);
+                    add(i, j, w, &mut item);
                 });
             }
         }
         sums
+    }
+}
+
+/// One item's flux as it reaches the texels: through the BRDF at the item's own element, whose
+/// normal decides its facing and the BRDF's (a texel may cover two charts of different planes),
+/// turned to each texel's side of the surface. The BRDF is evaluated once for each side.
+struct Deposit {
+    power: Vec3,
+    direction: Vec3,
+    normal: Vec3,
+    /// `direction . normal` (negated exactly for the other side).
+    facing: f32,
+    /// `f(direction, n) * power` for `n` the normal and its opposite, once evaluated.
+    values: [Option<DVec3>; 2],
+}
+
+impl Deposit {
+    fn new(power: Vec3, direction: Vec3, normal: Vec3) -> Self {
+        Self {
+            power,
+            direction,
+            normal,
+            facing: direction.dot(normal),
+            values: [None; 2],
+        }
+    }
+
+    /// `f(direction, n) * power` for a texel whose surface faces `side`, `n` the normal turned
+    /// to that side; `None` if the item arrives at the texel's back.
+    #[inline]
+    fn value(&mut self, side: Vec3, brdf: &dyn Fn(Vec3, Vec3) -> Vec3) -> Option<DVec3> {
+        let turned = self.normal.dot(side) < 0.0;
+        if (if turned { -self.facing } else { self.facing }) >= 0.0 {
+            return None;
+        }
+        let (direction, power) = (self.direction, self.power);
+        let n = if turned { -self.normal } else { self.normal };
+        Some(
+            *self.values[usize::from(turned)]
+                .get_or_insert_with(|| (brdf(direction, n) * power).as_dvec3()),
+        )
     }
 }
 

@@ -94,11 +94,24 @@ pub(super) fn cells(
     hi: f64,
     (first, last): (f64, f64),
 ) -> Option<std::ops::RangeInclusive<usize>> {
-    let (a, b) = (lo.floor().max(first), hi.floor().min(last));
+    let (a, b) = (floor(lo).max(first), floor(hi).min(last));
     if b < a {
         None
     } else {
         Some(a as usize..=b as usize)
+    }
+}
+
+/// `x.floor()`, up to the sign of a zero, without the call to the C library's `floor` that a
+/// target without SSE4.1 makes of it: a rasteriser floors a few coordinates per row.
+#[inline]
+pub(super) fn floor(x: f64) -> f64 {
+    // From 2^52 on every `f64` is an integer (and a NaN or an infinity is its own floor).
+    if x.abs() < 4_503_599_627_370_496.0 {
+        let t = x as i64 as f64;
+        if t > x { t - 1.0 } else { t }
+    } else {
+        x
     }
 }
 

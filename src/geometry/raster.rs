@@ -23,7 +23,9 @@
 //! rounding bends) is covered exactly, only with fewer texels taken whole. Beams' footprints are
 //! convex, and most of their texels away from the outline are taken whole.
 
-use super::clip::{SmallPolygon, cells, slab};
+use glam::DVec2;
+
+use super::clip::{SmallPolygon, cells, floor};
 
 /// Calls `f(column, row, twice_area)` for each texel of rows `rows.0..=rows.1` and columns
 /// `0..width` that `poly` overlaps with area, with twice the (unsigned) area of the part of
@@ -45,38 +47,252 @@ pub(crate) fn texel_areas(
         return;
     };
     for row in rows {
-        let strip = slab(poly, 1, row);
-        if strip.corners().len() < 3 {
+        let (y0, y1) = (row as f64, (row + 1) as f64);
+        let mut strip = Corners::EMPTY;
+        slab::<_, 1>(poly.corners(), y0, y1, &mut strip);
+        let strip = strip.corners();
+        if strip.len() < 3 {
             continue;
         }
-        let (slo, shi) = strip.bounds();
-        let Some(cols) = cells(slo.x, shi.x, (0.0, width as f64 - 1.0)) else {
+        let (slo, shi) = strip
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| {
+                (lo.min(c.x), hi.max(c.x))
+            });
+        let Some(cols) = cells(slo, shi, (0.0, width as f64 - 1.0)) else {
             continue;
         };
-        let (whole_from, whole_to) = whole_columns(&strip, row);
+        let (whole_from, whole_to) = whole_columns(strip, row);
         for col in cols {
             if whole_from <= col as f64 && col as f64 <= whole_to {
                 // A texel's square: twice its area is exactly 2.
                 f(col, row, 2.0);
                 continue;
             }
-            let piece = slab(&strip, 0, col);
-            if piece.corners().len() >= 3 {
-                let a = piece.twice_area().abs();
-                if a > 0.0 {
-                    f(col, row, a);
-                }
+            let (x0, x1) = (col as f64, (col + 1) as f64);
+            let mut area = Shoelace::EMPTY;
+            // A clip keeping every corner passes them on as they are, so it is left out.
+            match (slo >= x0, shi <= x1) {
+                (true, true) => strip.iter().for_each(|&p| area.put(p)),
+                (true, false) => clip::<_, 0, false>(strip, x1, &mut area),
+                (false, true) => clip::<_, 0, true>(strip, x0, &mut area),
+                (false, false) => slab::<_, 0>(strip, x0, x1, &mut area),
+            }
+            let sum = area.twice_area();
+            if area.n >= 3 && sum.abs() > 0.0 {
+                f(col, row, sum.abs());
             }
         }
     }
 }
 
-/// The columns `a..=b` (as `f64`, none if `a > b`) whose texels in row `row` the strip `strip`
-/// (of that row, as [`slab`] clips it) covers whole by the tests of the module's header: clipping
-/// it to one of them leaves exactly the texel's square.
-fn whole_columns(strip: &SmallPolygon, row: usize) -> (f64, f64) {
+/// Where a clip passes its corners, one by one as it makes them.
+trait Sink {
+    fn put(&mut self, p: DVec2);
+}
+
+impl<S: Sink> Sink for &mut S {
+    #[inline]
+    fn put(&mut self, p: DVec2) {
+        (**self).put(p);
+    }
+}
+
+/// `p[AXIS] >= at` (`ABOVE`) or `p[AXIS] <= at`.
+#[inline]
+fn inside<const AXIS: usize, const ABOVE: bool>(p: DVec2, at: f64) -> bool {
+    if ABOVE { p[AXIS] >= at } else { p[AXIS] <= at }
+}
+
+/// The crossing of the edge `a -> b` with the line `p[AXIS] = at`, on it exactly.
+#[inline]
+fn crossing<const AXIS: usize>(a: DVec2, b: DVec2, at: f64) -> DVec2 {
+    let t = (at - a[AXIS]) / (b[AXIS] - a[AXIS]);
+    let mut q = a + (b - a) * t;
+    q[AXIS] = at;
+    q
+}
+
+/// The polygon `c` clipped by the line `p[AXIS] = at`, keeping the side [`inside`] says: the
+/// corners of [`SmallPolygon::clip_axis`], the same bits in the same order and as many (at most
+/// [`SmallPolygon::CAPACITY`]), passed to `out`.
+#[inline]
+fn clip<S: Sink, const AXIS: usize, const ABOVE: bool>(c: &[DVec2], at: f64, out: &mut S) {
+    let Some(&first) = c.first() else {
+        return;
+    };
+    let mut made = 0;
+    let mut make = |p: DVec2| {
+        if made < SmallPolygon::CAPACITY {
+            made += 1;
+            out.put(p);
+        }
+    };
+    let (mut a, mut ia) = (first, inside::<AXIS, ABOVE>(first, at));
+    for i in 1..=c.len() {
+        let b = if i == c.len() { first } else { c[i] };
+        let ib = inside::<AXIS, ABOVE>(b, at);
+        if ia {
+            make(a);
+        }
+        if ia != ib {
+            make(crossing::<AXIS>(a, b, at));
+        }
+        (a, ia) = (b, ib);
+    }
+}
+
+/// The polygon `c` clipped to `lo <= p[AXIS] <= hi`, by `lo` first, as
+/// [`slab`](super::clip::slab) clips it: its corners passed to `out`.
+#[inline]
+fn slab<S: Sink, const AXIS: usize>(c: &[DVec2], lo: f64, hi: f64, out: &mut S) {
+    let mut below = Clip::<_, AXIS, false>::new(hi, out);
+    clip::<_, AXIS, true>(c, lo, &mut below);
+    below.close();
+}
+
+/// [`clip`] fed corner by corner, passing its corners on to `next` as it makes them, and its
+/// closing edge at [`Clip::close`].
+struct Clip<S, const AXIS: usize, const ABOVE: bool> {
+    at: f64,
+    /// Corners fed so far, the first and the last of them with their sides.
+    fed: usize,
+    first: (DVec2, bool),
+    last: (DVec2, bool),
+    /// Corners passed on so far.
+    made: usize,
+    next: S,
+}
+
+impl<S: Sink, const AXIS: usize, const ABOVE: bool> Clip<S, AXIS, ABOVE> {
+    #[inline]
+    fn new(at: f64, next: S) -> Self {
+        Self {
+            at,
+            fed: 0,
+            first: (DVec2::ZERO, false),
+            last: (DVec2::ZERO, false),
+            made: 0,
+            next,
+        }
+    }
+
+    /// The edge `a -> b`: `a` if kept, then the edge's crossing of the line.
+    #[inline]
+    fn edge(&mut self, (a, ia): (DVec2, bool), (b, ib): (DVec2, bool)) {
+        if ia {
+            self.make(a);
+        }
+        if ia != ib {
+            self.make(crossing::<AXIS>(a, b, self.at));
+        }
+    }
+
+    #[inline]
+    fn make(&mut self, p: DVec2) {
+        if self.made < SmallPolygon::CAPACITY {
+            self.made += 1;
+            self.next.put(p);
+        }
+    }
+
+    /// The closing edge, from the last corner to the first.
+    #[inline]
+    fn close(mut self) {
+        if self.fed > 0 {
+            self.edge(self.last, self.first);
+        }
+    }
+}
+
+impl<S: Sink, const AXIS: usize, const ABOVE: bool> Sink for Clip<S, AXIS, ABOVE> {
+    #[inline]
+    fn put(&mut self, p: DVec2) {
+        let p = (p, inside::<AXIS, ABOVE>(p, self.at));
+        if self.fed == 0 {
+            self.first = p;
+        } else {
+            self.edge(self.last, p);
+        }
+        self.last = p;
+        self.fed += 1;
+    }
+}
+
+/// The corners of a clipped polygon, kept.
+struct Corners {
+    n: usize,
+    p: [DVec2; SmallPolygon::CAPACITY],
+}
+
+impl Corners {
+    const EMPTY: Self = Self {
+        n: 0,
+        p: [DVec2::ZERO; SmallPolygon::CAPACITY],
+    };
+
+    fn corners(&self) -> &[DVec2] {
+        &self.p[..self.n]
+    }
+}
+
+impl Sink for Corners {
+    #[inline]
+    fn put(&mut self, p: DVec2) {
+        // The clip before passes at most `CAPACITY` corners.
+        if let Some(slot) = self.p.get_mut(self.n) {
+            *slot = p;
+            self.n += 1;
+        }
+    }
+}
+
+/// Twice the signed area of a clipped polygon, summed as its corners come in the order of
+/// [`twice_area`](super::area::twice_area) (the same bits), and their number.
+struct Shoelace {
+    n: usize,
+    first: DVec2,
+    last: DVec2,
+    sum: f64,
+}
+
+impl Shoelace {
+    const EMPTY: Self = Self {
+        n: 0,
+        first: DVec2::ZERO,
+        last: DVec2::ZERO,
+        sum: 0.0,
+    };
+
+    /// The sum, closed by the edge from the last corner to the first.
+    #[inline]
+    fn twice_area(&self) -> f64 {
+        if self.n > 0 {
+            self.sum + self.last.perp_dot(self.first)
+        } else {
+            self.sum
+        }
+    }
+}
+
+impl Sink for Shoelace {
+    #[inline]
+    fn put(&mut self, p: DVec2) {
+        if self.n == 0 {
+            self.first = p;
+        } else {
+            self.sum += self.last.perp_dot(p);
+        }
+        self.last = p;
+        self.n += 1;
+    }
+}
+
+/// The columns `a..=b` (as `f64`, none if `a > b`) whose texels in row `row` the strip `c`
+/// (the polygon's corners clipped to that row) covers whole by the tests of the module's header:
+/// clipping it to one of them leaves exactly the texel's square.
+fn whole_columns(c: &[DVec2], row: usize) -> (f64, f64) {
     const NONE: (f64, f64) = (1.0, 0.0);
-    let c = strip.corners();
     if c.len() > 6 {
         return NONE;
     }
@@ -88,9 +304,10 @@ fn whole_columns(strip: &SmallPolygon, row: usize) -> (f64, f64) {
     let mut n = 0;
     for (i, &p) in c.iter().enumerate() {
         let q = c[if i + 1 == c.len() { 0 } else { i + 1 }];
-        if p.x.fract() != 0.0 {
+        let below = floor(p.x);
+        if below != p.x {
             // Strictly between two column lines: the texel between them is cut.
-            blocked[n] = (p.x.floor(), p.x.floor());
+            blocked[n] = (below, below);
             n += 1;
         } else if !lines.contains(&p.y) {
             // On a column line, off the row's lines: both texels beside it are cut.
@@ -100,7 +317,7 @@ fn whole_columns(strip: &SmallPolygon, row: usize) -> (f64, f64) {
         let (u, v) = (p.x.min(q.x), p.x.max(q.x));
         match lines.iter().position(|&y| p.y == y && q.y == y) {
             Some(k) => {
-                let span = (u.ceil(), v.floor() - 1.0);
+                let span = (-floor(-u), floor(v) - 1.0);
                 if span.0 <= span.1 {
                     if spans[k].is_some() {
                         return NONE;
@@ -110,7 +327,7 @@ fn whole_columns(strip: &SmallPolygon, row: usize) -> (f64, f64) {
             }
             None => {
                 // Any other edge cuts each texel whose open columns it meets.
-                let range = (u.floor(), v.ceil() - 1.0);
+                let range = (floor(u), -floor(-v) - 1.0);
                 if range.0 <= range.1 {
                     blocked[n] = range;
                     n += 1;
