@@ -119,24 +119,20 @@ fn cover(
     rows: (usize, usize),
     mut f: impl FnMut(usize, usize, f64),
 ) {
-    match spread(corners, width, height, rows) {
-        Spread::Texel(Some((x, y))) => f(x, y, 1.0),
-        Spread::Texel(None) => {}
-        Spread::Area(poly, total) => texel_areas(&poly, width, rows, |i, j, a| f(i, j, a / total)),
+    if let Some((poly, total)) = spread(corners, width, height, rows, &mut f) {
+        texel_areas(&poly, width, rows, |i, j, a| f(i, j, a / total));
     }
 }
 
-/// How [`cover`] spreads a polygon.
-enum Spread {
-    /// Whole into one texel (of rows `rows`), or none.
-    Texel(Option<(usize, usize)>),
-    /// Over its area: the polygon and twice its area.
-    Area(SmallPolygon, f64),
-}
-
-/// A polygon of no area, or within one texel, goes whole into one texel; any other is spread
-/// over its area.
-fn spread(corners: &[DVec2; 4], width: usize, height: usize, rows: (usize, usize)) -> Spread {
+/// A polygon of no area, or within one texel, put whole into that texel (if one of rows `rows`)
+/// by `f`; any other returned with twice its area, to be spread over its texels.
+fn spread(
+    corners: &[DVec2; 4],
+    width: usize,
+    height: usize,
+    rows: (usize, usize),
+    f: &mut impl FnMut(usize, usize, f64),
+) -> Option<(SmallPolygon, f64)> {
     let poly = SmallPolygon::new(corners);
     let total = poly.twice_area().abs();
     let (lo, hi) = poly.bounds();
@@ -149,11 +145,15 @@ fn spread(corners: &[DVec2; 4], width: usize, height: usize, rows: (usize, usize
             (lo + hi) * 0.5
         };
         let (x, y) = (c.x.floor(), c.y.floor());
-        let inside = x >= 0.0 && y >= 0.0 && (x as usize) < width && (y as usize) < height;
-        let texel = (x as usize, y as usize);
-        return Spread::Texel((inside && (rows.0..=rows.1).contains(&texel.1)).then_some(texel));
+        if x >= 0.0 && y >= 0.0 && (x as usize) < width && (y as usize) < height {
+            let (x, y) = (x as usize, y as usize);
+            if (rows.0..=rows.1).contains(&y) {
+                f(x, y, 1.0);
+            }
+        }
+        return None;
     }
-    Spread::Area(poly, total)
+    Some((poly, total))
 }
 
 /// What a scatter bake needs of the texels.
@@ -355,25 +355,27 @@ mod tests {
     use crate::geometry::texel_pieces;
     use proptest::prelude::*;
 
-    /// [`cover`] by clipping the polygon to every texel it reaches: the oracle of the
-    /// rasterised coverage.
-    fn cover_by_clipping(
+    /// The texels and the bits of their weights that [`cover`] gives over a 64 x 64 texture,
+    /// or (`clipping`) the oracle: the polygon clipped to every texel it reaches.
+    fn covered(
         corners: &[DVec2; 4],
-        width: usize,
-        height: usize,
         rows: (usize, usize),
-        mut f: impl FnMut(usize, usize, f64),
-    ) {
-        match spread(corners, width, height, rows) {
-            Spread::Texel(Some((x, y))) => f(x, y, 1.0),
-            Spread::Texel(None) => {}
-            Spread::Area(poly, total) => texel_pieces(&poly, width, rows, |i, j, piece| {
+        clipping: bool,
+    ) -> Vec<(usize, usize, u64)> {
+        let (width, height) = (64, 64);
+        let mut out = Vec::new();
+        let mut f = |i, j, w: f64| out.push((i, j, w.to_bits()));
+        if !clipping {
+            cover(corners, width, height, rows, f);
+        } else if let Some((poly, total)) = spread(corners, width, height, rows, &mut f) {
+            texel_pieces(&poly, width, rows, |i, j, piece| {
                 let a = piece.twice_area().abs();
                 if a > 0.0 {
                     f(i, j, a / total);
                 }
-            }),
+            });
         }
+        out
     }
 
     /// A footprint as beams make them: a triangle (repeating its third corner), a
@@ -424,14 +426,8 @@ mod tests {
             corners in footprint(),
             band in (0usize..64, 0usize..64),
         ) {
-            let (width, height) = (64, 64);
             for rows in [(0, 63), (band.0.min(band.1), band.0.max(band.1))] {
-                let (mut got, mut want) = (Vec::new(), Vec::new());
-                cover(&corners, width, height, rows, |i, j, w| got.push((i, j, w.to_bits())));
-                cover_by_clipping(&corners, width, height, rows, |i, j, w| {
-                    want.push((i, j, w.to_bits()));
-                });
-                prop_assert_eq!(got, want);
+                prop_assert_eq!(covered(&corners, rows, false), covered(&corners, rows, true));
             }
         }
     }
@@ -451,14 +447,12 @@ mod tests {
             [v(0.5, 0.5), v(7.5, 7.5), v(7.5, 0.5), v(0.5, 7.5)],
         ] {
             for rows in [(0, 7), (2, 5)] {
-                let (mut got, mut want) = (Vec::new(), Vec::new());
-                cover(&corners, 8, 8, rows, |i, j, w| {
-                    got.push((i, j, w.to_bits()))
-                });
-                cover_by_clipping(&corners, 8, 8, rows, |i, j, w| {
-                    want.push((i, j, w.to_bits()))
-                });
-                assert_eq!(got, want, "{corners:?} rows {rows:?}");
+                let got = covered(&corners, rows, false);
+                assert_eq!(
+                    got,
+                    covered(&corners, rows, true),
+                    "{corners:?} rows {rows:?}"
+                );
             }
         }
     }

@@ -61,11 +61,7 @@ pub(crate) fn texel_pieces(
     rows: (usize, usize),
     mut f: impl FnMut(usize, usize, &SmallPolygon),
 ) {
-    let (lo, hi) = poly.bounds();
-    if !(lo.is_finite() && hi.is_finite()) || width == 0 {
-        return;
-    }
-    let Some(rows) = cells(lo.y, hi.y, (rows.0 as f64, rows.1 as f64)) else {
+    let Some(rows) = texel_rows(poly, width, rows) else {
         return;
     };
     for row in rows {
@@ -84,6 +80,21 @@ pub(crate) fn texel_pieces(
             }
         }
     }
+}
+
+/// The rows of `rows.0..=rows.1` that `poly` reaches, if it has any texel to cover: none for
+/// a texture of no width, or a polygon with a corner that is not finite.
+#[inline]
+pub(super) fn texel_rows(
+    poly: &SmallPolygon,
+    width: usize,
+    rows: (usize, usize),
+) -> Option<std::ops::RangeInclusive<usize>> {
+    let (lo, hi) = poly.bounds();
+    if !(lo.is_finite() && hi.is_finite()) || width == 0 {
+        return None;
+    }
+    cells(lo.y, hi.y, (rows.0 as f64, rows.1 as f64))
 }
 
 /// The cells `k` (each `[k, k + 1]`) that `lo..=hi` overlaps along an axis, within

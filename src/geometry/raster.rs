@@ -25,7 +25,7 @@
 
 use glam::DVec2;
 
-use super::clip::{SmallPolygon, cells, floor};
+use super::clip::{SmallPolygon, cells, floor, texel_rows};
 
 /// Calls `f(column, row, twice_area)` for each texel of rows `rows.0..=rows.1` and columns
 /// `0..width` that `poly` overlaps with area, with twice the (unsigned) area of the part of
@@ -39,11 +39,7 @@ pub(crate) fn texel_areas(
     rows: (usize, usize),
     mut f: impl FnMut(usize, usize, f64),
 ) {
-    let (lo, hi) = poly.bounds();
-    if !(lo.is_finite() && hi.is_finite()) || width == 0 {
-        return;
-    }
-    let Some(rows) = cells(lo.y, hi.y, (rows.0 as f64, rows.1 as f64)) else {
+    let Some(rows) = texel_rows(poly, width, rows) else {
         return;
     };
     for row in rows {
@@ -361,12 +357,11 @@ mod tests {
     use glam::DVec2;
     use proptest::prelude::*;
 
+    /// Texels and the bits of their twice areas.
+    type Texels = Vec<(usize, usize, u64)>;
+
     /// The texels, with their twice areas' bits, that clipping every texel gives.
-    fn by_clipping(
-        poly: &SmallPolygon,
-        width: usize,
-        rows: (usize, usize),
-    ) -> Vec<(usize, usize, u64)> {
+    fn by_clipping(poly: &SmallPolygon, width: usize, rows: (usize, usize)) -> Texels {
         let mut out = Vec::new();
         texel_pieces(poly, width, rows, |i, j, piece| {
             let a = piece.twice_area().abs();
@@ -377,11 +372,8 @@ mod tests {
         out
     }
 
-    fn rasterised(
-        poly: &SmallPolygon,
-        width: usize,
-        rows: (usize, usize),
-    ) -> Vec<(usize, usize, u64)> {
+    /// The texels, with their twice areas' bits, that [`texel_areas`] gives.
+    fn rasterised(poly: &SmallPolygon, width: usize, rows: (usize, usize)) -> Texels {
         let mut out = Vec::new();
         texel_areas(poly, width, rows, |i, j, a| out.push((i, j, a.to_bits())));
         out
