@@ -1,12 +1,13 @@
 //! Exact texel coverage of a polygon, rasterised row by row: the texels a row's strip of the
 //! polygon covers whole get their area without clipping, and only those its outline crosses are
-//! clipped.
+//! clipped, by Sutherland-Hodgman stages fed corner by corner (no polygon is stored between the
+//! two column clips, and twice the area is summed as the corners come).
 //!
-//! The areas are the very bits that clipping every texel gives ([`texel_pieces`]), texel for
-//! texel and in the same order, so sums of deposits do not change. A texel is taken whole only
-//! where the strip (the polygon clipped to the row, as [`texel_pieces`] clips it) shows that
-//! clipping it would leave corners at the texel's four corners alone, whose twice area is
-//! exactly `2`:
+//! The areas are the very bits that clipping every texel gives
+//! ([`texel_pieces`](super::clip::texel_pieces)), texel for texel and in the same order, so sums
+//! of deposits do not change. A texel is taken whole only where the strip (the polygon clipped
+//! to the row, as `texel_pieces` clips it) shows that clipping it would leave corners at the
+//! texel's four corners alone, whose twice area is exactly `2`:
 //!
 //! - no corner of the strip lies strictly between the texel's columns, and one on a column line
 //!   lies on the row's lower or upper line;
@@ -21,7 +22,7 @@
 //! corners walk the texel's outline once. Nothing here asks the polygon to be convex: a strip
 //! that does not show it whole is clipped, so a polygon that is not convex (or whose strip
 //! rounding bends) is covered exactly, only with fewer texels taken whole. Beams' footprints are
-//! convex, and most of their texels away from the outline are taken whole.
+//! convex, and their texels away from the outline are taken whole.
 
 use glam::DVec2;
 
