@@ -59,7 +59,12 @@ pub(crate) fn texel_areas(
         let Some(cols) = cells(slo, shi, (0.0, width as f64 - 1.0)) else {
             continue;
         };
-        let (whole_from, whole_to) = whole_columns(strip, row);
+        // A whole texel needs a column's width between two column lines within the strip.
+        let (whole_from, whole_to) = if -floor(-slo) + 1.0 <= shi {
+            whole_columns(strip, row)
+        } else {
+            (1.0, 0.0)
+        };
         for col in cols {
             if whole_from <= col as f64 && col as f64 <= whole_to {
                 // A texel's square: twice its area is exactly 2.
