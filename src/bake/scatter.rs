@@ -13,7 +13,7 @@ use glam::{DVec2, DVec3, Vec2, Vec3};
 use rayon::prelude::*;
 
 use crate::error::Result;
-use crate::geometry::{SmallPolygon, counting_sort, texel_pieces};
+use crate::geometry::{SmallPolygon, counting_sort, texel_areas};
 use crate::progress::Progress;
 use crate::scene::SurfacePoint;
 
@@ -109,8 +109,9 @@ fn axis_weights(x: f64, blur: f64, n: usize, mut f: impl FnMut(usize, f64)) {
 }
 
 /// Calls `f(column, row, fraction)` for each texel of rows `rows` (and columns `0..width`) the
-/// polygon covers, with the fraction of the polygon's area inside it (exact coverage by
-/// clipping). A polygon of no area puts everything in the texel of its centroid.
+/// polygon covers, with the fraction of the polygon's area inside it (exact coverage: the texels
+/// it covers whole by their area, those its outline crosses by clipping, row by row and column
+/// by column). A polygon of no area puts everything in the texel of its centroid.
 fn cover(
     corners: &[DVec2; 4],
     width: usize,
@@ -118,6 +119,20 @@ fn cover(
     rows: (usize, usize),
     mut f: impl FnMut(usize, usize, f64),
 ) {
+    if let Some((poly, total)) = spread(corners, width, height, rows, &mut f) {
+        texel_areas(&poly, width, rows, |i, j, a| f(i, j, a / total));
+    }
+}
+
+/// A polygon of no area, or within one texel, put whole into that texel (if one of rows `rows`)
+/// by `f`; any other returned with twice its area, to be spread over its texels.
+fn spread(
+    corners: &[DVec2; 4],
+    width: usize,
+    height: usize,
+    rows: (usize, usize),
+    f: &mut impl FnMut(usize, usize, f64),
+) -> Option<(SmallPolygon, f64)> {
     let poly = SmallPolygon::new(corners);
     let total = poly.twice_area().abs();
     let (lo, hi) = poly.bounds();
@@ -136,14 +151,9 @@ fn cover(
                 f(x, y, 1.0);
             }
         }
-        return;
+        return None;
     }
-    texel_pieces(&poly, width, rows, |col, row, piece| {
-        let a = piece.twice_area().abs();
-        if a > 0.0 {
-            f(col, row, a / total);
-        }
-    });
+    Some((poly, total))
 }
 
 /// What a scatter bake needs of the texels.
@@ -247,35 +257,20 @@ impl Items<'_> {
         let (polygons, points, brdf) = (self.polygons, self.points, self.brdf);
         let texel_points = self.texels.points;
         let mut sums = vec![DVec3::ZERO; (last - first + 1) * width];
-        // The item's own element decides its facing and the BRDF's normal (a texel may cover
-        // two charts of different planes), turned to the texel's side of the surface.
-        let mut add =
-            |col: usize, row: usize, weight: f64, power: Vec3, direction: Vec3, normal: Vec3| {
-                let t = row * width + col;
-                let Some(side) = texel_points[t].map(|sp| sp.normal) else {
-                    return;
-                };
-                let n = if normal.dot(side) < 0.0 {
-                    -normal
-                } else {
-                    normal
-                };
-                if direction.dot(n) >= 0.0 {
-                    return;
-                }
-                let f = brdf(direction, n);
-                sums[(row - first) * width + col] += (f * power).as_dvec3() * weight;
+        let mut add = |col: usize, row: usize, weight: f64, item: &mut Deposit| {
+            let Some(side) = texel_points[row * width + col].map(|sp| sp.normal) else {
+                return;
             };
+            if let Some(v) = item.value(side, brdf) {
+                sums[(row - first) * width + col] += v * weight;
+            }
+        };
         for &index in band {
             let index = index as usize;
             if index >= polygons.len() {
-                let Point {
-                    at,
-                    power,
-                    direction,
-                    normal,
-                } = points[index - polygons.len()];
-                let at = at.as_dvec2();
+                let p = &points[index - polygons.len()];
+                let mut item = Deposit::new(p.power, p.direction, p.normal);
+                let at = p.at.as_dvec2();
                 let mut xs = [(0usize, 0.0f64); 8];
                 let mut nx = 0;
                 axis_weights(at.x, blur, width, |i, w| {
@@ -287,24 +282,61 @@ impl Items<'_> {
                 axis_weights(at.y, blur, height, |j, wy| {
                     if (first..=last).contains(&j) {
                         for &(i, wx) in &xs[..nx] {
-                            add(i, j, wx * wy, power, direction, normal);
+                            add(i, j, wx * wy, &mut item);
                         }
                     }
                 });
             } else {
-                let Polygon {
-                    corners,
-                    power,
-                    direction,
-                    normal,
-                } = polygons[index];
-                let corners = corners.map(|c| c.as_dvec2());
+                let p = &polygons[index];
+                let mut item = Deposit::new(p.power, p.direction, p.normal);
+                let corners = p.corners.map(|c| c.as_dvec2());
                 cover(&corners, width, height, (first, last), |i, j, w| {
-                    add(i, j, w, power, direction, normal);
+                    add(i, j, w, &mut item);
                 });
             }
         }
         sums
+    }
+}
+
+/// One item's flux as it reaches the texels: through the BRDF at the item's own element, whose
+/// normal decides its facing and the BRDF's (a texel may cover two charts of different planes),
+/// turned to each texel's side of the surface. The BRDF is evaluated once for each side.
+struct Deposit {
+    power: Vec3,
+    direction: Vec3,
+    normal: Vec3,
+    /// `direction . normal` (negated exactly for the other side).
+    facing: f32,
+    /// `f(direction, n) * power` for `n` the normal and its opposite, once evaluated.
+    values: [Option<DVec3>; 2],
+}
+
+impl Deposit {
+    fn new(power: Vec3, direction: Vec3, normal: Vec3) -> Self {
+        Self {
+            power,
+            direction,
+            normal,
+            facing: direction.dot(normal),
+            values: [None; 2],
+        }
+    }
+
+    /// `f(direction, n) * power` for a texel whose surface faces `side`, `n` the normal turned
+    /// to that side; `None` if the item arrives at the texel's back.
+    #[inline]
+    fn value(&mut self, side: Vec3, brdf: &dyn Fn(Vec3, Vec3) -> Vec3) -> Option<DVec3> {
+        let turned = self.normal.dot(side) < 0.0;
+        if (if turned { -self.facing } else { self.facing }) >= 0.0 {
+            return None;
+        }
+        let (direction, power) = (self.direction, self.power);
+        let n = if turned { -self.normal } else { self.normal };
+        Some(
+            *self.values[usize::from(turned)]
+                .get_or_insert_with(|| (brdf(direction, n) * power).as_dvec3()),
+        )
     }
 }
 
@@ -320,6 +352,110 @@ pub(super) fn texel_coordinates(uv: Vec2, width: usize, height: usize) -> Vec2 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geometry::texel_pieces;
+    use proptest::prelude::*;
+
+    /// The texels and the bits of their weights that [`cover`] gives over a 64 x 64 texture,
+    /// or (`clipping`) the oracle: the polygon clipped to every texel it reaches.
+    fn covered(
+        corners: &[DVec2; 4],
+        rows: (usize, usize),
+        clipping: bool,
+    ) -> Vec<(usize, usize, u64)> {
+        let (width, height) = (64, 64);
+        let mut out = Vec::new();
+        let mut f = |i, j, w: f64| out.push((i, j, w.to_bits()));
+        if !clipping {
+            cover(corners, width, height, rows, f);
+        } else if let Some((poly, total)) = spread(corners, width, height, rows, &mut f) {
+            texel_pieces(&poly, width, rows, |i, j, piece| {
+                let a = piece.twice_area().abs();
+                if a > 0.0 {
+                    f(i, j, a / total);
+                }
+            });
+        }
+        out
+    }
+
+    /// A footprint as beams make them: a triangle (repeating its third corner), a
+    /// parallelogram or a trapezoid, of one texel's tenth to tens of texels, slivers among them,
+    /// turned (or left along the axes), anywhere over and beyond a 64 x 64 texture, its `f32`
+    /// corners snapped in part to half or whole texels.
+    fn footprint() -> impl Strategy<Value = [DVec2; 4]> {
+        (
+            (-8.0..72.0f32, -8.0..72.0f32),
+            (
+                prop_oneof![0.05..1.0f32, 1.0..40.0f32],
+                prop_oneof![Just(1.0f32), 1e-4..1.0f32],
+            ),
+            (
+                prop_oneof![Just(0.0f32), 0.0..std::f32::consts::TAU],
+                -0.9..0.9f32,
+                0.2..1.0f32,
+            ),
+            (0u8..3, 0u8..3),
+        )
+            .prop_map(
+                |((cx, cy), (size, aspect), (angle, shear, top), (kind, snap))| {
+                    let top = if kind == 2 { top } else { 1.0 };
+                    let base = [(-1.0, -1.0), (1.0, -1.0), (top, 1.0), (-top, 1.0)];
+                    let (sin, cos) = angle.sin_cos();
+                    let mut c = base.map(|(x, y): (f32, f32)| {
+                        let (x, y) = (x * size + shear * y * size * aspect, y * size * aspect);
+                        let p = Vec2::new(cx + x * cos - y * sin, cy + x * sin + y * cos);
+                        match snap {
+                            1 => (p * 2.0).round() / 2.0,
+                            2 => p.round(),
+                            _ => p,
+                        }
+                    });
+                    if kind == 0 {
+                        c[3] = c[2];
+                    }
+                    c.map(|p| p.as_dvec2())
+                },
+            )
+    }
+
+    proptest! {
+        /// The rasterised coverage is the clipped one: the same texels in the same order, each
+        /// weight the same bits, over the whole texture and over a band of its rows.
+        #[test]
+        fn rasterised_coverage_is_the_clipped_one(
+            corners in footprint(),
+            band in (0usize..64, 0usize..64),
+        ) {
+            for rows in [(0, 63), (band.0.min(band.1), band.0.max(band.1))] {
+                prop_assert_eq!(covered(&corners, rows, false), covered(&corners, rows, true));
+            }
+        }
+    }
+
+    #[test]
+    fn degenerate_footprints_cover_as_clipping_does() {
+        let v = |x: f64, y: f64| DVec2::new(x, y);
+        for corners in [
+            // No area, within one texel, off the texture, not finite.
+            [v(1.0, 1.0), v(3.0, 3.0), v(5.0, 5.0), v(5.0, 5.0)],
+            [v(1.1, 1.2), v(1.8, 1.3), v(1.5, 1.9), v(1.5, 1.9)],
+            [v(-9.0, 1.0), v(-3.0, 1.0), v(-3.0, 6.0), v(-9.0, 6.0)],
+            [v(1.0, 1.0), v(f64::NAN, 3.0), v(5.0, 5.0), v(2.0, 5.0)],
+            [v(1.0, 1.0), v(f64::INFINITY, 3.0), v(5.0, 5.0), v(2.0, 5.0)],
+            // Not convex (a dart) and folded (a bow tie).
+            [v(0.5, 0.5), v(7.5, 3.0), v(0.5, 7.5), v(3.0, 4.0)],
+            [v(0.5, 0.5), v(7.5, 7.5), v(7.5, 0.5), v(0.5, 7.5)],
+        ] {
+            for rows in [(0, 7), (2, 5)] {
+                let got = covered(&corners, rows, false);
+                assert_eq!(
+                    got,
+                    covered(&corners, rows, true),
+                    "{corners:?} rows {rows:?}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn tent_weights_sum_to_one() {

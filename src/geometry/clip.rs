@@ -61,11 +61,7 @@ pub(crate) fn texel_pieces(
     rows: (usize, usize),
     mut f: impl FnMut(usize, usize, &SmallPolygon),
 ) {
-    let (lo, hi) = poly.bounds();
-    if !(lo.is_finite() && hi.is_finite()) || width == 0 {
-        return;
-    }
-    let Some(rows) = cells(lo.y, hi.y, (rows.0 as f64, rows.1 as f64)) else {
+    let Some(rows) = texel_rows(poly, width, rows) else {
         return;
     };
     for row in rows {
@@ -86,11 +82,30 @@ pub(crate) fn texel_pieces(
     }
 }
 
+/// The rows of `rows.0..=rows.1` that `poly` reaches, if it has any texel to cover: none for
+/// a texture of no width, or a polygon with a corner that is not finite.
+#[inline]
+pub(super) fn texel_rows(
+    poly: &SmallPolygon,
+    width: usize,
+    rows: (usize, usize),
+) -> Option<std::ops::RangeInclusive<usize>> {
+    let (lo, hi) = poly.bounds();
+    if !(lo.is_finite() && hi.is_finite()) || width == 0 {
+        return None;
+    }
+    cells(lo.y, hi.y, (rows.0 as f64, rows.1 as f64))
+}
+
 /// The cells `k` (each `[k, k + 1]`) that `lo..=hi` overlaps along an axis, within
 /// `first..=last`: `None` if none.
 #[inline]
-fn cells(lo: f64, hi: f64, (first, last): (f64, f64)) -> Option<std::ops::RangeInclusive<usize>> {
-    let (a, b) = (lo.floor().max(first), hi.floor().min(last));
+pub(super) fn cells(
+    lo: f64,
+    hi: f64,
+    (first, last): (f64, f64),
+) -> Option<std::ops::RangeInclusive<usize>> {
+    let (a, b) = (floor(lo).max(first), floor(hi).min(last));
     if b < a {
         None
     } else {
@@ -98,9 +113,22 @@ fn cells(lo: f64, hi: f64, (first, last): (f64, f64)) -> Option<std::ops::RangeI
     }
 }
 
+/// `x.floor()`, up to the sign of a zero, without the call to the C library's `floor` that a
+/// target without SSE4.1 makes of it: a rasteriser floors a few coordinates per row.
+#[inline]
+pub(super) fn floor(x: f64) -> f64 {
+    // From 2^52 on every `f64` is an integer (and a NaN or an infinity is its own floor).
+    if x.abs() < 4_503_599_627_370_496.0 {
+        let t = x as i64 as f64;
+        if t > x { t - 1.0 } else { t }
+    } else {
+        x
+    }
+}
+
 /// The part of `poly` in cell `k` along `axis`: between the lines `axis = k` and `k + 1`.
 #[inline]
-fn slab(poly: &SmallPolygon, axis: usize, k: usize) -> SmallPolygon {
+pub(super) fn slab(poly: &SmallPolygon, axis: usize, k: usize) -> SmallPolygon {
     poly.clip_axis(axis, k as f64, true)
         .clip_axis(axis, (k + 1) as f64, false)
 }
