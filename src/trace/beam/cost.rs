@@ -2,7 +2,7 @@
 //! rays of every start ([`beam_cost`]), and the refusal of a trace whose first pass alone would
 //! pass its budget.
 
-use super::elements::{lattice_rays, pieces};
+use super::elements::{Piece, lattice_rays, pieces};
 use super::visibility::hidden_sides_of;
 use super::{BAND, Limits};
 use crate::error::{Error, Result};
@@ -111,18 +111,42 @@ pub(super) fn first_pass(
     grids: &[(EmissionGrid, u64)],
     limits: Limits,
 ) -> BeamCost {
-    let mut lights = vec![0usize; scene.lights().len()];
+    first_pass_over(scene, grids, &grid_pieces(scene, beams, grids), limits)
+}
+
+/// The pieces of each of `grids` whose beams start from the elements
+/// ([`pieces`]), `None` for one traced from its cells.
+pub(super) fn grid_pieces(
+    scene: &Scene,
+    beams: &BeamOptions,
+    grids: &[(EmissionGrid, u64)],
+) -> Vec<Option<Vec<Piece>>> {
     let mut hidden = None;
-    for (grid, _) in grids {
-        let rays = if beams.start == BeamStart::Elements && grid.parallel_direction().is_some() {
-            let hidden = hidden.get_or_insert_with(|| hidden_sides_of(scene));
-            pieces(scene, grid, hidden)
-                .iter()
-                .fold(0usize, |rays, piece| {
-                    rays.saturating_add(lattice_rays(&piece.t))
-                })
-        } else {
-            corner_rays(grid.dims(), limits.wide)
+    grids
+        .iter()
+        .map(|(grid, _)| {
+            (beams.start == BeamStart::Elements && grid.parallel_direction().is_some()).then(|| {
+                let hidden = hidden.get_or_insert_with(|| hidden_sides_of(scene));
+                pieces(scene, grid, hidden)
+            })
+        })
+        .collect()
+}
+
+/// [`first_pass`] with each grid's pieces known ([`grid_pieces`]).
+pub(super) fn first_pass_over(
+    scene: &Scene,
+    grids: &[(EmissionGrid, u64)],
+    pieces: &[Option<Vec<Piece>>],
+    limits: Limits,
+) -> BeamCost {
+    let mut lights = vec![0usize; scene.lights().len()];
+    for ((grid, _), pieces) in grids.iter().zip(pieces) {
+        let rays = match pieces {
+            Some(pieces) => pieces.iter().fold(0usize, |rays, piece| {
+                rays.saturating_add(lattice_rays(&piece.t))
+            }),
+            None => corner_rays(grid.dims(), limits.wide),
         };
         if let Some(light) = lights.get_mut(grid.light()) {
             *light = light.saturating_add(rays);

@@ -11,7 +11,7 @@ use glam::{DVec2, Vec3};
 use rayon::prelude::*;
 
 use super::tracer::{Corner, Tracer, beam, same};
-use super::visibility::{Depth, Occluders, hidden_sides_of, seen};
+use super::visibility::{Depth, Occluders, seen};
 use super::{Band, Budget};
 use crate::error::Result;
 use crate::geometry::{clip_convex, triangulate, twice_area};
@@ -60,10 +60,10 @@ impl<I: Accelerator> Tracer<'_, I> {
     /// leaf). The pass's share of the progress is reported piece by piece.
     pub(super) fn beams_from_elements(
         &self,
+        pieces: &[Piece],
         budget: &Budget,
         progress: Option<&Progress>,
     ) -> Result<Vec<Band>> {
-        let pieces = self.pieces_of_elements();
         let share = self.share.over(pieces.len());
         let range = |w: usize| w * PIECES_PER_WORK..((w + 1) * PIECES_PER_WORK).min(pieces.len());
         let mut bands = Vec::new();
@@ -94,14 +94,6 @@ impl<I: Accelerator> Tracer<'_, I> {
             |band| bands.push(band),
         )?;
         Ok(bands)
-    }
-
-    /// Every specular element's polygon on the grid's plane (but a closed object's elements
-    /// facing away from the light), cut into triangles, clipped to the grid, cut in four until
-    /// no piece is larger than [`COARSE`] cells; in the order of the objects and their
-    /// elements.
-    fn pieces_of_elements(&self) -> Vec<Piece> {
-        pieces(self.scene, self.grid, &hidden_sides_of(self.scene))
     }
 
     /// Piece `t` cut into a lattice of `n x n` leaves of at most a cell (`n` a power of two,
@@ -225,7 +217,7 @@ impl<I: Accelerator> Tracer<'_, I> {
     }
 }
 
-/// Every piece of [`Tracer::pieces_of_elements`] of `grid`, in order; `hidden` is
+/// Every piece of [`Tracer::beams_from_elements`] of `grid`, in order; `hidden` is
 /// [`hidden_sides`] of each object of `scene` (empty for one not specular). Each element's
 /// triangles are clipped to the grid and cut in four until no piece is larger than [`COARSE`]
 /// cells, then each piece keeps what the light sees of it ([`Occluders::visible`]), in the

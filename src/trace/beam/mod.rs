@@ -257,11 +257,15 @@ pub(crate) fn trace_beams_within(
     let mut layer = SceneLayer::default();
     let mut emitted = glam::DVec3::ZERO;
     // The rays of its first pass, known before a ray is traced.
-    cost::first_pass(scene, beams, &grids, limits).refuse_past(limits.rays)?;
+    // Each grid's pieces of elements, found once for the cost and every pass.
+    let pieces = cost::grid_pieces(scene, beams, &grids);
+    cost::first_pass_over(scene, &grids, &pieces, limits).refuse_past(limits.rays)?;
     let budget = Budget::new(limits);
     // The fates of every band's pieces, and the power they started with, summed in order.
     let (mut fates, mut started, mut carried) =
         (Counts::default(), glam::DVec3::ZERO, glam::DVec3::ZERO);
+    // The grid's index in `grids`: the runs cut them in order.
+    let mut index = 0;
     for (run, single) in super::runs(scene, options, &grids) {
         if let Some(p) = progress {
             p.check()?;
@@ -272,9 +276,11 @@ pub(crate) fn trace_beams_within(
                 options,
                 beams,
                 grid,
+                pieces: pieces[index].as_deref(),
                 progress,
                 budget: &budget,
             };
+            index += 1;
             // A grid with structures of its own is a run of one: it is the one they serve.
             let bands = layer.with(scene, options, single, work)?;
             out.cells += grid.len();
@@ -454,6 +460,8 @@ struct BeamWork<'a> {
     options: &'a TraceOptions,
     beams: &'a BeamOptions,
     grid: &'a EmissionGrid,
+    /// The grid's pieces of elements, where its beams start from them.
+    pieces: Option<&'a [elements::Piece]>,
     progress: Option<&'a Progress>,
     budget: &'a Budget,
 }

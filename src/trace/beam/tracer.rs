@@ -16,7 +16,7 @@ use crate::trace::interface::Losses;
 use crate::trace::path::{self, Fate, Observer, Path, Split, Structures};
 use crate::trace::query::Accelerator;
 use crate::trace::stats::Ended;
-use crate::trace::{BeamStart, Hit, Normals, Photon, RaySpace, TraceOptions};
+use crate::trace::{Hit, Normals, Photon, RaySpace, TraceOptions};
 use crate::trace::{driver, first};
 
 /// Where one ray of a grid ended.
@@ -85,7 +85,7 @@ pub(super) const WARP: f32 = 0.005;
 pub(super) const WIDE: usize = 4096;
 
 /// The beams and photons of `grid`'s paths of `code` ([`Split::Code`]), started from the
-/// elements ([`BeamStart::Elements`], a parallel grid) or from the cells band of rows by band in
+/// elements ([`BeamStart::Elements`](crate::trace::BeamStart::Elements), a parallel grid) or from the cells band of rows by band in
 /// parallel (on a grid wider than [`WIDE`] cells, piece of a row by piece), within `budget`;
 /// and the most partial reflections any of its rays met. The pass is worth `worth` units of the
 /// progress, reported as its cells (pieces) are done; every pass checks for cancellation.
@@ -100,6 +100,7 @@ pub(super) fn trace_grid<I: Accelerator>(
         options,
         beams,
         grid,
+        pieces,
         progress,
         budget,
     } = *work;
@@ -115,11 +116,12 @@ pub(super) fn trace_grid<I: Accelerator>(
         grid,
         parallel: first::parallel_space(grid),
         share: Share::new(progress, worth, grid.len() as u64),
-        occluders: (beams.start == BeamStart::Cells || grid.parallel_direction().is_none())
+        occluders: pieces
+            .is_none()
             .then(|| Occluders::new(scene, grid, &hidden_sides_of(scene))),
     };
-    if tracer.occluders.is_none() {
-        let bands = tracer.beams_from_elements(budget, progress)?;
+    if let Some(pieces) = pieces {
+        let bands = tracer.beams_from_elements(pieces, budget, progress)?;
         return Ok((bands, partial.into_inner()));
     }
     let (nu, nv) = grid.dims();

@@ -222,19 +222,28 @@ impl Occluders {
         let mut near = Vec::new();
         self.near(lo, hi, &mut near);
         let mut cuts: Vec<Vec<DVec2>> = Vec::new();
-        let mut overlap = Vec::new();
+        let (mut overlap, mut scratch) = (Vec::new(), Vec::new());
         for &k in &near {
             let o = &self.items[k as usize];
             if o.id == id || o.hi.x < lo.x || o.lo.x > hi.x || o.hi.y < lo.y || o.lo.y > hi.y {
                 continue;
             }
             let in_front = |p: DVec2| depth.at(p) - o.depth.at(p);
+            // The overlap lies in the hull of both triangles: in front nowhere on their corners,
+            // nowhere on it (ties aside, which the scene's order settles).
+            let most = piece
+                .iter()
+                .chain(&o.t)
+                .fold(f64::MIN, |m, &p| m.max(in_front(p)));
+            if (most <= self.tie && o.id > id) || most < -self.tie || apart(piece, &o.t) {
+                continue;
+            }
             overlap.clear();
             overlap.extend_from_slice(piece);
+            let s = twice_area(&o.t).signum();
             for e in 0..3 {
                 let (a, b) = (o.t[e], o.t[(e + 1) % 3]);
-                let s = twice_area(&o.t).signum();
-                clip(&mut overlap, |p| (b - a).perp_dot(p - a) * s);
+                clip(&mut overlap, &mut scratch, |p| (b - a).perp_dot(p - a) * s);
             }
             if area(&overlap) < AREA {
                 continue;
@@ -249,7 +258,7 @@ impl Occluders {
                     continue;
                 }
             } else if least < 0.0 {
-                clip(&mut overlap, in_front);
+                clip(&mut overlap, &mut scratch, in_front);
                 if area(&overlap) < AREA {
                     continue;
                 }
@@ -298,7 +307,7 @@ impl Occluders {
         let (lo, hi) = bounds(poly);
         let mut near = Vec::new();
         self.near(lo, hi, &mut near);
-        let mut overlap = Vec::new();
+        let (mut overlap, mut scratch) = (Vec::new(), Vec::new());
         for &k in &near {
             let o = &self.items[k as usize];
             if !o.specular
@@ -310,12 +319,15 @@ impl Occluders {
             {
                 continue;
             }
+            if poly.len() == 3 && apart(&[poly[0], poly[1], poly[2]], &o.t) {
+                continue;
+            }
             overlap.clear();
             overlap.extend_from_slice(poly);
             let s = twice_area(&o.t).signum();
             for e in 0..3 {
                 let (a, b) = (o.t[e], o.t[(e + 1) % 3]);
-                clip(&mut overlap, |p| (b - a).perp_dot(p - a) * s);
+                clip(&mut overlap, &mut scratch, |p| (b - a).perp_dot(p - a) * s);
             }
             if area(&overlap) < AREA {
                 continue;
@@ -325,7 +337,7 @@ impl Occluders {
                 if overlap.iter().all(|&p| in_front(p) <= self.tie) {
                     continue;
                 }
-                clip(&mut overlap, in_front);
+                clip(&mut overlap, &mut scratch, in_front);
                 if area(&overlap) < AREA {
                     continue;
                 }
@@ -339,7 +351,7 @@ impl Occluders {
 /// The convex parts of `piece` outside every convex polygon of `cuts`.
 fn subtract(piece: &[DVec2; 3], cuts: &[Vec<DVec2>]) -> Vec<Vec<DVec2>> {
     let mut parts = vec![piece.to_vec()];
-    let mut next = Vec::new();
+    let (mut next, mut scratch) = (Vec::new(), Vec::new());
     for cut in cuts {
         let (clo, chi) = bounds(cut);
         let s = twice_area(cut).signum();
@@ -354,11 +366,11 @@ fn subtract(piece: &[DVec2; 3], cuts: &[Vec<DVec2>]) -> Vec<Vec<DVec2>> {
                 let (a, b) = (cut[e], cut[(e + 1) % cut.len()]);
                 let side = |p: DVec2| (b - a).perp_dot(p - a) * s;
                 let mut outside = rest.clone();
-                clip(&mut outside, |p| -side(p));
+                clip(&mut outside, &mut scratch, |p| -side(p));
                 if area(&outside) >= AREA {
                     next.push(outside);
                 }
-                clip(&mut rest, side);
+                clip(&mut rest, &mut scratch, side);
                 if area(&rest) < AREA {
                     break;
                 }
@@ -388,24 +400,37 @@ fn dedup_corners(poly: &mut Vec<DVec2>) {
     *poly = kept;
 }
 
-/// `poly` clipped to where `f >= 0` (`f` affine), in place.
-fn clip(poly: &mut Vec<DVec2>, f: impl Fn(DVec2) -> f64) {
+/// `poly` clipped to where `f >= 0` (`f` affine), in place (`scratch` is spare room).
+fn clip(poly: &mut Vec<DVec2>, scratch: &mut Vec<DVec2>, f: impl Fn(DVec2) -> f64) {
     let n = poly.len();
     if n == 0 {
         return;
     }
-    let mut out = Vec::with_capacity(n + 1);
+    scratch.clear();
     for j in 0..n {
         let (p, q) = (poly[j], poly[(j + 1) % n]);
         let (fp, fq) = (f(p), f(q));
         if fp >= 0.0 {
-            out.push(p);
+            scratch.push(p);
         }
         if (fp >= 0.0) != (fq >= 0.0) {
-            out.push(p + (q - p) * (fp / (fp - fq)));
+            scratch.push(p + (q - p) * (fp / (fp - fq)));
         }
     }
-    *poly = out;
+    std::mem::swap(poly, scratch);
+}
+
+/// Whether triangles `a` and `b` overlap in no area: an edge of one has the other wholly on
+/// its far side or on its line (two triangles sharing an edge, side by side).
+fn apart(a: &[DVec2; 3], b: &[DVec2; 3]) -> bool {
+    let beyond = |t: &[DVec2; 3], other: &[DVec2; 3]| {
+        let s = twice_area(t).signum();
+        (0..3).any(|e| {
+            let (p, q) = (t[e], t[(e + 1) % 3]);
+            other.iter().all(|&r| (q - p).perp_dot(r - p) * s <= 0.0)
+        })
+    };
+    beyond(a, b) || beyond(b, a)
 }
 
 fn area(poly: &[DVec2]) -> f64 {
