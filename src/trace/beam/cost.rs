@@ -3,7 +3,7 @@
 //! pass its budget.
 
 use super::elements::{Piece, lattice_rays, pieces};
-use super::visibility::hidden_sides_of;
+use super::shells::hidden_sides_of;
 use super::{BAND, Limits};
 use crate::error::{Error, Result};
 use crate::scene::Scene;

@@ -11,15 +11,17 @@
 //! straddle where that applies, subdivided otherwise, down to a limit; what is left at the limit
 //! is traced as photons.
 //!
-//! Here: the [`Beam`] and its validation, and [`trace_beams`]'s runs of grids; the beam tracer of
-//! one grid (corner rays, cells, subdivision) is in `tracer.rs`, the beams from the elements in
-//! `elements.rs`, the exact split of a triangle where its rays part at an element in `split.rs`,
-//! the cost of the first pass known before a ray is traced ([`beam_cost`]) in `cost.rs`, the
-//! progress each pass reports as its cells and pieces are done in `share.rs`.
+//! Here: the [`Beam`] and its validation, and [`trace_beams`]'s runs of grids. A grid's pass is
+//! set up and its cells traced in `cells.rs`, the tracer (corner rays, cells, subdivision) is
+//! `tracer.rs`, the beams from the elements `elements.rs`, what the light sees of each element
+//! `visibility.rs` (closed shells: `shells.rs`), the exact split where rays part `split.rs`, the
+//! first pass's cost ([`beam_cost`]) `cost.rs`, the progress reported as work is done `share.rs`.
 
+mod cells;
 mod cost;
 mod elements;
 mod share;
+mod shells;
 mod split;
 mod tracer;
 mod visibility;
@@ -264,8 +266,7 @@ pub(crate) fn trace_beams_within(
     // The fates of every band's pieces, and the power they started with, summed in order.
     let (mut fates, mut started, mut carried) =
         (Counts::default(), glam::DVec3::ZERO, glam::DVec3::ZERO);
-    // The grid's index in `grids`: the runs cut them in order.
-    let mut index = 0;
+    let mut index = 0; // the grid's in `grids`, which the runs cut in order
     for (run, single) in super::runs(scene, options, &grids) {
         if let Some(p) = progress {
             p.check()?;
@@ -475,7 +476,7 @@ impl GridWork for BeamWork<'_> {
     /// up to the most its pass met (no ray of the pass could take a reflection further on).
     /// Beams follow one Fresnel reflection at most.
     fn run<I: Accelerator>(self, structures: Structures<'_, I>) -> Self::Output {
-        let pass = |code: u32, worth: u64| tracer::trace_grid(&self, structures, code, worth);
+        let pass = |code: u32, worth: u64| cells::trace_grid(&self, structures, code, worth);
         let (mut bands, partial) = pass(0, self.grid.len() as u64)?;
         // The passes of the reflections share what the job set aside for them.
         let reserved = share::reflection_reserve(self.options, self.grid);

@@ -4,7 +4,8 @@
 use glam::{DVec2, Vec3};
 
 use super::elements::pieces;
-use super::visibility::{Depth, hidden_sides_of, seen};
+use super::shells::hidden_sides_of;
+use super::visibility::{Depth, seen};
 use crate::scene::{DirectionalLight, Material, Object, ObjectId, Scene};
 use crate::trace::TraceOptions;
 use crate::trace::emission::light_grids;
