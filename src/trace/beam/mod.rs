@@ -134,9 +134,9 @@ const BAND: usize = 8;
 ///
 /// For flat elements a beam's footprint and power are exact: the irradiance it deposits is the
 /// exact irradiance, provided no element smaller than the beam lies between its rays: a beam
-/// from an element starts from what the light sees of it, and a cell whose corner rays agree
-/// is split where an element lies in front between them, so nothing is missed before the first
-/// element; past it a smaller element between the rays can be.
+/// from an element starts from what the light sees of it; a cell whose corner rays agree is
+/// split and probed where an element lies in front between them (down to the subdivision limit,
+/// where a photon samples the rest); past the first element a smaller one can be missed.
 /// With
 /// interpolated normals the footprint is the polygon of the rays' landing points, exact as the
 /// beams shrink. Through an absorbing medium a beam carries the mean of its rays' powers: exact
