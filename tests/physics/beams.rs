@@ -1225,28 +1225,16 @@ fn beams_from_cells_store_what_beams_from_the_elements_store_on_a_faceted_pool()
     }
 }
 
-#[test]
-fn a_small_bead_above_a_large_pane_has_its_light_counted_once() {
-    // A glass bead far smaller than a cell of the light's grid above a flat glass pane: the
-    // pane's beams are larger than the bead and their rays pass beside it, yet the light the
-    // bead meets first is the bead's alone (the pane's pieces are cut where the bead lies in
-    // front), so beams store what photons store at any cell count.
+/// A glass bead of radius 0.08 at `centre`, far smaller than the cells of the tests' grids, over
+/// a 6 m floor: the scene and the floor.
+fn bead_over_floor(centre: Vec3) -> (Scene, ObjectId) {
     let mut scene = Scene::new();
     scene.add_object(common::icosphere(
         2,
-        Vec3::new(0.13, -0.21, 1.25),
+        centre,
         0.08,
         Material::refractive(1.5).unwrap(),
     ));
-    scene.add_object(
-        surfaces::rectangle(
-            Vec2::splat(-1.0),
-            Vec2::splat(1.0),
-            1.0,
-            Material::refractive(1.5).unwrap(),
-        )
-        .unwrap(),
-    );
     let floor = scene.add_object(
         surfaces::rectangle(
             Vec2::splat(-3.0),
@@ -1256,9 +1244,33 @@ fn a_small_bead_above_a_large_pane_has_its_light_counted_once() {
         )
         .unwrap(),
     );
+    (scene, floor)
+}
+
+/// The power 1M photons store in `scene`.
+fn stored_by_photons(scene: &Scene) -> f64 {
+    let photons = trace_photons(scene, &TraceOptions::default().photons(1_000_000)).unwrap();
+    f64::from(photons.stats.stored_power.x)
+}
+
+#[test]
+fn a_small_bead_above_a_large_pane_has_its_light_counted_once() {
+    // A glass bead far smaller than a cell of the light's grid above a flat glass pane: the
+    // pane's beams are larger than the bead and their rays pass beside it, yet the light the
+    // bead meets first is the bead's alone (the pane's pieces are cut where the bead lies in
+    // front), so beams store what photons store at any cell count.
+    let (mut scene, floor) = bead_over_floor(Vec3::new(0.13, -0.21, 1.25));
+    scene.add_object(
+        surfaces::rectangle(
+            Vec2::splat(-1.0),
+            Vec2::splat(1.0),
+            1.0,
+            Material::refractive(1.5).unwrap(),
+        )
+        .unwrap(),
+    );
     scene.add_light(DirectionalLight::new(Vec3::new(0.2, 0.1, -1.0), Vec3::splat(E)).unwrap());
-    let photons = trace_photons(&scene, &TraceOptions::default().photons(1_000_000)).unwrap();
-    let p = f64::from(photons.stats.stored_power.x);
+    let p = stored_by_photons(&scene);
     for cells in [16, 10_000] {
         let beams = trace_beams(
             &scene,
@@ -1284,30 +1296,14 @@ fn cells_whose_rays_pass_a_small_glass_bead_between_them_keep_its_light() {
     use caustics::scene::{PointLight, SpotLight};
     let centre = Vec3::new(0.13, -0.21, 1.0);
     for spot in [false, true] {
-        let mut scene = Scene::new();
-        scene.add_object(common::icosphere(
-            2,
-            centre,
-            0.08,
-            Material::refractive(1.5).unwrap(),
-        ));
-        let floor = scene.add_object(
-            surfaces::rectangle(
-                Vec2::splat(-3.0),
-                Vec2::splat(3.0),
-                0.0,
-                Material::receiver(),
-            )
-            .unwrap(),
-        );
+        let (mut scene, floor) = bead_over_floor(centre);
         let at = Vec3::new(0.4, 0.3, 3.0);
         if spot {
             scene.add_light(SpotLight::new(at, centre - at, Vec3::splat(E), 0.3, 0.6).unwrap());
         } else {
             scene.add_light(PointLight::new(at, Vec3::splat(E)).unwrap());
         }
-        let photons = trace_photons(&scene, &TraceOptions::default().photons(1_000_000)).unwrap();
-        let p = f64::from(photons.stats.stored_power.x);
+        let p = stored_by_photons(&scene);
         let beams = trace_beams(
             &scene,
             &TraceOptions::default(),

@@ -3,7 +3,6 @@
 //! band in parallel, their corner rays on the grid's border moved just inside it.
 
 use super::share::Share;
-use super::shells::hidden_sides_of;
 use super::tracer::Tracer;
 use super::visibility::Occluders;
 use super::{BAND, Band, BeamWork, Budget};
@@ -16,10 +15,13 @@ use crate::trace::{driver, first};
 /// elements ([`BeamStart::Elements`](crate::trace::BeamStart::Elements), a parallel grid) or from the cells band of rows by band in
 /// parallel (on a grid wider than [`WIDE`] cells, piece of a row by piece), within `budget`;
 /// and the most partial reflections any of its rays met. The pass is worth `worth` units of the
-/// progress, reported as its cells (pieces) are done; every pass checks for cancellation.
+/// progress, reported as its cells (pieces) are done; every pass checks for cancellation. A grid
+/// traced from its cells asks `occluders` (the grid's, built once for its passes) where its
+/// rays pass an element between them.
 pub(super) fn trace_grid<I: Accelerator>(
     work: &BeamWork<'_>,
     structures: Structures<'_, I>,
+    occluders: Option<&Occluders>,
     code: u32,
     worth: u64,
 ) -> Result<(Vec<Band>, u32)> {
@@ -44,9 +46,7 @@ pub(super) fn trace_grid<I: Accelerator>(
         grid,
         parallel: first::parallel_space(grid),
         share: Share::new(progress, worth, grid.len() as u64),
-        occluders: pieces
-            .is_none()
-            .then(|| Occluders::new(scene, grid, &hidden_sides_of(scene))),
+        occluders,
     };
     if let Some(pieces) = pieces {
         let bands = tracer.beams_from_elements(pieces, budget, progress)?;

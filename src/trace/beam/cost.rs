@@ -171,3 +171,17 @@ fn corner_rays((nu, nv): (usize, usize), wide: usize) -> usize {
     };
     points(nv, rows_per).saturating_mul(points(nu, cols_per))
 }
+
+/// The first pass's rays of a beam trace of `scene` within `limits` ([`first_pass`]).
+#[cfg(test)]
+pub(crate) fn first_pass_of(
+    scene: &Scene,
+    options: &TraceOptions,
+    beams: &BeamOptions,
+    limits: Limits,
+) -> BeamCost {
+    match crate::trace::emission::light_grids(scene, options, (beams.cells, "cells"), None) {
+        Ok(Some(grids)) => first_pass(scene, beams, &grids, limits),
+        _ => BeamCost::default(),
+    }
+}

@@ -42,6 +42,8 @@ use crate::progress::Progress;
 use crate::scene::{ObjectId, Scene};
 use crate::trace::emission::EmissionGrid;
 
+#[cfg(test)]
+pub(crate) use cost::first_pass_of;
 pub use cost::{BeamCost, beam_cost};
 
 /// The flux of one cell (or part of a cell) of a light's grid of rays, landed on a receiver
@@ -326,20 +328,6 @@ pub(crate) fn trace_beams_within(
     Ok(out)
 }
 
-/// The first pass's rays of a beam trace of `scene` within `limits` ([`cost::first_pass`]).
-#[cfg(test)]
-pub(crate) fn first_pass_of(
-    scene: &Scene,
-    options: &TraceOptions,
-    beams: &BeamOptions,
-    limits: Limits,
-) -> BeamCost {
-    match super::emission::light_grids(scene, options, (beams.cells, "cells"), None) {
-        Ok(Some(grids)) => cost::first_pass(scene, beams, &grids, limits),
-        _ => BeamCost::default(),
-    }
-}
-
 /// One band's beams, photons and ray count, and scratch buffers.
 #[derive(Default)]
 struct Band {
@@ -476,7 +464,13 @@ impl GridWork for BeamWork<'_> {
     /// up to the most its pass met (no ray of the pass could take a reflection further on).
     /// Beams follow one Fresnel reflection at most.
     fn run<I: Accelerator>(self, structures: Structures<'_, I>) -> Self::Output {
-        let pass = |code: u32, worth: u64| cells::trace_grid(&self, structures, code, worth);
+        // From the cells, the elements as the grid sees them, for all its passes.
+        let occluders = self.pieces.is_none().then(|| {
+            visibility::Occluders::new(self.scene, self.grid, &shells::hidden_sides_of(self.scene))
+        });
+        let pass = |code: u32, worth: u64| {
+            cells::trace_grid(&self, structures, occluders.as_ref(), code, worth)
+        };
         let (mut bands, partial) = pass(0, self.grid.len() as u64)?;
         // The passes of the reflections share what the job set aside for them.
         let reserved = share::reflection_reserve(self.options, self.grid);

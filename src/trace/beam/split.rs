@@ -2,9 +2,9 @@
 //! triangle clipped, on the emission plane, by the projections of the first elements its rays
 //! meet, each piece carried along its element's path onto its exact footprint.
 
-use glam::{Vec2, Vec3};
+use glam::{DVec2, Vec2, Vec3};
 
-use super::tracer::{Corner, End, Tracer, same};
+use super::tracer::{Corner, End, Tracer};
 use super::{Band, Beam};
 use crate::geometry::{clip_convex, convex_polygon, near_outline, twice_area};
 use crate::scene::{ObjectId, point_in_polygon, project};
@@ -44,12 +44,19 @@ impl<I: Accelerator> Tracer<'_, I> {
     /// front shadowing part of the piece would change it), and its corners are carried along
     /// that path plane by plane, giving the piece's exact footprint for flat elements. Where the
     /// pieces leave part of the triangle to an element no corner met, the triangle is probed
-    /// with a few more rays and clipped again. `false` (nothing added) where that does not apply: no ray meeting a
+    /// with a few more rays (and one in each element of `passed`, which corners that agree pass
+    /// between) and clipped again. `false` (nothing added) where that does not apply: no ray meeting a
     /// refractive element, rays through one element taking different paths after it, a first
     /// element that is not convex, or pieces that still leave more than a sliver uncovered while
     /// every ray met an element.
-    pub(super) fn split_exactly(&self, t: &[Corner; 3], fraction: f32, band: &mut Band) -> bool {
-        self.split_at(t, 0, fraction, band)
+    pub(super) fn split_exactly(
+        &self,
+        t: &[Corner; 3],
+        fraction: f32,
+        passed: &[(DVec2, ElementId)],
+        band: &mut Band,
+    ) -> bool {
+        self.split_at(t, 0, fraction, passed, band)
     }
 
     /// [`Tracer::split_exactly`] for a triangle of a beam from an element ([`Normals::Flat`]),
@@ -74,19 +81,20 @@ impl<I: Accelerator> Tracer<'_, I> {
         if depth == 0 {
             return false;
         }
-        self.split_at(t, depth, fraction, band)
+        self.split_at(t, depth, fraction, &[], band)
     }
 
     /// The exact split of `t` at the `depth`-th refractive element of its rays' paths (counted
-    /// from 0), probing for elements no corner met if need be.
-    fn split_at(&self, t: &[Corner; 3], depth: usize, fraction: f32, band: &mut Band) -> bool {
-        // Corners that agree, sent here for the elements they pass between (beams from cells):
-        // a point in each of those is probed too. (Corners that part are probed as before: an
-        // element's plane says what lies in front of it only over the element.)
-        let mut passed = Vec::new();
-        if depth == 0 && same(&t.map(|(_, e)| e)) {
-            self.passes_between(&t.map(|(q, _)| q), &t[0].1, &mut passed);
-        }
+    /// from 0), probing for elements no corner met if need be: among them the elements `passed`
+    /// (corners that agree but pass them between, beams from cells), a point in each.
+    fn split_at(
+        &self,
+        t: &[Corner; 3],
+        depth: usize,
+        fraction: f32,
+        passed: &[(DVec2, ElementId)],
+        band: &mut Band,
+    ) -> bool {
         let mut rays = Vec::with_capacity(3 + PROBES.len() + passed.len());
         rays.extend_from_slice(t);
         match self.pieces(t, &rays, depth, fraction, &[], band) {

@@ -68,7 +68,7 @@ pub(super) struct Tracer<'a, I> {
     pub(super) share: Share<'a>,
     /// The elements as the grid sees them, for beams from cells: where a cell's rays agree,
     /// whether an element lies between them.
-    pub(super) occluders: Option<Occluders>,
+    pub(super) occluders: Option<&'a Occluders>,
 }
 
 /// How far an edge's middle ray of a beam from an element may land from the middle of its
@@ -242,8 +242,10 @@ impl<I: Accelerator> Tracer<'_, I> {
     pub(super) fn triangle(&self, t: [Corner; 3], level: u32, fraction: f32, band: &mut Band) {
         let e = t.map(|(_, e)| e);
         let seeded = band.seed.is_some();
-        if same(&e) && (seeded || !self.passes_between(&t.map(|(q, _)| q), &e[0], &mut Vec::new()))
-        {
+        // Rays that agree may still pass an element between them (beams from cells).
+        let mut passed = Vec::new();
+        let agree = same(&e) && !self.passes_between(&t.map(|(q, _)| q), &e[0], &mut passed);
+        if agree {
             if !e[0].stored {
                 band.account(&e, fraction);
                 return;
@@ -277,7 +279,7 @@ impl<I: Accelerator> Tracer<'_, I> {
         let split = if seeded {
             self.split_later(&t, fraction, band)
         } else {
-            self.split_exactly(&t, fraction, band)
+            self.split_exactly(&t, fraction, &passed, band)
         };
         if split {
             return;
@@ -344,11 +346,15 @@ impl<I: Accelerator> Tracer<'_, I> {
         ray: &End,
         points: &mut Vec<(DVec2, (ObjectId, u32))>,
     ) -> bool {
-        let Some(occluders) = &self.occluders else {
+        let Some(occluders) = self.occluders else {
             return false;
         };
-        let poly: Vec<DVec2> = at.iter().map(|q| q.as_dvec2()).collect();
-        occluders.passed(&poly, ray.first, points);
+        let mut poly = [DVec2::ZERO; 4];
+        let n = at.len().min(poly.len());
+        for (p, q) in poly.iter_mut().zip(at) {
+            *p = q.as_dvec2();
+        }
+        occluders.passed(&poly[..n], ray.first, points);
         !points.is_empty()
     }
 }

@@ -18,7 +18,7 @@
 
 use glam::DVec2;
 
-use crate::geometry::{counting_sort, triangulate, twice_area};
+use crate::geometry::{Axes, counting_sort, extent, triangulate, twice_area};
 use crate::scene::{ObjectId, Scene};
 use crate::trace::emission::EmissionGrid;
 
@@ -208,6 +208,41 @@ impl Occluders {
         out.dedup();
     }
 
+    /// Calls `each(occluder, overlap, scratch)` for every occluder whose triangle overlaps the
+    /// convex polygon `poly` in some area, in the scene's order, with `overlap` their common
+    /// part (`scratch` is spare room for clipping it further); occluders `skip` rejects are
+    /// not clipped.
+    fn overlapping(
+        &self,
+        poly: &[DVec2],
+        skip: impl Fn(&Occluder) -> bool,
+        mut each: impl FnMut(&Occluder, &mut Vec<DVec2>, &mut Vec<DVec2>),
+    ) {
+        let (lo, hi) = extent(poly);
+        let axes = Axes::new(poly);
+        let mut near = Vec::new();
+        self.near(lo, hi, &mut near);
+        let (mut overlap, mut scratch) = (Vec::new(), Vec::new());
+        for &k in &near {
+            let o = &self.items[k as usize];
+            let boxed_apart = o.hi.x < lo.x || o.lo.x > hi.x || o.hi.y < lo.y || o.lo.y > hi.y;
+            // Touching (two triangles sharing an edge, side by side) is apart.
+            if boxed_apart || skip(o) || axes.separate(poly, &o.t, 0.0) {
+                continue;
+            }
+            overlap.clear();
+            overlap.extend_from_slice(poly);
+            let s = twice_area(&o.t).signum();
+            for e in 0..3 {
+                let (a, b) = (o.t[e], o.t[(e + 1) % 3]);
+                clip(&mut overlap, &mut scratch, |p| (b - a).perp_dot(p - a) * s);
+            }
+            if area(&overlap) >= AREA {
+                each(o, &mut overlap, &mut scratch);
+            }
+        }
+    }
+
     /// The part of triangle `piece` of element `id` (at `depth`) that no occluder lies in
     /// front of, as triangles handed to `each` in order: `piece` itself where nothing does.
     pub(super) fn visible(
@@ -218,56 +253,38 @@ impl Occluders {
         each: &mut impl FnMut([DVec2; 3]),
     ) {
         let id = (id.0.0, id.1);
-        let (lo, hi) = bounds(piece);
-        let mut near = Vec::new();
-        self.near(lo, hi, &mut near);
         let mut cuts: Vec<Vec<DVec2>> = Vec::new();
-        let (mut overlap, mut scratch) = (Vec::new(), Vec::new());
-        for &k in &near {
-            let o = &self.items[k as usize];
-            if o.id == id || o.hi.x < lo.x || o.lo.x > hi.x || o.hi.y < lo.y || o.lo.y > hi.y {
-                continue;
-            }
-            let in_front = |p: DVec2| depth.at(p) - o.depth.at(p);
-            // The overlap lies in the hull of both triangles: in front nowhere on their corners,
-            // nowhere on it (ties aside, which the scene's order settles).
+        let in_front = |o: &Occluder, p: DVec2| depth.at(p) - o.depth.at(p);
+        // The overlap lies in the hull of both triangles: in front nowhere on their corners,
+        // nowhere on it (ties aside, which the scene's order settles).
+        let behind = |o: &Occluder| {
             let most = piece
                 .iter()
                 .chain(&o.t)
-                .fold(f64::MIN, |m, &p| m.max(in_front(p)));
-            if (most <= self.tie && o.id > id) || most < -self.tie || apart(piece, &o.t) {
-                continue;
-            }
-            overlap.clear();
-            overlap.extend_from_slice(piece);
-            let s = twice_area(&o.t).signum();
-            for e in 0..3 {
-                let (a, b) = (o.t[e], o.t[(e + 1) % 3]);
-                clip(&mut overlap, &mut scratch, |p| (b - a).perp_dot(p - a) * s);
-            }
-            if area(&overlap) < AREA {
-                continue;
-            }
+                .fold(f64::MIN, |m, &p| m.max(in_front(o, p)));
+            o.id == id || (most <= self.tie && o.id > id) || most < -self.tie
+        };
+        self.overlapping(piece, behind, |o, overlap, scratch| {
             let (least, most) = overlap.iter().fold((f64::MAX, f64::MIN), |(l, m), &p| {
-                let f = in_front(p);
+                let f = in_front(o, p);
                 (l.min(f), m.max(f))
             });
             if most <= self.tie {
                 // Behind it, or in its plane: there the first in the scene's order is met first.
                 if least < -self.tie || o.id > id {
-                    continue;
+                    return;
                 }
             } else if least < 0.0 {
-                clip(&mut overlap, &mut scratch, in_front);
-                if area(&overlap) < AREA {
-                    continue;
+                clip(overlap, scratch, |p| in_front(o, p));
+                if area(overlap) < AREA {
+                    return;
                 }
             }
-            dedup_corners(&mut overlap);
+            dedup_corners(overlap);
             if overlap.len() >= 3 {
                 cuts.push(overlap.clone());
             }
-        }
+        });
         if cuts.is_empty() {
             each(*piece);
             return;
@@ -281,9 +298,7 @@ impl Occluders {
             }
         }
     }
-}
 
-impl Occluders {
     /// The depth of element `id` over the grid's plane, if it is an occluder.
     fn depth_of(&self, id: (u32, u32)) -> Option<Depth> {
         let k = self.items.partition_point(|o| o.id < id);
@@ -304,47 +319,21 @@ impl Occluders {
         out.clear();
         let first = first.map(|(o, e)| (o.0, e));
         let behind = first.and_then(|id| self.depth_of(id));
-        let (lo, hi) = bounds(poly);
-        let mut near = Vec::new();
-        self.near(lo, hi, &mut near);
-        let (mut overlap, mut scratch) = (Vec::new(), Vec::new());
-        for &k in &near {
-            let o = &self.items[k as usize];
-            if !o.specular
-                || Some(o.id) == first
-                || o.hi.x < lo.x
-                || o.lo.x > hi.x
-                || o.hi.y < lo.y
-                || o.lo.y > hi.y
-            {
-                continue;
-            }
-            if poly.len() == 3 && apart(&[poly[0], poly[1], poly[2]], &o.t) {
-                continue;
-            }
-            overlap.clear();
-            overlap.extend_from_slice(poly);
-            let s = twice_area(&o.t).signum();
-            for e in 0..3 {
-                let (a, b) = (o.t[e], o.t[(e + 1) % 3]);
-                clip(&mut overlap, &mut scratch, |p| (b - a).perp_dot(p - a) * s);
-            }
-            if area(&overlap) < AREA {
-                continue;
-            }
+        let not_between = |o: &Occluder| !o.specular || Some(o.id) == first;
+        self.overlapping(poly, not_between, |o, overlap, scratch| {
             if let Some(depth) = behind {
                 let in_front = |p: DVec2| depth.at(p) - o.depth.at(p);
                 if overlap.iter().all(|&p| in_front(p) <= self.tie) {
-                    continue;
+                    return;
                 }
-                clip(&mut overlap, &mut scratch, in_front);
-                if area(&overlap) < AREA {
-                    continue;
+                clip(overlap, scratch, in_front);
+                if area(overlap) < AREA {
+                    return;
                 }
             }
             let point = overlap.iter().copied().sum::<DVec2>() / overlap.len() as f64;
             out.push((point, (ObjectId(o.id.0), o.id.1)));
-        }
+        });
     }
 }
 
@@ -353,10 +342,10 @@ fn subtract(piece: &[DVec2; 3], cuts: &[Vec<DVec2>]) -> Vec<Vec<DVec2>> {
     let mut parts = vec![piece.to_vec()];
     let (mut next, mut scratch) = (Vec::new(), Vec::new());
     for cut in cuts {
-        let (clo, chi) = bounds(cut);
+        let (clo, chi) = extent(cut);
         let s = twice_area(cut).signum();
         for mut rest in parts.drain(..) {
-            let (lo, hi) = bounds(&rest);
+            let (lo, hi) = extent(&rest);
             if hi.x < clo.x || lo.x > chi.x || hi.y < clo.y || lo.y > chi.y {
                 next.push(rest);
                 continue;
@@ -420,30 +409,10 @@ fn clip(poly: &mut Vec<DVec2>, scratch: &mut Vec<DVec2>, f: impl Fn(DVec2) -> f6
     std::mem::swap(poly, scratch);
 }
 
-/// Whether triangles `a` and `b` overlap in no area: an edge of one has the other wholly on
-/// its far side or on its line (two triangles sharing an edge, side by side).
-fn apart(a: &[DVec2; 3], b: &[DVec2; 3]) -> bool {
-    let beyond = |t: &[DVec2; 3], other: &[DVec2; 3]| {
-        let s = twice_area(t).signum();
-        (0..3).any(|e| {
-            let (p, q) = (t[e], t[(e + 1) % 3]);
-            other.iter().all(|&r| (q - p).perp_dot(r - p) * s <= 0.0)
-        })
-    };
-    beyond(a, b) || beyond(b, a)
-}
-
 fn area(poly: &[DVec2]) -> f64 {
     if poly.len() < 3 {
         0.0
     } else {
         0.5 * twice_area(poly).abs()
     }
-}
-
-fn bounds(poly: &[DVec2]) -> (DVec2, DVec2) {
-    poly.iter().fold(
-        (DVec2::splat(f64::MAX), DVec2::splat(f64::MIN)),
-        |(lo, hi), &p| (lo.min(p), hi.max(p)),
-    )
 }
