@@ -1,6 +1,7 @@
-//! The exact floor radiance of faceted water under a directional light, with its own optics and
-//! polygon clipping (independent of the crate's): the reference of `examples/accuracy` and of the
-//! benchmark report's beam rows.
+//! The exact floor radiance of faceted water under a directional light, and its converged
+//! counterpart under a lamp (a point or spot light), with their own optics and polygon clipping
+//! (independent of the crate's): the references of `examples/accuracy` and of the benchmark
+//! report's beam rows.
 
 use caustics::scene::{ObjectId, Scene};
 use glam::{DVec2, DVec3, Vec3};
@@ -91,6 +92,179 @@ pub fn exact(
     flux.iter()
         .map(|f| f / texel_area / std::f64::consts::PI)
         .collect()
+}
+
+/// A lamp for [`lamp`]: a point light, or a spot whose intensity is full within `inner`
+/// radians of its axis and falls off by a smoothstep of the angle's cosine to none at `outer`.
+#[derive(Clone, Copy, Debug)]
+pub struct Lamp {
+    pub position: DVec3,
+    /// W/sr (along the axis, for a spot).
+    pub intensity: f64,
+    /// The spot's unit axis and angles (radians), `None` for a point light.
+    pub cone: Option<(DVec3, f64, f64)>,
+}
+
+impl Lamp {
+    /// The fraction of the intensity sent along unit `d`.
+    fn falloff(&self, d: DVec3) -> f64 {
+        let Some((axis, inner, outer)) = self.cone else {
+            return 1.0;
+        };
+        let (ci, co) = (inner.cos(), outer.cos());
+        let c = d.dot(axis);
+        if c < co {
+            0.0
+        } else if c >= ci {
+            1.0
+        } else {
+            let t = (c - co) / (ci - co);
+            t * t * (3.0 - 2.0 * t)
+        }
+    }
+}
+
+/// The radiance of `floor` (as for [`exact`]) per texel under `lamp`, through each flat element
+/// of `water`, each element cut into `k x k` triangles: a triangle passes the lamp's intensity
+/// times its exact solid angle, its falloff and the Fresnel transmittance at its centroid onto
+/// the triangle its corners' refracted rays land on, evenly. The rays from a point through a
+/// flat interface do not map it affinely, so this is exact only as `k` grows (the error falls as
+/// `1 / k^2`); the benchmark report quotes the difference between `k` and `2 k`. Valid while no
+/// element shadows another and no refracted ray meets the surface again.
+pub fn lamp(
+    scene: &Scene,
+    water: ObjectId,
+    floor: ObjectId,
+    lamp: &Lamp,
+    ior: f32,
+    texels: u32,
+    k: usize,
+) -> Vec<f64> {
+    let n = texels as usize;
+    let object = scene.object(water).expect("the water is in the scene");
+    let bounds = scene
+        .object(floor)
+        .expect("the floor is in the scene")
+        .bounds();
+    let (lo, hi) = (
+        bounds.min.truncate().as_dvec2(),
+        bounds.max.truncate().as_dvec2(),
+    );
+    let texel_area = (hi - lo).x * (hi - lo).y / (n * n) as f64;
+    let to_texels = |q: DVec3| {
+        DVec2::new(
+            (q.x - lo.x) / (hi - lo).x * n as f64,
+            (hi.y - q.y) / (hi - lo).y * n as f64,
+        )
+    };
+    let mut flux = vec![0.0f64; n * n];
+    for (i, element) in object.elements().iter().enumerate() {
+        let normal = element.normal().as_dvec3();
+        let corners: Vec<DVec3> = object
+            .element_vertices(i)
+            .iter()
+            .map(|&v| object.positions()[v as usize].as_dvec3())
+            .collect();
+        for f in 1..corners.len() - 1 {
+            let t = [corners[0], corners[f], corners[f + 1]];
+            for j in 0..k {
+                for m in 0..k - j {
+                    let at = |a: usize, b: usize| {
+                        let (a, b) = (a as f64 / k as f64, b as f64 / k as f64);
+                        t[0] + (t[1] - t[0]) * a + (t[2] - t[0]) * b
+                    };
+                    let up = [at(m, j), at(m + 1, j), at(m, j + 1)];
+                    let down = [at(m + 1, j), at(m + 1, j + 1), at(m, j + 1)];
+                    let count = if m + j + 1 < k { 2 } else { 1 };
+                    for small in [up, down].into_iter().take(count) {
+                        deposit(lamp, &small, normal, ior, &to_texels, n, &mut flux);
+                    }
+                }
+            }
+        }
+    }
+    flux.iter()
+        .map(|f| f / texel_area / std::f64::consts::PI)
+        .collect()
+}
+
+/// One small triangle `t` of a water element of unit `normal` under `lamp`, its power spread
+/// over the texels its refracted corners land on.
+fn deposit(
+    lamp: &Lamp,
+    t: &[DVec3; 3],
+    normal: DVec3,
+    ior: f32,
+    to_texels: &impl Fn(DVec3) -> DVec2,
+    n: usize,
+    flux: &mut [f64],
+) {
+    let d = t.map(|p| p - lamp.position);
+    let centroid = ((d[0] + d[1] + d[2]) / 3.0).normalize();
+    if centroid.dot(normal) >= 0.0 {
+        return; // lit from below
+    }
+    let falloff = lamp.falloff(centroid);
+    if falloff <= 0.0 {
+        return;
+    }
+    let Some((_, _, transmittance)) = refracted(centroid, normal, f64::from(ior)) else {
+        return;
+    };
+    let (la, lb, lc) = (d[0].length(), d[1].length(), d[2].length());
+    let numerator = d[0].dot(d[1].cross(d[2])).abs();
+    let denominator =
+        la * lb * lc + d[0].dot(d[1]) * lc + d[0].dot(d[2]) * lb + d[1].dot(d[2]) * la;
+    let omega = 2.0 * numerator.atan2(denominator);
+    let power = lamp.intensity * omega * falloff * transmittance;
+    let mut polygon = Vec::with_capacity(3);
+    for (p, d) in t.iter().zip(d) {
+        let Some((direction, _, _)) = refracted(d.normalize(), normal, f64::from(ior)) else {
+            return;
+        };
+        polygon.push(to_texels(*p + direction * (-p.z / direction.z)));
+    }
+    spread(&polygon, power, n, flux);
+}
+
+/// `power` spread evenly over `polygon` (texel coordinates), each texel of an `n x n` texture
+/// getting the part inside it.
+fn spread(polygon: &[DVec2], power: f64, n: usize, flux: &mut [f64]) {
+    let area = shoelace(polygon).abs();
+    if !(area > 0.0) {
+        return;
+    }
+    let (plo, phi) = polygon
+        .iter()
+        .fold((DVec2::INFINITY, DVec2::NEG_INFINITY), |(a, b), &p| {
+            (a.min(p), b.max(p))
+        });
+    if phi.x < 0.0 || phi.y < 0.0 || plo.x >= n as f64 || plo.y >= n as f64 {
+        return;
+    }
+    let (r0, r1) = (
+        plo.y.floor().max(0.0) as usize,
+        (phi.y.floor() as usize).min(n - 1),
+    );
+    let (c0, c1) = (
+        plo.x.floor().max(0.0) as usize,
+        (phi.x.floor() as usize).min(n - 1),
+    );
+    for row in r0..=r1 {
+        for col in c0..=c1 {
+            let square = [
+                DVec2::new(col as f64, row as f64),
+                DVec2::new(col as f64 + 1.0, row as f64),
+                DVec2::new(col as f64 + 1.0, row as f64 + 1.0),
+                DVec2::new(col as f64, row as f64 + 1.0),
+            ];
+            let inside = clip_to_convex(polygon, &square);
+            let a = shoelace(&inside).abs();
+            if a > 0.0 {
+                flux[row * n + col] += power * a / area;
+            }
+        }
+    }
 }
 
 /// The signed area of a polygon.

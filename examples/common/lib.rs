@@ -11,7 +11,9 @@ pub mod raster;
 pub mod shapes;
 
 use caustics::scene::water::{Water, WaveTrain};
-use caustics::scene::{DirectionalLight, Material, ObjectId, Receiver, Scene, surfaces, textures};
+use caustics::scene::{
+    DirectionalLight, Light, Material, ObjectId, Receiver, Scene, surfaces, textures,
+};
 use glam::{Vec2, Vec3};
 
 /// Half the side of the square pool, m.
@@ -50,8 +52,21 @@ pub struct PoolScene {
     pub triangles: usize,
 }
 
-/// `water` at time `t` tessellated with `grid x grid` quads, over a 10 m x 10 m sandy floor.
+/// `water` at time `t` tessellated with `grid x grid` quads, over a 10 m x 10 m sandy floor,
+/// under the sun.
 pub fn pool(water: &Water, grid: u32, t: f32, floor_texture: u32) -> caustics::Result<PoolScene> {
+    let sun = DirectionalLight::new(LIGHT_DIRECTION, Vec3::splat(IRRADIANCE))?;
+    pool_lit(water, grid, t, floor_texture, sun)
+}
+
+/// [`pool`] lit by `light` instead of the sun.
+pub fn pool_lit(
+    water: &Water,
+    grid: u32,
+    t: f32,
+    floor_texture: u32,
+    light: impl Into<Light>,
+) -> caustics::Result<PoolScene> {
     let mut scene = Scene::new();
     let half = Vec2::splat(HALF);
     let surface = water.mesh(grid, grid, -half, half, t, Material::refractive(1.33)?)?;
@@ -64,10 +79,7 @@ pub fn pool(water: &Water, grid: u32, t: f32, floor_texture: u32) -> caustics::R
         0.0,
         Material::Receiver(Receiver::new().with_base_texture(sand)),
     )?);
-    scene.add_light(DirectionalLight::new(
-        LIGHT_DIRECTION,
-        Vec3::splat(IRRADIANCE),
-    )?);
+    scene.add_light(light);
     Ok(PoolScene {
         scene,
         water,

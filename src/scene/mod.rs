@@ -60,7 +60,7 @@ pub use element::{Element, PLANARITY_TOLERANCE};
 pub(crate) use element::{dominant_axis, point_in_polygon, project};
 pub use extents::ExtentsMapping;
 pub use light::{DirectionalLight, Light, PointLight, SpotLight};
-pub(crate) use light::{Face, Falloff, Source, rectangle_solid_angle};
+pub(crate) use light::{Face, Falloff, Source, rectangle_solid_angle, triangle_solid_angle};
 pub use mapping::{SurfaceMapping, SurfacePoint};
 pub use material::{Material, Receiver, Refractive};
 pub use object::Object;

@@ -40,11 +40,46 @@ impl Falloff {
             }
         }
     }
+
+    /// [`Falloff::at`] for a direction known to lie inside the cone, up to the polygon that
+    /// stands for its edge (a piece of an element clipped to it): a direction just past the
+    /// outer cone counts as on it, so a hard edge sends full intensity up to the polygon and a
+    /// smooth one none, as at the cone itself.
+    #[inline]
+    pub(crate) fn at_within(&self, d: Vec3) -> f32 {
+        match *self {
+            Self::None => 1.0,
+            Self::Cone {
+                axis,
+                cos_inner,
+                cos_outer,
+            } => {
+                let c = d.dot(axis).max(cos_outer);
+                if c >= cos_inner {
+                    1.0
+                } else {
+                    let t = ((c - cos_outer) / (cos_inner - cos_outer)).clamp(0.0, 1.0);
+                    t * t * (3.0 - 2.0 * t)
+                }
+            }
+        }
+    }
+
+    /// The cosine of a spot's outer angle about `axis`, where `axis` is its axis and the angle
+    /// is less than a right angle; `None` otherwise (a point light, another face).
+    pub(crate) fn cos_outer_about(&self, face_axis: Vec3) -> Option<f32> {
+        match *self {
+            Self::Cone {
+                axis, cos_outer, ..
+            } if axis == face_axis && cos_outer > 0.0 => Some(cos_outer),
+            _ => None,
+        }
+    }
 }
 
 /// The solid angle of the triangle of directions `a`, `b`, `c` (any lengths), by Van Oosterom
 /// and Strackee's formula, accurate for small triangles.
-fn triangle_solid_angle(a: DVec3, b: DVec3, c: DVec3) -> f64 {
+pub(crate) fn triangle_solid_angle(a: DVec3, b: DVec3, c: DVec3) -> f64 {
     let (la, lb, lc) = (a.length(), b.length(), c.length());
     let numerator = a.dot(b.cross(c)).abs();
     let denominator = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;

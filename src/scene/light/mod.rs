@@ -11,7 +11,7 @@ mod intensity;
 mod point;
 
 pub use directional::DirectionalLight;
-pub(crate) use intensity::{Falloff, rectangle_solid_angle};
+pub(crate) use intensity::{Falloff, rectangle_solid_angle, triangle_solid_angle};
 pub(crate) use point::{Face, Source};
 pub use point::{PointLight, SpotLight};
 

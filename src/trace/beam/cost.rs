@@ -125,7 +125,7 @@ pub(super) fn grid_pieces(
     grids
         .iter()
         .map(|(grid, _)| {
-            (beams.start == BeamStart::Elements && grid.parallel_direction().is_some()).then(|| {
+            (beams.start == BeamStart::Elements).then(|| {
                 let hidden = hidden.get_or_insert_with(|| hidden_sides_of(scene));
                 pieces(scene, grid, hidden)
             })

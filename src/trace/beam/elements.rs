@@ -35,6 +35,9 @@ const INSET: f64 = 1e-3;
 pub(super) struct Piece {
     pub(super) seed: (ObjectId, u32),
     pub(super) t: [DVec2; 3],
+    /// Clipped to a spot's cone ([`EmissionGrid::cone_section`]): its light takes the falloff
+    /// as inside the cone ([`EmissionGrid::triangle_factor`]).
+    pub(super) within: bool,
 }
 
 /// The largest piece, in cells, handed to a thread as one: a large element (a flat sheet of
@@ -75,10 +78,7 @@ impl<I: Accelerator> Tracer<'_, I> {
                 units: |_| 0,
             },
             |w| {
-                let mut band = Band {
-                    factor: Vec3::ONE,
-                    ..self.band()
-                };
+                let mut band = self.band();
                 let mut report = Report {
                     budget,
                     progress,
@@ -86,7 +86,7 @@ impl<I: Accelerator> Tracer<'_, I> {
                 };
                 for k in range(w) {
                     band.seed = Some(pieces[k].seed);
-                    self.cut(&pieces[k].t, &mut band, &mut report)?;
+                    self.cut(&pieces[k], &mut band, &mut report)?;
                     share.done(k)?;
                 }
                 Ok(band)
@@ -101,8 +101,11 @@ impl<I: Accelerator> Tracer<'_, I> {
     /// moved in towards the piece's centroid by [`INSET`]: each leaf a beam over its footprint
     /// where its rays agree, split as a cell's triangle is otherwise (with the whole leaf's
     /// flux). Where a leaf's three rays land on one receiver element, what lands there is carried
-    /// back out by the same fraction. The budget is spent leaf by leaf.
-    fn cut(&self, t: &[DVec2; 3], band: &mut Band, report: &mut Report<'_>) -> Result<()> {
+    /// back out by the same fraction. Each leaf carries the light's power over it
+    /// ([`EmissionGrid::triangle_factor`]: for a point or spot light, its exact solid angle).
+    /// The budget is spent leaf by leaf.
+    fn cut(&self, piece: &Piece, band: &mut Band, report: &mut Report<'_>) -> Result<()> {
+        let t = &piece.t;
         let area = 0.5 * twice_area(t).abs();
         if !(area > 0.0) {
             return Ok(());
@@ -117,12 +120,14 @@ impl<I: Accelerator> Tracer<'_, I> {
         // The lattice's points row by row: row `j` holds `i = 0..=n - j`.
         let row = |j: usize| j * (n + 1) - j * (j.max(1) - 1) / 2;
         let index = |i: usize, j: usize| row(j) + i;
+        let point = |i: usize, j: usize| {
+            let (a, b) = (i as f64 / n as f64, j as f64 / n as f64);
+            t[0] + (t[1] - t[0]) * a + (t[2] - t[0]) * b
+        };
         let mut lattice = Vec::with_capacity((n + 1) * (n + 2) / 2);
         for j in 0..=n {
             for i in 0..=n - j {
-                let (a, b) = (i as f64 / n as f64, j as f64 / n as f64);
-                let q = t[0] + (t[1] - t[0]) * a + (t[2] - t[0]) * b;
-                let q = centroid + (q - centroid) * (1.0 - INSET);
+                let q = centroid + (point(i, j) - centroid) * (1.0 - INSET);
                 lattice.push(self.corner_in(q.as_vec2(), band));
             }
         }
@@ -131,8 +136,8 @@ impl<I: Accelerator> Tracer<'_, I> {
         let leaf_area = area / (n * n) as f64;
         for j in 0..n {
             for i in 0..n - j {
-                let up = [index(i, j), index(i + 1, j), index(i, j + 1)];
-                let down = [index(i + 1, j), index(i + 1, j + 1), index(i, j + 1)];
+                let up = [(i, j), (i + 1, j), (i, j + 1)];
+                let down = [(i + 1, j), (i + 1, j + 1), (i, j + 1)];
                 let count = if i + j + 1 < n { 2 } else { 1 };
                 for leaf in [up, down].into_iter().take(count) {
                     report.leaves += 1;
@@ -141,8 +146,17 @@ impl<I: Accelerator> Tracer<'_, I> {
                     {
                         p.check()?;
                     }
+                    // A spot's leaves outside its cone carry nothing.
+                    let Some(factor) = self
+                        .grid
+                        .triangle_factor(&leaf.map(|(i, j)| point(i, j)), piece.within)
+                    else {
+                        continue;
+                    };
+                    band.factor = factor;
                     let (rays, beams, photons) = (band.rays, band.beams.len(), band.photons.len());
-                    self.leaf(leaf.map(|k| lattice[k]), leaf_area, centroid, n > 1, band);
+                    let corners = leaf.map(|(i, j)| lattice[index(i, j)]);
+                    self.leaf(corners, leaf_area, centroid, n > 1, band);
                     report.budget.spend(
                         band.rays - rays,
                         band.beams.len() + band.photons.len() - beams - photons,
@@ -237,12 +251,16 @@ pub(super) fn pieces(
         .map(|chunk| {
             let mut out = Vec::with_capacity(chunk.len());
             for (piece, depth) in chunk {
-                let seed = piece.seed;
+                let (seed, within) = (piece.seed, piece.within);
                 match depth {
                     Some(depth) => occluders.visible(&piece.t, depth, seed, &mut |t| {
-                        out.push(Piece { seed, t });
+                        out.push(Piece { seed, t, within });
                     }),
-                    None => out.push(Piece { seed, t: piece.t }),
+                    None => out.push(Piece {
+                        seed,
+                        t: piece.t,
+                        within,
+                    }),
                 }
             }
             out
@@ -273,8 +291,9 @@ fn coarse_pieces(
         DVec2::new(nu, nv),
         DVec2::new(0.0, nv),
     ];
-    let (mut polygon, mut depths, mut piece, mut spare) =
-        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut polygon, mut depths, mut piece, mut spare, mut inside) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let cone = grid.cone_section();
     let mut out = Vec::new();
     for (i, o) in scene.objects().iter().enumerate() {
         if !o.material().is_specular() {
@@ -304,9 +323,17 @@ fn coarse_pieces(
                 if !clip_convex(&triangle, &frame, &mut piece, &mut spare) {
                     continue;
                 }
+                // A spot's cone cuts what its face along the axis sees.
+                let within = cone.is_some();
+                if let Some(cone) = &cone
+                    && !piece.iter().all(|&q| cone.surely_inside(q))
+                {
+                    std::mem::swap(&mut piece, &mut inside);
+                    clip_convex(&inside, &cone.polygon, &mut piece, &mut spare);
+                }
                 for k in 1..piece.len().saturating_sub(1) {
                     quarter_until(&[piece[0], piece[k], piece[k + 1]], COARSE, &mut |t| {
-                        out.push((Piece { seed, t }, depth));
+                        out.push((Piece { seed, t, within }, depth));
                     });
                 }
             }

@@ -16,7 +16,7 @@
 //! Elements whose triangles meet at edges or corners overlap in no area and cut nothing, so a
 //! mesh that is a height field under the light (water) keeps its pieces as they were.
 
-use glam::DVec2;
+use glam::{DVec2, DVec3};
 
 use crate::geometry::{Axes, counting_sort, extent, triangulate, twice_area};
 use crate::scene::{ObjectId, Scene};
@@ -89,8 +89,9 @@ pub(super) struct Occluders {
 }
 
 /// The grid coordinates and depth along the light ([`EmissionGrid::farness`]) of each corner
-/// of element `e` of object `o`, into `q` and `t` (non-finite where a corner is behind a
-/// radial grid's light).
+/// of element `e` of object `o`, into `q` and `t`. An element reaching behind a radial grid's
+/// light (a pane under a lamp, seen on the cube's side faces) is first clipped to the grid's
+/// directions ([`EmissionGrid::frustum`]), so the part the grid sees keeps its light.
 pub(super) fn seen(
     grid: &EmissionGrid,
     object: &crate::scene::Object,
@@ -100,10 +101,46 @@ pub(super) fn seen(
 ) {
     q.clear();
     t.clear();
-    for &v in object.element_vertices(e) {
-        let p = object.positions()[v as usize];
+    let corners = object
+        .element_vertices(e)
+        .iter()
+        .map(|&v| object.positions()[v as usize]);
+    if let Some((centre, planes, axis)) = grid.frustum()
+        && corners
+            .clone()
+            .any(|p| !((p.as_dvec3() - centre).dot(axis) > 0.0))
+    {
+        let mut polygon: Vec<DVec3> = corners.map(|p| p.as_dvec3()).collect();
+        let mut spare = Vec::with_capacity(polygon.len() + 4);
+        for n in planes {
+            clip_by_plane(&polygon, |p| (p - centre).dot(n), &mut spare);
+            std::mem::swap(&mut polygon, &mut spare);
+        }
+        for p in polygon {
+            let p = p.as_vec3();
+            q.push(grid.grid_coordinates(p).as_dvec2());
+            t.push(grid.farness(p).unwrap_or(f64::NAN));
+        }
+        return;
+    }
+    for p in corners {
         q.push(grid.grid_coordinates(p).as_dvec2());
         t.push(grid.farness(p).unwrap_or(f64::NAN));
+    }
+}
+
+/// The part of `polygon` where `side` is not negative, into `out` (Sutherland-Hodgman).
+fn clip_by_plane(polygon: &[DVec3], side: impl Fn(DVec3) -> f64, out: &mut Vec<DVec3>) {
+    out.clear();
+    for (k, &p) in polygon.iter().enumerate() {
+        let q = polygon[(k + 1) % polygon.len()];
+        let (sp, sq) = (side(p), side(q));
+        if sp >= 0.0 {
+            out.push(p);
+        }
+        if (sp >= 0.0) != (sq >= 0.0) {
+            out.push(p + (q - p) * (sp / (sp - sq)));
+        }
     }
 }
 

@@ -7,7 +7,7 @@ use rayon::prelude::*;
 
 use crate::Rgb;
 use crate::sampling::{hash_seed, uniform_hashed};
-use crate::scene::{Falloff, rectangle_solid_angle};
+use crate::scene::{Falloff, rectangle_solid_angle, triangle_solid_angle};
 
 /// A grid of rays: the light's photons, indexed `0..len()` row by row. Cell `(i, j)` spans grid
 /// coordinates `i..i + 1` in `a` and `j..j + 1` in `b`; [`EmissionGrid::ray_at`] gives the ray
@@ -77,6 +77,29 @@ impl Radial {
         let y0 = self.lo.y + j as f64 * self.step.y;
         let omega = rectangle_solid_angle(x0, x0 + self.step.x, y0, y0 + self.step.y);
         Some(self.intensity * (omega as f32 * f))
+    }
+}
+
+/// Corners of the polygon that stands for a spot's cone on the face along its axis
+/// ([`EmissionGrid::cone_section`]): its area is the circle's, and it strays from the circle by
+/// less than `1 - cos(pi / CONE_SIDES)` of its radius.
+const CONE_SIDES: usize = 256;
+
+/// A spot's cone where it cuts the face along its axis, in grid coordinates: a polygon of the
+/// circle's area, and the radius within which a point is inside the polygon for certain.
+#[derive(Clone, Debug)]
+pub(crate) struct ConeSection {
+    /// Counter-clockwise on the face's plane.
+    pub(crate) polygon: Vec<DVec2>,
+    centre: DVec2,
+    step: DVec2,
+    inner: f64,
+}
+
+impl ConeSection {
+    /// `true` if the point at grid coordinates `q` is inside the polygon for certain.
+    pub(crate) fn surely_inside(&self, q: DVec2) -> bool {
+        ((q - self.centre) * self.step).length() < self.inner
     }
 }
 
@@ -244,6 +267,86 @@ impl EmissionGrid {
             Rays::Parallel { .. } => Some(Vec3::ONE),
             Rays::Radial(radial) => radial.cell_power(cell),
         }
+    }
+
+    /// The factor of the beams of a triangle `t` of grid coordinates (see
+    /// [`EmissionGrid::corner_power`]) started from an element: one for a parallel grid, whose
+    /// rays carry their cell's power; for a radial grid the intensity times the triangle's exact
+    /// solid angle per cell of its area, times a spot's falloff at its centroid (`within`: the
+    /// triangle is inside the cone's polygon, [`EmissionGrid::cone_section`], and takes the
+    /// falloff as inside the cone). `None` where that is zero or `t` has no area.
+    pub(crate) fn triangle_factor(&self, t: &[DVec2; 3], within: bool) -> Option<Rgb> {
+        let Rays::Radial(r) = &self.rays else {
+            return Some(Vec3::ONE);
+        };
+        let area = 0.5 * crate::geometry::twice_area(t).abs();
+        if !(area > 0.0) {
+            return None;
+        }
+        let direction = |q: DVec2| {
+            let x = r.lo.x + q.x * r.step.x;
+            let y = r.lo.y + q.y * r.step.y;
+            r.axis.as_dvec3() + r.e1.as_dvec3() * x + r.e2.as_dvec3() * y
+        };
+        let d = t.map(direction);
+        let omega = triangle_solid_angle(d[0], d[1], d[2]);
+        let centroid = ((d[0] + d[1] + d[2]) / 3.0).normalize().as_vec3();
+        let f = if within {
+            r.falloff.at_within(centroid)
+        } else {
+            r.falloff.at(centroid)
+        };
+        let factor = r.intensity * ((omega / area) as f32 * f);
+        (f > 0.0 && factor.is_finite()).then_some(factor)
+    }
+
+    /// A spot's cone where it cuts this grid's face, for a radial grid on the face along the
+    /// axis of a spot narrower than a right angle; `None` otherwise. Beams from the elements
+    /// are clipped to it, so a hard edge is cut as exactly as the polygon follows the circle.
+    pub(crate) fn cone_section(&self) -> Option<ConeSection> {
+        let Rays::Radial(r) = &self.rays else {
+            return None;
+        };
+        let cos = f64::from(r.falloff.cos_outer_about(r.axis)?);
+        let radius = (1.0 - cos * cos).max(0.0).sqrt() / cos;
+        let n = CONE_SIDES as f64;
+        let turn = std::f64::consts::TAU / n;
+        // The polygon's area, n r'^2 sin(turn) / 2, is the circle's, pi r^2.
+        let outer = radius * (std::f64::consts::TAU / (n * turn.sin())).sqrt();
+        let to_grid = |x: f64, y: f64| DVec2::new((x - r.lo.x) / r.step.x, (y - r.lo.y) / r.step.y);
+        let polygon = (0..CONE_SIDES)
+            .map(|k| {
+                let (sin, cos) = (turn * k as f64).sin_cos();
+                to_grid(outer * cos, outer * sin)
+            })
+            .collect();
+        Some(ConeSection {
+            polygon,
+            centre: to_grid(0.0, 0.0),
+            step: r.step,
+            inner: outer * (0.5 * turn).cos() * (1.0 - 1e-9),
+        })
+    }
+
+    /// A radial grid's light and the normals of the four planes through it that bound the
+    /// grid's directions (a point `p` is seen inside the grid where `(p - centre) . n >= 0` for
+    /// each), and its axis; `None` for a parallel grid.
+    pub(crate) fn frustum(&self) -> Option<(DVec3, [DVec3; 4], DVec3)> {
+        let Rays::Radial(r) = &self.rays else {
+            return None;
+        };
+        let (axis, e1, e2) = (r.axis.as_dvec3(), r.e1.as_dvec3(), r.e2.as_dvec3());
+        let hi = r.lo + r.step * DVec2::new(self.nu as f64, self.nv as f64);
+        Some((
+            r.centre.as_dvec3(),
+            [
+                e1 - axis * r.lo.x,
+                axis * hi.x - e1,
+                e2 - axis * r.lo.y,
+                axis * hi.y - e2,
+            ],
+            axis,
+        ))
     }
 
     /// The unit direction of every ray of a parallel grid; `None` for rays from a point.
