@@ -177,7 +177,9 @@ pub fn lamp(
                     let down = [at(m + 1, j), at(m + 1, j + 1), at(m, j + 1)];
                     let count = if m + j + 1 < k { 2 } else { 1 };
                     for small in [up, down].into_iter().take(count) {
-                        deposit(lamp, &small, normal, ior, &to_texels, n, &mut flux);
+                        deposit(
+                            lamp, &small, normal, ior, &to_texels, n, &mut flux, RIM_DEPTH,
+                        );
                     }
                 }
             }
@@ -188,8 +190,14 @@ pub fn lamp(
         .collect()
 }
 
+/// How many times more a small triangle across a hard-edged spot's rim is cut in four: the
+/// rim's error falls with the finest triangles' size.
+const RIM_DEPTH: u32 = 6;
+
 /// One small triangle `t` of a water element of unit `normal` under `lamp`, its power spread
-/// over the texels its refracted corners land on.
+/// over the texels its refracted corners land on; across a hard-edged spot's rim (its corners
+/// some inside, some outside), cut in four up to `depth` more times.
+#[allow(clippy::too_many_arguments)]
 fn deposit(
     lamp: &Lamp,
     t: &[DVec3; 3],
@@ -198,8 +206,31 @@ fn deposit(
     to_texels: &impl Fn(DVec3) -> DVec2,
     n: usize,
     flux: &mut [f64],
+    depth: u32,
 ) {
     let d = t.map(|p| p - lamp.position);
+    if depth > 0
+        && let Some((_, inner, outer)) = lamp.cone
+        && inner == outer
+    {
+        let inside = d.map(|d| lamp.falloff(d.normalize()) > 0.0);
+        if inside.iter().any(|&i| i != inside[0]) {
+            let m = [
+                (t[0] + t[1]) * 0.5,
+                (t[1] + t[2]) * 0.5,
+                (t[2] + t[0]) * 0.5,
+            ];
+            for child in [
+                [t[0], m[0], m[2]],
+                [m[0], t[1], m[1]],
+                [m[2], m[1], t[2]],
+                m,
+            ] {
+                deposit(lamp, &child, normal, ior, to_texels, n, flux, depth - 1);
+            }
+            return;
+        }
+    }
     let centroid = ((d[0] + d[1] + d[2]) / 3.0).normalize();
     if centroid.dot(normal) >= 0.0 {
         return; // lit from below

@@ -64,17 +64,6 @@ impl Falloff {
             }
         }
     }
-
-    /// The cosine of a spot's outer angle about `axis`, where `axis` is its axis and the angle
-    /// is less than a right angle; `None` otherwise (a point light, another face).
-    pub(crate) fn cos_outer_about(&self, face_axis: Vec3) -> Option<f32> {
-        match *self {
-            Self::Cone {
-                axis, cos_outer, ..
-            } if axis == face_axis && cos_outer > 0.0 => Some(cos_outer),
-            _ => None,
-        }
-    }
 }
 
 /// The solid angle of the triangle of directions `a`, `b`, `c` (any lengths), by Van Oosterom

@@ -35,9 +35,6 @@ const INSET: f64 = 1e-3;
 pub(super) struct Piece {
     pub(super) seed: (ObjectId, u32),
     pub(super) t: [DVec2; 3],
-    /// Clipped to a spot's cone ([`EmissionGrid::cone_section`]): its light takes the falloff
-    /// as inside the cone ([`EmissionGrid::triangle_factor`]).
-    pub(super) within: bool,
 }
 
 /// The largest piece, in cells, handed to a thread as one: a large element (a flat sheet of
@@ -147,9 +144,7 @@ impl<I: Accelerator> Tracer<'_, I> {
                         p.check()?;
                     }
                     // A spot's leaves outside its cone carry nothing.
-                    let Some(factor) = self
-                        .grid
-                        .triangle_factor(&leaf.map(|(i, j)| point(i, j)), piece.within)
+                    let Some(factor) = self.grid.triangle_factor(&leaf.map(|(i, j)| point(i, j)))
                     else {
                         continue;
                     };
@@ -251,16 +246,12 @@ pub(super) fn pieces(
         .map(|chunk| {
             let mut out = Vec::with_capacity(chunk.len());
             for (piece, depth) in chunk {
-                let (seed, within) = (piece.seed, piece.within);
+                let seed = piece.seed;
                 match depth {
                     Some(depth) => occluders.visible(&piece.t, depth, seed, &mut |t| {
-                        out.push(Piece { seed, t, within });
+                        out.push(Piece { seed, t });
                     }),
-                    None => out.push(Piece {
-                        seed,
-                        t: piece.t,
-                        within,
-                    }),
+                    None => out.push(Piece { seed, t: piece.t }),
                 }
             }
             out
@@ -293,7 +284,6 @@ fn coarse_pieces(
     ];
     let (mut polygon, mut depths, mut piece, mut spare, mut inside) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let cone = grid.cone_section();
     let mut out = Vec::new();
     for (i, o) in scene.objects().iter().enumerate() {
         if !o.material().is_specular() {
@@ -320,20 +310,14 @@ fn coarse_pieces(
                 // Every element of a target lies inside its grid, up to rounding.
                 let triangle = [polygon[a], polygon[b], polygon[c]];
                 let depth = Depth::through(&triangle, [depths[a], depths[b], depths[c]]);
-                if !clip_convex(&triangle, &frame, &mut piece, &mut spare) {
+                if !clip_convex(&triangle, &frame, &mut piece, &mut spare) || piece.len() < 3 {
                     continue;
                 }
-                // A spot's cone cuts what its face along the axis sees.
-                let within = cone.is_some();
-                if let Some(cone) = &cone
-                    && !piece.iter().all(|&q| cone.surely_inside(q))
-                {
-                    std::mem::swap(&mut piece, &mut inside);
-                    clip_convex(&inside, &cone.polygon, &mut piece, &mut spare);
-                }
-                for k in 1..piece.len().saturating_sub(1) {
-                    quarter_until(&[piece[0], piece[k], piece[k + 1]], COARSE, &mut |t| {
-                        out.push((Piece { seed, t, within }, depth));
+                // What a spot's cone reaches of it.
+                grid.clip_to_cone(&piece, &mut inside);
+                for k in 1..inside.len().saturating_sub(1) {
+                    quarter_until(&[inside[0], inside[k], inside[k + 1]], COARSE, &mut |t| {
+                        out.push((Piece { seed, t }, depth));
                     });
                 }
             }

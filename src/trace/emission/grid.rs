@@ -7,7 +7,7 @@ use rayon::prelude::*;
 
 use crate::Rgb;
 use crate::sampling::{hash_seed, uniform_hashed};
-use crate::scene::{Falloff, rectangle_solid_angle, triangle_solid_angle};
+use crate::scene::{Falloff, rectangle_solid_angle};
 
 /// A grid of rays: the light's photons, indexed `0..len()` row by row. Cell `(i, j)` spans grid
 /// coordinates `i..i + 1` in `a` and `j..j + 1` in `b`; [`EmissionGrid::ray_at`] gives the ray
@@ -52,6 +52,8 @@ pub(crate) struct Radial {
     /// Radiant intensity along the spot's axis (W/sr per RGB channel).
     pub(crate) intensity: Rgb,
     pub(crate) falloff: Falloff,
+    /// [`Radial::rim`], set by [`EmissionGrid::radial`].
+    pub(crate) rim: [f64; 2],
 }
 
 impl Radial {
@@ -63,43 +65,64 @@ impl Radial {
         (self.axis + self.e1 * x + self.e2 * y).normalize()
     }
 
-    /// The power of cell `(i, j)`: the intensity times the cell's solid angle (exact) times the
-    /// falloff at its centre; `None` where that is zero.
+    /// The power of cell `(i, j)`: the intensity times the cell's solid angle (exact), times a
+    /// spot's falloff: one inside its inner cone, none outside its outer one, and between (a
+    /// cell across the edge or the band of a smooth one) the falloff integrated over the part
+    /// of the cell inside the cone ([`Radial::falloff_solid_angle`]); `None` where that is zero.
     #[inline]
     fn cell_power(&self, [i, j]: [usize; 2]) -> Option<Rgb> {
-        let f = self
-            .falloff
-            .at(self.direction(i as f32 + 0.5, j as f32 + 0.5));
-        if f <= 0.0 {
-            return None;
-        }
         let x0 = self.lo.x + i as f64 * self.step.x;
         let y0 = self.lo.y + j as f64 * self.step.y;
-        let omega = rectangle_solid_angle(x0, x0 + self.step.x, y0, y0 + self.step.y);
-        Some(self.intensity * (omega as f32 * f))
+        let rectangle = || rectangle_solid_angle(x0, x0 + self.step.x, y0, y0 + self.step.y);
+        let Falloff::Cone { axis, .. } = self.falloff else {
+            return Some(self.intensity * rectangle() as f32);
+        };
+        let c = f64::from(self.direction(i as f32 + 0.5, j as f32 + 0.5).dot(axis));
+        let omega = if c >= self.rim[0] {
+            rectangle()
+        } else if c <= self.rim[1] {
+            return None;
+        } else {
+            let (x1, y1) = (x0 + self.step.x, y0 + self.step.y);
+            let cell = [
+                DVec2::new(x0, y0),
+                DVec2::new(x1, y0),
+                DVec2::new(x1, y1),
+                DVec2::new(x0, y1),
+            ];
+            self.falloff_solid_angle(&cell, false)
+        };
+        (omega > 0.0).then(|| self.intensity * omega as f32)
     }
-}
 
-/// Corners of the polygon that stands for a spot's cone on the face along its axis
-/// ([`EmissionGrid::cone_section`]): its area is the circle's, and it strays from the circle by
-/// less than `1 - cos(pi / CONE_SIDES)` of its radius.
-const CONE_SIDES: usize = 256;
-
-/// A spot's cone where it cuts the face along its axis, in grid coordinates: a polygon of the
-/// circle's area, and the radius within which a point is inside the polygon for certain.
-#[derive(Clone, Debug)]
-pub(crate) struct ConeSection {
-    /// Counter-clockwise on the face's plane.
-    pub(crate) polygon: Vec<DVec2>,
-    centre: DVec2,
-    step: DVec2,
-    inner: f64,
-}
-
-impl ConeSection {
-    /// `true` if the point at grid coordinates `q` is inside the polygon for certain.
-    pub(crate) fn surely_inside(&self, q: DVec2) -> bool {
-        ((q - self.centre) * self.step).length() < self.inner
+    /// The cosines from the spot's axis past which a cell's centre puts the whole cell inside
+    /// its inner cone (`[0]`) or outside its outer cone (`[1]`): a cell's directions lie within
+    /// half its diagonal (on the plane at unit distance) of its centre's.
+    fn rim(&self) -> [f64; 2] {
+        let Falloff::Cone {
+            cos_inner,
+            cos_outer,
+            ..
+        } = self.falloff
+        else {
+            return [f64::NEG_INFINITY, f64::NEG_INFINITY];
+        };
+        // The centre's cosine is an `f32`'s: a margin for its rounding.
+        let (half, margin) = (0.5 * self.step.length(), 1e-6);
+        let inner = f64::from(cos_inner).clamp(-1.0, 1.0).acos() - half;
+        let outer = f64::from(cos_outer).clamp(-1.0, 1.0).acos() + half;
+        [
+            if inner > 0.0 {
+                inner.cos() + margin
+            } else {
+                f64::INFINITY
+            },
+            if outer < std::f64::consts::PI {
+                outer.cos() - margin
+            } else {
+                f64::NEG_INFINITY
+            },
+        ]
     }
 }
 
@@ -167,6 +190,10 @@ impl EmissionGrid {
 
     /// A grid of `nu x nv` rays from `radial`'s centre.
     pub(crate) fn radial(radial: Radial, (nu, nv): (usize, usize)) -> Self {
+        let radial = Radial {
+            rim: radial.rim(),
+            ..radial
+        };
         let lo = radial.lo.as_vec2();
         let step = radial.step.as_vec2();
         let mut grid = Self {
@@ -270,12 +297,11 @@ impl EmissionGrid {
     }
 
     /// The factor of the beams of a triangle `t` of grid coordinates (see
-    /// [`EmissionGrid::corner_power`]) started from an element: one for a parallel grid, whose
-    /// rays carry their cell's power; for a radial grid the intensity times the triangle's exact
-    /// solid angle per cell of its area, times a spot's falloff at its centroid (`within`: the
-    /// triangle is inside the cone's polygon, [`EmissionGrid::cone_section`], and takes the
-    /// falloff as inside the cone). `None` where that is zero or `t` has no area.
-    pub(crate) fn triangle_factor(&self, t: &[DVec2; 3], within: bool) -> Option<Rgb> {
+    /// [`EmissionGrid::corner_power`]) started from an element, `t` inside a spot's cone
+    /// ([`EmissionGrid::clip_to_cone`]): one for a parallel grid, whose rays carry their cell's
+    /// power; for a radial grid the light it sends (its falloff integrated over its exact solid
+    /// angle) per cell of its area. `None` where that is zero or `t` has no area.
+    pub(crate) fn triangle_factor(&self, t: &[DVec2; 3]) -> Option<Rgb> {
         let Rays::Radial(r) = &self.rays else {
             return Some(Vec3::ONE);
         };
@@ -283,49 +309,29 @@ impl EmissionGrid {
         if !(area > 0.0) {
             return None;
         }
-        let direction = |q: DVec2| {
-            let x = r.lo.x + q.x * r.step.x;
-            let y = r.lo.y + q.y * r.step.y;
-            r.axis.as_dvec3() + r.e1.as_dvec3() * x + r.e2.as_dvec3() * y
-        };
-        let d = t.map(direction);
-        let omega = triangle_solid_angle(d[0], d[1], d[2]);
-        let centroid = ((d[0] + d[1] + d[2]) / 3.0).normalize().as_vec3();
-        let f = if within {
-            r.falloff.at_within(centroid)
-        } else {
-            r.falloff.at(centroid)
-        };
-        let factor = r.intensity * ((omega / area) as f32 * f);
-        (f > 0.0 && factor.is_finite()).then_some(factor)
+        let omega = r.falloff_solid_angle(&t.map(|q| r.plane(q)), true);
+        let factor = r.intensity * (omega / area) as f32;
+        (omega > 0.0 && factor.is_finite()).then_some(factor)
     }
 
-    /// A spot's cone where it cuts this grid's face, for a radial grid on the face along the
-    /// axis of a spot narrower than a right angle; `None` otherwise. Beams from the elements
-    /// are clipped to it, so a hard edge is cut as exactly as the polygon follows the circle.
-    pub(crate) fn cone_section(&self) -> Option<ConeSection> {
-        let Rays::Radial(r) = &self.rays else {
-            return None;
-        };
-        let cos = f64::from(r.falloff.cos_outer_about(r.axis)?);
-        let radius = (1.0 - cos * cos).max(0.0).sqrt() / cos;
-        let n = CONE_SIDES as f64;
-        let turn = std::f64::consts::TAU / n;
-        // The polygon's area, n r'^2 sin(turn) / 2, is the circle's, pi r^2.
-        let outer = radius * (std::f64::consts::TAU / (n * turn.sin())).sqrt();
-        let to_grid = |x: f64, y: f64| DVec2::new((x - r.lo.x) / r.step.x, (y - r.lo.y) / r.step.y);
-        let polygon = (0..CONE_SIDES)
-            .map(|k| {
-                let (sin, cos) = (turn * k as f64).sin_cos();
-                to_grid(outer * cos, outer * sin)
-            })
-            .collect();
-        Some(ConeSection {
-            polygon,
-            centre: to_grid(0.0, 0.0),
-            step: r.step,
-            inner: outer * (0.5 * turn).cos() * (1.0 - 1e-9),
-        })
+    /// The part of the convex polygon `p` of grid coordinates inside a spot's cone, into `out`
+    /// (all of it for any other light): beams from the elements start from what the cone
+    /// reaches of them, its edge cut as exactly as [`CONE_SIDES`](super::cone::CONE_SIDES)
+    /// planes follow it.
+    pub(crate) fn clip_to_cone(&self, p: &[DVec2], out: &mut Vec<DVec2>) {
+        match &self.rays {
+            Rays::Radial(r) if !matches!(r.falloff, Falloff::None) => {
+                let plane: Vec<DVec2> = p.iter().map(|&q| r.plane(q)).collect();
+                r.clip_to_cone(&plane, out);
+                for q in out.iter_mut() {
+                    *q = (*q - r.lo) / r.step;
+                }
+            }
+            _ => {
+                out.clear();
+                out.extend_from_slice(p);
+            }
+        }
     }
 
     /// A radial grid's light and the normals of the four planes through it that bound the

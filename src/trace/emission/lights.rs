@@ -102,6 +102,7 @@ fn radial_grids(source: &Source, target: Aabb, photons: usize) -> Vec<EmissionGr
                 step: DVec2::new(size.x / nu as f64, size.y / nv as f64),
                 intensity: source.intensity,
                 falloff: source.falloff,
+                rim: [0.0; 2],
             };
             EmissionGrid::radial(radial, (nu, nv))
         })

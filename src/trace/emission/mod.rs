@@ -3,6 +3,7 @@
 //! receives, and each grid's jitter seed. Photons and beams both start here. A grid of rays is
 //! an [`EmissionGrid`] (`grid.rs`), built from a light by `lights.rs`.
 
+mod cone;
 mod grid;
 mod lights;
 
