@@ -7,6 +7,9 @@
 //!   (`examples/common/exact.rs`), and its landed flux against the exact answer's;
 //! - the same pool with smooth normals, against a reference of 16 times as many cells started
 //!   from the grid, subdivided 4 times;
+//! - the 128 x 128-quad flat pool under a point light, a smooth spot and a hard-edged spot,
+//!   against a converged reference (`examples/common/exact.rs`'s `lamp`), with the sun's job at
+//!   the same cells beside them;
 //! - the moving pool re-baked frame by frame at `examples/animate`'s sizes;
 //! - closed glass spheres of 5,120 and 81,920 triangles (index 1.5, total internal reflection
 //!   inside), against their own reference with 2 more subdivisions.
@@ -15,11 +18,11 @@ use std::time::Instant;
 
 use caustics::bake::{BakeOptions, Baker, CausticTexture, bake_texture};
 use caustics::photon_map::PhotonMap;
-use caustics::scene::{Material, ObjectId, Scene};
+use caustics::scene::{DirectionalLight, Light, Material, ObjectId, PointLight, Scene, SpotLight};
 use caustics::trace::{BeamOptions, BeamStart, Normals, TraceOptions, trace_beams, trace_photons};
 use caustics_benches::kernels;
 use caustics_examples::{self as common, exact};
-use glam::Vec2;
+use glam::{Vec2, Vec3};
 
 use crate::sizes::Sizes;
 
@@ -50,6 +53,8 @@ pub struct BeamsRun {
     pub flux: Vec<(usize, f64)>,
     /// Frames of the moving pool re-baked, and their mean time (s).
     pub frames: (usize, f64),
+    /// Each lamp's reference: the relative RMS between its `k` and `k / 2` versions.
+    pub lamp_references: Vec<(&'static str, f64)>,
 }
 
 fn relative_rms(a: &[f64], b: &[f64]) -> f64 {
@@ -224,6 +229,8 @@ pub fn measure(s: &Sizes, reps: usize) -> caustics::Result<BeamsRun> {
         run.flux.push((cells, v.iter().sum::<f64>() / exact_sum));
     }
 
+    lamps(s, reps, &water, &mut run)?;
+
     // The same pool, smooth normals.
     let reference = smooth_reference(&pool.scene, pool.floor, pool.triangles, s.texels)?;
     let (mut row, v) = job(&pool.scene, pool.floor, smooth, Some(cells), s.texels, reps)?;
@@ -310,6 +317,107 @@ pub fn measure(s: &Sizes, reps: usize) -> caustics::Result<BeamsRun> {
     Ok(run)
 }
 
+/// Cuts of the water's elements per side in the lamps' reference, and in its check.
+const LAMP_CUTS: usize = 16;
+
+/// The flat pool under a lamp: a point light, a smooth spot and a hard-edged spot 6 m above the
+/// floor, each traced as beams from the elements at [`Sizes::lamp_cells`] against its converged
+/// reference, and the sun's job at the same cells as the time to compare with.
+fn lamps(
+    s: &Sizes,
+    reps: usize,
+    water: &caustics::scene::water::Water,
+    run: &mut BeamsRun,
+) -> caustics::Result<()> {
+    let position = Vec3::new(0.6, 0.3, 6.0);
+    let axis = Vec3::new(-0.05, 0.02, -1.0);
+    let intensity = 4000.0;
+    let lamp = |cone: Option<(f64, f64)>| exact::Lamp {
+        position: position.as_dvec3(),
+        intensity: f64::from(intensity),
+        cone: cone.map(|(inner, outer)| (axis.normalize().as_dvec3(), inner, outer)),
+    };
+    let lamps: [(&'static str, Light, exact::Lamp); 3] = [
+        (
+            "point light",
+            PointLight::new(position, Vec3::splat(intensity))?.into(),
+            lamp(None),
+        ),
+        (
+            "spot, 20 to 31.5 degrees",
+            SpotLight::new(position, axis, Vec3::splat(intensity), 0.35, 0.55)?.into(),
+            lamp(Some((0.35, 0.55))),
+        ),
+        (
+            "spot, hard edge at 25.8 degrees",
+            SpotLight::new(position, axis, Vec3::splat(intensity), 0.45, 0.45)?.into(),
+            lamp(Some((0.45, 0.45))),
+        ),
+    ];
+    let cells = BeamOptions::default().cells(s.lamp_cells);
+    let sun = DirectionalLight::new(common::LIGHT_DIRECTION, Vec3::splat(common::IRRADIANCE))?;
+    let pool = common::pool_lit(water, s.quads, 0.0, 4, sun)?;
+    let size = format!(
+        "{} triangles, flat normals, {t} x {t} texels",
+        common::thousands(pool.triangles),
+        t = s.texels
+    );
+    let (mut row, _) = job(
+        &pool.scene,
+        pool.floor,
+        TraceOptions::default(),
+        Some(cells),
+        s.texels,
+        reps,
+    )?;
+    row.what = format!(
+        "lamps' base: the sun, beams from the elements ({} cells)",
+        common::thousands(s.lamp_cells)
+    );
+    row.size = size.clone();
+    run.rows.push(row);
+    for (name, light, lamp) in lamps {
+        let pool = common::pool_lit(water, s.quads, 0.0, 4, light)?;
+        let reference = exact::lamp(
+            &pool.scene,
+            pool.water,
+            pool.floor,
+            &lamp,
+            1.33,
+            s.texels,
+            LAMP_CUTS,
+        );
+        let check = exact::lamp(
+            &pool.scene,
+            pool.water,
+            pool.floor,
+            &lamp,
+            1.33,
+            s.texels,
+            LAMP_CUTS / 2,
+        );
+        run.lamp_references
+            .push((name, relative_rms(&check, &reference)));
+        let (mut row, v) = job(
+            &pool.scene,
+            pool.floor,
+            TraceOptions::default(),
+            Some(cells),
+            s.texels,
+            reps,
+        )?;
+        row.what = format!(
+            "lamp: {name}, beams from the elements ({} cells)",
+            common::thousands(s.lamp_cells)
+        );
+        row.size = size.clone();
+        row.rms = Some(relative_rms(&v, &reference));
+        row.against = "converged lamp reference";
+        run.rows.push(row);
+    }
+    Ok(())
+}
+
 fn ms(secs: f64) -> String {
     let ms = secs * 1e3;
     if ms < 10.0 {
@@ -364,7 +472,11 @@ impl BeamsRun {
              (`examples/common/exact.rs`, its own clipping); for smooth normals, beams from 16 \
              times as many cells of the light's grid as the water has triangles \
              (`BeamStart::Cells`, 4 subdivisions); for the spheres, the same beams with 5 \
-             subdivisions.\n",
+             subdivisions; for the lamps, each water element cut into {cuts} x {cuts} \
+             triangles, each carrying the lamp's intensity times its exact solid angle, falloff \
+             and Fresnel transmittance onto its corners' refracted landing points (a hard edge's \
+             rim triangles cut 6 times more), its own optics and clipping; that reference \
+             differs from the same at {half} x {half} by {lamp_check}.\n",
             self.flux
                 .iter()
                 .map(|(c, f)| format!("{} cells {:.5}", common::thousands(*c), f))
@@ -372,7 +484,15 @@ impl BeamsRun {
                 .join(", "),
             self.frames.0,
             ms(self.frames.1),
-            1.0 / self.frames.1
+            1.0 / self.frames.1,
+            cuts = LAMP_CUTS,
+            half = LAMP_CUTS / 2,
+            lamp_check = self
+                .lamp_references
+                .iter()
+                .map(|(name, d)| format!("{} ({name})", pct(*d)))
+                .collect::<Vec<_>>()
+                .join(", "),
         );
         m
     }
@@ -444,6 +564,42 @@ impl BeamsRun {
                         q.size == r.size && q.total() <= 1.0 && q.rms.is_some_and(|e| e <= 0.01)
                     })
                 })),
+            ));
+        }
+        let base = find("lamps' base", "flat");
+        let lamps: Vec<&BeamRow> = self
+            .rows
+            .iter()
+            .filter(|r| r.what.starts_with("lamp:"))
+            .collect();
+        if let Some(base) = base
+            && !lamps.is_empty()
+        {
+            out.push((
+                "point and spot lights over the faceted pool: beams from the elements within \
+                 0.5% of the exact answer at 100k cells, in at most 2x a directional light's \
+                 time"
+                    .into(),
+                lamps
+                    .iter()
+                    .map(|r| {
+                        let name = r.what.trim_start_matches("lamp: ");
+                        let name = name.split(", beams").next().unwrap_or(name);
+                        format!(
+                            "{name}: {} at {}, {:.2}x the sun's {}",
+                            ms(r.total()),
+                            pct(r.rms.unwrap_or(f64::NAN)),
+                            r.total() / base.total(),
+                            ms(base.total())
+                        )
+                    })
+                    .collect::<Vec<_>>()
+                    .join("; "),
+                judge(
+                    lamps.iter().all(|r| {
+                        r.rms.is_some_and(|e| e <= 0.005) && r.total() <= 2.0 * base.total()
+                    }),
+                ),
             ));
         }
         let worst = self

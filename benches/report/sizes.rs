@@ -45,6 +45,8 @@ pub struct Sizes {
     pub sphere_texels: u32,
     /// The cell counts at which the landed flux is compared with the exact answer's.
     pub flux_cells: Vec<usize>,
+    /// The cells of the lamps' rows (point and spot lights over the flat pool).
+    pub lamp_cells: usize,
 }
 
 impl Sizes {
@@ -75,6 +77,7 @@ impl Sizes {
             beam_spheres: vec![4, 6],
             sphere_texels: 256,
             flux_cells: vec![10_000, 100_000, 1_000_000],
+            lamp_cells: 100_000,
         }
     }
 
@@ -105,6 +108,7 @@ impl Sizes {
             beam_spheres: vec![3],
             sphere_texels: 64,
             flux_cells: vec![10_000, 20_000],
+            lamp_cells: 10_000,
         }
     }
 

@@ -14,6 +14,7 @@ mod conservation;
 mod dispersion;
 mod emission;
 mod estimators;
+mod flux;
 mod lightmaps;
 mod lights;
 mod media;

@@ -2,6 +2,8 @@
 //! its beams started from the elements (`elements.rs`) or its cells traced band of rows by
 //! band in parallel, their corner rays on the grid's border moved just inside it.
 
+use glam::Vec2;
+
 use super::share::Share;
 use super::tracer::Tracer;
 use super::visibility::Occluders;
@@ -149,4 +151,21 @@ fn inside(k: usize, n: usize) -> f32 {
     } else {
         k as f32
     }
+}
+
+/// Grid coordinates `q` of a cell's corner, or of a point on a side between two corners, with
+/// a coordinate moved just inside the grid ([`inside`]) put back on the grid's border, of
+/// `dims` cells: the part of a border cell an element covers is clipped from the whole cell,
+/// whose flux it shares, not from the corners' rays' triangle.
+pub(super) fn on_border(q: Vec2, (nu, nv): (usize, usize)) -> glam::DVec2 {
+    let back = |x: f32, n: usize| {
+        if x == inside(0, n) {
+            0.0
+        } else if x == inside(n, n) {
+            n as f64
+        } else {
+            f64::from(x)
+        }
+    };
+    glam::DVec2::new(back(q.x, nu), back(q.y, nv))
 }

@@ -287,7 +287,7 @@ pub(crate) fn trace_beams_within(
             // A grid with structures of its own is a run of one: it is the one they serve.
             let bands = layer.with(scene, options, single, work)?;
             out.cells += grid.len();
-            emitted += grid.total_power();
+            emitted += grid.beam_power();
             // Joined at their exact sizes, each band freed once copied: the output is held
             // once, plus one band.
             out.beams

@@ -97,7 +97,8 @@ impl<I: Accelerator> Tracer<'_, I> {
     ) -> bool {
         let mut rays = Vec::with_capacity(3 + PROBES.len() + passed.len());
         rays.extend_from_slice(t);
-        match self.pieces(t, &rays, depth, fraction, &[], band) {
+        let known: Vec<ElementId> = passed.iter().map(|&(_, id)| id).collect();
+        match self.pieces(t, &rays, depth, fraction, &known, band) {
             Some(true) => return true,
             Some(false) => {}
             None if passed.is_empty() => return false,
@@ -112,7 +113,6 @@ impl<I: Accelerator> Tracer<'_, I> {
             band.rays += 1;
             rays.push((at, self.follow((at.x, at.y), band.seed, &mut band.arena)));
         }
-        let known: Vec<ElementId> = passed.iter().map(|&(_, id)| id).collect();
         self.pieces(t, &rays, depth, fraction, &known, band) == Some(true)
     }
 
@@ -131,7 +131,13 @@ impl<I: Accelerator> Tracer<'_, I> {
         known: &[ElementId],
         band: &mut Band,
     ) -> Option<bool> {
-        let tri = [t[0].0.as_dvec2(), t[1].0.as_dvec2(), t[2].0.as_dvec2()];
+        // A cell's corners on the grid's border were traced from just inside it: its pieces
+        // are clipped from the whole cell.
+        let tri = if band.seed.is_none() {
+            t.map(|(q, _)| super::cells::on_border(q, self.grid.dims()))
+        } else {
+            t.map(|(q, _)| q.as_dvec2())
+        };
         let tri_area = twice_area(&tri).abs();
         if !(tri_area > 0.0) {
             return None;

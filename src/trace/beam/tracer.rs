@@ -206,7 +206,7 @@ impl<I: Accelerator> Tracer<'_, I> {
     /// One cell, its corners in order around it.
     pub(super) fn cell(&self, c: [Corner; 4], band: &mut Band) {
         let e = c.map(|(_, e)| e);
-        if same(&e) && !self.passes_between(&c.map(|(q, _)| q), &e[0], &mut Vec::new()) {
+        if same(&e) && !self.passes_between(&c.map(|(q, _)| q), e[0].first, &mut Vec::new()) {
             if !e[0].stored {
                 band.account(&e, 1.0);
                 return;
@@ -242,9 +242,13 @@ impl<I: Accelerator> Tracer<'_, I> {
     pub(super) fn triangle(&self, t: [Corner; 3], level: u32, fraction: f32, band: &mut Band) {
         let e = t.map(|(_, e)| e);
         let seeded = band.seed.is_some();
-        // Rays that agree may still pass an element between them (beams from cells).
+        // Rays that agree may still pass an element between them (beams from cells); rays that
+        // part ways are split knowing every element in front between them.
         let mut passed = Vec::new();
-        let agree = same(&e) && !self.passes_between(&t.map(|(q, _)| q), &e[0], &mut passed);
+        let one_path = same(&e);
+        let first = if one_path { e[0].first } else { None };
+        let between = self.passes_between(&t.map(|(q, _)| q), first, &mut passed);
+        let agree = one_path && !between;
         if agree {
             if !e[0].stored {
                 band.account(&e, fraction);
@@ -336,14 +340,15 @@ impl<I: Accelerator> Tracer<'_, I> {
 }
 
 impl<I: Accelerator> Tracer<'_, I> {
-    /// Whether rays around the convex polygon `at` (on the grid's plane), all taking `ray`'s
-    /// path, pass an element between them that lies in front of the one they met first: each
-    /// such element, with a point inside it, is left in `points`. Always `false` for beams
+    /// Whether rays around the convex polygon `at` (on the grid's plane), all meeting element
+    /// `first` first, pass an element between them that lies in front of it (any specular
+    /// element between them, where `first` is `None`: rays that met none, or that part ways):
+    /// each such element, with a point inside it, is left in `points`. Always `false` for beams
     /// from the elements, which start from what the light sees of each.
     pub(super) fn passes_between(
         &self,
         at: &[Vec2],
-        ray: &End,
+        first: Option<(ObjectId, u32)>,
         points: &mut Vec<(DVec2, (ObjectId, u32))>,
     ) -> bool {
         let Some(occluders) = self.occluders else {
@@ -354,7 +359,7 @@ impl<I: Accelerator> Tracer<'_, I> {
         for (p, q) in poly.iter_mut().zip(at) {
             *p = q.as_dvec2();
         }
-        occluders.passed(&poly[..n], ray.first, points);
+        occluders.passed(&poly[..n], first, points);
         !points.is_empty()
     }
 }

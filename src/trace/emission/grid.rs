@@ -65,12 +65,28 @@ impl Radial {
         (self.axis + self.e1 * x + self.e2 * y).normalize()
     }
 
-    /// The power of cell `(i, j)`: the intensity times the cell's solid angle (exact), times a
-    /// spot's falloff: one inside its inner cone, none outside its outer one, and between (a
-    /// cell across the edge or the band of a smooth one) the falloff integrated over the part
-    /// of the cell inside the cone ([`Radial::falloff_solid_angle`]); `None` where that is zero.
+    /// The power of cell `(i, j)`'s photon: the intensity times the cell's solid angle (exact)
+    /// times a spot's falloff at its centre; `None` where that is zero.
     #[inline]
     fn cell_power(&self, [i, j]: [usize; 2]) -> Option<Rgb> {
+        let f = self
+            .falloff
+            .at(self.direction(i as f32 + 0.5, j as f32 + 0.5));
+        if f <= 0.0 {
+            return None;
+        }
+        let x0 = self.lo.x + i as f64 * self.step.x;
+        let y0 = self.lo.y + j as f64 * self.step.y;
+        let omega = rectangle_solid_angle(x0, x0 + self.step.x, y0, y0 + self.step.y);
+        Some(self.intensity * (omega as f32 * f))
+    }
+
+    /// The light cell `(i, j)` sends as a beam: the intensity times the cell's solid angle
+    /// (exact), times a spot's falloff: one inside its inner cone, none outside its outer one,
+    /// and between (a cell across the edge, or in the band of a smooth one) the falloff
+    /// integrated over the part of the cell inside the cone ([`Radial::falloff_solid_angle`]),
+    /// so that a spot's cells carry its exact power at any size; `None` where that is zero.
+    fn cell_light(&self, [i, j]: [usize; 2]) -> Option<Rgb> {
         let x0 = self.lo.x + i as f64 * self.step.x;
         let y0 = self.lo.y + j as f64 * self.step.y;
         let rectangle = || rectangle_solid_angle(x0, x0 + self.step.x, y0, y0 + self.step.y);
@@ -287,13 +303,36 @@ impl EmissionGrid {
     }
 
     /// See [`EmissionGrid::corner_power`]: the factor of cell `cell`'s beams, `None` for a cell
-    /// that sends no ray.
+    /// that sends no light. A radial grid's is the light the cell sends
+    /// ([`Radial::cell_light`]): a spot's cells across its edge carry the part of it inside
+    /// the cone, where their photons carry the falloff at the centre.
     #[inline]
     pub(crate) fn cell_factor(&self, cell: [usize; 2]) -> Option<Rgb> {
         match &self.rays {
             Rays::Parallel { .. } => Some(Vec3::ONE),
-            Rays::Radial(radial) => radial.cell_power(cell),
+            Rays::Radial(radial) => radial.cell_light(cell),
         }
+    }
+
+    /// The power of every cell's beams together ([`EmissionGrid::cell_factor`]), W per RGB
+    /// channel, summed in f64 row by row: [`EmissionGrid::total_power`] but for a spot, whose
+    /// cells across its edge send the part inside the cone as beams.
+    pub(crate) fn beam_power(&self) -> DVec3 {
+        let Rays::Radial(radial) = &self.rays else {
+            return self.total;
+        };
+        if matches!(radial.falloff, Falloff::None) {
+            return self.total;
+        }
+        let rows: Vec<DVec3> = (0..self.nv)
+            .into_par_iter()
+            .map(|j| {
+                (0..self.nu)
+                    .filter_map(|i| radial.cell_light([i, j]))
+                    .fold(DVec3::ZERO, |s, p| s + p.as_dvec3())
+            })
+            .collect();
+        rows.into_iter().sum()
     }
 
     /// The factor of the beams of a triangle `t` of grid coordinates (see
