@@ -6,8 +6,8 @@ use glam::Vec3;
 
 use super::emission::EmissionGrid;
 use super::intersect::{Ray, RaySpace};
+use super::layer::Seed;
 use super::path::FirstRay;
-use crate::scene::ObjectId;
 
 /// A parallel grid's ray space and reciprocal direction, shared by all its rays (computed once
 /// per grid, the ray space moved to each origin); `None` for rays from a point.
@@ -27,7 +27,7 @@ pub(crate) fn emitted_ray(
     grid: &EmissionGrid,
     ab: (f32, f32),
     parallel: Option<(RaySpace, Vec3)>,
-    seed: Option<(ObjectId, u32)>,
+    seed: Option<Seed>,
 ) -> (Ray, FirstRay) {
     let (origin, direction) = grid.ray_at(ab.0, ab.1);
     let ray = Ray::new(origin, direction);

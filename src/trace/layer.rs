@@ -4,8 +4,10 @@
 //! a path's first ray, its second-hit shortcut the second ray of a path that has followed no
 //! reflection. A first ray from far away has its hit found again from just before it
 //! ([`nearer_start`]), and a ray of a beam aimed at an element ([`FirstRay::seed`]) hits that
-//! element unless another shadows it ([`seeded`]). Every structure gives the same hits, so a
-//! path does not depend on which ones it is given.
+//! element unless another shadows it ([`seeded`]); where the light is known to see the element
+//! there ([`Seed::seen`]: the beam's piece is what nothing lies in front of), the element's plane
+//! is its hit without a search. Every structure gives the same hits, so a path does not depend
+//! on which ones it is given.
 
 use glam::Vec3;
 use rayon::iter::{
@@ -83,7 +85,16 @@ pub(crate) struct FirstRay {
     /// The element the ray is aimed at, for beams started from the elements: its first hit is
     /// that element wherever nothing lies in front of it, even where the ray passes exactly
     /// through the element's edge or corner (which the element test gives to either side).
-    pub(crate) seed: Option<(ObjectId, u32)>,
+    pub(crate) seed: Option<Seed>,
+}
+
+/// The element a ray of a beam from the elements is aimed at ([`FirstRay::seed`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Seed {
+    pub(crate) element: (ObjectId, u32),
+    /// The light is known to see the element where the ray meets it (the beam's piece is what
+    /// nothing lies in front of): its first hit is the element's plane, found without a search.
+    pub(crate) seen: bool,
 }
 
 /// What a path's ray meets next.
@@ -139,6 +150,13 @@ impl<I: Accelerator> Structures<'_, I> {
         first: &FirstRay,
         test: ElementTest,
     ) -> Next {
+        if let Some(Seed {
+            element,
+            seen: true,
+        }) = first.seed
+        {
+            return seen_hit(scene, ray, element);
+        }
         let query = Query::prepared(scene, ray, (first.space, first.inv), skip, test);
         let mut found = match self.first_hits {
             Some(grid) => grid.closest(&query, first.grid_coordinates),
@@ -158,7 +176,7 @@ impl<I: Accelerator> Structures<'_, I> {
         }
         match first.seed {
             None => found.map_or(Next::Escaped, Next::Hit),
-            Some(seed) => match seeded(scene, ray, seed, found) {
+            Some(seed) => match seeded(scene, ray, seed.element, found) {
                 Some(hit) => Next::Hit(hit),
                 // What shadows it is part of its path: rays shadowed by different elements do
                 // not take the same path.
@@ -166,6 +184,36 @@ impl<I: Accelerator> Structures<'_, I> {
             },
         }
     }
+}
+
+/// The first hit of `ray`, aimed at `element`, which the light sees there ([`Seed::seen`]): its
+/// plane's crossing, found again from just before it for a ray from far away (moving `ray`
+/// there, as a search would), at the rounding of its own coordinates. Nothing where the ray
+/// runs along the plane or meets it behind its start.
+fn seen_hit(scene: &Scene, ray: &mut Ray, element: (ObjectId, u32)) -> Next {
+    let e = &scene.objects()[element.0.index()].elements()[element.1 as usize];
+    let hit = |ray: &Ray| {
+        let (t, position) = e.plane_crossing(ray.origin, ray.direction)?;
+        (t > 0.0).then_some(Hit {
+            t,
+            position,
+            object: element.0,
+            element: element.1,
+        })
+    };
+    let Some(found) = hit(ray) else {
+        return Next::Elsewhere(None);
+    };
+    if let Some(nearer) = nearer_start(ray, &found)
+        && let Some(again) = hit(&nearer)
+    {
+        *ray = Ray {
+            t_max: ray.t_max,
+            ..nearer
+        };
+        return Next::Hit(again);
+    }
+    Next::Hit(found)
 }
 
 /// The first event of every photon of one directional emission grid, per element of a

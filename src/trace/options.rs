@@ -51,27 +51,28 @@ pub enum Normals {
     Interpolated,
 }
 
-/// Where [`trace_beams`](super::trace_beams) starts a directional light's beams.
+/// Where [`trace_beams`](super::trace_beams) starts a light's beams.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[non_exhaustive]
 pub enum BeamStart {
-    /// From the elements (the default): each specular element's polygon, as the light sees it,
-    /// is a beam of its own, cut in four until no piece is larger than a cell of the light's grid
+    /// From the elements (the default), for every kind of light: each specular element's
+    /// polygon, as the light sees it (along a directional light's rays, or from a point or
+    /// spot light onto each face of its cube of directions, a spot's cone cut from it), is a
+    /// beam of its own, cut in four until no piece is larger than a cell of the light's grid
     /// ([`BeamOptions::cells`] sets the cells' size). Its rays are aimed at the element, a
     /// hair inside its corners, so the light is cut at the elements' edges exactly, whatever the
-    /// cell count, and the beam ends on the footprint the element refracts it onto. Where
-    /// another element shadows part of it, or its rays part ways later, it is split or
-    /// subdivided as a cell is. An element in front of another that is smaller than the other's
-    /// beam and lies between its rays is not seen by that beam, so its light is counted by both:
-    /// keep the cells no larger than such elements. Each piece of at most a cell costs three rays
-    /// or more per pass (one pass per partial reflection followed), so a scene of many more
-    /// elements than cells costs more rays than [`BeamStart::Cells`].
+    /// cell count, and the beam ends on the footprint the element refracts it onto; from a lamp
+    /// each piece carries the light of its exact solid angle. Where another element lies in
+    /// front of part of it, that part is cut away before any ray (the other's beam carries its
+    /// light); where its rays part ways later, it is split or subdivided as a cell is. Each piece
+    /// of at most a cell costs three rays or more per pass (one pass per partial reflection
+    /// followed), so a scene of many more elements than cells costs more rays than
+    /// [`BeamStart::Cells`].
     #[default]
     Elements,
     /// From the cells of the light's grid: each cell's four corner rays, the cell cut where they
-    /// part ways (see [`trace_beams`](super::trace_beams)). Always so for point and spot lights,
-    /// whose rays are not parallel.
+    /// part ways (see [`trace_beams`](super::trace_beams)).
     Cells,
 }
 
@@ -357,8 +358,8 @@ impl Default for TraceOptions {
 pub const MAX_SUBDIVISIONS: u32 = 8;
 
 /// The settings of [`trace_beams`](super::trace_beams) that photons do not have: how many cells
-/// the lights' grids have, how often a cell whose rays part ways is split, and where a
-/// directional light's beams start. Built from [`BeamOptions::default`] by value; the settings a
+/// the lights' grids have, how often a cell whose rays part ways is split, and where the
+/// lights' beams start. Built from [`BeamOptions::default`] by value; the settings a
 /// beam trace shares with photons (Fresnel, normals, reflections, depth, bands, acceleration) are
 /// the [`TraceOptions`] given beside it.
 ///
@@ -406,8 +407,8 @@ impl BeamOptions {
         self
     }
 
-    /// Where a directional light's beams start: from the elements the light meets (the default)
-    /// or from the cells of its grid.
+    /// Where the lights' beams start: from the elements each light meets (the default) or from
+    /// the cells of its grid.
     #[must_use]
     pub fn start(mut self, start: BeamStart) -> Self {
         self.start = start;

@@ -1,6 +1,9 @@
 //! Beams started from the elements ([`BeamStart::Elements`]): each specular element's polygon as
-//! a parallel light sees it, cut into triangles on the grid's plane and clipped to the grid, each
-//! traced as a beam whose rays are aimed at the element.
+//! the light sees it on its grid's plane (along a parallel light's rays, or from a point light
+//! onto one face of its cube of directions: a plane keeps a flat polygon's edges straight), cut
+//! into triangles, clipped to the grid and to a spot's cone, each traced as a beam whose rays
+//! are aimed at the element and which carries the light over it
+//! ([`EmissionGrid::triangle_factor`]).
 //!
 //! A ray's first hit is one element, so the elements' polygons, each keeping the rays that meet
 //! it first, share the light between them exactly: where one element shadows another, the rays
@@ -20,6 +23,7 @@ use crate::scene::{ObjectId, Scene};
 use crate::trace::Normals;
 use crate::trace::driver;
 use crate::trace::emission::EmissionGrid;
+use crate::trace::layer::Seed;
 use crate::trace::query::Accelerator;
 
 /// How far a triangle's corner rays are moved in towards its centroid, as a fraction of the way:
@@ -35,6 +39,9 @@ const INSET: f64 = 1e-3;
 pub(super) struct Piece {
     pub(super) seed: (ObjectId, u32),
     pub(super) t: [DVec2; 3],
+    /// What the light sees of the element: no other lies in front of the piece
+    /// ([`Occluders::visible`]), so its rays' first hit is the element without a search.
+    pub(super) seen: bool,
 }
 
 /// The largest piece, in cells, handed to a thread as one: a large element (a flat sheet of
@@ -82,7 +89,10 @@ impl<I: Accelerator> Tracer<'_, I> {
                     leaves: 0,
                 };
                 for k in range(w) {
-                    band.seed = Some(pieces[k].seed);
+                    band.seed = Some(Seed {
+                        element: pieces[k].seed,
+                        seen: pieces[k].seen,
+                    });
                     self.cut(&pieces[k], &mut band, &mut report)?;
                     share.done(k)?;
                 }
@@ -249,9 +259,17 @@ pub(super) fn pieces(
                 let seed = piece.seed;
                 match depth {
                     Some(depth) => occluders.visible(&piece.t, depth, seed, &mut |t| {
-                        out.push(Piece { seed, t });
+                        out.push(Piece {
+                            seed,
+                            t,
+                            seen: true,
+                        });
                     }),
-                    None => out.push(Piece { seed, t: piece.t }),
+                    None => out.push(Piece {
+                        seed,
+                        t: piece.t,
+                        seen: false,
+                    }),
                 }
             }
             out
@@ -317,7 +335,14 @@ fn coarse_pieces(
                 grid.clip_to_cone(&piece, &mut inside);
                 for k in 1..inside.len().saturating_sub(1) {
                     quarter_until(&[inside[0], inside[k], inside[k + 1]], COARSE, &mut |t| {
-                        out.push((Piece { seed, t }, depth));
+                        out.push((
+                            Piece {
+                                seed,
+                                t,
+                                seen: false,
+                            },
+                            depth,
+                        ));
                     });
                 }
             }

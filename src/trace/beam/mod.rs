@@ -1,7 +1,7 @@
 //! Beams: the flux between neighbouring rays of a light, followed as one.
 //!
-//! A directional light's beams start from the elements it meets (`elements.rs`): each specular
-//! element's polygon as the light sees it, its rays aimed at it. Otherwise each cell of a
+//! A light's beams start from the elements it meets (`elements.rs`): each specular element's
+//! polygon as the light sees it, its rays aimed at it. With [`BeamStart::Cells`] each cell of a
 //! light's [`EmissionGrid`] is a beam bounded by four corner rays. Where the four take the
 //! same path (meet the same elements in the same order and land on the same element of a
 //! receiver), the cell's flux lands on the quadrilateral their landing points span: for flat
@@ -110,23 +110,29 @@ const BAND: usize = 8;
 /// path onto one receiver element lands on the polygon their landing points span, with its power
 /// times the mean of their transmittances.
 ///
-/// A directional light's beams start from the elements ([`BeamStart::Elements`](super::BeamStart),
-/// the default): each specular element's polygon as the light sees it, cut to no more than a cell
-/// of the light's grid ([`BeamOptions::cells`] is the number of cells, shared between the
-/// lights as photons are), its rays aimed at the element, so the light is cut at the elements'
-/// edges exactly. Where another element lies in front of part of it, that part is cut away
+/// Beams start from the elements ([`BeamStart::Elements`](super::BeamStart), the default):
+/// each specular element's polygon as the light sees it (along a directional light's rays; from
+/// a point or spot light, on each face of its cube of directions, cut to a spot's cone), cut to
+/// no more than a cell of the light's grid ([`BeamOptions::cells`] is the number of cells,
+/// shared between the lights as photons are), its rays aimed at the element, so the light is cut
+/// at the elements' edges exactly; a lamp's piece carries the intensity times its exact solid
+/// angle (and a spot's falloff integrated over it). Where another element lies in front of part of it, that part is cut away
 /// before a ray is traced (that element's own beam carries the light there), however small
 /// the element in front is against the cells. Where its rays part ways
 /// at a later element (the far side of a glass ball), it is split exactly there with
 /// [`Normals::Flat`](super::Normals::Flat); with interpolated normals it is also cut where the
 /// smooth surface's warp bends it.
 ///
-/// With [`BeamStart::Cells`](super::BeamStart) ([`BeamOptions::start`]), and for point and spot lights, each cell of the
-/// light's grid is a beam of its four corner rays. A cell whose corners part ways is cut along
+/// With [`BeamStart::Cells`](super::BeamStart) ([`BeamOptions::start`]), each cell of the
+/// light's grid is a beam of its four corner rays (a spot's cell across its edge carrying the
+/// light inside the cone). A cell whose corners part ways is cut along
 /// the diagonal that keeps more of it whole, and a triangle whose corners still part ways is split
 /// exactly where it can be: clipped, on the emission plane, by the elements its rays meet first,
 /// each piece carried along its element's path onto its exact footprint (with a few more rays to
-/// find elements no corner met, and one from each piece's centroid to check its path).
+/// find elements no corner met, and one from each piece's centroid to check its path). The
+/// elements the light sees between the triangle's rays are known before it is split, so where
+/// its rays met all of them the rest of the triangle is light that misses them, not a piece
+/// subdivided down to photons.
 ///
 /// Where neither applies (a path diverging after its first element from a cell, an element in
 /// front shadowing another, a footprint over a receiver's edge), the triangle is split in four,
@@ -134,12 +140,14 @@ const BAND: usize = 8;
 /// from its centroid with its share of the flux. Light that escapes, is absorbed, or reaches a
 /// receiver directly is not stored, as for photons.
 ///
-/// For flat elements a beam's footprint and power are exact: the irradiance it deposits is the
-/// exact irradiance, provided no element smaller than the beam lies between its rays: a beam
+/// For flat elements and a directional light a beam's footprint and power are exact: the
+/// irradiance it deposits is the exact irradiance, provided no element smaller than the beam lies between its rays: a beam
 /// from an element starts from what the light sees of it; a cell whose corner rays agree is
 /// split and probed where an element lies in front between them (down to the subdivision limit,
 /// where a photon samples the rest); past the first element a smaller one can be missed.
-/// With
+/// From a point or spot light, whose rays through a flat interface part as they refract,
+/// a beam's footprint is exact as the beams shrink, and its power is exact (the lamp's light
+/// through its exact solid angle, times the mean of its rays' transmittances). With
 /// interpolated normals the footprint is the polygon of the rays' landing points, exact as the
 /// beams shrink. Through an absorbing medium a beam carries the mean of its rays' powers: exact
 /// where its rays travel equal distances inside (parallel faces), and exact as the beams shrink
@@ -344,7 +352,7 @@ struct Band {
     factor: Rgb,
     /// The element the current beam started from ([`BeamStart::Elements`]), whose rays must
     /// meet it first; `None` for a cell of the grid.
-    seed: Option<(ObjectId, u32)>,
+    seed: Option<crate::trace::layer::Seed>,
     /// The fates of the pieces made so far, and the power their rays started with, W per
     /// channel.
     counts: Counts,

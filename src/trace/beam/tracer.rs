@@ -13,6 +13,7 @@ use crate::scene::{Object, ObjectId, Scene, project};
 use crate::trace::emission::EmissionGrid;
 use crate::trace::first;
 use crate::trace::interface::Losses;
+use crate::trace::layer::Seed;
 use crate::trace::path::{self, Fate, Observer, Path, Split, Structures};
 use crate::trace::query::Accelerator;
 use crate::trace::stats::Ended;
@@ -139,12 +140,7 @@ impl<I: Accelerator> Tracer<'_, I> {
     /// Follows the grid's ray from grid coordinates `ab` through the one path loop, as
     /// [`trace_photons`](crate::trace::trace_photons) follows a photon, hashing the elements it
     /// meets; aimed at element `seed`, if given ([`FirstRay::seed`]).
-    pub(super) fn follow(
-        &self,
-        ab: (f32, f32),
-        seed: Option<(ObjectId, u32)>,
-        arena: &mut Vec<Hit>,
-    ) -> End {
+    pub(super) fn follow(&self, ab: (f32, f32), seed: Option<Seed>, arena: &mut Vec<Hit>) -> End {
         let start = arena.len() as u32;
         let (ray, first) = first::emitted_ray(self.grid, ab, self.parallel, seed);
         let mut seen = Seen {
