@@ -10,6 +10,9 @@
 //! - the 128 x 128-quad flat pool under a point light, a smooth spot and a hard-edged spot,
 //!   against a converged reference (`examples/common/exact.rs`'s `lamp`), with the sun's job at
 //!   the same cells beside them;
+//! - glass on a table (`examples/common/glassware.rs`: a lathed wine glass and a tumbler of water,
+//!   smooth normals, a sun and a spot lamp), the table's lightmap from beams and from photons
+//!   against a converged photon reference, in 8 x 8 blocks of texels;
 //! - the moving pool re-baked frame by frame at `examples/animate`'s sizes;
 //! - closed glass spheres of 5,120 and 81,920 triangles (index 1.5, total internal reflection
 //!   inside), against their own reference with 2 more subdivisions.
@@ -55,6 +58,9 @@ pub struct BeamsRun {
     pub frames: (usize, f64),
     /// Each lamp's reference: the relative RMS between its `k` and `k / 2` versions.
     pub lamp_references: Vec<(&'static str, f64)>,
+    /// The glass-on-table reference's photons, and its difference (8 x 8 blocks) from one of
+    /// half as many photons of another seed.
+    pub glass_reference: Option<(usize, f64)>,
 }
 
 fn relative_rms(a: &[f64], b: &[f64]) -> f64 {
@@ -230,6 +236,7 @@ pub fn measure(s: &Sizes, reps: usize) -> caustics::Result<BeamsRun> {
     }
 
     lamps(s, reps, &water, &mut run)?;
+    glass(s, &mut run)?;
 
     // The same pool, smooth normals.
     let reference = smooth_reference(&pool.scene, pool.floor, pool.triangles, s.texels)?;
@@ -315,6 +322,82 @@ pub fn measure(s: &Sizes, reps: usize) -> caustics::Result<BeamsRun> {
         }
     }
     Ok(run)
+}
+
+/// Texels per side of the blocks the glass-on-table rows are compared in.
+const BLOCK: usize = 8;
+
+/// `v` (a square texture of side `n`) summed in blocks of [`BLOCK`] x [`BLOCK`] texels.
+fn blocks(v: &[f64], n: usize) -> Vec<f64> {
+    let m = n / BLOCK;
+    let mut out = vec![0.0; m * m];
+    for (k, x) in v.iter().enumerate() {
+        let (row, col) = (k / n, k % n);
+        if row / BLOCK < m && col / BLOCK < m {
+            out[(row / BLOCK) * m + col / BLOCK] += x;
+        }
+    }
+    out
+}
+
+/// Glass on a table: the table's lightmap from beams from the elements and from photons, each
+/// against a converged photon reference in blocks of [`BLOCK`] x [`BLOCK`] texels, once each.
+fn glass(s: &Sizes, run: &mut BeamsRun) -> caustics::Result<()> {
+    let g = common::glassware::glass_table(48)?;
+    let smooth = TraceOptions::default().normals(Normals::Interpolated);
+    let n = s.texels as usize;
+    let reference = job(
+        &g.scene,
+        g.table,
+        smooth.photons(s.glass_reference),
+        None,
+        s.texels,
+        1,
+    )?
+    .1;
+    let reference = blocks(&reference, n);
+    let half = smooth.photons(s.glass_reference / 2).seed(7);
+    let half = blocks(&job(&g.scene, g.table, half, None, s.texels, 1)?.1, n);
+    run.glass_reference = Some((s.glass_reference, relative_rms(&half, &reference)));
+    let triangles: usize = g
+        .scene
+        .objects()
+        .iter()
+        .filter(|o| o.material().is_specular())
+        .map(|o| o.elements().len())
+        .sum();
+    let size = format!(
+        "{} glass and water triangles, smooth normals, the table at {t} x {t} texels",
+        common::thousands(triangles),
+        t = s.texels
+    );
+    let (mut row, v) = job(
+        &g.scene,
+        g.table,
+        smooth.photons(s.glass_photons),
+        None,
+        s.texels,
+        1,
+    )?;
+    row.what = format!(
+        "glass on a table: {} photons",
+        common::thousands(s.glass_photons)
+    );
+    row.size = size.clone();
+    row.rms = Some(relative_rms(&blocks(&v, n), &reference));
+    row.against = "converged photons, 8 x 8 blocks";
+    run.rows.push(row);
+    let beams = BeamOptions::default().cells(s.glass_cells);
+    let (mut row, v) = job(&g.scene, g.table, smooth, Some(beams), s.texels, 1)?;
+    row.what = format!(
+        "glass on a table: beams from the elements ({} cells)",
+        common::thousands(s.glass_cells)
+    );
+    row.size = size;
+    row.rms = Some(relative_rms(&blocks(&v, n), &reference));
+    row.against = "converged photons, 8 x 8 blocks";
+    run.rows.push(row);
+    Ok(())
 }
 
 /// Cuts of the water's elements per side in the lamps' reference, and in its check.
@@ -476,7 +559,9 @@ impl BeamsRun {
              triangles, each carrying the lamp's intensity times its exact solid angle, falloff \
              and Fresnel transmittance onto its corners' refracted landing points (a hard edge's \
              rim triangles cut 6 times more), its own optics and clipping; that reference \
-             differs from the same at {half} x {half} by {lamp_check}.\n",
+             differs from the same at {half} x {half} by {lamp_check}; for the glass on a \
+             table, {glass} photons (the default estimate), compared in sums over 8 x 8 \
+             texels, which differ from half as many photons of another seed by {glass_check}.\n",
             self.flux
                 .iter()
                 .map(|(c, f)| format!("{} cells {:.5}", common::thousands(*c), f))
@@ -486,6 +571,10 @@ impl BeamsRun {
             ms(self.frames.1),
             1.0 / self.frames.1,
             cuts = LAMP_CUTS,
+            glass = self
+                .glass_reference
+                .map_or("-".into(), |(p, _)| common::thousands(p)),
+            glass_check = self.glass_reference.map_or("-".into(), |(_, d)| pct(d)),
             half = LAMP_CUTS / 2,
             lamp_check = self
                 .lamp_references
@@ -600,6 +689,30 @@ impl BeamsRun {
                         r.rms.is_some_and(|e| e <= 0.005) && r.total() <= 2.0 * base.total()
                     }),
                 ),
+            ));
+        }
+        if let (Some(photons), Some(beams)) = (
+            self.rows
+                .iter()
+                .find(|r| r.what.starts_with("glass on a table:") && r.what.ends_with("photons")),
+            self.rows
+                .iter()
+                .find(|r| r.what.starts_with("glass on a table: beams")),
+        ) {
+            let rms = beams.rms.unwrap_or(f64::NAN);
+            out.push((
+                "glass on a table (a wine glass and a tumbler of water, smooth normals, a sun and \
+                 a spot lamp), the table's lightmap at 512 x 512: beams within 1% of a converged \
+                 photon reference in 8 x 8 blocks, in no more time than 2M photons"
+                    .into(),
+                format!(
+                    "beams {} at {}; {} at {}",
+                    ms(beams.total()),
+                    pct(rms),
+                    photons.what.trim_start_matches("glass on a table: "),
+                    ms(photons.total())
+                ),
+                judge(rms <= 0.01 && beams.total() <= photons.total()),
             ));
         }
         let worst = self

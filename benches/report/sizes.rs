@@ -47,6 +47,11 @@ pub struct Sizes {
     pub flux_cells: Vec<usize>,
     /// The cells of the lamps' rows (point and spot lights over the flat pool).
     pub lamp_cells: usize,
+    /// The glass-on-table rows: the photons of the job beams are held against, of the
+    /// converged reference, and the beams' cells.
+    pub glass_photons: usize,
+    pub glass_reference: usize,
+    pub glass_cells: usize,
 }
 
 impl Sizes {
@@ -78,6 +83,9 @@ impl Sizes {
             sphere_texels: 256,
             flux_cells: vec![10_000, 100_000, 1_000_000],
             lamp_cells: 100_000,
+            glass_photons: 2_000_000,
+            glass_reference: 16_000_000,
+            glass_cells: 10_000,
         }
     }
 
@@ -109,6 +117,9 @@ impl Sizes {
             sphere_texels: 64,
             flux_cells: vec![10_000, 20_000],
             lamp_cells: 10_000,
+            glass_photons: 100_000,
+            glass_reference: 400_000,
+            glass_cells: 500,
         }
     }
 

@@ -6,6 +6,7 @@
 
 pub mod exact;
 pub mod font;
+pub mod glassware;
 pub mod plot;
 pub mod raster;
 pub mod shapes;
