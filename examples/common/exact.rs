@@ -262,7 +262,7 @@ fn deposit(
 /// getting the part inside it.
 fn spread(polygon: &[DVec2], power: f64, n: usize, flux: &mut [f64]) {
     let area = shoelace(polygon).abs();
-    if !(area > 0.0) {
+    if area.is_nan() || area <= 0.0 {
         return;
     }
     let (plo, phi) = polygon

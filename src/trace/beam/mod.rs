@@ -1,7 +1,7 @@
 //! Beams: the flux between neighbouring rays of a light, followed as one.
 //!
 //! A light's beams start from the elements it meets (`elements.rs`): each specular element's
-//! polygon as the light sees it, its rays aimed at it. With [`BeamStart::Cells`] each cell of a
+//! polygon as the light sees it, its rays aimed at it. With `BeamStart::Cells` each cell of a
 //! light's [`EmissionGrid`] is a beam bounded by four corner rays. Where the four take the
 //! same path (meet the same elements in the same order and land on the same element of a
 //! receiver), the cell's flux lands on the quadrilateral their landing points span: for flat
@@ -145,11 +145,10 @@ const BAND: usize = 8;
 /// from an element starts from what the light sees of it; a cell whose corner rays agree is
 /// split and probed where an element lies in front between them (down to the subdivision limit,
 /// where a photon samples the rest); past the first element a smaller one can be missed.
-/// From a point or spot light, whose rays through a flat interface part as they refract,
-/// a beam's footprint is exact as the beams shrink, and its power is exact (the lamp's light
-/// through its exact solid angle, times the mean of its rays' transmittances). With
-/// interpolated normals the footprint is the polygon of the rays' landing points, exact as the
-/// beams shrink. Through an absorbing medium a beam carries the mean of its rays' powers: exact
+/// From a lamp (rays through a flat interface part as they refract) and with interpolated
+/// normals, the footprint is the polygon of the rays' landing points, exact as the beams
+/// shrink; a lamp's beam carries its exact solid angle's light times its rays' mean
+/// transmittance. Through an absorbing medium a beam carries the mean of its rays' powers: exact
 /// where its rays travel equal distances inside (parallel faces), and exact as the beams shrink
 /// otherwise.
 ///

@@ -131,13 +131,7 @@ impl<I: Accelerator> Tracer<'_, I> {
         known: &[ElementId],
         band: &mut Band,
     ) -> Option<bool> {
-        // A cell's corners on the grid's border were traced from just inside it: its pieces
-        // are clipped from the whole cell.
-        let tri = if band.seed.is_none() {
-            t.map(|(q, _)| super::cells::on_border(q, self.grid.dims()))
-        } else {
-            t.map(|(q, _)| q.as_dvec2())
-        };
+        let tri = self.on_plane(t, band);
         let tri_area = twice_area(&tri).abs();
         if !(tri_area > 0.0) {
             return None;
@@ -223,6 +217,17 @@ impl<I: Accelerator> Tracer<'_, I> {
             return Some(true);
         }
         settle(band, mark, fates, (covered, tri_area))
+    }
+
+    /// The triangle `t` on the grid's plane, whose pieces a split clips: a cell's corners on
+    /// the grid's border were traced from just inside it, so its pieces are clipped from the
+    /// whole cell ([`super::cells::on_border`]).
+    fn on_plane(&self, t: &[Corner; 3], band: &Band) -> [glam::DVec2; 3] {
+        if band.seed.is_none() {
+            t.map(|(q, _)| super::cells::on_border(q, self.grid.dims()))
+        } else {
+            t.map(|(q, _)| q.as_dvec2())
+        }
     }
 
     /// The element each of `rays` meets at refractive hit `depth` of its path (`None` where it

@@ -59,7 +59,7 @@ pub(crate) struct Radial {
 impl Radial {
     /// The unit direction through the plane's point at grid coordinates `(a, b)`.
     #[inline]
-    fn direction(&self, a: f32, b: f32) -> Vec3 {
+    pub(super) fn direction(&self, a: f32, b: f32) -> Vec3 {
         let x = self.lo.x as f32 + a * self.step.x as f32;
         let y = self.lo.y as f32 + b * self.step.y as f32;
         (self.axis + self.e1 * x + self.e2 * y).normalize()
@@ -79,66 +79,6 @@ impl Radial {
         let y0 = self.lo.y + j as f64 * self.step.y;
         let omega = rectangle_solid_angle(x0, x0 + self.step.x, y0, y0 + self.step.y);
         Some(self.intensity * (omega as f32 * f))
-    }
-
-    /// The light cell `(i, j)` sends as a beam: the intensity times the cell's solid angle
-    /// (exact), times a spot's falloff: one inside its inner cone, none outside its outer one,
-    /// and between (a cell across the edge, or in the band of a smooth one) the falloff
-    /// integrated over the part of the cell inside the cone ([`Radial::falloff_solid_angle`]),
-    /// so that a spot's cells carry its exact power at any size; `None` where that is zero.
-    fn cell_light(&self, [i, j]: [usize; 2]) -> Option<Rgb> {
-        let x0 = self.lo.x + i as f64 * self.step.x;
-        let y0 = self.lo.y + j as f64 * self.step.y;
-        let rectangle = || rectangle_solid_angle(x0, x0 + self.step.x, y0, y0 + self.step.y);
-        let Falloff::Cone { axis, .. } = self.falloff else {
-            return Some(self.intensity * rectangle() as f32);
-        };
-        let c = f64::from(self.direction(i as f32 + 0.5, j as f32 + 0.5).dot(axis));
-        let omega = if c >= self.rim[0] {
-            rectangle()
-        } else if c <= self.rim[1] {
-            return None;
-        } else {
-            let (x1, y1) = (x0 + self.step.x, y0 + self.step.y);
-            let cell = [
-                DVec2::new(x0, y0),
-                DVec2::new(x1, y0),
-                DVec2::new(x1, y1),
-                DVec2::new(x0, y1),
-            ];
-            self.falloff_solid_angle(&cell, false)
-        };
-        (omega > 0.0).then(|| self.intensity * omega as f32)
-    }
-
-    /// The cosines from the spot's axis past which a cell's centre puts the whole cell inside
-    /// its inner cone (`[0]`) or outside its outer cone (`[1]`): a cell's directions lie within
-    /// half its diagonal (on the plane at unit distance) of its centre's.
-    fn rim(&self) -> [f64; 2] {
-        let Falloff::Cone {
-            cos_inner,
-            cos_outer,
-            ..
-        } = self.falloff
-        else {
-            return [f64::NEG_INFINITY, f64::NEG_INFINITY];
-        };
-        // The centre's cosine is an `f32`'s: a margin for its rounding.
-        let (half, margin) = (0.5 * self.step.length(), 1e-6);
-        let inner = f64::from(cos_inner).clamp(-1.0, 1.0).acos() - half;
-        let outer = f64::from(cos_outer).clamp(-1.0, 1.0).acos() + half;
-        [
-            if inner > 0.0 {
-                inner.cos() + margin
-            } else {
-                f64::INFINITY
-            },
-            if outer < std::f64::consts::PI {
-                outer.cos() - margin
-            } else {
-                f64::NEG_INFINITY
-            },
-        ]
     }
 }
 
