@@ -56,38 +56,7 @@ pub fn exact(
                 )
             })
             .collect();
-        let area = shoelace(&polygon).abs();
-        if area <= 0.0 {
-            continue;
-        }
-        let (plo, phi) = polygon
-            .iter()
-            .fold((DVec2::INFINITY, DVec2::NEG_INFINITY), |(a, b), &p| {
-                (a.min(p), b.max(p))
-            });
-        let (r0, r1) = (
-            plo.y.floor().max(0.0) as usize,
-            (phi.y.floor() as usize).min(n - 1),
-        );
-        let (c0, c1) = (
-            plo.x.floor().max(0.0) as usize,
-            (phi.x.floor() as usize).min(n - 1),
-        );
-        for row in r0..=r1 {
-            for col in c0..=c1 {
-                let square = [
-                    DVec2::new(col as f64, row as f64),
-                    DVec2::new(col as f64 + 1.0, row as f64),
-                    DVec2::new(col as f64 + 1.0, row as f64 + 1.0),
-                    DVec2::new(col as f64, row as f64 + 1.0),
-                ];
-                let inside = clip_to_convex(&polygon, &square);
-                let a = shoelace(&inside).abs();
-                if a > 0.0 {
-                    flux[row * n + col] += power * a / area;
-                }
-            }
-        }
+        spread(&polygon, power, n, &mut flux);
     }
     flux.iter()
         .map(|f| f / texel_area / std::f64::consts::PI)

@@ -31,24 +31,36 @@ pub(crate) fn clip_convex(
     out.extend_from_slice(subject);
     for i in 0..m {
         let (a, b) = (clip[i], clip[(i + 1) % m]);
-        let side = |p: DVec2| (b - a).perp_dot(p - a) * orientation;
         std::mem::swap(out, spare);
-        out.clear();
-        for j in 0..spare.len() {
-            let (p, q) = (spare[j], spare[(j + 1) % spare.len()]);
-            let (sp, sq) = (side(p), side(q));
-            if sp >= 0.0 {
-                out.push(p);
-            }
-            if (sp >= 0.0) != (sq >= 0.0) {
-                out.push(p + (q - p) * (sp / (sp - sq)));
-            }
-        }
+        clip_half_space(spare, |p| (b - a).perp_dot(p - a) * orientation, out);
         if out.is_empty() {
             break;
         }
     }
     true
+}
+
+/// The part of `polygon` (in a plane or in space) where the affine `side` is not negative, into
+/// `out` (Sutherland-Hodgman: a corner on the boundary counts as inside).
+#[inline]
+pub(crate) fn clip_half_space<P>(polygon: &[P], side: impl Fn(P) -> f64, out: &mut Vec<P>)
+where
+    P: Copy
+        + std::ops::Add<Output = P>
+        + std::ops::Sub<Output = P>
+        + std::ops::Mul<f64, Output = P>,
+{
+    out.clear();
+    for (j, &p) in polygon.iter().enumerate() {
+        let q = polygon[(j + 1) % polygon.len()];
+        let (sp, sq) = (side(p), side(q));
+        if sp >= 0.0 {
+            out.push(p);
+        }
+        if (sp >= 0.0) != (sq >= 0.0) {
+            out.push(p + (q - p) * (sp / (sp - sq)));
+        }
+    }
 }
 
 /// Calls `f(column, row, piece)` for each texel of rows `rows.0..=rows.1` and columns

@@ -37,7 +37,7 @@ mod triangulate;
 
 pub(crate) use area::twice_area;
 pub(crate) use bins::counting_sort;
-pub(crate) use clip::{SmallPolygon, clip_convex, texel_pieces};
+pub(crate) use clip::{SmallPolygon, clip_convex, clip_half_space, texel_pieces};
 pub(crate) use convex::{convex_polygon, turns_one_way};
 pub(crate) use edges::Edges;
 pub(crate) use growth::reserve_in_steps;

@@ -31,11 +31,8 @@ impl Falloff {
                 let c = d.dot(axis);
                 if c < cos_outer {
                     0.0
-                } else if c >= cos_inner {
-                    1.0
                 } else {
-                    let t = ((c - cos_outer) / (cos_inner - cos_outer)).clamp(0.0, 1.0);
-                    t * t * (3.0 - 2.0 * t)
+                    smoothstep(c, cos_inner, cos_outer)
                 }
             }
         }
@@ -53,16 +50,20 @@ impl Falloff {
                 axis,
                 cos_inner,
                 cos_outer,
-            } => {
-                let c = d.dot(axis).max(cos_outer);
-                if c >= cos_inner {
-                    1.0
-                } else {
-                    let t = ((c - cos_outer) / (cos_inner - cos_outer)).clamp(0.0, 1.0);
-                    t * t * (3.0 - 2.0 * t)
-                }
-            }
+            } => smoothstep(d.dot(axis).max(cos_outer), cos_inner, cos_outer),
         }
+    }
+}
+
+/// A spot's falloff at cosine `c` from its axis, `c` at least `cos_outer`: full inside the
+/// inner cone, a smoothstep of the cosine between.
+#[inline]
+fn smoothstep(c: f32, cos_inner: f32, cos_outer: f32) -> f32 {
+    if c >= cos_inner {
+        1.0
+    } else {
+        let t = ((c - cos_outer) / (cos_inner - cos_outer)).clamp(0.0, 1.0);
+        t * t * (3.0 - 2.0 * t)
     }
 }
 

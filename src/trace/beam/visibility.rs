@@ -18,7 +18,7 @@
 
 use glam::{DVec2, DVec3};
 
-use crate::geometry::{Axes, counting_sort, extent, triangulate, twice_area};
+use crate::geometry::{Axes, clip_half_space, counting_sort, extent, triangulate, twice_area};
 use crate::scene::{ObjectId, Scene};
 use crate::trace::emission::EmissionGrid;
 
@@ -113,7 +113,7 @@ pub(super) fn seen(
         let mut polygon: Vec<DVec3> = corners.map(|p| p.as_dvec3()).collect();
         let mut spare = Vec::with_capacity(polygon.len() + 4);
         for n in planes {
-            clip_by_plane(&polygon, |p| (p - centre).dot(n), &mut spare);
+            clip_half_space(&polygon, |p| (p - centre).dot(n), &mut spare);
             std::mem::swap(&mut polygon, &mut spare);
         }
         for p in polygon {
@@ -126,21 +126,6 @@ pub(super) fn seen(
     for p in corners {
         q.push(grid.grid_coordinates(p).as_dvec2());
         t.push(grid.farness(p).unwrap_or(f64::NAN));
-    }
-}
-
-/// The part of `polygon` where `side` is not negative, into `out` (Sutherland-Hodgman).
-fn clip_by_plane(polygon: &[DVec3], side: impl Fn(DVec3) -> f64, out: &mut Vec<DVec3>) {
-    out.clear();
-    for (k, &p) in polygon.iter().enumerate() {
-        let q = polygon[(k + 1) % polygon.len()];
-        let (sp, sq) = (side(p), side(q));
-        if sp >= 0.0 {
-            out.push(p);
-        }
-        if (sp >= 0.0) != (sq >= 0.0) {
-            out.push(p + (q - p) * (sp / (sp - sq)));
-        }
     }
 }
 
@@ -428,21 +413,10 @@ fn dedup_corners(poly: &mut Vec<DVec2>) {
 
 /// `poly` clipped to where `f >= 0` (`f` affine), in place (`scratch` is spare room).
 fn clip(poly: &mut Vec<DVec2>, scratch: &mut Vec<DVec2>, f: impl Fn(DVec2) -> f64) {
-    let n = poly.len();
-    if n == 0 {
+    if poly.is_empty() {
         return;
     }
-    scratch.clear();
-    for j in 0..n {
-        let (p, q) = (poly[j], poly[(j + 1) % n]);
-        let (fp, fq) = (f(p), f(q));
-        if fp >= 0.0 {
-            scratch.push(p);
-        }
-        if (fp >= 0.0) != (fq >= 0.0) {
-            scratch.push(p + (q - p) * (fp / (fp - fq)));
-        }
-    }
+    clip_half_space(poly, f, scratch);
     std::mem::swap(poly, scratch);
 }
 

@@ -12,6 +12,7 @@ use glam::{DVec2, DVec3};
 
 use super::grid::Radial;
 use crate::Rgb;
+use crate::geometry::clip_half_space;
 use crate::scene::{Falloff, rectangle_solid_angle, triangle_solid_angle};
 
 /// The sides of the polyhedral cone that stands for a spot's edge.
@@ -238,17 +239,7 @@ impl Radial {
                 continue;
             }
             std::mem::swap(out, &mut spare);
-            out.clear();
-            for j in 0..spare.len() {
-                let (p, q) = (spare[j], spare[(j + 1) % spare.len()]);
-                let (sp, sq) = (side(p), side(q));
-                if sp >= 0.0 {
-                    out.push(p);
-                }
-                if (sp >= 0.0) != (sq >= 0.0) {
-                    out.push(p + (q - p) * (sp / (sp - sq)));
-                }
-            }
+            clip_half_space(&spare, side, out);
             if out.is_empty() {
                 return;
             }
