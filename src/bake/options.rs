@@ -25,11 +25,13 @@ use crate::error::{Error, Result, check_option};
 ///   texel's centre with a disc of `k` photons: their noise stays, and where caustic lines run
 ///   through a texel (under smooth water) the centre's value is not the texel's.
 /// - *Photons or beams.* Beams win where the light reaches the receiver through few, flat
-///   elements along paths that stay together (a directional light through water or a pane):
-///   each beam is one exact polygon. Photons win where paths part ways often (many small
-///   elements of curved glass, light through several objects, point and spot lights close to
-///   detailed geometry): there beams split to their subdivision limit and end as photons anyway,
-///   at more cost per unit of light; and a photon count bounds the cost of a frame in advance.
+///   elements along paths that stay together (a sun or a lamp through water or a pane): each
+///   beam is one exact polygon, and the landed flux is exact at any cell count. Photons win
+///   where paths part ways often (curved glass with smooth normals, whose far side parts a
+///   beam's rays at every edge; light through several objects): there beams split to their
+///   subdivision limit and end as photons anyway, at more cost per unit of light (the benchmark
+///   report's glass on a table measures it); and a photon count bounds the cost of a frame in
+///   advance.
 ///   [`beam_cost`](crate::trace::beam_cost) gives the rays of a beam trace's first pass before
 ///   it traces (a sun's disc multiplies those of beams from the elements by its directions),
 ///   to set against the photons that would take their place.
