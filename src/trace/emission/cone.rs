@@ -8,7 +8,7 @@
 //! face a plane through the light is a line, so a polygon is clipped to the cone by half-planes
 //! wherever its face lies.
 
-use glam::{DVec2, DVec3};
+use glam::{DVec2, DVec3, Vec3};
 
 use super::grid::Radial;
 use crate::Rgb;
@@ -21,6 +21,13 @@ pub(crate) const CONE_SIDES: usize = 256;
 /// Sub-triangles per side of a triangle at most, over which a smooth falloff is integrated
 /// where the triangle spans its band.
 const MOST_STEPS: usize = 16;
+
+/// Sub-triangles per side of a triangle as wide (in angle) as a smooth falloff's band.
+const STEPS_PER_BAND: f64 = 16.0;
+
+/// The angular radius of a polygon sampled [`MOST_STEPS`] times per side across the edge of a
+/// cone of a right angle, which is not clipped.
+const HALF_SPACE_SPAN: f64 = 0.5;
 
 /// How a polygon of directions lies against a cone about the spot's axis.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -130,30 +137,54 @@ impl Radial {
         let axis = axis.as_dvec3();
         let mut cut = Vec::new();
         let mut seen = disc(self, p);
-        let p = if clipped {
+        // A cone of a right angle or more is not clipped ([`Radial::clip_to_cone`]): a polygon
+        // across its edge has its falloff sampled instead.
+        let clippable = cos_outer > 0.0;
+        let mut within = clipped && clippable;
+        let p = if within {
             p
         } else {
             match against(seen, axis, f64::from(cos_outer)) {
                 Against::Outside => return 0.0,
-                Against::Inside => p,
-                Against::Across => {
+                Against::Inside => {
+                    within = true;
+                    p
+                }
+                Against::Across if clippable => {
                     self.clip_to_cone(p, &mut cut);
                     seen = disc(self, &cut);
+                    within = true;
                     &cut
                 }
+                Against::Across => p,
             }
         };
         if p.len() < 3 {
             return 0.0;
         }
         // A hard edge sends full intensity over all the cone; a smooth one where inside the inner.
-        if cos_inner == cos_outer || against(seen, axis, f64::from(cos_inner)) == Against::Inside {
+        if within
+            && (cos_inner == cos_outer
+                || against(seen, axis, f64::from(cos_inner)) == Against::Inside)
+        {
             return self.solid_angle(p);
         }
-        // Across the band: the falloff integrated over sub-triangles of each fan triangle, as
-        // many as the polygon's angular size against the band's width asks.
+        // Across the band (or an edge not clipped): the falloff integrated over sub-triangles of
+        // each fan triangle, as many as the polygon's angular size against the band's width asks.
         let band = f64::from(cos_outer).acos() - f64::from(cos_inner).acos();
-        let steps = ((MOST_STEPS as f64 * seen.1 / band).ceil() as usize).clamp(1, MOST_STEPS);
+        let steps = if within {
+            ((STEPS_PER_BAND * seen.1 / band).ceil() as usize).clamp(1, MOST_STEPS)
+        } else {
+            // Sampled across a half-space's edge: as finely as a large polygon needs.
+            ((MOST_STEPS as f64 * seen.1 / HALF_SPACE_SPAN).ceil() as usize).clamp(2, MOST_STEPS)
+        };
+        let falloff = |d: Vec3| {
+            if within {
+                self.falloff.at_within(d)
+            } else {
+                self.falloff.at(d)
+            }
+        };
         let mut sum = 0.0;
         for k in 1..p.len() - 1 {
             let t = [p[0], p[k], p[k + 1]];
@@ -170,7 +201,7 @@ impl Radial {
                         let centroid = (d[0].normalize() + d[1].normalize() + d[2].normalize())
                             .normalize()
                             .as_vec3();
-                        let f = f64::from(self.falloff.at_within(centroid));
+                        let f = f64::from(falloff(centroid));
                         if f > 0.0 {
                             sum += f * triangle_solid_angle(d[0], d[1], d[2]);
                         }
@@ -271,5 +302,74 @@ fn against((centre, radius): (DVec3, f64), axis: DVec3, cos: f64) -> Against {
         Against::Outside
     } else {
         Against::Across
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::{DVec2, Vec3};
+
+    use super::super::grid::{EmissionGrid, Radial};
+    use crate::scene::{Aabb, SpotLight};
+
+    /// The power a spot's beams carry over every face of its cube of directions, each face
+    /// in `n x n` cells.
+    fn beam_power(spot: &SpotLight, n: usize) -> f64 {
+        let source = spot.source();
+        let everything = Aabb::from_points([Vec3::splat(-1e3), Vec3::splat(1e3)]);
+        source
+            .faces
+            .iter()
+            .filter_map(|f| {
+                let (lo, hi) = source.footprint(f, everything)?;
+                let (lo, hi) = (lo.as_dvec2(), hi.as_dvec2());
+                let radial = Radial {
+                    centre: source.centre,
+                    axis: f.axis,
+                    e1: f.e1,
+                    e2: f.e2,
+                    lo,
+                    step: (hi - lo) / DVec2::splat(n as f64),
+                    intensity: source.intensity,
+                    falloff: source.falloff,
+                    rim: [0.0; 2],
+                };
+                Some(EmissionGrid::radial(radial, (n, n)).beam_power().x)
+            })
+            .sum()
+    }
+
+    #[test]
+    fn a_spot_s_cells_send_its_cone_s_power_at_any_size() {
+        let right = std::f32::consts::FRAC_PI_2;
+        for (inner, outer) in [
+            (0.3f32, 0.3f32),
+            (0.2, 0.6),
+            (1.0, 1.0),
+            (0.8, right),
+            (right, right),
+        ] {
+            let spot = SpotLight::new(Vec3::ZERO, Vec3::NEG_Z, Vec3::ONE, inner, outer).unwrap();
+            let (ci, co) = (f64::from(inner.cos()), f64::from(outer.cos()));
+            // Full inside the inner cone, a smoothstep of the cosine between (half its width).
+            let exact = std::f64::consts::TAU * ((1.0 - ci) + 0.5 * (ci - co));
+            // A half-space's edge is sampled rather than cut.
+            // A smooth falloff is integrated by the centroid rule on up to 16 x 16 sub-triangles
+            // of each cell's half (at 2 x 2 cells a face, 5e-4 off).
+            let tolerance = if co <= 0.0 {
+                2e-3
+            } else if inner == outer {
+                1e-5
+            } else {
+                1e-3
+            };
+            for n in [2, 5, 16, 64] {
+                let got = beam_power(&spot, n);
+                assert!(
+                    (got / exact - 1.0).abs() < tolerance,
+                    "{inner} to {outer} rad, {n} x {n} cells a face: {got} against {exact}"
+                );
+            }
+        }
     }
 }
