@@ -445,14 +445,17 @@ fn lamps(
         common::thousands(pool.triangles),
         t = s.texels
     );
-    let (mut row, _) = job(
-        &pool.scene,
-        pool.floor,
-        TraceOptions::default(),
-        Some(cells),
-        s.texels,
-        reps,
-    )?;
+    let beams = |pool: &common::PoolScene| {
+        job(
+            &pool.scene,
+            pool.floor,
+            TraceOptions::default(),
+            Some(cells),
+            s.texels,
+            reps,
+        )
+    };
+    let (mut row, _) = beams(&pool)?;
     row.what = format!(
         "lamps' base: the sun, beams from the elements ({} cells)",
         common::thousands(s.lamp_cells)
@@ -461,34 +464,21 @@ fn lamps(
     run.rows.push(row);
     for (name, light, lamp) in lamps {
         let pool = common::pool_lit(water, s.quads, 0.0, 4, light)?;
-        let reference = exact::lamp(
-            &pool.scene,
-            pool.water,
-            pool.floor,
-            &lamp,
-            1.33,
-            s.texels,
-            LAMP_CUTS,
-        );
-        let check = exact::lamp(
-            &pool.scene,
-            pool.water,
-            pool.floor,
-            &lamp,
-            1.33,
-            s.texels,
-            LAMP_CUTS / 2,
-        );
+        let converged = |cuts| {
+            exact::lamp(
+                &pool.scene,
+                pool.water,
+                pool.floor,
+                &lamp,
+                1.33,
+                s.texels,
+                cuts,
+            )
+        };
+        let reference = converged(LAMP_CUTS);
         run.lamp_references
-            .push((name, relative_rms(&check, &reference)));
-        let (mut row, v) = job(
-            &pool.scene,
-            pool.floor,
-            TraceOptions::default(),
-            Some(cells),
-            s.texels,
-            reps,
-        )?;
+            .push((name, relative_rms(&converged(LAMP_CUTS / 2), &reference)));
+        let (mut row, v) = beams(&pool)?;
         row.what = format!(
             "lamp: {name}, beams from the elements ({} cells)",
             common::thousands(s.lamp_cells)

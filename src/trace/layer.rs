@@ -23,7 +23,7 @@ use super::offset::nearer_start;
 use super::onward::Onward;
 use super::options::{Normals, TraceOptions};
 use super::query::{Accelerator, Query};
-use super::seed::seeded;
+use super::seed::{plane_hit, seeded};
 use crate::scene::{ObjectId, Scene};
 
 /// The structures a path's hits are found with: the scene's, and a light's own where it has
@@ -191,16 +191,7 @@ impl<I: Accelerator> Structures<'_, I> {
 /// there, as a search would), at the rounding of its own coordinates. Nothing where the ray
 /// runs along the plane or meets it behind its start.
 fn seen_hit(scene: &Scene, ray: &mut Ray, element: (ObjectId, u32)) -> Next {
-    let e = &scene.objects()[element.0.index()].elements()[element.1 as usize];
-    let hit = |ray: &Ray| {
-        let (t, position) = e.plane_crossing(ray.origin, ray.direction)?;
-        (t > 0.0).then_some(Hit {
-            t,
-            position,
-            object: element.0,
-            element: element.1,
-        })
-    };
+    let hit = |ray: &Ray| plane_hit(scene, ray, element);
     let Some(found) = hit(ray) else {
         return Next::Elsewhere(None);
     };

@@ -26,15 +26,24 @@ pub(crate) fn seeded(
     {
         return Some(hit);
     }
+    let hit = plane_hit(scene, ray, (object, element))?;
+    if found.is_some_and(|found| found.t < hit.t * (1.0 - SHADOWING)) {
+        return None;
+    }
+    Some(hit)
+}
+
+/// Where `ray` crosses the plane of element `(object, element)` in front of its start, as a
+/// hit of that element; `None` where it runs along the plane or crosses it behind.
+#[inline]
+pub(crate) fn plane_hit(
+    scene: &Scene,
+    ray: &Ray,
+    (object, element): (crate::scene::ObjectId, u32),
+) -> Option<Hit> {
     let e = &scene.objects()[object.index()].elements()[element as usize];
     let (t, position) = e.plane_crossing(ray.origin, ray.direction)?;
-    if !(t > 0.0) {
-        return None;
-    }
-    if found.is_some_and(|hit| hit.t < t * (1.0 - SHADOWING)) {
-        return None;
-    }
-    Some(Hit {
+    (t > 0.0).then_some(Hit {
         t,
         position,
         object,

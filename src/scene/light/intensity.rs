@@ -22,19 +22,10 @@ impl Falloff {
     #[inline]
     pub(crate) fn at(&self, d: Vec3) -> f32 {
         match *self {
-            Self::None => 1.0,
             Self::Cone {
-                axis,
-                cos_inner,
-                cos_outer,
-            } => {
-                let c = d.dot(axis);
-                if c < cos_outer {
-                    0.0
-                } else {
-                    smoothstep(c, cos_inner, cos_outer)
-                }
-            }
+                axis, cos_outer, ..
+            } if d.dot(axis) < cos_outer => 0.0,
+            _ => self.at_within(d),
         }
     }
 

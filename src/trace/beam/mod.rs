@@ -267,8 +267,8 @@ pub(crate) fn trace_beams_within(
     let mut out = BeamTrace::default();
     let mut layer = SceneLayer::default();
     let mut emitted = glam::DVec3::ZERO;
-    // The rays of its first pass, known before a ray is traced.
-    // Each grid's pieces of elements, found once for the cost and every pass.
+    // Each grid's pieces of elements, found once for the cost (the rays of the first pass,
+    // known before a ray is traced) and every pass.
     let pieces = cost::grid_pieces(scene, beams, &grids);
     cost::first_pass_over(scene, &grids, &pieces, limits).refuse_past(limits.rays)?;
     let budget = Budget::new(limits);
@@ -346,8 +346,7 @@ struct Band {
     spare: Vec<glam::DVec2>,
     /// The refractive hits of every ray of the band, each ray's in a range.
     arena: Vec<Hit>,
-    /// The factor of the current cell's beams and photons
-    /// ([`EmissionGrid::cell_factor`]).
+    /// The factor of the current cell's beams and photons ([`EmissionGrid::cell_factor`]).
     factor: Rgb,
     /// The element the current beam started from ([`BeamStart::Elements`]), whose rays must
     /// meet it first; `None` for a cell of the grid.
