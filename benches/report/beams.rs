@@ -61,9 +61,12 @@ pub struct BeamsRun {
     /// The glass-on-table reference's photons, and its difference (8 x 8 blocks) from one of
     /// half as many photons of another seed.
     pub glass_reference: Option<(usize, f64)>,
+    /// Each sun disc's reference (by its diameter, degrees): the relative RMS between it and
+    /// one of half as many directions.
+    pub disc_references: Vec<(f32, f64)>,
 }
 
-fn relative_rms(a: &[f64], b: &[f64]) -> f64 {
+pub(crate) fn relative_rms(a: &[f64], b: &[f64]) -> f64 {
     let num: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
     let den: f64 = b.iter().map(|y| y * y).sum();
     (num / den).sqrt()
@@ -79,7 +82,7 @@ fn values(texture: &CausticTexture) -> Vec<f64> {
 
 /// Beams or photons through `scene` onto `floor`, traced, mapped and baked at `texels`, best
 /// of `reps`: the row (without its error) and the last texture's radiances.
-fn job(
+pub(crate) fn job(
     scene: &Scene,
     floor: ObjectId,
     options: TraceOptions,
@@ -149,7 +152,6 @@ pub fn measure(s: &Sizes, reps: usize) -> caustics::Result<BeamsRun> {
     let cells = BeamOptions::default().cells(s.beam_cells);
     let flat = TraceOptions::default();
     let smooth = flat.normals(Normals::Interpolated);
-
     // The pool example's own job, and the paper's beside it.
     let pool = common::pool(&water, s.example_quads, 0.0, 4)?;
     let triangles = pool.triangles;
@@ -236,6 +238,7 @@ pub fn measure(s: &Sizes, reps: usize) -> caustics::Result<BeamsRun> {
     }
 
     lamps(s, reps, &water, &mut run)?;
+    crate::discs::discs(s, reps, &water, &mut run)?;
     glass(s, &mut run)?;
 
     // The same pool, smooth normals.
@@ -491,6 +494,25 @@ fn lamps(
     Ok(())
 }
 
+/// Each row of `rows` (its name after `prefix`, up to its beams) with its time, its error and
+/// its time against `base`'s (named `base_name`), joined.
+fn against_base(rows: &[&BeamRow], prefix: &str, base: &BeamRow, base_name: &str) -> String {
+    rows.iter()
+        .map(|r| {
+            let name = r.what.trim_start_matches(prefix);
+            let name = name.split(", beams").next().unwrap_or(name);
+            format!(
+                "{name}: {} at {}, {:.2}x {base_name} {}",
+                ms(r.total()),
+                pct(r.rms.unwrap_or(f64::NAN)),
+                r.total() / base.total(),
+                ms(base.total())
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
 fn ms(secs: f64) -> String {
     let ms = secs * 1e3;
     if ms < 10.0 {
@@ -551,7 +573,10 @@ impl BeamsRun {
              rim triangles cut 6 times more), its own optics and clipping; that reference \
              differs from the same at {half} x {half} by {lamp_check}; for the glass on a \
              table, {glass} photons (the default estimate), compared in sums over 8 x 8 \
-             texels, which differ from half as many photons of another seed by {glass_check}.\n",
+             texels, which differ from half as many photons of another seed by {glass_check}; \
+             for a sun's disc, the exact texel mean of the faceted water summed over {dirs} \
+             directions of the disc (a sunflower spiral, each an equal solid angle), which \
+             differs from the same over half as many by {disc_check}.\n",
             self.flux
                 .iter()
                 .map(|(c, f)| format!("{} cells {:.5}", common::thousands(*c), f))
@@ -566,6 +591,13 @@ impl BeamsRun {
                 .map_or("-".into(), |(p, _)| common::thousands(p)),
             glass_check = self.glass_reference.map_or("-".into(), |(_, d)| pct(d)),
             half = LAMP_CUTS / 2,
+            dirs = crate::discs::DISC_REFERENCE_DIRECTIONS,
+            disc_check = self
+                .disc_references
+                .iter()
+                .map(|(deg, d)| format!("{} ({deg} degrees)", pct(*d)))
+                .collect::<Vec<_>>()
+                .join(", "),
             lamp_check = self
                 .lamp_references
                 .iter()
@@ -659,24 +691,30 @@ impl BeamsRun {
                  0.5% of the exact answer at 100k cells, in at most 2x a directional light's \
                  time"
                     .into(),
-                lamps
-                    .iter()
-                    .map(|r| {
-                        let name = r.what.trim_start_matches("lamp: ");
-                        let name = name.split(", beams").next().unwrap_or(name);
-                        format!(
-                            "{name}: {} at {}, {:.2}x the sun's {}",
-                            ms(r.total()),
-                            pct(r.rms.unwrap_or(f64::NAN)),
-                            r.total() / base.total(),
-                            ms(base.total())
-                        )
-                    })
-                    .collect::<Vec<_>>()
-                    .join("; "),
+                against_base(&lamps, "lamp: ", base, "the sun's"),
                 judge(
                     lamps.iter().all(|r| {
                         r.rms.is_some_and(|e| e <= 0.005) && r.total() <= 2.0 * base.total()
+                    }),
+                ),
+            ));
+        }
+        let discs: Vec<&BeamRow> = self
+            .rows
+            .iter()
+            .filter(|r| r.what.starts_with("sun disc"))
+            .collect();
+        if let Some(base) = find("whole job, beams", "flat")
+            && !discs.is_empty()
+        {
+            out.push((
+                "a sun disc of 0.53 and 5 degrees over the pool: beams within 1.5x the parallel \
+                 sun's time, within 0.5% of a finely sampled reference"
+                    .into(),
+                against_base(&discs, "sun disc ", base, "the parallel sun's"),
+                judge(
+                    discs.iter().all(|r| {
+                        r.rms.is_some_and(|e| e <= 0.005) && r.total() <= 1.5 * base.total()
                     }),
                 ),
             ));

@@ -32,6 +32,7 @@
 mod baseline;
 mod beams;
 mod bvh_rows;
+mod discs;
 mod embree;
 mod report;
 mod sizes;

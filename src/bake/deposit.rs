@@ -124,11 +124,30 @@ impl ToTexels<'_> {
     }
 
     /// A beam as polygons of flux: cut where the mapping is not one affine map across it (an
-    /// edge between charts), each piece carrying its share of the flux.
+    /// edge between charts), each piece carrying its share of the flux. A beam of a sun's
+    /// disc ([`Beam::spread`]) has the disc's image mapped into the texture at its first corner
+    /// (where the mapping has no inverse there, none: the footprint alone), for the bake to
+    /// spread it over (`disc.rs`).
     fn polygons(&self, b: &Beam) -> Vec<scatter::Polygon> {
+        let mut out = Vec::new();
+        self.footprint(b, &mut out);
+        if b.spread != [Vec3::ZERO; 2] {
+            let at = |p: Vec3| self.texel(p, b.element);
+            let image = |s: Vec3| Some(at(b.corners[0] + s)? - at(b.corners[0])?);
+            if let (Some(u), Some(v)) = (image(b.spread[0]), image(b.spread[1])) {
+                for p in &mut out {
+                    p.spread = [u, v];
+                }
+            }
+        }
+        out
+    }
+
+    /// A beam's footprint as polygons of flux, appended to `out` ([`ToTexels::polygons`]),
+    /// not spread.
+    fn footprint(&self, b: &Beam, out: &mut Vec<scatter::Polygon>) {
         let (width, height) = (self.width, self.height);
         let mut pieces = Vec::new();
-        let mut out = Vec::new();
         if split_polygon(self.mapping, &b.corners, b.element, &mut pieces) {
             for (uv, share) in pieces {
                 if !uv.iter().all(|c| c.is_finite()) || !share.is_finite() {
@@ -137,6 +156,7 @@ impl ToTexels<'_> {
                 }
                 out.push(scatter::Polygon {
                     corners: uv.map(|c| scatter::texel_coordinates(c, width, height)),
+                    spread: [Vec2::ZERO; 2],
                     power: b.power * share,
                     direction: b.direction,
                     normal: self.normal(b.element),
@@ -147,13 +167,13 @@ impl ToTexels<'_> {
             if let [Some(a), Some(b1), Some(c2), Some(d)] = c {
                 out.push(scatter::Polygon {
                     corners: [a, b1, c2, d],
+                    spread: [Vec2::ZERO; 2],
                     power: b.power,
                     direction: b.direction,
                     normal: self.normal(b.element),
                 });
             }
         }
-        out
     }
 }
 

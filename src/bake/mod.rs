@@ -33,6 +33,7 @@ mod baker;
 mod border;
 mod coverage;
 mod deposit;
+mod disc;
 mod energy;
 mod estimate;
 mod gather;

@@ -31,10 +31,13 @@ pub(super) struct Point {
 }
 
 /// A polygon of flux (a beam) in texel coordinates, spread evenly over its area (corners in
-/// order; a triangle repeats its third).
+/// order; a triangle repeats its third), and over the image of a sun's disc (`disc.rs`).
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Polygon {
     pub corners: [Vec2; 4],
+    /// The disc's image in texel coordinates ([`Beam::spread`](crate::trace::Beam::spread)
+    /// mapped into the texture); zero for light of one direction.
+    pub spread: [Vec2; 2],
     pub power: Vec3,
     pub direction: Vec3,
     /// The unit normal of the element it landed on.
@@ -56,7 +59,8 @@ fn polygon_rows(p: &Polygon, height: usize) -> Option<(usize, usize)> {
         .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), c| {
             (a.min(c.y), b.max(c.y))
         });
-    let (lo, hi) = (f64::from(lo), f64::from(hi));
+    let reach = f64::from(super::disc::reach_in_rows(p.spread));
+    let (lo, hi) = (f64::from(lo) - reach, f64::from(hi) + reach);
     (hi >= 0.0 && lo < height as f64).then(|| (clamp_row(lo, height), clamp_row(hi, height)))
 }
 
@@ -290,8 +294,10 @@ impl Items<'_> {
                 let p = &polygons[index];
                 let mut item = Deposit::new(p.power, p.direction, p.normal);
                 let corners = p.corners.map(|c| c.as_dvec2());
-                cover(&corners, width, height, (first, last), |i, j, w| {
-                    add(i, j, w, &mut item);
+                super::disc::each_copy(&corners, p.spread, |copy, share| {
+                    cover(copy, width, height, (first, last), |i, j, w| {
+                        add(i, j, w * share, &mut item);
+                    });
                 });
             }
         }

@@ -200,8 +200,8 @@ pub enum Error {
     /// before it starts.
     #[error(
         "the beam trace needs {rays} rays in its first pass alone, {light_rays} of them for \
-         light {light}, past the budget of {max}: lower the light's disc directions or \
-         BeamOptions::cells, or trace photons instead"
+         light {light}, past the budget of {max}: lower BeamOptions::cells, or trace photons \
+         instead"
     )]
     BeamCost {
         /// The light whose beams need the most rays.

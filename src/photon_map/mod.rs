@@ -224,6 +224,7 @@ impl PhotonMap {
     ///     corners: [Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y],
     ///     power: Vec3::ONE,
     ///     direction: Vec3::NEG_Z,
+    ///     spread: [Vec3::ZERO; 2],
     /// };
     /// let map = PhotonMap::default().with_beams(vec![square])?;
     /// assert_eq!(map.beams_on(floor).len(), 1);
@@ -235,8 +236,8 @@ impl PhotonMap {
     ///
     /// # Errors
     /// [`Error::InvalidBeam`] for a beam with a non-finite corner, corners that do not go around a
-    /// convex polygon, a power that is not finite and non-negative, or a direction that is not
-    /// finite and non-zero; [`Error::TooManyPhotons`]
+    /// convex polygon, a power that is not finite and non-negative, a direction that is not
+    /// finite and non-zero, or a spread that is not finite; [`Error::TooManyPhotons`]
     /// past [`PhotonMap::MAX_PHOTONS`] beams.
     pub fn with_beams(mut self, mut beams: Vec<Beam>) -> Result<Self> {
         if beams.len() > Self::MAX_PHOTONS {

@@ -59,6 +59,9 @@ pub(crate) fn beam_invalid_reason(beam: &Beam) -> Option<&'static str> {
     if !(beam.direction.is_finite() && beam.direction != Vec3::ZERO) {
         return Some("its direction is not finite and non-zero");
     }
+    if !beam.spread.iter().all(|s| s.is_finite()) {
+        return Some("its spread is not finite");
+    }
     if !convex_polygon(&beam.corners) {
         return Some("its corners do not go around a convex polygon");
     }

@@ -254,7 +254,14 @@ fn trace(
 ) -> Result<PhotonTrace> {
     let mut photons = Vec::new();
     options.validate()?;
-    let Some(grids) = light_grids(scene, options, (options.photons, "photons"), progress)? else {
+    let Some(grids) = light_grids(
+        scene,
+        options,
+        (options.photons, "photons"),
+        emission::Discs::Directions,
+        progress,
+    )?
+    else {
         return Ok(PhotonTrace {
             photons,
             stats: TraceStats::default(),

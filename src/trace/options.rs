@@ -121,8 +121,8 @@ impl TraceOptions {
     /// reach on a two-core machine (rays through many interfaces of intersecting glass, split
     /// exactly at each), so that the largest accepted trace finishes within minutes; a simple
     /// scene's rays are many times faster. A trace that must need more in its first pass, by
-    /// its cells' corner rays or its elements' lattices alone (many cells, many disc directions
-    /// times many elements: [`beam_cost`](super::beam_cost)), is refused before it starts with
+    /// its cells' corner rays or its elements' lattices alone (many cells times many elements:
+    /// [`beam_cost`](super::beam_cost)), is refused before it starts with
     /// [`Error::BeamCost`]; one that needs more as it goes (many cells whose rays part ways,
     /// subdivided [`BeamOptions::subdivisions`] times) stops there with [`Error::BeamBudget`].
     pub const MAX_BEAM_RAYS: usize = 1 << 25;

@@ -415,8 +415,16 @@ fn bad_input_is_refused() {
         corners: [Vec3::ZERO, Vec3::X, Vec3::ONE, Vec3::Y],
         power: Rgb::ONE,
         direction: Vec3::NEG_Z,
+        spread: [Vec3::ZERO; 2],
     };
     for (beam, index) in [
+        (
+            Beam {
+                spread: [Vec3::X, Vec3::INFINITY],
+                ..good
+            },
+            1,
+        ),
         (
             Beam {
                 corners: [Vec3::NAN; 4],

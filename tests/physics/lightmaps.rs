@@ -156,6 +156,7 @@ fn uniform_beams(id: ObjectId, object: &Object, irradiance: f32) -> Vec<Beam> {
                 corners: [p(0), p(1), p(2), last],
                 power: Vec3::splat(irradiance * element.area()),
                 direction: -element.normal(),
+                spread: [Vec3::ZERO; 2],
             }
         })
         .collect()
@@ -480,6 +481,7 @@ fn beams_spanning_an_edge_between_charts_land_in_each_chart_with_their_share() {
                 ],
                 power: Vec3::splat(e * (x1 - x0) * (y1 - y0)),
                 direction: Vec3::NEG_Z,
+                spread: [Vec3::ZERO; 2],
             });
         }
     }

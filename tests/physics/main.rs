@@ -11,6 +11,7 @@ mod bake;
 mod beams;
 mod coherent;
 mod conservation;
+mod discs;
 mod dispersion;
 mod emission;
 mod estimators;

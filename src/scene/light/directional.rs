@@ -14,10 +14,12 @@ use crate::scene::Aabb;
 /// By default its rays are parallel (the paper's light, an angular diameter of 0). The sun seen
 /// from the earth is a disc about 0.53 degrees across
 /// ([`DirectionalLight::SUN_ANGULAR_DIAMETER`]): with
-/// [`DirectionalLight::with_angular_diameter`] the light is that disc of uniform radiance,
-/// sent as [`DirectionalLight::disc_directions`] grids of parallel rays over directions spread
-/// evenly across it, so caustics soften with their distance from the surface that focuses them,
-/// with no noise.
+/// [`DirectionalLight::with_angular_diameter`] the light is that disc of uniform radiance, so
+/// caustics soften with their distance from the surface that focuses them, with no noise.
+/// Photons send it as [`DirectionalLight::disc_directions`] grids of parallel rays over
+/// directions spread evenly across it; beams ([`trace_beams`](crate::trace::trace_beams)) trace
+/// its centre once and spread each beam over the disc's image where it lands
+/// ([`Beam::spread`](crate::trace::Beam::spread)), at the cost of a parallel light's trace.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DirectionalLight {
     direction: Vec3,
@@ -110,8 +112,9 @@ impl DirectionalLight {
     }
 
     /// Sets how many directions a disc ([`DirectionalLight::with_angular_diameter`]) is sent
-    /// over ([`DirectionalLight::DISC_DIRECTIONS`] by default): each is a grid of parallel rays
-    /// with its share of the photons, so a blurred edge is a ramp of that many steps.
+    /// over by photons ([`DirectionalLight::DISC_DIRECTIONS`] by default): each is a grid of
+    /// parallel rays with its share of the photons, so a blurred edge is a ramp of that many
+    /// steps. Beams do not trace the disc per direction: see [`DirectionalLight`].
     ///
     /// ```
     /// use caustics::scene::DirectionalLight;

@@ -12,7 +12,7 @@ use crate::trace::{BeamOptions, BeamStart, TraceOptions};
 
 /// The rays a beam trace takes in its first pass, known before it starts ([`beam_cost`]): the
 /// corner rays of every start, the lit specular elements' lattices of rays in every grid of a
-/// light (one grid per direction of a sun's disc) for beams from the elements, the cells'
+/// light (one grid for a sun's disc, along its centre) for beams from the elements, the cells'
 /// corner rays for beams from the cells. The pieces split where their rays part ways, the
 /// subdivisions' rays and the passes of reflections come on top, and are not known before.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -64,7 +64,7 @@ impl BeamCost {
 /// these options, per light and in all, computed from the lights' grids and the elements'
 /// polygons alone: no ray is traced. A caller can choose photons
 /// ([`trace_photons`](super::super::trace_photons)) where beams would cost more rays than the
-/// photons it would send, or lower the cells or a sun's disc directions, before tracing.
+/// photons it would send, or lower the cells, before tracing.
 ///
 /// ```
 /// use caustics::scene::{surfaces, DirectionalLight, Material, Scene};
@@ -91,7 +91,14 @@ impl BeamCost {
 pub fn beam_cost(scene: &Scene, options: &TraceOptions, beams: &BeamOptions) -> Result<BeamCost> {
     options.validate_shared()?;
     beams.validate()?;
-    let Some(grids) = light_grids(scene, options, (beams.cells, "cells"), None)? else {
+    let Some(grids) = light_grids(
+        scene,
+        options,
+        (beams.cells, "cells"),
+        crate::trace::emission::Discs::Spread,
+        None,
+    )?
+    else {
         return Ok(BeamCost {
             lights: vec![0; scene.lights().len()],
             rays: 0,
@@ -180,7 +187,13 @@ pub(crate) fn first_pass_of(
     beams: &BeamOptions,
     limits: Limits,
 ) -> BeamCost {
-    match crate::trace::emission::light_grids(scene, options, (beams.cells, "cells"), None) {
+    match crate::trace::emission::light_grids(
+        scene,
+        options,
+        (beams.cells, "cells"),
+        crate::trace::emission::Discs::Spread,
+        None,
+    ) {
         Ok(Some(grids)) => first_pass(scene, beams, &grids, limits),
         _ => BeamCost::default(),
     }

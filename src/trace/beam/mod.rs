@@ -19,6 +19,7 @@
 
 mod cells;
 mod cost;
+mod disc;
 mod elements;
 mod share;
 mod shells;
@@ -61,6 +62,13 @@ pub struct Beam {
     pub power: Rgb,
     /// Its unit direction of travel when it landed (the mean of its corner rays').
     pub direction: Vec3,
+    /// The image of a sun's disc about the footprint, on the receiver: the light of the disc's
+    /// direction at angle `theta` from its centre and `phi` about it (`rho = sin theta / sin
+    /// half-angle` across the disc) lands on the footprint moved by `rho (cos phi spread[0] +
+    /// sin phi spread[1])`, to first order in the disc's size. The bake spreads the beam's
+    /// flux evenly over those moved footprints. Zero for light of one direction (a parallel
+    /// sun, a lamp).
+    pub spread: [Vec3; 2],
 }
 
 impl Beam {
@@ -116,7 +124,11 @@ const BAND: usize = 8;
 /// no more than a cell of the light's grid ([`BeamOptions::cells`] is the number of cells,
 /// shared between the lights as photons are), its rays aimed at the element, so the light is cut
 /// at the elements' edges exactly; a lamp's piece carries the intensity times its exact solid
-/// angle (and a spot's falloff integrated over it). Where another element lies in front of part of it, that part is cut away
+/// angle (and a spot's falloff integrated over it). A sun's disc is traced once along its
+/// centre with all its light, and each beam is spread by the disc's image where it lands
+/// ([`Beam::spread`], from its rays carried along their paths with the disc's rim directions):
+/// the trace costs what a parallel sun's does, and the bake moves each footprint over the image.
+/// Where another element lies in front of part of it, that part is cut away
 /// before a ray is traced (that element's own beam carries the light there), however small
 /// the element in front is against the cells. Where its rays part ways
 /// at a later element (the far side of a glass ball), it is split exactly there with
@@ -183,7 +195,7 @@ const BAND: usize = 8;
 /// ```
 ///
 /// The rays of the first pass (every start's corner rays: the lit specular elements' lattices in
-/// every grid of a light, one grid per direction of a sun's disc, or the cells' corners) are
+/// every grid of a light, or the cells' corners) are
 /// known before a ray is traced: [`beam_cost`] gives them per light, so that a caller can
 /// choose photons where beams would cost more, and a trace whose first pass alone passes
 /// [`TraceOptions::MAX_BEAM_RAYS`] is refused at once, before any progress.
@@ -256,8 +268,13 @@ pub(crate) fn trace_beams_within(
 ) -> Result<BeamTrace> {
     options.validate_shared()?;
     beams.validate()?;
-    let Some(grids) =
-        super::emission::light_grids(scene, options, (beams.cells, "cells"), progress)?
+    let Some(grids) = super::emission::light_grids(
+        scene,
+        options,
+        (beams.cells, "cells"),
+        crate::trace::emission::Discs::Spread,
+        progress,
+    )?
     else {
         return Ok(BeamTrace::default());
     };

@@ -342,6 +342,7 @@ impl<I: Accelerator> Tracer<'_, I> {
                 corners,
                 power: power * part as f32,
                 direction: ray.direction,
+                spread: ray.spread,
             });
             k += step;
         }
@@ -352,7 +353,8 @@ impl<I: Accelerator> Tracer<'_, I> {
     /// as [`Tracer::carry`] finds them; `None` if a plane is parallel to it.
     fn directions(&self, q: glam::DVec2, path: &[Hit]) -> Option<Vec<Vec3>> {
         let mut out = Vec::with_capacity(path.len());
-        self.follow_planes(q, path, |d| out.push(d))?;
+        let start = self.grid.ray_at(q.x as f32, q.y as f32);
+        self.follow_planes(start, path, |d| out.push(d))?;
         Some(out)
     }
 
@@ -377,23 +379,37 @@ impl<I: Accelerator> Tracer<'_, I> {
     /// media it is inside kept as the loop keeps them); its power is the ray's near it, not
     /// computed here.
     fn carry(&self, q: glam::DVec2, path: &[Hit], object: ObjectId, element: u32) -> Option<Vec3> {
-        let (origin, direction) = self.follow_planes(q, path, |_| {})?;
+        let start = self.grid.ray_at(q.x as f32, q.y as f32);
+        let landed = self.land_along(start, path, object, element)?;
         let e = &self.scene.objects()[object.index()].elements()[element as usize];
-        let (_, landed) = e.plane_crossing(origin, direction)?;
         Some(on_axis_plane(landed, e))
     }
 
-    /// The ray from grid coordinates `q` redirected at the plane of each hit of `path` in turn,
-    /// as the path loop redirects it (the media it is inside kept as the loop keeps them), each
-    /// new direction handed to `each`: where it leaves the last plane and its direction then, or
-    /// `None` if a plane is parallel to it.
+    /// The ray `start` (its origin and direction) carried along `path` plane by plane onto the
+    /// plane of the receiver's `element`, as [`Tracer::follow_planes`] carries it: where it
+    /// meets that plane, or `None` if a plane is parallel to it.
+    pub(super) fn land_along(
+        &self,
+        start: (Vec3, Vec3),
+        path: &[Hit],
+        object: ObjectId,
+        element: u32,
+    ) -> Option<Vec3> {
+        let (origin, direction) = self.follow_planes(start, path, |_| {})?;
+        let e = &self.scene.objects()[object.index()].elements()[element as usize];
+        Some(e.plane_crossing(origin, direction)?.1)
+    }
+
+    /// The ray `start` (its origin and direction) redirected at the plane of each hit of
+    /// `path` in turn, as the path loop redirects it (the media it is inside kept as the loop
+    /// keeps them), each new direction handed to `each`: where it leaves the last plane and its
+    /// direction then, or `None` if a plane is parallel to it.
     fn follow_planes(
         &self,
-        q: glam::DVec2,
+        (mut origin, mut direction): (Vec3, Vec3),
         path: &[Hit],
         mut each: impl FnMut(Vec3),
     ) -> Option<(Vec3, Vec3)> {
-        let (mut origin, mut direction) = self.grid.ray_at(q.x as f32, q.y as f32);
         let mut media = Media::air();
         let mut partial = 0;
         for hit in path {

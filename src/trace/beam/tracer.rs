@@ -40,6 +40,9 @@ pub(super) struct End {
     /// on its way: its share of the trace's accounting ([`Band::account`]).
     pub(super) ended: Ended,
     pub(super) losses: Losses,
+    /// The image of the grid's sun disc about where it landed ([`Tracer::disc_spread`]);
+    /// zero for a grid of one direction.
+    pub(super) spread: [Vec3; 2],
 }
 
 /// A corner of a cell or triangle: its grid coordinates and where its ray ended.
@@ -177,9 +180,15 @@ impl<I: Accelerator> Tracer<'_, I> {
             object: ObjectId(0),
             element: 0,
             first,
+            spread: [Vec3::ZERO; 2],
         };
         match fate {
             Fate::Stored(p) => End {
+                spread: self.disc_spread(
+                    &arena[start as usize..],
+                    (p.object, p.element),
+                    p.position,
+                ),
                 key,
                 stored: true,
                 position: p.position,
@@ -389,11 +398,13 @@ pub(super) fn beam<const N: usize>(
         .map(|e| e.direction)
         .sum::<Vec3>()
         .normalize_or(e[0].direction);
+    let spread = [0, 1].map(|k| e.iter().map(|e| e.spread[k]).sum::<Vec3>() / n);
     Beam {
         object: e[0].object,
         element: e[0].element,
         corners,
         power,
         direction,
+        spread,
     }
 }

@@ -69,9 +69,15 @@ fn heap(seed: u64) -> Scene {
 fn the_pieces_hold_each_point_once_for_the_element_met_first() {
     for seed in 1..6 {
         let scene = heap(seed);
-        let grids = light_grids(&scene, &TraceOptions::default(), (400, "cells"), None)
-            .unwrap()
-            .unwrap();
+        let grids = light_grids(
+            &scene,
+            &TraceOptions::default(),
+            (400, "cells"),
+            crate::trace::emission::Discs::Spread,
+            None,
+        )
+        .unwrap()
+        .unwrap();
         let grid = &grids[0].0;
         let hidden = hidden_sides_of(&scene);
         let pieces = pieces(&scene, grid, &hidden);

@@ -27,6 +27,10 @@ pub struct EmissionGrid {
     wavelength: Option<f32>,
     /// The index of the light in its scene whose rays these are.
     light: usize,
+    /// The half-angle (radians) of the sun's disc whose light this one parallel grid carries
+    /// for beams (its disc's centre direction, its irradiance): each beam spread by the
+    /// disc's image where it lands. 0 for every other grid.
+    disc: f32,
 }
 
 /// How a grid's rays leave the light.
@@ -102,6 +106,7 @@ impl EmissionGrid {
             lit: nu * nv,
             wavelength: None,
             light: 0,
+            disc: 0.0,
         }
     }
 
@@ -122,6 +127,7 @@ impl EmissionGrid {
             ),
         };
         grid.wavelength = Some(wavelength);
+        grid.disc = self.disc;
         grid
     }
 
@@ -137,6 +143,19 @@ impl EmissionGrid {
             light: index,
             ..self
         }
+    }
+
+    /// This parallel grid as the light of a sun's disc of half-angle `half` (radians) about
+    /// its direction, for beams: see [`EmissionGrid::disc`].
+    pub(crate) fn with_disc(self, half: f32) -> Self {
+        Self { disc: half, ..self }
+    }
+
+    /// The half-angle (radians) of the sun's disc whose whole light this parallel grid carries
+    /// as beams, each spread by the disc's image where it lands; 0 for a grid of one direction.
+    #[must_use]
+    pub fn disc(&self) -> f32 {
+        self.disc
     }
 
     /// The index of the light in its scene whose rays these are.
@@ -163,6 +182,7 @@ impl EmissionGrid {
             lit: 0,
             wavelength: None,
             light: 0,
+            disc: 0.0,
         };
         // Row by row in parallel, the rows' sums added in order: the same bits at any thread
         // count.

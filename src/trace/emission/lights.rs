@@ -10,14 +10,25 @@ use crate::scene::{Aabb, DirectionalLight, Face, Light, Source};
 /// The grids of about `photons` rays in all (at most, for a directional light) `light` sends
 /// onto `target`, starting before anything in `scene` (a directional light's) or at the light;
 /// none if `target` is not seen (empty, edge-on, outside a spot's cone).
+///
+/// A sun's disc is a grid per direction of it ([`DirectionalLight::directions`]) for photons
+/// ([`Discs::Directions`]); for beams ([`Discs::Spread`]) it is one grid along its centre,
+/// with all its light, whose beams are each spread by the disc's image where they land.
 #[must_use]
 pub(crate) fn emission_grids(
     light: &Light,
     target: Aabb,
     scene: Aabb,
     photons: usize,
+    discs: Discs,
 ) -> Vec<EmissionGrid> {
     match light {
+        Light::Directional(l) if discs == Discs::Spread && l.angular_diameter() > 0.0 => {
+            parallel_grid(l, target, scene, photons)
+                .map(|g| g.with_disc(0.5 * l.angular_diameter()))
+                .into_iter()
+                .collect()
+        }
         Light::Directional(l) => {
             let directions = l.directions(photons);
             let share = (photons / directions.len()).max(1);
@@ -29,6 +40,15 @@ pub(crate) fn emission_grids(
         Light::Point(l) => radial_grids(&l.source(), target, photons),
         Light::Spot(l) => radial_grids(&l.source(), target, photons),
     }
+}
+
+/// How a sun's disc is sent: see [`emission_grids`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Discs {
+    /// A grid of parallel rays per direction of the disc (photons).
+    Directions,
+    /// One grid along the disc's centre, each beam spread by the disc's image (beams).
+    Spread,
 }
 
 /// The grid of rays covering `target`'s bounds as projected on a plane perpendicular to the

@@ -13,6 +13,7 @@ use super::TraceOptions;
 use crate::error::{Error, Result};
 use crate::progress::Progress;
 use crate::scene::{Material, Scene};
+pub(crate) use lights::Discs;
 use lights::emission_grids;
 
 /// Every light's emission grid with its jitter seed.
@@ -22,12 +23,13 @@ pub(crate) type LightGrids = Vec<(EmissionGrid, u64)>;
 /// [`Light::emission_targets`](crate::scene::Light::emission_targets)), each with its jitter
 /// seed; `None` if no light sends power onto the refractive objects. `rays` is how many rays
 /// the grids have in all, and the name of the setting that asked for them (`"photons"` or
-/// `"cells"`), for its error. Starts `progress` on the whole job; the options are validated by
+/// `"cells"`), for its error; `discs` how a sun's disc is sent. Starts `progress` on the whole job; the options are validated by
 /// the caller.
 pub(crate) fn light_grids(
     scene: &Scene,
     options: &TraceOptions,
     (rays, name): (usize, &'static str),
+    discs: Discs,
     progress: Option<&Progress>,
 ) -> Result<Option<LightGrids>> {
     let elements: usize = scene.objects().iter().map(|o| o.elements().len()).sum();
@@ -69,32 +71,19 @@ pub(crate) fn light_grids(
     // Every grid first, so that the progress knows the whole job.
     let mut grids = Vec::new();
     let mut first_index = 0u64;
-    // A dispersive medium splits each light into bands of the spectrum, each with its share
-    // of the photons.
-    let dispersive = scene
-        .objects()
-        .iter()
-        .any(|o| matches!(o.material(), Material::Refractive(m) if m.dispersion().is_some()));
-    let bands = if dispersive {
-        crate::spectrum::bands(options.spectral_bands as usize)
-    } else {
-        Vec::new()
-    };
-    // Every band sends at least one photon: fewer photons than bands would emit more than asked.
-    if rays < bands.len() {
-        return Err(Error::InvalidOption {
-            name,
-            value: rays as f64,
-            reason: "a dispersive trace sends at least one ray per band: photons (or a beam \
-                     trace's cells) must be at least spectral_bands",
-        });
-    }
+    let bands = spectral_bands(scene, options, (rays, name))?;
     // The power of all the grids so far, to find the light that takes it past `f32`.
     let mut emitted = glam::DVec3::ZERO;
     for (index, (light, targets)) in scene.lights().iter().zip(&targets).enumerate() {
         for &(target, power) in targets {
             let share = ((rays as f64 * (power / total)).round() as usize).max(1);
-            let whole = emission_grids(light, target, bounds, (share / bands.len().max(1)).max(1));
+            let whole = emission_grids(
+                light,
+                target,
+                bounds,
+                (share / bands.len().max(1)).max(1),
+                discs,
+            );
             if power > 0.0 && whole.iter().any(vanishing) {
                 return Err(Error::VanishingPower { light: index });
             }
@@ -121,6 +110,37 @@ pub(crate) fn light_grids(
         p.start(first_index);
     }
     Ok(Some(grids))
+}
+
+/// The bands of the spectrum each light is split into where a medium of `scene` is dispersive
+/// (none otherwise), each with its share of the `rays`: an error if there are fewer rays than
+/// bands (`name` is the setting that asked for them).
+fn spectral_bands(
+    scene: &Scene,
+    options: &TraceOptions,
+    (rays, name): (usize, &'static str),
+) -> Result<Vec<crate::spectrum::Band>> {
+    // A dispersive medium splits each light into bands of the spectrum, each with its share
+    // of the photons.
+    let dispersive = scene
+        .objects()
+        .iter()
+        .any(|o| matches!(o.material(), Material::Refractive(m) if m.dispersion().is_some()));
+    let bands = if dispersive {
+        crate::spectrum::bands(options.spectral_bands as usize)
+    } else {
+        Vec::new()
+    };
+    // Every band sends at least one photon: fewer photons than bands would emit more than asked.
+    if rays < bands.len() {
+        return Err(Error::InvalidOption {
+            name,
+            value: rays as f64,
+            reason: "a dispersive trace sends at least one ray per band: photons (or a beam \
+                     trace's cells) must be at least spectral_bands",
+        });
+    }
+    Ok(bands)
 }
 
 /// Whether a grid's photons carry, on average, less power than `f32` holds in a normal number:
@@ -150,7 +170,7 @@ pub(crate) mod internals {
         scene: crate::scene::Aabb,
         photons: usize,
     ) -> Option<EmissionGrid> {
-        super::emission_grids(light, target, scene, photons)
+        super::emission_grids(light, target, scene, photons, super::Discs::Directions)
             .into_iter()
             .next()
     }

@@ -246,36 +246,25 @@ fn the_largest_traces_past_the_cap_are_refused_at_once() {
     );
     assert_eq!(progress.done(), 0);
 
-    // A sun of the most directions: each a grid whose beams start from every element.
-    let mut sun = jagged();
-    let disc = DirectionalLight::new(Vec3::new(0.2, -0.1, -1.0), Vec3::splat(10.0))
+    // A sun of the most directions costs what its centre's parallel light does: its beams
+    // are spread by the disc's image, not traced per direction.
+    let with = |light: DirectionalLight| {
+        let mut scene = jagged();
+        scene.add_light(light);
+        beam_cost(
+            &scene,
+            &TraceOptions::default(),
+            &BeamOptions::default().cells(100_000),
+        )
         .unwrap()
+    };
+    let parallel = DirectionalLight::new(Vec3::new(0.2, -0.1, -1.0), Vec3::splat(10.0)).unwrap();
+    let disc = parallel
         .with_angular_diameter(DirectionalLight::SUN_ANGULAR_DIAMETER)
         .unwrap()
         .with_disc_directions(DirectionalLight::MAX_DISC_DIRECTIONS)
         .unwrap();
-    sun.add_light(disc);
-    let progress = Progress::new();
-    let beams = BeamOptions::default().cells(100_000);
-    let capped = Limits {
-        rays: 1 << 20,
-        ..Limits::default()
-    };
-    let got = trace_beams_within(
-        &sun,
-        &TraceOptions::default(),
-        &beams,
-        Some(&progress),
-        capped,
-    );
-    // The sun (the second light) is named, its disc's directions each counted.
-    assert!(
-        matches!(got, Err(Error::BeamCost { light: 1, light_rays, rays, .. })
-            if rays > 1 << 20 && light_rays < rays),
-        "{:?}",
-        got.map(|t| t.rays)
-    );
-    assert_eq!(progress.done(), 0);
+    assert_eq!(with(disc), with(parallel));
 }
 
 /// A flat pane of `n x n` elements (or one quadrilateral) over a larger floor.
@@ -381,10 +370,11 @@ fn the_estimate_is_the_rays_traced_where_no_piece_splits() {
     }
 }
 
-/// A sun's disc multiplies the first pass of beams from the elements by its directions: one
-/// whose first pass passes the budget is refused before a ray is traced (the progress started on
-/// the job and never advanced), while the same sun within the budget, and at it exactly, gives
-/// the bits of the trace without a cap.
+/// A sun's disc costs beams from the elements the first pass of its centre's parallel light
+/// (its beams are spread by the disc's image, not traced per direction): one whose first pass
+/// passes the budget is refused before a ray is traced (the progress started on the job and
+/// never advanced), while the same sun within the budget, and at it exactly, gives the bits of
+/// the trace without a cap.
 #[test]
 fn a_sun_disc_past_the_budget_is_refused_before_a_ray_is_traced() {
     use crate::progress::Progress;
@@ -398,12 +388,7 @@ fn a_sun_disc_past_the_budget_is_refused_before_a_ray_is_traced() {
     parallel
         .add_light(DirectionalLight::new(Vec3::new(0.1, -0.05, -1.0), Vec3::splat(10.0)).unwrap());
     let one = beam_cost(&parallel, &options, &beams).unwrap();
-    assert!(
-        cost.rays >= 16 * 3 * 128 && 8 * one.rays < cost.rays,
-        "the disc's directions each trace the elements: {} against {}",
-        cost.rays,
-        one.rays
-    );
+    assert_eq!(cost, one, "the disc costs its centre's parallel light");
     let full = trace_beams(&scene, &options, &beams).unwrap();
     assert!(full.rays >= cost.rays);
     for threads in [1, 3] {
