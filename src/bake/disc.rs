@@ -11,6 +11,8 @@
 //! [`SPACING`] texels apart, up to [`MOST`] copies. The copies are made band by band as the
 //! texture's rows are summed, never stored.
 
+use std::sync::OnceLock;
+
 use glam::{DVec2, Vec2};
 
 /// Texels between neighbouring copies, about: each stands for this square of the image.
@@ -57,20 +59,33 @@ pub(super) fn each_copy(
         f(corners, 1.0);
         return;
     }
-    let n = count(area(spread));
-    let m = n / 4;
-    let share = 1.0 / n as f64;
+    let points = points(count(area(spread)));
+    let share = 1.0 / points.len() as f64;
     let (a, b) = (spread[0].as_dvec2(), spread[1].as_dvec2());
-    for k in 0..m {
-        let r = ((k as f64 + 0.5) / m as f64).sqrt();
-        let turn = (k as f64 * GOLDEN).rem_euclid(std::f64::consts::TAU) / 4.0;
-        for quarter in 0..4 {
-            let angle = turn + f64::from(quarter) * std::f64::consts::FRAC_PI_2;
-            let (sin, cos) = angle.sin_cos();
-            let offset = a * (r * cos) + b * (r * sin);
-            f(&corners.map(|c| c + offset), share);
-        }
+    for p in points {
+        let offset = a * p.x + b * p.y;
+        f(&corners.map(|c| c + offset), share);
     }
+}
+
+/// The `n` points of the unit disc the copies stand at (`n` a multiple of 4 up to [`MOST`]),
+/// worked out once for each count.
+fn points(n: usize) -> &'static [DVec2] {
+    static TABLES: [OnceLock<Box<[DVec2]>>; MOST / 4] = [const { OnceLock::new() }; MOST / 4];
+    let m = (n / 4).clamp(1, MOST / 4);
+    TABLES[m - 1].get_or_init(|| {
+        let mut out = Vec::with_capacity(4 * m);
+        for k in 0..m {
+            let r = ((k as f64 + 0.5) / m as f64).sqrt();
+            let turn = (k as f64 * GOLDEN).rem_euclid(std::f64::consts::TAU) / 4.0;
+            for quarter in 0..4 {
+                let angle = turn + f64::from(quarter) * std::f64::consts::FRAC_PI_2;
+                let (sin, cos) = angle.sin_cos();
+                out.push(DVec2::new(r * cos, r * sin));
+            }
+        }
+        out.into_boxed_slice()
+    })
 }
 
 /// How far, in rows, a copy reaches beyond the polygon: the image's half-height.
