@@ -432,7 +432,8 @@ fn a_sun_disc_past_the_budget_is_refused_before_a_ray_is_traced() {
         max: cost.rays - 1,
     }
     .to_string();
-    for word in ["light 0", "disc directions", "cells", "photons"] {
+    let rays = format!("{} rays", cost.rays);
+    for word in ["light 0", &rays, "BeamOptions::cells", "photons"] {
         assert!(message.contains(word), "{message}");
     }
 }
