@@ -41,6 +41,11 @@ const USAGE: &str = "usage: accuracy [--small] [--doc] [--out DIR] [--case NAME]
 
 const IOR: f32 = 1.33;
 
+/// The most cells beams are traced at: past them a beam trace of these cases passes
+/// `TraceOptions::MAX_BEAM_RAYS`, and at them beams are already exact to rounding. The own
+/// reference of beams is taken there too.
+const BEAM_MOST_CELLS: usize = 1_000_000;
+
 /// `--subdivisions`.
 static SUBDIVISIONS: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(3);
 
@@ -155,7 +160,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let mut own_reference: Vec<Option<Vec<f64>>> = vec![None; ESTIMATORS.len()];
         if case.exact.is_none() {
             for (e, _) in ESTIMATORS.iter().enumerate() {
-                own_reference[e] = Some(run(&case, e, sizes.top, sizes.texels)?.0);
+                let top = if ESTIMATORS[e].0 == Estimator::Beams {
+                    sizes.top.min(BEAM_MOST_CELLS)
+                } else {
+                    sizes.top
+                };
+                own_reference[e] = Some(run(&case, e, top, sizes.texels)?.0);
             }
         }
         let mut counts = sizes.counts.clone();
@@ -163,7 +173,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             counts.push(sizes.top);
         }
         for &n in &counts {
-            for (e, (_, label)) in ESTIMATORS.iter().enumerate() {
+            for (e, (estimator, label)) in ESTIMATORS.iter().enumerate() {
+                // Beams stop at their most cells; against their own reference, below it.
+                let most = if case.exact.is_some() {
+                    BEAM_MOST_CELLS
+                } else {
+                    BEAM_MOST_CELLS - 1
+                };
+                if *estimator == Estimator::Beams && n > most {
+                    continue;
+                }
                 let (texture, seconds, energy) = run(&case, e, n, sizes.texels)?;
                 let exact = own_reference[e].as_ref().unwrap_or(&reference);
                 let rms = relative_rms(&texture, exact);
@@ -384,8 +403,11 @@ fn report(s: &Sizes, rows: &[Row], cases: &[(&str, String, bool)], threads: usiz
          of 4 x 4 texel blocks; energy is the texture's integral over the power that landed on \
          the floor (as traced), exact flux the texture's integral over the exact answer's (the \
          flux that truly lands: a trace that loses flux shows here, not in the energy); time is trace + photon map + bake, one run each. The photon count of `beams` \
-         is the number of cells of the light's grid.\n",
-        t = s.texels
+         is the number of cells of the light's grid; beams stop at {most} cells (their own \
+         reference, where a case has no exact answer, is taken there), past which a beam trace \
+         of these cases passes `TraceOptions::MAX_BEAM_RAYS`.\n",
+        t = s.texels,
+        most = si_count(BEAM_MOST_CELLS),
     );
     let _ = writeln!(
         r,
@@ -524,17 +546,30 @@ fn verdict(rows: &[Row], s: &Sizes) -> String {
             .filter(|r| r.case == "pool-down" && r.estimator == e)
             .map(|r| format!("{} {}", si_count(r.photons), pct(r.rms)))
             .collect();
+        // Beams, whose own reference is at their most cells, at the most below it.
         let smooth = rows
             .iter()
-            .find(|r| r.case == "pool-smooth" && r.estimator == e && r.photons == million)
-            .map_or(f64::NAN, |r| r.rms);
+            .filter(|r| r.case == "pool-smooth" && r.estimator == e && r.photons <= million)
+            .max_by_key(|r| r.photons)
+            .map_or("none in time".to_string(), |r| {
+                if r.photons == million {
+                    pct(r.rms)
+                } else {
+                    format!(
+                        "{} ({} against {})",
+                        pct(r.rms),
+                        si_count(r.photons),
+                        si_count(BEAM_MOST_CELLS)
+                    )
+                }
+            });
         let _ = writeln!(
             v,
             "| {label} | {} | {} | {} | {} |",
             pct(energy),
             pct(exact_energy),
             falling.join(", "),
-            pct(smooth)
+            smooth
         );
     }
     v
