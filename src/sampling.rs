@@ -7,6 +7,10 @@
 
 use crate::geometry::GOLDEN_GAMMA;
 
+/// The golden angle, about `pi (3 - sqrt 5)`: successive points of a sunflower spiral turn by
+/// it (a sun disc's directions for photons, its copies in the bake of beams).
+pub(crate) const GOLDEN_ANGLE: f32 = 2.399_963_3;
+
 /// The SplitMix64 finaliser: a bijective 64-bit mix with full avalanche.
 #[inline]
 #[must_use]

@@ -15,14 +15,13 @@ use std::sync::OnceLock;
 
 use glam::{DVec2, Vec2};
 
+use crate::sampling::GOLDEN_ANGLE;
+
 /// Texels between neighbouring copies, about: each stands for this square of the image.
 pub(super) const SPACING: f64 = 0.35;
 
 /// The most copies.
 pub(super) const MOST: usize = 512;
-
-/// The golden angle, `pi (3 - sqrt 5)`.
-const GOLDEN: f64 = 2.399_963_229_728_653;
 
 /// The area of the image of the unit disc under `[a, b]` (texel coordinates) as the copies
 /// see it: `|det [a b]| pi`, or for an image drawn out towards a segment the area of the
@@ -77,7 +76,7 @@ fn points(n: usize) -> &'static [DVec2] {
         let mut out = Vec::with_capacity(4 * m);
         for k in 0..m {
             let r = ((k as f64 + 0.5) / m as f64).sqrt();
-            let turn = (k as f64 * GOLDEN).rem_euclid(std::f64::consts::TAU) / 4.0;
+            let turn = (k as f64 * f64::from(GOLDEN_ANGLE)).rem_euclid(std::f64::consts::TAU) / 4.0;
             for quarter in 0..4 {
                 let angle = turn + f64::from(quarter) * std::f64::consts::FRAC_PI_2;
                 let (sin, cos) = angle.sin_cos();

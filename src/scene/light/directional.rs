@@ -6,6 +6,7 @@ use crate::Rgb;
 #[cfg(doc)]
 use crate::error::Error;
 use crate::error::{Result, check_colour, check_option};
+use crate::sampling::GOLDEN_ANGLE;
 use crate::scene::Aabb;
 
 /// A directional light: rays along `direction` with `irradiance` (RGB, W/m^2) on a plane
@@ -27,9 +28,6 @@ pub struct DirectionalLight {
     angular_diameter: f32,
     disc_directions: u32,
 }
-
-/// The golden angle, `pi (3 - sqrt 5)`: successive directions of the disc turn by it.
-const GOLDEN_ANGLE: f32 = 2.399_963_3;
 
 impl DirectionalLight {
     /// A light travelling along `direction` (any non-zero length; it is normalised), with

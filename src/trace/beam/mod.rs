@@ -14,9 +14,11 @@
 //! Here: the [`Beam`] and its validation, and [`trace_beams`]'s runs of grids. A grid's pass is
 //! set up and its cells traced in `cells.rs`, the tracer (corner rays, cells, subdivision) is
 //! `tracer.rs`, the beams from the elements `elements.rs`, what the light sees of each element
-//! `visibility.rs` (closed shells: `shells.rs`), the exact split where rays part `split.rs`, the
+//! `visibility.rs` (closed shells: `shells.rs`), the exact split where rays part `split.rs` (its
+//! rays carried along known paths plane by plane `carry.rs`), a sun disc's image `disc.rs`, the
 //! first pass's cost ([`beam_cost`]) `cost.rs`, the progress reported as work is done `share.rs`.
 
+mod carry;
 mod cells;
 mod cost;
 mod disc;
