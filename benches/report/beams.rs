@@ -12,14 +12,15 @@
 //!   the same cells beside them;
 //! - glass on a table (`examples/common/glassware.rs`: a lathed wine glass and a tumbler of water,
 //!   smooth normals, a sun and a spot lamp), the table's lightmap from beams and from photons
-//!   against a converged photon reference, in 8 x 8 blocks of texels;
+//!   against a converged photon reference (each photon counted in its texel), in 8 x 8 blocks
+//!   of texels;
 //! - the moving pool re-baked frame by frame at `examples/animate`'s sizes;
 //! - closed glass spheres of 5,120 and 81,920 triangles (index 1.5, total internal reflection
 //!   inside), against their own reference with 2 more subdivisions.
 
 use std::time::Instant;
 
-use caustics::bake::{BakeOptions, Baker, CausticTexture, bake_texture};
+use caustics::bake::{BakeOptions, Baker, CausticTexture, Estimator, bake_texture};
 use caustics::photon_map::PhotonMap;
 use caustics::scene::{DirectionalLight, Light, Material, ObjectId, PointLight, Scene, SpotLight};
 use caustics::trace::{BeamOptions, BeamStart, Normals, TraceOptions, trace_beams, trace_photons};
@@ -91,6 +92,18 @@ pub(crate) fn job(
     reps: usize,
 ) -> caustics::Result<(BeamRow, Vec<f64>)> {
     let bake = BakeOptions::default().resolution(texels, texels);
+    job_baked(scene, floor, options, beams, &bake, reps)
+}
+
+/// [`job`] baked with `bake`.
+fn job_baked(
+    scene: &Scene,
+    floor: ObjectId,
+    options: TraceOptions,
+    beams: Option<BeamOptions>,
+    bake: &BakeOptions,
+    reps: usize,
+) -> caustics::Result<(BeamRow, Vec<f64>)> {
     let mut stages = [f64::INFINITY; 3];
     let (mut rays, mut stored, mut last) = (0, 0, Vec::new());
     for _ in 0..reps {
@@ -113,7 +126,7 @@ pub(crate) fn job(
             map
         };
         let t2 = Instant::now();
-        let texture = bake_texture(scene, floor, &map, &bake)?;
+        let texture = bake_texture(scene, floor, &map, bake)?;
         stages[2] = stages[2].min(t2.elapsed().as_secs_f64());
         last = values(&texture);
     }
@@ -344,23 +357,22 @@ fn blocks(v: &[f64], n: usize) -> Vec<f64> {
 }
 
 /// Glass on a table: the table's lightmap from beams from the elements and from photons, each
-/// against a converged photon reference in blocks of [`BLOCK`] x [`BLOCK`] texels, once each.
+/// against a converged photon reference (a histogram: each photon counted in the texel it lands
+/// in) in blocks of [`BLOCK`] x [`BLOCK`] texels, once each.
 fn glass(s: &Sizes, run: &mut BeamsRun) -> caustics::Result<()> {
     let g = common::glassware::glass_table(48)?;
     let smooth = TraceOptions::default().normals(Normals::Interpolated);
     let n = s.texels as usize;
-    let reference = job(
-        &g.scene,
-        g.table,
-        smooth.photons(s.glass_reference),
-        None,
-        s.texels,
-        1,
-    )?
-    .1;
-    let reference = blocks(&reference, n);
-    let half = smooth.photons(s.glass_reference / 2).seed(7);
-    let half = blocks(&job(&g.scene, g.table, half, None, s.texels, 1)?.1, n);
+    // Each photon counted in the texel it lands in: a histogram, which converges to the texel
+    // means (the default estimate's k nearest photons blur the caustics' edges).
+    let histogram = BakeOptions::default()
+        .resolution(s.texels, s.texels)
+        .estimator(Estimator::Footprint);
+    let converged = |photons: TraceOptions| {
+        job_baked(&g.scene, g.table, photons, None, &histogram, 1).map(|(_, v)| blocks(&v, n))
+    };
+    let reference = converged(smooth.photons(s.glass_reference))?;
+    let half = converged(smooth.photons(s.glass_reference / 2).seed(7))?;
     run.glass_reference = Some((s.glass_reference, relative_rms(&half, &reference)));
     let triangles: usize = g
         .scene
@@ -572,8 +584,9 @@ impl BeamsRun {
              and Fresnel transmittance onto its corners' refracted landing points (a hard edge's \
              rim triangles cut 6 times more), its own optics and clipping; that reference \
              differs from the same at {half} x {half} by {lamp_check}; for the glass on a \
-             table, {glass} photons (the default estimate), compared in sums over 8 x 8 \
-             texels, which differ from half as many photons of another seed by {glass_check}; \
+             table, {glass} photons, each counted in the texel it lands in \
+             (`Estimator::Footprint`, a histogram of the texel means, without the default \
+             estimate's blur), compared in sums over 8 x 8 texels, which differ from half as many photons of another seed by {glass_check}; \
              for a sun's disc, the exact texel mean of the faceted water summed over {dirs} \
              directions of the disc (a sunflower spiral, each an equal solid angle), which \
              differs from the same over half as many by {disc_check}.\n",

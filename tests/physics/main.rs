@@ -10,6 +10,7 @@ mod analytic;
 mod bake;
 mod beams;
 mod coherent;
+mod curved;
 mod conservation;
 mod discs;
 mod dispersion;

@@ -161,7 +161,7 @@ impl<I: Accelerator> Tracer<'_, I> {
                     band.factor = factor;
                     let (rays, beams, photons) = (band.rays, band.beams.len(), band.photons.len());
                     let corners = leaf.map(|(i, j)| lattice[index(i, j)]);
-                    self.leaf(corners, leaf_area, centroid, n > 1, band);
+                    self.leaf(corners, leaf_area, centroid, band);
                     report.budget.spend(
                         band.rays - rays,
                         band.beams.len() + band.photons.len() - beams - photons,
@@ -175,14 +175,14 @@ impl<I: Accelerator> Tracer<'_, I> {
     }
 
     /// One leaf of at most a cell of `area`, its corner rays traced (see [`Tracer::cut`]),
-    /// moved in towards `centroid`. A leaf of a `lattice` (an element larger than a cell) is as
-    /// fine as the cells ask: its smooth surface's warp is not tested.
+    /// moved in towards `centroid`. With [`Normals::Interpolated`] every leaf, of a lattice too
+    /// (an element larger than a cell), is cut where the smooth surface's warp bends its
+    /// footprint or its power ([`Tracer::triangle`]).
     fn leaf(
         &self,
         corners: [Corner; 3],
         area: f64,
         centroid: DVec2,
-        lattice: bool,
         band: &mut Band,
     ) {
         if !(area > 0.0) {
@@ -191,7 +191,7 @@ impl<I: Accelerator> Tracer<'_, I> {
         let (beams, photons) = (band.beams.len(), band.photons.len());
         let e = corners.map(|(_, e)| e);
         // The smooth surface's map is not affine: a beam of a whole element is cut where it bends.
-        if same(&e) && (lattice || self.options.normals == Normals::Flat) {
+        if same(&e) && self.options.normals == Normals::Flat {
             if e[0].stored {
                 let p = e.map(|e| e.position);
                 band.beams

@@ -135,7 +135,8 @@ const BAND: usize = 8;
 /// the element in front is against the cells. Where its rays part ways
 /// at a later element (the far side of a glass ball), it is split exactly there with
 /// [`Normals::Flat`](super::Normals::Flat); with interpolated normals it is also cut where the
-/// smooth surface's warp bends it.
+/// smooth surface's warp bends it, or where the power its rays carry (the Fresnel
+/// transmittance or reflectance, which change fast near grazing) is not linear across it.
 ///
 /// With [`BeamStart::Cells`](super::BeamStart) ([`BeamOptions::start`]), each cell of the
 /// light's grid is a beam of its four corner rays (a spot's cell across its edge carrying the

@@ -82,6 +82,12 @@ pub(super) struct Tracer<'a, I> {
 /// evenly.
 pub(super) const WARP: f32 = 0.005;
 
+/// How far an edge's middle ray's power may lie from the mean of its corners', as a fraction of
+/// the strongest corner's, before a smooth surface's beam is cut: the Fresnel transmittance and
+/// reflectance vary along a curved surface faster than linearly (near grazing, where the
+/// interpolated normal tilts towards the rays), and a beam carries its corners' mean.
+pub(super) const POWER_WARP: f32 = 0.01;
+
 /// Cells of a row past which a grid is traced row by row, each row cut in pieces of this many
 /// cells: a long strip of cells is shared between threads too, and its pieces follow one
 /// another in emission order.
@@ -243,7 +249,8 @@ impl<I: Accelerator> Tracer<'_, I> {
     /// beam started from an element: where its corners part ways, down to the size a cell's
     /// triangles are cut to). With [`Normals::Interpolated`] a beam from an element is also cut
     /// where the smooth surface's warp bends it: where an edge's middle ray lands further than
-    /// [`WARP`] of the footprint's size from the middle of its corners' landing points.
+    /// [`WARP`] of the footprint's size from the middle of its corners' landing points, or
+    /// carries a power further than [`POWER_WARP`] of the strongest corner's from their mean.
     pub(super) fn triangle(&self, t: [Corner; 3], level: u32, fraction: f32, band: &mut Band) {
         let e = t.map(|(_, e)| e);
         let seeded = band.seed.is_some();
@@ -267,11 +274,15 @@ impl<I: Accelerator> Tracer<'_, I> {
                     .length()
                     .max((p[2] - p[1]).length())
                     .max((p[0] - p[2]).length());
+                let strongest = e.iter().map(|e| e.power.max_element()).fold(0.0, f32::max);
                 let bent = mids
                     .iter()
                     .zip([(0, 1), (1, 2), (2, 0)])
                     .any(|((_, m), (a, b))| {
-                        !same(&[e[0], *m]) || m.position.distance((p[a] + p[b]) * 0.5) > WARP * size
+                        !same(&[e[0], *m])
+                            || m.position.distance((p[a] + p[b]) * 0.5) > WARP * size
+                            || (m.power - (e[a].power + e[b].power) * 0.5).abs().max_element()
+                                > POWER_WARP * strongest
                     });
                 if bent {
                     self.quarters(&t, mids, level, fraction, band);
