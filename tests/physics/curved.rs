@@ -60,11 +60,11 @@ fn relative_rms(a: &[f64], b: &[f64]) -> f64 {
 
 #[test]
 fn beams_through_a_smooth_glass_cylinder_store_and_place_what_photons_do() {
-    // 800k photons, each texel their own (a histogram: converged, no blur), against beams from
-    // the elements at 300 cells, coarser than the cylinder's wall elements are tall. Beams
-    // that carried their corners' mean power over a whole wall element lost 3.9% of the light
-    // and were 7.5% off in 8 x 8 blocks; cut where the power is not linear they are within
-    // 0.4% and 1%.
+    // 800k photons, each counted in its texel (a histogram: it converges, with no blur),
+    // against beams from the elements at 300 cells, coarser than the cylinder's wall elements
+    // are tall. Beams that carried their corners' mean power over a whole wall element lost
+    // part of the reflected light and put the rest in the wrong places, by several times these
+    // bounds (CHANGELOG.md has the figures).
     let (scene, table) = cylinder_on_a_table();
     let smooth = TraceOptions::default().normals(Normals::Interpolated);
     let bake = BakeOptions::default().resolution(TEXELS, TEXELS);
