@@ -40,3 +40,10 @@ pub fn uniform(seed: u64, index: u64, dimension: u32) -> f32 {
     // The top 24 bits: exact in an f32 and strictly below 1.
     (h >> 40) as f32 * (1.0 / 16_777_216.0)
 }
+
+/// The relative RMS difference of `a` from `b`: `sqrt(sum (a - b)^2 / sum b^2)`.
+pub fn relative_rms(a: &[f64], b: &[f64]) -> f64 {
+    let num: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
+    let den: f64 = b.iter().map(|y| y * y).sum();
+    (num / den).sqrt()
+}

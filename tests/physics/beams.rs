@@ -160,12 +160,6 @@ fn radiance(texture: &caustics::bake::CausticTexture) -> Vec<f64> {
         .collect()
 }
 
-fn relative_rms(a: &[f64], b: &[f64]) -> f64 {
-    let num: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
-    let den: f64 = b.iter().map(|y| y * y).sum();
-    (num / den).sqrt()
-}
-
 /// The texture's integral (radiance x pi x texel area) over a square floor of side `side`.
 fn integral(texture: &caustics::bake::CausticTexture, side: f64) -> f64 {
     let n = f64::from(texture.width() * texture.height());
@@ -190,7 +184,7 @@ fn beams_through_a_flat_interface_are_exact() {
             .estimator(Estimator::Beams);
         let texture = bake_texture(&scene, floor, &map, &options).unwrap();
         let exact = exact(&scene, water, floor, d, 64);
-        let rms = relative_rms(&radiance(&texture), &exact);
+        let rms = common::relative_rms(&radiance(&texture), &exact);
         // The error is at the border of the lit area, resolved by subdivision down to 1/128 of
         // a cell and photons past that.
         assert!(rms < 0.01, "light {d}: relative RMS {rms}");
@@ -224,7 +218,7 @@ fn beams_through_facets_match_the_projected_answer() {
             .resolution(96, 96)
             .estimator(Estimator::Beams);
         let texture = bake_texture(&scene, floor, &map, &options).unwrap();
-        let rms = relative_rms(&radiance(&texture), &exact);
+        let rms = common::relative_rms(&radiance(&texture), &exact);
         let energy = integral(&texture, 2.4) / landed;
         (rms, energy)
     };
@@ -350,8 +344,8 @@ fn smooth_normals_converge() {
         radiance(&bake_texture(&scene, floor, &map, &options).unwrap())
     };
     let reference = bake(400_000);
-    let coarse = relative_rms(&bake(10_000), &reference);
-    let fine = relative_rms(&bake(100_000), &reference);
+    let coarse = common::relative_rms(&bake(10_000), &reference);
+    let fine = common::relative_rms(&bake(100_000), &reference);
     println!(
         "interpolated normals: 10,000 cells {:.3}%, 100,000 cells {:.3}%",
         coarse * 100.0,
@@ -835,7 +829,7 @@ fn beams_from_elements_share_the_light_where_one_element_shadows_another() {
             .unwrap(),
         )
     };
-    let rms = relative_rms(
+    let rms = common::relative_rms(
         &bake(PhotonMap::build_beams(elements).unwrap()),
         &bake(PhotonMap::build_beams(cells).unwrap()),
     );
@@ -897,7 +891,7 @@ fn beams_through_a_glass_ball_split_at_its_far_side_converge_to_their_reference(
         f64::from(coarse.stats.stored_power.x),
         f64::from(photons_traced.stats.stored_power.x),
     );
-    let rms = relative_rms(&bake(coarse), &bake(traced(4)));
+    let rms = common::relative_rms(&bake(coarse), &bake(traced(4)));
     println!("photon share {share}, landed {landed} against {expected}, relative RMS {rms}");
     assert!(share < 0.02, "photons carry {share} of the light");
     assert!(

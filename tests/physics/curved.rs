@@ -11,6 +11,8 @@ use caustics::trace::{BeamOptions, Normals, TraceOptions, trace_beams, trace_pho
 use caustics_examples::glassware::lathe;
 use glam::{Vec2, Vec3};
 
+use crate::common::relative_rms;
+
 /// Texels per side of the table's texture, and of the blocks the textures are compared in.
 const TEXELS: u32 = 128;
 const BLOCK: usize = 8;
@@ -35,9 +37,8 @@ fn cylinder_on_a_table() -> (Scene, ObjectId) {
         Vec3::new(0.09, 0.08, 0.0),
         Material::refractive(1.5).unwrap(),
     ));
-    scene.add_light(
-        DirectionalLight::new(Vec3::new(0.35, 0.55, -0.6), Vec3::splat(800.0)).unwrap(),
-    );
+    scene
+        .add_light(DirectionalLight::new(Vec3::new(0.35, 0.55, -0.6), Vec3::splat(800.0)).unwrap());
     (scene, table)
 }
 
@@ -52,12 +53,6 @@ fn blocks(texture: &caustics::bake::CausticTexture) -> Vec<f64> {
     out
 }
 
-fn relative_rms(a: &[f64], b: &[f64]) -> f64 {
-    let num: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
-    let den: f64 = b.iter().map(|y| y * y).sum();
-    (num / den).sqrt()
-}
-
 #[test]
 fn beams_through_a_smooth_glass_cylinder_store_and_place_what_photons_do() {
     // 800k photons, each counted in its texel (a histogram: it converges, with no blur),
@@ -68,16 +63,11 @@ fn beams_through_a_smooth_glass_cylinder_store_and_place_what_photons_do() {
     let (scene, table) = cylinder_on_a_table();
     let smooth = TraceOptions::default().normals(Normals::Interpolated);
     let bake = BakeOptions::default().resolution(TEXELS, TEXELS);
-    let photons = trace_photons(&scene, &smooth.clone().photons(800_000)).unwrap();
+    let photons = trace_photons(&scene, &smooth.photons(800_000)).unwrap();
     let stored_by_photons = f64::from(photons.stats.stored_power.x);
     let map = PhotonMap::build(photons.photons).unwrap();
-    let reference = bake_texture(
-        &scene,
-        table,
-        &map,
-        &bake.clone().estimator(Estimator::Footprint),
-    )
-    .unwrap();
+    let reference =
+        bake_texture(&scene, table, &map, &bake.estimator(Estimator::Footprint)).unwrap();
     let beams = trace_beams(&scene, &smooth, &BeamOptions::default().cells(300)).unwrap();
     let stored_by_beams = f64::from(beams.stats.stored_power.x);
     let map = PhotonMap::build_beams(beams).unwrap();

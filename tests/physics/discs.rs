@@ -9,6 +9,8 @@ use caustics::scene::{DirectionalLight, Material, ObjectId, Scene, surfaces};
 use caustics::trace::{BeamOptions, TraceOptions, trace_beams};
 use glam::{Vec2, Vec3};
 
+use crate::common;
+
 /// The sun's direction (a little off the vertical) and its irradiance across it.
 const SUN: Vec3 = Vec3::new(0.15, -0.1, -1.0);
 const IRRADIANCE: f32 = 1000.0;
@@ -87,12 +89,6 @@ fn directions(diameter: f32, n: usize) -> Vec<DirectionalLight> {
         .collect()
 }
 
-fn relative_rms(a: &[f64], b: &[f64]) -> f64 {
-    let num: f64 = a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum();
-    let den: f64 = b.iter().map(|y| y * y).sum();
-    (num / den).sqrt()
-}
-
 /// A 6 degree sun and a 0.53 degree one: beams of the disc's centre spread by its image bake
 /// what 128 parallel lights over the disc bake (each traced as beams), within 0.6% RMS (the
 /// reference's own sampling of the disc is part of that), while a parallel sun is at least 5
@@ -111,8 +107,8 @@ fn a_sun_disc_s_beams_bake_the_disc_traced_direction_by_direction() {
         let (reference_scene, _) = scene(directions(diameter, n));
         // Each direction a grid of its own share of the cells: the same cells per direction.
         let reference = bake(&reference_scene, floor, n * cells);
-        let error = relative_rms(&disc, &reference);
-        let unblurred = relative_rms(&parallel, &reference);
+        let error = common::relative_rms(&disc, &reference);
+        let unblurred = common::relative_rms(&parallel, &reference);
         assert!(
             error < 0.006 && error * 5.0 < unblurred,
             "{degrees} degrees: the disc's beams {error} off, the parallel sun {unblurred}"

@@ -178,13 +178,7 @@ impl<I: Accelerator> Tracer<'_, I> {
     /// moved in towards `centroid`. With [`Normals::Interpolated`] every leaf, of a lattice too
     /// (an element larger than a cell), is cut where the smooth surface's warp bends its
     /// footprint or its power ([`Tracer::triangle`]).
-    fn leaf(
-        &self,
-        corners: [Corner; 3],
-        area: f64,
-        centroid: DVec2,
-        band: &mut Band,
-    ) {
+    fn leaf(&self, corners: [Corner; 3], area: f64, centroid: DVec2, band: &mut Band) {
         if !(area > 0.0) {
             return;
         }

@@ -281,7 +281,9 @@ impl<I: Accelerator> Tracer<'_, I> {
                     .any(|((_, m), (a, b))| {
                         !same(&[e[0], *m])
                             || m.position.distance((p[a] + p[b]) * 0.5) > WARP * size
-                            || (m.power - (e[a].power + e[b].power) * 0.5).abs().max_element()
+                            || (m.power - (e[a].power + e[b].power) * 0.5)
+                                .abs()
+                                .max_element()
                                 > POWER_WARP * strongest
                     });
                 if bent {
