@@ -19,12 +19,14 @@ use crate::trace::{driver, first};
 /// and the most partial reflections any of its rays met. The pass is worth `worth` units of the
 /// progress, reported as its cells (pieces) are done; every pass checks for cancellation. A grid
 /// traced from its cells asks `occluders` (the grid's, built once for its passes) where its
-/// rays pass an element between them.
+/// rays pass an element between them. A pass of a reflection started from the elements traces
+/// only the pieces whose rays in the pass of code 0 met enough partial reflections (`reach`,
+/// [`Tracer::beams_from_elements`]).
 pub(super) fn trace_grid<I: Accelerator>(
     work: &BeamWork<'_>,
     structures: Structures<'_, I>,
     occluders: Option<&Occluders>,
-    code: u32,
+    (code, reach): (u32, Option<&[u32]>),
     worth: u64,
 ) -> Result<(Vec<Band>, u32)> {
     let BeamWork {
@@ -51,7 +53,7 @@ pub(super) fn trace_grid<I: Accelerator>(
         occluders,
     };
     if let Some(pieces) = pieces {
-        let bands = tracer.beams_from_elements(pieces, budget, progress)?;
+        let bands = tracer.beams_from_elements(pieces, reach, budget, progress)?;
         return Ok((bands, partial.into_inner()));
     }
     let (nu, nv) = grid.dims();

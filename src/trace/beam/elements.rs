@@ -64,13 +64,21 @@ struct Report<'a> {
 impl<I: Accelerator> Tracer<'_, I> {
     /// The beams and photons of the grid's light started from every specular element of the
     /// scene, in the order of the objects and their elements, within `budget` (spent leaf by
-    /// leaf). The pass's share of the progress is reported piece by piece.
+    /// leaf). The pass's share of the progress is reported piece by piece. Each band keeps the
+    /// most partial reflections each of its pieces' rays met ([`Band::partials`]). A pass of a
+    /// reflection (code `1 << m`) given `reach`, those counts of the pass of code 0, traces only
+    /// the pieces some ray of which met more than `m`: the rays of the others, which follow the
+    /// same path as in that pass up to their `m`-th partial reflection, meet none there, and
+    /// their pieces carry nothing in this pass.
     pub(super) fn beams_from_elements(
         &self,
         pieces: &[Piece],
+        reach: Option<&[u32]>,
         budget: &Budget,
         progress: Option<&Progress>,
     ) -> Result<Vec<Band>> {
+        // The pass's `m`: the first piece it traces must have met `m + 1` partial reflections.
+        let needs = self.code.trailing_zeros() + 1;
         let share = self.share.over(pieces.len());
         let range = |w: usize| w * PIECES_PER_WORK..((w + 1) * PIECES_PER_WORK).min(pieces.len());
         let mut bands = Vec::new();
@@ -89,11 +97,17 @@ impl<I: Accelerator> Tracer<'_, I> {
                     leaves: 0,
                 };
                 for k in range(w) {
+                    if reach.is_some_and(|reach| reach[k] < needs) {
+                        share.done(k)?;
+                        continue;
+                    }
                     band.seed = Some(Seed {
                         element: pieces[k].seed,
                         seen: pieces[k].seen,
                     });
+                    band.partial = 0;
                     self.cut(&pieces[k], &mut band, &mut report)?;
+                    band.partials.push(band.partial);
                     share.done(k)?;
                 }
                 Ok(band)

@@ -383,6 +383,11 @@ struct Band {
     /// In a reflection's pass, the power its pieces carry from their reflection on: what the
     /// pass of code 0 counted as reflected and this pass follows, W per channel.
     carried: glam::DVec3,
+    /// The most partial reflections a ray of the current piece met so far
+    /// ([`Tracer::corner_in`](tracer::Tracer)), and that of each piece of the band done
+    /// (beams from the elements), in order: the passes of the reflections a piece can have.
+    partial: u32,
+    partials: Vec<u32>,
 }
 
 impl Band {
@@ -420,12 +425,15 @@ struct Budget {
 }
 
 /// The caps of a beam trace, and the row width past which rows are cut in pieces: the
-/// documented constants, smaller in tests.
+/// documented constants, smaller in tests. `every_piece` traces every piece of elements in
+/// every pass of a reflection, the brute force that the passes' skipping of pieces whose rays
+/// met too few partial reflections is checked against (tests only).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Limits {
     pub(crate) rays: usize,
     pub(crate) output: usize,
     pub(crate) wide: usize,
+    pub(crate) every_piece: bool,
 }
 
 impl Default for Limits {
@@ -434,6 +442,7 @@ impl Default for Limits {
             rays: TraceOptions::MAX_BEAM_RAYS,
             output: TraceOptions::MAX_BEAM_OUTPUT,
             wide: tracer::WIDE,
+            every_piece: false,
         }
     }
 }
@@ -494,10 +503,18 @@ impl GridWork for BeamWork<'_> {
         let occluders = self.pieces.is_none().then(|| {
             visibility::Occluders::new(self.scene, self.grid, &shells::hidden_sides_of(self.scene))
         });
-        let pass = |code: u32, worth: u64| {
-            cells::trace_grid(&self, structures, occluders.as_ref(), code, worth)
+        let pass = |code: u32, reach: Option<&[u32]>, worth: u64| {
+            cells::trace_grid(&self, structures, occluders.as_ref(), (code, reach), worth)
         };
-        let (mut bands, partial) = pass(0, self.grid.len() as u64)?;
+        let (mut bands, partial) = pass(0, None, self.grid.len() as u64)?;
+        // Beams from the elements: the partial reflections each piece's rays met, in order.
+        let every = self.budget.limits.every_piece;
+        let reach: Option<Vec<u32>> = self.pieces.filter(|_| !every).map(|_| {
+            bands
+                .iter()
+                .flat_map(|b| b.partials.iter().copied())
+                .collect()
+        });
         // The passes of the reflections share what the job set aside for them.
         let reserved = share::reflection_reserve(self.options, self.grid);
         let passes = if self.options.reflections > 0 {
@@ -513,7 +530,7 @@ impl GridWork for BeamWork<'_> {
         }
         for m in 0..passes {
             let worth = share::reflection_share(reserved, m, passes);
-            bands.extend(pass(1 << m, worth)?.0);
+            bands.extend(pass(1 << m, reach.as_deref(), worth)?.0);
         }
         Ok(bands)
     }

@@ -108,7 +108,7 @@ impl<I: Accelerator> Tracer<'_, I> {
             .map(|&[a, b, c]| t[0].0 * a + t[1].0 * b + t[2].0 * c);
         for at in probes.chain(passed.iter().map(|(p, _)| p.as_vec2())) {
             band.rays += 1;
-            rays.push((at, self.follow((at.x, at.y), band.seed, &mut band.arena)));
+            rays.push(self.corner_in(at, band));
         }
         self.pieces(t, &rays, depth, fraction, &known, band) == Some(true)
     }
@@ -291,7 +291,7 @@ impl<I: Accelerator> Tracer<'_, I> {
         let centroid = piece.iter().copied().sum::<glam::DVec2>() / piece.len() as f64;
         let c = centroid.as_vec2();
         band.rays += 1;
-        let check = self.follow((c.x, c.y), band.seed, &mut band.arena);
+        let (_, check) = self.corner_in(c, band);
         let checked = element_at(&check, path.depth, &band.arena);
         (checked == Some((object, element)) && check.key == ray.key).then_some(area)
     }

@@ -43,6 +43,8 @@ pub(super) struct End {
     /// The image of the grid's sun disc about where it landed ([`Tracer::disc_spread`]);
     /// zero for a grid of one direction.
     pub(super) spread: [Vec3; 2],
+    /// The partial (Fresnel) reflections it met.
+    pub(super) partial: u32,
 }
 
 /// A corner of a cell or triangle: its grid coordinates and where its ray ended.
@@ -142,8 +144,12 @@ impl<I: Accelerator> Tracer<'_, I> {
 
     /// The ray from grid coordinates `at` for the band's current beam: aimed at its element
     /// where it started from one.
+    /// The band keeps the most partial reflections its current piece's rays met
+    /// ([`Band::partial`]).
     pub(super) fn corner_in(&self, at: Vec2, band: &mut Band) -> Corner {
-        (at, self.follow((at.x, at.y), band.seed, &mut band.arena))
+        let end = self.follow((at.x, at.y), band.seed, &mut band.arena);
+        band.partial = band.partial.max(end.partial);
+        (at, end)
     }
 
     /// Follows the grid's ray from grid coordinates `ab` through the one path loop, as
@@ -187,6 +193,7 @@ impl<I: Accelerator> Tracer<'_, I> {
             element: 0,
             first,
             spread: [Vec3::ZERO; 2],
+            partial,
         };
         match fate {
             Fate::Stored(p) => End {
@@ -206,6 +213,7 @@ impl<I: Accelerator> Tracer<'_, I> {
                 path,
                 ended: Ended::Stored,
                 losses,
+                partial,
             },
             Fate::Escaped(_) => ended(ESCAPED),
             Fate::Direct(_) => ended(DIRECT),

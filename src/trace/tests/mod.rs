@@ -10,5 +10,6 @@ mod beam_limits;
 mod beam_progress;
 mod first_events;
 mod intersection;
+mod reflection_reach;
 mod twisted;
 mod watertight;
