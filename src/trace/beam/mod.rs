@@ -16,8 +16,10 @@
 //! `tracer.rs`, the beams from the elements `elements.rs`, what the light sees of each element
 //! `visibility.rs` (closed shells: `shells.rs`), the exact split where rays part `split.rs` (its
 //! rays carried along known paths plane by plane `carry.rs`), a sun disc's image `disc.rs`, the
-//! first pass's cost ([`beam_cost`]) `cost.rs`, the progress reported as work is done `share.rs`.
+//! first pass's cost ([`beam_cost`]) `cost.rs`, the rays and output against their caps
+//! `budget.rs`, the progress reported as work is done `share.rs`.
 
+mod budget;
 mod carry;
 mod cells;
 mod cost;
@@ -38,13 +40,14 @@ use super::query::Accelerator;
 use super::stats::{Counts, Ended, TraceStats};
 use super::{BeamOptions, GridWork, Hit, Photon, SceneLayer, TraceOptions};
 use crate::Rgb;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::progress::Progress;
 use crate::scene::{ObjectId, Scene};
 use crate::trace::emission::EmissionGrid;
 
+use budget::Budget;
+pub(crate) use budget::Limits;
 #[cfg(test)]
 pub(crate) use cost::first_pass_of;
 pub use cost::{BeamCost, beam_cost};
@@ -204,10 +207,10 @@ const BAND: usize = 8;
 /// [`TraceOptions::MAX_BEAM_RAYS`] is refused at once, before any progress.
 ///
 /// # Errors
-/// As [`trace_photons`](super::trace_photons), with [`Error::InvalidOption`] for beam options
-/// out of range (see [`BeamOptions`]); [`Error::BeamCost`] for a trace whose first pass
+/// As [`trace_photons`](super::trace_photons), with [`Error::InvalidOption`](crate::Error::InvalidOption) for beam options
+/// out of range (see [`BeamOptions`]); [`Error::BeamCost`](crate::Error::BeamCost) for a trace whose first pass
 /// ([`beam_cost`]) would pass [`TraceOptions::MAX_BEAM_RAYS`], before a ray is traced, naming
-/// the light whose beams need the most; [`Error::BeamBudget`] for one that passes
+/// the light whose beams need the most; [`Error::BeamBudget`](crate::Error::BeamBudget) for one that passes
 /// [`TraceOptions::MAX_BEAM_RAYS`] or [`TraceOptions::MAX_BEAM_OUTPUT`] as it goes, cell by cell
 /// (element by element), where its pieces split.
 pub fn trace_beams(
@@ -219,7 +222,7 @@ pub fn trace_beams(
 }
 
 /// [`trace_beams`], reporting the cells traced of the whole job to `progress` as it goes, cell
-/// by cell (piece by piece of the elements), and stopping with [`Error::Cancelled`] soon after
+/// by cell (piece by piece of the elements), and stopping with [`Error::Cancelled`](crate::Error::Cancelled) soon after
 /// [`Progress::cancel`]: no partial result is returned. The result is the same bits as without
 /// a progress.
 ///
@@ -251,7 +254,7 @@ pub fn trace_beams(
 /// ```
 ///
 /// # Errors
-/// As [`trace_beams`]; [`Error::Cancelled`] once `progress` is cancelled.
+/// As [`trace_beams`]; [`Error::Cancelled`](crate::Error::Cancelled) once `progress` is cancelled.
 pub fn trace_beams_with_progress(
     scene: &Scene,
     options: &TraceOptions,
@@ -411,69 +414,6 @@ impl Band {
         } else {
             self.input += (self.ray_power * weight).as_dvec3() * started.count() as f64;
         }
-    }
-}
-
-/// The rays traced and the beams and photons made so far by every band of a trace, against
-/// [`TraceOptions::MAX_BEAM_RAYS`] and [`TraceOptions::MAX_BEAM_OUTPUT`]. Each band adds its
-/// counts cell by cell and stops once a total passes its cap; the totals only grow, so whether a
-/// trace passes a cap does not depend on the order in which bands run.
-struct Budget {
-    limits: Limits,
-    rays: AtomicUsize,
-    output: AtomicUsize,
-}
-
-/// The caps of a beam trace, and the row width past which rows are cut in pieces: the
-/// documented constants, smaller in tests. `every_piece` traces every piece of elements in
-/// every pass of a reflection, the brute force that the passes' skipping of pieces whose rays
-/// met too few partial reflections is checked against (tests only).
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Limits {
-    pub(crate) rays: usize,
-    pub(crate) output: usize,
-    pub(crate) wide: usize,
-    pub(crate) every_piece: bool,
-}
-
-impl Default for Limits {
-    fn default() -> Self {
-        Self {
-            rays: TraceOptions::MAX_BEAM_RAYS,
-            output: TraceOptions::MAX_BEAM_OUTPUT,
-            wide: tracer::WIDE,
-            every_piece: false,
-        }
-    }
-}
-
-impl Budget {
-    fn new(limits: Limits) -> Self {
-        Self {
-            limits,
-            rays: AtomicUsize::new(0),
-            output: AtomicUsize::new(0),
-        }
-    }
-
-    /// Adds a cell's `rays` and `output`; an error once a total passes its cap.
-    fn spend(&self, rays: usize, output: usize) -> Result<()> {
-        let over = |total: &AtomicUsize, n: usize, max: usize| {
-            n > 0 && total.fetch_add(n, Ordering::Relaxed) + n > max
-        };
-        if over(&self.rays, rays, self.limits.rays) {
-            return Err(Error::BeamBudget {
-                what: "rays",
-                max: self.limits.rays,
-            });
-        }
-        if over(&self.output, output, self.limits.output) {
-            return Err(Error::BeamBudget {
-                what: "beams and photons",
-                max: self.limits.output,
-            });
-        }
-        Ok(())
     }
 }
 
