@@ -3,8 +3,9 @@
 use glam::Vec3;
 
 use super::intersect::Kernel;
-use super::packed::{Closest, Packed, element_bounds, grown, magnitude, ray_pad};
+use super::packed::{Closest, Packed, element_bounds, magnitude, ray_pad};
 use super::query::{Accelerator, Query};
+use super::wide::{Binary as Node, Wide, half_area, traverse};
 use crate::scene::{Aabb, Scene};
 
 /// Most elements in a leaf: a node with more is always split.
@@ -14,28 +15,8 @@ const BINS: usize = 16;
 /// Below this depth splits follow the SAH; deeper ones are median splits, so that the depth, and
 /// the traversal stack, stay bounded (at most this plus 32 levels) whatever the input.
 const SAH_DEPTH: usize = 64;
-/// The traversal stack: one entry per level at most.
-const STACK: usize = 128;
 /// The cost of visiting a node, relative to one element test.
 const TRAVERSAL_COST: f32 = 1.0;
-
-#[derive(Clone, Copy, Debug)]
-struct Node {
-    bounds: Aabb,
-    /// Interior: index of the left child (the right one follows it). Leaf: first item.
-    first: u32,
-    /// 0 for an interior node, else the number of items in the leaf.
-    count: u32,
-}
-
-impl Node {
-    /// A node not yet built.
-    const EMPTY: Self = Self {
-        bounds: Aabb::EMPTY,
-        first: 0,
-        count: 0,
-    };
-}
 
 /// A binary BVH over the elements of a [`Scene`], built by binned surface-area-heuristic splits
 /// (16 bins on each axis; a node is a leaf when no split is estimated cheaper than testing its at
@@ -76,19 +57,16 @@ impl Accelerator for Bvh {
 /// [`TwoLevel`](super::TwoLevel) structure's non-grid part are one.
 #[derive(Clone, Debug)]
 pub(crate) struct ElementBvh {
-    nodes: Vec<Node>,
+    /// The binary tree's root: its bounds, and for a tree of one leaf its items.
+    root: Node,
+    /// The binary tree collapsed into 4-wide nodes (empty for a tree of one leaf).
+    wide: Vec<Wide>,
     /// (object, element) per leaf slot.
     ids: Vec<(u32, u32)>,
     /// The test data per leaf slot.
     packed: Vec<Packed>,
     /// The largest coordinate magnitude of the bounds.
     scale: f32,
-}
-
-/// Half the surface area of a box (0 for an empty one).
-fn half_area(b: &Aabb) -> f32 {
-    let s = b.size();
-    s.x * s.y + s.y * s.z + s.z * s.x
 }
 
 /// The scratch of the binned SAH sweep, reused from node to node.
@@ -214,7 +192,7 @@ fn split_at(
 impl ElementBvh {
     /// The bounds of everything in the tree ([`Aabb::EMPTY`] when empty).
     pub(crate) fn bounds(&self) -> Aabb {
-        self.nodes.first().map_or(Aabb::EMPTY, |n| n.bounds)
+        self.root.bounds
     }
 
     /// The largest coordinate magnitude of the bounds.
@@ -224,7 +202,7 @@ impl ElementBvh {
 
     /// `true` for a tree of at most one leaf.
     pub(crate) fn is_leaf(&self) -> bool {
-        self.nodes.first().is_none_or(|n| n.count > 0)
+        self.wide.is_empty()
     }
 
     /// Builds the tree over `items`, elements of `scene`'s objects: nodes split top-down, each by
@@ -280,9 +258,15 @@ impl ElementBvh {
             .iter()
             .map(|&(o, e)| Packed::new(&objects[o as usize], e as usize))
             .collect();
-        let scale = nodes.first().map_or(0.0, |n| magnitude(&n.bounds));
+        let scale = magnitude(&nodes[0].bounds);
+        let wide = if nodes[0].count > 0 || items.is_empty() {
+            Vec::new()
+        } else {
+            Wide::collapse(&nodes)
+        };
         Self {
-            nodes,
+            root: nodes[0],
+            wide,
             ids,
             packed,
             scale,
@@ -293,16 +277,14 @@ impl ElementBvh {
     /// empty): [`ElementBvh::offer`] of a one-leaf tree.
     #[inline(always)]
     pub(crate) fn offer_root_leaf<K: Kernel>(&self, query: &Query<'_>, best: &mut Closest<'_>) {
-        if let Some(n) = self.nodes.first() {
-            self.leaf::<K>(query, n, best);
-        }
+        self.leaf::<K>(query, self.root.first, self.root.count, best);
     }
 
-    /// Offers `best` the hits of the elements of leaf `n`.
+    /// Offers `best` the hits of the `count` elements from leaf slot `first` on.
     #[inline(always)]
-    fn leaf<K: Kernel>(&self, query: &Query<'_>, n: &Node, best: &mut Closest<'_>) {
+    fn leaf<K: Kernel>(&self, query: &Query<'_>, first: u32, count: u32, best: &mut Closest<'_>) {
         let objects = query.scene.objects();
-        let range = n.first as usize..(n.first + n.count) as usize;
+        let range = first as usize..(first + count) as usize;
         for (&id, p) in self.ids[range.clone()].iter().zip(&self.packed[range]) {
             if query.skip == Some(id) {
                 continue;
@@ -323,70 +305,25 @@ impl ElementBvh {
     }
 
     /// Offers `best` every hit of `query` in the tree nearer than (or as near as) its current
-    /// one, by kernel `K` ([`Packed::test_as`]). The root's box is not tested: the caller has.
+    /// one, by kernel `K` ([`Packed::test_as`]), the 4-wide nodes' children nearest first
+    /// ([`traverse`]). The root's box is not tested: the caller has.
     #[inline(always)]
     pub(crate) fn offer<K: Kernel>(&self, query: &Query<'_>, best: &mut Closest<'_>) {
         if self.ids.is_empty() {
             return;
         }
-        let (ray, inv) = (query.ray, query.inv);
-        let leaf = |n: &Node, best: &mut Closest| {
-            self.leaf::<K>(query, n, best);
-        };
-        if self.nodes[0].count > 0 {
+        if self.wide.is_empty() {
             // A tree of one leaf (a floor, a few elements): no stack.
-            leaf(&self.nodes[0], best);
+            self.offer_root_leaf::<K>(query, best);
             return;
         }
+        let ray = query.ray;
         let pad = ray_pad(ray, self.scale);
-        // Nodes still to visit, with the ray's entry parameter into their box.
-        let mut stack = [(0u32, 0f32); STACK];
-        let mut top = 0usize;
-        let mut node = 0u32;
-        loop {
-            let n = &self.nodes[node as usize];
-            if n.count > 0 {
-                leaf(n, best);
-            } else {
-                let (a, b) = (n.first, n.first + 1);
-                let ta = grown(&self.nodes[a as usize].bounds, pad)
-                    .ray_interval(ray.origin, inv, ray.t_min, best.t);
-                let tb = grown(&self.nodes[b as usize].bounds, pad)
-                    .ray_interval(ray.origin, inv, ray.t_min, best.t);
-                match (ta, tb) {
-                    (Some((ta, _)), Some((tb, _))) => {
-                        let (near, far, t_far) = if ta <= tb { (a, b, tb) } else { (b, a, ta) };
-                        stack[top] = (far, t_far);
-                        top += 1;
-                        node = near;
-                        continue;
-                    }
-                    (Some(_), None) => {
-                        node = a;
-                        continue;
-                    }
-                    (None, Some(_)) => {
-                        node = b;
-                        continue;
-                    }
-                    (None, None) => {}
-                }
-            }
-            // Pop the next node still worth visiting: one the ray enters before the nearest hit
-            // (or at it: an equal t may still win the tie).
-            let mut next = None;
-            while top > 0 {
-                top -= 1;
-                let (n, t_enter) = stack[top];
-                if t_enter <= best.t {
-                    next = Some(n);
-                    break;
-                }
-            }
-            match next {
-                Some(n) => node = n,
-                None => break,
-            }
-        }
+        traverse(
+            &self.wide,
+            (ray.origin, query.inv, pad, ray.t_min),
+            best,
+            |first, count, best| self.leaf::<K>(query, first, count, best),
+        );
     }
 }

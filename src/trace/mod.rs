@@ -54,6 +54,7 @@ mod structures;
 #[cfg(test)]
 mod tests;
 mod two_level;
+mod wide;
 
 pub use beam::{Beam, BeamCost, BeamTrace, beam_cost, trace_beams, trace_beams_with_progress};
 pub(crate) use brute_force::BruteForce;

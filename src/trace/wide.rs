@@ -1,0 +1,406 @@
+//! The traversal core of the element hierarchies: a binary SAH tree collapsed into 4-wide nodes
+//! whose child boxes are stored structure-of-arrays, the four boxes tested against a ray at once
+//! (lane by lane in `[f32; 4]` arrays, which the compiler turns into SIMD on every target with
+//! 128-bit vectors, and plain scalar code elsewhere: the same operations, so the same bits), and
+//! the children visited nearest first.
+//!
+//! Below `bvh.rs`, which builds the binary tree and owns the leaves' element tests; this file
+//! knows boxes and a running closest hit only.
+
+use glam::Vec3;
+use wide::f32x4;
+
+use super::packed::Closest;
+use crate::geometry::SLAB_WIDENING;
+use crate::scene::Aabb;
+
+/// A node of the binary tree the build makes, before [`Wide::collapse`].
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Binary {
+    pub(super) bounds: Aabb,
+    /// Interior: index of the left child (the right one follows it). Leaf: first item.
+    pub(super) first: u32,
+    /// 0 for an interior node, else the number of items in the leaf.
+    pub(super) count: u32,
+}
+
+impl Binary {
+    /// A node not yet built.
+    pub(super) const EMPTY: Self = Self {
+        bounds: Aabb::EMPTY,
+        first: 0,
+        count: 0,
+    };
+}
+
+/// Children of a wide node, at most.
+const WIDTH: usize = 4;
+
+/// Entries of the traversal stack kept in place; deeper trees spill into a vector (a tree that
+/// deep comes only from degenerate input, see `bvh.rs`'s depth bound).
+const STACK: usize = 64;
+
+/// Bit of a child reference marking a leaf: the rest is the index of the wide node holding it
+/// times [`WIDTH`] plus its lane. Without it, the reference is a wide node's index.
+const LEAF: u32 = 1 << 31;
+
+/// A 4-wide node: its children's boxes as six rows of four lanes, and per lane a wide node's
+/// index (an interior child) or the leaf's first item and count.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+pub(super) struct Wide {
+    /// Per axis, per lane: the child box's lower corner.
+    lo: [[f32; WIDTH]; 3],
+    /// Per axis, per lane: its upper corner.
+    hi: [[f32; WIDTH]; 3],
+    /// Per lane: an interior child's wide node, or a leaf's first item.
+    child: [u32; WIDTH],
+    /// Per lane: 0 for an interior child, else the leaf's number of items.
+    count: [u32; WIDTH],
+    /// Lanes in use (2 to 4; the rest hold empty boxes).
+    lanes: u32,
+}
+
+impl Wide {
+    /// A node with no lanes.
+    const EMPTY: Self = Self {
+        lo: [[f32::INFINITY; WIDTH]; 3],
+        hi: [[f32::NEG_INFINITY; WIDTH]; 3],
+        child: [0; WIDTH],
+        count: [0; WIDTH],
+        lanes: 0,
+    };
+
+    /// The wide nodes of the binary tree `nodes` (root first, an interior node), each taking
+    /// its binary node's two children and opening the child of the largest surface area among
+    /// its interior ones until it has four (or only leaves): a node's boxes are its binary
+    /// descendants' own, so a ray meets the same leaves as in the binary tree.
+    pub(super) fn collapse(nodes: &[Binary]) -> Vec<Wide> {
+        let mut wide = vec![Wide::EMPTY];
+        // (binary node, its wide node)
+        let mut todo = vec![(0usize, 0usize)];
+        while let Some((b, w)) = todo.pop() {
+            let first = nodes[b].first as usize;
+            let mut kids = [first, first + 1, 0, 0];
+            let mut n = 2;
+            while n < WIDTH {
+                // The interior child of the largest area (the first of equal ones).
+                let mut open: Option<(usize, f32)> = None;
+                for (i, &k) in kids[..n].iter().enumerate() {
+                    let area = half_area(&nodes[k].bounds);
+                    if nodes[k].count == 0 && open.is_none_or(|(_, a)| area > a) {
+                        open = Some((i, area));
+                    }
+                }
+                let Some((i, _)) = open else { break };
+                let left = nodes[kids[i]].first as usize;
+                kids.copy_within(i + 1..n, i + 2);
+                kids[i] = left;
+                kids[i + 1] = left + 1;
+                n += 1;
+            }
+            let mut node = Wide {
+                lanes: n as u32,
+                ..Wide::EMPTY
+            };
+            for (lane, &k) in kids[..n].iter().enumerate() {
+                let kid = &nodes[k];
+                for axis in 0..3 {
+                    node.lo[axis][lane] = kid.bounds.min[axis];
+                    node.hi[axis][lane] = kid.bounds.max[axis];
+                }
+                if kid.count > 0 {
+                    node.child[lane] = kid.first;
+                    node.count[lane] = kid.count;
+                } else {
+                    node.child[lane] = wide.len() as u32;
+                    todo.push((k, wide.len()));
+                    wide.push(Wide::EMPTY);
+                }
+            }
+            wide[w] = node;
+        }
+        wide
+    }
+
+    /// The ray's entry parameter into each lane's box grown by `pad`, and the lanes whose box
+    /// it meets within `t_min..=t_max` as the low four bits of a mask: per lane,
+    /// [`Aabb::ray_interval`] of [`grown`](super::packed::grown) bounds, operation for operation
+    /// (where that takes the smaller of two slab parameters, or the larger, either is this
+    /// one's; only a signed zero could differ, and no comparison tells them apart).
+    #[inline(always)]
+    fn enter(&self, origin: Vec3, inv: Vec3, pad: f32, t_min: f32, t_max: f32) -> ([f32; 4], u32) {
+        let pad = f32x4::splat(pad);
+        let mut near = f32x4::splat(f32::NEG_INFINITY);
+        let mut far = f32x4::splat(f32::INFINITY);
+        for axis in 0..3 {
+            let (o, d) = (f32x4::splat(origin[axis]), f32x4::splat(inv[axis]));
+            let ta = ((f32x4::from_array(self.lo[axis]) - pad) - o) * d;
+            let tb = ((f32x4::from_array(self.hi[axis]) + pad) - o) * d;
+            // A ray parallel to a slab and starting in one of its planes gives 0 * inf = NaN:
+            // that axis puts no bound on t (as `ray_interval`). Past that no lane is NaN, so
+            // the fast (NaN-blind) minimum and maximum are the exact ones.
+            let nan = ta.is_nan() | tb.is_nan();
+            let lo = nan.select(f32x4::splat(f32::NEG_INFINITY), ta.fast_min(tb));
+            let hi = nan.select(f32x4::splat(f32::INFINITY), ta.fast_max(tb));
+            near = near.fast_max(lo);
+            far = far.fast_min(hi);
+        }
+        // Widened as `ray_interval` widens, so no box a ray truly touches is culled.
+        let widening = f32x4::splat(SLAB_WIDENING);
+        let near = near.is_finite().select(near - near.abs() * widening, near);
+        let far = far.is_finite().select(far + far.abs() * widening, far);
+        let t0 = near.fast_max(f32x4::splat(t_min));
+        let t1 = far.fast_min(f32x4::splat(t_max));
+        let met = t0.simd_le(t1).to_bitmask() & ((1 << self.lanes) - 1);
+        (t0.to_array(), met)
+    }
+}
+
+/// Half the surface area of a box (0 for an empty one).
+pub(super) fn half_area(b: &Aabb) -> f32 {
+    let s = b.size();
+    s.x * s.y + s.y * s.z + s.z * s.x
+}
+
+/// The traversal stack: [`STACK`] entries in place, the rest in a vector that allocates only
+/// if a tree is that deep.
+struct Stack {
+    near: [(u32, f32); STACK],
+    top: usize,
+    spill: Vec<(u32, f32)>,
+}
+
+impl Stack {
+    #[inline(always)]
+    fn push(&mut self, e: (u32, f32)) {
+        if self.top < STACK {
+            self.near[self.top] = e;
+            self.top += 1;
+        } else {
+            self.spill.push(e);
+        }
+    }
+
+    #[inline(always)]
+    fn pop(&mut self) -> Option<(u32, f32)> {
+        if let Some(e) = self.spill.pop() {
+            return Some(e);
+        }
+        if self.top == 0 {
+            return None;
+        }
+        self.top -= 1;
+        Some(self.near[self.top])
+    }
+}
+
+/// Visits the leaves of the wide tree `wide` (not empty) that a ray from `origin` with
+/// reciprocal direction `inv` meets within `t_min` to the closest hit `best` (boxes grown by
+/// `pad`), nearest box first: `leaf(first, count, best)` offers `best` a leaf's items. Boxes the
+/// ray enters only past the closest hit are skipped (one entered at it is still visited: an
+/// equal `t` may win the tie).
+#[inline(always)]
+pub(super) fn traverse<'s>(
+    wide: &[Wide],
+    (origin, inv, pad, t_min): (Vec3, Vec3, f32, f32),
+    best: &mut Closest<'s>,
+    mut leaf: impl FnMut(u32, u32, &mut Closest<'s>),
+) {
+    let mut stack = Stack {
+        near: [(0, 0.0); STACK],
+        top: 0,
+        spill: Vec::new(),
+    };
+    let mut current = 0u32;
+    loop {
+        if current & LEAF != 0 {
+            let at = (current & !LEAF) as usize;
+            let node = &wide[at / WIDTH];
+            leaf(node.child[at % WIDTH], node.count[at % WIDTH], best);
+        } else {
+            let node = &wide[current as usize];
+            let (enter, mut lanes) = node.enter(origin, inv, pad, t_min, best.t);
+            // The lanes met, nearest first (insertion sort of at most four).
+            let mut met = [(0u32, 0f32); WIDTH];
+            let mut n = 0;
+            while lanes != 0 {
+                let l = lanes.trailing_zeros() as usize;
+                lanes &= lanes - 1;
+                let e = enter[l];
+                let r = if node.count[l] > 0 {
+                    LEAF | (current * WIDTH as u32 + l as u32)
+                } else {
+                    node.child[l]
+                };
+                let mut i = n;
+                while i > 0 && met[i - 1].1 > e {
+                    met[i] = met[i - 1];
+                    i -= 1;
+                }
+                met[i] = (r, e);
+                n += 1;
+            }
+            if n > 0 {
+                for &e in met[1..n].iter().rev() {
+                    stack.push(e);
+                }
+                current = met[0].0;
+                continue;
+            }
+        }
+        // The next node still worth visiting: one the ray enters before the nearest hit (or at
+        // it).
+        let bound = best.t;
+        loop {
+            match stack.pop() {
+                Some((r, e)) if e <= bound => {
+                    current = r;
+                    break;
+                }
+                Some(_) => {}
+                None => return,
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::Vec3;
+    use proptest::prelude::*;
+
+    use super::{Binary, Wide};
+    use crate::scene::Aabb;
+    use crate::trace::packed::grown;
+
+    /// A coordinate: mostly small integers and halves, so that rays start on slab planes and
+    /// run along them, with the occasional awkward value.
+    fn coordinate() -> impl Strategy<Value = f32> {
+        prop_oneof![
+            (-4i32..=4).prop_map(|k| k as f32 * 0.5),
+            -10.0f32..10.0,
+            Just(0.0f32),
+            Just(-0.0f32),
+        ]
+    }
+
+    fn point() -> impl Strategy<Value = Vec3> {
+        (coordinate(), coordinate(), coordinate()).prop_map(|(x, y, z)| Vec3::new(x, y, z))
+    }
+
+    fn aabb() -> impl Strategy<Value = Aabb> {
+        (point(), point()).prop_map(|(a, b)| Aabb {
+            min: a.min(b),
+            max: a.max(b),
+        })
+    }
+
+    /// A direction with components often exactly zero (rays parallel to slabs).
+    fn direction() -> impl Strategy<Value = Vec3> {
+        (coordinate(), coordinate(), coordinate())
+            .prop_map(|(x, y, z)| Vec3::new(x, y, z))
+            .prop_filter("not zero", |d| d != &Vec3::ZERO)
+    }
+
+    /// A binary tree whose root has children `a` and `b`, each interior with two leaves of the
+    /// given boxes: collapsed, one wide node of four lanes.
+    fn four(boxes: [Aabb; 4]) -> Vec<Binary> {
+        let leaf = |b: Aabb, first: u32| Binary {
+            bounds: b,
+            first,
+            count: 1,
+        };
+        let inner = |b: Aabb, first: u32| Binary {
+            bounds: b,
+            first,
+            count: 0,
+        };
+        vec![
+            inner(boxes.iter().fold(Aabb::EMPTY, |u, b| u.union(*b)), 1),
+            inner(boxes[0].union(boxes[1]), 3),
+            inner(boxes[2].union(boxes[3]), 5),
+            leaf(boxes[0], 0),
+            leaf(boxes[1], 1),
+            leaf(boxes[2], 2),
+            leaf(boxes[3], 3),
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(2000))]
+
+        /// The four box tests at once agree lane by lane with `Aabb::ray_interval` of the
+        /// grown box: met or not, and at the same entry parameter.
+        #[test]
+        fn lanes_agree_with_the_box_test(
+            boxes in [aabb(), aabb(), aabb(), aabb()],
+            origin in point(),
+            dir in direction(),
+            pad in prop_oneof![Just(0.0f32), 0.0f32..0.01],
+            t_min in prop_oneof![Just(0.0f32), 0.0f32..1.0],
+            t_max in prop_oneof![Just(f32::INFINITY), 1.0f32..20.0],
+        ) {
+            let wide = Wide::collapse(&four(boxes));
+            prop_assert_eq!(wide.len(), 1);
+            prop_assert_eq!(wide[0].lanes, 4);
+            let inv = dir.recip();
+            let (enter, met) = wide[0].enter(origin, inv, pad, t_min, t_max);
+            for (l, b) in boxes.iter().enumerate() {
+                let scalar = grown(b, pad).ray_interval(origin, inv, t_min, t_max);
+                prop_assert_eq!(met & (1 << l) != 0, scalar.is_some(), "lane {}", l);
+                if let Some((t0, _)) = scalar {
+                    prop_assert_eq!(enter[l], t0, "lane {}", l);
+                }
+            }
+        }
+    }
+
+    /// Collapsing keeps every leaf of the binary tree exactly once, with its box, and gives every
+    /// wide node two to four lanes.
+    #[test]
+    fn collapse_keeps_every_leaf_once() {
+        // A binary tree over 10 leaves, built as a chain and a balanced part.
+        let mut nodes = vec![Binary::EMPTY];
+        let mut todo = vec![(0usize, 0u32, 10u32)];
+        while let Some((n, lo, hi)) = todo.pop() {
+            let b = Aabb {
+                min: Vec3::splat(lo as f32),
+                max: Vec3::splat(hi as f32),
+            };
+            nodes[n].bounds = b;
+            if hi - lo == 1 {
+                nodes[n].first = lo;
+                nodes[n].count = 1;
+                continue;
+            }
+            let mid = if lo == 0 { 1 } else { (lo + hi) / 2 };
+            let left = nodes.len();
+            nodes.extend([Binary::EMPTY; 2]);
+            nodes[n].first = left as u32;
+            todo.push((left, lo, mid));
+            todo.push((left + 1, mid, hi));
+        }
+        let wide = Wide::collapse(&nodes);
+        let mut leaves = Vec::new();
+        let mut interior = 0;
+        for w in &wide {
+            assert!((2..=4).contains(&w.lanes));
+            for l in 0..w.lanes as usize {
+                if w.count[l] > 0 {
+                    leaves.push((w.child[l], w.lo[0][l], w.hi[0][l]));
+                } else {
+                    interior += 1;
+                }
+            }
+        }
+        assert_eq!(
+            interior,
+            wide.len() - 1,
+            "each wide node but the root is one lane's child"
+        );
+        leaves.sort_by_key(|l| l.0);
+        let expected: Vec<_> = (0..10u32).map(|k| (k, k as f32, (k + 1) as f32)).collect();
+        assert_eq!(leaves, expected);
+    }
+}
