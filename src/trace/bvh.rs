@@ -5,7 +5,7 @@ use glam::Vec3;
 use super::intersect::Kernel;
 use super::packed::{Closest, Packed, element_bounds, magnitude, ray_pad};
 use super::query::{Accelerator, Query};
-use super::wide::{Binary as Node, Wide, half_area, traverse};
+use super::wide::{Binary as Node, Leaf, Wide, half_area, traverse};
 use crate::scene::{Aabb, Scene};
 
 /// Most elements in a leaf: a node with more is always split.
@@ -323,7 +323,25 @@ impl ElementBvh {
             &self.wide,
             (ray.origin, query.inv, pad, ray.t_min),
             best,
-            |first, count, best| self.leaf::<K>(query, first, count, best),
+            &Leaves::<K> {
+                tree: self,
+                query,
+                kernel: std::marker::PhantomData,
+            },
         );
+    }
+}
+
+/// The leaves' element tests of a traversal of an [`ElementBvh`] by kernel `K`.
+struct Leaves<'a, K> {
+    tree: &'a ElementBvh,
+    query: &'a Query<'a>,
+    kernel: std::marker::PhantomData<K>,
+}
+
+impl<'s, K: Kernel> Leaf<'s> for Leaves<'_, K> {
+    #[inline(always)]
+    fn offer(&self, first: u32, count: u32, best: &mut Closest<'s>) {
+        self.tree.leaf::<K>(self.query, first, count, best);
     }
 }

@@ -195,9 +195,15 @@ impl Stack {
     }
 }
 
+/// What a traversal does at a leaf: offers the closest hit the leaf's items' hits.
+pub(super) trait Leaf<'s> {
+    /// Offers `best` the hits of the `count` items from slot `first` on.
+    fn offer(&self, first: u32, count: u32, best: &mut Closest<'s>);
+}
+
 /// Visits the leaves of the wide tree `wide` (not empty) that a ray from `origin` with
 /// reciprocal direction `inv` meets within `t_min` to the closest hit `best` (boxes grown by
-/// `pad`), nearest box first: `leaf(first, count, best)` offers `best` a leaf's items. Boxes the
+/// `pad`), nearest box first: `leaf.offer(first, count, best)` offers `best` a leaf's items. Boxes the
 /// ray enters only past the closest hit are skipped (one entered at it is still visited: an
 /// equal `t` may win the tie).
 #[inline(always)]
@@ -205,7 +211,7 @@ pub(super) fn traverse<'s>(
     wide: &[Wide],
     (origin, inv, pad, t_min): (Vec3, Vec3, f32, f32),
     best: &mut Closest<'s>,
-    mut leaf: impl FnMut(u32, u32, &mut Closest<'s>),
+    leaf: &impl Leaf<'s>,
 ) {
     let mut stack = Stack {
         near: [(0, 0.0); STACK],
@@ -217,7 +223,7 @@ pub(super) fn traverse<'s>(
         if current & LEAF != 0 {
             let at = (current & !LEAF) as usize;
             let node = &wide[at / WIDTH];
-            leaf(node.child[at % WIDTH], node.count[at % WIDTH], best);
+            leaf.offer(node.child[at % WIDTH], node.count[at % WIDTH], best);
         } else {
             let node = &wide[current as usize];
             let (enter, mut lanes) = node.enter(origin, inv, pad, t_min, best.t);
