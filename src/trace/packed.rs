@@ -13,35 +13,41 @@ use super::intersect::{
 };
 use crate::scene::{Aabb, Object, ObjectId, Scene, point_in_polygon, project};
 
-/// One element's plane and, for a triangle or a quad, its corners: everything its test reads, in
-/// one record, so that an accelerator's leaf or cell reads one cache line per triangle rather
-/// than the object's element, index and position lists. The tests computed from it are the
-/// object's own (`intersect_element` and
-/// `intersect_element_watertight`) operation for
-/// operation, so they give the same bits.
+/// One element's plane and, for a triangle or a quad, its first three corners: everything a
+/// triangle's test reads, in one cache line (64 bytes), so that an accelerator's leaf or cell
+/// reads one line per triangle rather than the object's element, index and position lists. A
+/// quad's fourth corner is read from its object where the test needs it (a rectangle seen along
+/// its own axis does not), and the element's box is made from the corners when asked for. The
+/// tests computed from it are the object's own (`intersect_element` and
+/// `intersect_element_watertight`) operation for operation, so they give the same bits.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
 pub(crate) struct Packed {
     normal: Vec3,
     offset: f32,
+    /// The first three corners (a triangle's all).
+    corners: [Vec3; 3],
     axis: u8,
     /// 3 or 4; 0 for a polygon of five or more corners, tested through its object.
     corner_count: u8,
     /// For a rectangle whose sides run along two axes, the third axis (its corners' common
     /// coordinate), else 3: see [`Packed::test_as`].
     rect_axis: u8,
-    corners: [Vec3; 4],
-    /// The element's [`element_bounds`], for [`Packed::test_boxed_as`].
-    bounds: Aabb,
+    /// `true` if a corner lies off the plane at all: then a hit also needs the ray's segment to
+    /// pass through the element's box ([`meets_box`]).
+    curved: bool,
     /// How far from its plane, along the plane's normal, a point the watertight test accepts
     /// may be computed, beyond what the ray's origin adds: the largest distance of its corners
     /// from the plane, and the rounding of the plane equation's offset term (rounded up). See
     /// [`Packed::test_boxed_as`].
     slack: f32,
-    /// `true` if a corner lies off the plane at all: then a hit also needs the ray's segment to
-    /// pass through the element's box ([`meets_box`]).
-    curved: bool,
+    /// How far the element's box reaches past its corners' box on every side
+    /// ([`deviated_bounds`]).
+    growth: f32,
 }
+
+// One cache line per record.
+const _: () = assert!(std::mem::size_of::<Packed>() == 64);
 
 /// `true` if the segment of `ray` up to `t_max` passes through `bounds` grown by
 /// [`ray_pad`] of their own magnitude: asked of a hit on an element whose corners are not all on
@@ -133,18 +139,34 @@ impl Packed {
             } else {
                 3
             },
-            corners,
-            bounds: deviated_bounds(object, element, deviation),
+            corners: [corners[0], corners[1], corners[2]],
             slack: ((deviation + 2.0 * f64::from(f32::EPSILON) * f64::from(e.offset().abs()))
                 as f32)
                 .next_up(),
+            growth: box_growth(deviation),
         }
     }
 
-    /// The element's [`element_bounds`].
-    #[inline]
-    pub(crate) fn bounds(&self) -> &Aabb {
-        &self.bounds
+    /// The fourth corner of a quad, element `element` of `object` (this record's).
+    #[inline(always)]
+    fn fourth(object: &Object, element: usize) -> Vec3 {
+        object.positions()[object.element_vertices(element)[3] as usize]
+    }
+
+    /// The element's [`element_bounds`] (element `element` of `object`, this record's), the
+    /// same bits: its corners' box grown by [`Packed::growth`]. A rectangle's first three
+    /// corners hold every coordinate of its four, so its fourth is not read.
+    #[inline(always)]
+    pub(crate) fn bounds(&self, object: &Object, element: usize) -> Aabb {
+        if self.corner_count == 0 {
+            return element_bounds(object, element);
+        }
+        let [a, b, c] = self.corners;
+        let mut boxed = Aabb::EMPTY.grow(a).grow(b).grow(c);
+        if self.corner_count == 4 && self.rect_axis == 3 {
+            boxed = boxed.grow(Self::fourth(object, element));
+        }
+        grown(&boxed, self.growth)
     }
 
     /// The parameter at which `ray` meets this element's plane, as the element tests compute it
@@ -176,8 +198,8 @@ impl Packed {
         if !(t > ray.t_min && t < t_max) {
             return None;
         }
-        (self.inside_as::<K>(ray, space, t)
-            && (!self.curved || meets_box(&self.bounds, ray, t_max)))
+        (self.inside_as::<K>(ray, space, t, object, element)
+            && (!self.curved || meets_box(&self.bounds(object, element), ray, t_max)))
         .then_some(t)
     }
 
@@ -206,7 +228,7 @@ impl Packed {
             return None;
         }
         let p = ray.at(t);
-        let b = &self.bounds;
+        let b = &self.bounds(object, element);
         let outside = p.x < b.min.x - pad
             || p.y < b.min.y - pad
             || p.z < b.min.z - pad
@@ -225,17 +247,24 @@ impl Packed {
         {
             return None;
         }
-        (self.inside_as::<K>(ray, space, t)
-            && (!self.curved || meets_box(&self.bounds, ray, t_max)))
+        (self.inside_as::<K>(ray, space, t, object, element)
+            && (!self.curved || meets_box(b, ray, t_max)))
         .then_some(t)
     }
 
     /// The point-in-polygon step of [`Packed::test_as`] for the hit at `t` of an element of
-    /// three or four corners.
+    /// three or four corners (element `element` of `object`, for a quad's fourth corner).
     #[inline(always)]
-    fn inside_as<K: Kernel>(&self, ray: &Ray, space: &RaySpace, t: f32) -> bool {
+    fn inside_as<K: Kernel>(
+        &self,
+        ray: &Ray,
+        space: &RaySpace,
+        t: f32,
+        object: &Object,
+        element: usize,
+    ) -> bool {
         if self.corner_count == 3 {
-            let [a, b, c, _] = self.corners;
+            let [a, b, c] = self.corners;
             if K::WATERTIGHT {
                 contains_origin_n(&[a, b, c].map(|v| space.project_along::<K>(v)))
             } else {
@@ -244,7 +273,7 @@ impl Packed {
                 point_in_polygon(p, &[project(a, axis), project(b, axis), project(c, axis)])
             }
         } else {
-            let [a, b, c, d] = self.corners;
+            let [a, b, c] = self.corners;
             if K::WATERTIGHT && usize::from(self.rect_axis) == K::KZ {
                 // The rectangle seen along its own axis: every corner's coordinate along the ray
                 // is the same, so each projected coordinate depends on one world coordinate, and
@@ -262,11 +291,14 @@ impl Packed {
                     let (lo, hi) = if y0 < y1 { (y0, y1) } else { (y1, y0) };
                     lo <= 0.0 && 0.0 < hi && ((x0 > 0.0) != (x1 > 0.0))
                 } else {
+                    let d = Self::fourth(object, element);
                     contains_origin(&[a, b, c, d].map(|v| space.project_along::<K>(v)))
                 }
             } else if K::WATERTIGHT {
+                let d = Self::fourth(object, element);
                 contains_origin_n(&[a, b, c, d].map(|v| space.project_along::<K>(v)))
             } else {
+                let d = Self::fourth(object, element);
                 let axis = usize::from(self.axis);
                 let p = project(ray.at(t), axis);
                 point_in_polygon(p, &[a, b, c, d].map(|v| project(v, axis)))
@@ -289,13 +321,14 @@ pub(crate) fn deviated_bounds(object: &Object, element: usize, deviation: f64) -
     for &v in object.element_vertices(element) {
         b = b.grow(object.positions()[v as usize]);
     }
-    // Along the dominant axis the plane point moves by at most deviation / |n_axis| <= sqrt(3)
-    // deviation; twice that, rounded up.
-    let pad = (4.0 * deviation) as f32;
-    Aabb {
-        min: b.min - Vec3::splat(pad),
-        max: b.max + Vec3::splat(pad),
-    }
+    grown(&b, box_growth(deviation))
+}
+
+/// How far [`deviated_bounds`] grows a box for an element whose corners lie at most `deviation`
+/// from its plane: along the dominant axis the plane point moves by at most
+/// `deviation / |n_axis| <= sqrt(3) deviation`; twice that, rounded up.
+fn box_growth(deviation: f64) -> f32 {
+    (4.0 * deviation) as f32
 }
 
 /// The parameter at which `ray` meets the plane `n . p + offset = 0`, as every element test

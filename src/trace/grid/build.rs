@@ -115,8 +115,12 @@ impl Grid {
             .with_min_len(1024)
             .map(|e| Packed::new(object, e))
             .collect();
-        let element_boxes: Vec<&Aabb> = packed.iter().map(Packed::bounds).collect();
-        let bounds = element_boxes.iter().fold(Aabb::EMPTY, |a, b| a.union(**b));
+        let element_boxes: Vec<Aabb> = packed
+            .iter()
+            .enumerate()
+            .map(|(e, p)| p.bounds(object, e))
+            .collect();
+        let bounds = element_boxes.iter().fold(Aabb::EMPTY, |a, b| a.union(*b));
         // The elements' boxes projected across the axis.
         let boxes: Vec<[glam::Vec2; 2]> = element_boxes
             .par_iter()
@@ -213,7 +217,7 @@ impl Grid {
     fn list_cells(
         &self,
         object: &Object,
-        element_boxes: &[&Aabb],
+        element_boxes: &[Aabb],
         ranges: &[[u32; 4]],
         slop: f32,
     ) -> Vec<Run> {
@@ -225,7 +229,7 @@ impl Grid {
                 let mut ends = Vec::with_capacity(chunk.len());
                 for (k, r) in chunk.iter().enumerate() {
                     let e = run * BUILD_RUN + k;
-                    let shape = Shape::new(object, e, self.axis, element_boxes[e]);
+                    let shape = Shape::new(object, e, self.axis, &element_boxes[e]);
                     for j in r[2]..=r[3] {
                         let (y0, y1) = self.cell_span(1, j, slop);
                         // The row's cells (grown by `slop`) that meet the shape's extent in it.
@@ -268,7 +272,7 @@ impl Grid {
 
     /// Each cell's height range along the axis: the union of its elements' boxes', cell by cell
     /// in parallel (the same `min` and `max` over the same elements, so the same bits).
-    fn cell_heights(&self, element_boxes: &[&Aabb]) -> Vec<[f32; 2]> {
+    fn cell_heights(&self, element_boxes: &[Aabb]) -> Vec<[f32; 2]> {
         let axis = self.axis;
         (0..self.starts.len() - 1)
             .into_par_iter()
