@@ -98,7 +98,7 @@ use crate::scene::{ObjectId, Scene};
 use crate::trace::emission::EmissionGrid;
 use emission::light_grids;
 use interface::Losses;
-use path::{Path, Pending, Split, Structures};
+use path::{Draws, Path, Pending, Split, Structures};
 use query::Accelerator;
 use stats::Counts;
 use structures::{GridWork, SceneLayer, runs};
@@ -347,8 +347,8 @@ fn trace_grids<I: Accelerator>(
     let prepared: Vec<_> = grids
         .iter()
         .map(|(grid, seed)| {
-            let seed_hash = options.jitter.then(|| crate::sampling::hash_seed(*seed));
-            (first::parallel_space(grid), seed_hash)
+            let hash = crate::sampling::hash_seed(*seed);
+            (first::parallel_space(grid), hash)
         })
         .collect();
     let blocks: Vec<(usize, usize)> = grids
@@ -358,7 +358,9 @@ fn trace_grids<I: Accelerator>(
         .collect();
     let trace_block = |(g, b): (usize, usize)| {
         let grid = &grids[g].0;
-        let (parallel, seed_hash) = prepared[g];
+        // The grid's seed hash: the rays' jitter (where on) and the roulette's draws.
+        let (parallel, hash) = prepared[g];
+        let seed_hash = options.jitter.then_some(hash);
         let range = b * BLOCK..((b + 1) * BLOCK).min(grid.len());
         let mut block = PhotonBlock {
             photons: Vec::with_capacity(BLOCK),
@@ -383,9 +385,10 @@ fn trace_grids<I: Accelerator>(
             let (ray, first) = first::emitted_ray(grid, ab, parallel, None);
             let mut losses = Losses::default();
             let mut next = Some(Path::emitted(ray, power));
+            let mut draws = Draws::new(hash, i as u64);
             // The emitted path, then the paths split off it at Fresnel reflections, last first.
             while let Some(path) = next {
-                let mut split = Split::Push(&mut pending);
+                let mut split = Split::Push(&mut pending, &mut draws);
                 let (fate, _) = path::follow(
                     scene,
                     structures,

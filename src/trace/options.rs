@@ -99,6 +99,7 @@ pub struct TraceOptions {
     pub(super) element_test: ElementTest,
     pub(super) spectral_bands: u32,
     pub(crate) reflections: u32,
+    pub(crate) reflection_roulette: f32,
 }
 
 impl TraceOptions {
@@ -247,7 +248,8 @@ impl TraceOptions {
 
     /// How many Fresnel reflections a path follows. At a refractive interface a photon is
     /// transmitted with the Fresnel transmittance `T` and the reflected part, `1 - T`, is
-    /// followed as a path of its own (deterministic splitting: no noise) while the path it
+    /// followed as a path of its own (always where it is large, by chance where it is small: see
+    /// [`TraceOptions::reflection_roulette`]) while the path it
     /// splits from has followed fewer than this many; water and glass then throw reflected
     /// caustics (a pool's walls, the bright ring a glass casts beside itself). The part past the
     /// limit is counted in [`TraceStats::reflected_power`](super::TraceStats::reflected_power).
@@ -269,9 +271,10 @@ impl TraceOptions {
     /// scene.add_object(surfaces::rectangle(Vec2::NEG_ONE, Vec2::ONE, 1.0, water)?);
     /// scene.add_object(surfaces::rectangle(Vec2::NEG_ONE, Vec2::ONE, 0.0, Material::receiver())?);
     /// scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::ONE)?);
-    /// let options = TraceOptions::default().photons(1_000);
+    /// // Every reflection split (no roulette): each ray's reflection followed, to the sky.
+    /// let options = TraceOptions::default().photons(1_000).reflection_roulette(0.0);
     /// let followed = trace_photons(&scene, &options)?.stats;
-    /// assert_eq!(followed.branches, followed.emitted); // every ray's reflection, to the sky
+    /// assert_eq!(followed.branches, followed.emitted);
     /// let dropped = trace_photons(&scene, &options.reflections(0))?.stats;
     /// assert_eq!(dropped.branches, 0);
     /// assert!(dropped.reflected_power.x > 0.0); // counted, not followed
@@ -280,6 +283,44 @@ impl TraceOptions {
     #[must_use]
     pub fn reflections(mut self, reflections: u32) -> Self {
         self.reflections = reflections;
+        self
+    }
+
+    /// When a photon follows a small Fresnel reflection by chance instead of always (Russian
+    /// roulette; photons only). A part reflected at a transmitting interface that carries at
+    /// least `share` of the photon's power (in its strongest band) is always followed, as
+    /// [`TraceOptions::reflections`] says. A smaller part, of fraction `r`, is followed with
+    /// chance `r / share` and then carries `share` of the photon's power: on average the power
+    /// it reflects, so the estimate stays unbiased, while the few percent glass and water reflect
+    /// at steep incidence cost a path in about one photon of `share / r` rather than in each. The
+    /// choice is drawn from the photon's own seeded numbers, so the same seed gives the same
+    /// bits at any thread count. Default 0.5: following glass's 4% costs about 8% more paths,
+    /// not twice the trace. 0 follows every reflection (splitting: no noise from the choice,
+    /// and a path per reflection); 1 is the classic roulette, whose followed photons carry the
+    /// whole power. Beams ([`trace_beams`](super::trace_beams)) carry every reflection exactly
+    /// and do not read it.
+    ///
+    /// ```
+    /// use caustics::scene::{surfaces, DirectionalLight, Material, Scene};
+    /// use caustics::trace::{trace_photons, TraceOptions};
+    /// use glam::{Vec2, Vec3};
+    /// # fn main() -> caustics::Result<()> {
+    /// let mut scene = Scene::new();
+    /// let water = Material::refractive(1.33)?;
+    /// scene.add_object(surfaces::rectangle(Vec2::NEG_ONE, Vec2::ONE, 1.0, water)?);
+    /// scene.add_object(surfaces::rectangle(Vec2::NEG_ONE, Vec2::ONE, 0.0, Material::receiver())?);
+    /// scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::ONE)?);
+    /// let options = TraceOptions::default().photons(10_000);
+    /// // Water reflects 2% straight down: about one photon in 25 follows it.
+    /// let chosen = trace_photons(&scene, &options)?.stats;
+    /// assert!(chosen.branches > 200 && chosen.branches < 600);
+    /// let split = trace_photons(&scene, &options.reflection_roulette(0.0))?.stats;
+    /// assert_eq!(split.branches, split.emitted);
+    /// # Ok(()) }
+    /// ```
+    #[must_use]
+    pub fn reflection_roulette(mut self, share: f32) -> Self {
+        self.reflection_roulette = share;
         self
     }
 
@@ -319,6 +360,13 @@ impl TraceOptions {
                 reason: "at most TraceOptions::MAX_REFLECTIONS (8)",
             });
         }
+        if !(0.0..=1.0).contains(&self.reflection_roulette) {
+            return Err(Error::InvalidOption {
+                name: "reflection_roulette",
+                value: f64::from(self.reflection_roulette),
+                reason: "a share of the power from 0 to 1",
+            });
+        }
         if self.max_depth == 0 {
             return Err(Error::InvalidOption {
                 name: "max_depth",
@@ -350,6 +398,7 @@ impl Default for TraceOptions {
             element_test: ElementTest::Watertight,
             spectral_bands: 16,
             reflections: 1,
+            reflection_roulette: 0.5,
         }
     }
 }

@@ -23,6 +23,7 @@ use super::offset::leaving_ray;
 use super::options::TraceOptions;
 use super::query::Accelerator;
 use crate::Rgb;
+use crate::sampling::uniform_hashed;
 use crate::scene::{Element, ObjectId, Refractive, Scene};
 
 /// What one path became, with the power it ended with (W per channel; the stored photon's
@@ -129,13 +130,67 @@ impl Pending {
 /// What a path does with the part a transmitting interface reflects (Fresnel).
 pub(crate) enum Split<'s> {
     /// Photons: the reflected part is a path of its own, pushed onto the pending paths, while
-    /// the path has followed fewer than [`TraceOptions::reflections`]; the path goes on with the
-    /// transmitted part.
-    Push(&'s mut Pending),
+    /// the path has followed fewer than [`TraceOptions::reflections`] (a part smaller than
+    /// [`TraceOptions::reflection_roulette`] of the path's power by chance, drawn from the
+    /// photon's [`Draws`]); the path goes on with the transmitted part.
+    Push(&'s mut Pending, &'s mut Draws),
     /// Beams, one pass per code: at its `m`-th partial reflection the path takes the reflected
     /// part if bit `m` of the code is set, the transmitted part otherwise. A path that does not
     /// meet every partial reflection its code names does not exist ([`Fate::NoPath`]).
     Code(u32),
+}
+
+/// The first coordinate of a photon's random numbers its roulette draws from (0 and 1 place
+/// its ray in its cell).
+const FIRST_DRAW: u32 = 2;
+
+/// One photon's stream of uniform numbers for the roulette on its partial reflections: draw `k`
+/// is a pure function of the trace's seed, the photon's index and `k`, and the photon's paths
+/// are followed in one order, so the choices are the same at any thread count.
+pub(crate) struct Draws {
+    seed_hash: u64,
+    index: u64,
+    drawn: u32,
+}
+
+impl Draws {
+    /// The draws of photon `index` under the trace's seed hash.
+    pub(crate) fn new(seed_hash: u64, index: u64) -> Self {
+        Self {
+            seed_hash,
+            index,
+            drawn: 0,
+        }
+    }
+
+    /// The next uniform number in `[0, 1)`.
+    fn next(&mut self) -> f32 {
+        let u = uniform_hashed(
+            self.seed_hash,
+            self.index,
+            FIRST_DRAW.wrapping_add(self.drawn),
+        );
+        self.drawn = self.drawn.wrapping_add(1);
+        u
+    }
+}
+
+/// The Russian roulette on a part `reflected` split off a path of power `carrier`: the part
+/// itself where it is at least `share` of the carrier (in its strongest band), else, with
+/// chance `q` (its fraction of the carrier over `share`), the part scaled by `1 / q`, so that
+/// it carries `share` of the carrier, and otherwise nothing. The expected power is the part's
+/// (unbiased), and a path is followed for a small part only as often as its share asks.
+#[inline(always)]
+fn roulette(share: f32, reflected: Rgb, carrier: Rgb, draws: &mut Draws) -> Option<Rgb> {
+    let (part, whole) = (reflected.max_element(), carrier.max_element());
+    let r = part / whole;
+    // `share` 0 (always split), or a part at least `share`: followed as it is.
+    if !(r < share) {
+        return Some(reflected);
+    }
+    let chance = r / share;
+    // Scaled through its own largest band, so no ratio of small numbers overflows.
+    (draws.next() < chance).then(|| reflected * ((share * whole) / part))
 }
 
 /// The fate of `path` (see [`Path::emitted`]), and the partial reflections it met (for a beam
@@ -191,6 +246,9 @@ enum Parted {
     /// Not followed (too deep, too many reflections followed already, the pending paths full):
     /// its power is counted as reflected.
     Dropped,
+    /// Not followed by the roulette ([`TraceOptions::reflection_roulette`]): the parts that are
+    /// followed carry its power on average, so none is counted as lost.
+    Rouletted,
 }
 
 /// One path's walk: what stays the same along it (the scene, the light layer, the options, its
@@ -315,7 +373,7 @@ impl<I: Accelerator, O: Observer> Walk<'_, '_, I, O> {
             path.alive()?;
             path.go_on(hit, element, crossing.reflected);
         } else {
-            let followed = parted == Parted::Pushed;
+            let followed = matches!(parted, Parted::Pushed | Parted::Rouletted);
             crossing.apply(medium, &mut path.power, self.losses, followed);
             path.alive()?;
             crossing.cross(&mut path.media, hit.object, medium);
@@ -350,7 +408,7 @@ impl<I: Accelerator, O: Observer> Walk<'_, '_, I, O> {
             // Left by a beam code, the part is another pass's to carry, counted as reflected
             // here as a Fresnel reflection left is (the trace takes back what that pass carries).
             Parted::Dropped | Parted::Left => self.losses.reflected += reflected,
-            Parted::Pushed => {}
+            Parted::Pushed | Parted::Rouletted => {}
         }
         Break(path.landed(hit, element, received))
     }
@@ -378,11 +436,15 @@ impl<I: Accelerator, O: Observer> Walk<'_, '_, I, O> {
                 Parted::Taken
             }
             Split::Code(_) => Parted::Left,
-            Split::Push(pending) => {
-                if may_push
-                    && path.reflections < self.options.reflections
-                    && pending.push(path.split_off(hit, element, direction, power))
-                {
+            Split::Push(pending, draws) => {
+                if !may_push || path.reflections >= self.options.reflections {
+                    return Parted::Dropped;
+                }
+                let share = self.options.reflection_roulette;
+                let Some(power) = roulette(share, power, path.power, draws) else {
+                    return Parted::Rouletted;
+                };
+                if pending.push(path.split_off(hit, element, direction, power)) {
                     Parted::Pushed
                 } else {
                     Parted::Dropped

@@ -21,6 +21,7 @@ struct Settings {
     element_test: ElementTest,
     spectral_bands: u32,
     reflections: u32,
+    reflection_roulette: f32,
 }
 
 impl Default for Settings {
@@ -40,6 +41,7 @@ settings_record!(TraceOptions {
     element_test,
     spectral_bands,
     reflections,
+    reflection_roulette,
 });
 
 impl Serialize for TraceOptions {

@@ -159,7 +159,6 @@ fn stats_bits(s: &TraceStats) -> Vec<u32> {
 /// bits at 1, 2 and 4 threads and under every accelerator.
 #[test]
 fn absorbing_nested_media_are_deterministic_and_agree_with_brute_force() {
-    use caustics::trace::Acceleration;
     let mut scene = Scene::new();
     let water = Refractive::new(1.33)
         .unwrap()
@@ -198,11 +197,20 @@ fn absorbing_nested_media_are_deterministic_and_agree_with_brute_force() {
     scene.add_light(
         DirectionalLight::new(Vec3::new(0.3, -0.2, -1.0), Vec3::new(900.0, 950.0, 1000.0)).unwrap(),
     );
-    // Fresnel reflections followed: the paths split off are deterministic too.
+    // Fresnel reflections followed, every one (splitting) and by the default roulette: the
+    // paths split off, and the roulette's choices, are deterministic too.
+    for (share, least_branches) in [(0.0, 10_000), (0.5, 300)] {
+        agree_at_every_thread_count(&scene, share, least_branches);
+    }
+}
+
+fn agree_at_every_thread_count(scene: &Scene, share: f32, least_branches: usize) {
+    use caustics::trace::Acceleration;
     let options = TraceOptions::default()
         .photons(12_000)
         .seed(7)
-        .reflections(2);
+        .reflections(2)
+        .reflection_roulette(share);
     let at = |threads: usize, acceleration: Acceleration| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -210,11 +218,11 @@ fn absorbing_nested_media_are_deterministic_and_agree_with_brute_force() {
             .unwrap()
             .install(|| {
                 let options = options.acceleration(acceleration);
-                let traced = trace_photons(&scene, &options).unwrap();
+                let traced = trace_photons(scene, &options).unwrap();
                 // Few cells: their corners part ways often here, and brute force traces every
                 // ray of every subdivision.
                 let beams =
-                    trace_beams(&scene, &options, &BeamOptions::default().cells(600)).unwrap();
+                    trace_beams(scene, &options, &BeamOptions::default().cells(600)).unwrap();
                 let beam_bits: Vec<u32> = beams
                     .beams
                     .iter()
@@ -234,7 +242,7 @@ fn absorbing_nested_media_are_deterministic_and_agree_with_brute_force() {
     let reference = at(1, Acceleration::BruteForce);
     assert!(reference.0.len() > 8_000 * 11);
     assert!(reference.2.absorbed_power.min_element() > 0.0);
-    assert!(reference.2.branches > 10_000, "{:?}", reference.2);
+    assert!(reference.2.branches > least_branches, "{:?}", reference.2);
     for threads in [1, 2, 4] {
         for acceleration in [
             Acceleration::Auto,
@@ -243,7 +251,7 @@ fn absorbing_nested_media_are_deterministic_and_agree_with_brute_force() {
         ] {
             assert!(
                 at(threads, acceleration) == reference,
-                "{threads} threads, {acceleration:?}"
+                "{threads} threads, {acceleration:?}, roulette {share}"
             );
         }
     }

@@ -147,16 +147,19 @@ proptest! {
     })]
 
     /// stored + direct + escaped + too deep + absorbed + reflected = emitted, per channel, to
-    /// 1e-4, with no term negative.
+    /// 1e-4, with no term negative, every Fresnel reflection split.
     #[test]
     fn every_light_and_material_conserves_power(
         scene in random_scene(),
         reflections in 0u32..3,
         bands in 1u32..6,
     ) {
+        // Every reflection split, as the sum is exact only then (the roulette's choices balance
+        // on average: tests/physics/reflection.rs).
         let options = TraceOptions::default()
             .photons(3_000)
             .reflections(reflections)
+            .reflection_roulette(0.0)
             .spectral_bands(bands);
         let stats = trace_photons(&scene, &options).unwrap().stats;
         accounts_for_its_light(&stats, 1e-4)?;

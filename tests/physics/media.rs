@@ -348,10 +348,13 @@ mod conservation {
                 DirectionalLight::new(Vec3::new(dx, dy, -1.0), Vec3::new(700.0, 1000.0, 300.0))
                     .unwrap(),
             );
+            // Every reflection split, as the sum is exact only then (the roulette's choices
+            // balance on average: tests/physics/reflection.rs).
             let options = TraceOptions::default()
                 .photons(3_000)
                 .fresnel(fresnel)
-                .max_depth(max_depth);
+                .max_depth(max_depth)
+                .reflection_roulette(0.0);
             let stats = trace_photons(&scene, &options).unwrap().stats;
             let parts = [
                 stats.stored_power,

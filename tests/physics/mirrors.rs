@@ -237,7 +237,11 @@ fn a_receiving_metal_keeps_what_it_does_not_reflect_and_reflects_the_rest() {
         .unwrap(),
     );
     scene.add_light(DirectionalLight::new(Vec3::NEG_Z, Vec3::splat(100.0)).unwrap());
-    let traced = trace_photons(&scene, &TraceOptions::default().photons(10_000)).unwrap();
+    // Every reflection split, so each ray's two are followed.
+    let options = TraceOptions::default()
+        .photons(10_000)
+        .reflection_roulette(0.0);
+    let traced = trace_photons(&scene, &options).unwrap();
     // The glass's Fresnel transmittance at normal incidence: 1 - ((1.5 - 1) / (1.5 + 1))^2.
     let t = 0.96;
     let r = gold.reflectance_from(1.0, 1.5);

@@ -58,11 +58,70 @@ fn reflectance(theta: f64) -> f64 {
     0.5 * (rs + rp)
 }
 
+/// The default roulette on the reflection (`TraceOptions::reflection_roulette`): one photon in
+/// `share / R` follows it, carrying `share` of its power, so the reflected power is the Fresnel
+/// fraction on average (here within 4 standard deviations of the binomial count), the
+/// transmitted power is exact, and the counts of paths followed are what the share asks.
+#[test]
+fn the_roulette_reflects_the_fresnel_fraction_on_average() {
+    let (scene, floor, wall, _) = scene();
+    let r = reflectance(60f64.to_radians());
+    let share = 0.5;
+    let photons = 50_000;
+    let options = TraceOptions::default().photons(photons);
+    let traced = trace_photons(&scene, &options).unwrap();
+    let stats = traced.stats;
+    let on = |object: ObjectId| -> (DVec3, usize) {
+        let mut sum = DVec3::ZERO;
+        let mut count = 0;
+        for p in traced.photons.iter().filter(|p| p.object == object) {
+            sum += p.power.as_dvec3();
+            count += 1;
+        }
+        (sum, count)
+    };
+    let incident = stats.emitted_power.as_dvec3();
+    let ((reflected, followed), (transmitted, _)) = (on(wall), on(floor));
+    // Each ray follows its reflection with chance q = R / share.
+    let n = stats.emitted as f64;
+    let q = r / share;
+    let sigma = (n * q * (1.0 - q)).sqrt();
+    assert!(
+        (followed as f64 - n * q).abs() < 4.0 * sigma,
+        "{followed} followed of {n}, expected {}",
+        n * q
+    );
+    assert_eq!(stats.branches, followed);
+    for c in 0..3 {
+        // The followed photons' power is their count times `share` of a ray's.
+        let relative = 4.0 * sigma / (n * q);
+        assert!(
+            (reflected[c] / incident[c] / r - 1.0).abs() < relative,
+            "channel {c}: reflected {} of {}, R = {r}",
+            reflected[c],
+            incident[c]
+        );
+        assert!(
+            (transmitted[c] / incident[c] - (1.0 - r)).abs() < 1e-4,
+            "channel {c}: transmitted {} of {}, T = {}",
+            transmitted[c],
+            incident[c],
+            1.0 - r
+        );
+    }
+    // Nothing counted as reflected and lost: the roulette's choices carry it.
+    assert_eq!(stats.reflected_power, Vec3::ZERO);
+}
+
 #[test]
 fn flat_water_reflects_the_fresnel_fraction_and_transmits_the_rest() {
     let (scene, floor, wall, d) = scene();
     let r = reflectance(60f64.to_radians());
-    let traced = trace_photons(&scene, &TraceOptions::default().photons(50_000)).unwrap();
+    // Every reflection split: exact parts.
+    let options = TraceOptions::default()
+        .photons(50_000)
+        .reflection_roulette(0.0);
+    let traced = trace_photons(&scene, &options).unwrap();
     let stats = traced.stats;
     let on = |object: ObjectId| -> DVec3 {
         traced
