@@ -58,6 +58,54 @@ impl KernelRow {
     }
 }
 
+/// Photon traces through the glass icosphere on one thread, by how Fresnel reflections are
+/// followed: off (`reflections(0)`), the default (one, small ones by roulette) and every one
+/// split (`reflection_roulette(0.0)`).
+pub struct SphereTrace {
+    pub triangles: usize,
+    pub emitted: usize,
+    /// The shortest trace of each, in that order.
+    pub times: [f64; 3],
+    /// Paths split off, in that order.
+    pub branches: [usize; 3],
+}
+
+/// [`SphereTrace`] at `s`'s sizes, the three traces taking turns within each repetition.
+pub fn sphere_trace(s: &Sizes, reps: usize) -> caustics::Result<SphereTrace> {
+    note("glass icosphere: photon traces on one thread, reflections off, default and split");
+    let (scene, ids) = caustics_benches::kernels::icosphere(s.sphere_subdivisions);
+    let triangles = scene.objects()[ids[0].index()].elements().len();
+    let base = TraceOptions::default().photons(s.sphere_photons);
+    let options = [base.reflections(0), base, base.reflection_roulette(0.0)];
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("a thread pool of one thread");
+    let mut times = [f64::INFINITY; 3];
+    let (mut branches, mut emitted) = ([0; 3], 0);
+    for _ in 0..reps {
+        for (k, o) in options.iter().enumerate() {
+            let (t, r) = pool.install(|| {
+                best(
+                    1,
+                    || (),
+                    |()| trace_photons(&scene, o).map(PhotonTrace::into_parts),
+                )
+            });
+            let stats = r?.1;
+            times[k] = times[k].min(t);
+            branches[k] = stats.branches;
+            emitted = stats.emitted;
+        }
+    }
+    Ok(SphereTrace {
+        triangles,
+        emitted,
+        times,
+        branches,
+    })
+}
+
 /// The large trace and its builds.
 pub struct LargeRun {
     pub quads: u32,

@@ -145,6 +145,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             } else {
                 kernels::shards(s.shards)
             };
+            if part == "sphere" {
+                run.sphere_trace = Some(bvh_rows::sphere_trace(&s, a.reps)?);
+            }
             run.kernels.extend(bvh_rows::kernel_rows(
                 scene,
                 built,

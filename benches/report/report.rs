@@ -64,6 +64,8 @@ pub struct Run {
     pub kernels: Vec<KernelRow>,
     /// The 2.1M-triangle row.
     pub large: Option<LargeRun>,
+    /// Photon traces through the glass icosphere by how reflections are followed.
+    pub sphere_trace: Option<crate::bvh_rows::SphereTrace>,
     /// The main job on beams (`beams.rs`).
     pub beams: Option<crate::beams::BeamsRun>,
 }
@@ -328,6 +330,7 @@ impl<'a> Report<'a> {
         }
         rows.extend(self.kernel_rows());
         rows.extend(self.large_rows());
+        rows.extend(self.sphere_trace_rows());
         let mut t = String::from(
             "| measurement | size | time | throughput | speed-up |\n| --- | --- | ---: | ---: | --- |\n",
         );
@@ -409,6 +412,44 @@ impl<'a> Report<'a> {
                     ]
                 });
                 std::iter::once(ours).chain(embree)
+            })
+            .collect()
+    }
+
+    /// The rows of the photon traces through the glass icosphere: reflections off, the default
+    /// and every reflection split, each against the first.
+    fn sphere_trace_rows(&self) -> Vec<[String; 5]> {
+        let Some(t) = &self.run.sphere_trace else {
+            return Vec::new();
+        };
+        let names = [
+            "reflections off (`reflections(0)`)",
+            "the default (one Fresnel reflection followed, small ones by roulette)",
+            "every reflection split (`reflection_roulette(0.0)`)",
+        ];
+        names
+            .iter()
+            .enumerate()
+            .map(|(k, name)| {
+                [
+                    format!("`trace_photons` through the glass icosphere, one thread: {name}"),
+                    format!(
+                        "{} photons, {} glass triangles over a floor; {} paths split off",
+                        thousands(t.emitted),
+                        thousands(t.triangles),
+                        thousands(t.branches[k])
+                    ),
+                    ms(t.times[k]),
+                    rate(t.emitted as f64 / t.times[k], "photons"),
+                    if k == 0 {
+                        String::new()
+                    } else {
+                        format!(
+                            "{:.2}x the trace with reflections off",
+                            t.times[k] / t.times[0]
+                        )
+                    },
+                ]
             })
             .collect()
     }
@@ -553,7 +594,28 @@ impl<'a> Report<'a> {
                 .as_ref()
                 .and_then(|l| judge(l.auto[0] < 0.3 * l.auto[1])),
         };
-        vec![kernels, large]
+        let reflected = Target {
+            goal: "1M photons through the glass icosphere, one thread: the default trace (one \
+                   Fresnel reflection followed) at most 1.15x the same trace with reflections off"
+                .into(),
+            measured: r.sphere_trace.as_ref().map_or_else(
+                || "not run".into(),
+                |t| {
+                    format!(
+                        "{:.2}x ({} against {}; every reflection split: {:.2}x)",
+                        t.times[1] / t.times[0],
+                        ms(t.times[1]),
+                        ms(t.times[0]),
+                        t.times[2] / t.times[0]
+                    )
+                },
+            ),
+            met: r
+                .sphere_trace
+                .as_ref()
+                .and_then(|t| judge(t.times[1] <= 1.15 * t.times[0])),
+        };
+        vec![kernels, large, reflected]
     }
 
     fn targets(&self) -> Vec<Target> {

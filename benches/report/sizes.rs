@@ -28,6 +28,8 @@ pub struct Sizes {
     pub light_photons: usize,
     /// Subdivisions of the glass icosphere of the per-ray rows (`20 * 4^n` triangles).
     pub sphere_subdivisions: u32,
+    /// Photons of the traces through the glass icosphere (reflections off, default, split).
+    pub sphere_photons: usize,
     /// Shards in the soup of the per-ray rows.
     pub shards: usize,
     /// Rays of each set of the per-ray rows, at most (the light's emission grid).
@@ -72,6 +74,7 @@ impl Sizes {
             light_counts: vec![1, 10, 100],
             light_photons: 10_000,
             sphere_subdivisions: 6,
+            sphere_photons: 1_000_000,
             shards: 20_000,
             kernel_rays: 1 << 16,
             large_quads: 1024,
@@ -106,6 +109,7 @@ impl Sizes {
             light_counts: vec![1, 10],
             light_photons: 2_000,
             sphere_subdivisions: 4,
+            sphere_photons: 50_000,
             shards: 2_000,
             kernel_rays: 1 << 12,
             large_quads: 128,
@@ -130,6 +134,7 @@ impl Sizes {
             && self.texels == 512
             && self.k == 16
             && self.sphere_subdivisions == 6
+            && self.sphere_photons == 1_000_000
             && self.shards == 20_000
             && self.large_quads == 1024
             && self.large_photons == 1_000_000

@@ -116,8 +116,9 @@ impl Grid {
             .map(|e| Packed::new(object, e))
             .collect();
         let element_boxes: Vec<Aabb> = packed
-            .iter()
+            .par_iter()
             .enumerate()
+            .with_min_len(4096)
             .map(|(e, p)| p.bounds(object, e))
             .collect();
         let bounds = element_boxes.iter().fold(Aabb::EMPTY, |a, b| a.union(*b));
