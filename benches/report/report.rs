@@ -1080,7 +1080,7 @@ impl Report<'_> {
                  each structure's hits are compared with `Bvh`'s (the same element, the same `t` \
                  bit for bit). Each structure's pass over a set runs on one thread, the \
                  structures taking turns within each of {rounds} rounds; the shortest pass counts, \
-                 divided by the rays. Ours: `Bvh` (binned SAH, binary) and `TwoLevel` (the \
+                 divided by the rays. Ours: `Bvh` (binned SAH, traversed as 4-wide nodes) and `TwoLevel` (the \
                  default's; one BVH here, no object being a height field). obvhs 0.4: `CwBvh` \
                  (compressed 8-wide) and `Bvh2`, both built by PLOC with reinsertion \
                  (`BvhBuildParams::medium_build`), their boxes padded as `Bvh` pads its box \
@@ -1093,6 +1093,20 @@ impl Report<'_> {
                 rays = thousands(s.kernel_rays),
                 rounds = ROUNDS_PER_REP * self.reps,
                 embree = self.embree_note(),
+            );
+        }
+        if let Some(t) = &r.sphere_trace {
+            let _ = writeln!(
+                m,
+                "- **Photons through the glass icosphere**: `trace_photons` of {p} photons \
+                 through the same icosphere on a pool of one thread, the structures built inside \
+                 each trace; with reflections off, with the default (one Fresnel reflection \
+                 followed, a part under half the photon's power by roulette, \
+                 `TraceOptions::reflection_roulette`), and with every reflection split \
+                 (`reflection_roulette(0.0)`), taking turns within each of {reps} repetitions, \
+                 the shortest counting.",
+                p = thousands(t.emitted),
+                reps = self.reps,
             );
         }
         if let Some(l) = &r.large {
