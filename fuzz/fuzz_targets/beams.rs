@@ -9,7 +9,7 @@ use arbitrary::Arbitrary;
 use caustics::bake::{BakeOptions, Estimator, bake_texture};
 use caustics::photon_map::PhotonMap;
 use caustics::scene::{DirectionalLight, Material, Scene, surfaces};
-use caustics::trace::{Normals, TraceOptions, trace_beams};
+use caustics::trace::{BeamOptions, Normals, TraceOptions, trace_beams};
 use glam::{Vec2, Vec3};
 use libfuzzer_sys::fuzz_target;
 
@@ -54,15 +54,16 @@ fuzz_target!(|input: Input| {
     if let Ok(light) = DirectionalLight::new(Vec3::from_array(input.direction), Vec3::from_array(input.irradiance)) {
         scene.add_light(light);
     }
+    // Bounded so that a run stays fast: at most 512 cells of 2 x 4^4 pieces each (the budget
+    // itself is tested in the crate, at smaller caps).
+    let beams = BeamOptions::default()
+        .cells(usize::from(input.cells % 512))
+        .subdivisions(u32::from(input.subdivisions % 5));
     let options = TraceOptions::default()
-        // Bounded so that a run stays fast: at most 512 cells of 2 x 4^4 pieces each (the
-        // budget itself is tested in the crate, at smaller caps).
-        .photons(usize::from(input.cells % 512))
-        .beam_subdivisions(u32::from(input.subdivisions % 5))
         .fresnel(input.fresnel)
         .max_depth(u32::from(input.max_depth % 32))
         .normals(if input.interpolated { Normals::Interpolated } else { Normals::Flat });
-    let Ok(traced) = trace_beams(&scene, &options) else { return };
+    let Ok(traced) = trace_beams(&scene, &options, &beams) else { return };
     let finite = |v: Vec3| v.is_finite() && v.min_element() >= 0.0;
     for b in &traced.beams {
         assert!(b.corners.iter().all(|c| c.is_finite()) && b.direction.is_finite(), "{b:?}");
@@ -74,7 +75,7 @@ fuzz_target!(|input: Input| {
     // Energy is never created.
     let stored: f64 = traced.beams.iter().map(|b| f64::from(b.power.x)).sum::<f64>()
         + traced.photons.iter().map(|p| f64::from(p.power.x)).sum::<f64>();
-    let emitted = f64::from(traced.emitted_power.x);
+    let emitted = f64::from(traced.stats.emitted_power.x);
     assert!(stored <= emitted * (1.0 + 1e-4) + 1e-30, "stored {stored} of {emitted}");
     // What lands on the floor's front (it faces +z); light arriving from below is stored but
     // not baked.

@@ -9,7 +9,7 @@ use arbitrary::Arbitrary;
 use caustics::bake::{BakeOptions, Estimator, bake_texture};
 use caustics::photon_map::PhotonMap;
 use caustics::scene::{DirectionalLight, ExtentsMapping, Material, Scene, SurfaceMapping, SurfacePoint, surfaces};
-use caustics::trace::{TraceOptions, trace_beams, trace_photons};
+use caustics::trace::{BeamOptions, TraceOptions, trace_beams, trace_photons};
 use glam::{Vec2, Vec3};
 use libfuzzer_sys::fuzz_target;
 
@@ -100,7 +100,7 @@ fuzz_target!(|input: Input| {
     scene.add_light(DirectionalLight::new(Vec3::new(0.2, 0.1, -1.0), Vec3::splat(100.0)).unwrap());
     let options = TraceOptions::default().photons(600);
     let map = if input.beams {
-        PhotonMap::build_beams(trace_beams(&scene, &options).unwrap()).unwrap()
+        PhotonMap::build_beams(trace_beams(&scene, &options, &BeamOptions::default()).unwrap()).unwrap()
     } else {
         PhotonMap::build(trace_photons(&scene, &options).unwrap().photons).unwrap()
     };

@@ -22,6 +22,8 @@ struct Input {
     interpolated: bool,
     paper_test: bool,
     brute_force: bool,
+    /// The default reflection roulette; else every reflection split, where the powers add up.
+    roulette: bool,
 }
 
 fuzz_target!(|input: Input| {
@@ -42,13 +44,18 @@ fuzz_target!(|input: Input| {
         .max_depth(u32::from(input.max_depth % 32))
         .normals(if input.interpolated { Normals::Interpolated } else { Normals::Flat })
         .element_test(if input.paper_test { ElementTest::Paper } else { ElementTest::Watertight })
-        .acceleration(if input.brute_force { Acceleration::BruteForce } else { Acceleration::Bvh });
+        .acceleration(if input.brute_force { Acceleration::BruteForce } else { Acceleration::Bvh })
+        .reflection_roulette(if input.roulette { 0.5 } else { 0.0 });
     if let Ok((photons, stats)) = trace_photons(&scene, &options).map(caustics::trace::PhotonTrace::into_parts) {
         assert_eq!(photons.len(), stats.stored);
         assert!(stats.stored + stats.direct + stats.escaped + stats.too_deep + stats.absorbed == stats.emitted);
         for p in &photons {
             assert!(p.position.is_finite() && p.direction.is_finite() && p.power.is_finite(), "{p:?}");
             assert!(p.power.min_element() >= 0.0);
+        }
+        if input.roulette {
+            // The roulette's choices balance the power on average only.
+            return;
         }
         // Energy is never created.
         let stored: f64 = photons.iter().map(|p| f64::from(p.power.x)).sum();

@@ -18,9 +18,10 @@ const SAH_DEPTH: usize = 64;
 /// The cost of visiting a node, relative to one element test.
 const TRAVERSAL_COST: f32 = 1.0;
 
-/// A binary BVH over the elements of a [`Scene`], built by binned surface-area-heuristic splits
+/// A BVH over the elements of a [`Scene`], built binary by binned surface-area-heuristic splits
 /// (16 bins on each axis; a node is a leaf when no split is estimated cheaper than testing its at
-/// most 8 elements). Leaves keep the element tests
+/// most 8 elements) and traversed as 4-wide nodes, four child boxes tested at once with SIMD,
+/// nearest first. Leaves keep the element tests
 /// ([`intersect_element`](super::intersect::intersect_element) or its watertight variant), so hits
 /// are those of [`BruteForce`](super::BruteForce), ties (equal `t`) included: of hits at equal
 /// `t`, a refractive element's before a receiver's, then the lowest (object, element), as every
@@ -61,6 +62,8 @@ pub(crate) struct ElementBvh {
     root: Node,
     /// The binary tree collapsed into 4-wide nodes (empty for a tree of one leaf).
     wide: Vec<Wide>,
+    /// The wide tree's leaves: `(first slot, count)`.
+    leaves: Vec<(u32, u32)>,
     /// (object, element) per leaf slot.
     ids: Vec<(u32, u32)>,
     /// The test data per leaf slot.
@@ -259,14 +262,15 @@ impl ElementBvh {
             .map(|&(o, e)| Packed::new(&objects[o as usize], e as usize))
             .collect();
         let scale = magnitude(&nodes[0].bounds);
-        let wide = if nodes[0].count > 0 || items.is_empty() {
-            Vec::new()
+        let (wide, leaves) = if nodes[0].count > 0 || items.is_empty() {
+            (Vec::new(), Vec::new())
         } else {
             Wide::collapse(&nodes)
         };
         Self {
             root: nodes[0],
             wide,
+            leaves,
             ids,
             packed,
             scale,
@@ -320,7 +324,7 @@ impl ElementBvh {
         let ray = query.ray;
         let pad = ray_pad(ray, self.scale);
         traverse(
-            &self.wide,
+            (&self.wide, &self.leaves),
             (ray.origin, query.inv, pad, ray.t_min),
             best,
             &Leaves::<K> {

@@ -186,8 +186,9 @@ impl From<PhotonTrace> for Vec<Photon> {
 /// [`TraceOptions::max_depth`]. It is stored where it lands on a receiver after at least one
 /// specular event (the paper's caustic photons) and stops there; direct hits on a receiver are
 /// not stored. The power Fresnel reflects at a transmitting interface is followed as a path of
-/// its own, up to [`TraceOptions::reflections`] reflections along a path (deterministic
-/// splitting: no noise); past that, [`TraceStats`] counts it, with the power of every other
+/// its own, up to [`TraceOptions::reflections`] reflections along a path (a small part by an
+/// unbiased roulette, [`TraceOptions::reflection_roulette`]); past that, [`TraceStats`] counts
+/// it, with the power of every other
 /// fate, so that they add up to the power emitted.
 ///
 /// [`Refractive::with_absorption`]: crate::scene::Refractive::with_absorption

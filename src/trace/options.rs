@@ -297,8 +297,10 @@ impl TraceOptions {
     /// bits at any thread count. Default 0.5: following glass's 4% costs about 8% more paths,
     /// not twice the trace. 0 follows every reflection (splitting: no noise from the choice,
     /// and a path per reflection); 1 is the classic roulette, whose followed photons carry the
-    /// whole power. Beams ([`trace_beams`](super::trace_beams)) carry every reflection exactly
-    /// and do not read it.
+    /// whole power. A receiving conductor's reflection is always followed (it is most of the
+    /// power, per band). With the roulette, [`TraceStats`](super::TraceStats)' powers add up to
+    /// the emitted power on average rather than exactly. Beams
+    /// ([`trace_beams`](super::trace_beams)) carry every reflection exactly and do not read it.
     ///
     /// ```
     /// use caustics::scene::{surfaces, DirectionalLight, Material, Scene};

@@ -115,6 +115,12 @@ impl Pending {
         self.paths[self.len].take()
     }
 
+    /// `true` if no path can be pushed.
+    #[inline]
+    fn is_full(&self) -> bool {
+        self.len == PENDING
+    }
+
     /// `false` if full.
     #[inline]
     fn push(&mut self, path: Path) -> bool {
@@ -175,29 +181,35 @@ impl Draws {
     }
 }
 
-/// The Russian roulette on a part `reflected` split off a path of power `carrier`: the part
-/// itself where it is at least `share` of the carrier (in its strongest band), else, with
-/// chance `q` (its fraction of the carrier over `share`), the part scaled by `1 / q`, so that
-/// it carries `share` of the carrier, and otherwise nothing. The expected power is the part's
-/// (unbiased), and a path is followed for a small part only as often as its share asks.
+/// The steps of a draw: [`Draws::next`] gives multiples of `1 / DRAW_STEPS`.
+const DRAW_STEPS: f32 = 16_777_216.0;
+
+/// The Russian roulette on the part `reflected` a transmitting interface reflects, a fraction
+/// `reflectance` of the path's power: the part itself where that is at least `share`, else,
+/// with chance about `reflectance / share`, the part scaled by one over that chance, and
+/// otherwise nothing. The chance is rounded up to the draws' steps, which makes it exactly the
+/// probability that a draw falls below it (and at least one step, so the scale stays finite):
+/// the expected power is the part's (unbiased), and a path is followed for a small part only
+/// about as often as its share asks.
 #[inline(always)]
-fn roulette(share: f32, reflected: Rgb, carrier: Rgb, draws: &mut Draws) -> Option<Rgb> {
-    let (part, whole) = (reflected.max_element(), carrier.max_element());
-    let r = part / whole;
+fn roulette(share: f32, reflectance: f32, reflected: Rgb, draws: &mut Draws) -> Option<Rgb> {
     // `share` 0 (always split), or a part at least `share`: followed as it is.
-    if !(r < share) {
+    if !(reflectance < share) {
         return Some(reflected);
     }
-    let chance = r / share;
-    // Scaled through its own largest band, so no ratio of small numbers overflows.
-    (draws.next() < chance).then(|| reflected * ((share * whole) / part))
+    // `reflectance / share` is below 1, so the chance is at most one; scaling by the steps (a
+    // power of two) and rounding up are exact.
+    let chance = ((reflectance / share) * DRAW_STEPS).ceil() / DRAW_STEPS;
+    (draws.next() < chance).then(|| reflected * (1.0 / chance))
 }
 
 /// The fate of `path` (see [`Path::emitted`]), and the partial reflections it met (for a beam
 /// pass, which codes are worth a pass); `first` is what is known of the emitted ray, and of the
 /// light's wavelength. What the path lost on the way (Fresnel reflections not
 /// followed, absorption) is added to `losses`, so that the power it ends with, those losses and
-/// the power of the paths it splits off add up to its power.
+/// the power of the paths it splits off add up to its power; a reflection the roulette leaves
+/// is not a loss (the ones it follows carry it, scaled), so with the roulette they add up to it
+/// on average.
 ///
 /// The path knows the refractive objects it is inside ([`Media`]): each refraction is between
 /// the medium it is in and the one beyond the interface, and each segment it travels inside a
@@ -365,7 +377,8 @@ impl<I: Accelerator, O: Observer> Walk<'_, '_, I, O> {
         let mut parted = Parted::Left;
         if reflectance > 0.0 {
             let reflected = path.power * reflectance;
-            parted = self.part(path, hit, element, crossing.reflected, reflected, true);
+            let part = (crossing.reflected, reflected, Some(reflectance));
+            parted = self.part(path, hit, element, part, true);
         }
         if parted == Parted::Taken {
             path.power *= reflectance;
@@ -396,7 +409,7 @@ impl<I: Accelerator, O: Observer> Walk<'_, '_, I, O> {
         let received = path.power * (Rgb::ONE - reflectance);
         let reflected = path.power * reflectance;
         let goes_on = path.depth < self.options.max_depth && reflected.max_element() > 0.0;
-        match self.part(path, hit, element, direction, reflected, goes_on) {
+        match self.part(path, hit, element, (direction, reflected, None), goes_on) {
             Parted::Taken if !goes_on => return Break(Fate::TooDeep(reflected)),
             Parted::Taken => {
                 self.observer.specular(hit);
@@ -414,16 +427,18 @@ impl<I: Accelerator, O: Observer> Walk<'_, '_, I, O> {
     }
 
     /// The path's next partial reflection, at `hit`: its part reflected along `direction`,
-    /// of `power`, taken or left by a beam code, or pushed as a path of its own where `pushed`
-    /// may be and the path has followed fewer than [`TraceOptions::reflections`].
+    /// of `power`, taken or left by a beam code, or pushed as a path of its own where it
+    /// `may_push` and the path has followed fewer than [`TraceOptions::reflections`]. A part a
+    /// transmitting interface reflects, a fraction `reflectance` of the path's power, goes
+    /// through the [`roulette`] first; a conductor's (`None`) is always split, its reflectance
+    /// being per band and most of the power.
     #[inline(always)]
     fn part(
         &mut self,
         path: &mut Path,
         hit: &Hit,
         element: &Element,
-        direction: Vec3,
-        power: Rgb,
+        (direction, power, reflectance): (Vec3, Rgb, Option<f32>),
         may_push: bool,
     ) -> Parted {
         let m = path.partial;
@@ -437,18 +452,24 @@ impl<I: Accelerator, O: Observer> Walk<'_, '_, I, O> {
             }
             Split::Code(_) => Parted::Left,
             Split::Push(pending, draws) => {
-                if !may_push || path.reflections >= self.options.reflections {
+                // Not followed at all (counted as reflected, unscaled): before the roulette,
+                // which may scale what it follows only where it could be followed.
+                if !may_push || path.reflections >= self.options.reflections || pending.is_full() {
                     return Parted::Dropped;
                 }
-                let share = self.options.reflection_roulette;
-                let Some(power) = roulette(share, power, path.power, draws) else {
-                    return Parted::Rouletted;
+                let power = match reflectance {
+                    Some(r) => {
+                        let share = self.options.reflection_roulette;
+                        let Some(power) = roulette(share, r, power, draws) else {
+                            return Parted::Rouletted;
+                        };
+                        power
+                    }
+                    None => power,
                 };
-                if pending.push(path.split_off(hit, element, direction, power)) {
-                    Parted::Pushed
-                } else {
-                    Parted::Dropped
-                }
+                let pushed = pending.push(path.split_off(hit, element, direction, power));
+                debug_assert!(pushed, "room was checked");
+                Parted::Pushed
             }
         }
     }

@@ -44,7 +44,9 @@ pub struct TraceStats {
     /// [`Refractive::with_absorption`]: crate::scene::Refractive::with_absorption
     pub absorbed_power: Rgb,
     /// The power Fresnel reflected at the refractions (`1 - T` of each) and that is not traced
-    /// (past [`TraceOptions::reflections`]), W per channel.
+    /// (past [`TraceOptions::reflections`]), W per channel. A reflection the roulette leaves
+    /// ([`TraceOptions::reflection_roulette`]) is not in it: the ones it follows carry its power,
+    /// scaled.
     pub reflected_power: Rgb,
     /// The paths split off at Fresnel reflections and followed ([`TraceOptions::reflections`]):
     /// every path, emitted or split off, ends in one fate, so the counts of the fates add up to
@@ -61,7 +63,8 @@ pub struct TraceStats {
 impl TraceStats {
     /// The power of every fate, W per channel: the stored, direct, escaped, too deep, absorbed,
     /// reflected and untraced powers, summed in `f64`. It equals [`emitted_power`](Self::emitted_power)
-    /// to within the rounding of each photon's power.
+    /// to within the rounding of each photon's power with every reflection split
+    /// ([`TraceOptions::reflection_roulette`] 0), and on average with the roulette.
     #[must_use]
     pub fn accounted_power(&self) -> Rgb {
         [

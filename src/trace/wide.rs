@@ -1,8 +1,7 @@
 //! The traversal core of the element hierarchies: a binary SAH tree collapsed into 4-wide nodes
 //! whose child boxes are stored structure-of-arrays, the four boxes tested against a ray at once
-//! (lane by lane in `[f32; 4]` arrays, which the compiler turns into SIMD on every target with
-//! 128-bit vectors, and plain scalar code elsewhere: the same operations, so the same bits), and
-//! the children visited nearest first.
+//! (`wide`'s `f32x4`: SSE, NEON or SIMD128 where the target has them, plain arrays elsewhere, with
+//! the same IEEE operations, so the same bits), and the children visited nearest first.
 //!
 //! Below `bvh.rs`, which builds the binary tree and owns the leaves' element tests; this file
 //! knows boxes and a running closest hit only.
@@ -40,12 +39,14 @@ const WIDTH: usize = 4;
 /// deep comes only from degenerate input, see `bvh.rs`'s depth bound).
 const STACK: usize = 64;
 
-/// Bit of a child reference marking a leaf: the rest is the index of the wide node holding it
-/// times [`WIDTH`] plus its lane. Without it, the reference is a wide node's index.
+/// Bit of a child reference marking a leaf: the rest is the leaf's index in the tree's leaves.
+/// Without it, the reference is a wide node's index. Both are below `2^31`: a tree has fewer
+/// leaves and nodes than items, and the items' own records (over 100 bytes each) would fill
+/// far more memory than a machine has before `2^31` of them.
 const LEAF: u32 = 1 << 31;
 
-/// A 4-wide node: its children's boxes as six rows of four lanes, and per lane a wide node's
-/// index (an interior child) or the leaf's first item and count.
+/// A 4-wide node, two cache lines: its children's boxes as six rows of four lanes, and per lane
+/// a reference to the child (a wide node, or a leaf: [`LEAF`]).
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
 pub(super) struct Wide {
@@ -53,21 +54,23 @@ pub(super) struct Wide {
     lo: [[f32; WIDTH]; 3],
     /// Per axis, per lane: its upper corner.
     hi: [[f32; WIDTH]; 3],
-    /// Per lane: an interior child's wide node, or a leaf's first item.
-    child: [u32; WIDTH],
-    /// Per lane: 0 for an interior child, else the leaf's number of items.
-    count: [u32; WIDTH],
+    /// Per lane: the traversal's reference to the child.
+    refs: [u32; WIDTH],
     /// Lanes in use (2 to 4; the rest hold empty boxes).
     lanes: u32,
 }
+
+const _: () = assert!(std::mem::size_of::<Wide>() == 128);
+
+/// The wide tree of a binary one: its nodes (root first) and its leaves' `(first item, count)`.
+pub(super) type Collapsed = (Vec<Wide>, Vec<(u32, u32)>);
 
 impl Wide {
     /// A node with no lanes.
     const EMPTY: Self = Self {
         lo: [[f32::INFINITY; WIDTH]; 3],
         hi: [[f32::NEG_INFINITY; WIDTH]; 3],
-        child: [0; WIDTH],
-        count: [0; WIDTH],
+        refs: [0; WIDTH],
         lanes: 0,
     };
 
@@ -75,8 +78,9 @@ impl Wide {
     /// its binary node's two children and opening the child of the largest surface area among
     /// its interior ones until it has four (or only leaves): a node's boxes are its binary
     /// descendants' own, so a ray meets the same leaves as in the binary tree.
-    pub(super) fn collapse(nodes: &[Binary]) -> Vec<Wide> {
+    pub(super) fn collapse(nodes: &[Binary]) -> Collapsed {
         let mut wide = vec![Wide::EMPTY];
+        let mut leaves = Vec::new();
         // (binary node, its wide node)
         let mut todo = vec![(0usize, 0usize)];
         while let Some((b, w)) = todo.pop() {
@@ -110,17 +114,17 @@ impl Wide {
                     node.hi[axis][lane] = kid.bounds.max[axis];
                 }
                 if kid.count > 0 {
-                    node.child[lane] = kid.first;
-                    node.count[lane] = kid.count;
+                    node.refs[lane] = LEAF | leaves.len() as u32;
+                    leaves.push((kid.first, kid.count));
                 } else {
-                    node.child[lane] = wide.len() as u32;
+                    node.refs[lane] = wide.len() as u32;
                     todo.push((k, wide.len()));
                     wide.push(Wide::EMPTY);
                 }
             }
             wide[w] = node;
         }
-        wide
+        (wide, leaves)
     }
 
     /// The ray's entry parameter into each lane's box grown by `pad`, and the lanes whose box
@@ -128,8 +132,18 @@ impl Wide {
     /// [`Aabb::ray_interval`] of [`grown`](super::packed::grown) bounds, operation for operation
     /// (where that takes the smaller of two slab parameters, or the larger, either is this
     /// one's; only a signed zero could differ, and no comparison tells them apart).
+    ///
+    /// With `PARALLEL` false the ray's reciprocal direction is finite, so no slab parameter is
+    /// NaN (a finite difference times a finite factor) and the NaN lanes are not looked for.
     #[inline(always)]
-    fn enter(&self, origin: Vec3, inv: Vec3, pad: f32, t_min: f32, t_max: f32) -> ([f32; 4], u32) {
+    fn enter<const PARALLEL: bool>(
+        &self,
+        origin: Vec3,
+        inv: Vec3,
+        pad: f32,
+        t_min: f32,
+        t_max: f32,
+    ) -> ([f32; 4], u32) {
         let pad = f32x4::splat(pad);
         let mut near = f32x4::splat(f32::NEG_INFINITY);
         let mut far = f32x4::splat(f32::INFINITY);
@@ -140,9 +154,15 @@ impl Wide {
             // A ray parallel to a slab and starting in one of its planes gives 0 * inf = NaN:
             // that axis puts no bound on t (as `ray_interval`). Past that no lane is NaN, so
             // the fast (NaN-blind) minimum and maximum are the exact ones.
-            let nan = ta.is_nan() | tb.is_nan();
-            let lo = nan.select(f32x4::splat(f32::NEG_INFINITY), ta.fast_min(tb));
-            let hi = nan.select(f32x4::splat(f32::INFINITY), ta.fast_max(tb));
+            let (lo, hi) = if PARALLEL {
+                let nan = ta.is_nan() | tb.is_nan();
+                (
+                    nan.select(f32x4::splat(f32::NEG_INFINITY), ta.fast_min(tb)),
+                    nan.select(f32x4::splat(f32::INFINITY), ta.fast_max(tb)),
+                )
+            } else {
+                (ta.fast_min(tb), ta.fast_max(tb))
+            };
             near = near.fast_max(lo);
             far = far.fast_min(hi);
         }
@@ -208,7 +228,22 @@ pub(super) trait Leaf<'s> {
 /// equal `t` may win the tie).
 #[inline(always)]
 pub(super) fn traverse<'s>(
-    wide: &[Wide],
+    (wide, leaves): (&[Wide], &[(u32, u32)]),
+    ray: (Vec3, Vec3, f32, f32),
+    best: &mut Closest<'s>,
+    leaf: &impl Leaf<'s>,
+) {
+    if ray.1.is_finite() {
+        walk::<false>((wide, leaves), ray, best, leaf);
+    } else {
+        walk::<true>((wide, leaves), ray, best, leaf);
+    }
+}
+
+/// [`traverse`] for a ray whose reciprocal direction is finite (`PARALLEL` false) or not.
+#[inline(always)]
+fn walk<'s, const PARALLEL: bool>(
+    (wide, leaves): (&[Wide], &[(u32, u32)]),
     (origin, inv, pad, t_min): (Vec3, Vec3, f32, f32),
     best: &mut Closest<'s>,
     leaf: &impl Leaf<'s>,
@@ -221,24 +256,35 @@ pub(super) fn traverse<'s>(
     let mut current = 0u32;
     loop {
         if current & LEAF != 0 {
-            let at = (current & !LEAF) as usize;
-            let node = &wide[at / WIDTH];
-            leaf.offer(node.child[at % WIDTH], node.count[at % WIDTH], best);
+            let (first, count) = leaves[(current & !LEAF) as usize];
+            leaf.offer(first, count, best);
         } else {
             let node = &wide[current as usize];
-            let (enter, mut lanes) = node.enter(origin, inv, pad, t_min, best.t);
+            let (enter, mut lanes) = node.enter::<PARALLEL>(origin, inv, pad, t_min, best.t);
+            if lanes != 0 {
+                // One lane met (the usual case deep in the tree), or two: no sort.
+                let a = lanes.trailing_zeros() as usize;
+                lanes &= lanes - 1;
+                if lanes == 0 {
+                    current = node.refs[a];
+                    continue;
+                }
+                let b = lanes.trailing_zeros() as usize;
+                if lanes & (lanes - 1) == 0 {
+                    let (near, far) = if enter[b] < enter[a] { (b, a) } else { (a, b) };
+                    stack.push((node.refs[far], enter[far]));
+                    current = node.refs[near];
+                    continue;
+                }
+                lanes |= 1 << a;
+            }
             // The lanes met, nearest first (insertion sort of at most four).
             let mut met = [(0u32, 0f32); WIDTH];
             let mut n = 0;
             while lanes != 0 {
                 let l = lanes.trailing_zeros() as usize;
                 lanes &= lanes - 1;
-                let e = enter[l];
-                let r = if node.count[l] > 0 {
-                    LEAF | (current * WIDTH as u32 + l as u32)
-                } else {
-                    node.child[l]
-                };
+                let (r, e) = (node.refs[l], enter[l]);
                 let mut i = n;
                 while i > 0 && met[i - 1].1 > e {
                     met[i] = met[i - 1];
@@ -276,7 +322,7 @@ mod tests {
     use glam::Vec3;
     use proptest::prelude::*;
 
-    use super::{Binary, Wide};
+    use super::{Binary, LEAF, Wide};
     use crate::scene::Aabb;
     use crate::trace::packed::grown;
 
@@ -347,11 +393,21 @@ mod tests {
             t_min in prop_oneof![Just(0.0f32), 0.0f32..1.0],
             t_max in prop_oneof![Just(f32::INFINITY), 1.0f32..20.0],
         ) {
-            let wide = Wide::collapse(&four(boxes));
+            let (wide, _) = Wide::collapse(&four(boxes));
             prop_assert_eq!(wide.len(), 1);
             prop_assert_eq!(wide[0].lanes, 4);
             let inv = dir.recip();
-            let (enter, met) = wide[0].enter(origin, inv, pad, t_min, t_max);
+            let (enter, met) = wide[0].enter::<true>(origin, inv, pad, t_min, t_max);
+            if inv.is_finite() {
+                // Without the NaN lanes looked for: the same where none can be NaN.
+                let fast = wide[0].enter::<false>(origin, inv, pad, t_min, t_max);
+                prop_assert_eq!(fast.1, met);
+                for (l, (&f, &e)) in fast.0.iter().zip(&enter).enumerate() {
+                    if met & (1 << l) != 0 {
+                        prop_assert_eq!(f, e);
+                    }
+                }
+            }
             for (l, b) in boxes.iter().enumerate() {
                 let scalar = grown(b, pad).ray_interval(origin, inv, t_min, t_max);
                 prop_assert_eq!(met & (1 << l) != 0, scalar.is_some(), "lane {}", l);
@@ -387,19 +443,22 @@ mod tests {
             todo.push((left, lo, mid));
             todo.push((left + 1, mid, hi));
         }
-        let wide = Wide::collapse(&nodes);
+        let (wide, items) = Wide::collapse(&nodes);
         let mut leaves = Vec::new();
         let mut interior = 0;
         for w in &wide {
             assert!((2..=4).contains(&w.lanes));
             for l in 0..w.lanes as usize {
-                if w.count[l] > 0 {
-                    leaves.push((w.child[l], w.lo[0][l], w.hi[0][l]));
+                if w.refs[l] & LEAF != 0 {
+                    let (first, count) = items[(w.refs[l] & !LEAF) as usize];
+                    assert_eq!(count, 1);
+                    leaves.push((first, w.lo[0][l], w.hi[0][l]));
                 } else {
                     interior += 1;
                 }
             }
         }
+        assert_eq!(leaves.len(), items.len());
         assert_eq!(
             interior,
             wide.len() - 1,

@@ -107,7 +107,7 @@ proptest! {
         height in hostile(), amplitude in hostile(), extent in hostile(),
         direction in v3(hostile()), irradiance in v3(hostile()),
         ior in hostile(), photons in 0usize..3000, depth in 0u32..20,
-        flags in any::<(bool, bool, bool)>(),
+        flags in any::<(bool, bool, bool, bool)>(),
     ) {
         let mut scene = Scene::new();
         if let Ok(m) = Material::refractive(ior) {
@@ -131,7 +131,9 @@ proptest! {
             .max_depth(depth)
             .fresnel(flags.0)
             .normals(if flags.1 { Normals::Interpolated } else { Normals::Flat })
-            .element_test(if flags.2 { ElementTest::Paper } else { ElementTest::Watertight });
+            .element_test(if flags.2 { ElementTest::Paper } else { ElementTest::Watertight })
+            // The default roulette, or every reflection split (where the powers add up).
+            .reflection_roulette(if flags.3 { 0.5 } else { 0.0 });
         if let Ok((stored, stats)) = trace_photons(&scene, &options).map(caustics::trace::PhotonTrace::into_parts) {
             prop_assert!(stats.emitted_power.is_finite() && stats.stored_power.is_finite());
             for p in &stored {
@@ -139,9 +141,12 @@ proptest! {
                 prop_assert!(p.power.min_element() >= 0.0);
             }
             prop_assert_eq!(stats.stored + stats.direct + stats.escaped + stats.too_deep + stats.absorbed, stats.emitted);
-            // Energy is never created.
-            for c in 0..3 {
-                prop_assert!(f64::from(stats.stored_power[c]) <= f64::from(stats.emitted_power[c]) * (1.0 + 1e-5));
+            // Energy is never created (with every reflection split: a reflection the roulette
+            // follows carries more than its own power).
+            if !flags.3 {
+                for c in 0..3 {
+                    prop_assert!(f64::from(stats.stored_power[c]) <= f64::from(stats.emitted_power[c]) * (1.0 + 1e-5));
+                }
             }
             if let (Ok(map), Some(receiver)) = (PhotonMap::build(stored), floor_id)
                 && let Ok(t) = bake_texture(&scene, receiver, &map, &BakeOptions::default().resolution(8, 8))
@@ -200,7 +205,9 @@ proptest! {
         }
         scene.add_object(surfaces::rectangle(Vec2::splat(-4.0), Vec2::splat(4.0), 0.0, Material::receiver()).unwrap());
         scene.add_light(DirectionalLight::new(Vec3::new(dx, dy, -1.0), Vec3::new(1.0, 2.0, 3.0)).unwrap());
-        let (_, stats) = trace_photons(&scene, &TraceOptions::default().photons(2000).seed(seed).fresnel(fresnel)).unwrap().into_parts();
+        // Every reflection split: one photon's parts never carry more than it.
+        let options = TraceOptions::default().photons(2000).seed(seed).fresnel(fresnel).reflection_roulette(0.0);
+        let (_, stats) = trace_photons(&scene, &options).unwrap().into_parts();
         for c in 0..3 {
             prop_assert!(f64::from(stats.stored_power[c]) <= f64::from(stats.emitted_power[c]) * (1.0 + 1e-5), "{stats:?}");
         }
