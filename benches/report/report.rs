@@ -1080,7 +1080,7 @@ impl Report<'_> {
                  each structure's hits are compared with `Bvh`'s (the same element, the same `t` \
                  bit for bit). Each structure's pass over a set runs on one thread, the \
                  structures taking turns within each of {rounds} rounds; the shortest pass counts, \
-                 divided by the rays. Ours: `Bvh` (binned SAH, traversed as 4-wide nodes) and `TwoLevel` (the \
+                 divided by the rays. Ours: `Bvh` (binned SAH, traversed as 8-wide nodes) and `TwoLevel` (the \
                  default's; one BVH here, no object being a height field). obvhs 0.4: `CwBvh` \
                  (compressed 8-wide) and `Bvh2`, both built by PLOC with reinsertion \
                  (`BvhBuildParams::medium_build`), their boxes padded as `Bvh` pads its box \

@@ -20,7 +20,7 @@ const TRAVERSAL_COST: f32 = 1.0;
 
 /// A BVH over the elements of a [`Scene`], built binary by binned surface-area-heuristic splits
 /// (16 bins on each axis; a node is a leaf when no split is estimated cheaper than testing its at
-/// most 8 elements) and traversed as 4-wide nodes, four child boxes tested at once with SIMD,
+/// most 8 elements) and traversed as 8-wide nodes, eight child boxes tested at once with SIMD,
 /// nearest first. Leaves keep the element tests
 /// ([`intersect_element`](super::intersect::intersect_element) or its watertight variant), so hits
 /// are those of [`BruteForce`](super::BruteForce), ties (equal `t`) included: of hits at equal
@@ -60,7 +60,7 @@ impl Accelerator for Bvh {
 pub(crate) struct ElementBvh {
     /// The binary tree's root: its bounds, and for a tree of one leaf its items.
     root: Node,
-    /// The binary tree collapsed into 4-wide nodes (empty for a tree of one leaf).
+    /// The binary tree collapsed into 8-wide nodes (empty for a tree of one leaf).
     wide: Vec<Wide>,
     /// The wide tree's leaves: `(first slot, count)`.
     leaves: Vec<(u32, u32)>,
@@ -309,7 +309,7 @@ impl ElementBvh {
     }
 
     /// Offers `best` every hit of `query` in the tree nearer than (or as near as) its current
-    /// one, by kernel `K` ([`Packed::test_as`]), the 4-wide nodes' children nearest first
+    /// one, by kernel `K` ([`Packed::test_as`]), the 8-wide nodes' children nearest first
     /// ([`traverse`]). The root's box is not tested: the caller has.
     #[inline(always)]
     pub(crate) fn offer<K: Kernel>(&self, query: &Query<'_>, best: &mut Closest<'_>) {

@@ -1,13 +1,14 @@
-//! The traversal core of the element hierarchies: a binary SAH tree collapsed into 4-wide nodes
-//! whose child boxes are stored structure-of-arrays, the four boxes tested against a ray at once
-//! (`wide`'s `f32x4`: SSE, NEON or SIMD128 where the target has them, plain arrays elsewhere, with
-//! the same IEEE operations, so the same bits), and the children visited nearest first.
+//! The traversal core of the element hierarchies: a binary SAH tree collapsed into 8-wide nodes
+//! whose child boxes are stored structure-of-arrays, the eight boxes tested against a ray at once
+//! (`wide`'s `f32x8`: AVX where the build enables it, two SSE, NEON or SIMD128 vectors where the
+//! target has them, plain arrays elsewhere, with the same IEEE operations, so the same bits), and
+//! the children visited nearest first.
 //!
 //! Below `bvh.rs`, which builds the binary tree and owns the leaves' element tests; this file
 //! knows boxes and a running closest hit only.
 
 use glam::Vec3;
-use wide::f32x4;
+use wide::f32x8;
 
 use super::packed::Closest;
 use crate::geometry::SLAB_WIDENING;
@@ -33,7 +34,7 @@ impl Binary {
 }
 
 /// Children of a wide node, at most.
-const WIDTH: usize = 4;
+const WIDTH: usize = 8;
 
 /// Entries of the traversal stack kept in place; deeper trees spill into a vector (a tree that
 /// deep comes only from degenerate input, see `bvh.rs`'s depth bound).
@@ -45,7 +46,7 @@ const STACK: usize = 64;
 /// far more memory than a machine has before `2^31` of them.
 const LEAF: u32 = 1 << 31;
 
-/// A 4-wide node, two cache lines: its children's boxes as six rows of four lanes, and per lane
+/// An 8-wide node, four cache lines: its children's boxes as six rows of eight lanes, and per lane
 /// a reference to the child (a wide node, or a leaf: [`LEAF`]).
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
@@ -56,11 +57,11 @@ pub(super) struct Wide {
     hi: [[f32; WIDTH]; 3],
     /// Per lane: the traversal's reference to the child.
     refs: [u32; WIDTH],
-    /// Lanes in use (2 to 4; the rest hold empty boxes).
+    /// Lanes in use (2 to 8; the rest hold empty boxes).
     lanes: u32,
 }
 
-const _: () = assert!(std::mem::size_of::<Wide>() == 128);
+const _: () = assert!(std::mem::size_of::<Wide>() == 256);
 
 /// The wide tree of a binary one: its nodes (root first) and its leaves' `(first item, count)`.
 pub(super) type Collapsed = (Vec<Wide>, Vec<(u32, u32)>);
@@ -76,7 +77,7 @@ impl Wide {
 
     /// The wide nodes of the binary tree `nodes` (root first, an interior node), each taking
     /// its binary node's two children and opening the child of the largest surface area among
-    /// its interior ones until it has four (or only leaves): a node's boxes are its binary
+    /// its interior ones until it has eight (or only leaves): a node's boxes are its binary
     /// descendants' own, so a ray meets the same leaves as in the binary tree.
     pub(super) fn collapse(nodes: &[Binary]) -> Collapsed {
         let mut wide = vec![Wide::EMPTY];
@@ -85,7 +86,9 @@ impl Wide {
         let mut todo = vec![(0usize, 0usize)];
         while let Some((b, w)) = todo.pop() {
             let first = nodes[b].first as usize;
-            let mut kids = [first, first + 1, 0, 0];
+            let mut kids = [0; WIDTH];
+            kids[0] = first;
+            kids[1] = first + 1;
             let mut n = 2;
             while n < WIDTH {
                 // The interior child of the largest area (the first of equal ones).
@@ -128,7 +131,7 @@ impl Wide {
     }
 
     /// The ray's entry parameter into each lane's box grown by `pad`, and the lanes whose box
-    /// it meets within `t_min..=t_max` as the low four bits of a mask: per lane,
+    /// it meets within `t_min..=t_max` as the low eight bits of a mask: per lane,
     /// [`Aabb::ray_interval`] of [`grown`](super::packed::grown) bounds, operation for operation
     /// (where that takes the smaller of two slab parameters, or the larger, either is this
     /// one's; only a signed zero could differ, and no comparison tells them apart).
@@ -143,22 +146,22 @@ impl Wide {
         pad: f32,
         t_min: f32,
         t_max: f32,
-    ) -> ([f32; 4], u32) {
-        let pad = f32x4::splat(pad);
-        let mut near = f32x4::splat(f32::NEG_INFINITY);
-        let mut far = f32x4::splat(f32::INFINITY);
+    ) -> ([f32; WIDTH], u32) {
+        let pad = f32x8::splat(pad);
+        let mut near = f32x8::splat(f32::NEG_INFINITY);
+        let mut far = f32x8::splat(f32::INFINITY);
         for axis in 0..3 {
-            let (o, d) = (f32x4::splat(origin[axis]), f32x4::splat(inv[axis]));
-            let ta = ((f32x4::from_array(self.lo[axis]) - pad) - o) * d;
-            let tb = ((f32x4::from_array(self.hi[axis]) + pad) - o) * d;
+            let (o, d) = (f32x8::splat(origin[axis]), f32x8::splat(inv[axis]));
+            let ta = ((f32x8::from_array(self.lo[axis]) - pad) - o) * d;
+            let tb = ((f32x8::from_array(self.hi[axis]) + pad) - o) * d;
             // A ray parallel to a slab and starting in one of its planes gives 0 * inf = NaN:
             // that axis puts no bound on t (as `ray_interval`). Past that no lane is NaN, so
             // the fast (NaN-blind) minimum and maximum are the exact ones.
             let (lo, hi) = if PARALLEL {
                 let nan = ta.is_nan() | tb.is_nan();
                 (
-                    nan.select(f32x4::splat(f32::NEG_INFINITY), ta.fast_min(tb)),
-                    nan.select(f32x4::splat(f32::INFINITY), ta.fast_max(tb)),
+                    nan.select(f32x8::splat(f32::NEG_INFINITY), ta.fast_min(tb)),
+                    nan.select(f32x8::splat(f32::INFINITY), ta.fast_max(tb)),
                 )
             } else {
                 (ta.fast_min(tb), ta.fast_max(tb))
@@ -167,11 +170,11 @@ impl Wide {
             far = far.fast_min(hi);
         }
         // Widened as `ray_interval` widens, so no box a ray truly touches is culled.
-        let widening = f32x4::splat(SLAB_WIDENING);
+        let widening = f32x8::splat(SLAB_WIDENING);
         let near = near.is_finite().select(near - near.abs() * widening, near);
         let far = far.is_finite().select(far + far.abs() * widening, far);
-        let t0 = near.fast_max(f32x4::splat(t_min));
-        let t1 = far.fast_min(f32x4::splat(t_max));
+        let t0 = near.fast_max(f32x8::splat(t_min));
+        let t1 = far.fast_min(f32x8::splat(t_max));
         let met = t0.simd_le(t1).to_bitmask() & ((1 << self.lanes) - 1);
         (t0.to_array(), met)
     }
@@ -278,7 +281,7 @@ fn walk<'s, const PARALLEL: bool>(
                 }
                 lanes |= 1 << a;
             }
-            // The lanes met, nearest first (insertion sort of at most four).
+            // The lanes met, nearest first (insertion sort of at most eight).
             let mut met = [(0u32, 0f32); WIDTH];
             let mut n = 0;
             while lanes != 0 {
@@ -322,7 +325,7 @@ mod tests {
     use glam::Vec3;
     use proptest::prelude::*;
 
-    use super::{Binary, LEAF, Wide};
+    use super::{Binary, LEAF, WIDTH, Wide};
     use crate::scene::Aabb;
     use crate::trace::packed::grown;
 
@@ -355,47 +358,48 @@ mod tests {
             .prop_filter("not zero", |d| d != &Vec3::ZERO)
     }
 
-    /// A binary tree whose root has children `a` and `b`, each interior with two leaves of the
-    /// given boxes: collapsed, one wide node of four lanes.
-    fn four(boxes: [Aabb; 4]) -> Vec<Binary> {
-        let leaf = |b: Aabb, first: u32| Binary {
-            bounds: b,
-            first,
-            count: 1,
-        };
-        let inner = |b: Aabb, first: u32| Binary {
-            bounds: b,
-            first,
-            count: 0,
-        };
-        vec![
-            inner(boxes.iter().fold(Aabb::EMPTY, |u, b| u.union(*b)), 1),
-            inner(boxes[0].union(boxes[1]), 3),
-            inner(boxes[2].union(boxes[3]), 5),
-            leaf(boxes[0], 0),
-            leaf(boxes[1], 1),
-            leaf(boxes[2], 2),
-            leaf(boxes[3], 3),
-        ]
+    /// A balanced binary tree over leaves of the given boxes (a power of two of them), the
+    /// leaves last: collapsed, one wide node with a lane per box, in order.
+    fn balanced(boxes: &[Aabb]) -> Vec<Binary> {
+        let mut nodes = vec![Binary::EMPTY];
+        let mut todo = vec![(0usize, 0usize, boxes.len())];
+        while let Some((n, lo, hi)) = todo.pop() {
+            nodes[n].bounds = boxes[lo..hi].iter().fold(Aabb::EMPTY, |u, b| u.union(*b));
+            if hi - lo == 1 {
+                nodes[n].first = lo as u32;
+                nodes[n].count = 1;
+                continue;
+            }
+            let left = nodes.len();
+            nodes.extend([Binary::EMPTY; 2]);
+            nodes[n].first = left as u32;
+            let mid = (lo + hi) / 2;
+            todo.push((left + 1, mid, hi));
+            todo.push((left, lo, mid));
+        }
+        nodes
     }
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(2000))]
 
-        /// The four box tests at once agree lane by lane with `Aabb::ray_interval` of the
+        /// The eight box tests at once agree lane by lane with `Aabb::ray_interval` of the
         /// grown box: met or not, and at the same entry parameter.
         #[test]
         fn lanes_agree_with_the_box_test(
-            boxes in [aabb(), aabb(), aabb(), aabb()],
+            boxes in proptest::collection::vec(aabb(), WIDTH..=WIDTH),
             origin in point(),
             dir in direction(),
             pad in prop_oneof![Just(0.0f32), 0.0f32..0.01],
             t_min in prop_oneof![Just(0.0f32), 0.0f32..1.0],
             t_max in prop_oneof![Just(f32::INFINITY), 1.0f32..20.0],
         ) {
-            let (wide, _) = Wide::collapse(&four(boxes));
+            let (wide, leaves) = Wide::collapse(&balanced(&boxes));
             prop_assert_eq!(wide.len(), 1);
-            prop_assert_eq!(wide[0].lanes, 4);
+            prop_assert_eq!(wide[0].lanes, WIDTH as u32);
+            // Each lane holds its leaf: lane l, box l.
+            let order: Vec<u32> = wide[0].refs.iter().map(|r| leaves[(r & !LEAF) as usize].0).collect();
+            prop_assert_eq!(order, (0..WIDTH as u32).collect::<Vec<_>>());
             let inv = dir.recip();
             let (enter, met) = wide[0].enter::<true>(origin, inv, pad, t_min, t_max);
             if inv.is_finite() {
@@ -419,7 +423,7 @@ mod tests {
     }
 
     /// Collapsing keeps every leaf of the binary tree exactly once, with its box, and gives every
-    /// wide node two to four lanes.
+    /// wide node two to eight lanes.
     #[test]
     fn collapse_keeps_every_leaf_once() {
         // A binary tree over 10 leaves, built as a chain and a balanced part.
@@ -447,7 +451,7 @@ mod tests {
         let mut leaves = Vec::new();
         let mut interior = 0;
         for w in &wide {
-            assert!((2..=4).contains(&w.lanes));
+            assert!((2..=WIDTH as u32).contains(&w.lanes));
             for l in 0..w.lanes as usize {
                 if w.refs[l] & LEAF != 0 {
                     let (first, count) = items[(w.refs[l] & !LEAF) as usize];
