@@ -1,7 +1,7 @@
 //! The crate's hierarchies and the `obvhs` crate's on the same scenes and the same rays, shared
 //! by `benches/report` (its per-ray rows) and `benches/obvhs.rs` (criterion).
 //!
-//! - ours: [`Bvh`] (binned SAH, binary) and [`TwoLevel`] (the default: a 2D grid per
+//! - ours: [`Bvh`] (binned SAH, traversed as 8-wide nodes) and [`TwoLevel`] (the default: a 2D grid per
 //!   height-field object, an SAH BVH over the rest);
 //! - obvhs 0.4: its compressed 8-wide `CwBvh` and its binary `Bvh2`, both built by PLOC with
 //!   reinsertion (`BvhBuildParams::medium_build`, its preset of about Embree's build time), single
