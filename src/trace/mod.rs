@@ -46,6 +46,7 @@ mod options;
 mod packed;
 mod path;
 mod query;
+mod roulette;
 mod seed;
 #[cfg(feature = "serde")]
 mod serial;
@@ -98,8 +99,9 @@ use crate::scene::{ObjectId, Scene};
 use crate::trace::emission::EmissionGrid;
 use emission::light_grids;
 use interface::Losses;
-use path::{Draws, Path, Pending, Split, Structures};
+use path::{Path, Pending, Split, Structures};
 use query::Accelerator;
+use roulette::Draws;
 use stats::Counts;
 use structures::{GridWork, SceneLayer, runs};
 

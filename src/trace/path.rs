@@ -22,8 +22,8 @@ use super::medium::{Media, kept};
 use super::offset::leaving_ray;
 use super::options::TraceOptions;
 use super::query::Accelerator;
+use super::roulette::{Draws, roulette};
 use crate::Rgb;
-use crate::sampling::uniform_hashed;
 use crate::scene::{Element, ObjectId, Refractive, Scene};
 
 /// What one path became, with the power it ended with (W per channel; the stored photon's
@@ -121,15 +121,11 @@ impl Pending {
         self.len == PENDING
     }
 
-    /// `false` if full.
+    /// Pushes `path`; the caller has checked there is room ([`Pending::is_full`]).
     #[inline]
-    fn push(&mut self, path: Path) -> bool {
-        if self.len == PENDING {
-            return false;
-        }
+    fn push(&mut self, path: Path) {
         self.paths[self.len] = Some(path);
         self.len += 1;
-        true
     }
 }
 
@@ -144,63 +140,6 @@ pub(crate) enum Split<'s> {
     /// part if bit `m` of the code is set, the transmitted part otherwise. A path that does not
     /// meet every partial reflection its code names does not exist ([`Fate::NoPath`]).
     Code(u32),
-}
-
-/// The first coordinate of a photon's random numbers its roulette draws from (0 and 1 place
-/// its ray in its cell).
-const FIRST_DRAW: u32 = 2;
-
-/// One photon's stream of uniform numbers for the roulette on its partial reflections: draw `k`
-/// is a pure function of the trace's seed, the photon's index and `k`, and the photon's paths
-/// are followed in one order, so the choices are the same at any thread count.
-pub(crate) struct Draws {
-    seed_hash: u64,
-    index: u64,
-    drawn: u32,
-}
-
-impl Draws {
-    /// The draws of photon `index` under the trace's seed hash.
-    pub(crate) fn new(seed_hash: u64, index: u64) -> Self {
-        Self {
-            seed_hash,
-            index,
-            drawn: 0,
-        }
-    }
-
-    /// The next uniform number in `[0, 1)`.
-    fn next(&mut self) -> f32 {
-        let u = uniform_hashed(
-            self.seed_hash,
-            self.index,
-            FIRST_DRAW.wrapping_add(self.drawn),
-        );
-        self.drawn = self.drawn.wrapping_add(1);
-        u
-    }
-}
-
-/// The steps of a draw: [`Draws::next`] gives multiples of `1 / DRAW_STEPS`.
-const DRAW_STEPS: f32 = 16_777_216.0;
-
-/// The Russian roulette on the part `reflected` a transmitting interface reflects, a fraction
-/// `reflectance` of the path's power: the part itself where that is at least `share`, else,
-/// with chance about `reflectance / share`, the part scaled by one over that chance, and
-/// otherwise nothing. The chance is rounded up to the draws' steps, which makes it exactly the
-/// probability that a draw falls below it (and at least one step, so the scale stays finite):
-/// the expected power is the part's (unbiased), and a path is followed for a small part only
-/// about as often as its share asks.
-#[inline(always)]
-fn roulette(share: f32, reflectance: f32, reflected: Rgb, draws: &mut Draws) -> Option<Rgb> {
-    // `share` 0 (always split), or a part at least `share`: followed as it is.
-    if !(reflectance < share) {
-        return Some(reflected);
-    }
-    // `reflectance / share` is below 1, so the chance is at most one; scaling by the steps (a
-    // power of two) and rounding up are exact.
-    let chance = ((reflectance / share) * DRAW_STEPS).ceil() / DRAW_STEPS;
-    (draws.next() < chance).then(|| reflected * (1.0 / chance))
 }
 
 /// The fate of `path` (see [`Path::emitted`]), and the partial reflections it met (for a beam
@@ -457,18 +396,12 @@ impl<I: Accelerator, O: Observer> Walk<'_, '_, I, O> {
                 if !may_push || path.reflections >= self.options.reflections || pending.is_full() {
                     return Parted::Dropped;
                 }
-                let power = match reflectance {
-                    Some(r) => {
-                        let share = self.options.reflection_roulette;
-                        let Some(power) = roulette(share, r, power, draws) else {
-                            return Parted::Rouletted;
-                        };
-                        power
-                    }
-                    None => power,
+                let share = self.options.reflection_roulette;
+                let chosen = reflectance.map_or(Some(power), |r| roulette(share, r, power, draws));
+                let Some(power) = chosen else {
+                    return Parted::Rouletted;
                 };
-                let pushed = pending.push(path.split_off(hit, element, direction, power));
-                debug_assert!(pushed, "room was checked");
+                pending.push(path.split_off(hit, element, direction, power));
                 Parted::Pushed
             }
         }

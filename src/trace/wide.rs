@@ -42,8 +42,8 @@ const STACK: usize = 64;
 
 /// Bit of a child reference marking a leaf: the rest is the leaf's index in the tree's leaves.
 /// Without it, the reference is a wide node's index. Both are below `2^31`: a tree has fewer
-/// leaves and nodes than items, and the items' own records (over 100 bytes each) would fill
-/// far more memory than a machine has before `2^31` of them.
+/// leaves and nodes than items, and the items' own records (72 bytes each in the tree, over 100
+/// while it is built) would fill far more memory than a machine has before `2^31` of them.
 const LEAF: u32 = 1 << 31;
 
 /// An 8-wide node, four cache lines: its children's boxes as six rows of eight lanes, and per lane
